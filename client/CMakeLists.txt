@@ -1,0 +1,17 @@
+# The image-file adapter: the one place that includes OpenImageIO, behind a
+# plain interface (client/image_file.h). Kept out of fringe::core.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+add_library(fringe_image_io STATIC image_file.cc)
+add_library(fringe::image_io ALIAS fringe_image_io)
+target_include_directories(fringe_image_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fringe_image_io PUBLIC fringe::core PRIVATE PkgConfig::OIIO fringe_warnings)
+
+find_package(CLI11 CONFIG REQUIRED)
+
+# fringe: the thin CLI client (subcommands arrive with the service).
+add_executable(fringe main.cc)
+target_link_libraries(fringe PRIVATE fringe::core CLI11::CLI11 fringe_warnings)
+
+# fringe-demo: the core demo the README's main command runs.
+add_executable(fringe-demo core_demo.cc)
+target_link_libraries(fringe-demo PRIVATE fringe::core fringe::image_io CLI11::CLI11 fringe_warnings)

@@ -1,0 +1,100 @@
+// fringe-demo: runs the core locally on Young's double slit and writes
+//   wdf.png / wdf.exr   the slit pair's WDF W(x, u) (red +, blue -)
+//   profile.csv         the far-field intensity against angle, from the WDF's
+//                       frequency marginal, beside the closed form
+//   wdf4d.png           the 4D WDF of a small circular aperture, tiled
+// and prints what it measured.
+#include <CLI/CLI.hpp>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <numbers>
+
+#include "fringe/phase_space_picture.h"
+#include "fringe/sampling.h"
+#include "fringe/transmittance.h"
+#include "fringe/wdf.h"
+#include "image_file.h"
+
+namespace {
+
+double Sinc(double x) { return x == 0 ? 1.0 : std::sin(std::numbers::pi * x) / (std::numbers::pi * x); }
+
+int Fail(const fringe::Status& s) {
+  std::cerr << "fringe-demo: " << s << "\n";
+  return 1;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"fringe-demo: the phase-space core on Young's double slit"};
+  std::string out_dir = "build/demo";
+  double width = 20e-6, separation = 100e-6, wavelength = 550e-9, max_angle = 0.3;
+  app.add_option("-o,--out", out_dir, "output folder")->capture_default_str();
+  app.add_option("--width", width, "slit width (m)")->capture_default_str();
+  app.add_option("--separation", separation, "slit separation, centre to centre (m)")->capture_default_str();
+  app.add_option("--wavelength", wavelength, "wavelength (m)")->capture_default_str();
+  app.add_option("--max-angle", max_angle, "largest angle to resolve (rad)")->capture_default_str();
+  CLI11_PARSE(app, argc, argv);
+  std::filesystem::create_directories(out_dir);
+
+  auto t = fringe::MakeTransmittance(fringe::DoubleSlit{width, separation});
+  if (!t.ok()) return Fail(t.status());
+
+  // The grid resolves |u| <= sin(max_angle)/lambda without aliasing.
+  const double u_band = std::sin(max_angle) / wavelength;
+  auto grid = fringe::ChooseWdfGrid((*t)->HalfWidthX(), u_band, 1 << 16);
+  if (!grid.ok()) return Fail(grid.status());
+  const fringe::Field1D field = fringe::SampleX(**t, *grid, wavelength);
+  const fringe::PhaseSpace2D w = fringe::Wdf(field);
+
+  // gamma 0.5 lifts the faint diffraction side lobes into view.
+  const fringe::PictureOptions picture{.gamma = 0.5, .zoom = 2};
+  if (auto s = fringe::WriteImageFile(fringe::PhaseSpacePicture(w, picture), out_dir + "/wdf.png"); !s.ok()) {
+    return Fail(s);
+  }
+  fringe::Image raw(w.x.n, w.u.n, {"W"}, fringe::ImageEncoding::kLinear);
+  for (int ku = 0; ku < w.u.n; ++ku)
+    for (int ix = 0; ix < w.x.n; ++ix) raw.at(ix, w.u.n - 1 - ku, 0) = static_cast<float>(w.at(ix, ku));
+  if (auto s = fringe::WriteImageFile(raw, out_dir + "/wdf.exr"); !s.ok()) return Fail(s);
+
+  // Far field: I(theta) ~ |T(u)|^2 at u = sin(theta)/lambda, the WDF's
+  // frequency marginal. Closed form: T(u) = 2 w sinc(w u) cos(pi s u).
+  const std::vector<double> marginal = w.IntegrateOverX();
+  std::ofstream csv(out_dir + "/profile.csv");
+  csv << "theta_rad,u_per_m,intensity_wdf,intensity_closed_form\n";
+  const double peak = std::pow(2 * width, 2);
+  double max_dev = 0;
+  for (int k = 0; k < w.u.n; ++k) {
+    const double u = w.u.at(k);
+    if (std::abs(u) > u_band) continue;
+    const double exact = std::pow(2 * width * Sinc(width * u) * std::cos(std::numbers::pi * separation * u), 2);
+    max_dev = std::max(max_dev, std::abs(marginal[static_cast<std::size_t>(k)] - exact) / peak);
+    csv << std::asin(wavelength * u) << "," << u << "," << marginal[static_cast<std::size_t>(k)] / peak
+        << "," << exact / peak << "\n";
+  }
+
+  // 4D: a 12 um circular aperture on a 16 x 16 grid, tiled (u, v) per (x, y).
+  auto disk = fringe::MakeTransmittance(fringe::CircularAperture{12e-6});
+  if (!disk.ok()) return Fail(disk.status());
+  const fringe::Grid1D g16 = fringe::Grid1D::Centered(16, 1e-6);
+  const fringe::Field2D t2 = (*disk)->Sample({g16, g16}, wavelength);
+  auto w4 = fringe::Wdf4D(t2, 64 << 20);
+  if (!w4.ok()) return Fail(w4.status());
+  const fringe::PictureOptions tiles{.zoom = 2, .per_tile = true};
+  if (auto s = fringe::WriteImageFile(fringe::PhaseSpaceTiles(*w4, tiles), out_dir + "/wdf4d.png"); !s.ok()) {
+    return Fail(s);
+  }
+
+  std::cout << "double slit: width " << width * 1e6 << " um, separation " << separation * 1e6
+            << " um, lambda " << wavelength * 1e9 << " nm\n"
+            << "WDF grid: " << grid->n << " samples, pitch " << grid->pitch * 1e6 << " um, |u| < "
+            << 1 / (4 * grid->pitch) << " /m (" << max_angle << " rad)\n"
+            << "spectral energy beyond the WDF band (aliasing): " << fringe::HalfBandEnergyOutside(field) << "\n"
+            << "far field from the WDF vs closed form: max deviation " << max_dev
+            << " of the peak (pixel-averaged sampling and finite band)\n"
+            << "wrote " << out_dir << "/{wdf.png,wdf.exr,profile.csv,wdf4d.png}\n";
+  return 0;
+}

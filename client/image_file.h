@@ -1,0 +1,26 @@
+// Writing images to files: EXR and TIFF keep the float channels as they are;
+// PNG is 16-bit, tone-mapped for viewing (linear images: scaled so the
+// brightest pixel, or `white`, maps to 1, then sRGB-encoded; display images:
+// quantised as they are). The format follows the file's extension.
+#pragma once
+
+#include <string>
+
+#include "fringe/image.h"
+#include "fringe/status.h"
+
+namespace fringe {
+
+struct WriteImageOptions {
+  double white = 0.0;  // PNG of a linear image: value shown as white (0: the maximum)
+};
+
+// Errors: INVALID_ARGUMENT for an unknown extension or an empty image;
+// INTERNAL (with the library's message) when the file cannot be written.
+Status WriteImageFile(const Image& image, const std::string& path,
+                      const WriteImageOptions& options = {});
+
+// Reads an image file's channels as floats (PNG 0..255 -> 0..1).
+StatusOr<Image> ReadImageFile(const std::string& path);
+
+}  // namespace fringe

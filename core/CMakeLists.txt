@@ -1,0 +1,37 @@
+# fringe::core — the physics library. Plain C++20: FFTW and Eigen only, no
+# gRPC, protobuf or image library (checked below and by tests/build).
+pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
+find_package(Eigen3 3.4 REQUIRED NO_MODULE)
+find_package(Threads REQUIRED)
+
+add_library(fringe_core STATIC
+  fringe/cie_tables.cc
+  fringe/colour.cc
+  fringe/disk_area.cc
+  fringe/fft.cc
+  fringe/field.cc
+  fringe/low_rank.cc
+  fringe/phase_space.cc
+  fringe/phase_space_picture.cc
+  fringe/profile.cc
+  fringe/sampling.cc
+  fringe/separable_wdf.cc
+  fringe/spectrum.cc
+  fringe/status.cc
+  fringe/transmittance.cc
+  fringe/wdf.cc
+)
+add_library(fringe::core ALIAS fringe_core)
+target_include_directories(fringe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fringe_core
+  PUBLIC Threads::Threads
+  PRIVATE PkgConfig::FFTW3 Eigen3::Eigen fringe_warnings)
+set_target_properties(fringe_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# Configure-time proof that nothing transport- or image-related reached the core.
+get_target_property(_core_links fringe_core LINK_LIBRARIES)
+foreach(_lib IN LISTS _core_links)
+  if(_lib MATCHES "grpc|protobuf|OpenImageIO|OIIO")
+    message(FATAL_ERROR "fringe::core must not link ${_lib}")
+  endif()
+endforeach()

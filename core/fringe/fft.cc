@@ -1,0 +1,81 @@
+#include "fringe/fft.h"
+
+#include <fftw3.h>
+
+#include <atomic>
+#include <cassert>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <tuple>
+
+namespace fringe {
+namespace {
+
+std::mutex& PlannerMutex() {
+  static std::mutex m;
+  return m;
+}
+
+std::atomic<FftEffort> g_effort{FftEffort::kMeasure};
+std::atomic<std::int64_t> g_plans_created{0};
+
+using Key = std::tuple<int, int, int>;  // nx, ny (0 for 1D), direction
+
+std::map<Key, std::unique_ptr<FftPlan>>& Cache() {
+  static auto* cache = new std::map<Key, std::unique_ptr<FftPlan>>();
+  return *cache;
+}
+
+const FftPlan& GetPlan(int nx, int ny, FftDirection dir) {
+  std::lock_guard<std::mutex> lock(PlannerMutex());
+  const Key key{nx, ny, static_cast<int>(dir)};
+  auto it = Cache().find(key);
+  if (it != Cache().end()) return *it->second;
+
+  const std::int64_t size = static_cast<std::int64_t>(nx) * (ny > 0 ? ny : 1);
+  // Scratch arrays for planning: FFTW_MEASURE overwrites them.
+  AlignedVector<Complex> a(static_cast<std::size_t>(size)), b(static_cast<std::size_t>(size));
+  auto* pa = reinterpret_cast<fftw_complex*>(a.data());
+  auto* pb = reinterpret_cast<fftw_complex*>(b.data());
+  const int sign = dir == FftDirection::kForward ? FFTW_FORWARD : FFTW_BACKWARD;
+  const unsigned flags = g_effort.load() == FftEffort::kMeasure ? FFTW_MEASURE : FFTW_ESTIMATE;
+  fftw_plan in_place, out_of_place;
+  if (ny == 0) {
+    in_place = fftw_plan_dft_1d(nx, pa, pa, sign, flags);
+    out_of_place = fftw_plan_dft_1d(nx, pa, pb, sign, flags);
+  } else {
+    in_place = fftw_plan_dft_2d(ny, nx, pa, pa, sign, flags);
+    out_of_place = fftw_plan_dft_2d(ny, nx, pa, pb, sign, flags);
+  }
+  assert(in_place != nullptr && out_of_place != nullptr);
+  g_plans_created += 2;
+  auto plan = std::make_unique<FftPlan>(in_place, out_of_place, size);
+  const FftPlan& ref = *plan;
+  Cache().emplace(key, std::move(plan));
+  return ref;
+}
+
+}  // namespace
+
+void SetFftPlanningEffort(FftEffort effort) { g_effort = effort; }
+
+const FftPlan& FftPlan::Get1D(int n, FftDirection dir) { return GetPlan(n, 0, dir); }
+const FftPlan& FftPlan::Get2D(int nx, int ny, FftDirection dir) { return GetPlan(nx, ny, dir); }
+
+void FftPlan::Execute(Complex* data) const {
+  auto* p = reinterpret_cast<fftw_complex*>(data);
+  assert(fftw_alignment_of(reinterpret_cast<double*>(data)) == 0);
+  fftw_execute_dft(static_cast<fftw_plan>(in_place_), p, p);
+}
+
+void FftPlan::Execute(const Complex* in, Complex* out) const {
+  // FFTW's out-of-place complex plans do not write their input.
+  auto* pi = reinterpret_cast<fftw_complex*>(const_cast<Complex*>(in));
+  auto* po = reinterpret_cast<fftw_complex*>(out);
+  fftw_execute_dft(static_cast<fftw_plan>(out_of_place_), pi, po);
+}
+
+std::int64_t FftPlansCreated() { return g_plans_created.load(); }
+
+}  // namespace fringe

@@ -1,0 +1,65 @@
+#include "fringe/sampling.h"
+
+#include <cmath>
+#include <string>
+
+#include "fringe/format.h"
+
+namespace fringe {
+namespace {
+
+bool Smooth(int n) {
+  for (int p : {2, 3, 5, 7}) {
+    while (n % p == 0) n /= p;
+  }
+  return n == 1;
+}
+
+Status CheckPositive(double v, const char* what) {
+  if (!std::isfinite(v) || v <= 0) {
+    return InvalidArgumentError(std::string(what) + " must be finite and > 0, got " + FormatNumber(v));
+  }
+  return OkStatus();
+}
+
+Status CheckSize(double n, int max_samples) {
+  if (!(n <= max_samples)) {
+    return ResourceExhaustedError("WDF grid needs " + FormatNumber(n) + " samples, limit " +
+                                  std::to_string(max_samples));
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+int NextFftSize(int n) {
+  if (n < 1) return 1;
+  while (!Smooth(n)) ++n;
+  return n;
+}
+
+StatusOr<Grid1D> ChooseWdfGrid(double half_width, double u_band, int max_samples, int guard) {
+  FRINGE_RETURN_IF_ERROR(CheckPositive(half_width, "support half-width"));
+  FRINGE_RETURN_IF_ERROR(CheckPositive(u_band, "frequency band"));
+  const double max_pitch = 1.0 / (4.0 * u_band);
+  const double cells = 2.0 * half_width / max_pitch + 2.0 * guard + 1;
+  FRINGE_RETURN_IF_ERROR(CheckSize(cells, max_samples));
+  const int n = NextFftSize(static_cast<int>(std::ceil(cells)));
+  FRINGE_RETURN_IF_ERROR(CheckSize(n, max_samples));
+  // Keep the pitch at its bound; the extra samples are padding.
+  return Grid1D::Centered(n, max_pitch);
+}
+
+StatusOr<Grid1D> ChoosePeriodicWdfGrid(double period, int periods, double u_band, int max_samples) {
+  FRINGE_RETURN_IF_ERROR(CheckPositive(period, "period"));
+  FRINGE_RETURN_IF_ERROR(CheckPositive(u_band, "frequency band"));
+  if (periods < 1) return InvalidArgumentError("periods must be >= 1, got " + std::to_string(periods));
+  const double extent = period * periods;
+  const double min_n = extent * 4.0 * u_band;
+  FRINGE_RETURN_IF_ERROR(CheckSize(min_n, max_samples));
+  const int n = NextFftSize(static_cast<int>(std::ceil(min_n)));
+  FRINGE_RETURN_IF_ERROR(CheckSize(n, max_samples));
+  return Grid1D::Centered(n, extent / n);
+}
+
+}  // namespace fringe

@@ -1,0 +1,226 @@
+#include "fringe/wdf.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "fringe/fft.h"
+#include "fringe/parallel.h"
+
+namespace fringe {
+namespace {
+
+// Largest lag |m| whose two samples n+m and n-m both lie on the grid (zero
+// boundary); symmetric windows -L..L fit in size bins.
+int MaxLag(int n, int size) { return std::min({n, size - 1 - n, (size - 1) / 2}); }
+
+// Lags [first, last] used for sample n: the symmetric on-grid window (zero
+// boundary), or one full period -size/2 .. size - size/2 - 1 (periodic).
+struct LagRange {
+  int first, last;
+};
+LagRange LagsFor(int n, int size, WdfBoundary boundary) {
+  if (boundary == WdfBoundary::kPeriodic) return {-(size / 2), size - size / 2 - 1};
+  const int l = MaxLag(n, size);
+  return {-l, l};
+}
+
+int Wrap(int i, int n) {
+  i %= n;
+  return i < 0 ? i + n : i;
+}
+
+// The lag product f[n+m] g*[n-m] for m = -L..L, written to bin m mod size.
+// Bins outside the window are zeroed.
+void FillKernel(const Complex* f, const Complex* g, int n, int size, WdfBoundary boundary,
+                Complex* bins) {
+  std::fill(bins, bins + size, Complex(0));
+  const LagRange lags = LagsFor(n, size, boundary);
+  for (int m = lags.first; m <= lags.last; ++m) {
+    const int a = Wrap(n + m, size), b = Wrap(n - m, size);
+    bins[Wrap(m, size)] = f[a] * std::conj(g[b]);
+  }
+}
+
+// FFT bin holding centred frequency index k.
+inline int BinOf(int k, int size) { return Wrap(k - size / 2, size); }
+
+// Kernels of rows na and nb (nb < 0: none) of f, zero boundary, packed as
+// K_na + i K_nb, using K[-m] = conj(K[m]). The hot loop of Wdf().
+void FillPackedZero(const Complex* f, int size, int na, int nb, Complex* bins) {
+  const int la = MaxLag(na, size);
+  const int lb = nb < 0 ? -1 : MaxLag(nb, size);
+  const int lo = std::min(la, lb), hi = std::max(la, lb);
+  const Complex i1(0, 1);
+  bins[0] = std::norm(f[na]) + (nb < 0 ? Complex(0) : i1 * std::norm(f[nb]));
+  int m = 1;
+  for (; m <= lo; ++m) {
+    const Complex a = f[na + m] * std::conj(f[na - m]);
+    const Complex b = f[nb + m] * std::conj(f[nb - m]);
+    bins[m] = Complex(a.real() - b.imag(), a.imag() + b.real());
+    bins[size - m] = Complex(a.real() + b.imag(), b.real() - a.imag());
+  }
+  for (; m <= hi; ++m) {  // only the row with the longer window remains
+    if (la >= m) {
+      const Complex a = f[na + m] * std::conj(f[na - m]);
+      bins[m] = a;
+      bins[size - m] = std::conj(a);
+    } else {
+      const Complex b = i1 * (f[nb + m] * std::conj(f[nb - m]));
+      bins[m] = b;
+      bins[size - m] = Complex(-b.real(), b.imag());  // i * conj(b / i)
+    }
+  }
+  std::fill(bins + m, bins + (size - m + 1), Complex(0));
+}
+
+// Writes scale * Re or Im of an FFT output to a row in centred order
+// (row[k] = bin (k - size/2) mod size).
+void UnpackCentred(const Complex* spectrum, int size, double scale, bool imag, double* row) {
+  const int h = size / 2;
+  for (int k = 0; k < size; ++k) {
+    const int bin = k < h ? k + (size - h) : k - h;
+    row[k] = scale * (imag ? spectrum[bin].imag() : spectrum[bin].real());
+  }
+}
+
+}  // namespace
+
+Grid1D WdfFrequencyGrid(const Grid1D& x) {
+  return Grid1D::Centered(x.n, 1.0 / (2.0 * x.n * x.pitch));
+}
+
+PhaseSpace2D Wdf(const Field1D& f, const WdfOptions& options) {
+  PhaseSpace2D w;
+  Wdf(f, &w, options);
+  return w;
+}
+
+void Wdf(const Field1D& f, PhaseSpace2D* out, const WdfOptions& options) {
+  const int size = f.grid.n;
+  out->x = f.grid;
+  out->u = WdfFrequencyGrid(f.grid);
+  out->values.resize(static_cast<std::size_t>(size) * size);  // every entry is written below
+  PhaseSpace2D& w = *out;
+  if (size == 0) return;
+  const FftPlan& plan = FftPlan::Get1D(size, FftDirection::kForward);
+  const double scale = 2.0 * f.grid.pitch;
+  const int pairs = (size + 1) / 2;
+  const Complex* fs = f.values.data();
+
+  ParallelFor(pairs, options.threads, [&](int begin, int end) {
+    AlignedVector<Complex> bins(static_cast<std::size_t>(size));
+    for (int p = begin; p < end; ++p) {
+      const int na = 2 * p, nb = 2 * p + 1;
+      // Each row's lag kernel is Hermitian, so its DFT is real: row nb rides
+      // in the imaginary part of row na's FFT.
+      if (options.boundary == WdfBoundary::kZero) {
+        FillPackedZero(fs, size, na, nb < size ? nb : -1, bins.data());
+      } else {
+        FillKernel(fs, fs, na, size, options.boundary, bins.data());
+        if (nb < size) {
+          AlignedVector<Complex> kb(static_cast<std::size_t>(size));
+          FillKernel(fs, fs, nb, size, options.boundary, kb.data());
+          for (int i = 0; i < size; ++i) bins[static_cast<std::size_t>(i)] += Complex(0, 1) * kb[static_cast<std::size_t>(i)];
+        }
+      }
+      plan.Execute(bins.data());
+      UnpackCentred(bins.data(), size, scale, false, &w.at(na, 0));
+      if (nb < size) UnpackCentred(bins.data(), size, scale, true, &w.at(nb, 0));
+    }
+  });
+}
+
+StatusOr<CrossPhaseSpace2D> CrossWdf(const Field1D& f, const Field1D& g, const WdfOptions& options) {
+  if (!(f.grid == g.grid)) {
+    return InvalidArgumentError("cross-WDF needs both fields on one grid, got n=" +
+                                std::to_string(f.grid.n) + " and n=" + std::to_string(g.grid.n));
+  }
+  const int size = f.grid.n;
+  CrossPhaseSpace2D w(f.grid, WdfFrequencyGrid(f.grid));
+  if (size == 0) return w;
+  const FftPlan& plan = FftPlan::Get1D(size, FftDirection::kForward);
+  const double scale = 2.0 * f.grid.pitch;
+  const Complex* fs = f.values.data();
+  const Complex* gs = g.values.data();
+  ParallelFor(size, options.threads, [&](int begin, int end) {
+    AlignedVector<Complex> k(static_cast<std::size_t>(size));
+    for (int n = begin; n < end; ++n) {
+      FillKernel(fs, gs, n, size, options.boundary, k.data());
+      plan.Execute(k.data());
+      for (int j = 0; j < size; ++j) w.at(n, j) = scale * k[static_cast<std::size_t>(BinOf(j, size))];
+    }
+  });
+  return w;
+}
+
+StatusOr<PhaseSpace4D> Wdf4D(const Field2D& t, std::int64_t max_bytes, const WdfOptions& options) {
+  const Grid2D freq{WdfFrequencyGrid(t.grid.x), WdfFrequencyGrid(t.grid.y)};
+  const std::int64_t bytes = PhaseSpace4D::BytesFor(t.grid, freq);
+  if (bytes > max_bytes) {
+    return ResourceExhaustedError("4D WDF of " + std::to_string(t.grid.x.n) + "x" +
+                                  std::to_string(t.grid.y.n) + " samples needs " +
+                                  std::to_string(bytes) + " bytes, limit " +
+                                  std::to_string(max_bytes) +
+                                  "; use the separable or low-rank path");
+  }
+  PhaseSpace4D w(t.grid, freq);
+  const int nx = t.grid.x.n, ny = t.grid.y.n;
+  const std::int64_t cells = t.grid.size();
+  if (cells == 0) return w;
+  const FftPlan& plan = FftPlan::Get2D(nx, ny, FftDirection::kForward);
+  const double scale = 4.0 * t.grid.x.pitch * t.grid.y.pitch;
+  const int pairs = static_cast<int>((cells + 1) / 2);
+
+  // 2D lag kernel t[x+m] t*[x-m] for one spatial sample.
+  auto fill = [&](int cell, Complex* bins) {
+    const int ix = cell % nx, iy = cell / nx;
+    std::fill(bins, bins + cells, Complex(0));
+    const LagRange lx = LagsFor(ix, nx, options.boundary), ly = LagsFor(iy, ny, options.boundary);
+    for (int my = ly.first; my <= ly.last; ++my) {
+      const int ya = Wrap(iy + my, ny), yb = Wrap(iy - my, ny), row = Wrap(my, ny) * nx;
+      for (int mx = lx.first; mx <= lx.last; ++mx) {
+        bins[row + Wrap(mx, nx)] = t.at(Wrap(ix + mx, nx), ya) * std::conj(t.at(Wrap(ix - mx, nx), yb));
+      }
+    }
+  };
+  auto unpack = [&](int cell, const Complex* spectrum, bool imag) {
+    const int ix = cell % nx, iy = cell / nx;
+    for (int kv = 0; kv < ny; ++kv) {
+      const int brow = BinOf(kv, ny) * nx;
+      for (int ku = 0; ku < nx; ++ku) {
+        const Complex z = spectrum[brow + BinOf(ku, nx)];
+        w.at(ix, iy, ku, kv) = scale * (imag ? z.imag() : z.real());
+      }
+    }
+  };
+  ParallelFor(pairs, options.threads, [&](int begin, int end) {
+    AlignedVector<Complex> ka(static_cast<std::size_t>(cells)), kb(static_cast<std::size_t>(cells));
+    for (int p = begin; p < end; ++p) {
+      const int ca = 2 * p, cb = 2 * p + 1;
+      fill(ca, ka.data());
+      if (cb < cells) {
+        fill(cb, kb.data());
+        for (std::int64_t i = 0; i < cells; ++i) ka[static_cast<std::size_t>(i)] += Complex(0, 1) * kb[static_cast<std::size_t>(i)];
+      }
+      plan.Execute(ka.data());
+      unpack(ca, ka.data(), false);
+      if (cb < cells) unpack(cb, ka.data(), true);
+    }
+  });
+  return w;
+}
+
+double HalfBandEnergyOutside(const Field1D& f) {
+  const AngularSpectrum1D s = SpectrumOf(f, 2);
+  const double limit = 1.0 / (4.0 * f.grid.pitch);
+  double total = 0, outside = 0;
+  for (int k = 0; k < s.grid.n; ++k) {
+    const double e = std::norm(s[k]);
+    total += e;
+    if (std::abs(s.grid.at(k)) >= limit * (1 - 1e-12)) outside += e;
+  }
+  return total > 0 ? outside / total : 0.0;
+}
+
+}  // namespace fringe

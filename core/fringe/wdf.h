@@ -1,0 +1,60 @@
+// The discrete Wigner Distribution Function (paper Eq 1) and cross-WDF.
+//
+//   W_fg(x, u) = integral f(x + s/2) g*(x - s/2) exp(-i 2 pi s u) ds
+//
+// discretised with lag s = 2 m dx:
+//
+//   W[n, k] = 2 dx sum_m f[n+m] g*[n-m] exp(-i 2 pi m (k - N/2) / N)
+//
+// The lag steps by two samples, so the frequency axis covers only
+// u in [-1/(4 dx), 1/(4 dx)) with step 1/(2 N dx): half the Nyquist band of f.
+// The marginals hold to round-off exactly when f is band-limited to that half
+// band (sampled twice as finely as its band needs); otherwise the frequency
+// marginal is the folded spectrum |T(u)|^2 + |T(u + 1/(2 dx))|^2.
+// HalfBandEnergyOutside() measures how far a field is from that condition.
+#pragma once
+
+#include <cstdint>
+
+#include "fringe/field.h"
+#include "fringe/phase_space.h"
+#include "fringe/status.h"
+
+namespace fringe {
+
+enum class WdfBoundary {
+  kZero,      // the field is zero outside its grid (apertures)
+  kPeriodic,  // the field repeats with the grid's extent (unbounded gratings)
+};
+
+struct WdfOptions {
+  WdfBoundary boundary = WdfBoundary::kZero;  // what lies beyond the grid
+  int threads = 1;  // worker threads over rows; <= 0: all hardware threads
+};
+
+// The WDF's frequency grid for a signal on x: x.n samples of pitch
+// 1 / (2 x.n x.pitch), centred (sample n/2 at u = 0).
+Grid1D WdfFrequencyGrid(const Grid1D& x);
+
+// The auto-WDF of f on (f.grid, WdfFrequencyGrid(f.grid)). Real by
+// construction: two rows share each complex FFT.
+PhaseSpace2D Wdf(const Field1D& f, const WdfOptions& options = {});
+// The same, written into *out, reusing its storage when it already has the
+// right size (for repeated transforms: no allocation, no page faults).
+void Wdf(const Field1D& f, PhaseSpace2D* out, const WdfOptions& options = {});
+
+// The cross-WDF W_fg. W_gf = conj(W_fg) and W_ff = Wdf(f).
+// Error: INVALID_ARGUMENT if the grids differ.
+StatusOr<CrossPhaseSpace2D> CrossWdf(const Field1D& f, const Field1D& g,
+                                     const WdfOptions& options = {});
+
+// The 4D WDF of a 2D transmittance on (t.grid, frequency grids of each axis).
+// Error: RESOURCE_EXHAUSTED if it needs more than max_bytes.
+StatusOr<PhaseSpace4D> Wdf4D(const Field2D& t, std::int64_t max_bytes,
+                             const WdfOptions& options = {});
+
+// Fraction of the field's spectral energy at |u| >= 1/(4 pitch), the part the
+// WDF's frequency axis folds back (0 = alias-free, to round-off).
+double HalfBandEnergyOutside(const Field1D& f);
+
+}  // namespace fringe

@@ -1,0 +1,14 @@
+# fringe::proto — the fringe.v1 messages and gRPC stubs, built once and linked
+# by the server and the client.
+find_package(Protobuf REQUIRED)
+find_package(gRPC CONFIG REQUIRED)
+
+add_library(fringe_proto STATIC fringe/v1/fringe.proto)
+add_library(fringe::proto ALIAS fringe_proto)
+target_link_libraries(fringe_proto PUBLIC protobuf::libprotobuf gRPC::grpc++)
+# Generated code includes paths relative to the binary dir.
+target_include_directories(fringe_proto PUBLIC ${CMAKE_CURRENT_BINARY_DIR})
+protobuf_generate(TARGET fringe_proto IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR})
+protobuf_generate(TARGET fringe_proto LANGUAGE grpc IMPORT_DIRS ${CMAKE_CURRENT_SOURCE_DIR}
+                  GENERATE_EXTENSIONS .grpc.pb.h .grpc.pb.cc
+                  PLUGIN "protoc-gen-grpc=$<TARGET_FILE:gRPC::grpc_cpp_plugin>")

@@ -1,0 +1,17 @@
+# Runs fringe-demo and checks that every output exists and is not empty.
+# -DDEMO=<fringe-demo> -DOUT=<folder>
+file(REMOVE_RECURSE "${OUT}")
+execute_process(COMMAND "${DEMO}" --out "${OUT}" RESULT_VARIABLE rc OUTPUT_VARIABLE out ERROR_VARIABLE err)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "fringe-demo failed (${rc}): ${out}${err}")
+endif()
+foreach(f wdf.png wdf.exr profile.csv wdf4d.png)
+  if(NOT EXISTS "${OUT}/${f}")
+    message(FATAL_ERROR "fringe-demo did not write ${f}")
+  endif()
+  file(SIZE "${OUT}/${f}" size)
+  if(size LESS 100)
+    message(FATAL_ERROR "${f} is only ${size} bytes")
+  endif()
+endforeach()
+message(STATUS "${out}")
