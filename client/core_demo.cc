@@ -19,7 +19,9 @@
 
 namespace {
 
-double Sinc(double x) { return x == 0 ? 1.0 : std::sin(std::numbers::pi * x) / (std::numbers::pi * x); }
+double Sinc(double x) {
+  return x == 0 ? 1.0 : std::sin(std::numbers::pi * x) / (std::numbers::pi * x);
+}
 
 int Fail(const fringe::Status& s) {
   std::cerr << "fringe-demo: " << s << "\n";
@@ -34,7 +36,8 @@ int main(int argc, char** argv) {
   double width = 20e-6, separation = 100e-6, wavelength = 550e-9, max_angle = 0.3;
   app.add_option("-o,--out", out_dir, "output folder")->capture_default_str();
   app.add_option("--width", width, "slit width (m)")->capture_default_str();
-  app.add_option("--separation", separation, "slit separation, centre to centre (m)")->capture_default_str();
+  app.add_option("--separation", separation, "slit separation, centre to centre (m)")
+      ->capture_default_str();
   app.add_option("--wavelength", wavelength, "wavelength (m)")->capture_default_str();
   app.add_option("--max-angle", max_angle, "largest angle to resolve (rad)")->capture_default_str();
   CLI11_PARSE(app, argc, argv);
@@ -52,12 +55,14 @@ int main(int argc, char** argv) {
 
   // gamma 0.5 lifts the faint diffraction side lobes into view.
   const fringe::PictureOptions picture{.gamma = 0.5, .zoom = 2};
-  if (auto s = fringe::WriteImageFile(fringe::PhaseSpacePicture(w, picture), out_dir + "/wdf.png"); !s.ok()) {
+  if (auto s = fringe::WriteImageFile(fringe::PhaseSpacePicture(w, picture), out_dir + "/wdf.png");
+      !s.ok()) {
     return Fail(s);
   }
   fringe::Image raw(w.x.n, w.u.n, {"W"}, fringe::ImageEncoding::kLinear);
   for (int ku = 0; ku < w.u.n; ++ku)
-    for (int ix = 0; ix < w.x.n; ++ix) raw.at(ix, w.u.n - 1 - ku, 0) = static_cast<float>(w.at(ix, ku));
+    for (int ix = 0; ix < w.x.n; ++ix)
+      raw.at(ix, w.u.n - 1 - ku, 0) = static_cast<float>(w.at(ix, ku));
   if (auto s = fringe::WriteImageFile(raw, out_dir + "/wdf.exr"); !s.ok()) return Fail(s);
 
   // Far field: I(theta) ~ |T(u)|^2 at u = sin(theta)/lambda, the WDF's
@@ -70,10 +75,11 @@ int main(int argc, char** argv) {
   for (int k = 0; k < w.u.n; ++k) {
     const double u = w.u.at(k);
     if (std::abs(u) > u_band) continue;
-    const double exact = std::pow(2 * width * Sinc(width * u) * std::cos(std::numbers::pi * separation * u), 2);
+    const double exact =
+        std::pow(2 * width * Sinc(width * u) * std::cos(std::numbers::pi * separation * u), 2);
     max_dev = std::max(max_dev, std::abs(marginal[static_cast<std::size_t>(k)] - exact) / peak);
-    csv << std::asin(wavelength * u) << "," << u << "," << marginal[static_cast<std::size_t>(k)] / peak
-        << "," << exact / peak << "\n";
+    csv << std::asin(wavelength * u) << "," << u << ","
+        << marginal[static_cast<std::size_t>(k)] / peak << "," << exact / peak << "\n";
   }
 
   // 4D: a 12 um circular aperture on a 16 x 16 grid, tiled (u, v) per (x, y).
@@ -84,7 +90,8 @@ int main(int argc, char** argv) {
   auto w4 = fringe::Wdf4D(t2, 64 << 20);
   if (!w4.ok()) return Fail(w4.status());
   const fringe::PictureOptions tiles{.zoom = 2, .per_tile = true};
-  if (auto s = fringe::WriteImageFile(fringe::PhaseSpaceTiles(*w4, tiles), out_dir + "/wdf4d.png"); !s.ok()) {
+  if (auto s = fringe::WriteImageFile(fringe::PhaseSpaceTiles(*w4, tiles), out_dir + "/wdf4d.png");
+      !s.ok()) {
     return Fail(s);
   }
 
@@ -92,7 +99,8 @@ int main(int argc, char** argv) {
             << " um, lambda " << wavelength * 1e9 << " nm\n"
             << "WDF grid: " << grid->n << " samples, pitch " << grid->pitch * 1e6 << " um, |u| < "
             << 1 / (4 * grid->pitch) << " /m (" << max_angle << " rad)\n"
-            << "spectral energy beyond the WDF band (aliasing): " << fringe::HalfBandEnergyOutside(field) << "\n"
+            << "spectral energy beyond the WDF band (aliasing): "
+            << fringe::HalfBandEnergyOutside(field) << "\n"
             << "far field from the WDF vs closed form: max deviation " << max_dev
             << " of the peak (pixel-averaged sampling and finite band)\n"
             << "wrote " << out_dir << "/{wdf.png,wdf.exr,profile.csv,wdf4d.png}\n";

@@ -14,7 +14,8 @@ namespace {
 
 std::string Extension(const std::string& path) {
   std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(), [](unsigned char c) { return std::tolower(c); });
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
   return ext;
 }
 
@@ -39,7 +40,8 @@ std::vector<std::uint16_t> ToneMap(const Image& image, const WriteImageOptions& 
 
 }  // namespace
 
-Status WriteImageFile(const Image& image, const std::string& path, const WriteImageOptions& options) {
+Status WriteImageFile(const Image& image, const std::string& path,
+                      const WriteImageOptions& options) {
   if (image.width <= 0 || image.height <= 0 || image.channels.empty()) {
     return InvalidArgumentError("cannot write an empty image to " + path);
   }

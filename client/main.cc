@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
     return app.exit(e) == 0 ? 0 : 2;
   }
   std::cout << app.help();
-  std::cerr << "fringe: no server commands yet; see README.md (fringe-demo runs the core locally)\n";
+  std::cerr
+      << "fringe: no server commands yet; see README.md (fringe-demo runs the core locally)\n";
   return 2;
 }

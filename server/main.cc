@@ -11,7 +11,8 @@ int main(int argc, char** argv) {
   CLI::App app{"fringe-server: diffraction rendering over gRPC"};
   app.set_version_flag("--version", std::string(FRINGE_VERSION));
   std::string listen = "127.0.0.1:50051";
-  app.add_option("--listen", listen, "address to listen on (loopback by default)")->capture_default_str();
+  app.add_option("--listen", listen, "address to listen on (loopback by default)")
+      ->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {

@@ -22,14 +22,17 @@ struct AlignedAllocator {
   AlignedAllocator(const AlignedAllocator<U>&) {}  // NOLINT: rebind
 
   T* allocate(std::size_t n) {
-    std::size_t bytes = (n * sizeof(T) + kSampleAlignment - 1) / kSampleAlignment * kSampleAlignment;
+    std::size_t bytes =
+        (n * sizeof(T) + kSampleAlignment - 1) / kSampleAlignment * kSampleAlignment;
     void* p = std::aligned_alloc(kSampleAlignment, bytes == 0 ? kSampleAlignment : bytes);
     if (p == nullptr) throw std::bad_alloc();
     return static_cast<T*>(p);
   }
   void deallocate(T* p, std::size_t) { std::free(p); }
   template <typename U>
-  bool operator==(const AlignedAllocator<U>&) const { return true; }
+  bool operator==(const AlignedAllocator<U>&) const {
+    return true;
+  }
 };
 
 template <typename T>

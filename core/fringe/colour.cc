@@ -32,8 +32,9 @@ XYZ CmfAt(double wavelength) {
 double DaylightPower(double cct, double wavelength) {
   // CIE 15:2004 section 3.1: chromaticity of daylight, then M1, M2.
   const double t = cct;
-  const double xd = t <= 7000 ? 0.244063 + 0.09911e3 / t + 2.9678e6 / (t * t) - 4.6070e9 / (t * t * t)
-                              : 0.237040 + 0.24748e3 / t + 1.9018e6 / (t * t) - 2.0064e9 / (t * t * t);
+  const double xd = t <= 7000
+                        ? 0.244063 + 0.09911e3 / t + 2.9678e6 / (t * t) - 4.6070e9 / (t * t * t)
+                        : 0.237040 + 0.24748e3 / t + 1.9018e6 / (t * t) - 2.0064e9 / (t * t * t);
   const double yd = -3.000 * xd * xd + 2.870 * xd - 0.275;
   const double m = 0.0241 + 0.2562 * xd - 0.7341 * yd;
   const double m1 = Round3((-1.3515 - 1.7703 * xd + 5.9114 * yd) / m);
@@ -48,7 +49,9 @@ double DaylightPower(double cct, double wavelength) {
 
 double BlackbodyPower(double temperature, double wavelength) {
   constexpr double c2 = 1.438776877e-2;  // hc/k, m K
-  auto planck = [&](double l) { return 1.0 / (std::pow(l, 5) * std::expm1(c2 / (l * temperature))); };
+  auto planck = [&](double l) {
+    return 1.0 / (std::pow(l, 5) * std::expm1(c2 / (l * temperature)));
+  };
   return 100.0 * planck(wavelength) / planck(560e-9);
 }
 
@@ -82,8 +85,7 @@ LinearRGB LinearSrgbFromXyz(const XYZ& c) {
 }
 
 XYZ XyzFromLinearSrgb(const LinearRGB& c) {
-  return XYZ{0.4124 * c.r + 0.3576 * c.g + 0.1805 * c.b,
-             0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b,
+  return XYZ{0.4124 * c.r + 0.3576 * c.g + 0.1805 * c.b, 0.2126 * c.r + 0.7152 * c.g + 0.0722 * c.b,
              0.0193 * c.r + 0.1192 * c.g + 0.9505 * c.b};
 }
 

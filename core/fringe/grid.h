@@ -22,14 +22,10 @@ struct Grid1D {
   }
 
   // n samples with sample n/2 at coordinate 0 (the FFT-friendly centring).
-  static Grid1D Centered(int n, double pitch) {
-    return Grid1D{n, pitch, -(n / 2) * pitch};
-  }
+  static Grid1D Centered(int n, double pitch) { return Grid1D{n, pitch, -(n / 2) * pitch}; }
   // n samples with the grid's midpoint at 0: x_i = (i - (n-1)/2) * pitch (the
   // sensor's convention).
-  static Grid1D Symmetric(int n, double pitch) {
-    return Grid1D{n, pitch, -0.5 * (n - 1) * pitch};
-  }
+  static Grid1D Symmetric(int n, double pitch) { return Grid1D{n, pitch, -0.5 * (n - 1) * pitch}; }
 
   friend bool operator==(const Grid1D&, const Grid1D&) = default;
 };

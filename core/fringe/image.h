@@ -23,8 +23,11 @@ struct Image {
 
   Image() = default;
   Image(int w, int h, std::vector<std::string> names, ImageEncoding enc)
-      : width(w), height(h), channels(std::move(names)),
-        pixels(static_cast<std::size_t>(w) * h * channels.size(), 0.0f), encoding(enc) {}
+      : width(w),
+        height(h),
+        channels(std::move(names)),
+        pixels(static_cast<std::size_t>(w) * h * channels.size(), 0.0f),
+        encoding(enc) {}
   int channel_count() const { return static_cast<int>(channels.size()); }
   float& at(int x, int y, int c) {
     return pixels[(static_cast<std::size_t>(y) * width + x) * channels.size() + c];

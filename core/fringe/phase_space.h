@@ -39,7 +39,9 @@ struct CrossPhaseSpace2D {
   CrossPhaseSpace2D(Grid1D gx, Grid1D gu)
       : x(gx), u(gu), values(static_cast<std::size_t>(gx.n) * gu.n) {}
   Complex& at(int ix, int ku) { return values[static_cast<std::size_t>(ix) * u.n + ku]; }
-  const Complex& at(int ix, int ku) const { return values[static_cast<std::size_t>(ix) * u.n + ku]; }
+  const Complex& at(int ix, int ku) const {
+    return values[static_cast<std::size_t>(ix) * u.n + ku];
+  }
 };
 
 // A real function on (x, y, u, v). Index: ((iy * nx + ix) * v.n + kv) * u.n + ku,

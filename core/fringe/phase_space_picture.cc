@@ -9,16 +9,16 @@ namespace {
 
 // ColorBrewer RdBu (11 classes), from +1 (index 0) to -1 (index 10).
 constexpr std::array<std::array<int, 3>, 11> kRdBu = {{{103, 0, 31},
-                                                        {178, 24, 43},
-                                                        {214, 96, 77},
-                                                        {244, 165, 130},
-                                                        {253, 219, 199},
-                                                        {247, 247, 247},
-                                                        {209, 229, 240},
-                                                        {146, 197, 222},
-                                                        {67, 147, 195},
-                                                        {33, 102, 172},
-                                                        {5, 48, 97}}};
+                                                       {178, 24, 43},
+                                                       {214, 96, 77},
+                                                       {244, 165, 130},
+                                                       {253, 219, 199},
+                                                       {247, 247, 247},
+                                                       {209, 229, 240},
+                                                       {146, 197, 222},
+                                                       {67, 147, 195},
+                                                       {33, 102, 172},
+                                                       {5, 48, 97}}};
 
 }  // namespace
 
@@ -68,7 +68,8 @@ Image PhaseSpacePicture(const PhaseSpace2D& w, const PictureOptions& options) {
   Image img(w.x.n * z, w.u.n * z, {"R", "G", "B"}, ImageEncoding::kDisplay);
   for (int ku = 0; ku < w.u.n; ++ku) {
     const int row = (w.u.n - 1 - ku) * z;  // u up
-    for (int ix = 0; ix < w.x.n; ++ix) Fill(img, ix * z, row, z, Shade(w.at(ix, ku), scale, options.gamma));
+    for (int ix = 0; ix < w.x.n; ++ix)
+      Fill(img, ix * z, row, z, Shade(w.at(ix, ku), scale, options.gamma));
   }
   return img;
 }

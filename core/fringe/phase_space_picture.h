@@ -16,10 +16,10 @@ struct DisplayRGB {
 DisplayRGB DivergingColour(double v);
 
 struct PictureOptions {
-  double scale = 0.0;   // |W| shown at the ends of the map (0: the maximum |W|)
-  double gamma = 1.0;   // shown value sign(w) |w / scale|^gamma (< 1 lifts faint detail)
-  int zoom = 1;         // each sample drawn as zoom x zoom pixels
-  bool per_tile = true; // 4D: normalise each (u, v) tile to its own maximum (paper Fig 7)
+  double scale = 0.0;    // |W| shown at the ends of the map (0: the maximum |W|)
+  double gamma = 1.0;    // shown value sign(w) |w / scale|^gamma (< 1 lifts faint detail)
+  int zoom = 1;          // each sample drawn as zoom x zoom pixels
+  bool per_tile = true;  // 4D: normalise each (u, v) tile to its own maximum (paper Fig 7)
 };
 
 // W(x, u) with x to the right and u upwards.

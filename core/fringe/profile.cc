@@ -58,7 +58,8 @@ class CellsProfile final : public Profile1D {
   }
   void Breakpoints(double lo, double hi, std::vector<double>* out) const override {
     const double edge0 = cells_.origin - 0.5 * cells_.pitch;
-    const auto first = static_cast<std::int64_t>(std::max(0.0, std::floor((lo - edge0) / cells_.pitch)));
+    const auto first =
+        static_cast<std::int64_t>(std::max(0.0, std::floor((lo - edge0) / cells_.pitch)));
     for (std::int64_t e = first; e <= cells_.n; ++e) {
       const double x = edge0 + static_cast<double>(e) * cells_.pitch;
       if (x >= hi) break;
@@ -146,16 +147,23 @@ class PhaseGratingProfile final : public PeriodicProfile {
 
  private:
   double PeakPhase(double wavelength) const {
-    if (g_.relief_depth > 0) return kTwoPi * (g_.refractive_index - 1.0) * g_.relief_depth / wavelength;
+    if (g_.relief_depth > 0)
+      return kTwoPi * (g_.refractive_index - 1.0) * g_.relief_depth / wavelength;
     return g_.phase_depth * g_.design_wavelength / wavelength;
   }
   Complex Shape(double xi, double wavelength) const override {
     const double phi_max = PeakPhase(wavelength);
     double phi = 0;
     switch (g_.profile) {
-      case PhaseProfile::kBinary: phi = InBinaryOpen(xi, g_.duty_cycle) ? phi_max : 0.0; break;
-      case PhaseProfile::kSinusoidal: phi = 0.5 * phi_max * std::cos(kTwoPi * xi); break;
-      case PhaseProfile::kBlazed: phi = phi_max * xi; break;
+      case PhaseProfile::kBinary:
+        phi = InBinaryOpen(xi, g_.duty_cycle) ? phi_max : 0.0;
+        break;
+      case PhaseProfile::kSinusoidal:
+        phi = 0.5 * phi_max * std::cos(kTwoPi * xi);
+        break;
+      case PhaseProfile::kBlazed:
+        phi = phi_max * xi;
+        break;
     }
     return std::polar(1.0, phi);
   }

@@ -44,8 +44,7 @@ std::unique_ptr<Profile1D> MakeCellsProfile(Grid1D cells, std::vector<Complex> v
 // Periodic gratings, optionally windowed to |x| <= window_half_width.
 std::unique_ptr<Profile1D> MakeAmplitudeGratingProfile(const AmplitudeGrating& g,
                                                        double window_half_width);
-std::unique_ptr<Profile1D> MakePhaseGratingProfile(const PhaseGrating& g,
-                                                   double window_half_width);
+std::unique_ptr<Profile1D> MakePhaseGratingProfile(const PhaseGrating& g, double window_half_width);
 
 // Cell averages of t over grid's cells at wavelength lambda.
 Field1D SampleProfile(const Profile1D& profile, const Grid1D& grid, double wavelength);

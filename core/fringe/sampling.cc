@@ -17,7 +17,8 @@ bool Smooth(int n) {
 
 Status CheckPositive(double v, const char* what) {
   if (!std::isfinite(v) || v <= 0) {
-    return InvalidArgumentError(std::string(what) + " must be finite and > 0, got " + FormatNumber(v));
+    return InvalidArgumentError(std::string(what) + " must be finite and > 0, got " +
+                                FormatNumber(v));
   }
   return OkStatus();
 }
@@ -53,7 +54,8 @@ StatusOr<Grid1D> ChooseWdfGrid(double half_width, double u_band, int max_samples
 StatusOr<Grid1D> ChoosePeriodicWdfGrid(double period, int periods, double u_band, int max_samples) {
   FRINGE_RETURN_IF_ERROR(CheckPositive(period, "period"));
   FRINGE_RETURN_IF_ERROR(CheckPositive(u_band, "frequency band"));
-  if (periods < 1) return InvalidArgumentError("periods must be >= 1, got " + std::to_string(periods));
+  if (periods < 1)
+    return InvalidArgumentError("periods must be >= 1, got " + std::to_string(periods));
   const double extent = period * periods;
   const double min_n = extent * 4.0 * u_band;
   FRINGE_RETURN_IF_ERROR(CheckSize(min_n, max_samples));

@@ -45,7 +45,7 @@ struct Point2 {
 
 // Circular pinholes of one diameter (Young's experiment: two centres).
 struct Pinholes {
-  double diameter = 0;         // m
+  double diameter = 0;          // m
   std::vector<Point2> centers;  // m; the holes must not overlap
 };
 
@@ -70,13 +70,13 @@ struct AmplitudeGrating {
 struct PhaseGrating {
   double period = 0;  // m
   PhaseProfile profile = PhaseProfile::kBinary;
-  double relief_depth = 0;        // m
-  double refractive_index = 1.5;  // of the relief material
-  double phase_depth = 0;         // rad, at design_wavelength
+  double relief_depth = 0;            // m
+  double refractive_index = 1.5;      // of the relief material
+  double phase_depth = 0;             // rad, at design_wavelength
   double design_wavelength = 550e-9;  // m
-  double duty_cycle = 0.5;  // BINARY
-  double width = 0;         // m (0 = unbounded)
-  double height = 0;        // m (0 = unbounded)
+  double duty_cycle = 0.5;            // BINARY
+  double width = 0;                   // m (0 = unbounded)
+  double height = 0;                  // m (0 = unbounded)
   Orientation orientation = Orientation::kX;
 };
 
@@ -95,8 +95,8 @@ struct CodedAperture {
 // at the top (+y). amplitude in [0, 1] (empty: all 1); phase in [0, 1] of a
 // full turn (empty: all 0), i.e. PNG 0..255 -> 0..2 pi.
 struct ImageMask {
-  int width = 0;   // pixels
-  int height = 0;  // pixels
+  int width = 0;                 // pixels
+  int height = 0;                // pixels
   std::vector<float> amplitude;  // width * height, row-major from the top row
   std::vector<float> phase;      // same layout
   double pixel_pitch = 0;        // m

@@ -37,7 +37,8 @@ StatusOr<Spectrum> SampleRange(double min, double max, int count, const std::str
     return InvalidArgumentError(field + ".count must be 1..1024, got " + std::to_string(count));
   }
   if (max < min || (max == min && count > 1)) {
-    return InvalidArgumentError(field + ".max must be >= min (" + FormatNumber(min) + " m), got " + FormatNumber(max));
+    return InvalidArgumentError(field + ".max must be >= min (" + FormatNumber(min) + " m), got " +
+                                FormatNumber(max));
   }
   Spectrum s;
   const double step = (max - min) / count;
@@ -62,10 +63,12 @@ StatusOr<Spectrum> Make(const WavelengthList& d) {
   }
   std::vector<std::pair<double, double>> pairs;
   for (std::size_t i = 0; i < d.wavelengths.size(); ++i) {
-    FRINGE_RETURN_IF_ERROR(CheckWavelength(d.wavelengths[i], "spectrum.wavelengths[" + std::to_string(i) + "]"));
+    FRINGE_RETURN_IF_ERROR(
+        CheckWavelength(d.wavelengths[i], "spectrum.wavelengths[" + std::to_string(i) + "]"));
     const double w = d.weights.empty() ? 1.0 : d.weights[i];
     if (!std::isfinite(w) || w < 0) {
-      return InvalidArgumentError("spectrum.weights[" + std::to_string(i) + "] must be >= 0, got " + FormatNumber(w));
+      return InvalidArgumentError("spectrum.weights[" + std::to_string(i) + "] must be >= 0, got " +
+                                  FormatNumber(w));
     }
     pairs.emplace_back(d.wavelengths[i], w);
   }

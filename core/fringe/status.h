@@ -40,8 +40,7 @@ const char* StatusCodeName(StatusCode code);
 class [[nodiscard]] Status {
  public:
   Status() = default;  // OK
-  Status(StatusCode code, std::string message)
-      : code_(code), message_(std::move(message)) {}
+  Status(StatusCode code, std::string message) : code_(code), message_(std::move(message)) {}
 
   bool ok() const { return code_ == StatusCode::kOk; }
   StatusCode code() const { return code_; }
@@ -97,9 +96,9 @@ class [[nodiscard]] StatusOr {
 }  // namespace fringe
 
 // Returns from the enclosing function if `expr` (a Status) is not OK.
-#define FRINGE_RETURN_IF_ERROR(expr)          \
-  do {                                        \
-    ::fringe::Status fringe_status_ = (expr); \
+#define FRINGE_RETURN_IF_ERROR(expr)                 \
+  do {                                               \
+    ::fringe::Status fringe_status_ = (expr);        \
     if (!fringe_status_.ok()) return fringe_status_; \
   } while (0)
 

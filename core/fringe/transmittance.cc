@@ -22,6 +22,15 @@ Status RequireLength(double v, const std::string& field, bool allow_zero = false
   return OkStatus();
 }
 
+// lo <= v <= hi, finite.
+Status RequireRange(double v, double lo, double hi, const std::string& field, const char* unit) {
+  if (!std::isfinite(v) || v < lo || v > hi) {
+    return InvalidArgumentError(field + " must be in [" + FormatNumber(lo) + ", " +
+                                FormatNumber(hi) + "]" + unit + ", got " + FormatNumber(v));
+  }
+  return OkStatus();
+}
+
 Status RequireFraction(double v, const std::string& field) {
   if (!std::isfinite(v) || v <= 0 || v > 1) {
     return InvalidArgumentError(field + " must be in (0, 1], got " + FormatNumber(v));
@@ -35,8 +44,11 @@ class SeparableTransmittance final : public Transmittance {
  public:
   SeparableTransmittance(std::string name, std::unique_ptr<Profile1D> x,
                          std::unique_ptr<Profile1D> y, double smallest, double period_x)
-      : name_(std::move(name)), x_(std::move(x)), y_(std::move(y)),
-        smallest_(smallest), period_x_(period_x) {}
+      : name_(std::move(name)),
+        x_(std::move(x)),
+        y_(std::move(y)),
+        smallest_(smallest),
+        period_x_(period_x) {}
 
   Field2D Sample(const Grid2D& grid, double wavelength) const override {
     const Field1D a = SampleProfile(*x_, grid.x, wavelength);
@@ -101,7 +113,8 @@ class DiskTransmittance final : public Transmittance {
           const double x = grid.x.at(static_cast<int>(ix));
           t.at(static_cast<int>(ix), static_cast<int>(iy)) +=
               DiskRectOverlap(d.cx, d.cy, d.r, x - 0.5 * px, x + 0.5 * px, y - 0.5 * py,
-                              y + 0.5 * py) / cell;
+                              y + 0.5 * py) /
+              cell;
         }
       }
     }
@@ -312,13 +325,23 @@ Status CheckPatch(double width, double height, const std::string& kind) {
 
 // Builds the separable form of a periodic grating from its 1D profile maker.
 template <typename Desc, typename MakeProfile>
-Result BuildPeriodic(const Desc& g, const std::string& kind, double smallest, MakeProfile make) {
+Result BuildPeriodic(const Desc& g, const std::string& kind, bool binary, MakeProfile make) {
+  const double smallest = SmallestPeriodicFeature(g.period, g.duty_cycle, binary);
   const double hx = HalfOrUnbounded(g.width), hy = HalfOrUnbounded(g.height);
   std::unique_ptr<Profile1D> x, y;
   switch (g.orientation) {
-    case Orientation::kX: x = make(hx); y = Centred(g.height); break;
-    case Orientation::kY: x = Centred(g.width); y = make(hy); break;
-    case Orientation::kXY: x = make(hx); y = make(hy); break;
+    case Orientation::kX:
+      x = make(hx);
+      y = Centred(g.height);
+      break;
+    case Orientation::kY:
+      x = Centred(g.width);
+      y = make(hy);
+      break;
+    case Orientation::kXY:
+      x = make(hx);
+      y = make(hy);
+      break;
   }
   const double period_x = g.orientation == Orientation::kY ? 0.0 : g.period;
   return std::unique_ptr<Transmittance>(
@@ -329,9 +352,7 @@ Result Build(const AmplitudeGrating& g) {
   FRINGE_RETURN_IF_ERROR(RequireLength(g.period, "grating.amplitudeGrating.period"));
   FRINGE_RETURN_IF_ERROR(RequireFraction(g.duty_cycle, "grating.amplitudeGrating.dutyCycle"));
   FRINGE_RETURN_IF_ERROR(CheckPatch(g.width, g.height, "amplitudeGrating"));
-  const double smallest = SmallestPeriodicFeature(g.period, g.duty_cycle,
-                                                 g.profile == AmplitudeProfile::kBinary);
-  return BuildPeriodic(g, "amplitudeGrating", smallest,
+  return BuildPeriodic(g, "amplitudeGrating", g.profile == AmplitudeProfile::kBinary,
                        [&g](double half) { return MakeAmplitudeGratingProfile(g, half); });
 }
 
@@ -343,30 +364,19 @@ Result Build(const PhaseGrating& g) {
   }
   if (g.relief_depth > 0) {
     FRINGE_RETURN_IF_ERROR(RequireLength(g.relief_depth, "grating.phaseGrating.reliefDepth"));
-    if (!std::isfinite(g.refractive_index) || g.refractive_index < 1 || g.refractive_index > 5) {
-      return InvalidArgumentError("grating.phaseGrating.refractiveIndex must be in [1, 5], got " +
-                                  FormatNumber(g.refractive_index));
-    }
+    FRINGE_RETURN_IF_ERROR(
+        RequireRange(g.refractive_index, 1, 5, "grating.phaseGrating.refractiveIndex", ""));
   } else {
-    if (!std::isfinite(g.relief_depth) || g.relief_depth < 0) {
-      return InvalidArgumentError("grating.phaseGrating.reliefDepth must be >= 0, got " +
-                                  FormatNumber(g.relief_depth));
-    }
-    if (!std::isfinite(g.phase_depth) || std::abs(g.phase_depth) > 1000) {
-      return InvalidArgumentError("grating.phaseGrating.phaseDepth must be finite, |phaseDepth| <= 1000 rad, got " +
-                                  FormatNumber(g.phase_depth));
-    }
+    FRINGE_RETURN_IF_ERROR(RequireLength(g.relief_depth, "grating.phaseGrating.reliefDepth", true));
+    FRINGE_RETURN_IF_ERROR(
+        RequireRange(g.phase_depth, -1000, 1000, "grating.phaseGrating.phaseDepth", " rad"));
     if (g.phase_depth == 0) {
       return InvalidArgumentError("grating.phaseGrating needs reliefDepth > 0 or phaseDepth != 0");
     }
-    if (!std::isfinite(g.design_wavelength) || g.design_wavelength < 1e-9 || g.design_wavelength > 1e-3) {
-      return InvalidArgumentError("grating.phaseGrating.designWavelength must be in [1e-9, 1e-3] m, got " +
-                                  FormatNumber(g.design_wavelength));
-    }
+    FRINGE_RETURN_IF_ERROR(RequireRange(g.design_wavelength, 1e-9, 1e-3,
+                                        "grating.phaseGrating.designWavelength", " m"));
   }
-  const double smallest = SmallestPeriodicFeature(g.period, g.duty_cycle,
-                                                 g.profile == PhaseProfile::kBinary);
-  return BuildPeriodic(g, "phaseGrating", smallest,
+  return BuildPeriodic(g, "phaseGrating", g.profile == PhaseProfile::kBinary,
                        [&g](double half) { return MakePhaseGratingProfile(g, half); });
 }
 
@@ -381,7 +391,8 @@ Result Build(const CodedAperture& g) {
     if (!IsPrime(g.cells) || g.cells % 4 != 1) {
       return InvalidArgumentError(
           "grating.codedAperture.cells must be a prime of the form 4k+1 for MURA (5, 13, 17, 29, "
-          "37, 41, ...), got " + std::to_string(g.cells));
+          "37, 41, ...), got " +
+          std::to_string(g.cells));
     }
     cells = MuraCells(g.cells);
   } else {
@@ -402,9 +413,10 @@ Result Build(const ImageMask& g) {
   if (g.amplitude.empty() && g.phase.empty()) {
     return InvalidArgumentError("grating.image needs amplitude and/or phase");
   }
-  if ((!g.amplitude.empty() && g.amplitude.size() != n) || (!g.phase.empty() && g.phase.size() != n)) {
-    return InvalidArgumentError("grating.image amplitude/phase must hold width*height = " +
-                                std::to_string(n) + " values");
+  if ((!g.amplitude.empty() && g.amplitude.size() != n) ||
+      (!g.phase.empty() && g.phase.size() != n)) {
+    return InvalidArgumentError(
+        "grating.image amplitude/phase must hold width*height = " + std::to_string(n) + " values");
   }
   std::vector<Complex> cells(n);
   for (int row = 0; row < g.height; ++row) {
@@ -437,8 +449,8 @@ const Profile1D& Transmittance::YProfile() const {
   std::abort();
 }
 
-LowRankField2D Transmittance::SampleLowRank(const Grid2D& grid, double wavelength,
-                                            double tolerance, int max_rank) const {
+LowRankField2D Transmittance::SampleLowRank(const Grid2D& grid, double wavelength, double tolerance,
+                                            int max_rank) const {
   return LowRankApproximation(Sample(grid, wavelength), tolerance, max_rank);
 }
 

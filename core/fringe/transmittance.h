@@ -38,8 +38,8 @@ class Transmittance {
   // A low-rank view on grid: exact for separable kinds (rank 1) and cell masks
   // (SVD of the cells, mapped through the sampling), else the SVD of Sample().
   // Terms beyond relative L2 error `tolerance` are dropped.
-  virtual LowRankField2D SampleLowRank(const Grid2D& grid, double wavelength,
-                                       double tolerance, int max_rank) const;
+  virtual LowRankField2D SampleLowRank(const Grid2D& grid, double wavelength, double tolerance,
+                                       int max_rank) const;
 
   // t = 0 outside [-hx, hx] x [-hy, hy] (kUnbounded where it never is).
   virtual double HalfWidthX() const = 0;

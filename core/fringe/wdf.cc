@@ -121,7 +121,8 @@ void Wdf(const Field1D& f, PhaseSpace2D* out, const WdfOptions& options) {
         if (nb < size) {
           AlignedVector<Complex> kb(static_cast<std::size_t>(size));
           FillKernel(fs, fs, nb, size, options.boundary, kb.data());
-          for (int i = 0; i < size; ++i) bins[static_cast<std::size_t>(i)] += Complex(0, 1) * kb[static_cast<std::size_t>(i)];
+          for (int i = 0; i < size; ++i)
+            bins[static_cast<std::size_t>(i)] += Complex(0, 1) * kb[static_cast<std::size_t>(i)];
         }
       }
       plan.Execute(bins.data());
@@ -131,7 +132,8 @@ void Wdf(const Field1D& f, PhaseSpace2D* out, const WdfOptions& options) {
   });
 }
 
-StatusOr<CrossPhaseSpace2D> CrossWdf(const Field1D& f, const Field1D& g, const WdfOptions& options) {
+StatusOr<CrossPhaseSpace2D> CrossWdf(const Field1D& f, const Field1D& g,
+                                     const WdfOptions& options) {
   if (!(f.grid == g.grid)) {
     return InvalidArgumentError("cross-WDF needs both fields on one grid, got n=" +
                                 std::to_string(f.grid.n) + " and n=" + std::to_string(g.grid.n));
@@ -148,7 +150,8 @@ StatusOr<CrossPhaseSpace2D> CrossWdf(const Field1D& f, const Field1D& g, const W
     for (int n = begin; n < end; ++n) {
       FillKernel(fs, gs, n, size, options.boundary, k.data());
       plan.Execute(k.data());
-      for (int j = 0; j < size; ++j) w.at(n, j) = scale * k[static_cast<std::size_t>(BinOf(j, size))];
+      for (int j = 0; j < size; ++j)
+        w.at(n, j) = scale * k[static_cast<std::size_t>(BinOf(j, size))];
     }
   });
   return w;
@@ -158,11 +161,10 @@ StatusOr<PhaseSpace4D> Wdf4D(const Field2D& t, std::int64_t max_bytes, const Wdf
   const Grid2D freq{WdfFrequencyGrid(t.grid.x), WdfFrequencyGrid(t.grid.y)};
   const std::int64_t bytes = PhaseSpace4D::BytesFor(t.grid, freq);
   if (bytes > max_bytes) {
-    return ResourceExhaustedError("4D WDF of " + std::to_string(t.grid.x.n) + "x" +
-                                  std::to_string(t.grid.y.n) + " samples needs " +
-                                  std::to_string(bytes) + " bytes, limit " +
-                                  std::to_string(max_bytes) +
-                                  "; use the separable or low-rank path");
+    return ResourceExhaustedError(
+        "4D WDF of " + std::to_string(t.grid.x.n) + "x" + std::to_string(t.grid.y.n) +
+        " samples needs " + std::to_string(bytes) + " bytes, limit " + std::to_string(max_bytes) +
+        "; use the separable or low-rank path");
   }
   PhaseSpace4D w(t.grid, freq);
   const int nx = t.grid.x.n, ny = t.grid.y.n;
@@ -180,7 +182,8 @@ StatusOr<PhaseSpace4D> Wdf4D(const Field2D& t, std::int64_t max_bytes, const Wdf
     for (int my = ly.first; my <= ly.last; ++my) {
       const int ya = Wrap(iy + my, ny), yb = Wrap(iy - my, ny), row = Wrap(my, ny) * nx;
       for (int mx = lx.first; mx <= lx.last; ++mx) {
-        bins[row + Wrap(mx, nx)] = t.at(Wrap(ix + mx, nx), ya) * std::conj(t.at(Wrap(ix - mx, nx), yb));
+        bins[row + Wrap(mx, nx)] =
+            t.at(Wrap(ix + mx, nx), ya) * std::conj(t.at(Wrap(ix - mx, nx), yb));
       }
     }
   };
@@ -201,7 +204,8 @@ StatusOr<PhaseSpace4D> Wdf4D(const Field2D& t, std::int64_t max_bytes, const Wdf
       fill(ca, ka.data());
       if (cb < cells) {
         fill(cb, kb.data());
-        for (std::int64_t i = 0; i < cells; ++i) ka[static_cast<std::size_t>(i)] += Complex(0, 1) * kb[static_cast<std::size_t>(i)];
+        for (std::int64_t i = 0; i < cells; ++i)
+          ka[static_cast<std::size_t>(i)] += Complex(0, 1) * kb[static_cast<std::size_t>(i)];
       }
       plan.Execute(ka.data());
       unpack(ca, ka.data(), false);

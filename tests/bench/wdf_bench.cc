@@ -41,8 +41,8 @@ void BM_Wdf(benchmark::State& state) {
 void BM_BareFftw(benchmark::State& state) {
   int n = static_cast<int>(state.range(0));
   fftw_complex* buf = fftw_alloc_complex(static_cast<std::size_t>(n) * n);
-  fftw_plan plan = fftw_plan_many_dft(1, &n, n, buf, nullptr, 1, n, buf, nullptr, 1, n, FFTW_FORWARD,
-                                      FFTW_MEASURE);
+  fftw_plan plan = fftw_plan_many_dft(1, &n, n, buf, nullptr, 1, n, buf, nullptr, 1, n,
+                                      FFTW_FORWARD, FFTW_MEASURE);
   for (std::size_t i = 0; i < static_cast<std::size_t>(n) * n; ++i) {
     buf[i][0] = std::sin(0.001 * i);
     buf[i][1] = 0;
@@ -58,7 +58,12 @@ void BM_BareFftw(benchmark::State& state) {
 }
 
 BENCHMARK(BM_Wdf)->Arg(1024)->Arg(2048)->Arg(4096)->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(BM_BareFftw)->Arg(1024)->Arg(2048)->Arg(4096)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_BareFftw)
+    ->Arg(1024)
+    ->Arg(2048)
+    ->Arg(4096)
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 
 // Prints the usual table and remembers each run's time per iteration.
 class RatioReporter : public benchmark::ConsoleReporter {
@@ -81,7 +86,9 @@ class RatioReporter : public benchmark::ConsoleReporter {
       auto it = fft->second.find(n);
       if (it == fft->second.end()) continue;
       std::printf("%-6d %12.3f %12.3f %10.3f", n, tw, it->second, tw / it->second);
-      if (prev_w > 0) std::printf("   scaling x%.2f (WDF) x%.2f (FFT) per doubling", tw / prev_w, it->second / prev_f);
+      if (prev_w > 0)
+        std::printf("   scaling x%.2f (WDF) x%.2f (FFT) per doubling", tw / prev_w,
+                    it->second / prev_f);
       std::printf("\n");
       prev_w = tw;
       prev_f = it->second;

@@ -11,8 +11,8 @@ class ImageFileTest : public ::testing::Test {
  protected:
   void SetUp() override {
     dir_ = std::filesystem::temp_directory_path() /
-           ("fringe-image-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) + "-" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+           ("fringe-image-" + std::to_string(::testing::UnitTest::GetInstance()->random_seed()) +
+            "-" + ::testing::UnitTest::GetInstance()->current_test_info()->name());
     std::filesystem::create_directories(dir_);
   }
   void TearDown() override { std::filesystem::remove_all(dir_); }
@@ -22,7 +22,8 @@ class ImageFileTest : public ::testing::Test {
 
 Image Ramp() {
   Image img(5, 3, {"R", "G", "B"}, ImageEncoding::kLinear);
-  for (std::size_t i = 0; i < img.pixels.size(); ++i) img.pixels[i] = 0.01f * i - 0.1f;  // negative too
+  for (std::size_t i = 0; i < img.pixels.size(); ++i)
+    img.pixels[i] = 0.01f * i - 0.1f;  // negative too
   return img;
 }
 

@@ -43,7 +43,8 @@ TEST(Colour, IlluminantAAndEChromaticities) {
 
 TEST(Colour, BlackbodyAt2856KIsIlluminantA) {
   // A is a Planckian radiator at 2856 K (on the 1968 scale: 2848 K with c2 = 1.435e-2).
-  const Chromaticity b = ChromaticityOf(XyzOfPower([](double l) { return BlackbodyPower(2856, l); }));
+  const Chromaticity b =
+      ChromaticityOf(XyzOfPower([](double l) { return BlackbodyPower(2856, l); }));
   EXPECT_NEAR(b.x, 0.44757, 5e-4);
   EXPECT_NEAR(b.y, 0.40745, 5e-4);
   EXPECT_NEAR(BlackbodyPower(6500, 560e-9), 100.0, 1e-9);
@@ -54,7 +55,8 @@ TEST(Colour, SrgbTransferCurve) {
   EXPECT_NEAR(SrgbEncode(1.0), 1.0, 1e-12);
   EXPECT_NEAR(SrgbEncode(0.5), 0.735357, 1e-6);
   EXPECT_NEAR(SrgbEncode(0.002), 0.02584, 1e-12);  // the linear toe
-  for (double v : {0.0, 0.001, 0.01, 0.2, 0.7, 1.0}) EXPECT_NEAR(SrgbDecode(SrgbEncode(v)), v, 1e-12);
+  for (double v : {0.0, 0.001, 0.01, 0.2, 0.7, 1.0})
+    EXPECT_NEAR(SrgbDecode(SrgbEncode(v)), v, 1e-12);
 }
 
 TEST(Colour, SrgbMatricesAreInverses) {

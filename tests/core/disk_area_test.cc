@@ -29,7 +29,8 @@ TEST(DiskRectOverlap, WholeHalfAndQuarterDisks) {
   EXPECT_NEAR(DiskRectOverlap(0, 0, 1, -2, 2, -2, 2), kPi, 1e-14);
   EXPECT_NEAR(DiskRectOverlap(0, 0, 1, 0, 2, -2, 2), kPi / 2, 1e-14);
   EXPECT_NEAR(DiskRectOverlap(0, 0, 1, 0, 2, 0, 2), kPi / 4, 1e-14);
-  EXPECT_NEAR(DiskRectOverlap(0.3, -0.2, 1, -0.7, 1.3, -0.2, 0.8), kPi / 2, 1e-14);  // top edge at y = r
+  EXPECT_NEAR(DiskRectOverlap(0.3, -0.2, 1, -0.7, 1.3, -0.2, 0.8), kPi / 2,
+              1e-14);  // top edge at y = r
   EXPECT_NEAR(DiskRectOverlap(0.3, -0.2, 1, 0.3, 1.3, -0.2, 0.8), kPi / 4, 1e-14);
   EXPECT_EQ(DiskRectOverlap(0, 0, 1, 1.5, 2, 0, 1), 0.0);
   EXPECT_NEAR(DiskRectOverlap(0, 0, 1, -0.1, 0.1, -0.1, 0.1), 0.04, 1e-15);  // inside
@@ -40,7 +41,8 @@ TEST(DiskRectOverlap, MatchesFineReferenceOnEdgeCells) {
   for (double x0 : {-1.05, -0.6, 0.2, 0.85}) {
     for (double y0 : {-1.02, -0.3, 0.55, 0.9}) {
       const double x1 = x0 + 0.23, y1 = y0 + 0.17;
-      EXPECT_NEAR(DiskRectOverlap(0, 0, r, x0, x1, y0, y1), Reference(0, 0, r, x0, x1, y0, y1), 2e-5)
+      EXPECT_NEAR(DiskRectOverlap(0, 0, r, x0, x1, y0, y1), Reference(0, 0, r, x0, x1, y0, y1),
+                  2e-5)
           << x0 << "," << y0;
     }
   }

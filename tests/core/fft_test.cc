@@ -34,7 +34,8 @@ TEST(Fft, PlansAreMadeOnceAndSharedAcrossThreads) {
   {
     std::vector<std::jthread> threads;
     for (int t = 0; t < 8; ++t) {
-      threads.emplace_back([&seen, t] { seen[t] = &FftPlan::Get1D(1000 + (t % 2) * 24, FftDirection::kForward); });
+      threads.emplace_back(
+          [&seen, t] { seen[t] = &FftPlan::Get1D(1000 + (t % 2) * 24, FftDirection::kForward); });
     }
   }
   EXPECT_EQ(seen[0], first);
@@ -56,7 +57,9 @@ TEST(Fft, ConcurrentExecutionIsCorrect) {
           a[t + 1] = 1;  // a delta at t+1: a pure tone out
           plan.Execute(a.data());
           for (int k = 0; k < n; ++k) {
-            errors[t] = std::max(errors[t], std::abs(a[k] - std::polar(1.0, -2 * std::numbers::pi * (t + 1) * k / n)));
+            errors[t] =
+                std::max(errors[t],
+                         std::abs(a[k] - std::polar(1.0, -2 * std::numbers::pi * (t + 1) * k / n)));
           }
         }
       });

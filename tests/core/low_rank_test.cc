@@ -37,7 +37,8 @@ TEST(LowRank, SeparableProductIsExactRankOne) {
   const LowRankField2D lr = SeparableProduct(a, b);
   ASSERT_EQ(lr.rank(), 1);
   for (int iy = 0; iy < gy.n; ++iy)
-    for (int ix = 0; ix < gx.n; ++ix) EXPECT_NEAR(std::abs(lr.ToField().at(ix, iy) - a[ix] * b[iy]), 0, 1e-12);
+    for (int ix = 0; ix < gx.n; ++ix)
+      EXPECT_NEAR(std::abs(lr.ToField().at(ix, iy) - a[ix] * b[iy]), 0, 1e-12);
 }
 
 TEST(LowRank, SvdRecoversAnExactRankAndMeetsTolerance) {

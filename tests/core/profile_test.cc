@@ -34,7 +34,8 @@ TEST(SampleProfile, SinusoidalGratingAveragesToTheSincWeightedCosine) {
   const Grid1D g = Grid1D::Centered(200, 0.9e-6);
   const Field1D f = SampleProfile(*p, g, 550e-9);
   for (int i = 0; i < g.n; ++i) {
-    const double exact = 0.5 + 0.5 * std::cos(2 * kPi * g.at(i) / grating.period) * Sinc(g.pitch / grating.period);
+    const double exact =
+        0.5 + 0.5 * std::cos(2 * kPi * g.at(i) / grating.period) * Sinc(g.pitch / grating.period);
     EXPECT_NEAR(f[i].real(), exact, 1e-13) << i;
   }
 }
@@ -42,13 +43,16 @@ TEST(SampleProfile, SinusoidalGratingAveragesToTheSincWeightedCosine) {
 TEST(SampleProfile, BlazedGratingAtFullTurnIsOnePureOrder) {
   // phi = 2 pi frac(x / d) makes t = exp(i 2 pi x / d) exactly: its cell
   // average is that tone times sinc(p / d), with no other orders.
-  const PhaseGrating grating{.period = 8e-6, .profile = PhaseProfile::kBlazed,
-                             .phase_depth = 2 * kPi, .design_wavelength = 600e-9};
+  const PhaseGrating grating{.period = 8e-6,
+                             .profile = PhaseProfile::kBlazed,
+                             .phase_depth = 2 * kPi,
+                             .design_wavelength = 600e-9};
   const auto p = MakePhaseGratingProfile(grating, kUnbounded);
   const Grid1D g = Grid1D::Centered(64, 0.5e-6);  // exactly 4 periods
   const Field1D f = SampleProfile(*p, g, 600e-9);
   for (int i = 0; i < g.n; ++i) {
-    const Complex exact = std::polar(Sinc(g.pitch / grating.period), 2 * kPi * g.at(i) / grating.period);
+    const Complex exact =
+        std::polar(Sinc(g.pitch / grating.period), 2 * kPi * g.at(i) / grating.period);
     EXPECT_NEAR(std::abs(f[i] - exact), 0.0, 1e-13) << i;
   }
 }
@@ -56,8 +60,10 @@ TEST(SampleProfile, BlazedGratingAtFullTurnIsOnePureOrder) {
 TEST(SampleProfile, BinaryPhaseGratingDispersesThroughItsRelief) {
   // Relief for a pi step at 500 nm: the zero order (the mean over a period)
   // vanishes there and is |1 + i| / 2 at 1000 nm, where the step is pi / 2.
-  const PhaseGrating grating{.period = 10e-6, .profile = PhaseProfile::kBinary,
-                             .relief_depth = 500e-9, .refractive_index = 1.5};
+  const PhaseGrating grating{.period = 10e-6,
+                             .profile = PhaseProfile::kBinary,
+                             .relief_depth = 500e-9,
+                             .refractive_index = 1.5};
   const auto p = MakePhaseGratingProfile(grating, kUnbounded);
   EXPECT_TRUE(p->DependsOnWavelength());
   const Grid1D g = Grid1D::Centered(100, 0.1e-6);  // one period

@@ -40,8 +40,10 @@ TEST(Sampling, PeriodicGridSpansWholePeriods) {
 TEST(Sampling, LimitsAndBadInput) {
   EXPECT_STATUS_CODE(ChooseWdfGrid(1.0, 1e7, 1 << 16).status(), StatusCode::kResourceExhausted);
   EXPECT_STATUS_CODE(ChooseWdfGrid(-1, 1e5, 1 << 16).status(), StatusCode::kInvalidArgument);
-  EXPECT_STATUS_CODE(ChooseWdfGrid(1e-5, std::nan(""), 1 << 16).status(), StatusCode::kInvalidArgument);
-  EXPECT_STATUS_CODE(ChoosePeriodicWdfGrid(1e-6, 0, 1e5, 1 << 16).status(), StatusCode::kInvalidArgument);
+  EXPECT_STATUS_CODE(ChooseWdfGrid(1e-5, std::nan(""), 1 << 16).status(),
+                     StatusCode::kInvalidArgument);
+  EXPECT_STATUS_CODE(ChoosePeriodicWdfGrid(1e-6, 0, 1e5, 1 << 16).status(),
+                     StatusCode::kInvalidArgument);
 }
 
 }  // namespace

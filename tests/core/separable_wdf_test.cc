@@ -18,7 +18,8 @@ using testing::SampleAt;
 
 Field1D Bump(const Grid1D& g, double s, double x0, double u0) {
   return SampleAt(g, [&](double x) {
-    return std::exp(-(x - x0) * (x - x0) / (2 * s * s)) * std::polar(1.0, 2 * std::numbers::pi * u0 * x);
+    return std::exp(-(x - x0) * (x - x0) / (2 * s * s)) *
+           std::polar(1.0, 2 * std::numbers::pi * u0 * x);
   });
 }
 
@@ -48,7 +49,8 @@ TEST(SeparableWdf, RankOneEqualsFull4D) {
 TEST(SeparableWdf, RankTwoWithCrossTermsEqualsFull4D) {
   const Grid1D gx = Grid1D::Centered(10, 1e-6), gy = Grid1D::Centered(11, 1e-6);
   const LowRankField2D one = SeparableProduct(Bump(gx, 2e-6, 1e-6, 3e4), Bump(gy, 2e-6, 0, 0));
-  const LowRankField2D two = SeparableProduct(Bump(gx, 1.5e-6, -2e-6, -4e4), Bump(gy, 3e-6, 1e-6, 5e4));
+  const LowRankField2D two =
+      SeparableProduct(Bump(gx, 1.5e-6, -2e-6, -4e4), Bump(gy, 3e-6, 1e-6, 5e4));
   Field2D t = one.ToField();
   const Field2D t2 = two.ToField();
   for (std::size_t i = 0; i < t.values.size(); ++i) t.values[i] += Complex(0.5, 0.3) * t2.values[i];

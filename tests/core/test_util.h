@@ -28,8 +28,8 @@ double MaxAbs(const V& v) {
 
 }  // namespace fringe::testing
 
-#define EXPECT_STATUS_CODE(expr, code_value)                       \
-  do {                                                             \
-    const ::fringe::Status st_ = (expr);                           \
-    EXPECT_EQ(st_.code(), (code_value)) << st_.ToString();         \
+#define EXPECT_STATUS_CODE(expr, code_value)               \
+  do {                                                     \
+    const ::fringe::Status st_ = (expr);                   \
+    EXPECT_EQ(st_.code(), (code_value)) << st_.ToString(); \
   } while (0)

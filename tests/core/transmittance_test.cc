@@ -30,7 +30,9 @@ double Area(const Field2D& t) {
   return s * t.grid.x.pitch * t.grid.y.pitch;
 }
 
-Grid2D Square(int n, double pitch) { return {Grid1D::Centered(n, pitch), Grid1D::Centered(n, pitch)}; }
+Grid2D Square(int n, double pitch) {
+  return {Grid1D::Centered(n, pitch), Grid1D::Centered(n, pitch)};
+}
 
 TEST(Transmittance, RectApertureIsSeparableWithExactArea) {
   auto t = Make(RectAperture{10.3e-6, 6.7e-6});
@@ -43,7 +45,8 @@ TEST(Transmittance, RectApertureIsSeparableWithExactArea) {
   const LowRankField2D lr = t->SampleLowRank(Square(32, 1e-6), kLambda, 0, 1);
   EXPECT_EQ(lr.rank(), 1);
   const Field2D back = lr.ToField();
-  for (std::size_t i = 0; i < s.values.size(); ++i) EXPECT_NEAR(std::abs(back.values[i] - s.values[i]), 0, 1e-14);
+  for (std::size_t i = 0; i < s.values.size(); ++i)
+    EXPECT_NEAR(std::abs(back.values[i] - s.values[i]), 0, 1e-14);
 }
 
 TEST(Transmittance, SlitsAreOneDimensional) {
@@ -136,10 +139,12 @@ TEST(Transmittance, GratingOrientations) {
 }
 
 TEST(Transmittance, PhaseGratingHasUnitModulusAwayFromEdges) {
-  auto t = Make(PhaseGrating{.period = 5e-6, .profile = PhaseProfile::kSinusoidal, .phase_depth = 2.0});
+  auto t =
+      Make(PhaseGrating{.period = 5e-6, .profile = PhaseProfile::kSinusoidal, .phase_depth = 2.0});
   EXPECT_TRUE(t->DependsOnWavelength());
   const Field1D f = SampleX(*t, Grid1D::Centered(50, 0.1e-6), kLambda);
-  for (const Complex& v : f.values) EXPECT_NEAR(std::abs(v), 1.0, 2e-3);  // cell averaging shrinks |t| slightly
+  for (const Complex& v : f.values)
+    EXPECT_NEAR(std::abs(v), 1.0, 2e-3);  // cell averaging shrinks |t| slightly
 }
 
 TEST(Transmittance, MuraHasItsKnownOpenCountAndRankThree) {
@@ -154,11 +159,16 @@ TEST(Transmittance, MuraHasItsKnownOpenCountAndRankThree) {
   const LowRankField2D lr = t->SampleLowRank(grid, kLambda, 1e-12, 25);
   EXPECT_LE(lr.rank(), 3);
   const Field2D back = lr.ToField();
-  for (std::size_t i = 0; i < s.values.size(); ++i) EXPECT_NEAR(std::abs(back.values[i] - s.values[i]), 0, 1e-12);
+  for (std::size_t i = 0; i < s.values.size(); ++i)
+    EXPECT_NEAR(std::abs(back.values[i] - s.values[i]), 0, 1e-12);
 }
 
 TEST(Transmittance, RandomCodedApertureIsSeededAndFilled) {
-  const CodedAperture d{.pattern = CodedPattern::kRandom, .cell_size = 1e-6, .cells = 64, .fill_factor = 0.3, .seed = 42};
+  const CodedAperture d{.pattern = CodedPattern::kRandom,
+                        .cell_size = 1e-6,
+                        .cells = 64,
+                        .fill_factor = 0.3,
+                        .seed = 42};
   const Grid2D grid = Square(64, 1e-6);
   const Field2D a = Make(d)->Sample(grid, kLambda), b = Make(d)->Sample(grid, kLambda);
   EXPECT_EQ(a.values, b.values);
@@ -171,12 +181,14 @@ TEST(Transmittance, RandomCodedApertureIsSeededAndFilled) {
 TEST(Transmittance, ImageMaskPutsRowZeroAtTheTop) {
   ImageMask m{.width = 2, .height = 2, .amplitude = {1, 0, 0, 0}, .phase = {}, .pixel_pitch = 1e-6};
   auto t = Make(m);
-  const Grid2D grid{Grid1D::Symmetric(2, 1e-6), Grid1D::Symmetric(2, 1e-6)};  // one sample per pixel
+  const Grid2D grid{Grid1D::Symmetric(2, 1e-6),
+                    Grid1D::Symmetric(2, 1e-6)};  // one sample per pixel
   const Field2D s = t->Sample(grid, kLambda);
   EXPECT_NEAR(s.at(0, 1).real(), 1.0, 1e-15);  // top-left: x < 0, y > 0
   EXPECT_NEAR(std::abs(s.at(1, 1)) + std::abs(s.at(0, 0)) + std::abs(s.at(1, 0)), 0.0, 1e-15);
   ImageMask phase{.width = 1, .height = 1, .amplitude = {}, .phase = {0.25f}, .pixel_pitch = 1e-6};
-  const Field2D p = Make(phase)->Sample({Grid1D::Symmetric(1, 1e-6), Grid1D::Symmetric(1, 1e-6)}, kLambda);
+  const Field2D p =
+      Make(phase)->Sample({Grid1D::Symmetric(1, 1e-6), Grid1D::Symmetric(1, 1e-6)}, kLambda);
   EXPECT_NEAR(std::abs(p.at(0, 0) - Complex(0, 1)), 0.0, 1e-7);  // a quarter turn
 }
 
@@ -185,17 +197,26 @@ TEST(Transmittance, ValidationNamesTheField) {
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
   EXPECT_EQ(s.message(), "grating.slit.width must be > 0 and <= 10 m, got 0");
   EXPECT_STATUS_CODE(Error(RectAperture{1e-3, std::nan("")}), StatusCode::kInvalidArgument);
-  EXPECT_NE(Error(RectAperture{1e-3, -1}).message().find("grating.rectAperture.height"), std::string::npos);
-  EXPECT_NE(Error(DoubleSlit{5e-6, 4e-6}).message().find("grating.doubleSlit.separation"), std::string::npos);
-  EXPECT_NE(Error(Pinholes{4e-6, {{0, 0}, {3e-6, 0}}}).message().find("overlap"), std::string::npos);
-  EXPECT_NE(Error(Pinholes{4e-6, {}}).message().find("grating.pinholes.centers"), std::string::npos);
+  EXPECT_NE(Error(RectAperture{1e-3, -1}).message().find("grating.rectAperture.height"),
+            std::string::npos);
+  EXPECT_NE(Error(DoubleSlit{5e-6, 4e-6}).message().find("grating.doubleSlit.separation"),
+            std::string::npos);
+  EXPECT_NE(Error(Pinholes{4e-6, {{0, 0}, {3e-6, 0}}}).message().find("overlap"),
+            std::string::npos);
+  EXPECT_NE(Error(Pinholes{4e-6, {}}).message().find("grating.pinholes.centers"),
+            std::string::npos);
   EXPECT_NE(Error(AmplitudeGrating{.period = 1e-6, .duty_cycle = 1.5}).message().find("dutyCycle"),
             std::string::npos);
   EXPECT_NE(Error(PhaseGrating{.period = 1e-6}).message().find("phaseDepth"), std::string::npos);
-  EXPECT_NE(Error(CodedAperture{.cell_size = 1e-6, .cells = 7}).message().find("4k+1"), std::string::npos);
-  EXPECT_NE(Error(ImageMask{.width = 2, .height = 2, .amplitude = {1}, .pixel_pitch = 1e-6}).message().find("width*height"),
+  EXPECT_NE(Error(CodedAperture{.cell_size = 1e-6, .cells = 7}).message().find("4k+1"),
             std::string::npos);
-  EXPECT_NE(Error(ImageMask{.width = 1, .height = 1, .amplitude = {2}, .pixel_pitch = 1e-6}).message().find("[0, 1]"),
+  EXPECT_NE(Error(ImageMask{.width = 2, .height = 2, .amplitude = {1}, .pixel_pitch = 1e-6})
+                .message()
+                .find("width*height"),
+            std::string::npos);
+  EXPECT_NE(Error(ImageMask{.width = 1, .height = 1, .amplitude = {2}, .pixel_pitch = 1e-6})
+                .message()
+                .find("[0, 1]"),
             std::string::npos);
 }
 

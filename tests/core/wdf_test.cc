@@ -22,7 +22,8 @@ constexpr double kPi = std::numbers::pi;
 
 // Closed-form WDF of exp(-x^2 / (2 s^2)): 2 sqrt(pi) s exp(-x^2/s^2) exp(-4 pi^2 s^2 u^2).
 double GaussianWdf(double x, double u, double s) {
-  return 2 * std::sqrt(kPi) * s * std::exp(-x * x / (s * s)) * std::exp(-4 * kPi * kPi * s * s * u * u);
+  return 2 * std::sqrt(kPi) * s * std::exp(-x * x / (s * s)) *
+         std::exp(-4 * kPi * kPi * s * s * u * u);
 }
 
 Field1D Gaussian(const Grid1D& g, double s, double x0 = 0, double u0 = 0, double chirp = 0) {
@@ -66,7 +67,8 @@ TEST(Wdf, PositionMarginalIsIntensityForAnySignal) {
   Field1D f = SampleX(**slits, g, 550e-9);
   for (int i = 0; i < g.n; ++i) f[i] *= std::polar(1.0, 0.3 * i);
   const std::vector<double> m = Wdf(f).IntegrateOverU();
-  for (int i = 0; i < g.n; ++i) EXPECT_NEAR(m[static_cast<std::size_t>(i)], std::norm(f[i]), 1e-13) << i;
+  for (int i = 0; i < g.n; ++i)
+    EXPECT_NEAR(m[static_cast<std::size_t>(i)], std::norm(f[i]), 1e-13) << i;
 }
 
 TEST(Wdf, FrequencyMarginalIsSpectrumWhenBandLimited) {
@@ -100,7 +102,9 @@ TEST(Wdf, FrequencyMarginalIsFoldedSpectrumForHardEdges) {
   const int n2 = t.grid.n;
   for (int k = 0; k < g.n; ++k) {
     const int j = k + g.n / 2, folded = (j + g.n) % n2;
-    EXPECT_NEAR(m[static_cast<std::size_t>(k)], std::norm(t[j]) + std::norm(t[folded]), 1e-12 * 1e-10) << k;
+    EXPECT_NEAR(m[static_cast<std::size_t>(k)], std::norm(t[j]) + std::norm(t[folded]),
+                1e-12 * 1e-10)
+        << k;
   }
 }
 
@@ -150,7 +154,7 @@ TEST(Wdf, TiltedPlaneWaveIsALineAtSinThetaOverLambda) {
   // A wide Gaussian beam tilted by theta: W = W_gauss(x, u - sin(theta)/lambda),
   // a line at u0 = sin(theta)/lambda that sharpens as the beam widens.
   const double lambda = 500e-9, theta = 0.05;
-  const double u0 = std::sin(theta) / lambda;  // 1e5 /m, off the u grid
+  const double u0 = std::sin(theta) / lambda;     // 1e5 /m, off the u grid
   const Grid1D g = Grid1D::Centered(1024, 1e-6);  // +-12 sigma: no truncation
   const double s = 40e-6;
   const PhaseSpace2D w = Wdf(Gaussian(g, s, 0, u0));
