@@ -3,19 +3,30 @@
 pkg_check_modules(FFTW3 REQUIRED IMPORTED_TARGET fftw3)
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Threads REQUIRED)
+# libfftw3_threads ships with libfftw3-dev but is not in fftw3.pc.
+find_library(FFTW3_THREADS_LIB fftw3_threads REQUIRED)
 
 add_library(fringe_core STATIC
   fringe/cie_tables.cc
+  fringe/angular_spectrum.cc
+  fringe/closed_forms.cc
   fringe/colour.cc
+  fringe/czt.cc
   fringe/disk_area.cc
   fringe/fft.cc
   fringe/field.cc
+  fringe/fraunhofer.cc
+  fringe/fresnel.cc
+  fringe/illumination.cc
   fringe/low_rank.cc
   fringe/phase_space.cc
   fringe/phase_space_picture.cc
   fringe/profile.cc
+  fringe/propagation.cc
+  fringe/rayleigh_sommerfeld.cc
   fringe/sampling.cc
   fringe/separable_wdf.cc
+  fringe/special_functions.cc
   fringe/spectrum.cc
   fringe/status.cc
   fringe/transmittance.cc
@@ -25,7 +36,7 @@ add_library(fringe::core ALIAS fringe_core)
 target_include_directories(fringe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fringe_core
   PUBLIC Threads::Threads
-  PRIVATE PkgConfig::FFTW3 Eigen3::Eigen fringe_warnings)
+  PRIVATE ${FFTW3_THREADS_LIB} PkgConfig::FFTW3 Eigen3::Eigen fringe_warnings)
 set_target_properties(fringe_core PROPERTIES POSITION_INDEPENDENT_CODE ON)
 
 # Configure-time proof that nothing transport- or image-related reached the core.

@@ -2,14 +2,21 @@ find_package(GTest REQUIRED)
 include(GoogleTest)
 
 add_executable(fringe_core_tests
+  core/angular_spectrum_test.cc
   core/colour_test.cc
+  core/czt_test.cc
   core/disk_area_test.cc
   core/fft_test.cc
+  core/fraunhofer_test.cc
+  core/fresnel_test.cc
+  core/illumination_test.cc
   core/low_rank_test.cc
   core/phase_space_picture_test.cc
   core/profile_test.cc
+  core/rayleigh_sommerfeld_test.cc
   core/sampling_test.cc
   core/separable_wdf_test.cc
+  core/special_functions_test.cc
   core/spectrum_test.cc
   core/status_test.cc
   core/transmittance_test.cc

@@ -2,11 +2,13 @@
 
 #include <fftw3.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cassert>
 #include <map>
 #include <memory>
 #include <mutex>
+#include <thread>
 #include <tuple>
 
 namespace fringe {
@@ -17,19 +19,21 @@ std::mutex& PlannerMutex() {
   return m;
 }
 
-std::atomic<FftEffort> g_effort{FftEffort::kMeasure};
+std::atomic<FftEffort> g_effort{FftEffort::kAuto};
+constexpr std::int64_t kMeasureUpTo = 1 << 16;
 std::atomic<std::int64_t> g_plans_created{0};
 
-using Key = std::tuple<int, int, int>;  // nx, ny (0 for 1D), direction
+using Key = std::tuple<int, int, int, int>;  // nx, ny (0 for 1D), direction, threads
 
 std::map<Key, std::unique_ptr<FftPlan>>& Cache() {
   static auto* cache = new std::map<Key, std::unique_ptr<FftPlan>>();
   return *cache;
 }
 
-const FftPlan& GetPlan(int nx, int ny, FftDirection dir) {
+const FftPlan& GetPlan(int nx, int ny, FftDirection dir, int threads) {
   std::lock_guard<std::mutex> lock(PlannerMutex());
-  const Key key{nx, ny, static_cast<int>(dir)};
+  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const Key key{nx, ny, static_cast<int>(dir), threads};
   auto it = Cache().find(key);
   if (it != Cache().end()) return *it->second;
 
@@ -39,7 +43,12 @@ const FftPlan& GetPlan(int nx, int ny, FftDirection dir) {
   auto* pa = reinterpret_cast<fftw_complex*>(a.data());
   auto* pb = reinterpret_cast<fftw_complex*>(b.data());
   const int sign = dir == FftDirection::kForward ? FFTW_FORWARD : FFTW_BACKWARD;
-  const unsigned flags = g_effort.load() == FftEffort::kMeasure ? FFTW_MEASURE : FFTW_ESTIMATE;
+  const FftEffort effort = g_effort.load();
+  const bool measure =
+      effort == FftEffort::kMeasure || (effort == FftEffort::kAuto && size <= kMeasureUpTo);
+  const unsigned flags = measure ? FFTW_MEASURE : FFTW_ESTIMATE;
+  static const bool threads_ready = fftw_init_threads() != 0;
+  fftw_plan_with_nthreads(threads_ready ? threads : 1);
   fftw_plan in_place, out_of_place;
   if (ny == 0) {
     in_place = fftw_plan_dft_1d(nx, pa, pa, sign, flags);
@@ -60,8 +69,10 @@ const FftPlan& GetPlan(int nx, int ny, FftDirection dir) {
 
 void SetFftPlanningEffort(FftEffort effort) { g_effort = effort; }
 
-const FftPlan& FftPlan::Get1D(int n, FftDirection dir) { return GetPlan(n, 0, dir); }
-const FftPlan& FftPlan::Get2D(int nx, int ny, FftDirection dir) { return GetPlan(nx, ny, dir); }
+const FftPlan& FftPlan::Get1D(int n, FftDirection dir) { return GetPlan(n, 0, dir, 1); }
+const FftPlan& FftPlan::Get2D(int nx, int ny, FftDirection dir, int threads) {
+  return GetPlan(nx, ny, dir, threads);
+}
 
 void FftPlan::Execute(Complex* data) const {
   auto* p = reinterpret_cast<fftw_complex*>(data);

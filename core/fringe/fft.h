@@ -15,9 +15,11 @@ namespace fringe {
 
 enum class FftDirection { kForward, kBackward };  // exp(-i...) / exp(+i...), unnormalised
 
-enum class FftEffort { kEstimate, kMeasure };
+// kAuto measures (FFTW_MEASURE) plans of up to 2^16 elements and estimates
+// larger ones, whose measuring can take seconds per size.
+enum class FftEffort { kAuto, kEstimate, kMeasure };
 
-// Effort for plans made from now on (default kMeasure). Existing plans stay.
+// Effort for plans made from now on (default kAuto). Existing plans stay.
 void SetFftPlanningEffort(FftEffort effort);
 
 class FftPlan {
@@ -26,7 +28,9 @@ class FftPlan {
   // ny-by-nx row-major array (2D, x fastest). Thread-safe; the reference stays
   // valid for the life of the program.
   static const FftPlan& Get1D(int n, FftDirection dir);
-  static const FftPlan& Get2D(int nx, int ny, FftDirection dir);
+  // threads > 1 makes a multithreaded plan (FFTW's threads library);
+  // threads <= 0 means all hardware threads.
+  static const FftPlan& Get2D(int nx, int ny, FftDirection dir, int threads = 1);
 
   // In place. REQUIRES: data is 64-byte aligned and holds the plan's size.
   void Execute(Complex* data) const;

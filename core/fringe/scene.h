@@ -105,6 +105,40 @@ struct ImageMask {
 using GratingDesc = std::variant<RectAperture, CircularAperture, Slit, DoubleSlit, Pinholes,
                                  AmplitudeGrating, PhaseGrating, CodedAperture, ImageMask>;
 
+// ---------------------------------------------------------------- source
+
+// A plane wave whose direction makes angles angleX, angleY with the axis in
+// the x-z and y-z planes: t is multiplied by exp(i 2 pi (x sin ax + y sin ay) / lambda).
+struct PlaneWave {
+  double angle_x = 0;  // rad
+  double angle_y = 0;  // rad
+};
+
+// A point source at (x, y) a distance upstream of the grating (> 0).
+struct PointSource {
+  double x = 0;         // m
+  double y = 0;         // m
+  double distance = 0;  // m, > 0
+};
+
+// A spatially incoherent uniform disk of `diameter`, centred on the axis a
+// `distance` upstream: partial coherence (paper Eq 13).
+struct ExtendedSource {
+  double diameter = 0;  // m
+  double distance = 0;  // m, > 0
+};
+
+// A Gaussian beam of 1/e^2 intensity radius `waist` at its waist, the waist
+// lying waistDistance upstream of the grating (0: the waist is on the grating;
+// negative: downstream, a converging beam).
+struct GaussianBeam {
+  double waist = 0;           // m
+  double waist_distance = 0;  // m
+};
+
+// Default: a plane wave at normal incidence.
+using SourceDesc = std::variant<PlaneWave, PointSource, ExtendedSource, GaussianBeam>;
+
 // ---------------------------------------------------------------- spectrum
 
 enum class IlluminantName { kD65, kA, kE };

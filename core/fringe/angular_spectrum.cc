@@ -1,0 +1,228 @@
+#include "fringe/angular_spectrum.h"
+
+#include <atomic>
+#include <cmath>
+#include <numbers>
+
+#include "fringe/fft.h"
+#include "fringe/format.h"
+#include "fringe/parallel.h"
+#include "fringe/propagation_internal.h"
+
+namespace fringe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kReportedLoss = 1e-9;  // power share below which a drop is not worth a warning
+
+// Matsushima-Shimobaba: beyond this |u| a component crosses more than half
+// the window over z and would wrap.
+double BandLimit(double lambda, double z, const Grid1D& window) {
+  const double du = 1.0 / window.extent();
+  return 1.0 / (lambda * std::sqrt(std::pow(2 * du * z, 2) + 1));
+}
+
+void Report(double total, double evanescent, double limited, double band_sine, SolverSampling* s,
+            std::vector<Warning>* warnings) {
+  s->evanescent_fraction = total > 0 ? evanescent / total : 0;
+  s->band_limited_fraction = total > 0 ? limited / total : 0;
+  if (s->evanescent_fraction > kReportedLoss) {
+    warnings->push_back(
+        {WarningCode::kEvanescentDropped,
+         "dropped " + FormatNumber(s->evanescent_fraction) +
+             " of the power as evanescent (|u| > 1/lambda): sub-wavelength structure "
+             "does not propagate"});
+  }
+  if (s->band_limited_fraction > kReportedLoss && band_sine < s->max_direction_sine * (1 - 1e-9)) {
+    warnings->push_back(
+        {WarningCode::kBandLimited,
+         "band limiting dropped " + FormatNumber(s->band_limited_fraction) +
+             " of the power, including directions that reach the sensor (sin(theta) > " +
+             FormatNumber(band_sine) + "); enlarge the window"});
+  }
+}
+
+// The band limit passes sin(theta) up to about S / (2 z) for a window of
+// width S (long z). A window of three times the largest lateral offset a
+// passes every direction that reaches the sensor (tan(theta) <= a / z) and
+// leaves room to taper the cut smoothly beyond them.
+double PassbandExtent(const internal::Span& input, const internal::Span& sensor) {
+  if (input.empty()) return 0;
+  return 3.0 * internal::MaxLateralOffset(input, sensor);
+}
+
+// Near the aperture (z below twice its width) the kernel's wide-angle tails
+// reach far, and a 2x window's periodic copies leak into the sensor at the
+// percent level; 4x brings that below 0.5 % (measured on a disk at z = 2a).
+int PaddingFor(double z, const internal::Span& input, int padding) {
+  return z < 2 * input.width() ? std::max(padding, 4) : padding;
+}
+
+// Transfer-function weight along one axis: 1 up to the directions that reach
+// the sensor (pass), a raised-cosine taper to 0 at the band limit (stop). A
+// hard cut would truncate the kernel sharply in space, an error of order
+// sqrt(lambda z) / window; the taper makes it negligible.
+struct Taper {
+  double pass, stop;
+  double at(double u) const {
+    const double a = std::abs(u);
+    if (a <= pass) return 1.0;
+    if (a >= stop) return 0.0;
+    return 0.5 * (1 + std::cos(kPi * (a - pass) / (stop - pass)));
+  }
+};
+
+Taper MakeTaper(bool band_limit, double limit, double reach_u, double lambda) {
+  if (!band_limit) return {1 / lambda, 1 / lambda};
+  return {std::min(reach_u, limit), limit};
+}
+
+// sin(theta) of the steepest ray from the input to the sensor along one axis, as u.
+double ReachFrequency(const internal::Span& input, const internal::Span& sensor, double z,
+                      double lambda) {
+  if (input.empty()) return 0;
+  const double a = internal::MaxLateralOffset(input, sensor);
+  return a / std::hypot(a, z) / lambda;
+}
+
+Status WindowOk(const internal::Window& w, const char* axis) {
+  if (w.grid.n == 0) {
+    return ResourceExhaustedError(std::string("ANGULAR_SPECTRUM window along ") + axis +
+                                  " exceeds PropagationOptions.max_window_samples");
+  }
+  return OkStatus();
+}
+
+void WarnWrap(const internal::Window& w, const char* axis, std::vector<Warning>* warnings) {
+  if (!w.covers_sensor) {
+    warnings->push_back(
+        {WarningCode::kWrapped, std::string("the computation window along ") + axis +
+                                    " does not cover the sensor: values there wrap around"});
+  }
+}
+
+}  // namespace
+
+StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, double lambda,
+                                                const Grid1D& sensor,
+                                                const PropagationOptions& options) {
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z, lambda, sensor));
+  const internal::Span support = internal::SupportOf(input), target = internal::SpanOf(sensor);
+  const internal::Window w =
+      internal::ChooseWindow(input.grid, sensor, PaddingFor(z, support, options.padding),
+                             options.max_window_samples, PassbandExtent(support, target));
+  FRINGE_RETURN_IF_ERROR(WindowOk(w, "x"));
+  Propagated1D out;
+  out.sampling.form = options.band_limit ? "band-limited angular spectrum" : "angular spectrum";
+  out.sampling.window_x = w.grid.n;
+  internal::Diagnose(internal::SupportOf(input), input.grid.pitch, internal::SpanOf(sensor), z,
+                     lambda, "x", &out.sampling, &out.warnings);
+  WarnWrap(w, "x", &out.warnings);
+  AlignedVector<Complex> a = internal::Embed(input, w);
+  FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(a.data());
+  const double limit = options.band_limit ? BandLimit(lambda, z, w.grid) : 1 / lambda;
+  const Taper taper =
+      MakeTaper(options.band_limit, limit, ReachFrequency(support, target, z, lambda), lambda);
+  const double inv2 = 1 / (lambda * lambda);
+  double total = 0, evanescent = 0, limited = 0;
+  for (int b = 0; b < w.grid.n; ++b) {
+    Complex& v = a[static_cast<std::size_t>(b)];
+    const double u = internal::BinFrequency(b, w.grid.n, input.grid.pitch), p = std::norm(v);
+    total += p;
+    if (u * u >= inv2) {
+      evanescent += p;
+      v = 0;
+      continue;
+    }
+    const double weight = taper.at(u);
+    limited += p * (1 - weight * weight);
+    v *= weight * std::polar(1.0, 2 * kPi * z * std::sqrt(inv2 - u * u));
+  }
+  Report(total, evanescent, limited, lambda * taper.pass, &out.sampling, &out.warnings);
+  out.field = internal::InverseToSensor(std::move(a), w.grid, sensor, options.threads);
+  return out;
+}
+
+StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, double lambda,
+                                                const Grid2D& sensor,
+                                                const PropagationOptions& options) {
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.x, z, lambda, sensor.x));
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.y, z, lambda, sensor.y));
+  const internal::Span sx = internal::SupportAlongX(input), sy = internal::SupportAlongY(input);
+  const internal::Span tx = internal::SpanOf(sensor.x), ty = internal::SpanOf(sensor.y);
+  const int padding = PaddingFor(z, sx.width() > sy.width() ? sx : sy, options.padding);
+  const internal::Window wx = internal::ChooseWindow(
+      input.grid.x, sensor.x, padding, options.max_window_samples / (2LL * input.grid.y.n),
+      PassbandExtent(sx, tx));
+  const internal::Window wy = internal::ChooseWindow(
+      input.grid.y, sensor.y, padding, options.max_window_samples / (2LL * input.grid.x.n),
+      PassbandExtent(sy, ty));
+  FRINGE_RETURN_IF_ERROR(WindowOk(wx, "x"));
+  FRINGE_RETURN_IF_ERROR(WindowOk(wy, "y"));
+  const int nx = wx.grid.n, ny = wy.grid.n;
+  if (static_cast<long long>(nx) * ny > options.max_window_samples) {
+    return ResourceExhaustedError("ANGULAR_SPECTRUM window of " + std::to_string(nx) + "x" +
+                                  std::to_string(ny) +
+                                  " exceeds PropagationOptions.max_window_samples");
+  }
+  Propagated2D out;
+  out.sampling.form = options.band_limit ? "band-limited angular spectrum" : "angular spectrum";
+  out.sampling.window_x = nx;
+  out.sampling.window_y = ny;
+  internal::Diagnose(internal::SupportAlongX(input), input.grid.x.pitch, internal::SpanOf(sensor.x),
+                     z, lambda, "x", &out.sampling, &out.warnings);
+  internal::Diagnose(internal::SupportAlongY(input), input.grid.y.pitch, internal::SpanOf(sensor.y),
+                     z, lambda, "y", &out.sampling, &out.warnings);
+  WarnWrap(wx, "x", &out.warnings);
+  WarnWrap(wy, "y", &out.warnings);
+  AlignedVector<Complex> a = internal::Embed(input, wx, wy);
+  FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
+  const double lx = options.band_limit ? BandLimit(lambda, z, wx.grid) : 1 / lambda;
+  const double ly = options.band_limit ? BandLimit(lambda, z, wy.grid) : 1 / lambda;
+  const Taper taper_x =
+      MakeTaper(options.band_limit, lx, ReachFrequency(sx, tx, z, lambda), lambda);
+  const Taper taper_y =
+      MakeTaper(options.band_limit, ly, ReachFrequency(sy, ty, z, lambda), lambda);
+  const double inv2 = 1 / (lambda * lambda);
+  std::vector<double> u2(static_cast<std::size_t>(nx)), wxs(static_cast<std::size_t>(nx));
+  for (int b = 0; b < nx; ++b) {
+    const double u = internal::BinFrequency(b, nx, input.grid.x.pitch);
+    u2[static_cast<std::size_t>(b)] = u * u;
+    wxs[static_cast<std::size_t>(b)] = taper_x.at(u);
+  }
+  std::atomic<double> total{0}, evanescent{0}, limited{0};
+  ParallelFor(ny, options.threads, [&](int begin, int end) {
+    double t = 0, e = 0, l = 0;
+    for (int j = begin; j < end; ++j) {
+      const double v = internal::BinFrequency(j, ny, input.grid.y.pitch), v2 = v * v;
+      const double wy_j = taper_y.at(v);
+      Complex* row = a.data() + static_cast<std::size_t>(j) * nx;
+      for (int i = 0; i < nx; ++i) {
+        const double p = std::norm(row[i]), w2 = inv2 - u2[static_cast<std::size_t>(i)] - v2;
+        t += p;
+        const double weight = wy_j * wxs[static_cast<std::size_t>(i)];
+        if (w2 <= 0) {
+          e += p;
+          row[i] = 0;
+        } else if (weight == 0) {
+          l += p;
+          row[i] = 0;
+        } else {
+          l += p * (1 - weight * weight);
+          const double phase = 2 * kPi * z * std::sqrt(w2);
+          row[i] *= weight * Complex(std::cos(phase), std::sin(phase));
+        }
+      }
+    }
+    total += t;
+    evanescent += e;
+    limited += l;
+  });
+  Report(total, evanescent, limited, lambda * std::min(taper_x.pass, taper_y.pass), &out.sampling,
+         &out.warnings);
+  out.field =
+      internal::InverseToSensor(std::move(a), Grid2D{wx.grid, wy.grid}, sensor, options.threads);
+  return out;
+}
+
+}  // namespace fringe

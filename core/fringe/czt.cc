@@ -1,0 +1,73 @@
+#include "fringe/czt.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "fringe/fft.h"
+#include "fringe/parallel.h"
+#include "fringe/sampling.h"
+
+namespace fringe {
+namespace {
+
+// exp(i 2 pi turns), reducing turns first so large arguments keep precision.
+Complex Turn(double turns) {
+  const double r = turns - std::floor(turns);
+  return std::polar(1.0, 2 * std::numbers::pi * r);
+}
+
+}  // namespace
+
+ChirpZ::ChirpZ(int n, int m, double alpha, double beta, int sign)
+    : n_(n), m_(m), size_(NextFftSize(n + m - 1)) {
+  const double s = sign < 0 ? -1.0 : 1.0;
+  pre_.resize(static_cast<std::size_t>(n));
+  post_.resize(static_cast<std::size_t>(m));
+  kernel_.assign(static_cast<std::size_t>(size_), Complex(0));
+  // Phases as turns: alpha k + beta k^2 / 2, reduced modulo 1 via exact k^2.
+  for (int k = 0; k < n; ++k) {
+    const double kk = static_cast<double>(k) * k;
+    pre_[static_cast<std::size_t>(k)] =
+        Turn(s * (std::fmod(alpha * k, 1.0) + std::fmod(0.5 * beta * kk, 1.0)));
+  }
+  for (int j = 0; j < m; ++j) {
+    const double jj = static_cast<double>(j) * j;
+    post_[static_cast<std::size_t>(j)] = Turn(s * std::fmod(0.5 * beta * jj, 1.0)) / double(size_);
+  }
+  for (int l = -(n - 1); l <= m - 1; ++l) {
+    const double ll = static_cast<double>(l) * l;
+    kernel_[static_cast<std::size_t>((l + size_) % size_)] =
+        Turn(-s * std::fmod(0.5 * beta * ll, 1.0));
+  }
+  FftPlan::Get1D(size_, FftDirection::kForward).Execute(kernel_.data());
+}
+
+void ChirpZ::Apply(const Complex* in, Complex* out) const { ApplyMany(in, 1, 0, out, 1, 0, 1, 1); }
+
+void ChirpZ::ApplyMany(const Complex* in, int in_stride, int in_dist, Complex* out, int out_stride,
+                       int out_dist, int count, int threads) const {
+  const FftPlan& fwd = FftPlan::Get1D(size_, FftDirection::kForward);
+  const FftPlan& inv = FftPlan::Get1D(size_, FftDirection::kBackward);
+  ParallelFor(count, threads, [&](int begin, int end) {
+    AlignedVector<Complex> buf(static_cast<std::size_t>(size_));
+    for (int c = begin; c < end; ++c) {
+      const Complex* x = in + static_cast<std::ptrdiff_t>(c) * in_dist;
+      for (int k = 0; k < n_; ++k) {
+        buf[static_cast<std::size_t>(k)] =
+            x[static_cast<std::ptrdiff_t>(k) * in_stride] * pre_[static_cast<std::size_t>(k)];
+      }
+      std::fill(buf.begin() + n_, buf.end(), Complex(0));
+      fwd.Execute(buf.data());
+      for (int i = 0; i < size_; ++i)
+        buf[static_cast<std::size_t>(i)] *= kernel_[static_cast<std::size_t>(i)];
+      inv.Execute(buf.data());
+      Complex* y = out + static_cast<std::ptrdiff_t>(c) * out_dist;
+      for (int j = 0; j < m_; ++j) {
+        y[static_cast<std::ptrdiff_t>(j) * out_stride] =
+            buf[static_cast<std::size_t>(j)] * post_[static_cast<std::size_t>(j)];
+      }
+    }
+  });
+}
+
+}  // namespace fringe

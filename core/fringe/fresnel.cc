@@ -1,0 +1,199 @@
+#include "fringe/fresnel.h"
+
+#include <cmath>
+#include <numbers>
+
+#include "fringe/fft.h"
+#include "fringe/format.h"
+#include "fringe/parallel.h"
+#include "fringe/propagation_internal.h"
+
+namespace fringe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kParaxialLimit = 0.5;  // rad of Fresnel phase error before we warn
+
+bool UseTransferFunction(FresnelForm form, double pitch, double critical) {
+  if (form == FresnelForm::kTransferFunction) return true;
+  if (form == FresnelForm::kImpulseResponse) return false;
+  return pitch >= critical;
+}
+
+void WarnParaxial(const SolverSampling& s, std::vector<Warning>* warnings) {
+  if (s.paraxial_phase_error > kParaxialLimit) {
+    warnings->push_back(
+        {WarningCode::kNonParaxial, "the Fresnel approximation's phase error reaches about " +
+                                        FormatNumber(s.paraxial_phase_error) +
+                                        " rad (pi a^4 / (4 lambda z^3)); "
+                                        "use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
+  }
+}
+
+// Sampling checks of the chosen form along one axis.
+void CheckForm(bool tf, double pitch, double critical, double support, double lambda, double z,
+               const char* axis, std::vector<Warning>* warnings) {
+  if (tf && pitch < critical * (1 - 1e-9)) {
+    warnings->push_back({WarningCode::kUndersampled,
+                         std::string("transfer function undersampled along ") + axis + ": pitch " +
+                             FormatNumber(pitch) + " m < lambda z / L = " + FormatNumber(critical) +
+                             " m; use the impulse-response form"});
+  }
+  if (!tf && support > 0 && pitch > lambda * z / support * (1 + 1e-9)) {
+    warnings->push_back({WarningCode::kUndersampled,
+                         std::string("impulse response undersampled along ") + axis + ": pitch " +
+                             FormatNumber(pitch) +
+                             " m > lambda z / D = " + FormatNumber(lambda * z / support) +
+                             " m; use the transfer-function form"});
+  }
+}
+
+Status WindowOk(const internal::Window& w, const char* axis) {
+  if (w.grid.n == 0) {
+    return ResourceExhaustedError(std::string("FRESNEL window along ") + axis +
+                                  " exceeds PropagationOptions.max_window_samples");
+  }
+  return OkStatus();
+}
+
+void WarnWrap(const internal::Window& w, const char* axis, std::vector<Warning>* warnings) {
+  if (!w.covers_sensor) {
+    warnings->push_back(
+        {WarningCode::kWrapped, std::string("the computation window along ") + axis +
+                                    " does not cover the sensor: values there wrap around"});
+  }
+}
+
+}  // namespace
+
+StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double lambda,
+                                        const Grid1D& sensor, const PropagationOptions& options) {
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z, lambda, sensor));
+  const internal::Window w =
+      internal::ChooseWindow(input.grid, sensor, options.padding, options.max_window_samples);
+  FRINGE_RETURN_IF_ERROR(WindowOk(w, "x"));
+  Propagated1D out;
+  const double pitch = input.grid.pitch, critical = lambda * z / w.grid.extent();
+  const bool tf = UseTransferFunction(options.fresnel_form, pitch, critical);
+  out.sampling.critical_pitch = critical;
+  const internal::Span support = internal::SupportOf(input);
+  internal::Diagnose(support, pitch, internal::SpanOf(sensor), z, lambda, "x", &out.sampling,
+                     &out.warnings);
+  WarnParaxial(out.sampling, &out.warnings);
+  CheckForm(tf, pitch, critical, support.width(), lambda, z, "x", &out.warnings);
+  const double k = 2 * kPi / lambda;
+  if (tf) {
+    out.sampling.form = "transfer function";
+    out.sampling.window_x = w.grid.n;
+    WarnWrap(w, "x", &out.warnings);
+    AlignedVector<Complex> a = internal::Embed(input, w);
+    FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(a.data());
+    for (int b = 0; b < w.grid.n; ++b) {
+      const double u = internal::BinFrequency(b, w.grid.n, pitch);
+      a[static_cast<std::size_t>(b)] *= std::polar(1.0, k * z - kPi * lambda * z * u * u);
+    }
+    out.field = internal::InverseToSensor(std::move(a), w.grid, sensor, options.threads);
+    return out;
+  }
+  out.sampling.form = "impulse response (chirp-z)";
+  out.sampling.window_x = input.grid.n;
+  Field1D g = input;
+  for (int i = 0; i < g.grid.n; ++i) {
+    const double xi = g.grid.at(i);
+    g[i] *= std::polar(1.0, kPi * xi * xi / (lambda * z));
+  }
+  out.field = internal::DirectSumToSensor(g, sensor, lambda * z);
+  const Complex pre = std::polar(1.0, k * z) / std::sqrt(Complex(0, lambda * z));
+  for (int j = 0; j < sensor.n; ++j) {
+    const double x = sensor.at(j);
+    out.field[j] *= pre * std::polar(1.0, kPi * x * x / (lambda * z));
+  }
+  return out;
+}
+
+StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double lambda,
+                                        const Grid2D& sensor, const PropagationOptions& options) {
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.x, z, lambda, sensor.x));
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.y, z, lambda, sensor.y));
+  const internal::Window wx = internal::ChooseWindow(
+      input.grid.x, sensor.x, options.padding, options.max_window_samples / (2LL * input.grid.y.n));
+  const internal::Window wy = internal::ChooseWindow(
+      input.grid.y, sensor.y, options.padding, options.max_window_samples / (2LL * input.grid.x.n));
+  FRINGE_RETURN_IF_ERROR(WindowOk(wx, "x"));
+  FRINGE_RETURN_IF_ERROR(WindowOk(wy, "y"));
+  if (static_cast<long long>(wx.grid.n) * wy.grid.n > options.max_window_samples) {
+    return ResourceExhaustedError("FRESNEL window of " + std::to_string(wx.grid.n) + "x" +
+                                  std::to_string(wy.grid.n) +
+                                  " exceeds PropagationOptions.max_window_samples");
+  }
+  Propagated2D out;
+  const double px = input.grid.x.pitch, py = input.grid.y.pitch;
+  const double cx = lambda * z / wx.grid.extent(), cy = lambda * z / wy.grid.extent();
+  // One form for both axes: the transfer function only if both axes allow it.
+  const bool tf = options.fresnel_form == FresnelForm::kAuto
+                      ? (px >= cx && py >= cy)
+                      : options.fresnel_form == FresnelForm::kTransferFunction;
+  out.sampling.critical_pitch = std::max(cx, cy);
+  const internal::Span sx = internal::SupportAlongX(input), sy = internal::SupportAlongY(input);
+  internal::Diagnose(sx, px, internal::SpanOf(sensor.x), z, lambda, "x", &out.sampling,
+                     &out.warnings);
+  internal::Diagnose(sy, py, internal::SpanOf(sensor.y), z, lambda, "y", &out.sampling,
+                     &out.warnings);
+  WarnParaxial(out.sampling, &out.warnings);
+  CheckForm(tf, px, cx, sx.width(), lambda, z, "x", &out.warnings);
+  CheckForm(tf, py, cy, sy.width(), lambda, z, "y", &out.warnings);
+  const double k = 2 * kPi / lambda;
+  if (tf) {
+    out.sampling.form = "transfer function";
+    out.sampling.window_x = wx.grid.n;
+    out.sampling.window_y = wy.grid.n;
+    WarnWrap(wx, "x", &out.warnings);
+    WarnWrap(wy, "y", &out.warnings);
+    const int nx = wx.grid.n, ny = wy.grid.n;
+    AlignedVector<Complex> a = internal::Embed(input, wx, wy);
+    FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
+    // H is separable: exp(ikz) Hx(u) Hy(v).
+    AlignedVector<Complex> hx(static_cast<std::size_t>(nx)), hy(static_cast<std::size_t>(ny));
+    for (int b = 0; b < nx; ++b) {
+      const double u = internal::BinFrequency(b, nx, px);
+      hx[static_cast<std::size_t>(b)] = std::polar(1.0, k * z - kPi * lambda * z * u * u);
+    }
+    for (int b = 0; b < ny; ++b) {
+      const double v = internal::BinFrequency(b, ny, py);
+      hy[static_cast<std::size_t>(b)] = std::polar(1.0, -kPi * lambda * z * v * v);
+    }
+    ParallelFor(ny, options.threads, [&](int begin, int end) {
+      for (int j = begin; j < end; ++j) {
+        Complex* row = a.data() + static_cast<std::size_t>(j) * nx;
+        const Complex h = hy[static_cast<std::size_t>(j)];
+        for (int i = 0; i < nx; ++i) row[i] *= h * hx[static_cast<std::size_t>(i)];
+      }
+    });
+    out.field =
+        internal::InverseToSensor(std::move(a), Grid2D{wx.grid, wy.grid}, sensor, options.threads);
+    return out;
+  }
+  out.sampling.form = "impulse response (chirp-z)";
+  out.sampling.window_x = input.grid.x.n;
+  out.sampling.window_y = input.grid.y.n;
+  Field2D g = input;
+  for (int iy = 0; iy < g.grid.y.n; ++iy) {
+    const double eta = g.grid.y.at(iy);
+    for (int ix = 0; ix < g.grid.x.n; ++ix) {
+      const double xi = g.grid.x.at(ix);
+      g.at(ix, iy) *= std::polar(1.0, kPi * (xi * xi + eta * eta) / (lambda * z));
+    }
+  }
+  out.field = internal::DirectSumToSensor(g, sensor, lambda * z, options.threads);
+  const Complex pre = std::polar(1.0, k * z) / Complex(0, lambda * z);
+  for (int j = 0; j < sensor.y.n; ++j) {
+    const double y = sensor.y.at(j);
+    for (int i = 0; i < sensor.x.n; ++i) {
+      const double x = sensor.x.at(i);
+      out.field.at(i, j) *= pre * std::polar(1.0, kPi * (x * x + y * y) / (lambda * z));
+    }
+  }
+  return out;
+}
+
+}  // namespace fringe

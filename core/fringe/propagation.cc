@@ -1,0 +1,359 @@
+#include "fringe/propagation.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "fringe/angular_spectrum.h"
+#include "fringe/czt.h"
+#include "fringe/fft.h"
+#include "fringe/format.h"
+#include "fringe/fraunhofer.h"
+#include "fringe/fresnel.h"
+#include "fringe/parallel.h"
+#include "fringe/propagation_internal.h"
+#include "fringe/rayleigh_sommerfeld.h"
+#include "fringe/sampling.h"
+#include "fringe/spectrum.h"
+
+namespace fringe {
+
+const char* MethodName(Method method) {
+  switch (method) {
+    case Method::kAuto:
+      return "AUTO";
+    case Method::kWdf:
+      return "WDF";
+    case Method::kFresnel:
+      return "FRESNEL";
+    case Method::kAngularSpectrum:
+      return "ANGULAR_SPECTRUM";
+    case Method::kRayleighSommerfeld:
+      return "RAYLEIGH_SOMMERFELD";
+    case Method::kFraunhofer:
+      return "FRAUNHOFER";
+  }
+  return "UNKNOWN";
+}
+
+const char* WarningCodeName(WarningCode code) {
+  switch (code) {
+    case WarningCode::kUndersampled:
+      return "UNDERSAMPLED";
+    case WarningCode::kWrapped:
+      return "WRAPPED";
+    case WarningCode::kEvanescentDropped:
+      return "EVANESCENT_DROPPED";
+    case WarningCode::kBandLimited:
+      return "BAND_LIMITED";
+    case WarningCode::kOutsideFarField:
+      return "OUTSIDE_FAR_FIELD";
+    case WarningCode::kNonParaxial:
+      return "NON_PARAXIAL";
+  }
+  return "UNKNOWN";
+}
+
+namespace {
+
+template <typename Field, typename Grid>
+StatusOr<std::conditional_t<std::is_same_v<Field, Field1D>, Propagated1D, Propagated2D>> Dispatch(
+    Method method, const Field& input, double distance, double wavelength, const Grid& sensor,
+    const PropagationOptions& options) {
+  switch (method) {
+    case Method::kFresnel:
+      return PropagateFresnel(input, distance, wavelength, sensor, options);
+    case Method::kAngularSpectrum:
+      return PropagateAngularSpectrum(input, distance, wavelength, sensor, options);
+    case Method::kRayleighSommerfeld:
+      return PropagateRayleighSommerfeld(input, distance, wavelength, sensor, options);
+    case Method::kFraunhofer:
+      return PropagateFraunhofer(input, distance, wavelength, sensor, options);
+    case Method::kAuto:
+    case Method::kWdf:
+      break;
+  }
+  return InvalidArgumentError(std::string("method ") + MethodName(method) +
+                              " is not a wave-optics solver; use FRESNEL, ANGULAR_SPECTRUM, "
+                              "RAYLEIGH_SOMMERFELD or FRAUNHOFER");
+}
+
+}  // namespace
+
+StatusOr<Propagated1D> Propagate(Method method, const Field1D& input, double distance,
+                                 double wavelength, const Grid1D& sensor,
+                                 const PropagationOptions& options) {
+  return Dispatch(method, input, distance, wavelength, sensor, options);
+}
+
+StatusOr<Propagated2D> Propagate(Method method, const Field2D& input, double distance,
+                                 double wavelength, const Grid2D& sensor,
+                                 const PropagationOptions& options) {
+  return Dispatch(method, input, distance, wavelength, sensor, options);
+}
+
+namespace internal {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Complex Turn(double turns) { return std::polar(1.0, 2 * kPi * (turns - std::floor(turns))); }
+
+Status CheckGrid(const Grid1D& g, const char* what) {
+  if (g.n < 1 || g.n > (1 << 24) || !std::isfinite(g.pitch) || g.pitch <= 0 ||
+      !std::isfinite(g.origin)) {
+    return InvalidArgumentError(std::string(what) +
+                                " grid must have 1..16777216 samples and a pitch > 0, got n=" +
+                                std::to_string(g.n) + " pitch=" + FormatNumber(g.pitch));
+  }
+  return OkStatus();
+}
+
+// Post-multiplies the chirp-z output by exp(i 2 pi turns_j).
+struct Phase {
+  double alpha, beta;  // turns_j = alpha + beta j (each reduced before use)
+  Complex at(int j) const { return Turn(std::fmod(alpha, 1.0) + std::fmod(beta * j, 1.0)); }
+};
+
+}  // namespace
+
+Status ValidateRequest(const Grid1D& input, double distance, double wavelength,
+                       const Grid1D& sensor) {
+  if (!std::isfinite(distance) || distance <= 0 || distance > 1e6) {
+    return InvalidArgumentError("distance must be > 0 and <= 1e6 m, got " + FormatNumber(distance));
+  }
+  if (!std::isfinite(wavelength) || wavelength < kMinWavelength || wavelength > kMaxWavelength) {
+    return InvalidArgumentError("wavelength must be in [" + FormatNumber(kMinWavelength) + ", " +
+                                FormatNumber(kMaxWavelength) + "] m, got " +
+                                FormatNumber(wavelength));
+  }
+  FRINGE_RETURN_IF_ERROR(CheckGrid(input, "input"));
+  return CheckGrid(sensor, "sensor");
+}
+
+Span SpanOf(const Grid1D& g) { return {g.first() - 0.5 * g.pitch, g.last() + 0.5 * g.pitch}; }
+
+namespace {
+Span SupportFromMask(const Grid1D& g, const std::vector<double>& mag) {
+  const double peak = mag.empty() ? 0 : *std::max_element(mag.begin(), mag.end());
+  Span s;
+  if (!(peak > 0)) return s;
+  int lo = 0, hi = g.n - 1;
+  while (mag[static_cast<std::size_t>(lo)] <= 1e-12 * peak) ++lo;
+  while (mag[static_cast<std::size_t>(hi)] <= 1e-12 * peak) --hi;
+  return {g.at(lo) - 0.5 * g.pitch, g.at(hi) + 0.5 * g.pitch};
+}
+}  // namespace
+
+Span SupportOf(const Field1D& f) {
+  std::vector<double> mag(static_cast<std::size_t>(f.grid.n));
+  for (int i = 0; i < f.grid.n; ++i) mag[static_cast<std::size_t>(i)] = std::abs(f[i]);
+  return SupportFromMask(f.grid, mag);
+}
+
+Span SupportAlongX(const Field2D& f) {
+  std::vector<double> mag(static_cast<std::size_t>(f.grid.x.n), 0.0);
+  for (int iy = 0; iy < f.grid.y.n; ++iy)
+    for (int ix = 0; ix < f.grid.x.n; ++ix)
+      mag[static_cast<std::size_t>(ix)] =
+          std::max(mag[static_cast<std::size_t>(ix)], std::abs(f.at(ix, iy)));
+  return SupportFromMask(f.grid.x, mag);
+}
+
+Span SupportAlongY(const Field2D& f) {
+  std::vector<double> mag(static_cast<std::size_t>(f.grid.y.n), 0.0);
+  for (int iy = 0; iy < f.grid.y.n; ++iy)
+    for (int ix = 0; ix < f.grid.x.n; ++ix)
+      mag[static_cast<std::size_t>(iy)] =
+          std::max(mag[static_cast<std::size_t>(iy)], std::abs(f.at(ix, iy)));
+  return SupportFromMask(f.grid.y, mag);
+}
+
+void Diagnose(const Span& input, double pitch, const Span& sensor, double distance,
+              double wavelength, const char* axis, SolverSampling* s,
+              std::vector<Warning>* warnings) {
+  if (input.empty()) return;
+  const double d = input.width();
+  s->fresnel_number = std::max(s->fresnel_number, d * d / (4 * wavelength * distance));
+  const double a = MaxLateralOffset(input, sensor);
+  const double sine = a / std::hypot(a, distance);
+  s->max_direction_sine = std::max(s->max_direction_sine, sine);
+  s->paraxial_phase_error = std::max(
+      s->paraxial_phase_error, kPi * std::pow(a, 4) / (4 * wavelength * std::pow(distance, 3)));
+  const double carried = std::min(1.0, wavelength / (2 * pitch));  // sin(theta) the pitch resolves
+  if (sine > carried * (1 + 1e-9)) {
+    warnings->push_back({WarningCode::kUndersampled,
+                         std::string("input pitch ") + FormatNumber(pitch) + " m along " + axis +
+                             " carries directions up to sin(theta) = " + FormatNumber(carried) +
+                             "; the sensor's edge needs " + FormatNumber(sine) +
+                             ": sample at <= " + FormatNumber(wavelength / (2 * sine)) + " m"});
+  }
+}
+
+double MaxLateralOffset(const Span& input, const Span& sensor) {
+  return std::max(std::abs(sensor.hi - input.lo), std::abs(input.hi - sensor.lo));
+}
+
+Window ChooseWindow(const Grid1D& input, const Grid1D& sensor, int min_factor,
+                    long long max_samples, double min_extent) {
+  const Span in = SpanOf(input), sn = SpanOf(sensor);
+  const double lo = std::min(in.lo, sn.lo), hi = std::max(in.hi, sn.hi);
+  const double width = std::max(hi - lo, min_extent);
+  const long long needed = static_cast<long long>(std::ceil(width / input.pitch - 1e-9));
+  const long long minimum = static_cast<long long>(min_factor) * input.n;
+  Window w;
+  long long n = std::max(minimum, needed);
+  if (n > max_samples) {
+    w.covers_sensor = false;
+    n = minimum;
+    if (n > max_samples) return w;  // grid.n = 0: over the limit
+  }
+  const int size = NextFftSize(static_cast<int>(n));
+  const double start = 0.5 * (lo + hi) - 0.5 * size * input.pitch;
+  w.offset = std::clamp(static_cast<int>(std::lround((input.origin - start) / input.pitch)), 0,
+                        size - input.n);
+  w.grid = Grid1D{size, input.pitch, input.origin - w.offset * input.pitch};
+  const Span ws = SpanOf(w.grid);
+  w.covers_sensor =
+      w.covers_sensor && sn.lo >= ws.lo - 1e-9 * input.pitch && sn.hi <= ws.hi + 1e-9 * input.pitch;
+  return w;
+}
+
+namespace {
+
+// Index of sensor sample 0 on the window grid if the sensor lies on it.
+bool AlignedOn(const Grid1D& window, const Grid1D& sensor, int* first) {
+  if (std::abs(sensor.pitch - window.pitch) > 1e-9 * window.pitch) return false;
+  const double pos = (sensor.origin - window.origin) / window.pitch;
+  const long long k = std::llround(pos);
+  if (std::abs(pos - k) > 1e-6 || k < 0 || k + sensor.n > window.n) return false;
+  *first = static_cast<int>(k);
+  return true;
+}
+
+// Inverse chirp-z along one axis: centred reorder is folded into the input
+// phase (bin q = k' - n/2), see InverseToSensor.
+struct InverseAxis {
+  ChirpZ czt;
+  Phase post;
+  int n, half;
+  InverseAxis(const Grid1D& w, const Grid1D& s)
+      : czt(w.n, s.n, (s.origin - w.origin) / (w.n * w.pitch), s.pitch / (w.n * w.pitch), +1),
+        post{-(w.n / 2) * (s.origin - w.origin) / (w.n * w.pitch),
+             -(w.n / 2) * s.pitch / (w.n * w.pitch)},
+        n(w.n),
+        half(w.n / 2) {}
+  // Centred copy of FFT-ordered data: c[k'] = a[(k' - n/2) mod n].
+  void Centre(const Complex* a, int stride, Complex* c) const {
+    for (int k = 0; k < n; ++k)
+      c[k] = a[static_cast<std::ptrdiff_t>(((k - half) % n + n) % n) * stride];
+  }
+};
+
+}  // namespace
+
+Field1D InverseToSensor(AlignedVector<Complex> spectrum, const Grid1D& window, const Grid1D& sensor,
+                        int) {
+  Field1D out(sensor);
+  int first = 0;
+  if (AlignedOn(window, sensor, &first)) {
+    FftPlan::Get1D(window.n, FftDirection::kBackward).Execute(spectrum.data());
+    for (int j = 0; j < sensor.n; ++j)
+      out[j] = spectrum[static_cast<std::size_t>(first + j)] / double(window.n);
+    return out;
+  }
+  const InverseAxis ax(window, sensor);
+  AlignedVector<Complex> c(static_cast<std::size_t>(window.n));
+  ax.Centre(spectrum.data(), 1, c.data());
+  ax.czt.Apply(c.data(), out.values.data());
+  for (int j = 0; j < sensor.n; ++j) out[j] *= ax.post.at(j) / double(window.n);
+  return out;
+}
+
+Field2D InverseToSensor(AlignedVector<Complex> spectrum, const Grid2D& window, const Grid2D& sensor,
+                        int threads) {
+  Field2D out(sensor);
+  const int nx = window.x.n, ny = window.y.n, mx = sensor.x.n, my = sensor.y.n;
+  const double norm = 1.0 / (double(nx) * ny);
+  int fx = 0, fy = 0;
+  if (AlignedOn(window.x, sensor.x, &fx) && AlignedOn(window.y, sensor.y, &fy)) {
+    FftPlan::Get2D(nx, ny, FftDirection::kBackward, threads).Execute(spectrum.data());
+    ParallelFor(my, threads, [&](int b, int e) {
+      for (int j = b; j < e; ++j)
+        for (int i = 0; i < mx; ++i)
+          out.at(i, j) = spectrum[static_cast<std::size_t>(fy + j) * nx + fx + i] * norm;
+    });
+    return out;
+  }
+  const InverseAxis ax(window.x, sensor.x), ay(window.y, sensor.y);
+  // Rows: centre along y by permuting rows, along x inside the transform input.
+  AlignedVector<Complex> rows(static_cast<std::size_t>(ny) * mx);
+  ParallelFor(ny, threads, [&](int b, int e) {
+    AlignedVector<Complex> c(static_cast<std::size_t>(nx));
+    for (int r = b; r < e; ++r) {
+      const int src = ((r - ay.half) % ny + ny) % ny;  // centred row r
+      ax.Centre(spectrum.data() + static_cast<std::size_t>(src) * nx, 1, c.data());
+      ax.czt.Apply(c.data(), rows.data() + static_cast<std::size_t>(r) * mx);
+    }
+  });
+  ay.czt.ApplyMany(rows.data(), mx, 1, out.values.data(), mx, 1, mx, threads);
+  ParallelFor(my, threads, [&](int b, int e) {
+    for (int j = b; j < e; ++j) {
+      const Complex py = ay.post.at(j) * norm;
+      for (int i = 0; i < mx; ++i) out.at(i, j) *= py * ax.post.at(i);
+    }
+  });
+  return out;
+}
+
+Field1D DirectSumToSensor(const Field1D& g, const Grid1D& sensor, double scale) {
+  const Grid1D& in = g.grid;
+  const ChirpZ czt(in.n, sensor.n, sensor.origin * in.pitch / scale,
+                   sensor.pitch * in.pitch / scale, -1);
+  Field1D out(sensor);
+  czt.Apply(g.values.data(), out.values.data());
+  const Phase post{-sensor.origin * in.origin / scale, -sensor.pitch * in.origin / scale};
+  for (int j = 0; j < sensor.n; ++j) out[j] *= post.at(j) * in.pitch;
+  return out;
+}
+
+Field2D DirectSumToSensor(const Field2D& g, const Grid2D& sensor, double scale, int threads) {
+  const Grid2D& in = g.grid;
+  const int ny = in.y.n, mx = sensor.x.n, my = sensor.y.n;
+  const ChirpZ cx(in.x.n, mx, sensor.x.origin * in.x.pitch / scale,
+                  sensor.x.pitch * in.x.pitch / scale, -1);
+  const ChirpZ cy(ny, my, sensor.y.origin * in.y.pitch / scale, sensor.y.pitch * in.y.pitch / scale,
+                  -1);
+  AlignedVector<Complex> rows(static_cast<std::size_t>(ny) * mx);
+  cx.ApplyMany(g.values.data(), 1, in.x.n, rows.data(), 1, mx, ny, threads);
+  Field2D out(sensor);
+  cy.ApplyMany(rows.data(), mx, 1, out.values.data(), mx, 1, mx, threads);
+  const Phase px{-sensor.x.origin * in.x.origin / scale, -sensor.x.pitch * in.x.origin / scale};
+  const Phase py{-sensor.y.origin * in.y.origin / scale, -sensor.y.pitch * in.y.origin / scale};
+  const double cell = in.x.pitch * in.y.pitch;
+  for (int j = 0; j < my; ++j) {
+    const Complex fy = py.at(j) * cell;
+    for (int i = 0; i < mx; ++i) out.at(i, j) *= fy * px.at(i);
+  }
+  return out;
+}
+
+AlignedVector<Complex> Embed(const Field1D& f, const Window& w) {
+  AlignedVector<Complex> a(static_cast<std::size_t>(w.grid.n), Complex(0));
+  std::copy(f.values.begin(), f.values.end(), a.begin() + w.offset);
+  return a;
+}
+
+AlignedVector<Complex> Embed(const Field2D& f, const Window& wx, const Window& wy) {
+  const int nx = wx.grid.n;
+  AlignedVector<Complex> a(static_cast<std::size_t>(nx) * wy.grid.n, Complex(0));
+  for (int iy = 0; iy < f.grid.y.n; ++iy) {
+    std::copy(f.values.begin() + static_cast<std::ptrdiff_t>(iy) * f.grid.x.n,
+              f.values.begin() + static_cast<std::ptrdiff_t>(iy + 1) * f.grid.x.n,
+              a.begin() + static_cast<std::ptrdiff_t>(iy + wy.offset) * nx + wx.offset);
+  }
+  return a;
+}
+
+}  // namespace internal
+}  // namespace fringe

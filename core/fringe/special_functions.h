@@ -1,0 +1,18 @@
+// Special functions the wave solvers and their closed-form tests need.
+#pragma once
+
+#include "fringe/aligned.h"
+
+namespace fringe {
+
+// Fresnel integrals C(s) + i S(s) = integral_0^s exp(i pi t^2 / 2) dt, to
+// about 1e-14 (power series for |s| < 1.8, a continued fraction for the
+// complementary error function beyond). C(inf) = S(inf) = 1/2.
+Complex FresnelCS(double s);
+
+// Hankel function of the first kind, order 1: J1(x) + i Y1(x), x > 0.
+// Uses the standard library's Bessel functions for x < 30 and Hankel's
+// asymptotic expansion beyond (about 1e-15 there).
+Complex HankelH1Order1(double x);
+
+}  // namespace fringe

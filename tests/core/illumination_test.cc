@@ -1,0 +1,83 @@
+#include "fringe/illumination.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+#include <numeric>
+
+namespace fringe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+TEST(Illumination, PlaneWaveTiltIsALinearPhase) {
+  const Grid2D g{Grid1D::Centered(16, 1e-6), Grid1D::Centered(8, 1e-6)};
+  const Field2D u = IncidentField(PlaneWave{0.1, -0.05}, 500e-9, g);
+  for (int iy = 0; iy < 8; ++iy) {
+    for (int ix = 0; ix < 16; ++ix) {
+      const double phase =
+          2 * kPi * (g.x.at(ix) * std::sin(0.1) - g.y.at(iy) * std::sin(0.05)) / 500e-9;
+      EXPECT_NEAR(std::abs(u.at(ix, iy) - std::polar(1.0, phase)), 0.0, 1e-12);
+    }
+  }
+}
+
+TEST(Illumination, PointSourceHasUnitIntensityAtTheCentreAndCurvature1OverD) {
+  const double d = 5e-3, lambda = 500e-9;
+  const Grid1D gx = Grid1D::Centered(65, 1e-6);
+  const Field2D u = IncidentField(PointSource{0, 0, d}, lambda, Grid2D{gx, gx});
+  EXPECT_NEAR(std::norm(u.at(32, 32)), 1.0, 1e-15);
+  // Paraxially the phase is pi x^2 / (lambda d).
+  const double x = gx.at(64);
+  EXPECT_NEAR(std::arg(u.at(64, 32)), std::remainder(kPi * x * x / (lambda * d), 2 * kPi), 1e-3);
+  const Field1D line = IncidentField(PointSource{0, 0, d}, lambda, gx);
+  EXPECT_NEAR(std::norm(line[32]), 1.0, 1e-15);
+  EXPECT_NEAR(std::norm(line[64]), d / std::hypot(x, d), 1e-12);  // cylindrical falloff
+}
+
+TEST(Illumination, GaussianBeamWidensAsItPropagates) {
+  const double w0 = 20e-6, lambda = 500e-9, zr = kPi * w0 * w0 / lambda, z = zr;
+  const Grid1D g = Grid1D::Centered(401, 0.5e-6);
+  const Field1D u = IncidentField(GaussianBeam{w0, z}, lambda, g);
+  // |U|^2 = exp(-2 x^2 / w(z)^2), w(zr) = sqrt(2) w0.
+  const double w = std::sqrt(2.0) * w0;
+  for (int i : {200, 240, 280})
+    EXPECT_NEAR(std::norm(u[i]), std::exp(-2 * std::pow(g.at(i) / w, 2)), 1e-12);
+}
+
+TEST(Illumination, ExtendedSourceIsWeightedPointSources) {
+  auto parts = CoherentComponents(ExtendedSource{1e-3, 0.1}, 1e-3, 100000);
+  ASSERT_TRUE(parts.ok()) << parts.status();
+  EXPECT_GT(parts->size(), 10u);
+  double total = 0, mx = 0;
+  for (const CoherentSource& c : *parts) {
+    const auto& p = std::get<PointSource>(c.source);
+    EXPECT_LE(std::hypot(p.x, p.y), 0.5e-3);
+    EXPECT_DOUBLE_EQ(p.distance, 0.1);
+    total += c.weight;
+    mx += c.weight * p.x;
+  }
+  EXPECT_NEAR(total, 1.0, 1e-12);
+  EXPECT_NEAR(mx, 0.0, 1e-9);  // centred
+  auto coherent = CoherentComponents(PlaneWave{}, 1e-3, 10);
+  ASSERT_TRUE(coherent.ok());
+  EXPECT_EQ(coherent->size(), 1u);
+  EXPECT_EQ(CoherentComponents(ExtendedSource{1e-3, 0.1}, 1e-6, 1000).status().code(),
+            StatusCode::kResourceExhausted);
+}
+
+TEST(Illumination, ValidationNamesTheField) {
+  Status s = CoherentComponents(PointSource{0, 0, 0}, 1e-3, 10).status();
+  EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(s.message().find("source.pointSource.distance"), std::string::npos) << s;
+  s = CoherentComponents(PlaneWave{2.0, 0}, 1e-3, 10).status();
+  EXPECT_NE(s.message().find("source.planeWave.angleX"), std::string::npos) << s;
+  s = CoherentComponents(GaussianBeam{0, 0}, 1e-3, 10).status();
+  EXPECT_NE(s.message().find("source.gaussianBeam.waist"), std::string::npos) << s;
+  s = CoherentComponents(ExtendedSource{-1, 1}, 1e-3, 10).status();
+  EXPECT_NE(s.message().find("source.extendedSource.diameter"), std::string::npos) << s;
+}
+
+}  // namespace
+}  // namespace fringe
