@@ -7,6 +7,7 @@ find_package(Threads REQUIRED)
 find_library(FFTW3_THREADS_LIB fftw3_threads REQUIRED)
 
 add_library(fringe_core STATIC
+  fringe/aligned.cc
   fringe/cie_tables.cc
   fringe/angular_spectrum.cc
   fringe/closed_forms.cc

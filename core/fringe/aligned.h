@@ -4,8 +4,6 @@
 
 #include <complex>
 #include <cstddef>
-#include <cstdlib>
-#include <new>
 #include <vector>
 
 namespace fringe {
@@ -14,6 +12,13 @@ using Complex = std::complex<double>;
 
 inline constexpr std::size_t kSampleAlignment = 64;
 
+// Raw aligned storage. Blocks of 4 MiB and more are 2 MiB aligned and asked
+// for transparent huge pages: first-touch page faults otherwise dominate
+// large transforms (measured here: 160 ms to fault in 64 MiB, 9 ms with huge
+// pages).
+void* AllocateSamples(std::size_t bytes);
+void FreeSamples(void* p);
+
 template <typename T>
 struct AlignedAllocator {
   using value_type = T;
@@ -21,14 +26,8 @@ struct AlignedAllocator {
   template <typename U>
   AlignedAllocator(const AlignedAllocator<U>&) {}  // NOLINT: rebind
 
-  T* allocate(std::size_t n) {
-    std::size_t bytes =
-        (n * sizeof(T) + kSampleAlignment - 1) / kSampleAlignment * kSampleAlignment;
-    void* p = std::aligned_alloc(kSampleAlignment, bytes == 0 ? kSampleAlignment : bytes);
-    if (p == nullptr) throw std::bad_alloc();
-    return static_cast<T*>(p);
-  }
-  void deallocate(T* p, std::size_t) { std::free(p); }
+  T* allocate(std::size_t n) { return static_cast<T*>(AllocateSamples(n * sizeof(T))); }
+  void deallocate(T* p, std::size_t) { FreeSamples(p); }
   template <typename U>
   bool operator==(const AlignedAllocator<U>&) const {
     return true;

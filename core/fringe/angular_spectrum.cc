@@ -191,26 +191,39 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
     wxs[static_cast<std::size_t>(b)] = taper_x.at(u);
   }
   std::atomic<double> total{0}, evanescent{0}, limited{0};
-  ParallelFor(ny, options.threads, [&](int begin, int end) {
+  // H depends on u^2 and v^2 only: each factor serves the four bins
+  // (+-u, +-v), a quarter of the square roots and sines.
+  const int hx = nx / 2, hy = ny / 2;
+  ParallelFor(hy + 1, options.threads, [&](int begin, int end) {
     double t = 0, e = 0, l = 0;
     for (int j = begin; j < end; ++j) {
       const double v = internal::BinFrequency(j, ny, input.grid.y.pitch), v2 = v * v;
       const double wy_j = taper_y.at(v);
-      Complex* row = a.data() + static_cast<std::size_t>(j) * nx;
-      for (int i = 0; i < nx; ++i) {
-        const double p = std::norm(row[i]), w2 = inv2 - u2[static_cast<std::size_t>(i)] - v2;
-        t += p;
+      Complex* rows[2] = {a.data() + static_cast<std::size_t>(j) * nx,
+                          a.data() + static_cast<std::size_t>((ny - j) % ny) * nx};
+      const int row_count = rows[1] == rows[0] ? 1 : 2;
+      for (int i = 0; i <= hx; ++i) {
+        const double w2 = inv2 - u2[static_cast<std::size_t>(i)] - v2;
         const double weight = wy_j * wxs[static_cast<std::size_t>(i)];
-        if (w2 <= 0) {
-          e += p;
-          row[i] = 0;
-        } else if (weight == 0) {
-          l += p;
-          row[i] = 0;
-        } else {
-          l += p * (1 - weight * weight);
+        Complex h = 0;
+        if (w2 > 0 && weight > 0) {
           const double phase = 2 * kPi * z * std::sqrt(w2);
-          row[i] *= weight * Complex(std::cos(phase), std::sin(phase));
+          h = weight * Complex(std::cos(phase), std::sin(phase));
+        }
+        const int cols[2] = {i, (nx - i) % nx};
+        const int col_count = cols[1] == cols[0] ? 1 : 2;
+        for (int r = 0; r < row_count; ++r) {
+          for (int c = 0; c < col_count; ++c) {
+            Complex& x = rows[r][cols[c]];
+            const double p = std::norm(x);
+            t += p;
+            if (w2 <= 0) {
+              e += p;
+            } else {
+              l += p * (1 - weight * weight);
+            }
+            x *= h;
+          }
         }
       }
     }

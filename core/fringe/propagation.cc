@@ -10,6 +10,7 @@
 #include "fringe/format.h"
 #include "fringe/fraunhofer.h"
 #include "fringe/fresnel.h"
+#include "fringe/illumination.h"
 #include "fringe/parallel.h"
 #include "fringe/propagation_internal.h"
 #include "fringe/rayleigh_sommerfeld.h"
@@ -56,6 +57,8 @@ const char* WarningCodeName(WarningCode code) {
 
 namespace {
 
+constexpr int kMaxSourcePoints = 20000;
+
 template <typename Field, typename Grid>
 StatusOr<std::conditional_t<std::is_same_v<Field, Field1D>, Propagated1D, Propagated2D>> Dispatch(
     Method method, const Field& input, double distance, double wavelength, const Grid& sensor,
@@ -90,6 +93,31 @@ StatusOr<Propagated2D> Propagate(Method method, const Field2D& input, double dis
                                  double wavelength, const Grid2D& sensor,
                                  const PropagationOptions& options) {
   return Dispatch(method, input, distance, wavelength, sensor, options);
+}
+
+StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const SourceDesc& source,
+                                         double distance, double wavelength, const Grid1D& sensor,
+                                         double angular_step, const PropagationOptions& options) {
+  FRINGE_ASSIGN_OR_RETURN(const std::vector<CoherentSource> parts,
+                          CoherentComponents(source, angular_step, kMaxSourcePoints));
+  Intensity1D out;
+  out.grid = sensor;
+  out.values.assign(static_cast<std::size_t>(sensor.n), 0.0);
+  for (const CoherentSource& part : parts) {
+    Field1D u = IncidentField(part.source, wavelength, t.grid);
+    for (int i = 0; i < t.grid.n; ++i) u[i] *= t[i];
+    FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
+                            Propagate(method, u, distance, wavelength, sensor, options));
+    for (int j = 0; j < sensor.n; ++j)
+      out.values[static_cast<std::size_t>(j)] += part.weight * std::norm(r.field[j]);
+    if (out.coherent_components++ == 0) out.sampling = r.sampling;
+    for (Warning& w : r.warnings) {
+      const bool seen = std::any_of(out.warnings.begin(), out.warnings.end(),
+                                    [&w](const Warning& x) { return x.code == w.code; });
+      if (!seen) out.warnings.push_back(std::move(w));
+    }
+  }
+  return out;
 }
 
 namespace internal {
@@ -134,39 +162,43 @@ Status ValidateRequest(const Grid1D& input, double distance, double wavelength,
 Span SpanOf(const Grid1D& g) { return {g.first() - 0.5 * g.pitch, g.last() + 0.5 * g.pitch}; }
 
 namespace {
-Span SupportFromMask(const Grid1D& g, const std::vector<double>& mag) {
-  const double peak = mag.empty() ? 0 : *std::max_element(mag.begin(), mag.end());
+// mag2: squared magnitudes per sample (norm, not abs: no hypot per sample).
+Span SupportFromMask(const Grid1D& g, const std::vector<double>& mag2) {
+  const double peak = mag2.empty() ? 0 : *std::max_element(mag2.begin(), mag2.end());
   Span s;
   if (!(peak > 0)) return s;
+  const double floor = 1e-24 * peak;  // |f| <= 1e-12 max
   int lo = 0, hi = g.n - 1;
-  while (mag[static_cast<std::size_t>(lo)] <= 1e-12 * peak) ++lo;
-  while (mag[static_cast<std::size_t>(hi)] <= 1e-12 * peak) --hi;
+  while (mag2[static_cast<std::size_t>(lo)] <= floor) ++lo;
+  while (mag2[static_cast<std::size_t>(hi)] <= floor) --hi;
   return {g.at(lo) - 0.5 * g.pitch, g.at(hi) + 0.5 * g.pitch};
 }
 }  // namespace
 
 Span SupportOf(const Field1D& f) {
-  std::vector<double> mag(static_cast<std::size_t>(f.grid.n));
-  for (int i = 0; i < f.grid.n; ++i) mag[static_cast<std::size_t>(i)] = std::abs(f[i]);
-  return SupportFromMask(f.grid, mag);
+  std::vector<double> mag2(static_cast<std::size_t>(f.grid.n));
+  for (int i = 0; i < f.grid.n; ++i) mag2[static_cast<std::size_t>(i)] = std::norm(f[i]);
+  return SupportFromMask(f.grid, mag2);
 }
 
 Span SupportAlongX(const Field2D& f) {
-  std::vector<double> mag(static_cast<std::size_t>(f.grid.x.n), 0.0);
-  for (int iy = 0; iy < f.grid.y.n; ++iy)
-    for (int ix = 0; ix < f.grid.x.n; ++ix)
-      mag[static_cast<std::size_t>(ix)] =
-          std::max(mag[static_cast<std::size_t>(ix)], std::abs(f.at(ix, iy)));
-  return SupportFromMask(f.grid.x, mag);
+  std::vector<double> mag2(static_cast<std::size_t>(f.grid.x.n), 0.0);
+  for (int iy = 0; iy < f.grid.y.n; ++iy) {
+    for (int ix = 0; ix < f.grid.x.n; ++ix) {
+      double& m = mag2[static_cast<std::size_t>(ix)];
+      m = std::max(m, std::norm(f.at(ix, iy)));
+    }
+  }
+  return SupportFromMask(f.grid.x, mag2);
 }
 
 Span SupportAlongY(const Field2D& f) {
-  std::vector<double> mag(static_cast<std::size_t>(f.grid.y.n), 0.0);
-  for (int iy = 0; iy < f.grid.y.n; ++iy)
-    for (int ix = 0; ix < f.grid.x.n; ++ix)
-      mag[static_cast<std::size_t>(iy)] =
-          std::max(mag[static_cast<std::size_t>(iy)], std::abs(f.at(ix, iy)));
-  return SupportFromMask(f.grid.y, mag);
+  std::vector<double> mag2(static_cast<std::size_t>(f.grid.y.n), 0.0);
+  for (int iy = 0; iy < f.grid.y.n; ++iy) {
+    double& m = mag2[static_cast<std::size_t>(iy)];
+    for (int ix = 0; ix < f.grid.x.n; ++ix) m = std::max(m, std::norm(f.at(ix, iy)));
+  }
+  return SupportFromMask(f.grid.y, mag2);
 }
 
 void Diagnose(const Span& input, double pitch, const Span& sensor, double distance,

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "fringe/field.h"
+#include "fringe/scene.h"
 #include "fringe/status.h"
 
 namespace fringe {
@@ -89,5 +90,22 @@ StatusOr<Propagated1D> Propagate(Method method, const Field1D& input, double dis
 StatusOr<Propagated2D> Propagate(Method method, const Field2D& input, double distance,
                                  double wavelength, const Grid2D& sensor,
                                  const PropagationOptions& options = {});
+
+// Intensity on the sensor behind transmittance samples `t` lit by `source`:
+// |U|^2 for a coherent source; for an incoherent extended source the weighted
+// sum of the intensities its coherent points give (paper Eq 13), sampled at
+// `angular_step` (rad) between points. The warnings of every component are
+// merged (each code once).
+struct Intensity1D {
+  Grid1D grid;
+  std::vector<double> values;
+  int coherent_components = 0;
+  SolverSampling sampling;  // of the first component
+  std::vector<Warning> warnings;
+};
+StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const SourceDesc& source,
+                                         double distance, double wavelength, const Grid1D& sensor,
+                                         double angular_step,
+                                         const PropagationOptions& options = {});
 
 }  // namespace fringe

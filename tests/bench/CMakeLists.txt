@@ -5,6 +5,12 @@ pkg_check_modules(FFTW3_BENCH REQUIRED IMPORTED_TARGET fftw3)
 add_executable(fringe-bench-wdf wdf_bench.cc)
 target_link_libraries(fringe-bench-wdf PRIVATE fringe::core benchmark::benchmark PkgConfig::FFTW3_BENCH fringe_warnings)
 
+# FRESNEL and ANGULAR_SPECTRUM vs bare FFTW pairs of their windows.
+find_library(FFTW3_THREADS_BENCH fftw3_threads REQUIRED)
+add_executable(fringe-bench-propagation propagation_bench.cc)
+target_link_libraries(fringe-bench-propagation PRIVATE fringe::core benchmark::benchmark
+                      ${FFTW3_THREADS_BENCH} PkgConfig::FFTW3_BENCH fringe_warnings)
+
 # Smoke test: the benchmark runs and prints its ratio table (no timing asserted).
 add_test(NAME bench.wdf_prints_ratios
   COMMAND fringe-bench-wdf --benchmark_filter=/1024 --benchmark_min_time=0.01)

@@ -6,6 +6,9 @@
 #include <numbers>
 #include <numeric>
 
+#include "fringe/propagation.h"
+#include "fringe/transmittance.h"
+
 namespace fringe {
 namespace {
 
@@ -77,6 +80,41 @@ TEST(Illumination, ValidationNamesTheField) {
   EXPECT_NE(s.message().find("source.gaussianBeam.waist"), std::string::npos) << s;
   s = CoherentComponents(ExtendedSource{-1, 1}, 1e-3, 10).status();
   EXPECT_NE(s.message().find("source.extendedSource.diameter"), std::string::npos) << s;
+}
+
+}  // namespace
+}  // namespace fringe
+
+namespace fringe {
+namespace {
+
+// Van Cittert-Zernike: Young's fringes behind two slits lit by an incoherent
+// uniform disk of diameter D at distance L have visibility |2 J1(v) / v|,
+// v = pi D s / (lambda L) (the disk's projection on x is what the 1D scene sees).
+TEST(PartialCoherence, YoungVisibilityFollowsVanCittertZernike) {
+  const double lambda = 500e-9, s = 100e-6, big_l = 0.1, z = 1.0;
+  auto slits = MakeTransmittance(DoubleSlit{4e-6, s});
+  ASSERT_TRUE(slits.ok());
+  const Field1D t = SampleX(**slits, Grid1D::Centered(256, 0.5e-6), lambda);
+  const Grid1D sensor = Grid1D::Symmetric(801, 12.5e-6);  // +-5 mm: 1 fringe = 5 mm
+  for (double d : {0.1e-3, 0.3e-3}) {
+    auto r =
+        PropagateIntensity(Method::kFresnel, t, ExtendedSource{d, big_l}, z, lambda, sensor, 2e-4);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_GT(r->coherent_components, 10);
+    // Fringe maximum on axis, minimum half a fringe (2.5 mm) away.
+    const double imax = r->values[400], imin = r->values[400 + 200];
+    const double v = std::numbers::pi * d * s / (lambda * big_l);
+    const double expected = std::abs(2 * std::cyl_bessel_j(1.0, v) / v);
+    EXPECT_NEAR((imax - imin) / (imax + imin), expected, 0.03) << "D = " << d;
+  }
+  // A point source keeps full visibility.
+  auto point =
+      PropagateIntensity(Method::kFresnel, t, PointSource{0, 0, big_l}, z, lambda, sensor, 2e-4);
+  ASSERT_TRUE(point.ok());
+  EXPECT_EQ(point->coherent_components, 1);
+  EXPECT_GT((point->values[400] - point->values[600]) / (point->values[400] + point->values[600]),
+            0.98);
 }
 
 }  // namespace
