@@ -13,6 +13,7 @@ add_executable(fringe_core_tests
   core/low_rank_test.cc
   core/phase_space_picture_test.cc
   core/profile_test.cc
+  core/propagation_test.cc
   core/rayleigh_sommerfeld_test.cc
   core/sampling_test.cc
   core/separable_wdf_test.cc

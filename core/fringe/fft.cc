@@ -20,7 +20,7 @@ std::mutex& PlannerMutex() {
 }
 
 std::atomic<FftEffort> g_effort{FftEffort::kAuto};
-constexpr std::int64_t kMeasureUpTo = 1 << 16;
+constexpr std::int64_t kMeasureUpTo = 1 << 13;
 std::atomic<std::int64_t> g_plans_created{0};
 
 using Key = std::tuple<int, int, int, int>;  // nx, ny (0 for 1D), direction, threads

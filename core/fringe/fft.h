@@ -15,8 +15,8 @@ namespace fringe {
 
 enum class FftDirection { kForward, kBackward };  // exp(-i...) / exp(+i...), unnormalised
 
-// kAuto measures (FFTW_MEASURE) plans of up to 2^16 elements and estimates
-// larger ones, whose measuring can take seconds per size.
+// kAuto measures (FFTW_MEASURE) plans of up to 2^13 elements and estimates
+// larger ones, whose measuring can take a second or more per size.
 enum class FftEffort { kAuto, kEstimate, kMeasure };
 
 // Effort for plans made from now on (default kAuto). Existing plans stay.

@@ -7,6 +7,7 @@
 
 #include <cmath>
 
+#include "fringe/angular_spectrum.h"
 #include "fringe/closed_forms.h"
 #include "fringe/transmittance.h"
 #include "solver_test_util.h"
@@ -118,24 +119,56 @@ TEST(Fresnel, TransferFunctionConservesPowerOnItsWindow) {
   EXPECT_NEAR(r->field.Power() / input.Power(), 1.0, 1e-10);
 }
 
-TEST(Fresnel, RectApertureIn2DIsTheProductOfSlits) {
-  // 2D at N = 2 on a 0.5 mm x 0.3 mm aperture against the closed form.
-  const double w = kWidth, h = 0.3e-3, z = w * w / (4 * kLambda * 2.0);
-  const double pitch = 4e-6;
-  auto rect = MakeTransmittance(RectAperture{w, h});
-  const Grid2D in{Grid1D::Centered(136, pitch), Grid1D::Centered(84, pitch)};
-  const Field2D input = (*rect)->Sample(in, kLambda);
-  const Grid2D sensor{Grid1D::Symmetric(160, 5e-6), Grid1D::Symmetric(120, 5e-6)};
-  auto r = PropagateFresnel(input, z, kLambda, sensor);
-  ASSERT_TRUE(r.ok()) << r.status();
-  std::vector<double> got, exact;
-  for (int j = 0; j < sensor.y.n; ++j) {
-    for (int i = 0; i < sensor.x.n; ++i) {
-      got.push_back(std::norm(r->field.at(i, j)));
-      exact.push_back(RectFresnelIntensity(w, h, kLambda, z, sensor.x.at(i), sensor.y.at(j)));
+// 2D: a 0.5 mm x 0.3 mm rectangle against the closed-form product of slits,
+// at the paper's three Fresnel numbers (of the 0.5 mm side).
+struct RectCase {
+  double z;
+  Field2D input;
+  Grid2D sensor;
+  std::vector<double> exact;
+};
+
+RectCase MakeRectCase(double fresnel_number) {
+  const double w = kWidth, h = 0.3e-3;
+  RectCase c;
+  c.z = w * w / (4 * kLambda * fresnel_number);
+  const double span = 1.3 * w + 4 * kLambda * c.z / w;
+  c.sensor = Grid2D{Grid1D::Symmetric(160, span / 160), Grid1D::Symmetric(128, span / 160)};
+  const double reach = 0.5 * (span + w), sine = reach / std::hypot(reach, c.z);
+  const double pitch = std::min(kLambda / (4 * sine), w / 100);
+  const Grid2D in{Grid1D::Centered(static_cast<int>(w / pitch) + 8, pitch),
+                  Grid1D::Centered(static_cast<int>(h / pitch) + 8, pitch)};
+  c.input = (*MakeTransmittance(RectAperture{w, h}))->Sample(in, kLambda);
+  for (int j = 0; j < c.sensor.y.n; ++j) {
+    for (int i = 0; i < c.sensor.x.n; ++i) {
+      c.exact.push_back(
+          RectFresnelIntensity(w, h, kLambda, c.z, c.sensor.x.at(i), c.sensor.y.at(j)));
     }
   }
-  EXPECT_LT(RelativeL2(got, exact), 5e-3) << r->sampling.form;
+  return c;
+}
+
+std::vector<double> Intensity2D(const Field2D& f) {
+  std::vector<double> out;
+  for (const Complex& v : f.values) out.push_back(std::norm(v));
+  return out;
+}
+
+TEST_P(FresnelNumbers, RectApertureIn2DWithinHalfAPercent) {
+  const RectCase c = MakeRectCase(GetParam());
+  auto r = PropagateFresnel(c.input, c.z, kLambda, c.sensor);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_FALSE(HasWarning(r->warnings, WarningCode::kUndersampled));
+  EXPECT_LT(RelativeL2(Intensity2D(r->field), c.exact), 5e-3) << r->sampling.form;
+}
+
+TEST(AngularSpectrum2D, RectApertureWithinOnePercentAtLowFresnelNumbers) {
+  for (double n : {0.2, 2.0}) {
+    const RectCase c = MakeRectCase(n);
+    auto r = PropagateAngularSpectrum(c.input, c.z, kLambda, c.sensor);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_LT(RelativeL2(Intensity2D(r->field), c.exact), 1e-2) << "N = " << n;
+  }
 }
 
 TEST(Fresnel, WarnsOutsideTheParaxialRegion) {
