@@ -3,6 +3,8 @@
 //   profile.csv         the far-field intensity against angle, from the WDF's
 //                       frequency marginal, beside the closed form
 //   wdf4d.png           the 4D WDF of a small circular aperture, tiled
+//   near_field.csv      the intensity at Fresnel number 1 from the FRESNEL and
+//                       ANGULAR_SPECTRUM solvers, side by side
 // and prints what it measured.
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -12,6 +14,7 @@
 #include <numbers>
 
 #include "fringe/phase_space_picture.h"
+#include "fringe/propagation.h"
 #include "fringe/sampling.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
@@ -95,6 +98,23 @@ int main(int argc, char** argv) {
     return Fail(s);
   }
 
+  // Near field at Fresnel number 1 of the pair, by two wave solvers.
+  const double span = separation + width, z = span * span / (4 * wavelength);
+  const fringe::Grid1D sensor = fringe::Grid1D::Symmetric(512, 2 * span / 512);
+  auto fresnel = fringe::Propagate(fringe::Method::kFresnel, field, z, wavelength, sensor);
+  auto exact = fringe::Propagate(fringe::Method::kAngularSpectrum, field, z, wavelength, sensor);
+  if (!fresnel.ok()) return Fail(fresnel.status());
+  if (!exact.ok()) return Fail(exact.status());
+  std::ofstream near(out_dir + "/near_field.csv");
+  near << "x_m,intensity_fresnel,intensity_angular_spectrum\n";
+  double num = 0, den = 0;
+  for (int j = 0; j < sensor.n; ++j) {
+    const double a = std::norm(fresnel->field[j]), b = std::norm(exact->field[j]);
+    num += (a - b) * (a - b);
+    den += b * b;
+    near << sensor.at(j) << "," << a << "," << b << "\n";
+  }
+
   std::cout << "double slit: width " << width * 1e6 << " um, separation " << separation * 1e6
             << " um, lambda " << wavelength * 1e9 << " nm\n"
             << "WDF grid: " << grid->n << " samples, pitch " << grid->pitch * 1e6 << " um, |u| < "
@@ -103,6 +123,10 @@ int main(int argc, char** argv) {
             << fringe::HalfBandEnergyOutside(field) << "\n"
             << "far field from the WDF vs closed form: max deviation " << max_dev
             << " of the peak (pixel-averaged sampling and finite band)\n"
-            << "wrote " << out_dir << "/{wdf.png,wdf.exr,profile.csv,wdf4d.png}\n";
+            << "near field at z = " << z * 1e3 << " mm (N = " << fresnel->sampling.fresnel_number
+            << "): FRESNEL (" << fresnel->sampling.form << ") vs ANGULAR_SPECTRUM differ by "
+            << std::sqrt(num / den) << " relative L2, "
+            << fresnel->warnings.size() + exact->warnings.size() << " warnings\n"
+            << "wrote " << out_dir << "/{wdf.png,wdf.exr,profile.csv,wdf4d.png,near_field.csv}\n";
   return 0;
 }
