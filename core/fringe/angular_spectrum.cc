@@ -2,6 +2,9 @@
 
 #include <atomic>
 #include <cmath>
+#include <list>
+#include <memory>
+#include <mutex>
 #include <numbers>
 
 #include "fringe/fft.h"
@@ -101,6 +104,89 @@ void WarnWrap(const internal::Window& w, const char* axis, std::vector<Warning>*
   }
 }
 
+// The 2D transfer function on one quadrant: H depends on u^2 and v^2 only,
+// so each factor serves the four bins (+-u, +-v). Cached, because repeated
+// propagations of one geometry (the points of an extended source, a server
+// rendering many gratings at one distance) would otherwise recompute a square
+// root and a sine per bin, as costly here as a 2D FFT.
+struct TransferKey {
+  int nx, ny;
+  double px, py, z, lambda, pass_x, stop_x, pass_y, stop_y;
+  bool operator==(const TransferKey&) const = default;
+};
+
+struct Transfer {
+  int hx = 0, hy = 0;
+  std::vector<Complex> factor;  // (hy + 1) x (hx + 1): taper weight * exp(i 2 pi z w)
+  std::vector<float> kept;      // weight^2, or -1 where evanescent
+  std::size_t bytes() const {
+    return factor.size() * sizeof(Complex) + kept.size() * sizeof(float);
+  }
+};
+
+std::shared_ptr<const Transfer> ComputeTransfer(const TransferKey& k, int threads) {
+  auto t = std::make_shared<Transfer>();
+  t->hx = k.nx / 2;
+  t->hy = k.ny / 2;
+  const std::size_t w = static_cast<std::size_t>(t->hx) + 1;
+  t->factor.resize(w * (t->hy + 1));
+  t->kept.resize(w * (t->hy + 1));
+  const Taper tx{k.pass_x, k.stop_x}, ty{k.pass_y, k.stop_y};
+  const double inv2 = 1 / (k.lambda * k.lambda);
+  std::vector<double> u2(w), wx(w);
+  for (int i = 0; i <= t->hx; ++i) {
+    const double u = internal::BinFrequency(i, k.nx, k.px);
+    u2[static_cast<std::size_t>(i)] = u * u;
+    wx[static_cast<std::size_t>(i)] = tx.at(u);
+  }
+  ParallelFor(t->hy + 1, threads, [&](int begin, int end) {
+    for (int j = begin; j < end; ++j) {
+      const double v = internal::BinFrequency(j, k.ny, k.py), v2 = v * v, wy = ty.at(v);
+      for (int i = 0; i <= t->hx; ++i) {
+        const std::size_t at = static_cast<std::size_t>(j) * w + i;
+        const double w2 = inv2 - u2[static_cast<std::size_t>(i)] - v2;
+        const double weight = wy * wx[static_cast<std::size_t>(i)];
+        if (w2 <= 0) {
+          t->factor[at] = 0;
+          t->kept[at] = -1;
+          continue;
+        }
+        const double phase = 2 * kPi * k.z * std::sqrt(w2);
+        t->factor[at] =
+            weight == 0 ? Complex(0) : weight * Complex(std::cos(phase), std::sin(phase));
+        t->kept[at] = static_cast<float>(weight * weight);
+      }
+    }
+  });
+  return t;
+}
+
+std::shared_ptr<const Transfer> CachedTransfer(const TransferKey& key, int threads) {
+  constexpr std::size_t kMaxBytes = std::size_t{512} << 20;
+  constexpr std::size_t kMaxEntries = 8;
+  static std::mutex mu;
+  static std::list<std::pair<TransferKey, std::shared_ptr<const Transfer>>> lru;  // front: newest
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    for (auto it = lru.begin(); it != lru.end(); ++it) {
+      if (it->first == key) {
+        lru.splice(lru.begin(), lru, it);
+        return lru.front().second;
+      }
+    }
+  }
+  std::shared_ptr<const Transfer> t = ComputeTransfer(key, threads);
+  std::lock_guard<std::mutex> lock(mu);
+  lru.emplace_front(key, t);
+  std::size_t bytes = 0;
+  for (const auto& e : lru) bytes += e.second->bytes();
+  while (lru.size() > 1 && (lru.size() > kMaxEntries || bytes > kMaxBytes)) {
+    bytes -= lru.back().second->bytes();
+    lru.pop_back();
+  }
+  return t;
+}
+
 }  // namespace
 
 StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, double lambda,
@@ -183,33 +269,20 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
       MakeTaper(options.band_limit, lx, ReachFrequency(sx, tx, z, lambda), lambda);
   const Taper taper_y =
       MakeTaper(options.band_limit, ly, ReachFrequency(sy, ty, z, lambda), lambda);
-  const double inv2 = 1 / (lambda * lambda);
-  std::vector<double> u2(static_cast<std::size_t>(nx)), wxs(static_cast<std::size_t>(nx));
-  for (int b = 0; b < nx; ++b) {
-    const double u = internal::BinFrequency(b, nx, input.grid.x.pitch);
-    u2[static_cast<std::size_t>(b)] = u * u;
-    wxs[static_cast<std::size_t>(b)] = taper_x.at(u);
-  }
+  const TransferKey key{nx,     ny,           input.grid.x.pitch, input.grid.y.pitch, z,
+                        lambda, taper_x.pass, taper_x.stop,       taper_y.pass,       taper_y.stop};
+  const std::shared_ptr<const Transfer> h = CachedTransfer(key, options.threads);
   std::atomic<double> total{0}, evanescent{0}, limited{0};
-  // H depends on u^2 and v^2 only: each factor serves the four bins
-  // (+-u, +-v), a quarter of the square roots and sines.
-  const int hx = nx / 2, hy = ny / 2;
-  ParallelFor(hy + 1, options.threads, [&](int begin, int end) {
+  ParallelFor(h->hy + 1, options.threads, [&](int begin, int end) {
     double t = 0, e = 0, l = 0;
     for (int j = begin; j < end; ++j) {
-      const double v = internal::BinFrequency(j, ny, input.grid.y.pitch), v2 = v * v;
-      const double wy_j = taper_y.at(v);
       Complex* rows[2] = {a.data() + static_cast<std::size_t>(j) * nx,
                           a.data() + static_cast<std::size_t>((ny - j) % ny) * nx};
       const int row_count = rows[1] == rows[0] ? 1 : 2;
-      for (int i = 0; i <= hx; ++i) {
-        const double w2 = inv2 - u2[static_cast<std::size_t>(i)] - v2;
-        const double weight = wy_j * wxs[static_cast<std::size_t>(i)];
-        Complex h = 0;
-        if (w2 > 0 && weight > 0) {
-          const double phase = 2 * kPi * z * std::sqrt(w2);
-          h = weight * Complex(std::cos(phase), std::sin(phase));
-        }
+      const std::size_t base = static_cast<std::size_t>(j) * (h->hx + 1);
+      for (int i = 0; i <= h->hx; ++i) {
+        const Complex f = h->factor[base + i];
+        const float kept = h->kept[base + i];
         const int cols[2] = {i, (nx - i) % nx};
         const int col_count = cols[1] == cols[0] ? 1 : 2;
         for (int r = 0; r < row_count; ++r) {
@@ -217,12 +290,12 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
             Complex& x = rows[r][cols[c]];
             const double p = std::norm(x);
             t += p;
-            if (w2 <= 0) {
+            if (kept < 0) {
               e += p;
             } else {
-              l += p * (1 - weight * weight);
+              l += p * (1 - kept);
             }
-            x *= h;
+            x *= f;
           }
         }
       }

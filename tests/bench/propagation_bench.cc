@@ -33,12 +33,17 @@ Case MakeCase(int n) {
 
 int Threads() { return static_cast<int>(std::max(1u, std::thread::hardware_concurrency())); }
 
+// cold = true changes the distance by a picometre per iteration, so nothing
+// cached from the previous call (the angular spectrum's transfer function)
+// applies.
 template <typename Solver>
-void RunSolver(benchmark::State& state, const Case& c, Solver solve) {
+void RunSolver(benchmark::State& state, const Case& c, Solver solve, bool cold = false) {
   fringe::PropagationOptions options;
   options.threads = Threads();
+  double z = kZ;
   for (auto _ : state) {
-    auto r = solve(c.input, kZ, kLambda, c.sensor, options);
+    if (cold) z += 1e-12;
+    auto r = solve(c.input, z, kLambda, c.sensor, options);
     if (!r.ok()) {
       state.SkipWithError(r.status().ToString().c_str());
       return;
@@ -114,6 +119,7 @@ int main(int argc, char** argv) {
                 as->sampling.window_x, as->sampling.window_y);
     rows.push_back({"FRESNEL", c.n, fr->sampling.window_x, fr->sampling.window_y});
     rows.push_back({"ANGULAR_SPECTRUM", c.n, as->sampling.window_x, as->sampling.window_y});
+    rows.push_back({"ANGULAR_SPECTRUM cold", c.n, as->sampling.window_x, as->sampling.window_y});
     const std::string n = std::to_string(c.n);
     benchmark::RegisterBenchmark(
         ("Fresnel/" + n).c_str(),
@@ -126,6 +132,14 @@ int main(int argc, char** argv) {
         ("AngularSpectrum/" + n).c_str(),
         [&c](benchmark::State& s) {
           RunSolver(s, c, [](auto&&... a) { return fringe::PropagateAngularSpectrum(a...); });
+        })
+        ->Unit(benchmark::kMillisecond)
+        ->UseRealTime();
+    benchmark::RegisterBenchmark(
+        ("AngularSpectrumCold/" + n).c_str(),
+        [&c](benchmark::State& s) {
+          RunSolver(
+              s, c, [](auto&&... a) { return fringe::PropagateAngularSpectrum(a...); }, true);
         })
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
@@ -146,17 +160,21 @@ int main(int argc, char** argv) {
   }
   RatioReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  std::printf("\n%-18s %6s %12s %12s %12s %8s\n", "solver", "n", "window", "solver ms",
+  std::printf("\n%-22s %6s %12s %12s %12s %8s\n", "solver", "n", "window", "solver ms",
               "bare pair ms", "ratio");
   for (const Row& r : rows) {
-    const double t = reporter.Time((r.solver == "FRESNEL" ? "Fresnel/" : "AngularSpectrum/") +
-                                   std::to_string(r.n));
+    const std::string prefix = r.solver == "FRESNEL"            ? "Fresnel/"
+                               : r.solver == "ANGULAR_SPECTRUM" ? "AngularSpectrum/"
+                                                                : "AngularSpectrumCold/";
+    const double t = reporter.Time(prefix + std::to_string(r.n));
     const double b = reporter.Time("BarePair/" + std::to_string(r.wx) + "x" + std::to_string(r.wy));
     if (t <= 0 || b <= 0) continue;
-    std::printf("%-18s %6d %5dx%-6d %12.1f %12.1f %8.2f\n", r.solver.c_str(), r.n, r.wx, r.wy, t, b,
+    std::printf("%-22s %6d %5dx%-6d %12.1f %12.1f %8.2f\n", r.solver.c_str(), r.n, r.wx, r.wy, t, b,
                 t / b);
   }
-  std::printf("threads: %d; target: ratio <= 1.5\n", Threads());
+  std::printf(
+      "threads: %d; target: ratio <= 1.5 (cold: a new distance every call, nothing cached)\n",
+      Threads());
   benchmark::Shutdown();
   return 0;
 }
