@@ -88,22 +88,6 @@ double ReachFrequency(const internal::Span& input, const internal::Span& sensor,
   return a / std::hypot(a, z) / lambda;
 }
 
-Status WindowOk(const internal::Window& w, const char* axis) {
-  if (w.grid.n == 0) {
-    return ResourceExhaustedError(std::string("ANGULAR_SPECTRUM window along ") + axis +
-                                  " exceeds PropagationOptions.max_window_samples");
-  }
-  return OkStatus();
-}
-
-void WarnWrap(const internal::Window& w, const char* axis, std::vector<Warning>* warnings) {
-  if (!w.covers_sensor) {
-    warnings->push_back(
-        {WarningCode::kWrapped, std::string("the computation window along ") + axis +
-                                    " does not cover the sensor: values there wrap around"});
-  }
-}
-
 // The 2D transfer function on one quadrant: H depends on u^2 and v^2 only,
 // so each factor serves the four bins (+-u, +-v). Cached, because repeated
 // propagations of one geometry (the points of an extended source, a server
@@ -197,13 +181,13 @@ StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, 
   const internal::Window w =
       internal::ChooseWindow(input.grid, sensor, PaddingFor(z, support, options.padding),
                              options.max_window_samples, PassbandExtent(support, target));
-  FRINGE_RETURN_IF_ERROR(WindowOk(w, "x"));
+  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(w, "ANGULAR_SPECTRUM", "x"));
   Propagated1D out;
   out.sampling.form = options.band_limit ? "band-limited angular spectrum" : "angular spectrum";
   out.sampling.window_x = w.grid.n;
   internal::Diagnose(internal::SupportOf(input), input.grid.pitch, internal::SpanOf(sensor), z,
                      lambda, "x", &out.sampling, &out.warnings);
-  WarnWrap(w, "x", &out.warnings);
+  internal::WarnIfWrapped(w, "x", &out.warnings);
   AlignedVector<Complex> a = internal::Embed(input, w);
   FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(a.data());
   const double limit = options.band_limit ? BandLimit(lambda, z, w.grid) : 1 / lambda;
@@ -243,8 +227,8 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
   const internal::Window wy = internal::ChooseWindow(
       input.grid.y, sensor.y, padding, options.max_window_samples / (2LL * input.grid.x.n),
       PassbandExtent(sy, ty));
-  FRINGE_RETURN_IF_ERROR(WindowOk(wx, "x"));
-  FRINGE_RETURN_IF_ERROR(WindowOk(wy, "y"));
+  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wx, "ANGULAR_SPECTRUM", "x"));
+  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wy, "ANGULAR_SPECTRUM", "y"));
   const int nx = wx.grid.n, ny = wy.grid.n;
   if (static_cast<long long>(nx) * ny > options.max_window_samples) {
     return ResourceExhaustedError("ANGULAR_SPECTRUM window of " + std::to_string(nx) + "x" +
@@ -259,8 +243,8 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
                      z, lambda, "x", &out.sampling, &out.warnings);
   internal::Diagnose(internal::SupportAlongY(input), input.grid.y.pitch, internal::SpanOf(sensor.y),
                      z, lambda, "y", &out.sampling, &out.warnings);
-  WarnWrap(wx, "x", &out.warnings);
-  WarnWrap(wy, "y", &out.warnings);
+  internal::WarnIfWrapped(wx, "x", &out.warnings);
+  internal::WarnIfWrapped(wy, "y", &out.warnings);
   AlignedVector<Complex> a = internal::Embed(input, wx, wy);
   FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
   const double lx = options.band_limit ? BandLimit(lambda, z, wx.grid) : 1 / lambda;

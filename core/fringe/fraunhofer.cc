@@ -41,12 +41,7 @@ StatusOr<Propagated1D> PropagateFraunhofer(const Field1D& input, double z, doubl
   double worst = 0;
   CheckFarField(support, z, lambda, &out.warnings, &worst);
   out.field = internal::DirectSumToSensor(input, sensor, lambda * z);
-  const double k = 2 * kPi / lambda;
-  const Complex pre = std::polar(1.0, k * z) / std::sqrt(Complex(0, lambda * z));
-  for (int j = 0; j < sensor.n; ++j) {
-    const double x = sensor.at(j);
-    out.field[j] *= pre * std::polar(1.0, kPi * x * x / (lambda * z));
-  }
+  internal::ApplyFresnelOutputPhase(z, lambda, &out.field);
   return out;
 }
 
@@ -74,15 +69,7 @@ StatusOr<Propagated2D> PropagateFraunhofer(const Field2D& input, double z, doubl
   }
   CheckFarField(radial, z, lambda, &out.warnings, &worst);
   out.field = internal::DirectSumToSensor(input, sensor, lambda * z, options.threads);
-  const double k = 2 * kPi / lambda;
-  const Complex pre = std::polar(1.0, k * z) / Complex(0, lambda * z);
-  for (int j = 0; j < sensor.y.n; ++j) {
-    const double y = sensor.y.at(j);
-    for (int i = 0; i < sensor.x.n; ++i) {
-      const double x = sensor.x.at(i);
-      out.field.at(i, j) *= pre * std::polar(1.0, kPi * (x * x + y * y) / (lambda * z));
-    }
-  }
+  internal::ApplyFresnelOutputPhase(z, lambda, &out.field);
   return out;
 }
 

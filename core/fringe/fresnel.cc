@@ -48,22 +48,6 @@ void CheckForm(bool tf, double pitch, double critical, double support, double la
   }
 }
 
-Status WindowOk(const internal::Window& w, const char* axis) {
-  if (w.grid.n == 0) {
-    return ResourceExhaustedError(std::string("FRESNEL window along ") + axis +
-                                  " exceeds PropagationOptions.max_window_samples");
-  }
-  return OkStatus();
-}
-
-void WarnWrap(const internal::Window& w, const char* axis, std::vector<Warning>* warnings) {
-  if (!w.covers_sensor) {
-    warnings->push_back(
-        {WarningCode::kWrapped, std::string("the computation window along ") + axis +
-                                    " does not cover the sensor: values there wrap around"});
-  }
-}
-
 }  // namespace
 
 StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double lambda,
@@ -71,7 +55,7 @@ StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double l
   FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z, lambda, sensor));
   const internal::Window w =
       internal::ChooseWindow(input.grid, sensor, options.padding, options.max_window_samples);
-  FRINGE_RETURN_IF_ERROR(WindowOk(w, "x"));
+  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(w, "FRESNEL", "x"));
   Propagated1D out;
   const double pitch = input.grid.pitch, critical = lambda * z / w.grid.extent();
   const bool tf = UseTransferFunction(options.fresnel_form, pitch, critical);
@@ -85,7 +69,7 @@ StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double l
   if (tf) {
     out.sampling.form = "transfer function";
     out.sampling.window_x = w.grid.n;
-    WarnWrap(w, "x", &out.warnings);
+    internal::WarnIfWrapped(w, "x", &out.warnings);
     AlignedVector<Complex> a = internal::Embed(input, w);
     FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(a.data());
     for (int b = 0; b < w.grid.n; ++b) {
@@ -103,11 +87,7 @@ StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double l
     g[i] *= std::polar(1.0, kPi * xi * xi / (lambda * z));
   }
   out.field = internal::DirectSumToSensor(g, sensor, lambda * z);
-  const Complex pre = std::polar(1.0, k * z) / std::sqrt(Complex(0, lambda * z));
-  for (int j = 0; j < sensor.n; ++j) {
-    const double x = sensor.at(j);
-    out.field[j] *= pre * std::polar(1.0, kPi * x * x / (lambda * z));
-  }
+  internal::ApplyFresnelOutputPhase(z, lambda, &out.field);
   return out;
 }
 
@@ -119,8 +99,8 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
       input.grid.x, sensor.x, options.padding, options.max_window_samples / (2LL * input.grid.y.n));
   const internal::Window wy = internal::ChooseWindow(
       input.grid.y, sensor.y, options.padding, options.max_window_samples / (2LL * input.grid.x.n));
-  FRINGE_RETURN_IF_ERROR(WindowOk(wx, "x"));
-  FRINGE_RETURN_IF_ERROR(WindowOk(wy, "y"));
+  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wx, "FRESNEL", "x"));
+  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wy, "FRESNEL", "y"));
   if (static_cast<long long>(wx.grid.n) * wy.grid.n > options.max_window_samples) {
     return ResourceExhaustedError("FRESNEL window of " + std::to_string(wx.grid.n) + "x" +
                                   std::to_string(wy.grid.n) +
@@ -147,8 +127,8 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
     out.sampling.form = "transfer function";
     out.sampling.window_x = wx.grid.n;
     out.sampling.window_y = wy.grid.n;
-    WarnWrap(wx, "x", &out.warnings);
-    WarnWrap(wy, "y", &out.warnings);
+    internal::WarnIfWrapped(wx, "x", &out.warnings);
+    internal::WarnIfWrapped(wy, "y", &out.warnings);
     const int nx = wx.grid.n, ny = wy.grid.n;
     AlignedVector<Complex> a = internal::Embed(input, wx, wy);
     FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
@@ -185,14 +165,7 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
     }
   }
   out.field = internal::DirectSumToSensor(g, sensor, lambda * z, options.threads);
-  const Complex pre = std::polar(1.0, k * z) / Complex(0, lambda * z);
-  for (int j = 0; j < sensor.y.n; ++j) {
-    const double y = sensor.y.at(j);
-    for (int i = 0; i < sensor.x.n; ++i) {
-      const double x = sensor.x.at(i);
-      out.field.at(i, j) *= pre * std::polar(1.0, kPi * (x * x + y * y) / (lambda * z));
-    }
-  }
+  internal::ApplyFresnelOutputPhase(z, lambda, &out.field);
   return out;
 }
 

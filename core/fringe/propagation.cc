@@ -370,6 +370,44 @@ Field2D DirectSumToSensor(const Field2D& g, const Grid2D& sensor, double scale, 
   return out;
 }
 
+Status CheckWindow(const Window& w, const char* method, const char* axis) {
+  if (w.grid.n == 0) {
+    return ResourceExhaustedError(std::string(method) + " window along " + axis +
+                                  " exceeds PropagationOptions.max_window_samples");
+  }
+  return OkStatus();
+}
+
+void WarnIfWrapped(const Window& w, const char* axis, std::vector<Warning>* warnings) {
+  if (!w.covers_sensor) {
+    warnings->push_back(
+        {WarningCode::kWrapped, std::string("the computation window along ") + axis +
+                                    " does not cover the sensor: values there wrap around"});
+  }
+}
+
+void ApplyFresnelOutputPhase(double z, double wavelength, Field1D* field) {
+  const double k = 2 * kPi / wavelength;
+  const Complex pre = std::polar(1.0, k * z) / std::sqrt(Complex(0, wavelength * z));
+  for (int j = 0; j < field->grid.n; ++j) {
+    const double x = field->grid.at(j);
+    (*field)[j] *= pre * std::polar(1.0, kPi * x * x / (wavelength * z));
+  }
+}
+
+void ApplyFresnelOutputPhase(double z, double wavelength, Field2D* field) {
+  const double k = 2 * kPi / wavelength;
+  const Complex pre = std::polar(1.0, k * z) / Complex(0, wavelength * z);
+  const Grid2D& g = field->grid;
+  for (int j = 0; j < g.y.n; ++j) {
+    const double y = g.y.at(j);
+    for (int i = 0; i < g.x.n; ++i) {
+      const double x = g.x.at(i);
+      field->at(i, j) *= pre * std::polar(1.0, kPi * (x * x + y * y) / (wavelength * z));
+    }
+  }
+}
+
 AlignedVector<Complex> Embed(const Field1D& f, const Window& w) {
   AlignedVector<Complex> a(static_cast<std::size_t>(w.grid.n), Complex(0));
   std::copy(f.values.begin(), f.values.end(), a.begin() + w.offset);

@@ -47,6 +47,17 @@ Window ChooseWindow(const Grid1D& input, const Grid1D& sensor, int min_factor,
 // The largest lateral offset |x - xi| between the input's support and the sensor.
 double MaxLateralOffset(const Span& input, const Span& sensor);
 
+// RESOURCE_EXHAUSTED naming the method and axis when ChooseWindow gave up.
+Status CheckWindow(const Window& w, const char* method, const char* axis);
+// The WRAPPED warning when the window does not cover the sensor.
+void WarnIfWrapped(const Window& w, const char* axis, std::vector<Warning>* warnings);
+
+// Multiplies a direct Fresnel/Fraunhofer sum on the sensor by its output
+// factor exp(ikz) exp(i pi r^2 / (lambda z)) / sqrt(i lambda z) (1D) or
+// / (i lambda z) (2D).
+void ApplyFresnelOutputPhase(double z, double wavelength, Field1D* field);
+void ApplyFresnelOutputPhase(double z, double wavelength, Field2D* field);
+
 // u (1/m) of FFT bin k on a window of n samples and pitch p.
 inline double BinFrequency(int k, int n, double pitch) {
   return (k < (n + 1) / 2 ? k : k - n) / (n * pitch);
