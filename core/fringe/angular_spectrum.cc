@@ -101,8 +101,8 @@ struct TransferKey {
 
 struct Transfer {
   int hx = 0, hy = 0;
-  std::vector<Complex> factor;  // (hy + 1) x (hx + 1): taper weight * exp(i 2 pi z w)
-  std::vector<float> kept;      // weight^2, or -1 where evanescent
+  AlignedVector<Complex> factor;  // (hy + 1) x (hx + 1): taper weight * exp(i 2 pi z w)
+  AlignedVector<float> kept;      // weight^2, or -1 where evanescent
   std::size_t bytes() const {
     return factor.size() * sizeof(Complex) + kept.size() * sizeof(float);
   }
@@ -123,10 +123,13 @@ std::shared_ptr<const Transfer> ComputeTransfer(const TransferKey& k, int thread
     u2[static_cast<std::size_t>(i)] = u * u;
     wx[static_cast<std::size_t>(i)] = tx.at(u);
   }
+  // A square window with equal pitches and tapers is symmetric in u <-> v
+  // too: compute the triangle i >= j and mirror it.
+  const bool square = k.nx == k.ny && k.px == k.py && k.pass_x == k.pass_y && k.stop_x == k.stop_y;
   ParallelFor(t->hy + 1, threads, [&](int begin, int end) {
     for (int j = begin; j < end; ++j) {
       const double v = internal::BinFrequency(j, k.ny, k.py), v2 = v * v, wy = ty.at(v);
-      for (int i = 0; i <= t->hx; ++i) {
+      for (int i = square ? j : 0; i <= t->hx; ++i) {
         const std::size_t at = static_cast<std::size_t>(j) * w + i;
         const double w2 = inv2 - u2[static_cast<std::size_t>(i)] - v2;
         const double weight = wy * wx[static_cast<std::size_t>(i)];
@@ -142,6 +145,18 @@ std::shared_ptr<const Transfer> ComputeTransfer(const TransferKey& k, int thread
       }
     }
   });
+  if (square) {
+    ParallelFor(t->hy + 1, threads, [&](int begin, int end) {
+      for (int j = begin; j < end; ++j) {
+        for (int i = 0; i < j; ++i) {
+          const std::size_t at = static_cast<std::size_t>(j) * w + i,
+                            mirror = static_cast<std::size_t>(i) * w + j;
+          t->factor[at] = t->factor[mirror];
+          t->kept[at] = t->kept[mirror];
+        }
+      }
+    });
+  }
   return t;
 }
 
@@ -209,7 +224,7 @@ StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, 
     v *= weight * std::polar(1.0, 2 * kPi * z * std::sqrt(inv2 - u * u));
   }
   Report(total, evanescent, limited, lambda * taper.pass, &out.sampling, &out.warnings);
-  out.field = internal::InverseToSensor(std::move(a), w.grid, sensor, options.threads);
+  out.field = internal::InverseToSensor(a, w.grid, sensor, options.threads);
   return out;
 }
 
@@ -245,7 +260,7 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
                      z, lambda, "y", &out.sampling, &out.warnings);
   internal::WarnIfWrapped(wx, "x", &out.warnings);
   internal::WarnIfWrapped(wy, "y", &out.warnings);
-  AlignedVector<Complex> a = internal::Embed(input, wx, wy);
+  AlignedVector<Complex>& a = internal::Embed(input, wx, wy);
   FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
   const double lx = options.band_limit ? BandLimit(lambda, z, wx.grid) : 1 / lambda;
   const double ly = options.band_limit ? BandLimit(lambda, z, wy.grid) : 1 / lambda;
@@ -256,42 +271,39 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
   const TransferKey key{nx,     ny,           input.grid.x.pitch, input.grid.y.pitch, z,
                         lambda, taper_x.pass, taper_x.stop,       taper_y.pass,       taper_y.stop};
   const std::shared_ptr<const Transfer> h = CachedTransfer(key, options.threads);
-  std::atomic<double> total{0}, evanescent{0}, limited{0};
-  ParallelFor(h->hy + 1, options.threads, [&](int begin, int end) {
-    double t = 0, e = 0, l = 0;
+  // Rows in order, each reading its quadrant row with a mirrored index: one
+  // sequential pass over the window. Only bins that lose power (evanescent
+  // or tapered) are measured; the total is the input's, by Parseval.
+  double input_power = 0;
+  for (const Complex& v : input.values) input_power += std::norm(v);
+  const double total = input_power * static_cast<double>(nx) * ny;
+  std::atomic<double> evanescent{0}, limited{0};
+  ParallelFor(ny, options.threads, [&](int begin, int end) {
+    double e = 0, l = 0;
+    const std::size_t qw = static_cast<std::size_t>(h->hx) + 1;
     for (int j = begin; j < end; ++j) {
-      Complex* rows[2] = {a.data() + static_cast<std::size_t>(j) * nx,
-                          a.data() + static_cast<std::size_t>((ny - j) % ny) * nx};
-      const int row_count = rows[1] == rows[0] ? 1 : 2;
-      const std::size_t base = static_cast<std::size_t>(j) * (h->hx + 1);
-      for (int i = 0; i <= h->hx; ++i) {
-        const Complex f = h->factor[base + i];
-        const float kept = h->kept[base + i];
-        const int cols[2] = {i, (nx - i) % nx};
-        const int col_count = cols[1] == cols[0] ? 1 : 2;
-        for (int r = 0; r < row_count; ++r) {
-          for (int c = 0; c < col_count; ++c) {
-            Complex& x = rows[r][cols[c]];
-            const double p = std::norm(x);
-            t += p;
-            if (kept < 0) {
-              e += p;
-            } else {
-              l += p * (1 - kept);
-            }
-            x *= f;
-          }
+      const std::size_t q = static_cast<std::size_t>(std::min(j, ny - j)) * qw;
+      const Complex* f = h->factor.data() + q;
+      const float* kept = h->kept.data() + q;
+      Complex* row = a.data() + static_cast<std::size_t>(j) * nx;
+      auto apply = [&](int i, int iq) {
+        const float k = kept[iq];
+        if (k != 1.0f) {
+          const double p = std::norm(row[i]);
+          e += k < 0 ? p : 0.0;
+          l += k < 0 ? 0.0 : p * (1 - k);
         }
-      }
+        row[i] *= f[iq];
+      };
+      for (int i = 0; i <= h->hx; ++i) apply(i, i);
+      for (int i = h->hx + 1; i < nx; ++i) apply(i, nx - i);
     }
-    total += t;
     evanescent += e;
     limited += l;
   });
   Report(total, evanescent, limited, lambda * std::min(taper_x.pass, taper_y.pass), &out.sampling,
          &out.warnings);
-  out.field =
-      internal::InverseToSensor(std::move(a), Grid2D{wx.grid, wy.grid}, sensor, options.threads);
+  out.field = internal::InverseToSensor(a, Grid2D{wx.grid, wy.grid}, sensor, options.threads);
   return out;
 }
 

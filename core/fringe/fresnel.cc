@@ -76,7 +76,7 @@ StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double l
       const double u = internal::BinFrequency(b, w.grid.n, pitch);
       a[static_cast<std::size_t>(b)] *= std::polar(1.0, k * z - kPi * lambda * z * u * u);
     }
-    out.field = internal::InverseToSensor(std::move(a), w.grid, sensor, options.threads);
+    out.field = internal::InverseToSensor(a, w.grid, sensor, options.threads);
     return out;
   }
   out.sampling.form = "impulse response (chirp-z)";
@@ -130,7 +130,7 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
     internal::WarnIfWrapped(wx, "x", &out.warnings);
     internal::WarnIfWrapped(wy, "y", &out.warnings);
     const int nx = wx.grid.n, ny = wy.grid.n;
-    AlignedVector<Complex> a = internal::Embed(input, wx, wy);
+    AlignedVector<Complex>& a = internal::Embed(input, wx, wy);
     FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
     // H is separable: exp(ikz) Hx(u) Hy(v).
     AlignedVector<Complex> hx(static_cast<std::size_t>(nx)), hy(static_cast<std::size_t>(ny));
@@ -149,8 +149,7 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
         for (int i = 0; i < nx; ++i) row[i] *= h * hx[static_cast<std::size_t>(i)];
       }
     });
-    out.field =
-        internal::InverseToSensor(std::move(a), Grid2D{wx.grid, wy.grid}, sensor, options.threads);
+    out.field = internal::InverseToSensor(a, Grid2D{wx.grid, wy.grid}, sensor, options.threads);
     return out;
   }
   out.sampling.form = "impulse response (chirp-z)";

@@ -284,8 +284,8 @@ struct InverseAxis {
 
 }  // namespace
 
-Field1D InverseToSensor(AlignedVector<Complex> spectrum, const Grid1D& window, const Grid1D& sensor,
-                        int) {
+Field1D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid1D& window,
+                        const Grid1D& sensor, int) {
   Field1D out(sensor);
   int first = 0;
   if (AlignedOn(window, sensor, &first)) {
@@ -302,8 +302,8 @@ Field1D InverseToSensor(AlignedVector<Complex> spectrum, const Grid1D& window, c
   return out;
 }
 
-Field2D InverseToSensor(AlignedVector<Complex> spectrum, const Grid2D& window, const Grid2D& sensor,
-                        int threads) {
+Field2D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid2D& window,
+                        const Grid2D& sensor, int threads) {
   Field2D out(sensor);
   const int nx = window.x.n, ny = window.y.n, mx = sensor.x.n, my = sensor.y.n;
   const double norm = 1.0 / (double(nx) * ny);
@@ -414,15 +414,26 @@ AlignedVector<Complex> Embed(const Field1D& f, const Window& w) {
   return a;
 }
 
-AlignedVector<Complex> Embed(const Field2D& f, const Window& wx, const Window& wy) {
-  const int nx = wx.grid.n;
-  AlignedVector<Complex> a(static_cast<std::size_t>(nx) * wy.grid.n, Complex(0));
-  for (int iy = 0; iy < f.grid.y.n; ++iy) {
-    std::copy(f.values.begin() + static_cast<std::ptrdiff_t>(iy) * f.grid.x.n,
-              f.values.begin() + static_cast<std::ptrdiff_t>(iy + 1) * f.grid.x.n,
-              a.begin() + static_cast<std::ptrdiff_t>(iy + wy.offset) * nx + wx.offset);
+AlignedVector<Complex>& Embed(const Field2D& f, const Window& wx, const Window& wy) {
+  thread_local AlignedVector<Complex> scratch;
+  const std::size_t nx = static_cast<std::size_t>(wx.grid.n),
+                    ny = static_cast<std::size_t>(wy.grid.n);
+  scratch.resize(nx * ny);  // keeps its capacity: no new pages after the first call
+  const std::size_t in_nx = static_cast<std::size_t>(f.grid.x.n);
+  const std::size_t y0 = static_cast<std::size_t>(wy.offset),
+                    y1 = y0 + static_cast<std::size_t>(f.grid.y.n);
+  const std::size_t x0 = static_cast<std::size_t>(wx.offset), x1 = x0 + in_nx;
+  Complex* a = scratch.data();
+  // One write pass: zeros around the input, the input in place.
+  std::fill(a, a + y0 * nx, Complex(0));
+  for (std::size_t y = y0; y < y1; ++y) {
+    Complex* row = a + y * nx;
+    std::fill(row, row + x0, Complex(0));
+    std::copy_n(f.values.data() + (y - y0) * in_nx, in_nx, row + x0);
+    std::fill(row + x1, row + nx, Complex(0));
   }
-  return a;
+  std::fill(a + y1 * nx, a + ny * nx, Complex(0));
+  return scratch;
 }
 
 }  // namespace internal

@@ -67,18 +67,22 @@ inline double BinFrequency(int k, int n, double pitch) {
 // on `window`, sampled at the sensor's points: an inverse FFT when the sensor
 // sits on the window's grid, else an exact trigonometric interpolation by
 // chirp-z.
-Field1D InverseToSensor(AlignedVector<Complex> spectrum, const Grid1D& window, const Grid1D& sensor,
-                        int threads);
-Field2D InverseToSensor(AlignedVector<Complex> spectrum, const Grid2D& window, const Grid2D& sensor,
-                        int threads);
+// The spectrum is overwritten.
+Field1D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid1D& window,
+                        const Grid1D& sensor, int threads);
+Field2D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid2D& window,
+                        const Grid2D& sensor, int threads);
 
 // G(x_j) = pitch * sum_n g_n exp(-i 2 pi x_j xi_n / scale) at the sensor's
 // points (scale = lambda z): the direct Fresnel/Fraunhofer sum, by chirp-z.
 Field1D DirectSumToSensor(const Field1D& g, const Grid1D& sensor, double scale);
 Field2D DirectSumToSensor(const Field2D& g, const Grid2D& sensor, double scale, int threads);
 
-// The input copied into a zeroed window (x fastest for 2D).
+// The input copied into a zeroed window (x fastest for 2D). The 2D window
+// is this thread's reusable scratch buffer (valid until the thread's next
+// Embed): large windows allocated afresh each call spent more time in page
+// faults than in their FFTs.
 AlignedVector<Complex> Embed(const Field1D& f, const Window& w);
-AlignedVector<Complex> Embed(const Field2D& f, const Window& wx, const Window& wy);
+AlignedVector<Complex>& Embed(const Field2D& f, const Window& wx, const Window& wy);
 
 }  // namespace fringe::internal
