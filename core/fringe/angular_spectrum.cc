@@ -108,6 +108,16 @@ struct Transfer {
   }
 };
 
+// exp(i 2 pi turns). The turns are reduced to [-1/2, 1/2] in double (exact
+// to ~1e-12 rad for the 1e4 turns of a long path), then the sine and cosine
+// are taken in float: 2e-7 rad, far below any solver's error, at a third of
+// the cost of the double functions that dominated an uncached propagation.
+Complex UnitPhase(double turns) {
+  const float r = static_cast<float>(turns - std::nearbyint(turns));
+  const float a = 6.283185307179586f * r;
+  return {std::cos(a), std::sin(a)};
+}
+
 std::shared_ptr<const Transfer> ComputeTransfer(const TransferKey& k, int threads) {
   auto t = std::make_shared<Transfer>();
   t->hx = k.nx / 2;
@@ -138,9 +148,7 @@ std::shared_ptr<const Transfer> ComputeTransfer(const TransferKey& k, int thread
           t->kept[at] = -1;
           continue;
         }
-        const double phase = 2 * kPi * k.z * std::sqrt(w2);
-        t->factor[at] =
-            weight == 0 ? Complex(0) : weight * Complex(std::cos(phase), std::sin(phase));
+        t->factor[at] = weight == 0 ? Complex(0) : weight * UnitPhase(k.z * std::sqrt(w2));
         t->kept[at] = static_cast<float>(weight * weight);
       }
     }

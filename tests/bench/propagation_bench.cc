@@ -10,6 +10,7 @@
 #include <string>
 #include <thread>
 
+#include "bench_util.h"
 #include "fringe/angular_spectrum.h"
 #include "fringe/fresnel.h"
 #include "fringe/transmittance.h"
@@ -71,30 +72,12 @@ void RunBarePair(benchmark::State& state, int nx, int ny) {
   fftw_free(a);
 }
 
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& r : runs) {
-      if (r.run_type == Run::RT_Iteration && !r.error_occurred)
-        times_[r.benchmark_name()] = r.GetAdjustedRealTime();
-    }
-  }
-  double Time(const std::string& prefix) const {
-    for (const auto& [name, t] : times_) {
-      if (name.rfind(prefix, 0) == 0) return t;
-    }
-    return 0;
-  }
-
- private:
-  std::map<std::string, double> times_;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
+  std::vector<char*> args = fringe::bench::WithRepetitions(argc, argv);
+  int count = static_cast<int>(args.size());
+  benchmark::Initialize(&count, args.data());
   fftw_init_threads();
   std::vector<int> sizes = {1024, 2048};
   struct Row {
@@ -158,7 +141,7 @@ int main(int argc, char** argv) {
         ->Unit(benchmark::kMillisecond)
         ->UseRealTime();
   }
-  RatioReporter reporter;
+  fringe::bench::MedianReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   std::printf("\n%-22s %6s %12s %12s %12s %8s\n", "solver", "n", "window", "solver ms",
               "bare pair ms", "ratio");

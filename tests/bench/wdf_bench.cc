@@ -7,9 +7,9 @@
 
 #include <cmath>
 #include <cstdio>
-#include <map>
 #include <numbers>
 
+#include "bench_util.h"
 #include "fringe/fft.h"
 #include "fringe/wdf.h"
 
@@ -65,49 +65,29 @@ BENCHMARK(BM_BareFftw)
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
 
-// Prints the usual table and remembers each run's time per iteration.
-class RatioReporter : public benchmark::ConsoleReporter {
- public:
-  void ReportRuns(const std::vector<Run>& runs) override {
-    ConsoleReporter::ReportRuns(runs);
-    for (const Run& r : runs) {
-      if (r.run_type != Run::RT_Iteration || r.error_occurred) continue;
-      const std::string name = r.benchmark_name();
-      const auto slash = name.find('/');
-      times_[name.substr(0, slash)][std::stoi(name.substr(slash + 1))] = r.GetAdjustedRealTime();
-    }
-  }
-  void PrintRatios() const {
-    auto wdf = times_.find("BM_Wdf"), fft = times_.find("BM_BareFftw");
-    if (wdf == times_.end() || fft == times_.end()) return;
-    std::printf("\n%-6s %12s %12s %10s\n", "N", "WDF ms", "bare FFT ms", "WDF/FFT");
-    double prev_w = 0, prev_f = 0;
-    for (const auto& [n, tw] : wdf->second) {
-      auto it = fft->second.find(n);
-      if (it == fft->second.end()) continue;
-      std::printf("%-6d %12.3f %12.3f %10.3f", n, tw, it->second, tw / it->second);
-      if (prev_w > 0)
-        std::printf("   scaling x%.2f (WDF) x%.2f (FFT) per doubling", tw / prev_w,
-                    it->second / prev_f);
-      std::printf("\n");
-      prev_w = tw;
-      prev_f = it->second;
-    }
-    std::printf("target: WDF/FFT <= 1.3 at every N\n");
-  }
-
- private:
-  std::map<std::string, std::map<int, double>> times_;
-};
-
 }  // namespace
 
 int main(int argc, char** argv) {
-  benchmark::Initialize(&argc, argv);
-  if (benchmark::ReportUnrecognizedArguments(argc, argv)) return 1;
-  RatioReporter reporter;
+  std::vector<char*> args = fringe::bench::WithRepetitions(argc, argv);
+  int count = static_cast<int>(args.size());
+  benchmark::Initialize(&count, args.data());
+  if (benchmark::ReportUnrecognizedArguments(count, args.data())) return 1;
+  fringe::bench::MedianReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
-  reporter.PrintRatios();
+  std::printf("\n%-6s %12s %12s %10s\n", "N", "WDF ms", "bare FFT ms", "WDF/FFT");
+  double prev_w = 0, prev_f = 0;
+  for (int n : {1024, 2048, 4096}) {
+    const double tw = reporter.Time("BM_Wdf/" + std::to_string(n) + "/");
+    const double tf = reporter.Time("BM_BareFftw/" + std::to_string(n) + "/");
+    if (tw <= 0 || tf <= 0) continue;
+    std::printf("%-6d %12.3f %12.3f %10.3f", n, tw, tf, tw / tf);
+    if (prev_w > 0)
+      std::printf("   scaling x%.2f (WDF) x%.2f (FFT) per doubling", tw / prev_w, tf / prev_f);
+    std::printf("\n");
+    prev_w = tw;
+    prev_f = tf;
+  }
+  std::printf("medians of repeated runs; target: WDF/FFT <= 1.3 at every N\n");
   benchmark::Shutdown();
   return 0;
 }
