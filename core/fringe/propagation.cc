@@ -95,21 +95,26 @@ StatusOr<Propagated2D> Propagate(Method method, const Field2D& input, double dis
   return Dispatch(method, input, distance, wavelength, sensor, options);
 }
 
-StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const SourceDesc& source,
-                                         double distance, double wavelength, const Grid1D& sensor,
-                                         double angular_step, const PropagationOptions& options) {
+namespace {
+
+std::size_t SizeOf(const Grid1D& g) { return static_cast<std::size_t>(g.n); }
+std::size_t SizeOf(const Grid2D& g) { return static_cast<std::size_t>(g.size()); }
+
+template <typename Field, typename Grid>
+StatusOr<Intensity<Grid>> IncoherentSum(Method method, const Field& t, const SourceDesc& source,
+                                        double distance, double wavelength, const Grid& sensor,
+                                        double angular_step, const PropagationOptions& options) {
   FRINGE_ASSIGN_OR_RETURN(const std::vector<CoherentSource> parts,
                           CoherentComponents(source, angular_step, kMaxSourcePoints));
-  Intensity1D out;
+  Intensity<Grid> out;
   out.grid = sensor;
-  out.values.assign(static_cast<std::size_t>(sensor.n), 0.0);
+  out.values.assign(SizeOf(sensor), 0.0);
   for (const CoherentSource& part : parts) {
-    Field1D u = IncidentField(part.source, wavelength, t.grid);
-    for (int i = 0; i < t.grid.n; ++i) u[i] *= t[i];
-    FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
-                            Propagate(method, u, distance, wavelength, sensor, options));
-    for (int j = 0; j < sensor.n; ++j)
-      out.values[static_cast<std::size_t>(j)] += part.weight * std::norm(r.field[j]);
+    Field u = IncidentField(part.source, wavelength, t.grid);
+    for (std::size_t i = 0; i < u.values.size(); ++i) u.values[i] *= t.values[i];
+    FRINGE_ASSIGN_OR_RETURN(auto r, Propagate(method, u, distance, wavelength, sensor, options));
+    for (std::size_t j = 0; j < out.values.size(); ++j)
+      out.values[j] += part.weight * std::norm(r.field.values[j]);
     if (out.coherent_components++ == 0) out.sampling = r.sampling;
     for (Warning& w : r.warnings) {
       const bool seen = std::any_of(out.warnings.begin(), out.warnings.end(),
@@ -118,6 +123,20 @@ StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const 
     }
   }
   return out;
+}
+
+}  // namespace
+
+StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const SourceDesc& source,
+                                         double distance, double wavelength, const Grid1D& sensor,
+                                         double angular_step, const PropagationOptions& options) {
+  return IncoherentSum(method, t, source, distance, wavelength, sensor, angular_step, options);
+}
+
+StatusOr<Intensity2D> PropagateIntensity(Method method, const Field2D& t, const SourceDesc& source,
+                                         double distance, double wavelength, const Grid2D& sensor,
+                                         double angular_step, const PropagationOptions& options) {
+  return IncoherentSum(method, t, source, distance, wavelength, sensor, angular_step, options);
 }
 
 namespace internal {

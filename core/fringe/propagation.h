@@ -96,15 +96,23 @@ StatusOr<Propagated2D> Propagate(Method method, const Field2D& input, double dis
 // sum of the intensities its coherent points give (paper Eq 13), sampled at
 // `angular_step` (rad) between points. The warnings of every component are
 // merged (each code once).
-struct Intensity1D {
-  Grid1D grid;
-  std::vector<double> values;
+template <typename Grid>
+struct Intensity {
+  Grid grid;
+  std::vector<double> values;  // on grid (2D: index iy * nx + ix)
   int coherent_components = 0;
   SolverSampling sampling;  // of the first component
   std::vector<Warning> warnings;
 };
+using Intensity1D = Intensity<Grid1D>;
+using Intensity2D = Intensity<Grid2D>;
+
 StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const SourceDesc& source,
                                          double distance, double wavelength, const Grid1D& sensor,
+                                         double angular_step,
+                                         const PropagationOptions& options = {});
+StatusOr<Intensity2D> PropagateIntensity(Method method, const Field2D& t, const SourceDesc& source,
+                                         double distance, double wavelength, const Grid2D& sensor,
                                          double angular_step,
                                          const PropagationOptions& options = {});
 

@@ -119,3 +119,31 @@ TEST(PartialCoherence, YoungVisibilityFollowsVanCittertZernike) {
 
 }  // namespace
 }  // namespace fringe
+
+namespace fringe {
+namespace {
+
+TEST(PartialCoherence, TwoDimensionalSumIsSymmetricAndNonNegative) {
+  // A centred disk source behind a centred rectangle: the 2D incoherent sum
+  // over its points must give a mirror-symmetric, non-negative pattern.
+  const double lambda = 500e-9, big_l = 0.1, z = 0.05;
+  const Grid1D gx = Grid1D::Centered(64, 1e-6), gy = Grid1D::Centered(8, 1e-6);
+  const Field2D t2 = (*MakeTransmittance(RectAperture{20e-6, 8e-6}))->Sample({gx, gy}, lambda);
+  const Grid2D sensor{Grid1D::Symmetric(41, 100e-6), Grid1D::Symmetric(1, 100e-6)};
+  auto r = PropagateIntensity(Method::kFresnel, t2, ExtendedSource{0.5e-3, big_l}, z, lambda,
+                              sensor, 1e-3);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(r->coherent_components, 1);
+  EXPECT_EQ(r->values.size(), 41u);
+  double total = 0;
+  for (double v : r->values) {
+    EXPECT_GE(v, 0.0);
+    total += v;
+  }
+  EXPECT_GT(total, 0.0);
+  // Symmetric source, symmetric aperture: a symmetric pattern.
+  for (int i = 0; i < 20; ++i) EXPECT_NEAR(r->values[i], r->values[40 - i], 1e-9 * r->values[20]);
+}
+
+}  // namespace
+}  // namespace fringe
