@@ -32,6 +32,7 @@ add_library(fringe_core STATIC
   fringe/status.cc
   fringe/transmittance.cc
   fringe/wdf.cc
+  fringe/wdf_projection.cc
 )
 add_library(fringe::core ALIAS fringe_core)
 target_include_directories(fringe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -51,6 +51,8 @@ const char* WarningCodeName(WarningCode code) {
       return "OUTSIDE_FAR_FIELD";
     case WarningCode::kNonParaxial:
       return "NON_PARAXIAL";
+    case WarningCode::kNegativeIntensity:
+      return "NEGATIVE_INTENSITY";
   }
   return "UNKNOWN";
 }

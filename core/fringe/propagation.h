@@ -37,6 +37,7 @@ enum class WarningCode {
   kBandLimited,        // band limiting dropped components that reach the sensor
   kOutsideFarField,    // Fraunhofer used at a Fresnel number that is not << 1
   kNonParaxial,        // the Fresnel (paraxial) approximation's phase error is large
+  kNegativeIntensity,  // a projected WDF went negative: truncated or undersampled, not noise
 };
 const char* WarningCodeName(WarningCode code);  // e.g. "UNDERSAMPLED"
 

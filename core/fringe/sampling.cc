@@ -1,5 +1,6 @@
 #include "fringe/sampling.h"
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -39,16 +40,23 @@ int NextFftSize(int n) {
   return n;
 }
 
-StatusOr<Grid1D> ChooseWdfGrid(double half_width, double u_band, int max_samples, int guard) {
+StatusOr<Grid1D> ChooseWdfGrid(double half_width, double u_band, int max_samples, int guard,
+                               int min_samples) {
   FRINGE_RETURN_IF_ERROR(CheckPositive(half_width, "support half-width"));
   FRINGE_RETURN_IF_ERROR(CheckPositive(u_band, "frequency band"));
   const double max_pitch = 1.0 / (4.0 * u_band);
-  const double cells = 2.0 * half_width / max_pitch + 2.0 * guard + 1;
+  const double cells =
+      std::max(2.0 * half_width / max_pitch + 2.0 * guard + 1, double(min_samples));
   FRINGE_RETURN_IF_ERROR(CheckSize(cells, max_samples));
   const int n = NextFftSize(static_cast<int>(std::ceil(cells)));
   FRINGE_RETURN_IF_ERROR(CheckSize(n, max_samples));
   // Keep the pitch at its bound; the extra samples are padding.
   return Grid1D::Centered(n, max_pitch);
+}
+
+int WdfSamplesForShear(double pitch, double wavelength, double distance) {
+  const double n = std::ceil(wavelength * distance / (2 * pitch * pitch));
+  return n > 1e9 ? 1000000000 : static_cast<int>(n);
 }
 
 StatusOr<Grid1D> ChoosePeriodicWdfGrid(double period, int periods, double u_band, int max_samples) {

@@ -14,10 +14,18 @@ int NextFftSize(int n);
 
 // A centred grid with pitch <= 1/(4 u_band) covering [-half_width, half_width]
 // plus `guard` samples each side (zero padding, so the lag window of edge
-// samples sees zeros, not a wrap).
+// samples sees zeros, not a wrap), and at least min_samples long.
 // Errors: INVALID_ARGUMENT for non-positive or non-finite inputs;
 // RESOURCE_EXHAUSTED if it needs more than max_samples.
-StatusOr<Grid1D> ChooseWdfGrid(double half_width, double u_band, int max_samples, int guard = 8);
+StatusOr<Grid1D> ChooseWdfGrid(double half_width, double u_band, int max_samples, int guard = 8,
+                               int min_samples = 0);
+
+// Samples a WDF grid of this pitch needs so that free space over `distance`
+// can be projected from it: its u step 1 / (2 n pitch) shears by
+// lambda z du, kept within one pitch (measured on a slit at N = 2: a shear
+// step of 3.9 pitches gave 4 % error and negative intensity, 1.8 gave 5e-5,
+// 1.3 gave 3e-9).
+int WdfSamplesForShear(double pitch, double wavelength, double distance);
 
 // For an unbounded periodic profile: a grid spanning exactly `periods` periods
 // (so a periodic WDF boundary is exact) with pitch <= 1/(4 u_band).

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <string>
 
 #include "fringe/fft.h"
@@ -213,6 +214,30 @@ StatusOr<PhaseSpace4D> Wdf4D(const Field2D& t, std::int64_t max_bytes, const Wdf
     }
   });
   return w;
+}
+
+Field1D BandLimitForWdf(const Field1D& f, double taper_start) {
+  const int n = f.grid.n, m = 4 * n;
+  if (n == 0) return f;
+  AlignedVector<Complex> a(static_cast<std::size_t>(m), Complex(0));
+  const int offset = (m - n) / 2;
+  std::copy(f.values.begin(), f.values.end(), a.begin() + offset);
+  FftPlan::Get1D(m, FftDirection::kForward).Execute(a.data());
+  const double band = 1.0 / (4.0 * f.grid.pitch), start = taper_start * band;
+  for (int k = 0; k < m; ++k) {
+    const double u = std::abs((k < (m + 1) / 2 ? k : k - m) / (m * f.grid.pitch));
+    double weight = 1.0;
+    if (u >= band) {
+      weight = 0.0;
+    } else if (u > start) {
+      weight = 0.5 * (1 + std::cos(std::numbers::pi * (u - start) / (band - start)));
+    }
+    a[static_cast<std::size_t>(k)] *= weight / m;
+  }
+  FftPlan::Get1D(m, FftDirection::kBackward).Execute(a.data());
+  Field1D out(f.grid);
+  std::copy(a.begin() + offset, a.begin() + offset + n, out.values.begin());
+  return out;
 }
 
 double HalfBandEnergyOutside(const Field1D& f) {

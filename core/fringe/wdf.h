@@ -57,4 +57,13 @@ StatusOr<PhaseSpace4D> Wdf4D(const Field2D& t, std::int64_t max_bytes,
 // WDF's frequency axis folds back (0 = alias-free, to round-off).
 double HalfBandEnergyOutside(const Field1D& f);
 
+// The field low-passed to the WDF's band: its spectrum is kept below
+// taper_start / (4 pitch), rolled off by a raised cosine to 0 at 1 / (4 pitch),
+// and zero beyond, so its WDF has nothing to fold. Hard edges need this: their
+// spectrum beyond the band otherwise folds back onto propagating directions
+// (evanescent components included) and the projected intensity goes negative.
+// Filtered on a 4x zero-padded window and cropped to the field's grid (the
+// roll-off keeps the ringing short).
+Field1D BandLimitForWdf(const Field1D& f, double taper_start = 0.75);
+
 }  // namespace fringe

@@ -1,0 +1,189 @@
+#include "fringe/wdf_projection.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <thread>
+
+#include "fringe/fft.h"
+#include "fringe/format.h"
+#include "fringe/parallel.h"
+#include "fringe/propagation_internal.h"
+#include "fringe/sampling.h"
+
+namespace fringe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Complex Turn(double turns) { return std::polar(1.0, 2 * kPi * (turns - std::floor(turns))); }
+
+}  // namespace
+
+ShearableWdf ShearableWdf::Prepare(const PhaseSpace2D& w, double region_lo, double region_hi,
+                                   int threads) {
+  ShearableWdf s;
+  s.x_ = w.x;
+  s.u_ = w.u;
+  const int n = w.x.n, k_count = w.u.n;
+  const double dx = w.x.pitch;
+  const double lo = std::min(region_lo, w.x.first() - 0.5 * dx),
+               hi = std::max(region_hi, w.x.last() + 0.5 * dx);
+  const int size = NextFftSize(static_cast<int>(std::ceil((hi - lo) / dx)) + 2);
+  s.offset_ =
+      std::clamp(static_cast<int>(std::lround((w.x.origin - lo) / dx)), 0, std::max(0, size - n));
+  s.window_ = Grid1D{size, dx, w.x.origin - s.offset_ * dx};
+
+  // Where W is non-zero along x.
+  int first = n, last = -1;
+  for (int ix = 0; ix < n; ++ix) {
+    for (int ku = 0; ku < k_count; ++ku) {
+      if (w.at(ix, ku) != 0) {
+        first = std::min(first, ix);
+        last = std::max(last, ix);
+        break;
+      }
+    }
+  }
+  s.support_lo_ = first <= last ? w.x.at(first) - 0.5 * dx : 0;
+  s.support_hi_ = first <= last ? w.x.at(last) + 0.5 * dx : -1;
+
+  s.columns_.assign(static_cast<std::size_t>(k_count) * size, Complex(0));
+  s.column_power_.assign(static_cast<std::size_t>(k_count), 0.0);
+  const FftPlan& plan = FftPlan::Get1D(size, FftDirection::kForward);
+  ParallelFor(k_count, threads, [&](int begin, int end) {
+    for (int k = begin; k < end; ++k) {
+      Complex* col = s.columns_.data() + static_cast<std::size_t>(k) * size;
+      double power = 0;
+      for (int ix = 0; ix < n; ++ix) {
+        col[s.offset_ + ix] = w.at(ix, k);
+        power += w.at(ix, k);
+      }
+      s.column_power_[static_cast<std::size_t>(k)] = power * dx * w.u.pitch;
+      plan.Execute(col);
+    }
+  });
+  return s;
+}
+
+StatusOr<Projection> ShearableWdf::Project(double z, double wavelength, double u_offset,
+                                           const Grid1D& sensor,
+                                           const ProjectionOptions& options) const {
+  if (!std::isfinite(z) || z < 0 || z > 1e6) {
+    return InvalidArgumentError("distance must be >= 0 and <= 1e6 m, got " + FormatNumber(z));
+  }
+  if (!std::isfinite(wavelength) || wavelength <= 0) {
+    return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(wavelength));
+  }
+  if (sensor.n < 1 || !(sensor.pitch > 0)) {
+    return InvalidArgumentError("sensor grid must have samples and a pitch > 0");
+  }
+  Projection out;
+  const int size = window_.n, k_count = u_.n;
+  const double du = u_.pitch, dxi = 1.0 / (size * window_.pitch);
+  const double margin = 2 * window_.pitch;
+  const internal::Span target = internal::SpanOf(sensor);
+  const double win_lo = window_.first() - 0.5 * window_.pitch,
+               win_hi = window_.last() + 0.5 * window_.pitch;
+  double total = 0, evanescent = 0, missed = 0;
+  bool wrapped = false;
+  std::vector<double> shifts(static_cast<std::size_t>(k_count), 0.0);
+  std::vector<int> used;
+  for (int k = 0; k < k_count; ++k) {
+    const double u = u_.at(k) + u_offset, dir = wavelength * u;
+    const double power = std::abs(column_power_[static_cast<std::size_t>(k)]);
+    total += power;
+    if (options.mapping == RayMapping::kExact && std::abs(dir) >= 1) {
+      evanescent += power;
+      continue;
+    }
+    const double paraxial = wavelength * z * u;
+    const double shift =
+        options.mapping == RayMapping::kExact ? z * dir / std::sqrt(1 - dir * dir) : paraxial;
+    if (support_hi_ + shift < target.lo - margin || support_lo_ + shift > target.hi + margin) {
+      missed += power;
+      continue;
+    }
+    if (support_lo_ + shift < win_lo || support_hi_ + shift > win_hi) wrapped = true;
+    out.mapping_shift =
+        std::max(out.mapping_shift,
+                 std::abs(z * dir / std::sqrt(std::max(1e-300, 1 - dir * dir)) - paraxial));
+    out.max_direction_sine = std::max(out.max_direction_sine, std::abs(dir));
+    shifts[static_cast<std::size_t>(k)] = shift;
+    used.push_back(k);
+  }
+  out.evanescent_fraction = total > 0 ? evanescent / total : 0;
+  out.missed_fraction = total > 0 ? missed / total : 0;
+
+  // I^(xi_p) = du sum_k G_k(xi_p) exp(-i 2 pi xi_p s_k), per thread then summed.
+  const int threads = options.threads;
+  const int chunks = std::max(
+      1, std::min<int>(static_cast<int>(used.size()),
+                       threads > 0
+                           ? threads
+                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))));
+  std::vector<AlignedVector<Complex>> partial(
+      static_cast<std::size_t>(chunks),
+      AlignedVector<Complex>(static_cast<std::size_t>(size), Complex(0)));
+  const int half = (size + 1) / 2;  // bins 0..half-1 carry xi >= 0
+  ParallelFor(static_cast<int>(used.size()), chunks, [&](int begin, int end) {
+    // ParallelFor hands out contiguous chunks of this size: one accumulator each.
+    const int per = (static_cast<int>(used.size()) + chunks - 1) / chunks;
+    Complex* acc = partial[static_cast<std::size_t>(begin / per)].data();
+    for (int idx = begin; idx < end; ++idx) {
+      const int k = used[static_cast<std::size_t>(idx)];
+      const double s = shifts[static_cast<std::size_t>(k)];
+      const Complex* g = columns_.data() + static_cast<std::size_t>(k) * size;
+      const Complex step = Turn(-dxi * s);
+      Complex rot = 1.0;  // xi = 0 upwards
+      for (int p = 0; p < half; ++p) {
+        acc[p] += g[p] * rot;
+        rot *= step;
+      }
+      rot = Turn(-(half - size) * dxi * s);  // the most negative xi upwards
+      for (int p = half; p < size; ++p) {
+        acc[p] += g[p] * rot;
+        rot *= step;
+      }
+    }
+  });
+  AlignedVector<Complex> spectrum(static_cast<std::size_t>(size), Complex(0));
+  for (const auto& part : partial) {
+    for (int p = 0; p < size; ++p)
+      spectrum[static_cast<std::size_t>(p)] += part[static_cast<std::size_t>(p)] * du;
+  }
+  const Field1D field = internal::InverseToSensor(spectrum, window_, sensor, options.threads);
+  out.intensity.resize(static_cast<std::size_t>(sensor.n));
+  double peak = 0, low = 0;
+  for (int j = 0; j < sensor.n; ++j) {
+    const double v = field[j].real();
+    out.intensity[static_cast<std::size_t>(j)] = v;
+    peak = std::max(peak, v);
+    low = std::min(low, v);
+  }
+  if (peak > 0 && low < 0) out.most_negative = low / peak;
+  if (out.most_negative < -1e-6) {
+    out.warnings.push_back(
+        {WarningCode::kNegativeIntensity,
+         "projected intensity reaches " + FormatNumber(out.most_negative) +
+             " of the peak: the WDF is truncated or undersampled (a projection of a "
+             "complete WDF is never negative); refine the sampling"});
+  }
+  const double shear_step = wavelength * z * du;
+  if (shear_step > 1.5 * window_.pitch) {
+    out.warnings.push_back({WarningCode::kUndersampled,
+                            "the WDF's u step shears by " + FormatNumber(shear_step) +
+                                " m over this distance, more than 1.5 pitches (" +
+                                FormatNumber(1.5 * window_.pitch) + " m): use at least " +
+                                std::to_string(WdfSamplesForShear(window_.pitch, wavelength, z)) +
+                                " samples"});
+  }
+  if (wrapped) {
+    out.warnings.push_back(
+        {WarningCode::kWrapped,
+         "rays reaching the sensor left the prepared window: widen Prepare()'s region"});
+  }
+  return out;
+}
+
+}  // namespace fringe

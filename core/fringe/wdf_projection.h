@@ -1,0 +1,77 @@
+// Free-space transport and projection of a WDF onto a sensor (paper Eqs 6
+// and 8): every phase-space sample (x, u) is a ray of power W dx du that
+// travels straight to the sensor plane z, landing at
+//   paraxial: x + lambda z u            (u = theta / lambda, Eq 5)
+//   exact:    x + z tan(asin(lambda u))  (u = sin(theta) / lambda)
+// and the sensor's intensity is the sum of the rays that land there.
+//
+// The paraxial map is a linear symplectic shear, so its projection of a
+// complete WDF is never negative (paper Section 4.2). The exact map is not
+// linear: far off axis it can dip below zero (1.7e-4 of the peak for a
+// grating order at 30 degrees), which is reported, never clamped.
+//
+// The shear is exact, not binned: each u column of W is a band-limited
+// function of x, so it is shifted by the Fourier shift theorem. Prepare()
+// transforms every column once (this does not depend on the wavelength for an
+// amplitude grating, whose (x, u) WDF is achromatic); Project() then costs one
+// multiply-add per (column, spatial frequency) and one chirp-z onto the
+// sensor, per wavelength and distance.
+#pragma once
+
+#include <vector>
+
+#include "fringe/phase_space.h"
+#include "fringe/propagation.h"
+#include "fringe/status.h"
+
+namespace fringe {
+
+enum class RayMapping {
+  kParaxial,  // x + lambda z u
+  kExact,     // x + z tan(asin(lambda u)); lambda |u| >= 1 is evanescent and dropped
+};
+
+struct ProjectionOptions {
+  RayMapping mapping = RayMapping::kExact;
+  int threads = 0;  // <= 0: all cores
+};
+
+struct Projection {
+  std::vector<double> intensity;   // on the sensor grid
+  double evanescent_fraction = 0;  // share of the power in columns with lambda |u| >= 1
+  double missed_fraction = 0;      // share of the power whose rays miss the sensor
+  double most_negative = 0;        // min(intensity) / max(intensity) if negative, else 0
+  double max_direction_sine = 0;   // largest |lambda u| among the rays used
+  double mapping_shift = 0;        // largest |exact - paraxial| landing difference (m)
+  std::vector<Warning> warnings;   // NEGATIVE_INTENSITY below -1e-6 of the peak, WRAPPED
+};
+
+class ShearableWdf {
+ public:
+  // Transforms the u columns of w, zero-padded to cover `region` (m), the span
+  // of x in which rays may land on the sensor plus the WDF's own support.
+  // REQUIRES: w from Wdf(); region covers w.x's extent.
+  static ShearableWdf Prepare(const PhaseSpace2D& w, double region_lo, double region_hi,
+                              int threads = 0);
+
+  // Intensity on `sensor` a distance z downstream at `wavelength`, with the
+  // WDF's u axis offset by u_offset (1/m): a plane wave tilted to sin(a) / lambda
+  // multiplies the field by exp(i 2 pi u0 x), which shifts W along u by u0.
+  // Errors: INVALID_ARGUMENT for a bad distance or wavelength.
+  StatusOr<Projection> Project(double z, double wavelength, double u_offset, const Grid1D& sensor,
+                               const ProjectionOptions& options = {}) const;
+
+  const Grid1D& window() const { return window_; }
+  // Bytes of the transformed columns Project() reads each call.
+  std::size_t bytes() const { return columns_.size() * sizeof(Complex); }
+
+ private:
+  Grid1D x_, u_;                            // the WDF's grids
+  Grid1D window_;                           // padded x grid (the WDF's pitch)
+  int offset_ = 0;                          // index of w.x's sample 0 in the window
+  AlignedVector<Complex> columns_;          // u-major: column k holds window_.n FFT bins
+  std::vector<double> column_power_;        // sum_x W dx du per column
+  double support_lo_ = 0, support_hi_ = 0;  // where W is non-zero (m)
+};
+
+}  // namespace fringe
