@@ -11,6 +11,10 @@ add_executable(fringe-bench-propagation propagation_bench.cc)
 target_link_libraries(fringe-bench-propagation PRIVATE fringe::core benchmark::benchmark
                       ${FFTW3_THREADS_BENCH} PkgConfig::FFTW3_BENCH fringe_warnings)
 
+# The WDF render (1D grating, 30 wavelengths) vs a memory stream of its data.
+add_executable(fringe-bench-wdf-render wdf_render_bench.cc)
+target_link_libraries(fringe-bench-wdf-render PRIVATE fringe::core benchmark::benchmark fringe_warnings)
+
 # Smoke test: the benchmark runs and prints its ratio table (no timing asserted).
 add_test(NAME bench.wdf_prints_ratios
   COMMAND fringe-bench-wdf --benchmark_filter=/1024 --benchmark_min_time=0.01 --benchmark_repetitions=1)
@@ -19,3 +23,7 @@ add_test(NAME bench.propagation_prints_ratios
   COMMAND fringe-bench-propagation "--benchmark_filter=/1024|BarePair/(2048|2352)x" --benchmark_min_time=0.01
           --benchmark_repetitions=1)
 set_tests_properties(bench.propagation_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "ANGULAR_SPECTRUM +1024")
+add_test(NAME bench.wdf_render_prints_ratios
+  COMMAND fringe-bench-wdf-render "--benchmark_filter=/1024/30/0" --benchmark_min_time=0.01
+          --benchmark_repetitions=1)
+set_tests_properties(bench.wdf_render_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "1024 +30 +rule")

@@ -1,0 +1,98 @@
+// fringe-bench-wdf-render: a 1D amplitude grating rendered by the WDF onto a
+// 1024-pixel sensor at 30 wavelengths, beside a memory stream of the
+// phase-space data the render reads once per wavelength, in the same run.
+// Target: render <= 3x the stream. Also prints how the cost grows with
+// sensor pixels, wavelengths and grating samples.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <numeric>
+
+#include "bench_util.h"
+#include "fringe/sampling.h"
+#include "fringe/transmittance.h"
+#include "fringe/wdf.h"
+#include "fringe/wdf_projection.h"
+
+namespace {
+
+constexpr double kZ = 2e-3, kPitch = 0.5e-6;
+
+struct Scene {
+  fringe::ShearableWdf wdf;
+  std::vector<double> wavelengths;
+  fringe::Grid1D sensor;
+};
+
+// A 100 um binary grating of 10 um period; the grid holds the shear rule for
+// the longest wavelength, and `samples` when larger.
+Scene MakeScene(int pixels, int wavelengths, int samples) {
+  fringe::AmplitudeGrating g{.period = 10e-6, .duty_cycle = 0.5, .width = 100e-6};
+  auto t = fringe::MakeTransmittance(g);
+  const int n = std::max(samples, fringe::WdfSamplesForShear(kPitch, 700e-9, kZ));
+  const fringe::Grid1D grid = fringe::Grid1D::Centered(fringe::NextFftSize(n), kPitch);
+  const fringe::Field1D f = fringe::BandLimitForWdf(fringe::SampleX(**t, grid, 550e-9));
+  Scene s{fringe::ShearableWdf::Prepare(fringe::Wdf(f), -300e-6, 300e-6),
+          {},
+          fringe::Grid1D::Symmetric(pixels, 500e-6 / pixels)};
+  for (int i = 0; i < wavelengths; ++i)
+    s.wavelengths.push_back(400e-9 + (i + 0.5) * 300e-9 / wavelengths);
+  return s;
+}
+
+void BM_Render(benchmark::State& state) {
+  const Scene s = MakeScene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                            static_cast<int>(state.range(2)));
+  for (auto _ : state) {
+    for (double lambda : s.wavelengths) {
+      auto p = s.wdf.Project(kZ, lambda, 0, s.sensor, {.threads = 1});
+      benchmark::DoNotOptimize(p->intensity.data());
+    }
+  }
+  state.counters["bytes_per_wavelength"] = static_cast<double>(s.wdf.bytes());
+}
+
+// Reads an array as large as the transformed columns once per wavelength.
+void BM_Stream(benchmark::State& state) {
+  const Scene s = MakeScene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)),
+                            static_cast<int>(state.range(2)));
+  fringe::AlignedVector<double> data(s.wdf.bytes() / sizeof(double), 1.0);
+  for (auto _ : state) {
+    double sum = 0;
+    for (std::size_t w = 0; w < s.wavelengths.size(); ++w)
+      sum += std::accumulate(data.begin(), data.end(), 0.0);
+    benchmark::DoNotOptimize(sum);
+  }
+}
+
+// {sensor pixels, wavelengths, grating samples (0: the shear rule's)}
+void Args(benchmark::internal::Benchmark* b) {
+  b->Args({1024, 30, 0})->Args({4096, 30, 0})->Args({1024, 10, 0})->Args({1024, 30, 8192});
+  b->Unit(benchmark::kMillisecond)->UseRealTime();
+}
+BENCHMARK(BM_Render)->Apply(Args);
+BENCHMARK(BM_Stream)->Apply(Args);
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> args = fringe::bench::WithRepetitions(argc, argv);
+  int count = static_cast<int>(args.size());
+  benchmark::Initialize(&count, args.data());
+  fringe::bench::MedianReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  std::printf("\n%-8s %-12s %-9s %12s %12s %8s\n", "pixels", "wavelengths", "samples", "render ms",
+              "stream ms", "ratio");
+  for (const char* a : {"1024/30/0", "4096/30/0", "1024/10/0", "1024/30/8192"}) {
+    const double r = reporter.Time(std::string("BM_Render/") + a + "/"),
+                 m = reporter.Time(std::string("BM_Stream/") + a + "/");
+    if (r <= 0 || m <= 0) continue;
+    int px = 0, wl = 0, n = 0;
+    std::sscanf(a, "%d/%d/%d", &px, &wl, &n);
+    std::printf("%-8d %-12d %-9s %12.2f %12.2f %8.2f\n", px, wl,
+                n ? std::to_string(n).c_str() : "rule", r, m, r / m);
+  }
+  std::printf("one thread each; target: render <= 3x the stream at 1024 pixels, 30 wavelengths\n");
+  benchmark::Shutdown();
+  return 0;
+}
