@@ -19,6 +19,7 @@ add_library(fringe_core STATIC
   fringe/fraunhofer.cc
   fringe/fresnel.cc
   fringe/illumination.cc
+  fringe/line_render.cc
   fringe/low_rank.cc
   fringe/phase_space.cc
   fringe/phase_space_picture.cc

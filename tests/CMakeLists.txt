@@ -10,6 +10,7 @@ add_executable(fringe_core_tests
   core/fraunhofer_test.cc
   core/fresnel_test.cc
   core/illumination_test.cc
+  core/line_render_test.cc
   core/low_rank_test.cc
   core/phase_space_picture_test.cc
   core/profile_test.cc

@@ -1,0 +1,52 @@
+// Rendering a one-dimensional scene (a grating uniform along y, or the x
+// factor of a separable one) onto a line sensor, by the WDF (the paper's
+// light-propagation model: WDF of the field after the grating, free-space
+// shear, projection) or by a wave solver, over a sampled spectrum.
+//
+// The WDF path models no more than the scene needs: an amplitude grating
+// under a plane wave has an achromatic (x, u) WDF, computed and transformed
+// once and sheared per wavelength (a tilt is a shift along u); a phase
+// grating or a point source needs the WDF of each wavelength's field.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fringe/colour.h"
+#include "fringe/propagation.h"
+#include "fringe/scene.h"
+#include "fringe/spectrum.h"
+#include "fringe/wdf_projection.h"
+
+namespace fringe {
+
+struct LineScene {
+  GratingDesc grating;              // rendered along x; must be separable
+  SourceDesc source = PlaneWave{};  // coherent: plane wave, point or Gaussian beam
+  Spectrum spectrum = DefaultSpectrum();
+  double distance = 0;                      // m, grating to sensor
+  Grid1D sensor;                            // sample positions along x (m)
+  Method method = Method::kWdf;             // kWdf or a wave solver
+  RayMapping mapping = RayMapping::kExact;  // for kWdf
+};
+
+struct LineRenderOptions {
+  int threads = 0;
+  int max_samples = 1 << 15;  // the grating grid's limit
+};
+
+struct LineRender {
+  std::vector<std::vector<double>> spectral;  // per wavelength, on the sensor
+  std::vector<double> intensity;              // weighted mean over the spectrum
+  std::vector<LinearRGB> rgb;                 // linear sRGB (empty without a visible wavelength)
+  Grid1D grating_grid;                        // the sampling used
+  bool achromatic_wdf = false;                // one WDF served every wavelength
+  double most_negative = 0;                   // worst over wavelengths (WDF)
+  std::vector<Warning> warnings;              // each code once
+};
+
+// Errors: INVALID_ARGUMENT for a non-separable grating, an unsupported
+// source or a bad distance; RESOURCE_EXHAUSTED beyond max_samples.
+StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions& options = {});
+
+}  // namespace fringe

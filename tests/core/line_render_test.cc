@@ -1,0 +1,139 @@
+// One-dimensional scenes rendered by the WDF against FRESNEL (the paper's
+// scenes in 1D), with dispersion and the errors a line render refuses with.
+#include "fringe/line_render.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "solver_test_util.h"
+
+namespace fringe {
+namespace {
+
+using testing::RelativeL2;
+
+// The same scene by the WDF (paraxial rays, to compare with Fresnel) and by FRESNEL.
+void ExpectWdfMatchesFresnel(LineScene scene, double tolerance, bool achromatic) {
+  scene.method = Method::kWdf;
+  scene.mapping = RayMapping::kParaxial;
+  auto wdf = RenderLine(scene);
+  scene.method = Method::kFresnel;
+  auto fresnel = RenderLine(scene);
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  ASSERT_TRUE(fresnel.ok()) << fresnel.status();
+  EXPECT_EQ(wdf->achromatic_wdf, achromatic);
+  EXPECT_LT(RelativeL2(wdf->intensity, fresnel->intensity), tolerance);
+  EXPECT_GT(wdf->most_negative, -1e-6);
+}
+
+TEST(LineRender, YoungsSlitsMatchFresnel) {
+  ExpectWdfMatchesFresnel({.grating = DoubleSlit{10e-6, 50e-6},
+                           .distance = 5e-3,
+                           .sensor = Grid1D::Symmetric(400, 2e-6)},
+                          1e-2, true);
+}
+
+TEST(LineRender, TiltedAmplitudeGratingMatchesFresnel) {
+  ExpectWdfMatchesFresnel(
+      {.grating = AmplitudeGrating{.period = 8e-6, .duty_cycle = 0.5, .width = 80e-6},
+       .source = PlaneWave{0.02, 0},
+       .distance = 3e-3,
+       .sensor = Grid1D::Symmetric(400, 2e-6)},
+      1e-2, true);
+}
+
+TEST(LineRender, PhaseGratingMatchesFresnelAcrossWavelengths) {
+  // The relief's phase changes with the wavelength: one WDF per wavelength.
+  LineScene scene{.grating = PhaseGrating{.period = 8e-6,
+                                          .profile = PhaseProfile::kBinary,
+                                          .relief_depth = 550e-9,
+                                          .refractive_index = 1.5,
+                                          .width = 80e-6},
+                  .distance = 3e-3,
+                  .sensor = Grid1D::Symmetric(400, 2e-6)};
+  scene.spectrum = *MakeSpectrum(Band{450e-9, 650e-9, 3});
+  ExpectWdfMatchesFresnel(scene, 1e-2, false);
+}
+
+TEST(LineRender, TalbotImageOfABinaryGratingMatchesFresnel) {
+  const double d = 10e-6, lambda = 500e-9;
+  LineScene scene{.grating = AmplitudeGrating{.period = d, .duty_cycle = 0.5, .width = 200e-6},
+                  .spectrum = Spectrum{{lambda}, {1.0}},
+                  .distance = 2 * d * d / lambda,
+                  .sensor = Grid1D::Symmetric(200, 0.25e-6)};
+  ExpectWdfMatchesFresnel(scene, 2e-2, true);
+}
+
+TEST(LineRender, PointSourceMatchesFresnel) {
+  ExpectWdfMatchesFresnel({.grating = DoubleSlit{10e-6, 50e-6},
+                           .source = PointSource{0, 0, 20e-3},
+                           .distance = 5e-3,
+                           .sensor = Grid1D::Symmetric(400, 2e-6)},
+                          1e-2, false);
+}
+
+TEST(LineRender, WhiteLightPutsRedOrdersFartherOut) {
+  LineScene scene{.grating = AmplitudeGrating{.period = 10e-6, .duty_cycle = 0.5, .width = 100e-6},
+                  .distance = 20e-3,
+                  .sensor = Grid1D::Symmetric(1601, 2e-6)};
+  scene.spectrum = *MakeSpectrum(Illuminant{IlluminantName::kD65, 400e-9, 700e-9, 16});
+  auto r = RenderLine(scene);
+  ASSERT_TRUE(r.ok()) << r.status();
+  ASSERT_EQ(r->rgb.size(), 1601u);
+  auto at = [&](double x) {
+    return r->rgb[static_cast<std::size_t>(scene.sensor.NearestIndex(x))];
+  };
+  const LinearRGB blue = at(20e-3 * std::tan(std::asin(450e-9 / 10e-6)));
+  const LinearRGB red = at(20e-3 * std::tan(std::asin(650e-9 / 10e-6)));
+  EXPECT_GT(blue.b, blue.r);
+  EXPECT_GT(red.r, red.b);
+}
+
+TEST(LineRender, PhaseGratingZeroOrderColourFollowsItsRelief) {
+  // A binary relief of a half wave at 550 nm suppresses green in the zero
+  // order (magenta); a half wave at 450 nm suppresses blue (yellow).
+  auto zero_order = [](double depth_for) {
+    LineScene scene{.grating = PhaseGrating{.period = 10e-6,
+                                            .profile = PhaseProfile::kBinary,
+                                            .relief_depth = depth_for,
+                                            .refractive_index = 1.5,
+                                            .width = 200e-6},
+                    .distance = 50e-3,
+                    .sensor = Grid1D::Symmetric(41, 5e-6)};
+    scene.spectrum = *MakeSpectrum(Illuminant{IlluminantName::kE, 400e-9, 700e-9, 16});
+    auto r = RenderLine(scene);
+    EXPECT_TRUE(r.ok()) << r.status();
+    return r->rgb[20];
+  };
+  const LinearRGB magenta = zero_order(550e-9), yellow = zero_order(450e-9);
+  EXPECT_LT(magenta.g, magenta.r);
+  EXPECT_LT(magenta.g, magenta.b);
+  EXPECT_LT(yellow.b, yellow.g);
+  EXPECT_LT(yellow.b, yellow.r);
+}
+
+TEST(LineRender, RefusesWhatItCannotRender) {
+  const Grid1D sensor = Grid1D::Symmetric(16, 1e-6);
+  EXPECT_EQ(RenderLine({.grating = CircularAperture{10e-6}, .distance = 1e-3, .sensor = sensor})
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(RenderLine({.grating = Slit{10e-6},
+                        .source = ExtendedSource{1e-3, 0.1},
+                        .distance = 1e-3,
+                        .sensor = sensor})
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+  const Status unbounded =
+      RenderLine({.grating = AmplitudeGrating{.period = 1e-6}, .distance = 1e-3, .sensor = sensor})
+          .status();
+  EXPECT_EQ(unbounded.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(unbounded.message().find("width"), std::string::npos);
+  EXPECT_EQ(RenderLine({.grating = Slit{10e-6}, .distance = 0, .sensor = sensor}).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace fringe
