@@ -5,6 +5,8 @@
 //   wdf4d.png           the 4D WDF of a small circular aperture, tiled
 //   near_field.csv      the intensity at Fresnel number 1 from the FRESNEL and
 //                       ANGULAR_SPECTRUM solvers, side by side
+//   grating_colour.png  a 10 um amplitude grating in D65 white light, 20 mm
+//                       behind it, rendered by the WDF (16 wavelengths)
 // and prints what it measured.
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -13,6 +15,7 @@
 #include <iostream>
 #include <numbers>
 
+#include "fringe/line_render.h"
 #include "fringe/phase_space_picture.h"
 #include "fringe/propagation.h"
 #include "fringe/sampling.h"
@@ -115,6 +118,37 @@ int main(int argc, char** argv) {
     near << sensor.at(j) << "," << a << "," << b << "\n";
   }
 
+  // White light through a grating, by the WDF: the orders fan out in colour.
+  fringe::LineScene colour{
+      .grating = fringe::AmplitudeGrating{.period = 10e-6, .duty_cycle = 0.5, .width = 100e-6},
+      .distance = 20e-3,
+      .sensor = fringe::Grid1D::Symmetric(1200, 3e-6)};
+  auto white =
+      fringe::MakeSpectrum(fringe::Illuminant{fringe::IlluminantName::kD65, 400e-9, 700e-9, 16});
+  if (!white.ok()) return Fail(white.status());
+  colour.spectrum = *white;
+  auto strip = fringe::RenderLine(colour);
+  if (!strip.ok()) return Fail(strip.status());
+  fringe::Image rgb(colour.sensor.n, 80, {"R", "G", "B"}, fringe::ImageEncoding::kLinear);
+  double peak_first_order = 0;  // expose for the first orders, not the bright zeroth
+  for (int i = 0; i < colour.sensor.n; ++i) {
+    if (std::abs(colour.sensor.at(i)) > 0.5e-3)
+      peak_first_order = std::max(peak_first_order, strip->intensity[static_cast<std::size_t>(i)]);
+  }
+  for (int row = 0; row < rgb.height; ++row) {
+    for (int i = 0; i < rgb.width; ++i) {
+      const fringe::LinearRGB c = strip->rgb[static_cast<std::size_t>(i)];
+      rgb.at(i, row, 0) = static_cast<float>(std::max(0.0, c.r));
+      rgb.at(i, row, 1) = static_cast<float>(std::max(0.0, c.g));
+      rgb.at(i, row, 2) = static_cast<float>(std::max(0.0, c.b));
+    }
+  }
+  if (auto s = fringe::WriteImageFile(rgb, out_dir + "/grating_colour.png",
+                                      {.white = 1.5 * peak_first_order});
+      !s.ok()) {
+    return Fail(s);
+  }
+
   std::cout << "double slit: width " << width * 1e6 << " um, separation " << separation * 1e6
             << " um, lambda " << wavelength * 1e9 << " nm\n"
             << "WDF grid: " << grid->n << " samples, pitch " << grid->pitch * 1e6 << " um, |u| < "
@@ -127,6 +161,11 @@ int main(int argc, char** argv) {
             << "): FRESNEL (" << fresnel->sampling.form << ") vs ANGULAR_SPECTRUM differ by "
             << std::sqrt(num / den) << " relative L2, "
             << fresnel->warnings.size() + exact->warnings.size() << " warnings\n"
-            << "wrote " << out_dir << "/{wdf.png,wdf.exr,profile.csv,wdf4d.png,near_field.csv}\n";
+            << "white-light grating by the WDF: " << colour.spectrum.size() << " wavelengths, "
+            << strip->grating_grid.n
+            << " grating samples, one achromatic WDF: " << (strip->achromatic_wdf ? "yes" : "no")
+            << "\n"
+            << "wrote " << out_dir
+            << "/{wdf.png,wdf.exr,profile.csv,wdf4d.png,near_field.csv,grating_colour.png}\n";
   return 0;
 }

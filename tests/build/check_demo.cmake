@@ -5,7 +5,7 @@ execute_process(COMMAND "${DEMO}" --out "${OUT}" RESULT_VARIABLE rc OUTPUT_VARIA
 if(NOT rc EQUAL 0)
   message(FATAL_ERROR "fringe-demo failed (${rc}): ${out}${err}")
 endif()
-foreach(f wdf.png wdf.exr profile.csv wdf4d.png near_field.csv)
+foreach(f wdf.png wdf.exr profile.csv wdf4d.png near_field.csv grating_colour.png)
   if(NOT EXISTS "${OUT}/${f}")
     message(FATAL_ERROR "fringe-demo did not write ${f}")
   endif()
