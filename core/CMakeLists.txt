@@ -28,6 +28,7 @@ add_library(fringe_core STATIC
   fringe/rayleigh_sommerfeld.cc
   fringe/rays.cc
   fringe/sampling.cc
+  fringe/separable_render.cc
   fringe/separable_wdf.cc
   fringe/special_functions.cc
   fringe/spectrum.cc

@@ -18,6 +18,7 @@ add_executable(fringe_core_tests
   core/rayleigh_sommerfeld_test.cc
   core/rays_test.cc
   core/sampling_test.cc
+  core/separable_render_test.cc
   core/separable_wdf_test.cc
   core/special_functions_test.cc
   core/spectrum_test.cc

@@ -20,8 +20,16 @@ Complex Turn(double turns) { return std::polar(1.0, 2 * kPi * (turns - std::floo
 
 }  // namespace
 
-ShearableWdf ShearableWdf::Prepare(const PhaseSpace2D& w, double region_lo, double region_hi,
-                                   int threads) {
+namespace {
+
+double Magnitude(double v) { return std::abs(v); }
+double Magnitude(const Complex& v) { return std::abs(v); }
+
+}  // namespace
+
+template <typename W>
+ShearableWdf ShearableWdf::PrepareColumns(const W& w, double region_lo, double region_hi,
+                                          int threads) {
   ShearableWdf s;
   s.x_ = w.x;
   s.u_ = w.u;
@@ -38,7 +46,7 @@ ShearableWdf ShearableWdf::Prepare(const PhaseSpace2D& w, double region_lo, doub
   int first = n, last = -1;
   for (int ix = 0; ix < n; ++ix) {
     for (int ku = 0; ku < k_count; ++ku) {
-      if (w.at(ix, ku) != 0) {
+      if (Magnitude(w.at(ix, ku)) != 0) {
         first = std::min(first, ix);
         last = std::max(last, ix);
         break;
@@ -54,21 +62,31 @@ ShearableWdf ShearableWdf::Prepare(const PhaseSpace2D& w, double region_lo, doub
   ParallelFor(k_count, threads, [&](int begin, int end) {
     for (int k = begin; k < end; ++k) {
       Complex* col = s.columns_.data() + static_cast<std::size_t>(k) * size;
-      double power = 0;
+      Complex power = 0;
       for (int ix = 0; ix < n; ++ix) {
         col[s.offset_ + ix] = w.at(ix, k);
         power += w.at(ix, k);
       }
-      s.column_power_[static_cast<std::size_t>(k)] = power * dx * w.u.pitch;
+      s.column_power_[static_cast<std::size_t>(k)] = std::abs(power) * dx * w.u.pitch;
       plan.Execute(col);
     }
   });
   return s;
 }
 
-StatusOr<Projection> ShearableWdf::Project(double z, double wavelength, double u_offset,
-                                           const Grid1D& sensor,
-                                           const ProjectionOptions& options) const {
+ShearableWdf ShearableWdf::Prepare(const PhaseSpace2D& w, double region_lo, double region_hi,
+                                   int threads) {
+  return PrepareColumns(w, region_lo, region_hi, threads);
+}
+
+ShearableWdf ShearableWdf::Prepare(const CrossPhaseSpace2D& w, double region_lo, double region_hi,
+                                   int threads) {
+  return PrepareColumns(w, region_lo, region_hi, threads);
+}
+
+StatusOr<Projection> ShearableWdf::ProjectComplex(double z, double wavelength, double u_offset,
+                                                  const Grid1D& sensor, Field1D* values,
+                                                  const ProjectionOptions& options) const {
   if (!std::isfinite(z) || z < 0 || z > 1e6) {
     return InvalidArgumentError("distance must be >= 0 and <= 1e6 m, got " + FormatNumber(z));
   }
@@ -152,7 +170,30 @@ StatusOr<Projection> ShearableWdf::Project(double z, double wavelength, double u
     for (int p = 0; p < size; ++p)
       spectrum[static_cast<std::size_t>(p)] += part[static_cast<std::size_t>(p)] * du;
   }
-  const Field1D field = internal::InverseToSensor(spectrum, window_, sensor, options.threads);
+  *values = internal::InverseToSensor(spectrum, window_, sensor, options.threads);
+  const double shear_step = wavelength * z * du;
+  if (shear_step > 1.5 * window_.pitch) {
+    out.warnings.push_back({WarningCode::kUndersampled,
+                            "the WDF's u step shears by " + FormatNumber(shear_step) +
+                                " m over this distance, more than 1.5 pitches (" +
+                                FormatNumber(1.5 * window_.pitch) + " m): use at least " +
+                                std::to_string(WdfSamplesForShear(window_.pitch, wavelength, z)) +
+                                " samples"});
+  }
+  if (wrapped) {
+    out.warnings.push_back(
+        {WarningCode::kWrapped,
+         "rays reaching the sensor left the prepared window: widen Prepare()'s region"});
+  }
+  return out;
+}
+
+StatusOr<Projection> ShearableWdf::Project(double z, double wavelength, double u_offset,
+                                           const Grid1D& sensor,
+                                           const ProjectionOptions& options) const {
+  Field1D field;
+  FRINGE_ASSIGN_OR_RETURN(Projection out,
+                          ProjectComplex(z, wavelength, u_offset, sensor, &field, options));
   out.intensity.resize(static_cast<std::size_t>(sensor.n));
   double peak = 0, low = 0;
   for (int j = 0; j < sensor.n; ++j) {
@@ -168,20 +209,6 @@ StatusOr<Projection> ShearableWdf::Project(double z, double wavelength, double u
          "projected intensity reaches " + FormatNumber(out.most_negative) +
              " of the peak: the WDF is truncated or undersampled (a projection of a "
              "complete WDF is never negative); refine the sampling"});
-  }
-  const double shear_step = wavelength * z * du;
-  if (shear_step > 1.5 * window_.pitch) {
-    out.warnings.push_back({WarningCode::kUndersampled,
-                            "the WDF's u step shears by " + FormatNumber(shear_step) +
-                                " m over this distance, more than 1.5 pitches (" +
-                                FormatNumber(1.5 * window_.pitch) + " m): use at least " +
-                                std::to_string(WdfSamplesForShear(window_.pitch, wavelength, z)) +
-                                " samples"});
-  }
-  if (wrapped) {
-    out.warnings.push_back(
-        {WarningCode::kWrapped,
-         "rays reaching the sensor left the prepared window: widen Prepare()'s region"});
   }
   return out;
 }

@@ -51,6 +51,8 @@ class ShearableWdf {
   // Transforms the u columns of w, zero-padded to cover `region` (m), the span
   // of x in which rays may land on the sensor plus the WDF's own support.
   // REQUIRES: w from Wdf(); region covers w.x's extent.
+  static ShearableWdf Prepare(const CrossPhaseSpace2D& w, double region_lo, double region_hi,
+                              int threads = 0);
   static ShearableWdf Prepare(const PhaseSpace2D& w, double region_lo, double region_hi,
                               int threads = 0);
 
@@ -61,16 +63,26 @@ class ShearableWdf {
   StatusOr<Projection> Project(double z, double wavelength, double u_offset, const Grid1D& sensor,
                                const ProjectionOptions& options = {}) const;
 
+  // The same projection kept complex, for cross-WDF terms (W_fg is complex;
+  // the terms of a low-rank 2D transmittance sum to a real intensity).
+  // `intensity` in the result is left empty; negativity is not judged.
+  StatusOr<Projection> ProjectComplex(double z, double wavelength, double u_offset,
+                                      const Grid1D& sensor, Field1D* values,
+                                      const ProjectionOptions& options = {}) const;
+
   const Grid1D& window() const { return window_; }
   // Bytes of the transformed columns Project() reads each call.
   std::size_t bytes() const { return columns_.size() * sizeof(Complex); }
 
  private:
+  template <typename W>
+  static ShearableWdf PrepareColumns(const W& w, double region_lo, double region_hi, int threads);
+
   Grid1D x_, u_;                            // the WDF's grids
   Grid1D window_;                           // padded x grid (the WDF's pitch)
   int offset_ = 0;                          // index of w.x's sample 0 in the window
   AlignedVector<Complex> columns_;          // u-major: column k holds window_.n FFT bins
-  std::vector<double> column_power_;        // sum_x W dx du per column
+  std::vector<double> column_power_;        // |sum_x W| dx du per column
   double support_lo_ = 0, support_hi_ = 0;  // where W is non-zero (m)
 };
 

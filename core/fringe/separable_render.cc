@@ -1,0 +1,118 @@
+#include "fringe/separable_render.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "fringe/format.h"
+#include "fringe/propagation_internal.h"
+#include "fringe/sampling.h"
+#include "fringe/wdf.h"
+#include "fringe/wdf_projection.h"
+
+namespace fringe {
+namespace {
+
+void Merge(std::vector<Warning> from, std::vector<Warning>* into) {
+  for (Warning& w : from) {
+    const bool seen = std::any_of(into->begin(), into->end(),
+                                  [&w](const Warning& x) { return x.code == w.code; });
+    if (!seen) into->push_back(std::move(w));
+  }
+}
+
+// One axis's grid: directions to the sensor's edge (with margin) in the
+// WDF's half band, and the shear rule.
+StatusOr<Grid1D> AxisGrid(double half, const Grid1D& sensor, double tilt_sine, double lambda,
+                          double z, int max_samples) {
+  if (!std::isfinite(half)) return InvalidArgumentError("grating must be bounded along both axes");
+  const internal::Span s = internal::SpanOf(sensor);
+  const double a = std::max(std::abs(s.hi + half), std::abs(s.lo - half));
+  const double sine = std::min(1.0, a / std::hypot(a, z) + std::abs(tilt_sine));
+  const double u_band = 1.5 * sine / lambda, pitch = 1 / (4 * u_band);
+  return ChooseWdfGrid(half, u_band, max_samples, 8, WdfSamplesForShear(pitch, lambda, z));
+}
+
+// The complex projection of the cross-WDF of f and g (f == g: the auto-WDF).
+StatusOr<Field1D> ProjectPair(const Field1D& f, const Field1D& g, bool same, double z,
+                              double lambda, double u0, const Grid1D& sensor, int threads,
+                              std::vector<Warning>* warnings) {
+  const internal::Span target = internal::SpanOf(sensor);
+  const double reach = 0.5 * f.grid.extent();
+  Field1D out;
+  StatusOr<Projection> p = InternalError("unset");
+  if (same) {
+    const ShearableWdf s = ShearableWdf::Prepare(Wdf(f, {.threads = threads}), target.lo - reach,
+                                                 target.hi + reach, threads);
+    p = s.ProjectComplex(z, lambda, u0, sensor, &out, {RayMapping::kParaxial, threads});
+  } else {
+    FRINGE_ASSIGN_OR_RETURN(const CrossPhaseSpace2D w, CrossWdf(f, g, {.threads = threads}));
+    const ShearableWdf s = ShearableWdf::Prepare(w, target.lo - reach, target.hi + reach, threads);
+    p = s.ProjectComplex(z, lambda, u0, sensor, &out, {RayMapping::kParaxial, threads});
+  }
+  if (!p.ok()) return p.status();
+  Merge(std::move(p->warnings), warnings);
+  return out;
+}
+
+}  // namespace
+
+StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const PlaneWave& source,
+                                          double lambda, double z, const Grid2D& sensor,
+                                          const SeparableRenderOptions& options) {
+  if (!std::isfinite(z) || z <= 0)
+    return InvalidArgumentError("distance must be > 0, got " + FormatNumber(z));
+  if (!std::isfinite(lambda) || lambda <= 0) {
+    return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(lambda));
+  }
+  const double sx = std::sin(source.angle_x), sy = std::sin(source.angle_y);
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D gx,
+                          AxisGrid(t.HalfWidthX(), sensor.x, sx, lambda, z, options.max_samples));
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D gy,
+                          AxisGrid(t.HalfWidthY(), sensor.y, sy, lambda, z, options.max_samples));
+  SeparableRender out;
+  out.grating_grid = Grid2D{gx, gy};
+  const LowRankField2D lr =
+      t.SampleLowRank(out.grating_grid, lambda, options.tolerance, options.max_rank);
+  out.rank = lr.rank();
+  out.truncation_error = lr.truncation_error;
+  std::vector<Field1D> a, b;  // band-limited, scaled factors
+  for (int r = 0; r < lr.rank(); ++r) {
+    a.push_back(BandLimitForWdf(lr.a[static_cast<std::size_t>(r)]));
+    b.push_back(BandLimitForWdf(lr.b[static_cast<std::size_t>(r)]));
+  }
+  out.intensity.assign(static_cast<std::size_t>(sensor.size()), 0.0);
+  for (int r = 0; r < lr.rank(); ++r) {
+    for (int s = r; s < lr.rank(); ++s) {
+      const auto ur = static_cast<std::size_t>(r), us = static_cast<std::size_t>(s);
+      const double c = lr.sigma[ur] * lr.sigma[us] * (r == s ? 1.0 : 2.0);
+      FRINGE_ASSIGN_OR_RETURN(const Field1D px,
+                              ProjectPair(a[ur], a[us], r == s, z, lambda, sx / lambda, sensor.x,
+                                          options.threads, &out.warnings));
+      FRINGE_ASSIGN_OR_RETURN(const Field1D py,
+                              ProjectPair(b[ur], b[us], r == s, z, lambda, sy / lambda, sensor.y,
+                                          options.threads, &out.warnings));
+      for (int iy = 0; iy < sensor.y.n; ++iy) {
+        for (int ix = 0; ix < sensor.x.n; ++ix) {
+          out.intensity[static_cast<std::size_t>(iy) * sensor.x.n + ix] +=
+              c * (px[ix] * py[iy]).real();
+        }
+      }
+      ++out.terms;
+    }
+  }
+  double peak = 0, low = 0;
+  for (double v : out.intensity) {
+    peak = std::max(peak, v);
+    low = std::min(low, v);
+  }
+  if (peak > 0 && low < 0) out.most_negative = low / peak;
+  if (out.most_negative < -1e-6) {
+    out.warnings.push_back(
+        {WarningCode::kNegativeIntensity,
+         "the image reaches " + FormatNumber(out.most_negative) +
+             " of its peak: the low-rank or sampled WDF is incomplete; tighten the tolerance"});
+  }
+  return out;
+}
+
+}  // namespace fringe

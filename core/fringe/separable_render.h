@@ -1,0 +1,42 @@
+// Rendering a 2D scene without a 4D array: a transmittance of rank r,
+// t = sum_r sigma_r a_r(x) b_r(y) (exactly rank 1 for separable kinds), lit
+// by a plane wave, gives on the sensor
+//   I(x, y) = sum_{r <= s} c_rs Re( P[W_{a_r a_s}](x) P[W_{b_r b_s}](y) ),
+// where P projects a 1D (cross-)WDF through free space (paraxial shear, so
+// the two axes stay independent) and c_rs = sigma_r sigma_s, doubled off the
+// diagonal. A separable scene is one term: two 1D projections.
+#pragma once
+
+#include <vector>
+
+#include "fringe/propagation.h"
+#include "fringe/scene.h"
+#include "fringe/status.h"
+#include "fringe/transmittance.h"
+
+namespace fringe {
+
+struct SeparableRenderOptions {
+  double tolerance = 1e-3;  // relative L2 error allowed in the low-rank t
+  int max_rank = 64;
+  int max_samples = 1 << 14;  // per axis
+  int threads = 0;
+};
+
+struct SeparableRender {
+  std::vector<double> intensity;  // on the sensor grid (index iy * nx + ix)
+  Grid2D grating_grid;            // the sampling used
+  int rank = 0;                   // terms of t
+  int terms = 0;                  // projected (cross-)WDF pairs: rank (rank + 1) / 2
+  double truncation_error = 0;    // of the low-rank t
+  double most_negative = 0;       // min / max of the image if negative
+  std::vector<Warning> warnings;  // each code once
+};
+
+// Errors: INVALID_ARGUMENT for an unbounded grating or bad geometry;
+// RESOURCE_EXHAUSTED beyond max_samples.
+StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const PlaneWave& source,
+                                          double wavelength, double distance, const Grid2D& sensor,
+                                          const SeparableRenderOptions& options = {});
+
+}  // namespace fringe

@@ -1,0 +1,62 @@
+// 2D scenes through 1D (cross-)WDF projections, against 2D FRESNEL.
+#include "fringe/separable_render.h"
+
+#include <gtest/gtest.h>
+
+#include "fringe/fresnel.h"
+#include "solver_test_util.h"
+
+namespace fringe {
+namespace {
+
+using testing::RelativeL2;
+
+std::vector<double> FresnelImage(const Transmittance& t, const Grid2D& grid, double lambda,
+                                 double z, const Grid2D& sensor) {
+  auto r = PropagateFresnel(t.Sample(grid, lambda), z, lambda, sensor);
+  EXPECT_TRUE(r.ok()) << r.status();
+  std::vector<double> out;
+  for (const Complex& v : r->field.values) out.push_back(std::norm(v));
+  return out;
+}
+
+TEST(SeparableRender, RectangleIsOneTermAndMatchesFresnel) {
+  const double lambda = 550e-9, w = 100e-6, h = 60e-6, z = w * w / (4 * lambda * 2);
+  auto rect = MakeTransmittance(RectAperture{w, h});
+  ASSERT_TRUE(rect.ok());
+  const Grid2D sensor{Grid1D::Symmetric(96, 2e-6), Grid1D::Symmetric(64, 2e-6)};
+  auto r = RenderSeparable(**rect, PlaneWave{}, lambda, z, sensor);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->rank, 1);
+  EXPECT_EQ(r->terms, 1);
+  EXPECT_GT(r->most_negative, -1e-6);
+  EXPECT_LT(RelativeL2(r->intensity, FresnelImage(**rect, r->grating_grid, lambda, z, sensor)),
+            1e-2);
+}
+
+TEST(SeparableRender, CircularApertureThroughLowRankTermsMatchesFresnel) {
+  // Not separable: the SVD of its samples gives r terms, r (r + 1) / 2
+  // cross-WDF pairs, and never a 4D array.
+  const double lambda = 550e-9, d = 60e-6, z = d * d / (4 * lambda * 1.5);
+  auto disk = MakeTransmittance(CircularAperture{d});
+  ASSERT_TRUE(disk.ok());
+  const Grid2D sensor{Grid1D::Symmetric(48, 2.5e-6), Grid1D::Symmetric(48, 2.5e-6)};
+  auto r = RenderSeparable(**disk, PlaneWave{}, lambda, z, sensor, {.tolerance = 1e-3});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(r->rank, 3);
+  EXPECT_EQ(r->terms, r->rank * (r->rank + 1) / 2);
+  EXPECT_LE(r->truncation_error, 1e-3);
+  EXPECT_LT(RelativeL2(r->intensity, FresnelImage(**disk, r->grating_grid, lambda, z, sensor)),
+            2e-2);
+}
+
+TEST(SeparableRender, RefusesUnboundedGratings) {
+  auto slit = MakeTransmittance(Slit{10e-6});  // unbounded along y
+  ASSERT_TRUE(slit.ok());
+  const Grid2D sensor{Grid1D::Symmetric(8, 1e-6), Grid1D::Symmetric(8, 1e-6)};
+  EXPECT_EQ(RenderSeparable(**slit, PlaneWave{}, 500e-9, 1e-3, sensor).status().code(),
+            StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace fringe
