@@ -13,14 +13,6 @@
 namespace fringe {
 namespace {
 
-void Merge(std::vector<Warning> from, std::vector<Warning>* into) {
-  for (Warning& w : from) {
-    const bool seen = std::any_of(into->begin(), into->end(),
-                                  [&w](const Warning& x) { return x.code == w.code; });
-    if (!seen) into->push_back(std::move(w));
-  }
-}
-
 // The grating grid: a pitch that carries every direction from the grating to
 // the sensor (with margin, in the WDF's half band), long enough to cover the
 // grating and, for the WDF, to keep the shear step within a pitch.
@@ -98,7 +90,7 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
       }
       if (!p.ok()) return p.status();
       out.most_negative = std::min(out.most_negative, p->most_negative);
-      Merge(std::move(p->warnings), &out.warnings);
+      MergeWarnings(std::move(p->warnings), &out.warnings);
       values = std::move(p->intensity);
     } else {
       Field1D f = SampleX(*t, grid, lambda);
@@ -107,7 +99,7 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
       FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
                               Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
                                         {.threads = options.threads}));
-      Merge(std::move(r.warnings), &out.warnings);
+      MergeWarnings(std::move(r.warnings), &out.warnings);
       for (const Complex& v : r.field.values) values.push_back(std::norm(v));
     }
     const double weight = scene.spectrum.weights[static_cast<std::size_t>(i)];

@@ -57,6 +57,32 @@ const char* WarningCodeName(WarningCode code) {
   return "UNKNOWN";
 }
 
+void MergeWarnings(std::vector<Warning> from, std::vector<Warning>* into) {
+  for (Warning& w : from) {
+    const bool seen = std::any_of(into->begin(), into->end(),
+                                  [&w](const Warning& x) { return x.code == w.code; });
+    if (!seen) into->push_back(std::move(w));
+  }
+}
+
+double MostNegative(const std::vector<double>& intensity) {
+  double peak = 0, low = 0;
+  for (double v : intensity) {
+    peak = std::max(peak, v);
+    low = std::min(low, v);
+  }
+  return peak > 0 && low < 0 ? low / peak : 0.0;
+}
+
+void WarnIfNegative(double most_negative, const std::string& cause,
+                    std::vector<Warning>* warnings) {
+  if (most_negative < -1e-6) {
+    warnings->push_back(
+        {WarningCode::kNegativeIntensity,
+         "intensity reaches " + FormatNumber(most_negative) + " of its peak: " + cause});
+  }
+}
+
 namespace {
 
 constexpr int kMaxSourcePoints = 20000;
@@ -118,11 +144,7 @@ StatusOr<Intensity<Grid>> IncoherentSum(Method method, const Field& t, const Sou
     for (std::size_t j = 0; j < out.values.size(); ++j)
       out.values[j] += part.weight * std::norm(r.field.values[j]);
     if (out.coherent_components++ == 0) out.sampling = r.sampling;
-    for (Warning& w : r.warnings) {
-      const bool seen = std::any_of(out.warnings.begin(), out.warnings.end(),
-                                    [&w](const Warning& x) { return x.code == w.code; });
-      if (!seen) out.warnings.push_back(std::move(w));
-    }
+    MergeWarnings(std::move(r.warnings), &out.warnings);
   }
   return out;
 }

@@ -46,6 +46,16 @@ struct Warning {
   std::string message;  // what was found and what to change
 };
 
+// Appends the warnings of `from` whose code `into` does not hold yet.
+void MergeWarnings(std::vector<Warning> from, std::vector<Warning>* into);
+
+// min / max of an intensity if it dips below zero, else 0; and the
+// NEGATIVE_INTENSITY warning when that is below -1e-6 (`cause` says why it
+// can happen and what to change). Negative intensity is a sampling defect to
+// report, never to clamp.
+double MostNegative(const std::vector<double>& intensity);
+void WarnIfNegative(double most_negative, const std::string& cause, std::vector<Warning>* warnings);
+
 // How a solver sampled the problem.
 struct SolverSampling {
   std::string form;                  // e.g. "transfer function", "impulse response (chirp-z)"

@@ -12,14 +12,6 @@
 namespace fringe {
 namespace {
 
-void Merge(std::vector<Warning> from, std::vector<Warning>* into) {
-  for (Warning& w : from) {
-    const bool seen = std::any_of(into->begin(), into->end(),
-                                  [&w](const Warning& x) { return x.code == w.code; });
-    if (!seen) into->push_back(std::move(w));
-  }
-}
-
 // One axis's grid: directions to the sensor's edge (with margin) in the
 // WDF's half band, and the shear rule.
 StatusOr<Grid1D> AxisGrid(double half, const Grid1D& sensor, double tilt_sine, double lambda,
@@ -50,7 +42,7 @@ StatusOr<Field1D> ProjectPair(const Field1D& f, const Field1D& g, bool same, dou
     p = s.ProjectComplex(z, lambda, u0, sensor, &out, {RayMapping::kParaxial, threads});
   }
   if (!p.ok()) return p.status();
-  Merge(std::move(p->warnings), warnings);
+  MergeWarnings(std::move(p->warnings), warnings);
   return out;
 }
 
@@ -100,18 +92,9 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const PlaneWav
       ++out.terms;
     }
   }
-  double peak = 0, low = 0;
-  for (double v : out.intensity) {
-    peak = std::max(peak, v);
-    low = std::min(low, v);
-  }
-  if (peak > 0 && low < 0) out.most_negative = low / peak;
-  if (out.most_negative < -1e-6) {
-    out.warnings.push_back(
-        {WarningCode::kNegativeIntensity,
-         "the image reaches " + FormatNumber(out.most_negative) +
-             " of its peak: the low-rank or sampled WDF is incomplete; tighten the tolerance"});
-  }
+  out.most_negative = MostNegative(out.intensity);
+  WarnIfNegative(out.most_negative,
+                 "the low-rank or sampled WDF is incomplete; tighten the tolerance", &out.warnings);
   return out;
 }
 

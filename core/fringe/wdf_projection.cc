@@ -195,21 +195,12 @@ StatusOr<Projection> ShearableWdf::Project(double z, double wavelength, double u
   FRINGE_ASSIGN_OR_RETURN(Projection out,
                           ProjectComplex(z, wavelength, u_offset, sensor, &field, options));
   out.intensity.resize(static_cast<std::size_t>(sensor.n));
-  double peak = 0, low = 0;
-  for (int j = 0; j < sensor.n; ++j) {
-    const double v = field[j].real();
-    out.intensity[static_cast<std::size_t>(j)] = v;
-    peak = std::max(peak, v);
-    low = std::min(low, v);
-  }
-  if (peak > 0 && low < 0) out.most_negative = low / peak;
-  if (out.most_negative < -1e-6) {
-    out.warnings.push_back(
-        {WarningCode::kNegativeIntensity,
-         "projected intensity reaches " + FormatNumber(out.most_negative) +
-             " of the peak: the WDF is truncated or undersampled (a projection of a "
-             "complete WDF is never negative); refine the sampling"});
-  }
+  for (int j = 0; j < sensor.n; ++j) out.intensity[static_cast<std::size_t>(j)] = field[j].real();
+  out.most_negative = MostNegative(out.intensity);
+  WarnIfNegative(out.most_negative,
+                 "the WDF is truncated or undersampled (a paraxial projection of a complete WDF is "
+                 "never negative; the exact ray map can dip far off axis); refine the sampling",
+                 &out.warnings);
   return out;
 }
 
