@@ -208,8 +208,8 @@ StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, 
   Propagated1D out;
   out.sampling.form = options.band_limit ? "band-limited angular spectrum" : "angular spectrum";
   out.sampling.window_x = w.grid.n;
-  internal::Diagnose(internal::SupportOf(input), input.grid.pitch, internal::SpanOf(sensor), z,
-                     lambda, "x", &out.sampling, &out.warnings);
+  internal::Diagnose(support, input.grid.pitch, target, z, lambda, "x", &out.sampling,
+                     &out.warnings);
   internal::WarnIfWrapped(w, "x", &out.warnings);
   AlignedVector<Complex> a = internal::Embed(input, w);
   FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(a.data());
@@ -262,10 +262,10 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
   out.sampling.form = options.band_limit ? "band-limited angular spectrum" : "angular spectrum";
   out.sampling.window_x = nx;
   out.sampling.window_y = ny;
-  internal::Diagnose(internal::SupportAlongX(input), input.grid.x.pitch, internal::SpanOf(sensor.x),
-                     z, lambda, "x", &out.sampling, &out.warnings);
-  internal::Diagnose(internal::SupportAlongY(input), input.grid.y.pitch, internal::SpanOf(sensor.y),
-                     z, lambda, "y", &out.sampling, &out.warnings);
+  internal::Diagnose(sx, input.grid.x.pitch, internal::SpanOf(sensor.x), z, lambda, "x",
+                     &out.sampling, &out.warnings);
+  internal::Diagnose(sy, input.grid.y.pitch, internal::SpanOf(sensor.y), z, lambda, "y",
+                     &out.sampling, &out.warnings);
   internal::WarnIfWrapped(wx, "x", &out.warnings);
   internal::WarnIfWrapped(wy, "y", &out.warnings);
   AlignedVector<Complex>& a = internal::Embed(input, wx, wy);

@@ -88,12 +88,7 @@ TEST(AngularSpectrum, GratingOrdersPastTwentyDegrees) {
   const std::vector<double> i = Intensity(r->field);
   for (int m : {1, 3}) {
     const double sine = m * lambda / d, x = z * sine / std::sqrt(1 - sine * sine);
-    const int guess = 3500 + static_cast<int>(std::lround(x / sensor.pitch));
-    int best = guess;
-    for (int k = guess - 60; k <= guess + 60; ++k) {
-      if (i[static_cast<std::size_t>(k)] > i[static_cast<std::size_t>(best)]) best = k;
-    }
-    const double xp = RefineExtremum(i, best, sensor);
+    const double xp = testing::PeakNear(i, sensor, x, 60);
     EXPECT_NEAR(xp / std::hypot(xp, z), sine, 2e-3) << "order " << m;
   }
 }

@@ -41,13 +41,9 @@ TEST(RayleighSommerfeld, GratingOrdersAtTheExactAnglesWhereFresnelMisplacesThem)
   ASSERT_TRUE(rs.ok() && fr.ok());
   const std::vector<double> i = Intensity(rs->field), f = Intensity(fr->field);
   auto peak_near = [&](const std::vector<double>& v, double x) {
-    const int guess = 3500 + static_cast<int>(std::lround(x / sensor.pitch));
-    int best = guess;
-    for (int k = guess - 60; k <= guess + 60; ++k) {
-      if (v[static_cast<std::size_t>(k)] > v[static_cast<std::size_t>(best)]) best = k;
-    }
-    return RefineExtremum(v, best, sensor);
+    return testing::PeakNear(v, sensor, x, 60);
   };
+
   for (int m : {1, 3}) {
     const double sine = m * lambda / d;
     const double xp = peak_near(i, z * sine / std::sqrt(1 - sine * sine));

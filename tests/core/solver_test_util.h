@@ -1,6 +1,7 @@
 // Helpers for the wave-solver tests.
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <vector>
 
@@ -39,6 +40,17 @@ inline double RefineExtremum(const std::vector<double>& v, int i, const Grid1D& 
   const double den = a - 2 * b + c;
   const double shift = den != 0 ? 0.5 * (a - c) / den : 0.0;
   return g.at(i) + shift * g.pitch;
+}
+
+// The refined position of the largest sample within +-half samples of the
+// one nearest coordinate x.
+inline double PeakNear(const std::vector<double>& v, const Grid1D& g, double x, int half) {
+  const int guess = static_cast<int>(g.NearestIndex(x));
+  int best = guess;
+  for (int k = std::max(1, guess - half); k <= std::min(g.n - 2, guess + half); ++k) {
+    if (v[static_cast<std::size_t>(k)] > v[static_cast<std::size_t>(best)]) best = k;
+  }
+  return RefineExtremum(v, best, g);
 }
 
 }  // namespace fringe::testing
