@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "fringe/format.h"
 #include "fringe/illumination.h"
@@ -27,7 +28,9 @@ StatusOr<Grid1D> ChooseGrid(const LineScene& s, const Transmittance& t, double l
   const double a = std::max(std::abs(sensor.hi + half), std::abs(sensor.lo - half));
   const double incident = IncidentDirectionSine(s.source, lambda_max, half);
   const double sine = std::min(1.0, a / std::hypot(a, s.distance) + incident);
-  const double u_band = 1.5 * sine / lambda_min;
+  // Resolve where the sensor's light comes from and the grating's own first order.
+  const double period = t.PeriodX();
+  const double u_band = std::max(1.5 * sine / lambda_min, period > 0 ? 1.2 / period : 0.0);
   const double pitch = 1 / (4 * u_band);
   const int shear =
       s.method == Method::kWdf ? WdfSamplesForShear(pitch, lambda_max, s.distance) : 0;
@@ -38,7 +41,81 @@ bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>
 
 }  // namespace
 
-StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions& options) {
+StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
+  FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
+  if (!std::isfinite(scene.distance) || scene.distance <= 0) {
+    return InvalidArgumentError("distance must be > 0, got " + FormatNumber(scene.distance));
+  }
+  if (!(scene.tolerance > 0) || scene.tolerance >= 1) {
+    return InvalidArgumentError("tolerance must be in (0, 1), got " +
+                                FormatNumber(scene.tolerance));
+  }
+  const double half = t->HalfWidthX(), z = scene.distance;
+  if (!std::isfinite(half)) return InvalidArgumentError("grating must have a finite width along x");
+  const double lambda = scene.spectrum.wavelengths.front(),
+               lambda_max = scene.spectrum.wavelengths.back();
+  const internal::Span sensor = internal::SpanOf(scene.sensor);
+  MethodChoice c;
+  c.fresnel_number = 4 * half * half / (4 * lambda * z);
+  const double a_sensor = std::max(std::abs(sensor.hi + half), std::abs(sensor.lo - half));
+  const double tilt = IncidentDirectionSine(scene.source, lambda_max, half);
+  c.max_direction_sine = std::min(1.0, a_sensor / std::hypot(a_sensor, z) + tilt);
+  const double period = t->PeriodX();
+  const bool sub_wavelength = period > 0 && period < lambda_max;
+  // Where the light goes: a grating's first order, else the main lobe of the
+  // smallest feature, plus the source's tilt. The estimates below follow
+  // PHYSICS.md: pi a^4 / (4 lambda z^3) with a the grating's half-width is
+  // within 1-4x of the measured Fresnel error (a = 5..100 lambda, N = 1..10).
+  const double spread = period > 0 ? lambda_max / period : lambda_max / t->SmallestFeature();
+  const double sine = std::min(1.0, spread + tilt);
+  const double a =
+      half + z * sine / std::sqrt(std::max(1e-12, 1 - sine * sine)) * (tilt > 0 ? 1.0 : 0.0);
+  const double fraunhofer = std::numbers::pi * half * half / (lambda * z);
+  const double paraxial =
+      std::numbers::pi * std::pow(std::max(a, half), 4) / (4 * lambda * z * z * z) +
+      0.5 * sine * sine;
+  const bool achromatic =
+      !t->DependsOnWavelength() && IsPlaneWave(scene.source) && scene.spectrum.size() > 1;
+  if (!sub_wavelength && IsPlaneWave(scene.source) && fraunhofer <= scene.tolerance) {
+    c.method = Method::kFraunhofer;
+    c.estimated_error = fraunhofer;
+    c.error_basis = "the phase pi a^2 / (lambda z) Fraunhofer drops across the grating";
+    c.reason = "far field: Fresnel number " + FormatNumber(c.fresnel_number) +
+               ", so one scaled DFT suffices";
+  } else if (!sub_wavelength && paraxial <= scene.tolerance) {
+    c.method = achromatic ? Method::kWdf : Method::kFresnel;
+    c.estimated_error = paraxial;
+    c.error_basis =
+        "the Fresnel phase error pi a^4 / (4 lambda z^3) plus sin^2(theta) / 2 of the main "
+        "diffracted directions";
+    c.reason = achromatic ? "paraxial, and one achromatic WDF serves all " +
+                                std::to_string(scene.spectrum.size()) +
+                                " wavelengths: sheared per wavelength"
+                          : "paraxial (Fresnel number " + FormatNumber(c.fresnel_number) +
+                                "): FRESNEL, one transform per wavelength";
+  } else {
+    c.method = Method::kAngularSpectrum;
+    c.estimated_error = 1e-3;
+    c.error_basis = "sampling only: the angular spectrum is exact scalar theory";
+    c.reason = sub_wavelength
+                   ? "period below the wavelength: evanescent orders need exact propagation"
+                   : "outside the paraxial region (Fresnel error estimate " +
+                         FormatNumber(paraxial) + " > tolerance " + FormatNumber(scene.tolerance) +
+                         "): exact ANGULAR_SPECTRUM";
+  }
+  return c;
+}
+
+StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptions& options) {
+  LineScene scene = scene_in;
+  MethodChoice choice;
+  if (scene.method == Method::kAuto) {
+    FRINGE_ASSIGN_OR_RETURN(choice, ChooseLineMethod(scene));
+    scene.method = choice.method;
+  } else {
+    choice.method = scene.method;
+    choice.reason = std::string(MethodName(scene.method)) + " as requested";
+  }
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
   if (!t->IsSeparable()) {
     return InvalidArgumentError("grating." + t->KindName() +
@@ -58,7 +135,14 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
                           ChooseGrid(scene, *t, lambda_min, lambda_max, options));
 
   LineRender out;
+  out.choice = choice;
   out.grating_grid = grid;
+  if (const double d = t->PeriodX(); d > 0 && d < lambda_max) {
+    out.warnings.push_back(
+        {WarningCode::kEvanescentDropped,
+         "period " + FormatNumber(d) + " m is below the wavelength (" + FormatNumber(lambda_max) +
+             " m): every order but the zeroth is evanescent and carries no power to the sensor"});
+  }
   const internal::Span sensor = internal::SpanOf(scene.sensor);
   const double reach = t->HalfWidthX() + 2 * grid.pitch;
   // An achromatic WDF: the grating's own, when t does not depend on the

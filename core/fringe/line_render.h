@@ -26,7 +26,8 @@ struct LineScene {
   Spectrum spectrum = DefaultSpectrum();
   double distance = 0;                      // m, grating to sensor
   Grid1D sensor;                            // sample positions along x (m)
-  Method method = Method::kWdf;             // kWdf or a wave solver
+  Method method = Method::kWdf;             // kWdf, a wave solver, or kAuto
+  double tolerance = 0.01;                  // kAuto: relative L2 intensity error to meet
   RayMapping mapping = RayMapping::kExact;  // for kWdf
 };
 
@@ -34,6 +35,24 @@ struct LineRenderOptions {
   int threads = 0;
   int max_samples = 1 << 15;  // the grating grid's limit
 };
+
+// What AUTO chose for a line scene, why, and the error it expects.
+struct MethodChoice {
+  Method method = Method::kFresnel;
+  std::string reason;             // one sentence a user can act on
+  double estimated_error = 0;     // relative, of the chosen method's approximation
+  std::string error_basis;        // what the estimate rests on
+  double fresnel_number = 0;      // D^2 / (4 lambda z), D the grating's width
+  double max_direction_sine = 0;  // the steepest ray from the grating to the sensor
+};
+
+// The cheapest method whose approximation error estimate meets
+// scene.tolerance: FRAUNHOFER (dropped phase pi a^2 / (lambda z)), then the
+// paraxial methods (Fresnel phase error pi a^4 / (4 lambda z^3)) - the WDF
+// when one achromatic WDF serves several wavelengths, else FRESNEL - then
+// ANGULAR_SPECTRUM, exact, for everything else (steep orders, high Fresnel
+// numbers, sub-wavelength periods).
+StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene);
 
 struct LineRender {
   std::vector<std::vector<double>> spectral;  // per wavelength, on the sensor
@@ -43,6 +62,7 @@ struct LineRender {
   bool achromatic_wdf = false;                // one WDF served every wavelength
   double most_negative = 0;                   // worst over wavelengths (WDF)
   std::vector<Warning> warnings;              // each code once
+  MethodChoice choice;                        // the method used (AUTO's pick, or the one asked for)
 };
 
 // Errors: INVALID_ARGUMENT for a non-separable grating, an unsupported

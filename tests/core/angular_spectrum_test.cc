@@ -20,7 +20,6 @@ namespace {
 
 using testing::HasWarning;
 using testing::Intensity;
-using testing::RefineExtremum;
 using testing::RelativeL2;
 
 TEST(AngularSpectrum, SlitMatchesFresnelWhereFresnelHolds) {

@@ -94,13 +94,15 @@ TEST(LineRender, PhaseGratingZeroOrderColourFollowsItsRelief) {
   // A binary relief of a half wave at 550 nm suppresses green in the zero
   // order (magenta); a half wave at 450 nm suppresses blue (yellow).
   auto zero_order = [](double depth_for) {
-    LineScene scene{.grating = PhaseGrating{.period = 10e-6,
-                                            .profile = PhaseProfile::kBinary,
-                                            .relief_depth = depth_for,
-                                            .refractive_index = 1.5,
-                                            .width = 200e-6},
-                    .distance = 50e-3,
-                    .sensor = Grid1D::Symmetric(41, 5e-6)};
+    LineScene scene{
+        .grating = PhaseGrating{.period = 10e-6,
+                                .profile = PhaseProfile::kBinary,
+                                .relief_depth = depth_for,
+                                .refractive_index = 1.5,
+                                .width = 200e-6},
+        .distance = 50e-3,
+        .sensor = Grid1D::Symmetric(41, 5e-6),
+        .method = Method::kAuto};  // a per-wavelength WDF would be the costly choice here
     scene.spectrum = *MakeSpectrum(Illuminant{IlluminantName::kE, 400e-9, 700e-9, 16});
     auto r = RenderLine(scene);
     EXPECT_TRUE(r.ok()) << r.status();
@@ -111,6 +113,74 @@ TEST(LineRender, PhaseGratingZeroOrderColourFollowsItsRelief) {
   EXPECT_LT(magenta.g, magenta.b);
   EXPECT_LT(yellow.b, yellow.g);
   EXPECT_LT(yellow.b, yellow.r);
+}
+
+// AUTO's pick, and its result against an exact reference (the angular
+// spectrum, or Rayleigh-Sommerfeld where that is asked for).
+void ExpectAutoMeetsTolerance(LineScene scene, Method expected, Method reference) {
+  scene.method = Method::kAuto;
+  auto choice = ChooseLineMethod(scene);
+  ASSERT_TRUE(choice.ok()) << choice.status();
+  EXPECT_EQ(choice->method, expected) << choice->reason;
+  EXPECT_FALSE(choice->reason.empty());
+  EXPECT_LE(choice->estimated_error, scene.tolerance);
+  auto got = RenderLine(scene);
+  ASSERT_TRUE(got.ok()) << got.status();
+  EXPECT_EQ(got->choice.method, expected);
+  scene.method = reference;
+  auto exact = RenderLine(scene);
+  ASSERT_TRUE(exact.ok()) << exact.status();
+  EXPECT_LT(RelativeL2(got->intensity, exact->intensity), scene.tolerance) << choice->reason;
+}
+
+TEST(LineRenderAuto, FarFieldTakesFraunhofer) {
+  ExpectAutoMeetsTolerance({.grating = Slit{20e-6},
+                            .distance = 0.5,
+                            .sensor = Grid1D::Symmetric(400, 50e-6),
+                            .tolerance = 0.01},
+                           Method::kFraunhofer, Method::kAngularSpectrum);
+}
+
+TEST(LineRenderAuto, FresnelRegimeTakesFresnel) {
+  ExpectAutoMeetsTolerance({.grating = DoubleSlit{10e-6, 50e-6},
+                            .distance = 5e-3,
+                            .sensor = Grid1D::Symmetric(400, 2e-6),
+                            .tolerance = 0.01},
+                           Method::kFresnel, Method::kAngularSpectrum);
+}
+
+TEST(LineRenderAuto, ManyWavelengthsOnAnAmplitudeGratingTakeTheWdf) {
+  LineScene scene{.grating = AmplitudeGrating{.period = 8e-6, .duty_cycle = 0.5, .width = 80e-6},
+                  .distance = 3e-3,
+                  .sensor = Grid1D::Symmetric(400, 2e-6),
+                  .tolerance = 0.01};
+  scene.spectrum = *MakeSpectrum(Band{450e-9, 650e-9, 8});
+  ExpectAutoMeetsTolerance(scene, Method::kWdf, Method::kAngularSpectrum);
+}
+
+TEST(LineRenderAuto, SteepOrdersTakeTheExactSolver) {
+  // d = 2 lambda: orders at 30 degrees reach the sensor; paraxial methods
+  // would misplace them.
+  ExpectAutoMeetsTolerance(
+      {.grating = AmplitudeGrating{.period = 1e-6, .duty_cycle = 0.5, .width = 40e-6},
+       .spectrum = Spectrum{{500e-9}, {1.0}},
+       .distance = 100e-6,
+       .sensor = Grid1D::Symmetric(400, 0.5e-6),
+       .tolerance = 0.02},
+      Method::kAngularSpectrum, Method::kRayleighSommerfeld);
+}
+
+TEST(LineRenderAuto, SubWavelengthPeriodTakesTheExactSolverAndReportsEvanescence) {
+  LineScene scene{.grating = AmplitudeGrating{.period = 400e-9, .duty_cycle = 0.5, .width = 20e-6},
+                  .spectrum = Spectrum{{500e-9}, {1.0}},
+                  .distance = 1e-3,
+                  .sensor = Grid1D::Symmetric(200, 1e-6),
+                  .method = Method::kAuto};
+  auto r = RenderLine(scene);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->choice.method, Method::kAngularSpectrum);
+  EXPECT_NE(r->choice.reason.find("period"), std::string::npos);
+  EXPECT_TRUE(testing::HasWarning(r->warnings, WarningCode::kEvanescentDropped));
 }
 
 TEST(LineRender, RefusesWhatItCannotRender) {

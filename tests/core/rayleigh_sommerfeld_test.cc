@@ -15,7 +15,6 @@ namespace {
 
 using testing::HasWarning;
 using testing::Intensity;
-using testing::RefineExtremum;
 
 TEST(RayleighSommerfeld, CircularApertureOnAxisAcrossFresnelNumbers) {
   const double lambda = 500e-9, a = 8e-6;
