@@ -18,7 +18,7 @@ namespace {
 // the sensor (with margin, in the WDF's half band), long enough to cover the
 // grating and, for the WDF, to keep the shear step within a pitch.
 StatusOr<Grid1D> ChooseGrid(const LineScene& s, const Transmittance& t, double lambda_min,
-                            double lambda_max, const LineRenderOptions& options) {
+                            double lambda_max, double lens_sine, const LineRenderOptions& options) {
   double half = t.HalfWidthX();
   if (!std::isfinite(half)) {
     return InvalidArgumentError(
@@ -26,7 +26,7 @@ StatusOr<Grid1D> ChooseGrid(const LineScene& s, const Transmittance& t, double l
   }
   const internal::Span sensor = internal::SpanOf(s.sensor);
   const double a = std::max(std::abs(sensor.hi + half), std::abs(sensor.lo - half));
-  const double incident = IncidentDirectionSine(s.source, lambda_max, half);
+  const double incident = IncidentDirectionSine(s.source, lambda_max, half) + lens_sine;
   const double sine = std::min(1.0, a / std::hypot(a, s.distance) + incident);
   // Resolve where the sensor's light comes from and the grating's own first order.
   const double period = t.PeriodX();
@@ -38,6 +38,47 @@ StatusOr<Grid1D> ChooseGrid(const LineScene& s, const Transmittance& t, double l
 }
 
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
+
+// The lenses' focal lengths, or an error for elements not rendered yet.
+StatusOr<std::vector<double>> LensesAtGrating(const std::vector<ElementDesc>& elements) {
+  std::vector<double> f;
+  for (std::size_t i = 0; i < elements.size(); ++i) {
+    const auto* lens = std::get_if<LensElement>(&elements[i]);
+    if (lens == nullptr) {
+      return UnimplementedError("elements[" + std::to_string(i) +
+                                "]: only thin lenses at the grating plane are rendered so far");
+    }
+    if (!std::isfinite(lens->focal_length) || lens->focal_length == 0 ||
+        std::abs(lens->focal_length) > 1e3) {
+      return InvalidArgumentError("elements[" + std::to_string(i) +
+                                  "].lens.focalLength must be non-zero and within 1e3 m, got " +
+                                  FormatNumber(lens->focal_length));
+    }
+    f.push_back(lens->focal_length);
+  }
+  return f;
+}
+
+// The field just after the grating: incident x t x each thin lens's phase.
+Field1D FieldAfterGrating(const Transmittance& t, const SourceDesc& source,
+                          const std::vector<double>& lenses, double lambda, const Grid1D& grid) {
+  Field1D f = SampleX(t, grid, lambda);
+  const Field1D incident = IncidentField(source, lambda, grid);
+  for (int k = 0; k < grid.n; ++k) {
+    double phase = 0;
+    for (double focal : lenses)
+      phase -= std::numbers::pi * grid.at(k) * grid.at(k) / (lambda * focal);
+    f[k] *= incident[k] * std::polar(1.0, phase);
+  }
+  return f;
+}
+
+// The steepest ray the lenses add at the grating's edge.
+double LensSine(const std::vector<double>& focal, double half) {
+  double s = 0;
+  for (double f : focal) s += half / std::abs(f);
+  return s;
+}
 
 }  // namespace
 
@@ -131,8 +172,10 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
   if (scene.spectrum.size() == 0) return InvalidArgumentError("spectrum must hold a wavelength");
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
-  FRINGE_ASSIGN_OR_RETURN(const Grid1D grid,
-                          ChooseGrid(scene, *t, lambda_min, lambda_max, options));
+  FRINGE_ASSIGN_OR_RETURN(const std::vector<double> lenses, LensesAtGrating(scene.elements));
+  FRINGE_ASSIGN_OR_RETURN(
+      const Grid1D grid,
+      ChooseGrid(scene, *t, lambda_min, lambda_max, LensSine(lenses, t->HalfWidthX()), options));
 
   LineRender out;
   out.choice = choice;
@@ -147,8 +190,8 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
   const double reach = t->HalfWidthX() + 2 * grid.pitch;
   // An achromatic WDF: the grating's own, when t does not depend on the
   // wavelength and a plane wave (a shift along u) lights it.
-  out.achromatic_wdf =
-      scene.method == Method::kWdf && !t->DependsOnWavelength() && IsPlaneWave(scene.source);
+  out.achromatic_wdf = scene.method == Method::kWdf && !t->DependsOnWavelength() &&
+                       IsPlaneWave(scene.source) && lenses.empty();
   std::optional<ShearableWdf> shared;
   if (out.achromatic_wdf) {
     shared = ShearableWdf::Prepare(Wdf(BandLimitForWdf(SampleX(*t, grid, lambda_min))),
@@ -165,9 +208,7 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
         p = shared->Project(scene.distance, lambda, u0, scene.sensor,
                             {scene.mapping, options.threads});
       } else {
-        Field1D f = SampleX(*t, grid, lambda);
-        const Field1D incident = IncidentField(scene.source, lambda, grid);
-        for (int k = 0; k < grid.n; ++k) f[k] *= incident[k];
+        const Field1D f = FieldAfterGrating(*t, scene.source, lenses, lambda, grid);
         const ShearableWdf w = ShearableWdf::Prepare(Wdf(BandLimitForWdf(f)), sensor.lo - reach,
                                                      sensor.hi + reach, options.threads);
         p = w.Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
@@ -177,9 +218,7 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
       MergeWarnings(std::move(p->warnings), &out.warnings);
       values = std::move(p->intensity);
     } else {
-      Field1D f = SampleX(*t, grid, lambda);
-      const Field1D incident = IncidentField(scene.source, lambda, grid);
-      for (int k = 0; k < grid.n; ++k) f[k] *= incident[k];
+      const Field1D f = FieldAfterGrating(*t, scene.source, lenses, lambda, grid);
       FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
                               Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
                                         {.threads = options.threads}));

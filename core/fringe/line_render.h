@@ -21,8 +21,9 @@
 namespace fringe {
 
 struct LineScene {
-  GratingDesc grating;              // rendered along x; must be separable
-  SourceDesc source = PlaneWave{};  // coherent: plane wave, point or Gaussian beam
+  GratingDesc grating;                // rendered along x; must be separable
+  SourceDesc source = PlaneWave{};    // coherent: plane wave, point or Gaussian beam
+  std::vector<ElementDesc> elements;  // thin lenses at the grating plane (others: UNIMPLEMENTED)
   Spectrum spectrum = DefaultSpectrum();
   double distance = 0;                      // m, grating to sensor
   Grid1D sensor;                            // sample positions along x (m)
@@ -66,7 +67,9 @@ struct LineRender {
 };
 
 // Errors: INVALID_ARGUMENT for a non-separable grating, an unsupported
-// source or a bad distance; RESOURCE_EXHAUSTED beyond max_samples.
+// source or a bad distance; UNIMPLEMENTED for propagate or GRIN elements
+// (only thin lenses at the grating plane are rendered so far);
+// RESOURCE_EXHAUSTED beyond max_samples.
 StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions& options = {});
 
 }  // namespace fringe

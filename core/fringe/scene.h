@@ -139,6 +139,22 @@ struct GaussianBeam {
 // Default: a plane wave at normal incidence.
 using SourceDesc = std::variant<PlaneWave, PointSource, ExtendedSource, GaussianBeam>;
 
+// ---------------------------------------------------------------- elements
+
+// Optical elements between the grating and the sensor, in order (SCENE.md
+// `elements`); the scene's distance is then the last gap before the sensor.
+struct PropagateElement {
+  double distance = 0;  // m
+};
+struct LensElement {
+  double focal_length = 0;  // m; thin, paraxial: phase -pi r^2 / (lambda f)
+};
+struct GrinElement {
+  double length = 0;  // m
+  double pitch = 0;   // m, the length of one full period of the quadratic-index medium
+};
+using ElementDesc = std::variant<PropagateElement, LensElement, GrinElement>;
+
 // ---------------------------------------------------------------- spectrum
 
 enum class IlluminantName { kD65, kA, kE };

@@ -207,3 +207,47 @@ TEST(LineRender, RefusesWhatItCannotRender) {
 
 }  // namespace
 }  // namespace fringe
+
+namespace fringe {
+namespace {
+
+TEST(LineRender, PointSourceThroughALensFocusesAtTheImageDistance) {
+  // The paper's Figure 3: a point source 20 mm before a 10 mm lens images at
+  // 1 / (1/f - 1/d) = 20 mm (a line source and a cylindrical lens in 1D).
+  // The WDF (of the field after source, slit and lens) matches FRESNEL, and
+  // the 1 mm aperture's focus is far brighter than the light 5 mm before it.
+  const double d = 20e-3, f = 10e-3, image = 1 / (1 / f - 1 / d);
+  LineScene scene{.grating = Slit{1e-3},
+                  .source = PointSource{0, 0, d},
+                  .elements = {LensElement{f}},
+                  .spectrum = Spectrum{{550e-9}, {1.0}},
+                  .distance = image,
+                  .sensor = Grid1D::Symmetric(201, 1e-6),
+                  .mapping = RayMapping::kParaxial};
+  auto wdf = RenderLine(scene);
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  scene.method = Method::kFresnel;
+  auto fresnel = RenderLine(scene);
+  ASSERT_TRUE(fresnel.ok()) << fresnel.status();
+  EXPECT_LT(testing::RelativeL2(wdf->intensity, fresnel->intensity), 2e-2);
+  scene.distance = image - 5e-3;
+  auto before = RenderLine(scene);
+  ASSERT_TRUE(before.ok());
+  EXPECT_GT(fresnel->intensity[100], 5 * before->intensity[100]);
+  // The focal spot's first zeros at lambda z / D = 11 um.
+  EXPECT_LT(fresnel->intensity[100 + 11], 0.05 * fresnel->intensity[100]);
+  EXPECT_LT(wdf->intensity[100 + 11], 0.05 * wdf->intensity[100]);
+}
+
+TEST(LineRender, ElementsItCannotRenderYetAreRefused) {
+  LineScene scene{.grating = Slit{20e-6},
+                  .elements = {PropagateElement{1e-3}},
+                  .distance = 1e-3,
+                  .sensor = Grid1D::Symmetric(16, 1e-6)};
+  EXPECT_EQ(RenderLine(scene).status().code(), StatusCode::kUnimplemented);
+  scene.elements = {LensElement{0}};
+  EXPECT_EQ(RenderLine(scene).status().code(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace fringe
