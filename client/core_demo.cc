@@ -6,7 +6,7 @@
 //   near_field.csv      the intensity at Fresnel number 1 from the FRESNEL and
 //                       ANGULAR_SPECTRUM solvers, side by side
 //   grating_colour.png  a 10 um amplitude grating in D65 white light, 20 mm
-//                       behind it, rendered by the WDF (16 wavelengths)
+//                       behind it, 16 wavelengths, by the method AUTO picks
 // and prints what it measured.
 #include <CLI/CLI.hpp>
 #include <cmath>
@@ -118,7 +118,7 @@ int main(int argc, char** argv) {
     near << sensor.at(j) << "," << a << "," << b << "\n";
   }
 
-  // White light through a grating, by the WDF: the orders fan out in colour.
+  // White light through a grating, by AUTO's method: the orders fan out in colour.
   fringe::LineScene colour{
       .grating = fringe::AmplitudeGrating{.period = 10e-6, .duty_cycle = 0.5, .width = 100e-6},
       .distance = 20e-3,
@@ -161,10 +161,9 @@ int main(int argc, char** argv) {
             << "): FRESNEL (" << fresnel->sampling.form << ") vs ANGULAR_SPECTRUM differ by "
             << std::sqrt(num / den) << " relative L2, "
             << fresnel->warnings.size() + exact->warnings.size() << " warnings\n"
-            << "white-light grating by the WDF: " << colour.spectrum.size() << " wavelengths, "
-            << strip->grating_grid.n
-            << " grating samples, one achromatic WDF: " << (strip->achromatic_wdf ? "yes" : "no")
-            << "\n"
+            << "white-light grating: AUTO chose " << fringe::MethodName(strip->choice.method)
+            << " (" << strip->choice.reason << "), " << colour.spectrum.size() << " wavelengths, "
+            << strip->grating_grid.n << " grating samples\n"
             << "wrote " << out_dir
             << "/{wdf.png,wdf.exr,profile.csv,wdf4d.png,near_field.csv,grating_colour.png}\n";
   return 0;

@@ -27,7 +27,7 @@ struct LineScene {
   Spectrum spectrum = DefaultSpectrum();
   double distance = 0;                      // m, grating to sensor
   Grid1D sensor;                            // sample positions along x (m)
-  Method method = Method::kWdf;             // kWdf, a wave solver, or kAuto
+  Method method = Method::kAuto;            // AUTO (the contract's default), WDF or a wave solver
   double tolerance = 0.01;                  // kAuto: relative L2 intensity error to meet
   RayMapping mapping = RayMapping::kExact;  // for kWdf
 };
