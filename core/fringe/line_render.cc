@@ -215,6 +215,7 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
       }
       if (!p.ok()) return p.status();
       out.most_negative = std::min(out.most_negative, p->most_negative);
+      out.mapping_shift = std::max(out.mapping_shift, p->mapping_shift);
       MergeWarnings(std::move(p->warnings), &out.warnings);
       values = std::move(p->intensity);
     } else {
@@ -228,6 +229,16 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
     const double weight = scene.spectrum.weights[static_cast<std::size_t>(i)];
     for (std::size_t j = 0; j < values.size(); ++j) out.intensity[j] += weight * values[j];
     out.spectral.push_back(std::move(values));
+  }
+  // Where exact and paraxial rays land more than a pixel apart, say which was used.
+  if (scene.method == Method::kWdf && out.mapping_shift > scene.sensor.pitch) {
+    const bool paraxial = scene.mapping == RayMapping::kParaxial;
+    out.warnings.push_back(
+        {WarningCode::kNonParaxial,
+         "exact (theta = asin(lambda u)) and paraxial (theta = lambda u) rays land up to " +
+             FormatNumber(out.mapping_shift) + " m apart, more than a pixel; " +
+             (paraxial ? "this render used the paraxial mapping: use the exact one"
+                       : "this render used the exact mapping")});
   }
   if (auto colour = ColourWeights(scene.spectrum); colour.ok()) {
     out.rgb.resize(static_cast<std::size_t>(scene.sensor.n));

@@ -62,8 +62,9 @@ struct LineRender {
   Grid1D grating_grid;                        // the sampling used
   bool achromatic_wdf = false;                // one WDF served every wavelength
   double most_negative = 0;                   // worst over wavelengths (WDF)
-  std::vector<Warning> warnings;              // each code once
-  MethodChoice choice;                        // the method used (AUTO's pick, or the one asked for)
+  double mapping_shift = 0;       // WDF: largest |exact - paraxial| ray landing difference (m)
+  std::vector<Warning> warnings;  // each code once
+  MethodChoice choice;            // the method used (AUTO's pick, or the one asked for)
 };
 
 // Errors: INVALID_ARGUMENT for a non-separable grating, an unsupported

@@ -239,6 +239,21 @@ TEST(LineRender, PointSourceThroughALensFocusesAtTheImageDistance) {
   EXPECT_LT(wdf->intensity[100 + 11], 0.05 * wdf->intensity[100]);
 }
 
+TEST(LineRender, ReportsWhereExactAndParaxialRaysDiffer) {
+  // d = 2 lambda: the first orders leave at 30 degrees; at 0.2 mm exact and
+  // paraxial rays land 15 um apart, 30 pixels.
+  LineScene scene{.grating = AmplitudeGrating{.period = 1e-6, .duty_cycle = 0.5, .width = 40e-6},
+                  .spectrum = Spectrum{{500e-9}, {1.0}},
+                  .distance = 0.2e-3,
+                  .sensor = Grid1D::Symmetric(400, 0.5e-6),
+                  .method = Method::kWdf,
+                  .mapping = RayMapping::kParaxial};
+  auto r = RenderLine(scene);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(r->mapping_shift, 10e-6);
+  EXPECT_TRUE(testing::HasWarning(r->warnings, WarningCode::kNonParaxial));
+}
+
 TEST(LineRender, ElementsItCannotRenderYetAreRefused) {
   LineScene scene{.grating = Slit{20e-6},
                   .elements = {PropagateElement{1e-3}},
