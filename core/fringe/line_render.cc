@@ -37,6 +37,8 @@ StatusOr<Grid1D> ChooseGrid(const LineScene& s, const Transmittance& t, double l
   return ChooseWdfGrid(half, u_band, options.max_samples, 8, shear);
 }
 
+constexpr int kMaxSourcePoints = 4000;
+
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
 
 // The lenses' focal lengths, or an error for elements not rendered yet.
@@ -57,6 +59,29 @@ StatusOr<std::vector<double>> LensesAtGrating(const std::vector<ElementDesc>& el
     f.push_back(lens->focal_length);
   }
   return f;
+}
+
+// The mutually coherent parts of the source. An extended source becomes
+// weighted point sources a fraction of lambda / D apart in angle, so the
+// coherence across the grating is resolved; when the source is distant
+// enough that their common curvature pi a^2 / (lambda d) is within the
+// tolerance, each becomes the plane wave it sends (a shift of the WDF along u:
+// Eq 13's convolution along u, with one achromatic WDF).
+StatusOr<std::vector<CoherentSource>> IncoherentParts(const LineScene& scene, double half,
+                                                      double lambda) {
+  const auto* ext = std::get_if<ExtendedSource>(&scene.source);
+  if (ext == nullptr) return CoherentComponents(scene.source, 1.0, 1);
+  const double step = lambda / (8 * 2 * half);
+  FRINGE_ASSIGN_OR_RETURN(std::vector<CoherentSource> parts,
+                          CoherentComponents(scene.source, step, kMaxSourcePoints));
+  const double curvature = std::numbers::pi * half * half / (lambda * ext->distance);
+  if (curvature <= scene.tolerance) {
+    for (CoherentSource& p : parts) {
+      const auto& point = std::get<PointSource>(p.source);
+      p.source = PlaneWave{std::atan2(-point.x, point.distance), 0};
+    }
+  }
+  return parts;
 }
 
 // The field just after the grating: incident x t x each thin lens's phase.
@@ -162,10 +187,6 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
     return InvalidArgumentError("grating." + t->KindName() +
                                 " is not separable: a line render needs t(x) b(y)");
   }
-  if (std::holds_alternative<ExtendedSource>(scene.source)) {
-    return InvalidArgumentError("source.extendedSource is not supported by the line renderer yet");
-  }
-  FRINGE_RETURN_IF_ERROR(CoherentComponents(scene.source, 1.0, 1).status());
   if (!std::isfinite(scene.distance) || scene.distance <= 0) {
     return InvalidArgumentError("distance must be > 0, got " + FormatNumber(scene.distance));
   }
@@ -188,10 +209,16 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
   }
   const internal::Span sensor = internal::SpanOf(scene.sensor);
   const double reach = t->HalfWidthX() + 2 * grid.pitch;
+  FRINGE_ASSIGN_OR_RETURN(const std::vector<CoherentSource> sources,
+                          IncoherentParts(scene, t->HalfWidthX(), lambda_min));
+  out.coherent_components = static_cast<int>(sources.size());
   // An achromatic WDF: the grating's own, when t does not depend on the
-  // wavelength and a plane wave (a shift along u) lights it.
-  out.achromatic_wdf = scene.method == Method::kWdf && !t->DependsOnWavelength() &&
-                       IsPlaneWave(scene.source) && lenses.empty();
+  // wavelength and plane waves (shifts along u) light it.
+  const bool plane_waves = std::all_of(sources.begin(), sources.end(), [](const CoherentSource& c) {
+    return IsPlaneWave(c.source);
+  });
+  out.achromatic_wdf =
+      scene.method == Method::kWdf && !t->DependsOnWavelength() && plane_waves && lenses.empty();
   std::optional<ShearableWdf> shared;
   if (out.achromatic_wdf) {
     shared = ShearableWdf::Prepare(Wdf(BandLimitForWdf(SampleX(*t, grid, lambda_min))),
@@ -200,31 +227,35 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
   out.intensity.assign(static_cast<std::size_t>(scene.sensor.n), 0.0);
   for (int i = 0; i < scene.spectrum.size(); ++i) {
     const double lambda = scene.spectrum.wavelengths[static_cast<std::size_t>(i)];
-    std::vector<double> values;
-    if (scene.method == Method::kWdf) {
-      StatusOr<Projection> p = InternalError("unset");
-      if (shared) {
-        const double u0 = std::sin(std::get<PlaneWave>(scene.source).angle_x) / lambda;
-        p = shared->Project(scene.distance, lambda, u0, scene.sensor,
-                            {scene.mapping, options.threads});
+    std::vector<double> values(static_cast<std::size_t>(scene.sensor.n), 0.0);
+    for (const CoherentSource& part : sources) {
+      std::vector<double> one;
+      if (scene.method == Method::kWdf) {
+        StatusOr<Projection> p = InternalError("unset");
+        if (shared) {
+          const double u0 = std::sin(std::get<PlaneWave>(part.source).angle_x) / lambda;
+          p = shared->Project(scene.distance, lambda, u0, scene.sensor,
+                              {scene.mapping, options.threads});
+        } else {
+          const Field1D f = FieldAfterGrating(*t, part.source, lenses, lambda, grid);
+          const ShearableWdf w = ShearableWdf::Prepare(Wdf(BandLimitForWdf(f)), sensor.lo - reach,
+                                                       sensor.hi + reach, options.threads);
+          p = w.Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
+        }
+        if (!p.ok()) return p.status();
+        out.most_negative = std::min(out.most_negative, p->most_negative);
+        out.mapping_shift = std::max(out.mapping_shift, p->mapping_shift);
+        MergeWarnings(std::move(p->warnings), &out.warnings);
+        one = std::move(p->intensity);
       } else {
-        const Field1D f = FieldAfterGrating(*t, scene.source, lenses, lambda, grid);
-        const ShearableWdf w = ShearableWdf::Prepare(Wdf(BandLimitForWdf(f)), sensor.lo - reach,
-                                                     sensor.hi + reach, options.threads);
-        p = w.Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
+        const Field1D f = FieldAfterGrating(*t, part.source, lenses, lambda, grid);
+        FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
+                                Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
+                                          {.threads = options.threads}));
+        MergeWarnings(std::move(r.warnings), &out.warnings);
+        for (const Complex& v : r.field.values) one.push_back(std::norm(v));
       }
-      if (!p.ok()) return p.status();
-      out.most_negative = std::min(out.most_negative, p->most_negative);
-      out.mapping_shift = std::max(out.mapping_shift, p->mapping_shift);
-      MergeWarnings(std::move(p->warnings), &out.warnings);
-      values = std::move(p->intensity);
-    } else {
-      const Field1D f = FieldAfterGrating(*t, scene.source, lenses, lambda, grid);
-      FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
-                              Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
-                                        {.threads = options.threads}));
-      MergeWarnings(std::move(r.warnings), &out.warnings);
-      for (const Complex& v : r.field.values) values.push_back(std::norm(v));
+      for (std::size_t j = 0; j < values.size(); ++j) values[j] += part.weight * one[j];
     }
     const double weight = scene.spectrum.weights[static_cast<std::size_t>(i)];
     for (std::size_t j = 0; j < values.size(); ++j) out.intensity[j] += weight * values[j];

@@ -61,6 +61,7 @@ struct LineRender {
   std::vector<LinearRGB> rgb;                 // linear sRGB (empty without a visible wavelength)
   Grid1D grating_grid;                        // the sampling used
   bool achromatic_wdf = false;                // one WDF served every wavelength
+  int coherent_components = 1;                // mutually incoherent source parts summed
   double most_negative = 0;                   // worst over wavelengths (WDF)
   double mapping_shift = 0;       // WDF: largest |exact - paraxial| ray landing difference (m)
   std::vector<Warning> warnings;  // each code once

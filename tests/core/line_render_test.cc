@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "solver_test_util.h"
 
@@ -190,7 +191,7 @@ TEST(LineRender, RefusesWhatItCannotRender) {
                 .code(),
             StatusCode::kInvalidArgument);
   EXPECT_EQ(RenderLine({.grating = Slit{10e-6},
-                        .source = ExtendedSource{1e-3, 0.1},
+                        .source = ExtendedSource{-1e-3, 0.1},
                         .distance = 1e-3,
                         .sensor = sensor})
                 .status()
@@ -252,6 +253,31 @@ TEST(LineRender, ReportsWhereExactAndParaxialRaysDiffer) {
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_GT(r->mapping_shift, 10e-6);
   EXPECT_TRUE(testing::HasWarning(r->warnings, WarningCode::kNonParaxial));
+}
+
+// Van Cittert-Zernike through the WDF: a distant incoherent disk is one
+// achromatic WDF shifted along u per source point (Eq 13's convolution), and
+// Young's fringe visibility follows |2 J1(v) / v|, v = pi D s / (lambda L).
+TEST(LineRender, ExtendedSourceBlursYoungsFringesAsVanCittertZernikeSays) {
+  const double lambda = 500e-9, s = 100e-6, big_l = 2.0, z = 1.0, d = 6e-3;
+  LineScene scene{.grating = DoubleSlit{4e-6, s},
+                  .source = ExtendedSource{d, big_l},
+                  .spectrum = Spectrum{{lambda}, {1.0}},
+                  .distance = z,
+                  .sensor = Grid1D::Symmetric(401, 25e-6),  // +-5 mm, a fringe is 5 mm
+                  .method = Method::kWdf,
+                  .mapping = RayMapping::kParaxial};
+  auto r = RenderLine(scene);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_TRUE(r->achromatic_wdf);
+  EXPECT_GT(r->coherent_components, 10);
+  const double imax = r->intensity[200], imin = r->intensity[300];
+  const double v = std::numbers::pi * d * s / (lambda * big_l);
+  EXPECT_NEAR((imax - imin) / (imax + imin), std::abs(2 * std::cyl_bessel_j(1.0, v) / v), 0.03);
+  scene.method = Method::kFresnel;
+  auto fresnel = RenderLine(scene);
+  ASSERT_TRUE(fresnel.ok());
+  EXPECT_LT(RelativeL2(r->intensity, fresnel->intensity), 2e-2);
 }
 
 TEST(LineRender, ElementsItCannotRenderYetAreRefused) {
