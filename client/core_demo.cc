@@ -2,7 +2,7 @@
 //   wdf.png / wdf.exr   the slit pair's WDF W(x, u) (red +, blue -)
 //   profile.csv         the far-field intensity against angle, from the WDF's
 //                       frequency marginal, beside the closed form
-//   wdf4d.png           the 4D WDF of a small circular aperture, tiled
+//   wdf4d.png           the 4D WDF of the paper's rotating beam (Figure 7), tiled
 //   near_field.csv      the intensity at Fresnel number 1 from the FRESNEL and
 //                       ANGULAR_SPECTRUM solvers, side by side
 //   grating_colour.png  a 10 um amplitude grating in D65 white light, 20 mm
@@ -15,6 +15,7 @@
 #include <iostream>
 #include <numbers>
 
+#include "fringe/illumination.h"
 #include "fringe/line_render.h"
 #include "fringe/phase_space_picture.h"
 #include "fringe/propagation.h"
@@ -88,14 +89,16 @@ int main(int argc, char** argv) {
         << marginal[static_cast<std::size_t>(k)] / peak << "," << exact / peak << "\n";
   }
 
-  // 4D: a 12 um circular aperture on a 16 x 16 grid, tiled (u, v) per (x, y).
-  auto disk = fringe::MakeTransmittance(fringe::CircularAperture{12e-6});
-  if (!disk.ok()) return Fail(disk.status());
-  const fringe::Grid1D g16 = fringe::Grid1D::Centered(16, 1e-6);
-  const fringe::Field2D t2 = (*disk)->Sample({g16, g16}, wavelength);
-  auto w4 = fringe::Wdf4D(t2, 64 << 20);
+  // 4D: the paper's Figure 7, a rotating beam at 32^4, tiled (u, v) per (x, y),
+  // each tile normalised to its own maximum; its angular momentum shows as
+  // the (u, v) content turning around the centre.
+  const double w0 = 6e-6, zr = std::numbers::pi * w0 * w0 / wavelength;
+  const fringe::Grid1D g32 = fringe::Grid1D::Centered(32, 1.25e-6);
+  const fringe::Field2D beam =
+      fringe::IncidentField(fringe::RotatingBeam{w0, zr}, wavelength, {g32, g32});
+  auto w4 = fringe::Wdf4D(beam, 64 << 20);
   if (!w4.ok()) return Fail(w4.status());
-  const fringe::PictureOptions tiles{.zoom = 2, .per_tile = true};
+  const fringe::PictureOptions tiles{.per_tile = true};
   if (auto s = fringe::WriteImageFile(fringe::PhaseSpaceTiles(*w4, tiles), out_dir + "/wdf4d.png");
       !s.ok()) {
     return Fail(s);

@@ -49,13 +49,30 @@ Status Validate(const ExtendedSource& s) {
   return RequirePositive(s.distance, kMaxDistance, "source.extendedSource.distance");
 }
 
-Status Validate(const GaussianBeam& s) {
-  FRINGE_RETURN_IF_ERROR(RequirePositive(s.waist, 10.0, "source.gaussianBeam.waist"));
-  FRINGE_RETURN_IF_ERROR(RequireFinite(s.waist_distance, "source.gaussianBeam.waistDistance"));
-  if (std::abs(s.waist_distance) > kMaxDistance) {
-    return InvalidArgumentError("source.gaussianBeam.waistDistance must be within +-1e6 m");
+Status ValidateBeam(double waist, double waist_distance, const std::string& kind) {
+  FRINGE_RETURN_IF_ERROR(RequirePositive(waist, 10.0, "source." + kind + ".waist"));
+  FRINGE_RETURN_IF_ERROR(RequireFinite(waist_distance, "source." + kind + ".waistDistance"));
+  if (std::abs(waist_distance) > kMaxDistance) {
+    return InvalidArgumentError("source." + kind + ".waistDistance must be within +-1e6 m");
   }
   return OkStatus();
+}
+
+Status Validate(const GaussianBeam& s) {
+  return ValidateBeam(s.waist, s.waist_distance, "gaussianBeam");
+}
+Status Validate(const RotatingBeam& s) {
+  return ValidateBeam(s.waist, s.waist_distance, "rotatingBeam");
+}
+
+// A beam's complex q parameter, radius w(z) and Gouy phase psi(z).
+struct BeamState {
+  Complex q;
+  double radius, gouy;
+};
+BeamState Beam(double waist, double z, double wavelength) {
+  const double zr = kPi * waist * waist / wavelength;
+  return {Complex(z, -zr), waist * std::sqrt(1 + (z / zr) * (z / zr)), std::atan2(z, zr)};
 }
 
 // Rings of points over the disk, each carrying its share of the area.
@@ -116,12 +133,24 @@ Field2D IncidentField(const SourceDesc& source, double wavelength, const Grid2D&
       }
     }
   } else if (const auto* g = std::get_if<GaussianBeam>(&source)) {
-    const double zr = kPi * g->waist * g->waist / wavelength;
-    const Complex q(g->waist_distance, -zr);
+    const BeamState b = Beam(g->waist, g->waist_distance, wavelength);
     for (int iy = 0; iy < grid.y.n; ++iy) {
       for (int ix = 0; ix < grid.x.n; ++ix) {
         const double rho2 = grid.x.at(ix) * grid.x.at(ix) + grid.y.at(iy) * grid.y.at(iy);
-        u.at(ix, iy) = std::exp(Complex(0, k) * rho2 / (2.0 * q));
+        u.at(ix, iy) = std::exp(Complex(0, k) * rho2 / (2.0 * b.q));
+      }
+    }
+  } else if (const auto* rb = std::get_if<RotatingBeam>(&source)) {
+    // LG(0,0) + LG(0,2): the second carries (sqrt(2) rho / w)^2 exp(i 2 phi) =
+    // 2 (x + i y)^2 / w^2 and two more Gouy phases.
+    const BeamState b = Beam(rb->waist, rb->waist_distance, wavelength);
+    const Complex mode = 2.0 / (b.radius * b.radius) * std::polar(1.0, -2 * b.gouy);
+    for (int iy = 0; iy < grid.y.n; ++iy) {
+      for (int ix = 0; ix < grid.x.n; ++ix) {
+        const double x = grid.x.at(ix), y = grid.y.at(iy);
+        const Complex w(x, y);
+        u.at(ix, iy) =
+            std::exp(Complex(0, k) * (x * x + y * y) / (2.0 * b.q)) * (1.0 + mode * w * w);
       }
     }
   }
@@ -140,8 +169,13 @@ Field1D IncidentField(const SourceDesc& source, double wavelength, const Grid1D&
       const double r0 = std::hypot(s->x, s->distance), r = std::hypot(x - s->x, s->distance);
       u[i] = std::polar(std::sqrt(r0 / r), k * (r - r0));
     } else if (const auto* g = std::get_if<GaussianBeam>(&source)) {
-      const double zr = kPi * g->waist * g->waist / wavelength;
-      u[i] = std::exp(Complex(0, k) * x * x / (2.0 * Complex(g->waist_distance, -zr)));
+      u[i] =
+          std::exp(Complex(0, k) * x * x / (2.0 * Beam(g->waist, g->waist_distance, wavelength).q));
+    } else if (const auto* rb = std::get_if<RotatingBeam>(&source)) {
+      // The y = 0 line of the 2D beam.
+      const BeamState b = Beam(rb->waist, rb->waist_distance, wavelength);
+      u[i] = std::exp(Complex(0, k) * x * x / (2.0 * b.q)) *
+             (1.0 + 2.0 * x * x / (b.radius * b.radius) * std::polar(1.0, -2 * b.gouy));
     }
   }
   return u;
@@ -159,11 +193,19 @@ double IncidentDirectionSine(const SourceDesc& source, double wavelength, double
     const double lateral = half_width + 0.5 * e->diameter;
     return lateral / std::hypot(lateral, e->distance);
   }
-  const auto& g = std::get<GaussianBeam>(source);
-  const double zr = kPi * g.waist * g.waist / wavelength;
-  const double curvature =
-      std::abs(g.waist_distance) / (g.waist_distance * g.waist_distance + zr * zr);
-  return std::min(1.0, half_width * curvature + wavelength / (kPi * g.waist));
+  // Beams: the wavefront's curvature at the aperture's edge plus the
+  // divergence (doubled for the rotating beam's second-order mode).
+  double waist, z, order;
+  if (const auto* g = std::get_if<GaussianBeam>(&source)) {
+    waist = g->waist, z = g->waist_distance, order = 1;
+  } else {
+    const auto& r = std::get<RotatingBeam>(source);
+    waist = r.waist, z = r.waist_distance, order = 2;
+  }
+  const double zr = kPi * waist * waist / wavelength;
+  const double curvature = std::abs(z) / (z * z + zr * zr);
+  const double divergence = order * wavelength / (kPi * waist);
+  return std::min(1.0, half_width * curvature + divergence);
 }
 
 }  // namespace fringe

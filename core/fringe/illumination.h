@@ -16,7 +16,7 @@ namespace fringe {
 
 // One mutually coherent component of the illumination.
 struct CoherentSource {
-  SourceDesc source;    // PlaneWave, PointSource or GaussianBeam
+  SourceDesc source;    // PlaneWave, PointSource, GaussianBeam or RotatingBeam
   double weight = 1.0;  // its share of the intensity; weights sum to 1
 };
 
@@ -29,12 +29,12 @@ StatusOr<std::vector<CoherentSource>> CoherentComponents(const SourceDesc& desc,
                                                          double angular_step, int max_points);
 
 // The incident field of one coherent source on a 2D grating grid.
-// REQUIRES: source is a validated PlaneWave, PointSource or GaussianBeam.
+// REQUIRES: source is a validated coherent kind (not ExtendedSource).
 Field2D IncidentField(const SourceDesc& source, double wavelength, const Grid2D& grid);
 
 // The same on a 1D grid for a one-dimensional scene (uniform along y): a
 // point source becomes a line source parallel to y (a cylindrical wave), a
-// Gaussian beam a 1D beam; angle_y is ignored.
+// Gaussian beam a 1D beam, a rotating beam its y = 0 line; angle_y is ignored.
 Field1D IncidentField(const SourceDesc& source, double wavelength, const Grid1D& grid);
 
 // Largest direction sine the source sends through an aperture of half-width

@@ -87,7 +87,10 @@ Image PhaseSpaceTiles(const PhaseSpace4D& w, const PictureOptions& options) {
       const int left = ix * tw + 1;
       double scale = global;
       if (options.per_tile && options.scale <= 0) {
-        scale = 0;
+        // Each tile to its own maximum, but tiles below 1e-3 of the global
+        // one stay faint: where the beam has no light, a tile holds only the
+        // round-off and truncation of its short lag window.
+        scale = 1e-3 * global;
         for (int kv = 0; kv < nv; ++kv)
           for (int ku = 0; ku < nu; ++ku) scale = std::max(scale, std::abs(w.at(ix, iy, ku, kv)));
       }

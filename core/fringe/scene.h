@@ -136,8 +136,17 @@ struct GaussianBeam {
   double waist_distance = 0;  // m
 };
 
+// The paper's rotating beam (Figure 7): LG(0,0) + LG(0,2) of one waist,
+// whose two-lobed intensity rotates with propagation (their Gouy phases
+// differ by 2 psi) and which carries orbital angular momentum. Placed like
+// GaussianBeam; 1.0 at the beam's centre.
+struct RotatingBeam {
+  double waist = 0;           // m
+  double waist_distance = 0;  // m
+};
+
 // Default: a plane wave at normal incidence.
-using SourceDesc = std::variant<PlaneWave, PointSource, ExtendedSource, GaussianBeam>;
+using SourceDesc = std::variant<PlaneWave, PointSource, ExtendedSource, GaussianBeam, RotatingBeam>;
 
 // ---------------------------------------------------------------- elements
 

@@ -8,6 +8,7 @@
 
 #include "fringe/propagation.h"
 #include "fringe/transmittance.h"
+#include "fringe/wdf.h"
 
 namespace fringe {
 namespace {
@@ -143,6 +144,66 @@ TEST(PartialCoherence, TwoDimensionalSumIsSymmetricAndNonNegative) {
   EXPECT_GT(total, 0.0);
   // Symmetric source, symmetric aperture: a symmetric pattern.
   for (int i = 0; i < 20; ++i) EXPECT_NEAR(r->values[i], r->values[40 - i], 1e-9 * r->values[20]);
+}
+
+}  // namespace
+}  // namespace fringe
+
+namespace fringe {
+namespace {
+
+// The paper's Figure 7: the rotating beam's 4D WDF carries orbital angular
+// momentum, L = sum (x v - y u) W dx dy du dv, and its two lobes turn with
+// propagation. A beam and its mirror image turn opposite ways.
+double AngularMomentum(const PhaseSpace4D& w) {
+  double l = 0;
+  for (int iy = 0; iy < w.xy.y.n; ++iy)
+    for (int ix = 0; ix < w.xy.x.n; ++ix)
+      for (int kv = 0; kv < w.uv.y.n; ++kv)
+        for (int ku = 0; ku < w.uv.x.n; ++ku)
+          l += (w.xy.x.at(ix) * w.uv.y.at(kv) - w.xy.y.at(iy) * w.uv.x.at(ku)) *
+               w.at(ix, iy, ku, kv);
+  return l * w.xy.x.pitch * w.xy.y.pitch * w.uv.x.pitch * w.uv.y.pitch;
+}
+
+TEST(RotatingBeam, CarriesAngularMomentumWithASignFromItsHandedness) {
+  const double lambda = 500e-9, w0 = 6e-6, zr = std::numbers::pi * w0 * w0 / lambda;
+  const Grid1D g = Grid1D::Centered(32, 1.25e-6);
+  const Field2D beam = IncidentField(RotatingBeam{w0, zr}, lambda, {g, g});
+  Field2D mirror = beam;
+  for (Complex& v : mirror.values) v = std::conj(v);
+  auto wb = Wdf4D(beam, 64 << 20), wm = Wdf4D(mirror, 64 << 20);
+  ASSERT_TRUE(wb.ok() && wm.ok());
+  const double lb = AngularMomentum(*wb), lm = AngularMomentum(*wm);
+  // Per unit power, L = sum_l P_l l / (2 pi): LG(0,2) holds 2/3 of the
+  // power, so L / P = 2 / (3 pi).
+  EXPECT_NEAR(lb / beam.Power(), 2 / (3 * std::numbers::pi), 0.02 * 2 / (3 * std::numbers::pi));
+  EXPECT_NEAR(lb, -lm, 1e-4 * std::abs(lb));  // the mirror turns the other way
+  // A plain Gaussian beam carries none.
+  auto wg = Wdf4D(IncidentField(GaussianBeam{w0, zr}, lambda, {g, g}), 64 << 20);
+  ASSERT_TRUE(wg.ok());
+  EXPECT_NEAR(AngularMomentum(*wg), 0.0, 1e-6 * std::abs(lb));
+}
+
+TEST(RotatingBeam, LobesTurnWithTheGouyPhase) {
+  // At the waist the lobes lie along x; a Rayleigh range later the relative
+  // Gouy phase 2 psi = pi/2 has turned them by 45 degrees.
+  const double lambda = 500e-9, w0 = 6e-6, zr = std::numbers::pi * w0 * w0 / lambda;
+  const Grid1D g = Grid1D::Symmetric(81, 0.25e-6);
+  auto lobe_angle = [&](double z) {
+    const Field2D u = IncidentField(RotatingBeam{w0, z}, lambda, {g, g});
+    double sxx = 0, sxy = 0, syy = 0;  // second moments of the intensity
+    for (int iy = 0; iy < g.n; ++iy)
+      for (int ix = 0; ix < g.n; ++ix) {
+        const double i = std::norm(u.at(ix, iy)), x = g.at(ix), y = g.at(iy);
+        sxx += i * x * x;
+        sxy += i * x * y;
+        syy += i * y * y;
+      }
+    return 0.5 * std::atan2(2 * sxy, sxx - syy);
+  };
+  EXPECT_NEAR(lobe_angle(0), 0.0, 1e-9);
+  EXPECT_NEAR(std::abs(lobe_angle(zr)), std::numbers::pi / 4, 1e-6);
 }
 
 }  // namespace
