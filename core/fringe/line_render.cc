@@ -14,29 +14,6 @@
 namespace fringe {
 namespace {
 
-// The grating grid: a pitch that carries every direction from the grating to
-// the sensor (with margin, in the WDF's half band), long enough to cover the
-// grating and, for the WDF, to keep the shear step within a pitch.
-StatusOr<Grid1D> ChooseGrid(const LineScene& s, const Transmittance& t, double lambda_min,
-                            double lambda_max, double lens_sine, const LineRenderOptions& options) {
-  double half = t.HalfWidthX();
-  if (!std::isfinite(half)) {
-    return InvalidArgumentError(
-        "grating must have a finite width along x for a line render (set width)");
-  }
-  const internal::Span sensor = internal::SpanOf(s.sensor);
-  const double a = std::max(std::abs(sensor.hi + half), std::abs(sensor.lo - half));
-  const double incident = IncidentDirectionSine(s.source, lambda_max, half) + lens_sine;
-  const double sine = std::min(1.0, a / std::hypot(a, s.distance) + incident);
-  // Resolve where the sensor's light comes from and the grating's own first order.
-  const double period = t.PeriodX();
-  const double u_band = std::max(1.5 * sine / lambda_min, period > 0 ? 1.2 / period : 0.0);
-  const double pitch = 1 / (4 * u_band);
-  const int shear =
-      s.method == Method::kWdf ? WdfSamplesForShear(pitch, lambda_max, s.distance) : 0;
-  return ChooseWdfGrid(half, u_band, options.max_samples, 8, shear);
-}
-
 constexpr int kMaxSourcePoints = 4000;
 
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
@@ -194,9 +171,14 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
   FRINGE_ASSIGN_OR_RETURN(const std::vector<double> lenses, LensesAtGrating(scene.elements));
+  const double period = t->PeriodX();  // resolve the grating's own first order too
   FRINGE_ASSIGN_OR_RETURN(
       const Grid1D grid,
-      ChooseGrid(scene, *t, lambda_min, lambda_max, LensSine(lenses, t->HalfWidthX()), options));
+      ChooseRenderGrid(t->HalfWidthX(), scene.sensor, scene.distance,
+                       IncidentDirectionSine(scene.source, lambda_max, t->HalfWidthX()) +
+                           LensSine(lenses, t->HalfWidthX()),
+                       lambda_min, lambda_max, period > 0 ? 1.2 / period : 0.0,
+                       scene.method == Method::kWdf, options.max_samples));
 
   LineRender out;
   out.choice = choice;

@@ -59,6 +59,22 @@ int WdfSamplesForShear(double pitch, double wavelength, double distance) {
   return n > 1e9 ? 1000000000 : static_cast<int>(n);
 }
 
+StatusOr<Grid1D> ChooseRenderGrid(double half, const Grid1D& sensor, double distance,
+                                  double extra_sine, double lambda_min, double lambda_max,
+                                  double u_floor, bool for_wdf, int max_samples) {
+  if (!std::isfinite(half)) {
+    return InvalidArgumentError(
+        "grating must have a finite width along each rendered axis (set width/height)");
+  }
+  const double lo = sensor.first() - 0.5 * sensor.pitch, hi = sensor.last() + 0.5 * sensor.pitch;
+  const double a =
+      std::max(std::abs(hi + half), std::abs(lo - half));  // the largest lateral offset
+  const double sine = std::min(1.0, a / std::hypot(a, distance) + std::abs(extra_sine));
+  const double u_band = std::max(1.5 * sine / lambda_min, u_floor);
+  const int shear = for_wdf ? WdfSamplesForShear(1 / (4 * u_band), lambda_max, distance) : 0;
+  return ChooseWdfGrid(half, u_band, max_samples, 8, shear);
+}
+
 StatusOr<Grid1D> ChoosePeriodicWdfGrid(double period, int periods, double u_band, int max_samples) {
   FRINGE_RETURN_IF_ERROR(CheckPositive(period, "period"));
   FRINGE_RETURN_IF_ERROR(CheckPositive(u_band, "frequency band"));

@@ -20,6 +20,17 @@ int NextFftSize(int n);
 StatusOr<Grid1D> ChooseWdfGrid(double half_width, double u_band, int max_samples, int guard = 8,
                                int min_samples = 0);
 
+// The grating grid for a render onto `sensor` (x positions) a distance z
+// away: a pitch that carries, with a 1.5x margin and in the WDF's half band,
+// every direction from a grating of half-width `half` to the sensor's edge
+// plus `extra_sine` (a source's tilt, a lens), and at least u_floor (1/m; a
+// grating's first order); for the WDF (for_wdf) also long enough for the
+// shear rule at lambda_max. Errors: INVALID_ARGUMENT for an unbounded
+// grating, RESOURCE_EXHAUSTED beyond max_samples.
+StatusOr<Grid1D> ChooseRenderGrid(double half, const Grid1D& sensor, double distance,
+                                  double extra_sine, double lambda_min, double lambda_max,
+                                  double u_floor, bool for_wdf, int max_samples);
+
 // Samples a WDF grid of this pitch needs so that free space over `distance`
 // can be projected from it: its u step 1 / (2 n pitch) shears by
 // lambda z du, kept within one pitch (measured on a slit at N = 2: a shear

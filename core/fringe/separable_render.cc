@@ -12,18 +12,6 @@
 namespace fringe {
 namespace {
 
-// One axis's grid: directions to the sensor's edge (with margin) in the
-// WDF's half band, and the shear rule.
-StatusOr<Grid1D> AxisGrid(double half, const Grid1D& sensor, double tilt_sine, double lambda,
-                          double z, int max_samples) {
-  if (!std::isfinite(half)) return InvalidArgumentError("grating must be bounded along both axes");
-  const internal::Span s = internal::SpanOf(sensor);
-  const double a = std::max(std::abs(s.hi + half), std::abs(s.lo - half));
-  const double sine = std::min(1.0, a / std::hypot(a, z) + std::abs(tilt_sine));
-  const double u_band = 1.5 * sine / lambda, pitch = 1 / (4 * u_band);
-  return ChooseWdfGrid(half, u_band, max_samples, 8, WdfSamplesForShear(pitch, lambda, z));
-}
-
 // The complex projection of the cross-WDF of f and g (f == g: the auto-WDF).
 StatusOr<Field1D> ProjectPair(const Field1D& f, const Field1D& g, bool same, double z,
                               double lambda, double u0, const Grid1D& sensor, int threads,
@@ -57,10 +45,10 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const PlaneWav
     return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(lambda));
   }
   const double sx = std::sin(source.angle_x), sy = std::sin(source.angle_y);
-  FRINGE_ASSIGN_OR_RETURN(const Grid1D gx,
-                          AxisGrid(t.HalfWidthX(), sensor.x, sx, lambda, z, options.max_samples));
-  FRINGE_ASSIGN_OR_RETURN(const Grid1D gy,
-                          AxisGrid(t.HalfWidthY(), sensor.y, sy, lambda, z, options.max_samples));
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D gx, ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sx, lambda,
+                                                            lambda, 0, true, options.max_samples));
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D gy, ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sy, lambda,
+                                                            lambda, 0, true, options.max_samples));
   SeparableRender out;
   out.grating_grid = Grid2D{gx, gy};
   const LowRankField2D lr =
