@@ -26,6 +26,7 @@ add_library(fringe_core STATIC
   fringe/profile.cc
   fringe/propagation.cc
   fringe/rayleigh_sommerfeld.cc
+  fringe/ray_matrix.cc
   fringe/rays.cc
   fringe/sampling.cc
   fringe/separable_render.cc

@@ -7,6 +7,7 @@
 #include "fringe/format.h"
 #include "fringe/illumination.h"
 #include "fringe/propagation_internal.h"
+#include "fringe/ray_matrix.h"
 #include "fringe/sampling.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
@@ -17,26 +18,6 @@ namespace {
 constexpr int kMaxSourcePoints = 4000;
 
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
-
-// The lenses' focal lengths, or an error for elements not rendered yet.
-StatusOr<std::vector<double>> LensesAtGrating(const std::vector<ElementDesc>& elements) {
-  std::vector<double> f;
-  for (std::size_t i = 0; i < elements.size(); ++i) {
-    const auto* lens = std::get_if<LensElement>(&elements[i]);
-    if (lens == nullptr) {
-      return UnimplementedError("elements[" + std::to_string(i) +
-                                "]: only thin lenses at the grating plane are rendered so far");
-    }
-    if (!std::isfinite(lens->focal_length) || lens->focal_length == 0 ||
-        std::abs(lens->focal_length) > 1e3) {
-      return InvalidArgumentError("elements[" + std::to_string(i) +
-                                  "].lens.focalLength must be non-zero and within 1e3 m, got " +
-                                  FormatNumber(lens->focal_length));
-    }
-    f.push_back(lens->focal_length);
-  }
-  return f;
-}
 
 // The mutually coherent parts of the source. An extended source becomes
 // weighted point sources a fraction of lambda / D apart in angle, so the
@@ -61,25 +42,13 @@ StatusOr<std::vector<CoherentSource>> IncoherentParts(const LineScene& scene, do
   return parts;
 }
 
-// The field just after the grating: incident x t x each thin lens's phase.
-Field1D FieldAfterGrating(const Transmittance& t, const SourceDesc& source,
-                          const std::vector<double>& lenses, double lambda, const Grid1D& grid) {
+// The field just after the grating: incident x t.
+Field1D FieldAfterGrating(const Transmittance& t, const SourceDesc& source, double lambda,
+                          const Grid1D& grid) {
   Field1D f = SampleX(t, grid, lambda);
   const Field1D incident = IncidentField(source, lambda, grid);
-  for (int k = 0; k < grid.n; ++k) {
-    double phase = 0;
-    for (double focal : lenses)
-      phase -= std::numbers::pi * grid.at(k) * grid.at(k) / (lambda * focal);
-    f[k] *= incident[k] * std::polar(1.0, phase);
-  }
+  for (int k = 0; k < grid.n; ++k) f[k] *= incident[k];
   return f;
-}
-
-// The steepest ray the lenses add at the grating's edge.
-double LensSine(const std::vector<double>& focal, double half) {
-  double s = 0;
-  for (double f : focal) s += half / std::abs(f);
-  return s;
 }
 
 }  // namespace
@@ -95,6 +64,27 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   }
   const double half = t->HalfWidthX(), z = scene.distance;
   if (!std::isfinite(half)) return InvalidArgumentError("grating must have a finite width along x");
+  if (!scene.elements.empty()) {
+    FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(scene.elements, scene.distance));
+    MethodChoice c;
+    c.method = Method::kFresnel;
+    c.fresnel_number = half * half / (scene.spectrum.wavelengths.front() * scene.distance);
+    // The steepest ray leaving the system: theta' = c x + d theta at the
+    // grating's edge, theta the source's tilt plus the grating's main spread.
+    const double lambda_max = scene.spectrum.wavelengths.back();
+    const double spread =
+        t->PeriodX() > 0 ? lambda_max / t->PeriodX() : lambda_max / t->SmallestFeature();
+    const double sine = std::min(
+        1.0, std::abs(m.c) * half +
+                 std::abs(m.d) * (IncidentDirectionSine(scene.source, lambda_max, half) + spread));
+    c.max_direction_sine = sine;
+    c.estimated_error = 0.5 * sine * sine;
+    c.error_basis = "the paraxial ray-matrix model of the elements: sin^2(theta) / 2";
+    c.reason = std::to_string(scene.elements.size()) +
+               " element(s): a paraxial first-order system, so FRESNEL as the Collins integral "
+               "of its ray matrix, one chirp-z per wavelength";
+    return c;
+  }
   const double lambda = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
   const internal::Span sensor = internal::SpanOf(scene.sensor);
@@ -170,15 +160,34 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
   if (scene.spectrum.size() == 0) return InvalidArgumentError("spectrum must hold a wavelength");
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
-  FRINGE_ASSIGN_OR_RETURN(const std::vector<double> lenses, LensesAtGrating(scene.elements));
   const double period = t->PeriodX();  // resolve the grating's own first order too
-  FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D grid,
-      ChooseRenderGrid(t->HalfWidthX(), scene.sensor, scene.distance,
-                       IncidentDirectionSine(scene.source, lambda_max, t->HalfWidthX()) +
-                           LensSine(lenses, t->HalfWidthX()),
-                       lambda_min, lambda_max, period > 0 ? 1.2 / period : 0.0,
-                       scene.method == Method::kWdf, options.max_samples));
+  const double u_floor = period > 0 ? 1.2 / period : 0.0;
+  const double tilt = IncidentDirectionSine(scene.source, lambda_max, t->HalfWidthX());
+  // Elements make a paraxial first-order system: its ray matrix carries the
+  // WDF (or, for FRESNEL, the Collins integral) from the grating to the sensor.
+  const bool system = !scene.elements.empty();
+  RayMatrix matrix;
+  Grid1D grid;
+  if (system) {
+    if (scene.method != Method::kWdf && scene.method != Method::kFresnel) {
+      return InvalidArgumentError(
+          std::string("method: a scene with elements is a paraxial ray-matrix system, rendered by "
+                      "AUTO, WDF or FRESNEL, not ") +
+          MethodName(scene.method));
+    }
+    FRINGE_ASSIGN_OR_RETURN(matrix, SystemMatrix(scene.elements, scene.distance));
+    FRINGE_ASSIGN_OR_RETURN(
+        grid, ChooseSystemGrid(t->HalfWidthX(), scene.sensor, matrix, tilt, lambda_min,
+                               // A Fourier plane sees the aperture's spectrum directly: 16
+                               // samples per smallest feature keep its alias below 1e-3.
+                               std::max(u_floor, 4 / t->SmallestFeature()),
+                               scene.method == Method::kFresnel, options.max_samples));
+  } else {
+    FRINGE_ASSIGN_OR_RETURN(
+        grid,
+        ChooseRenderGrid(t->HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min,
+                         lambda_max, u_floor, scene.method == Method::kWdf, options.max_samples));
+  }
 
   LineRender out;
   out.choice = choice;
@@ -200,7 +209,7 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
     return IsPlaneWave(c.source);
   });
   out.achromatic_wdf =
-      scene.method == Method::kWdf && !t->DependsOnWavelength() && plane_waves && lenses.empty();
+      scene.method == Method::kWdf && !t->DependsOnWavelength() && plane_waves && !system;
   std::optional<ShearableWdf> shared;
   if (out.achromatic_wdf) {
     shared = ShearableWdf::Prepare(Wdf(BandLimitForWdf(SampleX(*t, grid, lambda_min))),
@@ -212,14 +221,29 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
     std::vector<double> values(static_cast<std::size_t>(scene.sensor.n), 0.0);
     for (const CoherentSource& part : sources) {
       std::vector<double> one;
-      if (scene.method == Method::kWdf) {
+      if (system) {
+        const Field1D f = FieldAfterGrating(*t, part.source, lambda, grid);
+        if (scene.method == Method::kWdf) {
+          FRINGE_ASSIGN_OR_RETURN(
+              Projection p, ShearableWdf::ProjectThrough(Wdf(BandLimitForWdf(f)), matrix, lambda,
+                                                         scene.sensor, options.threads));
+          out.most_negative = std::min(out.most_negative, p.most_negative);
+          MergeWarnings(std::move(p.warnings), &out.warnings);
+          one = std::move(p.intensity);
+        } else {
+          FRINGE_ASSIGN_OR_RETURN(Propagated1D r, PropagateCollins(f, matrix, lambda, scene.sensor,
+                                                                   {.threads = options.threads}));
+          MergeWarnings(std::move(r.warnings), &out.warnings);
+          for (const Complex& v : r.field.values) one.push_back(std::norm(v));
+        }
+      } else if (scene.method == Method::kWdf) {
         StatusOr<Projection> p = InternalError("unset");
         if (shared) {
           const double u0 = std::sin(std::get<PlaneWave>(part.source).angle_x) / lambda;
           p = shared->Project(scene.distance, lambda, u0, scene.sensor,
                               {scene.mapping, options.threads});
         } else {
-          const Field1D f = FieldAfterGrating(*t, part.source, lenses, lambda, grid);
+          const Field1D f = FieldAfterGrating(*t, part.source, lambda, grid);
           const ShearableWdf w = ShearableWdf::Prepare(Wdf(BandLimitForWdf(f)), sensor.lo - reach,
                                                        sensor.hi + reach, options.threads);
           p = w.Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
@@ -230,7 +254,7 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
         MergeWarnings(std::move(p->warnings), &out.warnings);
         one = std::move(p->intensity);
       } else {
-        const Field1D f = FieldAfterGrating(*t, part.source, lenses, lambda, grid);
+        const Field1D f = FieldAfterGrating(*t, part.source, lambda, grid);
         FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
                                 Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
                                           {.threads = options.threads}));

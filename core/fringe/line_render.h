@@ -23,7 +23,7 @@ namespace fringe {
 struct LineScene {
   GratingDesc grating;                // rendered along x; must be separable
   SourceDesc source = PlaneWave{};    // coherent: plane wave, point or Gaussian beam
-  std::vector<ElementDesc> elements;  // thin lenses at the grating plane (others: UNIMPLEMENTED)
+  std::vector<ElementDesc> elements;  // propagate / lens / GRIN, in order, before `distance`
   Spectrum spectrum = DefaultSpectrum();
   double distance = 0;                      // m, grating to sensor
   Grid1D sensor;                            // sample positions along x (m)
@@ -68,10 +68,13 @@ struct LineRender {
   MethodChoice choice;            // the method used (AUTO's pick, or the one asked for)
 };
 
+// With elements the scene is a paraxial first-order system (ray_matrix.h):
+// WDF projects the grating's WDF through the system's ray matrix (always the
+// paraxial mapping), FRESNEL evaluates its Collins integral; AUTO picks
+// FRESNEL; other methods are refused.
 // Errors: INVALID_ARGUMENT for a non-separable grating, an unsupported
-// source or a bad distance; UNIMPLEMENTED for propagate or GRIN elements
-// (only thin lenses at the grating plane are rendered so far);
-// RESOURCE_EXHAUSTED beyond max_samples.
+// source, a bad distance or element, or a wave solver other than FRESNEL
+// with elements; RESOURCE_EXHAUSTED beyond max_samples.
 StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions& options = {});
 
 }  // namespace fringe

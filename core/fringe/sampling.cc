@@ -5,6 +5,7 @@
 #include <string>
 
 #include "fringe/format.h"
+#include "fringe/ray_matrix.h"
 
 namespace fringe {
 namespace {
@@ -73,6 +74,28 @@ StatusOr<Grid1D> ChooseRenderGrid(double half, const Grid1D& sensor, double dist
   const double u_band = std::max(1.5 * sine / lambda_min, u_floor);
   const int shear = for_wdf ? WdfSamplesForShear(1 / (4 * u_band), lambda_max, distance) : 0;
   return ChooseWdfGrid(half, u_band, max_samples, 8, shear);
+}
+
+StatusOr<Grid1D> ChooseSystemGrid(double half, const Grid1D& sensor, const RayMatrix& m,
+                                  double extra_sine, double lambda_min, double u_floor,
+                                  bool for_collins, int max_samples) {
+  if (!std::isfinite(half)) {
+    return InvalidArgumentError(
+        "grating must have a finite width along each rendered axis (set width/height)");
+  }
+  const double reach =
+      std::max(std::abs(sensor.first()), std::abs(sensor.last())) + 0.5 * sensor.pitch;
+  const double b = std::abs(m.b) * lambda_min;
+  const double landing = b > 0 ? (reach + std::abs(m.a) * half) / b : HUGE_VAL;
+  // The field on the sensor varies at u' = (c x + d lambda u) / lambda; the
+  // sensor resolves |u'| <= 1 / (2 pitch).
+  const double resolved =
+      m.d != 0 ? (0.5 / sensor.pitch + std::abs(m.c) * half / lambda_min) / std::abs(m.d)
+               : HUGE_VAL;
+  double u_band = 1.5 * std::min({landing, resolved, 1 / lambda_min});
+  if (for_collins && b > 0) u_band = std::max(u_band, 0.6 * std::abs(m.a) * half / b);
+  u_band = std::max(u_band + std::abs(extra_sine) / lambda_min, u_floor);
+  return ChooseWdfGrid(half, u_band, max_samples, 8, 0);
 }
 
 StatusOr<Grid1D> ChoosePeriodicWdfGrid(double period, int periods, double u_band, int max_samples) {

@@ -9,6 +9,8 @@
 
 namespace fringe {
 
+struct RayMatrix;
+
 // Smallest n' >= n of the form 2^a 3^b 5^c 7^d (sizes FFTW handles fastest).
 int NextFftSize(int n);
 
@@ -30,6 +32,18 @@ StatusOr<Grid1D> ChooseWdfGrid(double half_width, double u_band, int max_samples
 StatusOr<Grid1D> ChooseRenderGrid(double half, const Grid1D& sensor, double distance,
                                   double extra_sine, double lambda_min, double lambda_max,
                                   double u_floor, bool for_wdf, int max_samples);
+
+// The grating grid for a render through a paraxial system `m` (ray matrix
+// from the grating to the sensor): the directions that land on the sensor,
+// |u| <= (|x_s| + |a| half) / (|b| lambda), or (near an image plane) those the
+// sensor's pitch resolves, |c x / lambda + d u| <= 1 / (2 pitch), with a 1.5x
+// margin, plus
+// `extra_sine` and at least u_floor. `for_collins` also resolves the Collins
+// integral's input chirp a x^2 / (lambda b). No shear rule: the system
+// projection turns by at most 45 degrees per step.
+StatusOr<Grid1D> ChooseSystemGrid(double half, const Grid1D& sensor, const RayMatrix& m,
+                                  double extra_sine, double lambda_min, double u_floor,
+                                  bool for_collins, int max_samples);
 
 // Samples a WDF grid of this pitch needs so that free space over `distance`
 // can be projected from it: its u step 1 / (2 n pitch) shears by

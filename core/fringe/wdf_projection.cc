@@ -90,6 +90,14 @@ StatusOr<Projection> ShearableWdf::ProjectComplex(double z, double wavelength, d
   if (!std::isfinite(z) || z < 0 || z > 1e6) {
     return InvalidArgumentError("distance must be >= 0 and <= 1e6 m, got " + FormatNumber(z));
   }
+  return Shear(z, wavelength, u_offset, sensor, values, options);
+}
+
+StatusOr<Projection> ShearableWdf::Shear(double z, double wavelength, double u_offset,
+                                         const Grid1D& sensor, Field1D* values,
+                                         const ProjectionOptions& options) const {
+  if (!std::isfinite(z))
+    return InvalidArgumentError("shear must be finite, got " + FormatNumber(z));
   if (!std::isfinite(wavelength) || wavelength <= 0) {
     return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(wavelength));
   }
@@ -171,7 +179,7 @@ StatusOr<Projection> ShearableWdf::ProjectComplex(double z, double wavelength, d
       spectrum[static_cast<std::size_t>(p)] += part[static_cast<std::size_t>(p)] * du;
   }
   *values = internal::InverseToSensor(spectrum, window_, sensor, options.threads);
-  const double shear_step = wavelength * z * du;
+  const double shear_step = std::abs(wavelength * z * du);
   if (shear_step > 1.5 * window_.pitch) {
     out.warnings.push_back({WarningCode::kUndersampled,
                             "the WDF's u step shears by " + FormatNumber(shear_step) +
@@ -202,6 +210,71 @@ StatusOr<Projection> ShearableWdf::Project(double z, double wavelength, double u
                  "never negative; the exact ray map can dip far off axis); refine the sampling",
                  &out.warnings);
   return out;
+}
+
+namespace {
+
+// A PhaseSpace2D read with its axes swapped: its x rows become columns.
+struct Transposed {
+  const PhaseSpace2D& w;
+  Grid1D x, u;  // x = w.u, u = w.x
+  double at(int i, int k) const { return w.at(k, i); }
+};
+
+// The span of the sensor and the WDF's own axis, widened by the largest
+// shear each side, so no sheared column wraps onto the sensor.
+std::pair<double, double> Widened(const Grid1D& sensor, const Grid1D& own, double shear) {
+  const internal::Span a = internal::SpanOf(sensor), b = internal::SpanOf(own);
+  const double margin = shear + 4 * own.pitch;
+  return {std::min(a.lo, b.lo) - margin, std::max(a.hi, b.hi) + margin};
+}
+
+}  // namespace
+
+StatusOr<Projection> ShearableWdf::ProjectThrough(const PhaseSpace2D& w, const RayMatrix& m,
+                                                  double wavelength, const Grid1D& sensor,
+                                                  int threads) {
+  if (!std::isfinite(wavelength) || wavelength <= 0) {
+    return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(wavelength));
+  }
+  if (sensor.n < 1 || !(sensor.pitch > 0)) {
+    return InvalidArgumentError("sensor grid must have samples and a pitch > 0");
+  }
+  const double extent_x = w.x.n * w.x.pitch, extent_u = w.u.n * w.u.pitch;
+  const double bl = m.b * wavelength;
+  const ProjectionOptions paraxial{RayMapping::kParaxial, threads};
+  Field1D field;
+  StatusOr<Projection> p = InternalError("unset");
+  double scale = 0;
+  ScaledGrid at;
+  if (std::abs(bl) * extent_u <= std::abs(m.a) * extent_x) {
+    // x_s = a (x + (b / a) lambda u): a free-space shear seen at x_s / a.
+    scale = m.a;
+    at = DivideGrid(sensor, scale);
+    const auto [lo, hi] = Widened(at.grid, w.x, std::abs(bl / m.a) * 0.5 * extent_u);
+    const ShearableWdf s = PrepareColumns(w, lo, hi, threads);
+    p = s.Shear(m.b / m.a, wavelength, 0, at.grid, &field, paraxial);
+  } else {
+    // x_s = b lambda (u + (a / (b lambda)) x): rows of fixed x sheared along u.
+    scale = bl;
+    at = DivideGrid(sensor, scale);
+    const Transposed t{w, w.u, w.x};
+    const auto [lo, hi] = Widened(at.grid, w.u, std::abs(m.a / bl) * 0.5 * extent_x);
+    const ShearableWdf s = PrepareColumns(t, lo, hi, threads);
+    p = s.Shear(m.a / bl, 1.0, 0, at.grid, &field, paraxial);
+  }
+  if (!p.ok()) return p.status();
+  p->intensity.resize(static_cast<std::size_t>(sensor.n));
+  for (int j = 0; j < sensor.n; ++j) {
+    p->intensity[static_cast<std::size_t>(j)] =
+        field[at.reversed ? sensor.n - 1 - j : j].real() / std::abs(scale);
+  }
+  p->most_negative = MostNegative(p->intensity);
+  WarnIfNegative(p->most_negative,
+                 "the WDF is truncated or undersampled (a first-order system's projection of a "
+                 "complete WDF is never negative); refine the sampling",
+                 &p->warnings);
+  return p;
 }
 
 }  // namespace fringe

@@ -22,6 +22,7 @@
 
 #include "fringe/phase_space.h"
 #include "fringe/propagation.h"
+#include "fringe/ray_matrix.h"
 #include "fringe/status.h"
 
 namespace fringe {
@@ -70,11 +71,25 @@ class ShearableWdf {
                                       const Grid1D& sensor, Field1D* values,
                                       const ProjectionOptions& options = {}) const;
 
+  // Intensity after a paraxial first-order system (lenses, GRIN, free space):
+  // the ray (x, u) lands at m.a x + m.b lambda u, and the projection along
+  // that direction of phase space is never negative for a complete WDF. A
+  // turn of less than 45 degrees (|b lambda| U <= |a| X over the WDF's
+  // extents) shears the u columns by b / a and magnifies by a; a steeper one
+  // (near a focus or a Fourier plane) shears the x rows by a / (b lambda)
+  // instead, so neither step outgrows a pitch. Prepares what it needs per call.
+  static StatusOr<Projection> ProjectThrough(const PhaseSpace2D& w, const RayMatrix& m,
+                                             double wavelength, const Grid1D& sensor,
+                                             int threads = 0);
+
   const Grid1D& window() const { return window_; }
   // Bytes of the transformed columns Project() reads each call.
   std::size_t bytes() const { return columns_.size() * sizeof(Complex); }
 
  private:
+  // ProjectComplex without the distance check: z < 0 shears backwards.
+  StatusOr<Projection> Shear(double z, double wavelength, double u_offset, const Grid1D& sensor,
+                             Field1D* values, const ProjectionOptions& options) const;
   template <typename W>
   static ShearableWdf PrepareColumns(const W& w, double region_lo, double region_hi, int threads);
 

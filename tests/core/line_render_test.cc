@@ -280,15 +280,5 @@ TEST(LineRender, ExtendedSourceBlursYoungsFringesAsVanCittertZernikeSays) {
   EXPECT_LT(RelativeL2(r->intensity, fresnel->intensity), 2e-2);
 }
 
-TEST(LineRender, ElementsItCannotRenderYetAreRefused) {
-  LineScene scene{.grating = Slit{20e-6},
-                  .elements = {PropagateElement{1e-3}},
-                  .distance = 1e-3,
-                  .sensor = Grid1D::Symmetric(16, 1e-6)};
-  EXPECT_EQ(RenderLine(scene).status().code(), StatusCode::kUnimplemented);
-  scene.elements = {LensElement{0}};
-  EXPECT_EQ(RenderLine(scene).status().code(), StatusCode::kInvalidArgument);
-}
-
 }  // namespace
 }  // namespace fringe

@@ -1,0 +1,181 @@
+// Paraxial first-order systems: ray matrices, the Collins integral, and the
+// WDF carried through them (lens focus, GRIN fractional Fourier transforms).
+#include "fringe/ray_matrix.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "fringe/line_render.h"
+#include "fringe/transmittance.h"
+#include "fringe/wdf.h"
+#include "fringe/wdf_projection.h"
+#include "solver_test_util.h"
+#include "test_util.h"
+
+namespace fringe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double Det(const RayMatrix& m) { return m.a * m.d - m.b * m.c; }
+
+// |U|^2 of a slit of width w at a Fourier plane of scale lambda b:
+// w^2 / (lambda b) sinc^2(w x / (lambda b)).
+double SlitFourierIntensity(double w, double lambda, double b, double x) {
+  const double v = kPi * w * x / (lambda * b);
+  const double sinc = v == 0 ? 1.0 : std::sin(v) / v;
+  return w * w / (lambda * b) * sinc * sinc;
+}
+
+TEST(RayMatrix, ComposesElementsInOrder) {
+  const RayMatrix z = Then(FreeSpaceMatrix(1e-3), FreeSpaceMatrix(2e-3));
+  EXPECT_DOUBLE_EQ(z.b, 3e-3);
+  // A lens then its focal length: the Fourier plane (a = 0, b = f, c = -1/f).
+  const RayMatrix fourier = Then(ThinLensMatrix(0.1), FreeSpaceMatrix(0.1));
+  EXPECT_NEAR(fourier.a, 0, 1e-15);
+  EXPECT_DOUBLE_EQ(fourier.b, 0.1);
+  EXPECT_DOUBLE_EQ(fourier.c, -10);
+  // A full GRIN pitch is the identity; a quarter pitch a Fourier transform.
+  const RayMatrix full = GrinMatrix(2e-3, 2e-3), quarter = GrinMatrix(0.5e-3, 2e-3);
+  EXPECT_NEAR(full.a, 1, 1e-12);
+  EXPECT_NEAR(full.b, 0, 1e-15);
+  EXPECT_NEAR(quarter.a, 0, 1e-12);
+  EXPECT_NEAR(quarter.b, 2e-3 / (2 * kPi), 1e-15);
+  for (const RayMatrix& m : {z, fourier, full, quarter}) EXPECT_NEAR(Det(m), 1, 1e-12);
+  auto system = SystemMatrix({PropagateElement{1e-3}, LensElement{0.1}}, 0.1);
+  ASSERT_TRUE(system.ok());
+  EXPECT_NEAR(system->a, 1 - 0.1 / 0.1, 1e-12);
+  EXPECT_NEAR(system->b, 1e-3 + 0.1 * (1 - 1e-3 / 0.1), 1e-12);
+}
+
+TEST(RayMatrix, BadElementsNameTheField) {
+  const Status lens = SystemMatrix({PropagateElement{1e-3}, LensElement{0}}, 0.1).status();
+  EXPECT_EQ(lens.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(lens.message().find("elements[1].lens.focalLength"), std::string::npos) << lens;
+  const Status gap = SystemMatrix({PropagateElement{-1}}, 0.1).status();
+  EXPECT_NE(gap.message().find("elements[0].propagate.distance must be >= 0"), std::string::npos)
+      << gap;
+  const Status grin = SystemMatrix({GrinElement{1e-3, 0}}, 0.1).status();
+  EXPECT_NE(grin.message().find("elements[0].grin.pitch"), std::string::npos) << grin;
+  const Status nan = SystemMatrix({}, std::nan("")).status();
+  EXPECT_NE(nan.message().find("distance"), std::string::npos) << nan;
+}
+
+TEST(Collins, FreeSpaceIsFresnel) {
+  const double lambda = 500e-9, z = 5e-3, w = 100e-6;
+  const Field1D slit =
+      SampleX(**MakeTransmittance(Slit{w}), Grid1D::Centered(2048, 0.25e-6), lambda);
+  const Grid1D sensor = Grid1D::Symmetric(301, 1e-6);
+  auto collins = PropagateCollins(slit, FreeSpaceMatrix(z), lambda, sensor);
+  auto fresnel = Propagate(Method::kFresnel, slit, z, lambda, sensor);
+  ASSERT_TRUE(collins.ok() && fresnel.ok());
+  std::vector<double> a, b;
+  for (int j = 0; j < sensor.n; ++j) {
+    a.push_back(std::norm(collins->field[j]));
+    b.push_back(std::norm(fresnel->field[j]));
+  }
+  EXPECT_LT(testing::RelativeL2(a, b), 1e-6);
+}
+
+TEST(Collins, AnImagePlaneMagnifies) {
+  // a = -2, b = 0: U'(x) = U(-x / 2) / sqrt(2) up to a phase.
+  const double lambda = 500e-9;
+  const Field1D g = testing::SampleAt(Grid1D::Centered(512, 0.5e-6), [](double x) {
+    return std::exp(-x * x / (2 * 20e-6 * 20e-6)) * (1 + x / 50e-6);
+  });
+  const Grid1D sensor = Grid1D::Symmetric(101, 2e-6);
+  auto r = PropagateCollins(g, RayMatrix{-2, 0, 0.1, -0.5}, lambda, sensor);
+  ASSERT_TRUE(r.ok()) << r.status();
+  for (int j = 0; j < sensor.n; ++j) {
+    const double x = -sensor.at(j) / 2;
+    const double want = std::exp(-x * x / (2 * 20e-6 * 20e-6)) * (1 + x / 50e-6);
+    EXPECT_NEAR(std::abs(r->field[j]), std::abs(want) / std::sqrt(2.0), 1e-9) << j;
+  }
+}
+
+// A slit at the front focal plane... at the lens: the back focal plane holds
+// its Fourier transform, for the WDF (rows sheared: the system turns phase
+// space by 90 degrees) and for FRESNEL (Collins).
+TEST(SystemRender, LensFocusIsTheSlitsFourierTransform) {
+  const double lambda = 500e-9, f = 50e-3, w = 200e-6;
+  LineScene scene{.grating = Slit{w},
+                  .elements = {LensElement{f}},
+                  .spectrum = Spectrum{{lambda}, {1.0}},
+                  .distance = f,
+                  .sensor = Grid1D::Symmetric(401, 1e-6)};
+  std::vector<double> want;
+  for (int j = 0; j < scene.sensor.n; ++j)
+    want.push_back(SlitFourierIntensity(w, lambda, f, scene.sensor.at(j)));
+  for (Method m : {Method::kWdf, Method::kFresnel, Method::kAuto}) {
+    scene.method = m;
+    auto r = RenderLine(scene);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_LT(testing::RelativeL2(r->intensity, want), 5e-3) << MethodName(m);
+    EXPECT_GE(r->most_negative, -1e-6) << MethodName(m);
+  }
+  scene.method = Method::kAuto;
+  EXPECT_EQ(RenderLine(scene)->choice.method, Method::kFresnel);
+  scene.method = Method::kAngularSpectrum;
+  const Status refused = RenderLine(scene).status();
+  EXPECT_EQ(refused.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(refused.message().find("method"), std::string::npos);
+}
+
+TEST(SystemRender, PropagateLensPropagateChainsLikeOneSystem) {
+  // 20 mm, a 25 mm lens, then 30 mm: the WDF through the system's ray
+  // matrix and the Collins integral of the same system agree.
+  const double lambda = 600e-9;
+  LineScene scene{.grating = DoubleSlit{30e-6, 150e-6},
+                  .elements = {PropagateElement{20e-3}, LensElement{25e-3}},
+                  .spectrum = Spectrum{{lambda}, {1.0}},
+                  .distance = 30e-3,
+                  .sensor = Grid1D::Symmetric(301, 2e-6),
+                  .method = Method::kWdf};
+  auto wdf = RenderLine(scene);
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  scene.method = Method::kFresnel;
+  auto collins = RenderLine(scene);
+  ASSERT_TRUE(collins.ok()) << collins.status();
+  EXPECT_LT(testing::RelativeL2(wdf->intensity, collins->intensity), 1e-3);
+  EXPECT_GE(wdf->most_negative, -1e-6);
+}
+
+// The paper's non-negativity claim along rotated directions: a GRIN medium
+// of length L turns phase space by 2 pi L / pitch (a fractional Fourier
+// transform). At every turn the WDF's projection matches the wave field's
+// |FrFT|^2 and stays >= -1e-6 of its peak.
+TEST(SystemRender, GrinFractionalFourierProjectionsAreNonNegative) {
+  const double lambda = 500e-9, pitch = 2e-3;
+  LineScene scene{.grating = AmplitudeGrating{.period = 10e-6, .duty_cycle = 0.5, .width = 100e-6},
+                  .spectrum = Spectrum{{lambda}, {1.0}},
+                  .distance = 1e-9,
+                  .sensor = Grid1D::Symmetric(481, 0.5e-6)};
+  for (int k = 1; k <= 7; ++k) {
+    scene.elements = {GrinElement{pitch * k / 16.0, pitch}};
+    scene.method = Method::kWdf;
+    auto wdf = RenderLine(scene);
+    ASSERT_TRUE(wdf.ok()) << wdf.status();
+    scene.method = Method::kFresnel;
+    auto wave = RenderLine(scene);
+    ASSERT_TRUE(wave.ok()) << wave.status();
+    EXPECT_LT(testing::RelativeL2(wdf->intensity, wave->intensity), 1e-2) << "turn " << k << "/16";
+    EXPECT_GE(wdf->most_negative, -1e-6) << "turn " << k << "/16";
+    EXPECT_FALSE(testing::HasWarning(wdf->warnings, WarningCode::kNegativeIntensity));
+  }
+  // A quarter pitch is the Fourier transform at scale lambda pitch / (2 pi).
+  LineScene slit = scene;
+  slit.grating = Slit{40e-6};
+  slit.elements = {GrinElement{pitch / 4, pitch}};
+  slit.method = Method::kWdf;
+  auto r = RenderLine(slit);
+  ASSERT_TRUE(r.ok()) << r.status();
+  std::vector<double> want;
+  for (int j = 0; j < slit.sensor.n; ++j)
+    want.push_back(SlitFourierIntensity(40e-6, lambda, pitch / (2 * kPi), slit.sensor.at(j)));
+  EXPECT_LT(testing::RelativeL2(r->intensity, want), 1e-3);
+}
+
+}  // namespace
+}  // namespace fringe
