@@ -27,6 +27,7 @@ add_library(fringe_core STATIC
   fringe/propagation.cc
   fringe/rayleigh_sommerfeld.cc
   fringe/ray_matrix.cc
+  fringe/render.cc
   fringe/rays.cc
   fringe/sampling.cc
   fringe/separable_render.cc

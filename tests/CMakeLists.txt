@@ -17,6 +17,7 @@ add_executable(fringe_core_tests
   core/propagation_test.cc
   core/rayleigh_sommerfeld_test.cc
   core/ray_matrix_test.cc
+  core/render_test.cc
   core/rays_test.cc
   core/sampling_test.cc
   core/separable_render_test.cc

@@ -1,0 +1,490 @@
+#include "fringe/render.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+
+#include "fringe/colour.h"
+#include "fringe/format.h"
+#include "fringe/illumination.h"
+#include "fringe/profile.h"
+#include "fringe/ray_matrix.h"
+#include "fringe/sampling.h"
+#include "fringe/separable_render.h"
+#include "fringe/spectrum.h"
+#include "fringe/transmittance.h"
+
+namespace fringe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kMaxPixelsPerAxis = 16384;
+constexpr int kIntegrateFactor = 4;  // sub-samples per pixel and axis for sensor.integrate
+
+Status CheckAxis(int pixels, double extent, const char* pixels_name, const char* extent_name,
+                 bool need_extent) {
+  if (pixels < 1 || pixels > kMaxPixelsPerAxis) {
+    return InvalidArgumentError(std::string("sensor.") + pixels_name + " must be 1.." +
+                                std::to_string(kMaxPixelsPerAxis) + ", got " +
+                                std::to_string(pixels));
+  }
+  if (need_extent && (!std::isfinite(extent) || extent <= 0 || extent > 10)) {
+    return InvalidArgumentError(std::string("sensor.") + extent_name +
+                                " must be > 0 and <= 10 m, got " + FormatNumber(extent));
+  }
+  return OkStatus();
+}
+
+// Sample positions along one sensor axis (increasing), oversampled when the
+// sensor integrates over its pixels.
+Grid1D AxisGrid(int pixels, double extent, bool integrate) {
+  const int k = integrate ? kIntegrateFactor : 1;
+  const double pitch = (extent > 0 ? extent : 1e-6) / pixels;
+  return Grid1D::Symmetric(pixels * k, pitch / k);
+}
+
+// The scene with x and y exchanged, for kinds whose transposition is a kind.
+std::optional<GratingDesc> Transposed(const GratingDesc& g) {
+  auto swap_orientation = [](Orientation o) {
+    return o == Orientation::kX ? Orientation::kY
+                                : (o == Orientation::kY ? Orientation::kX : Orientation::kXY);
+  };
+  if (const auto* r = std::get_if<RectAperture>(&g)) return RectAperture{r->height, r->width};
+  if (const auto* a = std::get_if<AmplitudeGrating>(&g)) {
+    AmplitudeGrating t = *a;
+    std::swap(t.width, t.height);
+    t.orientation = swap_orientation(a->orientation);
+    return t;
+  }
+  if (const auto* p = std::get_if<PhaseGrating>(&g)) {
+    PhaseGrating t = *p;
+    std::swap(t.width, t.height);
+    t.orientation = swap_orientation(p->orientation);
+    return t;
+  }
+  return std::nullopt;
+}
+
+SourceDesc Transposed(const SourceDesc& s) {
+  if (const auto* p = std::get_if<PlaneWave>(&s)) return PlaneWave{p->angle_y, p->angle_x};
+  if (const auto* p = std::get_if<PointSource>(&s)) return PointSource{p->y, p->x, p->distance};
+  return s;
+}
+
+// Coherent sources whose field is a product f(x) g(y).
+bool IsSeparableSource(const SourceDesc& s) {
+  return std::holds_alternative<PlaneWave>(s) || std::holds_alternative<PointSource>(s) ||
+         std::holds_alternative<GaussianBeam>(s);
+}
+
+// The total length of the system (for the free axis of a 1D scene).
+double PathLength(const std::vector<ElementDesc>& elements, double distance) {
+  double length = distance;
+  for (const ElementDesc& e : elements) {
+    if (const auto* p = std::get_if<PropagateElement>(&e)) length += p->distance;
+    if (const auto* g = std::get_if<GrinElement>(&e)) length += g->length;
+  }
+  return length;
+}
+
+// The source's intensity along the uniform axis of a 1D scene after free
+// space over `length`: 1 for a plane wave, d / (d + L) for a point or
+// extended source (a cylindrical factor, paraxially uniform), a 1D Gaussian
+// profile for a beam. Normalised to 1 at the grating's centre.
+std::vector<double> FreeAxisFactor(const SourceDesc& s, double lambda, double length,
+                                   const Grid1D& axis) {
+  std::vector<double> f(static_cast<std::size_t>(axis.n), 1.0);
+  double d = 0;
+  if (const auto* p = std::get_if<PointSource>(&s)) d = p->distance;
+  if (const auto* e = std::get_if<ExtendedSource>(&s)) d = e->distance;
+  if (d > 0) std::fill(f.begin(), f.end(), d / (d + length));
+  if (const auto* g = std::get_if<GaussianBeam>(&s)) {
+    const double zr = kPi * g->waist * g->waist / lambda;
+    auto radius = [&](double q) { return g->waist * std::sqrt(1 + (q / zr) * (q / zr)); };
+    const double w0 = radius(g->waist_distance), w = radius(g->waist_distance + length);
+    for (int j = 0; j < axis.n; ++j) {
+      const double y = axis.at(j);
+      f[static_cast<std::size_t>(j)] = w0 / w * std::exp(-2 * y * y / (w * w));
+    }
+  }
+  return f;
+}
+
+// How demanding a method is, for combining the x and y choices of a 2D scene.
+int Rank(Method m) {
+  switch (m) {
+    case Method::kFraunhofer:
+      return 0;
+    case Method::kWdf:
+      return 1;
+    case Method::kFresnel:
+      return 2;
+    default:
+      return 3;
+  }
+}
+
+bool IsParaxialSeparable(Method m) {
+  return m == Method::kWdf || m == Method::kFresnel || m == Method::kFraunhofer;
+}
+
+// Spectral planes on the sensor's sample grid (iy * nx + ix, iy upwards).
+struct Planes {
+  Grid1D x, y;
+  std::vector<std::vector<double>> spectral;
+};
+
+Status Cancelled(const RenderOptions& o) {
+  if (o.cancel != nullptr && o.cancel->load()) return CancelledError("render cancelled");
+  return OkStatus();
+}
+
+void Progress(const RenderOptions& o, const std::string& stage, double fraction) {
+  if (o.progress) o.progress(stage, fraction);
+}
+
+void TakeChoice(const MethodChoice& c, RenderDiagnostics* d) {
+  d->method = c.method;
+  d->reason = c.reason;
+  d->fresnel_number = std::max(d->fresnel_number, c.fresnel_number);
+  d->max_angle = std::max(d->max_angle, std::asin(std::min(1.0, c.max_direction_sine)));
+  d->estimated_error = std::max(d->estimated_error, c.estimated_error);
+  if (!c.error_basis.empty()) d->error_basis = c.error_basis;
+}
+
+void TakeLine(const LineRender& r, RenderDiagnostics* d, bool along_y) {
+  (along_y ? d->grating_samples_y : d->grating_samples_x) = r.grating_grid.n;
+  (along_y ? d->grating_pitch_y : d->grating_pitch_x) = r.grating_grid.pitch;
+  d->achromatic_wdf = r.achromatic_wdf;
+  d->coherent_components = std::max(d->coherent_components, r.coherent_components);
+  d->most_negative = std::min(d->most_negative, r.most_negative);
+  MergeWarnings(r.warnings, &d->warnings);
+}
+
+LineScene LineOf(const SceneDesc& s, const GratingDesc& g, const SourceDesc& src,
+                 const Spectrum& spectrum, const Grid1D& axis, Method method) {
+  return LineScene{.grating = g,
+                   .source = src,
+                   .elements = s.elements,
+                   .spectrum = spectrum,
+                   .distance = s.distance,
+                   .sensor = axis,
+                   .method = method,
+                   .tolerance = s.tolerance};
+}
+
+// 1D along x (or, transposed, along y): one line render times the free axis.
+StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, bool along_y,
+                                      const Spectrum& spectrum, Planes planes,
+                                      const RenderOptions& o, RenderDiagnostics* d) {
+  const Grid1D& axis = along_y ? planes.y : planes.x;
+  const Grid1D& free = along_y ? planes.x : planes.y;
+  const SourceDesc src = along_y ? Transposed(s.source) : s.source;
+  LineScene line = LineOf(s, g, src, spectrum, axis, s.method);
+  FRINGE_ASSIGN_OR_RETURN(LineRender r,
+                          RenderLine(line, {o.threads, o.limits.max_grating_samples}));
+  TakeChoice(r.choice, d);
+  TakeLine(r, d, along_y);
+  const double length = PathLength(s.elements, s.distance);
+  for (int i = 0; i < spectrum.size(); ++i) {
+    const std::vector<double> f =
+        FreeAxisFactor(src, spectrum.wavelengths[static_cast<std::size_t>(i)], length, free);
+    std::vector<double> plane(static_cast<std::size_t>(planes.x.n) * planes.y.n);
+    for (int iy = 0; iy < planes.y.n; ++iy) {
+      for (int ix = 0; ix < planes.x.n; ++ix) {
+        const int a = along_y ? iy : ix, b = along_y ? ix : iy;
+        plane[static_cast<std::size_t>(iy) * planes.x.n + ix] =
+            r.spectral[static_cast<std::size_t>(i)][static_cast<std::size_t>(a)] *
+            f[static_cast<std::size_t>(b)];
+      }
+    }
+    planes.spectral.push_back(std::move(plane));
+  }
+  return planes;
+}
+
+// A separable t under a separable source, paraxially: I = Ix(x) Iy(y).
+StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const Spectrum& spectrum,
+                               Method method, Planes planes, const RenderOptions& o,
+                               RenderDiagnostics* d) {
+  const LineRenderOptions lo{o.threads, o.limits.max_grating_samples};
+  FRINGE_ASSIGN_OR_RETURN(
+      LineRender rx, RenderLine(LineOf(s, s.grating, s.source, spectrum, planes.x, method), lo));
+  Progress(o, "render", 0.5);
+  FRINGE_RETURN_IF_ERROR(Cancelled(o));
+  FRINGE_ASSIGN_OR_RETURN(
+      LineRender ry,
+      RenderLine(LineOf(s, gy, Transposed(s.source), spectrum, planes.y, method), lo));
+  TakeLine(rx, d, false);
+  TakeLine(ry, d, true);
+  TakeChoice(rx.choice, d);
+  TakeChoice(ry.choice, d);
+  // Each 1D factor is normalised as a line source; their product is the 2D one.
+  for (int i = 0; i < spectrum.size(); ++i) {
+    const auto& fx = rx.spectral[static_cast<std::size_t>(i)];
+    const auto& fy = ry.spectral[static_cast<std::size_t>(i)];
+    std::vector<double> plane(static_cast<std::size_t>(planes.x.n) * planes.y.n);
+    for (int iy = 0; iy < planes.y.n; ++iy)
+      for (int ix = 0; ix < planes.x.n; ++ix)
+        plane[static_cast<std::size_t>(iy) * planes.x.n + ix] =
+            fx[static_cast<std::size_t>(ix)] * fy[static_cast<std::size_t>(iy)];
+    planes.spectral.push_back(std::move(plane));
+  }
+  return planes;
+}
+
+// A low-rank t under a plane wave by the WDF: RenderSeparable per wavelength.
+StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
+                               Planes planes, const RenderOptions& o, RenderDiagnostics* d) {
+  const Grid2D sensor{planes.x, planes.y};
+  for (int i = 0; i < spectrum.size(); ++i) {
+    FRINGE_RETURN_IF_ERROR(Cancelled(o));
+    Progress(o, "render", static_cast<double>(i) / spectrum.size());
+    FRINGE_ASSIGN_OR_RETURN(
+        SeparableRender r,
+        RenderSeparable(t, std::get<PlaneWave>(s.source),
+                        spectrum.wavelengths[static_cast<std::size_t>(i)], s.distance, sensor,
+                        {.tolerance = std::min(1e-3, s.tolerance / 10),
+                         .max_samples = o.limits.max_grating_samples,
+                         .threads = o.threads}));
+    d->rank = r.rank;
+    d->grating_samples_x = r.grating_grid.x.n;
+    d->grating_samples_y = r.grating_grid.y.n;
+    d->grating_pitch_x = r.grating_grid.x.pitch;
+    d->grating_pitch_y = r.grating_grid.y.pitch;
+    d->most_negative = std::min(d->most_negative, r.most_negative);
+    MergeWarnings(r.warnings, &d->warnings);
+    planes.spectral.push_back(std::move(r.intensity));
+  }
+  return planes;
+}
+
+// Everything else: a 2D wave solver on the sampled field.
+StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
+                              Method method, Planes planes, const RenderOptions& o,
+                              RenderDiagnostics* d) {
+  const double lambda_min = spectrum.wavelengths.front(), lambda_max = spectrum.wavelengths.back();
+  const double hx = t.HalfWidthX(), hy = t.HalfWidthY();
+  const double tilt = IncidentDirectionSine(s.source, lambda_max, std::max(hx, hy));
+  auto floor = [&](double period) { return period > 0 ? 1.2 / period : 0.0; };
+  FRINGE_ASSIGN_OR_RETURN(
+      const Grid1D gx, ChooseRenderGrid(hx, planes.x, s.distance, tilt, lambda_min, lambda_max,
+                                        floor(t.PeriodX()), false, o.limits.max_grating_samples));
+  FRINGE_ASSIGN_OR_RETURN(
+      const Grid1D gy, ChooseRenderGrid(hy, planes.y, s.distance, tilt, lambda_min, lambda_max, 0.0,
+                                        false, o.limits.max_grating_samples));
+  const Grid2D grid{gx, gy};
+  if (grid.size() > o.limits.max_window_samples) {
+    return ResourceExhaustedError("the 2D grating grid needs " + std::to_string(grid.size()) +
+                                  " samples, over the limit of " +
+                                  std::to_string(o.limits.max_window_samples));
+  }
+  d->grating_samples_x = gx.n;
+  d->grating_samples_y = gy.n;
+  d->grating_pitch_x = gx.pitch;
+  d->grating_pitch_y = gy.pitch;
+  const Grid2D sensor{planes.x, planes.y};
+  for (int i = 0; i < spectrum.size(); ++i) {
+    FRINGE_RETURN_IF_ERROR(Cancelled(o));
+    Progress(o, "render", static_cast<double>(i) / spectrum.size());
+    const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
+    const Field2D field = t.Sample(grid, lambda);
+    FRINGE_ASSIGN_OR_RETURN(
+        Intensity2D r,
+        PropagateIntensity(
+            method, field, s.source, s.distance, lambda, sensor, lambda / (16 * std::max(hx, hy)),
+            {.threads = o.threads, .max_window_samples = o.limits.max_window_samples}));
+    d->coherent_components = r.coherent_components;
+    d->fresnel_number = std::max(d->fresnel_number, r.sampling.fresnel_number);
+    d->max_angle = std::max(d->max_angle, std::asin(std::min(1.0, r.sampling.max_direction_sine)));
+    MergeWarnings(std::move(r.warnings), &d->warnings);
+    planes.spectral.push_back(std::move(r.values));
+  }
+  return planes;
+}
+
+// The image the contract asks for, from spectral planes on the sample grid.
+StatusOr<RenderedImage> Compose(const SceneDesc& s, const Spectrum& spectrum,
+                                const Planes& planes) {
+  RenderedImage img;
+  img.width = s.sensor.pixels_x;
+  img.height = s.sensor.pixels_y;
+  img.wavelengths = spectrum.wavelengths;
+  const int k = s.sensor.integrate ? kIntegrateFactor : 1;
+  const int kx = k, ky = s.sensor.pixels_y > 1 ? k : (planes.y.n == 1 ? 1 : k);
+  std::vector<double> weights = spectrum.weights;
+  std::vector<std::array<double, 3>> mix;  // per wavelength, per channel
+  if (s.output == OutputKind::kIntensity) {
+    img.channel_names = {"Y"};
+    for (double w : weights) mix.push_back({w, 0, 0});
+  } else if (s.output == OutputKind::kRgb) {
+    FRINGE_ASSIGN_OR_RETURN(const std::vector<XYZ> xyz, ColourWeights(spectrum));
+    img.channel_names = {"R", "G", "B"};
+    for (const XYZ& c : xyz) {
+      const LinearRGB rgb = LinearSrgbFromXyz(c);
+      mix.push_back({rgb.r, rgb.g, rgb.b});
+    }
+  } else {
+    for (double lambda : spectrum.wavelengths)
+      img.channel_names.push_back(FormatNumber(lambda * 1e9) + "nm");
+  }
+  img.channels = static_cast<int>(img.channel_names.size());
+  img.pixels.assign(static_cast<std::size_t>(img.width) * img.height * img.channels, 0.0f);
+  const double cell = 1.0 / (kx * ky);
+  for (int row = 0; row < img.height; ++row) {
+    const int py = img.height - 1 - row;  // row 0 at the top: the largest y
+    for (int px = 0; px < img.width; ++px) {
+      float* out = &img.pixels[(static_cast<std::size_t>(row) * img.width + px) * img.channels];
+      for (std::size_t i = 0; i < planes.spectral.size(); ++i) {
+        double v = 0;
+        for (int sy = 0; sy < ky; ++sy)
+          for (int sx = 0; sx < kx; ++sx)
+            v += planes.spectral[i][static_cast<std::size_t>(py * ky + sy) * planes.x.n + px * kx +
+                                    sx];
+        v *= cell;
+        if (s.output == OutputKind::kSpectral) {
+          out[i] = static_cast<float>(v);
+        } else {
+          for (int c = 0; c < img.channels; ++c) out[c] += static_cast<float>(mix[i][c] * v);
+        }
+      }
+    }
+  }
+  return img;
+}
+
+}  // namespace
+
+const char* OutputKindName(OutputKind kind) {
+  switch (kind) {
+    case OutputKind::kIntensity:
+      return "INTENSITY";
+    case OutputKind::kRgb:
+      return "RGB";
+    case OutputKind::kSpectral:
+      return "SPECTRAL";
+  }
+  return "?";
+}
+
+const char* DimensionName(Dimension d) {
+  switch (d) {
+    case Dimension::k1D:
+      return "1D";
+    case Dimension::kSeparable:
+      return "SEPARABLE";
+    case Dimension::kLowRank:
+      return "LOW_RANK";
+    case Dimension::k2D:
+      return "2D";
+  }
+  return "?";
+}
+
+Status ValidateScene(const SceneDesc& s, const RenderLimits& limits) {
+  FRINGE_RETURN_IF_ERROR(CheckAxis(s.sensor.pixels_x, s.sensor.width, "pixelsX", "width", true));
+  FRINGE_RETURN_IF_ERROR(
+      CheckAxis(s.sensor.pixels_y, s.sensor.height, "pixelsY", "height", s.sensor.pixels_y > 1));
+  const long long pixels = static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y;
+  if (pixels > limits.max_pixels) {
+    return ResourceExhaustedError("sensor has " + std::to_string(pixels) +
+                                  " pixels, over the server's limit of " +
+                                  std::to_string(limits.max_pixels) + " (max-pixels)");
+  }
+  if (!std::isfinite(s.tolerance) || s.tolerance <= 0 || s.tolerance >= 1) {
+    return InvalidArgumentError("tolerance must be in (0, 1), got " + FormatNumber(s.tolerance));
+  }
+  FRINGE_RETURN_IF_ERROR(MakeTransmittance(s.grating).status());
+  FRINGE_RETURN_IF_ERROR(CoherentComponents(s.source, 1.0, 1 << 20).status());
+  FRINGE_RETURN_IF_ERROR(SystemMatrix(s.elements, s.distance).status());
+  Spectrum spectrum = DefaultSpectrum();
+  if (s.spectrum) {
+    FRINGE_ASSIGN_OR_RETURN(spectrum, MakeSpectrum(*s.spectrum));
+  }
+  if (spectrum.size() > limits.max_wavelengths) {
+    return ResourceExhaustedError("spectrum has " + std::to_string(spectrum.size()) +
+                                  " wavelengths, over the server's limit of " +
+                                  std::to_string(limits.max_wavelengths) + " (max-wavelengths)");
+  }
+  return OkStatus();
+}
+
+StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) {
+  FRINGE_RETURN_IF_ERROR(ValidateScene(s, o.limits));
+  FRINGE_RETURN_IF_ERROR(Cancelled(o));
+  const Spectrum spectrum = s.spectrum ? *MakeSpectrum(*s.spectrum) : DefaultSpectrum();
+  FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
+  Planes planes{
+      AxisGrid(s.sensor.pixels_x, s.sensor.width, s.sensor.integrate),
+      AxisGrid(s.sensor.pixels_y, s.sensor.height, s.sensor.integrate && s.sensor.pixels_y > 1),
+      {}};
+  if (s.sensor.pixels_y == 1) planes.y = Grid1D{1, 1e-6, 0.0};
+  RenderDiagnostics d;
+  d.wavelengths = spectrum.size();
+  Progress(o, "plan", 0);
+
+  const bool separable = t->IsSeparable();
+  const bool along_x = separable && t->YProfile().IsOpen();
+  const bool along_y = separable && !along_x && t->XProfile().IsOpen();
+  StatusOr<Planes> result = InternalError("unset");
+  if (along_x || along_y) {
+    d.dimension = Dimension::k1D;
+    d.dimension_reason = std::string("t is uniform along ") + (along_x ? "y" : "x") +
+                         ": one line render along " + (along_x ? "x" : "y");
+    const GratingDesc g = along_x ? s.grating : *Transposed(s.grating);
+    result = RenderOneDimensional(s, g, along_y, spectrum, planes, o, &d);
+  } else {
+    // The method: AUTO's choice along each axis, the more demanding one.
+    Method method = s.method;
+    MethodChoice choice;
+    if (method == Method::kAuto) {
+      LineScene probe = LineOf(s, s.grating, s.source, spectrum, planes.x, Method::kAuto);
+      FRINGE_ASSIGN_OR_RETURN(choice, ChooseLineMethod(probe));
+      if (auto gy = Transposed(s.grating)) {
+        probe = LineOf(s, *gy, Transposed(s.source), spectrum, planes.y, Method::kAuto);
+        FRINGE_ASSIGN_OR_RETURN(const MethodChoice cy, ChooseLineMethod(probe));
+        if (Rank(cy.method) > Rank(choice.method)) choice = cy;
+      }
+      method = choice.method;
+    } else {
+      choice.method = method;
+      choice.reason = std::string(MethodName(method)) + " as requested";
+    }
+    TakeChoice(choice, &d);
+    const bool plane = std::holds_alternative<PlaneWave>(s.source);
+    if (separable && IsSeparableSource(s.source) && IsParaxialSeparable(method)) {
+      d.dimension = Dimension::kSeparable;
+      d.dimension_reason =
+          "t = a(x) b(y) under a separable source, paraxially: two line renders multiplied";
+      result = RenderProduct(s, *Transposed(s.grating), spectrum, method, planes, o, &d);
+    } else if (!s.elements.empty()) {
+      return UnimplementedError(
+          "elements with grating." + t->KindName() +
+          " (not separable), or with a method that is not "
+          "paraxial, are not rendered yet: use a separable grating with AUTO, WDF "
+          "or FRESNEL");
+    } else if (method == Method::kWdf) {
+      if (!plane) {
+        return UnimplementedError("method WDF for grating." + t->KindName() +
+                                  " under a non-plane source needs the 4D WDF, not rendered yet: "
+                                  "use AUTO or FRESNEL");
+      }
+      result = RenderLowRank(s, *t, spectrum, planes, o, &d);
+      d.dimension = d.rank == 1 ? Dimension::kSeparable : Dimension::kLowRank;
+      d.dimension_reason = "t has rank " + std::to_string(d.rank) + ": " +
+                           std::to_string(d.rank * (d.rank + 1) / 2) +
+                           " pairs of 1D (cross-)WDF projections, no 4D array";
+    } else {
+      d.dimension = Dimension::k2D;
+      d.dimension_reason = "t is not separable, or the method is exact: a 2D wave solver";
+      result = RenderWave2D(s, *t, spectrum, method, planes, o, &d);
+    }
+  }
+  if (!result.ok()) return result.status();
+  Progress(o, "compose", 1);
+  FRINGE_ASSIGN_OR_RETURN(RenderedImage img, Compose(s, spectrum, *result));
+  img.diagnostics = std::move(d);
+  return img;
+}
+
+}  // namespace fringe

@@ -1,0 +1,100 @@
+// A whole SCENE.md scene rendered to an image: the entry point the server,
+// the CLI and the demo share. It models no more than the scene needs:
+//   1D       t uniform along one axis: one line render (RenderLine) along the
+//            other, times the source's own profile along the uniform axis;
+//   SEPARABLE / LOW_RANK  t = sum of r products a(x) b(y) under a plane wave:
+//            r(r+1)/2 pairs of 1D (cross-)WDF projections (RenderSeparable);
+//   2D       anything else: a 2D wave solver on the full field.
+// AUTO picks the method as RenderLine does (ChooseLineMethod) and says why.
+#pragma once
+
+#include <atomic>
+#include <functional>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "fringe/line_render.h"
+#include "fringe/propagation.h"
+#include "fringe/scene.h"
+#include "fringe/status.h"
+
+namespace fringe {
+
+struct SensorDesc {
+  double width = 0;   // m
+  double height = 0;  // m (ignored for a line sensor, pixelsY = 1)
+  int pixels_x = 0;
+  int pixels_y = 1;
+  bool integrate = false;  // pixel-area averages instead of point samples
+};
+
+enum class OutputKind { kIntensity, kRgb, kSpectral };
+const char* OutputKindName(OutputKind kind);  // "INTENSITY", "RGB", "SPECTRAL"
+
+// The request of SCENE.md as plain description types.
+struct SceneDesc {
+  GratingDesc grating;
+  SourceDesc source = PlaneWave{};
+  std::optional<SpectrumDesc> spectrum;  // empty: one wavelength, 550 nm
+  std::vector<ElementDesc> elements;
+  double distance = 0;  // m
+  SensorDesc sensor;
+  Method method = Method::kAuto;
+  double tolerance = 0.01;
+  OutputKind output = OutputKind::kIntensity;
+};
+
+// Limits a server sets from its flags (RESOURCE_EXHAUSTED names the limit).
+struct RenderLimits {
+  long long max_pixels = 16LL << 20;  // pixelsX * pixelsY
+  int max_wavelengths = 256;
+  int max_grating_samples = 1 << 15;         // per axis
+  long long max_window_samples = 1LL << 26;  // 2D wave solvers
+};
+
+struct RenderOptions {
+  int threads = 0;
+  RenderLimits limits;
+  // Called with a stage name and the fraction done (0..1).
+  std::function<void(const std::string& stage, double fraction)> progress;
+  // Checked between wavelengths: set to stop with CANCELLED.
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+enum class Dimension { k1D, kSeparable, kLowRank, k2D };
+const char* DimensionName(Dimension d);  // "1D", "SEPARABLE", "LOW_RANK", "2D"
+
+struct RenderDiagnostics {
+  Method method = Method::kAuto;  // the method used
+  std::string reason;             // why (AUTO), or "as requested"
+  Dimension dimension = Dimension::k2D;
+  std::string dimension_reason;
+  int rank = 1;  // terms of t (LOW_RANK)
+  int grating_samples_x = 0, grating_samples_y = 0;
+  double grating_pitch_x = 0, grating_pitch_y = 0;  // m
+  int wavelengths = 0;
+  int coherent_components = 1;
+  bool achromatic_wdf = false;
+  double fresnel_number = 0;   // D^2 / (4 lambda z), D the grating's width
+  double max_angle = 0;        // rad, the steepest direction present
+  double estimated_error = 0;  // relative L2
+  std::string error_basis;
+  double most_negative = 0;  // min / max of the intensity if negative
+  std::vector<Warning> warnings;
+};
+
+struct RenderedImage {
+  int width = 0, height = 0, channels = 1;
+  std::vector<float> pixels;               // row-major from the top row, channel fastest
+  std::vector<std::string> channel_names;  // "Y" / "R","G","B" / "550nm"...
+  std::vector<double> wavelengths;         // m, the spectrum used
+  RenderDiagnostics diagnostics;
+};
+
+// Validates the scene (errors name the field and the limit) before any work.
+Status ValidateScene(const SceneDesc& scene, const RenderLimits& limits);
+
+StatusOr<RenderedImage> RenderScene(const SceneDesc& scene, const RenderOptions& options = {});
+
+}  // namespace fringe

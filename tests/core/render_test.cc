@@ -1,0 +1,164 @@
+// Whole scenes: the dimension chosen, the image layout, the contract's
+// normalisation and outputs, validation, progress and cancellation.
+#include "fringe/render.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fringe/closed_forms.h"
+#include "solver_test_util.h"
+
+namespace fringe {
+namespace {
+
+SceneDesc Scene(GratingDesc g, double z, SensorDesc sensor) {
+  SceneDesc s;
+  s.grating = std::move(g);
+  s.distance = z;
+  s.sensor = sensor;
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  return s;
+}
+
+float At(const RenderedImage& img, int col, int row, int c = 0) {
+  return img.pixels[(static_cast<std::size_t>(row) * img.width + col) * img.channels + c];
+}
+
+TEST(RenderScene, OneDimensionalGratingIsOneLineRenderCopiedDownTheRows) {
+  SceneDesc s =
+      Scene(Slit{100e-6}, 0.02, {.width = 1e-3, .height = 0.5e-3, .pixels_x = 128, .pixels_y = 8});
+  auto img = RenderScene(s);
+  ASSERT_TRUE(img.ok()) << img.status();
+  EXPECT_EQ(img->diagnostics.dimension, Dimension::k1D);
+  EXPECT_EQ(img->width, 128);
+  EXPECT_EQ(img->height, 8);
+  auto line = RenderLine({.grating = Slit{100e-6},
+                          .spectrum = Spectrum{{550e-9}, {1.0}},
+                          .distance = 0.02,
+                          .sensor = Grid1D::Symmetric(128, 1e-3 / 128)});
+  ASSERT_TRUE(line.ok());
+  for (int row = 0; row < 8; ++row)
+    for (int col = 0; col < 128; ++col)
+      EXPECT_NEAR(At(*img, col, row), line->intensity[static_cast<std::size_t>(col)], 1e-5);
+  // Lines parallel to x (orientation Y) render along y: constant along each row.
+  SceneDesc t = Scene(
+      AmplitudeGrating{
+          .period = 50e-6, .width = 0, .height = 400e-6, .orientation = Orientation::kY},
+      0.01, {.width = 0.2e-3, .height = 0.6e-3, .pixels_x = 4, .pixels_y = 64});
+  auto rows = RenderScene(t);
+  ASSERT_TRUE(rows.ok()) << rows.status();
+  EXPECT_EQ(rows->diagnostics.dimension, Dimension::k1D);
+  double spread = 0;
+  for (int row = 0; row < 64; ++row) {
+    for (int col = 1; col < 4; ++col) EXPECT_FLOAT_EQ(At(*rows, col, row), At(*rows, 0, row));
+    spread = std::max<double>(spread, std::abs(At(*rows, 0, row) - At(*rows, 0, 32)));
+  }
+  EXPECT_GT(spread, 0.1);  // it does vary down the columns
+}
+
+TEST(RenderScene, SeparableApertureIsAProductAndMatchesTheFresnelClosedForm) {
+  const double w = 200e-6, h = 120e-6, z = 0.02, lambda = 550e-9;
+  SceneDesc s = Scene(RectAperture{w, h}, z,
+                      {.width = 0.6e-3, .height = 0.4e-3, .pixels_x = 60, .pixels_y = 40});
+  s.method = Method::kFresnel;
+  auto img = RenderScene(s);
+  ASSERT_TRUE(img.ok()) << img.status();
+  EXPECT_EQ(img->diagnostics.dimension, Dimension::kSeparable);
+  std::vector<double> got, want;
+  for (int row = 0; row < 40; ++row) {
+    const double y = (19.5 - row) * 0.4e-3 / 40;  // row 0 at the top
+    for (int col = 0; col < 60; ++col) {
+      const double x = (col - 29.5) * 0.6e-3 / 60;
+      got.push_back(At(*img, col, row));
+      want.push_back(RectFresnelIntensity(w, h, lambda, z, x, y));
+    }
+  }
+  EXPECT_LT(testing::RelativeL2(got, want), 1e-2);
+}
+
+TEST(RenderScene, CircularApertureByLowRankWdfAgreesWithTheWaveSolver) {
+  const double d = 300e-6, z = 0.05, lambda = 550e-9;
+  SceneDesc s = Scene(CircularAperture{d}, z,
+                      {.width = 0.5e-3, .height = 0.5e-3, .pixels_x = 41, .pixels_y = 41});
+  s.method = Method::kWdf;
+  auto wdf = RenderScene(s);
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  EXPECT_EQ(wdf->diagnostics.dimension, Dimension::kLowRank);
+  EXPECT_GT(wdf->diagnostics.rank, 1);
+  s.method = Method::kFresnel;
+  auto wave = RenderScene(s);
+  ASSERT_TRUE(wave.ok()) << wave.status();
+  EXPECT_EQ(wave->diagnostics.dimension, Dimension::k2D);
+  EXPECT_LT(testing::RelativeL2(std::vector<double>(wdf->pixels.begin(), wdf->pixels.end()),
+                                std::vector<double>(wave->pixels.begin(), wave->pixels.end())),
+            2e-2);
+  const double on_axis = CircularOnAxisFresnel(d / 2, lambda, z);
+  EXPECT_NEAR(At(*wave, 20, 20), on_axis, 1e-2 * on_axis);
+  EXPECT_GE(wdf->diagnostics.most_negative, -1e-6);
+}
+
+TEST(RenderScene, RgbOfWhiteLightAtTheGratingIsWhiteAndSpectralHoldsEachWavelength) {
+  SceneDesc s = Scene(Slit{200e-6}, 1e-6, {.width = 40e-6, .pixels_x = 5});
+  s.spectrum = Illuminant{IlluminantName::kD65, 380e-9, 780e-9, 30};
+  s.method = Method::kFresnel;
+  s.output = OutputKind::kRgb;
+  auto rgb = RenderScene(s);
+  ASSERT_TRUE(rgb.ok()) << rgb.status();
+  ASSERT_EQ(rgb->channels, 3);
+  for (int c = 0; c < 3; ++c) EXPECT_NEAR(At(*rgb, 2, 0, c), 1.0, 2e-2) << c;
+  s.output = OutputKind::kSpectral;
+  auto spectral = RenderScene(s);
+  ASSERT_TRUE(spectral.ok());
+  EXPECT_EQ(spectral->channels, 30);
+  EXPECT_EQ(spectral->channel_names.size(), 30u);
+  for (int c = 0; c < 30; ++c) EXPECT_NEAR(At(*spectral, 2, 0, c), 1.0, 2e-2) << c;
+}
+
+TEST(RenderScene, BadScenesNameTheFieldAndTheLimit) {
+  SceneDesc s = Scene(Slit{100e-6}, 0.02, {.width = 1e-3, .pixels_x = 0});
+  Status st = RenderScene(s).status();
+  EXPECT_EQ(st.code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(st.message(), "sensor.pixelsX must be 1..16384, got 0");
+  s.sensor = {.width = 1e-3, .height = 1e-3, .pixels_x = 4096, .pixels_y = 4096};
+  RenderOptions small;
+  small.limits.max_pixels = 1 << 20;
+  st = RenderScene(s, small).status();
+  EXPECT_EQ(st.code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(st.message().find("max-pixels"), std::string::npos) << st;
+  s.sensor = {.width = 1e-3, .pixels_x = 16};
+  s.distance = -1;
+  EXPECT_EQ(RenderScene(s).status().code(), StatusCode::kInvalidArgument);
+  s.distance = 0.02;
+  s.tolerance = 0;
+  EXPECT_NE(RenderScene(s).status().message().find("tolerance"), std::string::npos);
+  s.tolerance = 0.01;
+  s.spectrum = Band{400e-9, 700e-9, 300};
+  small.limits.max_wavelengths = 64;
+  st = RenderScene(s, small).status();
+  EXPECT_EQ(st.code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(st.message().find("max-wavelengths"), std::string::npos) << st;
+}
+
+TEST(RenderScene, ReportsProgressAndStopsWhenCancelled) {
+  SceneDesc s = Scene(CircularAperture{200e-6}, 0.05,
+                      {.width = 0.4e-3, .height = 0.4e-3, .pixels_x = 16, .pixels_y = 16});
+  s.spectrum = Band{500e-9, 600e-9, 4};
+  s.method = Method::kFresnel;
+  std::vector<double> fractions;
+  RenderOptions o;
+  o.progress = [&](const std::string&, double f) { fractions.push_back(f); };
+  ASSERT_TRUE(RenderScene(s, o).ok());
+  ASSERT_GE(fractions.size(), 4u);
+  EXPECT_TRUE(std::is_sorted(fractions.begin(), fractions.end()));
+  EXPECT_DOUBLE_EQ(fractions.back(), 1.0);
+  std::atomic<bool> cancel{false};
+  o.cancel = &cancel;
+  o.progress = [&](const std::string&, double f) {
+    if (f > 0.2) cancel = true;
+  };
+  EXPECT_EQ(RenderScene(s, o).status().code(), StatusCode::kCancelled);
+}
+
+}  // namespace
+}  // namespace fringe
