@@ -53,6 +53,13 @@ Field1D FieldAfterGrating(const Transmittance& t, const SourceDesc& source, doub
 
 }  // namespace
 
+double WdfRenderBytes(int samples) {
+  // The real WDF (N^2 doubles) and its transformed columns (N x a window of
+  // about 2N complex values).
+  const double n = samples;
+  return n * n * (sizeof(double) + 2 * sizeof(Complex));
+}
+
 StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
   if (!std::isfinite(scene.distance) || scene.distance <= 0) {
@@ -183,10 +190,33 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
                                std::max(u_floor, 4 / t->SmallestFeature()),
                                scene.method == Method::kFresnel, options.max_samples));
   } else {
-    FRINGE_ASSIGN_OR_RETURN(
-        grid,
-        ChooseRenderGrid(t->HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min,
-                         lambda_max, u_floor, scene.method == Method::kWdf, options.max_samples));
+    auto choose = [&]() -> StatusOr<Grid1D> {
+      FRINGE_ASSIGN_OR_RETURN(
+          Grid1D chosen,
+          ChooseRenderGrid(t->HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min,
+                           lambda_max, u_floor, scene.method == Method::kWdf, options.max_samples));
+      const double bytes = WdfRenderBytes(chosen.n);
+      if (scene.method == Method::kWdf && bytes > static_cast<double>(options.max_wdf_bytes)) {
+        return ResourceExhaustedError(
+            "the WDF of " + std::to_string(chosen.n) + " samples needs " + FormatNumber(bytes) +
+            " bytes, over the limit of " + std::to_string(options.max_wdf_bytes) +
+            " (max-wdf-bytes): use FRESNEL, a nearer sensor or fewer samples");
+      }
+      return chosen;
+    };
+    StatusOr<Grid1D> g = choose();
+    // AUTO's WDF needs the shear rule's samples (and N^2 memory); over the
+    // limits, FRESNEL (one transform per wavelength) meets the same estimate.
+    if (!g.ok() && g.status().code() == StatusCode::kResourceExhausted &&
+        scene_in.method == Method::kAuto && scene.method == Method::kWdf) {
+      scene.method = Method::kFresnel;
+      choice.method = Method::kFresnel;
+      choice.reason += "; but that WDF is over its limits (" + g.status().message() +
+                       "), so FRESNEL, one transform per wavelength";
+      g = choose();
+    }
+    if (!g.ok()) return g.status();
+    grid = *g;
   }
 
   LineRender out;

@@ -34,8 +34,12 @@ struct LineScene {
 
 struct LineRenderOptions {
   int threads = 0;
-  int max_samples = 1 << 15;  // the grating grid's limit
+  int max_samples = 1 << 15;            // the grating grid's limit
+  long long max_wdf_bytes = 1LL << 30;  // a WDF render's phase-space memory
 };
+
+// Bytes a WDF line render of `samples` grating samples holds at once.
+double WdfRenderBytes(int samples);
 
 // What AUTO chose for a line scene, why, and the error it expects.
 struct MethodChoice {

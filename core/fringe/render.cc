@@ -19,7 +19,9 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr int kMaxPixelsPerAxis = 16384;
-constexpr int kIntegrateFactor = 4;  // sub-samples per pixel and axis for sensor.integrate
+constexpr int kIntegrateFactor = 4;       // sub-samples per pixel and axis for sensor.integrate
+constexpr int kMinWavelengthsToThin = 8;  // AUTO tries fewer wavelengths from here on
+constexpr int kThinStep = 4;              // every 4th wavelength, then interpolation
 
 Status CheckAxis(int pixels, double extent, const char* pixels_name, const char* extent_name,
                  bool need_extent) {
@@ -181,8 +183,8 @@ StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, 
   const Grid1D& free = along_y ? planes.x : planes.y;
   const SourceDesc src = along_y ? Transposed(s.source) : s.source;
   LineScene line = LineOf(s, g, src, spectrum, axis, s.method);
-  FRINGE_ASSIGN_OR_RETURN(LineRender r,
-                          RenderLine(line, {o.threads, o.limits.max_grating_samples}));
+  FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(line, {o.threads, o.limits.max_grating_samples,
+                                                          o.limits.max_wdf_bytes}));
   TakeChoice(r.choice, d);
   TakeLine(r, d, along_y);
   const double length = PathLength(s.elements, s.distance);
@@ -207,7 +209,7 @@ StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, 
 StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const Spectrum& spectrum,
                                Method method, Planes planes, const RenderOptions& o,
                                RenderDiagnostics* d) {
-  const LineRenderOptions lo{o.threads, o.limits.max_grating_samples};
+  const LineRenderOptions lo{o.threads, o.limits.max_grating_samples, o.limits.max_wdf_bytes};
   FRINGE_ASSIGN_OR_RETURN(
       LineRender rx, RenderLine(LineOf(s, s.grating, s.source, spectrum, planes.x, method), lo));
   Progress(o, "render", 0.5);
@@ -353,6 +355,161 @@ StatusOr<RenderedImage> Compose(const SceneDesc& s, const Spectrum& spectrum,
   return img;
 }
 
+// The scene's spectral planes for `spectrum`, by the dimension and method
+// the scene needs.
+StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
+                              const Planes& planes, const RenderOptions& o, RenderDiagnostics* d) {
+  const bool separable = t.IsSeparable();
+  const bool along_x = separable && t.YProfile().IsOpen();
+  const bool along_y = separable && !along_x && t.XProfile().IsOpen();
+  if (along_x || along_y) {
+    d->dimension = Dimension::k1D;
+    d->dimension_reason = std::string("t is uniform along ") + (along_x ? "y" : "x") +
+                          ": one line render along " + (along_x ? "x" : "y");
+    const GratingDesc g = along_x ? s.grating : *Transposed(s.grating);
+    return RenderOneDimensional(s, g, along_y, spectrum, planes, o, d);
+  } else {
+    // The method: AUTO's choice along each axis, the more demanding one.
+    Method method = s.method;
+    MethodChoice choice;
+    if (method == Method::kAuto) {
+      LineScene probe = LineOf(s, s.grating, s.source, spectrum, planes.x, Method::kAuto);
+      FRINGE_ASSIGN_OR_RETURN(choice, ChooseLineMethod(probe));
+      if (auto gy = Transposed(s.grating)) {
+        probe = LineOf(s, *gy, Transposed(s.source), spectrum, planes.y, Method::kAuto);
+        FRINGE_ASSIGN_OR_RETURN(const MethodChoice cy, ChooseLineMethod(probe));
+        if (Rank(cy.method) > Rank(choice.method)) choice = cy;
+      }
+      method = choice.method;
+    } else {
+      choice.method = method;
+      choice.reason = std::string(MethodName(method)) + " as requested";
+    }
+    TakeChoice(choice, d);
+    const bool plane = std::holds_alternative<PlaneWave>(s.source);
+    if (separable && IsSeparableSource(s.source) && IsParaxialSeparable(method)) {
+      d->dimension = Dimension::kSeparable;
+      d->dimension_reason =
+          "t = a(x) b(y) under a separable source, paraxially: two line renders multiplied";
+      return RenderProduct(s, *Transposed(s.grating), spectrum, method, planes, o, d);
+    } else if (!s.elements.empty()) {
+      return UnimplementedError(
+          "elements with grating." + t.KindName() +
+          " (not separable), or with a method that is not "
+          "paraxial, are not rendered yet: use a separable grating with AUTO, WDF "
+          "or FRESNEL");
+    } else if (method == Method::kWdf) {
+      if (!plane) {
+        return UnimplementedError("method WDF for grating." + t.KindName() +
+                                  " under a non-plane source needs the 4D WDF, not rendered yet: "
+                                  "use AUTO or FRESNEL");
+      }
+      StatusOr<Planes> r = RenderLowRank(s, t, spectrum, planes, o, d);
+      d->dimension = d->rank == 1 ? Dimension::kSeparable : Dimension::kLowRank;
+      d->dimension_reason = "t has rank " + std::to_string(d->rank) + ": " +
+                            std::to_string(d->rank * (d->rank + 1) / 2) +
+                            " pairs of 1D (cross-)WDF projections, no 4D array";
+      return r;
+    } else {
+      d->dimension = Dimension::k2D;
+      d->dimension_reason = "t is not separable, or the method is exact: a 2D wave solver";
+      return RenderWave2D(s, t, spectrum, method, planes, o, d);
+    }
+  }
+}
+
+// Options whose progress maps onto [start, start + share] of the caller's.
+RenderOptions Share(const RenderOptions& o, double start, double share) {
+  RenderOptions sub = o;
+  if (o.progress) {
+    sub.progress = [&o, start, share](const std::string& stage, double f) {
+      o.progress(stage, start + share * f);
+    };
+  }
+  return sub;
+}
+
+Spectrum Subset(const Spectrum& all, const std::vector<int>& indices) {
+  Spectrum sub;
+  for (int i : indices) {
+    sub.wavelengths.push_back(all.wavelengths[static_cast<std::size_t>(i)]);
+    sub.weights.push_back(1.0 / indices.size());
+  }
+  return sub;
+}
+
+// AUTO models no more wavelengths than the result needs: it renders every
+// kThinStep-th wavelength and two held-out midpoints; if interpolating
+// linearly in lambda predicts the held-out planes within tolerance / 2
+// (relative L2), the others are interpolated, else they are rendered too.
+StatusOr<Planes> RenderFewerWavelengths(const SceneDesc& s, const Transmittance& t,
+                                        const Spectrum& spectrum, const Planes& planes,
+                                        const RenderOptions& o, RenderDiagnostics* d) {
+  const int n = spectrum.size();
+  std::vector<int> coarse;
+  for (int i = 0; i < n; i += kThinStep) coarse.push_back(i);
+  if (coarse.back() != n - 1) coarse.push_back(n - 1);
+  std::vector<int> held;
+  for (std::size_t k : {std::size_t{0}, coarse.size() / 2 - 1}) {
+    const int mid = (coarse[k] + coarse[k + 1]) / 2;
+    if (mid != coarse[k] && std::find(held.begin(), held.end(), mid) == held.end())
+      held.push_back(mid);
+  }
+  std::vector<int> first = coarse;
+  first.insert(first.end(), held.begin(), held.end());
+  std::sort(first.begin(), first.end());
+  const double share = static_cast<double>(first.size()) / n;
+  FRINGE_ASSIGN_OR_RETURN(
+      Planes got, RenderPlanes(s, t, Subset(spectrum, first), planes, Share(o, 0, share), d));
+  std::vector<std::optional<std::vector<double>>> all(static_cast<std::size_t>(n));
+  for (std::size_t k = 0; k < first.size(); ++k)
+    all[static_cast<std::size_t>(first[k])] = std::move(got.spectral[k]);
+  auto interpolate = [&](int i) {
+    const auto hi = std::upper_bound(coarse.begin(), coarse.end(), i);
+    const int b = *hi, a = *(hi - 1);
+    const double la = spectrum.wavelengths[static_cast<std::size_t>(a)],
+                 lb = spectrum.wavelengths[static_cast<std::size_t>(b)];
+    const double w = (spectrum.wavelengths[static_cast<std::size_t>(i)] - la) / (lb - la);
+    const auto &pa = *all[static_cast<std::size_t>(a)], &pb = *all[static_cast<std::size_t>(b)];
+    std::vector<double> p(pa.size());
+    for (std::size_t j = 0; j < p.size(); ++j) p[j] = (1 - w) * pa[j] + w * pb[j];
+    return p;
+  };
+  double diff = 0, norm = 0;
+  for (int i : held) {
+    const std::vector<double> p = interpolate(i);
+    const auto& truth = *all[static_cast<std::size_t>(i)];
+    for (std::size_t j = 0; j < p.size(); ++j) {
+      diff += (p[j] - truth[j]) * (p[j] - truth[j]);
+      norm += truth[j] * truth[j];
+    }
+  }
+  const double error = norm > 0 ? std::sqrt(diff / norm) : 0;
+  d->wavelength_interpolation_error = error;
+  std::vector<int> rest;
+  for (int i = 0; i < n; ++i)
+    if (!all[static_cast<std::size_t>(i)]) rest.push_back(i);
+  if (error <= 0.5 * s.tolerance) {
+    d->wavelengths_rendered = static_cast<int>(first.size());
+    d->wavelength_reason = "rendered " + std::to_string(first.size()) + " of " + std::to_string(n) +
+                           " wavelengths and interpolated the rest in lambda: "
+                           "held-out error " +
+                           FormatNumber(error) + " <= tolerance / 2";
+    for (int i : rest) all[static_cast<std::size_t>(i)] = interpolate(i);
+  } else {
+    d->wavelength_reason = "every wavelength rendered: interpolating from every " +
+                           std::to_string(kThinStep) + "th missed by " + FormatNumber(error) +
+                           " > tolerance / 2";
+    FRINGE_ASSIGN_OR_RETURN(Planes more, RenderPlanes(s, t, Subset(spectrum, rest), planes,
+                                                      Share(o, share, 1 - share), d));
+    for (std::size_t k = 0; k < rest.size(); ++k)
+      all[static_cast<std::size_t>(rest[k])] = std::move(more.spectral[k]);
+  }
+  Planes out{planes.x, planes.y, {}};
+  for (auto& p : all) out.spectral.push_back(std::move(*p));
+  return out;
+}
+
 }  // namespace
 
 const char* OutputKindName(OutputKind kind) {
@@ -421,65 +578,12 @@ StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) 
   if (s.sensor.pixels_y == 1) planes.y = Grid1D{1, 1e-6, 0.0};
   RenderDiagnostics d;
   d.wavelengths = spectrum.size();
+  d.wavelengths_rendered = spectrum.size();
   Progress(o, "plan", 0);
 
-  const bool separable = t->IsSeparable();
-  const bool along_x = separable && t->YProfile().IsOpen();
-  const bool along_y = separable && !along_x && t->XProfile().IsOpen();
-  StatusOr<Planes> result = InternalError("unset");
-  if (along_x || along_y) {
-    d.dimension = Dimension::k1D;
-    d.dimension_reason = std::string("t is uniform along ") + (along_x ? "y" : "x") +
-                         ": one line render along " + (along_x ? "x" : "y");
-    const GratingDesc g = along_x ? s.grating : *Transposed(s.grating);
-    result = RenderOneDimensional(s, g, along_y, spectrum, planes, o, &d);
-  } else {
-    // The method: AUTO's choice along each axis, the more demanding one.
-    Method method = s.method;
-    MethodChoice choice;
-    if (method == Method::kAuto) {
-      LineScene probe = LineOf(s, s.grating, s.source, spectrum, planes.x, Method::kAuto);
-      FRINGE_ASSIGN_OR_RETURN(choice, ChooseLineMethod(probe));
-      if (auto gy = Transposed(s.grating)) {
-        probe = LineOf(s, *gy, Transposed(s.source), spectrum, planes.y, Method::kAuto);
-        FRINGE_ASSIGN_OR_RETURN(const MethodChoice cy, ChooseLineMethod(probe));
-        if (Rank(cy.method) > Rank(choice.method)) choice = cy;
-      }
-      method = choice.method;
-    } else {
-      choice.method = method;
-      choice.reason = std::string(MethodName(method)) + " as requested";
-    }
-    TakeChoice(choice, &d);
-    const bool plane = std::holds_alternative<PlaneWave>(s.source);
-    if (separable && IsSeparableSource(s.source) && IsParaxialSeparable(method)) {
-      d.dimension = Dimension::kSeparable;
-      d.dimension_reason =
-          "t = a(x) b(y) under a separable source, paraxially: two line renders multiplied";
-      result = RenderProduct(s, *Transposed(s.grating), spectrum, method, planes, o, &d);
-    } else if (!s.elements.empty()) {
-      return UnimplementedError(
-          "elements with grating." + t->KindName() +
-          " (not separable), or with a method that is not "
-          "paraxial, are not rendered yet: use a separable grating with AUTO, WDF "
-          "or FRESNEL");
-    } else if (method == Method::kWdf) {
-      if (!plane) {
-        return UnimplementedError("method WDF for grating." + t->KindName() +
-                                  " under a non-plane source needs the 4D WDF, not rendered yet: "
-                                  "use AUTO or FRESNEL");
-      }
-      result = RenderLowRank(s, *t, spectrum, planes, o, &d);
-      d.dimension = d.rank == 1 ? Dimension::kSeparable : Dimension::kLowRank;
-      d.dimension_reason = "t has rank " + std::to_string(d.rank) + ": " +
-                           std::to_string(d.rank * (d.rank + 1) / 2) +
-                           " pairs of 1D (cross-)WDF projections, no 4D array";
-    } else {
-      d.dimension = Dimension::k2D;
-      d.dimension_reason = "t is not separable, or the method is exact: a 2D wave solver";
-      result = RenderWave2D(s, *t, spectrum, method, planes, o, &d);
-    }
-  }
+  StatusOr<Planes> result = s.method == Method::kAuto && spectrum.size() >= kMinWavelengthsToThin
+                                ? RenderFewerWavelengths(s, *t, spectrum, planes, o, &d)
+                                : RenderPlanes(s, *t, spectrum, planes, o, &d);
   if (!result.ok()) return result.status();
   Progress(o, "compose", 1);
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, Compose(s, spectrum, *result));

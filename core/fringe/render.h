@@ -5,7 +5,10 @@
 //   SEPARABLE / LOW_RANK  t = sum of r products a(x) b(y) under a plane wave:
 //            r(r+1)/2 pairs of 1D (cross-)WDF projections (RenderSeparable);
 //   2D       anything else: a 2D wave solver on the full field.
-// AUTO picks the method as RenderLine does (ChooseLineMethod) and says why.
+// AUTO picks the method as RenderLine does (ChooseLineMethod) and says why,
+// and from 8 wavelengths on renders every 4th (plus two held out) and
+// interpolates the rest in lambda when the held-out error is within
+// tolerance / 2 - saying so in the diagnostics.
 #pragma once
 
 #include <atomic>
@@ -50,6 +53,7 @@ struct RenderLimits {
   long long max_pixels = 16LL << 20;  // pixelsX * pixelsY
   int max_wavelengths = 256;
   int max_grating_samples = 1 << 15;         // per axis
+  long long max_wdf_bytes = 1LL << 30;       // phase-space memory of one WDF render
   long long max_window_samples = 1LL << 26;  // 2D wave solvers
 };
 
@@ -73,7 +77,10 @@ struct RenderDiagnostics {
   int rank = 1;  // terms of t (LOW_RANK)
   int grating_samples_x = 0, grating_samples_y = 0;
   double grating_pitch_x = 0, grating_pitch_y = 0;  // m
-  int wavelengths = 0;
+  int wavelengths = 0;                              // in the spectrum
+  int wavelengths_rendered = 0;  // AUTO may render fewer and interpolate the rest
+  std::string wavelength_reason;
+  double wavelength_interpolation_error = 0;  // relative L2 on held-out wavelengths
   int coherent_components = 1;
   bool achromatic_wdf = false;
   double fresnel_number = 0;   // D^2 / (4 lambda z), D the grating's width

@@ -162,3 +162,43 @@ TEST(RenderScene, ReportsProgressAndStopsWhenCancelled) {
 
 }  // namespace
 }  // namespace fringe
+
+namespace fringe {
+namespace {
+
+TEST(RenderScene, AutoRendersFewerWavelengthsOnlyWhenInterpolationMeetsTheTolerance) {
+  // A Gaussian beam through a wide slit: its width changes smoothly with
+  // lambda, so AUTO renders 11 of 30 wavelengths and matches the full render.
+  SceneDesc s;
+  s.grating = Slit{2e-3};
+  s.source = GaussianBeam{100e-6, 0};
+  s.distance = 0.05;
+  s.sensor = {.width = 1e-3, .pixels_x = 64};
+  s.spectrum = Illuminant{IlluminantName::kD65, 380e-9, 780e-9, 30};
+  s.output = OutputKind::kSpectral;
+  auto thin = RenderScene(s);
+  ASSERT_TRUE(thin.ok()) << thin.status();
+  EXPECT_LT(thin->diagnostics.wavelengths_rendered, 30);
+  EXPECT_NE(thin->diagnostics.wavelength_reason.find("interpolated"), std::string::npos);
+  s.method = thin->diagnostics.method;
+  auto full = RenderScene(s);
+  ASSERT_TRUE(full.ok());
+  EXPECT_EQ(full->diagnostics.wavelengths_rendered, 30);
+  EXPECT_LT(testing::RelativeL2(std::vector<double>(thin->pixels.begin(), thin->pixels.end()),
+                                std::vector<double>(full->pixels.begin(), full->pixels.end())),
+            s.tolerance);
+  // Grating orders that move by more than their width between wavelengths:
+  // interpolation would smear them, so every wavelength is rendered.
+  s.method = Method::kAuto;
+  s.grating = AmplitudeGrating{.period = 10e-6, .width = 0.5e-3};
+  s.source = PlaneWave{};
+  s.distance = 0.05;
+  s.sensor = {.width = 8e-3, .pixels_x = 1024};
+  auto orders = RenderScene(s);
+  ASSERT_TRUE(orders.ok()) << orders.status();
+  EXPECT_EQ(orders->diagnostics.wavelengths_rendered, 30);
+  EXPECT_GT(orders->diagnostics.wavelength_interpolation_error, 0.5 * s.tolerance);
+}
+
+}  // namespace
+}  // namespace fringe
