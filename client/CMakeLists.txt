@@ -8,9 +8,11 @@ target_link_libraries(fringe_image_io PUBLIC fringe::core PRIVATE PkgConfig::OII
 
 find_package(CLI11 CONFIG REQUIRED)
 
-# fringe: the thin CLI client (subcommands arrive with the service).
+find_package(gRPC CONFIG REQUIRED)
+
+# fringe: the thin CLI client of fringe-server.
 add_executable(fringe main.cc)
-target_link_libraries(fringe PRIVATE fringe::core CLI11::CLI11 fringe_warnings)
+target_link_libraries(fringe PRIVATE fringe::proto fringe::image_io CLI11::CLI11 fringe_warnings)
 
 # fringe-demo: the core demo the README's main command runs.
 add_executable(fringe-demo core_demo.cc)

@@ -1,5 +1,6 @@
 #include "image_file.h"
 
+#include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -40,23 +41,32 @@ std::vector<std::uint16_t> ToneMap(const Image& image, const WriteImageOptions& 
 
 }  // namespace
 
-Status WriteImageFile(const Image& image, const std::string& path,
-                      const WriteImageOptions& options) {
+namespace {
+
+Status CheckFormat(const Image& image, const std::string& ext, const std::string& what) {
   if (image.width <= 0 || image.height <= 0 || image.channels.empty()) {
-    return InvalidArgumentError("cannot write an empty image to " + path);
+    return InvalidArgumentError("cannot write an empty image to " + what);
   }
-  const std::string ext = Extension(path);
+  if (ext != ".png" && ext != ".exr" && ext != ".tif" && ext != ".tiff") {
+    return InvalidArgumentError("output " + what + ": extension must be .exr, .tif, .tiff or .png");
+  }
+  return OkStatus();
+}
+
+// Writes through `out` (opened on `name`, optionally through an I/O proxy).
+Status Write(const Image& image, const std::string& ext, const std::string& name,
+             OIIO::Filesystem::IOProxy* proxy, const WriteImageOptions& options) {
   const bool png = ext == ".png";
-  if (!png && ext != ".exr" && ext != ".tif" && ext != ".tiff") {
-    return InvalidArgumentError("output " + path + ": extension must be .exr, .tif, .tiff or .png");
+  auto out = OIIO::ImageOutput::create(name);
+  if (!out) return InternalError("cannot create " + name + ": " + OIIO::geterror());
+  if (proxy != nullptr && !out->set_ioproxy(proxy)) {
+    return InternalError("the " + ext + " writer cannot write to memory");
   }
-  auto out = OIIO::ImageOutput::create(path);
-  if (!out) return InternalError("cannot create " + path + ": " + OIIO::geterror());
   OIIO::ImageSpec spec(image.width, image.height, image.channel_count(),
                        png ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT);
   spec.channelnames = image.channels;
   if (!png) spec.attribute("oiio:ColorSpace", "linear");
-  if (!out->open(path, spec)) return InternalError("cannot open " + path + ": " + out->geterror());
+  if (!out->open(name, spec)) return InternalError("cannot open " + name + ": " + out->geterror());
   bool ok;
   if (png) {
     const std::vector<std::uint16_t> samples = ToneMap(image, options);
@@ -64,20 +74,57 @@ Status WriteImageFile(const Image& image, const std::string& path,
   } else {
     ok = out->write_image(OIIO::TypeDesc::FLOAT, image.pixels.data());
   }
-  if (!ok) return InternalError("cannot write " + path + ": " + out->geterror());
-  if (!out->close()) return InternalError("cannot close " + path + ": " + out->geterror());
+  if (!ok) return InternalError("cannot write " + name + ": " + out->geterror());
+  if (!out->close()) return InternalError("cannot close " + name + ": " + out->geterror());
   return OkStatus();
 }
 
-StatusOr<Image> ReadImageFile(const std::string& path) {
-  auto in = OIIO::ImageInput::open(path);
-  if (!in) return InvalidArgumentError("cannot read image " + path + ": " + OIIO::geterror());
+StatusOr<Image> Read(const std::string& name, OIIO::Filesystem::IOProxy* proxy) {
+  OIIO::ImageSpec config;
+  auto in = OIIO::ImageInput::open(name, proxy != nullptr ? &config : nullptr, proxy);
+  if (!in) return InvalidArgumentError("cannot read image " + name + ": " + OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width <= 0 || spec.height <= 0 || spec.nchannels <= 0 ||
+      static_cast<long long>(spec.width) * spec.height > (64LL << 20)) {
+    return InvalidArgumentError("image " + name + " must be 1..64 Mpixel, got " +
+                                std::to_string(spec.width) + "x" + std::to_string(spec.height));
+  }
   Image image(spec.width, spec.height, spec.channelnames, ImageEncoding::kLinear);
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) {
-    return InvalidArgumentError("cannot decode image " + path + ": " + in->geterror());
+    return InvalidArgumentError("cannot decode image " + name + ": " + in->geterror());
   }
   in->close();
+  return image;
+}
+
+}  // namespace
+
+Status WriteImageFile(const Image& image, const std::string& path,
+                      const WriteImageOptions& options) {
+  const std::string ext = Extension(path);
+  FRINGE_RETURN_IF_ERROR(CheckFormat(image, ext, path));
+  return Write(image, ext, path, nullptr, options);
+}
+
+StatusOr<std::string> EncodeImage(const Image& image, const std::string& extension,
+                                  const WriteImageOptions& options) {
+  std::string ext = extension;
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return std::tolower(c); });
+  FRINGE_RETURN_IF_ERROR(CheckFormat(image, ext, "memory (" + ext + ")"));
+  std::vector<unsigned char> buffer;
+  OIIO::Filesystem::IOVecOutput proxy(buffer);
+  FRINGE_RETURN_IF_ERROR(Write(image, ext, "memory" + ext, &proxy, options));
+  return std::string(buffer.begin(), buffer.end());
+}
+
+StatusOr<Image> ReadImageFile(const std::string& path) { return Read(path, nullptr); }
+
+StatusOr<Image> DecodeImage(const std::string& bytes, const std::string& what) {
+  if (bytes.empty()) return InvalidArgumentError(what + " is empty: expected PNG bytes");
+  OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
+  StatusOr<Image> image = Read("memory.png", &proxy);
+  if (!image.ok()) return InvalidArgumentError(what + ": " + image.status().message());
   return image;
 }
 

@@ -20,7 +20,14 @@ struct WriteImageOptions {
 Status WriteImageFile(const Image& image, const std::string& path,
                       const WriteImageOptions& options = {});
 
+// The same file's bytes in memory, by extension (".png", ".exr", ".tif").
+StatusOr<std::string> EncodeImage(const Image& image, const std::string& extension,
+                                  const WriteImageOptions& options = {});
+
 // Reads an image file's channels as floats (PNG 0..255 -> 0..1).
 StatusOr<Image> ReadImageFile(const std::string& path);
+// Decodes image bytes (PNG or any format OpenImageIO reads); `what` names
+// the field in errors, e.g. "grating.image.amplitude".
+StatusOr<Image> DecodeImage(const std::string& bytes, const std::string& what);
 
 }  // namespace fringe

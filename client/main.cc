@@ -1,21 +1,375 @@
-// fringe: the thin command-line client of fringe-server.
+// fringe: the thin command-line client of fringe-server (SCENE.md's command
+// lines). It reads a scene as JSON, sends it, and writes what comes back.
 //
-// The render, rays, wdf, cache and health commands arrive with the gRPC
-// service; until then the binary builds, reports its version and says so.
+// Exit codes (README.md): 0 ok; 2 usage; 3 the scene file cannot be read or
+// parsed; 4 the server is unreachable; 5 the server refused the request
+// (INVALID_ARGUMENT, FAILED_PRECONDITION, OUT_OF_RANGE); 6 over a server
+// limit (RESOURCE_EXHAUSTED); 7 deadline exceeded or cancelled; 8 any other
+// server error; 9 the output cannot be written.
+#include <grpcpp/grpcpp.h>
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <fstream>
 #include <iostream>
+#include <sstream>
+
+#include "fringe/v1/fringe.grpc.pb.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "image_file.h"
+#include "json.h"
+
+namespace {
+
+namespace v1 = fringe::v1;
+
+enum Exit {
+  kOk = 0,
+  kUsage = 2,
+  kScene = 3,
+  kUnreachable = 4,
+  kRefused = 5,
+  kLimit = 6,
+  kTimeout = 7,
+  kServer = 8,
+  kOutput = 9
+};
+
+struct Common {
+  std::string server;
+  double timeout_s = 300;
+  bool json = false;
+};
+
+int ExitFor(const grpc::Status& s) {
+  switch (s.error_code()) {
+    case grpc::StatusCode::OK:
+      return kOk;
+    case grpc::StatusCode::UNAVAILABLE:
+      return kUnreachable;
+    case grpc::StatusCode::INVALID_ARGUMENT:
+    case grpc::StatusCode::FAILED_PRECONDITION:
+    case grpc::StatusCode::OUT_OF_RANGE:
+    case grpc::StatusCode::UNIMPLEMENTED:
+      return kRefused;
+    case grpc::StatusCode::RESOURCE_EXHAUSTED:
+      return kLimit;
+    case grpc::StatusCode::DEADLINE_EXCEEDED:
+    case grpc::StatusCode::CANCELLED:
+      return kTimeout;
+    default:
+      return kServer;
+  }
+}
+
+const char* CodeName(grpc::StatusCode c) {
+  static const char* names[] = {"OK",
+                                "CANCELLED",
+                                "UNKNOWN",
+                                "INVALID_ARGUMENT",
+                                "DEADLINE_EXCEEDED",
+                                "NOT_FOUND",
+                                "ALREADY_EXISTS",
+                                "PERMISSION_DENIED",
+                                "RESOURCE_EXHAUSTED",
+                                "FAILED_PRECONDITION",
+                                "ABORTED",
+                                "OUT_OF_RANGE",
+                                "UNIMPLEMENTED",
+                                "INTERNAL",
+                                "UNAVAILABLE",
+                                "DATA_LOSS",
+                                "UNAUTHENTICATED"};
+  const int i = static_cast<int>(c);
+  return i >= 0 && i <= 16 ? names[i] : "UNKNOWN";
+}
+
+int Fail(const grpc::Status& s, const Common& c) {
+  std::cerr << "fringe: " << CodeName(s.error_code()) << ": " << s.error_message();
+  if (s.error_code() == grpc::StatusCode::UNAVAILABLE) {
+    std::cerr << " (is fringe-server running at " << c.server << "?)";
+  }
+  std::cerr << "\n";
+  return ExitFor(s);
+}
+
+std::unique_ptr<v1::Renderer::Stub> Connect(const Common& c) {
+  return v1::Renderer::NewStub(grpc::CreateChannel(c.server, grpc::InsecureChannelCredentials()));
+}
+
+void SetDeadline(grpc::ClientContext* ctx, const Common& c) {
+  ctx->set_deadline(std::chrono::system_clock::now() +
+                    std::chrono::milliseconds(static_cast<long long>(c.timeout_s * 1000)));
+}
+
+// Reads and parses a scene file; prints the reason and returns false if it cannot.
+bool ReadScene(const std::string& path, v1::Scene* scene) {
+  std::ifstream in(path);
+  if (!in) {
+    std::cerr << "fringe: cannot read scene file " << path << ": " << std::strerror(errno) << "\n";
+    return false;
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  const std::string error = v1::ParseJson(text.str(), scene);
+  if (!error.empty()) {
+    std::cerr << "fringe: " << path << " is not a valid scene: " << error << "\n";
+    return false;
+  }
+  return true;
+}
+
+// A progress bar on stderr, only when it is a terminal.
+class ProgressBar {
+ public:
+  ProgressBar() : tty_(isatty(STDERR_FILENO) != 0) {}
+  ~ProgressBar() { Done(); }
+  void Show(const std::string& stage, double f) {
+    if (!tty_) return;
+    const int width = 30, filled = static_cast<int>(f * width + 0.5);
+    std::fprintf(stderr, "\r%-8s [%s%s] %3d%%", stage.c_str(), std::string(filled, '#').c_str(),
+                 std::string(width - filled, ' ').c_str(), static_cast<int>(f * 100 + 0.5));
+    shown_ = true;
+  }
+  void Done() {
+    if (shown_) std::fprintf(stderr, "\r%60s\r", "");
+    shown_ = false;
+  }
+
+ private:
+  bool tty_;
+  bool shown_ = false;
+};
+
+int Render(const Common& c, const std::string& scene_path, const std::string& out) {
+  v1::RenderRequest request;
+  if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
+  auto stub = Connect(c);
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx, c);
+  auto reader = stub->Render(&ctx, request);
+  v1::RenderResponse r;
+  v1::RenderResult result;
+  std::vector<float> pixels;
+  ProgressBar bar;
+  while (reader->Read(&r)) {
+    if (r.has_progress()) {
+      bar.Show(r.progress().stage(), r.progress().fraction());
+    } else if (r.has_result()) {
+      result = r.result();
+      pixels.assign(static_cast<std::size_t>(result.info().float_count()), 0.0f);
+    } else if (r.has_chunk()) {
+      const auto& ch = r.chunk();
+      const std::size_t n = ch.data().size() / sizeof(float);
+      if (ch.offset() < 0 || static_cast<std::size_t>(ch.offset()) + n > pixels.size()) {
+        std::cerr << "fringe: the server sent a chunk outside the image\n";
+        return kServer;
+      }
+      std::memcpy(pixels.data() + ch.offset(), ch.data().data(), n * sizeof(float));
+    }
+  }
+  bar.Done();
+  const grpc::Status status = reader->Finish();
+  if (!status.ok()) return Fail(status, c);
+  fringe::Image image;
+  image.width = result.info().width();
+  image.height = result.info().height();
+  image.channels.assign(result.info().channel_names().begin(), result.info().channel_names().end());
+  image.pixels = std::move(pixels);
+  if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
+    std::cerr << "fringe: " << w.message() << "\n";
+    return kOutput;
+  }
+  if (c.json) std::cout << v1::ToJson(result.metadata());
+  for (const auto& w : result.metadata().warnings())
+    std::cerr << "fringe: warning " << w.code() << ": " << w.message() << "\n";
+  std::cerr << "fringe: wrote " << out << " (" << image.width << "x" << image.height << ", "
+            << v1::Method_Name(result.metadata().method()) << ")\n";
+  return kOk;
+}
+
+// CSV, or with a .bin extension: "FRAYS1\0\0", uint64 count, then the six
+// columns as float64 arrays (little-endian) in the CSV's order.
+int Rays(const Common& c, const std::string& scene_path, const std::string& out, long long count,
+         unsigned long long seed) {
+  v1::RaysRequest request;
+  if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
+  request.set_count(count);
+  request.set_seed(seed);
+  auto stub = Connect(c);
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx, c);
+  auto reader = stub->RenderRays(&ctx, request);
+  v1::RaysResponse r;
+  v1::RayBatch all;
+  v1::RenderMetadata meta;
+  while (reader->Read(&r)) {
+    if (r.has_metadata()) meta = r.metadata();
+    if (r.has_batch()) all.MergeFrom(r.batch());
+  }
+  const grpc::Status status = reader->Finish();
+  if (!status.ok()) return Fail(status, c);
+  const bool binary = out.size() > 4 && out.substr(out.size() - 4) == ".bin";
+  std::ofstream f(out, binary ? std::ios::binary : std::ios::out);
+  if (!f) {
+    std::cerr << "fringe: cannot write " << out << ": " << std::strerror(errno) << "\n";
+    return kOutput;
+  }
+  const int n = all.x_size();
+  if (binary) {
+    f.write("FRAYS1\0\0", 8);
+    const std::uint64_t count64 = static_cast<std::uint64_t>(n);
+    f.write(reinterpret_cast<const char*>(&count64), 8);
+    for (const auto* col :
+         {&all.x(), &all.y(), &all.dir_x(), &all.dir_y(), &all.wavelength(), &all.weight()})
+      f.write(reinterpret_cast<const char*>(col->data()), static_cast<std::streamsize>(n * 8));
+  } else {
+    f << "x,y,dirX,dirY,wavelength,weight\n";
+    char line[256];
+    for (int i = 0; i < n; ++i) {
+      std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", all.x(i), all.y(i),
+                    all.dir_x(i), all.dir_y(i), all.wavelength(i), all.weight(i));
+      f << line;
+    }
+  }
+  if (!f) return kOutput;
+  if (c.json) std::cout << v1::ToJson(meta);
+  std::cerr << "fringe: wrote " << n << " rays to " << out << "\n";
+  return kOk;
+}
+
+int Wdf(const Common& c, const std::string& scene_path, const std::string& out, int samples) {
+  v1::WdfRequest request;
+  if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
+  request.set_samples(samples);
+  const bool png = out.size() > 4 && out.substr(out.size() - 4) == ".png";
+  request.set_picture(png);
+  auto stub = Connect(c);
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx, c);
+  v1::WdfResponse response;
+  const grpc::Status status = stub->ComputeWdf(&ctx, request, &response);
+  if (!status.ok()) return Fail(status, c);
+  if (png) {
+    std::ofstream f(out, std::ios::binary);
+    f << response.png();
+    if (!f) {
+      std::cerr << "fringe: cannot write " << out << "\n";
+      return kOutput;
+    }
+  } else {
+    // Float data: x across, u down (u increasing upwards), one channel W.
+    fringe::Image image(response.samples_x(), response.samples_u(), {"W"},
+                        fringe::ImageEncoding::kLinear);
+    const float* v = reinterpret_cast<const float*>(response.values().data());
+    for (int ix = 0; ix < response.samples_x(); ++ix)
+      for (int ku = 0; ku < response.samples_u(); ++ku)
+        image.at(ix, response.samples_u() - 1 - ku, 0) = v[ix * response.samples_u() + ku];
+    if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
+      std::cerr << "fringe: " << w.message() << "\n";
+      return kOutput;
+    }
+  }
+  if (c.json) std::cout << v1::ToJson(response.metadata());
+  std::cerr << "fringe: wrote " << out << " (" << response.samples_x() << " x "
+            << response.samples_u() << " phase-space samples)\n";
+  return kOk;
+}
+
+int Cache(const Common& c, bool clear) {
+  auto stub = Connect(c);
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx, c);
+  v1::CacheStats stats;
+  grpc::Status status;
+  if (clear) {
+    v1::ClearCacheRequest request;
+    request.set_memory(true);
+    request.set_disk(true);
+    status = stub->ClearCache(&ctx, request, &stats);
+  } else {
+    status = stub->GetCacheStats(&ctx, v1::CacheStatsRequest(), &stats);
+  }
+  if (!status.ok()) return Fail(status, c);
+  std::cout << v1::ToJson(stats, true);
+  return kOk;
+}
+
+// grpc.health.v1 Check of the Renderer service: exit 0 only when SERVING.
+int Health(const Common& c) {
+  auto stub = grpc::health::v1::Health::NewStub(
+      grpc::CreateChannel(c.server, grpc::InsecureChannelCredentials()));
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx, c);
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service("fringe.v1.Renderer");
+  grpc::health::v1::HealthCheckResponse response;
+  const grpc::Status status = stub->Check(&ctx, request, &response);
+  if (!status.ok()) return Fail(status, c);
+  std::cout << grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status()) << " "
+            << c.server << "\n";
+  return response.status() == grpc::health::v1::HealthCheckResponse::SERVING ? kOk : kServer;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"fringe: render diffraction and interference through a fringe-server"};
   app.set_version_flag("--version", std::string(FRINGE_VERSION));
-  app.require_subcommand(0, 1);
+  app.require_subcommand(1);
+  Common c;
+  const char* env = std::getenv("FRINGE_SERVER");
+  c.server = env != nullptr && *env != '\0' ? env : "localhost:50051";
+  app.add_option("--server", c.server,
+                 "HOST:PORT of fringe-server (default $FRINGE_SERVER, else "
+                 "localhost:50051)");
+  app.add_option("--timeout", c.timeout_s, "seconds before giving up")->capture_default_str();
+  app.add_flag("--json", c.json, "print the response metadata as JSON on stdout");
+
+  std::string scene, out;
+  long long count = 0;
+  unsigned long long seed = 1;
+  int samples = 0;
+  auto* render = app.add_subcommand("render", "render a scene to an image (.exr .tif .png)");
+  render->add_option("scene", scene, "scene JSON (SCENE.md)")->required();
+  render->add_option("-o,--output", out, "OUT.exr | OUT.tif | OUT.png")->required();
+  auto* rays = app.add_subcommand("rays", "sample the scene's rays (.csv, or .bin)");
+  rays->add_option("scene", scene, "scene JSON")->required();
+  rays->add_option("-o,--output", out, "OUT.csv | OUT.bin")->required();
+  rays->add_option("--count", count, "rays to draw by |W| (0: every phase-space sample)");
+  rays->add_option("--seed", seed, "random seed for --count")->capture_default_str();
+  auto* wdf = app.add_subcommand("wdf", "the grating's phase-space picture (.png) or data (.exr)");
+  wdf->add_option("scene", scene, "scene JSON")->required();
+  wdf->add_option("-o,--output", out, "OUT.png | OUT.exr | OUT.tif")->required();
+  wdf->add_option("--samples", samples, "grating samples along x (0: chosen)");
+  auto* cache = app.add_subcommand("cache", "the server's WDF cache: stats, or clear");
+  std::string action = "stats";
+  cache->add_option("action", action, "stats | clear")
+      ->check(CLI::IsMember({"stats", "clear"}))
+      ->capture_default_str();
+  auto* health = app.add_subcommand("health", "check that the server is serving");
+  for (auto* sub : {render, rays, wdf, cache, health}) {
+    sub->add_option("--server", c.server, "HOST:PORT of fringe-server");
+    sub->add_option("--timeout", c.timeout_s, "seconds before giving up");
+    sub->add_flag("--json", c.json, "print the response metadata as JSON on stdout");
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;
+    return app.exit(e) == 0 ? kOk : kUsage;
   }
-  std::cout << app.help();
-  std::cerr
-      << "fringe: no server commands yet; see README.md (fringe-demo runs the core locally)\n";
-  return 2;
+  if (!(c.timeout_s > 0)) {
+    std::cerr << "fringe: --timeout must be > 0\n";
+    return kUsage;
+  }
+  if (*render) return Render(c, scene, out);
+  if (*rays) return Rays(c, scene, out, count, seed);
+  if (*wdf) return Wdf(c, scene, out, samples);
+  if (*cache) return Cache(c, action == "clear");
+  if (*health) return Health(c);
+  return kUsage;
 }

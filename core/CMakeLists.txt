@@ -28,6 +28,7 @@ add_library(fringe_core STATIC
   fringe/rayleigh_sommerfeld.cc
   fringe/ray_matrix.cc
   fringe/render.cc
+  fringe/scene_wdf.cc
   fringe/rays.cc
   fringe/sampling.cc
   fringe/separable_render.cc

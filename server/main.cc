@@ -1,25 +1,111 @@
-// fringe-server: the gRPC rendering service with the WDF cache.
-//
-// The service arrives with issue 5; this binary already links the generated
-// protos and gRPC, parses its flags and reports its version.
+// fringe-server: the gRPC rendering service (fringe.v1.Renderer), with
+// standard health checking and server reflection. Listens on loopback by
+// default; SIGTERM or SIGINT drains in-flight work and exits 0.
+#include <grpcpp/ext/proto_server_reflection_plugin.h>
+#include <grpcpp/grpcpp.h>
+#include <grpcpp/health_check_service_interface.h>
+#include <spdlog/spdlog.h>
+
 #include <CLI/CLI.hpp>
+#include <chrono>
+#include <csignal>
+#include <fstream>
 #include <iostream>
 
-#include "fringe/v1/fringe.pb.h"
+#include "renderer_service.h"
+
+namespace {
+
+bool IsLoopback(const std::string& address) {
+  return address.rfind("127.", 0) == 0 || address.rfind("localhost:", 0) == 0 ||
+         address.rfind("[::1]:", 0) == 0 || address.rfind("unix:", 0) == 0;
+}
+
+}  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"fringe-server: diffraction rendering over gRPC"};
   app.set_version_flag("--version", std::string(FRINGE_VERSION));
-  std::string listen = "127.0.0.1:50051";
-  app.add_option("--listen", listen, "address to listen on (loopback by default)")
+  std::string listen = "127.0.0.1:50051", port_file, cache_dir;
+  long long cache_bytes = 1LL << 30;
+  bool allow_remote = false;
+  double drain_seconds = 30;
+  fringe::server::ServiceConfig config;
+  app.add_option("--listen", listen, "address to listen on (loopback by default; port 0 picks one)")
       ->capture_default_str();
+  app.add_option("--port-file", port_file, "write the bound port to this file once listening");
+  app.add_option("--cache-dir", cache_dir, "directory of the disk tier of the WDF cache");
+  app.add_option("--cache-bytes", cache_bytes, "memory tier of the WDF cache, bytes")
+      ->capture_default_str();
+  app.add_option("--threads", config.threads, "worker threads per render (0: all cores)")
+      ->capture_default_str();
+  app.add_option("--max-pixels", config.limits.max_pixels, "largest sensor, pixels")
+      ->capture_default_str();
+  app.add_option("--max-wavelengths", config.limits.max_wavelengths, "most wavelengths per scene")
+      ->capture_default_str();
+  app.add_option("--max-wdf-bytes", config.limits.max_wdf_bytes,
+                 "phase-space memory of one WDF render, bytes")
+      ->capture_default_str();
+  app.add_option("--max-grating-samples", config.limits.max_grating_samples,
+                 "grating samples per axis")
+      ->capture_default_str();
+  app.add_option("--max-rays", config.max_rays, "most rays per request")->capture_default_str();
+  app.add_option("--max-concurrent-renders", config.max_concurrent_renders,
+                 "renders at once; more get RESOURCE_EXHAUSTED")
+      ->capture_default_str();
+  app.add_option("--drain-seconds", drain_seconds, "on SIGTERM, wait this long for work in flight")
+      ->capture_default_str();
+  app.add_flag("--allow-remote", allow_remote, "listen on a non-loopback address (no TLS yet)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  fringe::v1::ServerInfo info;
-  info.set_version(FRINGE_VERSION);
-  std::cerr << "fringe-server " << info.version() << ": the service is not built yet (issue 5)\n";
-  return 2;
+  if (!IsLoopback(listen) && !allow_remote) {
+    std::cerr << "fringe-server: --listen " << listen
+              << " is not a loopback address; pass --allow-remote to serve the network\n";
+    return 2;
+  }
+  if (config.max_concurrent_renders < 1 || config.limits.max_pixels < 1 ||
+      config.limits.max_wavelengths < 1 || config.limits.max_wdf_bytes < 1 || config.max_rays < 1) {
+    std::cerr << "fringe-server: limits must be >= 1\n";
+    return 2;
+  }
+
+  // Handle SIGTERM / SIGINT in this thread only.
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGTERM);
+  sigaddset(&signals, SIGINT);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+
+  fringe::server::RendererService service(config);
+  grpc::EnableDefaultHealthCheckService(true);
+  grpc::reflection::InitProtoReflectionServerBuilderPlugin();
+  grpc::ServerBuilder builder;
+  int port = 0;
+  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  builder.RegisterService(&service);
+  std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
+  if (!server || port == 0) {
+    std::cerr << "fringe-server: cannot listen on " << listen << "\n";
+    return 1;
+  }
+  server->GetHealthCheckService()->SetServingStatus("fringe.v1.Renderer", true);
+  const std::string host = listen.substr(0, listen.rfind(':'));
+  spdlog::info("fringe-server {} listening on {}:{}", FRINGE_VERSION, host, port);
+  if (!port_file.empty()) {
+    std::ofstream(port_file + ".tmp") << port << "\n";
+    std::rename((port_file + ".tmp").c_str(), port_file.c_str());
+  }
+
+  int sig = 0;
+  sigwait(&signals, &sig);
+  spdlog::info("signal {}: draining {} render(s) in flight (up to {} s)", sig, service.in_flight(),
+               drain_seconds);
+  server->GetHealthCheckService()->SetServingStatus(false);
+  server->Shutdown(std::chrono::system_clock::now() +
+                   std::chrono::milliseconds(static_cast<long long>(drain_seconds * 1000)));
+  spdlog::info("stopped");
+  return 0;
 }

@@ -1,0 +1,290 @@
+#include "convert.h"
+
+#include <string>
+
+#include "image_file.h"
+
+namespace fringe::server {
+namespace {
+
+Orientation OrientationOf(v1::Orientation o) {
+  switch (o) {
+    case v1::Y:
+      return Orientation::kY;
+    case v1::XY:
+      return Orientation::kXY;
+    default:
+      return Orientation::kX;
+  }
+}
+
+// One grey channel of a decoded image, 0..1.
+StatusOr<std::vector<float>> Grey(const std::string& bytes, const std::string& field, int* width,
+                                  int* height) {
+  FRINGE_ASSIGN_OR_RETURN(const Image img, DecodeImage(bytes, field));
+  if (*width != 0 && (img.width != *width || img.height != *height)) {
+    return InvalidArgumentError(field + " is " + std::to_string(img.width) + "x" +
+                                std::to_string(img.height) + ", the amplitude image " +
+                                std::to_string(*width) + "x" + std::to_string(*height) +
+                                ": they must match");
+  }
+  *width = img.width;
+  *height = img.height;
+  std::vector<float> out(static_cast<std::size_t>(img.width) * img.height);
+  for (int y = 0; y < img.height; ++y)
+    for (int x = 0; x < img.width; ++x)
+      out[static_cast<std::size_t>(y) * img.width + x] = img.at(x, y, 0);
+  return out;
+}
+
+StatusOr<GratingDesc> GratingFromProto(const v1::Grating& g, const std::string& at) {
+  switch (g.kind_case()) {
+    case v1::Grating::kRectAperture:
+      return GratingDesc{RectAperture{g.rect_aperture().width(), g.rect_aperture().height()}};
+    case v1::Grating::kCircularAperture:
+      return GratingDesc{CircularAperture{g.circular_aperture().diameter()}};
+    case v1::Grating::kSlit:
+      return GratingDesc{Slit{g.slit().width()}};
+    case v1::Grating::kDoubleSlit:
+      return GratingDesc{DoubleSlit{g.double_slit().width(), g.double_slit().separation()}};
+    case v1::Grating::kPinholes: {
+      Pinholes p{g.pinholes().diameter(), {}};
+      for (const v1::Point2& c : g.pinholes().centers()) p.centers.push_back({c.x(), c.y()});
+      return GratingDesc{p};
+    }
+    case v1::Grating::kAmplitudeGrating: {
+      const auto& a = g.amplitude_grating();
+      AmplitudeGrating out;
+      out.period = a.period();
+      if (a.has_duty_cycle()) out.duty_cycle = a.duty_cycle();
+      out.profile = a.profile() == v1::AmplitudeGrating::SINUSOIDAL ? AmplitudeProfile::kSinusoidal
+                                                                    : AmplitudeProfile::kBinary;
+      out.width = a.width();
+      out.height = a.height();
+      out.orientation = OrientationOf(a.orientation());
+      return GratingDesc{out};
+    }
+    case v1::Grating::kPhaseGrating: {
+      const auto& p = g.phase_grating();
+      PhaseGrating out;
+      out.period = p.period();
+      out.profile = p.profile() == v1::PhaseGrating::SINUSOIDAL ? PhaseProfile::kSinusoidal
+                    : p.profile() == v1::PhaseGrating::BLAZED   ? PhaseProfile::kBlazed
+                                                                : PhaseProfile::kBinary;
+      out.relief_depth = p.relief_depth();
+      if (p.has_refractive_index()) out.refractive_index = p.refractive_index();
+      out.phase_depth = p.phase_depth();
+      if (p.has_design_wavelength()) out.design_wavelength = p.design_wavelength();
+      if (p.has_duty_cycle()) out.duty_cycle = p.duty_cycle();
+      out.width = p.width();
+      out.height = p.height();
+      out.orientation = OrientationOf(p.orientation());
+      return GratingDesc{out};
+    }
+    case v1::Grating::kCodedAperture: {
+      const auto& c = g.coded_aperture();
+      CodedAperture out;
+      out.pattern =
+          c.pattern() == v1::CodedAperture::RANDOM ? CodedPattern::kRandom : CodedPattern::kMura;
+      out.cell_size = c.cell_size();
+      out.cells = c.cells();
+      if (c.has_fill_factor()) out.fill_factor = c.fill_factor();
+      out.seed = c.seed();
+      return GratingDesc{out};
+    }
+    case v1::Grating::kImage: {
+      const auto& m = g.image();
+      if (m.amplitude().empty() && m.phase().empty()) {
+        return InvalidArgumentError(at + ".image needs amplitude and/or phase PNG bytes");
+      }
+      ImageMask out;
+      out.pixel_pitch = m.pixel_pitch();
+      if (!m.amplitude().empty()) {
+        FRINGE_ASSIGN_OR_RETURN(
+            out.amplitude, Grey(m.amplitude(), at + ".image.amplitude", &out.width, &out.height));
+      }
+      if (!m.phase().empty()) {
+        FRINGE_ASSIGN_OR_RETURN(out.phase,
+                                Grey(m.phase(), at + ".image.phase", &out.width, &out.height));
+      }
+      return GratingDesc{out};
+    }
+    case v1::Grating::KIND_NOT_SET:
+      break;
+  }
+  return InvalidArgumentError(at +
+                              ": exactly one kind is required (rectAperture, circularAperture, "
+                              "slit, doubleSlit, pinholes, amplitudeGrating, phaseGrating, "
+                              "codedAperture, image)");
+}
+
+SourceDesc SourceFromProto(const v1::Source& s) {
+  switch (s.kind_case()) {
+    case v1::Source::kPointSource:
+      return PointSource{s.point_source().x(), s.point_source().y(), s.point_source().distance()};
+    case v1::Source::kExtendedSource:
+      return ExtendedSource{s.extended_source().diameter(), s.extended_source().distance()};
+    case v1::Source::kGaussianBeam:
+      return GaussianBeam{s.gaussian_beam().waist(), s.gaussian_beam().waist_distance()};
+    case v1::Source::kRotatingBeam:
+      return RotatingBeam{s.rotating_beam().waist(), s.rotating_beam().waist_distance()};
+    case v1::Source::kPlaneWave:
+      return PlaneWave{s.plane_wave().angle_x(), s.plane_wave().angle_y()};
+    case v1::Source::KIND_NOT_SET:
+      break;
+  }
+  return PlaneWave{};
+}
+
+StatusOr<std::optional<SpectrumDesc>> SpectrumFromProto(const v1::Spectrum& s) {
+  const int forms =
+      (s.wavelengths_size() > 0) + s.has_band() + s.has_illuminant() + s.has_blackbody();
+  if (forms > 1) {
+    return InvalidArgumentError(
+        "spectrum: give exactly one of wavelengths, band, illuminant or blackbody");
+  }
+  if (s.weights_size() > 0 && s.wavelengths_size() == 0) {
+    return InvalidArgumentError("spectrum.weights needs spectrum.wavelengths");
+  }
+  if (s.wavelengths_size() > 0) {
+    return std::optional<SpectrumDesc>(
+        WavelengthList{{s.wavelengths().begin(), s.wavelengths().end()},
+                       {s.weights().begin(), s.weights().end()}});
+  }
+  if (s.has_band()) {
+    return std::optional<SpectrumDesc>(Band{s.band().min(), s.band().max(), s.band().count()});
+  }
+  if (s.has_illuminant()) {
+    const auto& i = s.illuminant();
+    Illuminant out;
+    out.name = i.name() == v1::A   ? IlluminantName::kA
+               : i.name() == v1::E ? IlluminantName::kE
+                                   : IlluminantName::kD65;
+    if (i.has_min()) out.min = i.min();
+    if (i.has_max()) out.max = i.max();
+    if (i.has_count()) out.count = i.count();
+    return std::optional<SpectrumDesc>(out);
+  }
+  if (s.has_blackbody()) {
+    const auto& b = s.blackbody();
+    Blackbody out;
+    out.temperature = b.temperature();
+    if (b.has_min()) out.min = b.min();
+    if (b.has_max()) out.max = b.max();
+    if (b.has_count()) out.count = b.count();
+    return std::optional<SpectrumDesc>(out);
+  }
+  return std::optional<SpectrumDesc>();
+}
+
+}  // namespace
+
+Method MethodFromProto(v1::Method m) {
+  switch (m) {
+    case v1::WDF:
+      return Method::kWdf;
+    case v1::FRESNEL:
+      return Method::kFresnel;
+    case v1::ANGULAR_SPECTRUM:
+      return Method::kAngularSpectrum;
+    case v1::RAYLEIGH_SOMMERFELD:
+      return Method::kRayleighSommerfeld;
+    case v1::FRAUNHOFER:
+      return Method::kFraunhofer;
+    default:
+      return Method::kAuto;
+  }
+}
+
+v1::Method MethodToProto(Method m) {
+  switch (m) {
+    case Method::kWdf:
+      return v1::WDF;
+    case Method::kFresnel:
+      return v1::FRESNEL;
+    case Method::kAngularSpectrum:
+      return v1::ANGULAR_SPECTRUM;
+    case Method::kRayleighSommerfeld:
+      return v1::RAYLEIGH_SOMMERFELD;
+    case Method::kFraunhofer:
+      return v1::FRAUNHOFER;
+    case Method::kAuto:
+      return v1::AUTO;
+  }
+  return v1::AUTO;
+}
+
+StatusOr<SceneDesc> SceneFromProto(const v1::Scene& p) {
+  SceneDesc s;
+  FRINGE_ASSIGN_OR_RETURN(s.grating, GratingFromProto(p.grating(), "grating"));
+  s.source = SourceFromProto(p.source());
+  FRINGE_ASSIGN_OR_RETURN(s.spectrum, SpectrumFromProto(p.spectrum()));
+  for (int i = 0; i < p.elements_size(); ++i) {
+    const v1::Element& e = p.elements(i);
+    const std::string at = "elements[" + std::to_string(i) + "]";
+    switch (e.kind_case()) {
+      case v1::Element::kPropagate:
+        s.elements.push_back(PropagateElement{e.propagate().distance()});
+        break;
+      case v1::Element::kLens:
+        s.elements.push_back(LensElement{e.lens().focal_length()});
+        break;
+      case v1::Element::kGrin:
+        s.elements.push_back(GrinElement{e.grin().length(), e.grin().pitch()});
+        break;
+      case v1::Element::kGrating:
+        return UnimplementedError(at +
+                                  ".grating: a second grating in the chain is not rendered yet");
+      case v1::Element::KIND_NOT_SET:
+        return InvalidArgumentError(at + ": exactly one of propagate, lens, grin, grating");
+    }
+  }
+  s.distance = p.distance();
+  s.sensor.width = p.sensor().width();
+  s.sensor.height = p.sensor().height();
+  s.sensor.pixels_x = p.sensor().pixels_x();
+  s.sensor.pixels_y = p.sensor().has_pixels_y() ? p.sensor().pixels_y() : 1;
+  s.sensor.integrate = p.sensor().integrate();
+  s.method = MethodFromProto(p.method());
+  if (p.has_tolerance()) s.tolerance = p.tolerance();
+  s.output = p.output() == v1::RGB        ? OutputKind::kRgb
+             : p.output() == v1::SPECTRAL ? OutputKind::kSpectral
+                                          : OutputKind::kIntensity;
+  return s;
+}
+
+void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out) {
+  out->set_method(MethodToProto(d.method));
+  out->set_reason(d.reason);
+  out->set_dimension(DimensionName(d.dimension));
+  out->set_dimension_reason(d.dimension_reason);
+  v1::Sampling* s = out->mutable_sampling();
+  s->set_grating_samples_x(d.grating_samples_x);
+  s->set_grating_samples_y(d.grating_samples_y);
+  s->set_grating_pitch_x(d.grating_pitch_x);
+  s->set_grating_pitch_y(d.grating_pitch_y);
+  s->set_wavelengths(d.wavelengths);
+  s->set_wavelengths_rendered(d.wavelengths_rendered);
+  s->set_wavelength_reason(d.wavelength_reason);
+  s->set_coherent_components(d.coherent_components);
+  s->set_achromatic_wdf(d.achromatic_wdf);
+  s->set_rank(d.rank);
+  out->set_fresnel_number(d.fresnel_number);
+  out->set_max_angle(d.max_angle);
+  out->set_estimated_error(d.estimated_error);
+  out->set_error_basis(d.error_basis);
+  out->set_most_negative(d.most_negative);
+  for (const Warning& w : d.warnings) {
+    v1::Warning* pw = out->add_warnings();
+    pw->set_code(WarningCodeName(w.code));
+    pw->set_message(w.message);
+  }
+}
+
+grpc::Status ToGrpc(const Status& status) {
+  if (status.ok()) return grpc::Status::OK;
+  return grpc::Status(static_cast<grpc::StatusCode>(static_cast<int>(status.code())),
+                      status.message());
+}
+
+}  // namespace fringe::server

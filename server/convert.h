@@ -1,0 +1,27 @@
+// The one place that converts between fringe.v1 protos and core types, and
+// between core Status and grpc::Status. Service methods stay thin: they call
+// these, the core, and the cache.
+#pragma once
+
+#include <grpcpp/support/status.h>
+
+#include "fringe/render.h"
+#include "fringe/status.h"
+#include "fringe/v1/fringe.pb.h"
+
+namespace fringe::server {
+
+// The scene of a request, validated field by field as SCENE.md defines it
+// (defaults applied: plane wave, 550 nm, pixelsY 1, tolerance 0.01, ...).
+// Errors: INVALID_ARGUMENT naming the field, e.g. "grating: exactly one kind
+// is required"; UNIMPLEMENTED for a grating element.
+StatusOr<SceneDesc> SceneFromProto(const v1::Scene& scene);
+
+Method MethodFromProto(v1::Method method);
+v1::Method MethodToProto(Method method);
+
+void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out);
+
+grpc::Status ToGrpc(const Status& status);
+
+}  // namespace fringe::server
