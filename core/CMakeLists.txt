@@ -39,6 +39,7 @@ add_library(fringe_core STATIC
   fringe/transmittance.cc
   fringe/wdf.cc
   fringe/wdf_projection.cc
+  fringe/wdf_store.cc
 )
 add_library(fringe::core ALIAS fringe_core)
 target_include_directories(fringe_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

@@ -1,9 +1,39 @@
 #!/usr/bin/env bash
-# The main job: installs what is missing, builds, and runs the demo.
+# The main job: installs what is missing, builds, starts fringe-server on
+# loopback (an ephemeral port, its WDF cache in the output folder), renders
+# every example scene through the client, and stops the server.
 # Outputs land in build/demo/ (override with FRINGE_DEMO_OUT).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 deploy/install-deps.sh
 deploy/build.sh >/dev/null
-out="${FRINGE_DEMO_OUT:-build/demo}"
-build/bin/fringe-demo --out "$out"
+out="$(realpath -m "${FRINGE_DEMO_OUT:-build/demo}")"
+mkdir -p "$out/scenes"
+
+# The core's own pictures (phase space, 4D tiles, profiles).
+build/bin/fringe-demo --out "$out/core" >/dev/null
+
+port_file="$out/server.port"
+rm -f "$port_file"
+build/bin/fringe-server --listen 127.0.0.1:0 --port-file "$port_file" \
+  --cache-dir "$out/cache" 2>"$out/server.log" &
+server=$!
+trap 'kill -TERM $server 2>/dev/null; wait $server 2>/dev/null || true' EXIT
+for _ in $(seq 100); do [ -s "$port_file" ] && break; sleep 0.1; done
+[ -s "$port_file" ] || { echo "demo: fringe-server did not start (see $out/server.log)" >&2; exit 1; }
+export FRINGE_SERVER="127.0.0.1:$(cat "$port_file")"
+build/bin/fringe health >/dev/null
+
+for scene in examples/*.json; do
+  name="$(basename "$scene" .json)"
+  build/bin/fringe render "$scene" -o "$out/scenes/$name.exr" --json >"$out/scenes/$name.json" 2>/dev/null
+  build/bin/fringe render "$scene" -o "$out/scenes/$name.png" 2>/dev/null
+  method=$(sed -n 's/^ "method": "\(.*\)",/\1/p' "$out/scenes/$name.json")
+  dimension=$(sed -n 's/^ "dimension": "\(.*\)",/\1/p' "$out/scenes/$name.json")
+  printf '  %-34s %-18s %s\n' "$name" "${method:-AUTO}" "$dimension"
+done
+build/bin/fringe wdf examples/talbot-binary-grating.json -o "$out/scenes/talbot-wdf.png" 2>/dev/null
+build/bin/fringe rays examples/slit.json -o "$out/scenes/slit-rays.csv" --count 20000 2>/dev/null
+build/bin/fringe cache stats >"$out/cache-stats.json"
+echo "demo: rendered $(ls examples/*.json | wc -l) scenes through fringe-server at $FRINGE_SERVER"
+echo "demo: outputs in $out (scenes/*.png|exr|json, core/, cache-stats.json)"

@@ -274,11 +274,36 @@ void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out) {
   out->set_estimated_error(d.estimated_error);
   out->set_error_basis(d.error_basis);
   out->set_most_negative(d.most_negative);
+  v1::CacheUse* cache = out->mutable_cache();
+  for (StoreTier t : d.store_uses) {
+    if (t == StoreTier::kComputed) {
+      cache->set_misses(cache->misses() + 1);
+    } else {
+      cache->set_hits(cache->hits() + 1);
+      cache->add_tiers(StoreTierName(t));
+    }
+  }
   for (const Warning& w : d.warnings) {
     v1::Warning* pw = out->add_warnings();
     pw->set_code(WarningCodeName(w.code));
     pw->set_message(w.message);
   }
+}
+
+void CacheStatsToProto(const CacheStatsSnapshot& s, v1::CacheStats* out) {
+  for (const TierStats& t : s.tiers) {
+    v1::CacheTier* p = out->add_tiers();
+    p->set_name(t.name);
+    p->set_entries(t.entries);
+    p->set_bytes(t.bytes);
+    p->set_capacity_bytes(t.capacity_bytes);
+    p->set_hits(t.hits);
+    p->set_misses(t.misses);
+    p->set_evictions(t.evictions);
+    p->set_corrupt(t.corrupt);
+  }
+  out->set_computations(s.computations);
+  out->set_shared_waits(s.shared_waits);
 }
 
 grpc::Status ToGrpc(const Status& status) {

@@ -8,6 +8,7 @@
 #include "fringe/render.h"
 #include "fringe/status.h"
 #include "fringe/v1/fringe.pb.h"
+#include "wdf_cache.h"
 
 namespace fringe::server {
 
@@ -21,6 +22,7 @@ Method MethodFromProto(v1::Method method);
 v1::Method MethodToProto(Method method);
 
 void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out);
+void CacheStatsToProto(const CacheStatsSnapshot& s, v1::CacheStats* out);
 
 grpc::Status ToGrpc(const Status& status);
 

@@ -4,6 +4,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
@@ -26,16 +27,16 @@ bool IsLoopback(const std::string& address) {
 int main(int argc, char** argv) {
   CLI::App app{"fringe-server: diffraction rendering over gRPC"};
   app.set_version_flag("--version", std::string(FRINGE_VERSION));
-  std::string listen = "127.0.0.1:50051", port_file, cache_dir;
-  long long cache_bytes = 1LL << 30;
+  std::string listen = "127.0.0.1:50051", port_file;
   bool allow_remote = false;
   double drain_seconds = 30;
   fringe::server::ServiceConfig config;
   app.add_option("--listen", listen, "address to listen on (loopback by default; port 0 picks one)")
       ->capture_default_str();
   app.add_option("--port-file", port_file, "write the bound port to this file once listening");
-  app.add_option("--cache-dir", cache_dir, "directory of the disk tier of the WDF cache");
-  app.add_option("--cache-bytes", cache_bytes, "memory tier of the WDF cache, bytes")
+  app.add_option("--cache-dir", config.cache.dir,
+                 "directory of the WDF cache's disk tier (survives restarts)");
+  app.add_option("--cache-bytes", config.cache.memory_bytes, "memory tier of the WDF cache, bytes")
       ->capture_default_str();
   app.add_option("--threads", config.threads, "worker threads per render (0: all cores)")
       ->capture_default_str();
@@ -67,10 +68,13 @@ int main(int argc, char** argv) {
     return 2;
   }
   if (config.max_concurrent_renders < 1 || config.limits.max_pixels < 1 ||
-      config.limits.max_wavelengths < 1 || config.limits.max_wdf_bytes < 1 || config.max_rays < 1) {
+      config.limits.max_wavelengths < 1 || config.limits.max_wdf_bytes < 1 || config.max_rays < 1 ||
+      config.cache.memory_bytes < 0) {
     std::cerr << "fringe-server: limits must be >= 1\n";
     return 2;
   }
+
+  spdlog::set_default_logger(spdlog::stderr_color_mt("fringe-server"));
 
   // Handle SIGTERM / SIGINT in this thread only.
   sigset_t signals;
@@ -93,7 +97,9 @@ int main(int argc, char** argv) {
   }
   server->GetHealthCheckService()->SetServingStatus("fringe.v1.Renderer", true);
   const std::string host = listen.substr(0, listen.rfind(':'));
-  spdlog::info("fringe-server {} listening on {}:{}", FRINGE_VERSION, host, port);
+  spdlog::info("fringe-server {} listening on {}:{} (cache: {} bytes in memory, disk {})",
+               FRINGE_VERSION, host, port, config.cache.memory_bytes,
+               config.cache.dir.empty() ? "off" : config.cache.dir);
   if (!port_file.empty()) {
     std::ofstream(port_file + ".tmp") << port << "\n";
     std::rename((port_file + ".tmp").c_str(), port_file.c_str());

@@ -92,7 +92,8 @@ class RendererService::Admission {
   bool admitted_ = false;
 };
 
-RendererService::RendererService(ServiceConfig config) : config_(std::move(config)) {}
+RendererService::RendererService(ServiceConfig config)
+    : config_(std::move(config)), cache_(config_.cache) {}
 
 std::string RendererService::NextRequestId(grpc::ServerContext* context) {
   const auto& md = context->client_metadata();
@@ -126,6 +127,7 @@ grpc::Status RendererService::Render(grpc::ServerContext* context, const v1::Ren
   options.threads = config_.threads;
   options.limits = config_.limits;
   options.cancel = &watch.flag();
+  options.store = &cache_;
   options.progress = ProgressWriter(writer, &watch.flag());
   const auto compute_start = Clock::now();
   StatusOr<RenderedImage> image = RenderScene(*scene, options);
@@ -275,12 +277,16 @@ grpc::Status RendererService::ComputeWdf(grpc::ServerContext* context,
 }
 
 grpc::Status RendererService::GetCacheStats(grpc::ServerContext*, const v1::CacheStatsRequest*,
-                                            v1::CacheStats*) {
+                                            v1::CacheStats* response) {
+  CacheStatsToProto(cache_.Stats(), response);
   return grpc::Status::OK;
 }
 
-grpc::Status RendererService::ClearCache(grpc::ServerContext*, const v1::ClearCacheRequest*,
-                                         v1::CacheStats*) {
+grpc::Status RendererService::ClearCache(grpc::ServerContext*, const v1::ClearCacheRequest* request,
+                                         v1::CacheStats* response) {
+  cache_.Clear(request->memory(), request->disk());
+  spdlog::info("cache cleared (memory: {}, disk: {})", request->memory(), request->disk());
+  CacheStatsToProto(cache_.Stats(), response);
   return grpc::Status::OK;
 }
 

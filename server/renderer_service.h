@@ -9,6 +9,7 @@
 
 #include "fringe/render.h"
 #include "fringe/v1/fringe.grpc.pb.h"
+#include "wdf_cache.h"
 
 namespace fringe::server {
 
@@ -17,6 +18,7 @@ struct ServiceConfig {
   int max_concurrent_renders = 4;  // over it: RESOURCE_EXHAUSTED
   long long max_rays = 16LL << 20;
   int threads = 0;  // per render; <= 0: all cores
+  CacheConfig cache;
 };
 
 class RendererService final : public v1::Renderer::Service {
@@ -37,12 +39,14 @@ class RendererService final : public v1::Renderer::Service {
                              v1::ServerInfo* response) override;
 
   int in_flight() const { return in_flight_.load(); }
+  WdfCache& cache() { return cache_; }
 
  private:
   class Admission;  // holds one of max_concurrent_renders slots
   std::string NextRequestId(grpc::ServerContext* context);
 
   ServiceConfig config_;
+  WdfCache cache_;
   std::atomic<int> in_flight_{0};
   std::atomic<std::uint64_t> requests_{0};
 };

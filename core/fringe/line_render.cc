@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <functional>
+#include <memory>
 #include <numbers>
 
 #include "fringe/format.h"
@@ -11,6 +13,7 @@
 #include "fringe/sampling.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
+#include "fringe/wdf_store.h"
 
 namespace fringe {
 namespace {
@@ -108,8 +111,13 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   // within 1-4x of the measured Fresnel error (a = 5..100 lambda, N = 1..10).
   const double spread = period > 0 ? lambda_max / period : lambda_max / t->SmallestFeature();
   const double sine = std::min(1.0, spread + tilt);
+  // The largest lateral offset that carries light: out to the third order
+  // (or third lobe) plus the tilt, within the sensor's reach. (The first
+  // order alone let a binary phase grating's +-2, 3 orders, 1.6 rad off in
+  // Fresnel phase, pass as paraxial.)
+  const double reach_sine = std::min(0.999, 3 * spread + tilt);
   const double a =
-      half + z * sine / std::sqrt(std::max(1e-12, 1 - sine * sine)) * (tilt > 0 ? 1.0 : 0.0);
+      std::min(a_sensor, half + z * reach_sine / std::sqrt(1 - reach_sine * reach_sine));
   const double fraunhofer = std::numbers::pi * half * half / (lambda * z);
   const double paraxial =
       std::numbers::pi * std::pow(std::max(a, half), 4) / (4 * lambda * z * z * z) +
@@ -240,10 +248,30 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
   });
   out.achromatic_wdf =
       scene.method == Method::kWdf && !t->DependsOnWavelength() && plane_waves && !system;
-  std::optional<ShearableWdf> shared;
+  const double region_lo = sensor.lo - reach, region_hi = sensor.hi + reach;
+  // The prepared WDF for `what` (the source and wavelength, when it depends
+  // on them), from the store when there is one.
+  auto prepare = [&](const std::string& what, const std::function<Field1D()>& field) {
+    auto compute = [&] {
+      return ShearableWdf::Prepare(Wdf(BandLimitForWdf(field())), region_lo, region_hi,
+                                   options.threads);
+    };
+    if (options.store == nullptr) {
+      out.store_uses.push_back(StoreTier::kComputed);
+      return std::make_shared<const ShearableWdf>(compute());
+    }
+    const std::string key =
+        "fringe-wdf/v" + std::to_string(kWdfKeySchema) + "|" + CanonicalGrating(scene.grating) +
+        "|" + what + "|grid=" + std::to_string(grid.n) + "," + CanonicalNumber(grid.pitch) + "," +
+        CanonicalNumber(grid.origin) + "|region=" + CanonicalNumber(region_lo) + "," +
+        CanonicalNumber(region_hi);
+    PreparedWdfStore::Found found = options.store->GetOrCompute(key, compute);
+    out.store_uses.push_back(found.tier);
+    return found.wdf;
+  };
+  std::shared_ptr<const ShearableWdf> shared;
   if (out.achromatic_wdf) {
-    shared = ShearableWdf::Prepare(Wdf(BandLimitForWdf(SampleX(*t, grid, lambda_min))),
-                                   sensor.lo - reach, sensor.hi + reach, options.threads);
+    shared = prepare("achromatic", [&] { return SampleX(*t, grid, lambda_min); });
   }
   out.intensity.assign(static_cast<std::size_t>(scene.sensor.n), 0.0);
   for (int i = 0; i < scene.spectrum.size(); ++i) {
@@ -273,10 +301,10 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
           p = shared->Project(scene.distance, lambda, u0, scene.sensor,
                               {scene.mapping, options.threads});
         } else {
-          const Field1D f = FieldAfterGrating(*t, part.source, lambda, grid);
-          const ShearableWdf w = ShearableWdf::Prepare(Wdf(BandLimitForWdf(f)), sensor.lo - reach,
-                                                       sensor.hi + reach, options.threads);
-          p = w.Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
+          const auto w =
+              prepare(CanonicalSource(part.source) + "|lambda=" + CanonicalNumber(lambda),
+                      [&] { return FieldAfterGrating(*t, part.source, lambda, grid); });
+          p = w->Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
         }
         if (!p.ok()) return p.status();
         out.most_negative = std::min(out.most_negative, p->most_negative);

@@ -17,6 +17,7 @@
 #include "fringe/scene.h"
 #include "fringe/spectrum.h"
 #include "fringe/wdf_projection.h"
+#include "fringe/wdf_store.h"
 
 namespace fringe {
 
@@ -36,6 +37,7 @@ struct LineRenderOptions {
   int threads = 0;
   int max_samples = 1 << 15;            // the grating grid's limit
   long long max_wdf_bytes = 1LL << 30;  // a WDF render's phase-space memory
+  PreparedWdfStore* store = nullptr;    // keeps prepared WDFs between renders (a cache)
 };
 
 // Bytes a WDF line render of `samples` grating samples holds at once.
@@ -67,9 +69,10 @@ struct LineRender {
   bool achromatic_wdf = false;                // one WDF served every wavelength
   int coherent_components = 1;                // mutually incoherent source parts summed
   double most_negative = 0;                   // worst over wavelengths (WDF)
-  double mapping_shift = 0;       // WDF: largest |exact - paraxial| ray landing difference (m)
-  std::vector<Warning> warnings;  // each code once
-  MethodChoice choice;            // the method used (AUTO's pick, or the one asked for)
+  double mapping_shift = 0;           // WDF: largest |exact - paraxial| ray landing difference (m)
+  std::vector<Warning> warnings;      // each code once
+  MethodChoice choice;                // the method used (AUTO's pick, or the one asked for)
+  std::vector<StoreTier> store_uses;  // where each prepared WDF came from
 };
 
 // With elements the scene is a paraxial first-order system (ray_matrix.h):

@@ -161,6 +161,7 @@ void TakeLine(const LineRender& r, RenderDiagnostics* d, bool along_y) {
   d->coherent_components = std::max(d->coherent_components, r.coherent_components);
   d->most_negative = std::min(d->most_negative, r.most_negative);
   MergeWarnings(r.warnings, &d->warnings);
+  d->store_uses.insert(d->store_uses.end(), r.store_uses.begin(), r.store_uses.end());
 }
 
 LineScene LineOf(const SceneDesc& s, const GratingDesc& g, const SourceDesc& src,
@@ -184,7 +185,7 @@ StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, 
   const SourceDesc src = along_y ? Transposed(s.source) : s.source;
   LineScene line = LineOf(s, g, src, spectrum, axis, s.method);
   FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(line, {o.threads, o.limits.max_grating_samples,
-                                                          o.limits.max_wdf_bytes}));
+                                                          o.limits.max_wdf_bytes, o.store}));
   TakeChoice(r.choice, d);
   TakeLine(r, d, along_y);
   const double length = PathLength(s.elements, s.distance);
@@ -209,7 +210,8 @@ StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, 
 StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const Spectrum& spectrum,
                                Method method, Planes planes, const RenderOptions& o,
                                RenderDiagnostics* d) {
-  const LineRenderOptions lo{o.threads, o.limits.max_grating_samples, o.limits.max_wdf_bytes};
+  const LineRenderOptions lo{o.threads, o.limits.max_grating_samples, o.limits.max_wdf_bytes,
+                             o.store};
   FRINGE_ASSIGN_OR_RETURN(
       LineRender rx, RenderLine(LineOf(s, s.grating, s.source, spectrum, planes.x, method), lo));
   Progress(o, "render", 0.5);
@@ -385,9 +387,19 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       choice.method = method;
       choice.reason = std::string(MethodName(method)) + " as requested";
     }
+    // The low-rank WDF path prepares r(r+1)/2 projections per wavelength, no
+    // achromatic reuse: AUTO's WDF there costs more than one FRESNEL transform.
+    const bool product = separable && IsSeparableSource(s.source);
+    if (s.method == Method::kAuto && method == Method::kWdf && !product) {
+      method = Method::kFresnel;
+      choice.method = method;
+      choice.reason +=
+          "; but t is not separable (low-rank WDF: r(r+1)/2 projections per "
+          "wavelength), so FRESNEL, one 2D transform per wavelength";
+    }
     TakeChoice(choice, d);
     const bool plane = std::holds_alternative<PlaneWave>(s.source);
-    if (separable && IsSeparableSource(s.source) && IsParaxialSeparable(method)) {
+    if (product && IsParaxialSeparable(method)) {
       d->dimension = Dimension::kSeparable;
       d->dimension_reason =
           "t = a(x) b(y) under a separable source, paraxially: two line renders multiplied";
@@ -395,9 +407,8 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
     } else if (!s.elements.empty()) {
       return UnimplementedError(
           "elements with grating." + t.KindName() +
-          " (not separable), or with a method that is not "
-          "paraxial, are not rendered yet: use a separable grating with AUTO, WDF "
-          "or FRESNEL");
+          " (not separable), or with a method that is not paraxial, are not rendered yet: use a "
+          "separable grating with AUTO, WDF or FRESNEL");
     } else if (method == Method::kWdf) {
       if (!plane) {
         return UnimplementedError("method WDF for grating." + t.KindName() +
@@ -413,7 +424,27 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
     } else {
       d->dimension = Dimension::k2D;
       d->dimension_reason = "t is not separable, or the method is exact: a 2D wave solver";
-      return RenderWave2D(s, t, spectrum, method, planes, o, d);
+      StatusOr<Planes> r = RenderWave2D(s, t, spectrum, method, planes, o, d);
+      // AUTO's exact 2D solver over its window limit: a separable scene can
+      // still be rendered paraxially, and says how far off that may be.
+      if (!r.ok() && r.status().code() == StatusCode::kResourceExhausted &&
+          s.method == Method::kAuto && product) {
+        const std::string why = r.status().message();
+        StatusOr<Planes> p =
+            RenderProduct(s, *Transposed(s.grating), spectrum, Method::kFresnel, planes, o, d);
+        d->warnings.push_back(
+            {WarningCode::kNonParaxial,
+             "the exact solver AUTO needs is over its window limit (" + why +
+                 "); rendered by FRESNEL instead, whose paraxial error estimate is over the "
+                 "tolerance " +
+                 FormatNumber(s.tolerance) + ": shrink the sensor, or raise max-window-samples"});
+        d->method = Method::kFresnel;
+        d->reason = choice.reason + "; but its window is over the limit, so FRESNEL (paraxial)";
+        d->dimension = Dimension::kSeparable;
+        d->dimension_reason = "t = a(x) b(y): two paraxial line renders multiplied";
+        return p;
+      }
+      return r;
     }
   }
 }

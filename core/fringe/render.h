@@ -64,6 +64,7 @@ struct RenderOptions {
   std::function<void(const std::string& stage, double fraction)> progress;
   // Checked between wavelengths: set to stop with CANCELLED.
   const std::atomic<bool>* cancel = nullptr;
+  PreparedWdfStore* store = nullptr;  // the server's WDF cache, if any
 };
 
 enum class Dimension { k1D, kSeparable, kLowRank, k2D };
@@ -89,6 +90,7 @@ struct RenderDiagnostics {
   std::string error_basis;
   double most_negative = 0;  // min / max of the intensity if negative
   std::vector<Warning> warnings;
+  std::vector<StoreTier> store_uses;  // each prepared WDF: computed, or a cache tier
 };
 
 struct RenderedImage {

@@ -18,6 +18,8 @@
 // sensor, per wavelength and distance.
 #pragma once
 
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "fringe/phase_space.h"
@@ -81,6 +83,12 @@ class ShearableWdf {
   static StatusOr<Projection> ProjectThrough(const PhaseSpace2D& w, const RayMatrix& m,
                                              double wavelength, const Grid1D& sensor,
                                              int threads = 0);
+
+  // A self-describing byte string of the prepared columns (for a disk
+  // cache), and its inverse. Deserialize checks every size and returns
+  // DATA_LOSS for a truncated or inconsistent string.
+  std::string Serialize() const;
+  static StatusOr<ShearableWdf> Deserialize(std::string_view bytes);
 
   const Grid1D& window() const { return window_; }
   // Bytes of the transformed columns Project() reads each call.

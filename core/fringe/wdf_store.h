@@ -1,0 +1,49 @@
+// Where prepared WDFs live between renders: the hook the server's WDF cache
+// implements (memory, disk, ...). The core only asks for a WDF by key and
+// says how to compute it; it never sees tiers or files.
+//
+// Keys are canonical: a schema version, the grating description with every
+// number rounded to 9 significant digits, the sampling grid and window, and
+// the wavelength and source only when the WDF depends on them (an amplitude
+// grating's WDF under a plane wave does not).
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <string_view>
+
+#include "fringe/scene.h"
+#include "fringe/status.h"
+#include "fringe/wdf_projection.h"
+
+namespace fringe {
+
+inline constexpr int kWdfKeySchema = 1;  // bump when the WDF or its layout changes
+
+// Where a stored WDF came from, for per-request cache reporting.
+enum class StoreTier { kComputed, kMemory, kDisk, kShared };
+const char* StoreTierName(StoreTier tier);  // "computed", "memory", "disk", "shared"
+
+class PreparedWdfStore {
+ public:
+  virtual ~PreparedWdfStore() = default;
+  struct Found {
+    std::shared_ptr<const ShearableWdf> wdf;
+    StoreTier tier = StoreTier::kComputed;
+  };
+  // The WDF stored under `key`, computing it with `compute` (once, even
+  // when several callers ask at the same time) when no tier holds it.
+  virtual Found GetOrCompute(const std::string& key,
+                             const std::function<ShearableWdf()>& compute) = 0;
+};
+
+// Canonical text of a grating or source (rounded numbers, fixed order).
+std::string CanonicalGrating(const GratingDesc& grating);
+std::string CanonicalSource(const SourceDesc& source);
+std::string CanonicalNumber(double v);  // 9 significant digits, "-0" as "0"
+
+// A 128-bit content hash of `text` as 32 hex digits (two FNV-1a 64 lanes).
+std::string ContentHash(std::string_view text);
+
+}  // namespace fringe

@@ -1,0 +1,231 @@
+#include "wdf_cache.h"
+
+#include <spdlog/spdlog.h>
+#include <unistd.h>
+#include <zlib.h>
+
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <random>
+
+namespace fringe::server {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr char kMagic[8] = {'F', 'R', 'C', 'A', 'C', 'H', 'E', '1'};
+constexpr std::size_t kHeader = sizeof kMagic + 4 + 4 + 8 + 8;  // magic schema crc key payload
+
+std::uint32_t Crc(std::string_view data) {
+  uLong crc = crc32(0L, Z_NULL, 0);
+  // zlib takes uInt lengths: feed it in pieces.
+  for (std::size_t at = 0; at < data.size(); at += 1u << 30) {
+    const std::size_t n = std::min<std::size_t>(1u << 30, data.size() - at);
+    crc = crc32(crc, reinterpret_cast<const Bytef*>(data.data() + at), static_cast<uInt>(n));
+  }
+  return static_cast<std::uint32_t>(crc);
+}
+
+template <typename T>
+void Put(std::string* out, T v) {
+  out->append(reinterpret_cast<const char*>(&v), sizeof v);
+}
+
+template <typename T>
+T Get(const std::string& in, std::size_t at) {
+  T v;
+  std::memcpy(&v, in.data() + at, sizeof v);
+  return v;
+}
+
+}  // namespace
+
+WdfCache::WdfCache(CacheConfig config) : config_(std::move(config)) {
+  memory_.name = "memory";
+  memory_.capacity_bytes = config_.memory_bytes;
+  disk_.name = "disk";
+  if (!config_.dir.empty()) {
+    std::error_code ec;
+    fs::create_directories(config_.dir, ec);
+    if (ec) spdlog::error("cache dir {}: {}", config_.dir, ec.message());
+  }
+}
+
+std::string WdfCache::PathFor(const std::string& key) const {
+  const std::string hash = ContentHash(key);
+  return (fs::path(config_.dir) / hash.substr(0, 2) / (hash + ".wdf")).string();
+}
+
+WdfCache::Ptr WdfCache::LoadFromDisk(const std::string& key) {
+  if (config_.dir.empty()) return nullptr;
+  const std::string path = PathFor(key);
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return nullptr;
+  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  auto corrupt = [&](const std::string& why) -> Ptr {
+    spdlog::warn("cache file {} is corrupt ({}): removed, recomputing", path, why);
+    std::error_code ec;
+    fs::remove(path, ec);
+    std::lock_guard lock(mu_);
+    ++disk_.corrupt;
+    return nullptr;
+  };
+  if (data.size() < kHeader || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0) {
+    return corrupt("bad header");
+  }
+  const auto schema = Get<std::uint32_t>(data, 8);
+  const auto crc = Get<std::uint32_t>(data, 12);
+  const auto key_len = Get<std::uint64_t>(data, 16);
+  const auto payload_len = Get<std::uint64_t>(data, 24);
+  if (schema != static_cast<std::uint32_t>(kWdfKeySchema)) return corrupt("old schema");
+  if (key_len > data.size() || payload_len != data.size() - kHeader - key_len) {
+    return corrupt("truncated");
+  }
+  if (data.compare(kHeader, key_len, key) != 0) return corrupt("holds another key");
+  const std::string_view payload(data.data() + kHeader + key_len, payload_len);
+  if (Crc(payload) != crc) return corrupt("checksum mismatch");
+  StatusOr<ShearableWdf> wdf = ShearableWdf::Deserialize(payload);
+  if (!wdf.ok()) return corrupt(wdf.status().message());
+  return std::make_shared<const ShearableWdf>(std::move(*wdf));
+}
+
+void WdfCache::StoreOnDisk(const std::string& key, const ShearableWdf& wdf) {
+  if (config_.dir.empty()) return;
+  const std::string path = PathFor(key);
+  const std::string payload = wdf.Serialize();
+  std::string header(kMagic, sizeof kMagic);
+  Put(&header, static_cast<std::uint32_t>(kWdfKeySchema));
+  Put(&header, Crc(payload));
+  Put(&header, static_cast<std::uint64_t>(key.size()));
+  Put(&header, static_cast<std::uint64_t>(payload.size()));
+  std::error_code ec;
+  fs::create_directories(fs::path(path).parent_path(), ec);
+  const std::string tmp =
+      path + ".tmp." + std::to_string(getpid()) + "." + std::to_string(std::random_device{}());
+  {
+    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
+    out.write(header.data(), static_cast<std::streamsize>(header.size()));
+    out.write(key.data(), static_cast<std::streamsize>(key.size()));
+    out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+    out.flush();
+    if (!out) {
+      spdlog::warn("cannot write cache file {} (disk full or unwritable?): serving from memory",
+                   tmp);
+      fs::remove(tmp, ec);
+      return;
+    }
+  }
+  fs::rename(tmp, path, ec);  // atomic: readers see the old file or the whole new one
+  if (ec) {
+    spdlog::warn("cannot rename cache file into {}: {}", path, ec.message());
+    fs::remove(tmp, ec);
+  }
+}
+
+void WdfCache::InsertInMemory(const std::string& key, Ptr wdf) {
+  const auto bytes = static_cast<std::int64_t>(wdf->bytes() + key.size() + 256);
+  if (bytes > config_.memory_bytes || index_.count(key) != 0) return;
+  lru_.push_front({key, std::move(wdf), bytes});
+  index_[key] = lru_.begin();
+  memory_bytes_ += bytes;
+  while (memory_bytes_ > config_.memory_bytes && !lru_.empty()) {
+    memory_bytes_ -= lru_.back().bytes;
+    index_.erase(lru_.back().key);
+    lru_.pop_back();
+    ++memory_.evictions;
+  }
+}
+
+PreparedWdfStore::Found WdfCache::GetOrCompute(const std::string& key,
+                                               const std::function<ShearableWdf()>& compute) {
+  std::promise<Ptr> promise;
+  {
+    std::unique_lock lock(mu_);
+    if (auto it = index_.find(key); it != index_.end()) {
+      lru_.splice(lru_.begin(), lru_, it->second);
+      ++memory_.hits;
+      return {it->second->wdf, StoreTier::kMemory};
+    }
+    ++memory_.misses;
+    if (auto it = in_flight_.find(key); it != in_flight_.end()) {
+      std::shared_future<Ptr> wait = it->second;
+      ++shared_waits_;
+      lock.unlock();
+      return {wait.get(), StoreTier::kShared};
+    }
+    in_flight_[key] = promise.get_future().share();
+  }
+  StoreTier tier = StoreTier::kDisk;
+  Ptr wdf;
+  try {
+    wdf = LoadFromDisk(key);
+    {
+      std::lock_guard lock(mu_);
+      if (!config_.dir.empty()) ++(wdf ? disk_.hits : disk_.misses);
+    }
+    if (!wdf) {
+      tier = StoreTier::kComputed;
+      wdf = std::make_shared<const ShearableWdf>(compute());
+      {
+        std::lock_guard lock(mu_);
+        ++computations_;
+      }
+      StoreOnDisk(key, *wdf);
+    }
+  } catch (...) {
+    std::lock_guard lock(mu_);
+    promise.set_exception(std::current_exception());
+    in_flight_.erase(key);
+    throw;
+  }
+  std::lock_guard lock(mu_);
+  InsertInMemory(key, wdf);
+  promise.set_value(wdf);
+  in_flight_.erase(key);
+  return {wdf, tier};
+}
+
+CacheStatsSnapshot WdfCache::Stats() const {
+  CacheStatsSnapshot s;
+  {
+    std::lock_guard lock(mu_);
+    TierStats m = memory_;
+    m.entries = static_cast<std::int64_t>(lru_.size());
+    m.bytes = memory_bytes_;
+    s.tiers.push_back(m);
+    s.computations = computations_;
+    s.shared_waits = shared_waits_;
+    if (!config_.dir.empty()) s.tiers.push_back(disk_);
+  }
+  if (!config_.dir.empty()) {
+    TierStats& d = s.tiers.back();
+    std::error_code ec;
+    for (auto it = fs::recursive_directory_iterator(config_.dir, ec);
+         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
+      if (it->is_regular_file(ec) && it->path().extension() == ".wdf") {
+        ++d.entries;
+        d.bytes += static_cast<std::int64_t>(it->file_size(ec));
+      }
+    }
+  }
+  return s;
+}
+
+void WdfCache::Clear(bool memory, bool disk) {
+  if (memory) {
+    std::lock_guard lock(mu_);
+    lru_.clear();
+    index_.clear();
+    memory_bytes_ = 0;
+  }
+  if (disk && !config_.dir.empty()) {
+    std::error_code ec;
+    for (auto it = fs::directory_iterator(config_.dir, ec); !ec && it != fs::directory_iterator();
+         it.increment(ec)) {
+      fs::remove_all(it->path(), ec);
+    }
+  }
+}
+
+}  // namespace fringe::server
