@@ -13,10 +13,10 @@ packages=(
   libopenimageio-dev openimageio-tools
   # service
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
-  libspdlog-dev libcli11-dev
+  libspdlog-dev libcli11-dev zlib1g-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
-  python3 python3-numpy python3-matplotlib
+  python3 python3-numpy python3-matplotlib python3-grpcio python3-protobuf
 )
 
 missing=()

@@ -51,3 +51,36 @@ add_test(NAME demo.core_demo_writes_outputs
 if(FRINGE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
 endif()
+
+# The gRPC service, in-process on an ephemeral loopback port.
+add_executable(fringe_service_tests server/service_test.cc)
+target_include_directories(fringe_service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
+target_link_libraries(fringe_service_tests PRIVATE fringe_service GTest::gtest_main fringe_warnings)
+gtest_discover_tests(fringe_service_tests DISCOVERY_TIMEOUT 60)
+
+# Python stubs for the independent client (Debian's protoc and grpc_python_plugin).
+set(FRINGE_PY_STUBS ${CMAKE_CURRENT_BINARY_DIR}/python)
+find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)
+find_program(PROTOC protoc)
+if(GRPC_PYTHON_PLUGIN AND PROTOC)
+  set(proto_dir ${PROJECT_SOURCE_DIR}/proto)
+  add_custom_command(
+    OUTPUT ${FRINGE_PY_STUBS}/fringe/v1/fringe_pb2_grpc.py ${FRINGE_PY_STUBS}/health_v1/health_pb2_grpc.py
+    COMMAND ${CMAKE_COMMAND} -E make_directory ${FRINGE_PY_STUBS}/src/health_v1
+    # Python's own "grpc" package would shadow grpc/health/v1: the health
+    # stubs get the module path health_v1 (the proto package is unchanged).
+    COMMAND ${CMAKE_COMMAND} -E copy ${proto_dir}/grpc/health/v1/health.proto ${FRINGE_PY_STUBS}/src/health_v1/
+    COMMAND ${PROTOC} -I${proto_dir} --python_out=${FRINGE_PY_STUBS} --grpc_python_out=${FRINGE_PY_STUBS}
+            --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} ${proto_dir}/fringe/v1/fringe.proto
+    COMMAND ${PROTOC} -I${FRINGE_PY_STUBS}/src --python_out=${FRINGE_PY_STUBS} --grpc_python_out=${FRINGE_PY_STUBS}
+            --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} ${FRINGE_PY_STUBS}/src/health_v1/health.proto
+    DEPENDS ${proto_dir}/fringe/v1/fringe.proto ${proto_dir}/grpc/health/v1/health.proto
+    COMMENT "Python stubs for the test client")
+  add_custom_target(fringe_python_stubs ALL
+    DEPENDS ${FRINGE_PY_STUBS}/fringe/v1/fringe_pb2_grpc.py)
+endif()
+
+add_test(NAME server.cli_end_to_end
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_test.sh ${CMAKE_BINARY_DIR}/bin
+          ${PROJECT_SOURCE_DIR}/examples ${FRINGE_PY_STUBS})
+set_tests_properties(server.cli_end_to_end PROPERTIES TIMEOUT 300)

@@ -589,6 +589,22 @@ Status ValidateScene(const SceneDesc& s, const RenderLimits& limits) {
   if (s.spectrum) {
     FRINGE_ASSIGN_OR_RETURN(spectrum, MakeSpectrum(*s.spectrum));
   }
+  // A period below the wavelength leaves only evanescent orders besides the
+  // zeroth: paraxial methods would propagate them as if they were real.
+  double period = 0;
+  std::string kind;
+  if (const auto* a = std::get_if<AmplitudeGrating>(&s.grating))
+    period = a->period, kind = "amplitudeGrating";
+  if (const auto* p = std::get_if<PhaseGrating>(&s.grating))
+    period = p->period, kind = "phaseGrating";
+  const bool paraxial_method =
+      s.method == Method::kWdf || s.method == Method::kFresnel || s.method == Method::kFraunhofer;
+  if (paraxial_method && period > 0 && period < spectrum.wavelengths.back()) {
+    return InvalidArgumentError(
+        "grating." + kind + ".period " + FormatNumber(period) + " m is below the wavelength " +
+        FormatNumber(spectrum.wavelengths.back()) + " m: its orders are evanescent, which " +
+        MethodName(s.method) + " cannot represent; use AUTO or ANGULAR_SPECTRUM");
+  }
   if (spectrum.size() > limits.max_wavelengths) {
     return ResourceExhaustedError("spectrum has " + std::to_string(spectrum.size()) +
                                   " wavelengths, over the server's limit of " +

@@ -1,0 +1,69 @@
+#!/usr/bin/env bash
+# The binaries end to end: fringe-server on an ephemeral loopback port and the
+# fringe CLI against it - every subcommand, each documented exit code, the
+# Python client, and a clean drain on SIGTERM.
+# Usage: cli_test.sh BIN_DIR EXAMPLES_DIR PYTHON_STUBS_DIR
+set -uo pipefail
+bin="$1"; examples="$2"; stubs="$3"
+tmp="$(mktemp -d)"
+server_pid=""
+cleanup() { [ -n "$server_pid" ] && kill -KILL "$server_pid" 2>/dev/null; rm -rf "$tmp"; }
+trap cleanup EXIT
+fail() { echo "FAIL: $*" >&2; [ -f "$tmp/server.log" ] && tail -20 "$tmp/server.log" >&2; exit 1; }
+expect_rc() {  # expected rc, then the command
+  local want="$1"; shift
+  "$@" >"$tmp/out" 2>"$tmp/err"; local rc=$?
+  [ "$rc" -eq "$want" ] || fail "$* exited $rc, want $want: $(cat "$tmp/err")"
+}
+
+"$bin/fringe-server" --listen 127.0.0.1:0 --port-file "$tmp/port" --cache-dir "$tmp/cache" \
+  --max-pixels 100000 2>"$tmp/server.log" &
+server_pid=$!
+for _ in $(seq 100); do [ -s "$tmp/port" ] && break; sleep 0.1; done
+[ -s "$tmp/port" ] || fail "server did not start"
+export FRINGE_SERVER="127.0.0.1:$(cat "$tmp/port")"
+
+expect_rc 0 "$bin/fringe" health
+grep -q SERVING "$tmp/out" || fail "health did not say SERVING"
+expect_rc 0 "$bin/fringe" render "$examples/slit.json" -o "$tmp/slit.exr" --json
+grep -q '"method"' "$tmp/out" || fail "--json printed no metadata"
+[ -s "$tmp/slit.exr" ] || fail "no EXR written"
+expect_rc 0 "$bin/fringe" render "$examples/slit.json" -o "$tmp/slit.png"
+head -c 4 "$tmp/slit.png" | grep -q PNG || fail "not a PNG"
+expect_rc 0 "$bin/fringe" rays "$examples/slit.json" -o "$tmp/rays.csv" --count 500
+[ "$(head -1 "$tmp/rays.csv")" = "x,y,dirX,dirY,wavelength,weight" ] || fail "CSV header"
+[ "$(wc -l <"$tmp/rays.csv")" -ge 500 ] || fail "too few rays"
+expect_rc 0 "$bin/fringe" wdf "$examples/talbot-binary-grating.json" -o "$tmp/wdf.png"
+head -c 4 "$tmp/wdf.png" | grep -q PNG || fail "wdf: not a PNG"
+expect_rc 0 "$bin/fringe" cache stats
+grep -q '"tiers"' "$tmp/out" || fail "cache stats"
+
+# Exit codes.
+expect_rc 2 "$bin/fringe"
+expect_rc 2 "$bin/fringe" render
+expect_rc 3 "$bin/fringe" render "$tmp/missing.json" -o "$tmp/x.exr"
+echo '{"grating": ' >"$tmp/broken.json"
+expect_rc 3 "$bin/fringe" render "$tmp/broken.json" -o "$tmp/x.exr"
+echo '{"grating": {"slit": {"width": 1e-4}}, "distance": 0.1, "sensor": {"width": 1e-3}}' >"$tmp/bad.json"
+expect_rc 5 "$bin/fringe" render "$tmp/bad.json" -o "$tmp/x.exr"
+grep -q "sensor.pixelsX must be 1..16384, got 0" "$tmp/err" || fail "message: $(cat "$tmp/err")"
+echo '{"grating": {"slit": {"width": 1e-4}}, "distance": 0.1,
+  "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 1000, "pixelsY": 1000}}' >"$tmp/big.json"
+expect_rc 6 "$bin/fringe" render "$tmp/big.json" -o "$tmp/x.exr"
+grep -q "max-pixels" "$tmp/err" || fail "limit not named: $(cat "$tmp/err")"
+expect_rc 9 "$bin/fringe" render "$examples/slit.json" -o "$tmp/x.bmp"
+expect_rc 4 "$bin/fringe" --server 127.0.0.1:1 --timeout 3 health
+
+# The independent Python client.
+if [ -d "$stubs" ]; then
+  PYTHONPATH="$stubs" /usr/bin/python3 "$(dirname "$0")/python_client.py" "$FRINGE_SERVER" \
+    || fail "python client"
+fi
+
+# SIGTERM drains and exits 0.
+kill -TERM "$server_pid"
+wait "$server_pid"; rc=$?
+server_pid=""
+[ "$rc" -eq 0 ] || fail "server exited $rc on SIGTERM"
+grep -q "stopped" "$tmp/server.log" || fail "no clean stop in the log"
+echo "cli_test: ok"

@@ -1,0 +1,69 @@
+"""An independent client of fringe.v1 in Python (Debian's python3-grpcio,
+stubs generated from proto/ at build time): renders a scene, checks the
+streamed float image against the slit's Fraunhofer closed form, checks an
+invalid request's status code, and reads the cache stats.
+Usage: python_client.py HOST:PORT"""
+import math
+import struct
+import sys
+
+import grpc
+
+from fringe.v1 import fringe_pb2, fringe_pb2_grpc
+from health_v1 import health_pb2, health_pb2_grpc
+
+
+def main(address):
+    channel = grpc.insecure_channel(address)
+    stub = fringe_pb2_grpc.RendererStub(channel)
+    health = health_pb2_grpc.HealthStub(channel)
+    status = health.Check(health_pb2.HealthCheckRequest(service="fringe.v1.Renderer"), timeout=10)
+    assert status.status == health_pb2.HealthCheckResponse.SERVING, status
+
+    width, z, lam = 50e-6, 1.0, 550e-9
+    scene = fringe_pb2.Scene(
+        grating=fringe_pb2.Grating(slit=fringe_pb2.Slit(width=width)),
+        spectrum=fringe_pb2.Spectrum(wavelengths=[lam]),
+        distance=z,
+        sensor=fringe_pb2.Sensor(width=40e-3, pixels_x=201),
+        method=fringe_pb2.FRAUNHOFER)
+    info, pixels, progress = None, None, 0
+    for event in stub.Render(fringe_pb2.RenderRequest(scene=scene), timeout=60):
+        kind = event.WhichOneof("event")
+        if kind == "progress":
+            progress += 1
+        elif kind == "result":
+            info = event.result
+            pixels = [0.0] * info.info.float_count
+        else:
+            n = len(event.chunk.data) // 4
+            values = struct.unpack("<%df" % n, event.chunk.data)
+            pixels[event.chunk.offset:event.chunk.offset + n] = values
+    assert info is not None and info.metadata.method == fringe_pb2.FRAUNHOFER, info
+    assert progress > 0
+    pitch = 40e-3 / 201
+    worst = 0.0
+    for i, v in enumerate(pixels):
+        x = (i - 100) * pitch
+        a = math.pi * width * x / (lam * z)
+        want = width * width / (lam * z) * (1.0 if a == 0 else (math.sin(a) / a) ** 2)
+        worst = max(worst, abs(v - want))
+    peak = width * width / (lam * z)
+    assert worst < 5e-3 * peak, (worst, peak)
+
+    bad = fringe_pb2.Scene(distance=1.0, sensor=fringe_pb2.Sensor(width=1e-3, pixels_x=8))
+    try:
+        for _ in stub.Render(fringe_pb2.RenderRequest(scene=bad), timeout=10):
+            pass
+        raise AssertionError("a scene without a grating was accepted")
+    except grpc.RpcError as e:
+        assert e.code() == grpc.StatusCode.INVALID_ARGUMENT, e
+        assert "grating" in e.details(), e.details()
+
+    stats = stub.GetCacheStats(fringe_pb2.CacheStatsRequest(), timeout=10)
+    assert any(t.name == "memory" for t in stats.tiers), stats
+    print("python client: ok (worst error %.2e of the peak)" % (worst / peak))
+
+
+if __name__ == "__main__":
+    main(sys.argv[1])

@@ -1,0 +1,318 @@
+// Integration tests of the gRPC service: a real server on an ephemeral
+// loopback port, real stubs, every RPC, the cache tiers, concurrency, bad
+// input with its exact status codes, and cancellation.
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <thread>
+
+#include "convert.h"
+#include "fringe/closed_forms.h"
+#include "grpc/health/v1/health.grpc.pb.h"
+#include "json.h"
+#include "test_server.h"
+
+namespace fringe {
+namespace {
+
+namespace fs = std::filesystem;
+
+v1::Scene SceneFromJson(const std::string& json) {
+  v1::Scene s;
+  const std::string error = v1::ParseJson(json, &s);
+  EXPECT_EQ(error, "");
+  return s;
+}
+
+// A WDF scene (achromatic amplitude grating, three wavelengths): AUTO picks
+// the WDF and the cache holds it.
+const char* kGratingScene = R"({
+  "grating": {"amplitudeGrating": {"period": 20e-6, "width": 0.2e-3}},
+  "spectrum": {"wavelengths": [500e-9, 550e-9, 600e-9]},
+  "distance": 1.5e-3, "method": "WDF",
+  "sensor": {"width": 100e-6, "pixelsX": 200}})";
+
+struct Rendered {
+  grpc::Status status;
+  std::vector<v1::Progress> progress;
+  v1::RenderResult result;
+  std::vector<float> pixels;
+  int chunks = 0;
+};
+
+Rendered Render(v1::Renderer::Stub& stub, const v1::Scene& scene, double timeout_s = 120) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() +
+                   std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000)));
+  v1::RenderRequest request;
+  *request.mutable_scene() = scene;
+  auto reader = stub.Render(&ctx, request);
+  Rendered out;
+  v1::RenderResponse r;
+  while (reader->Read(&r)) {
+    if (r.has_progress()) out.progress.push_back(r.progress());
+    if (r.has_result()) {
+      out.result = r.result();
+      out.pixels.assign(static_cast<std::size_t>(r.result().info().float_count()), 0.f);
+    }
+    if (r.has_chunk()) {
+      ++out.chunks;
+      std::memcpy(out.pixels.data() + r.chunk().offset(), r.chunk().data().data(),
+                  r.chunk().data().size());
+    }
+  }
+  out.status = reader->Finish();
+  return out;
+}
+
+TEST(Service, RenderStreamsProgressThenTheFloatImageAndMatchesTheCore) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  const v1::Scene scene = SceneFromJson(kGratingScene);
+  const Rendered r = Render(*stub, scene);
+  ASSERT_TRUE(r.status.ok()) << r.status.error_message();
+  EXPECT_FALSE(r.progress.empty());
+  EXPECT_EQ(r.result.info().width(), 200);
+  EXPECT_EQ(r.result.info().height(), 1);
+  EXPECT_EQ(r.result.metadata().method(), v1::WDF);
+  EXPECT_EQ(r.result.metadata().dimension(), "1D");
+  EXPECT_GT(r.result.metadata().timings().compute_seconds(), 0);
+  auto core = RenderScene(*server::SceneFromProto(scene));
+  ASSERT_TRUE(core.ok());
+  ASSERT_EQ(r.pixels.size(), core->pixels.size());
+  for (std::size_t i = 0; i < r.pixels.size(); ++i) EXPECT_FLOAT_EQ(r.pixels[i], core->pixels[i]);
+}
+
+TEST(Service, LargeImagesComeInChunksOfAtMostOneMebibyte) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  v1::Scene scene = SceneFromJson(R"({"grating": {"slit": {"width": 100e-6}}, "distance": 0.05,
+      "sensor": {"width": 4e-3, "height": 4e-3, "pixelsX": 1024, "pixelsY": 640}})");
+  const Rendered r = Render(*stub, scene);
+  ASSERT_TRUE(r.status.ok()) << r.status.error_message();
+  EXPECT_GE(r.chunks, 3);  // 2.6 MB of floats
+  EXPECT_EQ(r.pixels.size(), 1024u * 640u);
+  // Pixel (512, 320) sits at x = y = +half a pitch: the slit's closed form there.
+  const double x = 0.5 * 4e-3 / 1024;
+  EXPECT_NEAR(r.pixels[320 * 1024 + 512], SlitFresnelIntensity(-50e-6, 50e-6, 550e-9, 0.05, x),
+              1e-3);
+}
+
+TEST(Service, SecondIdenticalRequestIsACacheHitAndSoIsARestartFromDisk) {
+  const fs::path dir = fs::temp_directory_path() / ("fringe-cache-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  server::ServiceConfig config;
+  config.cache.dir = dir.string();
+  const v1::Scene scene = SceneFromJson(kGratingScene);
+  std::vector<float> first;
+  {
+    testing::TestServer server(config);
+    auto stub = server.Stub();
+    const Rendered a = Render(*stub, scene);
+    ASSERT_TRUE(a.status.ok()) << a.status.error_message();
+    EXPECT_EQ(a.result.metadata().cache().hits(), 0);
+    EXPECT_GT(a.result.metadata().cache().misses(), 0);
+    const Rendered b = Render(*stub, scene);
+    ASSERT_TRUE(b.status.ok());
+    EXPECT_GT(b.result.metadata().cache().hits(), 0);
+    EXPECT_EQ(b.result.metadata().cache().misses(), 0);
+    EXPECT_EQ(b.result.metadata().cache().tiers(0), "memory");
+    EXPECT_EQ(a.pixels, b.pixels);
+    first = a.pixels;
+  }
+  {
+    testing::TestServer restarted(config);
+    auto stub = restarted.Stub();
+    const Rendered c = Render(*stub, scene);
+    ASSERT_TRUE(c.status.ok());
+    EXPECT_EQ(c.result.metadata().cache().misses(), 0);
+    EXPECT_EQ(c.result.metadata().cache().tiers(0), "disk");
+    EXPECT_EQ(c.pixels, first);
+  }
+  // A corrupted file is detected, counted, recomputed and replaced.
+  int corrupted = 0;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.path().extension() != ".wdf") continue;
+    std::fstream f(e.path(), std::ios::in | std::ios::out | std::ios::binary);
+    f.seekp(static_cast<std::streamoff>(fs::file_size(e.path()) / 2));
+    f.put('\x5a').put('\xa5');
+    ++corrupted;
+  }
+  ASSERT_GT(corrupted, 0);
+  {
+    testing::TestServer again(config);
+    auto stub = again.Stub();
+    const Rendered d = Render(*stub, scene);
+    ASSERT_TRUE(d.status.ok());
+    EXPECT_GT(d.result.metadata().cache().misses(), 0);  // recomputed, not served
+    EXPECT_EQ(d.pixels, first);
+    const server::CacheStatsSnapshot stats = again.service().cache().Stats();
+    ASSERT_EQ(stats.tiers.size(), 2u);
+    EXPECT_EQ(stats.tiers[1].corrupt, corrupted);
+    // A truncated file too.
+    for (const auto& e : fs::recursive_directory_iterator(dir))
+      if (e.path().extension() == ".wdf") fs::resize_file(e.path(), 100);
+  }
+  {
+    testing::TestServer last(config);
+    auto stub = last.Stub();
+    const Rendered e = Render(*stub, scene);
+    ASSERT_TRUE(e.status.ok());
+    EXPECT_EQ(e.pixels, first);
+    EXPECT_GT(last.service().cache().Stats().tiers[1].corrupt, 0);
+  }
+  fs::remove_all(dir);
+}
+
+TEST(Service, SixteenConcurrentClientsGetTheSameAnswerFromOneComputation) {
+  server::ServiceConfig config;
+  config.max_concurrent_renders = 16;
+  testing::TestServer server(config);
+  const v1::Scene scene = SceneFromJson(kGratingScene);
+  std::vector<Rendered> results(16);
+  std::vector<std::thread> clients;
+  for (int i = 0; i < 16; ++i) {
+    clients.emplace_back([&, i] {
+      auto stub = server.Stub();
+      results[static_cast<std::size_t>(i)] = Render(*stub, scene);
+    });
+  }
+  for (auto& c : clients) c.join();
+  for (const Rendered& r : results) {
+    ASSERT_TRUE(r.status.ok()) << r.status.error_message();
+    EXPECT_EQ(r.pixels, results[0].pixels);
+  }
+  const server::CacheStatsSnapshot stats = server.service().cache().Stats();
+  EXPECT_EQ(stats.computations, 1);  // one WDF for all 16 (single flight, then memory)
+}
+
+TEST(Service, EveryBadInputClassGetsItsCodeAndTheServerKeepsServing) {
+  server::ServiceConfig config;
+  config.limits.max_pixels = 1 << 16;
+  testing::TestServer server(config);
+  auto stub = server.Stub();
+  struct Case {
+    const char* json;
+    grpc::StatusCode code;
+    const char* words;
+  };
+  const Case cases[] = {
+      {R"({"distance": 0.1, "sensor": {"width": 1e-3, "pixelsX": 8}})",
+       grpc::StatusCode::INVALID_ARGUMENT, "grating: exactly one kind"},
+      {R"({"grating": {"slit": {"width": 1e-4}}, "distance": 0.1, "sensor": {"width": 1e-3}})",
+       grpc::StatusCode::INVALID_ARGUMENT, "sensor.pixelsX must be 1..16384, got 0"},
+      {R"({"grating": {"slit": {"width": 1e-4}}, "distance": -1,
+          "sensor": {"width": 1e-3, "pixelsX": 8}})",
+       grpc::StatusCode::INVALID_ARGUMENT, "distance"},
+      {R"({"grating": {"slit": {"width": "NaN"}}, "distance": 0.1,
+          "sensor": {"width": 1e-3, "pixelsX": 8}})",
+       grpc::StatusCode::INVALID_ARGUMENT, "width"},
+      {R"({"grating": {"slit": {"width": 1e-4}}, "distance": 0.1, "spectrum": {"weights": [1]},
+          "sensor": {"width": 1e-3, "pixelsX": 8}})",
+       grpc::StatusCode::INVALID_ARGUMENT, "spectrum.weights needs"},
+      {R"({"grating": {"slit": {"width": 1e-4}}, "distance": 0.1,
+          "spectrum": {"band": {"min": 4e-7, "max": 7e-7, "count": 0}},
+          "sensor": {"width": 1e-3, "pixelsX": 8}})",
+       grpc::StatusCode::INVALID_ARGUMENT, "spectrum.band.count"},
+      {R"({"grating": {"amplitudeGrating": {"period": 4e-7, "width": 1e-5}}, "distance": 1e-5,
+          "method": "FRESNEL", "sensor": {"width": 1e-5, "pixelsX": 8}})",
+       grpc::StatusCode::INVALID_ARGUMENT, "below the wavelength"},
+      {R"({"grating": {"slit": {"width": 1e-4}}, "distance": 0.1,
+          "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 1024, "pixelsY": 1024}})",
+       grpc::StatusCode::RESOURCE_EXHAUSTED, "max-pixels"},
+      {R"({"grating": {"slit": {"width": 1e-4}}, "distance": 0.1,
+          "elements": [{"grating": {"slit": {"width": 1e-4}}}],
+          "sensor": {"width": 1e-3, "pixelsX": 8}})",
+       grpc::StatusCode::UNIMPLEMENTED, "elements[0].grating"},
+  };
+  for (const Case& c : cases) {
+    const Rendered r = Render(*stub, SceneFromJson(c.json));
+    EXPECT_EQ(r.status.error_code(), c.code) << c.json << "\n" << r.status.error_message();
+    EXPECT_NE(r.status.error_message().find(c.words), std::string::npos)
+        << r.status.error_message();
+  }
+  // Still serving.
+  auto health = grpc::health::v1::Health::NewStub(server.Channel());
+  grpc::ClientContext ctx;
+  grpc::health::v1::HealthCheckRequest request;
+  request.set_service("fringe.v1.Renderer");
+  grpc::health::v1::HealthCheckResponse response;
+  ASSERT_TRUE(health->Check(&ctx, request, &response).ok());
+  EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::SERVING);
+  EXPECT_TRUE(Render(*stub, SceneFromJson(kGratingScene)).status.ok());
+}
+
+TEST(Service, ACancelledRenderStopsPromptly) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  // 2D FRESNEL over 200 wavelengths: many seconds of work.
+  const v1::Scene scene = SceneFromJson(R"({
+      "grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.05,
+      "method": "FRESNEL", "spectrum": {"band": {"min": 4e-7, "max": 7e-7, "count": 200}},
+      "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 256, "pixelsY": 256}})");
+  const auto start = std::chrono::steady_clock::now();
+  const Rendered r = Render(*stub, scene, 0.5);
+  EXPECT_EQ(r.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  // The server notices and frees its slot soon after.
+  while (server.service().in_flight() > 0 &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(10)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(server.service().in_flight(), 0);
+  EXPECT_LT(seconds, 1.5) << "the render went on after its deadline";
+}
+
+TEST(Service, RaysWdfAndCacheStatsRpcs) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  v1::RaysRequest rays;
+  *rays.mutable_scene() = SceneFromJson(kGratingScene);
+  rays.set_count(5000);
+  rays.set_batch_size(1000);
+  grpc::ClientContext ctx;
+  auto reader = stub->RenderRays(&ctx, rays);
+  v1::RaysResponse r;
+  int batches = 0;
+  long long n = 0;
+  double power = 0;
+  while (reader->Read(&r)) {
+    if (r.has_batch()) {
+      ++batches;
+      n += r.batch().x_size();
+      for (double w : r.batch().weight()) power += w;
+      EXPECT_EQ(r.batch().x_size(), r.batch().weight_size());
+    }
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  EXPECT_GE(batches, 5);
+  EXPECT_NEAR(static_cast<double>(n), 5000, 10);
+  // Ray power per metre of y = the open area of the grating: half of 0.2 mm.
+  EXPECT_NEAR(power, 0.1e-3, 0.02e-3);
+
+  v1::WdfRequest wdf;
+  *wdf.mutable_scene() = SceneFromJson(kGratingScene);
+  wdf.set_samples(256);
+  v1::WdfResponse w;
+  grpc::ClientContext c2;
+  ASSERT_TRUE(stub->ComputeWdf(&c2, wdf, &w).ok());
+  EXPECT_EQ(w.samples_x(), 256);
+  EXPECT_EQ(w.values().size(), static_cast<std::size_t>(w.samples_x()) * w.samples_u() * 4);
+  wdf.set_picture(true);
+  grpc::ClientContext c3;
+  ASSERT_TRUE(stub->ComputeWdf(&c3, wdf, &w).ok());
+  EXPECT_EQ(w.png().substr(1, 3), "PNG");
+
+  grpc::ClientContext c4;
+  v1::CacheStats stats;
+  ASSERT_TRUE(stub->GetCacheStats(&c4, v1::CacheStatsRequest(), &stats).ok());
+  ASSERT_GE(stats.tiers_size(), 1);
+  EXPECT_EQ(stats.tiers(0).name(), "memory");
+}
+
+}  // namespace
+}  // namespace fringe
