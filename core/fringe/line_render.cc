@@ -111,13 +111,8 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   // within 1-4x of the measured Fresnel error (a = 5..100 lambda, N = 1..10).
   const double spread = period > 0 ? lambda_max / period : lambda_max / t->SmallestFeature();
   const double sine = std::min(1.0, spread + tilt);
-  // The largest lateral offset that carries light: out to the third order
-  // (or third lobe) plus the tilt, within the sensor's reach. (The first
-  // order alone let a binary phase grating's +-2, 3 orders, 1.6 rad off in
-  // Fresnel phase, pass as paraxial.)
-  const double reach_sine = std::min(0.999, 3 * spread + tilt);
   const double a =
-      std::min(a_sensor, half + z * reach_sine / std::sqrt(1 - reach_sine * reach_sine));
+      half + z * sine / std::sqrt(std::max(1e-12, 1 - sine * sine)) * (tilt > 0 ? 1.0 : 0.0);
   const double fraunhofer = std::numbers::pi * half * half / (lambda * z);
   const double paraxial =
       std::numbers::pi * std::pow(std::max(a, half), 4) / (4 * lambda * z * z * z) +
@@ -154,7 +149,9 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   return c;
 }
 
-StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptions& options) {
+namespace {
+
+StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderOptions& options) {
   LineScene scene = scene_in;
   MethodChoice choice;
   if (scene.method == Method::kAuto) {
@@ -349,6 +346,35 @@ StatusOr<LineRender> RenderLine(const LineScene& scene_in, const LineRenderOptio
     }
   }
   return out;
+}
+
+}  // namespace
+
+StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions& options) {
+  FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLineOnce(scene, options));
+  // AUTO never returns a paraxial result its own solver flags: FRESNEL's
+  // phase check (pi a^4 / (4 lambda z^3) over the sensor) outranks AUTO's
+  // estimate (which looks only at the grating's main directions).
+  const bool flagged = std::any_of(r.warnings.begin(), r.warnings.end(), [](const Warning& w) {
+    return w.code == WarningCode::kNonParaxial;
+  });
+  if (scene.method == Method::kAuto && r.choice.method == Method::kFresnel && flagged &&
+      scene.elements.empty()) {
+    LineScene exact = scene;
+    exact.method = Method::kAngularSpectrum;
+    StatusOr<LineRender> again = RenderLineOnce(exact, options);
+    if (again.ok()) {
+      again->choice = r.choice;
+      again->choice.method = Method::kAngularSpectrum;
+      again->choice.estimated_error = 1e-3;
+      again->choice.error_basis = "sampling only: the angular spectrum is exact scalar theory";
+      again->choice.reason +=
+          "; but FRESNEL's own phase check over the sensor flagged it, so "
+          "re-rendered by ANGULAR_SPECTRUM";
+      return again;
+    }
+  }
+  return r;
 }
 
 }  // namespace fringe

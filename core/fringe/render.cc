@@ -403,7 +403,32 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       d->dimension = Dimension::kSeparable;
       d->dimension_reason =
           "t = a(x) b(y) under a separable source, paraxially: two line renders multiplied";
-      return RenderProduct(s, *Transposed(s.grating), spectrum, method, planes, o, d);
+      StatusOr<Planes> p = RenderProduct(s, *Transposed(s.grating), spectrum, method, planes, o, d);
+      const bool flagged =
+          std::any_of(d->warnings.begin(), d->warnings.end(),
+                      [](const Warning& w) { return w.code == WarningCode::kNonParaxial; });
+      // AUTO never returns a paraxial result its own solver flags: the exact
+      // 2D solver instead, when it fits.
+      if (p.ok() && flagged && s.method == Method::kAuto && method == Method::kFresnel &&
+          s.elements.empty()) {
+        RenderDiagnostics exact = *d;
+        exact.warnings.clear();
+        StatusOr<Planes> e =
+            RenderWave2D(s, t, spectrum, Method::kAngularSpectrum, planes, o, &exact);
+        if (e.ok()) {
+          exact.method = Method::kAngularSpectrum;
+          exact.reason = choice.reason +
+                         "; but FRESNEL's own phase check over the sensor flagged it, so "
+                         "re-rendered by ANGULAR_SPECTRUM";
+          exact.estimated_error = 1e-3;
+          exact.error_basis = "sampling only: the angular spectrum is exact scalar theory";
+          exact.dimension = Dimension::k2D;
+          exact.dimension_reason = "an exact 2D solver (the paraxial product was flagged)";
+          *d = std::move(exact);
+          return e;
+        }
+      }
+      return p;
     } else if (!s.elements.empty()) {
       return UnimplementedError(
           "elements with grating." + t.KindName() +
