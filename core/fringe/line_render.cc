@@ -234,7 +234,10 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
              " m): every order but the zeroth is evanescent and carries no power to the sensor"});
   }
   const internal::Span sensor = internal::SpanOf(scene.sensor);
-  const double reach = t->HalfWidthX() + 2 * grid.pitch;
+  // A column whose support (the grating's width) overlaps the sensor lies
+  // within the sensor widened by that whole width: the window must hold it,
+  // or its far end wraps onto the sensor.
+  const double reach = 2 * t->HalfWidthX() + 2 * grid.pitch;
   FRINGE_ASSIGN_OR_RETURN(const std::vector<CoherentSource> sources,
                           IncoherentParts(scene, t->HalfWidthX(), lambda_min));
   out.coherent_components = static_cast<int>(sources.size());

@@ -427,6 +427,11 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
           *d = std::move(exact);
           return e;
         }
+        d->warnings.push_back({WarningCode::kNonParaxial,
+                               "AUTO tried the exact 2D solver for this flagged paraxial result, "
+                               "but " +
+                                   e.status().message() +
+                                   ": shrink the sensor or raise the limit for an exact render"});
       }
       return p;
     } else if (!s.elements.empty()) {
