@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <numbers>
+#include <optional>
 
 #include "fringe/format.h"
 #include "fringe/illumination.h"
@@ -43,6 +44,18 @@ StatusOr<std::vector<CoherentSource>> IncoherentParts(const LineScene& scene, do
     }
   }
   return parts;
+}
+
+// The common distance of point-source parts, or 0 if they are not all point
+// sources at one distance.
+double PointDistance(const std::vector<CoherentSource>& parts) {
+  double d = 0;
+  for (const CoherentSource& c : parts) {
+    const auto* p = std::get_if<PointSource>(&c.source);
+    if (p == nullptr || (d > 0 && p->distance != d)) return 0;
+    d = p->distance;
+  }
+  return d;
 }
 
 // The field just after the grating: incident x t.
@@ -246,8 +259,30 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   const bool plane_waves = std::all_of(sources.begin(), sources.end(), [](const CoherentSource& c) {
     return IsPlaneWave(c.source);
   });
-  out.achromatic_wdf =
-      scene.method == Method::kWdf && !t->DependsOnWavelength() && plane_waves && !system;
+  // Point sources at one distance d on an achromatic grating: the shear fast
+  // path. Paraxially a point at x0 is a plane wave through a lens of focal
+  // length -d, tilted by -x0 / (lambda d): the grating's own WDF goes through
+  // the ray matrix of that lens and free space, and each point is a shift of
+  // the sensor by z x0 / d. Taken where the paraxial point source is within
+  // the tolerance and paraxial rays land within a pixel of exact ones.
+  const double point_d = PointDistance(sources);
+  bool point_shear =
+      scene.method == Method::kWdf && !t->DependsOnWavelength() && !system && point_d > 0;
+  if (point_shear) {
+    double a = t->HalfWidthX();
+    for (const CoherentSource& c : sources)
+      a = std::max(a, t->HalfWidthX() + std::abs(std::get<PointSource>(c.source).x));
+    const double curvature =
+        std::numbers::pi * std::pow(a, 4) / (4 * lambda_min * std::pow(point_d, 3));
+    const double sine = std::min(0.9, a / point_d + lambda_max / (4 * grid.pitch));
+    const double landing = scene.distance * (sine / std::sqrt(1 - sine * sine) - sine);
+    point_shear = curvature <= scene.tolerance &&
+                  (scene.mapping == RayMapping::kParaxial || landing <= scene.sensor.pitch);
+  }
+  out.achromatic_wdf = scene.method == Method::kWdf && !t->DependsOnWavelength() && !system &&
+                       (plane_waves || point_shear);
+  std::optional<PhaseSpace2D> grating_wdf;
+  if (point_shear) grating_wdf = Wdf(BandLimitForWdf(SampleX(*t, grid, lambda_min)));
   const double region_lo = sensor.lo - reach, region_hi = sensor.hi + reach;
   // The prepared WDF for `what` (the source and wavelength, when it depends
   // on them), from the store when there is one.
@@ -277,7 +312,23 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   for (int i = 0; i < scene.spectrum.size(); ++i) {
     const double lambda = scene.spectrum.wavelengths[static_cast<std::size_t>(i)];
     std::vector<double> values(static_cast<std::size_t>(scene.sensor.n), 0.0);
+    if (point_shear) {
+      std::vector<double> shifts;
+      for (const CoherentSource& c : sources)
+        shifts.push_back(scene.distance * std::get<PointSource>(c.source).x / point_d);
+      const RayMatrix m = Then(ThinLensMatrix(-point_d), FreeSpaceMatrix(scene.distance));
+      FRINGE_ASSIGN_OR_RETURN(std::vector<Projection> p,
+                              ShearableWdf::ProjectThrough(*grating_wdf, m, lambda, scene.sensor,
+                                                           shifts, options.threads));
+      for (std::size_t k = 0; k < p.size(); ++k) {
+        out.most_negative = std::min(out.most_negative, p[k].most_negative);
+        MergeWarnings(std::move(p[k].warnings), &out.warnings);
+        for (std::size_t j = 0; j < values.size(); ++j)
+          values[j] += sources[k].weight * p[k].intensity[j];
+      }
+    }
     for (const CoherentSource& part : sources) {
+      if (point_shear) break;
       std::vector<double> one;
       if (system) {
         const Field1D f = FieldAfterGrating(*t, part.source, lambda, grid);

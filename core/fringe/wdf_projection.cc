@@ -236,47 +236,67 @@ std::pair<double, double> Widened(const Grid1D& sensor, const Grid1D& own, doubl
 StatusOr<Projection> ShearableWdf::ProjectThrough(const PhaseSpace2D& w, const RayMatrix& m,
                                                   double wavelength, const Grid1D& sensor,
                                                   int threads) {
+  FRINGE_ASSIGN_OR_RETURN(std::vector<Projection> p,
+                          ProjectThrough(w, m, wavelength, sensor, {0.0}, threads));
+  return std::move(p.front());
+}
+
+StatusOr<std::vector<Projection>> ShearableWdf::ProjectThrough(
+    const PhaseSpace2D& w, const RayMatrix& m, double wavelength, const Grid1D& sensor,
+    const std::vector<double>& shifts, int threads) {
   if (!std::isfinite(wavelength) || wavelength <= 0) {
     return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(wavelength));
   }
-  if (sensor.n < 1 || !(sensor.pitch > 0)) {
+  if (sensor.n < 1 || !(sensor.pitch > 0) || shifts.empty()) {
     return InvalidArgumentError("sensor grid must have samples and a pitch > 0");
   }
   const double extent_x = w.x.n * w.x.pitch, extent_u = w.u.n * w.u.pitch;
   const double bl = m.b * wavelength;
   const ProjectionOptions paraxial{RayMapping::kParaxial, threads};
-  Field1D field;
-  StatusOr<Projection> p = InternalError("unset");
-  double scale = 0;
-  ScaledGrid at;
-  if (std::abs(bl) * extent_u <= std::abs(m.a) * extent_x) {
+  // Columns (a turn below 45 degrees) or rows (steeper), and the scale from
+  // the sensor to the sheared coordinate.
+  const bool columns = std::abs(bl) * extent_u <= std::abs(m.a) * extent_x;
+  const double scale = columns ? m.a : bl;
+  std::vector<ScaledGrid> at;
+  Grid1D span = sensor;  // the union of the shifted sensors
+  const auto [min_shift, max_shift] = std::minmax_element(shifts.begin(), shifts.end());
+  span.origin += *min_shift;
+  span.n = sensor.n + static_cast<int>(std::ceil((*max_shift - *min_shift) / sensor.pitch));
+  for (double shift : shifts)
+    at.push_back(DivideGrid(Grid1D{sensor.n, sensor.pitch, sensor.origin + shift}, scale));
+  const ScaledGrid whole = DivideGrid(span, scale);
+  ShearableWdf s;
+  double shear = 0, lambda = wavelength;
+  if (columns) {
     // x_s = a (x + (b / a) lambda u): a free-space shear seen at x_s / a.
-    scale = m.a;
-    at = DivideGrid(sensor, scale);
-    const auto [lo, hi] = Widened(at.grid, w.x, std::abs(bl / m.a) * 0.5 * extent_u);
-    const ShearableWdf s = PrepareColumns(w, lo, hi, threads);
-    p = s.Shear(m.b / m.a, wavelength, 0, at.grid, &field, paraxial);
+    const auto [lo, hi] = Widened(whole.grid, w.x, std::abs(bl / m.a) * 0.5 * extent_u);
+    s = PrepareColumns(w, lo, hi, threads);
+    shear = m.b / m.a;
   } else {
     // x_s = b lambda (u + (a / (b lambda)) x): rows of fixed x sheared along u.
-    scale = bl;
-    at = DivideGrid(sensor, scale);
     const Transposed t{w, w.u, w.x};
-    const auto [lo, hi] = Widened(at.grid, w.u, std::abs(m.a / bl) * 0.5 * extent_x);
-    const ShearableWdf s = PrepareColumns(t, lo, hi, threads);
-    p = s.Shear(m.a / bl, 1.0, 0, at.grid, &field, paraxial);
+    const auto [lo, hi] = Widened(whole.grid, w.u, std::abs(m.a / bl) * 0.5 * extent_x);
+    s = PrepareColumns(t, lo, hi, threads);
+    shear = m.a / bl;
+    lambda = 1.0;
   }
-  if (!p.ok()) return p.status();
-  p->intensity.resize(static_cast<std::size_t>(sensor.n));
-  for (int j = 0; j < sensor.n; ++j) {
-    p->intensity[static_cast<std::size_t>(j)] =
-        field[at.reversed ? sensor.n - 1 - j : j].real() / std::abs(scale);
+  std::vector<Projection> out;
+  for (const ScaledGrid& g : at) {
+    Field1D field;
+    FRINGE_ASSIGN_OR_RETURN(Projection p, s.Shear(shear, lambda, 0, g.grid, &field, paraxial));
+    p.intensity.resize(static_cast<std::size_t>(sensor.n));
+    for (int j = 0; j < sensor.n; ++j) {
+      p.intensity[static_cast<std::size_t>(j)] =
+          field[g.reversed ? sensor.n - 1 - j : j].real() / std::abs(scale);
+    }
+    p.most_negative = MostNegative(p.intensity);
+    WarnIfNegative(p.most_negative,
+                   "the WDF is truncated or undersampled (a first-order system's projection of a "
+                   "complete WDF is never negative); refine the sampling",
+                   &p.warnings);
+    out.push_back(std::move(p));
   }
-  p->most_negative = MostNegative(p->intensity);
-  WarnIfNegative(p->most_negative,
-                 "the WDF is truncated or undersampled (a first-order system's projection of a "
-                 "complete WDF is never negative); refine the sampling",
-                 &p->warnings);
-  return p;
+  return out;
 }
 
 namespace {

@@ -83,6 +83,12 @@ class ShearableWdf {
   static StatusOr<Projection> ProjectThrough(const PhaseSpace2D& w, const RayMatrix& m,
                                              double wavelength, const Grid1D& sensor,
                                              int threads = 0);
+  // The same at the sensor's points moved by each of `shifts` (m), preparing
+  // once: projection k is the intensity at sensor.at(j) + shifts[k].
+  static StatusOr<std::vector<Projection>> ProjectThrough(const PhaseSpace2D& w, const RayMatrix& m,
+                                                          double wavelength, const Grid1D& sensor,
+                                                          const std::vector<double>& shifts,
+                                                          int threads = 0);
 
   // A self-describing byte string of the prepared columns (for a disk
   // cache), and its inverse. Deserialize checks every size and returns

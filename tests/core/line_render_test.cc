@@ -282,3 +282,43 @@ TEST(LineRender, ExtendedSourceBlursYoungsFringesAsVanCittertZernikeSays) {
 
 }  // namespace
 }  // namespace fringe
+
+namespace fringe {
+namespace {
+
+// Eq 7's point-source fast path: the grating's achromatic WDF sheared by the
+// source's curvature (a lens of focal length -d) and shifted per point.
+TEST(LineRender, PointSourcesShearOneAchromaticWdfAndMatchFresnel) {
+  LineScene scene{.grating = DoubleSlit{20e-6, 100e-6},
+                  .source = PointSource{0, 0, 0.2},
+                  .spectrum = Spectrum{{500e-9, 600e-9}, {0.5, 0.5}},
+                  .distance = 0.05,
+                  .sensor = Grid1D::Symmetric(301, 4e-6),
+                  .method = Method::kWdf,
+                  .mapping = RayMapping::kParaxial};
+  for (double x0 : {0.0, 2e-3}) {
+    scene.source = PointSource{x0, 0, 0.2};
+    auto wdf = RenderLine(scene);
+    ASSERT_TRUE(wdf.ok()) << wdf.status();
+    EXPECT_TRUE(wdf->achromatic_wdf) << "x0 " << x0;
+    LineScene wave = scene;
+    wave.method = Method::kFresnel;
+    auto fresnel = RenderLine(wave);
+    ASSERT_TRUE(fresnel.ok());
+    EXPECT_LT(RelativeL2(wdf->intensity, fresnel->intensity), 5e-3) << "x0 " << x0;
+    EXPECT_GE(wdf->most_negative, -1e-6);
+  }
+  // A near extended source: every point one shift of the same projection.
+  scene.source = ExtendedSource{1e-3, 0.2};
+  auto wdf = RenderLine(scene);
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  EXPECT_TRUE(wdf->achromatic_wdf);
+  EXPECT_GT(wdf->coherent_components, 5);
+  scene.method = Method::kFresnel;
+  auto fresnel = RenderLine(scene);
+  ASSERT_TRUE(fresnel.ok());
+  EXPECT_LT(RelativeL2(wdf->intensity, fresnel->intensity), 5e-3);
+}
+
+}  // namespace
+}  // namespace fringe
