@@ -71,7 +71,7 @@ TEST(LineRender, PointSourceMatchesFresnel) {
                            .source = PointSource{0, 0, 20e-3},
                            .distance = 5e-3,
                            .sensor = Grid1D::Symmetric(400, 2e-6)},
-                          1e-2, false);
+                          1e-2, true);  // the shear fast path: the grating's own WDF
 }
 
 TEST(LineRender, WhiteLightPutsRedOrdersFartherOut) {
