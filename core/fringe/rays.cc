@@ -83,7 +83,17 @@ StatusOr<RayBatch> SampleRays(const PhaseSpace2D& w, double wavelength, double u
     const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), target);
     const std::size_t i = live[std::min<std::size_t>(
         static_cast<std::size_t>(it - cumulative.begin()), live.size() - 1)];
-    emit(i, std::copysign(share, w.values[i]));
+    // Spread uniformly over the sample's cell: rays then cover phase space
+    // continuously (W piecewise constant), not a comb of grid points.
+    const double jx = (static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5) * w.x.pitch;
+    const double ju = (static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5) * w.u.pitch;
+    const int ix = static_cast<int>(i / w.u.n), ku = static_cast<int>(i % w.u.n);
+    const double dir = wavelength * (w.u.at(ku) + u_offset + ju);
+    if (std::abs(dir) >= 1) {
+      --r;  // the cell's edge is evanescent: draw again
+      continue;
+    }
+    Push(&out, w.x.at(ix) + jx, dir, wavelength, std::copysign(share, w.values[i]));
   }
   return out;
 }

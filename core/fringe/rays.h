@@ -27,7 +27,9 @@ struct RaySamplingOptions {
   // 0: every phase-space sample with |W| above 1e-12 of the peak is a ray
   // (deterministic, exact weights). > 0: that many rays drawn with
   // probability proportional to |W|, each carrying sign(W) times an equal
-  // share of the total |W| power (an unbiased estimate), from `seed`.
+  // share of the total |W| power (an unbiased estimate), from `seed`, each
+  // spread uniformly over its sample's (x, u) cell so that rays cover phase
+  // space continuously rather than as a comb of grid points.
   std::int64_t count = 0;
   std::uint64_t seed = 1;
 };

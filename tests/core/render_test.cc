@@ -202,3 +202,52 @@ TEST(RenderScene, AutoRendersFewerWavelengthsOnlyWhenInterpolationMeetsTheTolera
 
 }  // namespace
 }  // namespace fringe
+
+#include "fringe/scene_wdf.h"
+
+namespace fringe {
+namespace {
+
+// SCENE.md's promise for ray batches: the weights landing in a pixel after
+// straight travel, over the pixel's area, give its intensity.
+TEST(SceneRays, BinnedRaysReproduceTheRenderIn1DAnd2D) {
+  SceneDesc s;
+  s.grating = Slit{60e-6};
+  s.distance = 0.01;
+  s.sensor = {.width = 0.4e-3, .pixels_x = 40, .integrate = true};
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  s.method = Method::kFresnel;
+  auto rays = SceneRays(s, {.count = 1000000, .seed = 5}, 1 << 24);
+  ASSERT_TRUE(rays.ok()) << rays.status();
+  auto img = RenderScene(s);
+  ASSERT_TRUE(img.ok());
+  const Grid1D sensor = Grid1D::Symmetric(40, 0.4e-3 / 40);
+  const std::vector<double> binned = BinRays(*rays, s.distance, sensor, RayMapping::kParaxial);
+  EXPECT_LT(
+      testing::RelativeL2(binned, std::vector<double>(img->pixels.begin(), img->pixels.end())),
+      2e-2);
+
+  // 2D: a rectangle under a plane wave, x and y rays drawn by |W| and paired.
+  s.grating = RectAperture{60e-6, 40e-6};
+  s.sensor = {.width = 0.4e-3, .height = 0.4e-3, .pixels_x = 16, .pixels_y = 16, .integrate = true};
+  auto rays2 = SceneRays(s, {.count = 2000000, .seed = 3}, 1 << 24);
+  ASSERT_TRUE(rays2.ok()) << rays2.status();
+  auto img2 = RenderScene(s);
+  ASSERT_TRUE(img2.ok()) << img2.status();
+  const double pitch = 0.4e-3 / 16;
+  std::vector<double> bins(256, 0.0);
+  for (std::size_t k = 0; k < rays2->size(); ++k) {
+    const double x = rays2->x[k] + s.distance * rays2->dir_x[k];
+    const double y = rays2->y[k] + s.distance * rays2->dir_y[k];
+    const int col = static_cast<int>(std::floor(x / pitch + 8));
+    const int row = static_cast<int>(std::floor(8 - y / pitch));  // row 0 at the top
+    if (col >= 0 && col < 16 && row >= 0 && row < 16)
+      bins[static_cast<std::size_t>(row * 16 + col)] += rays2->weight[k] / (pitch * pitch);
+  }
+  EXPECT_LT(
+      testing::RelativeL2(bins, std::vector<double>(img2->pixels.begin(), img2->pixels.end())),
+      5e-2);
+}
+
+}  // namespace
+}  // namespace fringe
