@@ -84,3 +84,5 @@ add_test(NAME server.cli_end_to_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_test.sh ${CMAKE_BINARY_DIR}/bin
           ${PROJECT_SOURCE_DIR}/examples ${FRINGE_PY_STUBS})
 set_tests_properties(server.cli_end_to_end PROPERTIES TIMEOUT 300)
+target_compile_definitions(fringe_service_tests PRIVATE
+  FRINGE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")

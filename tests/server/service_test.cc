@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <thread>
 
 #include "convert.h"
@@ -312,6 +313,44 @@ TEST(Service, RaysWdfAndCacheStatsRpcs) {
   ASSERT_TRUE(stub->GetCacheStats(&c4, v1::CacheStatsRequest(), &stats).ok());
   ASSERT_GE(stats.tiers_size(), 1);
   EXPECT_EQ(stats.tiers(0).name(), "memory");
+}
+
+}  // namespace
+}  // namespace fringe
+
+namespace fringe {
+namespace {
+
+// Every example scene parses, renders without NaN or Inf, and its intensity
+// is never below -1e-6 of its peak (the paper's Section 4.2 claim, and no
+// negative value clamped away).
+TEST(Examples, EveryExampleRendersFiniteAndNonNegative) {
+  int count = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(FRINGE_EXAMPLES_DIR)) {
+    if (entry.path().extension() != ".json") continue;
+    std::ifstream in(entry.path());
+    std::stringstream text;
+    text << in.rdbuf();
+    v1::Scene proto;
+    ASSERT_EQ(v1::ParseJson(text.str(), &proto), "") << entry.path();
+    auto scene = server::SceneFromProto(proto);
+    ASSERT_TRUE(scene.ok()) << entry.path() << ": " << scene.status();
+    auto img = RenderScene(*scene);
+    ASSERT_TRUE(img.ok()) << entry.path() << ": " << img.status();
+    float peak = 0, low = 0;
+    for (float v : img->pixels) {
+      ASSERT_TRUE(std::isfinite(v)) << entry.path();
+      peak = std::max(peak, v);
+      low = std::min(low, v);
+    }
+    EXPECT_GT(peak, 0) << entry.path();
+    if (scene->output != OutputKind::kRgb) {  // linear sRGB may leave the gamut
+      EXPECT_GE(low, -1e-6 * peak) << entry.path();
+    }
+    EXPECT_FALSE(img->diagnostics.reason.empty()) << entry.path();
+    ++count;
+  }
+  EXPECT_GE(count, 10);
 }
 
 }  // namespace
