@@ -254,8 +254,11 @@ TEST(Service, ACancelledRenderStopsPromptly) {
       "grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.05,
       "method": "FRESNEL", "spectrum": {"band": {"min": 4e-7, "max": 7e-7, "count": 200}},
       "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 256, "pixelsY": 256}})");
+  // Warm the FFT plans first (FFTW measures a new size once per process,
+  // ~1 s here, and cannot be interrupted).
+  (void)Render(*stub, scene, 3.0);  // plans, then cancelled (or done): either way warm
   const auto start = std::chrono::steady_clock::now();
-  const Rendered r = Render(*stub, scene, 0.5);
+  const Rendered r = Render(*stub, scene, 0.3);
   EXPECT_EQ(r.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   // The server notices and frees its slot soon after.
   while (server.service().in_flight() > 0 &&
@@ -265,7 +268,8 @@ TEST(Service, ACancelledRenderStopsPromptly) {
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(server.service().in_flight(), 0);
-  EXPECT_LT(seconds, 1.5) << "the render went on after its deadline";
+  // Within ~100 ms of the deadline (one wavelength is ~20 ms of work).
+  EXPECT_LT(seconds, 0.3 + 0.15) << "the render went on after its deadline";
 }
 
 TEST(Service, RaysWdfAndCacheStatsRpcs) {
