@@ -27,3 +27,11 @@ add_test(NAME bench.wdf_render_prints_ratios
   COMMAND fringe-bench-wdf-render "--benchmark_filter=/1024/30/0" --benchmark_min_time=0.01
           --benchmark_repetitions=1)
 set_tests_properties(bench.wdf_render_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "1024 +30 +rule")
+
+# The service: cold vs cached WDF render, and gRPC vs in-process for 512x512 floats.
+add_executable(fringe-bench-service service_bench.cc)
+target_include_directories(fringe-bench-service PRIVATE ${PROJECT_SOURCE_DIR}/tests/server)
+target_link_libraries(fringe-bench-service PRIVATE fringe_service benchmark::benchmark fringe_warnings)
+add_test(NAME bench.service_prints_ratios
+  COMMAND fringe-bench-service --benchmark_min_time=0.01 --benchmark_repetitions=1)
+set_tests_properties(bench.service_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "cache: cold / cached")

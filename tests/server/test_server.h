@@ -22,6 +22,8 @@ class TestServer {
     grpc::ServerBuilder builder;
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
     builder.RegisterService(service_.get());
+    builder.AddChannelArgument(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 8 << 20);
+    builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_FRAME_SIZE, 1 << 20);
     server_ = builder.BuildAndStart();
     server_->GetHealthCheckService()->SetServingStatus("fringe.v1.Renderer", true);
   }
@@ -31,7 +33,10 @@ class TestServer {
   int port() const { return port_; }
   server::RendererService& service() { return *service_; }
   std::shared_ptr<grpc::Channel> Channel() const {
-    return grpc::CreateChannel(address(), grpc::InsecureChannelCredentials());
+    grpc::ChannelArguments args;
+    args.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 8 << 20);
+    args.SetInt(GRPC_ARG_HTTP2_MAX_FRAME_SIZE, 1 << 20);
+    return grpc::CreateCustomChannel(address(), grpc::InsecureChannelCredentials(), args);
   }
   std::unique_ptr<v1::Renderer::Stub> Stub() const { return v1::Renderer::NewStub(Channel()); }
 

@@ -1,0 +1,133 @@
+// The service's two performance claims, measured in one run:
+//   cache   a WDF-bound render from the cache vs the same render cold (a cache
+//           miss, FFT plans warm): target cached >= 20x faster;
+//   gRPC    a 512x512 float image through Render (in-process server on
+//           loopback, streamed in chunks) vs RenderScene in-process: target
+//           overhead <= 10 %.
+#include <benchmark/benchmark.h>
+
+#include <cstdio>
+#include <cstring>
+
+#include "bench_util.h"
+#include "convert.h"
+#include "json.h"
+#include "renderer_service.h"
+#include "test_server.h"
+
+namespace {
+
+using fringe::v1::Scene;
+
+Scene Parse(const char* json) {
+  Scene s;
+  if (!fringe::v1::ParseJson(json, &s).empty()) std::abort();
+  return s;
+}
+
+// An achromatic amplitude grating by the WDF, one wavelength: the WDF and its
+// prepared columns are the work; projecting them is the rest.
+const char* kWdfScene = R"({
+  "grating": {"amplitudeGrating": {"period": 20e-6, "width": 0.6e-3}},
+  "spectrum": {"wavelengths": [550e-9]}, "distance": 2e-3, "method": "WDF",
+  "sensor": {"width": 0.4e-3, "pixelsX": 256}})";
+
+// A 512 x 512 image (a separable FRESNEL product plus a 2D wave solver would
+// both do; this one is the 2D FRESNEL of a circular aperture).
+const char* kImageScene = R"({
+  "grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.05,
+  "method": "FRESNEL", "spectrum": {"wavelengths": [550e-9]},
+  "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 512, "pixelsY": 512}})";
+
+bool RenderOnce(fringe::v1::Renderer::Stub& stub, const Scene& scene, std::size_t* floats) {
+  grpc::ClientContext ctx;
+  fringe::v1::RenderRequest request;
+  *request.mutable_scene() = scene;
+  auto reader = stub.Render(&ctx, request);
+  fringe::v1::RenderResponse r;
+  std::vector<float> pixels;
+  while (reader->Read(&r)) {
+    if (r.has_result()) pixels.resize(static_cast<std::size_t>(r.result().info().float_count()));
+    if (r.has_chunk()) {
+      std::memcpy(pixels.data() + r.chunk().offset(), r.chunk().data().data(),
+                  r.chunk().data().size());
+    }
+  }
+  *floats = pixels.size();
+  return reader->Finish().ok();
+}
+
+fringe::testing::TestServer& Server() {
+  static fringe::testing::TestServer server;
+  return server;
+}
+
+void Cold(benchmark::State& state) {
+  auto stub = Server().Stub();
+  const Scene scene = Parse(kWdfScene);
+  std::size_t n = 0;
+  RenderOnce(*stub, scene, &n);  // plans warm
+  for (auto _ : state) {
+    state.PauseTiming();
+    Server().service().cache().Clear(true, true);
+    state.ResumeTiming();
+    if (!RenderOnce(*stub, scene, &n)) state.SkipWithError("render failed");
+  }
+}
+
+void Cached(benchmark::State& state) {
+  auto stub = Server().Stub();
+  const Scene scene = Parse(kWdfScene);
+  std::size_t n = 0;
+  RenderOnce(*stub, scene, &n);  // now in the memory tier
+  for (auto _ : state) {
+    if (!RenderOnce(*stub, scene, &n)) state.SkipWithError("render failed");
+  }
+}
+
+void OverGrpc(benchmark::State& state) {
+  auto stub = Server().Stub();
+  const Scene scene = Parse(kImageScene);
+  std::size_t n = 0;
+  RenderOnce(*stub, scene, &n);
+  for (auto _ : state) {
+    if (!RenderOnce(*stub, scene, &n) || n != 512u * 512u) state.SkipWithError("render failed");
+  }
+}
+
+void InProcess(benchmark::State& state) {
+  const auto scene = fringe::server::SceneFromProto(Parse(kImageScene));
+  (void)fringe::RenderScene(*scene);
+  for (auto _ : state) {
+    auto img = fringe::RenderScene(*scene);
+    benchmark::DoNotOptimize(img);
+  }
+}
+
+BENCHMARK(Cold)->Name("Cache/cold")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(Cached)->Name("Cache/cached")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(OverGrpc)->Name("Image512/grpc")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(InProcess)->Name("Image512/core")->Unit(benchmark::kMillisecond)->UseRealTime();
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::vector<char*> args = fringe::bench::WithRepetitions(argc, argv);
+  int n = static_cast<int>(args.size());
+  benchmark::Initialize(&n, args.data());
+  fringe::bench::MedianReporter reporter;
+  benchmark::RunSpecifiedBenchmarks(&reporter);
+  const double cold = reporter.Time("Cache/cold"), cached = reporter.Time("Cache/cached");
+  const double grpc = reporter.Time("Image512/grpc"), core = reporter.Time("Image512/core");
+  std::printf("\n%-34s %10s %10s %8s %8s\n", "claim", "measured", "baseline", "ratio", "target");
+  if (cold > 0 && cached > 0) {
+    std::printf("%-34s %8.3fms %8.3fms %7.1fx %8s\n", "cache: cold / cached (WDF render)", cold,
+                cached, cold / cached, ">= 20x");
+  }
+  if (grpc > 0 && core > 0) {
+    std::printf("%-34s %8.3fms %8.3fms %7.1f%% %8s\n", "gRPC overhead, 512x512 floats", grpc, core,
+                100 * (grpc / core - 1), "<= 10%");
+  }
+  benchmark::Shutdown();
+  return 0;
+}
