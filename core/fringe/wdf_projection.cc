@@ -24,6 +24,40 @@ Complex Turn(double turns) { return std::polar(1.0, 2 * kPi * (turns - std::floo
 
 namespace {
 
+// acc[p] += g[p] rot step^(p - from) for p in [from, to): four independent
+// rotation chains (step^4 apart) so the multiplies overlap instead of
+// waiting on one recurrence; written out in reals (no complex NaN checks).
+void Sweep(const Complex* g, Complex* acc, int from, int to, Complex rot, Complex step) {
+  constexpr int kLanes = 4;
+  double rr[kLanes], ri[kLanes];
+  Complex r = rot;
+  for (int j = 0; j < kLanes; ++j) {
+    rr[j] = r.real();
+    ri[j] = r.imag();
+    r *= step;
+  }
+  const Complex step4 = (step * step) * (step * step);
+  const double sr = step4.real(), si = step4.imag();
+  const double* gd = reinterpret_cast<const double*>(g);
+  double* a = reinterpret_cast<double*>(acc);
+  int p = from;
+  for (; p + kLanes <= to; p += kLanes) {
+    for (int j = 0; j < kLanes; ++j) {
+      const double gr = gd[2 * (p + j)], gi = gd[2 * (p + j) + 1];
+      a[2 * (p + j)] += gr * rr[j] - gi * ri[j];
+      a[2 * (p + j) + 1] += gr * ri[j] + gi * rr[j];
+      const double nr = rr[j] * sr - ri[j] * si;
+      ri[j] = rr[j] * si + ri[j] * sr;
+      rr[j] = nr;
+    }
+  }
+  for (int j = 0; p < to; ++p, ++j) {
+    const double gr = gd[2 * p], gi = gd[2 * p + 1];
+    a[2 * p] += gr * rr[j] - gi * ri[j];
+    a[2 * p + 1] += gr * ri[j] + gi * rr[j];
+  }
+}
+
 double Magnitude(double v) { return std::abs(v); }
 double Magnitude(const Complex& v) { return std::abs(v); }
 
@@ -163,16 +197,8 @@ StatusOr<Projection> ShearableWdf::Shear(double z, double wavelength, double u_o
       const double s = shifts[static_cast<std::size_t>(k)];
       const Complex* g = columns_.data() + static_cast<std::size_t>(k) * size;
       const Complex step = Turn(-dxi * s);
-      Complex rot = 1.0;  // xi = 0 upwards
-      for (int p = 0; p < half; ++p) {
-        acc[p] += g[p] * rot;
-        rot *= step;
-      }
-      rot = Turn(-(half - size) * dxi * s);  // the most negative xi upwards
-      for (int p = half; p < size; ++p) {
-        acc[p] += g[p] * rot;
-        rot *= step;
-      }
+      Sweep(g, acc, 0, half, 1.0, step);                                // xi = 0 upwards
+      Sweep(g, acc, half, size, Turn(-(half - size) * dxi * s), step);  // most negative xi up
     }
   });
   AlignedVector<Complex> spectrum(static_cast<std::size_t>(size), Complex(0));
