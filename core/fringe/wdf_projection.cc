@@ -107,7 +107,24 @@ ShearableWdf ShearableWdf::PrepareColumns(const W& w, double region_lo, double r
       plan.Execute(col);
     }
   });
+  s.ComputeExtents();
   return s;
+}
+
+void ShearableWdf::ComputeExtents() {
+  const int size = window_.n, k_count = u_.n;
+  double peak = 0;
+  for (const Complex& v : columns_) peak = std::max(peak, std::norm(v));
+  const double floor = 1e-20 * peak;  // (1e-10 in magnitude: above FFT round-off)
+  column_extent_.assign(static_cast<std::size_t>(k_count), 0);
+  for (int k = 0; k < k_count; ++k) {
+    const Complex* g = columns_.data() + static_cast<std::size_t>(k) * size;
+    int m = 0;
+    for (int p = 1; p < size; ++p) {
+      if (std::norm(g[p]) > floor) m = std::max(m, std::min(p, size - p));
+    }
+    column_extent_[static_cast<std::size_t>(k)] = m;
+  }
 }
 
 ShearableWdf ShearableWdf::Prepare(const PhaseSpace2D& w, double region_lo, double region_hi,
@@ -197,8 +214,10 @@ StatusOr<Projection> ShearableWdf::Shear(double z, double wavelength, double u_o
       const double s = shifts[static_cast<std::size_t>(k)];
       const Complex* g = columns_.data() + static_cast<std::size_t>(k) * size;
       const Complex step = Turn(-dxi * s);
-      Sweep(g, acc, 0, half, 1.0, step);                                // xi = 0 upwards
-      Sweep(g, acc, half, size, Turn(-(half - size) * dxi * s), step);  // most negative xi up
+      const int m = column_extent_[static_cast<std::size_t>(k)];  // bins beyond are zero
+      Sweep(g, acc, 0, std::min(half, m + 1), 1.0, step);         // xi = 0 upwards
+      const int from = std::max(half, size - m);                  // the most negative xi up
+      Sweep(g, acc, from, size, Turn(-(from - size) * dxi * s), step);
     }
   });
   AlignedVector<Complex> spectrum(static_cast<std::size_t>(size), Complex(0));
@@ -415,6 +434,7 @@ StatusOr<ShearableWdf> ShearableWdf::Deserialize(std::string_view bytes) {
   if (!r.GetArray(columns, s.columns_.data()) || !r.AtEnd()) {
     return DataLossError("serialized WDF is truncated or has trailing bytes");
   }
+  s.ComputeExtents();
   return s;
 }
 

@@ -107,11 +107,16 @@ class ShearableWdf {
   template <typename W>
   static ShearableWdf PrepareColumns(const W& w, double region_lo, double region_hi, int threads);
 
-  Grid1D x_, u_;                            // the WDF's grids
-  Grid1D window_;                           // padded x grid (the WDF's pitch)
-  int offset_ = 0;                          // index of w.x's sample 0 in the window
-  AlignedVector<Complex> columns_;          // u-major: column k holds window_.n FFT bins
-  std::vector<double> column_power_;        // |sum_x W| dx du per column
+  Grid1D x_, u_;                      // the WDF's grids
+  Grid1D window_;                     // padded x grid (the WDF's pitch)
+  int offset_ = 0;                    // index of w.x's sample 0 in the window
+  AlignedVector<Complex> columns_;    // u-major: column k holds window_.n FFT bins
+  std::vector<double> column_power_;  // |sum_x W| dx du per column
+  // Per column, the largest |signed bin| whose value is above 1e-10 of the
+  // largest bin anywhere: a band-limited WDF's column at u carries x
+  // frequencies up to about 2 (band - |u|), so projections skip the rest.
+  std::vector<int> column_extent_;
+  void ComputeExtents();
   double support_lo_ = 0, support_hi_ = 0;  // where W is non-zero (m)
 };
 
