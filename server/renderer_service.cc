@@ -51,16 +51,18 @@ class CancelWatch {
   std::thread thread_;
 };
 
-// Progress events on a stream, throttled to stage changes and 2 % steps.
+// Progress events on a stream: the first at once, then at most one per
+// 100 ms (a blocking write per event cost a fast render 10 % of its time).
 template <typename Response>
 std::function<void(const std::string&, double)> ProgressWriter(grpc::ServerWriter<Response>* w,
                                                                std::atomic<bool>* cancel) {
-  auto last_stage = std::make_shared<std::string>();
-  auto last_fraction = std::make_shared<double>(-1);
+  auto last = std::make_shared<Clock::time_point>();
+  auto sent = std::make_shared<bool>(false);
   return [=](const std::string& stage, double fraction) {
-    if (stage == *last_stage && fraction - *last_fraction < 0.02 && fraction < 1) return;
-    *last_stage = stage;
-    *last_fraction = fraction;
+    const auto now = Clock::now();
+    if (*sent && now - *last < std::chrono::milliseconds(100)) return;
+    *sent = true;
+    *last = now;
     Response r;
     r.mutable_progress()->set_stage(stage);
     r.mutable_progress()->set_fraction(fraction);

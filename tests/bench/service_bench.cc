@@ -39,6 +39,8 @@ const char* kImageScene = R"({
   "method": "FRESNEL", "spectrum": {"wavelengths": [550e-9]},
   "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 512, "pixelsY": 512}})";
 
+double g_server_compute = 0;  // the last render's compute time on the server (s)
+
 bool RenderOnce(fringe::v1::Renderer::Stub& stub, const Scene& scene, std::size_t* floats) {
   grpc::ClientContext ctx;
   fringe::v1::RenderRequest request;
@@ -47,7 +49,10 @@ bool RenderOnce(fringe::v1::Renderer::Stub& stub, const Scene& scene, std::size_
   fringe::v1::RenderResponse r;
   std::vector<float> pixels;
   while (reader->Read(&r)) {
-    if (r.has_result()) pixels.resize(static_cast<std::size_t>(r.result().info().float_count()));
+    if (r.has_result()) {
+      pixels.resize(static_cast<std::size_t>(r.result().info().float_count()));
+      g_server_compute = r.result().metadata().timings().compute_seconds();
+    }
     if (r.has_chunk()) {
       std::memcpy(pixels.data() + r.chunk().offset(), r.chunk().data().data(),
                   r.chunk().data().size());
@@ -93,6 +98,7 @@ void OverGrpc(benchmark::State& state) {
   for (auto _ : state) {
     if (!RenderOnce(*stub, scene, &n) || n != 512u * 512u) state.SkipWithError("render failed");
   }
+  state.counters["server_compute_ms"] = 1e3 * g_server_compute;
 }
 
 void InProcess(benchmark::State& state) {
