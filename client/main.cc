@@ -195,11 +195,12 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
 // CSV, or with a .bin extension: "FRAYS1\0\0", uint64 count, then the six
 // columns as float64 arrays (little-endian) in the CSV's order.
 int Rays(const Common& c, const std::string& scene_path, const std::string& out, long long count,
-         unsigned long long seed) {
+         unsigned long long seed, double tolerance) {
   v1::RaysRequest request;
   if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
   request.set_count(count);
   request.set_seed(seed);
+  request.set_tolerance(tolerance);
   auto stub = Connect(c);
   grpc::ClientContext ctx;
   SetDeadline(&ctx, c);
@@ -342,6 +343,10 @@ int main(int argc, char** argv) {
   rays->add_option("-o,--output", out, "OUT.csv | OUT.bin")->required();
   rays->add_option("--count", count, "rays to draw by |W| (0: every phase-space sample)");
   rays->add_option("--seed", seed, "random seed for --count")->capture_default_str();
+  double ray_tolerance = 0;
+  rays->add_option("--tolerance", ray_tolerance,
+                   "with no --count: as many rays as binning on the sensor needs for this "
+                   "relative error");
   auto* wdf = app.add_subcommand("wdf", "the grating's phase-space picture (.png) or data (.exr)");
   wdf->add_option("scene", scene, "scene JSON")->required();
   wdf->add_option("-o,--output", out, "OUT.png | OUT.exr | OUT.tif")->required();
@@ -367,7 +372,7 @@ int main(int argc, char** argv) {
     return kUsage;
   }
   if (*render) return Render(c, scene, out);
-  if (*rays) return Rays(c, scene, out, count, seed);
+  if (*rays) return Rays(c, scene, out, count, seed, ray_tolerance);
   if (*wdf) return Wdf(c, scene, out, samples);
   if (*cache) return Cache(c, action == "clear");
   if (*health) return Health(c);

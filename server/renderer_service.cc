@@ -195,7 +195,8 @@ grpc::Status RendererService::RenderRays(grpc::ServerContext* context,
   RaySamplingOptions o;
   o.count = request->count();
   o.seed = request->seed() != 0 ? request->seed() : 1;
-  StatusOr<RayBatch> rays = SceneRays(*scene, o, config_.max_rays, config_.limits);
+  StatusOr<RayBatch> rays =
+      SceneRays(*scene, o, config_.max_rays, config_.limits, request->tolerance());
   if (!rays.ok()) return ToGrpc(rays.status());
   v1::RaysResponse head;
   head.mutable_metadata()->set_request_id(id);

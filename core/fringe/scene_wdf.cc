@@ -107,7 +107,10 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
 }
 
 StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& options,
-                             long long max_rays, const RenderLimits& limits) {
+                             long long max_rays, const RenderLimits& limits, double tolerance) {
+  if (!std::isfinite(tolerance) || tolerance < 0 || tolerance >= 1) {
+    return InvalidArgumentError("tolerance must be in [0, 1), got " + FormatNumber(tolerance));
+  }
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
   FRINGE_RETURN_IF_ERROR(CheckRaySource(s));
   if (options.count < 0 || options.count > max_rays) {
@@ -125,37 +128,69 @@ StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& optio
                               " needs a 4D WDF; rays are sampled for 1D scenes and separable "
                               "ones under a plane wave");
   }
-  if (!one_d && options.count == 0) {
+  if (!one_d && options.count == 0 && !(tolerance > 0)) {
     return InvalidArgumentError(
-        "count must be > 0 for a 2D scene (every (x, y, u, v) sample would be a 4D array)");
+        "count or tolerance must be > 0 for a 2D scene (every (x, y, u, v) sample would be a 4D "
+        "array)");
   }
   const Grid1D sx = Axis(s.sensor.pixels_x, s.sensor.width);
   const Grid1D sy = Axis(s.sensor.pixels_y, s.sensor.pixels_y > 1 ? s.sensor.height : 1e-6);
+  // The y factor b(y) of a separable scene, lit by the plane wave's y tilt.
+  auto y_field = [&](double lambda) -> StatusOr<Field1D> {
+    const auto& pw = std::get<PlaneWave>(s.source);
+    FRINGE_ASSIGN_OR_RETURN(
+        const Grid1D gy,
+        ChooseRenderGrid(t->HalfWidthY(), sy, s.distance, std::abs(std::sin(pw.angle_y)), lambda,
+                         lambda, 0.0, true, limits.max_grating_samples));
+    Field1D fy = SampleProfile(t->YProfile(), gy, lambda);
+    for (int k = 0; k < gy.n; ++k)
+      fy[k] *= std::polar(1.0, 2 * std::numbers::pi * gy.at(k) * std::sin(pw.angle_y) / lambda);
+    return BandLimitForWdf(fy);
+  };
+  RaySamplingOptions opts = options;
+  if (tolerance > 0 && options.count == 0) {
+    // Density by tolerance: binned on the scene's P pixels, N rays drawn by
+    // |W| miss by about kappa sqrt(P / N), kappa = sum |W| / |sum W| (the
+    // cost of W's negative parts), so N = P kappa^2 / tolerance^2.
+    const double lambda = spectrum.wavelengths.front();
+    auto kappa = [](const PhaseSpace2D& w) {
+      double a = 0, b = 0;
+      for (double v : w.values) a += std::abs(v), b += v;
+      return b != 0 ? a / std::abs(b) : 1.0;
+    };
+    FRINGE_ASSIGN_OR_RETURN(const Field1D fx, FieldAlongX(*t, s.source, t->HalfWidthX(), sx,
+                                                          s.distance, lambda, 0, true, limits));
+    double k = kappa(Wdf(fx));
+    if (!one_d) {
+      FRINGE_ASSIGN_OR_RETURN(const Field1D fy, y_field(lambda));
+      k *= kappa(Wdf(fy));
+    }
+    const double pixels = static_cast<double>(s.sensor.pixels_x) * s.sensor.pixels_y;
+    const double need = std::ceil(pixels * k * k / (tolerance * tolerance));
+    if (need > static_cast<double>(max_rays)) {
+      return ResourceExhaustedError("tolerance " + FormatNumber(tolerance) + " needs " +
+                                    FormatNumber(need) + " rays, over the server's limit of " +
+                                    std::to_string(max_rays) + " (max-rays)");
+    }
+    opts.count = static_cast<std::int64_t>(need);
+  }
   RayBatch all;
   for (int i = 0; i < spectrum.size(); ++i) {
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     const double weight = spectrum.weights[static_cast<std::size_t>(i)];
-    RaySamplingOptions o = options;
-    o.seed = options.seed + static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL;
-    if (options.count > 0) {
-      o.count = std::max<std::int64_t>(1, std::llround(options.count * weight));
+    RaySamplingOptions o = opts;
+    o.seed = opts.seed + static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL;
+    if (opts.count > 0) {
+      o.count = std::max<std::int64_t>(1, std::llround(opts.count * weight));
     }
     FRINGE_ASSIGN_OR_RETURN(const Field1D fx, FieldAlongX(*t, s.source, t->HalfWidthX(), sx,
                                                           s.distance, lambda, 0, true, limits));
     FRINGE_ASSIGN_OR_RETURN(RayBatch rx, SampleRays(Wdf(fx), lambda, 0, o));
     if (!one_d) {
-      // The y factor b(y), lit by the plane wave's y tilt.
-      const auto& pw = std::get<PlaneWave>(s.source);
-      FRINGE_ASSIGN_OR_RETURN(
-          const Grid1D gy,
-          ChooseRenderGrid(t->HalfWidthY(), sy, s.distance, std::abs(std::sin(pw.angle_y)), lambda,
-                           lambda, 0.0, true, limits.max_grating_samples));
-      Field1D fy = SampleProfile(t->YProfile(), gy, lambda);
-      for (int k = 0; k < gy.n; ++k)
-        fy[k] *= std::polar(1.0, 2 * std::numbers::pi * gy.at(k) * std::sin(pw.angle_y) / lambda);
+      FRINGE_ASSIGN_OR_RETURN(const Field1D fy, y_field(lambda));
       RaySamplingOptions oy = o;
       oy.seed = o.seed ^ 0x5bd1e995ULL;
-      FRINGE_ASSIGN_OR_RETURN(RayBatch ry, SampleRays(Wdf(BandLimitForWdf(fy)), lambda, 0, oy));
+      FRINGE_ASSIGN_OR_RETURN(RayBatch ry, SampleRays(Wdf(fy), lambda, 0, oy));
       const std::size_t n = std::min(rx.size(), ry.size());
       RayBatch paired;
       paired.Reserve(n);

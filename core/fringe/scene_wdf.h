@@ -29,9 +29,13 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& scene, int samples,
 //   separable 2D scenes under a plane wave: x and y rays drawn
 //   independently by |W| and paired (needs count > 0; the pair's weight is
 //   the product, an unbiased estimate of W(x, u) W(y, v)).
-// count is split over wavelengths by weight. Elements and extended sources
-// are UNIMPLEMENTED; RESOURCE_EXHAUSTED past max_rays.
+// count is split over wavelengths by weight. With count 0 and tolerance > 0
+// the count is chosen so that binning on the scene's sensor meets the
+// tolerance (relative L2, N = pixels kappa^2 / tolerance^2 with kappa =
+// sum |W| / |sum W|). Elements and extended sources are UNIMPLEMENTED;
+// RESOURCE_EXHAUSTED past max_rays.
 StatusOr<RayBatch> SceneRays(const SceneDesc& scene, const RaySamplingOptions& options,
-                             long long max_rays, const RenderLimits& limits = {});
+                             long long max_rays, const RenderLimits& limits = {},
+                             double tolerance = 0);
 
 }  // namespace fringe
