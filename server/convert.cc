@@ -1,6 +1,7 @@
 #include "convert.h"
 
 #include <string>
+#include <utility>
 
 #include "image_file.h"
 
@@ -179,38 +180,29 @@ StatusOr<std::optional<SpectrumDesc>> SpectrumFromProto(const v1::Spectrum& s) {
 
 }  // namespace
 
+namespace {
+
+// The one table between the core's methods and the proto's.
+constexpr std::pair<Method, v1::Method> kMethods[] = {
+    {Method::kAuto, v1::AUTO},
+    {Method::kWdf, v1::WDF},
+    {Method::kFresnel, v1::FRESNEL},
+    {Method::kAngularSpectrum, v1::ANGULAR_SPECTRUM},
+    {Method::kRayleighSommerfeld, v1::RAYLEIGH_SOMMERFELD},
+    {Method::kFraunhofer, v1::FRAUNHOFER},
+};
+
+}  // namespace
+
 Method MethodFromProto(v1::Method m) {
-  switch (m) {
-    case v1::WDF:
-      return Method::kWdf;
-    case v1::FRESNEL:
-      return Method::kFresnel;
-    case v1::ANGULAR_SPECTRUM:
-      return Method::kAngularSpectrum;
-    case v1::RAYLEIGH_SOMMERFELD:
-      return Method::kRayleighSommerfeld;
-    case v1::FRAUNHOFER:
-      return Method::kFraunhofer;
-    default:
-      return Method::kAuto;
-  }
+  for (const auto& [core, proto] : kMethods)
+    if (proto == m) return core;
+  return Method::kAuto;
 }
 
 v1::Method MethodToProto(Method m) {
-  switch (m) {
-    case Method::kWdf:
-      return v1::WDF;
-    case Method::kFresnel:
-      return v1::FRESNEL;
-    case Method::kAngularSpectrum:
-      return v1::ANGULAR_SPECTRUM;
-    case Method::kRayleighSommerfeld:
-      return v1::RAYLEIGH_SOMMERFELD;
-    case Method::kFraunhofer:
-      return v1::FRAUNHOFER;
-    case Method::kAuto:
-      return v1::AUTO;
-  }
+  for (const auto& [core, proto] : kMethods)
+    if (core == m) return proto;
   return v1::AUTO;
 }
 
