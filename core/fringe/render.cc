@@ -164,6 +164,10 @@ void TakeLine(const LineRender& r, RenderDiagnostics* d, bool along_y) {
   d->store_uses.insert(d->store_uses.end(), r.store_uses.begin(), r.store_uses.end());
 }
 
+LineRenderOptions LineOptions(const RenderOptions& o) {
+  return {o.threads, o.limits.max_grating_samples, o.limits.max_wdf_bytes, o.store};
+}
+
 LineScene LineOf(const SceneDesc& s, const GratingDesc& g, const SourceDesc& src,
                  const Spectrum& spectrum, const Grid1D& axis, Method method) {
   return LineScene{.grating = g,
@@ -184,8 +188,7 @@ StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, 
   const Grid1D& free = along_y ? planes.x : planes.y;
   const SourceDesc src = along_y ? Transposed(s.source) : s.source;
   LineScene line = LineOf(s, g, src, spectrum, axis, s.method);
-  FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(line, {o.threads, o.limits.max_grating_samples,
-                                                          o.limits.max_wdf_bytes, o.store}));
+  FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(line, LineOptions(o)));
   TakeChoice(r.choice, d);
   TakeLine(r, d, along_y);
   const double length = PathLength(s.elements, s.distance);
@@ -210,8 +213,7 @@ StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, 
 StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const Spectrum& spectrum,
                                Method method, Planes planes, const RenderOptions& o,
                                RenderDiagnostics* d) {
-  const LineRenderOptions lo{o.threads, o.limits.max_grating_samples, o.limits.max_wdf_bytes,
-                             o.store};
+  const LineRenderOptions lo = LineOptions(o);
   FRINGE_ASSIGN_OR_RETURN(
       LineRender rx, RenderLine(LineOf(s, s.grating, s.source, spectrum, planes.x, method), lo));
   Progress(o, "render", 0.5);
@@ -623,10 +625,13 @@ Status ValidateScene(const SceneDesc& s, const RenderLimits& limits) {
   // zeroth: paraxial methods would propagate them as if they were real.
   double period = 0;
   std::string kind;
-  if (const auto* a = std::get_if<AmplitudeGrating>(&s.grating))
-    period = a->period, kind = "amplitudeGrating";
-  if (const auto* p = std::get_if<PhaseGrating>(&s.grating))
-    period = p->period, kind = "phaseGrating";
+  if (const auto* a = std::get_if<AmplitudeGrating>(&s.grating)) {
+    period = a->period;
+    kind = "amplitudeGrating";
+  } else if (const auto* p = std::get_if<PhaseGrating>(&s.grating)) {
+    period = p->period;
+    kind = "phaseGrating";
+  }
   const bool paraxial_method =
       s.method == Method::kWdf || s.method == Method::kFresnel || s.method == Method::kFraunhofer;
   if (paraxial_method && period > 0 && period < spectrum.wavelengths.back()) {
