@@ -4,7 +4,9 @@
 
 #include <bit>
 #include <chrono>
+#include <condition_variable>
 #include <cstring>
+#include <mutex>
 #include <thread>
 
 #include "convert.h"
@@ -27,28 +29,38 @@ double Seconds(Clock::time_point since) {
   return std::chrono::duration<double>(Clock::now() - since).count();
 }
 
-// Sets `cancel` within ~10 ms of the client cancelling or its deadline passing.
+// Sets `cancel` within ~10 ms of the client cancelling or its deadline
+// passing; wakes at once when the request is done (a sleeping watcher had
+// held every reply up to 10 ms on its join).
 class CancelWatch {
  public:
   explicit CancelWatch(grpc::ServerContext* context)
       : thread_([this, context] {
-          while (!done_.load()) {
+          std::unique_lock lock(mu_);
+          while (!done_) {
             if (context->IsCancelled()) {
               cancel_ = true;
               return;
             }
-            std::this_thread::sleep_for(std::chrono::milliseconds(10));
+            wake_.wait_for(lock, std::chrono::milliseconds(10));
           }
         }) {}
   ~CancelWatch() {
-    done_ = true;
+    {
+      std::lock_guard lock(mu_);
+      done_ = true;
+    }
+    wake_.notify_one();
     thread_.join();
   }
   std::atomic<bool>& flag() { return cancel_; }
 
  private:
-  std::atomic<bool> cancel_{false}, done_{false};
-  std::thread thread_;
+  std::atomic<bool> cancel_{false};
+  std::mutex mu_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  std::thread thread_;  // last: starts once the members above exist
 };
 
 // Progress events on a stream: the first at once, then at most one per
