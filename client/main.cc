@@ -180,7 +180,17 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
   image.height = result.info().height();
   image.channels.assign(result.info().channel_names().begin(), result.info().channel_names().end());
   image.pixels = std::move(pixels);
-  if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
+  if (out.size() > 4 && out.substr(out.size() - 4) == ".f32") {
+    // Raw float32, little-endian, row-major from the top row, channels
+    // interleaved: what the server sent, byte for byte (dims in --json).
+    std::ofstream f(out, std::ios::binary);
+    f.write(reinterpret_cast<const char*>(image.pixels.data()),
+            static_cast<std::streamsize>(image.pixels.size() * sizeof(float)));
+    if (!f) {
+      std::cerr << "fringe: cannot write " << out << "\n";
+      return kOutput;
+    }
+  } else if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
     std::cerr << "fringe: " << w.message() << "\n";
     return kOutput;
   }
@@ -335,9 +345,10 @@ int main(int argc, char** argv) {
   long long count = 0;
   unsigned long long seed = 1;
   int samples = 0;
-  auto* render = app.add_subcommand("render", "render a scene to an image (.exr .tif .png)");
+  auto* render =
+      app.add_subcommand("render", "render a scene to an image (.exr .tif .png, or raw .f32)");
   render->add_option("scene", scene, "scene JSON (SCENE.md)")->required();
-  render->add_option("-o,--output", out, "OUT.exr | OUT.tif | OUT.png")->required();
+  render->add_option("-o,--output", out, "OUT.exr | OUT.tif | OUT.png | OUT.f32")->required();
   auto* rays = app.add_subcommand("rays", "sample the scene's rays (.csv, or .bin)");
   rays->add_option("scene", scene, "scene JSON")->required();
   rays->add_option("-o,--output", out, "OUT.csv | OUT.bin")->required();

@@ -54,10 +54,11 @@ grep -q "max-pixels" "$tmp/err" || fail "limit not named: $(cat "$tmp/err")"
 expect_rc 9 "$bin/fringe" render "$examples/slit.json" -o "$tmp/x.bmp"
 expect_rc 4 "$bin/fringe" --server 127.0.0.1:1 --timeout 3 health
 
-# The independent Python client.
+# The independent Python client, checked against the C++ client's floats.
 if [ -d "$stubs" ]; then
+  expect_rc 0 "$bin/fringe" render "$examples/fig8-rect-psf-mid.json" -o "$tmp/psf.f32"
   PYTHONPATH="$stubs" /usr/bin/python3 "$(dirname "$0")/python_client.py" "$FRINGE_SERVER" \
-    || fail "python client"
+    "$examples/fig8-rect-psf-mid.json" "$tmp/psf.f32" || fail "python client"
 fi
 
 # SIGTERM drains and exits 0.

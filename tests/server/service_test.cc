@@ -317,6 +317,23 @@ TEST(Service, RaysWdfAndCacheStatsRpcs) {
   ASSERT_TRUE(stub->GetCacheStats(&c4, v1::CacheStatsRequest(), &stats).ok());
   ASSERT_GE(stats.tiers_size(), 1);
   EXPECT_EQ(stats.tiers(0).name(), "memory");
+
+  // A WDF render fills the memory tier; ClearCache empties it.
+  ASSERT_TRUE(Render(*stub, SceneFromJson(kGratingScene)).status.ok());
+  grpc::ClientContext c5;
+  ASSERT_TRUE(stub->GetCacheStats(&c5, v1::CacheStatsRequest(), &stats).ok());
+  EXPECT_GT(stats.tiers(0).entries(), 0);
+  EXPECT_GT(stats.tiers(0).bytes(), 0);
+  grpc::ClientContext c6;
+  v1::ClearCacheRequest clear;
+  clear.set_memory(true);
+  ASSERT_TRUE(stub->ClearCache(&c6, clear, &stats).ok());
+  EXPECT_EQ(stats.tiers(0).entries(), 0);
+  EXPECT_EQ(stats.tiers(0).bytes(), 0);
+  grpc::ClientContext c7;
+  v1::ServerInfo info;
+  ASSERT_TRUE(stub->GetServerInfo(&c7, v1::CacheStatsRequest(), &info).ok());
+  EXPECT_EQ(info.version(), FRINGE_VERSION);
 }
 
 }  // namespace
