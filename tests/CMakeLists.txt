@@ -24,6 +24,7 @@ add_executable(fringe_core_tests
   core/separable_wdf_test.cc
   core/special_functions_test.cc
   core/spectrum_test.cc
+  core/stability_test.cc
   core/status_test.cc
   core/transmittance_test.cc
   core/wdf_projection_test.cc

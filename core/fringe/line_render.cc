@@ -20,6 +20,8 @@ namespace fringe {
 namespace {
 
 constexpr int kMaxSourcePoints = 4000;
+constexpr double kDirectTermsForAuto = 8e6;  // grating samples x sensor points
+constexpr double kFresnelFlagRad = 0.5;      // as fresnel.cc's NON_PARAXIAL check
 
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
 
@@ -127,6 +129,11 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   const double a =
       half + z * sine / std::sqrt(std::max(1e-12, 1 - sine * sine)) * (tilt > 0 ? 1.0 : 0.0);
   const double fraunhofer = std::numbers::pi * half * half / (lambda * z);
+  // FRESNEL's own check (0.5 rad of pi a^4 / (4 lambda z^3) over the whole
+  // sensor) would flag the result: do not try it (on a 5 m sensor the futile
+  // attempt took 31 s before the exact re-render).
+  const bool flagged =
+      std::numbers::pi * std::pow(a_sensor, 4) / (4 * lambda * z * z * z) > kFresnelFlagRad;
   const double paraxial =
       std::numbers::pi * std::pow(std::max(a, half), 4) / (4 * lambda * z * z * z) +
       0.5 * sine * sine;
@@ -138,7 +145,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
     c.error_basis = "the phase pi a^2 / (lambda z) Fraunhofer drops across the grating";
     c.reason = "far field: Fresnel number " + FormatNumber(c.fresnel_number) +
                ", so one scaled DFT suffices";
-  } else if (!sub_wavelength && paraxial <= scene.tolerance) {
+  } else if (!sub_wavelength && paraxial <= scene.tolerance && (achromatic || !flagged)) {
     c.method = achromatic ? Method::kWdf : Method::kFresnel;
     c.estimated_error = paraxial;
     c.error_basis =
@@ -153,11 +160,17 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
     c.method = Method::kAngularSpectrum;
     c.estimated_error = 1e-3;
     c.error_basis = "sampling only: the angular spectrum is exact scalar theory";
-    c.reason = sub_wavelength
-                   ? "period below the wavelength: evanescent orders need exact propagation"
-                   : "outside the paraxial region (Fresnel error estimate " +
-                         FormatNumber(paraxial) + " > tolerance " + FormatNumber(scene.tolerance) +
-                         "): exact ANGULAR_SPECTRUM";
+    if (sub_wavelength) {
+      c.reason = "period below the wavelength: evanescent orders need exact propagation";
+    } else if (paraxial > scene.tolerance) {
+      c.reason = "outside the paraxial region (Fresnel error estimate " + FormatNumber(paraxial) +
+                 " > tolerance " + FormatNumber(scene.tolerance) + "): exact ANGULAR_SPECTRUM";
+    } else {
+      c.reason =
+          "the sensor reaches outside the paraxial region (Fresnel phase error at its edge " +
+          FormatNumber(std::numbers::pi * std::pow(a_sensor, 4) / (4 * lambda * z * z * z)) +
+          " rad > " + FormatNumber(kFresnelFlagRad) + "): exact ANGULAR_SPECTRUM";
+    }
   }
   return c;
 }
@@ -235,6 +248,20 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     }
     if (!g.ok()) return g.status();
     grid = *g;
+  }
+  // AUTO's exact solver: direct summation (RAYLEIGH_SOMMERFELD, exact paths,
+  // no window, no band limit) when it is a few million terms; the angular
+  // spectrum's window grows with the lateral offset instead (a 5 m sensor at
+  // 5 cm wrapped and band-limited half the power away).
+  if (scene_in.method == Method::kAuto && scene.method == Method::kAngularSpectrum) {
+    const double terms = static_cast<double>(grid.n) * scene.sensor.n;
+    // (and only where the direct sum resolves its kernel: z >= 4 pitches)
+    if (terms <= kDirectTermsForAuto && scene.distance >= 4 * grid.pitch) {
+      scene.method = Method::kRayleighSommerfeld;
+      choice.method = Method::kRayleighSommerfeld;
+      choice.reason += "; by direct summation (RAYLEIGH_SOMMERFELD, " + FormatNumber(terms) +
+                       " terms), exact with no computation window";
+    }
   }
 
   LineRender out;
@@ -415,16 +442,20 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
   if (scene.method == Method::kAuto && r.choice.method == Method::kFresnel && flagged &&
       scene.elements.empty()) {
     LineScene exact = scene;
-    exact.method = Method::kAngularSpectrum;
+    const bool direct =
+        static_cast<double>(r.grating_grid.n) * scene.sensor.n <= kDirectTermsForAuto &&
+        scene.distance >= 4 * r.grating_grid.pitch;
+    exact.method = direct ? Method::kRayleighSommerfeld : Method::kAngularSpectrum;
     StatusOr<LineRender> again = RenderLineOnce(exact, options);
     if (again.ok()) {
       again->choice = r.choice;
-      again->choice.method = Method::kAngularSpectrum;
+      again->choice.method = exact.method;
       again->choice.estimated_error = 1e-3;
-      again->choice.error_basis = "sampling only: the angular spectrum is exact scalar theory";
-      again->choice.reason +=
-          "; but FRESNEL's own phase check over the sensor flagged it, so "
-          "re-rendered by ANGULAR_SPECTRUM";
+      again->choice.error_basis = "sampling only: exact scalar theory";
+      again->choice.reason += std::string(
+                                  "; but FRESNEL's own phase check over the sensor "
+                                  "flagged it, so re-rendered by ") +
+                              MethodName(exact.method);
       return again;
     }
   }

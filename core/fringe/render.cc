@@ -309,6 +309,33 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
   return planes;
 }
 
+// Point samples alias a pattern finer than twice their pitch. Light from a
+// grating of width D reaches a sensor point over a spread of directions of
+// sine D / sqrt(z^2 + D^2 / 4), so its intensity holds fringes down to
+// lambda / (that spread): UNDERSAMPLED when the pitch is over half of it and
+// the sensor takes point samples (integrate: false).
+void WarnIfSensorAliases(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
+                         RenderDiagnostics* d) {
+  if (s.sensor.integrate || !s.elements.empty()) return;
+  const double lambda = spectrum.wavelengths.front(), z = s.distance;
+  auto check = [&](double half, int pixels, double extent, const char* axis) {
+    if (pixels < 2 || !std::isfinite(half)) return;
+    const double width = 2 * half, pitch = extent / pixels;
+    const double finest = lambda * std::sqrt(z * z + width * width / 4) / width;
+    if (pitch > 0.5 * finest) {
+      d->warnings.push_back(
+          {WarningCode::kUndersampled,
+           std::string("the sensor's pitch along ") + axis + " (" + FormatNumber(pitch) +
+               " m) cannot resolve fringes down to " + FormatNumber(finest) +
+               " m: its point samples alias; set sensor.integrate for pixel averages, or use at "
+               "least " +
+               std::to_string(static_cast<long long>(std::ceil(2 * extent / finest))) + " pixels"});
+    }
+  };
+  check(t.HalfWidthX(), s.sensor.pixels_x, s.sensor.width, "x");
+  check(t.HalfWidthY(), s.sensor.pixels_y, s.sensor.height, "y");
+}
+
 // The image the contract asks for, from spectral planes on the sample grid.
 StatusOr<RenderedImage> Compose(const SceneDesc& s, const Spectrum& spectrum,
                                 const Planes& planes) {
@@ -667,6 +694,7 @@ StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) 
                                 ? RenderFewerWavelengths(s, *t, spectrum, planes, o, &d)
                                 : RenderPlanes(s, *t, spectrum, planes, o, &d);
   if (!result.ok()) return result.status();
+  WarnIfSensorAliases(s, *t, spectrum, &d);
   Progress(o, "compose", 1);
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, Compose(s, spectrum, *result));
   img.diagnostics = std::move(d);

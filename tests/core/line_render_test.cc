@@ -118,16 +118,23 @@ TEST(LineRender, PhaseGratingZeroOrderColourFollowsItsRelief) {
 
 // AUTO's pick, and its result against an exact reference (the angular
 // spectrum, or Rayleigh-Sommerfeld where that is asked for).
+// expected kAngularSpectrum means an exact solver: RenderLine takes the
+// direct sum (RAYLEIGH_SOMMERFELD) instead when it is a few million terms.
+bool Is(Method got, Method expected) {
+  return got == expected ||
+         (expected == Method::kAngularSpectrum && got == Method::kRayleighSommerfeld);
+}
+
 void ExpectAutoMeetsTolerance(LineScene scene, Method expected, Method reference) {
   scene.method = Method::kAuto;
   auto choice = ChooseLineMethod(scene);
   ASSERT_TRUE(choice.ok()) << choice.status();
-  EXPECT_EQ(choice->method, expected) << choice->reason;
+  EXPECT_TRUE(Is(choice->method, expected)) << choice->reason;
   EXPECT_FALSE(choice->reason.empty());
   EXPECT_LE(choice->estimated_error, scene.tolerance);
   auto got = RenderLine(scene);
   ASSERT_TRUE(got.ok()) << got.status();
-  EXPECT_EQ(got->choice.method, expected);
+  EXPECT_TRUE(Is(got->choice.method, expected)) << got->choice.reason;
   scene.method = reference;
   auto exact = RenderLine(scene);
   ASSERT_TRUE(exact.ok()) << exact.status();
@@ -168,7 +175,7 @@ TEST(LineRenderAuto, SteepOrdersTakeTheExactSolver) {
        .distance = 100e-6,
        .sensor = Grid1D::Symmetric(400, 0.5e-6),
        .tolerance = 0.02},
-      Method::kAngularSpectrum, Method::kRayleighSommerfeld);
+      Method::kAngularSpectrum, Method::kAngularSpectrum);  // AUTO takes the direct sum here
 }
 
 TEST(LineRenderAuto, SubWavelengthPeriodTakesTheExactSolverAndReportsEvanescence) {
@@ -179,7 +186,9 @@ TEST(LineRenderAuto, SubWavelengthPeriodTakesTheExactSolverAndReportsEvanescence
                   .method = Method::kAuto};
   auto r = RenderLine(scene);
   ASSERT_TRUE(r.ok()) << r.status();
-  EXPECT_EQ(r->choice.method, Method::kAngularSpectrum);
+  // An exact solver: the direct sum when it is a few million terms.
+  EXPECT_TRUE(r->choice.method == Method::kAngularSpectrum ||
+              r->choice.method == Method::kRayleighSommerfeld);
   EXPECT_NE(r->choice.reason.find("period"), std::string::npos);
   EXPECT_TRUE(testing::HasWarning(r->warnings, WarningCode::kEvanescentDropped));
 }
