@@ -263,6 +263,12 @@ grpc::Status RendererService::ComputeWdf(grpc::ServerContext* context,
   if (request->picture()) {
     StatusOr<std::string> png = EncodeImage(PhaseSpacePicture(wdf), ".png");
     if (!png.ok()) return ToGrpc(png.status());
+    if (png->size() > kMaxUnaryBytes) {
+      return ToGrpc(ResourceExhaustedError(
+          "the WDF picture of " + std::to_string(wdf.x.n) + " x " + std::to_string(wdf.u.n) +
+          " samples is " + std::to_string(png->size()) +
+          " bytes, over the 3.5 MiB a reply may carry: ask for fewer samples"));
+    }
     response->set_png(*png);
   } else {
     const std::size_t bytes = wdf.values.size() * sizeof(float);
