@@ -255,8 +255,8 @@ TEST(Service, ACancelledRenderStopsPromptly) {
       "method": "FRESNEL", "spectrum": {"band": {"min": 4e-7, "max": 7e-7, "count": 200}},
       "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 256, "pixelsY": 256}})");
   // Warm up first: the first render of a geometry in a process spends ~1 s
-  // before its first wavelength (not FFTW measuring: saved wisdom did not
-  // shorten it), and that is not interruptible.
+  // before its first wavelength (FFTW planning, by perf), and that is not
+  // interruptible.
   (void)Render(*stub, scene, 3.0);  // warm, then cancelled (or done): either way
   const auto start = std::chrono::steady_clock::now();
   const Rendered r = Render(*stub, scene, 0.3);
