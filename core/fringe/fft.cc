@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cassert>
+#include <cstdio>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -17,6 +18,12 @@ namespace {
 std::mutex& PlannerMutex() {
   static std::mutex m;
   return m;
+}
+
+// FFTW's threads must be set up before any other call, wisdom included.
+bool ThreadsReady() {
+  static const bool ready = fftw_init_threads() != 0;
+  return ready;
 }
 
 std::atomic<FftEffort> g_effort{FftEffort::kAuto};
@@ -47,8 +54,7 @@ const FftPlan& GetPlan(int nx, int ny, FftDirection dir, int threads) {
   const bool measure =
       effort == FftEffort::kMeasure || (effort == FftEffort::kAuto && size <= kMeasureUpTo);
   const unsigned flags = measure ? FFTW_MEASURE : FFTW_ESTIMATE;
-  static const bool threads_ready = fftw_init_threads() != 0;
-  fftw_plan_with_nthreads(threads_ready ? threads : 1);
+  fftw_plan_with_nthreads(ThreadsReady() ? threads : 1);
   fftw_plan in_place, out_of_place;
   if (ny == 0) {
     in_place = fftw_plan_dft_1d(nx, pa, pa, sign, flags);
@@ -88,5 +94,32 @@ void FftPlan::Execute(const Complex* in, Complex* out) const {
 }
 
 std::int64_t FftPlansCreated() { return g_plans_created.load(); }
+
+StatusOr<bool> LoadFftWisdom(const std::string& path) {
+  std::lock_guard<std::mutex> lock(PlannerMutex());
+  ThreadsReady();
+  if (std::FILE* f = std::fopen(path.c_str(), "r")) {
+    std::fclose(f);
+  } else {
+    return false;
+  }
+  if (fftw_import_wisdom_from_filename(path.c_str()) == 0) {
+    return InvalidArgumentError(path + " is not FFTW wisdom");
+  }
+  return true;
+}
+
+Status SaveFftWisdom(const std::string& path) {
+  std::lock_guard<std::mutex> lock(PlannerMutex());
+  const std::string tmp = path + ".tmp";
+  if (fftw_export_wisdom_to_filename(tmp.c_str()) == 0) {
+    return InternalError("cannot write FFTW wisdom to " + tmp);
+  }
+  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+    std::remove(tmp.c_str());
+    return InternalError("cannot rename FFTW wisdom into " + path);
+  }
+  return OkStatus();
+}
 
 }  // namespace fringe

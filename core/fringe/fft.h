@@ -8,8 +8,10 @@
 #pragma once
 
 #include <cstdint>
+#include <string>
 
 #include "fringe/aligned.h"
+#include "fringe/status.h"
 
 namespace fringe {
 
@@ -50,5 +52,12 @@ class FftPlan {
 
 // Number of plans made so far (for tests of reuse).
 std::int64_t FftPlansCreated();
+
+// FFTW's accumulated wisdom (what measuring each size found), so that a
+// restarted server does not measure its sizes again. Load: false if the file
+// is absent, INVALID_ARGUMENT if it is not FFTW wisdom. Save writes to a
+// temporary name and renames.
+StatusOr<bool> LoadFftWisdom(const std::string& path);
+Status SaveFftWisdom(const std::string& path);
 
 }  // namespace fringe

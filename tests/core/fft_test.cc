@@ -1,9 +1,12 @@
 #include "fringe/fft.h"
 
 #include <gtest/gtest.h>
+#include <unistd.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
+#include <string>
 #include <thread>
 #include <vector>
 
@@ -66,6 +69,35 @@ TEST(Fft, ConcurrentExecutionIsCorrect) {
     }
   }
   for (double e : errors) EXPECT_LT(e, 1e-12);
+}
+
+}  // namespace
+}  // namespace fringe
+
+namespace fringe {
+namespace {
+
+TEST(FftWisdom, SavesAndLoadsAndRefusesWhatIsNotWisdom) {
+  (void)FftPlan::Get1D(360, FftDirection::kForward);
+  const std::string path = ::testing::TempDir() + "/fringe-wisdom-" + std::to_string(getpid());
+  ASSERT_TRUE(SaveFftWisdom(path).ok());
+  std::FILE* f = std::fopen(path.c_str(), "r");
+  ASSERT_NE(f, nullptr);
+  char head[16] = {};
+  EXPECT_GT(std::fread(head, 1, sizeof head - 1, f), 0u);
+  std::fclose(f);
+  EXPECT_NE(std::string(head).find("fftw"), std::string::npos);
+  auto loaded = LoadFftWisdom(path);
+  ASSERT_TRUE(loaded.ok()) << loaded.status();
+  EXPECT_TRUE(*loaded);
+  auto missing = LoadFftWisdom(path + ".absent");
+  ASSERT_TRUE(missing.ok());
+  EXPECT_FALSE(*missing);
+  f = std::fopen(path.c_str(), "w");
+  std::fputs("not wisdom\n", f);
+  std::fclose(f);
+  EXPECT_EQ(LoadFftWisdom(path).status().code(), StatusCode::kInvalidArgument);
+  std::remove(path.c_str());
 }
 
 }  // namespace

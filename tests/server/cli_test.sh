@@ -67,4 +67,6 @@ wait "$server_pid"; rc=$?
 server_pid=""
 [ "$rc" -eq 0 ] || fail "server exited $rc on SIGTERM"
 grep -q "stopped" "$tmp/server.log" || fail "no clean stop in the log"
+[ -s "$tmp/cache/fftw.wisdom" ] || fail "no FFTW wisdom saved beside the cache"
+head -c 40 "$tmp/cache/fftw.wisdom" | grep -q fftw || fail "fftw.wisdom is not FFTW wisdom"
 echo "cli_test: ok"
