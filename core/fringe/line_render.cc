@@ -48,6 +48,20 @@ StatusOr<std::vector<CoherentSource>> IncoherentParts(const LineScene& scene, do
   return parts;
 }
 
+// Whether AUTO's exact 1D render should be the direct sum rather than the
+// angular spectrum: cheaper (a term costs about 20 FFT butterflies; the
+// spectrum's window spans 3x the largest lateral offset), or grazing light,
+// within 8e6 terms, and resolving the kernel (z >= 4 pitches).
+bool UseDirectSum(const Grid1D& grid, const Grid1D& sensor, double half, double max_sine,
+                  double z) {
+  const double terms = static_cast<double>(grid.n) * sensor.n;
+  if (terms > kDirectTermsForAuto || z < 4 * grid.pitch) return false;
+  const internal::Span s = internal::SpanOf(sensor);
+  const double offset = std::max(std::abs(s.lo), std::abs(s.hi)) + half;
+  const double window = std::max(2.0 * grid.n, 6 * offset / grid.pitch);
+  return 20 * terms < window * std::log2(window) || max_sine > 0.9;
+}
+
 // The common distance of point-source parts, or 0 if they are not all point
 // sources at one distance.
 double PointDistance(const std::vector<CoherentSource>& parts) {
@@ -249,19 +263,22 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     if (!g.ok()) return g.status();
     grid = *g;
   }
-  // AUTO's exact solver: direct summation (RAYLEIGH_SOMMERFELD, exact paths,
-  // no window, no band limit) when it is a few million terms; the angular
-  // spectrum's window grows with the lateral offset instead (a 5 m sensor at
-  // 5 cm wrapped and band-limited half the power away).
-  if (scene_in.method == Method::kAuto && scene.method == Method::kAngularSpectrum) {
-    const double terms = static_cast<double>(grid.n) * scene.sensor.n;
-    // (and only where the direct sum resolves its kernel: z >= 4 pitches)
-    if (terms <= kDirectTermsForAuto && scene.distance >= 4 * grid.pitch) {
-      scene.method = Method::kRayleighSommerfeld;
-      choice.method = Method::kRayleighSommerfeld;
-      choice.reason += "; by direct summation (RAYLEIGH_SOMMERFELD, " + FormatNumber(terms) +
-                       " terms), exact with no computation window";
-    }
+  // AUTO's exact solver. The direct sum (RAYLEIGH_SOMMERFELD: exact paths, no
+  // window, no band limit) where it is cheaper than the angular spectrum's
+  // window (which grows with the lateral offset: a 5 m sensor at 5 cm wrapped
+  // and band-limited half the power away), or where light is grazing (the
+  // spectrum's band limit near 1/lambda cost 1.4e-2 at 72 degrees); and only
+  // where it resolves its kernel (z >= 4 pitches). fringe-bench-accuracy
+  // measured the direct sum 4-29x slower than ANGULAR_SPECTRUM on ordinary
+  // scenes, hence the cost rule.
+  if (scene_in.method == Method::kAuto && scene.method == Method::kAngularSpectrum &&
+      UseDirectSum(grid, scene.sensor, t->HalfWidthX(), choice.max_direction_sine,
+                   scene.distance)) {
+    scene.method = Method::kRayleighSommerfeld;
+    choice.method = Method::kRayleighSommerfeld;
+    choice.reason += "; by direct summation (RAYLEIGH_SOMMERFELD, " +
+                     FormatNumber(static_cast<double>(grid.n) * scene.sensor.n) +
+                     " terms), exact with no computation window";
   }
 
   LineRender out;
@@ -442,9 +459,9 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
   if (scene.method == Method::kAuto && r.choice.method == Method::kFresnel && flagged &&
       scene.elements.empty()) {
     LineScene exact = scene;
-    const bool direct =
-        static_cast<double>(r.grating_grid.n) * scene.sensor.n <= kDirectTermsForAuto &&
-        scene.distance >= 4 * r.grating_grid.pitch;
+    StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(scene.grating);
+    const bool direct = t.ok() && UseDirectSum(r.grating_grid, scene.sensor, (*t)->HalfWidthX(),
+                                               r.choice.max_direction_sine, scene.distance);
     exact.method = direct ? Method::kRayleighSommerfeld : Method::kAngularSpectrum;
     StatusOr<LineRender> again = RenderLineOnce(exact, options);
     if (again.ok()) {

@@ -35,3 +35,16 @@ target_link_libraries(fringe-bench-service PRIVATE fringe_service benchmark::ben
 add_test(NAME bench.service_prints_ratios
   COMMAND fringe-bench-service --benchmark_min_time=0.01 --benchmark_repetitions=1)
 set_tests_properties(bench.service_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "cache: cold / cached")
+
+# Speed against accuracy: every method on 1D scenes across regimes -> CSV.
+add_executable(fringe-bench-accuracy accuracy_bench.cc)
+target_link_libraries(fringe-bench-accuracy PRIVATE fringe::core fringe_warnings)
+add_test(NAME bench.accuracy_writes_csv
+  COMMAND fringe-bench-accuracy --quick --repeats 1 --out ${CMAKE_CURRENT_BINARY_DIR}/accuracy-quick.csv)
+set_tests_properties(bench.accuracy_writes_csv PROPERTIES PASS_REGULAR_EXPRESSION "slit N=1.*AUTO")
+set_tests_properties(bench.accuracy_writes_csv PROPERTIES FIXTURES_SETUP accuracy_csv)
+add_test(NAME bench.accuracy_report_renders
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/accuracy_report.py
+          ${CMAKE_CURRENT_BINARY_DIR}/accuracy-quick.csv ${CMAKE_CURRENT_BINARY_DIR}/accuracy-quick)
+set_tests_properties(bench.accuracy_report_renders PROPERTIES FIXTURES_REQUIRED accuracy_csv
+                     PASS_REGULAR_EXPRESSION "report: ")
