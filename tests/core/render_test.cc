@@ -208,6 +208,20 @@ TEST(RenderScene, AutoRendersFewerWavelengthsOnlyWhenInterpolationMeetsTheTolera
 namespace fringe {
 namespace {
 
+// Ray weights landing in a centred 16 x 16 grid of `pitch` after straight
+// paraxial travel over z, per area (row 0 at the top).
+std::vector<double> Bin16x16(const RayBatch& rays, double z, double pitch) {
+  std::vector<double> bins(256, 0.0);
+  for (std::size_t k = 0; k < rays.size(); ++k) {
+    const double x = rays.x[k] + z * rays.dir_x[k], y = rays.y[k] + z * rays.dir_y[k];
+    const int col = static_cast<int>(std::floor(x / pitch + 8));
+    const int row = static_cast<int>(std::floor(8 - y / pitch));
+    if (col >= 0 && col < 16 && row >= 0 && row < 16)
+      bins[static_cast<std::size_t>(row * 16 + col)] += rays.weight[k] / (pitch * pitch);
+  }
+  return bins;
+}
+
 // SCENE.md's promise for ray batches: the weights landing in a pixel after
 // straight travel, over the pixel's area, give its intensity.
 TEST(SceneRays, BinnedRaysReproduceTheRenderIn1DAnd2D) {
@@ -235,18 +249,18 @@ TEST(SceneRays, BinnedRaysReproduceTheRenderIn1DAnd2D) {
   auto img2 = RenderScene(s);
   ASSERT_TRUE(img2.ok()) << img2.status();
   const double pitch = 0.4e-3 / 16;
-  std::vector<double> bins(256, 0.0);
-  for (std::size_t k = 0; k < rays2->size(); ++k) {
-    const double x = rays2->x[k] + s.distance * rays2->dir_x[k];
-    const double y = rays2->y[k] + s.distance * rays2->dir_y[k];
-    const int col = static_cast<int>(std::floor(x / pitch + 8));
-    const int row = static_cast<int>(std::floor(8 - y / pitch));  // row 0 at the top
-    if (col >= 0 && col < 16 && row >= 0 && row < 16)
-      bins[static_cast<std::size_t>(row * 16 + col)] += rays2->weight[k] / (pitch * pitch);
-  }
-  EXPECT_LT(
-      testing::RelativeL2(bins, std::vector<double>(img2->pixels.begin(), img2->pixels.end())),
-      5e-2);
+  const std::vector<double> want(img2->pixels.begin(), img2->pixels.end());
+  EXPECT_LT(testing::RelativeL2(Bin16x16(*rays2, s.distance, pitch), want), 5e-2);
+
+  // Density by tolerance: asked for 3e-2 on this sensor, the drawn rays meet it.
+  auto by_tolerance = SceneRays(s, {.count = 0, .seed = 9}, 1 << 24, {}, 3e-2);
+  ASSERT_TRUE(by_tolerance.ok()) << by_tolerance.status();
+  EXPECT_LT(testing::RelativeL2(Bin16x16(*by_tolerance, s.distance, pitch), want), 3e-2)
+      << by_tolerance->size() << " rays";
+  // A tolerance that needs more rays than the limit is refused by name.
+  const Status over = SceneRays(s, {}, 1000, {}, 1e-3).status();
+  EXPECT_EQ(over.code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(over.message().find("max-rays"), std::string::npos) << over;
 }
 
 }  // namespace
