@@ -453,9 +453,7 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
   // AUTO never returns a paraxial result its own solver flags: FRESNEL's
   // phase check (pi a^4 / (4 lambda z^3) over the sensor) outranks AUTO's
   // estimate (which looks only at the grating's main directions).
-  const bool flagged = std::any_of(r.warnings.begin(), r.warnings.end(), [](const Warning& w) {
-    return w.code == WarningCode::kNonParaxial;
-  });
+  const bool flagged = HasWarning(r.warnings, WarningCode::kNonParaxial);
   if (scene.method == Method::kAuto && r.choice.method == Method::kFresnel && flagged &&
       scene.elements.empty()) {
     LineScene exact = scene;

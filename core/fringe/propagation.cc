@@ -57,11 +57,14 @@ const char* WarningCodeName(WarningCode code) {
   return "UNKNOWN";
 }
 
+bool HasWarning(const std::vector<Warning>& warnings, WarningCode code) {
+  return std::any_of(warnings.begin(), warnings.end(),
+                     [code](const Warning& w) { return w.code == code; });
+}
+
 void MergeWarnings(std::vector<Warning> from, std::vector<Warning>* into) {
   for (Warning& w : from) {
-    const bool seen = std::any_of(into->begin(), into->end(),
-                                  [&w](const Warning& x) { return x.code == w.code; });
-    if (!seen) into->push_back(std::move(w));
+    if (!HasWarning(*into, w.code)) into->push_back(std::move(w));
   }
 }
 

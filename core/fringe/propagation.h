@@ -46,6 +46,9 @@ struct Warning {
   std::string message;  // what was found and what to change
 };
 
+// Whether `warnings` holds one with `code`.
+bool HasWarning(const std::vector<Warning>& warnings, WarningCode code);
+
 // Appends the warnings of `from` whose code `into` does not hold yet.
 void MergeWarnings(std::vector<Warning> from, std::vector<Warning>* into);
 

@@ -433,9 +433,7 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       d->dimension_reason =
           "t = a(x) b(y) under a separable source, paraxially: two line renders multiplied";
       StatusOr<Planes> p = RenderProduct(s, *Transposed(s.grating), spectrum, method, planes, o, d);
-      const bool flagged =
-          std::any_of(d->warnings.begin(), d->warnings.end(),
-                      [](const Warning& w) { return w.code == WarningCode::kNonParaxial; });
+      const bool flagged = HasWarning(d->warnings, WarningCode::kNonParaxial);
       // AUTO never returns a paraxial result its own solver flags: the exact
       // 2D solver instead, when it fits.
       if (p.ok() && flagged && s.method == Method::kAuto && method == Method::kFresnel &&

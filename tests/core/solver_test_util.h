@@ -26,12 +26,7 @@ inline double RelativeL2(const std::vector<double>& a, const std::vector<double>
   return std::sqrt(num / den);
 }
 
-inline bool HasWarning(const std::vector<Warning>& w, WarningCode code) {
-  for (const Warning& x : w) {
-    if (x.code == code) return true;
-  }
-  return false;
-}
+using ::fringe::HasWarning;  // core's, in propagation.h
 
 // Position of the local extremum of v nearest index i0 (parabolic refinement).
 inline double RefineExtremum(const std::vector<double>& v, int i, const Grid1D& g) {
