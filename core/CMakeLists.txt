@@ -18,6 +18,7 @@ add_library(fringe_core STATIC
   fringe/field.cc
   fringe/fraunhofer.cc
   fringe/fresnel.cc
+  fringe/paraxial_error.cc
   fringe/illumination.cc
   fringe/line_render.cc
   fringe/low_rank.cc

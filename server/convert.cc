@@ -239,6 +239,7 @@ StatusOr<SceneDesc> SceneFromProto(const v1::Scene& p) {
   s.sensor.integrate = p.sensor().integrate();
   s.method = MethodFromProto(p.method());
   if (p.has_tolerance()) s.tolerance = p.tolerance();
+  if (p.has_sampling_factor()) s.sampling_factor = p.sampling_factor();
   s.output = p.output() == v1::RGB        ? OutputKind::kRgb
              : p.output() == v1::SPECTRAL ? OutputKind::kSpectral
                                           : OutputKind::kIntensity;

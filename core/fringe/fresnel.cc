@@ -1,12 +1,15 @@
 #include "fringe/fresnel.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 #include "fringe/fft.h"
 #include "fringe/format.h"
 #include "fringe/parallel.h"
+#include "fringe/paraxial_error.h"
 #include "fringe/propagation_internal.h"
+#include "fringe/rayleigh_sommerfeld.h"
 
 namespace fringe {
 namespace {
@@ -14,19 +17,114 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kParaxialLimit = 0.5;  // rad of Fresnel phase error before we warn
 
+double HalfWidth(const internal::Span& s) {
+  return s.empty() ? 0.0 : std::max(std::abs(s.lo), std::abs(s.hi));
+}
+
 bool UseTransferFunction(FresnelForm form, double pitch, double critical) {
   if (form == FresnelForm::kTransferFunction) return true;
   if (form == FresnelForm::kImpulseResponse) return false;
   return pitch >= critical;
 }
 
-void WarnParaxial(const SolverSampling& s, std::vector<Warning>* warnings) {
-  if (s.paraxial_phase_error > kParaxialLimit) {
-    warnings->push_back(
-        {WarningCode::kNonParaxial, "the Fresnel approximation's phase error reaches about " +
-                                        FormatNumber(s.paraxial_phase_error) +
-                                        " rad (pi a^4 / (4 lambda z^3)); "
-                                        "use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
+// Every spot-check point costs the input's samples in exact terms: keep the
+// check well below the render's own cost.
+constexpr double kSpotCheckTerms = 3e7;
+// Below this many pixels along an axis the slopes the landing estimate needs
+// are not there: exact intensities are checked instead, at up to this many
+// points per axis.
+constexpr int kSpotCheckPoints = 8;
+
+// `points` sensor samples at a whole-pixel stride, centred.
+Grid1D SpotGrid(const Grid1D& sensor, int points) {
+  const int m = std::max(1, std::min(points, sensor.n));
+  if (m == 1) return Grid1D{1, sensor.pitch, sensor.at(sensor.n / 2)};
+  const int stride = (sensor.n - 1) / (m - 1);
+  const int start = (sensor.n - 1 - stride * (m - 1)) / 2;
+  return Grid1D{m, stride * sensor.pitch, sensor.at(start)};
+}
+
+int Index(const Grid1D& sensor, double x) {
+  return static_cast<int>(std::lround((x - sensor.origin) / sensor.pitch));
+}
+
+double Mean(const std::vector<double>& v) {
+  double sum = 0;
+  for (double x : v) sum += x * x;
+  return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+}
+
+std::vector<double> IntensityOf(const AlignedVector<Complex>& field) {
+  std::vector<double> out(field.size());
+  for (std::size_t i = 0; i < out.size(); ++i) out[i] = std::norm(field[i]);
+  return out;
+}
+
+// The relative L2 intensity error of a paraxial result: the landing error
+// of paraxial_error.h (a pattern displaced by z (tan - sin)), and where an
+// axis has too few pixels for slopes, the larger of that and exact
+// (RAYLEIGH_SOMMERFELD) intensities at a strided subset of the sensor against
+// the FRESNEL ones there, which sees relative phase errors between zones too
+// (a circular aperture on axis at N = 10). A check at every sensor size cost
+// 2-5x the FRESNEL render itself (an exact term per input sample and point).
+double ParaxialErrorEstimate(const Field1D& input, const Field1D& result, double z, double lambda,
+                             const Grid1D& sensor, double half, int threads) {
+  const std::vector<double> all = IntensityOf(result.values);
+  double error = ParaxialLandingError(all, sensor, Grid1D{1, 1.0, 0.0}, half, 0.0, z);
+  if (sensor.n >= kSpotCheckPoints) return error;
+  const int points = static_cast<int>(
+      std::min<double>(kSpotCheckPoints, kSpotCheckTerms / std::max(1, input.grid.n)));
+  const Grid1D spots = SpotGrid(sensor, points);
+  StatusOr<Propagated1D> exact =
+      PropagateRayleighSommerfeld(input, z, lambda, spots, {.threads = threads});
+  const double norm = Mean(all);
+  if (!exact.ok() || norm <= 0) return error;
+  std::vector<double> diff(static_cast<std::size_t>(spots.n));
+  for (int j = 0; j < spots.n; ++j) {
+    diff[static_cast<std::size_t>(j)] =
+        std::norm(exact->field[j]) - all[static_cast<std::size_t>(Index(sensor, spots.at(j)))];
+  }
+  return std::max(error, std::sqrt(Mean(diff) / norm));
+}
+
+double ParaxialErrorEstimate(const Field2D& input, const Field2D& result, double z, double lambda,
+                             const Grid2D& sensor, double half_x, double half_y, int threads) {
+  const std::vector<double> all = IntensityOf(result.values);
+  double error = ParaxialLandingError(all, sensor.x, sensor.y, half_x, half_y, z);
+  if (sensor.x.n >= kSpotCheckPoints && sensor.y.n >= kSpotCheckPoints) return error;
+  const int side = static_cast<int>(std::min<double>(
+      kSpotCheckPoints,
+      std::sqrt(kSpotCheckTerms / std::max<double>(1, static_cast<double>(input.grid.size())))));
+  const Grid2D spots{SpotGrid(sensor.x, side), SpotGrid(sensor.y, side)};
+  StatusOr<Propagated2D> exact =
+      PropagateRayleighSommerfeld(input, z, lambda, spots, {.threads = threads});
+  const double norm = Mean(all);
+  if (!exact.ok() || norm <= 0) return error;
+  std::vector<double> diff;
+  for (int iy = 0; iy < spots.y.n; ++iy) {
+    for (int ix = 0; ix < spots.x.n; ++ix) {
+      const auto at = static_cast<std::size_t>(Index(sensor.y, spots.y.at(iy))) * sensor.x.n +
+                      static_cast<std::size_t>(Index(sensor.x, spots.x.at(ix)));
+      diff.push_back(std::norm(exact->field.at(ix, iy)) - all[at]);
+    }
+  }
+  return std::max(error, std::sqrt(Mean(diff) / norm));
+}
+
+// Past kParaxialLimit of the phase bound pi a^4 / (4 lambda z^3) the result
+// is checked (ParaxialErrorEstimate): NON_PARAXIAL when the estimate is over
+// the tolerance.
+void WarnParaxial(double estimate, double tolerance, SolverSampling* s,
+                  std::vector<Warning>* warnings) {
+  s->paraxial_error_estimate = estimate;
+  if (estimate > tolerance) {
+    warnings->push_back({WarningCode::kNonParaxial,
+                         "the Fresnel approximation's phase error reaches about " +
+                             FormatNumber(s->paraxial_phase_error) +
+                             " rad (pi a^4 / (4 lambda z^3)); checked against exact theory its "
+                             "intensity error is about " +
+                             FormatNumber(estimate) + " > tolerance " + FormatNumber(tolerance) +
+                             "; use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
   }
 }
 
@@ -63,7 +161,6 @@ StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double l
   const internal::Span support = internal::SupportOf(input);
   internal::Diagnose(support, pitch, internal::SpanOf(sensor), z, lambda, "x", &out.sampling,
                      &out.warnings);
-  WarnParaxial(out.sampling, &out.warnings);
   CheckForm(tf, pitch, critical, support.width(), lambda, z, "x", &out.warnings);
   const double k = 2 * kPi / lambda;
   if (tf) {
@@ -77,17 +174,22 @@ StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double l
       a[static_cast<std::size_t>(b)] *= std::polar(1.0, k * z - kPi * lambda * z * u * u);
     }
     out.field = internal::InverseToSensor(a, w.grid, sensor, options.threads);
-    return out;
+  } else {
+    out.sampling.form = "impulse response (chirp-z)";
+    out.sampling.window_x = input.grid.n;
+    Field1D g = input;
+    for (int i = 0; i < g.grid.n; ++i) {
+      const double xi = g.grid.at(i);
+      g[i] *= std::polar(1.0, kPi * xi * xi / (lambda * z));
+    }
+    out.field = internal::DirectSumToSensor(g, sensor, lambda * z);
+    internal::ApplyFresnelOutputPhase(z, lambda, &out.field);
   }
-  out.sampling.form = "impulse response (chirp-z)";
-  out.sampling.window_x = input.grid.n;
-  Field1D g = input;
-  for (int i = 0; i < g.grid.n; ++i) {
-    const double xi = g.grid.at(i);
-    g[i] *= std::polar(1.0, kPi * xi * xi / (lambda * z));
+  if (out.sampling.paraxial_phase_error > kParaxialLimit) {
+    WarnParaxial(ParaxialErrorEstimate(input, out.field, z, lambda, sensor, HalfWidth(support),
+                                       options.threads),
+                 options.tolerance, &out.sampling, &out.warnings);
   }
-  out.field = internal::DirectSumToSensor(g, sensor, lambda * z);
-  internal::ApplyFresnelOutputPhase(z, lambda, &out.field);
   return out;
 }
 
@@ -119,7 +221,6 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
                      &out.warnings);
   internal::Diagnose(sy, py, internal::SpanOf(sensor.y), z, lambda, "y", &out.sampling,
                      &out.warnings);
-  WarnParaxial(out.sampling, &out.warnings);
   CheckForm(tf, px, cx, sx.width(), lambda, z, "x", &out.warnings);
   CheckForm(tf, py, cy, sy.width(), lambda, z, "y", &out.warnings);
   const double k = 2 * kPi / lambda;
@@ -150,21 +251,26 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
       }
     });
     out.field = internal::InverseToSensor(a, Grid2D{wx.grid, wy.grid}, sensor, options.threads);
-    return out;
-  }
-  out.sampling.form = "impulse response (chirp-z)";
-  out.sampling.window_x = input.grid.x.n;
-  out.sampling.window_y = input.grid.y.n;
-  Field2D g = input;
-  for (int iy = 0; iy < g.grid.y.n; ++iy) {
-    const double eta = g.grid.y.at(iy);
-    for (int ix = 0; ix < g.grid.x.n; ++ix) {
-      const double xi = g.grid.x.at(ix);
-      g.at(ix, iy) *= std::polar(1.0, kPi * (xi * xi + eta * eta) / (lambda * z));
+  } else {
+    out.sampling.form = "impulse response (chirp-z)";
+    out.sampling.window_x = input.grid.x.n;
+    out.sampling.window_y = input.grid.y.n;
+    Field2D g = input;
+    for (int iy = 0; iy < g.grid.y.n; ++iy) {
+      const double eta = g.grid.y.at(iy);
+      for (int ix = 0; ix < g.grid.x.n; ++ix) {
+        const double xi = g.grid.x.at(ix);
+        g.at(ix, iy) *= std::polar(1.0, kPi * (xi * xi + eta * eta) / (lambda * z));
+      }
     }
+    out.field = internal::DirectSumToSensor(g, sensor, lambda * z, options.threads);
+    internal::ApplyFresnelOutputPhase(z, lambda, &out.field);
   }
-  out.field = internal::DirectSumToSensor(g, sensor, lambda * z, options.threads);
-  internal::ApplyFresnelOutputPhase(z, lambda, &out.field);
+  if (out.sampling.paraxial_phase_error > kParaxialLimit) {
+    WarnParaxial(ParaxialErrorEstimate(input, out.field, z, lambda, sensor, HalfWidth(sx),
+                                       HalfWidth(sy), options.threads),
+                 options.tolerance, &out.sampling, &out.warnings);
+  }
   return out;
 }
 

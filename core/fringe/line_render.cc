@@ -9,6 +9,7 @@
 
 #include "fringe/format.h"
 #include "fringe/illumination.h"
+#include "fringe/paraxial_error.h"
 #include "fringe/propagation_internal.h"
 #include "fringe/ray_matrix.h"
 #include "fringe/sampling.h"
@@ -21,7 +22,9 @@ namespace {
 
 constexpr int kMaxSourcePoints = 4000;
 constexpr double kDirectTermsForAuto = 8e6;  // grating samples x sensor points
-constexpr double kFresnelFlagRad = 0.5;      // as fresnel.cc's NON_PARAXIAL check
+// Beyond 45 degrees at the sensor's edge FRESNEL is not tried: its rays land
+// z (tan - sin) off, over 0.29 z there, and its window grows with the sensor.
+constexpr double kFresnelMaxEdgeSine = 0.7071;
 
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
 
@@ -140,14 +143,16 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   // within 1-4x of the measured Fresnel error (a = 5..100 lambda, N = 1..10).
   const double spread = period > 0 ? lambda_max / period : lambda_max / t->SmallestFeature();
   const double sine = std::min(1.0, spread + tilt);
-  const double a =
-      half + z * sine / std::sqrt(std::max(1e-12, 1 - sine * sine)) * (tilt > 0 ? 1.0 : 0.0);
+  // A tilted beam walks off the axis by z tan(tilt) before it lands.
+  const double a = half + z * tilt / std::sqrt(std::max(1e-12, 1 - tilt * tilt));
   const double fraunhofer = std::numbers::pi * half * half / (lambda * z);
-  // FRESNEL's own check (0.5 rad of pi a^4 / (4 lambda z^3) over the whole
-  // sensor) would flag the result: do not try it (on a 5 m sensor the futile
-  // attempt took 31 s before the exact re-render).
-  const bool flagged =
-      std::numbers::pi * std::pow(a_sensor, 4) / (4 * lambda * z * z * z) > kFresnelFlagRad;
+  // Where the sensor reaches far past 45 degrees FRESNEL's own check would
+  // flag the result: do not try it (on a 5 m sensor the futile attempt took
+  // 31 s before the exact re-render). Nearer the axis it is tried and judged
+  // by its own landing-error estimate (paraxial_error.h): a wide sensor that
+  // little light reaches does not condemn it.
+  const double edge_sine = a_sensor / std::hypot(a_sensor, z);
+  const bool flagged = edge_sine > kFresnelMaxEdgeSine;
   const double paraxial =
       std::numbers::pi * std::pow(std::max(a, half), 4) / (4 * lambda * z * z * z) +
       0.5 * sine * sine;
@@ -180,10 +185,9 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
       c.reason = "outside the paraxial region (Fresnel error estimate " + FormatNumber(paraxial) +
                  " > tolerance " + FormatNumber(scene.tolerance) + "): exact ANGULAR_SPECTRUM";
     } else {
-      c.reason =
-          "the sensor reaches outside the paraxial region (Fresnel phase error at its edge " +
-          FormatNumber(std::numbers::pi * std::pow(a_sensor, 4) / (4 * lambda * z * z * z)) +
-          " rad > " + FormatNumber(kFresnelFlagRad) + "): exact ANGULAR_SPECTRUM";
+      c.reason = "the sensor reaches outside the paraxial region (sin(theta) " +
+                 FormatNumber(edge_sine) + " at its edge > " + FormatNumber(kFresnelMaxEdgeSine) +
+                 "): exact ANGULAR_SPECTRUM";
     }
   }
   return c;
@@ -233,13 +237,15 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                                // A Fourier plane sees the aperture's spectrum directly: 16
                                // samples per smallest feature keep its alias below 1e-3.
                                std::max(u_floor, 4 / t->SmallestFeature()),
-                               scene.method == Method::kFresnel, options.max_samples));
+                               scene.method == Method::kFresnel, options.max_samples,
+                               scene.sampling_factor));
   } else {
     auto choose = [&]() -> StatusOr<Grid1D> {
       FRINGE_ASSIGN_OR_RETURN(
           Grid1D chosen,
           ChooseRenderGrid(t->HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min,
-                           lambda_max, u_floor, scene.method == Method::kWdf, options.max_samples));
+                           lambda_max, u_floor, scene.method == Method::kWdf, options.max_samples,
+                           scene.sampling_factor));
       const double bytes = WdfRenderBytes(chosen.n);
       if (scene.method == Method::kWdf && bytes > static_cast<double>(options.max_wdf_bytes)) {
         return ResourceExhaustedError(
@@ -385,7 +391,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
           one = std::move(p.intensity);
         } else {
           FRINGE_ASSIGN_OR_RETURN(Propagated1D r, PropagateCollins(f, matrix, lambda, scene.sensor,
-                                                                   {.threads = options.threads}));
+                                                                   {.threads = options.threads,
+                                                                    .tolerance = scene.tolerance}));
           MergeWarnings(std::move(r.warnings), &out.warnings);
           for (const Complex& v : r.field.values) one.push_back(std::norm(v));
         }
@@ -408,9 +415,9 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         one = std::move(p->intensity);
       } else {
         const Field1D f = FieldAfterGrating(*t, part.source, lambda, grid);
-        FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
-                                Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
-                                          {.threads = options.threads}));
+        FRINGE_ASSIGN_OR_RETURN(
+            Propagated1D r, Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
+                                      {.threads = options.threads, .tolerance = scene.tolerance}));
         MergeWarnings(std::move(r.warnings), &out.warnings);
         for (const Complex& v : r.field.values) one.push_back(std::norm(v));
       }
@@ -451,9 +458,30 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
 StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions& options) {
   FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLineOnce(scene, options));
   // AUTO never returns a paraxial result its own solver flags: FRESNEL's
-  // phase check (pi a^4 / (4 lambda z^3) over the sensor) outranks AUTO's
+  // landing-error estimate over the sensor (paraxial_error.h) outranks AUTO's
   // estimate (which looks only at the grating's main directions).
-  const bool flagged = HasWarning(r.warnings, WarningCode::kNonParaxial);
+  bool flagged = HasWarning(r.warnings, WarningCode::kNonParaxial);
+  // Where only the sum over the spectrum is output, it is what must meet the
+  // tolerance: each wavelength's displaced fringes wash out in it (white
+  // light on a grating: planes 0.8-2.4 % off, their sum 0.23 %).
+  if (flagged && scene.sum_is_output && r.spectral.size() > 1 &&
+      r.choice.method == Method::kFresnel && scene.sensor.n >= 8) {
+    StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(scene.grating);
+    const double e = t.ok() ? ParaxialLandingError(r.intensity, scene.sensor, Grid1D{1, 1.0, 0.0},
+                                                   (*t)->HalfWidthX(), 0.0, scene.distance)
+                            : HUGE_VAL;
+    if (e <= scene.tolerance) {
+      std::erase_if(r.warnings,
+                    [](const Warning& w) { return w.code == WarningCode::kNonParaxial; });
+      r.choice.estimated_error = std::max(r.choice.estimated_error, e);
+      r.choice.error_basis = "FRESNEL's landing error on the spectral sum (paraxial_error.h)";
+      r.choice.reason +=
+          "; its single-wavelength planes are over the tolerance, but their sum, "
+          "the output, is estimated at " +
+          FormatNumber(e);
+      flagged = false;
+    }
+  }
   if (scene.method == Method::kAuto && r.choice.method == Method::kFresnel && flagged &&
       scene.elements.empty()) {
     LineScene exact = scene;
@@ -468,8 +496,8 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
       again->choice.estimated_error = 1e-3;
       again->choice.error_basis = "sampling only: exact scalar theory";
       again->choice.reason += std::string(
-                                  "; but FRESNEL's own phase check over the sensor "
-                                  "flagged it, so re-rendered by ") +
+                                  "; but FRESNEL's own landing-error estimate "
+                                  "over the sensor flagged it, so re-rendered by ") +
                               MethodName(exact.method);
       return again;
     }

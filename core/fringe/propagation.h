@@ -61,14 +61,15 @@ void WarnIfNegative(double most_negative, const std::string& cause, std::vector<
 
 // How a solver sampled the problem.
 struct SolverSampling {
-  std::string form;                  // e.g. "transfer function", "impulse response (chirp-z)"
-  int window_x = 0, window_y = 0;    // computation grid (padded), samples
-  double critical_pitch = 0;         // FRESNEL: lambda z / L of the window (m)
-  double fresnel_number = 0;         // D^2 / (4 lambda z), D the input's support width
-  double max_direction_sine = 0;     // largest sin(theta) from the input to the sensor
-  double paraxial_phase_error = 0;   // rad: pi a^4 / (4 lambda z^3), a the largest lateral offset
-  double evanescent_fraction = 0;    // power share dropped as evanescent
-  double band_limited_fraction = 0;  // power share dropped by band limiting
+  std::string form;                    // e.g. "transfer function", "impulse response (chirp-z)"
+  int window_x = 0, window_y = 0;      // computation grid (padded), samples
+  double critical_pitch = 0;           // FRESNEL: lambda z / L of the window (m)
+  double fresnel_number = 0;           // D^2 / (4 lambda z), D the input's support width
+  double max_direction_sine = 0;       // largest sin(theta) from the input to the sensor
+  double paraxial_phase_error = 0;     // rad: pi a^4 / (4 lambda z^3), a the largest lateral offset
+  double paraxial_error_estimate = 0;  // FRESNEL: relative L2 intensity error (paraxial_error.h)
+  double evanescent_fraction = 0;      // power share dropped as evanescent
+  double band_limited_fraction = 0;    // power share dropped by band limiting
 };
 
 struct Propagated1D {
@@ -92,6 +93,9 @@ struct PropagationOptions {
   int padding = 2;  // FRESNEL (transfer function), ANGULAR_SPECTRUM: window >= padding x input
   FresnelForm fresnel_form = FresnelForm::kAuto;
   bool band_limit = true;  // ANGULAR_SPECTRUM: Matsushima-Shimobaba band limit
+  // FRESNEL: the relative L2 intensity error above which NON_PARAXIAL is
+  // raised (the scene's tolerance).
+  double tolerance = 0.01;
 };
 
 // Dispatches to the solver for `method`.

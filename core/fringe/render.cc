@@ -177,7 +177,9 @@ LineScene LineOf(const SceneDesc& s, const GratingDesc& g, const SourceDesc& src
                    .distance = s.distance,
                    .sensor = axis,
                    .method = method,
-                   .tolerance = s.tolerance};
+                   .tolerance = s.tolerance,
+                   .sampling_factor = s.sampling_factor,
+                   .sum_is_output = s.output == OutputKind::kIntensity};
 }
 
 // 1D along x (or, transposed, along y): one line render times the free axis.
@@ -252,7 +254,8 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
                         spectrum.wavelengths[static_cast<std::size_t>(i)], s.distance, sensor,
                         {.tolerance = std::min(1e-3, s.tolerance / 10),
                          .max_samples = o.limits.max_grating_samples,
-                         .threads = o.threads}));
+                         .threads = o.threads,
+                         .sampling_factor = s.sampling_factor}));
     d->rank = r.rank;
     d->grating_samples_x = r.grating_grid.x.n;
     d->grating_samples_y = r.grating_grid.y.n;
@@ -274,11 +277,12 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
   const double tilt = IncidentDirectionSine(s.source, lambda_max, std::max(hx, hy));
   auto floor = [&](double period) { return period > 0 ? 1.2 / period : 0.0; };
   FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D gx, ChooseRenderGrid(hx, planes.x, s.distance, tilt, lambda_min, lambda_max,
-                                        floor(t.PeriodX()), false, o.limits.max_grating_samples));
+      const Grid1D gx,
+      ChooseRenderGrid(hx, planes.x, s.distance, tilt, lambda_min, lambda_max, floor(t.PeriodX()),
+                       false, o.limits.max_grating_samples, s.sampling_factor));
   FRINGE_ASSIGN_OR_RETURN(
       const Grid1D gy, ChooseRenderGrid(hy, planes.y, s.distance, tilt, lambda_min, lambda_max, 0.0,
-                                        false, o.limits.max_grating_samples));
+                                        false, o.limits.max_grating_samples, s.sampling_factor));
   const Grid2D grid{gx, gy};
   if (grid.size() > o.limits.max_window_samples) {
     return ResourceExhaustedError("the 2D grating grid needs " + std::to_string(grid.size()) +
@@ -295,11 +299,12 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     const Field2D field = t.Sample(grid, lambda);
-    FRINGE_ASSIGN_OR_RETURN(
-        Intensity2D r,
-        PropagateIntensity(
-            method, field, s.source, s.distance, lambda, sensor, lambda / (16 * std::max(hx, hy)),
-            {.threads = o.threads, .max_window_samples = o.limits.max_window_samples}));
+    FRINGE_ASSIGN_OR_RETURN(Intensity2D r,
+                            PropagateIntensity(method, field, s.source, s.distance, lambda, sensor,
+                                               lambda / (16 * std::max(hx, hy)),
+                                               {.threads = o.threads,
+                                                .max_window_samples = o.limits.max_window_samples,
+                                                .tolerance = s.tolerance}));
     d->coherent_components = r.coherent_components;
     d->fresnel_number = std::max(d->fresnel_number, r.sampling.fresnel_number);
     d->max_angle = std::max(d->max_angle, std::asin(std::min(1.0, r.sampling.max_direction_sine)));
@@ -444,9 +449,10 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
             RenderWave2D(s, t, spectrum, Method::kAngularSpectrum, planes, o, &exact);
         if (e.ok()) {
           exact.method = Method::kAngularSpectrum;
-          exact.reason = choice.reason +
-                         "; but FRESNEL's own phase check over the sensor flagged it, so "
-                         "re-rendered by ANGULAR_SPECTRUM";
+          exact.reason =
+              choice.reason +
+              "; but FRESNEL's own landing-error estimate over the sensor flagged it, so "
+              "re-rendered by ANGULAR_SPECTRUM";
           exact.estimated_error = 1e-3;
           exact.error_basis = "sampling only: the angular spectrum is exact scalar theory";
           exact.dimension = Dimension::k2D;
@@ -638,6 +644,11 @@ Status ValidateScene(const SceneDesc& s, const RenderLimits& limits) {
   }
   if (!std::isfinite(s.tolerance) || s.tolerance <= 0 || s.tolerance >= 1) {
     return InvalidArgumentError("tolerance must be in (0, 1), got " + FormatNumber(s.tolerance));
+  }
+  if (!(s.sampling_factor >= kMinSamplingFactor && s.sampling_factor <= kMaxSamplingFactor)) {
+    return InvalidArgumentError("samplingFactor must be in [" + FormatNumber(kMinSamplingFactor) +
+                                ", " + FormatNumber(kMaxSamplingFactor) + "], got " +
+                                FormatNumber(s.sampling_factor));
   }
   FRINGE_RETURN_IF_ERROR(MakeTransmittance(s.grating).status());
   FRINGE_RETURN_IF_ERROR(CoherentComponents(s.source, 1.0, 1 << 20).status());

@@ -36,6 +36,8 @@ enum class OutputKind { kIntensity, kRgb, kSpectral };
 const char* OutputKindName(OutputKind kind);  // "INTENSITY", "RGB", "SPECTRAL"
 
 // The request of SCENE.md as plain description types.
+constexpr double kMinSamplingFactor = 0.25, kMaxSamplingFactor = 16;
+
 struct SceneDesc {
   GratingDesc grating;
   SourceDesc source = PlaneWave{};
@@ -46,6 +48,9 @@ struct SceneDesc {
   Method method = Method::kAuto;
   double tolerance = 0.01;
   OutputKind output = OutputKind::kIntensity;
+  // The grating grid relative to the sampling rule (0.25..16; 2 = twice as
+  // fine): for convergence studies; AUTO's choice of method is unchanged.
+  double sampling_factor = 1.0;
 };
 
 // Limits a server sets from its flags (RESOURCE_EXHAUSTED names the limit).

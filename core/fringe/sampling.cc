@@ -62,7 +62,8 @@ int WdfSamplesForShear(double pitch, double wavelength, double distance) {
 
 StatusOr<Grid1D> ChooseRenderGrid(double half, const Grid1D& sensor, double distance,
                                   double extra_sine, double lambda_min, double lambda_max,
-                                  double u_floor, bool for_wdf, int max_samples) {
+                                  double u_floor, bool for_wdf, int max_samples,
+                                  double sampling_factor) {
   if (!std::isfinite(half)) {
     return InvalidArgumentError(
         "grating must have a finite width along each rendered axis (set width/height)");
@@ -71,14 +72,14 @@ StatusOr<Grid1D> ChooseRenderGrid(double half, const Grid1D& sensor, double dist
   const double a =
       std::max(std::abs(hi + half), std::abs(lo - half));  // the largest lateral offset
   const double sine = std::min(1.0, a / std::hypot(a, distance) + std::abs(extra_sine));
-  const double u_band = std::max(1.5 * sine / lambda_min, u_floor);
+  const double u_band = sampling_factor * std::max(1.5 * sine / lambda_min, u_floor);
   const int shear = for_wdf ? WdfSamplesForShear(1 / (4 * u_band), lambda_max, distance) : 0;
   return ChooseWdfGrid(half, u_band, max_samples, 8, shear);
 }
 
 StatusOr<Grid1D> ChooseSystemGrid(double half, const Grid1D& sensor, const RayMatrix& m,
                                   double extra_sine, double lambda_min, double u_floor,
-                                  bool for_collins, int max_samples) {
+                                  bool for_collins, int max_samples, double sampling_factor) {
   if (!std::isfinite(half)) {
     return InvalidArgumentError(
         "grating must have a finite width along each rendered axis (set width/height)");
@@ -94,7 +95,7 @@ StatusOr<Grid1D> ChooseSystemGrid(double half, const Grid1D& sensor, const RayMa
                : HUGE_VAL;
   double u_band = 1.5 * std::min({landing, resolved, 1 / lambda_min});
   if (for_collins && b > 0) u_band = std::max(u_band, 0.6 * std::abs(m.a) * half / b);
-  u_band = std::max(u_band + std::abs(extra_sine) / lambda_min, u_floor);
+  u_band = sampling_factor * std::max(u_band + std::abs(extra_sine) / lambda_min, u_floor);
   return ChooseWdfGrid(half, u_band, max_samples, 8, 0);
 }
 

@@ -27,11 +27,14 @@ StatusOr<Grid1D> ChooseWdfGrid(double half_width, double u_band, int max_samples
 // every direction from a grating of half-width `half` to the sensor's edge
 // plus `extra_sine` (a source's tilt, a lens), and at least u_floor (1/m; a
 // grating's first order); for the WDF (for_wdf) also long enough for the
-// shear rule at lambda_max. Errors: INVALID_ARGUMENT for an unbounded
-// grating, RESOURCE_EXHAUSTED beyond max_samples.
+// shear rule at lambda_max. `sampling_factor` scales the band the pitch
+// carries (2: twice as fine; the scene's samplingFactor, for convergence
+// studies). Errors: INVALID_ARGUMENT for an unbounded grating,
+// RESOURCE_EXHAUSTED beyond max_samples.
 StatusOr<Grid1D> ChooseRenderGrid(double half, const Grid1D& sensor, double distance,
                                   double extra_sine, double lambda_min, double lambda_max,
-                                  double u_floor, bool for_wdf, int max_samples);
+                                  double u_floor, bool for_wdf, int max_samples,
+                                  double sampling_factor = 1.0);
 
 // The grating grid for a render through a paraxial system `m` (ray matrix
 // from the grating to the sensor): the directions that land on the sensor,
@@ -43,7 +46,7 @@ StatusOr<Grid1D> ChooseRenderGrid(double half, const Grid1D& sensor, double dist
 // projection turns by at most 45 degrees per step.
 StatusOr<Grid1D> ChooseSystemGrid(double half, const Grid1D& sensor, const RayMatrix& m,
                                   double extra_sine, double lambda_min, double u_floor,
-                                  bool for_collins, int max_samples);
+                                  bool for_collins, int max_samples, double sampling_factor = 1.0);
 
 // Samples a WDF grid of this pitch needs so that free space over `distance`
 // can be projected from it: its u step 1 / (2 n pitch) shears by

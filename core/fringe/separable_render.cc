@@ -45,10 +45,12 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const PlaneWav
     return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(lambda));
   }
   const double sx = std::sin(source.angle_x), sy = std::sin(source.angle_y);
-  FRINGE_ASSIGN_OR_RETURN(const Grid1D gx, ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sx, lambda,
-                                                            lambda, 0, true, options.max_samples));
-  FRINGE_ASSIGN_OR_RETURN(const Grid1D gy, ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sy, lambda,
-                                                            lambda, 0, true, options.max_samples));
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D gx,
+                          ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sx, lambda, lambda, 0, true,
+                                           options.max_samples, options.sampling_factor));
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D gy,
+                          ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sy, lambda, lambda, 0, true,
+                                           options.max_samples, options.sampling_factor));
   SeparableRender out;
   out.grating_grid = Grid2D{gx, gy};
   const LowRankField2D lr =

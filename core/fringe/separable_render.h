@@ -21,6 +21,7 @@ struct SeparableRenderOptions {
   int max_rank = 64;
   int max_samples = 1 << 14;  // per axis
   int threads = 0;
+  double sampling_factor = 1.0;  // the grating grids relative to the rule (sampling.h)
 };
 
 struct SeparableRender {

@@ -228,6 +228,9 @@ TEST(Service, EveryBadInputClassGetsItsCodeAndTheServerKeepsServing) {
           "elements": [{"grating": {"slit": {"width": 1e-4}}}],
           "sensor": {"width": 1e-3, "pixelsX": 8}})",
        grpc::StatusCode::UNIMPLEMENTED, "elements[0].grating"},
+      {R"({"grating": {"slit": {"width": 1e-4}}, "distance": 0.1, "samplingFactor": 0.1,
+          "sensor": {"width": 1e-3, "pixelsX": 8}})",
+       grpc::StatusCode::INVALID_ARGUMENT, "samplingFactor must be in [0.25, 16], got 0.1"},
   };
   for (const Case& c : cases) {
     const Rendered r = Render(*stub, SceneFromJson(c.json));

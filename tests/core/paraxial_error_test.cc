@@ -1,0 +1,160 @@
+// FRESNEL judged by its own result (paraxial_error.h, fresnel.cc): the
+// estimate against the measured distance from exact theory, AUTO keeping or
+// replacing FRESNEL on it, and the samplingFactor convergence knob.
+#include "fringe/paraxial_error.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fringe/fresnel.h"
+#include "fringe/rayleigh_sommerfeld.h"
+#include "fringe/render.h"
+#include "fringe/transmittance.h"
+#include "solver_test_util.h"
+#include "test_util.h"
+
+namespace fringe {
+namespace {
+
+std::vector<double> Intensity(const Field1D& f) {
+  std::vector<double> out;
+  for (const Complex& v : f.values) out.push_back(std::norm(v));
+  return out;
+}
+
+double RelativeL2(const std::vector<float>& a, const std::vector<float>& b) {
+  double d = 0, n = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    d += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
+    n += double(b[i]) * b[i];
+  }
+  return std::sqrt(d / n);
+}
+
+TEST(ParaxialLandingError, IsTheDisplacementTimesTheSlopeOverTheNorm) {
+  // I = x on [0, L] (slope 1): every pixel is displaced by z (tan - sin) of
+  // its own ray, so the estimate is || delta || / || x ||.
+  const Grid1D x{101, 1e-6, 0.0};
+  std::vector<double> ramp;
+  double num = 0, den = 0;
+  const double z = 200e-6;
+  for (int i = 0; i < x.n; ++i) {
+    ramp.push_back(x.at(i));
+    const double a = x.at(i), s = a / std::hypot(a, z);
+    const double delta = z * (s / std::sqrt(1 - s * s) - s);
+    num += delta * delta;
+    den += x.at(i) * x.at(i);
+  }
+  EXPECT_NEAR(ParaxialLandingError(ramp, x, Grid1D{1, 1.0, 0.0}, 0.0, 0.0, z), std::sqrt(num / den),
+              1e-9);
+  // A flat pattern cannot be displaced.
+  EXPECT_EQ(
+      ParaxialLandingError(std::vector<double>(101, 1.0), x, Grid1D{1, 1.0, 0.0}, 5e-6, 0.0, z),
+      0.0);
+}
+
+TEST(ParaxialErrorEstimate, BoundsTheMeasuredFresnelErrorWithinAFactor) {
+  // Slits across Fresnel numbers 2-10 and a grating whose orders reach 4
+  // degrees: past half a radian of phase bound, the estimate FRESNEL reports
+  // is at least 0.8x and at most 15x
+  // the measured distance from RAYLEIGH_SOMMERFELD on the same samples.
+  struct Case {
+    GratingDesc grating;
+    double z, width, lambda;
+  };
+  const Case cases[] = {
+      {Slit{100e-6}, 100e-6 * 100e-6 / (4 * 550e-9 * 2), 160e-6, 550e-9},
+      {Slit{100e-6}, 100e-6 * 100e-6 / (4 * 550e-9 * 5), 160e-6, 550e-9},
+      {Slit{100e-6}, 100e-6 * 100e-6 / (4 * 550e-9 * 10), 160e-6, 550e-9},
+      {AmplitudeGrating{.period = 10e-6, .width = 100e-6}, 20e-3, 3.2e-3, 600e-9},
+  };
+  for (const Case& c : cases) {
+    auto t = MakeTransmittance(c.grating);
+    ASSERT_TRUE(t.ok());
+    const Grid1D grid = Grid1D::Centered(4096, 0.1e-6);
+    const Field1D input = SampleX(**t, grid, c.lambda);
+    const Grid1D sensor = Grid1D::Symmetric(512, c.width / 512);
+    auto fr = PropagateFresnel(input, c.z, c.lambda, sensor);
+    auto rs = PropagateRayleighSommerfeld(input, c.z, c.lambda, sensor);
+    ASSERT_TRUE(fr.ok() && rs.ok());
+    const double measured = testing::RelativeL2(Intensity(fr->field), Intensity(rs->field));
+    const double estimate = fr->sampling.paraxial_error_estimate;
+    if (fr->sampling.paraxial_phase_error <= 0.5) {
+      // Within half a radian of phase error nothing is estimated: the bound
+      // itself is the guarantee.
+      EXPECT_EQ(estimate, 0.0);
+      EXPECT_LT(measured, 0.01) << "z " << c.z;
+      continue;
+    }
+    EXPECT_GE(estimate, 0.8 * measured) << "z " << c.z;
+    EXPECT_LE(estimate, 15 * measured) << "z " << c.z;
+    EXPECT_EQ(HasWarning(fr->warnings, WarningCode::kNonParaxial), estimate > 0.01);
+  }
+}
+
+SceneDesc WhiteLightGrating(OutputKind output) {
+  SceneDesc s;
+  s.grating = AmplitudeGrating{.period = 10e-6, .width = 100e-6};
+  s.distance = 20e-3;
+  s.sensor = {.width = 3.2e-3, .pixels_x = 800};
+  s.spectrum = Illuminant{IlluminantName::kD65, 400e-9, 700e-9, 30};
+  s.output = output;
+  return s;
+}
+
+TEST(ParaxialErrorEstimate, AutoJudgesTheSpectralSumWhereOnlyTheSumIsOutput) {
+  // White light on a 10 um grating at 20 mm: each wavelength's FRESNEL plane
+  // is 0.8-2.4 % off exact theory, but their sum only 0.2 %. AUTO keeps
+  // FRESNEL for INTENSITY (within the 1 % tolerance of the exact render) and
+  // renders the planes of SPECTRAL exactly.
+  SceneDesc s = WhiteLightGrating(OutputKind::kIntensity);
+  s.method = Method::kRayleighSommerfeld;
+  auto exact = RenderScene(s);
+  s.method = Method::kAuto;
+  auto auto_sum = RenderScene(s);
+  ASSERT_TRUE(exact.ok() && auto_sum.ok()) << auto_sum.status();
+  EXPECT_EQ(auto_sum->diagnostics.method, Method::kFresnel) << auto_sum->diagnostics.reason;
+  EXPECT_FALSE(HasWarning(auto_sum->diagnostics.warnings, WarningCode::kNonParaxial));
+  EXPECT_LT(RelativeL2(auto_sum->pixels, exact->pixels), s.tolerance);
+
+  SceneDesc spectral = WhiteLightGrating(OutputKind::kSpectral);
+  auto planes = RenderScene(spectral);
+  ASSERT_TRUE(planes.ok()) << planes.status();
+  EXPECT_NE(planes->diagnostics.method, Method::kFresnel) << planes->diagnostics.reason;
+}
+
+TEST(SamplingFactor, RefinesTheGratingGridAndConverges) {
+  // A double slit by FRESNEL: samplingFactor 2 and 4 take 2x and 4x the
+  // samples of the rule, and the distance to the finest render falls as the
+  // grid refines.
+  SceneDesc s;
+  s.grating = DoubleSlit{10e-6, 50e-6};
+  s.distance = 5e-3;
+  s.sensor = {.width = 0.8e-3, .pixels_x = 400};
+  s.method = Method::kFresnel;
+  std::vector<RenderedImage> images;
+  for (double f : {0.5, 1.0, 2.0, 8.0}) {
+    s.sampling_factor = f;
+    auto img = RenderScene(s);
+    ASSERT_TRUE(img.ok()) << img.status();
+    images.push_back(*img);
+  }
+  const double pitch1 = images[1].diagnostics.grating_pitch_x;
+  EXPECT_NEAR(images[2].diagnostics.grating_pitch_x, pitch1 / 2, 1e-9 * pitch1);
+  EXPECT_NEAR(images[3].diagnostics.grating_pitch_x, pitch1 / 8, 1e-9 * pitch1);
+  const double e_half = RelativeL2(images[0].pixels, images[3].pixels);
+  const double e_one = RelativeL2(images[1].pixels, images[3].pixels);
+  const double e_two = RelativeL2(images[2].pixels, images[3].pixels);
+  EXPECT_LT(e_one, e_half);
+  EXPECT_LT(e_two, e_one);
+  EXPECT_LT(e_two, 0.02);
+
+  s.sampling_factor = 20;
+  EXPECT_STATUS_CODE(RenderScene(s).status(), StatusCode::kInvalidArgument);
+  s.sampling_factor = std::nan("");
+  EXPECT_STATUS_CODE(RenderScene(s).status(), StatusCode::kInvalidArgument);
+}
+
+}  // namespace
+}  // namespace fringe
