@@ -5,6 +5,8 @@
 #include <cmath>
 #include <numbers>
 
+#include "fringe/cell_average.h"
+
 namespace fringe {
 namespace {
 
@@ -188,7 +190,32 @@ std::unique_ptr<Profile1D> MakePhaseGratingProfile(const PhaseGrating& g, double
   return std::make_unique<PhaseGratingProfile>(g, half);
 }
 
-Field1D SampleProfile(const Profile1D& profile, const Grid1D& grid, double wavelength) {
+namespace {
+
+// Fine cells per coarse one: enough that the narrowest feature (the
+// smallest gap between breakpoints) spans kCellsPerFeature of them, so what
+// the cell averages fold back past Nyquist is weak; at most kMaxSupersample,
+// and at most kMaxFineSamples in all.
+constexpr double kCellsPerFeature = 8;
+constexpr int kMaxSupersample = 16;
+constexpr int kMaxFineSamples = 1 << 20;
+
+int SupersampleFactor(const Profile1D& profile, const Grid1D& grid) {
+  const double half = profile.HalfWidth();
+  std::vector<double> pts{-half};
+  profile.Breakpoints(-half, half, &pts);
+  pts.push_back(half);
+  double gap = 2 * half;
+  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+    if (pts[i + 1] > pts[i]) gap = std::min(gap, pts[i + 1] - pts[i]);
+  }
+  const double q = std::ceil(kCellsPerFeature * grid.pitch / gap);
+  return static_cast<int>(
+      std::clamp(q, 1.0, std::min<double>(kMaxSupersample, kMaxFineSamples / grid.n)));
+}
+
+// Averages of t over each of grid's cells.
+Field1D CellAverages(const Profile1D& profile, const Grid1D& grid, double wavelength) {
   Field1D out(grid);
   const double half_width = profile.HalfWidth();
   const bool constant = profile.PiecewiseConstant();
@@ -219,6 +246,20 @@ Field1D SampleProfile(const Profile1D& profile, const Grid1D& grid, double wavel
     out[i] = sum / grid.pitch;
   }
   return out;
+}
+
+}  // namespace
+
+Field1D SampleProfile(const Profile1D& profile, const Grid1D& grid, double wavelength) {
+  // A support the grid does not hold (an unbounded grating, an open axis)
+  // keeps plain cell averages: band-limiting its cut-off ends would ring.
+  const double half = profile.HalfWidth();
+  const double reach = std::min(std::abs(grid.first()), std::abs(grid.last()));
+  if (!(half < reach) || grid.n < 2) return CellAverages(profile, grid, wavelength);
+  const int q = SupersampleFactor(profile, grid);
+  const double h = grid.pitch / q;
+  const Grid1D fine{grid.n * q, h, grid.origin - 0.5 * grid.pitch + 0.5 * h};
+  return BandLimitedFromCellAverages(CellAverages(profile, fine, wavelength), q, grid);
 }
 
 }  // namespace fringe

@@ -46,7 +46,8 @@ std::unique_ptr<Profile1D> MakeAmplitudeGratingProfile(const AmplitudeGrating& g
                                                        double window_half_width);
 std::unique_ptr<Profile1D> MakePhaseGratingProfile(const PhaseGrating& g, double window_half_width);
 
-// Cell averages of t over grid's cells at wavelength lambda.
+// Samples of t at wavelength lambda on grid: band-limited to its Nyquist
+// (cell_average.h) where grid holds t's whole support, else cell averages.
 Field1D SampleProfile(const Profile1D& profile, const Grid1D& grid, double wavelength);
 
 }  // namespace fringe

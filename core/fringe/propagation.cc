@@ -213,7 +213,9 @@ Span SupportFromMask(const Grid1D& g, const std::vector<double>& mag2) {
   const double peak = mag2.empty() ? 0 : *std::max_element(mag2.begin(), mag2.end());
   Span s;
   if (!(peak > 0)) return s;
-  const double floor = 1e-24 * peak;  // |f| <= 1e-12 max
+  // |f| <= 0.1 max: a band-limited hard edge (profile.h) rings past it, a
+  // few percent of the step for several samples, and is not support.
+  const double floor = 1e-2 * peak;
   int lo = 0, hi = g.n - 1;
   while (mag2[static_cast<std::size_t>(lo)] <= floor) ++lo;
   while (mag2[static_cast<std::size_t>(hi)] <= floor) --hi;

@@ -5,6 +5,7 @@
 #include <numbers>
 #include <random>
 
+#include "fringe/cell_average.h"
 #include "fringe/disk_area.h"
 #include "fringe/format.h"
 #include "fringe/profile.h"
@@ -118,6 +119,7 @@ class DiskTransmittance final : public Transmittance {
         }
       }
     }
+    UndoCellAverage(&t);
     return t;
   }
   double HalfWidthX() const override {

@@ -1,9 +1,16 @@
-// Speed against accuracy (issue 6, first slice): 1D scenes across regimes,
-// every applicable method and AUTO, each timed (median of repeats) and
-// measured against a reference (RAYLEIGH_SOMMERFELD, exact scalar 1D, with
-// its convergence checked against ANGULAR_SPECTRUM), after one untimed
-// warm-up run (FFT plans are per process). Writes a CSV that
-// tests/bench/accuracy_report.py turns into charts and a Markdown report.
+// Speed against accuracy (issue 6): scenes across the regimes (Fresnel
+// numbers 0.1-50, Young's slits and pinholes, gratings to 33 degrees, Talbot,
+// point and extended sources, 30 wavelengths, separable and non-separable 2D
+// apertures, sensor resolutions), every applicable method at several grating
+// samplings (the scene's samplingFactor) and AUTO, each timed (median of
+// repeats, after one untimed warm-up: FFT plans are per process) and measured
+// against a reference:
+//   - a closed form where one exists (a circular aperture on axis, exact);
+//   - else RAYLEIGH_SOMMERFELD (exact scalar theory, a direct sum) at twice
+//     the rule's sampling, with its own convergence (the same at the rule's
+//     sampling) and its distance from ANGULAR_SPECTRUM at that sampling.
+// Writes a CSV that tests/bench/accuracy_report.py turns into charts and a
+// Markdown report.
 // Usage: fringe-bench-accuracy --out FILE.csv [--quick] [--repeats N]
 #include <algorithm>
 #include <chrono>
@@ -11,14 +18,18 @@
 #include <cstdio>
 #include <cstring>
 #include <fstream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "fringe/closed_forms.h"
 #include "fringe/render.h"
 
 namespace {
 
 using namespace fringe;
+
+constexpr double kLambda = 550e-9;
 
 struct Case {
   std::string scene;  // name
@@ -26,7 +37,10 @@ struct Case {
   double fresnel_number = 0;
   double angle_deg = 0;  // the main diffracted direction
   SceneDesc desc;
+  std::optional<double> closed_form;  // the one pixel's exact intensity, where known
 };
+
+std::string Short(double v, int digits = 4) { return std::to_string(v).substr(0, digits); }
 
 SceneDesc Line(GratingDesc g, double z, double width, int pixels, SpectrumDesc spectrum) {
   SceneDesc s;
@@ -37,36 +51,44 @@ SceneDesc Line(GratingDesc g, double z, double width, int pixels, SpectrumDesc s
   return s;
 }
 
+SceneDesc Square(GratingDesc g, double z, double width, int pixels) {
+  SceneDesc s = Line(std::move(g), z, width, pixels, WavelengthList{{kLambda}, {}});
+  s.sensor.height = width;
+  s.sensor.pixels_y = pixels;
+  return s;
+}
+
 std::vector<Case> Cases(bool quick) {
-  const double lambda = 550e-9;
-  const WavelengthList mono{{lambda}, {}};
+  const WavelengthList mono{{kLambda}, {}};
   std::vector<Case> out;
   // A slit across Fresnel numbers N = w^2 / (4 lambda z).
   for (double n : quick ? std::vector<double>{1} : std::vector<double>{0.1, 0.5, 1, 5, 10, 50}) {
-    const double w = 100e-6, z = w * w / (4 * lambda * n);
-    const double span = 1.5 * w + 6 * lambda * z / w;
-    out.push_back({"slit N=" + std::to_string(n).substr(0, 4), "fresnel number", n,
-                   lambda / w * 180 / M_PI, Line(Slit{w}, z, span, 512, mono)});
+    const double w = 100e-6, z = w * w / (4 * kLambda * n);
+    const double span = 1.5 * w + 6 * kLambda * z / w;
+    out.push_back({"slit N=" + Short(n), "fresnel number", n, kLambda / w * 180 / M_PI,
+                   Line(Slit{w}, z, span, 512, mono)});
   }
   if (quick) return out;
-  out.push_back({"young double slit", "interference", 10e-6 * 10e-6 / (4 * lambda * 5e-3),
-                 lambda / 50e-6 * 180 / M_PI,
-                 Line(DoubleSlit{10e-6, 50e-6}, 5e-3, 0.8e-3, 400, mono)});
+  // Young's double slit at three sensor resolutions.
+  for (int pixels : {128, 400, 1600}) {
+    out.push_back({"young double slit " + std::to_string(pixels) + "px", "resolution",
+                   10e-6 * 10e-6 / (4 * kLambda * 5e-3), kLambda / 50e-6 * 180 / M_PI,
+                   Line(DoubleSlit{10e-6, 50e-6}, 5e-3, 0.8e-3, pixels, mono)});
+  }
   // Amplitude gratings with first orders from 8 to 33 degrees.
   for (double period : {4e-6, 2e-6, 1.0e-6}) {
-    const double a = std::asin(lambda / period) * 180 / M_PI;
+    const double a = std::asin(kLambda / period) * 180 / M_PI;
     out.push_back(
-        {"grating d=" + std::to_string(period * 1e6).substr(0, 3) + "um", "angle",
-         20e-6 * 20e-6 / (lambda * 100e-6), a,
-         Line(AmplitudeGrating{.period = period, .width = 40e-6}, 100e-6, 200e-6, 400, mono)});
+        {"grating d=" + Short(period * 1e6, 3) + "um", "angle", 20e-6 * 20e-6 / (kLambda * 100e-6),
+         a, Line(AmplitudeGrating{.period = period, .width = 40e-6}, 100e-6, 200e-6, 400, mono)});
   }
-  out.push_back({"phase grating pi", "phase", 0, lambda / 10e-6 * 180 / M_PI,
+  out.push_back({"phase grating pi", "phase", 0, kLambda / 10e-6 * 180 / M_PI,
                  Line(PhaseGrating{.period = 10e-6, .phase_depth = M_PI, .width = 200e-6}, 5e-3,
                       1.2e-3, 400, mono)});
   {
     SceneDesc s = Line(AmplitudeGrating{.period = 20e-6, .width = 0.2e-3},
-                       2 * 20e-6 * 20e-6 / lambda, 100e-6, 200, mono);
-    out.push_back({"talbot", "talbot", 0, lambda / 20e-6 * 180 / M_PI, s});
+                       2 * 20e-6 * 20e-6 / kLambda, 100e-6, 200, mono);
+    out.push_back({"talbot", "talbot", 0, kLambda / 20e-6 * 180 / M_PI, s});
   }
   {
     SceneDesc s = Line(DoubleSlit{20e-6, 100e-6}, 0.05, 1.2e-3, 301, mono);
@@ -75,9 +97,27 @@ std::vector<Case> Cases(bool quick) {
     s.source = ExtendedSource{1e-3, 0.2};
     out.push_back({"extended source", "source", 0, 0, s});
   }
-  out.push_back({"white light grating 30", "colour", 0, lambda / 10e-6 * 180 / M_PI,
+  out.push_back({"white light grating 30", "colour", 0, kLambda / 10e-6 * 180 / M_PI,
                  Line(AmplitudeGrating{.period = 10e-6, .width = 100e-6}, 20e-3, 3.2e-3, 800,
                       Illuminant{IlluminantName::kD65, 400e-9, 700e-9, 30})});
+  // 2D: a separable rectangle (two line renders for the paraxial methods), a
+  // disk and Young's pinholes (non-separable: 2D solvers, low-rank WDF).
+  out.push_back({"rect 2D separable", "2d", 60e-6 * 60e-6 / (4 * kLambda * 2e-3),
+                 kLambda / 40e-6 * 180 / M_PI,
+                 Square(RectAperture{60e-6, 40e-6}, 2e-3, 240e-6, 64)});
+  out.push_back({"disk 2D", "2d", 50e-6 * 50e-6 / (4 * kLambda * 2e-3),
+                 1.22 * kLambda / 50e-6 * 180 / M_PI,
+                 Square(CircularAperture{50e-6}, 2e-3, 240e-6, 64)});
+  out.push_back({"young pinholes 2D", "2d", 0, kLambda / 60e-6 * 180 / M_PI,
+                 Square(Pinholes{20e-6, {{-30e-6, 0}, {30e-6, 0}}}, 5e-3, 400e-6, 64)});
+  // A disk on axis against the exact closed form, where Fresnel's
+  // 4 sin^2(pi N / 2) departs from it (N = a^2 / (lambda z)).
+  for (double n : {1.0, 4.0, 10.0}) {
+    const double a = 10e-6, z = a * a / (kLambda * n);
+    SceneDesc s = Square(CircularAperture{2 * a}, z, kLambda / 16, 1);
+    out.push_back({"disk on axis N=" + Short(n), "closed form", n, std::atan(a / z) * 180 / M_PI, s,
+                   CircularOnAxisExact(a, kLambda, z)});
+  }
   return out;
 }
 
@@ -88,6 +128,12 @@ double RelativeL2(const std::vector<float>& a, const std::vector<float>& b) {
     n += double(b[i]) * b[i];
   }
   return n > 0 ? std::sqrt(d / n) : 0;
+}
+
+StatusOr<RenderedImage> Render(SceneDesc s, Method m, double sampling) {
+  s.method = m;
+  s.sampling_factor = sampling;
+  return RenderScene(s);
 }
 
 }  // namespace
@@ -113,35 +159,43 @@ int main(int argc, char** argv) {
     return 2;
   }
   std::ofstream csv(out_path);
-  csv << "scene,regime,fresnel_number,angle_deg,method,chosen,median_ms,rel_l2_error,"
-         "reference_convergence,status,warnings\n";
-  const Method methods[] = {
-      Method::kWdf,        Method::kFresnel, Method::kAngularSpectrum, Method::kRayleighSommerfeld,
-      Method::kFraunhofer, Method::kAuto};
+  csv << "scene,regime,pixels,fresnel_number,angle_deg,method,sampling,chosen,grating_samples,"
+         "median_ms,rel_l2_error,reference,reference_convergence,exact_agreement,status,"
+         "warnings\n";
+  const Method methods[] = {Method::kWdf, Method::kFresnel, Method::kAngularSpectrum,
+                            Method::kRayleighSommerfeld, Method::kFraunhofer};
+  const std::vector<double> samplings =
+      quick ? std::vector<double>{1} : std::vector<double>{0.5, 1, 2};
   for (Case& c : Cases(quick)) {
-    SceneDesc ref_scene = c.desc;
-    ref_scene.method = Method::kRayleighSommerfeld;
-    auto ref = RenderScene(ref_scene);
-    ref_scene.method = Method::kAngularSpectrum;
-    auto check = RenderScene(ref_scene);
-    if (!ref.ok() || !check.ok()) {
+    // The reference, its convergence and its agreement with the other exact solver.
+    auto ref = Render(c.desc, Method::kRayleighSommerfeld, 2);
+    auto coarse = Render(c.desc, Method::kRayleighSommerfeld, 1);
+    auto as = Render(c.desc, Method::kAngularSpectrum, 2);
+    if (!ref.ok() || !coarse.ok() || !as.ok()) {
       std::fprintf(stderr, "%s: no reference (%s)\n", c.scene.c_str(),
-                   (!ref.ok() ? ref.status() : check.status()).ToString().c_str());
+                   (!ref.ok()      ? ref.status()
+                    : !coarse.ok() ? coarse.status()
+                                   : as.status())
+                       .ToString()
+                       .c_str());
       continue;
     }
-    const double convergence = RelativeL2(check->pixels, ref->pixels);
-    for (Method m : methods) {
-      SceneDesc s = c.desc;
-      s.method = m;
+    std::string reference = "RAYLEIGH_SOMMERFELD x2";
+    if (c.closed_form) {
+      reference = "closed form";
+      ref->pixels.assign(ref->pixels.size(), static_cast<float>(*c.closed_form));
+    }
+    const double convergence = RelativeL2(coarse->pixels, ref->pixels);
+    const double agreement = RelativeL2(as->pixels, ref->pixels);
+    auto row = [&](Method m, double sampling) {
       std::vector<double> times;
-      StatusOr<RenderedImage> img = RenderScene(s);  // warm: FFT plans, caches
+      StatusOr<RenderedImage> img = Render(c.desc, m, sampling);  // warm: FFT plans, caches
       for (int r = 0; r < repeats && img.ok(); ++r) {
         const auto t0 = std::chrono::steady_clock::now();
-        img = RenderScene(s);
+        img = Render(c.desc, m, sampling);
         times.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count());
-        if (!img.ok()) break;
       }
       std::sort(times.begin(), times.end());
       std::string warnings;
@@ -151,16 +205,28 @@ int main(int argc, char** argv) {
           warnings += WarningCodeName(w.code);
         }
       }
-      char line[512];
-      std::snprintf(line, sizeof line, "\"%s\",%s,%.4g,%.3g,%s,%s,%.4g,%.4g,%.3g,%s,%s\n",
-                    c.scene.c_str(), c.regime.c_str(), c.fresnel_number, c.angle_deg, MethodName(m),
-                    img.ok() ? MethodName(img->diagnostics.method) : "",
-                    img.ok() ? times[times.size() / 2] : 0.0,
-                    img.ok() ? RelativeL2(img->pixels, ref->pixels) : -1.0, convergence,
-                    img.ok() ? "OK" : StatusCodeName(img.status().code()), warnings.c_str());
+      char line[768];
+      std::snprintf(
+          line, sizeof line, "\"%s\",%s,%d,%.4g,%.3g,%s,%.3g,%s,%d,%.4g,%.4g,%s,%.3g,%.3g,%s,%s\n",
+          c.scene.c_str(), c.regime.c_str(), c.desc.sensor.pixels_x * c.desc.sensor.pixels_y,
+          c.fresnel_number, c.angle_deg, MethodName(m), sampling,
+          img.ok() ? MethodName(img->diagnostics.method) : "",
+          img.ok() ? img->diagnostics.grating_samples_x : 0,
+          img.ok() && !times.empty() ? times[times.size() / 2] : 0.0,
+          img.ok() ? RelativeL2(img->pixels, ref->pixels) : -1.0, reference.c_str(), convergence,
+          agreement, img.ok() ? "OK" : StatusCodeName(img.status().code()), warnings.c_str());
       csv << line;
       std::fputs(line, stdout);
+      std::fflush(stdout);
+    };
+    for (Method m : methods) {
+      for (double sampling : samplings) {
+        // The reference itself is not a contestant.
+        if (m == Method::kRayleighSommerfeld && sampling == 2 && !c.closed_form) continue;
+        row(m, sampling);
+      }
     }
+    row(Method::kAuto, 1);
   }
   return csv ? 0 : 1;
 }

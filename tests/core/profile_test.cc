@@ -13,18 +13,31 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 double Sinc(double x) { return x == 0 ? 1.0 : std::sin(kPi * x) / (kPi * x); }
 
-TEST(SampleProfile, EdgeCellHoldsTheCoveredFraction) {
-  const auto p = MakeIntervalsProfile({{-3.3e-6, 4.1e-6}});
-  const Grid1D g = Grid1D::Centered(32, 1e-6);  // cells centred on integers (um)
+TEST(SampleProfile, BandLimitedSamplesCarryTheIntervalsOwnSpectrumInBand) {
+  // An interval [-3.3, 4.1] um on a 1 um grid: the samples' DFT below half
+  // Nyquist is the interval's Fourier transform within 2e-3 (cell averages
+  // were off by sinc(pi u p), 10 % at the band's edge, plus what folds back
+  // past Nyquist), their area its width within what the 64-sample grid crops
+  // of the ringing, and they vanish far from it.
+  const double lo = -3.3e-6, hi = 4.1e-6;
+  const auto p = MakeIntervalsProfile({{lo, hi}});
+  const Grid1D g = Grid1D::Centered(64, 1e-6);
   const Field1D f = SampleProfile(*p, g, 550e-9);
-  // Cell 4 um spans [3.5, 4.5] um: 0.6 of it lies below 4.1 um.
-  EXPECT_NEAR(f[static_cast<int>(g.NearestIndex(4e-6))].real(), 0.6, 1e-12);
-  EXPECT_NEAR(f[static_cast<int>(g.NearestIndex(-3e-6))].real(), 0.8, 1e-12);
-  EXPECT_NEAR(f[static_cast<int>(g.NearestIndex(0))].real(), 1.0, 1e-15);
-  EXPECT_EQ(f[static_cast<int>(g.NearestIndex(5e-6))], Complex(0));
+  double worst = 0;
+  for (double u = 0; u < 1 / (4 * g.pitch); u += 1 / (64 * g.pitch)) {
+    Complex dft = 0;
+    for (int i = 0; i < g.n; ++i) dft += f[i] * std::polar(g.pitch, -2 * kPi * u * g.at(i));
+    const Complex exact =
+        u == 0 ? Complex(hi - lo)
+               : (std::polar(1.0, -2 * kPi * u * hi) - std::polar(1.0, -2 * kPi * u * lo)) /
+                     Complex(0, -2 * kPi * u);
+    worst = std::max(worst, std::abs(dft - exact) / (hi - lo));
+  }
+  EXPECT_LT(worst, 2e-3);
   double area = 0;
   for (const Complex& v : f.values) area += v.real() * g.pitch;
-  EXPECT_NEAR(area, 7.4e-6, 1e-18);  // the exact width, wherever the edges fall
+  EXPECT_NEAR(area, hi - lo, 1e-3 * (hi - lo));
+  EXPECT_LT(std::abs(f[0]), 0.02);
 }
 
 TEST(SampleProfile, SinusoidalGratingAveragesToTheSincWeightedCosine) {
@@ -81,14 +94,13 @@ TEST(SampleProfile, WindowLimitsAGrating) {
   EXPECT_DOUBLE_EQ(p->HalfWidth(), 10e-6);
   const Grid1D g = Grid1D::Centered(100, 0.5e-6);
   const Field1D f = SampleProfile(*p, g, 550e-9);
-  double area = 0;
+  double area = 0, outside = 0;
   for (int i = 0; i < g.n; ++i) {
-    if (std::abs(g.at(i)) > 10.5e-6) {
-      EXPECT_EQ(f[i], Complex(0));
-    }
+    if (std::abs(g.at(i)) > 13e-6) outside = std::max(outside, std::abs(f[i]));
     area += f[i].real() * g.pitch;
   }
-  EXPECT_NEAR(area, 10e-6, 1e-17);  // 5 periods open half the time
+  EXPECT_LT(outside, 0.05);                // past the window only ringing
+  EXPECT_NEAR(area, 10e-6, 1e-4 * 10e-6);  // 5 periods open half the time
 }
 
 }  // namespace

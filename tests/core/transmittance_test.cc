@@ -41,7 +41,9 @@ TEST(Transmittance, RectApertureIsSeparableWithExactArea) {
   EXPECT_EQ(t->KindName(), "rectAperture");
   EXPECT_DOUBLE_EQ(t->HalfWidthX(), 5.15e-6);
   const Field2D s = t->Sample(Square(32, 1e-6), kLambda);
-  EXPECT_NEAR(Area(s), 10.3e-6 * 6.7e-6, 1e-22);
+  // Band-limited samples (profile.h) keep the area; what the grid crops of
+  // their ringing costs 1e-4 at most.
+  EXPECT_NEAR(Area(s), 10.3e-6 * 6.7e-6, 1e-4 * 10.3e-6 * 6.7e-6);
   const LowRankField2D lr = t->SampleLowRank(Square(32, 1e-6), kLambda, 0, 1);
   EXPECT_EQ(lr.rank(), 1);
   const Field2D back = lr.ToField();
@@ -62,7 +64,7 @@ TEST(Transmittance, SlitsAreOneDimensional) {
     area += f[i].real() * g.pitch;
     if (g.at(i) > 0) first_moment += std::abs(g.at(i)) * f[i].real() * g.pitch;
   }
-  EXPECT_NEAR(area, 10e-6, 1e-18);
+  EXPECT_NEAR(area, 10e-6, 1e-4 * 10e-6);
   EXPECT_DOUBLE_EQ(pair->SmallestFeature(), 5e-6);
 }
 
@@ -97,8 +99,8 @@ TEST(Transmittance, CircularApertureHasExactAreaAndLowRankView) {
   EXPECT_FALSE(t->IsSeparable());
   const Grid2D grid = Square(48, 0.55e-6);
   const Field2D s = t->Sample(grid, kLambda);
-  EXPECT_NEAR(Area(s), kPi * 1e-10, 1e-22);
-  EXPECT_DOUBLE_EQ(s.at(24, 24).real(), 1.0);
+  EXPECT_NEAR(Area(s), kPi * 1e-10, 1e-4 * kPi * 1e-10);
+  EXPECT_NEAR(s.at(24, 24).real(), 1.0, 0.02);  // the edge's Gibbs ringing
   // Mirror symmetry of the sampled disk about the centre sample.
   for (int i = 1; i < 24; ++i) EXPECT_NEAR(s.at(24 + i, 24).real(), s.at(24 - i, 24).real(), 1e-14);
   const LowRankField2D lr = t->SampleLowRank(grid, kLambda, 1e-3, 48);
@@ -110,7 +112,7 @@ TEST(Transmittance, CircularApertureHasExactAreaAndLowRankView) {
 TEST(Transmittance, PinholesSumTheirDisks) {
   auto t = Make(Pinholes{4e-6, {{-10e-6, 0}, {10e-6, 0}}});
   const Field2D s = t->Sample(Square(64, 0.5e-6), kLambda);
-  EXPECT_NEAR(Area(s), 2 * kPi * 4e-12, 1e-23);
+  EXPECT_NEAR(Area(s), 2 * kPi * 4e-12, 1e-4 * 2 * kPi * 4e-12);
   EXPECT_DOUBLE_EQ(t->HalfWidthX(), 12e-6);
   EXPECT_DOUBLE_EQ(t->HalfWidthY(), 2e-6);
 }
@@ -154,7 +156,7 @@ TEST(Transmittance, MuraHasItsKnownOpenCountAndRankThree) {
   auto t = Make(CodedAperture{.pattern = CodedPattern::kMura, .cell_size = c, .cells = 5});
   const Grid2D grid = Square(40, 0.5e-6);
   const Field2D s = t->Sample(grid, kLambda);
-  EXPECT_NEAR(Area(s), 12 * c * c, 1e-22);
+  EXPECT_NEAR(Area(s), 12 * c * c, 1e-4 * 12 * c * c);
   // A = (1 + C_i C_j) / 2 off the first row and column: rank <= 3 in all.
   const LowRankField2D lr = t->SampleLowRank(grid, kLambda, 1e-12, 25);
   EXPECT_LE(lr.rank(), 3);
