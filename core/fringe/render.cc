@@ -268,6 +268,8 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
   return planes;
 }
 
+constexpr double kDirectTerms2DForAuto = 2e7;  // grating samples x sensor pixels
+
 // Everything else: a 2D wave solver on the sampled field.
 StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                               Method method, Planes planes, const RenderOptions& o,
@@ -294,6 +296,20 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
   d->grating_pitch_x = gx.pitch;
   d->grating_pitch_y = gy.pitch;
   const Grid2D sensor{planes.x, planes.y};
+  // AUTO's exact solver: the direct sum where it is cheaper than the angular
+  // spectrum's padded window (a term costs about 20 FFT butterflies) and
+  // resolves its kernel; a small sensor near a disk took 5.4 ms by the
+  // spectrum, band-limited 14 % off its closed form, and 2.4 ms by the sum.
+  const double terms = static_cast<double>(grid.size()) * static_cast<double>(sensor.size());
+  const double window = 4.0 * static_cast<double>(grid.size());
+  if (s.method == Method::kAuto && method == Method::kAngularSpectrum &&
+      terms <= kDirectTerms2DForAuto && 20 * terms < window * std::log2(window) &&
+      s.distance >= 4 * std::max(gx.pitch, gy.pitch)) {
+    method = Method::kRayleighSommerfeld;
+    d->method = method;
+    d->reason += "; by direct summation (RAYLEIGH_SOMMERFELD, " + FormatNumber(terms) +
+                 " terms), cheaper than the angular spectrum's window and exact";
+  }
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
@@ -684,7 +700,70 @@ Status ValidateScene(const SceneDesc& s, const RenderLimits& limits) {
   return OkStatus();
 }
 
+namespace {
+
+// Sensors of at most this many pixels: AUTO checks that the sampling has
+// converged, doubling it up to kMaxRefinements times.
+constexpr long long kConvergenceCheckPixels = 64;
+constexpr int kMaxRefinements = 3;
+
+double RelativeL2(const std::vector<float>& a, const std::vector<float>& b) {
+  double d = 0, n = 0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
+    d += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
+    n += double(b[i]) * b[i];
+  }
+  return n > 0 ? std::sqrt(d / n) : (d > 0 ? HUGE_VAL : 0.0);
+}
+
+StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions& o);
+
+// The grid rule's band holds the directions from the grating to the sensor,
+// which for a sensor of a few pixels is not what converges slowest: on the
+// axis of a disk the whole rim adds coherently, and at N = 4 the rule's
+// sampling was 2.5 % off the closed form. Such renders are cheap, so AUTO
+// renders again at twice the sampling until two agree within the tolerance.
+StatusOr<RenderedImage> RenderConverged(const SceneDesc& s, const RenderOptions& o,
+                                        RenderedImage img) {
+  const std::string reason = img.diagnostics.reason;
+  const std::string pixels = std::to_string(s.sensor.pixels_x * s.sensor.pixels_y);
+  SceneDesc finer = s;
+  double change = HUGE_VAL;
+  for (int k = 0; k < kMaxRefinements && finer.sampling_factor * 2 <= kMaxSamplingFactor; ++k) {
+    FRINGE_RETURN_IF_ERROR(Cancelled(o));
+    finer.sampling_factor *= 2;
+    StatusOr<RenderedImage> next = RenderSceneOnce(finer, o);
+    if (!next.ok()) break;  // keep the coarser result; the warning below says so
+    change = RelativeL2(img.pixels, next->pixels);
+    img = *std::move(next);
+    img.diagnostics.reason = reason + "; a sensor of " + pixels +
+                             " pixels, so the sampling was refined to samplingFactor " +
+                             FormatNumber(finer.sampling_factor) + " (the last doubling changed " +
+                             "the result by " + FormatNumber(change) + ")";
+    // The finer of two renders that agree within the tolerance is well
+    // within it (the rule's error falls about 4x per doubling).
+    if (change <= s.tolerance) return img;
+  }
+  img.diagnostics.warnings.push_back(
+      {WarningCode::kUndersampled,
+       "on this " + pixels + "-pixel sensor the result had not converged: samplingFactor " +
+           FormatNumber(finer.sampling_factor) + " still changed it by " + FormatNumber(change) +
+           " > tolerance; raise samplingFactor or max-grating-samples"});
+  return img;
+}
+
+}  // namespace
+
 StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) {
+  FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(s, o));
+  const long long pixels = static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y;
+  if (s.method != Method::kAuto || pixels > kConvergenceCheckPixels) return img;
+  return RenderConverged(s, o, std::move(img));
+}
+
+namespace {
+
+StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions& o) {
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, o.limits));
   FRINGE_RETURN_IF_ERROR(Cancelled(o));
   const Spectrum spectrum = s.spectrum ? *MakeSpectrum(*s.spectrum) : DefaultSpectrum();
@@ -709,5 +788,7 @@ StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) 
   img.diagnostics = std::move(d);
   return img;
 }
+
+}  // namespace
 
 }  // namespace fringe

@@ -1,6 +1,7 @@
 """Charts and a Markdown report from fringe-bench-accuracy's CSV.
 Usage: accuracy_report.py ACCURACY.csv OUTDIR
-Writes OUTDIR/REPORT.md, error_vs_time.png, error_vs_fresnel.png, error_vs_angle.png."""
+Writes OUTDIR/REPORT.md, error_vs_time.png, error_vs_fresnel.png, error_vs_angle.png,
+error_vs_sampling.png."""
 import csv
 import math
 import os
@@ -13,30 +14,122 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 FLOOR = 1e-7  # errors below this are plotted at it (round-off)
+TOLERANCE = 1e-2  # the scenes' tolerance (SCENE.md's default)
+COLOURS = {"WDF": "tab:blue", "FRESNEL": "tab:orange", "ANGULAR_SPECTRUM": "tab:green",
+           "RAYLEIGH_SOMMERFELD": "tab:red", "FRAUNHOFER": "tab:purple", "AUTO": "black"}
+SHORT = {"WDF": "WDF", "FRESNEL": "FR", "ANGULAR_SPECTRUM": "AS", "RAYLEIGH_SOMMERFELD": "RS",
+         "FRAUNHOFER": "FH", "AUTO": "AUTO"}
 
 
 def load(path):
     rows = []
     with open(path) as f:
         for r in csv.DictReader(f):
-            if r["status"] != "OK":
-                continue
-            r["median_ms"] = float(r["median_ms"])
-            r["rel_l2_error"] = max(float(r["rel_l2_error"]), FLOOR)
-            r["fresnel_number"] = float(r["fresnel_number"])
-            r["angle_deg"] = float(r["angle_deg"])
+            for key in ("median_ms", "rel_l2_error", "fresnel_number", "angle_deg", "sampling",
+                        "reference_convergence", "exact_agreement"):
+                r[key] = float(r[key])
+            r["ok"] = r["status"] == "OK"
+            if r["ok"]:
+                r["rel_l2_error"] = max(r["rel_l2_error"], FLOOR)
             rows.append(r)
     return rows
 
 
+def label(r):
+    return "%s x%g" % (SHORT[r["method"]], r["sampling"])
+
+
 def pareto(points):
-    """(time, error) points on the front: nothing both faster and more accurate."""
+    """(time, error, row) points on the front: nothing both faster and more accurate."""
     front, best = [], math.inf
-    for t, e, m in sorted(points):
+    for t, e, r in sorted(points, key=lambda p: (p[0], p[1])):
         if e < best:
-            front.append((t, e, m))
+            front.append((t, e, r))
             best = e
     return front
+
+
+def error_vs_time(scenes, out):
+    n = len(scenes)
+    cols = min(5, n)
+    rows_n = math.ceil(n / cols)
+    fig, axes = plt.subplots(rows_n, cols, figsize=(3.6 * cols, 3.0 * rows_n), squeeze=False)
+    for ax, (scene, rs) in zip(axes.flat, scenes.items()):
+        pts = [(r["median_ms"], r["rel_l2_error"], r) for r in rs if r["ok"] and r["method"] != "AUTO"]
+        for t, e, r in pts:
+            ax.loglog(t, e, "o", color=COLOURS[r["method"]], ms=2 + 2 * r["sampling"], alpha=0.8)
+        front = pareto(pts)
+        ax.loglog([p[0] for p in front], [p[1] for p in front], "k--", lw=0.8)
+        for t, e, r in front:
+            ax.annotate(label(r), (t, e), fontsize=5)
+        for r in rs:
+            if r["ok"] and r["method"] == "AUTO":
+                ax.loglog(r["median_ms"], r["rel_l2_error"], "*", color="black", ms=11,
+                          markerfacecolor="none")
+        ax.axhline(TOLERANCE, color="grey", lw=0.5)
+        ax.set_title(scene, fontsize=8)
+        ax.set_xlabel("median ms", fontsize=6)
+        ax.set_ylabel("relative L2 error", fontsize=6)
+        ax.tick_params(labelsize=5)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    handles = [plt.Line2D([], [], marker="o", ls="", color=c, label=m) for m, c in COLOURS.items()
+               if m != "AUTO"]
+    handles.append(plt.Line2D([], [], marker="*", ls="", color="black", markerfacecolor="none",
+                              ms=10, label="AUTO"))
+    fig.legend(handles=handles, loc="lower right", fontsize=7)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "error_vs_time.png"), dpi=100)
+    plt.close(fig)
+
+
+def error_vs_parameter(rows, key, regime, name, xlabel, out):
+    """Per method at the rule's sampling, over the scenes of one regime."""
+    fig, ax = plt.subplots(figsize=(5, 3.5))
+    by_method = defaultdict(list)
+    for r in rows:
+        if r["ok"] and r["regime"] == regime and r["sampling"] == 1:
+            by_method[r["method"]].append((r[key], r["rel_l2_error"]))
+    for m, pts in sorted(by_method.items()):
+        pts.sort()
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-" if m != "AUTO" else "k*--",
+                  color=COLOURS[m], label=m, ms=4 if m != "AUTO" else 8, lw=1)
+    ax.axhline(TOLERANCE, color="grey", lw=0.5)
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("relative L2 error")
+    ax.legend(fontsize=6)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, name), dpi=110)
+    plt.close(fig)
+
+
+def error_vs_sampling(scenes, out):
+    """Per method, error against the grating sampling (the scene's samplingFactor)."""
+    chosen = [s for s in scenes if any(r["sampling"] != 1 for r in scenes[s])]
+    chosen = [s for s in chosen if s.startswith(("slit N=1", "young double slit 400", "grating d=4",
+                                                 "point source", "rect 2D", "disk on axis N=4"))]
+    if not chosen:
+        return False
+    fig, axes = plt.subplots(1, len(chosen), figsize=(3.4 * len(chosen), 3.0), squeeze=False)
+    for ax, scene in zip(axes.flat, chosen):
+        by_method = defaultdict(list)
+        for r in scenes[scene]:
+            if r["ok"] and r["method"] != "AUTO":
+                by_method[r["method"]].append((r["sampling"], r["rel_l2_error"]))
+        for m, pts in sorted(by_method.items()):
+            pts.sort()
+            ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", color=COLOURS[m], label=m,
+                      ms=3, lw=1)
+        ax.axhline(TOLERANCE, color="grey", lw=0.5)
+        ax.set_title(scene, fontsize=8)
+        ax.set_xlabel("samplingFactor", fontsize=7)
+        ax.set_ylabel("relative L2 error", fontsize=7)
+        ax.tick_params(labelsize=6)
+    axes.flat[0].legend(fontsize=5)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "error_vs_sampling.png"), dpi=100)
+    plt.close(fig)
+    return True
 
 
 def main(csv_path, out):
@@ -46,81 +139,63 @@ def main(csv_path, out):
     for r in rows:
         scenes[r["scene"]].append(r)
 
-    # Error against time per scene, Pareto front, AUTO marked.
-    n = len(scenes)
-    cols = min(4, n)
-    rows_n = math.ceil(n / cols)
-    fig, axes = plt.subplots(rows_n, cols, figsize=(4 * cols, 3.2 * rows_n), squeeze=False)
-    for ax, (scene, rs) in zip(axes.flat, scenes.items()):
-        pts = [(r["median_ms"], r["rel_l2_error"], r["method"]) for r in rs if r["method"] != "AUTO"]
-        for t, e, m in pts:
-            ax.loglog(t, e, "o")
-            ax.annotate(m.replace("_", " ").title().replace(" ", "")[:6], (t, e), fontsize=6)
-        front = pareto(pts)
-        ax.loglog([p[0] for p in front], [p[1] for p in front], "k--", lw=0.8)
-        for r in rs:
-            if r["method"] == "AUTO":
-                ax.loglog(r["median_ms"], r["rel_l2_error"], "r*", ms=12, label="AUTO")
-        ax.axhline(1e-2, color="grey", lw=0.5)
-        ax.set_title(scene, fontsize=8)
-        ax.set_xlabel("median ms", fontsize=7)
-        ax.set_ylabel("relative L2 error", fontsize=7)
-        ax.tick_params(labelsize=6)
-    for ax in list(axes.flat)[n:]:
-        ax.axis("off")
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "error_vs_time.png"), dpi=110)
-    plt.close(fig)
+    error_vs_time(scenes, out)
+    error_vs_parameter(rows, "fresnel_number", "fresnel number", "error_vs_fresnel.png",
+                       "Fresnel number (slit)", out)
+    error_vs_parameter(rows, "angle_deg", "angle", "error_vs_angle.png",
+                       "first-order angle (deg, gratings)", out)
+    sampling_chart = error_vs_sampling(scenes, out)
 
-    # Error against Fresnel number (slit rows) and against angle (gratings), per method.
-    for key, regime, name, xlabel in [("fresnel_number", "fresnel number", "error_vs_fresnel.png",
-                                       "Fresnel number"),
-                                      ("angle_deg", "angle", "error_vs_angle.png",
-                                       "first-order angle (deg)")]:
-        fig, ax = plt.subplots(figsize=(5, 3.5))
-        by_method = defaultdict(list)
-        for r in rows:
-            if r["regime"] == regime:
-                by_method[r["method"]].append((r[key], r["rel_l2_error"]))
-        for m, pts in sorted(by_method.items()):
-            pts.sort()
-            ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-", label=m, ms=3)
-        ax.axhline(1e-2, color="grey", lw=0.5)
-        ax.set_xlabel(xlabel)
-        ax.set_ylabel("relative L2 error")
-        ax.legend(fontsize=6)
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, name), dpi=110)
-        plt.close(fig)
-
-    # The report.
     lines = ["# Speed against accuracy", "",
              "Generated by `build/bin/fringe-bench-accuracy --out %s/accuracy.csv && "
              "/usr/bin/python3 tests/bench/accuracy_report.py %s/accuracy.csv %s` "
-             "(README: Benchmarks). Errors are relative L2 against RAYLEIGH_SOMMERFELD "
-             "(exact scalar, 1D); *ref. conv.* is its distance from ANGULAR_SPECTRUM. "
-             "Times are medians on the machine that ran it." % (out, out, out), "",
+             "(README: Benchmarks). Every method runs at samplingFactor 0.5, 1 (the grid rule) "
+             "and 2; AUTO at 1 with tolerance %g. Errors are relative L2 against the reference: "
+             "the closed form where one exists (a disk on axis), else RAYLEIGH_SOMMERFELD "
+             "(exact scalar theory, a direct sum) at samplingFactor 2. *ref. conv.* is that "
+             "reference's distance from itself at samplingFactor 1, *RS vs AS* its distance from "
+             "ANGULAR_SPECTRUM at 2 (two exact solvers agreeing). Times are medians on the machine "
+             "that ran it; a method's point in a panel is larger the finer its sampling."
+             % (out, out, out, TOLERANCE), "",
              "![error against time](error_vs_time.png)", "",
              "![error against Fresnel number](error_vs_fresnel.png) "
-             "![error against angle](error_vs_angle.png)", "",
-             "| scene | fastest ≤ 1 % | fastest ≤ 0.1 % | AUTO chose | AUTO error | AUTO cost / cheapest ≤ 1 % | ref. conv. |",
-             "|---|---|---|---|---|---|---|"]
+             "![error against angle](error_vs_angle.png)", ""]
+    if sampling_chart:
+        lines += ["![error against sampling](error_vs_sampling.png)", ""]
+    lines += ["| scene | fastest ≤ 1 % | fastest ≤ 0.1 % | AUTO chose | AUTO error | "
+              "AUTO ms | AUTO / fastest ≤ 1 % | ref. conv. | RS vs AS |",
+              "|---|---|---|---|---|---|---|---|---|"]
+    within_2x, above_tol, counted = [], [], 0
     for scene, rs in scenes.items():
-        others = [r for r in rs if r["method"] != "AUTO"]
+        others = [r for r in rs if r["ok"] and r["method"] != "AUTO"]
 
         def fastest(tol):
             ok = [r for r in others if r["rel_l2_error"] <= tol]
             return min(ok, key=lambda r: r["median_ms"]) if ok else None
 
         f1, f01 = fastest(1e-2), fastest(1e-3)
-        auto = next((r for r in rs if r["method"] == "AUTO"), None)
-        ratio = "%.2f" % (auto["median_ms"] / f1["median_ms"]) if auto and f1 else "-"
-        lines.append("| %s | %s | %s | %s | %.2g | %s | %.2g |" % (
+        auto = next((r for r in rs if r["ok"] and r["method"] == "AUTO"), None)
+        ratio = auto["median_ms"] / f1["median_ms"] if auto and f1 else None
+        if auto:
+            counted += 1
+            if ratio is not None and ratio <= 2:
+                within_2x.append(scene)
+            if auto["rel_l2_error"] > TOLERANCE:
+                above_tol.append(scene)
+        lines.append("| %s | %s | %s | %s | %s | %s | %s | %.2g | %.2g |" % (
             scene,
-            "%s (%.3g ms)" % (f1["method"], f1["median_ms"]) if f1 else "none",
-            "%s (%.3g ms)" % (f01["method"], f01["median_ms"]) if f01 else "none",
-            auto["chosen"] if auto else "-", auto["rel_l2_error"] if auto else float("nan"), ratio,
-            float(rs[0]["reference_convergence"])))
+            "%s (%.3g ms)" % (label(f1), f1["median_ms"]) if f1 else "none",
+            "%s (%.3g ms)" % (label(f01), f01["median_ms"]) if f01 else "none",
+            auto["chosen"] if auto else "-",
+            "%.2g" % auto["rel_l2_error"] if auto else "-",
+            "%.3g" % auto["median_ms"] if auto else "-",
+            "%.2f" % ratio if ratio is not None else "-",
+            rs[0]["reference_convergence"], rs[0]["exact_agreement"]))
+    lines += ["", "AUTO within 2x of the fastest method meeting 1 %%: %d of %d scenes%s." % (
+        len(within_2x), counted,
+        "" if len(within_2x) == counted else " (not: %s)" % ", ".join(
+            s for s in scenes if s not in within_2x)),
+        "AUTO above the tolerance: %s." % (", ".join(above_tol) if above_tol else "none")]
     with open(os.path.join(out, "REPORT.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print("report: %s/REPORT.md" % out)
