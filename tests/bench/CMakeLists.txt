@@ -36,7 +36,7 @@ add_test(NAME bench.service_prints_ratios
   COMMAND fringe-bench-service --benchmark_min_time=0.01 --benchmark_repetitions=1)
 set_tests_properties(bench.service_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "cache: cold / cached")
 
-# Speed against accuracy: every method on 1D scenes across regimes -> CSV.
+# Speed against accuracy: every method and sampling on scenes across regimes -> CSV.
 add_executable(fringe-bench-accuracy accuracy_bench.cc)
 target_link_libraries(fringe-bench-accuracy PRIVATE fringe::core fringe_warnings)
 add_test(NAME bench.accuracy_writes_csv
@@ -46,5 +46,6 @@ set_tests_properties(bench.accuracy_writes_csv PROPERTIES FIXTURES_SETUP accurac
 add_test(NAME bench.accuracy_report_renders
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/accuracy_report.py
           ${CMAKE_CURRENT_BINARY_DIR}/accuracy-quick.csv ${CMAKE_CURRENT_BINARY_DIR}/accuracy-quick)
+# The quick slice's AUTO must meet the tolerance on every scene.
 set_tests_properties(bench.accuracy_report_renders PROPERTIES FIXTURES_REQUIRED accuracy_csv
-                     PASS_REGULAR_EXPRESSION "report: ")
+                     PASS_REGULAR_EXPRESSION "AUTO above the tolerance: none")

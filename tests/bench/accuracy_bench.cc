@@ -68,7 +68,14 @@ std::vector<Case> Cases(bool quick) {
     out.push_back({"slit N=" + Short(n), "fresnel number", n, kLambda / w * 180 / M_PI,
                    Line(Slit{w}, z, span, 512, mono)});
   }
-  if (quick) return out;
+  if (quick) {
+    // One 2D scene against its closed form (a disk on axis at N = 4).
+    const double a = 10e-6, z = a * a / (kLambda * 4);
+    out.push_back({"disk on axis N=4.00", "closed form", 4, std::atan(a / z) * 180 / M_PI,
+                   Square(CircularAperture{2 * a}, z, kLambda / 16, 1),
+                   CircularOnAxisExact(a, kLambda, z)});
+    return out;
+  }
   // Young's double slit at three sensor resolutions.
   for (int pixels : {128, 400, 1600}) {
     out.push_back({"young double slit " + std::to_string(pixels) + "px", "resolution",

@@ -92,7 +92,7 @@ def error_vs_parameter(rows, key, regime, name, xlabel, out):
             by_method[r["method"]].append((r[key], r["rel_l2_error"]))
     for m, pts in sorted(by_method.items()):
         pts.sort()
-        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-" if m != "AUTO" else "k*--",
+        ax.loglog([p[0] for p in pts], [p[1] for p in pts], "o-" if m != "AUTO" else "*--",
                   color=COLOURS[m], label=m, ms=4 if m != "AUTO" else 8, lw=1)
     ax.axhline(TOLERANCE, color="grey", lw=0.5)
     ax.set_xlabel(xlabel)
@@ -198,6 +198,7 @@ def main(csv_path, out):
         "AUTO above the tolerance: %s." % (", ".join(above_tol) if above_tol else "none")]
     with open(os.path.join(out, "REPORT.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
+    print("\n".join(lines[-2:]))
     print("report: %s/REPORT.md" % out)
 
 

@@ -182,5 +182,30 @@ TEST(Stability, HighFresnelNumbersStayAccurate) {
       << o.image->diagnostics.reason;
 }
 
+TEST(Stability, ASensorSmallerThanTheNearFieldConvergesToTheClosedForm) {
+  // One pixel on the axis of a 20 um disk at N = 1, 4, 10: the whole rim adds
+  // coherently there, and the grid rule's own sampling was 1-2.5 % off the
+  // exact closed form. AUTO refines until two renders agree, and meets it.
+  for (double n : {1.0, 4.0, 10.0}) {
+    const double a = 10e-6, lambda = 550e-9, z = a * a / (lambda * n);
+    SceneDesc s;
+    s.grating = CircularAperture{2 * a};
+    s.distance = z;
+    s.sensor = {.width = lambda / 16, .height = lambda / 16, .pixels_x = 1, .pixels_y = 1};
+    s.spectrum = WavelengthList{{lambda}, {}};
+    const Outcome o = Attempt(s);
+    ExpectResultOrClearRefusal(o, "one pixel on a disk's axis");
+    ASSERT_TRUE(o.image.ok());
+    const double exact = CircularOnAxisExact(a, lambda, z);
+    EXPECT_LT(std::abs(o.image->pixels[0] - exact) / exact, s.tolerance)
+        << "N " << n << ": " << o.image->diagnostics.reason;
+    EXPECT_NE(o.image->diagnostics.reason.find("refined to samplingFactor"), std::string::npos);
+    EXPECT_FALSE(Warned(*o.image, WarningCode::kUndersampled));
+    if (n > 1) {  // exact theory, by the direct sum (cheaper than a window)
+      EXPECT_EQ(o.image->diagnostics.method, Method::kRayleighSommerfeld);
+    }
+  }
+}
+
 }  // namespace
 }  // namespace fringe
