@@ -707,15 +707,6 @@ namespace {
 constexpr long long kConvergenceCheckPixels = 64;
 constexpr int kMaxRefinements = 3;
 
-double RelativeL2(const std::vector<float>& a, const std::vector<float>& b) {
-  double d = 0, n = 0;
-  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
-    d += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
-    n += double(b[i]) * b[i];
-  }
-  return n > 0 ? std::sqrt(d / n) : (d > 0 ? HUGE_VAL : 0.0);
-}
-
 StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions& o);
 
 // The grid rule's band holds the directions from the grating to the sensor,
@@ -753,6 +744,15 @@ StatusOr<RenderedImage> RenderConverged(const SceneDesc& s, const RenderOptions&
 }
 
 }  // namespace
+
+double RelativeL2(const std::vector<float>& a, const std::vector<float>& reference) {
+  double d = 0, n = 0;
+  for (std::size_t i = 0; i < a.size() && i < reference.size(); ++i) {
+    d += (double(a[i]) - reference[i]) * (double(a[i]) - reference[i]);
+    n += double(reference[i]) * reference[i];
+  }
+  return n > 0 ? std::sqrt(d / n) : (d > 0 ? HUGE_VAL : 0.0);
+}
 
 StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) {
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(s, o));

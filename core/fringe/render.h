@@ -106,6 +106,10 @@ struct RenderedImage {
   RenderDiagnostics diagnostics;
 };
 
+// ||a - reference|| / ||reference|| over two images' pixels (0 for two zero
+// images, infinity against a zero reference).
+double RelativeL2(const std::vector<float>& a, const std::vector<float>& reference);
+
 // Validates the scene (errors name the field and the limit) before any work.
 Status ValidateScene(const SceneDesc& scene, const RenderLimits& limits);
 

@@ -128,15 +128,6 @@ std::vector<Case> Cases(bool quick) {
   return out;
 }
 
-double RelativeL2(const std::vector<float>& a, const std::vector<float>& b) {
-  double d = 0, n = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    d += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
-    n += double(b[i]) * b[i];
-  }
-  return n > 0 ? std::sqrt(d / n) : 0;
-}
-
 StatusOr<RenderedImage> Render(SceneDesc s, Method m, double sampling) {
   s.method = m;
   s.sampling_factor = sampling;

@@ -23,15 +23,6 @@ std::vector<double> Intensity(const Field1D& f) {
   return out;
 }
 
-double RelativeL2(const std::vector<float>& a, const std::vector<float>& b) {
-  double d = 0, n = 0;
-  for (std::size_t i = 0; i < a.size(); ++i) {
-    d += (double(a[i]) - b[i]) * (double(a[i]) - b[i]);
-    n += double(b[i]) * b[i];
-  }
-  return std::sqrt(d / n);
-}
-
 TEST(ParaxialLandingError, IsTheDisplacementTimesTheSlopeOverTheNorm) {
   // I = x on [0, L] (slope 1): every pixel is displaced by z (tan - sin) of
   // its own ray, so the estimate is || delta || / || x ||.
