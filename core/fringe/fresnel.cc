@@ -48,10 +48,21 @@ int Index(const Grid1D& sensor, double x) {
   return static_cast<int>(std::lround((x - sensor.origin) / sensor.pitch));
 }
 
-double Mean(const std::vector<double>& v) {
+double MeanSquare(const std::vector<double>& v) {
   double sum = 0;
   for (double x : v) sum += x * x;
   return v.empty() ? 0.0 : sum / static_cast<double>(v.size());
+}
+
+// The relative L2 error the exact intensities at the spot points imply:
+// their RMS difference from the paraxial ones there (at `indices` of `all`)
+// over the paraxial intensity's RMS on the whole sensor.
+double SpotCheckError(const std::vector<double>& exact, const std::vector<std::size_t>& indices,
+                      const std::vector<double>& all) {
+  std::vector<double> diff(exact.size());
+  for (std::size_t j = 0; j < exact.size(); ++j) diff[j] = exact[j] - all[indices[j]];
+  const double norm = MeanSquare(all);
+  return norm > 0 ? std::sqrt(MeanSquare(diff) / norm) : 0.0;
 }
 
 std::vector<double> IntensityOf(const AlignedVector<Complex>& field) {
@@ -77,14 +88,12 @@ double ParaxialErrorEstimate(const Field1D& input, const Field1D& result, double
   const Grid1D spots = SpotGrid(sensor, points);
   StatusOr<Propagated1D> exact =
       PropagateRayleighSommerfeld(input, z, lambda, spots, {.threads = threads});
-  const double norm = Mean(all);
-  if (!exact.ok() || norm <= 0) return error;
-  std::vector<double> diff(static_cast<std::size_t>(spots.n));
+  if (!exact.ok()) return error;
+  std::vector<std::size_t> indices;
   for (int j = 0; j < spots.n; ++j) {
-    diff[static_cast<std::size_t>(j)] =
-        std::norm(exact->field[j]) - all[static_cast<std::size_t>(Index(sensor, spots.at(j)))];
+    indices.push_back(static_cast<std::size_t>(Index(sensor, spots.at(j))));
   }
-  return std::max(error, std::sqrt(Mean(diff) / norm));
+  return std::max(error, SpotCheckError(IntensityOf(exact->field.values), indices, all));
 }
 
 double ParaxialErrorEstimate(const Field2D& input, const Field2D& result, double z, double lambda,
@@ -98,17 +107,15 @@ double ParaxialErrorEstimate(const Field2D& input, const Field2D& result, double
   const Grid2D spots{SpotGrid(sensor.x, side), SpotGrid(sensor.y, side)};
   StatusOr<Propagated2D> exact =
       PropagateRayleighSommerfeld(input, z, lambda, spots, {.threads = threads});
-  const double norm = Mean(all);
-  if (!exact.ok() || norm <= 0) return error;
-  std::vector<double> diff;
+  if (!exact.ok()) return error;
+  std::vector<std::size_t> indices;
   for (int iy = 0; iy < spots.y.n; ++iy) {
     for (int ix = 0; ix < spots.x.n; ++ix) {
-      const auto at = static_cast<std::size_t>(Index(sensor.y, spots.y.at(iy))) * sensor.x.n +
-                      static_cast<std::size_t>(Index(sensor.x, spots.x.at(ix)));
-      diff.push_back(std::norm(exact->field.at(ix, iy)) - all[at]);
+      indices.push_back(static_cast<std::size_t>(Index(sensor.y, spots.y.at(iy))) * sensor.x.n +
+                        static_cast<std::size_t>(Index(sensor.x, spots.x.at(ix))));
     }
   }
-  return std::max(error, std::sqrt(Mean(diff) / norm));
+  return std::max(error, SpotCheckError(IntensityOf(exact->field.values), indices, all));
 }
 
 // Past kParaxialLimit of the phase bound pi a^4 / (4 lambda z^3) the result
@@ -121,8 +128,9 @@ void WarnParaxial(double estimate, double tolerance, SolverSampling* s,
     warnings->push_back({WarningCode::kNonParaxial,
                          "the Fresnel approximation's phase error reaches about " +
                              FormatNumber(s->paraxial_phase_error) +
-                             " rad (pi a^4 / (4 lambda z^3)); checked against exact theory its "
-                             "intensity error is about " +
+                             " rad (pi a^4 / (4 lambda z^3)), and its intensity error (rays "
+                             "landing z (tan - sin) off; exact spot checks on a small sensor) "
+                             "is about " +
                              FormatNumber(estimate) + " > tolerance " + FormatNumber(tolerance) +
                              "; use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
   }
