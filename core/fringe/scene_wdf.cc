@@ -29,7 +29,7 @@ Grid1D Axis(int pixels, double extent) {
 // else just fine enough for the directions (a picture).
 StatusOr<Field1D> FieldAlongX(const Transmittance& t, const SourceDesc& source, double half,
                               const Grid1D& sensor, double distance, double lambda, int samples,
-                              bool for_shear, const RenderLimits& limits) {
+                              bool for_shear, double sampling_factor, const RenderLimits& limits) {
   const double period = t.PeriodX();
   Grid1D grid;
   if (samples > 0) {
@@ -43,7 +43,7 @@ StatusOr<Field1D> FieldAlongX(const Transmittance& t, const SourceDesc& source, 
     FRINGE_ASSIGN_OR_RETURN(
         grid, ChooseRenderGrid(half, sensor, distance, IncidentDirectionSine(source, lambda, half),
                                lambda, lambda, period > 0 ? 1.2 / period : 0.0, for_shear,
-                               limits.max_grating_samples));
+                               limits.max_grating_samples, sampling_factor));
   }
   if (WdfRenderBytes(grid.n) > static_cast<double>(limits.max_wdf_bytes)) {
     return ResourceExhaustedError("the WDF of " + std::to_string(grid.n) + " samples needs " +
@@ -99,9 +99,10 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
     // The WDF of the coherent field of the source's centre point.
     source = PointSource{0, 0, std::get<ExtendedSource>(source).distance};
   }
-  FRINGE_ASSIGN_OR_RETURN(const Field1D f,
-                          FieldAlongX(*t, source, half, Axis(s.sensor.pixels_x, s.sensor.width),
-                                      s.distance, out.wavelength, samples, false, limits));
+  FRINGE_ASSIGN_OR_RETURN(
+      const Field1D f,
+      FieldAlongX(*t, source, half, Axis(s.sensor.pixels_x, s.sensor.width), s.distance,
+                  out.wavelength, samples, false, s.sampling_factor, limits));
   out.wdf = Wdf(f);
   return out;
 }
@@ -141,7 +142,7 @@ StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& optio
     FRINGE_ASSIGN_OR_RETURN(
         const Grid1D gy,
         ChooseRenderGrid(t->HalfWidthY(), sy, s.distance, std::abs(std::sin(pw.angle_y)), lambda,
-                         lambda, 0.0, true, limits.max_grating_samples));
+                         lambda, 0.0, true, limits.max_grating_samples, s.sampling_factor));
     Field1D fy = SampleProfile(t->YProfile(), gy, lambda);
     for (int k = 0; k < gy.n; ++k)
       fy[k] *= std::polar(1.0, 2 * std::numbers::pi * gy.at(k) * std::sin(pw.angle_y) / lambda);
@@ -158,8 +159,9 @@ StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& optio
       for (double v : w.values) a += std::abs(v), b += v;
       return b != 0 ? a / std::abs(b) : 1.0;
     };
-    FRINGE_ASSIGN_OR_RETURN(const Field1D fx, FieldAlongX(*t, s.source, t->HalfWidthX(), sx,
-                                                          s.distance, lambda, 0, true, limits));
+    FRINGE_ASSIGN_OR_RETURN(const Field1D fx,
+                            FieldAlongX(*t, s.source, t->HalfWidthX(), sx, s.distance, lambda, 0,
+                                        true, s.sampling_factor, limits));
     double k = kappa(Wdf(fx));
     if (!one_d) {
       FRINGE_ASSIGN_OR_RETURN(const Field1D fy, y_field(lambda));
@@ -183,8 +185,9 @@ StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& optio
     if (opts.count > 0) {
       o.count = std::max<std::int64_t>(1, std::llround(opts.count * weight));
     }
-    FRINGE_ASSIGN_OR_RETURN(const Field1D fx, FieldAlongX(*t, s.source, t->HalfWidthX(), sx,
-                                                          s.distance, lambda, 0, true, limits));
+    FRINGE_ASSIGN_OR_RETURN(const Field1D fx,
+                            FieldAlongX(*t, s.source, t->HalfWidthX(), sx, s.distance, lambda, 0,
+                                        true, s.sampling_factor, limits));
     FRINGE_ASSIGN_OR_RETURN(RayBatch rx, SampleRays(Wdf(fx), lambda, 0, o));
     if (!one_d) {
       FRINGE_ASSIGN_OR_RETURN(const Field1D fy, y_field(lambda));

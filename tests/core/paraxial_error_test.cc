@@ -10,6 +10,7 @@
 #include "fringe/fresnel.h"
 #include "fringe/rayleigh_sommerfeld.h"
 #include "fringe/render.h"
+#include "fringe/scene_wdf.h"
 #include "fringe/transmittance.h"
 #include "solver_test_util.h"
 #include "test_util.h"
@@ -118,7 +119,7 @@ TEST(ParaxialErrorEstimate, AutoJudgesTheSpectralSumWhereOnlyTheSumIsOutput) {
 TEST(SamplingFactor, RefinesTheGratingGridAndConverges) {
   // A double slit by FRESNEL: samplingFactor 2 and 4 take 2x and 4x the
   // samples of the rule, and the distance to the finest render falls as the
-  // grid refines.
+  // grid refines; the scene's WDF takes the same grid.
   SceneDesc s;
   s.grating = DoubleSlit{10e-6, 50e-6};
   s.distance = 5e-3;
@@ -140,6 +141,14 @@ TEST(SamplingFactor, RefinesTheGratingGridAndConverges) {
   EXPECT_LT(e_one, e_half);
   EXPECT_LT(e_two, e_one);
   EXPECT_LT(e_two, 0.02);
+
+  // The scene's WDF (ComputeWdf, rays) follows it too.
+  s.sampling_factor = 1;
+  auto w1 = ComputeSceneWdf(s, 0);
+  s.sampling_factor = 2;
+  auto w2 = ComputeSceneWdf(s, 0);
+  ASSERT_TRUE(w1.ok() && w2.ok());
+  EXPECT_NEAR(w2->wdf.x.pitch, w1->wdf.x.pitch / 2, 1e-9 * w1->wdf.x.pitch);
 
   s.sampling_factor = 20;
   EXPECT_STATUS_CODE(RenderScene(s).status(), StatusCode::kInvalidArgument);
