@@ -296,19 +296,20 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
   d->grating_pitch_x = gx.pitch;
   d->grating_pitch_y = gy.pitch;
   const Grid2D sensor{planes.x, planes.y};
-  // AUTO's exact solver: the direct sum where it is cheaper than the angular
-  // spectrum's padded window (a term costs about 20 FFT butterflies) and
-  // resolves its kernel; a small sensor near a disk took 5.4 ms by the
+  // AUTO's 2D solver: the direct sum (exact) where it is cheaper than a
+  // transform of the padded window (a term costs about 20 FFT butterflies)
+  // and resolves its kernel; a small sensor near a disk took 5.4 ms by the
   // spectrum, band-limited 14 % off its closed form, and 2.4 ms by the sum.
   const double terms = static_cast<double>(grid.size()) * static_cast<double>(sensor.size());
   const double window = 4.0 * static_cast<double>(grid.size());
-  if (s.method == Method::kAuto && method == Method::kAngularSpectrum &&
+  if (s.method == Method::kAuto &&
+      (method == Method::kAngularSpectrum || method == Method::kFresnel) &&
       terms <= kDirectTerms2DForAuto && 20 * terms < window * std::log2(window) &&
       s.distance >= 4 * std::max(gx.pitch, gy.pitch)) {
     method = Method::kRayleighSommerfeld;
     d->method = method;
     d->reason += "; by direct summation (RAYLEIGH_SOMMERFELD, " + FormatNumber(terms) +
-                 " terms), cheaper than the angular spectrum's window and exact";
+                 " terms), exact and cheaper than a transform of the padded window";
   }
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
@@ -713,13 +714,33 @@ StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions&
 // which for a sensor of a few pixels is not what converges slowest: on the
 // axis of a disk the whole rim adds coherently, and at N = 4 the rule's
 // sampling was 2.5 % off the closed form. Such renders are cheap, so AUTO
-// renders again at twice the sampling until two agree within the tolerance.
+// checks them against a render at half the sampling (a quarter of the cost
+// in 2D) and refines by doubling while that check fails. With band-limited
+// samples the error falls at least 4x per doubling (measured 6-14x on a
+// disk's axis), so a change c between two renders puts the finer within
+// c / 3 of converged: accepted when that is within the tolerance.
 StatusOr<RenderedImage> RenderConverged(const SceneDesc& s, const RenderOptions& o,
                                         RenderedImage img) {
   const std::string reason = img.diagnostics.reason;
   const std::string pixels = std::to_string(s.sensor.pixels_x * s.sensor.pixels_y);
-  SceneDesc finer = s;
   double change = HUGE_VAL;
+  SceneDesc coarse = s;
+  coarse.sampling_factor = s.sampling_factor / 2;
+  if (coarse.sampling_factor >= kMinSamplingFactor) {
+    FRINGE_RETURN_IF_ERROR(Cancelled(o));
+    StatusOr<RenderedImage> check = RenderSceneOnce(coarse, o);
+    if (check.ok()) {
+      change = RelativeL2(check->pixels, img.pixels);
+      if (change / 3 <= s.tolerance) {
+        img.diagnostics.reason = reason + "; a sensor of " + pixels +
+                                 " pixels, so checked against half the sampling (it changed "
+                                 "the result by " +
+                                 FormatNumber(change) + ")";
+        return img;
+      }
+    }
+  }
+  SceneDesc finer = s;
   for (int k = 0; k < kMaxRefinements && finer.sampling_factor * 2 <= kMaxSamplingFactor; ++k) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
     finer.sampling_factor *= 2;
@@ -731,15 +752,13 @@ StatusOr<RenderedImage> RenderConverged(const SceneDesc& s, const RenderOptions&
                              " pixels, so the sampling was refined to samplingFactor " +
                              FormatNumber(finer.sampling_factor) + " (the last doubling changed " +
                              "the result by " + FormatNumber(change) + ")";
-    // The finer of two renders that agree within the tolerance is well
-    // within it (the rule's error falls about 4x per doubling).
-    if (change <= s.tolerance) return img;
+    if (change / 3 <= s.tolerance) return img;
   }
   img.diagnostics.warnings.push_back(
       {WarningCode::kUndersampled,
        "on this " + pixels + "-pixel sensor the result had not converged: samplingFactor " +
            FormatNumber(finer.sampling_factor) + " still changed it by " + FormatNumber(change) +
-           " > tolerance; raise samplingFactor or max-grating-samples"});
+           " > 3 x tolerance; raise samplingFactor or max-grating-samples"});
   return img;
 }
 
