@@ -109,9 +109,12 @@ std::vector<Case> Cases(bool quick) {
                       Illuminant{IlluminantName::kD65, 400e-9, 700e-9, 30})});
   // 2D: a separable rectangle (two line renders for the paraxial methods), a
   // disk and Young's pinholes (non-separable: 2D solvers, low-rank WDF).
-  out.push_back({"rect 2D separable", "2d", 60e-6 * 60e-6 / (4 * kLambda * 2e-3),
-                 kLambda / 40e-6 * 180 / M_PI,
-                 Square(RectAperture{60e-6, 40e-6}, 2e-3, 240e-6, 64)});
+  // The rectangle across Fresnel numbers N = w^2 / (4 lambda z) of its width.
+  for (double n : {0.5, 2.0, 10.0}) {
+    const double w = 60e-6, z = w * w / (4 * kLambda * n);
+    out.push_back({"rect 2D N=" + Short(n), "fresnel number 2D", n, kLambda / 40e-6 * 180 / M_PI,
+                   Square(RectAperture{w, 40e-6}, z, 1.5 * w + 6 * kLambda * z / 40e-6, 64)});
+  }
   out.push_back({"disk 2D", "2d", 50e-6 * 50e-6 / (4 * kLambda * 2e-3),
                  1.22 * kLambda / 50e-6 * 180 / M_PI,
                  Square(CircularAperture{50e-6}, 2e-3, 240e-6, 64)});

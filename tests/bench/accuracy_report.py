@@ -107,7 +107,8 @@ def error_vs_sampling(scenes, out):
     """Per method, error against the grating sampling (the scene's samplingFactor)."""
     chosen = [s for s in scenes if any(r["sampling"] != 1 for r in scenes[s])]
     chosen = [s for s in chosen if s.startswith(("slit N=1", "young double slit 400", "grating d=4",
-                                                 "point source", "rect 2D", "disk on axis N=4"))]
+                                                 "point source", "rect 2D N=2",
+                                                 "disk on axis N=4"))]
     if not chosen:
         return False
     fig, axes = plt.subplots(1, len(chosen), figsize=(3.4 * len(chosen), 3.0), squeeze=False)
@@ -142,6 +143,8 @@ def main(csv_path, out):
     error_vs_time(scenes, out)
     error_vs_parameter(rows, "fresnel_number", "fresnel number", "error_vs_fresnel.png",
                        "Fresnel number (slit)", out)
+    error_vs_parameter(rows, "fresnel_number", "fresnel number 2D", "error_vs_fresnel_2d.png",
+                       "Fresnel number (2D rectangle)", out)
     error_vs_parameter(rows, "angle_deg", "angle", "error_vs_angle.png",
                        "first-order angle (deg, gratings)", out)
     sampling_chart = error_vs_sampling(scenes, out)
@@ -159,30 +162,35 @@ def main(csv_path, out):
              % (out, out, out, TOLERANCE), "",
              "![error against time](error_vs_time.png)", "",
              "![error against Fresnel number](error_vs_fresnel.png) "
+             "![error against Fresnel number, 2D](error_vs_fresnel_2d.png) "
              "![error against angle](error_vs_angle.png)", ""]
     if sampling_chart:
         lines += ["![error against sampling](error_vs_sampling.png)", ""]
     lines += ["| scene | fastest ≤ 1 % | fastest ≤ 0.1 % | AUTO chose | AUTO error | "
-              "AUTO ms | AUTO / fastest ≤ 1 % | ref. conv. | RS vs AS |",
-              "|---|---|---|---|---|---|---|---|---|"]
-    within_2x, above_tol, counted = [], [], 0
+              "AUTO ms | AUTO / fastest ≤ 1 % | AUTO / fastest ≤ 1 % at x1 | ref. conv. | RS vs AS |",
+              "|---|---|---|---|---|---|---|---|---|---|"]
+    within_2x, within_2x_rule, above_tol, counted = [], [], [], 0
     for scene, rs in scenes.items():
         others = [r for r in rs if r["ok"] and r["method"] != "AUTO"]
 
-        def fastest(tol):
-            ok = [r for r in others if r["rel_l2_error"] <= tol]
+        def fastest(tol, rule_only=False):
+            ok = [r for r in others if r["rel_l2_error"] <= tol and
+                  (not rule_only or r["sampling"] == 1)]
             return min(ok, key=lambda r: r["median_ms"]) if ok else None
 
-        f1, f01 = fastest(1e-2), fastest(1e-3)
+        f1, f01, f1_rule = fastest(1e-2), fastest(1e-3), fastest(1e-2, True)
         auto = next((r for r in rs if r["ok"] and r["method"] == "AUTO"), None)
         ratio = auto["median_ms"] / f1["median_ms"] if auto and f1 else None
+        ratio_rule = auto["median_ms"] / f1_rule["median_ms"] if auto and f1_rule else None
         if auto:
             counted += 1
             if ratio is not None and ratio <= 2:
                 within_2x.append(scene)
+            if ratio_rule is None or ratio_rule <= 2:
+                within_2x_rule.append(scene)
             if auto["rel_l2_error"] > TOLERANCE:
                 above_tol.append(scene)
-        lines.append("| %s | %s | %s | %s | %s | %s | %s | %.2g | %.2g |" % (
+        lines.append("| %s | %s | %s | %s | %s | %s | %s | %s | %.2g | %.2g |" % (
             scene,
             "%s (%.3g ms)" % (label(f1), f1["median_ms"]) if f1 else "none",
             "%s (%.3g ms)" % (label(f01), f01["median_ms"]) if f01 else "none",
@@ -190,15 +198,21 @@ def main(csv_path, out):
             "%.2g" % auto["rel_l2_error"] if auto else "-",
             "%.3g" % auto["median_ms"] if auto else "-",
             "%.2f" % ratio if ratio is not None else "-",
+            "%.2f" % ratio_rule if ratio_rule is not None else "-",
             rs[0]["reference_convergence"], rs[0]["exact_agreement"]))
     lines += ["", "AUTO within 2x of the fastest method meeting 1 %%: %d of %d scenes%s." % (
         len(within_2x), counted,
         "" if len(within_2x) == counted else " (not: %s)" % ", ".join(
             s for s in scenes if s not in within_2x)),
+        "Against the methods at AUTO's own sampling (the rule's, x1; none there meeting 1 %% "
+        "counts as within): %d of %d%s." % (
+            len(within_2x_rule), counted,
+            "" if len(within_2x_rule) == counted else " (not: %s)" % ", ".join(
+                s for s in scenes if s not in within_2x_rule)),
         "AUTO above the tolerance: %s." % (", ".join(above_tol) if above_tol else "none")]
     with open(os.path.join(out, "REPORT.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
-    print("\n".join(lines[-2:]))
+    print("\n".join(lines[-3:]))
     print("report: %s/REPORT.md" % out)
 
 
