@@ -8,6 +8,10 @@
 // fringe-bench-accuracy's 15 1D scenes: 0.8-13x the measured error (slits
 // N = 0.1-50, gratings to 33 degrees, Talbot, point and extended sources,
 // 30 wavelengths); the one below 1x (0.83x) is an extended source at 8e-5.
+// A tilted beam's Fresnel error is mostly defocus (its edge fringes see the
+// wrong curvature), which this does not model; taking the far edge's angle
+// keeps it above the measured error there too (a slit's beam at 3 and 6
+// degrees: 2.0x and 1.6x).
 #pragma once
 
 #include <vector>

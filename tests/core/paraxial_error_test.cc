@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "fringe/fresnel.h"
 #include "fringe/rayleigh_sommerfeld.h"
@@ -47,25 +48,33 @@ TEST(ParaxialLandingError, IsTheDisplacementTimesTheSlopeOverTheNorm) {
 }
 
 TEST(ParaxialErrorEstimate, BoundsTheMeasuredFresnelErrorWithinAFactor) {
-  // Slits across Fresnel numbers 2-10 and a grating whose orders reach 4
-  // degrees: past half a radian of phase bound, the estimate FRESNEL reports
-  // is at least 0.8x and at most 15x
-  // the measured distance from RAYLEIGH_SOMMERFELD on the same samples.
+  // Slits across Fresnel numbers 2-10, a grating whose orders reach 4
+  // degrees, and a slit's beam tilted by 3 and 6 degrees (where Fresnel's
+  // error is mostly the tilted beam's defocus, not its landing): past half a
+  // radian of phase bound, the estimate FRESNEL reports is at least 0.8x and
+  // at most 15x the measured distance from RAYLEIGH_SOMMERFELD on the same
+  // samples.
   struct Case {
     GratingDesc grating;
     double z, width, lambda;
+    double tilt_sine = 0;
   };
   const Case cases[] = {
       {Slit{100e-6}, 100e-6 * 100e-6 / (4 * 550e-9 * 2), 160e-6, 550e-9},
       {Slit{100e-6}, 100e-6 * 100e-6 / (4 * 550e-9 * 5), 160e-6, 550e-9},
       {Slit{100e-6}, 100e-6 * 100e-6 / (4 * 550e-9 * 10), 160e-6, 550e-9},
       {AmplitudeGrating{.period = 10e-6, .width = 100e-6}, 20e-3, 3.2e-3, 600e-9},
+      {Slit{200e-6}, 5e-3, 1.2e-3, 550e-9, 0.055},
+      {Slit{200e-6}, 5e-3, 1.2e-3, 550e-9, 0.1},
   };
   for (const Case& c : cases) {
     auto t = MakeTransmittance(c.grating);
     ASSERT_TRUE(t.ok());
     const Grid1D grid = Grid1D::Centered(4096, 0.1e-6);
-    const Field1D input = SampleX(**t, grid, c.lambda);
+    Field1D input = SampleX(**t, grid, c.lambda);
+    for (int i = 0; i < grid.n; ++i) {
+      input[i] *= std::polar(1.0, 2 * std::numbers::pi * c.tilt_sine * grid.at(i) / c.lambda);
+    }
     const Grid1D sensor = Grid1D::Symmetric(512, c.width / 512);
     auto fr = PropagateFresnel(input, c.z, c.lambda, sensor);
     auto rs = PropagateRayleighSommerfeld(input, c.z, c.lambda, sensor);
