@@ -1,10 +1,11 @@
 // One-dimensional transmittance profiles t(x) and their alias-safe sampling.
 //
 // A profile is piecewise smooth with known breakpoints (hard edges, period
-// boundaries). Sampling returns the average of t over each cell
-// [x_i - pitch/2, x_i + pitch/2] (a box pre-filter), integrated exactly on
-// piecewise-constant parts and by Gauss-Legendre between breakpoints
-// elsewhere, so a hard edge lands at its true sub-sample position.
+// boundaries). Sampling starts from averages of t over cells (integrated
+// exactly on piecewise-constant parts and by Gauss-Legendre between
+// breakpoints elsewhere, so a hard edge lands at its true sub-sample
+// position) and, where the grid holds the whole support, turns them into
+// samples of t band-limited to the grid's Nyquist (cell_average.h).
 #pragma once
 
 #include <limits>

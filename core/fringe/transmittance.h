@@ -24,7 +24,8 @@ class Transmittance {
  public:
   virtual ~Transmittance() = default;
 
-  // Cell averages of t on grid at wavelength lambda (m).
+  // Samples of t on grid at wavelength lambda (m): band-limited to the grid's
+  // Nyquist where it holds the support (cell_average.h), else cell averages.
   virtual Field2D Sample(const Grid2D& grid, double wavelength) const = 0;
 
   // t = a(x) b(y) exactly? Then XProfile()/YProfile() are its factors.
