@@ -81,7 +81,7 @@ std::vector<double> IntensityOf(const AlignedVector<Complex>& field) {
 double ParaxialErrorEstimate(const Field1D& input, const Field1D& result, double z, double lambda,
                              const Grid1D& sensor, double half, int threads) {
   const std::vector<double> all = IntensityOf(result.values);
-  double error = ParaxialLandingError(all, sensor, Grid1D{1, 1.0, 0.0}, half, 0.0, z);
+  double error = ParaxialLandingError(all, sensor, half, z);
   if (sensor.n >= kSpotCheckPoints) return error;
   const int points = static_cast<int>(
       std::min<double>(kSpotCheckPoints, kSpotCheckTerms / std::max(1, input.grid.n)));

@@ -461,15 +461,15 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
   // landing-error estimate over the sensor (paraxial_error.h) outranks AUTO's
   // estimate (which looks only at the grating's main directions).
   bool flagged = HasWarning(r.warnings, WarningCode::kNonParaxial);
+  if (!flagged || r.choice.method != Method::kFresnel) return r;
+  StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(scene.grating);
   // Where only the sum over the spectrum is output, it is what must meet the
   // tolerance: each wavelength's displaced fringes wash out in it (white
   // light on a grating: planes 0.8-2.4 % off, their sum 0.23 %).
-  if (flagged && scene.sum_is_output && r.spectral.size() > 1 &&
-      r.choice.method == Method::kFresnel && scene.sensor.n >= 8) {
-    StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(scene.grating);
-    const double e = t.ok() ? ParaxialLandingError(r.intensity, scene.sensor, Grid1D{1, 1.0, 0.0},
-                                                   (*t)->HalfWidthX(), 0.0, scene.distance)
-                            : HUGE_VAL;
+  if (scene.sum_is_output && r.spectral.size() > 1 && scene.sensor.n >= 8) {
+    const double e =
+        t.ok() ? ParaxialLandingError(r.intensity, scene.sensor, (*t)->HalfWidthX(), scene.distance)
+               : HUGE_VAL;
     if (e <= scene.tolerance) {
       std::erase_if(r.warnings,
                     [](const Warning& w) { return w.code == WarningCode::kNonParaxial; });
@@ -482,10 +482,8 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
       flagged = false;
     }
   }
-  if (scene.method == Method::kAuto && r.choice.method == Method::kFresnel && flagged &&
-      scene.elements.empty()) {
+  if (scene.method == Method::kAuto && flagged && scene.elements.empty()) {
     LineScene exact = scene;
-    StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(scene.grating);
     const bool direct = t.ok() && UseDirectSum(r.grating_grid, scene.sensor, (*t)->HalfWidthX(),
                                                r.choice.max_direction_sine, scene.distance);
     exact.method = direct ? Method::kRayleighSommerfeld : Method::kAngularSpectrum;

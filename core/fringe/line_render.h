@@ -32,8 +32,9 @@ struct LineScene {
   double tolerance = 0.01;                  // kAuto: relative L2 intensity error to meet
   RayMapping mapping = RayMapping::kExact;  // for kWdf
   double sampling_factor = 1.0;             // the grating grid relative to the rule (sampling.h)
-  // Only the weighted sum over the spectrum is output (INTENSITY): AUTO
-  // judges FRESNEL's paraxial error on that sum, not on each wavelength.
+  // Only the weighted sum over the spectrum is output (INTENSITY): FRESNEL's
+  // NON_PARAXIAL warning, and so AUTO's exact re-render, judge that sum, not
+  // each wavelength.
   bool sum_is_output = false;
 };
 

@@ -52,4 +52,9 @@ double ParaxialLandingError(const std::vector<double>& intensity, const Grid1D& 
   return den > 0 ? std::sqrt(num / den) : 0.0;
 }
 
+double ParaxialLandingError(const std::vector<double>& intensity, const Grid1D& x, double half,
+                            double z) {
+  return ParaxialLandingError(intensity, x, Grid1D{1, 1.0, 0.0}, half, 0.0, z);
+}
+
 }  // namespace fringe

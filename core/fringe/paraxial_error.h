@@ -24,5 +24,8 @@ namespace fringe {
 // line), a distance z from a grating of half-widths half_x, half_y.
 double ParaxialLandingError(const std::vector<double>& intensity, const Grid1D& x, const Grid1D& y,
                             double half_x, double half_y, double z);
+// A line: intensity on x only.
+double ParaxialLandingError(const std::vector<double>& intensity, const Grid1D& x, double half,
+                            double z);
 
 }  // namespace fringe

@@ -39,12 +39,9 @@ TEST(ParaxialLandingError, IsTheDisplacementTimesTheSlopeOverTheNorm) {
     num += delta * delta;
     den += x.at(i) * x.at(i);
   }
-  EXPECT_NEAR(ParaxialLandingError(ramp, x, Grid1D{1, 1.0, 0.0}, 0.0, 0.0, z), std::sqrt(num / den),
-              1e-9);
+  EXPECT_NEAR(ParaxialLandingError(ramp, x, 0.0, z), std::sqrt(num / den), 1e-9);
   // A flat pattern cannot be displaced.
-  EXPECT_EQ(
-      ParaxialLandingError(std::vector<double>(101, 1.0), x, Grid1D{1, 1.0, 0.0}, 5e-6, 0.0, z),
-      0.0);
+  EXPECT_EQ(ParaxialLandingError(std::vector<double>(101, 1.0), x, 5e-6, z), 0.0);
 }
 
 TEST(ParaxialErrorEstimate, BoundsTheMeasuredFresnelErrorWithinAFactor) {
