@@ -1,5 +1,6 @@
 #include "fringe/czt.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -10,34 +11,39 @@
 namespace fringe {
 namespace {
 
-// exp(i 2 pi turns), reducing turns first so large arguments keep precision.
-Complex Turn(double turns) {
-  const double r = turns - std::floor(turns);
-  return std::polar(1.0, 2 * std::numbers::pi * r);
-}
+// exp(i 2 pi turns).
+// `turns` is already reduced to a small magnitude by the caller.
+Complex Turn(double turns) { return std::polar(1.0, 2 * std::numbers::pi * turns); }
 
 }  // namespace
 
 ChirpZ::ChirpZ(int n, int m, double alpha, double beta, int sign)
     : n_(n), m_(m), size_(NextFftSize(n + m - 1)) {
   const double s = sign < 0 ? -1.0 : 1.0;
+  // One chirp table serves all three factors: pre_ = chirp * exp(s i 2 pi
+  // alpha k), post_ = chirp / size, kernel_ = conj(chirp) at |l|. Phases are
+  // turns reduced by subtracting the nearest integer, which is exact (and
+  // much cheaper than fmod) for the double that beta k^2 / 2 rounds to.
+  const int reach = std::max(n, m);
+  AlignedVector<Complex> chirp(static_cast<std::size_t>(reach));
+  for (int k = 0; k < reach; ++k) {
+    const double turns = 0.5 * beta * (static_cast<double>(k) * k);
+    chirp[static_cast<std::size_t>(k)] = Turn(s * (turns - std::nearbyint(turns)));
+  }
   pre_.resize(static_cast<std::size_t>(n));
   post_.resize(static_cast<std::size_t>(m));
   kernel_.assign(static_cast<std::size_t>(size_), Complex(0));
-  // Phases as turns: alpha k + beta k^2 / 2, reduced modulo 1 via exact k^2.
   for (int k = 0; k < n; ++k) {
-    const double kk = static_cast<double>(k) * k;
+    const double turns = alpha * k;
     pre_[static_cast<std::size_t>(k)] =
-        Turn(s * (std::fmod(alpha * k, 1.0) + std::fmod(0.5 * beta * kk, 1.0)));
+        chirp[static_cast<std::size_t>(k)] * Turn(s * (turns - std::nearbyint(turns)));
   }
-  for (int j = 0; j < m; ++j) {
-    const double jj = static_cast<double>(j) * j;
-    post_[static_cast<std::size_t>(j)] = Turn(s * std::fmod(0.5 * beta * jj, 1.0)) / double(size_);
-  }
+  const double inv_size = 1.0 / size_;
+  for (int j = 0; j < m; ++j)
+    post_[static_cast<std::size_t>(j)] = chirp[static_cast<std::size_t>(j)] * inv_size;
   for (int l = -(n - 1); l <= m - 1; ++l) {
-    const double ll = static_cast<double>(l) * l;
     kernel_[static_cast<std::size_t>((l + size_) % size_)] =
-        Turn(-s * std::fmod(0.5 * beta * ll, 1.0));
+        std::conj(chirp[static_cast<std::size_t>(std::abs(l))]);
   }
   FftPlan::Get1D(size_, FftDirection::kForward).Execute(kernel_.data());
 }
