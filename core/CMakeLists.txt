@@ -17,6 +17,7 @@ add_library(fringe_core STATIC
   fringe/fft.cc
   fringe/field.cc
   fringe/fraunhofer.cc
+  fringe/auto_sampling.cc
   fringe/cell_average.cc
   fringe/fresnel.cc
   fringe/paraxial_error.cc

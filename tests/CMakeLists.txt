@@ -3,6 +3,7 @@ include(GoogleTest)
 
 add_executable(fringe_core_tests
   core/angular_spectrum_test.cc
+  core/auto_sampling_test.cc
   core/colour_test.cc
   core/czt_test.cc
   core/disk_area_test.cc

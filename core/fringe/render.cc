@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "fringe/auto_sampling.h"
 #include "fringe/colour.h"
 #include "fringe/format.h"
 #include "fringe/illumination.h"
@@ -410,6 +411,31 @@ StatusOr<RenderedImage> Compose(const SceneDesc& s, const Spectrum& spectrum,
 
 // The scene's spectral planes for `spectrum`, by the dimension and method
 // the scene needs.
+// AUTO's method before any render, as RenderPlanes and RenderLine choose it:
+// along the one varying axis of a 1D scene, else the more demanding of the
+// two axes' choices. (FRESNEL's own check may still send a flagged result to
+// the exact solver afterwards.)
+StatusOr<MethodChoice> ChooseAutoMethod(const SceneDesc& s, const Transmittance& t,
+                                        const Spectrum& spectrum, const Planes& planes) {
+  const bool separable = t.IsSeparable();
+  const bool along_x = separable && t.YProfile().IsOpen();
+  const bool along_y = separable && !along_x && t.XProfile().IsOpen();
+  if (along_y) {
+    return ChooseLineMethod(
+        LineOf(s, *Transposed(s.grating), Transposed(s.source), spectrum, planes.y, Method::kAuto));
+  }
+  FRINGE_ASSIGN_OR_RETURN(
+      MethodChoice choice,
+      ChooseLineMethod(LineOf(s, s.grating, s.source, spectrum, planes.x, Method::kAuto)));
+  if (along_x) return choice;
+  if (auto gy = Transposed(s.grating)) {
+    LineScene probe = LineOf(s, *gy, Transposed(s.source), spectrum, planes.y, Method::kAuto);
+    FRINGE_ASSIGN_OR_RETURN(const MethodChoice cy, ChooseLineMethod(probe));
+    if (Rank(cy.method) > Rank(choice.method)) choice = cy;
+  }
+  return choice;
+}
+
 StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                               const Planes& planes, const RenderOptions& o, RenderDiagnostics* d) {
   const bool separable = t.IsSeparable();
@@ -422,17 +448,10 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
     const GratingDesc g = along_x ? s.grating : *Transposed(s.grating);
     return RenderOneDimensional(s, g, along_y, spectrum, planes, o, d);
   } else {
-    // The method: AUTO's choice along each axis, the more demanding one.
     Method method = s.method;
     MethodChoice choice;
     if (method == Method::kAuto) {
-      LineScene probe = LineOf(s, s.grating, s.source, spectrum, planes.x, Method::kAuto);
-      FRINGE_ASSIGN_OR_RETURN(choice, ChooseLineMethod(probe));
-      if (auto gy = Transposed(s.grating)) {
-        probe = LineOf(s, *gy, Transposed(s.source), spectrum, planes.y, Method::kAuto);
-        FRINGE_ASSIGN_OR_RETURN(const MethodChoice cy, ChooseLineMethod(probe));
-        if (Rank(cy.method) > Rank(choice.method)) choice = cy;
-      }
+      FRINGE_ASSIGN_OR_RETURN(choice, ChooseAutoMethod(s, t, spectrum, planes));
       method = choice.method;
     } else {
       choice.method = method;
@@ -704,62 +723,60 @@ Status ValidateScene(const SceneDesc& s, const RenderLimits& limits) {
 namespace {
 
 // Sensors of at most this many pixels: AUTO checks that the sampling has
-// converged, doubling it up to kMaxRefinements times.
+// converged, doubling it up to kMaxRefinements times. The grid rule's band
+// holds the directions from the grating to the sensor, which for a sensor of
+// a few pixels is not what converges slowest: on the axis of a disk the whole
+// rim adds coherently, and at N = 4 the rule's sampling was 2.5 % off the
+// closed form. Such renders are cheap.
 constexpr long long kConvergenceCheckPixels = 64;
 constexpr int kMaxRefinements = 3;
 
 StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions& o);
 
-// The grid rule's band holds the directions from the grating to the sensor,
-// which for a sensor of a few pixels is not what converges slowest: on the
-// axis of a disk the whole rim adds coherently, and at N = 4 the rule's
-// sampling was 2.5 % off the closed form. Such renders are cheap, so AUTO
-// checks them against a render at half the sampling (a quarter of the cost
-// in 2D) and refines by doubling while that check fails. With band-limited
-// samples the error falls at least 4x per doubling (measured 6-14x on a
-// disk's axis), so a change c between two renders puts the finer within
-// c / 3 of converged: accepted when that is within the tolerance.
-StatusOr<RenderedImage> RenderConverged(const SceneDesc& s, const RenderOptions& o,
-                                        RenderedImage img) {
-  const std::string reason = img.diagnostics.reason;
-  const std::string pixels = std::to_string(s.sensor.pixels_x * s.sensor.pixels_y);
-  double change = HUGE_VAL;
-  SceneDesc coarse = s;
-  coarse.sampling_factor = s.sampling_factor / 2;
-  if (coarse.sampling_factor >= kMinSamplingFactor) {
-    FRINGE_RETURN_IF_ERROR(Cancelled(o));
-    StatusOr<RenderedImage> check = RenderSceneOnce(coarse, o);
-    if (check.ok()) {
-      change = RelativeL2(check->pixels, img.pixels);
-      if (change / 3 <= s.tolerance) {
-        img.diagnostics.reason = reason + "; a sensor of " + pixels +
-                                 " pixels, so checked against half the sampling (it changed "
-                                 "the result by " +
-                                 FormatNumber(change) + ")";
-        return img;
-      }
+Planes SensorPlanes(const SceneDesc& s) {
+  Planes planes{
+      AxisGrid(s.sensor.pixels_x, s.sensor.width, s.sensor.integrate),
+      AxisGrid(s.sensor.pixels_y, s.sensor.height, s.sensor.integrate && s.sensor.pixels_y > 1),
+      {}};
+  if (s.sensor.pixels_y == 1) planes.y = Grid1D{1, 1e-6, 0.0};
+  return planes;
+}
+
+bool IsExactSolver(Method m) {
+  return m == Method::kAngularSpectrum || m == Method::kRayleighSommerfeld;
+}
+
+// AUTO on a 2D sensor of more than kConvergenceCheckPixels with an exact
+// solver: the rule's grid carries the WDF's half band, twice what a wave
+// solver needs, so start at half the rule's sampling and let the ladder say
+// whether that meets the tolerance (up to twice the rule's sampling). In 2D
+// the check at a quarter costs 1/16 of the rule's render, so a rejected start
+// costs 1.3x the rule's render and an accepted one about a third of it (the
+// bench's rectangle at N = 10: 3.95x -> 1.06x the fastest method). In 1D
+// the check is a whole render's overhead and a rejected start (a grating
+// whose orders a quarter cuts) cost 2x: measured 3.5x the fastest, so 1D
+// stays at the rule.
+StatusOr<RenderedImage> RenderExactCoarsest(const SceneDesc& s, const RenderOptions& o) {
+  FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
+  const Spectrum spectrum = s.spectrum ? *MakeSpectrum(*s.spectrum) : DefaultSpectrum();
+  const bool one_dimensional =
+      s.sensor.pixels_y == 1 ||
+      (t->IsSeparable() && (t->XProfile().IsOpen() || t->YProfile().IsOpen()));
+  StatusOr<MethodChoice> plan = ChooseAutoMethod(s, *t, spectrum, SensorPlanes(s));
+  SceneDesc half = s;
+  half.sampling_factor = s.sampling_factor / 2;
+  if (!one_dimensional && plan.ok() && IsExactSolver(plan->method) &&
+      half.sampling_factor / 2 >= kMinSamplingFactor) {
+    StatusOr<RenderedImage> img = RenderSceneOnce(half, o);
+    if (img.ok() && IsExactSolver(img->diagnostics.method)) {
+      return ConvergeSampling(half, *std::move(img), 2,
+                              "an exact solver, so AUTO takes the coarsest sampling that meets "
+                              "the tolerance",
+                              [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); });
     }
+    if (!img.ok() && img.status().code() == StatusCode::kCancelled) return img.status();
   }
-  SceneDesc finer = s;
-  for (int k = 0; k < kMaxRefinements && finer.sampling_factor * 2 <= kMaxSamplingFactor; ++k) {
-    FRINGE_RETURN_IF_ERROR(Cancelled(o));
-    finer.sampling_factor *= 2;
-    StatusOr<RenderedImage> next = RenderSceneOnce(finer, o);
-    if (!next.ok()) break;  // keep the coarser result; the warning below says so
-    change = RelativeL2(img.pixels, next->pixels);
-    img = *std::move(next);
-    img.diagnostics.reason = reason + "; a sensor of " + pixels +
-                             " pixels, so the sampling was refined to samplingFactor " +
-                             FormatNumber(finer.sampling_factor) + " (the last doubling changed " +
-                             "the result by " + FormatNumber(change) + ")";
-    if (change / 3 <= s.tolerance) return img;
-  }
-  img.diagnostics.warnings.push_back(
-      {WarningCode::kUndersampled,
-       "on this " + pixels + "-pixel sensor the result had not converged: samplingFactor " +
-           FormatNumber(finer.sampling_factor) + " still changed it by " + FormatNumber(change) +
-           " > 3 x tolerance; raise samplingFactor or max-grating-samples"});
-  return img;
+  return RenderSceneOnce(s, o);
 }
 
 }  // namespace
@@ -774,10 +791,17 @@ double RelativeL2(const std::vector<float>& a, const std::vector<float>& referen
 }
 
 StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) {
-  FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(s, o));
   const long long pixels = static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y;
-  if (s.method != Method::kAuto || pixels > kConvergenceCheckPixels) return img;
-  return RenderConverged(s, o, std::move(img));
+  if (s.method != Method::kAuto) return RenderSceneOnce(s, o);
+  if (pixels > kConvergenceCheckPixels) {
+    FRINGE_RETURN_IF_ERROR(ValidateScene(s, o.limits));
+    return RenderExactCoarsest(s, o);
+  }
+  FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(s, o));
+  return ConvergeSampling(s, std::move(img), kMaxRefinements,
+                          "a sensor of " + std::to_string(pixels) +
+                              " pixels, so the sampling is checked for convergence",
+                          [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); });
 }
 
 namespace {
@@ -787,11 +811,7 @@ StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions&
   FRINGE_RETURN_IF_ERROR(Cancelled(o));
   const Spectrum spectrum = s.spectrum ? *MakeSpectrum(*s.spectrum) : DefaultSpectrum();
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
-  Planes planes{
-      AxisGrid(s.sensor.pixels_x, s.sensor.width, s.sensor.integrate),
-      AxisGrid(s.sensor.pixels_y, s.sensor.height, s.sensor.integrate && s.sensor.pixels_y > 1),
-      {}};
-  if (s.sensor.pixels_y == 1) planes.y = Grid1D{1, 1e-6, 0.0};
+  Planes planes = SensorPlanes(s);
   RenderDiagnostics d;
   d.wavelengths = spectrum.size();
   d.wavelengths_rendered = spectrum.size();

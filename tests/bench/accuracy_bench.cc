@@ -143,6 +143,7 @@ int main(int argc, char** argv) {
   std::string out_path;
   bool quick = false;
   int repeats = 3;
+  std::string only;  // scenes whose name contains this (empty: all)
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
       out_path = argv[++i];
@@ -150,8 +151,12 @@ int main(int argc, char** argv) {
       quick = true;
     else if (!std::strcmp(argv[i], "--repeats") && i + 1 < argc)
       repeats = std::max(1, std::atoi(argv[++i]));
+    else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
+      only = argv[++i];
     else {
-      std::fprintf(stderr, "usage: fringe-bench-accuracy --out FILE.csv [--quick] [--repeats N]\n");
+      std::fprintf(stderr,
+                   "usage: fringe-bench-accuracy --out FILE.csv [--quick] [--repeats N] "
+                   "[--only NAME-PART]\n");
       return 2;
     }
   }
@@ -168,6 +173,7 @@ int main(int argc, char** argv) {
   const std::vector<double> samplings =
       quick ? std::vector<double>{1} : std::vector<double>{0.5, 1, 2};
   for (Case& c : Cases(quick)) {
+    if (!only.empty() && c.scene.find(only) == std::string::npos) continue;
     // The reference, its convergence and its agreement with the other exact solver.
     auto ref = Render(c.desc, Method::kRayleighSommerfeld, 2);
     auto coarse = Render(c.desc, Method::kRayleighSommerfeld, 1);

@@ -1,0 +1,117 @@
+// AUTO's sampling for the exact solvers (auto_sampling.h): the coarsest
+// samplingFactor whose convergence check meets the tolerance, refined where
+// it does not, and a warning where refining cannot get there.
+#include "fringe/auto_sampling.h"
+
+#include <gtest/gtest.h>
+
+#include "fringe/render.h"
+
+namespace fringe {
+namespace {
+
+// The accuracy bench's 2D rectangle at Fresnel number 10: outside the
+// paraxial region, so AUTO takes ANGULAR_SPECTRUM.
+SceneDesc RectangleAtFresnelNumber10(double tolerance) {
+  const double lambda = 550e-9, w = 60e-6, h = 40e-6, z = w * w / (4 * lambda * 10);
+  const double span = 1.5 * w + 6 * lambda * z / h;
+  SceneDesc s;
+  s.grating = RectAperture{w, h};
+  s.distance = z;
+  s.sensor = {.width = span, .height = span, .pixels_x = 64, .pixels_y = 64};
+  s.spectrum = WavelengthList{{lambda}, {}};
+  s.tolerance = tolerance;
+  return s;
+}
+
+StatusOr<RenderedImage> Render(SceneDesc s, Method m, double sampling) {
+  s.method = m;
+  s.sampling_factor = sampling;
+  return RenderScene(s);
+}
+
+TEST(AutoSampling, AnExactSolverTakesHalfTheRuleWhereThatMeetsTheTolerance) {
+  const SceneDesc s = RectangleAtFresnelNumber10(0.01);
+  StatusOr<RenderedImage> automatic = RenderScene(s);
+  StatusOr<RenderedImage> half = Render(s, Method::kAngularSpectrum, 0.5);
+  StatusOr<RenderedImage> reference = Render(s, Method::kAngularSpectrum, 2);
+  ASSERT_TRUE(automatic.ok() && half.ok() && reference.ok()) << automatic.status();
+  const RenderDiagnostics& d = automatic->diagnostics;
+  EXPECT_EQ(d.method, Method::kAngularSpectrum) << d.reason;
+  EXPECT_EQ(d.grating_samples_x, half->diagnostics.grating_samples_x) << d.reason;
+  EXPECT_NE(d.reason.find("coarsest sampling"), std::string::npos) << d.reason;
+  const double error = RelativeL2(automatic->pixels, reference->pixels);
+  EXPECT_LT(error, s.tolerance);
+  // The reported estimate is the check's c / 3: within the tolerance, and
+  // not below what was measured.
+  EXPECT_LE(d.estimated_error, s.tolerance);
+  EXPECT_GE(d.estimated_error, error);
+}
+
+TEST(AutoSampling, ATighterToleranceRefinesTheSampling) {
+  // At 1e-3 half the rule does not pass (its check changed it by 3 %), nor
+  // does the rule itself (4e-3 from half of it): AUTO ends at twice the rule.
+  const SceneDesc s = RectangleAtFresnelNumber10(1e-3);
+  StatusOr<RenderedImage> automatic = RenderScene(s);
+  StatusOr<RenderedImage> twice = Render(s, Method::kAngularSpectrum, 2);
+  ASSERT_TRUE(automatic.ok() && twice.ok()) << automatic.status();
+  const RenderDiagnostics& d = automatic->diagnostics;
+  EXPECT_EQ(d.grating_samples_x, twice->diagnostics.grating_samples_x) << d.reason;
+  EXPECT_NE(d.reason.find("refined to samplingFactor 2"), std::string::npos) << d.reason;
+  EXPECT_LE(d.estimated_error, s.tolerance);
+  // (This 64-pixel sensor aliases its finest fringes, UNDERSAMPLED for the
+  // sensor; the ladder's own warning must not be there.)
+  for (const Warning& w : d.warnings) {
+    EXPECT_EQ(w.message.find("had not converged"), std::string::npos) << w.message;
+  }
+}
+
+TEST(AutoSampling, TheLadderWarnsWhereItCannotConverge) {
+  // A render whose check never passes (each render differs from the last by
+  // more than 3x the tolerance): the ladder stops after its refinements and
+  // says so.
+  SceneDesc s = RectangleAtFresnelNumber10(0.01);
+  RenderedImage a;
+  a.pixels = {0, 1};
+  int calls = 0;
+  const RenderAt render = [&](const SceneDesc& at) -> StatusOr<RenderedImage> {
+    ++calls;
+    RenderedImage img;
+    img.pixels = {static_cast<float>(calls), 1};
+    img.diagnostics.grating_samples_x = static_cast<int>(at.sampling_factor * 100);
+    return img;
+  };
+  StatusOr<RenderedImage> r = ConvergeSampling(s, a, 2, "a test", render);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(calls, 3);  // the check at half, then two doublings
+  EXPECT_EQ(r->diagnostics.grating_samples_x, 400);
+  bool warned = false;
+  for (const Warning& w : r->diagnostics.warnings) warned |= w.code == WarningCode::kUndersampled;
+  EXPECT_TRUE(warned);
+}
+
+TEST(AutoSampling, AFailedRefinementKeepsTheCoarserResult) {
+  SceneDesc s = RectangleAtFresnelNumber10(0.01);
+  RenderedImage a;
+  a.pixels = {1, 0};
+  int calls = 0;
+  const RenderAt render = [&](const SceneDesc& at) -> StatusOr<RenderedImage> {
+    ++calls;
+    if (at.sampling_factor > s.sampling_factor) {
+      return ResourceExhaustedError("grating grid over max-grating-samples");
+    }
+    RenderedImage img = a;
+    img.pixels = {0, 1};  // the check at half disagrees
+    return img;
+  };
+  StatusOr<RenderedImage> r = ConvergeSampling(s, a, 2, "a test", render);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(r->pixels, a.pixels);
+  bool warned = false;
+  for (const Warning& w : r->diagnostics.warnings) warned |= w.code == WarningCode::kUndersampled;
+  EXPECT_TRUE(warned);
+}
+
+}  // namespace
+}  // namespace fringe
