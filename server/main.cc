@@ -15,6 +15,7 @@
 #include <iostream>
 
 #include "fringe/fft.h"
+#include "http_gateway.h"
 #include "renderer_service.h"
 
 namespace {
@@ -24,12 +25,19 @@ bool IsLoopback(const std::string& address) {
          address.rfind("[::1]:", 0) == 0 || address.rfind("unix:", 0) == 0;
 }
 
+void WritePortFile(const std::string& path, int port) {
+  if (path.empty()) return;
+  std::ofstream(path + ".tmp") << port << "\n";
+  std::rename((path + ".tmp").c_str(), path.c_str());
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
   CLI::App app{"fringe-server: diffraction rendering over gRPC"};
   app.set_version_flag("--version", std::string(FRINGE_VERSION));
-  std::string listen = "127.0.0.1:50051", port_file;
+  std::string listen = "127.0.0.1:50051", port_file, http_listen, http_port_file;
+  fringe::server::HttpConfig http;
   bool allow_remote = false;
   double drain_seconds = 30;
   fringe::server::ServiceConfig config;
@@ -59,15 +67,30 @@ int main(int argc, char** argv) {
   app.add_option("--drain-seconds", drain_seconds, "on SIGTERM, wait this long for work in flight")
       ->capture_default_str();
   app.add_flag("--allow-remote", allow_remote, "listen on a non-loopback address (no TLS yet)");
+  app.add_option("--http-listen", http_listen,
+                 "also serve HTTP/JSON (Connect), /metrics, /healthz and the dashboard here: "
+                 "host:port, or a port alone for loopback (off by default; port 0 picks one)");
+  app.add_option("--http-port-file", http_port_file,
+                 "write the bound HTTP port to this file once listening");
+  app.add_option("--http-cors-origin", http.cors_origins,
+                 "an origin whose browser pages may call the HTTP API (repeatable; * for any)");
+  app.add_option("--http-threads", http.threads, "HTTP worker threads")->capture_default_str();
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (!IsLoopback(listen) && !allow_remote) {
-    std::cerr << "fringe-server: --listen " << listen
-              << " is not a loopback address; pass --allow-remote to serve the network\n";
-    return 2;
+  if (!http_listen.empty() && http_listen.find(':') == std::string::npos) {
+    http_listen = "127.0.0.1:" + http_listen;  // a port alone: loopback
+  }
+  for (const auto& [flag, address] :
+       {std::pair<const char*, std::string>{"--listen", listen},
+        std::pair<const char*, std::string>{"--http-listen", http_listen}}) {
+    if (!address.empty() && !IsLoopback(address) && !allow_remote) {
+      std::cerr << "fringe-server: " << flag << " " << address
+                << " is not a loopback address; pass --allow-remote to serve the network\n";
+      return 2;
+    }
   }
   if (config.max_concurrent_renders < 1 || config.limits.max_pixels < 1 ||
       config.limits.max_wavelengths < 1 || config.limits.max_wdf_bytes < 1 || config.max_rays < 1 ||
@@ -94,7 +117,8 @@ int main(int argc, char** argv) {
     if (!loaded.ok()) spdlog::warn("{}: planning afresh", loaded.status().message());
   }
 
-  fringe::server::RendererService service(config);
+  fringe::server::ServiceCore core(config);
+  fringe::server::RendererService service(&core);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
@@ -111,18 +135,31 @@ int main(int argc, char** argv) {
   spdlog::info("fringe-server {} listening on {}:{} (cache: {} bytes in memory, disk {})",
                FRINGE_VERSION, host, port, config.cache.memory_bytes,
                config.cache.dir.empty() ? "off" : config.cache.dir);
-  if (!port_file.empty()) {
-    std::ofstream(port_file + ".tmp") << port << "\n";
-    std::rename((port_file + ".tmp").c_str(), port_file.c_str());
+  WritePortFile(port_file, port);
+  std::unique_ptr<fringe::server::HttpGateway> gateway;
+  if (!http_listen.empty()) {
+    http.listen = http_listen;
+    gateway = std::make_unique<fringe::server::HttpGateway>(&core, http);
+    const fringe::StatusOr<int> http_port = gateway->Start();
+    if (!http_port.ok()) {
+      std::cerr << "fringe-server: " << http_port.status().message() << "\n";
+      server->Shutdown();
+      return 1;
+    }
+    spdlog::info("HTTP on {}:{} (dashboard /, Connect /fringe.v1.Renderer/*, /metrics, /healthz)",
+                 http_listen.substr(0, http_listen.rfind(':')), *http_port);
+    WritePortFile(http_port_file, *http_port);
   }
 
   int sig = 0;
   sigwait(&signals, &sig);
-  spdlog::info("signal {}: draining {} render(s) in flight (up to {} s)", sig, service.in_flight(),
+  spdlog::info("signal {}: draining {} render(s) in flight (up to {} s)", sig, core.in_flight(),
                drain_seconds);
   server->GetHealthCheckService()->SetServingStatus(false);
+  core.set_serving(false);
   server->Shutdown(std::chrono::system_clock::now() +
                    std::chrono::milliseconds(static_cast<long long>(drain_seconds * 1000)));
+  if (gateway) gateway->Stop();
   if (!wisdom.empty()) {
     if (const fringe::Status saved = fringe::SaveFftWisdom(wisdom); !saved.ok()) {
       spdlog::warn("{}", saved.message());

@@ -1,320 +1,66 @@
 #include "renderer_service.h"
 
-#include <spdlog/spdlog.h>
-
-#include <bit>
-#include <chrono>
-#include <condition_variable>
-#include <cstring>
-#include <mutex>
-#include <thread>
-
 #include "convert.h"
-#include "fringe/phase_space_picture.h"
-#include "fringe/scene_wdf.h"
-#include "image_file.h"
 
 namespace fringe::server {
 namespace {
 
-static_assert(std::endian::native == std::endian::little, "float chunks are little-endian");
-
-constexpr std::size_t kChunkBytes = (1u << 20) - 256;   // an image chunk's data, <= 1 MiB
-constexpr std::size_t kMaxUnaryBytes = (7u << 20) / 2;  // under gRPC's 4 MiB default
-constexpr int kDefaultRayBatch = 65536;
-
-using Clock = std::chrono::steady_clock;
-
-double Seconds(Clock::time_point since) {
-  return std::chrono::duration<double>(Clock::now() - since).count();
-}
-
-// Sets `cancel` within ~10 ms of the client cancelling or its deadline
-// passing; wakes at once when the request is done (a sleeping watcher had
-// held every reply up to 10 ms on its join).
-class CancelWatch {
- public:
-  explicit CancelWatch(grpc::ServerContext* context)
-      : thread_([this, context] {
-          std::unique_lock lock(mu_);
-          while (!done_) {
-            if (context->IsCancelled()) {
-              cancel_ = true;
-              return;
-            }
-            wake_.wait_for(lock, std::chrono::milliseconds(10));
-          }
-        }) {}
-  ~CancelWatch() {
-    {
-      std::lock_guard lock(mu_);
-      done_ = true;
-    }
-    wake_.notify_one();
-    thread_.join();
+Call CallOf(grpc::ServerContext* context) {
+  Call call;
+  call.transport = "grpc";
+  const auto& md = context->client_metadata();
+  if (auto it = md.find("x-request-id"); it != md.end()) {
+    call.request_id.assign(it->second.data(), it->second.size());
   }
-  std::atomic<bool>& flag() { return cancel_; }
-
- private:
-  std::atomic<bool> cancel_{false};
-  std::mutex mu_;
-  std::condition_variable wake_;
-  bool done_ = false;
-  std::thread thread_;  // last: starts once the members above exist
-};
-
-// Progress events on a stream: the first at once, then at most one per
-// 100 ms (a blocking write per event cost a fast render 10 % of its time).
-template <typename Response>
-std::function<void(const std::string&, double)> ProgressWriter(grpc::ServerWriter<Response>* w,
-                                                               std::atomic<bool>* cancel) {
-  auto last = std::make_shared<Clock::time_point>();
-  auto sent = std::make_shared<bool>(false);
-  return [=](const std::string& stage, double fraction) {
-    const auto now = Clock::now();
-    if (*sent && now - *last < std::chrono::milliseconds(100)) return;
-    *sent = true;
-    *last = now;
-    Response r;
-    r.mutable_progress()->set_stage(stage);
-    r.mutable_progress()->set_fraction(fraction);
-    if (!w->Write(r)) *cancel = true;  // the client has gone
-  };
+  call.client_gone = [context] { return context->IsCancelled(); };
+  return call;
 }
 
-StatusOr<SceneDesc> SceneOf(const v1::Scene& scene, const RenderLimits& limits) {
-  FRINGE_ASSIGN_OR_RETURN(SceneDesc s, SceneFromProto(scene));
-  FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
-  return s;
+template <typename Message>
+Sink<Message> SinkOf(grpc::ServerWriter<Message>* writer) {
+  return [writer](const Message& m) { return writer->Write(m); };
 }
 
 }  // namespace
 
-class RendererService::Admission {
- public:
-  Admission(std::atomic<int>* in_flight, int limit) : in_flight_(in_flight) {
-    admitted_ = in_flight_->fetch_add(1) < limit;
-    if (!admitted_) in_flight_->fetch_sub(1);
-  }
-  ~Admission() {
-    if (admitted_) in_flight_->fetch_sub(1);
-  }
-  bool admitted() const { return admitted_; }
-
- private:
-  std::atomic<int>* in_flight_;
-  bool admitted_ = false;
-};
-
-RendererService::RendererService(ServiceConfig config)
-    : config_(std::move(config)), cache_(config_.cache) {}
-
-std::string RendererService::NextRequestId(grpc::ServerContext* context) {
-  const auto& md = context->client_metadata();
-  if (auto it = md.find("x-request-id"); it != md.end()) {
-    return std::string(it->second.data(), std::min<std::size_t>(it->second.size(), 64));
-  }
-  std::string id = "r";  // (not "r" + ...: GCC 12's -Wrestrict misfires on it)
-  id += std::to_string(requests_.fetch_add(1) + 1);
-  return id;
-}
-
 grpc::Status RendererService::Render(grpc::ServerContext* context, const v1::RenderRequest* request,
                                      grpc::ServerWriter<v1::RenderResponse>* writer) {
-  const auto start = Clock::now();
-  const std::string id = NextRequestId(context);
-  StatusOr<SceneDesc> scene = SceneOf(request->scene(), config_.limits);
-  if (!scene.ok()) {
-    spdlog::info("[{}] Render refused: {}", id, scene.status().ToString());
-    return ToGrpc(scene.status());
-  }
-  Admission slot(&in_flight_, config_.max_concurrent_renders);
-  if (!slot.admitted()) {
-    spdlog::warn("[{}] Render refused: {} renders in flight", id, config_.max_concurrent_renders);
-    return ToGrpc(ResourceExhaustedError("server is busy: max-concurrent-renders (" +
-                                         std::to_string(config_.max_concurrent_renders) +
-                                         ") renders are in flight; retry later"));
-  }
-  const double queued = Seconds(start);
-  CancelWatch watch(context);
-  RenderOptions options;
-  options.threads = config_.threads;
-  options.limits = config_.limits;
-  options.cancel = &watch.flag();
-  options.store = &cache_;
-  options.progress = ProgressWriter(writer, &watch.flag());
-  const auto compute_start = Clock::now();
-  StatusOr<RenderedImage> image = RenderScene(*scene, options);
-  const double compute = Seconds(compute_start);
-  if (!image.ok()) {
-    spdlog::info("[{}] Render failed after {:.3f} s: {}", id, compute, image.status().ToString());
-    return ToGrpc(image.status());
-  }
-  v1::RenderResponse head;
-  v1::RenderResult* result = head.mutable_result();
-  v1::ImageInfo* info = result->mutable_info();
-  info->set_width(image->width);
-  info->set_height(image->height);
-  info->set_channels(image->channels);
-  for (const std::string& n : image->channel_names) info->add_channel_names(n);
-  for (double l : image->wavelengths) info->add_wavelengths(l);
-  info->set_float_count(static_cast<std::int64_t>(image->pixels.size()));
-  v1::RenderMetadata* meta = result->mutable_metadata();
-  DiagnosticsToProto(image->diagnostics, meta);
-  meta->set_request_id(id);
-  meta->set_server_version(FRINGE_VERSION);
-  meta->mutable_timings()->set_queue_seconds(queued);
-  meta->mutable_timings()->set_compute_seconds(compute);
-  meta->mutable_timings()->set_total_seconds(Seconds(start));
-  if (!writer->Write(head)) return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
-  const std::size_t floats_per_chunk = kChunkBytes / sizeof(float);
-  const std::size_t total = image->pixels.size();
-  for (std::size_t offset = 0; offset < total || offset == 0; offset += floats_per_chunk) {
-    const std::size_t n = std::min(floats_per_chunk, total - offset);
-    v1::RenderResponse chunk;
-    chunk.mutable_chunk()->set_offset(static_cast<std::int64_t>(offset));
-    chunk.mutable_chunk()->set_data(reinterpret_cast<const char*>(image->pixels.data() + offset),
-                                    n * sizeof(float));
-    chunk.mutable_chunk()->set_last(offset + n >= total);
-    if (context->IsCancelled() || !writer->Write(chunk)) {
-      return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
-    }
-    if (total == 0) break;
-  }
-  spdlog::info("[{}] Render {}x{}x{} method={} dimension={} compute={:.3f}s total={:.3f}s", id,
-               image->width, image->height, image->channels, MethodName(image->diagnostics.method),
-               DimensionName(image->diagnostics.dimension), compute, Seconds(start));
-  return grpc::Status::OK;
+  Call call = CallOf(context);
+  return ToGrpc(core_->Render(*request, call, SinkOf(writer)));
 }
 
 grpc::Status RendererService::RenderRays(grpc::ServerContext* context,
                                          const v1::RaysRequest* request,
                                          grpc::ServerWriter<v1::RaysResponse>* writer) {
-  const auto start = Clock::now();
-  const std::string id = NextRequestId(context);
-  StatusOr<SceneDesc> scene = SceneOf(request->scene(), config_.limits);
-  if (!scene.ok()) return ToGrpc(scene.status());
-  if (request->batch_size() < 0) {
-    return ToGrpc(InvalidArgumentError("batchSize must be >= 0, got " +
-                                       std::to_string(request->batch_size())));
-  }
-  Admission slot(&in_flight_, config_.max_concurrent_renders);
-  if (!slot.admitted()) {
-    return ToGrpc(ResourceExhaustedError("server is busy: max-concurrent-renders (" +
-                                         std::to_string(config_.max_concurrent_renders) +
-                                         ") renders are in flight; retry later"));
-  }
-  RaySamplingOptions o;
-  o.count = request->count();
-  o.seed = request->seed() != 0 ? request->seed() : 1;
-  StatusOr<RayBatch> rays =
-      SceneRays(*scene, o, config_.max_rays, config_.limits, request->tolerance());
-  if (!rays.ok()) return ToGrpc(rays.status());
-  v1::RaysResponse head;
-  head.mutable_metadata()->set_request_id(id);
-  head.mutable_metadata()->set_server_version(FRINGE_VERSION);
-  head.mutable_metadata()->mutable_timings()->set_compute_seconds(Seconds(start));
-  if (!writer->Write(head)) return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
-  const std::size_t batch = request->batch_size() > 0
-                                ? static_cast<std::size_t>(request->batch_size())
-                                : static_cast<std::size_t>(kDefaultRayBatch);
-  const std::size_t per = std::min<std::size_t>(batch, kChunkBytes / (6 * sizeof(double)));
-  for (std::size_t begin = 0; begin < rays->size(); begin += per) {
-    const std::size_t end = std::min(rays->size(), begin + per);
-    v1::RaysResponse r;
-    v1::RayBatch* b = r.mutable_batch();
-    auto copy = [&](const std::vector<double>& from, google::protobuf::RepeatedField<double>* to) {
-      to->Add(from.begin() + static_cast<std::ptrdiff_t>(begin),
-              from.begin() + static_cast<std::ptrdiff_t>(end));
-    };
-    copy(rays->x, b->mutable_x());
-    copy(rays->y, b->mutable_y());
-    copy(rays->dir_x, b->mutable_dir_x());
-    copy(rays->dir_y, b->mutable_dir_y());
-    copy(rays->wavelength, b->mutable_wavelength());
-    copy(rays->weight, b->mutable_weight());
-    if (context->IsCancelled() || !writer->Write(r)) {
-      return grpc::Status(grpc::StatusCode::CANCELLED, "client went away");
-    }
-  }
-  spdlog::info("[{}] RenderRays {} rays in {:.3f}s", id, rays->size(), Seconds(start));
-  return grpc::Status::OK;
+  Call call = CallOf(context);
+  return ToGrpc(core_->RenderRays(*request, call, SinkOf(writer)));
 }
 
 grpc::Status RendererService::ComputeWdf(grpc::ServerContext* context,
                                          const v1::WdfRequest* request, v1::WdfResponse* response) {
-  const auto start = Clock::now();
-  const std::string id = NextRequestId(context);
-  StatusOr<SceneDesc> scene = SceneOf(request->scene(), config_.limits);
-  if (!scene.ok()) return ToGrpc(scene.status());
-  if (request->samples() < 0) {
-    return ToGrpc(
-        InvalidArgumentError("samples must be >= 0, got " + std::to_string(request->samples())));
-  }
-  StatusOr<SceneWdf> w = ComputeSceneWdf(*scene, request->samples(), config_.limits);
-  if (!w.ok()) return ToGrpc(w.status());
-  const PhaseSpace2D& wdf = w->wdf;
-  response->set_samples_x(wdf.x.n);
-  response->set_x_origin(wdf.x.origin);
-  response->set_x_pitch(wdf.x.pitch);
-  response->set_samples_u(wdf.u.n);
-  response->set_u_origin(wdf.u.origin);
-  response->set_u_pitch(wdf.u.pitch);
-  if (request->picture()) {
-    StatusOr<std::string> png = EncodeImage(PhaseSpacePicture(wdf), ".png");
-    if (!png.ok()) return ToGrpc(png.status());
-    if (png->size() > kMaxUnaryBytes) {
-      return ToGrpc(ResourceExhaustedError(
-          "the WDF picture of " + std::to_string(wdf.x.n) + " x " + std::to_string(wdf.u.n) +
-          " samples is " + std::to_string(png->size()) +
-          " bytes, over the 3.5 MiB a reply may carry: ask for fewer samples"));
-    }
-    response->set_png(*png);
-  } else {
-    const std::size_t bytes = wdf.values.size() * sizeof(float);
-    if (bytes > kMaxUnaryBytes) {
-      return ToGrpc(ResourceExhaustedError(
-          "the WDF's float data is " + std::to_string(bytes) +
-          " bytes, over the 3.5 MiB a reply may carry: ask for picture, or fewer samples"));
-    }
-    std::string data(bytes, '\0');
-    for (std::size_t i = 0; i < wdf.values.size(); ++i) {
-      const float v = static_cast<float>(wdf.values[i]);
-      std::memcpy(data.data() + i * sizeof(float), &v, sizeof(float));
-    }
-    response->set_values(std::move(data));
-  }
-  v1::RenderMetadata* meta = response->mutable_metadata();
-  meta->set_request_id(id);
-  meta->set_server_version(FRINGE_VERSION);
-  meta->set_method(v1::WDF);
-  meta->set_reason(w->x_factor ? "the WDF of the grating's x factor, just after the grating"
-                               : "t is not separable: the WDF of its y = 0 cut");
-  meta->mutable_sampling()->set_grating_samples_x(wdf.x.n);
-  meta->mutable_sampling()->set_grating_pitch_x(wdf.x.pitch);
-  meta->mutable_timings()->set_compute_seconds(Seconds(start));
-  spdlog::info("[{}] ComputeWdf {}x{} in {:.3f}s", id, wdf.x.n, wdf.u.n, Seconds(start));
-  return grpc::Status::OK;
+  Call call = CallOf(context);
+  return ToGrpc(core_->ComputeWdf(*request, call, response));
 }
 
-grpc::Status RendererService::GetCacheStats(grpc::ServerContext*, const v1::CacheStatsRequest*,
+grpc::Status RendererService::GetCacheStats(grpc::ServerContext* context,
+                                            const v1::CacheStatsRequest*,
                                             v1::CacheStats* response) {
-  CacheStatsToProto(cache_.Stats(), response);
-  return grpc::Status::OK;
+  Call call = CallOf(context);
+  return ToGrpc(core_->GetCacheStats(call, response));
 }
 
-grpc::Status RendererService::ClearCache(grpc::ServerContext*, const v1::ClearCacheRequest* request,
+grpc::Status RendererService::ClearCache(grpc::ServerContext* context,
+                                         const v1::ClearCacheRequest* request,
                                          v1::CacheStats* response) {
-  cache_.Clear(request->memory(), request->disk());
-  spdlog::info("cache cleared (memory: {}, disk: {})", request->memory(), request->disk());
-  CacheStatsToProto(cache_.Stats(), response);
-  return grpc::Status::OK;
+  Call call = CallOf(context);
+  return ToGrpc(core_->ClearCache(*request, call, response));
 }
 
-grpc::Status RendererService::GetServerInfo(grpc::ServerContext*, const v1::CacheStatsRequest*,
+grpc::Status RendererService::GetServerInfo(grpc::ServerContext* context,
+                                            const v1::CacheStatsRequest*,
                                             v1::ServerInfo* response) {
-  response->set_version(FRINGE_VERSION);
-  return grpc::Status::OK;
+  Call call = CallOf(context);
+  return ToGrpc(core_->GetServerInfo(call, response));
 }
 
 }  // namespace fringe::server

@@ -1,29 +1,18 @@
-// The fringe.v1.Renderer service: thin methods that convert the request
-// (convert.h), run the core under the server's limits, stream the result,
-// and log each request with its id, the method chosen and timings.
+// The fringe.v1.Renderer gRPC service: a thin adapter that turns each call's
+// ServerContext and writer into a Call and a Sink for ServiceCore (which does
+// the work, shared with the HTTP gateway), and its Status into grpc::Status.
 #pragma once
 
-#include <atomic>
-#include <cstdint>
-#include <string>
+#include <memory>
 
-#include "fringe/render.h"
 #include "fringe/v1/fringe.grpc.pb.h"
-#include "wdf_cache.h"
+#include "service_core.h"
 
 namespace fringe::server {
 
-struct ServiceConfig {
-  RenderLimits limits;
-  int max_concurrent_renders = 4;  // over it: RESOURCE_EXHAUSTED
-  long long max_rays = 16LL << 20;
-  int threads = 0;  // per render; <= 0: all cores
-  CacheConfig cache;
-};
-
 class RendererService final : public v1::Renderer::Service {
  public:
-  explicit RendererService(ServiceConfig config);
+  explicit RendererService(ServiceCore* core) : core_(core) {}
 
   grpc::Status Render(grpc::ServerContext* context, const v1::RenderRequest* request,
                       grpc::ServerWriter<v1::RenderResponse>* writer) override;
@@ -38,17 +27,8 @@ class RendererService final : public v1::Renderer::Service {
   grpc::Status GetServerInfo(grpc::ServerContext* context, const v1::CacheStatsRequest* request,
                              v1::ServerInfo* response) override;
 
-  int in_flight() const { return in_flight_.load(); }
-  WdfCache& cache() { return cache_; }
-
  private:
-  class Admission;  // holds one of max_concurrent_renders slots
-  std::string NextRequestId(grpc::ServerContext* context);
-
-  ServiceConfig config_;
-  WdfCache cache_;
-  std::atomic<int> in_flight_{0};
-  std::atomic<std::uint64_t> requests_{0};
+  ServiceCore* core_;
 };
 
 }  // namespace fringe::server

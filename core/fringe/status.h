@@ -64,6 +64,7 @@ Status UnimplementedError(std::string message);
 Status InternalError(std::string message);
 Status CancelledError(std::string message);
 Status DataLossError(std::string message);
+Status UnavailableError(std::string message);
 
 std::ostream& operator<<(std::ostream& os, const Status& status);
 

@@ -1,6 +1,6 @@
 // A real fringe.v1 server for tests: the service on an ephemeral loopback
 // port (127.0.0.1:0), with health checking as fringe-server has it, stopped
-// by the destructor.
+// by the destructor. service() is the transport-free core behind it.
 #pragma once
 
 #include <grpcpp/grpcpp.h>
@@ -17,7 +17,8 @@ namespace fringe::testing {
 class TestServer {
  public:
   explicit TestServer(server::ServiceConfig config = {}) {
-    service_ = std::make_unique<server::RendererService>(std::move(config));
+    core_ = std::make_unique<server::ServiceCore>(std::move(config));
+    service_ = std::make_unique<server::RendererService>(core_.get());
     grpc::EnableDefaultHealthCheckService(true);
     grpc::ServerBuilder builder;
     builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
@@ -31,7 +32,7 @@ class TestServer {
 
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   int port() const { return port_; }
-  server::RendererService& service() { return *service_; }
+  server::ServiceCore& service() { return *core_; }
   std::shared_ptr<grpc::Channel> Channel() const {
     grpc::ChannelArguments args;
     args.SetInt(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 8 << 20);
@@ -41,6 +42,7 @@ class TestServer {
   std::unique_ptr<v1::Renderer::Stub> Stub() const { return v1::Renderer::NewStub(Channel()); }
 
  private:
+  std::unique_ptr<server::ServiceCore> core_;
   std::unique_ptr<server::RendererService> service_;
   std::unique_ptr<grpc::Server> server_;
   int port_ = 0;

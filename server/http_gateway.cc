@@ -1,0 +1,397 @@
+#include "http_gateway.h"
+
+#include <httplib.h>
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+#include <functional>
+#include <map>
+
+#include "json.h"
+#include "web_assets.h"
+
+namespace fringe::server {
+namespace {
+
+constexpr const char* kJson = "application/json";
+constexpr const char* kConnectJson = "application/connect+json";
+constexpr unsigned char kEndStream = 0x02;
+constexpr unsigned char kCompressed = 0x01;
+
+using AnySink = std::function<bool(const google::protobuf::Message&)>;
+
+std::string ErrorJson(const Status& status) {
+  std::string message;
+  for (char c : status.message()) {  // JSON string escaping
+    switch (c) {
+      case '"':
+        message += "\\\"";
+        break;
+      case '\\':
+        message += "\\\\";
+        break;
+      case '\n':
+        message += "\\n";
+        break;
+      case '\t':
+        message += "\\t";
+        break;
+      default:
+        if (static_cast<unsigned char>(c) < 0x20) {
+          char buf[8];
+          std::snprintf(buf, sizeof buf, "\\u%04x", c);
+          message += buf;
+        } else {
+          message += c;
+        }
+    }
+  }
+  return std::string("{\"code\": \"") + ConnectCodeName(status.code()) + "\", \"message\": \"" +
+         message + "\"}";
+}
+
+// A Connect envelope: flags, the length big-endian, the payload.
+std::string Envelope(unsigned char flags, const std::string& payload) {
+  std::string out(5, '\0');
+  out[0] = static_cast<char>(flags);
+  const auto n = static_cast<std::uint32_t>(payload.size());
+  for (int i = 0; i < 4; ++i) out[1 + i] = static_cast<char>((n >> (8 * (3 - i))) & 0xff);
+  return out + payload;
+}
+
+// The one message of a streaming request body.
+StatusOr<std::string> Unenvelope(const std::string& body) {
+  if (body.size() < 5) {
+    return InvalidArgumentError("a Connect streaming request needs an enveloped message");
+  }
+  if (static_cast<unsigned char>(body[0]) & kCompressed) {
+    return UnimplementedError("compressed Connect messages are not supported");
+  }
+  std::uint32_t n = 0;
+  for (int i = 0; i < 4; ++i) n = (n << 8) | static_cast<unsigned char>(body[1 + i]);
+  if (body.size() != 5 + static_cast<std::size_t>(n)) {
+    return InvalidArgumentError("the Connect envelope says " + std::to_string(n) +
+                                " bytes, the body holds " + std::to_string(body.size() - 5));
+  }
+  return body.substr(5);
+}
+
+template <typename Message>
+StatusOr<Message> Parse(const std::string& json, const char* rpc) {
+  Message m;
+  if (const std::string e = v1::ParseJson(json.empty() ? "{}" : json, &m); !e.empty()) {
+    return InvalidArgumentError(std::string(rpc) + " request: " + e);
+  }
+  return m;
+}
+
+// Each method's unary form (JSON in, JSON out) and, for the streaming ones,
+// its streaming form (JSON in, messages to a sink).
+struct Procedure {
+  std::function<Status(const std::string& json, Call& call, std::string* reply)> unary;
+  std::function<Status(const std::string& json, Call& call, const AnySink& out)> stream;
+};
+
+std::map<std::string, Procedure> Procedures(ServiceCore* core) {
+  std::map<std::string, Procedure> p;
+  p["Render"] = {
+      [core](const std::string& json, Call& call, std::string* reply) -> Status {
+        FRINGE_ASSIGN_OR_RETURN(v1::RenderRequest req, Parse<v1::RenderRequest>(json, "Render"));
+        v1::RenderReply r;
+        const Status s = core->Render(req, call, [&r](const v1::RenderResponse& m) {
+          if (m.has_result()) *r.mutable_result() = m.result();
+          if (m.has_chunk()) r.mutable_data()->append(m.chunk().data());
+          return true;
+        });
+        if (s.ok()) *reply = v1::ToJson(r, true);
+        return s;
+      },
+      [core](const std::string& json, Call& call, const AnySink& out) -> Status {
+        FRINGE_ASSIGN_OR_RETURN(v1::RenderRequest req, Parse<v1::RenderRequest>(json, "Render"));
+        return core->Render(req, call, [&out](const v1::RenderResponse& m) { return out(m); });
+      }};
+  p["RenderRays"] = {
+      nullptr, [core](const std::string& json, Call& call, const AnySink& out) -> Status {
+        FRINGE_ASSIGN_OR_RETURN(v1::RaysRequest req, Parse<v1::RaysRequest>(json, "RenderRays"));
+        return core->RenderRays(req, call, [&out](const v1::RaysResponse& m) { return out(m); });
+      }};
+  p["ComputeWdf"] = {[core](const std::string& json, Call& call, std::string* reply) -> Status {
+                       FRINGE_ASSIGN_OR_RETURN(v1::WdfRequest req,
+                                               Parse<v1::WdfRequest>(json, "ComputeWdf"));
+                       v1::WdfResponse r;
+                       FRINGE_RETURN_IF_ERROR(core->ComputeWdf(req, call, &r));
+                       *reply = v1::ToJson(r, true);
+                       return OkStatus();
+                     },
+                     nullptr};
+  p["GetCacheStats"] = {
+      [core](const std::string& json, Call& call, std::string* reply) -> Status {
+        FRINGE_RETURN_IF_ERROR(Parse<v1::CacheStatsRequest>(json, "GetCacheStats").status());
+        v1::CacheStats r;
+        FRINGE_RETURN_IF_ERROR(core->GetCacheStats(call, &r));
+        *reply = v1::ToJson(r, true);
+        return OkStatus();
+      },
+      nullptr};
+  p["ClearCache"] = {[core](const std::string& json, Call& call, std::string* reply) -> Status {
+                       FRINGE_ASSIGN_OR_RETURN(v1::ClearCacheRequest req,
+                                               Parse<v1::ClearCacheRequest>(json, "ClearCache"));
+                       v1::CacheStats r;
+                       FRINGE_RETURN_IF_ERROR(core->ClearCache(req, call, &r));
+                       *reply = v1::ToJson(r, true);
+                       return OkStatus();
+                     },
+                     nullptr};
+  p["GetServerInfo"] = {
+      [core](const std::string& json, Call& call, std::string* reply) -> Status {
+        FRINGE_RETURN_IF_ERROR(Parse<v1::CacheStatsRequest>(json, "GetServerInfo").status());
+        v1::ServerInfo r;
+        FRINGE_RETURN_IF_ERROR(core->GetServerInfo(call, &r));
+        *reply = v1::ToJson(r, true);
+        return OkStatus();
+      },
+      nullptr};
+  return p;
+}
+
+// The content type without parameters ("application/json; charset=utf-8").
+std::string MediaType(const httplib::Request& req) {
+  std::string t = req.get_header_value("Content-Type");
+  t = t.substr(0, t.find(';'));
+  t.erase(std::remove(t.begin(), t.end(), ' '), t.end());
+  std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
+  return t;
+}
+
+void SendError(httplib::Response& res, const Status& status) {
+  res.status = ConnectHttpStatus(status.code());
+  res.set_content(ErrorJson(status), kJson);
+}
+
+}  // namespace
+
+const char* ConnectCodeName(StatusCode code) {
+  switch (code) {
+    case StatusCode::kOk:
+      return "ok";
+    case StatusCode::kCancelled:
+      return "canceled";
+    case StatusCode::kUnknown:
+      return "unknown";
+    case StatusCode::kInvalidArgument:
+      return "invalid_argument";
+    case StatusCode::kDeadlineExceeded:
+      return "deadline_exceeded";
+    case StatusCode::kNotFound:
+      return "not_found";
+    case StatusCode::kAlreadyExists:
+      return "already_exists";
+    case StatusCode::kPermissionDenied:
+      return "permission_denied";
+    case StatusCode::kResourceExhausted:
+      return "resource_exhausted";
+    case StatusCode::kFailedPrecondition:
+      return "failed_precondition";
+    case StatusCode::kAborted:
+      return "aborted";
+    case StatusCode::kOutOfRange:
+      return "out_of_range";
+    case StatusCode::kUnimplemented:
+      return "unimplemented";
+    case StatusCode::kInternal:
+      return "internal";
+    case StatusCode::kUnavailable:
+      return "unavailable";
+    case StatusCode::kDataLoss:
+      return "data_loss";
+    case StatusCode::kUnauthenticated:
+      return "unauthenticated";
+  }
+  return "unknown";
+}
+
+int ConnectHttpStatus(StatusCode code) {
+  switch (code) {
+    case StatusCode::kOk:
+      return 200;
+    case StatusCode::kCancelled:
+      return 499;
+    case StatusCode::kInvalidArgument:
+    case StatusCode::kFailedPrecondition:
+    case StatusCode::kOutOfRange:
+      return 400;
+    case StatusCode::kDeadlineExceeded:
+      return 504;
+    case StatusCode::kNotFound:
+      return 404;
+    case StatusCode::kAlreadyExists:
+    case StatusCode::kAborted:
+      return 409;
+    case StatusCode::kPermissionDenied:
+      return 403;
+    case StatusCode::kResourceExhausted:
+      return 429;
+    case StatusCode::kUnimplemented:
+      return 501;
+    case StatusCode::kUnavailable:
+      return 503;
+    case StatusCode::kUnauthenticated:
+      return 401;
+    default:
+      return 500;
+  }
+}
+
+HttpGateway::HttpGateway(ServiceCore* core, HttpConfig config)
+    : core_(core), config_(std::move(config)), server_(std::make_unique<httplib::Server>()) {}
+
+HttpGateway::~HttpGateway() { Stop(); }
+
+void HttpGateway::Stop() {
+  if (server_) server_->stop();
+  if (thread_.joinable()) thread_.join();
+}
+
+StatusOr<int> HttpGateway::Start() {
+  const std::size_t colon = config_.listen.rfind(':');
+  if (colon == std::string::npos) {
+    return InvalidArgumentError("--http-listen must be host:port, got " + config_.listen);
+  }
+  std::string host = config_.listen.substr(0, colon);
+  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
+    host = host.substr(1, host.size() - 2);
+  }
+  int port = 0;
+  try {
+    port = std::stoi(config_.listen.substr(colon + 1));
+  } catch (...) {
+    return InvalidArgumentError("--http-listen must be host:port, got " + config_.listen);
+  }
+  const int threads = std::max(1, config_.threads);
+  server_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  server_->set_payload_max_length(config_.max_body_bytes);
+  Routes();
+  const int bound =
+      port == 0 ? server_->bind_to_any_port(host) : (server_->bind_to_port(host, port) ? port : -1);
+  if (bound <= 0) return UnavailableError("cannot listen on " + config_.listen + " (HTTP)");
+  thread_ = std::thread([this] { server_->listen_after_bind(); });
+  return bound;
+}
+
+void HttpGateway::Routes() {
+  httplib::Server& s = *server_;
+  const std::vector<std::string> origins = config_.cors_origins;
+  // CORS on every response to an allowed origin; preflight answered here.
+  s.set_pre_routing_handler([origins](const httplib::Request& req, httplib::Response& res) {
+    const std::string origin = req.get_header_value("Origin");
+    const bool allowed = !origin.empty() &&
+                         std::any_of(origins.begin(), origins.end(),
+                                     [&](const std::string& o) { return o == "*" || o == origin; });
+    if (allowed) {
+      res.set_header("Access-Control-Allow-Origin", origin);
+      res.set_header("Vary", "Origin");
+      res.set_header("Access-Control-Expose-Headers", "Grpc-Status, Grpc-Message, X-Request-Id");
+    }
+    if (req.method == "OPTIONS") {
+      if (allowed) {
+        res.set_header("Access-Control-Allow-Methods", "GET, POST, OPTIONS");
+        res.set_header("Access-Control-Allow-Headers",
+                       "Content-Type, Connect-Protocol-Version, Connect-Timeout-Ms, "
+                       "X-Request-Id, Authorization");
+        res.set_header("Access-Control-Max-Age", "7200");
+      }
+      res.status = allowed ? 204 : 403;
+      return httplib::Server::HandlerResponse::Handled;
+    }
+    return httplib::Server::HandlerResponse::Unhandled;
+  });
+
+  ServiceCore* core = core_;
+  s.Get("/healthz", [core](const httplib::Request&, httplib::Response& res) {
+    res.status = core->serving() ? 200 : 503;
+    res.set_content(core->serving() ? "{\"status\": \"SERVING\"}" : "{\"status\": \"NOT_SERVING\"}",
+                    kJson);
+  });
+  s.Get("/metrics", [core](const httplib::Request&, httplib::Response& res) {
+    res.set_content(core->MetricsText(), "text/plain; version=0.0.4; charset=utf-8");
+  });
+  s.Get("/examples", [](const httplib::Request&, httplib::Response& res) {
+    std::string out = "{";
+    bool first = true;
+    for (const WebAsset& e : ExampleScenes()) {
+      out += std::string(first ? "\n" : ",\n") + "\"" + e.path + "\": " + std::string(e.body);
+      first = false;
+    }
+    res.set_content(out + "\n}\n", kJson);
+  });
+  for (const WebAsset& a : WebAssets()) {
+    s.Get(a.path, [a](const httplib::Request&, httplib::Response& res) {
+      res.set_header("Cache-Control", "no-cache");
+      res.set_content(std::string(a.body), a.content_type);
+    });
+  }
+
+  auto procedures = std::make_shared<std::map<std::string, Procedure>>(Procedures(core_));
+  s.Post(R"(/fringe\.v1\.Renderer/(\w+))", [procedures](const httplib::Request& req,
+                                                        httplib::Response& res) {
+    const std::string name = req.matches[1];
+    const auto it = procedures->find(name);
+    if (it == procedures->end()) {
+      return SendError(res, UnimplementedError("no method fringe.v1.Renderer/" + name));
+    }
+    Call call;
+    call.transport = "http";
+    call.request_id = req.get_header_value("X-Request-Id");
+    const std::string type = MediaType(req);
+    if (type == kJson) {
+      if (!it->second.unary) {
+        res.status = 415;
+        res.set_content(ErrorJson(UnimplementedError(
+                            name + " streams its replies: POST it as application/connect+json")),
+                        kJson);
+        return;
+      }
+      std::string reply;
+      const Status st = it->second.unary(req.body, call, &reply);
+      if (!st.ok()) return SendError(res, st);
+      res.set_content(reply, kJson);
+      return;
+    }
+    if (type == kConnectJson) {
+      if (!it->second.stream) {
+        res.status = 415;
+        res.set_content(
+            ErrorJson(UnimplementedError(name + " is unary: POST it as application/json")), kJson);
+        return;
+      }
+      StatusOr<std::string> json = Unenvelope(req.body);
+      auto procedure = it->second.stream;
+      res.status = 200;
+      res.set_chunked_content_provider(
+          kConnectJson,
+          [procedure, json = std::move(json), call](std::size_t, httplib::DataSink& sink) mutable {
+            Status st = json.status();
+            if (json.ok()) {
+              st = procedure(*json, call, [&sink](const google::protobuf::Message& m) {
+                const std::string e = Envelope(0, v1::ToJson(m, true));
+                return sink.write(e.data(), e.size());
+              });
+            }
+            const std::string end = Envelope(
+                kEndStream, st.ok() ? std::string("{}") : "{\"error\": " + ErrorJson(st) + "}");
+            sink.write(end.data(), end.size());
+            sink.done();
+            return true;
+          });
+      return;
+    }
+    res.status = 415;
+    res.set_content(
+        ErrorJson(InvalidArgumentError("Content-Type must be application/json (unary) or "
+                                       "application/connect+json (streaming), got '" +
+                                       req.get_header_value("Content-Type") + "'")),
+        kJson);
+  });
+}
+
+}  // namespace fringe::server

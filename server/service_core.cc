@@ -1,0 +1,362 @@
+#include "service_core.h"
+
+#include <spdlog/spdlog.h>
+
+#include <bit>
+#include <chrono>
+#include <condition_variable>
+#include <cstring>
+#include <mutex>
+#include <thread>
+
+#include "convert.h"
+#include "fringe/phase_space_picture.h"
+#include "fringe/scene_wdf.h"
+#include "image_file.h"
+
+namespace fringe::server {
+namespace {
+
+static_assert(std::endian::native == std::endian::little, "float chunks are little-endian");
+
+constexpr std::size_t kChunkBytes = (1u << 20) - 256;   // an image chunk's data, <= 1 MiB
+constexpr std::size_t kMaxUnaryBytes = (7u << 20) / 2;  // under gRPC's 4 MiB default
+constexpr int kDefaultRayBatch = 65536;
+
+using Clock = std::chrono::steady_clock;
+
+double Seconds(Clock::time_point since) {
+  return std::chrono::duration<double>(Clock::now() - since).count();
+}
+
+// Sets `cancel` within ~10 ms of the client going away (cancelling, its
+// deadline passing, its connection closing); wakes at once when the request
+// is done (a sleeping watcher had held every reply up to 10 ms on its join).
+class CancelWatch {
+ public:
+  explicit CancelWatch(std::function<bool()> gone)
+      : thread_([this, gone = std::move(gone)] {
+          if (!gone) return;
+          std::unique_lock lock(mu_);
+          while (!done_) {
+            if (gone()) {
+              cancel_ = true;
+              return;
+            }
+            wake_.wait_for(lock, std::chrono::milliseconds(10));
+          }
+        }) {}
+  ~CancelWatch() {
+    {
+      std::lock_guard lock(mu_);
+      done_ = true;
+    }
+    wake_.notify_one();
+    thread_.join();
+  }
+  std::atomic<bool>& flag() { return cancel_; }
+
+ private:
+  std::atomic<bool> cancel_{false};
+  std::mutex mu_;
+  std::condition_variable wake_;
+  bool done_ = false;
+  std::thread thread_;  // last: starts once the members above exist
+};
+
+// Progress events on a stream: the first at once, then at most one per
+// 100 ms (a blocking write per event cost a fast render 10 % of its time).
+template <typename Response>
+std::function<void(const std::string&, double)> ProgressWriter(const Sink<Response>* out,
+                                                               std::atomic<bool>* cancel) {
+  auto last = std::make_shared<Clock::time_point>();
+  auto sent = std::make_shared<bool>(false);
+  return [=](const std::string& stage, double fraction) {
+    const auto now = Clock::now();
+    if (*sent && now - *last < std::chrono::milliseconds(100)) return;
+    *sent = true;
+    *last = now;
+    Response r;
+    r.mutable_progress()->set_stage(stage);
+    r.mutable_progress()->set_fraction(fraction);
+    if (!(*out)(r)) *cancel = true;  // the client has gone
+  };
+}
+
+Status Gone() { return CancelledError("client went away"); }
+
+Status Busy(int limit) {
+  return ResourceExhaustedError("server is busy: max-concurrent-renders (" + std::to_string(limit) +
+                                ") renders are in flight; retry later");
+}
+
+// The display picture of a render: Y as it is, RGB as linear sRGB, a
+// spectral image as the sum of its planes; PNG, scaled to its peak.
+StatusOr<std::string> DisplayPng(const RenderedImage& img) {
+  const bool keep = img.channels == 1 || img.channels == 3;
+  Image pic(img.width, img.height, keep ? img.channel_names : std::vector<std::string>{"Y"},
+            ImageEncoding::kLinear);
+  const std::size_t n = static_cast<std::size_t>(img.width) * img.height;
+  for (std::size_t p = 0; p < n; ++p) {
+    if (keep) {
+      for (int c = 0; c < img.channels; ++c) {
+        pic.pixels[p * img.channels + c] = img.pixels[p * img.channels + c];
+      }
+    } else {
+      float sum = 0;
+      for (int c = 0; c < img.channels; ++c) sum += img.pixels[p * img.channels + c];
+      pic.pixels[p] = sum;
+    }
+  }
+  return EncodeImage(pic, ".png");
+}
+
+StatusOr<SceneDesc> SceneOf(const v1::Scene& scene, const RenderLimits& limits) {
+  FRINGE_ASSIGN_OR_RETURN(SceneDesc s, SceneFromProto(scene));
+  FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
+  return s;
+}
+
+}  // namespace
+
+class ServiceCore::Admission {
+ public:
+  Admission(std::atomic<int>* in_flight, int limit) : in_flight_(in_flight) {
+    admitted_ = in_flight_->fetch_add(1) < limit;
+    if (!admitted_) in_flight_->fetch_sub(1);
+  }
+  ~Admission() {
+    if (admitted_) in_flight_->fetch_sub(1);
+  }
+  bool admitted() const { return admitted_; }
+
+ private:
+  std::atomic<int>* in_flight_;
+  bool admitted_ = false;
+};
+
+ServiceCore::ServiceCore(ServiceConfig config)
+    : config_(std::move(config)), cache_(config_.cache) {}
+
+void ServiceCore::AssignId(Call& call) {
+  if (!call.request_id.empty()) {
+    call.request_id.resize(std::min<std::size_t>(call.request_id.size(), 64));
+    return;
+  }
+  std::string id = "r";  // (not "r" + ...: GCC 12's -Wrestrict misfires on it)
+  id += std::to_string(requests_.fetch_add(1) + 1);
+  call.request_id = id;
+}
+
+Status ServiceCore::Finish(const char* rpc, const Call& call, double seconds,
+                           const Status& status) {
+  metrics_.CountRequest(rpc, call.transport, status.code());
+  if (!status.ok()) {
+    spdlog::info("[{}] {} failed after {:.3f} s: {}", call.request_id, rpc, seconds,
+                 status.ToString());
+  }
+  return status;
+}
+
+std::string ServiceCore::MetricsText() { return metrics_.Text(cache_.Stats(), in_flight_.load()); }
+
+Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
+                           const Sink<v1::RenderResponse>& out) {
+  const auto start = Clock::now();
+  AssignId(call);
+  const std::string& id = call.request_id;
+  StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
+  if (!scene.ok()) return Finish("Render", call, Seconds(start), scene.status());
+  Admission slot(&in_flight_, config_.max_concurrent_renders);
+  if (!slot.admitted()) {
+    spdlog::warn("[{}] Render refused: {} renders in flight", id, config_.max_concurrent_renders);
+    return Finish("Render", call, Seconds(start), Busy(config_.max_concurrent_renders));
+  }
+  const double queued = Seconds(start);
+  CancelWatch watch(call.client_gone);
+  RenderOptions options;
+  options.threads = config_.threads;
+  options.limits = config_.limits;
+  options.cancel = &watch.flag();
+  options.store = &cache_;
+  options.progress = ProgressWriter(&out, &watch.flag());
+  const auto compute_start = Clock::now();
+  StatusOr<RenderedImage> image = RenderScene(*scene, options);
+  const double compute = Seconds(compute_start);
+  if (!image.ok()) return Finish("Render", call, Seconds(start), image.status());
+  metrics_.ObserveRender(image->diagnostics.method, compute);
+  v1::RenderResponse head;
+  v1::RenderResult* result = head.mutable_result();
+  v1::ImageInfo* info = result->mutable_info();
+  info->set_width(image->width);
+  info->set_height(image->height);
+  info->set_channels(image->channels);
+  for (const std::string& n : image->channel_names) info->add_channel_names(n);
+  for (double l : image->wavelengths) info->add_wavelengths(l);
+  info->set_float_count(request.omit_floats() ? 0
+                                              : static_cast<std::int64_t>(image->pixels.size()));
+  if (request.png()) {
+    StatusOr<std::string> png = DisplayPng(*image);
+    if (!png.ok()) return Finish("Render", call, Seconds(start), png.status());
+    result->set_png(*std::move(png));
+  }
+  v1::RenderMetadata* meta = result->mutable_metadata();
+  DiagnosticsToProto(image->diagnostics, meta);
+  meta->set_request_id(id);
+  meta->set_server_version(FRINGE_VERSION);
+  meta->mutable_timings()->set_queue_seconds(queued);
+  meta->mutable_timings()->set_compute_seconds(compute);
+  meta->mutable_timings()->set_total_seconds(Seconds(start));
+  if (!out(head)) return Finish("Render", call, Seconds(start), Gone());
+  const std::size_t floats_per_chunk = kChunkBytes / sizeof(float);
+  const std::size_t total = request.omit_floats() ? 0 : image->pixels.size();
+  for (std::size_t offset = 0; offset < total || offset == 0; offset += floats_per_chunk) {
+    const std::size_t n = std::min(floats_per_chunk, total - offset);
+    v1::RenderResponse chunk;
+    chunk.mutable_chunk()->set_offset(static_cast<std::int64_t>(offset));
+    chunk.mutable_chunk()->set_data(reinterpret_cast<const char*>(image->pixels.data() + offset),
+                                    n * sizeof(float));
+    chunk.mutable_chunk()->set_last(offset + n >= total);
+    if ((call.client_gone && call.client_gone()) || !out(chunk)) {
+      return Finish("Render", call, Seconds(start), Gone());
+    }
+    if (total == 0) break;
+  }
+  spdlog::info("[{}] Render {}x{}x{} method={} dimension={} compute={:.3f}s total={:.3f}s via {}",
+               id, image->width, image->height, image->channels,
+               MethodName(image->diagnostics.method), DimensionName(image->diagnostics.dimension),
+               compute, Seconds(start), call.transport);
+  return Finish("Render", call, Seconds(start), OkStatus());
+}
+
+Status ServiceCore::RenderRays(const v1::RaysRequest& request, Call& call,
+                               const Sink<v1::RaysResponse>& out) {
+  const auto start = Clock::now();
+  AssignId(call);
+  StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
+  if (!scene.ok()) return Finish("RenderRays", call, Seconds(start), scene.status());
+  if (request.batch_size() < 0) {
+    return Finish("RenderRays", call, Seconds(start),
+                  InvalidArgumentError("batchSize must be >= 0, got " +
+                                       std::to_string(request.batch_size())));
+  }
+  Admission slot(&in_flight_, config_.max_concurrent_renders);
+  if (!slot.admitted()) {
+    return Finish("RenderRays", call, Seconds(start), Busy(config_.max_concurrent_renders));
+  }
+  RaySamplingOptions o;
+  o.count = request.count();
+  o.seed = request.seed() != 0 ? request.seed() : 1;
+  StatusOr<RayBatch> rays =
+      SceneRays(*scene, o, config_.max_rays, config_.limits, request.tolerance());
+  if (!rays.ok()) return Finish("RenderRays", call, Seconds(start), rays.status());
+  v1::RaysResponse head;
+  head.mutable_metadata()->set_request_id(call.request_id);
+  head.mutable_metadata()->set_server_version(FRINGE_VERSION);
+  head.mutable_metadata()->mutable_timings()->set_compute_seconds(Seconds(start));
+  if (!out(head)) return Finish("RenderRays", call, Seconds(start), Gone());
+  const std::size_t batch = request.batch_size() > 0
+                                ? static_cast<std::size_t>(request.batch_size())
+                                : static_cast<std::size_t>(kDefaultRayBatch);
+  const std::size_t per = std::min<std::size_t>(batch, kChunkBytes / (6 * sizeof(double)));
+  for (std::size_t begin = 0; begin < rays->size(); begin += per) {
+    const std::size_t end = std::min(rays->size(), begin + per);
+    v1::RaysResponse r;
+    v1::RayBatch* b = r.mutable_batch();
+    auto copy = [&](const std::vector<double>& from, google::protobuf::RepeatedField<double>* to) {
+      to->Add(from.begin() + static_cast<std::ptrdiff_t>(begin),
+              from.begin() + static_cast<std::ptrdiff_t>(end));
+    };
+    copy(rays->x, b->mutable_x());
+    copy(rays->y, b->mutable_y());
+    copy(rays->dir_x, b->mutable_dir_x());
+    copy(rays->dir_y, b->mutable_dir_y());
+    copy(rays->wavelength, b->mutable_wavelength());
+    copy(rays->weight, b->mutable_weight());
+    if ((call.client_gone && call.client_gone()) || !out(r)) {
+      return Finish("RenderRays", call, Seconds(start), Gone());
+    }
+  }
+  spdlog::info("[{}] RenderRays {} rays in {:.3f}s via {}", call.request_id, rays->size(),
+               Seconds(start), call.transport);
+  return Finish("RenderRays", call, Seconds(start), OkStatus());
+}
+
+Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
+                               v1::WdfResponse* response) {
+  const auto start = Clock::now();
+  AssignId(call);
+  const auto fail = [&](const Status& s) { return Finish("ComputeWdf", call, Seconds(start), s); };
+  StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
+  if (!scene.ok()) return fail(scene.status());
+  if (request.samples() < 0) {
+    return fail(
+        InvalidArgumentError("samples must be >= 0, got " + std::to_string(request.samples())));
+  }
+  StatusOr<SceneWdf> w = ComputeSceneWdf(*scene, request.samples(), config_.limits);
+  if (!w.ok()) return fail(w.status());
+  const PhaseSpace2D& wdf = w->wdf;
+  response->set_samples_x(wdf.x.n);
+  response->set_x_origin(wdf.x.origin);
+  response->set_x_pitch(wdf.x.pitch);
+  response->set_samples_u(wdf.u.n);
+  response->set_u_origin(wdf.u.origin);
+  response->set_u_pitch(wdf.u.pitch);
+  if (request.picture()) {
+    StatusOr<std::string> png = EncodeImage(PhaseSpacePicture(wdf), ".png");
+    if (!png.ok()) return fail(png.status());
+    if (png->size() > kMaxUnaryBytes) {
+      return fail(ResourceExhaustedError(
+          "the WDF picture of " + std::to_string(wdf.x.n) + " x " + std::to_string(wdf.u.n) +
+          " samples is " + std::to_string(png->size()) +
+          " bytes, over the 3.5 MiB a reply may carry: ask for fewer samples"));
+    }
+    response->set_png(*png);
+  } else {
+    const std::size_t bytes = wdf.values.size() * sizeof(float);
+    if (bytes > kMaxUnaryBytes) {
+      return fail(ResourceExhaustedError(
+          "the WDF's float data is " + std::to_string(bytes) +
+          " bytes, over the 3.5 MiB a reply may carry: ask for picture, or fewer samples"));
+    }
+    std::string data(bytes, '\0');
+    for (std::size_t i = 0; i < wdf.values.size(); ++i) {
+      const float v = static_cast<float>(wdf.values[i]);
+      std::memcpy(data.data() + i * sizeof(float), &v, sizeof(float));
+    }
+    response->set_values(std::move(data));
+  }
+  v1::RenderMetadata* meta = response->mutable_metadata();
+  meta->set_request_id(call.request_id);
+  meta->set_server_version(FRINGE_VERSION);
+  meta->set_method(v1::WDF);
+  meta->set_reason(w->x_factor ? "the WDF of the grating's x factor, just after the grating"
+                               : "t is not separable: the WDF of its y = 0 cut");
+  meta->mutable_sampling()->set_grating_samples_x(wdf.x.n);
+  meta->mutable_sampling()->set_grating_pitch_x(wdf.x.pitch);
+  meta->mutable_timings()->set_compute_seconds(Seconds(start));
+  spdlog::info("[{}] ComputeWdf {}x{} in {:.3f}s via {}", call.request_id, wdf.x.n, wdf.u.n,
+               Seconds(start), call.transport);
+  return Finish("ComputeWdf", call, Seconds(start), OkStatus());
+}
+
+Status ServiceCore::GetCacheStats(Call& call, v1::CacheStats* response) {
+  CacheStatsToProto(cache_.Stats(), response);
+  return Finish("GetCacheStats", call, 0, OkStatus());
+}
+
+Status ServiceCore::ClearCache(const v1::ClearCacheRequest& request, Call& call,
+                               v1::CacheStats* response) {
+  cache_.Clear(request.memory(), request.disk());
+  spdlog::info("cache cleared (memory: {}, disk: {}) via {}", request.memory(), request.disk(),
+               call.transport);
+  CacheStatsToProto(cache_.Stats(), response);
+  return Finish("ClearCache", call, 0, OkStatus());
+}
+
+Status ServiceCore::GetServerInfo(Call& call, v1::ServerInfo* response) {
+  response->set_version(FRINGE_VERSION);
+  return Finish("GetServerInfo", call, 0, OkStatus());
+}
+
+}  // namespace fringe::server
