@@ -61,6 +61,17 @@ target_include_directories(fringe_service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_D
 target_link_libraries(fringe_service_tests PRIVATE fringe_service GTest::gtest_main fringe_warnings)
 gtest_discover_tests(fringe_service_tests DISCOVERY_TIMEOUT 60)
 
+# The HTTP/JSON gateway beside the gRPC service over one core.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB_CLIENT REQUIRED IMPORTED_TARGET cpp-httplib)
+add_executable(fringe_http_tests server/http_gateway_test.cc)
+target_include_directories(fringe_http_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
+target_link_libraries(fringe_http_tests PRIVATE fringe_service PkgConfig::HTTPLIB_CLIENT
+                      GTest::gtest_main fringe_warnings)
+target_compile_definitions(fringe_http_tests PRIVATE
+  FRINGE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+gtest_discover_tests(fringe_http_tests DISCOVERY_TIMEOUT 60)
+
 # Python stubs for the independent client (Debian's protoc and grpc_python_plugin).
 set(FRINGE_PY_STUBS ${CMAKE_CURRENT_BINARY_DIR}/python)
 find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)

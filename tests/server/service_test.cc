@@ -36,38 +36,8 @@ const char* kGratingScene = R"({
   "distance": 1.5e-3, "method": "WDF",
   "sensor": {"width": 100e-6, "pixelsX": 200}})";
 
-struct Rendered {
-  grpc::Status status;
-  std::vector<v1::Progress> progress;
-  v1::RenderResult result;
-  std::vector<float> pixels;
-  int chunks = 0;
-};
-
-Rendered Render(v1::Renderer::Stub& stub, const v1::Scene& scene, double timeout_s = 120) {
-  grpc::ClientContext ctx;
-  ctx.set_deadline(std::chrono::system_clock::now() +
-                   std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000)));
-  v1::RenderRequest request;
-  *request.mutable_scene() = scene;
-  auto reader = stub.Render(&ctx, request);
-  Rendered out;
-  v1::RenderResponse r;
-  while (reader->Read(&r)) {
-    if (r.has_progress()) out.progress.push_back(r.progress());
-    if (r.has_result()) {
-      out.result = r.result();
-      out.pixels.assign(static_cast<std::size_t>(r.result().info().float_count()), 0.f);
-    }
-    if (r.has_chunk()) {
-      ++out.chunks;
-      std::memcpy(out.pixels.data() + r.chunk().offset(), r.chunk().data().data(),
-                  r.chunk().data().size());
-    }
-  }
-  out.status = reader->Finish();
-  return out;
-}
+using testing::Render;
+using testing::Rendered;
 
 TEST(Service, RenderStreamsProgressThenTheFloatImageAndMatchesTheCore) {
   testing::TestServer server;

@@ -6,10 +6,14 @@
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
 
+#include <chrono>
+#include <cstring>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "fringe/v1/fringe.grpc.pb.h"
+#include "http_gateway.h"
 #include "renderer_service.h"
 
 namespace fringe::testing {
@@ -28,7 +32,19 @@ class TestServer {
     server_ = builder.BuildAndStart();
     server_->GetHealthCheckService()->SetServingStatus("fringe.v1.Renderer", true);
   }
-  ~TestServer() { server_->Shutdown(std::chrono::system_clock::now()); }
+  ~TestServer() {
+    if (http_) http_->Stop();
+    server_->Shutdown(std::chrono::system_clock::now());
+  }
+
+  // Also serves the HTTP gateway over the same core on an ephemeral
+  // loopback port; returns it (0 if it could not bind).
+  int StartHttp(server::HttpConfig config = {}) {
+    config.listen = "127.0.0.1:0";
+    http_ = std::make_unique<server::HttpGateway>(core_.get(), std::move(config));
+    const StatusOr<int> port = http_->Start();
+    return port.ok() ? *port : 0;
+  }
 
   std::string address() const { return "127.0.0.1:" + std::to_string(port_); }
   int port() const { return port_; }
@@ -45,7 +61,43 @@ class TestServer {
   std::unique_ptr<server::ServiceCore> core_;
   std::unique_ptr<server::RendererService> service_;
   std::unique_ptr<grpc::Server> server_;
+  std::unique_ptr<server::HttpGateway> http_;
   int port_ = 0;
 };
+
+// A whole Render stream read through a stub: progress, the result and the
+// float image put together from its chunks.
+struct Rendered {
+  grpc::Status status;
+  std::vector<v1::Progress> progress;
+  v1::RenderResult result;
+  std::vector<float> pixels;
+  int chunks = 0;
+};
+
+inline Rendered Render(v1::Renderer::Stub& stub, const v1::Scene& scene, double timeout_s = 120) {
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() +
+                   std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000)));
+  v1::RenderRequest request;
+  *request.mutable_scene() = scene;
+  auto reader = stub.Render(&ctx, request);
+  Rendered out;
+  v1::RenderResponse r;
+  while (reader->Read(&r)) {
+    if (r.has_progress()) out.progress.push_back(r.progress());
+    if (r.has_result()) {
+      out.result = r.result();
+      out.pixels.assign(static_cast<std::size_t>(r.result().info().float_count()), 0.f);
+    }
+    if (r.has_chunk()) {
+      ++out.chunks;
+      std::memcpy(out.pixels.data() + r.chunk().offset(), r.chunk().data().data(),
+                  r.chunk().data().size());
+    }
+  }
+  out.status = reader->Finish();
+  return out;
+}
 
 }  // namespace fringe::testing
