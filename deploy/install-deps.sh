@@ -1,8 +1,11 @@
 #!/usr/bin/env bash
-# Installs every Debian package Fringe needs to build, test and run.
+# Installs everything Fringe needs to build, test and run: Debian's packages,
+# then the browser test's npm package (playwright-core, which drives Debian's
+# chromium; it downloads no browser).
 # Idempotent: prints nothing and touches nothing when all are present.
-# Usage: deploy/install-deps.sh            (needs root, or sudo)
+# Usage: deploy/install-deps.sh            (needs root, or sudo, for packages)
 set -euo pipefail
+cd "$(dirname "$0")/.."
 
 packages=(
   # toolchain
@@ -11,13 +14,17 @@ packages=(
   libfftw3-dev libeigen3-dev
   # images
   libopenimageio-dev openimageio-tools
-  # service
+  # service: gRPC, the HTTP gateway, metrics
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
-  libspdlog-dev libcli11-dev zlib1g-dev
+  libspdlog-dev libcli11-dev zlib1g-dev libcpp-httplib-dev prometheus-cpp-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-grpcio python3-protobuf
+  # the dashboard's browser test
+  chromium
 )
+# Node.js and npm: Debian's, unless a Node.js (with its npm) is already here.
+command -v node >/dev/null && command -v npm >/dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do
@@ -25,14 +32,20 @@ for p in "${packages[@]}"; do
     missing+=("$p")
   fi
 done
-[ ${#missing[@]} -eq 0 ] && exit 0
-
-sudo=""
-if [ "$(id -u)" -ne 0 ]; then
-  command -v sudo >/dev/null || { echo "install-deps: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
-  sudo=sudo
+if [ ${#missing[@]} -gt 0 ]; then
+  sudo=""
+  if [ "$(id -u)" -ne 0 ]; then
+    command -v sudo >/dev/null || { echo "install-deps: need root or sudo to install: ${missing[*]}" >&2; exit 1; }
+    sudo=sudo
+  fi
+  echo "install-deps: installing ${missing[*]}" >&2
+  export DEBIAN_FRONTEND=noninteractive
+  $sudo apt-get update -qq
+  $sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
 fi
-echo "install-deps: installing ${missing[*]}" >&2
-export DEBIAN_FRONTEND=noninteractive
-$sudo apt-get update -qq
-$sudo apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+
+# The browser test's npm packages, exactly as locked.
+if [ ! -f tests/web/node_modules/playwright-core/package.json ]; then
+  echo "install-deps: npm ci in tests/web (playwright-core)" >&2
+  npm ci --prefix tests/web --no-audit --no-fund --loglevel=error >/dev/null
+fi

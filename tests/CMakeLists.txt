@@ -100,3 +100,16 @@ add_test(NAME server.cli_end_to_end
 set_tests_properties(server.cli_end_to_end PROPERTIES TIMEOUT 300)
 target_compile_definitions(fringe_service_tests PRIVATE
   FRINGE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
+
+# The dashboard in Debian's chromium, driven by playwright-core (installed
+# by deploy/install-deps.sh into tests/web/node_modules); screenshots go to
+# build/test-artifacts/web.
+find_program(NODE_EXECUTABLE node)
+if(NOT NODE_EXECUTABLE)
+  set(NODE_EXECUTABLE node)  # the test then fails, saying so: run deploy/install-deps.sh
+endif()
+add_test(NAME web.dashboard_in_chromium
+  COMMAND ${NODE_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard_test.mjs
+          --bin ${CMAKE_BINARY_DIR}/bin --examples ${PROJECT_SOURCE_DIR}/examples
+          --out ${CMAKE_BINARY_DIR}/test-artifacts/web)
+set_tests_properties(web.dashboard_in_chromium PROPERTIES TIMEOUT 300)

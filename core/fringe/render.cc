@@ -226,8 +226,12 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
       RenderLine(LineOf(s, gy, Transposed(s.source), spectrum, planes.y, method), lo));
   TakeLine(rx, d, false);
   TakeLine(ry, d, true);
+  // The lines were asked for `method`, so they say "as requested"; AUTO's
+  // reason for choosing it (already in d) is the one to keep.
+  const std::string reason = d->reason;
   TakeChoice(rx.choice, d);
   TakeChoice(ry.choice, d);
+  if (s.method == Method::kAuto && !reason.empty()) d->reason = reason;
   // Each 1D factor is normalised as a line source; their product is the 2D one.
   for (int i = 0; i < spectrum.size(); ++i) {
     const auto& fx = rx.spectral[static_cast<std::size_t>(i)];

@@ -77,6 +77,21 @@ TEST(RenderScene, SeparableApertureIsAProductAndMatchesTheFresnelClosedForm) {
   EXPECT_LT(testing::RelativeL2(got, want), 1e-2);
 }
 
+TEST(RenderScene, AutoOnASeparableApertureSaysWhyItChoseTheMethod) {
+  // The two line renders are asked for AUTO's method; the reason reported is
+  // AUTO's, not the lines' "as requested".
+  SceneDesc s = Scene(RectAperture{0.5e-3, 0.5e-3}, 0.05,
+                      {.width = 2e-3, .height = 2e-3, .pixels_x = 64, .pixels_y = 64});
+  auto img = RenderScene(s);
+  ASSERT_TRUE(img.ok()) << img.status();
+  EXPECT_EQ(img->diagnostics.dimension, Dimension::kSeparable);
+  EXPECT_EQ(img->diagnostics.method, Method::kFresnel);
+  EXPECT_EQ(img->diagnostics.reason.find("as requested"), std::string::npos)
+      << img->diagnostics.reason;
+  EXPECT_NE(img->diagnostics.reason.find("paraxial"), std::string::npos)
+      << img->diagnostics.reason;
+}
+
 TEST(RenderScene, CircularApertureByLowRankWdfAgreesWithTheWaveSolver) {
   const double d = 300e-6, z = 0.05, lambda = 550e-9;
   SceneDesc s = Scene(CircularAperture{d}, z,

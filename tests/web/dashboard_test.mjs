@@ -1,0 +1,170 @@
+// The dashboard in a real browser: Debian's chromium driven by
+// playwright-core against a real fringe-server on loopback. Loads the page,
+// renders a 2D and a 1D example, checks the image appears and that the
+// diagnostics shown match what the gRPC API (the fringe CLI) returns for the
+// same scene, triggers bad input and checks the error shown, and writes
+// screenshots as test artefacts. Exits non-zero on the first failure.
+//
+// node dashboard_test.mjs --bin BUILD/bin --examples EXAMPLES_DIR --out ARTEFACT_DIR
+import { spawn, execFileSync } from 'node:child_process';
+import { mkdtempSync, mkdirSync, readFileSync, existsSync, rmSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { chromium } from 'playwright-core';
+
+const args = Object.fromEntries(
+  process.argv.slice(2).reduce((acc, a, i, all) => (a.startsWith('--') ? [...acc, [a.slice(2), all[i + 1]]] : acc), []));
+const bin = args.bin, examplesDir = args.examples, out = args.out;
+if (!bin || !examplesDir || !out) {
+  console.error('usage: node dashboard_test.mjs --bin BUILD/bin --examples DIR --out DIR');
+  process.exit(2);
+}
+mkdirSync(out, { recursive: true });
+
+let failures = 0;
+function check(ok, what, detail = '') {
+  console.log(`${ok ? 'ok  ' : 'FAIL'} ${what}${detail ? ': ' + detail : ''}`);
+  if (!ok) failures++;
+}
+
+const sleep = (ms) => new Promise((r) => setTimeout(r, ms));
+async function waitForFile(path, ms) {
+  for (const end = Date.now() + ms; Date.now() < end; await sleep(50)) {
+    if (existsSync(path)) return readFileSync(path, 'utf8').trim();
+  }
+  throw new Error(`${path} did not appear within ${ms} ms`);
+}
+
+// The gRPC API's answer for a scene, through the fringe CLI.
+function overGrpc(grpcAddress, scene) {
+  const dir = mkdtempSync(join(tmpdir(), 'fringe-web-cli-'));
+  writeFileSync(join(dir, 'scene.json'), JSON.stringify(scene));
+  try {
+    const stdout = execFileSync(join(bin, 'fringe'),
+      ['--server', grpcAddress, '--json', 'render', join(dir, 'scene.json'), '-o', join(dir, 'out.f32')],
+      { encoding: 'utf8', stdio: ['ignore', 'pipe', 'pipe'] });
+    return { metadata: JSON.parse(stdout) };
+  } catch (e) {
+    return { error: String(e.stderr || e.message).trim() };
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+}
+
+const work = mkdtempSync(join(tmpdir(), 'fringe-web-'));
+const server = spawn(join(bin, 'fringe-server'),
+  ['--listen', '127.0.0.1:0', '--port-file', join(work, 'grpc.port'),
+   '--http-listen', '127.0.0.1:0', '--http-port-file', join(work, 'http.port'), '--threads', '2'],
+  { stdio: ['ignore', 'inherit', 'inherit'] });
+let browser;
+try {
+  const grpcAddress = `127.0.0.1:${await waitForFile(join(work, 'grpc.port'), 20000)}`;
+  const base = `http://127.0.0.1:${await waitForFile(join(work, 'http.port'), 20000)}`;
+  browser = await chromium.launch({
+    executablePath: '/usr/bin/chromium',
+    args: ['--no-sandbox', '--headless', '--disable-gpu', '--disable-background-networking',
+           '--disable-component-update', '--disable-sync', '--no-first-run'],
+  });
+  const page = await browser.newPage({ viewport: { width: 1400, height: 1000 } });
+  const consoleErrors = [];
+  page.on('console', (m) => { if (m.type() === 'error') consoleErrors.push(m.text()); });
+  page.on('pageerror', (e) => consoleErrors.push(String(e)));
+
+  await page.goto(base + '/');
+  await page.waitForSelector('body[data-ready="true"]', { timeout: 20000 });
+  check((await page.textContent('#health')) === 'SERVING', 'health badge says SERVING');
+  check((await page.textContent('#server')).startsWith('fringe-server '), 'server version shown');
+  const names = await page.$$eval('#example option', (os) => os.map((o) => o.value).filter(Boolean));
+  check(names.includes('fig8-rect-psf-mid') && names.includes('double-slit-extended-source'), 'example scenes listed', names.join(' '));
+
+  let rendered = 0;
+  async function renderExample(name) {
+    await page.selectOption('#example', name);
+    await page.click('#render');
+    rendered++;
+    await page.waitForSelector(`body[data-rendered="${rendered}"]`, { timeout: 60000 });
+    await page.waitForFunction(() => document.getElementById('wdf-note').textContent !== 'computing…');
+  }
+
+  async function diagnostics() {
+    return page.evaluate(() => ({
+      method: document.getElementById('diag-method').textContent,
+      fresnel: document.getElementById('diag-fresnel').textContent,
+      error: document.getElementById('diag-error').textContent,
+      warnings: [...document.querySelectorAll('#warnings li.warning b')].map((b) => b.textContent),
+      reason: document.getElementById('diag-reason').textContent,
+    }));
+  }
+
+  function compare(name, shown, scene) {
+    const g = overGrpc(grpcAddress, scene);
+    if (g.error) return check(false, `${name}: gRPC render`, g.error);
+    const m = g.metadata;
+    check(shown.method === m.method, `${name}: method matches gRPC`, `${shown.method} vs ${m.method}`);
+    check(shown.reason === m.reason, `${name}: reason matches gRPC`);
+    check(shown.fresnel === Number(m.fresnelNumber || 0).toPrecision(4),
+      `${name}: Fresnel number matches gRPC`, `${shown.fresnel} vs ${m.fresnelNumber}`);
+    check(shown.error === Number(m.estimatedError || 0).toPrecision(3),
+      `${name}: estimated error matches gRPC`, `${shown.error} vs ${m.estimatedError}`);
+    const codes = (m.warnings || []).map((w) => w.code);
+    check(JSON.stringify(shown.warnings) === JSON.stringify(codes),
+      `${name}: warnings match gRPC`, `${shown.warnings} vs ${codes}`);
+  }
+
+  // A 2D scene: the PNG image.
+  const rect = JSON.parse(readFileSync(join(examplesDir, 'fig8-rect-psf-mid.json'), 'utf8'));
+  await renderExample('fig8-rect-psf-mid');
+  const img = await page.$eval('#image', (i) => ({ hidden: i.hidden, w: i.naturalWidth, h: i.naturalHeight }));
+  check(!img.hidden && img.w === rect.sensor.pixelsX && img.h === (rect.sensor.pixelsY || 1),
+    '2D render: the image appears at the sensor size', JSON.stringify(img));
+  check(await page.isVisible('#wdf'), '2D render: the WDF picture appears', await page.textContent('#wdf-note'));
+  check((await page.$$eval('#cache tbody tr', (rs) => rs.length)) >= 1, 'cache state shown');
+  compare('fig8-rect-psf-mid', await diagnostics(), rect);
+  await page.screenshot({ path: join(out, 'dashboard-2d.png'), fullPage: true });
+
+  // A 1D scene: the line plot.
+  const line = JSON.parse(readFileSync(join(examplesDir, 'double-slit-extended-source.json'), 'utf8'));
+  await renderExample('double-slit-extended-source');
+  check(await page.isVisible('#plot') && !(await page.isVisible('#image')), '1D render: the line plot appears');
+  const inked = await page.$eval('#plot', (c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 3; i < d.length; i += 4) n += d[i] > 0;
+    return n;
+  });
+  check(inked > 200, '1D render: the plot has a curve', `${inked} pixels drawn`);
+  compare('double-slit-extended-source', await diagnostics(), line);
+  await page.screenshot({ path: join(out, 'dashboard-1d.png'), fullPage: true });
+
+  // Bad input: the server's error, as gRPC words it.
+  await page.fill('#distance', '0');
+  await page.click('#render');
+  await page.waitForSelector('#error:not([hidden])', { timeout: 20000 });
+  const shownError = (await page.textContent('#error')).trim();
+  const g = overGrpc(grpcAddress, { ...line, distance: 0 });
+  check(Boolean(g.error) && shownError.startsWith('INVALID_ARGUMENT: distance must be > 0'),
+    'bad distance: INVALID_ARGUMENT shown', shownError);
+  check(Boolean(g.error) && g.error.includes(shownError), 'bad distance: the same message as gRPC',
+    `${g.error}`);
+  await page.screenshot({ path: join(out, 'dashboard-error.png'), fullPage: true });
+
+  // Bad JSON never leaves the page.
+  await page.fill('#grating', '{"slit": ');
+  await page.click('#render');
+  await page.waitForFunction(() => document.getElementById('error').textContent.includes('grating is not valid JSON'));
+  check(true, 'bad grating JSON: refused in the page');
+
+  // (The refused render's HTTP 400 is logged by the browser as a failed resource.)
+  check(consoleErrors.filter((e) => !e.includes('status of 400')).length === 0,
+    'no script errors on the page', consoleErrors.join(' | '));
+} catch (e) {
+  check(false, 'dashboard test ran to the end', e.stack || String(e));
+} finally {
+  if (browser) await browser.close();
+  server.kill('SIGTERM');
+  const code = await new Promise((r) => server.on('exit', (c) => r(c)));
+  check(code === 0, 'server stopped cleanly on SIGTERM', `exit ${code}`);
+  rmSync(work, { recursive: true, force: true });
+}
+console.log(failures ? `${failures} check(s) failed` : 'all checks passed');
+process.exit(failures ? 1 : 0);
