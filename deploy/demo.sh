@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The main job: installs what is missing, builds, starts fringe-server on
-# loopback (an ephemeral port, its WDF cache in the output folder), renders
-# every example scene through the client, and stops the server.
+# loopback (ephemeral gRPC and HTTP ports, its WDF cache in the output
+# folder), renders every example scene through the client, fetches the
+# dashboard, /healthz and /metrics over HTTP, and stops the server.
+# FRINGE_DEMO_KEEP=1 keeps the server running for the dashboard until Ctrl-C.
 # Outputs land in build/demo/ (override with FRINGE_DEMO_OUT).
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -14,8 +16,10 @@ mkdir -p "$out/scenes"
 build/bin/fringe-demo --out "$out/core" >/dev/null
 
 port_file="$out/server.port"
-rm -f "$port_file"
+http_port_file="$out/http.port"
+rm -f "$port_file" "$http_port_file"
 build/bin/fringe-server --listen 127.0.0.1:0 --port-file "$port_file" \
+  --http-listen 127.0.0.1:0 --http-port-file "$http_port_file" \
   --cache-dir "$out/cache" 2>"$out/server.log" &
 server=$!
 trap 'kill -TERM $server 2>/dev/null; wait $server 2>/dev/null || true' EXIT
@@ -35,5 +39,19 @@ done
 build/bin/fringe wdf examples/talbot-binary-grating.json -o "$out/scenes/talbot-wdf.png" 2>/dev/null
 build/bin/fringe rays examples/slit.json -o "$out/scenes/slit-rays.csv" --count 20000 2>/dev/null
 build/bin/fringe cache stats >"$out/cache-stats.json"
+http="http://127.0.0.1:$(cat "$http_port_file")"
+/usr/bin/python3 - "$http" "$out" <<'PY'
+import sys, urllib.request
+base, out = sys.argv[1], sys.argv[2]
+for path, name in (("/", "dashboard.html"), ("/healthz", "healthz.json"), ("/metrics", "metrics.txt")):
+    with urllib.request.urlopen(base + path, timeout=30) as r:
+        open(f"{out}/{name}", "wb").write(r.read())
+PY
+grep -q '"SERVING"' "$out/healthz.json" || { echo "demo: /healthz is not SERVING" >&2; exit 1; }
 echo "demo: rendered $(ls examples/*.json | wc -l) scenes through fringe-server at $FRINGE_SERVER"
-echo "demo: outputs in $out (scenes/*.png|exr|json, core/, cache-stats.json)"
+echo "demo: dashboard at $http/ ($(grep -c '^fringe_' "$out/metrics.txt") metric samples at $http/metrics)"
+echo "demo: outputs in $out (scenes/*.png|exr|json, core/, cache-stats.json, metrics.txt)"
+if [ "${FRINGE_DEMO_KEEP:-0}" = 1 ]; then
+  echo "demo: serving until Ctrl-C"
+  wait $server
+fi
