@@ -1,5 +1,7 @@
 #include "http_gateway.h"
 
+#include <google/protobuf/struct.pb.h>
+#include <google/protobuf/util/json_util.h>
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
@@ -20,44 +22,27 @@ constexpr unsigned char kCompressed = 0x01;
 
 using AnySink = std::function<bool(const google::protobuf::Message&)>;
 
+// {"code": "invalid_argument", "message": "..."} (protobuf's JSON printer escapes).
 std::string ErrorJson(const Status& status) {
-  std::string message;
-  for (char c : status.message()) {  // JSON string escaping
-    switch (c) {
-      case '"':
-        message += "\\\"";
-        break;
-      case '\\':
-        message += "\\\\";
-        break;
-      case '\n':
-        message += "\\n";
-        break;
-      case '\t':
-        message += "\\t";
-        break;
-      default:
-        if (static_cast<unsigned char>(c) < 0x20) {
-          char buf[8];
-          std::snprintf(buf, sizeof buf, "\\u%04x", c);
-          message += buf;
-        } else {
-          message += c;
-        }
-    }
-  }
-  return std::string("{\"code\": \"") + ConnectCodeName(status.code()) + "\", \"message\": \"" +
-         message + "\"}";
+  google::protobuf::Struct error;
+  (*error.mutable_fields())["code"].set_string_value(ConnectCodeName(status.code()));
+  (*error.mutable_fields())["message"].set_string_value(status.message());
+  std::string out;
+  (void)google::protobuf::util::MessageToJsonString(error, &out);
+  return out;
 }
 
-// A Connect envelope: flags, the length big-endian, the payload.
-std::string Envelope(unsigned char flags, const std::string& payload) {
+}  // namespace
+
+std::string ConnectEnvelope(unsigned char flags, const std::string& payload) {
   std::string out(5, '\0');
   out[0] = static_cast<char>(flags);
   const auto n = static_cast<std::uint32_t>(payload.size());
   for (int i = 0; i < 4; ++i) out[1 + i] = static_cast<char>((n >> (8 * (3 - i))) & 0xff);
   return out + payload;
 }
+
+namespace {
 
 // The one message of a streaming request body.
 StatusOr<std::string> Unenvelope(const std::string& body) {
@@ -85,10 +70,24 @@ StatusOr<Message> Parse(const std::string& json, const char* rpc) {
   return m;
 }
 
+using UnaryForm = std::function<Status(const std::string& json, Call& call, std::string* reply)>;
+
+// A unary method's JSON form: parse the request, call, print the reply.
+template <typename Request, typename Reply>
+UnaryForm Unary(const char* rpc, std::function<Status(const Request&, Call&, Reply*)> method) {
+  return [rpc, method](const std::string& json, Call& call, std::string* reply) -> Status {
+    FRINGE_ASSIGN_OR_RETURN(Request req, Parse<Request>(json, rpc));
+    Reply r;
+    FRINGE_RETURN_IF_ERROR(method(req, call, &r));
+    *reply = v1::ToJson(r, true);
+    return OkStatus();
+  };
+}
+
 // Each method's unary form (JSON in, JSON out) and, for the streaming ones,
 // its streaming form (JSON in, messages to a sink).
 struct Procedure {
-  std::function<Status(const std::string& json, Call& call, std::string* reply)> unary;
+  UnaryForm unary;
   std::function<Status(const std::string& json, Call& call, const AnySink& out)> stream;
 };
 
@@ -115,41 +114,25 @@ std::map<std::string, Procedure> Procedures(ServiceCore* core) {
         FRINGE_ASSIGN_OR_RETURN(v1::RaysRequest req, Parse<v1::RaysRequest>(json, "RenderRays"));
         return core->RenderRays(req, call, [&out](const v1::RaysResponse& m) { return out(m); });
       }};
-  p["ComputeWdf"] = {[core](const std::string& json, Call& call, std::string* reply) -> Status {
-                       FRINGE_ASSIGN_OR_RETURN(v1::WdfRequest req,
-                                               Parse<v1::WdfRequest>(json, "ComputeWdf"));
-                       v1::WdfResponse r;
-                       FRINGE_RETURN_IF_ERROR(core->ComputeWdf(req, call, &r));
-                       *reply = v1::ToJson(r, true);
-                       return OkStatus();
-                     },
-                     nullptr};
-  p["GetCacheStats"] = {
-      [core](const std::string& json, Call& call, std::string* reply) -> Status {
-        FRINGE_RETURN_IF_ERROR(Parse<v1::CacheStatsRequest>(json, "GetCacheStats").status());
-        v1::CacheStats r;
-        FRINGE_RETURN_IF_ERROR(core->GetCacheStats(call, &r));
-        *reply = v1::ToJson(r, true);
-        return OkStatus();
-      },
+  p["ComputeWdf"] = {
+      Unary<v1::WdfRequest, v1::WdfResponse>(
+          "ComputeWdf", [core](const v1::WdfRequest& req, Call& call,
+                               v1::WdfResponse* r) { return core->ComputeWdf(req, call, r); }),
       nullptr};
-  p["ClearCache"] = {[core](const std::string& json, Call& call, std::string* reply) -> Status {
-                       FRINGE_ASSIGN_OR_RETURN(v1::ClearCacheRequest req,
-                                               Parse<v1::ClearCacheRequest>(json, "ClearCache"));
-                       v1::CacheStats r;
-                       FRINGE_RETURN_IF_ERROR(core->ClearCache(req, call, &r));
-                       *reply = v1::ToJson(r, true);
-                       return OkStatus();
-                     },
-                     nullptr};
+  p["GetCacheStats"] = {
+      Unary<v1::CacheStatsRequest, v1::CacheStats>(
+          "GetCacheStats", [core](const v1::CacheStatsRequest&, Call& call,
+                                  v1::CacheStats* r) { return core->GetCacheStats(call, r); }),
+      nullptr};
+  p["ClearCache"] = {
+      Unary<v1::ClearCacheRequest, v1::CacheStats>(
+          "ClearCache", [core](const v1::ClearCacheRequest& req, Call& call,
+                               v1::CacheStats* r) { return core->ClearCache(req, call, r); }),
+      nullptr};
   p["GetServerInfo"] = {
-      [core](const std::string& json, Call& call, std::string* reply) -> Status {
-        FRINGE_RETURN_IF_ERROR(Parse<v1::CacheStatsRequest>(json, "GetServerInfo").status());
-        v1::ServerInfo r;
-        FRINGE_RETURN_IF_ERROR(core->GetServerInfo(call, &r));
-        *reply = v1::ToJson(r, true);
-        return OkStatus();
-      },
+      Unary<v1::CacheStatsRequest, v1::ServerInfo>(
+          "GetServerInfo", [core](const v1::CacheStatsRequest&, Call& call,
+                                  v1::ServerInfo* r) { return core->GetServerInfo(call, r); }),
       nullptr};
   return p;
 }
@@ -373,11 +356,11 @@ void HttpGateway::Routes() {
             Status st = json.status();
             if (json.ok()) {
               st = procedure(*json, call, [&sink](const google::protobuf::Message& m) {
-                const std::string e = Envelope(0, v1::ToJson(m, true));
+                const std::string e = ConnectEnvelope(0, v1::ToJson(m, true));
                 return sink.write(e.data(), e.size());
               });
             }
-            const std::string end = Envelope(
+            const std::string end = ConnectEnvelope(
                 kEndStream, st.ok() ? std::string("{}") : "{\"error\": " + ErrorJson(st) + "}");
             sink.write(end.data(), end.size());
             sink.done();

@@ -47,6 +47,10 @@ struct HttpConfig {
 const char* ConnectCodeName(StatusCode code);
 int ConnectHttpStatus(StatusCode code);
 
+// A Connect envelope: one flags byte (0x02: end of stream), the payload's
+// length big-endian in four bytes, the payload.
+std::string ConnectEnvelope(unsigned char flags, const std::string& payload);
+
 class HttpGateway {
  public:
   HttpGateway(ServiceCore* core, HttpConfig config);

@@ -58,13 +58,7 @@ std::vector<float> Floats(const std::string& bytes) {
   return v;
 }
 
-std::string Envelope(unsigned char flags, const std::string& payload) {
-  std::string out(5, '\0');
-  out[0] = static_cast<char>(flags);
-  const auto n = static_cast<std::uint32_t>(payload.size());
-  for (int i = 0; i < 4; ++i) out[1 + i] = static_cast<char>((n >> (8 * (3 - i))) & 0xff);
-  return out + payload;
-}
+using server::ConnectEnvelope;
 
 struct Envelopes {
   std::vector<std::string> messages;  // JSON of each message
@@ -156,7 +150,7 @@ TEST_F(Gateway, OmitFloatsLeavesOnlyThePicture) {
 TEST_F(Gateway, StreamingRenderSendsProgressTheResultAndTheChunks) {
   const testing::Rendered g = testing::Render(*server_->Stub(), SceneOf(kWdfScene));
   ASSERT_TRUE(g.status.ok());
-  auto res = Post("Render", Envelope(0, RequestJson(kWdfScene)), "application/connect+json");
+  auto res = Post("Render", ConnectEnvelope(0, RequestJson(kWdfScene)), "application/connect+json");
   ASSERT_TRUE(res);
   ASSERT_EQ(res->status, 200);
   EXPECT_EQ(res->get_header_value("Content-Type"), "application/connect+json");
@@ -202,7 +196,7 @@ TEST_F(Gateway, ErrorsCarryGrpcsCodeAndMessage) {
 
   // Streaming: the error is in the end-of-stream message.
   auto streamed =
-      Post("Render", Envelope(0, RequestJson(kBadDistance)), "application/connect+json");
+      Post("Render", ConnectEnvelope(0, RequestJson(kBadDistance)), "application/connect+json");
   ASSERT_TRUE(streamed);
   EXPECT_EQ(streamed->status, 200);
   const Envelopes e = Split(streamed->body);
@@ -306,7 +300,7 @@ TEST_F(Gateway, RaysStreamOverConnect) {
   }
   ASSERT_TRUE(reader->Finish().ok());
   ASSERT_GT(over_grpc, 900u);
-  auto res = Post("RenderRays", Envelope(0, RequestJson(kWdfScene, "\"count\": 1000")),
+  auto res = Post("RenderRays", ConnectEnvelope(0, RequestJson(kWdfScene, "\"count\": 1000")),
                   "application/connect+json");
   ASSERT_TRUE(res);
   const Envelopes e = Split(res->body);
