@@ -6,8 +6,10 @@
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
+#include <chrono>
 #include <functional>
 #include <map>
+#include <optional>
 
 #include "json.h"
 #include "web_assets.h"
@@ -144,6 +146,35 @@ std::string MediaType(const httplib::Request& req) {
   t.erase(std::remove(t.begin(), t.end(), ' '), t.end());
   std::transform(t.begin(), t.end(), t.begin(), [](unsigned char c) { return std::tolower(c); });
   return t;
+}
+
+// Connect-Timeout-Ms: the call is given up (the core cancelled) once it
+// passes, and answers DEADLINE_EXCEEDED, as gRPC does.
+struct Deadline {
+  std::optional<std::chrono::steady_clock::time_point> at;
+  long long ms = 0;
+  bool passed() const { return at && std::chrono::steady_clock::now() >= *at; }
+  Status Judge(Status st) const {
+    if (st.code() == StatusCode::kCancelled && passed()) {
+      return Status(StatusCode::kDeadlineExceeded,
+                    "deadline exceeded: Connect-Timeout-Ms " + std::to_string(ms));
+    }
+    return st;
+  }
+};
+
+StatusOr<Deadline> DeadlineOf(const httplib::Request& req, Call* call) {
+  Deadline d;
+  const std::string v = req.get_header_value("Connect-Timeout-Ms");
+  if (v.empty()) return d;
+  if (v.size() > 10 ||
+      !std::all_of(v.begin(), v.end(), [](char c) { return c >= '0' && c <= '9'; })) {
+    return InvalidArgumentError("Connect-Timeout-Ms must be 1 to 10 digits, got '" + v + "'");
+  }
+  d.ms = std::stoll(v);
+  d.at = std::chrono::steady_clock::now() + std::chrono::milliseconds(d.ms);
+  call->client_gone = [d] { return d.passed(); };
+  return d;
 }
 
 void SendError(httplib::Response& res, const Status& status) {
@@ -325,6 +356,8 @@ void HttpGateway::Routes() {
     Call call;
     call.transport = "http";
     call.request_id = req.get_header_value("X-Request-Id");
+    const StatusOr<Deadline> deadline = DeadlineOf(req, &call);
+    if (!deadline.ok()) return SendError(res, deadline.status());
     const std::string type = MediaType(req);
     if (type == kJson) {
       if (!it->second.unary) {
@@ -335,7 +368,7 @@ void HttpGateway::Routes() {
         return;
       }
       std::string reply;
-      const Status st = it->second.unary(req.body, call, &reply);
+      const Status st = deadline->Judge(it->second.unary(req.body, call, &reply));
       if (!st.ok()) return SendError(res, st);
       res.set_content(reply, kJson);
       return;
@@ -351,14 +384,14 @@ void HttpGateway::Routes() {
       auto procedure = it->second.stream;
       res.status = 200;
       res.set_chunked_content_provider(
-          kConnectJson,
-          [procedure, json = std::move(json), call](std::size_t, httplib::DataSink& sink) mutable {
+          kConnectJson, [procedure, json = std::move(json), call, d = *deadline](
+                            std::size_t, httplib::DataSink& sink) mutable {
             Status st = json.status();
             if (json.ok()) {
-              st = procedure(*json, call, [&sink](const google::protobuf::Message& m) {
+              st = d.Judge(procedure(*json, call, [&sink](const google::protobuf::Message& m) {
                 const std::string e = ConnectEnvelope(0, v1::ToJson(m, true));
                 return sink.write(e.data(), e.size());
-              });
+              }));
             }
             const std::string end = ConnectEnvelope(
                 kEndStream, st.ok() ? std::string("{}") : "{\"error\": " + ErrorJson(st) + "}");

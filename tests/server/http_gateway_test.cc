@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 #include <httplib.h>
 
+#include <chrono>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -239,6 +240,33 @@ TEST_F(Gateway, BadRequestsAreRefusedWithClearErrors) {
   ASSERT_TRUE(e.well_formed);
   EXPECT_EQ(Field(JsonObject(e.end).fields().at("error").struct_value(), "code"),
             "invalid_argument");
+}
+
+TEST_F(Gateway, ConnectTimeoutMsGivesDeadlineExceeded) {
+  // 2D FRESNEL over 200 wavelengths (as the gRPC cancellation test): many
+  // seconds of work, stopped between wavelengths once the deadline passes.
+  const std::string slow = R"({
+      "grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.05,
+      "method": "FRESNEL", "spectrum": {"band": {"min": 4e-7, "max": 7e-7, "count": 200}},
+      "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 256, "pixelsY": 256}})";
+  // Warm up first (FFTW planning before the first wavelength is not interruptible).
+  (void)client_->Post("/fringe.v1.Renderer/Render", {{"Connect-Timeout-Ms", "3000"}},
+                      RequestJson(slow, "\"omitFloats\": true"), "application/json");
+  const httplib::Headers timeout = {{"Connect-Timeout-Ms", "300"}};
+  const auto start = std::chrono::steady_clock::now();
+  auto res =
+      client_->Post("/fringe.v1.Renderer/Render", timeout, RequestJson(slow), "application/json");
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 504) << res->body;
+  EXPECT_EQ(Field(JsonObject(res->body), "code"), "deadline_exceeded");
+  EXPECT_LT(seconds, 10);
+  auto bad = client_->Post("/fringe.v1.Renderer/GetServerInfo", {{"Connect-Timeout-Ms", "soon"}},
+                           "{}", "application/json");
+  ASSERT_TRUE(bad);
+  EXPECT_EQ(bad->status, 400);
+  EXPECT_NE(Field(JsonObject(bad->body), "message").find("Connect-Timeout-Ms"), std::string::npos);
 }
 
 TEST(GatewayLimits, ABusyServerAnswers429WithResourceExhausted) {
