@@ -9,6 +9,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 find_package(ZLIB REQUIRED)
+find_package(OpenSSL REQUIRED)
 
 # The dashboard and the example scenes, compiled in (web_assets.h).
 file(GLOB FRINGE_WEB_FILES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/web/*)
@@ -21,13 +22,13 @@ add_custom_command(
   DEPENDS ${FRINGE_WEB_FILES} ${FRINGE_EXAMPLE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
   COMMENT "Embedding the dashboard and example scenes")
 
-add_library(fringe_service STATIC convert.cc service_core.cc metrics.cc renderer_service.cc
+add_library(fringe_service STATIC auth.cc convert.cc service_core.cc metrics.cc renderer_service.cc
                                   http_gateway.cc wdf_cache.cc
                                   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 target_include_directories(fringe_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fringe_service PUBLIC fringe::core fringe::proto fringe::image_io
                       spdlog::spdlog prometheus-cpp::core
-                      PRIVATE PkgConfig::HTTPLIB ZLIB::ZLIB fringe_warnings)
+                      PRIVATE PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto ZLIB::ZLIB fringe_warnings)
 
 add_executable(fringe-server main.cc)
 target_link_libraries(fringe-server PRIVATE fringe_service gRPC::grpc++_reflection CLI11::CLI11

@@ -257,7 +257,14 @@ int ConnectHttpStatus(StatusCode code) {
 }
 
 HttpGateway::HttpGateway(ServiceCore* core, HttpConfig config)
-    : core_(core), config_(std::move(config)), server_(std::make_unique<httplib::Server>()) {}
+    : core_(core), config_(std::move(config)) {
+  if (config_.tls_cert.empty()) {
+    server_ = std::make_unique<httplib::Server>();
+  } else {
+    server_ =
+        std::make_unique<httplib::SSLServer>(config_.tls_cert.c_str(), config_.tls_key.c_str());
+  }
+}
 
 HttpGateway::~HttpGateway() { Stop(); }
 
@@ -280,6 +287,11 @@ StatusOr<int> HttpGateway::Start() {
     port = std::stoi(config_.listen.substr(colon + 1));
   } catch (...) {
     return InvalidArgumentError("--http-listen must be host:port, got " + config_.listen);
+  }
+  if (!server_->is_valid()) {
+    return InvalidArgumentError("HTTPS cannot start with --tls-cert " + config_.tls_cert +
+                                " and --tls-key " + config_.tls_key +
+                                ": unreadable, or not a matching PEM certificate and key");
   }
   const int threads = std::max(1, config_.threads);
   server_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
@@ -326,7 +338,11 @@ void HttpGateway::Routes() {
     res.set_content(core->serving() ? "{\"status\": \"SERVING\"}" : "{\"status\": \"NOT_SERVING\"}",
                     kJson);
   });
-  s.Get("/metrics", [core](const httplib::Request&, httplib::Response& res) {
+  s.Get("/metrics", [core](const httplib::Request& req, httplib::Response& res) {
+    if (const Status a = core->config().tokens.Check(req.get_header_value("Authorization"));
+        !a.ok()) {
+      return SendError(res, a);
+    }
     res.set_content(core->MetricsText(), "text/plain; version=0.0.4; charset=utf-8");
   });
   s.Get("/examples", [](const httplib::Request&, httplib::Response& res) {
@@ -356,6 +372,7 @@ void HttpGateway::Routes() {
     Call call;
     call.transport = "http";
     call.request_id = req.get_header_value("X-Request-Id");
+    call.authorization = req.get_header_value("Authorization");
     const StatusOr<Deadline> deadline = DeadlineOf(req, &call);
     if (!deadline.ok()) return SendError(res, deadline.status());
     const std::string type = MediaType(req);

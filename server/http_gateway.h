@@ -15,6 +15,10 @@
 //     ...}, with gRPC's message and the Connect HTTP status (400, 429, ...).
 //   GET /healthz                 {"status": "SERVING"} (503 NOT_SERVING once draining)
 //   GET /metrics                 Prometheus text (metrics.h)
+//
+// With tokens (ServiceConfig.tokens) the API and /metrics need
+// "Authorization: Bearer <token>" (else 401 unauthenticated); /healthz, the
+// dashboard's files and /examples stay open. With tls_cert/tls_key: HTTPS.
 //   GET /                        the dashboard (server/web/), GET /examples the example scenes
 //
 // CORS: requests whose Origin is in cors_origins ("*": any) get
@@ -40,6 +44,7 @@ struct HttpConfig {
   std::vector<std::string> cors_origins;
   int threads = 8;
   std::size_t max_body_bytes = 64u << 20;
+  std::string tls_cert, tls_key;  // PEM files: HTTPS when set
 };
 
 // The Connect protocol's name of a code ("invalid_argument", "canceled"...)

@@ -13,16 +13,20 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <sstream>
 
+#include "auth.h"
 #include "fringe/fft.h"
 #include "http_gateway.h"
 #include "renderer_service.h"
 
 namespace {
 
-bool IsLoopback(const std::string& address) {
-  return address.rfind("127.", 0) == 0 || address.rfind("localhost:", 0) == 0 ||
-         address.rfind("[::1]:", 0) == 0 || address.rfind("unix:", 0) == 0;
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::stringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
 }
 
 void WritePortFile(const std::string& path, int port) {
@@ -66,7 +70,18 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--drain-seconds", drain_seconds, "on SIGTERM, wait this long for work in flight")
       ->capture_default_str();
-  app.add_flag("--allow-remote", allow_remote, "listen on a non-loopback address (no TLS yet)");
+  std::string tls_cert, tls_key, token_file;
+  int max_connection_age_s = 300;
+  app.add_option("--tls-cert", tls_cert, "PEM certificate (chain): serve gRPC and HTTP over TLS");
+  app.add_option("--tls-key", tls_key, "PEM private key of --tls-cert");
+  app.add_option("--auth-token-file", token_file,
+                 "bearer tokens, one per line: every call but health needs one");
+  app.add_option("--max-connection-age-seconds", max_connection_age_s,
+                 "close client connections after this long (with a grace period), so that load "
+                 "rebalances across replicas (0: never)")
+      ->capture_default_str();
+  app.add_flag("--allow-remote", allow_remote,
+               "listen on a non-loopback address without TLS or tokens");
   app.add_option("--http-listen", http_listen,
                  "also serve HTTP/JSON (Connect), /metrics, /healthz and the dashboard here: "
                  "host:port, or a port alone for loopback (off by default; port 0 picks one)");
@@ -83,14 +98,31 @@ int main(int argc, char** argv) {
   if (!http_listen.empty() && http_listen.find(':') == std::string::npos) {
     http_listen = "127.0.0.1:" + http_listen;  // a port alone: loopback
   }
-  for (const auto& [flag, address] :
-       {std::pair<const char*, std::string>{"--listen", listen},
-        std::pair<const char*, std::string>{"--http-listen", http_listen}}) {
-    if (!address.empty() && !IsLoopback(address) && !allow_remote) {
-      std::cerr << "fringe-server: " << flag << " " << address
-                << " is not a loopback address; pass --allow-remote to serve the network\n";
+  if (tls_cert.empty() != tls_key.empty()) {
+    std::cerr << "fringe-server: --tls-cert and --tls-key go together\n";
+    return 2;
+  }
+  const bool tls = !tls_cert.empty();
+  if (!token_file.empty()) {
+    auto tokens = fringe::server::TokenSet::Load(token_file);
+    if (!tokens.ok()) {
+      std::cerr << "fringe-server: " << tokens.status().message() << "\n";
       return 2;
     }
+    config.tokens = *std::move(tokens);
+  }
+  for (const auto& [flag, address] :
+       {std::pair<std::string, std::string>{"--listen", listen}, {"--http-listen", http_listen}}) {
+    const fringe::Status exposed =
+        fringe::server::CheckExposure(flag, address, tls, config.tokens.enabled(), allow_remote);
+    if (!exposed.ok()) {
+      std::cerr << "fringe-server: " << exposed.message() << "\n";
+      return 2;
+    }
+  }
+  if (max_connection_age_s < 0) {
+    std::cerr << "fringe-server: --max-connection-age-seconds must be >= 0\n";
+    return 2;
   }
   if (config.max_concurrent_renders < 1 || config.limits.max_pixels < 1 ||
       config.limits.max_wavelengths < 1 || config.limits.max_wdf_bytes < 1 || config.max_rays < 1 ||
@@ -123,7 +155,23 @@ int main(int argc, char** argv) {
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
   grpc::ServerBuilder builder;
   int port = 0;
-  builder.AddListeningPort(listen, grpc::InsecureServerCredentials(), &port);
+  std::shared_ptr<grpc::ServerCredentials> credentials = grpc::InsecureServerCredentials();
+  if (tls) {
+    const std::string cert = ReadFile(tls_cert), key = ReadFile(tls_key);
+    if (cert.empty() || key.empty()) {
+      std::cerr << "fringe-server: cannot read --tls-cert " << tls_cert << " or --tls-key "
+                << tls_key << "\n";
+      return 2;
+    }
+    grpc::SslServerCredentialsOptions ssl;
+    ssl.pem_key_cert_pairs.push_back({key, cert});
+    credentials = grpc::SslServerCredentials(ssl);
+  }
+  if (max_connection_age_s > 0) {
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, max_connection_age_s * 1000);
+    builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS, 30000);
+  }
+  builder.AddListeningPort(listen, credentials, &port);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
   if (!server || port == 0) {
@@ -132,13 +180,16 @@ int main(int argc, char** argv) {
   }
   server->GetHealthCheckService()->SetServingStatus("fringe.v1.Renderer", true);
   const std::string host = listen.substr(0, listen.rfind(':'));
-  spdlog::info("fringe-server {} listening on {}:{} (cache: {} bytes in memory, disk {})",
-               FRINGE_VERSION, host, port, config.cache.memory_bytes,
-               config.cache.dir.empty() ? "off" : config.cache.dir);
+  spdlog::info("fringe-server {} listening on {}:{} ({}, {}; cache: {} bytes in memory, disk {})",
+               FRINGE_VERSION, host, port, tls ? "TLS" : "plaintext",
+               config.tokens.enabled() ? "bearer tokens required" : "no authentication",
+               config.cache.memory_bytes, config.cache.dir.empty() ? "off" : config.cache.dir);
   WritePortFile(port_file, port);
   std::unique_ptr<fringe::server::HttpGateway> gateway;
   if (!http_listen.empty()) {
     http.listen = http_listen;
+    http.tls_cert = tls_cert;
+    http.tls_key = tls_key;
     gateway = std::make_unique<fringe::server::HttpGateway>(&core, http);
     const fringe::StatusOr<int> http_port = gateway->Start();
     if (!http_port.ok()) {

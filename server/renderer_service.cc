@@ -12,6 +12,9 @@ Call CallOf(grpc::ServerContext* context) {
   if (auto it = md.find("x-request-id"); it != md.end()) {
     call.request_id.assign(it->second.data(), it->second.size());
   }
+  if (auto it = md.find("authorization"); it != md.end()) {
+    call.authorization.assign(it->second.data(), it->second.size());
+  }
   call.client_gone = [context] { return context->IsCancelled(); };
   return call;
 }

@@ -138,19 +138,20 @@ class ServiceCore::Admission {
 ServiceCore::ServiceCore(ServiceConfig config)
     : config_(std::move(config)), cache_(config_.cache) {}
 
-void ServiceCore::AssignId(Call& call) {
+Status ServiceCore::Admit(const char* rpc, Call& call) {
   if (!call.request_id.empty()) {
     call.request_id.resize(std::min<std::size_t>(call.request_id.size(), 64));
-    return;
+  } else {
+    std::string id = "r";  // (not "r" + ...: GCC 12's -Wrestrict misfires on it)
+    id += std::to_string(requests_.fetch_add(1) + 1);
+    call.request_id = id;
   }
-  std::string id = "r";  // (not "r" + ...: GCC 12's -Wrestrict misfires on it)
-  id += std::to_string(requests_.fetch_add(1) + 1);
-  call.request_id = id;
+  return Finish(rpc, call, 0, config_.tokens.Check(call.authorization), /*count_ok=*/false);
 }
 
-Status ServiceCore::Finish(const char* rpc, const Call& call, double seconds,
-                           const Status& status) {
-  metrics_.CountRequest(rpc, call.transport, status.code());
+Status ServiceCore::Finish(const char* rpc, const Call& call, double seconds, const Status& status,
+                           bool count_ok) {
+  if (!status.ok() || count_ok) metrics_.CountRequest(rpc, call.transport, status.code());
   if (!status.ok()) {
     spdlog::info("[{}] {} failed after {:.3f} s: {}", call.request_id, rpc, seconds,
                  status.ToString());
@@ -163,7 +164,7 @@ std::string ServiceCore::MetricsText() { return metrics_.Text(cache_.Stats(), in
 Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
                            const Sink<v1::RenderResponse>& out) {
   const auto start = Clock::now();
-  AssignId(call);
+  FRINGE_RETURN_IF_ERROR(Admit("Render", call));
   const std::string& id = call.request_id;
   StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
   if (!scene.ok()) return Finish("Render", call, Seconds(start), scene.status());
@@ -232,7 +233,7 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
 Status ServiceCore::RenderRays(const v1::RaysRequest& request, Call& call,
                                const Sink<v1::RaysResponse>& out) {
   const auto start = Clock::now();
-  AssignId(call);
+  FRINGE_RETURN_IF_ERROR(Admit("RenderRays", call));
   StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
   if (!scene.ok()) return Finish("RenderRays", call, Seconds(start), scene.status());
   if (request.batch_size() < 0) {
@@ -285,7 +286,7 @@ Status ServiceCore::RenderRays(const v1::RaysRequest& request, Call& call,
 Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
                                v1::WdfResponse* response) {
   const auto start = Clock::now();
-  AssignId(call);
+  FRINGE_RETURN_IF_ERROR(Admit("ComputeWdf", call));
   const auto fail = [&](const Status& s) { return Finish("ComputeWdf", call, Seconds(start), s); };
   StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
   if (!scene.ok()) return fail(scene.status());
@@ -341,12 +342,14 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
 }
 
 Status ServiceCore::GetCacheStats(Call& call, v1::CacheStats* response) {
+  FRINGE_RETURN_IF_ERROR(Admit("GetCacheStats", call));
   CacheStatsToProto(cache_.Stats(), response);
   return Finish("GetCacheStats", call, 0, OkStatus());
 }
 
 Status ServiceCore::ClearCache(const v1::ClearCacheRequest& request, Call& call,
                                v1::CacheStats* response) {
+  FRINGE_RETURN_IF_ERROR(Admit("ClearCache", call));
   cache_.Clear(request.memory(), request.disk());
   spdlog::info("cache cleared (memory: {}, disk: {}) via {}", request.memory(), request.disk(),
                call.transport);
@@ -355,6 +358,7 @@ Status ServiceCore::ClearCache(const v1::ClearCacheRequest& request, Call& call,
 }
 
 Status ServiceCore::GetServerInfo(Call& call, v1::ServerInfo* response) {
+  FRINGE_RETURN_IF_ERROR(Admit("GetServerInfo", call));
   response->set_version(FRINGE_VERSION);
   return Finish("GetServerInfo", call, 0, OkStatus());
 }

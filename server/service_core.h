@@ -12,6 +12,7 @@
 #include <functional>
 #include <string>
 
+#include "auth.h"
 #include "fringe/render.h"
 #include "fringe/status.h"
 #include "fringe/v1/fringe.pb.h"
@@ -26,12 +27,14 @@ struct ServiceConfig {
   long long max_rays = 16LL << 20;
   int threads = 0;  // per render; <= 0: all cores
   CacheConfig cache;
+  TokenSet tokens;  // empty: no authentication
 };
 
 // One request as the core sees it, whichever transport carried it.
 struct Call {
   std::string transport = "grpc";     // "grpc" or "http": a metrics label
   std::string request_id;             // the client's x-request-id; empty: one is assigned
+  std::string authorization;          // the client's "Bearer <token>", if any
   std::function<bool()> client_gone;  // polled while working; empty: never
 };
 
@@ -62,8 +65,12 @@ class ServiceCore {
 
  private:
   class Admission;  // holds one of max_concurrent_renders slots
-  void AssignId(Call& call);
-  Status Finish(const char* rpc, const Call& call, double seconds, const Status& status);
+  // Assigns the request id and checks the token: UNAUTHENTICATED (counted
+  // and logged) when the server has tokens and the call none it accepts.
+  Status Admit(const char* rpc, Call& call);
+  // Counts (when failed, or `count_ok`) and logs a failure; returns `status`.
+  Status Finish(const char* rpc, const Call& call, double seconds, const Status& status,
+                bool count_ok = true);
 
   ServiceConfig config_;
   WdfCache cache_;
