@@ -10,9 +10,16 @@ find_package(CLI11 CONFIG REQUIRED)
 
 find_package(gRPC CONFIG REQUIRED)
 
+# How the client reaches its server(s): replicas, TLS, tokens, retries.
+add_library(fringe_channel STATIC channel.cc)
+add_library(fringe::channel ALIAS fringe_channel)
+target_include_directories(fringe_channel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fringe_channel PUBLIC fringe::core gRPC::grpc++ PRIVATE fringe_warnings)
+
 # fringe: the thin CLI client of fringe-server.
 add_executable(fringe main.cc)
-target_link_libraries(fringe PRIVATE fringe::proto fringe::image_io CLI11::CLI11 fringe_warnings)
+target_link_libraries(fringe PRIVATE fringe::proto fringe::channel fringe::image_io CLI11::CLI11
+                      fringe_warnings)
 
 # fringe-demo: the core demo the README's main command runs.
 add_executable(fringe-demo core_demo.cc)

@@ -18,6 +18,7 @@
 #include <iostream>
 #include <sstream>
 
+#include "channel.h"
 #include "fringe/v1/fringe.grpc.pb.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "image_file.h"
@@ -40,7 +41,8 @@ enum Exit {
 };
 
 struct Common {
-  std::string server;
+  fringe::client::ChannelConfig channel;
+  std::string token_file;
   double timeout_s = 300;
   bool json = false;
 };
@@ -91,19 +93,26 @@ const char* CodeName(grpc::StatusCode c) {
 int Fail(const grpc::Status& s, const Common& c) {
   std::cerr << "fringe: " << CodeName(s.error_code()) << ": " << s.error_message();
   if (s.error_code() == grpc::StatusCode::UNAVAILABLE) {
-    std::cerr << " (is fringe-server running at " << c.server << "?)";
+    std::cerr << " (is fringe-server running at " << c.channel.servers << "?)";
   }
   std::cerr << "\n";
   return ExitFor(s);
 }
 
-std::unique_ptr<v1::Renderer::Stub> Connect(const Common& c) {
-  return v1::Renderer::NewStub(grpc::CreateChannel(c.server, grpc::InsecureChannelCredentials()));
+// The channel to the server(s); main checked that it can be made.
+std::shared_ptr<grpc::Channel> ChannelOf(const Common& c) {
+  return *fringe::client::MakeChannel(c.channel);
 }
 
+std::unique_ptr<v1::Renderer::Stub> Connect(const Common& c) {
+  return v1::Renderer::NewStub(ChannelOf(c));
+}
+
+// Every call's deadline and bearer token.
 void SetDeadline(grpc::ClientContext* ctx, const Common& c) {
   ctx->set_deadline(std::chrono::system_clock::now() +
                     std::chrono::milliseconds(static_cast<long long>(c.timeout_s * 1000)));
+  fringe::client::Authorize(c.channel, ctx);
 }
 
 // Reads and parses a scene file; prints the reason and returns false if it cannot.
@@ -312,8 +321,7 @@ int Cache(const Common& c, bool clear) {
 
 // grpc.health.v1 Check of the Renderer service: exit 0 only when SERVING.
 int Health(const Common& c) {
-  auto stub = grpc::health::v1::Health::NewStub(
-      grpc::CreateChannel(c.server, grpc::InsecureChannelCredentials()));
+  auto stub = grpc::health::v1::Health::NewStub(ChannelOf(c));
   grpc::ClientContext ctx;
   SetDeadline(&ctx, c);
   grpc::health::v1::HealthCheckRequest request;
@@ -322,7 +330,7 @@ int Health(const Common& c) {
   const grpc::Status status = stub->Check(&ctx, request, &response);
   if (!status.ok()) return Fail(status, c);
   std::cout << grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status()) << " "
-            << c.server << "\n";
+            << c.channel.servers << "\n";
   return response.status() == grpc::health::v1::HealthCheckResponse::SERVING ? kOk : kServer;
 }
 
@@ -334,10 +342,20 @@ int main(int argc, char** argv) {
   app.require_subcommand(1);
   Common c;
   const char* env = std::getenv("FRINGE_SERVER");
-  c.server = env != nullptr && *env != '\0' ? env : "localhost:50051";
-  app.add_option("--server", c.server,
-                 "HOST:PORT of fringe-server (default $FRINGE_SERVER, else "
+  c.channel.servers = env != nullptr && *env != '\0' ? env : "localhost:50051";
+  app.add_option("--server", c.channel.servers,
+                 "HOST:PORT of fringe-server, or several comma-separated (replicas: "
+                 "round-robin, UNAVAILABLE retried) (default $FRINGE_SERVER, else "
                  "localhost:50051)");
+  app.add_flag("--tls", c.channel.tls, "connect over TLS (the system's roots)");
+  app.add_option("--tls-ca", c.channel.tls_ca, "connect over TLS trusting this PEM root");
+  app.add_option("--tls-server-name", c.channel.tls_server_name,
+                 "the name to check in the server's certificate");
+  app.add_option("--token-file", c.token_file,
+                 "a file holding the bearer token (default $FRINGE_TOKEN)");
+  app.add_option("--max-attempts", c.channel.max_attempts,
+                 "attempts per call on UNAVAILABLE (1: no retry)")
+      ->capture_default_str();
   app.add_option("--timeout", c.timeout_s, "seconds before giving up")->capture_default_str();
   app.add_flag("--json", c.json, "print the response metadata as JSON on stdout");
 
@@ -369,7 +387,7 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   auto* health = app.add_subcommand("health", "check that the server is serving");
   for (auto* sub : {render, rays, wdf, cache, health}) {
-    sub->add_option("--server", c.server, "HOST:PORT of fringe-server");
+    sub->add_option("--server", c.channel.servers, "HOST:PORT[,HOST:PORT...] of fringe-server");
     sub->add_option("--timeout", c.timeout_s, "seconds before giving up");
     sub->add_flag("--json", c.json, "print the response metadata as JSON on stdout");
   }
@@ -381,6 +399,23 @@ int main(int argc, char** argv) {
   if (!(c.timeout_s > 0)) {
     std::cerr << "fringe: --timeout must be > 0\n";
     return kUsage;
+  }
+  if (!c.token_file.empty()) {
+    std::ifstream in(c.token_file);
+    if (!std::getline(in, c.channel.token)) {
+      std::cerr << "fringe: --token-file " << c.token_file << " cannot be read\n";
+      return kUsage;
+    }
+    while (!c.channel.token.empty() &&
+           std::isspace(static_cast<unsigned char>(c.channel.token.back()))) {
+      c.channel.token.pop_back();
+    }
+  } else if (const char* token = std::getenv("FRINGE_TOKEN"); token != nullptr) {
+    c.channel.token = token;
+  }
+  if (const auto channel = fringe::client::MakeChannel(c.channel); !channel.ok()) {
+    std::cerr << "fringe: " << channel.status().message() << "\n";
+    return channel.status().code() == fringe::StatusCode::kUnavailable ? kUnreachable : kUsage;
   }
   if (*render) return Render(c, scene, out);
   if (*rays) return Rays(c, scene, out, count, seed, ray_tolerance);

@@ -113,3 +113,10 @@ add_test(NAME web.dashboard_in_chromium
           --bin ${CMAKE_BINARY_DIR}/bin --examples ${PROJECT_SOURCE_DIR}/examples
           --out ${CMAKE_BINARY_DIR}/test-artifacts/web)
 set_tests_properties(web.dashboard_in_chromium PROPERTIES TIMEOUT 300)
+
+# Access control (tokens, TLS, the listen rule) and replicas.
+add_executable(fringe_access_tests server/access_test.cc)
+target_include_directories(fringe_access_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
+target_link_libraries(fringe_access_tests PRIVATE fringe_service fringe::channel
+                      PkgConfig::HTTPLIB_CLIENT GTest::gtest_main fringe_warnings)
+gtest_discover_tests(fringe_access_tests DISCOVERY_TIMEOUT 60)

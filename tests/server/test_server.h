@@ -20,12 +20,14 @@ namespace fringe::testing {
 
 class TestServer {
  public:
-  explicit TestServer(server::ServiceConfig config = {}) {
+  explicit TestServer(server::ServiceConfig config = {},
+                      std::shared_ptr<grpc::ServerCredentials> credentials =
+                          grpc::InsecureServerCredentials()) {
     core_ = std::make_unique<server::ServiceCore>(std::move(config));
     service_ = std::make_unique<server::RendererService>(core_.get());
     grpc::EnableDefaultHealthCheckService(true);
     grpc::ServerBuilder builder;
-    builder.AddListeningPort("127.0.0.1:0", grpc::InsecureServerCredentials(), &port_);
+    builder.AddListeningPort("127.0.0.1:0", credentials, &port_);
     builder.RegisterService(service_.get());
     builder.AddChannelArgument(GRPC_ARG_HTTP2_STREAM_LOOKAHEAD_BYTES, 8 << 20);
     builder.AddChannelArgument(GRPC_ARG_HTTP2_MAX_FRAME_SIZE, 1 << 20);
