@@ -18,10 +18,18 @@ class RpcError extends Error {
   toString() { return `${codeName(this.code)}: ${this.message}`; }
 }
 
+// The request headers: the Connect content type, and the bearer token if one is entered.
+function headers(type) {
+  const h = { 'Content-Type': type, 'Connect-Protocol-Version': '1' };
+  const token = $('token').value.trim();
+  if (token) h.Authorization = 'Bearer ' + token;
+  return h;
+}
+
 async function unary(method, request) {
   const res = await fetch(SERVICE + method, {
     method: 'POST',
-    headers: { 'Content-Type': 'application/json', 'Connect-Protocol-Version': '1' },
+    headers: headers('application/json'),
     body: JSON.stringify(request),
   });
   const body = await res.json().catch(() => ({ code: 'unknown', message: `HTTP ${res.status}` }));
@@ -41,7 +49,7 @@ function envelope(obj) {
 async function stream(method, request, onMessage, signal) {
   const res = await fetch(SERVICE + method, {
     method: 'POST',
-    headers: { 'Content-Type': 'application/connect+json', 'Connect-Protocol-Version': '1' },
+    headers: headers('application/connect+json'),
     body: envelope(request),
     signal,
   });
@@ -269,6 +277,11 @@ async function render() {
 }
 
 async function init() {
+  $('token').value = sessionStorage.getItem('fringe-token') || '';
+  $('token').addEventListener('change', () => {
+    sessionStorage.setItem('fringe-token', $('token').value.trim());
+    refreshCache();
+  });
   $('render').addEventListener('click', render);
   $('cancel').addEventListener('click', () => abort && abort.abort());
   $('cache-refresh').addEventListener('click', refreshCache);
