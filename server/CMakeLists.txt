@@ -7,6 +7,7 @@ find_package(gRPC CONFIG REQUIRED)
 find_package(prometheus-cpp CONFIG REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(HIREDIS REQUIRED IMPORTED_TARGET hiredis)
 
 find_package(ZLIB REQUIRED)
 find_package(OpenSSL REQUIRED)
@@ -23,12 +24,12 @@ add_custom_command(
   COMMENT "Embedding the dashboard and example scenes")
 
 add_library(fringe_service STATIC auth.cc convert.cc service_core.cc metrics.cc renderer_service.cc
-                                  http_gateway.cc wdf_cache.cc
+                                  http_gateway.cc redis_tier.cc wdf_cache.cc
                                   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 target_include_directories(fringe_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fringe_service PUBLIC fringe::core fringe::proto fringe::image_io
                       spdlog::spdlog prometheus-cpp::core
-                      PRIVATE PkgConfig::HTTPLIB OpenSSL::SSL OpenSSL::Crypto ZLIB::ZLIB fringe_warnings)
+                      PRIVATE PkgConfig::HTTPLIB PkgConfig::HIREDIS OpenSSL::SSL OpenSSL::Crypto ZLIB::ZLIB fringe_warnings)
 
 add_executable(fringe-server main.cc)
 target_link_libraries(fringe-server PRIVATE fringe_service gRPC::grpc++_reflection CLI11::CLI11

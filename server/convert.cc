@@ -294,6 +294,8 @@ void CacheStatsToProto(const CacheStatsSnapshot& s, v1::CacheStats* out) {
     p->set_misses(t.misses);
     p->set_evictions(t.evictions);
     p->set_corrupt(t.corrupt);
+    p->set_errors(t.errors);
+    p->set_available(t.available);
   }
   out->set_computations(s.computations);
   out->set_shared_waits(s.shared_waits);

@@ -334,9 +334,15 @@ void HttpGateway::Routes() {
 
   ServiceCore* core = core_;
   s.Get("/healthz", [core](const httplib::Request&, httplib::Response& res) {
+    // Serving from its own tiers is serving: a redis tier that is down is
+    // reported, not fatal.
     res.status = core->serving() ? 200 : 503;
-    res.set_content(core->serving() ? "{\"status\": \"SERVING\"}" : "{\"status\": \"NOT_SERVING\"}",
-                    kJson);
+    std::string body =
+        core->serving() ? "{\"status\": \"SERVING\"" : "{\"status\": \"NOT_SERVING\"";
+    if (core->cache().has_redis()) {
+      body += core->cache().redis_up() ? ", \"redis\": \"UP\"" : ", \"redis\": \"DOWN\"";
+    }
+    res.set_content(body + "}", kJson);
   });
   s.Get("/metrics", [core](const httplib::Request& req, httplib::Response& res) {
     if (const Status a = core->config().tokens.Check(req.get_header_value("Authorization"));

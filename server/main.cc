@@ -8,16 +8,19 @@
 #include <spdlog/spdlog.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <chrono>
 #include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <thread>
 
 #include "auth.h"
 #include "fringe/fft.h"
 #include "http_gateway.h"
+#include "redis_tier.h"
 #include "renderer_service.h"
 
 namespace {
@@ -51,6 +54,20 @@ int main(int argc, char** argv) {
   app.add_option("--cache-dir", config.cache.dir,
                  "directory of the WDF cache's disk tier (survives restarts)");
   app.add_option("--cache-bytes", config.cache.memory_bytes, "memory tier of the WDF cache, bytes")
+      ->capture_default_str();
+  app.add_option("--cache-redis", config.cache.redis.url,
+                 "shared WDF cache tier for replicas: redis://[:password@]host:port[/db]");
+  app.add_option("--cache-redis-ttl-seconds", config.cache.redis.ttl_seconds,
+                 "redis entries expire after this long (0: never)")
+      ->capture_default_str();
+  app.add_option("--cache-redis-max-entry-bytes", config.cache.redis.max_entry_bytes,
+                 "larger (compressed) WDFs are not put in redis")
+      ->capture_default_str();
+  app.add_option("--cache-redis-timeout-ms", config.cache.redis.timeout_ms,
+                 "connect and command timeout; slower counts as down")
+      ->capture_default_str();
+  app.add_option("--cache-redis-lease-seconds", config.cache.redis.lease_seconds,
+                 "how long a replica computing a WDF holds its lease (others wait for it)")
       ->capture_default_str();
   app.add_option("--threads", config.threads, "worker threads per render (0: all cores)")
       ->capture_default_str();
@@ -120,6 +137,19 @@ int main(int argc, char** argv) {
       return 2;
     }
   }
+  if (!config.cache.redis.url.empty()) {
+    const auto redis = fringe::server::ParseRedisUrl(config.cache.redis.url);
+    if (!redis.ok()) {
+      std::cerr << "fringe-server: " << redis.status().message() << "\n";
+      return 2;
+    }
+    if (config.cache.redis.ttl_seconds < 0 || config.cache.redis.timeout_ms < 1 ||
+        config.cache.redis.lease_seconds < 1 || config.cache.redis.max_entry_bytes < 1) {
+      std::cerr << "fringe-server: --cache-redis-ttl-seconds must be >= 0, the redis timeout, "
+                   "lease and entry size >= 1\n";
+      return 2;
+    }
+  }
   if (max_connection_age_s < 0) {
     std::cerr << "fringe-server: --max-connection-age-seconds must be >= 0\n";
     return 2;
@@ -179,11 +209,28 @@ int main(int argc, char** argv) {
     return 1;
   }
   server->GetHealthCheckService()->SetServingStatus("fringe.v1.Renderer", true);
+  // The shared tier's own health entry ("fringe.cache.redis"): the server
+  // serves from its own tiers while redis is down, and says so here.
+  std::atomic<bool> stop_watch{false};
+  std::thread redis_watch;
+  if (core.cache().has_redis()) {
+    redis_watch = std::thread([&] {
+      while (!stop_watch) {
+        server->GetHealthCheckService()->SetServingStatus("fringe.cache.redis",
+                                                          core.cache().redis_up());
+        for (int i = 0; i < 10 && !stop_watch; ++i) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(100));
+        }
+      }
+    });
+  }
   const std::string host = listen.substr(0, listen.rfind(':'));
-  spdlog::info("fringe-server {} listening on {}:{} ({}, {}; cache: {} bytes in memory, disk {})",
-               FRINGE_VERSION, host, port, tls ? "TLS" : "plaintext",
-               config.tokens.enabled() ? "bearer tokens required" : "no authentication",
-               config.cache.memory_bytes, config.cache.dir.empty() ? "off" : config.cache.dir);
+  spdlog::info(
+      "fringe-server {} listening on {}:{} ({}, {}; cache: {} bytes in memory, disk {}, redis {})",
+      FRINGE_VERSION, host, port, tls ? "TLS" : "plaintext",
+      config.tokens.enabled() ? "bearer tokens required" : "no authentication",
+      config.cache.memory_bytes, config.cache.dir.empty() ? "off" : config.cache.dir,
+      config.cache.redis.url.empty() ? "off" : config.cache.redis.url);
   WritePortFile(port_file, port);
   std::unique_ptr<fringe::server::HttpGateway> gateway;
   if (!http_listen.empty()) {
@@ -206,6 +253,8 @@ int main(int argc, char** argv) {
   sigwait(&signals, &sig);
   spdlog::info("signal {}: draining {} render(s) in flight (up to {} s)", sig, core.in_flight(),
                drain_seconds);
+  stop_watch = true;
+  if (redis_watch.joinable()) redis_watch.join();
   server->GetHealthCheckService()->SetServingStatus(false);
   core.set_serving(false);
   server->Shutdown(std::chrono::system_clock::now() +

@@ -49,7 +49,15 @@ Metrics::Metrics()
       cache_entries_(prometheus::BuildGauge()
                          .Name("fringe_cache_entries")
                          .Help("WDF cache entries by tier")
-                         .Register(*registry_)) {
+                         .Register(*registry_)),
+      cache_available_(prometheus::BuildGauge()
+                           .Name("fringe_cache_available")
+                           .Help("1 when the WDF cache tier is reachable")
+                           .Register(*registry_)),
+      cache_errors_(prometheus::BuildCounter()
+                        .Name("fringe_cache_errors_total")
+                        .Help("Failed WDF cache tier commands (redis)")
+                        .Register(*registry_)) {
   in_flight_.Add({});
 }
 
@@ -79,6 +87,8 @@ std::string Metrics::Text(const CacheStatsSnapshot& cache, int in_flight) {
       advance(cache_misses_, last_misses_, t.misses);
       cache_bytes_.Add({{"tier", t.name}}).Set(static_cast<double>(t.bytes));
       cache_entries_.Add({{"tier", t.name}}).Set(static_cast<double>(t.entries));
+      cache_available_.Add({{"tier", t.name}}).Set(t.available ? 1 : 0);
+      advance(cache_errors_, last_errors_, t.errors);
     }
   }
   return prometheus::TextSerializer().Serialize(registry_->Collect());

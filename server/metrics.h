@@ -6,6 +6,8 @@
 //   fringe_renders_in_flight                   renders holding a slot now
 //   fringe_cache_hits_total{tier}, fringe_cache_misses_total{tier},
 //   fringe_cache_bytes{tier}, fringe_cache_entries{tier}   the WDF cache's tiers
+//   fringe_cache_available{tier}, fringe_cache_errors_total{tier}   1 when reachable;
+//                                              failed commands (the redis tier)
 #pragma once
 
 #include <prometheus/counter.h>
@@ -46,8 +48,10 @@ class Metrics {
   prometheus::Family<prometheus::Counter>& cache_misses_;
   prometheus::Family<prometheus::Gauge>& cache_bytes_;
   prometheus::Family<prometheus::Gauge>& cache_entries_;
+  prometheus::Family<prometheus::Gauge>& cache_available_;
+  prometheus::Family<prometheus::Counter>& cache_errors_;
   std::mutex mu_;  // the cache counters' last values (they advance by the difference)
-  std::map<std::string, std::int64_t> last_hits_, last_misses_;
+  std::map<std::string, std::int64_t> last_hits_, last_misses_, last_errors_;
 };
 
 }  // namespace fringe::server

@@ -350,9 +350,9 @@ Status ServiceCore::GetCacheStats(Call& call, v1::CacheStats* response) {
 Status ServiceCore::ClearCache(const v1::ClearCacheRequest& request, Call& call,
                                v1::CacheStats* response) {
   FRINGE_RETURN_IF_ERROR(Admit("ClearCache", call));
-  cache_.Clear(request.memory(), request.disk());
-  spdlog::info("cache cleared (memory: {}, disk: {}) via {}", request.memory(), request.disk(),
-               call.transport);
+  cache_.Clear(request.memory(), request.disk(), request.redis());
+  spdlog::info("cache cleared (memory: {}, disk: {}, redis: {}) via {}", request.memory(),
+               request.disk(), request.redis(), call.transport);
   CacheStatsToProto(cache_.Stats(), response);
   return Finish("ClearCache", call, 0, OkStatus());
 }

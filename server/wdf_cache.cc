@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <fstream>
 #include <random>
+#include <thread>
 
 namespace fringe::server {
 namespace {
@@ -39,9 +40,60 @@ T Get(const std::string& in, std::size_t at) {
   return v;
 }
 
+// An entry as the disk and redis tiers hold it: magic, schema, CRC-32 of the
+// payload, the lengths, the full key, the payload (ShearableWdf::Serialize).
+std::string EncodeEntry(const std::string& key, const ShearableWdf& wdf) {
+  const std::string payload = wdf.Serialize();
+  std::string out(kMagic, sizeof kMagic);
+  Put(&out, static_cast<std::uint32_t>(kWdfKeySchema));
+  Put(&out, Crc(payload));
+  Put(&out, static_cast<std::uint64_t>(key.size()));
+  Put(&out, static_cast<std::uint64_t>(payload.size()));
+  out += key;
+  out += payload;
+  return out;
+}
+
+// The entry's WDF, or why it is not to be trusted (DATA_LOSS).
+StatusOr<ShearableWdf> DecodeEntry(const std::string& key, const std::string& data) {
+  if (data.size() < kHeader || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0) {
+    return DataLossError("bad header");
+  }
+  const auto schema = Get<std::uint32_t>(data, 8);
+  const auto crc = Get<std::uint32_t>(data, 12);
+  const auto key_len = Get<std::uint64_t>(data, 16);
+  const auto payload_len = Get<std::uint64_t>(data, 24);
+  if (schema != static_cast<std::uint32_t>(kWdfKeySchema)) return DataLossError("old schema");
+  if (key_len > data.size() || payload_len != data.size() - kHeader - key_len) {
+    return DataLossError("truncated");
+  }
+  if (data.compare(kHeader, key_len, key) != 0) return DataLossError("holds another key");
+  const std::string_view payload(data.data() + kHeader + key_len, payload_len);
+  if (Crc(payload) != crc) return DataLossError("checksum mismatch");
+  StatusOr<ShearableWdf> wdf = ShearableWdf::Deserialize(payload);
+  if (!wdf.ok()) return DataLossError(wdf.status().message());
+  return wdf;
+}
+
+std::string OwnerName() {
+  char host[256] = {0};
+  gethostname(host, sizeof host - 1);
+  return std::string(host) + ":" + std::to_string(getpid()) + ":" +
+         std::to_string(std::random_device{}());
+}
+
 }  // namespace
 
-WdfCache::WdfCache(CacheConfig config) : config_(std::move(config)) {
+WdfCache::WdfCache(CacheConfig config) : config_(std::move(config)), owner_(OwnerName()) {
+  redis_stats_.name = "redis";
+  if (!config_.redis.url.empty()) {
+    StatusOr<std::unique_ptr<RedisTier>> tier = RedisTier::Create(config_.redis);
+    if (tier.ok()) {
+      redis_ = std::move(*tier);
+    } else {
+      spdlog::error("{}: no redis tier", tier.status().message());
+    }
+  }
   memory_.name = "memory";
   memory_.capacity_bytes = config_.memory_bytes;
   disk_.name = "disk";
@@ -71,21 +123,7 @@ WdfCache::Ptr WdfCache::LoadFromDisk(const std::string& key) {
     ++disk_.corrupt;
     return nullptr;
   };
-  if (data.size() < kHeader || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0) {
-    return corrupt("bad header");
-  }
-  const auto schema = Get<std::uint32_t>(data, 8);
-  const auto crc = Get<std::uint32_t>(data, 12);
-  const auto key_len = Get<std::uint64_t>(data, 16);
-  const auto payload_len = Get<std::uint64_t>(data, 24);
-  if (schema != static_cast<std::uint32_t>(kWdfKeySchema)) return corrupt("old schema");
-  if (key_len > data.size() || payload_len != data.size() - kHeader - key_len) {
-    return corrupt("truncated");
-  }
-  if (data.compare(kHeader, key_len, key) != 0) return corrupt("holds another key");
-  const std::string_view payload(data.data() + kHeader + key_len, payload_len);
-  if (Crc(payload) != crc) return corrupt("checksum mismatch");
-  StatusOr<ShearableWdf> wdf = ShearableWdf::Deserialize(payload);
+  StatusOr<ShearableWdf> wdf = DecodeEntry(key, data);
   if (!wdf.ok()) return corrupt(wdf.status().message());
   return std::make_shared<const ShearableWdf>(std::move(*wdf));
 }
@@ -93,21 +131,14 @@ WdfCache::Ptr WdfCache::LoadFromDisk(const std::string& key) {
 void WdfCache::StoreOnDisk(const std::string& key, const ShearableWdf& wdf) {
   if (config_.dir.empty()) return;
   const std::string path = PathFor(key);
-  const std::string payload = wdf.Serialize();
-  std::string header(kMagic, sizeof kMagic);
-  Put(&header, static_cast<std::uint32_t>(kWdfKeySchema));
-  Put(&header, Crc(payload));
-  Put(&header, static_cast<std::uint64_t>(key.size()));
-  Put(&header, static_cast<std::uint64_t>(payload.size()));
+  const std::string entry = EncodeEntry(key, wdf);
   std::error_code ec;
   fs::create_directories(fs::path(path).parent_path(), ec);
   const std::string tmp =
       path + ".tmp." + std::to_string(getpid()) + "." + std::to_string(std::random_device{}());
   {
     std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(header.data(), static_cast<std::streamsize>(header.size()));
-    out.write(key.data(), static_cast<std::streamsize>(key.size()));
-    out.write(payload.data(), static_cast<std::streamsize>(payload.size()));
+    out.write(entry.data(), static_cast<std::streamsize>(entry.size()));
     out.flush();
     if (!out) {
       spdlog::warn("cannot write cache file {} (disk full or unwritable?): serving from memory",
@@ -121,6 +152,48 @@ void WdfCache::StoreOnDisk(const std::string& key, const ShearableWdf& wdf) {
     spdlog::warn("cannot rename cache file into {}: {}", path, ec.message());
     fs::remove(tmp, ec);
   }
+}
+
+WdfCache::Ptr WdfCache::LoadFromRedis(const std::string& key, bool* lease) {
+  *lease = false;
+  if (!redis_) return nullptr;
+  const std::string hash = ContentHash(key);
+  // Another replica computing it holds the lease: wait for its entry (up to
+  // the lease's life), then compute anyway.
+  const auto give_up = std::chrono::steady_clock::now() +
+                       std::chrono::seconds(std::max(1, config_.redis.lease_seconds));
+  for (bool waited = false;; waited = true) {
+    std::string value;
+    const RedisTier::Outcome o = redis_->Get(hash, &value);
+    if (o == RedisTier::Outcome::kHit) {
+      StatusOr<std::string> raw = Decompress(value);
+      StatusOr<ShearableWdf> wdf = raw.ok() ? DecodeEntry(key, *raw) : raw.status();
+      std::lock_guard lock(mu_);
+      if (wdf.ok()) {
+        ++redis_stats_.hits;
+        if (waited) ++shared_waits_;
+        return std::make_shared<const ShearableWdf>(std::move(*wdf));
+      }
+      ++redis_stats_.corrupt;
+      spdlog::warn("redis entry for {} is corrupt ({}): recomputing", hash, wdf.status().message());
+    }
+    if (o == RedisTier::Outcome::kDown) return nullptr;
+    if (redis_->TryLease(hash, owner_)) {
+      *lease = true;
+      std::lock_guard lock(mu_);
+      ++redis_stats_.misses;
+      return nullptr;
+    }
+    if (std::chrono::steady_clock::now() > give_up) return nullptr;
+    std::this_thread::sleep_for(std::chrono::milliseconds(50));
+  }
+}
+
+void WdfCache::StoreInRedis(const std::string& key, const ShearableWdf& wdf, bool lease) {
+  if (!redis_) return;
+  const std::string hash = ContentHash(key);
+  redis_->Set(hash, Compress(EncodeEntry(key, wdf)));
+  if (lease) redis_->Release(hash, owner_);
 }
 
 void WdfCache::InsertInMemory(const std::string& key, Ptr wdf) {
@@ -164,14 +237,28 @@ PreparedWdfStore::Found WdfCache::GetOrCompute(const std::string& key,
       std::lock_guard lock(mu_);
       if (!config_.dir.empty()) ++(wdf ? disk_.hits : disk_.misses);
     }
+    bool lease = false;
+    if (!wdf) {
+      wdf = LoadFromRedis(key, &lease);
+      if (wdf) {
+        tier = StoreTier::kRemote;
+        StoreOnDisk(key, *wdf);
+      }
+    }
     if (!wdf) {
       tier = StoreTier::kComputed;
-      wdf = std::make_shared<const ShearableWdf>(compute());
+      try {
+        wdf = std::make_shared<const ShearableWdf>(compute());
+      } catch (...) {
+        if (lease) redis_->Release(ContentHash(key), owner_);
+        throw;
+      }
       {
         std::lock_guard lock(mu_);
         ++computations_;
       }
       StoreOnDisk(key, *wdf);
+      StoreInRedis(key, *wdf, lease);
     }
   } catch (...) {
     std::lock_guard lock(mu_);
@@ -198,8 +285,18 @@ CacheStatsSnapshot WdfCache::Stats() const {
     s.shared_waits = shared_waits_;
     if (!config_.dir.empty()) s.tiers.push_back(disk_);
   }
+  if (redis_) {
+    TierStats r;
+    {
+      std::lock_guard lock(mu_);
+      r = redis_stats_;
+    }
+    r.errors = redis_->errors();
+    r.available = redis_->up();
+    s.tiers.push_back(r);
+  }
   if (!config_.dir.empty()) {
-    TierStats& d = s.tiers.back();
+    TierStats& d = s.tiers[1];
     std::error_code ec;
     for (auto it = fs::recursive_directory_iterator(config_.dir, ec);
          !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
@@ -212,7 +309,8 @@ CacheStatsSnapshot WdfCache::Stats() const {
   return s;
 }
 
-void WdfCache::Clear(bool memory, bool disk) {
+void WdfCache::Clear(bool memory, bool disk, bool redis) {
+  if (redis && redis_) redis_->Clear();
   if (memory) {
     std::lock_guard lock(mu_);
     lru_.clear();

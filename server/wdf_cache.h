@@ -5,6 +5,10 @@
 //           its full key and a CRC-32 of its payload, verified on load: a
 //           corrupt or truncated file is logged, counted, removed and
 //           recomputed, never served. The disk tier survives a restart.
+//   redis   shared between replicas (--cache-redis, redis_tier.h): the disk
+//           tier's entries, compressed, with a TTL; a SET NX lease keeps
+//           replicas from computing the same WDF twice. Down or slow, it is
+//           skipped (and says so), never waited on past its timeouts.
 // Identical concurrent requests compute once (single flight): the others
 // wait for the first and report the tier "shared".
 #pragma once
@@ -12,23 +16,28 @@
 #include <cstdint>
 #include <future>
 #include <list>
+#include <memory>
 #include <mutex>
 #include <string>
 #include <unordered_map>
 
 #include "fringe/wdf_store.h"
+#include "redis_tier.h"
 
 namespace fringe::server {
 
 struct CacheConfig {
   long long memory_bytes = 1LL << 30;
-  std::string dir;  // empty: no disk tier
+  std::string dir;    // empty: no disk tier
+  RedisConfig redis;  // url empty: no redis tier
 };
 
 struct TierStats {
   std::string name;
   std::int64_t entries = 0, bytes = 0, capacity_bytes = 0;
   std::int64_t hits = 0, misses = 0, evictions = 0, corrupt = 0;
+  std::int64_t errors = 0;  // redis: failed commands
+  bool available = true;    // redis: reachable now
 };
 
 struct CacheStatsSnapshot {
@@ -44,7 +53,10 @@ class WdfCache final : public PreparedWdfStore {
   Found GetOrCompute(const std::string& key, const std::function<ShearableWdf()>& compute) override;
 
   CacheStatsSnapshot Stats() const;
-  void Clear(bool memory, bool disk);
+  void Clear(bool memory, bool disk, bool redis = false);
+  // Whether the redis tier is configured, and reachable now.
+  bool has_redis() const { return redis_ != nullptr; }
+  bool redis_up() const { return redis_ != nullptr && redis_->up(); }
 
   // The file that holds `key` in the disk tier (for tests and tools).
   std::string PathFor(const std::string& key) const;
@@ -57,6 +69,10 @@ class WdfCache final : public PreparedWdfStore {
     std::int64_t bytes = 0;
   };
   Ptr LoadFromDisk(const std::string& key);  // null if absent or corrupt
+  // The redis tier: the entry if there (waiting while another replica holds
+  // the lease); null otherwise, with *lease set when this caller now holds it.
+  Ptr LoadFromRedis(const std::string& key, bool* lease);
+  void StoreInRedis(const std::string& key, const ShearableWdf& wdf, bool lease);
   void StoreOnDisk(const std::string& key, const ShearableWdf& wdf);
   void InsertInMemory(const std::string& key, Ptr wdf);  // REQUIRES: mu_ held
 
@@ -66,7 +82,9 @@ class WdfCache final : public PreparedWdfStore {
   std::unordered_map<std::string, std::list<Entry>::iterator> index_;
   std::unordered_map<std::string, std::shared_future<Ptr>> in_flight_;
   std::int64_t memory_bytes_ = 0;
-  TierStats memory_, disk_;
+  TierStats memory_, disk_, redis_stats_;
+  std::unique_ptr<RedisTier> redis_;
+  std::string owner_;  // this server's name in redis leases
   std::int64_t computations_ = 0, shared_waits_ = 0;
 };
 

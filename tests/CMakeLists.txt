@@ -120,3 +120,11 @@ target_include_directories(fringe_access_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DI
 target_link_libraries(fringe_access_tests PRIVATE fringe_service fringe::channel
                       PkgConfig::HTTPLIB_CLIENT GTest::gtest_main fringe_warnings)
 gtest_discover_tests(fringe_access_tests DISCOVERY_TIMEOUT 60)
+
+# The redis tier against a real redis-server on a loopback port.
+pkg_check_modules(HIREDIS_CLIENT REQUIRED IMPORTED_TARGET hiredis)
+add_executable(fringe_redis_tests server/redis_test.cc)
+target_include_directories(fringe_redis_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
+target_link_libraries(fringe_redis_tests PRIVATE fringe_service PkgConfig::HIREDIS_CLIENT
+                      PkgConfig::HTTPLIB_CLIENT GTest::gtest_main fringe_warnings)
+gtest_discover_tests(fringe_redis_tests DISCOVERY_TIMEOUT 60)

@@ -49,6 +49,8 @@ const char* StoreTierName(StoreTier tier) {
       return "disk";
     case StoreTier::kShared:
       return "shared";
+    case StoreTier::kRemote:
+      return "redis";
   }
   return "?";
 }

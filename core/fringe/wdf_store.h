@@ -22,8 +22,9 @@ namespace fringe {
 inline constexpr int kWdfKeySchema = 1;  // bump when the WDF or its layout changes
 
 // Where a stored WDF came from, for per-request cache reporting.
-enum class StoreTier { kComputed, kMemory, kDisk, kShared };
-const char* StoreTierName(StoreTier tier);  // "computed", "memory", "disk", "shared"
+// kRemote: a tier shared between servers (the server's Redis tier).
+enum class StoreTier { kComputed, kMemory, kDisk, kShared, kRemote };
+const char* StoreTierName(StoreTier tier);  // "computed", "memory", "disk", "shared", "redis"
 
 class PreparedWdfStore {
  public:
