@@ -14,9 +14,10 @@ packages=(
   libfftw3-dev libeigen3-dev
   # images
   libopenimageio-dev openimageio-tools
-  # service: gRPC, the HTTP gateway, metrics
+  # service: gRPC, the HTTP gateway, metrics, TLS and tokens, the redis tier
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
-  libspdlog-dev libcli11-dev zlib1g-dev libcpp-httplib-dev prometheus-cpp-dev
+  libspdlog-dev libcli11-dev zlib1g-dev libcpp-httplib-dev prometheus-cpp-dev libssl-dev
+  libhiredis-dev redis-server openssl
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-grpcio python3-protobuf

@@ -128,3 +128,9 @@ target_include_directories(fringe_redis_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR
 target_link_libraries(fringe_redis_tests PRIVATE fringe_service PkgConfig::HIREDIS_CLIENT
                       PkgConfig::HTTPLIB_CLIENT GTest::gtest_main fringe_warnings)
 gtest_discover_tests(fringe_redis_tests DISCOVERY_TIMEOUT 60)
+
+# Two server processes sharing one redis-server, through the CLI.
+add_test(NAME server.replicas_share_redis
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/replicas_test.sh ${CMAKE_BINARY_DIR}/bin
+          ${PROJECT_SOURCE_DIR}/examples)
+set_tests_properties(server.replicas_share_redis PROPERTIES TIMEOUT 300)
