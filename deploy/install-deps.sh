@@ -21,11 +21,15 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev
   python3 python3-numpy python3-matplotlib python3-grpcio python3-protobuf
-  # the dashboard's browser test
-  chromium
+  # the dashboard's browser test; the deployment files' offline checks
+  chromium python3-yaml
 )
 # Node.js and npm: Debian's, unless a Node.js (with its npm) is already here.
 command -v node >/dev/null && command -v npm >/dev/null || packages+=(nodejs npm)
+# kubectl (for `kubectl kustomize`): Debian's kubernetes-client, unless one is here.
+command -v kubectl >/dev/null || packages+=(kubernetes-client)
+# systemd-analyze (to verify the unit): Debian's systemd, unless it is here.
+command -v systemd-analyze >/dev/null || packages+=(systemd)
 
 missing=()
 for p in "${packages[@]}"; do

@@ -134,3 +134,9 @@ add_test(NAME server.replicas_share_redis
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/replicas_test.sh ${CMAKE_BINARY_DIR}/bin
           ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(server.replicas_share_redis PROPERTIES TIMEOUT 300)
+
+# The deployment files offline: kustomize render, systemd verify, Containerfile.
+add_test(NAME deploy.manifests_render_and_hold
+  COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/deploy_test.py ${PROJECT_SOURCE_DIR}
+          ${CMAKE_BINARY_DIR}/bin)
+set_tests_properties(deploy.manifests_render_and_hold PROPERTIES TIMEOUT 120)
