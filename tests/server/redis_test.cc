@@ -48,7 +48,8 @@ class RedisProcess {
       dup2(null, 2);
       const std::string p = std::to_string(port_);
       execlp("redis-server", "redis-server", "--port", p.c_str(), "--bind", "127.0.0.1", "--save",
-             "", "--appendonly", "no", "--loglevel", "warning", nullptr);
+             "", "--appendonly", "no", "--loglevel", "warning", "--enable-debug-command", "yes",
+             nullptr);
       _exit(127);
     }
     for (int i = 0; i < 200 && !Ping(); ++i)
@@ -223,6 +224,30 @@ TEST(Redis, KilledMidRunBothKeepAnsweringAndReconnect) {
   const testing::Rendered shared = testing::Render(*b.Stub(), Scene(third));
   ASSERT_TRUE(shared.status.ok());
   EXPECT_TRUE(UsedTier(shared, "redis"));
+}
+
+TEST(Redis, ASlowRedisIsSkippedWithinItsTimeout) {
+  RedisProcess redis(FreePort());
+  server::ServiceConfig config = Replica(redis.url());
+  config.cache.redis.timeout_ms = 200;
+  testing::TestServer a(config);
+  ASSERT_TRUE(a.service().cache().redis_up());
+  {
+    // Warm the process's FFT plans (a first render measures them for seconds).
+    testing::TestServer warm;
+    ASSERT_TRUE(testing::Render(*warm.Stub(), Scene(kWdfScene)).status.ok());
+  }
+  // Redis stalls for 3 s (DEBUG SLEEP blocks its one thread).
+  std::thread stall([&] { redis.Command("DEBUG SLEEP 3"); });
+  std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  const auto start = std::chrono::steady_clock::now();
+  const testing::Rendered r = testing::Render(*a.Stub(), Scene(kWdfScene));
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  stall.join();
+  ASSERT_TRUE(r.status.ok()) << r.status.error_message();
+  EXPECT_LT(seconds, 2.5) << "the render waited on a stalled redis";
+  EXPECT_GE(Tier(a.service().cache().Stats(), "redis")->errors, 1);
 }
 
 }  // namespace

@@ -37,6 +37,11 @@ PY
   sleep 0.05
 done
 
+# Beyond loopback without TLS or tokens: refused before it listens.
+"$bin/fringe-server" --listen 0.0.0.0:0 >/dev/null 2>"$tmp/refused"
+[ $? -eq 2 ] && grep -q "not a loopback address" "$tmp/refused" ||
+  fail "a non-loopback address without TLS or tokens was not refused: $(cat "$tmp/refused")"
+
 printf 'replica-test-token-0123456789\n' >"$tmp/tokens"
 start_server() {  # name
   "$bin/fringe-server" --listen 127.0.0.1:0 --port-file "$tmp/$1.port" \
