@@ -13,6 +13,20 @@ option(FRINGE_WERROR "Treat compiler warnings as errors (CI sets this)" OFF)
 option(FRINGE_BUILD_TESTS "Build the tests" ON)
 option(FRINGE_BUILD_BENCHMARKS "Build the benchmarks" ON)
 
+# Sanitizer builds (deploy/sanitize.sh): "address,undefined" or "thread".
+set(FRINGE_SANITIZE "" CACHE STRING "Build with -fsanitize=<this> (address,undefined | thread)")
+# FRINGE_FUZZ (clang only, deploy/fuzz.sh): libFuzzer coverage on every
+# target, and the fuzz targets of tests/fuzz.
+option(FRINGE_FUZZ "Build the libFuzzer targets (clang)" OFF)
+if(FRINGE_FUZZ)
+  set(FRINGE_SANITIZE "fuzzer-no-link,address,undefined")
+endif()
+if(FRINGE_SANITIZE)
+  add_compile_options(-fsanitize=${FRINGE_SANITIZE} -fno-omit-frame-pointer -g
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=${FRINGE_SANITIZE})
+endif()
+
 # Binaries land in build/bin/.
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
@@ -32,4 +46,7 @@ add_subdirectory(server)
 if(FRINGE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(FRINGE_FUZZ)
+  add_subdirectory(tests/fuzz)
 endif()

@@ -23,6 +23,7 @@
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "image_file.h"
 #include "json.h"
+#include "load.h"
 
 namespace {
 
@@ -386,7 +387,14 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"stats", "clear"}))
       ->capture_default_str();
   auto* health = app.add_subcommand("health", "check that the server is serving");
-  for (auto* sub : {render, rays, wdf, cache, health}) {
+  auto* bench = app.add_subcommand(
+      "bench", "load: many concurrent clients render a mix of scenes for a bounded time");
+  std::vector<std::string> bench_scenes;
+  fringe::client::LoadConfig load;
+  bench->add_option("scenes", bench_scenes, "scene JSON files, taken in turn")->required();
+  bench->add_option("--clients", load.clients, "concurrent clients")->capture_default_str();
+  bench->add_option("--seconds", load.seconds, "how long to keep sending")->capture_default_str();
+  for (auto* sub : {render, rays, wdf, cache, health, bench}) {
     sub->add_option("--server", c.channel.servers, "HOST:PORT[,HOST:PORT...] of fringe-server");
     sub->add_option("--timeout", c.timeout_s, "seconds before giving up");
     sub->add_flag("--json", c.json, "print the response metadata as JSON on stdout");
@@ -422,5 +430,25 @@ int main(int argc, char** argv) {
   if (*wdf) return Wdf(c, scene, out, samples);
   if (*cache) return Cache(c, action == "clear");
   if (*health) return Health(c);
+  if (*bench) {
+    if (load.clients < 1 || load.clients > 1024 || !(load.seconds > 0) || load.seconds > 86400) {
+      std::cerr << "fringe: bench needs --clients 1..1024 and --seconds in (0, 86400]\n";
+      return kUsage;
+    }
+    for (const std::string& path : bench_scenes) {
+      if (!ReadScene(path, &load.scenes.emplace_back())) return kScene;
+    }
+    load.call_timeout_s = c.timeout_s;
+    const fringe::client::LoadReport report = fringe::client::RunLoad(
+        load, ChannelOf(c),
+        [&c](grpc::ClientContext* ctx) { fringe::client::Authorize(c.channel, ctx); });
+    std::cout << report.ToJson();
+    if (report.unexpected() > 0) {
+      std::cerr << "fringe: bench: " << report.unexpected()
+                << " call(s) ended in errors other than RESOURCE_EXHAUSTED / UNAVAILABLE\n";
+      return kServer;
+    }
+    return report.outcomes.count("OK") ? kOk : kServer;
+  }
   return kUsage;
 }

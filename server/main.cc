@@ -163,6 +163,11 @@ int main(int argc, char** argv) {
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("fringe-server"));
 
+  // A full disk (or a file-size limit) must fail the cache write, not kill
+  // the server; a peer that closed its socket likewise.
+  std::signal(SIGXFSZ, SIG_IGN);
+  std::signal(SIGPIPE, SIG_IGN);
+
   // Handle SIGTERM / SIGINT in this thread only.
   sigset_t signals;
   sigemptyset(&signals);
@@ -174,7 +179,12 @@ int main(int argc, char** argv) {
   // sizes at once (a first 2D render: 0.46 s -> 0.017 s).
   const std::string wisdom = config.cache.dir.empty() ? "" : config.cache.dir + "/fftw.wisdom";
   if (!wisdom.empty()) {
-    std::filesystem::create_directories(config.cache.dir);
+    // An unusable cache dir is logged (by the cache too) and served through.
+    std::error_code ec;
+    std::filesystem::create_directories(config.cache.dir, ec);
+    if (ec)
+      spdlog::warn("--cache-dir {}: {}: no disk tier or FFT wisdom", config.cache.dir,
+                   ec.message());
     const auto loaded = fringe::LoadFftWisdom(wisdom);
     if (!loaded.ok()) spdlog::warn("{}: planning afresh", loaded.status().message());
   }

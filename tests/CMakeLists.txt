@@ -140,3 +140,10 @@ add_test(NAME deploy.manifests_render_and_hold
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/deploy/deploy_test.py ${PROJECT_SOURCE_DIR}
           ${CMAKE_BINARY_DIR}/bin)
 set_tests_properties(deploy.manifests_render_and_hold PROPERTIES TIMEOUT 120)
+
+# Load and faults on a real server: fringe bench, stalled and vanishing
+# clients, SIGKILL while caching, a full disk, an unusable cache dir.
+add_test(NAME server.load_and_faults
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/load_test.sh ${CMAKE_BINARY_DIR}/bin
+          ${PROJECT_SOURCE_DIR}/examples ${FRINGE_PY_STUBS})
+set_tests_properties(server.load_and_faults PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
