@@ -129,7 +129,8 @@ TEST(Redis, AWdfComputedByOneReplicaIsAHitOnAnother) {
   EXPECT_TRUE(UsedTier(second, "redis")) << second.result.metadata().DebugString();
   EXPECT_EQ(second.pixels, first.pixels);
   EXPECT_EQ(b.service().cache().Stats().computations, 0);
-  const server::TierStats* rb = Tier(b.service().cache().Stats(), "redis");
+  const server::CacheStatsSnapshot stats = b.service().cache().Stats();  // (Tier points into it)
+  const server::TierStats* rb = Tier(stats, "redis");
   ASSERT_NE(rb, nullptr);
   EXPECT_GE(rb->hits, 1);
   EXPECT_TRUE(rb->available);
@@ -196,7 +197,8 @@ TEST(Redis, KilledMidRunBothKeepAnsweringAndReconnect) {
     const testing::Rendered again = testing::Render(*s->Stub(), Scene(kWdfScene));
     ASSERT_TRUE(again.status.ok());
     EXPECT_EQ(again.pixels, before.pixels);
-    const server::TierStats* t = Tier(s->service().cache().Stats(), "redis");
+    const server::CacheStatsSnapshot stats = s->service().cache().Stats();
+    const server::TierStats* t = Tier(stats, "redis");
     ASSERT_NE(t, nullptr);
     EXPECT_FALSE(t->available);
     EXPECT_GE(t->errors, 1);
