@@ -19,7 +19,7 @@ packages=(
   libspdlog-dev libcli11-dev zlib1g-dev libcpp-httplib-dev prometheus-cpp-dev libssl-dev
   libhiredis-dev redis-server openssl
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   python3 python3-numpy python3-matplotlib python3-grpcio python3-protobuf
   # the dashboard's browser test; the deployment files' offline checks
   chromium python3-yaml

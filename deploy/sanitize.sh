@@ -1,9 +1,12 @@
 #!/usr/bin/env bash
 # The suites under sanitizers (part of deploy/test.sh):
 #   build-asan  AddressSanitizer + UndefinedBehaviorSanitizer: every unit and
-#               integration test (benchmarks and the browser test aside)
-#   build-tsan  ThreadSanitizer: the server's suites (concurrency, cancellation,
-#               the gateway, replicas, the redis tier)
+#               integration test (benchmarks, the browser and the load test aside)
+#   build-tsan  ThreadSanitizer: the server's concurrency suites (concurrent
+#               renders, single flight, cancellation, replicas, the redis tier
+#               and its lease). Not the HTTP gateway's suite: protobuf's inlined
+#               Map code, instrumented, crashes on maps the uninstrumented
+#               library built (google.protobuf.Struct in its checks).
 # Usage: deploy/sanitize.sh [asan|tsan]...   (default: both)
 set -euo pipefail
 cd "$(dirname "$0")/.."
@@ -25,14 +28,17 @@ for kind in "${kinds[@]}"; do
       export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
       # LSan cannot trace through the uninstrumented gRPC/protobuf singletons it finds at exit.
       export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp:print_suppressions=0
-      (cd build-asan && ctest --output-on-failure -j "$(nproc)" --timeout 900 -E '^web\.')
+      # (Not the browser test, nor the load test, whose RSS and time bounds
+      # are for release builds: ASan's shadow memory alone would break them.)
+      (cd build-asan && ctest --output-on-failure -j "$(nproc)" --timeout 900 \
+        -E '^(web\.|server\.load_and_faults$)')
       ;;
     tsan)
       configure build-tsan thread
-      cmake --build build-tsan -j "$(nproc)" --target fringe_service_tests fringe_http_tests \
+      cmake --build build-tsan -j "$(nproc)" --target fringe_service_tests \
         fringe_access_tests fringe_redis_tests >/dev/null
       export TSAN_OPTIONS=halt_on_error=1:second_deadlock_stack=1:suppressions=$PWD/tests/tsan.supp
-      for t in fringe_service_tests fringe_http_tests fringe_access_tests fringe_redis_tests; do
+      for t in fringe_service_tests fringe_access_tests fringe_redis_tests; do
         echo "tsan: $t"
         build-tsan/bin/$t --gtest_brief=1 >"build-tsan/$t.log" 2>&1 ||
           { tail -80 "build-tsan/$t.log" >&2; echo "sanitize: $t failed under ThreadSanitizer" >&2; exit 1; }

@@ -1,7 +1,5 @@
 #include "http_gateway.h"
 
-#include <google/protobuf/struct.pb.h>
-#include <google/protobuf/util/json_util.h>
 #include <httplib.h>
 #include <spdlog/spdlog.h>
 
@@ -24,14 +22,13 @@ constexpr unsigned char kCompressed = 0x01;
 
 using AnySink = std::function<bool(const google::protobuf::Message&)>;
 
-// {"code": "invalid_argument", "message": "..."} (protobuf's JSON printer escapes).
+// {"code": "invalid_argument", "message": "..."}, printed (and escaped) by
+// protobuf's JSON printer.
 std::string ErrorJson(const Status& status) {
-  google::protobuf::Struct error;
-  (*error.mutable_fields())["code"].set_string_value(ConnectCodeName(status.code()));
-  (*error.mutable_fields())["message"].set_string_value(status.message());
-  std::string out;
-  (void)google::protobuf::util::MessageToJsonString(error, &out);
-  return out;
+  v1::ConnectError error;
+  error.set_code(ConnectCodeName(status.code()));
+  error.set_message(status.message());
+  return v1::ToJson(error);
 }
 
 }  // namespace

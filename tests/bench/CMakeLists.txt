@@ -43,6 +43,9 @@ add_test(NAME bench.accuracy_writes_csv
   COMMAND fringe-bench-accuracy --quick --repeats 1 --out ${CMAKE_CURRENT_BINARY_DIR}/accuracy-quick.csv)
 set_tests_properties(bench.accuracy_writes_csv PROPERTIES PASS_REGULAR_EXPRESSION "slit N=1.*AUTO")
 set_tests_properties(bench.accuracy_writes_csv PROPERTIES FIXTURES_SETUP accuracy_csv)
+# Numerical robustness: every bench scene by every method renders finite values or refuses clearly.
+add_test(NAME bench.every_scene_renders_finite COMMAND fringe-bench-accuracy --finite)
+set_tests_properties(bench.every_scene_renders_finite PROPERTIES TIMEOUT 600)
 add_test(NAME bench.accuracy_report_renders
   COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/accuracy_report.py
           ${CMAKE_CURRENT_BINARY_DIR}/accuracy-quick.csv ${CMAKE_CURRENT_BINARY_DIR}/accuracy-quick)

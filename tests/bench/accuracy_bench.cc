@@ -137,6 +137,45 @@ StatusOr<RenderedImage> Render(SceneDesc s, Method m, double sampling) {
   return RenderScene(s);
 }
 
+// --finite: every scene by AUTO and every method at the rule's sampling,
+// once, no references: each result must hold only finite values (a refusal
+// with a clear status is fine). Returns the exit code.
+int CheckFinite(const std::string& only) {
+  const Method methods[] = {Method::kAuto,
+                            Method::kWdf,
+                            Method::kFresnel,
+                            Method::kAngularSpectrum,
+                            Method::kRayleighSommerfeld,
+                            Method::kFraunhofer};
+  int renders = 0, refused = 0, bad = 0;
+  for (Case& c : Cases(false)) {
+    if (!only.empty() && c.scene.find(only) == std::string::npos) continue;
+    for (Method m : methods) {
+      StatusOr<RenderedImage> img = Render(c.desc, m, 1);
+      if (!img.ok()) {
+        ++refused;
+        const StatusCode code = img.status().code();
+        if (code != StatusCode::kResourceExhausted && code != StatusCode::kInvalidArgument &&
+            code != StatusCode::kUnimplemented) {
+          std::printf("FAIL %s by %s: %s\n", c.scene.c_str(), MethodName(m),
+                      img.status().ToString().c_str());
+          ++bad;
+        }
+        continue;
+      }
+      ++renders;
+      const bool finite = std::all_of(img->pixels.begin(), img->pixels.end(),
+                                      [](float v) { return std::isfinite(v); });
+      if (!finite) {
+        std::printf("FAIL %s by %s: non-finite values\n", c.scene.c_str(), MethodName(m));
+        ++bad;
+      }
+    }
+  }
+  std::printf("finite: %d renders, %d refused, %d failed\n", renders, refused, bad);
+  return bad == 0 && renders > 0 ? 0 : 1;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -144,6 +183,7 @@ int main(int argc, char** argv) {
   bool quick = false;
   int repeats = 3;
   std::string only;  // scenes whose name contains this (empty: all)
+  bool finite = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
       out_path = argv[++i];
@@ -153,13 +193,17 @@ int main(int argc, char** argv) {
       repeats = std::max(1, std::atoi(argv[++i]));
     else if (!std::strcmp(argv[i], "--only") && i + 1 < argc)
       only = argv[++i];
+    else if (!std::strcmp(argv[i], "--finite"))
+      finite = true;
     else {
       std::fprintf(stderr,
                    "usage: fringe-bench-accuracy --out FILE.csv [--quick] [--repeats N] "
-                   "[--only NAME-PART]\n");
+                   "[--only NAME-PART]\n"
+                   "       fringe-bench-accuracy --finite [--only NAME-PART]\n");
       return 2;
     }
   }
+  if (finite) return CheckFinite(only);
   if (out_path.empty()) {
     std::fprintf(stderr, "fringe-bench-accuracy: --out FILE.csv is required\n");
     return 2;
