@@ -7,31 +7,16 @@
 #include <sstream>
 #include <thread>
 
+#include "fringe/status.h"
+
 namespace fringe::client {
 namespace {
 
 using Clock = std::chrono::steady_clock;
 
+// gRPC's codes are the core's (status.h numbers them alike).
 const char* CodeName(grpc::StatusCode c) {
-  static const char* names[] = {"OK",
-                                "CANCELLED",
-                                "UNKNOWN",
-                                "INVALID_ARGUMENT",
-                                "DEADLINE_EXCEEDED",
-                                "NOT_FOUND",
-                                "ALREADY_EXISTS",
-                                "PERMISSION_DENIED",
-                                "RESOURCE_EXHAUSTED",
-                                "FAILED_PRECONDITION",
-                                "ABORTED",
-                                "OUT_OF_RANGE",
-                                "UNIMPLEMENTED",
-                                "INTERNAL",
-                                "UNAVAILABLE",
-                                "DATA_LOSS",
-                                "UNAUTHENTICATED"};
-  const int i = static_cast<int>(c);
-  return i >= 0 && i <= 16 ? names[i] : "UNKNOWN";
+  return StatusCodeName(static_cast<StatusCode>(static_cast<int>(c)));
 }
 
 double Percentile(std::vector<double>& v, double p) {

@@ -69,26 +69,9 @@ int ExitFor(const grpc::Status& s) {
   }
 }
 
+// gRPC's codes are the core's (status.h numbers them alike).
 const char* CodeName(grpc::StatusCode c) {
-  static const char* names[] = {"OK",
-                                "CANCELLED",
-                                "UNKNOWN",
-                                "INVALID_ARGUMENT",
-                                "DEADLINE_EXCEEDED",
-                                "NOT_FOUND",
-                                "ALREADY_EXISTS",
-                                "PERMISSION_DENIED",
-                                "RESOURCE_EXHAUSTED",
-                                "FAILED_PRECONDITION",
-                                "ABORTED",
-                                "OUT_OF_RANGE",
-                                "UNIMPLEMENTED",
-                                "INTERNAL",
-                                "UNAVAILABLE",
-                                "DATA_LOSS",
-                                "UNAUTHENTICATED"};
-  const int i = static_cast<int>(c);
-  return i >= 0 && i <= 16 ? names[i] : "UNKNOWN";
+  return fringe::StatusCodeName(static_cast<fringe::StatusCode>(static_cast<int>(c)));
 }
 
 int Fail(const grpc::Status& s, const Common& c) {
