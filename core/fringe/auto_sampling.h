@@ -6,8 +6,12 @@
 // doubling (measured 4-14x on the accuracy bench's exact solvers), so a
 // change c between two renders puts the finer within c / 3 of converged: it
 // is accepted when c / 3 is within the scene's tolerance, and c / 3 becomes
-// the reported error estimate. Where the refinements run out (or the limits
-// stop them) the last result comes back with an UNDERSAMPLED warning.
+// the reported error estimate. Where three renders are at hand (a check at
+// f / 4, taken before a doubling where c / 3 fails, or the renders of the
+// climb) the observed order decides instead: Roache's grid convergence index
+// 1.25 c / (r - 1), r the ratio of the last two changes held to [2, 8].
+// Where the refinements run out (or the limits stop them) the last result
+// comes back with an UNDERSAMPLED warning.
 //
 // AUTO runs it (render.cc) on sensors of a few pixels, whose slowest
 // convergence the grid rule does not see, and for the exact solvers, starting

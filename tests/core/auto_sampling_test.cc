@@ -5,6 +5,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "fringe/render.h"
 
 namespace fringe {
@@ -49,16 +51,22 @@ TEST(AutoSampling, AnExactSolverTakesHalfTheRuleWhereThatMeetsTheTolerance) {
 }
 
 TEST(AutoSampling, ATighterToleranceRefinesTheSampling) {
-  // At 1e-3 half the rule does not pass (its check changed it by 3 %), nor
-  // does the rule itself (4e-3 from half of it): AUTO ends at twice the rule.
+  // At 1e-3 half the rule does not pass (its check changed it by 3 %). The
+  // rule itself changes it by 4e-3 from half: c / 3 fails, but the changes
+  // fell 7x, so the observed order accepts the rule (1.25 c / (r - 1)).
   const SceneDesc s = RectangleAtFresnelNumber10(1e-3);
   StatusOr<RenderedImage> automatic = RenderScene(s);
-  StatusOr<RenderedImage> twice = Render(s, Method::kAngularSpectrum, 2);
-  ASSERT_TRUE(automatic.ok() && twice.ok()) << automatic.status();
+  StatusOr<RenderedImage> rule = Render(s, Method::kAngularSpectrum, 1);
+  StatusOr<RenderedImage> reference = Render(s, Method::kAngularSpectrum, 2);
+  ASSERT_TRUE(automatic.ok() && rule.ok() && reference.ok()) << automatic.status();
   const RenderDiagnostics& d = automatic->diagnostics;
-  EXPECT_EQ(d.grating_samples_x, twice->diagnostics.grating_samples_x) << d.reason;
-  EXPECT_NE(d.reason.find("refined to samplingFactor 2"), std::string::npos) << d.reason;
+  EXPECT_EQ(d.grating_samples_x, rule->diagnostics.grating_samples_x) << d.reason;
+  EXPECT_NE(d.reason.find("refined to samplingFactor 1"), std::string::npos) << d.reason;
+  EXPECT_NE(d.error_basis.find("observed order"), std::string::npos) << d.error_basis;
   EXPECT_LE(d.estimated_error, s.tolerance);
+  const double error = RelativeL2(automatic->pixels, reference->pixels);
+  EXPECT_LE(error, s.tolerance);
+  EXPECT_GE(d.estimated_error, error);
   // (This 64-pixel sensor aliases its finest fringes, UNDERSAMPLED for the
   // sensor; the ladder's own warning must not be there.)
   for (const Warning& w : d.warnings) {
@@ -83,7 +91,58 @@ TEST(AutoSampling, TheLadderWarnsWhereItCannotConverge) {
   };
   StatusOr<RenderedImage> r = ConvergeSampling(s, a, 2, "a test", render);
   ASSERT_TRUE(r.ok());
-  EXPECT_EQ(calls, 3);  // the check at half, then two doublings
+  // The check at half, then two doublings; no quarter: so large a change
+  // could not pass at any order the ladder credits.
+  EXPECT_EQ(calls, 3);
+  EXPECT_EQ(r->diagnostics.grating_samples_x, 400);
+  bool warned = false;
+  for (const Warning& w : r->diagnostics.warnings) warned |= w.code == WarningCode::kUndersampled;
+  EXPECT_TRUE(warned);
+}
+
+// Renders converging geometrically to 1 on one pixel, by `ratio` per
+// doubling: at samplingFactor f the value is 1 + e (f / s0)^-log2(ratio).
+RenderAt Geometric(double ratio, double e, int* calls) {
+  return [=](const SceneDesc& at) -> StatusOr<RenderedImage> {
+    ++*calls;
+    RenderedImage img;
+    img.pixels = {static_cast<float>(1 + e * std::pow(ratio, -std::log2(at.sampling_factor)))};
+    img.diagnostics.grating_samples_x = static_cast<int>(at.sampling_factor * 100);
+    return img;
+  };
+}
+
+TEST(AutoSampling, AFastObservedOrderAcceptsWithoutADoubling) {
+  // Error 4e-3 at f = 1, falling 8x per doubling: the change from half is
+  // 2.8e-2, c / 3 = 9.3e-3 fails a tolerance of 6e-3, but the quarter shows
+  // third order: 1.25 c / (r - 1) = 5.1e-3 (r = 7.8 in relative changes).
+  SceneDesc s = RectangleAtFresnelNumber10(6e-3);
+  int calls = 0;
+  const RenderAt render = Geometric(8, 4e-3, &calls);
+  StatusOr<RenderedImage> a = render(s);
+  ASSERT_TRUE(a.ok());
+  StatusOr<RenderedImage> r = ConvergeSampling(s, *a, 2, "a test", render);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(calls, 3);  // the render, a half and a quarter: no doubling
+  EXPECT_EQ(r->diagnostics.grating_samples_x, 100);
+  EXPECT_NEAR(r->diagnostics.estimated_error, 5.1e-3, 1e-4);
+  EXPECT_GE(r->diagnostics.estimated_error, 4e-3);  // not below the true error
+  EXPECT_NE(r->diagnostics.error_basis.find("observed order 2.9"), std::string::npos)
+      << r->diagnostics.error_basis;
+}
+
+TEST(AutoSampling, ASlowObservedOrderRefines) {
+  // Falling only 2x per doubling (first order), the error is as large as
+  // the change: no acceptance at f = 1 (2.8e-2 left), 2 or 4 (7e-3 left),
+  // and the warning says it had not converged.
+  SceneDesc s = RectangleAtFresnelNumber10(6e-3);
+  int calls = 0;
+  const RenderAt render = Geometric(2, 2.8e-2, &calls);
+  StatusOr<RenderedImage> a = render(s);
+  ASSERT_TRUE(a.ok());
+  StatusOr<RenderedImage> r = ConvergeSampling(s, *a, 2, "a test", render);
+  ASSERT_TRUE(r.ok());
+  EXPECT_EQ(calls, 5);  // the render, a half, a quarter, then two doublings
   EXPECT_EQ(r->diagnostics.grating_samples_x, 400);
   bool warned = false;
   for (const Warning& w : r->diagnostics.warnings) warned |= w.code == WarningCode::kUndersampled;
@@ -106,7 +165,7 @@ TEST(AutoSampling, AFailedRefinementKeepsTheCoarserResult) {
   };
   StatusOr<RenderedImage> r = ConvergeSampling(s, a, 2, "a test", render);
   ASSERT_TRUE(r.ok());
-  EXPECT_EQ(calls, 2);
+  EXPECT_EQ(calls, 2);  // a half, and the failed doubling
   EXPECT_EQ(r->pixels, a.pixels);
   bool warned = false;
   for (const Warning& w : r->diagnostics.warnings) warned |= w.code == WarningCode::kUndersampled;
