@@ -229,7 +229,8 @@ StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, 
     }
     const double weight = taper.at(u);
     limited += p * (1 - weight * weight);
-    v *= weight * std::polar(1.0, 2 * kPi * z * std::sqrt(inv2 - u * u));
+    const double turns = z * std::sqrt(inv2 - u * u);  // reduced first: cheaper, and exact
+    v *= weight * std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns)));
   }
   Report(total, evanescent, limited, lambda * taper.pass, &out.sampling, &out.warnings);
   out.field = internal::InverseToSensor(a, w.grid, sensor, options.threads);

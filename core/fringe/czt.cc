@@ -15,29 +15,59 @@ namespace {
 // `turns` is already reduced to a small magnitude by the caller.
 Complex Turn(double turns) { return std::polar(1.0, 2 * std::numbers::pi * turns); }
 
+double Reduced(double turns) { return turns - std::nearbyint(turns); }
+
+// Phases are taken exactly (sincos of turns reduced by subtracting the
+// nearest integer, exact for the double a product rounds to) every kReseed
+// values and by recurrence between: a step's factor multiplies in, and for
+// the chirp the factor itself steps. Within kReseed steps the products drift
+// by about kReseed machine epsilons; sincos had been most of a small
+// transform's setup (0.3 ms per 1D angular-spectrum render).
+constexpr int kReseed = 32;
+
+// out[k] = exp(i 2 pi s beta k^2 / 2), k < count.
+void Chirp(double beta, double s, int count, Complex* out) {
+  const Complex step2 = Turn(s * Reduced(beta));
+  for (int k0 = 0; k0 < count; k0 += kReseed) {
+    const double kk = k0;
+    Complex v = Turn(s * Reduced(0.5 * beta * (kk * kk)));
+    Complex step = Turn(s * Reduced(beta * (kk + 0.5)));  // v[k+1] / v[k]
+    const int end = std::min(count, k0 + kReseed);
+    for (int k = k0; k < end; ++k) {
+      out[k] = v;
+      v *= step;
+      step *= step2;
+    }
+  }
+}
+
+// out[k] *= exp(i 2 pi s alpha k), k < count.
+void MultiplyRamp(double alpha, double s, int count, Complex* out) {
+  const Complex step = Turn(s * Reduced(alpha));
+  for (int k0 = 0; k0 < count; k0 += kReseed) {
+    Complex v = Turn(s * Reduced(alpha * k0));
+    const int end = std::min(count, k0 + kReseed);
+    for (int k = k0; k < end; ++k) {
+      out[k] *= v;
+      v *= step;
+    }
+  }
+}
+
 }  // namespace
 
 ChirpZ::ChirpZ(int n, int m, double alpha, double beta, int sign)
     : n_(n), m_(m), size_(NextFftSize(n + m - 1)) {
   const double s = sign < 0 ? -1.0 : 1.0;
   // One chirp table serves all three factors: pre_ = chirp * exp(s i 2 pi
-  // alpha k), post_ = chirp / size, kernel_ = conj(chirp) at |l|. Phases are
-  // turns reduced by subtracting the nearest integer, which is exact (and
-  // much cheaper than fmod) for the double that beta k^2 / 2 rounds to.
+  // alpha k), post_ = chirp / size, kernel_ = conj(chirp) at |l|.
   const int reach = std::max(n, m);
   AlignedVector<Complex> chirp(static_cast<std::size_t>(reach));
-  for (int k = 0; k < reach; ++k) {
-    const double turns = 0.5 * beta * (static_cast<double>(k) * k);
-    chirp[static_cast<std::size_t>(k)] = Turn(s * (turns - std::nearbyint(turns)));
-  }
-  pre_.resize(static_cast<std::size_t>(n));
+  Chirp(beta, s, reach, chirp.data());
+  pre_.assign(chirp.begin(), chirp.begin() + n);
   post_.resize(static_cast<std::size_t>(m));
   kernel_.assign(static_cast<std::size_t>(size_), Complex(0));
-  for (int k = 0; k < n; ++k) {
-    const double turns = alpha * k;
-    pre_[static_cast<std::size_t>(k)] =
-        chirp[static_cast<std::size_t>(k)] * Turn(s * (turns - std::nearbyint(turns)));
-  }
+  MultiplyRamp(alpha, s, n, pre_.data());
   const double inv_size = 1.0 / size_;
   for (int j = 0; j < m; ++j)
     post_[static_cast<std::size_t>(j)] = chirp[static_cast<std::size_t>(j)] * inv_size;

@@ -25,6 +25,9 @@ constexpr double kDirectTermsForAuto = 8e6;  // grating samples x sensor points
 // Beyond 45 degrees at the sensor's edge FRESNEL is not tried: its rays land
 // z (tan - sin) off, over 0.29 z there, and its window grows with the sensor.
 constexpr double kFresnelMaxEdgeSine = 0.7071;
+// FRESNEL's check is predicted for a grating from this many pixels; below,
+// the check takes exact spot values, which no slope sees (fresnel.cc).
+constexpr int kMinPredictedPixels = 8;
 
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
 
@@ -158,13 +161,28 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
       0.5 * sine * sine;
   const bool achromatic =
       !t->DependsOnWavelength() && IsPlaneWave(scene.source) && scene.spectrum.size() > 1;
+  // A grating's beams can land far enough off (z (tan - sin) at its orders)
+  // for FRESNEL's own check to flag it where the estimate above, of phase
+  // and direction, does not: predict that check from its orders and, where
+  // it would flag, go straight to the exact solver (the bench's pi phase
+  // grating: FRESNEL tried and rejected had cost 2.4x the fastest method).
+  const bool paraxial_fits =
+      !sub_wavelength && paraxial <= scene.tolerance && (achromatic || !flagged);
+  double predicted = 0;
+  if (paraxial_fits && period > 0 && t->IsSeparable() && IsPlaneWave(scene.source) &&
+      scene.sensor.n >= kMinPredictedPixels) {
+    predicted = PredictedGratingLandingError(t->XProfile(), period, half,
+                                             std::sin(std::get<PlaneWave>(scene.source).angle_x),
+                                             scene.spectrum, scene.sum_is_output, scene.sensor, z);
+  }
+  const bool predicted_flag = predicted > scene.tolerance;  // NaN: no prediction
   if (!sub_wavelength && IsPlaneWave(scene.source) && fraunhofer <= scene.tolerance) {
     c.method = Method::kFraunhofer;
     c.estimated_error = fraunhofer;
     c.error_basis = "the phase pi a^2 / (lambda z) Fraunhofer drops across the grating";
     c.reason = "far field: Fresnel number " + FormatNumber(c.fresnel_number) +
                ", so one scaled DFT suffices";
-  } else if (!sub_wavelength && paraxial <= scene.tolerance && (achromatic || !flagged)) {
+  } else if (paraxial_fits && !predicted_flag) {
     c.method = achromatic ? Method::kWdf : Method::kFresnel;
     c.estimated_error = paraxial;
     c.error_basis =
@@ -184,6 +202,12 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
     } else if (paraxial > scene.tolerance) {
       c.reason = "outside the paraxial region (Fresnel error estimate " + FormatNumber(paraxial) +
                  " > tolerance " + FormatNumber(scene.tolerance) + "): exact ANGULAR_SPECTRUM";
+    } else if (predicted_flag) {
+      c.reason = "paraxial in phase and direction (estimate " + FormatNumber(paraxial) +
+                 "), but the grating's orders land z (tan - sin) off: FRESNEL's landing error, "
+                 "predicted from them, is " +
+                 FormatNumber(predicted) + " > tolerance " + FormatNumber(scene.tolerance) +
+                 ", so exact ANGULAR_SPECTRUM";
     } else {
       c.reason = "the sensor reaches outside the paraxial region (sin(theta) " +
                  FormatNumber(edge_sine) + " at its edge > " + FormatNumber(kFresnelMaxEdgeSine) +

@@ -3,6 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstddef>
+#include <limits>
+
+#include "fringe/fft.h"
+#include "fringe/special_functions.h"
 
 namespace fringe {
 namespace {
@@ -13,7 +17,74 @@ double Displacement(double a, double z) {
   return z * (s / std::sqrt(std::max(1e-300, 1 - s * s)) - s);
 }
 
+constexpr int kPeriodSamples = 128;
+constexpr int kMaxOrder = kPeriodSamples / 4;
+constexpr double kMaxPatternValues = 2e5;
+
+// |c_m|^2 for m = -kMaxOrder..kMaxOrder from one period's cell averages.
+std::vector<double> OrderEfficiencies(const Profile1D& profile, double period, double lambda) {
+  Field1D f =
+      SampleProfile(profile, Grid1D::Centered(kPeriodSamples, period / kPeriodSamples), lambda);
+  FftPlan::Get1D(kPeriodSamples, FftDirection::kForward).Execute(f.values.data());
+  std::vector<double> eta(2 * kMaxOrder + 1);
+  for (int m = -kMaxOrder; m <= kMaxOrder; ++m) {
+    const Complex c = f[(m + kPeriodSamples) % kPeriodSamples] / double(kPeriodSamples);
+    eta[static_cast<std::size_t>(m + kMaxOrder)] = std::norm(c);
+  }
+  return eta;
+}
+
 }  // namespace
+
+double PredictedGratingLandingError(const Profile1D& profile, double period, double half,
+                                    double tilt, const Spectrum& spectrum, bool sum_is_output,
+                                    const Grid1D& sensor, double z) {
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
+  if (!(period > 0) || !(half >= period) || spectrum.size() == 0 || sensor.n < 2) return kNone;
+  std::vector<double> total(static_cast<std::size_t>(sensor.n), 0.0), plane;
+  std::vector<double> eta;
+  double worst = 0, values = 0;
+  for (int i = 0; i < spectrum.size(); ++i) {
+    const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
+    if (eta.empty() || profile.DependsOnWavelength()) {
+      eta = OrderEfficiencies(profile, period, lambda);
+    }
+    const double largest = *std::max_element(eta.begin(), eta.end());
+    // Each beam: the slit [-half, half]'s Fresnel pattern, out to its ripples
+    // (a few sqrt(lambda z)) or its far-field lobe (lambda z / (2 half)).
+    const double k = std::sqrt(2 / (lambda * z));
+    const double reach = half + 4 * std::max(std::sqrt(lambda * z), lambda * z / (2 * half));
+    plane.assign(static_cast<std::size_t>(sensor.n), 0.0);
+    const double step = lambda / period;
+    const int m_lo = static_cast<int>(std::ceil((sensor.first() - reach) / z / step - tilt / step));
+    const int m_hi = static_cast<int>(std::floor((sensor.last() + reach) / z / step - tilt / step));
+    for (int m = m_lo; m <= m_hi; ++m) {
+      const double sine = tilt + m * step;
+      if (std::abs(sine) >= 1) continue;
+      if (std::abs(m) > kMaxOrder) return kNone;
+      const double e = eta[static_cast<std::size_t>(m + kMaxOrder)];
+      if (e <= 1e-6 * largest) continue;
+      const double centre = z * sine;
+      const auto first = std::max<std::int64_t>(0, sensor.NearestIndex(centre - reach));
+      const auto last = std::min<std::int64_t>(sensor.n - 1, sensor.NearestIndex(centre + reach));
+      values += static_cast<double>(std::max<std::int64_t>(0, last - first + 1));
+      if (values > kMaxPatternValues) return kNone;
+      for (std::int64_t j = first; j <= last; ++j) {
+        const double x = sensor.at(static_cast<int>(j)) - centre;
+        plane[static_cast<std::size_t>(j)] +=
+            e * 0.5 *
+            std::norm(FresnelCSTabulated(k * (half - x)) - FresnelCSTabulated(k * (-half - x)));
+      }
+    }
+    if (sum_is_output) {
+      const double w = spectrum.weights[static_cast<std::size_t>(i)];
+      for (std::size_t j = 0; j < plane.size(); ++j) total[j] += w * plane[j];
+    } else {
+      worst = std::max(worst, ParaxialLandingError(plane, sensor, half, z));
+    }
+  }
+  return sum_is_output ? ParaxialLandingError(total, sensor, half, z) : worst;
+}
 
 double ParaxialLandingError(const std::vector<double>& intensity, const Grid1D& x, const Grid1D& y,
                             double half_x, double half_y, double z) {

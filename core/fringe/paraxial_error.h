@@ -12,11 +12,19 @@
 // wrong curvature), which this does not model; taking the far edge's angle
 // keeps it above the measured error there too (a slit's beam at 3 and 6
 // degrees: 2.0x and 1.6x).
+//
+// Before any render, for a periodic grating, the same estimate is predicted
+// from the grating's orders, so that AUTO need not try a FRESNEL render its
+// own check would flag (the bench's pi phase grating: predicted 4.5 %, the
+// check on the render 4.8 %, measured 2.8 %; white light on an amplitude
+// grating, summed: 0.32 %, 0.39 %, 0.23 %).
 #pragma once
 
 #include <vector>
 
 #include "fringe/grid.h"
+#include "fringe/profile.h"
+#include "fringe/spectrum.h"
 
 namespace fringe {
 
@@ -27,5 +35,22 @@ double ParaxialLandingError(const std::vector<double>& intensity, const Grid1D& 
 // A line: intensity on x only.
 double ParaxialLandingError(const std::vector<double>& intensity, const Grid1D& x, double half,
                             double z);
+
+// FRESNEL's landing error predicted before rendering, for a grating of
+// `profile` periodic along x (period d, at least two periods within its
+// half-width `half`) under a plane wave of direction sine `tilt` along x. Its
+// orders m (efficiencies |c_m|^2 from one period's samples) leave as beams as
+// wide as the grating at sines tilt + m lambda / d and land z times that
+// off the axis, each the slit's Fresnel pattern (FresnelCSTabulated); their
+// intensities add. ParaxialLandingError of that sum over the spectrum, or
+// where sum_is_output is false the largest of each wavelength's own. Where
+// beams overlap their interference is left out, which lowers the
+// prediction: it only ever spares a FRESNEL attempt, whose own check still
+// judges every FRESNEL result. NaN where no prediction is made: too few
+// periods, orders beyond the 32nd on the sensor, or over 2e5 pattern values
+// to evaluate (about 2 ms).
+double PredictedGratingLandingError(const Profile1D& profile, double period, double half,
+                                    double tilt, const Spectrum& spectrum, bool sum_is_output,
+                                    const Grid1D& sensor, double z);
 
 }  // namespace fringe

@@ -766,11 +766,13 @@ StatusOr<RenderedImage> RenderExactCoarsest(const SceneDesc& s, const RenderOpti
   const bool one_dimensional =
       s.sensor.pixels_y == 1 ||
       (t->IsSeparable() && (t->XProfile().IsOpen() || t->YProfile().IsOpen()));
-  StatusOr<MethodChoice> plan = ChooseAutoMethod(s, *t, spectrum, SensorPlanes(s));
   SceneDesc half = s;
   half.sampling_factor = s.sampling_factor / 2;
-  if (!one_dimensional && plan.ok() && IsExactSolver(plan->method) &&
-      half.sampling_factor / 2 >= kMinSamplingFactor) {
+  if (one_dimensional || half.sampling_factor / 2 < kMinSamplingFactor) {
+    return RenderSceneOnce(s, o);
+  }
+  StatusOr<MethodChoice> plan = ChooseAutoMethod(s, *t, spectrum, SensorPlanes(s));
+  if (plan.ok() && IsExactSolver(plan->method)) {
     StatusOr<RenderedImage> img = RenderSceneOnce(half, o);
     if (img.ok() && IsExactSolver(img->diagnostics.method)) {
       return ConvergeSampling(half, *std::move(img), 2,

@@ -1,5 +1,6 @@
 #include "fringe/special_functions.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -66,6 +67,40 @@ Complex FresnelCS(double s) {
     // C + iS = (1+i)/2 * erf(sqrt(pi)/2 (1-i) s) = (1+i)/2 (1 - erfc(...)).
     const Complex z = 0.5 * std::sqrt(kPi) * Complex(1, -1) * a;
     r = Complex(0.5, 0.5) * (1.0 - ErfcContinuedFraction(z));
+  }
+  return s < 0 ? -r : r;
+}
+
+Complex FresnelCSTabulated(double s) {
+  constexpr int kPerUnit = 128;
+  constexpr double kEnd = 16.0;
+  constexpr int kSteps = static_cast<int>(kEnd * kPerUnit);
+  struct Table {
+    Complex value[kSteps + 1], slope[kSteps + 1];
+  };
+  static const Table* table = [] {
+    auto* t = new Table;
+    for (int k = 0; k <= kSteps; ++k) {
+      const double x = static_cast<double>(k) / kPerUnit;
+      t->value[k] = FresnelCS(x);
+      t->slope[k] = std::polar(1.0, 0.5 * kPi * x * x);
+    }
+    return t;
+  }();
+  const double a = std::abs(s);
+  Complex r;
+  if (a >= kEnd) {
+    // C + iS = (1+i)/2 - exp(i pi s^2 / 2) (i / (pi s) + 1 / (pi^2 s^3)) + O(s^-5).
+    r = Complex(0.5, 0.5) -
+        std::polar(1.0, 0.5 * kPi * a * a) * Complex(1 / (kPi * kPi * a * a * a), 1 / (kPi * a));
+  } else {
+    const double u = a * kPerUnit;
+    const int k = std::min(static_cast<int>(u), kSteps - 1);
+    const double f = u - k, h = 1.0 / kPerUnit;
+    const double h00 = (1 + 2 * f) * (1 - f) * (1 - f), h10 = f * (1 - f) * (1 - f);
+    const double h01 = f * f * (3 - 2 * f), h11 = f * f * (f - 1);
+    r = h00 * table->value[k] + h10 * h * table->slope[k] + h01 * table->value[k + 1] +
+        h11 * h * table->slope[k + 1];
   }
   return s < 0 ? -r : r;
 }

@@ -10,6 +10,12 @@ namespace fringe {
 // complementary error function beyond). C(inf) = S(inf) = 1/2.
 Complex FresnelCS(double s);
 
+// The same from a table built once (FresnelCS and its derivative
+// exp(i pi s^2 / 2) at steps of 1/128 up to |s| = 16, cubic Hermite between)
+// and two terms of the asymptotic series beyond: within 2e-6, about 50x
+// faster. For estimates that evaluate many (paraxial_error.h).
+Complex FresnelCSTabulated(double s);
+
 // Hankel function of the first kind, order 1: J1(x) + i Y1(x), x > 0.
 // Uses the standard library's Bessel functions for x < 30 and Hankel's
 // asymptotic expansion beyond (about 1e-15 there).

@@ -7,11 +7,13 @@
 
 #include <cmath>
 #include <numbers>
+#include <vector>
 
 #include "fringe/fresnel.h"
 #include "fringe/rayleigh_sommerfeld.h"
 #include "fringe/render.h"
 #include "fringe/scene_wdf.h"
+#include "fringe/spectrum.h"
 #include "fringe/transmittance.h"
 #include "solver_test_util.h"
 #include "test_util.h"
@@ -120,6 +122,95 @@ TEST(ParaxialErrorEstimate, AutoJudgesTheSpectralSumWhereOnlyTheSumIsOutput) {
   auto planes = RenderScene(spectral);
   ASSERT_TRUE(planes.ok()) << planes.status();
   EXPECT_NE(planes->diagnostics.method, Method::kFresnel) << planes->diagnostics.reason;
+}
+
+// The bench's pi phase grating: first orders at 3.2 degrees, paraxial by
+// phase and direction (estimate 2.7e-3), but its beams land 0.42 um short of
+// exact theory with steep Fresnel edges: FRESNEL is 2.8 % off.
+SceneDesc PiPhaseGrating() {
+  SceneDesc s;
+  s.grating = PhaseGrating{.period = 10e-6, .phase_depth = std::numbers::pi, .width = 200e-6};
+  s.distance = 5e-3;
+  s.sensor = {.width = 1.2e-3, .pixels_x = 400};
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  return s;
+}
+
+double Predicted(const SceneDesc& s, bool sum_is_output) {
+  auto t = MakeTransmittance(s.grating);
+  auto spectrum = MakeSpectrum(*s.spectrum);
+  const double tilt = std::sin(std::get<PlaneWave>(s.source).angle_x);
+  return PredictedGratingLandingError(
+      (*t)->XProfile(), (*t)->PeriodX(), (*t)->HalfWidthX(), tilt, *spectrum, sum_is_output,
+      Grid1D::Symmetric(s.sensor.pixels_x, s.sensor.width / s.sensor.pixels_x), s.distance);
+}
+
+// FRESNEL's own check (ParaxialLandingError) on its rendered intensity.
+double CheckOnTheRender(SceneDesc s) {
+  s.method = Method::kFresnel;
+  auto r = RenderScene(s);
+  EXPECT_TRUE(r.ok()) << r.status();
+  if (!r.ok()) return 0;
+  auto t = MakeTransmittance(s.grating);
+  return ParaxialLandingError(
+      std::vector<double>(r->pixels.begin(), r->pixels.end()),
+      Grid1D::Symmetric(s.sensor.pixels_x, s.sensor.width / s.sensor.pixels_x), (*t)->HalfWidthX(),
+      s.distance);
+}
+
+TEST(PredictedGratingLandingError, TracksTheCheckOnTheRenderWithinAFactorOfTwo) {
+  // Predicted from the orders before any render, against FRESNEL's check on
+  // its result, where the beams part before the sensor: the pi grating
+  // (flagged), tilted 1.5 degrees (flagged), the white-light grating's sum
+  // (kept) and an amplitude grating of 400 um at 30 mm (flagged).
+  std::vector<SceneDesc> cases(4, PiPhaseGrating());
+  cases[1].source = PlaneWave{0.026, 0};
+  cases[2] = WhiteLightGrating(OutputKind::kIntensity);
+  cases[3].grating = AmplitudeGrating{.period = 10e-6, .width = 400e-6};
+  cases[3].distance = 30e-3;
+  cases[3].sensor = {.width = 6e-3, .pixels_x = 1200};
+  const bool flagged[] = {true, true, false, true};
+  for (std::size_t i = 0; i < cases.size(); ++i) {
+    const double predicted = Predicted(cases[i], true);
+    const double check = CheckOnTheRender(cases[i]);
+    EXPECT_GE(predicted, 0.5 * check) << "case " << i;
+    EXPECT_LE(predicted, 2.0 * check) << "case " << i;
+    EXPECT_EQ(predicted > 0.01, flagged[i]) << "case " << i << ": " << predicted;
+  }
+  // Beams that still overlap on the sensor (a 20 um grating 200 um wide at
+  // 5 mm: orders 137 um apart) interfere, which the prediction leaves out:
+  // it comes out below the check (8e-3 against 2e-2), so there FRESNEL is
+  // tried and its own check decides.
+  SceneDesc overlapping = PiPhaseGrating();
+  overlapping.grating = AmplitudeGrating{.period = 20e-6, .width = 200e-6};
+  EXPECT_LT(Predicted(overlapping, true), CheckOnTheRender(overlapping));
+  // Each white-light plane on its own is flagged (0.8-2.4 % off): the
+  // largest plane's prediction, not the sum's.
+  EXPECT_GT(Predicted(WhiteLightGrating(OutputKind::kSpectral), false), 0.01);
+}
+
+TEST(PredictedGratingLandingError, IsNotMadeWhereItDoesNotApply) {
+  SceneDesc one_period = PiPhaseGrating();
+  one_period.grating = PhaseGrating{.period = 10e-6, .phase_depth = 3.14159, .width = 15e-6};
+  EXPECT_TRUE(std::isnan(Predicted(one_period, true)));
+  // Orders past the 32nd land on the sensor: a 1 mm period.
+  SceneDesc coarse = PiPhaseGrating();
+  coarse.grating = PhaseGrating{.period = 1e-3, .phase_depth = 3.14159, .width = 10e-3};
+  EXPECT_TRUE(std::isnan(Predicted(coarse, true)));
+}
+
+TEST(PredictedGratingLandingError, SendsAutoStraightToTheExactSolver) {
+  SceneDesc s = PiPhaseGrating();
+  auto automatic = RenderScene(s);
+  s.method = Method::kRayleighSommerfeld;
+  auto exact = RenderScene(s);
+  ASSERT_TRUE(automatic.ok() && exact.ok()) << automatic.status();
+  const RenderDiagnostics& d = automatic->diagnostics;
+  EXPECT_TRUE(d.method == Method::kAngularSpectrum || d.method == Method::kRayleighSommerfeld)
+      << d.reason;
+  EXPECT_NE(d.reason.find("predicted from them"), std::string::npos) << d.reason;
+  EXPECT_EQ(d.reason.find("flagged it"), std::string::npos) << d.reason;  // FRESNEL not tried
+  EXPECT_LT(RelativeL2(automatic->pixels, exact->pixels), s.tolerance);
 }
 
 TEST(SamplingFactor, RefinesTheGratingGridAndConverges) {

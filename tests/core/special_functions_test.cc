@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -43,6 +44,19 @@ TEST(FresnelCS, MatchesQuadratureAcrossTheSeriesBoundary) {
   for (double s : {0.3, 1.7, 1.79, 1.81, 1.9, 3.3, 7.1, 15.0}) {
     EXPECT_NEAR(std::abs(FresnelCS(s) - Quadrature(s)), 0.0, 1e-12) << s;
   }
+}
+
+TEST(FresnelCSTabulated, WithinTwoMillionthsOfTheSeriesEverywhere) {
+  // Across the table (steps of 1/128 to 16, off its nodes), the switch to the
+  // asymptotic series at 16, and far beyond; odd like the integrals.
+  double worst = 0;
+  for (double s = -40; s <= 40; s += 0.001237) {
+    worst = std::max(worst, std::abs(FresnelCSTabulated(s) - FresnelCS(s)));
+  }
+  EXPECT_LT(worst, 2e-6);
+  EXPECT_EQ(FresnelCSTabulated(0.0), Complex(0));
+  EXPECT_EQ(FresnelCSTabulated(-3.3), -FresnelCSTabulated(3.3));
+  EXPECT_NEAR(std::abs(FresnelCSTabulated(1e6) - Complex(0.5, 0.5)), 0.0, 1e-6);
 }
 
 TEST(HankelH1Order1, MatchesBesselFunctionsAtTheAsymptoticBoundary) {

@@ -185,7 +185,7 @@ TEST(Stability, HighFresnelNumbersStayAccurate) {
 TEST(Stability, ASensorSmallerThanTheNearFieldConvergesToTheClosedForm) {
   // One pixel on the axis of a 20 um disk at N = 1, 4, 10: the whole rim adds
   // coherently there, and the grid rule's own sampling was 1-2.5 % off the
-  // exact closed form. AUTO refines until two renders agree, and meets it.
+  // exact closed form. AUTO's ladder meets it.
   for (double n : {1.0, 4.0, 10.0}) {
     const double a = 10e-6, lambda = 550e-9, z = a * a / (lambda * n);
     SceneDesc s;
@@ -199,7 +199,13 @@ TEST(Stability, ASensorSmallerThanTheNearFieldConvergesToTheClosedForm) {
     const double exact = CircularOnAxisExact(a, lambda, z);
     EXPECT_LT(std::abs(o.image->pixels[0] - exact) / exact, s.tolerance)
         << "N " << n << ": " << o.image->diagnostics.reason;
-    EXPECT_NE(o.image->diagnostics.reason.find("refined to samplingFactor"), std::string::npos);
+    // At N = 1 and 4 refined; at N = 10 the rule's render changed 3 % from
+    // half of it, but the quarter showed the changes falling 8x per
+    // doubling: the observed order accepts it (auto_sampling.h).
+    const std::string& reason = o.image->diagnostics.reason;
+    EXPECT_NE(reason.find(n < 10 ? "refined to samplingFactor" : "against a quarter"),
+              std::string::npos)
+        << reason;
     EXPECT_FALSE(Warned(*o.image, WarningCode::kUndersampled));
     if (n > 1) {  // exact theory, by the direct sum (cheaper than a window)
       EXPECT_EQ(o.image->diagnostics.method, Method::kRayleighSommerfeld);
