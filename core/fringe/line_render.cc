@@ -166,10 +166,12 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   // and direction, does not: predict that check from its orders and, where
   // it would flag, go straight to the exact solver (the bench's pi phase
   // grating: FRESNEL tried and rejected had cost 2.4x the fastest method).
+  // Not for the achromatic WDF: its rays land where exact theory puts them
+  // (theta = asin(lambda u)).
   const bool paraxial_fits =
       !sub_wavelength && paraxial <= scene.tolerance && (achromatic || !flagged);
   double predicted = 0;
-  if (paraxial_fits && period > 0 && t->IsSeparable() && IsPlaneWave(scene.source) &&
+  if (paraxial_fits && !achromatic && period > 0 && t->IsSeparable() && IsPlaneWave(scene.source) &&
       scene.sensor.n >= kMinPredictedPixels) {
     predicted = PredictedGratingLandingError(t->XProfile(), period, half,
                                              std::sin(std::get<PlaneWave>(scene.source).angle_x),

@@ -32,6 +32,13 @@ StatusOr<RenderedImage> Render(SceneDesc s, Method m, double sampling) {
   return RenderScene(s);
 }
 
+bool WarnedUndersampled(const RenderedImage& img) {
+  for (const Warning& w : img.diagnostics.warnings) {
+    if (w.code == WarningCode::kUndersampled) return true;
+  }
+  return false;
+}
+
 TEST(AutoSampling, AnExactSolverTakesHalfTheRuleWhereThatMeetsTheTolerance) {
   const SceneDesc s = RectangleAtFresnelNumber10(0.01);
   StatusOr<RenderedImage> automatic = RenderScene(s);
@@ -95,9 +102,7 @@ TEST(AutoSampling, TheLadderWarnsWhereItCannotConverge) {
   // could not pass at any order the ladder credits.
   EXPECT_EQ(calls, 3);
   EXPECT_EQ(r->diagnostics.grating_samples_x, 400);
-  bool warned = false;
-  for (const Warning& w : r->diagnostics.warnings) warned |= w.code == WarningCode::kUndersampled;
-  EXPECT_TRUE(warned);
+  EXPECT_TRUE(WarnedUndersampled(*r));
 }
 
 // Renders converging geometrically to 1 on one pixel, by `ratio` per
@@ -112,16 +117,22 @@ RenderAt Geometric(double ratio, double e, int* calls) {
   };
 }
 
+// The ladder at samplingFactor 1 and a tolerance of 6e-3 over Geometric
+// renders, counting them in `calls` (the first render included).
+StatusOr<RenderedImage> LadderOverGeometric(double ratio, double e, int* calls) {
+  const SceneDesc s = RectangleAtFresnelNumber10(6e-3);
+  const RenderAt render = Geometric(ratio, e, calls);
+  StatusOr<RenderedImage> a = render(s);
+  if (!a.ok()) return a.status();
+  return ConvergeSampling(s, *a, 2, "a test", render);
+}
+
 TEST(AutoSampling, AFastObservedOrderAcceptsWithoutADoubling) {
   // Error 4e-3 at f = 1, falling 8x per doubling: the change from half is
   // 2.8e-2, c / 3 = 9.3e-3 fails a tolerance of 6e-3, but the quarter shows
   // third order: 1.25 c / (r - 1) = 5.1e-3 (r = 7.8 in relative changes).
-  SceneDesc s = RectangleAtFresnelNumber10(6e-3);
   int calls = 0;
-  const RenderAt render = Geometric(8, 4e-3, &calls);
-  StatusOr<RenderedImage> a = render(s);
-  ASSERT_TRUE(a.ok());
-  StatusOr<RenderedImage> r = ConvergeSampling(s, *a, 2, "a test", render);
+  StatusOr<RenderedImage> r = LadderOverGeometric(8, 4e-3, &calls);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(calls, 3);  // the render, a half and a quarter: no doubling
   EXPECT_EQ(r->diagnostics.grating_samples_x, 100);
@@ -135,18 +146,12 @@ TEST(AutoSampling, ASlowObservedOrderRefines) {
   // Falling only 2x per doubling (first order), the error is as large as
   // the change: no acceptance at f = 1 (2.8e-2 left), 2 or 4 (7e-3 left),
   // and the warning says it had not converged.
-  SceneDesc s = RectangleAtFresnelNumber10(6e-3);
   int calls = 0;
-  const RenderAt render = Geometric(2, 2.8e-2, &calls);
-  StatusOr<RenderedImage> a = render(s);
-  ASSERT_TRUE(a.ok());
-  StatusOr<RenderedImage> r = ConvergeSampling(s, *a, 2, "a test", render);
+  StatusOr<RenderedImage> r = LadderOverGeometric(2, 2.8e-2, &calls);
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(calls, 5);  // the render, a half, a quarter, then two doublings
   EXPECT_EQ(r->diagnostics.grating_samples_x, 400);
-  bool warned = false;
-  for (const Warning& w : r->diagnostics.warnings) warned |= w.code == WarningCode::kUndersampled;
-  EXPECT_TRUE(warned);
+  EXPECT_TRUE(WarnedUndersampled(*r));
 }
 
 TEST(AutoSampling, AFailedRefinementKeepsTheCoarserResult) {
@@ -167,9 +172,7 @@ TEST(AutoSampling, AFailedRefinementKeepsTheCoarserResult) {
   ASSERT_TRUE(r.ok());
   EXPECT_EQ(calls, 2);  // a half, and the failed doubling
   EXPECT_EQ(r->pixels, a.pixels);
-  bool warned = false;
-  for (const Warning& w : r->diagnostics.warnings) warned |= w.code == WarningCode::kUndersampled;
-  EXPECT_TRUE(warned);
+  EXPECT_TRUE(WarnedUndersampled(*r));
 }
 
 }  // namespace
