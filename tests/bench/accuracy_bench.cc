@@ -3,8 +3,8 @@
 // point and extended sources, 30 wavelengths, separable and non-separable 2D
 // apertures, sensor resolutions), every applicable method at several grating
 // samplings (the scene's samplingFactor) and AUTO, each timed (median of
-// repeats, after one untimed warm-up: FFT plans are per process) and measured
-// against a reference:
+// repeats, at least 3 and at least 100 ms of them, after one untimed warm-up:
+// FFT plans are per process) and measured against a reference:
 //   - a closed form where one exists (a circular aperture on axis, exact);
 //   - else RAYLEIGH_SOMMERFELD (exact scalar theory, a direct sum) at twice
 //     the rule's sampling, with its own convergence (the same at the rule's
@@ -30,6 +30,8 @@ namespace {
 using namespace fringe;
 
 constexpr double kLambda = 550e-9;
+constexpr double kMinTimedMs = 100;
+constexpr int kMaxRepeats = 500;
 
 struct Case {
   std::string scene;  // name
@@ -241,12 +243,16 @@ int main(int argc, char** argv) {
     auto row = [&](Method m, double sampling) {
       std::vector<double> times;
       StatusOr<RenderedImage> img = Render(c.desc, m, sampling);  // warm: FFT plans, caches
-      for (int r = 0; r < repeats && img.ok(); ++r) {
+      // At least `repeats`, and for fast renders as many more as fit in
+      // kMinTimedMs (a median of 3 sub-millisecond runs moved by 20 %).
+      double spent = 0;
+      for (int r = 0; img.ok() && r < kMaxRepeats && (r < repeats || spent < kMinTimedMs); ++r) {
         const auto t0 = std::chrono::steady_clock::now();
         img = Render(c.desc, m, sampling);
         times.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count());
+        spent += times.back();
       }
       std::sort(times.begin(), times.end());
       std::string warnings;
