@@ -323,10 +323,13 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
              " m): every order but the zeroth is evanescent and carries no power to the sensor"});
   }
   const internal::Span sensor = internal::SpanOf(scene.sensor);
-  // A column whose support (the grating's width) overlaps the sensor lies
-  // within the sensor widened by that whole width: the window must hold it,
-  // or its far end wraps onto the sensor.
-  const double reach = 2 * t->HalfWidthX() + 2 * grid.pitch;
+  // A column whose support overlaps the sensor lies within the sensor
+  // widened by that whole support: the window must hold it, or its far end
+  // wraps onto the sensor. The support is the grid's, not the grating's
+  // width: band-limited samples ring into the guard cells (the Talbot
+  // example had warned WRAPPED with the grating's width), plus the two
+  // pitches of margin the projection allows.
+  const double reach = grid.extent() + 2 * grid.pitch;
   FRINGE_ASSIGN_OR_RETURN(const std::vector<CoherentSource> sources,
                           IncoherentParts(scene, t->HalfWidthX(), lambda_min));
   out.coherent_components = static_cast<int>(sources.size());

@@ -26,6 +26,8 @@ void ExpectWdfMatchesFresnel(LineScene scene, double tolerance, bool achromatic)
   EXPECT_EQ(wdf->achromatic_wdf, achromatic);
   EXPECT_LT(RelativeL2(wdf->intensity, fresnel->intensity), tolerance);
   EXPECT_GT(wdf->most_negative, -1e-6);
+  // The prepared window holds every column that reaches the sensor.
+  EXPECT_FALSE(testing::HasWarning(wdf->warnings, WarningCode::kWrapped));
 }
 
 TEST(LineRender, YoungsSlitsMatchFresnel) {
@@ -64,6 +66,30 @@ TEST(LineRender, TalbotImageOfABinaryGratingMatchesFresnel) {
                   .distance = 2 * d * d / lambda,
                   .sensor = Grid1D::Symmetric(200, 0.25e-6)};
   ExpectWdfMatchesFresnel(scene, 2e-2, true);
+}
+
+TEST(LineRender, TheTalbotExampleHoldsItsWindow) {
+  // examples/talbot-binary-grating.json: a 20 um grating at its Talbot
+  // distance on a 100 um sensor, by the WDF with the exact ray map. Its
+  // band-limited samples ring into the guard cells, which the window had
+  // not held (WRAPPED); the self-image matches the angular spectrum.
+  const double d = 20e-6, lambda = 550e-9;
+  LineScene scene{.grating = AmplitudeGrating{.period = d, .duty_cycle = 0.5, .width = 200e-6},
+                  .spectrum = Spectrum{{lambda}, {1.0}},
+                  .distance = 1.4545e-3,
+                  .sensor = Grid1D::Symmetric(200, 0.5e-6),
+                  .method = Method::kWdf};
+  auto wdf = RenderLine(scene);
+  scene.method = Method::kAngularSpectrum;
+  auto exact = RenderLine(scene);
+  ASSERT_TRUE(wdf.ok() && exact.ok()) << wdf.status();
+  // (NON_PARAXIAL only notes that exact and paraxial rays land 2.7 um apart
+  // here, more than a pixel, and that this render took the exact ones.)
+  for (WarningCode c :
+       {WarningCode::kWrapped, WarningCode::kUndersampled, WarningCode::kNegativeIntensity}) {
+    EXPECT_FALSE(testing::HasWarning(wdf->warnings, c)) << WarningCodeName(c);
+  }
+  EXPECT_LT(RelativeL2(wdf->intensity, exact->intensity), 1e-2);
 }
 
 TEST(LineRender, PointSourceMatchesFresnel) {
