@@ -55,22 +55,33 @@ double PredictedGratingLandingError(const Profile1D& profile, double period, dou
     const double k = std::sqrt(2 / (lambda * z));
     const double reach = half + 4 * std::max(std::sqrt(lambda * z), lambda * z / (2 * half));
     plane.assign(static_cast<std::size_t>(sensor.n), 0.0);
+    // The orders that propagate (|sine| < 1) and land within reach of the
+    // sensor, in doubles first: a long period or a short distance can put
+    // the range far beyond an int, and beyond the orders computed.
     const double step = lambda / period;
-    const int m_lo = static_cast<int>(std::ceil((sensor.first() - reach) / z / step - tilt / step));
-    const int m_hi = static_cast<int>(std::floor((sensor.last() + reach) / z / step - tilt / step));
-    for (int m = m_lo; m <= m_hi; ++m) {
+    const double lo = std::max((sensor.first() - reach) / z, -1.0) - tilt,
+                 hi = std::min((sensor.last() + reach) / z, 1.0) - tilt;
+    if (!(lo <= hi)) continue;  // nothing lands: a dark plane
+    if (lo / step < -kMaxOrder - 1 || hi / step > kMaxOrder + 1) return kNone;
+    const int m_lo = static_cast<int>(std::ceil(lo / step)),
+              m_hi = static_cast<int>(std::floor(hi / step));
+    // Pixel indices, clamped in doubles before they become integers.
+    auto index = [&](double x) {
+      return static_cast<int>(std::clamp(std::round((x - sensor.origin) / sensor.pitch), -1.0,
+                                         static_cast<double>(sensor.n)));
+    };
+    for (int m = std::max(m_lo, -kMaxOrder); m <= std::min(m_hi, kMaxOrder); ++m) {
       const double sine = tilt + m * step;
       if (std::abs(sine) >= 1) continue;
-      if (std::abs(m) > kMaxOrder) return kNone;
       const double e = eta[static_cast<std::size_t>(m + kMaxOrder)];
       if (e <= 1e-6 * largest) continue;
       const double centre = z * sine;
-      const auto first = std::max<std::int64_t>(0, sensor.NearestIndex(centre - reach));
-      const auto last = std::min<std::int64_t>(sensor.n - 1, sensor.NearestIndex(centre + reach));
-      values += static_cast<double>(std::max<std::int64_t>(0, last - first + 1));
+      const int first = std::max(0, index(centre - reach));
+      const int last = std::min(sensor.n - 1, index(centre + reach));
+      values += std::max(0, last - first + 1);
       if (values > kMaxPatternValues) return kNone;
-      for (std::int64_t j = first; j <= last; ++j) {
-        const double x = sensor.at(static_cast<int>(j)) - centre;
+      for (int j = first; j <= last; ++j) {
+        const double x = sensor.at(j) - centre;
         plane[static_cast<std::size_t>(j)] +=
             e * 0.5 *
             std::norm(FresnelCSTabulated(k * (half - x)) - FresnelCSTabulated(k * (-half - x)));

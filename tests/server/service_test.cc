@@ -343,6 +343,12 @@ TEST(Examples, EveryExampleRendersFiniteAndNonNegative) {
       EXPECT_GE(low, -1e-6 * peak) << entry.path();
     }
     EXPECT_FALSE(img->diagnostics.reason.empty()) << entry.path();
+    // No demo scene outgrows its computation window (the Talbot example
+    // had, by the WDF's guard cells); other warnings are the scene's point
+    // (fig5-young-pinholes-paraxial.json is paraxial on purpose).
+    for (const Warning& w : img->diagnostics.warnings) {
+      EXPECT_NE(w.code, WarningCode::kWrapped) << entry.path() << ": " << w.message;
+    }
     ++count;
   }
   EXPECT_GE(count, 10);
