@@ -239,8 +239,10 @@ TEST(Redis, ASlowRedisIsSkippedWithinItsTimeout) {
     testing::TestServer warm;
     ASSERT_TRUE(testing::Render(*warm.Stub(), Scene(kWdfScene)).status.ok());
   }
-  // Redis stalls for 3 s (DEBUG SLEEP blocks its one thread).
-  std::thread stall([&] { redis.Command("DEBUG SLEEP 3"); });
+  // Redis stalls for 6 s (DEBUG SLEEP blocks its one thread): a render that
+  // waited on it takes about 5.9 s, one that skipped it the render's own
+  // time (0.3 s here, 2.6 s under ThreadSanitizer).
+  std::thread stall([&] { redis.Command("DEBUG SLEEP 6"); });
   std::this_thread::sleep_for(std::chrono::milliseconds(100));
   const auto start = std::chrono::steady_clock::now();
   const testing::Rendered r = testing::Render(*a.Stub(), Scene(kWdfScene));
@@ -248,7 +250,7 @@ TEST(Redis, ASlowRedisIsSkippedWithinItsTimeout) {
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   stall.join();
   ASSERT_TRUE(r.status.ok()) << r.status.error_message();
-  EXPECT_LT(seconds, 2.5) << "the render waited on a stalled redis";
+  EXPECT_LT(seconds, 4.5) << "the render waited on a stalled redis";
   EXPECT_GE(Tier(a.service().cache().Stats(), "redis")->errors, 1);
 }
 
