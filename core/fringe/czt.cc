@@ -21,8 +21,9 @@ double Reduced(double turns) { return turns - std::nearbyint(turns); }
 // nearest integer, exact for the double a product rounds to) every kReseed
 // values and by recurrence between: a step's factor multiplies in, and for
 // the chirp the factor itself steps. Within kReseed steps the products drift
-// by about kReseed machine epsilons; sincos had been most of a small
-// transform's setup (0.3 ms per 1D angular-spectrum render).
+// by at most about kReseed^2 / 2 machine epsilons (1e-13); sincos had been
+// most of a small transform's setup (the bench's pi grating by the 1D
+// angular spectrum: 0.30 -> 0.23 ms a render).
 constexpr int kReseed = 32;
 
 // out[k] = exp(i 2 pi s beta k^2 / 2), k < count.
