@@ -17,7 +17,7 @@ target_include_directories(fringe_channel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fringe_channel PUBLIC fringe::core gRPC::grpc++ PRIVATE fringe_warnings)
 
 # fringe: the thin CLI client of fringe-server.
-add_executable(fringe main.cc load.cc)
+add_executable(fringe main.cc load.cc scene_file.cc)
 target_link_libraries(fringe PRIVATE fringe::proto fringe::channel fringe::image_io CLI11::CLI11
                       fringe_warnings)
 

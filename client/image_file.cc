@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstring>
 #include <filesystem>
 
 #include "fringe/colour.h"
@@ -122,9 +123,57 @@ StatusOr<Image> ReadImageFile(const std::string& path) { return Read(path, nullp
 
 StatusOr<Image> DecodeImage(const std::string& bytes, const std::string& what) {
   if (bytes.empty()) return InvalidArgumentError(what + " is empty: expected PNG bytes");
+  // The header first: the signature, then IHDR's size, checked before any
+  // decoding so that a small file declaring a huge image costs nothing.
+  static constexpr unsigned char kSignature[8] = {0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
+  if (bytes.size() < 33 || std::memcmp(bytes.data(), kSignature, 8) != 0 ||
+      bytes.compare(12, 4, "IHDR") != 0) {
+    return InvalidArgumentError(what + " must be PNG bytes (base64 in JSON), got " +
+                                std::to_string(bytes.size()) + " bytes without a PNG header");
+  }
+  const auto be32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    for (std::size_t i = 0; i < 4; ++i) v = v << 8 | static_cast<unsigned char>(bytes[at + i]);
+    return static_cast<long long>(v);
+  };
+  const long long width = be32(16), height = be32(20);
+  if (width < 1 || height < 1 || width > kMaxDecodedSide || height > kMaxDecodedSide ||
+      width * height > kMaxDecodedPixels) {
+    return InvalidArgumentError(what + ": the PNG declares " + std::to_string(width) + "x" +
+                                std::to_string(height) + " pixels; at most " +
+                                std::to_string(kMaxDecodedSide) + " per side and " +
+                                std::to_string(kMaxDecodedPixels) + " in all");
+  }
+  // Deflate packs at most 1032:1, so data too short for the declared size
+  // is a truncated (or hostile) file: refused before the pixels are allocated.
+  const int bits = static_cast<unsigned char>(bytes[24]), colour = bytes[25];
+  const int samples = colour == 2 ? 3 : colour == 4 ? 2 : colour == 6 ? 4 : 1;
+  const long long raw = height * (1 + (width * samples * bits + 7) / 8);
+  if (raw > 1032LL * static_cast<long long>(bytes.size()) + 4096) {
+    return InvalidArgumentError(what + ": " + std::to_string(bytes.size()) +
+                                " bytes cannot hold the " + std::to_string(width) + "x" +
+                                std::to_string(height) + " pixels the PNG declares: truncated");
+  }
+  // ImageInput::open(name, config, proxy) looks for a file of that name in
+  // OpenImageIO 2.4; a reader made by format and given the proxy does not.
   OIIO::Filesystem::IOMemReader proxy(bytes.data(), bytes.size());
-  StatusOr<Image> image = Read("memory.png", &proxy);
-  if (!image.ok()) return InvalidArgumentError(what + ": " + image.status().message());
+  auto in = OIIO::ImageInput::create("png");
+  if (!in || !in->set_ioproxy(&proxy)) {
+    return InternalError(what + ": the PNG reader cannot read from memory");
+  }
+  OIIO::ImageSpec spec, config;
+  config.attribute("oiio:UnassociatedAlpha", 1);  // colour as stored, not times alpha
+  if (!in->open("memory.png", spec, config)) {
+    return InvalidArgumentError(what + ": cannot read the PNG: " + in->geterror());
+  }
+  if (spec.width != width || spec.height != height || spec.nchannels < 1 || spec.nchannels > 4) {
+    return InvalidArgumentError(what + ": the PNG's header and its image disagree");
+  }
+  Image image(spec.width, spec.height, spec.channelnames, ImageEncoding::kLinear);
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, image.pixels.data())) {
+    return InvalidArgumentError(what + ": cannot decode the PNG: " + in->geterror());
+  }
+  in->close();
   return image;
 }
 

@@ -26,8 +26,13 @@ StatusOr<std::string> EncodeImage(const Image& image, const std::string& extensi
 
 // Reads an image file's channels as floats (PNG 0..255 -> 0..1).
 StatusOr<Image> ReadImageFile(const std::string& path);
-// Decodes image bytes (PNG or any format OpenImageIO reads); `what` names
-// the field in errors, e.g. "grating.image.amplitude".
+// Decodes PNG bytes (grey, grey+alpha, RGB or RGBA; 8 or 16 bits) to
+// floats 0..1, colour as stored (not multiplied by alpha). The header's size
+// is checked before anything is decoded: at most kMaxDecodedSide pixels per
+// side and kMaxDecodedPixels in all. `what` names the field in errors, e.g.
+// "grating.image.amplitude"; every error is INVALID_ARGUMENT.
+inline constexpr long long kMaxDecodedSide = 16384;
+inline constexpr long long kMaxDecodedPixels = 16LL << 20;
 StatusOr<Image> DecodeImage(const std::string& bytes, const std::string& what);
 
 }  // namespace fringe

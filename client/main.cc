@@ -24,6 +24,7 @@
 #include "image_file.h"
 #include "json.h"
 #include "load.h"
+#include "scene_file.h"
 
 namespace {
 
@@ -99,21 +100,12 @@ void SetDeadline(grpc::ClientContext* ctx, const Common& c) {
   fringe::client::Authorize(c.channel, ctx);
 }
 
-// Reads and parses a scene file; prints the reason and returns false if it cannot.
+// Reads and parses a scene file (with its image masks' PNG files); prints
+// the reason and returns false if it cannot.
 bool ReadScene(const std::string& path, v1::Scene* scene) {
-  std::ifstream in(path);
-  if (!in) {
-    std::cerr << "fringe: cannot read scene file " << path << ": " << std::strerror(errno) << "\n";
-    return false;
-  }
-  std::stringstream text;
-  text << in.rdbuf();
-  const std::string error = v1::ParseJson(text.str(), scene);
-  if (!error.empty()) {
-    std::cerr << "fringe: " << path << " is not a valid scene: " << error << "\n";
-    return false;
-  }
-  return true;
+  const fringe::Status read = fringe::client::ReadSceneFile(path, scene);
+  if (!read.ok()) std::cerr << "fringe: " << read.message() << "\n";
+  return read.ok();
 }
 
 // A progress bar on stderr, only when it is a terminal.

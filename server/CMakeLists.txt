@@ -23,7 +23,8 @@ add_custom_command(
   DEPENDS ${FRINGE_WEB_FILES} ${FRINGE_EXAMPLE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
   COMMENT "Embedding the dashboard and example scenes")
 
-add_library(fringe_service STATIC auth.cc convert.cc service_core.cc metrics.cc renderer_service.cc
+add_library(fringe_service STATIC auth.cc convert.cc listen_address.cc service_core.cc metrics.cc
+                                  renderer_service.cc
                                   http_gateway.cc redis_tier.cc wdf_cache.cc
                                   ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 target_include_directories(fringe_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

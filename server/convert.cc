@@ -1,5 +1,6 @@
 #include "convert.h"
 
+#include <algorithm>
 #include <string>
 #include <utility>
 
@@ -19,7 +20,9 @@ Orientation OrientationOf(v1::Orientation o) {
   }
 }
 
-// One grey channel of a decoded image, 0..1.
+// A mask's value per pixel, 0..1, row 0 at the top: a grey PNG's grey; an
+// RGB one's Rec. 709 luma of the stored values (no transfer function: 0..255
+// maps linearly, as SCENE.md's phase does). Alpha is ignored.
 StatusOr<std::vector<float>> Grey(const std::string& bytes, const std::string& field, int* width,
                                   int* height) {
   FRINGE_ASSIGN_OR_RETURN(const Image img, DecodeImage(bytes, field));
@@ -31,10 +34,15 @@ StatusOr<std::vector<float>> Grey(const std::string& bytes, const std::string& f
   }
   *width = img.width;
   *height = img.height;
+  const bool colour = img.channel_count() >= 3;
   std::vector<float> out(static_cast<std::size_t>(img.width) * img.height);
   for (int y = 0; y < img.height; ++y)
-    for (int x = 0; x < img.width; ++x)
-      out[static_cast<std::size_t>(y) * img.width + x] = img.at(x, y, 0);
+    for (int x = 0; x < img.width; ++x) {
+      const float v = colour ? 0.2126f * img.at(x, y, 0) + 0.7152f * img.at(x, y, 1) +
+                                   0.0722f * img.at(x, y, 2)
+                             : img.at(x, y, 0);
+      out[static_cast<std::size_t>(y) * img.width + x] = std::clamp(v, 0.0f, 1.0f);
+    }
   return out;
 }
 
@@ -95,6 +103,14 @@ StatusOr<GratingDesc> GratingFromProto(const v1::Grating& g, const std::string& 
     }
     case v1::Grating::kImage: {
       const auto& m = g.image();
+      for (const auto& [file, bytes] : {std::pair{&m.amplitude_file(), "amplitude"},
+                                        std::pair{&m.phase_file(), "phase"}}) {
+        if (!file->empty()) {
+          return InvalidArgumentError(at + ".image." + bytes + "File (" + *file +
+                                      ") is read by the fringe CLI: send the PNG bytes in " + at +
+                                      ".image." + bytes);
+        }
+      }
       if (m.amplitude().empty() && m.phase().empty()) {
         return InvalidArgumentError(at + ".image needs amplitude and/or phase PNG bytes");
       }

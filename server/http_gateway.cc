@@ -1,6 +1,7 @@
 #include "http_gateway.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 #include <spdlog/spdlog.h>
 
 #include <algorithm>
@@ -10,6 +11,7 @@
 #include <optional>
 
 #include "json.h"
+#include "listen_address.h"
 #include "web_assets.h"
 
 namespace fringe::server {
@@ -271,20 +273,8 @@ void HttpGateway::Stop() {
 }
 
 StatusOr<int> HttpGateway::Start() {
-  const std::size_t colon = config_.listen.rfind(':');
-  if (colon == std::string::npos) {
-    return InvalidArgumentError("--http-listen must be host:port, got " + config_.listen);
-  }
-  std::string host = config_.listen.substr(0, colon);
-  if (host.size() >= 2 && host.front() == '[' && host.back() == ']') {
-    host = host.substr(1, host.size() - 2);
-  }
-  int port = 0;
-  try {
-    port = std::stoi(config_.listen.substr(colon + 1));
-  } catch (...) {
-    return InvalidArgumentError("--http-listen must be host:port, got " + config_.listen);
-  }
+  FRINGE_ASSIGN_OR_RETURN(const ListenAddress address,
+                          ParseListenAddress("--http-listen", config_.listen, false));
   if (!server_->is_valid()) {
     return InvalidArgumentError("HTTPS cannot start with --tls-cert " + config_.tls_cert +
                                 " and --tls-key " + config_.tls_key +
@@ -293,10 +283,18 @@ StatusOr<int> HttpGateway::Start() {
   const int threads = std::max(1, config_.threads);
   server_->new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
   server_->set_payload_max_length(config_.max_body_bytes);
+  // httplib's default also sets SO_REUSEPORT, which lets a second server
+  // bind the same port and take half of the requests: SO_REUSEADDR only
+  // (a restart may still bind over connections in TIME_WAIT).
+  server_->set_socket_options([](socket_t sock) {
+    const int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   Routes();
-  const int bound =
-      port == 0 ? server_->bind_to_any_port(host) : (server_->bind_to_port(host, port) ? port : -1);
-  if (bound <= 0) return UnavailableError("cannot listen on " + config_.listen + " (HTTP)");
+  const int bound = address.port == 0
+                        ? server_->bind_to_any_port(address.host)
+                        : (server_->bind_to_port(address.host, address.port) ? address.port : -1);
+  if (bound <= 0) return ExplainBindFailure("--http-listen", address);
   thread_ = std::thread([this] { server_->listen_after_bind(); });
   return bound;
 }

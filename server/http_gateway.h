@@ -62,8 +62,8 @@ class HttpGateway {
   ~HttpGateway();
 
   // Binds and serves on a thread of its own; returns the bound port.
-  // Errors: INVALID_ARGUMENT for an address without a port, UNAVAILABLE when
-  // it cannot bind.
+  // Errors: INVALID_ARGUMENT for a malformed address (ParseListenAddress),
+  // UNAVAILABLE with the reason when it cannot bind (a port in use).
   StatusOr<int> Start();
   void Stop();
 

@@ -20,6 +20,7 @@
 #include "auth.h"
 #include "fringe/fft.h"
 #include "http_gateway.h"
+#include "listen_address.h"
 #include "redis_tier.h"
 #include "renderer_service.h"
 
@@ -48,7 +49,8 @@ int main(int argc, char** argv) {
   bool allow_remote = false;
   double drain_seconds = 30;
   fringe::server::ServiceConfig config;
-  app.add_option("--listen", listen, "address to listen on (loopback by default; port 0 picks one)")
+  app.add_option("--listen", listen, "address to listen on: host:port, [v6]:port, a port alone (loopback) or unix:PATH "
+                 "(loopback by default; port 0 picks one; a port in use fails the start)")
       ->capture_default_str();
   app.add_option("--port-file", port_file, "write the bound port to this file once listening");
   app.add_option("--cache-dir", config.cache.dir,
@@ -112,8 +114,21 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? 0 : 2;
   }
-  if (!http_listen.empty() && http_listen.find(':') == std::string::npos) {
-    http_listen = "127.0.0.1:" + http_listen;  // a port alone: loopback
+  // Malformed or out-of-range addresses fail here, before anything starts.
+  const fringe::StatusOr<fringe::server::ListenAddress> grpc_address =
+      fringe::server::ParseListenAddress("--listen", listen, true);
+  if (!grpc_address.ok()) {
+    std::cerr << "fringe-server: " << grpc_address.status().message() << "\n";
+    return 2;
+  }
+  listen = grpc_address->ToString();
+  if (!http_listen.empty()) {
+    const auto http_address = fringe::server::ParseListenAddress("--http-listen", http_listen, false);
+    if (!http_address.ok()) {
+      std::cerr << "fringe-server: " << http_address.status().message() << "\n";
+      return 2;
+    }
+    http_listen = http_address->ToString();
   }
   if (tls_cert.empty() != tls_key.empty()) {
     std::cerr << "fringe-server: --tls-cert and --tls-key go together\n";
@@ -211,12 +226,33 @@ int main(int argc, char** argv) {
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_MS, max_connection_age_s * 1000);
     builder.AddChannelArgument(GRPC_ARG_MAX_CONNECTION_AGE_GRACE_MS, 30000);
   }
+  // gRPC sets SO_REUSEPORT by default: a second server on the same port
+  // would start and silently take half of the requests. A port in use fails.
+  builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
   builder.AddListeningPort(listen, credentials, &port);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
-  if (!server || port == 0) {
-    std::cerr << "fringe-server: cannot listen on " << listen << "\n";
+  if (!server || (port == 0 && !grpc_address->unix_socket)) {
+    std::cerr << "fringe-server: "
+              << fringe::server::ExplainBindFailure("--listen", *grpc_address).message() << "\n";
     return 1;
+  }
+  // Both ports are bound before either is announced: a server that cannot
+  // have its HTTP port stops here, having served nothing.
+  std::unique_ptr<fringe::server::HttpGateway> gateway;
+  int http_port = 0;
+  if (!http_listen.empty()) {
+    http.listen = http_listen;
+    http.tls_cert = tls_cert;
+    http.tls_key = tls_key;
+    gateway = std::make_unique<fringe::server::HttpGateway>(&core, http);
+    const fringe::StatusOr<int> bound = gateway->Start();
+    if (!bound.ok()) {
+      std::cerr << "fringe-server: " << bound.status().message() << "\n";
+      server->Shutdown();
+      return 1;
+    }
+    http_port = *bound;
   }
   server->GetHealthCheckService()->SetServingStatus("fringe.v1.Renderer", true);
   // The shared tier's own health entry ("fringe.cache.redis"): the server
@@ -242,21 +278,10 @@ int main(int argc, char** argv) {
       config.cache.memory_bytes, config.cache.dir.empty() ? "off" : config.cache.dir,
       config.cache.redis.url.empty() ? "off" : config.cache.redis.url);
   WritePortFile(port_file, port);
-  std::unique_ptr<fringe::server::HttpGateway> gateway;
-  if (!http_listen.empty()) {
-    http.listen = http_listen;
-    http.tls_cert = tls_cert;
-    http.tls_key = tls_key;
-    gateway = std::make_unique<fringe::server::HttpGateway>(&core, http);
-    const fringe::StatusOr<int> http_port = gateway->Start();
-    if (!http_port.ok()) {
-      std::cerr << "fringe-server: " << http_port.status().message() << "\n";
-      server->Shutdown();
-      return 1;
-    }
+  if (gateway) {
     spdlog::info("HTTP on {}:{} (dashboard /, Connect /fringe.v1.Renderer/*, /metrics, /healthz)",
-                 http_listen.substr(0, http_listen.rfind(':')), *http_port);
-    WritePortFile(http_port_file, *http_port);
+                 http_listen.substr(0, http_listen.rfind(':')), http_port);
+    WritePortFile(http_port_file, http_port);
   }
 
   int sig = 0;

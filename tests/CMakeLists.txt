@@ -1,4 +1,5 @@
 find_package(GTest REQUIRED)
+find_package(ZLIB REQUIRED)
 include(GoogleTest)
 
 add_executable(fringe_core_tests
@@ -36,7 +37,8 @@ target_link_libraries(fringe_core_tests PRIVATE fringe::core GTest::gtest_main G
 gtest_discover_tests(fringe_core_tests DISCOVERY_TIMEOUT 60)
 
 add_executable(fringe_image_io_tests client/image_file_test.cc)
-target_link_libraries(fringe_image_io_tests PRIVATE fringe::image_io GTest::gtest_main fringe_warnings)
+target_include_directories(fringe_image_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
+target_link_libraries(fringe_image_io_tests PRIVATE fringe::image_io ZLIB::ZLIB GTest::gtest_main fringe_warnings)
 gtest_discover_tests(fringe_image_io_tests DISCOVERY_TIMEOUT 60)
 
 # The core must not depend on gRPC, protobuf or OpenImageIO: its sources may
@@ -58,7 +60,7 @@ endif()
 # The gRPC service, in-process on an ephemeral loopback port.
 add_executable(fringe_service_tests server/service_test.cc)
 target_include_directories(fringe_service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
-target_link_libraries(fringe_service_tests PRIVATE fringe_service GTest::gtest_main fringe_warnings)
+target_link_libraries(fringe_service_tests PRIVATE fringe_service ZLIB::ZLIB GTest::gtest_main fringe_warnings)
 gtest_discover_tests(fringe_service_tests DISCOVERY_TIMEOUT 60)
 
 # The HTTP/JSON gateway beside the gRPC service over one core.
@@ -66,7 +68,7 @@ find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB_CLIENT REQUIRED IMPORTED_TARGET cpp-httplib)
 add_executable(fringe_http_tests server/http_gateway_test.cc)
 target_include_directories(fringe_http_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
-target_link_libraries(fringe_http_tests PRIVATE fringe_service PkgConfig::HTTPLIB_CLIENT
+target_link_libraries(fringe_http_tests PRIVATE fringe_service PkgConfig::HTTPLIB_CLIENT ZLIB::ZLIB
                       GTest::gtest_main fringe_warnings)
 target_compile_definitions(fringe_http_tests PRIVATE
   FRINGE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
@@ -93,6 +95,11 @@ if(GRPC_PYTHON_PLUGIN AND PROTOC)
   add_custom_target(fringe_python_stubs ALL
     DEPENDS ${FRINGE_PY_STUBS}/fringe/v1/fringe_pb2_grpc.py)
 endif()
+
+# The image-mask cases as PNG files and scenes, for the CLI's end-to-end test.
+add_executable(fringe_mask_fixtures server/mask_fixtures.cc)
+target_include_directories(fringe_mask_fixtures PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
+target_link_libraries(fringe_mask_fixtures PRIVATE fringe::proto ZLIB::ZLIB fringe_warnings)
 
 add_test(NAME server.cli_end_to_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_test.sh ${CMAKE_BINARY_DIR}/bin

@@ -1,7 +1,8 @@
 // libFuzzer target: the scene JSON parser and the request validation and
 // planning path, as the server runs them on every request, never rendering.
 // Input: bytes taken as a scene's JSON (SCENE.md), or, when it parses as a
-// whole request, {"scene": ...}. Every input must end in a value or a clear
+// whole request, {"scene": ...}; bytes starting with PNG's signature are an
+// image mask's PNG (the decoder: header checks, libpng through OpenImageIO). Every input must end in a value or a clear
 // error; a crash, a sanitizer report, a hang or an uncaught exception is a
 // finding (then add the input to tests/fuzz/regressions/).
 #include <cstddef>
@@ -52,7 +53,17 @@ void Plan(const fringe::SceneDesc& s, const fringe::RenderLimits& limits) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string json(reinterpret_cast<const char*>(data), size);
   fringe::v1::Scene scene;
-  if (!fringe::v1::ParseJson(json, &scene).empty()) {
+  if (json.rfind("\x89PNG", 0) == 0) {
+    // PNG bytes: an image mask's amplitude, then phase, decoded and planned.
+    (void)fringe::v1::ParseJson(R"({"distance": 0.01, "method": "FRESNEL",
+        "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 32, "pixelsY": 32}})", &scene);
+    fringe::v1::ImageMask* mask = scene.mutable_grating()->mutable_image();
+    mask->set_pixel_pitch(5e-6);
+    mask->set_amplitude(json);
+    if (!fringe::server::SceneFromProto(scene).ok()) return 0;
+    mask->clear_amplitude();
+    mask->set_phase(json);
+  } else if (!fringe::v1::ParseJson(json, &scene).empty()) {
     fringe::v1::RenderRequest request;
     if (!fringe::v1::ParseJson(json, &request).empty()) return 0;
     scene = request.scene();

@@ -12,6 +12,7 @@
 #include "auth.h"
 #include "channel.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "listen_address.h"
 #include "test_server.h"
 
 namespace fringe {
@@ -79,6 +80,47 @@ TEST(Exposure, ANonLoopbackAddressNeedsTlsTokensOrAnExplicitFlag) {
   EXPECT_TRUE(server::CheckExposure("--listen", "0.0.0.0:50051", true, false, false).ok());
   EXPECT_TRUE(server::CheckExposure("--listen", "0.0.0.0:50051", false, true, false).ok());
   EXPECT_TRUE(server::CheckExposure("--listen", "0.0.0.0:50051", false, false, true).ok());
+}
+
+TEST(ListenAddress, ParsesTheFormsAndRefusesTheRest) {
+  const auto parsed = [](const std::string& text) {
+    auto a = server::ParseListenAddress("--listen", text, true);
+    return a.ok() ? a->ToString() : "error: " + a.status().message();
+  };
+  EXPECT_EQ(parsed("127.0.0.1:50051"), "127.0.0.1:50051");
+  EXPECT_EQ(parsed("localhost:0"), "localhost:0");
+  EXPECT_EQ(parsed("[::1]:65535"), "[::1]:65535");
+  EXPECT_EQ(parsed("8080"), "127.0.0.1:8080");  // a port alone: loopback
+  EXPECT_EQ(parsed("unix:/tmp/fringe.sock"), "unix:/tmp/fringe.sock");
+  for (const char* bad : {"127.0.0.1:99999", "127.0.0.1:65536", "8080x", "127.0.0.1:80 ",
+                          "127.0.0.1:", ":8080", "::1:8080", "[::1:8080", "127.0.0.1:-1",
+                          "127.0.0.1:0x50", "", "unix:", "host name:80"}) {
+    const auto a = server::ParseListenAddress("--listen", bad, true);
+    ASSERT_FALSE(a.ok()) << "'" << bad << "' was taken as " << a->ToString();
+    EXPECT_EQ(a.status().code(), StatusCode::kInvalidArgument) << bad;
+    EXPECT_NE(a.status().message().find("--listen must be host:port"), std::string::npos)
+        << a.status().message();
+    EXPECT_NE(a.status().message().find(std::string("'") + bad + "'"), std::string::npos)
+        << a.status().message();
+  }
+  EXPECT_NE(parsed("127.0.0.1:99999").find("past 65535"), std::string::npos);
+  EXPECT_FALSE(server::ParseListenAddress("--http-listen", "unix:/tmp/x", false).ok());
+}
+
+TEST(ListenAddress, AnHttpPortInUseIsRefusedWithTheReason) {
+  testing::TestServer first;
+  const int port = first.StartHttp();
+  ASSERT_GT(port, 0);
+  server::HttpConfig config;
+  config.listen = "127.0.0.1:" + std::to_string(port);
+  server::HttpGateway second(&first.service(), config);
+  const StatusOr<int> bound = second.Start();
+  ASSERT_FALSE(bound.ok()) << "a second gateway bound port " << port;
+  EXPECT_EQ(bound.status().code(), StatusCode::kUnavailable);
+  EXPECT_NE(bound.status().message().find("--http-listen 127.0.0.1:" + std::to_string(port) +
+                                          ": Address already in use"),
+            std::string::npos)
+      << bound.status().message();
 }
 
 server::ServiceConfig WithToken() {

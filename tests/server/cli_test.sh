@@ -17,11 +17,33 @@ expect_rc() {  # expected rc, then the command
 }
 
 "$bin/fringe-server" --listen 127.0.0.1:0 --port-file "$tmp/port" --cache-dir "$tmp/cache" \
-  --max-pixels 100000 2>"$tmp/server.log" &
+  --http-listen 0 --http-port-file "$tmp/http-port" --max-pixels 100000 2>"$tmp/server.log" &
 server_pid=$!
-for _ in $(seq 100); do [ -s "$tmp/port" ] && break; sleep 0.1; done
-[ -s "$tmp/port" ] || fail "server did not start"
+for _ in $(seq 100); do [ -s "$tmp/port" ] && [ -s "$tmp/http-port" ] && break; sleep 0.1; done
+[ -s "$tmp/port" ] && [ -s "$tmp/http-port" ] || fail "server did not start"
 export FRINGE_SERVER="127.0.0.1:$(cat "$tmp/port")"
+http_port=$(cat "$tmp/http-port")
+
+# A second server on ports in use fails at start with the reason, gRPC and
+# HTTP alike, and announces nothing; malformed addresses fail before that.
+second() {  # expected rc, expected words, then the flags
+  local want="$1" words="$2"; shift 2
+  timeout 20 "$bin/fringe-server" "$@" --port-file "$tmp/second-port" >"$tmp/second.log" 2>&1
+  local rc=$?
+  [ "$rc" -eq "$want" ] || fail "fringe-server $* exited $rc, want $want: $(cat "$tmp/second.log")"
+  grep -q -- "$words" "$tmp/second.log" || fail "fringe-server $*: no '$words' in $(cat "$tmp/second.log")"
+  ! grep -q "listening" "$tmp/second.log" || fail "fringe-server $* announced it was listening"
+  [ ! -s "$tmp/second-port" ] || fail "fringe-server $* wrote a port file"
+}
+second 1 "fringe-server: --listen $FRINGE_SERVER: Address already in use" --listen "$FRINGE_SERVER"
+second 1 "fringe-server: --http-listen 127.0.0.1:$http_port: Address already in use" \
+  --listen 127.0.0.1:0 --http-listen "$http_port"
+second 1 "Address already in use" --listen "$FRINGE_SERVER" --http-listen "$http_port"
+second 2 "got '127.0.0.1:99999': the port is past 65535" --listen 127.0.0.1:99999
+second 2 "--http-listen must be host:port.*got '8080x'" --listen 127.0.0.1:0 --http-listen 8080x
+second 2 "got '127.0.0.1:': the port must be digits only" --listen 127.0.0.1:
+# The first server still answers every request.
+for _ in 1 2 3 4 5 6; do expect_rc 0 "$bin/fringe" health; done
 
 expect_rc 0 "$bin/fringe" health
 grep -q SERVING "$tmp/out" || fail "health did not say SERVING"
@@ -37,6 +59,29 @@ expect_rc 0 "$bin/fringe" wdf "$examples/talbot-binary-grating.json" -o "$tmp/wd
 head -c 4 "$tmp/wdf.png" | grep -q PNG || fail "wdf: not a PNG"
 expect_rc 0 "$bin/fringe" cache stats
 grep -q '"tiers"' "$tmp/out" || fail "cache stats"
+
+# Image masks from PNG files (amplitudeFile / phaseFile, relative to the
+# scene): each renders as its built-in twin, within the scene's tolerance.
+mkdir -p "$tmp/masks"
+cases=$("$bin/fringe_mask_fixtures" "$tmp/masks") || fail "mask fixtures"
+[ "$cases" -ge 4 ] || fail "only $cases mask cases"
+for k in $(seq 0 $((cases - 1))); do
+  expect_rc 0 "$bin/fringe" render "$tmp/masks/mask-$k.json" -o "$tmp/masks/mask-$k.f32"
+  expect_rc 0 "$bin/fringe" render "$tmp/masks/twin-$k.json" -o "$tmp/masks/twin-$k.f32"
+  /usr/bin/python3 - "$tmp/masks/mask-$k.f32" "$tmp/masks/twin-$k.f32" <<'PY' || fail "mask case $k differs from its twin"
+import sys, numpy as np
+a, b = (np.fromfile(p, dtype=np.float32).astype(float) for p in sys.argv[1:3])
+e = np.linalg.norm(a - b) / np.linalg.norm(b) if a.size == b.size and a.size == 64 * 64 else 1
+print(f"mask case: relative L2 {e:.2e}")
+sys.exit(0 if e < 0.01 else 1)
+PY
+done
+sed 's/mask-0-amplitude.png/missing.png/' "$tmp/masks/mask-0.json" >"$tmp/masks/missing.json"
+expect_rc 3 "$bin/fringe" render "$tmp/masks/missing.json" -o "$tmp/x.exr"
+grep -q "cannot read grating.image.amplitudeFile .*missing.png" "$tmp/err" || fail "missing PNG: $(cat "$tmp/err")"
+printf 'not a png' >"$tmp/masks/mask-0-amplitude.png"
+expect_rc 5 "$bin/fringe" render "$tmp/masks/mask-0.json" -o "$tmp/x.exr"
+grep -q "grating.image.amplitude must be PNG bytes" "$tmp/err" || fail "bad PNG: $(cat "$tmp/err")"
 
 # Exit codes.
 expect_rc 2 "$bin/fringe"

@@ -13,6 +13,7 @@
 #include <sstream>
 
 #include "json.h"
+#include "mask_cases.h"
 #include "test_server.h"
 
 namespace fringe {
@@ -135,6 +136,25 @@ TEST_F(Gateway, UnaryRenderGivesTheSameImageAndDiagnosticsAsGrpc) {
   };
   EXPECT_EQ(be32(16), 256u);  // IHDR width
   EXPECT_EQ(be32(20), 1u);    // height
+}
+
+TEST_F(Gateway, ImageMasksThroughHttpEqualTheirBuiltInTwins) {
+  // The JSON a dashboard sends: the PNG bytes base64 in the scene.
+  const auto render = [&](const v1::Scene& scene) {
+    auto res = Post("Render", RequestJson(v1::ToJson(scene)));
+    EXPECT_TRUE(res);
+    v1::RenderReply reply;
+    if (res) {
+      EXPECT_EQ(res->status, 200) << res->body;
+      EXPECT_EQ(v1::ParseJson(res->body, &reply), "");
+    }
+    return Floats(reply.data());
+  };
+  for (const testing::MaskCase& c : testing::MaskCases()) {
+    const std::vector<float> mask = render(c.mask), twin = render(c.twin);
+    ASSERT_EQ(mask.size(), 64u * 64u) << c.name;
+    EXPECT_LT(testing::RelativeL2(mask, twin), c.twin.tolerance()) << c.name;
+  }
 }
 
 TEST_F(Gateway, OmitFloatsLeavesOnlyThePicture) {

@@ -14,6 +14,7 @@
 #include "fringe/closed_forms.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "json.h"
+#include "mask_cases.h"
 #include "test_server.h"
 
 namespace fringe {
@@ -217,6 +218,52 @@ TEST(Service, EveryBadInputClassGetsItsCodeAndTheServerKeepsServing) {
   ASSERT_TRUE(health->Check(&ctx, request, &response).ok());
   EXPECT_EQ(response.status(), grpc::health::v1::HealthCheckResponse::SERVING);
   EXPECT_TRUE(Render(*stub, SceneFromJson(kGratingScene)).status.ok());
+}
+
+TEST(Masks, EveryImageMaskThroughGrpcEqualsItsBuiltInTwin) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  for (const testing::MaskCase& c : testing::MaskCases()) {
+    const Rendered mask = Render(*stub, c.mask), twin = Render(*stub, c.twin);
+    ASSERT_TRUE(mask.status.ok()) << c.name << ": " << mask.status.error_message();
+    ASSERT_TRUE(twin.status.ok()) << c.name << ": " << twin.status.error_message();
+    EXPECT_LT(testing::RelativeL2(mask.pixels, twin.pixels), c.twin.tolerance()) << c.name;
+  }
+}
+
+TEST(Masks, BadMasksGetClearErrors) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  const auto refused = [&](const std::string& amplitude, const std::string& words) {
+    v1::Scene s = testing::MaskCases().front().mask;
+    s.mutable_grating()->mutable_image()->set_amplitude(amplitude);
+    const Rendered r = Render(*stub, s);
+    EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << words;
+    EXPECT_NE(r.status.error_message().find(words), std::string::npos)
+        << r.status.error_message();
+  };
+  refused("GIF89a not a png at all, but long enough to hold a header",
+          "grating.image.amplitude must be PNG bytes");
+  // A 100-byte PNG whose header declares 100000 x 100000 pixels: refused
+  // from its header, before any decoding.
+  std::string huge = testing::EncodePng(1, 1, 1, 8, [](int, int, int) { return 1.0; });
+  for (int i = 0; i < 2; ++i) {
+    const std::uint32_t side = 100000;
+    for (int b = 0; b < 4; ++b) huge[16 + 4 * i + b] = static_cast<char>(side >> (24 - 8 * b));
+  }
+  refused(huge, "the PNG declares 100000x100000 pixels; at most 16384 per side");
+  std::string truncated = testing::MaskCases().front().amplitude_png;
+  truncated.resize(truncated.size() / 2);
+  refused(truncated, "grating.image.amplitude: cannot");
+  // A file name is the CLI's to read, never the server's.
+  v1::Scene named = testing::MaskCases().front().mask;
+  named.mutable_grating()->mutable_image()->set_amplitude_file("/etc/passwd");
+  const Rendered r = Render(*stub, named);
+  EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(r.status.error_message().find("grating.image.amplitudeFile (/etc/passwd) is read by "
+                                          "the fringe CLI"),
+            std::string::npos)
+      << r.status.error_message();
 }
 
 TEST(Service, ACancelledRenderStopsPromptly) {
