@@ -24,6 +24,9 @@ command -v ninja >/dev/null && generator=(-G Ninja)
 cmake --build build-fuzz -j "$(nproc)" --target fringe_scene_fuzz >/dev/null
 fuzz=build-fuzz/bin/fringe_scene_fuzz
 export ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# The suite's LeakSanitizer suppressions: uninstrumented system libraries
+# (OpenImageIO loses a message string when libpng longjmps out of a bad PNG).
+export LSAN_OPTIONS=suppressions=$PWD/tests/lsan.supp:print_suppressions=0
 shopt -s nullglob
 regressions=(tests/fuzz/regressions/*)
 if [ ${#regressions[@]} -gt 0 ]; then

@@ -63,6 +63,10 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     if (!fringe::server::SceneFromProto(scene).ok()) return 0;
     mask->clear_amplitude();
     mask->set_phase(json);
+    // Decoded and validated; planning a mask is the JSON inputs' part.
+    fringe::StatusOr<fringe::SceneDesc> desc = fringe::server::SceneFromProto(scene);
+    if (desc.ok()) (void)fringe::ValidateScene(*desc, fringe::RenderLimits{});
+    return 0;
   } else if (!fringe::v1::ParseJson(json, &scene).empty()) {
     fringe::v1::RenderRequest request;
     if (!fringe::v1::ParseJson(json, &request).empty()) return 0;
