@@ -296,6 +296,11 @@ StatusOr<int> HttpGateway::Start() {
                         : (server_->bind_to_port(address.host, address.port) ? address.port : -1);
   if (bound <= 0) return ExplainBindFailure("--http-listen", address);
   thread_ = std::thread([this] { server_->listen_after_bind(); });
+  // httplib's stop() does nothing until the listening loop runs: a Stop()
+  // right after Start() would leave that thread serving forever.
+  for (int i = 0; i < 5000 && !server_->is_running(); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
   return bound;
 }
 
