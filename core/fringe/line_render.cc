@@ -80,6 +80,15 @@ double PointDistance(const std::vector<CoherentSource>& parts) {
   return d;
 }
 
+// The direction sines a shared achromatic WDF is shifted by: a plane wave's
+// own, else (extended sources, as plane waves) up to `tilt` either way.
+std::pair<double, double> SharedSineRange(const SourceDesc& source, double tilt) {
+  if (const auto* p = std::get_if<PlaneWave>(&source)) {
+    return {std::sin(p->angle_x), std::sin(p->angle_x)};
+  }
+  return {-tilt, tilt};
+}
+
 // The field just after the grating: incident x t.
 Field1D FieldAfterGrating(const Transmittance& t, const SourceDesc& source, double lambda,
                           const Grid1D& grid) {
@@ -90,6 +99,40 @@ Field1D FieldAfterGrating(const Transmittance& t, const SourceDesc& source, doub
 }
 
 }  // namespace
+
+PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t) {
+  // Seconds per unit, measured single-threaded on the development machine
+  // (fringe's own FFTs, warm plans; /tmp calibration over slits of 21-1568
+  // samples and 21-42000 columns): a FRESNEL chirp-z 8 ns per S log2 S (S =
+  // grid + pixels), a projection 3.5 ns per column x column window, the
+  // lag FFTs 2.6 ns per (n / 2) M log2 M, preparing 1.1 ns per K L log2 L.
+  constexpr double kFresnel = 8e-9, kProject = 3.5e-9, kLags = 2.6e-9, kPrepare = 1.1e-9;
+  PredictedCosts out;
+  const double lambda_min = scene.spectrum.wavelengths.front(),
+               lambda_max = scene.spectrum.wavelengths.back();
+  const double period = t.PeriodX();
+  const double tilt = IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX());
+  const StatusOr<Grid1D> grid =
+      ChooseRenderGrid(t.HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min, lambda_max,
+                       period > 0 ? 1.2 / period : 2.0 / t.SmallestFeature(), false,
+                       LineRenderOptions{}.max_samples,
+                       scene.sampling_factor);
+  if (!grid.ok()) return out;
+  const internal::Span sensor = internal::SpanOf(scene.sensor);
+  const auto [sine_lo, sine_hi] = SharedSineRange(scene.source, tilt);
+  const WdfColumns band =
+      ChooseWdfColumns(*grid, scene.distance, sensor.lo, sensor.hi, lambda_min, lambda_max,
+                       sine_lo, sine_hi, scene.mapping == RayMapping::kExact);
+  const double n = grid->n, wavelengths = scene.spectrum.size();
+  const double fft = NextFftSize(grid->n + scene.sensor.n);
+  const double window = NextFftSize(grid->n + 2 * ShearableWdf::kColumnPad);
+  const double cells = band.count * window, m = band.lag_size;
+  out.fresnel_s = kFresnel * wavelengths * fft * std::log2(fft);
+  out.wdf_warm_s = kProject * wavelengths * cells;
+  out.wdf_cold_s = out.wdf_warm_s + kLags * 0.5 * n * m * std::log2(m) +
+                   kPrepare * cells * std::log2(window);
+  return out;
+}
 
 double WdfRenderBytes(int samples) {
   // The real WDF (N^2 doubles) and its transformed columns (N x a window of
@@ -171,7 +214,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   const bool paraxial_fits =
       !sub_wavelength && paraxial <= scene.tolerance && (achromatic || !flagged);
   double predicted = 0;
-  if (paraxial_fits && !achromatic && period > 0 && t->IsSeparable() && IsPlaneWave(scene.source) &&
+  if (paraxial_fits && period > 0 && t->IsSeparable() && IsPlaneWave(scene.source) &&
       scene.sensor.n >= kMinPredictedPixels) {
     predicted = PredictedGratingLandingError(t->XProfile(), period, half,
                                              std::sin(std::get<PlaneWave>(scene.source).angle_x),
@@ -184,17 +227,35 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
     c.error_basis = "the phase pi a^2 / (lambda z) Fraunhofer drops across the grating";
     c.reason = "far field: Fresnel number " + FormatNumber(c.fresnel_number) +
                ", so one scaled DFT suffices";
-  } else if (paraxial_fits && !predicted_flag) {
-    c.method = achromatic ? Method::kWdf : Method::kFresnel;
+  } else if (paraxial_fits && (achromatic || !predicted_flag)) {
+    // One achromatic WDF serves every wavelength, but each projection costs
+    // its cells, where FRESNEL costs one transform: the cheaper is taken,
+    // unless FRESNEL's own check would flag it (past 45 degrees, or a
+    // grating's orders landing off), where the WDF's exact ray map does not.
+    const PredictedCosts cost = achromatic ? PredictCosts(scene, *t) : PredictedCosts{};
+    const bool fresnel_fits = !flagged && !predicted_flag;
+    const bool wdf = achromatic && (!fresnel_fits || cost.wdf_cold_s < cost.fresnel_s);
+    c.method = wdf ? Method::kWdf : Method::kFresnel;
     c.estimated_error = paraxial;
     c.error_basis =
         "the Fresnel phase error pi a^4 / (4 lambda z^3) plus sin^2(theta) / 2 of the main "
         "diffracted directions";
-    c.reason = achromatic ? "paraxial, and one achromatic WDF serves all " +
-                                std::to_string(scene.spectrum.size()) +
-                                " wavelengths: sheared per wavelength"
-                          : "paraxial (Fresnel number " + FormatNumber(c.fresnel_number) +
-                                "): FRESNEL, one transform per wavelength";
+    c.reason = "paraxial (Fresnel number " + FormatNumber(c.fresnel_number) + "): ";
+    if (wdf) {
+      c.reason += "one achromatic WDF serves all " + std::to_string(scene.spectrum.size()) +
+                  " wavelengths, sheared per wavelength (predicted " +
+                  FormatNumber(cost.wdf_cold_s) + " s" +
+                  (fresnel_fits ? " against FRESNEL's " + FormatNumber(cost.fresnel_s) + " s)"
+                                : "; FRESNEL's rays would land off: its landing check would "
+                                  "flag it)");
+    } else if (achromatic) {
+      c.reason += "FRESNEL, one transform per wavelength (predicted " +
+                  FormatNumber(cost.fresnel_s) + " s), cheaper than one achromatic WDF sheared " +
+                  "per wavelength (" + FormatNumber(cost.wdf_cold_s) + " s, " +
+                  FormatNumber(cost.wdf_warm_s) + " s with it cached)";
+    } else {
+      c.reason += "FRESNEL, one transform per wavelength";
+    }
   } else {
     c.method = Method::kAngularSpectrum;
     c.estimated_error = 1e-3;
@@ -243,11 +304,15 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
   const double period = t->PeriodX();  // resolve the grating's own first order too
-  const double u_floor = period > 0 ? 1.2 / period : 0.0;
+  // An aperture's own main lobe too: a sensor that sees only small angles
+  // (far off, or narrow) had left a 50 um slit one 0.9 mm sample, and
+  // FRESNEL 3.3x (the WDF 16x) too dim on axis at 0.5 m.
+  const double u_floor = period > 0 ? 1.2 / period : 2.0 / t->SmallestFeature();
   const double tilt = IncidentDirectionSine(scene.source, lambda_max, t->HalfWidthX());
   // Elements make a paraxial first-order system: its ray matrix carries the
   // WDF (or, for FRESNEL, the Collins integral) from the grating to the sensor.
   const bool system = !scene.elements.empty();
+  const internal::Span sensor_span = internal::SpanOf(scene.sensor);
   RayMatrix matrix;
   Grid1D grid;
   if (system) {
@@ -267,17 +332,25 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                                scene.sampling_factor));
   } else {
     auto choose = [&]() -> StatusOr<Grid1D> {
+      // The WDF's x grid is the field's, as a wave solver's: the shear's
+      // u pitch comes from padding its lags (ChooseWdfColumns), not from
+      // padding x.
       FRINGE_ASSIGN_OR_RETURN(
           Grid1D chosen,
           ChooseRenderGrid(t->HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min,
-                           lambda_max, u_floor, scene.method == Method::kWdf, options.max_samples,
+                           lambda_max, u_floor, false, options.max_samples,
                            scene.sampling_factor));
-      const double bytes = WdfRenderBytes(chosen.n);
+      const auto [sine_lo, sine_hi] = SharedSineRange(scene.source, tilt);
+      const WdfColumns band =
+          ChooseWdfColumns(chosen, scene.distance, sensor_span.lo, sensor_span.hi, lambda_min,
+                           lambda_max, sine_lo, sine_hi, scene.mapping == RayMapping::kExact);
+      const double bytes = WdfBandBytes(chosen.n, band.count);
       if (scene.method == Method::kWdf && bytes > static_cast<double>(options.max_wdf_bytes)) {
         return ResourceExhaustedError(
-            "the WDF of " + std::to_string(chosen.n) + " samples needs " + FormatNumber(bytes) +
-            " bytes, over the limit of " + std::to_string(options.max_wdf_bytes) +
-            " (max-wdf-bytes): use FRESNEL, a nearer sensor or fewer samples");
+            "the WDF of " + std::to_string(chosen.n) + " samples by " + std::to_string(band.count) +
+            " directions needs " + FormatNumber(bytes) + " bytes, over the limit of " +
+            std::to_string(options.max_wdf_bytes) +
+            " (max-wdf-bytes): use FRESNEL, a narrower sensor or fewer samples");
       }
       return chosen;
     };
@@ -322,14 +395,6 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
          "period " + FormatNumber(d) + " m is below the wavelength (" + FormatNumber(lambda_max) +
              " m): every order but the zeroth is evanescent and carries no power to the sensor"});
   }
-  const internal::Span sensor = internal::SpanOf(scene.sensor);
-  // A column whose support overlaps the sensor lies within the sensor
-  // widened by that whole support: the window must hold it, or its far end
-  // wraps onto the sensor. The support is the grid's, not the grating's
-  // width: band-limited samples ring into the guard cells (the Talbot
-  // example had warned WRAPPED with the grating's width), plus the two
-  // pitches of margin the projection allows.
-  const double reach = grid.extent() + 2 * grid.pitch;
   FRINGE_ASSIGN_OR_RETURN(const std::vector<CoherentSource> sources,
                           IncoherentParts(scene, t->HalfWidthX(), lambda_min));
   out.coherent_components = static_cast<int>(sources.size());
@@ -362,30 +427,40 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                        (plane_waves || point_shear);
   std::optional<PhaseSpace2D> grating_wdf;
   if (point_shear) grating_wdf = Wdf(BandLimitForWdf(SampleX(*t, grid, lambda_min)));
-  const double region_lo = sensor.lo - reach, region_hi = sensor.hi + reach;
   // The prepared WDF for `what` (the source and wavelength, when it depends
-  // on them), from the store when there is one.
-  auto prepare = [&](const std::string& what, const std::function<Field1D()>& field) {
+  // on them) on the band of columns that reach the sensor, from the store
+  // when there is one.
+  auto prepare = [&](const std::string& what, const WdfColumns& band,
+                     const std::function<Field1D()>& field) {
     auto compute = [&] {
-      return ShearableWdf::Prepare(Wdf(BandLimitForWdf(field())), region_lo, region_hi,
-                                   options.threads);
+      StatusOr<PhaseSpace2D> w =
+          WdfBand(BandLimitForWdf(field()), band, {.threads = options.threads});
+      return ShearableWdf::Prepare(*w, options.threads);  // the band fits: ChooseWdfColumns
     };
     if (options.store == nullptr) {
       out.store_uses.push_back(StoreTier::kComputed);
-      return std::make_shared<const ShearableWdf>(compute());
+      auto w = std::make_shared<const ShearableWdf>(compute());
+      out.wdf_bytes = std::max(out.wdf_bytes, w->bytes());
+      return w;
     }
     const std::string key =
         "fringe-wdf/v" + std::to_string(kWdfKeySchema) + "|" + CanonicalGrating(scene.grating) +
         "|" + what + "|grid=" + std::to_string(grid.n) + "," + CanonicalNumber(grid.pitch) + "," +
-        CanonicalNumber(grid.origin) + "|region=" + CanonicalNumber(region_lo) + "," +
-        CanonicalNumber(region_hi);
+        CanonicalNumber(grid.origin) + "|lags=" + std::to_string(band.lag_size) +
+        "|columns=" + std::to_string(band.first) + "," + std::to_string(band.count);
     PreparedWdfStore::Found found = options.store->GetOrCompute(key, compute);
     out.store_uses.push_back(found.tier);
+    out.wdf_bytes = std::max(out.wdf_bytes, found.wdf->bytes());
     return found.wdf;
   };
   std::shared_ptr<const ShearableWdf> shared;
-  if (out.achromatic_wdf) {
-    shared = prepare("achromatic", [&] { return SampleX(*t, grid, lambda_min); });
+  const bool exact_map = scene.mapping == RayMapping::kExact;
+  if (out.achromatic_wdf && !point_shear) {
+    const auto [sine_lo, sine_hi] = SharedSineRange(scene.source, tilt);
+    shared = prepare("achromatic",
+                     ChooseWdfColumns(grid, scene.distance, sensor_span.lo, sensor_span.hi,
+                                      lambda_min, lambda_max, sine_lo, sine_hi, exact_map),
+                     [&] { return SampleX(*t, grid, lambda_min); });
   }
   out.intensity.assign(static_cast<std::size_t>(scene.sensor.n), 0.0);
   for (int i = 0; i < scene.spectrum.size(); ++i) {
@@ -432,8 +507,11 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
           p = shared->Project(scene.distance, lambda, u0, scene.sensor,
                               {scene.mapping, options.threads});
         } else {
+          // The field carries the source's tilt: its columns land as they are.
           const auto w =
               prepare(CanonicalSource(part.source) + "|lambda=" + CanonicalNumber(lambda),
+                      ChooseWdfColumns(grid, scene.distance, sensor_span.lo, sensor_span.hi,
+                                       lambda, lambda, 0, 0, exact_map),
                       [&] { return FieldAfterGrating(*t, part.source, lambda, grid); });
           p = w->Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
         }

@@ -21,6 +21,8 @@
 
 namespace fringe {
 
+class Transmittance;
+
 struct LineScene {
   GratingDesc grating;                // rendered along x; must be separable
   SourceDesc source = PlaneWave{};    // coherent: plane wave, point or Gaussian beam
@@ -58,10 +60,22 @@ struct MethodChoice {
   double max_direction_sine = 0;  // the steepest ray from the grating to the sensor
 };
 
+// Predicted single-threaded seconds of a line render of `scene` (every
+// wavelength, a plane wave) by FRESNEL and by one achromatic WDF, cold
+// (computed and prepared) and warm (prepared, from the cache). 0 when the
+// grid cannot be chosen.
+struct PredictedCosts {
+  double fresnel_s = 0;
+  double wdf_cold_s = 0;
+  double wdf_warm_s = 0;
+};
+PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t);
+
 // The cheapest method whose approximation error estimate meets
 // scene.tolerance: FRAUNHOFER (dropped phase pi a^2 / (lambda z)), then the
 // paraxial methods (Fresnel phase error pi a^4 / (4 lambda z^3)) - the WDF
-// when one achromatic WDF serves several wavelengths, else FRESNEL - then
+// where one achromatic WDF serving several wavelengths is predicted cheaper
+// (PredictCosts), else FRESNEL - then
 // ANGULAR_SPECTRUM, exact, for everything else (steep orders, high Fresnel
 // numbers, sub-wavelength periods).
 StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene);
@@ -75,6 +89,7 @@ struct LineRender {
   int coherent_components = 1;                // mutually incoherent source parts summed
   double most_negative = 0;                   // worst over wavelengths (WDF)
   double mapping_shift = 0;           // WDF: largest |exact - paraxial| ray landing difference (m)
+  std::size_t wdf_bytes = 0;          // WDF: the largest prepared phase space's bytes
   std::vector<Warning> warnings;      // each code once
   MethodChoice choice;                // the method used (AUTO's pick, or the one asked for)
   std::vector<StoreTier> store_uses;  // where each prepared WDF came from

@@ -6,6 +6,7 @@
 
 #include "fringe/format.h"
 #include "fringe/ray_matrix.h"
+#include "fringe/wdf_projection.h"
 
 namespace fringe {
 namespace {
@@ -97,6 +98,42 @@ StatusOr<Grid1D> ChooseSystemGrid(double half, const Grid1D& sensor, const RayMa
   if (for_collins && b > 0) u_band = std::max(u_band, 0.6 * std::abs(m.a) * half / b);
   u_band = sampling_factor * std::max(u_band + std::abs(extra_sine) / lambda_min, u_floor);
   return ChooseWdfGrid(half, u_band, max_samples, 8, 0);
+}
+
+WdfColumns ChooseWdfColumns(const Grid1D& grid, double distance, double target_lo,
+                            double target_hi, double lambda_min, double lambda_max, double sine_lo,
+                            double sine_hi, bool exact_map) {
+  const double dx = grid.pitch, z = distance;
+  WdfColumns c;
+  c.lag_size = NextFftSize(std::max(grid.n, WdfSamplesForShear(dx, lambda_max, z)));
+  const double du = 1.0 / (2.0 * c.lag_size * dx);
+  // The shifts that bring some of the support onto the target (two pitches
+  // of margin, as the projection allows), and the directions that make them.
+  const double support_lo = grid.first() - 0.5 * dx, support_hi = grid.last() + 0.5 * dx;
+  const double s_lo = target_lo - 2 * dx - support_hi, s_hi = target_hi + 2 * dx - support_lo;
+  const auto direction = [&](double s) {  // lambda u' for a shift s
+    return exact_map ? s / std::hypot(s, z) : s / z;
+  };
+  const double d_lo = direction(s_lo), d_hi = direction(s_hi);
+  // u = u' - sine / lambda, over both ends of the spectrum.
+  double u_lo = HUGE_VAL, u_hi = -HUGE_VAL;
+  for (double lambda : {lambda_min, lambda_max}) {
+    u_lo = std::min(u_lo, (d_lo - sine_hi) / lambda);
+    u_hi = std::max(u_hi, (d_hi - sine_lo) / lambda);
+  }
+  const int centre = c.lag_size / 2;
+  const double k_lo = std::floor(u_lo / du) + centre - 1, k_hi = std::ceil(u_hi / du) + centre + 1;
+  const int first = static_cast<int>(std::clamp(k_lo, 0.0, double(c.lag_size)));
+  const int last = static_cast<int>(std::clamp(k_hi, -1.0, double(c.lag_size - 1)));
+  c.first = first;
+  c.count = std::max(0, last - first + 1);
+  return c;
+}
+
+double WdfBandBytes(int n, int count) {
+  return static_cast<double>(count) *
+         (n * sizeof(double) +
+          NextFftSize(n + 2 * ShearableWdf::kColumnPad) * 2.0 * sizeof(double));
 }
 
 StatusOr<Grid1D> ChoosePeriodicWdfGrid(double period, int periods, double u_band, int max_samples) {

@@ -6,6 +6,7 @@
 
 #include "fringe/grid.h"
 #include "fringe/status.h"
+#include "fringe/wdf.h"
 
 namespace fringe {
 
@@ -54,6 +55,21 @@ StatusOr<Grid1D> ChooseSystemGrid(double half, const Grid1D& sensor, const RayMa
 // step of 3.9 pitches gave 4 % error and negative intensity, 1.8 gave 5e-5,
 // 1.3 gave 3e-9).
 int WdfSamplesForShear(double pitch, double wavelength, double distance);
+
+// The compact band of a WDF for a free-space render (phase space where the
+// light is): x stays the field's `grid`; the lag sum is padded to lag_size =
+// max(n, WdfSamplesForShear) bins so that the u step shears by at most a
+// pitch at lambda_max over `distance`; and only the columns whose rays, at
+// some wavelength in [lambda_min, lambda_max] and some source tilt in
+// [sine_lo, sine_hi] (u offset sine / lambda), land on [target_lo,
+// target_hi] (m) are kept, under the exact or the paraxial ray map. Cells:
+// n x count, never the square of the shear rule.
+WdfColumns ChooseWdfColumns(const Grid1D& grid, double distance, double target_lo,
+                            double target_hi, double lambda_min, double lambda_max, double sine_lo,
+                            double sine_hi, bool exact_map);
+// Bytes a band of `count` columns of an n-sample field takes prepared (the
+// transient real WDF and the transformed columns).
+double WdfBandBytes(int n, int count);
 
 // For an unbounded periodic profile: a grid spanning exactly `periods` periods
 // (so a periodic WDF boundary is exact) with pitch <= 1/(4 u_band).

@@ -24,12 +24,12 @@ Grid1D Axis(int pixels, double extent) {
   return Grid1D::Symmetric(pixels, (extent > 0 ? extent : 1e-6) / pixels);
 }
 
-// The x-factor field after the grating on the render's grid.
-// for_shear: long enough for the free-space shear to the sensor (rays);
-// else just fine enough for the directions (a picture).
+// The x-factor field after the grating on the render's grid: fine enough
+// for the directions that reach the sensor (the shear's u pitch comes from
+// the lags of RayWdf, not from a longer x grid).
 StatusOr<Field1D> FieldAlongX(const Transmittance& t, const SourceDesc& source, double half,
                               const Grid1D& sensor, double distance, double lambda, int samples,
-                              bool for_shear, double sampling_factor, const RenderLimits& limits) {
+                              double sampling_factor, const RenderLimits& limits) {
   const double period = t.PeriodX();
   Grid1D grid;
   if (samples > 0) {
@@ -42,7 +42,8 @@ StatusOr<Field1D> FieldAlongX(const Transmittance& t, const SourceDesc& source, 
   } else {
     FRINGE_ASSIGN_OR_RETURN(
         grid, ChooseRenderGrid(half, sensor, distance, IncidentDirectionSine(source, lambda, half),
-                               lambda, lambda, period > 0 ? 1.2 / period : 0.0, for_shear,
+                               lambda, lambda,
+                               period > 0 ? 1.2 / period : 2.0 / t.SmallestFeature(), false,
                                limits.max_grating_samples, sampling_factor));
   }
   if (WdfRenderBytes(grid.n) > static_cast<double>(limits.max_wdf_bytes)) {
@@ -62,6 +63,23 @@ StatusOr<Field1D> FieldAlongX(const Transmittance& t, const SourceDesc& source, 
   const Field1D incident = IncidentField(source, lambda, grid);
   for (int k = 0; k < grid.n; ++k) f[k] *= incident[k];
   return BandLimitForWdf(f);
+}
+
+// The WDF rays are drawn from: the field's grid by the directions whose
+// straight rays reach the sensor, at the u pitch the shear to it needs.
+StatusOr<PhaseSpace2D> RayWdf(const Field1D& f, const Grid1D& sensor, double distance,
+                              double lambda, const RenderLimits& limits) {
+  const WdfColumns band = ChooseWdfColumns(f.grid, distance, sensor.first() - 0.5 * sensor.pitch,
+                                           sensor.last() + 0.5 * sensor.pitch, lambda, lambda, 0,
+                                           0, true);
+  const double bytes = WdfBandBytes(f.grid.n, band.count);
+  if (bytes > static_cast<double>(limits.max_wdf_bytes)) {
+    return ResourceExhaustedError("the WDF of " + std::to_string(f.grid.n) + " samples by " +
+                                  std::to_string(band.count) + " directions needs " +
+                                  FormatNumber(bytes) + " bytes, over the limit of " +
+                                  std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
+  }
+  return WdfBand(f, band);
 }
 
 Status CheckRaySource(const SceneDesc& s) {
@@ -102,7 +120,7 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
   FRINGE_ASSIGN_OR_RETURN(
       const Field1D f,
       FieldAlongX(*t, source, half, Axis(s.sensor.pixels_x, s.sensor.width), s.distance,
-                  out.wavelength, samples, false, s.sampling_factor, limits));
+                  out.wavelength, samples, s.sampling_factor, limits));
   out.wdf = Wdf(f);
   return out;
 }
@@ -142,7 +160,8 @@ StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& optio
     FRINGE_ASSIGN_OR_RETURN(
         const Grid1D gy,
         ChooseRenderGrid(t->HalfWidthY(), sy, s.distance, std::abs(std::sin(pw.angle_y)), lambda,
-                         lambda, 0.0, true, limits.max_grating_samples, s.sampling_factor));
+                         lambda, 2.0 / t->SmallestFeature(), false, limits.max_grating_samples,
+                         s.sampling_factor));
     Field1D fy = SampleProfile(t->YProfile(), gy, lambda);
     for (int k = 0; k < gy.n; ++k)
       fy[k] *= std::polar(1.0, 2 * std::numbers::pi * gy.at(k) * std::sin(pw.angle_y) / lambda);
@@ -161,11 +180,13 @@ StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& optio
     };
     FRINGE_ASSIGN_OR_RETURN(const Field1D fx,
                             FieldAlongX(*t, s.source, t->HalfWidthX(), sx, s.distance, lambda, 0,
-                                        true, s.sampling_factor, limits));
-    double k = kappa(Wdf(fx));
+                                        s.sampling_factor, limits));
+    FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D wx, RayWdf(fx, sx, s.distance, lambda, limits));
+    double k = kappa(wx);
     if (!one_d) {
       FRINGE_ASSIGN_OR_RETURN(const Field1D fy, y_field(lambda));
-      k *= kappa(Wdf(fy));
+      FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D wy, RayWdf(fy, sy, s.distance, lambda, limits));
+      k *= kappa(wy);
     }
     const double pixels = static_cast<double>(s.sensor.pixels_x) * s.sensor.pixels_y;
     const double need = std::ceil(pixels * k * k / (tolerance * tolerance));
@@ -187,13 +208,15 @@ StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& optio
     }
     FRINGE_ASSIGN_OR_RETURN(const Field1D fx,
                             FieldAlongX(*t, s.source, t->HalfWidthX(), sx, s.distance, lambda, 0,
-                                        true, s.sampling_factor, limits));
-    FRINGE_ASSIGN_OR_RETURN(RayBatch rx, SampleRays(Wdf(fx), lambda, 0, o));
+                                        s.sampling_factor, limits));
+    FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D wx, RayWdf(fx, sx, s.distance, lambda, limits));
+    FRINGE_ASSIGN_OR_RETURN(RayBatch rx, SampleRays(wx, lambda, 0, o));
     if (!one_d) {
       FRINGE_ASSIGN_OR_RETURN(const Field1D fy, y_field(lambda));
+      FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D wy, RayWdf(fy, sy, s.distance, lambda, limits));
       RaySamplingOptions oy = o;
       oy.seed = o.seed ^ 0x5bd1e995ULL;
-      FRINGE_ASSIGN_OR_RETURN(RayBatch ry, SampleRays(Wdf(fy), lambda, 0, oy));
+      FRINGE_ASSIGN_OR_RETURN(RayBatch ry, SampleRays(wy, lambda, 0, oy));
       const std::size_t n = std::min(rx.size(), ry.size());
       RayBatch paired;
       paired.Reserve(n);

@@ -12,22 +12,25 @@
 namespace fringe {
 namespace {
 
-// The complex projection of the cross-WDF of f and g (f == g: the auto-WDF).
+// The complex projection of the cross-WDF of f and g (f == g: the auto-WDF)
+// on the band of columns that reaches the sensor.
 StatusOr<Field1D> ProjectPair(const Field1D& f, const Field1D& g, bool same, double z,
-                              double lambda, double u0, const Grid1D& sensor, int threads,
+                              double lambda, double sine, const Grid1D& sensor, int threads,
                               std::vector<Warning>* warnings) {
   const internal::Span target = internal::SpanOf(sensor);
-  const double reach = 0.5 * f.grid.extent();
+  const WdfColumns band =
+      ChooseWdfColumns(f.grid, z, target.lo, target.hi, lambda, lambda, sine, sine, false);
   Field1D out;
   StatusOr<Projection> p = InternalError("unset");
   if (same) {
-    const ShearableWdf s = ShearableWdf::Prepare(Wdf(f, {.threads = threads}), target.lo - reach,
-                                                 target.hi + reach, threads);
-    p = s.ProjectComplex(z, lambda, u0, sensor, &out, {RayMapping::kParaxial, threads});
+    FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D w, WdfBand(f, band, {.threads = threads}));
+    p = ShearableWdf::Prepare(w, threads)
+            .ProjectComplex(z, lambda, sine / lambda, sensor, &out, {RayMapping::kParaxial, threads});
   } else {
-    FRINGE_ASSIGN_OR_RETURN(const CrossPhaseSpace2D w, CrossWdf(f, g, {.threads = threads}));
-    const ShearableWdf s = ShearableWdf::Prepare(w, target.lo - reach, target.hi + reach, threads);
-    p = s.ProjectComplex(z, lambda, u0, sensor, &out, {RayMapping::kParaxial, threads});
+    FRINGE_ASSIGN_OR_RETURN(const CrossPhaseSpace2D w,
+                            CrossWdfBand(f, g, band, {.threads = threads}));
+    p = ShearableWdf::Prepare(w, threads)
+            .ProjectComplex(z, lambda, sine / lambda, sensor, &out, {RayMapping::kParaxial, threads});
   }
   if (!p.ok()) return p.status();
   MergeWarnings(std::move(p->warnings), warnings);
@@ -46,10 +49,10 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const PlaneWav
   }
   const double sx = std::sin(source.angle_x), sy = std::sin(source.angle_y);
   FRINGE_ASSIGN_OR_RETURN(const Grid1D gx,
-                          ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sx, lambda, lambda, 0, true,
+                          ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sx, lambda, lambda, 0, false,
                                            options.max_samples, options.sampling_factor));
   FRINGE_ASSIGN_OR_RETURN(const Grid1D gy,
-                          ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sy, lambda, lambda, 0, true,
+                          ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sy, lambda, lambda, 0, false,
                                            options.max_samples, options.sampling_factor));
   SeparableRender out;
   out.grating_grid = Grid2D{gx, gy};
@@ -68,10 +71,10 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const PlaneWav
       const auto ur = static_cast<std::size_t>(r), us = static_cast<std::size_t>(s);
       const double c = lr.sigma[ur] * lr.sigma[us] * (r == s ? 1.0 : 2.0);
       FRINGE_ASSIGN_OR_RETURN(const Field1D px,
-                              ProjectPair(a[ur], a[us], r == s, z, lambda, sx / lambda, sensor.x,
+                              ProjectPair(a[ur], a[us], r == s, z, lambda, sx, sensor.x,
                                           options.threads, &out.warnings));
       FRINGE_ASSIGN_OR_RETURN(const Field1D py,
-                              ProjectPair(b[ur], b[us], r == s, z, lambda, sy / lambda, sensor.y,
+                              ProjectPair(b[ur], b[us], r == s, z, lambda, sy, sensor.y,
                                           options.threads, &out.warnings));
       for (int iy = 0; iy < sensor.y.n; ++iy) {
         for (int ix = 0; ix < sensor.x.n; ++ix) {

@@ -31,14 +31,15 @@ int Wrap(int i, int n) {
   return i < 0 ? i + n : i;
 }
 
-// The lag product f[n+m] g*[n-m] for m = -L..L, written to bin m mod size.
-// Bins outside the window are zeroed.
-void FillKernel(const Complex* f, const Complex* g, int n, int size, WdfBoundary boundary,
-                Complex* bins) {
+// The lag product f[n+m] g*[n-m] for m = -L..L of fields of len samples,
+// written to bin m mod size (size >= len; size == len when periodic). Bins
+// outside the window are zeroed.
+void FillKernel(const Complex* f, const Complex* g, int n, int len, int size,
+                WdfBoundary boundary, Complex* bins) {
   std::fill(bins, bins + size, Complex(0));
-  const LagRange lags = LagsFor(n, size, boundary);
+  const LagRange lags = LagsFor(n, len, boundary);
   for (int m = lags.first; m <= lags.last; ++m) {
-    const int a = Wrap(n + m, size), b = Wrap(n - m, size);
+    const int a = Wrap(n + m, len), b = Wrap(n - m, len);
     bins[Wrap(m, size)] = f[a] * std::conj(g[b]);
   }
 }
@@ -46,11 +47,12 @@ void FillKernel(const Complex* f, const Complex* g, int n, int size, WdfBoundary
 // FFT bin holding centred frequency index k.
 inline int BinOf(int k, int size) { return Wrap(k - size / 2, size); }
 
-// Kernels of rows na and nb (nb < 0: none) of f, zero boundary, packed as
-// K_na + i K_nb, using K[-m] = conj(K[m]). The hot loop of Wdf().
-void FillPackedZero(const Complex* f, int size, int na, int nb, Complex* bins) {
-  const int la = MaxLag(na, size);
-  const int lb = nb < 0 ? -1 : MaxLag(nb, size);
+// Kernels of rows na and nb (nb < 0: none) of f (len samples), zero
+// boundary, packed as K_na + i K_nb in size >= len bins, using
+// K[-m] = conj(K[m]). The hot loop of Wdf().
+void FillPackedZero(const Complex* f, int len, int size, int na, int nb, Complex* bins) {
+  const int la = MaxLag(na, len);
+  const int lb = nb < 0 ? -1 : MaxLag(nb, len);
   const int lo = std::min(la, lb), hi = std::max(la, lb);
   const Complex i1(0, 1);
   bins[0] = std::norm(f[na]) + (nb < 0 ? Complex(0) : i1 * std::norm(f[nb]));
@@ -75,13 +77,13 @@ void FillPackedZero(const Complex* f, int size, int na, int nb, Complex* bins) {
   std::fill(bins + m, bins + (size - m + 1), Complex(0));
 }
 
-// Writes scale * Re or Im of an FFT output to a row in centred order
-// (row[k] = bin (k - size/2) mod size).
-void UnpackCentred(const Complex* spectrum, int size, double scale, bool imag, double* row) {
-  const int h = size / 2;
-  for (int k = 0; k < size; ++k) {
-    const int bin = k < h ? k + (size - h) : k - h;
-    row[k] = scale * (imag ? spectrum[bin].imag() : spectrum[bin].real());
+// Writes scale * Re or Im of an FFT output to a row in centred order, the
+// columns [first, first + count): row[j] = bin (first + j - size/2) mod size.
+void UnpackCentred(const Complex* spectrum, int size, int first, int count, double scale,
+                   bool imag, double* row) {
+  for (int j = 0; j < count; ++j) {
+    const Complex& v = spectrum[BinOf(first + j, size)];
+    row[j] = scale * (imag ? v.imag() : v.real());
   }
 }
 
@@ -97,16 +99,40 @@ PhaseSpace2D Wdf(const Field1D& f, const WdfOptions& options) {
   return w;
 }
 
-void Wdf(const Field1D& f, PhaseSpace2D* out, const WdfOptions& options) {
-  const int size = f.grid.n;
+namespace {
+
+Status CheckColumns(const Field1D& f, const WdfColumns& columns, const WdfOptions& options) {
+  if (columns.lag_size < f.grid.n || columns.first < 0 || columns.count < 0 ||
+      columns.first + columns.count > columns.lag_size) {
+    return InvalidArgumentError("WDF columns [" + std::to_string(columns.first) + ", " +
+                                std::to_string(columns.first + columns.count) + ") of " +
+                                std::to_string(columns.lag_size) +
+                                " lag bins do not fit a field of " + std::to_string(f.grid.n) +
+                                " samples");
+  }
+  if (options.boundary != WdfBoundary::kZero && columns.lag_size != f.grid.n) {
+    return InvalidArgumentError("a WDF band needs the zero boundary (a padded lag wraps a period)");
+  }
+  return OkStatus();
+}
+
+}  // namespace
+
+namespace {
+
+// Rows of W on `size` lag bins, the centred columns [first, first + count).
+void FillWdf(const Field1D& f, int size, int first, int count, const WdfOptions& options,
+             PhaseSpace2D* out) {
+  const int len = f.grid.n;
   out->x = f.grid;
-  out->u = WdfFrequencyGrid(f.grid);
-  out->values.resize(static_cast<std::size_t>(size) * size);  // every entry is written below
+  const double du = 1.0 / (2.0 * size * f.grid.pitch);
+  out->u = Grid1D{count, du, (first - size / 2) * du};
+  out->values.resize(static_cast<std::size_t>(len) * count);  // every entry is written below
   PhaseSpace2D& w = *out;
-  if (size == 0) return;
+  if (len == 0 || count == 0) return;
   const FftPlan& plan = FftPlan::Get1D(size, FftDirection::kForward);
   const double scale = 2.0 * f.grid.pitch;
-  const int pairs = (size + 1) / 2;
+  const int pairs = (len + 1) / 2;
   const Complex* fs = f.values.data();
 
   ParallelFor(pairs, options.threads, [&](int begin, int end) {
@@ -116,43 +142,65 @@ void Wdf(const Field1D& f, PhaseSpace2D* out, const WdfOptions& options) {
       // Each row's lag kernel is Hermitian, so its DFT is real: row nb rides
       // in the imaginary part of row na's FFT.
       if (options.boundary == WdfBoundary::kZero) {
-        FillPackedZero(fs, size, na, nb < size ? nb : -1, bins.data());
+        FillPackedZero(fs, len, size, na, nb < len ? nb : -1, bins.data());
       } else {
-        FillKernel(fs, fs, na, size, options.boundary, bins.data());
-        if (nb < size) {
+        FillKernel(fs, fs, na, len, size, options.boundary, bins.data());
+        if (nb < len) {
           AlignedVector<Complex> kb(static_cast<std::size_t>(size));
-          FillKernel(fs, fs, nb, size, options.boundary, kb.data());
+          FillKernel(fs, fs, nb, len, size, options.boundary, kb.data());
           for (int i = 0; i < size; ++i)
             bins[static_cast<std::size_t>(i)] += Complex(0, 1) * kb[static_cast<std::size_t>(i)];
         }
       }
       plan.Execute(bins.data());
-      UnpackCentred(bins.data(), size, scale, false, &w.at(na, 0));
-      if (nb < size) UnpackCentred(bins.data(), size, scale, true, &w.at(nb, 0));
+      UnpackCentred(bins.data(), size, first, count, scale, false, &w.at(na, 0));
+      if (nb < len) UnpackCentred(bins.data(), size, first, count, scale, true, &w.at(nb, 0));
     }
   });
 }
 
+}  // namespace
+
+void Wdf(const Field1D& f, PhaseSpace2D* out, const WdfOptions& options) {
+  FillWdf(f, f.grid.n, 0, f.grid.n, options, out);
+}
+
+StatusOr<PhaseSpace2D> WdfBand(const Field1D& f, const WdfColumns& columns,
+                               const WdfOptions& options) {
+  FRINGE_RETURN_IF_ERROR(CheckColumns(f, columns, options));
+  PhaseSpace2D w;
+  FillWdf(f, columns.lag_size, columns.first, columns.count, options, &w);
+  return w;
+}
+
+
 StatusOr<CrossPhaseSpace2D> CrossWdf(const Field1D& f, const Field1D& g,
                                      const WdfOptions& options) {
+  return CrossWdfBand(f, g, {.lag_size = f.grid.n, .first = 0, .count = f.grid.n}, options);
+}
+
+StatusOr<CrossPhaseSpace2D> CrossWdfBand(const Field1D& f, const Field1D& g,
+                                         const WdfColumns& columns, const WdfOptions& options) {
   if (!(f.grid == g.grid)) {
     return InvalidArgumentError("cross-WDF needs both fields on one grid, got n=" +
                                 std::to_string(f.grid.n) + " and n=" + std::to_string(g.grid.n));
   }
-  const int size = f.grid.n;
-  CrossPhaseSpace2D w(f.grid, WdfFrequencyGrid(f.grid));
-  if (size == 0) return w;
+  FRINGE_RETURN_IF_ERROR(CheckColumns(f, columns, options));
+  const int len = f.grid.n, size = columns.lag_size;
+  const double du = 1.0 / (2.0 * size * f.grid.pitch);
+  CrossPhaseSpace2D w(f.grid, Grid1D{columns.count, du, (columns.first - size / 2) * du});
+  if (len == 0 || columns.count == 0) return w;
   const FftPlan& plan = FftPlan::Get1D(size, FftDirection::kForward);
   const double scale = 2.0 * f.grid.pitch;
   const Complex* fs = f.values.data();
   const Complex* gs = g.values.data();
-  ParallelFor(size, options.threads, [&](int begin, int end) {
+  ParallelFor(len, options.threads, [&](int begin, int end) {
     AlignedVector<Complex> k(static_cast<std::size_t>(size));
     for (int n = begin; n < end; ++n) {
-      FillKernel(fs, gs, n, size, options.boundary, k.data());
+      FillKernel(fs, gs, n, len, size, options.boundary, k.data());
       plan.Execute(k.data());
-      for (int j = 0; j < size; ++j)
-        w.at(n, j) = scale * k[static_cast<std::size_t>(BinOf(j, size))];
+      for (int j = 0; j < columns.count; ++j)
+        w.at(n, j) = scale * k[static_cast<std::size_t>(BinOf(columns.first + j, size))];
     }
   });
   return w;

@@ -43,10 +43,32 @@ PhaseSpace2D Wdf(const Field1D& f, const WdfOptions& options = {});
 // right size (for repeated transforms: no allocation, no page faults).
 void Wdf(const Field1D& f, PhaseSpace2D* out, const WdfOptions& options = {});
 
+// Which columns of the auto-WDF to compute, on a finer u axis than the
+// grid's own: the lag sum is zero-padded to lag_size >= f.grid.n bins, so
+// the u pitch is 1 / (2 lag_size pitch) and the values are exact samples of
+// the discrete WDF's transform over its lags (not an interpolation). Column
+// k of that centred axis is at u = (k - lag_size/2) du; [first, first +
+// count) are kept. Phase space where the light is: x over the field's own
+// grid, u over the band that reaches a sensor, at the pitch a shear needs.
+struct WdfColumns {
+  int lag_size = 0;
+  int first = 0;
+  int count = 0;
+};
+// W on (f.grid, those columns); padded lags need the zero boundary.
+// Errors: INVALID_ARGUMENT for columns outside [0, lag_size), lag_size <
+// f.grid.n, or a periodic boundary with padded lags.
+StatusOr<PhaseSpace2D> WdfBand(const Field1D& f, const WdfColumns& columns,
+                               const WdfOptions& options = {});
+
 // The cross-WDF W_fg. W_gf = conj(W_fg) and W_ff = Wdf(f).
 // Error: INVALID_ARGUMENT if the grids differ.
 StatusOr<CrossPhaseSpace2D> CrossWdf(const Field1D& f, const Field1D& g,
                                      const WdfOptions& options = {});
+// The cross-WDF on a band of columns (as WdfBand).
+StatusOr<CrossPhaseSpace2D> CrossWdfBand(const Field1D& f, const Field1D& g,
+                                         const WdfColumns& columns,
+                                         const WdfOptions& options = {});
 
 // The 4D WDF of a 2D transmittance on (t.grid, frequency grids of each axis).
 // Error: RESOURCE_EXHAUSTED if it needs more than max_bytes.

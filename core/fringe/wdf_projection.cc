@@ -64,18 +64,17 @@ double Magnitude(const Complex& v) { return std::abs(v); }
 }  // namespace
 
 template <typename W>
-ShearableWdf ShearableWdf::PrepareColumns(const W& w, double region_lo, double region_hi,
-                                          int threads) {
+ShearableWdf ShearableWdf::PrepareColumns(const W& w, int threads) {
   ShearableWdf s;
   s.x_ = w.x;
   s.u_ = w.u;
   const int n = w.x.n, k_count = w.u.n;
   const double dx = w.x.pitch;
-  const double lo = std::min(region_lo, w.x.first() - 0.5 * dx),
-               hi = std::max(region_hi, w.x.last() + 0.5 * dx);
-  const int size = NextFftSize(static_cast<int>(std::ceil((hi - lo) / dx)) + 2);
-  s.offset_ =
-      std::clamp(static_cast<int>(std::lround((w.x.origin - lo) / dx)), 0, std::max(0, size - n));
+  // Each column is shifted by at most half a sample within its own window
+  // (the whole samples are an offset into the accumulator): zeros each side
+  // keep the interpolation's wrap off the column.
+  const int size = NextFftSize(n + 2 * kColumnPad);
+  s.offset_ = (size - n) / 2;
   s.window_ = Grid1D{size, dx, w.x.origin - s.offset_ * dx};
 
   // Where W is non-zero along x.
@@ -127,14 +126,12 @@ void ShearableWdf::ComputeExtents() {
   }
 }
 
-ShearableWdf ShearableWdf::Prepare(const PhaseSpace2D& w, double region_lo, double region_hi,
-                                   int threads) {
-  return PrepareColumns(w, region_lo, region_hi, threads);
+ShearableWdf ShearableWdf::Prepare(const PhaseSpace2D& w, int threads) {
+  return PrepareColumns(w, threads);
 }
 
-ShearableWdf ShearableWdf::Prepare(const CrossPhaseSpace2D& w, double region_lo, double region_hi,
-                                   int threads) {
-  return PrepareColumns(w, region_lo, region_hi, threads);
+ShearableWdf ShearableWdf::Prepare(const CrossPhaseSpace2D& w, int threads) {
+  return PrepareColumns(w, threads);
 }
 
 StatusOr<Projection> ShearableWdf::ProjectComplex(double z, double wavelength, double u_offset,
@@ -159,15 +156,13 @@ StatusOr<Projection> ShearableWdf::Shear(double z, double wavelength, double u_o
   }
   Projection out;
   const int size = window_.n, k_count = u_.n;
-  const double du = u_.pitch, dxi = 1.0 / (size * window_.pitch);
-  const double margin = 2 * window_.pitch;
+  const double dx = window_.pitch, du = u_.pitch, dxi = 1.0 / (size * dx);
+  const double margin = 2 * dx;
   const internal::Span target = internal::SpanOf(sensor);
-  const double win_lo = window_.first() - 0.5 * window_.pitch,
-               win_hi = window_.last() + 0.5 * window_.pitch;
   double total = 0, evanescent = 0, missed = 0;
-  bool wrapped = false;
-  std::vector<double> shifts(static_cast<std::size_t>(k_count), 0.0);
+  // The columns whose rays reach the sensor, in u order, with their shifts.
   std::vector<int> used;
+  std::vector<double> shifts;
   for (int k = 0; k < k_count; ++k) {
     const double u = u_.at(k) + u_offset, dir = wavelength * u;
     const double power = std::abs(column_power_[static_cast<std::size_t>(k)]);
@@ -183,62 +178,92 @@ StatusOr<Projection> ShearableWdf::Shear(double z, double wavelength, double u_o
       missed += power;
       continue;
     }
-    if (support_lo_ + shift < win_lo || support_hi_ + shift > win_hi) wrapped = true;
     out.mapping_shift =
         std::max(out.mapping_shift,
                  std::abs(z * dir / std::sqrt(std::max(1e-300, 1 - dir * dir)) - paraxial));
     out.max_direction_sine = std::max(out.max_direction_sine, std::abs(dir));
-    shifts[static_cast<std::size_t>(k)] = shift;
     used.push_back(k);
+    shifts.push_back(shift);
   }
   out.evanescent_fraction = total > 0 ? evanescent / total : 0;
   out.missed_fraction = total > 0 ? missed / total : 0;
 
-  // I^(xi_p) = du sum_k G_k(xi_p) exp(-i 2 pi xi_p s_k), per thread then summed.
-  const int threads = options.threads;
-  const int chunks = std::max(
-      1, std::min<int>(static_cast<int>(used.size()),
-                       threads > 0
-                           ? threads
-                           : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()))));
-  std::vector<AlignedVector<Complex>> partial(
-      static_cast<std::size_t>(chunks),
-      AlignedVector<Complex>(static_cast<std::size_t>(size), Complex(0)));
+  // Column k lands shifted by s_k = (i_k + phi_k) dx: its own window moved
+  // by i_k whole samples, and within it by phi_k (|phi_k| <= 1/2) through the
+  // shift theorem, exactly for a band-limited column. Columns sharing i_k
+  // are summed in the Fourier domain and inverted once. The accumulator on
+  // the WDF's pitch holds every used column whole, so nothing wraps.
+  std::vector<std::int64_t> whole(used.size());
+  std::int64_t lo = 0, hi = -1;
+  for (std::size_t i = 0; i < used.size(); ++i) {
+    whole[i] = static_cast<std::int64_t>(std::llround(shifts[i] / dx));
+    lo = i == 0 ? whole[i] : std::min(lo, whole[i]);
+    hi = i == 0 ? whole[i] : std::max(hi, whole[i]);
+  }
+  const std::int64_t span = used.empty() ? 1 : hi - lo + size;
+  if (span > (std::int64_t{1} << 28)) {
+    return ResourceExhaustedError("the WDF's rays spread over " + std::to_string(span) +
+                                  " samples of its pitch on the sensor plane, over 2^28");
+  }
+  const int acc_n = NextFftSize(static_cast<int>(span) + 2);
+  const Grid1D acc_grid{acc_n, dx, window_.origin + static_cast<double>(lo) * dx};
+  AlignedVector<Complex> acc(static_cast<std::size_t>(acc_n), Complex(0));
+  // Runs of equal i_k (the shifts grow with u) over threads; each thread
+  // adds its runs into its own accumulator.
+  std::vector<std::size_t> runs;
+  for (std::size_t i = 0; i < used.size(); ++i)
+    if (i == 0 || whole[i] != whole[i - 1]) runs.push_back(i);
+  runs.push_back(used.size());
+  const int run_count = static_cast<int>(runs.size()) - 1;
+  const int threads =
+      options.threads > 0 ? options.threads
+                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const int chunks = std::max(1, std::min(run_count, threads));
+  std::vector<AlignedVector<Complex>> partial(static_cast<std::size_t>(chunks - 1));
+  const FftPlan& inverse = FftPlan::Get1D(size, FftDirection::kBackward);
   const int half = (size + 1) / 2;  // bins 0..half-1 carry xi >= 0
-  ParallelFor(static_cast<int>(used.size()), chunks, [&](int begin, int end) {
-    // ParallelFor hands out contiguous chunks of this size: one accumulator each.
-    const int per = (static_cast<int>(used.size()) + chunks - 1) / chunks;
-    Complex* acc = partial[static_cast<std::size_t>(begin / per)].data();
-    for (int idx = begin; idx < end; ++idx) {
-      const int k = used[static_cast<std::size_t>(idx)];
-      const double s = shifts[static_cast<std::size_t>(k)];
-      const Complex* g = columns_.data() + static_cast<std::size_t>(k) * size;
-      const Complex step = Turn(-dxi * s);
-      const int m = column_extent_[static_cast<std::size_t>(k)];  // bins beyond are zero
-      Sweep(g, acc, 0, std::min(half, m + 1), 1.0, step);         // xi = 0 upwards
-      const int from = std::max(half, size - m);                  // the most negative xi up
-      Sweep(g, acc, from, size, Turn(-(from - size) * dxi * s), step);
+  ParallelFor(run_count, chunks, [&](int begin, int end) {
+    const int per = (run_count + chunks - 1) / chunks;
+    const int chunk = begin / per;
+    Complex* sum = acc.data();
+    if (chunk > 0) {
+      AlignedVector<Complex>& mine = partial[static_cast<std::size_t>(chunk - 1)];
+      mine.assign(static_cast<std::size_t>(acc_n), Complex(0));
+      sum = mine.data();
+    }
+    AlignedVector<Complex> group(static_cast<std::size_t>(size));
+    for (int r = begin; r < end; ++r) {
+      std::fill(group.begin(), group.end(), Complex(0));
+      for (std::size_t i = runs[static_cast<std::size_t>(r)]; i < runs[static_cast<std::size_t>(r) + 1]; ++i) {
+        const int k = used[i];
+        const double frac = shifts[i] - static_cast<double>(whole[i]) * dx;
+        const Complex* g = columns_.data() + static_cast<std::size_t>(k) * size;
+        const Complex step = Turn(-dxi * frac);
+        const int m = column_extent_[static_cast<std::size_t>(k)];  // bins beyond are zero
+        Sweep(g, group.data(), 0, std::min(half, m + 1), 1.0, step);  // xi = 0 upwards
+        const int from = std::max(half, size - m);                   // the most negative xi up
+        Sweep(g, group.data(), from, size, Turn(-(from - size) * dxi * frac), step);
+      }
+      inverse.Execute(group.data());
+      const std::int64_t at = whole[runs[static_cast<std::size_t>(r)]] - lo;
+      const double scale = du / size;
+      for (int p = 0; p < size; ++p) sum[at + p] += scale * group[static_cast<std::size_t>(p)];
     }
   });
-  AlignedVector<Complex> spectrum(static_cast<std::size_t>(size), Complex(0));
   for (const auto& part : partial) {
-    for (int p = 0; p < size; ++p)
-      spectrum[static_cast<std::size_t>(p)] += part[static_cast<std::size_t>(p)] * du;
+    if (part.empty()) continue;
+    for (int p = 0; p < acc_n; ++p) acc[static_cast<std::size_t>(p)] += part[static_cast<std::size_t>(p)];
   }
-  *values = internal::InverseToSensor(spectrum, window_, sensor, options.threads);
+  FftPlan::Get1D(acc_n, FftDirection::kForward).Execute(acc.data());
+  *values = internal::InverseToSensor(acc, acc_grid, sensor, options.threads);
   const double shear_step = std::abs(wavelength * z * du);
-  if (shear_step > 1.5 * window_.pitch) {
+  if (shear_step > 1.5 * dx) {
     out.warnings.push_back({WarningCode::kUndersampled,
                             "the WDF's u step shears by " + FormatNumber(shear_step) +
                                 " m over this distance, more than 1.5 pitches (" +
-                                FormatNumber(1.5 * window_.pitch) + " m): use at least " +
-                                std::to_string(WdfSamplesForShear(window_.pitch, wavelength, z)) +
-                                " samples"});
-  }
-  if (wrapped) {
-    out.warnings.push_back(
-        {WarningCode::kWrapped,
-         "rays reaching the sensor left the prepared window: widen Prepare()'s region"});
+                                FormatNumber(1.5 * dx) + " m): use at least " +
+                                std::to_string(WdfSamplesForShear(dx, wavelength, z)) +
+                                " lag samples"});
   }
   return out;
 }
@@ -268,14 +293,6 @@ struct Transposed {
   double at(int i, int k) const { return w.at(k, i); }
 };
 
-// The span of the sensor and the WDF's own axis, widened by the largest
-// shear each side, so no sheared column wraps onto the sensor.
-std::pair<double, double> Widened(const Grid1D& sensor, const Grid1D& own, double shear) {
-  const internal::Span a = internal::SpanOf(sensor), b = internal::SpanOf(own);
-  const double margin = shear + 4 * own.pitch;
-  return {std::min(a.lo, b.lo) - margin, std::max(a.hi, b.hi) + margin};
-}
-
 }  // namespace
 
 StatusOr<Projection> ShearableWdf::ProjectThrough(const PhaseSpace2D& w, const RayMatrix& m,
@@ -303,25 +320,18 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectThrough(
   const bool columns = std::abs(bl) * extent_u <= std::abs(m.a) * extent_x;
   const double scale = columns ? m.a : bl;
   std::vector<ScaledGrid> at;
-  Grid1D span = sensor;  // the union of the shifted sensors
-  const auto [min_shift, max_shift] = std::minmax_element(shifts.begin(), shifts.end());
-  span.origin += *min_shift;
-  span.n = sensor.n + static_cast<int>(std::ceil((*max_shift - *min_shift) / sensor.pitch));
   for (double shift : shifts)
     at.push_back(DivideGrid(Grid1D{sensor.n, sensor.pitch, sensor.origin + shift}, scale));
-  const ScaledGrid whole = DivideGrid(span, scale);
   ShearableWdf s;
   double shear = 0, lambda = wavelength;
   if (columns) {
     // x_s = a (x + (b / a) lambda u): a free-space shear seen at x_s / a.
-    const auto [lo, hi] = Widened(whole.grid, w.x, std::abs(bl / m.a) * 0.5 * extent_u);
-    s = PrepareColumns(w, lo, hi, threads);
+    s = PrepareColumns(w, threads);
     shear = m.b / m.a;
   } else {
     // x_s = b lambda (u + (a / (b lambda)) x): rows of fixed x sheared along u.
     const Transposed t{w, w.u, w.x};
-    const auto [lo, hi] = Widened(whole.grid, w.u, std::abs(m.a / bl) * 0.5 * extent_x);
-    s = PrepareColumns(t, lo, hi, threads);
+    s = PrepareColumns(t, threads);
     shear = m.a / bl;
     lambda = 1.0;
   }

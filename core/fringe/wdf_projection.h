@@ -12,10 +12,14 @@
 //
 // The shear is exact, not binned: each u column of W is a band-limited
 // function of x, so it is shifted by the Fourier shift theorem. Prepare()
-// transforms every column once (this does not depend on the wavelength for an
-// amplitude grating, whose (x, u) WDF is achromatic); Project() then costs one
-// multiply-add per (column, spatial frequency) and one chirp-z onto the
-// sensor, per wavelength and distance.
+// transforms every column once, in a window of its own support (no sensor,
+// no distance: the same prepared WDF serves any sensor at any distance; and
+// it does not depend on the wavelength for an amplitude grating, whose (x, u)
+// WDF is achromatic). Project() moves each column by its whole samples into
+// an accumulator on the WDF's pitch and by the remaining fraction through a
+// phase ramp (columns sharing their whole shift are inverted together), then
+// evaluates the accumulated intensity at the sensor's points by one chirp-z.
+// Memory is the WDF's cells: x over the field's grid times the u columns.
 #pragma once
 
 #include <string>
@@ -46,23 +50,22 @@ struct Projection {
   double most_negative = 0;        // min(intensity) / max(intensity) if negative, else 0
   double max_direction_sine = 0;   // largest |lambda u| among the rays used
   double mapping_shift = 0;        // largest |exact - paraxial| landing difference (m)
-  std::vector<Warning> warnings;   // NEGATIVE_INTENSITY below -1e-6 of the peak, WRAPPED
+  std::vector<Warning> warnings;   // NEGATIVE_INTENSITY below -1e-6 of the peak, UNDERSAMPLED
 };
 
 class ShearableWdf {
  public:
-  // Transforms the u columns of w, zero-padded to cover `region` (m), the span
-  // of x in which rays may land on the sensor plus the WDF's own support.
-  // REQUIRES: w from Wdf(); region covers w.x's extent.
-  static ShearableWdf Prepare(const CrossPhaseSpace2D& w, double region_lo, double region_hi,
-                              int threads = 0);
-  static ShearableWdf Prepare(const PhaseSpace2D& w, double region_lo, double region_hi,
-                              int threads = 0);
+  // Transforms the u columns of w (from Wdf(), WdfBand() or CrossWdf()),
+  // each zero-padded by kColumnPad samples a side.
+  static constexpr int kColumnPad = 16;
+  static ShearableWdf Prepare(const CrossPhaseSpace2D& w, int threads = 0);
+  static ShearableWdf Prepare(const PhaseSpace2D& w, int threads = 0);
 
   // Intensity on `sensor` a distance z downstream at `wavelength`, with the
   // WDF's u axis offset by u_offset (1/m): a plane wave tilted to sin(a) / lambda
   // multiplies the field by exp(i 2 pi u0 x), which shifts W along u by u0.
-  // Errors: INVALID_ARGUMENT for a bad distance or wavelength.
+  // Errors: INVALID_ARGUMENT for a bad distance or wavelength;
+  // RESOURCE_EXHAUSTED when the used rays spread over more than 2^28 pitches.
   StatusOr<Projection> Project(double z, double wavelength, double u_offset, const Grid1D& sensor,
                                const ProjectionOptions& options = {}) const;
 
@@ -105,10 +108,10 @@ class ShearableWdf {
   StatusOr<Projection> Shear(double z, double wavelength, double u_offset, const Grid1D& sensor,
                              Field1D* values, const ProjectionOptions& options) const;
   template <typename W>
-  static ShearableWdf PrepareColumns(const W& w, double region_lo, double region_hi, int threads);
+  static ShearableWdf PrepareColumns(const W& w, int threads);
 
   Grid1D x_, u_;                      // the WDF's grids
-  Grid1D window_;                     // padded x grid (the WDF's pitch)
+  Grid1D window_;                     // a column's padded x grid (the WDF's pitch)
   int offset_ = 0;                    // index of w.x's sample 0 in the window
   AlignedVector<Complex> columns_;    // u-major: column k holds window_.n FFT bins
   std::vector<double> column_power_;  // |sum_x W| dx du per column

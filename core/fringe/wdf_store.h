@@ -19,7 +19,7 @@
 
 namespace fringe {
 
-inline constexpr int kWdfKeySchema = 1;  // bump when the WDF or its layout changes
+inline constexpr int kWdfKeySchema = 2;  // bump when the WDF or its layout changes (2: compact bands)
 
 // Where a stored WDF came from, for per-request cache reporting.
 // kRemote: a tier shared between servers (the server's Redis tier).

@@ -5,6 +5,8 @@
 // sensor pixels, wavelengths and grating samples.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <numeric>
 
@@ -24,17 +26,20 @@ struct Scene {
   fringe::Grid1D sensor;
 };
 
-// A 100 um binary grating of 10 um period; the grid holds the shear rule for
-// the longest wavelength, and `samples` when larger.
+// A 100 um binary grating of 10 um period, its compact WDF: x over the
+// grating's own grid (or `samples` when larger), u over the directions that
+// reach the sensor at the pitch the shear needs at the longest wavelength.
 Scene MakeScene(int pixels, int wavelengths, int samples) {
   fringe::AmplitudeGrating g{.period = 10e-6, .duty_cycle = 0.5, .width = 100e-6};
   auto t = fringe::MakeTransmittance(g);
-  const int n = std::max(samples, fringe::WdfSamplesForShear(kPitch, 700e-9, kZ));
-  const fringe::Grid1D grid = fringe::Grid1D::Centered(fringe::NextFftSize(n), kPitch);
+  const int own = static_cast<int>(std::ceil(2 * (*t)->HalfWidthX() / kPitch)) + 16;
+  const fringe::Grid1D grid =
+      fringe::Grid1D::Centered(fringe::NextFftSize(std::max(samples, own)), kPitch);
   const fringe::Field1D f = fringe::BandLimitForWdf(fringe::SampleX(**t, grid, 550e-9));
-  Scene s{fringe::ShearableWdf::Prepare(fringe::Wdf(f), -300e-6, 300e-6),
-          {},
-          fringe::Grid1D::Symmetric(pixels, 500e-6 / pixels)};
+  const fringe::Grid1D sensor = fringe::Grid1D::Symmetric(pixels, 500e-6 / pixels);
+  const fringe::WdfColumns band = fringe::ChooseWdfColumns(
+      grid, kZ, sensor.first(), sensor.last(), 400e-9, 700e-9, 0, 0, true);
+  Scene s{fringe::ShearableWdf::Prepare(*fringe::WdfBand(f, band)), {}, sensor};
   for (int i = 0; i < wavelengths; ++i)
     s.wavelengths.push_back(400e-9 + (i + 0.5) * 300e-9 / wavelengths);
   return s;
@@ -65,7 +70,7 @@ void BM_Stream(benchmark::State& state) {
   }
 }
 
-// {sensor pixels, wavelengths, grating samples (0: the shear rule's)}
+// {sensor pixels, wavelengths, grating samples (0: the grating's own)}
 void Args(benchmark::internal::Benchmark* b) {
   b->Args({1024, 30, 0})->Args({4096, 30, 0})->Args({1024, 10, 0})->Args({1024, 30, 8192});
   b->Unit(benchmark::kMillisecond)->UseRealTime();
@@ -90,7 +95,7 @@ int main(int argc, char** argv) {
     int px = 0, wl = 0, n = 0;
     std::sscanf(a, "%d/%d/%d", &px, &wl, &n);
     std::printf("%-8d %-12d %-9s %12.2f %12.2f %8.2f\n", px, wl,
-                n ? std::to_string(n).c_str() : "rule", r, m, r / m);
+                n ? std::to_string(n).c_str() : "own", r, m, r / m);
   }
   std::printf("one thread each; target: render <= 3x the stream at 1024 pixels, 30 wavelengths\n");
   benchmark::Shutdown();

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "fringe/closed_forms.h"
 #include "solver_test_util.h"
 
 namespace fringe {
@@ -66,6 +67,28 @@ TEST(LineRender, TalbotImageOfABinaryGratingMatchesFresnel) {
                   .distance = 2 * d * d / lambda,
                   .sensor = Grid1D::Symmetric(200, 0.25e-6)};
   ExpectWdfMatchesFresnel(scene, 2e-2, true);
+}
+
+TEST(LineRender, TheWdfOfAWideSensorIsSizedByTheGratingNotTheSensor) {
+  // A 50 um slit at 0.5 m onto a 40 mm sensor: the square WDF of the shear
+  // rule had needed 2.1e10 bytes. Phase space where the light is: x over
+  // the slit's samples, u over the directions that reach the sensor.
+  const double width = 50e-6, lambda = 550e-9, z = 0.5;
+  LineScene scene{.grating = Slit{width},
+                  .spectrum = Spectrum{{lambda}, {1.0}},
+                  .distance = z,
+                  .sensor = Grid1D::Symmetric(1024, 40e-3 / 1024),
+                  .method = Method::kWdf,
+                  .mapping = RayMapping::kParaxial};
+  auto wdf = RenderLine(scene);
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  EXPECT_LT(wdf->wdf_bytes, std::size_t{64} << 20);
+  std::vector<double> closed(scene.sensor.n);
+  for (int j = 0; j < scene.sensor.n; ++j)
+    closed[j] = SlitFresnelIntensity(-0.5 * width, 0.5 * width, lambda, z, scene.sensor.at(j));
+  EXPECT_LT(RelativeL2(wdf->intensity, closed), 1e-2);
+  EXPECT_GT(wdf->most_negative, -1e-6);
+  EXPECT_FALSE(testing::HasWarning(wdf->warnings, WarningCode::kUndersampled));
 }
 
 TEST(LineRender, TheTalbotExampleHoldsItsWindow) {

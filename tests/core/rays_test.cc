@@ -36,7 +36,7 @@ Case MakeCase() {
 std::vector<double> PixelAverages(const Case& c, const Grid1D& sensor, int sub) {
   const Grid1D fine{sensor.n * sub, sensor.pitch / sub,
                     sensor.origin - 0.5 * sensor.pitch + 0.5 * sensor.pitch / sub};
-  const ShearableWdf s = ShearableWdf::Prepare(c.w, fine.first() - 50e-6, fine.last() + 50e-6);
+  const ShearableWdf s = ShearableWdf::Prepare(c.w);
   auto p = s.Project(c.z, c.lambda, 0, fine);
   EXPECT_TRUE(p.ok());
   std::vector<double> out(static_cast<std::size_t>(sensor.n), 0.0);

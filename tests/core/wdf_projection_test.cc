@@ -24,7 +24,7 @@ TEST(WdfProjection, AtTheGratingPlaneIsTheIntensity) {
   const Field1D f =
       SampleX(**MakeTransmittance(DoubleSlit{6e-6, 20e-6}), Grid1D::Centered(128, 0.5e-6), 500e-9);
   const PhaseSpace2D w = Wdf(f);
-  const ShearableWdf s = ShearableWdf::Prepare(w, f.grid.first(), f.grid.last());
+  const ShearableWdf s = ShearableWdf::Prepare(w);
   auto p = s.Project(0, 500e-9, 0, f.grid);
   ASSERT_TRUE(p.ok()) << p.status();
   for (int i = 0; i < f.grid.n; ++i)
@@ -44,7 +44,7 @@ void ExpectMatchesFresnel(double fresnel_number, double tolerance) {
                             WdfSamplesForShear(pitch, lambda, z));
   ASSERT_TRUE(grid.ok());
   const Field1D f = BandLimitForWdf(SampleX(**slit, *grid, lambda));
-  const ShearableWdf s = ShearableWdf::Prepare(Wdf(f), -reach - width, reach + width);
+  const ShearableWdf s = ShearableWdf::Prepare(Wdf(f));
   auto p = s.Project(z, lambda, 0, sensor, {.mapping = RayMapping::kParaxial});
   auto fr = PropagateFresnel(f, z, lambda, sensor);
   ASSERT_TRUE(p.ok() && fr.ok());
@@ -63,8 +63,7 @@ TEST(WdfProjection, CoarseUStepIsFlaggedAndGoesNegative) {
   auto slit = MakeTransmittance(Slit{width});
   auto grid = ChooseWdfGrid((*slit)->HalfWidthX(), 1.5 * sine / lambda, 1 << 15);
   ASSERT_TRUE(grid.ok());
-  const ShearableWdf s = ShearableWdf::Prepare(Wdf(BandLimitForWdf(SampleX(**slit, *grid, lambda))),
-                                               -reach - width, reach + width);
+  const ShearableWdf s = ShearableWdf::Prepare(Wdf(BandLimitForWdf(SampleX(**slit, *grid, lambda))));
   auto p = s.Project(z, lambda, 0, Grid1D::Symmetric(512, span / 512),
                      {.mapping = RayMapping::kParaxial});
   ASSERT_TRUE(p.ok());
@@ -87,7 +86,7 @@ TEST(WdfProjection, ExactMappingPlacesOffAxisOrdersWhereParaxialDoesNot) {
       ChooseWdfGrid(30e-6, 1 / (4 * pitch), 1 << 15, 8, WdfSamplesForShear(pitch, lambda, z));
   ASSERT_TRUE(grid.ok());
   const Field1D f = BandLimitForWdf(SampleX(**MakeTransmittance(g), *grid, lambda));
-  const ShearableWdf s = ShearableWdf::Prepare(Wdf(f), -220e-6, 220e-6);
+  const ShearableWdf s = ShearableWdf::Prepare(Wdf(f));
   const Grid1D sensor = Grid1D::Symmetric(721, 0.5e-6);  // +-180 um
   auto exact = s.Project(z, lambda, 0, sensor, {.mapping = RayMapping::kExact});
   auto paraxial = s.Project(z, lambda, 0, sensor, {.mapping = RayMapping::kParaxial});
@@ -127,7 +126,7 @@ TEST(WdfProjection, WhiteLightPutsRedOrdersFartherOut) {
   ASSERT_TRUE(grid.ok());
   const Field1D f = BandLimitForWdf(SampleX(**MakeTransmittance(g), *grid, 550e-9));
   const Grid1D sensor = Grid1D::Symmetric(1601, 2e-6);  // +-1.6 mm
-  const ShearableWdf s = ShearableWdf::Prepare(Wdf(f), -1.8e-3, 1.8e-3);
+  const ShearableWdf s = ShearableWdf::Prepare(Wdf(f));
   auto first_order = [&](double lambda) {
     auto p = s.Project(z, lambda, 0, sensor);
     EXPECT_TRUE(p.ok());
@@ -158,8 +157,8 @@ TEST(WdfProjection, TiltedPlaneWaveIsAShiftAlongU) {
   const Grid1D sensor = Grid1D::Symmetric(400, 1e-6);
   const double centre = z * std::tan(angle);
   const Grid1D shifted{sensor.n, sensor.pitch, sensor.origin + centre};
-  const ShearableWdf a = ShearableWdf::Prepare(Wdf(t), -1e-3, 1e-3);
-  const ShearableWdf b = ShearableWdf::Prepare(Wdf(tilted), -1e-3, 1e-3);
+  const ShearableWdf a = ShearableWdf::Prepare(Wdf(t));
+  const ShearableWdf b = ShearableWdf::Prepare(Wdf(tilted));
   auto pa = a.Project(z, lambda, u0, shifted), pb = b.Project(z, lambda, 0, shifted);
   ASSERT_TRUE(pa.ok() && pb.ok());
   EXPECT_LT(RelativeL2(pa->intensity, pb->intensity), 2e-3);
@@ -170,7 +169,7 @@ TEST(WdfProjection, ReportsEvanescentAndMissedPower) {
   const double lambda = 500e-9;
   AmplitudeGrating g{.period = 400e-9, .duty_cycle = 0.5, .width = 20e-6};
   const Field1D f = SampleX(**MakeTransmittance(g), Grid1D::Centered(512, 50e-9), lambda);
-  const ShearableWdf s = ShearableWdf::Prepare(Wdf(f), -30e-6, 30e-6);
+  const ShearableWdf s = ShearableWdf::Prepare(Wdf(f));
   auto p = s.Project(10e-6, lambda, 0, Grid1D::Symmetric(200, 0.1e-6));
   ASSERT_TRUE(p.ok());
   EXPECT_GT(p->evanescent_fraction, 0.3);

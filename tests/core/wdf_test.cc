@@ -50,6 +50,52 @@ TEST(Wdf, GaussianMatchesClosedForm) {
   EXPECT_LT(err / peak, 1e-12);
 }
 
+TEST(WdfBand, IsTheSquareWdfOnAFinerUAxisAndKeepsItsMarginal) {
+  // A hard-edged slit (so every lag matters), 96 samples.
+  const Grid1D g = Grid1D::Centered(96, 1e-6);
+  const Field1D f = SampleAt(g, [](double x) { return std::abs(x) < 30e-6 ? 1.0 : 0.0; });
+  const PhaseSpace2D square = Wdf(f);
+  // Lags padded to the field's own size: the square WDF, bit for bit.
+  auto same = WdfBand(f, {.lag_size = 96, .first = 0, .count = 96});
+  ASSERT_TRUE(same.ok()) << same.status();
+  EXPECT_EQ(same->u, square.u);
+  EXPECT_EQ(same->values, square.values);
+  // Padded 3x, a band of columns: u pitch a third, and every third column
+  // the square WDF's (the padding adds exact samples between, no smoothing).
+  const int m = 288, first = 60, count = 150;
+  auto fine = WdfBand(f, {.lag_size = m, .first = first, .count = count});
+  ASSERT_TRUE(fine.ok()) << fine.status();
+  EXPECT_DOUBLE_EQ(fine->u.pitch, square.u.pitch / 3);
+  EXPECT_DOUBLE_EQ(fine->u.at(0), (first - m / 2) * fine->u.pitch);
+  double worst = 0, peak = 0;
+  for (int ix = 0; ix < g.n; ++ix) {
+    for (int j = 0; j < count; ++j) {
+      peak = std::max(peak, std::abs(fine->at(ix, j)));
+      if ((first + j) % 3 != 0) continue;
+      const int k = (first + j) / 3;  // the square axis' column at the same u
+      worst = std::max(worst, std::abs(fine->at(ix, j) - square.at(ix, k)));
+    }
+  }
+  EXPECT_LT(worst, 1e-12 * peak);
+  // Over the whole padded axis, sum_u W du = |f(x)|^2 still.
+  auto all = WdfBand(f, {.lag_size = m, .first = 0, .count = m});
+  ASSERT_TRUE(all.ok());
+  const std::vector<double> marginal = all->IntegrateOverU();
+  for (int ix = 0; ix < g.n; ++ix) EXPECT_NEAR(marginal[ix], std::norm(f[ix]), 1e-12) << ix;
+}
+
+TEST(WdfBand, RefusesColumnsOutsideItsLags) {
+  const Field1D f(Grid1D::Centered(32, 1e-6));
+  EXPECT_EQ(WdfBand(f, {.lag_size = 16, .first = 0, .count = 16}).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(WdfBand(f, {.lag_size = 64, .first = 60, .count = 8}).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(WdfBand(f, {.lag_size = 64, .first = 0, .count = 8}, {.boundary = WdfBoundary::kPeriodic})
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+}
+
 TEST(Wdf, FrequencyGridCoversHalfTheNyquistBand) {
   const Grid1D g = Grid1D::Centered(128, 2e-6);
   const Grid1D u = WdfFrequencyGrid(g);
