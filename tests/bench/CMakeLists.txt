@@ -26,7 +26,7 @@ set_tests_properties(bench.propagation_prints_ratios PROPERTIES PASS_REGULAR_EXP
 add_test(NAME bench.wdf_render_prints_ratios
   COMMAND fringe-bench-wdf-render "--benchmark_filter=/1024/30/0" --benchmark_min_time=0.01
           --benchmark_repetitions=1)
-set_tests_properties(bench.wdf_render_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "1024 +30 +rule")
+set_tests_properties(bench.wdf_render_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "1024 +30 +own")
 
 # The service: cold vs cached WDF render, and gRPC vs in-process for 512x512 floats.
 add_executable(fringe-bench-service service_bench.cc)
