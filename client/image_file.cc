@@ -144,6 +144,28 @@ StatusOr<Image> DecodeImage(const std::string& bytes, const std::string& what) {
                                 std::to_string(kMaxDecodedSide) + " per side and " +
                                 std::to_string(kMaxDecodedPixels) + " in all");
   }
+  // The chunks must tile the bytes up to IEND: a truncated file is refused
+  // here, in our words, before libpng meets it (libpng's error path
+  // longjmps through OpenImageIO, which then loses its message string).
+  std::size_t at = 8;
+  bool end = false, data = false;
+  while (!end) {
+    if (at + 12 > bytes.size()) {
+      return InvalidArgumentError(what + ": the PNG is truncated after " + std::to_string(at) +
+                                  " of its bytes (no IEND chunk)");
+    }
+    const long long length = be32(at);
+    const std::string type = bytes.substr(at + 4, 4);
+    if (length > static_cast<long long>(bytes.size() - at - 12)) {
+      return InvalidArgumentError(what + ": the PNG is truncated: its " + type + " chunk needs " +
+                                  std::to_string(length) + " bytes, " +
+                                  std::to_string(bytes.size() - at - 12) + " remain");
+    }
+    data = data || type == "IDAT";
+    end = type == "IEND";
+    at += 12 + static_cast<std::size_t>(length);
+  }
+  if (!data) return InvalidArgumentError(what + ": the PNG has no image data (IDAT chunk)");
   // Deflate packs at most 1032:1, so data too short for the declared size
   // is a truncated (or hostile) file: refused before the pixels are allocated.
   const int bits = static_cast<unsigned char>(bytes[24]), colour = bytes[25];

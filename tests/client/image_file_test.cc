@@ -115,7 +115,10 @@ TEST(DecodeImage, RefusesWhatIsNotAPngAndHugeOrTruncatedHeaders) {
   // 4096 x 4096 floats are allocated.
   EXPECT_NE(message(declaring(4096, 4096)).find("cannot hold the 4096x4096 pixels"),
             std::string::npos);
-  EXPECT_NE(message(png.substr(0, png.size() - 20)).find("grating.image.phase: cannot"),
+  EXPECT_NE(
+      message(png.substr(0, png.size() - 20)).find("grating.image.phase: the PNG is truncated"),
+      std::string::npos);
+  EXPECT_NE(message(png.substr(0, 33) + png.substr(png.size() - 12)).find("no image data"),
             std::string::npos);
 }
 

@@ -254,7 +254,7 @@ TEST(Masks, BadMasksGetClearErrors) {
   refused(huge, "the PNG declares 100000x100000 pixels; at most 16384 per side");
   std::string truncated = testing::MaskCases().front().amplitude_png;
   truncated.resize(truncated.size() / 2);
-  refused(truncated, "grating.image.amplitude: cannot");
+  refused(truncated, "grating.image.amplitude: the PNG is truncated");
   // A file name is the CLI's to read, never the server's.
   v1::Scene named = testing::MaskCases().front().mask;
   named.mutable_grating()->mutable_image()->set_amplitude_file("/etc/passwd");
