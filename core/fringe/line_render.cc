@@ -98,6 +98,85 @@ Field1D FieldAfterGrating(const Transmittance& t, const SourceDesc& source, doub
   return f;
 }
 
+// What the estimates of MethodChoice rest on.
+constexpr const char* kFraunhoferBasis =
+    "the phase pi a^2 / (lambda z) Fraunhofer drops across the grating";
+constexpr const char* kParaxialBasis =
+    "the Fresnel phase error pi a^4 / (4 lambda z^3) plus sin^2(theta) / 2 of the main diffracted "
+    "directions";
+constexpr const char* kExactBasis = "sampling only: exact scalar theory";
+
+// What a free-space line scene asks of its method, before any method.
+struct LineRegime {
+  double fresnel_number = 0;      // D^2 / (4 lambda z) at the shortest wavelength
+  double max_direction_sine = 0;  // to the sensor's far edge, plus the source's tilt
+  double edge_sine = 0;           // to the sensor's far edge from the grating's far edge
+  // PHYSICS.md: pi a^4 / (4 lambda z^3), a the grating's half-width (plus a
+  // tilted beam's walk-off), is within 1-4x of the measured Fresnel error
+  // (a = 5..100 lambda, N = 1..10); the paraxial direction error is
+  // sin^2(theta) / 2 of the main directions (a grating's first order, else
+  // the main lobe of the smallest feature, plus the tilt).
+  double phase_error = 0;
+  double direction_error = 0;
+  double fraunhofer_error = 0;  // the phase pi a^2 / (lambda z) Fraunhofer drops
+};
+
+LineRegime RegimeOf(const LineScene& scene, const Transmittance& t) {
+  const double half = t.HalfWidthX(), z = scene.distance;
+  const double lambda = scene.spectrum.wavelengths.front(),
+               lambda_max = scene.spectrum.wavelengths.back();
+  const internal::Span sensor = internal::SpanOf(scene.sensor);
+  LineRegime r;
+  r.fresnel_number = 4 * half * half / (4 * lambda * z);
+  const double a_sensor = std::max(std::abs(sensor.hi + half), std::abs(sensor.lo - half));
+  const double tilt = IncidentDirectionSine(scene.source, lambda_max, half);
+  r.edge_sine = a_sensor / std::hypot(a_sensor, z);
+  r.max_direction_sine = std::min(1.0, r.edge_sine + tilt);
+  const double period = t.PeriodX();
+  const double spread = period > 0 ? lambda_max / period : lambda_max / t.SmallestFeature();
+  const double sine = std::min(1.0, spread + tilt);
+  // A tilted beam walks off the axis by z tan(tilt) before it lands.
+  const double a = half + z * tilt / std::sqrt(std::max(1e-12, 1 - tilt * tilt));
+  r.phase_error = std::numbers::pi * std::pow(std::max(a, half), 4) / (4 * lambda * z * z * z);
+  r.direction_error = 0.5 * sine * sine;
+  r.fraunhofer_error = std::numbers::pi * half * half / (lambda * z);
+  return r;
+}
+
+// A method the scene asked for by name still says what it costs in error:
+// the regime's numbers and the estimate of that method's approximation.
+MethodChoice RequestedChoice(const LineScene& scene, const Transmittance& t) {
+  MethodChoice c;
+  c.method = scene.method;
+  c.reason = std::string(MethodName(scene.method)) + " as requested";
+  const LineRegime r = RegimeOf(scene, t);
+  c.fresnel_number = r.fresnel_number;
+  c.max_direction_sine = r.max_direction_sine;
+  switch (scene.method) {
+    case Method::kFraunhofer:
+      c.estimated_error = r.fraunhofer_error;
+      c.error_basis = kFraunhoferBasis;
+      break;
+    case Method::kWdf:
+      if (scene.mapping == RayMapping::kExact) {
+        c.estimated_error = std::max(r.phase_error, 1e-3);
+        c.error_basis =
+            "the Fresnel phase error pi a^4 / (4 lambda z^3) the WDF's ray transport leaves "
+            "(its exact ray map lands rays where exact theory puts them), and sampling";
+        break;
+      }
+      [[fallthrough]];
+    case Method::kFresnel:
+      c.estimated_error = r.phase_error + r.direction_error;
+      c.error_basis = kParaxialBasis;
+      break;
+    default:
+      c.estimated_error = 1e-3;
+      c.error_basis = kExactBasis;
+  }
+  return c;
+}
+
 }  // namespace
 
 PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t) {
@@ -173,35 +252,22 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
                "of its ray matrix, one chirp-z per wavelength";
     return c;
   }
-  const double lambda = scene.spectrum.wavelengths.front(),
-               lambda_max = scene.spectrum.wavelengths.back();
-  const internal::Span sensor = internal::SpanOf(scene.sensor);
+  const double lambda_max = scene.spectrum.wavelengths.back();
   MethodChoice c;
-  c.fresnel_number = 4 * half * half / (4 * lambda * z);
-  const double a_sensor = std::max(std::abs(sensor.hi + half), std::abs(sensor.lo - half));
-  const double tilt = IncidentDirectionSine(scene.source, lambda_max, half);
-  c.max_direction_sine = std::min(1.0, a_sensor / std::hypot(a_sensor, z) + tilt);
+  const LineRegime regime = RegimeOf(scene, *t);
+  c.fresnel_number = regime.fresnel_number;
+  c.max_direction_sine = regime.max_direction_sine;
   const double period = t->PeriodX();
   const bool sub_wavelength = period > 0 && period < lambda_max;
-  // Where the light goes: a grating's first order, else the main lobe of the
-  // smallest feature, plus the source's tilt. The estimates below follow
-  // PHYSICS.md: pi a^4 / (4 lambda z^3) with a the grating's half-width is
-  // within 1-4x of the measured Fresnel error (a = 5..100 lambda, N = 1..10).
-  const double spread = period > 0 ? lambda_max / period : lambda_max / t->SmallestFeature();
-  const double sine = std::min(1.0, spread + tilt);
-  // A tilted beam walks off the axis by z tan(tilt) before it lands.
-  const double a = half + z * tilt / std::sqrt(std::max(1e-12, 1 - tilt * tilt));
-  const double fraunhofer = std::numbers::pi * half * half / (lambda * z);
+  const double fraunhofer = regime.fraunhofer_error;
   // Where the sensor reaches far past 45 degrees FRESNEL's own check would
   // flag the result: do not try it (on a 5 m sensor the futile attempt took
   // 31 s before the exact re-render). Nearer the axis it is tried and judged
   // by its own landing-error estimate (paraxial_error.h): a wide sensor that
   // little light reaches does not condemn it.
-  const double edge_sine = a_sensor / std::hypot(a_sensor, z);
+  const double edge_sine = regime.edge_sine;
   const bool flagged = edge_sine > kFresnelMaxEdgeSine;
-  const double paraxial =
-      std::numbers::pi * std::pow(std::max(a, half), 4) / (4 * lambda * z * z * z) +
-      0.5 * sine * sine;
+  const double paraxial = regime.phase_error + regime.direction_error;
   const bool achromatic =
       !t->DependsOnWavelength() && IsPlaneWave(scene.source) && scene.spectrum.size() > 1;
   // A grating's beams can land far enough off (z (tan - sin) at its orders)
@@ -224,7 +290,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   if (!sub_wavelength && IsPlaneWave(scene.source) && fraunhofer <= scene.tolerance) {
     c.method = Method::kFraunhofer;
     c.estimated_error = fraunhofer;
-    c.error_basis = "the phase pi a^2 / (lambda z) Fraunhofer drops across the grating";
+    c.error_basis = kFraunhoferBasis;
     c.reason = "far field: Fresnel number " + FormatNumber(c.fresnel_number) +
                ", so one scaled DFT suffices";
   } else if (paraxial_fits && (achromatic || !predicted_flag)) {
@@ -237,9 +303,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
     const bool wdf = achromatic && (!fresnel_fits || cost.wdf_cold_s < cost.fresnel_s);
     c.method = wdf ? Method::kWdf : Method::kFresnel;
     c.estimated_error = paraxial;
-    c.error_basis =
-        "the Fresnel phase error pi a^4 / (4 lambda z^3) plus sin^2(theta) / 2 of the main "
-        "diffracted directions";
+    c.error_basis = kParaxialBasis;
     c.reason = "paraxial (Fresnel number " + FormatNumber(c.fresnel_number) + "): ";
     if (wdf) {
       c.reason += "one achromatic WDF serves all " + std::to_string(scene.spectrum.size()) +
@@ -288,9 +352,6 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   if (scene.method == Method::kAuto) {
     FRINGE_ASSIGN_OR_RETURN(choice, ChooseLineMethod(scene));
     scene.method = choice.method;
-  } else {
-    choice.method = scene.method;
-    choice.reason = std::string(MethodName(scene.method)) + " as requested";
   }
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
   if (!t->IsSeparable()) {
@@ -301,6 +362,14 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     return InvalidArgumentError("distance must be > 0, got " + FormatNumber(scene.distance));
   }
   if (scene.spectrum.size() == 0) return InvalidArgumentError("spectrum must hold a wavelength");
+  if (scene_in.method != Method::kAuto) {
+    if (scene.elements.empty() && std::isfinite(t->HalfWidthX())) {
+      choice = RequestedChoice(scene, *t);
+    } else {
+      choice.method = scene.method;
+      choice.reason = std::string(MethodName(scene.method)) + " as requested";
+    }
+  }
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
   const double period = t->PeriodX();  // resolve the grating's own first order too
@@ -544,6 +613,34 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
              (paraxial ? "this render used the paraxial mapping: use the exact one"
                        : "this render used the exact mapping")});
   }
+  // Paraxial rays land z (tan - sin) off, as FRESNEL's do: the same landing
+  // check (paraxial_error.h) on each plane bounds that part (a 4 um grating
+  // at 1 mm: the a-priori estimate 0.0097, the error against the exact
+  // solver 0.11, this check 0.28).
+  if (scene.method == Method::kWdf && scene.mapping == RayMapping::kParaxial && !system &&
+      scene.sensor.n >= kMinPredictedPixels) {
+    double landing = 0;
+    for (const std::vector<double>& plane : out.spectral) {
+      landing = std::max(landing,
+                         ParaxialLandingError(plane, scene.sensor, t->HalfWidthX(), scene.distance));
+    }
+    if (landing > choice.estimated_error) {
+      choice.estimated_error = landing;
+      choice.error_basis += "; the landing error of its paraxial rays (paraxial_error.h)";
+    }
+    out.choice = choice;
+  }
+  // A WDF still says when its own estimate is over the tolerance (FRESNEL's
+  // landing check speaks for FRESNEL).
+  if (scene.method == Method::kWdf && choice.estimated_error > scene.tolerance) {
+    out.warnings.push_back(
+        {WarningCode::kNonParaxial,
+         "the WDF's estimated error " + FormatNumber(choice.estimated_error) + " (" +
+             choice.error_basis + ") is over the tolerance " + FormatNumber(scene.tolerance) +
+             (scene.mapping == RayMapping::kParaxial
+                  ? ": use the exact ray map, or ANGULAR_SPECTRUM"
+                  : ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD")});
+  }
   if (auto colour = ColourWeights(scene.spectrum); colour.ok()) {
     out.rgb.resize(static_cast<std::size_t>(scene.sensor.n));
     for (std::size_t j = 0; j < out.rgb.size(); ++j) {
@@ -599,7 +696,7 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
       again->choice = r.choice;
       again->choice.method = exact.method;
       again->choice.estimated_error = 1e-3;
-      again->choice.error_basis = "sampling only: exact scalar theory";
+      again->choice.error_basis = kExactBasis;
       again->choice.reason += std::string(
                                   "; but FRESNEL's own landing-error estimate "
                                   "over the sensor flagged it, so re-rendered by ") +

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -89,6 +90,47 @@ TEST(LineRender, TheWdfOfAWideSensorIsSizedByTheGratingNotTheSensor) {
   EXPECT_LT(RelativeL2(wdf->intensity, closed), 1e-2);
   EXPECT_GT(wdf->most_negative, -1e-6);
   EXPECT_FALSE(testing::HasWarning(wdf->warnings, WarningCode::kUndersampled));
+}
+
+TEST(LineRender, ARequestedWdfSaysWhatItCostsInError) {
+  // Gratings whose higher orders reach a sensor edge at 45 degrees: the WDF
+  // asked for by name reports the regime and an estimate that bounds its
+  // error against the exact solver, and NON_PARAXIAL whenever that estimate
+  // is over the tolerance (paraxial rays land z (tan - sin) off: 3.7-11 %).
+  for (const double period : {4e-6, 8e-6}) {
+    LineScene scene{
+        .grating = AmplitudeGrating{.period = period, .duty_cycle = 0.5, .width = 40e-6},
+        .spectrum = Spectrum{{550e-9}, {1.0}},
+        .distance = 1e-3,
+        .sensor = Grid1D::Symmetric(400, 5e-6),
+        .method = Method::kAngularSpectrum};
+    auto exact = RenderLine(scene);
+    ASSERT_TRUE(exact.ok()) << exact.status();
+    for (const RayMapping mapping : {RayMapping::kParaxial, RayMapping::kExact}) {
+      scene.method = Method::kWdf;
+      scene.mapping = mapping;
+      auto wdf = RenderLine(scene);
+      ASSERT_TRUE(wdf.ok()) << wdf.status();
+      const std::string what =
+          std::to_string(period) + (mapping == RayMapping::kExact ? " exact" : " paraxial");
+      EXPECT_NEAR(wdf->choice.fresnel_number, 20e-6 * 20e-6 / (550e-9 * 1e-3), 1e-9) << what;
+      EXPECT_GT(wdf->choice.max_direction_sine, 0.7) << what;
+      const double error = RelativeL2(wdf->intensity, exact->intensity);
+      EXPECT_GE(wdf->choice.estimated_error, error) << what << ": " << wdf->choice.error_basis;
+      const bool warned =
+          std::any_of(wdf->warnings.begin(), wdf->warnings.end(), [](const Warning& w) {
+            return w.code == WarningCode::kNonParaxial &&
+                   w.message.find("the WDF's estimated error") != std::string::npos;
+          });
+      EXPECT_EQ(warned, wdf->choice.estimated_error > scene.tolerance) << what;
+      if (mapping == RayMapping::kParaxial) {
+        EXPECT_GT(error, scene.tolerance) << what;  // so the warning is owed
+        EXPECT_TRUE(warned) << what;
+      } else {
+        EXPECT_LT(error, scene.tolerance) << what;
+      }
+    }
+  }
 }
 
 TEST(LineRender, TheTalbotExampleHoldsItsWindow) {
