@@ -47,7 +47,9 @@ struct LineRenderOptions {
   PreparedWdfStore* store = nullptr;    // keeps prepared WDFs between renders (a cache)
 };
 
-// Bytes a WDF line render of `samples` grating samples holds at once.
+// Bytes a square WDF of `samples` grating samples (a phase-space picture,
+// ComputeSceneWdf) is bounded by: N^2 doubles and as many complex values
+// twice over. Line renders hold a compact band instead (WdfBandBytes).
 double WdfRenderBytes(int samples);
 
 // What AUTO chose for a line scene, why, and the error it expects.
