@@ -8,6 +8,7 @@ add_executable(fringe_core_tests
   core/colour_test.cc
   core/czt_test.cc
   core/disk_area_test.cc
+  core/fft_effort_for_tests.cc
   core/fft_test.cc
   core/fraunhofer_test.cc
   core/fresnel_test.cc

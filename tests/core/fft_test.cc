@@ -78,7 +78,10 @@ namespace fringe {
 namespace {
 
 TEST(FftWisdom, SavesAndLoadsAndRefusesWhatIsNotWisdom) {
+  // Wisdom is what measuring found (the suite otherwise plans by estimate).
+  SetFftPlanningEffort(FftEffort::kMeasure);
   (void)FftPlan::Get1D(360, FftDirection::kForward);
+  SetFftPlanningEffort(FftEffort::kEstimate);
   const std::string path = ::testing::TempDir() + "/fringe-wisdom-" + std::to_string(getpid());
   ASSERT_TRUE(SaveFftWisdom(path).ok());
   std::FILE* f = std::fopen(path.c_str(), "r");
