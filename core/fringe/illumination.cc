@@ -6,6 +6,7 @@
 #include <string>
 
 #include "fringe/format.h"
+#include "fringe/special_functions.h"
 
 namespace fringe {
 namespace {
@@ -75,41 +76,114 @@ BeamState Beam(double waist, double z, double wavelength) {
   return {Complex(z, -zr), waist * std::sqrt(1 + (z / zr) * (z / zr)), std::atan2(z, zr)};
 }
 
-// Rings of points over the disk, each carrying its share of the area.
-std::vector<CoherentSource> DiskPoints(const ExtendedSource& s, double step) {
-  const double radius = 0.5 * s.diameter;
-  const int rings = std::max(1, static_cast<int>(std::ceil(radius / step)));
-  const double dr = radius / rings;
+// v = pi D lag / (lambda d) at the widest lag: the argument of 2 J1(v) / v.
+double MaxCoherenceArgument(const ExtendedSource& s, const SourceRule& rule) {
+  return kPi * s.diameter * rule.max_lag / (rule.wavelength * s.distance);
+}
+
+double Jinc(double v) { return v < 1e-8 ? 1.0 - v * v / 8 : 2 * std::cyl_bessel_j(1.0, v) / v; }
+
+// Arguments the rule's coherence is checked at: 16 up to 0.75 v_max, and
+// up to 64 more, a quarter radian or closer, over the top quarter (a
+// Gaussian rule's error grows with v; v_max itself is always checked).
+std::vector<double> CheckArguments(double v_max) {
+  std::vector<double> v;
+  for (int i = 1; i <= 16; ++i) v.push_back(0.75 * v_max * i / 16);
+  const int top = std::clamp(static_cast<int>(std::ceil(v_max)), 1, 64);
+  for (int i = 1; i <= top; ++i) v.push_back(v_max * (0.75 + 0.25 * i / top));
+  return v;
+}
+
+// Line sources at x = R t_i, t_i = cos(i pi / (n + 1)), weights 2 sin^2(i pi
+// / (n + 1)) / (n + 1): Gauss-Chebyshev of the second kind (weight
+// sqrt(1 - t^2), the disk's chord), exact through degree 2n - 1.
+std::vector<CoherentSource> LineRule(const ExtendedSource& s, int n) {
+  std::vector<CoherentSource> out;
+  for (int i = 1; i <= n; ++i) {
+    const double a = kPi * i / (n + 1), sine = std::sin(a);
+    out.push_back({PointSource{0.5 * s.diameter * std::cos(a), 0, s.distance},
+                   2 * sine * sine / (n + 1)});
+  }
+  return out;
+}
+
+// Gauss-Legendre in rho = (r / R)^2 (uniform over the disk's area) times an
+// even count of equally spaced angles, staggered ring to ring.
+std::vector<CoherentSource> DiskRule(const ExtendedSource& s, int rings, int angles) {
+  const QuadratureRule q = GaussLegendre01(rings);
   std::vector<CoherentSource> out;
   for (int i = 0; i < rings; ++i) {
-    const double r = (i + 0.5) * dr;
-    const int count = std::max(1, static_cast<int>(std::ceil(2 * kPi * r / dr)));
-    const double weight = 2 * kPi * r * dr / count / (kPi * radius * radius);
-    for (int j = 0; j < count; ++j) {
-      const double a = 2 * kPi * (j + 0.5 * (i % 2)) / count;  // stagger rings
-      out.push_back({PointSource{r * std::cos(a), r * std::sin(a), s.distance}, weight});
+    const double r = 0.5 * s.diameter * std::sqrt(q.nodes[static_cast<std::size_t>(i)]);
+    for (int j = 0; j < angles; ++j) {
+      const double a = 2 * kPi * (j + 0.5 * (i % 2)) / angles;
+      out.push_back({PointSource{r * std::cos(a), r * std::sin(a), s.distance},
+                     q.weights[static_cast<std::size_t>(i)] / angles});
     }
   }
   return out;
 }
 
+// The rule's largest error against 2 J1(v) / v: its coherence at argument v
+// along direction phi is sum w cos(v (x cos phi + y sin phi) / R) (the
+// rules are symmetric under x -> -x, y -> -y, so the sine part vanishes).
+double RuleError(const ExtendedSource& s, const std::vector<CoherentSource>& parts, double v_max,
+                 bool two_d) {
+  const double radius = 0.5 * s.diameter;
+  double worst = 0;
+  for (double phi : two_d ? std::vector<double>{0, 0.1309, 0.3927, 0.7854} : std::vector{0.0}) {
+    const double cx = std::cos(phi) / radius, cy = std::sin(phi) / radius;
+    for (double v : CheckArguments(v_max)) {
+      double mu = 0;
+      for (const CoherentSource& c : parts) {
+        const auto& p = std::get<PointSource>(c.source);
+        mu += c.weight * std::cos(v * (p.x * cx + p.y * cy));
+      }
+      worst = std::max(worst, std::abs(mu - Jinc(v)));
+    }
+  }
+  return worst;
+}
+
 }  // namespace
 
-StatusOr<std::vector<CoherentSource>> CoherentComponents(const SourceDesc& desc,
-                                                         double angular_step, int max_points) {
-  FRINGE_RETURN_IF_ERROR(std::visit([](const auto& s) { return Validate(s); }, desc));
+Status ValidateSource(const SourceDesc& desc) {
+  return std::visit([](const auto& s) { return Validate(s); }, desc);
+}
+
+double DiskCoherence(const ExtendedSource& s, double wavelength, double lag) {
+  return Jinc(kPi * s.diameter * std::abs(lag) / (wavelength * s.distance));
+}
+
+StatusOr<SampledSource> SampleSource(const SourceDesc& desc, const SourceRule& rule) {
+  FRINGE_RETURN_IF_ERROR(ValidateSource(desc));
   const auto* ext = std::get_if<ExtendedSource>(&desc);
-  if (ext == nullptr) return std::vector<CoherentSource>{{desc, 1.0}};
-  if (!(angular_step > 0)) return InvalidArgumentError("angular step must be > 0");
-  const double step = angular_step * ext->distance;  // spacing on the source disk (m)
-  const double rings = std::ceil(0.5 * ext->diameter / step);
-  const double estimate = kPi * rings * rings * 1.2 + rings;
-  if (estimate > max_points) {
-    return ResourceExhaustedError("source.extendedSource needs about " + FormatNumber(estimate) +
-                                  " point sources at the required angular step, limit " +
-                                  std::to_string(max_points));
+  if (ext == nullptr) return SampledSource{{{desc, 1.0}}, 0.0};
+  if (!(rule.wavelength > 0) || !(rule.max_lag >= 0) || !(rule.tolerance > 0)) {
+    return InvalidArgumentError("a source rule needs a wavelength > 0, a lag >= 0 and a tolerance > 0");
   }
-  return DiskPoints(*ext, step);
+  const double v_max = MaxCoherenceArgument(*ext, rule);
+  const bool two_d = rule.dimensions == 2;
+  // The smallest rule that could hold (a Gaussian rule resolves e^(i v t)
+  // from about v / 2 nodes, 2D rings from v / 4 as J0(v sqrt(rho)) is about
+  // a polynomial of degree v / 2 in rho; the trapezoid in angle from v),
+  // grown by an eighth, and at least a node, until its error is met.
+  int n = 0, angles = 0;
+  for (double scale = 1;; scale *= 1.125) {
+    n = std::max(n + 1, 1 + static_cast<int>(scale * (two_d ? 0.25 : 0.5) * v_max));
+    angles = std::max(angles + 2, 2 * (1 + static_cast<int>(scale * 0.5 * v_max)));
+    const double points = two_d ? static_cast<double>(n) * angles : n;
+    if (points > rule.max_points) {
+      return ResourceExhaustedError(
+          "source.extendedSource needs more than " + std::to_string(rule.max_points) +
+          " coherent points to reproduce its coherence 2 J1(v) / v up to v = " +
+          FormatNumber(v_max) + " (the grating's width) within " +
+          FormatNumber(rule.tolerance) + ": use a smaller or more distant source");
+    }
+    SampledSource out;
+    out.parts = two_d ? DiskRule(*ext, n, angles) : LineRule(*ext, n);
+    out.error = RuleError(*ext, out.parts, v_max, two_d);
+    if (out.error <= rule.tolerance) return out;
+  }
 }
 
 Field2D IncidentField(const SourceDesc& source, double wavelength, const Grid2D& grid) {

@@ -3,7 +3,8 @@
 // source, an extended source or a Gaussian beam gives intensity 1 at the
 // centre of the grating plane. Coherent sources give one field; an incoherent
 // extended source gives a weighted set of coherent point sources whose
-// intensities add (paper Eq 13).
+// intensities add (paper Eq 13), or, for the WDF, its coherence function,
+// which weighs the lags of one WDF (Eq 13's convolution along u).
 #pragma once
 
 #include <vector>
@@ -20,13 +21,48 @@ struct CoherentSource {
   double weight = 1.0;  // its share of the intensity; weights sum to 1
 };
 
-// Validates desc (errors name the field: "source.pointSource.distance must be
-// > 0 ...") and expands it into coherent components. An extended source of
-// diameter D at distance d is sampled on rings of points, enough that the
-// angular pitch between them, D / (d n), is below `angular_step` (rad) and
-// within max_points.
-StatusOr<std::vector<CoherentSource>> CoherentComponents(const SourceDesc& desc,
-                                                         double angular_step, int max_points);
+// Validates desc; errors name the field ("source.pointSource.distance must
+// be > 0 ...").
+Status ValidateSource(const SourceDesc& desc);
+
+// The degree of coherence a uniform incoherent disk lays across two points
+// `lag` apart (van Cittert-Zernike, paraxial in the source's angle):
+// 2 J1(v) / v, v = pi D lag / (lambda d). Real and even in lag; 1 at 0.
+double DiskCoherence(const ExtendedSource& s, double wavelength, double lag);
+
+// How finely an extended source is sampled: its coherent points must
+// reproduce the source's coherence (DiskCoherence) over every lag up to
+// max_lag, the widest separation of two grating points, to `tolerance`.
+// The intensity a source gives is, point by point, a sum over those lags
+// (paraxially, band-limited in the source's position to max_lag / (lambda
+// d)), so that is the rule's whole error there.
+struct SourceRule {
+  int dimensions = 2;       // 1: line sources along x (a 1D scene); 2: points on the disk
+  double wavelength = 0;    // the shortest, where coherence varies fastest (m)
+  double max_lag = 0;       // m
+  double tolerance = 1e-3;  // on |rule's coherence - DiskCoherence|
+  int max_points = 20000;
+};
+
+struct SampledSource {
+  std::vector<CoherentSource> parts;
+  // The rule's largest |coherence - DiskCoherence| over lags in [0, max_lag]
+  // (0 for a coherent source).
+  double error = 0;
+};
+
+// Validates desc and expands it into coherent components. A coherent
+// source is itself. An extended source of diameter D at distance d becomes
+// a Gaussian rule over the disk, refined until its error meets the rule's
+// tolerance:
+//  - 1D, line sources at x (uniform along y): the disk's projection on x
+//    weighs them by its chord, sqrt(1 - (x/R)^2), and Gauss-Chebyshev of
+//    the second kind integrates that weight exactly: n nodes are exact for
+//    polynomials of degree 2n - 1, so about 0.7 v_max + 3 points do
+//    (v_max = pi D max_lag / (lambda d)), where the old rings took 2.5 v^2;
+//  - 2D: Gauss-Legendre in r^2 (equal areas) times the trapezoid in angle.
+// Error: RESOURCE_EXHAUSTED where more than max_points are needed.
+StatusOr<SampledSource> SampleSource(const SourceDesc& desc, const SourceRule& rule);
 
 // The incident field of one coherent source on a 2D grating grid.
 // REQUIRES: source is a validated coherent kind (not ExtendedSource).

@@ -6,6 +6,7 @@
 #include <memory>
 #include <numbers>
 #include <optional>
+#include <span>
 
 #include "fringe/format.h"
 #include "fringe/illumination.h"
@@ -31,27 +32,49 @@ constexpr int kMinPredictedPixels = 8;
 
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
 
+// The share of the tolerance an extended source's rule may spend (its
+// Gaussian rule converges faster than exponentially: a tenth costs a few
+// points more than the whole).
+constexpr double kSourceShare = 0.1;
+
 // The mutually coherent parts of the source. An extended source becomes
-// weighted point sources a fraction of lambda / D apart in angle, so the
-// coherence across the grating is resolved; when the source is distant
-// enough that their common curvature pi a^2 / (lambda d) is within the
-// tolerance, each becomes the plane wave it sends (a shift of the WDF along u:
-// Eq 13's convolution along u, with one achromatic WDF).
-StatusOr<std::vector<CoherentSource>> IncoherentParts(const LineScene& scene, double half,
-                                                      double lambda) {
+// line sources on a Gauss-Chebyshev rule fitted to the grating's width
+// (illumination.h: its coherence within a tenth of the tolerance over every
+// lag the grating holds); when the source is distant enough that their
+// common curvature pi a^2 / (lambda d) is within the tolerance, each becomes
+// the plane wave it sends (a shift of the WDF along u, with one achromatic
+// WDF).
+StatusOr<SampledSource> IncoherentParts(const LineScene& scene, double half, double lambda) {
+  FRINGE_ASSIGN_OR_RETURN(SampledSource sampled,
+                          SampleSource(scene.source, {.dimensions = 1,
+                                                      .wavelength = lambda,
+                                                      .max_lag = 2 * half,
+                                                      .tolerance = kSourceShare * scene.tolerance,
+                                                      .max_points = kMaxSourcePoints}));
   const auto* ext = std::get_if<ExtendedSource>(&scene.source);
-  if (ext == nullptr) return CoherentComponents(scene.source, 1.0, 1);
-  const double step = lambda / (8 * 2 * half);
-  FRINGE_ASSIGN_OR_RETURN(std::vector<CoherentSource> parts,
-                          CoherentComponents(scene.source, step, kMaxSourcePoints));
+  if (ext == nullptr) return sampled;
   const double curvature = std::numbers::pi * half * half / (lambda * ext->distance);
   if (curvature <= scene.tolerance) {
-    for (CoherentSource& p : parts) {
+    for (CoherentSource& p : sampled.parts) {
       const auto& point = std::get<PointSource>(p.source);
       p.source = PlaneWave{std::atan2(-point.x, point.distance), 0};
     }
   }
-  return parts;
+  return sampled;
+}
+
+// What the WDF's partial-coherence path (Eq 13 as lag weights: one WDF of
+// the centre point's field, its lags weighed by the disk's coherence)
+// leaves out: every point's wave is the centre's times a paraxial tilt, so
+// the phase k ((a + R)^4 - a^4 - R^4) / (8 d^3) of the fourth-order terms
+// that couple x and the point's x_s, and the amplitude a R / d^2 of its
+// line source's falloff (a the grating's half-width, R the source's radius).
+double CoherencePathError(const ExtendedSource& s, double half, double lambda) {
+  const double r = 0.5 * s.diameter, d = s.distance;
+  const double phase = 2 * std::numbers::pi / lambda *
+                       (std::pow(half + r, 4) - std::pow(half, 4) - std::pow(r, 4)) /
+                       (8 * d * d * d);
+  return phase + half * r / (d * d);
 }
 
 // Whether AUTO's exact 1D render should be the direct sum rather than the
@@ -455,8 +478,37 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                      " terms), exact with no computation window";
   }
 
+  FRINGE_ASSIGN_OR_RETURN(const SampledSource sampled,
+                          IncoherentParts(scene, t->HalfWidthX(), lambda_min));
+  std::vector<CoherentSource> sources = sampled.parts;
+  // Partial coherence through the WDF (Eq 13): an extended source's
+  // coherence weighs the lags of the centre point's WDF, one WDF per
+  // wavelength and no sum over points, where its paraxial source model
+  // (CoherencePathError) meets a tenth of the tolerance.
+  const auto* ext = std::get_if<ExtendedSource>(&scene.source);
+  const double coherence_error =
+      ext != nullptr ? CoherencePathError(*ext, t->HalfWidthX(), lambda_min) : 0;
+  const bool coherence = scene.method == Method::kWdf && ext != nullptr && !system &&
+                         coherence_error <= kSourceShare * scene.tolerance;
+  double source_error = sampled.error;
+  if (coherence) {
+    sources = {{PointSource{0, 0, ext->distance}, 1.0}};
+    source_error = coherence_error;
+    choice.reason +=
+        "; the extended source's coherence 2 J1(v) / v weighs the WDF's lags (van "
+        "Cittert-Zernike, Eq 13): one WDF per wavelength, no sum over points";
+    choice.error_basis += "; plus the source as its coherence on the lags, paraxial in the "
+                          "source (" + FormatNumber(coherence_error) + ")";
+  } else if (ext != nullptr) {
+    choice.error_basis += "; plus the extended source's rule (" +
+                          std::to_string(sources.size()) +
+                          " line sources: its coherence 2 J1(v) / v within " +
+                          FormatNumber(sampled.error) + ")";
+  }
+  choice.estimated_error += source_error;
   LineRender out;
   out.choice = choice;
+  out.source_error = source_error;
   out.grating_grid = grid;
   if (const double d = t->PeriodX(); d > 0 && d < lambda_max) {
     out.warnings.push_back(
@@ -464,8 +516,6 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
          "period " + FormatNumber(d) + " m is below the wavelength (" + FormatNumber(lambda_max) +
              " m): every order but the zeroth is evanescent and carries no power to the sensor"});
   }
-  FRINGE_ASSIGN_OR_RETURN(const std::vector<CoherentSource> sources,
-                          IncoherentParts(scene, t->HalfWidthX(), lambda_min));
   out.coherent_components = static_cast<int>(sources.size());
   // An achromatic WDF: the grating's own, when t does not depend on the
   // wavelength and plane waves (shifts along u) light it.
@@ -479,8 +529,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // the sensor by z x0 / d. Taken where the paraxial point source is within
   // the tolerance and paraxial rays land within a pixel of exact ones.
   const double point_d = PointDistance(sources);
-  bool point_shear =
-      scene.method == Method::kWdf && !t->DependsOnWavelength() && !system && point_d > 0;
+  bool point_shear = scene.method == Method::kWdf && !t->DependsOnWavelength() && !system &&
+                     point_d > 0 && !coherence;
   if (point_shear) {
     double a = t->HalfWidthX();
     for (const CoherentSource& c : sources)
@@ -500,10 +550,11 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // on them) on the band of columns that reach the sensor, from the store
   // when there is one.
   auto prepare = [&](const std::string& what, const WdfColumns& band,
-                     const std::function<Field1D()>& field) {
+                     const std::function<Field1D()>& field,
+                     std::span<const double> lag_weights = {}) {
     auto compute = [&] {
-      StatusOr<PhaseSpace2D> w =
-          WdfBand(BandLimitForWdf(field()), band, {.threads = options.threads});
+      StatusOr<PhaseSpace2D> w = WdfBand(BandLimitForWdf(field()), band,
+                                         {.threads = options.threads, .lag_weights = lag_weights});
       return ShearableWdf::Prepare(*w, options.threads);  // the band fits: ChooseWdfColumns
     };
     if (options.store == nullptr) {
@@ -577,11 +628,20 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                               {scene.mapping, options.threads});
         } else {
           // The field carries the source's tilt: its columns land as they are.
+          // Under partial coherence its lags carry the source's coherence.
+          std::vector<double> mu;
+          std::string what = CanonicalSource(part.source);
+          if (coherence) {
+            what = CanonicalSource(scene.source) + "|coherence";
+            mu.resize(static_cast<std::size_t>(grid.n / 2 + 1));
+            for (std::size_t m = 0; m < mu.size(); ++m)
+              mu[m] = DiskCoherence(*ext, lambda, 2.0 * static_cast<double>(m) * grid.pitch);
+          }
           const auto w =
-              prepare(CanonicalSource(part.source) + "|lambda=" + CanonicalNumber(lambda),
+              prepare(what + "|lambda=" + CanonicalNumber(lambda),
                       ChooseWdfColumns(grid, scene.distance, sensor_span.lo, sensor_span.hi,
                                        lambda, lambda, 0, 0, exact_map),
-                      [&] { return FieldAfterGrating(*t, part.source, lambda, grid); });
+                      [&] { return FieldAfterGrating(*t, part.source, lambda, grid); }, mu);
           p = w->Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
         }
         if (!p.ok()) return p.status();
@@ -695,8 +755,9 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
     if (again.ok()) {
       again->choice = r.choice;
       again->choice.method = exact.method;
-      again->choice.estimated_error = 1e-3;
+      again->choice.estimated_error = 1e-3 + again->source_error;
       again->choice.error_basis = kExactBasis;
+      if (again->source_error > 0) again->choice.error_basis += "; plus the extended source's rule";
       again->choice.reason += std::string(
                                   "; but FRESNEL's own landing-error estimate "
                                   "over the sensor flagged it, so re-rendered by ") +

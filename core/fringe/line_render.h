@@ -89,6 +89,7 @@ struct LineRender {
   Grid1D grating_grid;                        // the sampling used
   bool achromatic_wdf = false;                // one WDF served every wavelength
   int coherent_components = 1;                // mutually incoherent source parts summed
+  double source_error = 0;  // an extended source's part of choice.estimated_error
   double most_negative = 0;                   // worst over wavelengths (WDF)
   double mapping_shift = 0;           // WDF: largest |exact - paraxial| ray landing difference (m)
   std::size_t wdf_bytes = 0;          // WDF: the largest prepared phase space's bytes

@@ -89,6 +89,9 @@ void WarnIfNegative(double most_negative, const std::string& cause,
 namespace {
 
 constexpr int kMaxSourcePoints = 20000;
+// The share of the tolerance an extended source's rule may spend (Gaussian
+// rules converge faster than exponentially, so a tenth costs a few points).
+constexpr double kSourceShare = 0.1;
 
 template <typename Field, typename Grid>
 StatusOr<std::conditional_t<std::is_same_v<Field, Field1D>, Propagated1D, Propagated2D>> Dispatch(
@@ -134,10 +137,16 @@ std::size_t SizeOf(const Grid2D& g) { return static_cast<std::size_t>(g.size());
 template <typename Field, typename Grid>
 StatusOr<Intensity<Grid>> IncoherentSum(Method method, const Field& t, const SourceDesc& source,
                                         double distance, double wavelength, const Grid& sensor,
-                                        double angular_step, const PropagationOptions& options) {
-  FRINGE_ASSIGN_OR_RETURN(const std::vector<CoherentSource> parts,
-                          CoherentComponents(source, angular_step, kMaxSourcePoints));
+                                        double max_lag, const PropagationOptions& options) {
+  const SourceRule rule{.dimensions = std::is_same_v<Field, Field1D> ? 1 : 2,
+                        .wavelength = wavelength,
+                        .max_lag = max_lag,
+                        .tolerance = kSourceShare * options.tolerance,
+                        .max_points = kMaxSourcePoints};
+  FRINGE_ASSIGN_OR_RETURN(const SampledSource sampled, SampleSource(source, rule));
+  const std::vector<CoherentSource>& parts = sampled.parts;
   Intensity<Grid> out;
+  out.source_error = sampled.error;
   out.grid = sensor;
   out.values.assign(SizeOf(sensor), 0.0);
   for (const CoherentSource& part : parts) {
@@ -156,14 +165,14 @@ StatusOr<Intensity<Grid>> IncoherentSum(Method method, const Field& t, const Sou
 
 StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const SourceDesc& source,
                                          double distance, double wavelength, const Grid1D& sensor,
-                                         double angular_step, const PropagationOptions& options) {
-  return IncoherentSum(method, t, source, distance, wavelength, sensor, angular_step, options);
+                                         double max_lag, const PropagationOptions& options) {
+  return IncoherentSum(method, t, source, distance, wavelength, sensor, max_lag, options);
 }
 
 StatusOr<Intensity2D> PropagateIntensity(Method method, const Field2D& t, const SourceDesc& source,
                                          double distance, double wavelength, const Grid2D& sensor,
-                                         double angular_step, const PropagationOptions& options) {
-  return IncoherentSum(method, t, source, distance, wavelength, sensor, angular_step, options);
+                                         double max_lag, const PropagationOptions& options) {
+  return IncoherentSum(method, t, source, distance, wavelength, sensor, max_lag, options);
 }
 
 namespace internal {

@@ -111,14 +111,17 @@ StatusOr<Propagated2D> Propagate(Method method, const Field2D& input, double dis
 
 // Intensity on the sensor behind transmittance samples `t` lit by `source`:
 // |U|^2 for a coherent source; for an incoherent extended source the weighted
-// sum of the intensities its coherent points give (paper Eq 13), sampled at
-// `angular_step` (rad) between points. The warnings of every component are
+// sum of the intensities its coherent points give (paper Eq 13), a rule
+// (illumination.h, SampleSource) that reproduces the source's coherence over
+// lags up to `max_lag` (m: the widest separation of two grating points)
+// within a tenth of options.tolerance. The warnings of every component are
 // merged (each code once).
 template <typename Grid>
 struct Intensity {
   Grid grid;
   std::vector<double> values;  // on grid (2D: index iy * nx + ix)
   int coherent_components = 0;
+  double source_error = 0;  // the source rule's coherence error (SampledSource::error)
   SolverSampling sampling;  // of the first component
   std::vector<Warning> warnings;
 };
@@ -127,11 +130,11 @@ using Intensity2D = Intensity<Grid2D>;
 
 StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const SourceDesc& source,
                                          double distance, double wavelength, const Grid1D& sensor,
-                                         double angular_step,
+                                         double max_lag,
                                          const PropagationOptions& options = {});
 StatusOr<Intensity2D> PropagateIntensity(Method method, const Field2D& t, const SourceDesc& source,
                                          double distance, double wavelength, const Grid2D& sensor,
-                                         double angular_step,
+                                         double max_lag,
                                          const PropagationOptions& options = {});
 
 }  // namespace fringe

@@ -316,6 +316,7 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
     d->reason += "; by direct summation (RAYLEIGH_SOMMERFELD, " + FormatNumber(terms) +
                  " terms), exact and cheaper than a transform of the padded window";
   }
+  double source_error = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
@@ -323,15 +324,24 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
     const Field2D field = t.Sample(grid, lambda);
     FRINGE_ASSIGN_OR_RETURN(Intensity2D r,
                             PropagateIntensity(method, field, s.source, s.distance, lambda, sensor,
-                                               lambda / (16 * std::max(hx, hy)),
+                                               2 * std::hypot(hx, hy),
                                                {.threads = o.threads,
                                                 .max_window_samples = o.limits.max_window_samples,
                                                 .tolerance = s.tolerance}));
-    d->coherent_components = r.coherent_components;
+    d->coherent_components = std::max(d->coherent_components, r.coherent_components);
+    source_error = std::max(source_error, r.source_error);
     d->fresnel_number = std::max(d->fresnel_number, r.sampling.fresnel_number);
     d->max_angle = std::max(d->max_angle, std::asin(std::min(1.0, r.sampling.max_direction_sine)));
     MergeWarnings(std::move(r.warnings), &d->warnings);
     planes.spectral.push_back(std::move(r.values));
+  }
+  // An extended source's rule adds its own error (illumination.h).
+  if (source_error > 0) {
+    d->estimated_error += source_error;
+    d->error_basis += "; plus the extended source's rule (" +
+                      std::to_string(d->coherent_components) +
+                      " coherent points: its coherence 2 J1(v) / v within " +
+                      FormatNumber(source_error) + ")";
   }
   return planes;
 }
@@ -691,7 +701,7 @@ Status ValidateScene(const SceneDesc& s, const RenderLimits& limits) {
                                 FormatNumber(s.sampling_factor));
   }
   FRINGE_RETURN_IF_ERROR(MakeTransmittance(s.grating).status());
-  FRINGE_RETURN_IF_ERROR(CoherentComponents(s.source, 1.0, 1 << 20).status());
+  FRINGE_RETURN_IF_ERROR(ValidateSource(s.source));
   FRINGE_RETURN_IF_ERROR(SystemMatrix(s.elements, s.distance).status());
   Spectrum spectrum = DefaultSpectrum();
   if (s.spectrum) {

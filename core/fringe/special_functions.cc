@@ -120,4 +120,33 @@ Complex HankelH1Order1(double x) {
   return std::sqrt(2 / (kPi * x)) * std::polar(1.0, phase) * sum;
 }
 
+QuadratureRule GaussLegendre01(int n) {
+  QuadratureRule r;
+  r.nodes.resize(static_cast<std::size_t>(n));
+  r.weights.resize(static_cast<std::size_t>(n));
+  for (int i = 0; i < (n + 1) / 2; ++i) {
+    double x = std::cos(kPi * (i + 0.75) / (n + 0.5)), dp = 1;
+    for (int it = 0; it < 100; ++it) {
+      double p0 = 1, p1 = x;  // P_0, P_1, recurring up to P_n
+      for (int k = 2; k <= n; ++k) {
+        const double pk = ((2 * k - 1) * x * p1 - (k - 1) * p0) / k;
+        p0 = p1;
+        p1 = pk;
+      }
+      if (n == 1) p0 = 1;
+      dp = n * (x * p1 - p0) / (x * x - 1);
+      const double dx = p1 / dp;
+      x -= dx;
+      if (std::abs(dx) < 1e-16) break;
+    }
+    // Map [-1, 1] to [0, 1]: nodes (1 -+ x) / 2, weights w / 2.
+    const double w = 1.0 / ((1 - x * x) * dp * dp);
+    r.nodes[static_cast<std::size_t>(i)] = 0.5 * (1 - x);
+    r.nodes[static_cast<std::size_t>(n - 1 - i)] = 0.5 * (1 + x);
+    r.weights[static_cast<std::size_t>(i)] = w;
+    r.weights[static_cast<std::size_t>(n - 1 - i)] = w;
+  }
+  return r;
+}
+
 }  // namespace fringe

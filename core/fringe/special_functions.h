@@ -1,6 +1,8 @@
 // Special functions the wave solvers and their closed-form tests need.
 #pragma once
 
+#include <vector>
+
 #include "fringe/aligned.h"
 
 namespace fringe {
@@ -20,5 +22,13 @@ Complex FresnelCSTabulated(double s);
 // Uses the standard library's Bessel functions for x < 30 and Hankel's
 // asymptotic expansion beyond (about 1e-15 there).
 Complex HankelH1Order1(double x);
+
+// The n-point Gauss-Legendre rule on [0, 1]: nodes ascending, weights summing
+// to 1; exact for polynomials of degree 2n - 1. Newton on P_n from
+// Chebyshev guesses, nodes to about 1e-15. REQUIRES: n >= 1.
+struct QuadratureRule {
+  std::vector<double> nodes, weights;
+};
+QuadratureRule GaussLegendre01(int n);
 
 }  // namespace fringe

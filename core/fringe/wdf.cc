@@ -5,8 +5,10 @@
 #include <numbers>
 #include <string>
 
+#include "fringe/czt.h"
 #include "fringe/fft.h"
 #include "fringe/parallel.h"
+#include "fringe/sampling.h"
 
 namespace fringe {
 namespace {
@@ -50,26 +52,35 @@ inline int BinOf(int k, int size) { return Wrap(k - size / 2, size); }
 // Kernels of rows na and nb (nb < 0: none) of f (len samples), zero
 // boundary, packed as K_na + i K_nb in size >= len bins, using
 // K[-m] = conj(K[m]). The hot loop of Wdf().
-void FillPackedZero(const Complex* f, int len, int size, int na, int nb, Complex* bins) {
-  const int la = MaxLag(na, len);
-  const int lb = nb < 0 ? -1 : MaxLag(nb, len);
+// mu (lag weights, or null) scales lag m by mu[m] for m < mu_count.
+void FillPackedZero(const Complex* f, int len, int size, int na, int nb, const double* mu,
+                    int mu_count, Complex* bins) {
+  int la = MaxLag(na, len);
+  int lb = nb < 0 ? -1 : MaxLag(nb, len);
+  if (mu != nullptr) {  // lags past the weights weigh 0
+    la = std::min(la, mu_count - 1);
+    lb = std::min(lb, mu_count - 1);
+  }
   const int lo = std::min(la, lb), hi = std::max(la, lb);
   const Complex i1(0, 1);
-  bins[0] = std::norm(f[na]) + (nb < 0 ? Complex(0) : i1 * std::norm(f[nb]));
+  const double w0 = mu != nullptr ? mu[0] : 1.0;
+  bins[0] = w0 * (std::norm(f[na]) + (nb < 0 ? Complex(0) : i1 * std::norm(f[nb])));
   int m = 1;
   for (; m <= lo; ++m) {
-    const Complex a = f[na + m] * std::conj(f[na - m]);
-    const Complex b = f[nb + m] * std::conj(f[nb - m]);
+    Complex a = f[na + m] * std::conj(f[na - m]);
+    Complex b = f[nb + m] * std::conj(f[nb - m]);
+    if (mu != nullptr) a *= mu[m], b *= mu[m];
     bins[m] = Complex(a.real() - b.imag(), a.imag() + b.real());
     bins[size - m] = Complex(a.real() + b.imag(), b.real() - a.imag());
   }
   for (; m <= hi; ++m) {  // only the row with the longer window remains
+    const double w = mu != nullptr ? mu[m] : 1.0;
     if (la >= m) {
-      const Complex a = f[na + m] * std::conj(f[na - m]);
+      const Complex a = w * (f[na + m] * std::conj(f[na - m]));
       bins[m] = a;
       bins[size - m] = std::conj(a);
     } else {
-      const Complex b = i1 * (f[nb + m] * std::conj(f[nb - m]));
+      const Complex b = i1 * w * (f[nb + m] * std::conj(f[nb - m]));
       bins[m] = b;
       bins[size - m] = Complex(-b.real(), b.imag());  // i * conj(b / i)
     }
@@ -113,6 +124,9 @@ Status CheckColumns(const Field1D& f, const WdfColumns& columns, const WdfOption
   if (options.boundary != WdfBoundary::kZero && columns.lag_size != f.grid.n) {
     return InvalidArgumentError("a WDF band needs the zero boundary (a padded lag wraps a period)");
   }
+  if (options.boundary != WdfBoundary::kZero && !options.lag_weights.empty()) {
+    return InvalidArgumentError("lag weights (partial coherence) need the zero boundary");
+  }
   return OkStatus();
 }
 
@@ -134,6 +148,43 @@ void FillWdf(const Field1D& f, int size, int first, int count, const WdfOptions&
   const double scale = 2.0 * f.grid.pitch;
   const int pairs = (len + 1) / 2;
   const Complex* fs = f.values.data();
+  const double* mu = options.lag_weights.empty() ? nullptr : options.lag_weights.data();
+  const int mu_count = static_cast<int>(options.lag_weights.size());
+  // A far-field band needs a long lag transform (size ~ lambda z / (2 dx^2))
+  // for few columns of a short kernel: there a chirp-z evaluates just those
+  // columns from the 2 reach + 1 lags (the double slit of 240 samples at
+  // 1 m: 2^20 bins, 1.9 s a WDF by the FFT).
+  const int reach = (len - 1) / 2, taps = 2 * reach + 1;
+  const double chirp_size = NextFftSize(taps + count);
+  if (options.boundary == WdfBoundary::kZero &&
+      3 * chirp_size * std::log2(chirp_size) < size * std::log2(static_cast<double>(size))) {
+    // Lag m = i - reach of input i; output j at centred frequency (first + j
+    // - size / 2) / size cycles a sample, its phase carried back by reach.
+    const double f0 = static_cast<double>(first - size / 2) / size, df = 1.0 / size;
+    const ChirpZ czt(taps, count, f0, df, -1);
+    AlignedVector<Complex> back(static_cast<std::size_t>(count));
+    for (int j = 0; j < count; ++j) {
+      const double turns = std::fmod((f0 + j * df) * reach, 1.0);
+      back[static_cast<std::size_t>(j)] = scale * std::polar(1.0, 2 * std::numbers::pi * turns);
+    }
+    ParallelFor(pairs, options.threads, [&](int begin, int end) {
+      AlignedVector<Complex> lags(static_cast<std::size_t>(taps)), y(static_cast<std::size_t>(count));
+      for (int p = begin; p < end; ++p) {
+        const int na = 2 * p, nb = 2 * p + 1;
+        FillPackedZero(fs, len, taps, na, nb < len ? nb : -1, mu, mu_count, lags.data());
+        std::rotate(lags.begin(), lags.begin() + reach + 1, lags.end());  // m = -reach first
+        czt.Apply(lags.data(), y.data());
+        double* ra = &w.at(na, 0);
+        double* rb = nb < len ? &w.at(nb, 0) : nullptr;
+        for (int j = 0; j < count; ++j) {
+          const Complex v = y[static_cast<std::size_t>(j)] * back[static_cast<std::size_t>(j)];
+          ra[j] = v.real();
+          if (rb != nullptr) rb[j] = v.imag();
+        }
+      }
+    });
+    return;
+  }
 
   ParallelFor(pairs, options.threads, [&](int begin, int end) {
     AlignedVector<Complex> bins(static_cast<std::size_t>(size));
@@ -142,7 +193,7 @@ void FillWdf(const Field1D& f, int size, int first, int count, const WdfOptions&
       // Each row's lag kernel is Hermitian, so its DFT is real: row nb rides
       // in the imaginary part of row na's FFT.
       if (options.boundary == WdfBoundary::kZero) {
-        FillPackedZero(fs, len, size, na, nb < len ? nb : -1, bins.data());
+        FillPackedZero(fs, len, size, na, nb < len ? nb : -1, mu, mu_count, bins.data());
       } else {
         FillKernel(fs, fs, na, len, size, options.boundary, bins.data());
         if (nb < len) {

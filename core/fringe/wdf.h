@@ -15,6 +15,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 
 #include "fringe/field.h"
 #include "fringe/phase_space.h"
@@ -30,6 +31,12 @@ enum class WdfBoundary {
 struct WdfOptions {
   WdfBoundary boundary = WdfBoundary::kZero;  // what lies beyond the grid
   int threads = 1;  // worker threads over rows; <= 0: all hardware threads
+  // Partial coherence (paper Eq 13): lag m (s = 2 m dx) weighed by
+  // lag_weights[m], a real even degree of coherence mu(s) (1 at m = 0; lags
+  // past the end weigh 0). The WDF of the mutual intensity f(x1) f*(x2)
+  // mu(x1 - x2): the coherent WDF convolved along u by the source's angular
+  // spectrum. Empty: fully coherent. Zero boundary only.
+  std::span<const double> lag_weights;
 };
 
 // The WDF's frequency grid for a signal on x: x.n samples of pitch

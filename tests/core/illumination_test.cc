@@ -7,6 +7,7 @@
 #include <numeric>
 
 #include "fringe/propagation.h"
+#include "fringe/special_functions.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
 
@@ -50,36 +51,107 @@ TEST(Illumination, GaussianBeamWidensAsItPropagates) {
     EXPECT_NEAR(std::norm(u[i]), std::exp(-2 * std::pow(g.at(i) / w, 2)), 1e-12);
 }
 
-TEST(Illumination, ExtendedSourceIsWeightedPointSources) {
-  auto parts = CoherentComponents(ExtendedSource{1e-3, 0.1}, 1e-3, 100000);
-  ASSERT_TRUE(parts.ok()) << parts.status();
-  EXPECT_GT(parts->size(), 10u);
-  double total = 0, mx = 0;
-  for (const CoherentSource& c : *parts) {
-    const auto& p = std::get<PointSource>(c.source);
-    EXPECT_LE(std::hypot(p.x, p.y), 0.5e-3);
-    EXPECT_DOUBLE_EQ(p.distance, 0.1);
-    total += c.weight;
-    mx += c.weight * p.x;
+TEST(GaussLegendre, IntegratesPolynomialsOfDegree2nMinus1Exactly) {
+  for (int n : {1, 2, 5, 12}) {
+    const QuadratureRule q = GaussLegendre01(n);
+    ASSERT_EQ(q.nodes.size(), static_cast<std::size_t>(n));
+    for (int degree = 0; degree <= 2 * n - 1; ++degree) {
+      double sum = 0;
+      for (int i = 0; i < n; ++i) sum += q.weights[i] * std::pow(q.nodes[i], degree);
+      EXPECT_NEAR(sum, 1.0 / (degree + 1), 1e-14) << "n " << n << " degree " << degree;
+    }
+    // Not exact beyond: x^(2n) misses (by 1e-10 at n = 5, round-off beyond).
+    if (n > 5) continue;
+    double sum = 0;
+    for (int i = 0; i < n; ++i) sum += q.weights[i] * std::pow(q.nodes[i], 2 * n);
+    EXPECT_GT(std::abs(sum - 1.0 / (2 * n + 1)), 1e-12) << "n " << n;
   }
-  EXPECT_NEAR(total, 1.0, 1e-12);
-  EXPECT_NEAR(mx, 0.0, 1e-9);  // centred
-  auto coherent = CoherentComponents(PlaneWave{}, 1e-3, 10);
+}
+
+// The rule's coherence sum w cos(k x) at a lag, against 2 J1(v) / v.
+double RuleCoherence(const std::vector<CoherentSource>& parts, const ExtendedSource& s,
+                     double lambda, double lag, double direction) {
+  double mu = 0;
+  for (const CoherentSource& c : parts) {
+    const auto& p = std::get<PointSource>(c.source);
+    const double along = p.x * std::cos(direction) + p.y * std::sin(direction);
+    mu += c.weight * std::cos(2 * kPi * along * lag / (lambda * s.distance));
+  }
+  return mu;
+}
+
+// An extended source is a Gaussian rule over the disk that reproduces its
+// coherence (van Cittert-Zernike) at every lag the grating spans, within the
+// tolerance it was asked for, and says its error.
+TEST(Illumination, ExtendedSourceRuleReproducesTheDiskCoherence) {
+  const ExtendedSource disk{1e-3, 0.1};
+  const double lambda = 500e-9, max_lag = 400e-6;  // v_max = 8 pi
+  for (int dims : {1, 2}) {
+    for (double tolerance : {1e-2, 1e-5}) {
+      auto rule = SampleSource(disk, {.dimensions = dims,
+                                      .wavelength = lambda,
+                                      .max_lag = max_lag,
+                                      .tolerance = tolerance,
+                                      .max_points = 100000});
+      ASSERT_TRUE(rule.ok()) << rule.status();
+      EXPECT_LE(rule->error, tolerance);
+      EXPECT_GT(rule->error, 0.0);
+      double total = 0, mx = 0, my = 0;
+      for (const CoherentSource& c : rule->parts) {
+        const auto& p = std::get<PointSource>(c.source);
+        EXPECT_LE(std::hypot(p.x, p.y), 0.5e-3);
+        EXPECT_DOUBLE_EQ(p.distance, 0.1);
+        if (dims == 1) {
+          EXPECT_EQ(p.y, 0.0);
+        }
+        total += c.weight;
+        mx += c.weight * p.x;
+        my += c.weight * p.y;
+      }
+      EXPECT_NEAR(total, 1.0, 1e-12);
+      EXPECT_NEAR(mx, 0.0, 1e-12);
+      EXPECT_NEAR(my, 0.0, 1e-12);
+      // At lags the rule was not checked at, and (2D) in other directions.
+      for (double lag : {0.1234 * max_lag, 0.5551 * max_lag, 0.9137 * max_lag}) {
+        for (double direction : {0.0, 0.3, 1.1}) {
+          if (dims == 1 && direction != 0) continue;
+          EXPECT_NEAR(RuleCoherence(rule->parts, disk, lambda, lag, direction),
+                      DiskCoherence(disk, lambda, lag), 1.5 * tolerance)
+              << "dims " << dims << " lag " << lag << " direction " << direction;
+        }
+      }
+      // Few points: 1D about 0.7 v_max + 3 (v_max = 25); the rings it
+      // replaces took 2.5 v^2.
+      EXPECT_LE(rule->parts.size(), dims == 1 ? 30u : 1000u) << tolerance;
+    }
+  }
+  // A point-sized disk takes the smallest rule (one line source, two
+  // points); a coherent source is itself.
+  for (int dims : {1, 2}) {
+    auto tiny = SampleSource(ExtendedSource{1e-9, 0.1},
+                             {.dimensions = dims, .wavelength = lambda, .max_lag = max_lag});
+    ASSERT_TRUE(tiny.ok());
+    EXPECT_EQ(tiny->parts.size(), static_cast<std::size_t>(dims));
+  }
+  auto coherent = SampleSource(PlaneWave{}, {.wavelength = lambda, .max_lag = max_lag});
   ASSERT_TRUE(coherent.ok());
-  EXPECT_EQ(coherent->size(), 1u);
-  EXPECT_EQ(CoherentComponents(ExtendedSource{1e-3, 0.1}, 1e-6, 1000).status().code(),
-            StatusCode::kResourceExhausted);
+  EXPECT_EQ(coherent->parts.size(), 1u);
+  EXPECT_EQ(coherent->error, 0.0);
+  Status s = SampleSource(disk, {.wavelength = lambda, .max_lag = max_lag, .max_points = 20})
+                 .status();
+  EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(s.message().find("source.extendedSource needs more than 20"), std::string::npos) << s;
 }
 
 TEST(Illumination, ValidationNamesTheField) {
-  Status s = CoherentComponents(PointSource{0, 0, 0}, 1e-3, 10).status();
+  Status s = ValidateSource(PointSource{0, 0, 0});
   EXPECT_EQ(s.code(), StatusCode::kInvalidArgument);
   EXPECT_NE(s.message().find("source.pointSource.distance"), std::string::npos) << s;
-  s = CoherentComponents(PlaneWave{2.0, 0}, 1e-3, 10).status();
+  s = ValidateSource(PlaneWave{2.0, 0});
   EXPECT_NE(s.message().find("source.planeWave.angleX"), std::string::npos) << s;
-  s = CoherentComponents(GaussianBeam{0, 0}, 1e-3, 10).status();
+  s = ValidateSource(GaussianBeam{0, 0});
   EXPECT_NE(s.message().find("source.gaussianBeam.waist"), std::string::npos) << s;
-  s = CoherentComponents(ExtendedSource{-1, 1}, 1e-3, 10).status();
+  s = SampleSource(ExtendedSource{-1, 1}, {.wavelength = 5e-7, .max_lag = 1e-4}).status();
   EXPECT_NE(s.message().find("source.extendedSource.diameter"), std::string::npos) << s;
 }
 
@@ -90,28 +162,35 @@ namespace fringe {
 namespace {
 
 // Van Cittert-Zernike: Young's fringes behind two slits lit by an incoherent
-// uniform disk of diameter D at distance L have visibility |2 J1(v) / v|,
-// v = pi D s / (lambda L) (the disk's projection on x is what the 1D scene sees).
+// uniform disk of diameter D at distance L have visibility 2 J1(v) / v
+// (signed: past v = 3.83 the fringes invert), v = pi D s / (lambda L) (the
+// disk's projection on x is what the 1D scene sees). To 0.5 %, at v from
+// 0.5 to 5; the old rings of points were 1.3-1.9 % over it.
 TEST(PartialCoherence, YoungVisibilityFollowsVanCittertZernike) {
-  const double lambda = 500e-9, s = 100e-6, big_l = 0.1, z = 1.0;
-  auto slits = MakeTransmittance(DoubleSlit{4e-6, s});
+  const double lambda = 500e-9, s = 100e-6, w = 4e-6, big_l = 0.1, z = 1.0;
+  auto slits = MakeTransmittance(DoubleSlit{w, s});
   ASSERT_TRUE(slits.ok());
-  const Field1D t = SampleX(**slits, Grid1D::Centered(256, 0.5e-6), lambda);
+  const Grid1D grid = Grid1D::Centered(256, 0.5e-6);
+  const Field1D t = SampleX(**slits, grid, lambda);
   const Grid1D sensor = Grid1D::Symmetric(801, 12.5e-6);  // +-5 mm: 1 fringe = 5 mm
-  for (double d : {0.1e-3, 0.3e-3}) {
-    auto r =
-        PropagateIntensity(Method::kFresnel, t, ExtendedSource{d, big_l}, z, lambda, sensor, 2e-4);
+  // The single slit's envelope half a fringe (2.5 mm) off axis.
+  const double e = std::pow(std::sin(kPi * w * 2.5e-3 / (lambda * z)) /
+                                (kPi * w * 2.5e-3 / (lambda * z)), 2);
+  for (double v : {0.5, 2.0, 3.5, 5.0}) {
+    const double d = v * lambda * big_l / (kPi * s);
+    auto r = PropagateIntensity(Method::kFresnel, t, ExtendedSource{d, big_l}, z, lambda, sensor,
+                                grid.n * grid.pitch, {.tolerance = 0.01});
     ASSERT_TRUE(r.ok()) << r.status();
-    EXPECT_GT(r->coherent_components, 10);
-    // Fringe maximum on axis, minimum half a fringe (2.5 mm) away.
-    const double imax = r->values[400], imin = r->values[400 + 200];
-    const double v = std::numbers::pi * d * s / (lambda * big_l);
-    const double expected = std::abs(2 * std::cyl_bessel_j(1.0, v) / v);
-    EXPECT_NEAR((imax - imin) / (imax + imin), expected, 0.03) << "D = " << d;
+    EXPECT_LE(r->source_error, 1e-3);
+    EXPECT_LE(r->coherent_components, 8) << "v " << v;
+    // Fringe maximum on axis, minimum half a fringe away (over the envelope).
+    const double imax = r->values[400], imin = r->values[400 + 200] / e;
+    EXPECT_NEAR((imax - imin) / (imax + imin), 2 * std::cyl_bessel_j(1.0, v) / v, 5e-3)
+        << "v = " << v;
   }
   // A point source keeps full visibility.
   auto point =
-      PropagateIntensity(Method::kFresnel, t, PointSource{0, 0, big_l}, z, lambda, sensor, 2e-4);
+      PropagateIntensity(Method::kFresnel, t, PointSource{0, 0, big_l}, z, lambda, sensor, 1e-4);
   ASSERT_TRUE(point.ok());
   EXPECT_EQ(point->coherent_components, 1);
   EXPECT_GT((point->values[400] - point->values[600]) / (point->values[400] + point->values[600]),
@@ -132,7 +211,7 @@ TEST(PartialCoherence, TwoDimensionalSumIsSymmetricAndNonNegative) {
   const Field2D t2 = (*MakeTransmittance(RectAperture{20e-6, 8e-6}))->Sample({gx, gy}, lambda);
   const Grid2D sensor{Grid1D::Symmetric(41, 100e-6), Grid1D::Symmetric(1, 100e-6)};
   auto r = PropagateIntensity(Method::kFresnel, t2, ExtendedSource{0.5e-3, big_l}, z, lambda,
-                              sensor, 1e-3);
+                              sensor, 2 * std::hypot(32e-6, 4e-6));
   ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_GT(r->coherent_components, 1);
   EXPECT_EQ(r->values.size(), 41u);

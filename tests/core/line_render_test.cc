@@ -355,29 +355,54 @@ TEST(LineRender, ReportsWhereExactAndParaxialRaysDiffer) {
   EXPECT_TRUE(testing::HasWarning(r->warnings, WarningCode::kNonParaxial));
 }
 
-// Van Cittert-Zernike through the WDF: a distant incoherent disk is one
-// achromatic WDF shifted along u per source point (Eq 13's convolution), and
-// Young's fringe visibility follows |2 J1(v) / v|, v = pi D s / (lambda L).
+// Van Cittert-Zernike through the WDF: an incoherent disk's coherence
+// 2 J1(v) / v weighs the lags of one WDF per wavelength (Eq 13: the WDF
+// convolved along u by the source), and Young's fringe visibility follows it
+// (signed), v = pi D s / (lambda L), to 0.5 %, near the source (point
+// sources' curvature) and far from it (plane waves); FRESNEL sums the
+// source's Gauss-Chebyshev points to the same law. The estimate carries the
+// source's part. (The old rings of points were 1.3-1.9 % over the law.)
 TEST(LineRender, ExtendedSourceBlursYoungsFringesAsVanCittertZernikeSays) {
-  const double lambda = 500e-9, s = 100e-6, big_l = 2.0, z = 1.0, d = 6e-3;
-  LineScene scene{.grating = DoubleSlit{4e-6, s},
-                  .source = ExtendedSource{d, big_l},
-                  .spectrum = Spectrum{{lambda}, {1.0}},
-                  .distance = z,
-                  .sensor = Grid1D::Symmetric(401, 25e-6),  // +-5 mm, a fringe is 5 mm
-                  .method = Method::kWdf,
-                  .mapping = RayMapping::kParaxial};
-  auto r = RenderLine(scene);
-  ASSERT_TRUE(r.ok()) << r.status();
-  EXPECT_TRUE(r->achromatic_wdf);
-  EXPECT_GT(r->coherent_components, 10);
-  const double imax = r->intensity[200], imin = r->intensity[300];
-  const double v = std::numbers::pi * d * s / (lambda * big_l);
-  EXPECT_NEAR((imax - imin) / (imax + imin), std::abs(2 * std::cyl_bessel_j(1.0, v) / v), 0.03);
-  scene.method = Method::kFresnel;
-  auto fresnel = RenderLine(scene);
-  ASSERT_TRUE(fresnel.ok());
-  EXPECT_LT(RelativeL2(r->intensity, fresnel->intensity), 2e-2);
+  const double lambda = 500e-9, s = 100e-6, w = 4e-6, z = 0.2;
+  const double x_half = 0.5e-3;  // half a fringe, lambda z / (2 s)
+  const double e = std::pow(std::sin(std::numbers::pi * w * x_half / (lambda * z)) /
+                                (std::numbers::pi * w * x_half / (lambda * z)),
+                            2);  // the single slit's envelope there
+  for (double big_l : {0.1, 2.0}) {
+    for (double v : {1.0, 3.0, 5.0}) {
+      const double d = v * lambda * big_l / (std::numbers::pi * s);
+      for (Method method : {Method::kWdf, Method::kFresnel}) {
+        LineScene scene{.grating = DoubleSlit{w, s},
+                        .source = ExtendedSource{d, big_l},
+                        .spectrum = Spectrum{{lambda}, {1.0}},
+                        .distance = z,
+                        .sensor = Grid1D::Symmetric(401, 2.5e-6),  // +-0.5 mm
+                        .method = method,
+                        .mapping = RayMapping::kParaxial};
+        auto r = RenderLine(scene);
+        ASSERT_TRUE(r.ok()) << r.status();
+        const std::string what = std::string(MethodName(method)) + " L " +
+                                 std::to_string(big_l) + " v " + std::to_string(v);
+        if (method == Method::kWdf) {
+          EXPECT_EQ(r->coherent_components, 1) << what;  // no sum over points
+          EXPECT_NE(r->choice.reason.find("coherence 2 J1(v) / v weighs the WDF's lags"),
+                    std::string::npos)
+              << r->choice.reason;
+        } else {
+          EXPECT_GT(r->coherent_components, 1) << what;
+          EXPECT_LE(r->coherent_components, 8) << what;
+        }
+        EXPECT_GT(r->source_error, 0.0) << what;
+        EXPECT_LE(r->source_error, 1e-3) << what;
+        EXPECT_GE(r->choice.estimated_error, r->source_error) << what;
+        EXPECT_NE(r->choice.error_basis.find("source"), std::string::npos) << what;
+        const double imax = r->intensity[200], imin = r->intensity[400] / e;
+        EXPECT_NEAR((imax - imin) / (imax + imin), 2 * std::cyl_bessel_j(1.0, v) / v, 5e-3)
+            << what;
+        EXPECT_GE(r->most_negative, -1e-6) << what;
+      }
+    }
+  }
 }
 
 }  // namespace
@@ -408,12 +433,13 @@ TEST(LineRender, PointSourcesShearOneAchromaticWdfAndMatchFresnel) {
     EXPECT_LT(RelativeL2(wdf->intensity, fresnel->intensity), 5e-3) << "x0 " << x0;
     EXPECT_GE(wdf->most_negative, -1e-6);
   }
-  // A near extended source: every point one shift of the same projection.
+  // A near extended source: its coherence weighs the lags of one WDF per
+  // wavelength (the point's curvature in the field).
   scene.source = ExtendedSource{1e-3, 0.2};
   auto wdf = RenderLine(scene);
   ASSERT_TRUE(wdf.ok()) << wdf.status();
-  EXPECT_TRUE(wdf->achromatic_wdf);
-  EXPECT_GT(wdf->coherent_components, 5);
+  EXPECT_FALSE(wdf->achromatic_wdf);
+  EXPECT_EQ(wdf->coherent_components, 1);
   scene.method = Method::kFresnel;
   auto fresnel = RenderLine(scene);
   ASSERT_TRUE(fresnel.ok());
