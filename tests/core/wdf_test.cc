@@ -84,6 +84,75 @@ TEST(WdfBand, IsTheSquareWdfOnAFinerUAxisAndKeepsItsMarginal) {
   for (int ix = 0; ix < g.n; ++ix) EXPECT_NEAR(marginal[ix], std::norm(f[ix]), 1e-12) << ix;
 }
 
+// W[n, k] = 2 dx sum_m f[n+m] f*[n-m] exp(-i 2 pi m (k - M/2) / M), directly.
+double DirectWdf(const Field1D& f, int n, int k, int lag_size) {
+  Complex sum = 0;
+  for (int m = -n; m <= n; ++m) {
+    if (n + m >= f.grid.n || n - m < 0 || n - m >= f.grid.n) continue;
+    const double turns = static_cast<double>(m) * (k - lag_size / 2) / lag_size;
+    sum += f[n + m] * std::conj(f[n - m]) * std::polar(1.0, -2 * kPi * turns);
+  }
+  return 2 * f.grid.pitch * sum.real();
+}
+
+// Far from the grating the shear needs lag_size ~ lambda z / (2 dx^2) bins for
+// a few columns of a short kernel: those are evaluated by a chirp-z (no FFT of
+// lag_size), and they are the same exact DTFT samples.
+TEST(WdfBand, FarFieldColumnsByChirpZAreTheDirectSum) {
+  const Grid1D g = Grid1D::Centered(41, 1e-6);
+  const Field1D f = SampleAt(g, [](double x) {
+    return std::abs(x) < 15e-6 ? std::polar(1.0, 3e9 * x * x) : Complex(0);
+  });
+  const int m = 1 << 16, first = m / 2 - 90, count = 200;
+  auto band = WdfBand(f, {.lag_size = m, .first = first, .count = count});
+  ASSERT_TRUE(band.ok()) << band.status();
+  double worst = 0, peak = 0;
+  for (int ix = 0; ix < g.n; ++ix) {
+    for (int j = 0; j < count; ++j) {
+      const double direct = DirectWdf(f, ix, first + j, m);
+      peak = std::max(peak, std::abs(direct));
+      worst = std::max(worst, std::abs(band->at(ix, j) - direct));
+    }
+  }
+  EXPECT_GT(peak, 0.0);
+  EXPECT_LT(worst, 1e-11 * peak);
+}
+
+// Partial coherence as lag weights (Eq 13): mu(s) = cos(2 pi u0 s) is two
+// mutually incoherent plane waves at +-u0, so the weighted WDF is the two
+// copies of the coherent one shifted by +-u0, exactly, on both the FFT and
+// the chirp-z evaluation.
+TEST(WdfBand, LagWeightsOfACosineSplitTheWdfIntoTwoShiftedCopies) {
+  const Grid1D g = Grid1D::Centered(48, 1e-6);
+  const Field1D f = SampleAt(g, [](double x) { return std::abs(x) < 18e-6 ? 1.0 : 0.0; });
+  for (int m : {144, 1 << 15}) {
+    const int shift = m == 144 ? 7 : 40;  // u0 in columns
+    std::vector<double> mu(g.n / 2 + 1);
+    for (std::size_t i = 0; i < mu.size(); ++i)
+      mu[i] = std::cos(2 * kPi * shift * static_cast<double>(i) / m);  // s = 2 i dx
+    const int first = m / 2 - 60, count = 120;
+    auto coherent = WdfBand(f, {.lag_size = m, .first = first - shift, .count = count + 2 * shift});
+    auto partial = WdfBand(f, {.lag_size = m, .first = first, .count = count}, {.lag_weights = mu});
+    ASSERT_TRUE(coherent.ok() && partial.ok());
+    double worst = 0, peak = 0;
+    for (int ix = 0; ix < g.n; ++ix) {
+      for (int j = 0; j < count; ++j) {
+        const double expected = 0.5 * (coherent->at(ix, j) + coherent->at(ix, j + 2 * shift));
+        peak = std::max(peak, std::abs(expected));
+        worst = std::max(worst, std::abs(partial->at(ix, j) - expected));
+      }
+    }
+    EXPECT_LT(worst, 1e-11 * peak) << "lag_size " << m;
+  }
+  // The periodic boundary has no lag weights.
+  const std::vector<double> one{1.0};
+  EXPECT_EQ(WdfBand(f, {.lag_size = g.n, .first = 0, .count = g.n},
+                    {.boundary = WdfBoundary::kPeriodic, .lag_weights = one})
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+}
+
 TEST(WdfBand, RefusesColumnsOutsideItsLags) {
   const Field1D f(Grid1D::Centered(32, 1e-6));
   EXPECT_EQ(WdfBand(f, {.lag_size = 16, .first = 0, .count = 16}).status().code(),
