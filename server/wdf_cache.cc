@@ -109,6 +109,15 @@ std::string WdfCache::PathFor(const std::string& key) const {
   return (fs::path(config_.dir) / hash.substr(0, 2) / (hash + ".wdf")).string();
 }
 
+bool WdfCache::Holds(const std::string& key) const {
+  {
+    std::lock_guard lock(mu_);
+    if (index_.contains(key)) return true;
+  }
+  std::error_code ec;
+  return !config_.dir.empty() && fs::exists(PathFor(key), ec);
+}
+
 WdfCache::Ptr WdfCache::LoadFromDisk(const std::string& key) {
   if (config_.dir.empty()) return nullptr;
   const std::string path = PathFor(key);

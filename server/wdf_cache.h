@@ -51,6 +51,9 @@ class WdfCache final : public PreparedWdfStore {
   explicit WdfCache(CacheConfig config);
 
   Found GetOrCompute(const std::string& key, const std::function<ShearableWdf()>& compute) override;
+  // Memory or disk (a file under the key's name; not verified until loaded).
+  // Redis is not asked: a network round trip per question.
+  bool Holds(const std::string& key) const override;
 
   CacheStatsSnapshot Stats() const;
   void Clear(bool memory, bool disk, bool redis = false);

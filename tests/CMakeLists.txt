@@ -59,7 +59,7 @@ if(FRINGE_BUILD_BENCHMARKS)
 endif()
 
 # The gRPC service, in-process on an ephemeral loopback port.
-add_executable(fringe_service_tests server/service_test.cc)
+add_executable(fringe_service_tests server/service_test.cc core/fft_effort_for_tests.cc)
 target_include_directories(fringe_service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
 target_link_libraries(fringe_service_tests PRIVATE fringe_service ZLIB::ZLIB GTest::gtest_main fringe_warnings)
 gtest_discover_tests(fringe_service_tests DISCOVERY_TIMEOUT 60)
@@ -67,7 +67,7 @@ gtest_discover_tests(fringe_service_tests DISCOVERY_TIMEOUT 60)
 # The HTTP/JSON gateway beside the gRPC service over one core.
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(HTTPLIB_CLIENT REQUIRED IMPORTED_TARGET cpp-httplib)
-add_executable(fringe_http_tests server/http_gateway_test.cc)
+add_executable(fringe_http_tests server/http_gateway_test.cc core/fft_effort_for_tests.cc)
 target_include_directories(fringe_http_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
 target_link_libraries(fringe_http_tests PRIVATE fringe_service PkgConfig::HTTPLIB_CLIENT ZLIB::ZLIB
                       GTest::gtest_main fringe_warnings)
@@ -123,7 +123,7 @@ add_test(NAME web.dashboard_in_chromium
 set_tests_properties(web.dashboard_in_chromium PROPERTIES TIMEOUT 300)
 
 # Access control (tokens, TLS, the listen rule) and replicas.
-add_executable(fringe_access_tests server/access_test.cc)
+add_executable(fringe_access_tests server/access_test.cc core/fft_effort_for_tests.cc)
 target_include_directories(fringe_access_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
 target_link_libraries(fringe_access_tests PRIVATE fringe_service fringe::channel
                       PkgConfig::HTTPLIB_CLIENT GTest::gtest_main fringe_warnings)
@@ -131,7 +131,7 @@ gtest_discover_tests(fringe_access_tests DISCOVERY_TIMEOUT 60)
 
 # The redis tier against a real redis-server on a loopback port.
 pkg_check_modules(HIREDIS_CLIENT REQUIRED IMPORTED_TARGET hiredis)
-add_executable(fringe_redis_tests server/redis_test.cc)
+add_executable(fringe_redis_tests server/redis_test.cc core/fft_effort_for_tests.cc)
 target_include_directories(fringe_redis_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
 target_link_libraries(fringe_redis_tests PRIVATE fringe_service PkgConfig::HIREDIS_CLIENT
                       PkgConfig::HTTPLIB_CLIENT GTest::gtest_main fringe_warnings)

@@ -77,6 +77,22 @@ double CoherencePathError(const ExtendedSource& s, double half, double lambda) {
   return phase + half * r / (d * d);
 }
 
+// The store key of a line render's prepared WDF: the grating, what else it
+// depends on (`what`: "achromatic", or the source and wavelength), its grid
+// and its band.
+std::string WdfKey(const GratingDesc& grating, const std::string& what, const Grid1D& grid,
+                   const WdfColumns& band) {
+  return "fringe-wdf/v" + std::to_string(kWdfKeySchema) + "|" + CanonicalGrating(grating) + "|" +
+         what + "|grid=" + std::to_string(grid.n) + "," + CanonicalNumber(grid.pitch) + "," +
+         CanonicalNumber(grid.origin) + "|lags=" + std::to_string(band.lag_size) +
+         "|columns=" + std::to_string(band.first) + "," + std::to_string(band.count);
+}
+
+// `what` of an extended source's coherence-weighted WDF at one wavelength.
+std::string CoherenceWhat(const SourceDesc& source, double lambda) {
+  return CanonicalSource(source) + "|coherence|lambda=" + CanonicalNumber(lambda);
+}
+
 // Whether AUTO's exact 1D render should be the direct sum rather than the
 // angular spectrum: cheaper (a term costs about 20 FFT butterflies; the
 // spectrum's window spans 3x the largest lateral offset), or grazing light,
@@ -112,12 +128,12 @@ std::pair<double, double> SharedSineRange(const SourceDesc& source, double tilt)
   return {-tilt, tilt};
 }
 
-// The field just after the grating: incident x t.
-Field1D FieldAfterGrating(const Transmittance& t, const SourceDesc& source, double lambda,
-                          const Grid1D& grid) {
-  Field1D f = SampleX(t, grid, lambda);
-  const Field1D incident = IncidentField(source, lambda, grid);
-  for (int k = 0; k < grid.n; ++k) f[k] *= incident[k];
+// The field just after the grating: incident x t, from t's samples (taken
+// once per wavelength: cell-averaging t had been most of each of an extended
+// source's points).
+Field1D FieldAfterGrating(const Field1D& t, const SourceDesc& source, double lambda) {
+  Field1D f = IncidentField(source, lambda, t.grid);
+  for (int k = 0; k < t.grid.n; ++k) f[k] *= t[k];
   return f;
 }
 
@@ -202,13 +218,27 @@ MethodChoice RequestedChoice(const LineScene& scene, const Transmittance& t) {
 
 }  // namespace
 
-PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t) {
+namespace {
+
+// A predicted time for a reason: two significant digits (a prediction is
+// no finer, and the same scene sent by another client words it the same).
+std::string Seconds(double s) {
+  if (!(s > 0) || !std::isfinite(s)) return FormatNumber(s);
+  const double unit = std::pow(10.0, std::floor(std::log10(s)) - 1);
+  return FormatNumber(std::round(s / unit) * unit);
+}
+
+}  // namespace
+
+PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
+                            const PreparedWdfStore* store) {
   // Seconds per unit, measured single-threaded on the development machine
   // (fringe's own FFTs, warm plans; /tmp calibration over slits of 21-1568
   // samples and 21-42000 columns): a FRESNEL chirp-z 8 ns per S log2 S (S =
   // grid + pixels), a projection 3.5 ns per column x column window, the
   // lag FFTs 2.6 ns per (n / 2) M log2 M, preparing 1.1 ns per K L log2 L.
-  constexpr double kFresnel = 8e-9, kProject = 3.5e-9, kLags = 2.6e-9, kPrepare = 1.1e-9;
+  constexpr double kFresnel = 8e-9, kProject = 3.5e-9, kLags = 2.6e-9, kPrepare = 1.1e-9,
+                   kIncident = 30e-9;
   PredictedCosts out;
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
@@ -221,7 +251,10 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t) {
                        scene.sampling_factor);
   if (!grid.ok()) return out;
   const internal::Span sensor = internal::SpanOf(scene.sensor);
-  const auto [sine_lo, sine_hi] = SharedSineRange(scene.source, tilt);
+  // (An extended source's WDF carries its tilts in the field: no shift.)
+  const auto [sine_lo, sine_hi] = std::holds_alternative<ExtendedSource>(scene.source)
+                                      ? std::pair{0.0, 0.0}
+                                      : SharedSineRange(scene.source, tilt);
   const WdfColumns band =
       ChooseWdfColumns(*grid, scene.distance, sensor.lo, sensor.hi, lambda_min, lambda_max,
                        sine_lo, sine_hi, scene.mapping == RayMapping::kExact);
@@ -229,10 +262,42 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t) {
   const double fft = NextFftSize(grid->n + scene.sensor.n);
   const double window = NextFftSize(grid->n + 2 * ShearableWdf::kColumnPad);
   const double cells = band.count * window, m = band.lag_size;
-  out.fresnel_s = kFresnel * wavelengths * fft * std::log2(fft);
+  // The lags by one FFT of lag_size, or by a chirp-z of lags + columns where
+  // that is cheaper (wdf.cc): measured about two transforms of its size.
+  const double chirp = NextFftSize(grid->n + band.count);
+  const double lags = std::min(m * std::log2(m), 2 * chirp * std::log2(chirp));
+  // An extended source: FRESNEL sums its rule's points; the WDF weighs the
+  // lags of one WDF per wavelength by the source's coherence.
+  // (A source past the rule's limit of points: FRESNEL cannot.)
+  double points = 1;
+  const auto* ext = std::get_if<ExtendedSource>(&scene.source);
+  if (ext != nullptr) {
+    const StatusOr<SampledSource> rule = IncoherentParts(scene, t.HalfWidthX(), lambda_min);
+    if (!rule.ok() && rule.status().code() != StatusCode::kResourceExhausted) return out;
+    points = rule.ok() ? static_cast<double>(rule->parts.size()) : HUGE_VAL;
+  }
+  const double prepared = kLags * 0.5 * n * lags + kPrepare * cells * std::log2(window);
+  // A point's incident wave and its sum onto the sensor: 30 ns a sample
+  // (the 20 points of a 1 mm disk behind a double slit: 0.065 ms a point).
+  const double per_point = points > 1 ? kIncident * (n + scene.sensor.n) : 0;
+  out.fresnel_s = wavelengths * points * (kFresnel * fft * std::log2(fft) + per_point);
   out.wdf_warm_s = kProject * wavelengths * cells;
-  out.wdf_cold_s = out.wdf_warm_s + kLags * 0.5 * n * m * std::log2(m) +
-                   kPrepare * cells * std::log2(window);
+  out.wdf_cold_s = out.wdf_warm_s + (ext != nullptr ? wavelengths : 1.0) * prepared;
+  // Whether the store holds every WDF this render would prepare, under the
+  // keys the render uses: the achromatic one, or one per wavelength.
+  if (store != nullptr) {
+    out.wdf_cached = true;
+    if (ext == nullptr) {
+      out.wdf_cached = store->Holds(WdfKey(scene.grating, "achromatic", *grid, band));
+    }
+    for (int i = 0; ext != nullptr && i < scene.spectrum.size() && out.wdf_cached; ++i) {
+      const double lambda = scene.spectrum.wavelengths[static_cast<std::size_t>(i)];
+      const WdfColumns own = ChooseWdfColumns(*grid, scene.distance, sensor.lo, sensor.hi, lambda,
+                                              lambda, 0, 0, scene.mapping == RayMapping::kExact);
+      out.wdf_cached = store->Holds(WdfKey(scene.grating, CoherenceWhat(scene.source, lambda),
+                                           *grid, own));
+    }
+  }
   return out;
 }
 
@@ -243,8 +308,9 @@ double WdfRenderBytes(int samples) {
   return n * n * (sizeof(double) + 2 * sizeof(Complex));
 }
 
-StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
+StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWdfStore* store) {
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
+  FRINGE_RETURN_IF_ERROR(ValidateSource(scene.source));
   if (!std::isfinite(scene.distance) || scene.distance <= 0) {
     return InvalidArgumentError("distance must be > 0, got " + FormatNumber(scene.distance));
   }
@@ -293,6 +359,13 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
   const double paraxial = regime.phase_error + regime.direction_error;
   const bool achromatic =
       !t->DependsOnWavelength() && IsPlaneWave(scene.source) && scene.spectrum.size() > 1;
+  // An extended source the WDF can take as lag weights (CoherencePathError):
+  // one WDF per wavelength against FRESNEL's sum over the source's points.
+  const auto* ext = std::get_if<ExtendedSource>(&scene.source);
+  const bool partial =
+      ext != nullptr &&
+      CoherencePathError(*ext, half, scene.spectrum.wavelengths.front()) <=
+          kSourceShare * scene.tolerance;
   // A grating's beams can land far enough off (z (tan - sin) at its orders)
   // for FRESNEL's own check to flag it where the estimate above, of phase
   // and direction, does not: predict that check from its orders and, where
@@ -321,25 +394,42 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene) {
     // its cells, where FRESNEL costs one transform: the cheaper is taken,
     // unless FRESNEL's own check would flag it (past 45 degrees, or a
     // grating's orders landing off), where the WDF's exact ray map does not.
-    const PredictedCosts cost = achromatic ? PredictCosts(scene, *t) : PredictedCosts{};
+    const bool weigh = achromatic || partial;
+    // Where the store already holds the prepared WDF, its warm cost counts.
+    const PredictedCosts cost = weigh ? PredictCosts(scene, *t, store) : PredictedCosts{};
+    const double wdf_s = cost.wdf_cached ? cost.wdf_warm_s : cost.wdf_cold_s;
+    const std::string held = cost.wdf_cached ? ", cached" : "";
     const bool fresnel_fits = !flagged && !predicted_flag;
-    const bool wdf = achromatic && (!fresnel_fits || cost.wdf_cold_s < cost.fresnel_s);
+    const bool wdf = weigh && cost.wdf_cold_s > 0 && (!fresnel_fits || wdf_s < cost.fresnel_s);
     c.method = wdf ? Method::kWdf : Method::kFresnel;
     c.estimated_error = paraxial;
     c.error_basis = kParaxialBasis;
     c.reason = "paraxial (Fresnel number " + FormatNumber(c.fresnel_number) + "): ";
-    if (wdf) {
+    if (wdf && partial) {
+      c.reason += "the WDF with the extended source's coherence on its lags, one per "
+                  "wavelength (predicted " +
+                  Seconds(wdf_s) + " s" + held +
+                  (std::isfinite(cost.fresnel_s)
+                       ? " against FRESNEL's " + Seconds(cost.fresnel_s) +
+                             " s over the source's points)"
+                       : "; FRESNEL would sum more of the source's points than its limit)");
+    } else if (wdf) {
       c.reason += "one achromatic WDF serves all " + std::to_string(scene.spectrum.size()) +
                   " wavelengths, sheared per wavelength (predicted " +
-                  FormatNumber(cost.wdf_cold_s) + " s" +
-                  (fresnel_fits ? " against FRESNEL's " + FormatNumber(cost.fresnel_s) + " s)"
+                  Seconds(wdf_s) + " s" + held +
+                  (fresnel_fits ? " against FRESNEL's " + Seconds(cost.fresnel_s) + " s)"
                                 : "; FRESNEL's rays would land off: its landing check would "
                                   "flag it)");
+    } else if (partial) {
+      c.reason += "FRESNEL over the extended source's points (predicted " +
+                  Seconds(cost.fresnel_s) + " s), cheaper than the WDF with its coherence (" +
+                  Seconds(cost.wdf_cold_s) + " s, " + Seconds(cost.wdf_warm_s) +
+                  " s cached)";
     } else if (achromatic) {
       c.reason += "FRESNEL, one transform per wavelength (predicted " +
-                  FormatNumber(cost.fresnel_s) + " s), cheaper than one achromatic WDF sheared " +
-                  "per wavelength (" + FormatNumber(cost.wdf_cold_s) + " s, " +
-                  FormatNumber(cost.wdf_warm_s) + " s with it cached)";
+                  Seconds(cost.fresnel_s) + " s), cheaper than one achromatic WDF sheared " +
+                  "per wavelength (" + Seconds(cost.wdf_cold_s) + " s, " +
+                  Seconds(cost.wdf_warm_s) + " s with it cached)";
     } else {
       c.reason += "FRESNEL, one transform per wavelength";
     }
@@ -373,10 +463,11 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   LineScene scene = scene_in;
   MethodChoice choice;
   if (scene.method == Method::kAuto) {
-    FRINGE_ASSIGN_OR_RETURN(choice, ChooseLineMethod(scene));
+    FRINGE_ASSIGN_OR_RETURN(choice, ChooseLineMethod(scene, options.store));
     scene.method = choice.method;
   }
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
+  FRINGE_RETURN_IF_ERROR(ValidateSource(scene.source));
   if (!t->IsSeparable()) {
     return InvalidArgumentError("grating." + t->KindName() +
                                 " is not separable: a line render needs t(x) b(y)");
@@ -478,21 +569,23 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                      " terms), exact with no computation window";
   }
 
-  FRINGE_ASSIGN_OR_RETURN(const SampledSource sampled,
-                          IncoherentParts(scene, t->HalfWidthX(), lambda_min));
-  std::vector<CoherentSource> sources = sampled.parts;
   // Partial coherence through the WDF (Eq 13): an extended source's
   // coherence weighs the lags of the centre point's WDF, one WDF per
-  // wavelength and no sum over points, where its paraxial source model
-  // (CoherencePathError) meets a tenth of the tolerance.
+  // wavelength and no sum over points (however many a rule would need),
+  // where its paraxial source model (CoherencePathError) meets a tenth of
+  // the tolerance.
   const auto* ext = std::get_if<ExtendedSource>(&scene.source);
   const double coherence_error =
       ext != nullptr ? CoherencePathError(*ext, t->HalfWidthX(), lambda_min) : 0;
   const bool coherence = scene.method == Method::kWdf && ext != nullptr && !system &&
                          coherence_error <= kSourceShare * scene.tolerance;
+  SampledSource sampled{{{PointSource{0, 0, ext != nullptr ? ext->distance : 1.0}, 1.0}}, 0.0};
+  if (!coherence) {
+    FRINGE_ASSIGN_OR_RETURN(sampled, IncoherentParts(scene, t->HalfWidthX(), lambda_min));
+  }
+  const std::vector<CoherentSource>& sources = sampled.parts;
   double source_error = sampled.error;
   if (coherence) {
-    sources = {{PointSource{0, 0, ext->distance}, 1.0}};
     source_error = coherence_error;
     choice.reason +=
         "; the extended source's coherence 2 J1(v) / v weighs the WDF's lags (van "
@@ -563,12 +656,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
       out.wdf_bytes = std::max(out.wdf_bytes, w->bytes());
       return w;
     }
-    const std::string key =
-        "fringe-wdf/v" + std::to_string(kWdfKeySchema) + "|" + CanonicalGrating(scene.grating) +
-        "|" + what + "|grid=" + std::to_string(grid.n) + "," + CanonicalNumber(grid.pitch) + "," +
-        CanonicalNumber(grid.origin) + "|lags=" + std::to_string(band.lag_size) +
-        "|columns=" + std::to_string(band.first) + "," + std::to_string(band.count);
-    PreparedWdfStore::Found found = options.store->GetOrCompute(key, compute);
+    PreparedWdfStore::Found found =
+        options.store->GetOrCompute(WdfKey(scene.grating, what, grid, band), compute);
     out.store_uses.push_back(found.tier);
     out.wdf_bytes = std::max(out.wdf_bytes, found.wdf->bytes());
     return found.wdf;
@@ -585,6 +674,11 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   out.intensity.assign(static_cast<std::size_t>(scene.sensor.n), 0.0);
   for (int i = 0; i < scene.spectrum.size(); ++i) {
     const double lambda = scene.spectrum.wavelengths[static_cast<std::size_t>(i)];
+    std::optional<Field1D> t_samples;
+    auto t_sampled = [&]() -> const Field1D& {
+      if (!t_samples) t_samples = SampleX(*t, grid, lambda);
+      return *t_samples;
+    };
     std::vector<double> values(static_cast<std::size_t>(scene.sensor.n), 0.0);
     if (point_shear) {
       std::vector<double> shifts;
@@ -605,7 +699,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
       if (point_shear) break;
       std::vector<double> one;
       if (system) {
-        const Field1D f = FieldAfterGrating(*t, part.source, lambda, grid);
+        const Field1D f = FieldAfterGrating(t_sampled(), part.source, lambda);
         if (scene.method == Method::kWdf) {
           FRINGE_ASSIGN_OR_RETURN(
               Projection p, ShearableWdf::ProjectThrough(Wdf(BandLimitForWdf(f)), matrix, lambda,
@@ -630,18 +724,18 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
           // The field carries the source's tilt: its columns land as they are.
           // Under partial coherence its lags carry the source's coherence.
           std::vector<double> mu;
-          std::string what = CanonicalSource(part.source);
+          std::string what = CanonicalSource(part.source) + "|lambda=" + CanonicalNumber(lambda);
           if (coherence) {
-            what = CanonicalSource(scene.source) + "|coherence";
+            what = CoherenceWhat(scene.source, lambda);
             mu.resize(static_cast<std::size_t>(grid.n / 2 + 1));
             for (std::size_t m = 0; m < mu.size(); ++m)
               mu[m] = DiskCoherence(*ext, lambda, 2.0 * static_cast<double>(m) * grid.pitch);
           }
           const auto w =
-              prepare(what + "|lambda=" + CanonicalNumber(lambda),
+              prepare(what,
                       ChooseWdfColumns(grid, scene.distance, sensor_span.lo, sensor_span.hi,
                                        lambda, lambda, 0, 0, exact_map),
-                      [&] { return FieldAfterGrating(*t, part.source, lambda, grid); }, mu);
+                      [&] { return FieldAfterGrating(t_sampled(), part.source, lambda); }, mu);
           p = w->Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
         }
         if (!p.ok()) return p.status();
@@ -650,7 +744,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         MergeWarnings(std::move(p->warnings), &out.warnings);
         one = std::move(p->intensity);
       } else {
-        const Field1D f = FieldAfterGrating(*t, part.source, lambda, grid);
+        const Field1D f = FieldAfterGrating(t_sampled(), part.source, lambda);
         FRINGE_ASSIGN_OR_RETURN(
             Propagated1D r, Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
                                       {.threads = options.threads, .tolerance = scene.tolerance}));

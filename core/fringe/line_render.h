@@ -63,15 +63,19 @@ struct MethodChoice {
 };
 
 // Predicted single-threaded seconds of a line render of `scene` (every
-// wavelength, a plane wave) by FRESNEL and by one achromatic WDF, cold
-// (computed and prepared) and warm (prepared, from the cache). 0 when the
-// grid cannot be chosen.
+// wavelength) by FRESNEL and by the WDF, cold (computed and prepared) and
+// warm (prepared, from the cache): one achromatic WDF under a plane wave;
+// under an extended source FRESNEL sums its rule's points and the WDF
+// prepares one coherence-weighted WDF per wavelength. 0 when the grid cannot
+// be chosen.
 struct PredictedCosts {
-  double fresnel_s = 0;
+  double fresnel_s = 0;  // +inf: an extended source past FRESNEL's limit of points
   double wdf_cold_s = 0;
   double wdf_warm_s = 0;
+  bool wdf_cached = false;  // `store` holds every WDF the render would prepare
 };
-PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t);
+PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
+                            const PreparedWdfStore* store = nullptr);
 
 // The cheapest method whose approximation error estimate meets
 // scene.tolerance: FRAUNHOFER (dropped phase pi a^2 / (lambda z)), then the
@@ -80,7 +84,9 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t);
 // (PredictCosts), else FRESNEL - then
 // ANGULAR_SPECTRUM, exact, for everything else (steep orders, high Fresnel
 // numbers, sub-wavelength periods).
-StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene);
+// With a store, a WDF it already holds is weighed at its warm cost.
+StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene,
+                                        const PreparedWdfStore* store = nullptr);
 
 struct LineRender {
   std::vector<std::vector<double>> spectral;  // per wavelength, on the sensor

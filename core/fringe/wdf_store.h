@@ -37,6 +37,13 @@ class PreparedWdfStore {
   // when several callers ask at the same time) when no tier holds it.
   virtual Found GetOrCompute(const std::string& key,
                              const std::function<ShearableWdf()>& compute) = 0;
+  // Whether a tier of this process holds `key` now, without loading or
+  // computing it (AUTO weighs a WDF's warm cost where it does). A store
+  // that cannot tell cheaply says false.
+  virtual bool Holds(const std::string& key) const {
+    (void)key;
+    return false;
+  }
 };
 
 // Canonical text of a grating or source (rounded numbers, fixed order).

@@ -6,6 +6,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <map>
+#include <memory>
 #include <numbers>
 
 #include "fringe/closed_forms.h"
@@ -444,6 +446,68 @@ TEST(LineRender, PointSourcesShearOneAchromaticWdfAndMatchFresnel) {
   auto fresnel = RenderLine(scene);
   ASSERT_TRUE(fresnel.ok());
   EXPECT_LT(RelativeL2(wdf->intensity, fresnel->intensity), 5e-3);
+}
+
+}  // namespace
+}  // namespace fringe
+
+namespace fringe {
+namespace {
+
+// A store of prepared WDFs in a map, that says what it holds.
+class MapStore final : public PreparedWdfStore {
+ public:
+  Found GetOrCompute(const std::string& key,
+                     const std::function<ShearableWdf()>& compute) override {
+    if (auto it = held_.find(key); it != held_.end()) return {it->second, StoreTier::kMemory};
+    auto w = std::make_shared<const ShearableWdf>(compute());
+    held_[key] = w;
+    return {w, StoreTier::kComputed};
+  }
+  bool Holds(const std::string& key) const override { return held_.contains(key); }
+  std::size_t size() const { return held_.size(); }
+
+ private:
+  std::map<std::string, std::shared_ptr<const ShearableWdf>> held_;
+};
+
+// Issue 16 item 7: AUTO weighs the WDF at its warm cost where the store
+// holds it. A 2 mm grating under a 4 mm disk at 1 m (32 Gauss-Chebyshev
+// points for FRESNEL): cold, FRESNEL is predicted 5x cheaper than the
+// coherence-weighted WDF; once a WDF render has filled the store, the warm
+// WDF (its projection only) is predicted 2x cheaper than FRESNEL's points,
+// and AUTO takes it from the store, equal to the WDF render and within the
+// tolerance of FRESNEL.
+TEST(LineRenderAuto, AnExtendedSourceTakesTheWdfTheStoreHolds) {
+  LineScene scene{.grating = AmplitudeGrating{.period = 50e-6, .duty_cycle = 0.5, .width = 2e-3},
+                  .source = ExtendedSource{4e-3, 1.0},
+                  .spectrum = Spectrum{{500e-9}, {1.0}},
+                  .distance = 0.5,
+                  .sensor = Grid1D::Symmetric(1024, 8e-6)};
+  MapStore store;
+  auto cold = RenderLine(scene, {.store = &store});
+  ASSERT_TRUE(cold.ok()) << cold.status();
+  EXPECT_EQ(cold->choice.method, Method::kFresnel) << cold->choice.reason;
+  EXPECT_GT(cold->coherent_components, 10);
+  EXPECT_EQ(store.size(), 0u);
+  LineScene by_wdf = scene;
+  by_wdf.method = Method::kWdf;
+  auto wdf = RenderLine(by_wdf, {.store = &store});
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  ASSERT_EQ(store.size(), 1u);
+  auto warm = RenderLine(scene, {.store = &store});
+  ASSERT_TRUE(warm.ok()) << warm.status();
+  EXPECT_EQ(warm->choice.method, Method::kWdf) << warm->choice.reason;
+  EXPECT_NE(warm->choice.reason.find("cached"), std::string::npos) << warm->choice.reason;
+  ASSERT_EQ(warm->store_uses.size(), 1u);
+  EXPECT_EQ(warm->store_uses[0], StoreTier::kMemory);
+  EXPECT_EQ(warm->intensity, wdf->intensity);
+  EXPECT_LT(RelativeL2(warm->intensity, cold->intensity), scene.tolerance);
+  // Another source is another WDF: not held, so FRESNEL again.
+  scene.source = ExtendedSource{3e-3, 1.0};
+  auto other = RenderLine(scene, {.store = &store});
+  ASSERT_TRUE(other.ok());
+  EXPECT_EQ(other->choice.method, Method::kFresnel) << other->choice.reason;
 }
 
 }  // namespace

@@ -3,6 +3,8 @@
 // input with its exact status codes, and cancellation.
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include <chrono>
 #include <cstring>
 #include <filesystem>
@@ -291,6 +293,58 @@ TEST(Service, ACancelledRenderStopsPromptly) {
   EXPECT_EQ(server.service().in_flight(), 0);
   // Within ~100 ms of the deadline (one wavelength is ~20 ms of work).
   EXPECT_LT(seconds, 0.3 + 0.15) << "the render went on after its deadline";
+}
+
+// Issue 16 item 7 through the server: AUTO takes the WDF wherever the cache
+// holds it warm and that is the cheapest method (a 2 mm grating under a 4 mm
+// disk: FRESNEL sums 32 points; the cached coherence-weighted WDF is one
+// projection), from memory and, after a restart, from disk.
+TEST(Service, AutoTakesTheWdfTheCacheHoldsForAnExtendedSource) {
+  const fs::path dir = fs::temp_directory_path() / ("fringe-warm-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  server::ServiceConfig config;
+  config.cache.dir = dir.string();
+  const char* json = R"({
+    "grating": {"amplitudeGrating": {"period": 50e-6, "width": 2e-3}},
+    "source": {"extendedSource": {"diameter": 4e-3, "distance": 1.0}},
+    "spectrum": {"wavelengths": [500e-9]},
+    "distance": 0.5, "sensor": {"width": 8.192e-3, "pixelsX": 1024}})";
+  v1::Scene scene = SceneFromJson(json);
+  std::vector<float> by_wdf;
+  {
+    testing::TestServer server(config);
+    auto stub = server.Stub();
+    const Rendered cold = Render(*stub, scene);
+    ASSERT_TRUE(cold.status.ok()) << cold.status.error_message();
+    EXPECT_EQ(cold.result.metadata().method(), v1::FRESNEL) << cold.result.metadata().reason();
+    v1::Scene wdf = scene;
+    wdf.set_method(v1::WDF);
+    const Rendered filled = Render(*stub, wdf);
+    ASSERT_TRUE(filled.status.ok()) << filled.status.error_message();
+    by_wdf = filled.pixels;
+    const Rendered warm = Render(*stub, scene);
+    ASSERT_TRUE(warm.status.ok());
+    EXPECT_EQ(warm.result.metadata().method(), v1::WDF) << warm.result.metadata().reason();
+    EXPECT_GT(warm.result.metadata().cache().hits(), 0);
+    EXPECT_EQ(warm.result.metadata().cache().misses(), 0);
+    EXPECT_EQ(warm.pixels, by_wdf);
+    double diff = 0, norm = 0;
+    for (std::size_t i = 0; i < warm.pixels.size(); ++i) {
+      diff += std::pow(warm.pixels[i] - cold.pixels[i], 2);
+      norm += std::pow(cold.pixels[i], 2);
+    }
+    EXPECT_LT(std::sqrt(diff / norm), 0.01);
+  }
+  {
+    testing::TestServer restarted(config);
+    auto stub = restarted.Stub();
+    const Rendered warm = Render(*stub, scene);
+    ASSERT_TRUE(warm.status.ok());
+    EXPECT_EQ(warm.result.metadata().method(), v1::WDF) << warm.result.metadata().reason();
+    EXPECT_EQ(warm.result.metadata().cache().tiers(0), "disk");
+    EXPECT_EQ(warm.pixels, by_wdf);
+  }
+  fs::remove_all(dir);
 }
 
 TEST(Service, RaysWdfAndCacheStatsRpcs) {
