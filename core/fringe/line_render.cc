@@ -88,6 +88,15 @@ std::string WdfKey(const GratingDesc& grating, const std::string& what, const Gr
          "|columns=" + std::to_string(band.first) + "," + std::to_string(band.count);
 }
 
+// The ladder rung (LadderWdfColumns) of `need` that `store` holds, if any.
+std::optional<WdfColumns> HeldBand(const PreparedWdfStore& store, const GratingDesc& grating,
+                                   const std::string& what, const Grid1D& grid,
+                                   const WdfColumns& need) {
+  for (const WdfColumns& rung : LadderWdfColumns(need))
+    if (store.Holds(WdfKey(grating, what, grid, rung))) return rung;
+  return std::nullopt;
+}
+
 // `what` of an extended source's coherence-weighted WDF at one wavelength.
 std::string CoherenceWhat(const SourceDesc& source, double lambda) {
   return CanonicalSource(source) + "|coherence|lambda=" + CanonicalNumber(lambda);
@@ -288,14 +297,15 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   if (store != nullptr) {
     out.wdf_cached = true;
     if (ext == nullptr) {
-      out.wdf_cached = store->Holds(WdfKey(scene.grating, "achromatic", *grid, band));
+      out.wdf_cached = HeldBand(*store, scene.grating, "achromatic", *grid, band).has_value();
     }
     for (int i = 0; ext != nullptr && i < scene.spectrum.size() && out.wdf_cached; ++i) {
       const double lambda = scene.spectrum.wavelengths[static_cast<std::size_t>(i)];
       const WdfColumns own = ChooseWdfColumns(*grid, scene.distance, sensor.lo, sensor.hi, lambda,
                                               lambda, 0, 0, scene.mapping == RayMapping::kExact);
-      out.wdf_cached = store->Holds(WdfKey(scene.grating, CoherenceWhat(scene.source, lambda),
-                                           *grid, own));
+      out.wdf_cached =
+          HeldBand(*store, scene.grating, CoherenceWhat(scene.source, lambda), *grid, own)
+              .has_value();
     }
   }
   return out;
@@ -642,9 +652,10 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // The prepared WDF for `what` (the source and wavelength, when it depends
   // on them) on the band of columns that reach the sensor, from the store
   // when there is one.
-  auto prepare = [&](const std::string& what, const WdfColumns& band,
+  auto prepare = [&](const std::string& what, const WdfColumns& need,
                      const std::function<Field1D()>& field,
                      std::span<const double> lag_weights = {}) {
+    WdfColumns band = need;
     auto compute = [&] {
       StatusOr<PhaseSpace2D> w = WdfBand(BandLimitForWdf(field()), band,
                                          {.threads = options.threads, .lag_weights = lag_weights});
@@ -655,6 +666,16 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
       auto w = std::make_shared<const ShearableWdf>(compute());
       out.wdf_bytes = std::max(out.wdf_bytes, w->bytes());
       return w;
+    }
+    // A cache keys the band on a ladder (LadderWdfColumns), so that another
+    // distance or sensor near this one hits: a held rung serves, else the
+    // first rung is computed (at most 2x the lags and columns), within the
+    // memory limit.
+    if (const auto held = HeldBand(*options.store, scene.grating, what, grid, need)) {
+      band = *held;
+    } else if (const WdfColumns rung = LadderWdfColumns(need).front();
+               WdfBandBytes(grid.n, rung.count) <= static_cast<double>(options.max_wdf_bytes)) {
+      band = rung;
     }
     PreparedWdfStore::Found found =
         options.store->GetOrCompute(WdfKey(scene.grating, what, grid, band), compute);

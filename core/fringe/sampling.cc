@@ -130,6 +130,45 @@ WdfColumns ChooseWdfColumns(const Grid1D& grid, double distance, double target_l
   return c;
 }
 
+std::vector<WdfColumns> LadderWdfColumns(const WdfColumns& need) {
+  // The ladder's rungs: 2^j and 3 2^(j-1), each at most 1.5x the last (and
+  // FFT-friendly as lag counts).
+  auto up = [](double v) {
+    double p = std::exp2(std::floor(std::log2(v)));
+    if (p >= v) return p;
+    return 1.5 * p >= v ? 1.5 * p : 2 * p;
+  };
+  if (need.count <= 0 || need.lag_size > (1 << 29)) return {need};
+  // The needed directions as a fraction f of the band's edge 1 / (4 dx)
+  // (offset m / (lag_size / 2)), on the ladder too: the column range then
+  // depends on the lags' rung and f's rung only.
+  const double half = 0.5 * need.lag_size;
+  const double f = std::max(std::abs(need.first - std::floor(half)),
+                            std::abs(need.first + need.count - 1 - std::floor(half))) / half;
+  auto rung = [&](long long m2, double f2) {
+    const long long c2 = m2 / 2;
+    const long long k = std::max(8LL, static_cast<long long>(std::ceil(std::min(1.0, f2) * c2)) + 1);
+    WdfColumns band;
+    band.lag_size = static_cast<int>(m2);
+    band.first = static_cast<int>(std::max(0LL, c2 - k));
+    band.count = static_cast<int>(std::min(m2 - 1, c2 + k) - band.first + 1);
+    return band;
+  };
+  // Computed: the first; accepted from a cache: the next rung or two up in
+  // directions, and the next in lags (a nearer request's WDF).
+  const double m = up(need.lag_size), fr = up(std::max(f, 1.0 / 1024));
+  const double f1 = up(1.01 * fr), f2 = up(1.01 * f1), m1 = up(1.01 * m);
+  std::vector<WdfColumns> out;
+  for (double lags : {m, m1}) {
+    for (double dirs : {fr, f1, f2}) {
+      const WdfColumns band = rung(static_cast<long long>(lags), dirs);
+      if (out.empty() || band.lag_size != out.back().lag_size || band.first != out.back().first)
+        out.push_back(band);
+    }
+  }
+  return out;
+}
+
 double WdfBandBytes(int n, int count) {
   return static_cast<double>(count) *
          (n * sizeof(double) +

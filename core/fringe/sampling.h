@@ -4,6 +4,8 @@
 // be at most 1 / (4 u_band): twice as fine as Nyquist for that band.
 #pragma once
 
+#include <vector>
+
 #include "fringe/grid.h"
 #include "fringe/status.h"
 #include "fringe/wdf.h"
@@ -67,6 +69,16 @@ int WdfSamplesForShear(double pitch, double wavelength, double distance);
 WdfColumns ChooseWdfColumns(const Grid1D& grid, double distance, double target_lo,
                             double target_hi, double lambda_min, double lambda_max, double sine_lo,
                             double sine_hi, bool exact_map);
+// The bands a shared cache keys a WDF by, so that nearby distances and
+// sensors hit one entry (a ladder): the lags rounded up to a rung of 2^j or
+// 3 2^(j-1) (each at most 1.5x the last: distances within that share them)
+// and the columns to the centred range +-K, K a rung, that holds the needed
+// ones. Each band serves the need; the first is what a render computes, the
+// others (one or two rungs more directions; one rung more lags, with them)
+// are supersets it also accepts from a cache. The first costs at most 1.5x
+// the lags and about 2.3x the columns of a centred `need`.
+std::vector<WdfColumns> LadderWdfColumns(const WdfColumns& need);
+
 // Bytes a band of `count` columns of an n-sample field takes prepared (the
 // transient real WDF and the transformed columns).
 double WdfBandBytes(int n, int count);

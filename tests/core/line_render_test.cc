@@ -512,3 +512,51 @@ TEST(LineRenderAuto, AnExtendedSourceTakesTheWdfTheStoreHolds) {
 
 }  // namespace
 }  // namespace fringe
+
+namespace fringe {
+namespace {
+
+// Issue 16 item 6: a cache keys WDF bands on a ladder (LadderWdfColumns), so
+// the same grating at a new distance reuses the WDF a first render stored: a
+// hit, not a recompute, and the same result as a cold render there. White
+// light on a 20 um grating, 2 mm of sensor at 7 cm, then at 8 cm (the
+// grating's own order sets the grid; the lags, about 1210 and 1380 bins,
+// share the rung 1536).
+TEST(LineRenderCache, TheSameGratingAtANewDistanceIsACacheHit) {
+  LineScene scene{.grating = AmplitudeGrating{.period = 20e-6, .duty_cycle = 0.5, .width = 0.2e-3},
+                  .spectrum = Spectrum{{450e-9, 500e-9, 550e-9, 600e-9}, {0.25, 0.25, 0.25, 0.25}},
+                  .distance = 0.07,
+                  .sensor = Grid1D::Symmetric(400, 5e-6),
+                  .method = Method::kWdf};
+  MapStore shared;
+  auto first = RenderLine(scene, {.store = &shared});
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_EQ(first->store_uses.size(), 1u);
+  EXPECT_EQ(first->store_uses[0], StoreTier::kComputed);
+  scene.distance = 0.08;  // a second user, another distance
+  auto second = RenderLine(scene, {.store = &shared});
+  ASSERT_TRUE(second.ok()) << second.status();
+  ASSERT_EQ(second->store_uses.size(), 1u);
+  EXPECT_EQ(second->store_uses[0], StoreTier::kMemory);
+  EXPECT_EQ(shared.size(), 1u);
+  // A cold render at that distance, with a cache of its own: the same.
+  MapStore fresh;
+  auto cold = RenderLine(scene, {.store = &fresh});
+  ASSERT_TRUE(cold.ok());
+  EXPECT_EQ(cold->store_uses[0], StoreTier::kComputed);
+  EXPECT_EQ(second->intensity, cold->intensity);
+  // And the rung's extra lags and columns change nothing a render without
+  // a cache (the needed band only) would show, to float precision.
+  auto bare = RenderLine(scene);
+  ASSERT_TRUE(bare.ok());
+  EXPECT_LT(RelativeL2(second->intensity, bare->intensity), 1e-5);
+  EXPECT_LE(second->wdf_bytes, 4 * bare->wdf_bytes);
+  // Far enough that the lags need the next rung: computed anew.
+  scene.distance = 0.2;
+  auto far = RenderLine(scene, {.store = &shared});
+  ASSERT_TRUE(far.ok());
+  EXPECT_EQ(far->store_uses[0], StoreTier::kComputed);
+}
+
+}  // namespace
+}  // namespace fringe

@@ -3,9 +3,8 @@
 // input with its exact status codes, and cancellation.
 #include <gtest/gtest.h>
 
-#include <cmath>
-
 #include <chrono>
+#include <cmath>
 #include <cstring>
 #include <filesystem>
 #include <fstream>
@@ -18,6 +17,7 @@
 #include "json.h"
 #include "mask_cases.h"
 #include "test_server.h"
+#include "wdf_cache.h"
 
 namespace fringe {
 namespace {
@@ -54,7 +54,10 @@ TEST(Service, RenderStreamsProgressThenTheFloatImageAndMatchesTheCore) {
   EXPECT_EQ(r.result.metadata().method(), v1::WDF);
   EXPECT_EQ(r.result.metadata().dimension(), "1D");
   EXPECT_GT(r.result.metadata().timings().compute_seconds(), 0);
-  auto core = RenderScene(*server::SceneFromProto(scene));
+  // With a cache of its own, as the server has (a cache keys WDF bands on a
+  // ladder: LadderWdfColumns).
+  server::WdfCache cache(server::CacheConfig{});
+  auto core = RenderScene(*server::SceneFromProto(scene), {.store = &cache});
   ASSERT_TRUE(core.ok());
   ASSERT_EQ(r.pixels.size(), core->pixels.size());
   for (std::size_t i = 0; i < r.pixels.size(); ++i) EXPECT_FLOAT_EQ(r.pixels[i], core->pixels[i]);
@@ -293,6 +296,34 @@ TEST(Service, ACancelledRenderStopsPromptly) {
   EXPECT_EQ(server.service().in_flight(), 0);
   // Within ~100 ms of the deadline (one wavelength is ~20 ms of work).
   EXPECT_LT(seconds, 0.3 + 0.15) << "the render went on after its deadline";
+}
+
+// Issue 16 item 6 through the server: a second user's render of the same
+// grating at a new distance is a cache hit (the band's ladder), equal to a
+// cold server's render there.
+TEST(Service, TheSameGratingAtANewDistanceIsACacheHit) {
+  auto at = [](double z) {
+    return SceneFromJson(R"({
+      "grating": {"amplitudeGrating": {"period": 20e-6, "width": 0.2e-3}},
+      "spectrum": {"wavelengths": [450e-9, 500e-9, 550e-9, 600e-9]},
+      "method": "WDF", "sensor": {"width": 2e-3, "pixelsX": 400}, "distance": )" +
+                         std::to_string(z) + "}");
+  };
+  testing::TestServer server;
+  auto stub = server.Stub();
+  const Rendered first = Render(*stub, at(0.07));
+  ASSERT_TRUE(first.status.ok()) << first.status.error_message();
+  EXPECT_GT(first.result.metadata().cache().misses(), 0);
+  const Rendered second = Render(*stub, at(0.08));
+  ASSERT_TRUE(second.status.ok()) << second.status.error_message();
+  EXPECT_GT(second.result.metadata().cache().hits(), 0);
+  EXPECT_EQ(second.result.metadata().cache().misses(), 0);
+  testing::TestServer cold_server;
+  auto cold_stub = cold_server.Stub();
+  const Rendered cold = Render(*cold_stub, at(0.08));
+  ASSERT_TRUE(cold.status.ok());
+  EXPECT_GT(cold.result.metadata().cache().misses(), 0);
+  EXPECT_EQ(second.pixels, cold.pixels);
 }
 
 // Issue 16 item 7 through the server: AUTO takes the WDF wherever the cache
