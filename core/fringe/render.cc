@@ -282,14 +282,19 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
   const double lambda_min = spectrum.wavelengths.front(), lambda_max = spectrum.wavelengths.back();
   const double hx = t.HalfWidthX(), hy = t.HalfWidthY();
   const double tilt = IncidentDirectionSine(s.source, lambda_max, std::max(hx, hy));
-  auto floor = [&](double period) { return period > 0 ? 1.2 / period : 0.0; };
+  // A grating's own first order, or an aperture's main lobe: a sensor that
+  // sees only small angles had left two 4 um pinholes 25 um samples (Young's
+  // visibility under a disk 0.13 off van Cittert-Zernike, silently).
+  const double feature = 2.0 / t.SmallestFeature();
+  const double floor_x = t.PeriodX() > 0 ? 1.2 / t.PeriodX() : feature;
   FRINGE_ASSIGN_OR_RETURN(
       const Grid1D gx,
-      ChooseRenderGrid(hx, planes.x, s.distance, tilt, lambda_min, lambda_max, floor(t.PeriodX()),
-                       false, o.limits.max_grating_samples, s.sampling_factor));
+      ChooseRenderGrid(hx, planes.x, s.distance, tilt, lambda_min, lambda_max, floor_x, false,
+                       o.limits.max_grating_samples, s.sampling_factor));
   FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D gy, ChooseRenderGrid(hy, planes.y, s.distance, tilt, lambda_min, lambda_max, 0.0,
-                                        false, o.limits.max_grating_samples, s.sampling_factor));
+      const Grid1D gy,
+      ChooseRenderGrid(hy, planes.y, s.distance, tilt, lambda_min, lambda_max, feature, false,
+                       o.limits.max_grating_samples, s.sampling_factor));
   const Grid2D grid{gx, gy};
   if (grid.size() > o.limits.max_window_samples) {
     return ResourceExhaustedError("the 2D grating grid needs " + std::to_string(grid.size()) +

@@ -5,6 +5,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <numbers>
 
 #include "fringe/closed_forms.h"
 #include "solver_test_util.h"
@@ -276,6 +277,42 @@ TEST(SceneRays, BinnedRaysReproduceTheRenderIn1DAnd2D) {
   const Status over = SceneRays(s, {}, 1000, {}, 1e-3).status();
   EXPECT_EQ(over.code(), StatusCode::kResourceExhausted);
   EXPECT_NE(over.message().find("max-rays"), std::string::npos) << over;
+}
+
+}  // namespace
+}  // namespace fringe
+
+namespace fringe {
+namespace {
+
+// Van Cittert-Zernike in 2D (issue 16 item 4): two pinholes lit by an
+// incoherent disk, by the 2D solver summing the disk's Gauss-Legendre x
+// trapezoid rule; Young's visibility follows 2 J1(v) / v (signed), v =
+// pi D s / (lambda L), to 0.5 %, and the estimate carries the rule's part.
+TEST(Render, TwoPinholesUnderADiskFollowVanCittertZernikeIn2D) {
+  const double lambda = 500e-9, s = 100e-6, big_l = 0.1, z = 0.2, hole = 4e-6;
+  for (double v : {1.5, 3.0, 5.0}) {
+    SceneDesc scene;
+    scene.grating = Pinholes{hole, {{-0.5 * s, 0}, {0.5 * s, 0}}};
+    scene.source = ExtendedSource{v * lambda * big_l / (std::numbers::pi * s), big_l};
+    scene.spectrum = WavelengthList{{lambda}, {}};
+    scene.distance = z;
+    scene.method = Method::kFresnel;
+    scene.sensor = {.width = 1.01e-3, .height = 10e-6, .pixels_x = 101, .pixels_y = 1};
+    auto r = RenderScene(scene);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_EQ(r->diagnostics.dimension, Dimension::k2D);
+    EXPECT_GT(r->diagnostics.coherent_components, 1);
+    EXPECT_NE(r->diagnostics.error_basis.find("extended source's rule"), std::string::npos)
+        << r->diagnostics.error_basis;
+    // Pixel 50 on axis (a maximum), pixel 0 half a fringe (0.5 mm) off,
+    // over the pinhole's Airy envelope there.
+    const double x = 0.5e-3, a = std::numbers::pi * hole * x / (lambda * z);
+    const double envelope = std::pow(2 * std::cyl_bessel_j(1.0, a) / a, 2);
+    const double imax = r->pixels[50], imin = r->pixels[0] / envelope;
+    EXPECT_NEAR((imax - imin) / (imax + imin), 2 * std::cyl_bessel_j(1.0, v) / v, 5e-3)
+        << "v " << v;
+  }
 }
 
 }  // namespace
