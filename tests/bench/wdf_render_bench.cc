@@ -2,15 +2,21 @@
 // 1024-pixel sensor at 30 wavelengths, beside a memory stream of the
 // phase-space data the render reads once per wavelength, in the same run.
 // Target: render <= 3x the stream. Also prints how the cost grows with
-// sensor pixels, wavelengths and grating samples.
+// sensor pixels, wavelengths and grating samples, and (issue 16) an
+// extended source's render by FRESNEL (a sum over the source's points)
+// against the WDF with the source's coherence on its lags, cold and warm
+// (from a store).
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <map>
+#include <memory>
 #include <numeric>
 
 #include "bench_util.h"
+#include "fringe/line_render.h"
 #include "fringe/sampling.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
@@ -78,6 +84,55 @@ void Args(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_Render)->Apply(Args);
 BENCHMARK(BM_Stream)->Apply(Args);
 
+// A store in a map (the server's memory tier without its bookkeeping).
+class MapStore final : public fringe::PreparedWdfStore {
+ public:
+  Found GetOrCompute(const std::string& key,
+                     const std::function<fringe::ShearableWdf()>& compute) override {
+    if (auto it = held_.find(key); it != held_.end()) return {it->second, fringe::StoreTier::kMemory};
+    auto w = std::make_shared<const fringe::ShearableWdf>(compute());
+    held_[key] = w;
+    return {w, fringe::StoreTier::kComputed};
+  }
+  bool Holds(const std::string& key) const override { return held_.contains(key); }
+
+ private:
+  std::map<std::string, std::shared_ptr<const fringe::ShearableWdf>> held_;
+};
+
+// A 2 mm grating (50 um period) at 0.5 m, 1024 pixels over 8 mm, 500 nm,
+// under a disk of diameter D (um) at 1 m.
+fringe::LineScene Extended(double diameter_um, fringe::Method method) {
+  return {.grating = fringe::AmplitudeGrating{.period = 50e-6, .duty_cycle = 0.5, .width = 2e-3},
+          .source = fringe::ExtendedSource{diameter_um * 1e-6, 1.0},
+          .spectrum = fringe::Spectrum{{500e-9}, {1.0}},
+          .distance = 0.5,
+          .sensor = fringe::Grid1D::Symmetric(1024, 8e-6),
+          .method = method};
+}
+
+// {D um, 0 FRESNEL / 1 WDF cold / 2 WDF warm}
+void BM_Extended(benchmark::State& state) {
+  const double d = static_cast<double>(state.range(0));
+  const int kind = static_cast<int>(state.range(1));
+  const fringe::LineScene scene =
+      Extended(d, kind == 0 ? fringe::Method::kFresnel : fringe::Method::kWdf);
+  MapStore store;
+  // Once outside the timing: FFT plans (and, warm, the store) filled.
+  (void)fringe::RenderLine(scene, {.threads = 1, .store = kind == 2 ? &store : nullptr});
+  int points = 0;
+  for (auto _ : state) {
+    auto r = fringe::RenderLine(scene, {.threads = 1, .store = kind == 2 ? &store : nullptr});
+    points = r->coherent_components;
+    benchmark::DoNotOptimize(r->intensity.data());
+  }
+  state.counters["points"] = points;
+}
+BENCHMARK(BM_Extended)
+    ->ArgsProduct({{1000, 2000, 4000, 6000}, {0, 1, 2}})
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -98,6 +153,19 @@ int main(int argc, char** argv) {
                 n ? std::to_string(n).c_str() : "own", r, m, r / m);
   }
   std::printf("one thread each; target: render <= 3x the stream at 1024 pixels, 30 wavelengths\n");
+  std::printf("\n%-10s %8s %12s %12s %12s %10s %10s\n", "source um", "points", "FRESNEL ms",
+              "WDF cold ms", "WDF warm ms", "cold/FR", "warm/FR");
+  for (int d : {1000, 2000, 4000, 6000}) {
+    const std::string at = "BM_Extended/" + std::to_string(d) + "/";
+    const double f = reporter.Time(at + "0/"), c = reporter.Time(at + "1/"),
+                 w = reporter.Time(at + "2/");
+    if (f <= 0 || c <= 0 || w <= 0) continue;
+    const int points = static_cast<int>(fringe::RenderLine(Extended(d, fringe::Method::kFresnel))
+                                            ->coherent_components);
+    std::printf("%-10d %8d %12.2f %12.2f %12.2f %10.2f %10.2f\n", d, points, f, c, w, c / f, w / f);
+  }
+  std::printf("an extended source: FRESNEL sums the source's Gauss-Chebyshev points; the WDF weighs\n"
+              "its lags by the coherence 2 J1(v)/v, one WDF per wavelength (warm: from a store)\n");
   benchmark::Shutdown();
   return 0;
 }
