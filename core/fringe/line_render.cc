@@ -311,6 +311,16 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   return out;
 }
 
+StatusOr<MethodChoice> RequestedLineChoice(const LineScene& scene) {
+  FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
+  FRINGE_RETURN_IF_ERROR(ValidateSource(scene.source));
+  if (!std::isfinite(t->HalfWidthX()) || !(scene.distance > 0) || scene.spectrum.size() == 0) {
+    return InvalidArgumentError("a requested method's estimate needs a bounded grating, a distance "
+                                "> 0 and a wavelength");
+  }
+  return RequestedChoice(scene, *t);
+}
+
 double WdfRenderBytes(int samples) {
   // The real WDF (N^2 doubles) and its transformed columns (N x a window of
   // about 2N complex values).

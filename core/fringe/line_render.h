@@ -88,6 +88,13 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
 StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene,
                                         const PreparedWdfStore* store = nullptr);
 
+// What a method asked for by name costs in error on a free-space line
+// scene: the regime (Fresnel number, steepest direction) and the estimate of
+// that method's approximation, as a requested line render reports it (the
+// 2D paths use it along each axis).
+// Errors: INVALID_ARGUMENT for a bad grating or source.
+StatusOr<MethodChoice> RequestedLineChoice(const LineScene& scene);
+
 struct LineRender {
   std::vector<std::vector<double>> spectral;  // per wavelength, on the sensor
   std::vector<double> intensity;              // weighted mean over the spectrum

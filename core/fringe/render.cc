@@ -455,6 +455,37 @@ StatusOr<MethodChoice> ChooseAutoMethod(const SceneDesc& s, const Transmittance&
   return choice;
 }
 
+// A method asked for by name on a 2D scene still says what it costs in
+// error: the regime and estimate of that method along each axis, the more
+// demanding kept (wide-angle pinholes by the paraxial LOW_RANK WDF had been
+// 13.9 % off the exact solver under an estimate of 0).
+MethodChoice RequestedPlaneChoice(const SceneDesc& s, const Spectrum& spectrum,
+                                  const Planes& planes, Method method) {
+  MethodChoice c;
+  c.method = method;
+  c.reason = std::string(MethodName(method)) + " as requested";
+  if (!s.elements.empty()) return c;
+  // The 2D WDF paths (separable, low-rank) project paraxially.
+  auto line = [&](const GratingDesc& g, const SourceDesc& src, const Grid1D& axis) {
+    LineScene l = LineOf(s, g, src, spectrum, axis, method);
+    l.mapping = RayMapping::kParaxial;
+    return RequestedLineChoice(l);
+  };
+  if (auto cx = line(s.grating, s.source, planes.x); cx.ok()) c = *cx;
+  if (auto gy = Transposed(s.grating)) {
+    auto cy = line(*gy, Transposed(s.source), planes.y);
+    if (cy.ok()) {
+      c.fresnel_number = std::max(c.fresnel_number, cy->fresnel_number);
+      c.max_direction_sine = std::max(c.max_direction_sine, cy->max_direction_sine);
+      if (cy->estimated_error > c.estimated_error) {
+        c.estimated_error = cy->estimated_error;
+        c.error_basis = cy->error_basis;
+      }
+    }
+  }
+  return c;
+}
+
 StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                               const Planes& planes, const RenderOptions& o, RenderDiagnostics* d) {
   const bool separable = t.IsSeparable();
@@ -473,8 +504,7 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       FRINGE_ASSIGN_OR_RETURN(choice, ChooseAutoMethod(s, t, spectrum, planes));
       method = choice.method;
     } else {
-      choice.method = method;
-      choice.reason = std::string(MethodName(method)) + " as requested";
+      choice = RequestedPlaneChoice(s, spectrum, planes, method);
     }
     // The low-rank WDF path prepares r(r+1)/2 projections per wavelength, no
     // achromatic reuse: AUTO's WDF there costs more than one FRESNEL transform.
@@ -538,6 +568,15 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       d->dimension_reason = "t has rank " + std::to_string(d->rank) + ": " +
                             std::to_string(d->rank * (d->rank + 1) / 2) +
                             " pairs of 1D (cross-)WDF projections, no 4D array";
+      // Its cross-WDFs are projected paraxially: say when that is over the
+      // tolerance.
+      if (d->estimated_error > s.tolerance && !HasWarning(d->warnings, WarningCode::kNonParaxial)) {
+        d->warnings.push_back(
+            {WarningCode::kNonParaxial,
+             "the low-rank WDF's estimated error " + FormatNumber(d->estimated_error) + " (" +
+                 d->error_basis + ") is over the tolerance " + FormatNumber(s.tolerance) +
+                 ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
+      }
       return r;
     } else {
       d->dimension = Dimension::k2D;

@@ -317,3 +317,36 @@ TEST(Render, TwoPinholesUnderADiskFollowVanCittertZernikeIn2D) {
 
 }  // namespace
 }  // namespace fringe
+
+namespace fringe {
+namespace {
+
+// Issue 16 item 5 in 2D: a WDF asked for by name on a non-separable scene
+// (the low-rank path, paraxial cross-WDFs) carries an estimate that bounds
+// its error, and warns NON_PARAXIAL over the tolerance. Wide-angle pinholes
+// (1 um holes 2 um apart, 10 um away: 65 degrees at the sensor's edge) had
+// been 13.9 % off the exact solver under an estimate of 0, silently.
+TEST(Render, ARequestedLowRankWdfSaysWhatItCostsInError) {
+  SceneDesc s;
+  s.grating = Pinholes{1e-6, {{-1e-6, 0}, {1e-6, 0}}};
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  s.distance = 10e-6;
+  s.sensor = {.width = 40e-6, .height = 40e-6, .pixels_x = 48, .pixels_y = 48};
+  s.method = Method::kWdf;
+  auto wdf = RenderScene(s);
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  EXPECT_EQ(wdf->diagnostics.dimension, Dimension::kLowRank);
+  s.method = Method::kRayleighSommerfeld;
+  auto exact = RenderScene(s);
+  ASSERT_TRUE(exact.ok()) << exact.status();
+  std::vector<double> a(wdf->pixels.begin(), wdf->pixels.end()),
+      b(exact->pixels.begin(), exact->pixels.end());
+  const double error = testing::RelativeL2(a, b);
+  EXPECT_GT(error, s.tolerance);
+  EXPECT_GE(wdf->diagnostics.estimated_error, error);
+  EXPECT_GT(wdf->diagnostics.max_angle, 1.0);
+  EXPECT_TRUE(testing::HasWarning(wdf->diagnostics.warnings, WarningCode::kNonParaxial));
+}
+
+}  // namespace
+}  // namespace fringe
