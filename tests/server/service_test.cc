@@ -13,6 +13,7 @@
 
 #include "convert.h"
 #include "fringe/closed_forms.h"
+#include "fringe/fft.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "json.h"
 #include "mask_cases.h"
@@ -281,8 +282,12 @@ TEST(Service, ACancelledRenderStopsPromptly) {
       "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 256, "pixelsY": 256}})");
   // Warm up first: the first render of a geometry in a process spends ~1 s
   // before its first wavelength (FFTW planning, by perf), and that is not
-  // interruptible.
+  // interruptible. Measured plans, as a server's: the suite's estimated ones
+  // (fft_effort_for_tests.cc) run a wavelength slower, and under
+  // ThreadSanitizer that overran the bound below (0.53 s).
+  SetFftPlanningEffort(FftEffort::kMeasure);
   (void)Render(*stub, scene, 3.0);  // warm, then cancelled (or done): either way
+  SetFftPlanningEffort(FftEffort::kEstimate);
   const auto start = std::chrono::steady_clock::now();
   const Rendered r = Render(*stub, scene, 0.3);
   EXPECT_EQ(r.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
