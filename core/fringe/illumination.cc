@@ -163,6 +163,14 @@ StatusOr<SampledSource> SampleSource(const SourceDesc& desc, const SourceRule& r
   }
   const double v_max = MaxCoherenceArgument(*ext, rule);
   const bool two_d = rule.dimensions == 2;
+  // The smallest rule that could hold, before any count is cast to int.
+  const double least = two_d ? (0.25 * v_max + 1) * (v_max + 2) : 0.5 * v_max + 1;
+  if (!(least <= rule.max_points)) {
+    return ResourceExhaustedError(
+        "source.extendedSource needs more than " + std::to_string(rule.max_points) +
+        " coherent points to reproduce its coherence 2 J1(v) / v up to v = " +
+        FormatNumber(v_max) + " (the grating's width): use a smaller or more distant source");
+  }
   // The smallest rule that could hold (a Gaussian rule resolves e^(i v t)
   // from about v / 2 nodes, 2D rings from v / 4 as J0(v sqrt(rho)) is about
   // a polynomial of degree v / 2 in rho; the trapezoid in angle from v),

@@ -285,15 +285,29 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
   // A grating's own first order, or an aperture's main lobe: a sensor that
   // sees only small angles had left two 4 um pinholes 25 um samples (Young's
   // visibility under a disk 0.13 off van Cittert-Zernike, silently).
+  // Along each axis its own: a period's first order; a separable kind's
+  // factor (a rectangle's side: the feature is the whole width, 1 / half);
+  // else the kind's smallest feature (disks, pinholes, cells: the same both
+  // ways). (The smallest feature of both axes on y had sampled a 5 mm
+  // grating's height at its 5 um strips.)
   const double feature = 2.0 / t.SmallestFeature();
-  const double floor_x = t.PeriodX() > 0 ? 1.2 / t.PeriodX() : feature;
+  double period_y = 0;
+  if (auto gy = Transposed(s.grating)) {
+    if (auto ty = MakeTransmittance(*gy); ty.ok()) period_y = (*ty)->PeriodX();
+  }
+  auto axis_floor = [&](double period, double half) {
+    if (period > 0) return 1.2 / period;
+    if (t.IsSeparable()) return std::isfinite(half) && half > 0 ? 1.0 / half : 0.0;
+    return feature;
+  };
+  const double floor_x = axis_floor(t.PeriodX(), hx), floor_y = axis_floor(period_y, hy);
   FRINGE_ASSIGN_OR_RETURN(
       const Grid1D gx,
       ChooseRenderGrid(hx, planes.x, s.distance, tilt, lambda_min, lambda_max, floor_x, false,
                        o.limits.max_grating_samples, s.sampling_factor));
   FRINGE_ASSIGN_OR_RETURN(
       const Grid1D gy,
-      ChooseRenderGrid(hy, planes.y, s.distance, tilt, lambda_min, lambda_max, feature, false,
+      ChooseRenderGrid(hy, planes.y, s.distance, tilt, lambda_min, lambda_max, floor_y, false,
                        o.limits.max_grating_samples, s.sampling_factor));
   const Grid2D grid{gx, gy};
   if (grid.size() > o.limits.max_window_samples) {

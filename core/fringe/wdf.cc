@@ -144,7 +144,6 @@ void FillWdf(const Field1D& f, int size, int first, int count, const WdfOptions&
   out->values.resize(static_cast<std::size_t>(len) * count);  // every entry is written below
   PhaseSpace2D& w = *out;
   if (len == 0 || count == 0) return;
-  const FftPlan& plan = FftPlan::Get1D(size, FftDirection::kForward);
   const double scale = 2.0 * f.grid.pitch;
   const int pairs = (len + 1) / 2;
   const Complex* fs = f.values.data();
@@ -186,6 +185,7 @@ void FillWdf(const Field1D& f, int size, int first, int count, const WdfOptions&
     return;
   }
 
+  const FftPlan& plan = FftPlan::Get1D(size, FftDirection::kForward);
   ParallelFor(pairs, options.threads, [&](int begin, int end) {
     AlignedVector<Complex> bins(static_cast<std::size_t>(size));
     for (int p = begin; p < end; ++p) {

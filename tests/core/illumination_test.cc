@@ -141,6 +141,9 @@ TEST(Illumination, ExtendedSourceRuleReproducesTheDiskCoherence) {
                  .status();
   EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
   EXPECT_NE(s.message().find("source.extendedSource needs more than 20"), std::string::npos) << s;
+  // A v_max past int (a 1 mm disk 1 um away: v = 1.3e10) is refused at once.
+  s = SampleSource(ExtendedSource{1e-3, 1e-6}, {.wavelength = lambda, .max_lag = 2e-3}).status();
+  EXPECT_EQ(s.code(), StatusCode::kResourceExhausted) << s;
 }
 
 TEST(Illumination, ValidationNamesTheField) {
