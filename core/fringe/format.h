@@ -13,4 +13,11 @@ inline std::string FormatNumber(double v) {
   return buf;
 }
 
+// The same to `digits` significant digits ("%.*g"), e.g. 0.0031.
+inline std::string FormatNumber(double v, int digits) {
+  char buf[40];
+  std::snprintf(buf, sizeof buf, "%.*g", digits, v);
+  return buf;
+}
+
 }  // namespace fringe

@@ -36,6 +36,11 @@ double DiskCoherence(const ExtendedSource& s, double wavelength, double lag);
 // The intensity a source gives is, point by point, a sum over those lags
 // (paraxially, band-limited in the source's position to max_lag / (lambda
 // d)), so that is the rule's whole error there.
+// The share of a render's tolerance an extended source's rule may spend
+// (its Gaussian rule converges faster than exponentially: a tenth costs a
+// few points more than the whole).
+inline constexpr double kSourceShare = 0.1;
+
 struct SourceRule {
   int dimensions = 2;       // 1: line sources along x (a 1D scene); 2: points on the disk
   double wavelength = 0;    // the shortest, where coherence varies fastest (m)

@@ -32,11 +32,6 @@ constexpr int kMinPredictedPixels = 8;
 
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
 
-// The share of the tolerance an extended source's rule may spend (its
-// Gaussian rule converges faster than exponentially: a tenth costs a few
-// points more than the whole).
-constexpr double kSourceShare = 0.1;
-
 // The mutually coherent parts of the source. An extended source becomes
 // line sources on a Gauss-Chebyshev rule fitted to the grating's width
 // (illumination.h: its coherence within a tenth of the tolerance over every

@@ -89,9 +89,6 @@ void WarnIfNegative(double most_negative, const std::string& cause,
 namespace {
 
 constexpr int kMaxSourcePoints = 20000;
-// The share of the tolerance an extended source's rule may spend (Gaussian
-// rules converge faster than exponentially, so a tenth costs a few points).
-constexpr double kSourceShare = 0.1;
 
 template <typename Field, typename Grid>
 StatusOr<std::conditional_t<std::is_same_v<Field, Field1D>, Propagated1D, Propagated2D>> Dispatch(

@@ -33,7 +33,82 @@ void Push(RayBatch* b, double x, double dir, double lambda, double weight) {
   b->weight.push_back(weight);
 }
 
+std::uint64_t SplitMix64(std::uint64_t z) {
+  z += 0x9e3779b97f4a7c15ULL;
+  z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
+  return z ^ (z >> 31);
+}
+
+// A uniform in [0, 1) for (seed, index): counter-based, so any ray of a
+// draw can be made on its own.
+double HashUniform(std::uint64_t seed, std::uint64_t index) {
+  return static_cast<double>(SplitMix64(seed ^ SplitMix64(index)) >> 11) * 0x1.0p-53;
+}
+
+double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
+
+// Where a ray of direction cosine d from x lands after straight travel z.
+double Landing(double x, double d, double z) { return x + z * d / std::sqrt(1 - d * d); }
+
 }  // namespace
+
+RaySampler::RaySampler(const PhaseSpace2D& w, double wavelength, double u_offset,
+                       double order_distance)
+    : w_(&w), wavelength_(wavelength), u_offset_(u_offset) {
+  const double cell = w.x.pitch * w.u.pitch;
+  double peak = 0;
+  for (double v : w.values) peak = std::max(peak, std::abs(v));
+  const double floor = 1e-12 * peak;
+  std::vector<std::pair<double, std::size_t>> keyed;
+  for (int ix = 0; ix < w.x.n; ++ix) {
+    for (int ku = 0; ku < w.u.n; ++ku) {
+      const double v = w.at(ix, ku), dir = wavelength * (w.u.at(ku) + u_offset);
+      if (std::abs(v) <= floor || std::abs(dir) >= 1) continue;
+      keyed.emplace_back(Landing(w.x.at(ix), dir, order_distance),
+                         static_cast<std::size_t>(ix) * w.u.n + ku);
+    }
+  }
+  std::stable_sort(keyed.begin(), keyed.end(),
+                   [](const auto& a, const auto& b) { return a.first < b.first; });
+  live_.reserve(keyed.size());
+  cumulative_.reserve(keyed.size());
+  for (const auto& [key, i] : keyed) {
+    live_.push_back(i);
+    total_abs_ += std::abs(w.values[i]) * cell;
+    total_ += w.values[i] * cell;
+    cumulative_.push_back(total_abs_);
+  }
+}
+
+void RaySampler::Draw(std::int64_t count, std::uint64_t seed, double scale, RayBatch* out,
+                      std::int64_t begin, std::int64_t end) const {
+  if (end == 0) end = count;
+  end = std::min(end, count);
+  if (count <= 0 || begin >= end || live_.empty()) return;
+  const PhaseSpace2D& w = *w_;
+  const double share = total_abs_ / static_cast<double>(count);
+  const double offset = HashUniform(seed, ~std::uint64_t{0});
+  out->Reserve(out->size() + static_cast<std::size_t>(end - begin));
+  auto at = static_cast<std::size_t>(
+      std::upper_bound(cumulative_.begin(), cumulative_.end(),
+                       (static_cast<double>(begin) + offset) * share) -
+      cumulative_.begin());
+  at = std::min(at, live_.size() - 1);
+  for (std::int64_t r = begin; r < end; ++r) {
+    const double target = (static_cast<double>(r) + offset) * share;
+    while (at + 1 < live_.size() && cumulative_[at] <= target) ++at;
+    const std::size_t i = live_[at];
+    const int ix = static_cast<int>(i / w.u.n), ku = static_cast<int>(i % w.u.n);
+    const auto index = static_cast<std::uint64_t>(r);
+    const double jx = (HashUniform(seed, 2 * index) - 0.5) * w.x.pitch;
+    const double ju = (HashUniform(seed, 2 * index + 1) - 0.5) * w.u.pitch;
+    double dir = wavelength_ * (w.u.at(ku) + u_offset_ + ju);
+    // The cell's edge is evanescent: its centre is not.
+    if (std::abs(dir) >= 1) dir = wavelength_ * (w.u.at(ku) + u_offset_);
+    Push(out, w.x.at(ix) + jx, dir, wavelength_, std::copysign(share, w.values[i]) * scale);
+  }
+}
 
 StatusOr<RayBatch> SampleRays(const PhaseSpace2D& w, double wavelength, double u_offset,
                               const RaySamplingOptions& options) {
@@ -44,57 +119,22 @@ StatusOr<RayBatch> SampleRays(const PhaseSpace2D& w, double wavelength, double u
     return InvalidArgumentError("rays.count must be 0..4294967296, got " +
                                 std::to_string(options.count));
   }
-  const double cell = w.x.pitch * w.u.pitch;
-  double peak = 0, total_abs = 0;
-  for (double v : w.values) {
-    peak = std::max(peak, std::abs(v));
-  }
-  const double floor = 1e-12 * peak;
-  // The samples that can be rays: propagating, above the floor.
-  std::vector<std::size_t> live;
-  std::vector<double> cumulative;
-  for (int ix = 0; ix < w.x.n; ++ix) {
-    for (int ku = 0; ku < w.u.n; ++ku) {
-      const double v = w.at(ix, ku), dir = wavelength * (w.u.at(ku) + u_offset);
-      if (std::abs(v) <= floor || std::abs(dir) >= 1) continue;
-      live.push_back(static_cast<std::size_t>(ix) * w.u.n + ku);
-      total_abs += std::abs(v) * cell;
-      cumulative.push_back(total_abs);
-    }
-  }
   RayBatch out;
-  auto emit = [&](std::size_t index, double weight) {
-    const int ix = static_cast<int>(index / w.u.n), ku = static_cast<int>(index % w.u.n);
-    Push(&out, w.x.at(ix), wavelength * (w.u.at(ku) + u_offset), wavelength, weight);
-  };
   if (options.count == 0) {
-    out.Reserve(live.size());
-    for (std::size_t i : live) emit(i, w.values[i] * cell);
+    const double cell = w.x.pitch * w.u.pitch;
+    double peak = 0;
+    for (double v : w.values) peak = std::max(peak, std::abs(v));
+    for (int ix = 0; ix < w.x.n; ++ix) {
+      for (int ku = 0; ku < w.u.n; ++ku) {
+        const double v = w.at(ix, ku), dir = wavelength * (w.u.at(ku) + u_offset);
+        if (std::abs(v) <= 1e-12 * peak || std::abs(dir) >= 1) continue;
+        Push(&out, w.x.at(ix), dir, wavelength, v * cell);
+      }
+    }
     return out;
   }
-  if (live.empty()) return out;
-  // Importance sampling by |W|: a portable generator (mt19937_64 is fully
-  // specified) and our own uniform conversion, so a seed means one batch.
-  std::mt19937_64 rng(options.seed);
-  const double share = total_abs / static_cast<double>(options.count);
-  out.Reserve(static_cast<std::size_t>(options.count));
-  for (std::int64_t r = 0; r < options.count; ++r) {
-    const double target = (static_cast<double>(rng() >> 11) * 0x1.0p-53) * total_abs;
-    const auto it = std::upper_bound(cumulative.begin(), cumulative.end(), target);
-    const std::size_t i = live[std::min<std::size_t>(
-        static_cast<std::size_t>(it - cumulative.begin()), live.size() - 1)];
-    // Spread uniformly over the sample's cell: rays then cover phase space
-    // continuously (W piecewise constant), not a comb of grid points.
-    const double jx = (static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5) * w.x.pitch;
-    const double ju = (static_cast<double>(rng() >> 11) * 0x1.0p-53 - 0.5) * w.u.pitch;
-    const int ix = static_cast<int>(i / w.u.n), ku = static_cast<int>(i % w.u.n);
-    const double dir = wavelength * (w.u.at(ku) + u_offset + ju);
-    if (std::abs(dir) >= 1) {
-      --r;  // the cell's edge is evanescent: draw again
-      continue;
-    }
-    Push(&out, w.x.at(ix) + jx, dir, wavelength, std::copysign(share, w.values[i]));
-  }
+  RaySampler(w, wavelength, u_offset, options.order_distance)
+      .Draw(options.count, options.seed, 1.0, &out);
   return out;
 }
 
@@ -104,12 +144,94 @@ std::vector<double> BinRays(const RayBatch& rays, double z, const Grid1D& sensor
   const double lo = sensor.first() - 0.5 * sensor.pitch;
   for (std::size_t i = 0; i < rays.size(); ++i) {
     const double d = rays.dir_x[i];
-    const double x = rays.x[i] + z * (mapping == RayMapping::kExact ? d / std::sqrt(1 - d * d) : d);
+    const double x = mapping == RayMapping::kExact ? Landing(rays.x[i], d, z) : rays.x[i] + z * d;
     const double pos = (x - lo) / sensor.pitch;
     if (pos < 0 || pos >= sensor.n) continue;
     out[static_cast<std::size_t>(pos)] += rays.weight[i];
   }
   for (double& v : out) v /= sensor.pitch;
+  return out;
+}
+
+std::vector<double> BinRays2D(const RayBatch& rays, double z, const Grid1D& sensor_x,
+                              const Grid1D& sensor_y) {
+  std::vector<double> out(static_cast<std::size_t>(sensor_x.n) * sensor_y.n, 0.0);
+  const double left = sensor_x.first() - 0.5 * sensor_x.pitch;
+  const double top = sensor_y.last() + 0.5 * sensor_y.pitch;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const double dz = std::sqrt(1 - rays.dir_x[i] * rays.dir_x[i] - rays.dir_y[i] * rays.dir_y[i]);
+    const double col = (rays.x[i] + z * rays.dir_x[i] / dz - left) / sensor_x.pitch;
+    const double row = (top - rays.y[i] - z * rays.dir_y[i] / dz) / sensor_y.pitch;
+    if (col < 0 || col >= sensor_x.n || row < 0 || row >= sensor_y.n) continue;
+    out[static_cast<std::size_t>(row) * sensor_x.n + static_cast<std::size_t>(col)] +=
+        rays.weight[i];
+  }
+  for (double& v : out) v /= sensor_x.pitch * sensor_y.pitch;
+  return out;
+}
+
+namespace {
+
+// The rays of one factor grouped by the sensor column (row) they land in:
+// group 0 before the sensor, n + 1 after it.
+std::vector<std::vector<std::size_t>> GroupByLanding(const RayBatch& rays, double z,
+                                                     const Grid1D& sensor) {
+  std::vector<std::vector<std::size_t>> groups(static_cast<std::size_t>(sensor.n) + 2);
+  const double lo = sensor.first() - 0.5 * sensor.pitch;
+  for (std::size_t i = 0; i < rays.size(); ++i) {
+    const double pos = (Landing(rays.x[i], rays.dir_x[i], z) - lo) / sensor.pitch;
+    const double g = std::clamp(std::floor(pos) + 1, 0.0, sensor.n + 1.0);
+    groups[static_cast<std::size_t>(g)].push_back(i);
+  }
+  return groups;
+}
+
+}  // namespace
+
+RayBatch PairRays(const RayBatch& rx, const RayBatch& ry, double z, const Grid1D& sensor_x,
+                  const Grid1D& sensor_y, std::uint64_t seed) {
+  const std::size_t n = rx.size();
+  RayBatch out;
+  if (n == 0 || ry.size() != n) return out;
+  const auto gx = GroupByLanding(rx, z, sensor_x), gy = GroupByLanding(ry, z, sensor_y);
+  std::mt19937_64 rng(seed);
+  // A pixel's k-th pair takes its x and y rays at the k-th point of the R2
+  // sequence (Roberts: steps 1/phi2 and 1/phi2^2, phi2 the plastic number)
+  // from seeded offsets: any run of pairs covers the pixel's x rays times
+  // its y rays evenly (their positions and their signs), where one step for
+  // both would put the pairs on a line.
+  constexpr double kStepX = 0.7548776662466927, kStepY = 0.5698402909980532;
+  auto pick = [](const std::vector<std::size_t>& group, double phase) {
+    return group[std::min(group.size() - 1,
+                          static_cast<std::size_t>(phase * static_cast<double>(group.size())))];
+  };
+  out.Reserve(n);
+  const double per = 1.0 / static_cast<double>(n), scale = static_cast<double>(n);
+  double cumulative = Uniform01(rng);
+  for (std::size_t a = 0; a < gx.size(); ++a) {
+    if (gx[a].empty()) continue;
+    for (std::size_t b = 0; b < gy.size(); ++b) {
+      if (gy[b].empty()) continue;
+      // Systematic rounding of |Ga| |Gb| / n: the counts sum to n.
+      const double before = std::floor(cumulative);
+      cumulative += static_cast<double>(gx[a].size()) * static_cast<double>(gy[b].size()) * per;
+      const auto count = static_cast<long long>(std::floor(cumulative) - before);
+      double px = Uniform01(rng), py = Uniform01(rng);
+      for (long long k = 0; k < count; ++k) {
+        px += kStepX;
+        py += kStepY;
+        px -= std::floor(px);
+        py -= std::floor(py);
+        const std::size_t i = pick(gx[a], px), j = pick(gy[b], py);
+        out.x.push_back(rx.x[i]);
+        out.dir_x.push_back(rx.dir_x[i]);
+        out.y.push_back(ry.x[j]);
+        out.dir_y.push_back(ry.dir_x[j]);
+        out.wavelength.push_back(rx.wavelength[i]);
+        out.weight.push_back(rx.weight[i] * ry.weight[j] * scale);
+      }
+    }
+  }
   return out;
 }
 

@@ -25,13 +25,41 @@ struct RayBatch {
 
 struct RaySamplingOptions {
   // 0: every phase-space sample with |W| above 1e-12 of the peak is a ray
-  // (deterministic, exact weights). > 0: that many rays drawn with
-  // probability proportional to |W|, each carrying sign(W) times an equal
-  // share of the total |W| power (an unbiased estimate), from `seed`, each
-  // spread uniformly over its sample's (x, u) cell so that rays cover phase
-  // space continuously rather than as a comb of grid points.
+  // (deterministic, exact weights). > 0: exactly that many rays, each
+  // carrying sign(W) times an equal share of the total |W| power, drawn by
+  // |W| systematically (one uniform offset from `seed`, then evenly spaced
+  // along the cumulative |W|) over the cells in the order their rays land at
+  // `order_distance`: every cell gets its expected count to within one ray
+  // and every stretch of the sensor to within a few, where independent
+  // draws would leave sqrt(count) of noise. Each ray is spread uniformly
+  // over its sample's (x, u) cell, so that rays cover phase space
+  // continuously rather than as a comb of grid points. Unbiased: each
+  // cell's expected share is its |W|.
   std::int64_t count = 0;
   std::uint64_t seed = 1;
+  double order_distance = 0;  // m
+};
+
+// One WDF's cells prepared for drawing (the live cells in landing order and
+// their cumulative |W|), so that several counts can be drawn from it.
+class RaySampler {
+ public:
+  // Rays with lambda |u + u_offset| >= 1 are evanescent and left out.
+  RaySampler(const PhaseSpace2D& w, double wavelength, double u_offset, double order_distance);
+  double total_abs() const { return total_abs_; }  // sum |W| dx du of the live cells
+  double total() const { return total_; }          // sum W dx du
+  // Rays [begin, end) of a draw of `count` (see RaySamplingOptions; end 0:
+  // count), appended to `out` with weights times `scale`. Each ray's jitter
+  // comes from a hash of (seed, its index), so a draw taken in pieces is
+  // the same draw.
+  void Draw(std::int64_t count, std::uint64_t seed, double scale, RayBatch* out,
+            std::int64_t begin = 0, std::int64_t end = 0) const;
+
+ private:
+  const PhaseSpace2D* w_;
+  double wavelength_, u_offset_, total_abs_ = 0, total_ = 0;
+  std::vector<std::size_t> live_;  // in landing order
+  std::vector<double> cumulative_;
 };
 
 // Rays of a 1D WDF at `wavelength` (the scene is uniform along y: y = 0,
@@ -46,5 +74,21 @@ StatusOr<RayBatch> SampleRays(const PhaseSpace2D& w, double wavelength, double u
 // divided by the pitch).
 std::vector<double> BinRays(const RayBatch& rays, double z, const Grid1D& sensor,
                             RayMapping mapping = RayMapping::kExact);
+
+// The same on an area sensor (exact straight travel): row-major from the
+// top row (largest y), each pixel's summed weight over its area.
+std::vector<double> BinRays2D(const RayBatch& rays, double z, const Grid1D& sensor_x,
+                              const Grid1D& sensor_y);
+
+// Rays of a separable light field W(x, u) W(y, v) from equal-share rays of
+// each factor (rx along x, ry along y, as SampleRays draws them, the same
+// count n): n pairs, stratified by where they land at z. The pairs of each
+// (column, row) of the sensor (and of the strips beside it) are as many as
+// the product of the factor's rays landing in that column and that row
+// allows (systematically rounded), each x and y ray reused in turn, so
+// every pixel's sign mix is right to within a pair or two; each pair
+// weighs wx wy n (the n pairs sum to Px Py). REQUIRES rx.size() == ry.size().
+RayBatch PairRays(const RayBatch& rx, const RayBatch& ry, double z, const Grid1D& sensor_x,
+                  const Grid1D& sensor_y, std::uint64_t seed);
 
 }  // namespace fringe

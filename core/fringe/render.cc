@@ -16,6 +16,25 @@
 #include "fringe/transmittance.h"
 
 namespace fringe {
+std::vector<double> FreeAxisFactor(const SourceDesc& s, double lambda, double length,
+                                   const Grid1D& axis) {
+  std::vector<double> f(static_cast<std::size_t>(axis.n), 1.0);
+  double d = 0;
+  if (const auto* p = std::get_if<PointSource>(&s)) d = p->distance;
+  if (const auto* e = std::get_if<ExtendedSource>(&s)) d = e->distance;
+  if (d > 0) std::fill(f.begin(), f.end(), d / (d + length));
+  if (const auto* g = std::get_if<GaussianBeam>(&s)) {
+    const double zr = std::numbers::pi * g->waist * g->waist / lambda;
+    auto radius = [&](double q) { return g->waist * std::sqrt(1 + (q / zr) * (q / zr)); };
+    const double w0 = radius(g->waist_distance), w = radius(g->waist_distance + length);
+    for (int j = 0; j < axis.n; ++j) {
+      const double y = axis.at(j);
+      f[static_cast<std::size_t>(j)] = w0 / w * std::exp(-2 * y * y / (w * w));
+    }
+  }
+  return f;
+}
+
 namespace {
 
 constexpr double kPi = std::numbers::pi;
@@ -88,29 +107,6 @@ double PathLength(const std::vector<ElementDesc>& elements, double distance) {
     if (const auto* g = std::get_if<GrinElement>(&e)) length += g->length;
   }
   return length;
-}
-
-// The source's intensity along the uniform axis of a 1D scene after free
-// space over `length`: 1 for a plane wave, d / (d + L) for a point or
-// extended source (a cylindrical factor, paraxially uniform), a 1D Gaussian
-// profile for a beam. Normalised to 1 at the grating's centre.
-std::vector<double> FreeAxisFactor(const SourceDesc& s, double lambda, double length,
-                                   const Grid1D& axis) {
-  std::vector<double> f(static_cast<std::size_t>(axis.n), 1.0);
-  double d = 0;
-  if (const auto* p = std::get_if<PointSource>(&s)) d = p->distance;
-  if (const auto* e = std::get_if<ExtendedSource>(&s)) d = e->distance;
-  if (d > 0) std::fill(f.begin(), f.end(), d / (d + length));
-  if (const auto* g = std::get_if<GaussianBeam>(&s)) {
-    const double zr = kPi * g->waist * g->waist / lambda;
-    auto radius = [&](double q) { return g->waist * std::sqrt(1 + (q / zr) * (q / zr)); };
-    const double w0 = radius(g->waist_distance), w = radius(g->waist_distance + length);
-    for (int j = 0; j < axis.n; ++j) {
-      const double y = axis.at(j);
-      f[static_cast<std::size_t>(j)] = w0 / w * std::exp(-2 * y * y / (w * w));
-    }
-  }
-  return f;
 }
 
 // How demanding a method is, for combining the x and y choices of a 2D scene.
@@ -854,15 +850,6 @@ StatusOr<RenderedImage> RenderExactCoarsest(const SceneDesc& s, const RenderOpti
 }
 
 }  // namespace
-
-double RelativeL2(const std::vector<float>& a, const std::vector<float>& reference) {
-  double d = 0, n = 0;
-  for (std::size_t i = 0; i < a.size() && i < reference.size(); ++i) {
-    d += (double(a[i]) - reference[i]) * (double(a[i]) - reference[i]);
-    n += double(reference[i]) * reference[i];
-  }
-  return n > 0 ? std::sqrt(d / n) : (d > 0 ? HUGE_VAL : 0.0);
-}
 
 StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) {
   const long long pixels = static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y;

@@ -12,6 +12,7 @@
 #pragma once
 
 #include <atomic>
+#include <cmath>
 #include <functional>
 #include <optional>
 #include <string>
@@ -108,7 +109,24 @@ struct RenderedImage {
 
 // ||a - reference|| / ||reference|| over two images' pixels (0 for two zero
 // images, infinity against a zero reference).
-double RelativeL2(const std::vector<float>& a, const std::vector<float>& reference);
+template <typename A, typename B>
+double RelativeL2(const std::vector<A>& a, const std::vector<B>& reference) {
+  double d = 0, n = 0;
+  for (std::size_t i = 0; i < a.size() && i < reference.size(); ++i) {
+    const double diff = static_cast<double>(a[i]) - static_cast<double>(reference[i]);
+    d += diff * diff;
+    n += static_cast<double>(reference[i]) * static_cast<double>(reference[i]);
+  }
+  return n > 0 ? std::sqrt(d / n) : (d > 0 ? HUGE_VAL : 0.0);
+}
+
+// The source's intensity along the uniform axis of a 1D scene after free
+// space over `length`, at the axis's points: 1 for a plane wave, d / (d + L)
+// for a point or extended source (a cylindrical factor, paraxially
+// uniform), a 1D Gaussian profile for a beam. Normalised to 1 at the
+// grating's centre. A 1D render is its line render times this.
+std::vector<double> FreeAxisFactor(const SourceDesc& source, double lambda, double length,
+                                   const Grid1D& axis);
 
 // Validates the scene (errors name the field and the limit) before any work.
 Status ValidateScene(const SceneDesc& scene, const RenderLimits& limits);

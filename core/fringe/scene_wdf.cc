@@ -82,24 +82,85 @@ StatusOr<PhaseSpace2D> RayWdf(const Field1D& f, const Grid1D& sensor, double dis
   return WdfBand(f, band);
 }
 
-Status CheckRaySource(const SceneDesc& s) {
+Status CheckRaySource(const SceneDesc& s, bool one_d) {
   if (!s.elements.empty()) {
     return UnimplementedError(
         "rays: scenes with elements are not sampled yet (rays leave the "
         "grating plane; trace them through your own optics)");
   }
-  if (std::holds_alternative<ExtendedSource>(s.source) ||
-      std::holds_alternative<RotatingBeam>(s.source)) {
+  if (std::holds_alternative<RotatingBeam>(s.source)) {
     return UnimplementedError(
-        "rays: source." +
-        std::string(std::holds_alternative<ExtendedSource>(s.source) ? "extendedSource"
-                                                                     : "rotatingBeam") +
-        " is not sampled yet: use a plane wave, point source or Gaussian beam");
+        "rays: source.rotatingBeam is not sampled yet: use a plane wave, point source, Gaussian "
+        "beam or extended source");
+  }
+  if (!one_d && std::holds_alternative<ExtendedSource>(s.source)) {
+    return UnimplementedError(
+        "rays: source.extendedSource is sampled for 1D scenes; a 2D scene's rays need a plane "
+        "wave");
   }
   return OkStatus();
 }
 
+// Splits n over weights systematically (floors of a running sum): the
+// counts sum to n and each is within one of n w_k / sum w.
+std::vector<std::int64_t> Allocate(std::int64_t n, const std::vector<double>& weights) {
+  double total = 0;
+  for (double w : weights) total += w;
+  std::vector<std::int64_t> out(weights.size(), 0);
+  if (!(total > 0)) return out;
+  double running = 0.5;
+  for (std::size_t k = 0; k < weights.size(); ++k) {
+    const double before = std::floor(running);
+    running += static_cast<double>(n) * weights[k] / total;
+    out[k] = static_cast<std::int64_t>(std::floor(running) - before);
+  }
+  return out;
+}
+
+constexpr double kRayCell = 0.8;
+constexpr std::uint64_t kStreamSeedStep = 0x9e3779b97f4a7c15ULL;
+
 }  // namespace
+
+double RayStream::power() const {
+  return weight * x->total_abs() * (y != nullptr ? y->total_abs() : 1.0);
+}
+
+Status EmitRays(const RayPlan& plan, std::size_t batch,
+                const std::function<bool(const RayBatch&)>& sink) {
+  batch = std::max<std::size_t>(batch, 1);
+  for (std::size_t k = 0; k < plan.streams.size(); ++k) {
+    const RayStream& st = *plan.streams[k];
+    const std::int64_t n = plan.counts[k];
+    const std::uint64_t seed = plan.seed + k * kStreamSeedStep;
+    if (n == 0) continue;
+    if (!plan.two_d) {
+      for (std::int64_t begin = 0; begin < n; begin += static_cast<std::int64_t>(batch)) {
+        RayBatch b;
+        st.x->Draw(n, seed, st.weight, &b, begin, begin + static_cast<std::int64_t>(batch));
+        if (!sink(b)) return CancelledError("rays: the receiver stopped");
+      }
+      continue;
+    }
+    RayBatch rx, ry;
+    st.x->Draw(n, seed, 1.0, &rx);
+    st.y->Draw(n, seed ^ 0x5bd1e995ULL, 1.0, &ry);
+    RayBatch pairs = PairRays(rx, ry, plan.distance, plan.sensor_x, plan.sensor_y, seed);
+    for (double& w : pairs.weight) w *= st.weight;
+    for (std::size_t begin = 0; begin < pairs.size(); begin += batch) {
+      const std::size_t end = std::min(pairs.size(), begin + batch);
+      RayBatch b;
+      for (auto [from, to] : {std::pair{&pairs.x, &b.x}, {&pairs.y, &b.y}, {&pairs.dir_x, &b.dir_x},
+                              {&pairs.dir_y, &b.dir_y}, {&pairs.wavelength, &b.wavelength},
+                              {&pairs.weight, &b.weight}}) {
+        to->assign(from->begin() + static_cast<std::ptrdiff_t>(begin),
+                   from->begin() + static_cast<std::ptrdiff_t>(end));
+      }
+      if (!sink(b)) return CancelledError("rays: the receiver stopped");
+    }
+  }
+  return OkStatus();
+}
 
 StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const RenderLimits& limits) {
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
@@ -125,13 +186,12 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
   return out;
 }
 
-StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& options,
-                             long long max_rays, const RenderLimits& limits, double tolerance) {
+StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& options,
+                                long long max_rays, const RenderLimits& limits, double tolerance) {
   if (!std::isfinite(tolerance) || tolerance < 0 || tolerance >= 1) {
     return InvalidArgumentError("tolerance must be in [0, 1), got " + FormatNumber(tolerance));
   }
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
-  FRINGE_RETURN_IF_ERROR(CheckRaySource(s));
   if (options.count < 0 || options.count > max_rays) {
     return options.count < 0
                ? InvalidArgumentError("count must be >= 0, got " + std::to_string(options.count))
@@ -140,105 +200,201 @@ StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& optio
                                         std::to_string(max_rays) + " rays (max-rays)");
   }
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
-  const Spectrum spectrum = SpectrumOf(s);
   const bool one_d = t->IsOneDimensional();
+  FRINGE_RETURN_IF_ERROR(CheckRaySource(s, one_d));
   if (!one_d && !(t->IsSeparable() && std::holds_alternative<PlaneWave>(s.source))) {
     return UnimplementedError("rays: grating." + t->KindName() +
                               " needs a 4D WDF; rays are sampled for 1D scenes and separable "
                               "ones under a plane wave");
   }
-  if (!one_d && options.count == 0 && !(tolerance > 0)) {
-    return InvalidArgumentError(
-        "count or tolerance must be > 0 for a 2D scene (every (x, y, u, v) sample would be a 4D "
-        "array)");
+  const double half = t->HalfWidthX();
+  if (!std::isfinite(half)) {
+    return InvalidArgumentError("grating." + t->KindName() +
+                                " must have a finite width along x for its rays (set width)");
   }
-  const Grid1D sx = Axis(s.sensor.pixels_x, s.sensor.width);
-  const Grid1D sy = Axis(s.sensor.pixels_y, s.sensor.pixels_y > 1 ? s.sensor.height : 1e-6);
+  const double tol = tolerance > 0 ? tolerance : s.tolerance;
+  const Spectrum spectrum = SpectrumOf(s);
+  RayPlan plan;
+  plan.two_d = !one_d;
+  plan.distance = s.distance;
+  plan.seed = options.seed;
+  plan.sensor_x = Axis(s.sensor.pixels_x, s.sensor.width);
+  plan.sensor_y = Axis(s.sensor.pixels_y, s.sensor.pixels_y > 1 ? s.sensor.height : 1e-6);
+  const Grid1D& sx = plan.sensor_x;
+  const Grid1D& sy = plan.sensor_y;
   // The y factor b(y) of a separable scene, lit by the plane wave's y tilt.
-  auto y_field = [&](double lambda) -> StatusOr<Field1D> {
+  auto y_field = [&](double lambda, double ray_refinement) -> StatusOr<Field1D> {
     const auto& pw = std::get<PlaneWave>(s.source);
     FRINGE_ASSIGN_OR_RETURN(
         const Grid1D gy,
         ChooseRenderGrid(t->HalfWidthY(), sy, s.distance, std::abs(std::sin(pw.angle_y)), lambda,
                          lambda, 2.0 / t->SmallestFeature(), false, limits.max_grating_samples,
-                         s.sampling_factor));
+                         s.sampling_factor * ray_refinement));
     Field1D fy = SampleProfile(t->YProfile(), gy, lambda);
     for (int k = 0; k < gy.n; ++k)
       fy[k] *= std::polar(1.0, 2 * std::numbers::pi * gy.at(k) * std::sin(pw.angle_y) / lambda);
     return BandLimitForWdf(fy);
   };
-  RaySamplingOptions opts = options;
-  if (tolerance > 0 && options.count == 0) {
-    // Density by tolerance: binned on the scene's P pixels, N rays drawn by
-    // |W| miss by about kappa sqrt(P / N), kappa = sum |W| / |sum W| (the
-    // cost of W's negative parts), so N = P kappa^2 / tolerance^2.
-    const double lambda = spectrum.wavelengths.front();
-    auto kappa = [](const PhaseSpace2D& w) {
-      double a = 0, b = 0;
-      for (double v : w.values) a += std::abs(v), b += v;
-      return b != 0 ? a / std::abs(b) : 1.0;
-    };
-    FRINGE_ASSIGN_OR_RETURN(const Field1D fx,
-                            FieldAlongX(*t, s.source, t->HalfWidthX(), sx, s.distance, lambda, 0,
-                                        s.sampling_factor, limits));
-    FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D wx, RayWdf(fx, sx, s.distance, lambda, limits));
-    double k = kappa(wx);
-    if (!one_d) {
-      FRINGE_ASSIGN_OR_RETURN(const Field1D fy, y_field(lambda));
-      FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D wy, RayWdf(fy, sy, s.distance, lambda, limits));
-      k *= kappa(wy);
-    }
-    const double pixels = static_cast<double>(s.sensor.pixels_x) * s.sensor.pixels_y;
-    const double need = std::ceil(pixels * k * k / (tolerance * tolerance));
-    if (need > static_cast<double>(max_rays)) {
-      return ResourceExhaustedError("tolerance " + FormatNumber(tolerance) + " needs " +
-                                    FormatNumber(need) + " rays, over the server's limit of " +
-                                    std::to_string(max_rays) + " (max-rays)");
-    }
-    opts.count = static_cast<std::int64_t>(need);
-  }
-  RayBatch all;
+  // Each ray stands for its cell, spread over it: binned, that smooths the
+  // intensity by the cell (dx, and lambda z du <= dx by the shear rule), by
+  // about 0.8 (dx / pitch)^2 on fringes at the sensor's Nyquist. So the
+  // rays' grid is refined until dx <= kRayCell sqrt(tolerance) pitch.
+  auto ray_field = [&](const SourceDesc& source, double lambda,
+                       const Grid1D& sensor) -> StatusOr<Field1D> {
+    FRINGE_ASSIGN_OR_RETURN(Field1D f, FieldAlongX(*t, source, half, sensor, s.distance, lambda, 0,
+                                                   s.sampling_factor, limits));
+    const double finest = kRayCell * std::sqrt(tol) * sensor.pitch;
+    if (f.grid.pitch <= finest) return f;
+    return FieldAlongX(*t, source, half, sensor, s.distance, lambda, 0,
+                       s.sampling_factor * f.grid.pitch / finest, limits);
+  };
+  // The streams: each wavelength, each point of an extended source's rule.
+  double bytes = 0, source_error = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
-    const double weight = spectrum.weights[static_cast<std::size_t>(i)];
-    RaySamplingOptions o = opts;
-    o.seed = opts.seed + static_cast<std::uint64_t>(i) * 0x9e3779b97f4a7c15ULL;
-    if (opts.count > 0) {
-      o.count = std::max<std::int64_t>(1, std::llround(opts.count * weight));
-    }
-    FRINGE_ASSIGN_OR_RETURN(const Field1D fx,
-                            FieldAlongX(*t, s.source, t->HalfWidthX(), sx, s.distance, lambda, 0,
-                                        s.sampling_factor, limits));
-    FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D wx, RayWdf(fx, sx, s.distance, lambda, limits));
-    FRINGE_ASSIGN_OR_RETURN(RayBatch rx, SampleRays(wx, lambda, 0, o));
-    if (!one_d) {
-      FRINGE_ASSIGN_OR_RETURN(const Field1D fy, y_field(lambda));
-      FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D wy, RayWdf(fy, sy, s.distance, lambda, limits));
-      RaySamplingOptions oy = o;
-      oy.seed = o.seed ^ 0x5bd1e995ULL;
-      FRINGE_ASSIGN_OR_RETURN(RayBatch ry, SampleRays(wy, lambda, 0, oy));
-      const std::size_t n = std::min(rx.size(), ry.size());
-      RayBatch paired;
-      paired.Reserve(n);
-      for (std::size_t k = 0; k < n; ++k) {
-        paired.x.push_back(rx.x[k]);
-        paired.dir_x.push_back(rx.dir_x[k]);
-        paired.y.push_back(ry.x[k]);
-        paired.dir_y.push_back(ry.dir_x[k]);
-        paired.wavelength.push_back(lambda);
-        // Each draw carries its factor's power / n: the pair carries
-        // (Px / n)(Py / n) n = Px Py / n, so the n pairs sum to Px Py.
-        paired.weight.push_back(rx.weight[k] * ry.weight[k] * static_cast<double>(n));
+    FRINGE_ASSIGN_OR_RETURN(const SampledSource parts,
+                            SampleSource(s.source, {.dimensions = 1,
+                                                    .wavelength = lambda,
+                                                    .max_lag = 2 * half,
+                                                    .tolerance = kSourceShare * tol}));
+    source_error = std::max(source_error, parts.error);
+    for (const CoherentSource& part : parts.parts) {
+      auto st = std::make_unique<RayStream>();
+      st->wavelength = lambda;
+      st->weight = spectrum.weights[static_cast<std::size_t>(i)] * part.weight;
+      FRINGE_ASSIGN_OR_RETURN(const Field1D fx, ray_field(part.source, lambda, sx));
+      FRINGE_ASSIGN_OR_RETURN(st->wx, RayWdf(fx, sx, s.distance, lambda, limits));
+      bytes += static_cast<double>(st->wx.values.size()) * sizeof(double);
+      if (plan.two_d) {
+        FRINGE_ASSIGN_OR_RETURN(Field1D fy, y_field(lambda, 1.0));
+        const double finest = kRayCell * std::sqrt(tol) * sy.pitch;
+        if (fy.grid.pitch > finest) {
+          FRINGE_ASSIGN_OR_RETURN(fy, y_field(lambda, fy.grid.pitch / finest));
+        }
+        FRINGE_ASSIGN_OR_RETURN(st->wy, RayWdf(fy, sy, s.distance, lambda, limits));
+        bytes += static_cast<double>(st->wy.values.size()) * sizeof(double);
       }
-      rx = std::move(paired);
-    }
-    for (double& w : rx.weight) w *= weight;
-    all.Append(rx);
-    if (static_cast<long long>(all.size()) > max_rays) {
-      return ResourceExhaustedError("the scene has more than " + std::to_string(max_rays) +
-                                    " phase-space samples (max-rays): ask for a count");
+      if (bytes > static_cast<double>(limits.max_wdf_bytes)) {
+        return ResourceExhaustedError(
+            "the rays' WDFs (" + std::to_string(plan.streams.size() + 1) + " streams so far) need " +
+            FormatNumber(bytes) + " bytes, over the limit of " +
+            std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
+      }
+      st->x = std::make_unique<RaySampler>(st->wx, lambda, 0, s.distance);
+      if (plan.two_d) st->y = std::make_unique<RaySampler>(st->wy, lambda, 0, s.distance);
+      plan.streams.push_back(std::move(st));
     }
   }
+  std::vector<double> powers;
+  for (const auto& st : plan.streams) powers.push_back(st->power());
+
+  // The reference: the scene's own render, pixel averages, as binning sees
+  // them; for a 1D scene its row through y = 0.
+  SceneDesc averaged = s;
+  averaged.sensor.integrate = true;
+  averaged.output = OutputKind::kIntensity;
+  RenderOptions render_options;
+  render_options.limits = limits;
+  StatusOr<RenderedImage> render = RenderScene(averaged, render_options);
+  std::vector<double> reference;
+  if (render.ok()) {
+    const auto& px = render->pixels;
+    if (plan.two_d) {
+      reference.assign(px.begin(), px.end());
+    } else {
+      // The row through y = 0, per metre of y of the grating: the source's
+      // spread along y (d / (d + z) for a point) is not the rays' (dirY = 0).
+      const int row = render->height / 2;
+      const double y = s.sensor.pixels_y > 1 ? sy.at(sy.n - 1 - row) : 0.0;
+      const double spread =
+          FreeAxisFactor(s.source, spectrum.wavelengths.front(), s.distance, Grid1D{1, 1, y})
+              .front();
+      const std::size_t at = static_cast<std::size_t>(row) * render->width;
+      for (int j = 0; j < render->width; ++j) reference.push_back(px[at + j] / spread);
+    }
+    plan.render_error = render->diagnostics.estimated_error;
+  }
+  auto binned_error = [&](std::int64_t n) -> StatusOr<double> {
+    plan.counts = Allocate(n, powers);
+    std::vector<double> binned(reference.size(), 0.0);
+    FRINGE_RETURN_IF_ERROR(EmitRays(plan, 1 << 16, [&](const RayBatch& b) {
+      const std::vector<double> part = plan.two_d ? BinRays2D(b, s.distance, sx, sy)
+                                                  : BinRays(b, s.distance, sx);
+      for (std::size_t j = 0; j < binned.size(); ++j) binned[j] += part[j];
+      return true;
+    }));
+    return RelativeL2(binned, reference);
+  };
+
+  const double pixels = static_cast<double>(sx.n) * (plan.two_d ? sy.n : 1);
+  std::int64_t n = options.count;
+  if (n == 0) {
+    n = std::min<std::int64_t>(
+        max_rays, std::max<std::int64_t>(4096, static_cast<std::int64_t>(std::ceil(pixels / tol))));
+  }
+  if (!render.ok()) {
+    plan.counts = Allocate(n, powers);
+    plan.rays = n;
+    plan.error_basis = "rays binned on the sensor: not measured (the render for the check "
+                       "failed: " + render.status().ToString() + ")";
+    return plan;
+  }
+  FRINGE_ASSIGN_OR_RETURN(double e, binned_error(n));
+  if (options.count == 0) {
+    // Systematic draws miss by about 1 / n: doubling halves the miss until
+    // what is left is the WDF's own difference from the render.
+    bool stalled = false;
+    int stalls = 0;
+    while (e > tol && !stalled) {
+      if (2 * n > max_rays) {
+        return ResourceExhaustedError(
+            "tolerance " + FormatNumber(tol) + " needs about " +
+            FormatNumber(std::ceil(static_cast<double>(n) * e / tol), 2) + " rays (" +
+            std::to_string(n) + " miss the render by " + FormatNumber(e, 2) +
+            " on the sensor), over the server's limit of " + std::to_string(max_rays) +
+            " (max-rays): ask for a larger tolerance or a count");
+      }
+      FRINGE_ASSIGN_OR_RETURN(const double next, binned_error(2 * n));
+      // Two doublings that do not cut the miss by a quarter: the floor.
+      stalled = next > 0.75 * e && stalls++ > 0;
+      n *= 2;
+      e = next;
+    }
+  }
+  plan.counts = Allocate(n, powers);
+  plan.rays = 0;
+  for (std::int64_t c : plan.counts) plan.rays += c;
+  plan.binned_error = e;
+  plan.error_basis = "binned on the sensor (pixel averages), " + std::to_string(plan.rays) +
+                     " rays miss the scene's " + MethodName(render->diagnostics.method) +
+                     " render by " + FormatNumber(e, 2) + " (relative L2, measured); the render's own "
+                     "estimate " + FormatNumber(plan.render_error, 2) + " (" +
+                     render->diagnostics.error_basis + ")";
+  if (source_error > 0) {
+    plan.error_basis += "; the source's rule " + FormatNumber(source_error, 2);
+  }
+  if (e > tol) {
+    const double need = std::ceil(static_cast<double>(n) * e / tol);
+    plan.warnings.push_back(
+        {WarningCode::kUndersampled,
+         std::to_string(plan.rays) + " rays binned on the sensor miss the render by " +
+             FormatNumber(e, 2) + ", over the tolerance " + FormatNumber(tol) +
+             (options.count > 0 ? ": ask for about " + FormatNumber(need, 2) + " (count)"
+                                : ": more rays no longer help (the WDF differs from the render)")});
+  }
+  return plan;
+}
+
+StatusOr<RayBatch> SceneRays(const SceneDesc& s, const RaySamplingOptions& options,
+                             long long max_rays, const RenderLimits& limits, double tolerance) {
+  FRINGE_ASSIGN_OR_RETURN(const RayPlan plan,
+                          PlanSceneRays(s, options, max_rays, limits, tolerance));
+  RayBatch all;
+  all.Reserve(static_cast<std::size_t>(plan.rays));
+  FRINGE_RETURN_IF_ERROR(EmitRays(plan, 1 << 20, [&](const RayBatch& b) {
+    all.Append(b);
+    return true;
+  }));
   return all;
 }
 

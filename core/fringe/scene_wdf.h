@@ -3,6 +3,9 @@
 // one wavelength, and ray batches sampled from it (SCENE.md "ray batches").
 #pragma once
 
+#include <functional>
+#include <memory>
+
 #include "fringe/phase_space.h"
 #include "fringe/rays.h"
 #include "fringe/render.h"
@@ -23,17 +26,55 @@ struct SceneWdf {
 StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& scene, int samples,
                                    const RenderLimits& limits = {});
 
-// Rays leaving the grating over the scene's spectrum, weights scaled by the
-// spectrum's weights (so binning them gives the INTENSITY output):
-//   1D scenes: SampleRays of each wavelength's WDF (y = 0, dirY = 0);
-//   separable 2D scenes under a plane wave: x and y rays drawn
-//   independently by |W| and paired (needs count > 0; the pair's weight is
-//   the product, an unbiased estimate of W(x, u) W(y, v)).
-// count is split over wavelengths by weight. With count 0 and tolerance > 0
-// the count is chosen so that binning on the scene's sensor meets the
-// tolerance (relative L2, N = pixels kappa^2 / tolerance^2 with kappa =
-// sum |W| / |sum W|). Elements and extended sources are UNIMPLEMENTED;
-// RESOURCE_EXHAUSTED past max_rays.
+// Rays leaving the grating, sampled from the compact WDF of each coherent
+// stream of the scene: each wavelength, and under an extended source each
+// point of its Gaussian rule (1D scenes), weights times the spectrum's and
+// the rule's weights (so binning them gives the INTENSITY output):
+//   1D scenes: RaySampler of each stream's W(x, u) (y = 0, dirY = 0,
+//   weights per metre of y);
+//   separable 2D scenes under a plane wave: x and y rays of W(x, u) and
+//   W(y, v) paired by PairRays (weights per pixel area, m^2 at the sensor).
+// Every ray carries an equal share of the |W| power (signed); the count is
+// split over streams by their |W| power, and each stream's rays are drawn
+// systematically in the order they land on the scene's sensor.
+//
+// The count: options.count when > 0, exactly; else the fewest (doubling
+// from pixels / tolerance) whose binning on the scene's sensor, pixel
+// averages, meets `tolerance` (0: the scene's) against the scene's own
+// render with sensor.integrate, measured, not predicted. The plan says
+// that binned error, the render's own estimate, and warns UNDERSAMPLED
+// where the count was too few (the count asked for, or max_rays).
+struct RayStream {
+  double wavelength = 0, weight = 1;
+  PhaseSpace2D wx, wy;  // wy: separable 2D scenes only
+  std::unique_ptr<RaySampler> x, y;
+  double power() const;  // weight x sum |W| (x sum |W_y|): its share of the rays
+};
+
+struct RayPlan {
+  bool two_d = false;
+  double distance = 0;
+  Grid1D sensor_x, sensor_y;
+  std::uint64_t seed = 1;
+  std::vector<std::unique_ptr<RayStream>> streams;
+  std::vector<std::int64_t> counts;  // rays per stream
+  std::int64_t rays = 0;
+  double binned_error = -1;  // relative L2 against the render; < 0: not measured
+  double render_error = 0;   // the render's own estimatedError
+  std::string error_basis;
+  std::vector<Warning> warnings;
+};
+
+StatusOr<RayPlan> PlanSceneRays(const SceneDesc& scene, const RaySamplingOptions& options,
+                                long long max_rays, const RenderLimits& limits = {},
+                                double tolerance = 0);
+
+// The plan's rays, stream by stream, in batches of at most `batch` rays to
+// `sink` (false: stop, CANCELLED).
+Status EmitRays(const RayPlan& plan, std::size_t batch,
+                const std::function<bool(const RayBatch&)>& sink);
+
+// PlanSceneRays and EmitRays into one batch.
 StatusOr<RayBatch> SceneRays(const SceneDesc& scene, const RaySamplingOptions& options,
                              long long max_rays, const RenderLimits& limits = {},
                              double tolerance = 0);

@@ -219,69 +219,6 @@ TEST(RenderScene, AutoRendersFewerWavelengthsOnlyWhenInterpolationMeetsTheTolera
 }  // namespace
 }  // namespace fringe
 
-#include "fringe/scene_wdf.h"
-
-namespace fringe {
-namespace {
-
-// Ray weights landing in a centred 16 x 16 grid of `pitch` after straight
-// paraxial travel over z, per area (row 0 at the top).
-std::vector<double> Bin16x16(const RayBatch& rays, double z, double pitch) {
-  std::vector<double> bins(256, 0.0);
-  for (std::size_t k = 0; k < rays.size(); ++k) {
-    const double x = rays.x[k] + z * rays.dir_x[k], y = rays.y[k] + z * rays.dir_y[k];
-    const int col = static_cast<int>(std::floor(x / pitch + 8));
-    const int row = static_cast<int>(std::floor(8 - y / pitch));
-    if (col >= 0 && col < 16 && row >= 0 && row < 16)
-      bins[static_cast<std::size_t>(row * 16 + col)] += rays.weight[k] / (pitch * pitch);
-  }
-  return bins;
-}
-
-// SCENE.md's promise for ray batches: the weights landing in a pixel after
-// straight travel, over the pixel's area, give its intensity.
-TEST(SceneRays, BinnedRaysReproduceTheRenderIn1DAnd2D) {
-  SceneDesc s;
-  s.grating = Slit{60e-6};
-  s.distance = 0.01;
-  s.sensor = {.width = 0.4e-3, .pixels_x = 40, .integrate = true};
-  s.spectrum = WavelengthList{{550e-9}, {}};
-  s.method = Method::kFresnel;
-  auto rays = SceneRays(s, {.count = 1000000, .seed = 5}, 1 << 24);
-  ASSERT_TRUE(rays.ok()) << rays.status();
-  auto img = RenderScene(s);
-  ASSERT_TRUE(img.ok());
-  const Grid1D sensor = Grid1D::Symmetric(40, 0.4e-3 / 40);
-  const std::vector<double> binned = BinRays(*rays, s.distance, sensor, RayMapping::kParaxial);
-  EXPECT_LT(
-      testing::RelativeL2(binned, std::vector<double>(img->pixels.begin(), img->pixels.end())),
-      2e-2);
-
-  // 2D: a rectangle under a plane wave, x and y rays drawn by |W| and paired.
-  s.grating = RectAperture{60e-6, 40e-6};
-  s.sensor = {.width = 0.4e-3, .height = 0.4e-3, .pixels_x = 16, .pixels_y = 16, .integrate = true};
-  auto rays2 = SceneRays(s, {.count = 2000000, .seed = 3}, 1 << 24);
-  ASSERT_TRUE(rays2.ok()) << rays2.status();
-  auto img2 = RenderScene(s);
-  ASSERT_TRUE(img2.ok()) << img2.status();
-  const double pitch = 0.4e-3 / 16;
-  const std::vector<double> want(img2->pixels.begin(), img2->pixels.end());
-  EXPECT_LT(testing::RelativeL2(Bin16x16(*rays2, s.distance, pitch), want), 5e-2);
-
-  // Density by tolerance: asked for 3e-2 on this sensor, the drawn rays meet it.
-  auto by_tolerance = SceneRays(s, {.count = 0, .seed = 9}, 1 << 24, {}, 3e-2);
-  ASSERT_TRUE(by_tolerance.ok()) << by_tolerance.status();
-  EXPECT_LT(testing::RelativeL2(Bin16x16(*by_tolerance, s.distance, pitch), want), 3e-2)
-      << by_tolerance->size() << " rays";
-  // A tolerance that needs more rays than the limit is refused by name.
-  const Status over = SceneRays(s, {}, 1000, {}, 1e-3).status();
-  EXPECT_EQ(over.code(), StatusCode::kResourceExhausted);
-  EXPECT_NE(over.message().find("max-rays"), std::string::npos) << over;
-}
-
-}  // namespace
-}  // namespace fringe
-
 namespace fringe {
 namespace {
 

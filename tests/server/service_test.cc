@@ -276,31 +276,47 @@ TEST(Service, ACancelledRenderStopsPromptly) {
   testing::TestServer server;
   auto stub = server.Stub();
   // 2D FRESNEL over 200 wavelengths: many seconds of work.
-  const v1::Scene scene = SceneFromJson(R"({
+  const char* const kScene = R"({
       "grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.05,
-      "method": "FRESNEL", "spectrum": {"band": {"min": 4e-7, "max": 7e-7, "count": 200}},
-      "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 256, "pixelsY": 256}})");
+      "method": "FRESNEL", "spectrum": %s,
+      "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 256, "pixelsY": 256}})";
+  const auto with = [&](const std::string& spectrum) {
+    std::string json(kScene);
+    json.replace(json.find("%s"), 2, spectrum);
+    return SceneFromJson(json);
+  };
+  const v1::Scene scene = with(R"({"band": {"min": 4e-7, "max": 7e-7, "count": 200}})");
   // Warm up first: the first render of a geometry in a process spends ~1 s
-  // before its first wavelength (FFTW planning, by perf), and that is not
-  // interruptible. Measured plans, as a server's: the suite's estimated ones
-  // (fft_effort_for_tests.cc) run a wavelength slower, and under
-  // ThreadSanitizer that overran the bound below (0.53 s).
+  // before its first wavelength (FFTW planning), and that is not
+  // interruptible. Measured plans, as a server's.
   SetFftPlanningEffort(FftEffort::kMeasure);
   (void)Render(*stub, scene, 3.0);  // warm, then cancelled (or done): either way
+  // What one wavelength costs on this build (a sanitizer's is ~10x a
+  // release's): the render may finish the wavelength it is in.
+  const v1::Scene three = with(R"({"wavelengths": [4e-7, 5.5e-7, 7e-7]})");
+  (void)Render(*stub, three);
+  const auto t0 = std::chrono::steady_clock::now();
+  ASSERT_TRUE(Render(*stub, three).status.ok());
+  const double per_wavelength =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() / 3;
   SetFftPlanningEffort(FftEffort::kEstimate);
   const auto start = std::chrono::steady_clock::now();
   const Rendered r = Render(*stub, scene, 0.3);
   EXPECT_EQ(r.status.error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
   // The server notices and frees its slot soon after.
   while (server.service().in_flight() > 0 &&
-         std::chrono::steady_clock::now() - start < std::chrono::seconds(10)) {
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(30)) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
   const double seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   EXPECT_EQ(server.service().in_flight(), 0);
-  // Within ~100 ms of the deadline (one wavelength is ~20 ms of work).
-  EXPECT_LT(seconds, 0.3 + 0.15) << "the render went on after its deadline";
+  // Within two wavelengths of the deadline (plus 0.1 s of scheduling), where
+  // not stopping would take the ~200 wavelengths left.
+  const double bound = 0.3 + 0.1 + 2 * per_wavelength;
+  EXPECT_LT(seconds, bound) << "the render went on after its deadline (one wavelength is "
+                            << per_wavelength << " s)";
+  EXPECT_LT(bound, 0.3 + 0.5 * 200 * per_wavelength) << "the bound is too loose to test";
 }
 
 // Issue 16 item 6 through the server: a second user's render of the same

@@ -1,0 +1,158 @@
+// Issue 16 item 3: a scene's rays keep SCENE.md's contract. Binned on the
+// scene's sensor (weights landing in a pixel after straight travel, over its
+// area), they give the scene's render (pixel averages) within the tolerance,
+// at the density the planner chose, on six kinds of scene; a count asked for
+// is honoured exactly; a tolerance the server's max-rays cannot meet is
+// refused by name.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numeric>
+#include <string>
+
+#include "fringe/rays.h"
+#include "fringe/render.h"
+#include "fringe/scene_wdf.h"
+
+namespace fringe {
+namespace {
+
+struct RayCase {
+  std::string name;
+  SceneDesc scene;
+};
+
+SceneDesc Line(GratingDesc g, double z, double width, int pixels) {
+  SceneDesc s;
+  s.grating = std::move(g);
+  s.distance = z;
+  s.sensor = {.width = width, .pixels_x = pixels};
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  return s;
+}
+
+std::vector<RayCase> Cases() {
+  std::vector<RayCase> out;
+  out.push_back({"slit", Line(Slit{60e-6}, 0.01, 0.4e-3, 40)});
+  out.push_back({"double slit", Line(DoubleSlit{10e-6, 40e-6}, 5e-3, 0.3e-3, 60)});
+  SceneDesc grating = Line(AmplitudeGrating{.period = 20e-6, .width = 0.2e-3}, 0.02, 1e-3, 100);
+  grating.spectrum = WavelengthList{{500e-9, 600e-9}, {}};
+  out.push_back({"grating, two wavelengths", grating});
+  SceneDesc rect = Line(RectAperture{60e-6, 40e-6}, 0.01, 0.4e-3, 16);
+  rect.sensor = {.width = 0.4e-3, .height = 0.4e-3, .pixels_x = 16, .pixels_y = 16};
+  rect.method = Method::kFresnel;
+  rect.tolerance = 0.02;
+  out.push_back({"separable 2D", rect});
+  SceneDesc disk = Line(DoubleSlit{10e-6, 40e-6}, 0.02, 0.8e-3, 80);
+  disk.source = ExtendedSource{.diameter = 2e-3, .distance = 0.2};
+  out.push_back({"extended source", disk});
+  SceneDesc tilted = Line(Slit{60e-6}, 0.01, 0.6e-3, 60);
+  tilted.source = PlaneWave{.angle_x = 0.02};
+  out.push_back({"tilted beam", tilted});
+  return out;
+}
+
+std::vector<double> Binned(const RayBatch& rays, const SceneDesc& s) {
+  const Grid1D sx = Grid1D::Symmetric(s.sensor.pixels_x, s.sensor.width / s.sensor.pixels_x);
+  if (s.sensor.pixels_y == 1) return BinRays(rays, s.distance, sx);
+  const Grid1D sy = Grid1D::Symmetric(s.sensor.pixels_y, s.sensor.height / s.sensor.pixels_y);
+  return BinRays2D(rays, s.distance, sx, sy);
+}
+
+TEST(SceneRays, BinnedAtTheChosenDensityTheyMeetTheToleranceOnSixScenes) {
+  for (const RayCase& c : Cases()) {
+    SCOPED_TRACE(c.name);
+    auto plan = PlanSceneRays(c.scene, {.seed = 3}, 1 << 24);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    auto rays = SceneRays(c.scene, {.seed = 3}, 1 << 24);
+    ASSERT_TRUE(rays.ok()) << rays.status();
+    ASSERT_EQ(static_cast<std::int64_t>(rays->size()), plan->rays);
+    SceneDesc averaged = c.scene;
+    averaged.sensor.integrate = true;
+    auto render = RenderScene(averaged);
+    ASSERT_TRUE(render.ok()) << render.status();
+    // A 1D scene's rays are per metre of y of the grating (dirY = 0): the
+    // render's line is theirs times the source's spread along y.
+    std::vector<double> want(render->pixels.begin(), render->pixels.end());
+    if (c.scene.sensor.pixels_y == 1) {
+      const double spread =
+          FreeAxisFactor(c.scene.source, 550e-9, c.scene.distance, Grid1D{1, 1, 0}).front();
+      for (double& v : want) v /= spread;
+    }
+    const double error = RelativeL2(Binned(*rays, c.scene), want);
+    EXPECT_LT(error, c.scene.tolerance) << rays->size() << " rays";
+    // The plan measured what a user measures, and says so.
+    EXPECT_NEAR(plan->binned_error, error, 1e-9);
+    EXPECT_NE(plan->error_basis.find("measured"), std::string::npos) << plan->error_basis;
+    EXPECT_TRUE(plan->warnings.empty()) << plan->warnings.front().message;
+    // Far fewer than independent draws by |W| would need, pixels kappa^2 /
+    // tolerance^2 with kappa = sum |w| / |sum w| (the cost of W's negative
+    // parts): stratified draws miss by ~1 / n, not 1 / sqrt(n).
+    double abs_sum = 0, sum = 0;
+    for (double w : rays->weight) abs_sum += std::abs(w), sum += w;
+    ASSERT_GT(sum, 0);
+    const double kappa = abs_sum / sum;
+    const double pixels = static_cast<double>(c.scene.sensor.pixels_x) * c.scene.sensor.pixels_y;
+    EXPECT_LT(static_cast<double>(rays->size()),
+              0.1 * pixels * kappa * kappa / (c.scene.tolerance * c.scene.tolerance))
+        << "kappa " << kappa;
+  }
+}
+
+TEST(SceneRays, ACountIsHonouredAndItsMissIsMeasured) {
+  const SceneDesc s = Cases().front().scene;
+  for (std::int64_t count : {1000, 12345}) {
+    auto plan = PlanSceneRays(s, {.count = count}, 1 << 24);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    auto rays = SceneRays(s, {.count = count}, 1 << 24);
+    ASSERT_TRUE(rays.ok()) << rays.status();
+    EXPECT_EQ(static_cast<std::int64_t>(rays->size()), count);
+    EXPECT_GT(plan->binned_error, 0);
+  }
+  // Too few for the tolerance: said, with the count that would serve.
+  auto few = PlanSceneRays(s, {.count = 200}, 1 << 24);
+  ASSERT_TRUE(few.ok());
+  ASSERT_FALSE(few->warnings.empty());
+  EXPECT_EQ(few->warnings.front().code, WarningCode::kUndersampled);
+  EXPECT_NE(few->warnings.front().message.find("ask for about"), std::string::npos);
+  // Seeded: one seed, one batch, whatever the batch size it is streamed in.
+  auto a = SceneRays(s, {.count = 5000, .seed = 7}, 1 << 24);
+  auto b = SceneRays(s, {.count = 5000, .seed = 7}, 1 << 24);
+  auto other = SceneRays(s, {.count = 5000, .seed = 8}, 1 << 24);
+  ASSERT_TRUE(a.ok() && b.ok() && other.ok());
+  EXPECT_EQ(a->x, b->x);
+  EXPECT_NE(a->x, other->x);
+  auto plan = PlanSceneRays(s, {.count = 5000, .seed = 7}, 1 << 24);
+  ASSERT_TRUE(plan.ok());
+  RayBatch pieces;
+  ASSERT_TRUE(EmitRays(*plan, 777, [&](const RayBatch& piece) {
+                EXPECT_LE(piece.size(), 777u);
+                pieces.Append(piece);
+                return true;
+              }).ok());
+  EXPECT_EQ(pieces.x, a->x);
+  EXPECT_EQ(pieces.weight, a->weight);
+  // A receiver that stops ends the stream.
+  EXPECT_EQ(EmitRays(*plan, 100, [](const RayBatch&) { return false; }).code(),
+            StatusCode::kCancelled);
+}
+
+TEST(SceneRays, RefusesWhatItCannotSample) {
+  const SceneDesc s = Cases().front().scene;
+  const Status over = PlanSceneRays(s, {}, 1000, {}, 1e-3).status();
+  EXPECT_EQ(over.code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(over.message().find("max-rays"), std::string::npos) << over;
+  EXPECT_EQ(PlanSceneRays(s, {.count = 2000}, 1000).status().code(),
+            StatusCode::kResourceExhausted);
+  EXPECT_EQ(PlanSceneRays(s, {.count = -1}, 1000).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(PlanSceneRays(s, {}, 1000, {}, 1.5).status().code(), StatusCode::kInvalidArgument);
+  SceneDesc pinholes = s;
+  pinholes.grating = Pinholes{5e-6, {{0, 0}, {20e-6, 0}}};
+  pinholes.sensor = {.width = 0.4e-3, .height = 0.4e-3, .pixels_x = 8, .pixels_y = 8};
+  const Status four_d = PlanSceneRays(pinholes, {}, 1 << 20).status();
+  EXPECT_EQ(four_d.code(), StatusCode::kUnimplemented);
+  EXPECT_NE(four_d.message().find("4D WDF"), std::string::npos) << four_d;
+}
+
+}  // namespace
+}  // namespace fringe
