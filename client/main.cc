@@ -130,6 +130,12 @@ class ProgressBar {
   bool shown_ = false;
 };
 
+void PrintWarnings(const v1::RenderMetadata& meta) {
+  for (const auto& w : meta.warnings()) {
+    std::cerr << "fringe: warning " << w.code() << ": " << w.message() << "\n";
+  }
+}
+
 int Render(const Common& c, const std::string& scene_path, const std::string& out) {
   v1::RenderRequest request;
   if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
@@ -180,8 +186,7 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
     return kOutput;
   }
   if (c.json) std::cout << v1::ToJson(result.metadata());
-  for (const auto& w : result.metadata().warnings())
-    std::cerr << "fringe: warning " << w.code() << ": " << w.message() << "\n";
+  PrintWarnings(result.metadata());
   std::cerr << "fringe: wrote " << out << " (" << image.width << "x" << image.height << ", "
             << v1::Method_Name(result.metadata().method()) << ")\n";
   return kOk;
@@ -200,39 +205,57 @@ int Rays(const Common& c, const std::string& scene_path, const std::string& out,
   grpc::ClientContext ctx;
   SetDeadline(&ctx, c);
   auto reader = stub->RenderRays(&ctx, request);
-  v1::RaysResponse r;
-  v1::RayBatch all;
-  v1::RenderMetadata meta;
-  while (reader->Read(&r)) {
-    if (r.has_metadata()) meta = r.metadata();
-    if (r.has_batch()) all.MergeFrom(r.batch());
-  }
-  const grpc::Status status = reader->Finish();
-  if (!status.ok()) return Fail(status, c);
   const bool binary = out.size() > 4 && out.substr(out.size() - 4) == ".bin";
   std::ofstream f(out, binary ? std::ios::binary : std::ios::out);
   if (!f) {
     std::cerr << "fringe: cannot write " << out << ": " << std::strerror(errno) << "\n";
     return kOutput;
   }
-  const int n = all.x_size();
-  if (binary) {
-    f.write("FRAYS1\0\0", 8);
-    const std::uint64_t count64 = static_cast<std::uint64_t>(n);
-    f.write(reinterpret_cast<const char*>(&count64), 8);
-    for (const auto* col :
-         {&all.x(), &all.y(), &all.dir_x(), &all.dir_y(), &all.wavelength(), &all.weight()})
-      f.write(reinterpret_cast<const char*>(col->data()), static_cast<std::streamsize>(n * 8));
-  } else {
-    f << "x,y,dirX,dirY,wavelength,weight\n";
-    char line[256];
-    for (int i = 0; i < n; ++i) {
-      std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", all.x(i), all.y(i),
-                    all.dir_x(i), all.dir_y(i), all.wavelength(i), all.weight(i));
-      f << line;
+  // Written as the batches arrive: the client holds one batch. The binary
+  // form's columns go to their places (the head says how many rays come).
+  v1::RaysResponse r;
+  v1::RenderMetadata meta;
+  std::uint64_t n = 0, expected = 0;
+  if (!binary) f << "x,y,dirX,dirY,wavelength,weight\n";
+  while (reader->Read(&r)) {
+    if (r.has_metadata()) {
+      meta = r.metadata();
+      expected = static_cast<std::uint64_t>(meta.ray_count());
+      if (binary) {
+        f.write("FRAYS1\0\0", 8);
+        f.write(reinterpret_cast<const char*>(&expected), 8);
+      }
     }
+    if (!r.has_batch()) continue;
+    const v1::RayBatch& b = r.batch();
+    const auto size = static_cast<std::uint64_t>(b.x_size());
+    if (binary) {
+      if (n + size > expected) break;  // more than announced: refused below
+      int column = 0;
+      for (const auto* col : {&b.x(), &b.y(), &b.dir_x(), &b.dir_y(), &b.wavelength(), &b.weight()}) {
+        f.seekp(static_cast<std::streamoff>(16 + 8 * (column++ * expected + n)));
+        f.write(reinterpret_cast<const char*>(col->data()),
+                static_cast<std::streamsize>(size * 8));
+      }
+    } else {
+      char line[256];
+      for (int i = 0; i < b.x_size(); ++i) {
+        std::snprintf(line, sizeof line, "%.9g,%.9g,%.9g,%.9g,%.9g,%.9g\n", b.x(i), b.y(i),
+                      b.dir_x(i), b.dir_y(i), b.wavelength(i), b.weight(i));
+        f << line;
+      }
+    }
+    n += size;
   }
+  const grpc::Status status = reader->Finish();
+  if (!status.ok()) return Fail(status, c);
+  if (binary && n != expected) {
+    std::cerr << "fringe: the server announced " << expected << " rays and sent " << n << "\n";
+    return kOutput;
+  }
+  f.close();
   if (!f) return kOutput;
+  PrintWarnings(meta);
   if (c.json) std::cout << v1::ToJson(meta);
   std::cerr << "fringe: wrote " << n << " rays to " << out << "\n";
   return kOk;
@@ -346,12 +369,13 @@ int main(int argc, char** argv) {
   auto* rays = app.add_subcommand("rays", "sample the scene's rays (.csv, or .bin)");
   rays->add_option("scene", scene, "scene JSON")->required();
   rays->add_option("-o,--output", out, "OUT.csv | OUT.bin")->required();
-  rays->add_option("--count", count, "rays to draw by |W| (0: every phase-space sample)");
+  rays->add_option("--count", count,
+                   "exactly this many rays, drawn by |W| (0: as many as the tolerance needs)");
   rays->add_option("--seed", seed, "random seed for --count")->capture_default_str();
   double ray_tolerance = 0;
   rays->add_option("--tolerance", ray_tolerance,
                    "with no --count: as many rays as binning on the sensor needs for this "
-                   "relative error");
+                   "relative error (0: the scene's tolerance)");
   auto* wdf = app.add_subcommand("wdf", "the grating's phase-space picture (.png) or data (.exr)");
   wdf->add_option("scene", scene, "scene JSON")->required();
   wdf->add_option("-o,--output", out, "OUT.png | OUT.exr | OUT.tif")->required();

@@ -262,6 +262,18 @@ StatusOr<SceneDesc> SceneFromProto(const v1::Scene& p) {
   return s;
 }
 
+namespace {
+
+void WarningsToProto(const std::vector<Warning>& warnings, v1::RenderMetadata* out) {
+  for (const Warning& w : warnings) {
+    v1::Warning* pw = out->add_warnings();
+    pw->set_code(WarningCodeName(w.code));
+    pw->set_message(w.message);
+  }
+}
+
+}  // namespace
+
 void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out) {
   out->set_method(MethodToProto(d.method));
   out->set_reason(d.reason);
@@ -292,11 +304,18 @@ void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out) {
       cache->add_tiers(StoreTierName(t));
     }
   }
-  for (const Warning& w : d.warnings) {
-    v1::Warning* pw = out->add_warnings();
-    pw->set_code(WarningCodeName(w.code));
-    pw->set_message(w.message);
-  }
+  WarningsToProto(d.warnings, out);
+}
+
+void RayPlanToProto(const RayPlan& plan, v1::RenderMetadata* out) {
+  out->set_method(v1::WDF);
+  out->set_dimension(plan.two_d ? "SEPARABLE" : "1D");
+  out->set_reason("rays are samples of the grating's WDF");
+  out->set_ray_count(plan.rays);
+  out->set_binned_error(plan.binned_error);
+  out->set_estimated_error(plan.binned_error >= 0 ? plan.binned_error + plan.render_error : 0);
+  out->set_error_basis(plan.error_basis);
+  WarningsToProto(plan.warnings, out);
 }
 
 void CacheStatsToProto(const CacheStatsSnapshot& s, v1::CacheStats* out) {

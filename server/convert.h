@@ -6,6 +6,7 @@
 #include <grpcpp/support/status.h>
 
 #include "fringe/render.h"
+#include "fringe/scene_wdf.h"
 #include "fringe/status.h"
 #include "fringe/v1/fringe.pb.h"
 #include "wdf_cache.h"
@@ -22,6 +23,8 @@ Method MethodFromProto(v1::Method method);
 v1::Method MethodToProto(Method method);
 
 void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out);
+// A ray plan's count, its measured miss and warnings (RenderRays' head).
+void RayPlanToProto(const RayPlan& plan, v1::RenderMetadata* out);
 void CacheStatsToProto(const CacheStatsSnapshot& s, v1::CacheStats* out);
 
 grpc::Status ToGrpc(const Status& status);

@@ -248,10 +248,11 @@ Status ServiceCore::RenderRays(const v1::RaysRequest& request, Call& call,
   RaySamplingOptions o;
   o.count = request.count();
   o.seed = request.seed() != 0 ? request.seed() : 1;
-  StatusOr<RayBatch> rays =
-      SceneRays(*scene, o, config_.max_rays, config_.limits, request.tolerance());
-  if (!rays.ok()) return Finish("RenderRays", call, Seconds(start), rays.status());
+  StatusOr<RayPlan> plan =
+      PlanSceneRays(*scene, o, config_.max_rays, config_.limits, request.tolerance());
+  if (!plan.ok()) return Finish("RenderRays", call, Seconds(start), plan.status());
   v1::RaysResponse head;
+  RayPlanToProto(*plan, head.mutable_metadata());
   head.mutable_metadata()->set_request_id(call.request_id);
   head.mutable_metadata()->set_server_version(FRINGE_VERSION);
   head.mutable_metadata()->mutable_timings()->set_compute_seconds(Seconds(start));
@@ -260,26 +261,21 @@ Status ServiceCore::RenderRays(const v1::RaysRequest& request, Call& call,
                                 ? static_cast<std::size_t>(request.batch_size())
                                 : static_cast<std::size_t>(kDefaultRayBatch);
   const std::size_t per = std::min<std::size_t>(batch, kChunkBytes / (6 * sizeof(double)));
-  for (std::size_t begin = 0; begin < rays->size(); begin += per) {
-    const std::size_t end = std::min(rays->size(), begin + per);
+  // Streamed as drawn: the server holds one batch, not the whole count.
+  const Status streamed = EmitRays(*plan, per, [&](const RayBatch& rays) {
     v1::RaysResponse r;
     v1::RayBatch* b = r.mutable_batch();
-    auto copy = [&](const std::vector<double>& from, google::protobuf::RepeatedField<double>* to) {
-      to->Add(from.begin() + static_cast<std::ptrdiff_t>(begin),
-              from.begin() + static_cast<std::ptrdiff_t>(end));
-    };
-    copy(rays->x, b->mutable_x());
-    copy(rays->y, b->mutable_y());
-    copy(rays->dir_x, b->mutable_dir_x());
-    copy(rays->dir_y, b->mutable_dir_y());
-    copy(rays->wavelength, b->mutable_wavelength());
-    copy(rays->weight, b->mutable_weight());
-    if ((call.client_gone && call.client_gone()) || !out(r)) {
-      return Finish("RenderRays", call, Seconds(start), Gone());
-    }
-  }
-  spdlog::info("[{}] RenderRays {} rays in {:.3f}s via {}", call.request_id, rays->size(),
-               Seconds(start), call.transport);
+    b->mutable_x()->Add(rays.x.begin(), rays.x.end());
+    b->mutable_y()->Add(rays.y.begin(), rays.y.end());
+    b->mutable_dir_x()->Add(rays.dir_x.begin(), rays.dir_x.end());
+    b->mutable_dir_y()->Add(rays.dir_y.begin(), rays.dir_y.end());
+    b->mutable_wavelength()->Add(rays.wavelength.begin(), rays.wavelength.end());
+    b->mutable_weight()->Add(rays.weight.begin(), rays.weight.end());
+    return !(call.client_gone && call.client_gone()) && out(r);
+  });
+  if (!streamed.ok()) return Finish("RenderRays", call, Seconds(start), Gone());
+  spdlog::info("[{}] RenderRays {} rays (binned miss {:.2g}) in {:.3f}s via {}", call.request_id,
+               plan->rays, plan->binned_error, Seconds(start), call.transport);
   return Finish("RenderRays", call, Seconds(start), OkStatus());
 }
 

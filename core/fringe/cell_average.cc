@@ -74,4 +74,21 @@ void UndoCellAverage(Field2D* f) {
   }
 }
 
+void UndoCellAverageAlongX(PhaseSpace2D* w) {
+  const int nx = w->x.n, nu = w->u.n;
+  if (nx < 2) return;
+  AlignedVector<Complex> a, b, column(static_cast<std::size_t>(nx));
+  for (int ku = 0; ku < nu; ++ku) {
+    bool any = false;
+    for (int ix = 0; ix < nx; ++ix) {
+      const double v = w->at(ix, ku);
+      column[static_cast<std::size_t>(ix)] = Complex(v);
+      any = any || v != 0;
+    }
+    if (!any) continue;
+    Decimate(column.data(), 1, nx, 1, column.data(), 1, &a, &b);
+    for (int ix = 0; ix < nx; ++ix) w->at(ix, ku) = column[static_cast<std::size_t>(ix)].real();
+  }
+}
+
 }  // namespace fringe

@@ -10,6 +10,7 @@
 #pragma once
 
 #include "fringe/field.h"
+#include "fringe/phase_space.h"
 
 namespace fringe {
 
@@ -20,5 +21,10 @@ Field1D BandLimitedFromCellAverages(const Field1D& fine, int q, const Grid1D& co
 
 // In place, along x and y (q = 1): the spectrum divided by sinc(pi u pitch).
 void UndoCellAverage(Field2D* f);
+
+// The same along x for each u column of a WDF: rays spread uniformly over
+// their x cell then lay down W's band-limited interpolant's spectrum, not
+// its piecewise-constant one (which droops by (pi f dx)^2 / 6).
+void UndoCellAverageAlongX(PhaseSpace2D* w);
 
 }  // namespace fringe

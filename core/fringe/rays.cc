@@ -100,13 +100,13 @@ void RaySampler::Draw(std::int64_t count, std::uint64_t seed, double scale, RayB
     while (at + 1 < live_.size() && cumulative_[at] <= target) ++at;
     const std::size_t i = live_[at];
     const int ix = static_cast<int>(i / w.u.n), ku = static_cast<int>(i % w.u.n);
-    const auto index = static_cast<std::uint64_t>(r);
-    const double jx = (HashUniform(seed, 2 * index) - 0.5) * w.x.pitch;
-    const double ju = (HashUniform(seed, 2 * index + 1) - 0.5) * w.u.pitch;
-    double dir = wavelength_ * (w.u.at(ku) + u_offset_ + ju);
-    // The cell's edge is evanescent: its centre is not.
-    if (std::abs(dir) >= 1) dir = wavelength_ * (w.u.at(ku) + u_offset_);
-    Push(out, w.x.at(ix) + jx, dir, wavelength_, std::copysign(share, w.values[i]) * scale);
+    // Where the target falls in the cell's share of the cumulative |W| is
+    // where the ray sits in the cell (the inverse of W's piecewise-constant
+    // distribution): a cell's rays spread evenly over it, none at random.
+    const double before = at > 0 ? cumulative_[at - 1] : 0.0;
+    const double frac = std::clamp((target - before) / (cumulative_[at] - before), 0.0, 1.0);
+    const double dir = wavelength_ * (w.u.at(ku) + u_offset_);
+    Push(out, w.x.at(ix) + (frac - 0.5) * w.x.pitch, dir, wavelength_, std::copysign(share, w.values[i]) * scale);
   }
 }
 

@@ -31,10 +31,13 @@ struct RaySamplingOptions {
   // along the cumulative |W|) over the cells in the order their rays land at
   // `order_distance`: every cell gets its expected count to within one ray
   // and every stretch of the sensor to within a few, where independent
-  // draws would leave sqrt(count) of noise. Each ray is spread uniformly
-  // over its sample's (x, u) cell, so that rays cover phase space
-  // continuously rather than as a comb of grid points. Unbiased: each
-  // cell's expected share is its |W|.
+  // draws would leave sqrt(count) of noise. A cell's rays spread evenly
+  // over its x cell (where each falls in the cell's share of the cumulative
+  // |W|; its direction is its column's: a projection's u sum is the
+  // trapezoid over columns), so that rays land continuously rather than as
+  // a comb of grid points; UndoCellAverageAlongX first makes that spread
+  // lay down W's band-limited interpolant. Unbiased over the seed's offset:
+  // each cell's expected share is its |W|.
   std::int64_t count = 0;
   std::uint64_t seed = 1;
   double order_distance = 0;  // m
@@ -49,9 +52,8 @@ class RaySampler {
   double total_abs() const { return total_abs_; }  // sum |W| dx du of the live cells
   double total() const { return total_; }          // sum W dx du
   // Rays [begin, end) of a draw of `count` (see RaySamplingOptions; end 0:
-  // count), appended to `out` with weights times `scale`. Each ray's jitter
-  // comes from a hash of (seed, its index), so a draw taken in pieces is
-  // the same draw.
+  // count), appended to `out` with weights times `scale`. A draw taken in
+  // pieces is the same draw.
   void Draw(std::int64_t count, std::uint64_t seed, double scale, RayBatch* out,
             std::int64_t begin = 0, std::int64_t end = 0) const;
 

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "fringe/cell_average.h"
 #include "fringe/format.h"
 #include "fringe/illumination.h"
 #include "fringe/line_render.h"
@@ -117,7 +118,7 @@ std::vector<std::int64_t> Allocate(std::int64_t n, const std::vector<double>& we
   return out;
 }
 
-constexpr double kRayCell = 0.8;
+constexpr double kRayCellsPerPixel = 4, kMaxRayRefinement = 4;
 constexpr std::uint64_t kStreamSeedStep = 0x9e3779b97f4a7c15ULL;
 
 }  // namespace
@@ -223,30 +224,29 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
   const Grid1D& sx = plan.sensor_x;
   const Grid1D& sy = plan.sensor_y;
   // The y factor b(y) of a separable scene, lit by the plane wave's y tilt.
-  auto y_field = [&](double lambda, double ray_refinement) -> StatusOr<Field1D> {
+  auto y_field = [&](double lambda) -> StatusOr<Field1D> {
     const auto& pw = std::get<PlaneWave>(s.source);
     FRINGE_ASSIGN_OR_RETURN(
         const Grid1D gy,
         ChooseRenderGrid(t->HalfWidthY(), sy, s.distance, std::abs(std::sin(pw.angle_y)), lambda,
                          lambda, 2.0 / t->SmallestFeature(), false, limits.max_grating_samples,
-                         s.sampling_factor * ray_refinement));
+                         s.sampling_factor));
     Field1D fy = SampleProfile(t->YProfile(), gy, lambda);
     for (int k = 0; k < gy.n; ++k)
       fy[k] *= std::polar(1.0, 2 * std::numbers::pi * gy.at(k) * std::sin(pw.angle_y) / lambda);
     return BandLimitForWdf(fy);
   };
-  // Each ray stands for its cell, spread over it: binned, that smooths the
-  // intensity by the cell (dx, and lambda z du <= dx by the shear rule), by
-  // about 0.8 (dx / pitch)^2 on fringes at the sensor's Nyquist. So the
-  // rays' grid is refined until dx <= kRayCell sqrt(tolerance) pitch.
-  auto ray_field = [&](const SourceDesc& source, double lambda,
-                       const Grid1D& sensor) -> StatusOr<Field1D> {
-    FRINGE_ASSIGN_OR_RETURN(Field1D f, FieldAlongX(*t, source, half, sensor, s.distance, lambda, 0,
+  // Rays spread over their x cell lay down images of W's spectrum at
+  // multiples of 1 / dx (UndoCellAverageAlongX makes the band itself
+  // right); pixel averages damp them by sinc(pi pitch / dx), so the rays'
+  // grid is refined up to 4x until dx <= pitch / 4.
+  auto ray_field = [&](const SourceDesc& source, double lambda) -> StatusOr<Field1D> {
+    FRINGE_ASSIGN_OR_RETURN(Field1D f, FieldAlongX(*t, source, half, sx, s.distance, lambda, 0,
                                                    s.sampling_factor, limits));
-    const double finest = kRayCell * std::sqrt(tol) * sensor.pitch;
-    if (f.grid.pitch <= finest) return f;
-    return FieldAlongX(*t, source, half, sensor, s.distance, lambda, 0,
-                       s.sampling_factor * f.grid.pitch / finest, limits);
+    const double refine = std::min(kMaxRayRefinement, kRayCellsPerPixel * f.grid.pitch / sx.pitch);
+    if (refine <= 1) return f;
+    return FieldAlongX(*t, source, half, sx, s.distance, lambda, 0, s.sampling_factor * refine,
+                       limits);
   };
   // The streams: each wavelength, each point of an extended source's rule.
   double bytes = 0, source_error = 0;
@@ -262,16 +262,15 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
       auto st = std::make_unique<RayStream>();
       st->wavelength = lambda;
       st->weight = spectrum.weights[static_cast<std::size_t>(i)] * part.weight;
-      FRINGE_ASSIGN_OR_RETURN(const Field1D fx, ray_field(part.source, lambda, sx));
+      FRINGE_ASSIGN_OR_RETURN(const Field1D fx, ray_field(part.source, lambda));
       FRINGE_ASSIGN_OR_RETURN(st->wx, RayWdf(fx, sx, s.distance, lambda, limits));
+      // Each ray is spread over its x cell: this undoes that box.
+      UndoCellAverageAlongX(&st->wx);
       bytes += static_cast<double>(st->wx.values.size()) * sizeof(double);
       if (plan.two_d) {
-        FRINGE_ASSIGN_OR_RETURN(Field1D fy, y_field(lambda, 1.0));
-        const double finest = kRayCell * std::sqrt(tol) * sy.pitch;
-        if (fy.grid.pitch > finest) {
-          FRINGE_ASSIGN_OR_RETURN(fy, y_field(lambda, fy.grid.pitch / finest));
-        }
+        FRINGE_ASSIGN_OR_RETURN(const Field1D fy, y_field(lambda));
         FRINGE_ASSIGN_OR_RETURN(st->wy, RayWdf(fy, sy, s.distance, lambda, limits));
+        UndoCellAverageAlongX(&st->wy);
         bytes += static_cast<double>(st->wy.values.size()) * sizeof(double);
       }
       if (bytes > static_cast<double>(limits.max_wdf_bytes)) {
