@@ -32,6 +32,7 @@ add_library(fringe_core STATIC
   fringe/ray_matrix.cc
   fringe/render.cc
   fringe/scene_wdf.cc
+  fringe/periodic.cc
   fringe/rays.cc
   fringe/sampling.cc
   fringe/separable_render.cc

@@ -13,6 +13,7 @@ add_executable(fringe_core_tests
   core/fraunhofer_test.cc
   core/fresnel_test.cc
   core/paraxial_error_test.cc
+  core/periodic_test.cc
   core/illumination_test.cc
   core/line_render_test.cc
   core/low_rank_test.cc

@@ -10,6 +10,8 @@
 
 #include "fringe/format.h"
 #include "fringe/illumination.h"
+#include "fringe/periodic.h"
+#include "fringe/relative_l2.h"
 #include "fringe/paraxial_error.h"
 #include "fringe/propagation_internal.h"
 #include "fringe/ray_matrix.h"
@@ -31,6 +33,43 @@ constexpr double kFresnelMaxEdgeSine = 0.7071;
 constexpr int kMinPredictedPixels = 8;
 
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
+
+// The render's linear sRGB from its spectral planes (none without a visible
+// wavelength).
+void AddColour(const Spectrum& spectrum, LineRender* out) {
+  auto colour = ColourWeights(spectrum);
+  if (!colour.ok() || out->spectral.empty()) return;
+  out->rgb.resize(out->spectral.front().size());
+  for (std::size_t j = 0; j < out->rgb.size(); ++j) {
+    XYZ c;
+    for (std::size_t i = 0; i < out->spectral.size(); ++i) {
+      // ColourWeights already carry the spectrum's weights.
+      c.x += (*colour)[i].x * out->spectral[i][j];
+      c.y += (*colour)[i].y * out->spectral[i][j];
+      c.z += (*colour)[i].z * out->spectral[i][j];
+    }
+    out->rgb[j] = LinearSrgbFromXyz(c);
+  }
+}
+
+// What renders an unbounded periodic grating: the method asked for, or for
+// AUTO the exact sum of its orders (as cheap as the paraxial one).
+MethodChoice PeriodicChoice(const LineScene& scene, const Transmittance& t) {
+  MethodChoice c;
+  const double lambda = scene.spectrum.size() > 0 ? scene.spectrum.wavelengths.front() : 550e-9;
+  c.fresnel_number = t.PeriodX() * t.PeriodX() / (4 * lambda * scene.distance);
+  if (scene.method == Method::kAuto) {
+    c.method = Method::kAngularSpectrum;
+    c.reason =
+        "an unbounded periodic grating (width 0): the exact sum of its diffraction orders "
+        "(ANGULAR_SPECTRUM), as cheap as a paraxial one, on a sensor of any width";
+  } else {
+    c.method = scene.method;
+    c.reason = std::string(MethodName(scene.method)) +
+               " as requested, over the unbounded grating's diffraction orders";
+  }
+  return c;
+}
 
 // The mutually coherent parts of the source. An extended source becomes
 // line sources on a Gauss-Chebyshev rule fitted to the grating's width
@@ -334,6 +373,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
                                 FormatNumber(scene.tolerance));
   }
   const double half = t->HalfWidthX(), z = scene.distance;
+  if (IsUnboundedPeriodic(*t)) return PeriodicChoice(scene, *t);
   if (!std::isfinite(half)) return InvalidArgumentError("grating must have a finite width along x");
   if (!scene.elements.empty()) {
     FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(scene.elements, scene.distance));
@@ -821,25 +861,89 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                   ? ": use the exact ray map, or ANGULAR_SPECTRUM"
                   : ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD")});
   }
-  if (auto colour = ColourWeights(scene.spectrum); colour.ok()) {
-    out.rgb.resize(static_cast<std::size_t>(scene.sensor.n));
-    for (std::size_t j = 0; j < out.rgb.size(); ++j) {
-      XYZ c;
-      for (std::size_t i = 0; i < out.spectral.size(); ++i) {
-        // ColourWeights already carry the spectrum's weights.
-        c.x += (*colour)[i].x * out.spectral[i][j];
-        c.y += (*colour)[i].y * out.spectral[i][j];
-        c.z += (*colour)[i].z * out.spectral[i][j];
-      }
-      out.rgb[j] = LinearSrgbFromXyz(c);
-    }
+  AddColour(scene.spectrum, &out);
+  return out;
+}
+
+// An unbounded periodic grating under a plane wave: its orders, exactly,
+// on any sensor (periodic.h).
+StatusOr<LineRender> RenderPeriodic(const LineScene& scene, const Transmittance& t,
+                                    const LineRenderOptions& options) {
+  FRINGE_RETURN_IF_ERROR(ValidateSource(scene.source));
+  const auto* wave = std::get_if<PlaneWave>(&scene.source);
+  if (wave == nullptr) {
+    return UnimplementedError(
+        "grating." + t.KindName() +
+        " is unbounded (width 0): rendered under a plane wave, whose field it leaves periodic; "
+        "under another source give the grating a width");
   }
+  if (!scene.elements.empty()) {
+    return UnimplementedError("grating." + t.KindName() +
+                              " is unbounded (width 0): elements after it are not rendered yet; "
+                              "give the grating a width");
+  }
+  if (!std::isfinite(scene.distance) || scene.distance <= 0) {
+    return InvalidArgumentError("distance must be > 0, got " + FormatNumber(scene.distance));
+  }
+  if (scene.spectrum.size() == 0) return InvalidArgumentError("spectrum must hold a wavelength");
+  LineRender out;
+  out.choice = PeriodicChoice(scene, t);
+  const Method method = out.choice.method;
+  const bool exact = method == Method::kAngularSpectrum || method == Method::kRayleighSommerfeld;
+  const double sine = std::sin(wave->angle_x);
+  out.intensity.assign(static_cast<std::size_t>(scene.sensor.n), 0.0);
+  double error = 0, max_sine = 0;
+  for (int i = 0; i < scene.spectrum.size(); ++i) {
+    const double lambda = scene.spectrum.wavelengths[static_cast<std::size_t>(i)];
+    FRINGE_ASSIGN_OR_RETURN(PeriodicLine line,
+                            RenderPeriodicLine(t, sine, lambda, scene.distance, scene.sensor,
+                                               method, scene.mapping, options.max_samples));
+    double e = line.coefficient_error;
+    if (!exact) {
+      // The paraxial methods are measured against the exact sum of the
+      // same orders, which costs as little.
+      FRINGE_ASSIGN_OR_RETURN(
+          const PeriodicLine truth,
+          RenderPeriodicLine(t, sine, lambda, scene.distance, scene.sensor,
+                             Method::kAngularSpectrum, scene.mapping, options.max_samples));
+      e += RelativeL2(line.intensity, truth.intensity);
+    }
+    error = std::max(error, e);
+    max_sine = std::max(max_sine, line.max_direction_sine);
+    out.grating_grid = Grid1D{line.samples_per_period, t.PeriodX() / line.samples_per_period,
+                              -0.5 * t.PeriodX() + 0.5 * t.PeriodX() / line.samples_per_period};
+    MergeWarnings(std::move(line.warnings), &out.warnings);
+    const double weight = scene.spectrum.weights[static_cast<std::size_t>(i)];
+    for (std::size_t j = 0; j < out.intensity.size(); ++j) {
+      out.intensity[j] += weight * line.intensity[j];
+    }
+    out.spectral.push_back(std::move(line.intensity));
+  }
+  out.choice.estimated_error = error;
+  out.choice.max_direction_sine = max_sine;
+  out.choice.error_basis =
+      exact ? "the exact sum of the orders; their coefficients' aliasing (one period's cell "
+              "averages at n and n/2 samples)"
+            : std::string("measured against the exact sum of the same orders (") +
+                  MethodName(method) + " against ANGULAR_SPECTRUM), plus the coefficients' aliasing";
+  if (!exact && error > scene.tolerance) {
+    out.warnings.push_back(
+        {WarningCode::kNonParaxial,
+         std::string(MethodName(method)) + " is " + FormatNumber(error) +
+             " off the exact sum of the orders, over the tolerance " +
+             FormatNumber(scene.tolerance) + ": use ANGULAR_SPECTRUM (or AUTO)"});
+  }
+  AddColour(scene.spectrum, &out);
   return out;
 }
 
 }  // namespace
 
 StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions& options) {
+  if (StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(scene.grating);
+      t.ok() && IsUnboundedPeriodic(**t)) {
+    return RenderPeriodic(scene, **t, options);
+  }
   FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLineOnce(scene, options));
   // AUTO never returns a paraxial result its own solver flags: FRESNEL's
   // landing-error estimate over the sensor (paraxial_error.h) outranks AUTO's

@@ -1,5 +1,7 @@
 #include "fringe/render.h"
 
+#include "fringe/periodic.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -8,6 +10,7 @@
 #include "fringe/colour.h"
 #include "fringe/format.h"
 #include "fringe/illumination.h"
+#include "fringe/periodic.h"
 #include "fringe/profile.h"
 #include "fringe/ray_matrix.h"
 #include "fringe/sampling.h"
@@ -510,6 +513,47 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
   } else {
     Method method = s.method;
     MethodChoice choice;
+    // Unbounded along one axis (width or height 0) and periodic there: a
+    // product of line renders, that axis by its diffraction orders
+    // (periodic.h); an exact 2D solve of such a grating is not built yet.
+    auto unbounded_along_y = [&] {
+      const std::optional<GratingDesc> turned = Transposed(s.grating);
+      if (!turned) return false;
+      StatusOr<std::unique_ptr<Transmittance>> ty = MakeTransmittance(*turned);
+      return ty.ok() && IsUnboundedPeriodic(**ty);
+    };
+    const bool unbounded = IsUnboundedPeriodic(t) || unbounded_along_y();
+    if (unbounded) {
+      if (!separable || !IsSeparableSource(s.source) || !s.elements.empty()) {
+        return UnimplementedError(
+            "grating." + t.KindName() +
+            " is unbounded along one axis and bounded along the other: rendered as a product of "
+            "line renders under a plane wave, without elements; give it both a width and a "
+            "height, or make it 1D (height 0)");
+      }
+      if (method == Method::kAuto) {
+        method = Method::kFresnel;
+        choice.method = method;
+        choice.reason =
+            "the grating is unbounded along one axis: a product of paraxial line renders, the "
+            "unbounded axis by its diffraction orders (each axis's error measured or estimated)";
+      } else if (!IsParaxialSeparable(method) || method == Method::kFraunhofer) {
+        return UnimplementedError(
+            std::string("method ") + MethodName(method) + " for grating." + t.KindName() +
+            " unbounded along one axis and bounded along the other (an exact 2D render of it) "
+            "is not built yet: use AUTO, FRESNEL or WDF (products of line renders), or make it "
+            "1D (height 0)");
+      } else {
+        choice.method = method;
+        choice.reason = std::string(MethodName(method)) + " as requested";
+      }
+      TakeChoice(choice, d);
+      d->dimension = Dimension::kSeparable;
+      d->dimension_reason =
+          "t = a(x) b(y) under a plane wave, one factor unbounded and periodic: two line renders "
+          "multiplied";
+      return RenderProduct(s, *Transposed(s.grating), spectrum, method, planes, o, d);
+    }
     if (method == Method::kAuto) {
       FRINGE_ASSIGN_OR_RETURN(choice, ChooseAutoMethod(s, t, spectrum, planes));
       method = choice.method;

@@ -20,6 +20,7 @@
 
 #include "fringe/line_render.h"
 #include "fringe/propagation.h"
+#include "fringe/relative_l2.h"
 #include "fringe/scene.h"
 #include "fringe/status.h"
 
@@ -107,18 +108,6 @@ struct RenderedImage {
   RenderDiagnostics diagnostics;
 };
 
-// ||a - reference|| / ||reference|| over two images' pixels (0 for two zero
-// images, infinity against a zero reference).
-template <typename A, typename B>
-double RelativeL2(const std::vector<A>& a, const std::vector<B>& reference) {
-  double d = 0, n = 0;
-  for (std::size_t i = 0; i < a.size() && i < reference.size(); ++i) {
-    const double diff = static_cast<double>(a[i]) - static_cast<double>(reference[i]);
-    d += diff * diff;
-    n += static_cast<double>(reference[i]) * static_cast<double>(reference[i]);
-  }
-  return n > 0 ? std::sqrt(d / n) : (d > 0 ? HUGE_VAL : 0.0);
-}
 
 // The source's intensity along the uniform axis of a 1D scene after free
 // space over `length`, at the axis's points: 1 for a plane wave, d / (d + L)

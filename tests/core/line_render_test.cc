@@ -299,10 +299,14 @@ TEST(LineRender, RefusesWhatItCannotRender) {
                 .status()
                 .code(),
             StatusCode::kInvalidArgument);
-  const Status unbounded =
-      RenderLine({.grating = AmplitudeGrating{.period = 1e-6}, .distance = 1e-3, .sensor = sensor})
-          .status();
-  EXPECT_EQ(unbounded.code(), StatusCode::kInvalidArgument);
+  // An unbounded grating renders under a plane wave (periodic_test.cc);
+  // under a point source its field is not periodic: refused, naming width.
+  const Status unbounded = RenderLine({.grating = AmplitudeGrating{.period = 1e-6},
+                                       .source = PointSource{0, 0, 0.1},
+                                       .distance = 1e-3,
+                                       .sensor = sensor})
+                               .status();
+  EXPECT_EQ(unbounded.code(), StatusCode::kUnimplemented);
   EXPECT_NE(unbounded.message().find("width"), std::string::npos);
   EXPECT_EQ(RenderLine({.grating = Slit{10e-6}, .distance = 0, .sensor = sensor}).status().code(),
             StatusCode::kInvalidArgument);

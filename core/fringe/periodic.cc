@@ -1,0 +1,183 @@
+#include "fringe/periodic.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "fringe/aligned.h"
+#include "fringe/fft.h"
+#include "fringe/format.h"
+#include "fringe/sampling.h"
+
+namespace fringe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr int kSamplesPerOrder = 64;
+constexpr int kMaxWdfOrders = 8192;
+
+// The orders k in [lo, hi] of t, from m cell averages over one period
+// centred on x = 0: c_k = FFT_k / m, shifted to the cells' centres, divided
+// by the cells' sinc (cell averages multiply the spectrum by it).
+std::vector<Complex> Coefficients(const Transmittance& t, double period, double lambda, int m,
+                                  int lo, int hi) {
+  const Grid1D one{m, period / m, -0.5 * period + 0.5 * period / m};
+  const Field1D s = SampleX(t, one, lambda);
+  AlignedVector<Complex> a(s.values.begin(), s.values.end());
+  FftPlan::Get1D(m, FftDirection::kForward).Execute(a.data());
+  std::vector<Complex> c;
+  c.reserve(static_cast<std::size_t>(hi - lo + 1));
+  for (int k = lo; k <= hi; ++k) {
+    const int bin = ((k % m) + m) % m;
+    const double x = kPi * k / m;
+    const double gain = (k == 0 ? 1.0 : x / std::sin(x)) / m;
+    c.push_back(a[static_cast<std::size_t>(bin)] * std::polar(gain, kPi * k * (1.0 - 1.0 / m)));
+  }
+  return c;
+}
+
+// sum_k d_k z^k at z = exp(2 pi i x / period), k from lo, by Horner.
+Complex OrderSum(const std::vector<Complex>& d, int lo, double x, double period) {
+  const Complex z = std::polar(1.0, 2 * kPi * x / period);
+  Complex acc(0);
+  for (std::size_t k = d.size(); k-- > 0;) acc = acc * z + d[k];
+  return acc * std::polar(1.0, 2 * kPi * lo * x / period);
+}
+
+}  // namespace
+
+bool IsUnboundedPeriodic(const Transmittance& t) {
+  return !std::isfinite(t.HalfWidthX()) && t.PeriodX() > 0;
+}
+
+StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in, double lambda,
+                                          double distance, const Grid1D& sensor, Method method,
+                                          RayMapping mapping, int max_samples) {
+  if (!IsUnboundedPeriodic(t)) {
+    return InvalidArgumentError("grating." + t.KindName() +
+                                " is not an unbounded periodic grating (width 0)");
+  }
+  if (method == Method::kFraunhofer) {
+    return InvalidArgumentError(
+        "method: FRAUNHOFER has no far-field pattern for an unbounded grating (its orders never "
+        "separate from one another): use AUTO, FRESNEL, ANGULAR_SPECTRUM or WDF, or give the "
+        "grating a width");
+  }
+  const double period = t.PeriodX(), u0 = sine_in / lambda;
+  const bool exact = method == Method::kAngularSpectrum || method == Method::kRayleighSommerfeld;
+  // Propagating orders: |lambda u_k| < 1. The exact methods add the
+  // evanescent ones whose decay over `distance` leaves more than 1e-12.
+  auto first_beyond = [&](double sine) { return (sine / lambda - u0) * period; };
+  double lo_edge = first_beyond(-1), hi_edge = first_beyond(1);
+  if (exact) {
+    // exp(-2 pi z sqrt(u^2 - 1/lambda^2)) = 1e-12: u^2 = 1/lambda^2 + (ln(1e12) / (2 pi z))^2.
+    const double decay = std::log(1e12) / (2 * kPi * distance);
+    const double u_max = std::sqrt(1 / (lambda * lambda) + decay * decay);
+    lo_edge = (-u_max - u0) * period;
+    hi_edge = (u_max - u0) * period;
+  }
+  const int lo = static_cast<int>(std::ceil(lo_edge - 1e-9)),
+            hi = static_cast<int>(std::floor(hi_edge + 1e-9));
+  const int reach = std::max(std::abs(lo), std::abs(hi));
+  const int need = NextFftSize(std::max(4096, kSamplesPerOrder * reach));
+  const int m = std::min(need, max_samples);
+  if (m < 8 * reach) {
+    return ResourceExhaustedError(
+        "an unbounded grating of period " + FormatNumber(period) + " m has orders up to " +
+        std::to_string(reach) + " at " + FormatNumber(lambda) + " m; their coefficients need " +
+        std::to_string(8 * reach) + " samples per period, over the limit of " +
+        std::to_string(max_samples) + " (max-grating-samples)");
+  }
+  const int orders_total = hi - lo + 1;
+  if (method == Method::kWdf && orders_total > kMaxWdfOrders) {
+    return ResourceExhaustedError(
+        "the WDF of an unbounded grating pairs its orders: " + std::to_string(orders_total) +
+        " orders at " + FormatNumber(lambda) + " m, over the WDF's limit of " +
+        std::to_string(kMaxWdfOrders) + ": use FRESNEL or ANGULAR_SPECTRUM");
+  }
+  PeriodicLine out;
+  out.samples_per_period = m;
+  const std::vector<Complex> c = Coefficients(t, period, lambda, m, lo, hi);
+  {
+    // Aliasing: the same coefficients from half the samples differ by about
+    // twice what folds into these.
+    const std::vector<Complex> half = Coefficients(t, period, lambda, m / 2, lo, hi);
+    double d = 0, n = 0;
+    for (std::size_t k = 0; k < c.size(); ++k) d += std::norm(c[k] - half[k]), n += std::norm(c[k]);
+    out.coefficient_error = n > 0 ? 0.5 * std::sqrt(d / n) : 0.0;
+  }
+  double power = 0, evanescent = 0;
+  for (int k = lo; k <= hi; ++k) {
+    const double p = std::norm(c[static_cast<std::size_t>(k - lo)]);
+    power += p;
+    if (std::abs(lambda * (u0 + k / period)) >= 1) evanescent += p;
+  }
+  for (int k = lo; k <= hi; ++k) {
+    const double s = lambda * (u0 + k / period);
+    if (std::abs(s) < 1) {
+      ++out.orders;
+      if (std::norm(c[static_cast<std::size_t>(k - lo)]) > 1e-8 * power) {
+        out.max_direction_sine = std::max(out.max_direction_sine, std::abs(s));
+      }
+    }
+  }
+  if (!exact && evanescent > 1e-6 * power) {
+    out.warnings.push_back(
+        {WarningCode::kEvanescentDropped,
+         "orders beyond |lambda u| = 1 carry " + FormatNumber(evanescent / power) +
+             " of the grating's power and were dropped (they decay within a wavelength); "
+             "ANGULAR_SPECTRUM keeps them"});
+  }
+  out.intensity.assign(static_cast<std::size_t>(sensor.n), 0.0);
+  if (method == Method::kWdf) {
+    // Harmonics of the intensity from the pairs of propagating orders.
+    auto ray = [&](double u) {
+      const double s = lambda * u;
+      return mapping == RayMapping::kExact ? s / std::sqrt(1 - s * s) : s;
+    };
+    std::vector<int> live;
+    for (int k = lo; k <= hi; ++k) {
+      if (std::abs(lambda * (u0 + k / period)) < 1) live.push_back(k);
+    }
+    if (live.empty()) return out;
+    const int span = live.back() - live.front();
+    std::vector<Complex> harmonic(static_cast<std::size_t>(2 * span + 1), Complex(0));
+    for (int a : live) {
+      for (int b : live) {
+        const int h = a - b;
+        const double u_bar = u0 + 0.5 * (a + b) / period;
+        harmonic[static_cast<std::size_t>(h + span)] +=
+            c[static_cast<std::size_t>(a - lo)] * std::conj(c[static_cast<std::size_t>(b - lo)]) *
+            std::polar(1.0, -2 * kPi * (h / period) * distance * ray(u_bar));
+      }
+    }
+    for (int j = 0; j < sensor.n; ++j) {
+      out.intensity[static_cast<std::size_t>(j)] =
+          OrderSum(harmonic, -span, sensor.at(j), period).real();
+    }
+    return out;
+  }
+  // Each order's phase over `distance`, less the common 2 pi z / lambda.
+  std::vector<Complex> d(c.size());
+  for (int k = lo; k <= hi; ++k) {
+    const double u = u0 + k / period, s = lambda * u;
+    const Complex ck = c[static_cast<std::size_t>(k - lo)];
+    Complex phase(0);
+    if (exact) {
+      phase = std::abs(s) < 1
+                  ? std::polar(1.0, -2 * kPi * distance * u * u * lambda / (1 + std::sqrt(1 - s * s)))
+                  : std::exp(Complex(-2 * kPi * distance * std::sqrt(u * u - 1 / (lambda * lambda)),
+                                     -2 * kPi * distance / lambda));
+    } else if (std::abs(s) < 1) {
+      phase = std::polar(1.0, -kPi * lambda * distance * u * u);
+    }
+    d[static_cast<std::size_t>(k - lo)] = ck * phase;
+  }
+  for (int j = 0; j < sensor.n; ++j) {
+    out.intensity[static_cast<std::size_t>(j)] = std::norm(OrderSum(d, lo, sensor.at(j), period));
+  }
+  return out;
+}
+
+}  // namespace fringe

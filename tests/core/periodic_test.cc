@@ -1,0 +1,218 @@
+// Issue 16 item 2: an unbounded periodic grating (width 0) is rendered
+// exactly through its diffraction orders by every method, Talbot images
+// included, on a sensor of any width.
+#include "fringe/periodic.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "fringe/render.h"
+
+namespace fringe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kLambda = 550e-9, kPeriod = 20e-6;
+
+SceneDesc Unbounded(GratingDesc g, double z, Method m, double width = 100e-6, int pixels = 200) {
+  SceneDesc s;
+  s.grating = std::move(g);
+  s.distance = z;
+  s.method = m;
+  s.sensor = {.width = width, .pixels_x = pixels};
+  s.spectrum = WavelengthList{{kLambda}, {}};
+  return s;
+}
+
+std::vector<double> Line(const SceneDesc& s) {
+  auto img = RenderScene(s);
+  EXPECT_TRUE(img.ok()) << img.status();
+  if (!img.ok()) return {};
+  return {img->pixels.begin(), img->pixels.end()};
+}
+
+double Position(const SceneDesc& s, int j) {
+  return Grid1D::Symmetric(s.sensor.pixels_x, s.sensor.width / s.sensor.pixels_x).at(j);
+}
+
+// t = (1 + cos(2 pi x / P)) / 2 has three orders, 1/4, 1/2, 1/4: under a
+// plane wave tilted by theta, U = sum c_k exp(2 pi i u_k x + i phi_k(z)),
+// u_k = sin(theta) / lambda + k / P, phi_k = 2 pi z sqrt(1/lambda^2 - u_k^2)
+// exactly and -pi lambda z u_k^2 paraxially.
+TEST(Periodic, ASinusoidalGratingMatchesItsThreeOrdersExactlyAndParaxially) {
+  for (double angle : {0.0, 0.05}) {
+    for (double z : {0.3e-3, 2.1e-3, 0.05}) {
+      const double u0 = std::sin(angle) / kLambda;
+      auto closed = [&](double x, bool exact) {
+        std::complex<double> u(0);
+        for (int k = -1; k <= 1; ++k) {
+          const double uk = u0 + k / kPeriod;
+          const double phi = exact ? 2 * kPi * z * std::sqrt(1 / (kLambda * kLambda) - uk * uk)
+                                   : -kPi * kLambda * z * uk * uk;
+          u += (k == 0 ? 0.5 : 0.25) * std::polar(1.0, 2 * kPi * uk * x + phi);
+        }
+        return std::norm(u);
+      };
+      for (Method m : {Method::kAngularSpectrum, Method::kRayleighSommerfeld, Method::kFresnel}) {
+        SceneDesc s = Unbounded(
+            AmplitudeGrating{.period = kPeriod, .profile = AmplitudeProfile::kSinusoidal}, z, m);
+        s.source = PlaneWave{angle, 0};
+        const std::vector<double> got = Line(s);
+        ASSERT_EQ(got.size(), 200u);
+        double worst = 0;
+        for (int j = 0; j < 200; ++j) {
+          worst = std::max(worst, std::abs(got[static_cast<std::size_t>(j)] -
+                                           closed(Position(s, j), m != Method::kFresnel)));
+        }
+        EXPECT_LT(worst, 1e-5) << MethodName(m) << " z " << z << " angle " << angle;
+      }
+    }
+  }
+}
+
+// Talbot: the paraxial self-image repeats every z_T = 2 P^2 / lambda and
+// at z_T / 2 it is shifted by half a period; FRESNEL and the WDF with the
+// paraxial ray map (the WDF's discrete orders sheared) agree to rounding.
+TEST(Periodic, TalbotImagesRepeatAndTheWdfsOrdersAgreeWithFresnel) {
+  const double zt = 2 * kPeriod * kPeriod / kLambda;
+  const AmplitudeGrating binary{.period = kPeriod, .duty_cycle = 0.4};
+  const std::vector<double> at = Line(Unbounded(binary, zt, Method::kFresnel));
+  const std::vector<double> twice = Line(Unbounded(binary, 2 * zt, Method::kFresnel));
+  ASSERT_EQ(at.size(), twice.size());
+  for (std::size_t j = 0; j < at.size(); ++j) EXPECT_NEAR(at[j], twice[j], 1e-6) << j;
+  // Half a Talbot length: the image shifted by P / 2 (40 pixels of 0.5 um
+  // is 20 um; 20 pixels, 10 um).
+  const std::vector<double> half = Line(Unbounded(binary, zt / 2, Method::kFresnel));
+  for (std::size_t j = 0; j + 20 < at.size(); ++j) EXPECT_NEAR(half[j + 20], at[j], 1e-6) << j;
+  // The self-image is |t|^2 band-limited to the propagating orders: open
+  // in the middle of a slit, dark between slits.
+  EXPECT_GT(at[100], 0.9);   // x = 0.25 um, inside the open 8 um
+  EXPECT_LT(at[120], 0.05);  // x = 10.25 um, between slits
+  SceneDesc wdf = Unbounded(binary, 0.7 * zt, Method::kWdf);
+  SceneDesc fresnel = wdf;
+  fresnel.method = Method::kFresnel;
+  auto w = RenderScene(wdf);
+  ASSERT_TRUE(w.ok()) << w.status();
+  EXPECT_EQ(w->diagnostics.method, Method::kWdf);
+  // The WDF with the paraxial map is FRESNEL: rendered through RenderLine
+  // (RenderScene uses the exact map), checked on the core call.
+  const PeriodicLine paraxial =
+      *RenderPeriodicLine(**MakeTransmittance(binary), 0, kLambda, 0.7 * zt,
+                          Grid1D::Symmetric(200, 0.5e-6), Method::kWdf, RayMapping::kParaxial,
+                          1 << 15);
+  const std::vector<double> f = Line(fresnel);
+  // (The image holds float32.)
+  for (std::size_t j = 0; j < f.size(); ++j) EXPECT_NEAR(paraxial.intensity[j], f[j], 1e-6) << j;
+}
+
+// Every method says how far it is from the exact sum: a binary grating's
+// high orders leave the paraxial Talbot image 35 % off at z_T, and FRESNEL
+// and the WDF say so (NON_PARAXIAL); AUTO takes the exact sum.
+TEST(Periodic, EveryMethodSaysHowWrongItIsAndAutoIsExact) {
+  const double zt = 2 * kPeriod * kPeriod / kLambda;
+  const AmplitudeGrating binary{.period = kPeriod};
+  auto exact = RenderScene(Unbounded(binary, zt, Method::kAngularSpectrum));
+  ASSERT_TRUE(exact.ok()) << exact.status();
+  auto automatic = RenderScene(Unbounded(binary, zt, Method::kAuto));
+  ASSERT_TRUE(automatic.ok()) << automatic.status();
+  EXPECT_EQ(automatic->diagnostics.method, Method::kAngularSpectrum);
+  EXPECT_NE(automatic->diagnostics.reason.find("unbounded periodic"), std::string::npos);
+  EXPECT_LT(automatic->diagnostics.estimated_error, 1e-3);
+  EXPECT_EQ(automatic->pixels, exact->pixels);
+  for (Method m : {Method::kFresnel, Method::kWdf}) {
+    auto r = RenderScene(Unbounded(binary, zt, m));
+    ASSERT_TRUE(r.ok()) << r.status();
+    const double off = RelativeL2(r->pixels, exact->pixels);
+    EXPECT_GT(off, 0.1) << MethodName(m);
+    // The estimate is that measured difference (plus the aliasing).
+    EXPECT_NEAR(r->diagnostics.estimated_error, off, 1e-3) << MethodName(m);
+    EXPECT_TRUE(HasWarning(r->diagnostics.warnings, WarningCode::kNonParaxial)) << MethodName(m);
+  }
+  // Far from grazing (a 200 um period, orders within 0.1 rad), FRESNEL
+  // meets the tolerance and says so.
+  auto gentle = RenderScene(Unbounded(AmplitudeGrating{.period = 200e-6, .profile =
+                                                           AmplitudeProfile::kSinusoidal},
+                                      5e-3, Method::kFresnel));
+  ASSERT_TRUE(gentle.ok());
+  EXPECT_LT(gentle->diagnostics.estimated_error, 0.01);
+  EXPECT_FALSE(HasWarning(gentle->diagnostics.warnings, WarningCode::kNonParaxial));
+}
+
+// Any sensor width: a 20 mm line sensor is the 100 um one repeated (the
+// intensity's period), and the mean over a period is the propagating
+// orders' power (Parseval): a pi phase grating's, all but what goes
+// evanescent.
+TEST(Periodic, ASensorOfAnyWidthAndParseval) {
+  const PhaseGrating pi{.period = kPeriod, .phase_depth = kPi, .design_wavelength = kLambda};
+  SceneDesc wide = Unbounded(pi, 1e-3, Method::kAuto, 20e-3, 16000);  // 1.25 um pixels
+  const std::vector<double> w = Line(wide);
+  ASSERT_EQ(w.size(), 16000u);
+  // 16 pixels a period: j and j + 16 are a period apart.
+  for (std::size_t j = 0; j + 16 < w.size(); j += 997) EXPECT_NEAR(w[j], w[j + 16], 1e-7) << j;
+  // The mean of 200 point samples over one period is the DC term exactly
+  // (the intensity's harmonics reach 2 x 36 < 200).
+  const std::vector<double> one = Line(Unbounded(pi, 1e-3, Method::kAuto, kPeriod, 200));
+  double mean = 0;
+  for (double v : one) mean += v / 200;
+  // |c_k|^2 of a binary pi grating: 0 at k = 0 and even k, 4 / (pi k)^2 at
+  // odd k; the propagating |k| < P / lambda = 36.4.
+  double power = 0;
+  for (int k = 1; k <= 36; k += 2) power += 2 * 4 / (kPi * kPi * k * k);
+  EXPECT_NEAR(mean, power, 1e-4);
+}
+
+// On an area sensor: a 1D unbounded grating is one line render repeated
+// down the rows; one bounded along y is a product of line renders (the
+// unbounded axis by its orders), its rows the line times the y factor.
+TEST(Periodic, AreaSensorsAndAGratingBoundedAlongY) {
+  SceneDesc s = Unbounded(AmplitudeGrating{.period = kPeriod}, 1e-3, Method::kAuto);
+  const std::vector<double> line = Line(s);
+  s.sensor = {.width = 100e-6, .height = 40e-6, .pixels_x = 200, .pixels_y = 8};
+  auto area = RenderScene(s);
+  ASSERT_TRUE(area.ok()) << area.status();
+  EXPECT_EQ(area->diagnostics.dimension, Dimension::k1D);
+  for (int row = 0; row < 8; ++row) {
+    for (int j = 0; j < 200; j += 7) {
+      EXPECT_NEAR(area->pixels[static_cast<std::size_t>(row * 200 + j)],
+                  line[static_cast<std::size_t>(j)], 1e-6);
+    }
+  }
+  s.grating = AmplitudeGrating{.period = kPeriod, .height = 30e-6};
+  auto product = RenderScene(s);
+  ASSERT_TRUE(product.ok()) << product.status();
+  EXPECT_EQ(product->diagnostics.dimension, Dimension::kSeparable);
+  EXPECT_EQ(product->diagnostics.method, Method::kFresnel);
+  // Each row is proportional to the FRESNEL line (the y factor's value).
+  SceneDesc fresnel_line = Unbounded(AmplitudeGrating{.period = kPeriod}, 1e-3, Method::kFresnel);
+  const std::vector<double> fl = Line(fresnel_line);
+  const double scale = product->pixels[4 * 200 + 100] / fl[100];
+  EXPECT_GT(scale, 0.1);
+  for (int j = 0; j < 200; j += 7) {
+    EXPECT_NEAR(product->pixels[static_cast<std::size_t>(4 * 200 + j)], scale * fl[static_cast<std::size_t>(j)],
+                1e-5);
+  }
+  s.method = Method::kAngularSpectrum;
+  EXPECT_EQ(RenderScene(s).status().code(), StatusCode::kUnimplemented);
+}
+
+TEST(Periodic, RefusesWhatItCannotRender) {
+  const AmplitudeGrating g{.period = kPeriod};
+  auto far = RenderScene(Unbounded(g, 1.0, Method::kFraunhofer));
+  EXPECT_EQ(far.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(far.status().message().find("FRAUNHOFER"), std::string::npos) << far.status();
+  SceneDesc point = Unbounded(g, 1e-3, Method::kAuto);
+  point.source = PointSource{0, 0, 0.1};
+  auto p = RenderScene(point);
+  EXPECT_EQ(p.status().code(), StatusCode::kUnimplemented);
+  EXPECT_NE(p.status().message().find("plane wave"), std::string::npos) << p.status();
+  // A period far beyond the sampling limit is refused by name.
+  auto huge = RenderScene(Unbounded(AmplitudeGrating{.period = 20e-3}, 1.0, Method::kAuto));
+  EXPECT_EQ(huge.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(huge.status().message().find("max-grating-samples"), std::string::npos)
+      << huge.status();
+}
+
+}  // namespace
+}  // namespace fringe
