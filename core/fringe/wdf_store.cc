@@ -39,6 +39,14 @@ class Fields {
 
 }  // namespace
 
+PreparedWdfStore::Found MemoryWdfStore::GetOrCompute(
+    const std::string& key, const std::function<ShearableWdf()>& compute) {
+  if (auto it = held_.find(key); it != held_.end()) return {it->second, StoreTier::kMemory};
+  auto w = std::make_shared<const ShearableWdf>(compute());
+  held_[key] = w;
+  return {w, StoreTier::kComputed};
+}
+
 const char* StoreTierName(StoreTier tier) {
   switch (tier) {
     case StoreTier::kComputed:

@@ -9,6 +9,7 @@
 #pragma once
 
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <string_view>
@@ -44,6 +45,20 @@ class PreparedWdfStore {
     (void)key;
     return false;
   }
+};
+
+// The simplest store: every WDF in one map in memory, unbounded, one thread
+// at a time (the server's WdfCache is the tiered, bounded, concurrent one).
+// For tools, benchmarks and tests that want warm renders.
+class MemoryWdfStore final : public PreparedWdfStore {
+ public:
+  Found GetOrCompute(const std::string& key,
+                     const std::function<ShearableWdf()>& compute) override;
+  bool Holds(const std::string& key) const override { return held_.contains(key); }
+  std::size_t size() const { return held_.size(); }
+
+ private:
+  std::map<std::string, std::shared_ptr<const ShearableWdf>> held_;
 };
 
 // Canonical text of a grating or source (rounded numbers, fixed order).

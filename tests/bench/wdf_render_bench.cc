@@ -21,6 +21,7 @@
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
 #include "fringe/wdf_projection.h"
+#include "fringe/wdf_store.h"
 
 namespace {
 
@@ -84,21 +85,6 @@ void Args(benchmark::internal::Benchmark* b) {
 BENCHMARK(BM_Render)->Apply(Args);
 BENCHMARK(BM_Stream)->Apply(Args);
 
-// A store in a map (the server's memory tier without its bookkeeping).
-class MapStore final : public fringe::PreparedWdfStore {
- public:
-  Found GetOrCompute(const std::string& key,
-                     const std::function<fringe::ShearableWdf()>& compute) override {
-    if (auto it = held_.find(key); it != held_.end()) return {it->second, fringe::StoreTier::kMemory};
-    auto w = std::make_shared<const fringe::ShearableWdf>(compute());
-    held_[key] = w;
-    return {w, fringe::StoreTier::kComputed};
-  }
-  bool Holds(const std::string& key) const override { return held_.contains(key); }
-
- private:
-  std::map<std::string, std::shared_ptr<const fringe::ShearableWdf>> held_;
-};
 
 // A 2 mm grating (50 um period) at 0.5 m, 1024 pixels over 8 mm, 500 nm,
 // under a disk of diameter D (um) at 1 m.
@@ -117,7 +103,7 @@ void BM_Extended(benchmark::State& state) {
   const int kind = static_cast<int>(state.range(1));
   const fringe::LineScene scene =
       Extended(d, kind == 0 ? fringe::Method::kFresnel : fringe::Method::kWdf);
-  MapStore store;
+  fringe::MemoryWdfStore store;
   // Once outside the timing: FFT plans (and, warm, the store) filled.
   (void)fringe::RenderLine(scene, {.threads = 1, .store = kind == 2 ? &store : nullptr});
   int points = 0;

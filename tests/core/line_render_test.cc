@@ -458,22 +458,6 @@ TEST(LineRender, PointSourcesShearOneAchromaticWdfAndMatchFresnel) {
 namespace fringe {
 namespace {
 
-// A store of prepared WDFs in a map, that says what it holds.
-class MapStore final : public PreparedWdfStore {
- public:
-  Found GetOrCompute(const std::string& key,
-                     const std::function<ShearableWdf()>& compute) override {
-    if (auto it = held_.find(key); it != held_.end()) return {it->second, StoreTier::kMemory};
-    auto w = std::make_shared<const ShearableWdf>(compute());
-    held_[key] = w;
-    return {w, StoreTier::kComputed};
-  }
-  bool Holds(const std::string& key) const override { return held_.contains(key); }
-  std::size_t size() const { return held_.size(); }
-
- private:
-  std::map<std::string, std::shared_ptr<const ShearableWdf>> held_;
-};
 
 // Issue 16 item 7: AUTO weighs the WDF at its warm cost where the store
 // holds it. A 2 mm grating under a 4 mm disk at 1 m (32 Gauss-Chebyshev
@@ -488,7 +472,7 @@ TEST(LineRenderAuto, AnExtendedSourceTakesTheWdfTheStoreHolds) {
                   .spectrum = Spectrum{{500e-9}, {1.0}},
                   .distance = 0.5,
                   .sensor = Grid1D::Symmetric(1024, 8e-6)};
-  MapStore store;
+  MemoryWdfStore store;
   auto cold = RenderLine(scene, {.store = &store});
   ASSERT_TRUE(cold.ok()) << cold.status();
   EXPECT_EQ(cold->choice.method, Method::kFresnel) << cold->choice.reason;
@@ -532,7 +516,7 @@ TEST(LineRenderCache, TheSameGratingAtANewDistanceIsACacheHit) {
                   .distance = 0.07,
                   .sensor = Grid1D::Symmetric(400, 5e-6),
                   .method = Method::kWdf};
-  MapStore shared;
+  MemoryWdfStore shared;
   auto first = RenderLine(scene, {.store = &shared});
   ASSERT_TRUE(first.ok()) << first.status();
   ASSERT_EQ(first->store_uses.size(), 1u);
@@ -544,7 +528,7 @@ TEST(LineRenderCache, TheSameGratingAtANewDistanceIsACacheHit) {
   EXPECT_EQ(second->store_uses[0], StoreTier::kMemory);
   EXPECT_EQ(shared.size(), 1u);
   // A cold render at that distance, with a cache of its own: the same.
-  MapStore fresh;
+  MemoryWdfStore fresh;
   auto cold = RenderLine(scene, {.store = &fresh});
   ASSERT_TRUE(cold.ok());
   EXPECT_EQ(cold->store_uses[0], StoreTier::kComputed);
