@@ -9,6 +9,9 @@
 //   - else RAYLEIGH_SOMMERFELD (exact scalar theory, a direct sum) at twice
 //     the rule's sampling, with its own convergence (the same at the rule's
 //     sampling) and its distance from ANGULAR_SPECTRUM at that sampling.
+// The WDF is timed cold (each render computes and prepares its WDF) and warm
+// (WDF_WARM: a store holds the prepared WDF, as a server's cache does after
+// the grating's first request).
 // Writes a CSV that tests/bench/accuracy_report.py turns into charts and a
 // Markdown report.
 // Usage: fringe-bench-accuracy --out FILE.csv [--quick] [--repeats N]
@@ -24,6 +27,7 @@
 
 #include "fringe/closed_forms.h"
 #include "fringe/render.h"
+#include "fringe/wdf_store.h"
 
 namespace {
 
@@ -133,10 +137,13 @@ std::vector<Case> Cases(bool quick) {
   return out;
 }
 
-StatusOr<RenderedImage> Render(SceneDesc s, Method m, double sampling) {
+StatusOr<RenderedImage> Render(SceneDesc s, Method m, double sampling,
+                               PreparedWdfStore* store = nullptr) {
   s.method = m;
   s.sampling_factor = sampling;
-  return RenderScene(s);
+  RenderOptions o;
+  o.store = store;
+  return RenderScene(s, o);
 }
 
 // --finite: every scene by AUTO and every method at the rule's sampling,
@@ -240,15 +247,19 @@ int main(int argc, char** argv) {
     }
     const double convergence = RelativeL2(coarse->pixels, ref->pixels);
     const double agreement = RelativeL2(as->pixels, ref->pixels);
-    auto row = [&](Method m, double sampling) {
+    // warm: the WDF's rows again with a store its untimed first render
+    // filled (a cache hit, as a server's second request of the grating).
+    auto row = [&](Method m, double sampling, bool warm = false) {
       std::vector<double> times;
-      StatusOr<RenderedImage> img = Render(c.desc, m, sampling);  // warm: FFT plans, caches
+      MemoryWdfStore store;
+      PreparedWdfStore* const held = warm ? &store : nullptr;
+      StatusOr<RenderedImage> img = Render(c.desc, m, sampling, held);  // FFT plans, the store
       // At least `repeats`, and for fast renders as many more as fit in
       // kMinTimedMs (a median of 3 sub-millisecond runs moved by 20 %).
       double spent = 0;
       for (int r = 0; img.ok() && r < kMaxRepeats && (r < repeats || spent < kMinTimedMs); ++r) {
         const auto t0 = std::chrono::steady_clock::now();
-        img = Render(c.desc, m, sampling);
+        img = Render(c.desc, m, sampling, held);
         times.push_back(
             std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
                 .count());
@@ -266,7 +277,7 @@ int main(int argc, char** argv) {
       std::snprintf(
           line, sizeof line, "\"%s\",%s,%d,%.4g,%.3g,%s,%.3g,%s,%d,%.4g,%.4g,%s,%.3g,%.3g,%s,%s\n",
           c.scene.c_str(), c.regime.c_str(), c.desc.sensor.pixels_x * c.desc.sensor.pixels_y,
-          c.fresnel_number, c.angle_deg, MethodName(m), sampling,
+          c.fresnel_number, c.angle_deg, warm ? "WDF_WARM" : MethodName(m), sampling,
           img.ok() ? MethodName(img->diagnostics.method) : "",
           img.ok() ? img->diagnostics.grating_samples_x : 0,
           img.ok() && !times.empty() ? times[times.size() / 2] : 0.0,
@@ -281,6 +292,7 @@ int main(int argc, char** argv) {
         // The reference itself is not a contestant.
         if (m == Method::kRayleighSommerfeld && sampling == 2 && !c.closed_form) continue;
         row(m, sampling);
+        if (m == Method::kWdf) row(m, sampling, true);
       }
     }
     row(Method::kAuto, 1);

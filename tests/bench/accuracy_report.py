@@ -15,9 +15,9 @@ import matplotlib.pyplot as plt  # noqa: E402
 
 FLOOR = 1e-7  # errors below this are plotted at it (round-off)
 TOLERANCE = 1e-2  # the scenes' tolerance (SCENE.md's default)
-COLOURS = {"WDF": "tab:blue", "FRESNEL": "tab:orange", "ANGULAR_SPECTRUM": "tab:green",
+COLOURS = {"WDF": "tab:blue", "WDF_WARM": "tab:cyan", "FRESNEL": "tab:orange", "ANGULAR_SPECTRUM": "tab:green",
            "RAYLEIGH_SOMMERFELD": "tab:red", "FRAUNHOFER": "tab:purple", "AUTO": "black"}
-SHORT = {"WDF": "WDF", "FRESNEL": "FR", "ANGULAR_SPECTRUM": "AS", "RAYLEIGH_SOMMERFELD": "RS",
+SHORT = {"WDF": "WDF", "WDF_WARM": "WDFw", "FRESNEL": "FR", "ANGULAR_SPECTRUM": "AS", "RAYLEIGH_SOMMERFELD": "RS",
          "FRAUNHOFER": "FH", "AUTO": "AUTO"}
 
 
@@ -171,7 +171,8 @@ def main(csv_path, out):
               "|---|---|---|---|---|---|---|---|---|---|"]
     within_2x, within_2x_rule, above_tol, counted = [], [], [], 0
     for scene, rs in scenes.items():
-        others = [r for r in rs if r["ok"] and r["method"] != "AUTO"]
+        # AUTO renders cold: the warm WDF (a cache hit) is not its rival here.
+        others = [r for r in rs if r["ok"] and r["method"] not in ("AUTO", "WDF_WARM")]
 
         def fastest(tol, rule_only=False):
             ok = [r for r in others if r["rel_l2_error"] <= tol and
@@ -210,10 +211,71 @@ def main(csv_path, out):
             "" if len(within_2x_rule) == counted else " (not: %s)" % ", ".join(
                 s for s in scenes if s not in within_2x_rule)),
         "AUTO above the tolerance: %s." % (", ".join(above_tol) if above_tol else "none")]
+    lines += wdf_section(scenes)
     with open(os.path.join(out, "REPORT.md"), "w") as f:
         f.write("\n".join(lines) + "\n")
     print("\n".join(lines[-3:]))
     print("report: %s/REPORT.md" % out)
+
+
+def wdf_section(scenes):
+    """The WDF cold and warm (its prepared WDF held, a cache hit) against the
+    fastest wave solver meeting the tolerance, scene by scene."""
+    lines = ["", "## The WDF, cold and warm", "",
+             "WDF: each render computes and prepares its WDF; WDF warm (WDFw): a store holds "
+             "the prepared WDF from an untimed first render, as the server's cache does from a "
+             "grating's second request on (any distance, sensor or source its grid serves). "
+             "Both at the coarsest sampling meeting 1 %, against the fastest wave solver "
+             "(FRESNEL, ANGULAR_SPECTRUM, RAYLEIGH_SOMMERFELD, FRAUNHOFER) meeting it.", "",
+             "| scene | WDF cold | WDF warm | cold / warm | fastest wave solver | "
+             "warm / wave | cold / wave |", "|---|---|---|---|---|---|---|"]
+    hits, within, faster, counted = [], [], [], 0
+    for scene, rs in scenes.items():
+        def best(methods):
+            ok = [r for r in rs if r["ok"] and r["method"] in methods and
+                  r["rel_l2_error"] <= TOLERANCE]
+            return min(ok, key=lambda r: (r["sampling"], r["median_ms"])) if ok else None
+        cold = best(("WDF",))
+        warm = next((r for r in rs if r["ok"] and r["method"] == "WDF_WARM" and cold and
+                     r["sampling"] == cold["sampling"]), None)
+        waves = [r for r in rs if r["ok"] and r["method"] in
+                 ("FRESNEL", "ANGULAR_SPECTRUM", "RAYLEIGH_SOMMERFELD", "FRAUNHOFER") and
+                 r["rel_l2_error"] <= TOLERANCE]
+        wave = min(waves, key=lambda r: r["median_ms"]) if waves else None
+        if cold and warm:
+            hits.append(cold["median_ms"] / warm["median_ms"])
+        if warm and wave:
+            counted += 1
+            ratio = warm["median_ms"] / wave["median_ms"]
+            if ratio <= 2:
+                within.append(scene)
+            if ratio < 1:
+                faster.append(scene)
+        lines.append("| %s | %s | %s | %s | %s | %s | %s |" % (
+            scene,
+            "%s (%.3g ms)" % (label(cold), cold["median_ms"]) if cold else "none meets 1 %",
+            "%.3g ms" % warm["median_ms"] if warm else "-",
+            "%.1f" % (cold["median_ms"] / warm["median_ms"]) if cold and warm else "-",
+            "%s (%.3g ms)" % (label(wave), wave["median_ms"]) if wave else "none",
+            "%.2f" % (warm["median_ms"] / wave["median_ms"]) if warm and wave else "-",
+            "%.2f" % (cold["median_ms"] / wave["median_ms"]) if cold and wave else "-"))
+    hits.sort()
+    lines += ["",
+              "A cache hit against the cold WDF render: %s." % (
+                  "median %.1fx, least %.1fx, over %d scenes" % (hits[len(hits) // 2], hits[0],
+                                                                   len(hits)) if hits else "none"),
+              "Warm WDF within 2x of the fastest wave solver: %d of %d scenes (%s); faster: %s." % (
+                  len(within), counted, ", ".join(within) if within else "none",
+                  ", ".join(faster) if faster else "none"), "",
+              "Where the WDF wins and where it cannot: a coherent WDF holds n x K cells (the "
+              "grating's samples by the directions reaching the sensor) where a wave solver "
+              "transforms n + pixels values, so one cold projection costs 50-700x a FRESNEL "
+              "transform. It wins back where one prepared WDF serves many renders: every "
+              "wavelength of an amplitude grating under a plane wave (achromatic), every point "
+              "of an extended source (its coherence weighs the lags, Eq 13, where FRESNEL sums "
+              "the points), and every later request the cache serves. A single coherent "
+              "wavelength on a small scene it cannot win: FRESNEL is one FFT."]
+    return lines
 
 
 if __name__ == "__main__":
