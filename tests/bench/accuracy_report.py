@@ -211,10 +211,11 @@ def main(csv_path, out):
             "" if len(within_2x_rule) == counted else " (not: %s)" % ", ".join(
                 s for s in scenes if s not in within_2x_rule)),
         "AUTO above the tolerance: %s." % (", ".join(above_tol) if above_tol else "none")]
-    lines += wdf_section(scenes)
+    summary = lines[-3:]
+    wdf = wdf_section(scenes)
     with open(os.path.join(out, "REPORT.md"), "w") as f:
-        f.write("\n".join(lines) + "\n")
-    print("\n".join(lines[-3:]))
+        f.write("\n".join(lines + wdf) + "\n")
+    print("\n".join(summary + wdf[-4:-2]))
     print("report: %s/REPORT.md" % out)
 
 
