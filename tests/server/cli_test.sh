@@ -54,7 +54,17 @@ expect_rc 0 "$bin/fringe" render "$examples/slit.json" -o "$tmp/slit.png"
 head -c 4 "$tmp/slit.png" | grep -q PNG || fail "not a PNG"
 expect_rc 0 "$bin/fringe" rays "$examples/slit.json" -o "$tmp/rays.csv" --count 500
 [ "$(head -1 "$tmp/rays.csv")" = "x,y,dirX,dirY,wavelength,weight" ] || fail "CSV header"
-[ "$(wc -l <"$tmp/rays.csv")" -ge 500 ] || fail "too few rays"
+[ "$(wc -l <"$tmp/rays.csv")" -eq 501 ] || fail "--count 500 is exactly 500 rays (and a header)"
+# The binary form, streamed in batches of the server's choosing: the head,
+# the count, then six whole columns of float64; the same rays as the CSV.
+expect_rc 0 "$bin/fringe" rays "$examples/slit.json" -o "$tmp/rays.bin" --count 500 --json
+[ "$(head -c 6 "$tmp/rays.bin")" = "FRAYS1" ] || fail "binary rays: no FRAYS1 head"
+[ "$(stat -c %s "$tmp/rays.bin")" -eq $((16 + 6 * 8 * 500)) ] || fail "binary rays: wrong size"
+grep -q '"binnedError"' "$tmp/out" || fail "rays --json: no binnedError"
+first_x=$(od -A n -t f8 -j 16 -N 8 "$tmp/rays.bin" | tr -d ' ')
+csv_x=$(sed -n 2p "$tmp/rays.csv" | cut -d, -f1)
+/usr/bin/python3 -c "import sys; a, b = float(sys.argv[1]), float(sys.argv[2]); sys.exit(abs(a - b) > 1e-12 + 1e-8 * abs(b))" "$first_x" "$csv_x" \
+  || fail "binary rays: first x $first_x, CSV $csv_x"
 expect_rc 0 "$bin/fringe" wdf "$examples/talbot-binary-grating.json" -o "$tmp/wdf.png"
 head -c 4 "$tmp/wdf.png" | grep -q PNG || fail "wdf: not a PNG"
 expect_rc 0 "$bin/fringe" cache stats
