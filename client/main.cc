@@ -206,16 +206,26 @@ int Rays(const Common& c, const std::string& scene_path, const std::string& out,
   SetDeadline(&ctx, c);
   auto reader = stub->RenderRays(&ctx, request);
   const bool binary = out.size() > 4 && out.substr(out.size() - 4) == ".bin";
-  std::ofstream f(out, binary ? std::ios::binary : std::ios::out);
+  // Written to OUT.part as the batches arrive (the client holds one batch),
+  // renamed over OUT only when the whole stream came: a refused or broken
+  // request leaves the user's OUT as it was.
+  const std::string part = out + ".part";
+  std::ofstream f(part, binary ? std::ios::binary : std::ios::out);
   if (!f) {
-    std::cerr << "fringe: cannot write " << out << ": " << std::strerror(errno) << "\n";
+    std::cerr << "fringe: cannot write " << part << ": " << std::strerror(errno) << "\n";
     return kOutput;
   }
-  // Written as the batches arrive: the client holds one batch. The binary
-  // form's columns go to their places (the head says how many rays come).
+  const auto give_up = [&](int rc) {
+    f.close();
+    std::remove(part.c_str());
+    return rc;
+  };
+  // The binary form's columns go to their places (the head says how many
+  // rays come).
   v1::RaysResponse r;
   v1::RenderMetadata meta;
   std::uint64_t n = 0, expected = 0;
+  bool over = false;
   if (!binary) f << "x,y,dirX,dirY,wavelength,weight\n";
   while (reader->Read(&r)) {
     if (r.has_metadata()) {
@@ -229,8 +239,12 @@ int Rays(const Common& c, const std::string& scene_path, const std::string& out,
     if (!r.has_batch()) continue;
     const v1::RayBatch& b = r.batch();
     const auto size = static_cast<std::uint64_t>(b.x_size());
+    if (n + size > expected) {  // more than announced: stop the stream, refuse it below
+      over = true;
+      ctx.TryCancel();
+      break;
+    }
     if (binary) {
-      if (n + size > expected) break;  // more than announced: refused below
       int column = 0;
       for (const auto* col : {&b.x(), &b.y(), &b.dir_x(), &b.dir_y(), &b.wavelength(), &b.weight()}) {
         f.seekp(static_cast<std::streamoff>(16 + 8 * (column++ * expected + n)));
@@ -248,13 +262,21 @@ int Rays(const Common& c, const std::string& scene_path, const std::string& out,
     n += size;
   }
   const grpc::Status status = reader->Finish();
-  if (!status.ok()) return Fail(status, c);
-  if (binary && n != expected) {
-    std::cerr << "fringe: the server announced " << expected << " rays and sent " << n << "\n";
-    return kOutput;
+  if (over || (status.ok() && n != expected)) {
+    std::cerr << "fringe: the server announced " << expected << " rays and sent "
+              << (over ? "more" : std::to_string(n)) << "\n";
+    return give_up(kOutput);
+  }
+  if (!status.ok()) {
+    give_up(0);
+    return Fail(status, c);
   }
   f.close();
-  if (!f) return kOutput;
+  if (!f || std::rename(part.c_str(), out.c_str()) != 0) {
+    std::cerr << "fringe: cannot write " << out << ": " << std::strerror(errno) << "\n";
+    std::remove(part.c_str());
+    return kOutput;
+  }
   PrintWarnings(meta);
   if (c.json) std::cout << v1::ToJson(meta);
   std::cerr << "fringe: wrote " << n << " rays to " << out << "\n";

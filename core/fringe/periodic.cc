@@ -21,9 +21,13 @@ constexpr int kMaxWdfOrders = 8192;
 // centred on x = 0: c_k = FFT_k / m, shifted to the cells' centres, divided
 // by the cells' sinc (cell averages multiply the spectrum by it).
 std::vector<Complex> Coefficients(const Transmittance& t, double period, double lambda, int m,
-                                  int lo, int hi) {
+                                  int lo, int hi, double* mean_power = nullptr) {
   const Grid1D one{m, period / m, -0.5 * period + 0.5 * period / m};
   const Field1D s = SampleX(t, one, lambda);
+  if (mean_power != nullptr) {
+    *mean_power = 0;
+    for (const Complex& v : s.values) *mean_power += std::norm(v) / m;
+  }
   AlignedVector<Complex> a(s.values.begin(), s.values.end());
   FftPlan::Get1D(m, FftDirection::kForward).Execute(a.data());
   std::vector<Complex> c;
@@ -77,18 +81,21 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
     lo_edge = (-u_max - u0) * period;
     hi_edge = (u_max - u0) * period;
   }
-  const int lo = static_cast<int>(std::ceil(lo_edge - 1e-9)),
-            hi = static_cast<int>(std::floor(hi_edge + 1e-9));
-  const int reach = std::max(std::abs(lo), std::abs(hi));
-  const int need = NextFftSize(std::max(4096, kSamplesPerOrder * reach));
-  const int m = std::min(need, max_samples);
-  if (m < 8 * reach) {
+  // In doubles first: at a tiny distance the exact methods' decaying
+  // orders reach past any int.
+  const double reach_d = std::ceil(std::max(std::abs(lo_edge), std::abs(hi_edge)));
+  const double need_d = std::max(4096.0, kSamplesPerOrder * reach_d);
+  if (8 * reach_d > max_samples) {
     return ResourceExhaustedError(
         "an unbounded grating of period " + FormatNumber(period) + " m has orders up to " +
-        std::to_string(reach) + " at " + FormatNumber(lambda) + " m; their coefficients need " +
-        std::to_string(8 * reach) + " samples per period, over the limit of " +
-        std::to_string(max_samples) + " (max-grating-samples)");
+        FormatNumber(reach_d) + " at " + FormatNumber(lambda) + " m and " +
+        FormatNumber(distance) + " m; their coefficients need " + FormatNumber(8 * reach_d) +
+        " samples per period, over the limit of " + std::to_string(max_samples) +
+        " (max-grating-samples)");
   }
+  const int lo = static_cast<int>(std::ceil(lo_edge - 1e-9)),
+            hi = static_cast<int>(std::floor(hi_edge + 1e-9));
+  const int m = std::min(NextFftSize(static_cast<int>(std::min(need_d, 1e9))), max_samples);
   const int orders_total = hi - lo + 1;
   if (method == Method::kWdf && orders_total > kMaxWdfOrders) {
     return ResourceExhaustedError(
@@ -98,7 +105,8 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
   }
   PeriodicLine out;
   out.samples_per_period = m;
-  const std::vector<Complex> c = Coefficients(t, period, lambda, m, lo, hi);
+  double mean_power = 0;  // |t|^2 over a period: every order's power (Parseval)
+  const std::vector<Complex> c = Coefficients(t, period, lambda, m, lo, hi, &mean_power);
   {
     // Aliasing: the same coefficients from half the samples differ by about
     // twice what folds into these.
@@ -107,12 +115,15 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
     for (std::size_t k = 0; k < c.size(); ++k) d += std::norm(c[k] - half[k]), n += std::norm(c[k]);
     out.coefficient_error = n > 0 ? 0.5 * std::sqrt(d / n) : 0.0;
   }
-  double power = 0, evanescent = 0;
+  double power = 0, propagating = 0;
   for (int k = lo; k <= hi; ++k) {
     const double p = std::norm(c[static_cast<std::size_t>(k - lo)]);
     power += p;
-    if (std::abs(lambda * (u0 + k / period)) >= 1) evanescent += p;
+    if (std::abs(lambda * (u0 + k / period)) < 1) propagating += p;
   }
+  // What the orders past |lambda u| = 1 carry: all of t's power less the
+  // propagating orders' (cell averages make it a slight underestimate).
+  const double evanescent = std::max(0.0, std::max(mean_power, power) - propagating);
   for (int k = lo; k <= hi; ++k) {
     const double s = lambda * (u0 + k / period);
     if (std::abs(s) < 1) {
@@ -122,10 +133,10 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
       }
     }
   }
-  if (!exact && evanescent > 1e-6 * power) {
+  if (!exact && evanescent > 1e-3 * mean_power) {
     out.warnings.push_back(
         {WarningCode::kEvanescentDropped,
-         "orders beyond |lambda u| = 1 carry " + FormatNumber(evanescent / power) +
+         "orders beyond |lambda u| = 1 carry " + FormatNumber(evanescent / mean_power, 2) +
              " of the grating's power and were dropped (they decay within a wavelength); "
              "ANGULAR_SPECTRUM keeps them"});
   }

@@ -104,7 +104,8 @@ void RaySampler::Draw(std::int64_t count, std::uint64_t seed, double scale, RayB
     // where the ray sits in the cell (the inverse of W's piecewise-constant
     // distribution): a cell's rays spread evenly over it, none at random.
     const double before = at > 0 ? cumulative_[at - 1] : 0.0;
-    const double frac = std::clamp((target - before) / (cumulative_[at] - before), 0.0, 1.0);
+    const double mass = cumulative_[at] - before;
+    const double frac = mass > 0 ? std::clamp((target - before) / mass, 0.0, 1.0) : 0.5;
     const double dir = wavelength_ * (w.u.at(ku) + u_offset_);
     Push(out, w.x.at(ix) + (frac - 0.5) * w.x.pitch, dir, wavelength_, std::copysign(share, w.values[i]) * scale);
   }
@@ -160,6 +161,7 @@ std::vector<double> BinRays2D(const RayBatch& rays, double z, const Grid1D& sens
   const double top = sensor_y.last() + 0.5 * sensor_y.pitch;
   for (std::size_t i = 0; i < rays.size(); ++i) {
     const double dz = std::sqrt(1 - rays.dir_x[i] * rays.dir_x[i] - rays.dir_y[i] * rays.dir_y[i]);
+    if (!(dz > 0)) continue;  // evanescent: never lands
     const double col = (rays.x[i] + z * rays.dir_x[i] / dz - left) / sensor_x.pitch;
     const double row = (top - rays.y[i] - z * rays.dir_y[i] / dz) / sensor_y.pitch;
     if (col < 0 || col >= sensor_x.n || row < 0 || row >= sensor_y.n) continue;
@@ -180,7 +182,7 @@ std::vector<std::vector<std::size_t>> GroupByLanding(const RayBatch& rays, doubl
   const double lo = sensor.first() - 0.5 * sensor.pitch;
   for (std::size_t i = 0; i < rays.size(); ++i) {
     const double pos = (Landing(rays.x[i], rays.dir_x[i], z) - lo) / sensor.pitch;
-    const double g = std::clamp(std::floor(pos) + 1, 0.0, sensor.n + 1.0);
+    const double g = std::isfinite(pos) ? std::clamp(std::floor(pos) + 1, 0.0, sensor.n + 1.0) : 0.0;
     groups[static_cast<std::size_t>(g)].push_back(i);
   }
   return groups;
@@ -206,16 +208,18 @@ RayBatch PairRays(const RayBatch& rx, const RayBatch& ry, double z, const Grid1D
                           static_cast<std::size_t>(phase * static_cast<double>(group.size())))];
   };
   out.Reserve(n);
-  const double per = 1.0 / static_cast<double>(n), scale = static_cast<double>(n);
-  double cumulative = Uniform01(rng);
+  const double scale = static_cast<double>(n);
+  // Systematic rounding of |Ga| |Gb| / n in integers (the products sum to
+  // n^2 <= 2^64 for n <= 2^32): the counts sum to n exactly.
+  const auto total = static_cast<unsigned long long>(n);
+  unsigned long long cumulative = rng() % total;
   for (std::size_t a = 0; a < gx.size(); ++a) {
     if (gx[a].empty()) continue;
     for (std::size_t b = 0; b < gy.size(); ++b) {
       if (gy[b].empty()) continue;
-      // Systematic rounding of |Ga| |Gb| / n: the counts sum to n.
-      const double before = std::floor(cumulative);
-      cumulative += static_cast<double>(gx[a].size()) * static_cast<double>(gy[b].size()) * per;
-      const auto count = static_cast<long long>(std::floor(cumulative) - before);
+      const unsigned long long before = cumulative / total;
+      cumulative += static_cast<unsigned long long>(gx[a].size()) * gy[b].size();
+      const auto count = static_cast<long long>(cumulative / total - before);
       double px = Uniform01(rng), py = Uniform01(rng);
       for (long long k = 0; k < count; ++k) {
         px += kStepX;
@@ -223,6 +227,9 @@ RayBatch PairRays(const RayBatch& rx, const RayBatch& ry, double z, const Grid1D
         px -= std::floor(px);
         py -= std::floor(py);
         const std::size_t i = pick(gx[a], px), j = pick(gy[b], py);
+        // Each factor's direction propagates, but not always the pair's:
+        // those rays are evanescent (they carry no power to a sensor).
+        if (rx.dir_x[i] * rx.dir_x[i] + ry.dir_x[j] * ry.dir_x[j] >= 1) continue;
         out.x.push_back(rx.x[i]);
         out.dir_x.push_back(rx.dir_x[i]);
         out.y.push_back(ry.x[j]);

@@ -89,7 +89,9 @@ std::vector<double> BinRays2D(const RayBatch& rays, double z, const Grid1D& sens
 // the product of the factor's rays landing in that column and that row
 // allows (systematically rounded), each x and y ray reused in turn, so
 // every pixel's sign mix is right to within a pair or two; each pair
-// weighs wx wy n (the n pairs sum to Px Py). REQUIRES rx.size() == ry.size().
+// weighs wx wy n (the n pairs sum to Px Py). Pairs with dirX^2 + dirY^2 >= 1
+// are evanescent and left out, so a few fewer than n may come back.
+// REQUIRES rx.size() == ry.size().
 RayBatch PairRays(const RayBatch& rx, const RayBatch& ry, double z, const Grid1D& sensor_x,
                   const Grid1D& sensor_y, std::uint64_t seed);
 

@@ -291,7 +291,9 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
   // them; for a 1D scene its row through y = 0.
   SceneDesc averaged = s;
   averaged.sensor.integrate = true;
-  averaged.output = OutputKind::kIntensity;
+  // A 1D scene's reference is per wavelength: each plane over its own
+  // spread (a beam's w0 / w depends on lambda).
+  averaged.output = plan.two_d ? OutputKind::kIntensity : OutputKind::kSpectral;
   RenderOptions render_options;
   render_options.limits = limits;
   StatusOr<RenderedImage> render = RenderScene(averaged, render_options);
@@ -303,20 +305,31 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
     } else {
       // The row through y = 0, per metre of y of the grating: the source's
       // spread along y (d / (d + z) for a point) is not the rays' (dirY = 0).
-      const int row = render->height / 2;
+      const int row = render->height / 2, channels = render->channels;
       const double y = s.sensor.pixels_y > 1 ? sy.at(sy.n - 1 - row) : 0.0;
-      const double spread =
-          FreeAxisFactor(s.source, spectrum.wavelengths.front(), s.distance, Grid1D{1, 1, y})
-              .front();
-      const std::size_t at = static_cast<std::size_t>(row) * render->width;
-      for (int j = 0; j < render->width; ++j) reference.push_back(px[at + j] / spread);
+      reference.assign(static_cast<std::size_t>(render->width), 0.0);
+      for (int c = 0; c < channels && c < spectrum.size(); ++c) {
+        const auto k = static_cast<std::size_t>(c);
+        const double spread =
+            FreeAxisFactor(s.source, spectrum.wavelengths[k], s.distance, Grid1D{1, 1, y}).front();
+        for (int j = 0; j < render->width; ++j) {
+          const std::size_t at =
+              (static_cast<std::size_t>(row) * render->width + j) * channels + k;
+          reference[static_cast<std::size_t>(j)] += spectrum.weights[k] * px[at] / spread;
+        }
+      }
     }
     plan.render_error = render->diagnostics.estimated_error;
   }
+  // The rays a plan emits: its counts, less a 2D stream's evanescent pairs.
+  std::int64_t emitted = 0;
   auto binned_error = [&](std::int64_t n) -> StatusOr<double> {
     plan.counts = Allocate(n, powers);
     std::vector<double> binned(reference.size(), 0.0);
+    emitted = 0;
     FRINGE_RETURN_IF_ERROR(EmitRays(plan, 1 << 16, [&](const RayBatch& b) {
+      emitted += static_cast<std::int64_t>(b.size());
+      if (binned.empty()) return true;
       const std::vector<double> part = plan.two_d ? BinRays2D(b, s.distance, sx, sy)
                                                   : BinRays(b, s.distance, sx);
       for (std::size_t j = 0; j < binned.size(); ++j) binned[j] += part[j];
@@ -328,12 +341,12 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
   const double pixels = static_cast<double>(sx.n) * (plan.two_d ? sy.n : 1);
   std::int64_t n = options.count;
   if (n == 0) {
-    n = std::min<std::int64_t>(
-        max_rays, std::max<std::int64_t>(4096, static_cast<std::int64_t>(std::ceil(pixels / tol))));
+    n = static_cast<std::int64_t>(
+        std::min(static_cast<double>(max_rays), std::max(4096.0, std::ceil(pixels / tol))));
   }
   if (!render.ok()) {
-    plan.counts = Allocate(n, powers);
-    plan.rays = n;
+    FRINGE_RETURN_IF_ERROR(binned_error(n).status());
+    plan.rays = emitted;
     plan.error_basis = "rays binned on the sensor: not measured (the render for the check "
                        "failed: " + render.status().ToString() + ")";
     return plan;
@@ -360,9 +373,8 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
       e = next;
     }
   }
-  plan.counts = Allocate(n, powers);
-  plan.rays = 0;
-  for (std::int64_t c : plan.counts) plan.rays += c;
+  // (The last measurement was at n: counts and `emitted` are its.)
+  plan.rays = emitted;
   plan.binned_error = e;
   plan.error_basis = "binned on the sensor (pixel averages), " + std::to_string(plan.rays) +
                      " rays miss the scene's " + MethodName(render->diagnostics.method) +

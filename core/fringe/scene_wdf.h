@@ -38,7 +38,8 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& scene, int samples,
 // split over streams by their |W| power, and each stream's rays are drawn
 // systematically in the order they land on the scene's sensor.
 //
-// The count: options.count when > 0, exactly; else the fewest (doubling
+// The count: options.count when > 0, exactly (less a 2D scene's evanescent
+// pairs); else the fewest (doubling
 // from pixels / tolerance) whose binning on the scene's sensor, pixel
 // averages, meets `tolerance` (0: the scene's) against the scene's own
 // render with sensor.integrate, measured, not predicted. The plan says

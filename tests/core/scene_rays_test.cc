@@ -82,7 +82,7 @@ TEST(SceneRays, BinnedAtTheChosenDensityTheyMeetTheToleranceOnSixScenes) {
     const double error = RelativeL2(Binned(*rays, c.scene), want);
     EXPECT_LT(error, c.scene.tolerance) << rays->size() << " rays";
     // The plan measured what a user measures, and says so.
-    EXPECT_NEAR(plan->binned_error, error, 1e-9);
+    EXPECT_NEAR(plan->binned_error, error, 1e-6);  // (its reference sums float32 planes)
     EXPECT_NE(plan->error_basis.find("measured"), std::string::npos) << plan->error_basis;
     EXPECT_TRUE(plan->warnings.empty()) << plan->warnings.front().message;
     // Far fewer than independent draws by |W| would need, pixels kappa^2 /
@@ -135,6 +135,25 @@ TEST(SceneRays, ACountIsHonouredAndItsMissIsMeasured) {
   // A receiver that stops ends the stream.
   EXPECT_EQ(EmitRays(*plan, 100, [](const RayBatch&) { return false; }).code(),
             StatusCode::kCancelled);
+}
+
+// A 2 um square at 1 mm sends light past 45 degrees along both axes: pairs
+// of propagating x and y rays can be evanescent together. They are left
+// out (never NaN landings), and the plan counts what it streams.
+TEST(SceneRays, WideAngle2DPairsStayPropagating) {
+  SceneDesc s = Line(RectAperture{2e-6, 2e-6}, 1e-3, 10e-3, 16);
+  s.sensor = {.width = 10e-3, .height = 10e-3, .pixels_x = 16, .pixels_y = 16};
+  s.method = Method::kFresnel;
+  auto plan = PlanSceneRays(s, {.count = 20000}, 1 << 24);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  auto rays = SceneRays(s, {.count = 20000}, 1 << 24);
+  ASSERT_TRUE(rays.ok()) << rays.status();
+  EXPECT_EQ(static_cast<std::int64_t>(rays->size()), plan->rays);
+  EXPECT_LT(rays->size(), 20000u) << "no pair was evanescent: the scene tests nothing";
+  for (std::size_t i = 0; i < rays->size(); ++i) {
+    ASSERT_LT(rays->dir_x[i] * rays->dir_x[i] + rays->dir_y[i] * rays->dir_y[i], 1.0) << i;
+  }
+  EXPECT_GE(plan->binned_error, 0);
 }
 
 TEST(SceneRays, RefusesWhatItCannotSample) {

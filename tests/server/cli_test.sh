@@ -55,6 +55,12 @@ head -c 4 "$tmp/slit.png" | grep -q PNG || fail "not a PNG"
 expect_rc 0 "$bin/fringe" rays "$examples/slit.json" -o "$tmp/rays.csv" --count 500
 [ "$(head -1 "$tmp/rays.csv")" = "x,y,dirX,dirY,wavelength,weight" ] || fail "CSV header"
 [ "$(wc -l <"$tmp/rays.csv")" -eq 501 ] || fail "--count 500 is exactly 500 rays (and a header)"
+# A refused request (elements are not sampled) leaves the file as it was.
+"$bin/fringe" rays "$examples/fig3-point-source-lens.json" -o "$tmp/rays.csv" >"$tmp/out" 2>"$tmp/err" \
+  && fail "rays with elements should be refused"
+grep -q UNIMPLEMENTED "$tmp/err" || fail "rays with elements: $(cat "$tmp/err")"
+[ "$(wc -l <"$tmp/rays.csv")" -eq 501 ] || fail "a refused request clobbered the earlier rays"
+[ ! -e "$tmp/rays.csv.part" ] || fail "a refused request left rays.csv.part"
 # The binary form, streamed in batches of the server's choosing: the head,
 # the count, then six whole columns of float64; the same rays as the CSV.
 expect_rc 0 "$bin/fringe" rays "$examples/slit.json" -o "$tmp/rays.bin" --count 500 --json
