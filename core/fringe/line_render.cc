@@ -111,6 +111,16 @@ double CoherencePathError(const ExtendedSource& s, double half, double lambda) {
   return phase + half * r / (d * d);
 }
 
+// Whether the WDF's partial-coherence path serves the scene's extended
+// source: its model's error (at the shortest wavelength, where it is
+// largest) within the source's share of the tolerance.
+bool CoherencePathServes(const LineScene& scene, double half) {
+  const auto* ext = std::get_if<ExtendedSource>(&scene.source);
+  return ext != nullptr && scene.spectrum.size() > 0 &&
+         CoherencePathError(*ext, half, scene.spectrum.wavelengths.front()) <=
+             kSourceShare * scene.tolerance;
+}
+
 // The store key of a line render's prepared WDF: the grating, what else it
 // depends on (`what`: "achromatic", or the source and wavelength), its grid
 // and its band.
@@ -416,11 +426,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
       !t->DependsOnWavelength() && IsPlaneWave(scene.source) && scene.spectrum.size() > 1;
   // An extended source the WDF can take as lag weights (CoherencePathError):
   // one WDF per wavelength against FRESNEL's sum over the source's points.
-  const auto* ext = std::get_if<ExtendedSource>(&scene.source);
-  const bool partial =
-      ext != nullptr &&
-      CoherencePathError(*ext, half, scene.spectrum.wavelengths.front()) <=
-          kSourceShare * scene.tolerance;
+  const bool partial = CoherencePathServes(scene, half);
   // A grating's beams can land far enough off (z (tan - sin) at its orders)
   // for FRESNEL's own check to flag it where the estimate above, of phase
   // and direction, does not: predict that check from its orders and, where
@@ -630,10 +636,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // where its paraxial source model (CoherencePathError) meets a tenth of
   // the tolerance.
   const auto* ext = std::get_if<ExtendedSource>(&scene.source);
-  const double coherence_error =
-      ext != nullptr ? CoherencePathError(*ext, t->HalfWidthX(), lambda_min) : 0;
-  const bool coherence = scene.method == Method::kWdf && ext != nullptr && !system &&
-                         coherence_error <= kSourceShare * scene.tolerance;
+  const bool coherence =
+      scene.method == Method::kWdf && !system && CoherencePathServes(scene, t->HalfWidthX());
   SampledSource sampled{{{PointSource{0, 0, ext != nullptr ? ext->distance : 1.0}, 1.0}}, 0.0};
   if (!coherence) {
     FRINGE_ASSIGN_OR_RETURN(sampled, IncoherentParts(scene, t->HalfWidthX(), lambda_min));
@@ -641,6 +645,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   const std::vector<CoherentSource>& sources = sampled.parts;
   double source_error = sampled.error;
   if (coherence) {
+    const double coherence_error = CoherencePathError(*ext, t->HalfWidthX(), lambda_min);
     source_error = coherence_error;
     choice.reason +=
         "; the extended source's coherence 2 J1(v) / v weighs the WDF's lags (van "
@@ -699,11 +704,13 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // when there is one.
   auto prepare = [&](const std::string& what, const WdfColumns& need,
                      const std::function<Field1D()>& field,
-                     std::span<const double> lag_weights = {}) {
+                     const std::function<std::vector<double>()>& lag_weights = {}) {
     WdfColumns band = need;
     auto compute = [&] {
-      StatusOr<PhaseSpace2D> w = WdfBand(BandLimitForWdf(field()), band,
-                                         {.threads = options.threads, .lag_weights = lag_weights});
+      // Only on a miss: a cache hit needs neither the field nor the weights.
+      const std::vector<double> mu = lag_weights ? lag_weights() : std::vector<double>{};
+      StatusOr<PhaseSpace2D> w =
+          WdfBand(BandLimitForWdf(field()), band, {.threads = options.threads, .lag_weights = mu});
       return ShearableWdf::Prepare(*w, options.threads);  // the band fits: ChooseWdfColumns
     };
     if (options.store == nullptr) {
@@ -789,19 +796,23 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         } else {
           // The field carries the source's tilt: its columns land as they are.
           // Under partial coherence its lags carry the source's coherence.
-          std::vector<double> mu;
           std::string what = CanonicalSource(part.source) + "|lambda=" + CanonicalNumber(lambda);
+          std::function<std::vector<double>()> weights;
           if (coherence) {
             what = CoherenceWhat(scene.source, lambda);
-            mu.resize(static_cast<std::size_t>(grid.n / 2 + 1));
-            for (std::size_t m = 0; m < mu.size(); ++m)
-              mu[m] = DiskCoherence(*ext, lambda, 2.0 * static_cast<double>(m) * grid.pitch);
+            weights = [&] {
+              std::vector<double> mu(static_cast<std::size_t>(grid.n / 2 + 1));
+              for (std::size_t m = 0; m < mu.size(); ++m)
+                mu[m] = DiskCoherence(*ext, lambda, 2.0 * static_cast<double>(m) * grid.pitch);
+              return mu;
+            };
           }
           const auto w =
               prepare(what,
                       ChooseWdfColumns(grid, scene.distance, sensor_span.lo, sensor_span.hi,
                                        lambda, lambda, 0, 0, exact_map),
-                      [&] { return FieldAfterGrating(t_sampled(), part.source, lambda); }, mu);
+                      [&] { return FieldAfterGrating(t_sampled(), part.source, lambda); },
+                      weights);
           p = w->Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
         }
         if (!p.ok()) return p.status();
