@@ -349,6 +349,13 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
     plan.rays = emitted;
     plan.error_basis = "rays binned on the sensor: not measured (the render for the check "
                        "failed: " + render.status().ToString() + ")";
+    // Not a silent guess: the count stands unchecked, and says so.
+    plan.warnings.push_back(
+        {WarningCode::kUndersampled,
+         std::to_string(plan.rays) + " rays (pixels / tolerance" +
+             (options.count > 0 ? std::string(", or the count asked for") : std::string()) +
+             ") are not checked against a render of the scene, which failed: " +
+             std::string(render.status().message())});
     return plan;
   }
   FRINGE_ASSIGN_OR_RETURN(double e, binned_error(n));

@@ -156,6 +156,27 @@ TEST(SceneRays, WideAngle2DPairsStayPropagating) {
   EXPECT_GE(plan->binned_error, 0);
 }
 
+// Where the scene's own render fails (an exact 2D solver over a server's
+// window limit), the rays still come, their count unchecked and said to be.
+TEST(SceneRays, AnUncheckedCountSaysSo) {
+  SceneDesc s = Line(RectAperture{60e-6, 40e-6}, 0.01, 0.4e-3, 16);
+  s.sensor = {.width = 0.4e-3, .height = 0.4e-3, .pixels_x = 16, .pixels_y = 16};
+  s.method = Method::kAngularSpectrum;
+  RenderLimits small;
+  small.max_window_samples = 1024;
+  RenderOptions o;
+  o.limits = small;
+  ASSERT_EQ(RenderScene(s, o).status().code(), StatusCode::kResourceExhausted);
+  auto plan = PlanSceneRays(s, {}, 1 << 24, small);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_LT(plan->binned_error, 0);
+  ASSERT_FALSE(plan->warnings.empty());
+  EXPECT_EQ(plan->warnings.front().code, WarningCode::kUndersampled);
+  EXPECT_NE(plan->warnings.front().message.find("not checked"), std::string::npos)
+      << plan->warnings.front().message;
+  EXPECT_GT(plan->rays, 0);
+}
+
 TEST(SceneRays, RefusesWhatItCannotSample) {
   const SceneDesc s = Cases().front().scene;
   const Status over = PlanSceneRays(s, {}, 1000, {}, 1e-3).status();
