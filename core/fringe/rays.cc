@@ -111,6 +111,17 @@ void RaySampler::Draw(std::int64_t count, std::uint64_t seed, double scale, RayB
   }
 }
 
+void RaySampler::DrawEvery(double scale, RayBatch* out) const {
+  const PhaseSpace2D& w = *w_;
+  const double cell = w.x.pitch * w.u.pitch;
+  out->Reserve(out->size() + live_.size());
+  for (std::size_t i : live_) {
+    const int ix = static_cast<int>(i / w.u.n), ku = static_cast<int>(i % w.u.n);
+    Push(out, w.x.at(ix), wavelength_ * (w.u.at(ku) + u_offset_), wavelength_,
+         w.values[i] * cell * scale);
+  }
+}
+
 StatusOr<RayBatch> SampleRays(const PhaseSpace2D& w, double wavelength, double u_offset,
                               const RaySamplingOptions& options) {
   if (!std::isfinite(wavelength) || wavelength <= 0) {
@@ -121,21 +132,12 @@ StatusOr<RayBatch> SampleRays(const PhaseSpace2D& w, double wavelength, double u
                                 std::to_string(options.count));
   }
   RayBatch out;
+  const RaySampler sampler(w, wavelength, u_offset, options.order_distance);
   if (options.count == 0) {
-    const double cell = w.x.pitch * w.u.pitch;
-    double peak = 0;
-    for (double v : w.values) peak = std::max(peak, std::abs(v));
-    for (int ix = 0; ix < w.x.n; ++ix) {
-      for (int ku = 0; ku < w.u.n; ++ku) {
-        const double v = w.at(ix, ku), dir = wavelength * (w.u.at(ku) + u_offset);
-        if (std::abs(v) <= 1e-12 * peak || std::abs(dir) >= 1) continue;
-        Push(&out, w.x.at(ix), dir, wavelength, v * cell);
-      }
-    }
-    return out;
+    sampler.DrawEvery(1.0, &out);
+  } else {
+    sampler.Draw(options.count, options.seed, 1.0, &out);
   }
-  RaySampler(w, wavelength, u_offset, options.order_distance)
-      .Draw(options.count, options.seed, 1.0, &out);
   return out;
 }
 

@@ -56,6 +56,9 @@ class RaySampler {
   // pieces is the same draw.
   void Draw(std::int64_t count, std::uint64_t seed, double scale, RayBatch* out,
             std::int64_t begin = 0, std::int64_t end = 0) const;
+  // Every live cell as one ray at its centre with its exact weight W dx du
+  // (times `scale`), in landing order.
+  void DrawEvery(double scale, RayBatch* out) const;
 
  private:
   const PhaseSpace2D* w_;
