@@ -134,18 +134,21 @@ Status CheckColumns(const Field1D& f, const WdfColumns& columns, const WdfOption
 
 namespace {
 
-// Rows of W on `size` lag bins, the centred columns [first, first + count).
+// Rows [row0, row0 + rows) of W (rows < 0: all of f's) on `size` lag bins,
+// the centred columns [first, first + count).
 void FillWdf(const Field1D& f, int size, int first, int count, const WdfOptions& options,
-             PhaseSpace2D* out) {
+             PhaseSpace2D* out, int row0 = 0, int rows = -1) {
   const int len = f.grid.n;
-  out->x = f.grid;
+  if (rows < 0) rows = len;
+  out->x = Grid1D{rows, f.grid.pitch, f.grid.at(row0)};
   const double du = 1.0 / (2.0 * size * f.grid.pitch);
   out->u = Grid1D{count, du, (first - size / 2) * du};
-  out->values.resize(static_cast<std::size_t>(len) * count);  // every entry is written below
+  out->values.resize(static_cast<std::size_t>(rows) * count);  // every entry is written below
   PhaseSpace2D& w = *out;
-  if (len == 0 || count == 0) return;
+  if (len == 0 || rows == 0 || count == 0) return;
   const double scale = 2.0 * f.grid.pitch;
-  const int pairs = (len + 1) / 2;
+  const int pairs = (rows + 1) / 2;
+  const int row_end = row0 + rows;
   const Complex* fs = f.values.data();
   const double* mu = options.lag_weights.empty() ? nullptr : options.lag_weights.data();
   const int mu_count = static_cast<int>(options.lag_weights.size());
@@ -169,12 +172,12 @@ void FillWdf(const Field1D& f, int size, int first, int count, const WdfOptions&
     ParallelFor(pairs, options.threads, [&](int begin, int end) {
       AlignedVector<Complex> lags(static_cast<std::size_t>(taps)), y(static_cast<std::size_t>(count));
       for (int p = begin; p < end; ++p) {
-        const int na = 2 * p, nb = 2 * p + 1;
-        FillPackedZero(fs, len, taps, na, nb < len ? nb : -1, mu, mu_count, lags.data());
+        const int na = row0 + 2 * p, nb = na + 1;
+        FillPackedZero(fs, len, taps, na, nb < row_end ? nb : -1, mu, mu_count, lags.data());
         std::rotate(lags.begin(), lags.begin() + reach + 1, lags.end());  // m = -reach first
         czt.Apply(lags.data(), y.data());
-        double* ra = &w.at(na, 0);
-        double* rb = nb < len ? &w.at(nb, 0) : nullptr;
+        double* ra = &w.at(na - row0, 0);
+        double* rb = nb < row_end ? &w.at(nb - row0, 0) : nullptr;
         for (int j = 0; j < count; ++j) {
           const Complex v = y[static_cast<std::size_t>(j)] * back[static_cast<std::size_t>(j)];
           ra[j] = v.real();
@@ -189,14 +192,14 @@ void FillWdf(const Field1D& f, int size, int first, int count, const WdfOptions&
   ParallelFor(pairs, options.threads, [&](int begin, int end) {
     AlignedVector<Complex> bins(static_cast<std::size_t>(size));
     for (int p = begin; p < end; ++p) {
-      const int na = 2 * p, nb = 2 * p + 1;
+      const int na = row0 + 2 * p, nb = na + 1;
       // Each row's lag kernel is Hermitian, so its DFT is real: row nb rides
       // in the imaginary part of row na's FFT.
       if (options.boundary == WdfBoundary::kZero) {
-        FillPackedZero(fs, len, size, na, nb < len ? nb : -1, mu, mu_count, bins.data());
+        FillPackedZero(fs, len, size, na, nb < row_end ? nb : -1, mu, mu_count, bins.data());
       } else {
         FillKernel(fs, fs, na, len, size, options.boundary, bins.data());
-        if (nb < len) {
+        if (nb < row_end) {
           AlignedVector<Complex> kb(static_cast<std::size_t>(size));
           FillKernel(fs, fs, nb, len, size, options.boundary, kb.data());
           for (int i = 0; i < size; ++i)
@@ -204,8 +207,9 @@ void FillWdf(const Field1D& f, int size, int first, int count, const WdfOptions&
         }
       }
       plan.Execute(bins.data());
-      UnpackCentred(bins.data(), size, first, count, scale, false, &w.at(na, 0));
-      if (nb < len) UnpackCentred(bins.data(), size, first, count, scale, true, &w.at(nb, 0));
+      UnpackCentred(bins.data(), size, first, count, scale, false, &w.at(na - row0, 0));
+      if (nb < row_end)
+        UnpackCentred(bins.data(), size, first, count, scale, true, &w.at(nb - row0, 0));
     }
   });
 }
@@ -224,6 +228,18 @@ StatusOr<PhaseSpace2D> WdfBand(const Field1D& f, const WdfColumns& columns,
   return w;
 }
 
+
+Status WdfBandRows(const Field1D& f, const WdfColumns& columns, int first_row, int rows,
+                   PhaseSpace2D* out, const WdfOptions& options) {
+  FRINGE_RETURN_IF_ERROR(CheckColumns(f, columns, options));
+  if (first_row < 0 || rows < 0 || first_row + rows > f.grid.n) {
+    return InvalidArgumentError("WDF rows [" + std::to_string(first_row) + ", " +
+                                std::to_string(first_row + rows) + ") do not fit a field of " +
+                                std::to_string(f.grid.n) + " samples");
+  }
+  FillWdf(f, columns.lag_size, columns.first, columns.count, options, out, first_row, rows);
+  return OkStatus();
+}
 
 StatusOr<CrossPhaseSpace2D> CrossWdf(const Field1D& f, const Field1D& g,
                                      const WdfOptions& options) {

@@ -68,6 +68,12 @@ struct WdfColumns {
 StatusOr<PhaseSpace2D> WdfBand(const Field1D& f, const WdfColumns& columns,
                                const WdfOptions& options = {});
 
+// Rows [first_row, first_row + rows) of WdfBand(f, columns) (its x axis
+// those rows of f's grid), written into *out, reusing its storage: a band
+// too large to hold is made and projected a block of rows at a time.
+Status WdfBandRows(const Field1D& f, const WdfColumns& columns, int first_row, int rows,
+                   PhaseSpace2D* out, const WdfOptions& options = {});
+
 // The cross-WDF W_fg. W_gf = conj(W_fg) and W_ff = Wdf(f).
 // Error: INVALID_ARGUMENT if the grids differ.
 StatusOr<CrossPhaseSpace2D> CrossWdf(const Field1D& f, const Field1D& g,

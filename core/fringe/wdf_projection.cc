@@ -12,6 +12,7 @@
 #include "fringe/parallel.h"
 #include "fringe/propagation_internal.h"
 #include "fringe/sampling.h"
+#include "fringe/wdf.h"
 
 namespace fringe {
 namespace {
@@ -64,8 +65,8 @@ double Magnitude(const Complex& v) { return std::abs(v); }
 }  // namespace
 
 template <typename W>
-ShearableWdf ShearableWdf::PrepareColumns(const W& w, int threads) {
-  ShearableWdf s;
+void ShearableWdf::PrepareColumns(const W& w, int threads, ShearableWdf* into) {
+  ShearableWdf& s = *into;  // its storage is reused: blocks of rows page-fault once
   s.x_ = w.x;
   s.u_ = w.u;
   const int n = w.x.n, k_count = w.u.n;
@@ -107,6 +108,12 @@ ShearableWdf ShearableWdf::PrepareColumns(const W& w, int threads) {
     }
   });
   s.ComputeExtents();
+}
+
+template <typename W>
+ShearableWdf ShearableWdf::PrepareColumns(const W& w, int threads) {
+  ShearableWdf s;
+  PrepareColumns(w, threads, &s);
   return s;
 }
 
@@ -134,18 +141,9 @@ ShearableWdf ShearableWdf::Prepare(const CrossPhaseSpace2D& w, int threads) {
   return PrepareColumns(w, threads);
 }
 
-StatusOr<Projection> ShearableWdf::ProjectComplex(double z, double wavelength, double u_offset,
-                                                  const Grid1D& sensor, Field1D* values,
-                                                  const ProjectionOptions& options) const {
-  if (!std::isfinite(z) || z < 0 || z > 1e6) {
-    return InvalidArgumentError("distance must be >= 0 and <= 1e6 m, got " + FormatNumber(z));
-  }
-  return Shear(z, wavelength, u_offset, sensor, values, options);
-}
+namespace {
 
-StatusOr<Projection> ShearableWdf::Shear(double z, double wavelength, double u_offset,
-                                         const Grid1D& sensor, Field1D* values,
-                                         const ProjectionOptions& options) const {
+Status CheckShear(double z, double wavelength, const Grid1D& sensor) {
   if (!std::isfinite(z))
     return InvalidArgumentError("shear must be finite, got " + FormatNumber(z));
   if (!std::isfinite(wavelength) || wavelength <= 0) {
@@ -154,117 +152,215 @@ StatusOr<Projection> ShearableWdf::Shear(double z, double wavelength, double u_o
   if (sensor.n < 1 || !(sensor.pitch > 0)) {
     return InvalidArgumentError("sensor grid must have samples and a pitch > 0");
   }
-  Projection out;
-  const int size = window_.n, k_count = u_.n;
-  const double dx = window_.pitch, du = u_.pitch, dxi = 1.0 / (size * dx);
+  return OkStatus();
+}
+
+Status CheckDistance(double z) {
+  if (!std::isfinite(z) || z < 0 || z > 1e6) {
+    return InvalidArgumentError("distance must be >= 0 and <= 1e6 m, got " + FormatNumber(z));
+  }
+  return OkStatus();
+}
+
+int Threads(int threads) {
+  return threads > 0 ? threads
+                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+// UNDERSAMPLED where the u step shears by more than 1.5 pitches over z.
+void WarnIfShearTooCoarse(double z, double wavelength, double du, double dx,
+                          std::vector<Warning>* warnings) {
+  const double shear_step = std::abs(wavelength * z * du);
+  if (shear_step > 1.5 * dx) {
+    warnings->push_back({WarningCode::kUndersampled,
+                         "the WDF's u step shears by " + FormatNumber(shear_step) +
+                             " m over this distance, more than 1.5 pitches (" +
+                             FormatNumber(1.5 * dx) + " m): use at least " +
+                             std::to_string(WdfSamplesForShear(dx, wavelength, z)) +
+                             " lag samples"});
+  }
+}
+
+// The real part as the intensity, and its negativity judged.
+void TakeIntensity(const Field1D& values, Projection* out) {
+  out->intensity.resize(static_cast<std::size_t>(values.grid.n));
+  for (int j = 0; j < values.grid.n; ++j)
+    out->intensity[static_cast<std::size_t>(j)] = values[j].real();
+  out->most_negative = MostNegative(out->intensity);
+  WarnIfNegative(out->most_negative,
+                 "the WDF is truncated or undersampled (a paraxial projection of a complete WDF is "
+                 "never negative; the exact ray map can dip far off axis); refine the sampling",
+                 &out->warnings);
+}
+
+}  // namespace
+
+ShearableWdf::Landing ShearableWdf::Land(const Grid1D& u, double dx, double support_lo,
+                                         double support_hi, double z, double wavelength,
+                                         double u_offset, const Grid1D& sensor,
+                                         RayMapping mapping) {
+  Landing l;
   const double margin = 2 * dx;
   const internal::Span target = internal::SpanOf(sensor);
-  double total = 0, evanescent = 0, missed = 0;
-  // The columns whose rays reach the sensor, in u order, with their shifts.
-  std::vector<int> used;
-  std::vector<double> shifts;
-  for (int k = 0; k < k_count; ++k) {
-    const double u = u_.at(k) + u_offset, dir = wavelength * u;
-    const double power = std::abs(column_power_[static_cast<std::size_t>(k)]);
-    total += power;
-    if (options.mapping == RayMapping::kExact && std::abs(dir) >= 1) {
-      evanescent += power;
+  l.fate.assign(static_cast<std::size_t>(u.n), kLands);
+  for (int k = 0; k < u.n; ++k) {
+    const double uk = u.at(k) + u_offset, dir = wavelength * uk;
+    if (mapping == RayMapping::kExact && std::abs(dir) >= 1) {
+      l.fate[static_cast<std::size_t>(k)] = kEvanescent;
       continue;
     }
-    const double paraxial = wavelength * z * u;
+    const double paraxial = wavelength * z * uk;
     const double shift =
-        options.mapping == RayMapping::kExact ? z * dir / std::sqrt(1 - dir * dir) : paraxial;
-    if (support_hi_ + shift < target.lo - margin || support_lo_ + shift > target.hi + margin) {
-      missed += power;
+        mapping == RayMapping::kExact ? z * dir / std::sqrt(1 - dir * dir) : paraxial;
+    if (support_hi + shift < target.lo - margin || support_lo + shift > target.hi + margin) {
+      l.fate[static_cast<std::size_t>(k)] = kMisses;
       continue;
     }
-    out.mapping_shift =
-        std::max(out.mapping_shift,
+    l.mapping_shift =
+        std::max(l.mapping_shift,
                  std::abs(z * dir / std::sqrt(std::max(1e-300, 1 - dir * dir)) - paraxial));
-    out.max_direction_sine = std::max(out.max_direction_sine, std::abs(dir));
-    used.push_back(k);
-    shifts.push_back(shift);
+    l.max_direction_sine = std::max(l.max_direction_sine, std::abs(dir));
+    l.used.push_back(k);
+    l.shifts.push_back(shift);
+    l.whole.push_back(static_cast<std::int64_t>(std::llround(shift / dx)));
   }
-  out.evanescent_fraction = total > 0 ? evanescent / total : 0;
-  out.missed_fraction = total > 0 ? missed / total : 0;
+  for (std::size_t i = 0; i < l.used.size(); ++i)
+    if (i == 0 || l.whole[i] != l.whole[i - 1]) l.runs.push_back(i);
+  l.runs.push_back(l.used.size());
+  return l;
+}
 
-  // Column k lands shifted by s_k = (i_k + phi_k) dx: its own window moved
-  // by i_k whole samples, and within it by phi_k (|phi_k| <= 1/2) through the
-  // shift theorem, exactly for a band-limited column. Columns sharing i_k
-  // are summed in the Fourier domain and inverted once. The accumulator on
-  // the WDF's pitch holds every used column whole, so nothing wraps.
-  std::vector<std::int64_t> whole(used.size());
-  std::int64_t lo = 0, hi = -1;
-  for (std::size_t i = 0; i < used.size(); ++i) {
-    whole[i] = static_cast<std::int64_t>(std::llround(shifts[i] / dx));
-    lo = i == 0 ? whole[i] : std::min(lo, whole[i]);
-    hi = i == 0 ? whole[i] : std::max(hi, whole[i]);
+ShearableWdf::Powers ShearableWdf::PowersOf(const Landing& l,
+                                            const std::vector<double>& column_power) {
+  Powers p;
+  for (std::size_t k = 0; k < column_power.size(); ++k) {
+    const double power = std::abs(column_power[k]);
+    p.total += power;
+    if (l.fate[k] == kEvanescent) p.evanescent += power;
+    if (l.fate[k] == kMisses) p.missed += power;
   }
-  const std::int64_t span = used.empty() ? 1 : hi - lo + size;
+  return p;
+}
+
+// Column k lands shifted by s_k = (i_k + phi_k) dx: its own window moved by
+// i_k whole samples, and within it by phi_k (|phi_k| <= 1/2) through the
+// shift theorem, exactly for a band-limited column. The accumulator on the
+// WDF's pitch holds every used column of every window from `lowest` to
+// `highest` (their origins, m) whole, so nothing wraps; runs of equal i_k
+// are split into one contiguous chunk per thread, each with its own sum.
+StatusOr<ShearableWdf::Accumulator> ShearableWdf::MakeAccumulator(const Landing& l, double dx,
+                                                                  double lowest, double highest,
+                                                                  int window_size, int threads) {
+  Accumulator a;
+  a.dx = dx;
+  // Whole shifts run monotonically with u, up or down (a backward shear).
+  const std::int64_t lo =
+      l.used.empty() ? 0 : std::min(l.whole.front(), l.whole.back());
+  const std::int64_t hi = l.used.empty() ? -1 : std::max(l.whole.front(), l.whole.back());
+  a.spread = static_cast<std::int64_t>(std::llround((highest - lowest) / dx));
+  a.window_size = window_size;
+  a.origin = lowest + static_cast<double>(lo) * dx;
+  const std::int64_t span = l.used.empty() ? 1 : hi - lo + a.spread + window_size;
   if (span > (std::int64_t{1} << 28)) {
     return ResourceExhaustedError("the WDF's rays spread over " + std::to_string(span) +
                                   " samples of its pitch on the sensor plane, over 2^28");
   }
-  const int acc_n = NextFftSize(static_cast<int>(span) + 2);
-  const Grid1D acc_grid{acc_n, dx, window_.origin + static_cast<double>(lo) * dx};
-  AlignedVector<Complex> acc(static_cast<std::size_t>(acc_n), Complex(0));
-  // Runs of equal i_k (the shifts grow with u) over threads; each thread
-  // adds its runs into its own accumulator.
-  std::vector<std::size_t> runs;
-  for (std::size_t i = 0; i < used.size(); ++i)
-    if (i == 0 || whole[i] != whole[i - 1]) runs.push_back(i);
-  runs.push_back(used.size());
-  const int run_count = static_cast<int>(runs.size()) - 1;
-  const int threads =
-      options.threads > 0 ? options.threads
-                          : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  const int chunks = std::max(1, std::min(run_count, threads));
-  std::vector<AlignedVector<Complex>> partial(static_cast<std::size_t>(chunks - 1));
+  a.n = NextFftSize(static_cast<int>(span) + 2);
+  const int run_count = static_cast<int>(l.runs.size()) - 1;
+  a.chunks = std::max(1, std::min(run_count, Threads(threads)));
+  a.per = std::max(1, (run_count + a.chunks - 1) / a.chunks);
+  a.start.assign(static_cast<std::size_t>(a.chunks), 0);
+  a.parts.resize(static_cast<std::size_t>(a.chunks));
+  for (int c = 0; c < a.chunks; ++c) {
+    const int r0 = c * a.per, r1 = std::min(run_count, r0 + a.per);
+    if (r0 >= r1) continue;
+    const std::int64_t a0 = l.whole[l.runs[static_cast<std::size_t>(r0)]];
+    const std::int64_t a1 = l.whole[l.runs[static_cast<std::size_t>(r1) - 1]];
+    const std::int64_t first = std::min(a0, a1) - lo, last = std::max(a0, a1) - lo;
+    a.start[static_cast<std::size_t>(c)] = first;
+    a.parts[static_cast<std::size_t>(c)].assign(
+        static_cast<std::size_t>(last - first + a.spread + window_size), Complex(0));
+  }
+  a.lo = lo;
+  return a;
+}
+
+void ShearableWdf::Accumulate(const Landing& l, Accumulator* a) const {
+  const int size = window_.n;
+  const double dx = window_.pitch, du = u_.pitch, dxi = 1.0 / (size * dx);
+  // This window's sample 0, in the accumulator's samples.
+  const std::int64_t at0 = static_cast<std::int64_t>(
+      std::llround((window_.origin - (a->origin - static_cast<double>(a->lo) * dx)) / dx));
+  const int run_count = static_cast<int>(l.runs.size()) - 1;
   const FftPlan& inverse = FftPlan::Get1D(size, FftDirection::kBackward);
   const int half = (size + 1) / 2;  // bins 0..half-1 carry xi >= 0
-  ParallelFor(run_count, chunks, [&](int begin, int end) {
-    const int per = (run_count + chunks - 1) / chunks;
-    const int chunk = begin / per;
-    Complex* sum = acc.data();
-    if (chunk > 0) {
-      AlignedVector<Complex>& mine = partial[static_cast<std::size_t>(chunk - 1)];
-      mine.assign(static_cast<std::size_t>(acc_n), Complex(0));
-      sum = mine.data();
-    }
+  ParallelFor(a->chunks, a->chunks, [&](int begin, int end) {
     AlignedVector<Complex> group(static_cast<std::size_t>(size));
-    for (int r = begin; r < end; ++r) {
-      std::fill(group.begin(), group.end(), Complex(0));
-      for (std::size_t i = runs[static_cast<std::size_t>(r)]; i < runs[static_cast<std::size_t>(r) + 1]; ++i) {
-        const int k = used[i];
-        const double frac = shifts[i] - static_cast<double>(whole[i]) * dx;
-        const Complex* g = columns_.data() + static_cast<std::size_t>(k) * size;
-        const Complex step = Turn(-dxi * frac);
-        const int m = column_extent_[static_cast<std::size_t>(k)];  // bins beyond are zero
-        Sweep(g, group.data(), 0, std::min(half, m + 1), 1.0, step);  // xi = 0 upwards
-        const int from = std::max(half, size - m);                   // the most negative xi up
-        Sweep(g, group.data(), from, size, Turn(-(from - size) * dxi * frac), step);
+    for (int c = begin; c < end; ++c) {
+      Complex* sum = a->parts[static_cast<std::size_t>(c)].data();
+      const int r1 = std::min(run_count, (c + 1) * a->per);
+      for (int r = c * a->per; r < r1; ++r) {
+        std::fill(group.begin(), group.end(), Complex(0));
+        for (std::size_t i = l.runs[static_cast<std::size_t>(r)];
+             i < l.runs[static_cast<std::size_t>(r) + 1]; ++i) {
+          const int k = l.used[i];
+          const double frac = l.shifts[i] - static_cast<double>(l.whole[i]) * dx;
+          const Complex* g = columns_.data() + static_cast<std::size_t>(k) * size;
+          const Complex step = Turn(-dxi * frac);
+          const int m = column_extent_[static_cast<std::size_t>(k)];  // bins beyond are zero
+          Sweep(g, group.data(), 0, std::min(half, m + 1), 1.0, step);  // xi = 0 upwards
+          const int from = std::max(half, size - m);  // the most negative xi up
+          Sweep(g, group.data(), from, size, Turn(-(from - size) * dxi * frac), step);
+        }
+        inverse.Execute(group.data());
+        const std::int64_t at = at0 + l.whole[l.runs[static_cast<std::size_t>(r)]] - a->lo -
+                                a->start[static_cast<std::size_t>(c)];
+        const double scale = du / size;
+        for (int p = 0; p < size; ++p) sum[at + p] += scale * group[static_cast<std::size_t>(p)];
       }
-      inverse.Execute(group.data());
-      const std::int64_t at = whole[runs[static_cast<std::size_t>(r)]] - lo;
-      const double scale = du / size;
-      for (int p = 0; p < size; ++p) sum[at + p] += scale * group[static_cast<std::size_t>(p)];
     }
   });
-  for (const auto& part : partial) {
-    if (part.empty()) continue;
-    for (int p = 0; p < acc_n; ++p) acc[static_cast<std::size_t>(p)] += part[static_cast<std::size_t>(p)];
+}
+
+Field1D ShearableWdf::Finish(Accumulator* a, const Grid1D& sensor, int threads) {
+  AlignedVector<Complex> acc(static_cast<std::size_t>(a->n), Complex(0));
+  for (std::size_t c = 0; c < a->parts.size(); ++c) {
+    const AlignedVector<Complex>& part = a->parts[c];
+    const std::int64_t s0 = a->start[c];
+    for (std::size_t p = 0; p < part.size(); ++p)
+      acc[static_cast<std::size_t>(s0) + p] += part[p];
+    AlignedVector<Complex>().swap(a->parts[c]);
   }
-  FftPlan::Get1D(acc_n, FftDirection::kForward).Execute(acc.data());
-  *values = internal::InverseToSensor(acc, acc_grid, sensor, options.threads);
-  const double shear_step = std::abs(wavelength * z * du);
-  if (shear_step > 1.5 * dx) {
-    out.warnings.push_back({WarningCode::kUndersampled,
-                            "the WDF's u step shears by " + FormatNumber(shear_step) +
-                                " m over this distance, more than 1.5 pitches (" +
-                                FormatNumber(1.5 * dx) + " m): use at least " +
-                                std::to_string(WdfSamplesForShear(dx, wavelength, z)) +
-                                " lag samples"});
-  }
+  FftPlan::Get1D(a->n, FftDirection::kForward).Execute(acc.data());
+  return internal::InverseToSensor(acc, Grid1D{a->n, a->dx, a->origin}, sensor, threads);
+}
+
+StatusOr<Projection> ShearableWdf::ProjectComplex(double z, double wavelength, double u_offset,
+                                                  const Grid1D& sensor, Field1D* values,
+                                                  const ProjectionOptions& options) const {
+  FRINGE_RETURN_IF_ERROR(CheckDistance(z));
+  return Shear(z, wavelength, u_offset, sensor, values, options);
+}
+
+StatusOr<Projection> ShearableWdf::Shear(double z, double wavelength, double u_offset,
+                                         const Grid1D& sensor, Field1D* values,
+                                         const ProjectionOptions& options) const {
+  FRINGE_RETURN_IF_ERROR(CheckShear(z, wavelength, sensor));
+  Projection out;
+  const double dx = window_.pitch;
+  const Landing l = Land(u_, dx, support_lo_, support_hi_, z, wavelength, u_offset, sensor,
+                         options.mapping);
+  out.mapping_shift = l.mapping_shift;
+  out.max_direction_sine = l.max_direction_sine;
+  const Powers powers = PowersOf(l, column_power_);
+  out.evanescent_fraction = powers.total > 0 ? powers.evanescent / powers.total : 0;
+  out.missed_fraction = powers.total > 0 ? powers.missed / powers.total : 0;
+  FRINGE_ASSIGN_OR_RETURN(
+      Accumulator acc,
+      MakeAccumulator(l, dx, window_.origin, window_.origin, window_.n, options.threads));
+  Accumulate(l, &acc);
+  *values = Finish(&acc, sensor, options.threads);
+  WarnIfShearTooCoarse(z, wavelength, u_.pitch, dx, &out.warnings);
   return out;
 }
 
@@ -274,13 +370,133 @@ StatusOr<Projection> ShearableWdf::Project(double z, double wavelength, double u
   Field1D field;
   FRINGE_ASSIGN_OR_RETURN(Projection out,
                           ProjectComplex(z, wavelength, u_offset, sensor, &field, options));
-  out.intensity.resize(static_cast<std::size_t>(sensor.n));
-  for (int j = 0; j < sensor.n; ++j) out.intensity[static_cast<std::size_t>(j)] = field[j].real();
-  out.most_negative = MostNegative(out.intensity);
-  WarnIfNegative(out.most_negative,
-                 "the WDF is truncated or undersampled (a paraxial projection of a complete WDF is "
-                 "never negative; the exact ray map can dip far off axis); refine the sampling",
-                 &out.warnings);
+  TakeIntensity(field, &out);
+  return out;
+}
+
+double ShearableWdf::RowBlockBytes(int rows, int count) {
+  return static_cast<double>(count) *
+         (rows * sizeof(double) + NextFftSize(rows + 2 * kColumnPad) * sizeof(Complex));
+}
+
+int ShearableWdf::RowsPerBlock(int count, double max_bytes) {
+  if (count < 1) return 1 << 30;
+  // The largest rows with RowBlockBytes(rows) <= max_bytes (it grows with rows).
+  int lo = 0, hi = static_cast<int>(std::min(1e9, max_bytes / (count * 8.0))) + 1;
+  while (hi - lo > 1) {
+    const int mid = lo + (hi - lo) / 2;
+    (RowBlockBytes(mid, count) <= max_bytes ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+StatusOr<std::vector<Projection>> ShearableWdf::ProjectInRowBlocks(
+    const Field1D& f, const WdfColumns& band, const WdfOptions& wdf,
+    const std::vector<ProjectionRequest>& requests, double max_bytes,
+    const std::atomic<bool>* cancel) {
+  for (const ProjectionRequest& r : requests) {
+    FRINGE_RETURN_IF_ERROR(CheckDistance(r.z));
+    FRINGE_RETURN_IF_ERROR(CheckShear(r.z, r.wavelength, r.sensor));
+  }
+  const int n = f.grid.n;
+  const double dx = f.grid.pitch;
+  const double du = 1.0 / (2.0 * band.lag_size * dx);
+  const Grid1D u{band.count, du, (band.first - band.lag_size / 2) * du};
+  // W's rows are zero outside f's first and last non-zero samples.
+  int first = n, last = -1;
+  for (int i = 0; i < n; ++i) {
+    if (f[i] != Complex(0)) {
+      first = std::min(first, i);
+      last = i;
+    }
+  }
+  std::vector<Projection> out(requests.size());
+  if (first > last) {
+    for (std::size_t r = 0; r < requests.size(); ++r) {
+      out[r].intensity.assign(static_cast<std::size_t>(requests[r].sensor.n), 0.0);
+    }
+    return out;
+  }
+  const int len = last - first + 1;
+  const int most = RowsPerBlock(band.count, max_bytes);
+  if (most < 6 * kRowTaper && most < len) {
+    return ResourceExhaustedError(
+        "a block of " + std::to_string(6 * kRowTaper) + " rows of the WDF's " +
+        std::to_string(band.count) + " directions needs " +
+        FormatNumber(RowBlockBytes(6 * kRowTaper, band.count)) + " bytes, over the limit of " +
+        FormatNumber(max_bytes) + " (max-wdf-bytes)");
+  }
+  // Blocks of equal cores, cross-faded over kRowTaper rows each side of a
+  // boundary: a raised-cosine partition of unity, so that each block is
+  // smooth where it is cut (its shifted columns' ringing stays in its own
+  // window) and the blocks' shifts sum to the whole WDF's.
+  const int blocks = len <= most ? 1 : (len + (most - 2 * kRowTaper) - 1) / (most - 2 * kRowTaper);
+  const int core = (len + blocks - 1) / blocks;
+  auto boundary = [&](int b) { return std::min(first + len, first + b * core); };
+  auto rows_of = [&](int b) {
+    const int r0 = b == 0 ? first : boundary(b) - kRowTaper;
+    const int r1 = b == blocks - 1 ? first + len : boundary(b + 1) + kRowTaper;
+    return std::pair<int, int>{std::max(first, r0), std::min(first + len, r1)};
+  };
+  double lowest = 0, highest = 0;
+  int widest = 0;
+  for (int b = 0; b < blocks; ++b) {
+    const auto [r0, r1] = rows_of(b);
+    const int size = NextFftSize(r1 - r0 + 2 * kColumnPad);
+    const double origin = f.grid.at(r0) - ((size - (r1 - r0)) / 2) * dx;
+    lowest = b == 0 ? origin : std::min(lowest, origin);
+    highest = b == 0 ? origin : std::max(highest, origin);
+    widest = std::max(widest, size);
+  }
+  const double support_lo = f.grid.at(first) - 0.5 * dx, support_hi = f.grid.at(last) + 0.5 * dx;
+  std::vector<Landing> landings;
+  std::vector<Accumulator> sums;
+  std::vector<double> column_sum(static_cast<std::size_t>(band.count), 0.0);  // sum_x W dx du
+  for (const ProjectionRequest& r : requests) {
+    landings.push_back(Land(u, dx, support_lo, support_hi, r.z, r.wavelength, r.u_offset,
+                            r.sensor, r.options.mapping));
+    FRINGE_ASSIGN_OR_RETURN(Accumulator a, MakeAccumulator(landings.back(), dx, lowest, highest,
+                                                           widest, r.options.threads));
+    sums.push_back(std::move(a));
+  }
+  const int threads = wdf.threads;
+  PhaseSpace2D rows;
+  ShearableWdf block;
+  for (int b = 0; b < blocks; ++b) {
+    if (cancel != nullptr && cancel->load()) return CancelledError("render cancelled");
+    const auto [r0, r1] = rows_of(b);
+    FRINGE_RETURN_IF_ERROR(WdfBandRows(f, band, r0, r1 - r0, &rows, wdf));
+    for (int i = r0; i < r1; ++i) {
+      double weight = 1;
+      // The crossing at boundary c: rows c - T .. c + T - 1, the later
+      // block rising as sin^2, the earlier falling as cos^2.
+      auto rise = [&](int c) {
+        const double t = (i - (c - kRowTaper) + 0.5) / (2.0 * kRowTaper);
+        return std::pow(std::sin(0.5 * std::numbers::pi * std::clamp(t, 0.0, 1.0)), 2);
+      };
+      if (b > 0 && i < boundary(b) + kRowTaper) weight *= rise(boundary(b));
+      if (b < blocks - 1 && i >= boundary(b + 1) - kRowTaper) weight *= 1 - rise(boundary(b + 1));
+      double* row = &rows.at(i - r0, 0);
+      for (int k = 0; k < band.count; ++k) {
+        row[k] *= weight;
+        column_sum[static_cast<std::size_t>(k)] += row[k] * dx * du;
+      }
+    }
+    PrepareColumns(rows, threads, &block);
+    for (std::size_t r = 0; r < requests.size(); ++r) block.Accumulate(landings[r], &sums[r]);
+  }
+  for (std::size_t r = 0; r < requests.size(); ++r) {
+    const ProjectionRequest& q = requests[r];
+    Projection& p = out[r];
+    p.mapping_shift = landings[r].mapping_shift;
+    p.max_direction_sine = landings[r].max_direction_sine;
+    const Powers s = PowersOf(landings[r], column_sum);
+    p.evanescent_fraction = s.total > 0 ? s.evanescent / s.total : 0;
+    p.missed_fraction = s.total > 0 ? s.missed / s.total : 0;
+    const Field1D values = Finish(&sums[r], q.sensor, q.options.threads);
+    WarnIfShearTooCoarse(q.z, q.wavelength, du, dx, &p.warnings);
+    TakeIntensity(values, &p);
+  }
   return out;
 }
 

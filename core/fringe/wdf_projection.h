@@ -22,6 +22,8 @@
 // Memory is the WDF's cells: x over the field's grid times the u columns.
 #pragma once
 
+#include <atomic>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -30,6 +32,7 @@
 #include "fringe/propagation.h"
 #include "fringe/ray_matrix.h"
 #include "fringe/status.h"
+#include "fringe/wdf.h"
 
 namespace fringe {
 
@@ -51,6 +54,15 @@ struct Projection {
   double max_direction_sine = 0;   // largest |lambda u| among the rays used
   double mapping_shift = 0;        // largest |exact - paraxial| landing difference (m)
   std::vector<Warning> warnings;   // NEGATIVE_INTENSITY below -1e-6 of the peak, UNDERSAMPLED
+};
+
+// One projection of a WDF made a block of rows at a time (ProjectInRowBlocks).
+struct ProjectionRequest {
+  double z = 0;           // distance (m)
+  double wavelength = 0;  // m
+  double u_offset = 0;    // 1/m, as Project's
+  Grid1D sensor;
+  ProjectionOptions options;
 };
 
 class ShearableWdf {
@@ -93,6 +105,28 @@ class ShearableWdf {
                                                           const std::vector<double>& shifts,
                                                           int threads = 0);
 
+  // The projections of f's WDF band (as WdfBand(f, band, wdf), Prepare, then
+  // Project for each request) made without holding it: a block of rows of
+  // at most max_bytes (RowBlockBytes) at a time, each block prepared and
+  // added to every request's accumulator, then dropped. For a band too large
+  // to hold or cache (the Talbot image of a 3 mm grating: 7.8e8 cells, 19 GB
+  // held). Neighbouring blocks cross-fade over kRowTaper rows (a raised-cosine
+  // partition of unity along x), so that each is smooth where it is cut and
+  // the ringing of its shifted columns stays in its window: the sum equals
+  // the whole band's projection to ~1e-7 (wdf_projection_test.cc).
+  // cancel (may be null) is checked between blocks.
+  // Errors: as Project; RESOURCE_EXHAUSTED when a block of 6 kRowTaper rows
+  // does not fit max_bytes; CANCELLED.
+  static constexpr int kRowTaper = 32;
+  static StatusOr<std::vector<Projection>> ProjectInRowBlocks(
+      const Field1D& f, const WdfColumns& band, const WdfOptions& wdf,
+      const std::vector<ProjectionRequest>& requests, double max_bytes,
+      const std::atomic<bool>* cancel = nullptr);
+  // Bytes a block of `rows` rows by `count` columns holds (W's rows and
+  // their prepared columns), and the most rows that fit max_bytes.
+  static double RowBlockBytes(int rows, int count);
+  static int RowsPerBlock(int count, double max_bytes);
+
   // A self-describing byte string of the prepared columns (for a disk
   // cache), and its inverse. Deserialize checks every size and returns
   // DATA_LOSS for a truncated or inconsistent string.
@@ -109,6 +143,41 @@ class ShearableWdf {
                              Field1D* values, const ProjectionOptions& options) const;
   template <typename W>
   static ShearableWdf PrepareColumns(const W& w, int threads);
+  template <typename W>
+  static void PrepareColumns(const W& w, int threads, ShearableWdf* into);  // reuses its storage
+
+  // Where each u column's rays land: geometry only, so a WDF made a block
+  // of rows at a time plans its landing once for every block.
+  enum Fate : unsigned char { kLands, kEvanescent, kMisses };
+  struct Landing {
+    std::vector<int> used;             // the columns whose rays reach the sensor, in u order
+    std::vector<double> shifts;        // their shifts (m)
+    std::vector<std::int64_t> whole;   // llround(shift / dx): monotonic in u
+    std::vector<std::size_t> runs;     // starts of runs of equal whole shift, then used.size()
+    std::vector<Fate> fate;            // per column
+    double mapping_shift = 0, max_direction_sine = 0;
+  };
+  static Landing Land(const Grid1D& u, double dx, double support_lo, double support_hi, double z,
+                      double wavelength, double u_offset, const Grid1D& sensor,
+                      RayMapping mapping);
+  struct Powers {
+    double total = 0, evanescent = 0, missed = 0;
+  };
+  static Powers PowersOf(const Landing& l, const std::vector<double>& column_power);
+  // Shifted columns summed on the WDF's pitch, one part per thread (each a
+  // contiguous range of runs), merged and inverted by Finish.
+  struct Accumulator {
+    double dx = 0, origin = 0;  // pitch and position of sample 0 (m)
+    std::int64_t lo = 0;        // the smallest whole shift
+    std::int64_t spread = 0;    // samples between the lowest and highest window origins
+    int window_size = 0, n = 0, chunks = 1, per = 1;
+    std::vector<std::int64_t> start;  // part c's first sample
+    std::vector<AlignedVector<Complex>> parts;
+  };
+  static StatusOr<Accumulator> MakeAccumulator(const Landing& l, double dx, double lowest,
+                                               double highest, int window_size, int threads);
+  void Accumulate(const Landing& l, Accumulator* a) const;
+  static Field1D Finish(Accumulator* a, const Grid1D& sensor, int threads);
 
   Grid1D x_, u_;                      // the WDF's grids
   Grid1D window_;                     // a column's padded x grid (the WDF's pitch)
