@@ -10,11 +10,11 @@
 
 #include "fringe/format.h"
 #include "fringe/illumination.h"
-#include "fringe/periodic.h"
-#include "fringe/relative_l2.h"
 #include "fringe/paraxial_error.h"
+#include "fringe/periodic.h"
 #include "fringe/propagation_internal.h"
 #include "fringe/ray_matrix.h"
+#include "fringe/relative_l2.h"
 #include "fringe/sampling.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
@@ -31,6 +31,9 @@ constexpr double kFresnelMaxEdgeSine = 0.7071;
 // FRESNEL's check is predicted for a grating from this many pixels; below,
 // the check takes exact spot values, which no slope sees (fresnel.cc).
 constexpr int kMinPredictedPixels = 8;
+// Of max_wdf_bytes, the share one block of a streamed WDF's rows may hold
+// (the rest: its accumulators, the field, the sensor's planes).
+constexpr double kStreamShare = 0.25;
 
 bool IsPlaneWave(const SourceDesc& s) { return std::holds_alternative<PlaneWave>(s); }
 
@@ -300,8 +303,7 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   const StatusOr<Grid1D> grid =
       ChooseRenderGrid(t.HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min, lambda_max,
                        period > 0 ? 1.2 / period : 2.0 / t.SmallestFeature(), false,
-                       LineRenderOptions{}.max_samples,
-                       scene.sampling_factor);
+                       LineRenderOptions{}.max_samples, scene.sampling_factor);
   if (!grid.ok()) return out;
   const internal::Span sensor = internal::SpanOf(scene.sensor);
   // (An extended source's WDF carries its tilts in the field: no shift.)
@@ -309,8 +311,8 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
                                       ? std::pair{0.0, 0.0}
                                       : SharedSineRange(scene.source, tilt);
   const WdfColumns band =
-      ChooseWdfColumns(*grid, scene.distance, sensor.lo, sensor.hi, lambda_min, lambda_max,
-                       sine_lo, sine_hi, scene.mapping == RayMapping::kExact);
+      ChooseWdfColumns(*grid, scene.distance, sensor.lo, sensor.hi, lambda_min, lambda_max, sine_lo,
+                       sine_hi, scene.mapping == RayMapping::kExact);
   const double n = grid->n, wavelengths = scene.spectrum.size();
   const double fft = NextFftSize(grid->n + scene.sensor.n);
   const double window = NextFftSize(grid->n + 2 * ShearableWdf::kColumnPad);
@@ -359,8 +361,9 @@ StatusOr<MethodChoice> RequestedLineChoice(const LineScene& scene) {
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
   FRINGE_RETURN_IF_ERROR(ValidateSource(scene.source));
   if (!std::isfinite(t->HalfWidthX()) || !(scene.distance > 0) || scene.spectrum.size() == 0) {
-    return InvalidArgumentError("a requested method's estimate needs a bounded grating, a distance "
-                                "> 0 and a wavelength");
+    return InvalidArgumentError(
+        "a requested method's estimate needs a bounded grating, a distance "
+        "> 0 and a wavelength");
   }
   return RequestedChoice(scene, *t);
 }
@@ -467,30 +470,29 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
     c.error_basis = kParaxialBasis;
     c.reason = "paraxial (Fresnel number " + FormatNumber(c.fresnel_number) + "): ";
     if (wdf && partial) {
-      c.reason += "the WDF with the extended source's coherence on its lags, one per "
-                  "wavelength (predicted " +
-                  Seconds(wdf_s) + " s" + held +
-                  (std::isfinite(cost.fresnel_s)
-                       ? " against FRESNEL's " + Seconds(cost.fresnel_s) +
-                             " s over the source's points)"
-                       : "; FRESNEL would sum more of the source's points than its limit)");
+      c.reason +=
+          "the WDF with the extended source's coherence on its lags, one per "
+          "wavelength (predicted " +
+          Seconds(wdf_s) + " s" + held +
+          (std::isfinite(cost.fresnel_s)
+               ? " against FRESNEL's " + Seconds(cost.fresnel_s) + " s over the source's points)"
+               : "; FRESNEL would sum more of the source's points than its limit)");
     } else if (wdf) {
       c.reason += "one achromatic WDF serves all " + std::to_string(scene.spectrum.size()) +
-                  " wavelengths, sheared per wavelength (predicted " +
-                  Seconds(wdf_s) + " s" + held +
+                  " wavelengths, sheared per wavelength (predicted " + Seconds(wdf_s) + " s" +
+                  held +
                   (fresnel_fits ? " against FRESNEL's " + Seconds(cost.fresnel_s) + " s)"
                                 : "; FRESNEL's rays would land off: its landing check would "
                                   "flag it)");
     } else if (partial) {
       c.reason += "FRESNEL over the extended source's points (predicted " +
                   Seconds(cost.fresnel_s) + " s), cheaper than the WDF with its coherence (" +
-                  Seconds(cost.wdf_cold_s) + " s, " + Seconds(cost.wdf_warm_s) +
-                  " s cached)";
+                  Seconds(cost.wdf_cold_s) + " s, " + Seconds(cost.wdf_warm_s) + " s cached)";
     } else if (achromatic) {
-      c.reason += "FRESNEL, one transform per wavelength (predicted " +
-                  Seconds(cost.fresnel_s) + " s), cheaper than one achromatic WDF sheared " +
-                  "per wavelength (" + Seconds(cost.wdf_cold_s) + " s, " +
-                  Seconds(cost.wdf_warm_s) + " s with it cached)";
+      c.reason += "FRESNEL, one transform per wavelength (predicted " + Seconds(cost.fresnel_s) +
+                  " s), cheaper than one achromatic WDF sheared " + "per wavelength (" +
+                  Seconds(cost.wdf_cold_s) + " s, " + Seconds(cost.wdf_warm_s) +
+                  " s with it cached)";
     } else {
       c.reason += "FRESNEL, one transform per wavelength";
     }
@@ -559,6 +561,9 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   const internal::Span sensor_span = internal::SpanOf(scene.sensor);
   RayMatrix matrix;
   Grid1D grid;
+  bool streamed = false;  // the WDF's band is made and projected in blocks of rows
+  WdfColumns streamed_band;
+  double held_bytes = 0;
   if (system) {
     if (scene.method != Method::kWdf && scene.method != Method::kFresnel) {
       return InvalidArgumentError(
@@ -576,20 +581,30 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                                scene.sampling_factor));
   } else {
     auto choose = [&]() -> StatusOr<Grid1D> {
+      streamed = false;
       // The WDF's x grid is the field's, as a wave solver's: the shear's
       // u pitch comes from padding its lags (ChooseWdfColumns), not from
       // padding x.
       FRINGE_ASSIGN_OR_RETURN(
           Grid1D chosen,
           ChooseRenderGrid(t->HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min,
-                           lambda_max, u_floor, false, options.max_samples,
-                           scene.sampling_factor));
+                           lambda_max, u_floor, false, options.max_samples, scene.sampling_factor));
       const auto [sine_lo, sine_hi] = SharedSineRange(scene.source, tilt);
       const WdfColumns band =
           ChooseWdfColumns(chosen, scene.distance, sensor_span.lo, sensor_span.hi, lambda_min,
                            lambda_max, sine_lo, sine_hi, scene.mapping == RayMapping::kExact);
       const double bytes = WdfBandBytes(chosen.n, band.count);
-      if (scene.method == Method::kWdf && bytes > static_cast<double>(options.max_wdf_bytes)) {
+      // A WDF asked for by name that cannot be held is made and projected a
+      // block of rows at a time (ProjectInRowBlocks) where such a block fits;
+      // AUTO takes FRESNEL there instead (below).
+      streamed = scene.method == Method::kWdf && scene_in.method == Method::kWdf &&
+                 bytes > static_cast<double>(options.max_wdf_bytes) &&
+                 ShearableWdf::RowsPerBlock(band.count, kStreamShare * options.max_wdf_bytes) >=
+                     ShearableWdf::kMinBlockRows;
+      held_bytes = bytes;
+      if (streamed) streamed_band = band;
+      if (scene.method == Method::kWdf && bytes > static_cast<double>(options.max_wdf_bytes) &&
+          !streamed) {
         return ResourceExhaustedError(
             "the WDF of " + std::to_string(chosen.n) + " samples by " + std::to_string(band.count) +
             " directions needs " + FormatNumber(bytes) + " bytes, over the limit of " +
@@ -650,11 +665,12 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     choice.reason +=
         "; the extended source's coherence 2 J1(v) / v weighs the WDF's lags (van "
         "Cittert-Zernike, Eq 13): one WDF per wavelength, no sum over points";
-    choice.error_basis += "; plus the source as its coherence on the lags, paraxial in the "
-                          "source (" + FormatNumber(coherence_error) + ")";
+    choice.error_basis +=
+        "; plus the source as its coherence on the lags, paraxial in the "
+        "source (" +
+        FormatNumber(coherence_error) + ")";
   } else if (ext != nullptr) {
-    choice.error_basis += "; plus the extended source's rule (" +
-                          std::to_string(sources.size()) +
+    choice.error_basis += "; plus the extended source's rule (" + std::to_string(sources.size()) +
                           " line sources: its coherence 2 J1(v) / v within " +
                           FormatNumber(sampled.error) + ")";
   }
@@ -663,6 +679,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   out.choice = choice;
   out.source_error = source_error;
   out.grating_grid = grid;
+  if (scene.method == Method::kWdf) out.wdf_band_bytes = held_bytes;
   if (const double d = t->PeriodX(); d > 0 && d < lambda_max) {
     out.warnings.push_back(
         {WarningCode::kEvanescentDropped,
@@ -683,7 +700,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // the tolerance and paraxial rays land within a pixel of exact ones.
   const double point_d = PointDistance(sources);
   bool point_shear = scene.method == Method::kWdf && !t->DependsOnWavelength() && !system &&
-                     point_d > 0 && !coherence;
+                     point_d > 0 && !coherence && !streamed;
   if (point_shear) {
     double a = t->HalfWidthX();
     for (const CoherentSource& c : sources)
@@ -737,12 +754,51 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   };
   std::shared_ptr<const ShearableWdf> shared;
   const bool exact_map = scene.mapping == RayMapping::kExact;
-  if (out.achromatic_wdf && !point_shear) {
+  // A band over max-wdf-bytes, made and projected a block of rows at a
+  // time: nothing held whole, nothing cached. The achromatic one projects
+  // every wavelength and source part in one pass over its blocks.
+  const double block_bytes = kStreamShare * static_cast<double>(options.max_wdf_bytes);
+  std::vector<Projection> streamed_all;  // achromatic: [wavelength][part]
+  auto stream = [&](const Field1D& field, const WdfColumns& band, std::span<const double> mu,
+                    const std::vector<ProjectionRequest>& requests) {
+    const int rows = ShearableWdf::RowsPerBlock(band.count, block_bytes);
+    out.wdf_rows_per_block = std::min(rows, field.grid.n);
+    out.wdf_bytes = std::max(out.wdf_bytes, static_cast<std::size_t>(ShearableWdf::RowBlockBytes(
+                                                out.wdf_rows_per_block, band.count)));
+    out.store_uses.push_back(StoreTier::kComputed);
+    return ShearableWdf::ProjectInRowBlocks(BandLimitForWdf(field), band,
+                                            {.threads = options.threads, .lag_weights = mu},
+                                            requests, block_bytes, options.cancel);
+  };
+  if (out.achromatic_wdf && !point_shear && streamed) {
+    std::vector<ProjectionRequest> requests;
+    for (const double lambda : scene.spectrum.wavelengths) {
+      for (const CoherentSource& part : sources) {
+        requests.push_back({scene.distance,
+                            lambda,
+                            std::sin(std::get<PlaneWave>(part.source).angle_x) / lambda,
+                            scene.sensor,
+                            {scene.mapping, options.threads}});
+      }
+    }
+    FRINGE_ASSIGN_OR_RETURN(streamed_all,
+                            stream(SampleX(*t, grid, lambda_min), streamed_band, {}, requests));
+  } else if (out.achromatic_wdf && !point_shear) {
     const auto [sine_lo, sine_hi] = SharedSineRange(scene.source, tilt);
     shared = prepare("achromatic",
                      ChooseWdfColumns(grid, scene.distance, sensor_span.lo, sensor_span.hi,
                                       lambda_min, lambda_max, sine_lo, sine_hi, exact_map),
                      [&] { return SampleX(*t, grid, lambda_min); });
+  }
+  if (streamed) {
+    choice.reason += "; its " + std::to_string(grid.n) + " x " +
+                     std::to_string(streamed_band.count) + " cells (" +
+                     FormatNumber(held_bytes, 2) +
+                     " bytes) are over max-wdf-bytes, so they are made and projected " +
+                     std::to_string(out.wdf_rows_per_block) + " rows at a time (" +
+                     FormatNumber(static_cast<double>(out.wdf_bytes), 2) +
+                     " bytes a block), neither held nor cached";
+    out.choice.reason = choice.reason;
   }
   out.intensity.assign(static_cast<std::size_t>(scene.sensor.n), 0.0);
   for (int i = 0; i < scene.spectrum.size(); ++i) {
@@ -789,7 +845,10 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         }
       } else if (scene.method == Method::kWdf) {
         StatusOr<Projection> p = InternalError("unset");
-        if (shared) {
+        if (!streamed_all.empty()) {
+          p = std::move(streamed_all[static_cast<std::size_t>(i) * sources.size() +
+                                     static_cast<std::size_t>(&part - sources.data())]);
+        } else if (shared) {
           const double u0 = std::sin(std::get<PlaneWave>(part.source).angle_x) / lambda;
           p = shared->Project(scene.distance, lambda, u0, scene.sensor,
                               {scene.mapping, options.threads});
@@ -807,13 +866,21 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
               return mu;
             };
           }
-          const auto w =
-              prepare(what,
-                      ChooseWdfColumns(grid, scene.distance, sensor_span.lo, sensor_span.hi,
-                                       lambda, lambda, 0, 0, exact_map),
-                      [&] { return FieldAfterGrating(t_sampled(), part.source, lambda); },
-                      weights);
-          p = w->Project(scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads});
+          const WdfColumns need = ChooseWdfColumns(grid, scene.distance, sensor_span.lo,
+                                                   sensor_span.hi, lambda, lambda, 0, 0, exact_map);
+          auto field = [&] { return FieldAfterGrating(t_sampled(), part.source, lambda); };
+          if (streamed) {
+            const std::vector<double> mu = weights ? weights() : std::vector<double>{};
+            StatusOr<std::vector<Projection>> one_part = stream(
+                field(), need, mu,
+                {{scene.distance, lambda, 0, scene.sensor, {scene.mapping, options.threads}}});
+            if (!one_part.ok()) return one_part.status();
+            p = std::move(one_part->front());
+          } else {
+            const auto w = prepare(what, need, field, weights);
+            p = w->Project(scene.distance, lambda, 0, scene.sensor,
+                           {scene.mapping, options.threads});
+          }
         }
         if (!p.ok()) return p.status();
         out.most_negative = std::min(out.most_negative, p->most_negative);
@@ -852,8 +919,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
       scene.sensor.n >= kMinPredictedPixels) {
     double landing = 0;
     for (const std::vector<double>& plane : out.spectral) {
-      landing = std::max(landing,
-                         ParaxialLandingError(plane, scene.sensor, t->HalfWidthX(), scene.distance));
+      landing = std::max(
+          landing, ParaxialLandingError(plane, scene.sensor, t->HalfWidthX(), scene.distance));
     }
     if (landing > choice.estimated_error) {
       choice.estimated_error = landing;
@@ -864,13 +931,13 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // A WDF still says when its own estimate is over the tolerance (FRESNEL's
   // landing check speaks for FRESNEL).
   if (scene.method == Method::kWdf && choice.estimated_error > scene.tolerance) {
-    out.warnings.push_back(
-        {WarningCode::kNonParaxial,
-         "the WDF's estimated error " + FormatNumber(choice.estimated_error) + " (" +
-             choice.error_basis + ") is over the tolerance " + FormatNumber(scene.tolerance) +
-             (scene.mapping == RayMapping::kParaxial
-                  ? ": use the exact ray map, or ANGULAR_SPECTRUM"
-                  : ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD")});
+    out.warnings.push_back({WarningCode::kNonParaxial,
+                            "the WDF's estimated error " + FormatNumber(choice.estimated_error) +
+                                " (" + choice.error_basis + ") is over the tolerance " +
+                                FormatNumber(scene.tolerance) +
+                                (scene.mapping == RayMapping::kParaxial
+                                     ? ": use the exact ray map, or ANGULAR_SPECTRUM"
+                                     : ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD")});
   }
   AddColour(scene.spectrum, &out);
   return out;
@@ -906,9 +973,9 @@ StatusOr<LineRender> RenderPeriodic(const LineScene& scene, const Transmittance&
   double error = 0, max_sine = 0;
   for (int i = 0; i < scene.spectrum.size(); ++i) {
     const double lambda = scene.spectrum.wavelengths[static_cast<std::size_t>(i)];
-    FRINGE_ASSIGN_OR_RETURN(PeriodicLine line,
-                            RenderPeriodicLine(t, sine, lambda, scene.distance, scene.sensor,
-                                               method, scene.mapping, options.max_samples));
+    FRINGE_ASSIGN_OR_RETURN(
+        PeriodicLine line, RenderPeriodicLine(t, sine, lambda, scene.distance, scene.sensor, method,
+                                              scene.mapping, options.max_samples));
     double e = line.coefficient_error;
     if (!exact) {
       // The paraxial methods are measured against the exact sum of the
@@ -933,16 +1000,17 @@ StatusOr<LineRender> RenderPeriodic(const LineScene& scene, const Transmittance&
   out.choice.estimated_error = error;
   out.choice.max_direction_sine = max_sine;
   out.choice.error_basis =
-      exact ? "the exact sum of the orders; their coefficients' aliasing (one period's cell "
-              "averages at n and n/2 samples)"
-            : std::string("measured against the exact sum of the same orders (") +
-                  MethodName(method) + " against ANGULAR_SPECTRUM), plus the coefficients' aliasing";
+      exact
+          ? "the exact sum of the orders; their coefficients' aliasing (one period's cell "
+            "averages at n and n/2 samples)"
+          : std::string("measured against the exact sum of the same orders (") +
+                MethodName(method) + " against ANGULAR_SPECTRUM), plus the coefficients' aliasing";
   if (!exact && error > scene.tolerance) {
     out.warnings.push_back(
-        {WarningCode::kNonParaxial,
-         std::string(MethodName(method)) + " is " + FormatNumber(error) +
-             " off the exact sum of the orders, over the tolerance " +
-             FormatNumber(scene.tolerance) + ": use ANGULAR_SPECTRUM (or AUTO)"});
+        {WarningCode::kNonParaxial, std::string(MethodName(method)) + " is " + FormatNumber(error) +
+                                        " off the exact sum of the orders, over the tolerance " +
+                                        FormatNumber(scene.tolerance) +
+                                        ": use ANGULAR_SPECTRUM (or AUTO)"});
   }
   AddColour(scene.spectrum, &out);
   return out;

@@ -9,6 +9,7 @@
 // grating or a point source needs the WDF of each wavelength's field.
 #pragma once
 
+#include <atomic>
 #include <string>
 #include <vector>
 
@@ -42,9 +43,10 @@ struct LineScene {
 
 struct LineRenderOptions {
   int threads = 0;
-  int max_samples = 1 << 15;            // the grating grid's limit
-  long long max_wdf_bytes = 1LL << 30;  // a WDF render's phase-space memory
-  PreparedWdfStore* store = nullptr;    // keeps prepared WDFs between renders (a cache)
+  int max_samples = 1 << 15;                  // the grating grid's limit
+  long long max_wdf_bytes = 1LL << 30;        // a WDF render's phase-space memory
+  PreparedWdfStore* store = nullptr;          // keeps prepared WDFs between renders (a cache)
+  const std::atomic<bool>* cancel = nullptr;  // checked between a streamed WDF's blocks
 };
 
 // Bytes a square WDF of `samples` grating samples (a phase-space picture,
@@ -102,10 +104,14 @@ struct LineRender {
   Grid1D grating_grid;                        // the sampling used
   bool achromatic_wdf = false;                // one WDF served every wavelength
   int coherent_components = 1;                // mutually incoherent source parts summed
-  double source_error = 0;  // an extended source's part of choice.estimated_error
+  double source_error = 0;                    // an extended source's part of choice.estimated_error
   double most_negative = 0;                   // worst over wavelengths (WDF)
-  double mapping_shift = 0;           // WDF: largest |exact - paraxial| ray landing difference (m)
-  std::size_t wdf_bytes = 0;          // WDF: the largest prepared phase space's bytes
+  double mapping_shift = 0;   // WDF: largest |exact - paraxial| ray landing difference (m)
+  std::size_t wdf_bytes = 0;  // WDF: the largest prepared phase space's bytes
+  // WDF: rows of each block when the band was over max_wdf_bytes and was
+  // made and projected a block at a time (ProjectInRowBlocks; 0: held whole).
+  int wdf_rows_per_block = 0;
+  double wdf_band_bytes = 0;  // WDF: what holding its whole band needs (WdfBandBytes)
   std::vector<Warning> warnings;      // each code once
   MethodChoice choice;                // the method used (AUTO's pick, or the one asked for)
   std::vector<StoreTier> store_uses;  // where each prepared WDF came from

@@ -165,7 +165,7 @@ void TakeLine(const LineRender& r, RenderDiagnostics* d, bool along_y) {
 }
 
 LineRenderOptions LineOptions(const RenderOptions& o) {
-  return {o.threads, o.limits.max_grating_samples, o.limits.max_wdf_bytes, o.store};
+  return {o.threads, o.limits.max_grating_samples, o.limits.max_wdf_bytes, o.store, o.cancel};
 }
 
 LineScene LineOf(const SceneDesc& s, const GratingDesc& g, const SourceDesc& src,

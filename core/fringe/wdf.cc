@@ -36,8 +36,8 @@ int Wrap(int i, int n) {
 // The lag product f[n+m] g*[n-m] for m = -L..L of fields of len samples,
 // written to bin m mod size (size >= len; size == len when periodic). Bins
 // outside the window are zeroed.
-void FillKernel(const Complex* f, const Complex* g, int n, int len, int size,
-                WdfBoundary boundary, Complex* bins) {
+void FillKernel(const Complex* f, const Complex* g, int n, int len, int size, WdfBoundary boundary,
+                Complex* bins) {
   std::fill(bins, bins + size, Complex(0));
   const LagRange lags = LagsFor(n, len, boundary);
   for (int m = lags.first; m <= lags.last; ++m) {
@@ -90,8 +90,8 @@ void FillPackedZero(const Complex* f, int len, int size, int na, int nb, const d
 
 // Writes scale * Re or Im of an FFT output to a row in centred order, the
 // columns [first, first + count): row[j] = bin (first + j - size/2) mod size.
-void UnpackCentred(const Complex* spectrum, int size, int first, int count, double scale,
-                   bool imag, double* row) {
+void UnpackCentred(const Complex* spectrum, int size, int first, int count, double scale, bool imag,
+                   double* row) {
   for (int j = 0; j < count; ++j) {
     const Complex& v = spectrum[BinOf(first + j, size)];
     row[j] = scale * (imag ? v.imag() : v.real());
@@ -115,11 +115,10 @@ namespace {
 Status CheckColumns(const Field1D& f, const WdfColumns& columns, const WdfOptions& options) {
   if (columns.lag_size < f.grid.n || columns.first < 0 || columns.count < 0 ||
       columns.first + columns.count > columns.lag_size) {
-    return InvalidArgumentError("WDF columns [" + std::to_string(columns.first) + ", " +
-                                std::to_string(columns.first + columns.count) + ") of " +
-                                std::to_string(columns.lag_size) +
-                                " lag bins do not fit a field of " + std::to_string(f.grid.n) +
-                                " samples");
+    return InvalidArgumentError(
+        "WDF columns [" + std::to_string(columns.first) + ", " +
+        std::to_string(columns.first + columns.count) + ") of " + std::to_string(columns.lag_size) +
+        " lag bins do not fit a field of " + std::to_string(f.grid.n) + " samples");
   }
   if (options.boundary != WdfBoundary::kZero && columns.lag_size != f.grid.n) {
     return InvalidArgumentError("a WDF band needs the zero boundary (a padded lag wraps a period)");
@@ -170,7 +169,8 @@ void FillWdf(const Field1D& f, int size, int first, int count, const WdfOptions&
       back[static_cast<std::size_t>(j)] = scale * std::polar(1.0, 2 * std::numbers::pi * turns);
     }
     ParallelFor(pairs, options.threads, [&](int begin, int end) {
-      AlignedVector<Complex> lags(static_cast<std::size_t>(taps)), y(static_cast<std::size_t>(count));
+      AlignedVector<Complex> lags(static_cast<std::size_t>(taps)),
+          y(static_cast<std::size_t>(count));
       for (int p = begin; p < end; ++p) {
         const int na = row0 + 2 * p, nb = na + 1;
         FillPackedZero(fs, len, taps, na, nb < row_end ? nb : -1, mu, mu_count, lags.data());
@@ -227,7 +227,6 @@ StatusOr<PhaseSpace2D> WdfBand(const Field1D& f, const WdfColumns& columns,
   FillWdf(f, columns.lag_size, columns.first, columns.count, options, &w);
   return w;
 }
-
 
 Status WdfBandRows(const Field1D& f, const WdfColumns& columns, int first_row, int rows,
                    PhaseSpace2D* out, const WdfOptions& options) {

@@ -80,8 +80,7 @@ StatusOr<CrossPhaseSpace2D> CrossWdf(const Field1D& f, const Field1D& g,
                                      const WdfOptions& options = {});
 // The cross-WDF on a band of columns (as WdfBand).
 StatusOr<CrossPhaseSpace2D> CrossWdfBand(const Field1D& f, const Field1D& g,
-                                         const WdfColumns& columns,
-                                         const WdfOptions& options = {});
+                                         const WdfColumns& columns, const WdfOptions& options = {});
 
 // The 4D WDF of a 2D transmittance on (t.grid, frequency grids of each axis).
 // Error: RESOURCE_EXHAUSTED if it needs more than max_bytes.

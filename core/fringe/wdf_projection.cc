@@ -172,12 +172,12 @@ void WarnIfShearTooCoarse(double z, double wavelength, double du, double dx,
                           std::vector<Warning>* warnings) {
   const double shear_step = std::abs(wavelength * z * du);
   if (shear_step > 1.5 * dx) {
-    warnings->push_back({WarningCode::kUndersampled,
-                         "the WDF's u step shears by " + FormatNumber(shear_step) +
-                             " m over this distance, more than 1.5 pitches (" +
-                             FormatNumber(1.5 * dx) + " m): use at least " +
-                             std::to_string(WdfSamplesForShear(dx, wavelength, z)) +
-                             " lag samples"});
+    warnings->push_back(
+        {WarningCode::kUndersampled, "the WDF's u step shears by " + FormatNumber(shear_step) +
+                                         " m over this distance, more than 1.5 pitches (" +
+                                         FormatNumber(1.5 * dx) + " m): use at least " +
+                                         std::to_string(WdfSamplesForShear(dx, wavelength, z)) +
+                                         " lag samples"});
   }
 }
 
@@ -216,9 +216,8 @@ ShearableWdf::Landing ShearableWdf::Land(const Grid1D& u, double dx, double supp
       l.fate[static_cast<std::size_t>(k)] = kMisses;
       continue;
     }
-    l.mapping_shift =
-        std::max(l.mapping_shift,
-                 std::abs(z * dir / std::sqrt(std::max(1e-300, 1 - dir * dir)) - paraxial));
+    l.mapping_shift = std::max(
+        l.mapping_shift, std::abs(z * dir / std::sqrt(std::max(1e-300, 1 - dir * dir)) - paraxial));
     l.max_direction_sine = std::max(l.max_direction_sine, std::abs(dir));
     l.used.push_back(k);
     l.shifts.push_back(shift);
@@ -254,8 +253,7 @@ StatusOr<ShearableWdf::Accumulator> ShearableWdf::MakeAccumulator(const Landing&
   Accumulator a;
   a.dx = dx;
   // Whole shifts run monotonically with u, up or down (a backward shear).
-  const std::int64_t lo =
-      l.used.empty() ? 0 : std::min(l.whole.front(), l.whole.back());
+  const std::int64_t lo = l.used.empty() ? 0 : std::min(l.whole.front(), l.whole.back());
   const std::int64_t hi = l.used.empty() ? -1 : std::max(l.whole.front(), l.whole.back());
   a.spread = static_cast<std::int64_t>(std::llround((highest - lowest) / dx));
   a.window_size = window_size;
@@ -307,9 +305,9 @@ void ShearableWdf::Accumulate(const Landing& l, Accumulator* a) const {
           const double frac = l.shifts[i] - static_cast<double>(l.whole[i]) * dx;
           const Complex* g = columns_.data() + static_cast<std::size_t>(k) * size;
           const Complex step = Turn(-dxi * frac);
-          const int m = column_extent_[static_cast<std::size_t>(k)];  // bins beyond are zero
+          const int m = column_extent_[static_cast<std::size_t>(k)];    // bins beyond are zero
           Sweep(g, group.data(), 0, std::min(half, m + 1), 1.0, step);  // xi = 0 upwards
-          const int from = std::max(half, size - m);  // the most negative xi up
+          const int from = std::max(half, size - m);                    // the most negative xi up
           Sweep(g, group.data(), from, size, Turn(-(from - size) * dxi * frac), step);
         }
         inverse.Execute(group.data());
@@ -327,8 +325,7 @@ Field1D ShearableWdf::Finish(Accumulator* a, const Grid1D& sensor, int threads) 
   for (std::size_t c = 0; c < a->parts.size(); ++c) {
     const AlignedVector<Complex>& part = a->parts[c];
     const std::int64_t s0 = a->start[c];
-    for (std::size_t p = 0; p < part.size(); ++p)
-      acc[static_cast<std::size_t>(s0) + p] += part[p];
+    for (std::size_t p = 0; p < part.size(); ++p) acc[static_cast<std::size_t>(s0) + p] += part[p];
     AlignedVector<Complex>().swap(a->parts[c]);
   }
   FftPlan::Get1D(a->n, FftDirection::kForward).Execute(acc.data());
@@ -348,16 +345,15 @@ StatusOr<Projection> ShearableWdf::Shear(double z, double wavelength, double u_o
   FRINGE_RETURN_IF_ERROR(CheckShear(z, wavelength, sensor));
   Projection out;
   const double dx = window_.pitch;
-  const Landing l = Land(u_, dx, support_lo_, support_hi_, z, wavelength, u_offset, sensor,
-                         options.mapping);
+  const Landing l =
+      Land(u_, dx, support_lo_, support_hi_, z, wavelength, u_offset, sensor, options.mapping);
   out.mapping_shift = l.mapping_shift;
   out.max_direction_sine = l.max_direction_sine;
   const Powers powers = PowersOf(l, column_power_);
   out.evanescent_fraction = powers.total > 0 ? powers.evanescent / powers.total : 0;
   out.missed_fraction = powers.total > 0 ? powers.missed / powers.total : 0;
-  FRINGE_ASSIGN_OR_RETURN(
-      Accumulator acc,
-      MakeAccumulator(l, dx, window_.origin, window_.origin, window_.n, options.threads));
+  FRINGE_ASSIGN_OR_RETURN(Accumulator acc, MakeAccumulator(l, dx, window_.origin, window_.origin,
+                                                           window_.n, options.threads));
   Accumulate(l, &acc);
   *values = Finish(&acc, sensor, options.threads);
   WarnIfShearTooCoarse(z, wavelength, u_.pitch, dx, &out.warnings);
@@ -419,19 +415,21 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectInRowBlocks(
   }
   const int len = last - first + 1;
   const int most = RowsPerBlock(band.count, max_bytes);
-  if (most < 6 * kRowTaper && most < len) {
+  if (most < kMinBlockRows && most < len) {
     return ResourceExhaustedError(
-        "a block of " + std::to_string(6 * kRowTaper) + " rows of the WDF's " +
+        "a block of " + std::to_string(kMinBlockRows) + " rows of the WDF's " +
         std::to_string(band.count) + " directions needs " +
-        FormatNumber(RowBlockBytes(6 * kRowTaper, band.count)) + " bytes, over the limit of " +
+        FormatNumber(RowBlockBytes(kMinBlockRows, band.count)) + " bytes, over the limit of " +
         FormatNumber(max_bytes) + " (max-wdf-bytes)");
   }
-  // Blocks of equal cores, cross-faded over kRowTaper rows each side of a
-  // boundary: a raised-cosine partition of unity, so that each block is
-  // smooth where it is cut (its shifted columns' ringing stays in its own
-  // window) and the blocks' shifts sum to the whole WDF's.
-  const int blocks = len <= most ? 1 : (len + (most - 2 * kRowTaper) - 1) / (most - 2 * kRowTaper);
-  const int core = (len + blocks - 1) / blocks;
+  // Blocks of cores of most - 2 kRowTaper rows (>= 2 kRowTaper, so that a
+  // block's two crossings never overlap; the last one takes the rest),
+  // cross-faded over kRowTaper rows each side of a boundary: a raised-cosine
+  // partition of unity, so that each block is smooth where it is cut (its
+  // shifted columns' ringing stays in its own window) and the blocks' shifts
+  // sum to the whole WDF's.
+  const int core = len <= most ? len : most - 2 * kRowTaper;
+  const int blocks = (len + core - 1) / core;
   auto boundary = [&](int b) { return std::min(first + len, first + b * core); };
   auto rows_of = [&](int b) {
     const int r0 = b == 0 ? first : boundary(b) - kRowTaper;
@@ -453,8 +451,8 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectInRowBlocks(
   std::vector<Accumulator> sums;
   std::vector<double> column_sum(static_cast<std::size_t>(band.count), 0.0);  // sum_x W dx du
   for (const ProjectionRequest& r : requests) {
-    landings.push_back(Land(u, dx, support_lo, support_hi, r.z, r.wavelength, r.u_offset,
-                            r.sensor, r.options.mapping));
+    landings.push_back(Land(u, dx, support_lo, support_hi, r.z, r.wavelength, r.u_offset, r.sensor,
+                            r.options.mapping));
     FRINGE_ASSIGN_OR_RETURN(Accumulator a, MakeAccumulator(landings.back(), dx, lowest, highest,
                                                            widest, r.options.threads));
     sums.push_back(std::move(a));

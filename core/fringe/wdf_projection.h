@@ -115,9 +115,10 @@ class ShearableWdf {
   // the ringing of its shifted columns stays in its window: the sum equals
   // the whole band's projection to ~1e-7 (wdf_projection_test.cc).
   // cancel (may be null) is checked between blocks.
-  // Errors: as Project; RESOURCE_EXHAUSTED when a block of 6 kRowTaper rows
+  // Errors: as Project; RESOURCE_EXHAUSTED when a block of kMinBlockRows rows
   // does not fit max_bytes; CANCELLED.
   static constexpr int kRowTaper = 32;
+  static constexpr int kMinBlockRows = 4 * kRowTaper;
   static StatusOr<std::vector<Projection>> ProjectInRowBlocks(
       const Field1D& f, const WdfColumns& band, const WdfOptions& wdf,
       const std::vector<ProjectionRequest>& requests, double max_bytes,
@@ -150,16 +151,15 @@ class ShearableWdf {
   // of rows at a time plans its landing once for every block.
   enum Fate : unsigned char { kLands, kEvanescent, kMisses };
   struct Landing {
-    std::vector<int> used;             // the columns whose rays reach the sensor, in u order
-    std::vector<double> shifts;        // their shifts (m)
-    std::vector<std::int64_t> whole;   // llround(shift / dx): monotonic in u
-    std::vector<std::size_t> runs;     // starts of runs of equal whole shift, then used.size()
-    std::vector<Fate> fate;            // per column
+    std::vector<int> used;            // the columns whose rays reach the sensor, in u order
+    std::vector<double> shifts;       // their shifts (m)
+    std::vector<std::int64_t> whole;  // llround(shift / dx): monotonic in u
+    std::vector<std::size_t> runs;    // starts of runs of equal whole shift, then used.size()
+    std::vector<Fate> fate;           // per column
     double mapping_shift = 0, max_direction_sine = 0;
   };
   static Landing Land(const Grid1D& u, double dx, double support_lo, double support_hi, double z,
-                      double wavelength, double u_offset, const Grid1D& sensor,
-                      RayMapping mapping);
+                      double wavelength, double u_offset, const Grid1D& sensor, RayMapping mapping);
   struct Powers {
     double total = 0, evanescent = 0, missed = 0;
   };

@@ -94,6 +94,67 @@ TEST(LineRender, TheWdfOfAWideSensorIsSizedByTheGratingNotTheSensor) {
   EXPECT_FALSE(testing::HasWarning(wdf->warnings, WarningCode::kUndersampled));
 }
 
+// A WDF asked for by name whose band is over max-wdf-bytes is made and
+// projected a block of rows at a time (ProjectInRowBlocks): the same image as
+// the band held whole, within the limit, and within the tolerance of the
+// exact solver where the WDF is. The white-light grating (one achromatic WDF,
+// every wavelength in one pass over its blocks) and a double slit under a
+// disk (the coherence on the lags, a WDF per wavelength).
+TEST(LineRender, AWdfOverItsMemoryLimitIsMadeInBlocksOfRowsAndStaysExact) {
+  std::vector<double> lambdas, weights;
+  for (int i = 0; i < 6; ++i) {
+    lambdas.push_back(450e-9 + 40e-9 * i);
+    weights.push_back(1.0 / 6);
+  }
+  const LineScene white{
+      .grating = AmplitudeGrating{.period = 10e-6, .duty_cycle = 0.5, .width = 1e-3},
+      .spectrum = Spectrum{lambdas, weights},
+      .distance = 20e-3,
+      .sensor = Grid1D::Symmetric(400, 3.2e-3 / 400),
+      .method = Method::kWdf};
+  const LineScene extended{.grating = DoubleSlit{20e-6, 400e-6},
+                           .source = ExtendedSource{2e-3, 1.0},
+                           .spectrum = Spectrum{{550e-9}, {1.0}},
+                           .distance = 5e-3,
+                           .sensor = Grid1D::Symmetric(301, 1.5e-3 / 301),
+                           .method = Method::kWdf};
+  for (const LineScene& scene : {white, extended}) {
+    auto held = RenderLine(scene);
+    ASSERT_TRUE(held.ok()) << held.status();
+    EXPECT_EQ(held->wdf_rows_per_block, 0);
+    // A limit 0.9 of what holding the band needs (a block may hold a quarter).
+    const LineRenderOptions small{.max_wdf_bytes =
+                                      static_cast<long long>(0.9 * held->wdf_band_bytes)};
+    auto blocks = RenderLine(scene, small);
+    ASSERT_TRUE(blocks.ok()) << blocks.status();
+    EXPECT_GT(blocks->wdf_rows_per_block, 0);
+    EXPECT_LT(blocks->wdf_rows_per_block, held->grating_grid.n);
+    EXPECT_LE(blocks->wdf_bytes, static_cast<std::size_t>(small.max_wdf_bytes));
+    EXPECT_NE(blocks->choice.reason.find("rows at a time"), std::string::npos)
+        << blocks->choice.reason;
+    EXPECT_LT(RelativeL2(blocks->intensity, held->intensity), 1e-6);
+    ASSERT_EQ(blocks->spectral.size(), held->spectral.size());
+    for (std::size_t i = 0; i < held->spectral.size(); ++i)
+      EXPECT_LT(RelativeL2(blocks->spectral[i], held->spectral[i]), 1e-6) << i;
+    EXPECT_DOUBLE_EQ(blocks->choice.estimated_error, held->choice.estimated_error);
+    LineScene exact_scene = scene;
+    exact_scene.method = Method::kAngularSpectrum;
+    auto exact = RenderLine(exact_scene);
+    ASSERT_TRUE(exact.ok()) << exact.status();
+    EXPECT_LT(RelativeL2(blocks->intensity, exact->intensity), scene.tolerance);
+    // AUTO over the same limit takes FRESNEL, not a streamed WDF; a limit
+    // below one block of 128 rows is refused naming it.
+    LineScene automatic = scene;
+    automatic.method = Method::kAuto;
+    auto chosen = RenderLine(automatic, small);
+    ASSERT_TRUE(chosen.ok()) << chosen.status();
+    EXPECT_EQ(chosen->wdf_rows_per_block, 0);
+    auto refused = RenderLine(scene, {.max_wdf_bytes = 100000});
+    EXPECT_EQ(refused.status().code(), StatusCode::kResourceExhausted);
+    EXPECT_NE(refused.status().message().find("max-wdf-bytes"), std::string::npos);
+  }
+}
+
 TEST(LineRender, ARequestedWdfSaysWhatItCostsInError) {
   // Gratings whose higher orders reach a sensor edge at 45 degrees: the WDF
   // asked for by name reports the regime and an estimate that bounds its
@@ -387,8 +448,8 @@ TEST(LineRender, ExtendedSourceBlursYoungsFringesAsVanCittertZernikeSays) {
                         .mapping = RayMapping::kParaxial};
         auto r = RenderLine(scene);
         ASSERT_TRUE(r.ok()) << r.status();
-        const std::string what = std::string(MethodName(method)) + " L " +
-                                 std::to_string(big_l) + " v " + std::to_string(v);
+        const std::string what = std::string(MethodName(method)) + " L " + std::to_string(big_l) +
+                                 " v " + std::to_string(v);
         if (method == Method::kWdf) {
           EXPECT_EQ(r->coherent_components, 1) << what;  // no sum over points
           EXPECT_NE(r->choice.reason.find("coherence 2 J1(v) / v weighs the WDF's lags"),
@@ -403,8 +464,7 @@ TEST(LineRender, ExtendedSourceBlursYoungsFringesAsVanCittertZernikeSays) {
         EXPECT_GE(r->choice.estimated_error, r->source_error) << what;
         EXPECT_NE(r->choice.error_basis.find("source"), std::string::npos) << what;
         const double imax = r->intensity[200], imin = r->intensity[400] / e;
-        EXPECT_NEAR((imax - imin) / (imax + imin), 2 * std::cyl_bessel_j(1.0, v) / v, 5e-3)
-            << what;
+        EXPECT_NEAR((imax - imin) / (imax + imin), 2 * std::cyl_bessel_j(1.0, v) / v, 5e-3) << what;
         EXPECT_GE(r->most_negative, -1e-6) << what;
       }
     }
@@ -457,7 +517,6 @@ TEST(LineRender, PointSourcesShearOneAchromaticWdfAndMatchFresnel) {
 
 namespace fringe {
 namespace {
-
 
 // Issue 16 item 7: AUTO weighs the WDF at its warm cost where the store
 // holds it. A 2 mm grating under a 4 mm disk at 1 m (32 Gauss-Chebyshev

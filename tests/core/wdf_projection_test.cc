@@ -65,7 +65,8 @@ TEST(WdfProjection, CoarseUStepIsFlaggedAndGoesNegative) {
   auto slit = MakeTransmittance(Slit{width});
   auto grid = ChooseWdfGrid((*slit)->HalfWidthX(), 1.5 * sine / lambda, 1 << 15);
   ASSERT_TRUE(grid.ok());
-  const ShearableWdf s = ShearableWdf::Prepare(Wdf(BandLimitForWdf(SampleX(**slit, *grid, lambda))));
+  const ShearableWdf s =
+      ShearableWdf::Prepare(Wdf(BandLimitForWdf(SampleX(**slit, *grid, lambda))));
   auto p = s.Project(z, lambda, 0, Grid1D::Symmetric(512, span / 512),
                      {.mapping = RayMapping::kParaxial});
   ASSERT_TRUE(p.ok());
@@ -179,7 +180,6 @@ TEST(WdfProjection, ReportsEvanescentAndMissedPower) {
             StatusCode::kInvalidArgument);
 }
 
-
 // A band too large to hold is projected a block of rows at a time
 // (ProjectInRowBlocks): blocks cross-faded over kRowTaper rows sum to the
 // whole band's projection, for several requests at once (two wavelengths,
@@ -187,11 +187,11 @@ TEST(WdfProjection, ReportsEvanescentAndMissedPower) {
 TEST(WdfProjection, ABandProjectedInBlocksOfRowsEqualsTheWholeBand) {
   const double lambda = 550e-9, z = 1e-3, sine = 0.1;
   AmplitudeGrating g{.period = 10e-6, .duty_cycle = 0.5, .width = 400e-6};
-  const Field1D f = BandLimitForWdf(
-      SampleX(**MakeTransmittance(g), Grid1D::Centered(1200, 0.5e-6), lambda));
+  const Field1D f =
+      BandLimitForWdf(SampleX(**MakeTransmittance(g), Grid1D::Centered(1200, 0.5e-6), lambda));
   const Grid1D sensor{400, 1.2e-6, -240e-6};
-  const WdfColumns band = ChooseWdfColumns(f.grid, z, sensor.first(), sensor.last(), 450e-9,
-                                           650e-9, 0, sine, true);
+  const WdfColumns band =
+      ChooseWdfColumns(f.grid, z, sensor.first(), sensor.last(), 450e-9, 650e-9, 0, sine, true);
   const ShearableWdf whole = ShearableWdf::Prepare(*WdfBand(f, band));
   std::vector<ProjectionRequest> requests;
   for (RayMapping m : {RayMapping::kParaxial, RayMapping::kExact}) {
@@ -199,31 +199,34 @@ TEST(WdfProjection, ABandProjectedInBlocksOfRowsEqualsTheWholeBand) {
       for (double u0 : {0.0, sine / l}) requests.push_back({z, l, u0, sensor, {m, 0}});
     }
   }
-  // At most 250 rows a block: five blocks of the 1200.
-  const double bytes = ShearableWdf::RowBlockBytes(250, band.count);
-  ASSERT_EQ(ShearableWdf::RowsPerBlock(band.count, bytes), 250);
-  auto parts = ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, bytes);
-  ASSERT_TRUE(parts.ok()) << parts.status();
-  ASSERT_EQ(parts->size(), requests.size());
-  for (std::size_t r = 0; r < requests.size(); ++r) {
-    const ProjectionRequest& q = requests[r];
-    auto one = whole.Project(q.z, q.wavelength, q.u_offset, q.sensor, q.options);
-    ASSERT_TRUE(one.ok());
-    const Projection& p = (*parts)[r];
-    EXPECT_LT(RelativeL2(p.intensity, one->intensity), 1e-6) << r;
-    EXPECT_NEAR(p.missed_fraction, one->missed_fraction, 1e-9) << r;
-    EXPECT_NEAR(p.evanescent_fraction, one->evanescent_fraction, 1e-9) << r;
-    EXPECT_DOUBLE_EQ(p.max_direction_sine, one->max_direction_sine) << r;
-    EXPECT_NEAR(p.most_negative, one->most_negative, 1e-6) << r;
+  // At most 250 rows a block: cores of 186, seven blocks of the 1200; at
+  // most 212: cores of 148, the last one 16 rows (its crossing clipped).
+  for (const int rows : {250, 212}) {
+    const double bytes = ShearableWdf::RowBlockBytes(rows, band.count);
+    ASSERT_EQ(ShearableWdf::RowsPerBlock(band.count, bytes), rows);
+    auto parts = ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, bytes);
+    ASSERT_TRUE(parts.ok()) << parts.status();
+    ASSERT_EQ(parts->size(), requests.size());
+    for (std::size_t r = 0; r < requests.size(); ++r) {
+      const ProjectionRequest& q = requests[r];
+      auto one = whole.Project(q.z, q.wavelength, q.u_offset, q.sensor, q.options);
+      ASSERT_TRUE(one.ok());
+      const Projection& p = (*parts)[r];
+      EXPECT_LT(RelativeL2(p.intensity, one->intensity), 1e-6) << r;
+      EXPECT_NEAR(p.missed_fraction, one->missed_fraction, 1e-9) << r;
+      EXPECT_NEAR(p.evanescent_fraction, one->evanescent_fraction, 1e-9) << r;
+      EXPECT_DOUBLE_EQ(p.max_direction_sine, one->max_direction_sine) << r;
+      EXPECT_NEAR(p.most_negative, one->most_negative, 1e-6) << r;
+    }
   }
+  const double bytes = ShearableWdf::RowBlockBytes(250, band.count);
   // Refusals: a block that cannot hold 6 kRowTaper rows, a cancelled render,
   // a bad distance.
   EXPECT_EQ(ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, 1e5).status().code(),
             StatusCode::kResourceExhausted);
   const std::atomic<bool> cancel{true};
-  EXPECT_EQ(
-      ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, bytes, &cancel).status().code(),
-      StatusCode::kCancelled);
+  EXPECT_EQ(ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, bytes, &cancel).status().code(),
+            StatusCode::kCancelled);
   requests.front().z = -1;
   EXPECT_EQ(ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, bytes).status().code(),
             StatusCode::kInvalidArgument);
