@@ -290,6 +290,8 @@ void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out) {
   s->set_coherent_components(d.coherent_components);
   s->set_achromatic_wdf(d.achromatic_wdf);
   s->set_rank(d.rank);
+  s->set_wdf_bytes(static_cast<std::int64_t>(d.wdf_bytes));
+  s->set_wdf_rows_per_block(d.wdf_rows_per_block);
   out->set_fresnel_number(d.fresnel_number);
   out->set_max_angle(d.max_angle);
   out->set_estimated_error(d.estimated_error);

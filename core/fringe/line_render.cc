@@ -759,6 +759,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // every wavelength and source part in one pass over its blocks.
   const double block_bytes = kStreamShare * static_cast<double>(options.max_wdf_bytes);
   std::vector<Projection> streamed_all;  // achromatic: [wavelength][part]
+  int streamed_passes = 0;
   auto stream = [&](const Field1D& field, const WdfColumns& band, std::span<const double> mu,
                     const std::vector<ProjectionRequest>& requests) {
     const int rows = ShearableWdf::RowsPerBlock(band.count, block_bytes);
@@ -766,9 +767,18 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     out.wdf_bytes = std::max(out.wdf_bytes, static_cast<std::size_t>(ShearableWdf::RowBlockBytes(
                                                 out.wdf_rows_per_block, band.count)));
     out.store_uses.push_back(StoreTier::kComputed);
-    return ShearableWdf::ProjectInRowBlocks(BandLimitForWdf(field), band,
-                                            {.threads = options.threads, .lag_weights = mu},
-                                            requests, block_bytes, options.cancel);
+    // Progress over every streamed pass of the render (one per wavelength
+    // and source part unless the WDF is achromatic).
+    const double passes =
+        out.achromatic_wdf ? 1.0 : static_cast<double>(scene.spectrum.size() * sources.size());
+    const double start = static_cast<double>(streamed_passes++) / passes;
+    std::function<void(double)> progress;
+    if (options.progress) {
+      progress = [&, start, passes](double share) { options.progress(start + share / passes); };
+    }
+    return ShearableWdf::ProjectInRowBlocks(
+        BandLimitForWdf(field), band, {.threads = options.threads, .lag_weights = mu}, requests,
+        {.max_bytes = block_bytes, .cancel = options.cancel, .progress = progress});
   };
   if (out.achromatic_wdf && !point_shear && streamed) {
     std::vector<ProjectionRequest> requests;

@@ -10,6 +10,7 @@
 #pragma once
 
 #include <atomic>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -47,6 +48,7 @@ struct LineRenderOptions {
   long long max_wdf_bytes = 1LL << 30;        // a WDF render's phase-space memory
   PreparedWdfStore* store = nullptr;          // keeps prepared WDFs between renders (a cache)
   const std::atomic<bool>* cancel = nullptr;  // checked between a streamed WDF's blocks
+  std::function<void(double)> progress;       // a streamed WDF's share of blocks done
 };
 
 // Bytes a square WDF of `samples` grating samples (a phase-space picture,

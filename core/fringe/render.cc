@@ -1,7 +1,5 @@
 #include "fringe/render.h"
 
-#include "fringe/periodic.h"
-
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -158,6 +156,8 @@ void TakeLine(const LineRender& r, RenderDiagnostics* d, bool along_y) {
   (along_y ? d->grating_samples_y : d->grating_samples_x) = r.grating_grid.n;
   (along_y ? d->grating_pitch_y : d->grating_pitch_x) = r.grating_grid.pitch;
   d->achromatic_wdf = r.achromatic_wdf;
+  d->wdf_bytes = std::max(d->wdf_bytes, r.wdf_bytes);
+  d->wdf_rows_per_block = std::max(d->wdf_rows_per_block, r.wdf_rows_per_block);
   d->coherent_components = std::max(d->coherent_components, r.coherent_components);
   d->most_negative = std::min(d->most_negative, r.most_negative);
   MergeWarnings(r.warnings, &d->warnings);
@@ -190,7 +190,9 @@ StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, 
   const Grid1D& free = along_y ? planes.x : planes.y;
   const SourceDesc src = along_y ? Transposed(s.source) : s.source;
   LineScene line = LineOf(s, g, src, spectrum, axis, s.method);
-  FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(line, LineOptions(o)));
+  LineRenderOptions lo = LineOptions(o);
+  if (o.progress) lo.progress = [&o](double f) { Progress(o, "render", f); };
+  FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(line, lo));
   TakeChoice(r.choice, d);
   TakeLine(r, d, along_y);
   const double length = PathLength(s.elements, s.distance);
@@ -356,10 +358,9 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
   // An extended source's rule adds its own error (illumination.h).
   if (source_error > 0) {
     d->estimated_error += source_error;
-    d->error_basis += "; plus the extended source's rule (" +
-                      std::to_string(d->coherent_components) +
-                      " coherent points: its coherence 2 J1(v) / v within " +
-                      FormatNumber(source_error) + ")";
+    d->error_basis +=
+        "; plus the extended source's rule (" + std::to_string(d->coherent_components) +
+        " coherent points: its coherence 2 J1(v) / v within " + FormatNumber(source_error) + ")";
   }
   return planes;
 }
@@ -625,11 +626,11 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       // Its cross-WDFs are projected paraxially: say when that is over the
       // tolerance.
       if (d->estimated_error > s.tolerance && !HasWarning(d->warnings, WarningCode::kNonParaxial)) {
-        d->warnings.push_back(
-            {WarningCode::kNonParaxial,
-             "the low-rank WDF's estimated error " + FormatNumber(d->estimated_error) + " (" +
-                 d->error_basis + ") is over the tolerance " + FormatNumber(s.tolerance) +
-                 ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
+        d->warnings.push_back({WarningCode::kNonParaxial,
+                               "the low-rank WDF's estimated error " +
+                                   FormatNumber(d->estimated_error) + " (" + d->error_basis +
+                                   ") is over the tolerance " + FormatNumber(s.tolerance) +
+                                   ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
       }
       return r;
     } else {

@@ -388,8 +388,8 @@ int ShearableWdf::RowsPerBlock(int count, double max_bytes) {
 
 StatusOr<std::vector<Projection>> ShearableWdf::ProjectInRowBlocks(
     const Field1D& f, const WdfColumns& band, const WdfOptions& wdf,
-    const std::vector<ProjectionRequest>& requests, double max_bytes,
-    const std::atomic<bool>* cancel) {
+    const std::vector<ProjectionRequest>& requests, const RowBlockOptions& options) {
+  const double max_bytes = options.max_bytes;
   for (const ProjectionRequest& r : requests) {
     FRINGE_RETURN_IF_ERROR(CheckDistance(r.z));
     FRINGE_RETURN_IF_ERROR(CheckShear(r.z, r.wavelength, r.sensor));
@@ -461,7 +461,8 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectInRowBlocks(
   PhaseSpace2D rows;
   ShearableWdf block;
   for (int b = 0; b < blocks; ++b) {
-    if (cancel != nullptr && cancel->load()) return CancelledError("render cancelled");
+    if (options.cancel != nullptr && options.cancel->load())
+      return CancelledError("render cancelled");
     const auto [r0, r1] = rows_of(b);
     FRINGE_RETURN_IF_ERROR(WdfBandRows(f, band, r0, r1 - r0, &rows, wdf));
     for (int i = r0; i < r1; ++i) {
@@ -482,6 +483,7 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectInRowBlocks(
     }
     PrepareColumns(rows, threads, &block);
     for (std::size_t r = 0; r < requests.size(); ++r) block.Accumulate(landings[r], &sums[r]);
+    if (options.progress) options.progress(static_cast<double>(b + 1) / blocks);
   }
   for (std::size_t r = 0; r < requests.size(); ++r) {
     const ProjectionRequest& q = requests[r];

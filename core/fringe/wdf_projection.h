@@ -24,6 +24,7 @@
 
 #include <atomic>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -114,15 +115,18 @@ class ShearableWdf {
   // partition of unity along x), so that each is smooth where it is cut and
   // the ringing of its shifted columns stays in its window: the sum equals
   // the whole band's projection to ~1e-7 (wdf_projection_test.cc).
-  // cancel (may be null) is checked between blocks.
   // Errors: as Project; RESOURCE_EXHAUSTED when a block of kMinBlockRows rows
   // does not fit max_bytes; CANCELLED.
   static constexpr int kRowTaper = 32;
   static constexpr int kMinBlockRows = 4 * kRowTaper;
+  struct RowBlockOptions {
+    double max_bytes = 0;                       // one block's rows and prepared columns
+    const std::atomic<bool>* cancel = nullptr;  // checked between blocks
+    std::function<void(double)> progress;       // the share of blocks done, after each
+  };
   static StatusOr<std::vector<Projection>> ProjectInRowBlocks(
       const Field1D& f, const WdfColumns& band, const WdfOptions& wdf,
-      const std::vector<ProjectionRequest>& requests, double max_bytes,
-      const std::atomic<bool>* cancel = nullptr);
+      const std::vector<ProjectionRequest>& requests, const RowBlockOptions& blocks);
   // Bytes a block of `rows` rows by `count` columns holds (W's rows and
   // their prepared columns), and the most rows that fit max_bytes.
   static double RowBlockBytes(int rows, int count);

@@ -123,10 +123,16 @@ TEST(LineRender, AWdfOverItsMemoryLimitIsMadeInBlocksOfRowsAndStaysExact) {
     ASSERT_TRUE(held.ok()) << held.status();
     EXPECT_EQ(held->wdf_rows_per_block, 0);
     // A limit 0.9 of what holding the band needs (a block may hold a quarter).
-    const LineRenderOptions small{.max_wdf_bytes =
-                                      static_cast<long long>(0.9 * held->wdf_band_bytes)};
+    std::vector<double> done;
+    const LineRenderOptions small{
+        .max_wdf_bytes = static_cast<long long>(0.9 * held->wdf_band_bytes),
+        .progress = [&](double share) { done.push_back(share); }};
     auto blocks = RenderLine(scene, small);
     ASSERT_TRUE(blocks.ok()) << blocks.status();
+    // Progress after each block, rising to 1.
+    ASSERT_GE(done.size(), 2u);
+    EXPECT_TRUE(std::is_sorted(done.begin(), done.end()));
+    EXPECT_DOUBLE_EQ(done.back(), 1.0);
     EXPECT_GT(blocks->wdf_rows_per_block, 0);
     EXPECT_LT(blocks->wdf_rows_per_block, held->grating_grid.n);
     EXPECT_LE(blocks->wdf_bytes, static_cast<std::size_t>(small.max_wdf_bytes));

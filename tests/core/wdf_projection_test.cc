@@ -204,8 +204,15 @@ TEST(WdfProjection, ABandProjectedInBlocksOfRowsEqualsTheWholeBand) {
   for (const int rows : {250, 212}) {
     const double bytes = ShearableWdf::RowBlockBytes(rows, band.count);
     ASSERT_EQ(ShearableWdf::RowsPerBlock(band.count, bytes), rows);
-    auto parts = ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, bytes);
+    std::vector<double> done;
+    auto parts = ShearableWdf::ProjectInRowBlocks(
+        f, band, {}, requests,
+        {.max_bytes = bytes, .progress = [&](double share) { done.push_back(share); }});
     ASSERT_TRUE(parts.ok()) << parts.status();
+    // Cores of rows - 2 kRowTaper: one progress call a block, the last at 1.
+    const int core = rows - 2 * ShearableWdf::kRowTaper;
+    ASSERT_EQ(done.size(), static_cast<std::size_t>((f.grid.n + core - 1) / core));
+    EXPECT_DOUBLE_EQ(done.back(), 1.0);
     ASSERT_EQ(parts->size(), requests.size());
     for (std::size_t r = 0; r < requests.size(); ++r) {
       const ProjectionRequest& q = requests[r];
@@ -222,14 +229,19 @@ TEST(WdfProjection, ABandProjectedInBlocksOfRowsEqualsTheWholeBand) {
   const double bytes = ShearableWdf::RowBlockBytes(250, band.count);
   // Refusals: a block that cannot hold 6 kRowTaper rows, a cancelled render,
   // a bad distance.
-  EXPECT_EQ(ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, 1e5).status().code(),
-            StatusCode::kResourceExhausted);
+  EXPECT_EQ(
+      ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, {.max_bytes = 1e5}).status().code(),
+      StatusCode::kResourceExhausted);
   const std::atomic<bool> cancel{true};
-  EXPECT_EQ(ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, bytes, &cancel).status().code(),
+  EXPECT_EQ(ShearableWdf::ProjectInRowBlocks(f, band, {}, requests,
+                                             {.max_bytes = bytes, .cancel = &cancel})
+                .status()
+                .code(),
             StatusCode::kCancelled);
   requests.front().z = -1;
-  EXPECT_EQ(ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, bytes).status().code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, {.max_bytes = bytes}).status().code(),
+      StatusCode::kInvalidArgument);
 }
 
 }  // namespace
