@@ -28,6 +28,7 @@ bool ThreadsReady() {
 
 std::atomic<FftEffort> g_effort{FftEffort::kAuto};
 constexpr std::int64_t kMeasureUpTo = 1 << 13;
+constexpr double kPlanSecondsLimit = 0.02;  // per plan measured
 std::atomic<std::int64_t> g_plans_created{0};
 
 using Key = std::tuple<int, int, int, int>;  // nx, ny (0 for 1D), direction, threads
@@ -55,6 +56,11 @@ const FftPlan& GetPlan(int nx, int ny, FftDirection dir, int threads) {
       effort == FftEffort::kMeasure || (effort == FftEffort::kAuto && size <= kMeasureUpTo);
   const unsigned flags = measure ? FFTW_MEASURE : FFTW_ESTIMATE;
   fftw_plan_with_nthreads(ThreadsReady() ? threads : 1);
+  // A measured plan of a new size had cost 0.4-1.4 s (two plans a size; a
+  // cold 1D WDF render meets ten sizes: 9.1 s against 0.5 s warm), for
+  // transforms a few per cent faster than estimated ones: FFTW stops
+  // measuring at this limit and keeps the best plan found so far.
+  fftw_set_timelimit(kPlanSecondsLimit);
   fftw_plan in_place, out_of_place;
   if (ny == 0) {
     in_place = fftw_plan_dft_1d(nx, pa, pa, sign, flags);
