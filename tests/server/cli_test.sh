@@ -99,6 +99,33 @@ printf 'not a png' >"$tmp/masks/mask-0-amplitude.png"
 expect_rc 5 "$bin/fringe" render "$tmp/masks/mask-0.json" -o "$tmp/x.exr"
 grep -q "grating.image.amplitude must be PNG bytes" "$tmp/err" || fail "bad PNG: $(cat "$tmp/err")"
 
+# A WDF asked for by name over --max-wdf-bytes is made in blocks of rows, not
+# refused: the response says how many rows a block held and its bytes (at
+# most a quarter of the limit), and the image equals the held band's.
+cat >"$tmp/blocks.json" <<'EOF'
+{ "grating": { "amplitudeGrating": { "period": 10e-6, "dutyCycle": 0.5, "width": 1e-3 } },
+  "spectrum": { "wavelengths": [4.5e-7, 6.5e-7] }, "distance": 0.02,
+  "sensor": { "width": 3.2e-3, "pixelsX": 400 }, "method": "WDF", "output": "INTENSITY" }
+EOF
+timeout 60 "$bin/fringe-server" --listen 127.0.0.1:0 --port-file "$tmp/small-port" \
+  --max-wdf-bytes 240000000 2>"$tmp/small.log" &
+small_pid=$!
+for _ in $(seq 100); do [ -s "$tmp/small-port" ] && break; sleep 0.1; done
+expect_rc 0 "$bin/fringe" --server "127.0.0.1:$(cat "$tmp/small-port")" --json render \
+  "$tmp/blocks.json" -o "$tmp/blocks.f32"
+kill -TERM "$small_pid"; wait "$small_pid"
+cp "$tmp/out" "$tmp/blocks-meta.json"
+expect_rc 0 "$bin/fringe" render "$tmp/blocks.json" -o "$tmp/held.f32"
+/usr/bin/python3 - "$tmp/blocks-meta.json" "$tmp/blocks.f32" "$tmp/held.f32" <<'EOF' || fail "WDF in blocks"
+import json, struct, sys
+m = json.load(open(sys.argv[1]))["sampling"]
+rows, size = m.get("wdfRowsPerBlock", 0), int(m.get("wdfBytes", 0))
+assert 0 < rows < 1440 and 0 < size <= 240000000 // 4, m
+a, b = (struct.unpack("<400f", open(p, "rb").read()) for p in sys.argv[2:])
+num = sum((x - y) ** 2 for x, y in zip(a, b)) ** 0.5
+assert num <= 1e-5 * sum(y * y for y in b) ** 0.5, num
+EOF
+
 # Exit codes.
 expect_rc 2 "$bin/fringe"
 expect_rc 2 "$bin/fringe" render
