@@ -8,6 +8,7 @@
 #include "fringe/aligned.h"
 #include "fringe/fft.h"
 #include "fringe/format.h"
+#include "fringe/parallel.h"
 #include "fringe/sampling.h"
 
 namespace fringe {
@@ -55,9 +56,21 @@ bool IsUnboundedPeriodic(const Transmittance& t) {
   return !std::isfinite(t.HalfWidthX()) && t.PeriodX() > 0;
 }
 
-StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in, double lambda,
-                                          double distance, const Grid1D& sensor, Method method,
-                                          RayMapping mapping, int max_samples) {
+namespace {
+
+// The orders an unbounded periodic t leaves under a plane wave of direction
+// sine `sine_in`: their range, coefficients, and what they carry.
+struct Orders {
+  int lo = 0, hi = -1;     // order indices k, u_k = u0 + k / period
+  std::vector<Complex> c;  // c[k - lo]
+  double u0 = 0, period = 0;
+  double mean_power = 0;  // |t|^2 over a period: every order's power (Parseval)
+  double evanescent = 0;  // the power of the orders past |lambda u| = 1
+  PeriodicLine line;  // orders, samples_per_period, max_direction_sine, coefficient_error, warnings
+};
+
+StatusOr<Orders> OrdersOf(const Transmittance& t, double sine_in, double lambda, double distance,
+                          Method method, int max_samples) {
   if (!IsUnboundedPeriodic(t)) {
     return InvalidArgumentError("grating." + t.KindName() +
                                 " is not an unbounded periodic grating (width 0)");
@@ -86,12 +99,12 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
   const double reach_d = std::ceil(std::max(std::abs(lo_edge), std::abs(hi_edge)));
   const double need_d = std::max(4096.0, kSamplesPerOrder * reach_d);
   if (8 * reach_d > max_samples) {
-    return ResourceExhaustedError(
-        "an unbounded grating of period " + FormatNumber(period) + " m has orders up to " +
-        FormatNumber(reach_d) + " at " + FormatNumber(lambda) + " m and " +
-        FormatNumber(distance) + " m; their coefficients need " + FormatNumber(8 * reach_d) +
-        " samples per period, over the limit of " + std::to_string(max_samples) +
-        " (max-grating-samples)");
+    return ResourceExhaustedError("an unbounded grating of period " + FormatNumber(period) +
+                                  " m has orders up to " + FormatNumber(reach_d) + " at " +
+                                  FormatNumber(lambda) + " m and " + FormatNumber(distance) +
+                                  " m; their coefficients need " + FormatNumber(8 * reach_d) +
+                                  " samples per period, over the limit of " +
+                                  std::to_string(max_samples) + " (max-grating-samples)");
   }
   const int lo = static_cast<int>(std::ceil(lo_edge - 1e-9)),
             hi = static_cast<int>(std::floor(hi_edge + 1e-9));
@@ -103,10 +116,16 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
         " orders at " + FormatNumber(lambda) + " m, over the WDF's limit of " +
         std::to_string(kMaxWdfOrders) + ": use FRESNEL or ANGULAR_SPECTRUM");
   }
-  PeriodicLine out;
+  Orders o;
+  o.lo = lo;
+  o.hi = hi;
+  o.u0 = u0;
+  o.period = period;
+  PeriodicLine& out = o.line;
   out.samples_per_period = m;
-  double mean_power = 0;  // |t|^2 over a period: every order's power (Parseval)
-  const std::vector<Complex> c = Coefficients(t, period, lambda, m, lo, hi, &mean_power);
+  double& mean_power = o.mean_power;
+  o.c = Coefficients(t, period, lambda, m, lo, hi, &mean_power);
+  const std::vector<Complex>& c = o.c;
   {
     // Aliasing: the same coefficients from half the samples differ by about
     // twice what folds into these.
@@ -124,6 +143,7 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
   // What the orders past |lambda u| = 1 carry: all of t's power less the
   // propagating orders' (cell averages make it a slight underestimate).
   const double evanescent = std::max(0.0, std::max(mean_power, power) - propagating);
+  o.evanescent = evanescent;
   for (int k = lo; k <= hi; ++k) {
     const double s = lambda * (u0 + k / period);
     if (std::abs(s) < 1) {
@@ -140,6 +160,20 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
              " of the grating's power and were dropped (they decay within a wavelength); "
              "ANGULAR_SPECTRUM keeps them"});
   }
+  return o;
+}
+
+}  // namespace
+
+StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in, double lambda,
+                                          double distance, const Grid1D& sensor, Method method,
+                                          RayMapping mapping, int max_samples) {
+  FRINGE_ASSIGN_OR_RETURN(Orders o, OrdersOf(t, sine_in, lambda, distance, method, max_samples));
+  const int lo = o.lo, hi = o.hi;
+  const double period = o.period, u0 = o.u0;
+  const std::vector<Complex>& c = o.c;
+  const bool exact = method == Method::kAngularSpectrum || method == Method::kRayleighSommerfeld;
+  PeriodicLine out = std::move(o.line);
   out.intensity.assign(static_cast<std::size_t>(sensor.n), 0.0);
   if (method == Method::kWdf) {
     // Harmonics of the intensity from the pairs of propagating orders.
@@ -176,10 +210,11 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
     const Complex ck = c[static_cast<std::size_t>(k - lo)];
     Complex phase(0);
     if (exact) {
-      phase = std::abs(s) < 1
-                  ? std::polar(1.0, -2 * kPi * distance * u * u * lambda / (1 + std::sqrt(1 - s * s)))
-                  : std::exp(Complex(-2 * kPi * distance * std::sqrt(u * u - 1 / (lambda * lambda)),
-                                     -2 * kPi * distance / lambda));
+      phase =
+          std::abs(s) < 1
+              ? std::polar(1.0, -2 * kPi * distance * u * u * lambda / (1 + std::sqrt(1 - s * s)))
+              : std::exp(Complex(-2 * kPi * distance * std::sqrt(u * u - 1 / (lambda * lambda)),
+                                 -2 * kPi * distance / lambda));
     } else if (std::abs(s) < 1) {
       phase = std::polar(1.0, -kPi * lambda * distance * u * u);
     }
@@ -188,6 +223,71 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
   for (int j = 0; j < sensor.n; ++j) {
     out.intensity[static_cast<std::size_t>(j)] = std::norm(OrderSum(d, lo, sensor.at(j), period));
   }
+  return out;
+}
+
+}  // namespace fringe
+
+namespace fringe {
+
+StatusOr<PeriodicStrip> RenderPeriodicStrip(const Transmittance& a, const Field1D& b_lit,
+                                            double sine_x, double lambda, double distance,
+                                            const Grid1D& along, const Grid1D& across,
+                                            Method method, const PropagationOptions& options,
+                                            int max_samples) {
+  if (method != Method::kAngularSpectrum && method != Method::kRayleighSommerfeld) {
+    return InvalidArgumentError(std::string("method: a periodic strip is rendered exactly, by "
+                                            "ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD, not ") +
+                                MethodName(method));
+  }
+  FRINGE_ASSIGN_OR_RETURN(Orders o, OrdersOf(a, sine_x, lambda, distance, method, max_samples));
+  PeriodicStrip out;
+  out.orders = o.line.orders;
+  out.max_direction_sine = o.line.max_direction_sine;
+  out.coefficient_error = o.line.coefficient_error;
+  out.warnings = std::move(o.line.warnings);
+  // Order k leaves b_lit(y) exp(2 pi i u_k x): a 2D wave in (y, z) of
+  // wavenumber 2 pi sqrt(1/lambda^2 - u_k^2), propagated exactly as a line at
+  // that effective wavelength. Evanescent orders decay as a whole: what they
+  // would still bring at `distance` is reported, not rendered.
+  const int count = o.hi - o.lo + 1;
+  std::vector<Field1D> g(static_cast<std::size_t>(count));
+  double decayed = 0;
+  for (int k = o.lo; k <= o.hi; ++k) {
+    const double u = o.u0 + k / o.period, q = 1 / (lambda * lambda) - u * u;
+    const Complex ck = o.c[static_cast<std::size_t>(k - o.lo)];
+    if (q <= 0) {
+      decayed += std::norm(ck) * std::exp(-4 * kPi * distance * std::sqrt(-q));
+      continue;
+    }
+    if (std::norm(ck) == 0) continue;
+    FRINGE_ASSIGN_OR_RETURN(Propagated1D p,
+                            Propagate(method, b_lit, distance, 1 / std::sqrt(q), across, options));
+    MergeWarnings(std::move(p.warnings), &out.warnings);
+    for (Complex& v : p.field.values) v *= ck;
+    g[static_cast<std::size_t>(k - o.lo)] = std::move(p.field);
+  }
+  out.evanescent_share = o.mean_power > 0 ? decayed / o.mean_power : 0;
+  if (out.evanescent_share > 1e-6) {
+    out.warnings.push_back({WarningCode::kEvanescentDropped,
+                            "evanescent orders would still bring " +
+                                FormatNumber(out.evanescent_share, 2) +
+                                " of the grating's power to this distance and were left out"});
+  }
+  out.intensity.assign(static_cast<std::size_t>(along.n) * across.n, 0.0);
+  ParallelFor(across.n, options.threads, [&](int begin, int end) {
+    std::vector<Complex> d(static_cast<std::size_t>(count));
+    for (int j = begin; j < end; ++j) {
+      for (int k = 0; k < count; ++k) {
+        const Field1D& gk = g[static_cast<std::size_t>(k)];
+        d[static_cast<std::size_t>(k)] = gk.grid.n > 0 ? gk[j] : Complex(0);
+      }
+      for (int i = 0; i < along.n; ++i) {
+        out.intensity[static_cast<std::size_t>(j) * along.n + i] =
+            std::norm(OrderSum(d, o.lo, along.at(i), o.period));
+      }
+    }
+  });
   return out;
 }
 

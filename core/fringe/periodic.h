@@ -47,4 +47,28 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
                                           double distance, const Grid1D& sensor, Method method,
                                           RayMapping mapping, int max_samples);
 
+// A grating periodic and unbounded along x and bounded along y, t = a(x) b(y),
+// under a plane wave, exactly (ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD): order
+// k of a, u_k = sine_x / lambda + k / period, carries b(y) lit by the wave
+// (b_lit: b(y) exp(2 pi i sine_y y / lambda) on its own grid) as a 2D wave in
+// (y, z) of wavenumber 2 pi sqrt(1/lambda^2 - u_k^2): one exact line
+// propagation of b_lit per propagating order at the effective wavelength
+// 1 / sqrt(1/lambda^2 - u_k^2), and the orders summed at every point.
+struct PeriodicStrip {
+  std::vector<double> intensity;  // at (along.at(i), across.at(j)): [j * along.n + i]
+  int orders = 0;                 // propagating orders
+  double max_direction_sine = 0;  // along x, of the steepest order carrying power
+  double coefficient_error = 0;   // relative, of a's orders' coefficients
+  double evanescent_share = 0;    // of t's power evanescent orders still bring to the plane
+  std::vector<Warning> warnings;
+};
+// Errors: INVALID_ARGUMENT for another method or an a that is not unbounded
+// and periodic; RESOURCE_EXHAUSTED as RenderPeriodicLine, or from a line's
+// propagation.
+StatusOr<PeriodicStrip> RenderPeriodicStrip(const Transmittance& a, const Field1D& b_lit,
+                                            double sine_x, double lambda, double distance,
+                                            const Grid1D& along, const Grid1D& across,
+                                            Method method, const PropagationOptions& options,
+                                            int max_samples);
+
 }  // namespace fringe

@@ -247,6 +247,71 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
   return planes;
 }
 
+// t = a(x) b(y) unbounded and periodic along one axis, bounded along the
+// other, under a plane wave, exactly (ANGULAR_SPECTRUM or
+// RAYLEIGH_SOMMERFELD): per wavelength, each diffraction order of the
+// periodic factor carries the bounded one as a line propagated at the
+// order's effective wavelength (periodic.h, RenderPeriodicStrip).
+StatusOr<Planes> RenderStrip(const SceneDesc& s, bool periodic_along_y, const Spectrum& spectrum,
+                             Method method, Planes planes, const RenderOptions& o,
+                             RenderDiagnostics* d) {
+  const std::optional<GratingDesc> turned = Transposed(s.grating);
+  if (!turned) return InternalError("a separable grating without its transpose");
+  FRINGE_ASSIGN_OR_RETURN(const auto tp, MakeTransmittance(periodic_along_y ? *turned : s.grating));
+  FRINGE_ASSIGN_OR_RETURN(const auto tb, MakeTransmittance(periodic_along_y ? s.grating : *turned));
+  const auto& wave = std::get<PlaneWave>(s.source);
+  const double sine_p = std::sin(periodic_along_y ? wave.angle_y : wave.angle_x);
+  const double sine_b = std::sin(periodic_along_y ? wave.angle_x : wave.angle_y);
+  const Grid1D& along = periodic_along_y ? planes.y : planes.x;
+  const Grid1D& across = periodic_along_y ? planes.x : planes.y;
+  const double lambda_min = spectrum.wavelengths.front(), lambda_max = spectrum.wavelengths.back();
+  const double floor = tb->PeriodX() > 0 ? 1.2 / tb->PeriodX() : 2.0 / tb->SmallestFeature();
+  FRINGE_ASSIGN_OR_RETURN(
+      const Grid1D grid,
+      ChooseRenderGrid(tb->HalfWidthX(), across, s.distance, sine_b, lambda_min, lambda_max, floor,
+                       false, o.limits.max_grating_samples, s.sampling_factor));
+  (periodic_along_y ? d->grating_samples_x : d->grating_samples_y) = grid.n;
+  (periodic_along_y ? d->grating_pitch_x : d->grating_pitch_y) = grid.pitch;
+  double coefficient_error = 0, evanescent = 0, sine = std::abs(sine_b);
+  for (int i = 0; i < spectrum.size(); ++i) {
+    FRINGE_RETURN_IF_ERROR(Cancelled(o));
+    Progress(o, "render", static_cast<double>(i) / spectrum.size());
+    const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
+    Field1D b = SampleX(*tb, grid, lambda);
+    for (int j = 0; j < grid.n; ++j)
+      b.values[j] *= std::polar(1.0, 2 * kPi * sine_b * grid.at(j) / lambda);
+    FRINGE_ASSIGN_OR_RETURN(
+        PeriodicStrip strip,
+        RenderPeriodicStrip(*tp, b, sine_p, lambda, s.distance, along, across, method,
+                            {.threads = o.threads, .tolerance = s.tolerance},
+                            o.limits.max_grating_samples));
+    MergeWarnings(std::move(strip.warnings), &d->warnings);
+    coefficient_error = std::max(coefficient_error, strip.coefficient_error);
+    evanescent = std::max(evanescent, strip.evanescent_share);
+    sine = std::max(sine, strip.max_direction_sine);
+    std::vector<double> plane(static_cast<std::size_t>(planes.x.n) * planes.y.n);
+    for (int j = 0; j < across.n; ++j) {
+      for (int k = 0; k < along.n; ++k) {
+        const std::size_t at = periodic_along_y ? static_cast<std::size_t>(k) * planes.x.n + j
+                                                : static_cast<std::size_t>(j) * planes.x.n + k;
+        plane[at] = strip.intensity[static_cast<std::size_t>(j) * along.n + k];
+      }
+    }
+    planes.spectral.push_back(std::move(plane));
+  }
+  d->method = method;
+  d->estimated_error =
+      std::max(d->estimated_error, 1e-3 + coefficient_error + std::sqrt(evanescent));
+  d->error_basis =
+      "sampling only: each order's exact line propagation (scalar theory), the orders' "
+      "coefficients from a period's cell averages (" +
+      FormatNumber(coefficient_error, 2) + ")" +
+      (evanescent > 0 ? ", and the evanescent orders left out (" + FormatNumber(evanescent, 2) + ")"
+                      : std::string());
+  d->max_angle = std::max(d->max_angle, std::asin(std::min(1.0, sine)));
+  return planes;
+}
+
 // A low-rank t under a plane wave by the WDF: RenderSeparable per wavelength.
 StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                                Planes planes, const RenderOptions& o, RenderDiagnostics* d) {
@@ -538,12 +603,26 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
         choice.reason =
             "the grating is unbounded along one axis: a product of paraxial line renders, the "
             "unbounded axis by its diffraction orders (each axis's error measured or estimated)";
+      } else if ((method == Method::kAngularSpectrum || method == Method::kRayleighSommerfeld) &&
+                 std::holds_alternative<PlaneWave>(s.source)) {
+        choice.method = method;
+        choice.reason =
+            std::string(MethodName(method)) +
+            " as requested: the grating is unbounded and periodic along one axis, so each of its "
+            "diffraction orders carries the other axis's factor as a line, propagated exactly at "
+            "the order's effective wavelength 1 / sqrt(1/lambda^2 - u_k^2)";
+        TakeChoice(choice, d);
+        d->dimension = Dimension::kSeparable;
+        d->dimension_reason =
+            "t = a(x) b(y) under a plane wave, one factor unbounded and periodic: its orders, each "
+            "with an exact line render of the other factor";
+        return RenderStrip(s, !IsUnboundedPeriodic(t), spectrum, method, planes, o, d);
       } else if (!IsParaxialSeparable(method) || method == Method::kFraunhofer) {
         return UnimplementedError(
             std::string("method ") + MethodName(method) + " for grating." + t.KindName() +
-            " unbounded along one axis and bounded along the other (an exact 2D render of it) "
-            "is not built yet: use AUTO, FRESNEL or WDF (products of line renders), or make it "
-            "1D (height 0)");
+            " unbounded along one axis and bounded along the other under this source is not "
+            "rendered: use AUTO, FRESNEL or WDF (products of line renders), ANGULAR_SPECTRUM or "
+            "RAYLEIGH_SOMMERFELD under a plane wave, or make it 1D (height 0)");
       } else {
         choice.method = method;
         choice.reason = std::string(MethodName(method)) + " as requested";
@@ -553,7 +632,30 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       d->dimension_reason =
           "t = a(x) b(y) under a plane wave, one factor unbounded and periodic: two line renders "
           "multiplied";
-      return RenderProduct(s, *Transposed(s.grating), spectrum, method, planes, o, d);
+      StatusOr<Planes> p = RenderProduct(s, *Transposed(s.grating), spectrum, method, planes, o, d);
+      // AUTO never returns a product its own estimate puts over the
+      // tolerance (a binary 4 um grating's orders at 60 degrees: 0.33 off):
+      // the exact order-by-order render instead.
+      if (p.ok() && s.method == Method::kAuto && d->estimated_error > s.tolerance &&
+          std::holds_alternative<PlaneWave>(s.source)) {
+        RenderDiagnostics exact = *d;
+        exact.warnings.clear();
+        exact.estimated_error = 0;
+        exact.reason = choice.reason + "; but the product's estimate (" +
+                       FormatNumber(d->estimated_error, 2) +
+                       ") is over the tolerance, so ANGULAR_SPECTRUM order by order: each order "
+                       "carries the other axis's factor as a line at its effective wavelength";
+        StatusOr<Planes> e = RenderStrip(s, !IsUnboundedPeriodic(t), spectrum,
+                                         Method::kAngularSpectrum, planes, o, &exact);
+        if (e.ok()) {
+          exact.dimension_reason =
+              "t = a(x) b(y) under a plane wave, one factor unbounded and periodic: its orders, "
+              "each with an exact line render of the other factor";
+          *d = std::move(exact);
+          return e;
+        }
+      }
+      return p;
     }
     if (method == Method::kAuto) {
       FRINGE_ASSIGN_OR_RETURN(choice, ChooseAutoMethod(s, t, spectrum, planes));

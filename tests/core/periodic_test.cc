@@ -98,10 +98,9 @@ TEST(Periodic, TalbotImagesRepeatAndTheWdfsOrdersAgreeWithFresnel) {
   EXPECT_EQ(w->diagnostics.method, Method::kWdf);
   // The WDF with the paraxial map is FRESNEL: rendered through RenderLine
   // (RenderScene uses the exact map), checked on the core call.
-  const PeriodicLine paraxial =
-      *RenderPeriodicLine(**MakeTransmittance(binary), 0, kLambda, 0.7 * zt,
-                          Grid1D::Symmetric(200, 0.5e-6), Method::kWdf, RayMapping::kParaxial,
-                          1 << 15);
+  const PeriodicLine paraxial = *RenderPeriodicLine(**MakeTransmittance(binary), 0, kLambda,
+                                                    0.7 * zt, Grid1D::Symmetric(200, 0.5e-6),
+                                                    Method::kWdf, RayMapping::kParaxial, 1 << 15);
   const std::vector<double> f = Line(fresnel);
   // (The image holds float32.)
   for (std::size_t j = 0; j < f.size(); ++j) EXPECT_NEAR(paraxial.intensity[j], f[j], 1e-6) << j;
@@ -132,9 +131,9 @@ TEST(Periodic, EveryMethodSaysHowWrongItIsAndAutoIsExact) {
   }
   // Far from grazing (a 200 um period, orders within 0.1 rad), FRESNEL
   // meets the tolerance and says so.
-  auto gentle = RenderScene(Unbounded(AmplitudeGrating{.period = 200e-6, .profile =
-                                                           AmplitudeProfile::kSinusoidal},
-                                      5e-3, Method::kFresnel));
+  auto gentle = RenderScene(
+      Unbounded(AmplitudeGrating{.period = 200e-6, .profile = AmplitudeProfile::kSinusoidal}, 5e-3,
+                Method::kFresnel));
   ASSERT_TRUE(gentle.ok());
   EXPECT_LT(gentle->diagnostics.estimated_error, 0.01);
   EXPECT_FALSE(HasWarning(gentle->diagnostics.warnings, WarningCode::kNonParaxial));
@@ -180,6 +179,14 @@ TEST(Periodic, AreaSensorsAndAGratingBoundedAlongY) {
     }
   }
   s.grating = AmplitudeGrating{.period = kPeriod, .height = 30e-6};
+  // AUTO: the binary grating's paraxial product is off (its high orders),
+  // so the exact render order by order.
+  auto automatic = RenderScene(s);
+  ASSERT_TRUE(automatic.ok()) << automatic.status();
+  EXPECT_EQ(automatic->diagnostics.method, Method::kAngularSpectrum);
+  EXPECT_NE(automatic->diagnostics.reason.find("over the tolerance"), std::string::npos)
+      << automatic->diagnostics.reason;
+  s.method = Method::kFresnel;
   auto product = RenderScene(s);
   ASSERT_TRUE(product.ok()) << product.status();
   EXPECT_EQ(product->diagnostics.dimension, Dimension::kSeparable);
@@ -190,11 +197,97 @@ TEST(Periodic, AreaSensorsAndAGratingBoundedAlongY) {
   const double scale = product->pixels[4 * 200 + 100] / fl[100];
   EXPECT_GT(scale, 0.1);
   for (int j = 0; j < 200; j += 7) {
-    EXPECT_NEAR(product->pixels[static_cast<std::size_t>(4 * 200 + j)], scale * fl[static_cast<std::size_t>(j)],
-                1e-5);
+    EXPECT_NEAR(product->pixels[static_cast<std::size_t>(4 * 200 + j)],
+                scale * fl[static_cast<std::size_t>(j)], 1e-5);
   }
+}
+
+double RelL2(const std::vector<float>& a, const std::vector<float>& b) {
+  double d = 0, n = 0;
+  for (std::size_t i = 0; i < a.size() && i < b.size(); ++i) {
+    d += (a[i] - b[i]) * static_cast<double>(a[i] - b[i]);
+    n += b[i] * static_cast<double>(b[i]);
+  }
+  return a.size() == b.size() && n > 0 ? std::sqrt(d / n) : 1e9;
+}
+
+std::vector<float> Pixels(const SceneDesc& s, RenderDiagnostics* d = nullptr) {
+  auto img = RenderScene(s);
+  EXPECT_TRUE(img.ok()) << img.status();
+  if (!img.ok()) return {};
+  if (d != nullptr) *d = img->diagnostics;
+  return img->pixels;
+}
+
+// Bounded along the other axis, exactly: each order of the periodic factor
+// carries the bounded factor as a line propagated at the order's effective
+// wavelength 1 / sqrt(1/lambda^2 - u_k^2) (RenderPeriodicStrip). Checked
+// against FRESNEL's product where both hold (small angles), against each
+// other (angular spectrum and Rayleigh-Sommerfeld, two independent exact
+// line solvers) where the product does not, and, for a strip much wider
+// than the sensor, against the 1D exact line render.
+TEST(Periodic, AStripBoundedAlongOneAxisIsRenderedExactlyOrderByOrder) {
+  SceneDesc s = Unbounded(
+      AmplitudeGrating{.period = 50e-6, .profile = AmplitudeProfile::kSinusoidal, .height = 100e-6},
+      2e-3, Method::kFresnel);
+  s.sensor = {.width = 200e-6, .height = 200e-6, .pixels_x = 48, .pixels_y = 48};
+  const std::vector<float> fresnel = Pixels(s);
   s.method = Method::kAngularSpectrum;
-  EXPECT_EQ(RenderScene(s).status().code(), StatusCode::kUnimplemented);
+  RenderDiagnostics d;
+  const std::vector<float> strip = Pixels(s, &d);
+  EXPECT_EQ(d.method, Method::kAngularSpectrum);
+  EXPECT_EQ(d.dimension, Dimension::kSeparable);
+  EXPECT_LT(RelL2(strip, fresnel), 3e-3);
+  EXPECT_GT(d.estimated_error, 0);
+  EXPECT_LT(d.estimated_error, s.tolerance);
+
+  // A binary 4 um grating 40 um high at 0.3 mm: orders to 60 degrees.
+  SceneDesc steep = Unbounded(AmplitudeGrating{.period = 4e-6, .height = 40e-6}, 0.3e-3,
+                              Method::kAngularSpectrum);
+  steep.sensor = {.width = 100e-6, .height = 100e-6, .pixels_x = 64, .pixels_y = 64};
+  const std::vector<float> as = Pixels(steep);
+  steep.method = Method::kRayleighSommerfeld;
+  const std::vector<float> rs = Pixels(steep);
+  steep.method = Method::kFresnel;
+  const std::vector<float> product = Pixels(steep);
+  EXPECT_LT(RelL2(as, rs), 1e-3);
+  EXPECT_GT(RelL2(product, as), 3e-2);
+  steep.method = Method::kAuto;
+  RenderDiagnostics automatic;
+  const std::vector<float> chosen = Pixels(steep, &automatic);
+  // AUTO does not return the product its estimate puts 0.33 off.
+  EXPECT_EQ(automatic.method, Method::kAngularSpectrum);
+  EXPECT_LT(RelL2(chosen, as), 3e-3);
+  EXPECT_LT(automatic.estimated_error, steep.tolerance);
+
+  // 3 mm high on a 20 um high sensor at 1 mm: the rows are the 1D exact
+  // render (the strip's edges are 1.5 mm off).
+  SceneDesc tall = Unbounded(AmplitudeGrating{.period = kPeriod, .height = 3e-3}, 1e-3,
+                             Method::kAngularSpectrum);
+  tall.sensor = {.width = 100e-6, .height = 20e-6, .pixels_x = 200, .pixels_y = 4};
+  const std::vector<float> rows = Pixels(tall);
+  const std::vector<double> line =
+      Line(Unbounded(AmplitudeGrating{.period = kPeriod}, 1e-3, Method::kAngularSpectrum));
+  ASSERT_EQ(rows.size(), 800u);
+  ASSERT_EQ(line.size(), 200u);
+  const std::vector<float> row(rows.begin() + 400, rows.begin() + 600);
+  EXPECT_LT(RelL2(row, std::vector<float>(line.begin(), line.end())), 5e-3);
+
+  // Periodic along y instead: the same image transposed.
+  SceneDesc turned = steep;
+  turned.method = Method::kAngularSpectrum;
+  turned.grating = AmplitudeGrating{.period = 4e-6, .width = 40e-6, .orientation = Orientation::kY};
+  const std::vector<float> t = Pixels(turned);
+  ASSERT_EQ(t.size(), as.size());
+  std::vector<float> back(t.size());
+  for (int y = 0; y < 64; ++y)
+    for (int x = 0; x < 64; ++x) back[static_cast<std::size_t>(x * 64 + y)] = t[y * 64 + x];
+  EXPECT_LT(RelL2(back, as), 1e-5);
+
+  // Other sources are not rendered this way.
+  steep.method = Method::kAngularSpectrum;
+  steep.source = PointSource{0, 0, 0.1};
+  EXPECT_EQ(RenderScene(steep).status().code(), StatusCode::kUnimplemented);
 }
 
 TEST(Periodic, RefusesWhatItCannotRender) {
