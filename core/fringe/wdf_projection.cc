@@ -223,9 +223,17 @@ ShearableWdf::Landing ShearableWdf::Land(const Grid1D& u, double dx, double supp
     l.shifts.push_back(shift);
     l.whole.push_back(static_cast<std::int64_t>(std::llround(shift / dx)));
   }
-  for (std::size_t i = 0; i < l.used.size(); ++i)
-    if (i == 0 || l.whole[i] != l.whole[i - 1]) l.runs.push_back(i);
+  // Runs of columns whose whole shifts span fewer than kRunSpan samples
+  // share one inverse transform, each moved from the run's middle by the
+  // phase ramp (at most kRunSpan / 2 + 1/2 samples, within the columns'
+  // kColumnPad zeros).
+  for (std::size_t i = 0; i < l.used.size(); ++i) {
+    if (i == 0 || std::abs(l.whole[i] - l.whole[l.runs.back()]) >= kRunSpan) l.runs.push_back(i);
+  }
   l.runs.push_back(l.used.size());
+  for (std::size_t r = 0; r + 1 < l.runs.size(); ++r) {
+    l.base.push_back((l.whole[l.runs[r]] + l.whole[l.runs[r + 1] - 1]) / 2);
+  }
   return l;
 }
 
@@ -272,8 +280,8 @@ StatusOr<ShearableWdf::Accumulator> ShearableWdf::MakeAccumulator(const Landing&
   for (int c = 0; c < a.chunks; ++c) {
     const int r0 = c * a.per, r1 = std::min(run_count, r0 + a.per);
     if (r0 >= r1) continue;
-    const std::int64_t a0 = l.whole[l.runs[static_cast<std::size_t>(r0)]];
-    const std::int64_t a1 = l.whole[l.runs[static_cast<std::size_t>(r1) - 1]];
+    const std::int64_t a0 = l.base[static_cast<std::size_t>(r0)];
+    const std::int64_t a1 = l.base[static_cast<std::size_t>(r1) - 1];
     const std::int64_t first = std::min(a0, a1) - lo, last = std::max(a0, a1) - lo;
     a.start[static_cast<std::size_t>(c)] = first;
     a.parts[static_cast<std::size_t>(c)].assign(
@@ -302,7 +310,8 @@ void ShearableWdf::Accumulate(const Landing& l, Accumulator* a) const {
         for (std::size_t i = l.runs[static_cast<std::size_t>(r)];
              i < l.runs[static_cast<std::size_t>(r) + 1]; ++i) {
           const int k = l.used[i];
-          const double frac = l.shifts[i] - static_cast<double>(l.whole[i]) * dx;
+          const double frac =
+              l.shifts[i] - static_cast<double>(l.base[static_cast<std::size_t>(r)]) * dx;
           const Complex* g = columns_.data() + static_cast<std::size_t>(k) * size;
           const Complex step = Turn(-dxi * frac);
           const int m = column_extent_[static_cast<std::size_t>(k)];    // bins beyond are zero
@@ -311,7 +320,7 @@ void ShearableWdf::Accumulate(const Landing& l, Accumulator* a) const {
           Sweep(g, group.data(), from, size, Turn(-(from - size) * dxi * frac), step);
         }
         inverse.Execute(group.data());
-        const std::int64_t at = at0 + l.whole[l.runs[static_cast<std::size_t>(r)]] - a->lo -
+        const std::int64_t at = at0 + l.base[static_cast<std::size_t>(r)] - a->lo -
                                 a->start[static_cast<std::size_t>(c)];
         const double scale = du / size;
         for (int p = 0; p < size; ++p) sum[at + p] += scale * group[static_cast<std::size_t>(p)];

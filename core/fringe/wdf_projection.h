@@ -17,7 +17,8 @@
 // it does not depend on the wavelength for an amplitude grating, whose (x, u)
 // WDF is achromatic). Project() moves each column by its whole samples into
 // an accumulator on the WDF's pitch and by the remaining fraction through a
-// phase ramp (columns sharing their whole shift are inverted together), then
+// phase ramp (columns whose whole shifts lie within kRunSpan samples are
+// inverted together, each moved from the run's middle), then
 // evaluates the accumulated intensity at the sensor's points by one chirp-z.
 // Memory is the WDF's cells: x over the field's grid times the u columns.
 #pragma once
@@ -71,6 +72,9 @@ class ShearableWdf {
   // Transforms the u columns of w (from Wdf(), WdfBand() or CrossWdf()),
   // each zero-padded by kColumnPad samples a side.
   static constexpr int kColumnPad = 16;
+  // Columns whose whole shifts lie within this many samples share one
+  // inverse transform in Project() (a phase ramp of up to half of it).
+  static constexpr int kRunSpan = 8;
   static ShearableWdf Prepare(const CrossPhaseSpace2D& w, int threads = 0);
   static ShearableWdf Prepare(const PhaseSpace2D& w, int threads = 0);
 
@@ -158,7 +162,8 @@ class ShearableWdf {
     std::vector<int> used;            // the columns whose rays reach the sensor, in u order
     std::vector<double> shifts;       // their shifts (m)
     std::vector<std::int64_t> whole;  // llround(shift / dx): monotonic in u
-    std::vector<std::size_t> runs;    // starts of runs of equal whole shift, then used.size()
+    std::vector<std::size_t> runs;    // starts of runs (kRunSpan), then used.size()
+    std::vector<std::int64_t> base;   // per run: the whole shift its transform is placed at
     std::vector<Fate> fate;           // per column
     double mapping_shift = 0, max_direction_sine = 0;
   };
