@@ -291,9 +291,12 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   // Seconds per unit, measured single-threaded on the development machine
   // (fringe's own FFTs, warm plans; /tmp calibration over slits of 21-1568
   // samples and 21-42000 columns): a FRESNEL chirp-z 8 ns per S log2 S (S =
-  // grid + pixels), a projection 3.5 ns per column x column window, the
-  // lag FFTs 2.6 ns per (n / 2) M log2 M, preparing 1.1 ns per K L log2 L.
-  constexpr double kFresnel = 8e-9, kProject = 3.5e-9, kLags = 2.6e-9, kPrepare = 1.1e-9,
+  // grid + pixels), a projection 1.7 ns per column x column window (3.5 ns
+  // until columns within 8 whole samples shared an inverse transform:
+  // measured 2.1x faster over slits of 28-2744 samples and 108-8540
+  // columns), the lag FFTs 2.6 ns per (n / 2) M log2 M, preparing 1.1 ns per
+  // K L log2 L.
+  constexpr double kFresnel = 8e-9, kProject = 1.7e-9, kLags = 2.6e-9, kPrepare = 1.1e-9,
                    kIncident = 30e-9;
   PredictedCosts out;
   const double lambda_min = scene.spectrum.wavelengths.front(),
