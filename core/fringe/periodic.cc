@@ -244,6 +244,7 @@ StatusOr<PeriodicStrip> RenderPeriodicStrip(const Transmittance& a, const Field1
   PeriodicStrip out;
   out.orders = o.line.orders;
   out.max_direction_sine = o.line.max_direction_sine;
+  out.samples_per_period = o.line.samples_per_period;
   out.coefficient_error = o.line.coefficient_error;
   out.warnings = std::move(o.line.warnings);
   // Order k leaves b_lit(y) exp(2 pi i u_k x): a 2D wave in (y, z) of
@@ -256,8 +257,12 @@ StatusOr<PeriodicStrip> RenderPeriodicStrip(const Transmittance& a, const Field1
   for (int k = o.lo; k <= o.hi; ++k) {
     const double u = o.u0 + k / o.period, q = 1 / (lambda * lambda) - u * u;
     const Complex ck = o.c[static_cast<std::size_t>(k - o.lo)];
-    if (q <= 0) {
-      decayed += std::norm(ck) * std::exp(-4 * kPi * distance * std::sqrt(-q));
+    // Grazing (|lambda u_k| within 5e-5 of 1, effective wavelength over
+    // 100 lambda, also a whole number of wavelengths a period, where round-off
+    // leaves q ~ 1e-3 and 1/sqrt(q) metres) or evanescent: its flux along z
+    // is nil; counted as left out, as an upper bound.
+    if (q <= std::max(1e-4 / (lambda * lambda), 1.01e8)) {  // (and line solvers take <= 1e-4 m)
+      decayed += std::norm(ck) * (q < 0 ? std::exp(-4 * kPi * distance * std::sqrt(-q)) : 1.0);
       continue;
     }
     if (std::norm(ck) == 0) continue;

@@ -57,6 +57,7 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
 struct PeriodicStrip {
   std::vector<double> intensity;  // at (along.at(i), across.at(j)): [j * along.n + i]
   int orders = 0;                 // propagating orders
+  int samples_per_period = 0;     // of a's cell averages
   double max_direction_sine = 0;  // along x, of the steepest order carrying power
   double coefficient_error = 0;   // relative, of a's orders' coefficients
   double evanescent_share = 0;    // of t's power evanescent orders still bring to the plane

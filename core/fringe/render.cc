@@ -272,7 +272,7 @@ StatusOr<Planes> RenderStrip(const SceneDesc& s, bool periodic_along_y, const Sp
                        false, o.limits.max_grating_samples, s.sampling_factor));
   (periodic_along_y ? d->grating_samples_x : d->grating_samples_y) = grid.n;
   (periodic_along_y ? d->grating_pitch_x : d->grating_pitch_y) = grid.pitch;
-  double coefficient_error = 0, evanescent = 0, sine = std::abs(sine_b);
+  double coefficient_error = 0, evanescent = 0, sine = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
@@ -286,6 +286,9 @@ StatusOr<Planes> RenderStrip(const SceneDesc& s, bool periodic_along_y, const Sp
                             {.threads = o.threads, .tolerance = s.tolerance},
                             o.limits.max_grating_samples));
     MergeWarnings(std::move(strip.warnings), &d->warnings);
+    (periodic_along_y ? d->grating_samples_y : d->grating_samples_x) = strip.samples_per_period;
+    (periodic_along_y ? d->grating_pitch_y : d->grating_pitch_x) =
+        tp->PeriodX() / std::max(1, strip.samples_per_period);
     coefficient_error = std::max(coefficient_error, strip.coefficient_error);
     evanescent = std::max(evanescent, strip.evanescent_share);
     sine = std::max(sine, strip.max_direction_sine);
@@ -308,7 +311,10 @@ StatusOr<Planes> RenderStrip(const SceneDesc& s, bool periodic_along_y, const Sp
       FormatNumber(coefficient_error, 2) + ")" +
       (evanescent > 0 ? ", and the evanescent orders left out (" + FormatNumber(evanescent, 2) + ")"
                       : std::string());
-  d->max_angle = std::max(d->max_angle, std::asin(std::min(1.0, sine)));
+  // The steepest direction: the steepest order along the periodic axis with
+  // the wave's tilt along the other.
+  d->max_angle =
+      std::max(d->max_angle, std::asin(std::min(1.0, std::sqrt(sine * sine + sine_b * sine_b))));
   return planes;
 }
 
@@ -641,6 +647,9 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
         RenderDiagnostics exact = *d;
         exact.warnings.clear();
         exact.estimated_error = 0;
+        exact.wdf_bytes = 0;
+        exact.wdf_rows_per_block = 0;
+        exact.store_uses.clear();
         exact.reason = choice.reason + "; but the product's estimate (" +
                        FormatNumber(d->estimated_error, 2) +
                        ") is over the tolerance, so ANGULAR_SPECTRUM order by order: each order "

@@ -399,6 +399,9 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectInRowBlocks(
     const Field1D& f, const WdfColumns& band, const WdfOptions& wdf,
     const std::vector<ProjectionRequest>& requests, const RowBlockOptions& options) {
   const double max_bytes = options.max_bytes;
+  if (wdf.boundary != WdfBoundary::kZero) {
+    return InvalidArgumentError("a WDF made in blocks of rows needs the zero boundary");
+  }
   for (const ProjectionRequest& r : requests) {
     FRINGE_RETURN_IF_ERROR(CheckDistance(r.z));
     FRINGE_RETURN_IF_ERROR(CheckShear(r.z, r.wavelength, r.sensor));
@@ -459,14 +462,19 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectInRowBlocks(
   std::vector<Landing> landings;
   std::vector<Accumulator> sums;
   std::vector<double> column_sum(static_cast<std::size_t>(band.count), 0.0);  // sum_x W dx du
+  // Every request's accumulator lives through the pass, so many requests
+  // (white light) take one part each and run side by side, rather than one
+  // part per thread each (requests x threads x rows had gone past the limit).
+  const int threads = Threads(wdf.threads);
+  const bool side_by_side = requests.size() > 1;
   for (const ProjectionRequest& r : requests) {
     landings.push_back(Land(u, dx, support_lo, support_hi, r.z, r.wavelength, r.u_offset, r.sensor,
                             r.options.mapping));
-    FRINGE_ASSIGN_OR_RETURN(Accumulator a, MakeAccumulator(landings.back(), dx, lowest, highest,
-                                                           widest, r.options.threads));
+    FRINGE_ASSIGN_OR_RETURN(Accumulator a,
+                            MakeAccumulator(landings.back(), dx, lowest, highest, widest,
+                                            side_by_side ? 1 : r.options.threads));
     sums.push_back(std::move(a));
   }
-  const int threads = wdf.threads;
   PhaseSpace2D rows;
   ShearableWdf block;
   for (int b = 0; b < blocks; ++b) {
@@ -491,7 +499,13 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectInRowBlocks(
       }
     }
     PrepareColumns(rows, threads, &block);
-    for (std::size_t r = 0; r < requests.size(); ++r) block.Accumulate(landings[r], &sums[r]);
+    ParallelFor(static_cast<int>(requests.size()), side_by_side ? threads : 1,
+                [&](int begin, int end) {
+                  for (int r = begin; r < end; ++r) {
+                    block.Accumulate(landings[static_cast<std::size_t>(r)],
+                                     &sums[static_cast<std::size_t>(r)]);
+                  }
+                });
     if (options.progress) options.progress(static_cast<double>(b + 1) / blocks);
   }
   for (std::size_t r = 0; r < requests.size(); ++r) {

@@ -118,7 +118,9 @@ class ShearableWdf {
   // held). Neighbouring blocks cross-fade over kRowTaper rows (a raised-cosine
   // partition of unity along x), so that each is smooth where it is cut and
   // the ringing of its shifted columns stays in its window: the sum equals
-  // the whole band's projection to ~1e-7 (wdf_projection_test.cc).
+  // the whole band's projection to ~1e-7 (wdf_projection_test.cc) for a
+  // band-limited f (BandLimitForWdf; a raw hard edge rings across blocks).
+  // Zero boundary only. Several requests run side by side, one thread each.
   // Errors: as Project; RESOURCE_EXHAUSTED when a block of kMinBlockRows rows
   // does not fit max_bytes; CANCELLED.
   static constexpr int kRowTaper = 32;

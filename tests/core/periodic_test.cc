@@ -284,6 +284,18 @@ TEST(Periodic, AStripBoundedAlongOneAxisIsRenderedExactlyOrderByOrder) {
     for (int x = 0; x < 64; ++x) back[static_cast<std::size_t>(x * 64 + y)] = t[y * 64 + x];
   EXPECT_LT(RelL2(back, as), 1e-5);
 
+  // A period of a whole number of wavelengths (2.5 um at 500 nm): order 5
+  // grazes (round-off had left it an effective wavelength of 32 m, refused).
+  SceneDesc grazing = steep;
+  grazing.method = Method::kAngularSpectrum;
+  grazing.grating = AmplitudeGrating{.period = 2.5e-6, .height = 40e-6};
+  grazing.spectrum = WavelengthList{{500e-9}, {}};
+  RenderDiagnostics graze;
+  const std::vector<float> g = Pixels(grazing, &graze);
+  ASSERT_EQ(g.size(), 64u * 64u);
+  for (float v : g) ASSERT_TRUE(std::isfinite(v) && v >= 0);
+  EXPECT_GT(graze.max_angle, 1.4);
+
   // Other sources are not rendered this way.
   steep.method = Method::kAngularSpectrum;
   steep.source = PointSource{0, 0, 0.1};

@@ -238,6 +238,11 @@ TEST(WdfProjection, ABandProjectedInBlocksOfRowsEqualsTheWholeBand) {
                 .status()
                 .code(),
             StatusCode::kCancelled);
+  EXPECT_EQ(ShearableWdf::ProjectInRowBlocks(f, band, {.boundary = WdfBoundary::kPeriodic},
+                                             requests, {.max_bytes = bytes})
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
   requests.front().z = -1;
   EXPECT_EQ(
       ShearableWdf::ProjectInRowBlocks(f, band, {}, requests, {.max_bytes = bytes}).status().code(),
