@@ -804,12 +804,14 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                      [&] { return SampleX(*t, grid, lambda_min); });
   }
   if (streamed) {
+    // (Said before a per-wavelength WDF has streamed: its blocks' size from the band.)
+    const int rows = std::min(ShearableWdf::RowsPerBlock(streamed_band.count, block_bytes), grid.n);
     choice.reason += "; its " + std::to_string(grid.n) + " x " +
                      std::to_string(streamed_band.count) + " cells (" +
                      FormatNumber(held_bytes, 2) +
                      " bytes) are over max-wdf-bytes, so they are made and projected " +
-                     std::to_string(out.wdf_rows_per_block) + " rows at a time (" +
-                     FormatNumber(static_cast<double>(out.wdf_bytes), 2) +
+                     std::to_string(rows) + " rows at a time (" +
+                     FormatNumber(ShearableWdf::RowBlockBytes(rows, streamed_band.count), 2) +
                      " bytes a block), neither held nor cached";
     out.choice.reason = choice.reason;
   }

@@ -136,8 +136,10 @@ TEST(LineRender, AWdfOverItsMemoryLimitIsMadeInBlocksOfRowsAndStaysExact) {
     EXPECT_GT(blocks->wdf_rows_per_block, 0);
     EXPECT_LT(blocks->wdf_rows_per_block, held->grating_grid.n);
     EXPECT_LE(blocks->wdf_bytes, static_cast<std::size_t>(small.max_wdf_bytes));
-    EXPECT_NE(blocks->choice.reason.find("rows at a time"), std::string::npos)
-        << blocks->choice.reason;
+    std::string rows_said(" ");
+    rows_said += std::to_string(blocks->wdf_rows_per_block);
+    rows_said += " rows at a time";
+    EXPECT_NE(blocks->choice.reason.find(rows_said), std::string::npos) << blocks->choice.reason;
     EXPECT_LT(RelativeL2(blocks->intensity, held->intensity), 1e-6);
     ASSERT_EQ(blocks->spectral.size(), held->spectral.size());
     for (std::size_t i = 0; i < held->spectral.size(); ++i)
