@@ -301,12 +301,10 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   PredictedCosts out;
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
-  const double period = t.PeriodX();
   const double tilt = IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX());
-  const StatusOr<Grid1D> grid =
-      ChooseRenderGrid(t.HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min, lambda_max,
-                       period > 0 ? 1.2 / period : 2.0 / t.SmallestFeature(), false,
-                       LineRenderOptions{}.max_samples, scene.sampling_factor);
+  const StatusOr<Grid1D> grid = ChooseRenderGrid(
+      t.HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min, lambda_max, LineBandFloor(t),
+      false, LineRenderOptions{}.max_samples, scene.sampling_factor);
   if (!grid.ok()) return out;
   const internal::Span sensor = internal::SpanOf(scene.sensor);
   // (An extended source's WDF carries its tilts in the field: no shift.)
@@ -552,11 +550,10 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   }
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
-  const double period = t->PeriodX();  // resolve the grating's own first order too
   // An aperture's own main lobe too: a sensor that sees only small angles
   // (far off, or narrow) had left a 50 um slit one 0.9 mm sample, and
   // FRESNEL 3.3x (the WDF 16x) too dim on axis at 0.5 m.
-  const double u_floor = period > 0 ? 1.2 / period : 2.0 / t->SmallestFeature();
+  const double u_floor = LineBandFloor(*t);
   const double tilt = IncidentDirectionSine(scene.source, lambda_max, t->HalfWidthX());
   // Elements make a paraxial first-order system: its ray matrix carries the
   // WDF (or, for FRESNEL, the Collins integral) from the grating to the sensor.

@@ -265,7 +265,7 @@ StatusOr<Planes> RenderStrip(const SceneDesc& s, bool periodic_along_y, const Sp
   const Grid1D& along = periodic_along_y ? planes.y : planes.x;
   const Grid1D& across = periodic_along_y ? planes.x : planes.y;
   const double lambda_min = spectrum.wavelengths.front(), lambda_max = spectrum.wavelengths.back();
-  const double floor = tb->PeriodX() > 0 ? 1.2 / tb->PeriodX() : 2.0 / tb->SmallestFeature();
+  const double floor = LineBandFloor(*tb);
   FRINGE_ASSIGN_OR_RETURN(
       const Grid1D grid,
       ChooseRenderGrid(tb->HalfWidthX(), across, s.distance, sine_b, lambda_min, lambda_max, floor,

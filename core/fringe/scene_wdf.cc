@@ -31,7 +31,6 @@ Grid1D Axis(int pixels, double extent) {
 StatusOr<Field1D> FieldAlongX(const Transmittance& t, const SourceDesc& source, double half,
                               const Grid1D& sensor, double distance, double lambda, int samples,
                               double sampling_factor, const RenderLimits& limits) {
-  const double period = t.PeriodX();
   Grid1D grid;
   if (samples > 0) {
     if (samples > limits.max_grating_samples) {
@@ -43,9 +42,8 @@ StatusOr<Field1D> FieldAlongX(const Transmittance& t, const SourceDesc& source, 
   } else {
     FRINGE_ASSIGN_OR_RETURN(
         grid, ChooseRenderGrid(half, sensor, distance, IncidentDirectionSine(source, lambda, half),
-                               lambda, lambda,
-                               period > 0 ? 1.2 / period : 2.0 / t.SmallestFeature(), false,
-                               limits.max_grating_samples, sampling_factor));
+                               lambda, lambda, LineBandFloor(t), false, limits.max_grating_samples,
+                               sampling_factor));
   }
   if (WdfRenderBytes(grid.n) > static_cast<double>(limits.max_wdf_bytes)) {
     return ResourceExhaustedError("the WDF of " + std::to_string(grid.n) + " samples needs " +
@@ -70,9 +68,9 @@ StatusOr<Field1D> FieldAlongX(const Transmittance& t, const SourceDesc& source, 
 // straight rays reach the sensor, at the u pitch the shear to it needs.
 StatusOr<PhaseSpace2D> RayWdf(const Field1D& f, const Grid1D& sensor, double distance,
                               double lambda, const RenderLimits& limits) {
-  const WdfColumns band = ChooseWdfColumns(f.grid, distance, sensor.first() - 0.5 * sensor.pitch,
-                                           sensor.last() + 0.5 * sensor.pitch, lambda, lambda, 0,
-                                           0, true);
+  const WdfColumns band =
+      ChooseWdfColumns(f.grid, distance, sensor.first() - 0.5 * sensor.pitch,
+                       sensor.last() + 0.5 * sensor.pitch, lambda, lambda, 0, 0, true);
   const double bytes = WdfBandBytes(f.grid.n, band.count);
   if (bytes > static_cast<double>(limits.max_wdf_bytes)) {
     return ResourceExhaustedError("the WDF of " + std::to_string(f.grid.n) + " samples by " +
@@ -151,8 +149,11 @@ Status EmitRays(const RayPlan& plan, std::size_t batch,
     for (std::size_t begin = 0; begin < pairs.size(); begin += batch) {
       const std::size_t end = std::min(pairs.size(), begin + batch);
       RayBatch b;
-      for (auto [from, to] : {std::pair{&pairs.x, &b.x}, {&pairs.y, &b.y}, {&pairs.dir_x, &b.dir_x},
-                              {&pairs.dir_y, &b.dir_y}, {&pairs.wavelength, &b.wavelength},
+      for (auto [from, to] : {std::pair{&pairs.x, &b.x},
+                              {&pairs.y, &b.y},
+                              {&pairs.dir_x, &b.dir_x},
+                              {&pairs.dir_y, &b.dir_y},
+                              {&pairs.wavelength, &b.wavelength},
                               {&pairs.weight, &b.weight}}) {
         to->assign(from->begin() + static_cast<std::ptrdiff_t>(begin),
                    from->begin() + static_cast<std::ptrdiff_t>(end));
@@ -180,9 +181,8 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
     source = PointSource{0, 0, std::get<ExtendedSource>(source).distance};
   }
   FRINGE_ASSIGN_OR_RETURN(
-      const Field1D f,
-      FieldAlongX(*t, source, half, Axis(s.sensor.pixels_x, s.sensor.width), s.distance,
-                  out.wavelength, samples, s.sampling_factor, limits));
+      const Field1D f, FieldAlongX(*t, source, half, Axis(s.sensor.pixels_x, s.sensor.width),
+                                   s.distance, out.wavelength, samples, s.sampling_factor, limits));
   out.wdf = Wdf(f);
   return out;
 }
@@ -274,10 +274,10 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
         bytes += static_cast<double>(st->wy.values.size()) * sizeof(double);
       }
       if (bytes > static_cast<double>(limits.max_wdf_bytes)) {
-        return ResourceExhaustedError(
-            "the rays' WDFs (" + std::to_string(plan.streams.size() + 1) + " streams so far) need " +
-            FormatNumber(bytes) + " bytes, over the limit of " +
-            std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
+        return ResourceExhaustedError("the rays' WDFs (" + std::to_string(plan.streams.size() + 1) +
+                                      " streams so far) need " + FormatNumber(bytes) +
+                                      " bytes, over the limit of " +
+                                      std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
       }
       st->x = std::make_unique<RaySampler>(st->wx, lambda, 0, s.distance);
       if (plan.two_d) st->y = std::make_unique<RaySampler>(st->wy, lambda, 0, s.distance);
@@ -313,8 +313,7 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
         const double spread =
             FreeAxisFactor(s.source, spectrum.wavelengths[k], s.distance, Grid1D{1, 1, y}).front();
         for (int j = 0; j < render->width; ++j) {
-          const std::size_t at =
-              (static_cast<std::size_t>(row) * render->width + j) * channels + k;
+          const std::size_t at = (static_cast<std::size_t>(row) * render->width + j) * channels + k;
           reference[static_cast<std::size_t>(j)] += spectrum.weights[k] * px[at] / spread;
         }
       }
@@ -330,8 +329,8 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
     FRINGE_RETURN_IF_ERROR(EmitRays(plan, 1 << 16, [&](const RayBatch& b) {
       emitted += static_cast<std::int64_t>(b.size());
       if (binned.empty()) return true;
-      const std::vector<double> part = plan.two_d ? BinRays2D(b, s.distance, sx, sy)
-                                                  : BinRays(b, s.distance, sx);
+      const std::vector<double> part =
+          plan.two_d ? BinRays2D(b, s.distance, sx, sy) : BinRays(b, s.distance, sx);
       for (std::size_t j = 0; j < binned.size(); ++j) binned[j] += part[j];
       return true;
     }));
@@ -347,8 +346,10 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
   if (!render.ok()) {
     FRINGE_RETURN_IF_ERROR(binned_error(n).status());
     plan.rays = emitted;
-    plan.error_basis = "rays binned on the sensor: not measured (the render for the check "
-                       "failed: " + render.status().ToString() + ")";
+    plan.error_basis =
+        "rays binned on the sensor: not measured (the render for the check "
+        "failed: " +
+        render.status().ToString() + ")";
     // Not a silent guess: the count stands unchecked, and says so.
     plan.warnings.push_back(
         {WarningCode::kUndersampled,
@@ -385,9 +386,11 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
   plan.binned_error = e;
   plan.error_basis = "binned on the sensor (pixel averages), " + std::to_string(plan.rays) +
                      " rays miss the scene's " + MethodName(render->diagnostics.method) +
-                     " render by " + FormatNumber(e, 2) + " (relative L2, measured); the render's own "
-                     "estimate " + FormatNumber(plan.render_error, 2) + " (" +
-                     render->diagnostics.error_basis + ")";
+                     " render by " + FormatNumber(e, 2) +
+                     " (relative L2, measured); the render's own "
+                     "estimate " +
+                     FormatNumber(plan.render_error, 2) + " (" + render->diagnostics.error_basis +
+                     ")";
   if (source_error > 0) {
     plan.error_basis += "; the source's rule " + FormatNumber(source_error, 2);
   }

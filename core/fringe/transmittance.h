@@ -64,4 +64,11 @@ StatusOr<std::unique_ptr<Transmittance>> MakeTransmittance(const GratingDesc& de
 // REQUIRES: t.IsSeparable().
 Field1D SampleX(const Transmittance& t, const Grid1D& x, double wavelength);
 
+// The least band (1/m) a line render's grid carries along x: a period's
+// first order with a margin (1.2 / period), else the aperture's main lobe
+// (2 / smallest feature).
+inline double LineBandFloor(const Transmittance& t) {
+  return t.PeriodX() > 0 ? 1.2 / t.PeriodX() : 2.0 / t.SmallestFeature();
+}
+
 }  // namespace fringe
