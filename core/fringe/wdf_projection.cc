@@ -338,7 +338,23 @@ Field1D ShearableWdf::Finish(Accumulator* a, const Grid1D& sensor, int threads) 
     AlignedVector<Complex>().swap(a->parts[c]);
   }
   FftPlan::Get1D(a->n, FftDirection::kForward).Execute(acc.data());
-  return internal::InverseToSensor(acc, Grid1D{a->n, a->dx, a->origin}, sensor, threads);
+  // The accumulator holds every landing ray within [origin, origin + (n - 1)
+  // dx]; its trigonometric interpolant is periodic, so a sensor point beyond
+  // would see a copy of the pattern a period away (a ghost image where no
+  // ray lands). Only the points within are evaluated; the rest are 0.
+  const Grid1D window{a->n, a->dx, a->origin};
+  const std::int64_t j0 = std::max<std::int64_t>(
+      0, static_cast<std::int64_t>(std::ceil((window.first() - sensor.origin) / sensor.pitch)));
+  const std::int64_t j1 = std::min<std::int64_t>(
+      sensor.n - 1,
+      static_cast<std::int64_t>(std::floor((window.last() - sensor.origin) / sensor.pitch)));
+  if (j0 == 0 && j1 == sensor.n - 1) return internal::InverseToSensor(acc, window, sensor, threads);
+  Field1D out(sensor);
+  if (j1 < j0) return out;
+  const Grid1D inside{static_cast<int>(j1 - j0 + 1), sensor.pitch, sensor.at(static_cast<int>(j0))};
+  const Field1D part = internal::InverseToSensor(acc, window, inside, threads);
+  std::copy(part.values.begin(), part.values.end(), out.values.begin() + j0);
+  return out;
 }
 
 StatusOr<Projection> ShearableWdf::ProjectComplex(double z, double wavelength, double u_offset,

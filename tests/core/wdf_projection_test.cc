@@ -75,6 +75,38 @@ TEST(WdfProjection, CoarseUStepIsFlaggedAndGoesNegative) {
   EXPECT_LT(p->most_negative, -1e-3);
 }
 
+// A sensor far wider than where the WDF's rays can land (a slit's band
+// of 5e5 1/m lands within 1.4 mm at 5 mm; the sensor spans 10 mm): the
+// projection's accumulator covers the landing only, and its periodic
+// interpolant had put a copy of the slit's image a period away on each side
+// (the light on the sensor 3x the slit's power). Points beyond the landing
+// are dark (the peak is 1), and the power on the sensor is the slit's.
+TEST(WdfProjection, ASensorWiderThanTheLandingSeesNoGhostImage) {
+  const double lambda = 550e-9, width = 100e-6, z = 5e-3;
+  auto slit = MakeTransmittance(Slit{width});
+  auto grid = ChooseWdfGrid((*slit)->HalfWidthX(), 5e5, 1 << 15);
+  ASSERT_TRUE(grid.ok());
+  const Grid1D sensor = Grid1D::Symmetric(512, 10e-3 / 512);
+  auto band = WdfBand(
+      BandLimitForWdf(SampleX(**slit, *grid, lambda)),
+      ChooseWdfColumns(*grid, z, sensor.first(), sensor.last(), lambda, lambda, 0, 0, false));
+  ASSERT_TRUE(band.ok()) << band.status();
+  const ShearableWdf s = ShearableWdf::Prepare(*band);
+  auto p = s.Project(z, lambda, 0, sensor, {.mapping = RayMapping::kParaxial});
+  ASSERT_TRUE(p.ok()) << p.status();
+  const double reach = width / 2 + lambda * z * 5e5 + 2 * sensor.pitch;
+  double power = 0;
+  for (int j = 0; j < sensor.n; ++j) {
+    const double v = p->intensity[static_cast<std::size_t>(j)];
+    power += v * sensor.pitch;
+    if (std::abs(sensor.at(j)) > reach) {
+      EXPECT_LT(std::abs(v), 1e-9) << "at x = " << sensor.at(j);
+    }
+  }
+  // Point samples 19.5 um apart on a 100 um image: its power within 3 %.
+  EXPECT_NEAR(power / width, 1.0, 0.03);
+}
+
 TEST(WdfProjection, MatchesFresnelAtLowFresnelNumber) { ExpectMatchesFresnel(0.5, 1e-3); }
 TEST(WdfProjection, MatchesFresnelAtFresnelNumberTwo) { ExpectMatchesFresnel(2, 1e-3); }
 TEST(WdfProjection, MatchesFresnelAtFresnelNumberTwenty) { ExpectMatchesFresnel(20, 1e-3); }
