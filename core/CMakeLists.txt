@@ -22,6 +22,7 @@ add_library(fringe_core STATIC
   fringe/fresnel.cc
   fringe/paraxial_error.cc
   fringe/illumination.cc
+  fringe/light_band.cc
   fringe/line_render.cc
   fringe/low_rank.cc
   fringe/phase_space.cc

@@ -15,6 +15,7 @@ add_executable(fringe_core_tests
   core/paraxial_error_test.cc
   core/periodic_test.cc
   core/illumination_test.cc
+  core/light_band_test.cc
   core/line_render_test.cc
   core/low_rank_test.cc
   core/phase_space_picture_test.cc

@@ -10,6 +10,7 @@
 
 #include "fringe/format.h"
 #include "fringe/illumination.h"
+#include "fringe/light_band.h"
 #include "fringe/paraxial_error.h"
 #include "fringe/periodic.h"
 #include "fringe/propagation_internal.h"
@@ -284,10 +285,57 @@ std::string Seconds(double s) {
   return FormatNumber(std::round(s / unit) * unit);
 }
 
+// The WDF's band of directions under a plane wave: the directions that
+// reach the sensor's edge (the grid rule's band), narrowed by halves while
+// the light it would leave out (LandingLight, at both ends of the spectrum)
+// stays within `budget`, never below the line band floor. A 100 um slit at
+// 5 mm on a 10 mm sensor: 1/16 of the band, 544 kB for 265 MB, error
+// 3.2e-3 against the exact solver for an estimate of 4.3e-3. Other sources
+// (a point's curvature, an extended source's spread) keep the whole band.
+// Returns the grid for that band and its estimate (0: the whole band).
+struct WdfLightGrid {
+  Grid1D grid;
+  double error = 0;
+  double band = 0, reach_band = 0;  // 1/m
+};
+
+WdfLightGrid ChooseWdfLightGrid(const LineScene& scene, const Transmittance& t, const Grid1D& grid,
+                                double budget, int max_samples) {
+  WdfLightGrid out{grid, 0, 1 / (4 * grid.pitch), 1 / (4 * grid.pitch)};
+  const auto* wave = std::get_if<PlaneWave>(&scene.source);
+  // (AUTO weighs a 2D scene's axes here too: a grating that is not
+  // separable has no line of its own.)
+  if (wave == nullptr || !scene.elements.empty() || !(budget > 0) || !t.IsSeparable()) return out;
+  const double lambda_min = scene.spectrum.wavelengths.front(),
+               lambda_max = scene.spectrum.wavelengths.back();
+  std::vector<LandingLight> lights;
+  const Field1D shortest = SampleX(t, grid, lambda_min);
+  for (const double lambda : {lambda_min, lambda_max}) {
+    lights.emplace_back(t.DependsOnWavelength() ? SampleX(t, grid, lambda) : shortest,
+                        t.HalfWidthX(), scene.distance, lambda, std::sin(wave->angle_x) / lambda,
+                        scene.sensor, scene.mapping);
+    if (lambda_max == lambda_min) break;
+  }
+  const LightBand light = ChooseLightBand(lights, out.reach_band, LineBandFloor(t), budget);
+  if (!(light.band < out.reach_band)) return out;
+  const double tilt = IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX());
+  StatusOr<Grid1D> narrow = ChooseRenderGrid(
+      t.HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min, lambda_max, LineBandFloor(t),
+      false, max_samples, scene.sampling_factor * light.band / out.reach_band);
+  if (!narrow.ok()) return out;
+  return {*narrow, light.error, light.band, out.reach_band};
+}
+
+// What the light band leaves for the WDF's estimate: half of what the
+// tolerance has left after the method's own estimate.
+double LightBudget(const LineScene& scene, double estimated_error) {
+  return 0.5 * std::max(0.0, scene.tolerance - estimated_error);
+}
+
 }  // namespace
 
 PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
-                            const PreparedWdfStore* store) {
+                            const PreparedWdfStore* store, double wdf_estimate) {
   // Seconds per unit, measured single-threaded on the development machine
   // (fringe's own FFTs, warm plans; /tmp calibration over slits of 21-1568
   // samples and 21-42000 columns): a FRESNEL chirp-z 8 ns per S log2 S (S =
@@ -302,10 +350,15 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
   const double tilt = IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX());
-  const StatusOr<Grid1D> grid = ChooseRenderGrid(
+  const StatusOr<Grid1D> wave_grid = ChooseRenderGrid(
       t.HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min, lambda_max, LineBandFloor(t),
       false, LineRenderOptions{}.max_samples, scene.sampling_factor);
-  if (!grid.ok()) return out;
+  if (!wave_grid.ok()) return out;
+  // The WDF's grid: its band narrowed to where the light lands, as the render does.
+  const Grid1D wdf_grid = ChooseWdfLightGrid(scene, t, *wave_grid, LightBudget(scene, wdf_estimate),
+                                             LineRenderOptions{}.max_samples)
+                              .grid;
+  const Grid1D* grid = &wdf_grid;
   const internal::Span sensor = internal::SpanOf(scene.sensor);
   // (An extended source's WDF carries its tilts in the field: no shift.)
   const auto [sine_lo, sine_hi] = std::holds_alternative<ExtendedSource>(scene.source)
@@ -315,7 +368,7 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
       ChooseWdfColumns(*grid, scene.distance, sensor.lo, sensor.hi, lambda_min, lambda_max, sine_lo,
                        sine_hi, scene.mapping == RayMapping::kExact);
   const double n = grid->n, wavelengths = scene.spectrum.size();
-  const double fft = NextFftSize(grid->n + scene.sensor.n);
+  const double fft = NextFftSize(wave_grid->n + scene.sensor.n);
   const double window = NextFftSize(grid->n + 2 * ShearableWdf::kColumnPad);
   const double cells = band.count * window, m = band.lag_size;
   // The lags by one FFT of lag_size, or by a chirp-z of lags + columns where
@@ -335,7 +388,7 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   const double prepared = kLags * 0.5 * n * lags + kPrepare * cells * std::log2(window);
   // A point's incident wave and its sum onto the sensor: 30 ns a sample
   // (the 20 points of a 1 mm disk behind a double slit: 0.065 ms a point).
-  const double per_point = points > 1 ? kIncident * (n + scene.sensor.n) : 0;
+  const double per_point = points > 1 ? kIncident * (wave_grid->n + scene.sensor.n) : 0;
   out.fresnel_s = wavelengths * points * (kFresnel * fft * std::log2(fft) + per_point);
   out.wdf_warm_s = kProject * wavelengths * cells;
   out.wdf_cold_s = out.wdf_warm_s + (ext != nullptr ? wavelengths : 1.0) * prepared;
@@ -461,7 +514,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
     // grating's orders landing off), where the WDF's exact ray map does not.
     const bool weigh = achromatic || partial;
     // Where the store already holds the prepared WDF, its warm cost counts.
-    const PredictedCosts cost = weigh ? PredictCosts(scene, *t, store) : PredictedCosts{};
+    const PredictedCosts cost = weigh ? PredictCosts(scene, *t, store, paraxial) : PredictedCosts{};
     const double wdf_s = cost.wdf_cached ? cost.wdf_warm_s : cost.wdf_cold_s;
     const std::string held = cost.wdf_cached ? ", cached" : "";
     const bool fresnel_fits = !flagged && !predicted_flag;
@@ -564,6 +617,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   bool streamed = false;  // the WDF's band is made and projected in blocks of rows
   WdfColumns streamed_band;
   double held_bytes = 0;
+  WdfLightGrid light;  // the WDF's band narrowed to where the light lands
   if (system) {
     if (scene.method != Method::kWdf && scene.method != Method::kFresnel) {
       return InvalidArgumentError(
@@ -589,6 +643,12 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
           Grid1D chosen,
           ChooseRenderGrid(t->HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min,
                            lambda_max, u_floor, false, options.max_samples, scene.sampling_factor));
+      light = {};
+      if (scene.method == Method::kWdf) {
+        light = ChooseWdfLightGrid(scene, *t, chosen, LightBudget(scene, choice.estimated_error),
+                                   options.max_samples);
+        chosen = light.grid;
+      }
       const auto [sine_lo, sine_hi] = SharedSineRange(scene.source, tilt);
       const WdfColumns band =
           ChooseWdfColumns(chosen, scene.distance, sensor_span.lo, sensor_span.hi, lambda_min,
@@ -626,6 +686,15 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     }
     if (!g.ok()) return g.status();
     grid = *g;
+    if (light.error > 0) {
+      choice.estimated_error += light.error;
+      choice.reason += "; its band of directions is " + FormatNumber(light.band, 3) + " 1/m, " +
+                       FormatNumber(light.band / light.reach_band, 3) +
+                       " of what the sensor's edge would need: the light beyond lands within " +
+                       FormatNumber(light.error, 2) + " of the intensity";
+      choice.error_basis += "; plus the light beyond its band (" + FormatNumber(light.error, 2) +
+                            ": the grating's angular spectrum landed on the sensor)";
+    }
   }
   // AUTO's exact solver. The direct sum (RAYLEIGH_SOMMERFELD: exact paths, no
   // window, no band limit) where it is cheaper than the angular spectrum's

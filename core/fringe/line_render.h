@@ -71,7 +71,8 @@ struct MethodChoice {
 // warm (prepared, from the cache): one achromatic WDF under a plane wave;
 // under an extended source FRESNEL sums its rule's points and the WDF
 // prepares one coherence-weighted WDF per wavelength. 0 when the grid cannot
-// be chosen.
+// be chosen. The WDF's band is narrowed to where the light lands within
+// what the tolerance leaves beside `wdf_estimate` (the WDF's own error).
 struct PredictedCosts {
   double fresnel_s = 0;  // +inf: an extended source past FRESNEL's limit of points
   double wdf_cold_s = 0;
@@ -79,7 +80,7 @@ struct PredictedCosts {
   bool wdf_cached = false;  // `store` holds every WDF the render would prepare
 };
 PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
-                            const PreparedWdfStore* store = nullptr);
+                            const PreparedWdfStore* store = nullptr, double wdf_estimate = 0);
 
 // The cheapest method whose approximation error estimate meets
 // scene.tolerance: FRAUNHOFER (dropped phase pi a^2 / (lambda z)), then the
@@ -113,7 +114,7 @@ struct LineRender {
   // WDF: rows of each block when the band was over max_wdf_bytes and was
   // made and projected a block at a time (ProjectInRowBlocks; 0: held whole).
   int wdf_rows_per_block = 0;
-  double wdf_band_bytes = 0;  // WDF: what holding its whole band needs (WdfBandBytes)
+  double wdf_band_bytes = 0;          // WDF: what holding its whole band needs (WdfBandBytes)
   std::vector<Warning> warnings;      // each code once
   MethodChoice choice;                // the method used (AUTO's pick, or the one asked for)
   std::vector<StoreTier> store_uses;  // where each prepared WDF came from
