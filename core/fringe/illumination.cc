@@ -101,8 +101,8 @@ std::vector<CoherentSource> LineRule(const ExtendedSource& s, int n) {
   std::vector<CoherentSource> out;
   for (int i = 1; i <= n; ++i) {
     const double a = kPi * i / (n + 1), sine = std::sin(a);
-    out.push_back({PointSource{0.5 * s.diameter * std::cos(a), 0, s.distance},
-                   2 * sine * sine / (n + 1)});
+    out.push_back(
+        {PointSource{0.5 * s.diameter * std::cos(a), 0, s.distance}, 2 * sine * sine / (n + 1)});
   }
   return out;
 }
@@ -154,12 +154,33 @@ double DiskCoherence(const ExtendedSource& s, double wavelength, double lag) {
   return Jinc(kPi * s.diameter * std::abs(lag) / (wavelength * s.distance));
 }
 
+std::vector<double> LineSourceCoherence(const ExtendedSource& s, double wavelength, double step,
+                                        int count) {
+  std::vector<double> mu(static_cast<std::size_t>(std::max(0, count)), 0.0);
+  if (count <= 0) return mu;
+  // Gauss-Chebyshev of the second kind integrates the chord's weight
+  // exactly: n nodes resolve cos(v t) to v of about 2n / 1.4 (SampleSource's
+  // 1D rule); twice that and 16 more keep the integral's error far below
+  // 1e-9 at the largest lag.
+  const double v_max = kPi * s.diameter * step * (count - 1) / (wavelength * s.distance);
+  const int n = 16 + static_cast<int>(std::ceil(1.4 * v_max));
+  for (const CoherentSource& p : LineRule(s, n)) {
+    const double x = std::get<PointSource>(p.source).x;
+    const double sine = x / std::hypot(x, s.distance);
+    for (int m = 0; m < count; ++m)
+      mu[static_cast<std::size_t>(m)] +=
+          p.weight * std::cos(2 * kPi * m * step * sine / wavelength);
+  }
+  return mu;
+}
+
 StatusOr<SampledSource> SampleSource(const SourceDesc& desc, const SourceRule& rule) {
   FRINGE_RETURN_IF_ERROR(ValidateSource(desc));
   const auto* ext = std::get_if<ExtendedSource>(&desc);
   if (ext == nullptr) return SampledSource{{{desc, 1.0}}, 0.0};
   if (!(rule.wavelength > 0) || !(rule.max_lag >= 0) || !(rule.tolerance > 0)) {
-    return InvalidArgumentError("a source rule needs a wavelength > 0, a lag >= 0 and a tolerance > 0");
+    return InvalidArgumentError(
+        "a source rule needs a wavelength > 0, a lag >= 0 and a tolerance > 0");
   }
   const double v_max = MaxCoherenceArgument(*ext, rule);
   const bool two_d = rule.dimensions == 2;
@@ -168,8 +189,8 @@ StatusOr<SampledSource> SampleSource(const SourceDesc& desc, const SourceRule& r
   if (!(least <= rule.max_points)) {
     return ResourceExhaustedError(
         "source.extendedSource needs more than " + std::to_string(rule.max_points) +
-        " coherent points to reproduce its coherence 2 J1(v) / v up to v = " +
-        FormatNumber(v_max) + " (the grating's width): use a smaller or more distant source");
+        " coherent points to reproduce its coherence 2 J1(v) / v up to v = " + FormatNumber(v_max) +
+        " (the grating's width): use a smaller or more distant source");
   }
   // The smallest rule that could hold (a Gaussian rule resolves e^(i v t)
   // from about v / 2 nodes, 2D rings from v / 4 as J0(v sqrt(rho)) is about
@@ -184,8 +205,8 @@ StatusOr<SampledSource> SampleSource(const SourceDesc& desc, const SourceRule& r
       return ResourceExhaustedError(
           "source.extendedSource needs more than " + std::to_string(rule.max_points) +
           " coherent points to reproduce its coherence 2 J1(v) / v up to v = " +
-          FormatNumber(v_max) + " (the grating's width) within " +
-          FormatNumber(rule.tolerance) + ": use a smaller or more distant source");
+          FormatNumber(v_max) + " (the grating's width) within " + FormatNumber(rule.tolerance) +
+          ": use a smaller or more distant source");
     }
     SampledSource out;
     out.parts = two_d ? DiskRule(*ext, n, angles) : LineRule(*ext, n);

@@ -30,6 +30,18 @@ Status ValidateSource(const SourceDesc& desc);
 // 2 J1(v) / v, v = pi D lag / (lambda d). Real and even in lag; 1 at 0.
 double DiskCoherence(const ExtendedSource& s, double wavelength, double lag);
 
+// The same for a 1D scene's line sources (the disk's chord along x), with
+// each line source's exact direction at the grating's centre, sin(theta) =
+// x / hypot(x, d), where the closed form above takes the paraxial x / d:
+// sum over the disk's chord of cos(2 pi lag sin(theta) / lambda), at lags 0,
+// step, ..., (count - 1) step. Through it one WDF's lags carry every line
+// source's tilt exactly; what is left is each one's curvature and coma about
+// the centre's (k (6 a^2 R^2 + 4 a^3 R) / (8 d^3)), not its tilt's third
+// order (k a R^3 / (2 d^3), 9/10 of the paraxial model's error for a 15 mm
+// disk at 0.2 m behind a 0.12 mm double slit).
+std::vector<double> LineSourceCoherence(const ExtendedSource& s, double wavelength, double step,
+                                        int count);
+
 // How finely an extended source is sampled: its coherent points must
 // reproduce the source's coherence (DiskCoherence) over every lag up to
 // max_lag, the widest separation of two grating points, to `tolerance`.

@@ -102,16 +102,18 @@ StatusOr<SampledSource> IncoherentParts(const LineScene& scene, double half, dou
 }
 
 // What the WDF's partial-coherence path (Eq 13 as lag weights: one WDF of
-// the centre point's field, its lags weighed by the disk's coherence)
-// leaves out: every point's wave is the centre's times a paraxial tilt, so
-// the phase k ((a + R)^4 - a^4 - R^4) / (8 d^3) of the fourth-order terms
-// that couple x and the point's x_s, and the amplitude a R / d^2 of its
-// line source's falloff (a the grating's half-width, R the source's radius).
+// the centre point's field, its lags weighed by the disk's coherence with
+// each line source's exact tilt, LineSourceCoherence) leaves out: every
+// line source's wave is the centre's times that tilt, so the phase k (6 a^2
+// R^2 + 4 a^3 R) / (8 d^3) of its curvature and coma about the centre's
+// (the fourth-order terms that couple x and the source's x_s, less the
+// tilt's), and the amplitude a R / d^2 of its falloff (a the grating's
+// half-width, R the source's radius). With the paraxial tilt x_s / d the
+// phase had also held k 4 a R^3 / (8 d^3), most of it for a wide source.
 double CoherencePathError(const ExtendedSource& s, double half, double lambda) {
   const double r = 0.5 * s.diameter, d = s.distance;
   const double phase = 2 * std::numbers::pi / lambda *
-                       (std::pow(half + r, 4) - std::pow(half, 4) - std::pow(r, 4)) /
-                       (8 * d * d * d);
+                       (6 * half * half * r * r + 4 * std::pow(half, 3) * r) / (8 * d * d * d);
   return phase + half * r / (d * d);
 }
 
@@ -735,8 +737,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         "; the extended source's coherence 2 J1(v) / v weighs the WDF's lags (van "
         "Cittert-Zernike, Eq 13): one WDF per wavelength, no sum over points";
     choice.error_basis +=
-        "; plus the source as its coherence on the lags, paraxial in the "
-        "source (" +
+        "; plus the source as its coherence on the lags, each line source at its exact "
+        "tilt (what that leaves out, each one's curvature and coma about the centre's: " +
         FormatNumber(coherence_error) + ")";
   } else if (ext != nullptr) {
     choice.error_basis += "; plus the extended source's rule (" + std::to_string(sources.size()) +
@@ -941,10 +943,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
           if (coherence) {
             what = CoherenceWhat(scene.source, lambda);
             weights = [&] {
-              std::vector<double> mu(static_cast<std::size_t>(grid.n / 2 + 1));
-              for (std::size_t m = 0; m < mu.size(); ++m)
-                mu[m] = DiskCoherence(*ext, lambda, 2.0 * static_cast<double>(m) * grid.pitch);
-              return mu;
+              return LineSourceCoherence(*ext, lambda, 2.0 * grid.pitch, grid.n / 2 + 1);
             };
           }
           const WdfColumns need = ChooseWdfColumns(grid, scene.distance, sensor_span.lo,

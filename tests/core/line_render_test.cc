@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "fringe/closed_forms.h"
+#include "fringe/illumination.h"
 #include "solver_test_util.h"
 
 namespace fringe {
@@ -477,6 +478,52 @@ TEST(LineRender, ExtendedSourceBlursYoungsFringesAsVanCittertZernikeSays) {
       }
     }
   }
+}
+
+// A wide source: a 30 mm disk at 0.2 m (4.3 degrees at its rim) behind
+// Young's slits 0.1 mm apart. Its line sources tilt the centre's wave by
+// their exact sin(theta) (LineSourceCoherence), so what the one
+// coherence-weighted WDF leaves out is each one's curvature and coma
+// (CoherencePathError 8.9e-4 here; with the paraxial tilt's third order it had
+// been 0.15, over its share, and the WDF had summed 66 points): one
+// component, within the exact solver's sum over the source's points.
+TEST(LineRender, AWideSourceWeighsTheWdfsLagsByItsExactDirections) {
+  LineScene scene{.grating = DoubleSlit{20e-6, 100e-6},
+                  .source = ExtendedSource{30e-3, 0.2},
+                  .spectrum = Spectrum{{550e-9}, {1.0}},
+                  .distance = 0.05,
+                  .sensor = Grid1D::Symmetric(301, 1.3e-3 / 301),
+                  .method = Method::kWdf};
+  auto wdf = RenderLine(scene);
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  EXPECT_EQ(wdf->coherent_components, 1) << wdf->choice.reason;
+  scene.method = Method::kRayleighSommerfeld;
+  scene.sampling_factor = 2;
+  auto exact = RenderLine(scene);
+  ASSERT_TRUE(exact.ok()) << exact.status();
+  EXPECT_GT(exact->coherent_components, 50);
+  EXPECT_LT(RelativeL2(wdf->intensity, exact->intensity), 2e-3);
+  // The coherence against a midpoint sum over the disk's chord (200 000
+  // line sources at their exact directions), and its paraxial closed form
+  // near the axis.
+  const ExtendedSource wide{30e-3, 0.2}, narrow{1e-3, 0.2};
+  const double lambda = 550e-9, step = 3e-6;
+  const std::vector<double> mu = LineSourceCoherence(wide, lambda, step, 41);
+  for (int m : {0, 1, 5, 20, 40}) {
+    double sum = 0, weights = 0;
+    const int n = 200000;
+    for (int i = 0; i < n; ++i) {
+      const double x = wide.diameter * (-0.5 + (i + 0.5) / n),
+                   chord = std::sqrt(1 - 4 * x * x / (wide.diameter * wide.diameter));
+      sum += chord *
+             std::cos(2 * std::numbers::pi * m * step * x / std::hypot(x, wide.distance) / lambda);
+      weights += chord;
+    }
+    EXPECT_NEAR(mu[static_cast<std::size_t>(m)], sum / weights, 1e-5) << "lag " << m * step;
+  }
+  const std::vector<double> near = LineSourceCoherence(narrow, lambda, 10e-6, 11);
+  for (int m = 0; m < 11; ++m)
+    EXPECT_NEAR(near[static_cast<std::size_t>(m)], DiskCoherence(narrow, lambda, 10e-6 * m), 1e-5);
 }
 
 }  // namespace
