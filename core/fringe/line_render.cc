@@ -288,13 +288,17 @@ std::string Seconds(double s) {
 }
 
 // The WDF's band of directions under a plane wave: the directions that
-// reach the sensor's edge (the grid rule's band), narrowed by halves while
-// the light it would leave out (LandingLight, at both ends of the spectrum)
-// stays within `budget`, never below the line band floor. A 100 um slit at
-// 5 mm on a 10 mm sensor: 1/16 of the band, 544 kB for 265 MB, error
-// 3.2e-3 against the exact solver for an estimate of 4.3e-3. Other sources
-// (a point's curvature, an extended source's spread) keep the whole band.
-// Returns the grid for that band and its estimate (0: the whole band).
+// reach the sensor's edge (the grid rule's band at samplingFactor 1),
+// narrowed by halves while the light it would leave out (LandingLight, at
+// both ends of the spectrum) stays within `budget`, never below the line
+// band floor; then scaled by samplingFactor like every grid (so that AUTO's
+// convergence check at half the sampling still halves the band). A 100 um
+// slit at 5 mm on a 10 mm sensor: 1/16 of the band, 544 kB for 265 MB,
+// error 3.2e-3 against the exact solver for an estimate of 4.3e-3. Other
+// sources (a point's curvature, an extended source's spread) keep the
+// whole band. Returns the grid for that band (`grid`, the rule's at
+// samplingFactor, where nothing is narrowed) and the estimate of the light
+// its band leaves out.
 struct WdfLightGrid {
   Grid1D grid;
   double error = 0;
@@ -310,22 +314,31 @@ WdfLightGrid ChooseWdfLightGrid(const LineScene& scene, const Transmittance& t, 
   if (wave == nullptr || !scene.elements.empty() || !(budget > 0) || !t.IsSeparable()) return out;
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
+  const double tilt = IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX());
+  auto rule_grid = [&](double factor) {
+    return ChooseRenderGrid(t.HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min,
+                            lambda_max, LineBandFloor(t), false, max_samples, factor);
+  };
+  const StatusOr<Grid1D> reach = scene.sampling_factor == 1 ? grid : rule_grid(1);
+  if (!reach.ok()) return out;
   std::vector<LandingLight> lights;
-  const Field1D shortest = SampleX(t, grid, lambda_min);
+  const Field1D shortest = SampleX(t, *reach, lambda_min);
   for (const double lambda : {lambda_min, lambda_max}) {
-    lights.emplace_back(t.DependsOnWavelength() ? SampleX(t, grid, lambda) : shortest,
+    lights.emplace_back(t.DependsOnWavelength() ? SampleX(t, *reach, lambda) : shortest,
                         t.HalfWidthX(), scene.distance, lambda, std::sin(wave->angle_x) / lambda,
                         scene.sensor, scene.mapping);
     if (lambda_max == lambda_min) break;
   }
-  const LightBand light = ChooseLightBand(lights, out.reach_band, LineBandFloor(t), budget);
-  if (!(light.band < out.reach_band)) return out;
-  const double tilt = IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX());
-  StatusOr<Grid1D> narrow = ChooseRenderGrid(
-      t.HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min, lambda_max, LineBandFloor(t),
-      false, max_samples, scene.sampling_factor * light.band / out.reach_band);
-  if (!narrow.ok()) return out;
-  return {*narrow, light.error, light.band, out.reach_band};
+  const double reach_band = 1 / (4 * reach->pitch);
+  const LightBand light = ChooseLightBand(lights, reach_band, LineBandFloor(t), budget);
+  if (light.band < reach_band) {
+    const StatusOr<Grid1D> narrow = rule_grid(scene.sampling_factor * light.band / reach_band);
+    if (narrow.ok()) out.grid = *narrow;
+  }
+  out.band = 1 / (4 * out.grid.pitch);
+  out.reach_band = reach_band;
+  for (const LandingLight& l : lights) out.error = std::max(out.error, l.ErrorOutside(out.band));
+  return out;
 }
 
 // What the light band leaves for the WDF's estimate: half of what the
@@ -688,7 +701,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     }
     if (!g.ok()) return g.status();
     grid = *g;
-    if (light.error > 0) {
+    if (light.band < light.reach_band) {
       choice.estimated_error += light.error;
       choice.reason += "; its band of directions is " + FormatNumber(light.band, 3) + " 1/m, " +
                        FormatNumber(light.band / light.reach_band, 3) +

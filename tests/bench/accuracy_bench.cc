@@ -82,6 +82,26 @@ std::vector<Case> Cases(bool quick) {
                    CircularOnAxisExact(a, kLambda, z)});
     return out;
   }
+  // Issue 16's rows: the slit's sensor widened at a fixed pixel count (the
+  // WDF's band sized by the light, not the sensor), and the slit from 1 mm
+  // to 1 m.
+  for (double k : {1.0, 10.0, 100.0}) {
+    const double w = 100e-6, z = 5e-3;
+    out.push_back({"slit sensor " +
+                       Short(k, k < 10    ? 1
+                                : k < 100 ? 2
+                                          : 3) +
+                       "x",
+                   "sensor width", w * w / (4 * kLambda * z),
+                   std::atan(0.5 * k * w / z) * 180 / M_PI, Line(Slit{w}, z, k * w, 512, mono)});
+  }
+  for (double z : {1e-3, 1e-2, 0.1, 1.0}) {
+    const double w = 100e-6, span = 1.5 * w + 6 * kLambda * z / w;
+    out.push_back(
+        {"slit z=" + (z < 1e-2 ? Short(z * 1e3, 1) + "mm" : Short(z * 1e2, z < 1 ? 2 : 3) + "cm"),
+         "distance", w * w / (4 * kLambda * z), kLambda / w * 180 / M_PI,
+         Line(Slit{w}, z, span, 512, mono)});
+  }
   // Young's double slit at three sensor resolutions.
   for (int pixels : {128, 400, 1600}) {
     out.push_back({"young double slit " + std::to_string(pixels) + "px", "resolution",
@@ -109,6 +129,13 @@ std::vector<Case> Cases(bool quick) {
     out.push_back({"point source", "source", 0, 0, s});
     s.source = ExtendedSource{1e-3, 0.2};
     out.push_back({"extended source", "source", 0, 0, s});
+    // Wider disks: about 30, 100 and 300 of FRESNEL's line sources.
+    s.sensor.width = 1.3e-3;
+    for (double d : {15e-3, 45e-3, 140e-3}) {
+      s.source = ExtendedSource{d, 0.2};
+      out.push_back(
+          {"extended source " + Short(d * 1e3, d < 0.1 ? 2 : 3) + "mm", "source", 0, 0, s});
+    }
   }
   out.push_back({"white light grating 30", "colour", 0, kLambda / 10e-6 * 180 / M_PI,
                  Line(AmplitudeGrating{.period = 10e-6, .width = 100e-6}, 20e-3, 3.2e-3, 800,
