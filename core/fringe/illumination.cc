@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <mutex>
 #include <numbers>
 #include <string>
 
@@ -172,6 +173,63 @@ std::vector<double> LineSourceCoherence(const ExtendedSource& s, double waveleng
           p.weight * std::cos(2 * kPi * m * step * sine / wavelength);
   }
   return mu;
+}
+
+namespace {
+
+double CoherencePathErrorUncached(const ExtendedSource& s, double wavelength, double half_width) {
+  const double a = half_width, d = s.distance, k = 2 * kPi / wavelength;
+  // Lags to 2a, or to v = pi D s / (lambda d) = 100 where that is nearer:
+  // the error is a Fourier sum over the chord of a smooth phase, largest
+  // within a few coherence lengths and falling as v^(-1/2) beyond.
+  constexpr int kLags = 128;
+  constexpr double kMaxArgument = 100;
+  const double per_lag = kPi * s.diameter / (wavelength * d);  // v per metre of lag
+  const double max_lag = std::min(2 * a, kMaxArgument / per_lag);
+  const std::vector<CoherentSource> rule =
+      LineRule(s, 16 + static_cast<int>(std::ceil(1.4 * per_lag * max_lag)));
+  const auto phase = [&](double x, double xs) {
+    return k * (-6 * x * x * xs * xs + 4 * x * x * x * xs) / (8 * d * d * d);
+  };
+  double worst = 0;
+  for (int j = 0; j <= kLags; ++j) {
+    const double lag = max_lag * j / kLags, xc = a - 0.5 * lag;
+    Complex sum(0);
+    for (const CoherentSource& p : rule) {
+      const double xs = std::get<PointSource>(p.source).x;
+      const double tilt = 2 * kPi * lag * xs / std::hypot(xs, d) / wavelength;
+      const double error = phase(xc + 0.5 * lag, xs) - phase(xc - 0.5 * lag, xs);
+      sum += p.weight * std::polar(1.0, tilt) * (std::polar(1.0, error) - 1.0);
+    }
+    worst = std::max(worst, std::abs(sum));
+  }
+  return worst + a * 0.5 * s.diameter / (d * d);
+}
+
+}  // namespace
+
+double LineSourceCoherencePathError(const ExtendedSource& s, double wavelength, double half_width) {
+  // A render asks once per wavelength, and a server asks again for every
+  // render of the source (AUTO, then the render itself): 16k phases each,
+  // as much as a warm projection of a small scene. Kept for the last few.
+  struct Entry {
+    double diameter, distance, wavelength, half_width, error;
+  };
+  static std::mutex mu;
+  static std::vector<Entry> recent;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    for (const Entry& e : recent) {
+      if (e.diameter == s.diameter && e.distance == s.distance && e.wavelength == wavelength &&
+          e.half_width == half_width)
+        return e.error;
+    }
+  }
+  const double error = CoherencePathErrorUncached(s, wavelength, half_width);
+  std::lock_guard<std::mutex> lock(mu);
+  if (recent.size() >= 64) recent.erase(recent.begin());
+  recent.push_back({s.diameter, s.distance, wavelength, half_width, error});
+  return error;
 }
 
 StatusOr<SampledSource> SampleSource(const SourceDesc& desc, const SourceRule& rule) {

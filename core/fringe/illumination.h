@@ -35,12 +35,23 @@ double DiskCoherence(const ExtendedSource& s, double wavelength, double lag);
 // x / hypot(x, d), where the closed form above takes the paraxial x / d:
 // sum over the disk's chord of cos(2 pi lag sin(theta) / lambda), at lags 0,
 // step, ..., (count - 1) step. Through it one WDF's lags carry every line
-// source's tilt exactly; what is left is each one's curvature and coma about
-// the centre's (k (6 a^2 R^2 + 4 a^3 R) / (8 d^3)), not its tilt's third
-// order (k a R^3 / (2 d^3), 9/10 of the paraxial model's error for a 15 mm
-// disk at 0.2 m behind a 0.12 mm double slit).
+// source's tilt exactly.
 std::vector<double> LineSourceCoherence(const ExtendedSource& s, double wavelength, double step,
                                         int count);
+
+// What that leaves out, in the measure SampleSource's rule is held to (the
+// largest error of the coherence over the lags the grating spans): each
+// line source's wave is the centre's times its exact tilt, so its own
+// curvature and coma about the centre's, the fourth-order phase
+// phi = k (-6 x^2 x_s^2 + 4 x^3 x_s) / (8 d^3) between two grating points
+// x1, x2 = x_c +- s/2 (x_c as far out as the grating allows), are what the
+// mutual intensity misses: max over s of |sum over the chord of
+// e^(i 2 pi s sin(theta) / lambda) (e^(i (phi(x1) - phi(x2))) - 1)|, plus
+// the amplitude a R / d^2 of its falloff (a = half_width, R the radius).
+// The disk's coherence decays over lags of lambda d / D, so the rim's
+// phase errors (0.14 rad for a 45 mm disk at 0.2 m behind a 1 mm double
+// slit) cost 1e-4 of it, where a bound by the phase alone said 0.14.
+double LineSourceCoherencePathError(const ExtendedSource& s, double wavelength, double half_width);
 
 // How finely an extended source is sampled: its coherent points must
 // reproduce the source's coherence (DiskCoherence) over every lag up to

@@ -82,6 +82,12 @@ MethodChoice PeriodicChoice(const LineScene& scene, const Transmittance& t) {
 // common curvature pi a^2 / (lambda d) is within the tolerance, each becomes
 // the plane wave it sends (a shift of the WDF along u, with one achromatic
 // WDF).
+// Whether an extended source is distant enough that its points' common
+// curvature pi a^2 / (lambda d) is within the tolerance (IncoherentParts).
+bool DistantSource(const ExtendedSource& s, double half, double lambda, double tolerance) {
+  return std::numbers::pi * half * half / (lambda * s.distance) <= tolerance;
+}
+
 StatusOr<SampledSource> IncoherentParts(const LineScene& scene, double half, double lambda) {
   FRINGE_ASSIGN_OR_RETURN(SampledSource sampled,
                           SampleSource(scene.source, {.dimensions = 1,
@@ -91,8 +97,7 @@ StatusOr<SampledSource> IncoherentParts(const LineScene& scene, double half, dou
                                                       .max_points = kMaxSourcePoints}));
   const auto* ext = std::get_if<ExtendedSource>(&scene.source);
   if (ext == nullptr) return sampled;
-  const double curvature = std::numbers::pi * half * half / (lambda * ext->distance);
-  if (curvature <= scene.tolerance) {
+  if (DistantSource(*ext, half, lambda, scene.tolerance)) {
     for (CoherentSource& p : sampled.parts) {
       const auto& point = std::get<PointSource>(p.source);
       p.source = PlaneWave{std::atan2(-point.x, point.distance), 0};
@@ -103,18 +108,9 @@ StatusOr<SampledSource> IncoherentParts(const LineScene& scene, double half, dou
 
 // What the WDF's partial-coherence path (Eq 13 as lag weights: one WDF of
 // the centre point's field, its lags weighed by the disk's coherence with
-// each line source's exact tilt, LineSourceCoherence) leaves out: every
-// line source's wave is the centre's times that tilt, so the phase k (6 a^2
-// R^2 + 4 a^3 R) / (8 d^3) of its curvature and coma about the centre's
-// (the fourth-order terms that couple x and the source's x_s, less the
-// tilt's), and the amplitude a R / d^2 of its falloff (a the grating's
-// half-width, R the source's radius). With the paraxial tilt x_s / d the
-// phase had also held k 4 a R^3 / (8 d^3), most of it for a wide source.
+// each line source's exact tilt) leaves out: LineSourceCoherencePathError.
 double CoherencePathError(const ExtendedSource& s, double half, double lambda) {
-  const double r = 0.5 * s.diameter, d = s.distance;
-  const double phase = 2 * std::numbers::pi / lambda *
-                       (6 * half * half * r * r + 4 * std::pow(half, 3) * r) / (8 * d * d * d);
-  return phase + half * r / (d * d);
+  return LineSourceCoherencePathError(s, lambda, half);
 }
 
 // Whether the WDF's partial-coherence path serves the scene's extended
@@ -215,6 +211,11 @@ struct LineRegime {
   // sin^2(theta) / 2 of the main directions (a grating's first order, else
   // the main lobe of the smallest feature, plus the tilt).
   double phase_error = 0;
+  // The same phase without the walk-off, pi a^4 / (4 lambda z^3) of the
+  // grating's own half-width: what the WDF's exact ray map leaves (it lands
+  // each tilted ray where exact theory does; a source's tilt only shifts
+  // its WDF along u).
+  double own_phase_error = 0;
   double direction_error = 0;
   double fraunhofer_error = 0;  // the phase pi a^2 / (lambda z) Fraunhofer drops
 };
@@ -236,6 +237,7 @@ LineRegime RegimeOf(const LineScene& scene, const Transmittance& t) {
   // A tilted beam walks off the axis by z tan(tilt) before it lands.
   const double a = half + z * tilt / std::sqrt(std::max(1e-12, 1 - tilt * tilt));
   r.phase_error = std::numbers::pi * std::pow(std::max(a, half), 4) / (4 * lambda * z * z * z);
+  r.own_phase_error = std::numbers::pi * std::pow(half, 4) / (4 * lambda * z * z * z);
   r.direction_error = 0.5 * sine * sine;
   r.fraunhofer_error = std::numbers::pi * half * half / (lambda * z);
   return r;
@@ -257,7 +259,7 @@ MethodChoice RequestedChoice(const LineScene& scene, const Transmittance& t) {
       break;
     case Method::kWdf:
       if (scene.mapping == RayMapping::kExact) {
-        c.estimated_error = std::max(r.phase_error, 1e-3);
+        c.estimated_error = std::max(r.own_phase_error, 1e-3);
         c.error_basis =
             "the Fresnel phase error pi a^4 / (4 lambda z^3) the WDF's ray transport leaves "
             "(its exact ray map lands rays where exact theory puts them), and sampling";
@@ -664,7 +666,16 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                                    options.max_samples);
         chosen = light.grid;
       }
-      const auto [sine_lo, sine_hi] = SharedSineRange(scene.source, tilt);
+      // An extended source's points carry their tilts in their own fields
+      // (or its coherence in the lags): their WDFs' columns are not shifted.
+      // Only a distant one's plane waves shift one shared WDF.
+      const auto* ext_source = std::get_if<ExtendedSource>(&scene.source);
+      const bool own_tilts =
+          ext_source != nullptr &&
+          (CoherencePathServes(scene, t->HalfWidthX()) ||
+           !DistantSource(*ext_source, t->HalfWidthX(), lambda_min, scene.tolerance));
+      const auto [sine_lo, sine_hi] =
+          own_tilts ? std::pair{0.0, 0.0} : SharedSineRange(scene.source, tilt);
       const WdfColumns band =
           ChooseWdfColumns(chosen, scene.distance, sensor_span.lo, sensor_span.hi, lambda_min,
                            lambda_max, sine_lo, sine_hi, scene.mapping == RayMapping::kExact);

@@ -137,13 +137,60 @@ TEST(Illumination, ExtendedSourceRuleReproducesTheDiskCoherence) {
   ASSERT_TRUE(coherent.ok());
   EXPECT_EQ(coherent->parts.size(), 1u);
   EXPECT_EQ(coherent->error, 0.0);
-  Status s = SampleSource(disk, {.wavelength = lambda, .max_lag = max_lag, .max_points = 20})
-                 .status();
+  Status s =
+      SampleSource(disk, {.wavelength = lambda, .max_lag = max_lag, .max_points = 20}).status();
   EXPECT_EQ(s.code(), StatusCode::kResourceExhausted);
   EXPECT_NE(s.message().find("source.extendedSource needs more than 20"), std::string::npos) << s;
   // A v_max past int (a 1 mm disk 1 um away: v = 1.3e10) is refused at once.
   s = SampleSource(ExtendedSource{1e-3, 1e-6}, {.wavelength = lambda, .max_lag = 2e-3}).status();
   EXPECT_EQ(s.code(), StatusCode::kResourceExhausted) << s;
+}
+
+// One WDF for a whole extended source (its lags weighed by
+// LineSourceCoherence) models the mutual intensity across the grating as
+// the centre line source's J times the coherence. Against the exact one,
+// sum over line sources of U_s(x1) U_s*(x2) (cylindrical waves, SampleSource's
+// 1D rule taken far past its tolerance), the largest difference over pairs
+// of grating points is within LineSourceCoherencePathError, and that
+// estimate is not more than 20x the difference.
+TEST(Illumination, TheCoherencePathsErrorBoundsTheExactMutualIntensity) {
+  const double lambda = 550e-9, k = 2 * kPi / lambda;
+  struct Case {
+    double diameter, half;
+  };
+  for (const Case c : {Case{30e-3, 60e-6}, Case{140e-3, 60e-6}, Case{45e-3, 510e-6}}) {
+    const ExtendedSource disk{c.diameter, 0.2};
+    auto rule = SampleSource(disk, {.dimensions = 1,
+                                    .wavelength = lambda,
+                                    .max_lag = 2 * c.half,
+                                    .tolerance = 1e-9,
+                                    .max_points = 20000});
+    ASSERT_TRUE(rule.ok()) << rule.status();
+    const int pairs = 33;
+    const double step = 2 * c.half / (pairs - 1);
+    const std::vector<double> mu = LineSourceCoherence(disk, lambda, step, pairs);
+    auto wave = [&](double xs, double x) {  // IncidentField's line source
+      const double r0 = std::hypot(xs, disk.distance), r = std::hypot(x - xs, disk.distance);
+      return std::polar(std::sqrt(r0 / r), k * (r - r0));
+    };
+    double worst = 0;
+    for (int i = 0; i < pairs; ++i) {
+      for (int j = 0; j < pairs; ++j) {
+        const double x1 = -c.half + i * step, x2 = -c.half + j * step;
+        Complex exact(0);
+        for (const CoherentSource& p : rule->parts) {
+          const double xs = std::get<PointSource>(p.source).x;
+          exact += p.weight * wave(xs, x1) * std::conj(wave(xs, x2));
+        }
+        const Complex model =
+            wave(0, x1) * std::conj(wave(0, x2)) * mu[static_cast<std::size_t>(std::abs(i - j))];
+        worst = std::max(worst, std::abs(exact - model));
+      }
+    }
+    const double estimate = LineSourceCoherencePathError(disk, lambda, c.half);
+    EXPECT_GE(estimate, worst) << "disk " << c.diameter << ", grating half-width " << c.half;
+    EXPECT_LE(estimate, 20 * worst) << "disk " << c.diameter << ", grating half-width " << c.half;
+  }
 }
 
 TEST(Illumination, ValidationNamesTheField) {
@@ -177,8 +224,8 @@ TEST(PartialCoherence, YoungVisibilityFollowsVanCittertZernike) {
   const Field1D t = SampleX(**slits, grid, lambda);
   const Grid1D sensor = Grid1D::Symmetric(801, 12.5e-6);  // +-5 mm: 1 fringe = 5 mm
   // The single slit's envelope half a fringe (2.5 mm) off axis.
-  const double e = std::pow(std::sin(kPi * w * 2.5e-3 / (lambda * z)) /
-                                (kPi * w * 2.5e-3 / (lambda * z)), 2);
+  const double e =
+      std::pow(std::sin(kPi * w * 2.5e-3 / (lambda * z)) / (kPi * w * 2.5e-3 / (lambda * z)), 2);
   for (double v : {0.5, 2.0, 3.5, 5.0}) {
     const double d = v * lambda * big_l / (kPi * s);
     auto r = PropagateIntensity(Method::kFresnel, t, ExtendedSource{d, big_l}, z, lambda, sensor,

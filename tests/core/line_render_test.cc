@@ -482,11 +482,12 @@ TEST(LineRender, ExtendedSourceBlursYoungsFringesAsVanCittertZernikeSays) {
 
 // A wide source: a 30 mm disk at 0.2 m (4.3 degrees at its rim) behind
 // Young's slits 0.1 mm apart. Its line sources tilt the centre's wave by
-// their exact sin(theta) (LineSourceCoherence), so what the one
-// coherence-weighted WDF leaves out is each one's curvature and coma
-// (CoherencePathError 8.9e-4 here; with the paraxial tilt's third order it had
-// been 0.15, over its share, and the WDF had summed 66 points): one
-// component, within the exact solver's sum over the source's points.
+// their exact sin(theta) (LineSourceCoherence), and what that leaves out,
+// their curvature and coma, costs the coherence 4.7e-5
+// (LineSourceCoherencePathError; a bound by the rim's phase had said 0.15,
+// and the WDF had summed 66 points): one component, within the exact
+// solver's sum over the source's points, and an estimate that bounds the
+// error without the walk-off of a tilted beam (it had said 2.45).
 TEST(LineRender, AWideSourceWeighsTheWdfsLagsByItsExactDirections) {
   LineScene scene{.grating = DoubleSlit{20e-6, 100e-6},
                   .source = ExtendedSource{30e-3, 0.2},
@@ -502,7 +503,11 @@ TEST(LineRender, AWideSourceWeighsTheWdfsLagsByItsExactDirections) {
   auto exact = RenderLine(scene);
   ASSERT_TRUE(exact.ok()) << exact.status();
   EXPECT_GT(exact->coherent_components, 50);
-  EXPECT_LT(RelativeL2(wdf->intensity, exact->intensity), 2e-3);
+  const double error = RelativeL2(wdf->intensity, exact->intensity);
+  EXPECT_LT(error, 2e-3);
+  EXPECT_LT(wdf->source_error, 1e-4);
+  EXPECT_GE(wdf->choice.estimated_error, error);
+  EXPECT_LE(wdf->choice.estimated_error, scene.tolerance);
   // The coherence against a midpoint sum over the disk's chord (200 000
   // line sources at their exact directions), and its paraxial closed form
   // near the axis.
