@@ -95,12 +95,12 @@ std::vector<Case> Cases(bool quick) {
                    "sensor width", w * w / (4 * kLambda * z),
                    std::atan(0.5 * k * w / z) * 180 / M_PI, Line(Slit{w}, z, k * w, 512, mono)});
   }
-  for (double z : {1e-3, 1e-2, 0.1, 1.0}) {
+  const std::pair<double, const char*> distances[] = {
+      {1e-3, "1mm"}, {1e-2, "1cm"}, {0.1, "10cm"}, {1.0, "1m"}};
+  for (const auto& [z, name] : distances) {
     const double w = 100e-6, span = 1.5 * w + 6 * kLambda * z / w;
-    out.push_back(
-        {"slit z=" + (z < 1e-2 ? Short(z * 1e3, 1) + "mm" : Short(z * 1e2, z < 1 ? 2 : 3) + "cm"),
-         "distance", w * w / (4 * kLambda * z), kLambda / w * 180 / M_PI,
-         Line(Slit{w}, z, span, 512, mono)});
+    out.push_back({std::string("slit z=") + name, "distance", w * w / (4 * kLambda * z),
+                   kLambda / w * 180 / M_PI, Line(Slit{w}, z, span, 512, mono)});
   }
   // Young's double slit at three sensor resolutions.
   for (int pixels : {128, 400, 1600}) {
