@@ -274,8 +274,12 @@ def wdf_section(scenes):
               "transform. It wins back where one prepared WDF serves many renders: every "
               "wavelength of an amplitude grating under a plane wave (achromatic), every point "
               "of an extended source (its coherence weighs the lags, Eq 13, where FRESNEL sums "
-              "the points), and every later request the cache serves. A single coherent "
-              "wavelength on a small scene it cannot win: FRESNEL is one FFT."]
+              "the points: from about 30 of them on the WDF is faster cold as well as warm), "
+              "and every later request the cache serves. A single coherent wavelength on a "
+              "small scene it cannot win: FRESNEL is one FFT; nor, yet, many wavelengths (one "
+              "achromatic WDF projects each of them at n x K cells, where FRESNEL transforms "
+              "each once), and a cache hit saves only the WDF's making, about half of a small "
+              "scene's render, the projection being the rest."]
     return lines
 
 
