@@ -20,7 +20,7 @@ add_test(NAME bench.wdf_prints_ratios
   COMMAND fringe-bench-wdf --benchmark_filter=/1024 --benchmark_min_time=0.01 --benchmark_repetitions=1)
 set_tests_properties(bench.wdf_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "WDF/FFT")
 add_test(NAME bench.propagation_prints_ratios
-  COMMAND fringe-bench-propagation "--benchmark_filter=/1024|BarePair/(2048|2352)x" --benchmark_min_time=0.01
+  COMMAND fringe-bench-propagation "--benchmark_filter=/1024|BarePair/(2048|2560)x" --benchmark_min_time=0.01
           --benchmark_repetitions=1)
 set_tests_properties(bench.propagation_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "ANGULAR_SPECTRUM +1024")
 add_test(NAME bench.wdf_render_prints_ratios

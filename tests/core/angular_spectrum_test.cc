@@ -42,6 +42,24 @@ TEST(AngularSpectrum, SlitMatchesFresnelWhereFresnelHolds) {
   }
 }
 
+// A sensor narrower than the light's spread: a 100 um slit at 5 cm (N =
+// 0.09) seen by a 100 um, 512-pixel sensor. Each point gathers directions
+// within about 1 / sqrt(lambda z) of its ray's; a passband cut at the rays'
+// own (sin(theta) 0.002, the main lobe 0.0055 wide) had left the angular
+// spectrum 4.5 % off the direct sum, and 19 % on a grid twice as fine.
+TEST(AngularSpectrum, ANarrowSensorInTheFarFieldGetsTheLightOfItsFresnelZones) {
+  const double lambda = 550e-9, w = 100e-6, z = 0.05;
+  const Grid1D sensor = Grid1D::Symmetric(512, 100e-6 / 512);
+  for (double pitch : {2e-6, 1e-6}) {
+    const Field1D input = SampleX(**MakeTransmittance(Slit{w}),
+                                  Grid1D::Centered(static_cast<int>(w / pitch) + 8, pitch), lambda);
+    auto as = PropagateAngularSpectrum(input, z, lambda, sensor);
+    auto rs = PropagateRayleighSommerfeld(input, z, lambda, sensor);
+    ASSERT_TRUE(as.ok() && rs.ok());
+    EXPECT_LT(RelativeL2(Intensity(as->field), Intensity(rs->field)), 2e-3) << "pitch " << pitch;
+  }
+}
+
 TEST(AngularSpectrum, AgreesWithRayleighSommerfeldAtHighFresnelNumber) {
   // N = 20: both exact, so they agree with each other (Fresnel departs ~1 %).
   const double lambda = 550e-9, w = 0.5e-3, z = w * w / (4 * lambda * 20);
