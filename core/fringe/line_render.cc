@@ -407,6 +407,16 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   // (the 20 points of a 1 mm disk behind a double slit: 0.065 ms a point).
   const double per_point = points > 1 ? kIncident * (wave_grid->n + scene.sensor.n) : 0;
   out.fresnel_s = wavelengths * points * (kFresnel * fft * std::log2(fft) + per_point);
+  {
+    const double reach =
+        std::max(std::abs(sensor.hi + t.HalfWidthX()), std::abs(sensor.lo - t.HalfWidthX())) +
+        2 * std::sqrt(lambda_max * scene.distance);
+    const double as_window =
+        std::max(2.0 * wave_grid->n,
+                 std::min(1e9, std::ceil(3 * reach / wave_grid->pitch)) + scene.sensor.n);
+    out.angular_spectrum_s =
+        wavelengths * points * (kFresnel * as_window * std::log2(as_window) + per_point);
+  }
   out.wdf_warm_s = kProject * wavelengths * cells;
   out.wdf_cold_s = out.wdf_warm_s + (ext != nullptr ? wavelengths : 1.0) * prepared;
   // Whether the store holds every WDF this render would prepare, under the
@@ -567,6 +577,34 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
     } else {
       c.reason += "FRESNEL, one transform per wavelength";
     }
+  } else if (const double wdf_error =
+                 partial ? std::max(regime.own_phase_error, 1e-3) +
+                               CoherencePathError(std::get<ExtendedSource>(scene.source), half,
+                                                  scene.spectrum.wavelengths.front())
+                         : HUGE_VAL;
+             !sub_wavelength && scene.mapping == RayMapping::kExact &&
+             wdf_error <= scene.tolerance && [&] {
+               // The exact solver sums the source's points, each a
+               // transform of its window.
+               const PredictedCosts cost = PredictCosts(scene, *t, store, wdf_error);
+               const double wdf_s = cost.wdf_cached ? cost.wdf_warm_s : cost.wdf_cold_s;
+               if (!(cost.wdf_cold_s > 0 && wdf_s < cost.angular_spectrum_s)) return false;
+               c.reason = "outside the paraxial region for FRESNEL (estimate " +
+                          FormatNumber(paraxial) +
+                          ", each of the source's points a tilted beam), but the WDF's exact rays "
+                          "with the source's coherence on its lags meet the tolerance (estimate " +
+                          FormatNumber(wdf_error) + "): one WDF per wavelength (predicted " +
+                          Seconds(wdf_s) + " s" + (cost.wdf_cached ? ", cached" : "") +
+                          ") where ANGULAR_SPECTRUM sums the source's points (" +
+                          Seconds(cost.angular_spectrum_s) + " s)";
+               return true;
+             }()) {
+    // (The render adds the source's part, as for the paraxial WDF above.)
+    c.method = Method::kWdf;
+    c.estimated_error = std::max(regime.own_phase_error, 1e-3);
+    c.error_basis =
+        "the Fresnel phase error pi a^4 / (4 lambda z^3) the WDF's exact rays leave, and "
+        "sampling";
   } else {
     c.method = Method::kAngularSpectrum;
     c.estimated_error = 1e-3;

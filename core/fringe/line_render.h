@@ -75,6 +75,9 @@ struct MethodChoice {
 // what the tolerance leaves beside `wdf_estimate` (the WDF's own error).
 struct PredictedCosts {
   double fresnel_s = 0;  // +inf: an extended source past FRESNEL's limit of points
+  // ANGULAR_SPECTRUM over the same points, each a transform of its window
+  // (three times the light's reach on the sensor, angular_spectrum.cc).
+  double angular_spectrum_s = 0;
   double wdf_cold_s = 0;
   double wdf_warm_s = 0;
   bool wdf_cached = false;  // `store` holds every WDF the render would prepare

@@ -585,6 +585,36 @@ namespace {
 // WDF (its projection only) is predicted 2x cheaper than FRESNEL's points,
 // and AUTO takes it from the store, equal to the WDF render and within the
 // tolerance of FRESNEL.
+// Issue 16 item 7 where FRESNEL cannot go: a 30 mm disk at 0.2 m behind
+// Young's slits, whose points are tilted beams to 4.3 degrees (FRESNEL's
+// estimate with their walk-off 2.5, over the tolerance). The WDF's exact
+// rays with the source's coherence on its lags meet it, one WDF against
+// ANGULAR_SPECTRUM's sum over 66 points: AUTO takes the WDF (it had taken
+// ANGULAR_SPECTRUM, 4-6x slower on the bench's disks of 15-140 mm), and
+// says why; the result is within its estimate of the exact solver's.
+TEST(LineRenderAuto, AWideExtendedSourceTakesTheWdfsExactRays) {
+  LineScene scene{.grating = DoubleSlit{20e-6, 100e-6},
+                  .source = ExtendedSource{30e-3, 0.2},
+                  .spectrum = Spectrum{{550e-9}, {1.0}},
+                  .distance = 0.05,
+                  .sensor = Grid1D::Symmetric(301, 1.3e-3 / 301)};
+  auto c = ChooseLineMethod(scene);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->method, Method::kWdf) << c->reason;
+  EXPECT_NE(c->reason.find("the WDF's exact rays"), std::string::npos) << c->reason;
+  auto r = RenderLine(scene);
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_EQ(r->choice.method, Method::kWdf);
+  EXPECT_EQ(r->coherent_components, 1);
+  scene.method = Method::kRayleighSommerfeld;
+  scene.sampling_factor = 2;
+  auto exact = RenderLine(scene);
+  ASSERT_TRUE(exact.ok()) << exact.status();
+  const double error = RelativeL2(r->intensity, exact->intensity);
+  EXPECT_LE(error, r->choice.estimated_error);
+  EXPECT_LE(r->choice.estimated_error, scene.tolerance);
+}
+
 TEST(LineRenderAuto, AnExtendedSourceTakesTheWdfTheStoreHolds) {
   LineScene scene{.grating = AmplitudeGrating{.period = 50e-6, .duty_cycle = 0.5, .width = 2e-3},
                   .source = ExtendedSource{4e-3, 1.0},
