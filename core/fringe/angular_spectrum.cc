@@ -45,31 +45,15 @@ void Report(double total, double evanescent, double limited, double band_sine, S
   }
 }
 
-// How far off a sensor point the light that reaches it leaves the input:
-// the largest lateral offset a of a straight ray, plus kZoneMargin Fresnel
-// zones sqrt(lambda z). A point's field gathers the directions within about
-// 1 / sqrt(lambda z) of its ray's (the kernel's stationary-phase width), so
-// a passband cut at the rays' own directions had dropped most of a far
-// field's light: a 100 um slit at 5 cm seen by a 100 um sensor (its main
-// lobe 0.0055 wide in sin(theta), the rays' 0.002) was 4.5 % off the exact
-// solver, 19 % at samplingFactor 2, for an estimate of 1e-3; two zones
-// bring that to 1.0e-3 and 4.2e-4 (one zone 2.3e-3 and 2.0e-3, three 8.7e-4
-// and 1.4e-5, at 1.3x the window of two in 2D near the aperture).
-constexpr double kZoneMargin = 2;
-
-double LightReach(const internal::Span& input, const internal::Span& sensor, double z,
-                  double lambda) {
-  return internal::MaxLateralOffset(input, sensor) + kZoneMargin * std::sqrt(lambda * z);
-}
-
 // The band limit passes sin(theta) up to about S / (2 z) for a window of
-// width S (long z). A window of three times the light's reach passes every
+// width S (long z). A window of three times the light's reach
+// (internal::LightReach) passes every
 // direction that reaches the sensor and leaves room to taper the cut
 // smoothly beyond them.
 double PassbandExtent(const internal::Span& input, const internal::Span& sensor, double z,
                       double lambda) {
   if (input.empty()) return 0;
-  return 3.0 * LightReach(input, sensor, z, lambda);
+  return 3.0 * internal::LightReach(input, sensor, z, lambda);
 }
 
 // Near the aperture (z below twice its width) the kernel's wide-angle tails
@@ -99,11 +83,11 @@ Taper MakeTaper(bool band_limit, double limit, double reach_u, double lambda) {
 }
 
 // sin(theta) of the steepest direction whose light reaches the sensor
-// along one axis (LightReach), as u.
+// along one axis (internal::LightReach), as u.
 double ReachFrequency(const internal::Span& input, const internal::Span& sensor, double z,
                       double lambda) {
   if (input.empty()) return 0;
-  const double a = LightReach(input, sensor, z, lambda);
+  const double a = internal::LightReach(input, sensor, z, lambda);
   return a / std::hypot(a, z) / lambda;
 }
 

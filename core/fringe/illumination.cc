@@ -197,7 +197,9 @@ double CoherencePathErrorUncached(const ExtendedSource& s, double wavelength, do
     Complex sum(0);
     for (const CoherentSource& p : rule) {
       const double xs = std::get<PointSource>(p.source).x;
-      const double tilt = 2 * kPi * lag * xs / std::hypot(xs, d) / wavelength;
+      // (The wave from xs at x carries e^(-i k x sin(theta)): J gathers
+      // e^(-i k lag sin(theta)).)
+      const double tilt = -2 * kPi * lag * xs / std::hypot(xs, d) / wavelength;
       const double error = phase(xc + 0.5 * lag, xs) - phase(xc - 0.5 * lag, xs);
       sum += p.weight * std::polar(1.0, tilt) * (std::polar(1.0, error) - 1.0);
     }

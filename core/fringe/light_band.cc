@@ -55,6 +55,7 @@ double LandingLight::PowerBelow(const std::vector<double>& cumulative, double u)
 }
 
 double LandingLight::ErrorOutside(double band) const {
+  if (!(support_ > 0) || power_.empty()) return HUGE_VAL;  // nothing known: nothing may go
   // The taper of BandLimitForWdf: amplitude weight w(u), 1 to 0.75 band,
   // raised cosine to 0 at band; the left-out power is (1 - w^2) of a bin's.
   std::vector<double> left(power_.size());
@@ -87,6 +88,7 @@ double LandingLight::ErrorOutside(double band) const {
 
 LightBand ChooseLightBand(const std::vector<LandingLight>& lights, double band_max, double floor,
                           double budget) {
+  if (lights.empty()) return {band_max, 0};
   auto worst = [&](double band) {
     double e = 0;
     for (const LandingLight& l : lights) e = std::max(e, l.ErrorOutside(band));

@@ -75,6 +75,12 @@ MethodChoice PeriodicChoice(const LineScene& scene, const Transmittance& t) {
   return c;
 }
 
+// Whether an extended source is distant enough that its points' common
+// curvature pi a^2 / (lambda d) is within the tolerance (IncoherentParts).
+bool DistantSource(const ExtendedSource& s, double half, double lambda, double tolerance) {
+  return std::numbers::pi * half * half / (lambda * s.distance) <= tolerance;
+}
+
 // The mutually coherent parts of the source. An extended source becomes
 // line sources on a Gauss-Chebyshev rule fitted to the grating's width
 // (illumination.h: its coherence within a tenth of the tolerance over every
@@ -82,12 +88,6 @@ MethodChoice PeriodicChoice(const LineScene& scene, const Transmittance& t) {
 // common curvature pi a^2 / (lambda d) is within the tolerance, each becomes
 // the plane wave it sends (a shift of the WDF along u, with one achromatic
 // WDF).
-// Whether an extended source is distant enough that its points' common
-// curvature pi a^2 / (lambda d) is within the tolerance (IncoherentParts).
-bool DistantSource(const ExtendedSource& s, double half, double lambda, double tolerance) {
-  return std::numbers::pi * half * half / (lambda * s.distance) <= tolerance;
-}
-
 StatusOr<SampledSource> IncoherentParts(const LineScene& scene, double half, double lambda) {
   FRINGE_ASSIGN_OR_RETURN(SampledSource sampled,
                           SampleSource(scene.source, {.dimensions = 1,
@@ -148,18 +148,25 @@ std::string CoherenceWhat(const SourceDesc& source, double lambda) {
   return CanonicalSource(source) + "|coherence|lambda=" + CanonicalNumber(lambda);
 }
 
+// The samples of ANGULAR_SPECTRUM's window for a line render: twice the
+// grid, or three times the light's reach (internal::LightReach) at its pitch.
+double AngularSpectrumWindow(const Grid1D& grid, const Grid1D& sensor, double half, double z,
+                             double lambda) {
+  const double reach = internal::LightReach({-half, half}, internal::SpanOf(sensor), z, lambda);
+  return std::max(2.0 * grid.n, std::min(1e12, 3 * reach / grid.pitch));
+}
+
 // Whether AUTO's exact 1D render should be the direct sum rather than the
 // angular spectrum: cheaper (a term costs about 20 FFT butterflies; the
-// spectrum's window spans 3x the largest lateral offset), or grazing light,
-// within 8e6 terms, and resolving the kernel (z >= 4 pitches).
-bool UseDirectSum(const Grid1D& grid, const Grid1D& sensor, double half, double max_sine,
-                  double z) {
+// spectrum is a forward and an inverse transform of its window), or
+// grazing light, within 8e6 terms, and resolving the kernel (z >= 4
+// pitches).
+bool UseDirectSum(const Grid1D& grid, const Grid1D& sensor, double half, double max_sine, double z,
+                  double lambda) {
   const double terms = static_cast<double>(grid.n) * sensor.n;
   if (terms > kDirectTermsForAuto || z < 4 * grid.pitch) return false;
-  const internal::Span s = internal::SpanOf(sensor);
-  const double offset = std::max(std::abs(s.lo), std::abs(s.hi)) + half;
-  const double window = std::max(2.0 * grid.n, 6 * offset / grid.pitch);
-  return 20 * terms < window * std::log2(window) || max_sine > 0.9;
+  const double window = AngularSpectrumWindow(grid, sensor, half, z, lambda);
+  return 20 * terms < 2 * window * std::log2(window) || max_sine > 0.9;
 }
 
 // The common distance of point-source parts, or 0 if they are not all point
@@ -211,10 +218,12 @@ struct LineRegime {
   // sin^2(theta) / 2 of the main directions (a grating's first order, else
   // the main lobe of the smallest feature, plus the tilt).
   double phase_error = 0;
-  // The same phase without the walk-off, pi a^4 / (4 lambda z^3) of the
-  // grating's own half-width: what the WDF's exact ray map leaves (it lands
-  // each tilted ray where exact theory does; a source's tilt only shifts
-  // its WDF along u).
+  // The same phase without the walk-off's own terms, pi (a^4 + 4 a^3 b) /
+  // (4 lambda z^3) of the grating's half-width a and the walk-off b: what
+  // the WDF's exact ray map leaves (it lands each tilted ray where exact
+  // theory does; a tilt only shifts the WDF along u, but the free-space
+  // transport's third-order term about the tilted ray, its coma 4 a^3 b,
+  // stays).
   double own_phase_error = 0;
   double direction_error = 0;
   double fraunhofer_error = 0;  // the phase pi a^2 / (lambda z) Fraunhofer drops
@@ -237,7 +246,8 @@ LineRegime RegimeOf(const LineScene& scene, const Transmittance& t) {
   // A tilted beam walks off the axis by z tan(tilt) before it lands.
   const double a = half + z * tilt / std::sqrt(std::max(1e-12, 1 - tilt * tilt));
   r.phase_error = std::numbers::pi * std::pow(std::max(a, half), 4) / (4 * lambda * z * z * z);
-  r.own_phase_error = std::numbers::pi * std::pow(half, 4) / (4 * lambda * z * z * z);
+  r.own_phase_error = std::numbers::pi * (std::pow(half, 4) + 4 * std::pow(half, 3) * (a - half)) /
+                      (4 * lambda * z * z * z);
   r.direction_error = 0.5 * sine * sine;
   r.fraunhofer_error = std::numbers::pi * half * half / (lambda * z);
   return r;
@@ -296,7 +306,7 @@ std::string Seconds(double s) {
 // band floor; then scaled by samplingFactor like every grid (so that AUTO's
 // convergence check at half the sampling still halves the band). A 100 um
 // slit at 5 mm on a 10 mm sensor: 1/16 of the band, 544 kB for 265 MB,
-// error 3.2e-3 against the exact solver for an estimate of 4.3e-3. Other
+// error 3.2e-3 against the exact solver for a light estimate of 4.3e-3 (5.3e-3 in all). Other
 // sources (a point's curvature, an extended source's spread) keep the
 // whole band. Returns the grid for that band (`grid`, the rule's at
 // samplingFactor, where nothing is narrowed) and the estimate of the light
@@ -304,7 +314,8 @@ std::string Seconds(double s) {
 struct WdfLightGrid {
   Grid1D grid;
   double error = 0;
-  double band = 0, reach_band = 0;  // 1/m
+  double band = 0, reach_band = 0;  // 1/m (reach_band at samplingFactor 1)
+  bool narrowed = false;            // band below the rule's at the scene's samplingFactor
 };
 
 WdfLightGrid ChooseWdfLightGrid(const LineScene& scene, const Transmittance& t, const Grid1D& grid,
@@ -323,19 +334,29 @@ WdfLightGrid ChooseWdfLightGrid(const LineScene& scene, const Transmittance& t, 
   };
   const StatusOr<Grid1D> reach = scene.sampling_factor == 1 ? grid : rule_grid(1);
   if (!reach.ok()) return out;
+  // The WDF band-limited as the render makes it: an achromatic grating's
+  // own, shifted along u by the tilt; one that depends on the wavelength,
+  // of the field after it (the tilt in the field, no shift).
   std::vector<LandingLight> lights;
   const Field1D shortest = SampleX(t, *reach, lambda_min);
   for (const double lambda : {lambda_min, lambda_max}) {
-    lights.emplace_back(t.DependsOnWavelength() ? SampleX(t, *reach, lambda) : shortest,
-                        t.HalfWidthX(), scene.distance, lambda, std::sin(wave->angle_x) / lambda,
-                        scene.sensor, scene.mapping);
+    if (t.DependsOnWavelength()) {
+      lights.emplace_back(FieldAfterGrating(SampleX(t, *reach, lambda), *wave, lambda),
+                          t.HalfWidthX(), scene.distance, lambda, 0.0, scene.sensor, scene.mapping);
+    } else {
+      lights.emplace_back(shortest, t.HalfWidthX(), scene.distance, lambda,
+                          std::sin(wave->angle_x) / lambda, scene.sensor, scene.mapping);
+    }
     if (lambda_max == lambda_min) break;
   }
   const double reach_band = 1 / (4 * reach->pitch);
   const LightBand light = ChooseLightBand(lights, reach_band, LineBandFloor(t), budget);
   if (light.band < reach_band) {
     const StatusOr<Grid1D> narrow = rule_grid(scene.sampling_factor * light.band / reach_band);
-    if (narrow.ok()) out.grid = *narrow;
+    if (narrow.ok()) {
+      out.grid = *narrow;
+      out.narrowed = true;
+    }
   }
   out.band = 1 / (4 * out.grid.pitch);
   out.reach_band = reach_band;
@@ -407,16 +428,10 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   // (the 20 points of a 1 mm disk behind a double slit: 0.065 ms a point).
   const double per_point = points > 1 ? kIncident * (wave_grid->n + scene.sensor.n) : 0;
   out.fresnel_s = wavelengths * points * (kFresnel * fft * std::log2(fft) + per_point);
-  {
-    const double reach =
-        std::max(std::abs(sensor.hi + t.HalfWidthX()), std::abs(sensor.lo - t.HalfWidthX())) +
-        2 * std::sqrt(lambda_max * scene.distance);
-    const double as_window =
-        std::max(2.0 * wave_grid->n,
-                 std::min(1e9, std::ceil(3 * reach / wave_grid->pitch)) + scene.sensor.n);
-    out.angular_spectrum_s =
-        wavelengths * points * (kFresnel * as_window * std::log2(as_window) + per_point);
-  }
+  const double as_window =
+      AngularSpectrumWindow(*wave_grid, scene.sensor, t.HalfWidthX(), scene.distance, lambda_min);
+  out.angular_spectrum_s =
+      wavelengths * points * (kFresnel * as_window * std::log2(as_window) + per_point);
   out.wdf_warm_s = kProject * wavelengths * cells;
   out.wdf_cold_s = out.wdf_warm_s + (ext != nullptr ? wavelengths : 1.0) * prepared;
   // Whether the store holds every WDF this render would prepare, under the
@@ -739,21 +754,31 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     };
     StatusOr<Grid1D> g = choose();
     // AUTO's WDF needs the shear rule's samples (and N^2 memory); over the
-    // limits, FRESNEL (one transform per wavelength) meets the same estimate.
+    // limits, FRESNEL (one transform per wavelength) where its own estimate
+    // meets the tolerance, else the exact ANGULAR_SPECTRUM (AUTO's WDF for
+    // a wide extended source is taken where FRESNEL's is over it).
     if (!g.ok() && g.status().code() == StatusCode::kResourceExhausted &&
         scene_in.method == Method::kAuto && scene.method == Method::kWdf) {
-      scene.method = Method::kFresnel;
-      choice.method = Method::kFresnel;
-      choice.reason += "; but that WDF is over its limits (" + g.status().message() +
-                       "), so FRESNEL, one transform per wavelength";
+      LineScene fresnel = scene;
+      fresnel.method = Method::kFresnel;
+      const MethodChoice f = RequestedChoice(fresnel, *t);
+      const bool fits = f.estimated_error <= scene.tolerance;
+      scene.method = fits ? Method::kFresnel : Method::kAngularSpectrum;
+      choice.method = scene.method;
+      choice.estimated_error = fits ? f.estimated_error : 1e-3;
+      choice.error_basis = fits ? f.error_basis : kExactBasis;
+      choice.reason += "; but that WDF is over its limits (" + g.status().message() + "), so " +
+                       (fits ? "FRESNEL, one transform per wavelength"
+                             : "the exact ANGULAR_SPECTRUM (FRESNEL's estimate " +
+                                   FormatNumber(f.estimated_error) + " is over the tolerance)");
       g = choose();
     }
     if (!g.ok()) return g.status();
     grid = *g;
-    if (light.band < light.reach_band) {
+    if (light.narrowed) {
       choice.estimated_error += light.error;
       choice.reason += "; its band of directions is " + FormatNumber(light.band, 3) + " 1/m, " +
-                       FormatNumber(light.band / light.reach_band, 3) +
+                       FormatNumber(light.band / (scene.sampling_factor * light.reach_band), 3) +
                        " of what the sensor's edge would need: the light beyond lands within " +
                        FormatNumber(light.error, 2) + " of the intensity";
       choice.error_basis += "; plus the light beyond its band (" + FormatNumber(light.error, 2) +
@@ -769,8 +794,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // measured the direct sum 4-29x slower than ANGULAR_SPECTRUM on ordinary
   // scenes, hence the cost rule.
   if (scene_in.method == Method::kAuto && scene.method == Method::kAngularSpectrum &&
-      UseDirectSum(grid, scene.sensor, t->HalfWidthX(), choice.max_direction_sine,
-                   scene.distance)) {
+      UseDirectSum(grid, scene.sensor, t->HalfWidthX(), choice.max_direction_sine, scene.distance,
+                   lambda_min)) {
     scene.method = Method::kRayleighSommerfeld;
     choice.method = Method::kRayleighSommerfeld;
     choice.reason += "; by direct summation (RAYLEIGH_SOMMERFELD, " +
@@ -781,8 +806,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // Partial coherence through the WDF (Eq 13): an extended source's
   // coherence weighs the lags of the centre point's WDF, one WDF per
   // wavelength and no sum over points (however many a rule would need),
-  // where its paraxial source model (CoherencePathError) meets a tenth of
-  // the tolerance.
+  // where what that leaves out (CoherencePathError: each line source's
+  // curvature and coma about the centre's) meets a tenth of the tolerance.
   const auto* ext = std::get_if<ExtendedSource>(&scene.source);
   const bool coherence =
       scene.method == Method::kWdf && !system && CoherencePathServes(scene, t->HalfWidthX());
@@ -797,7 +822,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     source_error = coherence_error;
     choice.reason +=
         "; the extended source's coherence 2 J1(v) / v weighs the WDF's lags (van "
-        "Cittert-Zernike, Eq 13): one WDF per wavelength, no sum over points";
+        "Cittert-Zernike, Eq 13, each line source at its exact tilt): one WDF per wavelength, "
+        "no sum over points";
     choice.error_basis +=
         "; plus the source as its coherence on the lags, each line source at its exact "
         "tilt (what that leaves out, each one's curvature and coma about the centre's: " +
@@ -1194,7 +1220,8 @@ StatusOr<LineRender> RenderLine(const LineScene& scene, const LineRenderOptions&
   if (scene.method == Method::kAuto && flagged && scene.elements.empty()) {
     LineScene exact = scene;
     const bool direct = t.ok() && UseDirectSum(r.grating_grid, scene.sensor, (*t)->HalfWidthX(),
-                                               r.choice.max_direction_sine, scene.distance);
+                                               r.choice.max_direction_sine, scene.distance,
+                                               scene.spectrum.wavelengths.front());
     exact.method = direct ? Method::kRayleighSommerfeld : Method::kAngularSpectrum;
     StatusOr<LineRender> again = RenderLineOnce(exact, options);
     if (again.ok()) {

@@ -280,6 +280,17 @@ double MaxLateralOffset(const Span& input, const Span& sensor) {
   return std::max(std::abs(sensor.hi - input.lo), std::abs(input.hi - sensor.lo));
 }
 
+// A passband cut at the rays' own directions had dropped most of a far
+// field's light: a 100 um slit at 5 cm seen by a 100 um sensor (its main
+// lobe 0.0055 wide in sin(theta), the rays' 0.002) was 4.5 % off the exact
+// solver, 19 % at samplingFactor 2, for an estimate of 1e-3; two zones
+// bring that to 1.0e-3 and 4.2e-4 (one zone 2.3e-3 and 2.0e-3, three 8.7e-4
+// and 1.4e-5, at 1.3x the window of two in 2D near the aperture).
+double LightReach(const Span& input, const Span& sensor, double z, double lambda) {
+  constexpr double kZones = 2;
+  return MaxLateralOffset(input, sensor) + kZones * std::sqrt(lambda * z);
+}
+
 Window ChooseWindow(const Grid1D& input, const Grid1D& sensor, int min_factor,
                     long long max_samples, double min_extent) {
   const Span in = SpanOf(input), sn = SpanOf(sensor);

@@ -47,6 +47,12 @@ Window ChooseWindow(const Grid1D& input, const Grid1D& sensor, int min_factor,
 // The largest lateral offset |x - xi| between the input's support and the sensor.
 double MaxLateralOffset(const Span& input, const Span& sensor);
 
+// How far off a sensor point the light that reaches it leaves the input:
+// the largest lateral offset plus two Fresnel zones sqrt(lambda z) (a
+// point gathers directions within about 1 / sqrt(lambda z) of its ray's).
+// ANGULAR_SPECTRUM's window spans three times it.
+double LightReach(const Span& input, const Span& sensor, double z, double lambda);
+
 // RESOURCE_EXHAUSTED naming the method and axis when ChooseWindow gave up.
 Status CheckWindow(const Window& w, const char* method, const char* axis);
 // The WRAPPED warning when the window does not cover the sensor.

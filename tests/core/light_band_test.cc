@@ -120,5 +120,25 @@ TEST(LightBand, ATighterToleranceKeepsMoreDirections) {
   EXPECT_LE(tight->choice.estimated_error, s.tolerance);
 }
 
+// samplingFactor scales the narrowed band like every grid (AUTO's
+// convergence check at half the sampling must see a coarser band): twice
+// the factor, half the pitch, a smaller error, and still said and counted.
+TEST(LightBand, TheNarrowedBandScalesWithTheSamplingFactor) {
+  LineScene s = Scene(Slit{100e-6}, 5e-3, 10e-3);
+  s.method = Method::kWdf;
+  auto one = RenderLine(s);
+  s.sampling_factor = 2;
+  auto two = RenderLine(s);
+  ASSERT_TRUE(one.ok() && two.ok());
+  EXPECT_NEAR(two->grating_grid.pitch, 0.5 * one->grating_grid.pitch,
+              1e-3 * one->grating_grid.pitch);
+  const std::vector<double> exact = Exact(s);
+  EXPECT_LT(RelativeL2(two->intensity, exact), RelativeL2(one->intensity, exact));
+  for (const LineRender* r : {&*one, &*two}) {
+    EXPECT_NE(r->choice.reason.find("band of directions"), std::string::npos) << r->choice.reason;
+    EXPECT_GE(r->choice.estimated_error, RelativeL2(r->intensity, exact));
+  }
+}
+
 }  // namespace
 }  // namespace fringe

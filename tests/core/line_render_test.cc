@@ -613,6 +613,17 @@ TEST(LineRenderAuto, AWideExtendedSourceTakesTheWdfsExactRays) {
   const double error = RelativeL2(r->intensity, exact->intensity);
   EXPECT_LE(error, r->choice.estimated_error);
   EXPECT_LE(r->choice.estimated_error, scene.tolerance);
+  // Where that WDF is over max-wdf-bytes, AUTO does not fall back to
+  // FRESNEL (its estimate is what sent AUTO to the WDF) but to the exact
+  // solver, and says so.
+  scene.method = Method::kAuto;
+  scene.sampling_factor = 1;
+  auto small = RenderLine(scene, {.max_wdf_bytes = 1 << 16});
+  ASSERT_TRUE(small.ok()) << small.status();
+  EXPECT_EQ(small->choice.method, Method::kAngularSpectrum) << small->choice.reason;
+  EXPECT_NE(small->choice.reason.find("over the tolerance"), std::string::npos)
+      << small->choice.reason;
+  EXPECT_LT(RelativeL2(small->intensity, exact->intensity), scene.tolerance);
 }
 
 TEST(LineRenderAuto, AnExtendedSourceTakesTheWdfTheStoreHolds) {
