@@ -6,6 +6,7 @@
 #include "fringe/cell_average.h"
 #include "fringe/format.h"
 #include "fringe/illumination.h"
+#include "fringe/light_band.h"
 #include "fringe/line_render.h"
 #include "fringe/profile.h"
 #include "fringe/sampling.h"
@@ -44,12 +45,6 @@ StatusOr<Field1D> FieldAlongX(const Transmittance& t, const SourceDesc& source, 
         grid, ChooseRenderGrid(half, sensor, distance, IncidentDirectionSine(source, lambda, half),
                                lambda, lambda, LineBandFloor(t), false, limits.max_grating_samples,
                                sampling_factor));
-  }
-  if (WdfRenderBytes(grid.n) > static_cast<double>(limits.max_wdf_bytes)) {
-    return ResourceExhaustedError("the WDF of " + std::to_string(grid.n) + " samples needs " +
-                                  FormatNumber(WdfRenderBytes(grid.n)) +
-                                  " bytes, over the limit of " +
-                                  std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
   }
   Field1D f(grid);
   if (t.IsSeparable()) {
@@ -116,6 +111,23 @@ std::vector<std::int64_t> Allocate(std::int64_t n, const std::vector<double>& we
   return out;
 }
 
+// The rays' band narrowed to where the light lands, as a WDF render's is
+// under a plane wave (light_band.h): the narrowest rung whose left-out light
+// on the sensor stays within `budget`. f: the field after the grating (its
+// tilt in it), sampled for every direction that reaches the sensor. Rays
+// land by their exact directions. Returns the band's share of f's (1: all).
+LightBand RayLightBand(const Field1D& f, double half, const Grid1D& sensor, double distance,
+                       double lambda, double floor, double budget) {
+  const double reach = 1 / (4 * f.grid.pitch);
+  LightBand light =
+      ChooseLightBand({LandingLight(f, half, distance, lambda, 0.0, sensor, RayMapping::kExact)},
+                      reach, floor, budget);
+  light.band /= reach;
+  return light;
+}
+
+// Of the rays' tolerance, the share each axis's light band may leave out.
+constexpr double kRayLightShare = 0.25;
 constexpr double kRayCellsPerPixel = 4, kMaxRayRefinement = 4;
 constexpr std::uint64_t kStreamSeedStep = 0x9e3779b97f4a7c15ULL;
 
@@ -183,6 +195,13 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
   FRINGE_ASSIGN_OR_RETURN(
       const Field1D f, FieldAlongX(*t, source, half, Axis(s.sensor.pixels_x, s.sensor.width),
                                    s.distance, out.wavelength, samples, s.sampling_factor, limits));
+  // The whole square WDF (the rays' is a band of it: RayWdf).
+  if (WdfRenderBytes(f.grid.n) > static_cast<double>(limits.max_wdf_bytes)) {
+    return ResourceExhaustedError("the WDF of " + std::to_string(f.grid.n) + " samples needs " +
+                                  FormatNumber(WdfRenderBytes(f.grid.n)) +
+                                  " bytes, over the limit of " +
+                                  std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
+  }
   out.wdf = Wdf(f);
   return out;
 }
@@ -224,29 +243,47 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
   const Grid1D& sx = plan.sensor_x;
   const Grid1D& sy = plan.sensor_y;
   // The y factor b(y) of a separable scene, lit by the plane wave's y tilt.
-  auto y_field = [&](double lambda) -> StatusOr<Field1D> {
+  const double y_floor = 2.0 / t->SmallestFeature();
+  auto y_field = [&](double lambda, double factor) -> StatusOr<Field1D> {
     const auto& pw = std::get<PlaneWave>(s.source);
     FRINGE_ASSIGN_OR_RETURN(
         const Grid1D gy,
         ChooseRenderGrid(t->HalfWidthY(), sy, s.distance, std::abs(std::sin(pw.angle_y)), lambda,
-                         lambda, 2.0 / t->SmallestFeature(), false, limits.max_grating_samples,
-                         s.sampling_factor));
+                         lambda, y_floor, false, limits.max_grating_samples, factor));
     Field1D fy = SampleProfile(t->YProfile(), gy, lambda);
     for (int k = 0; k < gy.n; ++k)
       fy[k] *= std::polar(1.0, 2 * std::numbers::pi * gy.at(k) * std::sin(pw.angle_y) / lambda);
     return BandLimitForWdf(fy);
   };
-  // Rays spread over their x cell lay down images of W's spectrum at
-  // multiples of 1 / dx (UndoCellAverageAlongX makes the band itself
-  // right); pixel averages damp them by sinc(pi pitch / dx), so the rays'
-  // grid is refined up to 4x until dx <= pitch / 4.
-  auto ray_field = [&](const SourceDesc& source, double lambda) -> StatusOr<Field1D> {
-    FRINGE_ASSIGN_OR_RETURN(Field1D f, FieldAlongX(*t, source, half, sx, s.distance, lambda, 0,
-                                                   s.sampling_factor, limits));
-    const double refine = std::min(kMaxRayRefinement, kRayCellsPerPixel * f.grid.pitch / sx.pitch);
+  auto x_field = [&](const SourceDesc& source, double lambda, double factor) {
+    return FieldAlongX(*t, source, half, sx, s.distance, lambda, 0, factor, limits);
+  };
+  // An axis's field: under a plane wave, its band narrowed to where the
+  // light lands (a slit on a sensor 100x its width keeps 1/16 of the 45
+  // degrees that reach the edge). Rays spread over their cell lay down
+  // images of W's spectrum at multiples of 1 / dx (UndoCellAverageAlongX
+  // makes the band itself right); pixel averages damp them by
+  // sinc(pi pitch / dx), so the grid is then refined up to 4x until
+  // dx <= pitch / 4.
+  double light_error = 0, narrowest = 1;
+  auto ray_field = [&](const auto& field, const Grid1D& sensor, double axis_half, double floor,
+                       bool plane_wave, double lambda) -> StatusOr<Field1D> {
+    double factor = s.sampling_factor;
+    FRINGE_ASSIGN_OR_RETURN(Field1D f, field(factor));
+    if (plane_wave) {
+      const LightBand light =
+          RayLightBand(f, axis_half, sensor, s.distance, lambda, floor, kRayLightShare * tol);
+      light_error = std::max(light_error, light.error);
+      if (light.band < 1) {
+        narrowest = std::min(narrowest, light.band);
+        factor *= light.band;
+        FRINGE_ASSIGN_OR_RETURN(f, field(factor));
+      }
+    }
+    const double refine =
+        std::min(kMaxRayRefinement, kRayCellsPerPixel * f.grid.pitch / sensor.pitch);
     if (refine <= 1) return f;
-    return FieldAlongX(*t, source, half, sx, s.distance, lambda, 0, s.sampling_factor * refine,
-                       limits);
+    return field(factor * refine);
   };
   // The streams: each wavelength, each point of an extended source's rule.
   double bytes = 0, source_error = 0;
@@ -262,13 +299,18 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
       auto st = std::make_unique<RayStream>();
       st->wavelength = lambda;
       st->weight = spectrum.weights[static_cast<std::size_t>(i)] * part.weight;
-      FRINGE_ASSIGN_OR_RETURN(const Field1D fx, ray_field(part.source, lambda));
+      FRINGE_ASSIGN_OR_RETURN(
+          const Field1D fx,
+          ray_field([&](double factor) { return x_field(part.source, lambda, factor); }, sx, half,
+                    LineBandFloor(*t), std::holds_alternative<PlaneWave>(part.source), lambda));
       FRINGE_ASSIGN_OR_RETURN(st->wx, RayWdf(fx, sx, s.distance, lambda, limits));
       // Each ray is spread over its x cell: this undoes that box.
       UndoCellAverageAlongX(&st->wx);
       bytes += static_cast<double>(st->wx.values.size()) * sizeof(double);
       if (plan.two_d) {
-        FRINGE_ASSIGN_OR_RETURN(const Field1D fy, y_field(lambda));
+        FRINGE_ASSIGN_OR_RETURN(
+            const Field1D fy, ray_field([&](double factor) { return y_field(lambda, factor); }, sy,
+                                        t->HalfWidthY(), y_floor, true, lambda));
         FRINGE_ASSIGN_OR_RETURN(st->wy, RayWdf(fy, sy, s.distance, lambda, limits));
         UndoCellAverageAlongX(&st->wy);
         bytes += static_cast<double>(st->wy.values.size()) * sizeof(double);
@@ -393,6 +435,12 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
                      ")";
   if (source_error > 0) {
     plan.error_basis += "; the source's rule " + FormatNumber(source_error, 2);
+  }
+  if (narrowest < 1) {
+    plan.error_basis += "; the rays' directions narrowed to " + FormatNumber(narrowest, 2) +
+                        " of those reaching the sensor's edge, where the light lands (its "
+                        "left-out light estimated " +
+                        FormatNumber(light_error, 2) + ")";
   }
   if (e > tol) {
     const double need = std::ceil(static_cast<double>(n) * e / tol);

@@ -137,6 +137,32 @@ TEST(SceneRays, ACountIsHonouredAndItsMissIsMeasured) {
             StatusCode::kCancelled);
 }
 
+// A 100 um slit at 5 mm on a 10 mm sensor: the directions reaching the
+// sensor's edge span 45 degrees, where the slit's light is 1e-5 of its peak.
+// Its rays' WDF keeps the band where the light lands (it had needed 1.1 GB
+// for 800 samples by 55310 directions, and was refused), and binned they
+// still give the render within the tolerance.
+TEST(SceneRays, ASensorFarWiderThanTheLightKeepsOnlyTheLightsBand) {
+  const SceneDesc s = Line(Slit{100e-6}, 5e-3, 10e-3, 512);
+  auto plan = PlanSceneRays(s, {.seed = 5}, 1 << 24);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  std::size_t cells = 0;
+  for (const auto& st : plan->streams) cells += st->wx.values.size();
+  EXPECT_LT(static_cast<double>(cells) * sizeof(double), 16e6);
+  EXPECT_NE(plan->error_basis.find("narrowed"), std::string::npos) << plan->error_basis;
+  auto rays = SceneRays(s, {.seed = 5}, 1 << 24);
+  ASSERT_TRUE(rays.ok()) << rays.status();
+  SceneDesc averaged = s;
+  averaged.sensor.integrate = true;
+  averaged.method = Method::kRayleighSommerfeld;
+  auto render = RenderScene(averaged);
+  ASSERT_TRUE(render.ok()) << render.status();
+  const double spread = FreeAxisFactor(s.source, 550e-9, s.distance, Grid1D{1, 1, 0}).front();
+  std::vector<double> want(render->pixels.begin(), render->pixels.end());
+  for (double& v : want) v /= spread;
+  EXPECT_LT(RelativeL2(Binned(*rays, s), want), s.tolerance) << rays->size() << " rays";
+}
+
 // A 2 um square at 1 mm sends light past 45 degrees along both axes: pairs
 // of propagating x and y rays can be evanescent together. They are left
 // out (never NaN landings), and the plan counts what it streams.
