@@ -35,6 +35,7 @@ add_executable(fringe_core_tests
   core/status_test.cc
   core/transmittance_test.cc
   core/wdf_projection_test.cc
+  core/wdf_slice_test.cc
   core/wdf_test.cc
 )
 target_link_libraries(fringe_core_tests PRIVATE fringe::core GTest::gtest_main GTest::gmock fringe_warnings)

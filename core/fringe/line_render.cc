@@ -19,6 +19,7 @@
 #include "fringe/sampling.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
+#include "fringe/wdf_slice.h"
 #include "fringe/wdf_store.h"
 
 namespace fringe {
@@ -29,6 +30,10 @@ constexpr double kDirectTermsForAuto = 8e6;  // grating samples x sensor points
 // Beyond 45 degrees at the sensor's edge FRESNEL is not tried: its rays land
 // z (tan - sin) off, over 0.29 z there, and its window grows with the sensor.
 constexpr double kFresnelMaxEdgeSine = 0.7071;
+// Seconds per complex multiply-add of the slices' table (AmbiguitySlices::
+// PrepareWork) and per cell a shear projects (PredictCosts' kProject),
+// measured single-threaded on the development machine.
+constexpr double kSliceWork = 2.4e-9, kShearWork = 1.7e-9;
 // FRESNEL's check is predicted for a grating from this many pixels; below,
 // the check takes exact spot values, which no slope sees (fresnel.cc).
 constexpr int kMinPredictedPixels = 8;
@@ -646,7 +651,10 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
 
 namespace {
 
-StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderOptions& options) {
+// allow_slices: false re-renders an achromatic WDF by the exact shear where
+// its paraxial slices' landing check failed.
+StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderOptions& options,
+                                    bool allow_slices = true) {
   LineScene scene = scene_in;
   MethodChoice choice;
   if (scene.method == Method::kAuto) {
@@ -912,6 +920,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     return found.wdf;
   };
   std::shared_ptr<const ShearableWdf> shared;
+  std::optional<AmbiguitySlices> slices;  // the achromatic WDF's paraxial slices
   const bool exact_map = scene.mapping == RayMapping::kExact;
   // A band over max-wdf-bytes, made and projected a block of rows at a
   // time: nothing held whole, nothing cached. The achromatic one projects
@@ -954,10 +963,44 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                             stream(SampleX(*t, grid, lambda_min), streamed_band, {}, requests));
   } else if (out.achromatic_wdf && !point_shear) {
     const auto [sine_lo, sine_hi] = SharedSineRange(scene.source, tilt);
-    shared = prepare("achromatic",
-                     ChooseWdfColumns(grid, scene.distance, sensor_span.lo, sensor_span.hi,
-                                      lambda_min, lambda_max, sine_lo, sine_hi, exact_map),
-                     [&] { return SampleX(*t, grid, lambda_min); });
+    const WdfColumns need = ChooseWdfColumns(grid, scene.distance, sensor_span.lo, sensor_span.hi,
+                                             lambda_min, lambda_max, sine_lo, sine_hi, exact_map);
+    // Many wavelengths of a paraxial scene: the WDF's projection by the
+    // projection-slice theorem (wdf_slice.h), one table for every
+    // wavelength, where its estimate (FRESNEL's phase and direction) leaves
+    // half the tolerance and the table costs less than shearing n x K cells
+    // per wavelength. Its landing is checked after (below).
+    const LineRegime regime = RegimeOf(scene, *t);
+    const double paraxial = regime.phase_error + regime.direction_error;
+    const double z = scene.distance, wavelengths = scene.spectrum.size();
+    const double slice_s =
+        kSliceWork * AmbiguitySlices::PrepareWork(grid, lambda_min * z, lambda_max * z, z * sine_lo,
+                                                  z * sine_hi, scene.sensor);
+    const double shear_s =
+        kShearWork * wavelengths * need.count * NextFftSize(grid.n + 2 * ShearableWdf::kColumnPad);
+    if (allow_slices && wavelengths > 1 && paraxial <= 0.5 * scene.tolerance &&
+        regime.edge_sine <= kFresnelMaxEdgeSine && slice_s < shear_s) {
+      StatusOr<AmbiguitySlices> table =
+          AmbiguitySlices::Prepare(BandLimitForWdf(SampleX(*t, grid, lambda_min)), lambda_min * z,
+                                   lambda_max * z, z * sine_lo, z * sine_hi, scene.sensor);
+      if (table.ok()) {
+        slices = std::move(*table);
+        out.store_uses.push_back(StoreTier::kComputed);
+        out.wdf_bytes = std::max(out.wdf_bytes, slices->bytes());
+        choice.estimated_error = std::max(choice.estimated_error, paraxial);
+        choice.error_basis =
+            std::string(kParaxialBasis) + "; the WDF projected paraxially by its slices";
+        choice.reason += "; one achromatic WDF for all " + std::to_string(scene.spectrum.size()) +
+                         " wavelengths, projected paraxially by the projection-slice theorem "
+                         "(its ambiguity function's " +
+                         std::to_string(slices->rows()) + " x " + std::to_string(slices->lags()) +
+                         " table, each wavelength a line through it; predicted " +
+                         Seconds(slice_s) + " s against " + Seconds(shear_s) + " s sheared)";
+        out.choice = choice;
+      }
+    }
+    if (!slices)
+      shared = prepare("achromatic", need, [&] { return SampleX(*t, grid, lambda_min); });
   }
   if (streamed) {
     // (Said before a per-wavelength WDF has streamed: its blocks' size from the band.)
@@ -1019,6 +1062,17 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         if (!streamed_all.empty()) {
           p = std::move(streamed_all[static_cast<std::size_t>(i) * sources.size() +
                                      static_cast<std::size_t>(&part - sources.data())]);
+        } else if (slices) {
+          Projection q;
+          q.intensity = slices->Project(
+              lambda * scene.distance,
+              scene.distance * std::sin(std::get<PlaneWave>(part.source).angle_x), scene.sensor);
+          q.most_negative = MostNegative(q.intensity);
+          WarnIfNegative(q.most_negative,
+                         "the paraxial projection of a complete WDF is never negative: its "
+                         "slices' table is undersampled",
+                         &q.warnings);
+          p = std::move(q);
         } else if (shared) {
           const double u0 = std::sin(std::get<PlaneWave>(part.source).angle_x) / lambda;
           p = shared->Project(scene.distance, lambda, u0, scene.sensor,
@@ -1083,12 +1137,23 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   // check (paraxial_error.h) on each plane bounds that part (a 4 um grating
   // at 1 mm: the a-priori estimate 0.0097, the error against the exact
   // solver 0.11, this check 0.28).
-  if (scene.method == Method::kWdf && scene.mapping == RayMapping::kParaxial && !system &&
-      scene.sensor.n >= kMinPredictedPixels) {
+  if (scene.method == Method::kWdf && (scene.mapping == RayMapping::kParaxial || slices) &&
+      !system && scene.sensor.n >= kMinPredictedPixels) {
     double landing = 0;
-    for (const std::vector<double>& plane : out.spectral) {
-      landing = std::max(
-          landing, ParaxialLandingError(plane, scene.sensor, t->HalfWidthX(), scene.distance));
+    if (slices && scene.sum_is_output) {
+      // Only the spectral sum is output: its washed-out fringes are what
+      // must land within the tolerance (as for FRESNEL, RenderLine).
+      landing = ParaxialLandingError(out.intensity, scene.sensor, t->HalfWidthX(), scene.distance);
+    } else {
+      for (const std::vector<double>& plane : out.spectral) {
+        landing = std::max(
+            landing, ParaxialLandingError(plane, scene.sensor, t->HalfWidthX(), scene.distance));
+      }
+    }
+    // The slices are the paraxial map: where its rays land off, the exact
+    // shear renders it instead.
+    if (slices && landing > scene.tolerance) {
+      return RenderLineOnce(scene_in, options, false);
     }
     if (landing > choice.estimated_error) {
       choice.estimated_error = landing;

@@ -1,0 +1,210 @@
+#include "fringe/wdf_slice.h"
+
+#include <Eigen/Core>
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <string>
+
+#include "fringe/czt.h"
+#include "fringe/fft.h"
+#include "fringe/format.h"
+#include "fringe/sampling.h"
+
+namespace fringe {
+namespace {
+
+// The lag interpolant: a Kaiser-windowed sinc over kTaps lags each side.
+// The table's lags are at twice the Nyquist rate of W's band, where this
+// kernel reads a band-limited signal to about 1e-7 of its peak (against
+// FRESNEL on a 10 um grating: 7.7e-7 relative L2; at 8 taps 8.3e-6, and
+// its dark fringes dipped to -4e-6 of the peak).
+constexpr int kTaps = 12;
+constexpr double kKaiserBeta = 13.0;
+
+double BesselI0(double x) {
+  double sum = 1, term = 1;
+  for (int k = 1; k < 40; ++k) {
+    term *= (x / (2 * k)) * (x / (2 * k));
+    sum += term;
+    if (term < 1e-17 * sum) break;
+  }
+  return sum;
+}
+
+double KernelAt(double t) {
+  const double a = std::abs(t);
+  if (a >= kTaps) return 0;
+  const double sinc = a < 1e-12 ? 1.0 : std::sin(std::numbers::pi * t) / (std::numbers::pi * t);
+  const double r = a / kTaps;
+  return sinc * BesselI0(kKaiserBeta * std::sqrt(1 - r * r)) / BesselI0(kKaiserBeta);
+}
+
+// The kernel tabulated at kSteps points per lag, read linearly (its second
+// derivative is below 10: the table's error is below 1e-6).
+constexpr int kSteps = 2048;
+const std::vector<double>& KernelTable() {
+  static const std::vector<double> table = [] {
+    std::vector<double> t(static_cast<std::size_t>(kTaps * kSteps + 2));
+    for (std::size_t i = 0; i < t.size(); ++i) t[i] = KernelAt(static_cast<double>(i) / kSteps);
+    return t;
+  }();
+  return table;
+}
+
+double Kernel(const std::vector<double>& table, double t) {
+  const double at = std::abs(t) * kSteps;
+  const auto i = static_cast<std::size_t>(at);
+  if (i + 1 >= table.size()) return 0;
+  const double frac = at - static_cast<double>(i);
+  return table[i] + frac * (table[i + 1] - table[i]);
+}
+
+// f at half its pitch: its band-limited interpolant (f is band-limited to
+// 1 / (4 dx), so its spectrum zero-padded twice as wide loses nothing).
+std::vector<Complex> HalfPitchSamples(const Field1D& f) {
+  const int n = f.grid.n, m = NextFftSize(4 * n), offset = (m - n) / 2;
+  AlignedVector<Complex> a(static_cast<std::size_t>(m), Complex(0));
+  std::copy(f.values.begin(), f.values.end(), a.begin() + offset);
+  FftPlan::Get1D(m, FftDirection::kForward).Execute(a.data());
+  AlignedVector<Complex> b(static_cast<std::size_t>(2 * m), Complex(0));
+  for (int k = 0; k < m; ++k) {
+    const int signed_k = k < (m + 1) / 2 ? k : k - m;
+    b[static_cast<std::size_t>((signed_k + 2 * m) % (2 * m))] =
+        a[static_cast<std::size_t>(k)] / double(m);
+  }
+  FftPlan::Get1D(2 * m, FftDirection::kBackward).Execute(b.data());
+  std::vector<Complex> out(static_cast<std::size_t>(2 * n));
+  for (int i = 0; i < 2 * n; ++i)
+    out[static_cast<std::size_t>(i)] = b[static_cast<std::size_t>(2 * offset + i)];
+  return out;
+}
+
+// The table's frequency pitch and rows: a period past the light's landing
+// and the sensor; rows up to where the shortest lambda z's lag leaves the
+// grating, or W's x band 1 / (2 dx).
+struct TableShape {
+  double dxi = 0;
+  int rows = 0, lags = 0;
+};
+TableShape ShapeOf(const Grid1D& field, double lambda_z_min, double lambda_z_max, double walk_lo,
+                   double walk_hi, const Grid1D& sensor) {
+  const double dx = field.pitch, band = 1 / (4 * dx);
+  // The light lands within the support walked off by the tilt and spread by
+  // the band; a period L past both it and the sensor keeps every copy of
+  // the pattern off the sensor.
+  const double lo = field.first() + walk_lo - lambda_z_max * band,
+               hi = field.last() + walk_hi + lambda_z_max * band;
+  const double sensor_lo = sensor.first() - sensor.pitch, sensor_hi = sensor.last() + sensor.pitch;
+  const double period = std::max(hi - sensor_lo, sensor_hi - lo) + 4 * dx;
+  TableShape out;
+  out.dxi = 1 / period;
+  const double xi_max = std::min(field.n * dx / lambda_z_min, 1 / (2 * dx));
+  out.rows = static_cast<int>(std::floor(xi_max / out.dxi)) + 1;
+  out.lags = field.n + 2 * kTaps;  // lags -kTaps .. n - 1 + kTaps (zero past the field)
+  return out;
+}
+
+}  // namespace
+
+double AmbiguitySlices::PrepareWork(const Grid1D& field, double lambda_z_min, double lambda_z_max,
+                                    double walk_lo, double walk_hi, const Grid1D& sensor) {
+  if (field.n < 2 || !(lambda_z_min > 0)) return HUGE_VAL;
+  const TableShape shape = ShapeOf(field, lambda_z_min, lambda_z_max, walk_lo, walk_hi, sensor);
+  return static_cast<double>(shape.rows) * 2.0 * field.n * shape.lags;
+}
+
+StatusOr<AmbiguitySlices> AmbiguitySlices::Prepare(const Field1D& f, double lambda_z_min,
+                                                   double lambda_z_max, double walk_lo,
+                                                   double walk_hi, const Grid1D& sensor,
+                                                   double max_cells) {
+  if (f.grid.n < 2 || sensor.n < 1) {
+    return InvalidArgumentError("AmbiguitySlices: the field and the sensor must not be empty");
+  }
+  if (!(lambda_z_min > 0) || !(lambda_z_max >= lambda_z_min) || !std::isfinite(lambda_z_max)) {
+    return InvalidArgumentError("AmbiguitySlices: lambda z must be positive and finite, got " +
+                                FormatNumber(lambda_z_min) + ".." + FormatNumber(lambda_z_max));
+  }
+  const int n = f.grid.n;
+  const double dx = f.grid.pitch;
+  const TableShape shape = ShapeOf(f.grid, lambda_z_min, lambda_z_max, walk_lo, walk_hi, sensor);
+  AmbiguitySlices out;
+  out.dxi_ = shape.dxi;
+  out.ds_ = dx;
+  out.rows_ = shape.rows;
+  out.lags_ = shape.lags;
+  const double cells = static_cast<double>(out.rows_) * out.lags_;
+  if (cells > max_cells) {
+    return ResourceExhaustedError("the ambiguity table of " + std::to_string(out.rows_) +
+                                  " frequencies by " + std::to_string(out.lags_) +
+                                  " lags is over " + FormatNumber(max_cells) + " cells");
+  }
+  // B(xi_j, s_m) = h sum_i f2[i - m] conj(f2[i + m]) exp(-i 2 pi xi_j x_i):
+  // a product of the rows' phases (rows x 2n) by the lag products (2n x lags).
+  const std::vector<Complex> f2 = HalfPitchSamples(f);
+  const int n2 = 2 * n;
+  const double h = dx / 2, x0 = f.grid.first();
+  Eigen::MatrixXcd phases(out.rows_, n2), products(n2, out.lags_);
+  for (int j = 0; j < out.rows_; ++j) {
+    const double xi = j * out.dxi_;
+    for (int i = 0; i < n2; ++i)
+      phases(j, i) = std::polar(h, -2 * std::numbers::pi * xi * (x0 + i * h));
+  }
+  for (int c = 0; c < out.lags_; ++c) {
+    const int m = c - kTaps;
+    for (int i = 0; i < n2; ++i) {
+      const int a = i - m, b = i + m;
+      products(i, c) =
+          a >= 0 && a < n2 && b >= 0 && b < n2
+              ? f2[static_cast<std::size_t>(a)] * std::conj(f2[static_cast<std::size_t>(b)])
+              : Complex(0);
+    }
+  }
+  const Eigen::MatrixXcd table = phases * products;
+  out.sensor_ = sensor;
+  out.chirp_ = std::make_shared<const ChirpZ>(out.rows_, sensor.n, out.dxi_ * sensor.first(),
+                                              out.dxi_ * sensor.pitch, +1);
+  out.table_.resize(static_cast<std::size_t>(out.rows_) * out.lags_);
+  for (int j = 0; j < out.rows_; ++j)
+    for (int c = 0; c < out.lags_; ++c)
+      out.table_[static_cast<std::size_t>(j) * out.lags_ + c] = table(j, c);
+  return out;
+}
+
+std::vector<double> AmbiguitySlices::Project(double lambda_z, double walk,
+                                             const Grid1D& sensor) const {
+  // I^(xi_j) along the line s = lambda z xi_j, read through the kernel.
+  const std::vector<double>& kernel = KernelTable();
+  std::vector<Complex> spectrum(static_cast<std::size_t>(rows_), Complex(0));
+  for (int j = 0; j < rows_; ++j) {
+    const double xi = j * dxi_;
+    const double at = lambda_z * xi / ds_ + kTaps;  // fractional column
+    const int first = static_cast<int>(std::ceil(at - kTaps)),
+              last = static_cast<int>(std::floor(at + kTaps));
+    if (first >= lags_) break;  // past the grating: the rest is zero
+    Complex sum(0);
+    const Complex* row = table_.data() + static_cast<std::size_t>(j) * lags_;
+    for (int c = std::max(first, 0); c <= std::min(last, lags_ - 1); ++c)
+      sum += row[c] * Kernel(kernel, at - c);
+    spectrum[static_cast<std::size_t>(j)] =
+        sum * std::polar(1.0, -2 * std::numbers::pi * walk * xi);
+  }
+  // I(x) = dxi (I^(0) + 2 Re sum_j I^(xi_j) exp(i 2 pi xi_j x)) at the
+  // sensor's points, by the chirp-z made for them.
+  const double dxi = dxi_;
+  spectrum[0] *= dxi;
+  for (int j = 1; j < rows_; ++j) spectrum[static_cast<std::size_t>(j)] *= 2 * dxi;
+  std::vector<Complex> at_sensor(static_cast<std::size_t>(sensor.n));
+  if (chirp_ != nullptr && chirp_->output_size() == sensor.n && sensor_ == sensor) {
+    chirp_->Apply(spectrum.data(), at_sensor.data());
+  } else {
+    ChirpZ(rows_, sensor.n, dxi * sensor.first(), dxi * sensor.pitch, +1)
+        .Apply(spectrum.data(), at_sensor.data());
+  }
+  std::vector<double> out(static_cast<std::size_t>(sensor.n));
+  for (int p = 0; p < sensor.n; ++p)
+    out[static_cast<std::size_t>(p)] = at_sensor[static_cast<std::size_t>(p)].real();
+  return out;
+}
+
+}  // namespace fringe

@@ -1,0 +1,71 @@
+// The paraxial projection of a WDF by the projection-slice theorem: one
+// table for every wavelength of an achromatic grating.
+//
+// Paraxially the sensor's intensity is the WDF projected along the shear
+// x + lambda z u (wdf_projection.h). The Fourier transform of a projection is
+// a slice of the 2D transform of what is projected: with
+//   B(xi, s) = integral f(x - s/2) f*(x + s/2) exp(-i 2 pi xi x) dx,
+// the 2D transform of W(x, u) (the ambiguity function, s the lag), the
+// intensity's spectrum is
+//   I^(xi) = B(xi, lambda z xi) exp(-i 2 pi u0 lambda z xi),
+// a plane wave's tilt u0 = sin(a) / lambda a phase. An amplitude grating's B
+// does not depend on the wavelength: each wavelength is a line through the
+// same table, its slope lambda z. The table holds B at the frequencies
+// xi_j = j / L (L: a period past the light's landing and the sensor, so
+// that no copy of the pattern reaches the sensor) up to where the lag
+// lambda z xi leaves the grating, and at lags s_m = m dx (twice the
+// Nyquist rate of W's band 1 / (4 dx)); a line reads it through a
+// Kaiser-windowed sinc along the lag, then sums its frequencies at the
+// sensor's points. The cost per wavelength is the table's rows times the
+// taps plus rows times pixels, against the shear's n x K cells per
+// wavelength; the table costs (n / 2) rows x n lags once.
+//
+// It is the paraxial map only (the exact map x + z tan(asin(lambda u)) is no
+// shear, so no slice), and only for a field that does not depend on the
+// wavelength (an amplitude grating under plane waves).
+#pragma once
+
+#include <memory>
+#include <vector>
+
+#include "fringe/czt.h"
+#include "fringe/field.h"
+#include "fringe/grid.h"
+#include "fringe/status.h"
+
+namespace fringe {
+
+class AmbiguitySlices {
+ public:
+  // f: the field leaving the grating, band-limited for its WDF
+  // (BandLimitForWdf); the table serves every lambda z in
+  // [lambda_z_min, lambda_z_max] with tilts whose z sin(a) lie in
+  // [walk_lo, walk_hi] (m), onto `sensor`.
+  // Errors: INVALID_ARGUMENT for empty inputs or a non-positive lambda z;
+  // RESOURCE_EXHAUSTED when the table would exceed max_cells.
+  static StatusOr<AmbiguitySlices> Prepare(const Field1D& f, double lambda_z_min,
+                                           double lambda_z_max, double walk_lo, double walk_hi,
+                                           const Grid1D& sensor, double max_cells = 1e8);
+
+  // The complex multiply-adds Prepare would spend on its table (a cost
+  // model for choosing it): rows x 2n x lags.
+  static double PrepareWork(const Grid1D& field, double lambda_z_min, double lambda_z_max,
+                            double walk_lo, double walk_hi, const Grid1D& sensor);
+
+  // The intensity at the sensor's points for lambda z and a tilt whose
+  // walk-off is z sin(a) (m): u0 lambda z.
+  std::vector<double> Project(double lambda_z, double walk, const Grid1D& sensor) const;
+
+  int rows() const { return rows_; }
+  int lags() const { return lags_; }
+  std::size_t bytes() const { return table_.size() * sizeof(Complex); }
+
+ private:
+  double dxi_ = 0, ds_ = 0;              // the table's frequency and lag pitches
+  int rows_ = 0, lags_ = 0;              // xi_j = j dxi_ (j < rows_), s_m = m ds_ (m < lags_)
+  std::vector<Complex> table_;           // row-major: table_[j * lags_ + m] = B(xi_j, s_m)
+  Grid1D sensor_;                        // the sensor Prepare was given, and
+  std::shared_ptr<const ChirpZ> chirp_;  // its chirp-z from the rows to its points
+};
+
+}  // namespace fringe

@@ -1,0 +1,112 @@
+// The paraxial projection of a WDF by the projection-slice theorem
+// (wdf_slice.h): one table of the field's ambiguity function serves every
+// wavelength, each a line through it. Paraxially the projection is the
+// Fresnel intensity |U|^2 of the same band-limited field, so FRESNEL is the
+// reference, to the table's interpolation (1e-4 here).
+#include "fringe/wdf_slice.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <numbers>
+
+#include "fringe/fresnel.h"
+#include "fringe/line_render.h"
+#include "fringe/relative_l2.h"
+#include "fringe/wdf.h"
+#include "solver_test_util.h"
+
+namespace fringe {
+namespace {
+
+// Two unequal slits off the centre: a mirrored or shifted pattern fails.
+Field1D TwoUnequalSlits(int n, double width) {
+  Field1D f(Grid1D::Symmetric(n, width / n));
+  for (int k = 0; k < n; ++k) {
+    const double x = f.grid.at(k);
+    f[k] = (x > -0.35 * width && x < -0.2 * width) || (x > 0.05 * width && x < 0.35 * width) ? 1.0
+                                                                                             : 0.0;
+  }
+  return BandLimitForWdf(f);
+}
+
+TEST(WdfSlice, EveryWavelengthAndTiltIsFresnelsIntensity) {
+  const Field1D f = TwoUnequalSlits(160, 100e-6);
+  const double z = 20e-3;
+  // A sensor 20x wider than where the light lands: no copy of the pattern
+  // (the table's period) reaches it.
+  for (const double width : {3.2e-3, 60e-3}) {
+    SCOPED_TRACE(width);
+    const Grid1D sensor = Grid1D::Symmetric(800, width / 800);
+    auto slices = AmbiguitySlices::Prepare(f, 400e-9 * z, 700e-9 * z, 0, 0.01 * z, sensor);
+    ASSERT_TRUE(slices.ok()) << slices.status();
+    for (const double lambda : {400e-9, 530e-9, 700e-9}) {
+      for (const double tilt : {0.0, 0.01}) {
+        Field1D g = f;
+        for (int k = 0; k < g.grid.n; ++k)
+          g[k] *= std::polar(1.0, 2 * std::numbers::pi * g.grid.at(k) * tilt / lambda);
+        auto fresnel = PropagateFresnel(g, z, lambda, sensor);
+        ASSERT_TRUE(fresnel.ok());
+        std::vector<double> want;
+        for (const Complex& v : fresnel->field.values) want.push_back(std::norm(v));
+        const std::vector<double> got = slices->Project(lambda * z, z * tilt, sensor);
+        EXPECT_LT(RelativeL2(got, want), 1e-4) << lambda << " " << tilt;
+        EXPECT_GT(MostNegative(got), -1e-6);
+      }
+    }
+  }
+}
+
+TEST(WdfSlice, RefusesWhatItCannotServe) {
+  const Field1D f = TwoUnequalSlits(64, 100e-6);
+  const Grid1D sensor = Grid1D::Symmetric(100, 1e-5);
+  EXPECT_EQ(AmbiguitySlices::Prepare(f, 0, 1e-8, 0, 0, sensor).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(AmbiguitySlices::Prepare(Field1D(Grid1D{1, 1e-6, 0}), 1e-8, 1e-8, 0, 0, sensor)
+                .status()
+                .code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(AmbiguitySlices::Prepare(f, 1e-8, 1e-8, 0, 0, sensor, 100).status().code(),
+            StatusCode::kResourceExhausted);
+}
+
+// A WDF render of white light on a grating takes the slices (one table for
+// 30 wavelengths) and its sum meets the tolerance against ANGULAR_SPECTRUM.
+// Where each wavelength's plane is output, the planes' paraxial landing
+// error (0.8-2.4 % here) sends it back to the exact shear; a single
+// wavelength keeps the shear too (its prepared WDF is what the cache holds).
+TEST(WdfSlice, AWhiteLightWdfRenderTakesTheSlicesAndMeetsTheTolerance) {
+  LineScene scene{.grating = AmplitudeGrating{.period = 10e-6, .width = 100e-6},
+                  .distance = 20e-3,
+                  .sensor = Grid1D::Symmetric(400, 3.2e-3 / 400),
+                  .method = Method::kWdf};
+  scene.spectrum = *MakeSpectrum(Band{400e-9, 700e-9, 30});
+  scene.sum_is_output = true;
+  auto wdf = RenderLine(scene);
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  EXPECT_NE(wdf->choice.reason.find("projection-slice"), std::string::npos) << wdf->choice.reason;
+  EXPECT_LE(wdf->choice.estimated_error, scene.tolerance);
+  scene.method = Method::kAngularSpectrum;
+  auto exact = RenderLine(scene);
+  ASSERT_TRUE(exact.ok()) << exact.status();
+  EXPECT_LT(RelativeL2(wdf->intensity, exact->intensity), scene.tolerance);
+  EXPECT_GT(wdf->most_negative, -1e-6);
+
+  scene.method = Method::kWdf;
+  scene.sum_is_output = false;
+  auto planes = RenderLine(scene);
+  ASSERT_TRUE(planes.ok()) << planes.status();
+  EXPECT_EQ(planes->choice.reason.find("projection-slice"), std::string::npos)
+      << planes->choice.reason;
+  for (std::size_t i = 0; i < planes->spectral.size(); i += 7) {
+    EXPECT_LT(RelativeL2(planes->spectral[i], exact->spectral[i]), scene.tolerance) << i;
+  }
+
+  scene.spectrum = *MakeSpectrum(WavelengthList{{550e-9}, {}});
+  auto one = RenderLine(scene);
+  ASSERT_TRUE(one.ok()) << one.status();
+  EXPECT_EQ(one->choice.reason.find("projection-slice"), std::string::npos) << one->choice.reason;
+}
+
+}  // namespace
+}  // namespace fringe
