@@ -31,9 +31,11 @@ constexpr double kDirectTermsForAuto = 8e6;  // grating samples x sensor points
 // z (tan - sin) off, over 0.29 z there, and its window grows with the sensor.
 constexpr double kFresnelMaxEdgeSine = 0.7071;
 // Seconds per complex multiply-add of the slices' table (AmbiguitySlices::
-// PrepareWork) and per cell a shear projects (PredictCosts' kProject),
-// measured single-threaded on the development machine.
-constexpr double kSliceWork = 2.4e-9, kShearWork = 1.7e-9;
+// PrepareWork, its 30 projections included: the accuracy bench's white
+// light, 1.5 ms for 1.0e6 at x0.5 and 3.4 ms for 3.9e6 at x1) and per cell
+// a shear projects (PredictCosts' kProject), single-threaded on the
+// development machine.
+constexpr double kSliceWork = 1.2e-9, kShearWork = 1.7e-9;
 // FRESNEL's check is predicted for a grating from this many pixels; below,
 // the check takes exact spot values, which no slope sees (fresnel.cc).
 constexpr int kMinPredictedPixels = 8;
@@ -375,6 +377,29 @@ double LightBudget(const LineScene& scene, double estimated_error) {
   return 0.5 * std::max(0.0, scene.tolerance - estimated_error);
 }
 
+// Seconds the achromatic WDF's paraxial slices (wdf_slice.h) are predicted
+// to take on `grid`, or HUGE_VAL where they do not serve: one wavelength, a
+// grating that depends on it, a source other than a plane wave, elements,
+// a paraxial estimate (FRESNEL's phase and direction) over half the
+// tolerance, or a sensor past FRESNEL's edge. sine_lo / sine_hi: the
+// plane waves' tilts.
+double SliceSeconds(const LineScene& scene, const Transmittance& t, const Grid1D& grid,
+                    double sine_lo, double sine_hi) {
+  if (scene.spectrum.size() < 2 || t.DependsOnWavelength() || !IsPlaneWave(scene.source) ||
+      !scene.elements.empty()) {
+    return HUGE_VAL;
+  }
+  const LineRegime regime = RegimeOf(scene, t);
+  if (regime.phase_error + regime.direction_error > 0.5 * scene.tolerance ||
+      regime.edge_sine > kFresnelMaxEdgeSine) {
+    return HUGE_VAL;
+  }
+  const double z = scene.distance;
+  return kSliceWork * AmbiguitySlices::PrepareWork(grid, scene.spectrum.wavelengths.front() * z,
+                                                   scene.spectrum.wavelengths.back() * z,
+                                                   z * sine_lo, z * sine_hi, scene.sensor);
+}
+
 }  // namespace
 
 PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
@@ -439,6 +464,13 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
       wavelengths * points * (kFresnel * as_window * std::log2(as_window) + per_point);
   out.wdf_warm_s = kProject * wavelengths * cells;
   out.wdf_cold_s = out.wdf_warm_s + (ext != nullptr ? wavelengths : 1.0) * prepared;
+  // Many wavelengths the render projects by the slices where they are
+  // cheaper than the shear: made per render, never cached.
+  if (const double slices = SliceSeconds(scene, t, *grid, sine_lo, sine_hi);
+      slices < out.wdf_warm_s) {
+    out.wdf_cold_s = out.wdf_warm_s = slices;
+    return out;
+  }
   // Whether the store holds every WDF this render would prepare, under the
   // keys the render uses: the achromatic one, or one per wavelength.
   if (store != nullptr) {
@@ -580,7 +612,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
                : "; FRESNEL would sum more of the source's points than its limit)");
     } else if (wdf) {
       c.reason += "one achromatic WDF serves all " + std::to_string(scene.spectrum.size()) +
-                  " wavelengths, sheared per wavelength (predicted " + Seconds(wdf_s) + " s" +
+                  " wavelengths, projected per wavelength (predicted " + Seconds(wdf_s) + " s" +
                   held +
                   (fresnel_fits ? " against FRESNEL's " + Seconds(cost.fresnel_s) + " s)"
                                 : "; FRESNEL's rays would land off: its landing check would "
@@ -591,7 +623,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
                   Seconds(cost.wdf_cold_s) + " s, " + Seconds(cost.wdf_warm_s) + " s cached)";
     } else if (achromatic) {
       c.reason += "FRESNEL, one transform per wavelength (predicted " + Seconds(cost.fresnel_s) +
-                  " s), cheaper than one achromatic WDF sheared " + "per wavelength (" +
+                  " s), cheaper than one achromatic WDF projected " + "per wavelength (" +
                   Seconds(cost.wdf_cold_s) + " s, " + Seconds(cost.wdf_warm_s) +
                   " s with it cached)";
     } else {
@@ -967,19 +999,14 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                                              lambda_min, lambda_max, sine_lo, sine_hi, exact_map);
     // Many wavelengths of a paraxial scene: the WDF's projection by the
     // projection-slice theorem (wdf_slice.h), one table for every
-    // wavelength, where its estimate (FRESNEL's phase and direction) leaves
-    // half the tolerance and the table costs less than shearing n x K cells
-    // per wavelength. Its landing is checked after (below).
-    const LineRegime regime = RegimeOf(scene, *t);
-    const double paraxial = regime.phase_error + regime.direction_error;
-    const double z = scene.distance, wavelengths = scene.spectrum.size();
-    const double slice_s =
-        kSliceWork * AmbiguitySlices::PrepareWork(grid, lambda_min * z, lambda_max * z, z * sine_lo,
-                                                  z * sine_hi, scene.sensor);
-    const double shear_s =
-        kShearWork * wavelengths * need.count * NextFftSize(grid.n + 2 * ShearableWdf::kColumnPad);
-    if (allow_slices && wavelengths > 1 && paraxial <= 0.5 * scene.tolerance &&
-        regime.edge_sine <= kFresnelMaxEdgeSine && slice_s < shear_s) {
+    // wavelength, where it is predicted cheaper than shearing n x K cells
+    // per wavelength (SliceSeconds says where it serves). Its landing is
+    // checked after (below).
+    const double z = scene.distance;
+    const double slice_s = SliceSeconds(scene, *t, grid, sine_lo, sine_hi);
+    const double shear_s = kShearWork * scene.spectrum.size() * need.count *
+                           NextFftSize(grid.n + 2 * ShearableWdf::kColumnPad);
+    if (allow_slices && slice_s < shear_s) {
       StatusOr<AmbiguitySlices> table =
           AmbiguitySlices::Prepare(BandLimitForWdf(SampleX(*t, grid, lambda_min)), lambda_min * z,
                                    lambda_max * z, z * sine_lo, z * sine_hi, scene.sensor);
@@ -987,7 +1014,9 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         slices = std::move(*table);
         out.store_uses.push_back(StoreTier::kComputed);
         out.wdf_bytes = std::max(out.wdf_bytes, slices->bytes());
-        choice.estimated_error = std::max(choice.estimated_error, paraxial);
+        const LineRegime regime = RegimeOf(scene, *t);
+        choice.estimated_error =
+            std::max(choice.estimated_error, regime.phase_error + regime.direction_error);
         choice.error_basis =
             std::string(kParaxialBasis) + "; the WDF projected paraxially by its slices";
         choice.reason += "; one achromatic WDF for all " + std::to_string(scene.spectrum.size()) +

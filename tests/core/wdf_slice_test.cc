@@ -14,6 +14,7 @@
 #include "fringe/line_render.h"
 #include "fringe/relative_l2.h"
 #include "fringe/wdf.h"
+#include "fringe/wdf_store.h"
 #include "solver_test_util.h"
 
 namespace fringe {
@@ -82,9 +83,12 @@ TEST(WdfSlice, AWhiteLightWdfRenderTakesTheSlicesAndMeetsTheTolerance) {
                   .method = Method::kWdf};
   scene.spectrum = *MakeSpectrum(Band{400e-9, 700e-9, 30});
   scene.sum_is_output = true;
-  auto wdf = RenderLine(scene);
+  MemoryWdfStore store;
+  auto wdf = RenderLine(scene, {.store = &store});
   ASSERT_TRUE(wdf.ok()) << wdf.status();
   EXPECT_NE(wdf->choice.reason.find("projection-slice"), std::string::npos) << wdf->choice.reason;
+  // Made per render, not cached: nothing is held.
+  EXPECT_EQ(store.size(), 0u);
   EXPECT_LE(wdf->choice.estimated_error, scene.tolerance);
   scene.method = Method::kAngularSpectrum;
   auto exact = RenderLine(scene);

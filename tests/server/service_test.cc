@@ -245,8 +245,7 @@ TEST(Masks, BadMasksGetClearErrors) {
     s.mutable_grating()->mutable_image()->set_amplitude(amplitude);
     const Rendered r = Render(*stub, s);
     EXPECT_EQ(r.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT) << words;
-    EXPECT_NE(r.status.error_message().find(words), std::string::npos)
-        << r.status.error_message();
+    EXPECT_NE(r.status.error_message().find(words), std::string::npos) << r.status.error_message();
   };
   refused("GIF89a not a png at all, but long enough to hold a header",
           "grating.image.amplitude must be PNG bytes");
@@ -321,12 +320,14 @@ TEST(Service, ACancelledRenderStopsPromptly) {
 
 // Issue 16 item 6 through the server: a second user's render of the same
 // grating at a new distance is a cache hit (the band's ladder), equal to a
-// cold server's render there.
+// cold server's render there. (One wavelength: several of a paraxial scene
+// take the WDF's slices, cheaper than a hit and made per render,
+// wdf_slice_test.cc.)
 TEST(Service, TheSameGratingAtANewDistanceIsACacheHit) {
   auto at = [](double z) {
     return SceneFromJson(R"({
       "grating": {"amplitudeGrating": {"period": 20e-6, "width": 0.2e-3}},
-      "spectrum": {"wavelengths": [450e-9, 500e-9, 550e-9, 600e-9]},
+      "spectrum": {"wavelengths": [550e-9]},
       "method": "WDF", "sensor": {"width": 2e-3, "pixelsX": 400}, "distance": )" +
                          std::to_string(z) + "}");
   };
