@@ -4,6 +4,7 @@
 #include <cmath>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <numbers>
 #include <optional>
 #include <span>
@@ -325,8 +326,8 @@ struct WdfLightGrid {
   bool narrowed = false;            // band below the rule's at the scene's samplingFactor
 };
 
-WdfLightGrid ChooseWdfLightGrid(const LineScene& scene, const Transmittance& t, const Grid1D& grid,
-                                double budget, int max_samples) {
+WdfLightGrid ChooseWdfLightGridUncached(const LineScene& scene, const Transmittance& t,
+                                        const Grid1D& grid, double budget, int max_samples) {
   WdfLightGrid out{grid, 0, 1 / (4 * grid.pitch), 1 / (4 * grid.pitch)};
   const auto* wave = std::get_if<PlaneWave>(&scene.source);
   // (AUTO weighs a 2D scene's axes here too: a grating that is not
@@ -368,6 +369,40 @@ WdfLightGrid ChooseWdfLightGrid(const LineScene& scene, const Transmittance& t, 
   out.band = 1 / (4 * out.grid.pitch);
   out.reach_band = reach_band;
   for (const LandingLight& l : lights) out.error = std::max(out.error, l.ErrorOutside(out.band));
+  return out;
+}
+
+// ChooseWdfLightGridUncached for the last few scenes: AUTO's PredictCosts
+// and the render it chooses ask for the same one, and a warm render had
+// spent a quarter of its time on it (the grating's spectrum at 4n and up to
+// seven rungs over the sensor).
+WdfLightGrid ChooseWdfLightGrid(const LineScene& scene, const Transmittance& t, const Grid1D& grid,
+                                double budget, int max_samples) {
+  if (!std::holds_alternative<PlaneWave>(scene.source)) {
+    return ChooseWdfLightGridUncached(scene, t, grid, budget, max_samples);  // (returns at once)
+  }
+  auto grid_key = [](const Grid1D& g) {
+    return std::to_string(g.n) + "," + CanonicalNumber(g.pitch) + "," + CanonicalNumber(g.origin);
+  };
+  const std::string key =
+      CanonicalGrating(scene.grating) + "|" + CanonicalSource(scene.source) + "|" +
+      CanonicalNumber(scene.distance) + "|" + grid_key(scene.sensor) + "|" + grid_key(grid) + "|" +
+      CanonicalNumber(scene.spectrum.wavelengths.front()) + "," +
+      CanonicalNumber(scene.spectrum.wavelengths.back()) + "|" + CanonicalNumber(budget) + "|" +
+      CanonicalNumber(scene.sampling_factor) + "|" + std::to_string(max_samples) + "|" +
+      (scene.mapping == RayMapping::kExact ? "exact" : "paraxial") +
+      (scene.elements.empty() ? "" : "|elements");
+  static std::mutex mu;
+  static std::vector<std::pair<std::string, WdfLightGrid>> recent;
+  {
+    const std::lock_guard<std::mutex> lock(mu);
+    for (const auto& [k, v] : recent)
+      if (k == key) return v;
+  }
+  const WdfLightGrid out = ChooseWdfLightGridUncached(scene, t, grid, budget, max_samples);
+  const std::lock_guard<std::mutex> lock(mu);
+  if (recent.size() >= 64) recent.erase(recent.begin());
+  recent.emplace_back(key, out);
   return out;
 }
 

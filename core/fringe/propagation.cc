@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
+#include <mutex>
 #include <numbers>
+#include <vector>
 
 #include "fringe/angular_spectrum.h"
 #include "fringe/czt.h"
@@ -332,20 +335,52 @@ bool AlignedOn(const Grid1D& window, const Grid1D& sensor, int* first) {
 // phase (bin q = k' - n/2), see InverseToSensor.
 struct InverseAxis {
   ChirpZ czt;
-  Phase post;
+  std::vector<Complex> post;  // per sensor sample: the centring's phase
   int n, half;
   InverseAxis(const Grid1D& w, const Grid1D& s)
       : czt(w.n, s.n, (s.origin - w.origin) / (w.n * w.pitch), s.pitch / (w.n * w.pitch), +1),
-        post{-(w.n / 2) * (s.origin - w.origin) / (w.n * w.pitch),
-             -(w.n / 2) * s.pitch / (w.n * w.pitch)},
         n(w.n),
-        half(w.n / 2) {}
+        half(w.n / 2) {
+    const Phase phase{-(w.n / 2) * (s.origin - w.origin) / (w.n * w.pitch),
+                      -(w.n / 2) * s.pitch / (w.n * w.pitch)};
+    post.resize(static_cast<std::size_t>(s.n));
+    for (int j = 0; j < s.n; ++j) post[static_cast<std::size_t>(j)] = phase.at(j);
+  }
   // Centred copy of FFT-ordered data: c[k'] = a[(k' - n/2) mod n].
   void Centre(const Complex* a, int stride, Complex* c) const {
     for (int k = 0; k < n; ++k)
       c[k] = a[static_cast<std::ptrdiff_t>(((k - half) % n + n) % n) * stride];
   }
 };
+
+// The axes of the last few (window, sensor) pairs, shared: a warm WDF
+// projection onto the same sensor had spent a fifth of its time making its
+// chirp-z and phases (a 2D one, a sincos per pixel). Small axes only (a
+// transform of at most 2^16: about 3 MB held in all).
+std::shared_ptr<const InverseAxis> InverseAxisFor(const Grid1D& w, const Grid1D& s) {
+  constexpr std::size_t kKept = 16;
+  constexpr int kLargest = 1 << 16;
+  if (w.n + s.n > kLargest) return std::make_shared<const InverseAxis>(w, s);
+  static std::mutex mu;
+  static std::vector<std::pair<std::pair<Grid1D, Grid1D>, std::shared_ptr<const InverseAxis>>>
+      kept;  // most recent last
+  {
+    const std::lock_guard<std::mutex> lock(mu);
+    for (std::size_t i = 0; i < kept.size(); ++i) {
+      if (kept[i].first.first == w && kept[i].first.second == s) {
+        auto hit = kept[i];
+        kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(i));
+        kept.push_back(hit);
+        return hit.second;
+      }
+    }
+  }
+  auto made = std::make_shared<const InverseAxis>(w, s);
+  const std::lock_guard<std::mutex> lock(mu);
+  if (kept.size() >= kKept) kept.erase(kept.begin());
+  kept.push_back({{w, s}, made});
+  return made;
+}
 
 }  // namespace
 
@@ -359,11 +394,13 @@ Field1D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid1D& window,
       out[j] = spectrum[static_cast<std::size_t>(first + j)] / double(window.n);
     return out;
   }
-  const InverseAxis ax(window, sensor);
+  const std::shared_ptr<const InverseAxis> axis = InverseAxisFor(window, sensor);
+  const InverseAxis& ax = *axis;
   AlignedVector<Complex> c(static_cast<std::size_t>(window.n));
   ax.Centre(spectrum.data(), 1, c.data());
   ax.czt.Apply(c.data(), out.values.data());
-  for (int j = 0; j < sensor.n; ++j) out[j] *= ax.post.at(j) / double(window.n);
+  for (int j = 0; j < sensor.n; ++j)
+    out[j] *= ax.post[static_cast<std::size_t>(j)] / double(window.n);
   return out;
 }
 
@@ -382,7 +419,9 @@ Field2D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid2D& window,
     });
     return out;
   }
-  const InverseAxis ax(window.x, sensor.x), ay(window.y, sensor.y);
+  const std::shared_ptr<const InverseAxis> x_axis = InverseAxisFor(window.x, sensor.x),
+                                           y_axis = InverseAxisFor(window.y, sensor.y);
+  const InverseAxis &ax = *x_axis, &ay = *y_axis;
   // Rows: centre along y by permuting rows, along x inside the transform input.
   AlignedVector<Complex> rows(static_cast<std::size_t>(ny) * mx);
   ParallelFor(ny, threads, [&](int b, int e) {
@@ -396,8 +435,8 @@ Field2D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid2D& window,
   ay.czt.ApplyMany(rows.data(), mx, 1, out.values.data(), mx, 1, mx, threads);
   ParallelFor(my, threads, [&](int b, int e) {
     for (int j = b; j < e; ++j) {
-      const Complex py = ay.post.at(j) * norm;
-      for (int i = 0; i < mx; ++i) out.at(i, j) *= py * ax.post.at(i);
+      const Complex py = ay.post[static_cast<std::size_t>(j)] * norm;
+      for (int i = 0; i < mx; ++i) out.at(i, j) *= py * ax.post[static_cast<std::size_t>(i)];
     }
   });
   return out;
