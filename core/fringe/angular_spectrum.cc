@@ -199,6 +199,20 @@ std::shared_ptr<const Transfer> CachedTransfer(const TransferKey& key, int threa
 
 }  // namespace
 
+double AngularSpectrumWindowSize(const Grid1D& input, double support_lo, double support_hi,
+                                 const Grid1D& sensor, double distance, double wavelength,
+                                 int padding) {
+  const internal::Span support{support_lo, support_hi}, target = internal::SpanOf(sensor);
+  const int factor = PaddingFor(distance, support, padding);
+  const double extent = PassbandExtent(support, target, distance, wavelength);
+  const double width =
+      std::max(std::max(target.hi, support.hi) - std::min(target.lo, support.lo), extent);
+  const double samples = std::max(static_cast<double>(factor) * input.n, width / input.pitch);
+  constexpr long long kLargest = 1LL << 30;
+  if (!(samples <= static_cast<double>(kLargest))) return samples;  // past any limit
+  return internal::ChooseWindow(input, sensor, factor, kLargest, extent).grid.n;
+}
+
 StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, double lambda,
                                                 const Grid1D& sensor,
                                                 const PropagationOptions& options) {

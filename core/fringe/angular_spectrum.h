@@ -17,4 +17,14 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double dis
                                                 double wavelength, const Grid2D& sensor,
                                                 const PropagationOptions& options = {});
 
+// The samples of the window PropagateAngularSpectrum takes along one axis
+// for a field on `input` whose light leaves [support_lo, support_hi] (m),
+// onto `sensor` (for cost predictions: AUTO's PredictCosts and UseDirectSum):
+// three times the light's reach (internal::LightReach), at least `padding`
+// times the input, 4x near the aperture, 7-smooth (past 2^30 samples, its
+// width in samples); not bounded by max_window_samples.
+double AngularSpectrumWindowSize(const Grid1D& input, double support_lo, double support_hi,
+                                 const Grid1D& sensor, double distance, double wavelength,
+                                 int padding = PropagationOptions{}.padding);
+
 }  // namespace fringe

@@ -9,6 +9,7 @@
 #include <optional>
 #include <span>
 
+#include "fringe/angular_spectrum.h"
 #include "fringe/format.h"
 #include "fringe/illumination.h"
 #include "fringe/light_band.h"
@@ -156,14 +157,6 @@ std::string CoherenceWhat(const SourceDesc& source, double lambda) {
   return CanonicalSource(source) + "|coherence|lambda=" + CanonicalNumber(lambda);
 }
 
-// The samples of ANGULAR_SPECTRUM's window for a line render: twice the
-// grid, or three times the light's reach (internal::LightReach) at its pitch.
-double AngularSpectrumWindow(const Grid1D& grid, const Grid1D& sensor, double half, double z,
-                             double lambda) {
-  const double reach = internal::LightReach({-half, half}, internal::SpanOf(sensor), z, lambda);
-  return std::max(2.0 * grid.n, std::min(1e12, 3 * reach / grid.pitch));
-}
-
 // Whether AUTO's exact 1D render should be the direct sum rather than the
 // angular spectrum: cheaper (a term costs about 20 FFT butterflies; the
 // spectrum is a forward and an inverse transform of its window), or
@@ -173,7 +166,7 @@ bool UseDirectSum(const Grid1D& grid, const Grid1D& sensor, double half, double 
                   double lambda) {
   const double terms = static_cast<double>(grid.n) * sensor.n;
   if (terms > kDirectTermsForAuto || z < 4 * grid.pitch) return false;
-  const double window = AngularSpectrumWindow(grid, sensor, half, z, lambda);
+  const double window = AngularSpectrumWindowSize(grid, -half, half, sensor, z, lambda);
   return 20 * terms < 2 * window * std::log2(window) || max_sine > 0.9;
 }
 
@@ -307,6 +300,18 @@ std::string Seconds(double s) {
   return FormatNumber(std::round(s / unit) * unit);
 }
 
+// The line's grid rule (sampling.h's ChooseRenderGrid) for the scene at
+// `factor` times the sampling: the directions reaching the sensor, the
+// source's tilt, at least the grating's own main lobe.
+StatusOr<Grid1D> LineGridRule(const LineScene& scene, const Transmittance& t, double factor,
+                              int max_samples) {
+  const double lambda_min = scene.spectrum.wavelengths.front(),
+               lambda_max = scene.spectrum.wavelengths.back();
+  return ChooseRenderGrid(t.HalfWidthX(), scene.sensor, scene.distance,
+                          IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX()),
+                          lambda_min, lambda_max, LineBandFloor(t), false, max_samples, factor);
+}
+
 // The WDF's band of directions under a plane wave: the directions that
 // reach the sensor's edge (the grid rule's band at samplingFactor 1),
 // narrowed by halves while the light it would leave out (LandingLight, at
@@ -335,11 +340,7 @@ WdfLightGrid ChooseWdfLightGridUncached(const LineScene& scene, const Transmitta
   if (wave == nullptr || !scene.elements.empty() || !(budget > 0) || !t.IsSeparable()) return out;
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
-  const double tilt = IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX());
-  auto rule_grid = [&](double factor) {
-    return ChooseRenderGrid(t.HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min,
-                            lambda_max, LineBandFloor(t), false, max_samples, factor);
-  };
+  auto rule_grid = [&](double factor) { return LineGridRule(scene, t, factor, max_samples); };
   const StatusOr<Grid1D> reach = scene.sampling_factor == 1 ? grid : rule_grid(1);
   if (!reach.ok()) return out;
   // The WDF band-limited as the render makes it: an achromatic grating's
@@ -453,30 +454,28 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
   const double tilt = IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX());
-  const StatusOr<Grid1D> wave_grid = ChooseRenderGrid(
-      t.HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min, lambda_max, LineBandFloor(t),
-      false, LineRenderOptions{}.max_samples, scene.sampling_factor);
+  const StatusOr<Grid1D> wave_grid =
+      LineGridRule(scene, t, scene.sampling_factor, LineRenderOptions{}.max_samples);
   if (!wave_grid.ok()) return out;
   // The WDF's grid: its band narrowed to where the light lands, as the render does.
   const Grid1D wdf_grid = ChooseWdfLightGrid(scene, t, *wave_grid, LightBudget(scene, wdf_estimate),
                                              LineRenderOptions{}.max_samples)
                               .grid;
-  const Grid1D* grid = &wdf_grid;
   const internal::Span sensor = internal::SpanOf(scene.sensor);
   // (An extended source's WDF carries its tilts in the field: no shift.)
   const auto [sine_lo, sine_hi] = std::holds_alternative<ExtendedSource>(scene.source)
                                       ? std::pair{0.0, 0.0}
                                       : SharedSineRange(scene.source, tilt);
   const WdfColumns band =
-      ChooseWdfColumns(*grid, scene.distance, sensor.lo, sensor.hi, lambda_min, lambda_max, sine_lo,
-                       sine_hi, scene.mapping == RayMapping::kExact);
-  const double n = grid->n, wavelengths = scene.spectrum.size();
+      ChooseWdfColumns(wdf_grid, scene.distance, sensor.lo, sensor.hi, lambda_min, lambda_max,
+                       sine_lo, sine_hi, scene.mapping == RayMapping::kExact);
+  const double n = wdf_grid.n, wavelengths = scene.spectrum.size();
   const double fft = NextFftSize(wave_grid->n + scene.sensor.n);
-  const double window = NextFftSize(grid->n + 2 * ShearableWdf::kColumnPad);
+  const double window = NextFftSize(wdf_grid.n + 2 * ShearableWdf::kColumnPad);
   const double cells = band.count * window, m = band.lag_size;
   // The lags by one FFT of lag_size, or by a chirp-z of lags + columns where
   // that is cheaper (wdf.cc): measured about two transforms of its size.
-  const double chirp = NextFftSize(grid->n + band.count);
+  const double chirp = NextFftSize(wdf_grid.n + band.count);
   const double lags = std::min(m * std::log2(m), 2 * chirp * std::log2(chirp));
   // An extended source: FRESNEL sums its rule's points; the WDF weighs the
   // lags of one WDF per wavelength by the source's coherence.
@@ -493,15 +492,15 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   // (the 20 points of a 1 mm disk behind a double slit: 0.065 ms a point).
   const double per_point = points > 1 ? kIncident * (wave_grid->n + scene.sensor.n) : 0;
   out.fresnel_s = wavelengths * points * (kFresnel * fft * std::log2(fft) + per_point);
-  const double as_window =
-      AngularSpectrumWindow(*wave_grid, scene.sensor, t.HalfWidthX(), scene.distance, lambda_min);
+  const double as_window = AngularSpectrumWindowSize(*wave_grid, -t.HalfWidthX(), t.HalfWidthX(),
+                                                     scene.sensor, scene.distance, lambda_min);
   out.angular_spectrum_s =
       wavelengths * points * (kFresnel * as_window * std::log2(as_window) + per_point);
   out.wdf_warm_s = kProject * wavelengths * cells;
   out.wdf_cold_s = out.wdf_warm_s + (ext != nullptr ? wavelengths : 1.0) * prepared;
   // Many wavelengths the render projects by the slices where they are
   // cheaper than the shear: made per render, never cached.
-  if (const double slices = SliceSeconds(scene, t, *grid, sine_lo, sine_hi);
+  if (const double slices = SliceSeconds(scene, t, wdf_grid, sine_lo, sine_hi);
       slices < out.wdf_warm_s) {
     out.wdf_cold_s = out.wdf_warm_s = slices;
     return out;
@@ -511,14 +510,15 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   if (store != nullptr) {
     out.wdf_cached = true;
     if (ext == nullptr) {
-      out.wdf_cached = HeldBand(*store, scene.grating, "achromatic", *grid, band).has_value();
+      out.wdf_cached = HeldBand(*store, scene.grating, "achromatic", wdf_grid, band).has_value();
     }
     for (int i = 0; ext != nullptr && i < scene.spectrum.size() && out.wdf_cached; ++i) {
       const double lambda = scene.spectrum.wavelengths[static_cast<std::size_t>(i)];
-      const WdfColumns own = ChooseWdfColumns(*grid, scene.distance, sensor.lo, sensor.hi, lambda,
-                                              lambda, 0, 0, scene.mapping == RayMapping::kExact);
+      const WdfColumns own =
+          ChooseWdfColumns(wdf_grid, scene.distance, sensor.lo, sensor.hi, lambda, lambda, 0, 0,
+                           scene.mapping == RayMapping::kExact);
       out.wdf_cached =
-          HeldBand(*store, scene.grating, CoherenceWhat(scene.source, lambda), *grid, own)
+          HeldBand(*store, scene.grating, CoherenceWhat(scene.source, lambda), wdf_grid, own)
               .has_value();
     }
   }
@@ -784,10 +784,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
       // The WDF's x grid is the field's, as a wave solver's: the shear's
       // u pitch comes from padding its lags (ChooseWdfColumns), not from
       // padding x.
-      FRINGE_ASSIGN_OR_RETURN(
-          Grid1D chosen,
-          ChooseRenderGrid(t->HalfWidthX(), scene.sensor, scene.distance, tilt, lambda_min,
-                           lambda_max, u_floor, false, options.max_samples, scene.sampling_factor));
+      FRINGE_ASSIGN_OR_RETURN(Grid1D chosen,
+                              LineGridRule(scene, *t, scene.sampling_factor, options.max_samples));
       light = {};
       if (scene.method == Method::kWdf) {
         light = ChooseWdfLightGrid(scene, *t, chosen, LightBudget(scene, choice.estimated_error),
