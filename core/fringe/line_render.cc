@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -382,28 +383,36 @@ WdfLightGrid ChooseWdfLightGrid(const LineScene& scene, const Transmittance& t, 
   if (!std::holds_alternative<PlaneWave>(scene.source)) {
     return ChooseWdfLightGridUncached(scene, t, grid, budget, max_samples);  // (returns at once)
   }
-  auto grid_key = [](const Grid1D& g) {
-    return std::to_string(g.n) + "," + CanonicalNumber(g.pitch) + "," + CanonicalNumber(g.origin);
+  // Every number as its exact double (the grating's description as the
+  // store keys it): no two scenes that differ share an entry.
+  auto exact = [](double v) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.17g", v);
+    return std::string(text);
   };
+  auto grid_key = [&](const Grid1D& g) {
+    return std::to_string(g.n) + "," + exact(g.pitch) + "," + exact(g.origin);
+  };
+  const auto& wave = std::get<PlaneWave>(scene.source);
   const std::string key =
-      CanonicalGrating(scene.grating) + "|" + CanonicalSource(scene.source) + "|" +
-      CanonicalNumber(scene.distance) + "|" + grid_key(scene.sensor) + "|" + grid_key(grid) + "|" +
-      CanonicalNumber(scene.spectrum.wavelengths.front()) + "," +
-      CanonicalNumber(scene.spectrum.wavelengths.back()) + "|" + CanonicalNumber(budget) + "|" +
-      CanonicalNumber(scene.sampling_factor) + "|" + std::to_string(max_samples) + "|" +
-      (scene.mapping == RayMapping::kExact ? "exact" : "paraxial") +
+      CanonicalGrating(scene.grating) + "|" + exact(wave.angle_x) + "," + exact(wave.angle_y) +
+      "|" + exact(scene.distance) + "|" + grid_key(scene.sensor) + "|" + grid_key(grid) + "|" +
+      exact(scene.spectrum.wavelengths.front()) + "," + exact(scene.spectrum.wavelengths.back()) +
+      "|" + exact(budget) + "|" + exact(scene.sampling_factor) + "|" + std::to_string(max_samples) +
+      "|" + (scene.mapping == RayMapping::kExact ? "exact" : "paraxial") +
       (scene.elements.empty() ? "" : "|elements");
-  static std::mutex mu;
-  static std::vector<std::pair<std::string, WdfLightGrid>> recent;
+  // (Never destroyed: a server's threads may render while it exits.)
+  static auto* const mu = new std::mutex;
+  static auto* const recent = new std::vector<std::pair<std::string, WdfLightGrid>>;
   {
-    const std::lock_guard<std::mutex> lock(mu);
-    for (const auto& [k, v] : recent)
+    const std::lock_guard<std::mutex> lock(*mu);
+    for (const auto& [k, v] : *recent)
       if (k == key) return v;
   }
   const WdfLightGrid out = ChooseWdfLightGridUncached(scene, t, grid, budget, max_samples);
-  const std::lock_guard<std::mutex> lock(mu);
-  if (recent.size() >= 64) recent.erase(recent.begin());
-  recent.emplace_back(key, out);
+  const std::lock_guard<std::mutex> lock(*mu);
+  if (recent->size() >= 64) recent->erase(recent->begin());
+  recent->emplace_back(key, out);
   return out;
 }
 
@@ -428,6 +437,16 @@ double SliceSeconds(const LineScene& scene, const Transmittance& t, const Grid1D
   const LineRegime regime = RegimeOf(scene, t);
   if (regime.phase_error + regime.direction_error > 0.5 * scene.tolerance ||
       regime.edge_sine > kFresnelMaxEdgeSine) {
+    return HUGE_VAL;
+  }
+  // A grating's orders that land z (tan - sin) off fail the render's landing
+  // check (each plane's, or the output sum's): the shear would render it
+  // after all.
+  const double period = t.PeriodX();
+  if (period > 0 && t.IsSeparable() && scene.sensor.n >= kMinPredictedPixels &&
+      !(PredictedGratingLandingError(t.XProfile(), period, t.HalfWidthX(), sine_hi, scene.spectrum,
+                                     scene.sum_is_output, scene.sensor,
+                                     scene.distance) <= 0.5 * scene.tolerance)) {
     return HUGE_VAL;
   }
   const double z = scene.distance;
@@ -986,6 +1005,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   };
   std::shared_ptr<const ShearableWdf> shared;
   std::optional<AmbiguitySlices> slices;  // the achromatic WDF's paraxial slices
+  double slice_others = 0;                // the slices' estimate beyond the paraxial map's
   const bool exact_map = scene.mapping == RayMapping::kExact;
   // A band over max-wdf-bytes, made and projected a block of rows at a
   // time: nothing held whole, nothing cached. The achromatic one projects
@@ -1040,18 +1060,29 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     const double shear_s = kShearWork * scene.spectrum.size() * need.count *
                            NextFftSize(grid.n + 2 * ShearableWdf::kColumnPad);
     if (allow_slices && slice_s < shear_s) {
-      StatusOr<AmbiguitySlices> table =
-          AmbiguitySlices::Prepare(BandLimitForWdf(SampleX(*t, grid, lambda_min)), lambda_min * z,
-                                   lambda_max * z, z * sine_lo, z * sine_hi, scene.sensor);
+      StatusOr<AmbiguitySlices> table = AmbiguitySlices::Prepare(
+          BandLimitForWdf(SampleX(*t, grid, lambda_min)), lambda_min * z, lambda_max * z,
+          z * sine_lo, z * sine_hi, scene.sensor, static_cast<double>(options.max_wdf_bytes));
       if (table.ok()) {
         slices = std::move(*table);
-        out.store_uses.push_back(StoreTier::kComputed);
+        // (Made per render: no store is asked, so none is counted.)
         out.wdf_bytes = std::max(out.wdf_bytes, slices->bytes());
+        // The method's part of the estimate becomes the paraxial map's: an
+        // explicit WDF's exact-ray phase gives way to FRESNEL's phase and
+        // direction (AUTO's and a paraxial map's already are); the light
+        // band's and the source's parts stay, and so does their basis.
         const LineRegime regime = RegimeOf(scene, *t);
-        choice.estimated_error =
-            std::max(choice.estimated_error, regime.phase_error + regime.direction_error);
+        const double paraxial = regime.phase_error + regime.direction_error;
+        const double method_part =
+            scene_in.method == Method::kWdf && scene.mapping == RayMapping::kExact
+                ? std::max(regime.own_phase_error, 1e-3)
+                : paraxial;
+        choice.estimated_error += std::max(0.0, paraxial - method_part);
+        slice_others = std::max(0.0, choice.estimated_error - paraxial);
+        const std::size_t rest = choice.error_basis.find("; ");
         choice.error_basis =
-            std::string(kParaxialBasis) + "; the WDF projected paraxially by its slices";
+            std::string(kParaxialBasis) + " (the WDF projected paraxially by its slices)" +
+            (rest == std::string::npos ? std::string() : choice.error_basis.substr(rest));
         choice.reason += "; one achromatic WDF for all " + std::to_string(scene.spectrum.size()) +
                          " wavelengths, projected paraxially by the projection-slice theorem "
                          "(its ambiguity function's " +
@@ -1126,9 +1157,9 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                                      static_cast<std::size_t>(&part - sources.data())]);
         } else if (slices) {
           Projection q;
-          q.intensity = slices->Project(
-              lambda * scene.distance,
-              scene.distance * std::sin(std::get<PlaneWave>(part.source).angle_x), scene.sensor);
+          q.intensity =
+              slices->Project(lambda * scene.distance,
+                              scene.distance * std::sin(std::get<PlaneWave>(part.source).angle_x));
           q.most_negative = MostNegative(q.intensity);
           WarnIfNegative(q.most_negative,
                          "the paraxial projection of a complete WDF is never negative: its "
@@ -1214,8 +1245,15 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     }
     // The slices are the paraxial map: where its rays land off, the exact
     // shear renders it instead.
-    if (slices && landing > scene.tolerance) {
-      return RenderLineOnce(scene_in, options, false);
+    if (slices &&
+        std::max(landing, choice.estimated_error - slice_others) + slice_others > scene.tolerance) {
+      StatusOr<LineRender> sheared = RenderLineOnce(scene_in, options, false);
+      if (sheared.ok()) {
+        sheared->choice.reason += "; its paraxial slices (tried first) landed " +
+                                  FormatNumber(landing, 2) +
+                                  " off by the landing check, so it was sheared instead";
+      }
+      return sheared;
     }
     if (landing > choice.estimated_error) {
       choice.estimated_error = landing;

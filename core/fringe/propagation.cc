@@ -356,14 +356,18 @@ struct InverseAxis {
 // The axes of the last few (window, sensor) pairs, shared: a warm WDF
 // projection onto the same sensor had spent a fifth of its time making its
 // chirp-z and phases (a 2D one, a sincos per pixel). Small axes only (a
-// transform of at most 2^16: about 3 MB held in all).
+// window and sensor of at most 2^14 samples together: under 1 MB an axis,
+// 13 MB for all 16).
 std::shared_ptr<const InverseAxis> InverseAxisFor(const Grid1D& w, const Grid1D& s) {
   constexpr std::size_t kKept = 16;
-  constexpr int kLargest = 1 << 16;
+  constexpr int kLargest = 1 << 14;
   if (w.n + s.n > kLargest) return std::make_shared<const InverseAxis>(w, s);
-  static std::mutex mu;
-  static std::vector<std::pair<std::pair<Grid1D, Grid1D>, std::shared_ptr<const InverseAxis>>>
-      kept;  // most recent last
+  // (Never destroyed: a server's threads may render while it exits.)
+  static auto* const mu_ptr = new std::mutex;
+  static auto* const kept_ptr =
+      new std::vector<std::pair<std::pair<Grid1D, Grid1D>, std::shared_ptr<const InverseAxis>>>;
+  std::mutex& mu = *mu_ptr;
+  auto& kept = *kept_ptr;  // most recent last
   {
     const std::lock_guard<std::mutex> lock(mu);
     for (std::size_t i = 0; i < kept.size(); ++i) {

@@ -275,15 +275,17 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
           RayLightBand(f, axis_half, sensor, s.distance, lambda, floor, kRayLightShare * tol);
       light_error = std::max(light_error, light.error);
       if (light.band < 1) {
-        narrowest = std::min(narrowest, light.band);
         factor *= light.band;
         FRINGE_ASSIGN_OR_RETURN(f, field(factor));
       }
     }
     const double refine =
         std::min(kMaxRayRefinement, kRayCellsPerPixel * f.grid.pitch / sensor.pitch);
+    if (refine > 1) factor *= refine;
+    // (What the band keeps in the end, the refinement's widening included.)
+    narrowest = std::min(narrowest, factor / s.sampling_factor);
     if (refine <= 1) return f;
-    return field(factor * refine);
+    return field(factor);
   };
   // The streams: each wavelength, each point of an extended source's rule.
   double bytes = 0, source_error = 0;

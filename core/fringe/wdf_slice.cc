@@ -114,10 +114,18 @@ double AmbiguitySlices::PrepareWork(const Grid1D& field, double lambda_z_min, do
   return static_cast<double>(shape.rows) * 2.0 * field.n * shape.lags;
 }
 
+double AmbiguitySlices::PrepareBytes(const Grid1D& field, double lambda_z_min, double lambda_z_max,
+                                     double walk_lo, double walk_hi, const Grid1D& sensor) {
+  if (field.n < 2 || !(lambda_z_min > 0)) return HUGE_VAL;
+  const TableShape shape = ShapeOf(field, lambda_z_min, lambda_z_max, walk_lo, walk_hi, sensor);
+  const double rows = shape.rows, lags = shape.lags, n2 = 2.0 * field.n;
+  return sizeof(Complex) * (rows * n2 + n2 * lags + 2 * rows * lags);
+}
+
 StatusOr<AmbiguitySlices> AmbiguitySlices::Prepare(const Field1D& f, double lambda_z_min,
                                                    double lambda_z_max, double walk_lo,
                                                    double walk_hi, const Grid1D& sensor,
-                                                   double max_cells) {
+                                                   double max_bytes) {
   if (f.grid.n < 2 || sensor.n < 1) {
     return InvalidArgumentError("AmbiguitySlices: the field and the sensor must not be empty");
   }
@@ -133,12 +141,14 @@ StatusOr<AmbiguitySlices> AmbiguitySlices::Prepare(const Field1D& f, double lamb
   out.ds_ = dx;
   out.rows_ = shape.rows;
   out.lags_ = shape.lags;
-  const double cells = static_cast<double>(out.rows_) * out.lags_;
-  if (cells > max_cells) {
+  const double bytes = PrepareBytes(f.grid, lambda_z_min, lambda_z_max, walk_lo, walk_hi, sensor);
+  if (bytes > max_bytes) {
     return ResourceExhaustedError("the ambiguity table of " + std::to_string(out.rows_) +
-                                  " frequencies by " + std::to_string(out.lags_) +
-                                  " lags is over " + FormatNumber(max_cells) + " cells");
+                                  " frequencies by " + std::to_string(out.lags_) + " lags needs " +
+                                  FormatNumber(bytes, 2) + " bytes to make, over the limit of " +
+                                  FormatNumber(max_bytes) + " (max-wdf-bytes)");
   }
+
   // B(xi_j, s_m) = h sum_i f2[i - m] conj(f2[i + m]) exp(-i 2 pi xi_j x_i):
   // a product of the rows' phases (rows x 2n) by the lag products (2n x lags).
   const std::vector<Complex> f2 = HalfPitchSamples(f);
@@ -171,8 +181,7 @@ StatusOr<AmbiguitySlices> AmbiguitySlices::Prepare(const Field1D& f, double lamb
   return out;
 }
 
-std::vector<double> AmbiguitySlices::Project(double lambda_z, double walk,
-                                             const Grid1D& sensor) const {
+std::vector<double> AmbiguitySlices::Project(double lambda_z, double walk) const {
   // I^(xi_j) along the line s = lambda z xi_j, read through the kernel.
   const std::vector<double>& kernel = KernelTable();
   std::vector<Complex> spectrum(static_cast<std::size_t>(rows_), Complex(0));
@@ -194,15 +203,10 @@ std::vector<double> AmbiguitySlices::Project(double lambda_z, double walk,
   const double dxi = dxi_;
   spectrum[0] *= dxi;
   for (int j = 1; j < rows_; ++j) spectrum[static_cast<std::size_t>(j)] *= 2 * dxi;
-  std::vector<Complex> at_sensor(static_cast<std::size_t>(sensor.n));
-  if (chirp_ != nullptr && chirp_->output_size() == sensor.n && sensor_ == sensor) {
-    chirp_->Apply(spectrum.data(), at_sensor.data());
-  } else {
-    ChirpZ(rows_, sensor.n, dxi * sensor.first(), dxi * sensor.pitch, +1)
-        .Apply(spectrum.data(), at_sensor.data());
-  }
-  std::vector<double> out(static_cast<std::size_t>(sensor.n));
-  for (int p = 0; p < sensor.n; ++p)
+  std::vector<Complex> at_sensor(static_cast<std::size_t>(sensor_.n));
+  chirp_->Apply(spectrum.data(), at_sensor.data());
+  std::vector<double> out(static_cast<std::size_t>(sensor_.n));
+  for (int p = 0; p < sensor_.n; ++p)
     out[static_cast<std::size_t>(p)] = at_sensor[static_cast<std::size_t>(p)].real();
   return out;
 }

@@ -13,12 +13,13 @@
 // same table, its slope lambda z. The table holds B at the frequencies
 // xi_j = j / L (L: a period past the light's landing and the sensor, so
 // that no copy of the pattern reaches the sensor) up to where the lag
-// lambda z xi leaves the grating, and at lags s_m = m dx (twice the
-// Nyquist rate of W's band 1 / (4 dx)); a line reads it through a
-// Kaiser-windowed sinc along the lag, then sums its frequencies at the
-// sensor's points. The cost per wavelength is the table's rows times the
-// taps plus rows times pixels, against the shear's n x K cells per
-// wavelength; the table costs (n / 2) rows x n lags once.
+// lambda z xi leaves the grating (or W's x band 1 / (2 dx)), and at lags
+// s_m = m dx (twice the Nyquist rate of W's band 1 / (4 dx)); a line reads
+// it through a Kaiser-windowed sinc along the lag, then sums its
+// frequencies at the sensor's points by a chirp-z. Per wavelength that is
+// rows x taps plus a chirp-z of rows + pixels, against the shear's n x K
+// cells; the table costs rows x 2n x n multiply-adds once, its rows about
+// L xi_max.
 //
 // It is the paraxial map only (the exact map x + z tan(asin(lambda u)) is no
 // shear, so no slice), and only for a field that does not depend on the
@@ -40,21 +41,26 @@ class AmbiguitySlices {
   // f: the field leaving the grating, band-limited for its WDF
   // (BandLimitForWdf); the table serves every lambda z in
   // [lambda_z_min, lambda_z_max] with tilts whose z sin(a) lie in
-  // [walk_lo, walk_hi] (m), onto `sensor`.
+  // [walk_lo, walk_hi] (m), onto `sensor` (its period is chosen for it).
   // Errors: INVALID_ARGUMENT for empty inputs or a non-positive lambda z;
-  // RESOURCE_EXHAUSTED when the table would exceed max_cells.
+  // RESOURCE_EXHAUSTED when making the table would hold more than
+  // max_bytes (PrepareBytes).
   static StatusOr<AmbiguitySlices> Prepare(const Field1D& f, double lambda_z_min,
                                            double lambda_z_max, double walk_lo, double walk_hi,
-                                           const Grid1D& sensor, double max_cells = 1e8);
+                                           const Grid1D& sensor, double max_bytes);
+  // The bytes making that table holds at its peak: the table, the rows'
+  // phases, the lag products and the product's result.
+  static double PrepareBytes(const Grid1D& field, double lambda_z_min, double lambda_z_max,
+                             double walk_lo, double walk_hi, const Grid1D& sensor);
 
   // The complex multiply-adds Prepare would spend on its table (a cost
   // model for choosing it): rows x 2n x lags.
   static double PrepareWork(const Grid1D& field, double lambda_z_min, double lambda_z_max,
                             double walk_lo, double walk_hi, const Grid1D& sensor);
 
-  // The intensity at the sensor's points for lambda z and a tilt whose
-  // walk-off is z sin(a) (m): u0 lambda z.
-  std::vector<double> Project(double lambda_z, double walk, const Grid1D& sensor) const;
+  // The intensity at the points of Prepare's sensor for lambda z and a tilt
+  // whose walk-off is z sin(a) (m): u0 lambda z.
+  std::vector<double> Project(double lambda_z, double walk) const;
 
   int rows() const { return rows_; }
   int lags() const { return lags_; }
@@ -65,7 +71,7 @@ class AmbiguitySlices {
   int rows_ = 0, lags_ = 0;              // xi_j = j dxi_ (j < rows_), s_m = m ds_ (m < lags_)
   std::vector<Complex> table_;           // row-major: table_[j * lags_ + m] = B(xi_j, s_m)
   Grid1D sensor_;                        // the sensor Prepare was given, and
-  std::shared_ptr<const ChirpZ> chirp_;  // its chirp-z from the rows to its points
+  std::shared_ptr<const ChirpZ> chirp_;  // the chirp-z from the rows to its points
 };
 
 }  // namespace fringe

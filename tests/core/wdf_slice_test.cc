@@ -31,44 +31,53 @@ Field1D TwoUnequalSlits(int n, double width) {
   return BandLimitForWdf(f);
 }
 
+void ExpectFresnelsIntensity(const Field1D& f, double z, const Grid1D& sensor,
+                             const std::vector<double>& tilts) {
+  auto slices = AmbiguitySlices::Prepare(f, 400e-9 * z, 700e-9 * z, z * tilts.front(),
+                                         z * tilts.back(), sensor, 1e9);
+  ASSERT_TRUE(slices.ok()) << slices.status();
+  for (const double lambda : {400e-9, 530e-9, 700e-9}) {
+    for (const double tilt : tilts) {
+      Field1D g = f;
+      for (int k = 0; k < g.grid.n; ++k)
+        g[k] *= std::polar(1.0, 2 * std::numbers::pi * g.grid.at(k) * tilt / lambda);
+      auto fresnel = PropagateFresnel(g, z, lambda, sensor);
+      ASSERT_TRUE(fresnel.ok());
+      std::vector<double> want;
+      for (const Complex& v : fresnel->field.values) want.push_back(std::norm(v));
+      const std::vector<double> got = slices->Project(lambda * z, z * tilt);
+      EXPECT_LT(RelativeL2(got, want), 1e-4) << lambda << " " << tilt;
+      EXPECT_GT(MostNegative(got), -1e-6);
+    }
+  }
+}
+
 TEST(WdfSlice, EveryWavelengthAndTiltIsFresnelsIntensity) {
   const Field1D f = TwoUnequalSlits(160, 100e-6);
-  const double z = 20e-3;
   // A sensor 20x wider than where the light lands: no copy of the pattern
   // (the table's period) reaches it.
   for (const double width : {3.2e-3, 60e-3}) {
     SCOPED_TRACE(width);
-    const Grid1D sensor = Grid1D::Symmetric(800, width / 800);
-    auto slices = AmbiguitySlices::Prepare(f, 400e-9 * z, 700e-9 * z, 0, 0.01 * z, sensor);
-    ASSERT_TRUE(slices.ok()) << slices.status();
-    for (const double lambda : {400e-9, 530e-9, 700e-9}) {
-      for (const double tilt : {0.0, 0.01}) {
-        Field1D g = f;
-        for (int k = 0; k < g.grid.n; ++k)
-          g[k] *= std::polar(1.0, 2 * std::numbers::pi * g.grid.at(k) * tilt / lambda);
-        auto fresnel = PropagateFresnel(g, z, lambda, sensor);
-        ASSERT_TRUE(fresnel.ok());
-        std::vector<double> want;
-        for (const Complex& v : fresnel->field.values) want.push_back(std::norm(v));
-        const std::vector<double> got = slices->Project(lambda * z, z * tilt, sensor);
-        EXPECT_LT(RelativeL2(got, want), 1e-4) << lambda << " " << tilt;
-        EXPECT_GT(MostNegative(got), -1e-6);
-      }
-    }
+    ExpectFresnelsIntensity(f, 20e-3, Grid1D::Symmetric(800, width / 800), {-0.01, 0.0, 0.01});
   }
+  // The near field (0.2 mm, Fresnel number 12-22): the rows stop at W's x
+  // band 1 / (2 dx), before the lags leave the grating.
+  SCOPED_TRACE("near field");
+  ExpectFresnelsIntensity(f, 0.2e-3, Grid1D::Symmetric(300, 0.3e-3 / 300), {-0.01, 0.0});
 }
 
 TEST(WdfSlice, RefusesWhatItCannotServe) {
   const Field1D f = TwoUnequalSlits(64, 100e-6);
   const Grid1D sensor = Grid1D::Symmetric(100, 1e-5);
-  EXPECT_EQ(AmbiguitySlices::Prepare(f, 0, 1e-8, 0, 0, sensor).status().code(),
+  EXPECT_EQ(AmbiguitySlices::Prepare(f, 0, 1e-8, 0, 0, sensor, 1e9).status().code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(AmbiguitySlices::Prepare(Field1D(Grid1D{1, 1e-6, 0}), 1e-8, 1e-8, 0, 0, sensor)
+  EXPECT_EQ(AmbiguitySlices::Prepare(Field1D(Grid1D{1, 1e-6, 0}), 1e-8, 1e-8, 0, 0, sensor, 1e9)
                 .status()
                 .code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(AmbiguitySlices::Prepare(f, 1e-8, 1e-8, 0, 0, sensor, 100).status().code(),
-            StatusCode::kResourceExhausted);
+  const Status over = AmbiguitySlices::Prepare(f, 1e-8, 1e-8, 0, 0, sensor, 1e4).status();
+  EXPECT_EQ(over.code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(over.message().find("max-wdf-bytes"), std::string::npos) << over;
 }
 
 // A WDF render of white light on a grating takes the slices (one table for
