@@ -455,6 +455,23 @@ double SliceSeconds(const LineScene& scene, const Transmittance& t, const Grid1D
                                                    z * sine_lo, z * sine_hi, scene.sensor);
 }
 
+// Whether a WDF render projects by the slices: they serve (SliceSeconds),
+// their table fits max_bytes, and they are predicted cheaper than shearing
+// `band`'s cells for every wavelength. Their predicted seconds and the
+// shear's in *slice_s and *shear_s.
+bool SlicesServe(const LineScene& scene, const Transmittance& t, const Grid1D& grid,
+                 const WdfColumns& band, double sine_lo, double sine_hi, double max_bytes,
+                 double* slice_s, double* shear_s) {
+  const double z = scene.distance;
+  *slice_s = SliceSeconds(scene, t, grid, sine_lo, sine_hi);
+  *shear_s = kShearWork * scene.spectrum.size() * band.count *
+             NextFftSize(grid.n + 2 * ShearableWdf::kColumnPad);
+  return *slice_s < *shear_s &&
+         AmbiguitySlices::PrepareBytes(grid, scene.spectrum.wavelengths.front() * z,
+                                       scene.spectrum.wavelengths.back() * z, z * sine_lo,
+                                       z * sine_hi, scene.sensor) <= max_bytes;
+}
+
 }  // namespace
 
 PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
@@ -825,6 +842,14 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
           ChooseWdfColumns(chosen, scene.distance, sensor_span.lo, sensor_span.hi, lambda_min,
                            lambda_max, sine_lo, sine_hi, scene.mapping == RayMapping::kExact);
       const double bytes = WdfBandBytes(chosen.n, band.count);
+      // Many wavelengths the slices project (below) hold no band at all.
+      double slice_s = 0, shear_s = 0;
+      if (scene.method == Method::kWdf && allow_slices && !t->DependsOnWavelength() && !own_tilts &&
+          SlicesServe(scene, *t, chosen, band, sine_lo, sine_hi,
+                      static_cast<double>(options.max_wdf_bytes), &slice_s, &shear_s)) {
+        held_bytes = 0;
+        return chosen;
+      }
       // A WDF asked for by name that cannot be held is made and projected a
       // block of rows at a time (ProjectInRowBlocks) where such a block fits;
       // AUTO takes FRESNEL there instead (below).
@@ -1056,10 +1081,10 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     // per wavelength (SliceSeconds says where it serves). Its landing is
     // checked after (below).
     const double z = scene.distance;
-    const double slice_s = SliceSeconds(scene, *t, grid, sine_lo, sine_hi);
-    const double shear_s = kShearWork * scene.spectrum.size() * need.count *
-                           NextFftSize(grid.n + 2 * ShearableWdf::kColumnPad);
-    if (allow_slices && slice_s < shear_s) {
+    double slice_s = 0, shear_s = 0;
+    if (allow_slices &&
+        SlicesServe(scene, *t, grid, need, sine_lo, sine_hi,
+                    static_cast<double>(options.max_wdf_bytes), &slice_s, &shear_s)) {
       StatusOr<AmbiguitySlices> table = AmbiguitySlices::Prepare(
           BandLimitForWdf(SampleX(*t, grid, lambda_min)), lambda_min * z, lambda_max * z,
           z * sine_lo, z * sine_hi, scene.sensor, static_cast<double>(options.max_wdf_bytes));

@@ -670,6 +670,33 @@ namespace {
 // light on a 20 um grating, 2 mm of sensor at 7 cm, then at 8 cm (the
 // grating's own order sets the grid; the lags, about 1210 and 1380 bins,
 // share the rung 1536).
+// Several wavelengths, where shearing one achromatic WDF is cheaper than
+// the paraxial slices (three here; at four the slices win at 8 cm): the
+// second distance is a hit, equal to a cold render.
+TEST(LineRenderCache, AnAchromaticWdfAtANewDistanceIsACacheHit) {
+  LineScene scene{.grating = AmplitudeGrating{.period = 20e-6, .duty_cycle = 0.5, .width = 0.2e-3},
+                  .spectrum = Spectrum{{450e-9, 525e-9, 600e-9}, {1.0 / 3, 1.0 / 3, 1.0 / 3}},
+                  .distance = 0.07,
+                  .sensor = Grid1D::Symmetric(400, 5e-6),
+                  .method = Method::kWdf};
+  MemoryWdfStore shared;
+  auto first = RenderLine(scene, {.store = &shared});
+  ASSERT_TRUE(first.ok()) << first.status();
+  ASSERT_EQ(first->store_uses.size(), 1u) << first->choice.reason;
+  EXPECT_EQ(first->store_uses[0], StoreTier::kComputed);
+  EXPECT_TRUE(first->achromatic_wdf);
+  scene.distance = 0.08;
+  auto second = RenderLine(scene, {.store = &shared});
+  ASSERT_TRUE(second.ok()) << second.status();
+  ASSERT_EQ(second->store_uses.size(), 1u) << second->choice.reason;
+  EXPECT_EQ(second->store_uses[0], StoreTier::kMemory);
+  EXPECT_EQ(shared.size(), 1u);
+  MemoryWdfStore fresh;
+  auto cold = RenderLine(scene, {.store = &fresh});
+  ASSERT_TRUE(cold.ok());
+  EXPECT_EQ(second->intensity, cold->intensity);
+}
+
 // (One wavelength: several of a paraxial scene take the WDF's slices,
 // cheaper than a hit and made per render, wdf_slice_test.cc.)
 TEST(LineRenderCache, TheSameGratingAtANewDistanceIsACacheHit) {

@@ -98,6 +98,14 @@ TEST(WdfSlice, AWhiteLightWdfRenderTakesTheSlicesAndMeetsTheTolerance) {
   EXPECT_NE(wdf->choice.reason.find("projection-slice"), std::string::npos) << wdf->choice.reason;
   // Made per render, not cached: nothing is held.
   EXPECT_EQ(store.size(), 0u);
+  // Where the shear's band (about 24 MB) is over max-wdf-bytes, the slices'
+  // table (0.2 MB) still serves: not made in blocks of rows, not refused.
+  auto small = RenderLine(scene, {.max_wdf_bytes = 2 << 20});
+  ASSERT_TRUE(small.ok()) << small.status();
+  EXPECT_NE(small->choice.reason.find("projection-slice"), std::string::npos)
+      << small->choice.reason;
+  EXPECT_EQ(small->wdf_rows_per_block, 0);
+  EXPECT_EQ(small->intensity, wdf->intensity);
   EXPECT_LE(wdf->choice.estimated_error, scene.tolerance);
   scene.method = Method::kAngularSpectrum;
   auto exact = RenderLine(scene);
