@@ -798,7 +798,9 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   bool streamed = false;  // the WDF's band is made and projected in blocks of rows
   WdfColumns streamed_band;
   double held_bytes = 0;
-  WdfLightGrid light;  // the WDF's band narrowed to where the light lands
+  WdfLightGrid light;               // the WDF's band narrowed to where the light lands
+  bool sliced = false;              // the achromatic WDF is projected by its slices (SlicesServe)
+  double slice_s = 0, shear_s = 0;  // their predicted seconds, and the shear's
   if (system) {
     if (scene.method != Method::kWdf && scene.method != Method::kFresnel) {
       return InvalidArgumentError(
@@ -817,6 +819,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   } else {
     auto choose = [&]() -> StatusOr<Grid1D> {
       streamed = false;
+      sliced = false;
       // The WDF's x grid is the field's, as a wave solver's: the shear's
       // u pitch comes from padding its lags (ChooseWdfColumns), not from
       // padding x.
@@ -843,10 +846,11 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                            lambda_max, sine_lo, sine_hi, scene.mapping == RayMapping::kExact);
       const double bytes = WdfBandBytes(chosen.n, band.count);
       // Many wavelengths the slices project (below) hold no band at all.
-      double slice_s = 0, shear_s = 0;
-      if (scene.method == Method::kWdf && allow_slices && !t->DependsOnWavelength() && !own_tilts &&
-          SlicesServe(scene, *t, chosen, band, sine_lo, sine_hi,
-                      static_cast<double>(options.max_wdf_bytes), &slice_s, &shear_s)) {
+      sliced = scene.method == Method::kWdf && allow_slices && !t->DependsOnWavelength() &&
+               !own_tilts &&
+               SlicesServe(scene, *t, chosen, band, sine_lo, sine_hi,
+                           static_cast<double>(options.max_wdf_bytes), &slice_s, &shear_s);
+      if (sliced) {
         held_bytes = 0;
         return chosen;
       }
@@ -1081,10 +1085,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     // per wavelength (SliceSeconds says where it serves). Its landing is
     // checked after (below).
     const double z = scene.distance;
-    double slice_s = 0, shear_s = 0;
-    if (allow_slices &&
-        SlicesServe(scene, *t, grid, need, sine_lo, sine_hi,
-                    static_cast<double>(options.max_wdf_bytes), &slice_s, &shear_s)) {
+    if (sliced) {
       StatusOr<AmbiguitySlices> table = AmbiguitySlices::Prepare(
           BandLimitForWdf(SampleX(*t, grid, lambda_min)), lambda_min * z, lambda_max * z,
           z * sine_lo, z * sine_hi, scene.sensor, static_cast<double>(options.max_wdf_bytes));

@@ -156,9 +156,15 @@ StatusOr<AmbiguitySlices> AmbiguitySlices::Prepare(const Field1D& f, double lamb
   const double h = dx / 2, x0 = f.grid.first();
   Eigen::MatrixXcd phases(out.rows_, n2), products(n2, out.lags_);
   for (int j = 0; j < out.rows_; ++j) {
+    // exp(-i 2 pi xi x_i) by its step, taken exactly every 32 samples.
     const double xi = j * out.dxi_;
-    for (int i = 0; i < n2; ++i)
-      phases(j, i) = std::polar(h, -2 * std::numbers::pi * xi * (x0 + i * h));
+    const Complex step = std::polar(1.0, -2 * std::numbers::pi * xi * h);
+    Complex phase;
+    for (int i = 0; i < n2; ++i) {
+      if (i % 32 == 0) phase = std::polar(h, -2 * std::numbers::pi * xi * (x0 + i * h));
+      phases(j, i) = phase;
+      phase *= step;
+    }
   }
   for (int c = 0; c < out.lags_; ++c) {
     const int m = c - kTaps;
@@ -170,7 +176,18 @@ StatusOr<AmbiguitySlices> AmbiguitySlices::Prepare(const Field1D& f, double lamb
               : Complex(0);
     }
   }
-  const Eigen::MatrixXcd table = phases * products;
+  // Lag m reaches only samples |m| .. 2n - 1 - |m|: blocks of lags multiply
+  // just the samples they reach (about half the full product).
+  Eigen::MatrixXcd table = Eigen::MatrixXcd::Zero(out.rows_, out.lags_);
+  constexpr int kBlock = 16;
+  for (int c0 = 0; c0 < out.lags_; c0 += kBlock) {
+    const int width = std::min(kBlock, out.lags_ - c0);
+    const int m_lo = std::max(0, c0 - kTaps);  // the block's smallest |m|
+    const int i0 = m_lo, count = n2 - 2 * m_lo;
+    if (count <= 0) break;
+    table.middleCols(c0, width).noalias() =
+        phases.middleCols(i0, count) * products.block(i0, c0, count, width);
+  }
   out.sensor_ = sensor;
   out.chirp_ = std::make_shared<const ChirpZ>(out.rows_, sensor.n, out.dxi_ * sensor.first(),
                                               out.dxi_ * sensor.pitch, +1);
