@@ -332,7 +332,8 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
                         {.tolerance = std::min(1e-3, s.tolerance / 10),
                          .max_samples = o.limits.max_grating_samples,
                          .threads = o.threads,
-                         .sampling_factor = s.sampling_factor}));
+                         .sampling_factor = s.sampling_factor,
+                         .max_bytes = static_cast<double>(o.limits.max_wdf_bytes)}));
     d->rank = r.rank;
     d->grating_samples_x = r.grating_grid.x.n;
     d->grating_samples_y = r.grating_grid.y.n;

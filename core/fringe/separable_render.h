@@ -4,7 +4,11 @@
 //   I(x, y) = sum_{r <= s} c_rs Re( P[W_{a_r a_s}](x) P[W_{b_r b_s}](y) ),
 // where P projects a 1D (cross-)WDF through free space (paraxial shear, so
 // the two axes stay independent) and c_rs = sigma_r sigma_s, doubled off the
-// diagonal. A separable scene is one term: two 1D projections.
+// diagonal. A separable scene is one term: two 1D projections. Each axis's
+// projections are made all at once by their slices (wdf_slice.h,
+// ProjectPairsBySlices: per frequency one matrix product over the pairs):
+// a 0.3 mm disk at 2 cm on a 3 mm, 128 x 128 sensor (rank 64, 2080 pairs)
+// took 41 s by shearing each pair's cross-WDF, 0.44 s so.
 #pragma once
 
 #include <vector>
@@ -22,6 +26,7 @@ struct SeparableRenderOptions {
   int max_samples = 1 << 14;  // per axis
   int threads = 0;
   double sampling_factor = 1.0;  // the grating grids relative to the rule (sampling.h)
+  double max_bytes = 1 << 30;    // each axis's slices (max-wdf-bytes)
 };
 
 struct SeparableRender {

@@ -9,6 +9,7 @@
 #include "fringe/czt.h"
 #include "fringe/fft.h"
 #include "fringe/format.h"
+#include "fringe/propagation_internal.h"
 #include "fringe/sampling.h"
 
 namespace fringe {
@@ -225,6 +226,100 @@ std::vector<double> AmbiguitySlices::Project(double lambda_z, double walk) const
   std::vector<double> out(static_cast<std::size_t>(sensor_.n));
   for (int p = 0; p < sensor_.n; ++p)
     out[static_cast<std::size_t>(p)] = at_sensor[static_cast<std::size_t>(p)].real();
+  return out;
+}
+
+StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& factors,
+                                                    double lambda_z, double walk,
+                                                    const Grid1D& sensor, double max_bytes) {
+  if (factors.empty() || factors.front().grid.n < 2 || sensor.n < 1) {
+    return InvalidArgumentError("ProjectPairsBySlices: no factors, or an empty grid or sensor");
+  }
+  const Grid1D& grid = factors.front().grid;
+  for (const Field1D& f : factors) {
+    if (!(f.grid == grid)) {
+      return InvalidArgumentError("ProjectPairsBySlices: the factors must share one grid");
+    }
+  }
+  if (!(lambda_z > 0) || !std::isfinite(lambda_z)) {
+    return InvalidArgumentError("ProjectPairsBySlices: lambda z must be positive and finite, got " +
+                                FormatNumber(lambda_z));
+  }
+  const int rank = static_cast<int>(factors.size()), pairs = rank * (rank + 1) / 2;
+  const TableShape shape = ShapeOf(grid, lambda_z, lambda_z, walk, walk, sensor);
+  const double dxi = shape.dxi, delta = lambda_z * dxi, h = delta / 2;
+  // delta <= 2 dx (the period holds the band's spread 2 lambda z band), so
+  // the resampled pitch h resolves W's x band: each sum is the integral.
+  const double span = grid.last() - grid.first();
+  const int samples = static_cast<int>(std::ceil(span / h)) + 1;
+  const int top = shape.rows - 1;  // rows j = -top .. top
+  const double bytes =
+      sizeof(Complex) * (static_cast<double>(samples) * rank * 3 + (2.0 * top + 1) * pairs * 2 +
+                         static_cast<double>(pairs) * sensor.n);
+  if (bytes > max_bytes) {
+    return ResourceExhaustedError("the slices of " + std::to_string(pairs) + " pairs over " +
+                                  std::to_string(samples) + " samples need " +
+                                  FormatNumber(bytes, 2) + " bytes, over the limit of " +
+                                  FormatNumber(max_bytes) + " (max-wdf-bytes)");
+  }
+  // The factors at pitch h from the grid's first sample: their band-limited
+  // interpolants (a 2x zero-padded window keeps its periodic copies off).
+  const Grid1D fine{samples, h, grid.first()};
+  const int m = NextFftSize(2 * grid.n);
+  const Grid1D window{m, grid.pitch, grid.first() - ((m - grid.n) / 2) * grid.pitch};
+  Eigen::MatrixXcd f(samples, rank);
+  for (int r = 0; r < rank; ++r) {
+    AlignedVector<Complex> a(static_cast<std::size_t>(m), Complex(0));
+    std::copy(factors[static_cast<std::size_t>(r)].values.begin(),
+              factors[static_cast<std::size_t>(r)].values.end(), a.begin() + (m - grid.n) / 2);
+    FftPlan::Get1D(m, FftDirection::kForward).Execute(a.data());
+    const Field1D at = internal::InverseToSensor(a, window, fine, 1);
+    for (int k = 0; k < samples; ++k) f(k, r) = at[k];
+  }
+  // Per frequency: B_rs(xi_j, j delta) = h sum_k f_r[k - j] f_s*[k + j]
+  // exp(-i 2 pi xi_j x_k), all pairs as one matrix product.
+  const int rows = 2 * top + 1;
+  Eigen::MatrixXcd spectra(rows, pairs);  // row j + top, column: the pair
+  Eigen::VectorXcd phase;
+  for (int j = -top; j <= top; ++j) {
+    const int lo = std::abs(j), count = samples - 2 * std::abs(j);
+    if (count <= 0) {
+      spectra.row(j + top).setZero();
+      continue;
+    }
+    const double xi = j * dxi;
+    phase.resize(count);
+    const Complex step = std::polar(1.0, -2 * std::numbers::pi * xi * h);
+    Complex p;
+    for (int k = 0; k < count; ++k) {
+      if (k % 32 == 0) p = std::polar(h, -2 * std::numbers::pi * xi * fine.at(lo + k));
+      phase(k) = p;
+      p *= step;
+    }
+    const Eigen::MatrixXcd b =
+        phase.asDiagonal() * f.middleRows(lo + j, count).conjugate();          // f_s*[k + j]
+    const Eigen::MatrixXcd all = f.middleRows(lo - j, count).transpose() * b;  // f_r[k - j]
+    const Complex walked = std::polar(1.0, -2 * std::numbers::pi * walk * xi);
+    int c = 0;
+    for (int r = 0; r < rank; ++r)
+      for (int q = r; q < rank; ++q) spectra(j + top, c++) = all(r, q) * walked;
+  }
+  // P_rs(x) = dxi sum_j B_rs(xi_j) exp(i 2 pi xi_j x) at the sensor's points:
+  // a chirp-z from xi_-top, its first frequency's phase after.
+  const ChirpZ czt(rows, sensor.n, dxi * sensor.first(), dxi * sensor.pitch, +1);
+  std::vector<Field1D> out;
+  out.reserve(static_cast<std::size_t>(pairs));
+  std::vector<Complex> in(static_cast<std::size_t>(rows)),
+      values(static_cast<std::size_t>(sensor.n));
+  for (int c = 0; c < pairs; ++c) {
+    for (int j = 0; j < rows; ++j) in[static_cast<std::size_t>(j)] = spectra(j, c) * dxi;
+    czt.Apply(in.data(), values.data());
+    Field1D pc(sensor);
+    for (int q = 0; q < sensor.n; ++q)
+      pc[q] = values[static_cast<std::size_t>(q)] *
+              std::polar(1.0, -2 * std::numbers::pi * top * dxi * sensor.at(q));
+    out.push_back(std::move(pc));
+  }
   return out;
 }
 

@@ -74,4 +74,23 @@ class AmbiguitySlices {
   std::shared_ptr<const ChirpZ> chirp_;  // the chirp-z from the rows to its points
 };
 
+// The paraxial projections of the (cross-)WDFs of every pair r <= s of
+// `factors` (band-limited for the WDF, BandLimitForWdf, all on one grid) at
+// lambda z onto `sensor`, a plane wave's walk-off z sin(a) shifting them:
+//   P_rs(x) = integral W_rs(x - lambda z u, u) du,
+//   W_rs(x, u) = integral f_r(x + s/2) f_s*(x - s/2) exp(-i 2 pi u s) ds,
+// what a low-rank 2D transmittance's terms project to (separable_render.h).
+// One wavelength's slices on their own line: the frequencies xi_j = j / L
+// (L as the table's) put each lag lambda z xi_j on the grid of pitch
+// delta = lambda z / L, so the factors, resampled at delta / 2, give every
+// B_rs(xi_j, lambda z xi_j) as one sum over the grating, no interpolation;
+// all pairs at once as a matrix product per frequency (rows x R^2 x the
+// resampled samples). Returns P_rs for r <= s in the order (0,0), (0,1),
+// ..., (0,R-1), (1,1), ...
+// Errors: INVALID_ARGUMENT for no factors, factors on different grids or a
+// bad lambda z; RESOURCE_EXHAUSTED over max_bytes.
+StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& factors,
+                                                    double lambda_z, double walk,
+                                                    const Grid1D& sensor, double max_bytes);
+
 }  // namespace fringe

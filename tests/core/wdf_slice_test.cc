@@ -66,6 +66,56 @@ TEST(WdfSlice, EveryWavelengthAndTiltIsFresnelsIntensity) {
   ExpectFresnelsIntensity(f, 0.2e-3, Grid1D::Symmetric(300, 0.3e-3 / 300), {-0.01, 0.0});
 }
 
+// Every pair's cross-WDF projection at one lambda z is U_r(x) U_s*(x), the
+// product of the factors' Fresnel fields (what a low-rank transmittance's
+// terms sum to), in the far and the near field, tilted.
+TEST(WdfSlice, EveryPairsProjectionIsTheProductOfItsFresnelFields) {
+  const int n = 160;
+  const double width = 100e-6, lambda = 550e-9, tilt = 0.01;
+  std::vector<Field1D> factors;
+  for (int r = 0; r < 3; ++r) {  // a slit, a ramped tilted one, a chirped one
+    Field1D f(Grid1D::Symmetric(n, width / n));
+    for (int k = 0; k < n; ++k) {
+      const double x = f.grid.at(k) / width;
+      f[k] = std::abs(x) < 0.4
+                 ? std::polar(1.0 + 0.5 * r * x, 3.0 * r * x + (r == 2 ? 40 * x * x : 0))
+                 : Complex(0);
+    }
+    factors.push_back(BandLimitForWdf(f));
+  }
+  for (const double z : {20e-3, 2e-3}) {
+    SCOPED_TRACE(z);
+    const Grid1D sensor = Grid1D::Symmetric(256, (z > 5e-3 ? 3e-3 : 0.4e-3) / 256);
+    auto pairs = ProjectPairsBySlices(factors, lambda * z, z * tilt, sensor, 1e9);
+    ASSERT_TRUE(pairs.ok()) << pairs.status();
+    ASSERT_EQ(pairs->size(), 6u);
+    std::vector<Field1D> fields;
+    for (Field1D f : factors) {
+      for (int k = 0; k < f.grid.n; ++k)
+        f[k] *= std::polar(1.0, 2 * std::numbers::pi * f.grid.at(k) * tilt / lambda);
+      auto u = PropagateFresnel(f, z, lambda, sensor);
+      ASSERT_TRUE(u.ok());
+      fields.push_back(u->field);
+    }
+    std::size_t c = 0;
+    for (std::size_t r = 0; r < 3; ++r) {
+      for (std::size_t s = r; s < 3; ++s, ++c) {
+        double error = 0, norm = 0;
+        for (int q = 0; q < sensor.n; ++q) {
+          const Complex want = fields[r][q] * std::conj(fields[s][q]);
+          error += std::norm((*pairs)[c][q] - want);
+          norm += std::norm(want);
+        }
+        EXPECT_LT(std::sqrt(error / norm), 1e-4) << r << " " << s;
+      }
+    }
+  }
+  EXPECT_EQ(ProjectPairsBySlices({}, 1e-8, 0, Grid1D::Symmetric(8, 1e-6), 1e9).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(ProjectPairsBySlices(factors, 1e-8, 0, Grid1D::Symmetric(8, 1e-6), 100).status().code(),
+            StatusCode::kResourceExhausted);
+}
+
 TEST(WdfSlice, RefusesWhatItCannotServe) {
   const Field1D f = TwoUnequalSlits(64, 100e-6);
   const Grid1D sensor = Grid1D::Symmetric(100, 1e-5);
