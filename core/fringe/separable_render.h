@@ -27,6 +27,7 @@ struct SeparableRenderOptions {
   int threads = 0;
   double sampling_factor = 1.0;  // the grating grids relative to the rule (sampling.h)
   double max_bytes = 1 << 30;    // each axis's slices (max-wdf-bytes)
+  bool slices = true;            // false: shear every pair (the slices' check)
 };
 
 struct SeparableRender {
@@ -36,6 +37,7 @@ struct SeparableRender {
   int terms = 0;                  // projected (cross-)WDF pairs: rank (rank + 1) / 2
   double truncation_error = 0;    // of the low-rank t
   double most_negative = 0;       // min / max of the image if negative
+  bool by_slices = false;         // both axes' pairs projected by their slices
   std::vector<Warning> warnings;  // each code once
 };
 

@@ -229,6 +229,45 @@ std::vector<double> AmbiguitySlices::Project(double lambda_z, double walk) const
   return out;
 }
 
+namespace {
+
+// The pairs' frequencies and resampled grid (ProjectPairsBySlices): the
+// table's period L, then whatever finer pitch keeps the resampled sums
+// exact. A sum over samples at pitch h is the integral where 1 / h exceeds
+// the integrand's band: W's x band 1 / (2 dx) plus the largest frequency
+// (h = lambda z dxi / 2, so dxi <= 2 / (lambda z (1 / (2 dx) + xi_max))).
+PairSlicesShape PairSlicesShapeOf(const Grid1D& grid, double lambda_z, double walk,
+                                  const Grid1D& sensor) {
+  const TableShape table = ShapeOf(grid, lambda_z, lambda_z, walk, walk, sensor);
+  const double xi_max = std::min(grid.n * grid.pitch / lambda_z, 1 / (2 * grid.pitch));
+  PairSlicesShape out;
+  out.dxi = std::min(table.dxi, 2 / (lambda_z * (1 / (2 * grid.pitch) + xi_max)));
+  out.top = static_cast<int>(std::min(1e9, std::floor(xi_max / out.dxi)));
+  out.h = lambda_z * out.dxi / 2;
+  out.samples = std::ceil((grid.last() - grid.first()) / out.h) + 1;
+  return out;
+}
+
+}  // namespace
+
+double PairSlicesWork(const Grid1D& grid, int rank, double lambda_z, double walk,
+                      const Grid1D& sensor) {
+  if (grid.n < 2 || !(lambda_z > 0)) return HUGE_VAL;
+  const PairSlicesShape s = PairSlicesShapeOf(grid, lambda_z, walk, sensor);
+  return (2.0 * s.top + 1) * s.samples * rank * (rank + 1.0);
+}
+
+double PairSlicesBytes(const Grid1D& grid, int rank, double lambda_z, double walk,
+                       const Grid1D& sensor) {
+  if (grid.n < 2 || !(lambda_z > 0)) return HUGE_VAL;
+  const PairSlicesShape s = PairSlicesShapeOf(grid, lambda_z, walk, sensor);
+  const double pairs = rank * (rank + 1.0) / 2, rows = 2.0 * s.top + 1;
+  // The resampled factors and a frequency's temporaries, the spectra, the
+  // projections at the sensor.
+  return sizeof(Complex) * (s.samples * rank * 3 + rank * rank + rows * pairs +
+                            pairs * static_cast<double>(sensor.n));
+}
+
 StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& factors,
                                                     double lambda_z, double walk,
                                                     const Grid1D& sensor, double max_bytes) {
@@ -246,16 +285,16 @@ StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& 
                                 FormatNumber(lambda_z));
   }
   const int rank = static_cast<int>(factors.size()), pairs = rank * (rank + 1) / 2;
-  const TableShape shape = ShapeOf(grid, lambda_z, lambda_z, walk, walk, sensor);
-  const double dxi = shape.dxi, delta = lambda_z * dxi, h = delta / 2;
-  // delta <= 2 dx (the period holds the band's spread 2 lambda z band), so
-  // the resampled pitch h resolves W's x band: each sum is the integral.
-  const double span = grid.last() - grid.first();
-  const int samples = static_cast<int>(std::ceil(span / h)) + 1;
-  const int top = shape.rows - 1;  // rows j = -top .. top
-  const double bytes =
-      sizeof(Complex) * (static_cast<double>(samples) * rank * 3 + (2.0 * top + 1) * pairs * 2 +
-                         static_cast<double>(pairs) * sensor.n);
+  const PairSlicesShape shape = PairSlicesShapeOf(grid, lambda_z, walk, sensor);
+  const double dxi = shape.dxi, h = shape.h;
+  const int top = shape.top;  // rows j = -top .. top
+  if (!(shape.samples <= static_cast<double>(1 << 28))) {
+    return ResourceExhaustedError("the slices need " + FormatNumber(shape.samples, 2) +
+                                  " resampled grating samples (lambda z " +
+                                  FormatNumber(lambda_z, 2) + " m is far below its width)");
+  }
+  const int samples = static_cast<int>(shape.samples);
+  const double bytes = PairSlicesBytes(grid, rank, lambda_z, walk, sensor);
   if (bytes > max_bytes) {
     return ResourceExhaustedError("the slices of " + std::to_string(pairs) + " pairs over " +
                                   std::to_string(samples) + " samples need " +

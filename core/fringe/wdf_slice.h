@@ -92,5 +92,19 @@ class AmbiguitySlices {
 StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& factors,
                                                     double lambda_z, double walk,
                                                     const Grid1D& sensor, double max_bytes);
+// Its complex multiply-adds (rows x resampled samples x rank (rank + 1)):
+// near the grating, where lambda z is far below its width squared, the
+// samples grow as 1 / z and shearing the pairs is cheaper.
+double PairSlicesWork(const Grid1D& grid, int rank, double lambda_z, double walk,
+                      const Grid1D& sensor);
+// The bytes it holds at its peak.
+double PairSlicesBytes(const Grid1D& grid, int rank, double lambda_z, double walk,
+                       const Grid1D& sensor);
+
+// (ProjectPairsBySlices' frequencies and resampled grid.)
+struct PairSlicesShape {
+  double dxi = 0, h = 0, samples = 0;
+  int top = 0;
+};
 
 }  // namespace fringe

@@ -3,6 +3,10 @@
 
 #include <gtest/gtest.h>
 
+#include <numbers>
+#include <string>
+#include <tuple>
+
 #include "fringe/fresnel.h"
 #include "solver_test_util.h"
 
@@ -48,6 +52,38 @@ TEST(SeparableRender, CircularApertureThroughLowRankTermsMatchesFresnel) {
   EXPECT_LE(r->truncation_error, 1e-3);
   EXPECT_LT(RelativeL2(r->intensity, FresnelImage(**disk, r->grating_grid, lambda, z, sensor)),
             2e-2);
+}
+
+// Each axis's pairs go by their slices (all at once) or sheared one by
+// one: both agree with FRESNEL, tilted (the slices near the grating too).
+TEST(SeparableRender, LowRankTermsBySlicesOrShearedMatchFresnel) {
+  const double lambda = 550e-9, d = 60e-6;
+  auto disk = MakeTransmittance(CircularAperture{d});
+  ASSERT_TRUE(disk.ok());
+  const PlaneWave tilted{0.01, -0.005};
+  for (const auto& [z, width, slices] :
+       {std::tuple{20e-3, 1e-3, true}, std::tuple{20e-3, 1e-3, false},
+        std::tuple{0.2e-3, 80e-6, true}}) {
+    SCOPED_TRACE(std::to_string(z) + (slices ? " by slices" : " sheared"));
+    const Grid2D sensor{Grid1D::Symmetric(32, width / 32), Grid1D::Symmetric(24, width / 24)};
+    auto r =
+        RenderSeparable(**disk, tilted, lambda, z, sensor, {.tolerance = 1e-2, .slices = slices});
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_GT(r->rank, 3);
+    EXPECT_EQ(r->by_slices, slices);
+    Field2D field = (*disk)->Sample(r->grating_grid, lambda);
+    for (int iy = 0; iy < field.grid.y.n; ++iy)
+      for (int ix = 0; ix < field.grid.x.n; ++ix)
+        field.at(ix, iy) *= std::polar(1.0, 2 * std::numbers::pi *
+                                                (field.grid.x.at(ix) * std::sin(tilted.angle_x) +
+                                                 field.grid.y.at(iy) * std::sin(tilted.angle_y)) /
+                                                lambda);
+    auto fresnel = PropagateFresnel(field, z, lambda, sensor);
+    ASSERT_TRUE(fresnel.ok()) << fresnel.status();
+    std::vector<double> want;
+    for (const Complex& v : fresnel->field.values) want.push_back(std::norm(v));
+    EXPECT_LT(RelativeL2(r->intensity, want), 3e-2);
+  }
 }
 
 TEST(SeparableRender, RefusesUnboundedGratings) {
