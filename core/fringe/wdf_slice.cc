@@ -254,7 +254,7 @@ double PairSlicesWork(const Grid1D& grid, int rank, double lambda_z, double walk
                       const Grid1D& sensor) {
   if (grid.n < 2 || !(lambda_z > 0)) return HUGE_VAL;
   const PairSlicesShape s = PairSlicesShapeOf(grid, lambda_z, walk, sensor);
-  return (2.0 * s.top + 1) * s.samples * rank * (rank + 1.0);
+  return (s.top + 1.0) * s.samples * rank * rank;  // xi >= 0 only
 }
 
 double PairSlicesBytes(const Grid1D& grid, int rank, double lambda_z, double walk,
@@ -320,10 +320,13 @@ StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& 
   const int rows = 2 * top + 1;
   Eigen::MatrixXcd spectra(rows, pairs);  // row j + top, column: the pair
   Eigen::VectorXcd phase;
-  for (int j = -top; j <= top; ++j) {
-    const int lo = std::abs(j), count = samples - 2 * std::abs(j);
+  // Only xi >= 0: B_rs(-xi, -s) = conj(B_sr(xi, s)) (h real), and the
+  // walk-off's phase conjugates with it.
+  for (int j = 0; j <= top; ++j) {
+    const int lo = j, count = samples - 2 * j;
     if (count <= 0) {
-      spectra.row(j + top).setZero();
+      spectra.row(top + j).setZero();
+      spectra.row(top - j).setZero();
       continue;
     }
     const double xi = j * dxi;
@@ -340,8 +343,12 @@ StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& 
     const Eigen::MatrixXcd all = f.middleRows(lo - j, count).transpose() * b;  // f_r[k - j]
     const Complex walked = std::polar(1.0, -2 * std::numbers::pi * walk * xi);
     int c = 0;
-    for (int r = 0; r < rank; ++r)
-      for (int q = r; q < rank; ++q) spectra(j + top, c++) = all(r, q) * walked;
+    for (int r = 0; r < rank; ++r) {
+      for (int q = r; q < rank; ++q, ++c) {
+        spectra(top + j, c) = all(r, q) * walked;
+        if (j > 0) spectra(top - j, c) = std::conj(all(q, r) * walked);
+      }
+    }
   }
   // P_rs(x) = dxi sum_j B_rs(xi_j) exp(i 2 pi xi_j x) at the sensor's points:
   // a chirp-z from xi_-top, its first frequency's phase after.

@@ -92,7 +92,7 @@ class AmbiguitySlices {
 StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& factors,
                                                     double lambda_z, double walk,
                                                     const Grid1D& sensor, double max_bytes);
-// Its complex multiply-adds (rows x resampled samples x rank (rank + 1)):
+// Its complex multiply-adds (the rows xi >= 0 x resampled samples x rank^2):
 // near the grating, where lambda z is far below its width squared, the
 // samples grow as 1 / z and shearing the pairs is cheaper.
 double PairSlicesWork(const Grid1D& grid, int rank, double lambda_z, double walk,
