@@ -664,12 +664,6 @@ TEST(LineRenderAuto, AnExtendedSourceTakesTheWdfTheStoreHolds) {
 namespace fringe {
 namespace {
 
-// Issue 16 item 6: a cache keys WDF bands on a ladder (LadderWdfColumns), so
-// the same grating at a new distance reuses the WDF a first render stored: a
-// hit, not a recompute, and the same result as a cold render there. White
-// light on a 20 um grating, 2 mm of sensor at 7 cm, then at 8 cm (the
-// grating's own order sets the grid; the lags, about 1210 and 1380 bins,
-// share the rung 1536).
 // Several wavelengths, where shearing one achromatic WDF is cheaper than
 // the paraxial slices (three here; at four the slices win at 8 cm): the
 // second distance is a hit, equal to a cold render.
@@ -697,6 +691,12 @@ TEST(LineRenderCache, AnAchromaticWdfAtANewDistanceIsACacheHit) {
   EXPECT_EQ(second->intensity, cold->intensity);
 }
 
+// Issue 16 item 6: a cache keys WDF bands on a ladder (LadderWdfColumns), so
+// the same grating at a new distance reuses the WDF a first render stored: a
+// hit, not a recompute, and the same result as a cold render there. White
+// light on a 20 um grating, 2 mm of sensor at 7 cm, then at 8 cm (the
+// grating's own order sets the grid; the lags, about 1210 and 1380 bins,
+// share the rung 1536).
 // (One wavelength: several of a paraxial scene take the WDF's slices,
 // cheaper than a hit and made per render, wdf_slice_test.cc.)
 TEST(LineRenderCache, TheSameGratingAtANewDistanceIsACacheHit) {
