@@ -1,12 +1,13 @@
 #include "fringe/illumination.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <mutex>
 #include <numbers>
 #include <string>
 
 #include "fringe/format.h"
+#include "fringe/recent_cache.h"
 #include "fringe/special_functions.h"
 
 namespace fringe {
@@ -214,24 +215,9 @@ double LineSourceCoherencePathError(const ExtendedSource& s, double wavelength, 
   // A render asks once per wavelength, and a server asks again for every
   // render of the source (AUTO, then the render itself): 16k phases each,
   // as much as a warm projection of a small scene. Kept for the last few.
-  struct Entry {
-    double diameter, distance, wavelength, half_width, error;
-  };
-  static std::mutex mu;
-  static std::vector<Entry> recent;
-  {
-    std::lock_guard<std::mutex> lock(mu);
-    for (const Entry& e : recent) {
-      if (e.diameter == s.diameter && e.distance == s.distance && e.wavelength == wavelength &&
-          e.half_width == half_width)
-        return e.error;
-    }
-  }
-  const double error = CoherencePathErrorUncached(s, wavelength, half_width);
-  std::lock_guard<std::mutex> lock(mu);
-  if (recent.size() >= 64) recent.erase(recent.begin());
-  recent.push_back({s.diameter, s.distance, wavelength, half_width, error});
-  return error;
+  static auto* const recent = new RecentCache<std::array<double, 4>, double>(64);
+  return recent->GetOr({s.diameter, s.distance, wavelength, half_width},
+                       [&] { return CoherencePathErrorUncached(s, wavelength, half_width); });
 }
 
 StatusOr<SampledSource> SampleSource(const SourceDesc& desc, const SourceRule& rule) {

@@ -5,7 +5,6 @@
 #include <cstdio>
 #include <functional>
 #include <memory>
-#include <mutex>
 #include <numbers>
 #include <optional>
 #include <span>
@@ -18,6 +17,7 @@
 #include "fringe/periodic.h"
 #include "fringe/propagation_internal.h"
 #include "fringe/ray_matrix.h"
+#include "fringe/recent_cache.h"
 #include "fringe/relative_l2.h"
 #include "fringe/sampling.h"
 #include "fringe/transmittance.h"
@@ -401,19 +401,9 @@ WdfLightGrid ChooseWdfLightGrid(const LineScene& scene, const Transmittance& t, 
       "|" + exact(budget) + "|" + exact(scene.sampling_factor) + "|" + std::to_string(max_samples) +
       "|" + (scene.mapping == RayMapping::kExact ? "exact" : "paraxial") +
       (scene.elements.empty() ? "" : "|elements");
-  // (Never destroyed: a server's threads may render while it exits.)
-  static auto* const mu = new std::mutex;
-  static auto* const recent = new std::vector<std::pair<std::string, WdfLightGrid>>;
-  {
-    const std::lock_guard<std::mutex> lock(*mu);
-    for (const auto& [k, v] : *recent)
-      if (k == key) return v;
-  }
-  const WdfLightGrid out = ChooseWdfLightGridUncached(scene, t, grid, budget, max_samples);
-  const std::lock_guard<std::mutex> lock(*mu);
-  if (recent->size() >= 64) recent->erase(recent->begin());
-  recent->emplace_back(key, out);
-  return out;
+  static auto* const recent = new RecentCache<std::string, WdfLightGrid>(64);
+  return recent->GetOr(
+      key, [&] { return ChooseWdfLightGridUncached(scene, t, grid, budget, max_samples); });
 }
 
 // What the light band leaves for the WDF's estimate: half of what the

@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <cmath>
 #include <memory>
-#include <mutex>
 #include <numbers>
 #include <vector>
 
@@ -17,6 +16,7 @@
 #include "fringe/parallel.h"
 #include "fringe/propagation_internal.h"
 #include "fringe/rayleigh_sommerfeld.h"
+#include "fringe/recent_cache.h"
 #include "fringe/sampling.h"
 #include "fringe/spectrum.h"
 
@@ -362,28 +362,9 @@ std::shared_ptr<const InverseAxis> InverseAxisFor(const Grid1D& w, const Grid1D&
   constexpr std::size_t kKept = 16;
   constexpr int kLargest = 1 << 14;
   if (w.n + s.n > kLargest) return std::make_shared<const InverseAxis>(w, s);
-  // (Never destroyed: a server's threads may render while it exits.)
-  static auto* const mu_ptr = new std::mutex;
-  static auto* const kept_ptr =
-      new std::vector<std::pair<std::pair<Grid1D, Grid1D>, std::shared_ptr<const InverseAxis>>>;
-  std::mutex& mu = *mu_ptr;
-  auto& kept = *kept_ptr;  // most recent last
-  {
-    const std::lock_guard<std::mutex> lock(mu);
-    for (std::size_t i = 0; i < kept.size(); ++i) {
-      if (kept[i].first.first == w && kept[i].first.second == s) {
-        auto hit = kept[i];
-        kept.erase(kept.begin() + static_cast<std::ptrdiff_t>(i));
-        kept.push_back(hit);
-        return hit.second;
-      }
-    }
-  }
-  auto made = std::make_shared<const InverseAxis>(w, s);
-  const std::lock_guard<std::mutex> lock(mu);
-  if (kept.size() >= kKept) kept.erase(kept.begin());
-  kept.push_back({{w, s}, made});
-  return made;
+  static auto* const kept =
+      new RecentCache<std::pair<Grid1D, Grid1D>, std::shared_ptr<const InverseAxis>>(kKept);
+  return kept->GetOr({w, s}, [&] { return std::make_shared<const InverseAxis>(w, s); });
 }
 
 }  // namespace
