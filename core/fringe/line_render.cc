@@ -35,10 +35,12 @@ constexpr double kDirectTermsForAuto = 8e6;  // grating samples x sensor points
 constexpr double kFresnelMaxEdgeSine = 0.7071;
 // Seconds per complex multiply-add of the slices' table (AmbiguitySlices::
 // PrepareWork, its 30 projections included: the accuracy bench's white
-// light, 1.5 ms for 1.0e6 at x0.5 and 3.4 ms for 3.9e6 at x1) and per cell
-// a shear projects (PredictCosts' kProject), single-threaded on the
-// development machine.
-constexpr double kSliceWork = 1.2e-9, kShearWork = 1.7e-9;
+// light, 1.5 ms for 1.0e6 at x0.5 and 3.4 ms for 3.9e6 at x1), and per cell
+// a shear projects (a column x its window: 1.7 ns over slits of 28-2744
+// samples and 108-8540 columns, once columns within 8 whole samples shared
+// an inverse transform; 3.5 ns before), single-threaded on the development
+// machine.
+constexpr double kSliceWork = 1.2e-9, kProjectWork = 1.7e-9;
 // FRESNEL's check is predicted for a grating from this many pixels; below,
 // the check takes exact spot values, which no slope sees (fresnel.cc).
 constexpr int kMinPredictedPixels = 8;
@@ -454,7 +456,7 @@ bool SlicesServe(const LineScene& scene, const Transmittance& t, const Grid1D& g
                  double* slice_s, double* shear_s) {
   const double z = scene.distance;
   *slice_s = SliceSeconds(scene, t, grid, sine_lo, sine_hi);
-  *shear_s = kShearWork * scene.spectrum.size() * band.count *
+  *shear_s = kProjectWork * scene.spectrum.size() * band.count *
              NextFftSize(grid.n + 2 * ShearableWdf::kColumnPad);
   return *slice_s < *shear_s &&
          AmbiguitySlices::PrepareBytes(grid, scene.spectrum.wavelengths.front() * z,
@@ -469,13 +471,9 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   // Seconds per unit, measured single-threaded on the development machine
   // (fringe's own FFTs, warm plans; /tmp calibration over slits of 21-1568
   // samples and 21-42000 columns): a FRESNEL chirp-z 8 ns per S log2 S (S =
-  // grid + pixels), a projection 1.7 ns per column x column window (3.5 ns
-  // until columns within 8 whole samples shared an inverse transform:
-  // measured 2.1x faster over slits of 28-2744 samples and 108-8540
-  // columns), the lag FFTs 2.6 ns per (n / 2) M log2 M, preparing 1.1 ns per
-  // K L log2 L.
-  constexpr double kFresnel = 8e-9, kProject = 1.7e-9, kLags = 2.6e-9, kPrepare = 1.1e-9,
-                   kIncident = 30e-9;
+  // grid + pixels), a projection kProjectWork per cell, the lag FFTs 2.6 ns
+  // per (n / 2) M log2 M, preparing 1.1 ns per K L log2 L.
+  constexpr double kFresnel = 8e-9, kLags = 2.6e-9, kPrepare = 1.1e-9, kIncident = 30e-9;
   PredictedCosts out;
   const double lambda_min = scene.spectrum.wavelengths.front(),
                lambda_max = scene.spectrum.wavelengths.back();
@@ -522,13 +520,15 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
                                                      scene.sensor, scene.distance, lambda_min);
   out.angular_spectrum_s =
       wavelengths * points * (kFresnel * as_window * std::log2(as_window) + per_point);
-  out.wdf_warm_s = kProject * wavelengths * cells;
+  out.wdf_warm_s = kProjectWork * wavelengths * cells;
   out.wdf_cold_s = out.wdf_warm_s + (ext != nullptr ? wavelengths : 1.0) * prepared;
-  // Many wavelengths the render projects by the slices where they are
-  // cheaper than the shear: made per render, never cached.
-  if (const double slices = SliceSeconds(scene, t, wdf_grid, sine_lo, sine_hi);
-      slices < out.wdf_warm_s) {
-    out.wdf_cold_s = out.wdf_warm_s = slices;
+  // Many wavelengths the render projects by the slices where they serve
+  // (the render's own rule, its memory check included): made per render,
+  // never cached.
+  if (double slice_s = 0, shear_s = 0;
+      SlicesServe(scene, t, wdf_grid, band, sine_lo, sine_hi,
+                  static_cast<double>(LineRenderOptions{}.max_wdf_bytes), &slice_s, &shear_s)) {
+    out.wdf_cold_s = out.wdf_warm_s = slice_s;
     return out;
   }
   // Whether the store holds every WDF this render would prepare, under the
