@@ -61,24 +61,22 @@ double Kernel(const std::vector<double>& table, double t) {
   return table[i] + frac * (table[i + 1] - table[i]);
 }
 
-// f at half its pitch: its band-limited interpolant (f is band-limited to
-// 1 / (4 dx), so its spectrum zero-padded twice as wide loses nothing).
-std::vector<Complex> HalfPitchSamples(const Field1D& f) {
-  const int n = f.grid.n, m = NextFftSize(4 * n), offset = (m - n) / 2;
+// f's band-limited interpolant at the points of `fine`: its spectrum from
+// a window twice its width (f is band-limited to 1 / (4 dx), so its
+// periodic copies stay off), summed at them.
+Field1D BandLimitedAt(const Field1D& f, const Grid1D& fine) {
+  const int n = f.grid.n, m = NextFftSize(2 * n), offset = (m - n) / 2;
+  const Grid1D window{m, f.grid.pitch, f.grid.first() - offset * f.grid.pitch};
   AlignedVector<Complex> a(static_cast<std::size_t>(m), Complex(0));
   std::copy(f.values.begin(), f.values.end(), a.begin() + offset);
   FftPlan::Get1D(m, FftDirection::kForward).Execute(a.data());
-  AlignedVector<Complex> b(static_cast<std::size_t>(2 * m), Complex(0));
-  for (int k = 0; k < m; ++k) {
-    const int signed_k = k < (m + 1) / 2 ? k : k - m;
-    b[static_cast<std::size_t>((signed_k + 2 * m) % (2 * m))] =
-        a[static_cast<std::size_t>(k)] / double(m);
-  }
-  FftPlan::Get1D(2 * m, FftDirection::kBackward).Execute(b.data());
-  std::vector<Complex> out(static_cast<std::size_t>(2 * n));
-  for (int i = 0; i < 2 * n; ++i)
-    out[static_cast<std::size_t>(i)] = b[static_cast<std::size_t>(2 * offset + i)];
-  return out;
+  return internal::InverseToSensor(a, window, fine, 1);
+}
+
+// f at half its pitch, from its first sample.
+std::vector<Complex> HalfPitchSamples(const Field1D& f) {
+  const Field1D at = BandLimitedAt(f, {2 * f.grid.n, f.grid.pitch / 2, f.grid.first()});
+  return {at.values.begin(), at.values.end()};
 }
 
 // The table's frequency pitch and rows: a period past the light's landing
@@ -301,18 +299,11 @@ StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& 
                                   FormatNumber(bytes, 2) + " bytes, over the limit of " +
                                   FormatNumber(max_bytes) + " (max-wdf-bytes)");
   }
-  // The factors at pitch h from the grid's first sample: their band-limited
-  // interpolants (a 2x zero-padded window keeps its periodic copies off).
+  // The factors at pitch h from the grid's first sample.
   const Grid1D fine{samples, h, grid.first()};
-  const int m = NextFftSize(2 * grid.n);
-  const Grid1D window{m, grid.pitch, grid.first() - ((m - grid.n) / 2) * grid.pitch};
   Eigen::MatrixXcd f(samples, rank);
   for (int r = 0; r < rank; ++r) {
-    AlignedVector<Complex> a(static_cast<std::size_t>(m), Complex(0));
-    std::copy(factors[static_cast<std::size_t>(r)].values.begin(),
-              factors[static_cast<std::size_t>(r)].values.end(), a.begin() + (m - grid.n) / 2);
-    FftPlan::Get1D(m, FftDirection::kForward).Execute(a.data());
-    const Field1D at = internal::InverseToSensor(a, window, fine, 1);
+    const Field1D at = BandLimitedAt(factors[static_cast<std::size_t>(r)], fine);
     for (int k = 0; k < samples; ++k) f(k, r) = at[k];
   }
   // Per frequency: B_rs(xi_j, j delta) = h sum_k f_r[k - j] f_s*[k + j]
