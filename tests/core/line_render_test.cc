@@ -664,31 +664,44 @@ TEST(LineRenderAuto, AnExtendedSourceTakesTheWdfTheStoreHolds) {
 namespace fringe {
 namespace {
 
-// Several wavelengths, where shearing one achromatic WDF is cheaper than
-// the paraxial slices (three here; at four the slices win at 8 cm): the
-// second distance is a hit, equal to a cold render.
-TEST(LineRenderCache, AnAchromaticWdfAtANewDistanceIsACacheHit) {
-  LineScene scene{.grating = AmplitudeGrating{.period = 20e-6, .duty_cycle = 0.5, .width = 0.2e-3},
-                  .spectrum = Spectrum{{450e-9, 525e-9, 600e-9}, {1.0 / 3, 1.0 / 3, 1.0 / 3}},
-                  .distance = 0.07,
-                  .sensor = Grid1D::Symmetric(400, 5e-6),
-                  .method = Method::kWdf};
-  MemoryWdfStore shared;
-  auto first = RenderLine(scene, {.store = &shared});
-  ASSERT_TRUE(first.ok()) << first.status();
-  ASSERT_EQ(first->store_uses.size(), 1u) << first->choice.reason;
-  EXPECT_EQ(first->store_uses[0], StoreTier::kComputed);
-  EXPECT_TRUE(first->achromatic_wdf);
-  scene.distance = 0.08;
-  auto second = RenderLine(scene, {.store = &shared});
-  ASSERT_TRUE(second.ok()) << second.status();
-  ASSERT_EQ(second->store_uses.size(), 1u) << second->choice.reason;
-  EXPECT_EQ(second->store_uses[0], StoreTier::kMemory);
-  EXPECT_EQ(shared.size(), 1u);
+// Renders `scene` into `shared`, then the same grating at `second_z`: a
+// memory hit of the one WDF stored, equal to a cold render there (with a
+// cache of its own). Returns the second render.
+LineRender ExpectAHitAtANewDistance(LineScene scene, double second_z, MemoryWdfStore* shared) {
+  auto first = RenderLine(scene, {.store = shared});
+  EXPECT_TRUE(first.ok()) << first.status();
+  if (!first.ok()) return {};
+  EXPECT_EQ(first->store_uses, std::vector<StoreTier>{StoreTier::kComputed})
+      << first->choice.reason;
+  scene.distance = second_z;  // a second user, another distance
+  auto second = RenderLine(scene, {.store = shared});
+  EXPECT_TRUE(second.ok()) << second.status();
+  if (!second.ok()) return {};
+  EXPECT_EQ(second->store_uses, std::vector<StoreTier>{StoreTier::kMemory})
+      << second->choice.reason;
+  EXPECT_EQ(shared->size(), 1u);
   MemoryWdfStore fresh;
   auto cold = RenderLine(scene, {.store = &fresh});
-  ASSERT_TRUE(cold.ok());
-  EXPECT_EQ(second->intensity, cold->intensity);
+  EXPECT_TRUE(cold.ok()) << cold.status();
+  if (cold.ok()) {
+    EXPECT_EQ(cold->store_uses, std::vector<StoreTier>{StoreTier::kComputed});
+    EXPECT_EQ(second->intensity, cold->intensity);
+  }
+  return *std::move(second);
+}
+
+// Several wavelengths, where shearing one achromatic WDF is cheaper than
+// the paraxial slices (three here; at four the slices win at 8 cm).
+TEST(LineRenderCache, AnAchromaticWdfAtANewDistanceIsACacheHit) {
+  MemoryWdfStore shared;
+  const LineRender second = ExpectAHitAtANewDistance(
+      {.grating = AmplitudeGrating{.period = 20e-6, .duty_cycle = 0.5, .width = 0.2e-3},
+       .spectrum = Spectrum{{450e-9, 525e-9, 600e-9}, {1.0 / 3, 1.0 / 3, 1.0 / 3}},
+       .distance = 0.07,
+       .sensor = Grid1D::Symmetric(400, 5e-6),
+       .method = Method::kWdf},
+      0.08, &shared);
+  EXPECT_TRUE(second.achromatic_wdf);
 }
 
 // Issue 16 item 6: a cache keys WDF bands on a ladder (LadderWdfColumns), so
@@ -706,29 +719,15 @@ TEST(LineRenderCache, TheSameGratingAtANewDistanceIsACacheHit) {
                   .sensor = Grid1D::Symmetric(400, 5e-6),
                   .method = Method::kWdf};
   MemoryWdfStore shared;
-  auto first = RenderLine(scene, {.store = &shared});
-  ASSERT_TRUE(first.ok()) << first.status();
-  ASSERT_EQ(first->store_uses.size(), 1u);
-  EXPECT_EQ(first->store_uses[0], StoreTier::kComputed);
-  scene.distance = 0.08;  // a second user, another distance
-  auto second = RenderLine(scene, {.store = &shared});
-  ASSERT_TRUE(second.ok()) << second.status();
-  ASSERT_EQ(second->store_uses.size(), 1u);
-  EXPECT_EQ(second->store_uses[0], StoreTier::kMemory);
-  EXPECT_EQ(shared.size(), 1u);
-  // A cold render at that distance, with a cache of its own: the same.
-  MemoryWdfStore fresh;
-  auto cold = RenderLine(scene, {.store = &fresh});
-  ASSERT_TRUE(cold.ok());
-  EXPECT_EQ(cold->store_uses[0], StoreTier::kComputed);
-  EXPECT_EQ(second->intensity, cold->intensity);
+  const LineRender second = ExpectAHitAtANewDistance(scene, 0.08, &shared);
+  scene.distance = 0.08;
   // And the rung's extra lags and columns change nothing a render without
   // a cache (the needed band only) would show, to far below the tolerance.
   auto bare = RenderLine(scene);
   ASSERT_TRUE(bare.ok());
   // (1.5e-5 on one wavelength's plane; 4 wavelengths' mean had been below 1e-5.)
-  EXPECT_LT(RelativeL2(second->intensity, bare->intensity), 5e-5);
-  EXPECT_LE(second->wdf_bytes, 4 * bare->wdf_bytes);
+  EXPECT_LT(RelativeL2(second.intensity, bare->intensity), 5e-5);
+  EXPECT_LE(second.wdf_bytes, 4 * bare->wdf_bytes);
   // Far enough that the lags need the next rung: computed anew.
   scene.distance = 0.2;
   auto far = RenderLine(scene, {.store = &shared});
