@@ -318,22 +318,39 @@ StatusOr<Planes> RenderStrip(const SceneDesc& s, bool periodic_along_y, const Sp
   return planes;
 }
 
-// A low-rank t under a plane wave by the WDF: RenderSeparable per wavelength.
+// An extended source's rule adds its own error (illumination.h).
+void AddSourceRuleError(double source_error, RenderDiagnostics* d) {
+  if (!(source_error > 0)) return;
+  d->estimated_error += source_error;
+  d->error_basis += "; plus the extended source's rule (" + std::to_string(d->coherent_components) +
+                    " coherent points: its coherence 2 J1(v) / v within " +
+                    FormatNumber(source_error) + ")";
+}
+
+// A low-rank t by the WDF under any source: RenderSeparable per wavelength.
+// Its estimate gains what the factoring dropped (twice the field's
+// truncation in intensity) and the extended source's rule error.
 StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                                Planes planes, const RenderOptions& o, RenderDiagnostics* d) {
   const Grid2D sensor{planes.x, planes.y};
+  double worst_truncation = 0, worst_source = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
     FRINGE_ASSIGN_OR_RETURN(
         SeparableRender r,
-        RenderSeparable(t, std::get<PlaneWave>(s.source),
-                        spectrum.wavelengths[static_cast<std::size_t>(i)], s.distance, sensor,
+        RenderSeparable(t, s.source, spectrum.wavelengths[static_cast<std::size_t>(i)], s.distance,
+                        sensor,
                         {.tolerance = std::min(1e-3, s.tolerance / 10),
                          .max_samples = o.limits.max_grating_samples,
                          .threads = o.threads,
                          .sampling_factor = s.sampling_factor,
-                         .max_bytes = static_cast<double>(o.limits.max_wdf_bytes)}));
+                         .max_bytes = static_cast<double>(o.limits.max_wdf_bytes),
+                         .source_tolerance = s.tolerance,
+                         .cancel = o.cancel}));
+    worst_truncation = std::max(worst_truncation, r.truncation_error);
+    worst_source = std::max(worst_source, r.source_error);
+    d->coherent_components = r.source_parts;
     d->rank = r.rank;
     d->grating_samples_x = r.grating_grid.x.n;
     d->grating_samples_y = r.grating_grid.y.n;
@@ -343,6 +360,12 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
     MergeWarnings(r.warnings, &d->warnings);
     planes.spectral.push_back(std::move(r.intensity));
   }
+  if (worst_truncation > 0) {
+    d->estimated_error += 2 * worst_truncation;
+    d->error_basis += "; plus the low-rank field's truncation (" +
+                      FormatNumber(worst_truncation, 2) + ", twice in intensity)";
+  }
+  AddSourceRuleError(worst_source, d);
   return planes;
 }
 
@@ -427,13 +450,7 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
     MergeWarnings(std::move(r.warnings), &d->warnings);
     planes.spectral.push_back(std::move(r.values));
   }
-  // An extended source's rule adds its own error (illumination.h).
-  if (source_error > 0) {
-    d->estimated_error += source_error;
-    d->error_basis +=
-        "; plus the extended source's rule (" + std::to_string(d->coherent_components) +
-        " coherent points: its coherence 2 J1(v) / v within " + FormatNumber(source_error) + ")";
-  }
+  AddSourceRuleError(source_error, d);
   return planes;
 }
 
@@ -684,7 +701,6 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
           "wavelength), so FRESNEL, one 2D transform per wavelength";
     }
     TakeChoice(choice, d);
-    const bool plane = std::holds_alternative<PlaneWave>(s.source);
     if (product && IsParaxialSeparable(method)) {
       d->dimension = Dimension::kSeparable;
       d->dimension_reason =
@@ -725,11 +741,6 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
           " (not separable), or with a method that is not paraxial, are not rendered yet: use a "
           "separable grating with AUTO, WDF or FRESNEL");
     } else if (method == Method::kWdf) {
-      if (!plane) {
-        return UnimplementedError("method WDF for grating." + t.KindName() +
-                                  " under a non-plane source needs the 4D WDF, not rendered yet: "
-                                  "use AUTO or FRESNEL");
-      }
       StatusOr<Planes> r = RenderLowRank(s, t, spectrum, planes, o, d);
       d->dimension = d->rank == 1 ? Dimension::kSeparable : Dimension::kLowRank;
       d->dimension_reason = "t has rank " + std::to_string(d->rank) + ": " +

@@ -4,6 +4,8 @@
 #include <cmath>
 
 #include "fringe/format.h"
+#include "fringe/illumination.h"
+#include "fringe/low_rank.h"
 #include "fringe/propagation_internal.h"
 #include "fringe/sampling.h"
 #include "fringe/wdf.h"
@@ -72,27 +74,48 @@ StatusOr<std::vector<Field1D>> ProjectPairs(const std::vector<Field1D>& factors,
   return out;
 }
 
-}  // namespace
-
-StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const PlaneWave& source,
-                                          double lambda, double z, const Grid2D& sensor,
-                                          const SeparableRenderOptions& options) {
-  if (!std::isfinite(z) || z <= 0)
-    return InvalidArgumentError("distance must be > 0, got " + FormatNumber(z));
-  if (!std::isfinite(lambda) || lambda <= 0) {
-    return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(lambda));
-  }
-  const double sx = std::sin(source.angle_x), sy = std::sin(source.angle_y);
+// One coherent source's render (RenderSeparable's loop body).
+StatusOr<SeparableRender> RenderCoherent(const Transmittance& t, const SourceDesc& source,
+                                         double lambda, double z, const Grid2D& sensor,
+                                         const SeparableRenderOptions& options) {
+  // A plane wave's tilt walks the projections off (a phase per frequency):
+  // the factors stay the grating's. Any other source's field is part of
+  // what leaves the grating, factored with it.
+  const auto* plane = std::get_if<PlaneWave>(&source);
+  const double sx = plane != nullptr ? std::sin(plane->angle_x) : 0,
+               sy = plane != nullptr ? std::sin(plane->angle_y) : 0;
+  // The grids resolve the source's directions as well as the grating's.
+  const double spread =
+      plane != nullptr
+          ? 0
+          : IncidentDirectionSine(source, lambda, std::hypot(t.HalfWidthX(), t.HalfWidthY()));
+  // A non-separable kind's smallest feature sets a floor on both axes, as
+  // for the 2D wave solvers (render.cc): a sensor that sees only small
+  // angles had left two 20 um pinholes 24 samples, 1.1 % off ANGULAR_SPECTRUM
+  // with an estimate of 0.05 %.
+  const double floor = t.IsSeparable() ? 0 : 2.0 / t.SmallestFeature();
   FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D gx, ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sx, lambda, lambda, 0, false,
-                                        options.max_samples, options.sampling_factor));
+      const Grid1D gx,
+      ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, plane != nullptr ? sx : spread, lambda, lambda,
+                       floor, false, options.max_samples, options.sampling_factor));
   FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D gy, ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sy, lambda, lambda, 0, false,
-                                        options.max_samples, options.sampling_factor));
+      const Grid1D gy,
+      ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, plane != nullptr ? sy : spread, lambda, lambda,
+                       floor, false, options.max_samples, options.sampling_factor));
   SeparableRender out;
   out.grating_grid = Grid2D{gx, gy};
-  const LowRankField2D lr =
-      t.SampleLowRank(out.grating_grid, lambda, options.tolerance, options.max_rank);
+  LowRankField2D lr;
+  if (plane != nullptr) {
+    lr = t.SampleLowRank(out.grating_grid, lambda, options.tolerance, options.max_rank);
+  } else {
+    // The field t u_source, factored by its SVD: a Gaussian beam is rank 1
+    // (its rank is the grating's), a rotating beam's LG(0,2) part adds two
+    // terms per term, a point source's sphere is smooth (a few terms).
+    Field2D f = t.Sample(out.grating_grid, lambda);
+    const Field2D u = IncidentField(source, lambda, out.grating_grid);
+    for (std::size_t i = 0; i < f.values.size(); ++i) f.values[i] *= u.values[i];
+    lr = LowRankApproximation(f, options.tolerance, options.max_rank);
+  }
   out.rank = lr.rank();
   out.truncation_error = lr.truncation_error;
   std::vector<Field1D> a, b;  // band-limited, scaled factors
@@ -127,6 +150,48 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const PlaneWav
       }
       ++out.terms;
     }
+  }
+  return out;
+}
+
+}  // namespace
+
+StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDesc& source,
+                                          double lambda, double z, const Grid2D& sensor,
+                                          const SeparableRenderOptions& options) {
+  if (!std::isfinite(z) || z <= 0)
+    return InvalidArgumentError("distance must be > 0, got " + FormatNumber(z));
+  if (!std::isfinite(lambda) || lambda <= 0) {
+    return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(lambda));
+  }
+  // An extended source: its coherent parts (SampleSource's rule over the
+  // grating's lags), each rendered, their intensities weighed.
+  FRINGE_ASSIGN_OR_RETURN(
+      const SampledSource sampled,
+      SampleSource(source, {.dimensions = 2,
+                            .wavelength = lambda,
+                            .max_lag = 2 * std::hypot(t.HalfWidthX(), t.HalfWidthY()),
+                            .tolerance = kSourceShare * options.source_tolerance,
+                            .max_points = options.max_source_points}));
+  SeparableRender out;
+  out.by_slices = true;
+  out.source_error = sampled.error;
+  out.source_parts = static_cast<int>(sampled.parts.size());
+  for (const CoherentSource& part : sampled.parts) {
+    if (options.cancel != nullptr && options.cancel->load()) {
+      return CancelledError("the render was cancelled");
+    }
+    FRINGE_ASSIGN_OR_RETURN(SeparableRender r,
+                            RenderCoherent(t, part.source, lambda, z, sensor, options));
+    if (out.intensity.empty()) out.intensity.assign(r.intensity.size(), 0.0);
+    for (std::size_t i = 0; i < out.intensity.size(); ++i)
+      out.intensity[i] += part.weight * r.intensity[i];
+    out.grating_grid = r.grating_grid;
+    out.rank = std::max(out.rank, r.rank);
+    out.terms += r.terms;
+    out.truncation_error = std::max(out.truncation_error, r.truncation_error);
+    out.by_slices = out.by_slices && r.by_slices;
+    MergeWarnings(std::move(r.warnings), &out.warnings);
   }
   out.most_negative = MostNegative(out.intensity);
   WarnIfNegative(out.most_negative,

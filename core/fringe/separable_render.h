@@ -11,6 +11,7 @@
 // took 41 s by shearing each pair's cross-WDF, 0.44 s so.
 #pragma once
 
+#include <atomic>
 #include <vector>
 
 #include "fringe/propagation.h"
@@ -28,6 +29,11 @@ struct SeparableRenderOptions {
   double sampling_factor = 1.0;  // the grating grids relative to the rule (sampling.h)
   double max_bytes = 1 << 30;    // each axis's slices (max-wdf-bytes)
   bool slices = true;            // false: shear every pair (the slices' check)
+  // An extended source's coherent parts (SampleSource): their coherence
+  // within kSourceShare x this of the disk's, at most this many.
+  double source_tolerance = 1e-2;
+  int max_source_points = 4000;
+  const std::atomic<bool>* cancel = nullptr;  // checked between the source's parts
 };
 
 struct SeparableRender {
@@ -37,13 +43,21 @@ struct SeparableRender {
   int terms = 0;                  // projected (cross-)WDF pairs: rank (rank + 1) / 2
   double truncation_error = 0;    // of the low-rank t
   double most_negative = 0;       // min / max of the image if negative
-  bool by_slices = false;         // both axes' pairs projected by their slices
+  bool by_slices = false;         // both axes' pairs projected by their slices (every part's)
+  int source_parts = 1;           // coherent parts of the source rendered
+  double source_error = 0;        // their coherence's error (SampledSource::error)
   std::vector<Warning> warnings;  // each code once
 };
 
-// Errors: INVALID_ARGUMENT for an unbounded grating or bad geometry;
-// RESOURCE_EXHAUSTED beyond max_samples.
-StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const PlaneWave& source,
+// Under any source: a plane wave's tilt shifts the projections (the factors
+// stay the grating's); a point source's, a Gaussian or rotating beam's field
+// is factored with the grating's (t u, by SVD: the rank may grow, a rotating
+// beam's up to 3x); an extended source is the weighed sum of its coherent
+// parts (SampleSource), each rendered so.
+// Errors: INVALID_ARGUMENT for an unbounded grating, bad geometry or a bad
+// source; RESOURCE_EXHAUSTED beyond max_samples, max_bytes or the source's
+// points; CANCELLED.
+StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDesc& source,
                                           double wavelength, double distance, const Grid2D& sensor,
                                           const SeparableRenderOptions& options = {});
 

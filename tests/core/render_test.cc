@@ -89,8 +89,7 @@ TEST(RenderScene, AutoOnASeparableApertureSaysWhyItChoseTheMethod) {
   EXPECT_EQ(img->diagnostics.method, Method::kFresnel);
   EXPECT_EQ(img->diagnostics.reason.find("as requested"), std::string::npos)
       << img->diagnostics.reason;
-  EXPECT_NE(img->diagnostics.reason.find("paraxial"), std::string::npos)
-      << img->diagnostics.reason;
+  EXPECT_NE(img->diagnostics.reason.find("paraxial"), std::string::npos) << img->diagnostics.reason;
 }
 
 TEST(RenderScene, CircularApertureByLowRankWdfAgreesWithTheWaveSolver) {
@@ -226,29 +225,60 @@ namespace {
 // incoherent disk, by the 2D solver summing the disk's Gauss-Legendre x
 // trapezoid rule; Young's visibility follows 2 J1(v) / v (signed), v =
 // pi D s / (lambda L), to 0.5 %, and the estimate carries the rule's part.
+// By FRESNEL in 2D, and by the WDF on the low-rank path (each of the
+// disk's points factored with the pinholes, its intensity weighed).
 TEST(Render, TwoPinholesUnderADiskFollowVanCittertZernikeIn2D) {
   const double lambda = 500e-9, s = 100e-6, big_l = 0.1, z = 0.2, hole = 4e-6;
-  for (double v : {1.5, 3.0, 5.0}) {
-    SceneDesc scene;
-    scene.grating = Pinholes{hole, {{-0.5 * s, 0}, {0.5 * s, 0}}};
-    scene.source = ExtendedSource{v * lambda * big_l / (std::numbers::pi * s), big_l};
-    scene.spectrum = WavelengthList{{lambda}, {}};
-    scene.distance = z;
-    scene.method = Method::kFresnel;
-    scene.sensor = {.width = 1.01e-3, .height = 10e-6, .pixels_x = 101, .pixels_y = 1};
-    auto r = RenderScene(scene);
-    ASSERT_TRUE(r.ok()) << r.status();
-    EXPECT_EQ(r->diagnostics.dimension, Dimension::k2D);
-    EXPECT_GT(r->diagnostics.coherent_components, 1);
-    EXPECT_NE(r->diagnostics.error_basis.find("extended source's rule"), std::string::npos)
-        << r->diagnostics.error_basis;
-    // Pixel 50 on axis (a maximum), pixel 0 half a fringe (0.5 mm) off,
-    // over the pinhole's Airy envelope there.
-    const double x = 0.5e-3, a = std::numbers::pi * hole * x / (lambda * z);
-    const double envelope = std::pow(2 * std::cyl_bessel_j(1.0, a) / a, 2);
-    const double imax = r->pixels[50], imin = r->pixels[0] / envelope;
-    EXPECT_NEAR((imax - imin) / (imax + imin), 2 * std::cyl_bessel_j(1.0, v) / v, 5e-3)
-        << "v " << v;
+  for (const Method method : {Method::kFresnel, Method::kWdf})
+    for (double v : {1.5, 3.0, 5.0}) {
+      SceneDesc scene;
+      scene.grating = Pinholes{hole, {{-0.5 * s, 0}, {0.5 * s, 0}}};
+      scene.source = ExtendedSource{v * lambda * big_l / (std::numbers::pi * s), big_l};
+      scene.spectrum = WavelengthList{{lambda}, {}};
+      scene.distance = z;
+      scene.method = method;
+      scene.sensor = {.width = 1.01e-3, .height = 10e-6, .pixels_x = 101, .pixels_y = 1};
+      auto r = RenderScene(scene);
+      ASSERT_TRUE(r.ok()) << r.status();
+      EXPECT_EQ(r->diagnostics.dimension,
+                method == Method::kWdf ? Dimension::kLowRank : Dimension::k2D);
+      EXPECT_GT(r->diagnostics.coherent_components, 1);
+      EXPECT_NE(r->diagnostics.error_basis.find("extended source's rule"), std::string::npos)
+          << r->diagnostics.error_basis;
+      // Pixel 50 on axis (a maximum), pixel 0 half a fringe (0.5 mm) off,
+      // over the pinhole's Airy envelope there.
+      const double x = 0.5e-3, a = std::numbers::pi * hole * x / (lambda * z);
+      const double envelope = std::pow(2 * std::cyl_bessel_j(1.0, a) / a, 2);
+      const double imax = r->pixels[50], imin = r->pixels[0] / envelope;
+      EXPECT_NEAR((imax - imin) / (imax + imin), 2 * std::cyl_bessel_j(1.0, v) / v, 5e-3)
+          << MethodName(method) << " v " << v;
+    }
+}
+
+// Issue 17: a non-separable grating by the WDF under every coherent source
+// of the contract (the source's field factored with the grating's), against
+// FRESNEL in 2D; the rotating beam (paper's Figure 7) included.
+TEST(Render, ALowRankWdfTakesEverySource) {
+  SceneDesc s = Scene(CircularAperture{200e-6}, 0.02,
+                      {.width = 0.6e-3, .height = 0.6e-3, .pixels_x = 32, .pixels_y = 32});
+  const std::vector<SourceDesc> sources = {PointSource{30e-6, -20e-6, 0.05},
+                                           GaussianBeam{80e-6, 0.01}, RotatingBeam{60e-6, 0}};
+  for (const SourceDesc& source : sources) {
+    s.source = source;
+    s.method = Method::kWdf;
+    auto wdf = RenderScene(s);
+    ASSERT_TRUE(wdf.ok()) << wdf.status();
+    EXPECT_EQ(wdf->diagnostics.dimension, Dimension::kLowRank);
+    EXPECT_GT(wdf->diagnostics.rank, 1);
+    s.method = Method::kFresnel;
+    auto wave = RenderScene(s);
+    ASSERT_TRUE(wave.ok()) << wave.status();
+    const double error =
+        testing::RelativeL2(std::vector<double>(wdf->pixels.begin(), wdf->pixels.end()),
+                            std::vector<double>(wave->pixels.begin(), wave->pixels.end()));
+    EXPECT_LT(error, s.tolerance) << source.index();
+    EXPECT_LE(wdf->diagnostics.estimated_error, s.tolerance) << source.index();
+    EXPECT_GE(wdf->diagnostics.most_negative, -1e-4) << source.index();
   }
 }
 
