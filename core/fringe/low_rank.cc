@@ -1,8 +1,10 @@
 #include "fringe/low_rank.h"
 
+#include <Eigen/QR>
 #include <Eigen/SVD>
 #include <algorithm>
 #include <cmath>
+#include <random>
 
 namespace fringe {
 namespace {
@@ -43,21 +45,17 @@ LowRankField2D SeparableProduct(const Field1D& a, const Field1D& b) {
   return out;
 }
 
-LowRankField2D LowRankApproximation(const Field2D& t, double relative_tolerance, int max_rank) {
-  const int nx = t.grid.x.n, ny = t.grid.y.n;
-  Eigen::MatrixXcd m(nx, ny);
-  for (int iy = 0; iy < ny; ++iy) {
-    for (int ix = 0; ix < nx; ++ix) m(ix, iy) = t.at(ix, iy);
-  }
-  Eigen::BDCSVD<Eigen::MatrixXcd> svd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
-  const Eigen::VectorXd& s = svd.singularValues();
-  double total = 0;
-  for (int i = 0; i < s.size(); ++i) total += s(i) * s(i);
+namespace {
 
-  // Fewest leading terms whose tail energy is within tolerance.
+// The factors of m = U S V^H kept: the fewest leading terms whose tail
+// energy, with what the basis `q` (m's range, or the identity) leaves out,
+// is within tolerance, and at most max_rank. `outside`: |m - q q^H m|^2.
+LowRankField2D Truncate(const Grid2D& grid, const Eigen::MatrixXcd& u, const Eigen::VectorXd& s,
+                        const Eigen::MatrixXcd& v, double total, double outside,
+                        double relative_tolerance, int max_rank) {
   const double allowed = relative_tolerance * relative_tolerance * total;
   int keep = static_cast<int>(s.size());
-  double tail = 0;
+  double tail = outside;
   while (keep > 0 && tail + s(keep - 1) * s(keep - 1) <= allowed) {
     tail += s(keep - 1) * s(keep - 1);
     --keep;
@@ -67,18 +65,70 @@ LowRankField2D LowRankApproximation(const Field2D& t, double relative_tolerance,
     tail += s(keep) * s(keep);
   }
   LowRankField2D out;
-  out.grid = t.grid;
-  out.truncation_error = total > 0 ? std::sqrt(tail / total) : 0.0;
+  out.grid = grid;
+  out.truncation_error = total > 0 ? std::sqrt(std::max(0.0, tail) / total) : 0.0;
   for (int r = 0; r < keep; ++r) {
     if (!(s(r) > 0)) break;
-    Field1D a(t.grid.x), b(t.grid.y);
-    for (int ix = 0; ix < nx; ++ix) a[ix] = svd.matrixU()(ix, r);
-    for (int iy = 0; iy < ny; ++iy) b[iy] = std::conj(svd.matrixV()(iy, r));
+    Field1D a(grid.x), b(grid.y);
+    for (int ix = 0; ix < grid.x.n; ++ix) a[ix] = u(ix, r);
+    for (int iy = 0; iy < grid.y.n; ++iy) b[iy] = std::conj(v(iy, r));
     out.sigma.push_back(s(r));
     out.a.push_back(std::move(a));
     out.b.push_back(std::move(b));
   }
   return out;
+}
+
+// An orthonormal basis of the columns of y (thin QR).
+Eigen::MatrixXcd Orthonormal(const Eigen::MatrixXcd& y) {
+  const Eigen::HouseholderQR<Eigen::MatrixXcd> qr(y);
+  return qr.householderQ() * Eigen::MatrixXcd::Identity(y.rows(), y.cols());
+}
+
+}  // namespace
+
+LowRankField2D LowRankApproximation(const Field2D& t, double relative_tolerance, int max_rank) {
+  const int nx = t.grid.x.n, ny = t.grid.y.n;
+  Eigen::MatrixXcd m(nx, ny);
+  for (int iy = 0; iy < ny; ++iy) {
+    for (int ix = 0; ix < nx; ++ix) m(ix, iy) = t.at(ix, iy);
+  }
+  const double total = m.squaredNorm();
+  // A randomized range finder (Halko, Martinsson and Tropp 2011, with two
+  // power iterations) where the rank sought is far below the matrix's: its
+  // sketch of width k + 8 doubles until the tail it leaves, computed exactly
+  // (|m - q q^H m|^2 = |m|^2 - |q^H m|^2), meets the tolerance with room to
+  // spare, or reaches max_rank. A full SVD of a 392^2 disk under the
+  // rotating beam (rank 5) had spent 90 % of its render on U and V.
+  const int smaller = std::min(nx, ny);
+  constexpr int kOversample = 8;
+  std::mt19937 random(12345);
+  std::normal_distribution<double> normal;
+  for (int k = 8; k + kOversample <= smaller / 2; k *= 2) {
+    Eigen::MatrixXcd omega(ny, k + kOversample);
+    for (Eigen::Index c = 0; c < omega.cols(); ++c)
+      for (Eigen::Index r = 0; r < omega.rows(); ++r)
+        omega(r, c) = Complex(normal(random), normal(random));
+    Eigen::MatrixXcd q = Orthonormal(m * omega);
+    for (int power = 0; power < 2; ++power) q = Orthonormal(m * Orthonormal(m.adjoint() * q));
+    const Eigen::MatrixXcd b = q.adjoint() * m;  // (k + 8) x ny
+    const double outside = std::max(0.0, total - b.squaredNorm());
+    const Eigen::BDCSVD<Eigen::MatrixXcd> small(b, Eigen::ComputeThinU | Eigen::ComputeThinV);
+    const Eigen::VectorXd& s = small.singularValues();
+    // Done where the sketch's last kOversample directions are not needed,
+    // or the rank limit binds before them.
+    double captured = 0;
+    for (int r = 0; r < k && r < s.size(); ++r) captured += s(r) * s(r);
+    const bool enough =
+        total - captured <= relative_tolerance * relative_tolerance * total || k >= max_rank;
+    if (enough) {
+      return Truncate(t.grid, q * small.matrixU(), s, small.matrixV(), total, outside,
+                      relative_tolerance, std::min(max_rank, k));
+    }
+  }
+  const Eigen::BDCSVD<Eigen::MatrixXcd> svd(m, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  return Truncate(t.grid, svd.matrixU(), svd.singularValues(), svd.matrixV(), total, 0,
+                  relative_tolerance, max_rank);
 }
 
 }  // namespace fringe

@@ -1,7 +1,9 @@
 #include "fringe/separable_render.h"
 
+#include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <optional>
 
 #include "fringe/format.h"
 #include "fringe/illumination.h"
@@ -44,114 +46,182 @@ StatusOr<Field1D> ShearPair(const Field1D& f, const Field1D& g, bool same, doubl
   return out;
 }
 
-// Every pair's projection along one axis (r <= s, ProjectPairsBySlices'
-// order): by their slices, all at once, where that is predicted no more
-// work than shearing each pair's band (a transform of its window per
-// column); else sheared pair by pair.
-StatusOr<std::vector<Field1D>> ProjectPairs(const std::vector<Field1D>& factors, double z,
-                                            double lambda, double sine, const Grid1D& sensor,
-                                            const SeparableRenderOptions& options, double max_bytes,
-                                            bool* by_slices, std::vector<Warning>* warnings) {
-  const int rank = static_cast<int>(factors.size());
-  const Grid1D& grid = factors.front().grid;
-  const internal::Span target = internal::SpanOf(sensor);
-  const WdfColumns band =
-      ChooseWdfColumns(grid, z, target.lo, target.hi, lambda, lambda, sine, sine, false);
-  const double window = NextFftSize(grid.n + 2 * ShearableWdf::kColumnPad);
-  const double shear = 0.5 * rank * (rank + 1) * band.count * window * std::log2(window);
-  *by_slices = options.slices && PairSlicesWork(grid, rank, lambda * z, z * sine, sensor) <= shear;
-  if (*by_slices) return ProjectPairsBySlices(factors, lambda * z, z * sine, sensor, max_bytes);
-  std::vector<Field1D> out;
-  for (int r = 0; r < rank; ++r) {
-    for (int s = r; s < rank; ++s) {
-      FRINGE_ASSIGN_OR_RETURN(
-          Field1D p,
-          ShearPair(factors[static_cast<std::size_t>(r)], factors[static_cast<std::size_t>(s)],
-                    r == s, z, lambda, sine, sensor, options.threads, warnings));
-      out.push_back(std::move(p));
+// Every pair's projection along one axis (r <= s, PairSlices' order), for
+// any walk-off in [walk_lo, walk_hi]: by their slices, prepared once for
+// all pairs and walks, where that is predicted no more work than shearing
+// each pair's band (a transform of its window per column); else sheared
+// pair by pair for each walk.
+class AxisPairs {
+ public:
+  static StatusOr<AxisPairs> Prepare(const std::vector<Field1D>* factors, double z, double lambda,
+                                     double walk_lo, double walk_hi, const Grid1D& sensor,
+                                     const SeparableRenderOptions& options, double max_bytes) {
+    AxisPairs out;
+    out.factors_ = factors;
+    out.z_ = z;
+    out.lambda_ = lambda;
+    out.sensor_ = sensor;
+    out.threads_ = options.threads;
+    const int rank = static_cast<int>(factors->size());
+    const Grid1D& grid = factors->front().grid;
+    const internal::Span target = internal::SpanOf(sensor);
+    const WdfColumns band = ChooseWdfColumns(grid, z, target.lo, target.hi, lambda, lambda,
+                                             walk_lo / z, walk_hi / z, false);
+    const double window = NextFftSize(grid.n + 2 * ShearableWdf::kColumnPad);
+    const double shear = 0.5 * rank * (rank + 1) * band.count * window * std::log2(window);
+    if (options.slices &&
+        PairSlicesWork(grid, rank, lambda * z, walk_lo, walk_hi, sensor) <= shear) {
+      FRINGE_ASSIGN_OR_RETURN(PairSlices slices, PairSlices::Prepare(*factors, lambda * z, walk_lo,
+                                                                     walk_hi, sensor, max_bytes));
+      out.slices_ = std::move(slices);
     }
+    return out;
   }
-  return out;
-}
+  bool by_slices() const { return slices_.has_value(); }
 
-// One coherent source's render (RenderSeparable's loop body).
-StatusOr<SeparableRender> RenderCoherent(const Transmittance& t, const SourceDesc& source,
-                                         double lambda, double z, const Grid2D& sensor,
-                                         const SeparableRenderOptions& options) {
-  // A plane wave's tilt walks the projections off (a phase per frequency):
-  // the factors stay the grating's. Any other source's field is part of
-  // what leaves the grating, factored with it.
-  const auto* plane = std::get_if<PlaneWave>(&source);
-  const double sx = plane != nullptr ? std::sin(plane->angle_x) : 0,
-               sy = plane != nullptr ? std::sin(plane->angle_y) : 0;
-  // The grids resolve the source's directions as well as the grating's.
-  const double spread =
-      plane != nullptr
-          ? 0
-          : IncidentDirectionSine(source, lambda, std::hypot(t.HalfWidthX(), t.HalfWidthY()));
+  StatusOr<std::vector<Field1D>> Project(double walk, std::vector<Warning>* warnings) const {
+    if (slices_) return slices_->Project(walk);
+    const std::vector<Field1D>& f = *factors_;
+    const int rank = static_cast<int>(f.size());
+    std::vector<Field1D> out;
+    for (int r = 0; r < rank; ++r) {
+      for (int s = r; s < rank; ++s) {
+        FRINGE_ASSIGN_OR_RETURN(
+            Field1D p, ShearPair(f[static_cast<std::size_t>(r)], f[static_cast<std::size_t>(s)],
+                                 r == s, z_, lambda_, walk / z_, sensor_, threads_, warnings));
+        out.push_back(std::move(p));
+      }
+    }
+    return out;
+  }
+
+ private:
+  const std::vector<Field1D>* factors_ = nullptr;
+  double z_ = 0, lambda_ = 0;
+  Grid1D sensor_;
+  int threads_ = 0;
+  std::optional<PairSlices> slices_;
+};
+
+// What leaves the grating as low-rank factors: the grids (resolving the
+// source's directions, `spread`, as well as the grating's; a plane wave's
+// tilts per axis) and the band-limited factors.
+struct Factored {
+  Grid2D grid;
+  LowRankField2D lr;
+  std::vector<Field1D> a, b;
+};
+
+// A plane wave's factors are the grating's (its tilt walks the
+// projections off); any other coherent `field` source's field is part of
+// what leaves the grating, factored with it by SVD: a Gaussian beam is
+// rank 1 (the rank stays the grating's), a rotating beam's LG(0,2) part
+// adds two terms per term, a point source's sphere is smooth (a few terms).
+StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, double sine_x,
+                          double sine_y, double lambda, double z, const Grid2D& sensor,
+                          const SeparableRenderOptions& options) {
   // A non-separable kind's smallest feature sets a floor on both axes, as
   // for the 2D wave solvers (render.cc): a sensor that sees only small
   // angles had left two 20 um pinholes 24 samples, 1.1 % off ANGULAR_SPECTRUM
   // with an estimate of 0.05 %.
   const double floor = t.IsSeparable() ? 0 : 2.0 / t.SmallestFeature();
+  Factored out;
   FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D gx,
-      ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, plane != nullptr ? sx : spread, lambda, lambda,
-                       floor, false, options.max_samples, options.sampling_factor));
+      out.grid.x, ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sine_x, lambda, lambda, floor,
+                                   false, options.max_samples, options.sampling_factor));
   FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D gy,
-      ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, plane != nullptr ? sy : spread, lambda, lambda,
-                       floor, false, options.max_samples, options.sampling_factor));
-  SeparableRender out;
-  out.grating_grid = Grid2D{gx, gy};
-  LowRankField2D lr;
-  if (plane != nullptr) {
-    lr = t.SampleLowRank(out.grating_grid, lambda, options.tolerance, options.max_rank);
+      out.grid.y, ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sine_y, lambda, lambda, floor,
+                                   false, options.max_samples, options.sampling_factor));
+  if (std::holds_alternative<PlaneWave>(field)) {
+    out.lr = t.SampleLowRank(out.grid, lambda, options.tolerance, options.max_rank);
   } else {
-    // The field t u_source, factored by its SVD: a Gaussian beam is rank 1
-    // (its rank is the grating's), a rotating beam's LG(0,2) part adds two
-    // terms per term, a point source's sphere is smooth (a few terms).
-    Field2D f = t.Sample(out.grating_grid, lambda);
-    const Field2D u = IncidentField(source, lambda, out.grating_grid);
+    Field2D f = t.Sample(out.grid, lambda);
+    const Field2D u = IncidentField(field, lambda, out.grid);
     for (std::size_t i = 0; i < f.values.size(); ++i) f.values[i] *= u.values[i];
-    lr = LowRankApproximation(f, options.tolerance, options.max_rank);
+    out.lr = LowRankApproximation(f, options.tolerance, options.max_rank);
   }
-  out.rank = lr.rank();
-  out.truncation_error = lr.truncation_error;
-  std::vector<Field1D> a, b;  // band-limited, scaled factors
-  for (int r = 0; r < lr.rank(); ++r) {
-    a.push_back(BandLimitForWdf(lr.a[static_cast<std::size_t>(r)]));
-    b.push_back(BandLimitForWdf(lr.b[static_cast<std::size_t>(r)]));
-  }
-  // Every pair's projection along each axis by its slices (wdf_slice.h).
-  // (Both axes are held at once: the second gets what the first left.)
-  bool x_slices = false, y_slices = false;
-  FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> px,
-                          ProjectPairs(a, z, lambda, sx, sensor.x, options, options.max_bytes,
-                                       &x_slices, &out.warnings));
-  const double held = sizeof(Complex) * static_cast<double>(px.size()) * sensor.x.n;
-  FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> py,
-                          ProjectPairs(b, z, lambda, sy, sensor.y, options,
-                                       options.max_bytes - held, &y_slices, &out.warnings));
-  out.by_slices = x_slices && y_slices;
-  out.intensity.assign(static_cast<std::size_t>(sensor.size()), 0.0);
-  std::size_t pair = 0;
-  for (int r = 0; r < lr.rank(); ++r) {
-    for (int s = r; s < lr.rank(); ++s, ++pair) {
-      const auto ur = static_cast<std::size_t>(r), us = static_cast<std::size_t>(s);
-      const double c = lr.sigma[ur] * lr.sigma[us] * (r == s ? 1.0 : 2.0);
-      const Field1D& fx = px[pair];
-      const Field1D& fy = py[pair];
-      for (int iy = 0; iy < sensor.y.n; ++iy) {
-        for (int ix = 0; ix < sensor.x.n; ++ix) {
-          out.intensity[static_cast<std::size_t>(iy) * sensor.x.n + ix] +=
-              c * (fx[ix] * fy[iy]).real();
-        }
-      }
-      ++out.terms;
-    }
+  for (int r = 0; r < out.lr.rank(); ++r) {
+    out.a.push_back(BandLimitForWdf(out.lr.a[static_cast<std::size_t>(r)]));
+    out.b.push_back(BandLimitForWdf(out.lr.b[static_cast<std::size_t>(r)]));
   }
   return out;
+}
+
+// One part's walks along x and y, and its share of the intensity.
+struct Walk {
+  double x = 0, y = 0, weight = 1;
+};
+
+// The intensity of `walks` (each part's projections along both axes,
+// combined pair by pair, weighed) added to out->intensity:
+//   I(x, y) += w sum_{r <= s} c_rs Re(P_x,rs(x) P_y,rs(y)),
+// per part two real matrix products (pixels x pairs by pairs x pixels).
+Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lambda, double z,
+                   const Grid2D& sensor, const SeparableRenderOptions& options,
+                   SeparableRender* out) {
+  double lo_x = walks.front().x, hi_x = lo_x, lo_y = walks.front().y, hi_y = lo_y;
+  for (const Walk& w : walks) {
+    lo_x = std::min(lo_x, w.x), hi_x = std::max(hi_x, w.x);
+    lo_y = std::min(lo_y, w.y), hi_y = std::max(hi_y, w.y);
+  }
+  const int rank = f.lr.rank(), pairs = rank * (rank + 1) / 2;
+  // (Both axes are held at once: the second gets what the first left.)
+  FRINGE_ASSIGN_OR_RETURN(
+      const AxisPairs along_x,
+      AxisPairs::Prepare(&f.a, z, lambda, lo_x, hi_x, sensor.x, options, options.max_bytes));
+  const double held = sizeof(Complex) * static_cast<double>(pairs) * sensor.x.n;
+  FRINGE_ASSIGN_OR_RETURN(
+      const AxisPairs along_y,
+      AxisPairs::Prepare(&f.b, z, lambda, lo_y, hi_y, sensor.y, options, options.max_bytes - held));
+  out->by_slices = out->by_slices && along_x.by_slices() && along_y.by_slices();
+  std::vector<double> c;  // c_rs: sigma_r sigma_s, doubled off the diagonal
+  for (int r = 0; r < rank; ++r) {
+    for (int s = r; s < rank; ++s) {
+      const auto ur = static_cast<std::size_t>(r), us = static_cast<std::size_t>(s);
+      c.push_back(f.lr.sigma[ur] * f.lr.sigma[us] * (r == s ? 1.0 : 2.0));
+    }
+  }
+  out->intensity.resize(static_cast<std::size_t>(sensor.size()), 0.0);
+  Eigen::Map<Eigen::MatrixXd> image(out->intensity.data(), sensor.x.n, sensor.y.n);  // (ix, iy)
+  Eigen::MatrixXd xr(sensor.x.n, pairs), xi(sensor.x.n, pairs), yr(sensor.y.n, pairs),
+      yi(sensor.y.n, pairs);
+  for (const Walk& w : walks) {
+    if (options.cancel != nullptr && options.cancel->load()) {
+      return CancelledError("the render was cancelled");
+    }
+    FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> px, along_x.Project(w.x, &out->warnings));
+    FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> py, along_y.Project(w.y, &out->warnings));
+    for (int p = 0; p < pairs; ++p) {
+      const double cw = c[static_cast<std::size_t>(p)] * w.weight;
+      for (int ix = 0; ix < sensor.x.n; ++ix) {
+        xr(ix, p) = cw * px[static_cast<std::size_t>(p)][ix].real();
+        xi(ix, p) = cw * px[static_cast<std::size_t>(p)][ix].imag();
+      }
+      for (int iy = 0; iy < sensor.y.n; ++iy) {
+        yr(iy, p) = py[static_cast<std::size_t>(p)][iy].real();
+        yi(iy, p) = py[static_cast<std::size_t>(p)][iy].imag();
+      }
+    }
+    image.noalias() += xr * yr.transpose();
+    image.noalias() -= xi * yi.transpose();
+    out->terms += pairs;
+  }
+  return OkStatus();
+}
+
+// Where an extended source's points (PointSource parts at one distance d)
+// may share one factoring: the centre's spherical wave times a plane wave
+// tilted to (-xs / d, -ys / d) for the point at (xs, ys). Paraxially that is
+// exact (the quadratic terms cancel); what is left is the quartic term,
+// k |rho_k^4 - rho_s^4 - rho^4| / (8 d^3) <= k (4 A^3 S + 6 A^2 S^2 +
+// 4 A S^3) / (8 d^3) in phase (A the grating's half-diagonal, S the source's
+// radius), and the amplitude's r0 / r, within A S / d^2. The field's
+// relative error, at most their sum.
+double SharedTiltError(const Transmittance& t, const ExtendedSource& e, double lambda) {
+  const double a = std::hypot(t.HalfWidthX(), t.HalfWidthY()), s = 0.5 * e.diameter, d = e.distance,
+               k = 2 * std::numbers::pi / lambda;
+  return k * (4 * a * a * a * s + 6 * a * a * s * s + 4 * a * s * s * s) / (8 * d * d * d) +
+         a * s / (d * d);
 }
 
 }  // namespace
@@ -165,7 +235,7 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
     return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(lambda));
   }
   // An extended source: its coherent parts (SampleSource's rule over the
-  // grating's lags), each rendered, their intensities weighed.
+  // grating's lags), their intensities weighed.
   FRINGE_ASSIGN_OR_RETURN(
       const SampledSource sampled,
       SampleSource(source, {.dimensions = 2,
@@ -177,21 +247,47 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
   out.by_slices = true;
   out.source_error = sampled.error;
   out.source_parts = static_cast<int>(sampled.parts.size());
-  for (const CoherentSource& part : sampled.parts) {
-    if (options.cancel != nullptr && options.cancel->load()) {
-      return CancelledError("the render was cancelled");
+  auto take = [&](const Factored& f) {
+    out.grating_grid = f.grid;
+    out.rank = std::max(out.rank, f.lr.rank());
+    out.truncation_error = std::max(out.truncation_error, f.lr.truncation_error);
+  };
+  const auto* ext = std::get_if<ExtendedSource>(&source);
+  const double shared_error = ext != nullptr ? SharedTiltError(t, *ext, lambda) : HUGE_VAL;
+  if (const auto* plane = std::get_if<PlaneWave>(&source)) {
+    // A plane wave's tilt walks the projections off (a phase per frequency).
+    const double sx = std::sin(plane->angle_x), sy = std::sin(plane->angle_y);
+    FRINGE_ASSIGN_OR_RETURN(const Factored f,
+                            Factor(t, source, sx, sy, lambda, z, sensor, options));
+    take(f);
+    FRINGE_RETURN_IF_ERROR(
+        RenderWalks(f, {{z * sx, z * sy, 1.0}}, lambda, z, sensor, options, &out));
+  } else if (ext != nullptr && shared_error <= 0.5 * kSourceShare * options.source_tolerance) {
+    // Every point of the disk as a walk of one factoring (the centre's
+    // wave): one SVD and one preparation of the slices for all of them.
+    const double spread =
+        IncidentDirectionSine(source, lambda, std::hypot(t.HalfWidthX(), t.HalfWidthY()));
+    FRINGE_ASSIGN_OR_RETURN(const Factored f, Factor(t, PointSource{0, 0, ext->distance}, spread,
+                                                     spread, lambda, z, sensor, options));
+    take(f);
+    std::vector<Walk> walks;
+    for (const CoherentSource& part : sampled.parts) {
+      const auto& p = std::get<PointSource>(part.source);
+      walks.push_back({-z * p.x / p.distance, -z * p.y / p.distance, part.weight});
     }
-    FRINGE_ASSIGN_OR_RETURN(SeparableRender r,
-                            RenderCoherent(t, part.source, lambda, z, sensor, options));
-    if (out.intensity.empty()) out.intensity.assign(r.intensity.size(), 0.0);
-    for (std::size_t i = 0; i < out.intensity.size(); ++i)
-      out.intensity[i] += part.weight * r.intensity[i];
-    out.grating_grid = r.grating_grid;
-    out.rank = std::max(out.rank, r.rank);
-    out.terms += r.terms;
-    out.truncation_error = std::max(out.truncation_error, r.truncation_error);
-    out.by_slices = out.by_slices && r.by_slices;
-    MergeWarnings(std::move(r.warnings), &out.warnings);
+    out.source_error += 2 * shared_error;
+    FRINGE_RETURN_IF_ERROR(RenderWalks(f, walks, lambda, z, sensor, options, &out));
+  } else {
+    // Each coherent part its own factoring.
+    for (const CoherentSource& part : sampled.parts) {
+      const double spread =
+          IncidentDirectionSine(part.source, lambda, std::hypot(t.HalfWidthX(), t.HalfWidthY()));
+      FRINGE_ASSIGN_OR_RETURN(const Factored f,
+                              Factor(t, part.source, spread, spread, lambda, z, sensor, options));
+      take(f);
+      FRINGE_RETURN_IF_ERROR(
+          RenderWalks(f, {{0, 0, part.weight}}, lambda, z, sensor, options, &out));
+    }
   }
   out.most_negative = MostNegative(out.intensity);
   WarnIfNegative(out.most_negative,

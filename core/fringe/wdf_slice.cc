@@ -234,9 +234,9 @@ namespace {
 // exact. A sum over samples at pitch h is the integral where 1 / h exceeds
 // the integrand's band: W's x band 1 / (2 dx) plus the largest frequency
 // (h = lambda z dxi / 2, so dxi <= 2 / (lambda z (1 / (2 dx) + xi_max))).
-PairSlicesShape PairSlicesShapeOf(const Grid1D& grid, double lambda_z, double walk,
-                                  const Grid1D& sensor) {
-  const TableShape table = ShapeOf(grid, lambda_z, lambda_z, walk, walk, sensor);
+PairSlicesShape PairSlicesShapeOf(const Grid1D& grid, double lambda_z, double walk_lo,
+                                  double walk_hi, const Grid1D& sensor) {
+  const TableShape table = ShapeOf(grid, lambda_z, lambda_z, walk_lo, walk_hi, sensor);
   const double xi_max = std::min(grid.n * grid.pitch / lambda_z, 1 / (2 * grid.pitch));
   PairSlicesShape out;
   out.dxi = std::min(table.dxi, 2 / (lambda_z * (1 / (2 * grid.pitch) + xi_max)));
@@ -248,17 +248,17 @@ PairSlicesShape PairSlicesShapeOf(const Grid1D& grid, double lambda_z, double wa
 
 }  // namespace
 
-double PairSlicesWork(const Grid1D& grid, int rank, double lambda_z, double walk,
+double PairSlicesWork(const Grid1D& grid, int rank, double lambda_z, double walk_lo, double walk_hi,
                       const Grid1D& sensor) {
   if (grid.n < 2 || !(lambda_z > 0)) return HUGE_VAL;
-  const PairSlicesShape s = PairSlicesShapeOf(grid, lambda_z, walk, sensor);
+  const PairSlicesShape s = PairSlicesShapeOf(grid, lambda_z, walk_lo, walk_hi, sensor);
   return (s.top + 1.0) * s.samples * rank * rank;  // xi >= 0 only
 }
 
-double PairSlicesBytes(const Grid1D& grid, int rank, double lambda_z, double walk,
-                       const Grid1D& sensor) {
+double PairSlicesBytes(const Grid1D& grid, int rank, double lambda_z, double walk_lo,
+                       double walk_hi, const Grid1D& sensor) {
   if (grid.n < 2 || !(lambda_z > 0)) return HUGE_VAL;
-  const PairSlicesShape s = PairSlicesShapeOf(grid, lambda_z, walk, sensor);
+  const PairSlicesShape s = PairSlicesShapeOf(grid, lambda_z, walk_lo, walk_hi, sensor);
   const double pairs = rank * (rank + 1.0) / 2, rows = 2.0 * s.top + 1;
   // The resampled factors and a frequency's temporaries, the spectra, the
   // projections at the sensor.
@@ -266,24 +266,25 @@ double PairSlicesBytes(const Grid1D& grid, int rank, double lambda_z, double wal
                             pairs * static_cast<double>(sensor.n));
 }
 
-StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& factors,
-                                                    double lambda_z, double walk,
-                                                    const Grid1D& sensor, double max_bytes) {
+StatusOr<PairSlices> PairSlices::Prepare(const std::vector<Field1D>& factors, double lambda_z,
+                                         double walk_lo, double walk_hi, const Grid1D& sensor,
+                                         double max_bytes) {
   if (factors.empty() || factors.front().grid.n < 2 || sensor.n < 1) {
-    return InvalidArgumentError("ProjectPairsBySlices: no factors, or an empty grid or sensor");
+    return InvalidArgumentError("PairSlices: no factors, or an empty grid or sensor");
   }
   const Grid1D& grid = factors.front().grid;
   for (const Field1D& f : factors) {
     if (!(f.grid == grid)) {
-      return InvalidArgumentError("ProjectPairsBySlices: the factors must share one grid");
+      return InvalidArgumentError("PairSlices: the factors must share one grid");
     }
   }
-  if (!(lambda_z > 0) || !std::isfinite(lambda_z)) {
-    return InvalidArgumentError("ProjectPairsBySlices: lambda z must be positive and finite, got " +
-                                FormatNumber(lambda_z));
+  if (!(lambda_z > 0) || !std::isfinite(lambda_z) || !(walk_hi >= walk_lo)) {
+    return InvalidArgumentError(
+        "PairSlices: lambda z must be positive and finite and the walks ordered, got " +
+        FormatNumber(lambda_z) + ", " + FormatNumber(walk_lo) + ".." + FormatNumber(walk_hi));
   }
   const int rank = static_cast<int>(factors.size()), pairs = rank * (rank + 1) / 2;
-  const PairSlicesShape shape = PairSlicesShapeOf(grid, lambda_z, walk, sensor);
+  const PairSlicesShape shape = PairSlicesShapeOf(grid, lambda_z, walk_lo, walk_hi, sensor);
   const double dxi = shape.dxi, h = shape.h;
   const int top = shape.top;  // rows j = -top .. top
   if (!(shape.samples <= static_cast<double>(1 << 28))) {
@@ -292,7 +293,7 @@ StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& 
                                   FormatNumber(lambda_z, 2) + " m is far below its width)");
   }
   const int samples = static_cast<int>(shape.samples);
-  const double bytes = PairSlicesBytes(grid, rank, lambda_z, walk, sensor);
+  const double bytes = PairSlicesBytes(grid, rank, lambda_z, walk_lo, walk_hi, sensor);
   if (bytes > max_bytes) {
     return ResourceExhaustedError("the slices of " + std::to_string(pairs) + " pairs over " +
                                   std::to_string(samples) + " samples need " +
@@ -309,17 +310,20 @@ StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& 
   // Per frequency: B_rs(xi_j, j delta) = h sum_k f_r[k - j] f_s*[k + j]
   // exp(-i 2 pi xi_j x_k), all pairs as one matrix product.
   const int rows = 2 * top + 1;
-  Eigen::MatrixXcd spectra(rows, pairs);  // row j + top, column: the pair
+  PairSlices out;
+  out.sensor_ = sensor;
+  out.dxi_ = dxi;
+  out.top_ = top;
+  out.pairs_ = pairs;
+  out.spectra_.assign(static_cast<std::size_t>(rows) * pairs, Complex(0));
+  auto spectrum = [&](int c, int j) -> Complex& {
+    return out.spectra_[static_cast<std::size_t>(c) * rows + (top + j)];
+  };
   Eigen::VectorXcd phase;
-  // Only xi >= 0: B_rs(-xi, -s) = conj(B_sr(xi, s)) (h real), and the
-  // walk-off's phase conjugates with it.
+  // Only xi >= 0: B_rs(-xi, -s) = conj(B_sr(xi, s)) (h real).
   for (int j = 0; j <= top; ++j) {
     const int lo = j, count = samples - 2 * j;
-    if (count <= 0) {
-      spectra.row(top + j).setZero();
-      spectra.row(top - j).setZero();
-      continue;
-    }
+    if (count <= 0) break;  // the rest stay zero
     const double xi = j * dxi;
     phase.resize(count);
     const Complex step = std::polar(1.0, -2 * std::numbers::pi * xi * h);
@@ -332,32 +336,54 @@ StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& 
     const Eigen::MatrixXcd b =
         phase.asDiagonal() * f.middleRows(lo + j, count).conjugate();          // f_s*[k + j]
     const Eigen::MatrixXcd all = f.middleRows(lo - j, count).transpose() * b;  // f_r[k - j]
-    const Complex walked = std::polar(1.0, -2 * std::numbers::pi * walk * xi);
     int c = 0;
     for (int r = 0; r < rank; ++r) {
       for (int q = r; q < rank; ++q, ++c) {
-        spectra(top + j, c) = all(r, q) * walked;
-        if (j > 0) spectra(top - j, c) = std::conj(all(q, r) * walked);
+        spectrum(c, j) = all(r, q) * dxi;
+        if (j > 0) spectrum(c, -j) = std::conj(all(q, r)) * dxi;
       }
     }
   }
-  // P_rs(x) = dxi sum_j B_rs(xi_j) exp(i 2 pi xi_j x) at the sensor's points:
-  // a chirp-z from xi_-top, its first frequency's phase after.
-  const ChirpZ czt(rows, sensor.n, dxi * sensor.first(), dxi * sensor.pitch, +1);
+  return out;
+}
+
+std::vector<Field1D> PairSlices::Project(double walk) const {
+  // P_rs(x) = dxi sum_j B_rs(xi_j) exp(-i 2 pi xi_j walk) exp(i 2 pi xi_j x)
+  // at the sensor's points: a chirp-z from xi_-top, its first frequency's
+  // phase after. (The walk's phase conjugates with B at -xi.)
+  const int rows = 2 * top_ + 1;
+  const ChirpZ czt(rows, sensor_.n, dxi_ * sensor_.first(), dxi_ * sensor_.pitch, +1);
+  std::vector<Complex> walked(static_cast<std::size_t>(rows));
+  for (int j = -top_; j <= top_; ++j)
+    walked[static_cast<std::size_t>(j + top_)] =
+        std::polar(1.0, -2 * std::numbers::pi * walk * j * dxi_);
+  std::vector<Complex> last(static_cast<std::size_t>(sensor_.n));
+  for (int q = 0; q < sensor_.n; ++q)
+    last[static_cast<std::size_t>(q)] =
+        std::polar(1.0, -2 * std::numbers::pi * top_ * dxi_ * sensor_.at(q));
   std::vector<Field1D> out;
-  out.reserve(static_cast<std::size_t>(pairs));
+  out.reserve(static_cast<std::size_t>(pairs_));
   std::vector<Complex> in(static_cast<std::size_t>(rows)),
-      values(static_cast<std::size_t>(sensor.n));
-  for (int c = 0; c < pairs; ++c) {
-    for (int j = 0; j < rows; ++j) in[static_cast<std::size_t>(j)] = spectra(j, c) * dxi;
+      values(static_cast<std::size_t>(sensor_.n));
+  for (int c = 0; c < pairs_; ++c) {
+    const Complex* b = spectra_.data() + static_cast<std::size_t>(c) * rows;
+    for (int j = 0; j < rows; ++j)
+      in[static_cast<std::size_t>(j)] = b[j] * walked[static_cast<std::size_t>(j)];
     czt.Apply(in.data(), values.data());
-    Field1D pc(sensor);
-    for (int q = 0; q < sensor.n; ++q)
-      pc[q] = values[static_cast<std::size_t>(q)] *
-              std::polar(1.0, -2 * std::numbers::pi * top * dxi * sensor.at(q));
+    Field1D pc(sensor_);
+    for (int q = 0; q < sensor_.n; ++q)
+      pc[q] = values[static_cast<std::size_t>(q)] * last[static_cast<std::size_t>(q)];
     out.push_back(std::move(pc));
   }
   return out;
+}
+
+StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& factors,
+                                                    double lambda_z, double walk,
+                                                    const Grid1D& sensor, double max_bytes) {
+  FRINGE_ASSIGN_OR_RETURN(const PairSlices slices,
+                          PairSlices::Prepare(factors, lambda_z, walk, walk, sensor, max_bytes));
+  return slices.Project(walk);
 }
 
 }  // namespace fringe

@@ -85,21 +85,40 @@ class AmbiguitySlices {
 // delta = lambda z / L, so the factors, resampled at delta / 2, give every
 // B_rs(xi_j, lambda z xi_j) as one sum over the grating, no interpolation;
 // all pairs at once as a matrix product per frequency (rows x R^2 x the
-// resampled samples). Returns P_rs for r <= s in the order (0,0), (0,1),
-// ..., (0,R-1), (1,1), ...
-// Errors: INVALID_ARGUMENT for no factors, factors on different grids or a
-// bad lambda z; RESOURCE_EXHAUSTED over max_bytes.
+// resampled samples). A walk-off is a phase per frequency, so one Prepare
+// serves every walk in its range (an extended source's points): each
+// Project is a chirp-z per pair.
+class PairSlices {
+ public:
+  // Errors: INVALID_ARGUMENT for no factors, factors on different grids or
+  // a bad lambda z; RESOURCE_EXHAUSTED over max_bytes (PairSlicesBytes).
+  static StatusOr<PairSlices> Prepare(const std::vector<Field1D>& factors, double lambda_z,
+                                      double walk_lo, double walk_hi, const Grid1D& sensor,
+                                      double max_bytes);
+  // P_rs for r <= s in the order (0,0), (0,1), ..., (0,R-1), (1,1), ...,
+  // at a walk-off within Prepare's range.
+  std::vector<Field1D> Project(double walk) const;
+  int pairs() const { return pairs_; }
+
+ private:
+  Grid1D sensor_;
+  double dxi_ = 0;
+  int top_ = 0, pairs_ = 0;
+  std::vector<Complex> spectra_;  // [pair][j + top_]: B_rs(xi_j) dxi, unwalked
+};
+
+// One walk: PairSlices::Prepare(..., walk, walk, ...).Project(walk).
 StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& factors,
                                                     double lambda_z, double walk,
                                                     const Grid1D& sensor, double max_bytes);
 // Its complex multiply-adds (the rows xi >= 0 x resampled samples x rank^2):
 // near the grating, where lambda z is far below its width squared, the
 // samples grow as 1 / z and shearing the pairs is cheaper.
-double PairSlicesWork(const Grid1D& grid, int rank, double lambda_z, double walk,
+double PairSlicesWork(const Grid1D& grid, int rank, double lambda_z, double walk_lo, double walk_hi,
                       const Grid1D& sensor);
-// The bytes it holds at its peak.
-double PairSlicesBytes(const Grid1D& grid, int rank, double lambda_z, double walk,
-                       const Grid1D& sensor);
+// The bytes Prepare holds at its peak, a Project's output included.
+double PairSlicesBytes(const Grid1D& grid, int rank, double lambda_z, double walk_lo,
+                       double walk_hi, const Grid1D& sensor);
 
 // (ProjectPairsBySlices' frequencies and resampled grid.)
 struct PairSlicesShape {

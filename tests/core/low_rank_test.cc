@@ -67,5 +67,32 @@ TEST(LowRank, MaxRankCapsAndReportsError) {
   EXPECT_GT(lr.truncation_error, 0.3);
 }
 
+// A large field of a few decaying terms takes the randomized sketch: what
+// it reports is what it returns (|t - sum| / |t| is its truncation error),
+// it meets the tolerance, and one term fewer would not.
+TEST(LowRank, ALargeFieldOfFewTermsIsSketchedAndKeepsTheFewestThatMeetTheTolerance) {
+  const Grid2D grid{Grid1D::Centered(240, 1e-6), Grid1D::Centered(200, 1e-6)};
+  Field2D t(grid);
+  for (int r = 0; r < 12; ++r) {
+    const Field2D term = RandomField(grid.x.n, 1, 7 + r), other = RandomField(grid.y.n, 1, 70 + r);
+    const double weight = std::pow(0.3, r);
+    for (int iy = 0; iy < grid.y.n; ++iy)
+      for (int ix = 0; ix < grid.x.n; ++ix)
+        t.at(ix, iy) += weight * term.values[ix] * other.values[iy];
+  }
+  for (const double tolerance : {1e-2, 1e-4}) {
+    const LowRankField2D lr = LowRankApproximation(t, tolerance, 64);
+    const double error = RelativeError(lr.ToField(), t);
+    EXPECT_NEAR(error, lr.truncation_error, 1e-9) << tolerance;
+    EXPECT_LE(error, tolerance);
+    ASSERT_GT(lr.rank(), 1);
+    EXPECT_LT(lr.rank(), 12);
+    double total = 0;
+    for (const Complex& v : t.values) total += std::norm(v);
+    const double last = lr.sigma.back();
+    EXPECT_GT(std::sqrt(error * error + last * last / total), tolerance) << tolerance;
+  }
+}
+
 }  // namespace
 }  // namespace fringe
