@@ -95,16 +95,18 @@ LowRankField2D LowRankApproximation(const Field2D& t, double relative_tolerance,
   }
   const double total = m.squaredNorm();
   // A randomized range finder (Halko, Martinsson and Tropp 2011, with two
-  // power iterations) where the rank sought is far below the matrix's: its
-  // sketch of width k + 8 doubles until the tail it leaves, computed exactly
-  // (|m - q q^H m|^2 = |m|^2 - |q^H m|^2), meets the tolerance with room to
-  // spare, or reaches max_rank. A full SVD of a 392^2 disk under the
-  // rotating beam (rank 5) had spent 90 % of its render on U and V.
+  // power iterations) where the rank is a few terms on a large grid: one
+  // sketch of 8 + 8 columns, whose tail is computed exactly (|m - q q^H m|^2
+  // = |m|^2 - |q^H m|^2); where its 8 terms do not meet the tolerance, the
+  // full SVD. A full SVD of a 392^2 disk under the rotating beam (rank 5)
+  // had spent 90 % of its render on U and V (465 -> 60 ms sketched; rank 9
+  // on 392^2: 421 -> 119 ms). Wider sketches, doubling, cost more than they
+  // saved at the ranks of 20-64 a disk has (250^2 at rank 64: 132 -> 184 ms).
   const int smaller = std::min(nx, ny);
-  constexpr int kOversample = 8;
+  constexpr int kSketch = 8, kOversample = 8;
   std::mt19937 random(12345);
   std::normal_distribution<double> normal;
-  for (int k = 8; k + kOversample <= smaller / 2; k *= 2) {
+  if (const int k = kSketch; k + kOversample <= smaller / 8) {
     Eigen::MatrixXcd omega(ny, k + kOversample);
     for (Eigen::Index c = 0; c < omega.cols(); ++c)
       for (Eigen::Index r = 0; r < omega.rows(); ++r)

@@ -3,8 +3,10 @@
 #include <Eigen/Core>
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 #include <optional>
 
+#include "fringe/czt.h"
 #include "fringe/format.h"
 #include "fringe/illumination.h"
 #include "fringe/low_rank.h"
@@ -78,6 +80,7 @@ class AxisPairs {
     return out;
   }
   bool by_slices() const { return slices_.has_value(); }
+  const PairSlices* slices() const { return slices_ ? &*slices_ : nullptr; }
 
   StatusOr<std::vector<Field1D>> Project(double walk, std::vector<Warning>* warnings) const {
     if (slices_) return slices_->Project(walk);
@@ -152,6 +155,67 @@ struct Walk {
   double x = 0, y = 0, weight = 1;
 };
 
+// The intensity of `walks` with both axes by their slices, summed in the
+// frequency domain (the 2D projection-slice theorem for a low-rank field):
+// with Re(P_x P_y) = (P_x P_y + P_x* P_y*) / 2 and P* of spectrum b(-xi)*,
+//   I^(xi, eta) = S(xi, eta) sum_rs c_rs (bx_rs(xi) by_rs(eta)
+//                 + bx_rs(-xi)* by_rs(-eta)*) / 2,
+// S = sum_k w_k exp(-i 2 pi (xi wx_k + eta wy_k)) the walks' (an extended
+// source's points': its coherence, van Cittert-Zernike) factor; then one
+// separable 2D chirp-z to the sensor. Three matrix products whatever the
+// number of walks, where each walk had cost a chirp-z per pair per axis.
+void SumSpectra2D(const PairSlices& sx, const PairSlices& sy, const std::vector<double>& c,
+                  const std::vector<Walk>& walks, int threads, std::vector<double>* intensity) {
+  const int pairs = sx.pairs(), tx = sx.top(), ty = sy.top();
+  const int rx = 2 * tx + 1, ry = 2 * ty + 1;
+  Eigen::MatrixXcd bx(rx, 2 * pairs), by(ry, 2 * pairs);
+  for (int p = 0; p < pairs; ++p) {
+    const Complex* ax = sx.spectrum(p);
+    const Complex* ay = sy.spectrum(p);
+    const double half = 0.5 * c[static_cast<std::size_t>(p)];
+    for (int j = 0; j < rx; ++j) {
+      bx(j, p) = half * ax[j];
+      bx(j, pairs + p) = half * std::conj(ax[rx - 1 - j]);
+    }
+    for (int l = 0; l < ry; ++l) {
+      by(l, p) = ay[l];
+      by(l, pairs + p) = std::conj(ay[ry - 1 - l]);
+    }
+  }
+  Eigen::MatrixXcd spectrum = bx * by.transpose();  // (xi_j, eta_l)
+  if (walks.size() != 1 || walks.front().x != 0 || walks.front().y != 0 ||
+      walks.front().weight != 1) {
+    const int parts = static_cast<int>(walks.size());
+    Eigen::MatrixXcd ex(rx, parts), ey(ry, parts);
+    for (int k = 0; k < parts; ++k) {
+      const Walk& w = walks[static_cast<std::size_t>(k)];
+      for (int j = 0; j < rx; ++j)
+        ex(j, k) = w.weight * std::polar(1.0, -2 * std::numbers::pi * (j - tx) * sx.dxi() * w.x);
+      for (int l = 0; l < ry; ++l)
+        ey(l, k) = std::polar(1.0, -2 * std::numbers::pi * (l - ty) * sy.dxi() * w.y);
+    }
+    spectrum = spectrum.cwiseProduct(ex * ey.transpose());
+  }
+  // To the sensor: along x for every eta, then along y for every pixel
+  // column, each chirp-z from its first frequency (-top), that phase after.
+  const Grid1D& gx = sx.sensor();
+  const Grid1D& gy = sy.sensor();
+  const ChirpZ czx(rx, gx.n, sx.dxi() * gx.first(), sx.dxi() * gx.pitch, +1);
+  const ChirpZ czy(ry, gy.n, sy.dxi() * gy.first(), sy.dxi() * gy.pitch, +1);
+  Eigen::MatrixXcd along_x(gx.n, ry);  // column-major: each eta's column contiguous
+  czx.ApplyMany(spectrum.data(), 1, rx, along_x.data(), 1, gx.n, ry, threads);
+  for (int q = 0; q < gx.n; ++q)
+    along_x.row(q) *= std::polar(1.0, -2 * std::numbers::pi * tx * sx.dxi() * gx.at(q));
+  Eigen::MatrixXcd image(gx.n, gy.n);
+  czy.ApplyMany(along_x.data(), gx.n, 1, image.data(), gx.n, 1, gx.n, threads);
+  intensity->resize(static_cast<std::size_t>(gx.n) * gy.n, 0.0);
+  for (int r = 0; r < gy.n; ++r) {
+    const Complex phase = std::polar(1.0, -2 * std::numbers::pi * ty * sy.dxi() * gy.at(r));
+    for (int q = 0; q < gx.n; ++q)
+      (*intensity)[static_cast<std::size_t>(r) * gx.n + q] += (image(q, r) * phase).real();
+  }
+}
+
 // The intensity of `walks` (each part's projections along both axes,
 // combined pair by pair, weighed) added to out->intensity:
 //   I(x, y) += w sum_{r <= s} c_rs Re(P_x,rs(x) P_y,rs(y)),
@@ -180,6 +244,11 @@ Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lam
       const auto ur = static_cast<std::size_t>(r), us = static_cast<std::size_t>(s);
       c.push_back(f.lr.sigma[ur] * f.lr.sigma[us] * (r == s ? 1.0 : 2.0));
     }
+  }
+  if (along_x.by_slices() && along_y.by_slices()) {
+    SumSpectra2D(*along_x.slices(), *along_y.slices(), c, walks, options.threads, &out->intensity);
+    out->terms += pairs * static_cast<int>(walks.size());
+    return OkStatus();
   }
   out->intensity.resize(static_cast<std::size_t>(sensor.size()), 0.0);
   Eigen::Map<Eigen::MatrixXd> image(out->intensity.data(), sensor.x.n, sensor.y.n);  // (ix, iy)

@@ -99,6 +99,15 @@ class PairSlices {
   // at a walk-off within Prepare's range.
   std::vector<Field1D> Project(double walk) const;
   int pairs() const { return pairs_; }
+  // Each pair's spectrum, P_rs(x) = sum_j spectrum(c)[j + top] exp(i 2 pi
+  // j dxi (x - walk)) for j = -top .. top (c as Project's order): what a 2D
+  // sum of pairs takes before any chirp-z (separable_render.cc).
+  int top() const { return top_; }
+  double dxi() const { return dxi_; }
+  const Complex* spectrum(int pair) const {
+    return spectra_.data() + static_cast<std::size_t>(pair) * (2 * top_ + 1);
+  }
+  const Grid1D& sensor() const { return sensor_; }
 
  private:
   Grid1D sensor_;
