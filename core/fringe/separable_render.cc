@@ -245,7 +245,20 @@ Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lam
       c.push_back(f.lr.sigma[ur] * f.lr.sigma[us] * (r == s ? 1.0 : 2.0));
     }
   }
-  if (along_x.by_slices() && along_y.by_slices()) {
+  // The frequency-domain sum where it is less work: its product is rows_x
+  // x rows_y x 2 pairs complex, each walk's is pixels x pairs real twice
+  // and a chirp-z per pair per axis. (A 3 mm sensor 128 px wide, 300 rows,
+  // rank 64: the walk's way is 3x less; an extended source's 40 points make
+  // the spectral sum 5x less.)
+  auto chirp = [](double n) { return 6 * n * std::log2(n); };
+  const double rx = 2.0 * (along_x.slices() ? along_x.slices()->top() : 0) + 1,
+               ry = 2.0 * (along_y.slices() ? along_y.slices()->top() : 0) + 1;
+  const double spectral =
+      8 * rx * ry * pairs + chirp(rx + sensor.x.n) * ry + chirp(ry + sensor.y.n) * sensor.x.n;
+  const double walked =
+      static_cast<double>(walks.size()) * pairs *
+      (2.0 * sensor.x.n * sensor.y.n + chirp(rx + sensor.x.n) + chirp(ry + sensor.y.n));
+  if (along_x.by_slices() && along_y.by_slices() && spectral <= walked) {
     SumSpectra2D(*along_x.slices(), *along_y.slices(), c, walks, options.threads, &out->intensity);
     out->terms += pairs * static_cast<int>(walks.size());
     return OkStatus();

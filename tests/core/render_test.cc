@@ -315,5 +315,54 @@ TEST(Render, ARequestedLowRankWdfSaysWhatItCostsInError) {
   EXPECT_TRUE(testing::HasWarning(wdf->diagnostics.warnings, WarningCode::kNonParaxial));
 }
 
+// Issue 17: the paper's 2D scenes by the WDF on the low-rank path, as
+// shipped in examples/ (fig5-young-pinholes-paraxial, fig7-rotating-beam,
+// fig10-coded-aperture-colour at one of its wavelengths) on 40 x 40 pixels
+// of the same sensors, within their tolerance of an exact solver, with an
+// estimate within it and no NON_PARAXIAL. (The wide-angle fig5 warns: the
+// test above.)
+TEST(Render, ThePapersTwoDimensionalScenesByTheWdfMeetTheirTolerance) {
+  struct Case {
+    const char* name;
+    SceneDesc scene;
+    Method exact;
+  };
+  std::vector<Case> cases;
+  {
+    SceneDesc s = Scene(Pinholes{20e-6, {{-50e-6, 0}, {50e-6, 0}}}, 0.5,
+                        {.width = 0.01, .height = 0.01, .pixels_x = 40, .pixels_y = 40});
+    cases.push_back({"fig5 paraxial", s, Method::kRayleighSommerfeld});
+  }
+  {
+    SceneDesc s = Scene(CircularAperture{2e-3}, 0.1,
+                        {.width = 1.5e-3, .height = 1.5e-3, .pixels_x = 40, .pixels_y = 40});
+    s.source = RotatingBeam{200e-6, 0};
+    s.spectrum = WavelengthList{{633e-9}, {}};
+    cases.push_back({"fig7", s, Method::kAngularSpectrum});
+  }
+  {
+    SceneDesc s =
+        Scene(CodedAperture{.pattern = CodedPattern::kMura, .cell_size = 40e-6, .cells = 13}, 0.05,
+              {.width = 3e-3, .height = 3e-3, .pixels_x = 40, .pixels_y = 40});
+    cases.push_back({"fig10 coded aperture", s, Method::kAngularSpectrum});
+  }
+  for (Case& c : cases) {
+    c.scene.method = Method::kWdf;
+    auto wdf = RenderScene(c.scene);
+    ASSERT_TRUE(wdf.ok()) << c.name << ": " << wdf.status();
+    EXPECT_EQ(wdf->diagnostics.dimension, Dimension::kLowRank) << c.name;
+    EXPECT_LE(wdf->diagnostics.estimated_error, c.scene.tolerance) << c.name;
+    EXPECT_FALSE(testing::HasWarning(wdf->diagnostics.warnings, WarningCode::kNonParaxial))
+        << c.name;
+    c.scene.method = c.exact;
+    auto exact = RenderScene(c.scene);
+    ASSERT_TRUE(exact.ok()) << c.name << ": " << exact.status();
+    EXPECT_LT(testing::RelativeL2(std::vector<double>(wdf->pixels.begin(), wdf->pixels.end()),
+                                  std::vector<double>(exact->pixels.begin(), exact->pixels.end())),
+              c.scene.tolerance)
+        << c.name;
+  }
+}
+
 }  // namespace
 }  // namespace fringe
