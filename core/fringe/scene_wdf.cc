@@ -206,6 +206,60 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
   return out;
 }
 
+StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int samples_y,
+                                       const RenderLimits& limits) {
+  FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
+  for (const auto& [name, n] : {std::pair{"samples", samples_x}, {"samplesY", samples_y}}) {
+    if (n < 0 || n > kMaxWdf4DSamples) {
+      return InvalidArgumentError(std::string(name) + " must be 0.." +
+                                  std::to_string(kMaxWdf4DSamples) +
+                                  " for a 4D WDF (0: " + std::to_string(kDefaultWdf4DSamples) +
+                                  "), got " + std::to_string(n));
+    }
+  }
+  FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
+  const double hx = t->HalfWidthX(), hy = t->HalfWidthY();
+  if (!std::isfinite(hx) || !std::isfinite(hy)) {
+    return InvalidArgumentError("grating." + t->KindName() +
+                                " must be bounded along x and y for its 4D WDF (set width and "
+                                "height)");
+  }
+  const int nx = samples_x > 0 ? samples_x : kDefaultWdf4DSamples,
+            ny = samples_y > 0 ? samples_y : kDefaultWdf4DSamples;
+  const Grid2D grid{Grid1D::Centered(nx, 2 * hx / nx), Grid1D::Centered(ny, 2 * hy / ny)};
+  const Grid2D freq{WdfFrequencyGrid(grid.x), WdfFrequencyGrid(grid.y)};
+  SceneWdf4D out;
+  out.wavelength = SpectrumOf(s).wavelengths.front();
+  FRINGE_ASSIGN_OR_RETURN(const SampledSource sampled,
+                          SampleSource(s.source, {.dimensions = 2,
+                                                  .wavelength = out.wavelength,
+                                                  .max_lag = 2 * std::hypot(hx, hy),
+                                                  .tolerance = kSourceShare * s.tolerance,
+                                                  .max_points = kMaxWdf4DSourcePoints}));
+  out.source_parts = static_cast<int>(sampled.parts.size());
+  // (Several parts hold the sum and one part's WDF at once.)
+  const std::int64_t bytes =
+      PhaseSpace4D::BytesFor(grid, freq) * (sampled.parts.size() > 1 ? 2 : 1);
+  if (bytes > limits.max_wdf_bytes) {
+    return ResourceExhaustedError("the 4D WDF of " + std::to_string(nx) + " x " +
+                                  std::to_string(ny) + " samples needs " + FormatNumber(bytes) +
+                                  " bytes, over the limit of " +
+                                  std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
+  }
+  const Field2D grating = t->Sample(grid, out.wavelength);
+  for (const CoherentSource& part : sampled.parts) {
+    Field2D f = IncidentField(part.source, out.wavelength, grid);
+    for (std::size_t i = 0; i < f.values.size(); ++i) f.values[i] *= grating.values[i];
+    FRINGE_ASSIGN_OR_RETURN(PhaseSpace4D w, Wdf4D(f, limits.max_wdf_bytes));
+    if (out.wdf.values.empty()) {
+      out.wdf = PhaseSpace4D(w.xy, w.uv);
+    }
+    for (std::size_t i = 0; i < w.values.size(); ++i)
+      out.wdf.values[i] += part.weight * w.values[i];
+  }
+  return out;
+}
+
 StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& options,
                                 long long max_rays, const RenderLimits& limits, double tolerance) {
   if (!std::isfinite(tolerance) || tolerance < 0 || tolerance >= 1) {

@@ -26,6 +26,27 @@ struct SceneWdf {
 StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& scene, int samples,
                                    const RenderLimits& limits = {});
 
+// The 4D WDF W(x, y, u, v) of the field just after the grating (issue 17):
+// t(x, y) times the source's field, at the spectrum's first wavelength, on
+// samples_x x samples_y cell centres over the grating's bounds (0: 32 each),
+// its frequencies WdfFrequencyGrid's along each axis. Under an extended
+// source, its coherent points' WDFs weighed (the WDF is linear in the
+// mutual intensity). The paper's Figure 7.
+struct SceneWdf4D {
+  PhaseSpace4D wdf;
+  double wavelength = 0;
+  int source_parts = 1;  // coherent parts summed
+};
+inline constexpr int kDefaultWdf4DSamples = 32;
+inline constexpr int kMaxWdf4DSamples = 128;  // per axis: 128^4 doubles is 2 GB
+inline constexpr int kMaxWdf4DSourcePoints = 256;  // an extended source's, each a 4D WDF
+// Errors: the scene's validation errors; INVALID_ARGUMENT for samples
+// outside 0..kMaxWdf4DSamples or a grating unbounded along an axis;
+// RESOURCE_EXHAUSTED beyond limits.max_wdf_bytes (or an extended source
+// needing more points than the server allows).
+StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& scene, int samples_x, int samples_y,
+                                       const RenderLimits& limits = {});
+
 // Rays leaving the grating, sampled from the compact WDF of each coherent
 // stream of the scene: each wavelength, and under an extended source each
 // point of its Gaussian rule (1D scenes), weights times the spectrum's and

@@ -1,0 +1,125 @@
+// Issue 17: a scene's 4D WDF W(x, y, u, v) just after the grating, the
+// paper's Figure 7. Tested by its marginals (over (u, v) it is the field's
+// intensity at each sample, |t u|^2; under an extended source, its points'
+// intensities weighed), by the product of the axes' 1D WDFs for a separable
+// field, and by its errors.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <string>
+
+#include "fringe/illumination.h"
+#include "fringe/scene_wdf.h"
+#include "fringe/transmittance.h"
+#include "fringe/wdf.h"
+
+namespace fringe {
+namespace {
+
+SceneDesc Scene(GratingDesc g, SourceDesc source) {
+  SceneDesc s;
+  s.grating = std::move(g);
+  s.source = std::move(source);
+  s.distance = 0.05;
+  s.sensor = {.width = 1e-3, .height = 1e-3, .pixels_x = 16, .pixels_y = 16};
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  return s;
+}
+
+// sum over (u, v) of W du dv at each (x, y), against |field|^2 there.
+double WorstMarginalError(const PhaseSpace4D& w, const Field2D& field) {
+  double worst = 0, peak = 0;
+  for (const Complex& v : field.values) peak = std::max(peak, std::norm(v));
+  for (int iy = 0; iy < w.xy.y.n; ++iy) {
+    for (int ix = 0; ix < w.xy.x.n; ++ix) {
+      double sum = 0;
+      for (int kv = 0; kv < w.uv.y.n; ++kv)
+        for (int ku = 0; ku < w.uv.x.n; ++ku) sum += w.at(ix, iy, ku, kv);
+      sum *= w.uv.x.pitch * w.uv.y.pitch;
+      worst = std::max(worst, std::abs(sum - std::norm(field.at(ix, iy))) / peak);
+    }
+  }
+  return worst;
+}
+
+TEST(SceneWdf4D, OverDirectionsItIsTheFieldsIntensityUnderEachSource) {
+  const GratingDesc disk = CircularAperture{120e-6};
+  auto t = MakeTransmittance(disk);
+  ASSERT_TRUE(t.ok());
+  for (const SourceDesc& source : std::vector<SourceDesc>{
+           PlaneWave{0.002, -0.001}, PointSource{20e-6, 0, 0.02}, RotatingBeam{40e-6, 0}}) {
+    auto w = ComputeSceneWdf4D(Scene(disk, source), 24, 20);
+    ASSERT_TRUE(w.ok()) << w.status();
+    EXPECT_EQ(w->wdf.xy.x.n, 24);
+    EXPECT_EQ(w->wdf.xy.y.n, 20);
+    EXPECT_NEAR(w->wdf.xy.x.extent(), 120e-6, 1e-12);  // over the grating's bounds
+    Field2D field = (*t)->Sample(w->wdf.xy, 550e-9);
+    const Field2D u = IncidentField(source, 550e-9, w->wdf.xy);
+    for (std::size_t i = 0; i < field.values.size(); ++i) field.values[i] *= u.values[i];
+    EXPECT_LT(WorstMarginalError(w->wdf, field), 1e-9) << source.index();
+  }
+}
+
+TEST(SceneWdf4D, AnExtendedSourceWeighsItsPointsWdfs) {
+  // A disk 2 mm wide at 0.2 m: its points' waves differ in tilt, not in
+  // intensity on a 0.1 mm square, so over directions the sum is |t|^2.
+  auto w = ComputeSceneWdf4D(Scene(RectAperture{100e-6, 60e-6}, ExtendedSource{2e-3, 0.2}), 16, 16);
+  ASSERT_TRUE(w.ok()) << w.status();
+  EXPECT_GT(w->source_parts, 1);
+  auto t = MakeTransmittance(RectAperture{100e-6, 60e-6});
+  ASSERT_TRUE(t.ok());
+  const Field2D field = (*t)->Sample(w->wdf.xy, 550e-9);
+  EXPECT_LT(WorstMarginalError(w->wdf, field), 1e-6);
+  // Partial coherence spreads the directions: the on-axis (u, v) = 0 value
+  // at the centre is below the coherent one's.
+  auto coherent = ComputeSceneWdf4D(Scene(RectAperture{100e-6, 60e-6}, PlaneWave{}), 16, 16);
+  ASSERT_TRUE(coherent.ok());
+  const int cu = w->wdf.uv.x.n / 2, cv = w->wdf.uv.y.n / 2;
+  EXPECT_LT(w->wdf.at(8, 8, cu, cv), coherent->wdf.at(8, 8, cu, cv));
+}
+
+TEST(SceneWdf4D, ASeparableFieldIsTheProductOfItsAxesWdfs) {
+  auto w = ComputeSceneWdf4D(Scene(RectAperture{80e-6, 50e-6}, PlaneWave{0.003, 0}), 20, 12);
+  ASSERT_TRUE(w.ok()) << w.status();
+  auto t = MakeTransmittance(RectAperture{80e-6, 50e-6});
+  ASSERT_TRUE(t.ok());
+  const Field2D field = (*t)->Sample(w->wdf.xy, 550e-9);
+  const Field2D u = IncidentField(PlaneWave{0.003, 0}, 550e-9, w->wdf.xy);
+  Field1D fx(w->wdf.xy.x), fy(w->wdf.xy.y);
+  // The field is a(x) b(y): a = its row through the middle, b = its column over a's value there.
+  const int mx = w->wdf.xy.x.n / 2, my = w->wdf.xy.y.n / 2;
+  for (int ix = 0; ix < fx.grid.n; ++ix) fx[ix] = field.at(ix, my) * u.at(ix, my);
+  for (int iy = 0; iy < fy.grid.n; ++iy)
+    fy[iy] = field.at(mx, iy) * u.at(mx, iy) / (field.at(mx, my) * u.at(mx, my));
+  const PhaseSpace2D wx = Wdf(fx), wy = Wdf(fy);
+  ASSERT_EQ(wx.u.n, w->wdf.uv.x.n);
+  ASSERT_EQ(wy.u.n, w->wdf.uv.y.n);
+  double worst = 0, peak = 0;
+  for (int iy = 0; iy < fy.grid.n; ++iy)
+    for (int ix = 0; ix < fx.grid.n; ++ix)
+      for (int kv = 0; kv < wy.u.n; ++kv)
+        for (int ku = 0; ku < wx.u.n; ++ku) {
+          const double product = wx.at(ix, ku) * wy.at(iy, kv);
+          worst = std::max(worst, std::abs(w->wdf.at(ix, iy, ku, kv) - product));
+          peak = std::max(peak, std::abs(product));
+        }
+  EXPECT_LT(worst, 1e-9 * peak);
+}
+
+TEST(SceneWdf4D, RefusesWhatItCannotHoldNamingTheField) {
+  const SceneDesc disk = Scene(CircularAperture{100e-6}, PlaneWave{});
+  auto many = ComputeSceneWdf4D(disk, 129, 0);
+  EXPECT_EQ(many.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(many.status().message().find("samples must be 0..128"), std::string::npos);
+  auto negative = ComputeSceneWdf4D(disk, 8, -1);
+  EXPECT_NE(negative.status().message().find("samplesY"), std::string::npos);
+  auto big = ComputeSceneWdf4D(disk, 64, 64, {.max_wdf_bytes = 1 << 20});
+  EXPECT_EQ(big.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(big.status().message().find("max-wdf-bytes"), std::string::npos);
+  auto slit = ComputeSceneWdf4D(Scene(Slit{50e-6}, PlaneWave{}), 8, 8);
+  EXPECT_EQ(slit.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(slit.status().message().find("height"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace fringe
