@@ -66,7 +66,11 @@ Status Write(const Image& image, const std::string& ext, const std::string& name
   OIIO::ImageSpec spec(image.width, image.height, image.channel_count(),
                        png ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT);
   spec.channelnames = image.channels;
-  if (!png) spec.attribute("oiio:ColorSpace", "linear");
+  if (!png) {
+    spec.attribute("oiio:ColorSpace", "linear");
+    for (const auto& [key, value] : image.attributes)
+      spec.attribute(key, OIIO::TypeDesc::DOUBLE, &value);
+  }
   if (!out->open(name, spec)) return InternalError("cannot open " + name + ": " + out->geterror());
   bool ok;
   if (png) {

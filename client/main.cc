@@ -246,10 +246,10 @@ int Rays(const Common& c, const std::string& scene_path, const std::string& out,
     }
     if (binary) {
       int column = 0;
-      for (const auto* col : {&b.x(), &b.y(), &b.dir_x(), &b.dir_y(), &b.wavelength(), &b.weight()}) {
+      for (const auto* col :
+           {&b.x(), &b.y(), &b.dir_x(), &b.dir_y(), &b.wavelength(), &b.weight()}) {
         f.seekp(static_cast<std::streamoff>(16 + 8 * (column++ * expected + n)));
-        f.write(reinterpret_cast<const char*>(col->data()),
-                static_cast<std::streamsize>(size * 8));
+        f.write(reinterpret_cast<const char*>(col->data()), static_cast<std::streamsize>(size * 8));
       }
     } else {
       char line[256];
@@ -283,10 +283,56 @@ int Rays(const Common& c, const std::string& scene_path, const std::string& out,
   return kOk;
 }
 
-int Wdf(const Common& c, const std::string& scene_path, const std::string& out, int samples) {
+// The phase space's axes as a float file's attributes.
+void AddAxes(const v1::WdfResponse& r, fringe::Image* image) {
+  image->attributes = {{"fringe:samplesX", r.samples_x()}, {"fringe:xOrigin", r.x_origin()},
+                       {"fringe:xPitch", r.x_pitch()},     {"fringe:samplesU", r.samples_u()},
+                       {"fringe:uOrigin", r.u_origin()},   {"fringe:uPitch", r.u_pitch()}};
+  if (r.samples_y() > 0) {
+    image->attributes.insert(image->attributes.end(), {{"fringe:samplesY", r.samples_y()},
+                                                       {"fringe:yOrigin", r.y_origin()},
+                                                       {"fringe:yPitch", r.y_pitch()},
+                                                       {"fringe:samplesV", r.samples_v()},
+                                                       {"fringe:vOrigin", r.v_origin()},
+                                                       {"fringe:vPitch", r.v_pitch()}});
+  }
+}
+
+// Float data as an image. 2D: x across, u down (u increasing upwards).
+// 4D: the paper's tiles without gutters, one (u, v) tile of samples_u x
+// samples_v pixels per (x, y) sample (x right, y up; u right, v up).
+fringe::Image WdfImage(const v1::WdfResponse& r, bool four_d) {
+  const float* v = reinterpret_cast<const float*>(r.values().data());
+  const int nx = r.samples_x(), nu = r.samples_u();
+  if (!four_d) {
+    fringe::Image image(nx, nu, {"W"}, fringe::ImageEncoding::kLinear);
+    for (int ix = 0; ix < nx; ++ix)
+      for (int ku = 0; ku < nu; ++ku) image.at(ix, nu - 1 - ku, 0) = v[ix * nu + ku];
+    AddAxes(r, &image);
+    return image;
+  }
+  const int ny = r.samples_y(), nv = r.samples_v();
+  fringe::Image image(nx * nu, ny * nv, {"W"}, fringe::ImageEncoding::kLinear);
+  for (int iy = 0; iy < ny; ++iy)
+    for (int ix = 0; ix < nx; ++ix)
+      for (int kv = 0; kv < nv; ++kv)
+        for (int ku = 0; ku < nu; ++ku) {
+          const std::size_t at =
+              ((static_cast<std::size_t>(iy) * nx + ix) * nv + kv) * static_cast<std::size_t>(nu) +
+              ku;
+          image.at(ix * nu + ku, (ny - 1 - iy) * nv + (nv - 1 - kv), 0) = v[at];
+        }
+  AddAxes(r, &image);
+  return image;
+}
+
+int Wdf(const Common& c, const std::string& scene_path, const std::string& out, int samples,
+        bool four_d, int samples_y) {
   v1::WdfRequest request;
   if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
   request.set_samples(samples);
+  request.set_four_d(four_d);
+  request.set_samples_y(samples_y);
   const bool png = out.size() > 4 && out.substr(out.size() - 4) == ".png";
   request.set_picture(png);
   auto stub = Connect(c);
@@ -302,22 +348,19 @@ int Wdf(const Common& c, const std::string& scene_path, const std::string& out, 
       std::cerr << "fringe: cannot write " << out << "\n";
       return kOutput;
     }
-  } else {
-    // Float data: x across, u down (u increasing upwards), one channel W.
-    fringe::Image image(response.samples_x(), response.samples_u(), {"W"},
-                        fringe::ImageEncoding::kLinear);
-    const float* v = reinterpret_cast<const float*>(response.values().data());
-    for (int ix = 0; ix < response.samples_x(); ++ix)
-      for (int ku = 0; ku < response.samples_u(); ++ku)
-        image.at(ix, response.samples_u() - 1 - ku, 0) = v[ix * response.samples_u() + ku];
-    if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
-      std::cerr << "fringe: " << w.message() << "\n";
-      return kOutput;
-    }
+  } else if (const fringe::Status w = fringe::WriteImageFile(WdfImage(response, four_d), out);
+             !w.ok()) {
+    std::cerr << "fringe: " << w.message() << "\n";
+    return kOutput;
   }
   if (c.json) std::cout << v1::ToJson(response.metadata());
-  std::cerr << "fringe: wrote " << out << " (" << response.samples_x() << " x "
-            << response.samples_u() << " phase-space samples)\n";
+  std::cerr << "fringe: wrote " << out << " (";
+  if (four_d) {
+    std::cerr << response.samples_x() << " x " << response.samples_y() << " samples by "
+              << response.samples_u() << " x " << response.samples_v() << " directions, 4D)\n";
+  } else {
+    std::cerr << response.samples_x() << " x " << response.samples_u() << " phase-space samples)\n";
+  }
   return kOk;
 }
 
@@ -401,7 +444,13 @@ int main(int argc, char** argv) {
   auto* wdf = app.add_subcommand("wdf", "the grating's phase-space picture (.png) or data (.exr)");
   wdf->add_option("scene", scene, "scene JSON")->required();
   wdf->add_option("-o,--output", out, "OUT.png | OUT.exr | OUT.tif")->required();
-  wdf->add_option("--samples", samples, "grating samples along x (0: chosen)");
+  wdf->add_option("--samples", samples, "grating samples along x (0: chosen; 4D: 32)");
+  bool four_d = false;
+  int samples_y = 0;
+  wdf->add_flag("--4d", four_d,
+                "the 4D WDF W(x, y, u, v): PNG tiles of (u, v) per (x, y) sample (the paper's "
+                "Figure 7), or the array as EXR/TIFF tiles with its axes as attributes");
+  wdf->add_option("--samples-y", samples_y, "4D: grating samples along y (0: 32)");
   auto* cache = app.add_subcommand("cache", "the server's WDF cache: stats, or clear");
   std::string action = "stats";
   cache->add_option("action", action, "stats | clear")
@@ -448,7 +497,7 @@ int main(int argc, char** argv) {
   }
   if (*render) return Render(c, scene, out);
   if (*rays) return Rays(c, scene, out, count, seed, ray_tolerance);
-  if (*wdf) return Wdf(c, scene, out, samples);
+  if (*wdf) return Wdf(c, scene, out, samples, four_d, samples_y);
   if (*cache) return Cache(c, action == "clear");
   if (*health) return Health(c);
   if (*bench) {

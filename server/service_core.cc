@@ -290,49 +290,100 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
     return fail(
         InvalidArgumentError("samples must be >= 0, got " + std::to_string(request.samples())));
   }
-  StatusOr<SceneWdf> w = ComputeSceneWdf(*scene, request.samples(), config_.limits);
-  if (!w.ok()) return fail(w.status());
-  const PhaseSpace2D& wdf = w->wdf;
-  response->set_samples_x(wdf.x.n);
-  response->set_x_origin(wdf.x.origin);
-  response->set_x_pitch(wdf.x.pitch);
-  response->set_samples_u(wdf.u.n);
-  response->set_u_origin(wdf.u.origin);
-  response->set_u_pitch(wdf.u.pitch);
-  if (request.picture()) {
-    StatusOr<std::string> png = EncodeImage(PhaseSpacePicture(wdf), ".png");
-    if (!png.ok()) return fail(png.status());
-    if (png->size() > kMaxUnaryBytes) {
-      return fail(ResourceExhaustedError(
-          "the WDF picture of " + std::to_string(wdf.x.n) + " x " + std::to_string(wdf.u.n) +
-          " samples is " + std::to_string(png->size()) +
-          " bytes, over the 3.5 MiB a reply may carry: ask for fewer samples"));
+  // The PNG, or the float data, within what a reply may carry.
+  auto reply = [&](const Image& picture, const std::vector<double>& values,
+                   const std::string& what) -> Status {
+    if (request.picture()) {
+      FRINGE_ASSIGN_OR_RETURN(std::string png, EncodeImage(picture, ".png"));
+      if (png.size() > kMaxUnaryBytes) {
+        return ResourceExhaustedError("the WDF picture of " + what + " is " +
+                                      std::to_string(png.size()) +
+                                      " bytes, over the 3.5 MiB a reply may carry: ask for "
+                                      "fewer samples");
+      }
+      response->set_png(std::move(png));
+      return OkStatus();
     }
-    response->set_png(*png);
-  } else {
-    const std::size_t bytes = wdf.values.size() * sizeof(float);
+    const std::size_t bytes = values.size() * sizeof(float);
     if (bytes > kMaxUnaryBytes) {
-      return fail(ResourceExhaustedError(
-          "the WDF's float data is " + std::to_string(bytes) +
-          " bytes, over the 3.5 MiB a reply may carry: ask for picture, or fewer samples"));
+      return ResourceExhaustedError("the WDF's float data of " + what + " is " +
+                                    std::to_string(bytes) +
+                                    " bytes, over the 3.5 MiB a reply may carry: ask for "
+                                    "picture, or fewer samples");
     }
     std::string data(bytes, '\0');
-    for (std::size_t i = 0; i < wdf.values.size(); ++i) {
-      const float v = static_cast<float>(wdf.values[i]);
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      const float v = static_cast<float>(values[i]);
       std::memcpy(data.data() + i * sizeof(float), &v, sizeof(float));
     }
     response->set_values(std::move(data));
-  }
+    return OkStatus();
+  };
   v1::RenderMetadata* meta = response->mutable_metadata();
+  if (request.four_d()) {
+    if (request.samples_y() < 0) {
+      return fail(InvalidArgumentError("samplesY must be >= 0, got " +
+                                       std::to_string(request.samples_y())));
+    }
+    StatusOr<SceneWdf4D> w =
+        ComputeSceneWdf4D(*scene, request.samples(), request.samples_y(), config_.limits);
+    if (!w.ok()) return fail(w.status());
+    const PhaseSpace4D& wdf = w->wdf;
+    response->set_samples_x(wdf.xy.x.n);
+    response->set_x_origin(wdf.xy.x.origin);
+    response->set_x_pitch(wdf.xy.x.pitch);
+    response->set_samples_y(wdf.xy.y.n);
+    response->set_y_origin(wdf.xy.y.origin);
+    response->set_y_pitch(wdf.xy.y.pitch);
+    response->set_samples_u(wdf.uv.x.n);
+    response->set_u_origin(wdf.uv.x.origin);
+    response->set_u_pitch(wdf.uv.x.pitch);
+    response->set_samples_v(wdf.uv.y.n);
+    response->set_v_origin(wdf.uv.y.origin);
+    response->set_v_pitch(wdf.uv.y.pitch);
+    const std::string what = std::to_string(wdf.xy.x.n) + " x " + std::to_string(wdf.xy.y.n) +
+                             " samples by " + std::to_string(wdf.uv.x.n) + " x " +
+                             std::to_string(wdf.uv.y.n) + " directions";
+    if (Status s = reply(request.picture() ? PhaseSpaceTiles(wdf, {.per_tile = true}) : Image(),
+                         wdf.values, what);
+        !s.ok()) {
+      return fail(s);
+    }
+    meta->set_reason("the 4D WDF W(x, y, u, v) just after the grating" +
+                     (w->source_parts > 1
+                          ? ", its extended source's " + std::to_string(w->source_parts) +
+                                " coherent points' WDFs weighed"
+                          : std::string()));
+    meta->mutable_sampling()->set_grating_samples_x(wdf.xy.x.n);
+    meta->mutable_sampling()->set_grating_pitch_x(wdf.xy.x.pitch);
+    meta->mutable_sampling()->set_grating_samples_y(wdf.xy.y.n);
+    meta->mutable_sampling()->set_grating_pitch_y(wdf.xy.y.pitch);
+  } else {
+    StatusOr<SceneWdf> w = ComputeSceneWdf(*scene, request.samples(), config_.limits);
+    if (!w.ok()) return fail(w.status());
+    const PhaseSpace2D& wdf = w->wdf;
+    response->set_samples_x(wdf.x.n);
+    response->set_x_origin(wdf.x.origin);
+    response->set_x_pitch(wdf.x.pitch);
+    response->set_samples_u(wdf.u.n);
+    response->set_u_origin(wdf.u.origin);
+    response->set_u_pitch(wdf.u.pitch);
+    const std::string what = std::to_string(wdf.x.n) + " x " + std::to_string(wdf.u.n) + " samples";
+    if (Status s = reply(request.picture() ? PhaseSpacePicture(wdf) : Image(), wdf.values, what);
+        !s.ok()) {
+      return fail(s);
+    }
+    meta->set_reason(w->x_factor ? "the WDF of the grating's x factor, just after the grating"
+                                 : "t is not separable: the WDF of its y = 0 cut");
+    meta->mutable_sampling()->set_grating_samples_x(wdf.x.n);
+    meta->mutable_sampling()->set_grating_pitch_x(wdf.x.pitch);
+  }
   meta->set_request_id(call.request_id);
   meta->set_server_version(FRINGE_VERSION);
   meta->set_method(v1::WDF);
-  meta->set_reason(w->x_factor ? "the WDF of the grating's x factor, just after the grating"
-                               : "t is not separable: the WDF of its y = 0 cut");
-  meta->mutable_sampling()->set_grating_samples_x(wdf.x.n);
-  meta->mutable_sampling()->set_grating_pitch_x(wdf.x.pitch);
   meta->mutable_timings()->set_compute_seconds(Seconds(start));
-  spdlog::info("[{}] ComputeWdf {}x{} in {:.3f}s via {}", call.request_id, wdf.x.n, wdf.u.n,
+  spdlog::info("[{}] ComputeWdf{} {}x{} in {:.3f}s via {}", call.request_id,
+               request.four_d() ? " 4D" : "", response->samples_x(), response->samples_u(),
                Seconds(start), call.transport);
   return Finish("ComputeWdf", call, Seconds(start), OkStatus());
 }

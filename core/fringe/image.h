@@ -3,6 +3,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace fringe {
@@ -20,6 +21,9 @@ struct Image {
   std::vector<std::string> channels;  // e.g. {"Y"} or {"R", "G", "B"}
   std::vector<float> pixels;          // width * height * channels.size()
   ImageEncoding encoding = ImageEncoding::kLinear;
+  // Named numbers a float file carries as attributes ("fringe:xOrigin", ...):
+  // the axes of what the pixels sample. PNG leaves them out.
+  std::vector<std::pair<std::string, double>> attributes;
 
   Image() = default;
   Image(int w, int h, std::vector<std::string> names, ImageEncoding enc)

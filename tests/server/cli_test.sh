@@ -73,6 +73,18 @@ csv_x=$(sed -n 2p "$tmp/rays.csv" | cut -d, -f1)
   || fail "binary rays: first x $first_x, CSV $csv_x"
 expect_rc 0 "$bin/fringe" wdf "$examples/talbot-binary-grating.json" -o "$tmp/wdf.png"
 head -c 4 "$tmp/wdf.png" | grep -q PNG || fail "wdf: not a PNG"
+# The 4D WDF (issue 17): the paper's Figure 7 tiles as PNG; as EXR, the
+# tiles' floats with the four axes as attributes.
+expect_rc 0 "$bin/fringe" wdf "$examples/fig7-rotating-beam.json" --4d --samples 12 -o "$tmp/wdf4d.png"
+head -c 4 "$tmp/wdf4d.png" | grep -q PNG || fail "wdf --4d: not a PNG"
+expect_rc 0 "$bin/fringe" wdf "$examples/fig7-rotating-beam.json" --4d --samples 12 --samples-y 8 -o "$tmp/wdf4d.exr"
+oiiotool --info -v "$tmp/wdf4d.exr" >"$tmp/wdf4d.info" 2>&1 || fail "wdf --4d: unreadable EXR"
+grep -Eq "144 x +64," "$tmp/wdf4d.info" || fail "wdf --4d: the EXR is not 12 x 8 tiles of 12 x 8: $(head -1 "$tmp/wdf4d.info")"
+for axis in xPitch yPitch uPitch vPitch samplesV; do
+  grep -q "fringe:$axis" "$tmp/wdf4d.info" || fail "wdf --4d: the EXR lacks fringe:$axis"
+done
+expect_rc 5 "$bin/fringe" wdf "$examples/slit.json" --4d -o "$tmp/wdf4d-slit.png"
+grep -q "bounded along x and y" "$tmp/err" || fail "wdf --4d of a slit: $(cat "$tmp/err")"
 expect_rc 0 "$bin/fringe" cache stats
 grep -q '"tiers"' "$tmp/out" || fail "cache stats"
 

@@ -440,6 +440,35 @@ TEST(Service, RaysWdfAndCacheStatsRpcs) {
   ASSERT_TRUE(stub->ComputeWdf(&c3, wdf, &w).ok());
   EXPECT_EQ(w.png().substr(1, 3), "PNG");
 
+  // The 4D WDF of a 2D grating (issue 17): its four axes, the floats of
+  // every (x, y, u, v) cell, or the paper's tiles; bad counts named.
+  v1::WdfRequest four;
+  *four.mutable_scene() = SceneFromJson(
+      R"({"grating": {"circularAperture": {"diameter": 100e-6}}, "distance": 0.02,
+          "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 16, "pixelsY": 16}})");
+  four.set_four_d(true);
+  four.set_samples(12);
+  four.set_samples_y(10);
+  v1::WdfResponse w4;
+  grpc::ClientContext c3a;
+  ASSERT_TRUE(stub->ComputeWdf(&c3a, four, &w4).ok());
+  EXPECT_EQ(w4.samples_x(), 12);
+  EXPECT_EQ(w4.samples_y(), 10);
+  EXPECT_EQ(w4.samples_u(), 12);
+  EXPECT_EQ(w4.samples_v(), 10);
+  EXPECT_NEAR(w4.x_pitch() * 12, 100e-6, 1e-12);
+  EXPECT_GT(w4.v_pitch(), 0);
+  EXPECT_EQ(w4.values().size(), std::size_t{12} * 10 * 12 * 10 * 4);
+  four.set_picture(true);
+  grpc::ClientContext c3b;
+  ASSERT_TRUE(stub->ComputeWdf(&c3b, four, &w4).ok());
+  EXPECT_EQ(w4.png().substr(1, 3), "PNG");
+  four.set_samples_y(-1);
+  grpc::ClientContext c3c;
+  const grpc::Status bad = stub->ComputeWdf(&c3c, four, &w4);
+  EXPECT_EQ(bad.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(bad.error_message().find("samplesY"), std::string::npos) << bad.error_message();
+
   grpc::ClientContext c4;
   v1::CacheStats stats;
   ASSERT_TRUE(stub->GetCacheStats(&c4, v1::CacheStatsRequest(), &stats).ok());
