@@ -351,6 +351,7 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
     worst_truncation = std::max(worst_truncation, r.truncation_error);
     worst_source = std::max(worst_source, r.source_error);
     d->coherent_components = r.source_parts;
+    d->wdf_bytes = std::max(d->wdf_bytes, static_cast<std::size_t>(r.bytes));
     d->rank = r.rank;
     d->grating_samples_x = r.grating_grid.x.n;
     d->grating_samples_y = r.grating_grid.y.n;

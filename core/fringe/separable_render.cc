@@ -238,6 +238,16 @@ Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lam
       const AxisPairs along_y,
       AxisPairs::Prepare(&f.b, z, lambda, lo_y, hi_y, sensor.y, options, options.max_bytes - held));
   out->by_slices = out->by_slices && along_x.by_slices() && along_y.by_slices();
+  // The factored field's samples (the SVD's input) and both axes' slices.
+  out->bytes =
+      std::max(out->bytes,
+               sizeof(Complex) * static_cast<double>(f.grid.size()) +
+                   (along_x.by_slices()
+                        ? PairSlicesBytes(f.a.front().grid, rank, lambda * z, lo_x, hi_x, sensor.x)
+                        : 0) +
+                   (along_y.by_slices()
+                        ? PairSlicesBytes(f.b.front().grid, rank, lambda * z, lo_y, hi_y, sensor.y)
+                        : 0));
   std::vector<double> c;  // c_rs: sigma_r sigma_s, doubled off the diagonal
   for (int r = 0; r < rank; ++r) {
     for (int s = r; s < rank; ++s) {

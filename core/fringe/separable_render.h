@@ -44,6 +44,7 @@ struct SeparableRender {
   double truncation_error = 0;    // of the low-rank t
   double most_negative = 0;       // min / max of the image if negative
   bool by_slices = false;         // both axes' pairs projected by their slices (every part's)
+  double bytes = 0;               // held at once: the sampled field and both axes' slices
   int source_parts = 1;           // coherent parts of the source rendered
   double source_error = 0;        // their coherence's error (SampledSource::error)
   std::vector<Warning> warnings;  // each code once

@@ -15,6 +15,7 @@
 // Writes a CSV that tests/bench/accuracy_report.py turns into charts and a
 // Markdown report.
 // Usage: fringe-bench-accuracy --out FILE.csv [--quick] [--repeats N]
+//        fringe-bench-accuracy --growth FILE.csv [--repeats N]  (Growth below)
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -212,6 +213,56 @@ int CheckFinite(const std::string& only) {
   return bad == 0 && renders > 0 ? 0 : 1;
 }
 
+// --growth FILE.csv: a non-separable scene's cost as it grows (issue 17),
+// by the WDF (LOW_RANK) and by FRESNEL in the same run: a disk at 2 cm on
+// sensors of 64^2 to 512^2 pixels (1 mm), and disks of 0.15 to 0.6 mm on
+// 128^2 (its sensor 3.3 disk widths); the median of `repeats` warm renders
+// (after one for the FFT plans), the WDF's bytes held and its rank, and its
+// distance from FRESNEL.
+int Growth(const std::string& path, int repeats) {
+  std::ofstream csv(path);
+  csv << "sweep,pixels,diameter_mm,method,median_ms,wdf_bytes,rank,rel_l2_vs_fresnel\n";
+  struct Point {
+    const char* sweep;
+    int pixels;
+    double diameter, sensor;
+  };
+  std::vector<Point> points;
+  for (int p : {64, 128, 256, 512}) points.push_back({"pixels", p, 0.3e-3, 1e-3});
+  for (double d : {0.15e-3, 0.3e-3, 0.6e-3}) points.push_back({"grating", 128, d, 3.33 * d});
+  for (const Point& p : points) {
+    SceneDesc s = Square(CircularAperture{p.diameter}, 0.02, p.sensor, p.pixels);
+    StatusOr<RenderedImage> fresnel = InternalError("unset");
+    for (Method m : {Method::kFresnel, Method::kWdf}) {
+      StatusOr<RenderedImage> img = Render(s, m, 1);
+      std::vector<double> times;
+      for (int r = 0; img.ok() && r < repeats; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        img = Render(s, m, 1);
+        times.push_back(
+            std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0)
+                .count());
+      }
+      if (!img.ok()) {
+        std::printf("%s %d %s: %s\n", p.sweep, p.pixels, MethodName(m),
+                    img.status().ToString().c_str());
+        continue;
+      }
+      std::sort(times.begin(), times.end());
+      if (m == Method::kFresnel) fresnel = img;
+      char line[256];
+      std::snprintf(line, sizeof line, "%s,%d,%.3g,%s,%.4g,%zu,%d,%.3g\n", p.sweep, p.pixels,
+                    p.diameter * 1e3, MethodName(m), times[times.size() / 2],
+                    img->diagnostics.wdf_bytes, img->diagnostics.rank,
+                    fresnel.ok() ? RelativeL2(img->pixels, fresnel->pixels) : 0.0);
+      csv << line;
+      std::fputs(line, stdout);
+      std::fflush(stdout);
+    }
+  }
+  return 0;
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -220,6 +271,7 @@ int main(int argc, char** argv) {
   int repeats = 3;
   std::string only;  // scenes whose name contains this (empty: all)
   bool finite = false;
+  std::string growth;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--out") && i + 1 < argc)
       out_path = argv[++i];
@@ -231,15 +283,19 @@ int main(int argc, char** argv) {
       only = argv[++i];
     else if (!std::strcmp(argv[i], "--finite"))
       finite = true;
+    else if (!std::strcmp(argv[i], "--growth") && i + 1 < argc)
+      growth = argv[++i];
     else {
       std::fprintf(stderr,
                    "usage: fringe-bench-accuracy --out FILE.csv [--quick] [--repeats N] "
                    "[--only NAME-PART]\n"
-                   "       fringe-bench-accuracy --finite [--only NAME-PART]\n");
+                   "       fringe-bench-accuracy --finite [--only NAME-PART]\n"
+                   "       fringe-bench-accuracy --growth FILE.csv [--repeats N]\n");
       return 2;
     }
   }
   if (finite) return CheckFinite(only);
+  if (!growth.empty()) return Growth(growth, repeats);
   if (out_path.empty()) {
     std::fprintf(stderr, "fringe-bench-accuracy: --out FILE.csv is required\n");
     return 2;
