@@ -95,18 +95,20 @@ LowRankField2D LowRankApproximation(const Field2D& t, double relative_tolerance,
   }
   const double total = m.squaredNorm();
   // A randomized range finder (Halko, Martinsson and Tropp 2011, with two
-  // power iterations) where the rank is a few terms on a large grid: one
-  // sketch of 8 + 8 columns, whose tail is computed exactly (|m - q q^H m|^2
-  // = |m|^2 - |q^H m|^2); where its 8 terms do not meet the tolerance, the
-  // full SVD. A full SVD of a 392^2 disk under the rotating beam (rank 5)
-  // had spent 90 % of its render on U and V (465 -> 60 ms sketched; rank 9
-  // on 392^2: 421 -> 119 ms). Wider sketches, doubling, cost more than they
-  // saved at the ranks of 20-64 a disk has (250^2 at rank 64: 132 -> 184 ms).
+  // power iterations) where the rank is far below the grid: a sketch of 8 + 8
+  // columns, then one of max_rank + 8, each one's tail computed exactly
+  // (|m - q q^H m|^2 = |m|^2 - |q^H m|^2), so what it reports is what it
+  // returns; the full SVD only where neither fits a quarter of the grid. A
+  // full SVD of a 392^2 disk under the rotating beam (rank 5) had spent 90 %
+  // of its render on U and V (465 -> 60 ms); a 0.6 mm disk on 500^2 at the
+  // rank limit, half of its. (Doubling the sketch cost more than it saved at
+  // the ranks of 20-64 a disk has.)
   const int smaller = std::min(nx, ny);
-  constexpr int kSketch = 8, kOversample = 8;
+  constexpr int kOversample = 8;
   std::mt19937 random(12345);
   std::normal_distribution<double> normal;
-  if (const int k = kSketch; k + kOversample <= smaller / 8) {
+  for (const int k : {8, max_rank}) {
+    if (k < 1 || k + kOversample > smaller / 4) continue;
     Eigen::MatrixXcd omega(ny, k + kOversample);
     for (Eigen::Index c = 0; c < omega.cols(); ++c)
       for (Eigen::Index r = 0; r < omega.rows(); ++r)
@@ -117,13 +119,11 @@ LowRankField2D LowRankApproximation(const Field2D& t, double relative_tolerance,
     const double outside = std::max(0.0, total - b.squaredNorm());
     const Eigen::BDCSVD<Eigen::MatrixXcd> small(b, Eigen::ComputeThinU | Eigen::ComputeThinV);
     const Eigen::VectorXd& s = small.singularValues();
-    // Done where the sketch's last kOversample directions are not needed,
-    // or the rank limit binds before them.
+    // Done where the sketch's first k directions meet the tolerance, or the
+    // rank limit binds there.
     double captured = 0;
     for (int r = 0; r < k && r < s.size(); ++r) captured += s(r) * s(r);
-    const bool enough =
-        total - captured <= relative_tolerance * relative_tolerance * total || k >= max_rank;
-    if (enough) {
+    if (total - captured <= relative_tolerance * relative_tolerance * total || k >= max_rank) {
       return Truncate(t.grid, q * small.matrixU(), s, small.matrixV(), total, outside,
                       relative_tolerance, std::min(max_rank, k));
     }

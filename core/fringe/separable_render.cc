@@ -73,8 +73,9 @@ class AxisPairs {
     const double shear = 0.5 * rank * (rank + 1) * band.count * window * std::log2(window);
     if (options.slices &&
         PairSlicesWork(grid, rank, lambda * z, walk_lo, walk_hi, sensor) <= shear) {
-      FRINGE_ASSIGN_OR_RETURN(PairSlices slices, PairSlices::Prepare(*factors, lambda * z, walk_lo,
-                                                                     walk_hi, sensor, max_bytes));
+      FRINGE_ASSIGN_OR_RETURN(PairSlices slices,
+                              PairSlices::Prepare(*factors, lambda * z, walk_lo, walk_hi, sensor,
+                                                  max_bytes, options.threads));
       out.slices_ = std::move(slices);
     }
     return out;

@@ -9,6 +9,7 @@
 #include "fringe/czt.h"
 #include "fringe/fft.h"
 #include "fringe/format.h"
+#include "fringe/parallel.h"
 #include "fringe/propagation_internal.h"
 #include "fringe/sampling.h"
 
@@ -268,7 +269,7 @@ double PairSlicesBytes(const Grid1D& grid, int rank, double lambda_z, double wal
 
 StatusOr<PairSlices> PairSlices::Prepare(const std::vector<Field1D>& factors, double lambda_z,
                                          double walk_lo, double walk_hi, const Grid1D& sensor,
-                                         double max_bytes) {
+                                         double max_bytes, int threads) {
   if (factors.empty() || factors.front().grid.n < 2 || sensor.n < 1) {
     return InvalidArgumentError("PairSlices: no factors, or an empty grid or sensor");
   }
@@ -319,31 +320,34 @@ StatusOr<PairSlices> PairSlices::Prepare(const std::vector<Field1D>& factors, do
   auto spectrum = [&](int c, int j) -> Complex& {
     return out.spectra_[static_cast<std::size_t>(c) * rows + (top + j)];
   };
-  Eigen::VectorXcd phase;
-  // Only xi >= 0: B_rs(-xi, -s) = conj(B_sr(xi, s)) (h real).
-  for (int j = 0; j <= top; ++j) {
-    const int lo = j, count = samples - 2 * j;
-    if (count <= 0) break;  // the rest stay zero
-    const double xi = j * dxi;
-    phase.resize(count);
-    const Complex step = std::polar(1.0, -2 * std::numbers::pi * xi * h);
-    Complex p;
-    for (int k = 0; k < count; ++k) {
-      if (k % 32 == 0) p = std::polar(h, -2 * std::numbers::pi * xi * fine.at(lo + k));
-      phase(k) = p;
-      p *= step;
-    }
-    const Eigen::MatrixXcd b =
-        phase.asDiagonal() * f.middleRows(lo + j, count).conjugate();          // f_s*[k + j]
-    const Eigen::MatrixXcd all = f.middleRows(lo - j, count).transpose() * b;  // f_r[k - j]
-    int c = 0;
-    for (int r = 0; r < rank; ++r) {
-      for (int q = r; q < rank; ++q, ++c) {
-        spectrum(c, j) = all(r, q) * dxi;
-        if (j > 0) spectrum(c, -j) = std::conj(all(q, r)) * dxi;
+  // Only xi >= 0: B_rs(-xi, -s) = conj(B_sr(xi, s)) (h real). Each
+  // frequency writes its own entries: they run side by side.
+  const int last = std::min(top, (samples - 1) / 2);  // past it no sample pairs: zero
+  ParallelFor(last + 1, threads, [&](int begin, int end) {
+    Eigen::VectorXcd phase;
+    for (int j = begin; j < end; ++j) {
+      const int lo = j, count = samples - 2 * j;
+      const double xi = j * dxi;
+      phase.resize(count);
+      const Complex step = std::polar(1.0, -2 * std::numbers::pi * xi * h);
+      Complex p;
+      for (int k = 0; k < count; ++k) {
+        if (k % 32 == 0) p = std::polar(h, -2 * std::numbers::pi * xi * fine.at(lo + k));
+        phase(k) = p;
+        p *= step;
+      }
+      const Eigen::MatrixXcd b =
+          phase.asDiagonal() * f.middleRows(lo + j, count).conjugate();          // f_s*[k + j]
+      const Eigen::MatrixXcd all = f.middleRows(lo - j, count).transpose() * b;  // f_r[k - j]
+      int c = 0;
+      for (int r = 0; r < rank; ++r) {
+        for (int q = r; q < rank; ++q, ++c) {
+          spectrum(c, j) = all(r, q) * dxi;
+          if (j > 0) spectrum(c, -j) = std::conj(all(q, r)) * dxi;
+        }
       }
     }
-  }
+  });
   return out;
 }
 

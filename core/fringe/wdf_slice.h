@@ -92,9 +92,10 @@ class PairSlices {
  public:
   // Errors: INVALID_ARGUMENT for no factors, factors on different grids or
   // a bad lambda z; RESOURCE_EXHAUSTED over max_bytes (PairSlicesBytes).
+  // The frequencies run on `threads` threads (<= 0: all).
   static StatusOr<PairSlices> Prepare(const std::vector<Field1D>& factors, double lambda_z,
                                       double walk_lo, double walk_hi, const Grid1D& sensor,
-                                      double max_bytes);
+                                      double max_bytes, int threads = 1);
   // P_rs for r <= s in the order (0,0), (0,1), ..., (0,R-1), (1,1), ...,
   // at a walk-off within Prepare's range.
   std::vector<Field1D> Project(double walk) const;
