@@ -6,6 +6,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <string>
 
 #include "fringe/closed_forms.h"
 #include "solver_test_util.h"
@@ -24,6 +25,29 @@ SceneDesc Scene(GratingDesc g, double z, SensorDesc sensor) {
 
 float At(const RenderedImage& img, int col, int row, int c = 0) {
   return img.pixels[(static_cast<std::size_t>(row) * img.width + col) * img.channels + c];
+}
+
+// `s` by the WDF, expected on the low-rank path, and by `reference`: the
+// WDF's render and its relative L2 distance from the reference's (-1 where
+// either failed, already reported).
+struct LowRankCheck {
+  RenderedImage wdf;
+  double error = -1;
+};
+LowRankCheck LowRankAgainst(SceneDesc s, Method reference, const std::string& what) {
+  LowRankCheck out;
+  s.method = Method::kWdf;
+  auto wdf = RenderScene(s);
+  EXPECT_TRUE(wdf.ok()) << what << ": " << wdf.status();
+  s.method = reference;
+  auto exact = RenderScene(s);
+  EXPECT_TRUE(exact.ok()) << what << ": " << exact.status();
+  if (!wdf.ok() || !exact.ok()) return out;
+  EXPECT_EQ(wdf->diagnostics.dimension, Dimension::kLowRank) << what;
+  out.error = testing::RelativeL2(std::vector<double>(wdf->pixels.begin(), wdf->pixels.end()),
+                                  std::vector<double>(exact->pixels.begin(), exact->pixels.end()));
+  out.wdf = *std::move(wdf);
+  return out;
 }
 
 TEST(RenderScene, OneDimensionalGratingIsOneLineRenderCopiedDownTheRows) {
@@ -96,21 +120,17 @@ TEST(RenderScene, CircularApertureByLowRankWdfAgreesWithTheWaveSolver) {
   const double d = 300e-6, z = 0.05, lambda = 550e-9;
   SceneDesc s = Scene(CircularAperture{d}, z,
                       {.width = 0.5e-3, .height = 0.5e-3, .pixels_x = 41, .pixels_y = 41});
-  s.method = Method::kWdf;
-  auto wdf = RenderScene(s);
-  ASSERT_TRUE(wdf.ok()) << wdf.status();
-  EXPECT_EQ(wdf->diagnostics.dimension, Dimension::kLowRank);
-  EXPECT_GT(wdf->diagnostics.rank, 1);
+  const LowRankCheck check = LowRankAgainst(s, Method::kFresnel, "disk");
+  EXPECT_GT(check.wdf.diagnostics.rank, 1);
+  EXPECT_GE(check.error, 0);
+  EXPECT_LT(check.error, 2e-2);
   s.method = Method::kFresnel;
   auto wave = RenderScene(s);
   ASSERT_TRUE(wave.ok()) << wave.status();
   EXPECT_EQ(wave->diagnostics.dimension, Dimension::k2D);
-  EXPECT_LT(testing::RelativeL2(std::vector<double>(wdf->pixels.begin(), wdf->pixels.end()),
-                                std::vector<double>(wave->pixels.begin(), wave->pixels.end())),
-            2e-2);
   const double on_axis = CircularOnAxisFresnel(d / 2, lambda, z);
   EXPECT_NEAR(At(*wave, 20, 20), on_axis, 1e-2 * on_axis);
-  EXPECT_GE(wdf->diagnostics.most_negative, -1e-6);
+  EXPECT_GE(check.wdf.diagnostics.most_negative, -1e-6);
 }
 
 TEST(RenderScene, RgbOfWhiteLightAtTheGratingIsWhiteAndSpectralHoldsEachWavelength) {
@@ -265,20 +285,13 @@ TEST(Render, ALowRankWdfTakesEverySource) {
                                            GaussianBeam{80e-6, 0.01}, RotatingBeam{60e-6, 0}};
   for (const SourceDesc& source : sources) {
     s.source = source;
-    s.method = Method::kWdf;
-    auto wdf = RenderScene(s);
-    ASSERT_TRUE(wdf.ok()) << wdf.status();
-    EXPECT_EQ(wdf->diagnostics.dimension, Dimension::kLowRank);
-    EXPECT_GT(wdf->diagnostics.rank, 1);
-    s.method = Method::kFresnel;
-    auto wave = RenderScene(s);
-    ASSERT_TRUE(wave.ok()) << wave.status();
-    const double error =
-        testing::RelativeL2(std::vector<double>(wdf->pixels.begin(), wdf->pixels.end()),
-                            std::vector<double>(wave->pixels.begin(), wave->pixels.end()));
-    EXPECT_LT(error, s.tolerance) << source.index();
-    EXPECT_LE(wdf->diagnostics.estimated_error, s.tolerance) << source.index();
-    EXPECT_GE(wdf->diagnostics.most_negative, -1e-4) << source.index();
+    const std::string what = "source " + std::to_string(source.index());
+    const LowRankCheck check = LowRankAgainst(s, Method::kFresnel, what);
+    EXPECT_GT(check.wdf.diagnostics.rank, 1) << what;
+    EXPECT_GE(check.error, 0) << what;
+    EXPECT_LT(check.error, s.tolerance) << what;
+    EXPECT_LE(check.wdf.diagnostics.estimated_error, s.tolerance) << what;
+    EXPECT_GE(check.wdf.diagnostics.most_negative, -1e-4) << what;
   }
 }
 
@@ -346,20 +359,12 @@ TEST(Render, ThePapersTwoDimensionalScenesByTheWdfMeetTheirTolerance) {
               {.width = 3e-3, .height = 3e-3, .pixels_x = 40, .pixels_y = 40});
     cases.push_back({"fig10 coded aperture", s, Method::kAngularSpectrum});
   }
-  for (Case& c : cases) {
-    c.scene.method = Method::kWdf;
-    auto wdf = RenderScene(c.scene);
-    ASSERT_TRUE(wdf.ok()) << c.name << ": " << wdf.status();
-    EXPECT_EQ(wdf->diagnostics.dimension, Dimension::kLowRank) << c.name;
-    EXPECT_LE(wdf->diagnostics.estimated_error, c.scene.tolerance) << c.name;
-    EXPECT_FALSE(testing::HasWarning(wdf->diagnostics.warnings, WarningCode::kNonParaxial))
-        << c.name;
-    c.scene.method = c.exact;
-    auto exact = RenderScene(c.scene);
-    ASSERT_TRUE(exact.ok()) << c.name << ": " << exact.status();
-    EXPECT_LT(testing::RelativeL2(std::vector<double>(wdf->pixels.begin(), wdf->pixels.end()),
-                                  std::vector<double>(exact->pixels.begin(), exact->pixels.end())),
-              c.scene.tolerance)
+  for (const Case& c : cases) {
+    const LowRankCheck check = LowRankAgainst(c.scene, c.exact, c.name);
+    EXPECT_GE(check.error, 0) << c.name;
+    EXPECT_LT(check.error, c.scene.tolerance) << c.name;
+    EXPECT_LE(check.wdf.diagnostics.estimated_error, c.scene.tolerance) << c.name;
+    EXPECT_FALSE(testing::HasWarning(check.wdf.diagnostics.warnings, WarningCode::kNonParaxial))
         << c.name;
   }
 }
