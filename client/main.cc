@@ -327,12 +327,13 @@ fringe::Image WdfImage(const v1::WdfResponse& r, bool four_d) {
 }
 
 int Wdf(const Common& c, const std::string& scene_path, const std::string& out, int samples,
-        bool four_d, int samples_y) {
+        bool four_d, int samples_y, bool at_sensor) {
   v1::WdfRequest request;
   if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
   request.set_samples(samples);
   request.set_four_d(four_d);
   request.set_samples_y(samples_y);
+  request.set_at_sensor(at_sensor);
   const bool png = out.size() > 4 && out.substr(out.size() - 4) == ".png";
   request.set_picture(png);
   auto stub = Connect(c);
@@ -451,6 +452,10 @@ int main(int argc, char** argv) {
                 "the 4D WDF W(x, y, u, v): PNG tiles of (u, v) per (x, y) sample (the paper's "
                 "Figure 7), or the array as EXR/TIFF tiles with its axes as attributes");
   wdf->add_option("--samples-y", samples_y, "4D: grating samples along y (0: 32)");
+  bool at_sensor = false;
+  wdf->add_flag("--at-sensor", at_sensor,
+                "the WDF at the sensor plane, after free space (the paper's Figure 3b), x at "
+                "the sensor's pixels");
   auto* cache = app.add_subcommand("cache", "the server's WDF cache: stats, or clear");
   std::string action = "stats";
   cache->add_option("action", action, "stats | clear")
@@ -497,7 +502,7 @@ int main(int argc, char** argv) {
   }
   if (*render) return Render(c, scene, out);
   if (*rays) return Rays(c, scene, out, count, seed, ray_tolerance);
-  if (*wdf) return Wdf(c, scene, out, samples, four_d, samples_y);
+  if (*wdf) return Wdf(c, scene, out, samples, four_d, samples_y, at_sensor);
   if (*cache) return Cache(c, action == "clear");
   if (*health) return Health(c);
   if (*bench) {

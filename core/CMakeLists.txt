@@ -45,6 +45,7 @@ add_library(fringe_core STATIC
   fringe/wdf.cc
   fringe/wdf_projection.cc
   fringe/wdf_slice.cc
+  fringe/wdf_transport.cc
   fringe/wdf_store.cc
 )
 add_library(fringe::core ALIAS fringe_core)

@@ -321,6 +321,10 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
   };
   v1::RenderMetadata* meta = response->mutable_metadata();
   if (request.four_d()) {
+    if (request.at_sensor()) {
+      return fail(UnimplementedError(
+          "atSensor: the 4D WDF is made just after the grating only (the 2D one at the sensor)"));
+    }
     if (request.samples_y() < 0) {
       return fail(InvalidArgumentError("samplesY must be >= 0, got " +
                                        std::to_string(request.samples_y())));
@@ -359,7 +363,8 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
     meta->mutable_sampling()->set_grating_samples_y(wdf.xy.y.n);
     meta->mutable_sampling()->set_grating_pitch_y(wdf.xy.y.pitch);
   } else {
-    StatusOr<SceneWdf> w = ComputeSceneWdf(*scene, request.samples(), config_.limits);
+    StatusOr<SceneWdf> w =
+        ComputeSceneWdf(*scene, request.samples(), config_.limits, request.at_sensor());
     if (!w.ok()) return fail(w.status());
     const PhaseSpace2D& wdf = w->wdf;
     response->set_samples_x(wdf.x.n);
@@ -373,8 +378,12 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
         !s.ok()) {
       return fail(s);
     }
-    meta->set_reason(w->x_factor ? "the WDF of the grating's x factor, just after the grating"
-                                 : "t is not separable: the WDF of its y = 0 cut");
+    meta->set_reason(std::string(w->x_factor ? "the WDF of the grating's x factor"
+                                             : "t is not separable: the WDF of its y = 0 cut") +
+                     (w->at_sensor
+                          ? ", at the sensor after free space (x at its pixels; over u the "
+                            "intensity there)"
+                          : ", just after the grating"));
     meta->mutable_sampling()->set_grating_samples_x(wdf.x.n);
     meta->mutable_sampling()->set_grating_pitch_x(wdf.x.pitch);
   }

@@ -38,6 +38,7 @@ add_executable(fringe_core_tests
   core/wdf_slice_test.cc
   core/recent_cache_test.cc
   core/scene_wdf4d_test.cc
+  core/wdf_transport_test.cc
   core/wdf_test.cc
 )
 target_link_libraries(fringe_core_tests PRIVATE fringe::core GTest::gtest_main GTest::gmock fringe_warnings)

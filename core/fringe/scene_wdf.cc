@@ -13,6 +13,7 @@
 #include "fringe/spectrum.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
+#include "fringe/wdf_transport.h"
 
 namespace fringe {
 namespace {
@@ -176,8 +177,14 @@ Status EmitRays(const RayPlan& plan, std::size_t batch,
   return OkStatus();
 }
 
-StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const RenderLimits& limits) {
+StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const RenderLimits& limits,
+                                   bool at_sensor) {
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
+  if (at_sensor && !s.elements.empty()) {
+    return UnimplementedError(
+        "the WDF at the sensor is made after free space only, not after elements (" +
+        std::to_string(s.elements.size()) + " given)");
+  }
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
   const double half = t->HalfWidthX();
   if (!std::isfinite(half)) {
@@ -195,6 +202,27 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
   FRINGE_ASSIGN_OR_RETURN(
       const Field1D f, FieldAlongX(*t, source, half, Axis(s.sensor.pixels_x, s.sensor.width),
                                    s.distance, out.wavelength, samples, s.sampling_factor, limits));
+  if (at_sensor) {
+    // The band of directions that reach the sensor, at the u pitch the shear
+    // over the distance needs (the square WDF's is too coarse past the near
+    // field), then each column moved to where it lands.
+    const Grid1D sensor = Axis(s.sensor.pixels_x, s.sensor.width);
+    const bool exact = true;  // rays land where exact theory puts them (ray map x + z tan)
+    const WdfColumns band = ChooseWdfColumns(f.grid, s.distance, sensor.first() - sensor.pitch / 2,
+                                             sensor.last() + sensor.pitch / 2, out.wavelength,
+                                             out.wavelength, 0, 0, exact);
+    if (WdfBandBytes(f.grid.n, band.count) > static_cast<double>(limits.max_wdf_bytes)) {
+      return ResourceExhaustedError(
+          "the WDF of " + std::to_string(f.grid.n) + " samples by " + std::to_string(band.count) +
+          " directions needs " + FormatNumber(WdfBandBytes(f.grid.n, band.count)) +
+          " bytes, over the limit of " + std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
+    }
+    FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D w, WdfBand(f, band));
+    FRINGE_ASSIGN_OR_RETURN(out.wdf, FreeSpaceWdf(w, out.wavelength, s.distance, sensor, exact,
+                                                  static_cast<double>(limits.max_wdf_bytes)));
+    out.at_sensor = true;
+    return out;
+  }
   // The whole square WDF (the rays' is a band of it: RayWdf).
   if (WdfRenderBytes(f.grid.n) > static_cast<double>(limits.max_wdf_bytes)) {
     return ResourceExhaustedError("the WDF of " + std::to_string(f.grid.n) + " samples needs " +

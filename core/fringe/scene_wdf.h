@@ -16,15 +16,21 @@ struct SceneWdf {
   PhaseSpace2D wdf;  // W(x, u) of the field's x factor
   double wavelength = 0;
   bool x_factor = true;  // false: a non-separable t, cut along y = 0
+  bool at_sensor = false;
 };
 
 // The WDF along x at the spectrum's first wavelength, on a grid that carries
 // the directions reaching the sensor (as RenderLine chooses it) or, with
-// samples > 0, exactly that many samples over the grating.
+// samples > 0, exactly that many samples over the grating. at_sensor: the
+// same field's WDF at the sensor plane instead, after free space over the
+// scene's distance (wdf_transport.h; the paper's Figure 3b): x at the
+// sensor's pixels, the directions that reach them at the pitch the shear
+// needs (ChooseWdfColumns), the exact ray map (x + z tan(asin(lambda u)));
+// over u it is the intensity there.
 // Errors: the scene's validation errors; RESOURCE_EXHAUSTED beyond
-// limits.max_wdf_bytes.
+// limits.max_wdf_bytes; UNIMPLEMENTED at the sensor of a scene with elements.
 StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& scene, int samples,
-                                   const RenderLimits& limits = {});
+                                   const RenderLimits& limits = {}, bool at_sensor = false);
 
 // The 4D WDF W(x, y, u, v) of the field just after the grating (issue 17):
 // t(x, y) times the source's field, at the spectrum's first wavelength, on
@@ -38,7 +44,7 @@ struct SceneWdf4D {
   int source_parts = 1;  // coherent parts summed
 };
 inline constexpr int kDefaultWdf4DSamples = 32;
-inline constexpr int kMaxWdf4DSamples = 128;  // per axis: 128^4 doubles is 2 GB
+inline constexpr int kMaxWdf4DSamples = 128;       // per axis: 128^4 doubles is 2 GB
 inline constexpr int kMaxWdf4DSourcePoints = 256;  // an extended source's, each a 4D WDF
 // Errors: the scene's validation errors; INVALID_ARGUMENT for samples
 // outside 0..kMaxWdf4DSamples or a grating unbounded along an axis;

@@ -83,6 +83,13 @@ grep -Eq "144 x +64," "$tmp/wdf4d.info" || fail "wdf --4d: the EXR is not 12 x 8
 for axis in xPitch yPitch uPitch vPitch samplesV; do
   grep -q "fringe:$axis" "$tmp/wdf4d.info" || fail "wdf --4d: the EXR lacks fringe:$axis"
 done
+# The WDF at the sensor (Figure 3b): its picture; its floats over the 3.5 MiB
+# a reply carries are refused naming the limit.
+expect_rc 0 "$bin/fringe" wdf "$examples/slit.json" --at-sensor -o "$tmp/wdf-sensor.png" --json
+grep -q "at the sensor" "$tmp/out" || fail "wdf --at-sensor: the reason does not say so"
+head -c 4 "$tmp/wdf-sensor.png" | grep -q PNG || fail "wdf --at-sensor: not a PNG"
+expect_rc 6 "$bin/fringe" wdf "$examples/slit.json" --at-sensor -o "$tmp/wdf-sensor.exr"
+grep -q "3.5 MiB" "$tmp/err" || fail "wdf --at-sensor floats: $(cat "$tmp/err")"
 expect_rc 5 "$bin/fringe" wdf "$examples/slit.json" --4d -o "$tmp/wdf4d-slit.png"
 grep -q "bounded along x and y" "$tmp/err" || fail "wdf --4d of a slit: $(cat "$tmp/err")"
 expect_rc 0 "$bin/fringe" cache stats

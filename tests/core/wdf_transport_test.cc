@@ -1,0 +1,105 @@
+// The WDF at a later plane (wdf_transport.h): over directions it is the
+// intensity there (the paper's Figure 3b: free space shears phase space),
+// against FRESNEL on the same field, near and far; z = 0 changes nothing;
+// directions are kept; bad inputs are refused.
+#include "fringe/wdf_transport.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "fringe/propagation.h"
+#include "fringe/relative_l2.h"
+#include "fringe/render.h"
+#include "fringe/sampling.h"
+#include "fringe/scene_wdf.h"
+#include "fringe/wdf.h"
+
+namespace fringe {
+namespace {
+
+Field1D Slit(double width, int n, double extent) {
+  Field1D f(Grid1D::Centered(n, extent / n));
+  for (int i = 0; i < n; ++i) f[i] = std::abs(f.grid.at(i)) < width / 2 ? 1.0 : 0.0;
+  return BandLimitForWdf(f);
+}
+
+TEST(WdfTransport, OverDirectionsItIsTheIntensityAtThatPlane) {
+  const double lambda = 550e-9, width = 60e-6;
+  const Field1D f = Slit(width, 160, 1.6 * width);
+  for (const double z : {0.5e-3, 3e-3, 20e-3}) {
+    const double span = width + 4 * lambda * z / width;
+    const Grid1D out = Grid1D::Symmetric(300, span / 300);
+    // The band of directions reaching `out`, at the u pitch the shear at z
+    // needs (the square WDF's is too coarse past the near field: 6.8 % off
+    // at 3 mm, 62 % at 2 cm).
+    auto w = WdfBand(f, ChooseWdfColumns(f.grid, z, out.first() - out.pitch / 2,
+                                         out.last() + out.pitch / 2, lambda, lambda, 0, 0, false));
+    ASSERT_TRUE(w.ok()) << w.status();
+    auto wz = FreeSpaceWdf(*w, lambda, z, out, false, 1e9, 1);
+    ASSERT_TRUE(wz.ok()) << wz.status();
+    EXPECT_EQ(wz->u.n, w->u.n);
+    const std::vector<double> marginal = wz->IntegrateOverU();
+    auto fresnel = Propagate(Method::kFresnel, f, z, lambda, out);
+    ASSERT_TRUE(fresnel.ok()) << fresnel.status();
+    std::vector<double> intensity;
+    for (const Complex& v : fresnel->field.values) intensity.push_back(std::norm(v));
+    EXPECT_LT(RelativeL2(marginal, intensity), 1e-6) << z;  // measured 1e-10 to 3e-9
+  }
+}
+
+TEST(WdfTransport, AtZeroItIsTheWdfAndItKeepsDirections) {
+  const Field1D f = Slit(40e-6, 96, 64e-6);
+  const PhaseSpace2D w = Wdf(f);
+  auto same = FreeSpaceWdf(w, 550e-9, 0, w.x, true, 1e9, 1);
+  ASSERT_TRUE(same.ok());
+  double worst = 0, peak = 0;
+  for (std::size_t i = 0; i < w.values.size(); ++i) {
+    worst = std::max(worst, std::abs(same->values[i] - w.values[i]));
+    peak = std::max(peak, std::abs(w.values[i]));
+  }
+  EXPECT_LT(worst, 1e-9 * peak);
+  // Free space keeps each direction's power: the frequency marginal over a
+  // wide enough plane is unchanged.
+  auto far = FreeSpaceWdf(w, 550e-9, 2e-3, Grid1D::Symmetric(2000, 0.5e-6), false, 1e9, 1);
+  ASSERT_TRUE(far.ok());
+  EXPECT_LT(RelativeL2(far->IntegrateOverX(), w.IntegrateOverX()), 1e-3);
+}
+
+TEST(WdfTransport, RefusesBadInputsNamingThem) {
+  const PhaseSpace2D w = Wdf(Slit(40e-6, 32, 64e-6));
+  EXPECT_NE(FreeSpaceWdf(w, 0, 1e-3, w.x, false, 1e9).status().message().find("wavelength"),
+            std::string::npos);
+  EXPECT_NE(FreeSpaceWdf(w, 5e-7, -1, w.x, false, 1e9).status().message().find("distance"),
+            std::string::npos);
+  auto big = FreeSpaceWdf(w, 5e-7, 1e-3, w.x, false, 100);
+  EXPECT_EQ(big.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(big.status().message().find("max-wdf-bytes"), std::string::npos);
+}
+
+// A scene's WDF at its sensor (ComputeWdf's atSensor): x at the sensor's
+// pixels, and over directions the scene's render there.
+TEST(WdfTransport, AScenesWdfAtItsSensorIntegratesToItsRender) {
+  SceneDesc s;
+  s.grating = DoubleSlit{20e-6, 60e-6};
+  s.distance = 0.01;
+  s.sensor = {.width = 0.8e-3, .pixels_x = 160};
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  auto w = ComputeSceneWdf(s, 0, {}, true);
+  ASSERT_TRUE(w.ok()) << w.status();
+  EXPECT_TRUE(w->at_sensor);
+  ASSERT_EQ(w->wdf.x.n, 160);
+  EXPECT_NEAR(w->wdf.x.pitch, 0.8e-3 / 160, 1e-15);
+  s.method = Method::kAngularSpectrum;
+  auto render = RenderScene(s);
+  ASSERT_TRUE(render.ok()) << render.status();
+  const std::vector<double> marginal = w->wdf.IntegrateOverU();
+  const std::vector<double> row(render->pixels.begin(), render->pixels.begin() + 160);
+  EXPECT_LT(RelativeL2(marginal, row), 5e-3);
+  // After elements it is not made yet: said so.
+  s.elements.push_back(LensElement{0.05});
+  EXPECT_EQ(ComputeSceneWdf(s, 0, {}, true).status().code(), StatusCode::kUnimplemented);
+}
+
+}  // namespace
+}  // namespace fringe
