@@ -230,6 +230,10 @@ Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lam
     lo_y = std::min(lo_y, w.y), hi_y = std::max(hi_y, w.y);
   }
   const int rank = f.lr.rank(), pairs = rank * (rank + 1) / 2;
+  if (rank == 0) {  // no light leaves the grating (an opaque one): a dark sensor
+    out->intensity.resize(static_cast<std::size_t>(sensor.size()), 0.0);
+    return OkStatus();
+  }
   // (Both axes are held at once: the second gets what the first left.)
   FRINGE_ASSIGN_OR_RETURN(
       const AxisPairs along_x,
