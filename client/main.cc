@@ -304,6 +304,11 @@ void AddAxes(const v1::WdfResponse& r, fringe::Image* image) {
 fringe::Image WdfImage(const v1::WdfResponse& r, bool four_d) {
   const float* v = reinterpret_cast<const float*>(r.values().data());
   const int nx = r.samples_x(), nu = r.samples_u();
+  const std::size_t cells = static_cast<std::size_t>(nx) * nu *
+                            (four_d ? static_cast<std::size_t>(r.samples_y()) * r.samples_v() : 1);
+  if (r.values().size() != cells * sizeof(float) || (four_d && r.samples_y() < 1)) {
+    return {};  // a reply that does not match its axes (Wdf refuses it)
+  }
   if (!four_d) {
     fringe::Image image(nx, nu, {"W"}, fringe::ImageEncoding::kLinear);
     for (int ix = 0; ix < nx; ++ix)
@@ -349,8 +354,11 @@ int Wdf(const Common& c, const std::string& scene_path, const std::string& out, 
       std::cerr << "fringe: cannot write " << out << "\n";
       return kOutput;
     }
-  } else if (const fringe::Status w = fringe::WriteImageFile(WdfImage(response, four_d), out);
-             !w.ok()) {
+  } else if (const fringe::Image image = WdfImage(response, four_d); image.width == 0) {
+    std::cerr << "fringe: the server's WDF reply does not match its axes ("
+              << response.values().size() << " bytes)\n";
+    return kOutput;
+  } else if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
     std::cerr << "fringe: " << w.message() << "\n";
     return kOutput;
   }
@@ -445,13 +453,14 @@ int main(int argc, char** argv) {
   auto* wdf = app.add_subcommand("wdf", "the grating's phase-space picture (.png) or data (.exr)");
   wdf->add_option("scene", scene, "scene JSON")->required();
   wdf->add_option("-o,--output", out, "OUT.png | OUT.exr | OUT.tif")->required();
-  wdf->add_option("--samples", samples, "grating samples along x (0: chosen; 4D: 32)");
+  wdf->add_option("--samples", samples, "grating samples along x (0: chosen; 4D: 24)");
   bool four_d = false;
   int samples_y = 0;
-  wdf->add_flag("--4d", four_d,
-                "the 4D WDF W(x, y, u, v): PNG tiles of (u, v) per (x, y) sample (the paper's "
-                "Figure 7), or the array as EXR/TIFF tiles with its axes as attributes");
-  wdf->add_option("--samples-y", samples_y, "4D: grating samples along y (0: 32)");
+  wdf->add_flag(
+      "--4d", four_d,
+      "the 4D WDF W(x, y, u, v): PNG tiles of (u, v) per (x, y) sample (the paper's "
+      "Figure 7), or the array as EXR tiles with its axes as attributes (TIFF drops them)");
+  wdf->add_option("--samples-y", samples_y, "4D: grating samples along y (0: as --samples)");
   bool at_sensor = false;
   wdf->add_flag("--at-sensor", at_sensor,
                 "the WDF at the sensor plane, after free space (the paper's Figure 3b), x at "

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "convert.h"
+#include "fringe/format.h"
 #include "fringe/phase_space_picture.h"
 #include "fringe/scene_wdf.h"
 #include "image_file.h"
@@ -328,6 +329,18 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
     if (request.samples_y() < 0) {
       return fail(InvalidArgumentError("samplesY must be >= 0, got " +
                                        std::to_string(request.samples_y())));
+    }
+    // Floats over what a reply carries are refused before they are made
+    // (each axis's directions are as many as its samples).
+    const double nx = request.samples() > 0 ? request.samples() : kDefaultWdf4DSamples,
+                 ny = request.samples_y() > 0 ? request.samples_y() : nx;
+    if (!request.picture() && nx * nx * ny * ny * sizeof(float) > kMaxUnaryBytes) {
+      return fail(ResourceExhaustedError(
+          "the 4D WDF's float data of " + std::to_string(static_cast<int>(nx)) + " x " +
+          std::to_string(static_cast<int>(ny)) + " samples would be " +
+          FormatNumber(nx * nx * ny * ny * sizeof(float), 2) +
+          " bytes, over the 3.5 MiB a reply may carry: ask for picture, or at most 30 x 30 "
+          "samples"));
     }
     StatusOr<SceneWdf4D> w =
         ComputeSceneWdf4D(*scene, request.samples(), request.samples_y(), config_.limits);

@@ -333,7 +333,7 @@ void AddSourceRuleError(double source_error, RenderDiagnostics* d) {
 StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                                Planes planes, const RenderOptions& o, RenderDiagnostics* d) {
   const Grid2D sensor{planes.x, planes.y};
-  double worst_truncation = 0, worst_source = 0;
+  double worst_truncation = 0, worst_source = 0, worst_tilt = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
@@ -350,6 +350,7 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
                          .cancel = o.cancel}));
     worst_truncation = std::max(worst_truncation, r.truncation_error);
     worst_source = std::max(worst_source, r.source_error);
+    worst_tilt = std::max(worst_tilt, r.shared_tilt_error);
     d->coherent_components = r.source_parts;
     d->wdf_bytes = std::max(d->wdf_bytes, static_cast<std::size_t>(r.bytes));
     d->rank = r.rank;
@@ -365,6 +366,11 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
     d->estimated_error += 2 * worst_truncation;
     d->error_basis += "; plus the low-rank field's truncation (" +
                       FormatNumber(worst_truncation, 2) + ", twice in intensity)";
+  }
+  if (worst_tilt > 0) {
+    d->estimated_error += worst_tilt;
+    d->error_basis += "; plus the source's points taken as tilts of one factoring (" +
+                      FormatNumber(worst_tilt, 2) + ")";
   }
   AddSourceRuleError(worst_source, d);
   return planes;

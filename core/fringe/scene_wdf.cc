@@ -253,7 +253,7 @@ StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int sa
                                 "height)");
   }
   const int nx = samples_x > 0 ? samples_x : kDefaultWdf4DSamples,
-            ny = samples_y > 0 ? samples_y : kDefaultWdf4DSamples;
+            ny = samples_y > 0 ? samples_y : nx;
   const Grid2D grid{Grid1D::Centered(nx, 2 * hx / nx), Grid1D::Centered(ny, 2 * hy / ny)};
   const Grid2D freq{WdfFrequencyGrid(grid.x), WdfFrequencyGrid(grid.y)};
   SceneWdf4D out;
@@ -279,8 +279,10 @@ StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int sa
     Field2D f = IncidentField(part.source, out.wavelength, grid);
     for (std::size_t i = 0; i < f.values.size(); ++i) f.values[i] *= grating.values[i];
     FRINGE_ASSIGN_OR_RETURN(PhaseSpace4D w, Wdf4D(f, limits.max_wdf_bytes));
-    if (out.wdf.values.empty()) {
-      out.wdf = PhaseSpace4D(w.xy, w.uv);
+    if (out.wdf.values.empty()) {  // the first part's own array becomes the sum
+      for (double& v : w.values) v *= part.weight;
+      out.wdf = std::move(w);
+      continue;
     }
     for (std::size_t i = 0; i < w.values.size(); ++i)
       out.wdf.values[i] += part.weight * w.values[i];

@@ -34,7 +34,8 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& scene, int samples,
 
 // The 4D WDF W(x, y, u, v) of the field just after the grating (issue 17):
 // t(x, y) times the source's field, at the spectrum's first wavelength, on
-// samples_x x samples_y cell centres over the grating's bounds (0: 32 each),
+// samples_x x samples_y cell centres over the grating's bounds (0: 24, and
+// samples_y 0 takes samples_x's),
 // its frequencies WdfFrequencyGrid's along each axis. Under an extended
 // source, its coherent points' WDFs weighed (the WDF is linear in the
 // mutual intensity). The paper's Figure 7.
@@ -43,7 +44,7 @@ struct SceneWdf4D {
   double wavelength = 0;
   int source_parts = 1;  // coherent parts summed
 };
-inline constexpr int kDefaultWdf4DSamples = 32;
+inline constexpr int kDefaultWdf4DSamples = 24;    // 24^4 floats: 1.3 MB, within a reply
 inline constexpr int kMaxWdf4DSamples = 128;       // per axis: 128^4 doubles is 2 GB
 inline constexpr int kMaxWdf4DSourcePoints = 256;  // an extended source's, each a 4D WDF
 // Errors: the scene's validation errors; INVALID_ARGUMENT for samples

@@ -55,9 +55,12 @@ StatusOr<Field1D> ShearPair(const Field1D& f, const Field1D& g, bool same, doubl
 // pair by pair for each walk.
 class AxisPairs {
  public:
+  // `walks`: how many walk-offs will be projected (the shear pays for each,
+  // the slices are prepared once).
   static StatusOr<AxisPairs> Prepare(const std::vector<Field1D>* factors, double z, double lambda,
-                                     double walk_lo, double walk_hi, const Grid1D& sensor,
-                                     const SeparableRenderOptions& options, double max_bytes) {
+                                     double walk_lo, double walk_hi, int walks,
+                                     const Grid1D& sensor, const SeparableRenderOptions& options,
+                                     double max_bytes) {
     AxisPairs out;
     out.factors_ = factors;
     out.z_ = z;
@@ -70,7 +73,7 @@ class AxisPairs {
     const WdfColumns band = ChooseWdfColumns(grid, z, target.lo, target.hi, lambda, lambda,
                                              walk_lo / z, walk_hi / z, false);
     const double window = NextFftSize(grid.n + 2 * ShearableWdf::kColumnPad);
-    const double shear = 0.5 * rank * (rank + 1) * band.count * window * std::log2(window);
+    const double shear = 0.5 * rank * (rank + 1) * band.count * window * std::log2(window) * walks;
     if (options.slices &&
         PairSlicesWork(grid, rank, lambda * z, walk_lo, walk_hi, sensor) <= shear) {
       FRINGE_ASSIGN_OR_RETURN(PairSlices slices,
@@ -114,6 +117,7 @@ struct Factored {
   Grid2D grid;
   LowRankField2D lr;
   std::vector<Field1D> a, b;
+  double bytes = 0;  // held while factoring
 };
 
 // A plane wave's factors are the grating's (its tilt walks the
@@ -130,12 +134,23 @@ StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, doubl
   // with an estimate of 0.05 %.
   const double floor = t.IsSeparable() ? 0 : 2.0 / t.SmallestFeature();
   Factored out;
+  // (The field's samples, their matrix and the SVD's factors are held at
+  // once: three fields' worth, checked before any is made.)
   FRINGE_ASSIGN_OR_RETURN(
       out.grid.x, ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sine_x, lambda, lambda, floor,
                                    false, options.max_samples, options.sampling_factor));
   FRINGE_ASSIGN_OR_RETURN(
       out.grid.y, ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sine_y, lambda, lambda, floor,
                                    false, options.max_samples, options.sampling_factor));
+  const double field_bytes = 3.0 * sizeof(Complex) * static_cast<double>(out.grid.size());
+  if (field_bytes > options.max_bytes) {
+    return ResourceExhaustedError("the low-rank field of " + std::to_string(out.grid.x.n) + " x " +
+                                  std::to_string(out.grid.y.n) + " samples needs " +
+                                  FormatNumber(field_bytes, 2) + " bytes to factor, over the " +
+                                  "limit of " + FormatNumber(options.max_bytes) +
+                                  " (max-wdf-bytes)");
+  }
+  out.bytes = field_bytes;
   if (std::holds_alternative<PlaneWave>(field)) {
     out.lr = t.SampleLowRank(out.grid, lambda, options.tolerance, options.max_rank);
   } else {
@@ -234,25 +249,27 @@ Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lam
     out->intensity.resize(static_cast<std::size_t>(sensor.size()), 0.0);
     return OkStatus();
   }
-  // (Both axes are held at once: the second gets what the first left.)
+  // One budget: x's slices stay while y's are prepared, then both while
+  // the pairs are summed (what each sum holds is counted below).
+  const int count = static_cast<int>(walks.size());
   FRINGE_ASSIGN_OR_RETURN(
       const AxisPairs along_x,
-      AxisPairs::Prepare(&f.a, z, lambda, lo_x, hi_x, sensor.x, options, options.max_bytes));
-  const double held = sizeof(Complex) * static_cast<double>(pairs) * sensor.x.n;
-  FRINGE_ASSIGN_OR_RETURN(
-      const AxisPairs along_y,
-      AxisPairs::Prepare(&f.b, z, lambda, lo_y, hi_y, sensor.y, options, options.max_bytes - held));
+      AxisPairs::Prepare(&f.a, z, lambda, lo_x, hi_x, count, sensor.x, options, options.max_bytes));
+  auto rows_of = [](const AxisPairs& a) {
+    return a.slices() != nullptr ? 2.0 * a.slices()->top() + 1 : 0.0;
+  };
+  const double rx = rows_of(along_x);
+  const double x_kept = sizeof(Complex) * rx * pairs;
+  FRINGE_ASSIGN_OR_RETURN(const AxisPairs along_y,
+                          AxisPairs::Prepare(&f.b, z, lambda, lo_y, hi_y, count, sensor.y, options,
+                                             options.max_bytes - x_kept));
+  const double ry = rows_of(along_y);
   out->by_slices = out->by_slices && along_x.by_slices() && along_y.by_slices();
-  // The factored field's samples (the SVD's input) and both axes' slices.
-  out->bytes =
-      std::max(out->bytes,
-               sizeof(Complex) * static_cast<double>(f.grid.size()) +
-                   (along_x.by_slices()
-                        ? PairSlicesBytes(f.a.front().grid, rank, lambda * z, lo_x, hi_x, sensor.x)
-                        : 0) +
-                   (along_y.by_slices()
-                        ? PairSlicesBytes(f.b.front().grid, rank, lambda * z, lo_y, hi_y, sensor.y)
-                        : 0));
+  const double y_peak =
+      along_y.by_slices()
+          ? PairSlicesBytes(f.b.front().grid, rank, lambda * z, lo_y, hi_y, sensor.y)
+          : sizeof(Complex) * static_cast<double>(pairs) * sensor.y.n;
+  const double kept = x_kept + sizeof(Complex) * ry * pairs;
   std::vector<double> c;  // c_rs: sigma_r sigma_s, doubled off the diagonal
   for (int r = 0; r < rank; ++r) {
     for (int s = r; s < rank; ++s) {
@@ -266,16 +283,34 @@ Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lam
   // rank 64: the walk's way is 3x less; an extended source's 40 points make
   // the spectral sum 5x less.)
   auto chirp = [](double n) { return 6 * n * std::log2(n); };
-  const double rx = 2.0 * (along_x.slices() ? along_x.slices()->top() : 0) + 1,
-               ry = 2.0 * (along_y.slices() ? along_y.slices()->top() : 0) + 1;
-  const double spectral =
-      8 * rx * ry * pairs + chirp(rx + sensor.x.n) * ry + chirp(ry + sensor.y.n) * sensor.x.n;
-  const double walked =
-      static_cast<double>(walks.size()) * pairs *
-      (2.0 * sensor.x.n * sensor.y.n + chirp(rx + sensor.x.n) + chirp(ry + sensor.y.n));
-  if (along_x.by_slices() && along_y.by_slices() && spectral <= walked) {
+  const double nx = sensor.x.n, ny = sensor.y.n, parts = count;
+  const double spectral = 8 * rx * ry * pairs + (walks.size() > 1 ? 4 * rx * ry * parts : 0) +
+                          chirp(rx + nx) * ry + chirp(ry + ny) * nx;
+  const double walked = parts * pairs * (2.0 * nx * ny + chirp(rx + nx) + chirp(ry + ny));
+  // Each sum's own temporaries: the spectral one both axes' pair spectra
+  // twice over, the 2D spectrum, the walks' phases and the two chirp-z
+  // passes; each walk's the pairs at the pixels, complex and as real parts.
+  const double spectral_bytes = sizeof(Complex) * (4.0 * (rx + ry) * pairs + 2 * rx * ry +
+                                                   parts * (rx + ry) + nx * ry + nx * ny);
+  const double walked_bytes = sizeof(Complex) * 2.0 * pairs * (nx + ny);
+  const bool spectral_fits = kept + spectral_bytes <= options.max_bytes;
+  if (!spectral_fits && kept + walked_bytes > options.max_bytes) {
+    return ResourceExhaustedError(
+        "summing the low-rank field's " + std::to_string(pairs) + " pairs on " +
+        std::to_string(sensor.x.n) + " x " + std::to_string(sensor.y.n) + " pixels needs " +
+        FormatNumber(kept + walked_bytes, 2) + " bytes, over the limit of " +
+        FormatNumber(options.max_bytes) + " (max-wdf-bytes)");
+  }
+  const bool by_spectra =
+      along_x.by_slices() && along_y.by_slices() && spectral <= walked && spectral_fits;
+  out->bytes = std::max(
+      {out->bytes, f.bytes, x_kept + y_peak, kept + (by_spectra ? spectral_bytes : walked_bytes)});
+  if (by_spectra) {
+    if (options.cancel != nullptr && options.cancel->load()) {
+      return CancelledError("the render was cancelled");
+    }
     SumSpectra2D(*along_x.slices(), *along_y.slices(), c, walks, options.threads, &out->intensity);
-    out->terms += pairs * static_cast<int>(walks.size());
+    out->terms += pairs * count;
     return OkStatus();
   }
   out->intensity.resize(static_cast<std::size_t>(sensor.size()), 0.0);
@@ -372,11 +407,14 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
       const auto& p = std::get<PointSource>(part.source);
       walks.push_back({-z * p.x / p.distance, -z * p.y / p.distance, part.weight});
     }
-    out.source_error += 2 * shared_error;
+    out.shared_tilt_error = 2 * shared_error;  // twice, in intensity
     FRINGE_RETURN_IF_ERROR(RenderWalks(f, walks, lambda, z, sensor, options, &out));
   } else {
     // Each coherent part its own factoring.
     for (const CoherentSource& part : sampled.parts) {
+      if (options.cancel != nullptr && options.cancel->load()) {
+        return CancelledError("the render was cancelled");
+      }
       const double spread =
           IncidentDirectionSine(part.source, lambda, std::hypot(t.HalfWidthX(), t.HalfWidthY()));
       FRINGE_ASSIGN_OR_RETURN(const Factored f,

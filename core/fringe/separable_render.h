@@ -27,8 +27,9 @@ struct SeparableRenderOptions {
   int max_samples = 1 << 14;  // per axis
   int threads = 0;
   double sampling_factor = 1.0;  // the grating grids relative to the rule (sampling.h)
-  double max_bytes = 1 << 30;    // each axis's slices (max-wdf-bytes)
-  bool slices = true;            // false: shear every pair (the slices' check)
+  double max_bytes =
+      1 << 30;         // held at once: the field, both axes' slices, the sum (max-wdf-bytes)
+  bool slices = true;  // false: shear every pair (the slices' check)
   // An extended source's coherent parts (SampleSource): their coherence
   // within kSourceShare x this of the disk's, at most this many.
   double source_tolerance = 1e-2;
@@ -44,9 +45,11 @@ struct SeparableRender {
   double truncation_error = 0;    // of the low-rank t
   double most_negative = 0;       // min / max of the image if negative
   bool by_slices = false;         // both axes' pairs projected by their slices (every part's)
-  double bytes = 0;               // held at once: the sampled field and both axes' slices
+  double bytes = 0;               // the most held at once (the field while factored, then the
+                                  // slices and the sum's temporaries)
   int source_parts = 1;           // coherent parts of the source rendered
   double source_error = 0;        // their coherence's error (SampledSource::error)
+  double shared_tilt_error = 0;   // its points as tilts of one factoring (intensity bound)
   std::vector<Warning> warnings;  // each code once
 };
 

@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <numbers>
 #include <string>
 #include <tuple>
@@ -92,6 +93,43 @@ TEST(SeparableRender, RefusesUnboundedGratings) {
   const Grid2D sensor{Grid1D::Symmetric(8, 1e-6), Grid1D::Symmetric(8, 1e-6)};
   EXPECT_EQ(RenderSeparable(**slit, PlaneWave{}, 500e-9, 1e-3, sensor).status().code(),
             StatusCode::kInvalidArgument);
+}
+
+// An extended source's points, shared (a distant disk: one factoring, the
+// pairs summed in the frequency domain): bounded by max_bytes (a sum that
+// does not fit falls back to the lighter per-walk one; nothing fits: refused
+// by name), reporting what it held within the limit; and cancelled before
+// the sum, or between the parts of a near source each factored on its own.
+TEST(SeparableRender, AnExtendedSourceKeepsItsMemoryLimitAndStopsWhenCancelled) {
+  auto disk = MakeTransmittance(CircularAperture{200e-6});
+  ASSERT_TRUE(disk.ok());
+  const Grid2D sensor{Grid1D::Symmetric(48, 20e-6), Grid1D::Symmetric(48, 20e-6)};
+  const ExtendedSource far{1e-3, 0.5};
+  auto r = RenderSeparable(**disk, far, 550e-9, 0.02, sensor, {.tolerance = 1e-3});
+  ASSERT_TRUE(r.ok()) << r.status();
+  EXPECT_GT(r->source_parts, 1);
+  ASSERT_GT(r->bytes, 0);
+  for (const double share : {0.5, 0.01}) {
+    const double limit = share * r->bytes;
+    auto tight =
+        RenderSeparable(**disk, far, 550e-9, 0.02, sensor, {.tolerance = 1e-3, .max_bytes = limit});
+    if (tight.ok()) {
+      EXPECT_LE(tight->bytes, limit) << share;
+      EXPECT_LT(RelativeL2(tight->intensity, r->intensity), 1e-9) << share;
+    } else {
+      EXPECT_EQ(tight.status().code(), StatusCode::kResourceExhausted) << share;
+      EXPECT_NE(tight.status().message().find("max-wdf-bytes"), std::string::npos) << share;
+    }
+    if (share == 0.01) {
+      EXPECT_FALSE(tight.ok());  // not even the field fits
+    }
+  }
+  std::atomic<bool> cancel{true};
+  for (const ExtendedSource& source : {far, ExtendedSource{1e-3, 0.02}}) {
+    auto stopped = RenderSeparable(**disk, source, 550e-9, 0.02, sensor,
+                                   {.tolerance = 1e-3, .cancel = &cancel});
+    EXPECT_EQ(stopped.status().code(), StatusCode::kCancelled) << source.distance;
+  }
 }
 
 }  // namespace

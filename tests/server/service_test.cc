@@ -463,6 +463,19 @@ TEST(Service, RaysWdfAndCacheStatsRpcs) {
   grpc::ClientContext c3b;
   ASSERT_TRUE(stub->ComputeWdf(&c3b, four, &w4).ok());
   EXPECT_EQ(w4.png().substr(1, 3), "PNG");
+  // The default fits a reply as floats (24^4); more is refused before it is made.
+  four.set_picture(false);
+  four.set_samples(0);
+  four.set_samples_y(0);
+  grpc::ClientContext c3d;
+  ASSERT_TRUE(stub->ComputeWdf(&c3d, four, &w4).ok());
+  EXPECT_EQ(w4.samples_x(), 24);
+  EXPECT_EQ(w4.samples_y(), 24);
+  four.set_samples(40);
+  grpc::ClientContext c3e;
+  const grpc::Status big = stub->ComputeWdf(&c3e, four, &w4);
+  EXPECT_EQ(big.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  EXPECT_NE(big.error_message().find("3.5 MiB"), std::string::npos) << big.error_message();
   four.set_samples_y(-1);
   grpc::ClientContext c3c;
   const grpc::Status bad = stub->ComputeWdf(&c3c, four, &w4);
