@@ -6,7 +6,6 @@
 #include <numbers>
 #include <optional>
 
-#include "fringe/czt.h"
 #include "fringe/format.h"
 #include "fringe/illumination.h"
 #include "fringe/low_rank.h"
@@ -166,6 +165,12 @@ StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, doubl
   return out;
 }
 
+Status CheckCancelled(const SeparableRenderOptions& options) {
+  return options.cancel != nullptr && options.cancel->load()
+             ? CancelledError("the render was cancelled")
+             : OkStatus();
+}
+
 // One part's walks along x and y, and its share of the intensity.
 struct Walk {
   double x = 0, y = 0, weight = 1;
@@ -214,21 +219,18 @@ void SumSpectra2D(const PairSlices& sx, const PairSlices& sy, const std::vector<
   }
   // To the sensor: along x for every eta, then along y for every pixel
   // column, each chirp-z from its first frequency (-top), that phase after.
-  const Grid1D& gx = sx.sensor();
-  const Grid1D& gy = sy.sensor();
-  const ChirpZ czx(rx, gx.n, sx.dxi() * gx.first(), sx.dxi() * gx.pitch, +1);
-  const ChirpZ czy(ry, gy.n, sy.dxi() * gy.first(), sy.dxi() * gy.pitch, +1);
-  Eigen::MatrixXcd along_x(gx.n, ry);  // column-major: each eta's column contiguous
-  czx.ApplyMany(spectrum.data(), 1, rx, along_x.data(), 1, gx.n, ry, threads);
-  for (int q = 0; q < gx.n; ++q)
-    along_x.row(q) *= std::polar(1.0, -2 * std::numbers::pi * tx * sx.dxi() * gx.at(q));
-  Eigen::MatrixXcd image(gx.n, gy.n);
-  czy.ApplyMany(along_x.data(), gx.n, 1, image.data(), gx.n, 1, gx.n, threads);
-  intensity->resize(static_cast<std::size_t>(gx.n) * gy.n, 0.0);
-  for (int r = 0; r < gy.n; ++r) {
-    const Complex phase = std::polar(1.0, -2 * std::numbers::pi * ty * sy.dxi() * gy.at(r));
-    for (int q = 0; q < gx.n; ++q)
-      (*intensity)[static_cast<std::size_t>(r) * gx.n + q] += (image(q, r) * phase).real();
+  // (Each axis's chirp-z and first-frequency phases are its slices' own.)
+  const int nx = sx.sensor().n, ny = sy.sensor().n;
+  Eigen::MatrixXcd along_x(nx, ry);  // column-major: each eta's column contiguous
+  sx.chirp().ApplyMany(spectrum.data(), 1, rx, along_x.data(), 1, nx, ry, threads);
+  for (int q = 0; q < nx; ++q) along_x.row(q) *= sx.first_phase()[static_cast<std::size_t>(q)];
+  Eigen::MatrixXcd image(nx, ny);
+  sy.chirp().ApplyMany(along_x.data(), nx, 1, image.data(), nx, 1, nx, threads);
+  intensity->resize(static_cast<std::size_t>(nx) * ny, 0.0);
+  for (int r = 0; r < ny; ++r) {
+    const Complex phase = sy.first_phase()[static_cast<std::size_t>(r)];
+    for (int q = 0; q < nx; ++q)
+      (*intensity)[static_cast<std::size_t>(r) * nx + q] += (image(q, r) * phase).real();
   }
 }
 
@@ -306,9 +308,7 @@ Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lam
   out->bytes = std::max(
       {out->bytes, f.bytes, x_kept + y_peak, kept + (by_spectra ? spectral_bytes : walked_bytes)});
   if (by_spectra) {
-    if (options.cancel != nullptr && options.cancel->load()) {
-      return CancelledError("the render was cancelled");
-    }
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
     SumSpectra2D(*along_x.slices(), *along_y.slices(), c, walks, options.threads, &out->intensity);
     out->terms += pairs * count;
     return OkStatus();
@@ -318,9 +318,7 @@ Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lam
   Eigen::MatrixXd xr(sensor.x.n, pairs), xi(sensor.x.n, pairs), yr(sensor.y.n, pairs),
       yi(sensor.y.n, pairs);
   for (const Walk& w : walks) {
-    if (options.cancel != nullptr && options.cancel->load()) {
-      return CancelledError("the render was cancelled");
-    }
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
     FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> px, along_x.Project(w.x, &out->warnings));
     FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> py, along_y.Project(w.y, &out->warnings));
     for (int p = 0; p < pairs; ++p) {
@@ -412,9 +410,7 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
   } else {
     // Each coherent part its own factoring.
     for (const CoherentSource& part : sampled.parts) {
-      if (options.cancel != nullptr && options.cancel->load()) {
-        return CancelledError("the render was cancelled");
-      }
+      FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
       const double spread =
           IncidentDirectionSine(part.source, lambda, std::hypot(t.HalfWidthX(), t.HalfWidthY()));
       FRINGE_ASSIGN_OR_RETURN(const Factored f,

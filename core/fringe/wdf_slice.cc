@@ -317,6 +317,12 @@ StatusOr<PairSlices> PairSlices::Prepare(const std::vector<Field1D>& factors, do
   out.top_ = top;
   out.pairs_ = pairs;
   out.spectra_.assign(static_cast<std::size_t>(rows) * pairs, Complex(0));
+  out.chirp_ =
+      std::make_shared<const ChirpZ>(rows, sensor.n, dxi * sensor.first(), dxi * sensor.pitch, +1);
+  out.first_phase_.resize(static_cast<std::size_t>(sensor.n));
+  for (int q = 0; q < sensor.n; ++q)
+    out.first_phase_[static_cast<std::size_t>(q)] =
+        std::polar(1.0, -2 * std::numbers::pi * top * dxi * sensor.at(q));
   auto spectrum = [&](int c, int j) -> Complex& {
     return out.spectra_[static_cast<std::size_t>(c) * rows + (top + j)];
   };
@@ -356,15 +362,10 @@ std::vector<Field1D> PairSlices::Project(double walk) const {
   // at the sensor's points: a chirp-z from xi_-top, its first frequency's
   // phase after. (The walk's phase conjugates with B at -xi.)
   const int rows = 2 * top_ + 1;
-  const ChirpZ czt(rows, sensor_.n, dxi_ * sensor_.first(), dxi_ * sensor_.pitch, +1);
   std::vector<Complex> walked(static_cast<std::size_t>(rows));
   for (int j = -top_; j <= top_; ++j)
     walked[static_cast<std::size_t>(j + top_)] =
         std::polar(1.0, -2 * std::numbers::pi * walk * j * dxi_);
-  std::vector<Complex> last(static_cast<std::size_t>(sensor_.n));
-  for (int q = 0; q < sensor_.n; ++q)
-    last[static_cast<std::size_t>(q)] =
-        std::polar(1.0, -2 * std::numbers::pi * top_ * dxi_ * sensor_.at(q));
   std::vector<Field1D> out;
   out.reserve(static_cast<std::size_t>(pairs_));
   std::vector<Complex> in(static_cast<std::size_t>(rows)),
@@ -373,10 +374,10 @@ std::vector<Field1D> PairSlices::Project(double walk) const {
     const Complex* b = spectra_.data() + static_cast<std::size_t>(c) * rows;
     for (int j = 0; j < rows; ++j)
       in[static_cast<std::size_t>(j)] = b[j] * walked[static_cast<std::size_t>(j)];
-    czt.Apply(in.data(), values.data());
+    chirp_->Apply(in.data(), values.data());
     Field1D pc(sensor_);
     for (int q = 0; q < sensor_.n; ++q)
-      pc[q] = values[static_cast<std::size_t>(q)] * last[static_cast<std::size_t>(q)];
+      pc[q] = values[static_cast<std::size_t>(q)] * first_phase_[static_cast<std::size_t>(q)];
     out.push_back(std::move(pc));
   }
   return out;

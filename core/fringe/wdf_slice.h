@@ -109,12 +109,18 @@ class PairSlices {
     return spectra_.data() + static_cast<std::size_t>(pair) * (2 * top_ + 1);
   }
   const Grid1D& sensor() const { return sensor_; }
+  // The chirp-z from the 2 top + 1 frequencies (from -top) to the sensor's
+  // points, and the phase of its first frequency at each point (applied after).
+  const ChirpZ& chirp() const { return *chirp_; }
+  const std::vector<Complex>& first_phase() const { return first_phase_; }
 
  private:
   Grid1D sensor_;
   double dxi_ = 0;
   int top_ = 0, pairs_ = 0;
-  std::vector<Complex> spectra_;  // [pair][j + top_]: B_rs(xi_j) dxi, unwalked
+  std::vector<Complex> spectra_;         // [pair][j + top_]: B_rs(xi_j) dxi, unwalked
+  std::shared_ptr<const ChirpZ> chirp_;  // made once: every Project and 2D sum reads it
+  std::vector<Complex> first_phase_;     // exp(-i 2 pi top dxi x_q)
 };
 
 // One walk: PairSlices::Prepare(..., walk, walk, ...).Project(walk).
