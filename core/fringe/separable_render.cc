@@ -124,6 +124,14 @@ struct Factored {
 // what leaves the grating, factored with it by SVD: a Gaussian beam is
 // rank 1 (the rank stays the grating's), a rotating beam's LG(0,2) part
 // adds two terms per term, a point source's sphere is smooth (a few terms).
+// A non-separable field is low-passed to the WDF's band before it is
+// factored, not its factors after, so that the rank and the truncation
+// count only the light the WDF carries: a 0.3 mm disk at 2 cm on a 3 mm
+// sensor had been cut at rank 64 with 1.6 % of its energy left out, most
+// of it the edge's spectrum past the band that the factors' filter then
+// dropped anyway (an estimate of 3 % where the error was 2e-4); now rank
+// 40, truncation 6e-4. (Low-passing further, to the directions that land on
+// the sensor, spreads a small pinhole's field past its grid.)
 StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, double sine_x,
                           double sine_y, double lambda, double z, const Grid2D& sensor,
                           const SeparableRenderOptions& options) {
@@ -150,12 +158,15 @@ StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, doubl
                                   " (max-wdf-bytes)");
   }
   out.bytes = field_bytes;
-  if (std::holds_alternative<PlaneWave>(field)) {
+  if (t.IsSeparable() && std::holds_alternative<PlaneWave>(field)) {
     out.lr = t.SampleLowRank(out.grid, lambda, options.tolerance, options.max_rank);
   } else {
     Field2D f = t.Sample(out.grid, lambda);
-    const Field2D u = IncidentField(field, lambda, out.grid);
-    for (std::size_t i = 0; i < f.values.size(); ++i) f.values[i] *= u.values[i];
+    if (!std::holds_alternative<PlaneWave>(field)) {
+      const Field2D u = IncidentField(field, lambda, out.grid);
+      for (std::size_t i = 0; i < f.values.size(); ++i) f.values[i] *= u.values[i];
+    }
+    BandLimitForWdf2D(&f, options.threads);
     out.lr = LowRankApproximation(f, options.tolerance, options.max_rank);
   }
   for (int r = 0; r < out.lr.rank(); ++r) {
@@ -397,14 +408,15 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
     // wave): one SVD and one preparation of the slices for all of them.
     const double spread =
         IncidentDirectionSine(source, lambda, std::hypot(t.HalfWidthX(), t.HalfWidthY()));
-    FRINGE_ASSIGN_OR_RETURN(const Factored f, Factor(t, PointSource{0, 0, ext->distance}, spread,
-                                                     spread, lambda, z, sensor, options));
-    take(f);
     std::vector<Walk> walks;
     for (const CoherentSource& part : sampled.parts) {
       const auto& p = std::get<PointSource>(part.source);
-      walks.push_back({-z * p.x / p.distance, -z * p.y / p.distance, part.weight});
+      const Walk w{-z * p.x / p.distance, -z * p.y / p.distance, part.weight};
+      walks.push_back(w);
     }
+    FRINGE_ASSIGN_OR_RETURN(const Factored f, Factor(t, PointSource{0, 0, ext->distance}, spread,
+                                                     spread, lambda, z, sensor, options));
+    take(f);
     out.shared_tilt_error = 2 * shared_error;  // twice, in intensity
     FRINGE_RETURN_IF_ERROR(RenderWalks(f, walks, lambda, z, sensor, options, &out));
   } else {

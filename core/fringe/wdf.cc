@@ -330,28 +330,54 @@ StatusOr<PhaseSpace4D> Wdf4D(const Field2D& t, std::int64_t max_bytes, const Wdf
   return w;
 }
 
-Field1D BandLimitForWdf(const Field1D& f, double taper_start) {
-  const int n = f.grid.n, m = 4 * n;
-  if (n == 0) return f;
-  AlignedVector<Complex> a(static_cast<std::size_t>(m), Complex(0));
-  const int offset = (m - n) / 2;
-  std::copy(f.values.begin(), f.values.end(), a.begin() + offset);
-  FftPlan::Get1D(m, FftDirection::kForward).Execute(a.data());
-  const double band = 1.0 / (4.0 * f.grid.pitch), start = taper_start * band;
+namespace {
+
+// Filters n values at `data` (stride `stride`) to the WDF's band on a 4x
+// zero-padded window (BandLimitForWdf).
+void FilterLine(Complex* data, std::ptrdiff_t stride, int n, double pitch, double taper_start,
+                AlignedVector<Complex>* scratch) {
+  const int m = 4 * n, offset = (m - n) / 2;
+  scratch->assign(static_cast<std::size_t>(m), Complex(0));
+  for (int i = 0; i < n; ++i) (*scratch)[static_cast<std::size_t>(offset + i)] = data[i * stride];
+  FftPlan::Get1D(m, FftDirection::kForward).Execute(scratch->data());
+  const double band = 1.0 / (4.0 * pitch), start = taper_start * band;
   for (int k = 0; k < m; ++k) {
-    const double u = std::abs((k < (m + 1) / 2 ? k : k - m) / (m * f.grid.pitch));
+    const double u = std::abs((k < (m + 1) / 2 ? k : k - m) / (m * pitch));
     double weight = 1.0;
     if (u >= band) {
       weight = 0.0;
     } else if (u > start) {
       weight = 0.5 * (1 + std::cos(std::numbers::pi * (u - start) / (band - start)));
     }
-    a[static_cast<std::size_t>(k)] *= weight / m;
+    (*scratch)[static_cast<std::size_t>(k)] *= weight / m;
   }
-  FftPlan::Get1D(m, FftDirection::kBackward).Execute(a.data());
-  Field1D out(f.grid);
-  std::copy(a.begin() + offset, a.begin() + offset + n, out.values.begin());
+  FftPlan::Get1D(m, FftDirection::kBackward).Execute(scratch->data());
+  for (int i = 0; i < n; ++i) data[i * stride] = (*scratch)[static_cast<std::size_t>(offset + i)];
+}
+
+}  // namespace
+
+Field1D BandLimitForWdf(const Field1D& f, double taper_start) {
+  Field1D out = f;
+  if (f.grid.n == 0) return out;
+  AlignedVector<Complex> scratch;
+  FilterLine(out.values.data(), 1, f.grid.n, f.grid.pitch, taper_start, &scratch);
   return out;
+}
+
+void BandLimitForWdf2D(Field2D* f, int threads) {
+  const int nx = f->grid.x.n, ny = f->grid.y.n;
+  if (nx == 0 || ny == 0) return;
+  Complex* v = f->values.data();
+  ParallelFor(ny, threads, [&](int lo, int hi) {
+    AlignedVector<Complex> scratch;
+    for (int iy = lo; iy < hi; ++iy)
+      FilterLine(v + static_cast<std::ptrdiff_t>(iy) * nx, 1, nx, f->grid.x.pitch, 0.75, &scratch);
+  });
+  ParallelFor(nx, threads, [&](int lo, int hi) {
+    AlignedVector<Complex> scratch;
+    for (int ix = lo; ix < hi; ++ix) FilterLine(v + ix, nx, ny, f->grid.y.pitch, 0.75, &scratch);
+  });
 }
 
 double HalfBandEnergyOutside(const Field1D& f) {

@@ -100,4 +100,9 @@ double HalfBandEnergyOutside(const Field1D& f);
 // roll-off keeps the ringing short).
 Field1D BandLimitForWdf(const Field1D& f, double taper_start = 0.75);
 
+// A 2D field low-passed so along each axis (rows, then columns): what a
+// low-rank factoring should see, so that its truncation counts only light
+// the WDF carries.
+void BandLimitForWdf2D(Field2D* f, int threads = 0);
+
 }  // namespace fringe

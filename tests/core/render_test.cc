@@ -328,6 +328,24 @@ TEST(Render, ARequestedLowRankWdfSaysWhatItCostsInError) {
   EXPECT_TRUE(testing::HasWarning(wdf->diagnostics.warnings, WarningCode::kNonParaxial));
 }
 
+// Issue 17: a disk's low-rank factoring counts only the light the WDF
+// carries. Its edge's spectrum past the WDF's band had been counted and
+// then filtered off the factors: a 0.3 mm disk at 2 cm on a 3 mm sensor
+// (288^2 samples) was cut at the rank limit, 64, reporting an estimate of
+// 3 % (over its tolerance, with a warning) where it was 2e-4 from
+// ANGULAR_SPECTRUM. Now it is rank 40, its estimate within the tolerance
+// and above its distance from FRESNEL (the same paraxial model; the
+// exact solvers take seconds on this window).
+TEST(Render, ALowRankDiskIsFactoredWithinTheWdfsBand) {
+  SceneDesc s = Scene(CircularAperture{0.3e-3}, 0.02,
+                      {.width = 3e-3, .height = 3e-3, .pixels_x = 32, .pixels_y = 32});
+  const LowRankCheck check = LowRankAgainst(s, Method::kFresnel, "disk");
+  EXPECT_LT(check.wdf.diagnostics.rank, 64);
+  EXPECT_LE(check.wdf.diagnostics.estimated_error, s.tolerance);
+  EXPECT_GE(check.wdf.diagnostics.estimated_error, check.error);
+  EXPECT_GT(check.error, 0);
+}
+
 // Issue 17: the paper's 2D scenes by the WDF on the low-rank path, as
 // shipped in examples/ (fig5-young-pinholes-paraxial, fig7-rotating-beam,
 // fig10-coded-aperture-colour at one of its wavelengths) on 40 x 40 pixels
