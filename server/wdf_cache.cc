@@ -207,10 +207,15 @@ void WdfCache::StoreInRedis(const std::string& key, const ShearableWdf& wdf, boo
 
 void WdfCache::InsertInMemory(const std::string& key, Ptr wdf) {
   const auto bytes = static_cast<std::int64_t>(wdf->bytes() + key.size() + 256);
-  if (bytes > config_.memory_bytes || index_.count(key) != 0) return;
-  lru_.push_front({key, std::move(wdf), bytes});
+  InsertEntry({key, std::move(wdf), nullptr, bytes});
+}
+
+void WdfCache::InsertEntry(Entry entry) {
+  if (entry.bytes > config_.memory_bytes || index_.count(entry.key) != 0) return;
+  memory_bytes_ += entry.bytes;
+  const std::string key = entry.key;
+  lru_.push_front(std::move(entry));
   index_[key] = lru_.begin();
-  memory_bytes_ += bytes;
   while (memory_bytes_ > config_.memory_bytes && !lru_.empty()) {
     memory_bytes_ -= lru_.back().bytes;
     index_.erase(lru_.back().key);
@@ -224,7 +229,7 @@ PreparedWdfStore::Found WdfCache::GetOrCompute(const std::string& key,
   std::promise<Ptr> promise;
   {
     std::unique_lock lock(mu_);
-    if (auto it = index_.find(key); it != index_.end()) {
+    if (auto it = index_.find(key); it != index_.end() && it->second->wdf != nullptr) {
       lru_.splice(lru_.begin(), lru_, it->second);
       ++memory_.hits;
       return {it->second->wdf, StoreTier::kMemory};
@@ -280,6 +285,24 @@ PreparedWdfStore::Found WdfCache::GetOrCompute(const std::string& key,
   promise.set_value(wdf);
   in_flight_.erase(key);
   return {wdf, tier};
+}
+
+StatusOr<PreparedWdfStore::FoundObject> WdfCache::GetOrComputeObject(
+    const std::string& key, const std::function<StatusOr<Computed>()>& compute) {
+  {
+    std::lock_guard lock(mu_);
+    if (auto it = index_.find(key); it != index_.end() && it->second->object != nullptr) {
+      lru_.splice(lru_.begin(), lru_, it->second);
+      ++memory_.hits;
+      return FoundObject{it->second->object, StoreTier::kMemory};
+    }
+    ++memory_.misses;
+  }
+  FRINGE_ASSIGN_OR_RETURN(Computed c, compute());
+  std::lock_guard lock(mu_);
+  ++computations_;
+  InsertEntry({key, nullptr, c.object, static_cast<std::int64_t>(c.bytes + key.size() + 256)});
+  return FoundObject{std::move(c.object), StoreTier::kComputed};
 }
 
 CacheStatsSnapshot WdfCache::Stats() const {

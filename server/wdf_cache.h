@@ -54,6 +54,11 @@ class WdfCache final : public PreparedWdfStore {
   // Memory or disk (a file under the key's name; not verified until loaded).
   // Redis is not asked: a network round trip per question.
   bool Holds(const std::string& key) const override;
+  // Other prepared objects (a low-rank field's): the memory tier only, in
+  // its LRU with the WDFs, counted in its stats. Not single-flight: two
+  // identical concurrent misses both compute (the second's is dropped).
+  StatusOr<FoundObject> GetOrComputeObject(
+      const std::string& key, const std::function<StatusOr<Computed>()>& compute) override;
 
   CacheStatsSnapshot Stats() const;
   void Clear(bool memory, bool disk, bool redis = false);
@@ -68,7 +73,8 @@ class WdfCache final : public PreparedWdfStore {
   using Ptr = std::shared_ptr<const ShearableWdf>;
   struct Entry {
     std::string key;
-    Ptr wdf;
+    Ptr wdf;        // a WDF's entry, or
+    Object object;  // another object's
     std::int64_t bytes = 0;
   };
   Ptr LoadFromDisk(const std::string& key);  // null if absent or corrupt
@@ -78,6 +84,7 @@ class WdfCache final : public PreparedWdfStore {
   void StoreInRedis(const std::string& key, const ShearableWdf& wdf, bool lease);
   void StoreOnDisk(const std::string& key, const ShearableWdf& wdf);
   void InsertInMemory(const std::string& key, Ptr wdf);  // REQUIRES: mu_ held
+  void InsertEntry(Entry entry);                         // REQUIRES: mu_ held
 
   CacheConfig config_;
   mutable std::mutex mu_;

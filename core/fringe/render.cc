@@ -327,12 +327,15 @@ void AddSourceRuleError(double source_error, RenderDiagnostics* d) {
                     FormatNumber(source_error) + ")";
 }
 
-// A low-rank t by the WDF under any source: RenderSeparable per wavelength.
-// Its estimate gains what the factoring dropped (twice the field's
+// A low-rank t by the WDF under any source: RenderSeparable per wavelength
+// (each part prepared once per scene when there is a store: a render seen
+// before pays its sums only). Its estimate gains what the factoring dropped (twice the field's
 // truncation in intensity) and the extended source's rule error.
 StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                                Planes planes, const RenderOptions& o, RenderDiagnostics* d) {
   const Grid2D sensor{planes.x, planes.y};
+  // A part's factors and slices are kept in the store (memory) by scene.
+  const std::string grating_key = o.store != nullptr ? CanonicalGrating(s.grating) : "";
   double worst_truncation = 0, worst_source = 0, worst_tilt = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
@@ -347,7 +350,10 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
                          .sampling_factor = s.sampling_factor,
                          .max_bytes = static_cast<double>(o.limits.max_wdf_bytes),
                          .source_tolerance = s.tolerance,
-                         .cancel = o.cancel}));
+                         .cancel = o.cancel,
+                         .store = o.store,
+                         .store_key = grating_key}));
+    d->store_uses.insert(d->store_uses.end(), r.store_uses.begin(), r.store_uses.end());
     worst_truncation = std::max(worst_truncation, r.truncation_error);
     worst_source = std::max(worst_source, r.source_error);
     worst_tilt = std::max(worst_tilt, r.shared_tilt_error);

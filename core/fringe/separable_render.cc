@@ -2,7 +2,9 @@
 
 #include <Eigen/Core>
 #include <algorithm>
+#include <array>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <optional>
 
@@ -14,6 +16,7 @@
 #include "fringe/wdf.h"
 #include "fringe/wdf_projection.h"
 #include "fringe/wdf_slice.h"
+#include "fringe/wdf_store.h"
 
 namespace fringe {
 namespace {
@@ -245,51 +248,121 @@ void SumSpectra2D(const PairSlices& sx, const PairSlices& sy, const std::vector<
   }
 }
 
-// The intensity of `walks` (each part's projections along both axes,
+// One coherent part made ready for its walks: its factors, both axes'
+// pairs (by their slices, or the factors kept for the shear), the c_rs and
+// the bytes held: what a store keeps between renders of one scene, so that
+// a render seen before pays only its sum.
+struct PreparedPart {
+  Factored f;
+  AxisPairs x, y;
+  std::vector<double> c;  // c_rs: sigma_r sigma_s, doubled off the diagonal
+  double kept = 0;        // both axes' slices
+  double peak = 0;        // the most held while preparing
+  double Bytes() const {
+    double factors = 0;
+    for (const Field1D& v : f.a) factors += sizeof(Complex) * v.grid.n;
+    for (const Field1D& v : f.b) factors += sizeof(Complex) * v.grid.n;
+    return factors + kept;
+  }
+};
+
+double RowsOf(const AxisPairs& a) {
+  return a.slices() != nullptr ? 2.0 * a.slices()->top() + 1 : 0.0;
+}
+
+// Factors `field` (Factor) and prepares both axes' pairs for walk-offs in
+// [lo, hi] (x, y), `count` walks. One budget: x's slices stay while y's
+// are prepared.
+StatusOr<std::shared_ptr<const PreparedPart>> PreparePart(
+    const Transmittance& t, const SourceDesc& field, double sine_x, double sine_y, double lambda,
+    double z, const Grid2D& sensor, const std::array<double, 4>& walk_span, int count,
+    const SeparableRenderOptions& options) {
+  auto part = std::make_shared<PreparedPart>();
+  FRINGE_ASSIGN_OR_RETURN(part->f, Factor(t, field, sine_x, sine_y, lambda, z, sensor, options));
+  const Factored& f = part->f;
+  part->peak = f.bytes;
+  const int rank = f.lr.rank(), pairs = rank * (rank + 1) / 2;
+  if (rank == 0) return std::shared_ptr<const PreparedPart>(std::move(part));
+  FRINGE_ASSIGN_OR_RETURN(
+      part->x, AxisPairs::Prepare(&part->f.a, z, lambda, walk_span[0], walk_span[1], count,
+                                  sensor.x, options, options.max_bytes));
+  const double x_kept = sizeof(Complex) * RowsOf(part->x) * pairs;
+  FRINGE_ASSIGN_OR_RETURN(
+      part->y, AxisPairs::Prepare(&part->f.b, z, lambda, walk_span[2], walk_span[3], count,
+                                  sensor.y, options, options.max_bytes - x_kept));
+  const double y_peak = part->y.by_slices()
+                            ? PairSlicesBytes(f.b.front().grid, rank, lambda * z, walk_span[2],
+                                              walk_span[3], sensor.y)
+                            : sizeof(Complex) * static_cast<double>(pairs) * sensor.y.n;
+  part->kept = x_kept + sizeof(Complex) * RowsOf(part->y) * pairs;
+  part->peak = std::max(part->peak, x_kept + y_peak);
+  for (int r = 0; r < rank; ++r) {
+    for (int s = r; s < rank; ++s) {
+      const auto ur = static_cast<std::size_t>(r), us = static_cast<std::size_t>(s);
+      part->c.push_back(f.lr.sigma[ur] * f.lr.sigma[us] * (r == s ? 1.0 : 2.0));
+    }
+  }
+  return std::shared_ptr<const PreparedPart>(std::move(part));
+}
+
+// PreparePart through the options' store (when it has one and a key): a
+// scene rendered before finds its parts there.
+StatusOr<std::shared_ptr<const PreparedPart>> FindOrPreparePart(
+    const Transmittance& t, const SourceDesc& field, double sine_x, double sine_y, double lambda,
+    double z, const Grid2D& sensor, const std::vector<Walk>& walks,
+    const SeparableRenderOptions& options, SeparableRender* out) {
+  std::array<double, 4> span = {walks.front().x, walks.front().x, walks.front().y, walks.front().y};
+  for (const Walk& w : walks) {
+    span = {std::min(span[0], w.x), std::max(span[1], w.x), std::min(span[2], w.y),
+            std::max(span[3], w.y)};
+  }
+  const int count = static_cast<int>(walks.size());
+  auto prepare = [&] {
+    return PreparePart(t, field, sine_x, sine_y, lambda, z, sensor, span, count, options);
+  };
+  if (options.store == nullptr || options.store_key.empty()) return prepare();
+  std::string key = "lowrank/1|";
+  key += options.store_key;
+  key += '|';
+  key += CanonicalSource(field);
+  for (double v : {sine_x, sine_y, lambda, z, sensor.x.first(), sensor.x.pitch, sensor.y.first(),
+                   sensor.y.pitch, span[0], span[1], span[2], span[3], options.tolerance,
+                   options.sampling_factor, options.max_bytes}) {
+    key += '|';
+    key += CanonicalNumber(v);
+  }
+  for (int v : {sensor.x.n, sensor.y.n, count, options.max_rank, options.max_samples,
+                options.slices ? 1 : 0}) {
+    key += '|';
+    key += std::to_string(v);
+  }
+  FRINGE_ASSIGN_OR_RETURN(
+      auto found, GetOrComputeAs<PreparedPart>(options.store, key, prepare,
+                                               [](const PreparedPart& p) { return p.Bytes(); }));
+  out->store_uses.push_back(found.second);
+  return std::move(found.first);
+}
+
+// The intensity of `walks` (the part's projections along both axes,
 // combined pair by pair, weighed) added to out->intensity:
 //   I(x, y) += w sum_{r <= s} c_rs Re(P_x,rs(x) P_y,rs(y)),
-// per part two real matrix products (pixels x pairs by pairs x pixels).
-Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lambda, double z,
-                   const Grid2D& sensor, const SeparableRenderOptions& options,
-                   SeparableRender* out) {
-  double lo_x = walks.front().x, hi_x = lo_x, lo_y = walks.front().y, hi_y = lo_y;
-  for (const Walk& w : walks) {
-    lo_x = std::min(lo_x, w.x), hi_x = std::max(hi_x, w.x);
-    lo_y = std::min(lo_y, w.y), hi_y = std::max(hi_y, w.y);
-  }
+// per walk two real matrix products (pixels x pairs by pairs x pixels), or
+// for all walks at once in the frequency domain (SumSpectra2D).
+Status SumWalks(const PreparedPart& part, const std::vector<Walk>& walks, const Grid2D& sensor,
+                const SeparableRenderOptions& options, SeparableRender* out) {
+  const Factored& f = part.f;
   const int rank = f.lr.rank(), pairs = rank * (rank + 1) / 2;
+  out->bytes = std::max(out->bytes, part.peak);
   if (rank == 0) {  // no light leaves the grating (an opaque one): a dark sensor
     out->intensity.resize(static_cast<std::size_t>(sensor.size()), 0.0);
     return OkStatus();
   }
-  // One budget: x's slices stay while y's are prepared, then both while
-  // the pairs are summed (what each sum holds is counted below).
-  const int count = static_cast<int>(walks.size());
-  FRINGE_ASSIGN_OR_RETURN(
-      const AxisPairs along_x,
-      AxisPairs::Prepare(&f.a, z, lambda, lo_x, hi_x, count, sensor.x, options, options.max_bytes));
-  auto rows_of = [](const AxisPairs& a) {
-    return a.slices() != nullptr ? 2.0 * a.slices()->top() + 1 : 0.0;
-  };
-  const double rx = rows_of(along_x);
-  const double x_kept = sizeof(Complex) * rx * pairs;
-  FRINGE_ASSIGN_OR_RETURN(const AxisPairs along_y,
-                          AxisPairs::Prepare(&f.b, z, lambda, lo_y, hi_y, count, sensor.y, options,
-                                             options.max_bytes - x_kept));
-  const double ry = rows_of(along_y);
+  const AxisPairs &along_x = part.x, &along_y = part.y;
+  const double rx = RowsOf(along_x), ry = RowsOf(along_y);
   out->by_slices = out->by_slices && along_x.by_slices() && along_y.by_slices();
-  const double y_peak =
-      along_y.by_slices()
-          ? PairSlicesBytes(f.b.front().grid, rank, lambda * z, lo_y, hi_y, sensor.y)
-          : sizeof(Complex) * static_cast<double>(pairs) * sensor.y.n;
-  const double kept = x_kept + sizeof(Complex) * ry * pairs;
-  std::vector<double> c;  // c_rs: sigma_r sigma_s, doubled off the diagonal
-  for (int r = 0; r < rank; ++r) {
-    for (int s = r; s < rank; ++s) {
-      const auto ur = static_cast<std::size_t>(r), us = static_cast<std::size_t>(s);
-      c.push_back(f.lr.sigma[ur] * f.lr.sigma[us] * (r == s ? 1.0 : 2.0));
-    }
-  }
+  const double kept = part.kept;
+  const std::vector<double>& c = part.c;
+  const int count = static_cast<int>(walks.size());
   // The frequency-domain sum where it is less work: its product is rows_x
   // x rows_y x 2 pairs complex, each walk's is pixels x pairs real twice
   // and a chirp-z per pair per axis. (A 3 mm sensor 128 px wide, 300 rows,
@@ -316,8 +389,7 @@ Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lam
   }
   const bool by_spectra =
       along_x.by_slices() && along_y.by_slices() && spectral <= walked && spectral_fits;
-  out->bytes = std::max(
-      {out->bytes, f.bytes, x_kept + y_peak, kept + (by_spectra ? spectral_bytes : walked_bytes)});
+  out->bytes = std::max(out->bytes, kept + (by_spectra ? spectral_bytes : walked_bytes));
   if (by_spectra) {
     FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
     SumSpectra2D(*along_x.slices(), *along_y.slices(), c, walks, options.threads, &out->intensity);
@@ -348,6 +420,19 @@ Status RenderWalks(const Factored& f, const std::vector<Walk>& walks, double lam
     out->terms += pairs;
   }
   return OkStatus();
+}
+
+// A part prepared (or found) and its walks summed.
+Status RenderPart(const Transmittance& t, const SourceDesc& field, double sine_x, double sine_y,
+                  double lambda, double z, const Grid2D& sensor, const std::vector<Walk>& walks,
+                  const SeparableRenderOptions& options, SeparableRender* out) {
+  FRINGE_ASSIGN_OR_RETURN(
+      const std::shared_ptr<const PreparedPart> part,
+      FindOrPreparePart(t, field, sine_x, sine_y, lambda, z, sensor, walks, options, out));
+  out->grating_grid = part->f.grid;
+  out->rank = std::max(out->rank, part->f.lr.rank());
+  out->truncation_error = std::max(out->truncation_error, part->f.lr.truncation_error);
+  return SumWalks(*part, walks, sensor, options, out);
 }
 
 // Where an extended source's points (PointSource parts at one distance d)
@@ -388,21 +473,13 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
   out.by_slices = true;
   out.source_error = sampled.error;
   out.source_parts = static_cast<int>(sampled.parts.size());
-  auto take = [&](const Factored& f) {
-    out.grating_grid = f.grid;
-    out.rank = std::max(out.rank, f.lr.rank());
-    out.truncation_error = std::max(out.truncation_error, f.lr.truncation_error);
-  };
   const auto* ext = std::get_if<ExtendedSource>(&source);
   const double shared_error = ext != nullptr ? SharedTiltError(t, *ext, lambda) : HUGE_VAL;
   if (const auto* plane = std::get_if<PlaneWave>(&source)) {
     // A plane wave's tilt walks the projections off (a phase per frequency).
     const double sx = std::sin(plane->angle_x), sy = std::sin(plane->angle_y);
-    FRINGE_ASSIGN_OR_RETURN(const Factored f,
-                            Factor(t, source, sx, sy, lambda, z, sensor, options));
-    take(f);
     FRINGE_RETURN_IF_ERROR(
-        RenderWalks(f, {{z * sx, z * sy, 1.0}}, lambda, z, sensor, options, &out));
+        RenderPart(t, source, sx, sy, lambda, z, sensor, {{z * sx, z * sy, 1.0}}, options, &out));
   } else if (ext != nullptr && shared_error <= 0.5 * kSourceShare * options.source_tolerance) {
     // Every point of the disk as a walk of one factoring (the centre's
     // wave): one SVD and one preparation of the slices for all of them.
@@ -411,25 +488,19 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
     std::vector<Walk> walks;
     for (const CoherentSource& part : sampled.parts) {
       const auto& p = std::get<PointSource>(part.source);
-      const Walk w{-z * p.x / p.distance, -z * p.y / p.distance, part.weight};
-      walks.push_back(w);
+      walks.push_back({-z * p.x / p.distance, -z * p.y / p.distance, part.weight});
     }
-    FRINGE_ASSIGN_OR_RETURN(const Factored f, Factor(t, PointSource{0, 0, ext->distance}, spread,
-                                                     spread, lambda, z, sensor, options));
-    take(f);
     out.shared_tilt_error = 2 * shared_error;  // twice, in intensity
-    FRINGE_RETURN_IF_ERROR(RenderWalks(f, walks, lambda, z, sensor, options, &out));
+    FRINGE_RETURN_IF_ERROR(RenderPart(t, PointSource{0, 0, ext->distance}, spread, spread, lambda,
+                                      z, sensor, walks, options, &out));
   } else {
     // Each coherent part its own factoring.
     for (const CoherentSource& part : sampled.parts) {
       FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
       const double spread =
           IncidentDirectionSine(part.source, lambda, std::hypot(t.HalfWidthX(), t.HalfWidthY()));
-      FRINGE_ASSIGN_OR_RETURN(const Factored f,
-                              Factor(t, part.source, spread, spread, lambda, z, sensor, options));
-      take(f);
-      FRINGE_RETURN_IF_ERROR(
-          RenderWalks(f, {{0, 0, part.weight}}, lambda, z, sensor, options, &out));
+      FRINGE_RETURN_IF_ERROR(RenderPart(t, part.source, spread, spread, lambda, z, sensor,
+                                        {{0, 0, part.weight}}, options, &out));
     }
   }
   out.most_negative = MostNegative(out.intensity);

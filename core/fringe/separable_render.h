@@ -12,12 +12,14 @@
 #pragma once
 
 #include <atomic>
+#include <string>
 #include <vector>
 
 #include "fringe/propagation.h"
 #include "fringe/scene.h"
 #include "fringe/status.h"
 #include "fringe/transmittance.h"
+#include "fringe/wdf_store.h"
 
 namespace fringe {
 
@@ -35,22 +37,28 @@ struct SeparableRenderOptions {
   double source_tolerance = 1e-2;
   int max_source_points = 4000;
   const std::atomic<bool>* cancel = nullptr;  // checked between the source's parts
+  // Where a part's factors and slices are kept between renders (the
+  // server's cache, memory tier), under keys that begin with `store_key`
+  // (the grating's canonical text; empty: nothing kept).
+  PreparedWdfStore* store = nullptr;
+  std::string store_key;
 };
 
 struct SeparableRender {
-  std::vector<double> intensity;  // on the sensor grid (index iy * nx + ix)
-  Grid2D grating_grid;            // the sampling used
-  int rank = 0;                   // terms of t
-  int terms = 0;                  // projected (cross-)WDF pairs: rank (rank + 1) / 2
-  double truncation_error = 0;    // of the low-rank t
-  double most_negative = 0;       // min / max of the image if negative
-  bool by_slices = false;         // both axes' pairs projected by their slices (every part's)
-  double bytes = 0;               // the most held at once (the field while factored, then the
-                                  // slices and the sum's temporaries)
-  int source_parts = 1;           // coherent parts of the source rendered
-  double source_error = 0;        // their coherence's error (SampledSource::error)
-  double shared_tilt_error = 0;   // its points as tilts of one factoring (intensity bound)
-  std::vector<Warning> warnings;  // each code once
+  std::vector<double> intensity;      // on the sensor grid (index iy * nx + ix)
+  Grid2D grating_grid;                // the sampling used
+  int rank = 0;                       // terms of t
+  int terms = 0;                      // projected (cross-)WDF pairs: rank (rank + 1) / 2
+  double truncation_error = 0;        // of the low-rank t
+  double most_negative = 0;           // min / max of the image if negative
+  bool by_slices = false;             // both axes' pairs projected by their slices (every part's)
+  double bytes = 0;                   // the most held at once (the field while factored, then the
+                                      // slices and the sum's temporaries)
+  int source_parts = 1;               // coherent parts of the source rendered
+  double source_error = 0;            // their coherence's error (SampledSource::error)
+  double shared_tilt_error = 0;       // its points as tilts of one factoring (intensity bound)
+  std::vector<Warning> warnings;      // each code once
+  std::vector<StoreTier> store_uses;  // each part's factoring: computed, or found
 };
 
 // Under any source: a plane wave's tilt shifts the projections (the factors

@@ -39,12 +39,22 @@ class Fields {
 
 }  // namespace
 
-PreparedWdfStore::Found MemoryWdfStore::GetOrCompute(
-    const std::string& key, const std::function<ShearableWdf()>& compute) {
+PreparedWdfStore::Found MemoryWdfStore::GetOrCompute(const std::string& key,
+                                                     const std::function<ShearableWdf()>& compute) {
   if (auto it = held_.find(key); it != held_.end()) return {it->second, StoreTier::kMemory};
   auto w = std::make_shared<const ShearableWdf>(compute());
   held_[key] = w;
   return {w, StoreTier::kComputed};
+}
+
+StatusOr<PreparedWdfStore::FoundObject> MemoryWdfStore::GetOrComputeObject(
+    const std::string& key, const std::function<StatusOr<Computed>()>& compute) {
+  if (auto it = objects_.find(key); it != objects_.end()) {
+    return FoundObject{it->second, StoreTier::kMemory};
+  }
+  FRINGE_ASSIGN_OR_RETURN(Computed c, compute());
+  objects_[key] = c.object;
+  return FoundObject{std::move(c.object), StoreTier::kComputed};
 }
 
 const char* StoreTierName(StoreTier tier) {

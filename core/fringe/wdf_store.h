@@ -20,7 +20,8 @@
 
 namespace fringe {
 
-inline constexpr int kWdfKeySchema = 2;  // bump when the WDF or its layout changes (2: compact bands)
+inline constexpr int kWdfKeySchema =
+    2;  // bump when the WDF or its layout changes (2: compact bands)
 
 // Where a stored WDF came from, for per-request cache reporting.
 // kRemote: a tier shared between servers (the server's Redis tier).
@@ -45,20 +46,66 @@ class PreparedWdfStore {
     (void)key;
     return false;
   }
+
+  // Any other prepared object (a low-rank field's factors and slices, keys
+  // "lowrank/..."), kept in this process's memory only, bounded with the
+  // WDFs. `compute` returns it and the bytes it holds; its error is
+  // returned, never stored. This default keeps nothing. (GetOrComputeAs
+  // below is the typed way to call it.)
+  using Object = std::shared_ptr<const void>;
+  struct Computed {
+    Object object;
+    double bytes = 0;
+  };
+  struct FoundObject {
+    Object object;
+    StoreTier tier = StoreTier::kComputed;
+  };
+  virtual StatusOr<FoundObject> GetOrComputeObject(
+      const std::string& key, const std::function<StatusOr<Computed>()>& compute) {
+    (void)key;
+    FRINGE_ASSIGN_OR_RETURN(Computed c, compute());
+    return FoundObject{std::move(c.object), StoreTier::kComputed};
+  }
 };
+
+// A prepared T under `key` in `store` (computed when absent, or when store
+// is null), and where it came from. A key names one type: its prefix.
+template <class T>
+StatusOr<std::pair<std::shared_ptr<const T>, StoreTier>> GetOrComputeAs(
+    PreparedWdfStore* store, const std::string& key,
+    const std::function<StatusOr<std::shared_ptr<const T>>()>& compute,
+    const std::function<double(const T&)>& bytes) {
+  if (store == nullptr) {
+    FRINGE_ASSIGN_OR_RETURN(std::shared_ptr<const T> made, compute());
+    return std::pair{std::move(made), StoreTier::kComputed};
+  }
+  FRINGE_ASSIGN_OR_RETURN(
+      PreparedWdfStore::FoundObject found,
+      store->GetOrComputeObject(key, [&]() -> StatusOr<PreparedWdfStore::Computed> {
+        FRINGE_ASSIGN_OR_RETURN(std::shared_ptr<const T> made, compute());
+        const double b = bytes(*made);
+        return PreparedWdfStore::Computed{std::move(made), b};
+      }));
+  return std::pair{std::static_pointer_cast<const T>(found.object), found.tier};
+}
 
 // The simplest store: every WDF in one map in memory, unbounded, one thread
 // at a time (the server's WdfCache is the tiered, bounded, concurrent one).
 // For tools, benchmarks and tests that want warm renders.
 class MemoryWdfStore final : public PreparedWdfStore {
  public:
-  Found GetOrCompute(const std::string& key,
-                     const std::function<ShearableWdf()>& compute) override;
-  bool Holds(const std::string& key) const override { return held_.contains(key); }
-  std::size_t size() const { return held_.size(); }
+  Found GetOrCompute(const std::string& key, const std::function<ShearableWdf()>& compute) override;
+  bool Holds(const std::string& key) const override {
+    return held_.contains(key) || objects_.contains(key);
+  }
+  StatusOr<FoundObject> GetOrComputeObject(
+      const std::string& key, const std::function<StatusOr<Computed>()>& compute) override;
+  std::size_t size() const { return held_.size() + objects_.size(); }
 
  private:
   std::map<std::string, std::shared_ptr<const ShearableWdf>> held_;
+  std::map<std::string, Object> objects_;
 };
 
 // Canonical text of a grating or source (rounded numbers, fixed order).

@@ -1,6 +1,8 @@
 // The service's two performance claims, measured in one run:
 //   cache   a WDF-bound render from the cache vs the same render cold (a cache
-//           miss, FFT plans warm): target cached >= 20x faster;
+//           miss, FFT plans warm): target cached >= 20x faster; and issue
+//           17's 0.3 mm disk at 2 cm on a 3 mm, 128^2 sensor by the low-rank
+//           WDF (its factors and slices in the memory tier): target >= 10x;
 //   gRPC    a 512x512 float image through Render (in-process server on
 //           loopback, streamed in chunks) vs RenderScene in-process: target
 //           overhead <= 10 %.
@@ -67,9 +69,15 @@ fringe::testing::TestServer& Server() {
   return server;
 }
 
-void Cold(benchmark::State& state) {
+// Issue 17's disk by the WDF: LOW_RANK (rank 40).
+const char* kLowRankScene = R"({
+  "grating": {"circularAperture": {"diameter": 3e-4}}, "distance": 0.02, "method": "WDF",
+  "sensor": {"width": 3e-3, "height": 3e-3, "pixelsX": 128, "pixelsY": 128}
+})";
+
+void Cold(benchmark::State& state, const char* json) {
   auto stub = Server().Stub();
-  const Scene scene = Parse(kWdfScene);
+  const Scene scene = Parse(json);
   std::size_t n = 0;
   RenderOnce(*stub, scene, &n);  // plans warm
   for (auto _ : state) {
@@ -80,9 +88,9 @@ void Cold(benchmark::State& state) {
   }
 }
 
-void Cached(benchmark::State& state) {
+void Cached(benchmark::State& state, const char* json) {
   auto stub = Server().Stub();
-  const Scene scene = Parse(kWdfScene);
+  const Scene scene = Parse(json);
   std::size_t n = 0;
   RenderOnce(*stub, scene, &n);  // now in the memory tier
   for (auto _ : state) {
@@ -110,8 +118,22 @@ void InProcess(benchmark::State& state) {
   }
 }
 
-BENCHMARK(Cold)->Name("Cache/cold")->Unit(benchmark::kMillisecond)->UseRealTime();
-BENCHMARK(Cached)->Name("Cache/cached")->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK_CAPTURE(Cold, wdf, kWdfScene)
+    ->Name("Cache/cold")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(Cached, wdf, kWdfScene)
+    ->Name("Cache/cached")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(Cold, low_rank, kLowRankScene)
+    ->Name("Cache/low-rank-cold")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
+BENCHMARK_CAPTURE(Cached, low_rank, kLowRankScene)
+    ->Name("Cache/low-rank-cached")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(OverGrpc)->Name("Image512/grpc")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(InProcess)->Name("Image512/core")->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -124,11 +146,17 @@ int main(int argc, char** argv) {
   fringe::bench::MedianReporter reporter;
   benchmark::RunSpecifiedBenchmarks(&reporter);
   const double cold = reporter.Time("Cache/cold"), cached = reporter.Time("Cache/cached");
+  const double lr_cold = reporter.Time("Cache/low-rank-cold"),
+               lr_cached = reporter.Time("Cache/low-rank-cached");
   const double grpc = reporter.Time("Image512/grpc"), core = reporter.Time("Image512/core");
   std::printf("\n%-34s %10s %10s %8s %8s\n", "claim", "measured", "baseline", "ratio", "target");
   if (cold > 0 && cached > 0) {
     std::printf("%-34s %8.3fms %8.3fms %7.1fx %8s\n", "cache: cold / cached (WDF render)", cold,
                 cached, cold / cached, ">= 20x");
+  }
+  if (lr_cold > 0 && lr_cached > 0) {
+    std::printf("%-34s %8.3fms %8.3fms %7.1fx %8s\n", "cache: cold / cached (LOW_RANK)", lr_cold,
+                lr_cached, lr_cold / lr_cached, ">= 10x");
   }
   if (grpc > 0 && core > 0) {
     std::printf("%-34s %8.3fms %8.3fms %7.1f%% %8s\n", "gRPC overhead, 512x512 floats", grpc, core,

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "fringe/closed_forms.h"
+#include "fringe/wdf_store.h"
 #include "solver_test_util.h"
 
 namespace fringe {
@@ -344,6 +345,43 @@ TEST(Render, ALowRankDiskIsFactoredWithinTheWdfsBand) {
   EXPECT_LE(check.wdf.diagnostics.estimated_error, s.tolerance);
   EXPECT_GE(check.wdf.diagnostics.estimated_error, check.error);
   EXPECT_GT(check.error, 0);
+}
+
+// Issue 17: a LOW_RANK render seen before finds its factors and slices in
+// the store (a cache hit pays the sums only), identical to the digit; a new
+// distance or source is a new entry, and without a store nothing is kept.
+TEST(Render, ALowRankSceneSeenBeforeFindsItsFactoringInTheStore) {
+  SceneDesc s = Scene(CircularAperture{0.3e-3}, 0.02,
+                      {.width = 1e-3, .height = 1e-3, .pixels_x = 24, .pixels_y = 24});
+  s.method = Method::kWdf;
+  MemoryWdfStore store;
+  auto render = [&](const SceneDesc& scene) {
+    auto r = RenderScene(scene, {.store = &store});
+    EXPECT_TRUE(r.ok()) << r.status();
+    EXPECT_EQ(r->diagnostics.dimension, Dimension::kLowRank);
+    return *std::move(r);
+  };
+  const RenderedImage cold = render(s), hit = render(s);
+  EXPECT_EQ(cold.diagnostics.store_uses, std::vector<StoreTier>{StoreTier::kComputed});
+  EXPECT_EQ(hit.diagnostics.store_uses, std::vector<StoreTier>{StoreTier::kMemory});
+  EXPECT_EQ(cold.pixels, hit.pixels);
+  EXPECT_EQ(cold.diagnostics.rank, hit.diagnostics.rank);
+  EXPECT_EQ(cold.diagnostics.estimated_error, hit.diagnostics.estimated_error);
+  SceneDesc farther = s;
+  farther.distance = 0.03;
+  EXPECT_EQ(render(farther).diagnostics.store_uses, std::vector<StoreTier>{StoreTier::kComputed});
+  SceneDesc extended = s;
+  extended.source = ExtendedSource{1e-3, 0.5};  // its points walks of one factoring
+  const RenderedImage first = render(extended), again = render(extended);
+  EXPECT_EQ(first.diagnostics.store_uses, std::vector<StoreTier>{StoreTier::kComputed});
+  EXPECT_EQ(again.diagnostics.store_uses, std::vector<StoreTier>{StoreTier::kMemory});
+  EXPECT_EQ(first.pixels, again.pixels);
+  EXPECT_NE(first.pixels, cold.pixels);
+  EXPECT_EQ(store.size(), 3u);
+  auto alone = RenderScene(s);
+  ASSERT_TRUE(alone.ok());
+  EXPECT_TRUE(alone->diagnostics.store_uses.empty());
+  EXPECT_EQ(alone->pixels, cold.pixels);
 }
 
 // Issue 17: the paper's 2D scenes by the WDF on the low-rank path, as

@@ -323,6 +323,58 @@ TEST(Service, ACancelledRenderStopsPromptly) {
 // cold server's render there. (One wavelength: several of a paraxial scene
 // take the WDF's slices, cheaper than a hit and made per render,
 // wdf_slice_test.cc.)
+// Issue 17: a LOW_RANK scene's factors and slices are kept in the memory
+// tier: the second identical render is a hit ("memory"), its floats the
+// first's.
+TEST(Service, ALowRankSceneIsAMemoryHitTheSecondTime) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  const v1::Scene scene = SceneFromJson(R"({"grating": {"circularAperture": {"diameter": 3e-4}},
+      "distance": 0.02, "method": "WDF",
+      "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 24, "pixelsY": 24}})");
+  const Rendered a = Render(*stub, scene), b = Render(*stub, scene);
+  ASSERT_TRUE(a.status.ok()) << a.status.error_message();
+  ASSERT_TRUE(b.status.ok()) << b.status.error_message();
+  EXPECT_EQ(a.result.metadata().dimension(), "LOW_RANK");
+  EXPECT_EQ(a.result.metadata().cache().misses(), 1);
+  EXPECT_EQ(b.result.metadata().cache().hits(), 1);
+  EXPECT_EQ(b.result.metadata().cache().tiers(0), "memory");
+  EXPECT_EQ(a.pixels, b.pixels);
+}
+
+// The memory tier keeps other prepared objects beside the WDFs: bounded by
+// the same bytes (the oldest evicted), an error returned and not kept.
+TEST(WdfCache, KeepsOtherObjectsInMemoryWithinItsBytes) {
+  server::WdfCache cache(server::CacheConfig{.memory_bytes = 10000});
+  int computed = 0;
+  auto get = [&](const std::string& key) {
+    return cache.GetOrComputeObject(key, [&]() -> StatusOr<PreparedWdfStore::Computed> {
+      ++computed;
+      return PreparedWdfStore::Computed{std::make_shared<const int>(computed), 6000};
+    });
+  };
+  auto a = get("lowrank/a");
+  ASSERT_TRUE(a.ok());
+  EXPECT_EQ(a->tier, StoreTier::kComputed);
+  EXPECT_TRUE(cache.Holds("lowrank/a"));
+  auto again = get("lowrank/a");
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->tier, StoreTier::kMemory);
+  EXPECT_EQ(*std::static_pointer_cast<const int>(again->object), 1);
+  ASSERT_TRUE(get("lowrank/b").ok());  // 12 kB > 10 kB: a is evicted
+  EXPECT_FALSE(cache.Holds("lowrank/a"));
+  EXPECT_EQ(get("lowrank/a")->tier, StoreTier::kComputed);
+  EXPECT_EQ(computed, 3);
+  const server::CacheStatsSnapshot stats = cache.Stats();
+  EXPECT_EQ(stats.tiers.front().hits, 1);
+  EXPECT_GE(stats.tiers.front().evictions, 1);
+  auto failed = cache.GetOrComputeObject("lowrank/c", [] {
+    return StatusOr<PreparedWdfStore::Computed>(ResourceExhaustedError("too big"));
+  });
+  EXPECT_EQ(failed.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_FALSE(cache.Holds("lowrank/c"));
+}
+
 TEST(Service, TheSameGratingAtANewDistanceIsACacheHit) {
   auto at = [](double z) {
     return SceneFromJson(R"({
