@@ -327,6 +327,21 @@ void AddSourceRuleError(double source_error, RenderDiagnostics* d) {
                     FormatNumber(source_error) + ")";
 }
 
+// RenderSeparable's options for a scene: its factoring's tolerance a tenth
+// of the scene's (at most 1e-3), the server's limits, and the store under
+// the grating's canonical text (each part's factors and slices kept there).
+SeparableRenderOptions LowRankOptions(const SceneDesc& s, const RenderOptions& o) {
+  return {.tolerance = std::min(1e-3, s.tolerance / 10),
+          .max_samples = o.limits.max_grating_samples,
+          .threads = o.threads,
+          .sampling_factor = s.sampling_factor,
+          .max_bytes = static_cast<double>(o.limits.max_wdf_bytes),
+          .source_tolerance = s.tolerance,
+          .cancel = o.cancel,
+          .store = o.store,
+          .store_key = o.store != nullptr ? CanonicalGrating(s.grating) : ""};
+}
+
 // A low-rank t by the WDF under any source: RenderSeparable per wavelength
 // (each part prepared once per scene when there is a store: a render seen
 // before pays its sums only). Its estimate gains what the factoring dropped (twice the field's
@@ -334,8 +349,7 @@ void AddSourceRuleError(double source_error, RenderDiagnostics* d) {
 StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                                Planes planes, const RenderOptions& o, RenderDiagnostics* d) {
   const Grid2D sensor{planes.x, planes.y};
-  // A part's factors and slices are kept in the store (memory) by scene.
-  const std::string grating_key = o.store != nullptr ? CanonicalGrating(s.grating) : "";
+  const SeparableRenderOptions options = LowRankOptions(s, o);
   double worst_truncation = 0, worst_source = 0, worst_tilt = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
@@ -343,16 +357,7 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
     FRINGE_ASSIGN_OR_RETURN(
         SeparableRender r,
         RenderSeparable(t, s.source, spectrum.wavelengths[static_cast<std::size_t>(i)], s.distance,
-                        sensor,
-                        {.tolerance = std::min(1e-3, s.tolerance / 10),
-                         .max_samples = o.limits.max_grating_samples,
-                         .threads = o.threads,
-                         .sampling_factor = s.sampling_factor,
-                         .max_bytes = static_cast<double>(o.limits.max_wdf_bytes),
-                         .source_tolerance = s.tolerance,
-                         .cancel = o.cancel,
-                         .store = o.store,
-                         .store_key = grating_key}));
+                        sensor, options));
     d->store_uses.insert(d->store_uses.end(), r.store_uses.begin(), r.store_uses.end());
     worst_truncation = std::max(worst_truncation, r.truncation_error);
     worst_source = std::max(worst_source, r.source_error);
@@ -384,10 +389,9 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
 
 constexpr double kDirectTerms2DForAuto = 2e7;  // grating samples x sensor pixels
 
-// Everything else: a 2D wave solver on the sampled field.
-StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
-                              Method method, Planes planes, const RenderOptions& o,
-                              RenderDiagnostics* d) {
+// The 2D wave solvers' grating grid for a scene (both ends of its spectrum).
+StatusOr<Grid2D> Wave2DGrid(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
+                            const Planes& planes, const RenderOptions& o) {
   const double lambda_min = spectrum.wavelengths.front(), lambda_max = spectrum.wavelengths.back();
   const double hx = t.HalfWidthX(), hy = t.HalfWidthY();
   const double tilt = IncidentDirectionSine(s.source, lambda_max, std::max(hx, hy));
@@ -424,6 +428,16 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
                                   " samples, over the limit of " +
                                   std::to_string(o.limits.max_window_samples));
   }
+  return grid;
+}
+
+// Everything else: a 2D wave solver on the sampled field.
+StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
+                              Method method, Planes planes, const RenderOptions& o,
+                              RenderDiagnostics* d) {
+  const double hx = t.HalfWidthX(), hy = t.HalfWidthY();
+  FRINGE_ASSIGN_OR_RETURN(const Grid2D grid, Wave2DGrid(s, t, spectrum, planes, o));
+  const Grid1D &gx = grid.x, &gy = grid.y;
   d->grating_samples_x = gx.n;
   d->grating_samples_y = gy.n;
   d->grating_pitch_x = gx.pitch;
@@ -602,6 +616,61 @@ MethodChoice RequestedPlaneChoice(const SceneDesc& s, const Spectrum& spectrum,
   return c;
 }
 
+// AUTO's rank-aware choice for a non-separable t where a paraxial method
+// serves: the low-rank WDF where its predicted work is less than FRESNEL's,
+// else FRESNEL. FRESNEL's: per wavelength and coherent point of the source,
+// two transforms of the padded window (10 W log2 W flops, W = 4 x the 2D
+// solvers' grid). The WDF's: its sums, once its parts are prepared - found
+// in the store (a scene rendered before) or, where the source's points
+// share one factoring and FRESNEL would pay for 8 or more points, made
+// there now (the render then finds them). Otherwise preparing them (the
+// factoring's SVD and the slices, several transforms' worth) is not
+// predicted to pay: FRESNEL. The reason says which and both numbers;
+// `made` gets the store uses of what the forecast prepared.
+StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
+                               const Planes& planes, const RenderOptions& o, std::string* reason,
+                               std::vector<StoreTier>* made) {
+  const SeparableRenderOptions options = LowRankOptions(s, o);
+  const Grid2D sensor{planes.x, planes.y};
+  StatusOr<Grid2D> grid = Wave2DGrid(s, t, spectrum, planes, o);
+  const double window = grid.ok() ? 4.0 * static_cast<double>(grid->size()) : HUGE_VAL;
+  double fresnel = 0, wdf = 0;
+  int rank = 0, points = 1;
+  bool prepared = options.store != nullptr, found = true;
+  for (int i = 0; i < spectrum.size() && prepared; ++i) {
+    const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
+    StatusOr<SeparableForecast> f =
+        ForecastSeparable(t, s.source, lambda, s.distance, sensor, false, options);
+    if (f.ok() && !f->prepared && f->parts == 1 && f->points >= 8) {
+      found = false;
+      f = ForecastSeparable(t, s.source, lambda, s.distance, sensor, true, options);
+      if (f.ok()) made->insert(made->end(), f->store_uses.begin(), f->store_uses.end());
+    }
+    if (!f.ok() || !f->prepared) {
+      prepared = false;
+      break;
+    }
+    points = f->points;
+    rank = std::max(rank, f->rank);
+    wdf += f->sum_work;
+    fresnel += f->points * 10 * window * std::log2(window);
+  }
+  if (!prepared) {
+    *reason +=
+        "; but t is not separable: FRESNEL, one 2D transform per wavelength and source point "
+        "(the low-rank WDF's factoring and slices are not held, and are predicted to cost more)";
+    return false;
+  }
+  const bool low_rank = wdf < fresnel;
+  *reason += "; t is not separable: the low-rank WDF (rank " + std::to_string(rank) + ", its " +
+             (found ? "factors and slices in the cache" : "points walks of one factoring") +
+             ") predicted " + FormatNumber(wdf, 2) + " flops to sum, FRESNEL " +
+             FormatNumber(fresnel, 2) + " (a 2D transform for each of " + std::to_string(points) +
+             " source point" + (points == 1 ? "" : "s") + "), so " +
+             (low_rank ? "the WDF" : "FRESNEL");
+  return low_rank;
+}
+
 StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                               const Planes& planes, const RenderOptions& o, RenderDiagnostics* d) {
   const bool separable = t.IsSeparable();
@@ -703,17 +772,27 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
     } else {
       choice = RequestedPlaneChoice(s, spectrum, planes, method);
     }
-    // The low-rank WDF path prepares r(r+1)/2 projections per wavelength, no
-    // achromatic reuse: AUTO's WDF there costs more than one FRESNEL transform.
+    // A non-separable t where a paraxial method serves: the low-rank WDF or
+    // FRESNEL, by predicted work (RankAwareChoice).
+    // Without a store of the caller's, one for this render keeps what the
+    // forecast prepares for the render to find.
     const bool product = separable && IsSeparableSource(s.source);
-    if (s.method == Method::kAuto && method == Method::kWdf && !product) {
-      method = Method::kFresnel;
+    // (Its uses are not reported: there is no cache to speak of.)
+    MemoryWdfStore scratch;
+    RenderOptions with_store = o;
+    std::vector<StoreTier> forecast_uses;
+    if (s.method == Method::kAuto && (method == Method::kWdf || method == Method::kFresnel) &&
+        !product && s.elements.empty()) {
+      if (with_store.store == nullptr) with_store.store = &scratch;
+      FRINGE_ASSIGN_OR_RETURN(
+          const bool low_rank,
+          RankAwareChoice(s, t, spectrum, planes, with_store, &choice.reason, &forecast_uses));
+      method = low_rank ? Method::kWdf : Method::kFresnel;
       choice.method = method;
-      choice.reason +=
-          "; but t is not separable (low-rank WDF: r(r+1)/2 projections per "
-          "wavelength), so FRESNEL, one 2D transform per wavelength";
     }
     TakeChoice(choice, d);
+    if (o.store != nullptr)
+      d->store_uses.insert(d->store_uses.end(), forecast_uses.begin(), forecast_uses.end());
     if (product && IsParaxialSeparable(method)) {
       d->dimension = Dimension::kSeparable;
       d->dimension_reason =
@@ -754,11 +833,33 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
           " (not separable), or with a method that is not paraxial, are not rendered yet: use a "
           "separable grating with AUTO, WDF or FRESNEL");
     } else if (method == Method::kWdf) {
-      StatusOr<Planes> r = RenderLowRank(s, t, spectrum, planes, o, d);
+      StatusOr<Planes> r = RenderLowRank(s, t, spectrum, planes, with_store, d);
+      if (o.store == nullptr) d->store_uses.clear();
       d->dimension = d->rank == 1 ? Dimension::kSeparable : Dimension::kLowRank;
       d->dimension_reason = "t has rank " + std::to_string(d->rank) + ": " +
                             std::to_string(d->rank * (d->rank + 1) / 2) +
                             " pairs of 1D (cross-)WDF projections, no 4D array";
+      // AUTO never returns the low-rank WDF over its tolerance: FRESNEL.
+      if (r.ok() && s.method == Method::kAuto && d->estimated_error > s.tolerance) {
+        RenderDiagnostics fresnel = *d;
+        fresnel.warnings.clear();
+        fresnel.store_uses.clear();
+        fresnel.estimated_error = choice.estimated_error;
+        fresnel.error_basis = choice.error_basis;
+        fresnel.wdf_bytes = 0;
+        fresnel.rank = 1;
+        StatusOr<Planes> f = RenderWave2D(s, t, spectrum, Method::kFresnel, planes, o, &fresnel);
+        if (f.ok()) {
+          fresnel.method = Method::kFresnel;
+          fresnel.reason = choice.reason + "; but its estimate (" +
+                           FormatNumber(d->estimated_error, 2) +
+                           ") is over the tolerance, so FRESNEL";
+          fresnel.dimension = Dimension::k2D;
+          fresnel.dimension_reason = "t is not separable: a 2D wave solver";
+          *d = std::move(fresnel);
+          return f;
+        }
+      }
       // Its cross-WDFs are projected paraxially: say when that is over the
       // tolerance.
       if (d->estimated_error > s.tolerance && !HasWarning(d->warnings, WarningCode::kNonParaxial)) {

@@ -305,22 +305,20 @@ StatusOr<std::shared_ptr<const PreparedPart>> PreparePart(
   return std::shared_ptr<const PreparedPart>(std::move(part));
 }
 
-// PreparePart through the options' store (when it has one and a key): a
-// scene rendered before finds its parts there.
-StatusOr<std::shared_ptr<const PreparedPart>> FindOrPreparePart(
-    const Transmittance& t, const SourceDesc& field, double sine_x, double sine_y, double lambda,
-    double z, const Grid2D& sensor, const std::vector<Walk>& walks,
-    const SeparableRenderOptions& options, SeparableRender* out) {
+// The walks' extent: x's lowest and highest, then y's.
+std::array<double, 4> SpanOf(const std::vector<Walk>& walks) {
   std::array<double, 4> span = {walks.front().x, walks.front().x, walks.front().y, walks.front().y};
   for (const Walk& w : walks) {
     span = {std::min(span[0], w.x), std::max(span[1], w.x), std::min(span[2], w.y),
             std::max(span[3], w.y)};
   }
-  const int count = static_cast<int>(walks.size());
-  auto prepare = [&] {
-    return PreparePart(t, field, sine_x, sine_y, lambda, z, sensor, span, count, options);
-  };
-  if (options.store == nullptr || options.store_key.empty()) return prepare();
+  return span;
+}
+
+// A prepared part's key in the store: everything PreparePart depends on.
+std::string PartKey(const SourceDesc& field, double sine_x, double sine_y, double lambda, double z,
+                    const Grid2D& sensor, const std::array<double, 4>& span, int count,
+                    const SeparableRenderOptions& options) {
   std::string key = "lowrank/1|";
   key += options.store_key;
   key += '|';
@@ -336,11 +334,54 @@ StatusOr<std::shared_ptr<const PreparedPart>> FindOrPreparePart(
     key += '|';
     key += std::to_string(v);
   }
+  return key;
+}
+
+// PreparePart through the options' store (when it has one and a key): a
+// scene rendered before finds its parts there.
+StatusOr<std::shared_ptr<const PreparedPart>> FindOrPreparePart(
+    const Transmittance& t, const SourceDesc& field, double sine_x, double sine_y, double lambda,
+    double z, const Grid2D& sensor, const std::vector<Walk>& walks,
+    const SeparableRenderOptions& options, SeparableRender* out) {
+  const std::array<double, 4> span = SpanOf(walks);
+  const int count = static_cast<int>(walks.size());
+  auto prepare = [&] {
+    return PreparePart(t, field, sine_x, sine_y, lambda, z, sensor, span, count, options);
+  };
+  if (options.store == nullptr || options.store_key.empty()) return prepare();
+  const std::string key = PartKey(field, sine_x, sine_y, lambda, z, sensor, span, count, options);
   FRINGE_ASSIGN_OR_RETURN(
       auto found, GetOrComputeAs<PreparedPart>(options.store, key, prepare,
                                                [](const PreparedPart& p) { return p.Bytes(); }));
   out->store_uses.push_back(found.second);
   return std::move(found.first);
+}
+
+// What summing a prepared part's `count` walks costs (flops, bytes), each
+// way: the frequency-domain sum's product is rows_x x rows_y x 2 pairs
+// complex, each walk's pixels x pairs real twice and a chirp-z per pair per
+// axis. (A 3 mm sensor 128 px wide, 300 rows, rank 64: the walk's way is 3x
+// less; an extended source's 40 points make the spectral sum 5x less.)
+// Each sum's own temporaries: the spectral one both axes' pair spectra
+// twice over, the 2D spectrum, the walks' phases and the two chirp-z
+// passes; each walk's the pairs at the pixels, complex and as real parts.
+struct SumCost {
+  double spectral = 0, walked = 0, spectral_bytes = 0, walked_bytes = 0;
+};
+SumCost CostOfSum(const PreparedPart& part, int count, const Grid2D& sensor) {
+  const int rank = part.f.lr.rank();
+  const double pairs = 0.5 * rank * (rank + 1);
+  const double rx = RowsOf(part.x), ry = RowsOf(part.y);
+  auto chirp = [](double n) { return 6 * n * std::log2(n); };
+  const double nx = sensor.x.n, ny = sensor.y.n, parts = count;
+  SumCost c;
+  c.spectral = 8 * rx * ry * pairs + (count > 1 ? 4 * rx * ry * parts : 0) + chirp(rx + nx) * ry +
+               chirp(ry + ny) * nx;
+  c.walked = parts * pairs * (2.0 * nx * ny + chirp(rx + nx) + chirp(ry + ny));
+  c.spectral_bytes = sizeof(Complex) * (4.0 * (rx + ry) * pairs + 2 * rx * ry + parts * (rx + ry) +
+                                        nx * ry + nx * ny);
+  c.walked_bytes = sizeof(Complex) * 2.0 * pairs * (nx + ny);
+  return c;
 }
 
 // The intensity of `walks` (the part's projections along both axes,
@@ -358,27 +399,13 @@ Status SumWalks(const PreparedPart& part, const std::vector<Walk>& walks, const 
     return OkStatus();
   }
   const AxisPairs &along_x = part.x, &along_y = part.y;
-  const double rx = RowsOf(along_x), ry = RowsOf(along_y);
   out->by_slices = out->by_slices && along_x.by_slices() && along_y.by_slices();
   const double kept = part.kept;
   const std::vector<double>& c = part.c;
   const int count = static_cast<int>(walks.size());
-  // The frequency-domain sum where it is less work: its product is rows_x
-  // x rows_y x 2 pairs complex, each walk's is pixels x pairs real twice
-  // and a chirp-z per pair per axis. (A 3 mm sensor 128 px wide, 300 rows,
-  // rank 64: the walk's way is 3x less; an extended source's 40 points make
-  // the spectral sum 5x less.)
-  auto chirp = [](double n) { return 6 * n * std::log2(n); };
-  const double nx = sensor.x.n, ny = sensor.y.n, parts = count;
-  const double spectral = 8 * rx * ry * pairs + (walks.size() > 1 ? 4 * rx * ry * parts : 0) +
-                          chirp(rx + nx) * ry + chirp(ry + ny) * nx;
-  const double walked = parts * pairs * (2.0 * nx * ny + chirp(rx + nx) + chirp(ry + ny));
-  // Each sum's own temporaries: the spectral one both axes' pair spectra
-  // twice over, the 2D spectrum, the walks' phases and the two chirp-z
-  // passes; each walk's the pairs at the pixels, complex and as real parts.
-  const double spectral_bytes = sizeof(Complex) * (4.0 * (rx + ry) * pairs + 2 * rx * ry +
-                                                   parts * (rx + ry) + nx * ry + nx * ny);
-  const double walked_bytes = sizeof(Complex) * 2.0 * pairs * (nx + ny);
+  const SumCost cost = CostOfSum(part, count, sensor);
+  const double spectral = cost.spectral, walked = cost.walked;
+  const double spectral_bytes = cost.spectral_bytes, walked_bytes = cost.walked_bytes;
   const bool spectral_fits = kept + spectral_bytes <= options.max_bytes;
   if (!spectral_fits && kept + walked_bytes > options.max_bytes) {
     return ResourceExhaustedError(
@@ -450,58 +477,110 @@ double SharedTiltError(const Transmittance& t, const ExtendedSource& e, double l
          a * s / (d * d);
 }
 
-}  // namespace
-
-StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDesc& source,
-                                          double lambda, double z, const Grid2D& sensor,
-                                          const SeparableRenderOptions& options) {
+// The coherent parts RenderSeparable renders: each a field to factor (a
+// plane wave's tilts per axis, else the source's spread of directions) and
+// its walks. An extended source: its points (SampleSource's rule over the
+// grating's lags) as walks of one factoring where the shared tilt's error
+// allows, else one part each.
+struct PlannedPart {
+  SourceDesc field;
+  double sine_x = 0, sine_y = 0;
+  std::vector<Walk> walks;
+};
+struct PartsPlan {
+  SampledSource sampled;
+  std::vector<PlannedPart> parts;
+  double shared_tilt_error = 0;  // intensity
+};
+StatusOr<PartsPlan> PlanParts(const Transmittance& t, const SourceDesc& source, double lambda,
+                              double z, const SeparableRenderOptions& options) {
   if (!std::isfinite(z) || z <= 0)
     return InvalidArgumentError("distance must be > 0, got " + FormatNumber(z));
   if (!std::isfinite(lambda) || lambda <= 0) {
     return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(lambda));
   }
-  // An extended source: its coherent parts (SampleSource's rule over the
-  // grating's lags), their intensities weighed.
+  PartsPlan plan;
   FRINGE_ASSIGN_OR_RETURN(
-      const SampledSource sampled,
-      SampleSource(source, {.dimensions = 2,
-                            .wavelength = lambda,
-                            .max_lag = 2 * std::hypot(t.HalfWidthX(), t.HalfWidthY()),
-                            .tolerance = kSourceShare * options.source_tolerance,
-                            .max_points = options.max_source_points}));
-  SeparableRender out;
-  out.by_slices = true;
-  out.source_error = sampled.error;
-  out.source_parts = static_cast<int>(sampled.parts.size());
+      plan.sampled, SampleSource(source, {.dimensions = 2,
+                                          .wavelength = lambda,
+                                          .max_lag = 2 * std::hypot(t.HalfWidthX(), t.HalfWidthY()),
+                                          .tolerance = kSourceShare * options.source_tolerance,
+                                          .max_points = options.max_source_points}));
+  const double diagonal = std::hypot(t.HalfWidthX(), t.HalfWidthY());
   const auto* ext = std::get_if<ExtendedSource>(&source);
   const double shared_error = ext != nullptr ? SharedTiltError(t, *ext, lambda) : HUGE_VAL;
   if (const auto* plane = std::get_if<PlaneWave>(&source)) {
     // A plane wave's tilt walks the projections off (a phase per frequency).
     const double sx = std::sin(plane->angle_x), sy = std::sin(plane->angle_y);
-    FRINGE_RETURN_IF_ERROR(
-        RenderPart(t, source, sx, sy, lambda, z, sensor, {{z * sx, z * sy, 1.0}}, options, &out));
+    plan.parts.push_back({source, sx, sy, {{z * sx, z * sy, 1.0}}});
   } else if (ext != nullptr && shared_error <= 0.5 * kSourceShare * options.source_tolerance) {
     // Every point of the disk as a walk of one factoring (the centre's
     // wave): one SVD and one preparation of the slices for all of them.
-    const double spread =
-        IncidentDirectionSine(source, lambda, std::hypot(t.HalfWidthX(), t.HalfWidthY()));
-    std::vector<Walk> walks;
-    for (const CoherentSource& part : sampled.parts) {
-      const auto& p = std::get<PointSource>(part.source);
-      walks.push_back({-z * p.x / p.distance, -z * p.y / p.distance, part.weight});
+    const double spread = IncidentDirectionSine(source, lambda, diagonal);
+    PlannedPart part{PointSource{0, 0, ext->distance}, spread, spread, {}};
+    for (const CoherentSource& point : plan.sampled.parts) {
+      const auto& p = std::get<PointSource>(point.source);
+      part.walks.push_back({-z * p.x / p.distance, -z * p.y / p.distance, point.weight});
     }
-    out.shared_tilt_error = 2 * shared_error;  // twice, in intensity
-    FRINGE_RETURN_IF_ERROR(RenderPart(t, PointSource{0, 0, ext->distance}, spread, spread, lambda,
-                                      z, sensor, walks, options, &out));
+    plan.parts.push_back(std::move(part));
+    plan.shared_tilt_error = 2 * shared_error;  // twice, in intensity
   } else {
     // Each coherent part its own factoring.
-    for (const CoherentSource& part : sampled.parts) {
-      FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
-      const double spread =
-          IncidentDirectionSine(part.source, lambda, std::hypot(t.HalfWidthX(), t.HalfWidthY()));
-      FRINGE_RETURN_IF_ERROR(RenderPart(t, part.source, spread, spread, lambda, z, sensor,
-                                        {{0, 0, part.weight}}, options, &out));
+    for (const CoherentSource& point : plan.sampled.parts) {
+      const double spread = IncidentDirectionSine(point.source, lambda, diagonal);
+      plan.parts.push_back({point.source, spread, spread, {{0, 0, point.weight}}});
     }
+  }
+  return plan;
+}
+
+}  // namespace
+
+StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const SourceDesc& source,
+                                              double lambda, double z, const Grid2D& sensor,
+                                              bool prepare, const SeparableRenderOptions& options) {
+  FRINGE_ASSIGN_OR_RETURN(const PartsPlan plan, PlanParts(t, source, lambda, z, options));
+  SeparableForecast out;
+  out.parts = static_cast<int>(plan.parts.size());
+  out.points = static_cast<int>(plan.sampled.parts.size());
+  out.prepared = options.store != nullptr && !options.store_key.empty();
+  for (const PlannedPart& p : plan.parts) {
+    if (!out.prepared) break;
+    SeparableRender scratch;
+    if (!prepare) {
+      // Held already? (Found, it is a memory hit; not, nothing is made.)
+      const std::string key = PartKey(p.field, p.sine_x, p.sine_y, lambda, z, sensor,
+                                      SpanOf(p.walks), static_cast<int>(p.walks.size()), options);
+      if (!options.store->Holds(key)) {
+        out.prepared = false;
+        break;
+      }
+    }
+    FRINGE_ASSIGN_OR_RETURN(const std::shared_ptr<const PreparedPart> part,
+                            FindOrPreparePart(t, p.field, p.sine_x, p.sine_y, lambda, z, sensor,
+                                              p.walks, options, &scratch));
+    out.store_uses.insert(out.store_uses.end(), scratch.store_uses.begin(),
+                          scratch.store_uses.end());
+    const SumCost cost = CostOfSum(*part, static_cast<int>(p.walks.size()), sensor);
+    out.sum_work += std::min(cost.spectral, cost.walked);
+    out.rank = std::max(out.rank, part->f.lr.rank());
+  }
+  return out;
+}
+
+StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDesc& source,
+                                          double lambda, double z, const Grid2D& sensor,
+                                          const SeparableRenderOptions& options) {
+  FRINGE_ASSIGN_OR_RETURN(const PartsPlan plan, PlanParts(t, source, lambda, z, options));
+  SeparableRender out;
+  out.by_slices = true;
+  out.source_error = plan.sampled.error;
+  out.source_parts = static_cast<int>(plan.sampled.parts.size());
+  out.shared_tilt_error = plan.shared_tilt_error;
+  for (const PlannedPart& p : plan.parts) {
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
+    FRINGE_RETURN_IF_ERROR(
+        RenderPart(t, p.field, p.sine_x, p.sine_y, lambda, z, sensor, p.walks, options, &out));
   }
   out.most_negative = MostNegative(out.intensity);
   WarnIfNegative(out.most_negative,

@@ -73,4 +73,21 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
                                           double wavelength, double distance, const Grid2D& sensor,
                                           const SeparableRenderOptions& options = {});
 
+// What RenderSeparable would still cost once its parts are prepared (AUTO's
+// rank-aware choice): each part found in options.store, or with `prepare`
+// made and kept there now (the render then finds it). `prepared` false
+// where there is no store, or a part is not held and `prepare` is false.
+struct SeparableForecast {
+  int parts = 0;                      // factorings
+  int points = 0;                     // the source's coherent points (what FRESNEL sums)
+  int rank = 0;                       // the largest part's
+  double sum_work = 0;                // flops of the sums left
+  bool prepared = false;              // every part found or made in the store
+  std::vector<StoreTier> store_uses;  // each part's: found, or made now
+};
+StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const SourceDesc& source,
+                                              double lambda, double z, const Grid2D& sensor,
+                                              bool prepare,
+                                              const SeparableRenderOptions& options = {});
+
 }  // namespace fringe

@@ -384,6 +384,55 @@ TEST(Render, ALowRankSceneSeenBeforeFindsItsFactoringInTheStore) {
   EXPECT_EQ(alone->pixels, cold.pixels);
 }
 
+// Issue 17: AUTO's rank-aware choice for a non-separable t. Under an
+// extended source FRESNEL pays a 2D transform per source point, the
+// low-rank WDF one factoring for all of them: AUTO predicts both and takes
+// the WDF (within the tolerance of FRESNEL's render), its factoring kept
+// for the render (in the caller's store, or one of the render's own). A
+// plane wave takes FRESNEL cold, and the WDF once its factoring is in the
+// store.
+TEST(Render, AutoWeighsTheLowRankWdfAgainstFresnelByPredictedWork) {
+  SceneDesc s = Scene(CircularAperture{0.3e-3}, 0.02,
+                      {.width = 1e-3, .height = 1e-3, .pixels_x = 32, .pixels_y = 32});
+  s.source = ExtendedSource{1e-3, 0.5};
+  MemoryWdfStore store;
+  auto render = [](const SceneDesc& scene, PreparedWdfStore* where) {
+    auto r = RenderScene(scene, {.store = where});
+    EXPECT_TRUE(r.ok()) << r.status();
+    return *std::move(r);
+  };
+  SceneDesc by_fresnel = s;
+  by_fresnel.method = Method::kFresnel;
+  const RenderedImage fresnel = render(by_fresnel, nullptr);
+  for (PreparedWdfStore* where :
+       {static_cast<PreparedWdfStore*>(nullptr), static_cast<PreparedWdfStore*>(&store)}) {
+    const RenderedImage with = render(s, where);
+    EXPECT_EQ(with.diagnostics.method, Method::kWdf) << with.diagnostics.reason;
+    EXPECT_EQ(with.diagnostics.dimension, Dimension::kLowRank);
+    EXPECT_NE(with.diagnostics.reason.find("predicted"), std::string::npos);
+    // Prepared by the forecast, found by the render (a store of the
+    // render's own is not reported).
+    EXPECT_EQ(with.diagnostics.store_uses,
+              where == nullptr
+                  ? std::vector<StoreTier>{}
+                  : (std::vector<StoreTier>{StoreTier::kComputed, StoreTier::kMemory}));
+    EXPECT_LE(with.diagnostics.estimated_error, s.tolerance);
+    EXPECT_LT(
+        testing::RelativeL2(std::vector<double>(with.pixels.begin(), with.pixels.end()),
+                            std::vector<double>(fresnel.pixels.begin(), fresnel.pixels.end())),
+        s.tolerance);
+  }
+  SceneDesc plane = s;
+  plane.source = PlaneWave{};
+  EXPECT_EQ(render(plane, &store).diagnostics.method, Method::kFresnel);
+  SceneDesc by_wdf = plane;
+  by_wdf.method = Method::kWdf;
+  render(by_wdf, &store);
+  const RenderedImage warm = render(plane, &store);
+  EXPECT_EQ(warm.diagnostics.method, Method::kWdf) << warm.diagnostics.reason;
+  EXPECT_EQ(warm.diagnostics.store_uses, std::vector<StoreTier>{StoreTier::kMemory});
+}
+
 // Issue 17: the paper's 2D scenes by the WDF on the low-rank path, as
 // shipped in examples/ (fig5-young-pinholes-paraxial, fig7-rotating-beam,
 // fig10-coded-aperture-colour at one of its wavelengths) on 40 x 40 pixels
