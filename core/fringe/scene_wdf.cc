@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "fringe/cell_average.h"
 #include "fringe/format.h"
@@ -237,11 +238,12 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
 StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int samples_y,
                                        const RenderLimits& limits) {
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
-  for (const auto& [name, n] : {std::pair{"samples", samples_x}, {"samplesY", samples_y}}) {
+  const std::string default_x = std::to_string(kDefaultWdf4DSamples);
+  for (const auto& [name, n, zero] : {std::tuple{"samples", samples_x, default_x.c_str()},
+                                      {"samplesY", samples_y, "samples' value"}}) {
     if (n < 0 || n > kMaxWdf4DSamples) {
       return InvalidArgumentError(std::string(name) + " must be 0.." +
-                                  std::to_string(kMaxWdf4DSamples) +
-                                  " for a 4D WDF (0: " + std::to_string(kDefaultWdf4DSamples) +
+                                  std::to_string(kMaxWdf4DSamples) + " for a 4D WDF (0: " + zero +
                                   "), got " + std::to_string(n));
     }
   }

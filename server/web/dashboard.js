@@ -208,14 +208,33 @@ async function refreshCache() {
   } catch (e) { showError(e); }
 }
 
-async function showWdf(scene) {
-  const img = $('wdf'), note = $('wdf-note');
+// The phase space of the scene's grating: for a 2D scene the paper's
+// Figure 7 tiles of W(x, y, u, v) (one (u, v) tile per (x, y) cell), where
+// the server gives them (a grating bounded both ways); else the (x, u)
+// picture.
+async function showWdf(scene, twoD) {
+  const img = $('wdf'), note = $('wdf-note'), title = $('wdf-title');
   note.textContent = 'computing…';
   try {
-    const w = await unary('ComputeWdf', { scene, picture: true, samples: 256 });
+    let w = null;
+    if (twoD) {
+      try {
+        w = await unary('ComputeWdf', { scene, picture: true, fourD: true });
+      } catch (e) {
+        if (!(e instanceof RpcError) || e.code !== 'invalid_argument') throw e;
+      }
+    }
+    if (w) {
+      title.textContent = 'Wigner distribution W(x, y, u, v) just after the grating (4D tiles)';
+      note.textContent = `4D: ${w.samplesX} × ${w.samplesY} (x, y) cells, each a (u, v) tile of ` +
+        `${w.samplesU} × ${w.samplesV}; ${w.metadata.reason}`;
+    } else {
+      w = await unary('ComputeWdf', { scene, picture: true, samples: 256 });
+      title.textContent = 'Wigner distribution (x, u) just after the grating';
+      note.textContent = `${w.samplesX} × ${w.samplesU} samples; ${w.metadata.reason}`;
+    }
     img.src = 'data:image/png;base64,' + w.png;
     img.hidden = false;
-    note.textContent = `${w.samplesX} × ${w.samplesU} samples; ${w.metadata.reason}`;
   } catch (e) {
     img.hidden = true;
     note.textContent = String(e);
@@ -264,7 +283,7 @@ async function render() {
     bar.value = 1;
     $('stage').textContent = 'done';
     document.body.dataset.rendered = String(Number(document.body.dataset.rendered || 0) + 1);
-    await Promise.all([showWdf(scene), refreshCache()]);
+    await Promise.all([showWdf(scene, !oneD), refreshCache()]);
   } catch (e) {
     showError(e.name === 'AbortError' ? new RpcError('canceled', 'render cancelled') : e);
     $('stage').textContent = '';

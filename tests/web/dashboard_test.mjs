@@ -118,6 +118,10 @@ try {
   check(!img.hidden && img.w === rect.sensor.pixelsX && img.h === (rect.sensor.pixelsY || 1),
     '2D render: the image appears at the sensor size', JSON.stringify(img));
   check(await page.isVisible('#wdf'), '2D render: the WDF picture appears', await page.textContent('#wdf-note'));
+  // ... as the 4D tiles (issue 17): the note names the grid the server chose.
+  const note4d = await page.textContent('#wdf-note');
+  check(/^4D: 24 × 24 \(x, y\) cells, each a \(u, v\) tile of \d+ × \d+/.test(note4d) &&
+    (await page.textContent('#wdf-title')).includes('W(x, y, u, v)'), '2D render: the WDF shown as 4D tiles', note4d);
   check((await page.$$eval('#cache tbody tr', (rs) => rs.length)) >= 1, 'cache state shown');
   compare('fig8-rect-psf-mid', await diagnostics(), rect);
   await page.screenshot({ path: join(out, 'dashboard-2d.png'), fullPage: true });
@@ -133,6 +137,9 @@ try {
     return n;
   });
   check(inked > 200, '1D render: the plot has a curve', `${inked} pixels drawn`);
+  check((await page.textContent('#wdf-note')).match(/^\d+ × \d+ samples/) !== null &&
+    (await page.textContent('#wdf-title')).includes('(x, u)'), '1D render: the (x, u) WDF picture',
+    await page.textContent('#wdf-note'));
   compare('double-slit-extended-source', await diagnostics(), line);
   await page.screenshot({ path: join(out, 'dashboard-1d.png'), fullPage: true });
 
