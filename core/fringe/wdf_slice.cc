@@ -5,6 +5,7 @@
 #include <cmath>
 #include <numbers>
 #include <string>
+#include <thread>
 
 #include "fringe/czt.h"
 #include "fringe/fft.h"
@@ -327,31 +328,39 @@ StatusOr<PairSlices> PairSlices::Prepare(const std::vector<Field1D>& factors, do
     return out.spectra_[static_cast<std::size_t>(c) * rows + (top + j)];
   };
   // Only xi >= 0: B_rs(-xi, -s) = conj(B_sr(xi, s)) (h real). Each
-  // frequency writes its own entries: they run side by side.
+  // frequency writes its own entries: they run side by side, dealt to the
+  // workers in turn (frequency j costs samples - 2 j products: contiguous
+  // chunks had left the first worker most of the work).
   const int last = std::min(top, (samples - 1) / 2);  // past it no sample pairs: zero
-  ParallelFor(last + 1, threads, [&](int begin, int end) {
+  const int workers = std::clamp(
+      threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
+      1, last + 1);
+  auto one = [&](int j, Eigen::VectorXcd& phase) {
+    const int lo = j, count = samples - 2 * j;
+    const double xi = j * dxi;
+    phase.resize(count);
+    const Complex step = std::polar(1.0, -2 * std::numbers::pi * xi * h);
+    Complex p;
+    for (int k = 0; k < count; ++k) {
+      if (k % 32 == 0) p = std::polar(h, -2 * std::numbers::pi * xi * fine.at(lo + k));
+      phase(k) = p;
+      p *= step;
+    }
+    const Eigen::MatrixXcd b =
+        phase.asDiagonal() * f.middleRows(lo + j, count).conjugate();          // f_s*[k + j]
+    const Eigen::MatrixXcd all = f.middleRows(lo - j, count).transpose() * b;  // f_r[k - j]
+    int c = 0;
+    for (int r = 0; r < rank; ++r) {
+      for (int q = r; q < rank; ++q, ++c) {
+        spectrum(c, j) = all(r, q) * dxi;
+        if (j > 0) spectrum(c, -j) = std::conj(all(q, r)) * dxi;
+      }
+    }
+  };
+  ParallelFor(workers, workers, [&](int begin, int end) {
     Eigen::VectorXcd phase;
-    for (int j = begin; j < end; ++j) {
-      const int lo = j, count = samples - 2 * j;
-      const double xi = j * dxi;
-      phase.resize(count);
-      const Complex step = std::polar(1.0, -2 * std::numbers::pi * xi * h);
-      Complex p;
-      for (int k = 0; k < count; ++k) {
-        if (k % 32 == 0) p = std::polar(h, -2 * std::numbers::pi * xi * fine.at(lo + k));
-        phase(k) = p;
-        p *= step;
-      }
-      const Eigen::MatrixXcd b =
-          phase.asDiagonal() * f.middleRows(lo + j, count).conjugate();          // f_s*[k + j]
-      const Eigen::MatrixXcd all = f.middleRows(lo - j, count).transpose() * b;  // f_r[k - j]
-      int c = 0;
-      for (int r = 0; r < rank; ++r) {
-        for (int q = r; q < rank; ++q, ++c) {
-          spectrum(c, j) = all(r, q) * dxi;
-          if (j > 0) spectrum(c, -j) = std::conj(all(q, r)) * dxi;
-        }
-      }
+    for (int w = begin; w < end; ++w) {
+      for (int j = w; j <= last; j += workers) one(j, phase);
     }
   });
   return out;
