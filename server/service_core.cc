@@ -322,10 +322,6 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
   };
   v1::RenderMetadata* meta = response->mutable_metadata();
   if (request.four_d()) {
-    if (request.at_sensor()) {
-      return fail(UnimplementedError(
-          "atSensor: the 4D WDF is made just after the grating only (the 2D one at the sensor)"));
-    }
     if (request.samples_y() < 0) {
       return fail(InvalidArgumentError("samplesY must be >= 0, got " +
                                        std::to_string(request.samples_y())));
@@ -342,8 +338,8 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
           " bytes, over the 3.5 MiB a reply may carry: ask for picture, or at most 30 x 30 "
           "samples"));
     }
-    StatusOr<SceneWdf4D> w =
-        ComputeSceneWdf4D(*scene, request.samples(), request.samples_y(), config_.limits);
+    StatusOr<SceneWdf4D> w = ComputeSceneWdf4D(*scene, request.samples(), request.samples_y(),
+                                               config_.limits, request.at_sensor());
     if (!w.ok()) return fail(w.status());
     const PhaseSpace4D& wdf = w->wdf;
     response->set_samples_x(wdf.xy.x.n);
@@ -366,11 +362,13 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
         !s.ok()) {
       return fail(s);
     }
-    meta->set_reason("the 4D WDF W(x, y, u, v) just after the grating" +
-                     (w->source_parts > 1
-                          ? ", its extended source's " + std::to_string(w->source_parts) +
-                                " coherent points' WDFs weighed"
-                          : std::string()));
+    meta->set_reason(
+        std::string("the 4D WDF W(x, y, u, v) ") +
+        (request.at_sensor() ? "at the sensor (ANGULAR_SPECTRUM's field there, each cell's mean)"
+                             : "just after the grating") +
+        (w->source_parts > 1 ? ", its extended source's " + std::to_string(w->source_parts) +
+                                   " coherent points' WDFs weighed"
+                             : std::string()));
     meta->mutable_sampling()->set_grating_samples_x(wdf.xy.x.n);
     meta->mutable_sampling()->set_grating_pitch_x(wdf.xy.x.pitch);
     meta->mutable_sampling()->set_grating_samples_y(wdf.xy.y.n);

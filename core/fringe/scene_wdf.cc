@@ -10,6 +10,7 @@
 #include "fringe/light_band.h"
 #include "fringe/line_render.h"
 #include "fringe/profile.h"
+#include "fringe/propagation.h"
 #include "fringe/sampling.h"
 #include "fringe/spectrum.h"
 #include "fringe/transmittance.h"
@@ -133,6 +134,43 @@ constexpr double kRayLightShare = 0.25;
 constexpr double kRayCellsPerPixel = 4, kMaxRayRefinement = 4;
 constexpr std::uint64_t kStreamSeedStep = 0x9e3779b97f4a7c15ULL;
 
+// The field a coherent source leaves at the sensor, averaged over `cells`
+// (the sensor's): t u on the 2D solvers' grid (the grating's features and
+// the directions reaching the sensor), propagated by ANGULAR_SPECTRUM (exact
+// scalar theory: the WDF of the propagated field is phase space after free
+// space, exactly) to 4 x 4 points per cell, their mean. (Point samples at
+// the cells would fold fringes finer than a cell into the WDF's band.)
+StatusOr<Field2D> FieldAtSensorCells(const Transmittance& t, const SourceDesc& source,
+                                     const SceneDesc& s, double lambda, const Grid2D& cells,
+                                     const RenderLimits& limits) {
+  constexpr int kPerCell = 4;
+  const Grid2D fine{Grid1D::Symmetric(kPerCell * cells.x.n, cells.x.pitch / kPerCell),
+                    Grid1D::Symmetric(kPerCell * cells.y.n, cells.y.pitch / kPerCell)};
+  const double hx = t.HalfWidthX(), hy = t.HalfWidthY();
+  const double tilt = IncidentDirectionSine(source, lambda, std::max(hx, hy));
+  const double floor = 2.0 / t.SmallestFeature();
+  FRINGE_ASSIGN_OR_RETURN(
+      const Grid1D gx, ChooseRenderGrid(hx, fine.x, s.distance, tilt, lambda, lambda, floor, false,
+                                        limits.max_grating_samples, s.sampling_factor));
+  FRINGE_ASSIGN_OR_RETURN(
+      const Grid1D gy, ChooseRenderGrid(hy, fine.y, s.distance, tilt, lambda, lambda, floor, false,
+                                        limits.max_grating_samples, s.sampling_factor));
+  const Grid2D grid{gx, gy};
+  Field2D leaving = t.Sample(grid, lambda);
+  const Field2D u = IncidentField(source, lambda, grid);
+  for (std::size_t i = 0; i < leaving.values.size(); ++i) leaving.values[i] *= u.values[i];
+  FRINGE_ASSIGN_OR_RETURN(
+      const Propagated2D p,
+      Propagate(Method::kAngularSpectrum, leaving, s.distance, lambda, fine,
+                {.max_window_samples = limits.max_window_samples, .tolerance = s.tolerance}));
+  Field2D out(cells);
+  for (int iy = 0; iy < fine.y.n; ++iy) {
+    for (int ix = 0; ix < fine.x.n; ++ix)
+      out.at(ix / kPerCell, iy / kPerCell) += p.field.at(ix, iy) / double(kPerCell * kPerCell);
+  }
+  return out;
+}
+
 }  // namespace
 
 double RayStream::power() const {
@@ -236,8 +274,13 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
 }
 
 StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int samples_y,
-                                       const RenderLimits& limits) {
+                                       const RenderLimits& limits, bool at_sensor) {
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
+  if (at_sensor && !s.elements.empty()) {
+    return UnimplementedError(
+        "the 4D WDF at the sensor is made after free space only, not after elements (" +
+        std::to_string(s.elements.size()) + " given)");
+  }
   const std::string default_x = std::to_string(kDefaultWdf4DSamples);
   for (const auto& [name, n, zero] : {std::tuple{"samples", samples_x, default_x.c_str()},
                                       {"samplesY", samples_y, "samples' value"}}) {
@@ -256,10 +299,35 @@ StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int sa
   }
   const int nx = samples_x > 0 ? samples_x : kDefaultWdf4DSamples,
             ny = samples_y > 0 ? samples_y : nx;
-  const Grid2D grid{Grid1D::Centered(nx, 2 * hx / nx), Grid1D::Centered(ny, 2 * hy / ny)};
+  // Cells over the grating's bounds, or over the sensor.
+  const Grid2D grid =
+      at_sensor ? Grid2D{Axis(nx, s.sensor.width),
+                         Axis(ny, s.sensor.pixels_y > 1 ? s.sensor.height : s.sensor.width)}
+                : Grid2D{Grid1D::Centered(nx, 2 * hx / nx), Grid1D::Centered(ny, 2 * hy / ny)};
   const Grid2D freq{WdfFrequencyGrid(grid.x), WdfFrequencyGrid(grid.y)};
   SceneWdf4D out;
   out.wavelength = SpectrumOf(s).wavelengths.front();
+  if (at_sensor) {
+    // The cells' pitch must carry the directions that reach them (from any
+    // point of the grating, tilted by the source): else they fold, silently.
+    const double lambda = out.wavelength,
+                 tilt = IncidentDirectionSine(s.source, lambda, std::max(hx, hy));
+    for (const auto& [name, axis, half] :
+         {std::tuple{"samples", grid.x, hx}, std::tuple{"samplesY", grid.y, hy}}) {
+      const double reach = (0.5 * axis.extent() + half) / (lambda * s.distance) + tilt / lambda;
+      const double band = 1 / (4 * axis.pitch);
+      if (reach > band) {
+        const int need = static_cast<int>(std::ceil(4 * reach * axis.extent()));
+        return InvalidArgumentError(
+            std::string(name) + ": " + std::to_string(axis.n) + " cells over the sensor carry " +
+            "directions up to " + FormatNumber(band * lambda, 2) + " (sine), but the light " +
+            "reaching it comes at up to " + FormatNumber(reach * lambda, 2) + ": use at least " +
+            std::to_string(need) +
+            " samples, a smaller sensor or a longer "
+            "distance");
+      }
+    }
+  }
   FRINGE_ASSIGN_OR_RETURN(const SampledSource sampled,
                           SampleSource(s.source, {.dimensions = 2,
                                                   .wavelength = out.wavelength,
@@ -276,10 +344,16 @@ StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int sa
                                   " bytes, over the limit of " +
                                   std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
   }
-  const Field2D grating = t->Sample(grid, out.wavelength);
+  const Field2D grating = at_sensor ? Field2D() : t->Sample(grid, out.wavelength);
   for (const CoherentSource& part : sampled.parts) {
-    Field2D f = IncidentField(part.source, out.wavelength, grid);
-    for (std::size_t i = 0; i < f.values.size(); ++i) f.values[i] *= grating.values[i];
+    Field2D f;
+    if (at_sensor) {
+      FRINGE_ASSIGN_OR_RETURN(f,
+                              FieldAtSensorCells(*t, part.source, s, out.wavelength, grid, limits));
+    } else {
+      f = IncidentField(part.source, out.wavelength, grid);
+      for (std::size_t i = 0; i < f.values.size(); ++i) f.values[i] *= grating.values[i];
+    }
     FRINGE_ASSIGN_OR_RETURN(PhaseSpace4D w, Wdf4D(f, limits.max_wdf_bytes));
     if (out.wdf.values.empty()) {  // the first part's own array becomes the sum
       for (double& v : w.values) v *= part.weight;

@@ -51,8 +51,13 @@ inline constexpr int kMaxWdf4DSourcePoints = 256;  // an extended source's, each
 // outside 0..kMaxWdf4DSamples or a grating unbounded along an axis;
 // RESOURCE_EXHAUSTED beyond limits.max_wdf_bytes (or an extended source
 // needing more points than the server allows).
+// at_sensor: the same at the sensor plane instead, after free space over
+// the scene's distance (the paper's Figure 3b in 4D): the cells over the
+// sensor, each the mean of the field ANGULAR_SPECTRUM gives at 4 x 4 points
+// in it; over (u, v) it is that field's intensity. UNIMPLEMENTED after
+// elements.
 StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& scene, int samples_x, int samples_y,
-                                       const RenderLimits& limits = {});
+                                       const RenderLimits& limits = {}, bool at_sensor = false);
 
 // Rays leaving the grating, sampled from the compact WDF of each coherent
 // stream of the scene: each wavelength, and under an extended source each

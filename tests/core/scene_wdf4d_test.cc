@@ -9,9 +9,11 @@
 #include <string>
 
 #include "fringe/illumination.h"
+#include "fringe/render.h"
 #include "fringe/scene_wdf.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
+#include "solver_test_util.h"
 
 namespace fringe {
 namespace {
@@ -104,6 +106,55 @@ TEST(SceneWdf4D, ASeparableFieldIsTheProductOfItsAxesWdfs) {
           peak = std::max(peak, std::abs(product));
         }
   EXPECT_LT(worst, 1e-9 * peak);
+}
+
+// At the sensor (the paper's Figure 3b in 4D): over (u, v) it is the
+// intensity ANGULAR_SPECTRUM gives there, cell by cell (within what a
+// cell's mean field loses against its mean intensity; the grating plane's
+// is 100 % off). Cells too coarse for the directions that reach them are
+// refused (they would fold), naming the samples needed; after elements it
+// is refused.
+TEST(SceneWdf4D, AtTheSensorItIsPhaseSpaceAfterFreeSpace) {
+  SceneDesc s = Scene(CircularAperture{120e-6}, PlaneWave{0.0003, 0});
+  s.distance = 0.5;
+  s.sensor.width = s.sensor.height = 1.2e-3;
+  auto w = ComputeSceneWdf4D(s, 16, 16, {}, true);
+  ASSERT_TRUE(w.ok()) << w.status();
+  const PhaseSpace4D& wdf = w->wdf;
+  EXPECT_NEAR(wdf.xy.x.extent(), s.sensor.width, 1e-12);  // over the sensor
+  // The marginal against the sensor's pixel averages (16 x 16, each the
+  // mean intensity where the WDF's cell holds the mean field).
+  SceneDesc averaged = s;
+  averaged.method = Method::kAngularSpectrum;
+  averaged.sensor.integrate = true;
+  auto render = RenderScene(averaged);
+  ASSERT_TRUE(render.ok()) << render.status();
+  std::vector<double> marginal, reference;
+  for (int iy = 0; iy < wdf.xy.y.n; ++iy) {
+    for (int ix = 0; ix < wdf.xy.x.n; ++ix) {
+      double sum = 0;
+      for (int kv = 0; kv < wdf.uv.y.n; ++kv) {
+        for (int ku = 0; ku < wdf.uv.x.n; ++ku) sum += wdf.at(ix, iy, ku, kv);
+      }
+      marginal.push_back(sum * wdf.uv.x.pitch * wdf.uv.y.pitch);
+      // The render's rows run from the top (+y) down.
+      reference.push_back(
+          render->pixels[static_cast<std::size_t>(wdf.xy.y.n - 1 - iy) * wdf.xy.x.n + ix]);
+    }
+  }
+  EXPECT_LT(testing::RelativeL2(marginal, reference), 0.08);
+  auto grating = ComputeSceneWdf4D(s, 16, 16);
+  ASSERT_TRUE(grating.ok());
+  EXPECT_GT(std::abs(grating->wdf.xy.x.extent() - wdf.xy.x.extent()), 1e-3);
+  SceneDesc near = s;
+  near.distance = 0.05;
+  auto coarse = ComputeSceneWdf4D(near, 16, 16, {}, true);
+  EXPECT_EQ(coarse.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(coarse.status().message().find("use at least"), std::string::npos) << coarse.status();
+  SceneDesc with_lens = s;
+  with_lens.elements.push_back(LensElement{0.1});
+  EXPECT_EQ(ComputeSceneWdf4D(with_lens, 8, 8, {}, true).status().code(),
+            StatusCode::kUnimplemented);
 }
 
 TEST(SceneWdf4D, RefusesWhatItCannotHoldNamingTheField) {

@@ -88,6 +88,18 @@ done
 expect_rc 0 "$bin/fringe" wdf "$examples/slit.json" --at-sensor -o "$tmp/wdf-sensor.png" --json
 grep -q "at the sensor" "$tmp/out" || fail "wdf --at-sensor: the reason does not say so"
 head -c 4 "$tmp/wdf-sensor.png" | grep -q PNG || fail "wdf --at-sensor: not a PNG"
+# In 4D at the sensor: a far sensor's cells carry its directions; the
+# shipped fig5 scene (10 mm at 0.5 m) needs more than 24 and is refused
+# naming the samples.
+cat > "$tmp/far-disk.json" <<'JSON'
+{"grating": {"circularAperture": {"diameter": 1.2e-4}}, "distance": 0.5,
+ "sensor": {"width": 1.2e-3, "height": 1.2e-3, "pixelsX": 16, "pixelsY": 16}}
+JSON
+expect_rc 0 "$bin/fringe" wdf "$tmp/far-disk.json" --4d --at-sensor --samples 16 -o "$tmp/wdf4d-sensor.png" --json
+grep -q "at the sensor" "$tmp/out" || fail "wdf --4d --at-sensor: the reason does not say so"
+head -c 4 "$tmp/wdf4d-sensor.png" | grep -q PNG || fail "wdf --4d --at-sensor: not a PNG"
+expect_rc 5 "$bin/fringe" wdf "$examples/fig5-young-pinholes-paraxial.json" --4d --at-sensor -o "$tmp/x.png"
+grep -q "use at least" "$tmp/err" || fail "wdf --4d --at-sensor coarse: $(cat "$tmp/err")"
 expect_rc 6 "$bin/fringe" wdf "$examples/slit.json" --at-sensor -o "$tmp/wdf-sensor.exr"
 grep -q "3.5 MiB" "$tmp/err" || fail "wdf --at-sensor floats: $(cat "$tmp/err")"
 expect_rc 5 "$bin/fringe" wdf "$examples/slit.json" --4d -o "$tmp/wdf4d-slit.png"
