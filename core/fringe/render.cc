@@ -623,7 +623,8 @@ MethodChoice RequestedPlaneChoice(const SceneDesc& s, const Spectrum& spectrum,
 // solvers' grid). The WDF's: its sums, once its parts are prepared - found
 // in the store (a scene rendered before) or, where the source's points
 // share one factoring and FRESNEL would pay for 8 or more points, made
-// there now (the render then finds them). Otherwise preparing them (the
+// there now (the render then finds them; their making is then counted).
+// Otherwise preparing them (the
 // factoring's SVD and the slices, several transforms' worth) is not
 // predicted to pay: FRESNEL. The reason says which and both numbers;
 // `made` gets the store uses of what the forecast prepared.
@@ -638,6 +639,7 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
   int rank = 0, points = 1;
   bool prepared = options.store != nullptr, found = true;
   for (int i = 0; i < spectrum.size() && prepared; ++i) {
+    FRINGE_RETURN_IF_ERROR(Cancelled(o));
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     StatusOr<SeparableForecast> f =
         ForecastSeparable(t, s.source, lambda, s.distance, sensor, false, options);
@@ -646,13 +648,14 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
       f = ForecastSeparable(t, s.source, lambda, s.distance, sensor, true, options);
       if (f.ok()) made->insert(made->end(), f->store_uses.begin(), f->store_uses.end());
     }
+    if (!f.ok() && f.status().code() == StatusCode::kCancelled) return f.status();
     if (!f.ok() || !f->prepared) {
       prepared = false;
       break;
     }
     points = f->points;
     rank = std::max(rank, f->rank);
-    wdf += f->sum_work;
+    wdf += f->sum_work + (found ? 0.0 : f->prepare_work);
     fresnel += f->points * 10 * window * std::log2(window);
   }
   if (!prepared) {
@@ -783,12 +786,27 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
     std::vector<StoreTier> forecast_uses;
     if (s.method == Method::kAuto && (method == Method::kWdf || method == Method::kFresnel) &&
         !product && s.elements.empty()) {
-      if (with_store.store == nullptr) with_store.store = &scratch;
-      FRINGE_ASSIGN_OR_RETURN(
-          const bool low_rank,
-          RankAwareChoice(s, t, spectrum, planes, with_store, &choice.reason, &forecast_uses));
-      method = low_rank ? Method::kWdf : Method::kFresnel;
-      choice.method = method;
+      // Both are paraxial: their estimate is FRESNEL's on each axis (a 1D
+      // WDF choice rests on the exact ray map, which LOW_RANK does not use).
+      const MethodChoice paraxial = RequestedPlaneChoice(s, spectrum, planes, Method::kFresnel);
+      if (paraxial.estimated_error > s.tolerance) {
+        method = Method::kAngularSpectrum;
+        choice.method = method;
+        choice.estimated_error = 1e-3;
+        choice.error_basis = "sampling only: the angular spectrum is exact scalar theory";
+        choice.reason += "; but t is not separable and the paraxial estimate (" +
+                         FormatNumber(paraxial.estimated_error, 2) +
+                         ") is over the tolerance, so ANGULAR_SPECTRUM";
+      } else {
+        choice.estimated_error = paraxial.estimated_error;
+        choice.error_basis = paraxial.error_basis;
+        if (with_store.store == nullptr) with_store.store = &scratch;
+        FRINGE_ASSIGN_OR_RETURN(
+            const bool low_rank,
+            RankAwareChoice(s, t, spectrum, planes, with_store, &choice.reason, &forecast_uses));
+        method = low_rank ? Method::kWdf : Method::kFresnel;
+        choice.method = method;
+      }
     }
     TakeChoice(choice, d);
     if (o.store != nullptr)
@@ -848,12 +866,13 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
         fresnel.error_basis = choice.error_basis;
         fresnel.wdf_bytes = 0;
         fresnel.rank = 1;
+        fresnel.most_negative = 0;
+        fresnel.method = Method::kFresnel;  // (RenderWave2D may sum directly, and say so)
+        fresnel.reason = choice.reason + "; but its estimate (" +
+                         FormatNumber(d->estimated_error, 2) +
+                         ") is over the tolerance, so FRESNEL";
         StatusOr<Planes> f = RenderWave2D(s, t, spectrum, Method::kFresnel, planes, o, &fresnel);
         if (f.ok()) {
-          fresnel.method = Method::kFresnel;
-          fresnel.reason = choice.reason + "; but its estimate (" +
-                           FormatNumber(d->estimated_error, 2) +
-                           ") is over the tolerance, so FRESNEL";
           fresnel.dimension = Dimension::k2D;
           fresnel.dimension_reason = "t is not separable: a 2D wave solver";
           *d = std::move(fresnel);

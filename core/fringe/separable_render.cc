@@ -128,7 +128,8 @@ struct Factored {
 // rank 1 (the rank stays the grating's), a rotating beam's LG(0,2) part
 // adds two terms per term, a point source's sphere is smooth (a few terms).
 // A non-separable field is low-passed to the WDF's band before it is
-// factored, not its factors after, so that the rank and the truncation
+// factored (its factors, as every factor, again after: the same band, the
+// taper applied twice), so that the rank and the truncation
 // count only the light the WDF carries: a 0.3 mm disk at 2 cm on a 3 mm
 // sensor had been cut at rank 64 with 1.6 % of its energy left out, most
 // of it the edge's spectrum past the band that the factors' filter then
@@ -176,6 +177,8 @@ StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, doubl
     out.a.push_back(BandLimitForWdf(out.lr.a[static_cast<std::size_t>(r)]));
     out.b.push_back(BandLimitForWdf(out.lr.b[static_cast<std::size_t>(r)]));
   }
+  out.lr.a.clear();  // (only sigma, the rank and the truncation are read after)
+  out.lr.b.clear();
   return out;
 }
 
@@ -546,6 +549,7 @@ StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const Sour
   out.prepared = options.store != nullptr && !options.store_key.empty();
   for (const PlannedPart& p : plan.parts) {
     if (!out.prepared) break;
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
     SeparableRender scratch;
     if (!prepare) {
       // Held already? (Found, it is a memory hit; not, nothing is made.)
@@ -561,8 +565,14 @@ StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const Sour
                                               p.walks, options, &scratch));
     out.store_uses.insert(out.store_uses.end(), scratch.store_uses.begin(),
                           scratch.store_uses.end());
+    if (part->f.lr.rank() > 0 && (!part->x.by_slices() || !part->y.by_slices())) {
+      out.prepared = false;  // sheared pairs: their sum is not priced
+      break;
+    }
     const SumCost cost = CostOfSum(*part, static_cast<int>(p.walks.size()), sensor);
     out.sum_work += std::min(cost.spectral, cost.walked);
+    // The sketch's six products of the field by max_rank + 8 columns.
+    out.prepare_work += 48.0 * static_cast<double>(part->f.grid.size()) * (options.max_rank + 8);
     out.rank = std::max(out.rank, part->f.lr.rank());
   }
   return out;

@@ -76,13 +76,16 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
 // What RenderSeparable would still cost once its parts are prepared (AUTO's
 // rank-aware choice): each part found in options.store, or with `prepare`
 // made and kept there now (the render then finds it). `prepared` false
-// where there is no store, or a part is not held and `prepare` is false.
+// where there is no store, a part is not held and `prepare` is false, or
+// a part's pairs are sheared (their sum is not priced). CANCELLED between
+// parts.
 struct SeparableForecast {
-  int parts = 0;                      // factorings
-  int points = 0;                     // the source's coherent points (what FRESNEL sums)
-  int rank = 0;                       // the largest part's
-  double sum_work = 0;                // flops of the sums left
-  bool prepared = false;              // every part found or made in the store
+  int parts = 0;            // factorings
+  int points = 0;           // the source's coherent points (what FRESNEL sums)
+  int rank = 0;             // the largest part's
+  double sum_work = 0;      // flops of the sums left
+  double prepare_work = 0;  // flops of the factoring's sketch (what preparing costs, roughly)
+  bool prepared = false;    // every part found or made in the store
   std::vector<StoreTier> store_uses;  // each part's: found, or made now
 };
 StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const SourceDesc& source,
