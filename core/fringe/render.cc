@@ -624,9 +624,8 @@ MethodChoice RequestedPlaneChoice(const SceneDesc& s, const Spectrum& spectrum,
 // in the store (a scene rendered before) or, where the source's points
 // share one factoring and FRESNEL would pay for 8 or more points, made
 // there now (the render then finds them; their making is then counted).
-// Otherwise preparing them (the
-// factoring's SVD and the slices, several transforms' worth) is not
-// predicted to pay: FRESNEL. The reason says which and both numbers;
+// Otherwise preparing them (the factoring's SVD and the slices, several
+// transforms' worth) is not predicted to pay: FRESNEL. The reason says which and both numbers;
 // `made` gets the store uses of what the forecast prepared.
 StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                                const Planes& planes, const RenderOptions& o, std::string* reason,
@@ -643,7 +642,8 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     StatusOr<SeparableForecast> f =
         ForecastSeparable(t, s.source, lambda, s.distance, sensor, false, options);
-    if (f.ok() && !f->prepared && f->parts == 1 && f->points >= 8) {
+    const bool make = f.ok() && !f->prepared && f->parts == 1 && f->points >= 8;
+    if (make) {
       found = false;
       f = ForecastSeparable(t, s.source, lambda, s.distance, sensor, true, options);
       if (f.ok()) made->insert(made->end(), f->store_uses.begin(), f->store_uses.end());
@@ -655,7 +655,7 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
     }
     points = f->points;
     rank = std::max(rank, f->rank);
-    wdf += f->sum_work + (found ? 0.0 : f->prepare_work);
+    wdf += f->sum_work + (make ? f->prepare_work : 0.0);
     fresnel += f->points * 10 * window * std::log2(window);
   }
   if (!prepared) {
@@ -667,7 +667,8 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
   const bool low_rank = wdf < fresnel;
   *reason += "; t is not separable: the low-rank WDF (rank " + std::to_string(rank) + ", its " +
              (found ? "factors and slices in the cache" : "points walks of one factoring") +
-             ") predicted " + FormatNumber(wdf, 2) + " flops to sum, FRESNEL " +
+             ") predicted " + FormatNumber(wdf, 2) +
+             (found ? " flops to sum" : " flops to make and sum") + ", FRESNEL " +
              FormatNumber(fresnel, 2) + " (a 2D transform for each of " + std::to_string(points) +
              " source point" + (points == 1 ? "" : "s") + "), so " +
              (low_rank ? "the WDF" : "FRESNEL");
