@@ -853,6 +853,9 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
           "separable grating with AUTO, WDF or FRESNEL");
     } else if (method == Method::kWdf) {
       StatusOr<Planes> r = RenderLowRank(s, t, spectrum, planes, with_store, d);
+      // What the forecast made, the render found: one computation, reported
+      // once (not also as a hit).
+      if (!forecast_uses.empty()) d->store_uses = forecast_uses;
       if (o.store == nullptr) d->store_uses.clear();
       d->dimension = d->rank == 1 ? Dimension::kSeparable : Dimension::kLowRank;
       d->dimension_reason = "t has rank " + std::to_string(d->rank) + ": " +

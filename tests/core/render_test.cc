@@ -410,12 +410,11 @@ TEST(Render, AutoWeighsTheLowRankWdfAgainstFresnelByPredictedWork) {
     EXPECT_EQ(with.diagnostics.method, Method::kWdf) << with.diagnostics.reason;
     EXPECT_EQ(with.diagnostics.dimension, Dimension::kLowRank);
     EXPECT_NE(with.diagnostics.reason.find("predicted"), std::string::npos);
-    // Prepared by the forecast, found by the render (a store of the
-    // render's own is not reported).
-    EXPECT_EQ(with.diagnostics.store_uses,
-              where == nullptr
-                  ? std::vector<StoreTier>{}
-                  : (std::vector<StoreTier>{StoreTier::kComputed, StoreTier::kMemory}));
+    // Prepared by the forecast, found by the render: one computation,
+    // reported once (a store of the render's own is not reported).
+    EXPECT_EQ(with.diagnostics.store_uses, where == nullptr
+                                               ? std::vector<StoreTier>{}
+                                               : std::vector<StoreTier>{StoreTier::kComputed});
     EXPECT_LE(with.diagnostics.estimated_error, s.tolerance);
     EXPECT_LT(
         testing::RelativeL2(std::vector<double>(with.pixels.begin(), with.pixels.end()),
