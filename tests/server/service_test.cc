@@ -318,11 +318,6 @@ TEST(Service, ACancelledRenderStopsPromptly) {
   EXPECT_LT(bound, 0.3 + 0.5 * 200 * per_wavelength) << "the bound is too loose to test";
 }
 
-// Issue 16 item 6 through the server: a second user's render of the same
-// grating at a new distance is a cache hit (the band's ladder), equal to a
-// cold server's render there. (One wavelength: several of a paraxial scene
-// take the WDF's slices, cheaper than a hit and made per render,
-// wdf_slice_test.cc.)
 // Issue 17: a LOW_RANK scene's factors and slices are kept in the memory
 // tier: the second identical render is a hit ("memory"), its floats the
 // first's.
@@ -375,6 +370,11 @@ TEST(WdfCache, KeepsOtherObjectsInMemoryWithinItsBytes) {
   EXPECT_FALSE(cache.Holds("lowrank/c"));
 }
 
+// Issue 16 item 6 through the server: a second user's render of the same
+// grating at a new distance is a cache hit (the band's ladder), equal to a
+// cold server's render there. (One wavelength: several of a paraxial scene
+// take the WDF's slices, cheaper than a hit and made per render,
+// wdf_slice_test.cc.)
 TEST(Service, TheSameGratingAtANewDistanceIsACacheHit) {
   auto at = [](double z) {
     return SceneFromJson(R"({
