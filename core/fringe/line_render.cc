@@ -569,6 +569,27 @@ double WdfRenderBytes(int samples) {
   return n * n * (sizeof(double) + 2 * sizeof(Complex));
 }
 
+MethodChoice SystemChoice(const Transmittance& t, const SourceDesc& source, const RayMatrix& m,
+                          double lambda_min, double lambda_max, double distance,
+                          std::size_t elements) {
+  const double half = t.HalfWidthX();
+  MethodChoice c;
+  c.method = Method::kFresnel;
+  c.fresnel_number = half * half / (lambda_min * distance);
+  const double spread =
+      t.PeriodX() > 0 ? lambda_max / t.PeriodX() : lambda_max / t.SmallestFeature();
+  const double sine =
+      std::min(1.0, std::abs(m.c) * half +
+                        std::abs(m.d) * (IncidentDirectionSine(source, lambda_max, half) + spread));
+  c.max_direction_sine = sine;
+  c.estimated_error = 0.5 * sine * sine;
+  c.error_basis = "the paraxial ray-matrix model of the elements: sin^2(theta) / 2";
+  c.reason = std::to_string(elements) +
+             " element(s): a paraxial first-order system, so FRESNEL as the Collins integral "
+             "of its ray matrix, one chirp-z per wavelength";
+  return c;
+}
+
 StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWdfStore* store) {
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
   FRINGE_RETURN_IF_ERROR(ValidateSource(scene.source));
@@ -584,24 +605,8 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
   if (!std::isfinite(half)) return InvalidArgumentError("grating must have a finite width along x");
   if (!scene.elements.empty()) {
     FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(scene.elements, scene.distance));
-    MethodChoice c;
-    c.method = Method::kFresnel;
-    c.fresnel_number = half * half / (scene.spectrum.wavelengths.front() * scene.distance);
-    // The steepest ray leaving the system: theta' = c x + d theta at the
-    // grating's edge, theta the source's tilt plus the grating's main spread.
-    const double lambda_max = scene.spectrum.wavelengths.back();
-    const double spread =
-        t->PeriodX() > 0 ? lambda_max / t->PeriodX() : lambda_max / t->SmallestFeature();
-    const double sine = std::min(
-        1.0, std::abs(m.c) * half +
-                 std::abs(m.d) * (IncidentDirectionSine(scene.source, lambda_max, half) + spread));
-    c.max_direction_sine = sine;
-    c.estimated_error = 0.5 * sine * sine;
-    c.error_basis = "the paraxial ray-matrix model of the elements: sin^2(theta) / 2";
-    c.reason = std::to_string(scene.elements.size()) +
-               " element(s): a paraxial first-order system, so FRESNEL as the Collins integral "
-               "of its ray matrix, one chirp-z per wavelength";
-    return c;
+    return SystemChoice(*t, scene.source, m, scene.spectrum.wavelengths.front(),
+                        scene.spectrum.wavelengths.back(), scene.distance, scene.elements.size());
   }
   const double lambda_max = scene.spectrum.wavelengths.back();
   MethodChoice c;

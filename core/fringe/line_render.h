@@ -96,6 +96,16 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
 StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene,
                                         const PreparedWdfStore* store = nullptr);
 
+// A paraxial first-order system (the scene's elements, then free space of
+// matrix m) along x of `t`: FRESNEL as the Collins integral of its ray
+// matrix, its error the paraxial model's sin^2(theta) / 2 at the steepest
+// ray leaving it (theta' = c x + d theta at the grating's edge, theta the
+// source's tilt plus the grating's main spread at lambda_max).
+struct RayMatrix;
+MethodChoice SystemChoice(const Transmittance& t, const SourceDesc& source, const RayMatrix& m,
+                          double lambda_min, double lambda_max, double distance,
+                          std::size_t elements);
+
 // What a method asked for by name costs in error on a free-space line
 // scene: the regime (Fresnel number, steepest direction) and the estimate of
 // that method's approximation, as a requested line render reports it (the

@@ -134,14 +134,14 @@ namespace {
 std::size_t SizeOf(const Grid1D& g) { return static_cast<std::size_t>(g.n); }
 std::size_t SizeOf(const Grid2D& g) { return static_cast<std::size_t>(g.size()); }
 
-template <typename Field, typename Grid>
-StatusOr<Intensity<Grid>> IncoherentSum(Method method, const Field& t, const SourceDesc& source,
-                                        double distance, double wavelength, const Grid& sensor,
-                                        double max_lag, const PropagationOptions& options) {
+template <typename Field, typename Grid, typename Propagator>
+StatusOr<Intensity<Grid>> IncoherentSum(const Propagator& propagate, const Field& t,
+                                        const SourceDesc& source, double wavelength,
+                                        const Grid& sensor, double max_lag, double tolerance) {
   const SourceRule rule{.dimensions = std::is_same_v<Field, Field1D> ? 1 : 2,
                         .wavelength = wavelength,
                         .max_lag = max_lag,
-                        .tolerance = kSourceShare * options.tolerance,
+                        .tolerance = kSourceShare * tolerance,
                         .max_points = kMaxSourcePoints};
   FRINGE_ASSIGN_OR_RETURN(const SampledSource sampled, SampleSource(source, rule));
   const std::vector<CoherentSource>& parts = sampled.parts;
@@ -152,7 +152,7 @@ StatusOr<Intensity<Grid>> IncoherentSum(Method method, const Field& t, const Sou
   for (const CoherentSource& part : parts) {
     Field u = IncidentField(part.source, wavelength, t.grid);
     for (std::size_t i = 0; i < u.values.size(); ++i) u.values[i] *= t.values[i];
-    FRINGE_ASSIGN_OR_RETURN(auto r, Propagate(method, u, distance, wavelength, sensor, options));
+    FRINGE_ASSIGN_OR_RETURN(auto r, propagate(u));
     for (std::size_t j = 0; j < out.values.size(); ++j)
       out.values[j] += part.weight * std::norm(r.field.values[j]);
     if (out.coherent_components++ == 0) out.sampling = r.sampling;
@@ -166,13 +166,23 @@ StatusOr<Intensity<Grid>> IncoherentSum(Method method, const Field& t, const Sou
 StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const SourceDesc& source,
                                          double distance, double wavelength, const Grid1D& sensor,
                                          double max_lag, const PropagationOptions& options) {
-  return IncoherentSum(method, t, source, distance, wavelength, sensor, max_lag, options);
+  return IncoherentSum(
+      [&](const Field1D& u) { return Propagate(method, u, distance, wavelength, sensor, options); },
+      t, source, wavelength, sensor, max_lag, options.tolerance);
 }
 
 StatusOr<Intensity2D> PropagateIntensity(Method method, const Field2D& t, const SourceDesc& source,
                                          double distance, double wavelength, const Grid2D& sensor,
                                          double max_lag, const PropagationOptions& options) {
-  return IncoherentSum(method, t, source, distance, wavelength, sensor, max_lag, options);
+  return IncoherentSum(
+      [&](const Field2D& u) { return Propagate(method, u, distance, wavelength, sensor, options); },
+      t, source, wavelength, sensor, max_lag, options.tolerance);
+}
+
+StatusOr<Intensity2D> PropagateIntensity(const Propagator2D& propagate, const Field2D& t,
+                                         const SourceDesc& source, double wavelength,
+                                         const Grid2D& sensor, double max_lag, double tolerance) {
+  return IncoherentSum(propagate, t, source, wavelength, sensor, max_lag, tolerance);
 }
 
 namespace internal {

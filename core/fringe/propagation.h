@@ -16,6 +16,7 @@
 // cylindrical waves).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -136,5 +137,11 @@ StatusOr<Intensity2D> PropagateIntensity(Method method, const Field2D& t, const 
                                          double distance, double wavelength, const Grid2D& sensor,
                                          double max_lag,
                                          const PropagationOptions& options = {});
+// The same with any propagator of the coherent field (a system's Collins
+// integral, ray_matrix.h); `tolerance` the scene's, as options.tolerance.
+using Propagator2D = std::function<StatusOr<Propagated2D>(const Field2D&)>;
+StatusOr<Intensity2D> PropagateIntensity(const Propagator2D& propagate, const Field2D& t,
+                                         const SourceDesc& source, double wavelength,
+                                         const Grid2D& sensor, double max_lag, double tolerance);
 
 }  // namespace fringe

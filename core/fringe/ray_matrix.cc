@@ -1,10 +1,12 @@
 #include "fringe/ray_matrix.h"
 
 #include <cmath>
+#include <mutex>
 #include <numbers>
 
 #include "fringe/fft.h"
 #include "fringe/format.h"
+#include "fringe/parallel.h"
 #include "fringe/propagation_internal.h"
 #include "fringe/sampling.h"
 
@@ -120,6 +122,55 @@ StatusOr<Propagated1D> PropagateCollins(const Field1D& input, const RayMatrix& m
     const double x = sensor.at(j);
     out.field[j] *= norm * std::polar(1.0, kPi * m.d * x * x / scale);
   }
+  return out;
+}
+
+StatusOr<Propagated2D> PropagateCollins(const Field2D& input, const RayMatrix& m, double lambda,
+                                        const Grid2D& sensor, const PropagationOptions& options) {
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.x, 1.0, lambda, sensor.x));
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.y, 1.0, lambda, sensor.y));
+  Propagated2D out;
+  std::mutex merge;  // out's sampling and warnings, and the first error
+  Status failed = OkStatus();
+  // Lines [b, e) of `from` along one axis to `to`: line k of `from` is
+  // from.at(i, k) (rows) or from.at(k, i) (columns).
+  auto lines = [&](const Field2D& from, bool rows, const Grid1D& to, Field2D* into) {
+    const Grid1D along = rows ? from.grid.x : from.grid.y;
+    const int count = rows ? from.grid.y.n : from.grid.x.n;
+    ParallelFor(count, options.threads, [&](int b, int e) {
+      PropagationOptions one = options;
+      one.threads = 1;
+      Field1D line(along);
+      for (int k = b; k < e; ++k) {
+        bool zero = true;
+        for (int i = 0; i < along.n; ++i) {
+          line[i] = rows ? from.at(i, k) : from.at(k, i);
+          zero = zero && line[i] == Complex(0);
+        }
+        if (zero) continue;
+        StatusOr<Propagated1D> r = PropagateCollins(line, m, lambda, to, one);
+        const std::lock_guard<std::mutex> lock(merge);
+        if (!r.ok()) {
+          if (failed.ok()) failed = r.status();
+          return;
+        }
+        for (int j = 0; j < to.n; ++j) (rows ? into->at(j, k) : into->at(k, j)) = r->field[j];
+        if (out.sampling.form.empty()) out.sampling = r->sampling;
+        out.sampling.max_direction_sine =
+            std::max(out.sampling.max_direction_sine, r->sampling.max_direction_sine);
+        MergeWarnings(std::move(r->warnings), &out.warnings);
+      }
+    });
+  };
+  Field2D mid(Grid2D{sensor.x, input.grid.y});
+  lines(input, true, sensor.x, &mid);
+  FRINGE_RETURN_IF_ERROR(failed);
+  out.field = Field2D(sensor);
+  lines(mid, false, sensor.y, &out.field);
+  FRINGE_RETURN_IF_ERROR(failed);
+  out.sampling.form += ", rows then columns";
+  out.sampling.window_x = input.grid.x.n;
+  out.sampling.window_y = input.grid.y.n;
   return out;
 }
 

@@ -53,4 +53,13 @@ StatusOr<Propagated1D> PropagateCollins(const Field1D& input, const RayMatrix& m
                                         const Grid1D& sensor,
                                         const PropagationOptions& options = {});
 
+// The same in 2D, through a system that is the same along x and y (each of
+// ours is rotationally symmetric): its kernel is the product of the two
+// axes', so any field, separable or not, goes by the 1D integral along each
+// row and then along each column of the result (rows of zeros skipped).
+// The warnings of every line are merged.
+StatusOr<Propagated2D> PropagateCollins(const Field2D& input, const RayMatrix& m, double wavelength,
+                                        const Grid2D& sensor,
+                                        const PropagationOptions& options = {});
+
 }  // namespace fringe

@@ -389,10 +389,10 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
 
 constexpr double kDirectTerms2DForAuto = 2e7;  // grating samples x sensor pixels
 
-// The 2D wave solvers' grating grid for a scene (both ends of its spectrum).
-StatusOr<Grid2D> Wave2DGrid(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
-                            const Planes& planes, const RenderOptions& o) {
-  const double lambda_min = spectrum.wavelengths.front(), lambda_max = spectrum.wavelengths.back();
+}  // namespace
+
+StatusOr<Grid2D> WaveGrid2D(const SceneDesc& s, const Transmittance& t, double lambda_min,
+                            double lambda_max, const Grid2D& sensor, const RenderLimits& limits) {
   const double hx = t.HalfWidthX(), hy = t.HalfWidthY();
   const double tilt = IncidentDirectionSine(s.source, lambda_max, std::max(hx, hy));
   // A grating's own first order, or an aperture's main lobe: a sensor that
@@ -414,29 +414,39 @@ StatusOr<Grid2D> Wave2DGrid(const SceneDesc& s, const Transmittance& t, const Sp
     return feature;
   };
   const double floor_x = axis_floor(t.PeriodX(), hx), floor_y = axis_floor(period_y, hy);
-  FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D gx,
-      ChooseRenderGrid(hx, planes.x, s.distance, tilt, lambda_min, lambda_max, floor_x, false,
-                       o.limits.max_grating_samples, s.sampling_factor));
-  FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D gy,
-      ChooseRenderGrid(hy, planes.y, s.distance, tilt, lambda_min, lambda_max, floor_y, false,
-                       o.limits.max_grating_samples, s.sampling_factor));
+  // Behind elements: what the system's Collins integral needs along each
+  // axis (a Fourier plane sees the aperture's spectrum directly: 16 samples
+  // per smallest feature keep its alias below 1e-3, as a line render's).
+  auto axis = [&](double half, const Grid1D& to, double floor) -> StatusOr<Grid1D> {
+    if (s.elements.empty()) {
+      return ChooseRenderGrid(half, to, s.distance, tilt, lambda_min, lambda_max, floor, false,
+                              limits.max_grating_samples, s.sampling_factor);
+    }
+    FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
+    return ChooseSystemGrid(half, to, m, tilt, lambda_min, std::max(floor, 4 / t.SmallestFeature()),
+                            true, limits.max_grating_samples, s.sampling_factor);
+  };
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D gx, axis(hx, sensor.x, floor_x));
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D gy, axis(hy, sensor.y, floor_y));
   const Grid2D grid{gx, gy};
-  if (grid.size() > o.limits.max_window_samples) {
+  if (grid.size() > limits.max_window_samples) {
     return ResourceExhaustedError("the 2D grating grid needs " + std::to_string(grid.size()) +
                                   " samples, over the limit of " +
-                                  std::to_string(o.limits.max_window_samples));
+                                  std::to_string(limits.max_window_samples));
   }
   return grid;
 }
 
-// Everything else: a 2D wave solver on the sampled field.
+namespace {
+
+// Everything else: a 2D wave solver on the sampled field; behind elements,
+// FRESNEL as the system's Collins integral, rows then columns.
 StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                               Method method, Planes planes, const RenderOptions& o,
                               RenderDiagnostics* d) {
   const double hx = t.HalfWidthX(), hy = t.HalfWidthY();
-  FRINGE_ASSIGN_OR_RETURN(const Grid2D grid, Wave2DGrid(s, t, spectrum, planes, o));
+  FRINGE_ASSIGN_OR_RETURN(const Grid2D grid, WaveGrid2D(s, t, spectrum.wavelengths.front(), spectrum.wavelengths.back(),
+                                    Grid2D{planes.x, planes.y}, o.limits));
   const Grid1D &gx = grid.x, &gy = grid.y;
   d->grating_samples_x = gx.n;
   d->grating_samples_y = gy.n;
@@ -449,7 +459,11 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
   // spectrum, band-limited 14 % off its closed form, and 2.4 ms by the sum.
   const double terms = static_cast<double>(grid.size()) * static_cast<double>(sensor.size());
   const double window = 4.0 * static_cast<double>(grid.size());
-  if (s.method == Method::kAuto &&
+  std::optional<RayMatrix> system;
+  if (!s.elements.empty()) {
+    FRINGE_ASSIGN_OR_RETURN(system, SystemMatrix(s.elements, s.distance));
+  }
+  if (s.method == Method::kAuto && !system &&
       (method == Method::kAngularSpectrum || method == Method::kFresnel) &&
       terms <= kDirectTerms2DForAuto && 20 * terms < window * std::log2(window) &&
       s.distance >= 4 * std::max(gx.pitch, gy.pitch)) {
@@ -464,12 +478,19 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     const Field2D field = t.Sample(grid, lambda);
-    FRINGE_ASSIGN_OR_RETURN(Intensity2D r,
-                            PropagateIntensity(method, field, s.source, s.distance, lambda, sensor,
-                                               2 * std::hypot(hx, hy),
-                                               {.threads = o.threads,
-                                                .max_window_samples = o.limits.max_window_samples,
-                                                .tolerance = s.tolerance}));
+    const PropagationOptions options{.threads = o.threads,
+                                     .max_window_samples = o.limits.max_window_samples,
+                                     .tolerance = s.tolerance};
+    const double max_lag = 2 * std::hypot(hx, hy);
+    FRINGE_ASSIGN_OR_RETURN(
+        Intensity2D r,
+        system ? PropagateIntensity(
+                     [&](const Field2D& u) {
+                       return PropagateCollins(u, *system, lambda, sensor, options);
+                     },
+                     field, s.source, lambda, sensor, max_lag, s.tolerance)
+               : PropagateIntensity(method, field, s.source, s.distance, lambda, sensor, max_lag,
+                                    options));
     d->coherent_components = std::max(d->coherent_components, r.coherent_components);
     source_error = std::max(source_error, r.source_error);
     d->fresnel_number = std::max(d->fresnel_number, r.sampling.fresnel_number);
@@ -632,7 +653,8 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
                                std::vector<StoreTier>* made) {
   const SeparableRenderOptions options = LowRankOptions(s, o);
   const Grid2D sensor{planes.x, planes.y};
-  StatusOr<Grid2D> grid = Wave2DGrid(s, t, spectrum, planes, o);
+  StatusOr<Grid2D> grid = WaveGrid2D(s, t, spectrum.wavelengths.front(), spectrum.wavelengths.back(),
+                                    Grid2D{planes.x, planes.y}, o.limits);
   const double window = grid.ok() ? 4.0 * static_cast<double>(grid->size()) : HUGE_VAL;
   double fresnel = 0, wdf = 0;
   int rank = 0, points = 1;
@@ -847,10 +869,52 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       }
       return p;
     } else if (!s.elements.empty()) {
-      return UnimplementedError(
-          "elements with grating." + t.KindName() +
-          " (not separable), or with a method that is not paraxial, are not rendered yet: use a "
-          "separable grating with AUTO, WDF or FRESNEL");
+      if (method != Method::kFresnel) {
+        return UnimplementedError(
+            std::string("method ") + MethodName(method) + " behind elements with grating." +
+            t.KindName() + (product ? " under this source" : " (not separable)") +
+            " is not rendered: " +
+            (method == Method::kWdf
+                 ? "the low-rank WDF is not carried through elements yet"
+                 : "a scene with elements is a paraxial ray-matrix system") +
+            "; use AUTO or FRESNEL (the system's Collins integral)");
+      }
+      // The system's estimate along each axis, the worse kept.
+      FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
+      const double lambda_min = spectrum.wavelengths.front(),
+                   lambda_max = spectrum.wavelengths.back();
+      MethodChoice c =
+          SystemChoice(t, s.source, m, lambda_min, lambda_max, s.distance, s.elements.size());
+      if (auto gy = Transposed(s.grating)) {
+        if (auto ty = MakeTransmittance(*gy); ty.ok()) {
+          const MethodChoice cy = SystemChoice(**ty, Transposed(s.source), m, lambda_min,
+                                               lambda_max, s.distance, s.elements.size());
+          c.fresnel_number = std::max(c.fresnel_number, cy.fresnel_number);
+          c.max_direction_sine = std::max(c.max_direction_sine, cy.max_direction_sine);
+          c.estimated_error = std::max(c.estimated_error, cy.estimated_error);
+        }
+      }
+      c.reason = (s.method == Method::kAuto
+                      ? std::to_string(s.elements.size()) +
+                            " element(s): a paraxial first-order system, so FRESNEL as the "
+                            "Collins integral of its ray matrix"
+                      : std::string("FRESNEL as requested")) +
+                 "; t (or its source) is not separable: that integral in 2D, its kernel "
+                 "separable, so rows then columns";
+      TakeChoice(c, d);
+      d->dimension = Dimension::k2D;
+      d->dimension_reason =
+          "t or the source is not separable: a 2D Collins integral (rows, then columns)";
+      if (c.estimated_error > s.tolerance) {
+        d->warnings.push_back(
+            {WarningCode::kNonParaxial,
+             "the paraxial ray-matrix model's estimated error " + FormatNumber(c.estimated_error, 2) +
+                 " (rays leave the system at sines up to " + FormatNumber(c.max_direction_sine, 2) +
+                 ") is over the tolerance " + FormatNumber(s.tolerance) +
+                 ": no exact solver goes through elements; use a longer focal length or a smaller "
+                 "grating, or raise tolerance"});
+      }
+      return RenderWave2D(s, t, spectrum, Method::kFresnel, planes, o, d);
     } else if (method == Method::kWdf) {
       StatusOr<Planes> r = RenderLowRank(s, t, spectrum, planes, with_store, d);
       // What the forecast made, the render found: one computation, reported

@@ -122,6 +122,15 @@ std::vector<double> FreeAxisFactor(const SourceDesc& source, double lambda, doub
 // Validates the scene (errors name the field and the limit) before any work.
 Status ValidateScene(const SceneDesc& scene, const RenderLimits& limits);
 
+// The grid the 2D wave solvers sample `t` on to give the field at the
+// points `sensor` between lambda_min and lambda_max, through free space or
+// the scene's elements (there, what their Collins integral needs).
+// Errors: INVALID_ARGUMENT for an unbounded t or bad elements;
+// RESOURCE_EXHAUSTED beyond limits.max_window_samples.
+class Transmittance;
+StatusOr<Grid2D> WaveGrid2D(const SceneDesc& scene, const Transmittance& t, double lambda_min,
+                            double lambda_max, const Grid2D& sensor, const RenderLimits& limits);
+
 StatusOr<RenderedImage> RenderScene(const SceneDesc& scene, const RenderOptions& options = {});
 
 }  // namespace fringe

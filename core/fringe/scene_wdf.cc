@@ -11,6 +11,7 @@
 #include "fringe/line_render.h"
 #include "fringe/profile.h"
 #include "fringe/propagation.h"
+#include "fringe/ray_matrix.h"
 #include "fringe/sampling.h"
 #include "fringe/spectrum.h"
 #include "fringe/transmittance.h"
@@ -138,7 +139,9 @@ constexpr std::uint64_t kStreamSeedStep = 0x9e3779b97f4a7c15ULL;
 // (the sensor's): t u on the 2D solvers' grid (the grating's features and
 // the directions reaching the sensor), propagated by ANGULAR_SPECTRUM (exact
 // scalar theory: the WDF of the propagated field is phase space after free
-// space, exactly) to 4 x 4 points per cell, their mean. (Point samples at
+// space, exactly), or behind elements by their Collins integral (paraxial,
+// as the ray matrix's transport of the WDF is), to 4 x 4 points per cell,
+// their mean. (Point samples at
 // the cells would fold fringes finer than a cell into the WDF's band.)
 StatusOr<Field2D> FieldAtSensorCells(const Transmittance& t, const SourceDesc& source,
                                      const SceneDesc& s, double lambda, const Grid2D& cells,
@@ -146,27 +149,30 @@ StatusOr<Field2D> FieldAtSensorCells(const Transmittance& t, const SourceDesc& s
   constexpr int kPerCell = 4;
   const Grid2D fine{Grid1D::Symmetric(kPerCell * cells.x.n, cells.x.pitch / kPerCell),
                     Grid1D::Symmetric(kPerCell * cells.y.n, cells.y.pitch / kPerCell)};
-  const double hx = t.HalfWidthX(), hy = t.HalfWidthY();
-  const double tilt = IncidentDirectionSine(source, lambda, std::max(hx, hy));
-  const double floor = 2.0 / t.SmallestFeature();
-  FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D gx, ChooseRenderGrid(hx, fine.x, s.distance, tilt, lambda, lambda, floor, false,
-                                        limits.max_grating_samples, s.sampling_factor));
-  FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D gy, ChooseRenderGrid(hy, fine.y, s.distance, tilt, lambda, lambda, floor, false,
-                                        limits.max_grating_samples, s.sampling_factor));
-  const Grid2D grid{gx, gy};
+  // The render's own grid for these points (a grating samples as a 2D wave
+  // render of the scene would), the source's tilt included.
+  SceneDesc lit = s;
+  lit.source = source;
+  FRINGE_ASSIGN_OR_RETURN(const Grid2D grid, WaveGrid2D(lit, t, lambda, lambda, fine, limits));
   Field2D leaving = t.Sample(grid, lambda);
   const Field2D u = IncidentField(source, lambda, grid);
   for (std::size_t i = 0; i < leaving.values.size(); ++i) leaving.values[i] *= u.values[i];
-  FRINGE_ASSIGN_OR_RETURN(
-      const Propagated2D p,
-      Propagate(Method::kAngularSpectrum, leaving, s.distance, lambda, fine,
-                {.max_window_samples = limits.max_window_samples, .tolerance = s.tolerance}));
+  const PropagationOptions options{.max_window_samples = limits.max_window_samples,
+                                   .tolerance = s.tolerance};
+  StatusOr<Propagated2D> p = InternalError("unset");
+  if (s.elements.empty()) {
+    p = Propagate(Method::kAngularSpectrum, leaving, s.distance, lambda, fine, options);
+  } else {
+    // Behind elements, the system's Collins integral (paraxial, as the
+    // ray-matrix transport of the WDF is).
+    FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
+    p = PropagateCollins(leaving, m, lambda, fine, options);
+  }
+  FRINGE_RETURN_IF_ERROR(p.status());
   Field2D out(cells);
   for (int iy = 0; iy < fine.y.n; ++iy) {
     for (int ix = 0; ix < fine.x.n; ++ix)
-      out.at(ix / kPerCell, iy / kPerCell) += p.field.at(ix, iy) / double(kPerCell * kPerCell);
+      out.at(ix / kPerCell, iy / kPerCell) += p->field.at(ix, iy) / double(kPerCell * kPerCell);
   }
   return out;
 }
@@ -276,11 +282,6 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
 StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int samples_y,
                                        const RenderLimits& limits, bool at_sensor) {
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
-  if (at_sensor && !s.elements.empty()) {
-    return UnimplementedError(
-        "the 4D WDF at the sensor is made after free space only, not after elements (" +
-        std::to_string(s.elements.size()) + " given)");
-  }
   const std::string default_x = std::to_string(kDefaultWdf4DSamples);
   for (const auto& [name, n, zero] : {std::tuple{"samples", samples_x, default_x.c_str()},
                                       {"samplesY", samples_y, "samples' value"}}) {
@@ -310,11 +311,22 @@ StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int sa
   if (at_sensor) {
     // The cells' pitch must carry the directions that reach them (from any
     // point of the grating, tilted by the source): else they fold, silently.
+    // From grating point x to sensor point x' a ray leaves the system (its
+    // matrix m) at theta' = (d x' - x) / b; near an image (b -> 0), at the
+    // grating's main lobe turned by the system (c x + d theta).
     const double lambda = out.wavelength,
                  tilt = IncidentDirectionSine(s.source, lambda, std::max(hx, hy));
+    FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
     for (const auto& [name, axis, half] :
          {std::tuple{"samples", grid.x, hx}, std::tuple{"samplesY", grid.y, hy}}) {
-      const double reach = (0.5 * axis.extent() + half) / (lambda * s.distance) + tilt / lambda;
+      double sine = m.b != 0 ? (std::abs(m.d) * 0.5 * axis.extent() + half) / std::abs(m.b) +
+                                   std::abs(m.d) * tilt
+                             : HUGE_VAL;
+      if (!s.elements.empty()) {
+        sine = std::min(sine, std::abs(m.c) * half +
+                                  std::abs(m.d) * (tilt + 4 * lambda / t->SmallestFeature()));
+      }
+      const double reach = sine / lambda;
       const double band = 1 / (4 * axis.pitch);
       if (reach > band) {
         const int need = static_cast<int>(std::ceil(4 * reach * axis.extent()));

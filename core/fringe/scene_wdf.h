@@ -54,8 +54,9 @@ inline constexpr int kMaxWdf4DSourcePoints = 256;  // an extended source's, each
 // at_sensor: the same at the sensor plane instead, after free space over
 // the scene's distance (the paper's Figure 3b in 4D): the cells over the
 // sensor, each the mean of the field ANGULAR_SPECTRUM gives at 4 x 4 points
-// in it; over (u, v) it is that field's intensity. UNIMPLEMENTED after
-// elements.
+// in it; over (u, v) it is that field's intensity. Behind elements, the
+// field their Collins integral gives there (the paper's Figure 3c: phase
+// space after a lens, sheared along (u, v) by -x / (lambda f)).
 StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& scene, int samples_x, int samples_y,
                                        const RenderLimits& limits = {}, bool at_sensor = false);
 

@@ -8,6 +8,7 @@
 #include <numbers>
 
 #include "fringe/line_render.h"
+#include "fringe/render.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
 #include "fringe/wdf_projection.h"
@@ -175,6 +176,82 @@ TEST(SystemRender, GrinFractionalFourierProjectionsAreNonNegative) {
   for (int j = 0; j < slit.sensor.n; ++j)
     want.push_back(SlitFourierIntensity(40e-6, lambda, pitch / (2 * kPi), slit.sensor.at(j)));
   EXPECT_LT(testing::RelativeL2(r->intensity, want), 1e-3);
+}
+
+// A disk is not separable: behind a lens it goes by the 2D Collins
+// integral, rows then columns. At the focus it is the Airy pattern,
+// (pi R^2 / (lambda f))^2 (2 J1(v) / v)^2, v = 2 pi R r / (lambda f); AUTO
+// takes FRESNEL and says so; the WDF and the exact solvers are refused.
+TEST(SystemRender, ADiskAtALensFocusIsTheAiryPattern) {
+  const double lambda = 500e-9, f = 0.1, diameter = 1e-3, radius = diameter / 2;
+  SceneDesc s;
+  s.grating = CircularAperture{diameter};
+  s.elements = {LensElement{f}};
+  s.spectrum = WavelengthList{{lambda}, {}};
+  s.distance = f;
+  s.sensor = {.width = 300e-6, .height = 300e-6, .pixels_x = 96, .pixels_y = 96};
+  std::vector<double> airy;
+  for (int row = 0; row < s.sensor.pixels_y; ++row) {
+    for (int col = 0; col < s.sensor.pixels_x; ++col) {
+      const double x = (col - 0.5 * (s.sensor.pixels_x - 1)) * s.sensor.width / s.sensor.pixels_x;
+      const double y = (0.5 * (s.sensor.pixels_y - 1) - row) * s.sensor.height / s.sensor.pixels_y;
+      const double v = 2 * kPi * radius * std::hypot(x, y) / (lambda * f);
+      const double peak = kPi * radius * radius / (lambda * f);
+      const double jinc = v < 1e-12 ? 1.0 : 2 * std::cyl_bessel_j(1.0, v) / v;
+      airy.push_back(peak * peak * jinc * jinc);
+    }
+  }
+  for (Method m : {Method::kAuto, Method::kFresnel}) {
+    s.method = m;
+    auto r = RenderScene(s);
+    ASSERT_TRUE(r.ok()) << MethodName(m) << ": " << r.status();
+    const std::vector<double> got(r->pixels.begin(), r->pixels.end());
+    EXPECT_LT(testing::RelativeL2(got, airy), 3e-3) << MethodName(m);
+    EXPECT_EQ(r->diagnostics.method, Method::kFresnel);
+    EXPECT_EQ(r->diagnostics.dimension, Dimension::k2D);
+    EXPECT_NE(r->diagnostics.reason.find("rows"), std::string::npos) << r->diagnostics.reason;
+    EXPECT_GT(r->diagnostics.estimated_error, 0);
+    EXPECT_LT(r->diagnostics.estimated_error, s.tolerance);
+  }
+  for (Method m : {Method::kWdf, Method::kAngularSpectrum}) {
+    s.method = m;
+    const Status refused = RenderScene(s).status();
+    EXPECT_EQ(refused.code(), StatusCode::kUnimplemented) << MethodName(m);
+    EXPECT_NE(refused.message().find("use AUTO or FRESNEL"), std::string::npos) << refused;
+  }
+}
+
+// Rows then columns is the 1D integral's product for a separable field, to
+// rounding, through an imaging-free system (b != 0) and an image (b = 0).
+TEST(Collins, A2DFieldGoesRowByRowThenColumnByColumn) {
+  const double lambda = 600e-9;
+  const Grid1D gx = Grid1D::Centered(200, 1e-6), gy = Grid1D::Centered(120, 1.5e-6);
+  auto a = [](double x) { return std::exp(-x * x / (2 * 30e-6 * 30e-6)) * (1 + x / 80e-6); };
+  auto b = [](double y) { return Complex(std::cos(y / 20e-6), std::sin(y / 35e-6)); };
+  Field2D g(Grid2D{gx, gy});
+  for (int iy = 0; iy < gy.n; ++iy)
+    for (int ix = 0; ix < gx.n; ++ix) g.at(ix, iy) = a(gx.at(ix)) * b(gy.at(iy));
+  const Grid2D sensor{Grid1D::Symmetric(41, 3e-6), Grid1D::Symmetric(31, 4e-6)};
+  for (const RayMatrix& m : {Then(ThinLensMatrix(20e-3), FreeSpaceMatrix(15e-3)),
+                             RayMatrix{-2, 0, 0.1, -0.5}}) {
+    auto two_d = PropagateCollins(g, m, lambda, sensor);
+    ASSERT_TRUE(two_d.ok()) << two_d.status();
+    auto fx = PropagateCollins(testing::SampleAt(gx, a), m, lambda, sensor.x);
+    Field1D line_y(gy);
+    for (int iy = 0; iy < gy.n; ++iy) line_y[iy] = b(gy.at(iy));
+    auto fy = PropagateCollins(line_y, m, lambda, sensor.y);
+    ASSERT_TRUE(fx.ok() && fy.ok());
+    double worst = 0, peak = 0;
+    for (int iy = 0; iy < sensor.y.n; ++iy) {
+      for (int ix = 0; ix < sensor.x.n; ++ix) {
+        const Complex want = fx->field[ix] * fy->field[iy];
+        worst = std::max(worst, std::abs(two_d->field.at(ix, iy) - want));
+        peak = std::max(peak, std::abs(want));
+      }
+    }
+    EXPECT_LT(worst, 1e-12 * peak) << m.b;
+    EXPECT_NE(two_d->sampling.form.find("rows then columns"), std::string::npos);
+  }
 }
 
 }  // namespace

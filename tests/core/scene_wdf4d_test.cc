@@ -112,8 +112,7 @@ TEST(SceneWdf4D, ASeparableFieldIsTheProductOfItsAxesWdfs) {
 // intensity ANGULAR_SPECTRUM gives there, cell by cell (within what a
 // cell's mean field loses against its mean intensity; the grating plane's
 // is 100 % off). Cells too coarse for the directions that reach them are
-// refused (they would fold), naming the samples needed; after elements it
-// is refused.
+// refused (they would fold), naming the samples needed.
 TEST(SceneWdf4D, AtTheSensorItIsPhaseSpaceAfterFreeSpace) {
   SceneDesc s = Scene(CircularAperture{120e-6}, PlaneWave{0.0003, 0});
   s.distance = 0.5;
@@ -151,10 +150,67 @@ TEST(SceneWdf4D, AtTheSensorItIsPhaseSpaceAfterFreeSpace) {
   auto coarse = ComputeSceneWdf4D(near, 16, 16, {}, true);
   EXPECT_EQ(coarse.status().code(), StatusCode::kInvalidArgument);
   EXPECT_NE(coarse.status().message().find("use at least"), std::string::npos) << coarse.status();
-  SceneDesc with_lens = s;
-  with_lens.elements.push_back(LensElement{0.1});
-  EXPECT_EQ(ComputeSceneWdf4D(with_lens, 8, 8, {}, true).status().code(),
-            StatusCode::kUnimplemented);
+}
+
+// The mean of (lambda u)^2 + (lambda v)^2 over W, and sum W du dv per cell
+// (rows from the top, as a render's).
+struct Moments {
+  double spread = 0;
+  std::vector<double> marginal;
+};
+Moments MomentsOf(const PhaseSpace4D& w, double lambda) {
+  Moments m;
+  double total = 0, second = 0;
+  m.marginal.assign(static_cast<std::size_t>(w.xy.size()), 0.0);
+  for (int iy = 0; iy < w.xy.y.n; ++iy) {
+    for (int ix = 0; ix < w.xy.x.n; ++ix) {
+      double sum = 0;
+      for (int kv = 0; kv < w.uv.y.n; ++kv) {
+        for (int ku = 0; ku < w.uv.x.n; ++ku) {
+          const double v = w.at(ix, iy, ku, kv), su = lambda * w.uv.x.at(ku),
+                       sv = lambda * w.uv.y.at(kv);
+          sum += v;
+          second += v * (su * su + sv * sv);
+        }
+      }
+      total += sum;
+      m.marginal[static_cast<std::size_t>(w.xy.y.n - 1 - iy) * w.xy.x.n + ix] =
+          sum * w.uv.x.pitch * w.uv.y.pitch;
+    }
+  }
+  m.spread = second / total;
+  return m;
+}
+
+// Behind a lens (the paper's Figure 3c): at its focus a 1 mm disk's light
+// is the Airy pattern over x (the marginal against FRESNEL's pixel averages)
+// and comes from every point of the aperture (over u, a disk of radius R / f:
+// mean sine^2 R^2 / (2 f^2) over both axes: 0.93 of it measured), where
+// without the lens only the rim's edge wave comes at such angles (0.35).
+TEST(SceneWdf4D, BehindALensItIsPhaseSpaceTurned) {
+  const double f = 0.1, radius = 0.5e-3;
+  SceneDesc s = Scene(CircularAperture{2 * radius}, PlaneWave{});
+  s.elements = {LensElement{f}};
+  s.distance = f;
+  s.sensor.width = s.sensor.height = 300e-6;
+  auto w = ComputeSceneWdf4D(s, 16, 16, {}, true);
+  ASSERT_TRUE(w.ok()) << w.status();
+  const Moments lens = MomentsOf(w->wdf, w->wavelength);
+  SceneDesc averaged = s;
+  averaged.sensor.integrate = true;
+  averaged.method = Method::kFresnel;
+  auto render = RenderScene(averaged);
+  ASSERT_TRUE(render.ok()) << render.status();
+  EXPECT_LT(testing::RelativeL2(lens.marginal, std::vector<double>(render->pixels.begin(),
+                                                                   render->pixels.end())),
+            0.08);
+  const double want = radius * radius / (2 * f * f);
+  EXPECT_NEAR(lens.spread, want, 0.25 * want);
+  SceneDesc free = s;
+  free.elements.clear();
+  auto straight = ComputeSceneWdf4D(free, 16, 16, {}, true);
+  ASSERT_TRUE(straight.ok()) << straight.status();
+  EXPECT_LT(MomentsOf(straight->wdf, w->wavelength).spread, 0.5 * want);
 }
 
 TEST(SceneWdf4D, RefusesWhatItCannotHoldNamingTheField) {
