@@ -131,12 +131,10 @@ using Intensity2D = Intensity<Grid2D>;
 
 StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const SourceDesc& source,
                                          double distance, double wavelength, const Grid1D& sensor,
-                                         double max_lag,
-                                         const PropagationOptions& options = {});
+                                         double max_lag, const PropagationOptions& options = {});
 StatusOr<Intensity2D> PropagateIntensity(Method method, const Field2D& t, const SourceDesc& source,
                                          double distance, double wavelength, const Grid2D& sensor,
-                                         double max_lag,
-                                         const PropagationOptions& options = {});
+                                         double max_lag, const PropagationOptions& options = {});
 // The same with any propagator of the coherent field (a system's Collins
 // integral, ray_matrix.h); `tolerance` the scene's, as options.tolerance.
 using Propagator2D = std::function<StatusOr<Propagated2D>(const Field2D&)>;

@@ -445,7 +445,8 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
                               Method method, Planes planes, const RenderOptions& o,
                               RenderDiagnostics* d) {
   const double hx = t.HalfWidthX(), hy = t.HalfWidthY();
-  FRINGE_ASSIGN_OR_RETURN(const Grid2D grid, WaveGrid2D(s, t, spectrum.wavelengths.front(), spectrum.wavelengths.back(),
+  FRINGE_ASSIGN_OR_RETURN(
+      const Grid2D grid, WaveGrid2D(s, t, spectrum.wavelengths.front(), spectrum.wavelengths.back(),
                                     Grid2D{planes.x, planes.y}, o.limits));
   const Grid1D &gx = grid.x, &gy = grid.y;
   d->grating_samples_x = gx.n;
@@ -483,14 +484,13 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
                                      .tolerance = s.tolerance};
     const double max_lag = 2 * std::hypot(hx, hy);
     FRINGE_ASSIGN_OR_RETURN(
-        Intensity2D r,
-        system ? PropagateIntensity(
-                     [&](const Field2D& u) {
-                       return PropagateCollins(u, *system, lambda, sensor, options);
-                     },
-                     field, s.source, lambda, sensor, max_lag, s.tolerance)
-               : PropagateIntensity(method, field, s.source, s.distance, lambda, sensor, max_lag,
-                                    options));
+        Intensity2D r, system ? PropagateIntensity(
+                                    [&](const Field2D& u) {
+                                      return PropagateCollins(u, *system, lambda, sensor, options);
+                                    },
+                                    field, s.source, lambda, sensor, max_lag, s.tolerance)
+                              : PropagateIntensity(method, field, s.source, s.distance, lambda,
+                                                   sensor, max_lag, options));
     d->coherent_components = std::max(d->coherent_components, r.coherent_components);
     source_error = std::max(source_error, r.source_error);
     d->fresnel_number = std::max(d->fresnel_number, r.sampling.fresnel_number);
@@ -653,8 +653,9 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
                                std::vector<StoreTier>* made) {
   const SeparableRenderOptions options = LowRankOptions(s, o);
   const Grid2D sensor{planes.x, planes.y};
-  StatusOr<Grid2D> grid = WaveGrid2D(s, t, spectrum.wavelengths.front(), spectrum.wavelengths.back(),
-                                    Grid2D{planes.x, planes.y}, o.limits);
+  StatusOr<Grid2D> grid =
+      WaveGrid2D(s, t, spectrum.wavelengths.front(), spectrum.wavelengths.back(),
+                 Grid2D{planes.x, planes.y}, o.limits);
   const double window = grid.ok() ? 4.0 * static_cast<double>(grid->size()) : HUGE_VAL;
   double fresnel = 0, wdf = 0;
   int rank = 0, points = 1;
@@ -874,9 +875,8 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
             std::string("method ") + MethodName(method) + " behind elements with grating." +
             t.KindName() + (product ? " under this source" : " (not separable)") +
             " is not rendered: " +
-            (method == Method::kWdf
-                 ? "the low-rank WDF is not carried through elements yet"
-                 : "a scene with elements is a paraxial ray-matrix system") +
+            (method == Method::kWdf ? "the low-rank WDF is not carried through elements yet"
+                                    : "a scene with elements is a paraxial ray-matrix system") +
             "; use AUTO or FRESNEL (the system's Collins integral)");
       }
       // The system's estimate along each axis, the worse kept.
@@ -908,9 +908,10 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       if (c.estimated_error > s.tolerance) {
         d->warnings.push_back(
             {WarningCode::kNonParaxial,
-             "the paraxial ray-matrix model's estimated error " + FormatNumber(c.estimated_error, 2) +
-                 " (rays leave the system at sines up to " + FormatNumber(c.max_direction_sine, 2) +
-                 ") is over the tolerance " + FormatNumber(s.tolerance) +
+             "the paraxial ray-matrix model's estimated error " +
+                 FormatNumber(c.estimated_error, 2) + " (rays leave the system at sines up to " +
+                 FormatNumber(c.max_direction_sine, 2) + ") is over the tolerance " +
+                 FormatNumber(s.tolerance) +
                  ": no exact solver goes through elements; use a longer focal length or a smaller "
                  "grating, or raise tolerance"});
       }

@@ -110,7 +110,6 @@ struct RenderedImage {
   RenderDiagnostics diagnostics;
 };
 
-
 // The source's intensity along the uniform axis of a 1D scene after free
 // space over `length`, at the axis's points: 1 for a plane wave, d / (d + L)
 // for a point or extended source (a cylindrical factor, paraxially

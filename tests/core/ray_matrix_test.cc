@@ -232,8 +232,8 @@ TEST(Collins, A2DFieldGoesRowByRowThenColumnByColumn) {
   for (int iy = 0; iy < gy.n; ++iy)
     for (int ix = 0; ix < gx.n; ++ix) g.at(ix, iy) = a(gx.at(ix)) * b(gy.at(iy));
   const Grid2D sensor{Grid1D::Symmetric(41, 3e-6), Grid1D::Symmetric(31, 4e-6)};
-  for (const RayMatrix& m : {Then(ThinLensMatrix(20e-3), FreeSpaceMatrix(15e-3)),
-                             RayMatrix{-2, 0, 0.1, -0.5}}) {
+  for (const RayMatrix& m :
+       {Then(ThinLensMatrix(20e-3), FreeSpaceMatrix(15e-3)), RayMatrix{-2, 0, 0.1, -0.5}}) {
     auto two_d = PropagateCollins(g, m, lambda, sensor);
     ASSERT_TRUE(two_d.ok()) << two_d.status();
     auto fx = PropagateCollins(testing::SampleAt(gx, a), m, lambda, sensor.x);

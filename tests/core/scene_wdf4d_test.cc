@@ -201,8 +201,8 @@ TEST(SceneWdf4D, BehindALensItIsPhaseSpaceTurned) {
   averaged.method = Method::kFresnel;
   auto render = RenderScene(averaged);
   ASSERT_TRUE(render.ok()) << render.status();
-  EXPECT_LT(testing::RelativeL2(lens.marginal, std::vector<double>(render->pixels.begin(),
-                                                                   render->pixels.end())),
+  EXPECT_LT(testing::RelativeL2(lens.marginal,
+                                std::vector<double>(render->pixels.begin(), render->pixels.end())),
             0.08);
   const double want = radius * radius / (2 * f * f);
   EXPECT_NEAR(lens.spread, want, 0.25 * want);
