@@ -462,9 +462,10 @@ int main(int argc, char** argv) {
       "Figure 7), or the array as EXR tiles with its axes as attributes (TIFF drops them)");
   wdf->add_option("--samples-y", samples_y, "4D: grating samples along y (0: as --samples)");
   bool at_sensor = false;
-  wdf->add_flag("--at-sensor", at_sensor,
-                "the WDF at the sensor plane, after free space (the paper's Figure 3b), x at "
-                "the sensor's pixels (with --4d: cells over the sensor)");
+  wdf->add_flag(
+      "--at-sensor", at_sensor,
+      "the WDF at the sensor plane, after free space or elements (the paper's Figure 3b-c), x at "
+      "the sensor's pixels (with --4d: cells over the sensor)");
   auto* cache = app.add_subcommand("cache", "the server's WDF cache: stats, or clear");
   std::string action = "stats";
   cache->add_option("action", action, "stats | clear")

@@ -364,8 +364,11 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
     }
     meta->set_reason(
         std::string("the 4D WDF W(x, y, u, v) ") +
-        (request.at_sensor() ? "at the sensor (ANGULAR_SPECTRUM's field there, each cell's mean)"
-                             : "just after the grating") +
+        (!request.at_sensor()      ? "just after the grating"
+         : scene->elements.empty() ? "at the sensor (ANGULAR_SPECTRUM's field there, each cell's "
+                                     "mean)"
+                                   : "at the sensor behind the elements (their Collins "
+                                     "integral's field there, each cell's mean)") +
         (w->source_parts > 1 ? ", its extended source's " + std::to_string(w->source_parts) +
                                    " coherent points' WDFs weighed"
                              : std::string()));
