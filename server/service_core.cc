@@ -292,7 +292,7 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
         InvalidArgumentError("samples must be >= 0, got " + std::to_string(request.samples())));
   }
   // The PNG, or the float data, within what a reply may carry.
-  auto reply = [&](const Image& picture, const std::vector<double>& values,
+  auto reply = [&](const Image& picture, const auto& values,  // doubles (2D) or floats (4D)
                    const std::string& what) -> Status {
     if (request.picture()) {
       FRINGE_ASSIGN_OR_RETURN(std::string png, EncodeImage(picture, ".png"));

@@ -46,22 +46,25 @@ struct CrossPhaseSpace2D {
 
 // A real function on (x, y, u, v). Index: ((iy * nx + ix) * v.n + kv) * u.n + ku,
 // i.e. one (u, v) tile per spatial sample, u fastest.
+// Single precision: a value's rounding (2^-24 of it) is far below any
+// tolerance a render takes (>= 1e-6), the replies carry floats anyway, and
+// the array is the 4D issue's memory: half of it in doubles.
 struct PhaseSpace4D {
   Grid2D xy;  // spatial grid
   Grid2D uv;  // frequency grid (uv.x is u, uv.y is v)
-  std::vector<double> values;
+  std::vector<float> values;
 
   PhaseSpace4D() = default;
   PhaseSpace4D(Grid2D s, Grid2D f)
-      : xy(s), uv(f), values(static_cast<std::size_t>(s.size() * f.size()), 0.0) {}
+      : xy(s), uv(f), values(static_cast<std::size_t>(s.size() * f.size()), 0.0f) {}
   std::size_t index(int ix, int iy, int ku, int kv) const {
     return ((static_cast<std::size_t>(iy) * xy.x.n + ix) * uv.y.n + kv) * uv.x.n + ku;
   }
-  double& at(int ix, int iy, int ku, int kv) { return values[index(ix, iy, ku, kv)]; }
+  float& at(int ix, int iy, int ku, int kv) { return values[index(ix, iy, ku, kv)]; }
   double at(int ix, int iy, int ku, int kv) const { return values[index(ix, iy, ku, kv)]; }
   // Bytes a 4D array on these grids would take (to check limits before allocating).
   static std::int64_t BytesFor(const Grid2D& s, const Grid2D& f) {
-    return s.size() * f.size() * static_cast<std::int64_t>(sizeof(double));
+    return s.size() * f.size() * static_cast<std::int64_t>(sizeof(float));
   }
 };
 

@@ -368,12 +368,12 @@ StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int sa
     }
     FRINGE_ASSIGN_OR_RETURN(PhaseSpace4D w, Wdf4D(f, limits.max_wdf_bytes));
     if (out.wdf.values.empty()) {  // the first part's own array becomes the sum
-      for (double& v : w.values) v *= part.weight;
+      for (float& v : w.values) v = static_cast<float>(v * part.weight);
       out.wdf = std::move(w);
       continue;
     }
     for (std::size_t i = 0; i < w.values.size(); ++i)
-      out.wdf.values[i] += part.weight * w.values[i];
+      out.wdf.values[i] = static_cast<float>(out.wdf.values[i] + part.weight * w.values[i]);
   }
   return out;
 }

@@ -45,7 +45,7 @@ struct SceneWdf4D {
   int source_parts = 1;  // coherent parts summed
 };
 inline constexpr int kDefaultWdf4DSamples = 24;    // 24^4 floats: 1.3 MB, within a reply
-inline constexpr int kMaxWdf4DSamples = 128;       // per axis: 128^4 doubles is 2 GB
+inline constexpr int kMaxWdf4DSamples = 128;       // per axis: 128^4 floats is 1 GB
 inline constexpr int kMaxWdf4DSourcePoints = 256;  // an extended source's, each a 4D WDF
 // Errors: the scene's validation errors; INVALID_ARGUMENT for samples
 // outside 0..kMaxWdf4DSamples or a grating unbounded along an axis;

@@ -58,7 +58,8 @@ TEST(SceneWdf4D, OverDirectionsItIsTheFieldsIntensityUnderEachSource) {
     Field2D field = (*t)->Sample(w->wdf.xy, 550e-9);
     const Field2D u = IncidentField(source, 550e-9, w->wdf.xy);
     for (std::size_t i = 0; i < field.values.size(); ++i) field.values[i] *= u.values[i];
-    EXPECT_LT(WorstMarginalError(w->wdf, field), 1e-9) << source.index();
+    // (Single precision: a sum of 24 x 20 floats.)
+    EXPECT_LT(WorstMarginalError(w->wdf, field), 1e-6) << source.index();
   }
 }
 
@@ -105,7 +106,7 @@ TEST(SceneWdf4D, ASeparableFieldIsTheProductOfItsAxesWdfs) {
           worst = std::max(worst, std::abs(w->wdf.at(ix, iy, ku, kv) - product));
           peak = std::max(peak, std::abs(product));
         }
-  EXPECT_LT(worst, 1e-9 * peak);
+  EXPECT_LT(worst, 1.2e-7 * peak);  // single precision
 }
 
 // At the sensor (the paper's Figure 3b in 4D): over (u, v) it is the

@@ -43,7 +43,7 @@ TEST(SeparableWdf, RankOneEqualsFull4D) {
   ASSERT_EQ(sep.terms.size(), 1u);
   auto full = Wdf4D(t.ToField(), 64 << 20);
   ASSERT_TRUE(full.ok());
-  ExpectEqual4D(sep, *full, 1e-12);
+  ExpectEqual4D(sep, *full, 1.2e-7);  // the 4D array is single precision
 }
 
 TEST(SeparableWdf, RankTwoWithCrossTermsEqualsFull4D) {
@@ -60,7 +60,7 @@ TEST(SeparableWdf, RankTwoWithCrossTermsEqualsFull4D) {
   EXPECT_EQ(sep.terms.size(), 3u);  // (0,0), (0,1)+(1,0), (1,1)
   auto full = Wdf4D(t, 64 << 20);
   ASSERT_TRUE(full.ok());
-  ExpectEqual4D(sep, *full, 1e-11);
+  ExpectEqual4D(sep, *full, 1.2e-7);
 }
 
 TEST(SeparableWdf, RectApertureNeverNeedsA4DArray) {
@@ -70,7 +70,7 @@ TEST(SeparableWdf, RectApertureNeverNeedsA4DArray) {
   const SeparableWdf w = WdfOfLowRank((*rect)->SampleLowRank({g, g}, 550e-9, 0, 1));
   EXPECT_EQ(w.terms.size(), 1u);
   const Grid2D grid{g, g};
-  // 2 x 256^2 complex vs 256^4 doubles: 1 MiB against 32 GiB.
+  // 2 x 256^2 complex vs 256^4 floats: 1 MiB against 16 GiB.
   EXPECT_LT(w.Bytes() * 1000, PhaseSpace4D::BytesFor(grid, w.uv));
   EXPECT_STATUS_CODE(w.Materialize(1 << 30).status(), StatusCode::kResourceExhausted);
 }
@@ -80,7 +80,7 @@ TEST(SeparableWdf, MaterializeMatchesAt) {
   const SeparableWdf w = WdfOfLowRank(SeparableProduct(Bump(g, 1e-6, 0, 0), Bump(g, 1e-6, 0, 1e5)));
   auto full = w.Materialize(1 << 20);
   ASSERT_TRUE(full.ok());
-  EXPECT_DOUBLE_EQ(full->at(2, 3, 1, 4), w.At(2, 3, 1, 4));
+  EXPECT_FLOAT_EQ(static_cast<float>(full->at(2, 3, 1, 4)), static_cast<float>(w.At(2, 3, 1, 4)));
 }
 
 }  // namespace

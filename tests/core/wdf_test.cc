@@ -100,9 +100,8 @@ double DirectWdf(const Field1D& f, int n, int k, int lag_size) {
 // lag_size), and they are the same exact DTFT samples.
 TEST(WdfBand, FarFieldColumnsByChirpZAreTheDirectSum) {
   const Grid1D g = Grid1D::Centered(41, 1e-6);
-  const Field1D f = SampleAt(g, [](double x) {
-    return std::abs(x) < 15e-6 ? std::polar(1.0, 3e9 * x * x) : Complex(0);
-  });
+  const Field1D f = SampleAt(
+      g, [](double x) { return std::abs(x) < 15e-6 ? std::polar(1.0, 3e9 * x * x) : Complex(0); });
   const int m = 1 << 16, first = m / 2 - 90, count = 200;
   auto band = WdfBand(f, {.lag_size = m, .first = first, .count = count});
   ASSERT_TRUE(band.ok()) << band.status();
@@ -159,10 +158,11 @@ TEST(WdfBand, RefusesColumnsOutsideItsLags) {
             StatusCode::kInvalidArgument);
   EXPECT_EQ(WdfBand(f, {.lag_size = 64, .first = 60, .count = 8}).status().code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(WdfBand(f, {.lag_size = 64, .first = 0, .count = 8}, {.boundary = WdfBoundary::kPeriodic})
-                .status()
-                .code(),
-            StatusCode::kInvalidArgument);
+  EXPECT_EQ(
+      WdfBand(f, {.lag_size = 64, .first = 0, .count = 8}, {.boundary = WdfBoundary::kPeriodic})
+          .status()
+          .code(),
+      StatusCode::kInvalidArgument);
 }
 
 TEST(Wdf, FrequencyGridCoversHalfTheNyquistBand) {
@@ -366,12 +366,15 @@ TEST(Wdf4D, MarginalsOfASmallNonSeparableAperture) {
   auto w = Wdf4D(t, 64 << 20);
   ASSERT_TRUE(w.ok()) << w.status();
   const double du = w->uv.x.pitch * w->uv.y.pitch;
+  double peak = 0;
+  for (const Complex& v : t.values) peak = std::max(peak, std::norm(v));
   for (int iy = 0; iy < g.n; ++iy) {
     for (int ix = 0; ix < g.n; ++ix) {
       double s = 0;
       for (int kv = 0; kv < w->uv.y.n; ++kv)
         for (int ku = 0; ku < w->uv.x.n; ++ku) s += w->at(ix, iy, ku, kv);
-      EXPECT_NEAR(s * du, std::norm(t.at(ix, iy)), 1e-13);
+      // (The 4D array is single precision: a sum of 144 floats.)
+      EXPECT_NEAR(s * du, std::norm(t.at(ix, iy)), 1e-6 * peak);
     }
   }
 }
