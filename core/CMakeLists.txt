@@ -35,6 +35,7 @@ add_library(fringe_core STATIC
   fringe/scene_wdf.cc
   fringe/periodic.cc
   fringe/rays.cc
+  fringe/rays_4d.cc
   fringe/sampling.cc
   fringe/separable_render.cc
   fringe/separable_wdf.cc

@@ -25,6 +25,7 @@ add_executable(fringe_core_tests
   core/ray_matrix_test.cc
   core/render_test.cc
   core/rays_test.cc
+  core/rays_4d_test.cc
   core/scene_rays_test.cc
   core/sampling_test.cc
   core/separable_render_test.cc

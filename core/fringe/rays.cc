@@ -23,6 +23,14 @@ void RayBatch::Append(const RayBatch& o) {
 }
 
 namespace {
+std::uint64_t SplitMix64(std::uint64_t z);
+}  // namespace
+
+double HashUniform(std::uint64_t seed, std::uint64_t index) {
+  return static_cast<double>(SplitMix64(seed ^ SplitMix64(index)) >> 11) * 0x1.0p-53;
+}
+
+namespace {
 
 void Push(RayBatch* b, double x, double dir, double lambda, double weight) {
   b->x.push_back(x);
@@ -38,12 +46,6 @@ std::uint64_t SplitMix64(std::uint64_t z) {
   z = (z ^ (z >> 30)) * 0xbf58476d1ce4e5b9ULL;
   z = (z ^ (z >> 27)) * 0x94d049bb133111ebULL;
   return z ^ (z >> 31);
-}
-
-// A uniform in [0, 1) for (seed, index): counter-based, so any ray of a
-// draw can be made on its own.
-double HashUniform(std::uint64_t seed, std::uint64_t index) {
-  return static_cast<double>(SplitMix64(seed ^ SplitMix64(index)) >> 11) * 0x1.0p-53;
 }
 
 double Uniform01(std::mt19937_64& rng) { return static_cast<double>(rng() >> 11) * 0x1.0p-53; }
@@ -90,10 +92,10 @@ void RaySampler::Draw(std::int64_t count, std::uint64_t seed, double scale, RayB
   const double share = total_abs_ / static_cast<double>(count);
   const double offset = HashUniform(seed, ~std::uint64_t{0});
   out->Reserve(out->size() + static_cast<std::size_t>(end - begin));
-  auto at = static_cast<std::size_t>(
-      std::upper_bound(cumulative_.begin(), cumulative_.end(),
-                       (static_cast<double>(begin) + offset) * share) -
-      cumulative_.begin());
+  auto at =
+      static_cast<std::size_t>(std::upper_bound(cumulative_.begin(), cumulative_.end(),
+                                                (static_cast<double>(begin) + offset) * share) -
+                               cumulative_.begin());
   at = std::min(at, live_.size() - 1);
   for (std::int64_t r = begin; r < end; ++r) {
     const double target = (static_cast<double>(r) + offset) * share;
@@ -107,7 +109,8 @@ void RaySampler::Draw(std::int64_t count, std::uint64_t seed, double scale, RayB
     const double mass = cumulative_[at] - before;
     const double frac = mass > 0 ? std::clamp((target - before) / mass, 0.0, 1.0) : 0.5;
     const double dir = wavelength_ * (w.u.at(ku) + u_offset_);
-    Push(out, w.x.at(ix) + (frac - 0.5) * w.x.pitch, dir, wavelength_, std::copysign(share, w.values[i]) * scale);
+    Push(out, w.x.at(ix) + (frac - 0.5) * w.x.pitch, dir, wavelength_,
+         std::copysign(share, w.values[i]) * scale);
   }
 }
 
@@ -184,7 +187,8 @@ std::vector<std::vector<std::size_t>> GroupByLanding(const RayBatch& rays, doubl
   const double lo = sensor.first() - 0.5 * sensor.pitch;
   for (std::size_t i = 0; i < rays.size(); ++i) {
     const double pos = (Landing(rays.x[i], rays.dir_x[i], z) - lo) / sensor.pitch;
-    const double g = std::isfinite(pos) ? std::clamp(std::floor(pos) + 1, 0.0, sensor.n + 1.0) : 0.0;
+    const double g =
+        std::isfinite(pos) ? std::clamp(std::floor(pos) + 1, 0.0, sensor.n + 1.0) : 0.0;
     groups[static_cast<std::size_t>(g)].push_back(i);
   }
   return groups;

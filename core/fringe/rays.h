@@ -23,6 +23,10 @@ struct RayBatch {
   void Append(const RayBatch& other);
 };
 
+// A uniform in [0, 1) for (seed, index): counter-based, so any ray of a
+// draw can be made on its own.
+double HashUniform(std::uint64_t seed, std::uint64_t index);
+
 struct RaySamplingOptions {
   // 0: every phase-space sample with |W| above 1e-12 of the peak is a ray
   // (deterministic, exact weights). > 0: exactly that many rays, each

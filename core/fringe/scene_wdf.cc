@@ -12,6 +12,7 @@
 #include "fringe/profile.h"
 #include "fringe/propagation.h"
 #include "fringe/ray_matrix.h"
+#include "fringe/rays_4d.h"
 #include "fringe/sampling.h"
 #include "fringe/spectrum.h"
 #include "fringe/transmittance.h"
@@ -86,15 +87,11 @@ Status CheckRaySource(const SceneDesc& s, bool one_d) {
         "rays: scenes with elements are not sampled yet (rays leave the "
         "grating plane; trace them through your own optics)");
   }
-  if (std::holds_alternative<RotatingBeam>(s.source)) {
+  if (one_d && std::holds_alternative<RotatingBeam>(s.source)) {
     return UnimplementedError(
-        "rays: source.rotatingBeam is not sampled yet: use a plane wave, point source, Gaussian "
-        "beam or extended source");
-  }
-  if (!one_d && std::holds_alternative<ExtendedSource>(s.source)) {
-    return UnimplementedError(
-        "rays: source.extendedSource is sampled for 1D scenes; a 2D scene's rays need a plane "
-        "wave");
+        "rays: source.rotatingBeam is not sampled for a 1D scene (it has no y = 0 cut of its "
+        "own): give the grating a height, or use a plane wave, point source, Gaussian beam or "
+        "extended source");
   }
   return OkStatus();
 }
@@ -179,7 +176,11 @@ StatusOr<Field2D> FieldAtSensorCells(const Transmittance& t, const SourceDesc& s
 
 }  // namespace
 
+RayStream::RayStream() = default;
+RayStream::~RayStream() = default;
+
 double RayStream::power() const {
+  if (xy != nullptr) return weight * xy->total_abs();
   return weight * x->total_abs() * (y != nullptr ? y->total_abs() : 1.0);
 }
 
@@ -191,6 +192,30 @@ Status EmitRays(const RayPlan& plan, std::size_t batch,
     const std::int64_t n = plan.counts[k];
     const std::uint64_t seed = plan.seed + k * kStreamSeedStep;
     if (n == 0) continue;
+    if (st.xy != nullptr) {
+      FRINGE_RETURN_IF_ERROR(st.xy->Draw(n, seed, st.weight, [&](RayBatch&& piece) {
+        for (std::size_t begin = 0; begin < piece.size(); begin += batch) {
+          const std::size_t end = std::min(piece.size(), begin + batch);
+          RayBatch b;
+          if (begin == 0 && end == piece.size()) {
+            b = std::move(piece);
+          } else {
+            for (auto [from, to] : {std::pair{&piece.x, &b.x},
+                                    {&piece.y, &b.y},
+                                    {&piece.dir_x, &b.dir_x},
+                                    {&piece.dir_y, &b.dir_y},
+                                    {&piece.wavelength, &b.wavelength},
+                                    {&piece.weight, &b.weight}}) {
+              to->assign(from->begin() + static_cast<std::ptrdiff_t>(begin),
+                         from->begin() + static_cast<std::ptrdiff_t>(end));
+            }
+          }
+          if (!sink(b)) return false;
+        }
+        return true;
+      }));
+      continue;
+    }
     if (!plan.two_d) {
       for (std::int64_t begin = 0; begin < n; begin += static_cast<std::int64_t>(batch)) {
         RayBatch b;
@@ -394,10 +419,13 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
   const bool one_d = t->IsOneDimensional();
   FRINGE_RETURN_IF_ERROR(CheckRaySource(s, one_d));
-  if (!one_d && !(t->IsSeparable() && std::holds_alternative<PlaneWave>(s.source))) {
-    return UnimplementedError("rays: grating." + t->KindName() +
-                              " needs a 4D WDF; rays are sampled for 1D scenes and separable "
-                              "ones under a plane wave");
+  // A 2D scene that is not a product of line factors under a plane wave:
+  // its 4D WDF's rays (rays_4d.h).
+  const bool four_d = !one_d && !(t->IsSeparable() && std::holds_alternative<PlaneWave>(s.source));
+  if (four_d && (!std::isfinite(t->HalfWidthX()) || !std::isfinite(t->HalfWidthY()))) {
+    return InvalidArgumentError("grating." + t->KindName() +
+                                " must be bounded along x and y for its 4D WDF's rays (set width "
+                                "and height)");
   }
   const double half = t->HalfWidthX();
   if (!std::isfinite(half)) {
@@ -461,7 +489,48 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
   };
   // The streams: each wavelength, each point of an extended source's rule.
   double bytes = 0, source_error = 0;
-  for (int i = 0; i < spectrum.size(); ++i) {
+  for (int i = 0; four_d && i < spectrum.size(); ++i) {
+    const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
+    FRINGE_ASSIGN_OR_RETURN(
+        const SampledSource parts,
+        SampleSource(s.source, {.dimensions = 2,
+                                .wavelength = lambda,
+                                .max_lag = 2 * std::hypot(t->HalfWidthX(), t->HalfWidthY()),
+                                .tolerance = kSourceShare * tol,
+                                .max_points = kMaxWdf4DSourcePoints}));
+    source_error = std::max(source_error, parts.error);
+    const Grid2D sensor{sx, sy};
+    for (const CoherentSource& part : parts.parts) {
+      // The field on the 2D wave solvers' grid for this part's light,
+      // band-limited to the WDF's half band.
+      SceneDesc lit = s;
+      lit.source = part.source;
+      FRINGE_ASSIGN_OR_RETURN(const Grid2D grid,
+                              WaveGrid2D(lit, *t, lambda, lambda, sensor, limits));
+      Field2D f = t->Sample(grid, lambda);
+      const Field2D u = IncidentField(part.source, lambda, grid);
+      for (std::size_t k = 0; k < f.values.size(); ++k) f.values[k] *= u.values[k];
+      BandLimitForWdf2D(&f);
+      auto st = std::make_unique<RayStream>();
+      st->wavelength = lambda;
+      st->weight = spectrum.weights[static_cast<std::size_t>(i)] * part.weight;
+      // (Each stream's table is streamed, not held: the limit bounds each
+      // one's work, and what the streams hold together.)
+      FRINGE_ASSIGN_OR_RETURN(RaySampler4D sampler,
+                              RaySampler4D::Make(f, lambda, s.distance, sx, sy,
+                                                 static_cast<double>(limits.max_wdf_bytes)));
+      bytes += sampler.held_bytes();
+      if (bytes > static_cast<double>(limits.max_wdf_bytes)) {
+        return ResourceExhaustedError(
+            "the rays' 4D samplers (" + std::to_string(plan.streams.size() + 1) +
+            " streams so far) hold " + FormatNumber(bytes) + " bytes, over the limit of " +
+            std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
+      }
+      st->xy = std::make_unique<RaySampler4D>(std::move(sampler));
+      plan.streams.push_back(std::move(st));
+    }
+  }
+  for (int i = 0; !four_d && i < spectrum.size(); ++i) {
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     FRINGE_ASSIGN_OR_RETURN(const SampledSource parts,
                             SampleSource(s.source, {.dimensions = 1,
@@ -577,7 +646,7 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
   }
   FRINGE_ASSIGN_OR_RETURN(double e, binned_error(n));
   if (options.count == 0) {
-    // Systematic draws miss by about 1 / n: doubling halves the miss until
+    // Systematic draws miss by about 1 / n (4D: 1 / sqrt(n)): doubling halves the miss until
     // what is left is the WDF's own difference from the render.
     bool stalled = false;
     int stalls = 0;
@@ -591,8 +660,10 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
             " (max-rays): ask for a larger tolerance or a count");
       }
       FRINGE_ASSIGN_OR_RETURN(const double next, binned_error(2 * n));
-      // Two doublings that do not cut the miss by a quarter: the floor.
-      stalled = next > 0.75 * e && stalls++ > 0;
+      // Two doublings that do not cut the miss by a quarter (a 4D draw's
+      // by a tenth: its noise falls as about 1 / sqrt(rays), not 1 / rays):
+      // the floor.
+      stalled = next > (four_d ? 0.9 : 0.75) * e && stalls++ > 0;
       n *= 2;
       e = next;
     }

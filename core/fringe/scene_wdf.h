@@ -67,7 +67,12 @@ StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& scene, int samples_x, in
 //   1D scenes: RaySampler of each stream's W(x, u) (y = 0, dirY = 0,
 //   weights per metre of y);
 //   separable 2D scenes under a plane wave: x and y rays of W(x, u) and
-//   W(y, v) paired by PairRays (weights per pixel area, m^2 at the sensor).
+//   W(y, v) paired by PairRays (weights per pixel area, m^2 at the sensor);
+//   every other 2D scene (a grating that is not separable, or a source
+//   that is not a plane wave: point, Gaussian, rotating beam, each point of
+//   an extended source's rule): RaySampler4D of the field's 4D WDF on the
+//   2D wave solvers' grid, band-limited, only the rays that reach the
+//   sensor (and a strip two pixels wide around it) (weights as above).
 // Every ray carries an equal share of the |W| power (signed); the count is
 // split over streams by their |W| power, and each stream's rays are drawn
 // systematically in the order they land on the scene's sensor.
@@ -79,10 +84,14 @@ StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& scene, int samples_x, in
 // render with sensor.integrate, measured, not predicted. The plan says
 // that binned error, the render's own estimate, and warns UNDERSAMPLED
 // where the count was too few (the count asked for, or max_rays).
+class RaySampler4D;
 struct RayStream {
   double wavelength = 0, weight = 1;
   PhaseSpace2D wx, wy;  // wy: separable 2D scenes only
   std::unique_ptr<RaySampler> x, y;
+  std::unique_ptr<RaySampler4D> xy;  // the other 2D scenes: their 4D WDF's rays
+  RayStream();
+  ~RayStream();
   double power() const;  // weight x sum |W| (x sum |W_y|): its share of the rays
 };
 

@@ -6,6 +6,7 @@
 // refused by name.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <numeric>
 #include <string>
@@ -215,9 +216,57 @@ TEST(SceneRays, RefusesWhatItCannotSample) {
   SceneDesc pinholes = s;
   pinholes.grating = Pinholes{5e-6, {{0, 0}, {20e-6, 0}}};
   pinholes.sensor = {.width = 0.4e-3, .height = 0.4e-3, .pixels_x = 8, .pixels_y = 8};
-  const Status four_d = PlanSceneRays(pinholes, {}, 1 << 20).status();
-  EXPECT_EQ(four_d.code(), StatusCode::kUnimplemented);
+  const Status four_d = PlanSceneRays(pinholes, {}, 1 << 20, {.max_wdf_bytes = 1 << 20}).status();
+  EXPECT_EQ(four_d.code(), StatusCode::kResourceExhausted);
   EXPECT_NE(four_d.message().find("4D WDF"), std::string::npos) << four_d;
+  EXPECT_NE(four_d.message().find("max-wdf-bytes"), std::string::npos) << four_d;
+  pinholes.grating = Slit{20e-6};
+  pinholes.source = RotatingBeam{.waist = 30e-6};
+  EXPECT_EQ(PlanSceneRays(pinholes, {}, 1 << 20).status().code(), StatusCode::kUnimplemented);
+}
+
+// Issue 17: a 2D grating that is not separable (Young's pinholes), or a
+// separable one under a source that is not a plane wave (a rotating beam),
+// draws its rays from its 4D WDF: binned on the sensor they give an
+// independent exact render (ANGULAR_SPECTRUM, pixel averages) within the
+// tolerance, at the density the planner chose; some weigh negative (the
+// WDF's cross terms between the pinholes). (Draws, seeds and threads:
+// rays_4d_test.cc.)
+TEST(SceneRays, A2DSceneThatIsNotAProductDrawsFromIts4DWdf) {
+  SceneDesc pinholes;
+  pinholes.grating = Pinholes{5e-6, {{-8e-6, 0}, {8e-6, 0}}};
+  pinholes.distance = 4e-3;
+  pinholes.sensor = {.width = 0.4e-3, .height = 0.4e-3, .pixels_x = 8, .pixels_y = 8};
+  pinholes.spectrum = WavelengthList{{550e-9}, {}};
+  pinholes.tolerance = 0.02;
+  SceneDesc beam = pinholes;
+  beam.grating = RectAperture{60e-6, 60e-6};
+  beam.source = RotatingBeam{.waist = 20e-6};
+  beam.distance = 0.01;
+  beam.sensor.width = beam.sensor.height = 0.6e-3;
+  for (const SceneDesc& s : {pinholes, beam}) {
+    SCOPED_TRACE(s.source.index());
+    auto plan = PlanSceneRays(s, {.seed = 5}, 1 << 24);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    EXPECT_LE(plan->binned_error, s.tolerance);
+    EXPECT_TRUE(plan->warnings.empty()) << plan->warnings.front().message;
+    RayBatch rays;
+    ASSERT_TRUE(EmitRays(*plan, 1 << 16, [&](const RayBatch& b) {
+                  rays.Append(b);
+                  return true;
+                }).ok());
+    EXPECT_NEAR(static_cast<double>(rays.size()), static_cast<double>(plan->rays), 2);
+    SceneDesc exact = s;
+    exact.method = Method::kAngularSpectrum;
+    exact.sensor.integrate = true;
+    auto render = RenderScene(exact);
+    ASSERT_TRUE(render.ok()) << render.status();
+    const std::vector<double> want(render->pixels.begin(), render->pixels.end());
+    EXPECT_LT(RelativeL2(Binned(rays, s), want), s.tolerance) << rays.size() << " rays";
+    if (s.source.index() == 0) {
+      EXPECT_LT(*std::min_element(rays.weight.begin(), rays.weight.end()), 0.0);
+    }
+  }
 }
 
 }  // namespace
