@@ -571,13 +571,13 @@ double WdfRenderBytes(int samples) {
 
 MethodChoice SystemChoice(const Transmittance& t, const SourceDesc& source, const RayMatrix& m,
                           double lambda_min, double lambda_max, double distance,
-                          std::size_t elements) {
-  const double half = t.HalfWidthX();
+                          std::size_t elements, bool along_y) {
+  const double half = along_y ? t.HalfWidthY() : t.HalfWidthX();
+  const double period = along_y ? 0.0 : t.PeriodX();
   MethodChoice c;
   c.method = Method::kFresnel;
   c.fresnel_number = half * half / (lambda_min * distance);
-  const double spread =
-      t.PeriodX() > 0 ? lambda_max / t.PeriodX() : lambda_max / t.SmallestFeature();
+  const double spread = period > 0 ? lambda_max / period : lambda_max / t.SmallestFeature();
   const double sine =
       std::min(1.0, std::abs(m.c) * half +
                         std::abs(m.d) * (IncidentDirectionSine(source, lambda_max, half) + spread));

@@ -102,9 +102,11 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene,
 // ray leaving it (theta' = c x + d theta at the grating's edge, theta the
 // source's tilt plus the grating's main spread at lambda_max).
 struct RayMatrix;
+// along_y: the same along y (its half height, no period: for a t without a
+// transposed description, a disk, pinholes, a mask).
 MethodChoice SystemChoice(const Transmittance& t, const SourceDesc& source, const RayMatrix& m,
                           double lambda_min, double lambda_max, double distance,
-                          std::size_t elements);
+                          std::size_t elements, bool along_y = false);
 
 // What a method asked for by name costs in error on a free-space line
 // scene: the regime (Fresnel number, steepest direction) and the estimate of

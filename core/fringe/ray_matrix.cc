@@ -64,7 +64,18 @@ StatusOr<RayMatrix> SystemMatrix(const std::vector<ElementDesc>& elements, doubl
     return InvalidArgumentError("distance must be > 0 and within 1e3 m, got " +
                                 FormatNumber(distance));
   }
-  return Then(m, FreeSpaceMatrix(distance));
+  m = Then(m, FreeSpaceMatrix(distance));
+  // An imaging system's b is 0 up to the rounding of its lengths (3f, a lens
+  // f, then 1.5f gave b = -2.8e-17 m): snap it, so that every test of an
+  // image agrees (the grids had been sized for a chirp of 1e15 samples).
+  double scale = distance;
+  for (const ElementDesc& e : elements) {
+    if (const auto* p = std::get_if<PropagateElement>(&e)) scale += p->distance;
+    if (const auto* lens = std::get_if<LensElement>(&e)) scale += std::abs(lens->focal_length);
+    if (const auto* grin = std::get_if<GrinElement>(&e)) scale += grin->length + grin->pitch;
+  }
+  if (std::abs(m.b) < 1e-12 * scale) m.b = 0;
+  return m;
 }
 
 ScaledGrid DivideGrid(const Grid1D& s, double scale) {
@@ -92,8 +103,13 @@ StatusOr<Propagated1D> PropagateCollins(const Field1D& input, const RayMatrix& m
     const ScaledGrid at = DivideGrid(sensor, m.a);
     const Field1D u = internal::InverseToSensor(spectrum, window, at.grid, options.threads);
     out.field = Field1D(sensor);
+    // The image is geometric: a point whose preimage x / a lies off the
+    // input's grid is dark (the interpolant is periodic over the window,
+    // and had laid copies of the grating there).
+    const double lo = input.grid.first() - 0.5 * pitch, hi = input.grid.last() + 0.5 * pitch;
     for (int j = 0; j < sensor.n; ++j) {
-      const double x = sensor.at(j);
+      const double x = sensor.at(j), from = x / m.a;
+      if (from < lo || from > hi) continue;
       out.field[j] = u[at.reversed ? sensor.n - 1 - j : j] *
                      std::polar(1 / std::sqrt(std::abs(m.a)), kPi * m.c * x * x / (lambda * m.a));
     }
@@ -129,14 +145,30 @@ StatusOr<Propagated2D> PropagateCollins(const Field2D& input, const RayMatrix& m
                                         const Grid2D& sensor, const PropagationOptions& options) {
   FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.x, 1.0, lambda, sensor.x));
   FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.y, 1.0, lambda, sensor.y));
+  // The axis first whose pass leaves the smaller field between them.
+  const std::int64_t rows_first = static_cast<std::int64_t>(sensor.x.n) * input.grid.y.n;
+  const std::int64_t columns_first = static_cast<std::int64_t>(input.grid.x.n) * sensor.y.n;
+  const bool rows = rows_first <= columns_first;
+  if (std::min(rows_first, columns_first) > options.max_window_samples) {
+    return ResourceExhaustedError("the 2D Collins integral's field between its passes needs " +
+                                  std::to_string(std::min(rows_first, columns_first)) +
+                                  " samples, over the limit of " +
+                                  std::to_string(options.max_window_samples) +
+                                  " (max-window-samples): fewer pixels or a smaller grating");
+  }
   Propagated2D out;
-  std::mutex merge;  // out's sampling and warnings, and the first error
+  std::mutex merge;  // the first error
   Status failed = OkStatus();
-  // Lines [b, e) of `from` along one axis to `to`: line k of `from` is
-  // from.at(i, k) (rows) or from.at(k, i) (columns).
-  auto lines = [&](const Field2D& from, bool rows, const Grid1D& to, Field2D* into) {
-    const Grid1D along = rows ? from.grid.x : from.grid.y;
-    const int count = rows ? from.grid.y.n : from.grid.x.n;
+  // Each line's sampling and warnings, merged in line order afterwards
+  // (the same whatever the threads).
+  std::vector<Propagated1D> first_lines, second_lines;
+  // Every line of `from` along one axis to `to`: line k of `from` is
+  // from.at(i, k) (along x) or from.at(k, i) (along y).
+  auto lines = [&](const Field2D& from, bool along_x, const Grid1D& to, Field2D* into,
+                   std::vector<Propagated1D>* done) {
+    const Grid1D along = along_x ? from.grid.x : from.grid.y;
+    const int count = along_x ? from.grid.y.n : from.grid.x.n;
+    done->assign(static_cast<std::size_t>(count), Propagated1D{});
     ParallelFor(count, options.threads, [&](int b, int e) {
       PropagationOptions one = options;
       one.threads = 1;
@@ -144,31 +176,38 @@ StatusOr<Propagated2D> PropagateCollins(const Field2D& input, const RayMatrix& m
       for (int k = b; k < e; ++k) {
         bool zero = true;
         for (int i = 0; i < along.n; ++i) {
-          line[i] = rows ? from.at(i, k) : from.at(k, i);
+          line[i] = along_x ? from.at(i, k) : from.at(k, i);
           zero = zero && line[i] == Complex(0);
         }
         if (zero) continue;
         StatusOr<Propagated1D> r = PropagateCollins(line, m, lambda, to, one);
-        const std::lock_guard<std::mutex> lock(merge);
         if (!r.ok()) {
+          const std::lock_guard<std::mutex> lock(merge);
           if (failed.ok()) failed = r.status();
           return;
         }
-        for (int j = 0; j < to.n; ++j) (rows ? into->at(j, k) : into->at(k, j)) = r->field[j];
-        if (out.sampling.form.empty()) out.sampling = r->sampling;
-        out.sampling.max_direction_sine =
-            std::max(out.sampling.max_direction_sine, r->sampling.max_direction_sine);
-        MergeWarnings(std::move(r->warnings), &out.warnings);
+        for (int j = 0; j < to.n; ++j) (along_x ? into->at(j, k) : into->at(k, j)) = r->field[j];
+        r->field = Field1D();
+        (*done)[static_cast<std::size_t>(k)] = std::move(*r);
       }
     });
   };
-  Field2D mid(Grid2D{sensor.x, input.grid.y});
-  lines(input, true, sensor.x, &mid);
+  Field2D mid(rows ? Grid2D{sensor.x, input.grid.y} : Grid2D{input.grid.x, sensor.y});
+  lines(input, rows, rows ? sensor.x : sensor.y, &mid, &first_lines);
   FRINGE_RETURN_IF_ERROR(failed);
   out.field = Field2D(sensor);
-  lines(mid, false, sensor.y, &out.field);
+  lines(mid, !rows, rows ? sensor.y : sensor.x, &out.field, &second_lines);
   FRINGE_RETURN_IF_ERROR(failed);
-  out.sampling.form += ", rows then columns";
+  for (std::vector<Propagated1D>* pass : {&first_lines, &second_lines}) {
+    for (Propagated1D& r : *pass) {
+      if (r.sampling.form.empty()) continue;  // a line of zeros
+      if (out.sampling.form.empty()) out.sampling = r.sampling;
+      out.sampling.max_direction_sine =
+          std::max(out.sampling.max_direction_sine, r.sampling.max_direction_sine);
+      MergeWarnings(std::move(r.warnings), &out.warnings);
+    }
+  }
+  out.sampling.form += rows ? ", rows then columns" : ", columns then rows";
   out.sampling.window_x = input.grid.x.n;
   out.sampling.window_y = input.grid.y.n;
   return out;

@@ -871,13 +871,16 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       return p;
     } else if (!s.elements.empty()) {
       if (method != Method::kFresnel) {
-        return UnimplementedError(
-            std::string("method ") + MethodName(method) + " behind elements with grating." +
-            t.KindName() + (product ? " under this source" : " (not separable)") +
-            " is not rendered: " +
-            (method == Method::kWdf ? "the low-rank WDF is not carried through elements yet"
-                                    : "a scene with elements is a paraxial ray-matrix system") +
-            "; use AUTO or FRESNEL (the system's Collins integral)");
+        return UnimplementedError(std::string("method ") + MethodName(method) +
+                                  " behind elements with grating." + t.KindName() +
+                                  (!separable                     ? " (not separable)"
+                                   : !IsSeparableSource(s.source) ? " under this source"
+                                                                  : "") +
+                                  " is not rendered: " +
+                                  (method == Method::kWdf
+                                       ? "the low-rank WDF is not carried through elements yet"
+                                       : "a scene with elements is a paraxial ray-matrix system") +
+                                  "; use AUTO or FRESNEL (the system's Collins integral)");
       }
       // The system's estimate along each axis, the worse kept.
       FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
@@ -885,15 +888,22 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
                    lambda_max = spectrum.wavelengths.back();
       MethodChoice c =
           SystemChoice(t, s.source, m, lambda_min, lambda_max, s.distance, s.elements.size());
+      // (Along y by its transposed description where it has one, else by
+      // its height: a disk, pinholes, a mask.)
+      std::optional<MethodChoice> cy;
       if (auto gy = Transposed(s.grating)) {
         if (auto ty = MakeTransmittance(*gy); ty.ok()) {
-          const MethodChoice cy = SystemChoice(**ty, Transposed(s.source), m, lambda_min,
-                                               lambda_max, s.distance, s.elements.size());
-          c.fresnel_number = std::max(c.fresnel_number, cy.fresnel_number);
-          c.max_direction_sine = std::max(c.max_direction_sine, cy.max_direction_sine);
-          c.estimated_error = std::max(c.estimated_error, cy.estimated_error);
+          cy = SystemChoice(**ty, Transposed(s.source), m, lambda_min, lambda_max, s.distance,
+                            s.elements.size());
         }
       }
+      if (!cy) {
+        cy = SystemChoice(t, Transposed(s.source), m, lambda_min, lambda_max, s.distance,
+                          s.elements.size(), true);
+      }
+      c.fresnel_number = std::max(c.fresnel_number, cy->fresnel_number);
+      c.max_direction_sine = std::max(c.max_direction_sine, cy->max_direction_sine);
+      c.estimated_error = std::max(c.estimated_error, cy->estimated_error);
       c.reason = (s.method == Method::kAuto
                       ? std::to_string(s.elements.size()) +
                             " element(s): a paraxial first-order system, so FRESNEL as the "

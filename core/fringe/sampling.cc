@@ -95,14 +95,19 @@ StatusOr<Grid1D> ChooseSystemGrid(double half, const Grid1D& sensor, const RayMa
       m.d != 0 ? (0.5 / sensor.pitch + std::abs(m.c) * half / lambda_min) / std::abs(m.d)
                : HUGE_VAL;
   double u_band = 1.5 * std::min({landing, resolved, 1 / lambda_min});
-  if (for_collins && b > 0) u_band = std::max(u_band, 0.6 * std::abs(m.a) * half / b);
+  // The input chirp a x^2 / (lambda b) must be sampled, except where the
+  // Collins integral takes the system as an image (b lambda below a
+  // hundredth of the squared pitch: PropagateCollins).
+  const double image_pitch = 1 / (4 * sampling_factor * std::max(u_band, u_floor));
+  if (for_collins && b > 0 && b >= 1e-2 * image_pitch * image_pitch)
+    u_band = std::max(u_band, 0.6 * std::abs(m.a) * half / b);
   u_band = sampling_factor * std::max(u_band + std::abs(extra_sine) / lambda_min, u_floor);
   return ChooseWdfGrid(half, u_band, max_samples, 8, 0);
 }
 
-WdfColumns ChooseWdfColumns(const Grid1D& grid, double distance, double target_lo,
-                            double target_hi, double lambda_min, double lambda_max, double sine_lo,
-                            double sine_hi, bool exact_map) {
+WdfColumns ChooseWdfColumns(const Grid1D& grid, double distance, double target_lo, double target_hi,
+                            double lambda_min, double lambda_max, double sine_lo, double sine_hi,
+                            bool exact_map) {
   const double dx = grid.pitch, z = distance;
   WdfColumns c;
   c.lag_size = NextFftSize(std::max(grid.n, WdfSamplesForShear(dx, lambda_max, z)));
@@ -144,10 +149,12 @@ std::vector<WdfColumns> LadderWdfColumns(const WdfColumns& need) {
   // depends on the lags' rung and f's rung only.
   const double half = 0.5 * need.lag_size;
   const double f = std::max(std::abs(need.first - std::floor(half)),
-                            std::abs(need.first + need.count - 1 - std::floor(half))) / half;
+                            std::abs(need.first + need.count - 1 - std::floor(half))) /
+                   half;
   auto rung = [&](long long m2, double f2) {
     const long long c2 = m2 / 2;
-    const long long k = std::max(8LL, static_cast<long long>(std::ceil(std::min(1.0, f2) * c2)) + 1);
+    const long long k =
+        std::max(8LL, static_cast<long long>(std::ceil(std::min(1.0, f2) * c2)) + 1);
     WdfColumns band;
     band.lag_size = static_cast<int>(m2);
     band.first = static_cast<int>(std::max(0LL, c2 - k));

@@ -254,5 +254,67 @@ TEST(Collins, A2DFieldGoesRowByRowThenColumnByColumn) {
   }
 }
 
+// An image (b = 0, here up to the rounding of 3f, f, 1.5f: -2.8e-17 m) is
+// geometric: two pinholes land inverted at half size, 1 / a^2 = 4 times as
+// bright, the power through them all on the sensor and none elsewhere (the
+// interpolant's periodic window had laid a ghost pinhole at (-109, 199) um
+// holding a quarter more power; the grid had been sized for a chirp of
+// 1e15 samples and refused).
+TEST(SystemRender, AnImageIsGeometricWithoutGhosts) {
+  const double f = 0.05;
+  SceneDesc s;
+  s.grating = Pinholes{20e-6, {{100e-6, 50e-6}, {-60e-6, 0}}};
+  s.elements = {PropagateElement{3 * f}, LensElement{f}};
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  s.distance = 1.5 * f;
+  s.sensor = {
+      .width = 400e-6, .height = 400e-6, .pixels_x = 100, .pixels_y = 100, .integrate = true};
+  auto m = SystemMatrix(s.elements, s.distance);
+  ASSERT_TRUE(m.ok());
+  EXPECT_EQ(m->b, 0.0);
+  EXPECT_NEAR(m->a, -0.5, 1e-12);
+  auto r = RenderScene(s);
+  ASSERT_TRUE(r.ok()) << r.status();
+  const double pitch = s.sensor.width / s.sensor.pixels_x;
+  double power = 0, peak = 0, stray = 0;
+  for (int row = 0; row < 100; ++row) {
+    for (int col = 0; col < 100; ++col) {
+      const double x = (col - 49.5) * pitch, y = (49.5 - row) * pitch;
+      const double v = r->pixels[static_cast<std::size_t>(row) * 100 + col];
+      power += v * pitch * pitch;
+      peak = std::max(peak, v);
+      if (std::hypot(x + 50e-6, y + 25e-6) > 20e-6 && std::hypot(x - 30e-6, y) > 20e-6)
+        stray = std::max(stray, v);
+    }
+  }
+  const double through = 2 * kPi * 10e-6 * 10e-6;
+  EXPECT_NEAR(power, through, 0.02 * through);
+  EXPECT_NEAR(peak, 4.0, 0.2);
+  EXPECT_LT(stray, 0.01 * peak);
+}
+
+// The system's estimate holds along both axes, also for a grating without a
+// transposed description: pinholes 0.4 mm off axis behind a 1 mm lens are
+// as far from paraxial along y as along x (along y it had been 6.1e-4 with
+// no warning, against 0.095 along x).
+TEST(SystemRender, TheEstimateSeesBothAxes) {
+  SceneDesc s;
+  s.elements = {LensElement{1e-3}};
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  s.distance = 1e-3;
+  s.sensor = {.width = 100e-6, .height = 100e-6, .pixels_x = 16, .pixels_y = 16};
+  std::vector<double> estimates;
+  for (const std::vector<Point2>& centres : {std::vector<Point2>{{-400e-6, 0}, {400e-6, 0}},
+                                             std::vector<Point2>{{0, -400e-6}, {0, 400e-6}}}) {
+    s.grating = Pinholes{20e-6, centres};
+    auto r = RenderScene(s);
+    ASSERT_TRUE(r.ok()) << r.status();
+    estimates.push_back(r->diagnostics.estimated_error);
+    EXPECT_TRUE(HasWarning(r->diagnostics.warnings, WarningCode::kNonParaxial));
+  }
+  EXPECT_GT(estimates[0], 0.01);
+  EXPECT_NEAR(estimates[1], estimates[0], 1e-12);
+}
+
 }  // namespace
 }  // namespace fringe
