@@ -112,8 +112,9 @@ StatusOr<RaySampler4D> RaySampler4D::Make(const Field2D& field, double wavelengt
         "the rays' 4D WDF streams " + std::to_string(s.cells()) + " cells by " +
         std::to_string(s.lags_x_) + " x " + std::to_string(s.lags_y_) + " directions (" +
         FormatNumber(s.table_bytes(), 2) + " bytes as floats), over the limit of " +
-        FormatNumber(max_bytes) +
-        " (max-wdf-bytes): fewer pixels, a smaller grating or a longer distance need fewer");
+        std::to_string(static_cast<long long>(max_bytes)) +
+        " (max-wdf-bytes): the directions grow with distance / (sample pitch x pixel pitch); "
+        "coarser pixels, a shorter distance or a smaller grating need fewer");
   }
   s.u_ = Grid1D::Centered(s.lags_x_, 1.0 / (2.0 * s.lags_x_ * dx));
   s.v_ = Grid1D::Centered(s.lags_y_, 1.0 / (2.0 * s.lags_y_ * dy));
