@@ -464,8 +464,8 @@ int main(int argc, char** argv) {
   bool at_sensor = false;
   wdf->add_flag(
       "--at-sensor", at_sensor,
-      "the WDF at the sensor plane, after free space (the paper's Figure 3b), x at the sensor's "
-      "pixels; with --4d cells over the sensor, also behind elements (Figure 3c)");
+      "the WDF at the sensor plane, after free space or elements (the paper's Figure 3b-c), x at "
+      "the sensor's pixels (with --4d: cells over the sensor)");
   auto* cache = app.add_subcommand("cache", "the server's WDF cache: stats, or clear");
   std::string action = "stats";
   cache->add_option("action", action, "stats | clear")

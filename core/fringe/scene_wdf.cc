@@ -36,9 +36,16 @@ Grid1D Axis(int pixels, double extent) {
 // the lags of RayWdf, not from a longer x grid).
 StatusOr<Field1D> FieldAlongX(const Transmittance& t, const SourceDesc& source, double half,
                               const Grid1D& sensor, double distance, double lambda, int samples,
-                              double sampling_factor, const RenderLimits& limits) {
+                              double sampling_factor, const RenderLimits& limits,
+                              const RayMatrix* system = nullptr) {
   Grid1D grid;
-  if (samples > 0) {
+  if (system != nullptr && samples <= 0) {
+    // Behind elements: what their Collins integral needs (as a line render's).
+    FRINGE_ASSIGN_OR_RETURN(
+        grid, ChooseSystemGrid(half, sensor, *system, IncidentDirectionSine(source, lambda, half),
+                               lambda, std::max(LineBandFloor(t), 4 / t.SmallestFeature()), true,
+                               limits.max_grating_samples, sampling_factor));
+  } else if (samples > 0) {
     if (samples > limits.max_grating_samples) {
       return ResourceExhaustedError(
           "samples must be <= " + std::to_string(limits.max_grating_samples) + ", got " +
@@ -174,6 +181,39 @@ StatusOr<Field2D> FieldAtSensorCells(const Transmittance& t, const SourceDesc& s
   return out;
 }
 
+// Cells of `axis` over the sensor must carry the directions that reach
+// them (from any point of the grating, tilted by the source): else they
+// fold, silently. From grating point x to sensor point x' a ray leaves the
+// system (its matrix m; free space: b = z, d = 1) at theta' = (d x' - x) / b;
+// near an image (b -> 0), at the grating's main lobe turned by the system
+// (c x + d theta). `name` is the field that sets the cells, `what` what to
+// ask for, up to `most`.
+Status CheckCellsCarryTheLight(const SceneDesc& s, const Transmittance& t, double lambda,
+                               double half, const Grid1D& axis, const std::string& name,
+                               const std::string& what, int most) {
+  const double tilt =
+      IncidentDirectionSine(s.source, lambda, std::max(t.HalfWidthX(), t.HalfWidthY()));
+  FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
+  double sine =
+      m.b != 0 ? (std::abs(m.d) * 0.5 * axis.extent() + half) / std::abs(m.b) + std::abs(m.d) * tilt
+               : HUGE_VAL;
+  if (!s.elements.empty()) {
+    sine = std::min(
+        sine, std::abs(m.c) * half + std::abs(m.d) * (tilt + 4 * lambda / t.SmallestFeature()));
+  }
+  const double reach = sine / lambda, band = 1 / (4 * axis.pitch);
+  if (reach <= band) return OkStatus();
+  const double need = std::ceil(4 * reach * axis.extent());
+  return InvalidArgumentError(
+      name + ": " + std::to_string(axis.n) + " cells over the sensor carry directions up to " +
+      FormatNumber(band * lambda, 2) + " (sine), but the light reaching it comes at up to " +
+      FormatNumber(reach * lambda, 2) + ": " +
+      (need <= most ? "use at least " + FormatNumber(need) + " " + what + ", or a smaller sensor"
+                    : "it would need " + FormatNumber(need) + " " + what + " (at most " +
+                          std::to_string(most) + "): use a smaller sensor") +
+      (s.elements.empty() ? " or a longer distance" : ""));
+}
+
 }  // namespace
 
 RayStream::RayStream() = default;
@@ -250,11 +290,6 @@ Status EmitRays(const RayPlan& plan, std::size_t batch,
 StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const RenderLimits& limits,
                                    bool at_sensor) {
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
-  if (at_sensor && !s.elements.empty()) {
-    return UnimplementedError(
-        "the WDF at the sensor is made after free space only, not after elements (" +
-        std::to_string(s.elements.size()) + " given)");
-  }
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
   const double half = t->HalfWidthX();
   if (!std::isfinite(half)) {
@@ -268,6 +303,35 @@ StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& s, int samples, const Render
   if (std::holds_alternative<ExtendedSource>(source)) {
     // The WDF of the coherent field of the source's centre point.
     source = PointSource{0, 0, std::get<ExtendedSource>(source).distance};
+  }
+  if (at_sensor && !s.elements.empty()) {
+    // Behind elements (the paper's Figure 3c): the field their Collins
+    // integral gives at the sensor, each pixel the mean of 4 points in it
+    // (point samples would fold fringes finer than a pixel into the band),
+    // and its WDF: x at the pixels, u over the band they carry, which must
+    // hold the directions that reach them.
+    const Grid1D sensor = Axis(s.sensor.pixels_x, s.sensor.width);
+    FRINGE_RETURN_IF_ERROR(CheckCellsCarryTheLight(s, *t, out.wavelength, half, sensor,
+                                                   "sensor.pixelsX", "pixels", 16384));
+    FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
+    constexpr int kPerPixel = 4;
+    const Grid1D fine = Grid1D::Symmetric(kPerPixel * sensor.n, sensor.pitch / kPerPixel);
+    FRINGE_ASSIGN_OR_RETURN(const Field1D f,
+                            FieldAlongX(*t, source, half, fine, s.distance, out.wavelength, samples,
+                                        s.sampling_factor, limits, &m));
+    FRINGE_ASSIGN_OR_RETURN(const Propagated1D p, PropagateCollins(f, m, out.wavelength, fine,
+                                                                   {.tolerance = s.tolerance}));
+    Field1D at(sensor);
+    for (int j = 0; j < fine.n; ++j) at[j / kPerPixel] += p.field[j] / double(kPerPixel);
+    if (WdfRenderBytes(sensor.n) > static_cast<double>(limits.max_wdf_bytes)) {
+      return ResourceExhaustedError("the WDF of " + std::to_string(sensor.n) + " pixels needs " +
+                                    FormatNumber(WdfRenderBytes(sensor.n)) +
+                                    " bytes, over the limit of " +
+                                    std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
+    }
+    out.wdf = Wdf(at);
+    out.at_sensor = true;
+    return out;
   }
   FRINGE_ASSIGN_OR_RETURN(
       const Field1D f, FieldAlongX(*t, source, half, Axis(s.sensor.pixels_x, s.sensor.width),
@@ -334,35 +398,10 @@ StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int sa
   SceneWdf4D out;
   out.wavelength = SpectrumOf(s).wavelengths.front();
   if (at_sensor) {
-    // The cells' pitch must carry the directions that reach them (from any
-    // point of the grating, tilted by the source): else they fold, silently.
-    // From grating point x to sensor point x' a ray leaves the system (its
-    // matrix m) at theta' = (d x' - x) / b; near an image (b -> 0), at the
-    // grating's main lobe turned by the system (c x + d theta).
-    const double lambda = out.wavelength,
-                 tilt = IncidentDirectionSine(s.source, lambda, std::max(hx, hy));
-    FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
     for (const auto& [name, axis, half] :
          {std::tuple{"samples", grid.x, hx}, std::tuple{"samplesY", grid.y, hy}}) {
-      double sine = m.b != 0 ? (std::abs(m.d) * 0.5 * axis.extent() + half) / std::abs(m.b) +
-                                   std::abs(m.d) * tilt
-                             : HUGE_VAL;
-      if (!s.elements.empty()) {
-        sine = std::min(sine, std::abs(m.c) * half +
-                                  std::abs(m.d) * (tilt + 4 * lambda / t->SmallestFeature()));
-      }
-      const double reach = sine / lambda;
-      const double band = 1 / (4 * axis.pitch);
-      if (reach > band) {
-        const int need = static_cast<int>(std::ceil(4 * reach * axis.extent()));
-        return InvalidArgumentError(
-            std::string(name) + ": " + std::to_string(axis.n) + " cells over the sensor carry " +
-            "directions up to " + FormatNumber(band * lambda, 2) + " (sine), but the light " +
-            "reaching it comes at up to " + FormatNumber(reach * lambda, 2) + ": use at least " +
-            std::to_string(need) +
-            " samples, a smaller sensor or a longer "
-            "distance");
-      }
+      FRINGE_RETURN_IF_ERROR(CheckCellsCarryTheLight(s, *t, out.wavelength, half, axis, name,
+                                                     "samples", kMaxWdf4DSamples));
     }
   }
   FRINGE_ASSIGN_OR_RETURN(const SampledSource sampled,

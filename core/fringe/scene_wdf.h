@@ -27,8 +27,13 @@ struct SceneWdf {
 // sensor's pixels, the directions that reach them at the pitch the shear
 // needs (ChooseWdfColumns), the exact ray map (x + z tan(asin(lambda u)));
 // over u it is the intensity there.
+// Behind elements: the WDF of the field their Collins integral gives at the
+// sensor (each pixel the mean of 4 points), x at the pixels, u over the
+// band they carry (the paper's Figure 3c).
 // Errors: the scene's validation errors; RESOURCE_EXHAUSTED beyond
-// limits.max_wdf_bytes; UNIMPLEMENTED at the sensor of a scene with elements.
+// limits.max_wdf_bytes; INVALID_ARGUMENT at the sensor when its pixels are
+// too coarse for the directions reaching them behind elements (naming
+// sensor.pixelsX and the count needed).
 StatusOr<SceneWdf> ComputeSceneWdf(const SceneDesc& scene, int samples,
                                    const RenderLimits& limits = {}, bool at_sensor = false);
 

@@ -96,9 +96,48 @@ TEST(WdfTransport, AScenesWdfAtItsSensorIntegratesToItsRender) {
   const std::vector<double> marginal = w->wdf.IntegrateOverU();
   const std::vector<double> row(render->pixels.begin(), render->pixels.begin() + 160);
   EXPECT_LT(RelativeL2(marginal, row), 5e-3);
-  // After elements it is not made yet: said so.
-  s.elements.push_back(LensElement{0.05});
-  EXPECT_EQ(ComputeSceneWdf(s, 0, {}, true).status().code(), StatusCode::kUnimplemented);
+}
+
+// Behind a lens (the paper's Figure 3c), at its focus: over directions the
+// WDF is the render there (FRESNEL, pixel averages), and a ray at x' in
+// direction lambda u came from the grating's x = x' - f lambda u (the lens
+// turns phase space: theta' = (x' - x) / f): traced back so, W's mass lies
+// on the two slits (within a slit's width of their centres; a wrong sign or
+// scale of u spreads it over the millimetre).
+TEST(WdfTransport, BehindALensTheWdfIsTheGratingTurned) {
+  const double f = 0.05, lambda = 550e-9, w = 20e-6, d = 60e-6;
+  SceneDesc s;
+  s.grating = DoubleSlit{w, d};
+  s.elements = {LensElement{f}};
+  s.distance = f;
+  s.sensor = {.width = 1e-3, .pixels_x = 200};
+  s.spectrum = WavelengthList{{lambda}, {}};
+  auto wdf = ComputeSceneWdf(s, 0, {}, true);
+  ASSERT_TRUE(wdf.ok()) << wdf.status();
+  EXPECT_TRUE(wdf->at_sensor);
+  ASSERT_EQ(wdf->wdf.x.n, 200);
+  SceneDesc averaged = s;
+  averaged.sensor.integrate = true;
+  averaged.method = Method::kFresnel;
+  auto render = RenderScene(averaged);
+  ASSERT_TRUE(render.ok()) << render.status();
+  const std::vector<double> row(render->pixels.begin(), render->pixels.begin() + 200);
+  EXPECT_LT(RelativeL2(wdf->wdf.IntegrateOverU(), row), 0.02);
+  // Where the rays came from: W's mass by x = x' - f lambda u.
+  double total = 0, slits = 0;
+  for (int i = 0; i < wdf->wdf.x.n; ++i) {
+    for (int k = 0; k < wdf->wdf.u.n; ++k) {
+      const double x = wdf->wdf.x.at(i) - lambda * f * wdf->wdf.u.at(k);
+      total += wdf->wdf.at(i, k);
+      if (std::abs(std::abs(x) - d / 2) <= w) slits += wdf->wdf.at(i, k);
+    }
+  }
+  EXPECT_GT(slits / total, 0.85);  // 0.905 measured (the sensor cuts the slits' side lobes)
+  // Pixels too coarse for the directions that reach them: refused, by name.
+  s.sensor.pixels_x = 20;
+  const Status coarse = ComputeSceneWdf(s, 0, {}, true).status();
+  EXPECT_EQ(coarse.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(coarse.message().find("sensor.pixelsX"), std::string::npos) << coarse;
 }
 
 }  // namespace

@@ -99,7 +99,7 @@ expect_rc 0 "$bin/fringe" wdf "$tmp/far-disk.json" --4d --at-sensor --samples 16
 grep -q "at the sensor" "$tmp/out" || fail "wdf --4d --at-sensor: the reason does not say so"
 head -c 4 "$tmp/wdf4d-sensor.png" | grep -q PNG || fail "wdf --4d --at-sensor: not a PNG"
 expect_rc 5 "$bin/fringe" wdf "$examples/fig5-young-pinholes-paraxial.json" --4d --at-sensor -o "$tmp/x.png"
-grep -q "use at least" "$tmp/err" || fail "wdf --4d --at-sensor coarse: $(cat "$tmp/err")"
+grep -qE "use at least|would need [0-9]+ samples" "$tmp/err" || fail "wdf --4d --at-sensor coarse: $(cat "$tmp/err")"
 expect_rc 6 "$bin/fringe" wdf "$examples/slit.json" --at-sensor -o "$tmp/wdf-sensor.exr"
 grep -q "3.5 MiB" "$tmp/err" || fail "wdf --at-sensor floats: $(cat "$tmp/err")"
 expect_rc 5 "$bin/fringe" wdf "$examples/slit.json" --4d -o "$tmp/wdf4d-slit.png"
