@@ -13,6 +13,20 @@ void RayBatch::Reserve(std::size_t n) {
   for (auto* v : {&x, &y, &dir_x, &dir_y, &wavelength, &weight}) v->reserve(n);
 }
 
+RayBatch RayBatch::Slice(std::size_t begin, std::size_t end) const {
+  RayBatch b;
+  for (auto [from, to] : {std::pair{&x, &b.x},
+                          {&y, &b.y},
+                          {&dir_x, &b.dir_x},
+                          {&dir_y, &b.dir_y},
+                          {&wavelength, &b.wavelength},
+                          {&weight, &b.weight}}) {
+    to->assign(from->begin() + static_cast<std::ptrdiff_t>(begin),
+               from->begin() + static_cast<std::ptrdiff_t>(end));
+  }
+  return b;
+}
+
 void RayBatch::Append(const RayBatch& o) {
   x.insert(x.end(), o.x.begin(), o.x.end());
   y.insert(y.end(), o.y.begin(), o.y.end());

@@ -21,6 +21,7 @@ struct RayBatch {
   std::size_t size() const { return x.size(); }
   void Reserve(std::size_t n);
   void Append(const RayBatch& other);
+  RayBatch Slice(std::size_t begin, std::size_t end) const;  // rays [begin, end)
 };
 
 // A uniform in [0, 1) for (seed, index): counter-based, so any ray of a

@@ -234,23 +234,9 @@ Status EmitRays(const RayPlan& plan, std::size_t batch,
     if (n == 0) continue;
     if (st.xy != nullptr) {
       FRINGE_RETURN_IF_ERROR(st.xy->Draw(n, seed, st.weight, [&](RayBatch&& piece) {
+        if (piece.size() <= batch) return sink(piece);
         for (std::size_t begin = 0; begin < piece.size(); begin += batch) {
-          const std::size_t end = std::min(piece.size(), begin + batch);
-          RayBatch b;
-          if (begin == 0 && end == piece.size()) {
-            b = std::move(piece);
-          } else {
-            for (auto [from, to] : {std::pair{&piece.x, &b.x},
-                                    {&piece.y, &b.y},
-                                    {&piece.dir_x, &b.dir_x},
-                                    {&piece.dir_y, &b.dir_y},
-                                    {&piece.wavelength, &b.wavelength},
-                                    {&piece.weight, &b.weight}}) {
-              to->assign(from->begin() + static_cast<std::ptrdiff_t>(begin),
-                         from->begin() + static_cast<std::ptrdiff_t>(end));
-            }
-          }
-          if (!sink(b)) return false;
+          if (!sink(piece.Slice(begin, std::min(piece.size(), begin + batch)))) return false;
         }
         return true;
       }));
@@ -270,18 +256,8 @@ Status EmitRays(const RayPlan& plan, std::size_t batch,
     RayBatch pairs = PairRays(rx, ry, plan.distance, plan.sensor_x, plan.sensor_y, seed);
     for (double& w : pairs.weight) w *= st.weight;
     for (std::size_t begin = 0; begin < pairs.size(); begin += batch) {
-      const std::size_t end = std::min(pairs.size(), begin + batch);
-      RayBatch b;
-      for (auto [from, to] : {std::pair{&pairs.x, &b.x},
-                              {&pairs.y, &b.y},
-                              {&pairs.dir_x, &b.dir_x},
-                              {&pairs.dir_y, &b.dir_y},
-                              {&pairs.wavelength, &b.wavelength},
-                              {&pairs.weight, &b.weight}}) {
-        to->assign(from->begin() + static_cast<std::ptrdiff_t>(begin),
-                   from->begin() + static_cast<std::ptrdiff_t>(end));
-      }
-      if (!sink(b)) return CancelledError("rays: the receiver stopped");
+      if (!sink(pairs.Slice(begin, std::min(pairs.size(), begin + batch))))
+        return CancelledError("rays: the receiver stopped");
     }
   }
   return OkStatus();
