@@ -17,7 +17,7 @@ namespace {
 constexpr double kCombPerPixel = 2;     // neighbouring directions land <= a pixel / 2 apart
 constexpr double kLagOversampling = 2;  // lags per sample of the live box
 constexpr int kMargin = 2;              // pixels kept around the sensor
-constexpr std::size_t kChunks = 16;     // of cells: a draw's pieces, fixed for any thread count
+constexpr std::size_t kChunks = 64;     // of cells: a draw's pieces, fixed for any thread count
 constexpr double kLive = 1e-12;         // |t|^2 below this of its peak is no light
 
 // The R3 sequence's steps (1 / g^k, g the real root of x^4 = x + 1).
@@ -66,27 +66,27 @@ StatusOr<RaySampler4D> RaySampler4D::Make(const Field2D& field, double wavelengt
   if (nx < 1 || ny < 1 || sensor_x.n < 1 || sensor_y.n < 1) {
     return InvalidArgumentError("the field and the sensor need at least one sample each");
   }
+  double peak = 0;
+  for (const Complex& v : field.values) peak = std::max(peak, std::norm(v));
   RaySampler4D s;
-  s.field_ = field;
   s.wavelength_ = wavelength;
   s.distance_ = distance;
   s.sensor_x_ = sensor_x;
   s.sensor_y_ = sensor_y;
   s.threads_ = threads;
-  double peak = 0;
-  for (const Complex& v : field.values) peak = std::max(peak, std::norm(v));
   if (peak == 0) return s;  // no light: no rays
   std::vector<char> live(field.values.size());
   int x0 = nx, x1 = -1, y0 = ny, y1 = -1;
+  std::int64_t live_count = 0;
   for (int iy = 0; iy < ny; ++iy) {
     for (int ix = 0; ix < nx; ++ix) {
       const std::size_t i = static_cast<std::size_t>(iy) * nx + ix;
       live[i] = std::norm(field.values[i]) > kLive * peak;
       if (!live[i]) continue;
+      ++live_count;
       x0 = std::min(x0, ix), x1 = std::max(x1, ix), y0 = std::min(y0, iy), y1 = std::max(y1, iy);
     }
   }
-  for (const auto& [ix, iy] : MidpointCells(live, nx, ny)) s.cells_.push_back({ix, iy});
   // The lags: every pair within the live box, padded so that a step of one
   // direction moves a landing point by at most a pixel / kCombPerPixel
   // (lambda z du, du = 1 / (2 L dx), steepened by 1 / cos^3 at the
@@ -94,12 +94,15 @@ StatusOr<RaySampler4D> RaySampler4D::Make(const Field2D& field, double wavelengt
   const double dx = field.grid.x.pitch, dy = field.grid.y.pitch, z = distance;
   // Twice the live box: at its Nyquist rate a pixel's window of directions
   // holds too few samples of W's ripple along u (a disk on 16 pixels had
-  // missed by 2.8 %).
+  // missed by 2.8 %). `by_comb`: whether the landing step set the count.
+  bool by_comb = false;
   auto lags = [&](int box, double pitch, const Grid1D& sensor, double reach) {
     const double steep = std::pow(std::hypot(reach, z) / z, 3);
     const double comb = kCombPerPixel * wavelength * z * steep / (2 * pitch * sensor.pitch);
-    const double need = std::max<double>(kLagOversampling * (box + 1), comb);
-    return NextFftSize(static_cast<int>(std::ceil(std::min(need, double(1 << 24)))));
+    const double least = kLagOversampling * (box + 1);
+    by_comb = by_comb || comb > least;
+    return NextFftSize(
+        static_cast<int>(std::ceil(std::min(std::max(least, comb), double(1 << 24)))));
   };
   const double reach_x = std::max(std::abs(sensor_x.first()), std::abs(sensor_x.last())) +
                          std::max(std::abs(field.grid.x.first()), std::abs(field.grid.x.last()));
@@ -107,21 +110,39 @@ StatusOr<RaySampler4D> RaySampler4D::Make(const Field2D& field, double wavelengt
                          std::max(std::abs(field.grid.y.first()), std::abs(field.grid.y.last()));
   s.lags_x_ = lags(x1 - x0 + 1, dx, sensor_x, reach_x);
   s.lags_y_ = lags(y1 - y0 + 1, dy, sensor_y, reach_y);
-  if (s.table_bytes() > max_bytes) {
+  // What it holds, priced before anything large is made: the field, the
+  // buckets' sums per chunk, a transform per thread (and the live cells'
+  // search, a transform of twice the grid).
+  const std::size_t chunks = std::max<std::size_t>(1, std::min<std::size_t>(kChunks, live_count));
+  const std::size_t buckets =
+      2 * static_cast<std::size_t>(sensor_x.n + 2 * kMargin) * (sensor_y.n + 2 * kMargin);
+  const int workers =
+      threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const double held = static_cast<double>(field.values.size()) * sizeof(Complex) * 5 +
+                      static_cast<double>(buckets) * sizeof(double) * (2.0 * chunks + 1) +
+                      static_cast<double>(workers) * s.lags_x_ * s.lags_y_ * sizeof(Complex);
+  // (The live samples bound the cells from below: the table is at least so.)
+  const double at_least = static_cast<double>(live_count) * s.lags_x_ * s.lags_y_ * sizeof(float);
+  auto refuse = [&](double table, std::int64_t cells) {
     return ResourceExhaustedError(
-        "the rays' 4D WDF streams " + std::to_string(s.cells()) + " cells by " +
+        "the rays' 4D WDF streams " + std::to_string(cells) + " cells by " +
         std::to_string(s.lags_x_) + " x " + std::to_string(s.lags_y_) + " directions (" +
-        FormatNumber(s.table_bytes(), 2) + " bytes as floats), over the limit of " +
-        std::to_string(static_cast<long long>(max_bytes)) +
-        " (max-wdf-bytes): the directions grow with distance / (sample pitch x pixel pitch); "
-        "coarser pixels, a shorter distance or a smaller grating need fewer");
-  }
+        FormatNumber(table, 2) + " bytes as floats; " + FormatNumber(held, 2) +
+        " held), over the limit of " + std::to_string(static_cast<long long>(max_bytes)) +
+        " (max-wdf-bytes): " +
+        (by_comb ? std::string("the directions grow with distance / (sample pitch x pixel "
+                               "pitch); coarser pixels or a shorter distance need fewer")
+                 : std::string("the directions grow with the grating's sampled width; a smaller "
+                               "grating, or a sensor seeing smaller angles (coarser samples), "
+                               "needs fewer")));
+  };
+  if (at_least > max_bytes || held > max_bytes) return refuse(at_least, live_count);
+  s.field_ = field;
+  for (const auto& [ix, iy] : MidpointCells(live, nx, ny)) s.cells_.push_back({ix, iy});
+  if (s.table_bytes() > max_bytes) return refuse(s.table_bytes(), s.cells());
   s.u_ = Grid1D::Centered(s.lags_x_, 1.0 / (2.0 * s.lags_x_ * dx));
   s.v_ = Grid1D::Centered(s.lags_y_, 1.0 / (2.0 * s.lags_y_ * dy));
   // Weigh the buckets, chunk by chunk.
-  const std::size_t chunks = s.Chunks();
-  const std::size_t buckets =
-      2 * static_cast<std::size_t>(sensor_x.n + 2 * kMargin) * (sensor_y.n + 2 * kMargin);
   std::vector<std::vector<double>> partial(chunks, std::vector<double>(buckets, 0.0));
   std::vector<double> chunk_total(chunks, 0.0), chunk_abs(chunks, 0.0);
   const std::size_t per = (s.cells_.size() + chunks - 1) / chunks;
@@ -164,7 +185,8 @@ double RaySampler4D::held_bytes() const {
 }
 
 std::size_t RaySampler4D::Chunks() const {
-  return std::max<std::size_t>(1, std::min(kChunks, cells_.size()));
+  return chunk_offset_.empty() ? std::max<std::size_t>(1, std::min(kChunks, cells_.size()))
+                               : chunk_offset_.size();
 }
 
 template <typename Visit>

@@ -17,11 +17,15 @@
 // cumulative |W| taken bucket by bucket (a bucket: the positive or the
 // negative part of the cells' directions landing in one pixel), so each
 // pixel gets its positive and its negative power each to within one ray,
-// whatever their mix (measured: a disk's pixels within 0.6 % at 1 M rays,
-// where ordering by landing alone left twice that). A ray leaves from a
-// point spread over its cell (x by where it falls in the cell's share,
-// y by a hash), in its direction (lambda u, lambda v) exactly. Two passes of
-// transforms: one to weigh the buckets (Make), one per draw.
+// whatever their mix, as far as the buckets go (keyed by where the centre
+// of a cell's direction lands; the rays then spread across pixel edges):
+// measured, ordering by landing alone had left twice the miss. A ray leaves
+// from a point spread over its cell (x by where it falls in the cell's
+// share, y by the R3 sequence along the ray index) in a direction spread
+// over its (u, v) cell (R3 as well; the lag kernel is pre-emphasised by
+// 1 / sinc so that this spread lays down W's interpolant). Two passes of
+// transforms (two cells each): one to weigh the buckets (Make), one per
+// draw. The miss falls as about 1 / sqrt(rays).
 #pragma once
 
 #include <cstdint>
@@ -43,7 +47,9 @@ class RaySampler4D {
   // sensor_x x sensor_y) after straight travel over `distance`.
   // Errors: INVALID_ARGUMENT for a bad wavelength, distance or grid;
   // RESOURCE_EXHAUSTED when the table it streams (cells x directions, as
-  // floats) is over max_bytes, naming both.
+  // floats), or what it holds (the field, the buckets' sums per chunk, a
+  // transform per thread), is over max_bytes, naming both: checked before
+  // either is made.
   static StatusOr<RaySampler4D> Make(const Field2D& field, double wavelength, double distance,
                                      const Grid1D& sensor_x, const Grid1D& sensor_y,
                                      double max_bytes, int threads = 0);

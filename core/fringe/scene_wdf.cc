@@ -137,6 +137,7 @@ LightBand RayLightBand(const Field1D& f, double half, const Grid1D& sensor, doub
 // Of the rays' tolerance, the share each axis's light band may leave out.
 constexpr double kRayLightShare = 0.25;
 constexpr double kRayCellsPerPixel = 4, kMaxRayRefinement = 4;
+constexpr double kMaxStreamedTables = 4;  // 4D rays: all streams' tables, in max-wdf-bytes
 constexpr std::uint64_t kStreamSeedStep = 0x9e3779b97f4a7c15ULL;
 
 // The field a coherent source leaves at the sensor, averaged over `cells`
@@ -442,6 +443,14 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
                                 " must be bounded along x and y for its 4D WDF's rays (set width "
                                 "and height)");
   }
+  // (A line sensor's 1 um strip is far narrower than the cells' spread
+  // along y: a disk's rays had brought 0.41 of its power, 59 % off.)
+  if (four_d && s.sensor.pixels_y < 2) {
+    return InvalidArgumentError(
+        "sensor.pixelsY must be >= 2 for the rays of grating." + t->KindName() +
+        " under this source (its 4D WDF's rays are binned on an area sensor), got " +
+        std::to_string(s.sensor.pixels_y));
+  }
   const double half = t->HalfWidthX();
   if (!std::isfinite(half)) {
     return InvalidArgumentError("grating." + t->KindName() +
@@ -503,7 +512,7 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
     return field(factor);
   };
   // The streams: each wavelength, each point of an extended source's rule.
-  double bytes = 0, source_error = 0;
+  double bytes = 0, tables = 0, source_error = 0;
   for (int i = 0; four_d && i < spectrum.size(); ++i) {
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     FRINGE_ASSIGN_OR_RETURN(
@@ -518,10 +527,18 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
     for (const CoherentSource& part : parts.parts) {
       // The field on the 2D wave solvers' grid for this part's light,
       // band-limited to the WDF's half band.
+      // Rays spread over their cell: as for the line rays, cells over a
+      // quarter of a pixel are refined (up to 4x), else their spread blurs
+      // the pixels (a 1 mm disk at 0.2 m on 12.5 um pixels, 30 um cells:
+      // 2 % too bright, at any count).
       SceneDesc lit = s;
       lit.source = part.source;
-      FRINGE_ASSIGN_OR_RETURN(const Grid2D grid,
-                              WaveGrid2D(lit, *t, lambda, lambda, sensor, limits));
+      FRINGE_ASSIGN_OR_RETURN(Grid2D grid, WaveGrid2D(lit, *t, lambda, lambda, sensor, limits));
+      const double coarse = std::max(grid.x.pitch / sx.pitch, grid.y.pitch / sy.pitch);
+      if (kRayCellsPerPixel * coarse > 1) {
+        lit.sampling_factor *= std::min(kMaxRayRefinement, kRayCellsPerPixel * coarse);
+        FRINGE_ASSIGN_OR_RETURN(grid, WaveGrid2D(lit, *t, lambda, lambda, sensor, limits));
+      }
       Field2D f = t->Sample(grid, lambda);
       const Field2D u = IncidentField(part.source, lambda, grid);
       for (std::size_t k = 0; k < f.values.size(); ++k) f.values[k] *= u.values[k];
@@ -530,16 +547,24 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
       st->wavelength = lambda;
       st->weight = spectrum.weights[static_cast<std::size_t>(i)] * part.weight;
       // (Each stream's table is streamed, not held: the limit bounds each
-      // one's work, and what the streams hold together.)
+      // one's, what the streams hold together, and their tables together
+      // to kMaxStreamedTables times it: every draw walks them all, and a
+      // 70-point source had run 93 s.)
       FRINGE_ASSIGN_OR_RETURN(RaySampler4D sampler,
                               RaySampler4D::Make(f, lambda, s.distance, sx, sy,
                                                  static_cast<double>(limits.max_wdf_bytes)));
       bytes += sampler.held_bytes();
-      if (bytes > static_cast<double>(limits.max_wdf_bytes)) {
+      tables += sampler.table_bytes();
+      if (bytes > static_cast<double>(limits.max_wdf_bytes) ||
+          tables > kMaxStreamedTables * static_cast<double>(limits.max_wdf_bytes)) {
         return ResourceExhaustedError(
             "the rays' 4D samplers (" + std::to_string(plan.streams.size() + 1) +
-            " streams so far) hold " + FormatNumber(bytes) + " bytes, over the limit of " +
-            std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes)");
+            " streams so far: wavelengths x the source's points) hold " + FormatNumber(bytes, 2) +
+            " bytes and stream " + FormatNumber(tables, 2) + ", over the limit of " +
+            std::to_string(limits.max_wdf_bytes) + " (max-wdf-bytes; the streamed, " +
+            FormatNumber(kMaxStreamedTables) +
+            " times it): fewer wavelengths, a smaller or farther extended source, or fewer "
+            "pixels");
       }
       st->xy = std::make_unique<RaySampler4D>(std::move(sampler));
       plan.streams.push_back(std::move(st));
@@ -659,6 +684,9 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
              std::string(render.status().message())});
     return plan;
   }
+  // How many times the rays must grow to cut the miss by `ratio`: 1D and
+  // paired draws miss as 1 / n, 4D ones as about 1 / sqrt(n).
+  auto growth = [four_d](double ratio) { return four_d ? ratio * ratio : ratio; };
   FRINGE_ASSIGN_OR_RETURN(double e, binned_error(n));
   if (options.count == 0) {
     // Systematic draws miss by about 1 / n (4D: 1 / sqrt(n)): doubling halves the miss until
@@ -669,7 +697,7 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
       if (2 * n > max_rays) {
         return ResourceExhaustedError(
             "tolerance " + FormatNumber(tol) + " needs about " +
-            FormatNumber(std::ceil(static_cast<double>(n) * e / tol), 2) + " rays (" +
+            FormatNumber(std::ceil(static_cast<double>(n) * growth(e / tol)), 2) + " rays (" +
             std::to_string(n) + " miss the render by " + FormatNumber(e, 2) +
             " on the sensor), over the server's limit of " + std::to_string(max_rays) +
             " (max-rays): ask for a larger tolerance or a count");
@@ -703,7 +731,7 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
                         FormatNumber(light_error, 2) + ")";
   }
   if (e > tol) {
-    const double need = std::ceil(static_cast<double>(n) * e / tol);
+    const double need = std::ceil(static_cast<double>(n) * growth(e / tol));
     plan.warnings.push_back(
         {WarningCode::kUndersampled,
          std::to_string(plan.rays) + " rays binned on the sensor miss the render by " +

@@ -220,6 +220,11 @@ TEST(SceneRays, RefusesWhatItCannotSample) {
   EXPECT_EQ(four_d.code(), StatusCode::kResourceExhausted);
   EXPECT_NE(four_d.message().find("4D WDF"), std::string::npos) << four_d;
   EXPECT_NE(four_d.message().find("max-wdf-bytes"), std::string::npos) << four_d;
+  SceneDesc line = pinholes;
+  line.sensor.pixels_y = 1;
+  const Status strip = PlanSceneRays(line, {}, 1 << 20).status();
+  EXPECT_EQ(strip.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(strip.message().find("sensor.pixelsY must be >= 2"), std::string::npos) << strip;
   pinholes.grating = Slit{20e-6};
   pinholes.source = RotatingBeam{.waist = 30e-6};
   EXPECT_EQ(PlanSceneRays(pinholes, {}, 1 << 20).status().code(), StatusCode::kUnimplemented);
