@@ -175,6 +175,12 @@ StatusOr<RaySampler4D> RaySampler4D::Make(const Field2D& field, double wavelengt
   return s;
 }
 
+double RaySampler4D::LeastBytes(const Grid2D& grid, double half_x, double half_y) {
+  const double lags = kLagOversampling * (2 * half_x / grid.x.pitch + 1) * kLagOversampling *
+                      (2 * half_y / grid.y.pitch + 1);
+  return static_cast<double>(grid.size()) * sizeof(Complex) * 5 + lags * sizeof(Complex);
+}
+
 double RaySampler4D::table_bytes() const {
   return static_cast<double>(cells_.size()) * lags_x_ * lags_y_ * sizeof(float);
 }

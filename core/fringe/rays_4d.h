@@ -54,6 +54,12 @@ class RaySampler4D {
                                      const Grid1D& sensor_x, const Grid1D& sensor_y,
                                      double max_bytes, int threads = 0);
 
+  // The least Make holds for a field on `grid` whose support spans
+  // [-half_x, half_x] x [-half_y, half_y]: the field and its live cells'
+  // search, and one transform of twice the support's samples (the lags).
+  // To refuse before the field is even sampled.
+  static double LeastBytes(const Grid2D& grid, double half_x, double half_y);
+
   double total_abs() const { return total_abs_; }  // sum |W| dx dy du dv of what is kept
   double total() const { return total_; }          // sum W dx dy du dv (power on the sensor)
   std::int64_t cells() const { return static_cast<std::int64_t>(cells_.size()); }

@@ -539,6 +539,14 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
         lit.sampling_factor *= std::min(kMaxRayRefinement, kRayCellsPerPixel * coarse);
         FRINGE_ASSIGN_OR_RETURN(grid, WaveGrid2D(lit, *t, lambda, lambda, sensor, limits));
       }
+      const double least = RaySampler4D::LeastBytes(grid, t->HalfWidthX(), t->HalfWidthY());
+      if (least > static_cast<double>(limits.max_wdf_bytes)) {
+        return ResourceExhaustedError(
+            "the rays' 4D WDF of a field on " + std::to_string(grid.x.n) + " x " +
+            std::to_string(grid.y.n) + " samples holds at least " + FormatNumber(least, 2) +
+            " bytes, over the limit of " + std::to_string(limits.max_wdf_bytes) +
+            " (max-wdf-bytes): a smaller grating, or a sensor seeing smaller angles, needs fewer");
+      }
       Field2D f = t->Sample(grid, lambda);
       const Field2D u = IncidentField(part.source, lambda, grid);
       for (std::size_t k = 0; k < f.values.size(); ++k) f.values[k] *= u.values[k];
