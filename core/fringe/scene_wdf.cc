@@ -192,8 +192,10 @@ StatusOr<Field2D> FieldAtSensorCells(const Transmittance& t, const SourceDesc& s
 Status CheckCellsCarryTheLight(const SceneDesc& s, const Transmittance& t, double lambda,
                                double half, const Grid1D& axis, const std::string& name,
                                const std::string& what, int most) {
-  const double tilt =
-      IncidentDirectionSine(s.source, lambda, std::max(t.HalfWidthX(), t.HalfWidthY()));
+  // (A 1D grating's height is unbounded: its x half-width then.)
+  const double hy = t.HalfWidthY();
+  const double tilt = IncidentDirectionSine(
+      s.source, lambda, std::isfinite(hy) ? std::max(t.HalfWidthX(), hy) : t.HalfWidthX());
   FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
   double sine =
       m.b != 0 ? (std::abs(m.d) * 0.5 * axis.extent() + half) / std::abs(m.b) + std::abs(m.d) * tilt

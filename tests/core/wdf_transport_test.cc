@@ -133,6 +133,11 @@ TEST(WdfTransport, BehindALensTheWdfIsTheGratingTurned) {
     }
   }
   EXPECT_GT(slits / total, 0.85);  // 0.905 measured (the sensor cuts the slits' side lobes)
+  // Under a point source as well (the check of the directions had read the
+  // 1D grating's unbounded height: NaN, refused).
+  SceneDesc point = s;
+  point.source = PointSource{0, 0, 0.1};
+  EXPECT_TRUE(ComputeSceneWdf(point, 0, {}, true).ok());
   // Pixels too coarse for the directions that reach them: refused, by name.
   s.sensor.pixels_x = 20;
   const Status coarse = ComputeSceneWdf(s, 0, {}, true).status();
