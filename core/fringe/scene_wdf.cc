@@ -140,6 +140,15 @@ constexpr double kRayCellsPerPixel = 4, kMaxRayRefinement = 4;
 constexpr double kMaxStreamedTables = 4;  // 4D rays: all streams' tables, in max-wdf-bytes
 constexpr std::uint64_t kStreamSeedStep = 0x9e3779b97f4a7c15ULL;
 
+// The field just after the grating on `grid`: t times a coherent source's.
+Field2D FieldLeaving(const Transmittance& t, const SourceDesc& source, double lambda,
+                     const Grid2D& grid) {
+  Field2D f = t.Sample(grid, lambda);
+  const Field2D u = IncidentField(source, lambda, grid);
+  for (std::size_t i = 0; i < f.values.size(); ++i) f.values[i] *= u.values[i];
+  return f;
+}
+
 // The field a coherent source leaves at the sensor, averaged over `cells`
 // (the sensor's): t u on the 2D solvers' grid (the grating's features and
 // the directions reaching the sensor), propagated by ANGULAR_SPECTRUM (exact
@@ -159,9 +168,7 @@ StatusOr<Field2D> FieldAtSensorCells(const Transmittance& t, const SourceDesc& s
   SceneDesc lit = s;
   lit.source = source;
   FRINGE_ASSIGN_OR_RETURN(const Grid2D grid, WaveGrid2D(lit, t, lambda, lambda, fine, limits));
-  Field2D leaving = t.Sample(grid, lambda);
-  const Field2D u = IncidentField(source, lambda, grid);
-  for (std::size_t i = 0; i < leaving.values.size(); ++i) leaving.values[i] *= u.values[i];
+  const Field2D leaving = FieldLeaving(t, source, lambda, grid);
   const PropagationOptions options{.max_window_samples = limits.max_window_samples,
                                    .tolerance = s.tolerance};
   StatusOr<Propagated2D> p = InternalError("unset");
@@ -549,9 +556,7 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
             " bytes, over the limit of " + std::to_string(limits.max_wdf_bytes) +
             " (max-wdf-bytes): a smaller grating, or a sensor seeing smaller angles, needs fewer");
       }
-      Field2D f = t->Sample(grid, lambda);
-      const Field2D u = IncidentField(part.source, lambda, grid);
-      for (std::size_t k = 0; k < f.values.size(); ++k) f.values[k] *= u.values[k];
+      Field2D f = FieldLeaving(*t, part.source, lambda, grid);
       BandLimitForWdf2D(&f);
       auto st = std::make_unique<RayStream>();
       st->wavelength = lambda;
