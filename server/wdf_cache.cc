@@ -7,6 +7,8 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <optional>
+#include <stdexcept>
 #include <random>
 #include <thread>
 
@@ -41,10 +43,11 @@ T Get(const std::string& in, std::size_t at) {
 }
 
 // An entry as the disk and redis tiers hold it: magic, schema, CRC-32 of the
-// payload, the lengths, the full key, the payload (ShearableWdf::Serialize).
-std::string EncodeEntry(const std::string& key, const ShearableWdf& wdf) {
-  const std::string payload = wdf.Serialize();
+// payload, the lengths, the full key, the payload (the object's codec's:
+// ShearableWdf::Serialize for a WDF).
+std::string EncodeEntry(const std::string& key, const std::string& payload) {
   std::string out(kMagic, sizeof kMagic);
+  out.reserve(kHeader + key.size() + payload.size());
   Put(&out, static_cast<std::uint32_t>(kWdfKeySchema));
   Put(&out, Crc(payload));
   Put(&out, static_cast<std::uint64_t>(key.size()));
@@ -54,8 +57,9 @@ std::string EncodeEntry(const std::string& key, const ShearableWdf& wdf) {
   return out;
 }
 
-// The entry's WDF, or why it is not to be trusted (DATA_LOSS).
-StatusOr<ShearableWdf> DecodeEntry(const std::string& key, const std::string& data) {
+// The entry's object, or why it is not to be trusted (DATA_LOSS).
+StatusOr<PreparedWdfStore::Computed> DecodeEntry(const std::string& key, const std::string& data,
+                                                 const PreparedWdfStore::ObjectCodec& codec) {
   if (data.size() < kHeader || std::memcmp(data.data(), kMagic, sizeof kMagic) != 0) {
     return DataLossError("bad header");
   }
@@ -70,9 +74,22 @@ StatusOr<ShearableWdf> DecodeEntry(const std::string& key, const std::string& da
   if (data.compare(kHeader, key_len, key) != 0) return DataLossError("holds another key");
   const std::string_view payload(data.data() + kHeader + key_len, payload_len);
   if (Crc(payload) != crc) return DataLossError("checksum mismatch");
-  StatusOr<ShearableWdf> wdf = ShearableWdf::Deserialize(payload);
-  if (!wdf.ok()) return DataLossError(wdf.status().message());
-  return wdf;
+  StatusOr<PreparedWdfStore::Computed> object = codec.decode(payload);
+  if (!object.ok()) return DataLossError(object.status().message());
+  return object;
+}
+
+// A WDF's codec: its own Serialize, and the bytes it holds.
+const PreparedWdfStore::ObjectCodec& WdfCodec() {
+  static const PreparedWdfStore::ObjectCodec codec{
+      [](const void* object) { return static_cast<const ShearableWdf*>(object)->Serialize(); },
+      [](std::string_view bytes) -> StatusOr<PreparedWdfStore::Computed> {
+        FRINGE_ASSIGN_OR_RETURN(ShearableWdf wdf, ShearableWdf::Deserialize(bytes));
+        auto held = std::make_shared<const ShearableWdf>(std::move(wdf));
+        const double b = held->bytes();
+        return PreparedWdfStore::Computed{std::move(held), b};
+      }};
+  return codec;
 }
 
 std::string OwnerName() {
@@ -118,29 +135,27 @@ bool WdfCache::Holds(const std::string& key) const {
   return !config_.dir.empty() && fs::exists(PathFor(key), ec);
 }
 
-WdfCache::Ptr WdfCache::LoadFromDisk(const std::string& key) {
-  if (config_.dir.empty()) return nullptr;
+std::optional<PreparedWdfStore::Computed> WdfCache::LoadFromDisk(const std::string& key,
+                                                                  const ObjectCodec& codec) {
+  if (config_.dir.empty()) return std::nullopt;
   const std::string path = PathFor(key);
   std::ifstream in(path, std::ios::binary);
-  if (!in) return nullptr;
+  if (!in) return std::nullopt;
   std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  auto corrupt = [&](const std::string& why) -> Ptr {
-    spdlog::warn("cache file {} is corrupt ({}): removed, recomputing", path, why);
-    std::error_code ec;
-    fs::remove(path, ec);
-    std::lock_guard lock(mu_);
-    ++disk_.corrupt;
-    return nullptr;
-  };
-  StatusOr<ShearableWdf> wdf = DecodeEntry(key, data);
-  if (!wdf.ok()) return corrupt(wdf.status().message());
-  return std::make_shared<const ShearableWdf>(std::move(*wdf));
+  StatusOr<Computed> object = DecodeEntry(key, data, codec);
+  if (object.ok()) return std::move(*object);
+  spdlog::warn("cache file {} is corrupt ({}): removed, recomputing", path,
+               object.status().message());
+  std::error_code ec;
+  fs::remove(path, ec);
+  std::lock_guard lock(mu_);
+  ++disk_.corrupt;
+  return std::nullopt;
 }
 
-void WdfCache::StoreOnDisk(const std::string& key, const ShearableWdf& wdf) {
+void WdfCache::StoreOnDisk(const std::string& key, const std::string& entry) {
   if (config_.dir.empty()) return;
   const std::string path = PathFor(key);
-  const std::string entry = EncodeEntry(key, wdf);
   std::error_code ec;
   fs::create_directories(fs::path(path).parent_path(), ec);
   const std::string tmp =
@@ -163,9 +178,12 @@ void WdfCache::StoreOnDisk(const std::string& key, const ShearableWdf& wdf) {
   }
 }
 
-WdfCache::Ptr WdfCache::LoadFromRedis(const std::string& key, bool* lease) {
+std::optional<PreparedWdfStore::Computed> WdfCache::LoadFromRedis(const std::string& key,
+                                                                   const ObjectCodec& codec,
+                                                                   bool* lease,
+                                                                   std::string* entry) {
   *lease = false;
-  if (!redis_) return nullptr;
+  if (!redis_) return std::nullopt;
   const std::string hash = ContentHash(key);
   // Another replica computing it holds the lease: wait for its entry (up to
   // the lease's life), then compute anyway.
@@ -176,38 +194,35 @@ WdfCache::Ptr WdfCache::LoadFromRedis(const std::string& key, bool* lease) {
     const RedisTier::Outcome o = redis_->Get(hash, &value);
     if (o == RedisTier::Outcome::kHit) {
       StatusOr<std::string> raw = Decompress(value);
-      StatusOr<ShearableWdf> wdf = raw.ok() ? DecodeEntry(key, *raw) : raw.status();
+      StatusOr<Computed> object = raw.ok() ? DecodeEntry(key, *raw, codec) : raw.status();
       std::lock_guard lock(mu_);
-      if (wdf.ok()) {
+      if (object.ok()) {
         ++redis_stats_.hits;
         if (waited) ++shared_waits_;
-        return std::make_shared<const ShearableWdf>(std::move(*wdf));
+        *entry = std::move(*raw);
+        return std::move(*object);
       }
       ++redis_stats_.corrupt;
-      spdlog::warn("redis entry for {} is corrupt ({}): recomputing", hash, wdf.status().message());
+      spdlog::warn("redis entry for {} is corrupt ({}): recomputing", hash,
+                   object.status().message());
     }
-    if (o == RedisTier::Outcome::kDown) return nullptr;
+    if (o == RedisTier::Outcome::kDown) return std::nullopt;
     if (redis_->TryLease(hash, owner_)) {
       *lease = true;
       std::lock_guard lock(mu_);
       ++redis_stats_.misses;
-      return nullptr;
+      return std::nullopt;
     }
-    if (std::chrono::steady_clock::now() > give_up) return nullptr;
+    if (std::chrono::steady_clock::now() > give_up) return std::nullopt;
     std::this_thread::sleep_for(std::chrono::milliseconds(50));
   }
 }
 
-void WdfCache::StoreInRedis(const std::string& key, const ShearableWdf& wdf, bool lease) {
+void WdfCache::StoreInRedis(const std::string& key, const std::string& entry, bool lease) {
   if (!redis_) return;
   const std::string hash = ContentHash(key);
-  redis_->Set(hash, Compress(EncodeEntry(key, wdf)));
+  redis_->Set(hash, Compress(entry));
   if (lease) redis_->Release(hash, owner_);
-}
-
-void WdfCache::InsertInMemory(const std::string& key, Ptr wdf) {
-  const auto bytes = static_cast<std::int64_t>(wdf->bytes() + key.size() + 256);
-  InsertEntry({key, std::move(wdf), nullptr, bytes});
 }
 
 void WdfCache::InsertEntry(Entry entry) {
@@ -224,55 +239,75 @@ void WdfCache::InsertEntry(Entry entry) {
   }
 }
 
-PreparedWdfStore::Found WdfCache::GetOrCompute(const std::string& key,
-                                               const std::function<ShearableWdf()>& compute) {
-  std::promise<Ptr> promise;
+StatusOr<PreparedWdfStore::FoundObject> WdfCache::Fetch(
+    const std::string& key, const std::function<StatusOr<Computed>()>& compute,
+    const ObjectCodec* codec) {
+  std::promise<StatusOr<Object>> promise;
   {
     std::unique_lock lock(mu_);
-    if (auto it = index_.find(key); it != index_.end() && it->second->wdf != nullptr) {
+    if (auto it = index_.find(key); it != index_.end()) {
       lru_.splice(lru_.begin(), lru_, it->second);
       ++memory_.hits;
-      return {it->second->wdf, StoreTier::kMemory};
+      return FoundObject{it->second->object, StoreTier::kMemory};
     }
     ++memory_.misses;
     if (auto it = in_flight_.find(key); it != in_flight_.end()) {
-      std::shared_future<Ptr> wait = it->second;
+      std::shared_future<StatusOr<Object>> wait = it->second;
       ++shared_waits_;
       lock.unlock();
-      return {wait.get(), StoreTier::kShared};
+      FRINGE_ASSIGN_OR_RETURN(Object shared, wait.get());
+      return FoundObject{std::move(shared), StoreTier::kShared};
     }
     in_flight_[key] = promise.get_future().share();
   }
+  auto settle = [&](StatusOr<Object> result) {  // REQUIRES: mu_ held
+    promise.set_value(std::move(result));
+    in_flight_.erase(key);
+  };
   StoreTier tier = StoreTier::kDisk;
-  Ptr wdf;
+  std::optional<Computed> got;
   try {
-    wdf = LoadFromDisk(key);
-    {
-      std::lock_guard lock(mu_);
-      if (!config_.dir.empty()) ++(wdf ? disk_.hits : disk_.misses);
-    }
     bool lease = false;
-    if (!wdf) {
-      wdf = LoadFromRedis(key, &lease);
-      if (wdf) {
-        tier = StoreTier::kRemote;
-        StoreOnDisk(key, *wdf);
+    if (codec != nullptr) {
+      got = LoadFromDisk(key, *codec);
+      {
+        std::lock_guard lock(mu_);
+        if (!config_.dir.empty()) ++(got ? disk_.hits : disk_.misses);
+      }
+      if (!got) {
+        std::string entry;
+        got = LoadFromRedis(key, *codec, &lease, &entry);
+        if (got) {
+          tier = StoreTier::kRemote;
+          StoreOnDisk(key, entry);
+        }
       }
     }
-    if (!wdf) {
+    if (!got) {
       tier = StoreTier::kComputed;
+      StatusOr<Computed> made = StatusOr<Computed>(InternalError("not computed"));
       try {
-        wdf = std::make_shared<const ShearableWdf>(compute());
+        made = compute();
       } catch (...) {
         if (lease) redis_->Release(ContentHash(key), owner_);
         throw;
+      }
+      if (!made.ok()) {
+        if (lease) redis_->Release(ContentHash(key), owner_);
+        std::lock_guard lock(mu_);
+        settle(made.status());
+        return made.status();
       }
       {
         std::lock_guard lock(mu_);
         ++computations_;
       }
-      StoreOnDisk(key, *wdf);
-      StoreInRedis(key, *wdf, lease);
+      if (codec != nullptr && (!config_.dir.empty() || redis_ != nullptr)) {
+        const std::string entry = EncodeEntry(key, codec->encode(made->object.get()));
+        StoreOnDisk(key, entry);
+        StoreInRedis(key, entry, lease);
+      }
+      got = std::move(*made);
     }
   } catch (...) {
     std::lock_guard lock(mu_);
@@ -281,28 +316,32 @@ PreparedWdfStore::Found WdfCache::GetOrCompute(const std::string& key,
     throw;
   }
   std::lock_guard lock(mu_);
-  InsertInMemory(key, wdf);
-  promise.set_value(wdf);
-  in_flight_.erase(key);
-  return {wdf, tier};
+  InsertEntry({key, got->object, static_cast<std::int64_t>(got->bytes + key.size() + 256)});
+  settle(got->object);
+  return FoundObject{std::move(got->object), tier};
+}
+
+PreparedWdfStore::Found WdfCache::GetOrCompute(const std::string& key,
+                                               const std::function<ShearableWdf()>& compute) {
+  StatusOr<FoundObject> found = Fetch(
+      key,
+      [&]() -> StatusOr<Computed> {
+        auto wdf = std::make_shared<const ShearableWdf>(compute());
+        const double b = wdf->bytes();
+        return Computed{std::move(wdf), b};
+      },
+      &WdfCodec());
+  // A WDF's compute reports failure by throwing (passed on above), so only
+  // a waiter on another kind of object under the same key could see an
+  // error: keys name their type, so none does.
+  if (!found.ok()) throw std::runtime_error(found.status().ToString());
+  return {std::static_pointer_cast<const ShearableWdf>(found->object), found->tier};
 }
 
 StatusOr<PreparedWdfStore::FoundObject> WdfCache::GetOrComputeObject(
-    const std::string& key, const std::function<StatusOr<Computed>()>& compute) {
-  {
-    std::lock_guard lock(mu_);
-    if (auto it = index_.find(key); it != index_.end() && it->second->object != nullptr) {
-      lru_.splice(lru_.begin(), lru_, it->second);
-      ++memory_.hits;
-      return FoundObject{it->second->object, StoreTier::kMemory};
-    }
-    ++memory_.misses;
-  }
-  FRINGE_ASSIGN_OR_RETURN(Computed c, compute());
-  std::lock_guard lock(mu_);
-  ++computations_;
-  InsertEntry({key, nullptr, c.object, static_cast<std::int64_t>(c.bytes + key.size() + 256)});
-  return FoundObject{std::move(c.object), StoreTier::kComputed};
+    const std::string& key, const std::function<StatusOr<Computed>()>& compute,
+    const ObjectCodec* codec) {
+  return Fetch(key, compute, codec);
 }
 
 CacheStatsSnapshot WdfCache::Stats() const {

@@ -10,7 +10,8 @@
 //           replicas from computing the same WDF twice. Down or slow, it is
 //           skipped (and says so), never waited on past its timeouts.
 // Identical concurrent requests compute once (single flight): the others
-// wait for the first and report the tier "shared".
+// wait for the first and report the tier "shared". Other prepared objects
+// (PreparedWdfStore::GetOrComputeObject) go the same way.
 #pragma once
 
 #include <cstdint>
@@ -18,6 +19,7 @@
 #include <list>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <unordered_map>
 
@@ -54,11 +56,12 @@ class WdfCache final : public PreparedWdfStore {
   // Memory or disk (a file under the key's name; not verified until loaded).
   // Redis is not asked: a network round trip per question.
   bool Holds(const std::string& key) const override;
-  // Other prepared objects (a low-rank field's): the memory tier only, in
-  // its LRU with the WDFs, counted in its stats. Not single-flight: two
-  // identical concurrent misses both compute (the second's is dropped).
-  StatusOr<FoundObject> GetOrComputeObject(
-      const std::string& key, const std::function<StatusOr<Computed>()>& compute) override;
+  // Other prepared objects (a low-rank field's, a scene's 4D WDF): the
+  // same tiers, LRU and single flight as the WDFs; on disk and in redis
+  // only those with a codec.
+  StatusOr<FoundObject> GetOrComputeObject(const std::string& key,
+                                           const std::function<StatusOr<Computed>()>& compute,
+                                           const ObjectCodec* codec) override;
 
   CacheStatsSnapshot Stats() const;
   void Clear(bool memory, bool disk, bool redis = false);
@@ -70,27 +73,32 @@ class WdfCache final : public PreparedWdfStore {
   std::string PathFor(const std::string& key) const;
 
  private:
-  using Ptr = std::shared_ptr<const ShearableWdf>;
   struct Entry {
     std::string key;
-    Ptr wdf;        // a WDF's entry, or
-    Object object;  // another object's
+    Object object;  // a WDF, or another prepared object (its key's prefix says which)
     std::int64_t bytes = 0;
   };
-  Ptr LoadFromDisk(const std::string& key);  // null if absent or corrupt
-  // The redis tier: the entry if there (waiting while another replica holds
-  // the lease); null otherwise, with *lease set when this caller now holds it.
-  Ptr LoadFromRedis(const std::string& key, bool* lease);
-  void StoreInRedis(const std::string& key, const ShearableWdf& wdf, bool lease);
-  void StoreOnDisk(const std::string& key, const ShearableWdf& wdf);
-  void InsertInMemory(const std::string& key, Ptr wdf);  // REQUIRES: mu_ held
-  void InsertEntry(Entry entry);                         // REQUIRES: mu_ held
+  // Every object's way through the tiers: memory, then (with a codec) disk
+  // and redis, then compute; kept in each tier it was not found in.
+  StatusOr<FoundObject> Fetch(const std::string& key,
+                              const std::function<StatusOr<Computed>()>& compute,
+                              const ObjectCodec* codec);
+  // Absent or corrupt (then logged, counted and removed): nullopt.
+  std::optional<Computed> LoadFromDisk(const std::string& key, const ObjectCodec& codec);
+  // The redis tier: the object if there (waiting while another replica
+  // holds the lease), with its entry's bytes in *entry; nullopt otherwise,
+  // with *lease set when this caller now holds it.
+  std::optional<Computed> LoadFromRedis(const std::string& key, const ObjectCodec& codec,
+                                        bool* lease, std::string* entry);
+  void StoreInRedis(const std::string& key, const std::string& entry, bool lease);
+  void StoreOnDisk(const std::string& key, const std::string& entry);
+  void InsertEntry(Entry entry);  // REQUIRES: mu_ held
 
   CacheConfig config_;
   mutable std::mutex mu_;
   std::list<Entry> lru_;  // most recent first
   std::unordered_map<std::string, std::list<Entry>::iterator> index_;
-  std::unordered_map<std::string, std::shared_future<Ptr>> in_flight_;
+  std::unordered_map<std::string, std::shared_future<StatusOr<Object>>> in_flight_;
   std::int64_t memory_bytes_ = 0;
   TierStats memory_, disk_, redis_stats_;
   std::unique_ptr<RedisTier> redis_;

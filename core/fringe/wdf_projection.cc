@@ -7,6 +7,7 @@
 #include <numbers>
 #include <thread>
 
+#include "fringe/bytes.h"
 #include "fringe/fft.h"
 #include "fringe/format.h"
 #include "fringe/parallel.h"
@@ -612,93 +613,42 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectThrough(
 namespace {
 
 constexpr char kMagic[8] = {'F', 'R', 'S', 'W', 'D', 'F', '0', '1'};
-
-template <typename T>
-void Put(std::string* out, const T& v) {
-  out->append(reinterpret_cast<const char*>(&v), sizeof(T));
-}
-
-void PutGrid(std::string* out, const Grid1D& g) {
-  Put(out, static_cast<std::int32_t>(g.n));
-  Put(out, g.pitch);
-  Put(out, g.origin);
-}
-
-// Reads fixed-size values from a byte string, failing once past its end.
-class Reader {
- public:
-  explicit Reader(std::string_view b) : b_(b) {}
-  template <typename T>
-  bool Get(T* v) {
-    if (b_.size() - pos_ < sizeof(T) || pos_ > b_.size()) return false;
-    std::memcpy(v, b_.data() + pos_, sizeof(T));
-    pos_ += sizeof(T);
-    return true;
-  }
-  bool GetGrid(Grid1D* g) {
-    std::int32_t n = 0;
-    return Get(&n) && Get(&g->pitch) && Get(&g->origin) && (g->n = n) >= 0;
-  }
-  template <typename T>
-  bool GetArray(std::size_t count, T* out) {
-    if ((b_.size() - pos_) / sizeof(T) < count) return false;
-    std::memcpy(out, b_.data() + pos_, count * sizeof(T));
-    pos_ += count * sizeof(T);
-    return true;
-  }
-  bool AtEnd() const { return pos_ == b_.size(); }
-
- private:
-  std::string_view b_;
-  std::size_t pos_ = 0;
-};
+constexpr std::string_view kMagicView(kMagic, sizeof kMagic);
 
 }  // namespace
 
 std::string ShearableWdf::Serialize() const {
-  std::string out(kMagic, sizeof kMagic);
-  out.reserve(out.size() + 128 + column_power_.size() * sizeof(double) +
-              columns_.size() * sizeof(Complex));
-  PutGrid(&out, x_);
-  PutGrid(&out, u_);
-  PutGrid(&out, window_);
-  Put(&out, static_cast<std::int32_t>(offset_));
-  Put(&out, support_lo_);
-  Put(&out, support_hi_);
-  Put(&out, static_cast<std::uint64_t>(column_power_.size()));
-  out.append(reinterpret_cast<const char*>(column_power_.data()),
-             column_power_.size() * sizeof(double));
-  Put(&out, static_cast<std::uint64_t>(columns_.size()));
-  out.append(reinterpret_cast<const char*>(columns_.data()), columns_.size() * sizeof(Complex));
-  return out;
+  ByteWriter out(kMagicView);
+  out.Reserve(128 + column_power_.size() * sizeof(double) + columns_.size() * sizeof(Complex));
+  out.PutGrid(x_);
+  out.PutGrid(u_);
+  out.PutGrid(window_);
+  out.Put(static_cast<std::int32_t>(offset_));
+  out.Put(support_lo_);
+  out.Put(support_hi_);
+  out.PutVector(column_power_);
+  out.PutVector(columns_);
+  return out.Take();
 }
 
 StatusOr<ShearableWdf> ShearableWdf::Deserialize(std::string_view bytes) {
-  if (bytes.size() < sizeof kMagic || std::memcmp(bytes.data(), kMagic, sizeof kMagic) != 0) {
-    return DataLossError("not a serialized WDF (bad magic)");
-  }
-  Reader r(bytes.substr(sizeof kMagic));
+  ByteReader r(bytes, kMagicView);
+  if (!r.magic_ok()) return DataLossError("not a serialized WDF (bad magic)");
   ShearableWdf s;
   std::int32_t offset = 0;
-  std::uint64_t powers = 0, columns = 0;
   if (!r.GetGrid(&s.x_) || !r.GetGrid(&s.u_) || !r.GetGrid(&s.window_) || !r.Get(&offset) ||
-      !r.Get(&s.support_lo_) || !r.Get(&s.support_hi_) || !r.Get(&powers)) {
+      !r.Get(&s.support_lo_) || !r.Get(&s.support_hi_)) {
     return DataLossError("serialized WDF is truncated in its header");
   }
   s.offset_ = offset;
-  if (powers != static_cast<std::uint64_t>(s.u_.n) || s.window_.n < s.x_.n || offset < 0 ||
-      offset + s.x_.n > s.window_.n) {
+  if (s.window_.n < s.x_.n || offset < 0 || offset + s.x_.n > s.window_.n) {
     return DataLossError("serialized WDF has inconsistent sizes");
   }
-  s.column_power_.resize(powers);
-  if (!r.GetArray(powers, s.column_power_.data()) || !r.Get(&columns) ||
-      columns != static_cast<std::uint64_t>(s.u_.n) * static_cast<std::uint64_t>(s.window_.n)) {
+  if (!r.GetVector(&s.column_power_, s.u_.n) ||
+      !r.GetVector(&s.columns_, static_cast<std::int64_t>(s.u_.n) * s.window_.n)) {
     return DataLossError("serialized WDF is truncated or inconsistent in its columns");
   }
-  s.columns_.assign(columns, Complex(0));
-  if (!r.GetArray(columns, s.columns_.data()) || !r.AtEnd()) {
-    return DataLossError("serialized WDF is truncated or has trailing bytes");
-  }
+  if (!r.AtEnd()) return DataLossError("serialized WDF has trailing bytes");
   s.ComputeExtents();
   return s;
 }

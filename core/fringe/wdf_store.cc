@@ -48,7 +48,9 @@ PreparedWdfStore::Found MemoryWdfStore::GetOrCompute(const std::string& key,
 }
 
 StatusOr<PreparedWdfStore::FoundObject> MemoryWdfStore::GetOrComputeObject(
-    const std::string& key, const std::function<StatusOr<Computed>()>& compute) {
+    const std::string& key, const std::function<StatusOr<Computed>()>& compute,
+    const ObjectCodec* codec) {
+  (void)codec;  // one process's memory: nothing to encode
   if (auto it = objects_.find(key); it != objects_.end()) {
     return FoundObject{it->second, StoreTier::kMemory};
   }

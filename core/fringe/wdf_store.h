@@ -8,6 +8,7 @@
 // grating's WDF under a plane wave does not).
 #pragma once
 
+#include <concepts>
 #include <functional>
 #include <map>
 #include <memory>
@@ -48,10 +49,12 @@ class PreparedWdfStore {
   }
 
   // Any other prepared object (a low-rank field's factors and slices, keys
-  // "lowrank/..."), kept in this process's memory only, bounded with the
-  // WDFs. `compute` returns it and the bytes it holds; its error is
-  // returned, never stored. This default keeps nothing. (GetOrComputeAs
-  // below is the typed way to call it.)
+  // "lowrank/...", a scene's 4D WDF, "wdf4d/..."), bounded with the WDFs.
+  // `compute` returns it and the bytes it holds; its error is returned,
+  // never stored. With a codec, a store may also keep it where it outlives
+  // the process (the server's disk and Redis tiers, as the WDFs); without,
+  // in memory only. This default keeps nothing. (GetOrComputeAs below is
+  // the typed way to call it.)
   using Object = std::shared_ptr<const void>;
   struct Computed {
     Object object;
@@ -61,16 +64,34 @@ class PreparedWdfStore {
     Object object;
     StoreTier tier = StoreTier::kComputed;
   };
+  // An object to bytes and back: decode checks every size and says
+  // DATA_LOSS for bytes it cannot trust.
+  struct ObjectCodec {
+    std::function<std::string(const void* object)> encode;
+    std::function<StatusOr<Computed>(std::string_view bytes)> decode;
+  };
   virtual StatusOr<FoundObject> GetOrComputeObject(
-      const std::string& key, const std::function<StatusOr<Computed>()>& compute) {
+      const std::string& key, const std::function<StatusOr<Computed>()>& compute,
+      const ObjectCodec* codec) {
     (void)key;
+    (void)codec;
     FRINGE_ASSIGN_OR_RETURN(Computed c, compute());
     return FoundObject{std::move(c.object), StoreTier::kComputed};
   }
 };
 
+// A T that can be kept past the process: `std::string Serialize() const`
+// and `static StatusOr<T> Deserialize(std::string_view)`.
+template <class T>
+concept Serializable = requires(const T& t, std::string_view bytes) {
+  { t.Serialize() } -> std::same_as<std::string>;
+  { T::Deserialize(bytes) } -> std::same_as<StatusOr<T>>;
+};
+
 // A prepared T under `key` in `store` (computed when absent, or when store
-// is null), and where it came from. A key names one type: its prefix.
+// is null), and where it came from. A key names one type: its prefix. A
+// Serializable T may come from (and go to) the tiers that outlive the
+// process.
 template <class T>
 StatusOr<std::pair<std::shared_ptr<const T>, StoreTier>> GetOrComputeAs(
     PreparedWdfStore* store, const std::string& key,
@@ -80,13 +101,26 @@ StatusOr<std::pair<std::shared_ptr<const T>, StoreTier>> GetOrComputeAs(
     FRINGE_ASSIGN_OR_RETURN(std::shared_ptr<const T> made, compute());
     return std::pair{std::move(made), StoreTier::kComputed};
   }
+  PreparedWdfStore::ObjectCodec codec;
+  if constexpr (Serializable<T>) {
+    codec.encode = [](const void* object) { return static_cast<const T*>(object)->Serialize(); };
+    codec.decode = [&bytes](std::string_view data) -> StatusOr<PreparedWdfStore::Computed> {
+      FRINGE_ASSIGN_OR_RETURN(T t, T::Deserialize(data));
+      auto made = std::make_shared<const T>(std::move(t));
+      const double b = bytes(*made);
+      return PreparedWdfStore::Computed{std::move(made), b};
+    };
+  }
   FRINGE_ASSIGN_OR_RETURN(
       PreparedWdfStore::FoundObject found,
-      store->GetOrComputeObject(key, [&]() -> StatusOr<PreparedWdfStore::Computed> {
-        FRINGE_ASSIGN_OR_RETURN(std::shared_ptr<const T> made, compute());
-        const double b = bytes(*made);
-        return PreparedWdfStore::Computed{std::move(made), b};
-      }));
+      store->GetOrComputeObject(
+          key,
+          [&]() -> StatusOr<PreparedWdfStore::Computed> {
+            FRINGE_ASSIGN_OR_RETURN(std::shared_ptr<const T> made, compute());
+            const double b = bytes(*made);
+            return PreparedWdfStore::Computed{std::move(made), b};
+          },
+          codec.encode ? &codec : nullptr));
   return std::pair{std::static_pointer_cast<const T>(found.object), found.tier};
 }
 
@@ -99,8 +133,9 @@ class MemoryWdfStore final : public PreparedWdfStore {
   bool Holds(const std::string& key) const override {
     return held_.contains(key) || objects_.contains(key);
   }
-  StatusOr<FoundObject> GetOrComputeObject(
-      const std::string& key, const std::function<StatusOr<Computed>()>& compute) override;
+  StatusOr<FoundObject> GetOrComputeObject(const std::string& key,
+                                           const std::function<StatusOr<Computed>()>& compute,
+                                           const ObjectCodec* codec) override;
   std::size_t size() const { return held_.size() + objects_.size(); }
 
  private:

@@ -346,7 +346,7 @@ TEST(WdfCache, KeepsOtherObjectsInMemoryWithinItsBytes) {
     return cache.GetOrComputeObject(key, [&]() -> StatusOr<PreparedWdfStore::Computed> {
       ++computed;
       return PreparedWdfStore::Computed{std::make_shared<const int>(computed), 6000};
-    });
+    }, nullptr);
   };
   auto a = get("lowrank/a");
   ASSERT_TRUE(a.ok());
@@ -363,9 +363,10 @@ TEST(WdfCache, KeepsOtherObjectsInMemoryWithinItsBytes) {
   const server::CacheStatsSnapshot stats = cache.Stats();
   EXPECT_EQ(stats.tiers.front().hits, 1);
   EXPECT_GE(stats.tiers.front().evictions, 1);
-  auto failed = cache.GetOrComputeObject("lowrank/c", [] {
-    return StatusOr<PreparedWdfStore::Computed>(ResourceExhaustedError("too big"));
-  });
+  auto failed = cache.GetOrComputeObject(
+      "lowrank/c",
+      [] { return StatusOr<PreparedWdfStore::Computed>(ResourceExhaustedError("too big")); },
+      nullptr);
   EXPECT_EQ(failed.status().code(), StatusCode::kResourceExhausted);
   EXPECT_FALSE(cache.Holds("lowrank/c"));
 }
