@@ -338,9 +338,17 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
           " bytes, over the 3.5 MiB a reply may carry: ask for picture, or at most 30 x 30 "
           "samples"));
     }
-    StatusOr<SceneWdf4D> w = ComputeSceneWdf4D(*scene, request.samples(), request.samples_y(),
-                                               config_.limits, request.at_sensor());
-    if (!w.ok()) return fail(w.status());
+    StatusOr<FoundSceneWdf4D> found =
+        FindOrComputeSceneWdf4D(*scene, request.samples(), request.samples_y(), config_.limits,
+                                request.at_sensor(), &cache_);
+    if (!found.ok()) return fail(found.status());
+    const SceneWdf4D* w = found->wdf.get();
+    if (found->tier == StoreTier::kComputed) {
+      meta->mutable_cache()->set_misses(1);
+    } else {
+      meta->mutable_cache()->set_hits(1);
+      meta->mutable_cache()->add_tiers(StoreTierName(found->tier));
+    }
     const PhaseSpace4D& wdf = w->wdf;
     response->set_samples_x(wdf.xy.x.n);
     response->set_x_origin(wdf.xy.x.origin);

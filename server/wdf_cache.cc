@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <fstream>
 #include <optional>
-#include <stdexcept>
 #include <random>
+#include <stdexcept>
 #include <thread>
 
 namespace fringe::server {
@@ -136,7 +136,7 @@ bool WdfCache::Holds(const std::string& key) const {
 }
 
 std::optional<PreparedWdfStore::Computed> WdfCache::LoadFromDisk(const std::string& key,
-                                                                  const ObjectCodec& codec) {
+                                                                 const ObjectCodec& codec) {
   if (config_.dir.empty()) return std::nullopt;
   const std::string path = PathFor(key);
   std::ifstream in(path, std::ios::binary);
@@ -179,9 +179,8 @@ void WdfCache::StoreOnDisk(const std::string& key, const std::string& entry) {
 }
 
 std::optional<PreparedWdfStore::Computed> WdfCache::LoadFromRedis(const std::string& key,
-                                                                   const ObjectCodec& codec,
-                                                                   bool* lease,
-                                                                   std::string* entry) {
+                                                                  const ObjectCodec& codec,
+                                                                  bool* lease, std::string* entry) {
   *lease = false;
   if (!redis_) return std::nullopt;
   const std::string hash = ContentHash(key);

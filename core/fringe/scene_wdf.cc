@@ -4,6 +4,7 @@
 #include <numbers>
 #include <tuple>
 
+#include "fringe/bytes.h"
 #include "fringe/cell_average.h"
 #include "fringe/format.h"
 #include "fringe/illumination.h"
@@ -17,6 +18,7 @@
 #include "fringe/spectrum.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
+#include "fringe/wdf_store.h"
 #include "fringe/wdf_transport.h"
 
 namespace fringe {
@@ -426,6 +428,64 @@ StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& s, int samples_x, int sa
       out.wdf.values[i] = static_cast<float>(out.wdf.values[i] + part.weight * w.values[i]);
   }
   return out;
+}
+
+namespace {
+constexpr std::string_view kWdf4DMagic = "FRWDF4D1";
+}  // namespace
+
+std::string SceneWdf4D::Serialize() const {
+  ByteWriter out(kWdf4DMagic);
+  out.Reserve(96 + wdf.values.size() * sizeof(float));
+  out.Put(wavelength);
+  out.Put(static_cast<std::int32_t>(source_parts));
+  out.PutGrid(wdf.xy);
+  out.PutGrid(wdf.uv);
+  out.PutVector(wdf.values);
+  return out.Take();
+}
+
+StatusOr<SceneWdf4D> SceneWdf4D::Deserialize(std::string_view bytes) {
+  ByteReader r(bytes, kWdf4DMagic);
+  if (!r.magic_ok()) return DataLossError("not a serialized 4D WDF (bad magic)");
+  SceneWdf4D out;
+  std::int32_t parts = 0;
+  if (!r.Get(&out.wavelength) || !r.Get(&parts) || !r.GetGrid(&out.wdf.xy) ||
+      !r.GetGrid(&out.wdf.uv)) {
+    return DataLossError("serialized 4D WDF is truncated in its header");
+  }
+  out.source_parts = parts;
+  if (!r.GetVector(&out.wdf.values, out.wdf.xy.size() * out.wdf.uv.size()) || !r.AtEnd()) {
+    return DataLossError("serialized 4D WDF is truncated or inconsistent in its values");
+  }
+  return out;
+}
+
+StatusOr<FoundSceneWdf4D> FindOrComputeSceneWdf4D(const SceneDesc& s, int samples_x, int samples_y,
+                                                  const RenderLimits& limits, bool at_sensor,
+                                                  PreparedWdfStore* store) {
+  FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));  // before its spectrum is read for the key
+  std::string key = "wdf4d/1|" + CanonicalGrating(s.grating) + "|" + CanonicalSource(s.source) +
+                    "|lambda=" + CanonicalNumber(SpectrumOf(s).wavelengths.front()) +
+                    "|tol=" + CanonicalNumber(s.tolerance) +
+                    "|samples=" + std::to_string(samples_x) + "," + std::to_string(samples_y);
+  if (at_sensor) {
+    key += "|at-sensor|z=" + CanonicalNumber(s.distance) + "|" + CanonicalElements(s.elements) +
+           "|sensor=" + CanonicalNumber(s.sensor.width) + "," + CanonicalNumber(s.sensor.height) +
+           "," + std::to_string(s.sensor.pixels_x) + "," + std::to_string(s.sensor.pixels_y) +
+           "|sampling=" + CanonicalNumber(s.sampling_factor);
+  }
+  FRINGE_ASSIGN_OR_RETURN(auto found,
+                          GetOrComputeAs<SceneWdf4D>(
+                              store, key,
+                              [&]() -> StatusOr<std::shared_ptr<const SceneWdf4D>> {
+                                FRINGE_ASSIGN_OR_RETURN(
+                                    SceneWdf4D w,
+                                    ComputeSceneWdf4D(s, samples_x, samples_y, limits, at_sensor));
+                                return std::make_shared<const SceneWdf4D>(std::move(w));
+                              },
+                              [](const SceneWdf4D& w) { return w.bytes(); }));
+  return FoundSceneWdf4D{std::move(found.first), found.second};
 }
 
 StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& options,

@@ -48,6 +48,11 @@ struct SceneWdf4D {
   PhaseSpace4D wdf;
   double wavelength = 0;
   int source_parts = 1;  // coherent parts summed
+  double bytes() const { return static_cast<double>(wdf.values.size() * sizeof(float)); }
+  // For the tiers that outlive a process (wdf_store.h's Serializable);
+  // Deserialize checks every size (DATA_LOSS).
+  std::string Serialize() const;
+  static StatusOr<SceneWdf4D> Deserialize(std::string_view bytes);
 };
 inline constexpr int kDefaultWdf4DSamples = 24;    // 24^4 floats: 1.3 MB, within a reply
 inline constexpr int kMaxWdf4DSamples = 128;       // per axis: 128^4 floats is 1 GB
@@ -64,6 +69,19 @@ inline constexpr int kMaxWdf4DSourcePoints = 256;  // an extended source's, each
 // space after a lens, sheared along (u, v) by -x / (lambda f)).
 StatusOr<SceneWdf4D> ComputeSceneWdf4D(const SceneDesc& scene, int samples_x, int samples_y,
                                        const RenderLimits& limits = {}, bool at_sensor = false);
+// The same through `store` (the server's WDF cache; null: computed): a
+// scene asked before is found in whichever tier holds it (memory, disk,
+// redis), under a key of everything the WDF depends on (the grating, the
+// source, the first wavelength, the samples, the source rule's tolerance;
+// at the sensor also the distance, the elements, the sensor and the
+// sampling factor).
+struct FoundSceneWdf4D {
+  std::shared_ptr<const SceneWdf4D> wdf;
+  StoreTier tier = StoreTier::kComputed;
+};
+StatusOr<FoundSceneWdf4D> FindOrComputeSceneWdf4D(const SceneDesc& scene, int samples_x,
+                                                  int samples_y, const RenderLimits& limits,
+                                                  bool at_sensor, PreparedWdfStore* store);
 
 // Rays leaving the grating, sampled from the compact WDF of each coherent
 // stream of the scene: each wavelength, and under an extended source each

@@ -8,6 +8,7 @@
 #include <numbers>
 #include <optional>
 
+#include "fringe/bytes.h"
 #include "fringe/format.h"
 #include "fringe/illumination.h"
 #include "fringe/low_rank.h"
@@ -59,18 +60,17 @@ class AxisPairs {
  public:
   // `walks`: how many walk-offs will be projected (the shear pays for each,
   // the slices are prepared once).
-  static StatusOr<AxisPairs> Prepare(const std::vector<Field1D>* factors, double z, double lambda,
+  static StatusOr<AxisPairs> Prepare(const std::vector<Field1D>& factors, double z, double lambda,
                                      double walk_lo, double walk_hi, int walks,
                                      const Grid1D& sensor, const SeparableRenderOptions& options,
                                      double max_bytes) {
     AxisPairs out;
-    out.factors_ = factors;
     out.z_ = z;
     out.lambda_ = lambda;
     out.sensor_ = sensor;
     out.threads_ = options.threads;
-    const int rank = static_cast<int>(factors->size());
-    const Grid1D& grid = factors->front().grid;
+    const int rank = static_cast<int>(factors.size());
+    const Grid1D& grid = factors.front().grid;
     const internal::Span target = internal::SpanOf(sensor);
     const WdfColumns band = ChooseWdfColumns(grid, z, target.lo, target.hi, lambda, lambda,
                                              walk_lo / z, walk_hi / z, false);
@@ -79,7 +79,7 @@ class AxisPairs {
     if (options.slices &&
         PairSlicesWork(grid, rank, lambda * z, walk_lo, walk_hi, sensor) <= shear) {
       FRINGE_ASSIGN_OR_RETURN(PairSlices slices,
-                              PairSlices::Prepare(*factors, lambda * z, walk_lo, walk_hi, sensor,
+                              PairSlices::Prepare(factors, lambda * z, walk_lo, walk_hi, sensor,
                                                   max_bytes, options.threads));
       out.slices_ = std::move(slices);
     }
@@ -88,9 +88,11 @@ class AxisPairs {
   bool by_slices() const { return slices_.has_value(); }
   const PairSlices* slices() const { return slices_ ? &*slices_ : nullptr; }
 
-  StatusOr<std::vector<Field1D>> Project(double walk, std::vector<Warning>* warnings) const {
+  // `factors`: Prepare's.
+  StatusOr<std::vector<Field1D>> Project(const std::vector<Field1D>& factors, double walk,
+                                         std::vector<Warning>* warnings) const {
     if (slices_) return slices_->Project(walk);
-    const std::vector<Field1D>& f = *factors_;
+    const std::vector<Field1D>& f = factors;
     const int rank = static_cast<int>(f.size());
     std::vector<Field1D> out;
     for (int r = 0; r < rank; ++r) {
@@ -104,8 +106,32 @@ class AxisPairs {
     return out;
   }
 
+  // Into and out of a prepared part's bytes (PreparedPart::Serialize).
+  void Write(ByteWriter* out) const {
+    out->Put(z_);
+    out->Put(lambda_);
+    out->PutGrid(sensor_);
+    out->Put(static_cast<std::int32_t>(threads_));
+    const std::string slices = slices_ ? slices_->Serialize() : std::string();
+    out->PutVector(slices);
+  }
+  static StatusOr<AxisPairs> Read(ByteReader* in) {
+    AxisPairs out;
+    std::int32_t threads = 0;
+    std::string slices;
+    if (!in->Get(&out.z_) || !in->Get(&out.lambda_) || !in->GetGrid(&out.sensor_) ||
+        !in->Get(&threads) || !in->GetVector(&slices)) {
+      return DataLossError("a prepared part's axis is truncated");
+    }
+    out.threads_ = threads;
+    if (!slices.empty()) {
+      FRINGE_ASSIGN_OR_RETURN(PairSlices s, PairSlices::Deserialize(slices));
+      out.slices_ = std::move(s);
+    }
+    return out;
+  }
+
  private:
-  const std::vector<Field1D>* factors_ = nullptr;
   double z_ = 0, lambda_ = 0;
   Grid1D sensor_;
   int threads_ = 0;
@@ -267,7 +293,57 @@ struct PreparedPart {
     for (const Field1D& v : f.b) factors += sizeof(Complex) * v.grid.n;
     return factors + kept;
   }
+  // For the tiers that outlive a process: everything above (the
+  // factoring's grid, sigma, truncation and band-limited factors; each
+  // axis's pairs). Deserialize checks every size (DATA_LOSS).
+  std::string Serialize() const;
+  static StatusOr<PreparedPart> Deserialize(std::string_view bytes);
 };
+
+constexpr std::string_view kPreparedPartMagic = "FRLRPT01";
+
+std::string PreparedPart::Serialize() const {
+  ByteWriter out(kPreparedPartMagic);
+  out.PutGrid(f.grid);
+  out.PutGrid(f.lr.grid);
+  out.PutVector(f.lr.sigma);
+  out.Put(f.lr.truncation_error);
+  out.Put(f.bytes);
+  out.Put(static_cast<std::uint64_t>(f.a.size()));
+  for (const Field1D& v : f.a) out.PutField(v);
+  for (const Field1D& v : f.b) out.PutField(v);
+  x.Write(&out);
+  y.Write(&out);
+  out.PutVector(c);
+  out.Put(kept);
+  out.Put(peak);
+  return out.Take();
+}
+
+StatusOr<PreparedPart> PreparedPart::Deserialize(std::string_view bytes) {
+  ByteReader in(bytes, kPreparedPartMagic);
+  if (!in.magic_ok()) return DataLossError("not a prepared low-rank part (bad magic)");
+  PreparedPart p;
+  std::uint64_t rank = 0;
+  if (!in.GetGrid(&p.f.grid) || !in.GetGrid(&p.f.lr.grid) || !in.GetVector(&p.f.lr.sigma) ||
+      !in.Get(&p.f.lr.truncation_error) || !in.Get(&p.f.bytes) || !in.Get(&rank) ||
+      rank != p.f.lr.sigma.size()) {
+    return DataLossError("a prepared low-rank part is truncated in its factoring");
+  }
+  for (std::vector<Field1D>* factors : {&p.f.a, &p.f.b}) {
+    factors->resize(rank);
+    for (Field1D& v : *factors) {
+      if (!in.GetField(&v)) return DataLossError("a prepared low-rank part's factor is truncated");
+    }
+  }
+  FRINGE_ASSIGN_OR_RETURN(p.x, AxisPairs::Read(&in));  // (rank 0: nothing was prepared)
+  FRINGE_ASSIGN_OR_RETURN(p.y, AxisPairs::Read(&in));
+  if (!in.GetVector(&p.c, static_cast<std::int64_t>(rank * (rank + 1) / 2)) || !in.Get(&p.kept) ||
+      !in.Get(&p.peak) || !in.AtEnd()) {
+    return DataLossError("a prepared low-rank part is truncated or has trailing bytes");
+  }
+  return p;
+}
 
 double RowsOf(const AxisPairs& a) {
   return a.slices() != nullptr ? 2.0 * a.slices()->top() + 1 : 0.0;
@@ -287,12 +363,12 @@ StatusOr<std::shared_ptr<const PreparedPart>> PreparePart(
   const int rank = f.lr.rank(), pairs = rank * (rank + 1) / 2;
   if (rank == 0) return std::shared_ptr<const PreparedPart>(std::move(part));
   FRINGE_ASSIGN_OR_RETURN(
-      part->x, AxisPairs::Prepare(&part->f.a, z, lambda, walk_span[0], walk_span[1], count,
-                                  sensor.x, options, options.max_bytes));
+      part->x, AxisPairs::Prepare(part->f.a, z, lambda, walk_span[0], walk_span[1], count, sensor.x,
+                                  options, options.max_bytes));
   const double x_kept = sizeof(Complex) * RowsOf(part->x) * pairs;
   FRINGE_ASSIGN_OR_RETURN(
-      part->y, AxisPairs::Prepare(&part->f.b, z, lambda, walk_span[2], walk_span[3], count,
-                                  sensor.y, options, options.max_bytes - x_kept));
+      part->y, AxisPairs::Prepare(part->f.b, z, lambda, walk_span[2], walk_span[3], count, sensor.y,
+                                  options, options.max_bytes - x_kept));
   const double y_peak = part->y.by_slices()
                             ? PairSlicesBytes(f.b.front().grid, rank, lambda * z, walk_span[2],
                                               walk_span[3], sensor.y)
@@ -432,8 +508,10 @@ Status SumWalks(const PreparedPart& part, const std::vector<Walk>& walks, const 
       yi(sensor.y.n, pairs);
   for (const Walk& w : walks) {
     FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
-    FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> px, along_x.Project(w.x, &out->warnings));
-    FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> py, along_y.Project(w.y, &out->warnings));
+    FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> px,
+                            along_x.Project(f.a, w.x, &out->warnings));
+    FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> py,
+                            along_y.Project(f.b, w.y, &out->warnings));
     for (int p = 0; p < pairs; ++p) {
       const double cw = c[static_cast<std::size_t>(p)] * w.weight;
       for (int ix = 0; ix < sensor.x.n; ++ix) {

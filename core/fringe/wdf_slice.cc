@@ -7,6 +7,7 @@
 #include <string>
 #include <thread>
 
+#include "fringe/bytes.h"
 #include "fringe/czt.h"
 #include "fringe/fft.h"
 #include "fringe/format.h"
@@ -318,12 +319,7 @@ StatusOr<PairSlices> PairSlices::Prepare(const std::vector<Field1D>& factors, do
   out.top_ = top;
   out.pairs_ = pairs;
   out.spectra_.assign(static_cast<std::size_t>(rows) * pairs, Complex(0));
-  out.chirp_ =
-      std::make_shared<const ChirpZ>(rows, sensor.n, dxi * sensor.first(), dxi * sensor.pitch, +1);
-  out.first_phase_.resize(static_cast<std::size_t>(sensor.n));
-  for (int q = 0; q < sensor.n; ++q)
-    out.first_phase_[static_cast<std::size_t>(q)] =
-        std::polar(1.0, -2 * std::numbers::pi * top * dxi * sensor.at(q));
+  out.MakeChirp();
   auto spectrum = [&](int c, int j) -> Complex& {
     return out.spectra_[static_cast<std::size_t>(c) * rows + (top + j)];
   };
@@ -398,6 +394,46 @@ StatusOr<std::vector<Field1D>> ProjectPairsBySlices(const std::vector<Field1D>& 
   FRINGE_ASSIGN_OR_RETURN(const PairSlices slices,
                           PairSlices::Prepare(factors, lambda_z, walk, walk, sensor, max_bytes));
   return slices.Project(walk);
+}
+
+void PairSlices::MakeChirp() {
+  const int rows = 2 * top_ + 1;
+  chirp_ = std::make_shared<const ChirpZ>(rows, sensor_.n, dxi_ * sensor_.first(),
+                                          dxi_ * sensor_.pitch, +1);
+  first_phase_.resize(static_cast<std::size_t>(sensor_.n));
+  for (int q = 0; q < sensor_.n; ++q)
+    first_phase_[static_cast<std::size_t>(q)] =
+        std::polar(1.0, -2 * std::numbers::pi * top_ * dxi_ * sensor_.at(q));
+}
+
+namespace {
+constexpr std::string_view kPairSlicesMagic = "FRPSLC01";
+}  // namespace
+
+std::string PairSlices::Serialize() const {
+  ByteWriter out(kPairSlicesMagic);
+  out.PutGrid(sensor_);
+  out.Put(dxi_);
+  out.Put(static_cast<std::int32_t>(top_));
+  out.Put(static_cast<std::int32_t>(pairs_));
+  out.PutVector(spectra_);
+  return out.Take();
+}
+
+StatusOr<PairSlices> PairSlices::Deserialize(std::string_view bytes) {
+  ByteReader r(bytes, kPairSlicesMagic);
+  PairSlices out;
+  std::int32_t top = 0, pairs = 0;
+  if (!r.GetGrid(&out.sensor_) || !r.Get(&out.dxi_) || !r.Get(&top) || !r.Get(&pairs) || top < 0 ||
+      pairs < 0 || out.sensor_.n < 1 ||
+      !r.GetVector(&out.spectra_, (2 * static_cast<std::int64_t>(top) + 1) * pairs) || !r.AtEnd() ||
+      !std::isfinite(out.dxi_)) {
+    return DataLossError("serialized pair slices are truncated or inconsistent");
+  }
+  out.top_ = top;
+  out.pairs_ = pairs;
+  out.MakeChirp();
+  return out;
 }
 
 }  // namespace fringe

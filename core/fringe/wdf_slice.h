@@ -27,6 +27,8 @@
 #pragma once
 
 #include <memory>
+#include <string>
+#include <string_view>
 #include <vector>
 
 #include "fringe/czt.h"
@@ -114,7 +116,14 @@ class PairSlices {
   const ChirpZ& chirp() const { return *chirp_; }
   const std::vector<Complex>& first_phase() const { return first_phase_; }
 
+  // For the tiers that outlive a process (a low-rank part's, separable_render.cc):
+  // the spectra and their sensor; the chirp-z is made again. Deserialize
+  // checks every size (DATA_LOSS).
+  std::string Serialize() const;
+  static StatusOr<PairSlices> Deserialize(std::string_view bytes);
+
  private:
+  void MakeChirp();  // chirp_ and first_phase_ from sensor_, dxi_ and top_
   Grid1D sensor_;
   double dxi_ = 0;
   int top_ = 0, pairs_ = 0;

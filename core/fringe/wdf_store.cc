@@ -181,6 +181,23 @@ std::string CanonicalSource(const SourceDesc& s) {
   return std::visit(Visitor{}, s);
 }
 
+std::string CanonicalElements(const std::vector<ElementDesc>& elements) {
+  struct Visitor {
+    std::string operator()(const PropagateElement& p) const {
+      return Fields("propagate").Add("distance", p.distance).Done();
+    }
+    std::string operator()(const LensElement& l) const {
+      return Fields("lens").Add("focalLength", l.focal_length).Done();
+    }
+    std::string operator()(const GrinElement& g) const {
+      return Fields("grin").Add("length", g.length).Add("pitch", g.pitch).Done();
+    }
+  };
+  std::string out = "[";
+  for (const ElementDesc& e : elements) out += std::visit(Visitor{}, e);
+  return out + "]";
+}
+
 std::string ContentHash(std::string_view text) {
   std::uint64_t a = 0xcbf29ce484222325ULL, b = 0x84222325cbf29ce4ULL;
   for (unsigned char c : text) {

@@ -111,16 +111,15 @@ StatusOr<std::pair<std::shared_ptr<const T>, StoreTier>> GetOrComputeAs(
       return PreparedWdfStore::Computed{std::move(made), b};
     };
   }
-  FRINGE_ASSIGN_OR_RETURN(
-      PreparedWdfStore::FoundObject found,
-      store->GetOrComputeObject(
-          key,
-          [&]() -> StatusOr<PreparedWdfStore::Computed> {
-            FRINGE_ASSIGN_OR_RETURN(std::shared_ptr<const T> made, compute());
-            const double b = bytes(*made);
-            return PreparedWdfStore::Computed{std::move(made), b};
-          },
-          codec.encode ? &codec : nullptr));
+  FRINGE_ASSIGN_OR_RETURN(PreparedWdfStore::FoundObject found,
+                          store->GetOrComputeObject(
+                              key,
+                              [&]() -> StatusOr<PreparedWdfStore::Computed> {
+                                FRINGE_ASSIGN_OR_RETURN(std::shared_ptr<const T> made, compute());
+                                const double b = bytes(*made);
+                                return PreparedWdfStore::Computed{std::move(made), b};
+                              },
+                              codec.encode ? &codec : nullptr));
   return std::pair{std::static_pointer_cast<const T>(found.object), found.tier};
 }
 
@@ -146,6 +145,7 @@ class MemoryWdfStore final : public PreparedWdfStore {
 // Canonical text of a grating or source (rounded numbers, fixed order).
 std::string CanonicalGrating(const GratingDesc& grating);
 std::string CanonicalSource(const SourceDesc& source);
+std::string CanonicalElements(const std::vector<ElementDesc>& elements);
 std::string CanonicalNumber(double v);  // 9 significant digits, "-0" as "0"
 
 // A 128-bit content hash of `text` as 32 hex digits (two FNV-1a 64 lanes).

@@ -13,6 +13,7 @@
 #include "fringe/scene_wdf.h"
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
+#include "fringe/wdf_store.h"
 #include "solver_test_util.h"
 
 namespace fringe {
@@ -212,6 +213,59 @@ TEST(SceneWdf4D, BehindALensItIsPhaseSpaceTurned) {
   auto straight = ComputeSceneWdf4D(free, 16, 16, {}, true);
   ASSERT_TRUE(straight.ok()) << straight.status();
   EXPECT_LT(MomentsOf(straight->wdf, w->wavelength).spread, 0.5 * want);
+}
+
+// What the cache keeps (issue 17: the 4D WDF in the memory, disk and redis
+// tiers): its bytes give back the same array and axes; bytes cut short,
+// with one more, or of another kind are DATA_LOSS, never a wrong WDF.
+// Through a store a scene asked before is found, and another distance at
+// the sensor is another entry.
+TEST(SceneWdf4D, ItsBytesGiveItBackAndAStoreKeepsIt) {
+  const SceneDesc s = Scene(CircularAperture{.diameter = 100e-6}, PointSource{.distance = 0.1});
+  auto w = ComputeSceneWdf4D(s, 10, 8);
+  ASSERT_TRUE(w.ok()) << w.status().message();
+  const std::string bytes = w->Serialize();
+  auto back = SceneWdf4D::Deserialize(bytes);
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back->wdf.xy, w->wdf.xy);
+  EXPECT_EQ(back->wdf.uv, w->wdf.uv);
+  EXPECT_EQ(back->wdf.values, w->wdf.values);
+  EXPECT_EQ(back->wavelength, w->wavelength);
+  EXPECT_EQ(back->source_parts, w->source_parts);
+  for (const std::string& bad : {bytes.substr(0, bytes.size() - 4), bytes + "x",
+                                 "FRSWDF01" + bytes.substr(8), std::string("FRWD")}) {
+    EXPECT_EQ(SceneWdf4D::Deserialize(bad).status().code(), StatusCode::kDataLoss);
+  }
+
+  MemoryWdfStore store;
+  SceneDesc far = Scene(CircularAperture{120e-6}, PlaneWave{});
+  far.distance = 0.5;
+  far.sensor.width = far.sensor.height = 1.2e-3;
+  auto a = FindOrComputeSceneWdf4D(far, 16, 16, {}, true, &store);
+  ASSERT_TRUE(a.ok()) << a.status();
+  auto b = FindOrComputeSceneWdf4D(far, 16, 16, {}, true, &store);
+  ASSERT_TRUE(b.ok()) << b.status();
+  EXPECT_EQ(a->tier, StoreTier::kComputed);
+  EXPECT_EQ(b->tier, StoreTier::kMemory);
+  EXPECT_EQ(a->wdf.get(), b->wdf.get());
+  SceneDesc farther = far;
+  farther.distance = 0.6;
+  auto c = FindOrComputeSceneWdf4D(farther, 16, 16, {}, true, &store);
+  ASSERT_TRUE(c.ok()) << c.status();
+  EXPECT_EQ(c->tier, StoreTier::kComputed);
+  EXPECT_NE(c->wdf->wdf.values, a->wdf->wdf.values);
+  // At the grating the distance does not matter: one entry.
+  auto d = FindOrComputeSceneWdf4D(far, 10, 8, {}, false, &store);
+  auto e = FindOrComputeSceneWdf4D(farther, 10, 8, {}, false, &store);
+  ASSERT_TRUE(d.ok() && e.ok());
+  EXPECT_EQ(e->tier, StoreTier::kMemory);
+  EXPECT_EQ(store.size(), 3u);
+  // An invalid scene is refused before anything is kept.
+  SceneDesc bad = s;
+  bad.spectrum = Band{.min = 400e-9, .max = 700e-9, .count = 0};
+  EXPECT_EQ(FindOrComputeSceneWdf4D(bad, 10, 8, {}, false, &store).status().code(),
+            StatusCode::kInvalidArgument);
+  EXPECT_EQ(store.size(), 3u);
 }
 
 TEST(SceneWdf4D, RefusesWhatItCannotHoldNamingTheField) {

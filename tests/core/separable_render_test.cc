@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <atomic>
+#include <map>
 #include <numbers>
 #include <string>
 #include <tuple>
@@ -84,6 +85,68 @@ TEST(SeparableRender, LowRankTermsBySlicesOrShearedMatchFresnel) {
     std::vector<double> want;
     for (const Complex& v : fresnel->field.values) want.push_back(std::norm(v));
     EXPECT_LT(RelativeL2(r->intensity, want), 3e-2);
+  }
+}
+
+// A store that keeps only bytes, as the server's disk and redis tiers do:
+// every object it gives back was encoded and decoded by its codec (one
+// without a codec is computed each time, as such a tier would).
+class BytesOnlyStore final : public PreparedWdfStore {
+ public:
+  Found GetOrCompute(const std::string& key,
+                     const std::function<ShearableWdf()>& compute) override {
+    (void)key;
+    return {std::make_shared<const ShearableWdf>(compute()), StoreTier::kComputed};
+  }
+  StatusOr<FoundObject> GetOrComputeObject(const std::string& key,
+                                           const std::function<StatusOr<Computed>()>& compute,
+                                           const ObjectCodec* codec) override {
+    if (codec == nullptr) {
+      FRINGE_ASSIGN_OR_RETURN(Computed c, compute());
+      return FoundObject{std::move(c.object), StoreTier::kComputed};
+    }
+    if (auto it = bytes_.find(key); it != bytes_.end()) {
+      FRINGE_ASSIGN_OR_RETURN(Computed c, codec->decode(it->second));
+      return FoundObject{std::move(c.object), StoreTier::kDisk};
+    }
+    FRINGE_ASSIGN_OR_RETURN(Computed c, compute());
+    bytes_[key] = codec->encode(c.object.get());
+    return FoundObject{std::move(c.object), StoreTier::kComputed};
+  }
+  std::map<std::string, std::string> bytes_;
+};
+
+// Issue 17: a LOW_RANK part (its factoring and both axes' pairs, by
+// their slices or sheared) goes to bytes and back, so that the disk and
+// redis tiers keep it: a render from the bytes is the cold render's to the
+// digit; bytes cut short are DATA_LOSS, never a wrong image.
+TEST(SeparableRender, APreparedPartGoesToBytesAndBackToTheSameImage) {
+  const double lambda = 550e-9, z = 20e-3;
+  auto disk = MakeTransmittance(CircularAperture{60e-6});
+  ASSERT_TRUE(disk.ok());
+  const Grid2D sensor{Grid1D::Symmetric(32, 1e-3 / 32), Grid1D::Symmetric(24, 1e-3 / 24)};
+  for (const bool slices : {true, false}) {
+    SCOPED_TRACE(slices ? "by slices" : "sheared");
+    BytesOnlyStore store;
+    const SeparableRenderOptions options{
+        .tolerance = 1e-2, .slices = slices, .store = &store, .store_key = "disk"};
+    auto cold = RenderSeparable(**disk, PlaneWave{0.01, -0.005}, lambda, z, sensor, options);
+    ASSERT_TRUE(cold.ok()) << cold.status();
+    EXPECT_EQ(cold->by_slices, slices);
+    ASSERT_EQ(store.bytes_.size(), 1u);
+    auto again = RenderSeparable(**disk, PlaneWave{0.01, -0.005}, lambda, z, sensor, options);
+    ASSERT_TRUE(again.ok()) << again.status();
+    EXPECT_EQ(again->store_uses, std::vector<StoreTier>{StoreTier::kDisk});
+    EXPECT_EQ(again->intensity, cold->intensity);
+    EXPECT_EQ(again->rank, cold->rank);
+    EXPECT_EQ(again->truncation_error, cold->truncation_error);
+    EXPECT_EQ(again->bytes, cold->bytes);
+    std::string& bytes = store.bytes_.begin()->second;
+    bytes.resize(bytes.size() - 8);
+    EXPECT_EQ(RenderSeparable(**disk, PlaneWave{0.01, -0.005}, lambda, z, sensor, options)
+                  .status()
+                  .code(),
+              StatusCode::kDataLoss);
   }
 }
 

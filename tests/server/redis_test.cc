@@ -143,6 +143,39 @@ TEST(Redis, AWdfComputedByOneReplicaIsAHitOnAnother) {
             std::string::npos);
 }
 
+// Issue 17: the other prepared objects go the same way: a LOW_RANK part
+// and a scene's 4D WDF computed by one replica are redis hits on another,
+// the same floats.
+TEST(Redis, ALowRankPartAndA4DWdfComputedByOneReplicaAreHitsOnAnother) {
+  RedisProcess redis(FreePort());
+  ASSERT_TRUE(redis.Ping());
+  testing::TestServer a(Replica(redis.url())), b(Replica(redis.url()));
+  const v1::Scene disk = Scene(R"({"grating": {"circularAperture": {"diameter": 3e-4}},
+      "distance": 0.02, "method": "WDF",
+      "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 24, "pixelsY": 24}})");
+  const testing::Rendered first = testing::Render(*a.Stub(), disk);
+  ASSERT_TRUE(first.status.ok()) << first.status.error_message();
+  EXPECT_EQ(first.result.metadata().dimension(), "LOW_RANK");
+  const testing::Rendered second = testing::Render(*b.Stub(), disk);
+  ASSERT_TRUE(second.status.ok()) << second.status.error_message();
+  EXPECT_TRUE(UsedTier(second, "redis")) << second.result.metadata().DebugString();
+  EXPECT_EQ(second.pixels, first.pixels);
+
+  v1::WdfRequest four;
+  *four.mutable_scene() = disk;
+  four.set_four_d(true);
+  four.set_samples(12);
+  v1::WdfResponse wa, wb;
+  grpc::ClientContext ca, cb;
+  ASSERT_TRUE(a.Stub()->ComputeWdf(&ca, four, &wa).ok());
+  ASSERT_TRUE(b.Stub()->ComputeWdf(&cb, four, &wb).ok());
+  EXPECT_EQ(wa.metadata().cache().misses(), 1);
+  ASSERT_EQ(wb.metadata().cache().tiers_size(), 1);
+  EXPECT_EQ(wb.metadata().cache().tiers(0), "redis");
+  EXPECT_EQ(wb.values(), wa.values());
+  EXPECT_EQ(b.service().cache().Stats().computations, 0);
+}
+
 TEST(Redis, ConcurrentReplicasComputeAWdfOnce) {
   RedisProcess redis(FreePort());
   testing::TestServer a(Replica(redis.url())), b(Replica(redis.url()));

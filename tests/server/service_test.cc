@@ -145,6 +145,56 @@ TEST(Service, SecondIdenticalRequestIsACacheHitAndSoIsARestartFromDisk) {
   fs::remove_all(dir);
 }
 
+// A scene's 4D WDF is kept like the 1D ones (issue 17): a second request
+// is a memory hit, a restarted server's a disk hit, each the same floats;
+// another sample count is another entry.
+TEST(Service, TheFourDWdfIsAMemoryHitThenADiskHitAfterARestart) {
+  const fs::path dir = fs::temp_directory_path() / ("fringe-cache4d-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  server::ServiceConfig config;
+  config.cache.dir = dir.string();
+  v1::WdfRequest four;
+  *four.mutable_scene() = SceneFromJson(
+      R"({"grating": {"circularAperture": {"diameter": 100e-6}}, "distance": 0.02,
+          "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 16, "pixelsY": 16}})");
+  four.set_four_d(true);
+  four.set_samples(12);
+  auto ask = [&](testing::TestServer& server) {
+    v1::WdfResponse w;
+    grpc::ClientContext ctx;
+    const grpc::Status st = server.Stub()->ComputeWdf(&ctx, four, &w);
+    EXPECT_TRUE(st.ok()) << st.error_message();
+    return w;
+  };
+  std::string first;
+  {
+    testing::TestServer server(config);
+    const v1::WdfResponse a = ask(server), b = ask(server);
+    EXPECT_EQ(a.metadata().cache().misses(), 1);
+    EXPECT_EQ(a.metadata().cache().hits(), 0);
+    EXPECT_EQ(b.metadata().cache().hits(), 1);
+    ASSERT_EQ(b.metadata().cache().tiers_size(), 1);
+    EXPECT_EQ(b.metadata().cache().tiers(0), "memory");
+    EXPECT_EQ(a.values(), b.values());
+    ASSERT_EQ(a.values().size(), std::size_t{12} * 12 * 12 * 12 * 4);
+    first = a.values();
+    four.set_samples(10);
+    EXPECT_EQ(ask(server).metadata().cache().misses(), 1);
+    four.set_samples(12);
+  }
+  {
+    testing::TestServer restarted(config);
+    const v1::WdfResponse c = ask(restarted);
+    EXPECT_EQ(c.metadata().cache().misses(), 0);
+    ASSERT_EQ(c.metadata().cache().tiers_size(), 1);
+    EXPECT_EQ(c.metadata().cache().tiers(0), "disk");
+    EXPECT_EQ(c.values(), first);
+    EXPECT_EQ(c.samples_x(), 12);
+    EXPECT_NEAR(c.x_pitch() * 12, 100e-6, 1e-12);
+  }
+  fs::remove_all(dir);
+}
+
 TEST(Service, SixteenConcurrentClientsGetTheSameAnswerFromOneComputation) {
   server::ServiceConfig config;
   config.max_concurrent_renders = 16;
@@ -318,23 +368,41 @@ TEST(Service, ACancelledRenderStopsPromptly) {
   EXPECT_LT(bound, 0.3 + 0.5 * 200 * per_wavelength) << "the bound is too loose to test";
 }
 
-// Issue 17: a LOW_RANK scene's factors and slices are kept in the memory
-// tier: the second identical render is a hit ("memory"), its floats the
-// first's.
-TEST(Service, ALowRankSceneIsAMemoryHitTheSecondTime) {
-  testing::TestServer server;
-  auto stub = server.Stub();
+// Issue 17: a LOW_RANK scene's factors and slices are kept like the WDFs:
+// the second identical render is a memory hit, a restarted server's a disk
+// hit, each with the first's floats.
+TEST(Service, ALowRankSceneIsAMemoryHitThenADiskHitAfterARestart) {
+  const fs::path dir = fs::temp_directory_path() / ("fringe-lowrank-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  server::ServiceConfig config;
+  config.cache.dir = dir.string();
   const v1::Scene scene = SceneFromJson(R"({"grating": {"circularAperture": {"diameter": 3e-4}},
       "distance": 0.02, "method": "WDF",
       "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 24, "pixelsY": 24}})");
-  const Rendered a = Render(*stub, scene), b = Render(*stub, scene);
-  ASSERT_TRUE(a.status.ok()) << a.status.error_message();
-  ASSERT_TRUE(b.status.ok()) << b.status.error_message();
-  EXPECT_EQ(a.result.metadata().dimension(), "LOW_RANK");
-  EXPECT_EQ(a.result.metadata().cache().misses(), 1);
-  EXPECT_EQ(b.result.metadata().cache().hits(), 1);
-  EXPECT_EQ(b.result.metadata().cache().tiers(0), "memory");
-  EXPECT_EQ(a.pixels, b.pixels);
+  std::vector<float> first;
+  {
+    testing::TestServer server(config);
+    auto stub = server.Stub();
+    const Rendered a = Render(*stub, scene), b = Render(*stub, scene);
+    ASSERT_TRUE(a.status.ok()) << a.status.error_message();
+    ASSERT_TRUE(b.status.ok()) << b.status.error_message();
+    EXPECT_EQ(a.result.metadata().dimension(), "LOW_RANK");
+    EXPECT_EQ(a.result.metadata().cache().misses(), 1);
+    EXPECT_EQ(b.result.metadata().cache().hits(), 1);
+    EXPECT_EQ(b.result.metadata().cache().tiers(0), "memory");
+    EXPECT_EQ(a.pixels, b.pixels);
+    first = a.pixels;
+  }
+  {
+    testing::TestServer restarted(config);
+    const Rendered c = Render(*restarted.Stub(), scene);
+    ASSERT_TRUE(c.status.ok()) << c.status.error_message();
+    EXPECT_EQ(c.result.metadata().cache().misses(), 0);
+    ASSERT_EQ(c.result.metadata().cache().tiers_size(), 1);
+    EXPECT_EQ(c.result.metadata().cache().tiers(0), "disk");
+    EXPECT_EQ(c.pixels, first);
+  }
+  fs::remove_all(dir);
 }
 
 // The memory tier keeps other prepared objects beside the WDFs: bounded by
@@ -343,10 +411,13 @@ TEST(WdfCache, KeepsOtherObjectsInMemoryWithinItsBytes) {
   server::WdfCache cache(server::CacheConfig{.memory_bytes = 10000});
   int computed = 0;
   auto get = [&](const std::string& key) {
-    return cache.GetOrComputeObject(key, [&]() -> StatusOr<PreparedWdfStore::Computed> {
-      ++computed;
-      return PreparedWdfStore::Computed{std::make_shared<const int>(computed), 6000};
-    }, nullptr);
+    return cache.GetOrComputeObject(
+        key,
+        [&]() -> StatusOr<PreparedWdfStore::Computed> {
+          ++computed;
+          return PreparedWdfStore::Computed{std::make_shared<const int>(computed), 6000};
+        },
+        nullptr);
   };
   auto a = get("lowrank/a");
   ASSERT_TRUE(a.ok());
