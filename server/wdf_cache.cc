@@ -139,9 +139,14 @@ std::optional<PreparedWdfStore::Computed> WdfCache::LoadFromDisk(const std::stri
                                                                  const ObjectCodec& codec) {
   if (config_.dir.empty()) return std::nullopt;
   const std::string path = PathFor(key);
-  std::ifstream in(path, std::ios::binary);
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
   if (!in) return std::nullopt;
-  std::string data((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  // One read of the whole file (a character iterator had cost a LOW_RANK
+  // part's 10 MB about 20 ms).
+  std::string data(static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');
+  in.seekg(0);
+  in.read(data.data(), static_cast<std::streamsize>(data.size()));
+  if (!in) data.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
   StatusOr<Computed> object = DecodeEntry(key, data, codec);
   if (object.ok()) return std::move(*object);
   spdlog::warn("cache file {} is corrupt ({}): removed, recomputing", path,

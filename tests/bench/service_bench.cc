@@ -3,13 +3,17 @@
 //           miss, FFT plans warm): target cached >= 20x faster; and issue
 //           17's 0.3 mm disk at 2 cm on a 3 mm, 128^2 sensor by the low-rank
 //           WDF (its factors and slices in the memory tier): target >= 10x;
+//           (and the same from the disk tier, memory emptied: a restart);
 //   gRPC    a 512x512 float image through Render (in-process server on
 //           loopback, streamed in chunks) vs RenderScene in-process: target
 //           overhead <= 10 %.
 #include <benchmark/benchmark.h>
 
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
+#include <filesystem>
+#include <string>
 
 #include "bench_util.h"
 #include "convert.h"
@@ -69,6 +73,24 @@ fringe::testing::TestServer& Server() {
   return server;
 }
 
+std::string& DiskDir() {
+  static std::string dir;
+  return dir;
+}
+
+// A server with a disk tier (a temporary folder, removed by main).
+fringe::testing::TestServer& DiskServer() {
+  static fringe::testing::TestServer server([] {
+    char tmpl[] = "/tmp/fringe-bench-cache-XXXXXX";
+    if (mkdtemp(tmpl) == nullptr) std::abort();
+    DiskDir() = tmpl;
+    fringe::server::ServiceConfig config;
+    config.cache.dir = DiskDir();
+    return config;
+  }());
+  return server;
+}
+
 // Issue 17's disk by the WDF: LOW_RANK (rank 40).
 const char* kLowRankScene = R"({
   "grating": {"circularAperture": {"diameter": 3e-4}}, "distance": 0.02, "method": "WDF",
@@ -94,6 +116,21 @@ void Cached(benchmark::State& state, const char* json) {
   std::size_t n = 0;
   RenderOnce(*stub, scene, &n);  // now in the memory tier
   for (auto _ : state) {
+    if (!RenderOnce(*stub, scene, &n)) state.SkipWithError("render failed");
+  }
+}
+
+// From the disk tier: the memory tier emptied before each render (what a
+// restarted server pays).
+void FromDisk(benchmark::State& state, const char* json) {
+  auto stub = DiskServer().Stub();
+  const Scene scene = Parse(json);
+  std::size_t n = 0;
+  RenderOnce(*stub, scene, &n);  // now on disk
+  for (auto _ : state) {
+    state.PauseTiming();
+    DiskServer().service().cache().Clear(true, false);
+    state.ResumeTiming();
     if (!RenderOnce(*stub, scene, &n)) state.SkipWithError("render failed");
   }
 }
@@ -134,6 +171,10 @@ BENCHMARK_CAPTURE(Cached, low_rank, kLowRankScene)
     ->Name("Cache/low-rank-cached")
     ->Unit(benchmark::kMillisecond)
     ->UseRealTime();
+BENCHMARK_CAPTURE(FromDisk, low_rank, kLowRankScene)
+    ->Name("Cache/low-rank-disk")
+    ->Unit(benchmark::kMillisecond)
+    ->UseRealTime();
 BENCHMARK(OverGrpc)->Name("Image512/grpc")->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(InProcess)->Name("Image512/core")->Unit(benchmark::kMillisecond)->UseRealTime();
 
@@ -148,6 +189,7 @@ int main(int argc, char** argv) {
   const double cold = reporter.Time("Cache/cold"), cached = reporter.Time("Cache/cached");
   const double lr_cold = reporter.Time("Cache/low-rank-cold"),
                lr_cached = reporter.Time("Cache/low-rank-cached");
+  const double lr_disk = reporter.Time("Cache/low-rank-disk");
   const double grpc = reporter.Time("Image512/grpc"), core = reporter.Time("Image512/core");
   std::printf("\n%-34s %10s %10s %8s %8s\n", "claim", "measured", "baseline", "ratio", "target");
   if (cold > 0 && cached > 0) {
@@ -158,10 +200,15 @@ int main(int argc, char** argv) {
     std::printf("%-34s %8.3fms %8.3fms %7.1fx %8s\n", "cache: cold / cached (LOW_RANK)", lr_cold,
                 lr_cached, lr_cold / lr_cached, ">= 10x");
   }
+  if (lr_cold > 0 && lr_disk > 0) {
+    std::printf("%-34s %8.3fms %8.3fms %7.1fx %8s\n", "cache: cold / disk (LOW_RANK)", lr_cold,
+                lr_disk, lr_cold / lr_disk, "-");
+  }
   if (grpc > 0 && core > 0) {
     std::printf("%-34s %8.3fms %8.3fms %7.1f%% %8s\n", "gRPC overhead, 512x512 floats", grpc, core,
                 100 * (grpc / core - 1), "<= 10%");
   }
   benchmark::Shutdown();
+  if (!DiskDir().empty()) std::filesystem::remove_all(DiskDir());
   return 0;
 }
