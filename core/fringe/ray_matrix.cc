@@ -78,6 +78,15 @@ StatusOr<RayMatrix> SystemMatrix(const std::vector<ElementDesc>& elements, doubl
   return m;
 }
 
+StatusOr<FreeSpaceEquivalent> EquivalentFreeSpace(const RayMatrix& m) {
+  if (!std::isfinite(m.b) || m.b == 0) {
+    return InvalidArgumentError(
+        "the elements image the grating onto the sensor (ray matrix b = 0): there is no free "
+        "space to project its phase space over; use FRESNEL");
+  }
+  return FreeSpaceEquivalent{std::abs(m.b), (1 - m.a) / m.b, m.b < 0};
+}
+
 ScaledGrid DivideGrid(const Grid1D& s, double scale) {
   const double pitch = s.pitch / std::abs(scale);
   if (scale > 0) return {Grid1D{s.n, pitch, s.origin / scale}, false};

@@ -35,6 +35,22 @@ RayMatrix GrinMatrix(double length, double pitch);
 // "elements[1].lens.focalLength must be non-zero and within 1e3 m, got 0".
 StatusOr<RayMatrix> SystemMatrix(const std::vector<ElementDesc>& elements, double distance);
 
+// A system with b != 0, for the intensity it gives, as a thin lens then
+// free space: M = L((1 - d) / b) F(b) L((1 - a) / b) (L(q) = [1 0; -q 1],
+// F(b) = [1 b; 0 1]; the last lens is a phase the intensity does not see),
+// so the field times exp(-i pi q x^2 / lambda), q = (1 - a) / b, then free
+// space over b: the Collins integral's kernel, rewritten. For b < 0 that
+// free space runs backwards, whose intensity is the conjugate field's over
+// |b| (the Fresnel kernel of -z is the conjugate of z's): `conjugate`, and
+// the distance |b|. What the low-rank WDF uses behind elements.
+struct FreeSpaceEquivalent {
+  double distance = 0;  // |b| (m)
+  double chirp = 0;     // q (1/m): a thin lens of focal length 1 / q
+  bool conjugate = false;
+};
+// Errors: INVALID_ARGUMENT for an image (b = 0: no free space is left).
+StatusOr<FreeSpaceEquivalent> EquivalentFreeSpace(const RayMatrix& m);
+
 // The sensor grid seen in another coordinate: positions x / scale, as an
 // increasing grid, and whether it runs backwards (scale < 0).
 struct ScaledGrid {

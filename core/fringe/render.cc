@@ -342,6 +342,19 @@ SeparableRenderOptions LowRankOptions(const SceneDesc& s, const RenderOptions& o
           .store_key = o.store != nullptr ? CanonicalGrating(s.grating) : ""};
 }
 
+// RenderSeparable's distance for a scene: its own; behind elements the
+// system's free-space equivalent's |b|, its lens and conjugation set in
+// `options` (EquivalentFreeSpace: the Collins integral's kernel, so the
+// low-rank WDF's pairs are projected as without elements).
+StatusOr<double> LowRankDistance(const SceneDesc& s, SeparableRenderOptions* options) {
+  if (s.elements.empty()) return s.distance;
+  FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
+  FRINGE_ASSIGN_OR_RETURN(const FreeSpaceEquivalent e, EquivalentFreeSpace(m));
+  options->chirp = e.chirp;
+  options->conjugate = e.conjugate;
+  return e.distance;
+}
+
 // A low-rank t by the WDF under any source: RenderSeparable per wavelength
 // (each part prepared once per scene when there is a store: a render seen
 // before pays its sums only). Its estimate gains what the factoring dropped (twice the field's
@@ -349,15 +362,16 @@ SeparableRenderOptions LowRankOptions(const SceneDesc& s, const RenderOptions& o
 StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                                Planes planes, const RenderOptions& o, RenderDiagnostics* d) {
   const Grid2D sensor{planes.x, planes.y};
-  const SeparableRenderOptions options = LowRankOptions(s, o);
+  SeparableRenderOptions options = LowRankOptions(s, o);
+  FRINGE_ASSIGN_OR_RETURN(const double z, LowRankDistance(s, &options));
   double worst_truncation = 0, worst_source = 0, worst_tilt = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
     FRINGE_ASSIGN_OR_RETURN(
         SeparableRender r,
-        RenderSeparable(t, s.source, spectrum.wavelengths[static_cast<std::size_t>(i)], s.distance,
-                        sensor, options));
+        RenderSeparable(t, s.source, spectrum.wavelengths[static_cast<std::size_t>(i)], z, sensor,
+                        options));
     d->store_uses.insert(d->store_uses.end(), r.store_uses.begin(), r.store_uses.end());
     worst_truncation = std::max(worst_truncation, r.truncation_error);
     worst_source = std::max(worst_source, r.source_error);
@@ -385,6 +399,33 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
   }
   AddSourceRuleError(worst_source, d);
   return planes;
+}
+
+// A scene behind elements: the system's paraxial estimate along each axis
+// (SystemChoice), the worse kept; along y by the grating's transposed
+// description where it has one, else by its height (a disk, pinholes, a
+// mask).
+StatusOr<MethodChoice> SystemChoiceBothAxes(const SceneDesc& s, const Transmittance& t,
+                                            const Spectrum& spectrum) {
+  FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
+  const double lambda_min = spectrum.wavelengths.front(), lambda_max = spectrum.wavelengths.back();
+  MethodChoice c =
+      SystemChoice(t, s.source, m, lambda_min, lambda_max, s.distance, s.elements.size());
+  std::optional<MethodChoice> cy;
+  if (auto gy = Transposed(s.grating)) {
+    if (auto ty = MakeTransmittance(*gy); ty.ok()) {
+      cy = SystemChoice(**ty, Transposed(s.source), m, lambda_min, lambda_max, s.distance,
+                        s.elements.size());
+    }
+  }
+  if (!cy) {
+    cy = SystemChoice(t, Transposed(s.source), m, lambda_min, lambda_max, s.distance,
+                      s.elements.size(), true);
+  }
+  c.fresnel_number = std::max(c.fresnel_number, cy->fresnel_number);
+  c.max_direction_sine = std::max(c.max_direction_sine, cy->max_direction_sine);
+  c.estimated_error = std::max(c.estimated_error, cy->estimated_error);
+  return c;
 }
 
 constexpr double kDirectTerms2DForAuto = 2e7;  // grating samples x sensor pixels
@@ -651,7 +692,13 @@ MethodChoice RequestedPlaneChoice(const SceneDesc& s, const Spectrum& spectrum,
 StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                                const Planes& planes, const RenderOptions& o, std::string* reason,
                                std::vector<StoreTier>* made) {
-  const SeparableRenderOptions options = LowRankOptions(s, o);
+  SeparableRenderOptions options = LowRankOptions(s, o);
+  const StatusOr<double> equivalent = LowRankDistance(s, &options);
+  if (!equivalent.ok()) {  // an image (b = 0): nothing for the WDF to project over
+    *reason += "; t is not separable and the elements image it onto the sensor: FRESNEL";
+    return false;
+  }
+  const double z = *equivalent;
   const Grid2D sensor{planes.x, planes.y};
   StatusOr<Grid2D> grid =
       WaveGrid2D(s, t, spectrum.wavelengths.front(), spectrum.wavelengths.back(),
@@ -664,11 +711,11 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     StatusOr<SeparableForecast> f =
-        ForecastSeparable(t, s.source, lambda, s.distance, sensor, false, options);
+        ForecastSeparable(t, s.source, lambda, z, sensor, false, options);
     const bool make = f.ok() && !f->prepared && f->parts == 1 && f->points >= 8;
     if (make) {
       found = false;
-      f = ForecastSeparable(t, s.source, lambda, s.distance, sensor, true, options);
+      f = ForecastSeparable(t, s.source, lambda, z, sensor, true, options);
       if (f.ok()) made->insert(made->end(), f->store_uses.begin(), f->store_uses.end());
     }
     if (!f.ok() && f.status().code() == StatusCode::kCancelled) return f.status();
@@ -809,11 +856,24 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
     RenderOptions with_store = o;
     std::vector<StoreTier> forecast_uses;
     if (s.method == Method::kAuto && (method == Method::kWdf || method == Method::kFresnel) &&
-        !product && s.elements.empty()) {
+        !product) {
       // Both are paraxial: their estimate is FRESNEL's on each axis (a 1D
-      // WDF choice rests on the exact ray map, which LOW_RANK does not use).
-      const MethodChoice paraxial = RequestedPlaneChoice(s, spectrum, planes, Method::kFresnel);
-      if (paraxial.estimated_error > s.tolerance) {
+      // WDF choice rests on the exact ray map, which LOW_RANK does not use);
+      // behind elements the system's.
+      MethodChoice paraxial;
+      if (s.elements.empty()) {
+        paraxial = RequestedPlaneChoice(s, spectrum, planes, Method::kFresnel);
+      } else {
+        FRINGE_ASSIGN_OR_RETURN(paraxial, SystemChoiceBothAxes(s, t, spectrum));
+        choice.reason = std::to_string(s.elements.size()) +
+                        " element(s): a paraxial first-order system, by FRESNEL (its Collins "
+                        "integral) or the low-rank WDF (through its free-space equivalent: the "
+                        "field times a thin lens of power (1 - a) / b, then free space over |b|)";
+      }
+      if (paraxial.estimated_error > s.tolerance && !s.elements.empty()) {
+        method = Method::kFresnel;  // no exact solver goes through elements: FRESNEL says so
+        choice.method = method;
+      } else if (paraxial.estimated_error > s.tolerance) {
         method = Method::kAngularSpectrum;
         choice.method = method;
         choice.estimated_error = 1e-3;
@@ -869,46 +929,19 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
                                    ": shrink the sensor or raise the limit for an exact render"});
       }
       return p;
-    } else if (!s.elements.empty()) {
+    } else if (!s.elements.empty() && method != Method::kWdf) {
       if (method != Method::kFresnel) {
         return UnimplementedError(std::string("method ") + MethodName(method) +
                                   " behind elements with grating." + t.KindName() +
                                   (!separable                     ? " (not separable)"
                                    : !IsSeparableSource(s.source) ? " under this source"
                                                                   : "") +
-                                  " is not rendered: " +
-                                  (method == Method::kWdf
-                                       ? "the low-rank WDF is not carried through elements yet"
-                                       : "a scene with elements is a paraxial ray-matrix system") +
-                                  "; use AUTO or FRESNEL (the system's Collins integral)");
+                                  " is not rendered: a scene with elements is a paraxial "
+                                  "ray-matrix system; use AUTO or FRESNEL (the system's Collins "
+                                  "integral), or WDF (the low-rank WDF through it)");
       }
-      // The system's estimate along each axis, the worse kept.
-      FRINGE_ASSIGN_OR_RETURN(const RayMatrix m, SystemMatrix(s.elements, s.distance));
-      const double lambda_min = spectrum.wavelengths.front(),
-                   lambda_max = spectrum.wavelengths.back();
-      MethodChoice c =
-          SystemChoice(t, s.source, m, lambda_min, lambda_max, s.distance, s.elements.size());
-      // (Along y by its transposed description where it has one, else by
-      // its height: a disk, pinholes, a mask.)
-      std::optional<MethodChoice> cy;
-      if (auto gy = Transposed(s.grating)) {
-        if (auto ty = MakeTransmittance(*gy); ty.ok()) {
-          cy = SystemChoice(**ty, Transposed(s.source), m, lambda_min, lambda_max, s.distance,
-                            s.elements.size());
-        }
-      }
-      if (!cy) {
-        cy = SystemChoice(t, Transposed(s.source), m, lambda_min, lambda_max, s.distance,
-                          s.elements.size(), true);
-      }
-      c.fresnel_number = std::max(c.fresnel_number, cy->fresnel_number);
-      c.max_direction_sine = std::max(c.max_direction_sine, cy->max_direction_sine);
-      c.estimated_error = std::max(c.estimated_error, cy->estimated_error);
-      c.reason = (s.method == Method::kAuto
-                      ? std::to_string(s.elements.size()) +
-                            " element(s): a paraxial first-order system, so FRESNEL as the "
-                            "Collins integral of its ray matrix"
-                      : std::string("FRESNEL as requested")) +
+      FRINGE_ASSIGN_OR_RETURN(MethodChoice c, SystemChoiceBothAxes(s, t, spectrum));
+      c.reason = (s.method == Method::kAuto ? choice.reason : std::string("FRESNEL as requested")) +
                  "; t (or its source) is not separable: that integral in 2D, its kernel "
                  "separable, so rows then columns";
       TakeChoice(c, d);
@@ -927,6 +960,22 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       }
       return RenderWave2D(s, t, spectrum, Method::kFresnel, planes, o, d);
     } else if (method == Method::kWdf) {
+      if (!s.elements.empty()) {
+        // The system's paraxial estimate along each axis (as FRESNEL's
+        // there), not free space's over the last gap.
+        FRINGE_ASSIGN_OR_RETURN(MethodChoice c, SystemChoiceBothAxes(s, t, spectrum));
+        c.method = Method::kWdf;
+        c.reason = s.method == Method::kAuto
+                       ? choice.reason
+                       : "WDF as requested; t (or its source) is not separable: the low-rank WDF "
+                         "through the " +
+                             std::to_string(s.elements.size()) +
+                             " element(s) as their free-space equivalent (the field times a thin "
+                             "lens of power (1 - a) / b, then free space over |b|: the Collins "
+                             "integral's kernel)";
+        d->estimated_error = d->fresnel_number = d->max_angle = 0;
+        TakeChoice(c, d);
+      }
       StatusOr<Planes> r = RenderLowRank(s, t, spectrum, planes, with_store, d);
       // What the forecast made, the render found: one computation, reported
       // once (not also as a hit).
@@ -961,11 +1010,14 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       // Its cross-WDFs are projected paraxially: say when that is over the
       // tolerance.
       if (d->estimated_error > s.tolerance && !HasWarning(d->warnings, WarningCode::kNonParaxial)) {
-        d->warnings.push_back({WarningCode::kNonParaxial,
-                               "the low-rank WDF's estimated error " +
-                                   FormatNumber(d->estimated_error) + " (" + d->error_basis +
-                                   ") is over the tolerance " + FormatNumber(s.tolerance) +
-                                   ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
+        d->warnings.push_back(
+            {WarningCode::kNonParaxial,
+             "the low-rank WDF's estimated error " + FormatNumber(d->estimated_error) + " (" +
+                 d->error_basis + ") is over the tolerance " + FormatNumber(s.tolerance) +
+                 (s.elements.empty() ? ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"
+                                     : ": no exact solver goes through elements; use a longer "
+                                       "focal length or a smaller grating, or raise "
+                                       "tolerance")});
       }
       return r;
     } else {

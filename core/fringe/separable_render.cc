@@ -170,15 +170,32 @@ StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, doubl
   // angles had left two 20 um pinholes 24 samples, 1.1 % off ANGULAR_SPECTRUM
   // with an estimate of 0.05 %.
   const double floor = t.IsSeparable() ? 0 : 2.0 / t.SmallestFeature();
+  // Behind elements, t itself is sampled before the equivalent lens: the
+  // lens adds |chirp| x / lambda to the directions at x (at the edge its
+  // steepest, carried so that it does not fold), and the directions of t
+  // that then reach the sensor are those of a grating |a| times as wide
+  // over |b| (a = 1 - chirp b): a diverging lens magnifying 2x had left the
+  // disk's edge wave 2.3 % off at the band of the lens's field alone.
+  auto t_band = [&](double half, const Grid1D& to, double sine) {
+    if (options.chirp == 0) return 0.0;
+    const double b = options.conjugate ? -z : z, wide = std::abs(1 - options.chirp * b) * half;
+    const double lo = to.first() - 0.5 * to.pitch, hi = to.last() + 0.5 * to.pitch;
+    const double reach = std::max(std::abs(hi + wide), std::abs(lo - wide));
+    const double lens = std::abs(options.chirp) * half / lambda;
+    return std::max(lens,
+                    1.5 * std::min(1.0, reach / std::hypot(reach, z) + std::abs(sine)) / lambda);
+  };
   Factored out;
   // (The field's samples, their matrix and the SVD's factors are held at
   // once: three fields' worth, checked before any is made.)
-  FRINGE_ASSIGN_OR_RETURN(
-      out.grid.x, ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sine_x, lambda, lambda, floor,
-                                   false, options.max_samples, options.sampling_factor));
-  FRINGE_ASSIGN_OR_RETURN(
-      out.grid.y, ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sine_y, lambda, lambda, floor,
-                                   false, options.max_samples, options.sampling_factor));
+  FRINGE_ASSIGN_OR_RETURN(out.grid.x,
+                          ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sine_x, lambda, lambda,
+                                           floor + t_band(t.HalfWidthX(), sensor.x, sine_x), false,
+                                           options.max_samples, options.sampling_factor));
+  FRINGE_ASSIGN_OR_RETURN(out.grid.y,
+                          ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sine_y, lambda, lambda,
+                                           floor + t_band(t.HalfWidthY(), sensor.y, sine_y), false,
+                                           options.max_samples, options.sampling_factor));
   const double field_bytes = 3.0 * sizeof(Complex) * static_cast<double>(out.grid.size());
   if (field_bytes > options.max_bytes) {
     return ResourceExhaustedError("the low-rank field of " + std::to_string(out.grid.x.n) + " x " +
@@ -199,9 +216,20 @@ StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, doubl
     BandLimitForWdf2D(&f, options.threads);
     out.lr = LowRankApproximation(f, options.tolerance, options.max_rank);
   }
+  // The equivalent lens (and conjugation) of elements, per axis: the field
+  // times a separable chirp keeps its rank.
+  auto equivalent = [&](Field1D v) {
+    if (options.chirp == 0 && !options.conjugate) return v;
+    for (int i = 0; i < v.grid.n; ++i) {
+      const double x = v.grid.at(i);
+      v[i] *= std::polar(1.0, -std::numbers::pi * options.chirp * x * x / lambda);
+      if (options.conjugate) v[i] = std::conj(v[i]);
+    }
+    return v;
+  };
   for (int r = 0; r < out.lr.rank(); ++r) {
-    out.a.push_back(BandLimitForWdf(out.lr.a[static_cast<std::size_t>(r)]));
-    out.b.push_back(BandLimitForWdf(out.lr.b[static_cast<std::size_t>(r)]));
+    out.a.push_back(BandLimitForWdf(equivalent(out.lr.a[static_cast<std::size_t>(r)])));
+    out.b.push_back(BandLimitForWdf(equivalent(out.lr.b[static_cast<std::size_t>(r)])));
   }
   out.lr.a.clear();  // (only sigma, the rank and the truncation are read after)
   out.lr.b.clear();
@@ -404,12 +432,12 @@ std::string PartKey(const SourceDesc& field, double sine_x, double sine_y, doubl
   key += CanonicalSource(field);
   for (double v : {sine_x, sine_y, lambda, z, sensor.x.first(), sensor.x.pitch, sensor.y.first(),
                    sensor.y.pitch, span[0], span[1], span[2], span[3], options.tolerance,
-                   options.sampling_factor, options.max_bytes}) {
+                   options.sampling_factor, options.max_bytes, options.chirp}) {
     key += '|';
     key += CanonicalNumber(v);
   }
   for (int v : {sensor.x.n, sensor.y.n, count, options.max_rank, options.max_samples,
-                options.slices ? 1 : 0}) {
+                options.slices ? 1 : 0, options.conjugate ? 1 : 0}) {
     key += '|';
     key += std::to_string(v);
   }
@@ -590,9 +618,11 @@ StatusOr<PartsPlan> PlanParts(const Transmittance& t, const SourceDesc& source, 
   const double diagonal = std::hypot(t.HalfWidthX(), t.HalfWidthY());
   const auto* ext = std::get_if<ExtendedSource>(&source);
   const double shared_error = ext != nullptr ? SharedTiltError(t, *ext, lambda) : HUGE_VAL;
+  // A conjugated field's tilts are reversed, and so are their walks.
+  const double flip = options.conjugate ? -1.0 : 1.0;
   if (const auto* plane = std::get_if<PlaneWave>(&source)) {
     // A plane wave's tilt walks the projections off (a phase per frequency).
-    const double sx = std::sin(plane->angle_x), sy = std::sin(plane->angle_y);
+    const double sx = flip * std::sin(plane->angle_x), sy = flip * std::sin(plane->angle_y);
     plan.parts.push_back({source, sx, sy, {{z * sx, z * sy, 1.0}}});
   } else if (ext != nullptr && shared_error <= 0.5 * kSourceShare * options.source_tolerance) {
     // Every point of the disk as a walk of one factoring (the centre's
@@ -601,7 +631,8 @@ StatusOr<PartsPlan> PlanParts(const Transmittance& t, const SourceDesc& source, 
     PlannedPart part{PointSource{0, 0, ext->distance}, spread, spread, {}};
     for (const CoherentSource& point : plan.sampled.parts) {
       const auto& p = std::get<PointSource>(point.source);
-      part.walks.push_back({-z * p.x / p.distance, -z * p.y / p.distance, point.weight});
+      part.walks.push_back(
+          {-flip * z * p.x / p.distance, -flip * z * p.y / p.distance, point.weight});
     }
     plan.parts.push_back(std::move(part));
     plan.shared_tilt_error = 2 * shared_error;  // twice, in intensity

@@ -32,6 +32,13 @@ struct SeparableRenderOptions {
   double max_bytes =
       1 << 30;         // held at once: the field, both axes' slices, the sum (max-wdf-bytes)
   bool slices = true;  // false: shear every pair (the slices' check)
+  // Behind elements, their free-space equivalent (ray_matrix.h's
+  // EquivalentFreeSpace; RenderSeparable's distance then its |b|): the
+  // field leaving the grating times a thin lens exp(-i pi chirp r^2 /
+  // lambda) (1/m), conjugated where b < 0 (the walks of tilts reversed with
+  // it). The factors' grids also carry the lens's directions.
+  double chirp = 0;
+  bool conjugate = false;
   // An extended source's coherent parts (SampleSource): their coherence
   // within kSourceShare x this of the disk's, at most this many.
   double source_tolerance = 1e-2;

@@ -181,7 +181,8 @@ TEST(SystemRender, GrinFractionalFourierProjectionsAreNonNegative) {
 // A disk is not separable: behind a lens it goes by the 2D Collins
 // integral, rows then columns. At the focus it is the Airy pattern,
 // (pi R^2 / (lambda f))^2 (2 J1(v) / v)^2, v = 2 pi R r / (lambda f); AUTO
-// takes FRESNEL and says so; the WDF and the exact solvers are refused.
+// takes FRESNEL and says so; the exact solvers are refused (the WDF's
+// low-rank way through the lens: SystemRender.TheLowRankWdfGoesThroughElements).
 TEST(SystemRender, ADiskAtALensFocusIsTheAiryPattern) {
   const double lambda = 500e-9, f = 0.1, diameter = 1e-3, radius = diameter / 2;
   SceneDesc s;
@@ -213,12 +214,94 @@ TEST(SystemRender, ADiskAtALensFocusIsTheAiryPattern) {
     EXPECT_GT(r->diagnostics.estimated_error, 0);
     EXPECT_LT(r->diagnostics.estimated_error, s.tolerance);
   }
-  for (Method m : {Method::kWdf, Method::kAngularSpectrum}) {
-    s.method = m;
-    const Status refused = RenderScene(s).status();
-    EXPECT_EQ(refused.code(), StatusCode::kUnimplemented) << MethodName(m);
-    EXPECT_NE(refused.message().find("use AUTO or FRESNEL"), std::string::npos) << refused;
+  s.method = Method::kAngularSpectrum;
+  const Status refused = RenderScene(s).status();
+  EXPECT_EQ(refused.code(), StatusCode::kUnimplemented);
+  EXPECT_NE(refused.message().find("use AUTO or FRESNEL"), std::string::npos) << refused;
+}
+
+// Issue 17: a grating that is not separable goes by the low-rank WDF
+// through elements too: the system as its free-space equivalent (the field
+// times a thin lens of power (1 - a) / b, then free space over |b|,
+// conjugated where b < 0), each pair's cross-WDF projected as without
+// elements. Checked against FRESNEL's 2D Collins integral at twice the
+// sampling: a lens's focus (the Airy disk), b < 0 under a tilt (a
+// defocused, inverted image: the walks reversed with the conjugation), a
+// diverging lens (a = 2: t's band must reach the sensor from a grating
+// twice as wide, 4.5 % off without it). Under an extended source AUTO
+// weighs the WDF against FRESNEL and takes it. An image (b = 0) is refused.
+TEST(SystemRender, TheLowRankWdfGoesThroughElements) {
+  struct Case {
+    const char* name;
+    double diameter;
+    SourceDesc source;
+    std::vector<ElementDesc> elements;
+    double distance, width;
+  };
+  const std::vector<Case> cases = {
+      {"focus", 1e-3, PlaneWave{}, {LensElement{0.1}}, 0.1, 0.3e-3},
+      {"b < 0, tilted",
+       0.5e-3,
+       PlaneWave{0.003, -0.002},
+       {PropagateElement{0.1}, LensElement{0.05}},
+       0.2,
+       2e-3},
+      {"diverging", 0.5e-3, PlaneWave{}, {LensElement{-0.05}}, 0.05, 0.5e-3},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    SceneDesc s;
+    s.grating = CircularAperture{c.diameter};
+    s.source = c.source;
+    s.elements = c.elements;
+    s.distance = c.distance;
+    s.spectrum = WavelengthList{{550e-9}, {}};
+    s.sensor = {.width = c.width, .height = c.width, .pixels_x = 32, .pixels_y = 32};
+    s.method = Method::kFresnel;
+    s.sampling_factor = 2;
+    auto reference = RenderScene(s);
+    ASSERT_TRUE(reference.ok()) << reference.status();
+    s.method = Method::kWdf;
+    s.sampling_factor = 1;
+    auto r = RenderScene(s);
+    ASSERT_TRUE(r.ok()) << r.status();
+    EXPECT_EQ(r->diagnostics.method, Method::kWdf);
+    EXPECT_EQ(r->diagnostics.dimension, Dimension::kLowRank);
+    EXPECT_NE(r->diagnostics.reason.find("free-space equivalent"), std::string::npos)
+        << r->diagnostics.reason;
+    const double error = testing::RelativeL2(
+        std::vector<double>(r->pixels.begin(), r->pixels.end()),
+        std::vector<double>(reference->pixels.begin(), reference->pixels.end()));
+    EXPECT_LT(error, 4e-3);
+    EXPECT_GT(r->diagnostics.estimated_error, 0);
+    EXPECT_LT(r->diagnostics.estimated_error, s.tolerance);
+    EXPECT_TRUE(r->diagnostics.warnings.empty());
   }
+  SceneDesc s;
+  s.grating = CircularAperture{1e-3};
+  s.source = ExtendedSource{1e-3, 0.5};
+  s.elements = {LensElement{0.1}};
+  s.distance = 0.12;
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  s.sensor = {.width = 0.6e-3, .height = 0.6e-3, .pixels_x = 32, .pixels_y = 32};
+  auto automatic = RenderScene(s);
+  ASSERT_TRUE(automatic.ok()) << automatic.status();
+  EXPECT_EQ(automatic->diagnostics.method, Method::kWdf) << automatic->diagnostics.reason;
+  EXPECT_NE(automatic->diagnostics.reason.find("FRESNEL"), std::string::npos);
+  s.method = Method::kFresnel;
+  auto fresnel = RenderScene(s);
+  ASSERT_TRUE(fresnel.ok());
+  EXPECT_LT(
+      testing::RelativeL2(std::vector<double>(automatic->pixels.begin(), automatic->pixels.end()),
+                          std::vector<double>(fresnel->pixels.begin(), fresnel->pixels.end())),
+      1e-3);
+  s.source = PlaneWave{};
+  s.elements = {PropagateElement{0.15}, LensElement{0.05}};
+  s.distance = 0.075;  // 3f, f, 1.5f: an image
+  s.method = Method::kWdf;
+  const Status image = RenderScene(s).status();
+  EXPECT_EQ(image.code(), StatusCode::kInvalidArgument);
+  EXPECT_NE(image.message().find("use FRESNEL"), std::string::npos) << image;
 }
 
 // Rows then columns is the 1D integral's product for a separable field, to
