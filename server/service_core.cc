@@ -249,8 +249,13 @@ Status ServiceCore::RenderRays(const v1::RaysRequest& request, Call& call,
   RaySamplingOptions o;
   o.count = request.count();
   o.seed = request.seed() != 0 ? request.seed() : 1;
-  StatusOr<RayPlan> plan =
-      PlanSceneRays(*scene, o, config_.max_rays, config_.limits, request.tolerance());
+  StatusOr<RayPlan> plan = [&] {
+    // Planning may take seconds (the doublings' draws, a 4D stream's
+    // weighing): a client that goes away stops it and frees its slot.
+    CancelWatch watch(call.client_gone);
+    o.cancel = &watch.flag();
+    return PlanSceneRays(*scene, o, config_.max_rays, config_.limits, request.tolerance());
+  }();
   if (!plan.ok()) return Finish("RenderRays", call, Seconds(start), plan.status());
   v1::RaysResponse head;
   RayPlanToProto(*plan, head.mutable_metadata());

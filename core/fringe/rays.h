@@ -7,6 +7,7 @@
 // Structure of arrays, for the hot loops of a ray tracer.
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <vector>
 
@@ -46,6 +47,10 @@ struct RaySamplingOptions {
   std::int64_t count = 0;
   std::uint64_t seed = 1;
   double order_distance = 0;  // m
+  // PlanSceneRays: set to stop with CANCELLED (checked between streams,
+  // while a 4D stream is weighed, in the check's render and between its
+  // draws).
+  const std::atomic<bool>* cancel = nullptr;
 };
 
 // One WDF's cells prepared for drawing (the live cells in landing order and

@@ -55,7 +55,8 @@ std::vector<std::pair<int, int>> MidpointCells(const std::vector<char>& live, in
 
 StatusOr<RaySampler4D> RaySampler4D::Make(const Field2D& field, double wavelength, double distance,
                                           const Grid1D& sensor_x, const Grid1D& sensor_y,
-                                          double max_bytes, int threads) {
+                                          double max_bytes, int threads,
+                                          const std::atomic<bool>* cancel) {
   if (!std::isfinite(wavelength) || wavelength <= 0) {
     return InvalidArgumentError("wavelength must be > 0, got " + FormatNumber(wavelength));
   }
@@ -146,8 +147,13 @@ StatusOr<RaySampler4D> RaySampler4D::Make(const Field2D& field, double wavelengt
   std::vector<std::vector<double>> partial(chunks, std::vector<double>(buckets, 0.0));
   std::vector<double> chunk_total(chunks, 0.0), chunk_abs(chunks, 0.0);
   const std::size_t per = (s.cells_.size() + chunks - 1) / chunks;
+  std::atomic<bool> stopped{false};
   ParallelFor(static_cast<int>(chunks), threads, [&](int b, int e) {
     for (int c = b; c < e; ++c) {
+      if (cancel != nullptr && cancel->load()) {
+        stopped = true;
+        return;
+      }
       const auto k = static_cast<std::size_t>(c);
       std::vector<double>& p = partial[k];
       s.Walk(k * per, std::min(s.cells_.size(), (k + 1) * per),
@@ -158,6 +164,7 @@ StatusOr<RaySampler4D> RaySampler4D::Make(const Field2D& field, double wavelengt
              });
     }
   });
+  if (stopped) return CancelledError("the rays were cancelled");
   s.chunk_offset_.assign(chunks, std::vector<double>(buckets, 0.0));
   for (std::size_t c = 1; c < chunks; ++c)
     for (std::size_t b = 0; b < buckets; ++b)

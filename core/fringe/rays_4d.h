@@ -28,6 +28,7 @@
 // draw. The miss falls as about 1 / sqrt(rays).
 #pragma once
 
+#include <atomic>
 #include <cstdint>
 #include <functional>
 #include <vector>
@@ -49,10 +50,12 @@ class RaySampler4D {
   // RESOURCE_EXHAUSTED when the table it streams (cells x directions, as
   // floats), or what it holds (the field, the buckets' sums per chunk, a
   // transform per thread), is over max_bytes, naming both: checked before
-  // either is made.
+  // either is made; CANCELLED once `cancel` is set (checked per chunk of
+  // cells).
   static StatusOr<RaySampler4D> Make(const Field2D& field, double wavelength, double distance,
                                      const Grid1D& sensor_x, const Grid1D& sensor_y,
-                                     double max_bytes, int threads = 0);
+                                     double max_bytes, int threads = 0,
+                                     const std::atomic<bool>* cancel = nullptr);
 
   // The least Make holds for a field on `grid` whose support spans
   // [-half_x, half_x] x [-half_y, half_y]: the field and its live cells'

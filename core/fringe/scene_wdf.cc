@@ -494,6 +494,11 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
     return InvalidArgumentError("tolerance must be in [0, 1), got " + FormatNumber(tolerance));
   }
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
+  const auto cancelled = [&options] {
+    return options.cancel != nullptr && options.cancel->load()
+               ? CancelledError("the rays were cancelled")
+               : OkStatus();
+  };
   if (options.count < 0 || options.count > max_rays) {
     return options.count < 0
                ? InvalidArgumentError("count must be >= 0, got " + std::to_string(options.count))
@@ -594,6 +599,7 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
     source_error = std::max(source_error, parts.error);
     const Grid2D sensor{sx, sy};
     for (const CoherentSource& part : parts.parts) {
+      FRINGE_RETURN_IF_ERROR(cancelled());
       // The field on the 2D wave solvers' grid for this part's light,
       // band-limited to the WDF's half band.
       // Rays spread over their cell: as for the line rays, cells over a
@@ -625,9 +631,10 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
       // one's, what the streams hold together, and their tables together
       // to kMaxStreamedTables times it: every draw walks them all, and a
       // 70-point source had run 93 s.)
-      FRINGE_ASSIGN_OR_RETURN(RaySampler4D sampler,
-                              RaySampler4D::Make(f, lambda, s.distance, sx, sy,
-                                                 static_cast<double>(limits.max_wdf_bytes)));
+      FRINGE_ASSIGN_OR_RETURN(
+          RaySampler4D sampler,
+          RaySampler4D::Make(f, lambda, s.distance, sx, sy,
+                             static_cast<double>(limits.max_wdf_bytes), 0, options.cancel));
       bytes += sampler.held_bytes();
       tables += sampler.table_bytes();
       if (bytes > static_cast<double>(limits.max_wdf_bytes) ||
@@ -654,6 +661,7 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
                                                     .tolerance = kSourceShare * tol}));
     source_error = std::max(source_error, parts.error);
     for (const CoherentSource& part : parts.parts) {
+      FRINGE_RETURN_IF_ERROR(cancelled());
       auto st = std::make_unique<RayStream>();
       st->wavelength = lambda;
       st->weight = spectrum.weights[static_cast<std::size_t>(i)] * part.weight;
@@ -696,7 +704,9 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
   averaged.output = plan.two_d ? OutputKind::kIntensity : OutputKind::kSpectral;
   RenderOptions render_options;
   render_options.limits = limits;
+  render_options.cancel = options.cancel;
   StatusOr<RenderedImage> render = RenderScene(averaged, render_options);
+  if (!render.ok() && render.status().code() == StatusCode::kCancelled) return render.status();
   std::vector<double> reference;
   if (render.ok()) {
     const auto& px = render->pixels;
@@ -727,6 +737,7 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
     std::vector<double> binned(reference.size(), 0.0);
     emitted = 0;
     FRINGE_RETURN_IF_ERROR(EmitRays(plan, 1 << 16, [&](const RayBatch& b) {
+      if (!cancelled().ok()) return false;
       emitted += static_cast<std::int64_t>(b.size());
       if (binned.empty()) return true;
       const std::vector<double> part =

@@ -7,9 +7,12 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <atomic>
+#include <chrono>
 #include <cmath>
 #include <numeric>
 #include <string>
+#include <thread>
 
 #include "fringe/rays.h"
 #include "fringe/render.h"
@@ -272,6 +275,35 @@ TEST(SceneRays, A2DSceneThatIsNotAProductDrawsFromIts4DWdf) {
       EXPECT_LT(*std::min_element(rays.weight.begin(), rays.weight.end()), 0.0);
     }
   }
+}
+
+// Planning may take seconds (the doublings' draws, a 4D stream's
+// weighing): a cancel flag stops it with CANCELLED, for line and 4D scenes,
+// whether set before it starts or while it draws (a thread sets it once the
+// plan has been running for 20 ms; that plan, left alone, takes about 1 s).
+TEST(SceneRays, PlanningStopsWhenCancelled) {
+  SceneDesc disk;
+  disk.grating = CircularAperture{0.1e-3};
+  disk.distance = 0.02;
+  disk.sensor = {.width = 1e-3, .height = 1e-3, .pixels_x = 16, .pixels_y = 16};
+  disk.spectrum = WavelengthList{{550e-9}, {}};
+  for (const SceneDesc& s : {Line(Slit{60e-6}, 0.01, 0.4e-3, 40), disk}) {
+    SCOPED_TRACE(s.sensor.pixels_y);
+    std::atomic<bool> cancel{true};
+    EXPECT_EQ(PlanSceneRays(s, {.cancel = &cancel}, 1 << 24).status().code(),
+              StatusCode::kCancelled);
+  }
+  std::atomic<bool> cancel{false};
+  std::thread stopper([&] {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    cancel = true;
+  });
+  const Status stopped = PlanSceneRays(disk, {.cancel = &cancel}, 1 << 24).status();
+  stopper.join();
+  EXPECT_EQ(stopped.code(), StatusCode::kCancelled) << stopped;
+  cancel = false;
+  EXPECT_TRUE(
+      PlanSceneRays(Line(Slit{60e-6}, 0.01, 0.4e-3, 40), {.cancel = &cancel}, 1 << 24).ok());
 }
 
 }  // namespace

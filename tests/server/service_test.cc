@@ -368,6 +368,38 @@ TEST(Service, ACancelledRenderStopsPromptly) {
   EXPECT_LT(bound, 0.3 + 0.5 * 200 * per_wavelength) << "the bound is too loose to test";
 }
 
+// Planning rays may take many seconds (an extended source's points, each
+// a 4D stream weighed, then doublings checked against a render): a client
+// whose deadline passes frees the slot soon after, where the plan left
+// alone runs about 17 s here (each step checks the flag: a 4D stream per
+// 64th of its cells, a draw per batch).
+TEST(Service, ARaysRequestPastItsDeadlineStopsPlanning) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  v1::RaysRequest rays;
+  *rays.mutable_scene() = SceneFromJson(R"({
+      "grating": {"circularAperture": {"diameter": 0.1e-3}}, "distance": 0.02,
+      "source": {"extendedSource": {"diameter": 1e-3, "distance": 0.5}},
+      "spectrum": {"wavelengths": [550e-9]},
+      "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 16, "pixelsY": 16}})");
+  const auto start = std::chrono::steady_clock::now();
+  grpc::ClientContext ctx;
+  ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::milliseconds(300));
+  auto reader = stub->RenderRays(&ctx, rays);
+  v1::RaysResponse r;
+  while (reader->Read(&r)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::DEADLINE_EXCEEDED);
+  while (server.service().in_flight() > 0 &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(60)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  EXPECT_EQ(server.service().in_flight(), 0);
+  EXPECT_LT(seconds, 3.0) << "planning went on after the deadline";
+}
+
 // Issue 17: a LOW_RANK scene's factors and slices are kept like the WDFs:
 // the second identical render is a memory hit, a restarted server's a disk
 // hit, each with the first's floats.
