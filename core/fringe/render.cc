@@ -976,6 +976,7 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
         d->estimated_error = d->fresnel_number = d->max_angle = 0;
         TakeChoice(c, d);
       }
+      const double model_error = d->estimated_error;  // (paraxial; RenderLowRank adds its own)
       StatusOr<Planes> r = RenderLowRank(s, t, spectrum, planes, with_store, d);
       // What the forecast made, the render found: one computation, reported
       // once (not also as a hit).
@@ -1014,10 +1015,13 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
             {WarningCode::kNonParaxial,
              "the low-rank WDF's estimated error " + FormatNumber(d->estimated_error) + " (" +
                  d->error_basis + ") is over the tolerance " + FormatNumber(s.tolerance) +
-                 (s.elements.empty() ? ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"
-                                     : ": no exact solver goes through elements; use a longer "
-                                       "focal length or a smaller grating, or raise "
-                                       "tolerance")});
+                 (d->estimated_error > 2 * model_error
+                      ? ": most of it the low-rank field's own (rank " + std::to_string(d->rank) +
+                            "), which FRESNEL does not have: use FRESNEL"
+                  : s.elements.empty() ? ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"
+                                       : ": no exact solver goes through elements; use a longer "
+                                         "focal length or a smaller grating, or raise "
+                                         "tolerance")});
       }
       return r;
     } else {
