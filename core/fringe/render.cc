@@ -715,7 +715,9 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
     const bool make = f.ok() && !f->prepared && f->parts == 1 && f->points >= 8;
     if (make) {
       found = false;
-      f = ForecastSeparable(t, s.source, lambda, z, sensor, true, options);
+      // (Not made where making it alone is priced over FRESNEL's work.)
+      f = ForecastSeparable(t, s.source, lambda, z, sensor, true, options,
+                            f->points * 10 * window * std::log2(window));
       if (f.ok()) made->insert(made->end(), f->store_uses.begin(), f->store_uses.end());
     }
     if (!f.ok() && f.status().code() == StatusCode::kCancelled) return f.status();

@@ -162,9 +162,11 @@ struct Factored {
 // dropped anyway (an estimate of 3 % where the error was 2e-4); now rank
 // 40, truncation 6e-4. (Low-passing further, to the directions that land on
 // the sensor, spreads a small pinhole's field past its grid.)
-StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, double sine_x,
-                          double sine_y, double lambda, double z, const Grid2D& sensor,
-                          const SeparableRenderOptions& options) {
+// The grid Factor samples the field on (the grids resolving the source's
+// directions, `spread`, as well as the grating's; a plane wave's tilts per
+// axis).
+StatusOr<Grid2D> FactorGrid(const Transmittance& t, double sine_x, double sine_y, double lambda,
+                            double z, const Grid2D& sensor, const SeparableRenderOptions& options) {
   // A non-separable kind's smallest feature sets a floor on both axes, as
   // for the 2D wave solvers (render.cc): a sensor that sees only small
   // angles had left two 20 um pinholes 24 samples, 1.1 % off ANGULAR_SPECTRUM
@@ -185,17 +187,31 @@ StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, doubl
     return std::max(lens,
                     1.5 * std::min(1.0, reach / std::hypot(reach, z) + std::abs(sine)) / lambda);
   };
-  Factored out;
-  // (The field's samples, their matrix and the SVD's factors are held at
-  // once: three fields' worth, checked before any is made.)
-  FRINGE_ASSIGN_OR_RETURN(out.grid.x,
+  Grid2D grid;
+  FRINGE_ASSIGN_OR_RETURN(grid.x,
                           ChooseRenderGrid(t.HalfWidthX(), sensor.x, z, sine_x, lambda, lambda,
                                            floor + t_band(t.HalfWidthX(), sensor.x, sine_x), false,
                                            options.max_samples, options.sampling_factor));
-  FRINGE_ASSIGN_OR_RETURN(out.grid.y,
+  FRINGE_ASSIGN_OR_RETURN(grid.y,
                           ChooseRenderGrid(t.HalfWidthY(), sensor.y, z, sine_y, lambda, lambda,
                                            floor + t_band(t.HalfWidthY(), sensor.y, sine_y), false,
                                            options.max_samples, options.sampling_factor));
+  return grid;
+}
+
+// What preparing a part on `grid` costs, roughly: the factoring sketch's six
+// products of the field by max_rank + 8 columns.
+double SketchWork(const Grid2D& grid, const SeparableRenderOptions& options) {
+  return 48.0 * static_cast<double>(grid.size()) * (options.max_rank + 8);
+}
+
+StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, double sine_x,
+                          double sine_y, double lambda, double z, const Grid2D& sensor,
+                          const SeparableRenderOptions& options) {
+  Factored out;
+  // (The field's samples, their matrix and the SVD's factors are held at
+  // once: three fields' worth, checked before any is made.)
+  FRINGE_ASSIGN_OR_RETURN(out.grid, FactorGrid(t, sine_x, sine_y, lambda, z, sensor, options));
   const double field_bytes = 3.0 * sizeof(Complex) * static_cast<double>(out.grid.size());
   if (field_bytes > options.max_bytes) {
     return ResourceExhaustedError("the low-rank field of " + std::to_string(out.grid.x.n) + " x " +
@@ -650,7 +666,8 @@ StatusOr<PartsPlan> PlanParts(const Transmittance& t, const SourceDesc& source, 
 
 StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const SourceDesc& source,
                                               double lambda, double z, const Grid2D& sensor,
-                                              bool prepare, const SeparableRenderOptions& options) {
+                                              bool prepare, const SeparableRenderOptions& options,
+                                              double max_prepare_work) {
   FRINGE_ASSIGN_OR_RETURN(const PartsPlan plan, PlanParts(t, source, lambda, z, options));
   SeparableForecast out;
   out.parts = static_cast<int>(plan.parts.size());
@@ -660,11 +677,15 @@ StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const Sour
     if (!out.prepared) break;
     FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
     SeparableRender scratch;
-    if (!prepare) {
-      // Held already? (Found, it is a memory hit; not, nothing is made.)
-      const std::string key = PartKey(p.field, p.sine_x, p.sine_y, lambda, z, sensor,
-                                      SpanOf(p.walks), static_cast<int>(p.walks.size()), options);
-      if (!options.store->Holds(key)) {
+    // Held already? (Found, it is a memory hit; not, nothing is made, or
+    // with `prepare` it is made unless that alone is priced over
+    // max_prepare_work: near an image an extended source's part had taken
+    // 21 s to prepare for AUTO to then take FRESNEL.)
+    const std::string key = PartKey(p.field, p.sine_x, p.sine_y, lambda, z, sensor, SpanOf(p.walks),
+                                    static_cast<int>(p.walks.size()), options);
+    if (!options.store->Holds(key)) {
+      const StatusOr<Grid2D> grid = FactorGrid(t, p.sine_x, p.sine_y, lambda, z, sensor, options);
+      if (!prepare || !grid.ok() || SketchWork(*grid, options) > max_prepare_work) {
         out.prepared = false;
         break;
       }
@@ -680,8 +701,7 @@ StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const Sour
     }
     const SumCost cost = CostOfSum(*part, static_cast<int>(p.walks.size()), sensor);
     out.sum_work += std::min(cost.spectral, cost.walked);
-    // The sketch's six products of the field by max_rank + 8 columns.
-    out.prepare_work += 48.0 * static_cast<double>(part->f.grid.size()) * (options.max_rank + 8);
+    out.prepare_work += SketchWork(part->f.grid, options);
     out.rank = std::max(out.rank, part->f.lr.rank());
   }
   return out;

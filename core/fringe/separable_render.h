@@ -12,6 +12,7 @@
 #pragma once
 
 #include <atomic>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -83,9 +84,10 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
 // What RenderSeparable would still cost once its parts are prepared (AUTO's
 // rank-aware choice): each part found in options.store, or with `prepare`
 // made and kept there now (the render then finds it). `prepared` false
-// where there is no store, a part is not held and `prepare` is false, or
-// a part's pairs are sheared (their sum is not priced). CANCELLED between
-// parts.
+// where there is no store, a part is not held and `prepare` is false (or
+// its making alone is priced over max_prepare_work flops: then nothing is
+// made), or a part's pairs are sheared (their sum is not priced).
+// CANCELLED between parts.
 struct SeparableForecast {
   int parts = 0;            // factorings
   int points = 0;           // the source's coherent points (what FRESNEL sums)
@@ -98,6 +100,7 @@ struct SeparableForecast {
 StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const SourceDesc& source,
                                               double lambda, double z, const Grid2D& sensor,
                                               bool prepare,
-                                              const SeparableRenderOptions& options = {});
+                                              const SeparableRenderOptions& options = {},
+                                              double max_prepare_work = HUGE_VAL);
 
 }  // namespace fringe

@@ -12,6 +12,7 @@
 #include "fringe/transmittance.h"
 #include "fringe/wdf.h"
 #include "fringe/wdf_projection.h"
+#include "fringe/wdf_store.h"
 #include "solver_test_util.h"
 #include "test_util.h"
 
@@ -295,6 +296,22 @@ TEST(SystemRender, TheLowRankWdfGoesThroughElements) {
       testing::RelativeL2(std::vector<double>(automatic->pixels.begin(), automatic->pixels.end()),
                           std::vector<double>(fresnel->pixels.begin(), fresnel->pixels.end())),
       1e-3);
+  // 1 mm past a 2f-2f image the equivalent lens is steep (a 840 x 400
+  // field to factor): AUTO prices that making against FRESNEL before it
+  // makes anything (it had made it, 21 s at 0.1 mm, then taken FRESNEL).
+  s.grating = Pinholes{20e-6, {{100e-6, 50e-6}, {-60e-6, 0}}};
+  s.elements = {PropagateElement{0.1}, LensElement{0.05}};
+  s.distance = 0.101;
+  s.sensor = {.width = 400e-6, .height = 400e-6, .pixels_x = 32, .pixels_y = 32};
+  s.method = Method::kAuto;
+  MemoryWdfStore store;
+  auto near_image = RenderScene(s, {.store = &store});
+  ASSERT_TRUE(near_image.ok()) << near_image.status();
+  EXPECT_EQ(near_image->diagnostics.method, Method::kFresnel);
+  EXPECT_NE(near_image->diagnostics.reason.find("predicted to cost more"), std::string::npos)
+      << near_image->diagnostics.reason;
+  EXPECT_EQ(store.size(), 0u);
+  s.grating = CircularAperture{1e-3};
   s.source = PlaneWave{};
   s.elements = {PropagateElement{0.15}, LensElement{0.05}};
   s.distance = 0.075;  // 3f, f, 1.5f: an image
