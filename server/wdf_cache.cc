@@ -74,9 +74,15 @@ StatusOr<PreparedWdfStore::Computed> DecodeEntry(const std::string& key, const s
   if (data.compare(kHeader, key_len, key) != 0) return DataLossError("holds another key");
   const std::string_view payload(data.data() + kHeader + key_len, payload_len);
   if (Crc(payload) != crc) return DataLossError("checksum mismatch");
-  StatusOr<PreparedWdfStore::Computed> object = codec.decode(payload);
-  if (!object.ok()) return DataLossError(object.status().message());
-  return object;
+  // (A decoder that throws, as on an allocation its sizes ask for, is as
+  // corrupt as one that says so: the entry is removed and recomputed.)
+  try {
+    StatusOr<PreparedWdfStore::Computed> object = codec.decode(payload);
+    if (!object.ok()) return DataLossError(object.status().message());
+    return object;
+  } catch (const std::exception& e) {
+    return DataLossError(std::string("undecodable: ") + e.what());
+  }
 }
 
 // A WDF's codec: its own Serialize, and the bytes it holds.
@@ -306,11 +312,19 @@ StatusOr<PreparedWdfStore::FoundObject> WdfCache::Fetch(
         std::lock_guard lock(mu_);
         ++computations_;
       }
+      // Kept where it outlives the process: best effort (what was computed
+      // is served even if it cannot be written), the lease released either way.
       if (codec != nullptr && (!config_.dir.empty() || redis_ != nullptr)) {
-        const std::string entry = EncodeEntry(key, codec->encode(made->object.get()));
-        StoreOnDisk(key, entry);
-        StoreInRedis(key, entry, lease);
+        try {
+          const std::string entry = EncodeEntry(key, codec->encode(made->object.get()));
+          StoreOnDisk(key, entry);
+          StoreInRedis(key, entry, lease);
+          lease = false;
+        } catch (const std::exception& e) {
+          spdlog::warn("cache entry for {} not kept past memory: {}", ContentHash(key), e.what());
+        }
       }
+      if (lease) redis_->Release(ContentHash(key), owner_);
       got = std::move(*made);
     }
   } catch (...) {

@@ -4,8 +4,10 @@
 // checked before its bytes are read), read back with every size checked.
 #pragma once
 
+#include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -65,9 +67,12 @@ class ByteReader {
     pos_ += sizeof(T);
     return true;
   }
+  // A grid of 0..kMaxGridSamples samples with a finite pitch and origin.
+  static constexpr std::int32_t kMaxGridSamples = 1 << 26;
   bool GetGrid(Grid1D* g) {
     std::int32_t n = 0;
-    return Get(&n) && Get(&g->pitch) && Get(&g->origin) && (g->n = n) >= 0;
+    return Get(&n) && Get(&g->pitch) && Get(&g->origin) && n >= 0 && n <= kMaxGridSamples &&
+           std::isfinite(g->pitch) && std::isfinite(g->origin) && ((g->n = n), true);
   }
   bool GetGrid(Grid2D* g) { return GetGrid(&g->x) && GetGrid(&g->y); }
   // `count` values into `out` (no count before them).
@@ -78,18 +83,20 @@ class ByteReader {
     pos_ += count * sizeof(T);
     return true;
   }
-  // A PutVector's count and values; `expected` (when >= 0) the count it must have.
+  // A PutVector's count and values; `expected`, the count it must have.
   template <typename Vector>
-  bool GetVector(Vector* v, std::int64_t expected = -1) {
+  bool GetVector(Vector* v, std::optional<std::uint64_t> expected = std::nullopt) {
     std::uint64_t n = 0;
-    if (!Get(&n) || (expected >= 0 && n != static_cast<std::uint64_t>(expected)) ||
+    if (!Get(&n) || (expected && n != *expected) ||
         (b_.size() - pos_) / sizeof(typename Vector::value_type) < n) {
       return false;
     }
     v->resize(n);
     return GetArray(n, v->data());
   }
-  bool GetField(Field1D* f) { return GetGrid(&f->grid) && GetVector(&f->values, f->grid.n); }
+  bool GetField(Field1D* f) {
+    return GetGrid(&f->grid) && GetVector(&f->values, static_cast<std::uint64_t>(f->grid.n));
+  }
   bool AtEnd() const { return ok_ && pos_ == b_.size(); }
 
  private:

@@ -688,7 +688,7 @@ MethodChoice RequestedPlaneChoice(const SceneDesc& s, const Spectrum& spectrum,
 // there now (the render then finds them; their making is then counted).
 // Otherwise preparing them (the factoring's SVD and the slices, several
 // transforms' worth) is not predicted to pay: FRESNEL. The reason says which and both numbers;
-// `made` gets the store uses of what the forecast prepared.
+// `made` gets the store uses of what the forecast found or prepared.
 StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                                const Planes& planes, const RenderOptions& o, std::string* reason,
                                std::vector<StoreTier>* made) {
@@ -713,6 +713,10 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
     StatusOr<SeparableForecast> f =
         ForecastSeparable(t, s.source, lambda, z, sensor, false, options);
     const bool make = f.ok() && !f->prepared && f->parts == 1 && f->points >= 8;
+    // Found (in memory, or loaded from disk or redis): where from is
+    // reported, the render then finding them in memory.
+    if (f.ok() && f->prepared)
+      made->insert(made->end(), f->store_uses.begin(), f->store_uses.end());
     if (make) {
       found = false;
       // (Not made where making it alone is priced over FRESNEL's work.)
@@ -875,6 +879,10 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       if (paraxial.estimated_error > s.tolerance && !s.elements.empty()) {
         method = Method::kFresnel;  // no exact solver goes through elements: FRESNEL says so
         choice.method = method;
+        choice.reason += "; but the paraxial estimate (" +
+                         FormatNumber(paraxial.estimated_error, 2) +
+                         ") is over the tolerance and no exact solver goes through elements, so "
+                         "FRESNEL, which warns";
       } else if (paraxial.estimated_error > s.tolerance) {
         method = Method::kAngularSpectrum;
         choice.method = method;

@@ -455,7 +455,15 @@ StatusOr<SceneWdf4D> SceneWdf4D::Deserialize(std::string_view bytes) {
     return DataLossError("serialized 4D WDF is truncated in its header");
   }
   out.source_parts = parts;
-  if (!r.GetVector(&out.wdf.values, out.wdf.xy.size() * out.wdf.uv.size()) || !r.AtEnd()) {
+  for (const Grid1D* g : {&out.wdf.xy.x, &out.wdf.xy.y, &out.wdf.uv.x, &out.wdf.uv.y}) {
+    if (g->n < 1 || g->n > kMaxWdf4DSamples) {
+      return DataLossError("serialized 4D WDF has an axis of " + std::to_string(g->n) +
+                           " samples, outside 1.." + std::to_string(kMaxWdf4DSamples));
+    }
+  }
+  if (!r.GetVector(&out.wdf.values,
+                   static_cast<std::uint64_t>(out.wdf.xy.size()) * out.wdf.uv.size()) ||
+      !r.AtEnd()) {
     return DataLossError("serialized 4D WDF is truncated or inconsistent in its values");
   }
   return out;

@@ -68,7 +68,6 @@ class AxisPairs {
     out.z_ = z;
     out.lambda_ = lambda;
     out.sensor_ = sensor;
-    out.threads_ = options.threads;
     const int rank = static_cast<int>(factors.size());
     const Grid1D& grid = factors.front().grid;
     const internal::Span target = internal::SpanOf(sensor);
@@ -88,9 +87,9 @@ class AxisPairs {
   bool by_slices() const { return slices_.has_value(); }
   const PairSlices* slices() const { return slices_ ? &*slices_ : nullptr; }
 
-  // `factors`: Prepare's.
+  // `factors`: Prepare's; the pairs sheared on `threads` threads.
   StatusOr<std::vector<Field1D>> Project(const std::vector<Field1D>& factors, double walk,
-                                         std::vector<Warning>* warnings) const {
+                                         int threads, std::vector<Warning>* warnings) const {
     if (slices_) return slices_->Project(walk);
     const std::vector<Field1D>& f = factors;
     const int rank = static_cast<int>(f.size());
@@ -99,33 +98,34 @@ class AxisPairs {
       for (int s = r; s < rank; ++s) {
         FRINGE_ASSIGN_OR_RETURN(
             Field1D p, ShearPair(f[static_cast<std::size_t>(r)], f[static_cast<std::size_t>(s)],
-                                 r == s, z_, lambda_, walk / z_, sensor_, threads_, warnings));
+                                 r == s, z_, lambda_, walk / z_, sensor_, threads, warnings));
         out.push_back(std::move(p));
       }
     }
     return out;
   }
 
-  // Into and out of a prepared part's bytes (PreparedPart::Serialize).
+  // Into and out of a prepared part's bytes (PreparedPart::Serialize);
+  // Read checks the slices hold `pairs` pairs on this axis's sensor.
   void Write(ByteWriter* out) const {
     out->Put(z_);
     out->Put(lambda_);
     out->PutGrid(sensor_);
-    out->Put(static_cast<std::int32_t>(threads_));
     const std::string slices = slices_ ? slices_->Serialize() : std::string();
     out->PutVector(slices);
   }
-  static StatusOr<AxisPairs> Read(ByteReader* in) {
+  static StatusOr<AxisPairs> Read(ByteReader* in, int pairs) {
     AxisPairs out;
-    std::int32_t threads = 0;
     std::string slices;
     if (!in->Get(&out.z_) || !in->Get(&out.lambda_) || !in->GetGrid(&out.sensor_) ||
-        !in->Get(&threads) || !in->GetVector(&slices)) {
+        !in->GetVector(&slices)) {
       return DataLossError("a prepared part's axis is truncated");
     }
-    out.threads_ = threads;
     if (!slices.empty()) {
       FRINGE_ASSIGN_OR_RETURN(PairSlices s, PairSlices::Deserialize(slices));
+      if (s.pairs() != pairs || !(s.sensor() == out.sensor_)) {
+        return DataLossError("a prepared part's slices disagree with its rank or sensor");
+      }
       out.slices_ = std::move(s);
     }
     return out;
@@ -134,7 +134,6 @@ class AxisPairs {
  private:
   double z_ = 0, lambda_ = 0;
   Grid1D sensor_;
-  int threads_ = 0;
   std::optional<PairSlices> slices_;
 };
 
@@ -344,7 +343,7 @@ struct PreparedPart {
   static StatusOr<PreparedPart> Deserialize(std::string_view bytes);
 };
 
-constexpr std::string_view kPreparedPartMagic = "FRLRPT01";
+constexpr std::string_view kPreparedPartMagic = "FRLRPT02";
 
 std::string PreparedPart::Serialize() const {
   ByteWriter out(kPreparedPartMagic);
@@ -374,14 +373,19 @@ StatusOr<PreparedPart> PreparedPart::Deserialize(std::string_view bytes) {
       rank != p.f.lr.sigma.size()) {
     return DataLossError("a prepared low-rank part is truncated in its factoring");
   }
-  for (std::vector<Field1D>* factors : {&p.f.a, &p.f.b}) {
+  if (rank > 1024)
+    return DataLossError("a prepared low-rank part claims rank " + std::to_string(rank));
+  for (auto [factors, grid] : {std::pair{&p.f.a, p.f.grid.x}, std::pair{&p.f.b, p.f.grid.y}}) {
     factors->resize(rank);
     for (Field1D& v : *factors) {
-      if (!in.GetField(&v)) return DataLossError("a prepared low-rank part's factor is truncated");
+      if (!in.GetField(&v) || !(v.grid == grid)) {
+        return DataLossError("a prepared low-rank part's factor is truncated or off its grid");
+      }
     }
   }
-  FRINGE_ASSIGN_OR_RETURN(p.x, AxisPairs::Read(&in));  // (rank 0: nothing was prepared)
-  FRINGE_ASSIGN_OR_RETURN(p.y, AxisPairs::Read(&in));
+  const int pairs = static_cast<int>(rank * (rank + 1) / 2);
+  FRINGE_ASSIGN_OR_RETURN(p.x, AxisPairs::Read(&in, pairs));  // (rank 0: nothing was prepared)
+  FRINGE_ASSIGN_OR_RETURN(p.y, AxisPairs::Read(&in, pairs));
   if (!in.GetVector(&p.c, static_cast<std::int64_t>(rank * (rank + 1) / 2)) || !in.Get(&p.kept) ||
       !in.Get(&p.peak) || !in.AtEnd()) {
     return DataLossError("a prepared low-rank part is truncated or has trailing bytes");
@@ -442,7 +446,7 @@ std::array<double, 4> SpanOf(const std::vector<Walk>& walks) {
 std::string PartKey(const SourceDesc& field, double sine_x, double sine_y, double lambda, double z,
                     const Grid2D& sensor, const std::array<double, 4>& span, int count,
                     const SeparableRenderOptions& options) {
-  std::string key = "lowrank/1|";
+  std::string key = "lowrank/2|";  // (bump with PreparedPart or its bytes)
   key += options.store_key;
   key += '|';
   key += CanonicalSource(field);
@@ -553,9 +557,9 @@ Status SumWalks(const PreparedPart& part, const std::vector<Walk>& walks, const 
   for (const Walk& w : walks) {
     FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
     FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> px,
-                            along_x.Project(f.a, w.x, &out->warnings));
+                            along_x.Project(f.a, w.x, options.threads, &out->warnings));
     FRINGE_ASSIGN_OR_RETURN(const std::vector<Field1D> py,
-                            along_y.Project(f.b, w.y, &out->warnings));
+                            along_y.Project(f.b, w.y, options.threads, &out->warnings));
     for (int p = 0; p < pairs; ++p) {
       const double cw = c[static_cast<std::size_t>(p)] * w.weight;
       for (int ix = 0; ix < sensor.x.n; ++ix) {

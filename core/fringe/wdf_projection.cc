@@ -644,8 +644,8 @@ StatusOr<ShearableWdf> ShearableWdf::Deserialize(std::string_view bytes) {
   if (s.window_.n < s.x_.n || offset < 0 || offset + s.x_.n > s.window_.n) {
     return DataLossError("serialized WDF has inconsistent sizes");
   }
-  if (!r.GetVector(&s.column_power_, s.u_.n) ||
-      !r.GetVector(&s.columns_, static_cast<std::int64_t>(s.u_.n) * s.window_.n)) {
+  if (!r.GetVector(&s.column_power_, static_cast<std::uint64_t>(s.u_.n)) ||
+      !r.GetVector(&s.columns_, static_cast<std::uint64_t>(s.u_.n) * s.window_.n)) {
     return DataLossError("serialized WDF is truncated or inconsistent in its columns");
   }
   if (!r.AtEnd()) return DataLossError("serialized WDF has trailing bytes");

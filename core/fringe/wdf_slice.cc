@@ -424,10 +424,13 @@ StatusOr<PairSlices> PairSlices::Deserialize(std::string_view bytes) {
   ByteReader r(bytes, kPairSlicesMagic);
   PairSlices out;
   std::int32_t top = 0, pairs = 0;
+  // (At least one pair, so that the spectra's bytes bound top; a sensor
+  // axis of at most 2^16 pixels.)
   if (!r.GetGrid(&out.sensor_) || !r.Get(&out.dxi_) || !r.Get(&top) || !r.Get(&pairs) || top < 0 ||
-      pairs < 0 || out.sensor_.n < 1 ||
-      !r.GetVector(&out.spectra_, (2 * static_cast<std::int64_t>(top) + 1) * pairs) || !r.AtEnd() ||
-      !std::isfinite(out.dxi_)) {
+      pairs < 1 || out.sensor_.n < 1 || out.sensor_.n > (1 << 16) ||
+      !r.GetVector(&out.spectra_,
+                   (2 * static_cast<std::uint64_t>(top) + 1) * static_cast<std::uint64_t>(pairs)) ||
+      !r.AtEnd() || !std::isfinite(out.dxi_)) {
     return DataLossError("serialized pair slices are truncated or inconsistent");
   }
   out.top_ = top;

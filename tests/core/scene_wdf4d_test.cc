@@ -8,6 +8,7 @@
 #include <cmath>
 #include <string>
 
+#include "fringe/bytes.h"
 #include "fringe/illumination.h"
 #include "fringe/render.h"
 #include "fringe/scene_wdf.h"
@@ -232,8 +233,15 @@ TEST(SceneWdf4D, ItsBytesGiveItBackAndAStoreKeepsIt) {
   EXPECT_EQ(back->wdf.values, w->wdf.values);
   EXPECT_EQ(back->wavelength, w->wavelength);
   EXPECT_EQ(back->source_parts, w->source_parts);
+  // (Axes of 65536 samples: their product wraps to 0 in 64 bits, and an
+  // empty array had been taken for one.)
+  ByteWriter huge("FRWDF4D1");
+  huge.Put(550e-9);
+  huge.Put(std::int32_t{1});
+  for (int axis = 0; axis < 4; ++axis) huge.PutGrid(Grid1D::Centered(65536, 1e-6));
+  huge.PutVector(std::vector<float>());
   for (const std::string& bad : {bytes.substr(0, bytes.size() - 4), bytes + "x",
-                                 "FRSWDF01" + bytes.substr(8), std::string("FRWD")}) {
+                                 "FRSWDF01" + bytes.substr(8), std::string("FRWD"), huge.Take()}) {
     EXPECT_EQ(SceneWdf4D::Deserialize(bad).status().code(), StatusCode::kDataLoss);
   }
 

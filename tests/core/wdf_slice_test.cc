@@ -10,6 +10,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "fringe/bytes.h"
 #include "fringe/fresnel.h"
 #include "fringe/line_render.h"
 #include "fringe/relative_l2.h"
@@ -114,6 +115,48 @@ TEST(WdfSlice, EveryPairsProjectionIsTheProductOfItsFresnelFields) {
             StatusCode::kInvalidArgument);
   EXPECT_EQ(ProjectPairsBySlices(factors, 1e-8, 0, Grid1D::Symmetric(8, 1e-6), 100).status().code(),
             StatusCode::kResourceExhausted);
+}
+
+// What the cache tiers keep of a part's slices: its bytes give back the
+// same projections at every walk (the chirp-z made again); bytes cut short,
+// or claiming sizes their data does not hold (no pairs and a huge top, a
+// sensor of 2^20 pixels), are DATA_LOSS before anything is allocated.
+TEST(WdfSlice, ItsBytesGiveBackTheSameProjections) {
+  const int n = 120;
+  std::vector<Field1D> factors;
+  for (int r = 0; r < 2; ++r) {
+    Field1D f(Grid1D::Symmetric(n, 100e-6 / n));
+    for (int k = 0; k < n; ++k)
+      f[k] = std::abs(f.grid.at(k)) < 35e-6 ? std::polar(1.0, 2.0 * r * k / n) : Complex(0);
+    factors.push_back(BandLimitForWdf(f));
+  }
+  const Grid1D sensor = Grid1D::Symmetric(64, 1e-3 / 64);
+  auto slices = PairSlices::Prepare(factors, 550e-9 * 0.01, -2e-5, 2e-5, sensor, 1e9);
+  ASSERT_TRUE(slices.ok()) << slices.status();
+  const std::string bytes = slices->Serialize();
+  auto back = PairSlices::Deserialize(bytes);
+  ASSERT_TRUE(back.ok()) << back.status();
+  for (const double walk : {-2e-5, 0.0, 1.3e-5}) {
+    const std::vector<Field1D> a = slices->Project(walk), b = back->Project(walk);
+    ASSERT_EQ(a.size(), b.size());
+    for (std::size_t c = 0; c < a.size(); ++c) EXPECT_EQ(a[c].values, b[c].values) << c;
+  }
+  EXPECT_EQ(PairSlices::Deserialize(bytes.substr(0, bytes.size() - 1)).status().code(),
+            StatusCode::kDataLoss);
+  auto crafted = [](int sensor_n, std::int32_t top, std::int32_t pairs) {
+    ByteWriter w("FRPSLC01");
+    w.PutGrid(Grid1D::Symmetric(sensor_n, 1e-6));
+    w.Put(1.0);
+    w.Put(top);
+    w.Put(pairs);
+    w.PutVector(std::vector<Complex>(static_cast<std::size_t>(2 * std::max(0, top) + 1) *
+                                     static_cast<std::size_t>(std::max(0, pairs))));
+    return w.Take();
+  };
+  EXPECT_TRUE(PairSlices::Deserialize(crafted(8, 2, 1)).ok());
+  EXPECT_EQ(PairSlices::Deserialize(crafted(8, 100000000, 0)).status().code(),
+            StatusCode::kDataLoss);
+  EXPECT_EQ(PairSlices::Deserialize(crafted(1 << 20, 2, 1)).status().code(), StatusCode::kDataLoss);
 }
 
 TEST(WdfSlice, RefusesWhatItCannotServe) {

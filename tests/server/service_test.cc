@@ -434,6 +434,74 @@ TEST(Service, ALowRankSceneIsAMemoryHitThenADiskHitAfterARestart) {
     EXPECT_EQ(c.result.metadata().cache().tiers(0), "disk");
     EXPECT_EQ(c.pixels, first);
   }
+  // AUTO under an extended source weighs the WDF by its part (made by the
+  // forecast, then kept): after a restart it says where that part came
+  // from (it had said "memory", where the render found it after the
+  // forecast loaded it).
+  v1::Scene extended = scene;
+  extended.set_method(v1::AUTO);
+  extended.mutable_source()->mutable_extended_source()->set_diameter(1e-3);
+  extended.mutable_source()->mutable_extended_source()->set_distance(0.5);
+  {
+    testing::TestServer server(config);
+    const Rendered a = Render(*server.Stub(), extended);
+    ASSERT_TRUE(a.status.ok()) << a.status.error_message();
+    EXPECT_EQ(a.result.metadata().method(), v1::WDF) << a.result.metadata().reason();
+    EXPECT_EQ(a.result.metadata().cache().misses(), 1);
+  }
+  {
+    testing::TestServer restarted(config);
+    const Rendered b = Render(*restarted.Stub(), extended);
+    ASSERT_TRUE(b.status.ok()) << b.status.error_message();
+    EXPECT_EQ(b.result.metadata().method(), v1::WDF);
+    ASSERT_EQ(b.result.metadata().cache().tiers_size(), 1);
+    EXPECT_EQ(b.result.metadata().cache().tiers(0), "disk");
+  }
+  fs::remove_all(dir);
+}
+
+// An entry its decoder cannot read (throwing, as on an allocation its
+// sizes ask for) is corrupt like one that fails its checks: removed,
+// counted, recomputed and written again, never a failed request.
+TEST(WdfCache, AnEntryItsDecoderThrowsOnIsRecomputed) {
+  const fs::path dir = fs::temp_directory_path() / ("fringe-throws-" + std::to_string(getpid()));
+  fs::remove_all(dir);
+  const server::CacheConfig config{.dir = dir.string()};
+  int computed = 0;
+  auto compute = [&]() -> StatusOr<PreparedWdfStore::Computed> {
+    ++computed;
+    return PreparedWdfStore::Computed{std::make_shared<const int>(7), 64};
+  };
+  bool throws = false;
+  const PreparedWdfStore::ObjectCodec codec{
+      [](const void* o) { return std::to_string(*static_cast<const int*>(o)); },
+      [&](std::string_view bytes) -> StatusOr<PreparedWdfStore::Computed> {
+        if (throws) throw std::bad_alloc();
+        return PreparedWdfStore::Computed{
+            std::make_shared<const int>(std::stoi(std::string(bytes))), 64};
+      }};
+  {
+    server::WdfCache cache(config);
+    ASSERT_TRUE(cache.GetOrComputeObject("test/a", compute, &codec).ok());
+  }
+  {
+    server::WdfCache cache(config);
+    auto found = cache.GetOrComputeObject("test/a", compute, &codec);
+    ASSERT_TRUE(found.ok());
+    EXPECT_EQ(found->tier, StoreTier::kDisk);
+    EXPECT_EQ(computed, 1);
+  }
+  throws = true;
+  {
+    server::WdfCache cache(config);
+    auto found = cache.GetOrComputeObject("test/a", compute, &codec);
+    ASSERT_TRUE(found.ok()) << found.status();
+    EXPECT_EQ(found->tier, StoreTier::kComputed);
+    EXPECT_EQ(*std::static_pointer_cast<const int>(found->object), 7);
+    EXPECT_EQ(computed, 2);
+    EXPECT_EQ(cache.Stats().tiers[1].corrupt, 1);
+    EXPECT_TRUE(fs::exists(cache.PathFor("test/a")));  // written again
+  }
   fs::remove_all(dir);
 }
 
