@@ -143,9 +143,29 @@ StatusOr<Propagated1D> PropagateCollins(const Field1D& input, const RayMatrix& m
   }
   out.field = internal::DirectSumToSensor(g, sensor, scale);
   const Complex norm = 1.0 / std::sqrt(Complex(0, scale));
+  // The sampled integral is periodic in x' over lambda |b| / pitch: past
+  // half of that from the axis it holds copies of the light, not light
+  // (near an image, where lambda |b| is small, a coarse grid had laid
+  // ghosts over a 2 mm sensor, 43x its true intensity, silently). Dark
+  // there; where the light itself would reach past it, UNDERSAMPLED.
+  const double window = 0.5 * std::abs(scale) / pitch;
+  const double lit = std::abs(m.a) * half;  // where the grating's geometric image lands
   for (int j = 0; j < sensor.n; ++j) {
     const double x = sensor.at(j);
+    if (std::abs(x) > window) {
+      out.field[j] = 0;
+      continue;
+    }
     out.field[j] *= norm * std::polar(1.0, kPi * m.d * x * x / scale);
+  }
+  if (lit > window && std::max(std::abs(sensor.first()), std::abs(sensor.last())) > window) {
+    out.warnings.push_back(
+        {WarningCode::kUndersampled,
+         "the system's integral at this grating pitch holds the sensor only within " +
+             FormatNumber(window, 2) + " m of the axis, short of the grating's image (" +
+             FormatNumber(lit, 2) +
+             " m): refine the grating grid (samplingFactor) or move the "
+             "sensor from the image plane"});
   }
   return out;
 }

@@ -689,7 +689,10 @@ StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const Sour
                                     static_cast<int>(p.walks.size()), options);
     if (!options.store->Holds(key)) {
       const StatusOr<Grid2D> grid = FactorGrid(t, p.sine_x, p.sine_y, lambda, z, sensor, options);
-      if (!prepare || !grid.ok() || SketchWork(*grid, options) > max_prepare_work) {
+      // (The making: the sketch and, about as much again, the slices: make
+      // and sum came to 1.05 to 2x the sketch on an extended source's
+      // pinholes near an image.)
+      if (!prepare || !grid.ok() || 2 * SketchWork(*grid, options) > max_prepare_work) {
         out.prepared = false;
         break;
       }

@@ -296,12 +296,12 @@ TEST(SystemRender, TheLowRankWdfGoesThroughElements) {
       testing::RelativeL2(std::vector<double>(automatic->pixels.begin(), automatic->pixels.end()),
                           std::vector<double>(fresnel->pixels.begin(), fresnel->pixels.end())),
       1e-3);
-  // 1 mm past a 2f-2f image the equivalent lens is steep (a 840 x 400
+  // 0.3 mm past a 2f-2f image the equivalent lens is steep (a 2200 x 1000
   // field to factor): AUTO prices that making against FRESNEL before it
   // makes anything (it had made it, 21 s at 0.1 mm, then taken FRESNEL).
   s.grating = Pinholes{20e-6, {{100e-6, 50e-6}, {-60e-6, 0}}};
   s.elements = {PropagateElement{0.1}, LensElement{0.05}};
-  s.distance = 0.101;
+  s.distance = 0.1003;
   s.sensor = {.width = 400e-6, .height = 400e-6, .pixels_x = 32, .pixels_y = 32};
   s.method = Method::kAuto;
   MemoryWdfStore store;
@@ -391,6 +391,38 @@ TEST(SystemRender, AnImageIsGeometricWithoutGhosts) {
   EXPECT_NEAR(power, through, 0.02 * through);
   EXPECT_NEAR(peak, 4.0, 0.2);
   EXPECT_LT(stray, 0.01 * peak);
+}
+
+// Near an image (here 1 mm past a 3f, f, 1.5f image: b = -2 mm) the sampled
+// Collins integral repeats at the sensor every lambda |b| / pitch: the grid
+// must make that period hold where the light lands, and past half of it
+// the sensor is dark, not copies. With a pitch set by the pixels alone
+// three pinholes had been 43x off their converged image on a 2 mm sensor,
+// silently (a slit, by a line render, likewise).
+TEST(SystemRender, NearAnImageTheLightIsNotCopiedOverTheSensor) {
+  SceneDesc s;
+  s.elements = {PropagateElement{0.15}, LensElement{0.05}};
+  s.distance = 0.076;
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  s.method = Method::kFresnel;
+  SceneDesc line = s;
+  s.grating = Pinholes{60e-6, {{-150e-6, 0}, {150e-6, 0}, {150e-6, 200e-6}}};
+  s.sensor = {.width = 2e-3, .height = 2e-3, .pixels_x = 32, .pixels_y = 32};
+  line.grating = Slit{60e-6};
+  line.sensor = {.width = 2e-3, .pixels_x = 256};
+  for (SceneDesc scene : {s, line}) {
+    SCOPED_TRACE(scene.sensor.pixels_y);
+    auto coarse = RenderScene(scene);
+    scene.sampling_factor = 4;
+    auto fine = RenderScene(scene);
+    ASSERT_TRUE(coarse.ok() && fine.ok()) << coarse.status() << fine.status();
+    const double error =
+        testing::RelativeL2(std::vector<double>(coarse->pixels.begin(), coarse->pixels.end()),
+                            std::vector<double>(fine->pixels.begin(), fine->pixels.end()));
+    EXPECT_LT(error, s.tolerance);
+    EXPECT_TRUE(coarse->diagnostics.warnings.empty())
+        << coarse->diagnostics.warnings.front().message;
+  }
 }
 
 // The system's estimate holds along both axes, also for a grating without a
