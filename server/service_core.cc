@@ -246,13 +246,13 @@ Status ServiceCore::RenderRays(const v1::RaysRequest& request, Call& call,
   if (!slot.admitted()) {
     return Finish("RenderRays", call, Seconds(start), Busy(config_.max_concurrent_renders));
   }
-  RaySamplingOptions o;
-  o.count = request.count();
-  o.seed = request.seed() != 0 ? request.seed() : 1;
   StatusOr<RayPlan> plan = [&] {
     // Planning may take seconds (the doublings' draws, a 4D stream's
     // weighing): a client that goes away stops it and frees its slot.
     CancelWatch watch(call.client_gone);
+    RaySamplingOptions o;
+    o.count = request.count();
+    o.seed = request.seed() != 0 ? request.seed() : 1;
     o.cancel = &watch.flag();
     return PlanSceneRays(*scene, o, config_.max_rays, config_.limits, request.tolerance());
   }();

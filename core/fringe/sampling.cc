@@ -95,24 +95,28 @@ StatusOr<Grid1D> ChooseSystemGrid(double half, const Grid1D& sensor, const RayMa
       m.d != 0 ? (0.5 / sensor.pitch + std::abs(m.c) * half / lambda_min) / std::abs(m.d)
                : HUGE_VAL;
   double u_band = 1.5 * std::min({landing, resolved, 1 / lambda_min});
-  // The sampled Collins integral repeats at the sensor every lambda |b| /
-  // pitch (PropagateCollins darkens past half of it): that period must hold
-  // twice where the light lands, the grating's image |a| half spread over
-  // |b| by twice its own band, or copies of it fold in (near an image a
-  // pitch set by the pixels alone had laid ghosts 43x the light over a 2 mm
-  // sensor).
-  if (for_collins && b > 0) {
+  // Where PropagateCollins takes the system as an image (b lambda below a
+  // hundredth of the squared pitch) neither rule below applies (a distance
+  // typed to 6 digits, b = -2e-8 m, must still be an image).
+  const double image_pitch =
+      1 / (4 * sampling_factor * std::max(u_band + std::abs(extra_sine) / lambda_min, u_floor));
+  double ghost_band = 0;
+  if (for_collins && b > 0 && b >= 1e-2 * image_pitch * image_pitch) {
+    // The input chirp a x^2 / (lambda b) must be sampled.
+    u_band = std::max(u_band, 0.6 * std::abs(m.a) * half / b);
+    // The sampled integral repeats at the sensor every lambda |b| / pitch
+    // (PropagateCollins darkens past half of it): that period must hold
+    // about three times where the light lands, the grating's image |a| half
+    // spread over |b| by three times its own band, or copies of it fold in
+    // (near an image a pitch set by the pixels alone had laid ghosts 43x the
+    // light over a 2 mm sensor). It keeps copies out rather than refining,
+    // so samplingFactor does not scale it.
     const double lands =
         std::abs(m.a) * half + b * std::max(3 * u_floor, std::abs(extra_sine) / lambda_min);
-    u_band = std::max(u_band, 0.75 * std::min(lands, reach + std::abs(m.a) * half) / b);
+    ghost_band = 0.75 * std::min(lands, reach + std::abs(m.a) * half) / b;
   }
-  // The input chirp a x^2 / (lambda b) must be sampled, except where the
-  // Collins integral takes the system as an image (b lambda below a
-  // hundredth of the squared pitch: PropagateCollins).
-  const double image_pitch = 1 / (4 * sampling_factor * std::max(u_band, u_floor));
-  if (for_collins && b > 0 && b >= 1e-2 * image_pitch * image_pitch)
-    u_band = std::max(u_band, 0.6 * std::abs(m.a) * half / b);
-  u_band = sampling_factor * std::max(u_band + std::abs(extra_sine) / lambda_min, u_floor);
+  u_band = std::max(sampling_factor * std::max(u_band + std::abs(extra_sine) / lambda_min, u_floor),
+                    ghost_band);
   return ChooseWdfGrid(half, u_band, max_samples, 8, 0);
 }
 

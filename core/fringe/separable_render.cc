@@ -199,9 +199,11 @@ StatusOr<Grid2D> FactorGrid(const Transmittance& t, double sine_x, double sine_y
 }
 
 // What preparing a part on `grid` costs, roughly: the factoring sketch's six
-// products of the field by max_rank + 8 columns.
-double SketchWork(const Grid2D& grid, const SeparableRenderOptions& options) {
-  return 48.0 * static_cast<double>(grid.size()) * (options.max_rank + 8);
+// products of the field by max_rank + 8 columns, and about as much again
+// for the slices (make and sum came to 1.05 to 2x the sketch on an
+// extended source's pinholes near an image).
+double MakingWork(const Grid2D& grid, const SeparableRenderOptions& options) {
+  return 2 * 48.0 * static_cast<double>(grid.size()) * (options.max_rank + 8);
 }
 
 StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, double sine_x,
@@ -689,10 +691,7 @@ StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const Sour
                                     static_cast<int>(p.walks.size()), options);
     if (!options.store->Holds(key)) {
       const StatusOr<Grid2D> grid = FactorGrid(t, p.sine_x, p.sine_y, lambda, z, sensor, options);
-      // (The making: the sketch and, about as much again, the slices: make
-      // and sum came to 1.05 to 2x the sketch on an extended source's
-      // pinholes near an image.)
-      if (!prepare || !grid.ok() || 2 * SketchWork(*grid, options) > max_prepare_work) {
+      if (!prepare || !grid.ok() || MakingWork(*grid, options) > max_prepare_work) {
         out.prepared = false;
         break;
       }
@@ -708,7 +707,7 @@ StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const Sour
     }
     const SumCost cost = CostOfSum(*part, static_cast<int>(p.walks.size()), sensor);
     out.sum_work += std::min(cost.spectral, cost.walked);
-    out.prepare_work += SketchWork(part->f.grid, options);
+    out.prepare_work += MakingWork(part->f.grid, options);
     out.rank = std::max(out.rank, part->f.lr.rank());
   }
   return out;

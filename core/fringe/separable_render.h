@@ -93,7 +93,7 @@ struct SeparableForecast {
   int points = 0;           // the source's coherent points (what FRESNEL sums)
   int rank = 0;             // the largest part's
   double sum_work = 0;      // flops of the sums left
-  double prepare_work = 0;  // flops of the factoring's sketch (what preparing costs, roughly)
+  double prepare_work = 0;  // flops of making the parts: the sketch, and as much again for slices
   bool prepared = false;    // every part found or made in the store
   std::vector<StoreTier> store_uses;  // each part's: found, or made now
 };

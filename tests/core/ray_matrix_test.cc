@@ -423,6 +423,16 @@ TEST(SystemRender, NearAnImageTheLightIsNotCopiedOverTheSensor) {
     EXPECT_TRUE(coarse->diagnostics.warnings.empty())
         << coarse->diagnostics.warnings.front().message;
   }
+  // An image distance typed to 6 digits (b = -2e-8 m) is still an image,
+  // not a Collins integral asking for 1.3e7 samples (as it had with the
+  // anti-ghost band taken before the image test).
+  s.elements = {PropagateElement{0.12}, LensElement{0.05}};
+  for (const double z : {0.0857143, 0.12 * 0.05 / 0.07}) {
+    s.distance = z;
+    auto typed = RenderScene(s);
+    ASSERT_TRUE(typed.ok()) << z << ": " << typed.status();
+    EXPECT_LT(typed->diagnostics.grating_samples_x, 1000);
+  }
 }
 
 // The system's estimate holds along both axes, also for a grating without a
