@@ -473,10 +473,13 @@ StatusOr<FoundSceneWdf4D> FindOrComputeSceneWdf4D(const SceneDesc& s, int sample
                                                   const RenderLimits& limits, bool at_sensor,
                                                   PreparedWdfStore* store) {
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));  // before its spectrum is read for the key
+  // (The defaults' counts, so that 0 and 24 are one entry.)
+  const int nx = samples_x > 0 ? samples_x : kDefaultWdf4DSamples,
+            ny = samples_y > 0 ? samples_y : nx;
   std::string key = "wdf4d/1|" + CanonicalGrating(s.grating) + "|" + CanonicalSource(s.source) +
                     "|lambda=" + CanonicalNumber(SpectrumOf(s).wavelengths.front()) +
-                    "|tol=" + CanonicalNumber(s.tolerance) +
-                    "|samples=" + std::to_string(samples_x) + "," + std::to_string(samples_y);
+                    "|tol=" + CanonicalNumber(s.tolerance) + "|samples=" + std::to_string(nx) +
+                    "," + std::to_string(ny);
   if (at_sensor) {
     key += "|at-sensor|z=" + CanonicalNumber(s.distance) + "|" + CanonicalElements(s.elements) +
            "|sensor=" + CanonicalNumber(s.sensor.width) + "," + CanonicalNumber(s.sensor.height) +

@@ -268,12 +268,18 @@ TEST(SceneWdf4D, ItsBytesGiveItBackAndAStoreKeepsIt) {
   ASSERT_TRUE(d.ok() && e.ok());
   EXPECT_EQ(e->tier, StoreTier::kMemory);
   EXPECT_EQ(store.size(), 3u);
+  // The default counts (0) are the same entry as 24 x 24.
+  ASSERT_TRUE(FindOrComputeSceneWdf4D(far, 0, 0, {}, false, &store).ok());
+  auto defaults = FindOrComputeSceneWdf4D(far, 24, 24, {}, false, &store);
+  ASSERT_TRUE(defaults.ok());
+  EXPECT_EQ(defaults->tier, StoreTier::kMemory);
+  EXPECT_EQ(store.size(), 4u);
   // An invalid scene is refused before anything is kept.
   SceneDesc bad = s;
   bad.spectrum = Band{.min = 400e-9, .max = 700e-9, .count = 0};
   EXPECT_EQ(FindOrComputeSceneWdf4D(bad, 10, 8, {}, false, &store).status().code(),
             StatusCode::kInvalidArgument);
-  EXPECT_EQ(store.size(), 3u);
+  EXPECT_EQ(store.size(), 4u);
 }
 
 TEST(SceneWdf4D, RefusesWhatItCannotHoldNamingTheField) {
