@@ -87,14 +87,8 @@ StatusOr<PreparedWdfStore::Computed> DecodeEntry(const std::string& key, const s
 
 // A WDF's codec: its own Serialize, and the bytes it holds.
 const PreparedWdfStore::ObjectCodec& WdfCodec() {
-  static const PreparedWdfStore::ObjectCodec codec{
-      [](const void* object) { return static_cast<const ShearableWdf*>(object)->Serialize(); },
-      [](std::string_view bytes) -> StatusOr<PreparedWdfStore::Computed> {
-        FRINGE_ASSIGN_OR_RETURN(ShearableWdf wdf, ShearableWdf::Deserialize(bytes));
-        auto held = std::make_shared<const ShearableWdf>(std::move(wdf));
-        const double b = held->bytes();
-        return PreparedWdfStore::Computed{std::move(held), b};
-      }};
+  static const PreparedWdfStore::ObjectCodec codec = CodecOf<ShearableWdf>(
+      [](const ShearableWdf& wdf) { return static_cast<double>(wdf.bytes()); });
   return codec;
 }
 

@@ -198,8 +198,7 @@ double RaySampler4D::held_bytes() const {
 }
 
 std::size_t RaySampler4D::Chunks() const {
-  return chunk_offset_.empty() ? std::max<std::size_t>(1, std::min(kChunks, cells_.size()))
-                               : chunk_offset_.size();
+  return std::max<std::size_t>(1, chunk_offset_.size());  // (none: no light, no cells)
 }
 
 template <typename Visit>

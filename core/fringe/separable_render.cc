@@ -147,20 +147,6 @@ struct Factored {
   double bytes = 0;  // held while factoring
 };
 
-// A plane wave's factors are the grating's (its tilt walks the
-// projections off); any other coherent `field` source's field is part of
-// what leaves the grating, factored with it by SVD: a Gaussian beam is
-// rank 1 (the rank stays the grating's), a rotating beam's LG(0,2) part
-// adds two terms per term, a point source's sphere is smooth (a few terms).
-// A non-separable field is low-passed to the WDF's band before it is
-// factored (its factors, as every factor, again after: the same band, the
-// taper applied twice), so that the rank and the truncation
-// count only the light the WDF carries: a 0.3 mm disk at 2 cm on a 3 mm
-// sensor had been cut at rank 64 with 1.6 % of its energy left out, most
-// of it the edge's spectrum past the band that the factors' filter then
-// dropped anyway (an estimate of 3 % where the error was 2e-4); now rank
-// 40, truncation 6e-4. (Low-passing further, to the directions that land on
-// the sensor, spreads a small pinhole's field past its grid.)
 // The grid Factor samples the field on (the grids resolving the source's
 // directions, `spread`, as well as the grating's; a plane wave's tilts per
 // axis).
@@ -206,6 +192,20 @@ double MakingWork(const Grid2D& grid, const SeparableRenderOptions& options) {
   return 2 * 48.0 * static_cast<double>(grid.size()) * (options.max_rank + 8);
 }
 
+// A plane wave's factors are the grating's (its tilt walks the
+// projections off); any other coherent `field` source's field is part of
+// what leaves the grating, factored with it by SVD: a Gaussian beam is
+// rank 1 (the rank stays the grating's), a rotating beam's LG(0,2) part
+// adds two terms per term, a point source's sphere is smooth (a few terms).
+// A non-separable field is low-passed to the WDF's band before it is
+// factored (its factors, as every factor, again after: the same band, the
+// taper applied twice), so that the rank and the truncation
+// count only the light the WDF carries: a 0.3 mm disk at 2 cm on a 3 mm
+// sensor had been cut at rank 64 with 1.6 % of its energy left out, most
+// of it the edge's spectrum past the band that the factors' filter then
+// dropped anyway (an estimate of 3 % where the error was 2e-4); now rank
+// 40, truncation 6e-4. (Low-passing further, to the directions that land on
+// the sensor, spreads a small pinhole's field past its grid.)
 StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, double sine_x,
                           double sine_y, double lambda, double z, const Grid2D& sensor,
                           const SeparableRenderOptions& options) {
@@ -388,7 +388,7 @@ StatusOr<PreparedPart> PreparedPart::Deserialize(std::string_view bytes) {
   const int pairs = static_cast<int>(rank * (rank + 1) / 2);
   FRINGE_ASSIGN_OR_RETURN(p.x, AxisPairs::Read(&in, pairs));  // (rank 0: nothing was prepared)
   FRINGE_ASSIGN_OR_RETURN(p.y, AxisPairs::Read(&in, pairs));
-  if (!in.GetVector(&p.c, static_cast<std::int64_t>(rank * (rank + 1) / 2)) || !in.Get(&p.kept) ||
+  if (!in.GetVector(&p.c, static_cast<std::uint64_t>(pairs)) || !in.Get(&p.kept) ||
       !in.Get(&p.peak) || !in.AtEnd()) {
     return DataLossError("a prepared low-rank part is truncated or has trailing bytes");
   }
@@ -690,8 +690,12 @@ StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const Sour
     const std::string key = PartKey(p.field, p.sine_x, p.sine_y, lambda, z, sensor, SpanOf(p.walks),
                                     static_cast<int>(p.walks.size()), options);
     if (!options.store->Holds(key)) {
+      if (!prepare) {
+        out.prepared = false;
+        break;
+      }
       const StatusOr<Grid2D> grid = FactorGrid(t, p.sine_x, p.sine_y, lambda, z, sensor, options);
-      if (!prepare || !grid.ok() || MakingWork(*grid, options) > max_prepare_work) {
+      if (!grid.ok() || MakingWork(*grid, options) > max_prepare_work) {
         out.prepared = false;
         break;
       }

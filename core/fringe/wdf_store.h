@@ -88,6 +88,19 @@ concept Serializable = requires(const T& t, std::string_view bytes) {
   { T::Deserialize(bytes) } -> std::same_as<StatusOr<T>>;
 };
 
+// A Serializable T's codec: its own bytes, and `bytes` for what it holds.
+template <Serializable T>
+PreparedWdfStore::ObjectCodec CodecOf(std::function<double(const T&)> bytes) {
+  return {
+      [](const void* object) { return static_cast<const T*>(object)->Serialize(); },
+      [bytes = std::move(bytes)](std::string_view data) -> StatusOr<PreparedWdfStore::Computed> {
+        FRINGE_ASSIGN_OR_RETURN(T t, T::Deserialize(data));
+        auto made = std::make_shared<const T>(std::move(t));
+        const double b = bytes(*made);
+        return PreparedWdfStore::Computed{std::move(made), b};
+      }};
+}
+
 // A prepared T under `key` in `store` (computed when absent, or when store
 // is null), and where it came from. A key names one type: its prefix. A
 // Serializable T may come from (and go to) the tiers that outlive the
@@ -102,15 +115,7 @@ StatusOr<std::pair<std::shared_ptr<const T>, StoreTier>> GetOrComputeAs(
     return std::pair{std::move(made), StoreTier::kComputed};
   }
   PreparedWdfStore::ObjectCodec codec;
-  if constexpr (Serializable<T>) {
-    codec.encode = [](const void* object) { return static_cast<const T*>(object)->Serialize(); };
-    codec.decode = [&bytes](std::string_view data) -> StatusOr<PreparedWdfStore::Computed> {
-      FRINGE_ASSIGN_OR_RETURN(T t, T::Deserialize(data));
-      auto made = std::make_shared<const T>(std::move(t));
-      const double b = bytes(*made);
-      return PreparedWdfStore::Computed{std::move(made), b};
-    };
-  }
+  if constexpr (Serializable<T>) codec = CodecOf<T>(bytes);
   FRINGE_ASSIGN_OR_RETURN(PreparedWdfStore::FoundObject found,
                           store->GetOrComputeObject(
                               key,
