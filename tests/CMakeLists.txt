@@ -17,6 +17,7 @@ add_executable(fringe_core_tests
   core/illumination_test.cc
   core/light_band_test.cc
   core/line_render_test.cc
+  core/regime_test.cc
   core/low_rank_test.cc
   core/phase_space_picture_test.cc
   core/profile_test.cc

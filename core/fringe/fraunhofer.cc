@@ -20,10 +20,10 @@ void CheckFarField(const internal::Span& s, double z, double lambda, std::vector
   if (phase > *worst) *worst = phase;
   if (phase > 0.1 * kPi && phase == *worst) {
     warnings->push_back(
-        {WarningCode::kOutsideFarField, "Fraunhofer drops a phase of up to " + FormatNumber(phase) +
-                                            " rad across the input (Fresnel number " +
-                                            FormatNumber(a * a / (lambda * z)) +
-                                            " >= 0.1); use FRESNEL or ANGULAR_SPECTRUM"});
+        {WarningCode::kOutsideFarField,
+         "Fraunhofer drops a phase of up to " + FormatNumber(phase) +
+             " rad across the input (over 0.1 pi: not the far field); set method to FRESNEL, "
+             "ANGULAR_SPECTRUM or AUTO, or increase distance"});
   }
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 
 #include "fringe/format.h"
+#include "fringe/profile.h"
 #include "fringe/recent_cache.h"
 #include "fringe/special_functions.h"
 
@@ -355,6 +356,30 @@ double IncidentDirectionSine(const SourceDesc& source, double wavelength, double
   const double curvature = std::abs(z) / (z * z + zr * zr);
   const double divergence = order * wavelength / (kPi * waist);
   return std::min(1.0, half_width * curvature + divergence);
+}
+
+double IlluminatedHalfWidth(const SourceDesc& source, double wavelength) {
+  if (const auto* g = std::get_if<GaussianBeam>(&source)) {
+    return Beam(g->waist, g->waist_distance, wavelength).radius;
+  }
+  if (const auto* r = std::get_if<RotatingBeam>(&source)) {
+    // |1 + 2 s|^2 e^(-2 s), s = rho^2 / w^2, peaks at s = 1/2 (4 / e) and
+    // falls to 1/e^2 of that at s = 2.65.
+    constexpr double kRotatingBeamRadii = 1.627;
+    return kRotatingBeamRadii * Beam(r->waist, r->waist_distance, wavelength).radius;
+  }
+  return kUnbounded;
+}
+
+double SampledHalfWidth(const SourceDesc& source, double wavelength) {
+  constexpr double kSampledBeamRadii = 3.5;
+  if (const auto* g = std::get_if<GaussianBeam>(&source)) {
+    return kSampledBeamRadii * Beam(g->waist, g->waist_distance, wavelength).radius;
+  }
+  if (const auto* r = std::get_if<RotatingBeam>(&source)) {
+    return kSampledBeamRadii * Beam(r->waist, r->waist_distance, wavelength).radius;
+  }
+  return kUnbounded;
 }
 
 }  // namespace fringe

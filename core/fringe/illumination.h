@@ -106,4 +106,16 @@ Field1D IncidentField(const SourceDesc& source, double wavelength, const Grid1D&
 // ray of a point source, the divergence of a beam.
 double IncidentDirectionSine(const SourceDesc& source, double wavelength, double half_width);
 
+// The half-width of the light a source lays on the grating plane (m): a
+// Gaussian beam's 1/e^2 intensity radius there, the rotating beam's radius
+// where its intensity falls to 1/e^2 of its peak (1.63 beam radii: its
+// LG(0,2) part peaks off the axis); kUnbounded for waves that light the
+// whole plane (plane, point and extended sources).
+double IlluminatedHalfWidth(const SourceDesc& source, double wavelength);
+
+// The half-width a grid must cover to hold a source's light (m): 3.5 beam
+// radii for the beams (their field there is below 5e-6 of its peak, the
+// power outside e^-24), kUnbounded for the waves.
+double SampledHalfWidth(const SourceDesc& source, double wavelength);
+
 }  // namespace fringe

@@ -10,7 +10,9 @@
 #include "fringe/illumination.h"
 #include "fringe/periodic.h"
 #include "fringe/profile.h"
+#include "fringe/propagation_internal.h"
 #include "fringe/ray_matrix.h"
+#include "fringe/regime.h"
 #include "fringe/sampling.h"
 #include "fringe/separable_render.h"
 #include "fringe/spectrum.h"
@@ -434,7 +436,11 @@ constexpr double kDirectTerms2DForAuto = 2e7;  // grating samples x sensor pixel
 
 StatusOr<Grid2D> WaveGrid2D(const SceneDesc& s, const Transmittance& t, double lambda_min,
                             double lambda_max, const Grid2D& sensor, const RenderLimits& limits) {
-  const double hx = t.HalfWidthX(), hy = t.HalfWidthY();
+  // Where the light is: a beam narrower than the grating is sampled over its
+  // own width (a 100 um beam in a 4 mm disk had asked for 19683^2 samples).
+  const double beam =
+      std::max(SampledHalfWidth(s.source, lambda_min), SampledHalfWidth(s.source, lambda_max));
+  const double hx = std::min(t.HalfWidthX(), beam), hy = std::min(t.HalfWidthY(), beam);
   const double tilt = IncidentDirectionSine(s.source, lambda_max, std::max(hx, hy));
   // A grating's own first order, or an aperture's main lobe: a sensor that
   // sees only small angles had left two 4 um pinholes 25 um samples (Young's
@@ -548,6 +554,42 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
 // sine D / sqrt(z^2 + D^2 / 4), so its intensity holds fringes down to
 // lambda / (that spread): UNDERSAMPLED when the pitch is over half of it and
 // the sensor takes point samples (integrate: false).
+// The scene's regime (regime.h), the same whatever the method: the light
+// leaving the grating along each axis, as the scene's grating and source
+// make it.
+Regime SceneRegime(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
+                   const Planes& planes) {
+  const double lambda_min = spectrum.wavelengths.front(), lambda_max = spectrum.wavelengths.back();
+  const double beam = std::max(IlluminatedHalfWidth(s.source, lambda_min),
+                               IlluminatedHalfWidth(s.source, lambda_max));
+  const auto* plane = std::get_if<PlaneWave>(&s.source);
+  auto axis = [&](double grating_half, double period, double plane_tilt, const Grid1D& sensor) {
+    AxisLight l;
+    l.half_width = std::min(grating_half, beam);
+    l.period = std::isfinite(l.half_width) ? 0.0 : period;
+    const internal::Span span = internal::SpanOf(sensor);
+    l.sensor_lo = span.lo;
+    l.sensor_hi = span.hi;
+    const double reach =
+        std::isfinite(l.half_width) ? l.half_width : std::max(std::abs(span.lo), std::abs(span.hi));
+    l.tilt_sine = plane != nullptr ? std::sin(plane_tilt)
+                                   : IncidentDirectionSine(s.source, lambda_max, reach);
+    l.spread_sine = std::min(1.0, lambda_max / (period > 0 ? period : t.SmallestFeature()));
+    return l;
+  };
+  double period_y = 0;
+  if (!std::isfinite(t.HalfWidthY())) {
+    if (const std::optional<GratingDesc> turned = Transposed(s.grating)) {
+      StatusOr<std::unique_ptr<Transmittance>> ty = MakeTransmittance(*turned);
+      if (ty.ok()) period_y = (*ty)->PeriodX();
+    }
+  }
+  const AxisLight x = axis(t.HalfWidthX(), t.PeriodX(), plane ? plane->angle_x : 0, planes.x);
+  const AxisLight y = axis(t.HalfWidthY(), period_y, plane ? plane->angle_y : 0, planes.y);
+  const StatusOr<RayMatrix> m = SystemMatrix(s.elements, s.distance);
+  return RegimeOf(x, y, lambda_min, lambda_max, m.ok() ? *m : FreeSpaceMatrix(s.distance));
+}
+
 void WarnIfSensorAliases(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                          RenderDiagnostics* d) {
   if (s.sensor.integrate || !s.elements.empty()) return;
@@ -566,8 +608,14 @@ void WarnIfSensorAliases(const SceneDesc& s, const Transmittance& t, const Spect
                std::to_string(static_cast<long long>(std::ceil(2 * extent / finest))) + " pixels"});
     }
   };
-  check(t.HalfWidthX(), s.sensor.pixels_x, s.sensor.width, "x");
-  check(t.HalfWidthY(), s.sensor.pixels_y, s.sensor.height, "y");
+  // The light's width sets the finest fringes: a beam's, where narrower. A
+  // beam whose whole width lies inside the grating's smallest feature (an
+  // aperture it does not reach the edges of) stays smooth: no fringes.
+  const double lambda_max = spectrum.wavelengths.back();
+  if (t.SmallestFeature() >= 2 * SampledHalfWidth(s.source, lambda_max)) return;
+  const double beam = IlluminatedHalfWidth(s.source, lambda_max);
+  check(std::min(t.HalfWidthX(), beam), s.sensor.pixels_x, s.sensor.width, "x");
+  check(std::min(t.HalfWidthY(), beam), s.sensor.pixels_y, s.sensor.height, "y");
 }
 
 // The image the contract asks for, from spectral planes on the sample grid.
@@ -1328,6 +1376,9 @@ StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions&
                                 ? RenderFewerWavelengths(s, *t, spectrum, planes, o, &d)
                                 : RenderPlanes(s, *t, spectrum, planes, o, &d);
   if (!result.ok()) return result.status();
+  const Regime regime = SceneRegime(s, *t, spectrum, planes);
+  d.fresnel_number = regime.fresnel_number;
+  d.max_angle = regime.max_angle;
   WarnIfSensorAliases(s, *t, spectrum, &d);
   Progress(o, "compose", 1);
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, Compose(s, spectrum, *result));

@@ -294,7 +294,11 @@ TEST(Periodic, AStripBoundedAlongOneAxisIsRenderedExactlyOrderByOrder) {
   const std::vector<float> g = Pixels(grazing, &graze);
   ASSERT_EQ(g.size(), 64u * 64u);
   for (float v : g) ASSERT_TRUE(std::isfinite(v) && v >= 0);
-  EXPECT_GT(graze.max_angle, 1.4);
+  // The grazing order never reaches the sensor (it runs along the grating):
+  // the steepest light is order 4's, sin = 0.8, tilted further by the
+  // strip's own spread along y (regime.h).
+  EXPECT_GT(graze.max_angle, std::asin(0.8));
+  EXPECT_LT(graze.max_angle, 1.4);
 
   // Other sources are not rendered this way.
   steep.method = Method::kAngularSpectrum;
