@@ -227,7 +227,7 @@ StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, 
   out.sampling.window_x = w.grid.n;
   internal::Diagnose(support, input.grid.pitch, target, z, lambda, "x", &out.sampling,
                      &out.warnings);
-  internal::WarnIfWrapped(w, "x", &out.warnings);
+  FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(w, "ANGULAR_SPECTRUM", "x"));
   AlignedVector<Complex> a = internal::Embed(input, w);
   FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(a.data());
   const double limit = options.band_limit ? BandLimit(lambda, z, w.grid) : 1 / lambda;
@@ -262,12 +262,19 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
   const internal::Span sx = internal::SupportAlongX(input), sy = internal::SupportAlongY(input);
   const internal::Span tx = internal::SpanOf(sensor.x), ty = internal::SpanOf(sensor.y);
   const int padding = PaddingFor(z, sx.width() > sy.width() ? sx : sy, options.padding);
-  const internal::Window wx = internal::ChooseWindow(
-      input.grid.x, sensor.x, padding, options.max_window_samples / (2LL * input.grid.y.n),
-      PassbandExtent(sx, tx, z, lambda));
-  const internal::Window wy = internal::ChooseWindow(
-      input.grid.y, sensor.y, padding, options.max_window_samples / (2LL * input.grid.x.n),
-      PassbandExtent(sy, ty, z, lambda));
+  const long long cap_x = options.max_window_samples / (2LL * input.grid.y.n),
+                  cap_y = options.max_window_samples / (2LL * input.grid.x.n);
+  internal::Window wx = internal::ChooseWindow(input.grid.x, sensor.x, padding, cap_x,
+                                               PassbandExtent(sx, tx, z, lambda));
+  internal::Window wy = internal::ChooseWindow(input.grid.y, sensor.y, padding, cap_y,
+                                               PassbandExtent(sy, ty, z, lambda));
+  if (static_cast<long long>(wx.grid.n) * wy.grid.n > options.max_window_samples) {
+    // The passband's extent fits each axis but not both: the least windows
+    // that hold the sensor (the band limit says what they drop). A higher
+    // limit had been refused where a lower one rendered.
+    wx = internal::ChooseWindow(input.grid.x, sensor.x, padding, cap_x);
+    wy = internal::ChooseWindow(input.grid.y, sensor.y, padding, cap_y);
+  }
   FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wx, "ANGULAR_SPECTRUM", "x"));
   FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wy, "ANGULAR_SPECTRUM", "y"));
   const int nx = wx.grid.n, ny = wy.grid.n;
@@ -284,8 +291,8 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
                      &out.sampling, &out.warnings);
   internal::Diagnose(sy, input.grid.y.pitch, internal::SpanOf(sensor.y), z, lambda, "y",
                      &out.sampling, &out.warnings);
-  internal::WarnIfWrapped(wx, "x", &out.warnings);
-  internal::WarnIfWrapped(wy, "y", &out.warnings);
+  FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wx, "ANGULAR_SPECTRUM", "x"));
+  FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wy, "ANGULAR_SPECTRUM", "y"));
   AlignedVector<Complex>& a = internal::Embed(input, wx, wy);
   FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
   const double lx = options.band_limit ? BandLimit(lambda, z, wx.grid) : 1 / lambda;

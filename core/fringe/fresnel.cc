@@ -174,7 +174,7 @@ StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double l
   if (tf) {
     out.sampling.form = "transfer function";
     out.sampling.window_x = w.grid.n;
-    internal::WarnIfWrapped(w, "x", &out.warnings);
+    FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(w, "FRESNEL", "x"));
     AlignedVector<Complex> a = internal::Embed(input, w);
     FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(a.data());
     for (int b = 0; b < w.grid.n; ++b) {
@@ -209,20 +209,33 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
       input.grid.x, sensor.x, options.padding, options.max_window_samples / (2LL * input.grid.y.n));
   const internal::Window wy = internal::ChooseWindow(
       input.grid.y, sensor.y, options.padding, options.max_window_samples / (2LL * input.grid.x.n));
-  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wx, "FRESNEL", "x"));
-  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wy, "FRESNEL", "y"));
-  if (static_cast<long long>(wx.grid.n) * wy.grid.n > options.max_window_samples) {
+  // Only the transfer function needs the padded window; where it does not
+  // fit, the impulse response (a chirp-z from the input to the sensor) needs
+  // none (a 0.3 mm disk at 5 mm on a 3 mm sensor had been refused for a
+  // 10290^2 window it would not have used).
+  const bool window_fits =
+      wx.grid.n > 0 && wy.grid.n > 0 &&
+      static_cast<long long>(wx.grid.n) * wy.grid.n <= options.max_window_samples;
+  if (!window_fits && options.fresnel_form == FresnelForm::kTransferFunction) {
+    FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wx, "FRESNEL", "x"));
+    FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wy, "FRESNEL", "y"));
     return ResourceExhaustedError("FRESNEL window of " + std::to_string(wx.grid.n) + "x" +
                                   std::to_string(wy.grid.n) +
                                   " exceeds PropagationOptions.max_window_samples");
   }
   Propagated2D out;
   const double px = input.grid.x.pitch, py = input.grid.y.pitch;
-  const double cx = lambda * z / wx.grid.extent(), cy = lambda * z / wy.grid.extent();
+  auto extent = [](const internal::Window& w, const Grid1D& in, const Grid1D& to) {
+    if (w.grid.n > 0) return w.grid.extent();
+    const internal::Span a = internal::SpanOf(in), b = internal::SpanOf(to);
+    return std::max(a.hi, b.hi) - std::min(a.lo, b.lo);
+  };
+  const double cx = lambda * z / extent(wx, input.grid.x, sensor.x),
+               cy = lambda * z / extent(wy, input.grid.y, sensor.y);
   // One form for both axes: the transfer function only if both axes allow it.
-  const bool tf = options.fresnel_form == FresnelForm::kAuto
-                      ? (px >= cx && py >= cy)
-                      : options.fresnel_form == FresnelForm::kTransferFunction;
+  const bool tf = window_fits && (options.fresnel_form == FresnelForm::kAuto
+                                      ? (px >= cx && py >= cy)
+                                      : options.fresnel_form == FresnelForm::kTransferFunction);
   out.sampling.critical_pitch = std::max(cx, cy);
   const internal::Span sx = internal::SupportAlongX(input), sy = internal::SupportAlongY(input);
   internal::Diagnose(sx, px, internal::SpanOf(sensor.x), z, lambda, "x", &out.sampling,
@@ -236,8 +249,8 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
     out.sampling.form = "transfer function";
     out.sampling.window_x = wx.grid.n;
     out.sampling.window_y = wy.grid.n;
-    internal::WarnIfWrapped(wx, "x", &out.warnings);
-    internal::WarnIfWrapped(wy, "y", &out.warnings);
+    FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wx, "FRESNEL", "x"));
+    FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wy, "FRESNEL", "y"));
     const int nx = wx.grid.n, ny = wy.grid.n;
     AlignedVector<Complex>& a = internal::Embed(input, wx, wy);
     FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());

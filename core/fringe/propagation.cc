@@ -308,24 +308,37 @@ Window ChooseWindow(const Grid1D& input, const Grid1D& sensor, int min_factor,
                     long long max_samples, double min_extent) {
   const Span in = SpanOf(input), sn = SpanOf(sensor);
   const double lo = std::min(in.lo, sn.lo), hi = std::max(in.hi, sn.hi);
-  const double width = std::max(hi - lo, min_extent);
-  const long long needed = static_cast<long long>(std::ceil(width / input.pitch - 1e-9));
+  auto samples = [&](double width) {
+    return static_cast<long long>(std::ceil(width / input.pitch - 1e-9));
+  };
   const long long minimum = static_cast<long long>(min_factor) * input.n;
-  Window w;
-  long long n = std::max(minimum, needed);
-  if (n > max_samples) {
-    w.covers_sensor = false;
-    n = minimum;
-    if (n > max_samples) return w;  // grid.n = 0: over the limit
+  // A window of `size` samples on the input's grid, centred on [lo, hi]
+  // (its first sample half a pitch in from its edge: taken at the edge, a
+  // window exactly as wide as the sensor had been laid a pitch off it).
+  auto lay = [&](int size) {
+    Window w;
+    const double first = 0.5 * (lo + hi) - 0.5 * (size - 1) * input.pitch;
+    w.offset = std::clamp(static_cast<int>(std::lround((input.origin - first) / input.pitch)), 0,
+                          size - input.n);
+    w.grid = Grid1D{size, input.pitch, input.origin - w.offset * input.pitch};
+    const Span ws = SpanOf(w.grid);
+    w.covers_sensor = sn.lo >= ws.lo - 1e-9 * input.pitch && sn.hi <= ws.hi + 1e-9 * input.pitch;
+    return w;
+  };
+  // The extent asked for; where it does not fit, the least that holds the
+  // input and the sensor (what a transform's result is read from); else the
+  // least window, which cannot hold the sensor (covers_sensor false).
+  for (const long long n : {std::max(minimum, samples(std::max(hi - lo, min_extent))),
+                            std::max(minimum, samples(hi - lo))}) {
+    if (n > max_samples) continue;
+    Window w = lay(NextFftSize(static_cast<int>(n)));
+    // The input's grid may lie half a pitch off the sensor's: one more.
+    if (!w.covers_sensor && n + 1 <= max_samples) w = lay(NextFftSize(static_cast<int>(n + 1)));
+    if (w.covers_sensor) return w;
   }
-  const int size = NextFftSize(static_cast<int>(n));
-  const double start = 0.5 * (lo + hi) - 0.5 * size * input.pitch;
-  w.offset = std::clamp(static_cast<int>(std::lround((input.origin - start) / input.pitch)), 0,
-                        size - input.n);
-  w.grid = Grid1D{size, input.pitch, input.origin - w.offset * input.pitch};
-  const Span ws = SpanOf(w.grid);
-  w.covers_sensor =
-      w.covers_sensor && sn.lo >= ws.lo - 1e-9 * input.pitch && sn.hi <= ws.hi + 1e-9 * input.pitch;
+  if (minimum > max_samples) return Window{};  // grid.n = 0: over the limit
+  Window w = lay(NextFftSize(static_cast<int>(minimum)));
+  w.covers_sensor = false;
   return w;
 }
 
@@ -477,12 +490,13 @@ Status CheckWindow(const Window& w, const char* method, const char* axis) {
   return OkStatus();
 }
 
-void WarnIfWrapped(const Window& w, const char* axis, std::vector<Warning>* warnings) {
-  if (!w.covers_sensor) {
-    warnings->push_back(
-        {WarningCode::kWrapped, std::string("the computation window along ") + axis +
-                                    " does not cover the sensor: values there wrap around"});
-  }
+Status RefuseIfWrapped(const Window& w, const char* method, const char* axis) {
+  if (w.covers_sensor) return OkStatus();
+  return ResourceExhaustedError(
+      std::string(method) + " needs a computation window along " + axis +
+      " that holds the sensor (else its values would wrap around onto it), over "
+      "PropagationOptions.max_window_samples (the server's --max-window-samples): shrink the "
+      "sensor, or raise the limit");
 }
 
 void ApplyFresnelOutputPhase(double z, double wavelength, Field1D* field) {

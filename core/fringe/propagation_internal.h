@@ -55,8 +55,10 @@ double LightReach(const Span& input, const Span& sensor, double z, double lambda
 
 // RESOURCE_EXHAUSTED naming the method and axis when ChooseWindow gave up.
 Status CheckWindow(const Window& w, const char* method, const char* axis);
-// The WRAPPED warning when the window does not cover the sensor.
-void WarnIfWrapped(const Window& w, const char* axis, std::vector<Warning>* warnings);
+// A window that does not hold the sensor would wrap values onto it: the
+// transform forms refuse it (RESOURCE_EXHAUSTED, naming the limit) rather
+// than return them.
+Status RefuseIfWrapped(const Window& w, const char* method, const char* axis);
 
 // Multiplies a direct Fresnel/Fraunhofer sum on the sensor by its output
 // factor exp(ikz) exp(i pi r^2 / (lambda z)) / sqrt(i lambda z) (1D) or

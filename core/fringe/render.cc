@@ -540,8 +540,9 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
                                                    sensor, max_lag, options));
     d->coherent_components = std::max(d->coherent_components, r.coherent_components);
     source_error = std::max(source_error, r.source_error);
-    d->fresnel_number = std::max(d->fresnel_number, r.sampling.fresnel_number);
-    d->max_angle = std::max(d->max_angle, std::asin(std::min(1.0, r.sampling.max_direction_sine)));
+    // FRESNEL's own landing check (fresnel.cc) may see more than the
+    // choice's estimate did: the estimate reports the larger.
+    d->estimated_error = std::max(d->estimated_error, r.sampling.paraxial_error_estimate);
     MergeWarnings(std::move(r.warnings), &d->warnings);
     planes.spectral.push_back(std::move(r.values));
   }
@@ -549,11 +550,6 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
   return planes;
 }
 
-// Point samples alias a pattern finer than twice their pitch. Light from a
-// grating of width D reaches a sensor point over a spread of directions of
-// sine D / sqrt(z^2 + D^2 / 4), so its intensity holds fringes down to
-// lambda / (that spread): UNDERSAMPLED when the pitch is over half of it and
-// the sensor takes point samples (integrate: false).
 // The scene's regime (regime.h), the same whatever the method: the light
 // leaving the grating along each axis, as the scene's grating and source
 // make it.
@@ -590,6 +586,11 @@ Regime SceneRegime(const SceneDesc& s, const Transmittance& t, const Spectrum& s
   return RegimeOf(x, y, lambda_min, lambda_max, m.ok() ? *m : FreeSpaceMatrix(s.distance));
 }
 
+// Point samples alias a pattern finer than twice their pitch. Light from a
+// grating of width D reaches a sensor point over a spread of directions of
+// sine D / sqrt(z^2 + D^2 / 4), so its intensity holds fringes down to
+// lambda / (that spread): UNDERSAMPLED when the pitch is over half of it and
+// the sensor takes point samples (integrate: false).
 void WarnIfSensorAliases(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                          RenderDiagnostics* d) {
   if (s.sensor.integrate || !s.elements.empty()) return;
@@ -1308,49 +1309,131 @@ bool IsExactSolver(Method m) {
   return m == Method::kAngularSpectrum || m == Method::kRayleighSommerfeld;
 }
 
-// AUTO on a 2D sensor of more than kConvergenceCheckPixels with an exact
-// solver: the rule's grid carries the WDF's half band, twice what a wave
-// solver needs, so start at half the rule's sampling and let the ladder say
-// whether that meets the tolerance (up to twice the rule's sampling). In 2D
-// the check at a quarter costs 1/16 of the rule's render, so a rejected start
-// costs 1.3x the rule's render and an accepted one about a third of it (the
-// bench's rectangle at N = 10: 3.95x -> 1.06x the fastest method). In 1D
-// the check is a whole render's overhead and a rejected start (a grating
-// whose orders a quarter cuts) cost 2x: measured 3.5x the fastest, so 1D
-// stays at the rule.
-StatusOr<RenderedImage> RenderExactCoarsest(const SceneDesc& s, const RenderOptions& o) {
-  FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
-  const Spectrum spectrum = s.spectrum ? *MakeSpectrum(*s.spectrum) : DefaultSpectrum();
-  const bool one_dimensional =
-      s.sensor.pixels_y == 1 ||
-      (t->IsSeparable() && (t->XProfile().IsOpen() || t->YProfile().IsOpen()));
+// A 2D sensor of more than kConvergenceCheckPixels with an exact solver
+// (AUTO's choice, or asked for by name): the rule's grid carries the WDF's
+// half band, twice what a wave solver needs, so start at half the rule's
+// sampling and let the ladder say whether that meets the tolerance (up to
+// twice the rule's sampling). In 2D the check at a quarter costs 1/16 of the
+// rule's render, so a rejected start costs 1.3x the rule's render and an
+// accepted one about a third of it (the bench's rectangle at N = 10: 3.95x
+// -> 1.06x the fastest method). In 1D the check is a whole render's overhead
+// and a rejected start (a grating whose orders a quarter cuts) cost 2x:
+// measured 3.5x the fastest, so 1D stays at the rule.
+bool OneDimensional(const SceneDesc& s, const Transmittance& t) {
+  return s.sensor.pixels_y == 1 ||
+         (t.IsSeparable() && (t.XProfile().IsOpen() || t.YProfile().IsOpen()));
+}
+
+// `reason`, where given, replaces the render's own (the ladder adds to it).
+StatusOr<RenderedImage> ExactByTheLadder(const SceneDesc& s, const RenderOptions& o,
+                                         const std::string& why, const std::string& reason = "") {
   SceneDesc half = s;
   half.sampling_factor = s.sampling_factor / 2;
-  if (one_dimensional || half.sampling_factor / 2 < kMinSamplingFactor) {
-    return RenderSceneOnce(s, o);
+  FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(half, o));
+  if (!IsExactSolver(img.diagnostics.method)) return img;
+  if (!reason.empty()) img.diagnostics.reason = reason;
+  return ConvergeSampling(half, std::move(img), 2, why,
+                          [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); });
+}
+
+// AUTO's FRESNEL on a 2D field its own landing check flagged (fresnel.cc;
+// a grating that is not separable, which RenderPlanes does not re-render):
+// ANGULAR_SPECTRUM by the ladder from half the sampling, which fits where
+// the rule's grid may not. A 0.5 mm disk at 1 cm on a 3 mm sensor had come
+// back from FRESNEL at 0.014 over the tolerance. Where the exact render
+// fails, FRESNEL's result, its warning saying what AUTO tried.
+StatusOr<RenderedImage> ExactWhereFresnelFlagged(const SceneDesc& s, RenderedImage fresnel,
+                                                 const RenderOptions& o) {
+  const RenderDiagnostics& d = fresnel.diagnostics;
+  if (s.method != Method::kAuto || d.method != Method::kFresnel || d.dimension != Dimension::k2D ||
+      !s.elements.empty() || !HasWarning(d.warnings, WarningCode::kNonParaxial)) {
+    return fresnel;
   }
-  StatusOr<MethodChoice> plan = ChooseAutoMethod(s, *t, spectrum, SensorPlanes(s));
-  if (plan.ok() && IsExactSolver(plan->method)) {
-    StatusOr<RenderedImage> img = RenderSceneOnce(half, o);
-    if (img.ok() && IsExactSolver(img->diagnostics.method)) {
-      return ConvergeSampling(half, *std::move(img), 2,
-                              "an exact solver, so AUTO takes the coarsest sampling that meets "
-                              "the tolerance",
-                              [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); });
+  SceneDesc exact = s;
+  exact.method = Method::kAngularSpectrum;
+  StatusOr<RenderedImage> img = ExactByTheLadder(
+      exact, o, "an exact solver, so the coarsest sampling that meets the tolerance",
+      d.reason + "; but FRESNEL's own landing check put it at " +
+          FormatNumber(d.estimated_error, 2) + ", over the tolerance, so ANGULAR_SPECTRUM");
+  if (img.ok() || img.status().code() == StatusCode::kCancelled) return img;
+  for (Warning& w : fresnel.diagnostics.warnings) {
+    if (w.code != WarningCode::kNonParaxial) continue;
+    w.message += "; AUTO tried ANGULAR_SPECTRUM at half the sampling, but " +
+                 img.status().message() +
+                 ": shrink sensor.width and sensor.height, or raise the server's "
+                 "--max-window-samples";
+  }
+  return fresnel;
+}
+
+// AUTO's exact solver over its window limit even at half the sampling:
+// FRESNEL, warning that its estimate is over the tolerance and what to
+// change (a 0.4 mm disk at 5 mm on a 3 mm sensor had been refused).
+StatusOr<RenderedImage> FresnelWhereExactIsRefused(const SceneDesc& s, const Status& refused,
+                                                   const RenderOptions& o) {
+  SceneDesc paraxial = s;
+  paraxial.method = Method::kFresnel;
+  StatusOr<RenderedImage> img = RenderSceneOnce(paraxial, o);
+  if (!img.ok()) return img.status().code() == StatusCode::kCancelled ? img.status() : refused;
+  RenderDiagnostics& d = img->diagnostics;
+  d.reason =
+      "AUTO: the paraxial estimate is over the tolerance, but the exact solver is over its "
+      "window limit (" +
+      refused.message() + "), so FRESNEL";
+  if (!HasWarning(d.warnings, WarningCode::kNonParaxial)) {
+    d.warnings.push_back(
+        {WarningCode::kNonParaxial,
+         "FRESNEL's estimated error " + FormatNumber(d.estimated_error, 2) +
+             " is over the tolerance " + FormatNumber(s.tolerance) +
+             ", and the exact solver is over its window limit: shrink sensor.width and "
+             "sensor.height, increase distance, or raise the server's --max-window-samples"});
+  }
+  return img;
+}
+
+StatusOr<RenderedImage> RenderLargeSensor(const SceneDesc& s, const RenderOptions& o) {
+  FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
+  const Spectrum spectrum = s.spectrum ? *MakeSpectrum(*s.spectrum) : DefaultSpectrum();
+  SceneDesc half = s;
+  half.sampling_factor = s.sampling_factor / 2;
+  bool exact = IsExactSolver(s.method);
+  if (s.method == Method::kAuto) {
+    StatusOr<MethodChoice> plan = ChooseAutoMethod(s, *t, spectrum, SensorPlanes(s));
+    exact = plan.ok() && IsExactSolver(plan->method);
+  }
+  if (!OneDimensional(s, *t) && half.sampling_factor / 2 >= kMinSamplingFactor) {
+    if (exact) {
+      StatusOr<RenderedImage> img = ExactByTheLadder(
+          s, o,
+          s.method == Method::kAuto
+              ? "an exact solver, so AUTO takes the coarsest sampling that meets the tolerance"
+              : "an exact solver, sampled as AUTO would: the coarsest sampling that meets the "
+                "tolerance");
+      if (img.ok() || img.status().code() == StatusCode::kCancelled) return img;
     }
-    if (!img.ok() && img.status().code() == StatusCode::kCancelled) return img.status();
   }
-  return RenderSceneOnce(s, o);
+  StatusOr<RenderedImage> img = RenderSceneOnce(s, o);
+  if (!img.ok()) {
+    if (img.status().code() == StatusCode::kResourceExhausted && s.method == Method::kAuto &&
+        exact && s.elements.empty()) {
+      return FresnelWhereExactIsRefused(s, img.status(), o);
+    }
+    return img.status();
+  }
+  return ExactWhereFresnelFlagged(s, *std::move(img), o);
 }
 
 }  // namespace
 
+// A method asked for by name is sampled as AUTO's choice is (issue 18),
+// unless the scene gives its own samplingFactor, which is then taken as
+// given (convergence studies).
 StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) {
   const long long pixels = static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y;
-  if (s.method != Method::kAuto) return RenderSceneOnce(s, o);
+  if (s.method != Method::kAuto && s.sampling_factor != 1.0) return RenderSceneOnce(s, o);
   if (pixels > kConvergenceCheckPixels) {
     FRINGE_RETURN_IF_ERROR(ValidateScene(s, o.limits));
-    return RenderExactCoarsest(s, o);
+    return RenderLargeSensor(s, o);
   }
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(s, o));
   return ConvergeSampling(s, std::move(img), kMaxRefinements,

@@ -93,8 +93,8 @@ struct RenderDiagnostics {
   bool achromatic_wdf = false;
   std::size_t wdf_bytes = 0;   // WDF: phase space held at once (a band, or a block of its rows)
   int wdf_rows_per_block = 0;  // WDF: rows of a block when the band was not held (0: held)
-  double fresnel_number = 0;   // D^2 / (4 lambda z), D the grating's width
-  double max_angle = 0;        // rad, the steepest direction present
+  double fresnel_number = 0;   // D^2 / (4 lambda z) of the light (regime.h), any method
+  double max_angle = 0;        // rad, the steepest direction present (regime.h)
   double estimated_error = 0;  // relative L2
   std::string error_basis;
   double most_negative = 0;  // min / max of the intensity if negative

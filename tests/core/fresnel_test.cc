@@ -90,7 +90,7 @@ TEST(Fresnel, TheWrongFormIsFlaggedNotSilent) {
   const SlitCase far = MakeSlitCase(0.2);
   auto r = PropagateFresnel(far.input, far.z, kLambda, far.sensor,
                             {.fresnel_form = FresnelForm::kTransferFunction});
-  ASSERT_TRUE(r.ok());
+  ASSERT_TRUE(r.ok()) << r.status();
   EXPECT_TRUE(HasWarning(r->warnings, WarningCode::kUndersampled));
   EXPECT_GT(RelativeL2(Intensity(r->field), far.exact), 0.05);
 }
