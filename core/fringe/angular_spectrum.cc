@@ -17,6 +17,10 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 constexpr double kReportedLoss = 1e-9;  // power share below which a drop is not worth a warning
+// Evanescent light is not an error (exact theory drops it too): said where
+// a tenth of a percent of the power or more does not propagate (the white
+// light grating's 3e-5 had warned on a shipped example).
+constexpr double kReportedEvanescent = 1e-3;
 
 // Matsushima-Shimobaba: beyond this |u| a component crosses more than half
 // the window over z and would wrap.
@@ -29,7 +33,7 @@ void Report(double total, double evanescent, double limited, double band_sine, S
             std::vector<Warning>* warnings) {
   s->evanescent_fraction = total > 0 ? evanescent / total : 0;
   s->band_limited_fraction = total > 0 ? limited / total : 0;
-  if (s->evanescent_fraction > kReportedLoss) {
+  if (s->evanescent_fraction > kReportedEvanescent) {
     warnings->push_back(
         {WarningCode::kEvanescentDropped,
          "dropped " + FormatNumber(s->evanescent_fraction) +

@@ -1241,15 +1241,17 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     for (std::size_t j = 0; j < values.size(); ++j) out.intensity[j] += weight * values[j];
     out.spectral.push_back(std::move(values));
   }
-  // Where exact and paraxial rays land more than a pixel apart, say which was used.
-  if (scene.method == Method::kWdf && out.mapping_shift > scene.sensor.pitch) {
-    const bool paraxial = scene.mapping == RayMapping::kParaxial;
+  // Where exact and paraxial rays land more than a pixel apart and this
+  // render took the paraxial ones, say so (with the exact ones it is no
+  // warning: a shipped example had warned of nothing to change).
+  if (scene.method == Method::kWdf && scene.mapping == RayMapping::kParaxial &&
+      out.mapping_shift > scene.sensor.pitch) {
     out.warnings.push_back(
         {WarningCode::kNonParaxial,
          "exact (theta = asin(lambda u)) and paraxial (theta = lambda u) rays land up to " +
-             FormatNumber(out.mapping_shift) + " m apart, more than a pixel; " +
-             (paraxial ? "this render used the paraxial mapping: use the exact one"
-                       : "this render used the exact mapping")});
+             FormatNumber(out.mapping_shift) +
+             " m apart, more than a pixel; this render used the paraxial mapping: use the exact "
+             "one"});
   }
   // Paraxial rays land z (tan - sin) off, as FRESNEL's do: the same landing
   // check (paraxial_error.h) on each plane bounds that part (a 4 um grating

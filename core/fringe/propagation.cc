@@ -56,6 +56,8 @@ const char* WarningCodeName(WarningCode code) {
       return "NON_PARAXIAL";
     case WarningCode::kNegativeIntensity:
       return "NEGATIVE_INTENSITY";
+    case WarningCode::kOverTolerance:
+      return "OVER_TOLERANCE";
   }
   return "UNKNOWN";
 }

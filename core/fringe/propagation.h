@@ -39,6 +39,7 @@ enum class WarningCode {
   kOutsideFarField,    // Fraunhofer used at a Fresnel number that is not << 1
   kNonParaxial,        // the Fresnel (paraxial) approximation's phase error is large
   kNegativeIntensity,  // a projected WDF went negative: truncated or undersampled, not noise
+  kOverTolerance,      // the render's own error estimate is over the scene's tolerance
 };
 const char* WarningCodeName(WarningCode code);  // e.g. "UNDERSAMPLED"
 

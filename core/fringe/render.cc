@@ -1423,12 +1423,32 @@ StatusOr<RenderedImage> RenderLargeSensor(const SceneDesc& s, const RenderOption
   return ExactWhereFresnelFlagged(s, *std::move(img), o);
 }
 
-}  // namespace
+// A result whose own estimate is over the tolerance says so, naming what
+// to change, unless a warning already gives the figure (the paraxial or far
+// field model's, or the ladder's that had not converged): the Talbot
+// example by the WDF had estimated 0.046 against 0.01 without a word.
+void WarnIfOverTolerance(const SceneDesc& s, RenderDiagnostics* d) {
+  if (!(d->estimated_error > s.tolerance)) return;
+  for (const Warning& w : d->warnings) {
+    if (w.code == WarningCode::kNonParaxial || w.code == WarningCode::kOutsideFarField ||
+        (w.code == WarningCode::kUndersampled &&
+         w.message.find("had not converged") != std::string::npos)) {
+      return;
+    }
+  }
+  d->warnings.push_back(
+      {WarningCode::kOverTolerance,
+       "the estimated error " + FormatNumber(d->estimated_error, 2) + " (" + d->error_basis +
+           ") is over the tolerance " + FormatNumber(s.tolerance) +
+           (s.method == Method::kAuto
+                ? ": no method AUTO has meets it here; raise tolerance, or change the scene"
+                : ": set method to AUTO, or raise tolerance")});
+}
 
 // A method asked for by name is sampled as AUTO's choice is (issue 18),
 // unless the scene gives its own samplingFactor, which is then taken as
 // given (convergence studies).
-StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) {
+StatusOr<RenderedImage> RenderSceneSampled(const SceneDesc& s, const RenderOptions& o) {
   const long long pixels = static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y;
   if (s.method != Method::kAuto && s.sampling_factor != 1.0) return RenderSceneOnce(s, o);
   if (pixels > kConvergenceCheckPixels) {
@@ -1440,6 +1460,14 @@ StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) 
                           "a sensor of " + std::to_string(pixels) +
                               " pixels, so the sampling is checked for convergence",
                           [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); });
+}
+
+}  // namespace
+
+StatusOr<RenderedImage> RenderScene(const SceneDesc& s, const RenderOptions& o) {
+  FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneSampled(s, o));
+  WarnIfOverTolerance(s, &img.diagnostics);
+  return img;
 }
 
 namespace {
