@@ -38,9 +38,9 @@ StatusOr<std::vector<float>> Grey(const std::string& bytes, const std::string& f
   std::vector<float> out(static_cast<std::size_t>(img.width) * img.height);
   for (int y = 0; y < img.height; ++y)
     for (int x = 0; x < img.width; ++x) {
-      const float v = colour ? 0.2126f * img.at(x, y, 0) + 0.7152f * img.at(x, y, 1) +
-                                   0.0722f * img.at(x, y, 2)
-                             : img.at(x, y, 0);
+      const float v =
+          colour ? 0.2126f * img.at(x, y, 0) + 0.7152f * img.at(x, y, 1) + 0.0722f * img.at(x, y, 2)
+                 : img.at(x, y, 0);
       out[static_cast<std::size_t>(y) * img.width + x] = std::clamp(v, 0.0f, 1.0f);
     }
   return out;
@@ -103,8 +103,8 @@ StatusOr<GratingDesc> GratingFromProto(const v1::Grating& g, const std::string& 
     }
     case v1::Grating::kImage: {
       const auto& m = g.image();
-      for (const auto& [file, bytes] : {std::pair{&m.amplitude_file(), "amplitude"},
-                                        std::pair{&m.phase_file(), "phase"}}) {
+      for (const auto& [file, bytes] :
+           {std::pair{&m.amplitude_file(), "amplitude"}, std::pair{&m.phase_file(), "phase"}}) {
         if (!file->empty()) {
           return InvalidArgumentError(at + ".image." + bytes + "File (" + *file +
                                       ") is read by the fringe CLI: send the PNG bytes in " + at +
@@ -255,7 +255,10 @@ StatusOr<SceneDesc> SceneFromProto(const v1::Scene& p) {
   s.sensor.integrate = p.sensor().integrate();
   s.method = MethodFromProto(p.method());
   if (p.has_tolerance()) s.tolerance = p.tolerance();
-  if (p.has_sampling_factor()) s.sampling_factor = p.sampling_factor();
+  if (p.has_sampling_factor()) {
+    s.sampling_factor = p.sampling_factor();
+    s.sampling_factor_given = true;
+  }
   s.output = p.output() == v1::RGB        ? OutputKind::kRgb
              : p.output() == v1::SPECTRAL ? OutputKind::kSpectral
                                           : OutputKind::kIntensity;

@@ -99,12 +99,22 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
       return img;
     }
   }
+  // The estimate is at least what the last check saw (it had kept the
+  // solver's 1e-3 beside a change of 0.011), and the reason says why the
+  // ladder ran.
+  if (std::isfinite(change)) Take(FromTwo(change), &img);
+  if (img.diagnostics.reason.find(why) == std::string::npos) {
+    img.diagnostics.reason +=
+        "; " + why + ": stopped at samplingFactor " + FormatNumber(finer.sampling_factor);
+  }
   img.diagnostics.warnings.push_back(
       {WarningCode::kUndersampled,
        "the result had not converged: at samplingFactor " + FormatNumber(finer.sampling_factor) +
-           " the last check changed it by " + FormatNumber(change) +
-           ", over the tolerance by its convergence estimate; raise samplingFactor or "
-           "max-grating-samples"});
+           (std::isfinite(change) ? " the last check changed it by " + FormatNumber(change) +
+                                        ", over the tolerance by its convergence estimate"
+                                  : std::string(" no check could be rendered")) +
+           "; raise samplingFactor, tolerance or the server's --max-window-samples and "
+           "--max-grating-samples"});
   return img;
 }
 

@@ -31,17 +31,21 @@ bool UseTransferFunction(FresnelForm form, double pitch, double critical) {
 // check well below the render's own cost.
 constexpr double kSpotCheckTerms = 3e7;
 // Below this many pixels along an axis the slopes the landing estimate needs
-// are not there: exact intensities are checked instead, at up to this many
-// points per axis.
+// are not there: exact intensities are checked too, at up to kSpotCheckPoints
+// points per axis. (At 8 x 8 pixels a 0.3 mm disk at 5 mm on a 3 mm sensor
+// had been estimated 0.018 by the slopes alone, 0.125 off.)
+constexpr int kSlopePixels = 17;
 constexpr int kSpotCheckPoints = 8;
 
-// `points` sensor samples at a whole-pixel stride, centred.
+// Up to `points` sensor samples at a whole-pixel stride from the first
+// pixel: the sensor's edge is where paraxial rays land farthest off (a
+// centred subset had left both edges out).
 Grid1D SpotGrid(const Grid1D& sensor, int points) {
   const int m = std::max(1, std::min(points, sensor.n));
-  if (m == 1) return Grid1D{1, sensor.pitch, sensor.at(sensor.n / 2)};
-  const int stride = (sensor.n - 1) / (m - 1);
-  const int start = (sensor.n - 1 - stride * (m - 1)) / 2;
-  return Grid1D{m, stride * sensor.pitch, sensor.at(start)};
+  if (m == 1) return Grid1D{1, sensor.pitch, sensor.at(0)};
+  const int stride = (sensor.n - 1 + m - 2) / (m - 1);  // ceil: the span reaches the far edge
+  const int count = (sensor.n - 1) / stride + 1;
+  return Grid1D{count, stride * sensor.pitch, sensor.at(0)};
 }
 
 int Index(const Grid1D& sensor, double x) {
@@ -82,7 +86,7 @@ double ParaxialErrorEstimate(const Field1D& input, const Field1D& result, double
                              const Grid1D& sensor, double half, int threads) {
   const std::vector<double> all = IntensityOf(result.values);
   double error = ParaxialLandingError(all, sensor, half, z);
-  if (sensor.n >= kSpotCheckPoints) return error;
+  if (sensor.n >= kSlopePixels) return error;
   const int points = static_cast<int>(
       std::min<double>(kSpotCheckPoints, kSpotCheckTerms / std::max(1, input.grid.n)));
   const Grid1D spots = SpotGrid(sensor, points);
@@ -100,10 +104,12 @@ double ParaxialErrorEstimate(const Field2D& input, const Field2D& result, double
                              const Grid2D& sensor, double half_x, double half_y, int threads) {
   const std::vector<double> all = IntensityOf(result.values);
   double error = ParaxialLandingError(all, sensor.x, sensor.y, half_x, half_y, z);
-  if (sensor.x.n >= kSpotCheckPoints && sensor.y.n >= kSpotCheckPoints) return error;
-  const int side = static_cast<int>(std::min<double>(
-      kSpotCheckPoints,
-      std::sqrt(kSpotCheckTerms / std::max<double>(1, static_cast<double>(input.grid.size())))));
+  if (sensor.x.n >= kSlopePixels && sensor.y.n >= kSlopePixels) return error;
+  const int side =
+      std::max(2, static_cast<int>(std::min<double>(
+                      kSpotCheckPoints,
+                      std::sqrt(kSpotCheckTerms /
+                                std::max<double>(1, static_cast<double>(input.grid.size()))))));
   const Grid2D spots{SpotGrid(sensor.x, side), SpotGrid(sensor.y, side)};
   StatusOr<Propagated2D> exact =
       PropagateRayleighSommerfeld(input, z, lambda, spots, {.threads = threads});
@@ -164,7 +170,10 @@ StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double l
   FRINGE_RETURN_IF_ERROR(internal::CheckWindow(w, "FRESNEL", "x"));
   Propagated1D out;
   const double pitch = input.grid.pitch, critical = lambda * z / w.grid.extent();
-  const bool tf = UseTransferFunction(options.fresnel_form, pitch, critical);
+  // (Not the transfer function on a window that cannot hold the sensor,
+  // unless asked for: the impulse response needs no window.)
+  const bool tf = UseTransferFunction(options.fresnel_form, pitch, critical) &&
+                  (w.covers_sensor || options.fresnel_form == FresnelForm::kTransferFunction);
   out.sampling.critical_pitch = critical;
   const internal::Span support = internal::SupportOf(input);
   internal::Diagnose(support, pitch, internal::SpanOf(sensor), z, lambda, "x", &out.sampling,
@@ -214,11 +223,13 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
   // none (a 0.3 mm disk at 5 mm on a 3 mm sensor had been refused for a
   // 10290^2 window it would not have used).
   const bool window_fits =
-      wx.grid.n > 0 && wy.grid.n > 0 &&
+      wx.grid.n > 0 && wy.grid.n > 0 && wx.covers_sensor && wy.covers_sensor &&
       static_cast<long long>(wx.grid.n) * wy.grid.n <= options.max_window_samples;
   if (!window_fits && options.fresnel_form == FresnelForm::kTransferFunction) {
     FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wx, "FRESNEL", "x"));
     FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wy, "FRESNEL", "y"));
+    FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wx, "FRESNEL", "x"));
+    FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wy, "FRESNEL", "y"));
     return ResourceExhaustedError("FRESNEL window of " + std::to_string(wx.grid.n) + "x" +
                                   std::to_string(wy.grid.n) +
                                   " exceeds PropagationOptions.max_window_samples");

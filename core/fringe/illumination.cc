@@ -372,14 +372,18 @@ double IlluminatedHalfWidth(const SourceDesc& source, double wavelength) {
 }
 
 double SampledHalfWidth(const SourceDesc& source, double wavelength) {
-  constexpr double kSampledBeamRadii = 3.5;
   if (const auto* g = std::get_if<GaussianBeam>(&source)) {
-    return kSampledBeamRadii * Beam(g->waist, g->waist_distance, wavelength).radius;
+    return 3.5 * Beam(g->waist, g->waist_distance, wavelength).radius;
   }
   if (const auto* r = std::get_if<RotatingBeam>(&source)) {
-    return kSampledBeamRadii * Beam(r->waist, r->waist_distance, wavelength).radius;
+    return 4.2 * Beam(r->waist, r->waist_distance, wavelength).radius;
   }
   return kUnbounded;
+}
+
+double LitHalfWidth(double grating_half, const SourceDesc& source, double wavelength) {
+  const double beam = IlluminatedHalfWidth(source, wavelength);
+  return grating_half <= 2 * beam ? grating_half : beam;
 }
 
 }  // namespace fringe

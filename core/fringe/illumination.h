@@ -113,9 +113,17 @@ double IncidentDirectionSine(const SourceDesc& source, double wavelength, double
 // whole plane (plane, point and extended sources).
 double IlluminatedHalfWidth(const SourceDesc& source, double wavelength);
 
+// The half-width of the light leaving a grating of half-width `grating_half`
+// (m): the grating's, unless the source's light (IlluminatedHalfWidth) is
+// under half of it, where the grating's edge is dark and the beam's width
+// sets it. (An edge within two beam half-widths still diffracts: a beam of
+// 0.9 times the aperture's radius had been taken as its own width.)
+double LitHalfWidth(double grating_half, const SourceDesc& source, double wavelength);
+
 // The half-width a grid must cover to hold a source's light (m): 3.5 beam
-// radii for the beams (their field there is below 5e-6 of its peak, the
-// power outside e^-24), kUnbounded for the waves.
+// radii for a Gaussian beam (its field there is 5e-6 of its peak), 4.2 for
+// the rotating beam (7e-7: its LG(0,2) part reaches farther), kUnbounded for
+// the waves.
 double SampledHalfWidth(const SourceDesc& source, double wavelength);
 
 }  // namespace fringe

@@ -238,8 +238,7 @@ LineRegime RegimeOf(const LineScene& scene, const Transmittance& t) {
                lambda_max = scene.spectrum.wavelengths.back();
   // The light's half-width (regime.h): a beam narrower than the grating
   // sets it, as it sets the Fresnel number every method reports.
-  const double half = std::min(t.HalfWidthX(), IlluminatedHalfWidth(scene.source, lambda_max)),
-               z = scene.distance;
+  const double half = LitHalfWidth(t.HalfWidthX(), scene.source, lambda_max), z = scene.distance;
   const internal::Span sensor = internal::SpanOf(scene.sensor);
   LineRegime r;
   r.fresnel_number = 4 * half * half / (4 * lambda * z);
@@ -575,8 +574,7 @@ double WdfRenderBytes(int samples) {
 MethodChoice SystemChoice(const Transmittance& t, const SourceDesc& source, const RayMatrix& m,
                           double lambda_min, double lambda_max, double distance,
                           std::size_t elements, bool along_y) {
-  const double half =
-      std::min(along_y ? t.HalfWidthY() : t.HalfWidthX(), IlluminatedHalfWidth(source, lambda_max));
+  const double half = LitHalfWidth(along_y ? t.HalfWidthY() : t.HalfWidthX(), source, lambda_max);
   const double period = along_y ? 0.0 : t.PeriodX();
   MethodChoice c;
   c.method = Method::kFresnel;

@@ -330,16 +330,22 @@ Window ChooseWindow(const Grid1D& input, const Grid1D& sensor, int min_factor,
   // The extent asked for; where it does not fit, the least that holds the
   // input and the sensor (what a transform's result is read from); else the
   // least window, which cannot hold the sensor (covers_sensor false).
+  // (Sizes are compared with the limit after rounding to a transform size.)
+  auto size_of = [&](long long n) {
+    return n < (1LL << 30) ? static_cast<long long>(NextFftSize(static_cast<int>(n))) : n;
+  };
   for (const long long n : {std::max(minimum, samples(std::max(hi - lo, min_extent))),
                             std::max(minimum, samples(hi - lo))}) {
-    if (n > max_samples) continue;
-    Window w = lay(NextFftSize(static_cast<int>(n)));
+    if (size_of(n) > max_samples) continue;
+    Window w = lay(static_cast<int>(size_of(n)));
     // The input's grid may lie half a pitch off the sensor's: one more.
-    if (!w.covers_sensor && n + 1 <= max_samples) w = lay(NextFftSize(static_cast<int>(n + 1)));
+    if (!w.covers_sensor && size_of(n + 1) <= max_samples) {
+      w = lay(static_cast<int>(size_of(n + 1)));
+    }
     if (w.covers_sensor) return w;
   }
-  if (minimum > max_samples) return Window{};  // grid.n = 0: over the limit
-  Window w = lay(NextFftSize(static_cast<int>(minimum)));
+  if (size_of(minimum) > max_samples) return Window{};  // grid.n = 0: over the limit
+  Window w = lay(static_cast<int>(size_of(minimum)));
   w.covers_sensor = false;
   return w;
 }

@@ -556,12 +556,11 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
 Regime SceneRegime(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                    const Planes& planes) {
   const double lambda_min = spectrum.wavelengths.front(), lambda_max = spectrum.wavelengths.back();
-  const double beam = std::max(IlluminatedHalfWidth(s.source, lambda_min),
-                               IlluminatedHalfWidth(s.source, lambda_max));
   const auto* plane = std::get_if<PlaneWave>(&s.source);
   auto axis = [&](double grating_half, double period, double plane_tilt, const Grid1D& sensor) {
     AxisLight l;
-    l.half_width = std::min(grating_half, beam);
+    // (A beam is widest at the longest wavelength.)
+    l.half_width = LitHalfWidth(grating_half, s.source, lambda_max);
     l.period = std::isfinite(l.half_width) ? 0.0 : period;
     const internal::Span span = internal::SpanOf(sensor);
     l.sensor_lo = span.lo;
@@ -614,9 +613,9 @@ void WarnIfSensorAliases(const SceneDesc& s, const Transmittance& t, const Spect
   // aperture it does not reach the edges of) stays smooth: no fringes.
   const double lambda_max = spectrum.wavelengths.back();
   if (t.SmallestFeature() >= 2 * SampledHalfWidth(s.source, lambda_max)) return;
-  const double beam = IlluminatedHalfWidth(s.source, lambda_max);
-  check(std::min(t.HalfWidthX(), beam), s.sensor.pixels_x, s.sensor.width, "x");
-  check(std::min(t.HalfWidthY(), beam), s.sensor.pixels_y, s.sensor.height, "y");
+  check(LitHalfWidth(t.HalfWidthX(), s.source, lambda_max), s.sensor.pixels_x, s.sensor.width, "x");
+  check(LitHalfWidth(t.HalfWidthY(), s.source, lambda_max), s.sensor.pixels_y, s.sensor.height,
+        "y");
 }
 
 // The image the contract asks for, from spectral planes on the sample grid.
@@ -1349,17 +1348,24 @@ StatusOr<RenderedImage> ExactWhereFresnelFlagged(const SceneDesc& s, RenderedIma
       !s.elements.empty() || !HasWarning(d.warnings, WarningCode::kNonParaxial)) {
     return fresnel;
   }
+  // On a few pixels the direct sum (no window) at half FRESNEL's grid costs
+  // less than the angular spectrum's padded window (8 x 8 pixels had taken a
+  // 16M-sample window, 0.7 GB).
+  const double pixels = static_cast<double>(s.sensor.pixels_x) * s.sensor.pixels_y;
+  const double terms = 0.25 * d.grating_samples_x * d.grating_samples_y * pixels;
   SceneDesc exact = s;
-  exact.method = Method::kAngularSpectrum;
+  exact.method =
+      terms <= kDirectTerms2DForAuto ? Method::kRayleighSommerfeld : Method::kAngularSpectrum;
   StatusOr<RenderedImage> img = ExactByTheLadder(
       exact, o, "an exact solver, so the coarsest sampling that meets the tolerance",
       d.reason + "; but FRESNEL's own landing check put it at " +
-          FormatNumber(d.estimated_error, 2) + ", over the tolerance, so ANGULAR_SPECTRUM");
+          FormatNumber(d.estimated_error, 2) + ", over the tolerance, so " +
+          MethodName(exact.method));
   if (img.ok() || img.status().code() == StatusCode::kCancelled) return img;
   for (Warning& w : fresnel.diagnostics.warnings) {
     if (w.code != WarningCode::kNonParaxial) continue;
-    w.message += "; AUTO tried ANGULAR_SPECTRUM at half the sampling, but " +
-                 img.status().message() +
+    w.message += std::string("; AUTO tried ") + MethodName(exact.method) +
+                 " at half the sampling, but " + img.status().message() +
                  ": shrink sensor.width and sensor.height, or raise the server's "
                  "--max-window-samples";
   }
@@ -1446,20 +1452,26 @@ void WarnIfOverTolerance(const SceneDesc& s, RenderDiagnostics* d) {
 }
 
 // A method asked for by name is sampled as AUTO's choice is (issue 18),
-// unless the scene gives its own samplingFactor, which is then taken as
-// given (convergence studies).
+// unless the scene gives its own samplingFactor (sampling_factor_given, or
+// other than 1), which is then taken as given (convergence studies).
 StatusOr<RenderedImage> RenderSceneSampled(const SceneDesc& s, const RenderOptions& o) {
   const long long pixels = static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y;
-  if (s.method != Method::kAuto && s.sampling_factor != 1.0) return RenderSceneOnce(s, o);
+  if (s.method != Method::kAuto && (s.sampling_factor_given || s.sampling_factor != 1.0)) {
+    return RenderSceneOnce(s, o);
+  }
   if (pixels > kConvergenceCheckPixels) {
     FRINGE_RETURN_IF_ERROR(ValidateScene(s, o.limits));
     return RenderLargeSensor(s, o);
   }
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(s, o));
-  return ConvergeSampling(s, std::move(img), kMaxRefinements,
-                          "a sensor of " + std::to_string(pixels) +
-                              " pixels, so the sampling is checked for convergence",
-                          [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); });
+  FRINGE_ASSIGN_OR_RETURN(
+      img, ConvergeSampling(s, std::move(img), kMaxRefinements,
+                            "a sensor of " + std::to_string(pixels) +
+                                " pixels, so the sampling is checked for convergence",
+                            [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); }));
+  // (A few pixels are where FRESNEL's spot checks see most: 8 x 8 pixels of
+  // a 0.3 mm disk at 5 mm on a 3 mm sensor had come back 0.125 off.)
+  return ExactWhereFresnelFlagged(s, std::move(img), o);
 }
 
 }  // namespace

@@ -53,6 +53,9 @@ struct SceneDesc {
   // The grating grid relative to the sampling rule (0.25..16; 2 = twice as
   // fine): for convergence studies; AUTO's choice of method is unchanged.
   double sampling_factor = 1.0;
+  // Whether the scene gave samplingFactor (even 1): a method asked for by
+  // name then renders at it as given, without the convergence ladder.
+  bool sampling_factor_given = false;
 };
 
 // Limits a server sets from its flags (RESOURCE_EXHAUSTED names the limit).

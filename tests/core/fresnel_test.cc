@@ -171,6 +171,36 @@ TEST(AngularSpectrum2D, RectApertureWithinOnePercentAtLowFresnelNumbers) {
   }
 }
 
+// In 2D only the transfer function needs the padded window: where that is
+// over the limit, the impulse response (none) gives the same field (it had
+// been refused).
+TEST(Fresnel, TwoDimensionalTakesTheImpulseResponseWhereTheWindowDoesNotFit) {
+  const Grid1D axis = Grid1D::Symmetric(64, 1e-6);
+  Field2D input({axis, axis});
+  for (int iy = 0; iy < axis.n; ++iy)
+    for (int ix = 0; ix < axis.n; ++ix)
+      input.at(ix, iy) = std::exp(-(std::pow(axis.at(ix), 2) + std::pow(axis.at(iy), 2)) / 1e-10);
+  const Grid1D s = Grid1D::Symmetric(40, 4e-6);
+  const Grid2D sensor{s, s};
+  auto wide = PropagateFresnel(input, 1e-3, kLambda, sensor);
+  ASSERT_TRUE(wide.ok()) << wide.status();
+  auto tight = PropagateFresnel(input, 1e-3, kLambda, sensor, {.max_window_samples = 1 << 12});
+  ASSERT_TRUE(tight.ok()) << tight.status();
+  EXPECT_EQ(tight->sampling.form, "impulse response (chirp-z)");
+  auto intensity = [](const Field2D& f) {
+    std::vector<double> out;
+    for (const Complex& v : f.values) out.push_back(std::norm(v));
+    return out;
+  };
+  EXPECT_LT(RelativeL2(intensity(tight->field), intensity(wide->field)), 1e-3);
+  // Asked for by name, the transfer function is refused, naming the limit.
+  auto forced = PropagateFresnel(
+      input, 1e-3, kLambda, sensor,
+      {.max_window_samples = 1 << 12, .fresnel_form = FresnelForm::kTransferFunction});
+  ASSERT_FALSE(forced.ok());
+  EXPECT_EQ(forced.status().code(), StatusCode::kResourceExhausted);
+}
+
 TEST(Fresnel, WarnsOutsideTheParaxialRegion) {
   // A 5-wavelength slit at 4 wavelengths' distance: the Fresnel phase error
   // is large and must be reported.

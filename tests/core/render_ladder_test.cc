@@ -83,6 +83,41 @@ TEST(RenderLadder, AutoDoesNotReturnAFresnelResultItsOwnCheckFlags) {
   EXPECT_FALSE(HasWarning(d.warnings, WarningCode::kNonParaxial));
 }
 
+// On a few pixels FRESNEL's slopes say little: its estimate had been 0.0099
+// (0.0148 off, 8 x 8 pixels on a 1.8 mm sensor) and AUTO had returned it.
+// Now exact spot checks reach the sensor's edge, and AUTO goes exact (the
+// direct sum: no window for 64 pixels).
+TEST(RenderLadder, OnAFewPixelsFresnelsEstimateHoldsAndAutoGoesExact) {
+  const SceneDesc s = DiskAt5mm(8, 1.8e-3);
+  StatusOr<RenderedImage> automatic = Render(s, Method::kAuto, 1LL << 26);
+  ASSERT_TRUE(automatic.ok()) << automatic.status();
+  const RenderDiagnostics& d = automatic->diagnostics;
+  EXPECT_EQ(d.method, Method::kRayleighSommerfeld) << d.reason;
+  EXPECT_LE(d.estimated_error, s.tolerance);
+  StatusOr<RenderedImage> fresnel = Render(s, Method::kFresnel, 1LL << 26);
+  ASSERT_TRUE(fresnel.ok()) << fresnel.status();
+  const double error = RelativeL2(fresnel->pixels, automatic->pixels);
+  EXPECT_GT(error, s.tolerance);
+  EXPECT_GE(fresnel->diagnostics.estimated_error, 0.8 * error);
+  EXPECT_TRUE(HasWarning(fresnel->diagnostics.warnings, WarningCode::kNonParaxial));
+}
+
+// Where the ladder cannot refine (the window limit), its estimate is at
+// least what its last check saw: it had kept the solver's 1e-3 beside a
+// change of 0.011 (0.0048 off), and the reason had not said it stopped.
+TEST(RenderLadder, AnUnconvergedLadderReportsWhatItsCheckSaw) {
+  SceneDesc s = DiskAt5mm(12, 0.75e-3);
+  s.tolerance = 1e-4;
+  StatusOr<RenderedImage> as = Render(s, Method::kAngularSpectrum, 1LL << 19);
+  ASSERT_TRUE(as.ok()) << as.status();
+  const RenderDiagnostics& d = as->diagnostics;
+  EXPECT_GT(d.estimated_error, 2e-3) << d.error_basis;
+  EXPECT_TRUE(Contains(d.reason, "stopped at samplingFactor")) << d.reason;
+  bool said = false;
+  for (const Warning& w : d.warnings) said |= Contains(w.message, "had not converged");
+  EXPECT_TRUE(said);
+}
+
 // Where the exact solver is over its window limit even at half the sampling,
 // AUTO had failed; it now renders FRESNEL (without the padded window it
 // does not need) and says what to change.
