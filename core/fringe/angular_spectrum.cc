@@ -18,9 +18,8 @@ namespace {
 constexpr double kPi = std::numbers::pi;
 constexpr double kReportedLoss = 1e-9;  // power share below which a drop is not worth a warning
 // Evanescent light is not an error (exact theory drops it too): said where
-// a tenth of a percent of the power or more does not propagate (the white
-// light grating's 3e-5 had warned on a shipped example).
-constexpr double kReportedEvanescent = 1e-3;
+// a share of the power over the tolerance does not propagate (the white
+// light grating's high orders, 0.3 %, had warned on a shipped example).
 
 // Matsushima-Shimobaba: beyond this |u| a component crosses more than half
 // the window over z and would wrap.
@@ -29,11 +28,11 @@ double BandLimit(double lambda, double z, const Grid1D& window) {
   return 1.0 / (lambda * std::sqrt(std::pow(2 * du * z, 2) + 1));
 }
 
-void Report(double total, double evanescent, double limited, double band_sine, SolverSampling* s,
-            std::vector<Warning>* warnings) {
+void Report(double total, double evanescent, double limited, double band_sine, double tolerance,
+            SolverSampling* s, std::vector<Warning>* warnings) {
   s->evanescent_fraction = total > 0 ? evanescent / total : 0;
   s->band_limited_fraction = total > 0 ? limited / total : 0;
-  if (s->evanescent_fraction > kReportedEvanescent) {
+  if (s->evanescent_fraction > tolerance) {
     warnings->push_back(
         {WarningCode::kEvanescentDropped,
          "dropped " + FormatNumber(s->evanescent_fraction) +
@@ -253,7 +252,8 @@ StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, 
     const double turns = z * std::sqrt(inv2 - u * u);  // reduced first: cheaper, and exact
     v *= weight * std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns)));
   }
-  Report(total, evanescent, limited, lambda * taper.pass, &out.sampling, &out.warnings);
+  Report(total, evanescent, limited, lambda * taper.pass, options.tolerance, &out.sampling,
+         &out.warnings);
   out.field = internal::InverseToSensor(a, w.grid, sensor, options.threads);
   return out;
 }
@@ -338,8 +338,8 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
     evanescent += e;
     limited += l;
   });
-  Report(total, evanescent, limited, lambda * std::min(taper_x.pass, taper_y.pass), &out.sampling,
-         &out.warnings);
+  Report(total, evanescent, limited, lambda * std::min(taper_x.pass, taper_y.pass),
+         options.tolerance, &out.sampling, &out.warnings);
   out.field = internal::InverseToSensor(a, Grid2D{wx.grid, wy.grid}, sensor, options.threads);
   return out;
 }

@@ -763,11 +763,14 @@ TEST(Examples, EveryExampleRendersFiniteAndNonNegative) {
       EXPECT_GE(low, -1e-6 * peak) << entry.path();
     }
     EXPECT_FALSE(img->diagnostics.reason.empty()) << entry.path();
-    // No demo scene outgrows its computation window (the Talbot example
-    // had, by the WDF's guard cells); other warnings are the scene's point
-    // (fig5-young-pinholes-paraxial.json is paraxial on purpose).
+    // An example warns only where it means to show that regime, and its
+    // description says so by the warning's name (four had warned
+    // UNDERSAMPLED of themselves, the Talbot one NON_PARAXIAL).
+    EXPECT_FALSE(proto.description().empty()) << entry.path();
     for (const Warning& w : img->diagnostics.warnings) {
-      EXPECT_NE(w.code, WarningCode::kWrapped) << entry.path() << ": " << w.message;
+      EXPECT_NE(proto.description().find(WarningCodeName(w.code)), std::string::npos)
+          << entry.path() << " warns " << WarningCodeName(w.code) << " (" << w.message
+          << ") without saying so in its description";
     }
     ++count;
   }
