@@ -1426,6 +1426,17 @@ StatusOr<RenderedImage> RenderLargeSensor(const SceneDesc& s, const RenderOption
     }
     return img.status();
   }
+  // A line render by a wave solver is checked against half its sampling
+  // (milliseconds in 1D): the rule's grid had left a tilted slit's dark
+  // tails 3-15 % off under an estimate of 1e-3 (a seeded battery: 3 of 40
+  // silently over the tolerance). Not the WDF, whose doubled sampling
+  // quadruples its phase space.
+  if (OneDimensional(s, *t) && img->diagnostics.method != Method::kWdf) {
+    FRINGE_ASSIGN_OR_RETURN(
+        img, ConvergeSampling(s, *std::move(img), kMaxRefinements,
+                              "a line render, so its sampling is checked against half of it",
+                              [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); }));
+  }
   return ExactWhereFresnelFlagged(s, *std::move(img), o);
 }
 

@@ -1,0 +1,118 @@
+// A seeded random battery of line scenes (issue 18): slits, double slits,
+// amplitude and phase gratings under normal and tilted plane waves and
+// point sources, Fresnel numbers 0.03-30, sensors reaching up to 38
+// degrees, AUTO against RAYLEIGH_SOMMERFELD at four times the sampling. It
+// counts the renders over the tolerance that neither warn nor report an
+// estimate reaching the true error ("silent"): the goal is none.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+
+#include "fringe/relative_l2.h"
+#include "fringe/render.h"
+
+namespace fringe {
+namespace {
+
+struct Drawn {
+  SceneDesc scene;
+  std::string what;
+};
+
+Drawn DrawLineScene(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  auto log_uniform = [&](double a, double b) { return a * std::pow(b / a, u(rng)); };
+  Drawn d;
+  SceneDesc& s = d.scene;
+  const double lambda = 550e-9;
+  s.spectrum = WavelengthList{{lambda}, {}};
+  double width = 0;
+  const int kind = static_cast<int>(u(rng) * 5);
+  if (kind == 1) {
+    const double w = log_uniform(3e-6, 30e-6), sep = w * log_uniform(2.5, 8);
+    s.grating = DoubleSlit{w, sep};
+    width = sep + w;
+    d.what = "double slit";
+  } else if (kind == 2 || kind == 3) {
+    const double period = log_uniform(4e-6, 50e-6);
+    width = period * std::round(log_uniform(4, 20));
+    if (kind == 2) {
+      s.grating = AmplitudeGrating{.period = period, .width = width};
+      d.what = "amplitude grating";
+    } else {
+      s.grating = PhaseGrating{.period = period, .phase_depth = u(rng) * 3.14, .width = width};
+      d.what = "phase grating";
+    }
+  } else {
+    width = log_uniform(5e-6, 200e-6);
+    s.grating = Slit{width};
+    d.what = "slit";
+  }
+  const double n = log_uniform(0.03, 30);
+  s.distance = width * width / (4 * lambda * n);
+  if (u(rng) < 0.3) {
+    s.source = PlaneWave{.angle_x = u(rng) * 0.15};
+    d.what += ", tilted";
+  } else if (u(rng) < 0.2) {
+    s.source = PointSource{0, 0, s.distance * log_uniform(2, 50)};
+    d.what += ", point source";
+  }
+  const double theta = log_uniform(0.005, 0.78);
+  const double half = std::max(width, s.distance * std::tan(theta));
+  s.sensor = {2 * half, 0, 64 + static_cast<int>(u(rng) * 192), 1, false};
+  d.what += " at N = " + std::to_string(n) + ", sensor to " + std::to_string(theta) + " rad";
+  return d;
+}
+
+bool Warned(const RenderDiagnostics& d) {
+  for (const Warning& w : d.warnings) {
+    // (The sensor's own aliasing is not a word about the estimate.)
+    if (w.code != WarningCode::kUndersampled || w.message.find("converged") != std::string::npos)
+      return true;
+  }
+  return false;
+}
+
+TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
+  int renders = 0, over = 0, silent = 0;
+  for (unsigned seed = 1; seed <= 5; ++seed) {
+    std::mt19937 rng(seed);
+    for (int k = 0; k < 60; ++k) {
+      Drawn d = DrawLineScene(rng);
+      SceneDesc reference = d.scene;
+      reference.method = Method::kRayleighSommerfeld;
+      reference.sampling_factor = 4;
+      reference.sampling_factor_given = true;
+      RenderOptions o;
+      o.threads = 1;
+      auto exact = RenderScene(reference, o);
+      auto automatic = RenderScene(d.scene, o);
+      if (!exact.ok() || !automatic.ok()) {
+        ADD_FAILURE() << "seed " << seed << " scene " << k << " (" << d.what
+                      << "): " << (exact.ok() ? automatic.status() : exact.status());
+        continue;
+      }
+      ++renders;
+      const RenderDiagnostics& diag = automatic->diagnostics;
+      const double error = RelativeL2(automatic->pixels, exact->pixels);
+      if (error <= d.scene.tolerance) continue;
+      ++over;
+      if (Warned(diag) || diag.estimated_error >= error) continue;
+      ++silent;
+      std::printf("silent: seed %u scene %d, %s: %s, estimate %.2g, error %.2g\n", seed, k,
+                  d.what.c_str(), MethodName(diag.method), diag.estimated_error, error);
+    }
+  }
+  std::printf("battery: %d renders, %d over the tolerance, %d of them silent\n", renders, over,
+              silent);
+  EXPECT_EQ(renders, 300);
+  // Measured 7 of 300 (2026-12-24), all but one FRESNEL on gratings whose
+  // orders land at wide angles, estimated from the first order only. A
+  // ratchet: lower it as they are mended; the goal is 0.
+  EXPECT_LE(silent, 7);
+}
+
+}  // namespace
+}  // namespace fringe
