@@ -36,6 +36,10 @@ constexpr double kSpotCheckTerms = 3e7;
 // had been estimated 0.018 by the slopes alone, 0.125 off.)
 constexpr int kSlopePixels = 17;
 constexpr int kSpotCheckPoints = 8;
+// The spot checks see a few of the pixels: their error is taken at twice
+// (a battery's gratings had been 1.2 % and 1.1 % off under 0.0087 and
+// 0.0066 from them).
+constexpr double kSpotCheckSafety = 2;
 
 // Up to `points` sensor samples at a whole-pixel stride from the first
 // pixel: the sensor's edge is where paraxial rays land farthest off (a
@@ -82,11 +86,19 @@ std::vector<double> IntensityOf(const AlignedVector<Complex>& field) {
 // the FRESNEL ones there, which sees relative phase errors between zones too
 // (a circular aperture on axis at N = 10). A check at every sensor size cost
 // 2-5x the FRESNEL render itself (an exact term per input sample and point).
+// Slopes also say nothing where the pixels are coarser than the pattern's
+// finest fringes, lambda z / D (a grating's far-field orders between the
+// pixels: 1.9 % off under a landing estimate of 2.4e-4): spot checks there
+// too.
+bool SlopesHold(const Grid1D& sensor, double half, double z, double lambda) {
+  return sensor.n >= kSlopePixels && !(sensor.pitch > lambda * z / (2 * half));
+}
+
 double ParaxialErrorEstimate(const Field1D& input, const Field1D& result, double z, double lambda,
                              const Grid1D& sensor, double half, int threads) {
   const std::vector<double> all = IntensityOf(result.values);
   double error = ParaxialLandingError(all, sensor, half, z);
-  if (sensor.n >= kSlopePixels) return error;
+  if (SlopesHold(sensor, half, z, lambda)) return error;
   const int points = static_cast<int>(
       std::min<double>(kSpotCheckPoints, kSpotCheckTerms / std::max(1, input.grid.n)));
   const Grid1D spots = SpotGrid(sensor, points);
@@ -97,14 +109,34 @@ double ParaxialErrorEstimate(const Field1D& input, const Field1D& result, double
   for (int j = 0; j < spots.n; ++j) {
     indices.push_back(static_cast<std::size_t>(Index(sensor, spots.at(j))));
   }
-  return std::max(error, SpotCheckError(IntensityOf(exact->field.values), indices, all));
+  std::vector<double> exact_at = IntensityOf(exact->field.values);
+  // And the brightest pixels, where a pattern of narrow peaks (a grating's
+  // far-field orders between strided spots) carries its error.
+  std::vector<std::size_t> order(all.size());
+  for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
+  const std::size_t bright = std::min<std::size_t>(static_cast<std::size_t>(points), all.size());
+  std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(bright), order.end(),
+                    [&all](std::size_t a, std::size_t b) { return all[a] > all[b]; });
+  for (std::size_t k = 0; k < bright; ++k) {
+    const std::size_t i = order[k];
+    if (std::find(indices.begin(), indices.end(), i) != indices.end()) continue;
+    StatusOr<Propagated1D> one = PropagateRayleighSommerfeld(
+        input, z, lambda, Grid1D{1, sensor.pitch, sensor.at(static_cast<int>(i))},
+        {.threads = threads});
+    if (!one.ok()) break;
+    indices.push_back(i);
+    exact_at.push_back(std::norm(one->field.values[0]));
+  }
+  return std::max(error, kSpotCheckSafety * SpotCheckError(exact_at, indices, all));
 }
 
 double ParaxialErrorEstimate(const Field2D& input, const Field2D& result, double z, double lambda,
                              const Grid2D& sensor, double half_x, double half_y, int threads) {
   const std::vector<double> all = IntensityOf(result.values);
   double error = ParaxialLandingError(all, sensor.x, sensor.y, half_x, half_y, z);
-  if (sensor.x.n >= kSlopePixels && sensor.y.n >= kSlopePixels) return error;
+  if (SlopesHold(sensor.x, half_x, z, lambda) && SlopesHold(sensor.y, half_y, z, lambda)) {
+    return error;
+  }
   const int side =
       std::max(2, static_cast<int>(std::min<double>(
                       kSpotCheckPoints,
@@ -121,7 +153,8 @@ double ParaxialErrorEstimate(const Field2D& input, const Field2D& result, double
                         static_cast<std::size_t>(Index(sensor.x, spots.x.at(ix))));
     }
   }
-  return std::max(error, SpotCheckError(IntensityOf(exact->field.values), indices, all));
+  return std::max(
+      error, kSpotCheckSafety * SpotCheckError(IntensityOf(exact->field.values), indices, all));
 }
 
 // Past kParaxialLimit of the phase bound pi a^4 / (4 lambda z^3) the result

@@ -1131,6 +1131,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     out.choice.reason = choice.reason;
   }
   out.intensity.assign(static_cast<std::size_t>(scene.sensor.n), 0.0);
+  double own_check = 0;  // FRESNEL's own landing check (fresnel.cc), worst wavelength
   for (int i = 0; i < scene.spectrum.size(); ++i) {
     const double lambda = scene.spectrum.wavelengths[static_cast<std::size_t>(i)];
     std::optional<Field1D> t_samples;
@@ -1230,6 +1231,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         FRINGE_ASSIGN_OR_RETURN(
             Propagated1D r, Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
                                       {.threads = options.threads, .tolerance = scene.tolerance}));
+        own_check = std::max(own_check, r.sampling.paraxial_error_estimate);
         MergeWarnings(std::move(r.warnings), &out.warnings);
         for (const Complex& v : r.field.values) one.push_back(std::norm(v));
       }
@@ -1284,6 +1286,13 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
       choice.estimated_error = landing;
       choice.error_basis += "; the landing error of its paraxial rays (paraxial_error.h)";
     }
+    out.choice = choice;
+  }
+  // FRESNEL's estimate is also what its own check saw (as in 2D): a
+  // grating's far-field orders had been 2.7 % off under 6.9e-5.
+  if (own_check > choice.estimated_error) {
+    choice.estimated_error = own_check;
+    choice.error_basis += "; FRESNEL's own landing check and exact spot checks";
     out.choice = choice;
   }
   // A WDF still says when its own estimate is over the tolerance (FRESNEL's

@@ -108,10 +108,16 @@ TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
   std::printf("battery: %d renders, %d over the tolerance, %d of them silent\n", renders, over,
               silent);
   EXPECT_EQ(renders, 300);
-  // Measured 7 of 300 (2026-12-24), all but one FRESNEL on gratings whose
-  // orders land at wide angles, estimated from the first order only. A
-  // ratchet: lower it as they are mended; the goal is 0.
-  EXPECT_LE(silent, 7);
+  // Measured 3 of 300 (2026-12-24). Seed 1 alone had had 3 before the line
+  // ladder; 7 of 300 were left after it, and 3 after spot checks where the
+  // pixels are coarser than the fringes and at the brightest pixels, taken
+  // at twice, and FRESNEL's own check in its 1D estimate. Left: FRESNEL
+  // under a point source at N = 2.4 (0.058 off, estimated 0.0098), an
+  // amplitude grating at N = 2.1 (0.011, 0.0066), and a tilted phase grating
+  // whose sampling converges slowly (RAYLEIGH_SOMMERFELD 0.029 off, its
+  // ladder's check 1e-3). A ratchet: lower it as they are mended; the goal
+  // is 0.
+  EXPECT_LE(silent, 3);
 }
 
 }  // namespace
