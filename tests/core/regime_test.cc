@@ -8,19 +8,13 @@
 #include <limits>
 
 #include "fringe/render.h"
+#include "scene_test_util.h"
 #include "solver_test_util.h"
 
 namespace fringe {
 namespace {
 
-SceneDesc Scene(GratingDesc g, double z, SensorDesc sensor) {
-  SceneDesc s;
-  s.grating = std::move(g);
-  s.distance = z;
-  s.sensor = sensor;
-  s.spectrum = WavelengthList{{550e-9}, {}};
-  return s;
-}
+using testing::Scene;
 
 double SineOfSlopes(double tx, double ty) {
   return std::sqrt((tx * tx + ty * ty) / (1 + tx * tx + ty * ty));

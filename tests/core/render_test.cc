@@ -10,19 +10,13 @@
 
 #include "fringe/closed_forms.h"
 #include "fringe/wdf_store.h"
+#include "scene_test_util.h"
 #include "solver_test_util.h"
 
 namespace fringe {
 namespace {
 
-SceneDesc Scene(GratingDesc g, double z, SensorDesc sensor) {
-  SceneDesc s;
-  s.grating = std::move(g);
-  s.distance = z;
-  s.sensor = sensor;
-  s.spectrum = WavelengthList{{550e-9}, {}};
-  return s;
-}
+using testing::Scene;
 
 float At(const RenderedImage& img, int col, int row, int c = 0) {
   return img.pixels[(static_cast<std::size_t>(row) * img.width + col) * img.channels + c];
