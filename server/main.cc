@@ -49,7 +49,8 @@ int main(int argc, char** argv) {
   bool allow_remote = false;
   double drain_seconds = 30;
   fringe::server::ServiceConfig config;
-  app.add_option("--listen", listen, "address to listen on: host:port, [v6]:port, a port alone (loopback) or unix:PATH "
+  app.add_option("--listen", listen,
+                 "address to listen on: host:port, [v6]:port, a port alone (loopback) or unix:PATH "
                  "(loopback by default; port 0 picks one; a port in use fails the start)")
       ->capture_default_str();
   app.add_option("--port-file", port_file, "write the bound port to this file once listening");
@@ -82,6 +83,9 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   app.add_option("--max-grating-samples", config.limits.max_grating_samples,
                  "grating samples per axis")
+      ->capture_default_str();
+  app.add_option("--max-window-samples", config.limits.max_window_samples,
+                 "a wave solver's padded computation window, samples (2D: both axes)")
       ->capture_default_str();
   app.add_option("--max-rays", config.max_rays, "most rays per request")->capture_default_str();
   app.add_option("--max-concurrent-renders", config.max_concurrent_renders,
@@ -123,7 +127,8 @@ int main(int argc, char** argv) {
   }
   listen = grpc_address->ToString();
   if (!http_listen.empty()) {
-    const auto http_address = fringe::server::ParseListenAddress("--http-listen", http_listen, false);
+    const auto http_address =
+        fringe::server::ParseListenAddress("--http-listen", http_listen, false);
     if (!http_address.ok()) {
       std::cerr << "fringe-server: " << http_address.status().message() << "\n";
       return 2;

@@ -284,8 +284,10 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
   const int nx = wx.grid.n, ny = wy.grid.n;
   if (static_cast<long long>(nx) * ny > options.max_window_samples) {
     return ResourceExhaustedError("ANGULAR_SPECTRUM window of " + std::to_string(nx) + "x" +
-                                  std::to_string(ny) +
-                                  " exceeds PropagationOptions.max_window_samples");
+                                  std::to_string(ny) + " exceeds the window limit of " +
+                                  std::to_string(options.max_window_samples) +
+                                  " samples (the server's --max-window-samples): shrink "
+                                  "sensor.width and sensor.height, or raise the limit");
   }
   Propagated2D out;
   out.sampling.form = options.band_limit ? "band-limited angular spectrum" : "angular spectrum";

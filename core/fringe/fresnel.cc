@@ -264,8 +264,10 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
     FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wx, "FRESNEL", "x"));
     FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wy, "FRESNEL", "y"));
     return ResourceExhaustedError("FRESNEL window of " + std::to_string(wx.grid.n) + "x" +
-                                  std::to_string(wy.grid.n) +
-                                  " exceeds PropagationOptions.max_window_samples");
+                                  std::to_string(wy.grid.n) + " exceeds the window limit of " +
+                                  std::to_string(options.max_window_samples) +
+                                  " samples (the server's --max-window-samples): shrink "
+                                  "sensor.width and sensor.height, or raise the limit");
   }
   Propagated2D out;
   const double px = input.grid.x.pitch, py = input.grid.y.pitch;

@@ -492,8 +492,10 @@ Field2D DirectSumToSensor(const Field2D& g, const Grid2D& sensor, double scale, 
 
 Status CheckWindow(const Window& w, const char* method, const char* axis) {
   if (w.grid.n == 0) {
-    return ResourceExhaustedError(std::string(method) + " window along " + axis +
-                                  " exceeds PropagationOptions.max_window_samples");
+    return ResourceExhaustedError(
+        std::string(method) + " window along " + axis +
+        " exceeds the window limit (the server's --max-window-samples): shrink "
+        "the sensor, or raise the limit");
   }
   return OkStatus();
 }
@@ -503,8 +505,8 @@ Status RefuseIfWrapped(const Window& w, const char* method, const char* axis) {
   return ResourceExhaustedError(
       std::string(method) + " needs a computation window along " + axis +
       " that holds the sensor (else its values would wrap around onto it), over "
-      "PropagationOptions.max_window_samples (the server's --max-window-samples): shrink the "
-      "sensor, or raise the limit");
+      "the window limit (the server's --max-window-samples): shrink the sensor, or raise the "
+      "limit");
 }
 
 void ApplyFresnelOutputPhase(double z, double wavelength, Field1D* field) {

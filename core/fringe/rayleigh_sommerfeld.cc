@@ -15,10 +15,10 @@ constexpr double kPi = std::numbers::pi;
 
 Status CheckTerms(long long terms, const PropagationOptions& options) {
   if (terms > options.max_direct_terms) {
-    return ResourceExhaustedError("RAYLEIGH_SOMMERFELD needs " + std::to_string(terms) +
-                                  " input x output terms, limit " +
-                                  std::to_string(options.max_direct_terms) +
-                                  " (PropagationOptions.max_direct_terms); use ANGULAR_SPECTRUM");
+    return ResourceExhaustedError(
+        "RAYLEIGH_SOMMERFELD needs " + std::to_string(terms) + " input x output terms, limit " +
+        std::to_string(options.max_direct_terms) +
+        " (the direct sum's limit); set method to ANGULAR_SPECTRUM or AUTO");
   }
   return OkStatus();
 }

@@ -42,6 +42,8 @@ second 1 "Address already in use" --listen "$FRINGE_SERVER" --http-listen "$http
 second 2 "got '127.0.0.1:99999': the port is past 65535" --listen 127.0.0.1:99999
 second 2 "--http-listen must be host:port.*got '8080x'" --listen 127.0.0.1:0 --http-listen 8080x
 second 2 "got '127.0.0.1:': the port must be digits only" --listen 127.0.0.1:
+# The limit refusals name (--max-window-samples had been named, not offered).
+"$bin/fringe-server" --help | grep -q -- "--max-window-samples" || fail "no --max-window-samples flag"
 # The first server still answers every request.
 for _ in 1 2 3 4 5 6; do expect_rc 0 "$bin/fringe" health; done
 
