@@ -102,7 +102,9 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
   // The estimate is at least what the last check saw (it had kept the
   // solver's 1e-3 beside a change of 0.011), and the reason says why the
   // ladder ran.
-  if (std::isfinite(change)) Take(FromTwo(change), &img);
+  // (The change itself, not a third: a third assumes the convergence that
+  // failed; a tilted grating had been 0.017 off under 0.0057.)
+  if (std::isfinite(change)) Take({change, "sampling: the last change, not converged"}, &img);
   if (img.diagnostics.reason.find(why) == std::string::npos) {
     img.diagnostics.reason +=
         "; " + why + ": stopped at samplingFactor " + FormatNumber(finer.sampling_factor);

@@ -36,20 +36,14 @@ constexpr double kSpotCheckTerms = 3e7;
 // had been estimated 0.018 by the slopes alone, 0.125 off.)
 constexpr int kSlopePixels = 17;
 constexpr int kSpotCheckPoints = 8;
-// The spot checks see a few of the pixels: their error is taken at twice
-// (a battery's gratings had been 1.2 % and 1.1 % off under 0.0087 and
-// 0.0066 from them).
-constexpr double kSpotCheckSafety = 2;
-
 // Up to `points` sensor samples at a whole-pixel stride from the first
 // pixel: the sensor's edge is where paraxial rays land farthest off (a
-// centred subset had left both edges out).
+// centred subset had left both edges out; the 1D check adds the last pixel).
 Grid1D SpotGrid(const Grid1D& sensor, int points) {
   const int m = std::max(1, std::min(points, sensor.n));
   if (m == 1) return Grid1D{1, sensor.pitch, sensor.at(0)};
-  const int stride = (sensor.n - 1 + m - 2) / (m - 1);  // ceil: the span reaches the far edge
-  const int count = (sensor.n - 1) / stride + 1;
-  return Grid1D{count, stride * sensor.pitch, sensor.at(0)};
+  const int stride = (sensor.n - 1) / (m - 1);
+  return Grid1D{m, stride * sensor.pitch, sensor.at(0)};
 }
 
 int Index(const Grid1D& sensor, double x) {
@@ -109,25 +103,42 @@ double ParaxialErrorEstimate(const Field1D& input, const Field1D& result, double
   for (int j = 0; j < spots.n; ++j) {
     indices.push_back(static_cast<std::size_t>(Index(sensor, spots.at(j))));
   }
-  std::vector<double> exact_at = IntensityOf(exact->field.values);
-  // And the brightest pixels, where a pattern of narrow peaks (a grating's
-  // far-field orders between strided spots) carries its error.
+  const std::vector<double> strided = IntensityOf(exact->field.values);
+  // Also, each counted once exactly, the last pixel and the brightest ones,
+  // where a pattern of narrow peaks (a grating's far-field orders between
+  // strided spots) carries its error; the strided spots stand for the rest
+  // (the brightest taken as typical had over-reported white light 5-10x).
   std::vector<std::size_t> order(all.size());
   for (std::size_t i = 0; i < order.size(); ++i) order[i] = i;
-  const std::size_t bright = std::min<std::size_t>(static_cast<std::size_t>(points), all.size());
+  const std::size_t bright =
+      std::min<std::size_t>(static_cast<std::size_t>(points / 2), all.size());
   std::partial_sort(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(bright), order.end(),
                     [&all](std::size_t a, std::size_t b) { return all[a] > all[b]; });
-  for (std::size_t k = 0; k < bright; ++k) {
-    const std::size_t i = order[k];
+  order.resize(bright);
+  order.push_back(all.size() - 1);
+  double extra_sq = 0, strided_sq = 0;
+  std::size_t extras = 0;
+  for (const std::size_t i : order) {
     if (std::find(indices.begin(), indices.end(), i) != indices.end()) continue;
     StatusOr<Propagated1D> one = PropagateRayleighSommerfeld(
         input, z, lambda, Grid1D{1, sensor.pitch, sensor.at(static_cast<int>(i))},
         {.threads = threads});
     if (!one.ok()) break;
-    indices.push_back(i);
-    exact_at.push_back(std::norm(one->field.values[0]));
+    indices.push_back(i);  // (so that a pixel is counted once)
+    const double d = std::norm(one->field.values[0]) - all[i];
+    extra_sq += d * d;
+    ++extras;
   }
-  return std::max(error, kSpotCheckSafety * SpotCheckError(exact_at, indices, all));
+  for (int j = 0; j < spots.n; ++j) {
+    const double d =
+        strided[static_cast<std::size_t>(j)] - all[indices[static_cast<std::size_t>(j)]];
+    strided_sq += d * d;
+  }
+  double all_sq = 0;
+  for (const double v : all) all_sq += v * v;
+  const double rest = static_cast<double>(all.size() - extras);
+  const double total_sq = extra_sq + rest * strided_sq / std::max(1, spots.n);
+  return std::max(error, all_sq > 0 ? std::sqrt(total_sq / all_sq) : 0.0);
 }
 
 double ParaxialErrorEstimate(const Field2D& input, const Field2D& result, double z, double lambda,
@@ -137,11 +148,10 @@ double ParaxialErrorEstimate(const Field2D& input, const Field2D& result, double
   if (SlopesHold(sensor.x, half_x, z, lambda) && SlopesHold(sensor.y, half_y, z, lambda)) {
     return error;
   }
-  const int side =
-      std::max(2, static_cast<int>(std::min<double>(
-                      kSpotCheckPoints,
-                      std::sqrt(kSpotCheckTerms /
-                                std::max<double>(1, static_cast<double>(input.grid.size()))))));
+  const int side = static_cast<int>(std::min<double>(
+      kSpotCheckPoints,
+      std::sqrt(kSpotCheckTerms / std::max<double>(1, static_cast<double>(input.grid.size())))));
+  if (side < 2) return error;  // (the check would cost more than its budget)
   const Grid2D spots{SpotGrid(sensor.x, side), SpotGrid(sensor.y, side)};
   StatusOr<Propagated2D> exact =
       PropagateRayleighSommerfeld(input, z, lambda, spots, {.threads = threads});
@@ -153,8 +163,7 @@ double ParaxialErrorEstimate(const Field2D& input, const Field2D& result, double
                         static_cast<std::size_t>(Index(sensor.x, spots.x.at(ix))));
     }
   }
-  return std::max(
-      error, kSpotCheckSafety * SpotCheckError(IntensityOf(exact->field.values), indices, all));
+  return std::max(error, SpotCheckError(IntensityOf(exact->field.values), indices, all));
 }
 
 // Past kParaxialLimit of the phase bound pi a^4 / (4 lambda z^3) the result

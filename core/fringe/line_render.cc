@@ -1290,7 +1290,10 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   }
   // FRESNEL's estimate is also what its own check saw (as in 2D): a
   // grating's far-field orders had been 2.7 % off under 6.9e-5.
-  if (own_check > choice.estimated_error) {
+  // (Per wavelength: where only the sum of many is output, the sum's own
+  // landing check judges it, RenderLine; the worst wavelength's figure had
+  // over-reported white light 5-10x.)
+  if (own_check > choice.estimated_error && (!scene.sum_is_output || scene.spectrum.size() == 1)) {
     choice.estimated_error = own_check;
     choice.error_basis += "; FRESNEL's own landing check and exact spot checks";
     out.choice = choice;

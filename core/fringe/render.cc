@@ -1304,6 +1304,9 @@ Planes SensorPlanes(const SceneDesc& s) {
   return planes;
 }
 
+// What the exact solvers report for their sampling before any check.
+constexpr double kExactNominalError = 1e-3;
+
 bool IsExactSolver(Method m) {
   return m == Method::kAngularSpectrum || m == Method::kRayleighSommerfeld;
 }
@@ -1317,10 +1320,23 @@ bool IsExactSolver(Method m) {
 // accepted one about a third of it (the bench's rectangle at N = 10: 3.95x
 // -> 1.06x the fastest method). In 1D the check is a whole render's overhead
 // and a rejected start (a grating whose orders a quarter cuts) cost 2x:
-// measured 3.5x the fastest, so 1D stays at the rule.
+// measured 3.5x the fastest, so 1D starts at the rule (and is checked
+// against half of it, RenderLargeSensor).
 bool OneDimensional(const SceneDesc& s, const Transmittance& t) {
   return s.sensor.pixels_y == 1 ||
          (t.IsSeparable() && (t.XProfile().IsOpen() || t.YProfile().IsOpen()));
+}
+
+// The ladder's further renders keep the first one's method: a check in
+// which AUTO chose again (the WDF at half the sampling of the white-light
+// example) had measured two methods' difference, not the sampling's, at 9x
+// the cost.
+RenderAt PinnedTo(Method method, const RenderOptions& o) {
+  return [method, &o](const SceneDesc& at) {
+    SceneDesc pinned = at;
+    pinned.method = method;
+    return RenderSceneOnce(pinned, o);
+  };
 }
 
 // `reason`, where given, replaces the render's own (the ladder adds to it).
@@ -1331,8 +1347,8 @@ StatusOr<RenderedImage> ExactByTheLadder(const SceneDesc& s, const RenderOptions
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(half, o));
   if (!IsExactSolver(img.diagnostics.method)) return img;
   if (!reason.empty()) img.diagnostics.reason = reason;
-  return ConvergeSampling(half, std::move(img), 2, why,
-                          [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); });
+  const Method method = img.diagnostics.method;
+  return ConvergeSampling(half, std::move(img), 2, why, PinnedTo(method, o));
 }
 
 // AUTO's FRESNEL on a 2D field its own landing check flagged (fresnel.cc;
@@ -1432,10 +1448,11 @@ StatusOr<RenderedImage> RenderLargeSensor(const SceneDesc& s, const RenderOption
   // silently over the tolerance). Not the WDF, whose doubled sampling
   // quadruples its phase space.
   if (OneDimensional(s, *t) && img->diagnostics.method != Method::kWdf) {
+    const Method method = img->diagnostics.method;
     FRINGE_ASSIGN_OR_RETURN(
         img, ConvergeSampling(s, *std::move(img), kMaxRefinements,
                               "a line render, so its sampling is checked against half of it",
-                              [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); }));
+                              PinnedTo(method, o)));
   }
   return ExactWhereFresnelFlagged(s, *std::move(img), o);
 }
@@ -1446,6 +1463,9 @@ StatusOr<RenderedImage> RenderLargeSensor(const SceneDesc& s, const RenderOption
 // example by the WDF had estimated 0.046 against 0.01 without a word.
 void WarnIfOverTolerance(const SceneDesc& s, RenderDiagnostics* d) {
   if (!(d->estimated_error > s.tolerance)) return;
+  // (An exact solver's nominal 1e-3 is not a measured figure: under a
+  // tolerance below it, 50 of 60 renders had warned, most 1e-5 off.)
+  if (IsExactSolver(d->method) && d->estimated_error <= kExactNominalError) return;
   for (const Warning& w : d->warnings) {
     if (w.code == WarningCode::kNonParaxial || w.code == WarningCode::kOutsideFarField ||
         (w.code == WarningCode::kUndersampled &&
@@ -1475,11 +1495,12 @@ StatusOr<RenderedImage> RenderSceneSampled(const SceneDesc& s, const RenderOptio
     return RenderLargeSensor(s, o);
   }
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(s, o));
+  const Method method = img.diagnostics.method;
   FRINGE_ASSIGN_OR_RETURN(
       img, ConvergeSampling(s, std::move(img), kMaxRefinements,
                             "a sensor of " + std::to_string(pixels) +
                                 " pixels, so the sampling is checked for convergence",
-                            [&o](const SceneDesc& at) { return RenderSceneOnce(at, o); }));
+                            PinnedTo(method, o)));
   // (A few pixels are where FRESNEL's spot checks see most: 8 x 8 pixels of
   // a 0.3 mm disk at 5 mm on a 3 mm sensor had come back 0.125 off.)
   return ExactWhereFresnelFlagged(s, std::move(img), o);

@@ -169,6 +169,9 @@ StatusOr<RenderedImage> Render(SceneDesc s, Method m, double sampling,
                                PreparedWdfStore* store = nullptr) {
   s.method = m;
   s.sampling_factor = sampling;
+  // A method by name at the sampling the table says (not the ladder AUTO's
+  // choice takes).
+  s.sampling_factor_given = m != Method::kAuto;
   RenderOptions o;
   o.store = store;
   return RenderScene(s, o);

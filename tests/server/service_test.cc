@@ -764,13 +764,15 @@ TEST(Examples, EveryExampleRendersFiniteAndNonNegative) {
     }
     EXPECT_FALSE(img->diagnostics.reason.empty()) << entry.path();
     // An example warns only where it means to show that regime, and its
-    // description says so by the warning's name (four had warned
-    // UNDERSAMPLED of themselves, the Talbot one NON_PARAXIAL).
+    // description says so ("Warns: CODE"; four had warned UNDERSAMPLED of
+    // themselves, the Talbot one NON_PARAXIAL); none outgrows its window.
     EXPECT_FALSE(proto.description().empty()) << entry.path();
     for (const Warning& w : img->diagnostics.warnings) {
-      EXPECT_NE(proto.description().find(WarningCodeName(w.code)), std::string::npos)
+      EXPECT_NE(w.code, WarningCode::kWrapped) << entry.path() << ": " << w.message;
+      const std::string marker = std::string("Warns: ") + WarningCodeName(w.code);
+      EXPECT_NE(proto.description().find(marker), std::string::npos)
           << entry.path() << " warns " << WarningCodeName(w.code) << " (" << w.message
-          << ") without saying so in its description";
+          << ") without \"" << marker << "\" in its description";
     }
     ++count;
   }
