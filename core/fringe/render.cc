@@ -1353,8 +1353,9 @@ StatusOr<RenderedImage> ExactByTheLadder(const SceneDesc& s, const RenderOptions
 
 // AUTO's FRESNEL on a 2D field its own landing check flagged (fresnel.cc;
 // a grating that is not separable, which RenderPlanes does not re-render):
-// ANGULAR_SPECTRUM by the ladder from half the sampling, which fits where
-// the rule's grid may not. A 0.5 mm disk at 1 cm on a 3 mm sensor had come
+// an exact solver (the direct sum on few pixels, else ANGULAR_SPECTRUM) by
+// the ladder from half the sampling, which fits where the rule's grid may
+// not. A 0.5 mm disk at 1 cm on a 3 mm sensor had come
 // back from FRESNEL at 0.014 over the tolerance. Where the exact render
 // fails, FRESNEL's result, its warning saying what AUTO tried.
 StatusOr<RenderedImage> ExactWhereFresnelFlagged(const SceneDesc& s, RenderedImage fresnel,
