@@ -358,27 +358,30 @@ double IncidentDirectionSine(const SourceDesc& source, double wavelength, double
   return std::min(1.0, half_width * curvature + divergence);
 }
 
-double IlluminatedHalfWidth(const SourceDesc& source, double wavelength) {
+namespace {
+
+// A beam's 1/e^2 radius at the grating, in units of `gaussian` for the
+// Gaussian beam and `rotating` for the rotating beam; kUnbounded for waves.
+double BeamRadii(const SourceDesc& source, double wavelength, double gaussian, double rotating) {
   if (const auto* g = std::get_if<GaussianBeam>(&source)) {
-    return Beam(g->waist, g->waist_distance, wavelength).radius;
+    return gaussian * Beam(g->waist, g->waist_distance, wavelength).radius;
   }
   if (const auto* r = std::get_if<RotatingBeam>(&source)) {
-    // |1 + 2 s|^2 e^(-2 s), s = rho^2 / w^2, peaks at s = 1/2 (4 / e) and
-    // falls to 1/e^2 of that at s = 2.65.
-    constexpr double kRotatingBeamRadii = 1.627;
-    return kRotatingBeamRadii * Beam(r->waist, r->waist_distance, wavelength).radius;
+    return rotating * Beam(r->waist, r->waist_distance, wavelength).radius;
   }
   return kUnbounded;
 }
 
+}  // namespace
+
+double IlluminatedHalfWidth(const SourceDesc& source, double wavelength) {
+  // The rotating beam: |1 + 2 s|^2 e^(-2 s), s = rho^2 / w^2, peaks at
+  // s = 1/2 (4 / e) and falls to 1/e^2 of that at s = 2.65 (1.627 radii).
+  return BeamRadii(source, wavelength, 1.0, 1.627);
+}
+
 double SampledHalfWidth(const SourceDesc& source, double wavelength) {
-  if (const auto* g = std::get_if<GaussianBeam>(&source)) {
-    return 3.5 * Beam(g->waist, g->waist_distance, wavelength).radius;
-  }
-  if (const auto* r = std::get_if<RotatingBeam>(&source)) {
-    return 4.2 * Beam(r->waist, r->waist_distance, wavelength).radius;
-  }
-  return kUnbounded;
+  return BeamRadii(source, wavelength, 3.5, 4.2);
 }
 
 double LitHalfWidth(double grating_half, const SourceDesc& source, double wavelength) {

@@ -33,21 +33,23 @@ double SteepestOrderSine(double period, double tilt, double lambda_min, double l
 }
 
 AxisRegime AlongAxis(const AxisLight& l, double lambda_min, double lambda_max, const RayMatrix& m) {
+  // |a| D^2 / (4 lambda |b|) of a width D (infinite at an image, b = 0).
+  auto fresnel_number = [&](double width) {
+    return std::abs(m.b) > 0 ? std::abs(m.a) * width * width / (4 * lambda_min * std::abs(m.b))
+                             : std::numeric_limits<double>::infinity();
+  };
   AxisRegime r;
   if (!std::isfinite(l.half_width)) {
     if (l.period > 0) {
       r.slope = SlopeOfSine(SteepestOrderSine(l.period, l.tilt_sine, lambda_min, lambda_max));
-      r.fresnel_number =
-          std::abs(m.b) > 0 ? std::abs(m.a) * l.period * l.period / (4 * lambda_min * std::abs(m.b))
-                            : std::numeric_limits<double>::infinity();
+      r.fresnel_number = fresnel_number(l.period);
     } else {
       r.slope = SlopeOfSine(l.tilt_sine);  // uniform: the incident wave's own direction
     }
     return r;
   }
   const double h = l.half_width;
-  r.fresnel_number = std::abs(m.b) > 0 ? std::abs(m.a) * h * h / (lambda_min * std::abs(m.b))
-                                       : std::numeric_limits<double>::infinity();
+  r.fresnel_number = fresnel_number(2 * h);
   if (std::abs(m.b) > 0) {
     // Every straight ray from the light [-h, h] to the sensor [lo, hi]:
     // u0 = (x' - a x0) / b leaving, c x0 + d u0 arriving; extreme at corners.

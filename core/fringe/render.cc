@@ -90,6 +90,16 @@ std::optional<GratingDesc> Transposed(const GratingDesc& g) {
   return std::nullopt;
 }
 
+// The grating's period along y (0 where it is not periodic along y).
+double PeriodAlongY(const GratingDesc& g) {
+  if (const std::optional<GratingDesc> turned = Transposed(g)) {
+    if (StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(*turned); t.ok()) {
+      return (*t)->PeriodX();
+    }
+  }
+  return 0.0;
+}
+
 SourceDesc Transposed(const SourceDesc& s) {
   if (const auto* p = std::get_if<PlaneWave>(&s)) return PlaneWave{p->angle_y, p->angle_x};
   if (const auto* p = std::get_if<PointSource>(&s)) return PointSource{p->y, p->x, p->distance};
@@ -451,10 +461,7 @@ StatusOr<Grid2D> WaveGrid2D(const SceneDesc& s, const Transmittance& t, double l
   // ways). (The smallest feature of both axes on y had sampled a 5 mm
   // grating's height at its 5 um strips.)
   const double feature = 2.0 / t.SmallestFeature();
-  double period_y = 0;
-  if (auto gy = Transposed(s.grating)) {
-    if (auto ty = MakeTransmittance(*gy); ty.ok()) period_y = (*ty)->PeriodX();
-  }
+  const double period_y = PeriodAlongY(s.grating);
   auto axis_floor = [&](double period, double half) {
     if (period > 0) return 1.2 / period;
     if (t.IsSeparable()) return std::isfinite(half) && half > 0 ? 1.0 / half : 0.0;
@@ -572,13 +579,7 @@ Regime SceneRegime(const SceneDesc& s, const Transmittance& t, const Spectrum& s
     l.spread_sine = std::min(1.0, lambda_max / (period > 0 ? period : t.SmallestFeature()));
     return l;
   };
-  double period_y = 0;
-  if (!std::isfinite(t.HalfWidthY())) {
-    if (const std::optional<GratingDesc> turned = Transposed(s.grating)) {
-      StatusOr<std::unique_ptr<Transmittance>> ty = MakeTransmittance(*turned);
-      if (ty.ok()) period_y = (*ty)->PeriodX();
-    }
-  }
+  const double period_y = std::isfinite(t.HalfWidthY()) ? 0.0 : PeriodAlongY(s.grating);
   const AxisLight x = axis(t.HalfWidthX(), t.PeriodX(), plane ? plane->angle_x : 0, planes.x);
   const AxisLight y = axis(t.HalfWidthY(), period_y, plane ? plane->angle_y : 0, planes.y);
   const StatusOr<RayMatrix> m = SystemMatrix(s.elements, s.distance);
