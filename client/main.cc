@@ -373,6 +373,52 @@ int Wdf(const Common& c, const std::string& scene_path, const std::string& out, 
   return kOk;
 }
 
+// The render's plan without rendering: a summary on stdout (the whole
+// plan as JSON with --json).
+int Plan(const Common& c, const std::string& scene_path) {
+  v1::PlanRequest request;
+  if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
+  auto stub = Connect(c);
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx, c);
+  v1::RenderPlan plan;
+  const grpc::Status status = stub->Plan(&ctx, request, &plan);
+  if (!status.ok()) return Fail(status, c);
+  if (c.json) {
+    std::cout << v1::ToJson(plan, true);
+    return kOk;
+  }
+  const v1::RenderMetadata& m = plan.choice();
+  std::printf("%s, %s: %s\n", v1::Method_Name(m.method()).c_str(), m.dimension().c_str(),
+              m.reason().c_str());
+  std::printf("  dimension: %s\n", m.dimension_reason().c_str());
+  std::printf("  image %d x %d x %d; Fresnel number %.4g, steepest angle %.3g deg\n", plan.width(),
+              plan.height(), plan.channels(), m.fresnel_number(), m.max_angle() * 180 / M_PI);
+  std::printf("  wavelengths %d of %d rendered%s%s\n", m.sampling().wavelengths_rendered(),
+              m.sampling().wavelengths(), m.sampling().wavelength_reason().empty() ? "" : ": ",
+              m.sampling().wavelength_reason().c_str());
+  for (const v1::PlannedPass& p : plan.passes()) {
+    std::printf(
+        "  pass: %s by %s at samplingFactor %g, grating %d x %d, %d wavelength(s), %d "
+        "source part(s): %.3g s, %.3g MB\n",
+        p.what().c_str(), v1::Method_Name(p.method()).c_str(), p.sampling_factor(),
+        p.grating_samples_x(), p.grating_samples_y(), p.wavelengths(), p.coherent_components(),
+        p.predicted_seconds(), p.bytes() / 1e6);
+  }
+  std::printf("  predicted %.3g s (at most %.3g s) on %d thread(s), %.3g MB\n",
+              plan.predicted_seconds(), plan.predicted_max_seconds(), plan.threads(),
+              plan.memory_bytes() / 1e6);
+  std::printf("  error budget %.3g:\n", plan.error_budget_total());
+  for (const v1::ErrorPart& e : plan.error_budget()) {
+    std::printf("    %-24s %s%.3g  %s\n", e.part().c_str(), e.measured() ? "<= " : "", e.estimate(),
+                e.basis().c_str());
+  }
+  for (const std::string& check : plan.checks()) std::printf("  check: %s\n", check.c_str());
+  PrintWarnings(m);
+  std::fprintf(stderr, "fringe: planned in %.1f ms\n", plan.planning_seconds() * 1e3);
+  return kOk;
+}
+
 int Cache(const Common& c, bool clear) {
   auto stub = Connect(c);
   grpc::ClientContext ctx;
@@ -440,6 +486,9 @@ int main(int argc, char** argv) {
       app.add_subcommand("render", "render a scene to an image (.exr .tif .png, or raw .f32)");
   render->add_option("scene", scene, "scene JSON (SCENE.md)")->required();
   render->add_option("-o,--output", out, "OUT.exr | OUT.tif | OUT.png | OUT.f32")->required();
+  auto* plan = app.add_subcommand(
+      "plan", "the render's plan without rendering: method, grids, time, memory, error budget");
+  plan->add_option("scene", scene, "scene JSON (SCENE.md)")->required();
   auto* rays = app.add_subcommand("rays", "sample the scene's rays (.csv, or .bin)");
   rays->add_option("scene", scene, "scene JSON")->required();
   rays->add_option("-o,--output", out, "OUT.csv | OUT.bin")->required();
@@ -479,7 +528,7 @@ int main(int argc, char** argv) {
   bench->add_option("scenes", bench_scenes, "scene JSON files, taken in turn")->required();
   bench->add_option("--clients", load.clients, "concurrent clients")->capture_default_str();
   bench->add_option("--seconds", load.seconds, "how long to keep sending")->capture_default_str();
-  for (auto* sub : {render, rays, wdf, cache, health, bench}) {
+  for (auto* sub : {render, plan, rays, wdf, cache, health, bench}) {
     sub->add_option("--server", c.channel.servers, "HOST:PORT[,HOST:PORT...] of fringe-server");
     sub->add_option("--timeout", c.timeout_s, "seconds before giving up");
     sub->add_flag("--json", c.json, "print the response metadata as JSON on stdout");
@@ -511,6 +560,7 @@ int main(int argc, char** argv) {
     return channel.status().code() == fringe::StatusCode::kUnavailable ? kUnreachable : kUsage;
   }
   if (*render) return Render(c, scene, out);
+  if (*plan) return Plan(c, scene);
   if (*rays) return Rays(c, scene, out, count, seed, ray_tolerance);
   if (*wdf) return Wdf(c, scene, out, samples, four_d, samples_y, at_sensor);
   if (*cache) return Cache(c, action == "clear");

@@ -31,6 +31,7 @@ add_library(fringe_core STATIC
   fringe/propagation.cc
   fringe/rayleigh_sommerfeld.cc
   fringe/ray_matrix.cc
+  fringe/plan.cc
   fringe/regime.cc
   fringe/render.cc
   fringe/scene_wdf.cc

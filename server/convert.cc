@@ -312,6 +312,40 @@ void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out) {
   WarningsToProto(d.warnings, out);
 }
 
+void PlanToProto(const RenderPlan& plan, v1::RenderPlan* out) {
+  DiagnosticsToProto(plan.diagnostics, out->mutable_choice());
+  out->mutable_choice()->clear_cache();
+  out->set_width(plan.width);
+  out->set_height(plan.height);
+  out->set_channels(plan.channels);
+  for (const PlannedPass& p : plan.passes) {
+    v1::PlannedPass* q = out->add_passes();
+    q->set_what(p.what);
+    q->set_method(MethodToProto(p.method));
+    q->set_sampling_factor(p.sampling_factor);
+    q->set_grating_samples_x(p.samples_x);
+    q->set_grating_samples_y(p.samples_y);
+    q->set_wavelengths(p.wavelengths);
+    q->set_coherent_components(p.components);
+    q->set_predicted_seconds(p.seconds);
+    q->set_bytes(p.bytes);
+  }
+  for (const ErrorPart& e : plan.error_budget) {
+    v1::ErrorPart* q = out->add_error_budget();
+    q->set_part(e.part);
+    q->set_estimate(e.estimate);
+    q->set_basis(e.basis);
+    q->set_measured(e.measured);
+  }
+  out->set_error_budget_total(plan.error_budget_total);
+  out->set_threads(plan.threads);
+  out->set_predicted_seconds(plan.predicted_seconds);
+  out->set_predicted_max_seconds(plan.predicted_max_seconds);
+  out->set_memory_bytes(plan.memory_bytes);
+  for (const std::string& c : plan.checks) out->add_checks(c);
+  out->set_planning_seconds(plan.planning_seconds);
+}
+
 void RayPlanToProto(const RayPlan& plan, v1::RenderMetadata* out) {
   out->set_method(v1::WDF);
   out->set_dimension(plan.two_d ? "SEPARABLE" : "1D");

@@ -5,6 +5,7 @@
 
 #include <grpcpp/support/status.h>
 
+#include "fringe/plan.h"
 #include "fringe/render.h"
 #include "fringe/scene_wdf.h"
 #include "fringe/status.h"
@@ -23,6 +24,7 @@ Method MethodFromProto(v1::Method method);
 v1::Method MethodToProto(Method method);
 
 void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out);
+void PlanToProto(const RenderPlan& plan, v1::RenderPlan* out);
 // A ray plan's count, its measured miss and warnings (RenderRays' head).
 void RayPlanToProto(const RayPlan& plan, v1::RenderMetadata* out);
 void CacheStatsToProto(const CacheStatsSnapshot& s, v1::CacheStats* out);

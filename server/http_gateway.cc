@@ -1,8 +1,8 @@
 #include "http_gateway.h"
 
 #include <httplib.h>
-#include <sys/socket.h>
 #include <spdlog/spdlog.h>
+#include <sys/socket.h>
 
 #include <algorithm>
 #include <chrono>
@@ -115,6 +115,10 @@ std::map<std::string, Procedure> Procedures(ServiceCore* core) {
         FRINGE_ASSIGN_OR_RETURN(v1::RaysRequest req, Parse<v1::RaysRequest>(json, "RenderRays"));
         return core->RenderRays(req, call, [&out](const v1::RaysResponse& m) { return out(m); });
       }};
+  p["Plan"] = {Unary<v1::PlanRequest, v1::RenderPlan>(
+                   "Plan", [core](const v1::PlanRequest& req, Call& call,
+                                  v1::RenderPlan* r) { return core->Plan(req, call, r); }),
+               nullptr};
   p["ComputeWdf"] = {
       Unary<v1::WdfRequest, v1::WdfResponse>(
           "ComputeWdf", [core](const v1::WdfRequest& req, Call& call,

@@ -39,6 +39,12 @@ grpc::Status RendererService::RenderRays(grpc::ServerContext* context,
   return ToGrpc(core_->RenderRays(*request, call, SinkOf(writer)));
 }
 
+grpc::Status RendererService::Plan(grpc::ServerContext* context, const v1::PlanRequest* request,
+                                   v1::RenderPlan* response) {
+  Call call = CallOf(context);
+  return ToGrpc(core_->Plan(*request, call, response));
+}
+
 grpc::Status RendererService::ComputeWdf(grpc::ServerContext* context,
                                          const v1::WdfRequest* request, v1::WdfResponse* response) {
   Call call = CallOf(context);

@@ -18,6 +18,8 @@ class RendererService final : public v1::Renderer::Service {
                       grpc::ServerWriter<v1::RenderResponse>* writer) override;
   grpc::Status RenderRays(grpc::ServerContext* context, const v1::RaysRequest* request,
                           grpc::ServerWriter<v1::RaysResponse>* writer) override;
+  grpc::Status Plan(grpc::ServerContext* context, const v1::PlanRequest* request,
+                    v1::RenderPlan* response) override;
   grpc::Status ComputeWdf(grpc::ServerContext* context, const v1::WdfRequest* request,
                           v1::WdfResponse* response) override;
   grpc::Status GetCacheStats(grpc::ServerContext* context, const v1::CacheStatsRequest* request,

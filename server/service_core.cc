@@ -176,11 +176,10 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   }
   const double queued = Seconds(start);
   CancelWatch watch(call.client_gone);
-  RenderOptions options;
-  options.threads = config_.threads;
-  options.limits = config_.limits;
-  options.cancel = &watch.flag();
-  options.store = &cache_;
+  RenderOptions options = OptionsFor(&watch.flag());
+  // The plan first (milliseconds): the response reports it beside what the
+  // render measured.
+  StatusOr<RenderPlan> plan = PlanScene(*scene, options);
   options.progress = ProgressWriter(&out, &watch.flag());
   const auto compute_start = Clock::now();
   StatusOr<RenderedImage> image = RenderScene(*scene, options);
@@ -209,6 +208,7 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   meta->mutable_timings()->set_queue_seconds(queued);
   meta->mutable_timings()->set_compute_seconds(compute);
   meta->mutable_timings()->set_total_seconds(Seconds(start));
+  if (plan.ok()) PlanToProto(*plan, meta->mutable_plan());
   if (!out(head)) return Finish("Render", call, Seconds(start), Gone());
   const std::size_t floats_per_chunk = kChunkBytes / sizeof(float);
   const std::size_t total = request.omit_floats() ? 0 : image->pixels.size();
@@ -229,6 +229,33 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
                MethodName(image->diagnostics.method), DimensionName(image->diagnostics.dimension),
                compute, Seconds(start), call.transport);
   return Finish("Render", call, Seconds(start), OkStatus());
+}
+
+RenderOptions ServiceCore::OptionsFor(const std::atomic<bool>* cancel) {
+  RenderOptions options;
+  options.threads = config_.threads;
+  options.limits = config_.limits;
+  options.cancel = cancel;
+  options.store = &cache_;
+  return options;
+}
+
+Status ServiceCore::Plan(const v1::PlanRequest& request, Call& call, v1::RenderPlan* response) {
+  const auto start = Clock::now();
+  FRINGE_RETURN_IF_ERROR(Admit("Plan", call));
+  StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
+  if (!scene.ok()) return Finish("Plan", call, Seconds(start), scene.status());
+  CancelWatch watch(call.client_gone);
+  StatusOr<RenderPlan> plan = PlanScene(*scene, OptionsFor(&watch.flag()));
+  if (!plan.ok()) return Finish("Plan", call, Seconds(start), plan.status());
+  PlanToProto(*plan, response);
+  response->mutable_choice()->set_request_id(call.request_id);
+  response->mutable_choice()->set_server_version(FRINGE_VERSION);
+  spdlog::info("[{}] Plan {}x{} method={} dimension={} predicted={:.3f}s planned in {:.4f}s via {}",
+               call.request_id, plan->width, plan->height, MethodName(plan->diagnostics.method),
+               DimensionName(plan->diagnostics.dimension), plan->predicted_seconds,
+               plan->planning_seconds, call.transport);
+  return Finish("Plan", call, Seconds(start), OkStatus());
 }
 
 Status ServiceCore::RenderRays(const v1::RaysRequest& request, Call& call,

@@ -47,6 +47,8 @@ class ServiceCore {
   explicit ServiceCore(ServiceConfig config);
 
   Status Render(const v1::RenderRequest& request, Call& call, const Sink<v1::RenderResponse>& out);
+  // The render's plan without rendering (PlanScene): no render slot, no cache writes.
+  Status Plan(const v1::PlanRequest& request, Call& call, v1::RenderPlan* response);
   Status RenderRays(const v1::RaysRequest& request, Call& call, const Sink<v1::RaysResponse>& out);
   Status ComputeWdf(const v1::WdfRequest& request, Call& call, v1::WdfResponse* response);
   Status GetCacheStats(Call& call, v1::CacheStats* response);
@@ -65,6 +67,9 @@ class ServiceCore {
 
  private:
   class Admission;  // holds one of max_concurrent_renders slots
+  // The core's options for one request: the server's threads, limits and
+  // cache, and the request's cancel flag.
+  RenderOptions OptionsFor(const std::atomic<bool>* cancel);
   // Assigns the request id and checks the token: UNAUTHENTICATED (counted
   // and logged) when the server has tokens and the call none it accepts.
   Status Admit(const char* rpc, Call& call);

@@ -46,6 +46,19 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
   double change = HUGE_VAL;
   SceneDesc coarse = s;
   coarse.sampling_factor = s.sampling_factor / 2;
+  // A dry run (no pixels): the check it would render, and what may follow.
+  if (img.pixels.empty() && img.width * img.height > 0) {
+    if (coarse.sampling_factor >= kMinSamplingFactor) {
+      StatusOr<RenderedImage> check = render(coarse);
+      if (!check.ok() && check.status().code() == StatusCode::kCancelled) return check.status();
+    }
+    img.diagnostics.reason = reason + "; " + why + ": samplingFactor " +
+                             FormatNumber(s.sampling_factor) +
+                             ", to be checked against half that (refined by doubling, up to " +
+                             std::to_string(refinements) + " times, while the check fails)";
+    img.diagnostics.ladder_refinements = refinements;
+    return img;
+  }
   if (coarse.sampling_factor >= kMinSamplingFactor) {
     StatusOr<RenderedImage> check = render(coarse);
     if (!check.ok() && check.status().code() == StatusCode::kCancelled) return check.status();

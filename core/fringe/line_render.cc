@@ -553,6 +553,40 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   return out;
 }
 
+namespace {
+
+// A dry run's cost of the line render of `scene` by its chosen method on
+// `grid` over `points` coherent parts of the source (PredictCosts' rates;
+// the direct sum kDirectTerm a term), and its working memory.
+constexpr double kDirectTerm = 4e-9;
+
+void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& grid, double points,
+                  const PreparedWdfStore* store, double estimate, LineRender* out) {
+  const PredictedCosts cost = PredictCosts(scene, t, store, estimate);
+  const double wavelengths = scene.spectrum.size();
+  const double fft = NextFftSize(grid.n + scene.sensor.n);
+  switch (scene.method) {
+    case Method::kWdf:
+      out->predicted_seconds = cost.wdf_cached ? cost.wdf_warm_s : cost.wdf_cold_s;
+      out->predicted_bytes = out->wdf_band_bytes;
+      return;
+    case Method::kAngularSpectrum:
+      out->predicted_seconds = cost.angular_spectrum_s;
+      break;
+    case Method::kRayleighSommerfeld:
+      out->predicted_seconds =
+          kDirectTerm * wavelengths * points * static_cast<double>(grid.n) * scene.sensor.n;
+      break;
+    default:  // FRESNEL, FRAUNHOFER, a system's Collins integral: a chirp-z of grid + pixels
+      out->predicted_seconds = std::isfinite(cost.fresnel_s) && cost.fresnel_s > 0
+                                   ? cost.fresnel_s
+                                   : wavelengths * points * 8e-9 * fft * std::log2(fft);
+  }
+  out->predicted_bytes = 3 * 16 * fft;
+}
+
+}  // namespace
+
 StatusOr<MethodChoice> RequestedLineChoice(const LineScene& scene) {
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
   FRINGE_RETURN_IF_ERROR(ValidateSource(scene.source));
@@ -955,6 +989,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   LineRender out;
   out.choice = choice;
   out.source_error = source_error;
+  out.band_error = light.narrowed ? light.error : 0.0;
   out.grating_grid = grid;
   if (scene.method == Method::kWdf) out.wdf_band_bytes = held_bytes;
   if (const double d = t->PeriodX(); d > 0 && d < lambda_max) {
@@ -964,6 +999,11 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
              " m): every order but the zeroth is evanescent and carries no power to the sensor"});
   }
   out.coherent_components = static_cast<int>(sources.size());
+  if (options.plan_only) {
+    PlanLineCost(scene, *t, grid, static_cast<double>(sources.size()), options.store,
+                 choice.estimated_error, &out);
+    return out;
+  }
   // An achromatic WDF: the grating's own, when t does not depend on the
   // wavelength and plane waves (shifts along u) light it.
   const bool plane_waves = std::all_of(sources.begin(), sources.end(), [](const CoherentSource& c) {
@@ -1339,6 +1379,15 @@ StatusOr<LineRender> RenderPeriodic(const LineScene& scene, const Transmittance&
   const Method method = out.choice.method;
   const bool exact = method == Method::kAngularSpectrum || method == Method::kRayleighSommerfeld;
   const double sine = std::sin(wave->angle_x);
+  if (options.plan_only) {
+    // Each propagating order onto each pixel, twice for a paraxial method
+    // (measured against the exact sum).
+    const double orders = 2 * std::floor(t.PeriodX() / scene.spectrum.wavelengths.front()) + 1;
+    out.predicted_seconds =
+        (exact ? 1 : 2) * scene.spectrum.size() * orders * scene.sensor.n * kDirectTerm * 4;
+    out.predicted_bytes = 16.0 * scene.sensor.n;
+    return out;
+  }
   out.intensity.assign(static_cast<std::size_t>(scene.sensor.n), 0.0);
   double error = 0, max_sine = 0;
   for (int i = 0; i < scene.spectrum.size(); ++i) {

@@ -49,6 +49,9 @@ struct LineRenderOptions {
   PreparedWdfStore* store = nullptr;          // keeps prepared WDFs between renders (a cache)
   const std::atomic<bool>* cancel = nullptr;  // checked between a streamed WDF's blocks
   std::function<void(double)> progress;       // a streamed WDF's share of blocks done
+  // A dry run: the method, grid and source are chosen as for the render,
+  // which then stops (no spectral planes) and says what it would cost.
+  bool plan_only = false;
 };
 
 // Bytes a square WDF of `samples` grating samples (a phase-space picture,
@@ -123,7 +126,8 @@ struct LineRender {
   bool achromatic_wdf = false;                // one WDF served every wavelength
   int coherent_components = 1;                // mutually incoherent source parts summed
   double source_error = 0;                    // an extended source's part of choice.estimated_error
-  double most_negative = 0;                   // worst over wavelengths (WDF)
+  double band_error = 0;      // WDF: the light its narrowed band leaves out (part of the estimate)
+  double most_negative = 0;   // worst over wavelengths (WDF)
   double mapping_shift = 0;   // WDF: largest |exact - paraxial| ray landing difference (m)
   std::size_t wdf_bytes = 0;  // WDF: the largest prepared phase space's bytes
   // WDF: rows of each block when the band was over max_wdf_bytes and was
@@ -132,6 +136,8 @@ struct LineRender {
   double wdf_band_bytes = 0;          // WDF: what holding its whole band needs (WdfBandBytes)
   std::vector<Warning> warnings;      // each code once
   MethodChoice choice;                // the method used (AUTO's pick, or the one asked for)
+  double predicted_seconds = 0;       // plan_only: single-threaded, every wavelength
+  double predicted_bytes = 0;         // plan_only: the solver's working memory
   std::vector<StoreTier> store_uses;  // where each prepared WDF came from
 };
 

@@ -136,16 +136,26 @@ namespace {
 std::size_t SizeOf(const Grid1D& g) { return static_cast<std::size_t>(g.n); }
 std::size_t SizeOf(const Grid2D& g) { return static_cast<std::size_t>(g.size()); }
 
+}  // namespace
+
+StatusOr<SampledSource> IncoherentRule(const SourceDesc& source, bool two_dimensional,
+                                       double wavelength, double max_lag, double tolerance) {
+  return SampleSource(source, SourceRule{.dimensions = two_dimensional ? 2 : 1,
+                                         .wavelength = wavelength,
+                                         .max_lag = max_lag,
+                                         .tolerance = kSourceShare * tolerance,
+                                         .max_points = kMaxSourcePoints});
+}
+
+namespace {
+
 template <typename Field, typename Grid, typename Propagator>
 StatusOr<Intensity<Grid>> IncoherentSum(const Propagator& propagate, const Field& t,
                                         const SourceDesc& source, double wavelength,
                                         const Grid& sensor, double max_lag, double tolerance) {
-  const SourceRule rule{.dimensions = std::is_same_v<Field, Field1D> ? 1 : 2,
-                        .wavelength = wavelength,
-                        .max_lag = max_lag,
-                        .tolerance = kSourceShare * tolerance,
-                        .max_points = kMaxSourcePoints};
-  FRINGE_ASSIGN_OR_RETURN(const SampledSource sampled, SampleSource(source, rule));
+  FRINGE_ASSIGN_OR_RETURN(
+      const SampledSource sampled,
+      IncoherentRule(source, !std::is_same_v<Field, Field1D>, wavelength, max_lag, tolerance));
   const std::vector<CoherentSource>& parts = sampled.parts;
   Intensity<Grid> out;
   out.source_error = sampled.error;

@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "fringe/field.h"
+#include "fringe/illumination.h"
 #include "fringe/scene.h"
 #include "fringe/status.h"
 
@@ -136,6 +137,10 @@ StatusOr<Intensity1D> PropagateIntensity(Method method, const Field1D& t, const 
 StatusOr<Intensity2D> PropagateIntensity(Method method, const Field2D& t, const SourceDesc& source,
                                          double distance, double wavelength, const Grid2D& sensor,
                                          double max_lag, const PropagationOptions& options = {});
+// The coherent parts PropagateIntensity sums for `source` (its rule, as
+// above): what a dry run counts. Errors: as SampleSource.
+StatusOr<SampledSource> IncoherentRule(const SourceDesc& source, bool two_dimensional,
+                                       double wavelength, double max_lag, double tolerance);
 // The same with any propagator of the coherent field (a system's Collins
 // integral, ray_matrix.h); `tolerance` the scene's, as options.tolerance.
 using Propagator2D = std::function<StatusOr<Propagated2D>(const Field2D&)>;

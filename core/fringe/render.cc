@@ -4,6 +4,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "fringe/angular_spectrum.h"
 #include "fringe/auto_sampling.h"
 #include "fringe/colour.h"
 #include "fringe/format.h"
@@ -45,6 +46,14 @@ constexpr int kMaxPixelsPerAxis = 16384;
 constexpr int kIntegrateFactor = 4;       // sub-samples per pixel and axis for sensor.integrate
 constexpr int kMinWavelengthsToThin = 8;  // AUTO tries fewer wavelengths from here on
 constexpr int kThinStep = 4;              // every 4th wavelength, then interpolation
+// What the exact solvers report for their sampling before any check.
+constexpr double kExactNominalError = 1e-3;
+// A dry run's rates, single-threaded seconds (line_render.cc's PredictCosts
+// for the line solvers): a chirp-z or transform per S log2 S of its size S,
+// a 2D transform's per W log2 W of its window W, a pixel's sum of a part,
+// a direct sum's term, a flop of the low-rank WDF's sums and making.
+constexpr double kChirpWork = 8e-9, kFft2DWork = 4e-9, kPixelWork = 5e-9, kDirectTerm2D = 4e-9,
+                 kFlop = 3e-10;
 
 Status CheckAxis(int pixels, double extent, const char* pixels_name, const char* extent_name,
                  bool need_extent) {
@@ -155,6 +164,11 @@ void Progress(const RenderOptions& o, const std::string& stage, double fraction)
   if (o.progress) o.progress(stage, fraction);
 }
 
+// A dry run's record of one pass (RenderOptions::plan).
+void Plan(const RenderOptions& o, PlannedPass pass) {
+  if (o.plan != nullptr) o.plan->push_back(std::move(pass));
+}
+
 void TakeChoice(const MethodChoice& c, RenderDiagnostics* d) {
   d->method = c.method;
   d->reason = c.reason;
@@ -172,12 +186,30 @@ void TakeLine(const LineRender& r, RenderDiagnostics* d, bool along_y) {
   d->wdf_rows_per_block = std::max(d->wdf_rows_per_block, r.wdf_rows_per_block);
   d->coherent_components = std::max(d->coherent_components, r.coherent_components);
   d->most_negative = std::min(d->most_negative, r.most_negative);
+  d->source_error = std::max(d->source_error, r.source_error);
+  d->band_error = std::max(d->band_error, r.band_error);
   MergeWarnings(r.warnings, &d->warnings);
   d->store_uses.insert(d->store_uses.end(), r.store_uses.begin(), r.store_uses.end());
 }
 
 LineRenderOptions LineOptions(const RenderOptions& o) {
-  return {o.threads, o.limits.max_grating_samples, o.limits.max_wdf_bytes, o.store, o.cancel};
+  LineRenderOptions lo{o.threads, o.limits.max_grating_samples, o.limits.max_wdf_bytes, o.store,
+                       o.cancel};
+  lo.plan_only = o.plan != nullptr;
+  return lo;
+}
+
+PlannedPass LinePass(const SceneDesc& s, const LineRender& r, int wavelengths, bool along_y) {
+  PlannedPass p;
+  p.what = std::string("a line render along ") + (along_y ? "y" : "x");
+  p.method = r.choice.method;
+  p.sampling_factor = s.sampling_factor;
+  (along_y ? p.samples_y : p.samples_x) = r.grating_grid.n;
+  p.wavelengths = wavelengths;
+  p.components = r.coherent_components;
+  p.seconds = r.predicted_seconds;
+  p.bytes = r.predicted_bytes;
+  return p;
 }
 
 LineScene LineOf(const SceneDesc& s, const GratingDesc& g, const SourceDesc& src,
@@ -207,6 +239,10 @@ StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, 
   FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(line, lo));
   TakeChoice(r.choice, d);
   TakeLine(r, d, along_y);
+  if (o.plan != nullptr) {
+    Plan(o, LinePass(s, r, spectrum.size(), along_y));
+    return planes;
+  }
   const double length = PathLength(s.elements, s.distance);
   for (int i = 0; i < spectrum.size(); ++i) {
     const std::vector<double> f =
@@ -245,6 +281,17 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
   TakeChoice(rx.choice, d);
   TakeChoice(ry.choice, d);
   if (s.method == Method::kAuto && !reason.empty()) d->reason = reason;
+  if (o.plan != nullptr) {
+    PlannedPass p = LinePass(s, rx, spectrum.size(), false);
+    const PlannedPass py = LinePass(s, ry, spectrum.size(), true);
+    p.what = "two line renders (x and y) multiplied";
+    p.samples_y = py.samples_y;
+    p.components = std::max(p.components, py.components);
+    p.seconds += py.seconds;
+    p.bytes = std::max(p.bytes, py.bytes);
+    Plan(o, p);
+    return planes;
+  }
   // Each 1D factor is normalised as a line source; their product is the 2D one.
   for (int i = 0; i < spectrum.size(); ++i) {
     const auto& fx = rx.spectral[static_cast<std::size_t>(i)];
@@ -284,6 +331,26 @@ StatusOr<Planes> RenderStrip(const SceneDesc& s, bool periodic_along_y, const Sp
                        false, o.limits.max_grating_samples, s.sampling_factor));
   (periodic_along_y ? d->grating_samples_x : d->grating_samples_y) = grid.n;
   (periodic_along_y ? d->grating_pitch_x : d->grating_pitch_y) = grid.pitch;
+  if (o.plan != nullptr) {
+    d->method = method;
+    d->estimated_error = std::max(d->estimated_error, kExactNominalError);
+    d->error_basis = "sampling only: each order's exact line propagation (scalar theory)";
+    // Each propagating order: a line of `across` (a chirp-z's work) onto the sensor.
+    const double orders = 2 * std::floor(tp->PeriodX() / lambda_min) + 1;
+    const double fft = NextFftSize(grid.n + across.n);
+    PlannedPass p;
+    p.what = "the periodic axis's orders, each an exact line render of the other axis";
+    p.method = method;
+    p.sampling_factor = s.sampling_factor;
+    (periodic_along_y ? p.samples_x : p.samples_y) = grid.n;
+    p.wavelengths = spectrum.size();
+    p.seconds =
+        spectrum.size() * orders *
+        (kChirpWork * fft * std::log2(fft) + kPixelWork * static_cast<double>(along.n) * across.n);
+    p.bytes = 16.0 * static_cast<double>(along.n) * across.n;
+    Plan(o, p);
+    return planes;
+  }
   double coefficient_error = 0, evanescent = 0, sine = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
@@ -334,6 +401,7 @@ StatusOr<Planes> RenderStrip(const SceneDesc& s, bool periodic_along_y, const Sp
 void AddSourceRuleError(double source_error, RenderDiagnostics* d) {
   if (!(source_error > 0)) return;
   d->estimated_error += source_error;
+  d->source_error = std::max(d->source_error, source_error);
   d->error_basis += "; plus the extended source's rule (" + std::to_string(d->coherent_components) +
                     " coherent points: its coherence 2 J1(v) / v within " +
                     FormatNumber(source_error) + ")";
@@ -376,6 +444,35 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
   const Grid2D sensor{planes.x, planes.y};
   SeparableRenderOptions options = LowRankOptions(s, o);
   FRINGE_ASSIGN_OR_RETURN(const double z, LowRankDistance(s, &options));
+  if (o.plan != nullptr) {
+    // Its factoring is not made in a dry run: the grid and the making's
+    // work are, and the sums are priced as much again (the rank is found
+    // when factored).
+    d->rank = 0;  // found when factored
+    PlannedPass p;
+    p.what = "the low-rank WDF: t factored, then pairs of 1D (cross-)WDF projections";
+    p.method = Method::kWdf;
+    p.sampling_factor = s.sampling_factor;
+    p.wavelengths = spectrum.size();
+    double source = 0;
+    for (int i = 0; i < spectrum.size(); ++i) {
+      FRINGE_ASSIGN_OR_RETURN(
+          const SeparablePlan plan,
+          PlanSeparable(t, s.source, spectrum.wavelengths[static_cast<std::size_t>(i)], z, sensor,
+                        options));
+      p.samples_x = d->grating_samples_x = plan.grid.x.n;
+      p.samples_y = d->grating_samples_y = plan.grid.y.n;
+      d->grating_pitch_x = plan.grid.x.pitch;
+      d->grating_pitch_y = plan.grid.y.pitch;
+      p.components = d->coherent_components = plan.points;
+      p.seconds += 2 * kFlop * plan.making_work;
+      p.bytes = std::max(p.bytes, 16.0 * static_cast<double>(plan.grid.size()));
+      source = std::max(source, plan.source_error);
+    }
+    AddSourceRuleError(source, d);
+    Plan(o, p);
+    return planes;
+  }
   double worst_truncation = 0, worst_source = 0, worst_tilt = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
@@ -493,6 +590,53 @@ StatusOr<Grid2D> WaveGrid2D(const SceneDesc& s, const Transmittance& t, double l
 
 namespace {
 
+// A dry run's pass of RenderWave2D: per wavelength and coherent part of the
+// source, ANGULAR_SPECTRUM's transforms of its window (angular_spectrum.h),
+// FRESNEL's (or the Collins integral's) chirp-z rows then columns of grid +
+// sensor, the direct sum's terms.
+PlannedPass Wave2DPass(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
+                       Method method, const Grid2D& grid, const Grid2D& sensor, bool system,
+                       RenderDiagnostics* d) {
+  const double lambda_min = spectrum.wavelengths.front();
+  const double max_lag = 2 * std::hypot(t.HalfWidthX(), t.HalfWidthY());
+  const StatusOr<SampledSource> rule =
+      IncoherentRule(s.source, true, lambda_min, max_lag, s.tolerance);
+  const double points = rule.ok() ? static_cast<double>(rule->parts.size()) : 1.0;
+  if (rule.ok()) {
+    d->coherent_components = static_cast<int>(rule->parts.size());
+    AddSourceRuleError(rule->error, d);
+  }
+  double window = 0, per_point = 0;
+  if (method == Method::kRayleighSommerfeld) {
+    per_point =
+        kDirectTerm2D * static_cast<double>(grid.size()) * static_cast<double>(sensor.size());
+    window = static_cast<double>(grid.size());
+  } else if (method == Method::kAngularSpectrum && !system) {
+    window = AngularSpectrumWindowSize(grid.x, -t.HalfWidthX(), t.HalfWidthX(), sensor.x,
+                                       s.distance, lambda_min) *
+             AngularSpectrumWindowSize(grid.y, -t.HalfWidthY(), t.HalfWidthY(), sensor.y,
+                                       s.distance, lambda_min);
+    per_point = kFft2DWork * window * std::log2(window);
+  } else {
+    window = static_cast<double>(NextFftSize(grid.x.n + sensor.x.n)) *
+             NextFftSize(grid.y.n + sensor.y.n);
+    per_point = kFft2DWork * window * std::log2(window);
+  }
+  PlannedPass p;
+  p.what = system ? "the 2D Collins integral (rows, then columns)" : "the 2D field";
+  p.method = method;
+  p.sampling_factor = s.sampling_factor;
+  p.samples_x = grid.x.n;
+  p.samples_y = grid.y.n;
+  p.wavelengths = spectrum.size();
+  p.components = static_cast<int>(points);
+  p.seconds = spectrum.size() * points *
+              (per_point + kPixelWork * (static_cast<double>(grid.size()) +
+                                         static_cast<double>(sensor.size())));
+  p.bytes = 16.0 * 2 * window;
+  return p;
+}
+
 // Everything else: a 2D wave solver on the sampled field; behind elements,
 // FRESNEL as the system's Collins integral, rows then columns.
 StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
@@ -526,6 +670,10 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
     d->method = method;
     d->reason += "; by direct summation (RAYLEIGH_SOMMERFELD, " + FormatNumber(terms) +
                  " terms), exact and cheaper than a transform of the padded window";
+  }
+  if (o.plan != nullptr) {
+    Plan(o, Wave2DPass(s, t, spectrum, method, grid, sensor, system.has_value(), d));
+    return planes;
   }
   double source_error = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
@@ -759,9 +907,18 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
   for (int i = 0; i < spectrum.size() && prepared; ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
+    // (A dry run loads nothing from the cache: it only asks what it holds.)
+    const bool peek = o.plan != nullptr;
     StatusOr<SeparableForecast> f =
-        ForecastSeparable(t, s.source, lambda, z, sensor, false, options);
-    const bool make = f.ok() && !f->prepared && f->parts == 1 && f->points >= 8;
+        ForecastSeparable(t, s.source, lambda, z, sensor, false, options, HUGE_VAL, peek);
+    const bool would_make = f.ok() && !f->prepared && f->parts == 1 && f->points >= 8;
+    // (A dry run makes nothing: it says the render may.)
+    const bool make = would_make && o.plan == nullptr;
+    if (would_make && !make) {
+      *reason +=
+          "; the low-rank WDF's factoring is forecast when rendering (not in a dry run), which "
+          "may take it over FRESNEL";
+    }
     // Found (in memory, or loaded from disk or redis): where from is
     // reported, the render then finding them in memory.
     if (f.ok() && f->prepared)
@@ -790,6 +947,12 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
     return false;
   }
   const bool low_rank = wdf < fresnel;
+  if (o.plan != nullptr && found) {
+    *reason +=
+        "; t is not separable: the low-rank WDF, its factors and slices in the cache (the render "
+        "prices their sums against FRESNEL's transforms)";
+    return true;
+  }
   *reason += "; t is not separable: the low-rank WDF (rank " + std::to_string(rank) + ", its " +
              (found ? "factors and slices in the cache" : "points walks of one factoring") +
              ") predicted " + FormatNumber(wdf, 2) +
@@ -1045,6 +1208,11 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       d->dimension_reason = "t has rank " + std::to_string(d->rank) + ": " +
                             std::to_string(d->rank * (d->rank + 1) / 2) +
                             " pairs of 1D (cross-)WDF projections, no 4D array";
+      if (d->rank == 0) {  // a dry run: not factored
+        d->dimension_reason =
+            "t is not separable: factored at render into a low rank r, then r(r+1)/2 pairs of "
+            "1D (cross-)WDF projections, no 4D array";
+      }
       // AUTO never returns the low-rank WDF over its tolerance: FRESNEL.
       if (r.ok() && s.method == Method::kAuto && d->estimated_error > s.tolerance) {
         RenderDiagnostics fresnel = *d;
@@ -1154,6 +1322,15 @@ StatusOr<Planes> RenderFewerWavelengths(const SceneDesc& s, const Transmittance&
   const double share = static_cast<double>(first.size()) / n;
   FRINGE_ASSIGN_OR_RETURN(
       Planes got, RenderPlanes(s, t, Subset(spectrum, first), planes, Share(o, 0, share), d));
+  if (o.plan != nullptr) {
+    d->wavelengths_rendered = static_cast<int>(first.size());
+    d->wavelength_reason = "renders " + std::to_string(first.size()) + " of " + std::to_string(n) +
+                           " wavelengths (every " + std::to_string(kThinStep) +
+                           "th and two held out) and interpolates the rest in lambda where the "
+                           "held-out error is within tolerance / 2; else renders the other " +
+                           std::to_string(n - static_cast<int>(first.size())) + " too";
+    return got;
+  }
   std::vector<std::optional<std::vector<double>>> all(static_cast<std::size_t>(n));
   for (std::size_t k = 0; k < first.size(); ++k)
     all[static_cast<std::size_t>(first[k])] = std::move(got.spectral[k]);
@@ -1304,9 +1481,6 @@ Planes SensorPlanes(const SceneDesc& s) {
   if (s.sensor.pixels_y == 1) planes.y = Grid1D{1, 1e-6, 0.0};
   return planes;
 }
-
-// What the exact solvers report for their sampling before any check.
-constexpr double kExactNominalError = 1e-3;
 
 bool IsExactSolver(Method m) {
   return m == Method::kAngularSpectrum || m == Method::kRayleighSommerfeld;
@@ -1537,6 +1711,17 @@ StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions&
   d.fresnel_number = regime.fresnel_number;
   d.max_angle = regime.max_angle;
   WarnIfSensorAliases(s, *t, spectrum, &d);
+  if (o.plan != nullptr) {  // a dry run: the image's shape and what made it, no pixels
+    RenderedImage img;
+    img.width = s.sensor.pixels_x;
+    img.height = s.sensor.pixels_y;
+    img.channels = s.output == OutputKind::kIntensity ? 1
+                   : s.output == OutputKind::kRgb     ? 3
+                                                      : spectrum.size();
+    img.wavelengths = spectrum.wavelengths;
+    img.diagnostics = std::move(d);
+    return img;
+  }
   Progress(o, "compose", 1);
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, Compose(s, spectrum, *result));
   img.diagnostics = std::move(d);

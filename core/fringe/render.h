@@ -67,6 +67,20 @@ struct RenderLimits {
   long long max_window_samples = 1LL << 26;  // 2D wave solvers
 };
 
+// One solver pass a render would make, as a dry run (PlanScene) records it:
+// the executors choose their method and grid exactly as they would, add
+// what that costs here, and stop before the work.
+struct PlannedPass {
+  std::string what;  // "a line render along x", "the 2D field", ...
+  Method method = Method::kAuto;
+  double sampling_factor = 1;
+  int samples_x = 0, samples_y = 0;  // the grating grid (0: none along that axis)
+  int wavelengths = 0;               // rendered in this pass
+  int components = 1;                // coherent parts of the source summed
+  double seconds = 0;                // predicted, single-threaded
+  double bytes = 0;                  // working memory held at once
+};
+
 struct RenderOptions {
   int threads = 0;
   RenderLimits limits;
@@ -75,6 +89,9 @@ struct RenderOptions {
   // Checked between wavelengths: set to stop with CANCELLED.
   const std::atomic<bool>* cancel = nullptr;
   PreparedWdfStore* store = nullptr;  // the server's WDF cache, if any
+  // Set: a dry run. Nothing is rendered or stored; each solver pass the
+  // render would make is appended here, and the image has no pixels.
+  std::vector<PlannedPass>* plan = nullptr;
 };
 
 enum class Dimension { k1D, kSeparable, kLowRank, k2D };
@@ -100,9 +117,15 @@ struct RenderDiagnostics {
   double max_angle = 0;        // rad, the steepest direction present (regime.h)
   double estimated_error = 0;  // relative L2
   std::string error_basis;
+  // Parts of estimated_error: the extended source's rule (or its coherence
+  // on the WDF's lags), and the light a WDF's narrowed band leaves out.
+  double source_error = 0, band_error = 0;
   double most_negative = 0;  // min / max of the intensity if negative
   std::vector<Warning> warnings;
   std::vector<StoreTier> store_uses;  // each prepared WDF: computed, or a cache tier
+  // A dry run (RenderOptions::plan): the doublings the convergence ladder
+  // may add where its check fails (0: no ladder).
+  int ladder_refinements = 0;
 };
 
 struct RenderedImage {

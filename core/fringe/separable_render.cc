@@ -670,10 +670,27 @@ StatusOr<PartsPlan> PlanParts(const Transmittance& t, const SourceDesc& source, 
 
 }  // namespace
 
+StatusOr<SeparablePlan> PlanSeparable(const Transmittance& t, const SourceDesc& source,
+                                      double lambda, double z, const Grid2D& sensor,
+                                      const SeparableRenderOptions& options) {
+  FRINGE_ASSIGN_OR_RETURN(const PartsPlan plan, PlanParts(t, source, lambda, z, options));
+  SeparablePlan out;
+  out.parts = static_cast<int>(plan.parts.size());
+  out.points = static_cast<int>(plan.sampled.parts.size());
+  out.source_error = plan.sampled.error;
+  for (const PlannedPart& p : plan.parts) {
+    FRINGE_ASSIGN_OR_RETURN(const Grid2D grid,
+                            FactorGrid(t, p.sine_x, p.sine_y, lambda, z, sensor, options));
+    if (out.grid.size() == 0) out.grid = grid;
+    out.making_work += MakingWork(grid, options);
+  }
+  return out;
+}
+
 StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const SourceDesc& source,
                                               double lambda, double z, const Grid2D& sensor,
                                               bool prepare, const SeparableRenderOptions& options,
-                                              double max_prepare_work) {
+                                              double max_prepare_work, bool peek) {
   FRINGE_ASSIGN_OR_RETURN(const PartsPlan plan, PlanParts(t, source, lambda, z, options));
   SeparableForecast out;
   out.parts = static_cast<int>(plan.parts.size());
@@ -689,6 +706,11 @@ StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const Sour
     // 21 s to prepare for AUTO to then take FRESNEL.)
     const std::string key = PartKey(p.field, p.sine_x, p.sine_y, lambda, z, sensor, SpanOf(p.walks),
                                     static_cast<int>(p.walks.size()), options);
+    if (peek) {
+      out.prepared = options.store->Holds(key);
+      if (!out.prepared) break;
+      continue;
+    }
     if (!options.store->Holds(key)) {
       if (!prepare) {
         out.prepared = false;

@@ -87,7 +87,8 @@ StatusOr<SeparableRender> RenderSeparable(const Transmittance& t, const SourceDe
 // where there is no store, a part is not held and `prepare` is false (or
 // its making alone is priced over max_prepare_work flops: then nothing is
 // made), or a part's pairs are sheared (their sum is not priced).
-// CANCELLED between parts.
+// CANCELLED between parts. `peek` (a dry run): nothing is loaded or made;
+// every part held makes `prepared` true with its sums unpriced (0).
 struct SeparableForecast {
   int parts = 0;            // factorings
   int points = 0;           // the source's coherent points (what FRESNEL sums)
@@ -97,10 +98,25 @@ struct SeparableForecast {
   bool prepared = false;    // every part found or made in the store
   std::vector<StoreTier> store_uses;  // each part's: found, or made now
 };
+// What RenderSeparable would factor, without factoring (a dry run): the
+// first part's grid, the source's coherent points and their rule's error,
+// and the flops of making every part.
+struct SeparablePlan {
+  Grid2D grid;
+  int parts = 0;
+  int points = 0;
+  double source_error = 0;
+  double making_work = 0;
+};
+StatusOr<SeparablePlan> PlanSeparable(const Transmittance& t, const SourceDesc& source,
+                                      double lambda, double z, const Grid2D& sensor,
+                                      const SeparableRenderOptions& options = {});
+
 StatusOr<SeparableForecast> ForecastSeparable(const Transmittance& t, const SourceDesc& source,
                                               double lambda, double z, const Grid2D& sensor,
                                               bool prepare,
                                               const SeparableRenderOptions& options = {},
-                                              double max_prepare_work = HUGE_VAL);
+                                              double max_prepare_work = HUGE_VAL,
+                                              bool peek = false);
 
 }  // namespace fringe

@@ -52,3 +52,11 @@ add_test(NAME bench.accuracy_report_renders
 # The quick slice's AUTO must meet the tolerance on every scene.
 set_tests_properties(bench.accuracy_report_renders PROPERTIES FIXTURES_REQUIRED accuracy_csv
                      PASS_REGULAR_EXPRESSION "AUTO above the tolerance: none")
+
+# The dry run's plan against the render: predicted against measured time,
+# planned against rendered method, estimate against budget (no timing asserted).
+add_executable(fringe-bench-plan plan_bench.cc)
+target_link_libraries(fringe-bench-plan PRIVATE fringe_service fringe_warnings)
+add_test(NAME bench.plan_prints_spread
+  COMMAND fringe-bench-plan --quick --examples ${PROJECT_SOURCE_DIR}/examples --only slit)
+set_tests_properties(bench.plan_prints_spread PROPERTIES PASS_REGULAR_EXPRESSION "predicted time within 3x")

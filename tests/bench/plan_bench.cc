@@ -1,0 +1,134 @@
+// The plan against the render (issue 18): for every example scene and every
+// accuracy-bench scene (by AUTO, and by FRESNEL, ANGULAR_SPECTRUM and WDF
+// asked for by name at the default sampling), the dry run's plan
+// (PlanScene), then the render timed (the faster of two, FFT plans warm as
+// in a running server). Prints per scene the predicted and measured
+// seconds and their ratio, the planned and rendered method, and the
+// render's estimate against the plan's error budget; then the spread:
+// how many predictions are within 3x of the measured time.
+// Usage: fringe-bench-plan [--examples DIR] [--quick] [--only NAME-PART]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "bench_scenes.h"
+#include "convert.h"
+#include "fringe/plan.h"
+#include "json.h"
+
+namespace {
+
+using namespace fringe;
+
+struct Row {
+  std::string name;
+  SceneDesc scene;
+};
+
+std::vector<Row> Examples(const std::string& dir) {
+  std::vector<Row> out;
+  if (dir.empty()) return out;
+  std::vector<std::filesystem::path> paths;
+  for (const auto& e : std::filesystem::directory_iterator(dir))
+    if (e.path().extension() == ".json") paths.push_back(e.path());
+  std::sort(paths.begin(), paths.end());
+  for (const auto& path : paths) {
+    std::ifstream in(path);
+    std::stringstream text;
+    text << in.rdbuf();
+    v1::Scene proto;
+    if (!v1::ParseJson(text.str(), &proto).empty()) continue;
+    StatusOr<SceneDesc> s = server::SceneFromProto(proto);
+    if (s.ok()) out.push_back({path.stem().string(), *s});
+  }
+  return out;
+}
+
+double Seconds(const std::chrono::steady_clock::time_point& since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  std::string examples, only;
+  bool quick = false;
+  for (int i = 1; i < argc; ++i) {
+    if (!std::strcmp(argv[i], "--examples") && i + 1 < argc) {
+      examples = argv[++i];
+    } else if (!std::strcmp(argv[i], "--quick")) {
+      quick = true;
+    } else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) {
+      only = argv[++i];
+    } else {
+      std::fprintf(stderr,
+                   "usage: fringe-bench-plan [--examples DIR] [--quick] [--only NAME-PART]\n");
+      return 2;
+    }
+  }
+  std::vector<Row> rows = Examples(examples);
+  for (const bench::Case& c : bench::Cases(quick)) {
+    for (Method m : {Method::kAuto, Method::kFresnel, Method::kAngularSpectrum, Method::kWdf}) {
+      if (quick && m != Method::kAuto) continue;
+      SceneDesc s = c.desc;
+      s.method = m;
+      rows.push_back({c.scene + " by " + MethodName(m), s});
+    }
+  }
+  int planned = 0, within = 0, bracketed = 0, same_method = 0, in_budget = 0;
+  double lo = HUGE_VAL, hi = 0;
+  std::vector<double> ratios;
+  std::printf("%-44s %-17s %-17s %9s %9s %6s %8s %8s %8s\n", "scene", "planned", "rendered",
+              "predicted", "measured", "ratio", "plan_ms", "budget", "estimate");
+  for (const Row& r : rows) {
+    if (!only.empty() && r.name.find(only) == std::string::npos) continue;
+    const StatusOr<RenderPlan> plan = PlanScene(r.scene);
+    if (!plan.ok()) {
+      std::printf("%-44s refused: %s\n", r.name.c_str(), plan.status().ToString().c_str());
+      continue;
+    }
+    double measured = HUGE_VAL;
+    StatusOr<RenderedImage> img = InternalError("not rendered");
+    for (int k = 0; k < 2; ++k) {
+      const auto start = std::chrono::steady_clock::now();
+      img = RenderScene(r.scene);
+      measured = std::min(measured, Seconds(start));
+    }
+    if (!img.ok()) {
+      std::printf("%-44s planned, but the render failed: %s\n", r.name.c_str(),
+                  img.status().ToString().c_str());
+      continue;
+    }
+    ++planned;
+    const double ratio = plan->predicted_seconds / measured;
+    ratios.push_back(ratio);
+    lo = std::min(lo, ratio);
+    hi = std::max(hi, ratio);
+    within += ratio >= 1.0 / 3 && ratio <= 3;
+    bracketed +=
+        measured >= plan->predicted_seconds / 3 && measured <= 3 * plan->predicted_max_seconds;
+    const RenderDiagnostics& d = img->diagnostics;
+    same_method += d.method == plan->diagnostics.method;
+    in_budget += d.estimated_error <= plan->error_budget_total * (1 + 1e-9) || !d.warnings.empty();
+    std::printf("%-44s %-17s %-17s %9.4f %9.4f %6.2f %8.2f %8.2g %8.2g\n", r.name.c_str(),
+                MethodName(plan->diagnostics.method), MethodName(d.method), plan->predicted_seconds,
+                measured, ratio, 1e3 * plan->planning_seconds, plan->error_budget_total,
+                d.estimated_error);
+  }
+  std::sort(ratios.begin(), ratios.end());
+  const double median = ratios.empty() ? 0 : ratios[ratios.size() / 2];
+  std::printf(
+      "plan: %d scenes; predicted time within 3x of measured: %d of %d (ratio %.2f..%.2f, median "
+      "%.2f); within [predicted / 3, 3 x the most predicted]: %d of %d; rendered by the planned "
+      "method: %d of %d; estimate within the plan's budget or "
+      "warned: %d of %d\n",
+      planned, within, planned, lo, hi, median, bracketed, planned, same_method, planned, in_budget,
+      planned);
+  return planned > 0 ? 0 : 1;
+}
