@@ -18,6 +18,7 @@ add_executable(fringe_core_tests
   core/light_band_test.cc
   core/line_render_test.cc
   core/regime_test.cc
+  core/plan_test.cc
   core/battery_test.cc
   core/render_ladder_test.cc
   core/low_rank_test.cc

@@ -1386,6 +1386,10 @@ StatusOr<LineRender> RenderPeriodic(const LineScene& scene, const Transmittance&
     out.predicted_seconds =
         (exact ? 1 : 2) * scene.spectrum.size() * orders * scene.sensor.n * kDirectTerm * 4;
     out.predicted_bytes = 16.0 * scene.sensor.n;
+    out.choice.error_basis =
+        "measured at render: the orders' coefficients' aliasing (a period's cell averages at n "
+        "and n/2 samples)" +
+        std::string(exact ? "" : ", and the method against the exact sum of the same orders");
     return out;
   }
   out.intensity.assign(static_cast<std::size_t>(scene.sensor.n), 0.0);

@@ -21,8 +21,10 @@ bool IsExact(Method m) { return m == Method::kAngularSpectrum || m == Method::kR
 
 bool LadderPlanned(const RenderDiagnostics& d) { return d.ladder_refinements > 0; }
 
-// The tolerance shared among the parts: each predicted figure, and what the
-// convergence ladder may accept of the rest where it runs.
+// The tolerance shared among the parts: each predicted figure (or, for a
+// part a check bounds, its bound), then what the render's checks may accept
+// of the rest (measured at render): the convergence ladder's sampling
+// check, FRESNEL's landing error over the sensor.
 void Budget(RenderPlan* plan, const SceneDesc& s) {
   const RenderDiagnostics& d = plan->diagnostics;
   const double own = std::max(0.0, d.estimated_error - d.source_error - d.band_error);
@@ -49,16 +51,21 @@ void Budget(RenderPlan* plan, const SceneDesc& s) {
                      "twice that in intensity (measured at render)",
                      true});
   }
+  if (IsExact(d.method)) parts.push_back({"sampling", own, d.error_basis, false});
   double others = 0;
   for (const ErrorPart& p : parts) others += p.estimate;
-  const double nominal = IsExact(d.method) ? own : 0.0;
-  if (LadderPlanned(d)) {
-    parts.push_back({"sampling", std::max(nominal, s.tolerance - others),
-                     "the most the convergence ladder accepts beside the other parts (measured "
-                     "at render: its check against half the sampling)",
-                     true});
-  } else if (IsExact(d.method)) {
-    parts.push_back({"sampling", nominal, d.error_basis, false});
+  std::vector<std::string> checked;
+  if (LadderPlanned(d))
+    checked.push_back("the convergence ladder's check against half the sampling");
+  if (d.method == Method::kFresnel && s.elements.empty()) {
+    checked.push_back(s.method == Method::kAuto
+                          ? "FRESNEL's landing error over the sensor (over it: an exact re-render)"
+                          : "FRESNEL's landing error over the sensor (over it: a warning)");
+  }
+  if (!checked.empty() && others < s.tolerance) {
+    std::string basis = "what the tolerance leaves beside the parts above, measured at render by ";
+    for (std::size_t i = 0; i < checked.size(); ++i) basis += (i ? " and " : "") + checked[i];
+    parts.push_back({"checked at render", s.tolerance - others, basis, true});
   }
   for (const ErrorPart& p : parts) plan->error_budget_total += p.estimate;
 }

@@ -150,7 +150,8 @@ function showDiagnostics(meta, info) {
   $('diag-wavelengths').textContent =
     `${s.wavelengthsRendered || 0} of ${s.wavelengths || 0} rendered${s.wavelengthReason ? ': ' + s.wavelengthReason : ''}`;
   const t = meta.timings || {};
-  $('diag-time').textContent = `${num(t.computeSeconds, 3)} s / ${num(t.totalSeconds, 3)} s`;
+  $('diag-time').textContent = `${num(t.computeSeconds, 3)} s / ${num(t.totalSeconds, 3)} s` +
+    (meta.plan ? ` (planned ${num(meta.plan.predictedSeconds, 3)} s)` : '');
   $('diag-request').textContent = `${meta.requestId || ''} (server ${meta.serverVersion || ''}), ${info.width}×${info.height}×${info.channels}`;
   const list = $('warnings');
   list.innerHTML = '';
@@ -163,6 +164,40 @@ function showDiagnostics(meta, info) {
     list.append(li);
   }
   if (!list.children.length) list.innerHTML = '<li class="muted">none</li>';
+}
+
+function listInto(id, items) {
+  const list = $(id);
+  list.innerHTML = '';
+  for (const text of items) {
+    const li = document.createElement('li');
+    li.textContent = text;
+    list.append(li);
+  }
+  if (!list.children.length) list.innerHTML = '<li class="muted">none</li>';
+}
+
+// The render's plan (the Plan RPC's reply, or the one a render reports).
+function showPlan(plan) {
+  const c = plan.choice || {};
+  $('plan-method').className = '';
+  $('plan-method').textContent = `${c.method || ''} (${c.dimension || ''}): ${c.reason || ''}`;
+  $('plan-time').textContent =
+    `${num(plan.predictedSeconds, 3)} s (at most ${num(plan.predictedMaxSeconds, 3)} s) on ${plan.threads || 1} thread(s); planned in ${num((plan.planningSeconds || 0) * 1e3, 3)} ms`;
+  $('plan-memory').textContent = `${num((plan.memoryBytes || 0) / 1e6, 3)} MB`;
+  $('plan-budget').textContent = `${num(plan.errorBudgetTotal || 0, 3)}: ` + (plan.errorBudget || [])
+    .map((e) => `${e.part} ${e.measured ? '≤ ' : ''}${num(e.estimate || 0, 2)}`).join(', ');
+  listInto('plan-passes', (plan.passes || []).map((p) =>
+    `${p.what} by ${p.method} at samplingFactor ${p.samplingFactor}: grating ${p.gratingSamplesX || 0} × ${p.gratingSamplesY || 0}, ${p.wavelengths || 0} wavelength(s), ${num(p.predictedSeconds || 0, 2)} s`));
+  listInto('plan-checks', plan.checks || []);
+  document.body.dataset.planned = String(Number(document.body.dataset.planned || 0) + 1);
+}
+
+async function plan() {
+  showError(null);
+  let scene;
+  try { scene = composeScene(); } catch (e) { showError(e); return; }
+  try { showPlan(await unary('Plan', { scene })); } catch (e) { showError(e); }
 }
 
 function plotLine(values, info) {
@@ -263,6 +298,7 @@ async function render() {
       } else if (m.result) {
         info = m.result.info;
         showDiagnostics(m.result.metadata, info);
+        if (m.result.metadata.plan) showPlan(m.result.metadata.plan);
         $('image-empty').hidden = true;
         if (!oneD && m.result.png) {
           $('image').src = 'data:image/png;base64,' + m.result.png;
@@ -302,6 +338,7 @@ async function init() {
     refreshCache();
   });
   $('render').addEventListener('click', render);
+  $('plan').addEventListener('click', plan);
   $('cancel').addEventListener('click', () => abort && abort.abort());
   $('cache-refresh').addEventListener('click', refreshCache);
   $('cache-clear').addEventListener('click', async () => {

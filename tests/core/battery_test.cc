@@ -10,6 +10,7 @@
 #include <random>
 #include <string>
 
+#include "fringe/plan.h"
 #include "fringe/relative_l2.h"
 #include "fringe/render.h"
 
@@ -78,7 +79,8 @@ bool Warned(const RenderDiagnostics& d) {
 }
 
 TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
-  int renders = 0, over = 0, silent = 0;
+  int renders = 0, over = 0, silent = 0, beyond_budget = 0, replanned = 0;
+  double worst = 0;  // of the true error to the estimate, over the silent ones
   for (unsigned seed = 1; seed <= 5; ++seed) {
     std::mt19937 rng(seed);
     for (int k = 0; k < 60; ++k) {
@@ -90,7 +92,9 @@ TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
       RenderOptions o;
       o.threads = 1;
       auto exact = RenderScene(reference, o);
+      auto plan = PlanScene(d.scene, o);
       auto automatic = RenderScene(d.scene, o);
+      ASSERT_TRUE(plan.ok()) << plan.status();
       if (!exact.ok() || !automatic.ok()) {
         ADD_FAILURE() << "seed " << seed << " scene " << k << " (" << d.what
                       << "): " << (exact.ok() ? automatic.status() : exact.status());
@@ -99,16 +103,31 @@ TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
       ++renders;
       const RenderDiagnostics& diag = automatic->diagnostics;
       const double error = RelativeL2(automatic->pixels, exact->pixels);
+      // The plan's budget against the true error, and whether a check
+      // changed the planned method.
+      replanned += plan->diagnostics.method != diag.method;
+      if (error > plan->error_budget_total && !Warned(diag)) {
+        ++beyond_budget;
+        std::printf(
+            "beyond the plan's budget: seed %u scene %d, %s: planned %s, rendered %s, "
+            "budget %.2g, error %.2g\n",
+            seed, k, d.what.c_str(), MethodName(plan->diagnostics.method), MethodName(diag.method),
+            plan->error_budget_total, error);
+      }
       if (error <= d.scene.tolerance) continue;
       ++over;
       if (Warned(diag) || diag.estimated_error >= error) continue;
       ++silent;
+      worst = std::max(worst, error / std::max(diag.estimated_error, 1e-300));
       std::printf("silent: seed %u scene %d, %s: %s, estimate %.2g, error %.2g\n", seed, k,
                   d.what.c_str(), MethodName(diag.method), diag.estimated_error, error);
     }
   }
-  std::printf("battery: %d renders, %d over the tolerance, %d of them silent\n", renders, over,
-              silent);
+  std::printf(
+      "battery: %d renders, %d over the tolerance, %d of them silent (worst true error / estimate "
+      "%.3g); %d beyond their plan's error budget unwarned; %d rendered by another method than "
+      "planned (a check at render)\n",
+      renders, over, silent, worst, beyond_budget, replanned);
   EXPECT_EQ(renders, 300);
   // Measured 4 of 300 (2026-12-24). Seed 1 alone had had 3 before the line
   // ladder; 7 of 300 were left after it, 4 after spot checks where the
@@ -121,6 +140,10 @@ TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
   // its ladder's check 1e-3). A ratchet: lower it as they are mended; the
   // goal is 0.
   EXPECT_LE(silent, 4);
+  // The dry run's budget (plan.h) bounds the true error of every render
+  // but the same four (measured 2026-12-24; 14 of 300 taken by another
+  // method than planned: FRESNEL's landing check at render). A ratchet too.
+  EXPECT_LE(beyond_budget, 4);
 }
 
 }  // namespace

@@ -73,6 +73,15 @@ first_x=$(od -A n -t f8 -j 16 -N 8 "$tmp/rays.bin" | tr -d ' ')
 csv_x=$(sed -n 2p "$tmp/rays.csv" | cut -d, -f1)
 /usr/bin/python3 -c "import sys; a, b = float(sys.argv[1]), float(sys.argv[2]); sys.exit(abs(a - b) > 1e-12 + 1e-8 * abs(b))" "$first_x" "$csv_x" \
   || fail "binary rays: first x $first_x, CSV $csv_x"
+# The dry run: the plan in words, and as JSON, without rendering.
+expect_rc 0 "$bin/fringe" plan "$examples/fig8-rect-psf-near.json"
+grep -q "^ANGULAR_SPECTRUM, 2D" "$tmp/out" || fail "plan: not the planned method: $(head -1 "$tmp/out")"
+grep -q "pass: the 2D field by ANGULAR_SPECTRUM at samplingFactor 0.25" "$tmp/out" || fail "plan: the ladder's check pass is missing"
+grep -q "error budget" "$tmp/out" || fail "plan: no error budget"
+expect_rc 0 "$bin/fringe" plan "$examples/slit.json" --json
+grep -q '"predictedSeconds"' "$tmp/out" || fail "plan --json: no predictedSeconds"
+grep -q '"errorBudget"' "$tmp/out" || fail "plan --json: no errorBudget"
+expect_rc 3 "$bin/fringe" plan "$tmp/missing.json"
 expect_rc 0 "$bin/fringe" wdf "$examples/talbot-binary-grating.json" -o "$tmp/wdf.png"
 head -c 4 "$tmp/wdf.png" | grep -q PNG || fail "wdf: not a PNG"
 # The 4D WDF (issue 17): the paper's Figure 7 tiles as PNG; as EXR, the

@@ -320,6 +320,23 @@ TEST_F(Gateway, UnaryMethodsMatchGrpc) {
   EXPECT_EQ(over_http.samples_u(), over_grpc.samples_u());
   EXPECT_EQ(over_http.values(), over_grpc.values());
 
+  // The dry run over HTTP: the plan gRPC gives for the same scene.
+  grpc::ClientContext plan_ctx;
+  v1::PlanRequest pr;
+  *pr.mutable_scene() = SceneOf(kWdfScene);
+  v1::RenderPlan plan_grpc;
+  ASSERT_TRUE(server_->Stub()->Plan(&plan_ctx, pr, &plan_grpc).ok());
+  auto planned = Post("Plan", RequestJson(kWdfScene, ""));
+  ASSERT_TRUE(planned);
+  ASSERT_EQ(planned->status, 200) << planned->body;
+  v1::RenderPlan plan_http;
+  ASSERT_EQ(v1::ParseJson(planned->body, &plan_http), "");
+  EXPECT_EQ(plan_http.choice().method(), plan_grpc.choice().method());
+  EXPECT_EQ(plan_http.choice().reason(), plan_grpc.choice().reason());
+  ASSERT_EQ(plan_http.passes_size(), plan_grpc.passes_size());
+  EXPECT_EQ(plan_http.passes(0).grating_samples_x(), plan_grpc.passes(0).grating_samples_x());
+  EXPECT_EQ(plan_http.error_budget_total(), plan_grpc.error_budget_total());
+
   auto info = Post("GetServerInfo", "{}");
   ASSERT_TRUE(info);
   v1::ServerInfo si;

@@ -64,6 +64,47 @@ TEST(Service, RenderStreamsProgressThenTheFloatImageAndMatchesTheCore) {
   for (std::size_t i = 0; i < r.pixels.size(); ++i) EXPECT_FLOAT_EQ(r.pixels[i], core->pixels[i]);
 }
 
+// The dry run over gRPC: the plan in milliseconds, nothing rendered or
+// cached, and the same plan again in the render's metadata beside what it
+// measured.
+TEST(Service, PlanReturnsTheRendersPlanWithoutRenderingIt) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  v1::PlanRequest request;
+  *request.mutable_scene() = SceneFromJson(kGratingScene);
+  v1::RenderPlan plan;
+  grpc::ClientContext ctx;
+  ASSERT_TRUE(stub->Plan(&ctx, request, &plan).ok());
+  EXPECT_EQ(plan.choice().method(), v1::WDF);
+  EXPECT_EQ(plan.choice().dimension(), "1D");
+  EXPECT_FALSE(plan.choice().request_id().empty());
+  EXPECT_EQ(plan.width(), 200);
+  ASSERT_GE(plan.passes_size(), 1);
+  EXPECT_EQ(plan.passes(0).method(), v1::WDF);
+  EXPECT_GT(plan.passes(0).grating_samples_x(), 0);
+  EXPECT_EQ(plan.passes(0).wavelengths(), 3);
+  EXPECT_GT(plan.predicted_seconds(), 0);
+  EXPECT_GT(plan.memory_bytes(), 0);
+  EXPECT_GT(plan.error_budget_size(), 0);
+  EXPECT_FALSE(plan.choice().has_timings());
+  // Nothing prepared: the cache is as empty as before.
+  EXPECT_EQ(server.service().cache().Stats().tiers.front().entries, 0);
+  const Rendered r = Render(*stub, request.scene());
+  ASSERT_TRUE(r.status.ok()) << r.status.error_message();
+  const v1::RenderMetadata& m = r.result.metadata();
+  ASSERT_TRUE(m.has_plan());
+  EXPECT_EQ(m.plan().choice().method(), m.method());
+  EXPECT_EQ(m.plan().passes(0).grating_samples_x(), m.sampling().grating_samples_x());
+  EXPECT_EQ(m.plan().choice().fresnel_number(), m.fresnel_number());
+  // A bad scene is refused as Render refuses it, naming the field.
+  v1::PlanRequest bad = request;
+  bad.mutable_scene()->mutable_sensor()->set_pixels_x(0);
+  grpc::ClientContext ctx2;
+  const grpc::Status refused = stub->Plan(&ctx2, bad, &plan);
+  EXPECT_EQ(refused.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(refused.error_message().find("pixelsX"), std::string::npos) << refused.error_message();
+}
+
 TEST(Service, LargeImagesComeInChunksOfAtMostOneMebibyte) {
   testing::TestServer server;
   auto stub = server.Stub();
@@ -750,8 +791,23 @@ TEST(Examples, EveryExampleRendersFiniteAndNonNegative) {
     ASSERT_EQ(v1::ParseJson(text.str(), &proto), "") << entry.path();
     auto scene = server::SceneFromProto(proto);
     ASSERT_TRUE(scene.ok()) << entry.path() << ": " << scene.status();
+    auto plan = PlanScene(*scene);
+    ASSERT_TRUE(plan.ok()) << entry.path() << ": " << plan.status();
     auto img = RenderScene(*scene);
     ASSERT_TRUE(img.ok()) << entry.path() << ": " << img.status();
+    // Its plan (issue 18): the same regime; the same method unless a check
+    // the plan names changed it; the render's estimate within the plan's
+    // budget, or a warning says otherwise.
+    const RenderDiagnostics& planned = plan->diagnostics;
+    EXPECT_EQ(planned.fresnel_number, img->diagnostics.fresnel_number) << entry.path();
+    EXPECT_EQ(planned.max_angle, img->diagnostics.max_angle) << entry.path();
+    if (planned.method != img->diagnostics.method) {
+      EXPECT_FALSE(plan->checks.empty()) << entry.path();
+    }
+    if (img->diagnostics.warnings.empty()) {
+      EXPECT_LE(img->diagnostics.estimated_error, plan->error_budget_total * (1 + 1e-12))
+          << entry.path();
+    }
     float peak = 0, low = 0;
     for (float v : img->pixels) {
       ASSERT_TRUE(std::isfinite(v)) << entry.path();

@@ -77,6 +77,23 @@ try {
   const names = await page.$$eval('#example option', (os) => os.map((o) => o.value).filter(Boolean));
   check(names.includes('fig8-rect-psf-mid') && names.includes('double-slit-extended-source'), 'example scenes listed', names.join(' '));
 
+  // The dry run before rendering (issue 18): the plan the Plan RPC gives.
+  await page.selectOption('#example', 'fig8-rect-psf-near');
+  await page.click('#plan');
+  await page.waitForSelector('body[data-planned="1"]', { timeout: 20000 });
+  const planned = await page.evaluate(() => ({
+    method: document.getElementById('plan-method').textContent,
+    time: document.getElementById('plan-time').textContent,
+    passes: [...document.querySelectorAll('#plan-passes li')].map((li) => li.textContent),
+    budget: document.getElementById('plan-budget').textContent,
+  }));
+  check(planned.method.startsWith('ANGULAR_SPECTRUM (2D)'), 'plan: the method before rendering', planned.method);
+  check(/^[0-9.e+-]+ s \(at most [0-9.e+-]+ s\)/.test(planned.time), 'plan: the predicted time', planned.time);
+  check(planned.passes.length === 2 && planned.passes[1].includes('samplingFactor 0.25'),
+    'plan: the ladder\'s passes', planned.passes.join(' | '));
+  check(planned.budget.includes('checked at render'), 'plan: the error budget by part', planned.budget);
+  check((await page.textContent('#diag-method')) === '', 'plan: nothing rendered');
+
   let rendered = 0;
   async function renderExample(name) {
     await page.selectOption('#example', name);
@@ -124,6 +141,9 @@ try {
     (await page.textContent('#wdf-title')).includes('W(x, y, u, v)'), '2D render: the WDF shown as 4D tiles', note4d);
   check((await page.$$eval('#cache tbody tr', (rs) => rs.length)) >= 1, 'cache state shown');
   compare('fig8-rect-psf-mid', await diagnostics(), rect);
+  check((await page.textContent('#diag-time')).includes('(planned '), 'render: its plan beside the measured time');
+  check((await page.textContent('#plan-method')).startsWith(await page.textContent('#diag-method')),
+    'render: the plan it began with is shown');
   await page.screenshot({ path: join(out, 'dashboard-2d.png'), fullPage: true });
 
   // A 1D scene: the line plot.

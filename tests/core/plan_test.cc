@@ -1,0 +1,206 @@
+// The dry run (plan.h): the render's own choices, without the work.
+#include "fringe/plan.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "fringe/wdf_store.h"
+#include "scene_test_util.h"
+
+namespace fringe {
+namespace {
+
+using testing::Scene;
+
+struct Named {
+  std::string name;
+  SceneDesc scene;
+};
+
+// One scene per path of RenderPlanes, and the ladder's.
+std::vector<Named> Paths() {
+  std::vector<Named> out;
+  out.push_back({"1D slit", Scene(Slit{100e-6}, 0.05, {4e-3, 1e-3, 256, 8})});
+  out.push_back(
+      {"separable rectangle", Scene(RectAperture{60e-6, 40e-6}, 2e-3, {400e-6, 400e-6, 48, 48})});
+  out.push_back(
+      {"disk, FRESNEL in 2D", Scene(CircularAperture{50e-6}, 2e-3, {240e-6, 240e-6, 64, 64})});
+  {
+    SceneDesc s = Scene(CircularAperture{50e-6}, 2e-3, {240e-6, 240e-6, 96, 96});
+    s.method = Method::kAngularSpectrum;
+    out.push_back({"disk by ANGULAR_SPECTRUM on the ladder", s});
+  }
+  {
+    SceneDesc s = Scene(DoubleSlit{20e-6, 100e-6}, 0.05, {1.2e-3, 0, 301, 1});
+    s.source = ExtendedSource{1e-3, 0.2};
+    out.push_back({"double slit, extended source", s});
+  }
+  {
+    SceneDesc s =
+        Scene(AmplitudeGrating{.period = 10e-6, .width = 100e-6}, 20e-3, {3.2e-3, 0, 400, 1});
+    s.spectrum = Illuminant{IlluminantName::kD65, 400e-9, 700e-9, 12};
+    out.push_back({"white light, fewer wavelengths", s});
+  }
+  out.push_back(
+      {"unbounded grating", Scene(AmplitudeGrating{.period = 20e-6}, 1.4e-3, {100e-6, 0, 200, 1})});
+  {
+    SceneDesc s = Scene(Pinholes{20e-6, {{-30e-6, 0}, {30e-6, 0}}}, 5e-3, {400e-6, 400e-6, 32, 32});
+    s.method = Method::kWdf;
+    out.push_back({"pinholes by the low-rank WDF", s});
+  }
+  {
+    SceneDesc s = Scene(Slit{200e-6}, 0.1, {2e-3, 0, 256, 1});
+    s.elements = {LensElement{0.05}};
+    s.distance = 0.05;
+    out.push_back({"slit before a lens, at its focus", s});
+  }
+  return out;
+}
+
+TEST(Plan, ChoosesWhatTheRenderChoosesOnEveryPath) {
+  for (const Named& n : Paths()) {
+    SCOPED_TRACE(n.name);
+    RenderOptions o;
+    o.threads = 1;
+    StatusOr<RenderPlan> plan = PlanScene(n.scene, o);
+    ASSERT_TRUE(plan.ok()) << plan.status();
+    StatusOr<RenderedImage> img = RenderScene(n.scene, o);
+    ASSERT_TRUE(img.ok()) << img.status();
+    const RenderDiagnostics &p = plan->diagnostics, &r = img->diagnostics;
+    EXPECT_EQ(p.method, r.method) << p.reason << "\nrendered: " << r.reason;
+    EXPECT_EQ(p.dimension, r.dimension);
+    // One regime for the scene (regime.h), planned or rendered.
+    EXPECT_EQ(p.fresnel_number, r.fresnel_number);
+    EXPECT_EQ(p.max_angle, r.max_angle);
+    EXPECT_EQ(p.coherent_components, r.coherent_components);
+    EXPECT_EQ(p.wavelengths, r.wavelengths);
+    if (p.wavelengths_rendered < p.wavelengths && r.wavelengths_rendered == r.wavelengths) {
+      // The held-out check failed at render: every wavelength, each subset
+      // on its own grid. The plan said it might.
+      bool held_out = false;
+      for (const std::string& c : plan->checks)
+        held_out = held_out || c.find("held-out") != std::string::npos;
+      EXPECT_TRUE(held_out);
+    } else {
+      EXPECT_EQ(p.wavelengths_rendered, r.wavelengths_rendered) << r.wavelength_reason;
+      // An unbounded grating's samples per period are found at render
+      // (its coefficients' convergence): 0 in the plan.
+      if (n.name != "unbounded grating") {
+        EXPECT_EQ(p.grating_samples_x, r.grating_samples_x);
+        EXPECT_EQ(p.grating_samples_y, r.grating_samples_y);
+      } else {
+        EXPECT_EQ(p.grating_samples_x, 0);
+      }
+    }
+    EXPECT_EQ(plan->width, img->width);
+    EXPECT_EQ(plan->height, img->height);
+    EXPECT_EQ(plan->channels, img->channels);
+    ASSERT_FALSE(plan->passes.empty());
+    EXPECT_EQ(plan->passes.front().method, p.method);
+    EXPECT_GT(plan->predicted_seconds, 0);
+    EXPECT_GE(plan->predicted_max_seconds, plan->predicted_seconds);
+    EXPECT_GT(plan->memory_bytes, 0);
+    ASSERT_FALSE(plan->error_budget.empty());
+    double sum = 0;
+    for (const ErrorPart& e : plan->error_budget) {
+      EXPECT_GE(e.estimate, 0) << e.part;
+      EXPECT_FALSE(e.basis.empty()) << e.part;
+      sum += e.estimate;
+    }
+    EXPECT_DOUBLE_EQ(plan->error_budget_total, sum);
+    // The render's own estimate stays within the plan's budget, or warns.
+    if (r.warnings.empty()) {
+      EXPECT_LE(r.estimated_error, plan->error_budget_total * (1 + 1e-12));
+    }
+  }
+}
+
+TEST(Plan, ListsTheLaddersCheckAsAPassAndItsBound) {
+  SceneDesc s = Scene(CircularAperture{50e-6}, 2e-3, {240e-6, 240e-6, 96, 96});
+  s.method = Method::kAngularSpectrum;
+  StatusOr<RenderPlan> plan = PlanScene(s);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  // Half the rule's sampling, checked at a quarter; up to two doublings.
+  ASSERT_EQ(plan->passes.size(), 2u);
+  EXPECT_EQ(plan->passes[0].sampling_factor, 0.5);
+  EXPECT_EQ(plan->passes[1].sampling_factor, 0.25);
+  EXPECT_LT(plan->passes[1].samples_x, plan->passes[0].samples_x);
+  EXPECT_EQ(plan->diagnostics.ladder_refinements, 2);
+  EXPECT_GT(plan->predicted_max_seconds, 10 * plan->predicted_seconds);
+  // The nominal sampling figure, and what the ladder may accept of the rest.
+  ASSERT_EQ(plan->error_budget.size(), 2u);
+  EXPECT_EQ(plan->error_budget[0].part, "sampling");
+  EXPECT_FALSE(plan->error_budget[0].measured);
+  EXPECT_EQ(plan->error_budget[1].part, "checked at render");
+  EXPECT_TRUE(plan->error_budget[1].measured);
+  EXPECT_DOUBLE_EQ(plan->error_budget_total, s.tolerance);
+  ASSERT_FALSE(plan->checks.empty());
+  EXPECT_NE(plan->checks.front().find("convergence ladder"), std::string::npos);
+  // A samplingFactor the scene gives is taken as given: one pass, no ladder.
+  s.sampling_factor_given = true;
+  plan = PlanScene(s);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(plan->passes.size(), 1u);
+  EXPECT_EQ(plan->passes[0].sampling_factor, 1.0);
+  EXPECT_EQ(plan->diagnostics.ladder_refinements, 0);
+  EXPECT_EQ(plan->predicted_max_seconds, plan->predicted_seconds);
+}
+
+// The dry run leaves a cache as it found it: a WDF it would prepare is
+// neither made nor loaded (the render then makes it).
+TEST(Plan, PreparesNothing) {
+  SceneDesc s = Scene(Slit{100e-6}, 5e-3, {1e-3, 0, 256, 1});
+  s.method = Method::kWdf;
+  MemoryWdfStore store;
+  RenderOptions o;
+  o.store = &store;
+  StatusOr<RenderPlan> plan = PlanScene(s, o);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(plan->diagnostics.method, Method::kWdf);
+  EXPECT_GT(plan->passes.front().bytes, 0);  // the WDF's band it would hold
+  EXPECT_EQ(store.size(), 0u);
+  EXPECT_TRUE(plan->diagnostics.store_uses.empty());
+  ASSERT_TRUE(RenderScene(s, o).ok());
+  EXPECT_GT(store.size(), 0u);
+}
+
+// What the render refuses before any work, the plan refuses alike.
+TEST(Plan, RefusesWhatTheRenderRefuses) {
+  SceneDesc bad = Scene(Slit{100e-6}, 0.05, {4e-3, 0, 0, 1});
+  const StatusOr<RenderPlan> plan = PlanScene(bad);
+  const StatusOr<RenderedImage> img = RenderScene(bad);
+  ASSERT_FALSE(plan.ok());
+  ASSERT_FALSE(img.ok());
+  EXPECT_EQ(plan.status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(plan.status().message(), img.status().message());
+  // Over a window limit the server sets: RESOURCE_EXHAUSTED naming it.
+  SceneDesc big = Scene(CircularAperture{1e-3}, 5e-3, {3e-3, 3e-3, 256, 256});
+  big.method = Method::kAngularSpectrum;
+  big.sampling_factor_given = true;
+  RenderOptions o;
+  o.limits.max_window_samples = 1 << 16;
+  const StatusOr<RenderPlan> over = PlanScene(big, o);
+  ASSERT_FALSE(over.ok());
+  EXPECT_EQ(over.status().code(), StatusCode::kResourceExhausted);
+  EXPECT_NE(over.status().message().find("limit"), std::string::npos) << over.status();
+}
+
+// The AUTO case (a 0.5 mm disk at 1 cm on a 3 mm, 256 x 256
+// sensor): FRESNEL's choice rests on a check only the result can make, and
+// the plan says so (the render then takes ANGULAR_SPECTRUM: render_ladder_test).
+TEST(Plan, SaysWhichCheckMayChangeIt) {
+  const SceneDesc s = Scene(CircularAperture{0.5e-3}, 0.01, {3e-3, 3e-3, 256, 256});
+  StatusOr<RenderPlan> plan = PlanScene(s);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(plan->diagnostics.method, Method::kFresnel);
+  bool landing = false;
+  for (const std::string& c : plan->checks)
+    landing = landing || c.find("landing-error check") != std::string::npos;
+  EXPECT_TRUE(landing);
+  EXPECT_GT(plan->predicted_max_seconds, plan->predicted_seconds);
+}
+
+}  // namespace
+}  // namespace fringe
