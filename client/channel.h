@@ -11,7 +11,7 @@
 #include <string>
 #include <vector>
 
-#include "fringe/status.h"
+#include "fringe/base/status.h"
 
 namespace fringe::client {
 

@@ -9,7 +9,7 @@
 #include <cstring>
 #include <filesystem>
 
-#include "fringe/colour.h"
+#include "fringe/scene/colour.h"
 
 namespace fringe {
 namespace {

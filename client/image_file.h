@@ -6,8 +6,8 @@
 
 #include <string>
 
-#include "fringe/image.h"
-#include "fringe/status.h"
+#include "fringe/base/image.h"
+#include "fringe/base/status.h"
 
 namespace fringe {
 

@@ -7,7 +7,7 @@
 #include <sstream>
 #include <thread>
 
-#include "fringe/status.h"
+#include "fringe/base/status.h"
 
 namespace fringe::client {
 namespace {

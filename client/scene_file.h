@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "fringe/status.h"
+#include "fringe/base/status.h"
 #include "fringe/v1/fringe.pb.h"
 
 namespace fringe::client {

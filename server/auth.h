@@ -6,7 +6,7 @@
 #include <string_view>
 #include <vector>
 
-#include "fringe/status.h"
+#include "fringe/base/status.h"
 
 namespace fringe::server {
 

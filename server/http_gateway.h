@@ -30,7 +30,7 @@
 #include <thread>
 #include <vector>
 
-#include "fringe/status.h"
+#include "fringe/base/status.h"
 #include "service_core.h"
 
 namespace httplib {

@@ -6,7 +6,7 @@
 
 #include <string>
 
-#include "fringe/status.h"
+#include "fringe/base/status.h"
 
 namespace fringe::server {
 

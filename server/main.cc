@@ -18,7 +18,7 @@
 #include <thread>
 
 #include "auth.h"
-#include "fringe/fft.h"
+#include "fringe/wave/fft.h"
 #include "http_gateway.h"
 #include "listen_address.h"
 #include "redis_tier.h"

@@ -17,7 +17,7 @@
 #include <mutex>
 #include <string>
 
-#include "fringe/status.h"
+#include "fringe/base/status.h"
 
 struct redisContext;
 

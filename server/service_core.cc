@@ -10,9 +10,9 @@
 #include <thread>
 
 #include "convert.h"
-#include "fringe/format.h"
-#include "fringe/phase_space_picture.h"
-#include "fringe/scene_wdf.h"
+#include "fringe/base/format.h"
+#include "fringe/phase_space/phase_space_picture.h"
+#include "fringe/phase_space/scene_wdf.h"
 #include "image_file.h"
 
 namespace fringe::server {

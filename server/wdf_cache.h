@@ -23,7 +23,7 @@
 #include <string>
 #include <unordered_map>
 
-#include "fringe/wdf_store.h"
+#include "fringe/phase_space/wdf_store.h"
 #include "redis_tier.h"
 
 namespace fringe::server {

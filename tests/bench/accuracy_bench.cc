@@ -27,9 +27,9 @@
 #include <vector>
 
 #include "bench_scenes.h"
-#include "fringe/closed_forms.h"
-#include "fringe/render.h"
-#include "fringe/wdf_store.h"
+#include "fringe/wave/closed_forms.h"
+#include "fringe/render/render.h"
+#include "fringe/phase_space/wdf_store.h"
 
 namespace {
 

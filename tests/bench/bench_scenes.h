@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "fringe/closed_forms.h"
-#include "fringe/render.h"
+#include "fringe/wave/closed_forms.h"
+#include "fringe/render/render.h"
 
 namespace fringe::bench {
 

@@ -19,7 +19,7 @@
 
 #include "bench_scenes.h"
 #include "convert.h"
-#include "fringe/plan.h"
+#include "fringe/planning/plan.h"
 #include "json.h"
 
 namespace {

@@ -16,12 +16,12 @@
 #include <numeric>
 
 #include "bench_util.h"
-#include "fringe/line_render.h"
-#include "fringe/sampling.h"
-#include "fringe/transmittance.h"
-#include "fringe/wdf.h"
-#include "fringe/wdf_projection.h"
-#include "fringe/wdf_store.h"
+#include "fringe/render/line_render.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/phase_space/wdf.h"
+#include "fringe/phase_space/wdf_projection.h"
+#include "fringe/phase_space/wdf_store.h"
 
 namespace {
 

@@ -2,17 +2,17 @@
 // holds, against the exact on-axis circular-aperture result where it does
 // not, grating orders past 20 degrees, Talbot self-images at the exact
 // distance, evanescent orders reported, Parseval.
-#include "fringe/angular_spectrum.h"
+#include "fringe/wave/angular_spectrum.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "fringe/closed_forms.h"
-#include "fringe/fresnel.h"
-#include "fringe/rayleigh_sommerfeld.h"
-#include "fringe/transmittance.h"
+#include "fringe/wave/closed_forms.h"
+#include "fringe/wave/fresnel.h"
+#include "fringe/wave/rayleigh_sommerfeld.h"
+#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 
 namespace fringe {

@@ -1,13 +1,13 @@
 // AUTO's sampling for the exact solvers (auto_sampling.h): the coarsest
 // samplingFactor whose convergence check meets the tolerance, refined where
 // it does not, and a warning where refining cannot get there.
-#include "fringe/auto_sampling.h"
+#include "fringe/planning/auto_sampling.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "fringe/render.h"
+#include "fringe/render/render.h"
 
 namespace fringe {
 namespace {

@@ -10,9 +10,9 @@
 #include <random>
 #include <string>
 
-#include "fringe/plan.h"
-#include "fringe/relative_l2.h"
-#include "fringe/render.h"
+#include "fringe/planning/plan.h"
+#include "fringe/base/relative_l2.h"
+#include "fringe/render/render.h"
 
 namespace fringe {
 namespace {

@@ -1,5 +1,5 @@
 // Colorimetry against the CIE's published values.
-#include "fringe/colour.h"
+#include "fringe/scene/colour.h"
 
 #include <gtest/gtest.h>
 

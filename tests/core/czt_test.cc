@@ -1,4 +1,4 @@
-#include "fringe/czt.h"
+#include "fringe/wave/czt.h"
 
 #include <gtest/gtest.h>
 

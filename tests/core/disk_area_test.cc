@@ -1,4 +1,4 @@
-#include "fringe/disk_area.h"
+#include "fringe/scene/disk_area.h"
 
 #include <gtest/gtest.h>
 

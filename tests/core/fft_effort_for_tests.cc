@@ -5,7 +5,7 @@
 // check results, not speed: they plan by estimate (the core's and the
 // in-process servers' test binaries). Benchmarks and fringe-server keep
 // measuring.
-#include "fringe/fft.h"
+#include "fringe/wave/fft.h"
 
 namespace {
 

@@ -1,4 +1,4 @@
-#include "fringe/fft.h"
+#include "fringe/wave/fft.h"
 
 #include <gtest/gtest.h>
 #include <unistd.h>

@@ -1,13 +1,13 @@
 // FRAUNHOFER: slit zeros at lambda z / w, the Airy zero at 1.22 lambda z / D,
 // Young's fringes at lambda z / s, and its far-field warning.
-#include "fringe/fraunhofer.h"
+#include "fringe/wave/fraunhofer.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "fringe/closed_forms.h"
-#include "fringe/transmittance.h"
+#include "fringe/wave/closed_forms.h"
+#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 
 namespace fringe {

@@ -1,15 +1,15 @@
 // FRESNEL against the Fresnel-integral closed form of a slit and a
 // rectangular aperture (the paper's Figure 8: 0.5 mm at N = 0.2, 2, 20),
 // its choice of form, and Parseval.
-#include "fringe/fresnel.h"
+#include "fringe/wave/fresnel.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "fringe/angular_spectrum.h"
-#include "fringe/closed_forms.h"
-#include "fringe/transmittance.h"
+#include "fringe/wave/angular_spectrum.h"
+#include "fringe/wave/closed_forms.h"
+#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 
 namespace fringe {

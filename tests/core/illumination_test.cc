@@ -1,4 +1,4 @@
-#include "fringe/illumination.h"
+#include "fringe/scene/illumination.h"
 
 #include <gtest/gtest.h>
 
@@ -6,10 +6,10 @@
 #include <numbers>
 #include <numeric>
 
-#include "fringe/propagation.h"
-#include "fringe/special_functions.h"
-#include "fringe/transmittance.h"
-#include "fringe/wdf.h"
+#include "fringe/wave/propagation.h"
+#include "fringe/wave/special_functions.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/phase_space/wdf.h"
 
 namespace fringe {
 namespace {

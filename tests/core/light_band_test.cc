@@ -1,17 +1,17 @@
 // A WDF's band narrowed to where the light lands (light_band.h): the
 // estimate of the light left out against the exact solver, and the render's
 // memory as its sensor widens.
-#include "fringe/light_band.h"
+#include "fringe/planning/light_band.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <string>
 
-#include "fringe/line_render.h"
-#include "fringe/sampling.h"
-#include "fringe/transmittance.h"
-#include "fringe/wdf.h"
+#include "fringe/render/line_render.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/phase_space/wdf.h"
 #include "solver_test_util.h"
 
 namespace fringe {

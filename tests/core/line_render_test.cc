@@ -1,6 +1,6 @@
 // One-dimensional scenes rendered by the WDF against FRESNEL (the paper's
 // scenes in 1D), with dispersion and the errors a line render refuses with.
-#include "fringe/line_render.h"
+#include "fringe/render/line_render.h"
 
 #include <gtest/gtest.h>
 
@@ -10,8 +10,8 @@
 #include <memory>
 #include <numbers>
 
-#include "fringe/closed_forms.h"
-#include "fringe/illumination.h"
+#include "fringe/wave/closed_forms.h"
+#include "fringe/scene/illumination.h"
 #include "solver_test_util.h"
 
 namespace fringe {

@@ -1,4 +1,4 @@
-#include "fringe/low_rank.h"
+#include "fringe/scene/low_rank.h"
 
 #include <gtest/gtest.h>
 

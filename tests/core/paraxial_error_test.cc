@@ -1,7 +1,7 @@
 // FRESNEL judged by its own result (paraxial_error.h, fresnel.cc): the
 // estimate against the measured distance from exact theory, AUTO keeping or
 // replacing FRESNEL on it, and the samplingFactor convergence knob.
-#include "fringe/paraxial_error.h"
+#include "fringe/planning/paraxial_error.h"
 
 #include <gtest/gtest.h>
 
@@ -9,12 +9,12 @@
 #include <numbers>
 #include <vector>
 
-#include "fringe/fresnel.h"
-#include "fringe/rayleigh_sommerfeld.h"
-#include "fringe/render.h"
-#include "fringe/scene_wdf.h"
-#include "fringe/spectrum.h"
-#include "fringe/transmittance.h"
+#include "fringe/wave/fresnel.h"
+#include "fringe/wave/rayleigh_sommerfeld.h"
+#include "fringe/render/render.h"
+#include "fringe/phase_space/scene_wdf.h"
+#include "fringe/scene/spectrum.h"
+#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 #include "test_util.h"
 

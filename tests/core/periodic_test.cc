@@ -1,14 +1,14 @@
 // Issue 16 item 2: an unbounded periodic grating (width 0) is rendered
 // exactly through its diffraction orders by every method, Talbot images
 // included, on a sensor of any width.
-#include "fringe/periodic.h"
+#include "fringe/wave/periodic.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "fringe/render.h"
+#include "fringe/render/render.h"
 
 namespace fringe {
 namespace {

@@ -1,4 +1,4 @@
-#include "fringe/phase_space_picture.h"
+#include "fringe/phase_space/phase_space_picture.h"
 
 #include <gtest/gtest.h>
 

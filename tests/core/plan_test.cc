@@ -1,12 +1,12 @@
 // The dry run (plan.h): the render's own choices, without the work.
-#include "fringe/plan.h"
+#include "fringe/planning/plan.h"
 
 #include <gtest/gtest.h>
 
 #include <string>
 #include <vector>
 
-#include "fringe/wdf_store.h"
+#include "fringe/phase_space/wdf_store.h"
 #include "scene_test_util.h"
 
 namespace fringe {

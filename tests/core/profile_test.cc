@@ -1,6 +1,6 @@
 // Cell-averaged (box pre-filtered) sampling of 1D profiles: exact on hard
 // edges, Gauss-Legendre-exact on smooth parts.
-#include "fringe/profile.h"
+#include "fringe/scene/profile.h"
 
 #include <gtest/gtest.h>
 

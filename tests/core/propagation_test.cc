@@ -1,11 +1,11 @@
 // The dispatcher and what every solver shares.
-#include "fringe/propagation.h"
+#include "fringe/wave/propagation.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "fringe/transmittance.h"
+#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 
 namespace fringe {

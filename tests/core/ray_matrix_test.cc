@@ -1,18 +1,18 @@
 // Paraxial first-order systems: ray matrices, the Collins integral, and the
 // WDF carried through them (lens focus, GRIN fractional Fourier transforms).
-#include "fringe/ray_matrix.h"
+#include "fringe/wave/ray_matrix.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "fringe/line_render.h"
-#include "fringe/render.h"
-#include "fringe/transmittance.h"
-#include "fringe/wdf.h"
-#include "fringe/wdf_projection.h"
-#include "fringe/wdf_store.h"
+#include "fringe/render/line_render.h"
+#include "fringe/render/render.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/phase_space/wdf.h"
+#include "fringe/phase_space/wdf_projection.h"
+#include "fringe/phase_space/wdf_store.h"
 #include "solver_test_util.h"
 #include "test_util.h"
 

@@ -1,13 +1,13 @@
 // RAYLEIGH_SOMMERFELD: exact paths, the off-axis reference.
-#include "fringe/rayleigh_sommerfeld.h"
+#include "fringe/wave/rayleigh_sommerfeld.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "fringe/closed_forms.h"
-#include "fringe/fresnel.h"
-#include "fringe/transmittance.h"
+#include "fringe/wave/closed_forms.h"
+#include "fringe/wave/fresnel.h"
+#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 
 namespace fringe {

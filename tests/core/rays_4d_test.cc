@@ -3,13 +3,13 @@
 // draw's weights sum to the power that reaches the sensor to within a few
 // shares, a seed repeats its draw whatever the threads, and what the
 // streamed table would take is refused over its limit, by name.
-#include "fringe/rays_4d.h"
+#include "fringe/phase_space/rays_4d.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "fringe/wdf.h"
+#include "fringe/phase_space/wdf.h"
 #include "test_util.h"
 
 namespace fringe {

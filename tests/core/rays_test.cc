@@ -1,15 +1,15 @@
 // Ray batches from the WDF: weights are power, binning reproduces the
 // projected intensity, sampling is seeded.
-#include "fringe/rays.h"
+#include "fringe/phase_space/rays.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numeric>
 
-#include "fringe/sampling.h"
-#include "fringe/transmittance.h"
-#include "fringe/wdf.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/phase_space/wdf.h"
 #include "solver_test_util.h"
 
 namespace fringe {

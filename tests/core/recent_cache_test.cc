@@ -1,4 +1,4 @@
-#include "fringe/recent_cache.h"
+#include "fringe/base/recent_cache.h"
 
 #include <gtest/gtest.h>
 

@@ -1,13 +1,13 @@
 // The scene's regime (regime.h): one Fresnel number and one largest angle,
 // from the light that reaches the sensor, whatever the method.
-#include "fringe/regime.h"
+#include "fringe/planning/regime.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <limits>
 
-#include "fringe/render.h"
+#include "fringe/render/render.h"
 #include "scene_test_util.h"
 #include "solver_test_util.h"
 

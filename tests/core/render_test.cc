@@ -1,6 +1,6 @@
 // Whole scenes: the dimension chosen, the image layout, the contract's
 // normalisation and outputs, validation, progress and cancellation.
-#include "fringe/render.h"
+#include "fringe/render/render.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <numbers>
 #include <string>
 
-#include "fringe/closed_forms.h"
-#include "fringe/wdf_store.h"
+#include "fringe/wave/closed_forms.h"
+#include "fringe/phase_space/wdf_store.h"
 #include "scene_test_util.h"
 #include "solver_test_util.h"
 

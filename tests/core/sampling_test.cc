@@ -1,11 +1,11 @@
-#include "fringe/sampling.h"
+#include "fringe/planning/sampling.h"
 
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 
-#include "fringe/wdf.h"
+#include "fringe/phase_space/wdf.h"
 #include "test_util.h"
 
 namespace fringe {

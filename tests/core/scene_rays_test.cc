@@ -14,9 +14,9 @@
 #include <string>
 #include <thread>
 
-#include "fringe/rays.h"
-#include "fringe/render.h"
-#include "fringe/scene_wdf.h"
+#include "fringe/phase_space/rays.h"
+#include "fringe/render/render.h"
+#include "fringe/phase_space/scene_wdf.h"
 
 namespace fringe {
 namespace {

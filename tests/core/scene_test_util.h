@@ -3,7 +3,7 @@
 
 #include <utility>
 
-#include "fringe/render.h"
+#include "fringe/render/render.h"
 
 namespace fringe::testing {
 

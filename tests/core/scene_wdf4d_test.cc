@@ -8,13 +8,13 @@
 #include <cmath>
 #include <string>
 
-#include "fringe/bytes.h"
-#include "fringe/illumination.h"
-#include "fringe/render.h"
-#include "fringe/scene_wdf.h"
-#include "fringe/transmittance.h"
-#include "fringe/wdf.h"
-#include "fringe/wdf_store.h"
+#include "fringe/base/bytes.h"
+#include "fringe/scene/illumination.h"
+#include "fringe/render/render.h"
+#include "fringe/phase_space/scene_wdf.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/phase_space/wdf.h"
+#include "fringe/phase_space/wdf_store.h"
 #include "solver_test_util.h"
 
 namespace fringe {

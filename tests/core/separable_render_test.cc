@@ -1,5 +1,5 @@
 // 2D scenes through 1D (cross-)WDF projections, against 2D FRESNEL.
-#include "fringe/separable_render.h"
+#include "fringe/render/separable_render.h"
 
 #include <gtest/gtest.h>
 
@@ -9,7 +9,7 @@
 #include <string>
 #include <tuple>
 
-#include "fringe/fresnel.h"
+#include "fringe/wave/fresnel.h"
 #include "solver_test_util.h"
 
 namespace fringe {

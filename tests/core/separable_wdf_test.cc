@@ -1,13 +1,13 @@
 // The separable and low-rank paths must equal the full 4D WDF, while holding
 // far less than a 4D array.
-#include "fringe/separable_wdf.h"
+#include "fringe/phase_space/separable_wdf.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "fringe/transmittance.h"
+#include "fringe/scene/transmittance.h"
 #include "test_util.h"
 
 namespace fringe {

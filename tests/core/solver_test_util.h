@@ -5,8 +5,8 @@
 #include <cmath>
 #include <vector>
 
-#include "fringe/field.h"
-#include "fringe/propagation.h"
+#include "fringe/wave/field.h"
+#include "fringe/wave/propagation.h"
 
 namespace fringe::testing {
 

@@ -1,4 +1,4 @@
-#include "fringe/special_functions.h"
+#include "fringe/wave/special_functions.h"
 
 #include <gtest/gtest.h>
 

@@ -1,4 +1,4 @@
-#include "fringe/spectrum.h"
+#include "fringe/scene/spectrum.h"
 
 #include <gtest/gtest.h>
 

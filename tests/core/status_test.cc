@@ -1,4 +1,4 @@
-#include "fringe/status.h"
+#include "fringe/base/status.h"
 
 #include <gtest/gtest.h>
 

@@ -6,8 +6,8 @@
 #include <complex>
 #include <vector>
 
-#include "fringe/field.h"
-#include "fringe/status.h"
+#include "fringe/wave/field.h"
+#include "fringe/base/status.h"
 
 namespace fringe::testing {
 

@@ -1,13 +1,13 @@
 // Every grating and aperture kind: alias-safe samples, the separable view
 // where the kind has one, and validation errors that name the field.
-#include "fringe/transmittance.h"
+#include "fringe/scene/transmittance.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "fringe/profile.h"
+#include "fringe/scene/profile.h"
 #include "test_util.h"
 
 namespace fringe {

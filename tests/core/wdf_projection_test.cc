@@ -1,7 +1,7 @@
 // Transport of a WDF through free space and its projection onto a sensor
 // (paper Eqs 6, 8) against the wave solver, the marginal at z = 0, the exact
 // ray mapping off axis (Figure 5), non-negativity and dispersion.
-#include "fringe/wdf_projection.h"
+#include "fringe/phase_space/wdf_projection.h"
 
 #include <gtest/gtest.h>
 
@@ -9,10 +9,10 @@
 #include <cmath>
 #include <vector>
 
-#include "fringe/fresnel.h"
-#include "fringe/sampling.h"
-#include "fringe/transmittance.h"
-#include "fringe/wdf.h"
+#include "fringe/wave/fresnel.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/phase_space/wdf.h"
 #include "solver_test_util.h"
 
 namespace fringe {

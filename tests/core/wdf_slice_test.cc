@@ -3,19 +3,19 @@
 // wavelength, each a line through it. Paraxially the projection is the
 // Fresnel intensity |U|^2 of the same band-limited field, so FRESNEL is the
 // reference, to the table's interpolation (1e-4 here).
-#include "fringe/wdf_slice.h"
+#include "fringe/phase_space/wdf_slice.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "fringe/bytes.h"
-#include "fringe/fresnel.h"
-#include "fringe/line_render.h"
-#include "fringe/relative_l2.h"
-#include "fringe/wdf.h"
-#include "fringe/wdf_store.h"
+#include "fringe/base/bytes.h"
+#include "fringe/wave/fresnel.h"
+#include "fringe/render/line_render.h"
+#include "fringe/base/relative_l2.h"
+#include "fringe/phase_space/wdf.h"
+#include "fringe/phase_space/wdf_store.h"
 #include "solver_test_util.h"
 
 namespace fringe {

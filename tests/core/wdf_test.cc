@@ -3,14 +3,14 @@
 // identities are exact for band-limited signals, and the signals here are
 // sampled at least twice as finely as their band (so HalfBandEnergyOutside is
 // below 1e-20).
-#include "fringe/wdf.h"
+#include "fringe/phase_space/wdf.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <numbers>
 
-#include "fringe/transmittance.h"
+#include "fringe/scene/transmittance.h"
 #include "test_util.h"
 
 namespace fringe {

@@ -2,18 +2,18 @@
 // intensity there (the paper's Figure 3b: free space shears phase space),
 // against FRESNEL on the same field, near and far; z = 0 changes nothing;
 // directions are kept; bad inputs are refused.
-#include "fringe/wdf_transport.h"
+#include "fringe/phase_space/wdf_transport.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "fringe/propagation.h"
-#include "fringe/relative_l2.h"
-#include "fringe/render.h"
-#include "fringe/sampling.h"
-#include "fringe/scene_wdf.h"
-#include "fringe/wdf.h"
+#include "fringe/wave/propagation.h"
+#include "fringe/base/relative_l2.h"
+#include "fringe/render/render.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/phase_space/scene_wdf.h"
+#include "fringe/phase_space/wdf.h"
 
 namespace fringe {
 namespace {

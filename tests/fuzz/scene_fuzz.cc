@@ -10,11 +10,11 @@
 #include <string>
 
 #include "convert.h"
-#include "fringe/line_render.h"
-#include "fringe/render.h"
-#include "fringe/sampling.h"
-#include "fringe/spectrum.h"
-#include "fringe/transmittance.h"
+#include "fringe/render/line_render.h"
+#include "fringe/render/render.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/scene/spectrum.h"
+#include "fringe/scene/transmittance.h"
 #include "json.h"
 
 namespace {

@@ -12,8 +12,8 @@
 #include <thread>
 
 #include "convert.h"
-#include "fringe/closed_forms.h"
-#include "fringe/fft.h"
+#include "fringe/wave/closed_forms.h"
+#include "fringe/wave/fft.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "json.h"
 #include "mask_cases.h"

@@ -1,0 +1,136 @@
+#include "fringe/planning/auto_sampling.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "fringe/base/format.h"
+
+namespace fringe {
+namespace {
+
+// Roache's grid convergence index with the observed order: the finer of two
+// renders whose change is c, where the change one doubling earlier was
+// c_prev, is within Fs c / (r - 1) of converged, r = c_prev / c = 2^p. The
+// observed ratio is held to [2, 8] (first to third order: a coarse level cut
+// by its band makes r meaningless beyond that) and Fs = 1.25, the index's
+// safety factor for three grids. On the bench's disk on axis at N = 10 the
+// ratios were 8.6 (observed) and 5.8 (true): the estimate 5.4e-3 for a true
+// error of 4.9e-3.
+struct Estimate {
+  double error;
+  std::string basis;
+};
+
+Estimate FromTwo(double change) {
+  return {change / 3, "sampling: a third of the change from half the sampling"};
+}
+
+Estimate FromThree(double change, double previous_change) {
+  const double r = change > 0 ? std::clamp(previous_change / change, 2.0, 8.0) : 8.0;
+  return {1.25 * change / (r - 1),
+          "sampling: the grid convergence index of the last two changes (" +
+              FormatNumber(previous_change) + ", " + FormatNumber(change) + ": observed order " +
+              FormatNumber(std::log2(r)) + ")"};
+}
+
+void Take(const Estimate& e, RenderedImage* img) {
+  img->diagnostics.estimated_error = std::max(img->diagnostics.estimated_error, e.error);
+  img->diagnostics.error_basis += (img->diagnostics.error_basis.empty() ? "" : "; ") + e.basis;
+}
+
+}  // namespace
+
+StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, int refinements,
+                                         const std::string& why, const RenderAt& render) {
+  const std::string reason = img.diagnostics.reason;
+  double change = HUGE_VAL;
+  SceneDesc coarse = s;
+  coarse.sampling_factor = s.sampling_factor / 2;
+  // A dry run (no pixels): the check it would render, and what may follow.
+  if (img.pixels.empty() && img.width * img.height > 0) {
+    if (coarse.sampling_factor >= kMinSamplingFactor) {
+      StatusOr<RenderedImage> check = render(coarse);
+      if (!check.ok() && check.status().code() == StatusCode::kCancelled) return check.status();
+    }
+    img.diagnostics.reason = reason + "; " + why + ": samplingFactor " +
+                             FormatNumber(s.sampling_factor) +
+                             ", to be checked against half that (refined by doubling, up to " +
+                             std::to_string(refinements) + " times, while the check fails)";
+    img.diagnostics.ladder_refinements = refinements;
+    return img;
+  }
+  if (coarse.sampling_factor >= kMinSamplingFactor) {
+    StatusOr<RenderedImage> check = render(coarse);
+    if (!check.ok() && check.status().code() == StatusCode::kCancelled) return check.status();
+    if (check.ok()) {
+      change = RelativeL2(check->pixels, img.pixels);
+      Estimate e = FromTwo(change);
+      std::string how =
+          "checked against half that (it changed the result by " + FormatNumber(change) + ")";
+      // Not within the tolerance by the assumed order: a quarter of the
+      // sampling (1/16 of the render in 2D) tells the observed order, which
+      // can accept it before a doubling (4x the cost in 2D) does, where even
+      // the fastest order it credits could.
+      SceneDesc quarter = s;
+      quarter.sampling_factor = s.sampling_factor / 4;
+      if (e.error > s.tolerance && FromThree(change, HUGE_VAL).error <= s.tolerance &&
+          quarter.sampling_factor >= kMinSamplingFactor) {
+        StatusOr<RenderedImage> q = render(quarter);
+        if (!q.ok() && q.status().code() == StatusCode::kCancelled) return q.status();
+        if (q.ok()) {
+          const double previous = RelativeL2(q->pixels, check->pixels);
+          e = FromThree(change, previous);
+          how += " and half that against a quarter (" + FormatNumber(previous) + ")";
+        }
+      }
+      if (e.error <= s.tolerance) {
+        img.diagnostics.reason = reason + "; " + why + ": samplingFactor " +
+                                 FormatNumber(s.sampling_factor) + ", " + how;
+        Take(e, &img);
+        return img;
+      }
+    }
+  }
+  SceneDesc finer = s;
+  for (int k = 0; k < refinements && finer.sampling_factor * 2 <= kMaxSamplingFactor; ++k) {
+    finer.sampling_factor *= 2;
+    StatusOr<RenderedImage> next = render(finer);
+    if (!next.ok() && next.status().code() == StatusCode::kCancelled) return next.status();
+    if (!next.ok()) {  // keep the coarser result; the warning below says so
+      finer.sampling_factor /= 2;
+      break;
+    }
+    const double previous = change;
+    change = RelativeL2(img.pixels, next->pixels);
+    img = *std::move(next);
+    img.diagnostics.reason = reason + "; " + why + ": refined to samplingFactor " +
+                             FormatNumber(finer.sampling_factor) + " (the last doubling changed " +
+                             "the result by " + FormatNumber(change) + ")";
+    const Estimate e = std::isfinite(previous) ? FromThree(change, previous) : FromTwo(change);
+    if (e.error <= s.tolerance) {
+      Take(e, &img);
+      return img;
+    }
+  }
+  // The estimate is at least what the last check saw (it had kept the
+  // solver's 1e-3 beside a change of 0.011), and the reason says why the
+  // ladder ran.
+  // (The change itself, not a third: a third assumes the convergence that
+  // failed; a tilted grating had been 0.017 off under 0.0057.)
+  if (std::isfinite(change)) Take({change, "sampling: the last change, not converged"}, &img);
+  if (img.diagnostics.reason.find(why) == std::string::npos) {
+    img.diagnostics.reason +=
+        "; " + why + ": stopped at samplingFactor " + FormatNumber(finer.sampling_factor);
+  }
+  img.diagnostics.warnings.push_back(
+      {WarningCode::kUndersampled,
+       "the result had not converged: at samplingFactor " + FormatNumber(finer.sampling_factor) +
+           (std::isfinite(change) ? " the last check changed it by " + FormatNumber(change) +
+                                        ", over the tolerance by its convergence estimate"
+                                  : std::string(" no check could be rendered")) +
+           "; raise samplingFactor, tolerance or the server's --max-window-samples and "
+           "--max-grating-samples"});
+  return img;
+}
+
+}  // namespace fringe

@@ -1,0 +1,39 @@
+// AUTO's sampling: the convergence ladder over samplingFactor.
+//
+// A render at samplingFactor f is checked against one at f / 2 (a quarter of
+// the cost in 2D) and, while that check fails, refined by doubling f. With
+// band-limited transmittance samples the error falls at least 4x per
+// doubling (measured 4-14x on the accuracy bench's exact solvers), so a
+// change c between two renders puts the finer within c / 3 of converged: it
+// is accepted when c / 3 is within the scene's tolerance, and c / 3 becomes
+// the reported error estimate. Where three renders are at hand (a check at
+// f / 4, taken before a doubling where c / 3 fails, or the renders of the
+// climb) the observed order decides instead: Roache's grid convergence index
+// 1.25 c / (r - 1), r the ratio of the last two changes held to [2, 8].
+// Where the refinements run out (or the limits stop them) the last result
+// comes back with an UNDERSAMPLED warning.
+//
+// AUTO runs it (render.cc) on sensors of a few pixels, whose slowest
+// convergence the grid rule does not see, and for the exact solvers, starting
+// at half the rule's sampling: the rule carries the WDF's half band, twice
+// what a wave solver needs, and often that half already meets the tolerance.
+#pragma once
+
+#include <functional>
+#include <string>
+
+#include "fringe/render/render.h"
+
+namespace fringe {
+
+// One render of the scene as given (its sampling_factor), without the ladder.
+using RenderAt = std::function<StatusOr<RenderedImage>(const SceneDesc&)>;
+
+// `img` is render(s). Checks it against s at half the sampling, then refines
+// up to `refinements` doublings; `why` (why the ladder runs) goes into the
+// diagnostics' reason. Errors: only CANCELLED from `render`; any other
+// failed render keeps the result so far and warns.
+StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, int refinements,
+                                         const std::string& why, const RenderAt& render);
+
+}  // namespace fringe

@@ -1,0 +1,155 @@
+#include "fringe/planning/plan.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "fringe/base/format.h"
+
+namespace fringe {
+namespace {
+
+// Measured on the development machine (2 cores): the renders' parallel
+// parts (FFTW's threads, the line renders' wavelengths) give about this
+// power of the thread count; and a render's fixed cost (validation, the
+// grating's description, the output's composition) per output sample.
+constexpr double kThreadPower = 0.6;
+constexpr double kFixedSeconds = 1e-4, kComposeWork = 3e-9;
+
+bool IsExact(Method m) { return m == Method::kAngularSpectrum || m == Method::kRayleighSommerfeld; }
+
+bool LadderPlanned(const RenderDiagnostics& d) { return d.ladder_refinements > 0; }
+
+// The tolerance shared among the parts: each predicted figure (or, for a
+// part a check bounds, its bound), then what the render's checks may accept
+// of the rest (measured at render): the convergence ladder's sampling
+// check, FRESNEL's landing error over the sensor.
+void Budget(RenderPlan* plan, const SceneDesc& s) {
+  const RenderDiagnostics& d = plan->diagnostics;
+  const double own = std::max(0.0, d.estimated_error - d.source_error - d.band_error);
+  std::vector<ErrorPart>& parts = plan->error_budget;
+  if (!IsExact(d.method)) parts.push_back({"method", own, d.error_basis, false});
+  if (d.band_error > 0) {
+    parts.push_back(
+        {"light band", d.band_error, "the light beyond the WDF's narrowed band of directions"});
+  }
+  if (d.source_error > 0) {
+    parts.push_back(
+        {"source", d.source_error, "the extended source's rule (its coherence 2 J1(v) / v)"});
+  }
+  if (d.wavelengths_rendered < d.wavelengths) {
+    parts.push_back({"wavelength interpolation", 0.5 * s.tolerance,
+                     "at most: the held-out wavelengths are accepted within tolerance / 2, else "
+                     "every wavelength is rendered",
+                     true});
+  }
+  if (d.method == Method::kWdf && d.dimension == Dimension::kLowRank) {
+    // (SeparableRenderOptions' factoring tolerance, render.cc's LowRankOptions.)
+    parts.push_back({"low-rank truncation", 2 * std::min(1e-3, s.tolerance / 10),
+                     "at most: the factoring keeps the field within min(1e-3, tolerance / 10), "
+                     "twice that in intensity (measured at render)",
+                     true});
+  }
+  if (IsExact(d.method)) parts.push_back({"sampling", own, d.error_basis, false});
+  double others = 0;
+  for (const ErrorPart& p : parts) others += p.estimate;
+  std::vector<std::string> checked;
+  if (LadderPlanned(d))
+    checked.push_back("the convergence ladder's check against half the sampling");
+  if (d.method == Method::kFresnel && s.elements.empty()) {
+    checked.push_back(s.method == Method::kAuto
+                          ? "FRESNEL's landing error over the sensor (over it: an exact re-render)"
+                          : "FRESNEL's landing error over the sensor (over it: a warning)");
+  }
+  if (!checked.empty() && others < s.tolerance) {
+    std::string basis = "what the tolerance leaves beside the parts above, measured at render by ";
+    for (std::size_t i = 0; i < checked.size(); ++i) basis += (i ? " and " : "") + checked[i];
+    parts.push_back({"checked at render", s.tolerance - others, basis, true});
+  }
+  for (const ErrorPart& p : parts) plan->error_budget_total += p.estimate;
+}
+
+void Checks(RenderPlan* plan, const SceneDesc& s) {
+  const RenderDiagnostics& d = plan->diagnostics;
+  if (LadderPlanned(d)) {
+    plan->checks.push_back(
+        "the convergence ladder: the render is compared with one at half its sampling (a pass "
+        "above); where the change is over the tolerance it is refined by doubling, each "
+        "doubling " +
+        std::string(d.dimension == Dimension::k2D ? "4x" : "2x") + " the first pass's cost");
+  }
+  if (s.method == Method::kAuto && d.method == Method::kFresnel && s.elements.empty()) {
+    plan->checks.push_back(
+        "FRESNEL's landing-error check over the sensor, on the result: where it is over the "
+        "tolerance AUTO renders again by an exact solver (ANGULAR_SPECTRUM, or the direct sum "
+        "on few pixels)");
+  }
+  if (d.wavelengths_rendered < d.wavelengths) {
+    plan->checks.push_back(
+        "the held-out wavelengths: interpolated planes are kept where they are within "
+        "tolerance / 2 of rendered ones, else the other wavelengths are rendered too");
+  }
+  if (s.method == Method::kAuto && d.method == Method::kWdf &&
+      (d.dimension == Dimension::kLowRank || d.dimension == Dimension::kSeparable) &&
+      !(s.sensor.pixels_y == 1)) {
+    plan->checks.push_back(
+        "the low-rank WDF's estimate after factoring (its truncation): over the tolerance, "
+        "AUTO renders by FRESNEL instead");
+  }
+}
+
+}  // namespace
+
+StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& options) {
+  const auto start = std::chrono::steady_clock::now();
+  RenderOptions dry = options;
+  std::vector<PlannedPass> passes;
+  dry.plan = &passes;
+  dry.progress = nullptr;
+  FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderScene(scene, dry));
+  RenderPlan plan;
+  plan.diagnostics = std::move(img.diagnostics);
+  plan.width = img.width;
+  plan.height = img.height;
+  plan.channels = img.channels;
+  plan.passes = std::move(passes);
+  plan.threads = options.threads > 0
+                     ? options.threads
+                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  const RenderDiagnostics& d = plan.diagnostics;
+  const int k = scene.sensor.integrate ? 4 : 1;
+  const double samples = static_cast<double>(scene.sensor.pixels_x) * scene.sensor.pixels_y * k * k;
+  double work = 0, bytes = 0;
+  for (const PlannedPass& p : plan.passes) {
+    work += p.seconds;
+    bytes = std::max(bytes, p.bytes);
+  }
+  const double compose = kComposeWork * samples * std::max(1, d.wavelengths) * plan.passes.size();
+  const double speedup = std::pow(static_cast<double>(plan.threads), kThreadPower);
+  plan.predicted_seconds = kFixedSeconds + (work + compose) / speedup;
+  // The ladder's doublings (each 4x the first pass in 2D, 2x in 1D), and
+  // FRESNEL's exact re-render (priced at twice its pass).
+  const double first = plan.passes.empty() ? 0.0 : plan.passes.front().seconds;
+  double more = 0;
+  if (LadderPlanned(d)) {
+    const double step = d.dimension == Dimension::k2D || d.dimension == Dimension::kLowRank ? 4 : 2;
+    for (int doubling = 1; doubling <= d.ladder_refinements; ++doubling)
+      more += first * std::pow(step, doubling);
+  }
+  if (scene.method == Method::kAuto && d.method == Method::kFresnel) more += 2 * first;
+  if (d.wavelengths_rendered < d.wavelengths) {
+    more += work * (d.wavelengths - d.wavelengths_rendered) / std::max(1, d.wavelengths_rendered);
+  }
+  plan.predicted_max_seconds = plan.predicted_seconds + more / speedup;
+  // The output's spectral planes (doubles) and the image (floats).
+  plan.memory_bytes = bytes + 8.0 * samples * std::max(1, d.wavelengths) +
+                      4.0 * scene.sensor.pixels_x * scene.sensor.pixels_y * plan.channels;
+  Budget(&plan, scene);
+  Checks(&plan, scene);
+  plan.planning_seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return plan;
+}
+
+}  // namespace fringe

@@ -1,0 +1,54 @@
+// A render's plan, made before any work: what a dashboard shows before the
+// user presses render, what a script checks before a sweep, and what the
+// response reports beside what the render measured.
+//
+// It is the render's own choice code run dry (RenderOptions::plan): every
+// executor chooses its dimension, method, grid and source sampling exactly
+// as it would, records the pass with its predicted cost, and stops before
+// the work. What only the rendered data can decide (the convergence
+// ladder's check, FRESNEL's landing check over the sensor, the held-out
+// wavelengths, an estimate measured on the result) is listed in `checks`:
+// those may add passes or change the method, and the response says so.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "fringe/render/render.h"
+#include "fringe/base/status.h"
+
+namespace fringe {
+
+// One part of the error the plan expects, relative L2 of the intensity.
+struct ErrorPart {
+  std::string part;  // "method", "sampling", "light band", "wavelength interpolation", "source"
+  double estimate = 0;
+  std::string basis;      // what the figure rests on
+  bool measured = false;  // a bound the render measures (the ladder's check), not a prediction
+};
+
+struct RenderPlan {
+  // What the render reports before its checks: method and reason,
+  // dimension and reason, the grating grid, wavelengths rendered, the
+  // source's coherent parts, Fresnel number and angle, estimate, warnings
+  // it can foresee.
+  RenderDiagnostics diagnostics;
+  int width = 0, height = 0, channels = 0;
+  std::vector<PlannedPass> passes;  // in order, the ladder's checks included
+  std::vector<ErrorPart> error_budget;
+  double error_budget_total = 0;
+  int threads = 1;               // the render's, as resolved
+  double predicted_seconds = 0;  // wall time with those threads, every pass
+  // Every refinement the checks may add taken (the ladder's doublings, an
+  // exact re-render): the most the render should take.
+  double predicted_max_seconds = 0;
+  double memory_bytes = 0;          // the largest pass's working memory and the output's planes
+  std::vector<std::string> checks;  // what the render measures that may change the plan
+  double planning_seconds = 0;      // what making this plan took
+};
+
+// Errors: those the render would return before any work (INVALID_ARGUMENT
+// naming the field, RESOURCE_EXHAUSTED naming the limit, UNIMPLEMENTED).
+StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& options = {});
+
+}  // namespace fringe

@@ -1,0 +1,349 @@
+#include "fringe/wave/angular_spectrum.h"
+
+#include <atomic>
+#include <cmath>
+#include <list>
+#include <memory>
+#include <mutex>
+#include <numbers>
+
+#include "fringe/wave/fft.h"
+#include "fringe/base/format.h"
+#include "fringe/base/parallel.h"
+#include "fringe/wave/propagation_internal.h"
+
+namespace fringe {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr double kReportedLoss = 1e-9;  // power share below which a drop is not worth a warning
+// Evanescent light is not an error (exact theory drops it too): said where
+// a share of the power over the tolerance does not propagate (the white
+// light grating's high orders, 0.3 %, had warned on a shipped example).
+
+// Matsushima-Shimobaba: beyond this |u| a component crosses more than half
+// the window over z and would wrap.
+double BandLimit(double lambda, double z, const Grid1D& window) {
+  const double du = 1.0 / window.extent();
+  return 1.0 / (lambda * std::sqrt(std::pow(2 * du * z, 2) + 1));
+}
+
+void Report(double total, double evanescent, double limited, double band_sine, double tolerance,
+            SolverSampling* s, std::vector<Warning>* warnings) {
+  s->evanescent_fraction = total > 0 ? evanescent / total : 0;
+  s->band_limited_fraction = total > 0 ? limited / total : 0;
+  if (s->evanescent_fraction > tolerance) {
+    warnings->push_back(
+        {WarningCode::kEvanescentDropped,
+         "dropped " + FormatNumber(s->evanescent_fraction) +
+             " of the power as evanescent (|u| > 1/lambda): sub-wavelength structure "
+             "does not propagate"});
+  }
+  if (s->band_limited_fraction > kReportedLoss && band_sine < s->max_direction_sine * (1 - 1e-9)) {
+    warnings->push_back(
+        {WarningCode::kBandLimited,
+         "band limiting dropped " + FormatNumber(s->band_limited_fraction) +
+             " of the power, including directions that reach the sensor (sin(theta) > " +
+             FormatNumber(band_sine) + "); enlarge the window"});
+  }
+}
+
+// The band limit passes sin(theta) up to about S / (2 z) for a window of
+// width S (long z). A window of three times the light's reach
+// (internal::LightReach) passes every
+// direction that reaches the sensor and leaves room to taper the cut
+// smoothly beyond them.
+double PassbandExtent(const internal::Span& input, const internal::Span& sensor, double z,
+                      double lambda) {
+  if (input.empty()) return 0;
+  return 3.0 * internal::LightReach(input, sensor, z, lambda);
+}
+
+// Near the aperture (z below twice its width) the kernel's wide-angle tails
+// reach far, and a 2x window's periodic copies leak into the sensor at the
+// percent level; 4x brings that below 0.5 % (measured on a disk at z = 2a).
+int PaddingFor(double z, const internal::Span& input, int padding) {
+  return z < 2 * input.width() ? std::max(padding, 4) : padding;
+}
+
+// Transfer-function weight along one axis: 1 up to the directions that reach
+// the sensor (pass), a raised-cosine taper to 0 at the band limit (stop). A
+// hard cut would truncate the kernel sharply in space, an error of order
+// sqrt(lambda z) / window; the taper makes it negligible.
+struct Taper {
+  double pass, stop;
+  double at(double u) const {
+    const double a = std::abs(u);
+    if (a <= pass) return 1.0;
+    if (a >= stop) return 0.0;
+    return 0.5 * (1 + std::cos(kPi * (a - pass) / (stop - pass)));
+  }
+};
+
+Taper MakeTaper(bool band_limit, double limit, double reach_u, double lambda) {
+  if (!band_limit) return {1 / lambda, 1 / lambda};
+  return {std::min(reach_u, limit), limit};
+}
+
+// sin(theta) of the steepest direction whose light reaches the sensor
+// along one axis (internal::LightReach), as u.
+double ReachFrequency(const internal::Span& input, const internal::Span& sensor, double z,
+                      double lambda) {
+  if (input.empty()) return 0;
+  const double a = internal::LightReach(input, sensor, z, lambda);
+  return a / std::hypot(a, z) / lambda;
+}
+
+// The 2D transfer function on one quadrant: H depends on u^2 and v^2 only,
+// so each factor serves the four bins (+-u, +-v). Cached, because repeated
+// propagations of one geometry (the points of an extended source, a server
+// rendering many gratings at one distance) would otherwise recompute a square
+// root and a sine per bin, as costly here as a 2D FFT.
+struct TransferKey {
+  int nx, ny;
+  double px, py, z, lambda, pass_x, stop_x, pass_y, stop_y;
+  bool operator==(const TransferKey&) const = default;
+};
+
+struct Transfer {
+  int hx = 0, hy = 0;
+  AlignedVector<Complex> factor;  // (hy + 1) x (hx + 1): taper weight * exp(i 2 pi z w)
+  AlignedVector<float> kept;      // weight^2, or -1 where evanescent
+  std::size_t bytes() const {
+    return factor.size() * sizeof(Complex) + kept.size() * sizeof(float);
+  }
+};
+
+// exp(i 2 pi turns). The turns are reduced to [-1/2, 1/2] in double (exact
+// to ~1e-12 rad for the 1e4 turns of a long path), then the sine and cosine
+// are taken in float: 2e-7 rad, far below any solver's error, at a third of
+// the cost of the double functions that dominated an uncached propagation.
+Complex UnitPhase(double turns) {
+  const float r = static_cast<float>(turns - std::nearbyint(turns));
+  const float a = 6.283185307179586f * r;
+  return {std::cos(a), std::sin(a)};
+}
+
+std::shared_ptr<const Transfer> ComputeTransfer(const TransferKey& k, int threads) {
+  auto t = std::make_shared<Transfer>();
+  t->hx = k.nx / 2;
+  t->hy = k.ny / 2;
+  const std::size_t w = static_cast<std::size_t>(t->hx) + 1;
+  t->factor.resize(w * (t->hy + 1));
+  t->kept.resize(w * (t->hy + 1));
+  const Taper tx{k.pass_x, k.stop_x}, ty{k.pass_y, k.stop_y};
+  const double inv2 = 1 / (k.lambda * k.lambda);
+  std::vector<double> u2(w), wx(w);
+  for (int i = 0; i <= t->hx; ++i) {
+    const double u = internal::BinFrequency(i, k.nx, k.px);
+    u2[static_cast<std::size_t>(i)] = u * u;
+    wx[static_cast<std::size_t>(i)] = tx.at(u);
+  }
+  // A square window with equal pitches and tapers is symmetric in u <-> v
+  // too: compute the triangle i >= j and mirror it.
+  const bool square = k.nx == k.ny && k.px == k.py && k.pass_x == k.pass_y && k.stop_x == k.stop_y;
+  ParallelFor(t->hy + 1, threads, [&](int begin, int end) {
+    for (int j = begin; j < end; ++j) {
+      const double v = internal::BinFrequency(j, k.ny, k.py), v2 = v * v, wy = ty.at(v);
+      for (int i = square ? j : 0; i <= t->hx; ++i) {
+        const std::size_t at = static_cast<std::size_t>(j) * w + i;
+        const double w2 = inv2 - u2[static_cast<std::size_t>(i)] - v2;
+        const double weight = wy * wx[static_cast<std::size_t>(i)];
+        if (w2 <= 0) {
+          t->factor[at] = 0;
+          t->kept[at] = -1;
+          continue;
+        }
+        t->factor[at] = weight == 0 ? Complex(0) : weight * UnitPhase(k.z * std::sqrt(w2));
+        t->kept[at] = static_cast<float>(weight * weight);
+      }
+    }
+  });
+  if (square) {
+    ParallelFor(t->hy + 1, threads, [&](int begin, int end) {
+      for (int j = begin; j < end; ++j) {
+        for (int i = 0; i < j; ++i) {
+          const std::size_t at = static_cast<std::size_t>(j) * w + i,
+                            mirror = static_cast<std::size_t>(i) * w + j;
+          t->factor[at] = t->factor[mirror];
+          t->kept[at] = t->kept[mirror];
+        }
+      }
+    });
+  }
+  return t;
+}
+
+std::shared_ptr<const Transfer> CachedTransfer(const TransferKey& key, int threads) {
+  constexpr std::size_t kMaxBytes = std::size_t{512} << 20;
+  constexpr std::size_t kMaxEntries = 8;
+  static std::mutex mu;
+  static std::list<std::pair<TransferKey, std::shared_ptr<const Transfer>>> lru;  // front: newest
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    for (auto it = lru.begin(); it != lru.end(); ++it) {
+      if (it->first == key) {
+        lru.splice(lru.begin(), lru, it);
+        return lru.front().second;
+      }
+    }
+  }
+  std::shared_ptr<const Transfer> t = ComputeTransfer(key, threads);
+  std::lock_guard<std::mutex> lock(mu);
+  lru.emplace_front(key, t);
+  std::size_t bytes = 0;
+  for (const auto& e : lru) bytes += e.second->bytes();
+  while (lru.size() > 1 && (lru.size() > kMaxEntries || bytes > kMaxBytes)) {
+    bytes -= lru.back().second->bytes();
+    lru.pop_back();
+  }
+  return t;
+}
+
+}  // namespace
+
+double AngularSpectrumWindowSize(const Grid1D& input, double support_lo, double support_hi,
+                                 const Grid1D& sensor, double distance, double wavelength,
+                                 int padding) {
+  const internal::Span support{support_lo, support_hi}, target = internal::SpanOf(sensor);
+  const int factor = PaddingFor(distance, support, padding);
+  const double extent = PassbandExtent(support, target, distance, wavelength);
+  const double width =
+      std::max(std::max(target.hi, support.hi) - std::min(target.lo, support.lo), extent);
+  const double samples = std::max(static_cast<double>(factor) * input.n, width / input.pitch);
+  constexpr long long kLargest = 1LL << 30;
+  if (!(samples <= static_cast<double>(kLargest))) return samples;  // past any limit
+  return internal::ChooseWindow(input, sensor, factor, kLargest, extent).grid.n;
+}
+
+StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, double lambda,
+                                                const Grid1D& sensor,
+                                                const PropagationOptions& options) {
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z, lambda, sensor));
+  const internal::Span support = internal::SupportOf(input), target = internal::SpanOf(sensor);
+  const internal::Window w = internal::ChooseWindow(
+      input.grid, sensor, PaddingFor(z, support, options.padding), options.max_window_samples,
+      PassbandExtent(support, target, z, lambda));
+  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(w, "ANGULAR_SPECTRUM", "x"));
+  Propagated1D out;
+  out.sampling.form = options.band_limit ? "band-limited angular spectrum" : "angular spectrum";
+  out.sampling.window_x = w.grid.n;
+  internal::Diagnose(support, input.grid.pitch, target, z, lambda, "x", &out.sampling,
+                     &out.warnings);
+  FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(w, "ANGULAR_SPECTRUM", "x"));
+  AlignedVector<Complex> a = internal::Embed(input, w);
+  FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(a.data());
+  const double limit = options.band_limit ? BandLimit(lambda, z, w.grid) : 1 / lambda;
+  const Taper taper =
+      MakeTaper(options.band_limit, limit, ReachFrequency(support, target, z, lambda), lambda);
+  const double inv2 = 1 / (lambda * lambda);
+  double total = 0, evanescent = 0, limited = 0;
+  for (int b = 0; b < w.grid.n; ++b) {
+    Complex& v = a[static_cast<std::size_t>(b)];
+    const double u = internal::BinFrequency(b, w.grid.n, input.grid.pitch), p = std::norm(v);
+    total += p;
+    if (u * u >= inv2) {
+      evanescent += p;
+      v = 0;
+      continue;
+    }
+    const double weight = taper.at(u);
+    limited += p * (1 - weight * weight);
+    const double turns = z * std::sqrt(inv2 - u * u);  // reduced first: cheaper, and exact
+    v *= weight * std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns)));
+  }
+  Report(total, evanescent, limited, lambda * taper.pass, options.tolerance, &out.sampling,
+         &out.warnings);
+  out.field = internal::InverseToSensor(a, w.grid, sensor, options.threads);
+  return out;
+}
+
+StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, double lambda,
+                                                const Grid2D& sensor,
+                                                const PropagationOptions& options) {
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.x, z, lambda, sensor.x));
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.y, z, lambda, sensor.y));
+  const internal::Span sx = internal::SupportAlongX(input), sy = internal::SupportAlongY(input);
+  const internal::Span tx = internal::SpanOf(sensor.x), ty = internal::SpanOf(sensor.y);
+  const int padding = PaddingFor(z, sx.width() > sy.width() ? sx : sy, options.padding);
+  const long long cap_x = options.max_window_samples / (2LL * input.grid.y.n),
+                  cap_y = options.max_window_samples / (2LL * input.grid.x.n);
+  internal::Window wx = internal::ChooseWindow(input.grid.x, sensor.x, padding, cap_x,
+                                               PassbandExtent(sx, tx, z, lambda));
+  internal::Window wy = internal::ChooseWindow(input.grid.y, sensor.y, padding, cap_y,
+                                               PassbandExtent(sy, ty, z, lambda));
+  if (static_cast<long long>(wx.grid.n) * wy.grid.n > options.max_window_samples) {
+    // The passband's extent fits each axis but not both: the least windows
+    // that hold the sensor (the band limit says what they drop). A higher
+    // limit had been refused where a lower one rendered.
+    wx = internal::ChooseWindow(input.grid.x, sensor.x, padding, cap_x);
+    wy = internal::ChooseWindow(input.grid.y, sensor.y, padding, cap_y);
+  }
+  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wx, "ANGULAR_SPECTRUM", "x"));
+  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wy, "ANGULAR_SPECTRUM", "y"));
+  const int nx = wx.grid.n, ny = wy.grid.n;
+  if (static_cast<long long>(nx) * ny > options.max_window_samples) {
+    return ResourceExhaustedError("ANGULAR_SPECTRUM window of " + std::to_string(nx) + "x" +
+                                  std::to_string(ny) + " exceeds the window limit of " +
+                                  std::to_string(options.max_window_samples) +
+                                  " samples (the server's --max-window-samples): shrink "
+                                  "sensor.width and sensor.height, or raise the limit");
+  }
+  Propagated2D out;
+  out.sampling.form = options.band_limit ? "band-limited angular spectrum" : "angular spectrum";
+  out.sampling.window_x = nx;
+  out.sampling.window_y = ny;
+  internal::Diagnose(sx, input.grid.x.pitch, internal::SpanOf(sensor.x), z, lambda, "x",
+                     &out.sampling, &out.warnings);
+  internal::Diagnose(sy, input.grid.y.pitch, internal::SpanOf(sensor.y), z, lambda, "y",
+                     &out.sampling, &out.warnings);
+  FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wx, "ANGULAR_SPECTRUM", "x"));
+  FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wy, "ANGULAR_SPECTRUM", "y"));
+  AlignedVector<Complex>& a = internal::Embed(input, wx, wy);
+  FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
+  const double lx = options.band_limit ? BandLimit(lambda, z, wx.grid) : 1 / lambda;
+  const double ly = options.band_limit ? BandLimit(lambda, z, wy.grid) : 1 / lambda;
+  const Taper taper_x =
+      MakeTaper(options.band_limit, lx, ReachFrequency(sx, tx, z, lambda), lambda);
+  const Taper taper_y =
+      MakeTaper(options.band_limit, ly, ReachFrequency(sy, ty, z, lambda), lambda);
+  const TransferKey key{nx,     ny,           input.grid.x.pitch, input.grid.y.pitch, z,
+                        lambda, taper_x.pass, taper_x.stop,       taper_y.pass,       taper_y.stop};
+  const std::shared_ptr<const Transfer> h = CachedTransfer(key, options.threads);
+  // Rows in order, each reading its quadrant row with a mirrored index: one
+  // sequential pass over the window. Only bins that lose power (evanescent
+  // or tapered) are measured; the total is the input's, by Parseval.
+  double input_power = 0;
+  for (const Complex& v : input.values) input_power += std::norm(v);
+  const double total = input_power * static_cast<double>(nx) * ny;
+  std::atomic<double> evanescent{0}, limited{0};
+  ParallelFor(ny, options.threads, [&](int begin, int end) {
+    double e = 0, l = 0;
+    const std::size_t qw = static_cast<std::size_t>(h->hx) + 1;
+    for (int j = begin; j < end; ++j) {
+      const std::size_t q = static_cast<std::size_t>(std::min(j, ny - j)) * qw;
+      const Complex* f = h->factor.data() + q;
+      const float* kept = h->kept.data() + q;
+      Complex* row = a.data() + static_cast<std::size_t>(j) * nx;
+      auto apply = [&](int i, int iq) {
+        const float k = kept[iq];
+        if (k != 1.0f) {
+          const double p = std::norm(row[i]);
+          e += k < 0 ? p : 0.0;
+          l += k < 0 ? 0.0 : p * (1 - k);
+        }
+        row[i] *= f[iq];
+      };
+      for (int i = 0; i <= h->hx; ++i) apply(i, i);
+      for (int i = h->hx + 1; i < nx; ++i) apply(i, nx - i);
+    }
+    evanescent += e;
+    limited += l;
+  });
+  Report(total, evanescent, limited, lambda * std::min(taper_x.pass, taper_y.pass),
+         options.tolerance, &out.sampling, &out.warnings);
+  out.field = internal::InverseToSensor(a, Grid2D{wx.grid, wy.grid}, sensor, options.threads);
+  return out;
+}
+
+}  // namespace fringe

@@ -1,0 +1,30 @@
+// ANGULAR_SPECTRUM: exact scalar propagation, no paraxial approximation:
+//   H(u, v) = exp(i 2 pi z sqrt(1/lambda^2 - u^2 - v^2))
+// on a padded window, band-limited (Matsushima & Shimobaba 2009: components
+// beyond 1 / (lambda sqrt((2 du z)^2 + 1)) would wrap around the window and
+// are dropped) and with evanescent components (|u| > 1/lambda) dropped; both
+// losses are reported.
+#pragma once
+
+#include "fringe/wave/propagation.h"
+
+namespace fringe {
+
+StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double distance,
+                                                double wavelength, const Grid1D& sensor,
+                                                const PropagationOptions& options = {});
+StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double distance,
+                                                double wavelength, const Grid2D& sensor,
+                                                const PropagationOptions& options = {});
+
+// The samples of the window PropagateAngularSpectrum takes along one axis
+// for a field on `input` whose light leaves [support_lo, support_hi] (m),
+// onto `sensor` (for cost predictions: AUTO's PredictCosts and UseDirectSum):
+// three times the light's reach (internal::LightReach), at least `padding`
+// times the input, 4x near the aperture, 7-smooth (past 2^30 samples, its
+// width in samples); not bounded by max_window_samples.
+double AngularSpectrumWindowSize(const Grid1D& input, double support_lo, double support_hi,
+                                 const Grid1D& sensor, double distance, double wavelength,
+                                 int padding = PropagationOptions{}.padding);
+
+}  // namespace fringe
