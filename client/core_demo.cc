@@ -15,13 +15,13 @@
 #include <iostream>
 #include <numbers>
 
-#include "fringe/scene/illumination.h"
-#include "fringe/render/line_render.h"
 #include "fringe/phase_space/phase_space_picture.h"
-#include "fringe/wave/propagation.h"
-#include "fringe/planning/sampling.h"
-#include "fringe/scene/transmittance.h"
 #include "fringe/phase_space/wdf.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/render/line_render.h"
+#include "fringe/scene/illumination.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/wave/propagation.h"
 #include "image_file.h"
 
 namespace {

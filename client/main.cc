@@ -403,12 +403,13 @@ int Plan(const Common& c, const std::string& scene_path) {
         "source part(s): %.3g s, %.3g MB\n",
         p.what().c_str(), v1::Method_Name(p.method()).c_str(), p.sampling_factor(),
         p.grating_samples_x(), p.grating_samples_y(), p.wavelengths(), p.coherent_components(),
-        p.predicted_seconds(), p.bytes() / 1e6);
+        p.predicted_seconds(), p.memory_bytes() / 1e6);
   }
   std::printf("  predicted %.3g s (at most %.3g s) on %d thread(s), %.3g MB\n",
               plan.predicted_seconds(), plan.predicted_max_seconds(), plan.threads(),
               plan.memory_bytes() / 1e6);
-  std::printf("  error budget %.3g:\n", plan.error_budget_total());
+  std::printf("  error budget %.3g (predicted parts %.3g):\n", plan.error_budget_total(),
+              plan.predicted_error());
   for (const v1::ErrorPart& e : plan.error_budget()) {
     std::printf("    %-24s %s%.3g  %s\n", e.part().c_str(), e.measured() ? "<= " : "", e.estimate(),
                 e.basis().c_str());

@@ -328,7 +328,7 @@ void PlanToProto(const RenderPlan& plan, v1::RenderPlan* out) {
     q->set_wavelengths(p.wavelengths);
     q->set_coherent_components(p.components);
     q->set_predicted_seconds(p.seconds);
-    q->set_bytes(p.bytes);
+    q->set_memory_bytes(p.bytes);
   }
   for (const ErrorPart& e : plan.error_budget) {
     v1::ErrorPart* q = out->add_error_budget();
@@ -338,6 +338,7 @@ void PlanToProto(const RenderPlan& plan, v1::RenderPlan* out) {
     q->set_measured(e.measured);
   }
   out->set_error_budget_total(plan.error_budget_total);
+  out->set_predicted_error(plan.predicted_error);
   out->set_threads(plan.threads);
   out->set_predicted_seconds(plan.predicted_seconds);
   out->set_predicted_max_seconds(plan.predicted_max_seconds);

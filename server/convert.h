@@ -5,10 +5,10 @@
 
 #include <grpcpp/support/status.h>
 
+#include "fringe/base/status.h"
+#include "fringe/phase_space/scene_wdf.h"
 #include "fringe/planning/plan.h"
 #include "fringe/render/render.h"
-#include "fringe/phase_space/scene_wdf.h"
-#include "fringe/base/status.h"
 #include "fringe/v1/fringe.pb.h"
 #include "wdf_cache.h"
 

@@ -21,8 +21,8 @@
 #include <mutex>
 #include <string>
 
-#include "fringe/wave/propagation.h"
 #include "fringe/base/status.h"
+#include "fringe/wave/propagation.h"
 #include "wdf_cache.h"
 
 namespace fringe::server {

@@ -180,6 +180,7 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   // The plan first (milliseconds): the response reports it beside what the
   // render measured.
   StatusOr<RenderPlan> plan = PlanScene(*scene, options);
+  if (!plan.ok()) spdlog::debug("[{}] Render: no plan ({})", id, plan.status().ToString());
   options.progress = ProgressWriter(&out, &watch.flag());
   const auto compute_start = Clock::now();
   StatusOr<RenderedImage> image = RenderScene(*scene, options);

@@ -13,8 +13,8 @@
 #include <string>
 
 #include "auth.h"
-#include "fringe/render/render.h"
 #include "fringe/base/status.h"
+#include "fringe/render/render.h"
 #include "fringe/v1/fringe.pb.h"
 #include "metrics.h"
 #include "wdf_cache.h"

@@ -27,9 +27,9 @@
 #include <vector>
 
 #include "bench_scenes.h"
-#include "fringe/wave/closed_forms.h"
-#include "fringe/render/render.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/render/render.h"
+#include "fringe/wave/closed_forms.h"
 
 namespace {
 

@@ -7,8 +7,8 @@
 #include <string>
 #include <vector>
 
-#include "fringe/wave/closed_forms.h"
 #include "fringe/render/render.h"
+#include "fringe/wave/closed_forms.h"
 
 namespace fringe::bench {
 

@@ -81,7 +81,8 @@ int main(int argc, char** argv) {
       rows.push_back({c.scene + " by " + MethodName(m), s});
     }
   }
-  int planned = 0, within = 0, bracketed = 0, same_method = 0, in_budget = 0;
+  int planned = 0, within = 0, bracketed = 0, same_method = 0, in_budget = 0, predicted_ok = 0,
+      refused_after_plan = 0;
   double lo = HUGE_VAL, hi = 0;
   std::vector<double> ratios;
   std::printf("%-44s %-17s %-17s %9s %9s %6s %8s %8s %8s\n", "scene", "planned", "rendered",
@@ -101,6 +102,9 @@ int main(int argc, char** argv) {
       measured = std::min(measured, Seconds(start));
     }
     if (!img.ok()) {
+      // A plan the render does not keep: counted against the plan.
+      ++planned;
+      ++refused_after_plan;
       std::printf("%-44s planned, but the render failed: %s\n", r.name.c_str(),
                   img.status().ToString().c_str());
       continue;
@@ -116,6 +120,8 @@ int main(int argc, char** argv) {
     const RenderDiagnostics& d = img->diagnostics;
     same_method += d.method == plan->diagnostics.method;
     in_budget += d.estimated_error <= plan->error_budget_total * (1 + 1e-9) || !d.warnings.empty();
+    // The predicted parts alone (no bound the checks fill up to the tolerance).
+    predicted_ok += d.estimated_error <= 2 * plan->predicted_error || !d.warnings.empty();
     std::printf("%-44s %-17s %-17s %9.4f %9.4f %6.2f %8.2f %8.2g %8.2g\n", r.name.c_str(),
                 MethodName(plan->diagnostics.method), MethodName(d.method), plan->predicted_seconds,
                 measured, ratio, 1e3 * plan->planning_seconds, plan->error_budget_total,
@@ -126,9 +132,9 @@ int main(int argc, char** argv) {
   std::printf(
       "plan: %d scenes; predicted time within 3x of measured: %d of %d (ratio %.2f..%.2f, median "
       "%.2f); within [predicted / 3, 3 x the most predicted]: %d of %d; rendered by the planned "
-      "method: %d of %d; estimate within the plan's budget or "
-      "warned: %d of %d\n",
-      planned, within, planned, lo, hi, median, bracketed, planned, same_method, planned, in_budget,
-      planned);
+      "method: %d of %d; planned but refused at render: %d; estimate within the plan's budget or "
+      "warned: %d of %d, within twice its predicted parts or warned: %d of %d\n",
+      planned, within, planned, lo, hi, median, bracketed, planned, same_method, planned,
+      refused_after_plan, in_budget, planned, predicted_ok, planned);
   return planned > 0 ? 0 : 1;
 }

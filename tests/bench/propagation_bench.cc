@@ -11,9 +11,9 @@
 #include <thread>
 
 #include "bench_util.h"
+#include "fringe/scene/transmittance.h"
 #include "fringe/wave/angular_spectrum.h"
 #include "fringe/wave/fresnel.h"
-#include "fringe/scene/transmittance.h"
 
 namespace {
 

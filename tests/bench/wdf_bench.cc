@@ -10,8 +10,8 @@
 #include <numbers>
 
 #include "bench_util.h"
-#include "fringe/wave/fft.h"
 #include "fringe/phase_space/wdf.h"
+#include "fringe/wave/fft.h"
 
 namespace {
 

@@ -16,12 +16,12 @@
 #include <numeric>
 
 #include "bench_util.h"
-#include "fringe/render/line_render.h"
-#include "fringe/planning/sampling.h"
-#include "fringe/scene/transmittance.h"
 #include "fringe/phase_space/wdf.h"
 #include "fringe/phase_space/wdf_projection.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/render/line_render.h"
+#include "fringe/scene/transmittance.h"
 
 namespace {
 
@@ -44,8 +44,8 @@ Scene MakeScene(int pixels, int wavelengths, int samples) {
       fringe::Grid1D::Centered(fringe::NextFftSize(std::max(samples, own)), kPitch);
   const fringe::Field1D f = fringe::BandLimitForWdf(fringe::SampleX(**t, grid, 550e-9));
   const fringe::Grid1D sensor = fringe::Grid1D::Symmetric(pixels, 500e-6 / pixels);
-  const fringe::WdfColumns band = fringe::ChooseWdfColumns(
-      grid, kZ, sensor.first(), sensor.last(), 400e-9, 700e-9, 0, 0, true);
+  const fringe::WdfColumns band =
+      fringe::ChooseWdfColumns(grid, kZ, sensor.first(), sensor.last(), 400e-9, 700e-9, 0, 0, true);
   Scene s{fringe::ShearableWdf::Prepare(*fringe::WdfBand(f, band)), {}, sensor};
   for (int i = 0; i < wavelengths; ++i)
     s.wavelengths.push_back(400e-9 + (i + 0.5) * 300e-9 / wavelengths);
@@ -84,7 +84,6 @@ void Args(benchmark::internal::Benchmark* b) {
 }
 BENCHMARK(BM_Render)->Apply(Args);
 BENCHMARK(BM_Stream)->Apply(Args);
-
 
 // A 2 mm grating (50 um period) at 0.5 m, 1024 pixels over 8 mm, 500 nm,
 // under a disk of diameter D (um) at 1 m.
@@ -146,12 +145,13 @@ int main(int argc, char** argv) {
     const double f = reporter.Time(at + "0/"), c = reporter.Time(at + "1/"),
                  w = reporter.Time(at + "2/");
     if (f <= 0 || c <= 0 || w <= 0) continue;
-    const int points = static_cast<int>(fringe::RenderLine(Extended(d, fringe::Method::kFresnel))
-                                            ->coherent_components);
+    const int points = static_cast<int>(
+        fringe::RenderLine(Extended(d, fringe::Method::kFresnel))->coherent_components);
     std::printf("%-10d %8d %12.2f %12.2f %12.2f %10.2f %10.2f\n", d, points, f, c, w, c / f, w / f);
   }
-  std::printf("an extended source: FRESNEL sums the source's Gauss-Chebyshev points; the WDF weighs\n"
-              "its lags by the coherence 2 J1(v)/v, one WDF per wavelength (warm: from a store)\n");
+  std::printf(
+      "an extended source: FRESNEL sums the source's Gauss-Chebyshev points; the WDF weighs\n"
+      "its lags by the coherence 2 J1(v)/v, one WDF per wavelength (warm: from a store)\n");
   benchmark::Shutdown();
   return 0;
 }

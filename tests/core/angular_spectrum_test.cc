@@ -9,10 +9,10 @@
 #include <cmath>
 #include <numbers>
 
+#include "fringe/scene/transmittance.h"
 #include "fringe/wave/closed_forms.h"
 #include "fringe/wave/fresnel.h"
 #include "fringe/wave/rayleigh_sommerfeld.h"
-#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 
 namespace fringe {

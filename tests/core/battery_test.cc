@@ -1,17 +1,20 @@
-// A seeded random battery of line scenes (issue 18): slits, double slits,
+// Seeded random batteries (issue 18). Line scenes: slits, double slits,
 // amplitude and phase gratings under normal and tilted plane waves and
 // point sources, Fresnel numbers 0.03-30, sensors reaching up to 38
-// degrees, AUTO against RAYLEIGH_SOMMERFELD at four times the sampling. It
-// counts the renders over the tolerance that neither warn nor report an
-// estimate reaching the true error ("silent"): the goal is none.
+// degrees, AUTO against RAYLEIGH_SOMMERFELD at four times the sampling. 2D
+// scenes: rectangles, disks, pinhole pairs and crossed gratings in the same
+// regimes on 10-20 pixels per axis, against RAYLEIGH_SOMMERFELD at the
+// rule's sampling. Each counts the renders over the tolerance that neither
+// warn nor report an estimate reaching the true error ("silent"; the goal is
+// none), and those whose true error is beyond the dry run's budget.
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 #include <string>
 
-#include "fringe/planning/plan.h"
 #include "fringe/base/relative_l2.h"
+#include "fringe/planning/plan.h"
 #include "fringe/render/render.h"
 
 namespace fringe {
@@ -20,6 +23,7 @@ namespace {
 struct Drawn {
   SceneDesc scene;
   std::string what;
+  double fresnel_number = 0;  // as drawn
 };
 
 Drawn DrawLineScene(std::mt19937& rng) {
@@ -63,6 +67,56 @@ Drawn DrawLineScene(std::mt19937& rng) {
   const double theta = log_uniform(0.005, 0.78);
   const double half = std::max(width, s.distance * std::tan(theta));
   s.sensor = {2 * half, 0, 64 + static_cast<int>(u(rng) * 192), 1, false};
+  d.what += " at N = " + std::to_string(n) + ", sensor to " + std::to_string(theta) + " rad";
+  return d;
+}
+
+// A 2D scene: rectangles, disks, two pinholes and crossed gratings, the
+// same regimes as the line scenes on a few pixels per axis (the exact
+// reference is a direct sum over them).
+Drawn Draw2DScene(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(0, 1);
+  auto log_uniform = [&](double a, double b) { return a * std::pow(b / a, u(rng)); };
+  Drawn d;
+  SceneDesc& s = d.scene;
+  const double lambda = 550e-9;
+  s.spectrum = WavelengthList{{lambda}, {}};
+  double width = 0;
+  const int kind = static_cast<int>(u(rng) * 4);
+  if (kind == 1) {
+    width = log_uniform(5e-6, 100e-6);
+    s.grating = CircularAperture{width};
+    d.what = "disk";
+  } else if (kind == 2) {
+    const double dia = log_uniform(3e-6, 20e-6), sep = dia * log_uniform(2, 6);
+    s.grating = Pinholes{dia, {{-sep / 2, 0}, {sep / 2, 0}}};
+    width = sep + dia;
+    d.what = "pinholes";
+  } else if (kind == 3) {
+    const double period = log_uniform(5e-6, 20e-6);
+    width = period * std::round(log_uniform(3, 5));
+    s.grating = AmplitudeGrating{
+        .period = period, .width = width, .height = width, .orientation = Orientation::kXY};
+    d.what = "crossed grating";
+  } else {
+    width = log_uniform(5e-6, 100e-6);
+    s.grating = RectAperture{width, width * log_uniform(0.3, 1)};
+    d.what = "rectangle";
+  }
+  const double n = log_uniform(0.03, 30);
+  d.fresnel_number = n;
+  s.distance = width * width / (4 * lambda * n);
+  if (u(rng) < 0.3) {
+    s.source = PlaneWave{.angle_x = u(rng) * 0.15, .angle_y = u(rng) * 0.05};
+    d.what += ", tilted";
+  } else if (u(rng) < 0.2) {
+    s.source = PointSource{0, 0, s.distance * log_uniform(2, 50)};
+    d.what += ", point source";
+  }
+  const double theta = log_uniform(0.005, 0.78);
+  const double half = std::max(width, s.distance * std::tan(theta));
+  const int pixels = 10 + static_cast<int>(u(rng) * 11);
+  s.sensor = {2 * half, 2 * half, pixels, pixels, false};
   d.what += " at N = " + std::to_string(n) + ", sensor to " + std::to_string(theta) + " rad";
   return d;
 }
@@ -144,6 +198,64 @@ TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
   // but the same four (measured 2026-12-24; 14 of 300 taken by another
   // method than planned: FRESNEL's landing check at render). A ratchet too.
   EXPECT_LE(beyond_budget, 4);
+}
+
+}  // namespace
+}  // namespace fringe
+
+namespace fringe {
+namespace {
+
+TEST(Battery, TwoDimensionalScenesRarelyMissTheirToleranceSilently) {
+  int renders = 0, over = 0, silent = 0, beyond_budget = 0, refused = 0;
+  double worst = 0;
+  std::mt19937 rng(2026);
+  for (int k = 0; k < 30; ++k) {
+    Drawn d = Draw2DScene(rng);
+    SceneDesc reference = d.scene;
+    reference.method = Method::kRayleighSommerfeld;
+    reference.sampling_factor = 1;
+    reference.sampling_factor_given = true;
+    RenderOptions o;
+    o.threads = 1;
+    // The reference's own plan says what it costs: a direct sum planned
+    // over 1 s (the near field's N^2 terms) is left out, so the suite stays
+    // quick (it runs under the sanitizers too).
+    auto cost = PlanScene(reference, o);
+    if (!cost.ok() || cost->predicted_seconds > 1.0) {
+      ++refused;
+      continue;
+    }
+    auto exact = RenderScene(reference, o);
+    ASSERT_TRUE(exact.ok()) << d.what << ": " << exact.status();
+    auto plan = PlanScene(d.scene, o);
+    auto automatic = RenderScene(d.scene, o);
+    ASSERT_TRUE(plan.ok()) << d.what << ": " << plan.status();
+    ASSERT_TRUE(automatic.ok()) << d.what << ": " << automatic.status();
+    ++renders;
+    const RenderDiagnostics& diag = automatic->diagnostics;
+    const double error = RelativeL2(automatic->pixels, exact->pixels);
+    if (error > plan->error_budget_total && !Warned(diag)) ++beyond_budget;
+    if (error <= d.scene.tolerance) continue;
+    ++over;
+    if (Warned(diag) || diag.estimated_error >= error) continue;
+    ++silent;
+    worst = std::max(worst, error / std::max(diag.estimated_error, 1e-300));
+    std::printf("silent 2D: scene %d, %s: %s, estimate %.2g, error %.2g\n", k, d.what.c_str(),
+                MethodName(diag.method), diag.estimated_error, error);
+  }
+  std::printf(
+      "battery 2D: %d renders (%d without a reference), %d over the tolerance, %d of them silent "
+      "(worst true error / estimate %.3g); %d beyond their plan's budget unwarned\n",
+      renders, refused, over, silent, worst, beyond_budget);
+  // Measured 2026-12-24: 28 renders (2 references planned over 1 s left
+  // out), 7 over the tolerance, 2 silent: a crossed grating under a point
+  // source by FRESNEL at N = 0.042 (0.012 off, estimated 0.0034) and one at
+  // N = 12.9 by ANGULAR_SPECTRUM on the ladder (0.013, its check 0.0057;
+  // against a reference at the rule's sampling). A ratchet.
+  EXPECT_GE(renders, 25);
+  EXPECT_LE(silent, 2);
+  EXPECT_LE(beyond_budget, 2);
 }
 
 }  // namespace

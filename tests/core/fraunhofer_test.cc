@@ -6,8 +6,8 @@
 
 #include <cmath>
 
-#include "fringe/wave/closed_forms.h"
 #include "fringe/scene/transmittance.h"
+#include "fringe/wave/closed_forms.h"
 #include "solver_test_util.h"
 
 namespace fringe {

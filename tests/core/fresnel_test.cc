@@ -7,9 +7,9 @@
 
 #include <cmath>
 
+#include "fringe/scene/transmittance.h"
 #include "fringe/wave/angular_spectrum.h"
 #include "fringe/wave/closed_forms.h"
-#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 
 namespace fringe {

@@ -6,10 +6,10 @@
 #include <numbers>
 #include <numeric>
 
+#include "fringe/phase_space/wdf.h"
+#include "fringe/scene/transmittance.h"
 #include "fringe/wave/propagation.h"
 #include "fringe/wave/special_functions.h"
-#include "fringe/scene/transmittance.h"
-#include "fringe/phase_space/wdf.h"
 
 namespace fringe {
 namespace {

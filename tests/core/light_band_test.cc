@@ -8,10 +8,10 @@
 #include <cmath>
 #include <string>
 
-#include "fringe/render/line_render.h"
-#include "fringe/planning/sampling.h"
-#include "fringe/scene/transmittance.h"
 #include "fringe/phase_space/wdf.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/render/line_render.h"
+#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 
 namespace fringe {

@@ -10,8 +10,8 @@
 #include <memory>
 #include <numbers>
 
-#include "fringe/wave/closed_forms.h"
 #include "fringe/scene/illumination.h"
+#include "fringe/wave/closed_forms.h"
 #include "solver_test_util.h"
 
 namespace fringe {

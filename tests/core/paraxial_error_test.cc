@@ -9,12 +9,12 @@
 #include <numbers>
 #include <vector>
 
-#include "fringe/wave/fresnel.h"
-#include "fringe/wave/rayleigh_sommerfeld.h"
-#include "fringe/render/render.h"
 #include "fringe/phase_space/scene_wdf.h"
+#include "fringe/render/render.h"
 #include "fringe/scene/spectrum.h"
 #include "fringe/scene/transmittance.h"
+#include "fringe/wave/fresnel.h"
+#include "fringe/wave/rayleigh_sommerfeld.h"
 #include "solver_test_util.h"
 #include "test_util.h"
 

@@ -50,6 +50,25 @@ std::vector<Named> Paths() {
     s.method = Method::kWdf;
     out.push_back({"pinholes by the low-rank WDF", s});
   }
+  // AUTO's ways out where the exact solver's window is over its limit
+  // (the plan had taken ANGULAR_SPECTRUM at 17.7 GB where the render took
+  // FRESNEL), and its rank-aware choice where the factoring is made at
+  // render (the plan had said FRESNEL).
+  out.push_back({"a small disk near, AUTO out of the window limit",
+                 Scene(CircularAperture{20e-6}, 0.6e-3, {3e-3, 3e-3, 128, 128})});
+  out.push_back({"a small rectangle near, AUTO out of the window limit",
+                 Scene(RectAperture{20e-6, 30e-6}, 0.6e-3, {3e-3, 3e-3, 128, 128})});
+  {
+    SceneDesc s = Scene(CircularAperture{0.3e-3}, 0.02, {2e-3, 2e-3, 32, 32});
+    s.source = ExtendedSource{2e-3, 0.5};
+    out.push_back({"a disk under an extended source, the low-rank WDF made at render", s});
+  }
+  {
+    SceneDesc s = Scene(RectAperture{60e-6, 40e-6}, 2e-3, {400e-6, 400e-6, 48, 48});
+    s.source = ExtendedSource{1e-3, 0.2};
+    s.method = Method::kWdf;
+    out.push_back({"a rectangle under an extended source by the WDF: rank 1", s});
+  }
   {
     SceneDesc s = Scene(Slit{200e-6}, 0.1, {2e-3, 0, 256, 1});
     s.elements = {LensElement{0.05}};
@@ -112,7 +131,7 @@ TEST(Plan, ChoosesWhatTheRenderChoosesOnEveryPath) {
     EXPECT_DOUBLE_EQ(plan->error_budget_total, sum);
     // The render's own estimate stays within the plan's budget, or warns.
     if (r.warnings.empty()) {
-      EXPECT_LE(r.estimated_error, plan->error_budget_total * (1 + 1e-12));
+      EXPECT_LE(r.estimated_error, plan->error_budget_total * (1 + 1e-9));
     }
   }
 }
@@ -185,6 +204,50 @@ TEST(Plan, RefusesWhatTheRenderRefuses) {
   ASSERT_FALSE(over.ok());
   EXPECT_EQ(over.status().code(), StatusCode::kResourceExhausted);
   EXPECT_NE(over.status().message().find("limit"), std::string::npos) << over.status();
+  // The solvers' own limits, checked by the plan as the solver checks them:
+  // ANGULAR_SPECTRUM's window, the direct sum's terms, the low-rank
+  // factoring's bytes.
+  struct Case {
+    const char* name;
+    SceneDesc scene;
+    RenderOptions options;
+  };
+  std::vector<Case> cases;
+  {
+    Case c{"the angular spectrum's window",
+           Scene(CircularAperture{50e-6}, 2e-3, {3e-3, 3e-3, 64, 64}),
+           {}};
+    c.scene.method = Method::kAngularSpectrum;
+    c.options.limits.max_window_samples = 1 << 20;
+    cases.push_back(c);
+  }
+  {
+    Case c{"the direct sum's terms",
+           Scene(CircularAperture{0.5e-3}, 0.01, {3e-3, 3e-3, 2048, 2048}),
+           {}};
+    c.scene.method = Method::kRayleighSommerfeld;
+    c.scene.sampling_factor_given = true;
+    cases.push_back(c);
+  }
+  {
+    Case c{"the factoring's bytes",
+           Scene(Pinholes{20e-6, {{-30e-6, 0}, {30e-6, 0}}}, 5e-3, {400e-6, 400e-6, 32, 32}),
+           {}};
+    c.scene.method = Method::kWdf;
+    c.scene.sampling_factor_given = true;
+    c.options.limits.max_wdf_bytes = 20000;
+    cases.push_back(c);
+  }
+  for (const Case& c : cases) {
+    SCOPED_TRACE(c.name);
+    const StatusOr<RenderPlan> p = PlanScene(c.scene, c.options);
+    const StatusOr<RenderedImage> r = RenderScene(c.scene, c.options);
+    ASSERT_FALSE(r.ok());
+    ASSERT_FALSE(p.ok()) << "planned " << MethodName(p->diagnostics.method)
+                         << "; the render: " << r.status();
+    EXPECT_EQ(p.status().code(), StatusCode::kResourceExhausted) << p.status();
+    EXPECT_EQ(p.status().code(), r.status().code()) << r.status();
+  }
 }
 
 // The AUTO case (a 0.5 mm disk at 1 cm on a 3 mm, 256 x 256

@@ -7,12 +7,12 @@
 #include <cmath>
 #include <numbers>
 
-#include "fringe/render/line_render.h"
-#include "fringe/render/render.h"
-#include "fringe/scene/transmittance.h"
 #include "fringe/phase_space/wdf.h"
 #include "fringe/phase_space/wdf_projection.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/render/line_render.h"
+#include "fringe/render/render.h"
+#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 #include "test_util.h"
 

@@ -5,9 +5,9 @@
 
 #include <cmath>
 
+#include "fringe/scene/transmittance.h"
 #include "fringe/wave/closed_forms.h"
 #include "fringe/wave/fresnel.h"
-#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 
 namespace fringe {

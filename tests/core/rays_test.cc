@@ -7,9 +7,9 @@
 #include <cmath>
 #include <numeric>
 
+#include "fringe/phase_space/wdf.h"
 #include "fringe/planning/sampling.h"
 #include "fringe/scene/transmittance.h"
-#include "fringe/phase_space/wdf.h"
 #include "solver_test_util.h"
 
 namespace fringe {

@@ -6,9 +6,9 @@
 
 #include <string>
 
-#include "fringe/wave/propagation.h"
 #include "fringe/base/relative_l2.h"
 #include "fringe/render/render.h"
+#include "fringe/wave/propagation.h"
 
 namespace fringe {
 namespace {

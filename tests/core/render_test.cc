@@ -8,8 +8,8 @@
 #include <numbers>
 #include <string>
 
-#include "fringe/wave/closed_forms.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/wave/closed_forms.h"
 #include "scene_test_util.h"
 #include "solver_test_util.h"
 

@@ -61,8 +61,12 @@ namespace {
 TEST(Sampling, LadderRungsHoldTheNeededBandAndNearbyNeedsShareOne) {
   const double dx = 4e-6;
   const Grid1D grid = Grid1D::Centered(61, dx);
-  auto u_of = [&](const WdfColumns& c, int k) { return (k - c.lag_size / 2) / (2.0 * c.lag_size * dx); };
-  auto need_at = [&](double z) { return ChooseWdfColumns(grid, z, -1e-3, 1e-3, 5e-7, 6e-7, 0, 0, true); };
+  auto u_of = [&](const WdfColumns& c, int k) {
+    return (k - c.lag_size / 2) / (2.0 * c.lag_size * dx);
+  };
+  auto need_at = [&](double z) {
+    return ChooseWdfColumns(grid, z, -1e-3, 1e-3, 5e-7, 6e-7, 0, 0, true);
+  };
   for (double z : {0.01, 0.07, 0.3}) {
     const WdfColumns need = need_at(z);
     const std::vector<WdfColumns> rungs = LadderWdfColumns(need);
@@ -86,13 +90,14 @@ TEST(Sampling, LadderRungsHoldTheNeededBandAndNearbyNeedsShareOne) {
   for (double z : {0.05, 0.08}) {
     const std::vector<WdfColumns> accepted = LadderWdfColumns(need_at(z));
     EXPECT_FALSE(same(accepted[0], held)) << z;  // not what it computes,
-    EXPECT_TRUE(std::any_of(accepted.begin(), accepted.end(),
-                            [&](const WdfColumns& c) { return same(c, held); }))
-        << z;  // but what it accepts
+    EXPECT_TRUE(std::any_of(accepted.begin(), accepted.end(), [&](const WdfColumns& c) {
+      return same(c, held);
+    })) << z;  // but what it accepts
   }
   // 12 cm needs twice the lags: another entry.
   const std::vector<WdfColumns> far = LadderWdfColumns(need_at(0.12));
-  EXPECT_FALSE(std::any_of(far.begin(), far.end(), [&](const WdfColumns& c) { return same(c, held); }));
+  EXPECT_FALSE(
+      std::any_of(far.begin(), far.end(), [&](const WdfColumns& c) { return same(c, held); }));
 }
 
 }  // namespace

@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "fringe/phase_space/rays.h"
-#include "fringe/render/render.h"
 #include "fringe/phase_space/scene_wdf.h"
+#include "fringe/render/render.h"
 
 namespace fringe {
 namespace {

@@ -9,12 +9,12 @@
 #include <string>
 
 #include "fringe/base/bytes.h"
-#include "fringe/scene/illumination.h"
-#include "fringe/render/render.h"
 #include "fringe/phase_space/scene_wdf.h"
-#include "fringe/scene/transmittance.h"
 #include "fringe/phase_space/wdf.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/render/render.h"
+#include "fringe/scene/illumination.h"
+#include "fringe/scene/transmittance.h"
 #include "solver_test_util.h"
 
 namespace fringe {

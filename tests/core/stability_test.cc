@@ -7,8 +7,8 @@
 #include <chrono>
 #include <cmath>
 
-#include "fringe/wave/closed_forms.h"
 #include "fringe/render/render.h"
+#include "fringe/wave/closed_forms.h"
 #include "solver_test_util.h"
 
 namespace fringe {

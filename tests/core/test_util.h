@@ -6,8 +6,8 @@
 #include <complex>
 #include <vector>
 
-#include "fringe/wave/field.h"
 #include "fringe/base/status.h"
+#include "fringe/wave/field.h"
 
 namespace fringe::testing {
 

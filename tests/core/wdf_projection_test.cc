@@ -9,10 +9,10 @@
 #include <cmath>
 #include <vector>
 
-#include "fringe/wave/fresnel.h"
+#include "fringe/phase_space/wdf.h"
 #include "fringe/planning/sampling.h"
 #include "fringe/scene/transmittance.h"
-#include "fringe/phase_space/wdf.h"
+#include "fringe/wave/fresnel.h"
 #include "solver_test_util.h"
 
 namespace fringe {

@@ -11,11 +11,11 @@
 #include <numbers>
 
 #include "fringe/base/bytes.h"
-#include "fringe/wave/fresnel.h"
-#include "fringe/render/line_render.h"
 #include "fringe/base/relative_l2.h"
 #include "fringe/phase_space/wdf.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/render/line_render.h"
+#include "fringe/wave/fresnel.h"
 #include "solver_test_util.h"
 
 namespace fringe {

@@ -8,12 +8,12 @@
 
 #include <cmath>
 
-#include "fringe/wave/propagation.h"
 #include "fringe/base/relative_l2.h"
-#include "fringe/render/render.h"
-#include "fringe/planning/sampling.h"
 #include "fringe/phase_space/scene_wdf.h"
 #include "fringe/phase_space/wdf.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/render/render.h"
+#include "fringe/wave/propagation.h"
 
 namespace fringe {
 namespace {

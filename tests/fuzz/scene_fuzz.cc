@@ -2,17 +2,17 @@
 // planning path, as the server runs them on every request, never rendering.
 // Input: bytes taken as a scene's JSON (SCENE.md), or, when it parses as a
 // whole request, {"scene": ...}; bytes starting with PNG's signature are an
-// image mask's PNG (the decoder: header checks, libpng through OpenImageIO). Every input must end in a value or a clear
-// error; a crash, a sanitizer report, a hang or an uncaught exception is a
+// image mask's PNG (the decoder: header checks, libpng through OpenImageIO). Every input must end
+// in a value or a clear error; a crash, a sanitizer report, a hang or an uncaught exception is a
 // finding (then add the input to tests/fuzz/regressions/).
 #include <cstddef>
 #include <cstdint>
 #include <string>
 
 #include "convert.h"
+#include "fringe/planning/sampling.h"
 #include "fringe/render/line_render.h"
 #include "fringe/render/render.h"
-#include "fringe/planning/sampling.h"
 #include "fringe/scene/spectrum.h"
 #include "fringe/scene/transmittance.h"
 #include "json.h"
@@ -44,8 +44,8 @@ void Plan(const fringe::SceneDesc& s, const fringe::RenderLimits& limits) {
   line.sampling_factor = s.sampling_factor;
   (void)fringe::ChooseLineMethod(line);
   (void)fringe::ChooseRenderGrid(half, line.sensor, s.distance, 0, spectrum.wavelengths.front(),
-                                 spectrum.wavelengths.back(), 0, false,
-                                 limits.max_grating_samples, s.sampling_factor);
+                                 spectrum.wavelengths.back(), 0, false, limits.max_grating_samples,
+                                 s.sampling_factor);
 }
 
 }  // namespace
@@ -56,7 +56,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   if (json.rfind("\x89PNG", 0) == 0) {
     // PNG bytes: an image mask's amplitude, then phase, decoded and planned.
     (void)fringe::v1::ParseJson(R"({"distance": 0.01, "method": "FRESNEL",
-        "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 32, "pixelsY": 32}})", &scene);
+        "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 32, "pixelsY": 32}})",
+                                &scene);
     fringe::v1::ImageMask* mask = scene.mutable_grating()->mutable_image();
     mask->set_pixel_pitch(5e-6);
     mask->set_amplitude(json);

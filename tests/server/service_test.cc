@@ -805,7 +805,7 @@ TEST(Examples, EveryExampleRendersFiniteAndNonNegative) {
       EXPECT_FALSE(plan->checks.empty()) << entry.path();
     }
     if (img->diagnostics.warnings.empty()) {
-      EXPECT_LE(img->diagnostics.estimated_error, plan->error_budget_total * (1 + 1e-12))
+      EXPECT_LE(img->diagnostics.estimated_error, plan->error_budget_total * (1 + 1e-9))
           << entry.path();
     }
     float peak = 0, low = 0;

@@ -11,8 +11,8 @@
 #include <string>
 #include <string_view>
 
-#include "fringe/wave/field.h"
 #include "fringe/base/grid.h"
+#include "fringe/wave/field.h"
 
 namespace fringe {
 

@@ -11,8 +11,8 @@
 #include <cstdint>
 #include <vector>
 
-#include "fringe/phase_space/phase_space.h"
 #include "fringe/base/status.h"
+#include "fringe/phase_space/phase_space.h"
 #include "fringe/phase_space/wdf_projection.h"
 
 namespace fringe {

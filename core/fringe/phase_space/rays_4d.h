@@ -33,9 +33,9 @@
 #include <functional>
 #include <vector>
 
-#include "fringe/wave/field.h"
-#include "fringe/phase_space/rays.h"
 #include "fringe/base/status.h"
+#include "fringe/phase_space/rays.h"
+#include "fringe/wave/field.h"
 
 namespace fringe {
 

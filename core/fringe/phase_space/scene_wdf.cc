@@ -5,21 +5,21 @@
 #include <tuple>
 
 #include "fringe/base/bytes.h"
-#include "fringe/scene/cell_average.h"
 #include "fringe/base/format.h"
-#include "fringe/scene/illumination.h"
-#include "fringe/planning/light_band.h"
-#include "fringe/render/line_render.h"
-#include "fringe/scene/profile.h"
-#include "fringe/wave/propagation.h"
-#include "fringe/wave/ray_matrix.h"
 #include "fringe/phase_space/rays_4d.h"
-#include "fringe/planning/sampling.h"
-#include "fringe/scene/spectrum.h"
-#include "fringe/scene/transmittance.h"
 #include "fringe/phase_space/wdf.h"
 #include "fringe/phase_space/wdf_store.h"
 #include "fringe/phase_space/wdf_transport.h"
+#include "fringe/planning/light_band.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/render/line_render.h"
+#include "fringe/scene/cell_average.h"
+#include "fringe/scene/illumination.h"
+#include "fringe/scene/profile.h"
+#include "fringe/scene/spectrum.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/wave/propagation.h"
+#include "fringe/wave/ray_matrix.h"
 
 namespace fringe {
 namespace {

@@ -8,10 +8,10 @@
 #include <cstdint>
 #include <vector>
 
-#include "fringe/scene/low_rank.h"
-#include "fringe/phase_space/phase_space.h"
 #include "fringe/base/status.h"
+#include "fringe/phase_space/phase_space.h"
 #include "fringe/phase_space/wdf.h"
+#include "fringe/scene/low_rank.h"
 
 namespace fringe {
 

@@ -5,10 +5,10 @@
 #include <numbers>
 #include <string>
 
-#include "fringe/wave/czt.h"
-#include "fringe/wave/fft.h"
 #include "fringe/base/parallel.h"
 #include "fringe/planning/sampling.h"
+#include "fringe/wave/czt.h"
+#include "fringe/wave/fft.h"
 
 namespace fringe {
 namespace {

@@ -17,9 +17,9 @@
 #include <cstdint>
 #include <span>
 
-#include "fringe/wave/field.h"
-#include "fringe/phase_space/phase_space.h"
 #include "fringe/base/status.h"
+#include "fringe/phase_space/phase_space.h"
+#include "fringe/wave/field.h"
 
 namespace fringe {
 

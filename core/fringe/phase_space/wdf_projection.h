@@ -30,11 +30,11 @@
 #include <string_view>
 #include <vector>
 
+#include "fringe/base/status.h"
 #include "fringe/phase_space/phase_space.h"
+#include "fringe/phase_space/wdf.h"
 #include "fringe/wave/propagation.h"
 #include "fringe/wave/ray_matrix.h"
-#include "fringe/base/status.h"
-#include "fringe/phase_space/wdf.h"
 
 namespace fringe {
 

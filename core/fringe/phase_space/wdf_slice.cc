@@ -8,12 +8,12 @@
 #include <thread>
 
 #include "fringe/base/bytes.h"
-#include "fringe/wave/czt.h"
-#include "fringe/wave/fft.h"
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
-#include "fringe/wave/propagation_internal.h"
 #include "fringe/planning/sampling.h"
+#include "fringe/wave/czt.h"
+#include "fringe/wave/fft.h"
+#include "fringe/wave/propagation_internal.h"
 
 namespace fringe {
 namespace {

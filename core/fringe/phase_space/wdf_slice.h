@@ -31,10 +31,10 @@
 #include <string_view>
 #include <vector>
 
-#include "fringe/wave/czt.h"
-#include "fringe/wave/field.h"
 #include "fringe/base/grid.h"
 #include "fringe/base/status.h"
+#include "fringe/wave/czt.h"
+#include "fringe/wave/field.h"
 
 namespace fringe {
 

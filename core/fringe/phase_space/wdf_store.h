@@ -15,9 +15,9 @@
 #include <string>
 #include <string_view>
 
-#include "fringe/scene/scene.h"
 #include "fringe/base/status.h"
 #include "fringe/phase_space/wdf_projection.h"
+#include "fringe/scene/scene.h"
 
 namespace fringe {
 

@@ -4,11 +4,11 @@
 #include <numbers>
 #include <string>
 
-#include "fringe/wave/czt.h"
-#include "fringe/wave/fft.h"
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
 #include "fringe/planning/sampling.h"
+#include "fringe/wave/czt.h"
+#include "fringe/wave/fft.h"
 
 namespace fringe {
 

@@ -7,8 +7,8 @@
 #pragma once
 
 #include "fringe/base/grid.h"
-#include "fringe/phase_space/phase_space.h"
 #include "fringe/base/status.h"
+#include "fringe/phase_space/phase_space.h"
 
 namespace fringe {
 

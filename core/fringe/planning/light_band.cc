@@ -4,8 +4,8 @@
 #include <cmath>
 #include <numbers>
 
-#include "fringe/wave/fft.h"
 #include "fringe/planning/sampling.h"
+#include "fringe/wave/fft.h"
 
 namespace fringe {
 

@@ -14,9 +14,9 @@
 
 #include <vector>
 
-#include "fringe/wave/field.h"
 #include "fringe/base/grid.h"
 #include "fringe/phase_space/wdf_projection.h"
+#include "fringe/wave/field.h"
 
 namespace fringe {
 

@@ -44,7 +44,9 @@ void Budget(RenderPlan* plan, const SceneDesc& s) {
                      "every wavelength is rendered",
                      true});
   }
-  if (d.method == Method::kWdf && d.dimension == Dimension::kLowRank) {
+  const bool factored = std::any_of(plan->passes.begin(), plan->passes.end(),
+                                    [](const PlannedPass& p) { return p.factored; });
+  if (factored) {
     // (SeparableRenderOptions' factoring tolerance, render.cc's LowRankOptions.)
     parts.push_back({"low-rank truncation", 2 * std::min(1e-3, s.tolerance / 10),
                      "at most: the factoring keeps the field within min(1e-3, tolerance / 10), "
@@ -67,7 +69,10 @@ void Budget(RenderPlan* plan, const SceneDesc& s) {
     for (std::size_t i = 0; i < checked.size(); ++i) basis += (i ? " and " : "") + checked[i];
     parts.push_back({"checked at render", s.tolerance - others, basis, true});
   }
-  for (const ErrorPart& p : parts) plan->error_budget_total += p.estimate;
+  for (const ErrorPart& p : parts) {
+    plan->error_budget_total += p.estimate;
+    if (!p.measured) plan->predicted_error += p.estimate;
+  }
 }
 
 void Checks(RenderPlan* plan, const SceneDesc& s) {
@@ -94,8 +99,9 @@ void Checks(RenderPlan* plan, const SceneDesc& s) {
       (d.dimension == Dimension::kLowRank || d.dimension == Dimension::kSeparable) &&
       !(s.sensor.pixels_y == 1)) {
     plan->checks.push_back(
-        "the low-rank WDF's estimate after factoring (its truncation): over the tolerance, "
-        "AUTO renders by FRESNEL instead");
+        "the low-rank WDF after factoring: its rank prices its sums against FRESNEL's "
+        "transforms, and its truncation joins the estimate; over the tolerance, AUTO renders by "
+        "FRESNEL instead");
   }
 }
 
@@ -118,8 +124,10 @@ StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& opti
                      ? options.threads
                      : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   const RenderDiagnostics& d = plan.diagnostics;
-  const int k = scene.sensor.integrate ? 4 : 1;
-  const double samples = static_cast<double>(scene.sensor.pixels_x) * scene.sensor.pixels_y * k * k;
+  // (sensor.integrate averages sub-samples along y only on a 2D sensor.)
+  const int kx = scene.sensor.integrate ? 4 : 1, ky = scene.sensor.pixels_y > 1 ? kx : 1;
+  const double samples =
+      static_cast<double>(scene.sensor.pixels_x) * scene.sensor.pixels_y * kx * ky;
   double work = 0, bytes = 0;
   for (const PlannedPass& p : plan.passes) {
     work += p.seconds;
@@ -128,16 +136,22 @@ StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& opti
   const double compose = kComposeWork * samples * std::max(1, d.wavelengths) * plan.passes.size();
   const double speedup = std::pow(static_cast<double>(plan.threads), kThreadPower);
   plan.predicted_seconds = kFixedSeconds + (work + compose) / speedup;
-  // The ladder's doublings (each 4x the first pass in 2D, 2x in 1D), and
-  // FRESNEL's exact re-render (priced at twice its pass).
+  // What the checks may add: the ladder's doublings (its check, the last
+  // pass, is a pinned render at half the sampling over the whole spectrum:
+  // one at the plan's sampling costs `step` times it, each doubling `step`
+  // times more), FRESNEL's exact re-render (priced at twice its pass; none
+  // behind elements), the other wavelengths.
   const double first = plan.passes.empty() ? 0.0 : plan.passes.front().seconds;
   double more = 0;
-  if (LadderPlanned(d)) {
+  if (LadderPlanned(d) && !plan.passes.empty()) {
     const double step = d.dimension == Dimension::k2D || d.dimension == Dimension::kLowRank ? 4 : 2;
+    const double at_plan = step * plan.passes.back().seconds;
     for (int doubling = 1; doubling <= d.ladder_refinements; ++doubling)
-      more += first * std::pow(step, doubling);
+      more += at_plan * std::pow(step, doubling);
   }
-  if (scene.method == Method::kAuto && d.method == Method::kFresnel) more += 2 * first;
+  if (scene.method == Method::kAuto && d.method == Method::kFresnel && scene.elements.empty()) {
+    more += 2 * first;
+  }
   if (d.wavelengths_rendered < d.wavelengths) {
     more += work * (d.wavelengths - d.wavelengths_rendered) / std::max(1, d.wavelengths_rendered);
   }

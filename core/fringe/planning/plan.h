@@ -14,8 +14,8 @@
 #include <string>
 #include <vector>
 
-#include "fringe/render/render.h"
 #include "fringe/base/status.h"
+#include "fringe/render/render.h"
 
 namespace fringe {
 
@@ -36,7 +36,11 @@ struct RenderPlan {
   int width = 0, height = 0, channels = 0;
   std::vector<PlannedPass> passes;  // in order, the ladder's checks included
   std::vector<ErrorPart> error_budget;
+  // The budget's sum: its predicted parts, plus the bounds of the parts
+  // the render's checks measure (where any check runs, "checked at render"
+  // takes what the tolerance leaves, so the total is then the tolerance).
   double error_budget_total = 0;
+  double predicted_error = 0;    // the predicted parts alone
   int threads = 1;               // the render's, as resolved
   double predicted_seconds = 0;  // wall time with those threads, every pass
   // Every refinement the checks may add taken (the ladder's doublings, an

@@ -5,8 +5,8 @@
 #include <string>
 
 #include "fringe/base/format.h"
-#include "fringe/wave/ray_matrix.h"
 #include "fringe/phase_space/wdf_projection.h"
+#include "fringe/wave/ray_matrix.h"
 
 namespace fringe {
 namespace {

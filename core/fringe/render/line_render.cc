@@ -9,21 +9,21 @@
 #include <optional>
 #include <span>
 
-#include "fringe/wave/angular_spectrum.h"
 #include "fringe/base/format.h"
-#include "fringe/scene/illumination.h"
-#include "fringe/planning/light_band.h"
-#include "fringe/planning/paraxial_error.h"
-#include "fringe/wave/periodic.h"
-#include "fringe/wave/propagation_internal.h"
-#include "fringe/wave/ray_matrix.h"
 #include "fringe/base/recent_cache.h"
 #include "fringe/base/relative_l2.h"
-#include "fringe/planning/sampling.h"
-#include "fringe/scene/transmittance.h"
 #include "fringe/phase_space/wdf.h"
 #include "fringe/phase_space/wdf_slice.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/planning/light_band.h"
+#include "fringe/planning/paraxial_error.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/scene/illumination.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/wave/angular_spectrum.h"
+#include "fringe/wave/periodic.h"
+#include "fringe/wave/propagation_internal.h"
+#include "fringe/wave/ray_matrix.h"
 
 namespace fringe {
 namespace {
@@ -566,10 +566,20 @@ void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& 
   const double wavelengths = scene.spectrum.size();
   const double fft = NextFftSize(grid.n + scene.sensor.n);
   switch (scene.method) {
-    case Method::kWdf:
-      out->predicted_seconds = cost.wdf_cached ? cost.wdf_warm_s : cost.wdf_cold_s;
+    case Method::kWdf: {
+      // PredictCosts prepares once (one achromatic WDF) unless the source is
+      // extended; a point source, a beam or a grating that depends on the
+      // wavelength prepares one per wavelength.
+      const bool achromatic = IsPlaneWave(scene.source) && !t.DependsOnWavelength();
+      const bool per_wavelength =
+          !achromatic && !std::holds_alternative<ExtendedSource>(scene.source);
+      const double prepare = cost.wdf_cold_s - cost.wdf_warm_s;
+      out->predicted_seconds = cost.wdf_cached  ? cost.wdf_warm_s
+                               : per_wavelength ? cost.wdf_warm_s + wavelengths * prepare
+                                                : cost.wdf_cold_s;
       out->predicted_bytes = out->wdf_band_bytes;
       return;
+    }
     case Method::kAngularSpectrum:
       out->predicted_seconds = cost.angular_spectrum_s;
       break;

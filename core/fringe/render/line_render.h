@@ -14,12 +14,12 @@
 #include <string>
 #include <vector>
 
-#include "fringe/scene/colour.h"
-#include "fringe/wave/propagation.h"
-#include "fringe/scene/scene.h"
-#include "fringe/scene/spectrum.h"
 #include "fringe/phase_space/wdf_projection.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/scene/colour.h"
+#include "fringe/scene/scene.h"
+#include "fringe/scene/spectrum.h"
+#include "fringe/wave/propagation.h"
 
 namespace fringe {
 

@@ -4,20 +4,21 @@
 #include <cmath>
 #include <numbers>
 
-#include "fringe/wave/angular_spectrum.h"
-#include "fringe/planning/auto_sampling.h"
-#include "fringe/scene/colour.h"
 #include "fringe/base/format.h"
-#include "fringe/scene/illumination.h"
-#include "fringe/wave/periodic.h"
-#include "fringe/scene/profile.h"
-#include "fringe/wave/propagation_internal.h"
-#include "fringe/wave/ray_matrix.h"
+#include "fringe/planning/auto_sampling.h"
 #include "fringe/planning/regime.h"
 #include "fringe/planning/sampling.h"
 #include "fringe/render/separable_render.h"
+#include "fringe/scene/colour.h"
+#include "fringe/scene/illumination.h"
+#include "fringe/scene/profile.h"
 #include "fringe/scene/spectrum.h"
 #include "fringe/scene/transmittance.h"
+#include "fringe/wave/angular_spectrum.h"
+#include "fringe/wave/periodic.h"
+#include "fringe/wave/propagation_internal.h"
+#include "fringe/wave/ray_matrix.h"
+#include "fringe/wave/rayleigh_sommerfeld.h"
 
 namespace fringe {
 std::vector<double> FreeAxisFactor(const SourceDesc& s, double lambda, double length,
@@ -52,7 +53,7 @@ constexpr double kExactNominalError = 1e-3;
 // for the line solvers): a chirp-z or transform per S log2 S of its size S,
 // a 2D transform's per W log2 W of its window W, a pixel's sum of a part,
 // a direct sum's term, a flop of the low-rank WDF's sums and making.
-constexpr double kChirpWork = 8e-9, kFft2DWork = 4e-9, kPixelWork = 5e-9, kDirectTerm2D = 4e-9,
+constexpr double kChirpWork = 8e-9, kFft2DWork = 4e-9, kPixelWork = 5e-9, kDirectTerm2D = 2.5e-8,
                  kFlop = 3e-10;
 
 Status CheckAxis(int pixels, double extent, const char* pixels_name, const char* extent_name,
@@ -448,13 +449,19 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
     // Its factoring is not made in a dry run: the grid and the making's
     // work are, and the sums are priced as much again (the rank is found
     // when factored).
-    d->rank = 0;  // found when factored
+    // A separable t under a source whose coherent parts are separable (a
+    // plane wave, a point, a Gaussian beam, an extended source's points):
+    // rank 1. Anything else: found when factored (0).
+    const bool rank_one = t.IsSeparable() && (IsSeparableSource(s.source) ||
+                                              std::holds_alternative<ExtendedSource>(s.source));
+    d->rank = rank_one ? 1 : 0;
     PlannedPass p;
     p.what = "the low-rank WDF: t factored, then pairs of 1D (cross-)WDF projections";
+    p.factored = true;
     p.method = Method::kWdf;
     p.sampling_factor = s.sampling_factor;
     p.wavelengths = spectrum.size();
-    double source = 0;
+    double source = 0, tilt = 0;
     for (int i = 0; i < spectrum.size(); ++i) {
       FRINGE_ASSIGN_OR_RETURN(
           const SeparablePlan plan,
@@ -466,8 +473,14 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
       d->grating_pitch_y = plan.grid.y.pitch;
       p.components = d->coherent_components = plan.points;
       p.seconds += 2 * kFlop * plan.making_work;
-      p.bytes = std::max(p.bytes, 16.0 * static_cast<double>(plan.grid.size()));
+      p.bytes = std::max(p.bytes, plan.bytes);
       source = std::max(source, plan.source_error);
+      tilt = std::max(tilt, plan.shared_tilt_error);
+    }
+    if (tilt > 0) {
+      d->estimated_error += tilt;
+      d->error_basis += "; plus the source's points taken as tilts of one factoring (" +
+                        FormatNumber(tilt, 2) + ")";
     }
     AddSourceRuleError(source, d);
     Plan(o, p);
@@ -594,10 +607,11 @@ namespace {
 // source, ANGULAR_SPECTRUM's transforms of its window (angular_spectrum.h),
 // FRESNEL's (or the Collins integral's) chirp-z rows then columns of grid +
 // sensor, the direct sum's terms.
-PlannedPass Wave2DPass(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
-                       Method method, const Grid2D& grid, const Grid2D& sensor, bool system,
-                       RenderDiagnostics* d) {
-  const double lambda_min = spectrum.wavelengths.front();
+StatusOr<PlannedPass> Wave2DPass(const SceneDesc& s, const Transmittance& t,
+                                 const Spectrum& spectrum, Method method, const Grid2D& grid,
+                                 const Grid2D& sensor, bool system, const RenderOptions& o,
+                                 RenderDiagnostics* d) {
+  const double lambda_min = spectrum.wavelengths.front(), lambda_max = spectrum.wavelengths.back();
   const double max_lag = 2 * std::hypot(t.HalfWidthX(), t.HalfWidthY());
   const StatusOr<SampledSource> rule =
       IncoherentRule(s.source, true, lambda_min, max_lag, s.tolerance);
@@ -606,16 +620,33 @@ PlannedPass Wave2DPass(const SceneDesc& s, const Transmittance& t, const Spectru
     d->coherent_components = static_cast<int>(rule->parts.size());
     AddSourceRuleError(rule->error, d);
   }
+  // Where the light leaves the grating (a beam narrower than it: its own
+  // width, as WaveGrid2D samples it).
+  const double beam =
+      std::max(SampledHalfWidth(s.source, lambda_min), SampledHalfWidth(s.source, lambda_max));
+  const double hx = std::min(t.HalfWidthX(), beam), hy = std::min(t.HalfWidthY(), beam);
   double window = 0, per_point = 0;
   if (method == Method::kRayleighSommerfeld) {
-    per_point =
-        kDirectTerm2D * static_cast<double>(grid.size()) * static_cast<double>(sensor.size());
+    // The solver sums the nonzero samples: at most those over the light's
+    // bounding box (its own check, made here on that count).
+    const double inside = std::min(static_cast<double>(grid.size()),
+                                   (2 * hx / grid.x.pitch + 1) * (2 * hy / grid.y.pitch + 1));
+    FRINGE_RETURN_IF_ERROR(
+        CheckDirectTerms(static_cast<long long>(inside * static_cast<double>(sensor.size()))));
+    per_point = kDirectTerm2D * inside * static_cast<double>(sensor.size());
     window = static_cast<double>(grid.size());
   } else if (method == Method::kAngularSpectrum && !system) {
-    window = AngularSpectrumWindowSize(grid.x, -t.HalfWidthX(), t.HalfWidthX(), sensor.x,
-                                       s.distance, lambda_min) *
-             AngularSpectrumWindowSize(grid.y, -t.HalfWidthY(), t.HalfWidthY(), sensor.y,
-                                       s.distance, lambda_min);
+    // The solver's own window at each end of the spectrum, its refusals
+    // (the window limit, a window that would wrap) made here.
+    const PropagationOptions options{.threads = o.threads,
+                                     .max_window_samples = o.limits.max_window_samples,
+                                     .tolerance = s.tolerance};
+    for (double lambda : {lambda_min, lambda_max}) {
+      FRINGE_ASSIGN_OR_RETURN(
+          const auto w,
+          AngularSpectrumWindow2D(grid, -hx, hx, -hy, hy, s.distance, lambda, sensor, options));
+      window = std::max(window, static_cast<double>(w.first) * w.second);
+    }
     per_point = kFft2DWork * window * std::log2(window);
   } else {
     window = static_cast<double>(NextFftSize(grid.x.n + sensor.x.n)) *
@@ -672,7 +703,9 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
                  " terms), exact and cheaper than a transform of the padded window";
   }
   if (o.plan != nullptr) {
-    Plan(o, Wave2DPass(s, t, spectrum, method, grid, sensor, system.has_value(), d));
+    FRINGE_ASSIGN_OR_RETURN(
+        PlannedPass p, Wave2DPass(s, t, spectrum, method, grid, sensor, system.has_value(), o, d));
+    Plan(o, std::move(p));
     return planes;
   }
   double source_error = 0;
@@ -903,7 +936,7 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
   const double window = grid.ok() ? 4.0 * static_cast<double>(grid->size()) : HUGE_VAL;
   double fresnel = 0, wdf = 0;
   int rank = 0, points = 1;
-  bool prepared = options.store != nullptr, found = true;
+  bool prepared = options.store != nullptr, found = true, dry_priced = false;
   for (int i = 0; i < spectrum.size() && prepared; ++i) {
     FRINGE_RETURN_IF_ERROR(Cancelled(o));
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
@@ -912,12 +945,23 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
     StatusOr<SeparableForecast> f =
         ForecastSeparable(t, s.source, lambda, z, sensor, false, options, HUGE_VAL, peek);
     const bool would_make = f.ok() && !f->prepared && f->parts == 1 && f->points >= 8;
-    // (A dry run makes nothing: it says the render may.)
+    // A dry run makes nothing: it prices the making (PlanSeparable) against
+    // the same gate, and the sums as much again (their rank is found when
+    // factored).
     const bool make = would_make && o.plan == nullptr;
     if (would_make && !make) {
-      *reason +=
-          "; the low-rank WDF's factoring is forecast when rendering (not in a dry run), which "
-          "may take it over FRESNEL";
+      const double fresnel_work = f->points * 10 * window * std::log2(window);
+      const StatusOr<SeparablePlan> sp = PlanSeparable(t, s.source, lambda, z, sensor, options);
+      if (!sp.ok() || sp->making_work > fresnel_work) {
+        prepared = false;
+        break;
+      }
+      found = false;
+      dry_priced = true;
+      points = f->points;
+      wdf += 2 * sp->making_work;
+      fresnel += fresnel_work;
+      continue;
     }
     // Found (in memory, or loaded from disk or redis): where from is
     // reported, the render then finding them in memory.
@@ -952,6 +996,13 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
         "; t is not separable: the low-rank WDF, its factors and slices in the cache (the render "
         "prices their sums against FRESNEL's transforms)";
     return true;
+  }
+  if (dry_priced) {
+    *reason += "; t is not separable: the low-rank WDF (its factoring made at render, predicted " +
+               FormatNumber(wdf, 2) + " flops to make and sum, its sums priced as its making), " +
+               "FRESNEL " + FormatNumber(fresnel, 2) + " (a 2D transform for each of " +
+               std::to_string(points) + " source points), so " + (low_rank ? "the WDF" : "FRESNEL");
+    return low_rank;
   }
   *reason += "; t is not separable: the low-rank WDF (rank " + std::to_string(rank) + ", its " +
              (found ? "factors and slices in the cache" : "points walks of one factoring") +
@@ -1208,7 +1259,7 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       d->dimension_reason = "t has rank " + std::to_string(d->rank) + ": " +
                             std::to_string(d->rank * (d->rank + 1) / 2) +
                             " pairs of 1D (cross-)WDF projections, no 4D array";
-      if (d->rank == 0) {  // a dry run: not factored
+      if (o.plan != nullptr && d->rank == 0) {  // a dry run: not factored
         d->dimension_reason =
             "t is not separable: factored at render into a low rank r, then r(r+1)/2 pairs of "
             "1D (cross-)WDF projections, no 4D array";

@@ -18,11 +18,11 @@
 #include <string>
 #include <vector>
 
-#include "fringe/render/line_render.h"
-#include "fringe/wave/propagation.h"
 #include "fringe/base/relative_l2.h"
-#include "fringe/scene/scene.h"
 #include "fringe/base/status.h"
+#include "fringe/render/line_render.h"
+#include "fringe/scene/scene.h"
+#include "fringe/wave/propagation.h"
 
 namespace fringe {
 
@@ -79,6 +79,7 @@ struct PlannedPass {
   int components = 1;                // coherent parts of the source summed
   double seconds = 0;                // predicted, single-threaded
   double bytes = 0;                  // working memory held at once
+  bool factored = false;             // the low-rank WDF: t factored at render
 };
 
 struct RenderOptions {

@@ -10,14 +10,14 @@
 
 #include "fringe/base/bytes.h"
 #include "fringe/base/format.h"
-#include "fringe/scene/illumination.h"
-#include "fringe/scene/low_rank.h"
-#include "fringe/wave/propagation_internal.h"
-#include "fringe/planning/sampling.h"
 #include "fringe/phase_space/wdf.h"
 #include "fringe/phase_space/wdf_projection.h"
 #include "fringe/phase_space/wdf_slice.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/scene/illumination.h"
+#include "fringe/scene/low_rank.h"
+#include "fringe/wave/propagation_internal.h"
 
 namespace fringe {
 namespace {
@@ -206,22 +206,25 @@ double MakingWork(const Grid2D& grid, const SeparableRenderOptions& options) {
 // dropped anyway (an estimate of 3 % where the error was 2e-4); now rank
 // 40, truncation 6e-4. (Low-passing further, to the directions that land on
 // the sensor, spreads a small pinhole's field past its grid.)
+// The field's samples, their matrix and the SVD's factors are held at
+// once: three fields' worth, checked before any is made (and by a dry run).
+StatusOr<double> FactoringBytes(const Grid2D& grid, const SeparableRenderOptions& options) {
+  const double field_bytes = 3.0 * sizeof(Complex) * static_cast<double>(grid.size());
+  if (field_bytes > options.max_bytes) {
+    return ResourceExhaustedError(
+        "the low-rank field of " + std::to_string(grid.x.n) + " x " + std::to_string(grid.y.n) +
+        " samples needs " + FormatNumber(field_bytes, 2) + " bytes to factor, over the " +
+        "limit of " + FormatNumber(options.max_bytes) + " (max-wdf-bytes)");
+  }
+  return field_bytes;
+}
+
 StatusOr<Factored> Factor(const Transmittance& t, const SourceDesc& field, double sine_x,
                           double sine_y, double lambda, double z, const Grid2D& sensor,
                           const SeparableRenderOptions& options) {
   Factored out;
-  // (The field's samples, their matrix and the SVD's factors are held at
-  // once: three fields' worth, checked before any is made.)
   FRINGE_ASSIGN_OR_RETURN(out.grid, FactorGrid(t, sine_x, sine_y, lambda, z, sensor, options));
-  const double field_bytes = 3.0 * sizeof(Complex) * static_cast<double>(out.grid.size());
-  if (field_bytes > options.max_bytes) {
-    return ResourceExhaustedError("the low-rank field of " + std::to_string(out.grid.x.n) + " x " +
-                                  std::to_string(out.grid.y.n) + " samples needs " +
-                                  FormatNumber(field_bytes, 2) + " bytes to factor, over the " +
-                                  "limit of " + FormatNumber(options.max_bytes) +
-                                  " (max-wdf-bytes)");
-  }
-  out.bytes = field_bytes;
+  FRINGE_ASSIGN_OR_RETURN(out.bytes, FactoringBytes(out.grid, options));
   if (t.IsSeparable() && std::holds_alternative<PlaneWave>(field)) {
     out.lr = t.SampleLowRank(out.grid, lambda, options.tolerance, options.max_rank);
   } else {
@@ -678,10 +681,13 @@ StatusOr<SeparablePlan> PlanSeparable(const Transmittance& t, const SourceDesc& 
   out.parts = static_cast<int>(plan.parts.size());
   out.points = static_cast<int>(plan.sampled.parts.size());
   out.source_error = plan.sampled.error;
+  out.shared_tilt_error = plan.shared_tilt_error;
   for (const PlannedPart& p : plan.parts) {
     FRINGE_ASSIGN_OR_RETURN(const Grid2D grid,
                             FactorGrid(t, p.sine_x, p.sine_y, lambda, z, sensor, options));
+    FRINGE_ASSIGN_OR_RETURN(const double bytes, FactoringBytes(grid, options));
     if (out.grid.size() == 0) out.grid = grid;
+    out.bytes = std::max(out.bytes, bytes);
     out.making_work += MakingWork(grid, options);
   }
   return out;

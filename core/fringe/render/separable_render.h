@@ -16,11 +16,11 @@
 #include <string>
 #include <vector>
 
-#include "fringe/wave/propagation.h"
-#include "fringe/scene/scene.h"
 #include "fringe/base/status.h"
-#include "fringe/scene/transmittance.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/scene/scene.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/wave/propagation.h"
 
 namespace fringe {
 
@@ -100,12 +100,16 @@ struct SeparableForecast {
 };
 // What RenderSeparable would factor, without factoring (a dry run): the
 // first part's grid, the source's coherent points and their rule's error,
-// and the flops of making every part.
+// the bytes and the flops of making every part. Errors: those
+// RenderSeparable returns before any work (RESOURCE_EXHAUSTED over
+// max_bytes, naming it).
 struct SeparablePlan {
   Grid2D grid;
   int parts = 0;
   int points = 0;
   double source_error = 0;
+  double shared_tilt_error = 0;  // its points as tilts of one factoring
+  double bytes = 0;              // the factoring's (checked against max_bytes)
   double making_work = 0;
 };
 StatusOr<SeparablePlan> PlanSeparable(const Transmittance& t, const SourceDesc& source,

@@ -5,8 +5,8 @@
 #include <numbers>
 
 #include "fringe/base/aligned.h"
-#include "fringe/wave/fft.h"
 #include "fringe/planning/sampling.h"
+#include "fringe/wave/fft.h"
 
 namespace fringe {
 namespace {

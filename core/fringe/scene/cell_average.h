@@ -9,8 +9,8 @@
 // Nyquist before decimating, so what folds back is q times weaker.
 #pragma once
 
-#include "fringe/wave/field.h"
 #include "fringe/phase_space/phase_space.h"
+#include "fringe/wave/field.h"
 
 namespace fringe {
 

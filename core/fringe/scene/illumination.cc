@@ -7,8 +7,8 @@
 #include <string>
 
 #include "fringe/base/format.h"
-#include "fringe/scene/profile.h"
 #include "fringe/base/recent_cache.h"
+#include "fringe/scene/profile.h"
 #include "fringe/wave/special_functions.h"
 
 namespace fringe {

@@ -9,9 +9,9 @@
 
 #include <vector>
 
-#include "fringe/wave/field.h"
-#include "fringe/scene/scene.h"
 #include "fringe/base/status.h"
+#include "fringe/scene/scene.h"
+#include "fringe/wave/field.h"
 
 namespace fringe {
 

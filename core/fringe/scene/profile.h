@@ -12,8 +12,8 @@
 #include <memory>
 #include <vector>
 
-#include "fringe/wave/field.h"
 #include "fringe/scene/scene.h"
+#include "fringe/wave/field.h"
 
 namespace fringe {
 

@@ -3,9 +3,9 @@
 
 #include <vector>
 
+#include "fringe/base/status.h"
 #include "fringe/scene/colour.h"
 #include "fringe/scene/scene.h"
-#include "fringe/base/status.h"
 
 namespace fringe {
 

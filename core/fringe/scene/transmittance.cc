@@ -5,9 +5,9 @@
 #include <numbers>
 #include <random>
 
+#include "fringe/base/format.h"
 #include "fringe/scene/cell_average.h"
 #include "fringe/scene/disk_area.h"
-#include "fringe/base/format.h"
 #include "fringe/scene/profile.h"
 
 namespace fringe {

@@ -11,10 +11,10 @@
 #include <optional>
 #include <string>
 
-#include "fringe/wave/field.h"
+#include "fringe/base/status.h"
 #include "fringe/scene/low_rank.h"
 #include "fringe/scene/scene.h"
-#include "fringe/base/status.h"
+#include "fringe/wave/field.h"
 
 namespace fringe {
 

@@ -7,9 +7,9 @@
 #include <mutex>
 #include <numbers>
 
-#include "fringe/wave/fft.h"
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
+#include "fringe/wave/fft.h"
 #include "fringe/wave/propagation_internal.h"
 
 namespace fringe {
@@ -258,26 +258,28 @@ StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, 
   return out;
 }
 
-StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, double lambda,
-                                                const Grid2D& sensor,
-                                                const PropagationOptions& options) {
-  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.x, z, lambda, sensor.x));
-  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.y, z, lambda, sensor.y));
-  const internal::Span sx = internal::SupportAlongX(input), sy = internal::SupportAlongY(input);
+namespace {
+
+// The 2D window: the passband's extent on each axis where both fit the
+// limit, else the least windows that hold the sensor; refused (naming the
+// limit) where even those do not, or would wrap onto the sensor.
+StatusOr<std::pair<internal::Window, internal::Window>> Windows2D(
+    const Grid2D& input, const internal::Span& sx, const internal::Span& sy, double z,
+    double lambda, const Grid2D& sensor, const PropagationOptions& options) {
   const internal::Span tx = internal::SpanOf(sensor.x), ty = internal::SpanOf(sensor.y);
   const int padding = PaddingFor(z, sx.width() > sy.width() ? sx : sy, options.padding);
-  const long long cap_x = options.max_window_samples / (2LL * input.grid.y.n),
-                  cap_y = options.max_window_samples / (2LL * input.grid.x.n);
-  internal::Window wx = internal::ChooseWindow(input.grid.x, sensor.x, padding, cap_x,
-                                               PassbandExtent(sx, tx, z, lambda));
-  internal::Window wy = internal::ChooseWindow(input.grid.y, sensor.y, padding, cap_y,
-                                               PassbandExtent(sy, ty, z, lambda));
+  const long long cap_x = options.max_window_samples / (2LL * input.y.n),
+                  cap_y = options.max_window_samples / (2LL * input.x.n);
+  internal::Window wx =
+      internal::ChooseWindow(input.x, sensor.x, padding, cap_x, PassbandExtent(sx, tx, z, lambda));
+  internal::Window wy =
+      internal::ChooseWindow(input.y, sensor.y, padding, cap_y, PassbandExtent(sy, ty, z, lambda));
   if (static_cast<long long>(wx.grid.n) * wy.grid.n > options.max_window_samples) {
     // The passband's extent fits each axis but not both: the least windows
     // that hold the sensor (the band limit says what they drop). A higher
     // limit had been refused where a lower one rendered.
-    wx = internal::ChooseWindow(input.grid.x, sensor.x, padding, cap_x);
-    wy = internal::ChooseWindow(input.grid.y, sensor.y, padding, cap_y);
+    wx = internal::ChooseWindow(input.x, sensor.x, padding, cap_x);
+    wy = internal::ChooseWindow(input.y, sensor.y, padding, cap_y);
   }
   FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wx, "ANGULAR_SPECTRUM", "x"));
   FRINGE_RETURN_IF_ERROR(internal::CheckWindow(wy, "ANGULAR_SPECTRUM", "y"));
@@ -289,6 +291,36 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
                                   " samples (the server's --max-window-samples): shrink "
                                   "sensor.width and sensor.height, or raise the limit");
   }
+  FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wx, "ANGULAR_SPECTRUM", "x"));
+  FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wy, "ANGULAR_SPECTRUM", "y"));
+  return std::pair{wx, wy};
+}
+
+}  // namespace
+
+StatusOr<std::pair<int, int>> AngularSpectrumWindow2D(const Grid2D& input, double x_lo, double x_hi,
+                                                      double y_lo, double y_hi, double z,
+                                                      double lambda, const Grid2D& sensor,
+                                                      const PropagationOptions& options) {
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.x, z, lambda, sensor.x));
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.y, z, lambda, sensor.y));
+  FRINGE_ASSIGN_OR_RETURN(
+      const auto w, Windows2D(input, internal::Span{x_lo, x_hi}, internal::Span{y_lo, y_hi}, z,
+                              lambda, sensor, options));
+  return std::pair{w.first.grid.n, w.second.grid.n};
+}
+
+StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, double lambda,
+                                                const Grid2D& sensor,
+                                                const PropagationOptions& options) {
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.x, z, lambda, sensor.x));
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid.y, z, lambda, sensor.y));
+  const internal::Span sx = internal::SupportAlongX(input), sy = internal::SupportAlongY(input);
+  const internal::Span tx = internal::SpanOf(sensor.x), ty = internal::SpanOf(sensor.y);
+  FRINGE_ASSIGN_OR_RETURN(const auto windows,
+                          Windows2D(input.grid, sx, sy, z, lambda, sensor, options));
+  const internal::Window &wx = windows.first, &wy = windows.second;
+  const int nx = wx.grid.n, ny = wy.grid.n;
   Propagated2D out;
   out.sampling.form = options.band_limit ? "band-limited angular spectrum" : "angular spectrum";
   out.sampling.window_x = nx;
@@ -297,8 +329,6 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
                      &out.sampling, &out.warnings);
   internal::Diagnose(sy, input.grid.y.pitch, internal::SpanOf(sensor.y), z, lambda, "y",
                      &out.sampling, &out.warnings);
-  FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wx, "ANGULAR_SPECTRUM", "x"));
-  FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wy, "ANGULAR_SPECTRUM", "y"));
   AlignedVector<Complex>& a = internal::Embed(input, wx, wy);
   FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
   const double lx = options.band_limit ? BandLimit(lambda, z, wx.grid) : 1 / lambda;

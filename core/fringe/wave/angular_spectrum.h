@@ -6,6 +6,8 @@
 // losses are reported.
 #pragma once
 
+#include <utility>
+
 #include "fringe/wave/propagation.h"
 
 namespace fringe {
@@ -26,5 +28,15 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double dis
 double AngularSpectrumWindowSize(const Grid1D& input, double support_lo, double support_hi,
                                  const Grid1D& sensor, double distance, double wavelength,
                                  int padding = PropagationOptions{}.padding);
+
+// The window (samples along x and y) PropagateAngularSpectrum takes for a
+// 2D field on `input` whose light leaves [x_lo, x_hi] x [y_lo, y_hi] (m),
+// under options.max_window_samples (a dry run's: render.cc). Errors: those
+// PropagateAngularSpectrum returns before any work (RESOURCE_EXHAUSTED
+// naming the limit, a window that would wrap onto the sensor).
+StatusOr<std::pair<int, int>> AngularSpectrumWindow2D(const Grid2D& input, double x_lo, double x_hi,
+                                                      double y_lo, double y_hi, double z,
+                                                      double lambda, const Grid2D& sensor,
+                                                      const PropagationOptions& options = {});
 
 }  // namespace fringe

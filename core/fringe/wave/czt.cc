@@ -4,9 +4,9 @@
 #include <cmath>
 #include <numbers>
 
-#include "fringe/wave/fft.h"
 #include "fringe/base/parallel.h"
 #include "fringe/planning/sampling.h"
+#include "fringe/wave/fft.h"
 
 namespace fringe {
 namespace {

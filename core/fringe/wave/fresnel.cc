@@ -4,10 +4,10 @@
 #include <cmath>
 #include <numbers>
 
-#include "fringe/wave/fft.h"
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
 #include "fringe/planning/paraxial_error.h"
+#include "fringe/wave/fft.h"
 #include "fringe/wave/propagation_internal.h"
 #include "fringe/wave/rayleigh_sommerfeld.h"
 

@@ -6,10 +6,10 @@
 #include <string>
 
 #include "fringe/base/aligned.h"
-#include "fringe/wave/fft.h"
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
 #include "fringe/planning/sampling.h"
+#include "fringe/wave/fft.h"
 
 namespace fringe {
 namespace {

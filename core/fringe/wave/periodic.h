@@ -19,10 +19,10 @@
 #include <vector>
 
 #include "fringe/base/grid.h"
-#include "fringe/wave/propagation.h"
 #include "fringe/base/status.h"
-#include "fringe/scene/transmittance.h"
 #include "fringe/phase_space/wdf_projection.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/wave/propagation.h"
 
 namespace fringe {
 

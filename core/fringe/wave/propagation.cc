@@ -6,19 +6,19 @@
 #include <numbers>
 #include <vector>
 
+#include "fringe/base/format.h"
+#include "fringe/base/parallel.h"
+#include "fringe/base/recent_cache.h"
+#include "fringe/planning/sampling.h"
+#include "fringe/scene/illumination.h"
+#include "fringe/scene/spectrum.h"
 #include "fringe/wave/angular_spectrum.h"
 #include "fringe/wave/czt.h"
 #include "fringe/wave/fft.h"
-#include "fringe/base/format.h"
 #include "fringe/wave/fraunhofer.h"
 #include "fringe/wave/fresnel.h"
-#include "fringe/scene/illumination.h"
-#include "fringe/base/parallel.h"
 #include "fringe/wave/propagation_internal.h"
 #include "fringe/wave/rayleigh_sommerfeld.h"
-#include "fringe/base/recent_cache.h"
-#include "fringe/planning/sampling.h"
-#include "fringe/scene/spectrum.h"
 
 namespace fringe {
 

@@ -20,10 +20,10 @@
 #include <string>
 #include <vector>
 
-#include "fringe/wave/field.h"
+#include "fringe/base/status.h"
 #include "fringe/scene/illumination.h"
 #include "fringe/scene/scene.h"
-#include "fringe/base/status.h"
+#include "fringe/wave/field.h"
 
 namespace fringe {
 

@@ -4,11 +4,11 @@
 #include <mutex>
 #include <numbers>
 
-#include "fringe/wave/fft.h"
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
-#include "fringe/wave/propagation_internal.h"
 #include "fringe/planning/sampling.h"
+#include "fringe/wave/fft.h"
+#include "fringe/wave/propagation_internal.h"
 
 namespace fringe {
 namespace {

@@ -11,10 +11,10 @@
 
 #include <vector>
 
+#include "fringe/base/status.h"
+#include "fringe/scene/scene.h"
 #include "fringe/wave/field.h"
 #include "fringe/wave/propagation.h"
-#include "fringe/scene/scene.h"
-#include "fringe/base/status.h"
 
 namespace fringe {
 

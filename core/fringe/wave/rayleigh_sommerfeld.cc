@@ -9,11 +9,8 @@
 #include "fringe/wave/special_functions.h"
 
 namespace fringe {
-namespace {
 
-constexpr double kPi = std::numbers::pi;
-
-Status CheckTerms(long long terms, const PropagationOptions& options) {
+Status CheckDirectTerms(long long terms, const PropagationOptions& options) {
   if (terms > options.max_direct_terms) {
     return ResourceExhaustedError(
         "RAYLEIGH_SOMMERFELD needs " + std::to_string(terms) + " input x output terms, limit " +
@@ -22,6 +19,10 @@ Status CheckTerms(long long terms, const PropagationOptions& options) {
   }
   return OkStatus();
 }
+
+namespace {
+
+constexpr double kPi = std::numbers::pi;
 
 void WarnNearField(double z, double pitch, std::vector<Warning>* warnings) {
   if (z < 4 * pitch) {
@@ -42,7 +43,8 @@ StatusOr<Propagated1D> PropagateRayleighSommerfeld(const Field1D& input, double 
   for (int i = 0; i < input.grid.n; ++i) {
     if (input[i] != Complex(0)) nonzero.push_back(i);
   }
-  FRINGE_RETURN_IF_ERROR(CheckTerms(static_cast<long long>(nonzero.size()) * sensor.n, options));
+  FRINGE_RETURN_IF_ERROR(
+      CheckDirectTerms(static_cast<long long>(nonzero.size()) * sensor.n, options));
   Propagated1D out;
   out.sampling.form = "direct summation (cylindrical waves)";
   out.sampling.window_x = input.grid.n;
@@ -81,7 +83,7 @@ StatusOr<Propagated2D> PropagateRayleighSommerfeld(const Field2D& input, double 
       if (input.at(ix, iy) != Complex(0))
         nonzero.push_back({input.grid.x.at(ix), input.grid.y.at(iy), input.at(ix, iy)});
   FRINGE_RETURN_IF_ERROR(
-      CheckTerms(static_cast<long long>(nonzero.size()) * sensor.size(), options));
+      CheckDirectTerms(static_cast<long long>(nonzero.size()) * sensor.size(), options));
   Propagated2D out;
   out.sampling.form = "direct summation (spherical waves)";
   out.sampling.window_x = input.grid.x.n;

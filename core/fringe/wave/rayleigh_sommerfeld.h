@@ -17,4 +17,9 @@ StatusOr<Propagated2D> PropagateRayleighSommerfeld(const Field2D& input, double 
                                                    double wavelength, const Grid2D& sensor,
                                                    const PropagationOptions& options = {});
 
+// RESOURCE_EXHAUSTED where a direct sum of `terms` (nonzero input samples x
+// output points) is over options.max_direct_terms: the solver's own check,
+// and a dry run's (render.cc).
+Status CheckDirectTerms(long long terms, const PropagationOptions& options = {});
+
 }  // namespace fringe
