@@ -132,9 +132,51 @@ bool Warned(const RenderDiagnostics& d) {
   return false;
 }
 
-TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
+// The counts a battery keeps.
+struct Tally {
   int renders = 0, over = 0, silent = 0, beyond_budget = 0, replanned = 0;
   double worst = 0;  // of the true error to the estimate, over the silent ones
+};
+
+// Renders `d` by AUTO, plans it, and scores both against `exact`: over the
+// tolerance, silent (neither warned nor estimated), beyond the plan's
+// budget, rendered by another method than planned (a check at render).
+void Score(const Drawn& d, const RenderedImage& exact, const RenderOptions& o,
+           const std::string& where, Tally* t) {
+  auto plan = PlanScene(d.scene, o);
+  auto automatic = RenderScene(d.scene, o);
+  ASSERT_TRUE(plan.ok()) << where << ", " << d.what << ": " << plan.status();
+  ASSERT_TRUE(automatic.ok()) << where << ", " << d.what << ": " << automatic.status();
+  ++t->renders;
+  const RenderDiagnostics& diag = automatic->diagnostics;
+  const double error = RelativeL2(automatic->pixels, exact.pixels);
+  t->replanned += plan->diagnostics.method != diag.method;
+  if (error > plan->error_budget_total && !Warned(diag)) {
+    ++t->beyond_budget;
+    std::printf(
+        "beyond the plan's budget: %s, %s: planned %s, rendered %s, budget %.2g, error %.2g\n",
+        where.c_str(), d.what.c_str(), MethodName(plan->diagnostics.method),
+        MethodName(diag.method), plan->error_budget_total, error);
+  }
+  if (error <= d.scene.tolerance) return;
+  ++t->over;
+  if (Warned(diag) || diag.estimated_error >= error) return;
+  ++t->silent;
+  t->worst = std::max(t->worst, error / std::max(diag.estimated_error, 1e-300));
+  std::printf("silent: %s, %s: %s, estimate %.2g, error %.2g\n", where.c_str(), d.what.c_str(),
+              MethodName(diag.method), diag.estimated_error, error);
+}
+
+void Print(const char* name, const Tally& t, int refused) {
+  std::printf(
+      "%s: %d renders (%d without a reference), %d over the tolerance, %d of them silent (worst "
+      "true error / estimate %.3g); %d beyond their plan's error budget unwarned; %d rendered by "
+      "another method than planned (a check at render)\n",
+      name, t.renders, refused, t.over, t.silent, t.worst, t.beyond_budget, t.replanned);
+}
+
+TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
+  Tally t;
   for (unsigned seed = 1; seed <= 5; ++seed) {
     std::mt19937 rng(seed);
     for (int k = 0; k < 60; ++k) {
@@ -146,43 +188,13 @@ TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
       RenderOptions o;
       o.threads = 1;
       auto exact = RenderScene(reference, o);
-      auto plan = PlanScene(d.scene, o);
-      auto automatic = RenderScene(d.scene, o);
-      ASSERT_TRUE(plan.ok()) << plan.status();
-      if (!exact.ok() || !automatic.ok()) {
-        ADD_FAILURE() << "seed " << seed << " scene " << k << " (" << d.what
-                      << "): " << (exact.ok() ? automatic.status() : exact.status());
-        continue;
-      }
-      ++renders;
-      const RenderDiagnostics& diag = automatic->diagnostics;
-      const double error = RelativeL2(automatic->pixels, exact->pixels);
-      // The plan's budget against the true error, and whether a check
-      // changed the planned method.
-      replanned += plan->diagnostics.method != diag.method;
-      if (error > plan->error_budget_total && !Warned(diag)) {
-        ++beyond_budget;
-        std::printf(
-            "beyond the plan's budget: seed %u scene %d, %s: planned %s, rendered %s, "
-            "budget %.2g, error %.2g\n",
-            seed, k, d.what.c_str(), MethodName(plan->diagnostics.method), MethodName(diag.method),
-            plan->error_budget_total, error);
-      }
-      if (error <= d.scene.tolerance) continue;
-      ++over;
-      if (Warned(diag) || diag.estimated_error >= error) continue;
-      ++silent;
-      worst = std::max(worst, error / std::max(diag.estimated_error, 1e-300));
-      std::printf("silent: seed %u scene %d, %s: %s, estimate %.2g, error %.2g\n", seed, k,
-                  d.what.c_str(), MethodName(diag.method), diag.estimated_error, error);
+      ASSERT_TRUE(exact.ok()) << "seed " << seed << " scene " << k << " (" << d.what
+                              << "): " << exact.status();
+      Score(d, *exact, o, "seed " + std::to_string(seed) + " scene " + std::to_string(k), &t);
     }
   }
-  std::printf(
-      "battery: %d renders, %d over the tolerance, %d of them silent (worst true error / estimate "
-      "%.3g); %d beyond their plan's error budget unwarned; %d rendered by another method than "
-      "planned (a check at render)\n",
-      renders, over, silent, worst, beyond_budget, replanned);
-  EXPECT_EQ(renders, 300);
+  Print("battery", t, 0);
+  EXPECT_EQ(t.renders, 300);
   // Measured 4 of 300 (2026-12-24). Seed 1 alone had had 3 before the line
   // ladder; 7 of 300 were left after it, 4 after spot checks where the
   // pixels are coarser than the fringes (with the last and the brightest
@@ -193,22 +205,16 @@ TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
   // grating whose sampling converges slowly (RAYLEIGH_SOMMERFELD 0.029 off,
   // its ladder's check 1e-3). A ratchet: lower it as they are mended; the
   // goal is 0.
-  EXPECT_LE(silent, 4);
+  EXPECT_LE(t.silent, 4);
   // The dry run's budget (plan.h) bounds the true error of every render
   // but the same four (measured 2026-12-24; 14 of 300 taken by another
   // method than planned: FRESNEL's landing check at render). A ratchet too.
-  EXPECT_LE(beyond_budget, 4);
+  EXPECT_LE(t.beyond_budget, 4);
 }
 
-}  // namespace
-}  // namespace fringe
-
-namespace fringe {
-namespace {
-
 TEST(Battery, TwoDimensionalScenesRarelyMissTheirToleranceSilently) {
-  int renders = 0, over = 0, silent = 0, beyond_budget = 0, refused = 0;
-  double worst = 0;
+  Tally t;
+  int refused = 0;
   std::mt19937 rng(2026);
   for (int k = 0; k < 30; ++k) {
     Drawn d = Draw2DScene(rng);
@@ -228,34 +234,17 @@ TEST(Battery, TwoDimensionalScenesRarelyMissTheirToleranceSilently) {
     }
     auto exact = RenderScene(reference, o);
     ASSERT_TRUE(exact.ok()) << d.what << ": " << exact.status();
-    auto plan = PlanScene(d.scene, o);
-    auto automatic = RenderScene(d.scene, o);
-    ASSERT_TRUE(plan.ok()) << d.what << ": " << plan.status();
-    ASSERT_TRUE(automatic.ok()) << d.what << ": " << automatic.status();
-    ++renders;
-    const RenderDiagnostics& diag = automatic->diagnostics;
-    const double error = RelativeL2(automatic->pixels, exact->pixels);
-    if (error > plan->error_budget_total && !Warned(diag)) ++beyond_budget;
-    if (error <= d.scene.tolerance) continue;
-    ++over;
-    if (Warned(diag) || diag.estimated_error >= error) continue;
-    ++silent;
-    worst = std::max(worst, error / std::max(diag.estimated_error, 1e-300));
-    std::printf("silent 2D: scene %d, %s: %s, estimate %.2g, error %.2g\n", k, d.what.c_str(),
-                MethodName(diag.method), diag.estimated_error, error);
+    Score(d, *exact, o, "2D scene " + std::to_string(k), &t);
   }
-  std::printf(
-      "battery 2D: %d renders (%d without a reference), %d over the tolerance, %d of them silent "
-      "(worst true error / estimate %.3g); %d beyond their plan's budget unwarned\n",
-      renders, refused, over, silent, worst, beyond_budget);
+  Print("battery 2D", t, refused);
   // Measured 2026-12-24: 28 renders (2 references planned over 1 s left
   // out), 7 over the tolerance, 2 silent: a crossed grating under a point
   // source by FRESNEL at N = 0.042 (0.012 off, estimated 0.0034) and one at
   // N = 12.9 by ANGULAR_SPECTRUM on the ladder (0.013, its check 0.0057;
   // against a reference at the rule's sampling). A ratchet.
-  EXPECT_GE(renders, 25);
-  EXPECT_LE(silent, 2);
-  EXPECT_LE(beyond_budget, 2);
+  EXPECT_GE(t.renders, 25);
+  EXPECT_LE(t.silent, 2);
+  EXPECT_LE(t.beyond_budget, 2);
 }
 
 }  // namespace
