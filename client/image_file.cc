@@ -2,6 +2,7 @@
 
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imageio.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cmath>
@@ -104,11 +105,55 @@ StatusOr<Image> Read(const std::string& name, OIIO::Filesystem::IOProxy* proxy) 
 
 }  // namespace
 
+Status CheckOutputPath(const std::string& path, bool spectral,
+                       const std::vector<std::string>& also) {
+  const std::string ext = Extension(path);
+  std::vector<std::string> known = {".exr", ".tif", ".tiff", ".png"};
+  known.insert(known.end(), also.begin(), also.end());
+  if (std::find(known.begin(), known.end(), ext) == known.end()) {
+    std::string list;
+    for (std::size_t i = 0; i < known.size(); ++i)
+      list += (i == 0 ? "" : i + 1 == known.size() ? " or " : ", ") + known[i];
+    return InvalidArgumentError("output " + path + ": the extension must be " + list +
+                                (ext.empty() ? " (it has none)" : ", got " + ext));
+  }
+  if (spectral && ext == ".png") {
+    return InvalidArgumentError(
+        "output " + path +
+        ": a SPECTRAL image has one channel per wavelength, which PNG cannot hold; write .exr "
+        "or .tif, or set the scene's output to RGB or INTENSITY");
+  }
+  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
+  const std::filesystem::path folder = parent.empty() ? std::filesystem::path(".") : parent;
+  std::error_code ec;
+  if (!std::filesystem::is_directory(folder, ec)) {
+    return InvalidArgumentError("output " + path + ": the folder " + folder.string() +
+                                " does not exist");
+  }
+  if (access(folder.c_str(), W_OK) != 0) {
+    return InvalidArgumentError("output " + path + ": the folder " + folder.string() +
+                                " is not writable");
+  }
+  return OkStatus();
+}
+
 Status WriteImageFile(const Image& image, const std::string& path,
                       const WriteImageOptions& options) {
   const std::string ext = Extension(path);
   FRINGE_RETURN_IF_ERROR(CheckFormat(image, ext, path));
-  return Write(image, ext, path, nullptr, options);
+  // Through a temporary file of the same format in the same folder, renamed
+  // over `path` only once whole: a failed write leaves what was there.
+  const std::filesystem::path target(path);
+  const std::filesystem::path part = target.parent_path() / (".fringe-" + std::to_string(getpid()) +
+                                                             "-" + target.stem().string() + ext);
+  Status written = Write(image, ext, part.string(), nullptr, options);
+  std::error_code ec;
+  if (written.ok()) {
+    std::filesystem::rename(part, target, ec);
+    if (ec) written = InternalError("cannot write " + path + ": " + ec.message());
+  }
+  if (!written.ok()) std::filesystem::remove(part, ec);
+  return written;
 }
 
 StatusOr<std::string> EncodeImage(const Image& image, const std::string& extension,

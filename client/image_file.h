@@ -5,6 +5,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "fringe/base/image.h"
 #include "fringe/base/status.h"
@@ -15,6 +16,14 @@ struct WriteImageOptions {
   double white = 0.0;  // PNG of a linear image: value shown as white (0: the maximum)
 };
 
+// Whether an image can be written to `path`, checked before any request:
+// its extension (.exr, .tif, .tiff, .png, or one of `also`, e.g. ".f32"),
+// PNG not for a SPECTRAL image (a channel per wavelength), its folder there
+// and writable. INVALID_ARGUMENT saying what to change.
+Status CheckOutputPath(const std::string& path, bool spectral,
+                       const std::vector<std::string>& also = {});
+
+// Written through a temporary file renamed over `path` when whole.
 // Errors: INVALID_ARGUMENT for an unknown extension or an empty image;
 // INTERNAL (with the library's message) when the file cannot be written.
 Status WriteImageFile(const Image& image, const std::string& path,

@@ -10,6 +10,7 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -17,6 +18,7 @@
 #include <fstream>
 #include <iostream>
 #include <sstream>
+#include <vector>
 
 #include "channel.h"
 #include "fringe/v1/fringe.grpc.pb.h"
@@ -130,15 +132,58 @@ class ProgressBar {
   bool shown_ = false;
 };
 
+// A number as JSON: every digit a double holds.
+std::string JsonNumber(double v) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.17g", v);
+  return text;
+}
+
+// `message` as JSON with `members` (`"name": value, ...`) first: --json's
+// metadata with the image's dimensions or the WDF's axes beside it, its
+// own fields where they were.
+std::string JsonWith(const std::string& members, const google::protobuf::Message& message) {
+  const std::string json = v1::ToJson(message);
+  const std::size_t open = json.find('{');
+  if (open == std::string::npos) return json;
+  const std::size_t next = json.find_first_not_of(" \n\t\r", open + 1);
+  const bool empty = next == std::string::npos || json[next] == '}';
+  return json.substr(0, open + 1) + "\n " + members + (empty ? "\n" : ",") + json.substr(open + 1);
+}
+
 void PrintWarnings(const v1::RenderMetadata& meta) {
   for (const auto& w : meta.warnings()) {
     std::cerr << "fringe: warning " << w.code() << ": " << w.message() << "\n";
   }
 }
 
+// Whether `out` can be written, before any request (a JPEG, a missing
+// folder or a SPECTRAL PNG had been refused after the render).
+bool OutputWritable(const std::string& out, bool spectral, const std::vector<std::string>& also) {
+  const fringe::Status s = fringe::CheckOutputPath(out, spectral, also);
+  if (!s.ok()) std::cerr << "fringe: " << s.message() << "\n";
+  return s.ok();
+}
+
+// `n` bytes to `out` through OUT.part, renamed over it when whole; says
+// why where it cannot.
+bool WriteBytes(const std::string& out, const char* data, std::size_t n) {
+  const std::string part = out + ".part";
+  std::ofstream f(part, std::ios::binary);
+  f.write(data, static_cast<std::streamsize>(n));
+  f.close();
+  if (!f || std::rename(part.c_str(), out.c_str()) != 0) {
+    std::remove(part.c_str());
+    std::cerr << "fringe: cannot write " << out << ": " << std::strerror(errno) << "\n";
+    return false;
+  }
+  return true;
+}
+
 int Render(const Common& c, const std::string& scene_path, const std::string& out) {
   v1::RenderRequest request;
   if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
+  if (!OutputWritable(out, request.scene().output() == v1::SPECTRAL, {".f32"})) return kOutput;
   auto stub = Connect(c);
   grpc::ClientContext ctx;
   SetDeadline(&ctx, c);
@@ -174,18 +219,24 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
   if (out.size() > 4 && out.substr(out.size() - 4) == ".f32") {
     // Raw float32, little-endian, row-major from the top row, channels
     // interleaved: what the server sent, byte for byte (dims in --json).
-    std::ofstream f(out, std::ios::binary);
-    f.write(reinterpret_cast<const char*>(image.pixels.data()),
-            static_cast<std::streamsize>(image.pixels.size() * sizeof(float)));
-    if (!f) {
-      std::cerr << "fringe: cannot write " << out << "\n";
+    if (!WriteBytes(out, reinterpret_cast<const char*>(image.pixels.data()),
+                    image.pixels.size() * sizeof(float))) {
       return kOutput;
     }
   } else if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
     std::cerr << "fringe: " << w.message() << "\n";
     return kOutput;
   }
-  if (c.json) std::cout << v1::ToJson(result.metadata());
+  if (c.json) {
+    std::string names;
+    for (const std::string& n : result.info().channel_names())
+      names += std::string(names.empty() ? "" : ", ") + "\"" + n + "\"";
+    std::cout << JsonWith("\"width\": " + std::to_string(image.width) +
+                              ", \"height\": " + std::to_string(image.height) +
+                              ", \"channels\": " + std::to_string(result.info().channels()) +
+                              ", \"channelNames\": [" + names + "]",
+                          result.metadata());
+  }
   PrintWarnings(result.metadata());
   std::cerr << "fringe: wrote " << out << " (" << image.width << "x" << image.height << ", "
             << v1::Method_Name(result.metadata().method()) << ")\n";
@@ -335,6 +386,7 @@ int Wdf(const Common& c, const std::string& scene_path, const std::string& out, 
         bool four_d, int samples_y, bool at_sensor) {
   v1::WdfRequest request;
   if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
+  if (!OutputWritable(out, false, {})) return kOutput;
   request.set_samples(samples);
   request.set_four_d(four_d);
   request.set_samples_y(samples_y);
@@ -348,12 +400,7 @@ int Wdf(const Common& c, const std::string& scene_path, const std::string& out, 
   const grpc::Status status = stub->ComputeWdf(&ctx, request, &response);
   if (!status.ok()) return Fail(status, c);
   if (png) {
-    std::ofstream f(out, std::ios::binary);
-    f << response.png();
-    if (!f) {
-      std::cerr << "fringe: cannot write " << out << "\n";
-      return kOutput;
-    }
+    if (!WriteBytes(out, response.png().data(), response.png().size())) return kOutput;
   } else if (const fringe::Image image = WdfImage(response, four_d); image.width == 0) {
     std::cerr << "fringe: the server's WDF reply does not match its axes ("
               << response.values().size() << " bytes)\n";
@@ -362,7 +409,23 @@ int Wdf(const Common& c, const std::string& scene_path, const std::string& out, 
     std::cerr << "fringe: " << w.message() << "\n";
     return kOutput;
   }
-  if (c.json) std::cout << v1::ToJson(response.metadata());
+  if (c.json) {
+    std::string axes = "\"samplesX\": " + std::to_string(response.samples_x()) +
+                       ", \"xOrigin\": " + JsonNumber(response.x_origin()) +
+                       ", \"xPitch\": " + JsonNumber(response.x_pitch()) +
+                       ", \"samplesU\": " + std::to_string(response.samples_u()) +
+                       ", \"uOrigin\": " + JsonNumber(response.u_origin()) +
+                       ", \"uPitch\": " + JsonNumber(response.u_pitch());
+    if (four_d) {
+      axes += ", \"samplesY\": " + std::to_string(response.samples_y()) +
+              ", \"yOrigin\": " + JsonNumber(response.y_origin()) +
+              ", \"yPitch\": " + JsonNumber(response.y_pitch()) +
+              ", \"samplesV\": " + std::to_string(response.samples_v()) +
+              ", \"vOrigin\": " + JsonNumber(response.v_origin()) +
+              ", \"vPitch\": " + JsonNumber(response.v_pitch());
+    }
+    std::cout << JsonWith(axes, response.metadata());
+  }
   std::cerr << "fringe: wrote " << out << " (";
   if (four_d) {
     std::cerr << response.samples_x() << " x " << response.samples_y() << " samples by "
@@ -449,9 +512,64 @@ int Health(const Common& c) {
   grpc::health::v1::HealthCheckResponse response;
   const grpc::Status status = stub->Check(&ctx, request, &response);
   if (!status.ok()) return Fail(status, c);
-  std::cout << grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status()) << " "
-            << c.channel.servers << "\n";
+  const std::string name =
+      grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status());
+  if (c.json) {
+    std::cout << "{\"status\": \"" << name << "\", \"server\": \"" << c.channel.servers << "\"}\n";
+  } else {
+    std::cout << name << " " << c.channel.servers << "\n";
+  }
   return response.status() == grpc::health::v1::HealthCheckResponse::SERVING ? kOk : kServer;
+}
+
+// Edits (insert, delete, substitute) from a to b.
+std::size_t EditDistance(const std::string& a, const std::string& b) {
+  std::vector<std::size_t> row(b.size() + 1);
+  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
+  for (std::size_t i = 1; i <= a.size(); ++i) {
+    std::size_t diagonal = row[0];
+    row[0] = i;
+    for (std::size_t j = 1; j <= b.size(); ++j) {
+      const std::size_t above = row[j];
+      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
+      diagonal = above;
+    }
+  }
+  return row[b.size()];
+}
+
+// The first word on the command line that is neither an option nor an
+// option's value, where it names no command: what to tell the user (the
+// nearest command, and all of them). Empty where the line names one.
+std::string UnknownCommand(int argc, char** argv, CLI::App& app) {
+  std::vector<std::string> names;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; }))
+    names.push_back(sub->get_name());
+  for (int i = 1; i < argc; ++i) {
+    const std::string word = argv[i];
+    if (word == "--") return "";
+    if (word.rfind('-', 0) == 0) {
+      // An option's value follows it unless given as --name=value.
+      const CLI::Option* o = app.get_option_no_throw(word);
+      if (word.find('=') == std::string::npos && o != nullptr && o->get_items_expected_min() > 0)
+        ++i;
+      continue;
+    }
+    if (std::find(names.begin(), names.end(), word) != names.end()) return "";
+    std::string nearest, all;
+    std::size_t best = std::string::npos;
+    for (const std::string& n : names) {
+      all += (all.empty() ? "" : ", ") + n;
+      if (const std::size_t d = EditDistance(word, n); d < best) {
+        best = d;
+        nearest = n;
+      }
+    }
+    return "fringe: unknown command \"" + word + "\"" +
+           (best <= 2 ? "; did you mean \"" + nearest + "\"?" : std::string()) +
+           " (commands: " + all + "; fringe --help)\n";
+  }
+  return "";
 }
 
 }  // namespace
@@ -533,6 +651,10 @@ int main(int argc, char** argv) {
     sub->add_option("--server", c.channel.servers, "HOST:PORT[,HOST:PORT...] of fringe-server");
     sub->add_option("--timeout", c.timeout_s, "seconds before giving up");
     sub->add_flag("--json", c.json, "print the response metadata as JSON on stdout");
+  }
+  if (const std::string unknown = UnknownCommand(argc, argv, app); !unknown.empty()) {
+    std::cerr << unknown;
+    return kUsage;
   }
   try {
     app.parse(argc, argv);

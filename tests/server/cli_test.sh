@@ -51,6 +51,32 @@ expect_rc 0 "$bin/fringe" health
 grep -q SERVING "$tmp/out" || fail "health did not say SERVING"
 expect_rc 0 "$bin/fringe" render "$examples/slit.json" -o "$tmp/slit.exr" --json
 grep -q '"method"' "$tmp/out" || fail "--json printed no metadata"
+# (issue 20: the image's dimensions beside the metadata, as the README says)
+grep -q '"width": 512, "height": 64, "channels": 1, "channelNames": \["Y"\]' "$tmp/out" \
+  || fail "render --json: no width, height and channels: $(head -3 "$tmp/out")"
+/usr/bin/python3 -c "import json, sys; m = json.load(open(sys.argv[1])); assert m['width'] == 512 and m['method']" "$tmp/out" \
+  || fail "render --json is not one JSON object with width and method"
+# The output is checked before the request (issue 20: a JPEG, a missing folder and a
+# SPECTRAL PNG had been refused after the render, the PNG leaving a 0-byte file): no
+# server is needed to be told.
+expect_rc 9 "$bin/fringe" --server 127.0.0.1:1 render "$examples/slit.json" -o "$tmp/x.jpg"
+grep -q "must be .exr, .tif, .tiff, .png or .f32, got .jpg" "$tmp/err" || fail "jpg: $(cat "$tmp/err")"
+expect_rc 9 "$bin/fringe" --server 127.0.0.1:1 render "$examples/slit.json" -o "$tmp/missing/x.exr"
+grep -q "does not exist" "$tmp/err" || fail "missing folder: $(cat "$tmp/err")"
+sed 's/"output": "INTENSITY"/"output": "SPECTRAL"/' "$examples/slit.json" > "$tmp/spectral.json"
+expect_rc 9 "$bin/fringe" --server 127.0.0.1:1 render "$tmp/spectral.json" -o "$tmp/spectral.png"
+grep -q "SPECTRAL image has one channel per wavelength" "$tmp/err" || fail "spectral png: $(cat "$tmp/err")"
+[ ! -e "$tmp/spectral.png" ] || fail "spectral png: a file was left"
+expect_rc 0 "$bin/fringe" render "$tmp/spectral.json" -o "$tmp/spectral.exr"
+ls -a "$tmp" | grep -q -- "^\.fringe-" && fail "a temporary image file was left"
+# A mistyped command is named, with the nearest one (it had said "A subcommand is required").
+expect_rc 2 "$bin/fringe" rendr "$examples/slit.json" -o "$tmp/x.exr"
+grep -q 'unknown command "rendr"; did you mean "render"?' "$tmp/err" || fail "rendr: $(cat "$tmp/err")"
+expect_rc 2 "$bin/fringe" --timeout 5 zzzzzz
+grep -q 'unknown command "zzzzzz" (commands: render, plan' "$tmp/err" || fail "zzzzzz: $(cat "$tmp/err")"
+expect_rc 0 "$bin/fringe" health --json
+/usr/bin/python3 -c "import json, sys; h = json.load(open(sys.argv[1])); assert h['status'] == 'SERVING' and h['server']" "$tmp/out" \
+  || fail "health --json: $(cat "$tmp/out")"
 [ -s "$tmp/slit.exr" ] || fail "no EXR written"
 expect_rc 0 "$bin/fringe" render "$examples/slit.json" -o "$tmp/slit.png"
 head -c 4 "$tmp/slit.png" | grep -q PNG || fail "not a PNG"
@@ -97,6 +123,9 @@ done
 # The WDF at the sensor (Figure 3b): its picture; its floats over the 3.5 MiB
 # a reply carries are refused naming the limit.
 expect_rc 0 "$bin/fringe" wdf "$examples/slit.json" --at-sensor -o "$tmp/wdf-sensor.png" --json
+for axis in samplesX xOrigin xPitch samplesU uOrigin uPitch; do
+  grep -q "\"$axis\": " "$tmp/out" || fail "wdf --json: no $axis"
+done
 grep -q "at the sensor" "$tmp/out" || fail "wdf --at-sensor: the reason does not say so"
 head -c 4 "$tmp/wdf-sensor.png" | grep -q PNG || fail "wdf --at-sensor: not a PNG"
 # In 4D at the sensor: a far sensor's cells carry its directions; the
