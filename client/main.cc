@@ -216,6 +216,17 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
   image.height = result.info().height();
   image.channels.assign(result.info().channel_names().begin(), result.info().channel_names().end());
   image.pixels = std::move(pixels);
+  // The sensor's axes (m): pixel centres, column 0 at the left, row 0 at
+  // the top (EXR keeps them; TIFF and PNG drop them).
+  const v1::Sensor& sensor = request.scene().sensor();
+  const double px = sensor.width() / std::max(1, image.width);
+  const double py = image.height > 1 ? sensor.height() / image.height : 0.0;
+  image.attributes = {{"fringe:sensorWidth", sensor.width()},
+                      {"fringe:sensorHeight", sensor.height()},
+                      {"fringe:xFirst", -0.5 * sensor.width() + 0.5 * px},
+                      {"fringe:xPitch", px},
+                      {"fringe:yFirst", image.height > 1 ? 0.5 * sensor.height() - 0.5 * py : 0.0},
+                      {"fringe:yPitch", -py}};
   if (out.size() > 4 && out.substr(out.size() - 4) == ".f32") {
     // Raw float32, little-endian, row-major from the top row, channels
     // interleaved: what the server sent, byte for byte (dims in --json).

@@ -69,6 +69,12 @@ grep -q "SPECTRAL image has one channel per wavelength" "$tmp/err" || fail "spec
 [ ! -e "$tmp/spectral.png" ] || fail "spectral png: a file was left"
 expect_rc 0 "$bin/fringe" render "$tmp/spectral.json" -o "$tmp/spectral.exr"
 ls -a "$tmp" | grep -q -- "^\.fringe-" && fail "a temporary image file was left"
+# The render's EXR carries the sensor's axes (issue 20).
+oiiotool --info -v "$tmp/slit.exr" > "$tmp/slit.info" 2>&1 || fail "render: unreadable EXR"
+for attribute in sensorWidth sensorHeight xFirst xPitch yFirst yPitch; do
+  grep -q "fringe:$attribute" "$tmp/slit.info" || fail "render EXR: no fringe:$attribute"
+done
+grep -Eq "fringe:xPitch: 7.8125e-0?6" "$tmp/slit.info" || fail "render EXR: xPitch is not 4 mm / 512: $(grep xPitch "$tmp/slit.info")"
 # A mistyped command is named, with the nearest one (it had said "A subcommand is required").
 expect_rc 2 "$bin/fringe" rendr "$examples/slit.json" -o "$tmp/x.exr"
 grep -q 'unknown command "rendr"; did you mean "render"?' "$tmp/err" || fail "rendr: $(cat "$tmp/err")"
