@@ -181,7 +181,9 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   // render measured.
   StatusOr<RenderPlan> plan = PlanScene(*scene, options);
   if (!plan.ok()) spdlog::debug("[{}] Render: no plan ({})", id, plan.status().ToString());
-  options.progress = ProgressWriter(&out, &watch.flag());
+  // One overall bar over the ladder's passes, weighed by the plan.
+  options.progress =
+      PassProgress(plan.ok() ? &*plan : nullptr, ProgressWriter(&out, &watch.flag()));
   const auto compute_start = Clock::now();
   StatusOr<RenderedImage> image = RenderScene(*scene, options);
   const double compute = Seconds(compute_start);

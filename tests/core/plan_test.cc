@@ -267,3 +267,42 @@ TEST(Plan, SaysWhichCheckMayChangeIt) {
 
 }  // namespace
 }  // namespace fringe
+
+namespace fringe {
+namespace {
+
+// One overall bar over the ladder's passes (issue 20: the bar had reached
+// 100 % and started again for the check).
+TEST(PassProgress, OneBarOverThePassesWeighedByThePlan) {
+  RenderPlan plan;
+  plan.passes.resize(2);
+  plan.passes[0].seconds = 3;  // the render
+  plan.passes[1].seconds = 1;  // its check at half the sampling
+  std::vector<std::pair<std::string, double>> seen;
+  PassProgress progress(&plan, [&](const std::string& s, double f) { seen.emplace_back(s, f); });
+  for (int pass = 0; pass < 3; ++pass) {  // a third: a doubling the plan only bounded
+    progress("plan", 0);
+    progress("render", 0.5);
+    progress("compose", 1);
+  }
+  ASSERT_EQ(seen.size(), 9u);
+  EXPECT_EQ(seen[0].first, "plan (pass 1 of 2)");
+  EXPECT_DOUBLE_EQ(seen[1].second, 0.375);  // half of the first pass's 3 / 4
+  EXPECT_DOUBLE_EQ(seen[2].second, 0.75);
+  EXPECT_EQ(seen[4].first, "render (pass 2 of 2)");
+  EXPECT_DOUBLE_EQ(seen[4].second, 0.875);
+  EXPECT_EQ(seen[7].first, "render (pass 3 of 3)");
+  for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i].second, seen[i - 1].second) << i;
+  EXPECT_LE(seen.back().second, 1.0);
+  // Without a plan: one pass, the stage as it came.
+  std::vector<std::pair<std::string, double>> plain;
+  PassProgress one(nullptr, [&](const std::string& s, double f) { plain.emplace_back(s, f); });
+  one("plan", 0);
+  one("render", 0.4);
+  ASSERT_EQ(plain.size(), 2u);
+  EXPECT_EQ(plain[1].first, "render");
+  EXPECT_DOUBLE_EQ(plain[1].second, 0.4);
+}
+
+}  // namespace
+}  // namespace fringe

@@ -105,6 +105,30 @@ TEST(Service, PlanReturnsTheRendersPlanWithoutRenderingIt) {
   EXPECT_NE(refused.error_message().find("pixelsX"), std::string::npos) << refused.error_message();
 }
 
+// One overall bar over the ladder's passes (issue 20: the fraction had
+// reached 1 and started again for the check).
+TEST(Service, ProgressIsOneBarOverTheLaddersPasses) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  const v1::Scene scene = SceneFromJson(R"({
+    "grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.01,
+    "method": "ANGULAR_SPECTRUM",
+    "sensor": {"width": 3e-3, "height": 3e-3, "pixelsX": 192, "pixelsY": 192}})");
+  const Rendered r = Render(*stub, scene);
+  ASSERT_TRUE(r.status.ok()) << r.status.error_message();
+  ASSERT_EQ(r.result.metadata().plan().passes_size(), 2);
+  ASSERT_GE(r.progress.size(), 2u);
+  bool second = false;
+  for (std::size_t i = 0; i < r.progress.size(); ++i) {
+    if (i > 0) {
+      EXPECT_GE(r.progress[i].fraction(), r.progress[i - 1].fraction()) << i;
+    }
+    EXPECT_NE(r.progress[i].stage().find(" of 2)"), std::string::npos) << r.progress[i].stage();
+    second = second || r.progress[i].stage().find("(pass 2 of 2)") != std::string::npos;
+  }
+  EXPECT_TRUE(second);
+}
+
 TEST(Service, LargeImagesComeInChunksOfAtMostOneMebibyte) {
   testing::TestServer server;
   auto stub = server.Stub();

@@ -166,4 +166,38 @@ StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& opti
   return plan;
 }
 
+PassProgress::PassProgress(const RenderPlan* plan, Sink out)
+    : state_(std::make_shared<State>()), out_(std::move(out)) {
+  if (plan != nullptr) {
+    for (const PlannedPass& p : plan->passes) state_->weights.push_back(std::max(p.seconds, 1e-9));
+  }
+  if (state_->weights.empty()) state_->weights.push_back(1);
+}
+
+void PassProgress::operator()(const std::string& stage, double fraction) {
+  State& s = *state_;
+  // Each pass opens with its "plan" stage at 0.
+  if (stage == "plan" && fraction == 0) {
+    if (s.started) {
+      s.done += s.weights[static_cast<std::size_t>(
+          std::min<int>(s.pass, static_cast<int>(s.weights.size()) - 1))];
+      ++s.pass;
+    }
+    s.started = true;
+  }
+  const int n = std::max(static_cast<int>(s.weights.size()), s.pass + 1);
+  double total = 0;
+  for (double w : s.weights) total += w;
+  const double weight = s.weights[static_cast<std::size_t>(
+      std::min<int>(s.pass, static_cast<int>(s.weights.size()) - 1))];
+  total += weight * std::max(0, s.pass + 1 - static_cast<int>(s.weights.size()));
+  const double overall = (s.done + weight * std::clamp(fraction, 0.0, 1.0)) / total;
+  s.last = std::clamp(std::max(s.last, overall), 0.0, 1.0);
+  if (out_) {
+    out_(n > 1 ? stage + " (pass " + std::to_string(s.pass + 1) + " of " + std::to_string(n) + ")"
+               : stage,
+         s.last);
+  }
+}
+
 }  // namespace fringe

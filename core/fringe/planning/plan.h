@@ -11,6 +11,8 @@
 // those may add passes or change the method, and the response says so.
 #pragma once
 
+#include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -49,6 +51,29 @@ struct RenderPlan {
   double memory_bytes = 0;          // the largest pass's working memory and the output's planes
   std::vector<std::string> checks;  // what the render measures that may change the plan
   double planning_seconds = 0;      // what making this plan took
+};
+
+// One overall progress over a render's passes: each pass (the ladder's
+// renders, each reporting 0..1 from its "plan" stage on) weighed by its
+// planned seconds, the stage named "(pass k of n)"; never going back
+// (a pass beyond the plan's, a check's doubling, counts as the last one's
+// weight). Feed it RenderOptions::progress's calls.
+class PassProgress {
+ public:
+  using Sink = std::function<void(const std::string& stage, double fraction)>;
+  // `plan` may be null (one pass, unweighted).
+  PassProgress(const RenderPlan* plan, Sink out);
+  void operator()(const std::string& stage, double fraction);
+
+ private:
+  struct State {
+    std::vector<double> weights;
+    int pass = 0;
+    bool started = false;
+    double done = 0, last = 0;
+  };
+  std::shared_ptr<State> state_;
+  Sink out_;
 };
 
 // Errors: those the render would return before any work (INVALID_ARGUMENT
