@@ -293,6 +293,15 @@ int Rays(const Common& c, const std::string& scene_path, const std::string& out,
     if (r.has_metadata()) {
       meta = r.metadata();
       expected = static_cast<std::uint64_t>(meta.ray_count());
+      // How many, how much, and why, before writing them (issue 20: 4.6 M
+      // rays, a 256 MB CSV, had been written without a word).
+      const double bytes = static_cast<double>(expected) * (binary ? 48.0 : 56.0);
+      std::fprintf(stderr, "fringe: %llu rays, about %.3g MB of %s: %s\n",
+                   static_cast<unsigned long long>(expected), bytes / 1e6,
+                   binary ? "binary" : "CSV",
+                   count > 0 ? "as --count asked"
+                             : "as many as binning them on the scene's sensor needs for the "
+                               "tolerance (--count N for exactly N, --tolerance to loosen)");
       if (binary) {
         f.write("FRAYS1\0\0", 8);
         f.write(reinterpret_cast<const char*>(&expected), 8);

@@ -101,6 +101,9 @@ expect_rc 0 "$bin/fringe" rays "$examples/slit.json" -o "$tmp/rays.bin" --count 
 [ "$(head -c 6 "$tmp/rays.bin")" = "FRAYS1" ] || fail "binary rays: no FRAYS1 head"
 [ "$(stat -c %s "$tmp/rays.bin")" -eq $((16 + 6 * 8 * 500)) ] || fail "binary rays: wrong size"
 grep -q '"binnedError"' "$tmp/out" || fail "rays --json: no binnedError"
+# How many rays, how much, and why, before they are written (issue 20).
+grep -q "fringe: 500 rays, about 0.024 MB of binary: as --count asked" "$tmp/err" \
+  || fail "rays: the count was not announced: $(cat "$tmp/err")"
 first_x=$(od -A n -t f8 -j 16 -N 8 "$tmp/rays.bin" | tr -d ' ')
 csv_x=$(sed -n 2p "$tmp/rays.csv" | cut -d, -f1)
 /usr/bin/python3 -c "import sys; a, b = float(sys.argv[1]), float(sys.argv[2]); sys.exit(abs(a - b) > 1e-12 + 1e-8 * abs(b))" "$first_x" "$csv_x" \
