@@ -105,11 +105,11 @@ StatusOr<Image> Read(const std::string& name, OIIO::Filesystem::IOProxy* proxy) 
 
 }  // namespace
 
+std::string OutputExtension(const std::string& path) { return Extension(path); }
+
 Status CheckOutputPath(const std::string& path, bool spectral,
-                       const std::vector<std::string>& also) {
+                       const std::vector<std::string>& known) {
   const std::string ext = Extension(path);
-  std::vector<std::string> known = {".exr", ".tif", ".tiff", ".png"};
-  known.insert(known.end(), also.begin(), also.end());
   if (std::find(known.begin(), known.end(), ext) == known.end()) {
     std::string list;
     for (std::size_t i = 0; i < known.size(); ++i)
@@ -130,7 +130,7 @@ Status CheckOutputPath(const std::string& path, bool spectral,
     return InvalidArgumentError("output " + path + ": the folder " + folder.string() +
                                 " does not exist");
   }
-  if (access(folder.c_str(), W_OK) != 0) {
+  if (access(folder.c_str(), W_OK | X_OK) != 0) {
     return InvalidArgumentError("output " + path + ": the folder " + folder.string() +
                                 " is not writable");
   }
@@ -151,6 +151,9 @@ Status WriteImageFile(const Image& image, const std::string& path,
   if (written.ok()) {
     std::filesystem::rename(part, target, ec);
     if (ec) written = InternalError("cannot write " + path + ": " + ec.message());
+  } else {
+    written = InternalError("cannot write " + path + " (through " + part.filename().string() +
+                            "): " + written.message());
   }
   if (!written.ok()) std::filesystem::remove(part, ec);
   return written;

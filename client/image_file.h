@@ -16,12 +16,18 @@ struct WriteImageOptions {
   double white = 0.0;  // PNG of a linear image: value shown as white (0: the maximum)
 };
 
-// Whether an image can be written to `path`, checked before any request:
-// its extension (.exr, .tif, .tiff, .png, or one of `also`, e.g. ".f32"),
-// PNG not for a SPECTRAL image (a channel per wavelength), its folder there
-// and writable. INVALID_ARGUMENT saying what to change.
+// The extensions WriteImageFile writes.
+inline const std::vector<std::string> kImageExtensions = {".exr", ".tif", ".tiff", ".png"};
+
+// `path`'s extension, lower-cased (".exr"; "" where it has none).
+std::string OutputExtension(const std::string& path);
+
+// Whether an output can be written to `path`, checked before any request:
+// its extension one of `known` (e.g. kImageExtensions and ".f32"), PNG not
+// for a SPECTRAL image (a channel per wavelength), its folder there and
+// writable. INVALID_ARGUMENT saying what to change.
 Status CheckOutputPath(const std::string& path, bool spectral,
-                       const std::vector<std::string>& also = {});
+                       const std::vector<std::string>& known);
 
 // Written through a temporary file renamed over `path` when whole.
 // Errors: INVALID_ARGUMENT for an unknown extension or an empty image;

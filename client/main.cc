@@ -12,6 +12,7 @@
 #include <CLI/CLI.hpp>
 #include <algorithm>
 #include <chrono>
+#include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
@@ -118,12 +119,14 @@ class ProgressBar {
   void Show(const std::string& stage, double f) {
     if (!tty_) return;
     const int width = 30, filled = static_cast<int>(f * width + 0.5);
-    std::fprintf(stderr, "\r%-8s [%s%s] %3d%%", stage.c_str(), std::string(filled, '#').c_str(),
-                 std::string(width - filled, ' ').c_str(), static_cast<int>(f * 100 + 0.5));
+    // (\033[K: the rest of the line cleared, a longer stage's end included.)
+    std::fprintf(stderr, "\r%-8s [%s%s] %3d%%\033[K", stage.c_str(),
+                 std::string(filled, '#').c_str(), std::string(width - filled, ' ').c_str(),
+                 static_cast<int>(f * 100 + 0.5));
     shown_ = true;
   }
   void Done() {
-    if (shown_) std::fprintf(stderr, "\r%60s\r", "");
+    if (shown_) std::fprintf(stderr, "\r\033[K");
     shown_ = false;
   }
 
@@ -132,11 +135,30 @@ class ProgressBar {
   bool shown_ = false;
 };
 
-// A number as JSON: every digit a double holds.
+// A number as JSON: every digit a double holds (null where not finite).
 std::string JsonNumber(double v) {
+  if (!std::isfinite(v)) return "null";
   char text[32];
   std::snprintf(text, sizeof text, "%.17g", v);
   return text;
+}
+
+// A string as JSON: quoted, with quotes, backslashes and control characters escaped.
+std::string JsonString(const std::string& v) {
+  std::string out = "\"";
+  for (const unsigned char c : v) {
+    if (c == '"' || c == '\\') {
+      out += '\\';
+      out += static_cast<char>(c);
+    } else if (c < 0x20) {
+      char escaped[8];
+      std::snprintf(escaped, sizeof escaped, "\\u%04x", c);
+      out += escaped;
+    } else {
+      out += static_cast<char>(c);
+    }
+  }
+  return out + "\"";
 }
 
 // `message` as JSON with `members` (`"name": value, ...`) first: --json's
@@ -168,13 +190,14 @@ bool OutputWritable(const std::string& out, bool spectral, const std::vector<std
 // `n` bytes to `out` through OUT.part, renamed over it when whole; says
 // why where it cannot.
 bool WriteBytes(const std::string& out, const char* data, std::size_t n) {
-  const std::string part = out + ".part";
+  const std::string part = out + "." + std::to_string(getpid()) + ".part";
   std::ofstream f(part, std::ios::binary);
   f.write(data, static_cast<std::streamsize>(n));
   f.close();
   if (!f || std::rename(part.c_str(), out.c_str()) != 0) {
+    const int error = errno;
     std::remove(part.c_str());
-    std::cerr << "fringe: cannot write " << out << ": " << std::strerror(errno) << "\n";
+    std::cerr << "fringe: cannot write " << out << ": " << std::strerror(error) << "\n";
     return false;
   }
   return true;
@@ -183,7 +206,9 @@ bool WriteBytes(const std::string& out, const char* data, std::size_t n) {
 int Render(const Common& c, const std::string& scene_path, const std::string& out) {
   v1::RenderRequest request;
   if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
-  if (!OutputWritable(out, request.scene().output() == v1::SPECTRAL, {".f32"})) return kOutput;
+  std::vector<std::string> known = fringe::kImageExtensions;
+  known.push_back(".f32");
+  if (!OutputWritable(out, request.scene().output() == v1::SPECTRAL, known)) return kOutput;
   auto stub = Connect(c);
   grpc::ClientContext ctx;
   SetDeadline(&ctx, c);
@@ -227,7 +252,7 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
                       {"fringe:xPitch", px},
                       {"fringe:yFirst", image.height > 1 ? 0.5 * sensor.height() - 0.5 * py : 0.0},
                       {"fringe:yPitch", -py}};
-  if (out.size() > 4 && out.substr(out.size() - 4) == ".f32") {
+  if (fringe::OutputExtension(out) == ".f32") {
     // Raw float32, little-endian, row-major from the top row, channels
     // interleaved: what the server sent, byte for byte (dims in --json).
     if (!WriteBytes(out, reinterpret_cast<const char*>(image.pixels.data()),
@@ -241,7 +266,7 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
   if (c.json) {
     std::string names;
     for (const std::string& n : result.info().channel_names())
-      names += std::string(names.empty() ? "" : ", ") + "\"" + n + "\"";
+      names += std::string(names.empty() ? "" : ", ") + JsonString(n);
     std::cout << JsonWith("\"width\": " + std::to_string(image.width) +
                               ", \"height\": " + std::to_string(image.height) +
                               ", \"channels\": " + std::to_string(result.info().channels()) +
@@ -260,6 +285,7 @@ int Rays(const Common& c, const std::string& scene_path, const std::string& out,
          unsigned long long seed, double tolerance) {
   v1::RaysRequest request;
   if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
+  if (!OutputWritable(out, false, {".csv", ".bin"})) return kOutput;
   request.set_count(count);
   request.set_seed(seed);
   request.set_tolerance(tolerance);
@@ -267,7 +293,7 @@ int Rays(const Common& c, const std::string& scene_path, const std::string& out,
   grpc::ClientContext ctx;
   SetDeadline(&ctx, c);
   auto reader = stub->RenderRays(&ctx, request);
-  const bool binary = out.size() > 4 && out.substr(out.size() - 4) == ".bin";
+  const bool binary = fringe::OutputExtension(out) == ".bin";
   // Written to OUT.part as the batches arrive (the client holds one batch),
   // renamed over OUT only when the whole stream came: a refused or broken
   // request leaves the user's OUT as it was.
@@ -406,12 +432,12 @@ int Wdf(const Common& c, const std::string& scene_path, const std::string& out, 
         bool four_d, int samples_y, bool at_sensor) {
   v1::WdfRequest request;
   if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
-  if (!OutputWritable(out, false, {})) return kOutput;
+  if (!OutputWritable(out, false, fringe::kImageExtensions)) return kOutput;
   request.set_samples(samples);
   request.set_four_d(four_d);
   request.set_samples_y(samples_y);
   request.set_at_sensor(at_sensor);
-  const bool png = out.size() > 4 && out.substr(out.size() - 4) == ".png";
+  const bool png = fringe::OutputExtension(out) == ".png";
   request.set_picture(png);
   auto stub = Connect(c);
   grpc::ClientContext ctx;
@@ -535,7 +561,8 @@ int Health(const Common& c) {
   const std::string name =
       grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status());
   if (c.json) {
-    std::cout << "{\"status\": \"" << name << "\", \"server\": \"" << c.channel.servers << "\"}\n";
+    std::cout << "{\"status\": " << JsonString(name)
+              << ", \"server\": " << JsonString(c.channel.servers) << "}\n";
   } else {
     std::cout << name << " " << c.channel.servers << "\n";
   }
@@ -570,9 +597,10 @@ std::string UnknownCommand(int argc, char** argv, CLI::App& app) {
     if (word == "--") return "";
     if (word.rfind('-', 0) == 0) {
       // An option's value follows it unless given as --name=value.
-      const CLI::Option* o = app.get_option_no_throw(word);
-      if (word.find('=') == std::string::npos && o != nullptr && o->get_items_expected_min() > 0)
-        ++i;
+      // An option the top level does not know: CLI11 says so.
+      const CLI::Option* o = app.get_option_no_throw(word.substr(0, word.find('=')));
+      if (o == nullptr) return "";
+      if (word.find('=') == std::string::npos && o->get_items_expected_min() > 0) ++i;
       continue;
     }
     if (std::find(names.begin(), names.end(), word) != names.end()) return "";

@@ -72,11 +72,15 @@ std::function<void(const std::string&, double)> ProgressWriter(const Sink<Respon
                                                                std::atomic<bool>* cancel) {
   auto last = std::make_shared<Clock::time_point>();
   auto sent = std::make_shared<bool>(false);
+  auto last_stage = std::make_shared<std::string>();
   return [=](const std::string& stage, double fraction) {
     const auto now = Clock::now();
-    if (*sent && now - *last < std::chrono::milliseconds(100)) return;
+    // At most one update of a stage every 100 ms; a new stage (a new pass)
+    // always goes out.
+    if (*sent && stage == *last_stage && now - *last < std::chrono::milliseconds(100)) return;
     *sent = true;
     *last = now;
+    *last_stage = stage;
     Response r;
     r.mutable_progress()->set_stage(stage);
     r.mutable_progress()->set_fraction(fraction);

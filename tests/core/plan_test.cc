@@ -291,9 +291,25 @@ TEST(PassProgress, OneBarOverThePassesWeighedByThePlan) {
   EXPECT_DOUBLE_EQ(seen[2].second, 0.75);
   EXPECT_EQ(seen[4].first, "render (pass 2 of 2)");
   EXPECT_DOUBLE_EQ(seen[4].second, 0.875);
+  EXPECT_DOUBLE_EQ(seen[5].second, 1.0);  // no check may add a pass: the bar is full
   EXPECT_EQ(seen[7].first, "render (pass 3 of 3)");
   for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i].second, seen[i - 1].second) << i;
   EXPECT_LE(seen.back().second, 1.0);
+  // Where a check may add passes, the planned ones leave room for them: a
+  // doubling the ladder adds still moves the bar, and it stays below 1.
+  plan.diagnostics.ladder_refinements = 2;
+  seen.clear();
+  PassProgress laddered(&plan, [&](const std::string& s, double f) { seen.emplace_back(s, f); });
+  for (int pass = 0; pass < 3; ++pass) {
+    laddered("plan", 0);
+    laddered("render", 0.5);
+    laddered("compose", 1);
+  }
+  ASSERT_EQ(seen.size(), 9u);
+  EXPECT_DOUBLE_EQ(seen[5].second, 0.9);
+  EXPECT_DOUBLE_EQ(seen[7].second, 0.925);  // a quarter of the last tenth
+  EXPECT_DOUBLE_EQ(seen[8].second, 0.95);
+  for (std::size_t i = 1; i < seen.size(); ++i) EXPECT_GE(seen[i].second, seen[i - 1].second) << i;
   // Without a plan: one pass, the stage as it came.
   std::vector<std::pair<std::string, double>> plain;
   PassProgress one(nullptr, [&](const std::string& s, double f) { plain.emplace_back(s, f); });
@@ -301,7 +317,7 @@ TEST(PassProgress, OneBarOverThePassesWeighedByThePlan) {
   one("render", 0.4);
   ASSERT_EQ(plain.size(), 2u);
   EXPECT_EQ(plain[1].first, "render");
-  EXPECT_DOUBLE_EQ(plain[1].second, 0.4);
+  EXPECT_DOUBLE_EQ(plain[1].second, 0.36);  // 0.4 of the 0.9 a first pass fills
 }
 
 }  // namespace

@@ -63,6 +63,8 @@ expect_rc 9 "$bin/fringe" --server 127.0.0.1:1 render "$examples/slit.json" -o "
 grep -q "must be .exr, .tif, .tiff, .png or .f32, got .jpg" "$tmp/err" || fail "jpg: $(cat "$tmp/err")"
 expect_rc 9 "$bin/fringe" --server 127.0.0.1:1 render "$examples/slit.json" -o "$tmp/missing/x.exr"
 grep -q "does not exist" "$tmp/err" || fail "missing folder: $(cat "$tmp/err")"
+expect_rc 9 "$bin/fringe" --server 127.0.0.1:1 rays "$examples/slit.json" -o "$tmp/rays.txt"
+grep -q "must be .csv or .bin, got .txt" "$tmp/err" || fail "rays txt: $(cat "$tmp/err")"
 sed 's/"output": "INTENSITY"/"output": "SPECTRAL"/' "$examples/slit.json" > "$tmp/spectral.json"
 expect_rc 9 "$bin/fringe" --server 127.0.0.1:1 render "$tmp/spectral.json" -o "$tmp/spectral.png"
 grep -q "SPECTRAL image has one channel per wavelength" "$tmp/err" || fail "spectral png: $(cat "$tmp/err")"
@@ -132,9 +134,8 @@ done
 # The WDF at the sensor (Figure 3b): its picture; its floats over the 3.5 MiB
 # a reply carries are refused naming the limit.
 expect_rc 0 "$bin/fringe" wdf "$examples/slit.json" --at-sensor -o "$tmp/wdf-sensor.png" --json
-for axis in samplesX xOrigin xPitch samplesU uOrigin uPitch; do
-  grep -q "\"$axis\": " "$tmp/out" || fail "wdf --json: no $axis"
-done
+/usr/bin/python3 -c "import json, sys; w = json.load(open(sys.argv[1])); assert all(k in w for k in ('samplesX', 'xOrigin', 'xPitch', 'samplesU', 'uOrigin', 'uPitch', 'method'))" "$tmp/out" \
+  || fail "wdf --json: not one JSON object with its axes: $(head -3 "$tmp/out")"
 grep -q "at the sensor" "$tmp/out" || fail "wdf --at-sensor: the reason does not say so"
 head -c 4 "$tmp/wdf-sensor.png" | grep -q PNG || fail "wdf --at-sensor: not a PNG"
 # In 4D at the sensor: a far sensor's cells carry its directions; the

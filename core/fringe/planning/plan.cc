@@ -169,30 +169,41 @@ StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& opti
 PassProgress::PassProgress(const RenderPlan* plan, Sink out)
     : state_(std::make_shared<State>()), out_(std::move(out)) {
   if (plan != nullptr) {
-    for (const PlannedPass& p : plan->passes) state_->weights.push_back(std::max(p.seconds, 1e-9));
+    for (const PlannedPass& p : plan->passes)
+      state_->weights.push_back(std::isfinite(p.seconds) && p.seconds > 0 ? p.seconds : 1e-9);
+    // Passes the checks may add (a doubling, an exact re-render) are not
+    // in the plan: the planned ones fill all but a tenth of the bar.
+    if (plan->diagnostics.ladder_refinements > 0 || !plan->checks.empty()) state_->scale = 0.9;
+  } else {
+    state_->scale = 0.9;  // no plan: further passes may come
   }
   if (state_->weights.empty()) state_->weights.push_back(1);
 }
 
 void PassProgress::operator()(const std::string& stage, double fraction) {
   State& s = *state_;
+  const int planned = static_cast<int>(s.weights.size());
   // Each pass opens with its "plan" stage at 0.
   if (stage == "plan" && fraction == 0) {
     if (s.started) {
-      s.done += s.weights[static_cast<std::size_t>(
-          std::min<int>(s.pass, static_cast<int>(s.weights.size()) - 1))];
+      if (s.pass < planned) s.done += s.weights[static_cast<std::size_t>(s.pass)];
       ++s.pass;
+      s.base = s.last;
     }
     s.started = true;
   }
-  const int n = std::max(static_cast<int>(s.weights.size()), s.pass + 1);
-  double total = 0;
-  for (double w : s.weights) total += w;
-  const double weight = s.weights[static_cast<std::size_t>(
-      std::min<int>(s.pass, static_cast<int>(s.weights.size()) - 1))];
-  total += weight * std::max(0, s.pass + 1 - static_cast<int>(s.weights.size()));
-  const double overall = (s.done + weight * std::clamp(fraction, 0.0, 1.0)) / total;
+  const double f = std::isfinite(fraction) ? std::clamp(fraction, 0.0, 1.0) : 0.0;
+  double overall;
+  if (s.pass < planned) {
+    double total = 0;
+    for (double w : s.weights) total += w;
+    overall = s.scale * (s.done + s.weights[static_cast<std::size_t>(s.pass)] * f) / total;
+  } else {
+    // A pass beyond the plan: half of what is left of the bar.
+    overall = s.base + 0.5 * (1 - s.base) * f;
+  }
   s.last = std::clamp(std::max(s.last, overall), 0.0, 1.0);
+  const int n = std::max(planned, s.pass + 1);
   if (out_) {
     out_(n > 1 ? stage + " (pass " + std::to_string(s.pass + 1) + " of " + std::to_string(n) + ")"
                : stage,

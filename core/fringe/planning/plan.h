@@ -55,9 +55,11 @@ struct RenderPlan {
 
 // One overall progress over a render's passes: each pass (the ladder's
 // renders, each reporting 0..1 from its "plan" stage on) weighed by its
-// planned seconds, the stage named "(pass k of n)"; never going back
-// (a pass beyond the plan's, a check's doubling, counts as the last one's
-// weight). Feed it RenderOptions::progress's calls.
+// planned seconds, the stage named "(pass k of n)"; never going back.
+// Where the checks may add passes, the planned ones fill 0.9 of the bar
+// and each further one half of what is left: it reaches 1 only when the
+// last planned pass ends and none may follow. Feed it
+// RenderOptions::progress's calls.
 class PassProgress {
  public:
   using Sink = std::function<void(const std::string& stage, double fraction)>;
@@ -71,6 +73,8 @@ class PassProgress {
     int pass = 0;
     bool started = false;
     double done = 0, last = 0;
+    double scale = 1;  // of the bar the planned passes fill
+    double base = 0;   // the bar where the current pass began
   };
   std::shared_ptr<State> state_;
   Sink out_;
