@@ -8,12 +8,18 @@
 
 namespace fringe {
 
+// The threads a request for `threads` gets: itself when positive, else
+// every core (std::thread::hardware_concurrency(), at least 1).
+inline int ThreadsFor(int threads) {
+  return threads > 0 ? threads
+                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
 // Calls fn(begin, end) on `threads` contiguous chunks of [0, count), one per
 // thread (the calling thread takes the first), and waits for all.
 // threads <= 0 means std::thread::hardware_concurrency().
 inline void ParallelFor(int count, int threads, const std::function<void(int, int)>& fn) {
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  threads = std::clamp(threads, 1, std::max(1, count));
+  threads = std::clamp(ThreadsFor(threads), 1, std::max(1, count));
   if (threads == 1) {
     fn(0, count);
     return;

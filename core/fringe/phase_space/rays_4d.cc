@@ -118,7 +118,7 @@ StatusOr<RaySampler4D> RaySampler4D::Make(const Field2D& field, double wavelengt
   const std::size_t buckets =
       2 * static_cast<std::size_t>(sensor_x.n + 2 * kMargin) * (sensor_y.n + 2 * kMargin);
   const int workers =
-      threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      ThreadsFor(threads);
   const double held = static_cast<double>(field.values.size()) * sizeof(Complex) * 5 +
                       static_cast<double>(buckets) * sizeof(double) * (2.0 * chunks + 1) +
                       static_cast<double>(workers) * s.lags_x_ * s.lags_y_ * sizeof(Complex);
@@ -291,7 +291,7 @@ Status RaySampler4D::Draw(std::int64_t count, std::uint64_t seed, double scale,
   const double jitter[3] = {HashUniform(seed, 1), HashUniform(seed, 2), HashUniform(seed, 3)};
   // Chunks in waves of one per thread; each wave's pieces handed on in order.
   const int threads =
-      threads_ > 0 ? threads_ : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+      ThreadsFor(threads_);
   for (std::size_t first = 0; first < chunks; first += static_cast<std::size_t>(threads)) {
     const std::size_t last = std::min(chunks, first + static_cast<std::size_t>(threads));
     std::vector<RayBatch> pieces(last - first);

@@ -163,11 +163,6 @@ Status CheckDistance(double z) {
   return OkStatus();
 }
 
-int Threads(int threads) {
-  return threads > 0 ? threads
-                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-}
-
 // UNDERSAMPLED where the u step shears by more than 1.5 pitches over z.
 void WarnIfShearTooCoarse(double z, double wavelength, double du, double dx,
                           std::vector<Warning>* warnings) {
@@ -274,7 +269,7 @@ StatusOr<ShearableWdf::Accumulator> ShearableWdf::MakeAccumulator(const Landing&
   }
   a.n = NextFftSize(static_cast<int>(span) + 2);
   const int run_count = static_cast<int>(l.runs.size()) - 1;
-  a.chunks = std::max(1, std::min(run_count, Threads(threads)));
+  a.chunks = std::max(1, std::min(run_count, ThreadsFor(threads)));
   a.per = std::max(1, (run_count + a.chunks - 1) / a.chunks);
   a.start.assign(static_cast<std::size_t>(a.chunks), 0);
   a.parts.resize(static_cast<std::size_t>(a.chunks));
@@ -482,7 +477,7 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectInRowBlocks(
   // Every request's accumulator lives through the pass, so many requests
   // (white light) take one part each and run side by side, rather than one
   // part per thread each (requests x threads x rows had gone past the limit).
-  const int threads = Threads(wdf.threads);
+  const int threads = ThreadsFor(wdf.threads);
   const bool side_by_side = requests.size() > 1;
   for (const ProjectionRequest& r : requests) {
     landings.push_back(Land(u, dx, support_lo, support_hi, r.z, r.wavelength, r.u_offset, r.sensor,

@@ -329,7 +329,7 @@ StatusOr<PairSlices> PairSlices::Prepare(const std::vector<Field1D>& factors, do
   // chunks had left the first worker most of the work).
   const int last = std::min(top, (samples - 1) / 2);  // past it no sample pairs: zero
   const int workers = std::clamp(
-      threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency())),
+      ThreadsFor(threads),
       1, last + 1);
   auto one = [&](int j, Eigen::VectorXcd& phase) {
     const int lo = j, count = samples - 2 * j;

@@ -6,6 +6,7 @@
 #include <thread>
 
 #include "fringe/base/format.h"
+#include "fringe/base/parallel.h"
 
 namespace fringe {
 namespace {
@@ -120,9 +121,7 @@ StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& opti
   plan.height = img.height;
   plan.channels = img.channels;
   plan.passes = std::move(passes);
-  plan.threads = options.threads > 0
-                     ? options.threads
-                     : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  plan.threads = ThreadsFor(options.threads);
   const RenderDiagnostics& d = plan.diagnostics;
   // (sensor.integrate averages sub-samples along y only on a 2D sensor.)
   const int kx = scene.sensor.integrate ? 4 : 1, ky = scene.sensor.pixels_y > 1 ? kx : 1;

@@ -12,6 +12,8 @@
 #include <thread>
 #include <tuple>
 
+#include "fringe/base/parallel.h"
+
 namespace fringe {
 namespace {
 
@@ -40,7 +42,7 @@ std::map<Key, std::unique_ptr<FftPlan>>& Cache() {
 
 const FftPlan& GetPlan(int nx, int ny, FftDirection dir, int threads) {
   std::lock_guard<std::mutex> lock(PlannerMutex());
-  if (threads <= 0) threads = static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = ThreadsFor(threads);
   const Key key{nx, ny, static_cast<int>(dir), threads};
   auto it = Cache().find(key);
   if (it != Cache().end()) return *it->second;
