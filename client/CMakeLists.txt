@@ -18,8 +18,8 @@ target_link_libraries(fringe_channel PUBLIC fringe::core gRPC::grpc++ PRIVATE fr
 
 # fringe: the thin CLI client of fringe-server.
 add_executable(fringe main.cc load.cc scene_file.cc)
-target_link_libraries(fringe PRIVATE fringe::proto fringe::channel fringe::image_io CLI11::CLI11
-                      fringe_warnings)
+target_link_libraries(fringe PRIVATE fringe::proto fringe::channel fringe::image_io fringe_assets
+                      CLI11::CLI11 fringe_warnings)
 
 # fringe-demo: the core demo the README's main command runs.
 add_executable(fringe-demo core_demo.cc)

@@ -22,12 +22,14 @@
 #include <vector>
 
 #include "channel.h"
+#include "fringe/base/nearest_name.h"
 #include "fringe/v1/fringe.grpc.pb.h"
 #include "grpc/health/v1/health.grpc.pb.h"
 #include "image_file.h"
 #include "json.h"
 #include "load.h"
 #include "scene_file.h"
+#include "web_assets.h"
 
 namespace {
 
@@ -548,41 +550,89 @@ int Cache(const Common& c, bool clear) {
   return kOk;
 }
 
-// grpc.health.v1 Check of the Renderer service: exit 0 only when SERVING.
-int Health(const Common& c) {
-  auto stub = grpc::health::v1::Health::NewStub(ChannelOf(c));
+// The server's version, limits, methods, cache tiers and access (JSON).
+int Info(const Common& c) {
+  auto stub = Connect(c);
   grpc::ClientContext ctx;
   SetDeadline(&ctx, c);
-  grpc::health::v1::HealthCheckRequest request;
-  request.set_service("fringe.v1.Renderer");
-  grpc::health::v1::HealthCheckResponse response;
-  const grpc::Status status = stub->Check(&ctx, request, &response);
+  v1::ServerInfo info;
+  const grpc::Status status = stub->GetServerInfo(&ctx, v1::CacheStatsRequest(), &info);
   if (!status.ok()) return Fail(status, c);
-  const std::string name =
-      grpc::health::v1::HealthCheckResponse::ServingStatus_Name(response.status());
+  std::cout << v1::ToJson(info, true);
+  return kOk;
+}
+
+// grpc.health.v1 Check of the Renderer service, then of the cache tiers'
+// own entries where the server has them (the disk tier off, redis down):
+// exit 0 only when the Renderer is SERVING (a tier down is reported, and
+// served through).
+int Health(const Common& c) {
+  auto stub = grpc::health::v1::Health::NewStub(ChannelOf(c));
+  const auto check = [&](const std::string& service,
+                         grpc::health::v1::HealthCheckResponse* response) {
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx, c);
+    grpc::health::v1::HealthCheckRequest request;
+    request.set_service(service);
+    return stub->Check(&ctx, request, response);
+  };
+  grpc::health::v1::HealthCheckResponse response;
+  const grpc::Status status = check("fringe.v1.Renderer", &response);
+  if (!status.ok()) return Fail(status, c);
+  const auto name = [](const grpc::health::v1::HealthCheckResponse& r) {
+    return grpc::health::v1::HealthCheckResponse::ServingStatus_Name(r.status());
+  };
+  std::string json = "{\"status\": " + JsonString(name(response)) +
+                     ", \"server\": " + JsonString(c.channel.servers);
+  std::string text = name(response) + " " + c.channel.servers;
+  std::string tiers;
+  for (const auto& [tier, service] :
+       {std::pair<std::string, std::string>{"disk", "fringe.cache.disk"},
+        {"redis", "fringe.cache.redis"}}) {
+    grpc::health::v1::HealthCheckResponse r;
+    if (!check(service, &r).ok()) continue;  // NOT_FOUND: the server has no such tier
+    json += ", " + JsonString(tier) + ": " + JsonString(name(r));
+    tiers += (tiers.empty() ? "" : ", ") + tier + " tier " + name(r);
+  }
   if (c.json) {
-    std::cout << "{\"status\": " << JsonString(name)
-              << ", \"server\": " << JsonString(c.channel.servers) << "}\n";
+    std::cout << json << "}\n";
   } else {
-    std::cout << name << " " << c.channel.servers << "\n";
+    std::cout << text << (tiers.empty() ? "" : " (" + tiers + ")") << "\n";
   }
   return response.status() == grpc::health::v1::HealthCheckResponse::SERVING ? kOk : kServer;
 }
 
-// Edits (insert, delete, substitute) from a to b.
-std::size_t EditDistance(const std::string& a, const std::string& b) {
-  std::vector<std::size_t> row(b.size() + 1);
-  for (std::size_t j = 0; j <= b.size(); ++j) row[j] = j;
-  for (std::size_t i = 1; i <= a.size(); ++i) {
-    std::size_t diagonal = row[0];
-    row[0] = i;
-    for (std::size_t j = 1; j <= b.size(); ++j) {
-      const std::size_t above = row[j];
-      row[j] = std::min({row[j] + 1, row[j - 1] + 1, diagonal + (a[i - 1] == b[j - 1] ? 0 : 1)});
-      diagonal = above;
+// The example scenes compiled into the CLI (examples/*.json, the ones the
+// HTTP port serves at /examples): listed with their descriptions, or one
+// printed, or written to OUT.json (through a temporary file).
+int Examples(const std::string& name, const std::string& out) {
+  const auto scenes = fringe::server::ExampleScenes();
+  if (name.empty()) {
+    for (const fringe::server::WebAsset& e : scenes) {
+      v1::Scene scene;
+      const std::string parsed = v1::ParseJson(std::string(e.body), &scene);
+      std::printf("%-34s %s\n", e.path, parsed.empty() ? scene.description().c_str() : "");
     }
+    std::fprintf(stderr, "fringe: %zu examples; fringe examples NAME [-o FILE.json] gives one\n",
+                 scenes.size());
+    return kOk;
   }
-  return row[b.size()];
+  const std::string want =
+      name.size() > 5 && name.ends_with(".json") ? name.substr(0, name.size() - 5) : name;
+  std::vector<std::string> names;
+  for (const fringe::server::WebAsset& e : scenes) {
+    names.emplace_back(e.path);
+    if (want != e.path) continue;
+    if (out.empty()) {
+      std::cout << e.body;
+      return kOk;
+    }
+    if (!OutputWritable(out, false, {".json"})) return kOutput;
+    return WriteBytes(out, e.body.data(), e.body.size()) ? kOk : kOutput;
+  }
+  std::cerr << "fringe: no example \"" << name << "\"" << fringe::DidYouMean(want, names)
+            << " (fringe examples lists them)\n";
+  return kUsage;
 }
 
 // The first word on the command line that is neither an option nor an
@@ -604,17 +654,9 @@ std::string UnknownCommand(int argc, char** argv, CLI::App& app) {
       continue;
     }
     if (std::find(names.begin(), names.end(), word) != names.end()) return "";
-    std::string nearest, all;
-    std::size_t best = std::string::npos;
-    for (const std::string& n : names) {
-      all += (all.empty() ? "" : ", ") + n;
-      if (const std::size_t d = EditDistance(word, n); d < best) {
-        best = d;
-        nearest = n;
-      }
-    }
-    return "fringe: unknown command \"" + word + "\"" +
-           (best <= 2 ? "; did you mean \"" + nearest + "\"?" : std::string()) +
+    std::string all;
+    for (const std::string& n : names) all += (all.empty() ? "" : ", ") + n;
+    return "fringe: unknown command \"" + word + "\"" + fringe::DidYouMean(word, names) +
            " (commands: " + all + "; fringe --help)\n";
   }
   return "";
@@ -688,6 +730,14 @@ int main(int argc, char** argv) {
       ->check(CLI::IsMember({"stats", "clear"}))
       ->capture_default_str();
   auto* health = app.add_subcommand("health", "check that the server is serving");
+  auto* examples = app.add_subcommand(
+      "examples", "the shipped example scenes: list them, print one, or write one to a file");
+  std::string example;
+  examples->add_option("name", example, "an example's name (as listed; .json optional)");
+  examples->add_option("-o,--output", out, "write it to OUT.json instead of printing it");
+  auto* info = app.add_subcommand(
+      "info",
+      "the server's version, limits, methods, cache tiers, and whether TLS and tokens are on");
   auto* bench = app.add_subcommand(
       "bench", "load: many concurrent clients render a mix of scenes for a bounded time");
   std::vector<std::string> bench_scenes;
@@ -695,7 +745,7 @@ int main(int argc, char** argv) {
   bench->add_option("scenes", bench_scenes, "scene JSON files, taken in turn")->required();
   bench->add_option("--clients", load.clients, "concurrent clients")->capture_default_str();
   bench->add_option("--seconds", load.seconds, "how long to keep sending")->capture_default_str();
-  for (auto* sub : {render, plan, rays, wdf, cache, health, bench}) {
+  for (auto* sub : {render, plan, rays, wdf, cache, health, info, bench}) {
     sub->add_option("--server", c.channel.servers, "HOST:PORT[,HOST:PORT...] of fringe-server");
     sub->add_option("--timeout", c.timeout_s, "seconds before giving up");
     sub->add_flag("--json", c.json, "print the response metadata as JSON on stdout");
@@ -730,12 +780,14 @@ int main(int argc, char** argv) {
     std::cerr << "fringe: " << channel.status().message() << "\n";
     return channel.status().code() == fringe::StatusCode::kUnavailable ? kUnreachable : kUsage;
   }
+  if (*examples) return Examples(example, out);  // needs no server
   if (*render) return Render(c, scene, out);
   if (*plan) return Plan(c, scene);
   if (*rays) return Rays(c, scene, out, count, seed, ray_tolerance);
   if (*wdf) return Wdf(c, scene, out, samples, four_d, samples_y, at_sensor);
   if (*cache) return Cache(c, action == "clear");
   if (*health) return Health(c);
+  if (*info) return Info(c);
   if (*bench) {
     if (load.clients < 1 || load.clients > 1024 || !(load.seconds > 0) || load.seconds > 86400) {
       std::cerr << "fringe: bench needs --clients 1..1024 and --seconds in (0, 86400]\n";

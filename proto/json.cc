@@ -1,16 +1,213 @@
 #include "json.h"
 
+#include <google/protobuf/descriptor.h>
+#include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <cmath>
+#include <regex>
+#include <vector>
+
+#include "fringe/base/nearest_name.h"
+
 namespace fringe::v1 {
+namespace {
+
+using google::protobuf::Descriptor;
+using google::protobuf::FieldDescriptor;
+
+// A field of `d` by its proto name or its JSON (lowerCamel) name.
+const FieldDescriptor* FieldOf(const Descriptor* d, const std::string& name) {
+  if (d == nullptr) return nullptr;
+  if (const FieldDescriptor* f = d->FindFieldByName(name)) return f;
+  return d->FindFieldByCamelcaseName(name);
+}
+
+std::vector<std::string> Split(const std::string& path) {
+  std::vector<std::string> parts;
+  std::size_t at = 0;
+  while (at <= path.size() && !path.empty()) {
+    const std::size_t dot = path.find('.', at);
+    parts.push_back(path.substr(at, dot == std::string::npos ? std::string::npos : dot - at));
+    if (dot == std::string::npos) break;
+    at = dot + 1;
+  }
+  return parts;
+}
+
+// A path of the parser's ("sensor.pixels_x", "elements[1].focal_length")
+// as the user wrote it ("sensor.pixelsX"), and the message type at its end
+// (for a field of message type; else its parent's), with the last field.
+struct Located {
+  std::string json_path;
+  const Descriptor* parent = nullptr;      // the message holding the last field
+  const FieldDescriptor* field = nullptr;  // the last field (null for the root)
+};
+
+Located Locate(const Descriptor* root, const std::string& path) {
+  Located l;
+  l.parent = root;
+  const Descriptor* d = root;
+  for (const std::string& part : Split(path)) {
+    const std::size_t bracket = part.find('[');
+    const std::string name = part.substr(0, bracket);
+    const std::string index = bracket == std::string::npos ? "" : part.substr(bracket);
+    const FieldDescriptor* f = FieldOf(d, name);
+    l.json_path += (l.json_path.empty() ? "" : ".") + (f ? f->json_name() : name) + index;
+    l.parent = d;
+    l.field = f;
+    d = f != nullptr ? f->message_type() : nullptr;
+  }
+  return l;
+}
+
+// The JSON object at `path` in the user's text (keys matched by either
+// spelling), or null.
+const google::protobuf::Struct* ObjectAt(const google::protobuf::Value& root, const Descriptor* d,
+                                         const std::string& path) {
+  const google::protobuf::Value* v = &root;
+  for (const std::string& part : Split(path)) {
+    if (part.find('[') != std::string::npos || !v->has_struct_value()) return nullptr;
+    const FieldDescriptor* f = FieldOf(d, part);
+    if (f == nullptr) return nullptr;
+    const auto& fields = v->struct_value().fields();
+    auto it = fields.find(f->json_name());
+    if (it == fields.end()) it = fields.find(f->name());
+    if (it == fields.end()) return nullptr;
+    v = &it->second;
+    d = f->message_type();
+  }
+  return v->has_struct_value() ? &v->struct_value() : nullptr;
+}
+
+std::string List(const std::vector<std::string>& names, const char* last = " or ") {
+  std::string out;
+  for (std::size_t i = 0; i < names.size(); ++i) {
+    out += (i == 0 ? "" : i + 1 == names.size() ? last : ", ") + names[i];
+  }
+  return out;
+}
+
+std::string Where(const std::string& json_path) {
+  return json_path.empty() ? "the top level" : json_path;
+}
+
+// The parser's message in the words of the user's JSON; "" where it is
+// none of the forms below (the parser's own message is then kept).
+std::string Explain(const std::string& json, const Descriptor* root, const std::string& text) {
+  std::smatch m;
+  static const std::regex kEnum(
+      R"(^\(([\w.\[\]]*)\): invalid value (.*) for type type\.googleapis\.com/([\w.]+)$)");
+  static const std::regex kScalar(
+      R"(^\(([\w.\[\]]*)\): invalid value (.*) for type TYPE_([A-Z0-9]+)$)");
+  static const std::regex kOneof(
+      R"(^\(([\w.\[\]]*)\): invalid value oneof field '(\w+)' is already set\. Cannot set '(\w+)' for type oneof$)");
+  static const std::regex kUnknown(R"(^(?:\(([\w.\[\]]*)\) )?(\w+): Cannot find field\.$)");
+  if (std::regex_match(text, m, kEnum)) {
+    const Located at = Locate(root, m[1]);
+    const auto* type = google::protobuf::DescriptorPool::generated_pool()->FindEnumTypeByName(m[3]);
+    if (type == nullptr) return "";
+    std::vector<std::string> values;
+    for (int i = 0; i < type->value_count(); ++i)
+      values.push_back("\"" + type->value(i)->name() + "\"");
+    return at.json_path + " must be " + List(values) + ", got " + m[2].str();
+  }
+  if (std::regex_match(text, m, kScalar)) {
+    const Located at = Locate(root, m[1]);
+    const std::string type = m[3], value = m[2];
+    if (type == "INT32" || type == "INT64" || type == "UINT32" || type == "UINT64") {
+      const bool is_unsigned = type[0] == 'U';
+      const std::string bits = type.substr(is_unsigned ? 4 : 3);
+      char* end = nullptr;
+      const double v = std::strtod(value.c_str(), &end);
+      const bool number = end != value.c_str() && *end == '\0';
+      if (number && std::isfinite(v) && v == std::floor(v)) {
+        return at.json_path + " must be " + (is_unsigned ? "a non-negative " : "a ") + bits +
+               "-bit integer, got " + value + " (out of its range)";
+      }
+      return at.json_path + " must be " + (is_unsigned ? "a non-negative integer" : "an integer") +
+             ", got " + value;
+    }
+    if (type == "DOUBLE" || type == "FLOAT")
+      return at.json_path + " must be a number, got " + value;
+    if (type == "BOOL") return at.json_path + " must be true or false, got " + value;
+    if (type == "STRING") return at.json_path + " must be a string, got " + value;
+    return "";
+  }
+  if (std::regex_match(text, m, kOneof)) {
+    const Located at = Locate(root, m[1]);
+    const Descriptor* d = at.field != nullptr ? at.field->message_type() : root;
+    const auto* oneof = d != nullptr ? d->FindOneofByName(m[2]) : nullptr;
+    if (oneof == nullptr) return "";
+    std::vector<std::string> given, kinds;
+    google::protobuf::Value parsed;
+    const bool ok = google::protobuf::util::JsonStringToMessage(json, &parsed).ok();
+    const google::protobuf::Struct* object = ok ? ObjectAt(parsed, root, m[1]) : nullptr;
+    for (int i = 0; i < oneof->field_count(); ++i) {
+      const FieldDescriptor* f = oneof->field(i);
+      kinds.push_back(f->json_name());
+      if (object != nullptr &&
+          (object->fields().contains(f->json_name()) || object->fields().contains(f->name()))) {
+        given.push_back(f->json_name());
+      }
+    }
+    const std::string which = at.json_path.empty() ? std::string(m[2]) : at.json_path;
+    return "give one " + which + " " + std::string(m[2]) + ", got " +
+           (given.size() >= 2 ? List(given, " and ") : "two") + " (one of " + List(kinds) + ")";
+  }
+  if (std::regex_match(text, m, kUnknown)) {
+    const std::string path = m[1].matched ? m[1].str() : "";
+    const Located at = Locate(root, path);
+    const Descriptor* d = path.empty() ? root : at.field ? at.field->message_type() : nullptr;
+    if (d == nullptr) return "";
+    const std::string name = m[2];
+    std::vector<std::string> plain, kinds;
+    for (int i = 0; i < d->field_count(); ++i) {
+      const FieldDescriptor* f = d->field(i);
+      (f->real_containing_oneof() != nullptr ? kinds : plain).push_back(f->json_name());
+    }
+    std::vector<std::string> all = plain;
+    all.insert(all.end(), kinds.begin(), kinds.end());
+    // A request's scene posted bare: its fields belong inside "scene".
+    for (int i = 0; path.empty() && i < d->field_count(); ++i) {
+      const FieldDescriptor* f = d->field(i);
+      if (f->message_type() != nullptr && FieldOf(f->message_type(), name) != nullptr) {
+        return "\"" + name + "\" is a field of \"" + f->json_name() +
+               "\", not of the request: the body is {\"" + f->json_name() + "\": {...}" +
+               (d->field_count() > 1 ? ", ...}" : "}");
+      }
+    }
+    std::string out =
+        Where(at.json_path) + " has no field \"" + name + "\"" + fringe::DidYouMean(name, all);
+    if (!kinds.empty() && plain.empty()) {
+      out += " (the kinds of " + Where(at.json_path) + ": " + List(kinds) + ")";
+    } else {
+      out += " (its fields: " + List(all) + ")";
+    }
+    return out;
+  }
+  if (text.ends_with("Root element must be a message.")) {
+    return "the top level must be a JSON object ({...})";
+  }
+  return "";
+}
+
+}  // namespace
 
 std::string ParseJson(const std::string& json, google::protobuf::Message* message) {
   google::protobuf::util::JsonParseOptions options;
   options.ignore_unknown_fields = false;
   const auto status = google::protobuf::util::JsonStringToMessage(json, message, options);
   if (status.ok()) return "";
-  const std::string text(status.message());
-  return text.empty() ? "invalid JSON" : text;
+  std::string text(status.message());
+  if (text.empty()) return "invalid JSON";
+  if (const std::string explained = Explain(json, message->GetDescriptor(), text);
+      !explained.empty()) {
+    return explained;
+  }
+  // A syntax error: the parser's first line (it follows with a caret line).
+  text = text.substr(0, text.find('\n'));
+  return "invalid JSON: " + text;
 }
 
 std::string ToJson(const google::protobuf::Message& message, bool all_fields) {

@@ -23,12 +23,16 @@ add_custom_command(
   DEPENDS ${FRINGE_WEB_FILES} ${FRINGE_EXAMPLE_FILES} ${CMAKE_CURRENT_SOURCE_DIR}/embed_assets.cmake
   COMMENT "Embedding the dashboard and example scenes")
 
+# Their own library: the CLI's `fringe examples` links it too.
+add_library(fringe_assets STATIC ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
+target_include_directories(fringe_assets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fringe_assets PRIVATE fringe_warnings)
+
 add_library(fringe_service STATIC auth.cc convert.cc listen_address.cc service_core.cc metrics.cc
                                   renderer_service.cc
-                                  http_gateway.cc redis_tier.cc wdf_cache.cc
-                                  ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
+                                  disk_tier.cc http_gateway.cc peer_socket.cc redis_tier.cc wdf_cache.cc)
 target_include_directories(fringe_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fringe_service PUBLIC fringe::core fringe::proto fringe::image_io
+target_link_libraries(fringe_service PUBLIC fringe::core fringe::proto fringe::image_io fringe_assets
                       spdlog::spdlog prometheus-cpp::core
                       PRIVATE PkgConfig::HTTPLIB PkgConfig::HIREDIS OpenSSL::SSL OpenSSL::Crypto ZLIB::ZLIB fringe_warnings)
 

@@ -371,6 +371,8 @@ void CacheStatsToProto(const CacheStatsSnapshot& s, v1::CacheStats* out) {
     p->set_corrupt(t.corrupt);
     p->set_errors(t.errors);
     p->set_available(t.available);
+    p->set_problem(t.problem);
+    p->set_swept(t.swept);
   }
   out->set_computations(s.computations);
   out->set_shared_waits(s.shared_waits);

@@ -12,6 +12,7 @@
 
 #include "json.h"
 #include "listen_address.h"
+#include "peer_socket.h"
 #include "web_assets.h"
 
 namespace fringe::server {
@@ -338,15 +339,17 @@ void HttpGateway::Routes() {
 
   ServiceCore* core = core_;
   s.Get("/healthz", [core](const httplib::Request&, httplib::Response& res) {
-    // Serving from its own tiers is serving: a redis tier that is down is
-    // reported, not fatal.
-    res.status = core->serving() ? 200 : 503;
-    std::string body =
-        core->serving() ? "{\"status\": \"SERVING\"" : "{\"status\": \"NOT_SERVING\"";
-    if (core->cache().has_redis()) {
-      body += core->cache().redis_up() ? ", \"redis\": \"UP\"" : ", \"redis\": \"DOWN\"";
+    // Serving from its own tiers is serving: a redis tier that is down, or
+    // a disk tier that could not be opened, is reported, not fatal.
+    v1::HealthReport report;
+    report.set_status(core->serving() ? "SERVING" : "NOT_SERVING");
+    if (core->cache().has_redis()) report.set_redis(core->cache().redis_up() ? "UP" : "DOWN");
+    if (const DiskTier& disk = core->cache().disk(); disk.configured()) {
+      report.set_disk(disk.on() ? "UP" : "OFF");
+      report.set_disk_problem(disk.problem());
     }
-    res.set_content(body + "}", kJson);
+    res.status = core->serving() ? 200 : 503;
+    res.set_content(v1::ToJson(report), kJson);
   });
   s.Get("/metrics", [core](const httplib::Request& req, httplib::Response& res) {
     if (const Status a = core->config().tokens.Check(req.get_header_value("Authorization"));
@@ -394,6 +397,10 @@ void HttpGateway::Routes() {
                         kJson);
         return;
       }
+      // A unary call (a long ComputeWdf, a whole image) stops, like a
+      // stream, when its client goes away.
+      auto peer = std::make_shared<PeerSocket>(req.remote_addr, req.remote_port, req.local_port);
+      call.client_gone = [d = *deadline, peer] { return d.passed() || peer->Gone(); };
       std::string reply;
       const Status st = deadline->Judge(it->second.unary(req.body, call, &reply));
       if (!st.ok()) return SendError(res, st);
@@ -430,9 +437,12 @@ void HttpGateway::Routes() {
     }
     res.status = 415;
     res.set_content(
-        ErrorJson(InvalidArgumentError("Content-Type must be application/json (unary) or "
-                                       "application/connect+json (streaming), got '" +
-                                       req.get_header_value("Content-Type") + "'")),
+        ErrorJson(InvalidArgumentError(
+            "the body must be JSON, sent with Content-Type: application/json (a unary call, "
+            "or Render answered whole) or application/connect+json (a stream: Render, "
+            "RenderRays), got " +
+            (req.has_header("Content-Type") ? "'" + req.get_header_value("Content-Type") + "'"
+                                            : std::string("no Content-Type")))),
         kJson);
   });
 }

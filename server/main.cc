@@ -11,7 +11,6 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -54,8 +53,14 @@ int main(int argc, char** argv) {
                  "(loopback by default; port 0 picks one; a port in use fails the start)")
       ->capture_default_str();
   app.add_option("--port-file", port_file, "write the bound port to this file once listening");
-  app.add_option("--cache-dir", config.cache.dir,
-                 "directory of the WDF cache's disk tier (survives restarts)");
+  app.add_option("--cache-dir", config.cache.disk.dir,
+                 "directory of the WDF cache's disk tier (survives restarts; also FFTW's wisdom)");
+  app.add_option("--cache-disk-bytes", config.cache.disk.max_bytes,
+                 "the disk tier's bound, bytes: the least recently used entries go (0: none)")
+      ->capture_default_str();
+  app.add_option("--cache-disk-ttl-seconds", config.cache.disk.ttl_seconds,
+                 "disk entries unused this long are removed (0: never)")
+      ->capture_default_str();
   app.add_option("--cache-bytes", config.cache.memory_bytes, "memory tier of the WDF cache, bytes")
       ->capture_default_str();
   app.add_option("--cache-redis", config.cache.redis.url,
@@ -140,6 +145,8 @@ int main(int argc, char** argv) {
     return 2;
   }
   const bool tls = !tls_cert.empty();
+  config.tls = tls;
+  config.http = !http_listen.empty();
   if (!token_file.empty()) {
     auto tokens = fringe::server::TokenSet::Load(token_file);
     if (!tokens.ok()) {
@@ -176,8 +183,10 @@ int main(int argc, char** argv) {
   }
   if (config.max_concurrent_renders < 1 || config.limits.max_pixels < 1 ||
       config.limits.max_wavelengths < 1 || config.limits.max_wdf_bytes < 1 || config.max_rays < 1 ||
-      config.cache.memory_bytes < 0) {
-    std::cerr << "fringe-server: limits must be >= 1\n";
+      config.cache.memory_bytes < 0 || config.cache.disk.max_bytes < 0 ||
+      config.cache.disk.ttl_seconds < 0) {
+    std::cerr << "fringe-server: limits must be >= 1 (--cache-bytes, --cache-disk-bytes and "
+                 "--cache-disk-ttl-seconds >= 0)\n";
     return 2;
   }
 
@@ -195,21 +204,18 @@ int main(int argc, char** argv) {
   sigaddset(&signals, SIGINT);
   pthread_sigmask(SIG_BLOCK, &signals, nullptr);
 
+  // The cache's tiers open here: a cache dir that cannot be written turns
+  // the disk tier off (logged, and reported by health), the server serves on.
+  fringe::server::ServiceCore core(config);
+  const fringe::server::DiskTier& disk = core.cache().disk();
   // FFTW's wisdom lives beside the WDF cache: a restarted server plans its
   // sizes at once (a first 2D render: 0.46 s -> 0.017 s).
-  const std::string wisdom = config.cache.dir.empty() ? "" : config.cache.dir + "/fftw.wisdom";
+  const std::string wisdom = disk.on() ? config.cache.disk.dir + "/fftw.wisdom" : "";
   if (!wisdom.empty()) {
-    // An unusable cache dir is logged (by the cache too) and served through.
-    std::error_code ec;
-    std::filesystem::create_directories(config.cache.dir, ec);
-    if (ec)
-      spdlog::warn("--cache-dir {}: {}: no disk tier or FFT wisdom", config.cache.dir,
-                   ec.message());
     const auto loaded = fringe::LoadFftWisdom(wisdom);
     if (!loaded.ok()) spdlog::warn("{}: planning afresh", loaded.status().message());
   }
 
-  fringe::server::ServiceCore core(config);
   fringe::server::RendererService service(&core);
   grpc::EnableDefaultHealthCheckService(true);
   grpc::reflection::InitProtoReflectionServerBuilderPlugin();
@@ -234,6 +240,7 @@ int main(int argc, char** argv) {
   // gRPC sets SO_REUSEPORT by default: a second server on the same port
   // would start and silently take half of the requests. A port in use fails.
   builder.AddChannelArgument(GRPC_ARG_ALLOW_REUSEPORT, 0);
+  builder.SetMaxReceiveMessageSize(config.max_message_bytes);
   builder.AddListeningPort(listen, credentials, &port);
   builder.RegisterService(&service);
   std::unique_ptr<grpc::Server> server = builder.BuildAndStart();
@@ -260,6 +267,11 @@ int main(int argc, char** argv) {
     http_port = *bound;
   }
   server->GetHealthCheckService()->SetServingStatus("fringe.v1.Renderer", true);
+  // The disk tier's health entry ("fringe.cache.disk"): NOT_SERVING when
+  // --cache-dir cannot be written (the server serves from memory).
+  if (disk.configured()) {
+    server->GetHealthCheckService()->SetServingStatus("fringe.cache.disk", disk.on());
+  }
   // The shared tier's own health entry ("fringe.cache.redis"): the server
   // serves from its own tiers while redis is down, and says so here.
   std::atomic<bool> stop_watch{false};
@@ -276,11 +288,14 @@ int main(int argc, char** argv) {
     });
   }
   const std::string host = listen.substr(0, listen.rfind(':'));
+  const std::string disk_line = !disk.configured() ? "off"
+                                : disk.on()        ? config.cache.disk.dir
+                                                   : "OFF (" + disk.problem() + ")";
   spdlog::info(
       "fringe-server {} listening on {}:{} ({}, {}; cache: {} bytes in memory, disk {}, redis {})",
       FRINGE_VERSION, host, port, tls ? "TLS" : "plaintext",
       config.tokens.enabled() ? "bearer tokens required" : "no authentication",
-      config.cache.memory_bytes, config.cache.dir.empty() ? "off" : config.cache.dir,
+      config.cache.memory_bytes, disk_line,
       config.cache.redis.url.empty() ? "off" : config.cache.redis.url);
   WritePortFile(port_file, port);
   if (gateway) {

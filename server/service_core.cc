@@ -11,6 +11,7 @@
 
 #include "convert.h"
 #include "fringe/base/format.h"
+#include "fringe/base/parallel.h"
 #include "fringe/phase_space/phase_space_picture.h"
 #include "fringe/phase_space/scene_wdf.h"
 #include "image_file.h"
@@ -477,6 +478,28 @@ Status ServiceCore::ClearCache(const v1::ClearCacheRequest& request, Call& call,
 Status ServiceCore::GetServerInfo(Call& call, v1::ServerInfo* response) {
   FRINGE_RETURN_IF_ERROR(Admit("GetServerInfo", call));
   response->set_version(FRINGE_VERSION);
+  v1::ServerLimits* l = response->mutable_limits();
+  l->set_max_pixels(config_.limits.max_pixels);
+  l->set_max_wavelengths(config_.limits.max_wavelengths);
+  l->set_max_grating_samples(config_.limits.max_grating_samples);
+  l->set_max_wdf_bytes(config_.limits.max_wdf_bytes);
+  l->set_max_window_samples(config_.limits.max_window_samples);
+  l->set_max_rays(config_.max_rays);
+  l->set_max_concurrent_renders(config_.max_concurrent_renders);
+  l->set_max_message_bytes(config_.max_message_bytes);
+  for (int i = 0; i < v1::Method_descriptor()->value_count(); ++i) {
+    response->add_methods(static_cast<v1::Method>(v1::Method_descriptor()->value(i)->number()));
+  }
+  for (int i = 0; i < v1::Output_descriptor()->value_count(); ++i) {
+    response->add_outputs(v1::Output_descriptor()->value(i)->name());
+  }
+  v1::CacheStats tiers;
+  CacheStatsToProto(cache_.Stats(), &tiers);
+  *response->mutable_cache_tiers() = tiers.tiers();
+  response->set_tls(config_.tls);
+  response->set_auth_required(config_.tokens.enabled());
+  response->set_threads_per_render(ThreadsFor(config_.threads));
+  response->set_http(config_.http);
   return Finish("GetServerInfo", call, 0, OkStatus());
 }
 

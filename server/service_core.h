@@ -28,6 +28,10 @@ struct ServiceConfig {
   int threads = 0;  // per render; <= 0: all cores
   CacheConfig cache;
   TokenSet tokens;  // empty: no authentication
+  // How the transports are set up (main sets them; GetServerInfo reports them).
+  bool tls = false;
+  bool http = false;
+  int max_message_bytes = 4 << 20;  // gRPC's largest request (gRPC's default)
 };
 
 // One request as the core sees it, whichever transport carried it.

@@ -5,8 +5,6 @@
 #include <zlib.h>
 
 #include <cstring>
-#include <filesystem>
-#include <fstream>
 #include <optional>
 #include <random>
 #include <stdexcept>
@@ -14,8 +12,6 @@
 
 namespace fringe::server {
 namespace {
-
-namespace fs = std::filesystem;
 
 constexpr char kMagic[8] = {'F', 'R', 'C', 'A', 'C', 'H', 'E', '1'};
 constexpr std::size_t kHeader = sizeof kMagic + 4 + 4 + 8 + 8;  // magic schema crc key payload
@@ -101,7 +97,8 @@ std::string OwnerName() {
 
 }  // namespace
 
-WdfCache::WdfCache(CacheConfig config) : config_(std::move(config)), owner_(OwnerName()) {
+WdfCache::WdfCache(CacheConfig config)
+    : config_(std::move(config)), disk_tier_(config_.disk), owner_(OwnerName()) {
   redis_stats_.name = "redis";
   if (!config_.redis.url.empty()) {
     StatusOr<std::unique_ptr<RedisTier>> tier = RedisTier::Create(config_.redis);
@@ -114,16 +111,13 @@ WdfCache::WdfCache(CacheConfig config) : config_(std::move(config)), owner_(Owne
   memory_.name = "memory";
   memory_.capacity_bytes = config_.memory_bytes;
   disk_.name = "disk";
-  if (!config_.dir.empty()) {
-    std::error_code ec;
-    fs::create_directories(config_.dir, ec);
-    if (ec) spdlog::error("cache dir {}: {}", config_.dir, ec.message());
-  }
+  disk_.capacity_bytes = config_.disk.max_bytes;
+  disk_.available = disk_tier_.on();
+  disk_.problem = disk_tier_.problem();
 }
 
 std::string WdfCache::PathFor(const std::string& key) const {
-  const std::string hash = ContentHash(key);
-  return (fs::path(config_.dir) / hash.substr(0, 2) / (hash + ".wdf")).string();
+  return disk_tier_.PathFor(ContentHash(key));
 }
 
 bool WdfCache::Holds(const std::string& key) const {
@@ -131,56 +125,22 @@ bool WdfCache::Holds(const std::string& key) const {
     std::lock_guard lock(mu_);
     if (index_.contains(key)) return true;
   }
-  std::error_code ec;
-  return !config_.dir.empty() && fs::exists(PathFor(key), ec);
+  return disk_tier_.Holds(ContentHash(key));
 }
 
 std::optional<PreparedWdfStore::Computed> WdfCache::LoadFromDisk(const std::string& key,
                                                                  const ObjectCodec& codec) {
-  if (config_.dir.empty()) return std::nullopt;
-  const std::string path = PathFor(key);
-  std::ifstream in(path, std::ios::binary | std::ios::ate);
-  if (!in) return std::nullopt;
-  // One read of the whole file (a character iterator had cost a LOW_RANK
-  // part's 10 MB about 20 ms).
-  std::string data(static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');
-  in.seekg(0);
-  in.read(data.data(), static_cast<std::streamsize>(data.size()));
-  if (!in) data.resize(static_cast<std::size_t>(std::max<std::streamsize>(0, in.gcount())));
-  StatusOr<Computed> object = DecodeEntry(key, data, codec);
+  const std::string hash = ContentHash(key);
+  const std::optional<std::string> data = disk_tier_.Read(hash);
+  if (!data) return std::nullopt;
+  StatusOr<Computed> object = DecodeEntry(key, *data, codec);
   if (object.ok()) return std::move(*object);
-  spdlog::warn("cache file {} is corrupt ({}): removed, recomputing", path,
+  spdlog::warn("cache file {} is corrupt ({}): removed, recomputing", disk_tier_.PathFor(hash),
                object.status().message());
-  std::error_code ec;
-  fs::remove(path, ec);
+  disk_tier_.Remove(hash);
   std::lock_guard lock(mu_);
   ++disk_.corrupt;
   return std::nullopt;
-}
-
-void WdfCache::StoreOnDisk(const std::string& key, const std::string& entry) {
-  if (config_.dir.empty()) return;
-  const std::string path = PathFor(key);
-  std::error_code ec;
-  fs::create_directories(fs::path(path).parent_path(), ec);
-  const std::string tmp =
-      path + ".tmp." + std::to_string(getpid()) + "." + std::to_string(std::random_device{}());
-  {
-    std::ofstream out(tmp, std::ios::binary | std::ios::trunc);
-    out.write(entry.data(), static_cast<std::streamsize>(entry.size()));
-    out.flush();
-    if (!out) {
-      spdlog::warn("cannot write cache file {} (disk full or unwritable?): serving from memory",
-                   tmp);
-      fs::remove(tmp, ec);
-      return;
-    }
-  }
-  fs::rename(tmp, path, ec);  // atomic: readers see the old file or the whole new one
-  if (ec) {
-    spdlog::warn("cannot rename cache file into {}: {}", path, ec.message());
-    fs::remove(tmp, ec);
-  }
 }
 
 std::optional<PreparedWdfStore::Computed> WdfCache::LoadFromRedis(const std::string& key,
@@ -276,14 +236,14 @@ StatusOr<PreparedWdfStore::FoundObject> WdfCache::Fetch(
       got = LoadFromDisk(key, *codec);
       {
         std::lock_guard lock(mu_);
-        if (!config_.dir.empty()) ++(got ? disk_.hits : disk_.misses);
+        if (disk_tier_.on()) ++(got ? disk_.hits : disk_.misses);
       }
       if (!got) {
         std::string entry;
         got = LoadFromRedis(key, *codec, &lease, &entry);
         if (got) {
           tier = StoreTier::kRemote;
-          StoreOnDisk(key, entry);
+          disk_tier_.Write(ContentHash(key), entry);
         }
       }
     }
@@ -308,10 +268,10 @@ StatusOr<PreparedWdfStore::FoundObject> WdfCache::Fetch(
       }
       // Kept where it outlives the process: best effort (what was computed
       // is served even if it cannot be written), the lease released either way.
-      if (codec != nullptr && (!config_.dir.empty() || redis_ != nullptr)) {
+      if (codec != nullptr && (disk_tier_.on() || redis_ != nullptr)) {
         try {
           const std::string entry = EncodeEntry(key, codec->encode(made->object.get()));
-          StoreOnDisk(key, entry);
+          disk_tier_.Write(ContentHash(key), entry);
           StoreInRedis(key, entry, lease);
           lease = false;
         } catch (const std::exception& e) {
@@ -366,7 +326,7 @@ CacheStatsSnapshot WdfCache::Stats() const {
     s.tiers.push_back(m);
     s.computations = computations_;
     s.shared_waits = shared_waits_;
-    if (!config_.dir.empty()) s.tiers.push_back(disk_);
+    if (disk_tier_.configured()) s.tiers.push_back(disk_);
   }
   if (redis_) {
     TierStats r;
@@ -378,16 +338,13 @@ CacheStatsSnapshot WdfCache::Stats() const {
     r.available = redis_->up();
     s.tiers.push_back(r);
   }
-  if (!config_.dir.empty()) {
+  if (disk_tier_.configured()) {
     TierStats& d = s.tiers[1];
-    std::error_code ec;
-    for (auto it = fs::recursive_directory_iterator(config_.dir, ec);
-         !ec && it != fs::recursive_directory_iterator(); it.increment(ec)) {
-      if (it->is_regular_file(ec) && it->path().extension() == ".wdf") {
-        ++d.entries;
-        d.bytes += static_cast<std::int64_t>(it->file_size(ec));
-      }
-    }
+    const DiskTier::Usage u = disk_tier_.usage();
+    d.entries = u.entries;
+    d.bytes = u.bytes;
+    d.evictions = u.evictions;
+    d.swept = u.swept;
   }
   return s;
 }
@@ -400,13 +357,7 @@ void WdfCache::Clear(bool memory, bool disk, bool redis) {
     index_.clear();
     memory_bytes_ = 0;
   }
-  if (disk && !config_.dir.empty()) {
-    std::error_code ec;
-    for (auto it = fs::directory_iterator(config_.dir, ec); !ec && it != fs::directory_iterator();
-         it.increment(ec)) {
-      fs::remove_all(it->path(), ec);
-    }
-  }
+  if (disk) disk_tier_.Clear();
 }
 
 }  // namespace fringe::server

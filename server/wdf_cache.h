@@ -1,10 +1,11 @@
 // The server's WDF cache: the core's PreparedWdfStore with two tiers.
 //   memory  LRU bounded in bytes (--cache-bytes)
-//   disk    content-addressed files under --cache-dir (the lab's embedded
-//           default), written to a temporary name and renamed, each holding
-//           its full key and a CRC-32 of its payload, verified on load: a
-//           corrupt or truncated file is logged, counted, removed and
-//           recomputed, never served. The disk tier survives a restart.
+//   disk    content-addressed files under --cache-dir (disk_tier.h: written
+//           to a temporary name and renamed, bounded by --cache-disk-bytes
+//           and --cache-disk-ttl-seconds, off when the folder cannot be
+//           written), each holding its full key and a CRC-32 of its payload,
+//           verified on load: a corrupt or truncated file is logged, counted,
+//           removed and recomputed, never served. It survives a restart.
 //   redis   shared between replicas (--cache-redis, redis_tier.h): the disk
 //           tier's entries, compressed, with a TTL; a SET NX lease keeps
 //           replicas from computing the same WDF twice. Down or slow, it is
@@ -23,6 +24,7 @@
 #include <string>
 #include <unordered_map>
 
+#include "disk_tier.h"
 #include "fringe/phase_space/wdf_store.h"
 #include "redis_tier.h"
 
@@ -30,7 +32,7 @@ namespace fringe::server {
 
 struct CacheConfig {
   long long memory_bytes = 1LL << 30;
-  std::string dir;    // empty: no disk tier
+  DiskConfig disk;    // dir empty: no disk tier
   RedisConfig redis;  // url empty: no redis tier
 };
 
@@ -39,7 +41,9 @@ struct TierStats {
   std::int64_t entries = 0, bytes = 0, capacity_bytes = 0;
   std::int64_t hits = 0, misses = 0, evictions = 0, corrupt = 0;
   std::int64_t errors = 0;  // redis: failed commands
-  bool available = true;    // redis: reachable now
+  bool available = true;    // redis: reachable now; disk: the folder is writable
+  std::string problem;      // why not available
+  std::int64_t swept = 0;   // disk: dead writers' temporaries removed
 };
 
 struct CacheStatsSnapshot {
@@ -68,6 +72,8 @@ class WdfCache final : public PreparedWdfStore {
   // Whether the redis tier is configured, and reachable now.
   bool has_redis() const { return redis_ != nullptr; }
   bool redis_up() const { return redis_ != nullptr && redis_->up(); }
+  // The disk tier (whether configured, on, and why not).
+  const DiskTier& disk() const { return disk_tier_; }
 
   // The file that holds `key` in the disk tier (for tests and tools).
   std::string PathFor(const std::string& key) const;
@@ -83,7 +89,7 @@ class WdfCache final : public PreparedWdfStore {
   StatusOr<FoundObject> Fetch(const std::string& key,
                               const std::function<StatusOr<Computed>()>& compute,
                               const ObjectCodec* codec);
-  // Absent or corrupt (then logged, counted and removed): nullopt.
+  // Absent, expired or corrupt (then logged, counted and removed): nullopt.
   std::optional<Computed> LoadFromDisk(const std::string& key, const ObjectCodec& codec);
   // The redis tier: the object if there (waiting while another replica
   // holds the lease), with its entry's bytes in *entry; nullopt otherwise,
@@ -91,7 +97,6 @@ class WdfCache final : public PreparedWdfStore {
   std::optional<Computed> LoadFromRedis(const std::string& key, const ObjectCodec& codec,
                                         bool* lease, std::string* entry);
   void StoreInRedis(const std::string& key, const std::string& entry, bool lease);
-  void StoreOnDisk(const std::string& key, const std::string& entry);
   void InsertEntry(Entry entry);  // REQUIRES: mu_ held
 
   CacheConfig config_;
@@ -101,6 +106,7 @@ class WdfCache final : public PreparedWdfStore {
   std::unordered_map<std::string, std::shared_future<StatusOr<Object>>> in_flight_;
   std::int64_t memory_bytes_ = 0;
   TierStats memory_, disk_, redis_stats_;
+  DiskTier disk_tier_;
   std::unique_ptr<RedisTier> redis_;
   std::string owner_;  // this server's name in redis leases
   std::int64_t computations_ = 0, shared_waits_ = 0;

@@ -85,7 +85,7 @@ fringe::testing::TestServer& DiskServer() {
     if (mkdtemp(tmpl) == nullptr) std::abort();
     DiskDir() = tmpl;
     fringe::server::ServiceConfig config;
-    config.cache.dir = DiskDir();
+    config.cache.disk.dir = DiskDir();
     return config;
   }());
   return server;

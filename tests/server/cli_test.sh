@@ -6,8 +6,11 @@
 set -uo pipefail
 bin="$1"; examples="$2"; stubs="$3"
 tmp="$(mktemp -d)"
-server_pid=""
-cleanup() { [ -n "$server_pid" ] && kill -KILL "$server_pid" 2>/dev/null; rm -rf "$tmp"; }
+server_pid=""; nodisk_pid=""
+cleanup() {
+  for p in $server_pid $nodisk_pid; do kill -KILL "$p" 2>/dev/null; done
+  rm -rf "$tmp"
+}
 trap cleanup EXIT
 fail() { echo "FAIL: $*" >&2; [ -f "$tmp/server.log" ] && tail -20 "$tmp/server.log" >&2; exit 1; }
 expect_rc() {  # expected rc, then the command
@@ -86,6 +89,50 @@ expect_rc 0 "$bin/fringe" health --json
 /usr/bin/python3 -c "import json, sys; h = json.load(open(sys.argv[1])); assert h['status'] == 'SERVING' and h['server']" "$tmp/out" \
   || fail "health --json: $(cat "$tmp/out")"
 [ -s "$tmp/slit.exr" ] || fail "no EXR written"
+# (issue 20) examples: the shipped scenes, compiled into the CLI (no server needed).
+expect_rc 0 "$bin/fringe" --server 127.0.0.1:1 examples
+[ "$(wc -l <"$tmp/out")" -eq "$(ls "$examples"/*.json | wc -l)" ] || fail "examples: $(cat "$tmp/out")"
+grep -q "^slit  *A 0.1 mm slit" "$tmp/out" || fail "examples: no slit with its description"
+expect_rc 0 "$bin/fringe" --server 127.0.0.1:1 examples slit
+cmp -s "$tmp/out" "$examples/slit.json" || fail "examples slit is not examples/slit.json"
+expect_rc 0 "$bin/fringe" examples talbot-binary-grating.json -o "$tmp/talbot.json"
+cmp -s "$tmp/talbot.json" "$examples/talbot-binary-grating.json" || fail "examples -o"
+expect_rc 2 "$bin/fringe" examples slitt
+grep -q 'no example "slitt"; did you mean "slit"?' "$tmp/err" || fail "examples slitt: $(cat "$tmp/err")"
+expect_rc 9 "$bin/fringe" examples slit -o "$tmp/slit.txt"
+grep -q "must be .json, got .txt" "$tmp/err" || fail "examples -o .txt: $(cat "$tmp/err")"
+# (issue 20) info: the limits in force, the methods, the tiers and access.
+expect_rc 0 "$bin/fringe" info --json
+/usr/bin/python3 - "$tmp/out" <<'PY' || fail "info --json: $(cat "$tmp/out")"
+import json, sys
+i = json.load(open(sys.argv[1]))
+assert i["limits"]["maxPixels"] == "100000", i["limits"]
+assert "RAYLEIGH_SOMMERFELD" in i["methods"] and i["methods"][0] == "AUTO", i["methods"]
+assert [t["name"] for t in i["cacheTiers"]] == ["memory", "disk"], i["cacheTiers"]
+assert all(t["available"] for t in i["cacheTiers"]), i["cacheTiers"]
+assert i["authRequired"] is False and i["tls"] is False and i["http"] is True, i
+PY
+# (issue 20) A cache dir that cannot be written: the start-up line, gRPC health and
+# /healthz say the disk tier is off and why; the server renders through.
+"$bin/fringe-server" --listen 127.0.0.1:0 --port-file "$tmp/nodisk-port" --cache-dir /proc/nope \
+  --http-listen 0 --http-port-file "$tmp/nodisk-http" 2>"$tmp/nodisk.log" &
+nodisk_pid=$!
+for _ in $(seq 100); do [ -s "$tmp/nodisk-port" ] && [ -s "$tmp/nodisk-http" ] && break; sleep 0.1; done
+[ -s "$tmp/nodisk-http" ] || fail "server with --cache-dir /proc/nope did not start: $(cat "$tmp/nodisk.log")"
+nodisk="127.0.0.1:$(cat "$tmp/nodisk-port")"
+grep -q "disk OFF (--cache-dir /proc/nope: No such file or directory)" "$tmp/nodisk.log" \
+  || fail "start-up line: $(grep listening "$tmp/nodisk.log")"
+expect_rc 0 "$bin/fringe" --server "$nodisk" health
+grep -q "SERVING $nodisk (disk tier NOT_SERVING)" "$tmp/out" || fail "health: $(cat "$tmp/out")"
+expect_rc 0 "$bin/fringe" --server "$nodisk" health --json
+grep -q '"disk": "NOT_SERVING"' "$tmp/out" || fail "health --json: $(cat "$tmp/out")"
+/usr/bin/python3 - "http://127.0.0.1:$(cat "$tmp/nodisk-http")/healthz" <<'PY' || fail "/healthz without a disk tier"
+import json, sys, urllib.request
+h = json.load(urllib.request.urlopen(sys.argv[1], timeout=10))
+assert h["status"] == "SERVING" and h["disk"] == "OFF" and "/proc/nope" in h["diskProblem"], h
+PY
+expect_rc 0 "$bin/fringe" --server "$nodisk" render "$examples/slit.json" -o "$tmp/nodisk.f32"
+kill -TERM "$nodisk_pid"; wait "$nodisk_pid" 2>/dev/null
 expect_rc 0 "$bin/fringe" render "$examples/slit.json" -o "$tmp/slit.png"
 head -c 4 "$tmp/slit.png" | grep -q PNG || fail "not a PNG"
 expect_rc 0 "$bin/fringe" rays "$examples/slit.json" -o "$tmp/rays.csv" --count 500
@@ -213,6 +260,16 @@ expect_rc 2 "$bin/fringe" render
 expect_rc 3 "$bin/fringe" render "$tmp/missing.json" -o "$tmp/x.exr"
 echo '{"grating": ' >"$tmp/broken.json"
 expect_rc 3 "$bin/fringe" render "$tmp/broken.json" -o "$tmp/x.exr"
+grep -q "is not a valid scene: invalid JSON: " "$tmp/err" || fail "broken JSON: $(cat "$tmp/err")"
+# (issue 20) Parse errors in the user's words: the values listed, the field as written.
+echo '{"grating": {"slit": {"width": 1e-4}}, "method": "MAGIC"}' >"$tmp/magic.json"
+expect_rc 3 "$bin/fringe" render "$tmp/magic.json" -o "$tmp/x.exr"
+grep -q 'method must be "AUTO", "WDF", "FRESNEL", "ANGULAR_SPECTRUM", "RAYLEIGH_SOMMERFELD" or "FRAUNHOFER", got "MAGIC"' \
+  "$tmp/err" || fail "MAGIC: $(cat "$tmp/err")"
+echo '{"grating": {"hexAperture": {"width": 1e-4}}}' >"$tmp/hex.json"
+expect_rc 3 "$bin/fringe" plan "$tmp/hex.json"
+grep -q 'grating has no field "hexAperture" (the kinds of grating: rectAperture' "$tmp/err" \
+  || fail "hexAperture: $(cat "$tmp/err")"
 echo '{"grating": {"slit": {"width": 1e-4}}, "distance": 0.1, "sensor": {"width": 1e-3}}' >"$tmp/bad.json"
 expect_rc 5 "$bin/fringe" render "$tmp/bad.json" -o "$tmp/x.exr"
 grep -q "sensor.pixelsX must be 1..16384, got 0" "$tmp/err" || fail "message: $(cat "$tmp/err")"

@@ -6,11 +6,15 @@
 #include <google/protobuf/util/json_util.h>
 #include <gtest/gtest.h>
 #include <httplib.h>
+#include <netinet/in.h>
+#include <sys/socket.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstring>
 #include <fstream>
 #include <sstream>
+#include <thread>
 
 #include "json.h"
 #include "mask_cases.h"
@@ -248,6 +252,28 @@ TEST_F(Gateway, BadRequestsAreRefusedWithClearErrors) {
   auto wrong_type = Post("GetServerInfo", "{}", "text/plain");
   ASSERT_TRUE(wrong_type);
   EXPECT_EQ(wrong_type->status, 415);
+  EXPECT_NE(Field(JsonObject(wrong_type->body), "message")
+                .find("sent with Content-Type: application/json (a unary call"),
+            std::string::npos)
+      << wrong_type->body;
+  EXPECT_NE(Field(JsonObject(wrong_type->body), "message").find("got 'text/plain'"),
+            std::string::npos);
+  // (issue 20) A scene posted without its {"scene": ...} wrapper is told so.
+  auto bare = Post("Render", kSlitScene);
+  ASSERT_TRUE(bare);
+  EXPECT_EQ(bare->status, 400);
+  EXPECT_NE(Field(JsonObject(bare->body), "message")
+                .find("is a field of \"scene\", not of the request: the body is {\"scene\""),
+            std::string::npos)
+      << bare->body;
+  // A misspelt method is listed with the valid ones, in the request's own path.
+  auto magic = Post("Plan", R"({"scene": {"method": "MAGIC"}})");
+  ASSERT_TRUE(magic);
+  EXPECT_EQ(magic->status, 400);
+  EXPECT_NE(Field(JsonObject(magic->body), "message")
+                .find(R"(Plan request: scene.method must be "AUTO", "WDF")"),
+            std::string::npos)
+      << magic->body;
 
   auto rays_unary = Post("RenderRays", RequestJson(kSlitScene));
   ASSERT_TRUE(rays_unary);
@@ -431,6 +457,49 @@ double Sample(const std::string& text, const std::string& series) {
     if (line.rfind(series + " ", 0) == 0) return std::stod(line.substr(series.size() + 1));
   }
   return -1;
+}
+
+// A unary call whose client goes away is cancelled, as a stream's is: the
+// slot is freed long before the work would end (it had run to its end).
+TEST_F(Gateway, AUnaryCallWhoseClientWentAwayIsCancelled) {
+  // 2D FRESNEL over 256 wavelengths: many seconds of work, in steps the
+  // cancel flag is checked between.
+  const std::string scene = R"({
+      "grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.05,
+      "method": "FRESNEL", "spectrum": {"band": {"min": 4e-7, "max": 7e-7, "count": 256}},
+      "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 256, "pixelsY": 256}})";
+  const std::string body = RequestJson(scene);
+  const int fd = socket(AF_INET, SOCK_STREAM, 0);
+  ASSERT_GE(fd, 0);
+  sockaddr_in to{};
+  to.sin_family = AF_INET;
+  to.sin_port = htons(static_cast<std::uint16_t>(port_));
+  to.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+  ASSERT_EQ(connect(fd, reinterpret_cast<sockaddr*>(&to), sizeof to), 0);
+  const std::string request =
+      "POST /fringe.v1.Renderer/Render HTTP/1.1\r\nHost: 127.0.0.1\r\n"
+      "Content-Type: application/json\r\nContent-Length: " +
+      std::to_string(body.size()) + "\r\n\r\n" + body;
+  ASSERT_EQ(send(fd, request.data(), request.size(), 0), static_cast<ssize_t>(request.size()));
+  const auto start = std::chrono::steady_clock::now();
+  while (server_->service().in_flight() == 0 &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(10)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  ASSERT_EQ(server_->service().in_flight(), 1) << "the render did not start";
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  close(fd);
+  const auto closed = std::chrono::steady_clock::now();
+  while (server_->service().in_flight() > 0 &&
+         std::chrono::steady_clock::now() - closed < std::chrono::seconds(60)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  EXPECT_EQ(server_->service().in_flight(), 0);
+  auto m = client_->Get("/metrics");
+  ASSERT_TRUE(m);
+  EXPECT_EQ(Sample(m->body, R"(fringe_request_errors_total{code="CANCELLED",rpc="Render"})"), 1)
+      << "the render was not cancelled when its client left";
+  EXPECT_LE(Sample(m->body, R"(fringe_render_seconds_count{method="FRESNEL"})"), 0);  // absent: -1
 }
 
 TEST_F(Gateway, MetricsCountRequestsErrorsRenderTimesAndTheCache) {

@@ -148,7 +148,7 @@ TEST(Service, SecondIdenticalRequestIsACacheHitAndSoIsARestartFromDisk) {
   const fs::path dir = fs::temp_directory_path() / ("fringe-cache-" + std::to_string(getpid()));
   fs::remove_all(dir);
   server::ServiceConfig config;
-  config.cache.dir = dir.string();
+  config.cache.disk.dir = dir.string();
   const v1::Scene scene = SceneFromJson(kGratingScene);
   std::vector<float> first;
   {
@@ -217,7 +217,7 @@ TEST(Service, TheFourDWdfIsAMemoryHitThenADiskHitAfterARestart) {
   const fs::path dir = fs::temp_directory_path() / ("fringe-cache4d-" + std::to_string(getpid()));
   fs::remove_all(dir);
   server::ServiceConfig config;
-  config.cache.dir = dir.string();
+  config.cache.disk.dir = dir.string();
   v1::WdfRequest four;
   *four.mutable_scene() = SceneFromJson(
       R"({"grating": {"circularAperture": {"diameter": 100e-6}}, "distance": 0.02,
@@ -472,7 +472,7 @@ TEST(Service, ALowRankSceneIsAMemoryHitThenADiskHitAfterARestart) {
   const fs::path dir = fs::temp_directory_path() / ("fringe-lowrank-" + std::to_string(getpid()));
   fs::remove_all(dir);
   server::ServiceConfig config;
-  config.cache.dir = dir.string();
+  config.cache.disk.dir = dir.string();
   const v1::Scene scene = SceneFromJson(R"({"grating": {"circularAperture": {"diameter": 3e-4}},
       "distance": 0.02, "method": "WDF",
       "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 24, "pixelsY": 24}})");
@@ -531,7 +531,7 @@ TEST(Service, ALowRankSceneIsAMemoryHitThenADiskHitAfterARestart) {
 TEST(WdfCache, AnEntryItsDecoderThrowsOnIsRecomputed) {
   const fs::path dir = fs::temp_directory_path() / ("fringe-throws-" + std::to_string(getpid()));
   fs::remove_all(dir);
-  const server::CacheConfig config{.dir = dir.string()};
+  const server::CacheConfig config{.disk = {.dir = dir.string()}};
   int computed = 0;
   auto compute = [&]() -> StatusOr<PreparedWdfStore::Computed> {
     ++computed;
@@ -645,7 +645,7 @@ TEST(Service, AutoTakesTheWdfTheCacheHoldsForAnExtendedSource) {
   const fs::path dir = fs::temp_directory_path() / ("fringe-warm-" + std::to_string(getpid()));
   fs::remove_all(dir);
   server::ServiceConfig config;
-  config.cache.dir = dir.string();
+  config.cache.disk.dir = dir.string();
   const char* json = R"({
     "grating": {"amplitudeGrating": {"period": 50e-6, "width": 2e-3}},
     "source": {"extendedSource": {"diameter": 4e-3, "distance": 1.0}},
@@ -793,6 +793,53 @@ TEST(Service, RaysWdfAndCacheStatsRpcs) {
   v1::ServerInfo info;
   ASSERT_TRUE(stub->GetServerInfo(&c7, v1::CacheStatsRequest(), &info).ok());
   EXPECT_EQ(info.version(), FRINGE_VERSION);
+}
+
+// GetServerInfo says what the server holds to: its limits as configured,
+// every method and output, the cache's tiers (an unusable disk tier off,
+// with why), auth and TLS.
+TEST(Service, ServerInfoReportsTheLimitsMethodsTiersAndAccess) {
+  server::ServiceConfig config;
+  config.limits.max_pixels = 12345;
+  config.limits.max_wavelengths = 7;
+  config.limits.max_grating_samples = 4096;
+  config.limits.max_wdf_bytes = 1 << 28;
+  config.limits.max_window_samples = 1 << 18;
+  config.max_rays = 999;
+  config.max_concurrent_renders = 3;
+  config.threads = 2;
+  config.cache.memory_bytes = 1 << 22;
+  config.cache.disk.dir = "/proc/nope";
+  testing::TestServer server(config);
+  auto stub = server.Stub();
+  grpc::ClientContext ctx;
+  v1::ServerInfo info;
+  ASSERT_TRUE(stub->GetServerInfo(&ctx, v1::CacheStatsRequest(), &info).ok());
+  EXPECT_EQ(info.limits().max_pixels(), 12345);
+  EXPECT_EQ(info.limits().max_wavelengths(), 7);
+  EXPECT_EQ(info.limits().max_grating_samples(), 4096);
+  EXPECT_EQ(info.limits().max_wdf_bytes(), 1 << 28);
+  EXPECT_EQ(info.limits().max_window_samples(), 1 << 18);
+  EXPECT_EQ(info.limits().max_rays(), 999);
+  EXPECT_EQ(info.limits().max_concurrent_renders(), 3);
+  EXPECT_EQ(info.limits().max_message_bytes(), 4 << 20);
+  EXPECT_EQ(info.threads_per_render(), 2);
+  ASSERT_EQ(info.methods_size(), v1::Method_descriptor()->value_count());
+  EXPECT_EQ(info.methods(0), v1::AUTO);
+  EXPECT_EQ(std::vector<std::string>(info.outputs().begin(), info.outputs().end()),
+            (std::vector<std::string>{"INTENSITY", "RGB", "SPECTRAL"}));
+  ASSERT_EQ(info.cache_tiers_size(), 2);
+  EXPECT_EQ(info.cache_tiers(0).name(), "memory");
+  EXPECT_EQ(info.cache_tiers(0).capacity_bytes(), 1 << 22);
+  EXPECT_TRUE(info.cache_tiers(0).available());
+  EXPECT_EQ(info.cache_tiers(1).name(), "disk");
+  EXPECT_FALSE(info.cache_tiers(1).available());
+  EXPECT_NE(info.cache_tiers(1).problem().find("/proc/nope"), std::string::npos);
+  EXPECT_FALSE(info.tls());
+  EXPECT_FALSE(info.auth_required());
+  // The scene is still rendered, from memory.
+  const Rendered r = Render(*stub, SceneFromJson(kGratingScene));
+  EXPECT_TRUE(r.status.ok()) << r.status.error_message();
 }
 
 }  // namespace
