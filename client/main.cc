@@ -759,6 +759,7 @@ int main(int argc, char** argv) {
   } catch (const CLI::ParseError& e) {
     return app.exit(e) == 0 ? kOk : kUsage;
   }
+  if (*examples) return Examples(example, out);  // needs no server, token or channel
   if (!(c.timeout_s > 0)) {
     std::cerr << "fringe: --timeout must be > 0\n";
     return kUsage;
@@ -780,7 +781,6 @@ int main(int argc, char** argv) {
     std::cerr << "fringe: " << channel.status().message() << "\n";
     return channel.status().code() == fringe::StatusCode::kUnavailable ? kUnreachable : kUsage;
   }
-  if (*examples) return Examples(example, out);  // needs no server
   if (*render) return Render(c, scene, out);
   if (*plan) return Plan(c, scene);
   if (*rays) return Rays(c, scene, out, count, seed, ray_tolerance);

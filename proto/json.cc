@@ -102,10 +102,16 @@ std::string Explain(const std::string& json, const Descriptor* root, const std::
       R"(^\(([\w.\[\]]*)\): invalid value (.*) for type TYPE_([A-Z0-9]+)$)");
   static const std::regex kOneof(
       R"(^\(([\w.\[\]]*)\): invalid value oneof field '(\w+)' is already set\. Cannot set '(\w+)' for type oneof$)");
-  static const std::regex kUnknown(R"(^(?:\(([\w.\[\]]*)\) )?(\w+): Cannot find field\.$)");
+  static const std::regex kUnknown(R"(^(?:\(([\w.\[\]]*)\) )?([^:]+): Cannot find field\.$)");
+  static const std::regex kNotList(
+      R"(^(?:\(([\w.\[\]]*)\) )?([^:]+): Proto field is not repeating, cannot start list\.$)");
   if (std::regex_match(text, m, kEnum)) {
     const Located at = Locate(root, m[1]);
-    const auto* type = google::protobuf::DescriptorPool::generated_pool()->FindEnumTypeByName(m[3]);
+    const auto* pool = google::protobuf::DescriptorPool::generated_pool();
+    if (pool->FindMessageTypeByName(m[3]) != nullptr) {
+      return at.json_path + " must be an object ({...}), got " + m[2].str();
+    }
+    const auto* type = pool->FindEnumTypeByName(m[3]);
     if (type == nullptr) return "";
     std::vector<std::string> values;
     for (int i = 0; i < type->value_count(); ++i)
@@ -151,9 +157,13 @@ std::string Explain(const std::string& json, const Descriptor* root, const std::
         given.push_back(f->json_name());
       }
     }
-    const std::string which = at.json_path.empty() ? std::string(m[2]) : at.json_path;
-    return "give one " + which + " " + std::string(m[2]) + ", got " +
+    const std::string which = at.json_path.empty() ? "" : at.json_path + " ";
+    return "give one " + which + std::string(m[2]) + ", got " +
            (given.size() >= 2 ? List(given, " and ") : "two") + " (one of " + List(kinds) + ")";
+  }
+  if (std::regex_match(text, m, kNotList)) {
+    const std::string path = m[1].matched ? m[1].str() + "." + m[2].str() : m[2].str();
+    return Locate(root, path).json_path + " takes one value, not a list";
   }
   if (std::regex_match(text, m, kUnknown)) {
     const std::string path = m[1].matched ? m[1].str() : "";
@@ -168,10 +178,19 @@ std::string Explain(const std::string& json, const Descriptor* root, const std::
     }
     std::vector<std::string> all = plain;
     all.insert(all.end(), kinds.begin(), kinds.end());
-    // A request's scene posted bare: its fields belong inside "scene".
+    // A request's scene posted bare: its fields belong inside "scene" (or,
+    // beside a "scene", that one field does).
+    google::protobuf::Value parsed;
+    const bool has_wrapper = google::protobuf::util::JsonStringToMessage(json, &parsed).ok() &&
+                             parsed.has_struct_value() &&
+                             parsed.struct_value().fields().contains("scene");
     for (int i = 0; path.empty() && i < d->field_count(); ++i) {
       const FieldDescriptor* f = d->field(i);
       if (f->message_type() != nullptr && FieldOf(f->message_type(), name) != nullptr) {
+        if (has_wrapper) {
+          return "\"" + name + "\" belongs inside \"" + f->json_name() +
+                 "\", beside its other fields";
+        }
         return "\"" + name + "\" is a field of \"" + f->json_name() +
                "\", not of the request: the body is {\"" + f->json_name() + "\": {...}" +
                (d->field_count() > 1 ? ", ...}" : "}");
@@ -205,9 +224,10 @@ std::string ParseJson(const std::string& json, google::protobuf::Message* messag
       !explained.empty()) {
     return explained;
   }
-  // A syntax error: the parser's first line (it follows with a caret line).
-  text = text.substr(0, text.find('\n'));
-  return "invalid JSON: " + text;
+  // A syntax error comes with the text around it and a caret line: its
+  // first line. Other messages are the parser's as they are.
+  if (text.find('\n') == std::string::npos) return text;
+  return "invalid JSON: " + text.substr(0, text.find('\n'));
 }
 
 std::string ToJson(const google::protobuf::Message& message, bool all_fields) {

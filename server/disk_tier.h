@@ -7,9 +7,11 @@
 //     that cannot be written (/proc/nope, a file in the way, no permission)
 //     turns the tier off, with the reason, for the start-up line, /healthz,
 //     gRPC health ("fringe.cache.disk") and the cache stats;
-//   - it removes the temporaries a killed server left (their writer is not
-//     running on this host, or they are over an hour old), at start and at
-//     each sweep;
+//   - it removes the temporaries a killed server left, at start and at each
+//     sweep: those of an earlier process with this one's pid (a container's
+//     server is pid 1 after each restart), of a process of this host that
+//     no longer runs, and any over an hour old (a temporary names its
+//     writer's pid, a per-process nonce and the host);
 //   - it holds the folder within max_bytes (least recently used first: a read
 //     touches the file's time) and removes entries unused for ttl_seconds,
 //     at start and after writes (at most one folder scan per writes'
@@ -18,6 +20,7 @@
 
 #include <chrono>
 #include <cstdint>
+#include <filesystem>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -29,6 +32,9 @@ struct DiskConfig {
   long long max_bytes = 16LL << 30;  // the folder's entries, bytes (0: unbounded)
   long long ttl_seconds = 0;         // entries unused this long are removed (0: never)
 };
+
+// 100 years: a longer TTL would overflow the file clock's nanoseconds.
+inline constexpr long long kMaxTtlSeconds = 100LL * 365 * 24 * 3600;
 
 class DiskTier {
  public:
@@ -61,13 +67,15 @@ class DiskTier {
 
  private:
   // Removes dead writers' temporaries, expired entries, then the least
-  // recently used until within the bound. REQUIRES: mu_ held.
+  // recently used until within the bound. REQUIRES: sweep_mu_ held, mu_ not.
   void Sweep();
+  bool Expired(std::filesystem::file_time_type used) const;
 
   DiskConfig config_;
   bool on_ = false;
   std::string problem_;
-  mutable std::mutex mu_;
+  std::mutex sweep_mu_;                   // one sweep (or clear) at a time
+  mutable std::mutex mu_;                 // the counters
   std::int64_t bytes_ = 0, entries_ = 0;  // as of the last sweep, plus writes since
   std::int64_t written_since_sweep_ = 0;
   std::chrono::steady_clock::time_point last_sweep_;

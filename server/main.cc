@@ -184,9 +184,11 @@ int main(int argc, char** argv) {
   if (config.max_concurrent_renders < 1 || config.limits.max_pixels < 1 ||
       config.limits.max_wavelengths < 1 || config.limits.max_wdf_bytes < 1 || config.max_rays < 1 ||
       config.cache.memory_bytes < 0 || config.cache.disk.max_bytes < 0 ||
-      config.cache.disk.ttl_seconds < 0) {
-    std::cerr << "fringe-server: limits must be >= 1 (--cache-bytes, --cache-disk-bytes and "
-                 "--cache-disk-ttl-seconds >= 0)\n";
+      config.cache.disk.ttl_seconds < 0 ||
+      config.cache.disk.ttl_seconds > fringe::server::kMaxTtlSeconds) {
+    std::cerr << "fringe-server: limits must be >= 1 (--cache-bytes and --cache-disk-bytes >= 0, "
+                 "--cache-disk-ttl-seconds 0.."
+              << fringe::server::kMaxTtlSeconds << ")\n";
     return 2;
   }
 

@@ -71,7 +71,8 @@ if(FRINGE_BUILD_BENCHMARKS)
 endif()
 
 # The gRPC service, in-process on an ephemeral loopback port.
-add_executable(fringe_service_tests server/service_test.cc server/disk_tier_test.cc proto/json_test.cc
+add_executable(fringe_service_tests server/service_test.cc server/disk_tier_test.cc
+                                    server/peer_socket_test.cc proto/json_test.cc
                                     core/fft_effort_for_tests.cc)
 target_include_directories(fringe_service_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
 target_link_libraries(fringe_service_tests PRIVATE fringe_service ZLIB::ZLIB GTest::gtest_main fringe_warnings)

@@ -72,6 +72,20 @@ TEST(JsonErrors, ABareSceneInARequestIsToldToGoInsideScene) {
       << e;
 }
 
+TEST(JsonErrors, AValueOfTheWrongShapeSaysWhichShape) {
+  EXPECT_EQ(SceneError(R"({"grating": 5})"), "grating must be an object ({...}), got 5");
+  EXPECT_EQ(SceneError(R"({"elements": [5]})"), "elements[0] must be an object ({...}), got 5");
+  EXPECT_EQ(SceneError(R"({"distance": [1]})"), "distance takes one value, not a list");
+  EXPECT_EQ(SceneError(R"({"elements": [{"lens": {"focalLength": "a"}}]})"),
+            R"(elements[0].lens.focalLength must be a number, got "a")");
+  EXPECT_EQ(SceneError(R"({"sensor": {"pixels-x": 1}})")
+                .rfind(R"(sensor has no field "pixels-x"; did you mean "pixelsX"?)", 0),
+            0u);
+  v1::RenderRequest request;
+  EXPECT_EQ(v1::ParseJson(R"({"scene": {}, "grating": {}})", &request),
+            R"("grating" belongs inside "scene", beside its other fields)");
+}
+
 TEST(JsonErrors, SyntaxErrorsAndNonObjectsSaySo) {
   EXPECT_EQ(SceneError("[1, 2]"), "the top level must be a JSON object ({...})");
   const std::string cut = SceneError(R"({"distance": 0.1,)");

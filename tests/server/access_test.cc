@@ -92,9 +92,9 @@ TEST(ListenAddress, ParsesTheFormsAndRefusesTheRest) {
   EXPECT_EQ(parsed("[::1]:65535"), "[::1]:65535");
   EXPECT_EQ(parsed("8080"), "127.0.0.1:8080");  // a port alone: loopback
   EXPECT_EQ(parsed("unix:/tmp/fringe.sock"), "unix:/tmp/fringe.sock");
-  for (const char* bad : {"127.0.0.1:99999", "127.0.0.1:65536", "8080x", "127.0.0.1:80 ",
-                          "127.0.0.1:", ":8080", "::1:8080", "[::1:8080", "127.0.0.1:-1",
-                          "127.0.0.1:0x50", "", "unix:", "host name:80"}) {
+  for (const char* bad :
+       {"127.0.0.1:99999", "127.0.0.1:65536", "8080x", "127.0.0.1:80 ", "127.0.0.1:", ":8080",
+        "::1:8080", "[::1:8080", "127.0.0.1:-1", "127.0.0.1:0x50", "", "unix:", "host name:80"}) {
     const auto a = server::ParseListenAddress("--listen", bad, true);
     ASSERT_FALSE(a.ok()) << "'" << bad << "' was taken as " << a->ToString();
     EXPECT_EQ(a.status().code(), StatusCode::kInvalidArgument) << bad;
@@ -129,12 +129,13 @@ server::ServiceConfig WithToken() {
   return c;
 }
 
-grpc::Status Info(v1::Renderer::Stub& stub, const std::string& token) {
+grpc::Status Info(v1::Renderer::Stub& stub, const std::string& token,
+                  v1::ServerInfo* info = nullptr) {
   grpc::ClientContext ctx;
   if (!token.empty()) ctx.AddMetadata("authorization", "Bearer " + token);
   ctx.set_deadline(std::chrono::system_clock::now() + std::chrono::seconds(10));
-  v1::ServerInfo info;
-  return stub.GetServerInfo(&ctx, v1::CacheStatsRequest(), &info);
+  v1::ServerInfo ignored;
+  return stub.GetServerInfo(&ctx, v1::CacheStatsRequest(), info != nullptr ? info : &ignored);
 }
 
 TEST(Tokens, GrpcNeedsTheTokenButHealthStaysOpen) {
@@ -144,7 +145,9 @@ TEST(Tokens, GrpcNeedsTheTokenButHealthStaysOpen) {
   EXPECT_EQ(none.error_code(), grpc::StatusCode::UNAUTHENTICATED);
   EXPECT_NE(none.error_message().find("bearer token"), std::string::npos);
   EXPECT_EQ(Info(*stub, "wrong-token-0123456789").error_code(), grpc::StatusCode::UNAUTHENTICATED);
-  EXPECT_TRUE(Info(*stub, kToken).ok());
+  v1::ServerInfo info;
+  EXPECT_TRUE(Info(*stub, kToken, &info).ok());
+  EXPECT_TRUE(info.auth_required());  // and it says so
   // A render too: refused before any work.
   grpc::ClientContext ctx;
   v1::RenderRequest request;

@@ -94,29 +94,44 @@ TEST(DiskTier, AFolderThatCannotBeWrittenTurnsTheTierOffAndSaysWhy) {
   EXPECT_EQ(stats.tiers[1].misses, 0);  // an off tier is not asked
 }
 
+// Temporaries are named "<hash>.wdf.tmp.<pid>.<nonce>.<seq>.<host>".
 TEST(DiskTier, TheStartSweepsTemporariesOfWritersThatStopped) {
   TempFolder tmp("fringe-disk-sweep");
+  char name[256] = {0};
+  gethostname(name, sizeof name - 1);
+  const std::string host = name;
+  const std::string me = std::to_string(getpid());
   const auto now = fs::file_time_type::clock::now();
-  const fs::path dead = tmp.path / "ab" / ("ab1.wdf.tmp." + std::to_string(DeadPid()) + ".7");
-  const fs::path mine = tmp.path / "ab" / ("ab2.wdf.tmp." + std::to_string(getpid()) + ".7");
-  const fs::path live_old = tmp.path / "cd" / "cd1.wdf.tmp.1.7";  // pid 1 runs, but 2 h old
-  const fs::path live_new = tmp.path / "cd" / "cd2.wdf.tmp.1.8";
+  const auto temporary = [&](const std::string& dir, const std::string& writer) {
+    return tmp.path / dir / (dir + "1.wdf.tmp." + writer);
+  };
+  // A writer of this host that has exited; an earlier process that had
+  // this pid (a container's pid 1 after a restart); one that runs, fresh
+  // and over an hour old; another host's, whose pids mean nothing here.
+  const fs::path dead = temporary("ab", std::to_string(DeadPid()) + ".5.0." + host);
+  const fs::path earlier = temporary("ac", me + ".not-this-process.0." + host);
+  const fs::path live = temporary("cd", "1.5.0." + host);
+  const fs::path live_old = temporary("ce", "1.5.1." + host);
+  const fs::path elsewhere = temporary("cf", std::to_string(DeadPid()) + ".5.0.other.host");
   const fs::path entry = tmp.path / "cd" / "cd3.wdf";
-  Touch(dead, "partial", now);
-  Touch(mine, "partial", now);
-  Touch(live_old, "partial", now - std::chrono::hours(2));
-  Touch(live_new, "partial", now);
-  Touch(entry, "whole", now);
+  for (const fs::path& p : {dead, earlier, live, elsewhere, entry}) Touch(p, "x", now);
+  Touch(live_old, "x", now - std::chrono::hours(2));
   server::DiskTier disk({.dir = tmp.path.string()});
   ASSERT_TRUE(disk.on()) << disk.problem();
   EXPECT_FALSE(fs::exists(dead));
-  EXPECT_TRUE(fs::exists(mine));  // this process may be writing it
+  EXPECT_FALSE(fs::exists(earlier));
+  EXPECT_TRUE(fs::exists(live));
   EXPECT_FALSE(fs::exists(live_old));
-  EXPECT_TRUE(fs::exists(live_new));
+  EXPECT_TRUE(fs::exists(elsewhere));
   EXPECT_TRUE(fs::exists(entry));
-  EXPECT_EQ(disk.usage().swept, 2);
+  EXPECT_EQ(disk.usage().swept, 3);
   EXPECT_EQ(disk.usage().entries, 1);
-  EXPECT_EQ(disk.Read("cd3"), "whole");
+  EXPECT_EQ(disk.Read("cd3"), "x");
+  // This process's own writes leave no temporary behind.
+  disk.Write("ee01", "entry");
+  std::size_t files = 0;
+  for (const auto& f : fs::directory_iterator(tmp.path / "ee")) files += f.is_regular_file();
+  EXPECT_EQ(files, 1u);
 }
 
 TEST(DiskTier, TheFolderStaysWithinItsBytesLeastRecentlyUsedFirst) {
@@ -154,7 +169,8 @@ TEST(DiskTier, EntriesUnusedForTheTtlAreRemovedAtStartAndOnRead) {
     disk.Write("aa01", "old");
     disk.Write("bb02", "fresh");
     fs::last_write_time(disk.PathFor("aa01"), now - std::chrono::hours(2));
-    EXPECT_FALSE(disk.Read("aa01").has_value());  // expired: a miss, and removed
+    EXPECT_FALSE(disk.Holds("aa01"));             // expired: not held
+    EXPECT_FALSE(disk.Read("aa01").has_value());  // a miss, and removed
     EXPECT_FALSE(fs::exists(disk.PathFor("aa01")));
     EXPECT_EQ(disk.Read("bb02"), "fresh");
     EXPECT_EQ(disk.usage().evictions, 1);

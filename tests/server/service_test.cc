@@ -810,6 +810,8 @@ TEST(Service, ServerInfoReportsTheLimitsMethodsTiersAndAccess) {
   config.threads = 2;
   config.cache.memory_bytes = 1 << 22;
   config.cache.disk.dir = "/proc/nope";
+  config.tls = true;  // (as main sets them from --tls-cert and --http-listen)
+  config.http = true;
   testing::TestServer server(config);
   auto stub = server.Stub();
   grpc::ClientContext ctx;
@@ -835,8 +837,9 @@ TEST(Service, ServerInfoReportsTheLimitsMethodsTiersAndAccess) {
   EXPECT_EQ(info.cache_tiers(1).name(), "disk");
   EXPECT_FALSE(info.cache_tiers(1).available());
   EXPECT_NE(info.cache_tiers(1).problem().find("/proc/nope"), std::string::npos);
-  EXPECT_FALSE(info.tls());
-  EXPECT_FALSE(info.auth_required());
+  EXPECT_TRUE(info.tls());
+  EXPECT_TRUE(info.http());
+  EXPECT_FALSE(info.auth_required());  // (with tokens: Tokens.GrpcNeedsTheToken...)
   // The scene is still rendered, from memory.
   const Rendered r = Render(*stub, SceneFromJson(kGratingScene));
   EXPECT_TRUE(r.status.ok()) << r.status.error_message();
