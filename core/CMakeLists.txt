@@ -8,6 +8,7 @@ find_library(FFTW3_THREADS_LIB fftw3_threads REQUIRED)
 
 add_library(fringe_core STATIC
   fringe/base/aligned.cc
+  fringe/base/scratch_pool.cc
   fringe/scene/cie_tables.cc
   fringe/wave/angular_spectrum.cc
   fringe/wave/closed_forms.cc

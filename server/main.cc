@@ -4,6 +4,7 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
+#include <malloc.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -17,6 +18,7 @@
 #include <thread>
 
 #include "auth.h"
+#include "fringe/base/scratch_pool.h"
 #include "fringe/wave/fft.h"
 #include "http_gateway.h"
 #include "listen_address.h"
@@ -78,6 +80,11 @@ int main(int argc, char** argv) {
                  "how long a replica computing a WDF holds its lease (others wait for it)")
       ->capture_default_str();
   app.add_option("--threads", config.threads, "worker threads per render (0: all cores)")
+      ->capture_default_str();
+  std::size_t scratch_bytes = std::size_t{256} << 20;
+  app.add_option("--scratch-bytes", scratch_bytes,
+                 "idle wave-solver windows kept for the next render, bytes (repeated sizes "
+                 "reuse their pages; 0: none kept)")
       ->capture_default_str();
   app.add_option("--max-pixels", config.limits.max_pixels, "largest sensor, pixels")
       ->capture_default_str();
@@ -193,6 +200,15 @@ int main(int argc, char** argv) {
   }
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("fringe-server"));
+
+  // Memory that reaches a plateau: blocks of 4 MiB and more are mapped and
+  // unmapped whole (glibc otherwise raises its mmap threshold after the
+  // first large free, and windows of tens of MB then fragment the heap for
+  // good: RSS had grown 0.7 -> 1.0 GB over three rounds of the examples
+  // with the cache cleared), and the large scratch windows the solvers
+  // reuse are kept in one pool bounded by --scratch-bytes.
+  mallopt(M_MMAP_THRESHOLD, 4 << 20);
+  fringe::SetScratchPoolBytes(scratch_bytes);
 
   // A full disk (or a file-size limit) must fail the cache write, not kill
   // the server; a peer that closed its socket likewise.

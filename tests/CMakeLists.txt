@@ -42,6 +42,7 @@ add_executable(fringe_core_tests
   core/wdf_projection_test.cc
   core/wdf_slice_test.cc
   core/recent_cache_test.cc
+  core/scratch_pool_test.cc
   core/scene_wdf4d_test.cc
   core/wdf_transport_test.cc
   core/wdf_test.cc

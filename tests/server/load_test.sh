@@ -97,6 +97,41 @@ after=$(rss_kb "$server")
   fail "slots did not come back: $(cat "$tmp/err")"
 kill -TERM "$server"; wait "$server" 2>/dev/null
 
+# --- soak: RSS reaches a plateau ---------------------------------------------
+# (issue 20) Hundreds of mixed renders (1D, separable, 2D FRESNEL and
+# ANGULAR_SPECTRUM, WDF, colour), four at a time, in windows: after the
+# second the server's RSS no longer grows. Per-thread scratch windows and
+# glibc's raised mmap threshold had taken it 519 -> 749 -> 813 MiB here
+# (now 417 -> 421 -> 434 -> 437).
+start_server soak --cache-bytes $((64 << 20)) --max-concurrent-renders 4
+# A 2D ANGULAR_SPECTRUM render with a 250 MB window beside the examples (the
+# phase mask's 800 MB pass takes 16 s: left out).
+cat >"$tmp/wide-window.json" <<'EOF'
+{"grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.02, "method": "ANGULAR_SPECTRUM",
+ "sensor": {"width": 3e-3, "height": 3e-3, "pixelsX": 128, "pixelsY": 128}}
+EOF
+mix=("$tmp/wide-window.json")
+for f in "$examples"/*.json; do
+  case "$(basename "$f")" in fig10-phase-mask-colour.json) ;; *) mix+=("$f") ;; esac
+done
+soak=()
+for window in 1 2 3 4 5; do
+  "$bin/fringe" --server "$addr" bench "${mix[@]}" --clients 4 --seconds 6 \
+    >"$tmp/soak$window.json" 2>"$tmp/soak.err" || fail "soak bench: $(cat "$tmp/soak.err")"
+  soak+=("$(rss_kb "$pid")")
+done
+py "${soak[@]}" "$tmp"/soak?.json <<'PY' || fail "soak: RSS did not reach a plateau"
+import json, sys
+rss = [int(v) / 1024 for v in sys.argv[1:6]]
+calls = sum(json.load(open(f))["outcomes"].get("OK", 0) for f in sys.argv[6:])
+print(f"soak: {calls} renders; RSS after each window {', '.join(f'{r:.0f}' for r in rss)} MiB")
+assert calls >= 200, f"only {calls} renders"
+settled = max(rss[:2])  # (the first windows meet every size; a window may end mid-peak)
+growth = rss[-1] - settled
+assert growth < 32 + 0.05 * settled, f"RSS grew {growth:.0f} MiB past the first two windows"
+PY
+kill -TERM "$pid"; wait "$pid" 2>/dev/null
+
 # --- SIGKILL while the disk cache is written, then a restart -----------------
 scene="$examples/talbot-binary-grating.json"
 start_server ref

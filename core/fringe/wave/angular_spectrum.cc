@@ -193,7 +193,9 @@ std::shared_ptr<const Transfer> CachedTransfer(const TransferKey& key, int threa
   lru.emplace_front(key, t);
   std::size_t bytes = 0;
   for (const auto& e : lru) bytes += e.second->bytes();
-  while (lru.size() > 1 && (lru.size() > kMaxEntries || bytes > kMaxBytes)) {
+  // Strictly bounded: a transfer over the bound alone is used by its caller
+  // (who holds it) and not kept.
+  while (!lru.empty() && (lru.size() > kMaxEntries || bytes > kMaxBytes)) {
     bytes -= lru.back().second->bytes();
     lru.pop_back();
   }
@@ -329,7 +331,8 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double z, 
                      &out.sampling, &out.warnings);
   internal::Diagnose(sy, input.grid.y.pitch, internal::SpanOf(sensor.y), z, lambda, "y",
                      &out.sampling, &out.warnings);
-  AlignedVector<Complex>& a = internal::Embed(input, wx, wy);
+  ScratchBuffer window = internal::Embed(input, wx, wy);
+  AlignedVector<Complex>& a = window.vector();
   FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
   const double lx = options.band_limit ? BandLimit(lambda, z, wx.grid) : 1 / lambda;
   const double ly = options.band_limit ? BandLimit(lambda, z, wy.grid) : 1 / lambda;

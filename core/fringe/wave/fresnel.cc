@@ -307,7 +307,8 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
     FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wx, "FRESNEL", "x"));
     FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(wy, "FRESNEL", "y"));
     const int nx = wx.grid.n, ny = wy.grid.n;
-    AlignedVector<Complex>& a = internal::Embed(input, wx, wy);
+    ScratchBuffer window = internal::Embed(input, wx, wy);
+    AlignedVector<Complex>& a = window.vector();
     FftPlan::Get2D(nx, ny, FftDirection::kForward, options.threads).Execute(a.data());
     // H is separable: exp(ikz) Hx(u) Hy(v).
     AlignedVector<Complex> hx(static_cast<std::size_t>(nx)), hy(static_cast<std::size_t>(ny));

@@ -547,11 +547,10 @@ AlignedVector<Complex> Embed(const Field1D& f, const Window& w) {
   return a;
 }
 
-AlignedVector<Complex>& Embed(const Field2D& f, const Window& wx, const Window& wy) {
-  thread_local AlignedVector<Complex> scratch;
+ScratchBuffer Embed(const Field2D& f, const Window& wx, const Window& wy) {
   const std::size_t nx = static_cast<std::size_t>(wx.grid.n),
                     ny = static_cast<std::size_t>(wy.grid.n);
-  scratch.resize(nx * ny);  // keeps its capacity: no new pages after the first call
+  ScratchBuffer scratch(nx * ny);  // a window of this size again: no new pages
   const std::size_t in_nx = static_cast<std::size_t>(f.grid.x.n);
   const std::size_t y0 = static_cast<std::size_t>(wy.offset),
                     y1 = y0 + static_cast<std::size_t>(f.grid.y.n);

@@ -5,6 +5,7 @@
 
 #include <vector>
 
+#include "fringe/base/scratch_pool.h"
 #include "fringe/wave/propagation.h"
 
 namespace fringe::internal {
@@ -87,10 +88,10 @@ Field1D DirectSumToSensor(const Field1D& g, const Grid1D& sensor, double scale);
 Field2D DirectSumToSensor(const Field2D& g, const Grid2D& sensor, double scale, int threads);
 
 // The input copied into a zeroed window (x fastest for 2D). The 2D window
-// is this thread's reusable scratch buffer (valid until the thread's next
-// Embed): large windows allocated afresh each call spent more time in page
+// is a lease from the scratch pool (base/scratch_pool.h), given back when
+// it goes: large windows allocated afresh each call spent more time in page
 // faults than in their FFTs.
 AlignedVector<Complex> Embed(const Field1D& f, const Window& w);
-AlignedVector<Complex>& Embed(const Field2D& f, const Window& wx, const Window& wy);
+ScratchBuffer Embed(const Field2D& f, const Window& wx, const Window& wy);
 
 }  // namespace fringe::internal
