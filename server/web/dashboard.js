@@ -137,6 +137,9 @@ function showError(err) {
   box.hidden = !err;
 }
 
+// A grating grid: "160 × 160", or a line's "240 (1D: along x)".
+function samplesText(x, y) { return y ? `${x || 0} × ${y}` : `${x || 0} (1D: along x)`; }
+
 function showDiagnostics(meta, info) {
   const s = meta.sampling || {};
   $('diag-method').textContent = meta.method || '';
@@ -146,7 +149,7 @@ function showDiagnostics(meta, info) {
   $('diag-angle').textContent = `${num((meta.maxAngle || 0) * 180 / Math.PI, 3)}°`;
   $('diag-error').textContent = num(meta.estimatedError, 3);
   $('diag-basis').textContent = meta.errorBasis || '';
-  $('diag-samples').textContent = `${s.gratingSamplesX || 0} × ${s.gratingSamplesY || 0}`;
+  $('diag-samples').textContent = samplesText(s.gratingSamplesX, s.gratingSamplesY);
   $('diag-wavelengths').textContent =
     `${s.wavelengthsRendered || 0} of ${s.wavelengths || 0} rendered${s.wavelengthReason ? ': ' + s.wavelengthReason : ''}`;
   const t = meta.timings || {};
@@ -188,7 +191,7 @@ function showPlan(plan) {
   $('plan-budget').textContent = `${num(plan.errorBudgetTotal || 0, 3)}: ` + (plan.errorBudget || [])
     .map((e) => `${e.part} ${e.measured ? '≤ ' : ''}${num(e.estimate || 0, 2)}`).join(', ');
   listInto('plan-passes', (plan.passes || []).map((p) =>
-    `${p.what} by ${p.method} at samplingFactor ${p.samplingFactor}: grating ${p.gratingSamplesX || 0} × ${p.gratingSamplesY || 0}, ${p.wavelengths || 0} wavelength(s), ${num(p.predictedSeconds || 0, 2)} s`));
+    `${p.what} by ${p.method} at samplingFactor ${p.samplingFactor}: grating ${samplesText(p.gratingSamplesX, p.gratingSamplesY)}, ${p.wavelengths || 0} wavelength(s), ${num(p.predictedSeconds || 0, 2)} s`));
   listInto('plan-checks', plan.checks || []);
   document.body.dataset.planned = String(Number(document.body.dataset.planned || 0) + 1);
 }
@@ -200,31 +203,277 @@ async function plan() {
   try { showPlan(await unary('Plan', { scene })); } catch (e) { showError(e); }
 }
 
-function plotLine(values, info) {
-  const c = $('plot'), g = c.getContext('2d');
-  const n = info.width, ch = info.channels;
-  const series = ch === 3 ? [0, 1, 2] : [-1];
-  const colours = ch === 3 ? ['#d32f2f', '#388e3c', '#1976d2'] : ['#1d2430'];
-  const at = (i, k) => {
-    if (k >= 0) return values[i * ch + k];
+// Shows or hides an element by its hidden attribute (SVG elements have no
+// `hidden` property).
+function shown(el, on) { el.toggleAttribute('hidden', !on); }
+
+// ---------------------------------------------------------------- figures
+// SVG figures: a raster (an image drawn into a canvas) or lines, in a frame
+// with ticked axes in the units given (the sensor's mm; the WDF's mm and
+// direction u).
+const SVGNS = 'http://www.w3.org/2000/svg';
+function svgEl(tag, attrs, parent, text) {
+  const e = document.createElementNS(SVGNS, tag);
+  for (const [k, v] of Object.entries(attrs)) e.setAttribute(k, v);
+  if (text !== undefined) e.textContent = text;
+  if (parent) parent.append(e);
+  return e;
+}
+
+// About five round ticks over [lo, hi].
+function ticks(lo, hi) {
+  const span = hi - lo;
+  if (!(span > 0)) return [lo];
+  let step = Math.pow(10, Math.floor(Math.log10(span / 5)));
+  for (const m of [1, 2, 5, 10]) if (span / (step * m) <= 6) { step *= m; break; }
+  const out = [];
+  for (let t = Math.ceil(lo / step - 1e-9) * step; t <= hi + step * 1e-9; t += step) {
+    out.push(Math.abs(t) < step * 1e-9 ? 0 : t);
+  }
+  return out;
+}
+const tickText = (t) => String(+t.toPrecision(4));
+
+// Draws into `svg` (cleared): the frame of width x height at the margins,
+// x over [x0, x1] to the right, y over [y0, y1] upwards, labelled; then
+// calls draw(g, X, Y) with the maps from data to SVG coordinates.
+function figure(svg, { width, height, x, y, xLabel, yLabel, draw }) {
+  const m = { left: 58, right: 10, top: 8, bottom: 38 };
+  svg.innerHTML = '';
+  svg.setAttribute('viewBox', `0 0 ${m.left + width + m.right} ${m.top + height + m.bottom}`);
+  const X = (v) => m.left + (v - x[0]) / (x[1] - x[0]) * width;
+  const Y = (v) => m.top + height - (v - y[0]) / (y[1] - y[0]) * height;
+  const plot = { left: m.left, top: m.top, width, height };
+  draw(svg, X, Y, plot);
+  svgEl('rect', { class: 'frame', x: m.left, y: m.top, width, height }, svg);
+  const axis = (values, along) => {
+    for (const t of values) {
+      if (along === 'x') {
+        svgEl('line', { class: 'tick', x1: X(t), x2: X(t), y1: m.top + height, y2: m.top + height + 4 }, svg);
+        svgEl('text', { class: 'xtick', x: X(t), y: m.top + height + 15, 'text-anchor': 'middle' }, svg, tickText(t));
+      } else {
+        svgEl('line', { class: 'tick', x1: m.left - 4, x2: m.left, y1: Y(t), y2: Y(t) }, svg);
+        svgEl('text', { class: 'ytick', x: m.left - 6, y: Y(t) + 4, 'text-anchor': 'end' }, svg, tickText(t));
+      }
+    }
+  };
+  axis(ticks(Math.min(...x), Math.max(...x)), 'x');
+  axis(ticks(Math.min(...y), Math.max(...y)), 'y');
+  svgEl('text', { class: 'label xlabel', x: m.left + width / 2, y: m.top + height + 32, 'text-anchor': 'middle' }, svg, xLabel);
+  svgEl('text', { class: 'label ylabel', x: 12, y: m.top + height / 2, 'text-anchor': 'middle',
+    transform: `rotate(-90 12 ${m.top + height / 2})` }, svg, yLabel);
+  shown(svg, true);
+  return plot;
+}
+
+// ---------------------------------------------------------------- the image
+// The last render: its floats (row-major from the top, channel fastest),
+// info, metadata, the server's PNG and the scene; the profile's row.
+let last = null;
+const LOG_DECADES = 4;
+
+// The intensity shown: linear over [0, peak], or log10(v / peak) over
+// LOG_DECADES decades, as 0..1.
+function shade(v, peak, log) {
+  if (!(peak > 0) || !(v > 0)) return 0;
+  if (!log) return Math.min(1, v / peak);
+  return Math.max(0, 1 + Math.log10(v / peak) / LOG_DECADES);
+}
+const srgb = (c) => Math.round(255 * (c <= 0.0031308 ? 12.92 * c : 1.055 * Math.pow(c, 1 / 2.4) - 0.055));
+
+// The image as RGBA pixels in the #raster canvas: INTENSITY grey, RGB in
+// sRGB (scaled by the peak of its channels), SPECTRAL planes summed.
+function rasterize(r, log) {
+  const { values, info } = r;
+  const w = info.width, h = info.height, ch = info.channels, rgb = ch === 3 && info.channelNames.join('') === 'RGB';
+  const canvas = $('raster');
+  canvas.width = w;
+  canvas.height = h;
+  const g = canvas.getContext('2d');
+  const out = g.createImageData(w, h);
+  let peak = 0;
+  const level = (i) => {
+    if (rgb) return Math.max(values[i * 3], values[i * 3 + 1], values[i * 3 + 2]);
     let sum = 0;
-    for (let j = 0; j < ch; ++j) sum += values[i * ch + j];
+    for (let k = 0; k < ch; ++k) sum += values[i * ch + k];
+    return sum;
+  };
+  for (let i = 0; i < w * h; ++i) peak = Math.max(peak, level(i));
+  for (let i = 0; i < w * h; ++i) {
+    if (rgb) {
+      // The colour as rendered, its brightness on the chosen scale.
+      const l = level(i), s = l > 0 ? shade(l, peak, log) / l * peak : 0;
+      for (let k = 0; k < 3; ++k) out.data[i * 4 + k] = srgb(Math.min(1, values[i * 3 + k] / peak * s));
+    } else {
+      const v = srgb(shade(level(i), peak, log));
+      out.data[i * 4] = out.data[i * 4 + 1] = out.data[i * 4 + 2] = v;
+    }
+    out.data[i * 4 + 3] = 255;
+  }
+  g.putImageData(out, 0, 0);
+  return canvas;
+}
+
+// The sensor's extent in mm: x over [-W/2, W/2], y over [-H/2, H/2] (row 0 at the top).
+function sensorMm(scene, info) {
+  const s = scene.sensor || {};
+  const wmm = (s.width || 0) * 1e3, hmm = (s.height || 0) * 1e3;
+  return { x: [-wmm / 2, wmm / 2], y: [-hmm / 2, hmm / 2], rowMm: (row) => hmm / 2 - (row + 0.5) * hmm / info.height };
+}
+
+function showImage() {
+  const r = last;
+  const log = $('log').checked;
+  const oneD = r.info.height <= 1 || !(r.scene.sensor && r.scene.sensor.height);
+  $('image').hidden = true;
+  if (!r.values) {  // too large to fetch its floats: the server's PNG alone
+    shown($('image-fig'), false);
+    shown($('profile-fig'), false);
+    $('profile-note').textContent = 'the image is too large to fetch its floats here: no axes, log scale or profile';
+    if (r.png) { $('image').src = 'data:image/png;base64,' + r.png; $('image').hidden = false; }
+    return;
+  }
+  const axes = sensorMm(r.scene, r.info);
+  if (oneD) {
+    shown($('image-fig'), false);
+  } else {
+    const canvas = rasterize(r, log);
+    const width = 480, height = Math.max(40, Math.min(480, width * (axes.y[1] - axes.y[0]) / (axes.x[1] - axes.x[0])));
+    const fig = $('image-fig');
+    const plot = figure(fig, {
+      width, height, x: axes.x, y: axes.y, xLabel: 'x (mm)', yLabel: 'y (mm)',
+      draw: (svg, X, Y, p) => {
+        svgEl('image', { href: canvas.toDataURL('image/png'), x: p.left, y: p.top, width: p.width, height: p.height,
+          preserveAspectRatio: 'none' }, svg);
+        const y = axes.rowMm(r.row);
+        svgEl('line', { class: 'row-mark', x1: p.left, x2: p.left + p.width, y1: Y(y), y2: Y(y) }, svg);
+      },
+    });
+    fig.dataset.pixels = `${r.info.width}x${r.info.height}`;
+    fig.dataset.log = String(log);
+    fig.onclick = (e) => {
+      const box = fig.getBoundingClientRect(), vb = fig.viewBox.baseVal;
+      const sy = (e.clientY - box.top) / box.height * vb.height;
+      const row = Math.floor((sy - plot.top) / plot.height * r.info.height);
+      if (row >= 0 && row < r.info.height) { r.row = row; showImage(); }
+    };
+  }
+  showProfile(axes, oneD, log);
+}
+
+// The line through the profile's row (a 1D image's only row): each RGB
+// channel in its colour, else the channels summed.
+function showProfile(axes, oneD, log) {
+  const { values, info } = last;
+  const w = info.width, ch = info.channels, row = oneD ? 0 : last.row;
+  const rgb = ch === 3 && info.channelNames.join('') === 'RGB';
+  const series = rgb ? [[0, '#d32f2f'], [1, '#388e3c'], [2, '#1976d2']] : [[-1, '#1d2430']];
+  const at = (i, k) => {
+    const base = (row * w + i) * ch;
+    if (k >= 0) return values[base + k];
+    let sum = 0;
+    for (let j = 0; j < ch; ++j) sum += values[base + j];
     return sum;
   };
   let peak = 0;
-  for (let i = 0; i < n; ++i) for (const k of series) peak = Math.max(peak, at(i, k));
-  g.clearRect(0, 0, c.width, c.height);
-  series.forEach((k, s) => {
-    g.strokeStyle = colours[s];
-    g.beginPath();
-    for (let i = 0; i < n; ++i) {
-      const x = (i + 0.5) / n * c.width, y = c.height - 4 - (peak > 0 ? at(i, k) / peak : 0) * (c.height - 8);
-      if (i) g.lineTo(x, y); else g.moveTo(x, y);
-    }
-    g.stroke();
+  for (let i = 0; i < w; ++i) for (const [k] of series) peak = Math.max(peak, at(i, k));
+  const y = log ? [-LOG_DECADES, 0] : [0, 1];
+  const value = (v) => (log ? Math.max(-LOG_DECADES, Math.log10(Math.max(v, 1e-300) / peak)) : v / peak);
+  const fig = $('profile-fig');
+  figure(fig, {
+    width: 480, height: 160, x: axes.x, y, xLabel: 'x (mm)',
+    yLabel: log ? 'log10 I / peak' : 'I / peak',
+    draw: (svg, X, Y) => {
+      for (const [k, colour] of series) {
+        const pts = [];
+        for (let i = 0; i < w; ++i) {
+          const xmm = axes.x[0] + (i + 0.5) / w * (axes.x[1] - axes.x[0]);
+          pts.push(`${X(xmm).toFixed(2)},${Y(value(at(i, k))).toFixed(2)}`);
+        }
+        svgEl('polyline', { points: pts.join(' '), fill: 'none', stroke: colour, 'stroke-width': 1.2 }, svg);
+      }
+    },
   });
-  c.hidden = false;
+  fig.dataset.row = String(row);
+  $('profile-note').textContent = oneD ? 'Intensity along x'
+    : `Profile through row ${row} (y = ${tickText(axes.rowMm(row))} mm): click the image to move it`;
 }
+
+// ---------------------------------------------------------------- downloads
+function download(name, blob) {
+  const a = document.createElement('a');
+  a.href = URL.createObjectURL(blob);
+  a.download = name;
+  document.body.append(a);
+  a.click();
+  a.remove();
+  setTimeout(() => URL.revokeObjectURL(a.href), 10000);
+}
+
+// An OpenEXR file (scanline, uncompressed, FLOAT channels) of the floats,
+// with the sensor's axes as the CLI writes them (fringe:sensorWidth,
+// fringe:xFirst, fringe:xPitch, ...: pixel centres, row 0 at the top).
+function exrOf(r) {
+  const { values, info, scene } = r;
+  const w = info.width, h = info.height, ch = info.channels;
+  const sensor = scene.sensor || {};
+  const px = (sensor.width || 0) / Math.max(1, w), py = h > 1 ? (sensor.height || 0) / h : 0;
+  const attributes = {
+    'fringe:sensorWidth': sensor.width || 0, 'fringe:sensorHeight': sensor.height || 0,
+    'fringe:xFirst': -0.5 * (sensor.width || 0) + 0.5 * px, 'fringe:xPitch': px,
+    'fringe:yFirst': h > 1 ? 0.5 * (sensor.height || 0) - 0.5 * py : 0, 'fringe:yPitch': -py,
+  };
+  const names = info.channelNames.map((n, k) => [n, k]).sort((a, b) => (a[0] < b[0] ? -1 : a[0] > b[0] ? 1 : 0));
+  const bytes = [];
+  const u8 = (...v) => bytes.push(...v);
+  const i32 = (v) => { const b = new Uint8Array(4); new DataView(b.buffer).setInt32(0, v, true); u8(...b); };
+  const f32 = (v) => { const b = new Uint8Array(4); new DataView(b.buffer).setFloat32(0, v, true); u8(...b); };
+  const f64 = (v) => { const b = new Uint8Array(8); new DataView(b.buffer).setFloat64(0, v, true); u8(...b); };
+  const str = (t) => { u8(...new TextEncoder().encode(t), 0); };
+  const attr = (name, type, size, write) => { str(name); str(type); i32(size); write(); };
+  u8(0x76, 0x2f, 0x31, 0x01);
+  i32(2);
+  const chlistSize = names.reduce((n, [name]) => n + new TextEncoder().encode(name).length + 1 + 16, 1);
+  attr('channels', 'chlist', chlistSize, () => {
+    for (const [name] of names) { str(name); i32(2); u8(0, 0, 0, 0); i32(1); i32(1); }
+    u8(0);
+  });
+  attr('compression', 'compression', 1, () => u8(0));
+  for (const window of ['dataWindow', 'displayWindow']) {
+    attr(window, 'box2i', 16, () => { i32(0); i32(0); i32(w - 1); i32(h - 1); });
+  }
+  attr('lineOrder', 'lineOrder', 1, () => u8(0));
+  attr('pixelAspectRatio', 'float', 4, () => f32(1));
+  attr('screenWindowCenter', 'v2f', 8, () => { f32(0); f32(0); });
+  attr('screenWindowWidth', 'float', 4, () => f32(1));
+  for (const [name, v] of Object.entries(attributes)) attr(name, 'double', 8, () => f64(v));
+  u8(0);
+  const header = new Uint8Array(bytes);
+  const line = 8 + 4 * w * ch;
+  const table = 8 * h;
+  const out = new Uint8Array(header.length + table + line * h);
+  const view = new DataView(out.buffer);
+  out.set(header, 0);
+  for (let y = 0; y < h; ++y) {
+    const at = header.length + table + y * line;
+    view.setBigUint64(header.length + 8 * y, BigInt(at), true);
+    view.setInt32(at, y, true);
+    view.setInt32(at + 4, 4 * w * ch, true);
+    let o = at + 8;
+    for (const [, k] of names) {
+      for (let x = 0; x < w; ++x, o += 4) view.setFloat32(o, values[(y * w + x) * ch + k], true);
+    }
+  }
+  return new Blob([out], { type: 'image/x-exr' });
+}
+
+function enableDownloads(on) {
+  for (const id of ['download-exr', 'download-png', 'download-json']) $(id).disabled = !on;
+  if (on && !last.values) $('download-exr').disabled = true;
+  if (on && !last.png) $('download-png').disabled = true;
+}
+
+const stem = () => ($('example').value || 'scene');
 
 function floatsOf(base64) {
   const bytes = Uint8Array.from(atob(base64), (ch) => ch.charCodeAt(0));
@@ -248,7 +497,7 @@ async function refreshCache() {
 // the server gives them (a grating bounded both ways); else the (x, u)
 // picture.
 async function showWdf(scene, twoD) {
-  const img = $('wdf'), note = $('wdf-note'), title = $('wdf-title');
+  const fig = $('wdf-fig'), note = $('wdf-note'), title = $('wdf-title');
   note.textContent = 'computing…';
   try {
     let w = null;
@@ -259,66 +508,128 @@ async function showWdf(scene, twoD) {
         if (!(e instanceof RpcError) || e.code !== 'invalid_argument') throw e;
       }
     }
+    const picture = new Image();
     if (w) {
+      picture.src = 'data:image/png;base64,' + w.png;
       title.textContent = 'Wigner distribution W(x, y, u, v) just after the grating (4D tiles)';
       note.textContent = `4D: ${w.samplesX} × ${w.samplesY} (x, y) cells, each a (u, v) tile of ` +
         `${w.samplesU} × ${w.samplesV}; ${w.metadata.reason}`;
+      await picture.decode();
+      // The tiles over the grating: a cell's (x, y) at its tile's centre.
+      const xs = [w.xOrigin - w.xPitch / 2, w.xOrigin + (w.samplesX - 0.5) * w.xPitch].map((v) => v * 1e3);
+      const ys = [w.yOrigin - w.yPitch / 2, w.yOrigin + (w.samplesY - 0.5) * w.yPitch].map((v) => v * 1e3);
+      drawWdf(picture, { sx: 0, sy: 0, sw: picture.naturalWidth, sh: picture.naturalHeight },
+        xs, ys, 'x (mm), a (u, v) tile per cell', 'y (mm)');
     } else {
       w = await unary('ComputeWdf', { scene, picture: true, samples: 256 });
+      picture.src = 'data:image/png;base64,' + w.png;
       title.textContent = 'Wigner distribution (x, u) just after the grating';
-      note.textContent = `${w.samplesX} × ${w.samplesU} samples; ${w.metadata.reason}`;
+      await picture.decode();
+      // Zoomed to where W is (a rectangle's support is a thin band of a wide x range).
+      const crop = support(picture);
+      const zx = picture.naturalWidth / w.samplesX, zu = picture.naturalHeight / w.samplesU;
+      const xAt = (px) => (w.xOrigin + (px / zx - 0.5) * w.xPitch) * 1e3;
+      const uAt = (py) => (w.uOrigin + (w.samplesU - 0.5 - py / zu) * w.uPitch) * 1e-3;
+      drawWdf(picture, crop, [xAt(crop.sx), xAt(crop.sx + crop.sw)], [uAt(crop.sy + crop.sh), uAt(crop.sy)],
+        'x (mm)', 'u (cycles/mm)');
+      fig.dataset.cropped = String(crop.sw < picture.naturalWidth || crop.sh < picture.naturalHeight);
+      note.textContent = `${w.samplesX} × ${w.samplesU} samples` +
+        (fig.dataset.cropped === 'true' ? ', shown where W is' : '') + `; ${w.metadata.reason}`;
     }
-    img.src = 'data:image/png;base64,' + w.png;
-    img.hidden = false;
   } catch (e) {
-    img.hidden = true;
+    shown(fig, false);
     note.textContent = String(e);
   }
 }
+
+// The bounding box of the picture's pixels away from its background (its
+// corner's colour, white for W = 0), widened by a tenth.
+function support(picture) {
+  const c = document.createElement('canvas');
+  c.width = picture.naturalWidth;
+  c.height = picture.naturalHeight;
+  const g = c.getContext('2d');
+  g.drawImage(picture, 0, 0);
+  const d = g.getImageData(0, 0, c.width, c.height).data;
+  const bg = [d[0], d[1], d[2]];
+  let x0 = c.width, x1 = -1, y0 = c.height, y1 = -1;
+  for (let y = 0; y < c.height; ++y) {
+    for (let x = 0; x < c.width; ++x) {
+      const i = (y * c.width + x) * 4;
+      if (Math.abs(d[i] - bg[0]) + Math.abs(d[i + 1] - bg[1]) + Math.abs(d[i + 2] - bg[2]) > 24) {
+        x0 = Math.min(x0, x); x1 = Math.max(x1, x); y0 = Math.min(y0, y); y1 = Math.max(y1, y);
+      }
+    }
+  }
+  if (x1 < 0) return { sx: 0, sy: 0, sw: c.width, sh: c.height };
+  const mx = Math.ceil((x1 - x0 + 1) / 10) + 1, my = Math.ceil((y1 - y0 + 1) / 10) + 1;
+  const sx = Math.max(0, x0 - mx), sy = Math.max(0, y0 - my);
+  return { sx, sy, sw: Math.min(c.width, x1 + 1 + mx) - sx, sh: Math.min(c.height, y1 + 1 + my) - sy };
+}
+
+function drawWdf(picture, crop, x, y, xLabel, yLabel) {
+  const c = document.createElement('canvas');
+  c.width = crop.sw;
+  c.height = crop.sh;
+  c.getContext('2d').drawImage(picture, crop.sx, crop.sy, crop.sw, crop.sh, 0, 0, crop.sw, crop.sh);
+  const width = 480, height = Math.max(120, Math.min(480, width * crop.sh / crop.sw));
+  figure($('wdf-fig'), {
+    width, height, x, y, xLabel, yLabel,
+    draw: (svg, X, Y, p) => svgEl('image', { href: c.toDataURL('image/png'), x: p.left, y: p.top,
+      width: p.width, height: p.height, preserveAspectRatio: 'none' }, svg),
+  });
+}
+
+// Floats are fetched (for the axes, the log scale, the profile and the EXR)
+// up to this many values; a larger image is shown from the server's PNG.
+const MAX_FLOATS = 1 << 22;
 
 async function render() {
   showError(null);
   let scene;
   try { scene = composeScene(); } catch (e) { showError(e); return; }
-  const oneD = !scene.sensor || !scene.sensor.pixelsY || scene.sensor.pixelsY === 1;
+  const s = scene.sensor || {};
+  const expected = (s.pixelsX || 0) * (s.pixelsY || 1) * 3;
   abort = new AbortController();
   $('render').disabled = true;
   $('cancel').disabled = false;
+  enableDownloads(false);
   const bar = $('progress');
   bar.hidden = false;
   bar.value = 0;
   $('stage').textContent = 'starting…';
-  let info = null;
+  let result = null;
   const parts = [];
   try {
-    await stream('Render', { scene, png: true, omitFloats: !oneD }, (m) => {
+    await stream('Render', { scene, png: true, omitFloats: expected > MAX_FLOATS }, (m) => {
       if (m.progress) {
         bar.value = m.progress.fraction || 0;
         $('stage').textContent = `${m.progress.stage} ${Math.round(100 * (m.progress.fraction || 0))} %`;
       } else if (m.result) {
-        info = m.result.info;
-        showDiagnostics(m.result.metadata, info);
+        result = m.result;
+        showDiagnostics(m.result.metadata, m.result.info);
         if (m.result.metadata.plan) showPlan(m.result.metadata.plan);
-        $('image-empty').hidden = true;
-        if (!oneD && m.result.png) {
-          $('image').src = 'data:image/png;base64,' + m.result.png;
-          $('image').hidden = false;
-          $('plot').hidden = true;
-        }
       } else if (m.chunk && m.chunk.data) {
         parts.push(floatsOf(m.chunk.data));
       }
     }, abort.signal);
-    if (oneD && info) {
-      const all = new Float32Array(parts.reduce((n, p) => n + p.length, 0));
-      let at = 0;
-      for (const p of parts) { all.set(p, at); at += p.length; }
-      $('image').hidden = true;
-      plotLine(all, info);
+    if (result) {
+      const info = result.info;
+      let values = null;
+      if (Number(info.floatCount || 0) > 0) {
+        values = new Float32Array(parts.reduce((n, p) => n + p.length, 0));
+        let at = 0;
+        for (const p of parts) { values.set(p, at); at += p.length; }
+      }
+      last = { values, info, scene, metadata: result.metadata, png: result.png, row: Math.floor(info.height / 2) };
+      $('image-empty').hidden = true;
+      showImage();
+      enableDownloads(true);
     }
     bar.value = 1;
     $('stage').textContent = 'done';
     document.body.dataset.rendered = String(Number(document.body.dataset.rendered || 0) + 1);
+    const oneD = !scene.sensor || !scene.sensor.pixelsY || scene.sensor.pixelsY === 1;
     await Promise.all([showWdf(scene, !oneD), refreshCache()]);
   } catch (e) {
     showError(e.name === 'AbortError' ? new RpcError('canceled', 'render cancelled') : e);
@@ -341,6 +652,13 @@ async function init() {
   $('plan').addEventListener('click', plan);
   $('cancel').addEventListener('click', () => abort && abort.abort());
   $('cache-refresh').addEventListener('click', refreshCache);
+  $('log').addEventListener('change', () => last && showImage());
+  $('download-exr').addEventListener('click', () => download(`${stem()}.exr`, exrOf(last)));
+  $('download-png').addEventListener('click', () => download(`${stem()}.png`,
+    new Blob([Uint8Array.from(atob(last.png), (c) => c.charCodeAt(0))], { type: 'image/png' })));
+  $('download-json').addEventListener('click', () => download(`${stem()}.json`, new Blob(
+    [JSON.stringify({ scene: last.scene, info: last.info, metadata: last.metadata }, null, 1)],
+    { type: 'application/json' })));
   $('cache-clear').addEventListener('click', async () => {
     try { await unary('ClearCache', { memory: true }); await refreshCache(); } catch (e) { showError(e); }
   });

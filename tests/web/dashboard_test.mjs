@@ -35,6 +35,42 @@ async function waitForFile(path, ms) {
   throw new Error(`${path} did not appear within ${ms} ms`);
 }
 
+// The float pixels of a one-channel, uncompressed scanline EXR (row 0 first).
+function exrFloats(bytes) {
+  let at = 8;
+  const cstr = () => { const end = bytes.indexOf(0, at); const t = bytes.subarray(at, end).toString(); at = end + 1; return t; };
+  let width = 0, height = 0;
+  for (let name = cstr(); name !== ''; name = cstr()) {
+    cstr();
+    const size = bytes.readInt32LE(at);
+    if (name === 'dataWindow') {
+      width = bytes.readInt32LE(at + 12) + 1;
+      height = bytes.readInt32LE(at + 16) + 1;
+    }
+    at += 4 + size;
+  }
+  const out = new Float32Array(width * height);
+  for (let y = 0; y < height; ++y) {
+    const line = Number(bytes.readBigUInt64LE(at + 8 * y));
+    for (let x = 0; x < width; ++x) out[y * width + x] = bytes.readFloatLE(line + 8 + 4 * x);
+  }
+  return out;
+}
+
+// The floats the CLI writes for a scene (.f32), as the gRPC API gives them.
+function cliFloats(grpcAddress, scene) {
+  const dir = mkdtempSync(join(tmpdir(), 'fringe-web-f32-'));
+  try {
+    writeFileSync(join(dir, 'scene.json'), JSON.stringify(scene));
+    execFileSync(join(bin, 'fringe'), ['--server', grpcAddress, 'render', join(dir, 'scene.json'), '-o', join(dir, 'out.f32')],
+      { stdio: 'ignore' });
+    const b = readFileSync(join(dir, 'out.f32'));
+    return new Float32Array(b.buffer, b.byteOffset, b.length / 4);
+  } finally {
+    rmSync(dir, { recursive: true, force: true });
+  }
+}
+
 // The gRPC API's answer for a scene, through the fringe CLI.
 function overGrpc(grpcAddress, scene) {
   const dir = mkdtempSync(join(tmpdir(), 'fringe-web-cli-'));
@@ -128,13 +164,68 @@ try {
       `${name}: warnings match gRPC`, `${shown.warnings} vs ${codes}`);
   }
 
-  // A 2D scene: the PNG image.
+  // Tick labels of a figure, as numbers.
+  const tickValues = (fig, which) => page.$$eval(`${fig} text.${which}`, (ts) => ts.map((t) => Number(t.textContent)));
+  // The mean grey of the image's raster (its pixels as drawn).
+  const meanShade = () => page.$eval('#raster', (c) => {
+    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
+    let sum = 0;
+    for (let i = 0; i < d.length; i += 4) sum += d[i] + d[i + 1] + d[i + 2];
+    return sum / (d.length / 4) / 3;
+  });
+  // A download's file, saved under the artefacts.
+  async function downloaded(button) {
+    const [d] = await Promise.all([page.waitForEvent('download', { timeout: 20000 }), page.click(button)]);
+    const path = join(out, d.suggestedFilename());
+    await d.saveAs(path);
+    return path;
+  }
+
+  // A 2D scene: the image with its axes (issue 20).
   const rect = JSON.parse(readFileSync(join(examplesDir, 'fig8-rect-psf-mid.json'), 'utf8'));
   await renderExample('fig8-rect-psf-mid');
-  const img = await page.$eval('#image', (i) => ({ hidden: i.hidden, w: i.naturalWidth, h: i.naturalHeight }));
-  check(!img.hidden && img.w === rect.sensor.pixelsX && img.h === (rect.sensor.pixelsY || 1),
-    '2D render: the image appears at the sensor size', JSON.stringify(img));
-  check(await page.isVisible('#wdf'), '2D render: the WDF picture appears', await page.textContent('#wdf-note'));
+  const fig = await page.$eval('#image-fig', (f) => ({ hidden: f.hidden, pixels: f.dataset.pixels,
+    images: f.querySelectorAll('image').length }));
+  check(!fig.hidden && fig.images === 1 && fig.pixels === `${rect.sensor.pixelsX}x${rect.sensor.pixelsY}`,
+    '2D render: the image appears at the sensor size', JSON.stringify(fig));
+  const xt = await tickValues('#image-fig', 'xtick'), yt = await tickValues('#image-fig', 'ytick');
+  const halfMm = rect.sensor.width * 1e3 / 2;
+  check(xt.length >= 3 && Math.min(...xt) >= -halfMm - 1e-9 && Math.max(...xt) <= halfMm + 1e-9 &&
+    xt.includes(0) && yt.length >= 3, '2D render: axes ticked in mm over the sensor', `${xt} | ${yt}`);
+  check((await page.textContent('#image-fig .xlabel')) === 'x (mm)', '2D render: the x axis labelled');
+  // The profile through the middle row, then through the row clicked.
+  const rowOf = () => page.$eval('#profile-fig', (f) => Number(f.dataset.row));
+  const points = await page.$eval('#profile-fig polyline', (p) => p.getAttribute('points').trim().split(/\s+/).length);
+  check(points === rect.sensor.pixelsX && (await rowOf()) === Math.floor(rect.sensor.pixelsY / 2),
+    '2D render: a line profile through the middle row', `${points} points, row ${await rowOf()}`);
+  const box = await page.$eval('#image-fig', (f) => { const r = f.getBoundingClientRect(); return { x: r.x, y: r.y, w: r.width, h: r.height }; });
+  await page.mouse.click(box.x + box.w / 2, box.y + box.h * 0.25);
+  const clicked = await rowOf();
+  check(clicked < Math.floor(rect.sensor.pixelsY / 2) && clicked > 0, '2D render: clicking moves the profile\'s row',
+    `row ${clicked}; ${await page.textContent('#profile-note')}`);
+  // Linear, then log: the faint rings lift (a brighter mean), the profile's axis says so.
+  const linear = await meanShade();
+  await page.check('#log');
+  const logged = await meanShade();
+  check(logged > 2 * linear && (await page.textContent('#profile-fig .ylabel')) === 'log10 I / peak',
+    '2D render: the log toggle lifts the faint detail', `mean ${linear.toFixed(1)} -> ${logged.toFixed(1)}`);
+  await page.uncheck('#log');
+  check(Math.abs((await meanShade()) - linear) < 1e-6, '2D render: and back to linear');
+  // Downloads: the EXR with its axes, the server's PNG, the metadata as JSON.
+  const exr = await downloaded('#download-exr');
+  let exrInfo = '';
+  try { exrInfo = execFileSync('oiiotool', ['--info', '-v', exr], { encoding: 'utf8' }); } catch (e) { exrInfo = String(e); }
+  check(new RegExp(`${rect.sensor.pixelsX} x +${rect.sensor.pixelsY}, 1 channel, float openexr`).test(exrInfo) && /fringe:xPitch: 7\.8125e-0?6/.test(exrInfo) &&
+    exrInfo.includes('fringe:sensorWidth'), 'download: an EXR with the sensor\'s axes', exrInfo.split('\n').slice(0, 3).join(' '));
+  const fromPage = exrFloats(readFileSync(exr)), fromCli = cliFloats(grpcAddress, rect);
+  check(fromPage.length === fromCli.length && fromPage.every((v, i) => v === fromCli[i]),
+    'download: the EXR\'s floats are the gRPC API\'s, bit for bit', `${fromPage.length} vs ${fromCli.length} values`);
+  const png = readFileSync(await downloaded('#download-png'));
+  check(png.subarray(1, 4).toString() === 'PNG', 'download: a PNG');
+  const meta = JSON.parse(readFileSync(await downloaded('#download-json'), 'utf8'));
+  check(meta.metadata && meta.metadata.method === (await page.textContent('#diag-method')) && meta.info.width === rect.sensor.pixelsX,
+    'download: the metadata as JSON');
+  check(await page.isVisible('#wdf-fig'), '2D render: the WDF picture appears', await page.textContent('#wdf-note'));
   // ... as the 4D tiles (issue 17): the note names the grid the server chose.
   const note4d = await page.textContent('#wdf-note');
   check(/^4D: 24 × 24 \(x, y\) cells, each a \(u, v\) tile of \d+ × \d+/.test(note4d) &&
@@ -149,17 +240,19 @@ try {
   // A 1D scene: the line plot.
   const line = JSON.parse(readFileSync(join(examplesDir, 'double-slit-extended-source.json'), 'utf8'));
   await renderExample('double-slit-extended-source');
-  check(await page.isVisible('#plot') && !(await page.isVisible('#image')), '1D render: the line plot appears');
-  const inked = await page.$eval('#plot', (c) => {
-    const d = c.getContext('2d').getImageData(0, 0, c.width, c.height).data;
-    let n = 0;
-    for (let i = 3; i < d.length; i += 4) n += d[i] > 0;
-    return n;
-  });
-  check(inked > 200, '1D render: the plot has a curve', `${inked} pixels drawn`);
+  check(await page.isVisible('#profile-fig') && !(await page.isVisible('#image-fig')), '1D render: the line plot appears');
+  const curve = await page.$eval('#profile-fig polyline', (p) => p.getAttribute('points').trim().split(/\s+/).length);
+  check(curve === line.sensor.pixelsX, '1D render: the plot has a curve of every pixel', `${curve} points`);
+  const linePasses = await page.$$eval('#plan-passes li', (ls) => ls.map((l) => l.textContent).join(' | '));
+  check(!(await page.textContent('#diag-samples')).includes('× 0') && !linePasses.includes('× 0'),
+    '1D render: grating samples without "× 0"', `${await page.textContent('#diag-samples')}; ${linePasses}`);
   check((await page.textContent('#wdf-note')).match(/^\d+ × \d+ samples/) !== null &&
     (await page.textContent('#wdf-title')).includes('(x, u)'), '1D render: the (x, u) WDF picture',
     await page.textContent('#wdf-note'));
+  const wx = await tickValues('#wdf-fig', 'xtick'), wu = await tickValues('#wdf-fig', 'ytick');
+  check(wx.length >= 3 && wu.length >= 3 && (await page.textContent('#wdf-fig .ylabel')).startsWith('u'),
+    '1D render: the WDF\'s axes in x (mm) and u', `${wx} | ${wu}`);
+  check((await page.$eval('#wdf-fig', (f) => f.dataset.cropped)) === 'true', '1D render: the WDF zoomed to its support');
   compare('double-slit-extended-source', await diagnostics(), line);
   await page.screenshot({ path: join(out, 'dashboard-1d.png'), fullPage: true });
 
