@@ -1,11 +1,14 @@
 #include "json.h"
 
 #include <google/protobuf/descriptor.h>
-#include <google/protobuf/struct.pb.h>
 #include <google/protobuf/util/json_util.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cmath>
+#include <optional>
 #include <regex>
+#include <string_view>
 #include <vector>
 
 #include "fringe/base/nearest_name.h"
@@ -61,24 +64,101 @@ Located Locate(const Descriptor* root, const std::string& path) {
   return l;
 }
 
-// The JSON object at `path` in the user's text (keys matched by either
-// spelling), or null.
-const google::protobuf::Struct* ObjectAt(const google::protobuf::Value& root, const Descriptor* d,
-                                         const std::string& path) {
-  const google::protobuf::Value* v = &root;
-  for (const std::string& part : Split(path)) {
-    if (part.find('[') != std::string::npos || !v->has_struct_value()) return nullptr;
-    const FieldDescriptor* f = FieldOf(d, part);
-    if (f == nullptr) return nullptr;
-    const auto& fields = v->struct_value().fields();
-    auto it = fields.find(f->json_name());
-    if (it == fields.end()) it = fields.find(f->name());
-    if (it == fields.end()) return nullptr;
-    v = &it->second;
-    d = f->message_type();
+// The keys of the JSON object at `path` in the user's text (each step's
+// key matched in either spelling), or nullopt where there is none. A small
+// scanner of our own: protobuf's Struct maps, read from code built with
+// ThreadSanitizer, crash on the library's (uninstrumented) layout.
+class KeyScanner {
+ public:
+  explicit KeyScanner(const std::string& text) : s_(text) {}
+
+  std::optional<std::vector<std::string>> KeysAt(const Descriptor* d, const std::string& path) {
+    at_ = 0;
+    for (const std::string& part : Split(path)) {
+      const FieldDescriptor* f = FieldOf(d, part);
+      if (f == nullptr || part.find('[') != std::string::npos || !Into(*f)) return std::nullopt;
+      d = f->message_type();
+    }
+    std::vector<std::string> keys;
+    if (!Members([&](const std::string& key) {
+          keys.push_back(key);
+          return Skip();
+        })) {
+      return std::nullopt;
+    }
+    return keys;
   }
-  return v->has_struct_value() ? &v->struct_value() : nullptr;
-}
+
+ private:
+  void Space() {
+    while (at_ < s_.size() && std::isspace(static_cast<unsigned char>(s_[at_]))) ++at_;
+  }
+  bool Eat(char c) {
+    Space();
+    if (at_ >= s_.size() || s_[at_] != c) return false;
+    ++at_;
+    return true;
+  }
+  bool String(std::string* out) {
+    Space();
+    if (at_ >= s_.size() || s_[at_] != '"') return false;
+    for (++at_; at_ < s_.size() && s_[at_] != '"'; ++at_) {
+      if (s_[at_] == '\\') ++at_;
+      if (out != nullptr && at_ < s_.size()) out->push_back(s_[at_]);
+    }
+    return at_++ < s_.size();
+  }
+  // Each member of the object here: on(key) reads (or skips) its value.
+  template <class On>
+  bool Members(On on) {
+    if (!Eat('{')) return false;
+    if (Eat('}')) return true;
+    do {
+      std::string key;
+      if (!String(&key) || !Eat(':') || !on(key)) return false;
+    } while (Eat(','));
+    return Eat('}');
+  }
+  // Into the object value of field f (the last such member, as protobuf reads).
+  bool Into(const FieldDescriptor& f) {
+    std::size_t found = std::string::npos;
+    if (!Members([&](const std::string& key) {
+          if (key == f.json_name() || key == f.name()) {
+            Space();
+            found = at_;
+          }
+          return Skip();
+        })) {
+      return false;
+    }
+    if (found == std::string::npos) return false;
+    at_ = found;
+    return true;
+  }
+  bool Skip() {
+    Space();
+    if (at_ >= s_.size()) return false;
+    if (s_[at_] == '"') return String(nullptr);
+    if (s_[at_] == '{') return Members([&](const std::string&) { return Skip(); });
+    if (s_[at_] == '[') {
+      ++at_;
+      if (Eat(']')) return true;
+      do {
+        if (!Skip()) return false;
+      } while (Eat(','));
+      return Eat(']');
+    }
+    const std::size_t start = at_;
+    while (at_ < s_.size() &&
+           std::string_view(",}] \t\r\n").find(s_[at_]) == std::string_view::npos) {
+      ++at_;
+    }
+    return at_ > start;
+  }
+
+  const std::string& s_;
+  std::size_t at_ = 0;
+};
 
 std::string List(const std::vector<std::string>& names, const char* last = " or ") {
   std::string out;
@@ -146,16 +226,16 @@ std::string Explain(const std::string& json, const Descriptor* root, const std::
     const auto* oneof = d != nullptr ? d->FindOneofByName(m[2]) : nullptr;
     if (oneof == nullptr) return "";
     std::vector<std::string> given, kinds;
-    google::protobuf::Value parsed;
-    const bool ok = google::protobuf::util::JsonStringToMessage(json, &parsed).ok();
-    const google::protobuf::Struct* object = ok ? ObjectAt(parsed, root, m[1]) : nullptr;
+    const std::optional<std::vector<std::string>> keys = KeyScanner(json).KeysAt(root, m[1]);
+    const auto written = [&](const FieldDescriptor* f) {
+      return keys && std::any_of(keys->begin(), keys->end(), [&](const std::string& k) {
+               return k == f->json_name() || k == f->name();
+             });
+    };
     for (int i = 0; i < oneof->field_count(); ++i) {
       const FieldDescriptor* f = oneof->field(i);
       kinds.push_back(f->json_name());
-      if (object != nullptr &&
-          (object->fields().contains(f->json_name()) || object->fields().contains(f->name()))) {
-        given.push_back(f->json_name());
-      }
+      if (written(f)) given.push_back(f->json_name());
     }
     const std::string which = at.json_path.empty() ? "" : at.json_path + " ";
     return "give one " + which + std::string(m[2]) + ", got " +
@@ -180,10 +260,8 @@ std::string Explain(const std::string& json, const Descriptor* root, const std::
     all.insert(all.end(), kinds.begin(), kinds.end());
     // A request's scene posted bare: its fields belong inside "scene" (or,
     // beside a "scene", that one field does).
-    google::protobuf::Value parsed;
-    const bool has_wrapper = google::protobuf::util::JsonStringToMessage(json, &parsed).ok() &&
-                             parsed.has_struct_value() &&
-                             parsed.struct_value().fields().contains("scene");
+    const std::optional<std::vector<std::string>> top = KeyScanner(json).KeysAt(d, "");
+    const bool has_wrapper = top && std::find(top->begin(), top->end(), "scene") != top->end();
     for (int i = 0; path.empty() && i < d->field_count(); ++i) {
       const FieldDescriptor* f = d->field(i);
       if (f->message_type() != nullptr && FieldOf(f->message_type(), name) != nullptr) {

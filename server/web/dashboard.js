@@ -337,13 +337,14 @@ function showImage() {
   if (oneD) {
     shown($('image-fig'), false);
   } else {
-    const canvas = rasterize(r, log);
+    r.urls = r.urls || {};
+    if (!r.urls[log]) r.urls[log] = rasterize(r, log).toDataURL('image/png');
     const width = 480, height = Math.max(40, Math.min(480, width * (axes.y[1] - axes.y[0]) / (axes.x[1] - axes.x[0])));
     const fig = $('image-fig');
     const plot = figure(fig, {
       width, height, x: axes.x, y: axes.y, xLabel: 'x (mm)', yLabel: 'y (mm)',
       draw: (svg, X, Y, p) => {
-        svgEl('image', { href: canvas.toDataURL('image/png'), x: p.left, y: p.top, width: p.width, height: p.height,
+        svgEl('image', { href: r.urls[log], x: p.left, y: p.top, width: p.width, height: p.height,
           preserveAspectRatio: 'none' }, svg);
         const y = axes.rowMm(r.row);
         svgEl('line', { class: 'row-mark', x1: p.left, x2: p.left + p.width, y1: Y(y), y2: Y(y) }, svg);
@@ -385,10 +386,19 @@ function showProfile(axes, oneD, log) {
     yLabel: log ? 'log10 I / peak' : 'I / peak',
     draw: (svg, X, Y) => {
       for (const [k, colour] of series) {
+        // Every pixel up to 2048; past that each of 1024 columns' least and
+        // most (a long line's peaks kept, its points bounded).
         const pts = [];
-        for (let i = 0; i < w; ++i) {
-          const xmm = axes.x[0] + (i + 0.5) / w * (axes.x[1] - axes.x[0]);
-          pts.push(`${X(xmm).toFixed(2)},${Y(value(at(i, k))).toFixed(2)}`);
+        const xOf = (i) => X(axes.x[0] + (i + 0.5) / w * (axes.x[1] - axes.x[0])).toFixed(2);
+        if (w <= 2048) {
+          for (let i = 0; i < w; ++i) pts.push(`${xOf(i)},${Y(value(at(i, k))).toFixed(2)}`);
+        } else {
+          for (let c = 0; c < 1024; ++c) {
+            const i0 = Math.floor(c * w / 1024), i1 = Math.floor((c + 1) * w / 1024);
+            let lo = Infinity, hi = -Infinity;
+            for (let i = i0; i < i1; ++i) { const v = at(i, k); lo = Math.min(lo, v); hi = Math.max(hi, v); }
+            pts.push(`${xOf(i0)},${Y(value(lo)).toFixed(2)}`, `${xOf(i1 - 1)},${Y(value(hi)).toFixed(2)}`);
+          }
         }
         svgEl('polyline', { points: pts.join(' '), fill: 'none', stroke: colour, 'stroke-width': 1.2 }, svg);
       }
@@ -580,6 +590,17 @@ function drawWdf(picture, crop, x, y, xLabel, yLabel) {
   });
 }
 
+// The image's channels: INTENSITY 1, RGB 3, SPECTRAL one per wavelength
+// (a band's or illuminant's count; the server's most where unknown).
+function channelsOf(scene) {
+  if (scene.output === 'RGB') return 3;
+  if (scene.output !== 'SPECTRAL') return 1;
+  const sp = scene.spectrum || {};
+  if (sp.wavelengths) return sp.wavelengths.length;
+  const counted = sp.band || sp.illuminant || sp.blackbody;
+  return counted && counted.count ? counted.count : 256;
+}
+
 // Floats are fetched (for the axes, the log scale, the profile and the EXR)
 // up to this many values; a larger image is shown from the server's PNG.
 const MAX_FLOATS = 1 << 22;
@@ -589,7 +610,7 @@ async function render() {
   let scene;
   try { scene = composeScene(); } catch (e) { showError(e); return; }
   const s = scene.sensor || {};
-  const expected = (s.pixelsX || 0) * (s.pixelsY || 1) * 3;
+  const expected = (s.pixelsX || 0) * (s.pixelsY || 1) * channelsOf(scene);
   abort = new AbortController();
   $('render').disabled = true;
   $('cancel').disabled = false;

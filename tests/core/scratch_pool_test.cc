@@ -42,6 +42,13 @@ TEST(ScratchPool, ReusesWhatWasGivenBackWithinItsBound) {
   // One over the whole bound is not kept at all.
   { ScratchBuffer h(9 * kPerMiB); }
   EXPECT_EQ(ScratchPoolIdleBytes(), 8 * kMiB);
+  // A small request does not take a window over twice its size: it gets
+  // its own, and (returned) the oldest 4 MiB one goes for it.
+  {
+    ScratchBuffer tiny(kPerMiB / 8);
+    EXPECT_EQ(ScratchPoolIdleBytes(), 8 * kMiB);  // both 4 MiB windows still idle
+  }
+  EXPECT_EQ(ScratchPoolIdleBytes(), 4 * kMiB + kMiB / 8);
   SetScratchPoolBytes(4 * kMiB);  // a lower bound trims at once
   EXPECT_LE(ScratchPoolIdleBytes(), 4 * kMiB);
   SetScratchPoolBytes(0);

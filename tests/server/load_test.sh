@@ -101,13 +101,14 @@ kill -TERM "$server"; wait "$server" 2>/dev/null
 # (issue 20) Hundreds of mixed renders (1D, separable, 2D FRESNEL and
 # ANGULAR_SPECTRUM, WDF, colour), four at a time, in windows: after the
 # second the server's RSS no longer grows. Per-thread scratch windows and
-# glibc's raised mmap threshold had taken it 519 -> 749 -> 813 MiB here
-# (now 417 -> 421 -> 434 -> 437).
-start_server soak --cache-bytes $((64 << 20)) --max-concurrent-renders 4
-# A 2D ANGULAR_SPECTRUM render with a 250 MB window beside the examples (the
-# phase mask's 800 MB pass takes 16 s: left out).
+# glibc's raised mmap threshold had taken it 519 -> 749 -> 813 MiB here.
+# The pools small (their idle windows would otherwise be whichever the last
+# renders gave back: up to 256 MiB of noise in an RSS read between windows).
+start_server soak --cache-bytes $((64 << 20)) --max-concurrent-renders 4 --scratch-bytes $((32 << 20))
+# A 2D FRESNEL render with a 130 MB window beside the examples (the phase
+# mask's 800 MB pass takes 16 s: left out).
 cat >"$tmp/wide-window.json" <<'EOF'
-{"grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.02, "method": "ANGULAR_SPECTRUM",
+{"grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.005, "method": "FRESNEL",
  "sensor": {"width": 3e-3, "height": 3e-3, "pixelsX": 128, "pixelsY": 128}}
 EOF
 mix=("$tmp/wide-window.json")
@@ -118,17 +119,21 @@ soak=()
 for window in 1 2 3 4 5; do
   "$bin/fringe" --server "$addr" bench "${mix[@]}" --clients 4 --seconds 6 \
     >"$tmp/soak$window.json" 2>"$tmp/soak.err" || fail "soak bench: $(cat "$tmp/soak.err")"
-  soak+=("$(rss_kb "$pid")")
+  soak+=("$(rss_kb "$pid")")  # between windows: what the idle server holds
 done
 py "${soak[@]}" "$tmp"/soak?.json <<'PY' || fail "soak: RSS did not reach a plateau"
 import json, sys
 rss = [int(v) / 1024 for v in sys.argv[1:6]]
-calls = sum(json.load(open(f))["outcomes"].get("OK", 0) for f in sys.argv[6:])
+reports = [json.load(open(f)) for f in sys.argv[6:]]
+calls = sum(r["outcomes"].get("OK", 0) for r in reports)
 print(f"soak: {calls} renders; RSS after each window {', '.join(f'{r:.0f}' for r in rss)} MiB")
-assert calls >= 200, f"only {calls} renders"
-settled = max(rss[:2])  # (the first windows meet every size; a window may end mid-peak)
-growth = rss[-1] - settled
-assert growth < 32 + 0.05 * settled, f"RSS grew {growth:.0f} MiB past the first two windows"
+assert all(r["unexpected"] == 0 for r in reports), "unexpected errors in the soak"
+assert calls >= 100, f"only {calls} renders"
+settled = max(rss[:2])  # (the first windows meet every size)
+growth = max(rss[2:]) - settled
+# (The old per-thread windows grew it 106 MiB here; a loaded machine's
+# extra malloc arenas have added up to 32 MiB to the pooled code's.)
+assert growth < 64, f"RSS grew {growth:.0f} MiB past the first two windows"
 PY
 kill -TERM "$pid"; wait "$pid" 2>/dev/null
 

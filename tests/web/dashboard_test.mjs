@@ -35,11 +35,14 @@ async function waitForFile(path, ms) {
   throw new Error(`${path} did not appear within ${ms} ms`);
 }
 
-// The float pixels of a one-channel, uncompressed scanline EXR (row 0 first).
-function exrFloats(bytes) {
+// An uncompressed scanline EXR's float pixels, interleaved in `order`'s
+// channel order (the server's: channel fastest), row 0 first; and its
+// channels as the file stores them.
+function exrFloats(bytes, order) {
   let at = 8;
   const cstr = () => { const end = bytes.indexOf(0, at); const t = bytes.subarray(at, end).toString(); at = end + 1; return t; };
   let width = 0, height = 0;
+  const stored = [];
   for (let name = cstr(); name !== ''; name = cstr()) {
     cstr();
     const size = bytes.readInt32LE(at);
@@ -47,14 +50,23 @@ function exrFloats(bytes) {
       width = bytes.readInt32LE(at + 12) + 1;
       height = bytes.readInt32LE(at + 16) + 1;
     }
+    if (name === 'channels') {
+      const save = at;
+      at += 4;
+      for (let c = cstr(); c !== ''; c = cstr()) { stored.push(c); at += 16; }
+      at = save;
+    }
     at += 4 + size;
   }
-  const out = new Float32Array(width * height);
+  const ch = stored.length, out = new Float32Array(width * height * ch);
   for (let y = 0; y < height; ++y) {
     const line = Number(bytes.readBigUInt64LE(at + 8 * y));
-    for (let x = 0; x < width; ++x) out[y * width + x] = bytes.readFloatLE(line + 8 + 4 * x);
+    stored.forEach((name, s) => {
+      const k = order.indexOf(name);
+      for (let x = 0; x < width; ++x) out[(y * width + x) * ch + k] = bytes.readFloatLE(line + 8 + 4 * (s * width + x));
+    });
   }
-  return out;
+  return { values: out, stored };
 }
 
 // The floats the CLI writes for a scene (.f32), as the gRPC API gives them.
@@ -184,7 +196,7 @@ try {
   // A 2D scene: the image with its axes (issue 20).
   const rect = JSON.parse(readFileSync(join(examplesDir, 'fig8-rect-psf-mid.json'), 'utf8'));
   await renderExample('fig8-rect-psf-mid');
-  const fig = await page.$eval('#image-fig', (f) => ({ hidden: f.hidden, pixels: f.dataset.pixels,
+  const fig = await page.$eval('#image-fig', (f) => ({ hidden: f.hasAttribute('hidden'), pixels: f.dataset.pixels,
     images: f.querySelectorAll('image').length }));
   check(!fig.hidden && fig.images === 1 && fig.pixels === `${rect.sensor.pixelsX}x${rect.sensor.pixelsY}`,
     '2D render: the image appears at the sensor size', JSON.stringify(fig));
@@ -204,20 +216,23 @@ try {
   check(clicked < Math.floor(rect.sensor.pixelsY / 2) && clicked > 0, '2D render: clicking moves the profile\'s row',
     `row ${clicked}; ${await page.textContent('#profile-note')}`);
   // Linear, then log: the faint rings lift (a brighter mean), the profile's axis says so.
-  const linear = await meanShade();
+  const shownImage = () => page.$eval('#image-fig image', (i) => i.getAttribute('href'));
+  const linear = await meanShade(), linearImage = await shownImage();
   await page.check('#log');
   const logged = await meanShade();
-  check(logged > 2 * linear && (await page.textContent('#profile-fig .ylabel')) === 'log10 I / peak',
-    '2D render: the log toggle lifts the faint detail', `mean ${linear.toFixed(1)} -> ${logged.toFixed(1)}`);
+  check(logged > 2 * linear && (await page.textContent('#profile-fig .ylabel')) === 'log10 I / peak' &&
+    (await shownImage()) !== linearImage, '2D render: the log toggle lifts the faint detail',
+    `mean ${linear.toFixed(1)} -> ${logged.toFixed(1)}`);
   await page.uncheck('#log');
-  check(Math.abs((await meanShade()) - linear) < 1e-6, '2D render: and back to linear');
+  check((await shownImage()) === linearImage && (await page.textContent('#profile-fig .ylabel')) === 'I / peak',
+    '2D render: and back to linear');
   // Downloads: the EXR with its axes, the server's PNG, the metadata as JSON.
   const exr = await downloaded('#download-exr');
   let exrInfo = '';
   try { exrInfo = execFileSync('oiiotool', ['--info', '-v', exr], { encoding: 'utf8' }); } catch (e) { exrInfo = String(e); }
   check(new RegExp(`${rect.sensor.pixelsX} x +${rect.sensor.pixelsY}, 1 channel, float openexr`).test(exrInfo) && /fringe:xPitch: 7\.8125e-0?6/.test(exrInfo) &&
     exrInfo.includes('fringe:sensorWidth'), 'download: an EXR with the sensor\'s axes', exrInfo.split('\n').slice(0, 3).join(' '));
-  const fromPage = exrFloats(readFileSync(exr)), fromCli = cliFloats(grpcAddress, rect);
+  const fromPage = exrFloats(readFileSync(exr), ['Y']).values, fromCli = cliFloats(grpcAddress, rect);
   check(fromPage.length === fromCli.length && fromPage.every((v, i) => v === fromCli[i]),
     'download: the EXR\'s floats are the gRPC API\'s, bit for bit', `${fromPage.length} vs ${fromCli.length} values`);
   const png = readFileSync(await downloaded('#download-png'));
@@ -226,6 +241,15 @@ try {
   check(meta.metadata && meta.metadata.method === (await page.textContent('#diag-method')) && meta.info.width === rect.sensor.pixelsX,
     'download: the metadata as JSON');
   check(await page.isVisible('#wdf-fig'), '2D render: the WDF picture appears', await page.textContent('#wdf-note'));
+  // An RGB image: its EXR stores B, G, R (OpenEXR sorts channels), each the gRPC API's.
+  const colour = JSON.parse(readFileSync(join(examplesDir, 'fig10-coded-aperture-colour.json'), 'utf8'));
+  await renderExample('fig10-coded-aperture-colour');
+  const rgbExr = exrFloats(readFileSync(await downloaded('#download-exr')), ['R', 'G', 'B']);
+  const rgbCli = cliFloats(grpcAddress, colour);
+  check(rgbExr.stored.join('') === 'BGR' && rgbExr.values.length === rgbCli.length &&
+    rgbExr.values.every((v, i) => v === rgbCli[i]), 'download: an RGB EXR, each channel the gRPC API\'s',
+    `${rgbExr.stored} ${rgbExr.values.length} vs ${rgbCli.length}`);
+  await renderExample('fig8-rect-psf-mid');  // (back: the checks below read the rectangle's)
   // ... as the 4D tiles (issue 17): the note names the grid the server chose.
   const note4d = await page.textContent('#wdf-note');
   check(/^4D: 24 × 24 \(x, y\) cells, each a \(u, v\) tile of \d+ × \d+/.test(note4d) &&

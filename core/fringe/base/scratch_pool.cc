@@ -4,6 +4,7 @@
 #include <atomic>
 #include <list>
 #include <mutex>
+#include <new>
 
 namespace fringe {
 namespace {
@@ -39,8 +40,11 @@ ScratchBuffer::ScratchBuffer(std::size_t n) {
   {
     std::lock_guard lock(pool.mu);
     auto best = pool.idle.end();
+    // The smallest that holds n, and not over twice n: a small request
+    // taking a large window would leave a large render to fault in new pages.
     for (auto it = pool.idle.begin(); it != pool.idle.end(); ++it) {
-      if (it->capacity() >= n && (best == pool.idle.end() || it->capacity() < best->capacity())) {
+      if (it->capacity() >= n && it->capacity() <= 2 * std::max<std::size_t>(n, 1) &&
+          (best == pool.idle.end() || it->capacity() < best->capacity())) {
         best = it;
       }
     }
@@ -61,8 +65,12 @@ ScratchBuffer::~ScratchBuffer() {
   const std::size_t bound = g_bound.load();
   if (Pool::BytesOf(samples_) > bound) return;  // freed here
   std::lock_guard lock(pool.mu);
-  pool.bytes += Pool::BytesOf(samples_);
-  pool.idle.push_front(std::move(samples_));
+  try {
+    pool.idle.push_front(std::move(samples_));
+  } catch (const std::bad_alloc&) {
+    return;  // (no memory for the list's node: the buffer is freed instead)
+  }
+  pool.bytes += Pool::BytesOf(pool.idle.front());
   pool.Trim(bound);
 }
 

@@ -6,7 +6,7 @@
 // few rounds of the examples with its cache cleared.
 //
 // A ScratchBuffer is a lease: taken from the pool (the smallest idle buffer
-// that holds the size, else a new one) and given back when it goes out of
+// that holds the size and is at most twice it, else a new one) and given back when it goes out of
 // scope; the pool keeps what it is given back while its idle buffers stay
 // within the bound (SetScratchPoolBytes), dropping the least recently
 // returned first. The contents of a taken buffer are unspecified.
