@@ -71,6 +71,7 @@ Status Write(const Image& image, const std::string& ext, const std::string& name
     spec.attribute("oiio:ColorSpace", "linear");
     for (const auto& [key, value] : image.attributes)
       spec.attribute(key, OIIO::TypeDesc::DOUBLE, &value);
+    for (const auto& [key, value] : image.text_attributes) spec.attribute(key, value);
   }
   if (!out->open(name, spec)) return InternalError("cannot open " + name + ": " + out->geterror());
   bool ok;
@@ -154,6 +155,52 @@ Status WriteImageFile(const Image& image, const std::string& path,
   } else {
     written = InternalError("cannot write " + path + " (through " + part.filename().string() +
                             "): " + written.message());
+  }
+  if (!written.ok()) std::filesystem::remove(part, ec);
+  return written;
+}
+
+Status WriteImageStack(const std::vector<Image>& images, const std::string& path) {
+  if (images.empty()) return InvalidArgumentError("a stack needs at least one image");
+  const std::string ext = Extension(path);
+  if (ext != ".exr") {
+    return InvalidArgumentError("output " + path + ": a stack of planes is written as .exr");
+  }
+  for (const Image& image : images) FRINGE_RETURN_IF_ERROR(CheckFormat(image, ext, path));
+  const std::filesystem::path target(path);
+  const std::filesystem::path part = target.parent_path() / (".fringe-" + std::to_string(getpid()) +
+                                                             "-" + target.stem().string() + ext);
+  std::vector<OIIO::ImageSpec> specs;
+  for (const Image& image : images) {
+    OIIO::ImageSpec spec(image.width, image.height, image.channel_count(), OIIO::TypeDesc::FLOAT);
+    spec.channelnames = image.channels;
+    spec.attribute("oiio:ColorSpace", "linear");
+    spec.attribute("oiio:subimagename", "plane" + std::to_string(specs.size()));
+    for (const auto& [key, value] : image.attributes)
+      spec.attribute(key, OIIO::TypeDesc::DOUBLE, &value);
+    for (const auto& [key, value] : image.text_attributes) spec.attribute(key, value);
+    specs.push_back(spec);
+  }
+  auto out = OIIO::ImageOutput::create(part.string());
+  Status written = OkStatus();
+  if (!out || !out->supports("multiimage")) {
+    written = InternalError("cannot write a multi-part EXR: " + OIIO::geterror());
+  } else if (!out->open(part.string(), static_cast<int>(specs.size()), specs.data())) {
+    written = InternalError("cannot open " + part.string() + ": " + out->geterror());
+  } else {
+    for (std::size_t i = 0; i < images.size() && written.ok(); ++i) {
+      if (i > 0 && !out->open(part.string(), specs[i], OIIO::ImageOutput::AppendSubimage)) {
+        written = InternalError("cannot add plane " + std::to_string(i) + ": " + out->geterror());
+      } else if (!out->write_image(OIIO::TypeDesc::FLOAT, images[i].pixels.data())) {
+        written = InternalError("cannot write plane " + std::to_string(i) + ": " + out->geterror());
+      }
+    }
+    if (written.ok() && !out->close()) written = InternalError("cannot close: " + out->geterror());
+  }
+  std::error_code ec;
+  if (written.ok()) {
+    std::filesystem::rename(part, target, ec);
+    if (ec) written = InternalError("cannot write " + path + ": " + ec.message());
   }
   if (!written.ok()) std::filesystem::remove(part, ec);
   return written;

@@ -35,6 +35,10 @@ Status CheckOutputPath(const std::string& path, bool spectral,
 Status WriteImageFile(const Image& image, const std::string& path,
                       const WriteImageOptions& options = {});
 
+// Images of one shape as the subimages of one EXR (a 2D sweep's planes),
+// through a temporary file renamed over `path` when whole.
+Status WriteImageStack(const std::vector<Image>& images, const std::string& path);
+
 // The same file's bytes in memory, by extension (".png", ".exr", ".tif").
 StatusOr<std::string> EncodeImage(const Image& image, const std::string& extension,
                                   const WriteImageOptions& options = {});

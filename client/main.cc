@@ -16,6 +16,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <cstring>
+#include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
@@ -278,6 +279,214 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
   PrintWarnings(result.metadata());
   std::cerr << "fringe: wrote " << out << " (" << image.width << "x" << image.height << ", "
             << v1::Method_Name(result.metadata().method()) << ")\n";
+  return kOk;
+}
+
+// "first:last:count" (count 1: "first").
+bool ParseRange(const std::string& flag, const std::string& text, v1::SweepAxis* axis) {
+  std::vector<std::string> parts;
+  std::stringstream in(text);
+  for (std::string part; std::getline(in, part, ':');) parts.push_back(part);
+  try {
+    std::size_t used = 0;
+    auto number = [&](const std::string& t) {
+      const double v = std::stod(t, &used);
+      if (used != t.size()) throw std::invalid_argument(t);
+      return v;
+    };
+    if (parts.size() == 1) {
+      axis->set_first(number(parts[0]));
+      axis->set_last(axis->first());
+      axis->set_count(1);
+      return true;
+    }
+    if (parts.size() == 3) {
+      axis->set_first(number(parts[0]));
+      axis->set_last(number(parts[1]));
+      const double n = number(parts[2]);
+      if (n != std::floor(n) || n < -2e9 || n > 2e9) throw std::invalid_argument(parts[2]);
+      axis->set_count(static_cast<int>(n));
+      return true;
+    }
+  } catch (const std::exception&) {
+  }
+  std::cerr << "fringe: " << flag << " takes FIRST:LAST:COUNT (e.g. 1e-3:20e-3:256), got '" << text
+            << "'\n";
+  return false;
+}
+
+// One plane's image as the server sent it.
+fringe::Image PlaneImage(const v1::ImageInfo& info, std::vector<float> pixels) {
+  fringe::Image image;
+  image.width = info.width();
+  image.height = info.height();
+  image.channels.assign(info.channel_names().begin(), info.channel_names().end());
+  image.pixels = std::move(pixels);
+  return image;
+}
+
+// The sensor's x axis and the sweep's as attributes: rows of a carpet (or
+// the subimages of a stack) are the planes, first at the top.
+void SweepAttributes(const v1::SweepRequest& request, const v1::SweepInfo& info,
+                     fringe::Image* image) {
+  const v1::Sensor& sensor = request.scene().sensor();
+  const int nx = std::max(1, sensor.pixels_x());
+  const double px = sensor.width() / nx;
+  const v1::SweepAxis& a = info.axis();
+  image->attributes = {
+      {"fringe:sensorWidth", sensor.width()},
+      {"fringe:xFirst", -0.5 * sensor.width() + 0.5 * px},
+      {"fringe:xPitch", px},
+      {"fringe:sweepFirst", a.first()},
+      {"fringe:sweepLast", a.last()},
+      {"fringe:sweepStep", a.count() > 1 ? (a.last() - a.first()) / (a.count() - 1) : 0.0},
+      {"fringe:sweepCount", static_cast<double>(a.count())}};
+  image->text_attributes = {{"fringe:sweepField", info.field()},
+                            {"fringe:sweepUnit", info.unit()},
+                            {"fringe:sweepMethod", v1::Method_Name(info.method())}};
+}
+
+// A sweep: a line scene's planes as one carpet image (a row a plane), a
+// 2D scene's as a multi-subimage EXR, or PNGs in a folder (OUT ending in /).
+int Sweep(const Common& c, const std::string& path, const std::string& out,
+          const std::vector<std::pair<std::string, std::string>>& ranges) {
+  v1::SweepRequest request;
+  if (const fringe::Status read = fringe::client::ReadSweepFile(path, &request); !read.ok()) {
+    std::cerr << "fringe: " << read.message() << "\n";
+    return kScene;
+  }
+  int given = 0;
+  for (const auto& [flag, text] : ranges) {
+    if (text.empty()) continue;
+    ++given;
+    v1::SweepAxis* axis = request.mutable_axis();
+    axis->set_parameter(flag == "--distance"   ? v1::DISTANCE
+                        : flag == "--angle-x"  ? v1::ANGLE_X
+                        : flag == "--source-x" ? v1::SOURCE_X
+                                               : v1::WAVELENGTH);
+    if (!ParseRange(flag, text, axis)) return kUsage;
+  }
+  if (given > 1) {
+    std::cerr << "fringe: sweep one parameter at a time: give one of --distance, --angle-x, "
+                 "--source-x, --wavelength\n";
+    return kUsage;
+  }
+  if (given == 0 && !request.has_axis()) {
+    std::cerr << "fringe: what to sweep: give --distance, --angle-x, --source-x or --wavelength "
+                 "FIRST:LAST:COUNT, or a sweep file with \"axis\"\n";
+    return kUsage;
+  }
+  const bool folder = !out.empty() && out.back() == '/';
+  const bool line = request.scene().sensor().pixels_y() <= 1;
+  const bool spectral = request.scene().output() == v1::SPECTRAL;
+  if (folder) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(out, ec) && !std::filesystem::create_directories(out, ec)) {
+      std::cerr << "fringe: cannot make the folder " << out << ": " << ec.message() << "\n";
+      return kOutput;
+    }
+    if (spectral) {
+      std::cerr << "fringe: a folder of PNGs cannot hold a SPECTRAL sweep: write OUT.exr\n";
+      return kOutput;
+    }
+  } else {
+    std::vector<std::string> known =
+        line ? fringe::kImageExtensions : std::vector<std::string>{".exr"};
+    if (line) known.push_back(".f32");
+    if (!OutputWritable(out, spectral, known)) {
+      if (!line) std::cerr << "fringe: (a 2D sweep writes OUT.exr, a stack, or OUT/, PNGs)\n";
+      return kOutput;
+    }
+  }
+  auto stub = Connect(c);
+  grpc::ClientContext ctx;
+  SetDeadline(&ctx, c);
+  auto reader = stub->RenderSweep(&ctx, request);
+  v1::SweepResponse r;
+  v1::SweepInfo info;
+  v1::SweepPlane plane;
+  v1::SweepSummary summary;
+  std::vector<float> pixels, carpet;
+  std::vector<fringe::Image> stack;
+  std::vector<std::string> channels;
+  int planes = 0;
+  bool written_ok = true;
+  ProgressBar bar;
+  auto finish_plane = [&]() {
+    if (planes == 0 && plane.info().width() == 0) return;
+    channels.assign(plane.info().channel_names().begin(), plane.info().channel_names().end());
+    if (folder) {
+      fringe::Image img = PlaneImage(plane.info(), std::move(pixels));
+      char name[32];
+      std::snprintf(name, sizeof name, "plane-%04d.png", plane.index());
+      if (const fringe::Status w = fringe::WriteImageFile(img, out + name); !w.ok()) {
+        std::cerr << "fringe: " << w.message() << "\n";
+        written_ok = false;
+      }
+    } else if (line) {
+      carpet.insert(carpet.end(), pixels.begin(), pixels.end());
+    } else {
+      stack.push_back(PlaneImage(plane.info(), std::move(pixels)));
+    }
+    PrintWarnings(plane.metadata());
+    ++planes;
+  };
+  bool open = false;
+  while (reader->Read(&r)) {
+    if (r.has_progress()) {
+      bar.Show(r.progress().stage(), r.progress().fraction());
+    } else if (r.has_info()) {
+      info = r.info();
+      if (c.json) std::cout << v1::ToJson(info);
+    } else if (r.has_plane()) {
+      if (open) finish_plane();
+      plane = r.plane();
+      pixels.assign(static_cast<std::size_t>(plane.info().float_count()), 0.0f);
+      open = true;
+    } else if (r.has_chunk()) {
+      const auto& ch = r.chunk();
+      const std::size_t n = ch.data().size() / sizeof(float);
+      if (ch.offset() < 0 || static_cast<std::size_t>(ch.offset()) + n > pixels.size()) {
+        std::cerr << "fringe: the server sent a chunk outside the plane\n";
+        return kServer;
+      }
+      std::memcpy(pixels.data() + ch.offset(), ch.data().data(), n * sizeof(float));
+    } else if (r.has_summary()) {
+      summary = r.summary();
+    }
+  }
+  if (open) finish_plane();
+  bar.Done();
+  const grpc::Status status = reader->Finish();
+  if (!status.ok()) return Fail(status, c);
+  if (!written_ok) return kOutput;
+  if (!folder && line) {
+    fringe::Image image;
+    image.width = info.plane().width();
+    image.height = planes;
+    image.channels = channels;
+    image.pixels = std::move(carpet);
+    SweepAttributes(request, info, &image);
+    if (fringe::OutputExtension(out) == ".f32") {
+      if (!WriteBytes(out, reinterpret_cast<const char*>(image.pixels.data()),
+                      image.pixels.size() * sizeof(float))) {
+        return kOutput;
+      }
+    } else if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
+      std::cerr << "fringe: " << w.message() << "\n";
+      return kOutput;
+    }
+  } else if (!folder) {
+    for (fringe::Image& img : stack) SweepAttributes(request, info, &img);
+    if (const fringe::Status w = fringe::WriteImageStack(stack, out); !w.ok()) {
+      std::cerr << "fringe: " << w.message() << "\n";
+      return kOutput;
+    }
+  }
+  if (c.json) std::cout << v1::ToJson(summary);
+  std::cerr << "fringe: wrote " << out << " (" << planes << " planes of " << info.field() << ", "
+            << v1::Method_Name(info.method()) << ", " << summary.timings().compute_seconds()
+            << " s)\n";
   return kOk;
 }
 
@@ -695,6 +904,21 @@ int main(int argc, char** argv) {
       app.add_subcommand("render", "render a scene to an image (.exr .tif .png, or raw .f32)");
   render->add_option("scene", scene, "scene JSON (SCENE.md)")->required();
   render->add_option("-o,--output", out, "OUT.exr | OUT.tif | OUT.png | OUT.f32")->required();
+  auto* sweep = app.add_subcommand(
+      "sweep",
+      "one scene over many planes: a line's carpet (.exr .tif .png .f32, a row a plane), a 2D "
+      "scene's stack (.exr subimages, or OUT/ for PNGs)");
+  sweep->add_option("scene", scene, "scene JSON, or a sweep file {\"scene\", \"axis\"}")
+      ->required();
+  sweep->add_option("-o,--output", out, "OUT.exr | OUT.tif | OUT.png | OUT.f32 | OUT/")->required();
+  std::vector<std::pair<std::string, std::string>> ranges = {
+      {"--distance", ""}, {"--angle-x", ""}, {"--source-x", ""}, {"--wavelength", ""}};
+  sweep->add_option("--distance", ranges[0].second, "FIRST:LAST:COUNT of scene.distance (m)");
+  sweep->add_option("--angle-x", ranges[1].second,
+                    "FIRST:LAST:COUNT of source.planeWave.angleX (rad)");
+  sweep->add_option("--source-x", ranges[2].second, "FIRST:LAST:COUNT of source.pointSource.x (m)");
+  sweep->add_option("--wavelength", ranges[3].second,
+                    "FIRST:LAST:COUNT, one wavelength a plane (m)");
   auto* plan = app.add_subcommand(
       "plan", "the render's plan without rendering: method, grids, time, memory, error budget");
   plan->add_option("scene", scene, "scene JSON (SCENE.md)")->required();
@@ -745,7 +969,7 @@ int main(int argc, char** argv) {
   bench->add_option("scenes", bench_scenes, "scene JSON files, taken in turn")->required();
   bench->add_option("--clients", load.clients, "concurrent clients")->capture_default_str();
   bench->add_option("--seconds", load.seconds, "how long to keep sending")->capture_default_str();
-  for (auto* sub : {render, plan, rays, wdf, cache, health, info, bench}) {
+  for (auto* sub : {render, sweep, plan, rays, wdf, cache, health, info, bench}) {
     sub->add_option("--server", c.channel.servers, "HOST:PORT[,HOST:PORT...] of fringe-server");
     sub->add_option("--timeout", c.timeout_s, "seconds before giving up");
     sub->add_flag("--json", c.json, "print the response metadata as JSON on stdout");
@@ -782,6 +1006,7 @@ int main(int argc, char** argv) {
     return channel.status().code() == fringe::StatusCode::kUnavailable ? kUnreachable : kUsage;
   }
   if (*render) return Render(c, scene, out);
+  if (*sweep) return Sweep(c, scene, out, ranges);
   if (*plan) return Plan(c, scene);
   if (*rays) return Rays(c, scene, out, count, seed, ray_tolerance);
   if (*wdf) return Wdf(c, scene, out, samples, four_d, samples_y, at_sensor);

@@ -43,14 +43,8 @@ Status InlineMask(v1::Grating* g, const std::string& at, const std::filesystem::
   return Inline(m->mutable_phase_file(), m->mutable_phase(), at + ".image.phase", dir);
 }
 
-}  // namespace
-
-Status ReadSceneFile(const std::string& path, v1::Scene* scene) {
-  FRINGE_ASSIGN_OR_RETURN(const std::string text, ReadBytes(path, "scene file"));
-  if (const std::string error = v1::ParseJson(text, scene); !error.empty()) {
-    return InvalidArgumentError(path + " is not a valid scene: " + error);
-  }
-  const std::filesystem::path dir = std::filesystem::path(path).parent_path();
+// Every image mask's files of `scene` read into its bytes.
+Status InlineMasks(v1::Scene* scene, const std::filesystem::path& dir) {
   if (scene->has_grating())
     FRINGE_RETURN_IF_ERROR(InlineMask(scene->mutable_grating(), "grating", dir));
   for (int i = 0; i < scene->elements_size(); ++i) {
@@ -61,6 +55,28 @@ Status ReadSceneFile(const std::string& path, v1::Scene* scene) {
     }
   }
   return OkStatus();
+}
+
+}  // namespace
+
+Status ReadSceneFile(const std::string& path, v1::Scene* scene) {
+  FRINGE_ASSIGN_OR_RETURN(const std::string text, ReadBytes(path, "scene file"));
+  if (const std::string error = v1::ParseJson(text, scene); !error.empty()) {
+    return InvalidArgumentError(path + " is not a valid scene: " + error);
+  }
+  return InlineMasks(scene, std::filesystem::path(path).parent_path());
+}
+
+Status ReadSweepFile(const std::string& path, v1::SweepRequest* request) {
+  FRINGE_ASSIGN_OR_RETURN(const std::string text, ReadBytes(path, "sweep file"));
+  v1::SweepRequest parsed;
+  if (v1::ParseJson(text, &parsed).empty() && parsed.has_scene()) {
+    *request = std::move(parsed);
+    return InlineMasks(request->mutable_scene(), std::filesystem::path(path).parent_path());
+  }
+  // A bare scene (the axis then comes from the command line).
+  request->clear_axis();
+  return ReadSceneFile(path, request->mutable_scene());
 }
 
 }  // namespace fringe::client

@@ -16,4 +16,8 @@ namespace fringe::client {
 // an unreadable scene or PNG, invalid JSON, a file given beside its bytes.
 Status ReadSceneFile(const std::string& path, v1::Scene* scene);
 
+// A sweep file: {"scene": {...}, "axis": {...}} (a SweepRequest), or a bare
+// scene (no axis: the caller gives it). Masks' files read as above.
+Status ReadSweepFile(const std::string& path, v1::SweepRequest* request);
+
 }  // namespace fringe::client

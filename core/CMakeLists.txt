@@ -41,6 +41,7 @@ add_library(fringe_core STATIC
   fringe/phase_space/rays_4d.cc
   fringe/planning/sampling.cc
   fringe/render/separable_render.cc
+  fringe/render/sweep.cc
   fringe/phase_space/separable_wdf.cc
   fringe/wave/special_functions.cc
   fringe/scene/spectrum.cc

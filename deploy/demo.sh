@@ -38,6 +38,13 @@ for scene in examples/*.json; do
 done
 build/bin/fringe wdf examples/talbot-binary-grating.json -o "$out/scenes/talbot-wdf.png" 2>/dev/null
 build/bin/fringe rays examples/slit.json -o "$out/scenes/slit-rays.csv" --count 20000 2>/dev/null
+# A sweep (issue 19): the Talbot carpet, 256 planes from one angular spectrum.
+for sweep in examples/sweeps/*.json; do
+  name="$(basename "$sweep" .json)"
+  build/bin/fringe sweep "$sweep" -o "$out/scenes/$name.exr" 2>/dev/null
+  build/bin/fringe sweep "$sweep" -o "$out/scenes/$name.png" 2>/dev/null
+  printf '  %-34s %s\n' "$name" "sweep"
+done
 build/bin/fringe cache stats >"$out/cache-stats.json"
 http="http://127.0.0.1:$(cat "$http_port_file")"
 /usr/bin/python3 - "$http" "$out" <<'PY'

@@ -378,6 +378,27 @@ void CacheStatsToProto(const CacheStatsSnapshot& s, v1::CacheStats* out) {
   out->set_shared_waits(s.shared_waits);
 }
 
+SweepAxis SweepAxisFromProto(const v1::SweepAxis& axis) {
+  SweepAxis a;
+  switch (axis.parameter()) {
+    case v1::ANGLE_X:
+      a.parameter = SweepParameter::kAngleX;
+      break;
+    case v1::SOURCE_X:
+      a.parameter = SweepParameter::kSourceX;
+      break;
+    case v1::WAVELENGTH:
+      a.parameter = SweepParameter::kWavelength;
+      break;
+    default:
+      a.parameter = SweepParameter::kDistance;
+  }
+  a.first = axis.first();
+  a.last = axis.last();
+  a.count = axis.count();
+  return a;
+}
+
 grpc::Status ToGrpc(const Status& status) {
   if (status.ok()) return grpc::Status::OK;
   return grpc::Status(static_cast<grpc::StatusCode>(static_cast<int>(status.code())),

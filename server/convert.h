@@ -9,6 +9,7 @@
 #include "fringe/phase_space/scene_wdf.h"
 #include "fringe/planning/plan.h"
 #include "fringe/render/render.h"
+#include "fringe/render/sweep.h"
 #include "fringe/v1/fringe.pb.h"
 #include "wdf_cache.h"
 
@@ -21,6 +22,7 @@ namespace fringe::server {
 StatusOr<SceneDesc> SceneFromProto(const v1::Scene& scene);
 
 Method MethodFromProto(v1::Method method);
+SweepAxis SweepAxisFromProto(const v1::SweepAxis& axis);
 v1::Method MethodToProto(Method method);
 
 void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out);

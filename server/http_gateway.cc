@@ -116,6 +116,11 @@ std::map<std::string, Procedure> Procedures(ServiceCore* core) {
         FRINGE_ASSIGN_OR_RETURN(v1::RaysRequest req, Parse<v1::RaysRequest>(json, "RenderRays"));
         return core->RenderRays(req, call, [&out](const v1::RaysResponse& m) { return out(m); });
       }};
+  p["RenderSweep"] = {
+      nullptr, [core](const std::string& json, Call& call, const AnySink& out) -> Status {
+        FRINGE_ASSIGN_OR_RETURN(v1::SweepRequest req, Parse<v1::SweepRequest>(json, "RenderSweep"));
+        return core->RenderSweep(req, call, [&out](const v1::SweepResponse& m) { return out(m); });
+      }};
   p["Plan"] = {Unary<v1::PlanRequest, v1::RenderPlan>(
                    "Plan", [core](const v1::PlanRequest& req, Call& call,
                                   v1::RenderPlan* r) { return core->Plan(req, call, r); }),
@@ -440,7 +445,7 @@ void HttpGateway::Routes() {
         ErrorJson(InvalidArgumentError(
             "the body must be JSON, sent with Content-Type: application/json (a unary call, "
             "or Render answered whole) or application/connect+json (a stream: Render, "
-            "RenderRays), got " +
+            "RenderRays, RenderSweep), got " +
             (req.has_header("Content-Type") ? "'" + req.get_header_value("Content-Type") + "'"
                                             : std::string("no Content-Type")))),
         kJson);

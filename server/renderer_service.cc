@@ -39,6 +39,13 @@ grpc::Status RendererService::RenderRays(grpc::ServerContext* context,
   return ToGrpc(core_->RenderRays(*request, call, SinkOf(writer)));
 }
 
+grpc::Status RendererService::RenderSweep(grpc::ServerContext* context,
+                                          const v1::SweepRequest* request,
+                                          grpc::ServerWriter<v1::SweepResponse>* writer) {
+  Call call = CallOf(context);
+  return ToGrpc(core_->RenderSweep(*request, call, SinkOf(writer)));
+}
+
 grpc::Status RendererService::Plan(grpc::ServerContext* context, const v1::PlanRequest* request,
                                    v1::RenderPlan* response) {
   Call call = CallOf(context);

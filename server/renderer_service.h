@@ -18,6 +18,8 @@ class RendererService final : public v1::Renderer::Service {
                       grpc::ServerWriter<v1::RenderResponse>* writer) override;
   grpc::Status RenderRays(grpc::ServerContext* context, const v1::RaysRequest* request,
                           grpc::ServerWriter<v1::RaysResponse>* writer) override;
+  grpc::Status RenderSweep(grpc::ServerContext* context, const v1::SweepRequest* request,
+                           grpc::ServerWriter<v1::SweepResponse>* writer) override;
   grpc::Status Plan(grpc::ServerContext* context, const v1::PlanRequest* request,
                     v1::RenderPlan* response) override;
   grpc::Status ComputeWdf(grpc::ServerContext* context, const v1::WdfRequest* request,

@@ -117,6 +117,35 @@ StatusOr<std::string> DisplayPng(const RenderedImage& img) {
   return EncodeImage(pic, ".png");
 }
 
+// An image's floats as chunks (one empty last chunk when omitted); false
+// when the client has gone.
+template <typename Response>
+bool SendChunks(const std::vector<float>& pixels, bool omit, const Call& call,
+                const Sink<Response>& out) {
+  const std::size_t floats_per_chunk = kChunkBytes / sizeof(float);
+  const std::size_t total = omit ? 0 : pixels.size();
+  for (std::size_t offset = 0; offset < total || offset == 0; offset += floats_per_chunk) {
+    const std::size_t n = std::min(floats_per_chunk, total - offset);
+    Response chunk;
+    chunk.mutable_chunk()->set_offset(static_cast<std::int64_t>(offset));
+    chunk.mutable_chunk()->set_data(reinterpret_cast<const char*>(pixels.data() + offset),
+                                    n * sizeof(float));
+    chunk.mutable_chunk()->set_last(offset + n >= total);
+    if ((call.client_gone && call.client_gone()) || !out(chunk)) return false;
+    if (total == 0) break;
+  }
+  return true;
+}
+
+void ImageInfoOf(const RenderedImage& image, bool omit_floats, v1::ImageInfo* info) {
+  info->set_width(image.width);
+  info->set_height(image.height);
+  info->set_channels(image.channels);
+  for (const std::string& n : image.channel_names) info->add_channel_names(n);
+  for (double l : image.wavelengths) info->add_wavelengths(l);
+  info->set_float_count(omit_floats ? 0 : static_cast<std::int64_t>(image.pixels.size()));
+}
+
 StatusOr<SceneDesc> SceneOf(const v1::Scene& scene, const RenderLimits& limits) {
   FRINGE_ASSIGN_OR_RETURN(SceneDesc s, SceneFromProto(scene));
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, limits));
@@ -196,14 +225,7 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   metrics_.ObserveRender(image->diagnostics.method, compute);
   v1::RenderResponse head;
   v1::RenderResult* result = head.mutable_result();
-  v1::ImageInfo* info = result->mutable_info();
-  info->set_width(image->width);
-  info->set_height(image->height);
-  info->set_channels(image->channels);
-  for (const std::string& n : image->channel_names) info->add_channel_names(n);
-  for (double l : image->wavelengths) info->add_wavelengths(l);
-  info->set_float_count(request.omit_floats() ? 0
-                                              : static_cast<std::int64_t>(image->pixels.size()));
+  ImageInfoOf(*image, request.omit_floats(), result->mutable_info());
   if (request.png()) {
     StatusOr<std::string> png = DisplayPng(*image);
     if (!png.ok()) return Finish("Render", call, Seconds(start), png.status());
@@ -218,19 +240,8 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   meta->mutable_timings()->set_total_seconds(Seconds(start));
   if (plan.ok()) PlanToProto(*plan, meta->mutable_plan());
   if (!out(head)) return Finish("Render", call, Seconds(start), Gone());
-  const std::size_t floats_per_chunk = kChunkBytes / sizeof(float);
-  const std::size_t total = request.omit_floats() ? 0 : image->pixels.size();
-  for (std::size_t offset = 0; offset < total || offset == 0; offset += floats_per_chunk) {
-    const std::size_t n = std::min(floats_per_chunk, total - offset);
-    v1::RenderResponse chunk;
-    chunk.mutable_chunk()->set_offset(static_cast<std::int64_t>(offset));
-    chunk.mutable_chunk()->set_data(reinterpret_cast<const char*>(image->pixels.data() + offset),
-                                    n * sizeof(float));
-    chunk.mutable_chunk()->set_last(offset + n >= total);
-    if ((call.client_gone && call.client_gone()) || !out(chunk)) {
-      return Finish("Render", call, Seconds(start), Gone());
-    }
-    if (total == 0) break;
+  if (!SendChunks(image->pixels, request.omit_floats(), call, out)) {
+    return Finish("Render", call, Seconds(start), Gone());
   }
   spdlog::info("[{}] Render {}x{}x{} method={} dimension={} compute={:.3f}s total={:.3f}s via {}",
                id, image->width, image->height, image->channels,
@@ -318,6 +329,93 @@ Status ServiceCore::RenderRays(const v1::RaysRequest& request, Call& call,
   spdlog::info("[{}] RenderRays {} rays (binned miss {:.2g}) in {:.3f}s via {}", call.request_id,
                plan->rays, plan->binned_error, Seconds(start), call.transport);
   return Finish("RenderRays", call, Seconds(start), OkStatus());
+}
+
+Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
+                                const Sink<v1::SweepResponse>& out) {
+  const auto start = Clock::now();
+  FRINGE_RETURN_IF_ERROR(Admit("RenderSweep", call));
+  const auto fail = [&](const Status& s) { return Finish("RenderSweep", call, Seconds(start), s); };
+  StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
+  if (!scene.ok()) return fail(scene.status());
+  const SweepAxis axis = SweepAxisFromProto(request.axis());
+  // Refused before a slot is taken: the range, and every plane's scene.
+  if (Status s = ValidateSweep(*scene, axis, config_.limits, config_.max_sweep_planes); !s.ok()) {
+    return fail(s);
+  }
+  Admission slot(&in_flight_, config_.max_concurrent_renders);
+  if (!slot.admitted()) return fail(Busy(config_.max_concurrent_renders));
+  const double queued = Seconds(start);
+  CancelWatch watch(call.client_gone);
+  RenderOptions options = OptionsFor(&watch.flag());
+  options.progress = ProgressWriter(&out, &watch.flag());
+  bool gone = false;
+  SweepSink sink;
+  sink.start = [&](const SweepChoice& c) {
+    v1::SweepResponse r;
+    v1::SweepInfo* info = r.mutable_info();
+    *info->mutable_axis() = request.axis();
+    for (int i = 0; i < axis.count; ++i) info->add_values(SweepValue(axis, i));
+    info->set_method(MethodToProto(c.method));
+    info->set_reason(c.reason);
+    info->set_reuse(c.reuse);
+    info->set_predicted_seconds(c.predicted_seconds);
+    info->set_field(SweepFieldName(axis.parameter));
+    info->set_unit(SweepUnit(axis.parameter));
+    // The planes' shape, from the first plane's scene.
+    const SceneDesc first = SweepPlaneScene(*scene, axis, 0);
+    v1::ImageInfo* plane = info->mutable_plane();
+    plane->set_width(first.sensor.pixels_x);
+    plane->set_height(first.sensor.pixels_y);
+    const int wavelengths =
+        first.spectrum
+            ? (MakeSpectrum(*first.spectrum).ok() ? MakeSpectrum(*first.spectrum)->size() : 1)
+            : 1;
+    plane->set_channels(first.output == OutputKind::kIntensity ? 1
+                        : first.output == OutputKind::kRgb     ? 3
+                                                               : wavelengths);
+    plane->set_float_count(request.omit_floats() ? 0
+                                                 : static_cast<std::int64_t>(plane->width()) *
+                                                       plane->height() * plane->channels());
+    gone = !out(r);
+    return !gone;
+  };
+  sink.plane = [&](int index, double value, RenderedImage&& img) {
+    v1::SweepResponse r;
+    v1::SweepPlane* p = r.mutable_plane();
+    p->set_index(index);
+    p->set_value(value);
+    v1::RenderMetadata* meta = p->mutable_metadata();
+    DiagnosticsToProto(img.diagnostics, meta);
+    meta->set_request_id(call.request_id);
+    meta->set_server_version(FRINGE_VERSION);
+    if (request.png()) {
+      StatusOr<std::string> png = DisplayPng(img);
+      if (png.ok()) p->set_png(*std::move(png));
+    }
+    ImageInfoOf(img, request.omit_floats(), p->mutable_info());
+    gone = !out(r) || !SendChunks(img.pixels, request.omit_floats(), call, out);
+    return !gone;
+  };
+  StatusOr<SweepResult> result =
+      ::fringe::RenderSweep(*scene, axis, options, sink, config_.max_sweep_planes);
+  if (gone) return fail(Gone());
+  if (!result.ok()) return fail(result.status());
+  metrics_.ObserveRender(result->choice.method, result->compute_seconds);
+  v1::SweepResponse done;
+  v1::SweepSummary* summary = done.mutable_summary();
+  summary->set_planes(result->planes);
+  summary->set_check_difference(result->check_difference);
+  for (int i : result->checked_planes) summary->add_checked_planes(i);
+  summary->mutable_timings()->set_queue_seconds(queued);
+  summary->mutable_timings()->set_compute_seconds(result->compute_seconds);
+  summary->mutable_timings()->set_total_seconds(Seconds(start));
+  if (!out(done)) return fail(Gone());
+  spdlog::info("[{}] RenderSweep {} planes of {} method={} compute={:.3f}s total={:.3f}s via {}",
+               call.request_id, result->planes, SweepParameterName(axis.parameter),
+               MethodName(result->choice.method), result->compute_seconds, Seconds(start),
+               call.transport);
+  return Finish("RenderSweep", call, Seconds(start), OkStatus());
 }
 
 Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
@@ -487,6 +585,7 @@ Status ServiceCore::GetServerInfo(Call& call, v1::ServerInfo* response) {
   l->set_max_rays(config_.max_rays);
   l->set_max_concurrent_renders(config_.max_concurrent_renders);
   l->set_max_message_bytes(config_.max_message_bytes);
+  l->set_max_sweep_planes(config_.max_sweep_planes);
   for (int i = 0; i < v1::Method_descriptor()->value_count(); ++i) {
     response->add_methods(static_cast<v1::Method>(v1::Method_descriptor()->value(i)->number()));
   }

@@ -15,6 +15,7 @@
 #include "auth.h"
 #include "fringe/base/status.h"
 #include "fringe/render/render.h"
+#include "fringe/render/sweep.h"
 #include "fringe/v1/fringe.pb.h"
 #include "metrics.h"
 #include "wdf_cache.h"
@@ -25,6 +26,7 @@ struct ServiceConfig {
   RenderLimits limits;
   int max_concurrent_renders = 4;  // over it: RESOURCE_EXHAUSTED
   long long max_rays = 16LL << 20;
+  int max_sweep_planes = kMaxSweepPlanes;
   int threads = 0;  // per render; <= 0: all cores
   CacheConfig cache;
   TokenSet tokens;  // empty: no authentication
@@ -54,6 +56,10 @@ class ServiceCore {
   // The render's plan without rendering (PlanScene): no render slot, no cache writes.
   Status Plan(const v1::PlanRequest& request, Call& call, v1::RenderPlan* response);
   Status RenderRays(const v1::RaysRequest& request, Call& call, const Sink<v1::RaysResponse>& out);
+  // A sweep (sweep.h): one render slot for all its planes, each streamed
+  // (header, then float chunks) as it is made.
+  Status RenderSweep(const v1::SweepRequest& request, Call& call,
+                     const Sink<v1::SweepResponse>& out);
   Status ComputeWdf(const v1::WdfRequest& request, Call& call, v1::WdfResponse* response);
   Status GetCacheStats(Call& call, v1::CacheStats* response);
   Status ClearCache(const v1::ClearCacheRequest& request, Call& call, v1::CacheStats* response);

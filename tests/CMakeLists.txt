@@ -37,6 +37,7 @@ add_executable(fringe_core_tests
   core/special_functions_test.cc
   core/spectrum_test.cc
   core/stability_test.cc
+  core/sweep_test.cc
   core/status_test.cc
   core/transmittance_test.cc
   core/wdf_projection_test.cc

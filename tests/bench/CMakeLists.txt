@@ -28,6 +28,13 @@ add_test(NAME bench.wdf_render_prints_ratios
           --benchmark_repetitions=1)
 set_tests_properties(bench.wdf_render_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "1024 +30 +own")
 
+# A 256-plane sweep of a 2048-pixel line vs one render of a plane (issue 19).
+add_executable(fringe-bench-sweep sweep_bench.cc)
+target_link_libraries(fringe-bench-sweep PRIVATE fringe::core benchmark::benchmark fringe_warnings)
+add_test(NAME bench.sweep_prints_ratios
+  COMMAND fringe-bench-sweep --benchmark_min_time=0.01 --benchmark_repetitions=1)
+set_tests_properties(bench.sweep_prints_ratios PROPERTIES PASS_REGULAR_EXPRESSION "1 mm +256")
+
 # The service: cold vs cached WDF render, and gRPC vs in-process for 512x512 floats.
 add_executable(fringe-bench-service service_bench.cc)
 target_include_directories(fringe-bench-service PRIVATE ${PROJECT_SOURCE_DIR}/tests/server)

@@ -84,7 +84,7 @@ grep -Eq "fringe:xPitch: 7.8125e-0?6" "$tmp/slit.info" || fail "render EXR: xPit
 expect_rc 2 "$bin/fringe" rendr "$examples/slit.json" -o "$tmp/x.exr"
 grep -q 'unknown command "rendr"; did you mean "render"?' "$tmp/err" || fail "rendr: $(cat "$tmp/err")"
 expect_rc 2 "$bin/fringe" --timeout 5 zzzzzz
-grep -q 'unknown command "zzzzzz" (commands: render, plan' "$tmp/err" || fail "zzzzzz: $(cat "$tmp/err")"
+grep -q 'unknown command "zzzzzz" (commands: render, sweep, plan' "$tmp/err" || fail "zzzzzz: $(cat "$tmp/err")"
 expect_rc 0 "$bin/fringe" health --json
 /usr/bin/python3 -c "import json, sys; h = json.load(open(sys.argv[1])); assert h['status'] == 'SERVING' and h['server']" "$tmp/out" \
   || fail "health --json: $(cat "$tmp/out")"
@@ -279,6 +279,29 @@ expect_rc 6 "$bin/fringe" render "$tmp/big.json" -o "$tmp/x.exr"
 grep -q "max-pixels" "$tmp/err" || fail "limit not named: $(cat "$tmp/err")"
 expect_rc 9 "$bin/fringe" render "$examples/slit.json" -o "$tmp/x.bmp"
 expect_rc 4 "$bin/fringe" --server 127.0.0.1:1 --timeout 3 health
+
+# (issue 19) sweep: the Talbot carpet example to EXR with its axes, and to
+# PNG; a range from the command line; a 2D stack; bad ranges refused.
+expect_rc 0 "$bin/fringe" sweep "$examples/sweeps/talbot-carpet.json" -o "$tmp/carpet.exr"
+oiiotool --info -v "$tmp/carpet.exr" >"$tmp/carpet.txt"
+grep -q "512 x  256" "$tmp/carpet.txt" || fail "carpet size: $(cat "$tmp/carpet.txt")"
+grep -q 'fringe:sweepField: "distance"' "$tmp/carpet.txt" || fail "carpet axes: $(cat "$tmp/carpet.txt")"
+grep -q 'fringe:sweepMethod: "ANGULAR_SPECTRUM"' "$tmp/carpet.txt" || fail "carpet method"
+expect_rc 0 "$bin/fringe" sweep "$examples/talbot-binary-grating.json" --distance 1e-3:2e-3:4 -o "$tmp/wdf-carpet.png"
+[ -s "$tmp/wdf-carpet.png" ] || fail "no WDF carpet PNG"
+echo '{"grating": {"circularAperture": {"diameter": 2e-4}}, "distance": 0.05,
+  "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 16, "pixelsY": 16}}' >"$tmp/disk.json"
+expect_rc 0 "$bin/fringe" sweep "$tmp/disk.json" --distance 0.05:0.1:3 -o "$tmp/stack.exr"
+oiiotool --info -v "$tmp/stack.exr" >"$tmp/stack.txt"
+grep -q "oiio:subimages: 3" "$tmp/stack.txt" || fail "stack: $(cat "$tmp/stack.txt")"
+expect_rc 0 "$bin/fringe" sweep "$tmp/disk.json" --distance 0.05:0.1:3 -o "$tmp/planes/"
+[ -s "$tmp/planes/plane-0002.png" ] || fail "no PNG folder"
+expect_rc 5 "$bin/fringe" sweep "$examples/slit.json" --distance 0.2:0.05:4 -o "$tmp/x.exr"
+grep -q "axis.last must be >= axis.first" "$tmp/err" || fail "reversed: $(cat "$tmp/err")"
+expect_rc 5 "$bin/fringe" sweep "$examples/slit.json" --distance 0.05:0.2:99999 -o "$tmp/x.exr"
+grep -q "axis.count must be 1..4096, got 99999" "$tmp/err" || fail "count: $(cat "$tmp/err")"
+expect_rc 2 "$bin/fringe" sweep "$examples/slit.json" --distance 0.05:nan -o "$tmp/x.exr"
+expect_rc 2 "$bin/fringe" sweep "$examples/slit.json" -o "$tmp/x.exr"
 
 # The independent Python client, checked against the C++ client's floats.
 if [ -d "$stubs" ]; then

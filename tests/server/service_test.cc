@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "convert.h"
+#include "fringe/render/sweep.h"
 #include "fringe/wave/closed_forms.h"
 #include "fringe/wave/fft.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -431,6 +432,135 @@ TEST(Service, ACancelledRenderStopsPromptly) {
   EXPECT_LT(seconds, bound) << "the render went on after its deadline (one wavelength is "
                             << per_wavelength << " s)";
   EXPECT_LT(bound, 0.3 + 0.5 * 200 * per_wavelength) << "the bound is too loose to test";
+}
+
+// Issue 19: a sweep streams its info, then each plane's header and floats,
+// then a summary; the planes equal the core's sweep; bad ranges are
+// refused naming the field; it holds one render slot, and a cancelled one
+// frees it within 150 ms.
+struct SweptReply {
+  grpc::Status status;
+  v1::SweepInfo info;
+  std::vector<v1::SweepPlane> planes;
+  std::vector<std::vector<float>> pixels;
+  v1::SweepSummary summary;
+};
+
+SweptReply Sweep(v1::Renderer::Stub& stub, const v1::SweepRequest& request,
+                 grpc::ClientContext* ctx) {
+  SweptReply out;
+  auto reader = stub.RenderSweep(ctx, request);
+  v1::SweepResponse r;
+  while (reader->Read(&r)) {
+    if (r.has_info()) out.info = r.info();
+    if (r.has_plane()) {
+      out.planes.push_back(r.plane());
+      out.pixels.emplace_back(static_cast<std::size_t>(r.plane().info().float_count()));
+    }
+    if (r.has_chunk() && !out.pixels.empty()) {
+      std::memcpy(out.pixels.back().data() + r.chunk().offset(), r.chunk().data().data(),
+                  r.chunk().data().size());
+    }
+    if (r.has_summary()) out.summary = r.summary();
+  }
+  out.status = reader->Finish();
+  return out;
+}
+
+v1::SweepRequest TalbotSweep(int count) {
+  v1::SweepRequest request;
+  *request.mutable_scene() = SceneFromJson(R"({
+      "grating": {"amplitudeGrating": {"period": 20e-6, "width": 1e-3}},
+      "spectrum": {"wavelengths": [550e-9]}, "distance": 1e-3,
+      "sensor": {"width": 100e-6, "pixelsX": 200}})");
+  request.mutable_axis()->set_parameter(v1::DISTANCE);
+  request.mutable_axis()->set_first(0.1e-3);
+  request.mutable_axis()->set_last(1.4545e-3);
+  request.mutable_axis()->set_count(count);
+  return request;
+}
+
+TEST(Service, ASweepStreamsEachPlaneAsTheCoreMakesIt) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  const v1::SweepRequest request = TalbotSweep(8);
+  grpc::ClientContext ctx;
+  const SweptReply r = Sweep(*stub, request, &ctx);
+  ASSERT_TRUE(r.status.ok()) << r.status.error_message();
+  EXPECT_EQ(r.info.method(), v1::ANGULAR_SPECTRUM);
+  EXPECT_EQ(r.info.values_size(), 8);
+  EXPECT_EQ(r.info.field(), "distance");
+  EXPECT_EQ(r.info.plane().width(), 200);
+  EXPECT_EQ(r.info.plane().float_count(), 200);
+  ASSERT_EQ(r.planes.size(), 8u);
+  EXPECT_EQ(r.summary.planes(), 8);
+  EXPECT_GT(r.summary.timings().compute_seconds(), 0);
+  std::vector<std::vector<float>> core;
+  const SceneDesc scene = *server::SceneFromProto(request.scene());
+  ASSERT_TRUE(RenderSweep(scene, server::SweepAxisFromProto(request.axis()), {},
+                          {nullptr,
+                           [&](int, double, RenderedImage&& img) {
+                             core.push_back(img.pixels);
+                             return true;
+                           }})
+                  .ok());
+  for (int i = 0; i < 8; ++i) {
+    EXPECT_EQ(r.planes[i].index(), i);
+    EXPECT_DOUBLE_EQ(r.planes[i].value(), r.info.values(i));
+    EXPECT_EQ(r.planes[i].metadata().method(), v1::ANGULAR_SPECTRUM);
+    EXPECT_EQ(r.pixels[i], core[i]) << "plane " << i;
+  }
+  // Refused before any work, naming the field.
+  v1::SweepRequest reversed = request;
+  reversed.mutable_axis()->set_last(0.05e-3);
+  grpc::ClientContext bad;
+  const SweptReply refused = Sweep(*stub, reversed, &bad);
+  EXPECT_EQ(refused.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(refused.status.error_message(),
+            "axis.last must be >= axis.first (a sweep runs upward), got 5e-05 < 0.0001");
+  EXPECT_TRUE(refused.planes.empty());
+}
+
+TEST(Service, ASweepHoldsOneRenderSlotAndACancelledOneFreesItPromptly) {
+  server::ServiceConfig config;
+  config.max_concurrent_renders = 1;
+  testing::TestServer server(config);
+  auto stub = server.Stub();
+  // Many planes of a 2D scene, each its own render: seconds of work.
+  v1::SweepRequest request;
+  *request.mutable_scene() = SceneFromJson(R"({
+      "grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.05,
+      "method": "FRESNEL", "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 64,
+      "pixelsY": 64}})");
+  request.mutable_axis()->set_parameter(v1::DISTANCE);
+  request.mutable_axis()->set_first(0.02);
+  request.mutable_axis()->set_last(0.2);
+  request.mutable_axis()->set_count(4000);
+  grpc::ClientContext ctx;
+  auto reader = stub->RenderSweep(&ctx, request);
+  v1::SweepResponse r;
+  int planes = 0;
+  while (planes < 2 && reader->Read(&r)) planes += r.has_plane() ? 1 : 0;
+  ASSERT_EQ(planes, 2);
+  EXPECT_EQ(server.service().in_flight(), 1);
+  // The sweep is one render: another is refused while it runs.
+  const Rendered other = Render(*stub, request.scene());
+  EXPECT_EQ(other.status.error_code(), grpc::StatusCode::RESOURCE_EXHAUSTED);
+  const auto start = std::chrono::steady_clock::now();
+  ctx.TryCancel();
+  while (server.service().in_flight() > 0 &&
+         std::chrono::steady_clock::now() - start < std::chrono::seconds(30)) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  }
+  const double seconds =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  while (reader->Read(&r)) {
+  }
+  EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
+  EXPECT_EQ(server.service().in_flight(), 0);
+  // One plane (a 64^2 FRESNEL render, a few ms here, ~10x under a
+  // sanitizer) may finish before the flag is seen.
+  EXPECT_LT(seconds, 0.15) << "the slot stayed held after the cancel";
 }
 
 // Planning rays may take many seconds (an extended source's points, each

@@ -24,6 +24,7 @@ struct Image {
   // Named numbers a float file carries as attributes ("fringe:xOrigin", ...):
   // the axes of what the pixels sample. PNG leaves them out.
   std::vector<std::pair<std::string, double>> attributes;
+  std::vector<std::pair<std::string, std::string>> text_attributes;  // e.g. "fringe:sweepField"
 
   Image() = default;
   Image(int w, int h, std::vector<std::string> names, ImageEncoding enc)

@@ -194,15 +194,6 @@ std::pair<double, double> SharedSineRange(const SourceDesc& source, double tilt)
   return {-tilt, tilt};
 }
 
-// The field just after the grating: incident x t, from t's samples (taken
-// once per wavelength: cell-averaging t had been most of each of an extended
-// source's points).
-Field1D FieldAfterGrating(const Field1D& t, const SourceDesc& source, double lambda) {
-  Field1D f = IncidentField(source, lambda, t.grid);
-  for (int k = 0; k < t.grid.n; ++k) f[k] *= t[k];
-  return f;
-}
-
 // What the estimates of MethodChoice rest on.
 constexpr const char* kFraunhoferBasis =
     "the phase pi a^2 / (lambda z) Fraunhofer drops across the grating";
@@ -303,18 +294,6 @@ std::string Seconds(double s) {
   if (!(s > 0) || !std::isfinite(s)) return FormatNumber(s);
   const double unit = std::pow(10.0, std::floor(std::log10(s)) - 1);
   return FormatNumber(std::round(s / unit) * unit);
-}
-
-// The line's grid rule (sampling.h's ChooseRenderGrid) for the scene at
-// `factor` times the sampling: the directions reaching the sensor, the
-// source's tilt, at least the grating's own main lobe.
-StatusOr<Grid1D> LineGridRule(const LineScene& scene, const Transmittance& t, double factor,
-                              int max_samples) {
-  const double lambda_min = scene.spectrum.wavelengths.front(),
-               lambda_max = scene.spectrum.wavelengths.back();
-  return ChooseRenderGrid(t.HalfWidthX(), scene.sensor, scene.distance,
-                          IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX()),
-                          lambda_min, lambda_max, LineBandFloor(t), false, max_samples, factor);
 }
 
 // The WDF's band of directions under a plane wave: the directions that
@@ -596,6 +575,21 @@ void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& 
 }
 
 }  // namespace
+
+Field1D FieldAfterGrating(const Field1D& t, const SourceDesc& source, double lambda) {
+  Field1D f = IncidentField(source, lambda, t.grid);
+  for (int k = 0; k < t.grid.n; ++k) f[k] *= t[k];
+  return f;
+}
+
+StatusOr<Grid1D> LineGridRule(const LineScene& scene, const Transmittance& t, double factor,
+                              int max_samples) {
+  const double lambda_min = scene.spectrum.wavelengths.front(),
+               lambda_max = scene.spectrum.wavelengths.back();
+  return ChooseRenderGrid(t.HalfWidthX(), scene.sensor, scene.distance,
+                          IncidentDirectionSine(scene.source, lambda_max, t.HalfWidthX()),
+                          lambda_min, lambda_max, LineBandFloor(t), false, max_samples, factor);
+}
 
 StatusOr<MethodChoice> RequestedLineChoice(const LineScene& scene) {
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));

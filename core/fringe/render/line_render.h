@@ -111,6 +111,17 @@ MethodChoice SystemChoice(const Transmittance& t, const SourceDesc& source, cons
                           double lambda_min, double lambda_max, double distance,
                           std::size_t elements, bool along_y = false);
 
+// The field just after the grating: the incident field times t's samples
+// (taken once per wavelength: cell-averaging t had been most of each of an
+// extended source's points).
+Field1D FieldAfterGrating(const Field1D& t, const SourceDesc& source, double lambda);
+
+// The line's grid rule (sampling.h's ChooseRenderGrid) for `scene` at
+// `factor` times the sampling: the directions reaching the sensor, the
+// source's tilt, at least the grating's own main lobe.
+StatusOr<Grid1D> LineGridRule(const LineScene& scene, const Transmittance& t, double factor,
+                              int max_samples);
+
 // What a method asked for by name costs in error on a free-space line
 // scene: the regime (Fresnel number, steepest direction) and the estimate of
 // that method's approximation, as a requested line render reports it (the

@@ -1781,4 +1781,17 @@ StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions&
 
 }  // namespace
 
+Grid1D SensorSamplesX(const SceneDesc& s) { return SensorPlanes(s).x; }
+
+StatusOr<RenderedImage> ComposeImage(const SceneDesc& s, const Spectrum& spectrum,
+                                     std::vector<std::vector<double>> spectral) {
+  Planes planes = SensorPlanes(s);
+  planes.spectral = std::move(spectral);
+  return Compose(s, spectrum, planes);
+}
+
+Regime SceneRegimeOf(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum) {
+  return SceneRegime(s, t, spectrum, SensorPlanes(s));
+}
+
 }  // namespace fringe

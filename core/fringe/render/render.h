@@ -20,6 +20,7 @@
 
 #include "fringe/base/relative_l2.h"
 #include "fringe/base/status.h"
+#include "fringe/planning/regime.h"
 #include "fringe/render/line_render.h"
 #include "fringe/scene/scene.h"
 #include "fringe/wave/propagation.h"
@@ -156,6 +157,16 @@ Status ValidateScene(const SceneDesc& scene, const RenderLimits& limits);
 class Transmittance;
 StatusOr<Grid2D> WaveGrid2D(const SceneDesc& scene, const Transmittance& t, double lambda_min,
                             double lambda_max, const Grid2D& sensor, const RenderLimits& limits);
+
+// What RenderScene is made of, for renders that reuse work across scenes
+// (sweep.h): the sensor's sample points along x (integrate: several per
+// pixel), the image the contract asks for from spectral planes on the
+// sensor's sample grid, and the scene's regime (regime.h) as every
+// render reports it.
+Grid1D SensorSamplesX(const SceneDesc& scene);
+StatusOr<RenderedImage> ComposeImage(const SceneDesc& scene, const Spectrum& spectrum,
+                                     std::vector<std::vector<double>> spectral);
+Regime SceneRegimeOf(const SceneDesc& scene, const Transmittance& t, const Spectrum& spectrum);
 
 StatusOr<RenderedImage> RenderScene(const SceneDesc& scene, const RenderOptions& options = {});
 

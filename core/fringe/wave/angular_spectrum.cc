@@ -218,46 +218,92 @@ double AngularSpectrumWindowSize(const Grid1D& input, double support_lo, double 
   return internal::ChooseWindow(input, sensor, factor, kLargest, extent).grid.n;
 }
 
-StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, double lambda,
-                                                const Grid1D& sensor,
-                                                const PropagationOptions& options) {
-  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z, lambda, sensor));
+StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input, double z_min,
+                                                           double z_max, double lambda,
+                                                           const Grid1D& sensor,
+                                                           const PropagationOptions& options) {
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z_min, lambda, sensor));
+  FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z_max, lambda, sensor));
+  if (!(z_min <= z_max)) {
+    return InvalidArgumentError("the nearest distance must not exceed the farthest, got " +
+                                FormatNumber(z_min) + " > " + FormatNumber(z_max));
+  }
   const internal::Span support = internal::SupportOf(input), target = internal::SpanOf(sensor);
+  // The nearest plane needs the most padding, the farthest the widest passband.
   const internal::Window w = internal::ChooseWindow(
-      input.grid, sensor, PaddingFor(z, support, options.padding), options.max_window_samples,
-      PassbandExtent(support, target, z, lambda));
+      input.grid, sensor, PaddingFor(z_min, support, options.padding), options.max_window_samples,
+      std::max(PassbandExtent(support, target, z_min, lambda),
+               PassbandExtent(support, target, z_max, lambda)));
   FRINGE_RETURN_IF_ERROR(internal::CheckWindow(w, "ANGULAR_SPECTRUM", "x"));
-  Propagated1D out;
-  out.sampling.form = options.band_limit ? "band-limited angular spectrum" : "angular spectrum";
-  out.sampling.window_x = w.grid.n;
-  internal::Diagnose(support, input.grid.pitch, target, z, lambda, "x", &out.sampling,
-                     &out.warnings);
   FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(w, "ANGULAR_SPECTRUM", "x"));
-  AlignedVector<Complex> a = internal::Embed(input, w);
-  FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(a.data());
-  const double limit = options.band_limit ? BandLimit(lambda, z, w.grid) : 1 / lambda;
+  AngularSpectrumLine line;
+  line.input_ = input;
+  line.sensor_ = sensor;
+  line.window_ = w.grid;
+  line.lambda_ = lambda;
+  line.z_min_ = z_min;
+  line.z_max_ = z_max;
+  line.options_ = options;
+  line.spectrum_ = internal::Embed(input, w);
+  line.inverse_ = internal::MakeInverseAxis(w.grid, sensor);
+  line.axial_.resize(static_cast<std::size_t>(w.grid.n));
+  const double inv2 = 1 / (lambda * lambda);
+  for (int b = 0; b < w.grid.n; ++b) {
+    const double u = internal::BinFrequency(b, w.grid.n, input.grid.pitch);
+    line.axial_[static_cast<std::size_t>(b)] = u * u < inv2 ? std::sqrt(inv2 - u * u) : 0;
+  }
+  FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(line.spectrum_.data());
+  return line;
+}
+
+StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
+  if (!(z >= z_min_ * (1 - 1e-12) && z <= z_max_ * (1 + 1e-12))) {
+    return InvalidArgumentError("distance " + FormatNumber(z) + " is outside the prepared [" +
+                                FormatNumber(z_min_) + ", " + FormatNumber(z_max_) + "] m");
+  }
+  const double lambda = lambda_;
+  const internal::Span support = internal::SupportOf(input_), target = internal::SpanOf(sensor_);
+  Propagated1D out;
+  out.sampling.form = options_.band_limit ? "band-limited angular spectrum" : "angular spectrum";
+  out.sampling.window_x = window_.n;
+  internal::Diagnose(support, input_.grid.pitch, target, z, lambda, "x", &out.sampling,
+                     &out.warnings);
+  AlignedVector<Complex> a(spectrum_.size());
+  const double limit = options_.band_limit ? BandLimit(lambda, z, window_) : 1 / lambda;
   const Taper taper =
-      MakeTaper(options.band_limit, limit, ReachFrequency(support, target, z, lambda), lambda);
+      MakeTaper(options_.band_limit, limit, ReachFrequency(support, target, z, lambda), lambda);
   const double inv2 = 1 / (lambda * lambda);
   double total = 0, evanescent = 0, limited = 0;
-  for (int b = 0; b < w.grid.n; ++b) {
-    Complex& v = a[static_cast<std::size_t>(b)];
-    const double u = internal::BinFrequency(b, w.grid.n, input.grid.pitch), p = std::norm(v);
+  for (int b = 0; b < window_.n; ++b) {
+    const Complex v = spectrum_[static_cast<std::size_t>(b)];
+    const double u = internal::BinFrequency(b, window_.n, input_.grid.pitch), p = std::norm(v);
     total += p;
     if (u * u >= inv2) {
       evanescent += p;
-      v = 0;
       continue;
     }
     const double weight = taper.at(u);
     limited += p * (1 - weight * weight);
-    const double turns = z * std::sqrt(inv2 - u * u);  // reduced first: cheaper, and exact
-    v *= weight * std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns)));
+    if (weight == 0) continue;
+    // (The axial wavenumber's square root is taken once, at Prepare; the
+    // phase in double: a float one's |H| is off 1 by 1e-7, and the power
+    // a propagation conserves to 1e-10 drifts 3e-9.)
+    const double turns = z * axial_[static_cast<std::size_t>(b)];  // reduced first: exact
+    a[static_cast<std::size_t>(b)] =
+        v * weight * std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns)));
   }
-  Report(total, evanescent, limited, lambda * taper.pass, options.tolerance, &out.sampling,
+  Report(total, evanescent, limited, lambda * taper.pass, options_.tolerance, &out.sampling,
          &out.warnings);
-  out.field = internal::InverseToSensor(a, w.grid, sensor, options.threads);
+  out.field = internal::InverseToSensor(a, window_, sensor_, options_.threads, inverse_.get());
   return out;
+}
+
+StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double z, double lambda,
+                                                const Grid1D& sensor,
+                                                const PropagationOptions& options) {
+  FRINGE_ASSIGN_OR_RETURN(const AngularSpectrumLine line,
+                          AngularSpectrumLine::Prepare(input, z, z, lambda, sensor, options));
+  return line.At(z);
 }
 
 namespace {

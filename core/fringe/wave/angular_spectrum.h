@@ -6,11 +6,17 @@
 // losses are reported.
 #pragma once
 
+#include <memory>
 #include <utility>
+#include <vector>
 
+#include "fringe/base/aligned.h"
 #include "fringe/wave/propagation.h"
 
 namespace fringe {
+namespace internal {
+struct InverseAxis;
+}
 
 StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double distance,
                                                 double wavelength, const Grid1D& sensor,
@@ -18,6 +24,34 @@ StatusOr<Propagated1D> PropagateAngularSpectrum(const Field1D& input, double dis
 StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double distance,
                                                 double wavelength, const Grid2D& sensor,
                                                 const PropagationOptions& options = {});
+
+// A line field's angular spectrum, transformed once for many distances (a
+// sweep of planes): the window holds the passband of the farthest plane and
+// the padding of the nearest, so each plane then costs its transfer
+// function and one inverse transform onto the sensor.
+// PropagateAngularSpectrum (1D) is Prepare for one distance, then At.
+class AngularSpectrumLine {
+ public:
+  // Errors: those PropagateAngularSpectrum returns before any work (a bad
+  // grid or distance, RESOURCE_EXHAUSTED naming the window limit, a window
+  // that would wrap onto the sensor).
+  static StatusOr<AngularSpectrumLine> Prepare(const Field1D& input, double z_min, double z_max,
+                                               double wavelength, const Grid1D& sensor,
+                                               const PropagationOptions& options = {});
+  // The field on the sensor at `z` in [z_min, z_max] (INVALID_ARGUMENT
+  // outside it), with that plane's diagnostics and warnings.
+  StatusOr<Propagated1D> At(double z) const;
+  int window_samples() const { return window_.n; }
+
+ private:
+  Field1D input_;  // kept for the diagnostics' support and pitch
+  Grid1D sensor_, window_;
+  double lambda_ = 0, z_min_ = 0, z_max_ = 0;
+  PropagationOptions options_;
+  AlignedVector<Complex> spectrum_;  // the input's forward transform on window_
+  std::shared_ptr<const internal::InverseAxis> inverse_;  // onto the sensor (null: aligned)
+  std::vector<double> axial_;  // per bin: sqrt(1/lambda^2 - u^2) (0 where evanescent)
+};
 
 // The samples of the window PropagateAngularSpectrum takes along one axis
 // for a field on `input` whose light leaves [support_lo, support_hi] (m),

@@ -362,15 +362,27 @@ Window ChooseWindow(const Grid1D& input, const Grid1D& sensor, int min_factor,
 
 namespace {
 
-// Index of sensor sample 0 on the window grid if the sensor lies on it.
-bool AlignedOn(const Grid1D& window, const Grid1D& sensor, int* first) {
-  if (std::abs(sensor.pitch - window.pitch) > 1e-9 * window.pitch) return false;
+// Index of sensor sample 0 on the window grid, and the window samples
+// between sensor samples, if the sensor lies on the window's samples.
+bool AlignedStride(const Grid1D& window, const Grid1D& sensor, int* first, int* stride) {
+  const double ratio = sensor.pitch / window.pitch;
+  const long long step = std::llround(ratio);
+  if (step < 1 || std::abs(ratio - step) > 1e-9 * ratio) return false;
   const double pos = (sensor.origin - window.origin) / window.pitch;
   const long long k = std::llround(pos);
-  if (std::abs(pos - k) > 1e-6 || k < 0 || k + sensor.n > window.n) return false;
+  if (std::abs(pos - k) > 1e-6 || k < 0 || k + (sensor.n - 1) * step >= window.n) return false;
   *first = static_cast<int>(k);
+  *stride = static_cast<int>(step);
   return true;
 }
+
+// The same at the window's own pitch.
+bool AlignedOn(const Grid1D& window, const Grid1D& sensor, int* first) {
+  int stride = 0;
+  return AlignedStride(window, sensor, first, &stride) && stride == 1;
+}
+
+}  // namespace
 
 // Inverse chirp-z along one axis: centred reorder is folded into the input
 // phase (bin q = k' - n/2), see InverseToSensor.
@@ -399,6 +411,8 @@ struct InverseAxis {
 // chirp-z and phases (a 2D one, a sincos per pixel). Small axes only (a
 // window and sensor of at most 2^14 samples together: under 1 MB an axis,
 // 13 MB for all 16).
+namespace {
+
 std::shared_ptr<const InverseAxis> InverseAxisFor(const Grid1D& w, const Grid1D& s) {
   constexpr std::size_t kKept = 16;
   constexpr int kLargest = 1 << 14;
@@ -410,17 +424,28 @@ std::shared_ptr<const InverseAxis> InverseAxisFor(const Grid1D& w, const Grid1D&
 
 }  // namespace
 
+std::shared_ptr<const InverseAxis> MakeInverseAxis(const Grid1D& window, const Grid1D& sensor) {
+  int first = 0, stride = 0;
+  if (AlignedStride(window, sensor, &first, &stride)) return nullptr;
+  return InverseAxisFor(window, sensor);
+}
+
 Field1D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid1D& window,
-                        const Grid1D& sensor, int) {
+                        const Grid1D& sensor, int threads) {
+  return InverseToSensor(spectrum, window, sensor, threads, MakeInverseAxis(window, sensor).get());
+}
+
+Field1D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid1D& window,
+                        const Grid1D& sensor, int, const InverseAxis* axis) {
   Field1D out(sensor);
-  int first = 0;
-  if (AlignedOn(window, sensor, &first)) {
+  int first = 0, stride = 0;
+  if (axis == nullptr && AlignedStride(window, sensor, &first, &stride)) {
     FftPlan::Get1D(window.n, FftDirection::kBackward).Execute(spectrum.data());
     for (int j = 0; j < sensor.n; ++j)
-      out[j] = spectrum[static_cast<std::size_t>(first + j)] / double(window.n);
+      out[j] = spectrum[static_cast<std::size_t>(first) + static_cast<std::size_t>(j) * stride] /
+               double(window.n);
     return out;
   }
-  const std::shared_ptr<const InverseAxis> axis = InverseAxisFor(window, sensor);
   const InverseAxis& ax = *axis;
   AlignedVector<Complex> c(static_cast<std::size_t>(window.n));
   ax.Centre(spectrum.data(), 1, c.data());

@@ -3,6 +3,7 @@
 // when the grids align, by chirp-z otherwise). Not part of the public API.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "fringe/base/scratch_pool.h"
@@ -79,6 +80,13 @@ inline double BinFrequency(int k, int n, double pitch) {
 // The spectrum is overwritten.
 Field1D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid1D& window,
                         const Grid1D& sensor, int threads);
+// The same through an axis made once (a sweep's many planes onto one
+// sensor); null where the window's samples fall on the sensor's (one
+// inverse FFT, no chirp-z).
+struct InverseAxis;
+std::shared_ptr<const InverseAxis> MakeInverseAxis(const Grid1D& window, const Grid1D& sensor);
+Field1D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid1D& window,
+                        const Grid1D& sensor, int threads, const InverseAxis* axis);
 Field2D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid2D& window,
                         const Grid2D& sensor, int threads);
 

@@ -1,0 +1,517 @@
+#include "fringe/render/sweep.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <optional>
+#include <variant>
+
+#include "fringe/base/format.h"
+#include "fringe/base/parallel.h"
+#include "fringe/base/relative_l2.h"
+#include "fringe/planning/plan.h"
+#include "fringe/scene/profile.h"
+#include "fringe/scene/transmittance.h"
+#include "fringe/wave/angular_spectrum.h"
+#include "fringe/wave/periodic.h"
+
+namespace fringe {
+namespace {
+
+// Planes AUTO plans to choose the sweep's method: every one up to this
+// many, else this many evenly spread, the ends included.
+constexpr int kPlannedPlanes = 17;
+// The shared spectra (one window per wavelength) are held for the whole
+// sweep: beyond this the planes are rendered one by one instead.
+constexpr double kMaxSharedBytes = 1 << 30;
+
+int MethodRank(Method m) {
+  switch (m) {
+    case Method::kFraunhofer:
+      return 0;
+    case Method::kWdf:
+      return 1;
+    case Method::kFresnel:
+      return 2;
+    case Method::kAngularSpectrum:
+      return 3;
+    case Method::kRayleighSommerfeld:
+      return 4;
+    default:
+      return -1;
+  }
+}
+
+std::string PlaneName(const SweepAxis& axis, int index) {
+  return "sweep plane " + std::to_string(index) + " (" + SweepFieldName(axis.parameter) + " = " +
+         FormatNumber(SweepValue(axis, index)) + " " + SweepUnit(axis.parameter) + ")";
+}
+
+std::vector<int> PlannedIndices(int count) {
+  std::vector<int> out;
+  const int n = std::min(count, kPlannedPlanes);
+  for (int k = 0; k < n; ++k) {
+    const int i = n == 1 ? 0 : static_cast<int>(std::lround(double(k) * (count - 1) / (n - 1)));
+    if (out.empty() || out.back() != i) out.push_back(i);
+  }
+  return out;
+}
+
+Status CancelledUnless(bool go) {
+  return go ? OkStatus() : CancelledError("the sweep's receiver stopped it");
+}
+
+Status CheckCancel(const RenderOptions& o) {
+  if (o.cancel != nullptr && o.cancel->load()) return CancelledError("render cancelled");
+  return OkStatus();
+}
+
+// Whether the line carpet applies: one line along x swept in distance
+// through free space, under a coherent source, by an exact solver.
+bool SharedSpectrumApplies(const SceneDesc& s, const SweepAxis& a, const Transmittance& t) {
+  if (a.parameter != SweepParameter::kDistance || !s.elements.empty()) return false;
+  if (s.sensor.pixels_y != 1) return false;
+  if (s.method != Method::kAuto && s.method != Method::kAngularSpectrum) return false;
+  if (!t.IsSeparable() || !t.YProfile().IsOpen() || !std::isfinite(t.HalfWidthX())) return false;
+  if (IsUnboundedPeriodic(t)) return false;
+  return std::holds_alternative<PlaneWave>(s.source) ||
+         std::holds_alternative<PointSource>(s.source) ||
+         std::holds_alternative<GaussianBeam>(s.source);
+}
+
+Spectrum SpectrumOf(const SceneDesc& s) {
+  if (!s.spectrum) return DefaultSpectrum();
+  StatusOr<Spectrum> sp = MakeSpectrum(*s.spectrum);
+  return sp.ok() ? *sp : DefaultSpectrum();
+}
+
+LineScene LineAt(const SceneDesc& s, const Spectrum& spectrum, double z) {
+  return LineScene{.grating = s.grating,
+                   .source = s.source,
+                   .spectrum = spectrum,
+                   .distance = z,
+                   .sensor = SensorSamplesX(s),
+                   .method = Method::kAngularSpectrum,
+                   .tolerance = s.tolerance,
+                   .sampling_factor = s.sampling_factor};
+}
+
+// The carpet's grating grid: the rule's at the nearest and the farthest
+// plane, the finer of the two (every plane's directions carried).
+StatusOr<Grid1D> SharedGrid(const SceneDesc& s, const SweepAxis& a, const Transmittance& t,
+                            const Spectrum& spectrum, const RenderLimits& limits) {
+  FRINGE_ASSIGN_OR_RETURN(
+      const Grid1D near,
+      LineGridRule(LineAt(s, spectrum, a.first), t, s.sampling_factor, limits.max_grating_samples));
+  FRINGE_ASSIGN_OR_RETURN(
+      const Grid1D far,
+      LineGridRule(LineAt(s, spectrum, a.last), t, s.sampling_factor, limits.max_grating_samples));
+  const Grid1D& rule = near.pitch <= far.pitch ? near : far;
+  // On the sensor's points (a whole number of samples a pixel, one on each
+  // point): each plane's inverse transform then lands on the sensor as it
+  // is, with no chirp-z (three transforms) between.
+  const Grid1D sensor = SensorSamplesX(s);
+  const int per = std::max(1, static_cast<int>(std::ceil(sensor.pitch / rule.pitch - 1e-9)));
+  const double pitch = sensor.pitch / per;
+  const double lo = rule.origin, hi = rule.at(rule.n - 1);
+  const double origin = sensor.origin - std::ceil((sensor.origin - lo) / pitch - 1e-9) * pitch;
+  const int n = static_cast<int>(std::floor((hi - origin) / pitch + 1e-9)) + 1;
+  if (n > limits.max_grating_samples) return rule;
+  return Grid1D{n, pitch, origin};
+}
+
+struct SharedCost {
+  double bytes = 0, plane_seconds = 0;
+  int window = 0;
+};
+
+SharedCost PredictShared(const SceneDesc& s, const SweepAxis& a, const Grid1D& grid,
+                         const Transmittance& t, const Spectrum& spectrum) {
+  SharedCost c;
+  const Grid1D sensor = SensorSamplesX(s);
+  for (double lambda : spectrum.wavelengths) {
+    const double w = std::max(
+        AngularSpectrumWindowSize(grid, -t.HalfWidthX(), t.HalfWidthX(), sensor, a.first, lambda),
+        AngularSpectrumWindowSize(grid, -t.HalfWidthX(), t.HalfWidthX(), sensor, a.last, lambda));
+    c.window = std::max(c.window, static_cast<int>(std::min(w, 2e9)));
+    c.bytes += 16 * w;
+    // A transfer function (a square root and a sine a bin) and a chirp-z
+    // inverse onto the sensor (three transforms of the window and pixels).
+    const double n = w + sensor.n;
+    c.plane_seconds += 2e-8 * w + 3 * 5e-9 * n * std::log2(n);
+  }
+  return c;
+}
+
+std::string Reuse(const SharedCost& c, std::size_t wavelengths, int planes) {
+  return "the grating's field and its angular spectrum made once per wavelength (" +
+         std::to_string(wavelengths) + ", a window of " + std::to_string(c.window) +
+         " samples); each of the " + std::to_string(planes) +
+         " planes one transfer function and one inverse transform onto the sensor";
+}
+
+}  // namespace
+
+const char* SweepParameterName(SweepParameter p) {
+  switch (p) {
+    case SweepParameter::kDistance:
+      return "DISTANCE";
+    case SweepParameter::kAngleX:
+      return "ANGLE_X";
+    case SweepParameter::kSourceX:
+      return "SOURCE_X";
+    case SweepParameter::kWavelength:
+      return "WAVELENGTH";
+  }
+  return "?";
+}
+
+const char* SweepFieldName(SweepParameter p) {
+  switch (p) {
+    case SweepParameter::kDistance:
+      return "distance";
+    case SweepParameter::kAngleX:
+      return "source.planeWave.angleX";
+    case SweepParameter::kSourceX:
+      return "source.pointSource.x";
+    case SweepParameter::kWavelength:
+      return "spectrum.wavelengths";
+  }
+  return "?";
+}
+
+const char* SweepUnit(SweepParameter p) { return p == SweepParameter::kAngleX ? "rad" : "m"; }
+
+double SweepValue(const SweepAxis& axis, int index) {
+  if (axis.count <= 1) return axis.first;
+  if (index == axis.count - 1) return axis.last;
+  return axis.first + (axis.last - axis.first) * index / (axis.count - 1);
+}
+
+SceneDesc SweepPlaneScene(const SceneDesc& scene, const SweepAxis& axis, int index) {
+  SceneDesc s = scene;
+  const double v = SweepValue(axis, index);
+  switch (axis.parameter) {
+    case SweepParameter::kDistance:
+      s.distance = v;
+      break;
+    case SweepParameter::kAngleX:
+      if (auto* p = std::get_if<PlaneWave>(&s.source)) p->angle_x = v;
+      break;
+    case SweepParameter::kSourceX:
+      if (auto* p = std::get_if<PointSource>(&s.source)) p->x = v;
+      break;
+    case SweepParameter::kWavelength:
+      s.spectrum = WavelengthList{{v}, {}};
+      break;
+  }
+  return s;
+}
+
+Status ValidateSweep(const SceneDesc& scene, const SweepAxis& axis, const RenderLimits& limits,
+                     int max_planes) {
+  if (axis.count < 1 || axis.count > max_planes) {
+    return InvalidArgumentError("axis.count must be 1.." + std::to_string(max_planes) + ", got " +
+                                std::to_string(axis.count));
+  }
+  if (!std::isfinite(axis.first)) {
+    return InvalidArgumentError("axis.first must be a finite number, got " +
+                                FormatNumber(axis.first));
+  }
+  if (!std::isfinite(axis.last)) {
+    return InvalidArgumentError("axis.last must be a finite number, got " +
+                                FormatNumber(axis.last));
+  }
+  if (axis.last < axis.first) {
+    return InvalidArgumentError("axis.last must be >= axis.first (a sweep runs upward), got " +
+                                FormatNumber(axis.last) + " < " + FormatNumber(axis.first));
+  }
+  if (axis.count > 1 && !(axis.last > axis.first)) {
+    return InvalidArgumentError("axis.last must be > axis.first for " + std::to_string(axis.count) +
+                                " planes (the range " + FormatNumber(axis.first) + ".." +
+                                FormatNumber(axis.last) + " is empty)");
+  }
+  if (axis.parameter == SweepParameter::kAngleX &&
+      !std::holds_alternative<PlaneWave>(scene.source)) {
+    return InvalidArgumentError(
+        "axis.parameter ANGLE_X sweeps source.planeWave.angleX: the scene's source must be a "
+        "planeWave");
+  }
+  if (axis.parameter == SweepParameter::kSourceX &&
+      !std::holds_alternative<PointSource>(scene.source)) {
+    return InvalidArgumentError(
+        "axis.parameter SOURCE_X sweeps source.pointSource.x: the scene's source must be a "
+        "pointSource");
+  }
+  // Every plane's scene (cheap: no transmittance is sampled); the first
+  // failure names its plane.
+  for (int i = 0; i < axis.count; ++i) {
+    if (Status s = ValidateScene(SweepPlaneScene(scene, axis, i), limits); !s.ok()) {
+      return Status(s.code(), PlaneName(axis, i) + ": " + s.message());
+    }
+  }
+  return OkStatus();
+}
+
+StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
+                                const RenderOptions& options, int max_planes) {
+  FRINGE_RETURN_IF_ERROR(ValidateSweep(scene, axis, options.limits, max_planes));
+  FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
+  const Spectrum spectrum = SpectrumOf(scene);
+  SweepChoice c;
+  RenderOptions dry = options;
+  dry.progress = nullptr;
+  if (SharedSpectrumApplies(scene, axis, *t)) {
+    StatusOr<Grid1D> grid = SharedGrid(scene, axis, *t, spectrum, options.limits);
+    if (grid.ok()) {
+      const SharedCost cost = PredictShared(scene, axis, *grid, *t, spectrum);
+      if (cost.bytes <= kMaxSharedBytes) {
+        c.method = Method::kAngularSpectrum;
+        c.shared_spectrum = true;
+        c.reason = std::string(scene.method == Method::kAuto ? "AUTO: " : "") +
+                   "ANGULAR_SPECTRUM for every plane: exact scalar theory at each distance, and "
+                   "one angular spectrum of the grating's field serves them all";
+        c.reuse = Reuse(cost, spectrum.wavelengths.size(), axis.count);
+        // The checks' single renders, and the planes.
+        double checks = 0;
+        for (int i : {0, axis.count / 2, axis.count - 1}) {
+          StatusOr<RenderPlan> p = PlanScene(SweepPlaneScene(scene, axis, i), dry);
+          if (p.ok()) checks += p->predicted_seconds;
+        }
+        c.predicted_seconds = checks + axis.count * cost.plane_seconds;
+        return c;
+      }
+    }
+  }
+  const std::vector<int> planned = PlannedIndices(axis.count);
+  c.planned_planes = static_cast<int>(planned.size());
+  int worst = -1;
+  std::string worst_reason;
+  double seconds = 0;
+  for (int i : planned) {
+    FRINGE_RETURN_IF_ERROR(CheckCancel(options));
+    SceneDesc plane = SweepPlaneScene(scene, axis, i);
+    StatusOr<RenderPlan> p = PlanScene(plane, dry);
+    if (!p.ok()) return Status(p.status().code(), PlaneName(axis, i) + ": " + p.status().message());
+    seconds += p->predicted_seconds;
+    const Method m = p->diagnostics.method;
+    if (worst < 0 || MethodRank(m) > MethodRank(c.method)) {
+      worst = i;
+      c.method = m;
+      worst_reason = p->diagnostics.reason;
+    }
+  }
+  c.predicted_seconds = seconds * axis.count / std::max<std::size_t>(1, planned.size());
+  if (scene.method != Method::kAuto) {
+    c.method = scene.method;
+    c.reason = std::string(MethodName(scene.method)) + " as requested, for every plane";
+  } else {
+    c.reason = "AUTO: " + std::string(MethodName(c.method)) +
+               " for every plane, the most exact of AUTO's choices over " +
+               std::to_string(planned.size()) +
+               " planned planes (the worst plane decides: " + PlaneName(axis, worst) + ": " +
+               worst_reason + ")";
+  }
+  c.reuse = "each plane rendered as its own scene by " + std::string(MethodName(c.method)) +
+            ", reusing what the caches hold (a prepared WDF, the angular spectrum's transfer "
+            "functions)";
+  return c;
+}
+
+namespace {
+
+// The line carpet (sweep.h): every plane from one angular spectrum per
+// wavelength, checked against single renders of three planes.
+class SharedSpectrumSweep {
+ public:
+  SharedSpectrumSweep(const SceneDesc& scene, const SweepAxis& axis, const RenderOptions& options,
+                      const SweepChoice& choice)
+      : scene_(scene), axis_(axis), options_(options), choice_(choice) {}
+
+  StatusOr<SweepResult> Run(const SweepSink& sink) {
+    FRINGE_ASSIGN_OR_RETURN(t_, MakeTransmittance(scene_.grating));
+    spectrum_ = SpectrumOf(scene_);
+    FRINGE_ASSIGN_OR_RETURN(grid_, SharedGrid(scene_, axis_, *t_, spectrum_, options_.limits));
+    const Grid1D sensor = SensorSamplesX(scene_);
+    Progress("prepare", 0);
+    for (double lambda : spectrum_.wavelengths) {
+      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      const Field1D f = FieldAfterGrating(SampleX(*t_, grid_, lambda), scene_.source, lambda);
+      FRINGE_ASSIGN_OR_RETURN(
+          AngularSpectrumLine line,
+          AngularSpectrumLine::Prepare(f, axis_.first, axis_.last, lambda, sensor,
+                                       {.threads = 1, .tolerance = scene_.tolerance}));
+      lines_.push_back(std::move(line));
+    }
+    FRINGE_RETURN_IF_ERROR(Check());
+    SweepResult result;
+    result.choice = choice_;
+    result.checked_planes = checked_;
+    result.check_difference = difference_;
+    // Planes in batches, one per thread, streamed in order.
+    const int threads = ThreadsFor(options_.threads);
+    for (int begin = 0; begin < axis_.count; begin += threads) {
+      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      const int n = std::min(threads, axis_.count - begin);
+      std::vector<std::optional<StatusOr<RenderedImage>>> batch(static_cast<std::size_t>(n));
+      ParallelFor(n, threads, [&](int b, int e) {
+        for (int k = b; k < e; ++k) batch[static_cast<std::size_t>(k)] = Plane(begin + k);
+      });
+      for (int k = 0; k < n; ++k) {
+        StatusOr<RenderedImage>& img = *batch[static_cast<std::size_t>(k)];
+        if (!img.ok()) {
+          return Status(img.status().code(),
+                        PlaneName(axis_, begin + k) + ": " + img.status().message());
+        }
+        Finish(&img->diagnostics);
+        FRINGE_RETURN_IF_ERROR(
+            CancelledUnless(sink.plane(begin + k, SweepValue(axis_, begin + k), std::move(*img))));
+        ++result.planes;
+      }
+      Progress("sweep", double(begin + n) / axis_.count);
+    }
+    return result;
+  }
+
+ private:
+  void Progress(const std::string& stage, double f) const {
+    if (options_.progress) options_.progress(stage, f);
+  }
+
+  // Plane `i` from the shared spectra: the wavelengths' intensities
+  // composed as a single render composes them.
+  StatusOr<RenderedImage> Plane(int i) const {
+    const double z = SweepValue(axis_, i);
+    const SceneDesc plane = SweepPlaneScene(scene_, axis_, i);
+    std::vector<std::vector<double>> spectral;
+    std::vector<Warning> warnings;
+    for (const AngularSpectrumLine& line : lines_) {
+      FRINGE_ASSIGN_OR_RETURN(Propagated1D r, line.At(z));
+      std::vector<double> one(r.field.values.size());
+      for (std::size_t j = 0; j < one.size(); ++j) one[j] = std::norm(r.field.values[j]);
+      spectral.push_back(std::move(one));
+      MergeWarnings(std::move(r.warnings), &warnings);
+    }
+    FRINGE_ASSIGN_OR_RETURN(RenderedImage img, ComposeImage(plane, spectrum_, std::move(spectral)));
+    RenderDiagnostics& d = img.diagnostics;
+    d = template_;
+    d.warnings = std::move(warnings);
+    const Regime regime = SceneRegimeOf(plane, *t_, spectrum_);
+    d.fresnel_number = regime.fresnel_number;
+    d.max_angle = regime.max_angle;
+    return img;
+  }
+
+  // Single renders of the first, middle and last planes, against the
+  // sweep's: their own estimate plus the largest difference bounds every
+  // plane's error.
+  Status Check() {
+    for (int i : {0, axis_.count / 2, axis_.count - 1}) {
+      if (std::find(checked_.begin(), checked_.end(), i) != checked_.end()) continue;
+      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      Progress("check (plane " + std::to_string(i) + ")", 0);
+      SceneDesc plane = SweepPlaneScene(scene_, axis_, i);
+      plane.method = Method::kAngularSpectrum;
+      RenderOptions single = options_;
+      single.progress = nullptr;
+      StatusOr<RenderedImage> one = RenderScene(plane, single);
+      if (!one.ok()) {
+        return Status(one.status().code(), PlaneName(axis_, i) + ": " + one.status().message());
+      }
+      FRINGE_ASSIGN_OR_RETURN(const RenderedImage mine, Plane(i));
+      difference_ = std::max(difference_, RelativeL2(mine.pixels, one->pixels));
+      estimate_ = std::max(estimate_, one->diagnostics.estimated_error);
+      if (checked_.empty()) template_ = one->diagnostics;
+      checked_.push_back(i);
+    }
+    template_.method = Method::kAngularSpectrum;
+    template_.reason = choice_.reason + "; " + choice_.reuse;
+    template_.grating_samples_x = grid_.n;
+    template_.grating_pitch_x = grid_.pitch;
+    template_.grating_samples_y = 0;
+    template_.grating_pitch_y = 0;
+    template_.estimated_error = estimate_ + difference_;
+    std::string planes;
+    for (int i : checked_) planes += (planes.empty() ? "" : ", ") + std::to_string(i);
+    template_.error_basis = "single renders of planes " + planes + " (their own estimate " +
+                            FormatNumber(estimate_, 2) +
+                            "), plus the largest difference of the sweep's planes from them (" +
+                            FormatNumber(difference_, 2) + ")";
+    template_.store_uses.clear();
+    template_.warnings.clear();
+    template_.ladder_refinements = 0;
+    return OkStatus();
+  }
+
+  void Finish(RenderDiagnostics* d) const {
+    if (d->estimated_error > scene_.tolerance) {
+      d->warnings.push_back({WarningCode::kOverTolerance,
+                             "the sweep's estimate " + FormatNumber(d->estimated_error, 2) + " (" +
+                                 d->error_basis + ") is over the tolerance " +
+                                 FormatNumber(scene_.tolerance) +
+                                 ": raise samplingFactor, or sweep fewer planes per call"});
+    }
+  }
+
+  const SceneDesc& scene_;
+  const SweepAxis& axis_;
+  const RenderOptions& options_;
+  const SweepChoice& choice_;
+  std::unique_ptr<Transmittance> t_;
+  Spectrum spectrum_;
+  Grid1D grid_;
+  std::vector<AngularSpectrumLine> lines_;
+  std::vector<int> checked_;
+  double difference_ = 0, estimate_ = 0;
+  RenderDiagnostics template_;
+};
+
+StatusOr<SweepResult> PlaneByPlane(const SceneDesc& scene, const SweepAxis& axis,
+                                   const RenderOptions& options, const SweepChoice& choice,
+                                   const SweepSink& sink) {
+  SweepResult result;
+  result.choice = choice;
+  for (int i = 0; i < axis.count; ++i) {
+    FRINGE_RETURN_IF_ERROR(CheckCancel(options));
+    SceneDesc plane = SweepPlaneScene(scene, axis, i);
+    plane.method = choice.method;
+    RenderOptions one = options;
+    if (options.progress) {
+      one.progress = [&options, i, n = axis.count](const std::string& stage, double f) {
+        options.progress(
+            "plane " + std::to_string(i + 1) + " of " + std::to_string(n) + ": " + stage,
+            (i + std::clamp(f, 0.0, 1.0)) / n);
+      };
+    }
+    StatusOr<RenderedImage> img = RenderScene(plane, one);
+    if (!img.ok()) {
+      return Status(img.status().code(), PlaneName(axis, i) + ": " + img.status().message());
+    }
+    img->diagnostics.reason = choice.reason + "; this plane: " + img->diagnostics.reason;
+    FRINGE_RETURN_IF_ERROR(CancelledUnless(sink.plane(i, SweepValue(axis, i), std::move(*img))));
+    ++result.planes;
+  }
+  return result;
+}
+
+}  // namespace
+
+StatusOr<SweepResult> RenderSweep(const SceneDesc& scene, const SweepAxis& axis,
+                                  const RenderOptions& options, const SweepSink& sink,
+                                  int max_planes) {
+  if (options.plan != nullptr) return InvalidArgumentError("a sweep has no dry run: PlanSweep");
+  const auto start = std::chrono::steady_clock::now();
+  if (options.progress) options.progress("plan", 0);
+  FRINGE_ASSIGN_OR_RETURN(const SweepChoice choice, PlanSweep(scene, axis, options, max_planes));
+  if (sink.start) FRINGE_RETURN_IF_ERROR(CancelledUnless(sink.start(choice)));
+  StatusOr<SweepResult> r = choice.shared_spectrum
+                                ? SharedSpectrumSweep(scene, axis, options, choice).Run(sink)
+                                : PlaneByPlane(scene, axis, options, choice, sink);
+  if (r.ok()) {
+    r->compute_seconds =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  }
+  return r;
+}
+
+}  // namespace fringe
