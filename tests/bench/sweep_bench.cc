@@ -33,8 +33,10 @@ fringe::SweepAxis Axis(const fringe::SceneDesc& s) {
   return {fringe::SweepParameter::kDistance, s.distance / kPlanes, s.distance, kPlanes};
 }
 
+// Both warm: FFTW's plans and the caches made by a first call first.
 void BM_OneRender(benchmark::State& state) {
   const fringe::SceneDesc s = Talbot(state.range(0) * 1e-6);
+  (void)fringe::RenderScene(s);
   for (auto _ : state) {
     auto r = fringe::RenderScene(s);
     if (!r.ok()) {
@@ -47,6 +49,8 @@ void BM_OneRender(benchmark::State& state) {
 
 void BM_Sweep(benchmark::State& state) {
   const fringe::SceneDesc s = Talbot(state.range(0) * 1e-6);
+  (void)fringe::RenderSweep(s, Axis(s), {},
+                            {nullptr, [](int, double, fringe::RenderedImage&&) { return true; }});
   for (auto _ : state) {
     double sum = 0;
     auto r = fringe::RenderSweep(s, Axis(s), {},

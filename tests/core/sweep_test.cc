@@ -87,7 +87,7 @@ TEST(Sweep, TalbotCarpetSelfImagesAtZtAndShiftsByHalfAPeriodAtHalfOfIt) {
   const SceneDesc bounded = Grating(1e-3);
   const Swept carpet = Sweep(bounded, Carpet());
   ASSERT_EQ(carpet.planes.size(), 32u);
-  EXPECT_TRUE(carpet.choice.shared_spectrum) << carpet.choice.reason;
+  EXPECT_TRUE(carpet.choice.shared) << carpet.choice.reason;
   EXPECT_EQ(carpet.choice.method, Method::kAngularSpectrum);
   EXPECT_NEAR(carpet.values[15], kTalbot / 2, 1e-15);
   EXPECT_NEAR(carpet.values[31], kTalbot, 1e-15);
@@ -102,7 +102,7 @@ TEST(Sweep, TalbotCarpetSelfImagesAtZtAndShiftsByHalfAPeriodAtHalfOfIt) {
   // of each plane (the next test).
   const Swept exact = Sweep(Grating(0), Carpet());
   ASSERT_EQ(exact.planes.size(), 32u);
-  EXPECT_FALSE(exact.choice.shared_spectrum);
+  EXPECT_TRUE(exact.choice.shared) << exact.choice.reason;  // its orders, once
   EXPECT_GT(CorrelationWithGrating(exact.planes[31], bounded), 0.9);
   EXPECT_LT(CorrelationWithGrating(exact.planes[15], bounded), -0.9);
   double worst = 0;
@@ -129,7 +129,7 @@ TEST(Sweep, EveryPlaneIsWithinTheToleranceOfASingleRenderOfIt) {
   const SweepAxis axis{SweepParameter::kDistance, 0.2e-3, 3e-3, 12};
   const Swept carpet = Sweep(s, axis);
   ASSERT_EQ(carpet.planes.size(), 12u);
-  ASSERT_TRUE(carpet.choice.shared_spectrum);
+  ASSERT_TRUE(carpet.choice.shared);
   for (int i = 0; i < 12; ++i) {
     SceneDesc one = SweepPlaneScene(s, axis, i);
     EXPECT_DOUBLE_EQ(one.distance, carpet.values[i]);
@@ -151,7 +151,7 @@ TEST(Sweep, AngleAndWavelengthSweepsRenderEachPlanesScene) {
   const SweepAxis angle{SweepParameter::kAngleX, 0, 0.02, 3};
   const Swept tilted = Sweep(s, angle);
   ASSERT_EQ(tilted.planes.size(), 3u);
-  EXPECT_FALSE(tilted.choice.shared_spectrum);
+  EXPECT_FALSE(tilted.choice.shared);
   for (int i = 0; i < 3; ++i) {
     SceneDesc one = SweepPlaneScene(s, angle, i);
     EXPECT_DOUBLE_EQ(std::get<PlaneWave>(one.source).angle_x, 0.01 * i);
@@ -177,7 +177,7 @@ TEST(Sweep, AutoTakesTheMostExactMethodAnyPlaneNeeds) {
   const SweepAxis axis{SweepParameter::kDistance, 0.5e-3, 0.5, 5};
   StatusOr<SweepChoice> c = PlanSweep(s, axis, {});
   ASSERT_TRUE(c.ok()) << c.status().message();
-  EXPECT_FALSE(c->shared_spectrum);
+  EXPECT_FALSE(c->shared);
   int worst = -1;
   for (int i = 0; i < axis.count; ++i) {
     StatusOr<RenderedImage> one = RenderScene(SweepPlaneScene(s, axis, i));

@@ -79,6 +79,17 @@ bool SharedSpectrumApplies(const SceneDesc& s, const SweepAxis& a, const Transmi
          std::holds_alternative<GaussianBeam>(s.source);
 }
 
+// Whether the unbounded grating's orders serve every plane: a line along x
+// swept in distance through free space under a plane wave, by a method its
+// orders render (AUTO: ANGULAR_SPECTRUM, their exact sum).
+bool SharedOrdersApply(const SceneDesc& s, const SweepAxis& a, const Transmittance& t) {
+  if (a.parameter != SweepParameter::kDistance || !s.elements.empty()) return false;
+  if (s.sensor.pixels_y != 1 || !IsUnboundedPeriodic(t)) return false;
+  if (!t.IsSeparable() || !t.YProfile().IsOpen()) return false;
+  if (s.method == Method::kFraunhofer) return false;
+  return std::holds_alternative<PlaneWave>(s.source);
+}
+
 Spectrum SpectrumOf(const SceneDesc& s) {
   if (!s.spectrum) return DefaultSpectrum();
   StatusOr<Spectrum> sp = MakeSpectrum(*s.spectrum);
@@ -261,13 +272,31 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
   SweepChoice c;
   RenderOptions dry = options;
   dry.progress = nullptr;
+  if (SharedOrdersApply(scene, axis, *t)) {
+    c.method = scene.method == Method::kAuto ? Method::kAngularSpectrum : scene.method;
+    c.shared = true;
+    c.reason = std::string(scene.method == Method::kAuto ? "AUTO: " : "") + MethodName(c.method) +
+               " for every plane: an unbounded periodic grating's diffraction orders" +
+               (c.method == Method::kAngularSpectrum ? ", summed exactly at each distance" : "");
+    c.reuse = "the orders' coefficients made once per wavelength (" +
+              std::to_string(spectrum.wavelengths.size()) + "); each of the " +
+              std::to_string(axis.count) +
+              " planes the orders' phases and their sum at the sensor's points";
+    double checks = 0, one = 0;
+    for (int i : {0, axis.count / 2, axis.count - 1}) {
+      StatusOr<RenderPlan> p = PlanScene(SweepPlaneScene(scene, axis, i), dry);
+      if (p.ok()) checks += p->predicted_seconds, one = p->predicted_seconds;
+    }
+    c.predicted_seconds = checks + axis.count * 0.5 * one;
+    return c;
+  }
   if (SharedSpectrumApplies(scene, axis, *t)) {
     StatusOr<Grid1D> grid = SharedGrid(scene, axis, *t, spectrum, options.limits);
     if (grid.ok()) {
       const SharedCost cost = PredictShared(scene, axis, *grid, *t, spectrum);
       if (cost.bytes <= kMaxSharedBytes) {
         c.method = Method::kAngularSpectrum;
-        c.shared_spectrum = true;
+        c.shared = true;
         c.reason = std::string(scene.method == Method::kAuto ? "AUTO: " : "") +
                    "ANGULAR_SPECTRUM for every plane: exact scalar theory at each distance, and "
                    "one angular spectrum of the grating's field serves them all";
@@ -320,35 +349,36 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
 
 namespace {
 
-// The line carpet (sweep.h): every plane from one angular spectrum per
-// wavelength, checked against single renders of three planes.
-class SharedSpectrumSweep {
+// One wavelength's intensity on the sensor at a distance, from work
+// prepared once.
+struct LineIntensity {
+  std::vector<double> intensity;
+  std::vector<Warning> warnings;
+};
+using PreparedLine = std::function<StatusOr<LineIntensity>(double z)>;
+
+// A line's carpet (sweep.h): every plane from one prepared line per
+// wavelength (the field's angular spectrum, or an unbounded grating's
+// orders), checked against single renders of three planes.
+class SharedLineSweep {
  public:
-  SharedSpectrumSweep(const SceneDesc& scene, const SweepAxis& axis, const RenderOptions& options,
-                      const SweepChoice& choice)
+  SharedLineSweep(const SceneDesc& scene, const SweepAxis& axis, const RenderOptions& options,
+                  const SweepChoice& choice)
       : scene_(scene), axis_(axis), options_(options), choice_(choice) {}
 
   StatusOr<SweepResult> Run(const SweepSink& sink) {
     FRINGE_ASSIGN_OR_RETURN(t_, MakeTransmittance(scene_.grating));
     spectrum_ = SpectrumOf(scene_);
-    FRINGE_ASSIGN_OR_RETURN(grid_, SharedGrid(scene_, axis_, *t_, spectrum_, options_.limits));
-    const Grid1D sensor = SensorSamplesX(scene_);
     Progress("prepare", 0);
-    for (double lambda : spectrum_.wavelengths) {
-      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
-      const Field1D f = FieldAfterGrating(SampleX(*t_, grid_, lambda), scene_.source, lambda);
-      FRINGE_ASSIGN_OR_RETURN(
-          AngularSpectrumLine line,
-          AngularSpectrumLine::Prepare(f, axis_.first, axis_.last, lambda, sensor,
-                                       {.threads = 1, .tolerance = scene_.tolerance}));
-      lines_.push_back(std::move(line));
-    }
+    FRINGE_RETURN_IF_ERROR(IsUnboundedPeriodic(*t_) ? PrepareOrders() : PrepareSpectra());
     FRINGE_RETURN_IF_ERROR(Check());
     SweepResult result;
     result.choice = choice_;
     result.checked_planes = checked_;
     result.check_difference = difference_;
     // Planes in batches, one per thread, streamed in order.
+    // (A plane a thread per batch: a batch is all the sweep holds, whatever
+    // the count. Four a thread had been 3x slower here.)
     const int threads = ThreadsFor(options_.threads);
     for (int begin = 0; begin < axis_.count; begin += threads) {
       FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
@@ -378,18 +408,59 @@ class SharedSpectrumSweep {
     if (options_.progress) options_.progress(stage, f);
   }
 
-  // Plane `i` from the shared spectra: the wavelengths' intensities
+  // Each wavelength's angular spectrum of the field after the grating.
+  Status PrepareSpectra() {
+    FRINGE_ASSIGN_OR_RETURN(grid_, SharedGrid(scene_, axis_, *t_, spectrum_, options_.limits));
+    const Grid1D sensor = SensorSamplesX(scene_);
+    for (double lambda : spectrum_.wavelengths) {
+      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      const Field1D f = FieldAfterGrating(SampleX(*t_, grid_, lambda), scene_.source, lambda);
+      FRINGE_ASSIGN_OR_RETURN(
+          AngularSpectrumLine line,
+          AngularSpectrumLine::Prepare(f, axis_.first, axis_.last, lambda, sensor,
+                                       {.threads = 1, .tolerance = scene_.tolerance},
+                                       /*float_phase=*/true));
+      lines_.push_back([line = std::move(line)](double z) -> StatusOr<LineIntensity> {
+        FRINGE_ASSIGN_OR_RETURN(Propagated1D r, line.At(z));
+        LineIntensity out{std::vector<double>(r.field.values.size()), std::move(r.warnings)};
+        for (std::size_t j = 0; j < out.intensity.size(); ++j)
+          out.intensity[j] = std::norm(r.field.values[j]);
+        return out;
+      });
+    }
+    return OkStatus();
+  }
+
+  // Each wavelength's orders of the unbounded grating.
+  Status PrepareOrders() {
+    const Grid1D sensor = SensorSamplesX(scene_);
+    const double sine = std::sin(std::get<PlaneWave>(scene_.source).angle_x);
+    for (double lambda : spectrum_.wavelengths) {
+      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      FRINGE_ASSIGN_OR_RETURN(
+          PeriodicOrders orders,
+          PeriodicOrders::Prepare(*t_, sine, lambda, axis_.first, choice_.method,
+                                  options_.limits.max_grating_samples, &sensor));
+      const int m = orders.samples_per_period();
+      grid_ = Grid1D{m, t_->PeriodX() / m, -0.5 * t_->PeriodX() + 0.5 * t_->PeriodX() / m};
+      lines_.push_back([orders = std::move(orders), sensor](double z) -> StatusOr<LineIntensity> {
+        FRINGE_ASSIGN_OR_RETURN(PeriodicLine r, orders.Line(z, sensor, RayMapping::kExact));
+        return LineIntensity{std::move(r.intensity), std::move(r.warnings)};
+      });
+    }
+    return OkStatus();
+  }
+
+  // Plane `i` from the prepared lines: the wavelengths' intensities
   // composed as a single render composes them.
   StatusOr<RenderedImage> Plane(int i) const {
     const double z = SweepValue(axis_, i);
     const SceneDesc plane = SweepPlaneScene(scene_, axis_, i);
     std::vector<std::vector<double>> spectral;
     std::vector<Warning> warnings;
-    for (const AngularSpectrumLine& line : lines_) {
-      FRINGE_ASSIGN_OR_RETURN(Propagated1D r, line.At(z));
-      std::vector<double> one(r.field.values.size());
-      for (std::size_t j = 0; j < one.size(); ++j) one[j] = std::norm(r.field.values[j]);
-      spectral.push_back(std::move(one));
+    for (const PreparedLine& line : lines_) {
+      FRINGE_ASSIGN_OR_RETURN(LineIntensity r, line(z));
+      spectral.push_back(std::move(r.intensity));
       MergeWarnings(std::move(r.warnings), &warnings);
     }
     FRINGE_ASSIGN_OR_RETURN(RenderedImage img, ComposeImage(plane, spectrum_, std::move(spectral)));
@@ -411,7 +482,7 @@ class SharedSpectrumSweep {
       FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
       Progress("check (plane " + std::to_string(i) + ")", 0);
       SceneDesc plane = SweepPlaneScene(scene_, axis_, i);
-      plane.method = Method::kAngularSpectrum;
+      plane.method = choice_.method;
       RenderOptions single = options_;
       single.progress = nullptr;
       StatusOr<RenderedImage> one = RenderScene(plane, single);
@@ -424,7 +495,7 @@ class SharedSpectrumSweep {
       if (checked_.empty()) template_ = one->diagnostics;
       checked_.push_back(i);
     }
-    template_.method = Method::kAngularSpectrum;
+    template_.method = choice_.method;
     template_.reason = choice_.reason + "; " + choice_.reuse;
     template_.grating_samples_x = grid_.n;
     template_.grating_pitch_x = grid_.pitch;
@@ -460,7 +531,7 @@ class SharedSpectrumSweep {
   std::unique_ptr<Transmittance> t_;
   Spectrum spectrum_;
   Grid1D grid_;
-  std::vector<AngularSpectrumLine> lines_;
+  std::vector<PreparedLine> lines_;  // per wavelength
   std::vector<int> checked_;
   double difference_ = 0, estimate_ = 0;
   RenderDiagnostics template_;
@@ -504,9 +575,8 @@ StatusOr<SweepResult> RenderSweep(const SceneDesc& scene, const SweepAxis& axis,
   if (options.progress) options.progress("plan", 0);
   FRINGE_ASSIGN_OR_RETURN(const SweepChoice choice, PlanSweep(scene, axis, options, max_planes));
   if (sink.start) FRINGE_RETURN_IF_ERROR(CancelledUnless(sink.start(choice)));
-  StatusOr<SweepResult> r = choice.shared_spectrum
-                                ? SharedSpectrumSweep(scene, axis, options, choice).Run(sink)
-                                : PlaneByPlane(scene, axis, options, choice, sink);
+  StatusOr<SweepResult> r = choice.shared ? SharedLineSweep(scene, axis, options, choice).Run(sink)
+                                          : PlaneByPlane(scene, axis, options, choice, sink);
   if (r.ok()) {
     r->compute_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -16,6 +16,9 @@
 //       Its planes are checked against single renders of the first, middle
 //       and last planes, and each plane's estimate is what those renders
 //       estimate plus the largest difference found;
+//   an unbounded periodic grating swept in distance under a plane wave:
+//       its orders' coefficients are made once per wavelength
+//       (PeriodicOrders) and each plane is their phases and sum;
 //   anything else: each plane is a render of its own scene by the sweep's
 //       method, reusing what the caches hold (the prepared WDF in the
 //       server's store, the angular spectrum's transfer functions).
@@ -62,7 +65,9 @@ Status ValidateSweep(const SceneDesc& scene, const SweepAxis& axis, const Render
 struct SweepChoice {
   Method method = Method::kAuto;
   std::string reason;
-  bool shared_spectrum = false;  // the line carpet's one angular spectrum per wavelength
+  // The line carpet's: one angular spectrum (or an unbounded grating's
+  // orders) per wavelength serves every plane.
+  bool shared = false;
   std::string reuse;             // what is made once and what each plane costs
   int planned_planes = 0;        // planes planned to choose the method (AUTO)
   double predicted_seconds = 0;  // single-threaded, every plane (0: not predicted)

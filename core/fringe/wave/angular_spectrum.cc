@@ -9,6 +9,7 @@
 
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
+#include "fringe/planning/sampling.h"
 #include "fringe/wave/fft.h"
 #include "fringe/wave/propagation_internal.h"
 
@@ -124,6 +125,11 @@ Complex UnitPhase(double turns) {
   return {std::cos(a), std::sin(a)};
 }
 
+// exp(i 2 pi turns) in double.
+Complex UnitPhaseExact(double turns) {
+  return std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns)));
+}
+
 std::shared_ptr<const Transfer> ComputeTransfer(const TransferKey& k, int threads) {
   auto t = std::make_shared<Transfer>();
   t->hx = k.nx / 2;
@@ -221,7 +227,8 @@ double AngularSpectrumWindowSize(const Grid1D& input, double support_lo, double 
 StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input, double z_min,
                                                            double z_max, double lambda,
                                                            const Grid1D& sensor,
-                                                           const PropagationOptions& options) {
+                                                           const PropagationOptions& options,
+                                                           bool float_phase) {
   FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z_min, lambda, sensor));
   FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z_max, lambda, sensor));
   if (!(z_min <= z_max)) {
@@ -230,10 +237,29 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
   }
   const internal::Span support = internal::SupportOf(input), target = internal::SpanOf(sensor);
   // The nearest plane needs the most padding, the farthest the widest passband.
-  const internal::Window w = internal::ChooseWindow(
-      input.grid, sensor, PaddingFor(z_min, support, options.padding), options.max_window_samples,
-      std::max(PassbandExtent(support, target, z_min, lambda),
-               PassbandExtent(support, target, z_max, lambda)));
+  const int padding = PaddingFor(z_min, support, options.padding);
+  const double extent = std::max(PassbandExtent(support, target, z_min, lambda),
+                                 PassbandExtent(support, target, z_max, lambda));
+  internal::Window w =
+      internal::ChooseWindow(input.grid, sensor, padding, options.max_window_samples, extent);
+  FRINGE_RETURN_IF_ERROR(internal::CheckWindow(w, "ANGULAR_SPECTRUM", "x"));
+  // A sensor on every stride-th window sample (a sweep's grid, laid so): a
+  // window of a whole number of strides lets each plane fold its spectrum
+  // to window / stride bins, one inverse FFT of that size, and read the
+  // sensor's points as they are.
+  int first = 0, stride = 0;
+  const bool strided = internal::SensorOnWindow(w.grid, sensor, &first, &stride) && stride > 1 &&
+                       NextFftSize(stride) == stride;
+  if (strided && w.grid.n % stride != 0) {
+    const long long n =
+        static_cast<long long>(stride) * NextFftSize((w.grid.n + stride - 1) / stride);
+    if (n <= options.max_window_samples) {
+      const internal::Window wider = internal::ChooseWindow(
+          input.grid, sensor, padding, options.max_window_samples,
+          std::max(extent, (static_cast<double>(n) - 0.5) * input.grid.pitch));
+      if (wider.grid.n == n) w = wider;
+    }
+  }
   FRINGE_RETURN_IF_ERROR(internal::CheckWindow(w, "ANGULAR_SPECTRUM", "x"));
   FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(w, "ANGULAR_SPECTRUM", "x"));
   AngularSpectrumLine line;
@@ -244,8 +270,14 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
   line.z_min_ = z_min;
   line.z_max_ = z_max;
   line.options_ = options;
+  line.float_phase_ = float_phase;
   line.spectrum_ = internal::Embed(input, w);
   line.inverse_ = internal::MakeInverseAxis(w.grid, sensor);
+  if (internal::SensorOnWindow(w.grid, sensor, &first, &stride) && stride > 1 &&
+      w.grid.n % stride == 0) {
+    line.fold_first_ = first;
+    line.fold_stride_ = stride;
+  }
   line.axial_.resize(static_cast<std::size_t>(w.grid.n));
   const double inv2 = 1 / (lambda * lambda);
   for (int b = 0; b < w.grid.n; ++b) {
@@ -253,6 +285,13 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
     line.axial_[static_cast<std::size_t>(b)] = u * u < inv2 ? std::sqrt(inv2 - u * u) : 0;
   }
   FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(line.spectrum_.data());
+  if (line.fold_stride_ > 1) {
+    // The sensor's first sample's shift, once: bin k times exp(i 2 pi k first / n).
+    for (int k = 0; k < w.grid.n; ++k) {
+      line.spectrum_[static_cast<std::size_t>(k)] *=
+          UnitPhaseExact(static_cast<double>(k) * first / w.grid.n);
+    }
+  }
   return line;
 }
 
@@ -268,7 +307,9 @@ StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
   out.sampling.window_x = window_.n;
   internal::Diagnose(support, input_.grid.pitch, target, z, lambda, "x", &out.sampling,
                      &out.warnings);
-  AlignedVector<Complex> a(spectrum_.size());
+  // Folded (fold_stride_ > 1): bin k adds into k mod n / stride.
+  const int bins = fold_stride_ > 1 ? window_.n / fold_stride_ : window_.n;
+  AlignedVector<Complex> a(static_cast<std::size_t>(bins));
   const double limit = options_.band_limit ? BandLimit(lambda, z, window_) : 1 / lambda;
   const Taper taper =
       MakeTaper(options_.band_limit, limit, ReachFrequency(support, target, z, lambda), lambda);
@@ -289,11 +330,20 @@ StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
     // phase in double: a float one's |H| is off 1 by 1e-7, and the power
     // a propagation conserves to 1e-10 drifts 3e-9.)
     const double turns = z * axial_[static_cast<std::size_t>(b)];  // reduced first: exact
-    a[static_cast<std::size_t>(b)] =
-        v * weight * std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns)));
+    a[static_cast<std::size_t>(b % bins)] +=
+        v * weight *
+        (float_phase_ ? UnitPhase(turns)
+                      : std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns))));
   }
   Report(total, evanescent, limited, lambda * taper.pass, options_.tolerance, &out.sampling,
          &out.warnings);
+  if (fold_stride_ > 1) {
+    FftPlan::Get1D(bins, FftDirection::kBackward).Execute(a.data());
+    out.field = Field1D(sensor_);
+    for (int j = 0; j < sensor_.n; ++j)
+      out.field[j] = a[static_cast<std::size_t>(j)] / double(window_.n);
+    return out;
+  }
   out.field = internal::InverseToSensor(a, window_, sensor_, options_.threads, inverse_.get());
   return out;
 }

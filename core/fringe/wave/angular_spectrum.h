@@ -35,9 +35,15 @@ class AngularSpectrumLine {
   // Errors: those PropagateAngularSpectrum returns before any work (a bad
   // grid or distance, RESOURCE_EXHAUSTED naming the window limit, a window
   // that would wrap onto the sensor).
+  // float_phase: each plane's transfer phase by float sine and cosine
+  // after an exact reduction in double (|H| within 1e-7 of 1, below the
+  // float32 images' resolution, at a third of the double functions' cost,
+  // which are most of a plane's time); else in double (power conserved to
+  // 1e-12).
   static StatusOr<AngularSpectrumLine> Prepare(const Field1D& input, double z_min, double z_max,
                                                double wavelength, const Grid1D& sensor,
-                                               const PropagationOptions& options = {});
+                                               const PropagationOptions& options = {},
+                                               bool float_phase = false);
   // The field on the sensor at `z` in [z_min, z_max] (INVALID_ARGUMENT
   // outside it), with that plane's diagnostics and warnings.
   StatusOr<Propagated1D> At(double z) const;
@@ -47,6 +53,10 @@ class AngularSpectrumLine {
   Field1D input_;  // kept for the diagnostics' support and pitch
   Grid1D sensor_, window_;
   double lambda_ = 0, z_min_ = 0, z_max_ = 0;
+  bool float_phase_ = false;
+  // The sensor on every fold_stride_-th window sample from fold_first_
+  // (> 1: each plane folds its spectrum and inverts window / stride bins).
+  int fold_first_ = 0, fold_stride_ = 0;
   PropagationOptions options_;
   AlignedVector<Complex> spectrum_;  // the input's forward transform on window_
   std::shared_ptr<const internal::InverseAxis> inverse_;  // onto the sensor (null: aligned)

@@ -3,12 +3,14 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <string>
 
 #include "fringe/base/aligned.h"
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
 #include "fringe/planning/sampling.h"
+#include "fringe/wave/czt.h"
 #include "fringe/wave/fft.h"
 
 namespace fringe {
@@ -165,15 +167,57 @@ StatusOr<Orders> OrdersOf(const Transmittance& t, double sine_in, double lambda,
 
 }  // namespace
 
-StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in, double lambda,
-                                          double distance, const Grid1D& sensor, Method method,
-                                          RayMapping mapping, int max_samples) {
-  FRINGE_ASSIGN_OR_RETURN(Orders o, OrdersOf(t, sine_in, lambda, distance, method, max_samples));
+struct PeriodicOrders::Data {
+  Orders orders;
+  double lambda = 0, nearest = 0;
+  Method method = Method::kAngularSpectrum;
+  // The orders' sum onto `sensor` as one chirp-z (a sweep's many planes
+  // onto one sensor), where prepared.
+  Grid1D sensor;
+  std::optional<ChirpZ> onto_sensor;
+};
+
+StatusOr<PeriodicOrders> PeriodicOrders::Prepare(const Transmittance& t, double sine_in,
+                                                 double lambda, double nearest, Method method,
+                                                 int max_samples, const Grid1D* sensor) {
+  FRINGE_ASSIGN_OR_RETURN(Orders o, OrdersOf(t, sine_in, lambda, nearest, method, max_samples));
+  auto data = std::make_shared<Data>();
+  if (sensor != nullptr && method != Method::kWdf && o.hi >= o.lo) {
+    // sum_k d_k exp(i 2 pi (lo + k) x_j / period) at x_j = x0 + j pitch:
+    // |.| is that of the chirp-z with alpha = x0 / period, beta = pitch /
+    // period (the order lo's phase has modulus 1).
+    data->sensor = *sensor;
+    data->onto_sensor.emplace(o.hi - o.lo + 1, sensor->n, sensor->origin / o.period,
+                              sensor->pitch / o.period, +1);
+  }
+  data->orders = std::move(o);
+  data->lambda = lambda;
+  data->nearest = nearest;
+  data->method = method;
+  PeriodicOrders out;
+  out.data_ = std::move(data);
+  return out;
+}
+
+int PeriodicOrders::samples_per_period() const { return data_->orders.line.samples_per_period; }
+
+StatusOr<PeriodicLine> PeriodicOrders::Line(double distance, const Grid1D& sensor,
+                                            RayMapping mapping) const {
+  // (The exact methods' decaying orders were counted at the nearest plane:
+  // a superset of what any farther one needs.)
+  if (!(distance >= data_->nearest * (1 - 1e-12))) {
+    return InvalidArgumentError("distance " + FormatNumber(distance) +
+                                " is nearer than the prepared " + FormatNumber(data_->nearest) +
+                                " m");
+  }
+  const Orders& o = data_->orders;
+  const double lambda = data_->lambda;
+  const Method method = data_->method;
   const int lo = o.lo, hi = o.hi;
   const double period = o.period, u0 = o.u0;
   const std::vector<Complex>& c = o.c;
   const bool exact = method == Method::kAngularSpectrum || method == Method::kRayleighSommerfeld;
-  PeriodicLine out = std::move(o.line);
+  PeriodicLine out = o.line;
   out.intensity.assign(static_cast<std::size_t>(sensor.n), 0.0);
   if (method == Method::kWdf) {
     // Harmonics of the intensity from the pairs of propagating orders.
@@ -220,10 +264,26 @@ StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in
     }
     d[static_cast<std::size_t>(k - lo)] = ck * phase;
   }
+  if (data_->onto_sensor && sensor == data_->sensor) {
+    AlignedVector<Complex> in(d.begin(), d.end()), y(static_cast<std::size_t>(sensor.n));
+    data_->onto_sensor->Apply(in.data(), y.data());
+    for (int j = 0; j < sensor.n; ++j)
+      out.intensity[static_cast<std::size_t>(j)] = std::norm(y[static_cast<std::size_t>(j)]);
+    return out;
+  }
   for (int j = 0; j < sensor.n; ++j) {
     out.intensity[static_cast<std::size_t>(j)] = std::norm(OrderSum(d, lo, sensor.at(j), period));
   }
   return out;
+}
+
+StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in, double lambda,
+                                          double distance, const Grid1D& sensor, Method method,
+                                          RayMapping mapping, int max_samples) {
+  FRINGE_ASSIGN_OR_RETURN(
+      const PeriodicOrders orders,
+      PeriodicOrders::Prepare(t, sine_in, lambda, distance, method, max_samples));
+  return orders.Line(distance, sensor, mapping);
 }
 
 }  // namespace fringe

@@ -16,6 +16,7 @@
 // order; their aliasing is estimated from the same at half the samples.
 #pragma once
 
+#include <memory>
 #include <vector>
 
 #include "fringe/base/grid.h"
@@ -46,6 +47,27 @@ struct PeriodicLine {
 StatusOr<PeriodicLine> RenderPeriodicLine(const Transmittance& t, double sine_in, double lambda,
                                           double distance, const Grid1D& sensor, Method method,
                                           RayMapping mapping, int max_samples);
+
+// The orders of RenderPeriodicLine prepared once for many distances (a
+// sweep): their coefficients from a period's cell averages (the exact
+// methods' decaying orders counted at the nearest distance); each plane
+// then costs the orders' phases and their sum at the sensor's points.
+// RenderPeriodicLine is Prepare at its distance, then Line.
+class PeriodicOrders {
+ public:
+  // With `sensor`, the sum onto it is prepared as one chirp-z (a plane is
+  // then two transforms of the sensor's size, not a sum per pixel).
+  static StatusOr<PeriodicOrders> Prepare(const Transmittance& t, double sine_in, double lambda,
+                                          double nearest, Method method, int max_samples,
+                                          const Grid1D* sensor = nullptr);
+  // INVALID_ARGUMENT nearer than the prepared distance.
+  StatusOr<PeriodicLine> Line(double distance, const Grid1D& sensor, RayMapping mapping) const;
+  int samples_per_period() const;
+
+ private:
+  struct Data;
+  std::shared_ptr<const Data> data_;
+};
 
 // A grating periodic and unbounded along x and bounded along y, t = a(x) b(y),
 // under a plane wave, exactly (ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD): order

@@ -362,9 +362,9 @@ Window ChooseWindow(const Grid1D& input, const Grid1D& sensor, int min_factor,
 
 namespace {
 
-// Index of sensor sample 0 on the window grid, and the window samples
-// between sensor samples, if the sensor lies on the window's samples.
-bool AlignedStride(const Grid1D& window, const Grid1D& sensor, int* first, int* stride) {
+}  // namespace
+
+bool SensorOnWindow(const Grid1D& window, const Grid1D& sensor, int* first, int* stride) {
   const double ratio = sensor.pitch / window.pitch;
   const long long step = std::llround(ratio);
   if (step < 1 || std::abs(ratio - step) > 1e-9 * ratio) return false;
@@ -376,7 +376,13 @@ bool AlignedStride(const Grid1D& window, const Grid1D& sensor, int* first, int* 
   return true;
 }
 
-// The same at the window's own pitch.
+namespace {
+
+bool AlignedStride(const Grid1D& window, const Grid1D& sensor, int* first, int* stride) {
+  return SensorOnWindow(window, sensor, first, stride);
+}
+
+// The sensor on the window's samples at the window's own pitch.
 bool AlignedOn(const Grid1D& window, const Grid1D& sensor, int* first) {
   int stride = 0;
   return AlignedStride(window, sensor, first, &stride) && stride == 1;

@@ -80,6 +80,10 @@ inline double BinFrequency(int k, int n, double pitch) {
 // The spectrum is overwritten.
 Field1D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid1D& window,
                         const Grid1D& sensor, int threads);
+// Whether the sensor's points are window samples: sensor point j is window
+// sample first + stride j.
+bool SensorOnWindow(const Grid1D& window, const Grid1D& sensor, int* first, int* stride);
+
 // The same through an axis made once (a sweep's many planes onto one
 // sensor); null where the window's samples fall on the sensor's (one
 // inverse FFT, no chirp-z).
