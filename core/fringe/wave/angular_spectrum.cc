@@ -278,13 +278,22 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
     line.fold_first_ = first;
     line.fold_stride_ = stride;
   }
+
+  FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(line.spectrum_.data());
+  line.support_lo_ = support.lo;
+  line.support_hi_ = support.hi;
   line.axial_.resize(static_cast<std::size_t>(w.grid.n));
   const double inv2 = 1 / (lambda * lambda);
   for (int b = 0; b < w.grid.n; ++b) {
     const double u = internal::BinFrequency(b, w.grid.n, input.grid.pitch);
-    line.axial_[static_cast<std::size_t>(b)] = u * u < inv2 ? std::sqrt(inv2 - u * u) : 0;
+    const double p = std::norm(line.spectrum_[static_cast<std::size_t>(b)]);
+    line.total_power_ += p;
+    if (u * u < inv2) {
+      line.axial_[static_cast<std::size_t>(b)] = std::sqrt(inv2 - u * u);
+    } else {
+      line.evanescent_power_ += p;
+    }
   }
-  FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(line.spectrum_.data());
   if (line.fold_stride_ > 1) {
     // The sensor's first sample's shift, once: bin k times exp(i 2 pi k first / n).
     for (int k = 0; k < w.grid.n; ++k) {
@@ -301,36 +310,38 @@ StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
                                 FormatNumber(z_min_) + ", " + FormatNumber(z_max_) + "] m");
   }
   const double lambda = lambda_;
-  const internal::Span support = internal::SupportOf(input_), target = internal::SpanOf(sensor_);
+  const internal::Span support{support_lo_, support_hi_}, target = internal::SpanOf(sensor_);
   Propagated1D out;
   out.sampling.form = options_.band_limit ? "band-limited angular spectrum" : "angular spectrum";
   out.sampling.window_x = window_.n;
   internal::Diagnose(support, input_.grid.pitch, target, z, lambda, "x", &out.sampling,
                      &out.warnings);
   // Folded (fold_stride_ > 1): bin k adds into k mod n / stride.
-  const int bins = fold_stride_ > 1 ? window_.n / fold_stride_ : window_.n;
+  const int n = window_.n, bins = fold_stride_ > 1 ? n / fold_stride_ : n;
   AlignedVector<Complex> a(static_cast<std::size_t>(bins));
   const double limit = options_.band_limit ? BandLimit(lambda, z, window_) : 1 / lambda;
   const Taper taper =
       MakeTaper(options_.band_limit, limit, ReachFrequency(support, target, z, lambda), lambda);
-  const double inv2 = 1 / (lambda * lambda);
-  double total = 0, evanescent = 0, limited = 0;
-  for (int b = 0; b < window_.n; ++b) {
+  // (The powers in all and past 1/lambda are the input's, taken at Prepare.)
+  const double total = total_power_, evanescent = evanescent_power_;
+  double limited = 0;
+  int into = 0;  // b mod bins
+  for (int b = 0; b < n; ++b, into = into + 1 == bins ? 0 : into + 1) {
+    const double w = axial_[static_cast<std::size_t>(b)];
+    if (w == 0) continue;  // evanescent
     const Complex v = spectrum_[static_cast<std::size_t>(b)];
-    const double u = internal::BinFrequency(b, window_.n, input_.grid.pitch), p = std::norm(v);
-    total += p;
-    if (u * u >= inv2) {
-      evanescent += p;
-      continue;
+    const double u = std::abs(internal::BinFrequency(b, n, input_.grid.pitch));
+    double weight = 1;
+    if (u > taper.pass) {
+      weight = taper.at(u);
+      limited += std::norm(v) * (1 - weight * weight);
+      if (weight == 0) continue;
     }
-    const double weight = taper.at(u);
-    limited += p * (1 - weight * weight);
-    if (weight == 0) continue;
     // (The axial wavenumber's square root is taken once, at Prepare; the
-    // phase in double: a float one's |H| is off 1 by 1e-7, and the power
-    // a propagation conserves to 1e-10 drifts 3e-9.)
-    const double turns = z * axial_[static_cast<std::size_t>(b)];  // reduced first: exact
-    a[static_cast<std::size_t>(b % bins)] +=
+    // phase in double unless float_phase_: a float one's |H| is off 1 by
+    // 1e-7, and the power a propagation conserves to 1e-10 drifts 3e-9.)
+    const double turns = z * w;  // reduced first: exact
+    a[static_cast<std::size_t>(into)] +=
         v * weight *
         (float_phase_ ? UnitPhase(turns)
                       : std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns))));

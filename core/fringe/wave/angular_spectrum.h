@@ -61,6 +61,8 @@ class AngularSpectrumLine {
   AlignedVector<Complex> spectrum_;  // the input's forward transform on window_
   std::shared_ptr<const internal::InverseAxis> inverse_;  // onto the sensor (null: aligned)
   std::vector<double> axial_;  // per bin: sqrt(1/lambda^2 - u^2) (0 where evanescent)
+  double total_power_ = 0, evanescent_power_ = 0;  // the spectrum's, in all and past 1/lambda
+  double support_lo_ = 0, support_hi_ = -1;        // where the input's light is (m)
 };
 
 // The samples of the window PropagateAngularSpectrum takes along one axis
