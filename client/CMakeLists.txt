@@ -1,7 +1,7 @@
 # The image-file adapter: the one place that includes OpenImageIO, behind a
 # plain interface (client/image_file.h). Kept out of fringe::core.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
-add_library(fringe_image_io STATIC image_file.cc)
+add_library(fringe_image_io STATIC image_file.cc figure.cc)
 add_library(fringe::image_io ALIAS fringe_image_io)
 target_include_directories(fringe_image_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fringe_image_io PUBLIC fringe::core PRIVATE PkgConfig::OIIO fringe_warnings)

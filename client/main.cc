@@ -23,6 +23,7 @@
 #include <vector>
 
 #include "channel.h"
+#include "figure.h"
 #include "fringe/base/nearest_name.h"
 #include "fringe/v1/fringe.grpc.pb.h"
 #include "grpc/health/v1/health.grpc.pb.h"
@@ -346,6 +347,27 @@ void SweepAttributes(const v1::SweepRequest& request, const v1::SweepInfo& info,
                             {"fringe:sweepMethod", v1::Method_Name(info.method())}};
 }
 
+// The sensor's x axis in mm, at its n pixel centres.
+fringe::FigureAxis SensorAxisMm(const v1::SweepRequest& request, int n) {
+  const double width = request.scene().sensor().width(), px = width / std::max(1, n);
+  return {"x (mm)", (-0.5 * width + 0.5 * px) * 1e3, (0.5 * width - 0.5 * px) * 1e3};
+}
+
+// The swept values in display units: mm, mrad or nm.
+fringe::FigureAxis SweepAxisInUnits(const v1::SweepInfo& info) {
+  const v1::SweepAxis& a = info.axis();
+  switch (a.parameter()) {
+    case v1::ANGLE_X:
+      return {"angle x (mrad)", a.first() * 1e3, a.last() * 1e3};
+    case v1::SOURCE_X:
+      return {"source x (mm)", a.first() * 1e3, a.last() * 1e3};
+    case v1::WAVELENGTH:
+      return {"wavelength (nm)", a.first() * 1e9, a.last() * 1e9};
+    default:
+      return {"distance (mm)", a.first() * 1e3, a.last() * 1e3};
+  }
+}
+
 // A sweep: a line scene's planes as one carpet image (a row a plane), a
 // 2D scene's as a multi-subimage EXR, or PNGs in a folder (OUT ending in /).
 int Sweep(const Common& c, const std::string& path, const std::string& out,
@@ -467,6 +489,12 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
     image.channels = channels;
     image.pixels = std::move(carpet);
     SweepAttributes(request, info, &image);
+    if (fringe::OutputExtension(out) == ".png") {
+      // A figure: both axes in display units, and a colour bar.
+      image =
+          fringe::CarpetFigure(image, SensorAxisMm(request, image.width), SweepAxisInUnits(info),
+                               image.channel_count() == 1 ? "intensity" : "");
+    }
     if (fringe::OutputExtension(out) == ".f32") {
       if (!WriteBytes(out, reinterpret_cast<const char*>(image.pixels.data()),
                       image.pixels.size() * sizeof(float))) {

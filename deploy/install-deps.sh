@@ -14,6 +14,8 @@ packages=(
   libfftw3-dev libeigen3-dev
   # images
   libopenimageio-dev openimageio-tools
+  # the figures' text (carpet PNGs: axes, labels, colour bar)
+  fonts-dejavu-core
   # service: gRPC, the HTTP gateway, metrics, TLS and tokens, the redis tier
   libgrpc++-dev protobuf-compiler-grpc libprotobuf-dev protobuf-compiler
   libspdlog-dev libcli11-dev zlib1g-dev libcpp-httplib-dev prometheus-cpp-dev libssl-dev

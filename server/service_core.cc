@@ -380,7 +380,10 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
     gone = !out(r);
     return !gone;
   };
+  auto previous =
+      Clock::now();  // each plane's time: since the last one (the first: since planning)
   sink.plane = [&](int index, double value, RenderedImage&& img) {
+    const auto now = Clock::now();
     v1::SweepResponse r;
     v1::SweepPlane* p = r.mutable_plane();
     p->set_index(index);
@@ -389,6 +392,10 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
     DiagnosticsToProto(img.diagnostics, meta);
     meta->set_request_id(call.request_id);
     meta->set_server_version(FRINGE_VERSION);
+    meta->mutable_timings()->set_compute_seconds(
+        std::chrono::duration<double>(now - previous).count());
+    meta->mutable_timings()->set_total_seconds(Seconds(start));
+    previous = now;
     if (request.png()) {
       StatusOr<std::string> png = DisplayPng(img);
       if (png.ok()) p->set_png(*std::move(png));

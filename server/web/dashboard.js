@@ -365,8 +365,15 @@ function showImage() {
 // The line through the profile's row (a 1D image's only row): each RGB
 // channel in its colour, else the channels summed.
 function showProfile(axes, oneD, log) {
-  const { values, info } = last;
-  const w = info.width, ch = info.channels, row = oneD ? 0 : last.row;
+  const row = oneD ? 0 : last.row;
+  linePlot($('profile-fig'), last.values, last.info, row, axes, log);
+  $('profile-note').textContent = oneD ? 'Intensity along x'
+    : `Profile through row ${row} (y = ${tickText(axes.rowMm(row))} mm): click the image to move it`;
+}
+
+// A row of an image as a line plot in `fig`.
+function linePlot(fig, values, info, row, axes, log) {
+  const w = info.width, ch = info.channels;
   const rgb = ch === 3 && info.channelNames.join('') === 'RGB';
   const series = rgb ? [[0, '#d32f2f'], [1, '#388e3c'], [2, '#1976d2']] : [[-1, '#1d2430']];
   const at = (i, k) => {
@@ -380,7 +387,6 @@ function showProfile(axes, oneD, log) {
   for (let i = 0; i < w; ++i) for (const [k] of series) peak = Math.max(peak, at(i, k));
   const y = log ? [-LOG_DECADES, 0] : [0, 1];
   const value = (v) => (log ? Math.max(-LOG_DECADES, Math.log10(Math.max(v, 1e-300) / peak)) : v / peak);
-  const fig = $('profile-fig');
   figure(fig, {
     width: 480, height: 160, x: axes.x, y, xLabel: 'x (mm)',
     yLabel: log ? 'log10 I / peak' : 'I / peak',
@@ -405,8 +411,6 @@ function showProfile(axes, oneD, log) {
     },
   });
   fig.dataset.row = String(row);
-  $('profile-note').textContent = oneD ? 'Intensity along x'
-    : `Profile through row ${row} (y = ${tickText(axes.rowMm(row))} mm): click the image to move it`;
 }
 
 // ---------------------------------------------------------------- downloads
@@ -663,6 +667,145 @@ async function render() {
   }
 }
 
+// ---------------------------------------------------------------- sweeps
+// The last sweep: its scene, axis, info, planes (each its header and
+// floats) and summary, and the plane the slider selects.
+let sweepLast = null;
+const SWEEP_UNITS = {
+  DISTANCE: ['distance (mm)', 1e3], ANGLE_X: ['angle x (mrad)', 1e3],
+  SOURCE_X: ['source x (mm)', 1e3], WAVELENGTH: ['wavelength (nm)', 1e9],
+};
+
+// Sensible first and last values for the chosen parameter, from the scene.
+function defaultSweepRange() {
+  const p = $('sweep-parameter').value;
+  const d = Number($('distance').value) || 0.01;
+  const [first, last] = p === 'DISTANCE' ? [d / 10, d] : p === 'WAVELENGTH' ? [450e-9, 650e-9]
+    : p === 'ANGLE_X' ? [0, 0.01] : [-1e-3, 1e-3];
+  $('sweep-first').value = String(first);
+  $('sweep-last').value = String(last);
+}
+
+async function sweep() {
+  showError(null);
+  let scene;
+  try { scene = composeScene(); } catch (e) { showError(e); return; }
+  const axis = {
+    parameter: $('sweep-parameter').value, first: Number($('sweep-first').value),
+    last: Number($('sweep-last').value), count: Number($('sweep-count').value),
+  };
+  abort = new AbortController();
+  for (const id of ['render', 'sweep', 'plan']) $(id).disabled = true;
+  $('cancel').disabled = false;
+  const bar = $('progress');
+  bar.hidden = false;
+  bar.value = 0;
+  $('stage').textContent = 'starting…';
+  const planes = [];
+  let info = null, summary = null, current = null;
+  try {
+    await stream('RenderSweep', { scene, axis }, (m) => {
+      if (m.progress && !planes.length) {
+        $('stage').textContent = `${m.progress.stage} ${Math.round(100 * (m.progress.fraction || 0))} %`;
+      } else if (m.info) {
+        info = m.info;
+      } else if (m.plane) {
+        current = { ...m.plane, parts: [] };
+        planes.push(current);
+        bar.value = planes.length / axis.count;
+        $('stage').textContent = `plane ${planes.length} of ${axis.count}`;
+      } else if (m.chunk && m.chunk.data && current) {
+        current.parts.push(floatsOf(m.chunk.data));
+      } else if (m.summary) {
+        summary = m.summary;
+      }
+    }, abort.signal);
+    for (const p of planes) {
+      p.values = new Float32Array(p.parts.reduce((n, q) => n + q.length, 0));
+      let at = 0;
+      for (const q of p.parts) { p.values.set(q, at); at += q.length; }
+      delete p.parts;
+    }
+    sweepLast = { scene, axis, info, planes, summary, selected: 0 };
+    showSweep();
+    $('stage').textContent = `${planes.length} planes, ${info.method} (${num(summary.timings.computeSeconds, 3)} s)`;
+    document.body.dataset.swept = String(Number(document.body.dataset.swept || 0) + 1);
+  } catch (e) {
+    showError(e.name === 'AbortError' ? new RpcError('canceled', 'sweep cancelled') : e);
+    $('stage').textContent = '';
+  } finally {
+    bar.hidden = true;
+    for (const id of ['render', 'sweep', 'plan']) $(id).disabled = false;
+    $('cancel').disabled = true;
+    abort = null;
+  }
+}
+
+// A line's planes as a carpet (rows the planes, the first at the top) with
+// the selected plane marked; a 2D plane as its image. Below: the selected
+// plane's profile; its diagnostics in the panel.
+function showSweep() {
+  const s = sweepLast, n = s.planes.length;
+  if (!n) return;
+  const log = $('log').checked;
+  const first = s.planes[0], w = first.info.width, h = first.info.height;
+  const [label, unit] = SWEEP_UNITS[s.axis.parameter] || ['value', 1];
+  const values = s.planes.map((p) => (p.value || 0) * unit);
+  const slider = $('sweep-slider');
+  slider.max = String(n - 1);
+  slider.value = String(s.selected);
+  $('sweep-title').hidden = false;
+  $('sweep-box').hidden = false;
+  const axes = sensorMm(s.scene, first.info);
+  const p = s.planes[s.selected];
+  const fig = $('sweep-fig');
+  if (h <= 1) {
+    const ch = first.info.channels, carpet = new Float32Array(w * n);
+    s.planes.forEach((q, r) => {
+      for (let i = 0; i < w; ++i) {
+        let sum = 0;
+        for (let k = 0; k < ch; ++k) sum += q.values[i * ch + k];
+        carpet[r * w + i] = sum;
+      }
+    });
+    const url = rasterize({ values: carpet, info: { width: w, height: n, channels: 1, channelNames: ['Y'] } }, log)
+      .toDataURL('image/png');
+    const y = n > 1 ? [values[n - 1], values[0]] : [values[0] - 1, values[0] + 1];
+    const plot = figure(fig, {
+      width: 480, height: 260, x: axes.x, y, xLabel: 'x (mm)', yLabel: label,
+      draw: (svg, X, Y, pl) => {
+        svgEl('image', { href: url, x: pl.left, y: pl.top, width: pl.width, height: pl.height,
+          preserveAspectRatio: 'none' }, svg);
+        const row = pl.top + (s.selected + 0.5) / n * pl.height;
+        svgEl('line', { class: 'row-mark', x1: pl.left, x2: pl.left + pl.width, y1: row, y2: row }, svg);
+      },
+    });
+    fig.dataset.kind = 'carpet';
+    fig.onclick = (e) => {
+      const box = fig.getBoundingClientRect(), vb = fig.viewBox.baseVal;
+      const sy = (e.clientY - box.top) / box.height * vb.height;
+      const row = Math.floor((sy - plot.top) / plot.height * n);
+      if (row >= 0 && row < n) { s.selected = row; showSweep(); }
+    };
+  } else {
+    const url = rasterize({ values: p.values, info: p.info }, log).toDataURL('image/png');
+    figure(fig, {
+      width: 480, height: Math.max(40, Math.min(480, 480 * (axes.y[1] - axes.y[0]) / (axes.x[1] - axes.x[0]))),
+      x: axes.x, y: axes.y, xLabel: 'x (mm)', yLabel: 'y (mm)',
+      draw: (svg, X, Y, pl) => svgEl('image', { href: url, x: pl.left, y: pl.top, width: pl.width,
+        height: pl.height, preserveAspectRatio: 'none' }, svg),
+    });
+    fig.dataset.kind = 'stack';
+    fig.onclick = null;
+  }
+  fig.dataset.planes = String(n);
+  fig.dataset.selected = String(s.selected);
+  linePlot($('sweep-profile'), p.values, p.info, Math.floor(h / 2), axes, log);
+  $('sweep-note').textContent = `plane ${s.selected + 1} of ${n}: ${label} = ${tickText(values[s.selected])}; ` +
+    `${p.metadata.method}, estimated error ${num(p.metadata.estimatedError, 2)}. ${s.info.reason}; ${s.info.reuse}`;
+  showDiagnostics(p.metadata, p.info);
+}
+
 async function init() {
   $('token').value = sessionStorage.getItem('fringe-token') || '';
   $('token').addEventListener('change', () => {
@@ -671,9 +814,15 @@ async function init() {
   });
   $('render').addEventListener('click', render);
   $('plan').addEventListener('click', plan);
+  $('sweep').addEventListener('click', sweep);
+  $('sweep-parameter').addEventListener('change', defaultSweepRange);
+  $('sweep-panel').addEventListener('toggle', () => { if (!$('sweep-first').value) defaultSweepRange(); });
+  $('sweep-slider').addEventListener('input', () => {
+    if (sweepLast) { sweepLast.selected = Number($('sweep-slider').value); showSweep(); }
+  });
   $('cancel').addEventListener('click', () => abort && abort.abort());
   $('cache-refresh').addEventListener('click', refreshCache);
-  $('log').addEventListener('change', () => last && showImage());
+  $('log').addEventListener('change', () => { if (last) showImage(); if (sweepLast) showSweep(); });
   $('download-exr').addEventListener('click', () => download(`${stem()}.exr`, exrOf(last)));
   $('download-png').addEventListener('click', () => download(`${stem()}.png`,
     new Blob([Uint8Array.from(atob(last.png), (c) => c.charCodeAt(0))], { type: 'image/png' })));

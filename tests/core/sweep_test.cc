@@ -11,6 +11,7 @@
 #include <numeric>
 
 #include "fringe/base/relative_l2.h"
+#include "fringe/phase_space/wdf_store.h"
 
 namespace fringe {
 namespace {
@@ -141,6 +142,21 @@ TEST(Sweep, EveryPlaneIsWithinTheToleranceOfASingleRenderOfIt) {
     EXPECT_GE(carpet.planes[i].diagnostics.estimated_error + single->diagnostics.estimated_error, d)
         << "plane " << i;
   }
+}
+
+// The shared angular spectrum is kept in the store: a second sweep of the
+// same geometry takes it from there, with the same planes.
+TEST(Sweep, TheSharedSpectrumIsCachedAcrossSweeps) {
+  const SceneDesc s = Grating(1e-3);
+  MemoryWdfStore store;
+  RenderOptions o;
+  o.store = &store;
+  const Swept first = Sweep(s, Carpet(), o), second = Sweep(s, Carpet(), o);
+  ASSERT_EQ(first.planes.size(), 32u);
+  ASSERT_EQ(second.planes.size(), 32u);
+  EXPECT_EQ(first.planes[0].diagnostics.store_uses, (std::vector<StoreTier>{StoreTier::kComputed}));
+  EXPECT_EQ(second.planes[0].diagnostics.store_uses, (std::vector<StoreTier>{StoreTier::kMemory}));
+  for (int i = 0; i < 32; ++i) EXPECT_EQ(first.planes[i].pixels, second.planes[i].pixels) << i;
 }
 
 // Other parameters go plane by plane, each plane the render of its scene.

@@ -200,6 +200,59 @@ TEST_F(Gateway, StreamingRenderSendsProgressTheResultAndTheChunks) {
   EXPECT_EQ(Floats(data), g.pixels);
 }
 
+// Issue 19: RenderSweep over Connect: info, then each plane's header and
+// floats (those gRPC sends), then the summary; a bad range in the end
+// message, as gRPC words it.
+TEST_F(Gateway, AStreamedSweepSendsThePlanesGrpcSends) {
+  const std::string axis =
+      R"("axis": {"parameter": "DISTANCE", "first": 1e-3, "last": 2e-3, "count": 3})";
+  v1::SweepRequest request;
+  ASSERT_EQ(v1::ParseJson(RequestJson(kWdfScene, axis), &request), "");
+  grpc::ClientContext ctx;
+  auto reader = server_->Stub()->RenderSweep(&ctx, request);
+  v1::SweepResponse r;
+  std::vector<std::string> grpc_planes;
+  while (reader->Read(&r)) {
+    if (r.has_plane()) grpc_planes.emplace_back();
+    if (r.has_chunk()) grpc_planes.back() += r.chunk().data();
+  }
+  ASSERT_TRUE(reader->Finish().ok());
+  auto res = Post("RenderSweep", ConnectEnvelope(0, RequestJson(kWdfScene, axis)),
+                  "application/connect+json");
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200);
+  const Envelopes e = Split(res->body);
+  ASSERT_TRUE(e.well_formed);
+  EXPECT_EQ(JsonObject(e.end).fields().count("error"), 0u) << e.end;
+  int infos = 0, summaries = 0;
+  std::vector<std::string> planes;
+  for (const std::string& m : e.messages) {
+    v1::SweepResponse s;
+    ASSERT_EQ(v1::ParseJson(m, &s), "");
+    infos += s.has_info();
+    summaries += s.has_summary();
+    if (s.has_plane()) {
+      EXPECT_EQ(s.plane().index(), static_cast<int>(planes.size()));
+      planes.emplace_back();
+    }
+    if (s.has_chunk()) planes.back() += s.chunk().data();
+  }
+  EXPECT_EQ(infos, 1);
+  EXPECT_EQ(summaries, 1);
+  ASSERT_EQ(planes.size(), 3u);
+  for (int i = 0; i < 3; ++i) EXPECT_EQ(Floats(planes[i]), Floats(grpc_planes[i])) << i;
+  auto bad =
+      Post("RenderSweep", ConnectEnvelope(0, RequestJson(kWdfScene, R"("axis": {"count": 0})")),
+           "application/connect+json");
+  ASSERT_TRUE(bad);
+  const Envelopes b = Split(bad->body);
+  ASSERT_TRUE(b.well_formed);
+  const google::protobuf::Struct end = JsonObject(b.end);
+  const auto& error = end.fields().at("error").struct_value();
+  EXPECT_EQ(Field(error, "code"), "invalid_argument");
+  EXPECT_EQ(Field(error, "message"), "axis.count must be 1..4096, got 0");
+}
+
 TEST_F(Gateway, ErrorsCarryGrpcsCodeAndMessage) {
   // The gRPC answer for the same bad scene.
   grpc::ClientContext ctx;

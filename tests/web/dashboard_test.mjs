@@ -280,6 +280,36 @@ try {
   compare('double-slit-extended-source', await diagnostics(), line);
   await page.screenshot({ path: join(out, 'dashboard-1d.png'), fullPage: true });
 
+  // A sweep (issue 19): the Talbot grating's carpet over distance, a row a
+  // plane on ticked axes, a slider over the planes and the selected plane's
+  // profile and diagnostics; a 2D scene's planes as images.
+  await page.selectOption('#example', 'talbot-binary-grating');
+  await page.click('#sweep-panel summary');
+  await page.selectOption('#sweep-parameter', 'DISTANCE');
+  await page.fill('#sweep-first', '1e-3');
+  await page.fill('#sweep-last', '2e-3');
+  await page.fill('#sweep-count', '8');
+  await page.click('#sweep');
+  await page.waitForSelector('body[data-swept="1"]', { timeout: 60000 });
+  const carpet = await page.$eval('#sweep-fig', (f) => ({ ...f.dataset }));
+  check(await page.isVisible('#sweep-fig') && carpet.kind === 'carpet' && carpet.planes === '8',
+    'sweep: the carpet of 8 planes appears', JSON.stringify(carpet));
+  const sy = await tickValues('#sweep-fig', 'ytick');
+  check((await page.textContent('#sweep-fig .ylabel')) === 'distance (mm)' && sy.length >= 3 &&
+    Math.min(...sy) >= 1 && Math.max(...sy) <= 2, 'sweep: its y axis is the distance in mm', `${sy}`);
+  await page.$eval('#sweep-slider', (el) => { el.value = '5'; el.dispatchEvent(new Event('input')); });
+  const note = await page.textContent('#sweep-note');
+  check((await page.$eval('#sweep-fig', (f) => f.dataset.selected)) === '5' &&
+    /^plane 6 of 8: distance \(mm\) = 1\.714/.test(note), 'sweep: the slider selects a plane', note);
+  check(await page.isVisible('#sweep-profile') && (await page.textContent('#diag-method')) === 'WDF',
+    'sweep: the selected plane\'s profile and diagnostics', await page.textContent('#diag-method'));
+  await page.screenshot({ path: join(out, 'dashboard-sweep.png'), fullPage: true });
+  await page.fill('#sweep-count', '0');
+  await page.click('#sweep');
+  await page.waitForSelector('#error:not([hidden])', { timeout: 20000 });
+  check((await page.textContent('#error')).includes('axis.count must be 1..4096, got 0'),
+    'sweep: a bad count refused naming the field', await page.textContent('#error'));
+
   // Bad input: the server's error, as gRPC words it.
   await page.fill('#distance', '0');
   await page.click('#render');

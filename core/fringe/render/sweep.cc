@@ -9,6 +9,7 @@
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
 #include "fringe/base/relative_l2.h"
+#include "fringe/phase_space/wdf_store.h"
 #include "fringe/planning/plan.h"
 #include "fringe/scene/profile.h"
 #include "fringe/scene/transmittance.h"
@@ -414,14 +415,30 @@ class SharedLineSweep {
     const Grid1D sensor = SensorSamplesX(scene_);
     for (double lambda : spectrum_.wavelengths) {
       FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
-      const Field1D f = FieldAfterGrating(SampleX(*t_, grid_, lambda), scene_.source, lambda);
-      FRINGE_ASSIGN_OR_RETURN(
-          AngularSpectrumLine line,
-          AngularSpectrumLine::Prepare(f, axis_.first, axis_.last, lambda, sensor,
-                                       {.threads = 1, .tolerance = scene_.tolerance},
-                                       /*float_phase=*/true));
-      lines_.push_back([line = std::move(line)](double z) -> StatusOr<LineIntensity> {
-        FRINGE_ASSIGN_OR_RETURN(Propagated1D r, line.At(z));
+      // Kept in the store (memory) for the next sweep of this geometry.
+      const std::string key =
+          "sweep-as/1|" + CanonicalGrating(scene_.grating) + "|" + CanonicalSource(scene_.source) +
+          "|lambda=" + CanonicalNumber(lambda) + "|grid=" + std::to_string(grid_.n) + "," +
+          CanonicalNumber(grid_.pitch) + "," + CanonicalNumber(grid_.origin) +
+          "|sensor=" + std::to_string(sensor.n) + "," + CanonicalNumber(sensor.pitch) + "," +
+          CanonicalNumber(sensor.origin) + "|z=" + CanonicalNumber(axis_.first) + "," +
+          CanonicalNumber(axis_.last) + "|tolerance=" + CanonicalNumber(scene_.tolerance);
+      auto found = GetOrComputeAs<AngularSpectrumLine>(
+          options_.store, key,
+          [&]() -> StatusOr<std::shared_ptr<const AngularSpectrumLine>> {
+            const Field1D f = FieldAfterGrating(SampleX(*t_, grid_, lambda), scene_.source, lambda);
+            FRINGE_ASSIGN_OR_RETURN(
+                AngularSpectrumLine made,
+                AngularSpectrumLine::Prepare(f, axis_.first, axis_.last, lambda, sensor,
+                                             {.threads = 1, .tolerance = scene_.tolerance},
+                                             /*float_phase=*/true));
+            return std::make_shared<const AngularSpectrumLine>(std::move(made));
+          },
+          [](const AngularSpectrumLine& l) { return l.bytes(); });
+      if (!found.ok()) return found.status();
+      store_uses_.push_back(found->second);
+      lines_.push_back([line = found->first](double z) -> StatusOr<LineIntensity> {
+        FRINGE_ASSIGN_OR_RETURN(Propagated1D r, line->At(z));
         LineIntensity out{std::vector<double>(r.field.values.size()), std::move(r.warnings)};
         for (std::size_t j = 0; j < out.intensity.size(); ++j)
           out.intensity[j] = std::norm(r.field.values[j]);
@@ -508,7 +525,7 @@ class SharedLineSweep {
                             FormatNumber(estimate_, 2) +
                             "), plus the largest difference of the sweep's planes from them (" +
                             FormatNumber(difference_, 2) + ")";
-    template_.store_uses.clear();
+    template_.store_uses = store_uses_;
     template_.warnings.clear();
     template_.ladder_refinements = 0;
     return OkStatus();
@@ -531,7 +548,8 @@ class SharedLineSweep {
   std::unique_ptr<Transmittance> t_;
   Spectrum spectrum_;
   Grid1D grid_;
-  std::vector<PreparedLine> lines_;  // per wavelength
+  std::vector<PreparedLine> lines_;    // per wavelength
+  std::vector<StoreTier> store_uses_;  // each shared spectrum: computed, or a cache tier
   std::vector<int> checked_;
   double difference_ = 0, estimate_ = 0;
   RenderDiagnostics template_;

@@ -48,6 +48,12 @@ class AngularSpectrumLine {
   // outside it), with that plane's diagnostics and warnings.
   StatusOr<Propagated1D> At(double z) const;
   int window_samples() const { return window_.n; }
+  // What it holds: the spectrum and the axial wavenumbers (for a cache's bound).
+  double bytes() const {
+    return static_cast<double>(spectrum_.size()) * sizeof(Complex) +
+           static_cast<double>(axial_.size()) * sizeof(double) +
+           static_cast<double>(input_.values.size()) * sizeof(Complex);
+  }
 
  private:
   Field1D input_;  // kept for the diagnostics' support and pitch
