@@ -207,6 +207,17 @@ bool WriteBytes(const std::string& out, const char* data, std::size_t n) {
   return true;
 }
 
+// A chunk's floats into `pixels` at its offset; false (said) for one outside them.
+bool CopyChunk(const v1::ImageChunk& ch, std::vector<float>* pixels) {
+  const std::size_t n = ch.data().size() / sizeof(float);
+  if (ch.offset() < 0 || static_cast<std::size_t>(ch.offset()) + n > pixels->size()) {
+    std::cerr << "fringe: the server sent a chunk outside the image\n";
+    return false;
+  }
+  std::memcpy(pixels->data() + ch.offset(), ch.data().data(), n * sizeof(float));
+  return true;
+}
+
 int Render(const Common& c, const std::string& scene_path, const std::string& out) {
   v1::RenderRequest request;
   if (!ReadScene(scene_path, request.mutable_scene())) return kScene;
@@ -228,13 +239,7 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
       result = r.result();
       pixels.assign(static_cast<std::size_t>(result.info().float_count()), 0.0f);
     } else if (r.has_chunk()) {
-      const auto& ch = r.chunk();
-      const std::size_t n = ch.data().size() / sizeof(float);
-      if (ch.offset() < 0 || static_cast<std::size_t>(ch.offset()) + n > pixels.size()) {
-        std::cerr << "fringe: the server sent a chunk outside the image\n";
-        return kServer;
-      }
-      std::memcpy(pixels.data() + ch.offset(), ch.data().data(), n * sizeof(float));
+      if (!CopyChunk(r.chunk(), &pixels)) return kServer;
     }
   }
   bar.Done();
@@ -371,7 +376,7 @@ fringe::FigureAxis SweepAxisInUnits(const v1::SweepInfo& info) {
 // A sweep: a line scene's planes as one carpet image (a row a plane), a
 // 2D scene's as a multi-subimage EXR, or PNGs in a folder (OUT ending in /).
 int Sweep(const Common& c, const std::string& path, const std::string& out,
-          const std::vector<std::pair<std::string, std::string>>& ranges) {
+          const std::vector<std::pair<std::string, std::string>>& ranges, bool plan_only) {
   v1::SweepRequest request;
   if (const fringe::Status read = fringe::client::ReadSweepFile(path, &request); !read.ok()) {
     std::cerr << "fringe: " << read.message() << "\n";
@@ -397,6 +402,31 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
     std::cerr << "fringe: what to sweep: give --distance, --angle-x, --source-x or --wavelength "
                  "FIRST:LAST:COUNT, or a sweep file with \"axis\"\n";
     return kUsage;
+  }
+  if (plan_only) {
+    // The dry run: the sweep's method, why, what is shared, the predicted time.
+    request.set_plan_only(true);
+    auto stub = Connect(c);
+    grpc::ClientContext ctx;
+    SetDeadline(&ctx, c);
+    auto reader = stub->RenderSweep(&ctx, request);
+    v1::SweepResponse r;
+    v1::SweepInfo info;
+    while (reader->Read(&r)) {
+      if (r.has_info()) info = r.info();
+    }
+    const grpc::Status status = reader->Finish();
+    if (!status.ok()) return Fail(status, c);
+    if (c.json) {
+      std::cout << v1::ToJson(info);
+    } else {
+      std::cout << info.axis().count() << " planes of " << info.field() << " from "
+                << info.axis().first() << " to " << info.axis().last() << " " << info.unit()
+                << "\nmethod: " << v1::Method_Name(info.method()) << "\nwhy: " << info.reason()
+                << "\nshared: " << info.reuse() << "\npredicted: " << info.predicted_seconds()
+                << " s single-threaded\n";
+    }
+    return kOk;
   }
   const bool folder = !out.empty() && out.back() == '/';
   const bool line = request.scene().sensor().pixels_y() <= 1;
@@ -466,13 +496,7 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
       pixels.assign(static_cast<std::size_t>(plane.info().float_count()), 0.0f);
       open = true;
     } else if (r.has_chunk()) {
-      const auto& ch = r.chunk();
-      const std::size_t n = ch.data().size() / sizeof(float);
-      if (ch.offset() < 0 || static_cast<std::size_t>(ch.offset()) + n > pixels.size()) {
-        std::cerr << "fringe: the server sent a chunk outside the plane\n";
-        return kServer;
-      }
-      std::memcpy(pixels.data() + ch.offset(), ch.data().data(), n * sizeof(float));
+      if (!CopyChunk(r.chunk(), &pixels)) return kServer;
     } else if (r.has_summary()) {
       summary = r.summary();
     }
@@ -486,7 +510,11 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
     fringe::Image image;
     image.width = info.plane().width();
     image.height = planes;
-    image.channels = channels;
+    // A wavelength sweep's planes are each one wavelength's channel: the
+    // carpet's one channel is their intensity (the wavelengths, its y axis).
+    image.channels = info.axis().parameter() == v1::WAVELENGTH && channels.size() == 1
+                         ? std::vector<std::string>{"Y"}
+                         : channels;
     image.pixels = std::move(carpet);
     SweepAttributes(request, info, &image);
     if (fringe::OutputExtension(out) == ".png") {
@@ -938,7 +966,12 @@ int main(int argc, char** argv) {
       "scene's stack (.exr subimages, or OUT/ for PNGs)");
   sweep->add_option("scene", scene, "scene JSON, or a sweep file {\"scene\", \"axis\"}")
       ->required();
-  sweep->add_option("-o,--output", out, "OUT.exr | OUT.tif | OUT.png | OUT.f32 | OUT/")->required();
+  bool sweep_plan = false;
+  auto* sweep_out =
+      sweep->add_option("-o,--output", out, "OUT.exr | OUT.tif | OUT.png | OUT.f32 | OUT/");
+  sweep->add_flag("--plan", sweep_plan,
+                  "the sweep's plan without rendering: its method, why, what is shared, the "
+                  "predicted time");
   std::vector<std::pair<std::string, std::string>> ranges = {
       {"--distance", ""}, {"--angle-x", ""}, {"--source-x", ""}, {"--wavelength", ""}};
   sweep->add_option("--distance", ranges[0].second, "FIRST:LAST:COUNT of scene.distance (m)");
@@ -1034,7 +1067,13 @@ int main(int argc, char** argv) {
     return channel.status().code() == fringe::StatusCode::kUnavailable ? kUnreachable : kUsage;
   }
   if (*render) return Render(c, scene, out);
-  if (*sweep) return Sweep(c, scene, out, ranges);
+  if (*sweep) {
+    if (!sweep_plan && sweep_out->count() == 0) {
+      std::cerr << "fringe: sweep needs -o OUT (or --plan)\n";
+      return kUsage;
+    }
+    return Sweep(c, scene, out, ranges, sweep_plan);
+  }
   if (*plan) return Plan(c, scene);
   if (*rays) return Rays(c, scene, out, count, seed, ray_tolerance);
   if (*wdf) return Wdf(c, scene, out, samples, four_d, samples_y, at_sensor);

@@ -378,9 +378,12 @@ void CacheStatsToProto(const CacheStatsSnapshot& s, v1::CacheStats* out) {
   out->set_shared_waits(s.shared_waits);
 }
 
-SweepAxis SweepAxisFromProto(const v1::SweepAxis& axis) {
+StatusOr<SweepAxis> SweepAxisFromProto(const v1::SweepAxis& axis) {
   SweepAxis a;
   switch (axis.parameter()) {
+    case v1::DISTANCE:
+      a.parameter = SweepParameter::kDistance;
+      break;
     case v1::ANGLE_X:
       a.parameter = SweepParameter::kAngleX;
       break;
@@ -391,7 +394,9 @@ SweepAxis SweepAxisFromProto(const v1::SweepAxis& axis) {
       a.parameter = SweepParameter::kWavelength;
       break;
     default:
-      a.parameter = SweepParameter::kDistance;
+      return InvalidArgumentError(
+          "axis.parameter must be DISTANCE, ANGLE_X, SOURCE_X or WAVELENGTH, got " +
+          std::to_string(static_cast<int>(axis.parameter())));
   }
   a.first = axis.first();
   a.last = axis.last();

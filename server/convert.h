@@ -22,7 +22,8 @@ namespace fringe::server {
 StatusOr<SceneDesc> SceneFromProto(const v1::Scene& scene);
 
 Method MethodFromProto(v1::Method method);
-SweepAxis SweepAxisFromProto(const v1::SweepAxis& axis);
+// INVALID_ARGUMENT naming axis.parameter for a value the enum lacks.
+StatusOr<SweepAxis> SweepAxisFromProto(const v1::SweepAxis& axis);
 v1::Method MethodToProto(Method method);
 
 void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out);

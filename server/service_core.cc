@@ -7,6 +7,7 @@
 #include <condition_variable>
 #include <cstring>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include "convert.h"
@@ -338,13 +339,19 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
   const auto fail = [&](const Status& s) { return Finish("RenderSweep", call, Seconds(start), s); };
   StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
   if (!scene.ok()) return fail(scene.status());
-  const SweepAxis axis = SweepAxisFromProto(request.axis());
-  // Refused before a slot is taken: the range, and every plane's scene.
+  const StatusOr<SweepAxis> parsed = SweepAxisFromProto(request.axis());
+  if (!parsed.ok()) return fail(parsed.status());
+  const SweepAxis& axis = *parsed;
+  // Refused before a slot is taken: the range, and the planes' scenes.
   if (Status s = ValidateSweep(*scene, axis, config_.limits, config_.max_sweep_planes); !s.ok()) {
     return fail(s);
   }
-  Admission slot(&in_flight_, config_.max_concurrent_renders);
-  if (!slot.admitted()) return fail(Busy(config_.max_concurrent_renders));
+  // The sweep holds one render slot for all its planes; a dry run none.
+  std::optional<Admission> slot;
+  if (!request.plan_only()) {
+    slot.emplace(&in_flight_, config_.max_concurrent_renders);
+    if (!slot->admitted()) return fail(Busy(config_.max_concurrent_renders));
+  }
   const double queued = Seconds(start);
   CancelWatch watch(call.client_gone);
   RenderOptions options = OptionsFor(&watch.flag());
@@ -362,26 +369,19 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
     info->set_predicted_seconds(c.predicted_seconds);
     info->set_field(SweepFieldName(axis.parameter));
     info->set_unit(SweepUnit(axis.parameter));
-    // The planes' shape, from the first plane's scene.
-    const SceneDesc first = SweepPlaneScene(*scene, axis, 0);
     v1::ImageInfo* plane = info->mutable_plane();
-    plane->set_width(first.sensor.pixels_x);
-    plane->set_height(first.sensor.pixels_y);
-    const int wavelengths =
-        first.spectrum
-            ? (MakeSpectrum(*first.spectrum).ok() ? MakeSpectrum(*first.spectrum)->size() : 1)
-            : 1;
-    plane->set_channels(first.output == OutputKind::kIntensity ? 1
-                        : first.output == OutputKind::kRgb     ? 3
-                                                               : wavelengths);
+    plane->set_width(c.width);
+    plane->set_height(c.height);
+    plane->set_channels(c.channels);
     plane->set_float_count(request.omit_floats() ? 0
                                                  : static_cast<std::int64_t>(plane->width()) *
                                                        plane->height() * plane->channels());
     gone = !out(r);
     return !gone;
   };
-  auto previous =
-      Clock::now();  // each plane's time: since the last one (the first: since planning)
+  // Each plane's time: since the last one was sent (the first: since the
+  // sweep began), the wait on a slow client included.
+  auto previous = Clock::now();
   sink.plane = [&](int index, double value, RenderedImage&& img) {
     const auto now = Clock::now();
     v1::SweepResponse r;
@@ -404,11 +404,20 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
     gone = !out(r) || !SendChunks(img.pixels, request.omit_floats(), call, out);
     return !gone;
   };
-  StatusOr<SweepResult> result =
-      ::fringe::RenderSweep(*scene, axis, options, sink, config_.max_sweep_planes);
+  StatusOr<SweepResult> result = [&]() -> StatusOr<SweepResult> {
+    if (!request.plan_only()) {
+      return ::fringe::RenderSweep(*scene, axis, options, sink, config_.max_sweep_planes);
+    }
+    FRINGE_ASSIGN_OR_RETURN(SweepChoice c,
+                            PlanSweep(*scene, axis, options, config_.max_sweep_planes));
+    sink.start(c);
+    SweepResult planned;
+    planned.choice = std::move(c);
+    return planned;
+  }();
   if (gone) return fail(Gone());
   if (!result.ok()) return fail(result.status());
-  metrics_.ObserveRender(result->choice.method, result->compute_seconds);
+  if (!request.plan_only()) metrics_.ObserveRender(result->choice.method, result->compute_seconds);
   v1::SweepResponse done;
   v1::SweepSummary* summary = done.mutable_summary();
   summary->set_planes(result->planes);

@@ -1,8 +1,9 @@
 // fringe-bench-sweep: a 256-plane Talbot carpet of a 2048-pixel line against
 // one render of one of its planes (z_T, warm), in the same run, on every
 // core: a bounded binary grating (1 mm; the sweep's shared angular
-// spectrum) and an unbounded one (each plane its own render of the orders).
-// Prints sweep / one-render ratios (issue 19's target: <= 10).
+// spectrum, each plane a transfer function and a folded inverse FFT) and an
+// unbounded one (its orders' coefficients shared, each plane a chirp-z onto
+// the sensor). Prints sweep / one-render ratios (issue 19's target: <= 10).
 #include <benchmark/benchmark.h>
 
 #include <cstdio>

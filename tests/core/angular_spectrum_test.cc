@@ -166,5 +166,42 @@ TEST(AngularSpectrum, ConservesPowerWithNothingDropped) {
   EXPECT_NEAR(r->field.Power() / input.Power(), 1.0, 1e-10);
 }
 
+// A line prepared for many distances (a sweep): its planes equal single
+// propagations, whether the sensor lies on every 4th window sample (the
+// folded spectrum: one inverse FFT of a quarter the window) or 1e-5 pitch
+// off them (a chirp-z onto the sensor), and whether each plane's phase is
+// taken afresh or stepped from the last one's.
+TEST(AngularSpectrum, APreparedLineMatchesSinglePropagationsAtEveryPlane) {
+  const double lambda = 500e-9, pitch = 0.25e-6;
+  const Grid1D g{400, pitch, -200 * pitch + 0.5 * pitch};
+  Field1D input(g);
+  for (int i = 0; i < g.n; ++i) input[i] = std::abs(g.at(i)) < 30e-6 ? 1.0 : 0.0;
+  const double z0 = 20e-6, dz = 15e-6;
+  // 4 window samples a pixel, the first on a window sample (folded) or not.
+  const Grid1D on{120, 4 * pitch, g.at(40)}, off{120, 4 * pitch, g.at(40) + 1e-5 * pitch};
+  auto folded = AngularSpectrumLine::Prepare(input, z0, z0 + 9 * dz, lambda, on);
+  auto chirped = AngularSpectrumLine::Prepare(input, z0, z0 + 9 * dz, lambda, off);
+  ASSERT_TRUE(folded.ok() && chirped.ok());
+  ASSERT_EQ(folded->window_samples(), chirped->window_samples());
+  const std::vector<Complex> step = folded->StepFactors(dz);
+  AngularSpectrumLine::Steps steps(*folded, z0, dz, step);
+  for (int k = 0; k < 10; ++k) {
+    const double z = z0 + k * dz;
+    auto single = PropagateAngularSpectrum(input, z, lambda, on);
+    auto a = folded->At(z), b = chirped->At(z);
+    auto stepped = steps.Next();
+    ASSERT_TRUE(single.ok() && a.ok() && b.ok() && stepped.ok());
+    // The fold against the chirp-z on one window (1e-5 pitch apart): a
+    // sample's shift by one window pitch had given 1e-2.
+    EXPECT_LT(RelativeL2(Intensity(a->field), Intensity(b->field)), 1e-4) << "plane " << k;
+    // (A single propagation's window is its own plane's, narrower.)
+    EXPECT_LT(RelativeL2(Intensity(a->field), Intensity(single->field)), 2e-3) << "plane " << k;
+    EXPECT_LT(RelativeL2(Intensity(stepped->field), Intensity(a->field)), 1e-12) << "plane " << k;
+  }
+  // Outside the prepared range: refused.
+  EXPECT_EQ(folded->At(z0 + 10 * dz).status().code(), StatusCode::kInvalidArgument);
+  EXPECT_EQ(folded->At(0.5 * z0).status().code(), StatusCode::kInvalidArgument);
+}
+
 }  // namespace
 }  // namespace fringe

@@ -323,5 +323,37 @@ TEST(Periodic, RefusesWhatItCannotRender) {
       << huge.status();
 }
 
+// The orders prepared once (a sweep) give RenderPeriodicLine's planes,
+// summed onto a prepared sensor by one chirp-z as by the sum per pixel.
+TEST(Periodic, PreparedOrdersMatchRenderingEachPlane) {
+  auto t = MakeTransmittance(AmplitudeGrating{.period = kPeriod});
+  ASSERT_TRUE(t.ok());
+  const Grid1D sensor = Grid1D::Symmetric(300, 0.37e-6);
+  const double sine = std::sin(0.01);
+  for (const Method m : {Method::kAngularSpectrum, Method::kFresnel}) {
+    auto onto = PeriodicOrders::Prepare(**t, sine, kLambda, 0.1e-3, m, 1 << 15, &sensor);
+    auto bare = PeriodicOrders::Prepare(**t, sine, kLambda, 0.1e-3, m, 1 << 15);
+    ASSERT_TRUE(onto.ok() && bare.ok());
+    for (const double z : {0.1e-3, 0.7e-3, 1.4545e-3}) {
+      auto a = onto->Line(z, sensor, RayMapping::kExact);
+      auto b = bare->Line(z, sensor, RayMapping::kExact);
+      auto c = RenderPeriodicLine(**t, sine, kLambda, z, sensor, m, RayMapping::kExact, 1 << 15);
+      ASSERT_TRUE(a.ok() && b.ok() && c.ok());
+      double d = 0, n = 0, e = 0;
+      for (int j = 0; j < sensor.n; ++j) {
+        d += std::pow(a->intensity[j] - b->intensity[j], 2);
+        e += std::pow(b->intensity[j] - c->intensity[j], 2);
+        n += std::pow(b->intensity[j], 2);
+      }
+      EXPECT_LT(std::sqrt(d / n), 1e-12) << MethodName(m) << " at " << z;
+      // (RenderPeriodicLine counts the exact methods' decaying orders at
+      // its own distance, fewer than at the nearest.)
+      EXPECT_LT(std::sqrt(e / n), 1e-9) << MethodName(m) << " at " << z;
+    }
+    EXPECT_EQ(onto->Line(0.05e-3, sensor, RayMapping::kExact).status().code(),
+              StatusCode::kInvalidArgument);
+  }
+}
+
 }  // namespace
 }  // namespace fringe

@@ -12,6 +12,7 @@
 
 #include "fringe/base/relative_l2.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/planning/plan.h"
 
 namespace fringe {
 namespace {
@@ -120,6 +121,7 @@ TEST(Sweep, TalbotCarpetSelfImagesAtZtAndShiftsByHalfAPeriodAtHalfOfIt) {
   }
   EXPECT_EQ(carpet.result.checked_planes, (std::vector<int>{0, 16, 31}));
   EXPECT_GE(carpet.result.check_difference, 0);
+  EXPECT_LT(carpet.result.check_difference, bounded.tolerance);
 }
 
 // Every plane within the tolerance of a single render of that plane.
@@ -160,7 +162,7 @@ TEST(Sweep, TheSharedSpectrumIsCachedAcrossSweeps) {
 }
 
 // Other parameters go plane by plane, each plane the render of its scene.
-TEST(Sweep, AngleAndWavelengthSweepsRenderEachPlanesScene) {
+TEST(Sweep, AngleWavelengthAndSourceSweepsRenderEachPlanesScene) {
   SceneDesc s = Grating(0.3e-3);
   s.distance = 2e-3;
   s.sensor.width = 0.5e-3;
@@ -182,6 +184,35 @@ TEST(Sweep, AngleAndWavelengthSweepsRenderEachPlanesScene) {
   const Swept spectral = Sweep(s, colours);
   ASSERT_EQ(spectral.planes.size(), 3u);
   EXPECT_EQ(spectral.planes[1].wavelengths, (std::vector<double>{550e-9}));
+  // A longer wavelength spreads the grating's orders: the planes differ.
+  EXPECT_GT(RelativeL2(spectral.planes[2].pixels, spectral.planes[0].pixels), 0.1);
+  // A point source's position: each plane the render of its scene, the
+  // pattern moving opposite to the source (by z / d of its shift).
+  SceneDesc point = s;
+  point.source = PointSource{0, 0, 0.05};
+  const SweepAxis across{SweepParameter::kSourceX, -1e-3, 1e-3, 3};
+  const Swept moved = Sweep(point, across);
+  ASSERT_EQ(moved.planes.size(), 3u);
+  for (int i = 0; i < 3; ++i) {
+    SceneDesc one = SweepPlaneScene(point, across, i);
+    EXPECT_DOUBLE_EQ(std::get<PointSource>(one.source).x, -1e-3 + 1e-3 * i);
+    one.method = moved.choice.method;
+    StatusOr<RenderedImage> single = RenderScene(one);
+    ASSERT_TRUE(single.ok());
+    EXPECT_EQ(moved.planes[i].pixels, single->pixels) << "plane " << i;
+  }
+  // The centroid moves by -z/d * 2 mm = -80 um across the sweep (the pattern
+  // within the sensor's 500 um).
+  auto centroid = [&](const RenderedImage& img) {
+    double m = 0, w = 0;
+    for (int j = 0; j < img.width; ++j) {
+      const double x = -0.5 * s.sensor.width + (j + 0.5) * s.sensor.width / img.width;
+      m += x * img.pixels[j];
+      w += img.pixels[j];
+    }
+    return m / w;
+  };
+  EXPECT_NEAR(centroid(moved.planes[2]) - centroid(moved.planes[0]), -2e-3 * 2e-3 / 0.05, 10e-6);
 }
 
 TEST(Sweep, AutoTakesTheMostExactMethodAnyPlaneNeeds) {
@@ -194,15 +225,19 @@ TEST(Sweep, AutoTakesTheMostExactMethodAnyPlaneNeeds) {
   StatusOr<SweepChoice> c = PlanSweep(s, axis, {});
   ASSERT_TRUE(c.ok()) << c.status().message();
   EXPECT_FALSE(c->shared);
-  int worst = -1;
+  // What AUTO would take for each plane alone (its plan): the far planes a
+  // paraxial method, the near ones an exact solver; the sweep takes the latter.
+  int worst = -1, best = 9;
   for (int i = 0; i < axis.count; ++i) {
-    StatusOr<RenderedImage> one = RenderScene(SweepPlaneScene(s, axis, i));
+    StatusOr<RenderPlan> one = PlanScene(SweepPlaneScene(s, axis, i));
     ASSERT_TRUE(one.ok());
     const Method m = one->diagnostics.method;
     const int rank = m == Method::kFraunhofer ? 0 : m == Method::kFresnel ? 2 : 3;
     worst = std::max(worst, rank);
+    best = std::min(best, rank);
   }
   EXPECT_EQ(worst, 3);
+  EXPECT_LT(best, 3) << "every plane alone takes an exact solver: the test shows nothing";
   EXPECT_TRUE(c->method == Method::kAngularSpectrum || c->method == Method::kRayleighSommerfeld)
       << c->reason;
   EXPECT_NE(c->reason.find("the worst plane decides"), std::string::npos) << c->reason;
@@ -231,6 +266,13 @@ TEST(Sweep, BadRangesAreRefusedNamingTheField) {
             std::string::npos);
   EXPECT_NE(message(s, {SweepParameter::kSourceX, 0, 1e-3, 4}).find("source must be a pointSource"),
             std::string::npos);
+  // RGB needs visible wavelengths.
+  SceneDesc rgb = s;
+  rgb.output = OutputKind::kRgb;
+  EXPECT_NE(message(rgb, {SweepParameter::kWavelength, 300e-9, 700e-9, 5})
+                .find("an RGB sweep of the wavelength needs each plane's wavelength visible"),
+            std::string::npos);
+  EXPECT_TRUE(ValidateSweep(rgb, {SweepParameter::kWavelength, 400e-9, 700e-9, 5}, limits).ok());
   // A single plane needs no range.
   EXPECT_TRUE(ValidateSweep(s, {SweepParameter::kDistance, 1e-3, 1e-3, 1}, limits).ok());
   // The render refuses the same before any work.

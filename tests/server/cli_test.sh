@@ -302,6 +302,10 @@ expect_rc 5 "$bin/fringe" sweep "$examples/slit.json" --distance 0.05:0.2:99999 
 grep -q "axis.count must be 1..4096, got 99999" "$tmp/err" || fail "count: $(cat "$tmp/err")"
 expect_rc 2 "$bin/fringe" sweep "$examples/slit.json" --distance 0.05:nan -o "$tmp/x.exr"
 expect_rc 2 "$bin/fringe" sweep "$examples/slit.json" -o "$tmp/x.exr"
+expect_rc 2 "$bin/fringe" sweep "$examples/slit.json" --distance 0.05:0.2:4
+expect_rc 0 "$bin/fringe" sweep "$examples/sweeps/talbot-carpet.json" --plan
+grep -q "^method: ANGULAR_SPECTRUM" "$tmp/out" && grep -q "^shared: the grating's field and its angular spectrum" "$tmp/out" \
+  || fail "sweep --plan: $(cat "$tmp/out")"
 
 # The independent Python client, checked against the C++ client's floats.
 if [ -d "$stubs" ]; then

@@ -497,7 +497,7 @@ TEST(Service, ASweepStreamsEachPlaneAsTheCoreMakesIt) {
   EXPECT_GT(r.summary.timings().compute_seconds(), 0);
   std::vector<std::vector<float>> core;
   const SceneDesc scene = *server::SceneFromProto(request.scene());
-  ASSERT_TRUE(RenderSweep(scene, server::SweepAxisFromProto(request.axis()), {},
+  ASSERT_TRUE(RenderSweep(scene, *server::SweepAxisFromProto(request.axis()), {},
                           {nullptr,
                            [&](int, double, RenderedImage&& img) {
                              core.push_back(img.pixels);
@@ -519,6 +519,25 @@ TEST(Service, ASweepStreamsEachPlaneAsTheCoreMakesIt) {
   EXPECT_EQ(refused.status.error_message(),
             "axis.last must be >= axis.first (a sweep runs upward), got 5e-05 < 0.0001");
   EXPECT_TRUE(refused.planes.empty());
+  // An axis parameter the enum lacks.
+  v1::SweepRequest unknown = request;
+  unknown.mutable_axis()->set_parameter(static_cast<v1::SweepParameter>(9));
+  grpc::ClientContext bad_parameter;
+  const SweptReply odd = Sweep(*stub, unknown, &bad_parameter);
+  EXPECT_EQ(odd.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_EQ(odd.status.error_message(),
+            "axis.parameter must be DISTANCE, ANGLE_X, SOURCE_X or WAVELENGTH, got 9");
+  // The dry run: the info and an empty summary, no plane, no slot.
+  v1::SweepRequest dry = request;
+  dry.set_plan_only(true);
+  grpc::ClientContext planned_ctx;
+  const SweptReply planned = Sweep(*stub, dry, &planned_ctx);
+  ASSERT_TRUE(planned.status.ok()) << planned.status.error_message();
+  EXPECT_EQ(planned.info.method(), v1::ANGULAR_SPECTRUM);
+  EXPECT_EQ(planned.info.reason(), r.info.reason());
+  EXPECT_GT(planned.info.predicted_seconds(), 0);
+  EXPECT_TRUE(planned.planes.empty());
+  EXPECT_EQ(planned.summary.planes(), 0);
 }
 
 TEST(Service, ASweepHoldsOneRenderSlotAndACancelledOneFreesItPromptly) {
@@ -540,8 +559,16 @@ TEST(Service, ASweepHoldsOneRenderSlotAndACancelledOneFreesItPromptly) {
   auto reader = stub->RenderSweep(&ctx, request);
   v1::SweepResponse r;
   int planes = 0;
-  while (planes < 2 && reader->Read(&r)) planes += r.has_plane() ? 1 : 0;
-  ASSERT_EQ(planes, 2);
+  // What a plane takes on this build (a sanitizer's is ~10x a release's):
+  // the sweep may finish the plane it is in.
+  std::chrono::steady_clock::time_point first_plane;
+  while (planes < 3 && reader->Read(&r)) {
+    if (!r.has_plane()) continue;
+    if (++planes == 1) first_plane = std::chrono::steady_clock::now();
+  }
+  ASSERT_EQ(planes, 3);
+  const double per_plane =
+      std::chrono::duration<double>(std::chrono::steady_clock::now() - first_plane).count() / 2;
   EXPECT_EQ(server.service().in_flight(), 1);
   // The sweep is one render: another is refused while it runs.
   const Rendered other = Render(*stub, request.scene());
@@ -558,9 +585,12 @@ TEST(Service, ASweepHoldsOneRenderSlotAndACancelledOneFreesItPromptly) {
   }
   EXPECT_EQ(reader->Finish().error_code(), grpc::StatusCode::CANCELLED);
   EXPECT_EQ(server.service().in_flight(), 0);
-  // One plane (a 64^2 FRESNEL render, a few ms here, ~10x under a
-  // sanitizer) may finish before the flag is seen.
-  EXPECT_LT(seconds, 0.15) << "the slot stayed held after the cancel";
+  // Within 150 ms (the bound) of a release build's cancel, where
+  // the plane in flight may finish first (a 64^2 FRESNEL render, a few ms
+  // here, tens under a sanitizer).
+  EXPECT_LT(seconds, 0.15 + per_plane)
+      << "the slot stayed held after the cancel (a plane is " << per_plane << " s)";
+  EXPECT_LT(per_plane, 0.15) << "a plane is too slow for the bound to test anything";
 }
 
 // Planning rays may take many seconds (an extended source's points, each

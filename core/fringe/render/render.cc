@@ -1766,9 +1766,7 @@ StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions&
     RenderedImage img;
     img.width = s.sensor.pixels_x;
     img.height = s.sensor.pixels_y;
-    img.channels = s.output == OutputKind::kIntensity ? 1
-                   : s.output == OutputKind::kRgb     ? 3
-                                                      : spectrum.size();
+    img.channels = OutputChannels(s);
     img.wavelengths = spectrum.wavelengths;
     img.diagnostics = std::move(d);
     return img;
@@ -1782,6 +1780,13 @@ StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions&
 }  // namespace
 
 Grid1D SensorSamplesX(const SceneDesc& s) { return SensorPlanes(s).x; }
+
+int OutputChannels(const SceneDesc& s) {
+  if (s.output == OutputKind::kIntensity) return 1;
+  if (s.output == OutputKind::kRgb) return 3;
+  return s.spectrum ? (MakeSpectrum(*s.spectrum).ok() ? MakeSpectrum(*s.spectrum)->size() : 1)
+                    : DefaultSpectrum().size();
+}
 
 StatusOr<RenderedImage> ComposeImage(const SceneDesc& s, const Spectrum& spectrum,
                                      std::vector<std::vector<double>> spectral) {

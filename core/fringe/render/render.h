@@ -164,6 +164,8 @@ StatusOr<Grid2D> WaveGrid2D(const SceneDesc& scene, const Transmittance& t, doub
 // sensor's sample grid, and the scene's regime (regime.h) as every
 // render reports it.
 Grid1D SensorSamplesX(const SceneDesc& scene);
+// The image's channels: 1 (INTENSITY), 3 (RGB), or one a wavelength.
+int OutputChannels(const SceneDesc& scene);
 StatusOr<RenderedImage> ComposeImage(const SceneDesc& scene, const Spectrum& spectrum,
                                      std::vector<std::vector<double>> spectral);
 Regime SceneRegimeOf(const SceneDesc& scene, const Transmittance& t, const Spectrum& spectrum);

@@ -35,9 +35,8 @@ int MethodRank(Method m) {
     case Method::kFresnel:
       return 2;
     case Method::kAngularSpectrum:
+    case Method::kRayleighSommerfeld:  // as exact: AUTO takes it on few pixels, for its cost
       return 3;
-    case Method::kRayleighSommerfeld:
-      return 4;
     default:
       return -1;
   }
@@ -46,6 +45,16 @@ int MethodRank(Method m) {
 std::string PlaneName(const SweepAxis& axis, int index) {
   return "sweep plane " + std::to_string(index) + " (" + SweepFieldName(axis.parameter) + " = " +
          FormatNumber(SweepValue(axis, index)) + " " + SweepUnit(axis.parameter) + ")";
+}
+
+// The planes a shared sweep checks against single renders: the first, the
+// middle and the last (each once).
+std::vector<int> CheckedPlanes(int count) {
+  std::vector<int> out;
+  for (int i : {0, count / 2, count - 1}) {
+    if (std::find(out.begin(), out.end(), i) == out.end()) out.push_back(i);
+  }
+  return out;
 }
 
 std::vector<int> PlannedIndices(int count) {
@@ -127,9 +136,9 @@ StatusOr<Grid1D> SharedGrid(const SceneDesc& s, const SweepAxis& a, const Transm
   const double pitch = sensor.pitch / per;
   const double lo = rule.origin, hi = rule.at(rule.n - 1);
   const double origin = sensor.origin - std::ceil((sensor.origin - lo) / pitch - 1e-9) * pitch;
-  const int n = static_cast<int>(std::floor((hi - origin) / pitch + 1e-9)) + 1;
-  if (n > limits.max_grating_samples) return rule;
-  return Grid1D{n, pitch, origin};
+  const double n = std::floor((hi - origin) / pitch + 1e-9) + 1;  // (compared before any cast)
+  if (!(n <= limits.max_grating_samples)) return rule;
+  return Grid1D{static_cast<int>(n), pitch, origin};
 }
 
 struct SharedCost {
@@ -146,7 +155,10 @@ SharedCost PredictShared(const SceneDesc& s, const SweepAxis& a, const Grid1D& g
         AngularSpectrumWindowSize(grid, -t.HalfWidthX(), t.HalfWidthX(), sensor, a.first, lambda),
         AngularSpectrumWindowSize(grid, -t.HalfWidthX(), t.HalfWidthX(), sensor, a.last, lambda));
     c.window = std::max(c.window, static_cast<int>(std::min(w, 2e9)));
-    c.bytes += 16 * w;
+    // What a prepared line holds: its spectrum (16 bytes a bin), its axial
+    // wavenumbers (8), the input field (16 a sample), and a run's phases
+    // and steps (32 a bin).
+    c.bytes += 56 * w + 16.0 * grid.n;
     // A transfer function (a square root and a sine a bin) and a chirp-z
     // inverse onto the sensor (three transforms of the window and pixels).
     const double n = w + sensor.n;
@@ -255,9 +267,19 @@ Status ValidateSweep(const SceneDesc& scene, const SweepAxis& axis, const Render
         "axis.parameter SOURCE_X sweeps source.pointSource.x: the scene's source must be a "
         "pointSource");
   }
-  // Every plane's scene (cheap: no transmittance is sampled); the first
-  // failure names its plane.
-  for (int i = 0; i < axis.count; ++i) {
+  // RGB needs each plane's one wavelength visible.
+  if (axis.parameter == SweepParameter::kWavelength && scene.output == OutputKind::kRgb &&
+      (axis.first < 360e-9 || axis.last > 830e-9)) {
+    return InvalidArgumentError(
+        "axis: an RGB sweep of the wavelength needs each plane's wavelength visible (360..830 "
+        "nm), got " +
+        FormatNumber(axis.first) + ".." + FormatNumber(axis.last) +
+        " m: narrow the range, or set output to INTENSITY or SPECTRAL");
+  }
+  // The first and the last plane's scenes (each field's valid values are an
+  // interval, so the planes between are valid when both ends are; a scene
+  // is not validated 4096 times); the first failure names its plane.
+  for (int i : {0, axis.count - 1}) {
     if (Status s = ValidateScene(SweepPlaneScene(scene, axis, i), limits); !s.ok()) {
       return Status(s.code(), PlaneName(axis, i) + ": " + s.message());
     }
@@ -265,12 +287,34 @@ Status ValidateSweep(const SceneDesc& scene, const SweepAxis& axis, const Render
   return OkStatus();
 }
 
+namespace {
+
+// The planned seconds of the single renders a shared sweep checks its
+// planes against (the first, middle and last); `last`: the last one's.
+double CheckedPlanesSeconds(const SceneDesc& scene, const SweepAxis& axis, const RenderOptions& dry,
+                            double* last = nullptr) {
+  double seconds = 0;
+  for (int i : CheckedPlanes(axis.count)) {
+    StatusOr<RenderPlan> p = PlanScene(SweepPlaneScene(scene, axis, i), dry);
+    if (!p.ok()) continue;
+    seconds += p->predicted_seconds;
+    if (last != nullptr) *last = p->predicted_seconds;
+  }
+  return seconds;
+}
+
+}  // namespace
+
 StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
                                 const RenderOptions& options, int max_planes) {
   FRINGE_RETURN_IF_ERROR(ValidateSweep(scene, axis, options.limits, max_planes));
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));
   const Spectrum spectrum = SpectrumOf(scene);
   SweepChoice c;
+  const SceneDesc first = SweepPlaneScene(scene, axis, 0);
+  c.width = first.sensor.pixels_x;
+  c.height = first.sensor.pixels_y;
+  c.channels = OutputChannels(first);
   RenderOptions dry = options;
   dry.progress = nullptr;
   if (SharedOrdersApply(scene, axis, *t)) {
@@ -283,11 +327,9 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
               std::to_string(spectrum.wavelengths.size()) + "); each of the " +
               std::to_string(axis.count) +
               " planes the orders' phases and their sum at the sensor's points";
-    double checks = 0, one = 0;
-    for (int i : {0, axis.count / 2, axis.count - 1}) {
-      StatusOr<RenderPlan> p = PlanScene(SweepPlaneScene(scene, axis, i), dry);
-      if (p.ok()) checks += p->predicted_seconds, one = p->predicted_seconds;
-    }
+    double one = 0;
+    const double checks = CheckedPlanesSeconds(scene, axis, dry, &one);
+    // (A plane: the orders' phases and one chirp-z, about half a render.)
     c.predicted_seconds = checks + axis.count * 0.5 * one;
     return c;
   }
@@ -303,12 +345,8 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
                    "one angular spectrum of the grating's field serves them all";
         c.reuse = Reuse(cost, spectrum.wavelengths.size(), axis.count);
         // The checks' single renders, and the planes.
-        double checks = 0;
-        for (int i : {0, axis.count / 2, axis.count - 1}) {
-          StatusOr<RenderPlan> p = PlanScene(SweepPlaneScene(scene, axis, i), dry);
-          if (p.ok()) checks += p->predicted_seconds;
-        }
-        c.predicted_seconds = checks + axis.count * cost.plane_seconds;
+        c.predicted_seconds =
+            CheckedPlanesSeconds(scene, axis, dry) + axis.count * cost.plane_seconds;
         return c;
       }
     }
@@ -329,6 +367,8 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
       worst = i;
       c.method = m;
       worst_reason = p->diagnostics.reason;
+    } else if (MethodRank(m) == MethodRank(c.method) && m == Method::kAngularSpectrum) {
+      c.method = m;  // exact either way: the transform scales, the direct sum does not
     }
   }
   c.predicted_seconds = seconds * axis.count / std::max<std::size_t>(1, planned.size());
@@ -343,8 +383,8 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
                worst_reason + ")";
   }
   c.reuse = "each plane rendered as its own scene by " + std::string(MethodName(c.method)) +
-            ", reusing what the caches hold (a prepared WDF, the angular spectrum's transfer "
-            "functions)";
+            ", reusing what the caches hold (a WDF prepared for a nearby distance, a 2D "
+            "transfer function at the same distance)";
   return c;
 }
 
@@ -356,7 +396,14 @@ struct LineIntensity {
   std::vector<double> intensity;
   std::vector<Warning> warnings;
 };
-using PreparedLine = std::function<StatusOr<LineIntensity>(double z)>;
+// One wavelength's line, prepared once: the intensities of `count`
+// consecutive planes from plane `first`, in turn.
+using PreparedLine =
+    std::function<Status(int first, int count, std::vector<LineIntensity>* planes)>;
+
+// Planes a thread makes in turn within a batch: the angular spectrum's
+// phases step from one to the next (AngularSpectrumLine::Steps).
+constexpr int kPlanesPerThread = 8;
 
 // A line's carpet (sweep.h): every plane from one prepared line per
 // wavelength (the field's angular spectrum, or an unbounded grating's
@@ -377,27 +424,38 @@ class SharedLineSweep {
     result.choice = choice_;
     result.checked_planes = checked_;
     result.check_difference = difference_;
-    // Planes in batches, one per thread, streamed in order.
-    // (A plane a thread per batch: a batch is all the sweep holds, whatever
-    // the count. Four a thread had been 3x slower here.)
-    const int threads = ThreadsFor(options_.threads);
-    for (int begin = 0; begin < axis_.count; begin += threads) {
+    // Planes in batches, streamed in order: a run of kPlanesPerThread
+    // consecutive planes a thread. A batch is all the sweep holds, whatever
+    // the count.
+    const int threads = ThreadsFor(options_.threads), per_batch = threads * kPlanesPerThread;
+    for (int begin = 0; begin < axis_.count; begin += per_batch) {
       FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
-      const int n = std::min(threads, axis_.count - begin);
-      std::vector<std::optional<StatusOr<RenderedImage>>> batch(static_cast<std::size_t>(n));
-      ParallelFor(n, threads, [&](int b, int e) {
-        for (int k = b; k < e; ++k) batch[static_cast<std::size_t>(k)] = Plane(begin + k);
-      });
-      for (int k = 0; k < n; ++k) {
-        StatusOr<RenderedImage>& img = *batch[static_cast<std::size_t>(k)];
-        if (!img.ok()) {
-          return Status(img.status().code(),
-                        PlaneName(axis_, begin + k) + ": " + img.status().message());
+      const int n = std::min(per_batch, axis_.count - begin);
+      const int runs = (n + kPlanesPerThread - 1) / kPlanesPerThread;
+      std::vector<std::optional<StatusOr<std::vector<RenderedImage>>>> batch(
+          static_cast<std::size_t>(runs));
+      ParallelFor(runs, threads, [&](int b, int e) {
+        for (int r = b; r < e; ++r) {
+          const int first = begin + r * kPlanesPerThread;
+          batch[static_cast<std::size_t>(r)] =
+              Planes(first, std::min(kPlanesPerThread, begin + n - first));
         }
-        Finish(&img->diagnostics);
-        FRINGE_RETURN_IF_ERROR(
-            CancelledUnless(sink.plane(begin + k, SweepValue(axis_, begin + k), std::move(*img))));
-        ++result.planes;
+      });
+      for (int r = 0; r < runs; ++r) {
+        StatusOr<std::vector<RenderedImage>>& run = *batch[static_cast<std::size_t>(r)];
+        const int first = begin + r * kPlanesPerThread;
+        if (!run.ok()) {
+          return Status(run.status().code(),
+                        PlaneName(axis_, first) + ": " + run.status().message());
+        }
+        for (std::size_t k = 0; k < run->size(); ++k) {
+          const int i = first + static_cast<int>(k);
+          RenderedImage& img = (*run)[k];
+          Finish(&img.diagnostics);
+          FRINGE_RETURN_IF_ERROR(
+              CancelledUnless(sink.plane(i, SweepValue(axis_, i), std::move(img))));
+          ++result.planes;
+        }
       }
       Progress("sweep", double(begin + n) / axis_.count);
     }
@@ -437,12 +495,24 @@ class SharedLineSweep {
           [](const AngularSpectrumLine& l) { return l.bytes(); });
       if (!found.ok()) return found.status();
       store_uses_.push_back(found->second);
-      lines_.push_back([line = found->first](double z) -> StatusOr<LineIntensity> {
-        FRINGE_ASSIGN_OR_RETURN(Propagated1D r, line->At(z));
-        LineIntensity out{std::vector<double>(r.field.values.size()), std::move(r.warnings)};
-        for (std::size_t j = 0; j < out.intensity.size(); ++j)
-          out.intensity[j] = std::norm(r.field.values[j]);
-        return out;
+      const SweepAxis axis = axis_;
+      const double dz = axis.count > 1 ? (axis.last - axis.first) / (axis.count - 1) : 0;
+      auto step = std::make_shared<const std::vector<Complex>>(found->first->StepFactors(dz));
+      lines_.push_back([line = found->first, axis, dz, step](int first, int count,
+                                                             std::vector<LineIntensity>* planes) {
+        // (One plane, a check's: its own phases; a run: stepped.)
+        std::optional<AngularSpectrumLine::Steps> steps;
+        if (count > 1) steps.emplace(*line, SweepValue(axis, first), dz, *step);
+        for (int k = 0; k < count; ++k) {
+          FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
+                                  steps ? steps->Next() : line->At(SweepValue(axis, first)));
+          LineIntensity& out = planes->emplace_back();
+          out.intensity.resize(r.field.values.size());
+          for (std::size_t j = 0; j < out.intensity.size(); ++j)
+            out.intensity[j] = std::norm(r.field.values[j]);
+          out.warnings = std::move(r.warnings);
+        }
+        return OkStatus();
       });
     }
     return OkStatus();
@@ -460,42 +530,54 @@ class SharedLineSweep {
                                   options_.limits.max_grating_samples, &sensor));
       const int m = orders.samples_per_period();
       grid_ = Grid1D{m, t_->PeriodX() / m, -0.5 * t_->PeriodX() + 0.5 * t_->PeriodX() / m};
-      lines_.push_back([orders = std::move(orders), sensor](double z) -> StatusOr<LineIntensity> {
-        FRINGE_ASSIGN_OR_RETURN(PeriodicLine r, orders.Line(z, sensor, RayMapping::kExact));
-        return LineIntensity{std::move(r.intensity), std::move(r.warnings)};
+      const SweepAxis axis = axis_;
+      lines_.push_back([orders = std::move(orders), sensor, axis](
+                           int first, int count, std::vector<LineIntensity>* planes) {
+        for (int k = 0; k < count; ++k) {
+          FRINGE_ASSIGN_OR_RETURN(
+              PeriodicLine r, orders.Line(SweepValue(axis, first + k), sensor, RayMapping::kExact));
+          planes->push_back({std::move(r.intensity), std::move(r.warnings)});
+        }
+        return OkStatus();
       });
     }
     return OkStatus();
   }
 
-  // Plane `i` from the prepared lines: the wavelengths' intensities
-  // composed as a single render composes them.
-  StatusOr<RenderedImage> Plane(int i) const {
-    const double z = SweepValue(axis_, i);
-    const SceneDesc plane = SweepPlaneScene(scene_, axis_, i);
-    std::vector<std::vector<double>> spectral;
-    std::vector<Warning> warnings;
-    for (const PreparedLine& line : lines_) {
-      FRINGE_ASSIGN_OR_RETURN(LineIntensity r, line(z));
-      spectral.push_back(std::move(r.intensity));
-      MergeWarnings(std::move(r.warnings), &warnings);
+  // Planes first .. first + count - 1 from the prepared lines: the
+  // wavelengths' intensities composed as a single render composes them.
+  StatusOr<std::vector<RenderedImage>> Planes(int first, int count) const {
+    std::vector<std::vector<LineIntensity>> lines(lines_.size());  // [wavelength][plane]
+    for (std::size_t l = 0; l < lines_.size(); ++l) {
+      FRINGE_RETURN_IF_ERROR(lines_[l](first, count, &lines[l]));
     }
-    FRINGE_ASSIGN_OR_RETURN(RenderedImage img, ComposeImage(plane, spectrum_, std::move(spectral)));
-    RenderDiagnostics& d = img.diagnostics;
-    d = template_;
-    d.warnings = std::move(warnings);
-    const Regime regime = SceneRegimeOf(plane, *t_, spectrum_);
-    d.fresnel_number = regime.fresnel_number;
-    d.max_angle = regime.max_angle;
-    return img;
+    std::vector<RenderedImage> out;
+    for (int k = 0; k < count; ++k) {
+      const SceneDesc plane = SweepPlaneScene(scene_, axis_, first + k);
+      std::vector<std::vector<double>> spectral;
+      std::vector<Warning> warnings;
+      for (std::vector<LineIntensity>& line : lines) {
+        spectral.push_back(std::move(line[static_cast<std::size_t>(k)].intensity));
+        MergeWarnings(std::move(line[static_cast<std::size_t>(k)].warnings), &warnings);
+      }
+      FRINGE_ASSIGN_OR_RETURN(RenderedImage img,
+                              ComposeImage(plane, spectrum_, std::move(spectral)));
+      RenderDiagnostics& d = img.diagnostics;
+      d = template_;
+      d.warnings = std::move(warnings);
+      const Regime regime = SceneRegimeOf(plane, *t_, spectrum_);
+      d.fresnel_number = regime.fresnel_number;
+      d.max_angle = regime.max_angle;
+      out.push_back(std::move(img));
+    }
+    return out;
   }
 
   // Single renders of the first, middle and last planes, against the
   // sweep's: their own estimate plus the largest difference bounds every
   // plane's error.
   Status Check() {
-    for (int i : {0, axis_.count / 2, axis_.count - 1}) {
-      if (std::find(checked_.begin(), checked_.end(), i) != checked_.end()) continue;
+    for (int i : CheckedPlanes(axis_.count)) {
       FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
       Progress("check (plane " + std::to_string(i) + ")", 0);
       SceneDesc plane = SweepPlaneScene(scene_, axis_, i);
@@ -506,7 +588,12 @@ class SharedLineSweep {
       if (!one.ok()) {
         return Status(one.status().code(), PlaneName(axis_, i) + ": " + one.status().message());
       }
-      FRINGE_ASSIGN_OR_RETURN(const RenderedImage mine, Plane(i));
+      StatusOr<std::vector<RenderedImage>> mine_planes = Planes(i, 1);
+      if (!mine_planes.ok()) {
+        return Status(mine_planes.status().code(),
+                      PlaneName(axis_, i) + ": " + mine_planes.status().message());
+      }
+      const RenderedImage& mine = mine_planes->front();
       difference_ = std::max(difference_, RelativeL2(mine.pixels, one->pixels));
       estimate_ = std::max(estimate_, one->diagnostics.estimated_error);
       if (checked_.empty()) template_ = one->diagnostics;
@@ -533,18 +620,18 @@ class SharedLineSweep {
 
   void Finish(RenderDiagnostics* d) const {
     if (d->estimated_error > scene_.tolerance) {
-      d->warnings.push_back({WarningCode::kOverTolerance,
-                             "the sweep's estimate " + FormatNumber(d->estimated_error, 2) + " (" +
-                                 d->error_basis + ") is over the tolerance " +
-                                 FormatNumber(scene_.tolerance) +
-                                 ": raise samplingFactor, or sweep fewer planes per call"});
+      d->warnings.push_back(
+          {WarningCode::kOverTolerance,
+           "the sweep's estimate " + FormatNumber(d->estimated_error, 2) + " (" + d->error_basis +
+               ") is over the tolerance " + FormatNumber(scene_.tolerance) +
+               ": raise samplingFactor, or narrow the range (its nearest plane sets the grid)"});
     }
   }
 
-  const SceneDesc& scene_;
-  const SweepAxis& axis_;
-  const RenderOptions& options_;
-  const SweepChoice& choice_;
+  const SceneDesc scene_;
+  const SweepAxis axis_;
+  const RenderOptions options_;
+  const SweepChoice choice_;
   std::unique_ptr<Transmittance> t_;
   Spectrum spectrum_;
   Grid1D grid_;

@@ -71,6 +71,7 @@ struct SweepChoice {
   std::string reuse;             // what is made once and what each plane costs
   int planned_planes = 0;        // planes planned to choose the method (AUTO)
   double predicted_seconds = 0;  // single-threaded, every plane (0: not predicted)
+  int width = 0, height = 0, channels = 0;  // every plane's image
 };
 
 struct SweepResult {

@@ -305,6 +305,33 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
 }
 
 StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
+  return AtPhases(z, nullptr, nullptr);
+}
+
+std::vector<Complex> AngularSpectrumLine::StepFactors(double dz) const {
+  std::vector<Complex> step(axial_.size(), Complex(0));
+  for (std::size_t b = 0; b < axial_.size(); ++b) {
+    if (axial_[b] != 0) step[b] = UnitPhaseExact(dz * axial_[b]);
+  }
+  return step;
+}
+
+AngularSpectrumLine::Steps::Steps(const AngularSpectrumLine& line, double z0, double dz,
+                                  const std::vector<Complex>& step)
+    : line_(line), z0_(z0), dz_(dz), step_(step), phase_(line.axial_.size()) {
+  for (std::size_t b = 0; b < line.axial_.size(); ++b) {
+    const double w = line.axial_[b];
+    phase_.data()[b] = w == 0 ? Complex(0) : UnitPhaseExact(z0 * w);
+  }
+}
+
+StatusOr<Propagated1D> AngularSpectrumLine::Steps::Next() {
+  const bool step = k_ > 0;
+  return line_.AtPhases(z0_ + k_++ * dz_, phase_.data(), step ? step_.data() : nullptr);
+}
+
+StatusOr<Propagated1D> AngularSpectrumLine::AtPhases(double z, Complex* phases,
+                                                     const Complex* step) const {
   if (!(z >= z_min_ * (1 - 1e-12) && z <= z_max_ * (1 + 1e-12))) {
     return InvalidArgumentError("distance " + FormatNumber(z) + " is outside the prepared [" +
                                 FormatNumber(z_min_) + ", " + FormatNumber(z_max_) + "] m");
@@ -329,6 +356,9 @@ StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
   for (int b = 0; b < n; ++b, into = into + 1 == bins ? 0 : into + 1) {
     const double w = axial_[static_cast<std::size_t>(b)];
     if (w == 0) continue;  // evanescent
+    // (Stepped from the last plane in the same pass: every bin that
+    // propagates, whatever this plane's taper keeps.)
+    if (step != nullptr) phases[b] *= step[b];
     const Complex v = spectrum_[static_cast<std::size_t>(b)];
     const double u = std::abs(internal::BinFrequency(b, n, input_.grid.pitch));
     double weight = 1;
@@ -343,8 +373,9 @@ StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
     const double turns = z * w;  // reduced first: exact
     a[static_cast<std::size_t>(into)] +=
         v * weight *
-        (float_phase_ ? UnitPhase(turns)
-                      : std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns))));
+        (phases != nullptr ? phases[b]
+         : float_phase_    ? UnitPhase(turns)
+                           : std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns))));
   }
   Report(total, evanescent, limited, lambda * taper.pass, options_.tolerance, &out.sampling,
          &out.warnings);

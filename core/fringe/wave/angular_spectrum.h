@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "fringe/base/aligned.h"
+#include "fringe/base/scratch_pool.h"
 #include "fringe/wave/propagation.h"
 
 namespace fringe {
@@ -47,6 +48,26 @@ class AngularSpectrumLine {
   // The field on the sensor at `z` in [z_min, z_max] (INVALID_ARGUMENT
   // outside it), with that plane's diagnostics and warnings.
   StatusOr<Propagated1D> At(double z) const;
+
+  // The planes z0, z0 + dz, z0 + 2 dz, ... in turn: each next plane's
+  // transfer phase is the last one's times exp(i 2 pi dz w) (a multiply a
+  // bin, where At takes a sine and a cosine; in double, it drifts about
+  // 1e-16 a step). The line must outlive it.
+  // `step`: StepFactors(dz), made once for every run of planes dz apart.
+  class Steps {
+   public:
+    Steps(const AngularSpectrumLine& line, double z0, double dz, const std::vector<Complex>& step);
+    StatusOr<Propagated1D> Next();
+
+   private:
+    const AngularSpectrumLine& line_;
+    double z0_, dz_;
+    int k_ = 0;
+    const std::vector<Complex>& step_;
+    ScratchBuffer phase_;  // per bin exp(i 2 pi z w) of the next plane (pooled pages)
+  };
+  // Per bin exp(i 2 pi dz w) (0 where evanescent).
+  std::vector<Complex> StepFactors(double dz) const;
   int window_samples() const { return window_.n; }
   // What it holds: the spectrum and the axial wavenumbers (for a cache's bound).
   double bytes() const {
@@ -56,6 +77,10 @@ class AngularSpectrumLine {
   }
 
  private:
+  // At z with each bin's phase exp(i 2 pi z w) given (null: taken here),
+  // first multiplied by `step` where given (the next of Steps' planes).
+  StatusOr<Propagated1D> AtPhases(double z, Complex* phases, const Complex* step) const;
+
   Field1D input_;  // kept for the diagnostics' support and pitch
   Grid1D sensor_, window_;
   double lambda_ = 0, z_min_ = 0, z_max_ = 0;

@@ -360,10 +360,6 @@ Window ChooseWindow(const Grid1D& input, const Grid1D& sensor, int min_factor,
   return w;
 }
 
-namespace {
-
-}  // namespace
-
 bool SensorOnWindow(const Grid1D& window, const Grid1D& sensor, int* first, int* stride) {
   const double ratio = sensor.pitch / window.pitch;
   const long long step = std::llround(ratio);
@@ -378,14 +374,10 @@ bool SensorOnWindow(const Grid1D& window, const Grid1D& sensor, int* first, int*
 
 namespace {
 
-bool AlignedStride(const Grid1D& window, const Grid1D& sensor, int* first, int* stride) {
-  return SensorOnWindow(window, sensor, first, stride);
-}
-
 // The sensor on the window's samples at the window's own pitch.
 bool AlignedOn(const Grid1D& window, const Grid1D& sensor, int* first) {
   int stride = 0;
-  return AlignedStride(window, sensor, first, &stride) && stride == 1;
+  return SensorOnWindow(window, sensor, first, &stride) && stride == 1;
 }
 
 }  // namespace
@@ -432,7 +424,7 @@ std::shared_ptr<const InverseAxis> InverseAxisFor(const Grid1D& w, const Grid1D&
 
 std::shared_ptr<const InverseAxis> MakeInverseAxis(const Grid1D& window, const Grid1D& sensor) {
   int first = 0, stride = 0;
-  if (AlignedStride(window, sensor, &first, &stride)) return nullptr;
+  if (SensorOnWindow(window, sensor, &first, &stride)) return nullptr;
   return InverseAxisFor(window, sensor);
 }
 
@@ -445,7 +437,7 @@ Field1D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid1D& window,
                         const Grid1D& sensor, int, const InverseAxis* axis) {
   Field1D out(sensor);
   int first = 0, stride = 0;
-  if (axis == nullptr && AlignedStride(window, sensor, &first, &stride)) {
+  if (axis == nullptr && SensorOnWindow(window, sensor, &first, &stride)) {
     FftPlan::Get1D(window.n, FftDirection::kBackward).Execute(spectrum.data());
     for (int j = 0; j < sensor.n; ++j)
       out[j] = spectrum[static_cast<std::size_t>(first) + static_cast<std::size_t>(j) * stride] /
