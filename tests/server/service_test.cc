@@ -590,7 +590,8 @@ TEST(Service, ASweepHoldsOneRenderSlotAndACancelledOneFreesItPromptly) {
   // here, tens under a sanitizer).
   EXPECT_LT(seconds, 0.15 + per_plane)
       << "the slot stayed held after the cancel (a plane is " << per_plane << " s)";
-  EXPECT_LT(per_plane, 0.15) << "a plane is too slow for the bound to test anything";
+  // (Not stopping would take the ~4000 planes left.)
+  EXPECT_LT(0.15 + per_plane, 0.5 * 3997 * per_plane) << "the bound is too loose to test";
 }
 
 // Planning rays may take many seconds (an extended source's points, each
