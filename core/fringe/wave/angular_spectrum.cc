@@ -1,11 +1,13 @@
 #include "fringe/wave/angular_spectrum.h"
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <list>
 #include <memory>
 #include <mutex>
 #include <numbers>
+#include <optional>
 
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
@@ -93,6 +95,14 @@ double ReachFrequency(const internal::Span& input, const internal::Span& sensor,
   if (input.empty()) return 0;
   const double a = internal::LightReach(input, sensor, z, lambda);
   return a / std::hypot(a, z) / lambda;
+}
+
+// A line's taper at z: its band narrows as z grows (the band limit and the
+// directions reaching the sensor both do).
+Taper PlaneTaper(const PropagationOptions& o, double lambda, double z, const Grid1D& window,
+                 const internal::Span& support, const internal::Span& sensor) {
+  const double limit = o.band_limit ? BandLimit(lambda, z, window) : 1 / lambda;
+  return MakeTaper(o.band_limit, limit, ReachFrequency(support, sensor, z, lambda), lambda);
 }
 
 // The 2D transfer function on one quadrant: H depends on u^2 and v^2 only,
@@ -271,67 +281,119 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
   line.z_max_ = z_max;
   line.options_ = options;
   line.float_phase_ = float_phase;
-  line.spectrum_ = internal::Embed(input, w);
   line.inverse_ = internal::MakeInverseAxis(w.grid, sensor);
-  if (internal::SensorOnWindow(w.grid, sensor, &first, &stride) && stride > 1 &&
-      w.grid.n % stride == 0) {
+  const int n = w.grid.n;
+  line.bins_ = n;
+  if (internal::SensorOnWindow(w.grid, sensor, &first, &stride) && stride > 1 && n % stride == 0) {
     line.fold_first_ = first;
     line.fold_stride_ = stride;
+    line.bins_ = n / stride;
   }
-
-  FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(line.spectrum_.data());
+  AlignedVector<Complex> spectrum = internal::Embed(input, w);
+  FftPlan::Get1D(n, FftDirection::kForward).Execute(spectrum.data());
   line.support_lo_ = support.lo;
   line.support_hi_ = support.hi;
-  line.axial_.resize(static_cast<std::size_t>(w.grid.n));
+  // The kept bins: propagating, and used by the nearest plane (whose band
+  // is the widest; a plane's band never widens with z).
   const double inv2 = 1 / (lambda * lambda);
-  for (int b = 0; b < w.grid.n; ++b) {
-    const double u = internal::BinFrequency(b, w.grid.n, input.grid.pitch);
-    const double p = std::norm(line.spectrum_[static_cast<std::size_t>(b)]);
-    line.total_power_ += p;
-    if (u * u < inv2) {
-      line.axial_[static_cast<std::size_t>(b)] = std::sqrt(inv2 - u * u);
-    } else {
-      line.evanescent_power_ += p;
-    }
+  const Taper nearest = PlaneTaper(options, lambda, z_min, w.grid, support, target);
+  const auto kept = [&](int k) {
+    const double u = k / (n * input.grid.pitch);  // internal::BinFrequency's
+    return u * u < inv2 && (u <= nearest.pass || u < nearest.stop);
+  };
+  int neg = 0, pos = 0;  // kept bins each side of k = 0 (|u| grows with |k|)
+  while (neg < n / 2 && kept(neg + 1)) ++neg;
+  while (pos < (n + 1) / 2 - 1 && kept(pos + 1)) ++pos;
+  line.neg_ = neg;
+  const std::size_t size = static_cast<std::size_t>(neg + pos + 1);
+  line.spectrum_.resize(size);
+  line.axial_.resize(size);
+  line.frequency_.resize(size);
+  line.cumulative_.assign(size + 1, 0.0);
+  for (int b = 0; b < n; ++b) {
+    const double u = internal::BinFrequency(b, n, input.grid.pitch);
+    const double power = std::norm(spectrum[static_cast<std::size_t>(b)]);
+    line.total_power_ += power;
+    if (u * u >= inv2) line.evanescent_power_ += power;
   }
-  if (line.fold_stride_ > 1) {
-    // The sensor's first sample's shift, once: bin k times exp(i 2 pi k first / n).
-    for (int k = 0; k < w.grid.n; ++k) {
-      line.spectrum_[static_cast<std::size_t>(k)] *=
-          UnitPhaseExact(static_cast<double>(k) * first / w.grid.n);
-    }
+  double inside = 0;
+  for (std::size_t p = 0; p < size; ++p) {
+    const int k = static_cast<int>(p) - neg;
+    Complex v = spectrum[static_cast<std::size_t>(k < 0 ? k + n : k)];
+    const double u = internal::BinFrequency(k < 0 ? k + n : k, n, input.grid.pitch);
+    line.cumulative_[p + 1] = line.cumulative_[p] + std::norm(v);
+    inside += std::norm(v);
+    // Folded: the sensor's first sample's shift, once: times exp(i 2 pi k first / n).
+    if (line.fold_stride_ > 1) v *= UnitPhaseExact(static_cast<double>(k) * first / n);
+    line.spectrum_[p] = v;
+    line.frequency_[p] = std::abs(u);
+    line.axial_[p] = std::sqrt(inv2 - u * u);
   }
+  line.outside_power_ =
+      std::max(0.0, line.total_power_ - line.evanescent_power_ - inside);
   return line;
 }
 
 StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
-  return AtPhases(z, nullptr, nullptr);
+  Bins all{0, static_cast<int>(spectrum_.size())};
+  return AtPhases(z, nullptr, nullptr, &all);
 }
 
 std::vector<Complex> AngularSpectrumLine::StepFactors(double dz) const {
-  std::vector<Complex> step(axial_.size(), Complex(0));
-  for (std::size_t b = 0; b < axial_.size(); ++b) {
-    if (axial_[b] != 0) step[b] = UnitPhaseExact(dz * axial_[b]);
-  }
+  std::vector<Complex> step(axial_.size());
+  for (std::size_t p = 0; p < axial_.size(); ++p) step[p] = UnitPhaseExact(dz * axial_[p]);
   return step;
 }
 
 AngularSpectrumLine::Steps::Steps(const AngularSpectrumLine& line, double z0, double dz,
                                   const std::vector<Complex>& step)
-    : line_(line), z0_(z0), dz_(dz), step_(step), phase_(line.axial_.size()) {
-  for (std::size_t b = 0; b < line.axial_.size(); ++b) {
-    const double w = line.axial_[b];
-    phase_.data()[b] = w == 0 ? Complex(0) : UnitPhaseExact(z0 * w);
+    : line_(line),
+      z0_(z0),
+      dz_(dz),
+      step_(step),
+      phase_(line.axial_.size()),
+      current_{0, static_cast<int>(line.axial_.size())} {
+  for (std::size_t p = 0; p < line.axial_.size(); ++p) {
+    phase_.data()[p] = line.float_phase_ ? UnitPhase(z0 * line.axial_[p])
+                                         : UnitPhaseExact(z0 * line.axial_[p]);
   }
 }
 
 StatusOr<Propagated1D> AngularSpectrumLine::Steps::Next() {
   const bool step = k_ > 0;
-  return line_.AtPhases(z0_ + k_++ * dz_, phase_.data(), step ? step_.data() : nullptr);
+  return line_.AtPhases(z0_ + k_++ * dz_, phase_.data(), step ? step_.data() : nullptr,
+                        &current_);
 }
 
+namespace {
+
+// out[t] += a[t] * b[t], t < n (complex, written out so that it vectorises:
+// std::complex's operator* checks for NaN and does not).
+void MultiplyAdd(const Complex* a, const Complex* b, Complex* out, int n) {
+  const double* x = reinterpret_cast<const double*>(a);
+  const double* y = reinterpret_cast<const double*>(b);
+  double* o = reinterpret_cast<double*>(out);
+  for (int t = 0; t < 2 * n; t += 2) {
+    o[t] += x[t] * y[t] - x[t + 1] * y[t + 1];
+    o[t + 1] += x[t] * y[t + 1] + x[t + 1] * y[t];
+  }
+}
+
+// a[t] *= b[t], t < n.
+void MultiplyInPlace(Complex* a, const Complex* b, int n) {
+  double* x = reinterpret_cast<double*>(a);
+  const double* y = reinterpret_cast<const double*>(b);
+  for (int t = 0; t < 2 * n; t += 2) {
+    const double re = x[t] * y[t] - x[t + 1] * y[t + 1];
+    x[t + 1] = x[t] * y[t + 1] + x[t + 1] * y[t];
+    x[t] = re;
+  }
+}
+
+}  // namespace
+
 StatusOr<Propagated1D> AngularSpectrumLine::AtPhases(double z, Complex* phases,
-                                                     const Complex* step) const {
+                                                     const Complex* step, Bins* current) const {
   if (!(z >= z_min_ * (1 - 1e-12) && z <= z_max_ * (1 + 1e-12))) {
     return InvalidArgumentError("distance " + FormatNumber(z) + " is outside the prepared [" +
                                 FormatNumber(z_min_) + ", " + FormatNumber(z_max_) + "] m");
@@ -343,44 +405,71 @@ StatusOr<Propagated1D> AngularSpectrumLine::AtPhases(double z, Complex* phases,
   out.sampling.window_x = window_.n;
   internal::Diagnose(support, input_.grid.pitch, target, z, lambda, "x", &out.sampling,
                      &out.warnings);
-  // Folded (fold_stride_ > 1): bin k adds into k mod n / stride.
-  const int n = window_.n, bins = fold_stride_ > 1 ? n / fold_stride_ : n;
-  AlignedVector<Complex> a(static_cast<std::size_t>(bins));
-  const double limit = options_.band_limit ? BandLimit(lambda, z, window_) : 1 / lambda;
-  const Taper taper =
-      MakeTaper(options_.band_limit, limit, ReachFrequency(support, target, z, lambda), lambda);
-  // (The powers in all and past 1/lambda are the input's, taken at Prepare.)
-  const double total = total_power_, evanescent = evanescent_power_;
-  double limited = 0;
-  int into = 0;  // b mod bins
-  for (int b = 0; b < n; ++b, into = into + 1 == bins ? 0 : into + 1) {
-    const double w = axial_[static_cast<std::size_t>(b)];
-    if (w == 0) continue;  // evanescent
-    // (Stepped from the last plane in the same pass: every bin that
-    // propagates, whatever this plane's taper keeps.)
-    if (step != nullptr) phases[b] *= step[b];
-    const Complex v = spectrum_[static_cast<std::size_t>(b)];
-    const double u = std::abs(internal::BinFrequency(b, n, input_.grid.pitch));
-    double weight = 1;
-    if (u > taper.pass) {
-      weight = taper.at(u);
-      limited += std::norm(v) * (1 - weight * weight);
-      if (weight == 0) continue;
-    }
+  // This plane's band: the kept bins its taper passes, in full up to `pass`.
+  const Taper taper = PlaneTaper(options_, lambda, z, window_, support, target);
+  const auto used = [&](double u) { return u <= taper.pass || u < taper.stop; };
+  const auto passed = [&](double u) { return u <= taper.pass; };
+  const int c = neg_, size = static_cast<int>(spectrum_.size());
+  const auto edges = [&](auto inside) {  // (frequency_ falls to 0 at c and rises after it)
+    const auto begin = frequency_.begin();
+    return Bins{static_cast<int>(std::partition_point(begin, begin + c,
+                                                      [&](double u) { return !inside(u); }) -
+                                 begin),
+                static_cast<int>(std::partition_point(begin + c, frequency_.end(), inside) - begin)};
+  };
+  Bins band = edges(used);
+  band.lo = std::max(band.lo, current->lo);
+  band.hi = std::min(band.hi, current->hi);
+  if (band.hi < band.lo) band.hi = band.lo;
+  *current = band;
+  const Bins full = edges(passed);
+  const int count = band.hi - band.lo;
+  // The phases over the band: stepped from the last plane's, or taken here.
+  std::optional<ScratchBuffer> own;
+  const Complex* phase = nullptr;
+  if (phases != nullptr) {
+    if (step != nullptr) MultiplyInPlace(phases + band.lo, step + band.lo, count);
+    phase = phases;
+  } else {
+    own.emplace(static_cast<std::size_t>(size));
     // (The axial wavenumber's square root is taken once, at Prepare; the
     // phase in double unless float_phase_: a float one's |H| is off 1 by
     // 1e-7, and the power a propagation conserves to 1e-10 drifts 3e-9.)
-    const double turns = z * w;  // reduced first: exact
-    a[static_cast<std::size_t>(into)] +=
-        v * weight *
-        (phases != nullptr ? phases[b]
-         : float_phase_    ? UnitPhase(turns)
-                           : std::polar(1.0, 2 * kPi * (turns - std::nearbyint(turns))));
+    for (int p = band.lo; p < band.hi; ++p) {
+      const double turns = z * axial_[static_cast<std::size_t>(p)];  // reduced first: exact
+      own->data()[p] = float_phase_ ? UnitPhase(turns) : UnitPhaseExact(turns);
+    }
+    phase = own->data();
   }
-  Report(total, evanescent, limited, lambda * taper.pass, options_.tolerance, &out.sampling,
-         &out.warnings);
+  // Bin k adds into k mod bins_ (folded: bins_ = window / stride), over runs
+  // of consecutive bins.
+  AlignedVector<Complex> a(static_cast<std::size_t>(bins_));
+  for (int p = band.lo; p < band.hi;) {
+    const int into = (((p - c) % bins_) + bins_) % bins_;
+    const int run = std::min(band.hi - p, bins_ - into);
+    MultiplyAdd(spectrum_.data() + p, phase + p, a.data() + into, run);
+    p += run;
+  }
+  // The taper's bins (weight < 1) amended, and the power band limiting drops.
+  double limited = cumulative_[static_cast<std::size_t>(band.lo)] +
+                   (cumulative_.back() - cumulative_[static_cast<std::size_t>(band.hi)]) +
+                   outside_power_;
+  const auto amend = [&](int lo, int hi) {
+    for (int p = lo; p < hi; ++p) {
+      const std::size_t q = static_cast<std::size_t>(p);
+      const double weight = taper.at(frequency_[q]);
+      limited += std::norm(spectrum_[q]) * (1 - weight * weight);
+      a[static_cast<std::size_t>((((p - c) % bins_) + bins_) % bins_)] +=
+          spectrum_[q] * phase[p] * (weight - 1);
+    }
+  };
+  amend(band.lo, std::min(full.lo, band.hi));
+  amend(std::max(full.hi, band.lo), band.hi);
+  // (The powers in all and past 1/lambda are the input's, taken at Prepare.)
+  Report(total_power_, evanescent_power_, limited, lambda * taper.pass, options_.tolerance,
+         &out.sampling, &out.warnings);
   if (fold_stride_ > 1) {
-    FftPlan::Get1D(bins, FftDirection::kBackward).Execute(a.data());
+    FftPlan::Get1D(bins_, FftDirection::kBackward).Execute(a.data());
     out.field = Field1D(sensor_);
     for (int j = 0; j < sensor_.n; ++j)
       out.field[j] = a[static_cast<std::size_t>(j)] / double(window_.n);

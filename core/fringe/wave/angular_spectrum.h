@@ -49,6 +49,10 @@ class AngularSpectrumLine {
   // outside it), with that plane's diagnostics and warnings.
   StatusOr<Propagated1D> At(double z) const;
 
+  // A range [lo, hi) of the kept bins (indices into the prepared spectrum).
+  struct Bins {
+    int lo = 0, hi = 0;
+  };
   // The planes z0, z0 + dz, z0 + 2 dz, ... in turn: each next plane's
   // transfer phase is the last one's times exp(i 2 pi dz w) (a multiply a
   // bin, where At takes a sine and a cosine; in double, it drifts about
@@ -64,22 +68,27 @@ class AngularSpectrumLine {
     double z0_, dz_;
     int k_ = 0;
     const std::vector<Complex>& step_;
-    ScratchBuffer phase_;  // per bin exp(i 2 pi z w) of the next plane (pooled pages)
+    ScratchBuffer phase_;  // per kept bin exp(i 2 pi z w) of the next plane (pooled pages)
+    Bins current_;         // the bins whose phase_ is current (a plane's band only narrows)
   };
-  // Per bin exp(i 2 pi dz w) (0 where evanescent).
+  // Per kept bin exp(i 2 pi dz w).
   std::vector<Complex> StepFactors(double dz) const;
   int window_samples() const { return window_.n; }
   // What it holds: the spectrum and the axial wavenumbers (for a cache's bound).
   double bytes() const {
     return static_cast<double>(spectrum_.size()) * sizeof(Complex) +
-           static_cast<double>(axial_.size()) * sizeof(double) +
+           static_cast<double>(axial_.size() + frequency_.size() + cumulative_.size()) *
+               sizeof(double) +
            static_cast<double>(input_.values.size()) * sizeof(Complex);
   }
 
  private:
-  // At z with each bin's phase exp(i 2 pi z w) given (null: taken here),
-  // first multiplied by `step` where given (the next of Steps' planes).
-  StatusOr<Propagated1D> AtPhases(double z, Complex* phases, const Complex* step) const;
+  // At z with each kept bin's phase exp(i 2 pi z w) given (null: taken
+  // here), first multiplied by `step` where given (the next of Steps'
+  // planes) over the bins this plane uses within `*current`, which it
+  // narrows to them.
+  StatusOr<Propagated1D> AtPhases(double z, Complex* phases, const Complex* step,
+                                  Bins* current) const;
 
   Field1D input_;  // kept for the diagnostics' support and pitch
   Grid1D sensor_, window_;
@@ -89,11 +98,21 @@ class AngularSpectrumLine {
   // (> 1: each plane folds its spectrum and inverts window / stride bins).
   int fold_first_ = 0, fold_stride_ = 0;
   PropagationOptions options_;
-  AlignedVector<Complex> spectrum_;  // the input's forward transform on window_
+  // The bins any plane in [z_min, z_max] uses (they propagate, and lie
+  // inside the nearest plane's band limit: the farther a plane, the
+  // narrower its band), contiguous in signed frequency k (from -neg_),
+  // so that a plane runs over its own band and nothing else (a third of a
+  // sweep's window where the grating is sampled past 1/lambda).
+  int neg_ = 0;                      // spectrum_[p] is bin k = p - neg_
+  int bins_ = 0;                     // what a plane inverts: the window, or window / fold stride
+  AlignedVector<Complex> spectrum_;  // the input's forward transform (the sensor's shift folded in)
+  std::vector<double> axial_;        // sqrt(1/lambda^2 - u^2)
+  std::vector<double> frequency_;    // |u|
+  std::vector<double> cumulative_;   // power of spectrum_[0 .. p) (p = 0 .. size)
   std::shared_ptr<const internal::InverseAxis> inverse_;  // onto the sensor (null: aligned)
-  std::vector<double> axial_;  // per bin: sqrt(1/lambda^2 - u^2) (0 where evanescent)
-  double total_power_ = 0, evanescent_power_ = 0;  // the spectrum's, in all and past 1/lambda
-  double support_lo_ = 0, support_hi_ = -1;        // where the input's light is (m)
+  // The spectrum's power in all, past 1/lambda, and propagating outside the kept bins.
+  double total_power_ = 0, evanescent_power_ = 0, outside_power_ = 0;
+  double support_lo_ = 0, support_hi_ = -1;  // where the input's light is (m)
 };
 
 // The samples of the window PropagateAngularSpectrum takes along one axis
