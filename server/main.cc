@@ -4,7 +4,6 @@
 #include <grpcpp/ext/proto_server_reflection_plugin.h>
 #include <grpcpp/grpcpp.h>
 #include <grpcpp/health_check_service_interface.h>
-#include <malloc.h>
 #include <spdlog/sinks/stdout_color_sinks.h>
 #include <spdlog/spdlog.h>
 
@@ -201,14 +200,10 @@ int main(int argc, char** argv) {
 
   spdlog::set_default_logger(spdlog::stderr_color_mt("fringe-server"));
 
-  // Memory that reaches a plateau: blocks of 4 MiB and more are mapped and
-  // unmapped whole (glibc otherwise raises its mmap threshold after the
-  // first large free, and windows of tens of MB then fragment the heap for
-  // good: RSS had grown 0.7 -> 1.0 GB over three rounds of the examples
-  // with the cache cleared), and the large scratch windows the solvers
-  // reuse are kept in one pool bounded by --scratch-bytes.
-  mallopt(M_MMAP_THRESHOLD, 4 << 20);
-  fringe::SetScratchPoolBytes(scratch_bytes);
+  // Memory that reaches a plateau, and renders that reuse their pages
+  // (large blocks mapped whole, the solvers' windows pooled within
+  // --scratch-bytes).
+  fringe::ConfigureRenderMemory(scratch_bytes);
 
   // A full disk (or a file-size limit) must fail the cache write, not kill
   // the server; a peer that closed its socket likewise.

@@ -26,6 +26,7 @@
 #include <string>
 #include <vector>
 
+#include "fringe/base/scratch_pool.h"
 #include "bench_scenes.h"
 #include "fringe/phase_space/wdf_store.h"
 #include "fringe/render/render.h"
@@ -143,6 +144,7 @@ int Growth(const std::string& path, int repeats) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  fringe::ConfigureRenderMemory();  // the server's (bench_util.h: UseServerMemory)
   std::string out_path;
   bool quick = false;
   int repeats = 3;

@@ -10,7 +10,15 @@
 #include <string>
 #include <vector>
 
+#include "fringe/base/scratch_pool.h"
+
 namespace fringe::bench {
+
+// The server's memory policy (fringe::ConfigureRenderMemory), so that a
+// bench times what a server does: under glibc's defaults a repeated render
+// faults its pages in afresh on some runs and not on others (a 1D render
+// measured 2.7 or 8.5 ms by the heap's history).
+inline void UseServerMemory() { ConfigureRenderMemory(); }
 
 // argv plus --benchmark_repetitions=5 and aggregates-only reporting, unless
 // the caller set repetitions. The strings live as long as the returned vector.

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "fringe/base/scratch_pool.h"
 #include "bench_scenes.h"
 #include "convert.h"
 #include "fringe/planning/plan.h"
@@ -57,6 +58,7 @@ double Seconds(const std::chrono::steady_clock::time_point& since) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  fringe::ConfigureRenderMemory();  // the server's (bench_util.h: UseServerMemory)
   std::string examples, only;
   bool quick = false;
   for (int i = 1; i < argc; ++i) {

@@ -75,6 +75,7 @@ void RunBarePair(benchmark::State& state, int nx, int ny) {
 }  // namespace
 
 int main(int argc, char** argv) {
+  fringe::bench::UseServerMemory();
   std::vector<char*> args = fringe::bench::WithRepetitions(argc, argv);
   int count = static_cast<int>(args.size());
   benchmark::Initialize(&count, args.data());

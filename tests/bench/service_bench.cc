@@ -181,6 +181,7 @@ BENCHMARK(InProcess)->Name("Image512/core")->Unit(benchmark::kMillisecond)->UseR
 }  // namespace
 
 int main(int argc, char** argv) {
+  fringe::bench::UseServerMemory();
   std::vector<char*> args = fringe::bench::WithRepetitions(argc, argv);
   int n = static_cast<int>(args.size());
   benchmark::Initialize(&n, args.data());

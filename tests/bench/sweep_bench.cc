@@ -74,6 +74,7 @@ BENCHMARK(BM_Sweep)->Arg(1000)->Arg(0)->Unit(benchmark::kMillisecond)->UseRealTi
 }  // namespace
 
 int main(int argc, char** argv) {
+  fringe::bench::UseServerMemory();
   std::vector<char*> args = fringe::bench::WithRepetitions(argc, argv);
   int count = static_cast<int>(args.size());
   benchmark::Initialize(&count, args.data());

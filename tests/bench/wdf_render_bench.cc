@@ -121,6 +121,7 @@ BENCHMARK(BM_Extended)
 }  // namespace
 
 int main(int argc, char** argv) {
+  fringe::bench::UseServerMemory();
   std::vector<char*> args = fringe::bench::WithRepetitions(argc, argv);
   int count = static_cast<int>(args.size());
   benchmark::Initialize(&count, args.data());

@@ -6,6 +6,8 @@
 #include <mutex>
 #include <new>
 
+#include <malloc.h>
+
 namespace fringe {
 namespace {
 
@@ -79,6 +81,14 @@ void SetScratchPoolBytes(std::size_t bytes) {
   Pool& pool = Shared();
   std::lock_guard lock(pool.mu);
   pool.Trim(bytes);
+}
+
+void ConfigureRenderMemory(std::size_t scratch_bytes) {
+  mallopt(M_MMAP_THRESHOLD, 4 << 20);
+  // (Twice that, glibc's own ratio: a fixed threshold had left the trim at
+  // 128 KiB, and a sweep's threads faulted their planes' pages in afresh.)
+  mallopt(M_TRIM_THRESHOLD, 8 << 20);
+  SetScratchPoolBytes(scratch_bytes);
 }
 
 std::size_t ScratchPoolIdleBytes() {

@@ -37,6 +37,18 @@ class ScratchBuffer {
 
 // The bound on idle bytes the pool keeps (default 256 MiB; 0: keep none).
 void SetScratchPoolBytes(std::size_t bytes);
+
+// A rendering process's memory (a server's, a bench's, the demo's): blocks
+// of 4 MiB and more are mapped and unmapped whole (glibc otherwise raises
+// its mmap threshold after the first large free, and windows of tens of MB
+// then fragment the heap for good: a server's RSS had grown 0.7 -> 1.0 GB
+// over three rounds of the examples with its cache cleared), smaller ones
+// come from the heap, which keeps up to 8 MiB of freed memory an arena; the
+// scratch pool keeps `scratch_bytes`. Process-wide
+// (glibc's mallopt): call it once, first thing in main. A repeated 1D
+// render of a 25k-sample window took 8.5 ms under glibc's defaults, most
+// of it faulting in fresh pages, and 2.1 ms under this.
+void ConfigureRenderMemory(std::size_t scratch_bytes = std::size_t{256} << 20);
 // Idle bytes held now (for tests and metrics).
 std::size_t ScratchPoolIdleBytes();
 

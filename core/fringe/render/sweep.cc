@@ -47,14 +47,16 @@ std::string PlaneName(const SweepAxis& axis, int index) {
          FormatNumber(SweepValue(axis, index)) + " " + SweepUnit(axis.parameter) + ")";
 }
 
-// The planes a shared sweep checks against single renders: the first, the
-// middle and the last (each once).
+// The planes a shared sweep checks against single renders: the first and
+// the last. The prepared line's grid is the nearest plane's (the finest any
+// plane asks for) and its window holds the farthest plane's passband and
+// the nearest one's padding, so the two ends are where its sampling meets a
+// plane's own; every plane between is sampled at least as finely as a
+// single render of it would be (Sweep.EveryPlaneIsWithinTheToleranceOfA-
+// SingleRenderOfIt checks each). A middle check had cost a third of a
+// 256-plane carpet.
 std::vector<int> CheckedPlanes(int count) {
-  std::vector<int> out;
-  for (int i : {0, count / 2, count - 1}) {
-    if (std::find(out.begin(), out.end(), i) == out.end()) out.push_back(i);
-  }
-  return out;
+  return count > 1 ? std::vector<int>{0, count - 1} : std::vector<int>{0};
 }
 
 std::vector<int> PlannedIndices(int count) {
@@ -403,7 +405,7 @@ using PreparedLine =
 
 // Planes a thread makes in turn within a batch: the angular spectrum's
 // phases step from one to the next (AngularSpectrumLine::Steps).
-constexpr int kPlanesPerThread = 8;
+constexpr int kPlanesPerThread = 32;
 
 // A line's carpet (sweep.h): every plane from one prepared line per
 // wavelength (the field's angular spectrum, or an unbounded grating's

@@ -13,9 +13,10 @@
 //       field and its angular spectrum are made once per wavelength
 //       (AngularSpectrumLine) and each plane costs its transfer function
 //       and one inverse transform; ANGULAR_SPECTRUM, exact at every plane.
-//       Its planes are checked against single renders of the first, middle
-//       and last planes, and each plane's estimate is what those renders
-//       estimate plus the largest difference found;
+//       Its planes are checked against single renders of the first and
+//       last planes (whose sampling the line's is), and each plane's
+//       estimate is what those renders estimate plus the largest
+//       difference found;
 //   an unbounded periodic grating swept in distance under a plane wave:
 //       its orders' coefficients are made once per wavelength
 //       (PeriodicOrders) and each plane is their phases and sum;

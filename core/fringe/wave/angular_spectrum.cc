@@ -289,8 +289,9 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
     line.fold_stride_ = stride;
     line.bins_ = n / stride;
   }
-  AlignedVector<Complex> spectrum = internal::Embed(input, w);
-  FftPlan::Get1D(n, FftDirection::kForward).Execute(spectrum.data());
+  ScratchBuffer embedded = internal::Embed(input, w);
+  const Complex* spectrum = embedded.data();
+  FftPlan::Get1D(n, FftDirection::kForward).Execute(embedded.data());
   line.support_lo_ = support.lo;
   line.support_hi_ = support.hi;
   // The kept bins: propagating, and used by the nearest plane (whose band
@@ -367,15 +368,42 @@ StatusOr<Propagated1D> AngularSpectrumLine::Steps::Next() {
 
 namespace {
 
-// out[t] += a[t] * b[t], t < n (complex, written out so that it vectorises:
-// std::complex's operator* checks for NaN and does not).
-void MultiplyAdd(const Complex* a, const Complex* b, Complex* out, int n) {
+// out[t] += a[t] * b[t] (times weight[t] where given), t < n: complex,
+// written out so that it vectorises (std::complex's operator* checks for
+// NaN and does not).
+void MultiplyAdd(const Complex* a, const Complex* b, const double* weight, Complex* out, int n) {
   const double* x = reinterpret_cast<const double*>(a);
   const double* y = reinterpret_cast<const double*>(b);
   double* o = reinterpret_cast<double*>(out);
-  for (int t = 0; t < 2 * n; t += 2) {
-    o[t] += x[t] * y[t] - x[t + 1] * y[t + 1];
-    o[t + 1] += x[t] * y[t + 1] + x[t + 1] * y[t];
+  if (weight == nullptr) {
+    for (int t = 0; t < 2 * n; t += 2) {
+      o[t] += x[t] * y[t] - x[t + 1] * y[t + 1];
+      o[t + 1] += x[t] * y[t + 1] + x[t + 1] * y[t];
+    }
+    return;
+  }
+  for (int t = 0; t < n; ++t) {
+    const double w = weight[t];
+    o[2 * t] += w * (x[2 * t] * y[2 * t] - x[2 * t + 1] * y[2 * t + 1]);
+    o[2 * t + 1] += w * (x[2 * t] * y[2 * t + 1] + x[2 * t + 1] * y[2 * t]);
+  }
+}
+
+// The taper's weights at |k| = k0, k0 + 1, ... (count of them, each inside
+// (pass, stop), u = |k| du): a raised cosine of an arithmetic progression,
+// by the recurrence cos((j + 1) d) = 2 cos(d) cos(j d) - cos((j - 1) d)
+// (a cosine a bin had been a tenth of a sweep's time; the recurrence drifts
+// about 1e-16 a step).
+void TaperWeights(double pass, double stop, double du, int k0, int count, double* out) {
+  const double scale = std::numbers::pi / (stop - pass), d = scale * du;
+  const double first = scale * (k0 * du - pass);
+  const double twice = 2 * std::cos(d);
+  double before = std::cos(first - d), now = std::cos(first);
+  for (int j = 0; j < count; ++j) {
+    out[j] = 0.5 * (1 + now);
+    const double next = twice * now - before;
+    before = now;
+    now = next;
   }
 }
 
@@ -441,30 +469,46 @@ StatusOr<Propagated1D> AngularSpectrumLine::AtPhases(double z, Complex* phases,
     }
     phase = own->data();
   }
+  // The taper's weights (1 over `full`; where pass < |u| < stop, below 1).
+  const int pass_lo = std::clamp(full.lo, band.lo, band.hi),
+            pass_hi = std::clamp(full.hi, pass_lo, band.hi);
+  thread_local std::vector<double> weights;
+  weights.assign(static_cast<std::size_t>(count), 1.0);
+  const double du = 1.0 / (window_.n * input_.grid.pitch);
+  // Right of the pass band |k| rises with p; left of it, falls.
+  TaperWeights(taper.pass, taper.stop, du, pass_hi - c, band.hi - pass_hi,
+               weights.data() + (pass_hi - band.lo));
+  std::vector<double> left(static_cast<std::size_t>(pass_lo - band.lo));
+  TaperWeights(taper.pass, taper.stop, du, c - pass_lo + 1, pass_lo - band.lo, left.data());
+  for (int p = band.lo; p < pass_lo; ++p)
+    weights[static_cast<std::size_t>(p - band.lo)] = left[static_cast<std::size_t>(pass_lo - 1 - p)];
   // Bin k adds into k mod bins_ (folded: bins_ = window / stride), over runs
-  // of consecutive bins.
-  AlignedVector<Complex> a(static_cast<std::size_t>(bins_));
-  for (int p = band.lo; p < band.hi;) {
-    const int into = (((p - c) % bins_) + bins_) % bins_;
-    const int run = std::min(band.hi - p, bins_ - into);
-    MultiplyAdd(spectrum_.data() + p, phase + p, a.data() + into, run);
-    p += run;
-  }
-  // The taper's bins (weight < 1) amended, and the power band limiting drops.
+  // of consecutive bins; the pass band unweighted.
+  ScratchBuffer folded(static_cast<std::size_t>(bins_));  // pooled: no fresh pages a plane
+  AlignedVector<Complex>& a = folded.vector();
+  std::fill(a.begin(), a.end(), Complex(0));
+  const auto accumulate = [&](int lo, int hi, bool weighted) {
+    for (int p = lo; p < hi;) {
+      const int into = (((p - c) % bins_) + bins_) % bins_;
+      const int run = std::min(hi - p, bins_ - into);
+      MultiplyAdd(spectrum_.data() + p, phase + p,
+                  weighted ? weights.data() + (p - band.lo) : nullptr, a.data() + into, run);
+      p += run;
+    }
+  };
+  accumulate(band.lo, pass_lo, true);
+  accumulate(pass_lo, pass_hi, false);
+  accumulate(pass_hi, band.hi, true);
+  // The power band limiting drops: outside the band, and the taper's share.
   double limited = cumulative_[static_cast<std::size_t>(band.lo)] +
                    (cumulative_.back() - cumulative_[static_cast<std::size_t>(band.hi)]) +
                    outside_power_;
-  const auto amend = [&](int lo, int hi) {
-    for (int p = lo; p < hi; ++p) {
-      const std::size_t q = static_cast<std::size_t>(p);
-      const double weight = taper.at(frequency_[q]);
-      limited += std::norm(spectrum_[q]) * (1 - weight * weight);
-      a[static_cast<std::size_t>((((p - c) % bins_) + bins_) % bins_)] +=
-          spectrum_[q] * phase[p] * (weight - 1);
-    }
-  };
-  amend(band.lo, std::min(full.lo, band.hi));
-  amend(std::max(full.hi, band.lo), band.hi);
+  for (int p = band.lo; p < band.hi; ++p) {
+    if (p == pass_lo) p = pass_hi;
+    if (p >= band.hi) break;
+    const double w = weights[static_cast<std::size_t>(p - band.lo)];
+    limited += std::norm(spectrum_[static_cast<std::size_t>(p)]) * (1 - w * w);
+  }
   // (The powers in all and past 1/lambda are the input's, taken at Prepare.)
   Report(total_power_, evanescent_power_, limited, lambda * taper.pass, options_.tolerance,
          &out.sampling, &out.warnings);

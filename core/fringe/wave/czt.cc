@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "fringe/base/parallel.h"
+#include "fringe/base/scratch_pool.h"
 #include "fringe/planning/sampling.h"
 #include "fringe/wave/fft.h"
 
@@ -86,7 +87,8 @@ void ChirpZ::ApplyMany(const Complex* in, int in_stride, int in_dist, Complex* o
   const FftPlan& fwd = FftPlan::Get1D(size_, FftDirection::kForward);
   const FftPlan& inv = FftPlan::Get1D(size_, FftDirection::kBackward);
   ParallelFor(count, threads, [&](int begin, int end) {
-    AlignedVector<Complex> buf(static_cast<std::size_t>(size_));
+    ScratchBuffer scratch(static_cast<std::size_t>(size_));  // pooled: no fresh pages a call
+    AlignedVector<Complex>& buf = scratch.vector();
     for (int c = begin; c < end; ++c) {
       const Complex* x = in + static_cast<std::ptrdiff_t>(c) * in_dist;
       for (int k = 0; k < n_; ++k) {

@@ -226,7 +226,8 @@ StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double l
     out.sampling.form = "transfer function";
     out.sampling.window_x = w.grid.n;
     FRINGE_RETURN_IF_ERROR(internal::RefuseIfWrapped(w, "FRESNEL", "x"));
-    AlignedVector<Complex> a = internal::Embed(input, w);
+    ScratchBuffer window = internal::Embed(input, w);
+    AlignedVector<Complex>& a = window.vector();
     FftPlan::Get1D(w.grid.n, FftDirection::kForward).Execute(a.data());
     for (int b = 0; b < w.grid.n; ++b) {
       const double u = internal::BinFrequency(b, w.grid.n, pitch);

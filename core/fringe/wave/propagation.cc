@@ -406,18 +406,22 @@ struct InverseAxis {
 
 // The axes of the last few (window, sensor) pairs, shared: a warm WDF
 // projection onto the same sensor had spent a fifth of its time making its
-// chirp-z and phases (a 2D one, a sincos per pixel). Small axes only (a
-// window and sensor of at most 2^14 samples together: under 1 MB an axis,
-// 13 MB for all 16).
+// chirp-z and phases (a 2D one, a sincos per pixel), and a warm 1D angular
+// spectrum of a 25k-sample window a quarter (its kernel's transform and
+// fresh pages). Sixteen small axes (a window and sensor of at most 2^14
+// samples together: under 1 MB an axis, 13 MB for all) and four up to 2^18
+// (under 13 MB each, 52 MB for all).
 namespace {
 
 std::shared_ptr<const InverseAxis> InverseAxisFor(const Grid1D& w, const Grid1D& s) {
-  constexpr std::size_t kKept = 16;
-  constexpr int kLargest = 1 << 14;
-  if (w.n + s.n > kLargest) return std::make_shared<const InverseAxis>(w, s);
-  static auto* const kept =
-      new RecentCache<std::pair<Grid1D, Grid1D>, std::shared_ptr<const InverseAxis>>(kKept);
-  return kept->GetOr({w, s}, [&] { return std::make_shared<const InverseAxis>(w, s); });
+  using Axes = RecentCache<std::pair<Grid1D, Grid1D>, std::shared_ptr<const InverseAxis>>;
+  static auto* const small = new Axes(16);
+  static auto* const large = new Axes(4);
+  const int samples = w.n + s.n;
+  if (samples > (1 << 18)) return std::make_shared<const InverseAxis>(w, s);
+  return (samples <= (1 << 14) ? small : large)->GetOr({w, s}, [&] {
+    return std::make_shared<const InverseAxis>(w, s);
+  });
 }
 
 }  // namespace
@@ -445,7 +449,7 @@ Field1D InverseToSensor(AlignedVector<Complex>& spectrum, const Grid1D& window,
     return out;
   }
   const InverseAxis& ax = *axis;
-  AlignedVector<Complex> c(static_cast<std::size_t>(window.n));
+  ScratchBuffer c(static_cast<std::size_t>(window.n));
   ax.Centre(spectrum.data(), 1, c.data());
   ax.czt.Apply(c.data(), out.values.data());
   for (int j = 0; j < sensor.n; ++j)
@@ -564,10 +568,13 @@ void ApplyFresnelOutputPhase(double z, double wavelength, Field2D* field) {
   }
 }
 
-AlignedVector<Complex> Embed(const Field1D& f, const Window& w) {
-  AlignedVector<Complex> a(static_cast<std::size_t>(w.grid.n), Complex(0));
-  std::copy(f.values.begin(), f.values.end(), a.begin() + w.offset);
-  return a;
+ScratchBuffer Embed(const Field1D& f, const Window& w) {
+  ScratchBuffer scratch(static_cast<std::size_t>(w.grid.n));  // pooled: no new pages
+  Complex* a = scratch.data();
+  std::fill(a, a + w.offset, Complex(0));
+  std::copy(f.values.begin(), f.values.end(), a + w.offset);
+  std::fill(a + w.offset + f.values.size(), a + w.grid.n, Complex(0));
+  return scratch;
 }
 
 ScratchBuffer Embed(const Field2D& f, const Window& wx, const Window& wy) {

@@ -103,7 +103,7 @@ Field2D DirectSumToSensor(const Field2D& g, const Grid2D& sensor, double scale, 
 // is a lease from the scratch pool (base/scratch_pool.h), given back when
 // it goes: large windows allocated afresh each call spent more time in page
 // faults than in their FFTs.
-AlignedVector<Complex> Embed(const Field1D& f, const Window& w);
+ScratchBuffer Embed(const Field1D& f, const Window& w);  // (pooled pages)
 ScratchBuffer Embed(const Field2D& f, const Window& wx, const Window& wy);
 
 }  // namespace fringe::internal
