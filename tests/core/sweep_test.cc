@@ -161,7 +161,10 @@ TEST(Sweep, TheSharedSpectrumIsCachedAcrossSweeps) {
   for (int i = 0; i < 32; ++i) EXPECT_EQ(first.planes[i].pixels, second.planes[i].pixels) << i;
 }
 
-// Other parameters go plane by plane, each plane the render of its scene.
+// A line swept in the plane wave's angle shares the grating's spectrum
+// (each plane its transfer function at the tilted directions); where the
+// checks put that over the tolerance (steep tilts on this grid), each plane
+// is its own render. Other parameters go plane by plane.
 TEST(Sweep, AngleWavelengthAndSourceSweepsRenderEachPlanesScene) {
   SceneDesc s = Grating(0.3e-3);
   s.distance = 2e-3;
@@ -169,17 +172,37 @@ TEST(Sweep, AngleWavelengthAndSourceSweepsRenderEachPlanesScene) {
   const SweepAxis angle{SweepParameter::kAngleX, 0, 0.02, 3};
   const Swept tilted = Sweep(s, angle);
   ASSERT_EQ(tilted.planes.size(), 3u);
-  EXPECT_FALSE(tilted.choice.shared);
+  EXPECT_TRUE(tilted.choice.shared) << tilted.choice.reason;
+  EXPECT_EQ(tilted.result.checked_planes, (std::vector<int>{0, 2}));
   for (int i = 0; i < 3; ++i) {
     SceneDesc one = SweepPlaneScene(s, angle, i);
     EXPECT_DOUBLE_EQ(std::get<PlaneWave>(one.source).angle_x, 0.01 * i);
     one.method = tilted.choice.method;
     StatusOr<RenderedImage> single = RenderScene(one);
     ASSERT_TRUE(single.ok());
-    EXPECT_EQ(tilted.planes[i].pixels, single->pixels) << "plane " << i;
+    // (Measured 0.21-0.24 %: the shared grid is laid on the sensor's points.)
+    const double difference = RelativeL2(tilted.planes[i].pixels, single->pixels);
+    EXPECT_LT(difference, s.tolerance) << "plane " << i;
+    EXPECT_GE(tilted.planes[i].diagnostics.estimated_error, difference) << "plane " << i;
   }
   // The tilt moves the pattern: the planes differ.
   EXPECT_GT(RelativeL2(tilted.planes[2].pixels, tilted.planes[0].pixels), 0.1);
+  // Steep tilts: the shared planes' check is over the tolerance (measured
+  // 1.2 % at 0.2 rad), so each plane is its own scene's render, and the
+  // reason says why.
+  const SweepAxis steep{SweepParameter::kAngleX, 0.1, 0.2, 2};
+  const Swept own = Sweep(s, steep);
+  ASSERT_EQ(own.planes.size(), 2u);
+  EXPECT_FALSE(own.result.choice.shared);
+  EXPECT_NE(own.result.choice.reason.find("over the tolerance"), std::string::npos)
+      << own.result.choice.reason;
+  for (int i = 0; i < 2; ++i) {
+    SceneDesc one = SweepPlaneScene(s, steep, i);
+    one.method = own.result.choice.method;
+    StatusOr<RenderedImage> single = RenderScene(one);
+    ASSERT_TRUE(single.ok());
+    EXPECT_EQ(own.planes[i].pixels, single->pixels) << "plane " << i;
+  }
   const SweepAxis colours{SweepParameter::kWavelength, 450e-9, 650e-9, 3};
   const Swept spectral = Sweep(s, colours);
   ASSERT_EQ(spectral.planes.size(), 3u);

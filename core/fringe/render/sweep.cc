@@ -78,17 +78,34 @@ Status CheckCancel(const RenderOptions& o) {
   return OkStatus();
 }
 
-// Whether the line carpet applies: one line along x swept in distance
-// through free space, under a coherent source, by an exact solver.
+// Whether the line carpet applies: one line along x through free space by
+// an exact solver, swept in distance under a coherent source, or in the
+// plane wave's angle (the grating's spectrum is the same for every tilt:
+// AngularSpectrumLine::At(z, sine)).
 bool SharedSpectrumApplies(const SceneDesc& s, const SweepAxis& a, const Transmittance& t) {
-  if (a.parameter != SweepParameter::kDistance || !s.elements.empty()) return false;
-  if (s.sensor.pixels_y != 1) return false;
+  if (!s.elements.empty() || s.sensor.pixels_y != 1) return false;
   if (s.method != Method::kAuto && s.method != Method::kAngularSpectrum) return false;
   if (!t.IsSeparable() || !t.YProfile().IsOpen() || !std::isfinite(t.HalfWidthX())) return false;
   if (IsUnboundedPeriodic(t)) return false;
+  if (a.parameter == SweepParameter::kAngleX) return std::holds_alternative<PlaneWave>(s.source);
+  if (a.parameter != SweepParameter::kDistance) return false;
   return std::holds_alternative<PlaneWave>(s.source) ||
          std::holds_alternative<PointSource>(s.source) ||
          std::holds_alternative<GaussianBeam>(s.source);
+}
+
+// The nearest and farthest planes' distances, and the tilts' sines (0, 0
+// unless the sweep is in angle).
+struct SharedRange {
+  double z_min, z_max;
+  AngularSpectrumLine::Tilts tilts;
+};
+
+SharedRange RangeOf(const SceneDesc& s, const SweepAxis& a) {
+  if (a.parameter == SweepParameter::kAngleX) {
+    return {s.distance, s.distance, {std::sin(a.first), std::sin(a.last)}};
+  }
+  return {a.first, a.last, {}};
 }
 
 // Whether the unbounded grating's orders serve every plane: a line along x
@@ -108,27 +125,28 @@ Spectrum SpectrumOf(const SceneDesc& s) {
   return sp.ok() ? *sp : DefaultSpectrum();
 }
 
-LineScene LineAt(const SceneDesc& s, const Spectrum& spectrum, double z) {
+LineScene LineOf(const SceneDesc& s, const Spectrum& spectrum) {
   return LineScene{.grating = s.grating,
                    .source = s.source,
                    .spectrum = spectrum,
-                   .distance = z,
+                   .distance = s.distance,
                    .sensor = SensorSamplesX(s),
                    .method = Method::kAngularSpectrum,
                    .tolerance = s.tolerance,
                    .sampling_factor = s.sampling_factor};
 }
 
-// The carpet's grating grid: the rule's at the nearest and the farthest
-// plane, the finer of the two (every plane's directions carried).
+// The carpet's grating grid: the rule's at the first and the last plane
+// (the nearest and farthest, or the two steepest tilts), the finer of the
+// two (every plane's directions carried).
 StatusOr<Grid1D> SharedGrid(const SceneDesc& s, const SweepAxis& a, const Transmittance& t,
                             const Spectrum& spectrum, const RenderLimits& limits) {
-  FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D near,
-      LineGridRule(LineAt(s, spectrum, a.first), t, s.sampling_factor, limits.max_grating_samples));
-  FRINGE_ASSIGN_OR_RETURN(
-      const Grid1D far,
-      LineGridRule(LineAt(s, spectrum, a.last), t, s.sampling_factor, limits.max_grating_samples));
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D near,
+                          LineGridRule(LineOf(SweepPlaneScene(s, a, 0), spectrum), t,
+                                       s.sampling_factor, limits.max_grating_samples));
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D far,
+                          LineGridRule(LineOf(SweepPlaneScene(s, a, a.count - 1), spectrum), t,
+                                       s.sampling_factor, limits.max_grating_samples));
   const Grid1D& rule = near.pitch <= far.pitch ? near : far;
   // On the sensor's points (a whole number of samples a pixel, one on each
   // point): each plane's inverse transform then lands on the sensor as it
@@ -152,10 +170,12 @@ SharedCost PredictShared(const SceneDesc& s, const SweepAxis& a, const Grid1D& g
                          const Transmittance& t, const Spectrum& spectrum) {
   SharedCost c;
   const Grid1D sensor = SensorSamplesX(s);
+  const SharedRange range = RangeOf(s, a);
   for (double lambda : spectrum.wavelengths) {
-    const double w = std::max(
-        AngularSpectrumWindowSize(grid, -t.HalfWidthX(), t.HalfWidthX(), sensor, a.first, lambda),
-        AngularSpectrumWindowSize(grid, -t.HalfWidthX(), t.HalfWidthX(), sensor, a.last, lambda));
+    const double w = std::max(AngularSpectrumWindowSize(grid, -t.HalfWidthX(), t.HalfWidthX(),
+                                                        sensor, range.z_min, lambda),
+                              AngularSpectrumWindowSize(grid, -t.HalfWidthX(), t.HalfWidthX(),
+                                                        sensor, range.z_max, lambda));
     c.window = std::max(c.window, static_cast<int>(std::min(w, 2e9)));
     // What a prepared line holds: its spectrum (16 bytes a bin), its axial
     // wavenumbers (8), the input field (16 a sample), and a run's phases
@@ -343,7 +363,7 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
         c.method = Method::kAngularSpectrum;
         c.shared = true;
         c.reason = std::string(scene.method == Method::kAuto ? "AUTO: " : "") +
-                   "ANGULAR_SPECTRUM for every plane: exact scalar theory at each distance, and "
+                   "ANGULAR_SPECTRUM for every plane: exact scalar theory at each plane, and "
                    "one angular spectrum of the grating's field serves them all";
         c.reuse = Reuse(cost, spectrum.wavelengths.size(), axis.count);
         // The checks' single renders, and the planes.
@@ -422,6 +442,13 @@ class SharedLineSweep {
     Progress("prepare", 0);
     FRINGE_RETURN_IF_ERROR(IsUnboundedPeriodic(*t_) ? PrepareOrders() : PrepareSpectra());
     FRINGE_RETURN_IF_ERROR(Check());
+    if (template_.estimated_error > scene_.tolerance) {
+      over_tolerance_ = true;  // (before any plane is streamed)
+      return FailedPreconditionError("the shared planes' estimate " +
+                                     FormatNumber(template_.estimated_error, 2) + " (" +
+                                     template_.error_basis + ") is over the tolerance " +
+                                     FormatNumber(scene_.tolerance));
+    }
     SweepResult result;
     result.choice = choice_;
     result.checked_planes = checked_;
@@ -453,7 +480,6 @@ class SharedLineSweep {
         for (std::size_t k = 0; k < run->size(); ++k) {
           const int i = first + static_cast<int>(k);
           RenderedImage& img = (*run)[k];
-          Finish(&img.diagnostics);
           FRINGE_RETURN_IF_ERROR(
               CancelledUnless(sink.plane(i, SweepValue(axis_, i), std::move(img))));
           ++result.planes;
@@ -464,6 +490,11 @@ class SharedLineSweep {
     return result;
   }
 
+  // Whether Run stopped, before streaming any plane, because the checks
+  // put the shared planes over the tolerance (RenderSweep then renders
+  // each plane as its own scene).
+  bool over_tolerance() const { return over_tolerance_; }
+
  private:
   void Progress(const std::string& stage, double f) const {
     if (options_.progress) options_.progress(stage, f);
@@ -473,25 +504,32 @@ class SharedLineSweep {
   Status PrepareSpectra() {
     FRINGE_ASSIGN_OR_RETURN(grid_, SharedGrid(scene_, axis_, *t_, spectrum_, options_.limits));
     const Grid1D sensor = SensorSamplesX(scene_);
+    const SharedRange range = RangeOf(scene_, axis_);
+    const bool tilted = axis_.parameter == SweepParameter::kAngleX;
+    // Swept in angle: the grating's field at normal incidence (each plane
+    // tilts its directions).
+    SourceDesc source = scene_.source;
+    if (tilted) std::get<PlaneWave>(source).angle_x = 0;
     for (double lambda : spectrum_.wavelengths) {
       FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
       // Kept in the store (memory) for the next sweep of this geometry.
       const std::string key =
-          "sweep-as/1|" + CanonicalGrating(scene_.grating) + "|" + CanonicalSource(scene_.source) +
+          "sweep-as/2|" + CanonicalGrating(scene_.grating) + "|" + CanonicalSource(source) +
           "|lambda=" + CanonicalNumber(lambda) + "|grid=" + std::to_string(grid_.n) + "," +
           CanonicalNumber(grid_.pitch) + "," + CanonicalNumber(grid_.origin) +
           "|sensor=" + std::to_string(sensor.n) + "," + CanonicalNumber(sensor.pitch) + "," +
-          CanonicalNumber(sensor.origin) + "|z=" + CanonicalNumber(axis_.first) + "," +
-          CanonicalNumber(axis_.last) + "|tolerance=" + CanonicalNumber(scene_.tolerance);
+          CanonicalNumber(sensor.origin) + "|z=" + CanonicalNumber(range.z_min) + "," +
+          CanonicalNumber(range.z_max) + "|tilts=" + CanonicalNumber(range.tilts.lo) + "," +
+          CanonicalNumber(range.tilts.hi) + "|tolerance=" + CanonicalNumber(scene_.tolerance);
       auto found = GetOrComputeAs<AngularSpectrumLine>(
           options_.store, key,
           [&]() -> StatusOr<std::shared_ptr<const AngularSpectrumLine>> {
-            const Field1D f = FieldAfterGrating(SampleX(*t_, grid_, lambda), scene_.source, lambda);
+            const Field1D f = FieldAfterGrating(SampleX(*t_, grid_, lambda), source, lambda);
             FRINGE_ASSIGN_OR_RETURN(
                 AngularSpectrumLine made,
-                AngularSpectrumLine::Prepare(f, axis_.first, axis_.last, lambda, sensor,
+                AngularSpectrumLine::Prepare(f, range.z_min, range.z_max, lambda, sensor,
                                              {.threads = 1, .tolerance = scene_.tolerance},
-                                             /*float_phase=*/true));
+                                             /*float_phase=*/true, range.tilts));
             return std::make_shared<const AngularSpectrumLine>(std::move(made));
           },
           [](const AngularSpectrumLine& l) { return l.bytes(); });
@@ -499,15 +537,20 @@ class SharedLineSweep {
       store_uses_.push_back(found->second);
       const SweepAxis axis = axis_;
       const double dz = axis.count > 1 ? (axis.last - axis.first) / (axis.count - 1) : 0;
-      auto step = std::make_shared<const std::vector<Complex>>(found->first->StepFactors(dz));
-      lines_.push_back([line = found->first, axis, dz, step](int first, int count,
-                                                             std::vector<LineIntensity>* planes) {
-        // (One plane, a check's: its own phases; a run: stepped.)
+      auto step = std::make_shared<const std::vector<Complex>>(
+          tilted ? std::vector<Complex>{} : found->first->StepFactors(dz));
+      const double z = scene_.distance;
+      lines_.push_back([line = found->first, axis, dz, step, tilted, z](
+                           int first, int count, std::vector<LineIntensity>* planes) {
+        // (One plane, a check's: its own phases; a run in distance: stepped;
+        // in angle: each plane its tilt's phases.)
         std::optional<AngularSpectrumLine::Steps> steps;
-        if (count > 1) steps.emplace(*line, SweepValue(axis, first), dz, *step);
+        if (count > 1 && !tilted) steps.emplace(*line, SweepValue(axis, first), dz, *step);
         for (int k = 0; k < count; ++k) {
-          FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
-                                  steps ? steps->Next() : line->At(SweepValue(axis, first)));
+          const double value = SweepValue(axis, first + k);
+          FRINGE_ASSIGN_OR_RETURN(Propagated1D r, steps    ? steps->Next()
+                                                  : tilted ? line->At(z, std::sin(value))
+                                                           : line->At(value));
           LineIntensity& out = planes->emplace_back();
           out.intensity.resize(r.field.values.size());
           for (std::size_t j = 0; j < out.intensity.size(); ++j)
@@ -620,15 +663,6 @@ class SharedLineSweep {
     return OkStatus();
   }
 
-  void Finish(RenderDiagnostics* d) const {
-    if (d->estimated_error > scene_.tolerance) {
-      d->warnings.push_back(
-          {WarningCode::kOverTolerance,
-           "the sweep's estimate " + FormatNumber(d->estimated_error, 2) + " (" + d->error_basis +
-               ") is over the tolerance " + FormatNumber(scene_.tolerance) +
-               ": raise samplingFactor, or narrow the range (its nearest plane sets the grid)"});
-    }
-  }
 
   const SceneDesc scene_;
   const SweepAxis axis_;
@@ -641,6 +675,7 @@ class SharedLineSweep {
   std::vector<StoreTier> store_uses_;  // each shared spectrum: computed, or a cache tier
   std::vector<int> checked_;
   double difference_ = 0, estimate_ = 0;
+  bool over_tolerance_ = false;
   RenderDiagnostics template_;
 };
 
@@ -682,8 +717,22 @@ StatusOr<SweepResult> RenderSweep(const SceneDesc& scene, const SweepAxis& axis,
   if (options.progress) options.progress("plan", 0);
   FRINGE_ASSIGN_OR_RETURN(const SweepChoice choice, PlanSweep(scene, axis, options, max_planes));
   if (sink.start) FRINGE_RETURN_IF_ERROR(CancelledUnless(sink.start(choice)));
-  StatusOr<SweepResult> r = choice.shared ? SharedLineSweep(scene, axis, options, choice).Run(sink)
-                                          : PlaneByPlane(scene, axis, options, choice, sink);
+  StatusOr<SweepResult> r = SweepResult{};
+  if (choice.shared) {
+    SharedLineSweep shared(scene, axis, options, choice);
+    r = shared.Run(sink);
+    if (!r.ok() && shared.over_tolerance()) {
+      // No silent miss and no loss: the planes as their own scenes.
+      SweepChoice own = choice;
+      own.shared = false;
+      own.reason += "; " + std::string(r.status().message()) +
+                    ", so each plane is rendered as its own scene";
+      own.reuse.clear();
+      r = PlaneByPlane(scene, axis, options, own, sink);
+    }
+  } else {
+    r = PlaneByPlane(scene, axis, options, choice, sink);
+  }
   if (r.ok()) {
     r->compute_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -238,12 +238,15 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
                                                            double z_max, double lambda,
                                                            const Grid1D& sensor,
                                                            const PropagationOptions& options,
-                                                           bool float_phase) {
+                                                           bool float_phase, Tilts tilts) {
   FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z_min, lambda, sensor));
   FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z_max, lambda, sensor));
   if (!(z_min <= z_max)) {
     return InvalidArgumentError("the nearest distance must not exceed the farthest, got " +
                                 FormatNumber(z_min) + " > " + FormatNumber(z_max));
+  }
+  if (!(tilts.lo <= tilts.hi && std::abs(tilts.lo) < 1 && std::abs(tilts.hi) < 1)) {
+    return InvalidArgumentError("the tilts' sines must be in (-1, 1), the first not above the last");
   }
   const internal::Span support = internal::SupportOf(input), target = internal::SpanOf(sensor);
   // The nearest plane needs the most padding, the farthest the widest passband.
@@ -298,15 +301,40 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
   // is the widest; a plane's band never widens with z).
   const double inv2 = 1 / (lambda * lambda);
   const Taper nearest = PlaneTaper(options, lambda, z_min, w.grid, support, target);
+  const double du = 1.0 / (n * input.grid.pitch);
+  const bool tilted = tilts.lo != 0 || tilts.hi != 0;
+  line.tilts_ = tilts;
+  // A bin is kept where some tilt sends it within the nearest plane's band.
   const auto kept = [&](int k) {
-    const double u = k / (n * input.grid.pitch);  // internal::BinFrequency's
+    const double lo = k / (n * input.grid.pitch) + tilts.lo / lambda,  // internal::BinFrequency's
+        hi = lo + (tilts.hi - tilts.lo) / lambda;
+    const double u = lo <= 0 && hi >= 0 ? 0 : std::min(std::abs(lo), std::abs(hi));
     return u * u < inv2 && (u <= nearest.pass || u < nearest.stop);
   };
-  int neg = 0, pos = 0;  // kept bins each side of k = 0 (|u| grows with |k|)
-  while (neg < n / 2 && kept(neg + 1)) ++neg;
-  while (pos < (n + 1) / 2 - 1 && kept(pos + 1)) ++pos;
-  line.neg_ = neg;
-  const std::size_t size = static_cast<std::size_t>(neg + pos + 1);
+  int k_first = 0, k_last = -1;  // the kept bins (contiguous: |u| grows away from the tilts)
+  if (!tilted) {
+    while (k_first > -(n / 2) && kept(k_first - 1)) --k_first;
+    k_last = 0;
+    while (k_last < (n + 1) / 2 - 1 && kept(k_last + 1)) ++k_last;
+  } else {
+    for (int k = -(n / 2); k <= (n + 1) / 2 - 1; ++k) {
+      if (!kept(k)) continue;
+      if (k_last < k_first) k_first = k;
+      k_last = k;
+    }
+    if (k_last < k_first) k_first = k_last = 0;  // (nothing reaches: one bin, unused)
+    line.signed_power_.assign(static_cast<std::size_t>(n) + 1, 0.0);
+    for (int i = 0; i < n; ++i) {
+      const int k = i - n / 2;
+      line.signed_power_[static_cast<std::size_t>(i) + 1] =
+          line.signed_power_[static_cast<std::size_t>(i)] +
+          std::norm(spectrum[static_cast<std::size_t>(k < 0 ? k + n : k)]);
+    }
+  }
+  (void)du;
+  line.neg_ = -k_first;
+  const int neg = line.neg_;
+  const std::size_t size = static_cast<std::size_t>(k_last - k_first + 1);
   line.spectrum_.resize(size);
   line.axial_.resize(size);
   line.frequency_.resize(size);
@@ -328,7 +356,7 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
     if (line.fold_stride_ > 1) v *= UnitPhaseExact(static_cast<double>(k) * first / n);
     line.spectrum_[p] = v;
     line.frequency_[p] = std::abs(u);
-    line.axial_[p] = std::sqrt(inv2 - u * u);
+    line.axial_[p] = u * u < inv2 ? std::sqrt(inv2 - u * u) : 0;  // (0: a tilt's bin only)
   }
   line.outside_power_ =
       std::max(0.0, line.total_power_ - line.evanescent_power_ - inside);
@@ -336,8 +364,90 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
 }
 
 StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
+  if (tilts_.lo != 0 || tilts_.hi != 0) return At(z, 0.0);
   Bins all{0, static_cast<int>(spectrum_.size())};
   return AtPhases(z, nullptr, nullptr, &all);
+}
+
+StatusOr<Propagated1D> AngularSpectrumLine::At(double z, double sine) const {
+  if (tilts_.lo == 0 && tilts_.hi == 0) {
+    if (sine != 0) return InvalidArgumentError("this line was prepared for normal incidence only");
+    return At(z);
+  }
+  if (!(z >= z_min_ * (1 - 1e-12) && z <= z_max_ * (1 + 1e-12))) {
+    return InvalidArgumentError("distance " + FormatNumber(z) + " is outside the prepared [" +
+                                FormatNumber(z_min_) + ", " + FormatNumber(z_max_) + "] m");
+  }
+  const double span = 1e-12 * (1 + tilts_.hi - tilts_.lo);
+  if (!(sine >= tilts_.lo - span && sine <= tilts_.hi + span)) {
+    return InvalidArgumentError("tilt sine " + FormatNumber(sine) + " is outside the prepared [" +
+                                FormatNumber(tilts_.lo) + ", " + FormatNumber(tilts_.hi) + "]");
+  }
+  const double lambda = lambda_, inv2 = 1 / (lambda * lambda);
+  const internal::Span support{support_lo_, support_hi_}, target = internal::SpanOf(sensor_);
+  Propagated1D out;
+  out.sampling.form = options_.band_limit ? "band-limited angular spectrum" : "angular spectrum";
+  out.sampling.window_x = window_.n;
+  internal::Diagnose(support, input_.grid.pitch, target, z, lambda, "x", &out.sampling,
+                     &out.warnings);
+  const Taper taper = PlaneTaper(options_, lambda, z, window_, support, target);
+  const int n = window_.n;
+  const double pitch = input_.grid.pitch, shift = sine / lambda;
+  ScratchBuffer folded(static_cast<std::size_t>(bins_));
+  AlignedVector<Complex>& a = folded.vector();
+  std::fill(a.begin(), a.end(), Complex(0));
+  // Each kept bin in the direction it leaves in: weighted by the taper, its
+  // transfer phase taken here.
+  double limited = 0, evanescent = 0;
+  const int size = static_cast<int>(spectrum_.size());
+  for (int p = 0; p < size; ++p) {
+    const int k = p - neg_;
+    const double u = k / (n * pitch) + shift, au = std::abs(u);
+    const double power = std::norm(spectrum_[static_cast<std::size_t>(p)]);
+    if (u * u >= inv2) {
+      evanescent += power;
+      continue;
+    }
+    const double weight = au <= taper.pass ? 1.0 : taper.at(au);
+    limited += power * (1 - weight * weight);
+    if (weight == 0) continue;
+    const double turns = z * std::sqrt(inv2 - u * u);
+    const Complex h = float_phase_ ? UnitPhase(turns) : UnitPhaseExact(turns);
+    a[static_cast<std::size_t>(((k % bins_) + bins_) % bins_)] +=
+        spectrum_[static_cast<std::size_t>(p)] * (weight * h);
+  }
+  // The bins no tilt keeps: evanescent at this one, or past its band.
+  const auto power_below = [&](long long k) {  // the power of bins < k
+    const long long i = std::clamp<long long>(k + n / 2, 0, n);
+    return signed_power_[static_cast<std::size_t>(i)];
+  };
+  const double first_k = -neg_, last_k = size - 1 - neg_;
+  // Propagating here: k / (n pitch) + shift in (-1/lambda, 1/lambda).
+  long long k_lo = static_cast<long long>(std::ceil((-1 / lambda - shift) * n * pitch));
+  while (k_lo / (n * pitch) + shift <= -1 / lambda) ++k_lo;
+  long long k_hi = static_cast<long long>(std::floor((1 / lambda - shift) * n * pitch));
+  while (k_hi / (n * pitch) + shift >= 1 / lambda) --k_hi;
+  const double propagating = power_below(k_hi + 1) - power_below(k_lo);
+  const double outside_kept =
+      std::max(0.0, power_below(std::min<long long>(static_cast<long long>(first_k), k_hi + 1)) -
+                        power_below(k_lo)) +
+      std::max(0.0, power_below(k_hi + 1) -
+                        power_below(std::max<long long>(static_cast<long long>(last_k) + 1, k_lo)));
+  limited += outside_kept;
+  evanescent = std::max(0.0, total_power_ - propagating);
+  Report(total_power_, evanescent, limited, lambda * taper.pass, options_.tolerance, &out.sampling,
+         &out.warnings);
+  if (fold_stride_ > 1) {
+    FftPlan::Get1D(bins_, FftDirection::kBackward).Execute(a.data());
+    out.field = Field1D(sensor_);
+    for (int j = 0; j < sensor_.n; ++j)
+      out.field[j] = a[static_cast<std::size_t>(j)] / double(window_.n);
+  } else {
+    out.field = internal::InverseToSensor(a, window_, sensor_, options_.threads, inverse_.get());
+  }
+  // The carrier: every component's frequency is its bin's plus the tilt's.
+  for (int j = 0; j < sensor_.n; ++j) out.field[j] *= UnitPhaseExact(shift * sensor_.at(j));
+  return out;
 }
 
 std::vector<Complex> AngularSpectrumLine::StepFactors(double dz) const {

@@ -26,6 +26,13 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double dis
                                                 double wavelength, const Grid2D& sensor,
                                                 const PropagationOptions& options = {});
 
+// The sines of the plane waves that light a prepared line's planes (a
+// sweep in angle), lo <= hi: the input is then the grating's field at
+// normal incidence, and At(z, sine) the field under a plane wave of that tilt.
+struct LineTilts {
+  double lo = 0, hi = 0;
+};
+
 // A line field's angular spectrum, transformed once for many distances (a
 // sweep of planes): the window holds the passband of the farthest plane and
 // the padding of the nearest, so each plane then costs its transfer
@@ -41,13 +48,23 @@ class AngularSpectrumLine {
   // float32 images' resolution, at a third of the double functions' cost,
   // which are most of a plane's time); else in double (power conserved to
   // 1e-12).
+  using Tilts = LineTilts;
   static StatusOr<AngularSpectrumLine> Prepare(const Field1D& input, double z_min, double z_max,
                                                double wavelength, const Grid1D& sensor,
                                                const PropagationOptions& options = {},
-                                               bool float_phase = false);
+                                               bool float_phase = false, Tilts tilts = {});
   // The field on the sensor at `z` in [z_min, z_max] (INVALID_ARGUMENT
   // outside it), with that plane's diagnostics and warnings.
   StatusOr<Propagated1D> At(double z) const;
+  // ... lit by a plane wave of sin(theta) = `sine` in the prepared tilts
+  // (INVALID_ARGUMENT outside them): the input's spectrum T(k / L) is the
+  // same for every tilt, each component leaving in the direction
+  // u = k / L + sine / lambda, so a plane is T times the transfer function
+  // at those directions, one inverse transform, and the carrier
+  // exp(i 2 pi sine x / lambda) on the sensor (exact: the single render's
+  // window sampled at frequencies offset by the tilt, a sine and a square
+  // root a bin, no stepping).
+  StatusOr<Propagated1D> At(double z, double sine) const;
 
   // A range [lo, hi) of the kept bins (indices into the prepared spectrum).
   struct Bins {
@@ -103,7 +120,9 @@ class AngularSpectrumLine {
   // narrower its band), contiguous in signed frequency k (from -neg_),
   // so that a plane runs over its own band and nothing else (a third of a
   // sweep's window where the grating is sampled past 1/lambda).
-  int neg_ = 0;                      // spectrum_[p] is bin k = p - neg_
+  int neg_ = 0;                      // spectrum_[p] is bin k = p - neg_ (neg_ < 0: tilted past k = 0)
+  Tilts tilts_;
+  std::vector<double> signed_power_;  // tilted: the power of bins k < -n/2 + i (i = 0 .. n)
   int bins_ = 0;                     // what a plane inverts: the window, or window / fold stride
   AlignedVector<Complex> spectrum_;  // the input's forward transform (the sensor's shift folded in)
   std::vector<double> axial_;        // sqrt(1/lambda^2 - u^2)
