@@ -363,6 +363,29 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
   return line;
 }
 
+StatusOr<Propagated1D> AngularSpectrumLine::Begin(double z) const {
+  if (!(z >= z_min_ * (1 - 1e-12) && z <= z_max_ * (1 + 1e-12))) {
+    return InvalidArgumentError("distance " + FormatNumber(z) + " is outside the prepared [" +
+                                FormatNumber(z_min_) + ", " + FormatNumber(z_max_) + "] m");
+  }
+  Propagated1D out;
+  out.sampling.form = options_.band_limit ? "band-limited angular spectrum" : "angular spectrum";
+  out.sampling.window_x = window_.n;
+  internal::Diagnose({support_lo_, support_hi_}, input_.grid.pitch, internal::SpanOf(sensor_), z,
+                     lambda_, "x", &out.sampling, &out.warnings);
+  return out;
+}
+
+Field1D AngularSpectrumLine::Inverse(AlignedVector<Complex>& a) const {
+  if (fold_stride_ <= 1) {
+    return internal::InverseToSensor(a, window_, sensor_, options_.threads, inverse_.get());
+  }
+  FftPlan::Get1D(bins_, FftDirection::kBackward).Execute(a.data());
+  Field1D field(sensor_);
+  for (int j = 0; j < sensor_.n; ++j) field[j] = a[static_cast<std::size_t>(j)] / double(window_.n);
+  return field;
+}
+
 StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
   if (tilts_.lo != 0 || tilts_.hi != 0) return At(z, 0.0);
   Bins all{0, static_cast<int>(spectrum_.size())};
@@ -374,10 +397,6 @@ StatusOr<Propagated1D> AngularSpectrumLine::At(double z, double sine) const {
     if (sine != 0) return InvalidArgumentError("this line was prepared for normal incidence only");
     return At(z);
   }
-  if (!(z >= z_min_ * (1 - 1e-12) && z <= z_max_ * (1 + 1e-12))) {
-    return InvalidArgumentError("distance " + FormatNumber(z) + " is outside the prepared [" +
-                                FormatNumber(z_min_) + ", " + FormatNumber(z_max_) + "] m");
-  }
   const double span = 1e-12 * (1 + tilts_.hi - tilts_.lo);
   if (!(sine >= tilts_.lo - span && sine <= tilts_.hi + span)) {
     return InvalidArgumentError("tilt sine " + FormatNumber(sine) + " is outside the prepared [" +
@@ -385,11 +404,7 @@ StatusOr<Propagated1D> AngularSpectrumLine::At(double z, double sine) const {
   }
   const double lambda = lambda_, inv2 = 1 / (lambda * lambda);
   const internal::Span support{support_lo_, support_hi_}, target = internal::SpanOf(sensor_);
-  Propagated1D out;
-  out.sampling.form = options_.band_limit ? "band-limited angular spectrum" : "angular spectrum";
-  out.sampling.window_x = window_.n;
-  internal::Diagnose(support, input_.grid.pitch, target, z, lambda, "x", &out.sampling,
-                     &out.warnings);
+  FRINGE_ASSIGN_OR_RETURN(Propagated1D out, Begin(z));
   const Taper taper = PlaneTaper(options_, lambda, z, window_, support, target);
   const int n = window_.n;
   const double pitch = input_.grid.pitch, shift = sine / lambda;
@@ -437,14 +452,7 @@ StatusOr<Propagated1D> AngularSpectrumLine::At(double z, double sine) const {
   evanescent = std::max(0.0, total_power_ - propagating);
   Report(total_power_, evanescent, limited, lambda * taper.pass, options_.tolerance, &out.sampling,
          &out.warnings);
-  if (fold_stride_ > 1) {
-    FftPlan::Get1D(bins_, FftDirection::kBackward).Execute(a.data());
-    out.field = Field1D(sensor_);
-    for (int j = 0; j < sensor_.n; ++j)
-      out.field[j] = a[static_cast<std::size_t>(j)] / double(window_.n);
-  } else {
-    out.field = internal::InverseToSensor(a, window_, sensor_, options_.threads, inverse_.get());
-  }
+  out.field = Inverse(a);
   // The carrier: every component's frequency is its bin's plus the tilt's.
   for (int j = 0; j < sensor_.n; ++j) out.field[j] *= UnitPhaseExact(shift * sensor_.at(j));
   return out;
@@ -532,17 +540,9 @@ void MultiplyInPlace(Complex* a, const Complex* b, int n) {
 
 StatusOr<Propagated1D> AngularSpectrumLine::AtPhases(double z, Complex* phases,
                                                      const Complex* step, Bins* current) const {
-  if (!(z >= z_min_ * (1 - 1e-12) && z <= z_max_ * (1 + 1e-12))) {
-    return InvalidArgumentError("distance " + FormatNumber(z) + " is outside the prepared [" +
-                                FormatNumber(z_min_) + ", " + FormatNumber(z_max_) + "] m");
-  }
   const double lambda = lambda_;
   const internal::Span support{support_lo_, support_hi_}, target = internal::SpanOf(sensor_);
-  Propagated1D out;
-  out.sampling.form = options_.band_limit ? "band-limited angular spectrum" : "angular spectrum";
-  out.sampling.window_x = window_.n;
-  internal::Diagnose(support, input_.grid.pitch, target, z, lambda, "x", &out.sampling,
-                     &out.warnings);
+  FRINGE_ASSIGN_OR_RETURN(Propagated1D out, Begin(z));
   // This plane's band: the kept bins its taper passes, in full up to `pass`.
   const Taper taper = PlaneTaper(options_, lambda, z, window_, support, target);
   const auto used = [&](double u) { return u <= taper.pass || u < taper.stop; };
@@ -622,14 +622,7 @@ StatusOr<Propagated1D> AngularSpectrumLine::AtPhases(double z, Complex* phases,
   // (The powers in all and past 1/lambda are the input's, taken at Prepare.)
   Report(total_power_, evanescent_power_, limited, lambda * taper.pass, options_.tolerance,
          &out.sampling, &out.warnings);
-  if (fold_stride_ > 1) {
-    FftPlan::Get1D(bins_, FftDirection::kBackward).Execute(a.data());
-    out.field = Field1D(sensor_);
-    for (int j = 0; j < sensor_.n; ++j)
-      out.field[j] = a[static_cast<std::size_t>(j)] / double(window_.n);
-    return out;
-  }
-  out.field = internal::InverseToSensor(a, window_, sensor_, options_.threads, inverse_.get());
+  out.field = Inverse(a);
   return out;
 }
 

@@ -106,6 +106,10 @@ class AngularSpectrumLine {
   // narrows to them.
   StatusOr<Propagated1D> AtPhases(double z, Complex* phases, const Complex* step,
                                   Bins* current) const;
+  // A plane's output with its diagnostics (INVALID_ARGUMENT outside [z_min, z_max]).
+  StatusOr<Propagated1D> Begin(double z) const;
+  // The field on the sensor from a plane's bins_ accumulated bins.
+  Field1D Inverse(AlignedVector<Complex>& a) const;
 
   Field1D input_;  // kept for the diagnostics' support and pitch
   Grid1D sensor_, window_;
