@@ -238,6 +238,44 @@ TEST(Sweep, AngleWavelengthAndSourceSweepsRenderEachPlanesScene) {
   EXPECT_NEAR(centroid(moved.planes[2]) - centroid(moved.planes[0]), -2e-3 * 2e-3 / 0.05, 10e-6);
 }
 
+// WDF by name, swept in distance or in the plane wave's angle: one WDF of
+// the grating's field (its columns every plane's rays use) serves every
+// plane, each a shear and a projection; each plane within the tolerance of
+// the WDF's single render of it (measured 0.09-0.26 %), its estimate
+// bounding that; kept in the store for the next sweep.
+TEST(Sweep, OneWdfServesEveryPlaneOfAWdfSweep) {
+  SceneDesc s = Grating(0.3e-3);
+  s.distance = 3e-3;
+  s.sensor.width = 0.5e-3;
+  s.method = Method::kWdf;
+  for (const SweepAxis& axis : {SweepAxis{SweepParameter::kDistance, 2e-3, 4e-3, 3},
+                                SweepAxis{SweepParameter::kAngleX, 0, 0.02, 3}}) {
+    MemoryWdfStore store;
+    RenderOptions o;
+    o.store = &store;
+    const Swept swept = Sweep(s, axis, o);
+    ASSERT_EQ(swept.planes.size(), 3u);
+    EXPECT_TRUE(swept.choice.shared) << swept.choice.reason;
+    EXPECT_EQ(swept.choice.method, Method::kWdf);
+    EXPECT_NE(swept.choice.reuse.find("WDF made once"), std::string::npos) << swept.choice.reuse;
+    for (int i = 0; i < 3; ++i) {
+      const RenderedImage& plane = swept.planes[static_cast<std::size_t>(i)];
+      EXPECT_EQ(plane.diagnostics.method, Method::kWdf);
+      EXPECT_EQ(plane.diagnostics.store_uses, (std::vector<StoreTier>{StoreTier::kComputed}));
+      StatusOr<RenderedImage> single = RenderScene(SweepPlaneScene(s, axis, i));
+      ASSERT_TRUE(single.ok()) << single.status().message();
+      const double difference = RelativeL2(plane.pixels, single->pixels);
+      EXPECT_LT(difference, s.tolerance) << "plane " << i;
+      EXPECT_GE(plane.diagnostics.estimated_error, difference) << "plane " << i;
+    }
+    // The next sweep of this geometry: the WDF from the store, the same planes.
+    const Swept again = Sweep(s, axis, o);
+    ASSERT_EQ(again.planes.size(), 3u);
+    EXPECT_EQ(again.planes[0].diagnostics.store_uses, (std::vector<StoreTier>{StoreTier::kMemory}));
+    for (int i = 0; i < 3; ++i) EXPECT_EQ(again.planes[i].pixels, swept.planes[i].pixels) << i;
+  }
+}
+
 TEST(Sweep, AutoTakesTheMostExactMethodAnyPlaneNeeds) {
   // A 2D aperture: near planes need an exact solver, far ones would take
   // FRESNEL or FRAUNHOFER.

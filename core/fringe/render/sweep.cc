@@ -9,12 +9,16 @@
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
 #include "fringe/base/relative_l2.h"
+#include "fringe/phase_space/wdf.h"
+#include "fringe/phase_space/wdf_projection.h"
 #include "fringe/phase_space/wdf_store.h"
 #include "fringe/planning/plan.h"
+#include "fringe/planning/sampling.h"
 #include "fringe/scene/profile.h"
 #include "fringe/scene/transmittance.h"
 #include "fringe/wave/angular_spectrum.h"
 #include "fringe/wave/periodic.h"
+#include "fringe/wave/propagation_internal.h"
 
 namespace fringe {
 namespace {
@@ -92,6 +96,50 @@ bool SharedSpectrumApplies(const SceneDesc& s, const SweepAxis& a, const Transmi
   return std::holds_alternative<PlaneWave>(s.source) ||
          std::holds_alternative<PointSource>(s.source) ||
          std::holds_alternative<GaussianBeam>(s.source);
+}
+
+// Whether one WDF serves every plane: WDF by name on a bounded line grating
+// in free space under a plane wave, swept in distance or in the wave's angle
+// (ShearableWdf::Project takes any distance and u offset: each plane one
+// shear and one projection).
+bool SharedWdfApplies(const SceneDesc& s, const SweepAxis& a, const Transmittance& t) {
+  if (s.method != Method::kWdf || !s.elements.empty() || s.sensor.pixels_y != 1) return false;
+  if (a.parameter != SweepParameter::kDistance && a.parameter != SweepParameter::kAngleX) {
+    return false;
+  }
+  if (!t.IsSeparable() || !t.YProfile().IsOpen() || !std::isfinite(t.HalfWidthX())) return false;
+  return !IsUnboundedPeriodic(t) && std::holds_alternative<PlaneWave>(s.source);
+}
+
+// The sines of the plane wave's tilt over the sweep.
+std::pair<double, double> SineRange(const SceneDesc& s, const SweepAxis& a) {
+  if (a.parameter == SweepParameter::kAngleX) return {std::sin(a.first), std::sin(a.last)};
+  const double sine = std::sin(std::get<PlaneWave>(s.source).angle_x);
+  return {sine, sine};
+}
+
+// The WDF columns the planes' rays use on `grid` at `lambda`: the first
+// and last planes' (ChooseWdfColumns), at the finer u step of the two (the
+// farther plane's), their union.
+WdfColumns SharedColumns(const Grid1D& grid, const SceneDesc& s, const SweepAxis& a,
+                         double lambda) {
+  const internal::Span target = internal::SpanOf(SensorSamplesX(s));
+  const auto [sine_lo, sine_hi] = SineRange(s, a);
+  auto columns = [&](const SceneDesc& plane) {
+    return ChooseWdfColumns(grid, plane.distance, target.lo, target.hi, lambda, lambda, sine_lo,
+                            sine_hi, /*exact_map=*/true);
+  };
+  WdfColumns first = columns(SweepPlaneScene(s, a, 0)), last = columns(SweepPlaneScene(s, a, a.count - 1));
+  if (first.lag_size > last.lag_size) std::swap(first, last);
+  // first's columns at last's step (u = (k - lag / 2) / (2 lag dx)).
+  const double scale = double(last.lag_size) / first.lag_size;
+  const double lo = (first.first - first.lag_size / 2) * scale + last.lag_size / 2,
+               hi = (first.first + first.count - 1 - first.lag_size / 2) * scale + last.lag_size / 2;
+  const int begin = std::clamp(std::min(last.first, static_cast<int>(std::floor(lo))), 0,
+                               last.lag_size - 1),
+            end = std::clamp(std::max(last.first + last.count - 1, static_cast<int>(std::ceil(hi))),
+                             0, last.lag_size - 1);
+  return {last.lag_size, begin, std::max(0, end - begin + 1)};
 }
 
 // The nearest and farthest planes' distances, and the tilts' sines (0, 0
@@ -355,6 +403,31 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
     c.predicted_seconds = checks + axis.count * 0.5 * one;
     return c;
   }
+  if (SharedWdfApplies(scene, axis, *t)) {
+    StatusOr<Grid1D> grid = SharedGrid(scene, axis, *t, spectrum, options.limits);
+    if (grid.ok()) {
+      double bytes = 0, cells = 0;
+      int columns = 0;
+      for (double lambda : spectrum.wavelengths) {
+        const WdfColumns band = SharedColumns(*grid, scene, axis, lambda);
+        bytes = std::max(bytes, WdfBandBytes(grid->n, band.count));
+        cells += static_cast<double>(grid->n) * band.count;
+        columns = std::max(columns, band.count);
+      }
+      if (bytes <= static_cast<double>(options.limits.max_wdf_bytes)) {
+        c.method = Method::kWdf;
+        c.shared = true;
+        c.reason = "WDF as requested, for every plane: one WDF of the grating's field serves them all";
+        c.reuse = "the grating's WDF made once per wavelength (" +
+                  std::to_string(spectrum.wavelengths.size()) + ", " + std::to_string(grid->n) +
+                  " x " + std::to_string(columns) + " cells, the columns any plane's rays use); each of the " +
+                  std::to_string(axis.count) + " planes one shear and one projection onto the sensor";
+        // (A projection: about 3 ns a cell, measured.)
+        c.predicted_seconds = CheckedPlanesSeconds(scene, axis, dry) + axis.count * 3e-9 * cells;
+        return c;
+      }
+    }
+  }
   if (SharedSpectrumApplies(scene, axis, *t)) {
     StatusOr<Grid1D> grid = SharedGrid(scene, axis, *t, spectrum, options.limits);
     if (grid.ok()) {
@@ -440,10 +513,19 @@ class SharedLineSweep {
     FRINGE_ASSIGN_OR_RETURN(t_, MakeTransmittance(scene_.grating));
     spectrum_ = SpectrumOf(scene_);
     Progress("prepare", 0);
-    FRINGE_RETURN_IF_ERROR(IsUnboundedPeriodic(*t_) ? PrepareOrders() : PrepareSpectra());
+    FRINGE_RETURN_IF_ERROR(IsUnboundedPeriodic(*t_)               ? PrepareOrders()
+                           : choice_.method == Method::kWdf ? PrepareWdfs()
+                                                            : PrepareSpectra());
     FRINGE_RETURN_IF_ERROR(Check());
-    if (template_.estimated_error > scene_.tolerance) {
-      over_tolerance_ = true;  // (before any plane is streamed)
+    // Sharing that takes planes over the tolerance gives way (before any
+    // plane is streamed) to rendering each plane: where the single renders
+    // meet it and the difference does not, or where the difference alone
+    // is over it. (Where the method itself does not meet it, rendering each
+    // plane would not either: the planes say so, below.)
+    const double tolerance = scene_.tolerance;
+    if ((estimate_ <= tolerance && template_.estimated_error > tolerance) ||
+        difference_ > tolerance) {
+      over_tolerance_ = true;
       return FailedPreconditionError("the shared planes' estimate " +
                                      FormatNumber(template_.estimated_error, 2) + " (" +
                                      template_.error_basis + ") is over the tolerance " +
@@ -480,6 +562,7 @@ class SharedLineSweep {
         for (std::size_t k = 0; k < run->size(); ++k) {
           const int i = first + static_cast<int>(k);
           RenderedImage& img = (*run)[k];
+          Finish(&img.diagnostics);
           FRINGE_RETURN_IF_ERROR(
               CancelledUnless(sink.plane(i, SweepValue(axis_, i), std::move(img))));
           ++result.planes;
@@ -496,6 +579,19 @@ class SharedLineSweep {
   bool over_tolerance() const { return over_tolerance_; }
 
  private:
+  // A plane over the tolerance says so (the method's own estimate is; the
+  // sharing's difference is within it).
+  void Finish(RenderDiagnostics* d) const {
+    if (d->estimated_error > scene_.tolerance) {
+      d->warnings.push_back({WarningCode::kOverTolerance,
+                             "the estimate " + FormatNumber(d->estimated_error, 2) + " (" +
+                                 d->error_basis + ") is over the tolerance " +
+                                 FormatNumber(scene_.tolerance) + ": " +
+                                 MethodName(choice_.method) +
+                                 " does not meet it here; method AUTO chooses one that does"});
+    }
+  }
+
   void Progress(const std::string& stage, double f) const {
     if (options_.progress) options_.progress(stage, f);
   }
@@ -556,6 +652,53 @@ class SharedLineSweep {
           for (std::size_t j = 0; j < out.intensity.size(); ++j)
             out.intensity[j] = std::norm(r.field.values[j]);
           out.warnings = std::move(r.warnings);
+        }
+        return OkStatus();
+      });
+    }
+    return OkStatus();
+  }
+
+  // Each wavelength's WDF of the grating's field at normal incidence, on
+  // the columns every plane's rays use; a plane is its shear and projection
+  // (the tilt an offset along u).
+  Status PrepareWdfs() {
+    FRINGE_ASSIGN_OR_RETURN(grid_, SharedGrid(scene_, axis_, *t_, spectrum_, options_.limits));
+    const Grid1D sensor = SensorSamplesX(scene_);
+    SourceDesc source = scene_.source;
+    std::get<PlaneWave>(source).angle_x = 0;
+    for (double lambda : spectrum_.wavelengths) {
+      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      const WdfColumns band = SharedColumns(grid_, scene_, axis_, lambda);
+      // Kept in the store (memory) for the next sweep of this geometry.
+      const std::string key = "sweep-wdf/1|" + CanonicalGrating(scene_.grating) +
+                              "|lambda=" + CanonicalNumber(lambda) + "|grid=" +
+                              std::to_string(grid_.n) + "," + CanonicalNumber(grid_.pitch) + "," +
+                              CanonicalNumber(grid_.origin) + "|lags=" +
+                              std::to_string(band.lag_size) + "|columns=" +
+                              std::to_string(band.first) + "," + std::to_string(band.count);
+      auto found = GetOrComputeAs<ShearableWdf>(
+          options_.store, key,
+          [&]() -> StatusOr<std::shared_ptr<const ShearableWdf>> {
+            const Field1D f = FieldAfterGrating(SampleX(*t_, grid_, lambda), source, lambda);
+            FRINGE_ASSIGN_OR_RETURN(const PhaseSpace2D w,
+                                    WdfBand(BandLimitForWdf(f), band, {.threads = 1}));
+            return std::make_shared<const ShearableWdf>(ShearableWdf::Prepare(w, 1));
+          },
+          [](const ShearableWdf& w) { return static_cast<double>(w.bytes()); });
+      if (!found.ok()) return found.status();
+      store_uses_.push_back(found->second);
+      const SceneDesc scene = scene_;
+      const SweepAxis axis = axis_;
+      lines_.push_back([wdf = found->first, scene, axis, sensor, lambda](
+                           int first, int count, std::vector<LineIntensity>* planes) {
+        for (int k = 0; k < count; ++k) {
+          const SceneDesc plane = SweepPlaneScene(scene, axis, first + k);
+          const double u0 = std::sin(std::get<PlaneWave>(plane.source).angle_x) / lambda;
+          FRINGE_ASSIGN_OR_RETURN(
+              Projection p,
+              wdf->Project(plane.distance, lambda, u0, sensor, {RayMapping::kExact, 1}));
+          planes->push_back({std::move(p.intensity), std::move(p.warnings)});
         }
         return OkStatus();
       });

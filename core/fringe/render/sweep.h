@@ -23,6 +23,12 @@
 //       (AngularSpectrumLine::At(z, sine)); checked the same way. Where a
 //       check puts the shared planes over the tolerance (steep tilts), the
 //       sweep renders each plane as its own scene instead, and says so;
+//   the same line by WDF (named), swept in distance or in a plane wave's
+//       angle: the WDF of the grating's field at normal incidence, on the
+//       columns any plane's rays use (ChooseWdfColumns at the first and
+//       last planes, the finer u step), once per wavelength, and each plane
+//       its shear and projection (ShearableWdf::Project, the tilt an
+//       offset along u); checked the same way;
 //   an unbounded periodic grating swept in distance under a plane wave:
 //       its orders' coefficients are made once per wavelength
 //       (PeriodicOrders) and each plane is their phases and sum;
