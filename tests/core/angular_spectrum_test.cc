@@ -8,6 +8,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "fringe/scene/transmittance.h"
 #include "fringe/wave/closed_forms.h"
@@ -203,11 +204,15 @@ TEST(AngularSpectrum, APreparedLineMatchesSinglePropagationsAtEveryPlane) {
   EXPECT_EQ(folded->At(0.5 * z0).status().code(), StatusCode::kInvalidArgument);
 }
 
-// A line prepared for tilts (a sweep in angle): the grating's field at
-// normal incidence, each plane its transfer function at the tilted
-// directions and the carrier on the sensor, equals a single propagation of
-// the tilted field, field and all (a grid that resolves the tilts: at 0.1 um
-// the band reaches 5 / um, past 1/lambda + sine/lambda), folded or not.
+// A line prepared for tilts and wavelengths (a sweep in angle or
+// wavelength): the grating's field at normal incidence, each plane its
+// transfer function at the tilted directions and the carrier on the
+// sensor, equals a single propagation of the tilted field, field and all
+// (a grid that resolves the tilts: at 0.1 um the band reaches 5 / um, past
+// 1/lambda + sine/lambda), folded or not. Where the tilt moves the spectrum
+// by a whole number of bins the two are the same sums (1e-14 to 2e-12);
+// else they sample the spectrum a fraction of a bin apart (measured up to
+// 7e-6, and 8e-7 of the power in the evanescent share).
 TEST(AngularSpectrum, ATiltedLineMatchesPropagatingTheTiltedField) {
   const double lambda = 500e-9, pitch = 0.1e-6;
   const Grid1D g{1000, pitch, -500 * pitch + 0.5 * pitch};
@@ -216,26 +221,37 @@ TEST(AngularSpectrum, ATiltedLineMatchesPropagatingTheTiltedField) {
   const Grid1D on{300, 4 * pitch, g.at(100)}, off{300, 4 * pitch, g.at(100) + 1e-5 * pitch};
   for (const Grid1D& sensor : {on, off}) {
     for (double z : {20e-6, 80e-6}) {
-      auto line = AngularSpectrumLine::Prepare(input, z, z, lambda, sensor, {}, false, {-0.2, 0.3});
+      auto line = AngularSpectrumLine::Prepare(input, z, z, lambda, sensor, {}, false,
+                                               {-0.2, 0.3, 700e-9});
       ASSERT_TRUE(line.ok()) << line.status().message();
-      for (double sine : {-0.2, 0.0, 0.1, 0.3}) {
+      for (const auto& [sine, wavelength, bound] :
+           {std::tuple{-0.2, lambda, 1e-11}, std::tuple{0.0, lambda, 1e-11},
+            std::tuple{0.3, lambda, 1e-11}, std::tuple{0.123, lambda, 1e-4},
+            std::tuple{0.1, 550e-9, 1e-4}, std::tuple{-0.2, 700e-9, 1e-4}}) {
         Field1D tilted = input;
-        for (int i = 0; i < g.n; ++i) tilted[i] *= std::polar(1.0, 2 * std::numbers::pi * sine * g.at(i) / lambda);
-        auto single = PropagateAngularSpectrum(tilted, z, lambda, sensor);
-        auto mine = line->At(z, sine);
+        for (int i = 0; i < g.n; ++i) {
+          tilted[i] *= std::polar(1.0, 2 * std::numbers::pi * sine * g.at(i) / wavelength);
+        }
+        auto single = PropagateAngularSpectrum(tilted, z, wavelength, sensor);
+        auto mine = line->At(z, sine, wavelength);
         ASSERT_TRUE(single.ok() && mine.ok());
-        // (Measured 1e-14; without the carrier the field differs by O(1).)
+        // (Without the carrier the field differs by O(1).)
         double diff = 0, norm = 0;
         for (int j = 0; j < sensor.n; ++j) {
           diff += std::norm(mine->field[j] - single->field[j]);
           norm += std::norm(single->field[j]);
         }
-        EXPECT_LT(std::sqrt(diff / norm), 1e-9) << "z " << z << ", sine " << sine;
-        EXPECT_NEAR(mine->sampling.evanescent_fraction, single->sampling.evanescent_fraction, 1e-9);
+        EXPECT_LT(std::sqrt(diff / norm), bound)
+            << "z " << z << ", sine " << sine << ", lambda " << wavelength;
+        // (The dropped powers too: the same bins, or bins half apart.)
+        const double power_bound = bound < 1e-6 ? 1e-9 : 1e-5;
+        EXPECT_NEAR(mine->sampling.evanescent_fraction, single->sampling.evanescent_fraction,
+                    power_bound);
         EXPECT_NEAR(mine->sampling.band_limited_fraction, single->sampling.band_limited_fraction,
-                    1e-9);
+                    power_bound);
       }
       EXPECT_EQ(line->At(z, 0.31).status().code(), StatusCode::kInvalidArgument);
+      EXPECT_EQ(line->At(z, 0.0, 750e-9).status().code(), StatusCode::kInvalidArgument);
     }
   }
 }

@@ -203,10 +203,21 @@ TEST(Sweep, AngleWavelengthAndSourceSweepsRenderEachPlanesScene) {
     ASSERT_TRUE(single.ok());
     EXPECT_EQ(own.planes[i].pixels, single->pixels) << "plane " << i;
   }
+  // In wavelength (an amplitude grating's spectrum is the same at every
+  // wavelength): shared too, each plane at its own wavelength within the
+  // tolerance of its single render (measured 0.30-0.41 %).
   const SweepAxis colours{SweepParameter::kWavelength, 450e-9, 650e-9, 3};
   const Swept spectral = Sweep(s, colours);
   ASSERT_EQ(spectral.planes.size(), 3u);
+  EXPECT_TRUE(spectral.choice.shared) << spectral.choice.reason;
   EXPECT_EQ(spectral.planes[1].wavelengths, (std::vector<double>{550e-9}));
+  for (int i = 0; i < 3; ++i) {
+    StatusOr<RenderedImage> single = RenderScene(SweepPlaneScene(s, colours, i));
+    ASSERT_TRUE(single.ok());
+    const double difference = RelativeL2(spectral.planes[i].pixels, single->pixels);
+    EXPECT_LT(difference, s.tolerance) << "plane " << i;
+    EXPECT_GE(spectral.planes[i].diagnostics.estimated_error, difference) << "plane " << i;
+  }
   // A longer wavelength spreads the grating's orders: the planes differ.
   EXPECT_GT(RelativeL2(spectral.planes[2].pixels, spectral.planes[0].pixels), 0.1);
   // A point source's position: each plane the render of its scene, the

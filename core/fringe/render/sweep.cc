@@ -92,6 +92,10 @@ bool SharedSpectrumApplies(const SceneDesc& s, const SweepAxis& a, const Transmi
   if (!t.IsSeparable() || !t.YProfile().IsOpen() || !std::isfinite(t.HalfWidthX())) return false;
   if (IsUnboundedPeriodic(t)) return false;
   if (a.parameter == SweepParameter::kAngleX) return std::holds_alternative<PlaneWave>(s.source);
+  // In wavelength: one spectrum of a grating that does not depend on it.
+  if (a.parameter == SweepParameter::kWavelength) {
+    return std::holds_alternative<PlaneWave>(s.source) && !t.DependsOnWavelength();
+  }
   if (a.parameter != SweepParameter::kDistance) return false;
   return std::holds_alternative<PlaneWave>(s.source) ||
          std::holds_alternative<PointSource>(s.source) ||
@@ -142,16 +146,20 @@ WdfColumns SharedColumns(const Grid1D& grid, const SceneDesc& s, const SweepAxis
   return {last.lag_size, begin, std::max(0, end - begin + 1)};
 }
 
-// The nearest and farthest planes' distances, and the tilts' sines (0, 0
-// unless the sweep is in angle).
+// The nearest and farthest planes' distances, and what else varies over
+// them (the tilts' sines, the longest wavelength; none for a distance sweep).
 struct SharedRange {
   double z_min, z_max;
-  AngularSpectrumLine::Tilts tilts;
+  AngularSpectrumLine::Variation variation;
 };
 
 SharedRange RangeOf(const SceneDesc& s, const SweepAxis& a) {
   if (a.parameter == SweepParameter::kAngleX) {
-    return {s.distance, s.distance, {std::sin(a.first), std::sin(a.last)}};
+    return {s.distance, s.distance, {std::sin(a.first), std::sin(a.last), 0}};
+  }
+  if (a.parameter == SweepParameter::kWavelength) {
+    const double sine = std::sin(std::get<PlaneWave>(s.source).angle_x);
+    return {s.distance, s.distance, {sine, sine, a.last}};
   }
   return {a.first, a.last, {}};
 }
@@ -189,23 +197,26 @@ LineScene LineOf(const SceneDesc& s, const Spectrum& spectrum) {
 // two (every plane's directions carried).
 StatusOr<Grid1D> SharedGrid(const SceneDesc& s, const SweepAxis& a, const Transmittance& t,
                             const Spectrum& spectrum, const RenderLimits& limits) {
-  FRINGE_ASSIGN_OR_RETURN(const Grid1D near,
-                          LineGridRule(LineOf(SweepPlaneScene(s, a, 0), spectrum), t,
-                                       s.sampling_factor, limits.max_grating_samples));
-  FRINGE_ASSIGN_OR_RETURN(const Grid1D far,
-                          LineGridRule(LineOf(SweepPlaneScene(s, a, a.count - 1), spectrum), t,
-                                       s.sampling_factor, limits.max_grating_samples));
-  const Grid1D& rule = near.pitch <= far.pitch ? near : far;
+  // (Each end plane with its own wavelengths: a wavelength sweep's differ.)
+  auto rule = [&](int i) {
+    const SceneDesc plane = SweepPlaneScene(s, a, i);
+    return LineGridRule(
+        LineOf(plane, a.parameter == SweepParameter::kWavelength ? SpectrumOf(plane) : spectrum),
+        t, s.sampling_factor, limits.max_grating_samples);
+  };
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D near, rule(0));
+  FRINGE_ASSIGN_OR_RETURN(const Grid1D far, rule(a.count - 1));
+  const Grid1D& finer = near.pitch <= far.pitch ? near : far;
   // On the sensor's points (a whole number of samples a pixel, one on each
   // point): each plane's inverse transform then lands on the sensor as it
   // is, with no chirp-z (three transforms) between.
   const Grid1D sensor = SensorSamplesX(s);
-  const int per = std::max(1, static_cast<int>(std::ceil(sensor.pitch / rule.pitch - 1e-9)));
+  const int per = std::max(1, static_cast<int>(std::ceil(sensor.pitch / finer.pitch - 1e-9)));
   const double pitch = sensor.pitch / per;
-  const double lo = rule.origin, hi = rule.at(rule.n - 1);
+  const double lo = finer.origin, hi = finer.at(finer.n - 1);
   const double origin = sensor.origin - std::ceil((sensor.origin - lo) / pitch - 1e-9) * pitch;
   const double n = std::floor((hi - origin) / pitch + 1e-9) + 1;  // (compared before any cast)
-  if (!(n <= limits.max_grating_samples)) return rule;
+  if (!(n <= limits.max_grating_samples)) return finer;
   return Grid1D{static_cast<int>(n), pitch, origin};
 }
 
@@ -219,7 +230,11 @@ SharedCost PredictShared(const SceneDesc& s, const SweepAxis& a, const Grid1D& g
   SharedCost c;
   const Grid1D sensor = SensorSamplesX(s);
   const SharedRange range = RangeOf(s, a);
-  for (double lambda : spectrum.wavelengths) {
+  // (A wavelength sweep: one line, its window the longest wavelength's.)
+  const std::vector<double> wavelengths = a.parameter == SweepParameter::kWavelength
+                                              ? std::vector<double>{a.last}
+                                              : spectrum.wavelengths;
+  for (double lambda : wavelengths) {
     const double w = std::max(AngularSpectrumWindowSize(grid, -t.HalfWidthX(), t.HalfWidthX(),
                                                         sensor, range.z_min, lambda),
                               AngularSpectrumWindowSize(grid, -t.HalfWidthX(), t.HalfWidthX(),
@@ -438,7 +453,9 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
         c.reason = std::string(scene.method == Method::kAuto ? "AUTO: " : "") +
                    "ANGULAR_SPECTRUM for every plane: exact scalar theory at each plane, and "
                    "one angular spectrum of the grating's field serves them all";
-        c.reuse = Reuse(cost, spectrum.wavelengths.size(), axis.count);
+        c.reuse = Reuse(cost,
+                        axis.parameter == SweepParameter::kWavelength ? 1 : spectrum.wavelengths.size(),
+                        axis.count);
         // The checks' single renders, and the planes.
         c.predicted_seconds =
             CheckedPlanesSeconds(scene, axis, dry) + axis.count * cost.plane_seconds;
@@ -601,12 +618,17 @@ class SharedLineSweep {
     FRINGE_ASSIGN_OR_RETURN(grid_, SharedGrid(scene_, axis_, *t_, spectrum_, options_.limits));
     const Grid1D sensor = SensorSamplesX(scene_);
     const SharedRange range = RangeOf(scene_, axis_);
-    const bool tilted = axis_.parameter == SweepParameter::kAngleX;
-    // Swept in angle: the grating's field at normal incidence (each plane
-    // tilts its directions).
+    const bool varied = axis_.parameter == SweepParameter::kAngleX ||
+                        axis_.parameter == SweepParameter::kWavelength;
+    // Swept in angle or wavelength: the grating's field at normal incidence
+    // (each plane tilts its directions; one line from the shortest
+    // wavelength to the longest).
     SourceDesc source = scene_.source;
-    if (tilted) std::get<PlaneWave>(source).angle_x = 0;
-    for (double lambda : spectrum_.wavelengths) {
+    if (varied) std::get<PlaneWave>(source).angle_x = 0;
+    const std::vector<double> wavelengths =
+        axis_.parameter == SweepParameter::kWavelength ? std::vector<double>{axis_.first}
+                                                       : spectrum_.wavelengths;
+    for (double lambda : wavelengths) {
       FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
       // Kept in the store (memory) for the next sweep of this geometry.
       const std::string key =
@@ -615,8 +637,10 @@ class SharedLineSweep {
           CanonicalNumber(grid_.pitch) + "," + CanonicalNumber(grid_.origin) +
           "|sensor=" + std::to_string(sensor.n) + "," + CanonicalNumber(sensor.pitch) + "," +
           CanonicalNumber(sensor.origin) + "|z=" + CanonicalNumber(range.z_min) + "," +
-          CanonicalNumber(range.z_max) + "|tilts=" + CanonicalNumber(range.tilts.lo) + "," +
-          CanonicalNumber(range.tilts.hi) + "|tolerance=" + CanonicalNumber(scene_.tolerance);
+          CanonicalNumber(range.z_max) + "|tilts=" + CanonicalNumber(range.variation.sine_lo) +
+          "," + CanonicalNumber(range.variation.sine_hi) +
+          "|lambdaMax=" + CanonicalNumber(range.variation.lambda_max) +
+          "|tolerance=" + CanonicalNumber(scene_.tolerance);
       auto found = GetOrComputeAs<AngularSpectrumLine>(
           options_.store, key,
           [&]() -> StatusOr<std::shared_ptr<const AngularSpectrumLine>> {
@@ -625,7 +649,7 @@ class SharedLineSweep {
                 AngularSpectrumLine made,
                 AngularSpectrumLine::Prepare(f, range.z_min, range.z_max, lambda, sensor,
                                              {.threads = 1, .tolerance = scene_.tolerance},
-                                             /*float_phase=*/true, range.tilts));
+                                             /*float_phase=*/true, range.variation));
             return std::make_shared<const AngularSpectrumLine>(std::move(made));
           },
           [](const AngularSpectrumLine& l) { return l.bytes(); });
@@ -634,19 +658,25 @@ class SharedLineSweep {
       const SweepAxis axis = axis_;
       const double dz = axis.count > 1 ? (axis.last - axis.first) / (axis.count - 1) : 0;
       auto step = std::make_shared<const std::vector<Complex>>(
-          tilted ? std::vector<Complex>{} : found->first->StepFactors(dz));
-      const double z = scene_.distance;
-      lines_.push_back([line = found->first, axis, dz, step, tilted, z](
+          varied ? std::vector<Complex>{} : found->first->StepFactors(dz));
+      const SceneDesc scene = scene_;
+      lines_.push_back([line = found->first, scene, axis, dz, step, varied](
                            int first, int count, std::vector<LineIntensity>* planes) {
         // (One plane, a check's: its own phases; a run in distance: stepped;
-        // in angle: each plane its tilt's phases.)
+        // in angle or wavelength: each plane its own phases.)
         std::optional<AngularSpectrumLine::Steps> steps;
-        if (count > 1 && !tilted) steps.emplace(*line, SweepValue(axis, first), dz, *step);
+        if (count > 1 && !varied) steps.emplace(*line, SweepValue(axis, first), dz, *step);
         for (int k = 0; k < count; ++k) {
-          const double value = SweepValue(axis, first + k);
-          FRINGE_ASSIGN_OR_RETURN(Propagated1D r, steps    ? steps->Next()
-                                                  : tilted ? line->At(z, std::sin(value))
-                                                           : line->At(value));
+          const SceneDesc plane = SweepPlaneScene(scene, axis, first + k);
+          const double sine = std::sin(std::get<PlaneWave>(plane.source).angle_x);
+          StatusOr<Propagated1D> made =
+              steps    ? steps->Next()
+              : varied ? line->At(plane.distance, sine,
+                                  axis.parameter == SweepParameter::kWavelength
+                                      ? SweepValue(axis, first + k)
+                                      : 0.0)
+                       : line->At(plane.distance);
+          FRINGE_ASSIGN_OR_RETURN(Propagated1D r, std::move(made));
           LineIntensity& out = planes->emplace_back();
           out.intensity.resize(r.field.values.size());
           for (std::size_t j = 0; j < out.intensity.size(); ++j)
@@ -748,12 +778,14 @@ class SharedLineSweep {
         spectral.push_back(std::move(line[static_cast<std::size_t>(k)].intensity));
         MergeWarnings(std::move(line[static_cast<std::size_t>(k)].warnings), &warnings);
       }
-      FRINGE_ASSIGN_OR_RETURN(RenderedImage img,
-                              ComposeImage(plane, spectrum_, std::move(spectral)));
+      // (A wavelength sweep's plane: its own wavelength.)
+      const Spectrum own =
+          axis_.parameter == SweepParameter::kWavelength ? SpectrumOf(plane) : spectrum_;
+      FRINGE_ASSIGN_OR_RETURN(RenderedImage img, ComposeImage(plane, own, std::move(spectral)));
       RenderDiagnostics& d = img.diagnostics;
       d = template_;
       d.warnings = std::move(warnings);
-      const Regime regime = SceneRegimeOf(plane, *t_, spectrum_);
+      const Regime regime = SceneRegimeOf(plane, *t_, own);
       d.fresnel_number = regime.fresnel_number;
       d.max_angle = regime.max_angle;
       out.push_back(std::move(img));

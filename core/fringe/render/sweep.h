@@ -17,10 +17,11 @@
 //       last planes (whose sampling the line's is), and each plane's
 //       estimate is what those renders estimate plus the largest
 //       difference found;
-//   the same line swept in a plane wave's angle: the grating's field at
-//       normal incidence and its spectrum once, each plane the transfer
-//       function at its tilted directions and one inverse transform
-//       (AngularSpectrumLine::At(z, sine)); checked the same way. Where a
+//   the same line swept in a plane wave's angle, or in wavelength (a
+//       grating that does not depend on it): the grating's field at normal
+//       incidence and its spectrum once, each plane the transfer function
+//       at its tilted directions and wavelength and one inverse transform
+//       (AngularSpectrumLine::At(z, sine, wavelength)); checked the same way. Where a
 //       check puts the shared planes over the tolerance (steep tilts), the
 //       sweep renders each plane as its own scene instead, and says so;
 //   the same line by WDF (named), swept in distance or in a plane wave's

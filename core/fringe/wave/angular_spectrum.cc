@@ -238,21 +238,31 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
                                                            double z_max, double lambda,
                                                            const Grid1D& sensor,
                                                            const PropagationOptions& options,
-                                                           bool float_phase, Tilts tilts) {
+                                                           bool float_phase, Variation variation) {
   FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z_min, lambda, sensor));
   FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z_max, lambda, sensor));
   if (!(z_min <= z_max)) {
     return InvalidArgumentError("the nearest distance must not exceed the farthest, got " +
                                 FormatNumber(z_min) + " > " + FormatNumber(z_max));
   }
-  if (!(tilts.lo <= tilts.hi && std::abs(tilts.lo) < 1 && std::abs(tilts.hi) < 1)) {
+  if (!(variation.sine_lo <= variation.sine_hi && std::abs(variation.sine_lo) < 1 &&
+        std::abs(variation.sine_hi) < 1)) {
     return InvalidArgumentError("the tilts' sines must be in (-1, 1), the first not above the last");
   }
+  if (variation.lambda_max == 0) variation.lambda_max = lambda;
+  if (!(variation.lambda_max >= lambda && std::isfinite(variation.lambda_max))) {
+    return InvalidArgumentError("the longest wavelength must not be below the shortest, got " +
+                                FormatNumber(variation.lambda_max) + " < " + FormatNumber(lambda));
+  }
+  const double lambda_max = variation.lambda_max;
   const internal::Span support = internal::SupportOf(input), target = internal::SpanOf(sensor);
   // The nearest plane needs the most padding, the farthest the widest passband.
   const int padding = PaddingFor(z_min, support, options.padding);
-  const double extent = std::max(PassbandExtent(support, target, z_min, lambda),
-                                 PassbandExtent(support, target, z_max, lambda));
+  const double extent = std::max(
+      std::max(PassbandExtent(support, target, z_min, lambda),
+               PassbandExtent(support, target, z_max, lambda)),
+      std::max(PassbandExtent(support, target, z_min, lambda_max),
+               PassbandExtent(support, target, z_max, lambda_max)));
   internal::Window w =
       internal::ChooseWindow(input.grid, sensor, padding, options.max_window_samples, extent);
   FRINGE_RETURN_IF_ERROR(internal::CheckWindow(w, "ANGULAR_SPECTRUM", "x"));
@@ -300,16 +310,22 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
   // The kept bins: propagating, and used by the nearest plane (whose band
   // is the widest; a plane's band never widens with z).
   const double inv2 = 1 / (lambda * lambda);
-  const Taper nearest = PlaneTaper(options, lambda, z_min, w.grid, support, target);
+  const Taper nearest = PlaneTaper(options, lambda, z_min, w.grid, support, target),
+              nearest_long = PlaneTaper(options, lambda_max, z_min, w.grid, support, target);
   const double du = 1.0 / (n * input.grid.pitch);
-  const bool tilted = tilts.lo != 0 || tilts.hi != 0;
-  line.tilts_ = tilts;
-  // A bin is kept where some tilt sends it within the nearest plane's band.
-  const auto kept = [&](int k) {
-    const double lo = k / (n * input.grid.pitch) + tilts.lo / lambda,  // internal::BinFrequency's
-        hi = lo + (tilts.hi - tilts.lo) / lambda;
+  const bool tilted = variation.sine_lo != 0 || variation.sine_hi != 0 || lambda_max != lambda;
+  line.variation_ = variation;
+  // A bin is kept where some tilt sends it within the nearest plane's band
+  // (at either end of the wavelengths: both bounds of the band scale as
+  // 1 / lambda).
+  const auto kept_at = [&](int k, double l, const Taper& t) {
+    const double lo = k / (n * input.grid.pitch) + variation.sine_lo / l,  // BinFrequency's
+        hi = lo + (variation.sine_hi - variation.sine_lo) / l;
     const double u = lo <= 0 && hi >= 0 ? 0 : std::min(std::abs(lo), std::abs(hi));
-    return u * u < inv2 && (u <= nearest.pass || u < nearest.stop);
+    return u * u < 1 / (l * l) && (u <= t.pass || u < t.stop);
+  };
+  const auto kept = [&](int k) {
+    return kept_at(k, lambda, nearest) || kept_at(k, lambda_max, nearest_long);
   };
   int k_first = 0, k_last = -1;  // the kept bins (contiguous: |u| grows away from the tilts)
   if (!tilted) {
@@ -363,7 +379,7 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
   return line;
 }
 
-StatusOr<Propagated1D> AngularSpectrumLine::Begin(double z) const {
+StatusOr<Propagated1D> AngularSpectrumLine::Begin(double z, double lambda) const {
   if (!(z >= z_min_ * (1 - 1e-12) && z <= z_max_ * (1 + 1e-12))) {
     return InvalidArgumentError("distance " + FormatNumber(z) + " is outside the prepared [" +
                                 FormatNumber(z_min_) + ", " + FormatNumber(z_max_) + "] m");
@@ -372,7 +388,7 @@ StatusOr<Propagated1D> AngularSpectrumLine::Begin(double z) const {
   out.sampling.form = options_.band_limit ? "band-limited angular spectrum" : "angular spectrum";
   out.sampling.window_x = window_.n;
   internal::Diagnose({support_lo_, support_hi_}, input_.grid.pitch, internal::SpanOf(sensor_), z,
-                     lambda_, "x", &out.sampling, &out.warnings);
+                     lambda, "x", &out.sampling, &out.warnings);
   return out;
 }
 
@@ -387,24 +403,32 @@ Field1D AngularSpectrumLine::Inverse(AlignedVector<Complex>& a) const {
 }
 
 StatusOr<Propagated1D> AngularSpectrumLine::At(double z) const {
-  if (tilts_.lo != 0 || tilts_.hi != 0) return At(z, 0.0);
+  if (!signed_power_.empty()) return At(z, 0.0);  // (a varied line)
   Bins all{0, static_cast<int>(spectrum_.size())};
   return AtPhases(z, nullptr, nullptr, &all);
 }
 
-StatusOr<Propagated1D> AngularSpectrumLine::At(double z, double sine) const {
-  if (tilts_.lo == 0 && tilts_.hi == 0) {
-    if (sine != 0) return InvalidArgumentError("this line was prepared for normal incidence only");
+StatusOr<Propagated1D> AngularSpectrumLine::At(double z, double sine, double wavelength) const {
+  const double lambda = wavelength > 0 ? wavelength : lambda_, inv2 = 1 / (lambda * lambda);
+  if (signed_power_.empty()) {  // (prepared for one wavelength at normal incidence)
+    if (sine != 0 || lambda != lambda_) {
+      return InvalidArgumentError("this line was prepared for one wavelength at normal incidence");
+    }
     return At(z);
   }
-  const double span = 1e-12 * (1 + tilts_.hi - tilts_.lo);
-  if (!(sine >= tilts_.lo - span && sine <= tilts_.hi + span)) {
+  const double span = 1e-12 * (1 + variation_.sine_hi - variation_.sine_lo);
+  if (!(sine >= variation_.sine_lo - span && sine <= variation_.sine_hi + span)) {
     return InvalidArgumentError("tilt sine " + FormatNumber(sine) + " is outside the prepared [" +
-                                FormatNumber(tilts_.lo) + ", " + FormatNumber(tilts_.hi) + "]");
+                                FormatNumber(variation_.sine_lo) + ", " +
+                                FormatNumber(variation_.sine_hi) + "]");
   }
-  const double lambda = lambda_, inv2 = 1 / (lambda * lambda);
+  if (!(lambda >= lambda_ * (1 - 1e-12) && lambda <= variation_.lambda_max * (1 + 1e-12))) {
+    return InvalidArgumentError("wavelength " + FormatNumber(lambda) + " is outside the prepared [" +
+                                FormatNumber(lambda_) + ", " +
+                                FormatNumber(variation_.lambda_max) + "] m");
+  }
   const internal::Span support{support_lo_, support_hi_}, target = internal::SpanOf(sensor_);
-  FRINGE_ASSIGN_OR_RETURN(Propagated1D out, Begin(z));
+  FRINGE_ASSIGN_OR_RETURN(Propagated1D out, Begin(z, lambda));
   const Taper taper = PlaneTaper(options_, lambda, z, window_, support, target);
   const int n = window_.n;
   const double pitch = input_.grid.pitch, shift = sine / lambda;
@@ -542,7 +566,7 @@ StatusOr<Propagated1D> AngularSpectrumLine::AtPhases(double z, Complex* phases,
                                                      const Complex* step, Bins* current) const {
   const double lambda = lambda_;
   const internal::Span support{support_lo_, support_hi_}, target = internal::SpanOf(sensor_);
-  FRINGE_ASSIGN_OR_RETURN(Propagated1D out, Begin(z));
+  FRINGE_ASSIGN_OR_RETURN(Propagated1D out, Begin(z, lambda));
   // This plane's band: the kept bins its taper passes, in full up to `pass`.
   const Taper taper = PlaneTaper(options_, lambda, z, window_, support, target);
   const auto used = [&](double u) { return u <= taper.pass || u < taper.stop; };

@@ -26,11 +26,16 @@ StatusOr<Propagated2D> PropagateAngularSpectrum(const Field2D& input, double dis
                                                 double wavelength, const Grid2D& sensor,
                                                 const PropagationOptions& options = {});
 
-// The sines of the plane waves that light a prepared line's planes (a
-// sweep in angle), lo <= hi: the input is then the grating's field at
-// normal incidence, and At(z, sine) the field under a plane wave of that tilt.
-struct LineTilts {
-  double lo = 0, hi = 0;
+// What varies over a prepared line's planes besides the distance (a sweep
+// in angle or in wavelength): the sines of the plane wave's tilt, lo <= hi,
+// and the longest wavelength (0: the line's one only). Where either varies,
+// the input is the grating's field at normal incidence (a grating that does
+// not depend on the wavelength, for a range of them), and
+// At(z, sine, wavelength) the field under a plane wave of that tilt and
+// wavelength.
+struct LineVariation {
+  double sine_lo = 0, sine_hi = 0;
+  double lambda_max = 0;  // m
 };
 
 // A line field's angular spectrum, transformed once for many distances (a
@@ -48,23 +53,24 @@ class AngularSpectrumLine {
   // float32 images' resolution, at a third of the double functions' cost,
   // which are most of a plane's time); else in double (power conserved to
   // 1e-12).
-  using Tilts = LineTilts;
+  using Variation = LineVariation;
   static StatusOr<AngularSpectrumLine> Prepare(const Field1D& input, double z_min, double z_max,
                                                double wavelength, const Grid1D& sensor,
                                                const PropagationOptions& options = {},
-                                               bool float_phase = false, Tilts tilts = {});
+                                               bool float_phase = false, Variation variation = {});
   // The field on the sensor at `z` in [z_min, z_max] (INVALID_ARGUMENT
   // outside it), with that plane's diagnostics and warnings.
   StatusOr<Propagated1D> At(double z) const;
-  // ... lit by a plane wave of sin(theta) = `sine` in the prepared tilts
-  // (INVALID_ARGUMENT outside them): the input's spectrum T(k / L) is the
+  // ... lit by a plane wave of sin(theta) = `sine` at `wavelength` (0: the
+  // line's), both in the prepared variation (INVALID_ARGUMENT outside it):
+  // the input's spectrum T(k / L) is the
   // same for every tilt, each component leaving in the direction
   // u = k / L + sine / lambda, so a plane is T times the transfer function
   // at those directions, one inverse transform, and the carrier
   // exp(i 2 pi sine x / lambda) on the sensor (exact: the single render's
   // window sampled at frequencies offset by the tilt, a sine and a square
   // root a bin, no stepping).
-  StatusOr<Propagated1D> At(double z, double sine) const;
+  StatusOr<Propagated1D> At(double z, double sine, double wavelength = 0) const;
 
   // A range [lo, hi) of the kept bins (indices into the prepared spectrum).
   struct Bins {
@@ -107,7 +113,7 @@ class AngularSpectrumLine {
   StatusOr<Propagated1D> AtPhases(double z, Complex* phases, const Complex* step,
                                   Bins* current) const;
   // A plane's output with its diagnostics (INVALID_ARGUMENT outside [z_min, z_max]).
-  StatusOr<Propagated1D> Begin(double z) const;
+  StatusOr<Propagated1D> Begin(double z, double lambda) const;
   // The field on the sensor from a plane's bins_ accumulated bins.
   Field1D Inverse(AlignedVector<Complex>& a) const;
 
@@ -125,7 +131,7 @@ class AngularSpectrumLine {
   // so that a plane runs over its own band and nothing else (a third of a
   // sweep's window where the grating is sampled past 1/lambda).
   int neg_ = 0;                      // spectrum_[p] is bin k = p - neg_ (neg_ < 0: tilted past k = 0)
-  Tilts tilts_;
+  Variation variation_;  // (lambda_max set: lambda_ or more)
   std::vector<double> signed_power_;  // tilted: the power of bins k < -n/2 + i (i = 0 .. n)
   int bins_ = 0;                     // what a plane inverts: the window, or window / fold stride
   AlignedVector<Complex> spectrum_;  // the input's forward transform (the sensor's shift folded in)
