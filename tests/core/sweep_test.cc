@@ -194,6 +194,9 @@ TEST(Sweep, AngleWavelengthAndSourceSweepsRenderEachPlanesScene) {
   const Swept own = Sweep(s, steep);
   ASSERT_EQ(own.planes.size(), 2u);
   EXPECT_FALSE(own.result.choice.shared);
+  // (The receiver is told the plan that makes the planes, before the first.)
+  EXPECT_FALSE(own.choice.shared);
+  EXPECT_NE(own.choice.reason.find("over the tolerance"), std::string::npos);
   EXPECT_NE(own.result.choice.reason.find("over the tolerance"), std::string::npos)
       << own.result.choice.reason;
   for (int i = 0; i < 2; ++i) {

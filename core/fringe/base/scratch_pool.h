@@ -38,7 +38,7 @@ class ScratchBuffer {
 // The bound on idle bytes the pool keeps (default 256 MiB; 0: keep none).
 void SetScratchPoolBytes(std::size_t bytes);
 
-// A rendering process's memory (a server's, a bench's, the demo's): blocks
+// A rendering process's memory (a server's, a bench's): blocks
 // of 4 MiB and more are mapped and unmapped whole (glibc otherwise raises
 // its mmap threshold after the first large free, and windows of tens of MB
 // then fragment the heap for good: a server's RSS had grown 0.7 -> 1.0 GB

@@ -375,7 +375,7 @@ Status ValidateSweep(const SceneDesc& scene, const SweepAxis& axis, const Render
 namespace {
 
 // The planned seconds of the single renders a shared sweep checks its
-// planes against (the first, middle and last); `last`: the last one's.
+// planes against (the first and last); `last`: the last one's.
 double CheckedPlanesSeconds(const SceneDesc& scene, const SweepAxis& axis, const RenderOptions& dry,
                             double* last = nullptr) {
   double seconds = 0;
@@ -425,7 +425,7 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
       int columns = 0;
       for (double lambda : spectrum.wavelengths) {
         const WdfColumns band = SharedColumns(*grid, scene, axis, lambda);
-        bytes = std::max(bytes, WdfBandBytes(grid->n, band.count));
+        bytes += WdfBandBytes(grid->n, band.count);  // (every wavelength's held at once)
         cells += static_cast<double>(grid->n) * band.count;
         columns = std::max(columns, band.count);
       }
@@ -519,21 +519,27 @@ constexpr int kPlanesPerThread = 32;
 
 // A line's carpet (sweep.h): every plane from one prepared line per
 // wavelength (the field's angular spectrum, or an unbounded grating's
-// orders), checked against single renders of three planes.
+// orders, or a WDF), checked against single renders of its end planes.
 class SharedLineSweep {
  public:
   SharedLineSweep(const SceneDesc& scene, const SweepAxis& axis, const RenderOptions& options,
                   const SweepChoice& choice)
       : scene_(scene), axis_(axis), options_(options), choice_(choice) {}
 
-  StatusOr<SweepResult> Run(const SweepSink& sink) {
+  // The shared lines and their checks. FAILED_PRECONDITION with
+  // over_tolerance() where sharing would take planes over the tolerance.
+  Status Prepare() {
     FRINGE_ASSIGN_OR_RETURN(t_, MakeTransmittance(scene_.grating));
     spectrum_ = SpectrumOf(scene_);
     Progress("prepare", 0);
     FRINGE_RETURN_IF_ERROR(IsUnboundedPeriodic(*t_)               ? PrepareOrders()
                            : choice_.method == Method::kWdf ? PrepareWdfs()
                                                             : PrepareSpectra());
+    const auto checks = std::chrono::steady_clock::now();
     FRINGE_RETURN_IF_ERROR(Check());
+    single_seconds_ =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - checks).count() /
+        std::max<std::size_t>(checked_.size(), 1);
     // Sharing that takes planes over the tolerance gives way (before any
     // plane is streamed) to rendering each plane: where the single renders
     // meet it and the difference does not, or where the difference alone
@@ -548,6 +554,11 @@ class SharedLineSweep {
                                      template_.error_basis + ") is over the tolerance " +
                                      FormatNumber(scene_.tolerance));
     }
+    return OkStatus();
+  }
+
+  // The planes, streamed in order (after Prepare).
+  StatusOr<SweepResult> Stream(const SweepSink& sink) {
     SweepResult result;
     result.choice = choice_;
     result.checked_planes = checked_;
@@ -590,10 +601,11 @@ class SharedLineSweep {
     return result;
   }
 
-  // Whether Run stopped, before streaming any plane, because the checks
-  // put the shared planes over the tolerance (RenderSweep then renders
-  // each plane as its own scene).
+  // Whether Prepare stopped because the checks put the shared planes over
+  // the tolerance (RenderSweep then renders each plane as its own scene),
+  // and what a single render of a checked plane took (s).
   bool over_tolerance() const { return over_tolerance_; }
+  double single_seconds() const { return single_seconds_; }
 
  private:
   // A plane over the tolerance says so (the method's own estimate is; the
@@ -604,8 +616,10 @@ class SharedLineSweep {
                              "the estimate " + FormatNumber(d->estimated_error, 2) + " (" +
                                  d->error_basis + ") is over the tolerance " +
                                  FormatNumber(scene_.tolerance) + ": " +
-                                 MethodName(choice_.method) +
-                                 " does not meet it here; method AUTO chooses one that does"});
+                                 MethodName(choice_.method) + " does not meet it here" +
+                                 (scene_.method == Method::kAuto
+                                      ? std::string("; raise samplingFactor or narrow the range")
+                                      : std::string("; method AUTO chooses one that does"))});
     }
   }
 
@@ -793,7 +807,7 @@ class SharedLineSweep {
     return out;
   }
 
-  // Single renders of the first, middle and last planes, against the
+  // Single renders of the first and last planes, against the
   // sweep's: their own estimate plus the largest difference bounds every
   // plane's error.
   Status Check() {
@@ -851,6 +865,7 @@ class SharedLineSweep {
   std::vector<int> checked_;
   double difference_ = 0, estimate_ = 0;
   bool over_tolerance_ = false;
+  double single_seconds_ = 0;
   RenderDiagnostics template_;
 };
 
@@ -891,23 +906,27 @@ StatusOr<SweepResult> RenderSweep(const SceneDesc& scene, const SweepAxis& axis,
   const auto start = std::chrono::steady_clock::now();
   if (options.progress) options.progress("plan", 0);
   FRINGE_ASSIGN_OR_RETURN(const SweepChoice choice, PlanSweep(scene, axis, options, max_planes));
-  if (sink.start) FRINGE_RETURN_IF_ERROR(CancelledUnless(sink.start(choice)));
-  StatusOr<SweepResult> r = SweepResult{};
+  // A shared sweep prepares and checks its lines first, so that the plan
+  // the receiver is told is the one that makes the planes.
+  SweepChoice chosen = choice;
+  std::optional<SharedLineSweep> shared;
   if (choice.shared) {
-    SharedLineSweep shared(scene, axis, options, choice);
-    r = shared.Run(sink);
-    if (!r.ok() && shared.over_tolerance()) {
-      // No silent miss and no loss: the planes as their own scenes.
-      SweepChoice own = choice;
-      own.shared = false;
-      own.reason += "; " + std::string(r.status().message()) +
-                    ", so each plane is rendered as its own scene";
-      own.reuse.clear();
-      r = PlaneByPlane(scene, axis, options, own, sink);
+    shared.emplace(scene, axis, options, choice);
+    if (Status s = shared->Prepare(); !s.ok()) {
+      if (!shared->over_tolerance()) return s;
+      // No silent miss and no loss: the planes as their own scenes (the
+      // shared lines freed first).
+      chosen.shared = false;
+      chosen.reason += "; " + std::string(s.message()) +
+                       ", so each plane is rendered as its own scene";
+      chosen.reuse.clear();
+      chosen.predicted_seconds = axis.count * shared->single_seconds();
+      shared.reset();
     }
-  } else {
-    r = PlaneByPlane(scene, axis, options, choice, sink);
   }
+  if (sink.start) FRINGE_RETURN_IF_ERROR(CancelledUnless(sink.start(chosen)));
+  StatusOr<SweepResult> r =
+      shared ? shared->Stream(sink) : PlaneByPlane(scene, axis, options, chosen, sink);
   if (r.ok()) {
     r->compute_seconds =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

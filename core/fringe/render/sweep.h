@@ -80,7 +80,7 @@ struct SweepChoice {
   Method method = Method::kAuto;
   std::string reason;
   // The line carpet's: one angular spectrum (or an unbounded grating's
-  // orders) per wavelength serves every plane.
+  // orders, or a WDF) per wavelength serves every plane.
   bool shared = false;
   std::string reuse;             // what is made once and what each plane costs
   int planned_planes = 0;        // planes planned to choose the method (AUTO)

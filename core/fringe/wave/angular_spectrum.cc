@@ -312,7 +312,6 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
   const double inv2 = 1 / (lambda * lambda);
   const Taper nearest = PlaneTaper(options, lambda, z_min, w.grid, support, target),
               nearest_long = PlaneTaper(options, lambda_max, z_min, w.grid, support, target);
-  const double du = 1.0 / (n * input.grid.pitch);
   const bool tilted = variation.sine_lo != 0 || variation.sine_hi != 0 || lambda_max != lambda;
   line.variation_ = variation;
   // A bin is kept where some tilt sends it within the nearest plane's band
@@ -347,7 +346,6 @@ StatusOr<AngularSpectrumLine> AngularSpectrumLine::Prepare(const Field1D& input,
           std::norm(spectrum[static_cast<std::size_t>(k < 0 ? k + n : k)]);
     }
   }
-  (void)du;
   line.neg_ = -k_first;
   const int neg = line.neg_;
   const std::size_t size = static_cast<std::size_t>(k_last - k_first + 1);
@@ -437,16 +435,13 @@ StatusOr<Propagated1D> AngularSpectrumLine::At(double z, double sine, double wav
   std::fill(a.begin(), a.end(), Complex(0));
   // Each kept bin in the direction it leaves in: weighted by the taper, its
   // transfer phase taken here.
-  double limited = 0, evanescent = 0;
+  double limited = 0;
   const int size = static_cast<int>(spectrum_.size());
   for (int p = 0; p < size; ++p) {
     const int k = p - neg_;
     const double u = k / (n * pitch) + shift, au = std::abs(u);
     const double power = std::norm(spectrum_[static_cast<std::size_t>(p)]);
-    if (u * u >= inv2) {
-      evanescent += power;
-      continue;
-    }
+    if (u * u >= inv2) continue;  // evanescent (counted below)
     const double weight = au <= taper.pass ? 1.0 : taper.at(au);
     limited += power * (1 - weight * weight);
     if (weight == 0) continue;
@@ -473,7 +468,7 @@ StatusOr<Propagated1D> AngularSpectrumLine::At(double z, double sine, double wav
       std::max(0.0, power_below(k_hi + 1) -
                         power_below(std::max<long long>(static_cast<long long>(last_k) + 1, k_lo)));
   limited += outside_kept;
-  evanescent = std::max(0.0, total_power_ - propagating);
+  const double evanescent = std::max(0.0, total_power_ - propagating);
   Report(total_power_, evanescent, limited, lambda * taper.pass, options_.tolerance, &out.sampling,
          &out.warnings);
   out.field = Inverse(a);
@@ -503,6 +498,9 @@ AngularSpectrumLine::Steps::Steps(const AngularSpectrumLine& line, double z0, do
 }
 
 StatusOr<Propagated1D> AngularSpectrumLine::Steps::Next() {
+  if (!line_.signed_power_.empty()) {
+    return InvalidArgumentError("a line prepared for tilts or wavelengths does not step: At");
+  }
   const bool step = k_ > 0;
   return line_.AtPhases(z0_ + k_++ * dz_, phase_.data(), step ? step_.data() : nullptr,
                         &current_);
@@ -534,14 +532,20 @@ void MultiplyAdd(const Complex* a, const Complex* b, const double* weight, Compl
 // The taper's weights at |k| = k0, k0 + 1, ... (count of them, each inside
 // (pass, stop), u = |k| du): a raised cosine of an arithmetic progression,
 // by the recurrence cos((j + 1) d) = 2 cos(d) cos(j d) - cos((j - 1) d)
-// (a cosine a bin had been a tenth of a sweep's time; the recurrence drifts
-// about 1e-16 a step).
+// (a cosine a bin had been a tenth of a sweep's time). Its rounding grows
+// as about eps j^2 d / pi over j steps, so it restarts from exact cosines
+// every kReseed bins: within about 1e-13.
 void TaperWeights(double pass, double stop, double du, int k0, int count, double* out) {
+  constexpr int kReseed = 256;
   const double scale = std::numbers::pi / (stop - pass), d = scale * du;
   const double first = scale * (k0 * du - pass);
   const double twice = 2 * std::cos(d);
-  double before = std::cos(first - d), now = std::cos(first);
+  double before = 0, now = 0;
   for (int j = 0; j < count; ++j) {
+    if (j % kReseed == 0) {
+      before = std::cos(first + (j - 1) * d);
+      now = std::cos(first + j * d);
+    }
     out[j] = 0.5 * (1 + now);
     const double next = twice * now - before;
     before = now;
@@ -606,43 +610,44 @@ StatusOr<Propagated1D> AngularSpectrumLine::AtPhases(double z, Complex* phases,
   // The taper's weights (1 over `full`; where pass < |u| < stop, below 1).
   const int pass_lo = std::clamp(full.lo, band.lo, band.hi),
             pass_hi = std::clamp(full.hi, pass_lo, band.hi);
-  thread_local std::vector<double> weights;
-  weights.assign(static_cast<std::size_t>(count), 1.0);
+  // Only the taper's bins are weighted: left of the pass band (|k| falls
+  // as p rises: made outward, then reversed) and right of it.
   const double du = 1.0 / (window_.n * input_.grid.pitch);
-  // Right of the pass band |k| rises with p; left of it, falls.
-  TaperWeights(taper.pass, taper.stop, du, pass_hi - c, band.hi - pass_hi,
-               weights.data() + (pass_hi - band.lo));
-  std::vector<double> left(static_cast<std::size_t>(pass_lo - band.lo));
+  std::vector<double> left(static_cast<std::size_t>(pass_lo - band.lo)),
+      right(static_cast<std::size_t>(band.hi - pass_hi));
   TaperWeights(taper.pass, taper.stop, du, c - pass_lo + 1, pass_lo - band.lo, left.data());
-  for (int p = band.lo; p < pass_lo; ++p)
-    weights[static_cast<std::size_t>(p - band.lo)] = left[static_cast<std::size_t>(pass_lo - 1 - p)];
+  std::reverse(left.begin(), left.end());
+  TaperWeights(taper.pass, taper.stop, du, pass_hi - c, band.hi - pass_hi, right.data());
   // Bin k adds into k mod bins_ (folded: bins_ = window / stride), over runs
   // of consecutive bins; the pass band unweighted.
   ScratchBuffer folded(static_cast<std::size_t>(bins_));  // pooled: no fresh pages a plane
   AlignedVector<Complex>& a = folded.vector();
   std::fill(a.begin(), a.end(), Complex(0));
-  const auto accumulate = [&](int lo, int hi, bool weighted) {
+  // (weight: of bin lo, the next ...; null: 1.)
+  const auto accumulate = [&](int lo, int hi, const double* weight) {
     for (int p = lo; p < hi;) {
       const int into = (((p - c) % bins_) + bins_) % bins_;
       const int run = std::min(hi - p, bins_ - into);
-      MultiplyAdd(spectrum_.data() + p, phase + p,
-                  weighted ? weights.data() + (p - band.lo) : nullptr, a.data() + into, run);
+      MultiplyAdd(spectrum_.data() + p, phase + p, weight ? weight + (p - lo) : nullptr,
+                  a.data() + into, run);
       p += run;
     }
   };
-  accumulate(band.lo, pass_lo, true);
-  accumulate(pass_lo, pass_hi, false);
-  accumulate(pass_hi, band.hi, true);
+  accumulate(band.lo, pass_lo, left.data());
+  accumulate(pass_lo, pass_hi, nullptr);
+  accumulate(pass_hi, band.hi, right.data());
   // The power band limiting drops: outside the band, and the taper's share.
   double limited = cumulative_[static_cast<std::size_t>(band.lo)] +
                    (cumulative_.back() - cumulative_[static_cast<std::size_t>(band.hi)]) +
                    outside_power_;
-  for (int p = band.lo; p < band.hi; ++p) {
-    if (p == pass_lo) p = pass_hi;
-    if (p >= band.hi) break;
-    const double w = weights[static_cast<std::size_t>(p - band.lo)];
-    limited += std::norm(spectrum_[static_cast<std::size_t>(p)]) * (1 - w * w);
-  }
+  const auto taper_loss = [&](int lo, const std::vector<double>& weight) {
+    for (std::size_t i = 0; i < weight.size(); ++i) {
+      limited += std::norm(spectrum_[static_cast<std::size_t>(lo) + i]) *
+                 (1 - weight[i] * weight[i]);
+    }
+  };
+  taper_loss(band.lo, left);
+  taper_loss(pass_hi, right);
   // (The powers in all and past 1/lambda are the input's, taken at Prepare.)
   Report(total_power_, evanescent_power_, limited, lambda * taper.pass, options_.tolerance,
          &out.sampling, &out.warnings);

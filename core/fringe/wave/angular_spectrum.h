@@ -59,7 +59,9 @@ class AngularSpectrumLine {
                                                const PropagationOptions& options = {},
                                                bool float_phase = false, Variation variation = {});
   // The field on the sensor at `z` in [z_min, z_max] (INVALID_ARGUMENT
-  // outside it), with that plane's diagnostics and warnings.
+  // outside it), with that plane's diagnostics and warnings. (A varied
+  // line: At(z, 0, its shortest wavelength), refused where 0 is not among
+  // its tilts.)
   StatusOr<Propagated1D> At(double z) const;
   // ... lit by a plane wave of sin(theta) = `sine` at `wavelength` (0: the
   // line's), both in the prepared variation (INVALID_ARGUMENT outside it):
@@ -100,7 +102,8 @@ class AngularSpectrumLine {
   // What it holds: the spectrum and the axial wavenumbers (for a cache's bound).
   double bytes() const {
     return static_cast<double>(spectrum_.size()) * sizeof(Complex) +
-           static_cast<double>(axial_.size() + frequency_.size() + cumulative_.size()) *
+           static_cast<double>(axial_.size() + frequency_.size() + cumulative_.size() +
+                               signed_power_.size()) *
                sizeof(double) +
            static_cast<double>(input_.values.size()) * sizeof(Complex);
   }
@@ -130,7 +133,9 @@ class AngularSpectrumLine {
   // narrower its band), contiguous in signed frequency k (from -neg_),
   // so that a plane runs over its own band and nothing else (a third of a
   // sweep's window where the grating is sampled past 1/lambda).
-  int neg_ = 0;                      // spectrum_[p] is bin k = p - neg_ (neg_ < 0: tilted past k = 0)
+  // spectrum_[p] is bin k = p - neg_ (a varied line's bins need not hold k = 0:
+  // neg_ may be < 0 or >= size; only At(z, sine, wavelength) reads those).
+  int neg_ = 0;
   Variation variation_;  // (lambda_max set: lambda_ or more)
   std::vector<double> signed_power_;  // tilted: the power of bins k < -n/2 + i (i = 0 .. n)
   int bins_ = 0;                     // what a plane inverts: the window, or window / fold stride
