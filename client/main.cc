@@ -207,6 +207,22 @@ bool WriteBytes(const std::string& out, const char* data, std::size_t n) {
   return true;
 }
 
+// `image` to `out` by its extension: .f32 as raw float32 (little-endian,
+// row-major from the top row, channels interleaved: what the server sent,
+// byte for byte; dims in --json), else an image file; false (said) where
+// it cannot.
+bool WriteOutput(const fringe::Image& image, const std::string& out) {
+  if (fringe::OutputExtension(out) == ".f32") {
+    return WriteBytes(out, reinterpret_cast<const char*>(image.pixels.data()),
+                      image.pixels.size() * sizeof(float));
+  }
+  if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
+    std::cerr << "fringe: " << w.message() << "\n";
+    return false;
+  }
+  return true;
+}
+
 // A chunk's floats into `pixels` at its offset; false (said) for one outside them.
 bool CopyChunk(const v1::ImageChunk& ch, std::vector<float>* pixels) {
   const std::size_t n = ch.data().size() / sizeof(float);
@@ -261,17 +277,7 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
                       {"fringe:xPitch", px},
                       {"fringe:yFirst", image.height > 1 ? 0.5 * sensor.height() - 0.5 * py : 0.0},
                       {"fringe:yPitch", -py}};
-  if (fringe::OutputExtension(out) == ".f32") {
-    // Raw float32, little-endian, row-major from the top row, channels
-    // interleaved: what the server sent, byte for byte (dims in --json).
-    if (!WriteBytes(out, reinterpret_cast<const char*>(image.pixels.data()),
-                    image.pixels.size() * sizeof(float))) {
-      return kOutput;
-    }
-  } else if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
-    std::cerr << "fringe: " << w.message() << "\n";
-    return kOutput;
-  }
+  if (!WriteOutput(image, out)) return kOutput;
   if (c.json) {
     std::string names;
     for (const std::string& n : result.info().channel_names())
@@ -523,15 +529,7 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
           fringe::CarpetFigure(image, SensorAxisMm(request, image.width), SweepAxisInUnits(info),
                                image.channel_count() == 1 ? "intensity" : "");
     }
-    if (fringe::OutputExtension(out) == ".f32") {
-      if (!WriteBytes(out, reinterpret_cast<const char*>(image.pixels.data()),
-                      image.pixels.size() * sizeof(float))) {
-        return kOutput;
-      }
-    } else if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
-      std::cerr << "fringe: " << w.message() << "\n";
-      return kOutput;
-    }
+    if (!WriteOutput(image, out)) return kOutput;
   } else if (!folder) {
     for (fringe::Image& img : stack) SweepAttributes(request, info, &img);
     if (const fringe::Status w = fringe::WriteImageStack(stack, out); !w.ok()) {

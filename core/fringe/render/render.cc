@@ -156,11 +156,6 @@ struct Planes {
   std::vector<std::vector<double>> spectral;
 };
 
-Status Cancelled(const RenderOptions& o) {
-  if (o.cancel != nullptr && o.cancel->load()) return CancelledError("render cancelled");
-  return OkStatus();
-}
-
 void Progress(const RenderOptions& o, const std::string& stage, double fraction) {
   if (o.progress) o.progress(stage, fraction);
 }
@@ -270,7 +265,7 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
   FRINGE_ASSIGN_OR_RETURN(
       LineRender rx, RenderLine(LineOf(s, s.grating, s.source, spectrum, planes.x, method), lo));
   Progress(o, "render", 0.5);
-  FRINGE_RETURN_IF_ERROR(Cancelled(o));
+  FRINGE_RETURN_IF_ERROR(CheckCancelled(o));
   FRINGE_ASSIGN_OR_RETURN(
       LineRender ry,
       RenderLine(LineOf(s, gy, Transposed(s.source), spectrum, planes.y, method), lo));
@@ -354,7 +349,7 @@ StatusOr<Planes> RenderStrip(const SceneDesc& s, bool periodic_along_y, const Sp
   }
   double coefficient_error = 0, evanescent = 0, sine = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
-    FRINGE_RETURN_IF_ERROR(Cancelled(o));
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(o));
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     Field1D b = SampleX(*tb, grid, lambda);
@@ -488,7 +483,7 @@ StatusOr<Planes> RenderLowRank(const SceneDesc& s, const Transmittance& t, const
   }
   double worst_truncation = 0, worst_source = 0, worst_tilt = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
-    FRINGE_RETURN_IF_ERROR(Cancelled(o));
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(o));
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
     FRINGE_ASSIGN_OR_RETURN(
         SeparableRender r,
@@ -710,7 +705,7 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
   }
   double source_error = 0;
   for (int i = 0; i < spectrum.size(); ++i) {
-    FRINGE_RETURN_IF_ERROR(Cancelled(o));
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(o));
     Progress(o, "render", static_cast<double>(i) / spectrum.size());
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     const Field2D field = t.Sample(grid, lambda);
@@ -938,7 +933,7 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
   int rank = 0, points = 1;
   bool prepared = options.store != nullptr, found = true, dry_priced = false;
   for (int i = 0; i < spectrum.size() && prepared; ++i) {
-    FRINGE_RETURN_IF_ERROR(Cancelled(o));
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(o));
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
     // (A dry run loads nothing from the cache: it only asks what it holds.)
     const bool peek = o.plan != nullptr;
@@ -1745,7 +1740,7 @@ namespace {
 
 StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions& o) {
   FRINGE_RETURN_IF_ERROR(ValidateScene(s, o.limits));
-  FRINGE_RETURN_IF_ERROR(Cancelled(o));
+  FRINGE_RETURN_IF_ERROR(CheckCancelled(o));
   const Spectrum spectrum = s.spectrum ? *MakeSpectrum(*s.spectrum) : DefaultSpectrum();
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(s.grating));
   Planes planes = SensorPlanes(s);
@@ -1781,11 +1776,17 @@ StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions&
 
 Grid1D SensorSamplesX(const SceneDesc& s) { return SensorPlanes(s).x; }
 
+Status CheckCancelled(const RenderOptions& o) {
+  if (o.cancel != nullptr && o.cancel->load()) return CancelledError("render cancelled");
+  return OkStatus();
+}
+
 int OutputChannels(const SceneDesc& s) {
   if (s.output == OutputKind::kIntensity) return 1;
   if (s.output == OutputKind::kRgb) return 3;
-  return s.spectrum ? (MakeSpectrum(*s.spectrum).ok() ? MakeSpectrum(*s.spectrum)->size() : 1)
-                    : DefaultSpectrum().size();
+  if (!s.spectrum) return DefaultSpectrum().size();
+  const StatusOr<Spectrum> spectrum = MakeSpectrum(*s.spectrum);
+  return spectrum.ok() ? spectrum->size() : 1;
 }
 
 StatusOr<RenderedImage> ComposeImage(const SceneDesc& s, const Spectrum& spectrum,

@@ -169,6 +169,8 @@ int OutputChannels(const SceneDesc& scene);
 StatusOr<RenderedImage> ComposeImage(const SceneDesc& scene, const Spectrum& spectrum,
                                      std::vector<std::vector<double>> spectral);
 Regime SceneRegimeOf(const SceneDesc& scene, const Transmittance& t, const Spectrum& spectrum);
+// CANCELLED ("render cancelled") once options.cancel is set, else OK.
+Status CheckCancelled(const RenderOptions& options);
 
 StatusOr<RenderedImage> RenderScene(const SceneDesc& scene, const RenderOptions& options = {});
 

@@ -77,11 +77,6 @@ Status CancelledUnless(bool go) {
   return go ? OkStatus() : CancelledError("the sweep's receiver stopped it");
 }
 
-Status CheckCancel(const RenderOptions& o) {
-  if (o.cancel != nullptr && o.cancel->load()) return CancelledError("render cancelled");
-  return OkStatus();
-}
-
 // Whether the line carpet applies: one line along x through free space by
 // an exact solver, swept in distance under a coherent source, or in the
 // plane wave's angle (the grating's spectrum is the same for every tilt:
@@ -128,10 +123,11 @@ std::pair<double, double> SineRange(const SceneDesc& s, const SweepAxis& a) {
 WdfColumns SharedColumns(const Grid1D& grid, const SceneDesc& s, const SweepAxis& a,
                          double lambda) {
   const internal::Span target = internal::SpanOf(SensorSamplesX(s));
-  const auto [sine_lo, sine_hi] = SineRange(s, a);
+  // (Not a structured binding: clang's C++20 does not capture one.)
+  const std::pair<double, double> sines = SineRange(s, a);
   auto columns = [&](const SceneDesc& plane) {
-    return ChooseWdfColumns(grid, plane.distance, target.lo, target.hi, lambda, lambda, sine_lo,
-                            sine_hi, /*exact_map=*/true);
+    return ChooseWdfColumns(grid, plane.distance, target.lo, target.hi, lambda, lambda,
+                            sines.first, sines.second, /*exact_map=*/true);
   };
   WdfColumns first = columns(SweepPlaneScene(s, a, 0)), last = columns(SweepPlaneScene(s, a, a.count - 1));
   if (first.lag_size > last.lag_size) std::swap(first, last);
@@ -469,7 +465,7 @@ StatusOr<SweepChoice> PlanSweep(const SceneDesc& scene, const SweepAxis& axis,
   std::string worst_reason;
   double seconds = 0;
   for (int i : planned) {
-    FRINGE_RETURN_IF_ERROR(CheckCancel(options));
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
     SceneDesc plane = SweepPlaneScene(scene, axis, i);
     StatusOr<RenderPlan> p = PlanScene(plane, dry);
     if (!p.ok()) return Status(p.status().code(), PlaneName(axis, i) + ": " + p.status().message());
@@ -568,7 +564,7 @@ class SharedLineSweep {
     // the count.
     const int threads = ThreadsFor(options_.threads), per_batch = threads * kPlanesPerThread;
     for (int begin = 0; begin < axis_.count; begin += per_batch) {
-      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      FRINGE_RETURN_IF_ERROR(CheckCancelled(options_));
       const int n = std::min(per_batch, axis_.count - begin);
       const int runs = (n + kPlanesPerThread - 1) / kPlanesPerThread;
       std::vector<std::optional<StatusOr<std::vector<RenderedImage>>>> batch(
@@ -643,7 +639,7 @@ class SharedLineSweep {
         axis_.parameter == SweepParameter::kWavelength ? std::vector<double>{axis_.first}
                                                        : spectrum_.wavelengths;
     for (double lambda : wavelengths) {
-      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      FRINGE_RETURN_IF_ERROR(CheckCancelled(options_));
       // Kept in the store (memory) for the next sweep of this geometry.
       const std::string key =
           "sweep-as/2|" + CanonicalGrating(scene_.grating) + "|" + CanonicalSource(source) +
@@ -712,7 +708,7 @@ class SharedLineSweep {
     SourceDesc source = scene_.source;
     std::get<PlaneWave>(source).angle_x = 0;
     for (double lambda : spectrum_.wavelengths) {
-      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      FRINGE_RETURN_IF_ERROR(CheckCancelled(options_));
       const WdfColumns band = SharedColumns(grid_, scene_, axis_, lambda);
       // Kept in the store (memory) for the next sweep of this geometry.
       const std::string key = "sweep-wdf/1|" + CanonicalGrating(scene_.grating) +
@@ -755,7 +751,7 @@ class SharedLineSweep {
     const Grid1D sensor = SensorSamplesX(scene_);
     const double sine = std::sin(std::get<PlaneWave>(scene_.source).angle_x);
     for (double lambda : spectrum_.wavelengths) {
-      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      FRINGE_RETURN_IF_ERROR(CheckCancelled(options_));
       FRINGE_ASSIGN_OR_RETURN(
           PeriodicOrders orders,
           PeriodicOrders::Prepare(*t_, sine, lambda, axis_.first, choice_.method,
@@ -812,7 +808,7 @@ class SharedLineSweep {
   // plane's error.
   Status Check() {
     for (int i : CheckedPlanes(axis_.count)) {
-      FRINGE_RETURN_IF_ERROR(CheckCancel(options_));
+      FRINGE_RETURN_IF_ERROR(CheckCancelled(options_));
       Progress("check (plane " + std::to_string(i) + ")", 0);
       SceneDesc plane = SweepPlaneScene(scene_, axis_, i);
       plane.method = choice_.method;
@@ -875,7 +871,7 @@ StatusOr<SweepResult> PlaneByPlane(const SceneDesc& scene, const SweepAxis& axis
   SweepResult result;
   result.choice = choice;
   for (int i = 0; i < axis.count; ++i) {
-    FRINGE_RETURN_IF_ERROR(CheckCancel(options));
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(options));
     SceneDesc plane = SweepPlaneScene(scene, axis, i);
     plane.method = choice.method;
     RenderOptions one = options;
