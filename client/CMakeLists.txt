@@ -24,3 +24,4 @@ target_link_libraries(fringe PRIVATE fringe::proto fringe::channel fringe::image
 # fringe-demo: the core demo the README's main command runs.
 add_executable(fringe-demo core_demo.cc)
 target_link_libraries(fringe-demo PRIVATE fringe::core fringe::image_io CLI11::CLI11 fringe_warnings)
+add_subdirectory(python)

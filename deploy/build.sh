@@ -11,3 +11,5 @@ else
   cmake -S . -B build -DFRINGE_WERROR=ON "$@" >/dev/null
 fi
 cmake --build build -j "$(nproc)"
+# The Python client into Debian's python3 (silent when it is current).
+deploy/install-python-client.sh build

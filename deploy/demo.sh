@@ -45,6 +45,12 @@ for sweep in examples/sweeps/*.json; do
   build/bin/fringe sweep "$sweep" -o "$out/scenes/$name.png" 2>/dev/null
   printf '  %-34s %s\n' "$name" "sweep"
 done
+# The Python client as installed (import fringe): Figure 8's three depths
+# side by side, and a slit against its closed form.
+mkdir -p "$out/python"
+/usr/bin/python3 examples/python/figure8.py -o "$out/python/figure8.png" >/dev/null
+/usr/bin/python3 examples/python/slit_closed_form.py -o "$out/python/slit.png" --check |
+  sed 's/^/  python: /'
 build/bin/fringe cache stats >"$out/cache-stats.json"
 http="http://127.0.0.1:$(cat "$http_port_file")"
 /usr/bin/python3 - "$http" "$out" <<'PY'
@@ -57,7 +63,7 @@ PY
 grep -q '"SERVING"' "$out/healthz.json" || { echo "demo: /healthz is not SERVING" >&2; exit 1; }
 echo "demo: rendered $(ls examples/*.json | wc -l) scenes through fringe-server at $FRINGE_SERVER"
 echo "demo: dashboard at $http/ ($(grep -c '^fringe_' "$out/metrics.txt") metric samples at $http/metrics)"
-echo "demo: outputs in $out (scenes/*.png|exr|json, core/, cache-stats.json, metrics.txt)"
+echo "demo: outputs in $out (scenes/*.png|exr|json, python/, core/, cache-stats.json, metrics.txt)"
 if [ "${FRINGE_DEMO_KEEP:-0}" = 1 ]; then
   echo "demo: serving until Ctrl-C"
   wait $server

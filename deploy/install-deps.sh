@@ -23,6 +23,8 @@ packages=(
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev clang libclang-rt-14-dev
   python3 python3-numpy python3-matplotlib python3-grpcio python3-protobuf
+  # the Python client: installed offline with Debian's pip and setuptools; its tests
+  python3-pip python3-setuptools python3-pytest
   # the dashboard's browser test; the deployment files' offline checks
   chromium python3-yaml
 )

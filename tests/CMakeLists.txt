@@ -91,28 +91,6 @@ target_compile_definitions(fringe_http_tests PRIVATE
   FRINGE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
 gtest_discover_tests(fringe_http_tests DISCOVERY_TIMEOUT 60)
 
-# Python stubs for the independent client (Debian's protoc and grpc_python_plugin).
-set(FRINGE_PY_STUBS ${CMAKE_CURRENT_BINARY_DIR}/python)
-find_program(GRPC_PYTHON_PLUGIN grpc_python_plugin)
-find_program(PROTOC protoc)
-if(GRPC_PYTHON_PLUGIN AND PROTOC)
-  set(proto_dir ${PROJECT_SOURCE_DIR}/proto)
-  add_custom_command(
-    OUTPUT ${FRINGE_PY_STUBS}/fringe/v1/fringe_pb2_grpc.py ${FRINGE_PY_STUBS}/health_v1/health_pb2_grpc.py
-    COMMAND ${CMAKE_COMMAND} -E make_directory ${FRINGE_PY_STUBS}/src/health_v1
-    # Python's own "grpc" package would shadow grpc/health/v1: the health
-    # stubs get the module path health_v1 (the proto package is unchanged).
-    COMMAND ${CMAKE_COMMAND} -E copy ${proto_dir}/grpc/health/v1/health.proto ${FRINGE_PY_STUBS}/src/health_v1/
-    COMMAND ${PROTOC} -I${proto_dir} --python_out=${FRINGE_PY_STUBS} --grpc_python_out=${FRINGE_PY_STUBS}
-            --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} ${proto_dir}/fringe/v1/fringe.proto
-    COMMAND ${PROTOC} -I${FRINGE_PY_STUBS}/src --python_out=${FRINGE_PY_STUBS} --grpc_python_out=${FRINGE_PY_STUBS}
-            --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} ${FRINGE_PY_STUBS}/src/health_v1/health.proto
-    DEPENDS ${proto_dir}/fringe/v1/fringe.proto ${proto_dir}/grpc/health/v1/health.proto
-    COMMENT "Python stubs for the test client")
-  add_custom_target(fringe_python_stubs ALL
-    DEPENDS ${FRINGE_PY_STUBS}/fringe/v1/fringe_pb2_grpc.py)
-endif()
-
 # The image-mask cases as PNG files and scenes, for the CLI's end-to-end test.
 add_executable(fringe_mask_fixtures server/mask_fixtures.cc)
 target_include_directories(fringe_mask_fixtures PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
@@ -120,7 +98,7 @@ target_link_libraries(fringe_mask_fixtures PRIVATE fringe::proto ZLIB::ZLIB frin
 
 add_test(NAME server.cli_end_to_end
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/cli_test.sh ${CMAKE_BINARY_DIR}/bin
-          ${PROJECT_SOURCE_DIR}/examples ${FRINGE_PY_STUBS})
+          ${PROJECT_SOURCE_DIR}/examples)
 set_tests_properties(server.cli_end_to_end PROPERTIES TIMEOUT 300)
 target_compile_definitions(fringe_service_tests PRIVATE
   FRINGE_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples")
@@ -169,5 +147,12 @@ set_tests_properties(deploy.manifests_render_and_hold PROPERTIES TIMEOUT 120)
 # clients, SIGKILL while caching, a full disk, an unusable cache dir.
 add_test(NAME server.load_and_faults
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/server/load_test.sh ${CMAKE_BINARY_DIR}/bin
-          ${PROJECT_SOURCE_DIR}/examples ${FRINGE_PY_STUBS})
+          ${PROJECT_SOURCE_DIR}/examples ${FRINGE_PYTHON_DIR})
 set_tests_properties(server.load_and_faults PROPERTIES TIMEOUT 600 RUN_SERIAL TRUE)
+
+# The Python client's own tests (Debian's python3-pytest) against real
+# servers, and examples/python/ run headless (their PNGs in test-artifacts).
+add_test(NAME python.client
+  COMMAND /usr/bin/python3 -m pytest -q -p no:cacheprovider ${PROJECT_SOURCE_DIR}/client/python/tests)
+set_tests_properties(python.client PROPERTIES TIMEOUT 600
+  ENVIRONMENT "PYTHONPATH=${FRINGE_PYTHON_DIR};FRINGE_BIN=${CMAKE_BINARY_DIR}/bin;FRINGE_EXAMPLES=${PROJECT_SOURCE_DIR}/examples;FRINGE_ARTIFACTS=${CMAKE_BINARY_DIR}/test-artifacts/python")

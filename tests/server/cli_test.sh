@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # The binaries end to end: fringe-server on an ephemeral loopback port and the
-# fringe CLI against it - every subcommand, each documented exit code, the
-# Python client, and a clean drain on SIGTERM.
-# Usage: cli_test.sh BIN_DIR EXAMPLES_DIR PYTHON_STUBS_DIR
+# fringe CLI against it - every subcommand, each documented exit code, and a
+# clean drain on SIGTERM (the Python client's own tests: client/python/tests).
+# Usage: cli_test.sh BIN_DIR EXAMPLES_DIR
 set -uo pipefail
-bin="$1"; examples="$2"; stubs="$3"
+bin="$1"; examples="$2"
 tmp="$(mktemp -d)"
 server_pid=""; nodisk_pid=""
 cleanup() {
@@ -306,13 +306,6 @@ expect_rc 2 "$bin/fringe" sweep "$examples/slit.json" --distance 0.05:0.2:4
 expect_rc 0 "$bin/fringe" sweep "$examples/sweeps/talbot-carpet.json" --plan
 grep -q "^method: ANGULAR_SPECTRUM" "$tmp/out" && grep -q "^shared: the grating's field and its angular spectrum" "$tmp/out" \
   || fail "sweep --plan: $(cat "$tmp/out")"
-
-# The independent Python client, checked against the C++ client's floats.
-if [ -d "$stubs" ]; then
-  expect_rc 0 "$bin/fringe" render "$examples/fig8-rect-psf-mid.json" -o "$tmp/psf.f32"
-  PYTHONPATH="$stubs" /usr/bin/python3 "$(dirname "$0")/python_client.py" "$FRINGE_SERVER" \
-    "$examples/fig8-rect-psf-mid.json" "$tmp/psf.f32" || fail "python client"
-fi
 
 # SIGTERM drains and exits 0.
 kill -TERM "$server_pid"

@@ -9,7 +9,7 @@
 # - SIGKILL while the disk cache is being written, then a restart: no torn
 #   entry is served, the results are the reference's;
 # - a full disk (a file-size limit) and an unusable cache dir: renders go on.
-# Usage: load_test.sh BIN_DIR EXAMPLES_DIR PYTHON_STUBS_DIR
+# Usage: load_test.sh BIN_DIR EXAMPLES_DIR PYTHON_PACKAGE_DIR (build/python: fringe.v1's stubs)
 set -uo pipefail
 bin="$1"; examples="$2"; stubs="$3"
 tmp="$(mktemp -d)"
