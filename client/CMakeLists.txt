@@ -1,10 +1,17 @@
 # The image-file adapter: the one place that includes OpenImageIO, behind a
 # plain interface (client/image_file.h). Kept out of fringe::core.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+# Output paths without an image library: what the thin CLI needs to check
+# and write the files the server encodes (issue 21).
+add_library(fringe_output_path STATIC output_path.cc)
+target_include_directories(fringe_output_path PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(fringe_output_path PUBLIC fringe::core PRIVATE fringe_warnings)
+
 add_library(fringe_image_io STATIC image_file.cc figure.cc)
 add_library(fringe::image_io ALIAS fringe_image_io)
 target_include_directories(fringe_image_io PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
-target_link_libraries(fringe_image_io PUBLIC fringe::core PRIVATE PkgConfig::OIIO fringe_warnings)
+target_link_libraries(fringe_image_io PUBLIC fringe::core fringe_output_path
+                      PRIVATE PkgConfig::OIIO fringe_warnings)
 
 find_package(CLI11 CONFIG REQUIRED)
 
@@ -16,9 +23,11 @@ add_library(fringe::channel ALIAS fringe_channel)
 target_include_directories(fringe_channel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fringe_channel PUBLIC fringe::core gRPC::grpc++ PRIVATE fringe_warnings)
 
-# fringe: the thin CLI client of fringe-server.
+# fringe: the thin CLI client of fringe-server. No image library: the
+# server encodes EXR, TIFF and PNG files and the CLI writes their bytes, so
+# it starts in milliseconds (tests/build checks what it links).
 add_executable(fringe main.cc load.cc scene_file.cc)
-target_link_libraries(fringe PRIVATE fringe::proto fringe::channel fringe::image_io fringe_assets
+target_link_libraries(fringe PRIVATE fringe::proto fringe::channel fringe_output_path fringe_assets
                       CLI11::CLI11 fringe_warnings)
 
 # fringe-demo: the core demo the README's main command runs.

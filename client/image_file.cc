@@ -5,22 +5,20 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cerrno>
+#include <cstdio>
+#include <cstdlib>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <filesystem>
+#include <fstream>
+#include <iterator>
 
 #include "fringe/scene/colour.h"
 
 namespace fringe {
 namespace {
-
-std::string Extension(const std::string& path) {
-  std::string ext = std::filesystem::path(path).extension().string();
-  std::transform(ext.begin(), ext.end(), ext.begin(),
-                 [](unsigned char c) { return std::tolower(c); });
-  return ext;
-}
 
 // The PNG's 16-bit samples.
 std::vector<std::uint16_t> ToneMap(const Image& image, const WriteImageOptions& options) {
@@ -106,41 +104,9 @@ StatusOr<Image> Read(const std::string& name, OIIO::Filesystem::IOProxy* proxy) 
 
 }  // namespace
 
-std::string OutputExtension(const std::string& path) { return Extension(path); }
-
-Status CheckOutputPath(const std::string& path, bool spectral,
-                       const std::vector<std::string>& known) {
-  const std::string ext = Extension(path);
-  if (std::find(known.begin(), known.end(), ext) == known.end()) {
-    std::string list;
-    for (std::size_t i = 0; i < known.size(); ++i)
-      list += (i == 0 ? "" : i + 1 == known.size() ? " or " : ", ") + known[i];
-    return InvalidArgumentError("output " + path + ": the extension must be " + list +
-                                (ext.empty() ? " (it has none)" : ", got " + ext));
-  }
-  if (spectral && ext == ".png") {
-    return InvalidArgumentError(
-        "output " + path +
-        ": a SPECTRAL image has one channel per wavelength, which PNG cannot hold; write .exr "
-        "or .tif, or set the scene's output to RGB or INTENSITY");
-  }
-  const std::filesystem::path parent = std::filesystem::path(path).parent_path();
-  const std::filesystem::path folder = parent.empty() ? std::filesystem::path(".") : parent;
-  std::error_code ec;
-  if (!std::filesystem::is_directory(folder, ec)) {
-    return InvalidArgumentError("output " + path + ": the folder " + folder.string() +
-                                " does not exist");
-  }
-  if (access(folder.c_str(), W_OK | X_OK) != 0) {
-    return InvalidArgumentError("output " + path + ": the folder " + folder.string() +
-                                " is not writable");
-  }
-  return OkStatus();
-}
-
 Status WriteImageFile(const Image& image, const std::string& path,
                       const WriteImageOptions& options) {
-  const std::string ext = Extension(path);
+  const std::string ext = OutputExtension(path);
   FRINGE_RETURN_IF_ERROR(CheckFormat(image, ext, path));
   // Through a temporary file of the same format in the same folder, renamed
   // over `path` only once whole: a failed write leaves what was there.
@@ -160,16 +126,9 @@ Status WriteImageFile(const Image& image, const std::string& path,
   return written;
 }
 
-Status WriteImageStack(const std::vector<Image>& images, const std::string& path) {
+StatusOr<std::string> EncodeImageStack(const std::vector<Image>& images) {
   if (images.empty()) return InvalidArgumentError("a stack needs at least one image");
-  const std::string ext = Extension(path);
-  if (ext != ".exr") {
-    return InvalidArgumentError("output " + path + ": a stack of planes is written as .exr");
-  }
-  for (const Image& image : images) FRINGE_RETURN_IF_ERROR(CheckFormat(image, ext, path));
-  const std::filesystem::path target(path);
-  const std::filesystem::path part = target.parent_path() / (".fringe-" + std::to_string(getpid()) +
-                                                             "-" + target.stem().string() + ext);
+  for (const Image& image : images) FRINGE_RETURN_IF_ERROR(CheckFormat(image, ".exr", "a stack"));
   std::vector<OIIO::ImageSpec> specs;
   for (const Image& image : images) {
     OIIO::ImageSpec spec(image.width, image.height, image.channel_count(), OIIO::TypeDesc::FLOAT);
@@ -181,29 +140,36 @@ Status WriteImageStack(const std::vector<Image>& images, const std::string& path
     for (const auto& [key, value] : image.text_attributes) spec.attribute(key, value);
     specs.push_back(spec);
   }
-  auto out = OIIO::ImageOutput::create(part.string());
-  Status written = OkStatus();
+  // OpenEXR's multi-part writer ignores I/O proxies: through a temporary
+  // file of our own, read back and removed.
+  std::string name = (std::filesystem::temp_directory_path() / "fringe-stack-XXXXXX.exr").string();
+  const int fd = mkstemps(name.data(), 4);
+  if (fd < 0) return InternalError("cannot make a temporary file: " + std::string(std::strerror(errno)));
+  close(fd);
+  struct Remove {
+    const std::string& path;
+    ~Remove() { std::remove(path.c_str()); }
+  } remove_after{name};
+  auto out = OIIO::ImageOutput::create(name);
   if (!out || !out->supports("multiimage")) {
-    written = InternalError("cannot write a multi-part EXR: " + OIIO::geterror());
-  } else if (!out->open(part.string(), static_cast<int>(specs.size()), specs.data())) {
-    written = InternalError("cannot open " + part.string() + ": " + out->geterror());
-  } else {
-    for (std::size_t i = 0; i < images.size() && written.ok(); ++i) {
-      if (i > 0 && !out->open(part.string(), specs[i], OIIO::ImageOutput::AppendSubimage)) {
-        written = InternalError("cannot add plane " + std::to_string(i) + ": " + out->geterror());
-      } else if (!out->write_image(OIIO::TypeDesc::FLOAT, images[i].pixels.data())) {
-        written = InternalError("cannot write plane " + std::to_string(i) + ": " + out->geterror());
-      }
+    return InternalError("cannot write a multi-part EXR: " + OIIO::geterror());
+  }
+  if (!out->open(name, static_cast<int>(specs.size()), specs.data())) {
+    return InternalError("cannot open a multi-part EXR: " + out->geterror());
+  }
+  for (std::size_t i = 0; i < images.size(); ++i) {
+    if (i > 0 && !out->open(name, specs[i], OIIO::ImageOutput::AppendSubimage)) {
+      return InternalError("cannot add plane " + std::to_string(i) + ": " + out->geterror());
     }
-    if (written.ok() && !out->close()) written = InternalError("cannot close: " + out->geterror());
+    if (!out->write_image(OIIO::TypeDesc::FLOAT, images[i].pixels.data())) {
+      return InternalError("cannot write plane " + std::to_string(i) + ": " + out->geterror());
+    }
   }
-  std::error_code ec;
-  if (written.ok()) {
-    std::filesystem::rename(part, target, ec);
-    if (ec) written = InternalError("cannot write " + path + ": " + ec.message());
-  }
-  if (!written.ok()) std::filesystem::remove(part, ec);
-  return written;
+  if (!out->close()) return InternalError("cannot close a multi-part EXR: " + out->geterror());
+  std::ifstream in(name, std::ios::binary);
+  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) return InternalError("cannot read back the multi-part EXR " + name);
+  return bytes;
 }
 
 StatusOr<std::string> EncodeImage(const Image& image, const std::string& extension,

@@ -9,6 +9,7 @@
 
 #include "fringe/base/image.h"
 #include "fringe/base/status.h"
+#include "output_path.h"
 
 namespace fringe {
 
@@ -16,28 +17,15 @@ struct WriteImageOptions {
   double white = 0.0;  // PNG of a linear image: value shown as white (0: the maximum)
 };
 
-// The extensions WriteImageFile writes.
-inline const std::vector<std::string> kImageExtensions = {".exr", ".tif", ".tiff", ".png"};
-
-// `path`'s extension, lower-cased (".exr"; "" where it has none).
-std::string OutputExtension(const std::string& path);
-
-// Whether an output can be written to `path`, checked before any request:
-// its extension one of `known` (e.g. kImageExtensions and ".f32"), PNG not
-// for a SPECTRAL image (a channel per wavelength), its folder there and
-// writable. INVALID_ARGUMENT saying what to change.
-Status CheckOutputPath(const std::string& path, bool spectral,
-                       const std::vector<std::string>& known);
-
 // Written through a temporary file renamed over `path` when whole.
 // Errors: INVALID_ARGUMENT for an unknown extension or an empty image;
 // INTERNAL (with the library's message) when the file cannot be written.
 Status WriteImageFile(const Image& image, const std::string& path,
                       const WriteImageOptions& options = {});
 
-// Images of one shape as the subimages of one EXR (a 2D sweep's planes),
-// through a temporary file renamed over `path` when whole.
-Status WriteImageStack(const std::vector<Image>& images, const std::string& path);
+// Images of one shape as the subimages of one EXR's bytes (a 2D sweep's
+// planes, "plane0", "plane1", ...).
+StatusOr<std::string> EncodeImageStack(const std::vector<Image>& images);
 
 // The same file's bytes in memory, by extension (".png", ".exr", ".tif").
 StatusOr<std::string> EncodeImage(const Image& image, const std::string& extension,

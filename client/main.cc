@@ -23,11 +23,10 @@
 #include <vector>
 
 #include "channel.h"
-#include "figure.h"
 #include "fringe/base/nearest_name.h"
 #include "fringe/v1/fringe.grpc.pb.h"
 #include "grpc/health/v1/health.grpc.pb.h"
-#include "image_file.h"
+#include "output_path.h"
 #include "json.h"
 #include "load.h"
 #include "scene_file.h"
@@ -191,37 +190,49 @@ bool OutputWritable(const std::string& out, bool spectral, const std::vector<std
   return s.ok();
 }
 
-// `n` bytes to `out` through OUT.part, renamed over it when whole; says
-// why where it cannot.
-bool WriteBytes(const std::string& out, const char* data, std::size_t n) {
-  const std::string part = out + "." + std::to_string(getpid()) + ".part";
-  std::ofstream f(part, std::ios::binary);
-  f.write(data, static_cast<std::streamsize>(n));
-  f.close();
-  if (!f || std::rename(part.c_str(), out.c_str()) != 0) {
-    const int error = errno;
-    std::remove(part.c_str());
-    std::cerr << "fringe: cannot write " << out << ": " << std::strerror(error) << "\n";
-    return false;
-  }
-  return true;
-}
-
-// `image` to `out` by its extension: .f32 as raw float32 (little-endian,
-// row-major from the top row, channels interleaved: what the server sent,
-// byte for byte; dims in --json), else an image file; false (said) where
-// it cannot.
-bool WriteOutput(const fringe::Image& image, const std::string& out) {
-  if (fringe::OutputExtension(out) == ".f32") {
-    return WriteBytes(out, reinterpret_cast<const char*>(image.pixels.data()),
-                      image.pixels.size() * sizeof(float));
-  }
-  if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
+// `bytes` to `out` through a temporary file renamed over it when whole;
+// false (said) where it cannot.
+bool WriteBytes(const std::string& out, std::string_view bytes) {
+  if (const fringe::Status w = fringe::WriteFileAtomically(out, bytes); !w.ok()) {
     std::cerr << "fringe: " << w.message() << "\n";
     return false;
   }
   return true;
 }
+
+// Raw float32 (.f32: little-endian, row-major from the top row, channels
+// interleaved: what the server sent, byte for byte; dims in --json).
+bool WriteFloats(const std::string& out, const std::vector<float>& pixels) {
+  return WriteBytes(out, std::string_view(reinterpret_cast<const char*>(pixels.data()),
+                                          pixels.size() * sizeof(float)));
+}
+
+// A file the server made, gathered from its chunks: false (said) for a
+// chunk outside it or a file that did not arrive whole.
+class ReceivedFile {
+ public:
+  bool Add(const v1::FileChunk& f) {
+    if (f.offset() != static_cast<std::int64_t>(bytes_.size()) || f.size() < 0 ||
+        static_cast<std::int64_t>(bytes_.size() + f.data().size()) > f.size()) {
+      std::cerr << "fringe: the server sent a file chunk out of order\n";
+      return false;
+    }
+    if (bytes_.empty()) bytes_.reserve(static_cast<std::size_t>(f.size()));
+    bytes_ += f.data();
+    whole_ = f.last();
+    return true;
+  }
+  bool whole() const { return whole_; }
+  const std::string& bytes() const { return bytes_; }
+  void Clear() {
+    bytes_.clear();
+    whole_ = false;
+  }
+
+ private:
+  std::string bytes_;
+  bool whole_ = false;
+};
 
 // A chunk's floats into `pixels` at its offset; false (said) for one outside them.
 bool CopyChunk(const v1::ImageChunk& ch, std::vector<float>* pixels) {
@@ -240,6 +251,13 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
   std::vector<std::string> known = fringe::kImageExtensions;
   known.push_back(".f32");
   if (!OutputWritable(out, request.scene().output() == v1::SPECTRAL, known)) return kOutput;
+  // An image file is made by the server (the CLI links no image library):
+  // its bytes come instead of the floats.
+  const bool floats = fringe::OutputExtension(out) == ".f32";
+  if (!floats) {
+    request.set_file_format(fringe::OutputExtension(out));
+    request.set_omit_floats(true);
+  }
   auto stub = Connect(c);
   grpc::ClientContext ctx;
   SetDeadline(&ctx, c);
@@ -247,6 +265,7 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
   v1::RenderResponse r;
   v1::RenderResult result;
   std::vector<float> pixels;
+  ReceivedFile file;
   ProgressBar bar;
   while (reader->Read(&r)) {
     if (r.has_progress()) {
@@ -256,40 +275,31 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
       pixels.assign(static_cast<std::size_t>(result.info().float_count()), 0.0f);
     } else if (r.has_chunk()) {
       if (!CopyChunk(r.chunk(), &pixels)) return kServer;
+    } else if (r.has_file()) {
+      if (!file.Add(r.file())) return kServer;
     }
   }
   bar.Done();
   const grpc::Status status = reader->Finish();
   if (!status.ok()) return Fail(status, c);
-  fringe::Image image;
-  image.width = result.info().width();
-  image.height = result.info().height();
-  image.channels.assign(result.info().channel_names().begin(), result.info().channel_names().end());
-  image.pixels = std::move(pixels);
-  // The sensor's axes (m): pixel centres, column 0 at the left, row 0 at
-  // the top (EXR keeps them; TIFF and PNG drop them).
-  const v1::Sensor& sensor = request.scene().sensor();
-  const double px = sensor.width() / std::max(1, image.width);
-  const double py = image.height > 1 ? sensor.height() / image.height : 0.0;
-  image.attributes = {{"fringe:sensorWidth", sensor.width()},
-                      {"fringe:sensorHeight", sensor.height()},
-                      {"fringe:xFirst", -0.5 * sensor.width() + 0.5 * px},
-                      {"fringe:xPitch", px},
-                      {"fringe:yFirst", image.height > 1 ? 0.5 * sensor.height() - 0.5 * py : 0.0},
-                      {"fringe:yPitch", -py}};
-  if (!WriteOutput(image, out)) return kOutput;
+  if (!floats && !file.whole()) {
+    std::cerr << "fringe: the server's " << request.file_format() << " file did not arrive whole\n";
+    return kServer;
+  }
+  if (!(floats ? WriteFloats(out, pixels) : WriteBytes(out, file.bytes()))) return kOutput;
+  const int width = result.info().width(), height = result.info().height();
   if (c.json) {
     std::string names;
     for (const std::string& n : result.info().channel_names())
       names += std::string(names.empty() ? "" : ", ") + JsonString(n);
-    std::cout << JsonWith("\"width\": " + std::to_string(image.width) +
-                              ", \"height\": " + std::to_string(image.height) +
+    std::cout << JsonWith("\"width\": " + std::to_string(width) +
+                              ", \"height\": " + std::to_string(height) +
                               ", \"channels\": " + std::to_string(result.info().channels()) +
                               ", \"channelNames\": [" + names + "]",
                           result.metadata());
   }
   PrintWarnings(result.metadata());
-  std::cerr << "fringe: wrote " << out << " (" << image.width << "x" << image.height << ", "
+  std::cerr << "fringe: wrote " << out << " (" << width << "x" << height << ", "
             << v1::Method_Name(result.metadata().method()) << ")\n";
   return kOk;
 }
@@ -325,58 +335,6 @@ bool ParseRange(const std::string& flag, const std::string& text, v1::SweepAxis*
   std::cerr << "fringe: " << flag << " takes FIRST:LAST:COUNT (e.g. 1e-3:20e-3:256), got '" << text
             << "'\n";
   return false;
-}
-
-// One plane's image as the server sent it.
-fringe::Image PlaneImage(const v1::ImageInfo& info, std::vector<float> pixels) {
-  fringe::Image image;
-  image.width = info.width();
-  image.height = info.height();
-  image.channels.assign(info.channel_names().begin(), info.channel_names().end());
-  image.pixels = std::move(pixels);
-  return image;
-}
-
-// The sensor's x axis and the sweep's as attributes: rows of a carpet (or
-// the subimages of a stack) are the planes, first at the top.
-void SweepAttributes(const v1::SweepRequest& request, const v1::SweepInfo& info,
-                     fringe::Image* image) {
-  const v1::Sensor& sensor = request.scene().sensor();
-  const int nx = std::max(1, sensor.pixels_x());
-  const double px = sensor.width() / nx;
-  const v1::SweepAxis& a = info.axis();
-  image->attributes = {
-      {"fringe:sensorWidth", sensor.width()},
-      {"fringe:xFirst", -0.5 * sensor.width() + 0.5 * px},
-      {"fringe:xPitch", px},
-      {"fringe:sweepFirst", a.first()},
-      {"fringe:sweepLast", a.last()},
-      {"fringe:sweepStep", a.count() > 1 ? (a.last() - a.first()) / (a.count() - 1) : 0.0},
-      {"fringe:sweepCount", static_cast<double>(a.count())}};
-  image->text_attributes = {{"fringe:sweepField", info.field()},
-                            {"fringe:sweepUnit", info.unit()},
-                            {"fringe:sweepMethod", v1::Method_Name(info.method())}};
-}
-
-// The sensor's x axis in mm, at its n pixel centres.
-fringe::FigureAxis SensorAxisMm(const v1::SweepRequest& request, int n) {
-  const double width = request.scene().sensor().width(), px = width / std::max(1, n);
-  return {"x (mm)", (-0.5 * width + 0.5 * px) * 1e3, (0.5 * width - 0.5 * px) * 1e3};
-}
-
-// The swept values in display units: mm, mrad or nm.
-fringe::FigureAxis SweepAxisInUnits(const v1::SweepInfo& info) {
-  const v1::SweepAxis& a = info.axis();
-  switch (a.parameter()) {
-    case v1::ANGLE_X:
-      return {"angle x (mrad)", a.first() * 1e3, a.last() * 1e3};
-    case v1::SOURCE_X:
-      return {"source x (mm)", a.first() * 1e3, a.last() * 1e3};
-    case v1::WAVELENGTH:
-      return {"wavelength (nm)", a.first() * 1e9, a.last() * 1e9};
-    default:
-      return {"distance (mm)", a.first() * 1e3, a.last() * 1e3};
-  }
 }
 
 // A sweep: a line scene's planes as one carpet image (a row a plane), a
@@ -456,6 +414,14 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
       return kOutput;
     }
   }
+  // Image files are made by the server (the CLI links no image library):
+  // a carpet or stack after the planes, or in a folder a PNG after each
+  // plane. A line sweep's .f32 is the planes' floats, row after row.
+  const bool floats = !folder && fringe::OutputExtension(out) == ".f32";
+  if (!floats) {
+    request.set_file_format(folder ? "/" : fringe::OutputExtension(out));
+    request.set_omit_floats(true);
+  }
   auto stub = Connect(c);
   grpc::ClientContext ctx;
   SetDeadline(&ctx, c);
@@ -465,31 +431,10 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
   v1::SweepPlane plane;
   v1::SweepSummary summary;
   std::vector<float> pixels, carpet;
-  std::vector<fringe::Image> stack;
-  std::vector<std::string> channels;
+  ReceivedFile file;
   int planes = 0;
-  bool written_ok = true;
+  bool written_ok = true, whole = false;
   ProgressBar bar;
-  auto finish_plane = [&]() {
-    if (planes == 0 && plane.info().width() == 0) return;
-    channels.assign(plane.info().channel_names().begin(), plane.info().channel_names().end());
-    if (folder) {
-      fringe::Image img = PlaneImage(plane.info(), std::move(pixels));
-      char name[32];
-      std::snprintf(name, sizeof name, "plane-%04d.png", plane.index());
-      if (const fringe::Status w = fringe::WriteImageFile(img, out + name); !w.ok()) {
-        std::cerr << "fringe: " << w.message() << "\n";
-        written_ok = false;
-      }
-    } else if (line) {
-      carpet.insert(carpet.end(), pixels.begin(), pixels.end());
-    } else {
-      stack.push_back(PlaneImage(plane.info(), std::move(pixels)));
-    }
-    PrintWarnings(plane.metadata());
-    ++planes;
-  };
-  bool open = false;
   while (reader->Read(&r)) {
     if (r.has_progress()) {
       bar.Show(r.progress().stage(), r.progress().fraction());
@@ -497,46 +442,40 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
       info = r.info();
       if (c.json) std::cout << v1::ToJson(info);
     } else if (r.has_plane()) {
-      if (open) finish_plane();
+      if (floats && planes > 0) carpet.insert(carpet.end(), pixels.begin(), pixels.end());
       plane = r.plane();
       pixels.assign(static_cast<std::size_t>(plane.info().float_count()), 0.0f);
-      open = true;
+      PrintWarnings(plane.metadata());
+      ++planes;
     } else if (r.has_chunk()) {
       if (!CopyChunk(r.chunk(), &pixels)) return kServer;
+    } else if (r.has_file()) {
+      if (!file.Add(r.file())) return kServer;
+      if (file.whole()) {
+        // A folder's plane file (its name the server's, checked), or the sweep's one file.
+        const std::string& name = r.file().name();
+        if (folder && (name.empty() || name.find('/') != std::string::npos || name[0] == '.')) {
+          std::cerr << "fringe: the server named a plane file '" << name << "'\n";
+          return kServer;
+        }
+        written_ok = WriteBytes(folder ? out + name : out, file.bytes()) && written_ok;
+        whole = true;
+        file.Clear();
+      }
     } else if (r.has_summary()) {
       summary = r.summary();
     }
   }
-  if (open) finish_plane();
+  if (floats && planes > 0) carpet.insert(carpet.end(), pixels.begin(), pixels.end());
   bar.Done();
   const grpc::Status status = reader->Finish();
   if (!status.ok()) return Fail(status, c);
-  if (!written_ok) return kOutput;
-  if (!folder && line) {
-    fringe::Image image;
-    image.width = info.plane().width();
-    image.height = planes;
-    // A wavelength sweep's planes are each one wavelength's channel: the
-    // carpet's one channel is their intensity (the wavelengths, its y axis).
-    image.channels = info.axis().parameter() == v1::WAVELENGTH && channels.size() == 1
-                         ? std::vector<std::string>{"Y"}
-                         : channels;
-    image.pixels = std::move(carpet);
-    SweepAttributes(request, info, &image);
-    if (fringe::OutputExtension(out) == ".png") {
-      // A figure: both axes in display units, and a colour bar.
-      image =
-          fringe::CarpetFigure(image, SensorAxisMm(request, image.width), SweepAxisInUnits(info),
-                               image.channel_count() == 1 ? "intensity" : "");
-    }
-    if (!WriteOutput(image, out)) return kOutput;
-  } else if (!folder) {
-    for (fringe::Image& img : stack) SweepAttributes(request, info, &img);
-    if (const fringe::Status w = fringe::WriteImageStack(stack, out); !w.ok()) {
-      std::cerr << "fringe: " << w.message() << "\n";
-      return kOutput;
-    }
+  if (floats) written_ok = WriteFloats(out, carpet);
+  if (!floats && !whole) {
+    std::cerr << "fringe: the server sent no file for " << out << "\n";
+    return kServer;
   }
+  if (!written_ok) return kOutput;
   if (c.json) std::cout << v1::ToJson(summary);
   std::cerr << "fringe: wrote " << out << " (" << planes << " planes of " << info.field() << ", "
             << v1::Method_Name(info.method()) << ", " << summary.timings().compute_seconds()
@@ -645,54 +584,6 @@ int Rays(const Common& c, const std::string& scene_path, const std::string& out,
   return kOk;
 }
 
-// The phase space's axes as a float file's attributes.
-void AddAxes(const v1::WdfResponse& r, fringe::Image* image) {
-  image->attributes = {{"fringe:samplesX", r.samples_x()}, {"fringe:xOrigin", r.x_origin()},
-                       {"fringe:xPitch", r.x_pitch()},     {"fringe:samplesU", r.samples_u()},
-                       {"fringe:uOrigin", r.u_origin()},   {"fringe:uPitch", r.u_pitch()}};
-  if (r.samples_y() > 0) {
-    image->attributes.insert(image->attributes.end(), {{"fringe:samplesY", r.samples_y()},
-                                                       {"fringe:yOrigin", r.y_origin()},
-                                                       {"fringe:yPitch", r.y_pitch()},
-                                                       {"fringe:samplesV", r.samples_v()},
-                                                       {"fringe:vOrigin", r.v_origin()},
-                                                       {"fringe:vPitch", r.v_pitch()}});
-  }
-}
-
-// Float data as an image. 2D: x across, u down (u increasing upwards).
-// 4D: the paper's tiles without gutters, one (u, v) tile of samples_u x
-// samples_v pixels per (x, y) sample (x right, y up; u right, v up).
-fringe::Image WdfImage(const v1::WdfResponse& r, bool four_d) {
-  const float* v = reinterpret_cast<const float*>(r.values().data());
-  const int nx = r.samples_x(), nu = r.samples_u();
-  const std::size_t cells = static_cast<std::size_t>(nx) * nu *
-                            (four_d ? static_cast<std::size_t>(r.samples_y()) * r.samples_v() : 1);
-  if (r.values().size() != cells * sizeof(float) || (four_d && r.samples_y() < 1)) {
-    return {};  // a reply that does not match its axes (Wdf refuses it)
-  }
-  if (!four_d) {
-    fringe::Image image(nx, nu, {"W"}, fringe::ImageEncoding::kLinear);
-    for (int ix = 0; ix < nx; ++ix)
-      for (int ku = 0; ku < nu; ++ku) image.at(ix, nu - 1 - ku, 0) = v[ix * nu + ku];
-    AddAxes(r, &image);
-    return image;
-  }
-  const int ny = r.samples_y(), nv = r.samples_v();
-  fringe::Image image(nx * nu, ny * nv, {"W"}, fringe::ImageEncoding::kLinear);
-  for (int iy = 0; iy < ny; ++iy)
-    for (int ix = 0; ix < nx; ++ix)
-      for (int kv = 0; kv < nv; ++kv)
-        for (int ku = 0; ku < nu; ++ku) {
-          const std::size_t at =
-              ((static_cast<std::size_t>(iy) * nx + ix) * nv + kv) * static_cast<std::size_t>(nu) +
-              ku;
-          image.at(ix * nu + ku, (ny - 1 - iy) * nv + (nv - 1 - kv), 0) = v[at];
-        }
-  AddAxes(r, &image);
-  return image;
-}
-
 int Wdf(const Common& c, const std::string& scene_path, const std::string& out, int samples,
         bool four_d, int samples_y, bool at_sensor) {
   v1::WdfRequest request;
@@ -702,24 +593,22 @@ int Wdf(const Common& c, const std::string& scene_path, const std::string& out, 
   request.set_four_d(four_d);
   request.set_samples_y(samples_y);
   request.set_at_sensor(at_sensor);
+  // The picture is the server's PNG; EXR and TIFF files it makes too.
   const bool png = fringe::OutputExtension(out) == ".png";
   request.set_picture(png);
+  if (!png) request.set_file_format(fringe::OutputExtension(out));
   auto stub = Connect(c);
   grpc::ClientContext ctx;
   SetDeadline(&ctx, c);
   v1::WdfResponse response;
   const grpc::Status status = stub->ComputeWdf(&ctx, request, &response);
   if (!status.ok()) return Fail(status, c);
-  if (png) {
-    if (!WriteBytes(out, response.png().data(), response.png().size())) return kOutput;
-  } else if (const fringe::Image image = WdfImage(response, four_d); image.width == 0) {
-    std::cerr << "fringe: the server's WDF reply does not match its axes ("
-              << response.values().size() << " bytes)\n";
-    return kOutput;
-  } else if (const fringe::Status w = fringe::WriteImageFile(image, out); !w.ok()) {
-    std::cerr << "fringe: " << w.message() << "\n";
-    return kOutput;
+  if ((png ? response.png() : response.file()).empty()) {
+    std::cerr << "fringe: the server's WDF reply holds no " << fringe::OutputExtension(out)
+              << " file\n";
+    return kServer;
   }
+  if (!WriteBytes(out, png ? response.png() : response.file())) return kOutput;
   if (c.json) {
     std::string axes = "\"samplesX\": " + std::to_string(response.samples_x()) +
                        ", \"xOrigin\": " + JsonNumber(response.x_origin()) +
@@ -891,7 +780,7 @@ int Examples(const std::string& name, const std::string& out) {
       return kOk;
     }
     if (!OutputWritable(out, false, {".json"})) return kOutput;
-    return WriteBytes(out, e.body.data(), e.body.size()) ? kOk : kOutput;
+    return WriteBytes(out, std::string_view(e.body.data(), e.body.size())) ? kOk : kOutput;
   }
   std::cerr << "fringe: no example \"" << name << "\"" << fringe::DidYouMean(want, names)
             << " (fringe examples lists them)\n";

@@ -28,7 +28,7 @@ add_library(fringe_assets STATIC ${CMAKE_CURRENT_BINARY_DIR}/web_assets.cc)
 target_include_directories(fringe_assets PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fringe_assets PRIVATE fringe_warnings)
 
-add_library(fringe_service STATIC auth.cc convert.cc listen_address.cc service_core.cc metrics.cc
+add_library(fringe_service STATIC auth.cc convert.cc listen_address.cc service_core.cc metrics.cc output_file.cc
                                   renderer_service.cc
                                   disk_tier.cc http_gateway.cc peer_socket.cc redis_tier.cc wdf_cache.cc)
 target_include_directories(fringe_service PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})

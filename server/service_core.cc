@@ -16,6 +16,7 @@
 #include "fringe/phase_space/phase_space_picture.h"
 #include "fringe/phase_space/scene_wdf.h"
 #include "image_file.h"
+#include "output_file.h"
 
 namespace fringe::server {
 namespace {
@@ -138,6 +139,41 @@ bool SendChunks(const std::vector<float>& pixels, bool omit, const Call& call,
   return true;
 }
 
+// A file's bytes as FileChunk events (`name`: a folder's file); false when
+// the client has gone.
+template <typename Response>
+bool SendFile(const std::string& bytes, const std::string& name, const Call& call,
+              const Sink<Response>& out) {
+  const std::size_t total = bytes.size();
+  for (std::size_t offset = 0; offset < total || offset == 0; offset += kChunkBytes) {
+    const std::size_t n = std::min(kChunkBytes, total - offset);
+    Response r;
+    v1::FileChunk* f = r.mutable_file();
+    f->set_offset(static_cast<std::int64_t>(offset));
+    f->set_data(bytes.data() + offset, n);
+    f->set_last(offset + n >= total);
+    f->set_size(static_cast<std::int64_t>(total));
+    f->set_name(name);
+    if ((call.client_gone && call.client_gone()) || !out(r)) return false;
+    if (total == 0) break;
+  }
+  return true;
+}
+
+// A rendered image for a file (its pixels moved: the floats were sent).
+Image FileImage(RenderedImage&& image) {
+  Image out;
+  out.width = image.width;
+  out.height = image.height;
+  out.channels = image.channel_names;
+  out.pixels = std::move(image.pixels);
+  return out;
+}
+
+const std::vector<std::string> kFileFormats = {".exr", ".tif", ".tiff", ".png"};
+// A sweep's carpet or stack is held whole until its last plane.
+constexpr std::size_t kMaxSweepFileBytes = std::size_t{1} << 30;
+
 void ImageInfoOf(const RenderedImage& image, bool omit_floats, v1::ImageInfo* info) {
   info->set_width(image.width);
   info->set_height(image.height);
@@ -204,6 +240,13 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   const std::string& id = call.request_id;
   StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
   if (!scene.ok()) return Finish("Render", call, Seconds(start), scene.status());
+  if (!request.file_format().empty()) {
+    if (Status s = CheckFileFormat(request.file_format(), kFileFormats,
+                                   request.scene().output() == v1::SPECTRAL, "fileFormat");
+        !s.ok()) {
+      return Finish("Render", call, Seconds(start), s);
+    }
+  }
   Admission slot(&in_flight_, config_.max_concurrent_renders);
   if (!slot.admitted()) {
     spdlog::warn("[{}] Render refused: {} renders in flight", id, config_.max_concurrent_renders);
@@ -244,8 +287,15 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   if (!SendChunks(image->pixels, request.omit_floats(), call, out)) {
     return Finish("Render", call, Seconds(start), Gone());
   }
+  const int width = image->width, height = image->height, channels = image->channels;
+  if (!request.file_format().empty()) {
+    StatusOr<std::string> file =
+        RenderFile(request.scene(), FileImage(std::move(*image)), request.file_format());
+    if (!file.ok()) return Finish("Render", call, Seconds(start), file.status());
+    if (!SendFile(*file, "", call, out)) return Finish("Render", call, Seconds(start), Gone());
+  }
   spdlog::info("[{}] Render {}x{}x{} method={} dimension={} compute={:.3f}s total={:.3f}s via {}",
-               id, image->width, image->height, image->channels,
+               id, width, height, channels,
                MethodName(image->diagnostics.method), DimensionName(image->diagnostics.dimension),
                compute, Seconds(start), call.transport);
   return Finish("Render", call, Seconds(start), OkStatus());
@@ -346,6 +396,25 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
   if (Status s = ValidateSweep(*scene, axis, config_.limits, config_.max_sweep_planes); !s.ok()) {
     return fail(s);
   }
+  // The file the CLI writes: a carpet (line), a stack (2D), or a folder's PNGs.
+  const std::string& format = request.file_format();
+  const bool folder = format == "/";
+  const bool spectral = request.scene().output() == v1::SPECTRAL;
+  if (!format.empty() && !folder) {
+    const bool line = request.scene().sensor().pixels_y() <= 1;
+    if (Status s = CheckFileFormat(format, line ? kFileFormats : std::vector<std::string>{".exr"},
+                                   spectral, "fileFormat");
+        !s.ok()) {
+      return fail(line ? s
+                       : InvalidArgumentError(s.message() +
+                                              " (a 2D sweep's file is a stack: \".exr\", or "
+                                              "\"/\" for a PNG a plane)"));
+    }
+  }
+  if (folder && spectral) {
+    return fail(InvalidArgumentError(
+        "fileFormat \"/\" (a PNG a plane) cannot hold a SPECTRAL sweep: ask for \".exr\""));
+  }
   // The sweep holds one render slot for all its planes; a dry run none.
   std::optional<Admission> slot;
   if (!request.plan_only()) {
@@ -357,6 +426,9 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
   RenderOptions options = OptionsFor(&watch.flag());
   options.progress = ProgressWriter(&out, &watch.flag());
   bool gone = false;
+  Status file_status = OkStatus();
+  v1::SweepInfo sent_info;
+  std::optional<SweepFile> file;
   SweepSink sink;
   sink.start = [&](const SweepChoice& c) {
     v1::SweepResponse r;
@@ -376,6 +448,19 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
     plane->set_float_count(request.omit_floats() ? 0
                                                  : static_cast<std::int64_t>(plane->width()) *
                                                        plane->height() * plane->channels());
+    if (!format.empty() && !folder && !request.plan_only()) {
+      // The file is held whole until the last plane.
+      const double bytes = 4.0 * c.width * c.height * c.channels * axis.count;
+      if (bytes > kMaxSweepFileBytes) {
+        file_status = ResourceExhaustedError(
+            "the sweep's file would hold " + std::to_string(static_cast<long long>(bytes)) +
+            " bytes of planes, over the server's " + std::to_string(kMaxSweepFileBytes >> 20) +
+            " MiB: ask for fileFormat \"/\" (a PNG a plane) or fewer planes");
+        return false;
+      }
+      sent_info = *info;
+      file.emplace(request, sent_info);
+    }
     gone = !out(r);
     return !gone;
   };
@@ -402,6 +487,17 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
     }
     ImageInfoOf(img, request.omit_floats(), p->mutable_info());
     gone = !out(r) || !SendChunks(img.pixels, request.omit_floats(), call, out);
+    if (gone) return false;
+    if (folder) {
+      StatusOr<std::string> png = SweepPlanePng(FileImage(std::move(img)));
+      if (!png.ok()) {
+        file_status = png.status();
+        return false;
+      }
+      gone = !SendFile(*png, SweepPlaneName(index), call, out);
+    } else if (file) {
+      file->Add(FileImage(std::move(img)));
+    }
     return !gone;
   };
   StatusOr<SweepResult> result = [&]() -> StatusOr<SweepResult> {
@@ -415,9 +511,16 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
     planned.choice = std::move(c);
     return planned;
   }();
+  if (!file_status.ok()) return fail(file_status);
   if (gone) return fail(Gone());
   if (!result.ok()) return fail(result.status());
   if (!request.plan_only()) metrics_.ObserveRender(result->choice.method, result->compute_seconds);
+  if (file) {
+    StatusOr<std::string> bytes = file->Finish();
+    file.reset();  // the planes go before the file is sent
+    if (!bytes.ok()) return fail(bytes.status());
+    if (!SendFile(*bytes, "", call, out)) return fail(Gone());
+  }
   v1::SweepResponse done;
   v1::SweepSummary* summary = done.mutable_summary();
   summary->set_planes(result->planes);
@@ -444,6 +547,15 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
   if (request.samples() < 0) {
     return fail(
         InvalidArgumentError("samples must be >= 0, got " + std::to_string(request.samples())));
+  }
+  if (!request.file_format().empty()) {
+    if (Status s = CheckFileFormat(request.file_format(), {".exr", ".tif", ".tiff"}, false,
+                                   "fileFormat");
+        !s.ok() || request.picture()) {
+      return fail(s.ok() ? InvalidArgumentError("fileFormat and picture are both given: the "
+                                                "picture is the PNG; keep one")
+                         : InvalidArgumentError(s.message() + " (the PNG is picture: true)"));
+    }
   }
   // The PNG, or the float data, within what a reply may carry.
   auto reply = [&](const Image& picture, const auto& values,  // doubles (2D) or floats (4D)
@@ -562,6 +674,19 @@ Status ServiceCore::ComputeWdf(const v1::WdfRequest& request, Call& call,
                           : ", just after the grating"));
     meta->mutable_sampling()->set_grating_samples_x(wdf.x.n);
     meta->mutable_sampling()->set_grating_pitch_x(wdf.x.pitch);
+  }
+  if (!request.file_format().empty()) {
+    // The file holds the values: the reply carries them once.
+    StatusOr<std::string> file = WdfFile(*response, request.four_d(), request.file_format());
+    if (!file.ok()) return fail(file.status());
+    if (file->size() > kMaxUnaryBytes) {
+      return fail(ResourceExhaustedError("the WDF's " + request.file_format() + " file is " +
+                                         std::to_string(file->size()) +
+                                         " bytes, over the 3.5 MiB a reply may carry: ask for "
+                                         "fewer samples"));
+    }
+    response->set_file(*std::move(file));
+    response->clear_values();
   }
   meta->set_request_id(call.request_id);
   meta->set_server_version(FRINGE_VERSION);

@@ -63,6 +63,11 @@ add_test(NAME build.core_has_no_transport_or_image_deps
           -DBINARY=$<TARGET_FILE:fringe_core_tests>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/build/check_core_deps.cmake)
 
+# The thin CLI loads no image library (issue 21).
+add_test(NAME build.cli_loads_no_image_library
+  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:fringe> -DMAX_LIBS=80
+          -P ${CMAKE_CURRENT_SOURCE_DIR}/build/check_cli_deps.cmake)
+
 # The demo runs end to end and writes its files.
 add_test(NAME demo.core_demo_writes_outputs
   COMMAND ${CMAKE_COMMAND} -DDEMO=$<TARGET_FILE:fringe-demo> -DOUT=${CMAKE_CURRENT_BINARY_DIR}/demo-out

@@ -239,10 +239,16 @@ class Client:
                 "metadata": self._metadata}
 
     def _unary(self, method, request, timeout_s):
+        # Through a future: its wait polls, so Ctrl-C reaches Python (a plain
+        # blocking call waits in C until the response), and cancels it.
+        future = method.future(request, **self._call_args(timeout_s))
         try:
-            return method(request, **self._call_args(timeout_s))
+            return future.result()
         except grpc.RpcError as e:
             raise FringeError.from_rpc(e) from None
+        except BaseException:
+            future.cancel()
+            raise
 
     @staticmethod
     def _sweep_request(scene, parameter, first, last, count):

@@ -1,0 +1,17 @@
+# Fails if the thin CLI loads an image library, or more shared libraries
+# than its gRPC client needs (issue 21: it had loaded 309, 260 of them
+# through OpenImageIO, and took 0.36-0.46 s to print its version).
+# -DBINARY=<the fringe CLI> -DMAX_LIBS=<bound>
+execute_process(COMMAND ldd "${BINARY}" OUTPUT_VARIABLE libs RESULT_VARIABLE rc)
+if(NOT rc EQUAL 0)
+  message(FATAL_ERROR "ldd ${BINARY} failed")
+endif()
+if(libs MATCHES "libOpenImageIO|libgdal|libopencv|libOpenEXR|libtiff|libpng")
+  message(FATAL_ERROR "the CLI loads an image library (the server encodes files):\n${libs}")
+endif()
+string(REGEX MATCHALL "\n" lines "\n${libs}")
+list(LENGTH lines n)
+if(n GREATER MAX_LIBS)
+  message(FATAL_ERROR "the CLI loads ${n} shared libraries, over ${MAX_LIBS}:\n${libs}")
+endif()
+message(STATUS "${BINARY}: ${n} shared libraries, no image library")
