@@ -7,14 +7,16 @@
 # user's site-packages. Silent when the installed one is already this build's.
 # Usage: deploy/install-python-client.sh [BUILD_DIR]
 set -euo pipefail
+build="$(realpath -m "${1:-$(dirname "$0")/../build}")"  # relative to the caller
 cd "$(dirname "$0")/.."
-pkg="${1:-build}/python"
+pkg="$build/python"
 py=/usr/bin/python3
 [ -f "$pkg/pyproject.toml" ] && [ -f "$pkg/fringe/v1/fringe_pb2.py" ] ||
   { echo "install-python-client: $pkg is not built: run deploy/build.sh" >&2; exit 1; }
 where=()
 [ "$(id -u)" -eq 0 ] || where=(--user)
-# The installed copy is current when its files equal the build's.
+# The installed copy is current when its files equal the build's (a change
+# to pyproject.toml alone is not seen: its dependencies are Debian's).
 installed="$(cd / && "$py" -c 'import fringe, os; print(os.path.dirname(fringe.__file__))' 2>/dev/null || true)"
 if [ -n "$installed" ] && [ "$installed" != "$(cd "$pkg/fringe" && pwd)" ] &&
    diff -rq -x __pycache__ "$pkg/fringe" "$installed" >/dev/null 2>&1; then

@@ -22,22 +22,14 @@ foreach(f ${sources})
   list(APPEND copied ${py}/fringe/${f})
 endforeach()
 
-# Python's own "grpc" package would shadow grpc/health/v1: the health stubs
-# are generated as fringe._health (the proto package is unchanged).
-set(health_src ${CMAKE_CURRENT_BINARY_DIR}/src/fringe/_health/health.proto)
-set(plugin --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN})
 add_custom_command(
   OUTPUT ${py}/fringe/v1/fringe_pb2.py ${py}/fringe/v1/fringe_pb2_grpc.py ${py}/fringe/v1/__init__.py
-         ${py}/fringe/_health/health_pb2.py ${py}/fringe/_health/health_pb2_grpc.py
-         ${py}/fringe/_health/__init__.py
-  COMMAND ${CMAKE_COMMAND} -E make_directory ${py}/fringe/v1 ${py}/fringe/_health
-  COMMAND ${PROTOC} -I${proto_dir} --python_out=${py} --grpc_python_out=${py} ${plugin}
-          ${proto_dir}/fringe/v1/fringe.proto
-  COMMAND ${CMAKE_COMMAND} -E copy ${proto_dir}/grpc/health/v1/health.proto ${health_src}
-  COMMAND ${PROTOC} -I${CMAKE_CURRENT_BINARY_DIR}/src --python_out=${py} --grpc_python_out=${py}
-          ${plugin} ${health_src}
-  COMMAND ${CMAKE_COMMAND} -E touch ${py}/fringe/v1/__init__.py ${py}/fringe/_health/__init__.py
-  DEPENDS ${proto_dir}/fringe/v1/fringe.proto ${proto_dir}/grpc/health/v1/health.proto
+  COMMAND ${CMAKE_COMMAND} -E make_directory ${py}/fringe/v1
+  COMMAND ${PROTOC} -I${proto_dir} --python_out=${py} --grpc_python_out=${py}
+          --plugin=protoc-gen-grpc_python=${GRPC_PYTHON_PLUGIN} ${proto_dir}/fringe/v1/fringe.proto
+  COMMAND ${CMAKE_COMMAND} -E touch ${py}/fringe/v1/__init__.py
+  DEPENDS ${proto_dir}/fringe/v1/fringe.proto
   COMMENT "Python client: stubs from proto/")
-add_custom_target(fringe_python ALL
-  DEPENDS ${copied} ${py}/fringe/v1/fringe_pb2_grpc.py ${py}/fringe/_health/health_pb2_grpc.py)
+# (grpc.health.v1 is encoded by hand in client.py: stubs of our own would
+# clash with grpcio-health-checking's in protobuf's descriptor pool.)
+add_custom_target(fringe_python ALL DEPENDS ${copied} ${py}/fringe/v1/fringe_pb2_grpc.py)

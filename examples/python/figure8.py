@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 """The paper's Figure 8: a 0.5 mm square aperture's diffraction at three
-depths (near field N = 23, mid N = 2.3, far N = 0.23), rendered by a
+depths (near field N = 22.7, mid N = 2.27, far N = 0.227), rendered by a
 fringe-server and plotted side by side, axes in millimetres, each with its
 colour bar and the method AUTO chose.
 
@@ -9,7 +9,6 @@ colour bar and the method AUTO chose.
 The server: --server, else $FRINGE_SERVER, else localhost:50051
 (build/bin/fringe-server --listen 127.0.0.1:50051 starts one)."""
 import argparse
-import os
 import pathlib
 import sys
 
@@ -22,7 +21,8 @@ EXAMPLES = pathlib.Path(__file__).resolve().parents[1]
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--server", default=os.environ.get("FRINGE_SERVER", "localhost:50051"))
+    parser.add_argument("--server", help="HOST:PORT (default: $FRINGE_SERVER, else "
+                        "localhost:50051)")
     parser.add_argument("-o", "--output", default="figure8.png", help="the PNG to write")
     parser.add_argument("--show", action="store_true", help="also open a window")
     args = parser.parse_args()

@@ -10,7 +10,6 @@ the render was asked for.
 
 --check exits 1 where the error is over the tolerance."""
 import argparse
-import os
 import sys
 
 import matplotlib
@@ -46,7 +45,8 @@ def closed_form(x):
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--server", default=os.environ.get("FRINGE_SERVER", "localhost:50051"))
+    parser.add_argument("--server", help="HOST:PORT (default: $FRINGE_SERVER, else "
+                        "localhost:50051)")
     parser.add_argument("-o", "--output", default="slit.png", help="the PNG to write")
     parser.add_argument("--check", action="store_true", help="exit 1 over the tolerance")
     args = parser.parse_args()

@@ -5,11 +5,10 @@ import re
 import grpc
 import numpy as np
 
-from fringe._health import health_pb2, health_pb2_grpc
 from fringe.errors import FringeError
-from fringe.results import (RAY_COLUMNS, RayArray, RenderResult, SweepResult, WdfResult,
+from fringe.results import (RAY_FIELDS, RayArray, RenderResult, SweepResult, WdfResult,
                             to_dict)
-from fringe.scene import to_message
+from fringe.scene import scene_dict, to_message
 from fringe.v1 import fringe_pb2, fringe_pb2_grpc
 
 __all__ = ["Client", "DEFAULT_TIMEOUT_S"]
@@ -41,7 +40,7 @@ class Client:
         self.address = address or os.environ.get("FRINGE_SERVER") or "localhost:50051"
         self.timeout_s = timeout_s
         self._metadata = (("authorization", "Bearer " + token),) if token else ()
-        # The server chunks images; a WDF comes whole, up to max-wdf-bytes.
+        # The server chunks images and sends a WDF whole (up to 3.5 MiB).
         options = [("grpc.max_receive_message_length", -1)]
         if tls_server_name:
             options.append(("grpc.ssl_target_name_override", tls_server_name))
@@ -62,7 +61,12 @@ class Client:
         else:
             self._channel = grpc.insecure_channel(self.address, options)
         self._stub = fringe_pb2_grpc.RendererStub(self._channel)
-        self._health = health_pb2_grpc.HealthStub(self._channel)
+        # grpc.health.v1 by hand (one string field out, one enum back): stubs
+        # of our own would clash with grpcio-health-checking's in protobuf's
+        # descriptor pool.
+        self._health = self._channel.unary_unary(
+            "/grpc.health.v1.Health/Check", request_serializer=_health_request,
+            response_deserializer=_health_status)
 
     # -- the calls ---------------------------------------------------------
 
@@ -71,8 +75,8 @@ class Client:
         a RenderResult with .image (height, width, channels), .x and .y in
         metres, .metadata (a dict) and, with png=True, the display .png."""
         message = to_message(scene)
-        call = self._stub.Render(fringe_pb2.RenderRequest(scene=message, png=png),
-                                 **self._call_args(timeout_s))
+        request = _build(fringe_pb2.RenderRequest, scene=message, png=png)
+        call = self._start(self._stub.Render, request, timeout_s)
         state = {"result": None, "pixels": None, "received": 0}
 
         def on(event):
@@ -98,13 +102,11 @@ class Client:
         array with columns x, y, dirX, dirY, wavelength, weight, and
         .metadata). count 0: as many as binning on the scene's sensor needs
         for `tolerance` (0: the scene's); count > 0: exactly that many."""
-        request = fringe_pb2.RaysRequest(scene=to_message(scene), count=count, seed=seed,
-                                         tolerance=tolerance, batch_size=batch_size)
-        call = self._stub.RenderRays(request, **self._call_args(timeout_s))
-        batches = {name: [] for name in RAY_COLUMNS}
+        request = _build(fringe_pb2.RaysRequest, scene=to_message(scene), count=count, seed=seed,
+                         tolerance=tolerance, batch_size=batch_size)
+        call = self._start(self._stub.RenderRays, request, timeout_s)
+        batches = {name: [] for name in RAY_FIELDS}
         state = {"metadata": None}
-        fields = {"x": "x", "y": "y", "dirX": "dir_x", "dirY": "dir_y",
-                  "wavelength": "wavelength", "weight": "weight"}
 
         def on(event):
             kind = event.WhichOneof("event")
@@ -113,7 +115,7 @@ class Client:
             elif kind == "metadata":
                 state["metadata"] = to_dict(event.metadata)
             elif kind == "batch":
-                for name, field in fields.items():
+                for name, field in RAY_FIELDS.items():
                     batches[name].append(np.array(getattr(event.batch, field), dtype="<f8"))
 
         _consume(call, on)
@@ -127,8 +129,8 @@ class Client:
         sensor plane), at the scene's first wavelength: a WdfResult with
         .values and the axes .x, .u (4D: also .y, .v). picture=True returns
         the paper's red/blue picture as .png instead of values."""
-        request = fringe_pb2.WdfRequest(scene=to_message(scene), samples=samples, four_d=four_d,
-                                        samples_y=samples_y, at_sensor=at_sensor, picture=picture)
+        request = _build(fringe_pb2.WdfRequest, scene=to_message(scene), samples=samples,
+                         four_d=four_d, samples_y=samples_y, at_sensor=at_sensor, picture=picture)
         response = self._unary(self._stub.ComputeWdf, request, timeout_s)
         return WdfResult(response, four_d)
 
@@ -140,20 +142,26 @@ class Client:
         return to_dict(self._unary(self._stub.Plan, request, timeout_s))
 
     def sweep(self, scene, parameter=None, first=None, last=None, count=None, progress=None,
-              on_plane=None, png=False, omit_floats=False, plan_only=False, timeout_s=None):
+              on_plane=None, png=None, omit_floats=None, plan_only=None, timeout_s=None):
         """One scene over `count` values of one parameter, first..last:
         "distance" (m), "angle_x" (rad), "source_x" (m) or "wavelength" (m).
         `scene` may instead be a sweep file's path or dict ({"scene": ...,
-        "axis": {...}}), the axis then taken from it. A SweepResult; with
-        plan_only=True only its .info (the method, what is shared, the
-        predicted time). on_plane(index, value, image, metadata) is called as
-        each plane arrives (image: float32 (height, width, channels))."""
-        request = self._sweep_request(scene, parameter, first, last, count)
-        request.png, request.omit_floats, request.plan_only = png, omit_floats, plan_only
-        call = self._stub.RenderSweep(request, **self._call_args(timeout_s))
+        "axis": {...}}), the axis then taken from it (or from parameter...,
+        where given). A SweepResult; with plan_only=True only its .info (the
+        method, what is shared, the predicted time); png=True: each plane's
+        display PNG in .pngs. on_plane(index, value, image, metadata) is
+        called as each plane arrives (image: float32 (height, width,
+        channels)). png, omit_floats and plan_only left None keep a sweep
+        file's own."""
+        request = _sweep_request(scene, parameter, first, last, count)
+        for field, value in (("png", png), ("omit_floats", omit_floats),
+                             ("plan_only", plan_only)):
+            if value is not None:
+                setattr(request, field, bool(value))
+        call = self._start(self._stub.RenderSweep, request, timeout_s)
         state = {"info": None, "planes": None, "plane": None, "pixels": None, "received": 0,
                  "summary": None}
-        metadata = {}
+        metadata, pngs = {}, {}
 
         def finish_plane():
             plane = state["plane"]
@@ -175,6 +183,8 @@ class Client:
                                       % (plane.index, shape, state["planes"].shape[1:]))
                 state["planes"][plane.index] = image
             metadata[plane.index] = to_dict(plane.metadata)
+            if plane.png:
+                pngs[plane.index] = bytes(plane.png)
             if on_plane is not None:
                 on_plane(plane.index, plane.value, image, metadata[plane.index])
 
@@ -199,16 +209,15 @@ class Client:
         finish_plane()
         if state["info"] is None:
             raise FringeError(grpc.StatusCode.DATA_LOSS, "the sweep ended without its info")
-        return SweepResult(state["info"], state["planes"],
-                           [metadata.get(i) for i in range(len(state["info"].values))],
-                           state["summary"], request.scene.sensor)
+        planes = range(len(state["info"].values))
+        return SweepResult(state["info"], state["planes"], [metadata.get(i) for i in planes],
+                           state["summary"], request.scene.sensor,
+                           [pngs.get(i) for i in planes] if pngs else None)
 
     def health(self, timeout_s=10.0):
         """The server's health ("SERVING", "NOT_SERVING", ...), by the standard
         gRPC health check of service fringe.v1.Renderer."""
-        request = health_pb2.HealthCheckRequest(service="fringe.v1.Renderer")
-        response = self._unary(self._health.Check, request, timeout_s)
-        return health_pb2.HealthCheckResponse.ServingStatus.Name(response.status)
+        return self._unary(self._health, "fringe.v1.Renderer", timeout_s)
 
     def server_info(self, timeout_s=None):
         """The server's version, limits, methods, cache tiers (a dict)."""
@@ -235,13 +244,24 @@ class Client:
     # -- helpers -----------------------------------------------------------
 
     def _call_args(self, timeout_s):
-        return {"timeout": self.timeout_s if timeout_s is None else timeout_s,
-                "metadata": self._metadata}
+        timeout = self.timeout_s if timeout_s is None else timeout_s
+        if timeout is not None and not isinstance(timeout, (int, float)):
+            raise FringeError(grpc.StatusCode.INVALID_ARGUMENT,
+                              "timeout_s must be a number of seconds or None, got %r" % (timeout,))
+        return {"timeout": timeout, "metadata": self._metadata}
+
+    def _start(self, method, request, timeout_s):
+        """A streaming call started (a closed client raises FringeError)."""
+        try:
+            return method(request, **self._call_args(timeout_s))
+        except ValueError as e:  # grpc: "Cannot invoke RPC on closed channel!"
+            raise FringeError(grpc.StatusCode.FAILED_PRECONDITION,
+                              "this client is closed: %s" % e) from None
 
     def _unary(self, method, request, timeout_s):
         # Through a future: its wait polls, so Ctrl-C reaches Python (a plain
         # blocking call waits in C until the response), and cancels it.
-        future = method.future(request, **self._call_args(timeout_s))
+        future = self._start(method.future, request, timeout_s)
         try:
             return future.result()
         except grpc.RpcError as e:
@@ -250,21 +270,43 @@ class Client:
             future.cancel()
             raise
 
-    @staticmethod
-    def _sweep_request(scene, parameter, first, last, count):
-        if parameter is None:  # a sweep file or dict: the scene and its axis
-            request = to_message(scene, fringe_pb2.SweepRequest)
-            if not request.HasField("scene") or not request.HasField("axis"):
-                raise FringeError(grpc.StatusCode.INVALID_ARGUMENT,
-                                  "sweep: give parameter, first, last and count, or a sweep "
-                                  "file with \"scene\" and \"axis\"")
-            return request
-        if first is None or count is None:
+
+def _sweep_request(scene, parameter, first, last, count):
+    """The SweepRequest of sweep()'s arguments: a sweep file (a path or a
+    dict with "scene" and "axis"), or a scene and an axis given here."""
+    d = scene_dict(scene) if not isinstance(scene, fringe_pb2.Scene) else None
+    is_file = d is not None and "scene" in d
+    if parameter is None:
+        if not is_file or "axis" not in d:
             raise FringeError(grpc.StatusCode.INVALID_ARGUMENT,
-                              "sweep: first and count are needed beside parameter")
-        axis = fringe_pb2.SweepAxis(parameter=_sweep_parameter(parameter), first=first,
-                                    last=first if last is None else last, count=count)
-        return fringe_pb2.SweepRequest(scene=to_message(scene), axis=axis)
+                              "sweep: give parameter, first, last and count, or a sweep file "
+                              "with \"scene\" and \"axis\"")
+        return to_message(d, fringe_pb2.SweepRequest)
+    if first is None or count is None:
+        raise FringeError(grpc.StatusCode.INVALID_ARGUMENT,
+                          "sweep: first and count are needed beside parameter")
+    request = to_message(dict(d, axis={}) if is_file else (d if d is not None else scene),
+                         fringe_pb2.SweepRequest if is_file else fringe_pb2.Scene)
+    if not is_file:
+        request = fringe_pb2.SweepRequest(scene=request)
+    request.axis.CopyFrom(_build(fringe_pb2.SweepAxis, parameter=_sweep_parameter(parameter),
+                                 first=first, last=first if last is None else last, count=count))
+    return request
+
+
+def _build(message_type, **fields):
+    """message_type(**fields), a wrong type or range raised as FringeError
+    naming the field."""
+    try:
+        return message_type(**fields)
+    except (TypeError, ValueError) as e:
+        for name, value in fields.items():
+            try:
+                message_type(**{name: value})
+            except (TypeError, ValueError):
+                raise FringeError(grpc.StatusCode.INVALID_ARGUMENT, "%s: %r is not a valid %s (%s)"
+                                  % (name, value, name, e)) from None
+        raise FringeError(grpc.StatusCode.INVALID_ARGUMENT, str(e)) from None
 
 
 def _sweep_parameter(name):
@@ -277,6 +319,43 @@ def _sweep_parameter(name):
                           "axis.parameter must be one of %s, got %r"
                           % (", ".join(p.lower() for p in _SWEEP_PARAMETERS), text))
     return fringe_pb2.SweepParameter.Value(key)
+
+
+def _health_request(service):
+    """A grpc.health.v1.HealthCheckRequest's bytes: field 1, a string."""
+    data = service.encode()
+    return b"\x0a" + _varint(len(data)) + data
+
+
+def _varint(n):
+    out = bytearray()
+    while True:
+        out.append((n & 0x7F) | (0x80 if n > 0x7F else 0))
+        n >>= 7
+        if not n:
+            return bytes(out)
+
+
+_SERVING_STATUS = ("UNKNOWN", "SERVING", "NOT_SERVING", "SERVICE_UNKNOWN")
+
+
+def _health_status(data):
+    """A HealthCheckResponse's status (field 1, an enum) by name."""
+    status, i = 0, 0
+    while i < len(data):
+        tag = data[i]
+        i += 1
+        value, shift = 0, 0
+        while True:  # every field of this message is a varint
+            b = data[i]
+            i += 1
+            value |= (b & 0x7F) << shift
+            shift += 7
+            if not b & 0x80:
+                break
+        if tag == 0x08:
+            status = value
+    return _SERVING_STATUS[status] if status < len(_SERVING_STATUS) else str(status)
 
 
 def _report(progress, event):

@@ -12,9 +12,12 @@ class FringeError(Exception):
     carry the code the server would have given."""
 
     def __init__(self, code, message):
-        super().__init__("%s: %s" % (code.name, message))
+        super().__init__(code, message)  # args: pickles (multiprocessing, joblib)
         self.code = code
         self.message = message
+
+    def __str__(self):
+        return "%s: %s" % (self.code.name, self.message)
 
     @property
     def code_name(self):

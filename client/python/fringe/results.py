@@ -4,17 +4,22 @@ import numpy as np
 from google.protobuf import json_format
 
 __all__ = ["RenderResult", "RayArray", "WdfResult", "SweepResult", "RAY_COLUMNS",
-           "sensor_axes", "to_dict"]
+           "RAY_FIELDS", "sensor_axes", "to_dict"]
 
-# SCENE.md's ray columns, in its order.
-RAY_COLUMNS = ("x", "y", "dirX", "dirY", "wavelength", "weight")
+# SCENE.md's ray columns, in its order, and their fields in a RayBatch.
+RAY_FIELDS = {"x": "x", "y": "y", "dirX": "dir_x", "dirY": "dir_y", "wavelength": "wavelength",
+              "weight": "weight"}
+RAY_COLUMNS = tuple(RAY_FIELDS)
 RAY_DTYPE = np.dtype([(name, "<f8") for name in RAY_COLUMNS])
 
 
 def to_dict(message):
     """A response message as the contract's JSON (lowerCamel names, enum
     names, every field present, 64-bit integers as ints)."""
-    d = json_format.MessageToDict(message, including_default_value_fields=True)
+    try:
+        d = json_format.MessageToDict(message, including_default_value_fields=True)
+    except TypeError:  # protobuf >= 26 renamed the option
+        d = json_format.MessageToDict(message, always_print_fields_with_no_presence=True)
     return _ints(message, d)
 
 
@@ -116,6 +121,14 @@ class RayArray(np.ndarray):
     def __array_finalize__(self, obj):
         self.metadata = getattr(obj, "metadata", None)
 
+    def __reduce__(self):  # pickles keep the metadata
+        constructor, args, state = super().__reduce__()
+        return constructor, args, (state, self.metadata)
+
+    def __setstate__(self, state):
+        array_state, self.metadata = state
+        super().__setstate__(array_state)
+
 
 class WdfResult:
     """A Wigner distribution on its grid.
@@ -161,16 +174,18 @@ class SweepResult:
     x, y: the sensor's pixel centres (m).
     info: the SweepInfo (method, reason, what was shared, predicted time);
     metadata: each plane's RenderMetadata (a list of dicts);
-    summary: the SweepSummary (checked planes, their difference, timings).
+    summary: the SweepSummary (checked planes, their difference, timings);
+    pngs: each plane's display PNG (bytes) when asked for (png=True).
     """
 
-    def __init__(self, info, planes, metadata, summary, sensor):
+    def __init__(self, info, planes, metadata, summary, sensor, pngs=None):
         self.info = to_dict(info)
         self.values = np.array(info.values, dtype=float)
         self.field, self.unit = info.field, info.unit
         self.planes = planes
         self.metadata = metadata
         self.summary = to_dict(summary) if summary is not None else None
+        self.pngs = pngs
         self.x, self.y = sensor_axes(sensor, info.plane.width, info.plane.height)
 
     @property

@@ -22,7 +22,7 @@ from google.protobuf import json_format
 from fringe.errors import FringeError
 from fringe.v1 import fringe_pb2
 
-__all__ = ["load_scene", "to_message"]
+__all__ = ["load_scene", "scene_dict", "to_message"]
 
 
 def load_scene(path):
@@ -45,6 +45,27 @@ def load_scene(path):
     return _inline_masks(scene, path.parent)
 
 
+def scene_dict(scene):
+    """A scene (or sweep file) as a dict: a dict as it is, a JSON file's
+    path loaded (its mask files read), JSON text parsed."""
+    if isinstance(scene, dict):
+        return scene
+    if isinstance(scene, str) and scene.lstrip().startswith("{"):
+        try:
+            parsed = json.loads(scene)
+        except ValueError as e:
+            raise FringeError(grpc.StatusCode.INVALID_ARGUMENT,
+                              "the scene text is not valid JSON: %s" % e) from None
+        if not isinstance(parsed, dict):
+            raise FringeError(grpc.StatusCode.INVALID_ARGUMENT, "the scene text is not an object")
+        return parsed
+    if isinstance(scene, (str, os.PathLike)):
+        return load_scene(scene)
+    raise FringeError(grpc.StatusCode.INVALID_ARGUMENT,
+                      "a scene is a dict, JSON text, a JSON file's path or a message, not %s"
+                      % type(scene).__name__)
+
+
 def to_message(scene, message_type=fringe_pb2.Scene):
     """A dict, a JSON file's path or a message as a message of `message_type`
     (the contract's JSON mapping: lowerCamel or proto field names, enum
@@ -52,35 +73,31 @@ def to_message(scene, message_type=fringe_pb2.Scene):
     (INVALID_ARGUMENT) naming it."""
     if isinstance(scene, message_type):
         return scene
-    if isinstance(scene, (str, os.PathLike)):
-        scene = load_scene(scene)
-    elif isinstance(scene, dict):
-        scene = _inline_masks(scene, pathlib.Path.cwd())
-    else:
-        raise FringeError(grpc.StatusCode.INVALID_ARGUMENT,
-                          "a scene is a dict, a JSON file's path or a %s message, not %s"
-                          % (message_type.DESCRIPTOR.full_name, type(scene).__name__))
-    # numpy scalars and arrays to plain JSON values, once.
-    plain = json.loads(json.dumps(scene, default=_plain))
+    scene = _inline_masks(scene_dict(scene), pathlib.Path.cwd())  # a dict's: relative to here
+    what = "sweep" if message_type is fringe_pb2.SweepRequest else "scene"
+    try:  # numpy scalars and arrays to plain JSON values
+        plain = json.loads(json.dumps(scene, default=_plain))
+    except (TypeError, ValueError) as e:
+        raise FringeError(grpc.StatusCode.INVALID_ARGUMENT, "%s: %s" % (what, e)) from None
     try:
         return json_format.ParseDict(plain, message_type())
     except json_format.ParseError as e:
-        raise FringeError(grpc.StatusCode.INVALID_ARGUMENT, _explain(str(e))) from None
+        raise FringeError(grpc.StatusCode.INVALID_ARGUMENT, _explain(str(e), what)) from None
 
 
-def _explain(text):
+def _explain(text, what):
     """json_format's message for an unknown field, said as the CLI says it:
     the field's path as written and the nearest name."""
     m = re.search(r'has no field named "([^"]+)" at "([^"]*)"', text)
     if not m:
-        return "scene: " + text.split("\n")[0]
+        return "%s: %s" % (what, text.split("\n")[0].rstrip("."))
     name, at = m.group(1), m.group(2)
     path = ".".join(at.split(".")[1:] + [name])  # "Scene.grating.slit" -> "grating.slit.NAME"
     fields = re.search(r'Available Fields\(except extensions\): "\[(.*)\]"', text)
     known = re.findall(r"'([^']+)'", fields.group(1)) if fields else []
     near = difflib.get_close_matches(name, known, n=1)
-    return "%s is not a scene field%s" % (
-        path, '; did you mean "%s"?' % near[0] if near else
+    return "%s is not a %s field%s" % (
+        path, what, '; did you mean "%s"?' % near[0] if near else
         (" (fields here: %s)" % ", ".join(known) if known else ""))
 
 
@@ -100,6 +117,9 @@ _MASK_FILES = (("amplitudeFile", "amplitude_file", "amplitude"),
 def _inline_masks(scene, folder):
     """`scene` with every image mask's files read into bytes: a copy where
     anything changes (the caller's dict is left as it was)."""
+    if isinstance(scene.get("scene"), dict):  # a sweep file: its scene's masks
+        inner = _inline_masks(scene["scene"], folder)
+        return scene if inner is scene["scene"] else dict(scene, scene=inner)
     gratings = [("grating", scene.get("grating"))]
     for i, element in enumerate(scene.get("elements") or []):
         if isinstance(element, dict):
@@ -117,6 +137,9 @@ def _inline_masks(scene, folder):
             name = image.pop(camel, None) or image.pop(snake, None)
             if not name:
                 continue
+            if not isinstance(name, str):
+                raise FringeError(grpc.StatusCode.INVALID_ARGUMENT,
+                                  "%s.image.%s must be a file name, got %r" % (at, camel, name))
             if image.get(field):
                 raise FringeError(grpc.StatusCode.INVALID_ARGUMENT,
                                   "%s.image.%s and %s.image.%s are both given: keep one"

@@ -44,6 +44,8 @@ class Server:
         return self._log.read_text(errors="replace")
 
     def stop(self):
+        """Drains and stops it (SIGTERM; SIGKILL after 30 s): its exit status,
+        0 for a clean stop (a sanitizer's report at exit makes it fail)."""
         if self.process.poll() is None:
             self.process.send_signal(signal.SIGTERM)
             try:
@@ -51,6 +53,8 @@ class Server:
             except subprocess.TimeoutExpired:
                 self.process.kill()
                 self.process.wait()
+                return "killed after 30 s"
+        return self.process.returncode
 
 
 @pytest.fixture(scope="session")
@@ -64,8 +68,10 @@ def start_server(tmp_path_factory):
         return server
 
     yield start
-    for server in started:
-        server.stop()
+    unclean = [(server, server.stop()) for server in started]
+    unclean = [(server, rc) for server, rc in unclean if rc != 0]
+    assert not unclean, "\n".join("fringe-server %s exited %s:\n%s" % (
+        server.address, rc, server.log()[-4000:]) for server, rc in unclean)
 
 
 @pytest.fixture(scope="session")

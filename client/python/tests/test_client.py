@@ -2,8 +2,8 @@
 for bit, axes and metadata, closed forms, rays, the WDF, plans, sweeps,
 every error class, and cancellation."""
 import json
-import math
-import os
+import pickle
+import select
 import struct
 import subprocess
 import sys
@@ -115,8 +115,8 @@ def test_wdf_axes_shape_and_marginal(client, cli, examples, tmp_path):
 
 
 def test_wdf_4d_and_picture(client, examples):
-    w = client.wdf(examples / "fig7-rotating-beam.json", four_d=True, samples=8)
-    assert w.values.shape == (8, 8, len(w.v), len(w.u)) and len(w.y) == 8
+    w = client.wdf(examples / "fig7-rotating-beam.json", four_d=True, samples=4, samples_y=6)
+    assert w.values.shape == (6, 4, len(w.v), len(w.u)) and (len(w.x), len(w.y)) == (4, 6)
     p = client.wdf(examples / "slit.json", picture=True)
     assert p.png.startswith(b"\x89PNG") and p.values is None
 
@@ -148,11 +148,38 @@ def test_sweep_planes_match_single_renders(client, examples):
     for i, value in enumerate(s.values):
         single = client.render(dict(sweep_file["scene"], distance=float(value)))
         assert relative_l2(s.planes[i], single.image) < 0.01, i
-    # The axis by name, and a dry run.
-    by_name = client.sweep(examples / "slit.json", "distance", 0.05, 0.1, 3)
-    assert by_name.planes.shape == (3, 64, 512, 1)
+    # The axis by name (also over a sweep file's scene), display PNGs, a dry run.
+    by_name = client.sweep(examples / "slit.json", "distance", 0.05, 0.1, 3, png=True)
+    assert by_name.planes.shape == (3, 64, 512, 1) and len(by_name.pngs) == 3
+    assert all(p.startswith(b"\x89PNG") for p in by_name.pngs) and s.pngs is None
+    over_file = client.sweep(sweep_file, "distance", axis["first"], axis["last"], 4)
+    assert np.array_equal(over_file.planes, s.planes)
     dry = client.sweep(examples / "slit.json", "angleX", 0.0, 0.01, 3, plan_only=True)
     assert dry.planes is None and dry.info["method"] and len(dry.values) == 3
+    sweep_file["planOnly"] = True  # a file's own flags hold unless given
+    assert client.sweep(sweep_file).planes is None
+
+
+def test_mask_files_are_read_relative_to_their_scene_or_sweep_file(client, tmp_path):
+    # A PNG the server made (a slit's fringes) as an amplitude mask.
+    png = client.render({"grating": {"slit": {"width": 1e-4}}, "distance": 0.05,
+                         "sensor": {"width": 1e-3, "height": 1e-3, "pixelsX": 32,
+                                    "pixelsY": 32}}, png=True).png
+    (tmp_path / "masks").mkdir()
+    (tmp_path / "masks" / "mask.png").write_bytes(png)
+    scene = {"grating": {"image": {"amplitudeFile": "masks/mask.png", "pixelPitch": 10e-6}},
+             "distance": 0.02, "sensor": {"width": 1e-3, "pixelsX": 64}}
+    inline = dict(scene, grating={"image": {"amplitude": png, "pixelPitch": 10e-6}})
+    (tmp_path / "scene.json").write_text(json.dumps(scene))
+    (tmp_path / "sweep.json").write_text(json.dumps(
+        {"scene": scene, "axis": {"parameter": "DISTANCE", "first": 0.02, "last": 0.03,
+                                  "count": 2}}))
+    want = client.render(inline).image
+    assert np.array_equal(client.render(tmp_path / "scene.json").image, want)
+    swept = client.sweep(tmp_path / "sweep.json")
+    assert np.array_equal(swept.planes[0], want)
+    expect_error(grpc.StatusCode.NOT_FOUND, "grating.image.amplitudeFile", client.render,
+                 scene)  # a dict's files: relative to the working directory
 
 
 # -- errors --------------------------------------------------------------------
@@ -182,6 +209,20 @@ def test_each_error_class(client, server, examples, tmp_path):
                  tmp_path / "missing.json")
     expect_error(grpc.StatusCode.INVALID_ARGUMENT, "axis.parameter must be one of",
                  client.sweep, examples / "slit.json", "focus", 0.1, 0.2, 2)
+    expect_error(grpc.StatusCode.INVALID_ARGUMENT, "give parameter, first, last and count",
+                 client.sweep, examples / "slit.json")
+    # Wrong types, said as errors of the field (never a TypeError).
+    expect_error(grpc.StatusCode.INVALID_ARGUMENT, "count", client.sweep,
+                 examples / "slit.json", "distance", 0.05, 0.1, 2.5)
+    expect_error(grpc.StatusCode.INVALID_ARGUMENT, "seed", client.rays, examples / "slit.json",
+                 count=10, seed=-1)
+    expect_error(grpc.StatusCode.INVALID_ARGUMENT, "scene", client.render,
+                 dict(bad, sensor={"width": {1e-3}, "pixelsX": 8}))
+    expect_error(grpc.StatusCode.INVALID_ARGUMENT, "timeout_s", client.plan,
+                 examples / "slit.json", timeout_s="5")
+    e = expect_error(grpc.StatusCode.INVALID_ARGUMENT, "sensor.pixelsX must be", client.render,
+                     bad)
+    assert str(pickle.loads(pickle.dumps(e))) == str(e)  # through multiprocessing
     # Over a server limit.
     big = json.loads((examples / "slit.json").read_text())
     big["sensor"].update(pixelsX=16384, pixelsY=16384, height=4e-3)
@@ -195,6 +236,10 @@ def test_each_error_class(client, server, examples, tmp_path):
         expect_error(grpc.StatusCode.UNAVAILABLE, "", nobody.render, examples / "slit.json")
     assert client.health() == "SERVING"
     assert client.server_info()["limits"]["maxPixels"] == 16777216
+    closed = fringe.Client(server.address)
+    closed.close()
+    expect_error(grpc.StatusCode.FAILED_PRECONDITION, "closed", closed.render,
+                 examples / "slit.json")
 
 
 def test_tokens_and_tls(start_server, examples, tmp_path):
@@ -230,14 +275,17 @@ def closed_port():
 
 # -- cancellation ----------------------------------------------------------------
 
-# 2D FRESNEL over 200 wavelengths: many seconds of work, one wavelength at a time.
+# 2D FRESNEL over 200 wavelengths on one thread: many seconds of work, one
+# wavelength at a time (the server checks for a cancel between them).
 SLOW = {"grating": {"circularAperture": {"diameter": 0.5e-3}}, "distance": 0.05,
         "method": "FRESNEL", "spectrum": {"band": {"min": 4e-7, "max": 7e-7, "count": 200}},
         "sensor": {"width": 2e-3, "height": 2e-3, "pixelsX": 512, "pixelsY": 512}}
 THREE = dict(SLOW, spectrum={"wavelengths": [4e-7, 5.5e-7, 7e-7]})
-
-
 SMALL = dict(THREE, spectrum={"wavelengths": [5.5e-7]}, sensor={"width": 2e-3, "pixelsX": 64})
+
+
+def one_slot_server(start_server):
+    return start_server("--max-concurrent-renders", "1", "--threads", "1")
 
 
 def seconds_per_wavelength(c):
@@ -260,11 +308,28 @@ def seconds_until_served(c, since):
             time.sleep(0.01)
 
 
+def check_stopped_promptly(waited, per_wavelength, server):
+    """Freed within a few wavelengths (plus scheduling), where finishing
+    would take the ~200 left; and the server says it was cancelled."""
+    bound = 0.3 + 4 * per_wavelength
+    assert waited < bound, (waited, per_wavelength)
+    assert bound < 0.5 * 200 * per_wavelength, "the bound is too loose to test"
+    assert "CANCELLED" in server.log()
+
+
+def read_line(stream, timeout_s=60):
+    ready, _, _ = select.select([stream], [], [], timeout_s)
+    assert ready, "the child said nothing for %s s" % timeout_s
+    return stream.readline().strip()
+
+
 def test_keyboard_interrupt_cancels_the_render_on_the_server(start_server, tmp_path):
-    one = start_server("--max-concurrent-renders", "1")
+    one = one_slot_server(start_server)
     with fringe.Client(one.address) as c:
         per_wavelength = seconds_per_wavelength(c)
         script = tmp_path / "interrupted.py"
+        # The child stays connected after its Ctrl-C until told to go: the
+        # render stops because the client cancelled it, not because it left.
         script.write_text(textwrap.dedent("""
             import json, signal, sys
             import fringe
@@ -276,29 +341,31 @@ def test_keyboard_interrupt_cancels_the_render_on_the_server(start_server, tmp_p
                     print("started", flush=True)
             try:
                 c.render(json.loads(sys.argv[2]), progress=progress)
-                print("finished")
+                print("finished", flush=True)
             except KeyboardInterrupt:
-                print("interrupted")
+                print("interrupted", flush=True)
+                sys.stdin.readline()
                 sys.exit(130)
             """))
         child = subprocess.Popen([sys.executable, str(script), one.address, json.dumps(SLOW)],
-                                 stdout=subprocess.PIPE, text=True, env=dict(os.environ))
-        assert child.stdout.readline().strip() == "started"
-        time.sleep(0.2)  # into the wavelengths
-        child.send_signal(2)
-        # The server stops within a couple of wavelengths and frees its slot,
-        # where finishing would take the ~200 left.
-        waited = seconds_until_served(c, time.monotonic())
-        out, _ = child.communicate(timeout=60)
-        assert child.returncode == 130 and out.strip() == "interrupted", out
-        bound = 1.0 + 3 * per_wavelength
-        assert waited < bound, (waited, per_wavelength)
-        assert bound < 0.5 * 200 * per_wavelength, "the bound is too loose to test"
-    assert "CANCELLED" in one.log()
+                                 stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True)
+        try:
+            assert read_line(child.stdout) == "started"
+            time.sleep(0.2)  # into the wavelengths
+            child.send_signal(2)
+            sent = time.monotonic()
+            assert read_line(child.stdout) == "interrupted"
+            waited = seconds_until_served(c, sent)
+            child.stdin.write("go\n")
+            child.stdin.flush()
+            assert child.wait(timeout=60) == 130
+        finally:
+            child.kill()
+        check_stopped_promptly(waited, per_wavelength, one)
 
 
 def test_an_exception_in_a_callback_cancels_the_render(start_server):
-    one = start_server("--max-concurrent-renders", "1")
+    one = one_slot_server(start_server)
     with fringe.Client(one.address) as c:
         per_wavelength = seconds_per_wavelength(c)
 
@@ -311,5 +378,4 @@ def test_an_exception_in_a_callback_cancels_the_render(start_server):
 
         with pytest.raises(Stop):
             c.render(SLOW, progress=progress)
-        waited = seconds_until_served(c, time.monotonic())
-        assert waited < 1.0 + 3 * per_wavelength, (waited, per_wavelength)
+        check_stopped_promptly(seconds_until_served(c, time.monotonic()), per_wavelength, one)
