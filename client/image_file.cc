@@ -20,6 +20,11 @@
 namespace fringe {
 namespace {
 
+// Float files are stored uncompressed: zip saved 4 % of a 2048 x 2048
+// render's EXR (its mantissas are noise to deflate) and cost 0.19 s of the
+// 0.25 s it took to encode (issue 21's round trip).
+constexpr const char* kFloatCompression = "none";
+
 // The PNG's 16-bit samples.
 std::vector<std::uint16_t> ToneMap(const Image& image, const WriteImageOptions& options) {
   double white = options.white;
@@ -65,7 +70,13 @@ Status Write(const Image& image, const std::string& ext, const std::string& name
   OIIO::ImageSpec spec(image.width, image.height, image.channel_count(),
                        png ? OIIO::TypeDesc::UINT16 : OIIO::TypeDesc::FLOAT);
   spec.channelnames = image.channels;
+  if (png && static_cast<long long>(image.width) * image.height >= (1LL << 20)) {
+    // Deflate's fastest level: a 2048 x 2048 PNG in 0.07 s instead of
+    // 0.25 s, for a file 1.6x the size.
+    spec.attribute("png:compressionLevel", 1);
+  }
   if (!png) {
+    spec.attribute("compression", kFloatCompression);
     spec.attribute("oiio:ColorSpace", "linear");
     for (const auto& [key, value] : image.attributes)
       spec.attribute(key, OIIO::TypeDesc::DOUBLE, &value);
@@ -133,6 +144,7 @@ StatusOr<std::string> EncodeImageStack(const std::vector<Image>& images) {
   for (const Image& image : images) {
     OIIO::ImageSpec spec(image.width, image.height, image.channel_count(), OIIO::TypeDesc::FLOAT);
     spec.channelnames = image.channels;
+    spec.attribute("compression", kFloatCompression);
     spec.attribute("oiio:ColorSpace", "linear");
     spec.attribute("oiio:subimagename", "plane" + std::to_string(specs.size()));
     for (const auto& [key, value] : image.attributes)
@@ -179,6 +191,9 @@ StatusOr<std::string> EncodeImage(const Image& image, const std::string& extensi
                  [](unsigned char c) { return std::tolower(c); });
   FRINGE_RETURN_IF_ERROR(CheckFormat(image, ext, "memory (" + ext + ")"));
   std::vector<unsigned char> buffer;
+  // Room for the uncompressed file at once: grown write by write, a
+  // 2048 x 2048 EXR took 0.12 s instead of 0.02.
+  buffer.reserve(image.pixels.size() * (ext == ".png" ? 2 : 4) + (64 << 10));
   OIIO::Filesystem::IOVecOutput proxy(buffer);
   FRINGE_RETURN_IF_ERROR(Write(image, ext, "memory" + ext, &proxy, options));
   return std::string(buffer.begin(), buffer.end());

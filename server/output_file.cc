@@ -4,6 +4,7 @@
 #include <cstdio>
 
 #include "figure.h"
+#include "fringe/base/scratch_pool.h"
 #include "image_file.h"
 
 namespace fringe::server {
@@ -84,19 +85,19 @@ Status CheckFileFormat(const std::string& format, const std::vector<std::string>
   return OkStatus();
 }
 
-StatusOr<std::string> RenderFile(const v1::Scene& scene, Image image, const std::string& format) {
+StatusOr<std::string> RenderFile(const v1::Scene& scene, Image* image, const std::string& format) {
   // Pixel centres, column 0 at the left, row 0 at the top (EXR keeps them;
   // TIFF and PNG drop them).
   const v1::Sensor& sensor = scene.sensor();
-  const double px = sensor.width() / std::max(1, image.width);
-  const double py = image.height > 1 ? sensor.height() / image.height : 0.0;
-  image.attributes = {{"fringe:sensorWidth", sensor.width()},
-                      {"fringe:sensorHeight", sensor.height()},
-                      {"fringe:xFirst", -0.5 * sensor.width() + 0.5 * px},
-                      {"fringe:xPitch", px},
-                      {"fringe:yFirst", image.height > 1 ? 0.5 * sensor.height() - 0.5 * py : 0.0},
-                      {"fringe:yPitch", -py}};
-  return EncodeImage(image, format);
+  const double px = sensor.width() / std::max(1, image->width);
+  const double py = image->height > 1 ? sensor.height() / image->height : 0.0;
+  image->attributes = {{"fringe:sensorWidth", sensor.width()},
+                       {"fringe:sensorHeight", sensor.height()},
+                       {"fringe:xFirst", -0.5 * sensor.width() + 0.5 * px},
+                       {"fringe:xPitch", px},
+                       {"fringe:yFirst", image->height > 1 ? 0.5 * sensor.height() - 0.5 * py : 0.0},
+                       {"fringe:yPitch", -py}};
+  return EncodeImage(*image, format);
 }
 
 SweepFile::SweepFile(const v1::SweepRequest& request, const v1::SweepInfo& info)
@@ -121,8 +122,10 @@ StatusOr<std::string> SweepFile::Finish() {
                             planes_.front().channel_count() == 1
                         ? std::vector<std::string>{"Y"}
                         : planes_.front().channels;
-  for (const Image& p : planes_) carpet.pixels.insert(carpet.pixels.end(), p.pixels.begin(),
-                                                      p.pixels.end());
+  for (Image& p : planes_) {
+    carpet.pixels.insert(carpet.pixels.end(), p.pixels.begin(), p.pixels.end());
+    GiveBack(std::move(p.pixels));
+  }
   SweepAttributes(request_, info_, &carpet);
   if (format == ".png") {
     // A figure: both axes in display units, and a colour bar.

@@ -23,7 +23,8 @@ Status CheckFileFormat(const std::string& format, const std::vector<std::string>
 // A rendered image of `scene` as a file: the sensor's axes as attributes
 // (fringe:sensorWidth, fringe:sensorHeight, fringe:xFirst, fringe:xPitch
 // from the left; fringe:yFirst, fringe:yPitch from the top, negative).
-StatusOr<std::string> RenderFile(const v1::Scene& scene, Image image, const std::string& format);
+// (Its attributes are set on `image`.)
+StatusOr<std::string> RenderFile(const v1::Scene& scene, Image* image, const std::string& format);
 
 // A sweep's planes gathered into the file of SweepRequest.file_format: a
 // line scene's carpet (a row a plane; PNG: a figure with both axes and a

@@ -13,6 +13,7 @@
 #include "convert.h"
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
+#include "fringe/base/scratch_pool.h"
 #include "fringe/phase_space/phase_space_picture.h"
 #include "fringe/phase_space/scene_wdf.h"
 #include "image_file.h"
@@ -287,15 +288,17 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   if (!SendChunks(image->pixels, request.omit_floats(), call, out)) {
     return Finish("Render", call, Seconds(start), Gone());
   }
-  const int width = image->width, height = image->height, channels = image->channels;
   if (!request.file_format().empty()) {
-    StatusOr<std::string> file =
-        RenderFile(request.scene(), FileImage(std::move(*image)), request.file_format());
+    Image file_image = FileImage(std::move(*image));
+    StatusOr<std::string> file = RenderFile(request.scene(), &file_image, request.file_format());
+    GiveBack(std::move(file_image.pixels));  // for the next render's pixels
     if (!file.ok()) return Finish("Render", call, Seconds(start), file.status());
     if (!SendFile(*file, "", call, out)) return Finish("Render", call, Seconds(start), Gone());
+  } else {
+    GiveBack(std::move(image->pixels));
   }
   spdlog::info("[{}] Render {}x{}x{} method={} dimension={} compute={:.3f}s total={:.3f}s via {}",
-               id, width, height, channels,
+               id, image->width, image->height, image->channels,
                MethodName(image->diagnostics.method), DimensionName(image->diagnostics.dimension),
                compute, Seconds(start), call.transport);
   return Finish("Render", call, Seconds(start), OkStatus());
@@ -489,7 +492,9 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
     gone = !out(r) || !SendChunks(img.pixels, request.omit_floats(), call, out);
     if (gone) return false;
     if (folder) {
-      StatusOr<std::string> png = SweepPlanePng(FileImage(std::move(img)));
+      Image plane = FileImage(std::move(img));
+      StatusOr<std::string> png = SweepPlanePng(plane);
+      GiveBack(std::move(plane.pixels));
       if (!png.ok()) {
         file_status = png.status();
         return false;
@@ -497,6 +502,8 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
       gone = !SendFile(*png, SweepPlaneName(index), call, out);
     } else if (file) {
       file->Add(FileImage(std::move(img)));
+    } else {
+      GiveBack(std::move(img.pixels));
     }
     return !gone;
   };

@@ -6,6 +6,8 @@
 
 #include <gtest/gtest.h>
 
+#include <vector>
+
 namespace fringe {
 namespace {
 
@@ -54,6 +56,38 @@ TEST(ScratchPool, ReusesWhatWasGivenBackWithinItsBound) {
   SetScratchPoolBytes(0);
   EXPECT_EQ(ScratchPoolIdleBytes(), 0u);
   SetScratchPoolBytes(256 * kMiB);  // the default, for the tests after
+}
+
+// An image's planes and pixels (issue 21): a large buffer given back is
+// taken again, within the same bound as the windows; small ones are not kept.
+TEST(ScratchPool, ImageBuffersAreReusedWithinTheSameBound) {
+  SetScratchPoolBytes(0);
+  SetScratchPoolBytes(8 * kMiB);
+  const std::size_t doubles = 4 * kMiB / sizeof(double), floats = 2 * kMiB / sizeof(float);
+  std::vector<double> plane = TakeDoubles(doubles);
+  std::vector<float> pixels = TakeFloats(floats);
+  ASSERT_EQ(plane.size(), doubles);
+  ASSERT_EQ(pixels.size(), floats);
+  const double* plane_at = plane.data();
+  const float* pixels_at = pixels.data();
+  GiveBack(std::move(plane));
+  GiveBack(std::move(pixels));
+  EXPECT_EQ(ScratchPoolIdleBytes(), 6 * kMiB);
+  {
+    ScratchBuffer window(2 * kPerMiB);  // the same bound: 8 MiB
+    EXPECT_EQ(ScratchPoolIdleBytes(), 6 * kMiB);
+  }  // 8 MiB idle now
+  std::vector<double> again = TakeDoubles(doubles - 1);
+  EXPECT_EQ(again.data(), plane_at);  // its pages, not new ones
+  EXPECT_EQ(again.size(), doubles - 1);
+  EXPECT_EQ(TakeFloats(floats).data(), pixels_at);
+  EXPECT_EQ(ScratchPoolIdleBytes(), 2 * kMiB);  // the window's
+  GiveBack(TakeFloats(1000));  // under 1 MiB: freed, not kept
+  EXPECT_EQ(ScratchPoolIdleBytes(), 2 * kMiB);
+  GiveBack(std::move(again));
+  GiveBack(TakeFloats(4 * kMiB / sizeof(float)));  // 2 + 4 + 4 > 8: the window (oldest) goes
+  EXPECT_EQ(ScratchPoolIdleBytes(), 8 * kMiB);
+  SetScratchPoolBytes(256 * kMiB);
 }
 
 }  // namespace

@@ -13,6 +13,7 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "fringe/base/aligned.h"
 
@@ -34,6 +35,17 @@ class ScratchBuffer {
  private:
   AlignedVector<Complex> samples_;
 };
+
+// An image's large buffers, reused across renders from the same pool and
+// bound (buffers of 1 MiB and more; smaller ones are allocated and freed as
+// usual): an n-element vector whose contents are unspecified, and its
+// return once done with (a buffer not given back is simply freed). A
+// repeated 2048 x 2048 render had spent half its time in memset and
+// first-touch page faults of fresh planes and pixels.
+std::vector<double> TakeDoubles(std::size_t n);
+std::vector<float> TakeFloats(std::size_t n);
+void GiveBack(std::vector<double>&& v);
+void GiveBack(std::vector<float>&& v);
 
 // The bound on idle bytes the pool keeps (default 256 MiB; 0: keep none).
 void SetScratchPoolBytes(std::size_t bytes);

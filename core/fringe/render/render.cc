@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "fringe/base/format.h"
+#include "fringe/base/scratch_pool.h"
 #include "fringe/planning/auto_sampling.h"
 #include "fringe/planning/regime.h"
 #include "fringe/planning/sampling.h"
@@ -243,7 +244,7 @@ StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, 
   for (int i = 0; i < spectrum.size(); ++i) {
     const std::vector<double> f =
         FreeAxisFactor(src, spectrum.wavelengths[static_cast<std::size_t>(i)], length, free);
-    std::vector<double> plane(static_cast<std::size_t>(planes.x.n) * planes.y.n);
+    std::vector<double> plane = TakeDoubles(static_cast<std::size_t>(planes.x.n) * planes.y.n);
     for (int iy = 0; iy < planes.y.n; ++iy) {
       for (int ix = 0; ix < planes.x.n; ++ix) {
         const int a = along_y ? iy : ix, b = along_y ? ix : iy;
@@ -292,7 +293,7 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
   for (int i = 0; i < spectrum.size(); ++i) {
     const auto& fx = rx.spectral[static_cast<std::size_t>(i)];
     const auto& fy = ry.spectral[static_cast<std::size_t>(i)];
-    std::vector<double> plane(static_cast<std::size_t>(planes.x.n) * planes.y.n);
+    std::vector<double> plane = TakeDoubles(static_cast<std::size_t>(planes.x.n) * planes.y.n);
     for (int iy = 0; iy < planes.y.n; ++iy)
       for (int ix = 0; ix < planes.x.n; ++ix)
         plane[static_cast<std::size_t>(iy) * planes.x.n + ix] =
@@ -821,8 +822,33 @@ StatusOr<RenderedImage> Compose(const SceneDesc& s, const Spectrum& spectrum,
       img.channel_names.push_back(FormatNumber(lambda * 1e9) + "nm");
   }
   img.channels = static_cast<int>(img.channel_names.size());
-  img.pixels.assign(static_cast<std::size_t>(img.width) * img.height * img.channels, 0.0f);
+  img.pixels = TakeFloats(static_cast<std::size_t>(img.width) * img.height * img.channels);
+  std::fill(img.pixels.begin(), img.pixels.end(), 0.0f);  // (warm pages when reused)
   const double cell = 1.0 / (kx * ky);
+  if (kx == 1 && ky == 1) {
+    // Point samples: row by row and plane by plane, the same sums in the
+    // same order as below (a 2048 x 2048 image had spent a quarter of its
+    // render here).
+    const std::size_t c_count = static_cast<std::size_t>(img.channels);
+    for (int row = 0; row < img.height; ++row) {
+      const int py = img.height - 1 - row;
+      float* out = &img.pixels[static_cast<std::size_t>(row) * img.width * c_count];
+      for (std::size_t i = 0; i < planes.spectral.size(); ++i) {
+        const double* in = &planes.spectral[i][static_cast<std::size_t>(py) * planes.x.n];
+        if (s.output == OutputKind::kSpectral) {
+          for (int px = 0; px < img.width; ++px) out[px * c_count + i] = static_cast<float>(in[px]);
+        } else if (c_count == 1) {
+          const double w = mix[i][0];
+          for (int px = 0; px < img.width; ++px) out[px] += static_cast<float>(w * in[px]);
+        } else {
+          for (int px = 0; px < img.width; ++px)
+            for (std::size_t c = 0; c < c_count; ++c)
+              out[px * c_count + c] += static_cast<float>(mix[i][c] * in[px]);
+        }
+      }
+    }
+    return img;
+  }
   for (int row = 0; row < img.height; ++row) {
     const int py = img.height - 1 - row;  // row 0 at the top: the largest y
     for (int px = 0; px < img.width; ++px) {
@@ -1768,6 +1794,7 @@ StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions&
   }
   Progress(o, "compose", 1);
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, Compose(s, spectrum, *result));
+  for (std::vector<double>& plane : result->spectral) GiveBack(std::move(plane));
   img.diagnostics = std::move(d);
   return img;
 }
