@@ -24,11 +24,31 @@ target_include_directories(fringe_channel PUBLIC ${CMAKE_CURRENT_SOURCE_DIR})
 target_link_libraries(fringe_channel PUBLIC fringe::core gRPC::grpc++ PRIVATE fringe_warnings)
 
 # fringe: the thin CLI client of fringe-server. No image library: the
-# server encodes EXR, TIFF and PNG files and the CLI writes their bytes, so
-# it starts in milliseconds (tests/build checks what it links).
+# server encodes EXR, TIFF and PNG files and the CLI writes their bytes.
+# gRPC, protobuf and abseil come from Debian's static archives (their -dev
+# packages ship them), so a call loads 9 shared libraries, not 57: `fringe
+# --version` takes 7 ms instead of 15, `fringe health` 14 instead of 22
+# (0.36-0.46 s with OpenImageIO). Its own libraries are linked as archives
+# (their usage requirements would bring the shared gRPC back, and two
+# protobufs in one process is undefined). tests/build checks what it loads.
+pkg_check_modules(GRPC_STATIC REQUIRED grpc++ protobuf)
+set(static_grpc ${GRPC_STATIC_STATIC_LIBRARIES})
+list(REMOVE_ITEM static_grpc ssl crypto dl z atomic pthread m rt)
+list(TRANSFORM static_grpc PREPEND "-l")
+find_package(OpenSSL REQUIRED)
+find_package(ZLIB REQUIRED)
+find_package(Threads REQUIRED)
 add_executable(fringe main.cc load.cc scene_file.cc)
-target_link_libraries(fringe PRIVATE fringe::proto fringe::channel fringe_output_path fringe_assets
-                      CLI11::CLI11 fringe_warnings)
+target_include_directories(fringe PRIVATE
+  $<TARGET_PROPERTY:fringe_proto,INTERFACE_INCLUDE_DIRECTORIES>
+  $<TARGET_PROPERTY:fringe_channel,INTERFACE_INCLUDE_DIRECTORIES>
+  $<TARGET_PROPERTY:fringe_assets,INTERFACE_INCLUDE_DIRECTORIES>)
+add_dependencies(fringe fringe_proto fringe_channel fringe_assets)
+target_link_libraries(fringe PRIVATE
+  $<TARGET_FILE:fringe_proto> $<TARGET_FILE:fringe_channel> $<TARGET_FILE:fringe_assets>
+  fringe_output_path CLI11::CLI11 fringe_warnings
+  -Wl,-Bstatic ${static_grpc} -Wl,-Bdynamic
+  OpenSSL::SSL OpenSSL::Crypto ZLIB::ZLIB ${CMAKE_DL_LIBS} Threads::Threads atomic)
 
 # fringe-demo: the core demo the README's main command runs.
 add_executable(fringe-demo core_demo.cc)

@@ -65,7 +65,7 @@ add_test(NAME build.core_has_no_transport_or_image_deps
 
 # The thin CLI loads no image library (issue 21).
 add_test(NAME build.cli_loads_no_image_library
-  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:fringe> -DMAX_LIBS=80
+  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:fringe> -DMAX_LIBS=16
           -P ${CMAKE_CURRENT_SOURCE_DIR}/build/check_cli_deps.cmake)
 
 # The demo runs end to end and writes its files.

@@ -67,3 +67,12 @@ target_link_libraries(fringe-bench-plan PRIVATE fringe_service fringe_warnings)
 add_test(NAME bench.plan_prints_spread
   COMMAND fringe-bench-plan --quick --examples ${PROJECT_SOURCE_DIR}/examples --only slit)
 set_tests_properties(bench.plan_prints_spread PROPERTIES PASS_REGULAR_EXPRESSION "predicted time within 3x")
+
+# Issue 21's round trip (whole processes: the CLI, a server, a numpy
+# Fresnel), small and once: that it runs and prints its ratios.
+add_test(NAME bench.roundtrip_prints_ratios
+  COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/tests/bench/roundtrip_bench.py
+          --bin ${CMAKE_BINARY_DIR}/bin --runs 1 --pixels 256)
+set_tests_properties(bench.roundtrip_prints_ratios PROPERTIES
+  ENVIRONMENT "PYTHONPATH=${FRINGE_PYTHON_DIR}" TIMEOUT 300
+  PASS_REGULAR_EXPRESSION "faster than numpy Fresnel through the CLI")

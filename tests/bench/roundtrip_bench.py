@@ -29,7 +29,8 @@ import time
 import numpy as np
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
-sys.path.insert(0, str(ROOT / "build" / "python"))
+if not os.environ.get("PYTHONPATH"):  # the build's client, unless given
+    sys.path.insert(0, str(ROOT / "build" / "python"))
 
 WAVELENGTH, DISTANCE, WIDTH, APERTURE = 550e-9, 0.1, 4e-3, 1e-3
 
@@ -68,15 +69,24 @@ def closed_form(x):
     return np.outer(line, line)
 
 
-def numpy_fresnel(pixels):
-    """LightPipes' Fresnel() in numpy: the field on the grid (the aperture's
-    cells), zero-padded to 2N x 2N, convolved by FFT with the Fresnel kernel
-    integrated over each cell (so the sampled field is exactly a sum of
-    cells); the intensity on the N x N grid."""
+def numpy_grid(pixels, lightpipes):
+    """The grid's points (m): the sensor's pixel centres, or LightPipes'
+    own nodes, (i - N/2) dx."""
+    dx = WIDTH / pixels
+    return (np.arange(pixels) - (0.5 * pixels if lightpipes else 0.5 * (pixels - 1))) * dx
+
+
+def numpy_fresnel(pixels, lightpipes):
+    """LightPipes' Fresnel() in numpy: the field on the grid, zero-padded
+    to 2N x 2N, convolved by FFT with the Fresnel kernel integrated over
+    each cell (exact for a field constant over cells); the intensity on the
+    N x N grid. lightpipes: the aperture as LightPipes' RectAperture samples
+    it, the nodes with |x| <= w/2 (513 cells for a 512-cell width); else on
+    the pixel centres, whose cells' edges fall on the aperture's (exact)."""
     n, dx = pixels, WIDTH / pixels
-    x = (np.arange(n) - 0.5 * (n - 1)) * dx
+    x = numpy_grid(pixels, lightpipes)
     field = np.zeros((2 * n, 2 * n), dtype=complex)
-    inside = np.abs(x) < APERTURE / 2
+    inside = np.abs(x) <= APERTURE / 2 + 1e-9 * dx
     field[:n, :n] = np.outer(inside, inside)
     # The kernel's cells: offsets m dx for m = -n..n-1, wrapped for the FFT.
     s = np.sqrt(2.0 / (WAVELENGTH * DISTANCE))
@@ -183,21 +193,26 @@ def main():
                 f32_walls = walls
         rendered = np.fromfile(raw, dtype="<f4").reshape(args.pixels, args.pixels)
 
-        x = (np.arange(args.pixels) - 0.5 * (args.pixels - 1)) * (WIDTH / args.pixels)
-        exact = closed_form(x)
-        runs = args.numpy_runs or min(args.runs, 3)
-        numpy_walls = []
-        for _ in range(runs):
-            t0 = time.perf_counter()
-            numpy_image = numpy_fresnel(args.pixels)
-            numpy_walls.append(time.perf_counter() - t0)
         # Rows of the image run from the top (y falls): flip to the grid's y.
-        fringe_error = relative_l2(rendered[::-1, :], exact)
-        numpy_error = relative_l2(numpy_image.T, exact)
+        fringe_error = relative_l2(rendered[::-1, :], closed_form(numpy_grid(args.pixels, False)))
+        row("  its error against the closed form (tolerance 1 %)", fringe_error, fringe_error)
+        runs = args.numpy_runs or min(args.runs, 3)
+        numpy_errors, numpy_walls = {}, []
+        for lightpipes in (True, False):
+            walls = []
+            for _ in range(runs):
+                t0 = time.perf_counter()
+                numpy_image = numpy_fresnel(args.pixels, lightpipes)
+                walls.append(time.perf_counter() - t0)
+            numpy_walls += walls
+            numpy_errors[lightpipes] = relative_l2(
+                numpy_image.T, closed_form(numpy_grid(args.pixels, lightpipes)))
+            row("numpy Fresnel, %s" % ("LightPipes' grid and aperture" if lightpipes
+                                       else "cells on the aperture's edges"),
+                min(walls), statistics.median(walls),
+                "error %.2e against the closed form (fringe's %.2e)"
+                % (numpy_errors[lightpipes], fringe_error))
         speedup = min(numpy_walls) / min(f32_walls)
-        row("numpy Fresnel (LightPipes' direct integration, 2N grid)", min(numpy_walls),
-            statistics.median(numpy_walls),
-            "error %.2e against the closed form; fringe's %.2e" % (numpy_error, fringe_error))
     finally:
         server.send_signal(signal.SIGTERM)
         server.wait(timeout=60)
@@ -210,8 +225,9 @@ def main():
     print("ratios: fringe --version %.1fx and fringe health %.1fx of true + round trip "
           "(target <= 10x); EXR round trip %.2f s for a target of %.2f s; "
           "%.1fx faster than numpy Fresnel through the CLI (target >= 10x), at %.2e error "
-          "against numpy's %.2e" % (version[0] / base, health[0] / base, exr_wall[0],
-                                    exr_wall[1], speedup, fringe_error, numpy_error))
+          "against its %.2e on LightPipes' grid (%.2e with cells on the aperture's edges)"
+          % (version[0] / base, health[0] / base, exr_wall[0], exr_wall[1], speedup,
+             fringe_error, numpy_errors[True], numpy_errors[False]))
     return 0
 
 

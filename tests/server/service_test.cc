@@ -11,11 +11,14 @@
 #include <sstream>
 #include <thread>
 
+#include <unistd.h>
+
 #include "convert.h"
 #include "fringe/render/sweep.h"
 #include "fringe/wave/closed_forms.h"
 #include "fringe/wave/fft.h"
 #include "grpc/health/v1/health.grpc.pb.h"
+#include "image_file.h"
 #include "json.h"
 #include "mask_cases.h"
 #include "test_server.h"
@@ -63,6 +66,168 @@ TEST(Service, RenderStreamsProgressThenTheFloatImageAndMatchesTheCore) {
   ASSERT_TRUE(core.ok());
   ASSERT_EQ(r.pixels.size(), core->pixels.size());
   for (std::size_t i = 0; i < r.pixels.size(); ++i) EXPECT_FLOAT_EQ(r.pixels[i], core->pixels[i]);
+}
+
+// Issue 21: the CLI's files made on the server. A render's file comes in
+// ordered chunks of at most 1 MiB after the floats, its pixels the floats
+// bit for bit; a folder sweep sends each plane's PNG after the plane; bad
+// formats are refused naming fileFormat before any work.
+struct FileStream {
+  grpc::Status status;
+  std::vector<std::pair<std::string, std::string>> files;  // name, bytes
+  std::vector<float> pixels;
+  int planes = 0;
+  bool ordered = true;  // chunk offsets contiguous, sizes agreed, <= 1 MiB
+};
+
+template <typename Response>
+void TakeFileChunk(const Response& r, FileStream* out, std::string* open) {
+  const v1::FileChunk& f = r.file();
+  out->ordered = out->ordered && f.offset() == static_cast<std::int64_t>(open->size()) &&
+                 f.data().size() <= (1u << 20) &&
+                 static_cast<std::int64_t>(open->size() + f.data().size()) <= f.size();
+  *open += f.data();
+  if (f.last()) {
+    out->ordered = out->ordered && static_cast<std::int64_t>(open->size()) == f.size();
+    out->files.emplace_back(f.name(), std::move(*open));
+    open->clear();
+  }
+}
+
+FileStream RenderFileOf(v1::Renderer::Stub& stub, const v1::Scene& scene,
+                        const std::string& format, bool omit_floats) {
+  grpc::ClientContext ctx;
+  v1::RenderRequest request;
+  *request.mutable_scene() = scene;
+  request.set_file_format(format);
+  request.set_omit_floats(omit_floats);
+  auto reader = stub.Render(&ctx, request);
+  FileStream out;
+  std::string open;
+  v1::RenderResponse r;
+  while (reader->Read(&r)) {
+    if (r.has_result()) out.pixels.resize(r.result().info().float_count());
+    if (r.has_chunk()) {
+      out.ordered = out.ordered && out.files.empty() && open.empty();  // floats first
+      std::memcpy(out.pixels.data() + r.chunk().offset(), r.chunk().data().data(),
+                  r.chunk().data().size());
+    }
+    if (r.has_file()) TakeFileChunk(r, &out, &open);
+  }
+  out.status = reader->Finish();
+  return out;
+}
+
+std::vector<float> DecodedPixels(const std::string& bytes, const std::string& ext) {
+  const fs::path path = fs::temp_directory_path() / ("fringe-file-test-" +
+                                                     std::to_string(::getpid()) + ext);
+  std::ofstream(path, std::ios::binary) << bytes;
+  StatusOr<Image> image = ReadImageFile(path.string());
+  fs::remove(path);
+  EXPECT_TRUE(image.ok()) << image.status().message();
+  return image.ok() ? image->pixels : std::vector<float>{};
+}
+
+TEST(Service, TheServerEncodesTheClisFilesAfterTheFloats) {
+  testing::TestServer server;
+  auto stub = server.Stub();
+  // 2048 x 600 floats: several chunks of floats and of the file.
+  const v1::Scene scene = SceneFromJson(R"({
+      "grating": {"rectAperture": {"width": 1e-3, "height": 1e-3}}, "distance": 0.1,
+      "method": "FRESNEL", "sensor": {"width": 4e-3, "height": 1.2e-3, "pixelsX": 2048,
+      "pixelsY": 600}})");
+  const FileStream exr = RenderFileOf(*stub, scene, ".exr", false);
+  ASSERT_TRUE(exr.status.ok()) << exr.status.error_message();
+  ASSERT_EQ(exr.files.size(), 1u);
+  EXPECT_TRUE(exr.ordered);
+  EXPECT_EQ(exr.files[0].first, "");
+  EXPECT_GT(exr.files[0].second.size(), 4u << 20);
+  EXPECT_EQ(exr.files[0].second.substr(0, 4), std::string("\x76\x2f\x31\x01", 4));  // EXR
+  ASSERT_EQ(exr.pixels.size(), 2048u * 600);
+  const std::vector<float> decoded = DecodedPixels(exr.files[0].second, ".exr");
+  ASSERT_EQ(decoded.size(), exr.pixels.size());
+  EXPECT_EQ(std::memcmp(decoded.data(), exr.pixels.data(), decoded.size() * sizeof(float)), 0);
+  // The file alone (the CLI's request), and TIFF the same floats.
+  const FileStream tif = RenderFileOf(*stub, scene, ".tif", true);
+  ASSERT_TRUE(tif.status.ok()) << tif.status.error_message();
+  EXPECT_TRUE(tif.pixels.empty());
+  ASSERT_EQ(tif.files.size(), 1u);
+  EXPECT_EQ(DecodedPixels(tif.files[0].second, ".tif"), decoded);
+  const FileStream png = RenderFileOf(*stub, scene, ".png", true);
+  ASSERT_EQ(png.files.size(), 1u);
+  EXPECT_EQ(png.files[0].second.substr(1, 3), "PNG");
+
+  // Refused before any work, naming the field.
+  const FileStream jpg = RenderFileOf(*stub, scene, ".jpg", true);
+  EXPECT_EQ(jpg.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(jpg.status.error_message().find(
+                "fileFormat must be \".exr\", \".tif\", \".tiff\" or \".png\", got \".jpg\""),
+            std::string::npos)
+      << jpg.status.error_message();
+  v1::Scene spectral = scene;
+  spectral.set_output(v1::SPECTRAL);
+  const FileStream sp = RenderFileOf(*stub, spectral, ".png", true);
+  EXPECT_EQ(sp.status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(sp.status.error_message().find("cannot hold a SPECTRAL image"), std::string::npos);
+
+  // A folder sweep: each plane's PNG, named, after the plane.
+  {
+    grpc::ClientContext ctx;
+    v1::SweepRequest request;
+    *request.mutable_scene() = SceneFromJson(R"({
+        "grating": {"slit": {"width": 1e-4}}, "distance": 0.05,
+        "sensor": {"width": 2e-3, "height": 1e-3, "pixelsX": 64, "pixelsY": 16}})");
+    request.mutable_axis()->set_parameter(v1::DISTANCE);
+    request.mutable_axis()->set_first(0.04);
+    request.mutable_axis()->set_last(0.05);
+    request.mutable_axis()->set_count(3);
+    request.set_file_format("/");
+    request.set_omit_floats(true);
+    auto reader = stub->RenderSweep(&ctx, request);
+    FileStream out;
+    std::string open;
+    std::vector<int> planes_before_file;
+    v1::SweepResponse r;
+    while (reader->Read(&r)) {
+      if (r.has_plane()) ++out.planes;
+      if (r.has_file()) {
+        TakeFileChunk(r, &out, &open);
+        if (r.file().last()) planes_before_file.push_back(out.planes);
+      }
+    }
+    ASSERT_TRUE(reader->Finish().ok());
+    EXPECT_TRUE(out.ordered);
+    ASSERT_EQ(out.files.size(), 3u);
+    EXPECT_EQ(out.files[1].first, "plane-0001.png");
+    EXPECT_EQ(planes_before_file, (std::vector<int>{1, 2, 3}));
+    // A 2D sweep's one file is a stack: EXR only.
+    grpc::ClientContext ctx2;
+    request.set_file_format(".png");
+    auto refused = stub->RenderSweep(&ctx2, request);
+    while (refused->Read(&r)) {
+    }
+    const grpc::Status status = refused->Finish();
+    EXPECT_EQ(status.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+    EXPECT_NE(status.error_message().find("a 2D sweep's file is a stack"), std::string::npos)
+        << status.error_message();
+  }
+  // The WDF's file and its picture are one or the other.
+  v1::WdfRequest wdf;
+  *wdf.mutable_scene() = SceneFromJson(kGratingScene);
+  wdf.set_file_format(".exr");
+  v1::WdfResponse reply;
+  {
+    grpc::ClientContext ctx;
+    ASSERT_TRUE(stub->ComputeWdf(&ctx, wdf, &reply).ok());
+    EXPECT_TRUE(reply.values().empty());
+    EXPECT_EQ(DecodedPixels(reply.file(), ".exr").size(),
+              static_cast<std::size_t>(reply.samples_x()) * reply.samples_u());
+  }
+  wdf.set_picture(true);
+  grpc::ClientContext ctx;
+  const grpc::Status both = stub->ComputeWdf(&ctx, wdf, &reply);
+  EXPECT_EQ(both.error_code(), grpc::StatusCode::INVALID_ARGUMENT);
+  EXPECT_NE(both.error_message().find("fileFormat and picture are both given"), std::string::npos);
 }
 
 // The dry run over gRPC: the plan in milliseconds, nothing rendered or
