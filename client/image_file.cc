@@ -20,10 +20,14 @@
 namespace fringe {
 namespace {
 
-// Float files are stored uncompressed: zip saved 4 % of a 2048 x 2048
-// render's EXR (its mantissas are noise to deflate) and cost 0.19 s of the
-// 0.25 s it took to encode (issue 21's round trip).
-constexpr const char* kFloatCompression = "none";
+// Float files are zip-compressed as before, but from 2^20 samples (4 MiB)
+// uncompressed: zip saved 1-4 % of a 2D render's EXR (its mantissas are
+// noise to deflate) and cost 0.19 s of the 0.25 s a 2048 x 2048 one took to
+// encode (issue 21's round trip). Small files, where zip pays (a line
+// scene's repeated rows: 13x), keep it.
+const char* FloatCompression(const Image& image) {
+  return image.pixels.size() >= (std::size_t{1} << 20) ? "none" : "zip";
+}
 
 // The PNG's 16-bit samples.
 std::vector<std::uint16_t> ToneMap(const Image& image, const WriteImageOptions& options) {
@@ -76,7 +80,7 @@ Status Write(const Image& image, const std::string& ext, const std::string& name
     spec.attribute("png:compressionLevel", 1);
   }
   if (!png) {
-    spec.attribute("compression", kFloatCompression);
+    spec.attribute("compression", FloatCompression(image));
     spec.attribute("oiio:ColorSpace", "linear");
     for (const auto& [key, value] : image.attributes)
       spec.attribute(key, OIIO::TypeDesc::DOUBLE, &value);
@@ -144,7 +148,7 @@ StatusOr<std::string> EncodeImageStack(const std::vector<Image>& images) {
   for (const Image& image : images) {
     OIIO::ImageSpec spec(image.width, image.height, image.channel_count(), OIIO::TypeDesc::FLOAT);
     spec.channelnames = image.channels;
-    spec.attribute("compression", kFloatCompression);
+    spec.attribute("compression", FloatCompression(image));
     spec.attribute("oiio:ColorSpace", "linear");
     spec.attribute("oiio:subimagename", "plane" + std::to_string(specs.size()));
     for (const auto& [key, value] : image.attributes)
@@ -178,9 +182,12 @@ StatusOr<std::string> EncodeImageStack(const std::vector<Image>& images) {
     }
   }
   if (!out->close()) return InternalError("cannot close a multi-part EXR: " + out->geterror());
-  std::ifstream in(name, std::ios::binary);
-  std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-  if (!in && !in.eof()) return InternalError("cannot read back the multi-part EXR " + name);
+  std::ifstream in(name, std::ios::binary | std::ios::ate);
+  std::string bytes(static_cast<std::size_t>(std::max<std::streamoff>(0, in.tellg())), '\0');
+  in.seekg(0);
+  if (!in.read(bytes.data(), static_cast<std::streamsize>(bytes.size()))) {
+    return InternalError("cannot read back the multi-part EXR " + name);
+  }
   return bytes;
 }
 

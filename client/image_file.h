@@ -1,6 +1,6 @@
 // Writing images to files: EXR and TIFF keep the float channels as they are
-// (uncompressed: deflate gained 4 % and cost most of the encode); PNG is
-// 16-bit, tone-mapped for viewing (linear images: scaled so the
+// (zip-compressed; from 2^20 samples uncompressed: deflate gained 1-4 % there
+// and cost most of the encode); PNG is 16-bit, tone-mapped for viewing (linear images: scaled so the
 // brightest pixel, or `white`, maps to 1, then sRGB-encoded; display images:
 // quantised as they are). The format follows the file's extension.
 #pragma once

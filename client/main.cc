@@ -19,6 +19,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <optional>
 #include <sstream>
 #include <vector>
 
@@ -207,32 +208,29 @@ bool WriteFloats(const std::string& out, const std::vector<float>& pixels) {
                                           pixels.size() * sizeof(float)));
 }
 
-// A file the server made, gathered from its chunks: false (said) for a
-// chunk outside it or a file that did not arrive whole.
-class ReceivedFile {
- public:
-  bool Add(const v1::FileChunk& f) {
-    if (f.offset() != static_cast<std::int64_t>(bytes_.size()) || f.size() < 0 ||
-        static_cast<std::int64_t>(bytes_.size() + f.data().size()) > f.size()) {
-      std::cerr << "fringe: the server sent a file chunk out of order\n";
-      return false;
-    }
-    if (bytes_.empty()) bytes_.reserve(static_cast<std::size_t>(f.size()));
-    bytes_ += f.data();
-    whole_ = f.last();
-    return true;
-  }
-  bool whole() const { return whole_; }
-  const std::string& bytes() const { return bytes_; }
-  void Clear() {
-    bytes_.clear();
-    whole_ = false;
-  }
+// One chunk of a server-made file into `file`; the exit code where it
+// fails (said): the server's fault, or the output's.
+int AddChunk(const v1::FileChunk& f, fringe::ReceivedFile* file) {
+  const fringe::Status s = file->Add(f.offset(), f.data(), f.last(), f.size(), f.name());
+  if (s.ok()) return kOk;
+  std::cerr << "fringe: " << s.message() << "\n";
+  return s.code() == fringe::StatusCode::kDataLoss ? kServer : kOutput;
+}
 
- private:
-  std::string bytes_;
-  bool whole_ = false;
-};
+// A server-made file renamed into place; the exit code. A server that sent
+// none may predate fileFormat (it ignores the field): said, with its version.
+int CommitFile(fringe::ReceivedFile* file, const std::string& server_version) {
+  if (!file->started()) {
+    std::cerr << "fringe: the server (version " << (server_version.empty() ? "?" : server_version)
+              << ") sent no file: one before " << FRINGE_VERSION
+              << " does not make them; write .f32, or upgrade it\n";
+    return kServer;
+  }
+  const fringe::Status s = file->Commit();
+  if (s.ok()) return kOk;
+  std::cerr << "fringe: " << s.message() << "\n";
+  return s.code() == fringe::StatusCode::kFailedPrecondition ? kServer : kOutput;
+}
 
 // A chunk's floats into `pixels` at its offset; false (said) for one outside them.
 bool CopyChunk(const v1::ImageChunk& ch, std::vector<float>* pixels) {
@@ -265,7 +263,7 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
   v1::RenderResponse r;
   v1::RenderResult result;
   std::vector<float> pixels;
-  ReceivedFile file;
+  fringe::ReceivedFile file(out);
   ProgressBar bar;
   while (reader->Read(&r)) {
     if (r.has_progress()) {
@@ -276,17 +274,17 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
     } else if (r.has_chunk()) {
       if (!CopyChunk(r.chunk(), &pixels)) return kServer;
     } else if (r.has_file()) {
-      if (!file.Add(r.file())) return kServer;
+      if (const int rc = AddChunk(r.file(), &file); rc != kOk) return rc;
     }
   }
   bar.Done();
   const grpc::Status status = reader->Finish();
   if (!status.ok()) return Fail(status, c);
-  if (!floats && !file.whole()) {
-    std::cerr << "fringe: the server's " << request.file_format() << " file did not arrive whole\n";
-    return kServer;
+  if (floats) {
+    if (!WriteFloats(out, pixels)) return kOutput;
+  } else if (const int rc = CommitFile(&file, result.metadata().server_version()); rc != kOk) {
+    return rc;
   }
-  if (!(floats ? WriteFloats(out, pixels) : WriteBytes(out, file.bytes()))) return kOutput;
   const int width = result.info().width(), height = result.info().height();
   if (c.json) {
     std::string names;
@@ -431,9 +429,12 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
   v1::SweepPlane plane;
   v1::SweepSummary summary;
   std::vector<float> pixels, carpet;
-  ReceivedFile file;
-  int planes = 0;
-  bool written_ok = true, whole = false;
+  // The sweep's one file, or in a folder each plane's, named by the plane
+  // it follows (the server's name must be that name).
+  std::optional<fringe::ReceivedFile> file;
+  if (!floats && !folder) file.emplace(out);
+  int planes = 0, plane_files = 0;
+  std::string server_version;
   ProgressBar bar;
   while (reader->Read(&r)) {
     if (r.has_progress()) {
@@ -443,24 +444,32 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
       if (c.json) std::cout << v1::ToJson(info);
     } else if (r.has_plane()) {
       if (floats && planes > 0) carpet.insert(carpet.end(), pixels.begin(), pixels.end());
+      if (folder && planes > plane_files) {
+        std::cerr << "fringe: the server sent no file for plane " << plane.index() << "\n";
+        return kServer;
+      }
       plane = r.plane();
+      server_version = plane.metadata().server_version();
       pixels.assign(static_cast<std::size_t>(plane.info().float_count()), 0.0f);
       PrintWarnings(plane.metadata());
       ++planes;
+      if (folder) {
+        char name[32];
+        std::snprintf(name, sizeof name, "plane-%04d.png", plane.index());
+        file.emplace(out + name, name);
+      }
     } else if (r.has_chunk()) {
       if (!CopyChunk(r.chunk(), &pixels)) return kServer;
     } else if (r.has_file()) {
-      if (!file.Add(r.file())) return kServer;
-      if (file.whole()) {
-        // A folder's plane file (its name the server's, checked), or the sweep's one file.
-        const std::string& name = r.file().name();
-        if (folder && (name.empty() || name.find('/') != std::string::npos || name[0] == '.')) {
-          std::cerr << "fringe: the server named a plane file '" << name << "'\n";
-          return kServer;
-        }
-        written_ok = WriteBytes(folder ? out + name : out, file.bytes()) && written_ok;
-        whole = true;
-        file.Clear();
+      if (!file) {
+        std::cerr << "fringe: the server sent a file where none was asked for\n";
+        return kServer;
+      }
+      if (const int rc = AddChunk(r.file(), &*file); rc != kOk) return rc;
+      if (folder && file->whole()) {
+        if (const int rc = CommitFile(&*file, server_version); rc != kOk) return rc;
+        ++plane_files;
+        file.reset();
       }
     } else if (r.has_summary()) {
       summary = r.summary();
@@ -470,12 +479,17 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
   bar.Done();
   const grpc::Status status = reader->Finish();
   if (!status.ok()) return Fail(status, c);
-  if (floats) written_ok = WriteFloats(out, carpet);
-  if (!floats && !whole) {
-    std::cerr << "fringe: the server sent no file for " << out << "\n";
-    return kServer;
+  if (floats) {
+    if (!WriteFloats(out, carpet)) return kOutput;
+  } else if (folder) {
+    if (plane_files != planes) {
+      std::cerr << "fringe: the server sent " << plane_files << " plane files for " << planes
+                << " planes" << (planes > 0 ? " (version " + server_version + ")" : "") << "\n";
+      return kServer;
+    }
+  } else if (const int rc = CommitFile(&*file, server_version); rc != kOk) {
+    return rc;
   }
-  if (!written_ok) return kOutput;
   if (c.json) std::cout << v1::ToJson(summary);
   std::cerr << "fringe: wrote " << out << " (" << planes << " planes of " << info.field() << ", "
             << v1::Method_Name(info.method()) << ", " << summary.timings().compute_seconds()

@@ -1,5 +1,6 @@
 #include "output_path.h"
 
+#include <sys/stat.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -7,7 +8,8 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
-#include <fstream>
+#include <cstdio>
+#include <cstdlib>
 
 namespace fringe {
 
@@ -49,25 +51,91 @@ Status CheckOutputPath(const std::string& path, bool spectral,
 }
 
 Status WriteFileAtomically(const std::string& path, std::string_view bytes) {
-  const std::filesystem::path target(path);
-  const std::filesystem::path part =
-      target.parent_path() / (".fringe-" + std::to_string(getpid()) + "-" +
-                              target.filename().string() + ".part");
-  std::ofstream f(part, std::ios::binary);
-  f.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  f.close();
-  std::error_code ec;
-  if (!f) {
-    const int error = errno;
-    std::filesystem::remove(part, ec);
-    return InternalError("cannot write " + path + ": " + std::strerror(error));
+  ReceivedFile file(path);
+  FRINGE_RETURN_IF_ERROR(file.Add(0, bytes, true, static_cast<long long>(bytes.size()), ""));
+  return file.Commit();
+}
+
+ReceivedFile::ReceivedFile(std::string path, std::string expected_name)
+    : path_(std::move(path)), expected_name_(std::move(expected_name)) {}
+
+ReceivedFile::~ReceivedFile() {
+  if (fd_ >= 0) close(fd_);
+  if (!part_.empty() && !committed_) std::remove(part_.c_str());
+}
+
+Status ReceivedFile::Add(long long offset, std::string_view data, bool last, long long size,
+                         const std::string& name) {
+  const auto lost = [&](const std::string& why) {
+    failed_ = true;  // and never committed
+    return Status(StatusCode::kDataLoss, "the server's file for " + path_ + ": " + why);
+  };
+  if (whole_) return lost("a chunk after its last");
+  if (name != expected_name_) {
+    return lost("named '" + name + "' where '" + expected_name_ + "' was expected");
   }
-  std::filesystem::rename(part, target, ec);
-  if (ec) {
-    std::error_code ignored;
-    std::filesystem::remove(part, ignored);
-    return InternalError("cannot write " + path + ": " + ec.message());
+  if (size < 0 || size > kMaxReceivedFileBytes) {
+    return lost("a size of " + std::to_string(size) + " bytes, over the " +
+                std::to_string(kMaxReceivedFileBytes >> 20) + " MiB a file may have");
   }
+  if (size_ >= 0 && size != size_) return lost("its size changed between chunks");
+  size_ = size;
+  if (offset != received_) return lost("a chunk out of order");
+  const long long end = received_ + static_cast<long long>(data.size());
+  if (end > size_ || (last && end != size_)) {
+    return lost("chunks that do not end at its size (" + std::to_string(end) + " of " +
+                std::to_string(size_) + " bytes)");
+  }
+  if (fd_ < 0) {
+    // Created exclusively (no file, and no link, of that name is followed),
+    // in the target's folder so that the rename stays on one file system.
+    const std::filesystem::path target(path_);
+    const std::filesystem::path folder =
+        target.parent_path().empty() ? std::filesystem::path(".") : target.parent_path();
+    std::string part = (folder / (".fringe-" + target.filename().string() + "-XXXXXX")).string();
+    fd_ = mkstemp(part.data());
+    if (fd_ < 0) {
+      failed_ = true;
+      return InternalError("cannot write " + path_ + ": " + std::strerror(errno));
+    }
+    part_ = std::move(part);
+    const mode_t mask = umask(0);
+    umask(mask);
+    (void)fchmod(fd_, 0666 & ~mask);  // mkstemp's 0600, as a plain file would be
+  }
+  for (std::size_t at = 0; at < data.size();) {
+    const ssize_t n = write(fd_, data.data() + at, data.size() - at);
+    if (n < 0 && errno == EINTR) continue;
+    if (n <= 0) {
+      failed_ = true;
+      return InternalError("cannot write " + path_ + ": " + std::strerror(errno));
+    }
+    at += static_cast<std::size_t>(n);
+  }
+  received_ = end;
+  whole_ = last;
+  return OkStatus();
+}
+
+Status ReceivedFile::Commit() {
+  if (failed_) {
+    return Status(StatusCode::kFailedPrecondition,
+                  "the server's file for " + path_ + " was refused: not written");
+  }
+  if (!whole_) {
+    return Status(StatusCode::kFailedPrecondition,
+                  "the server's file for " + path_ + " did not arrive whole (" +
+                      std::to_string(received_) + " of " + std::to_string(size_) + " bytes)");
+  }
+  if (close(fd_) != 0) {
+    fd_ = -1;
+    return InternalError("cannot write " + path_ + ": " + std::strerror(errno));
+  }
+  fd_ = -1;
+  if (std::rename(part_.c_str(), path_.c_str()) != 0) {
+    return InternalError("cannot write " + path_ + ": " + std::strerror(errno));
+  }
+  committed_ = true;
   return OkStatus();
 }
 

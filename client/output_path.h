@@ -29,4 +29,37 @@ Status CheckOutputPath(const std::string& path, bool spectral,
 // INTERNAL naming the path and the reason where it cannot.
 Status WriteFileAtomically(const std::string& path, std::string_view bytes);
 
+// The largest file a server may send (a sweep's stack is bounded at 1 GiB).
+inline constexpr long long kMaxReceivedFileBytes = 1LL << 30;
+
+// A file the server makes, received chunk by chunk and written as it comes
+// to a temporary file in the target's folder (created exclusively, with
+// mkstemp), renamed over the target by Commit once whole; an unfinished
+// one's temporary is removed. Every chunk is checked: offsets contiguous,
+// one size and one name throughout (the name the caller expects), the size
+// within kMaxReceivedFileBytes, the last chunk ending at the size.
+class ReceivedFile {
+ public:
+  ReceivedFile(std::string path, std::string expected_name = "");
+  ~ReceivedFile();
+  ReceivedFile(const ReceivedFile&) = delete;
+  ReceivedFile& operator=(const ReceivedFile&) = delete;
+
+  // DATA_LOSS saying what is wrong with the chunk; INTERNAL where the
+  // temporary file cannot be made or written.
+  Status Add(long long offset, std::string_view data, bool last, long long size,
+             const std::string& name);
+  bool started() const { return fd_ >= 0 || received_ > 0; }
+  bool whole() const { return whole_; }
+  // Renames the whole file over the path (FAILED_PRECONDITION if not whole,
+  // or after any refused chunk).
+  Status Commit();
+
+ private:
+  std::string path_, expected_name_, part_;
+  int fd_ = -1;
+  long long received_ = 0, size_ = -1;
+  bool whole_ = false, committed_ = false, failed_ = false;
+};
+
 }  // namespace fringe

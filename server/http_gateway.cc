@@ -102,6 +102,7 @@ std::map<std::string, Procedure> Procedures(ServiceCore* core) {
         const Status s = core->Render(req, call, [&r](const v1::RenderResponse& m) {
           if (m.has_result()) *r.mutable_result() = m.result();
           if (m.has_chunk()) r.mutable_data()->append(m.chunk().data());
+          if (m.has_file()) r.mutable_file()->append(m.file().data());
           return true;
         });
         if (s.ok()) *reply = v1::ToJson(r, true);

@@ -122,6 +122,7 @@ StatusOr<std::string> SweepFile::Finish() {
                             planes_.front().channel_count() == 1
                         ? std::vector<std::string>{"Y"}
                         : planes_.front().channels;
+  carpet.pixels.reserve(planes_.size() * planes_.front().pixels.size());
   for (Image& p : planes_) {
     carpet.pixels.insert(carpet.pixels.end(), p.pixels.begin(), p.pixels.end());
     GiveBack(std::move(p.pixels));

@@ -1,8 +1,9 @@
 // The fringe CLI's output files, made on the server (issue 21): the CLI
 // writes the bytes it receives and links no image library. Each file is
-// what `fringe render|sweep|wdf -o OUT` wrote before: EXR and TIFF hold the
-// float channels (EXR also the axes as fringe:* attributes), PNG is the
-// display image.
+// what `fringe render|sweep|wdf -o OUT` wrote before (pixels, channels,
+// attributes; image_file.h says which are now stored uncompressed): EXR and
+// TIFF hold the float channels (EXR also the axes as fringe:* attributes),
+// PNG is the display image.
 #pragma once
 
 #include <string>

@@ -171,7 +171,7 @@ Image FileImage(RenderedImage&& image) {
   return out;
 }
 
-const std::vector<std::string> kFileFormats = {".exr", ".tif", ".tiff", ".png"};
+const std::vector<std::string>& kFileFormats = kImageExtensions;  // the CLI's (output_path.h)
 // A sweep's carpet or stack is held whole until its last plane.
 constexpr std::size_t kMaxSweepFileBytes = std::size_t{1} << 30;
 
@@ -418,6 +418,17 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
     return fail(InvalidArgumentError(
         "fileFormat \"/\" (a PNG a plane) cannot hold a SPECTRAL sweep: ask for \".exr\""));
   }
+  if (!format.empty() && !folder && !request.plan_only()) {
+    // The file is held whole until the last plane: refused before any work.
+    const double bytes = 4.0 * scene->sensor.pixels_x * scene->sensor.pixels_y *
+                         OutputChannels(*scene) * axis.count;
+    if (bytes > kMaxSweepFileBytes) {
+      return fail(ResourceExhaustedError(
+          "the sweep's file would hold " + std::to_string(static_cast<long long>(bytes)) +
+          " bytes of planes, over the server's " + std::to_string(kMaxSweepFileBytes >> 20) +
+          " MiB: ask for fileFormat \"/\" (a PNG a plane) or fewer planes"));
+    }
+  }
   // The sweep holds one render slot for all its planes; a dry run none.
   std::optional<Admission> slot;
   if (!request.plan_only()) {
@@ -452,15 +463,6 @@ Status ServiceCore::RenderSweep(const v1::SweepRequest& request, Call& call,
                                                  : static_cast<std::int64_t>(plane->width()) *
                                                        plane->height() * plane->channels());
     if (!format.empty() && !folder && !request.plan_only()) {
-      // The file is held whole until the last plane.
-      const double bytes = 4.0 * c.width * c.height * c.channels * axis.count;
-      if (bytes > kMaxSweepFileBytes) {
-        file_status = ResourceExhaustedError(
-            "the sweep's file would hold " + std::to_string(static_cast<long long>(bytes)) +
-            " bytes of planes, over the server's " + std::to_string(kMaxSweepFileBytes >> 20) +
-            " MiB: ask for fileFormat \"/\" (a PNG a plane) or fewer planes");
-        return false;
-      }
       sent_info = *info;
       file.emplace(request, sent_info);
     }

@@ -51,7 +51,7 @@ add_executable(fringe_core_tests
 target_link_libraries(fringe_core_tests PRIVATE fringe::core GTest::gtest_main GTest::gmock fringe_warnings)
 gtest_discover_tests(fringe_core_tests DISCOVERY_TIMEOUT 60)
 
-add_executable(fringe_image_io_tests client/image_file_test.cc)
+add_executable(fringe_image_io_tests client/image_file_test.cc client/output_path_test.cc)
 target_include_directories(fringe_image_io_tests PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/server)
 target_link_libraries(fringe_image_io_tests PRIVATE fringe::image_io ZLIB::ZLIB GTest::gtest_main fringe_warnings)
 gtest_discover_tests(fringe_image_io_tests DISCOVERY_TIMEOUT 60)
@@ -63,10 +63,16 @@ add_test(NAME build.core_has_no_transport_or_image_deps
           -DBINARY=$<TARGET_FILE:fringe_core_tests>
           -P ${CMAKE_CURRENT_SOURCE_DIR}/build/check_core_deps.cmake)
 
-# The thin CLI loads no image library (issue 21).
+# The thin CLI loads no image library (issue 21), and where it is linked
+# statically no shared gRPC either.
+if(FRINGE_STATIC_CLI)
+  set(cli_max_libs 16)
+else()
+  set(cli_max_libs 80)
+endif()
 add_test(NAME build.cli_loads_no_image_library
-  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:fringe> -DMAX_LIBS=16
-          -P ${CMAKE_CURRENT_SOURCE_DIR}/build/check_cli_deps.cmake)
+  COMMAND ${CMAKE_COMMAND} -DBINARY=$<TARGET_FILE:fringe> -DMAX_LIBS=${cli_max_libs}
+          -DSTATIC=${FRINGE_STATIC_CLI} -P ${CMAKE_CURRENT_SOURCE_DIR}/build/check_cli_deps.cmake)
 
 # The demo runs end to end and writes its files.
 add_test(NAME demo.core_demo_writes_outputs

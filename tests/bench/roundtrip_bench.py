@@ -123,6 +123,8 @@ def main():
     parser.add_argument("--pixels", type=int, default=2048)
     parser.add_argument("--numpy-runs", type=int, default=None,
                         help="runs of the numpy Fresnel (default: min(runs, 3))")
+    parser.add_argument("--server-threads", type=int, default=0,
+                        help="the server's --threads (0: all cores; numpy's FFT uses one)")
     args = parser.parse_args()
     import fringe
 
@@ -130,7 +132,8 @@ def main():
     work = pathlib.Path(tempfile.mkdtemp(prefix="fringe-roundtrip-"))
     server = subprocess.Popen([str(bin_dir / "fringe-server"), "--listen", "127.0.0.1:0",
                                "--port-file", str(work / "port"), "--cache-dir",
-                               str(work / "cache")], stderr=subprocess.DEVNULL)
+                               str(work / "cache"), "--threads", str(args.server_threads)],
+                              stderr=subprocess.DEVNULL)
     try:
         for _ in range(600):
             if (work / "port").exists() and (work / "port").read_text().strip():
@@ -188,7 +191,7 @@ def main():
                 "(target <= 2x)" % (computes[ext][0], computes[ext][1],
                                     statistics.median(walls) / (computes[ext][1] + 0.1)))
             if ext == ".exr":
-                exr_wall = statistics.median(walls), target
+                exr_wall = statistics.median(walls), target, 2 * computes[ext][1] + 0.1
             if ext == ".f32":
                 f32_walls = walls
         rendered = np.fromfile(raw, dtype="<f4").reshape(args.pixels, args.pixels)
@@ -222,12 +225,21 @@ def main():
     for name, lo, med, note in rows:
         print("%-58s %9.4f %9.4f  %s" % (name, lo, med, note))
     print()
+    def verdict(ok):
+        return "PASS" if ok else "FAIL"
+
     print("ratios: fringe --version %.1fx and fringe health %.1fx of true + round trip "
-          "(target <= 10x); EXR round trip %.2f s for a target of %.2f s; "
-          "%.1fx faster than numpy Fresnel through the CLI (target >= 10x), at %.2e error "
-          "against its %.2e on LightPipes' grid (%.2e with cells on the aperture's edges)"
-          % (version[0] / base, health[0] / base, exr_wall[0], exr_wall[1], speedup,
-             fringe_error, numpy_errors[True], numpy_errors[False]))
+          "(target <= 10x: %s, %s); EXR round trip %.2f s (median) for 2 x (compute + 0.1 s) "
+          "= %.2f s: %s, or 2 x compute + 0.1 s = %.2f s: %s; "
+          "%.1fx faster than numpy Fresnel through the CLI, .f32 minimum against numpy's "
+          "minimum (target >= 10x: %s), at %.2e error against its %.2e on LightPipes' grid "
+          "(%.2e with cells on the aperture's edges); the server on %s thread(s), numpy's FFT "
+          "on one"
+          % (version[0] / base, health[0] / base, verdict(version[0] / base <= 10),
+             verdict(health[0] / base <= 10), exr_wall[0], exr_wall[1],
+             verdict(exr_wall[0] <= exr_wall[1]), exr_wall[2], verdict(exr_wall[0] <= exr_wall[2]),
+             speedup, verdict(speedup >= 10), fringe_error, numpy_errors[True],
+             numpy_errors[False], args.server_threads or os.cpu_count()))
     return 0
 
 

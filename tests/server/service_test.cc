@@ -14,6 +14,7 @@
 #include <unistd.h>
 
 #include "convert.h"
+#include "fringe/base/scratch_pool.h"
 #include "fringe/render/sweep.h"
 #include "fringe/wave/closed_forms.h"
 #include "fringe/wave/fft.h"
@@ -156,6 +157,20 @@ TEST(Service, TheServerEncodesTheClisFilesAfterTheFloats) {
   const FileStream png = RenderFileOf(*stub, scene, ".png", true);
   ASSERT_EQ(png.files.size(), 1u);
   EXPECT_EQ(png.files[0].second.substr(1, 3), "PNG");
+  // Another scene of the same size takes the first one's pooled buffers:
+  // its floats equal a render with the pool emptied first.
+  v1::Scene other = scene;
+  other.mutable_grating()->mutable_rect_aperture()->set_width(0.4e-3);
+  const Rendered pooled = Render(*stub, other);
+  ASSERT_TRUE(pooled.status.ok());
+  SetScratchPoolBytes(0);
+  auto fresh = RenderScene(*server::SceneFromProto(other), {});
+  SetScratchPoolBytes(std::size_t{256} << 20);
+  ASSERT_TRUE(fresh.ok());
+  ASSERT_EQ(pooled.pixels.size(), fresh->pixels.size());
+  EXPECT_EQ(std::memcmp(pooled.pixels.data(), fresh->pixels.data(),
+                        fresh->pixels.size() * sizeof(float)), 0);
+  EXPECT_NE(pooled.pixels, exr.pixels);
 
   // Refused before any work, naming the field.
   const FileStream jpg = RenderFileOf(*stub, scene, ".jpg", true);

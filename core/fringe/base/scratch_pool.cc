@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cstdint>
+#include <limits>
 #include <list>
 #include <mutex>
 #include <new>
@@ -114,10 +115,23 @@ V Take(std::size_t n) {
 template <class V>
 void GiveBackTo(V&& v) {
   const std::size_t bytes = BytesOf(v);
-  const std::size_t bound = g_bound.load();
-  if (bytes < kPooledBytes<V> || bytes > bound) return;  // freed here
+  if (bytes < kPooledBytes<V>) {
+    v = V();  // freed here
+    return;
+  }
+#ifndef NDEBUG
+  // Debug and sanitizer builds: a taker that reads before it writes sees NaN.
+  if constexpr (!std::is_same_v<V, AlignedVector<Complex>>) {
+    std::fill(v.begin(), v.end(), std::numeric_limits<typename V::value_type>::quiet_NaN());
+  }
+#endif
   Pools& pools = Shared();
   std::lock_guard lock(pools.mu);
+  const std::size_t bound = g_bound.load();
+  if (bytes > bound) {
+    v = V();
+    return;
+  }
   std::list<Idle<V>>& idle = pools.Of<V>();
   try {
     idle.push_front(Idle<V>{++pools.returns, std::move(v)});

@@ -836,7 +836,8 @@ StatusOr<RenderedImage> Compose(const SceneDesc& s, const Spectrum& spectrum,
       for (std::size_t i = 0; i < planes.spectral.size(); ++i) {
         const double* in = &planes.spectral[i][static_cast<std::size_t>(py) * planes.x.n];
         if (s.output == OutputKind::kSpectral) {
-          for (int px = 0; px < img.width; ++px) out[px * c_count + i] = static_cast<float>(in[px]);
+          for (int px = 0; px < img.width; ++px)
+            out[px * c_count + i] = static_cast<float>(0.0 + in[px]);  // (-0 as +0, as below)
         } else if (c_count == 1) {
           const double w = mix[i][0];
           for (int px = 0; px < img.width; ++px) out[px] += static_cast<float>(w * in[px]);
