@@ -29,6 +29,33 @@ const char* FloatCompression(const Image& image) {
   return image.pixels.size() >= (std::size_t{1} << 20) ? "none" : "zip";
 }
 
+// An encoder's output straight into the string EncodeImage returns (OIIO's
+// IOVecOutput writes a vector, which had cost a copy of the whole file).
+class StringOutput : public OIIO::Filesystem::IOProxy {
+ public:
+  explicit StringOutput(std::string& out) : IOProxy("", Write), out_(out) {}
+  const char* proxytype() const override { return "stringoutput"; }
+  size_t write(const void* buf, size_t size) override {
+    const size_t n = pwrite(buf, size, m_pos);
+    m_pos += static_cast<int64_t>(n);
+    return n;
+  }
+  size_t pwrite(const void* buf, size_t size, int64_t offset) override {
+    const auto at = static_cast<std::size_t>(offset);
+    if (at == out_.size()) {  // the usual case: appended, not zeroed first
+      out_.append(static_cast<const char*>(buf), size);
+      return size;
+    }
+    if (at + size > out_.size()) out_.resize(at + size);
+    std::memcpy(out_.data() + at, buf, size);
+    return size;
+  }
+  size_t size() const override { return out_.size(); }
+
+ private:
+  std::string& out_;
+};
+
 // The PNG's 16-bit samples.
 std::vector<std::uint16_t> ToneMap(const Image& image, const WriteImageOptions& options) {
   double white = options.white;
@@ -197,13 +224,13 @@ StatusOr<std::string> EncodeImage(const Image& image, const std::string& extensi
   std::transform(ext.begin(), ext.end(), ext.begin(),
                  [](unsigned char c) { return std::tolower(c); });
   FRINGE_RETURN_IF_ERROR(CheckFormat(image, ext, "memory (" + ext + ")"));
-  std::vector<unsigned char> buffer;
+  std::string bytes;
   // Room for the uncompressed file at once: grown write by write, a
   // 2048 x 2048 EXR took 0.12 s instead of 0.02.
-  buffer.reserve(image.pixels.size() * (ext == ".png" ? 2 : 4) + (64 << 10));
-  OIIO::Filesystem::IOVecOutput proxy(buffer);
+  bytes.reserve(image.pixels.size() * (ext == ".png" ? 2 : 4) + (64 << 10));
+  StringOutput proxy(bytes);
   FRINGE_RETURN_IF_ERROR(Write(image, ext, "memory" + ext, &proxy, options));
-  return std::string(buffer.begin(), buffer.end());
+  return bytes;
 }
 
 StatusOr<Image> ReadImageFile(const std::string& path) { return Read(path, nullptr); }

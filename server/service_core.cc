@@ -120,45 +120,49 @@ StatusOr<std::string> DisplayPng(const RenderedImage& img) {
   return EncodeImage(pic, ".png");
 }
 
-// An image's floats as chunks (one empty last chunk when omitted); false
-// when the client has gone.
-template <typename Response>
-bool SendChunks(const std::vector<float>& pixels, bool omit, const Call& call,
-                const Sink<Response>& out) {
-  const std::size_t floats_per_chunk = kChunkBytes / sizeof(float);
-  const std::size_t total = omit ? 0 : pixels.size();
-  for (std::size_t offset = 0; offset < total || offset == 0; offset += floats_per_chunk) {
-    const std::size_t n = std::min(floats_per_chunk, total - offset);
-    Response chunk;
-    chunk.mutable_chunk()->set_offset(static_cast<std::int64_t>(offset));
-    chunk.mutable_chunk()->set_data(reinterpret_cast<const char*>(pixels.data() + offset),
-                                    n * sizeof(float));
-    chunk.mutable_chunk()->set_last(offset + n >= total);
-    if ((call.client_gone && call.client_gone()) || !out(chunk)) return false;
+// `total` items in pieces of at most `per` (one empty piece when there are
+// none), each made into a response by fill(response, offset, n, last);
+// false when the client has gone.
+template <typename Response, typename Fill>
+bool SendPieces(std::size_t total, std::size_t per, const Call& call, const Sink<Response>& out,
+                const Fill& fill) {
+  for (std::size_t offset = 0; offset < total || offset == 0; offset += per) {
+    const std::size_t n = std::min(per, total - offset);
+    Response r;
+    fill(&r, offset, n, offset + n >= total);
+    if ((call.client_gone && call.client_gone()) || !out(r)) return false;
     if (total == 0) break;
   }
   return true;
 }
 
-// A file's bytes as FileChunk events (`name`: a folder's file); false when
-// the client has gone.
+// An image's floats as chunks (one empty last chunk when omitted).
+template <typename Response>
+bool SendChunks(const std::vector<float>& pixels, bool omit, const Call& call,
+                const Sink<Response>& out) {
+  return SendPieces(omit ? 0 : pixels.size(), kChunkBytes / sizeof(float), call, out,
+                    [&](Response* r, std::size_t offset, std::size_t n, bool last) {
+                      v1::ImageChunk* c = r->mutable_chunk();
+                      c->set_offset(static_cast<std::int64_t>(offset));
+                      c->set_data(reinterpret_cast<const char*>(pixels.data() + offset),
+                                  n * sizeof(float));
+                      c->set_last(last);
+                    });
+}
+
+// A file's bytes as FileChunk events (`name`: a folder's file).
 template <typename Response>
 bool SendFile(const std::string& bytes, const std::string& name, const Call& call,
               const Sink<Response>& out) {
-  const std::size_t total = bytes.size();
-  for (std::size_t offset = 0; offset < total || offset == 0; offset += kChunkBytes) {
-    const std::size_t n = std::min(kChunkBytes, total - offset);
-    Response r;
-    v1::FileChunk* f = r.mutable_file();
-    f->set_offset(static_cast<std::int64_t>(offset));
-    f->set_data(bytes.data() + offset, n);
-    f->set_last(offset + n >= total);
-    f->set_size(static_cast<std::int64_t>(total));
-    f->set_name(name);
-    if ((call.client_gone && call.client_gone()) || !out(r)) return false;
-    if (total == 0) break;
-  }
-  return true;
+  return SendPieces(bytes.size(), kChunkBytes, call, out,
+                    [&](Response* r, std::size_t offset, std::size_t n, bool last) {
+                      v1::FileChunk* f = r->mutable_file();
+                      f->set_offset(static_cast<std::int64_t>(offset));
+                      f->set_data(bytes.data() + offset, n);
+                      f->set_last(last);
+                      f->set_size(static_cast<std::int64_t>(bytes.size()));
+                      f->set_name(name);
+                    });
 }
 
 // A rendered image for a file (its pixels moved: the floats were sent).
