@@ -262,7 +262,8 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
   auto reader = stub->Render(&ctx, request);
   v1::RenderResponse r;
   v1::RenderResult result;
-  std::vector<float> pixels;
+  // Either way the bytes go to disk as they come (.f32: the float chunks,
+  // in order, as one file), not through an image-sized buffer.
   fringe::ReceivedFile file(out);
   ProgressBar bar;
   while (reader->Read(&r)) {
@@ -270,21 +271,22 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
       bar.Show(r.progress().stage(), r.progress().fraction());
     } else if (r.has_result()) {
       result = r.result();
-      pixels.assign(static_cast<std::size_t>(result.info().float_count()), 0.0f);
-    } else if (r.has_chunk()) {
-      if (!CopyChunk(r.chunk(), &pixels)) return kServer;
-    } else if (r.has_file()) {
+    } else if (r.has_chunk() && floats) {
+      const v1::ImageChunk& ch = r.chunk();
+      const fringe::Status s =
+          file.Add(ch.offset() * 4, ch.data(), ch.last(), result.info().float_count() * 4, "");
+      if (!s.ok()) {
+        std::cerr << "fringe: " << s.message() << "\n";
+        return s.code() == fringe::StatusCode::kDataLoss ? kServer : kOutput;
+      }
+    } else if (r.has_file() && !floats) {
       if (const int rc = AddChunk(r.file(), &file); rc != kOk) return rc;
     }
   }
   bar.Done();
   const grpc::Status status = reader->Finish();
   if (!status.ok()) return Fail(status, c);
-  if (floats) {
-    if (!WriteFloats(out, pixels)) return kOutput;
-  } else if (const int rc = CommitFile(&file, result.metadata().server_version()); rc != kOk) {
-    return rc;
-  }
+  if (const int rc = CommitFile(&file, result.metadata().server_version()); rc != kOk) return rc;
   const int width = result.info().width(), height = result.info().height();
   if (c.json) {
     std::string names;
