@@ -41,6 +41,7 @@ class StringOutput : public OIIO::Filesystem::IOProxy {
     return n;
   }
   size_t pwrite(const void* buf, size_t size, int64_t offset) override {
+    if (size == 0) return 0;
     const auto at = static_cast<std::size_t>(offset);
     if (at == out_.size()) {  // the usual case: appended, not zeroed first
       out_.append(static_cast<const char*>(buf), size);

@@ -239,7 +239,7 @@ bool CopyChunk(const v1::ImageChunk& ch, std::vector<float>* pixels) {
     std::cerr << "fringe: the server sent a chunk outside the image\n";
     return false;
   }
-  std::memcpy(pixels->data() + ch.offset(), ch.data().data(), n * sizeof(float));
+  if (n > 0) std::memcpy(pixels->data() + ch.offset(), ch.data().data(), n * sizeof(float));
   return true;
 }
 

@@ -110,8 +110,10 @@ FileStream RenderFileOf(v1::Renderer::Stub& stub, const v1::Scene& scene,
     if (r.has_result()) out.pixels.resize(r.result().info().float_count());
     if (r.has_chunk()) {
       out.ordered = out.ordered && out.files.empty() && open.empty();  // floats first
-      std::memcpy(out.pixels.data() + r.chunk().offset(), r.chunk().data().data(),
-                  r.chunk().data().size());
+      if (!r.chunk().data().empty()) {  // (the empty last chunk of omitted floats)
+        std::memcpy(out.pixels.data() + r.chunk().offset(), r.chunk().data().data(),
+                    r.chunk().data().size());
+      }
     }
     if (r.has_file()) TakeFileChunk(r, &out, &open);
   }
