@@ -27,7 +27,7 @@ target_link_libraries(fringe_channel PUBLIC fringe::core gRPC::grpc++ PRIVATE fr
 # server encodes EXR, TIFF and PNG files and the CLI writes their bytes.
 # gRPC, protobuf and abseil come from Debian's static archives (their -dev
 # packages ship them), so a call loads 9 shared libraries, not 57: `fringe
-# --version` takes 7 ms instead of 15, `fringe health` 14 instead of 22
+# --version` takes 8-9 ms instead of 15, `fringe health` 17-21 instead of 22
 # (0.36-0.46 s with OpenImageIO). Its own libraries are linked as archives
 # (their usage requirements would bring the shared gRPC back, and two
 # protobufs in one process is undefined). tests/build checks what it loads.

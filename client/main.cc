@@ -3,9 +3,10 @@
 //
 // Exit codes (README.md): 0 ok; 2 usage; 3 the scene file cannot be read or
 // parsed; 4 the server is unreachable; 5 the server refused the request
-// (INVALID_ARGUMENT, FAILED_PRECONDITION, OUT_OF_RANGE); 6 over a server
-// limit (RESOURCE_EXHAUSTED); 7 deadline exceeded or cancelled; 8 any other
-// server error; 9 the output cannot be written.
+// (INVALID_ARGUMENT, FAILED_PRECONDITION, OUT_OF_RANGE, UNIMPLEMENTED); 6
+// over a server limit (RESOURCE_EXHAUSTED); 7 deadline exceeded or
+// cancelled; 8 any other server error, or a server file not whole or not as
+// announced (DATA_LOSS); 9 the output cannot be written.
 #include <grpcpp/grpcpp.h>
 #include <unistd.h>
 
@@ -19,6 +20,7 @@
 #include <filesystem>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <optional>
 #include <sstream>
 #include <vector>
@@ -263,8 +265,10 @@ int Render(const Common& c, const std::string& scene_path, const std::string& ou
   v1::RenderResponse r;
   v1::RenderResult result;
   // Either way the bytes go to disk as they come (.f32: the float chunks,
-  // in order, as one file), not through an image-sized buffer.
-  fringe::ReceivedFile file(out);
+  // in order, as one file of the size the result says), not through an
+  // image-sized buffer.
+  fringe::ReceivedFile file(out, "", floats ? std::numeric_limits<long long>::max()
+                                            : fringe::kMaxReceivedFileBytes);
   ProgressBar bar;
   while (reader->Read(&r)) {
     if (r.has_progress()) {
@@ -456,8 +460,7 @@ int Sweep(const Common& c, const std::string& path, const std::string& out,
       PrintWarnings(plane.metadata());
       ++planes;
       if (folder) {
-        char name[32];
-        std::snprintf(name, sizeof name, "plane-%04d.png", plane.index());
+        const std::string name = fringe::SweepPlaneName(plane.index());
         file.emplace(out + name, name);
       }
     } else if (r.has_chunk()) {

@@ -8,6 +8,7 @@
 #include <cerrno>
 #include <cstring>
 #include <filesystem>
+#include <limits>
 #include <cstdio>
 #include <cstdlib>
 
@@ -50,14 +51,20 @@ Status CheckOutputPath(const std::string& path, bool spectral,
   return OkStatus();
 }
 
+std::string SweepPlaneName(int index) {
+  char name[32];
+  std::snprintf(name, sizeof name, "plane-%04d.png", index);
+  return name;
+}
+
 Status WriteFileAtomically(const std::string& path, std::string_view bytes) {
-  ReceivedFile file(path);
+  ReceivedFile file(path, "", std::numeric_limits<long long>::max());  // our own bytes
   FRINGE_RETURN_IF_ERROR(file.Add(0, bytes, true, static_cast<long long>(bytes.size()), ""));
   return file.Commit();
 }
 
-ReceivedFile::ReceivedFile(std::string path, std::string expected_name)
-    : path_(std::move(path)), expected_name_(std::move(expected_name)) {}
+ReceivedFile::ReceivedFile(std::string path, std::string expected_name, long long max_bytes)
+    : path_(std::move(path)), expected_name_(std::move(expected_name)), max_bytes_(max_bytes) {}
 
 ReceivedFile::~ReceivedFile() {
   if (fd_ >= 0) close(fd_);
@@ -74,9 +81,9 @@ Status ReceivedFile::Add(long long offset, std::string_view data, bool last, lon
   if (name != expected_name_) {
     return lost("named '" + name + "' where '" + expected_name_ + "' was expected");
   }
-  if (size < 0 || size > kMaxReceivedFileBytes) {
+  if (size < 0 || size > max_bytes_) {
     return lost("a size of " + std::to_string(size) + " bytes, over the " +
-                std::to_string(kMaxReceivedFileBytes >> 20) + " MiB a file may have");
+                std::to_string(max_bytes_ >> 20) + " MiB a file may have");
   }
   if (size_ >= 0 && size != size_) return lost("its size changed between chunks");
   size_ = size;

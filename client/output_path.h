@@ -29,8 +29,15 @@ Status CheckOutputPath(const std::string& path, bool spectral,
 // INTERNAL naming the path and the reason where it cannot.
 Status WriteFileAtomically(const std::string& path, std::string_view bytes);
 
-// The largest file a server may send (a sweep's stack is bounded at 1 GiB).
-inline constexpr long long kMaxReceivedFileBytes = 1LL << 30;
+// The server makes files of at most this many bytes of pixels (a render's
+// or a sweep's; over it, RESOURCE_EXHAUSTED before any work: ask for .f32),
+// and the CLI takes files of at most that plus room for their headers.
+inline constexpr long long kMaxServedFileBytes = 1LL << 30;
+inline constexpr long long kMaxReceivedFileBytes = kMaxServedFileBytes + (64LL << 20);
+
+// A sweep's plane file in a folder: "plane-0003.png" (the server names it,
+// the CLI expects it).
+std::string SweepPlaneName(int index);
 
 // A file the server makes, received chunk by chunk and written as it comes
 // to a temporary file in the target's folder (created exclusively, with
@@ -40,7 +47,10 @@ inline constexpr long long kMaxReceivedFileBytes = 1LL << 30;
 // within kMaxReceivedFileBytes, the last chunk ending at the size.
 class ReceivedFile {
  public:
-  ReceivedFile(std::string path, std::string expected_name = "");
+  // max_bytes: the largest size accepted (a known size, e.g. a .f32's
+  // floats, needs no cap).
+  ReceivedFile(std::string path, std::string expected_name = "",
+               long long max_bytes = kMaxReceivedFileBytes);
   ~ReceivedFile();
   ReceivedFile(const ReceivedFile&) = delete;
   ReceivedFile& operator=(const ReceivedFile&) = delete;
@@ -58,7 +68,7 @@ class ReceivedFile {
  private:
   std::string path_, expected_name_, part_;
   int fd_ = -1;
-  long long received_ = 0, size_ = -1;
+  long long max_bytes_, received_ = 0, size_ = -1;
   bool whole_ = false, committed_ = false, failed_ = false;
 };
 

@@ -82,8 +82,8 @@ int main(int argc, char** argv) {
       ->capture_default_str();
   std::size_t scratch_bytes = std::size_t{256} << 20;
   app.add_option("--scratch-bytes", scratch_bytes,
-                 "idle wave-solver windows kept for the next render, bytes (repeated sizes "
-                 "reuse their pages; 0: none kept)")
+                 "idle wave-solver windows and image buffers kept for the next render, bytes "
+                 "(repeated sizes reuse their pages; 0: none kept)")
       ->capture_default_str();
   app.add_option("--max-pixels", config.limits.max_pixels, "largest sensor, pixels")
       ->capture_default_str();
@@ -201,8 +201,8 @@ int main(int argc, char** argv) {
   spdlog::set_default_logger(spdlog::stderr_color_mt("fringe-server"));
 
   // Memory that reaches a plateau, and renders that reuse their pages
-  // (large blocks mapped whole, the solvers' windows pooled within
-  // --scratch-bytes).
+  // (large blocks mapped whole; the solvers' windows and an image's planes
+  // and pixels pooled within --scratch-bytes).
   fringe::ConfigureRenderMemory(scratch_bytes);
 
   // A full disk (or a file-size limit) must fail the cache write, not kill

@@ -138,12 +138,6 @@ StatusOr<std::string> SweepFile::Finish() {
 
 StatusOr<std::string> SweepPlanePng(const Image& plane) { return EncodeImage(plane, ".png"); }
 
-std::string SweepPlaneName(int index) {
-  char name[32];
-  std::snprintf(name, sizeof name, "plane-%04d.png", index);
-  return name;
-}
-
 StatusOr<std::string> WdfFile(const v1::WdfResponse& r, bool four_d, const std::string& format) {
   const float* v = reinterpret_cast<const float*>(r.values().data());
   const int nx = r.samples_x(), nu = r.samples_u();

@@ -44,9 +44,9 @@ class SweepFile {
   std::vector<Image> planes_;
 };
 
-// One plane of a sweep as a folder's PNG, and its file name.
+// One plane of a sweep as a folder's PNG (named by output_path.h's
+// SweepPlaneName).
 StatusOr<std::string> SweepPlanePng(const Image& plane);
-std::string SweepPlaneName(int index);
 
 // The WDF reply's float data as a file with its axes as attributes
 // (fringe:samplesX, xOrigin, xPitch, samplesU, ...): 2D x across and u up;

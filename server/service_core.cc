@@ -176,8 +176,9 @@ Image FileImage(RenderedImage&& image) {
 }
 
 const std::vector<std::string>& kFileFormats = kImageExtensions;  // the CLI's (output_path.h)
-// A sweep's carpet or stack is held whole until its last plane.
-constexpr std::size_t kMaxSweepFileBytes = std::size_t{1} << 30;
+// A file's pixels (a render's, or a sweep's carpet or stack, held whole
+// until its last plane): the CLI's bound (output_path.h).
+constexpr auto kMaxSweepFileBytes = static_cast<std::size_t>(kMaxServedFileBytes);
 
 void ImageInfoOf(const RenderedImage& image, bool omit_floats, v1::ImageInfo* info) {
   info->set_width(image.width);
@@ -246,11 +247,18 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   StatusOr<SceneDesc> scene = SceneOf(request.scene(), config_.limits);
   if (!scene.ok()) return Finish("Render", call, Seconds(start), scene.status());
   if (!request.file_format().empty()) {
-    if (Status s = CheckFileFormat(request.file_format(), kFileFormats,
-                                   request.scene().output() == v1::SPECTRAL, "fileFormat");
-        !s.ok()) {
-      return Finish("Render", call, Seconds(start), s);
+    Status s = CheckFileFormat(request.file_format(), kFileFormats,
+                               request.scene().output() == v1::SPECTRAL, "fileFormat");
+    const double bytes =
+        4.0 * scene->sensor.pixels_x * scene->sensor.pixels_y * OutputChannels(*scene);
+    if (s.ok() && bytes > kMaxSweepFileBytes) {
+      s = ResourceExhaustedError("the " + request.file_format() + " file would hold " +
+                                 std::to_string(static_cast<long long>(bytes)) +
+                                 " bytes of pixels, over the server's " +
+                                 std::to_string(kMaxSweepFileBytes >> 20) +
+                                 " MiB: ask for the floats (.f32)");
     }
+    if (!s.ok()) return Finish("Render", call, Seconds(start), s);
   }
   Admission slot(&in_flight_, config_.max_concurrent_renders);
   if (!slot.admitted()) {

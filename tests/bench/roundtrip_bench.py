@@ -13,6 +13,7 @@ on the same scene and grid. Every number is a minimum and a median over
 Errors are relative L2 against the closed form (the square's Fresnel
 integrals, separable). Usage:
   /usr/bin/python3 tests/bench/roundtrip_bench.py [--bin build/bin] [--runs 5] [--pixels 2048]
+      [--numpy-runs N] [--server-threads N]
 """
 import argparse
 import json

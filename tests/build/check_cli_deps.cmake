@@ -1,5 +1,5 @@
-# Fails if the thin CLI loads an image library, or more shared libraries
-# than the system's (issue 21: it had loaded 309, 260 of them through
+# Fails if the thin CLI loads an image library, or more than MAX_LIBS shared
+# libraries (16 when gRPC is static, 80 in sanitizer builds) (issue 21: it had loaded 309, 260 of them through
 # OpenImageIO, and took 0.36-0.46 s to print its version; gRPC, protobuf
 # and abseil are linked statically).
 # -DBINARY=<the fringe CLI> -DMAX_LIBS=<bound> -DSTATIC=<FRINGE_STATIC_CLI>

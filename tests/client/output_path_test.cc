@@ -72,7 +72,7 @@ TEST_F(ReceivedFileTest, BadChunksAreRefusedAndLeaveWhatWasThere) {
   refused([&](ReceivedFile& f) { return f.Add(0, "abc", true, 5, name); },
           "chunks that do not end at its size (3 of 5 bytes)");
   refused([&](ReceivedFile& f) { return f.Add(0, "abc", false, 1LL << 40, name); },
-          "over the 1024 MiB a file may have");
+          "over the 1088 MiB a file may have");
   refused(
       [&](ReceivedFile& f) {
         EXPECT_TRUE(f.Add(0, "ab", false, 4, name).ok());

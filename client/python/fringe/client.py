@@ -71,7 +71,7 @@ class Client:
     # -- the calls ---------------------------------------------------------
 
     def render(self, scene, progress=None, png=False, timeout_s=None):
-        """Renders `scene` (a dict, a JSON file's path or a Scene message):
+        """Renders `scene` (a dict, JSON text, a JSON file's path or a Scene message):
         a RenderResult with .image (height, width, channels), .x and .y in
         metres, .metadata (a dict) and, with png=True, the display .png."""
         message = to_message(scene)

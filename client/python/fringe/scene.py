@@ -67,7 +67,7 @@ def scene_dict(scene):
 
 
 def to_message(scene, message_type=fringe_pb2.Scene):
-    """A dict, a JSON file's path or a message as a message of `message_type`
+    """A dict, JSON text, a JSON file's path or a message as a message of `message_type`
     (the contract's JSON mapping: lowerCamel or proto field names, enum
     names). A field the contract does not have raises FringeError
     (INVALID_ARGUMENT) naming it."""
