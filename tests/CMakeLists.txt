@@ -20,6 +20,7 @@ add_executable(fringe_core_tests
   core/regime_test.cc
   core/plan_test.cc
   core/battery_test.cc
+  core/estimate_checks_test.cc
   core/render_ladder_test.cc
   core/low_rank_test.cc
   core/phase_space_picture_test.cc

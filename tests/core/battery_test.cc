@@ -195,21 +195,19 @@ TEST(Battery, LineScenesRarelyMissTheirToleranceSilently) {
   }
   Print("battery", t, 0);
   EXPECT_EQ(t.renders, 300);
-  // Measured 4 of 300 (2026-12-24). Seed 1 alone had had 3 before the line
-  // ladder; 7 of 300 were left after it, 4 after spot checks where the
-  // pixels are coarser than the fringes (with the last and the brightest
-  // pixels) and FRESNEL's own check in its 1D estimate. Left: FRESNEL under
-  // a point source at N = 2.4 (0.058 off, estimated 0.0098), amplitude
-  // gratings at N = 2.1 (0.011, 0.0066) and N = 0.044 (0.027, 0.0053: a few
-  // spot checks see little of a pattern of narrow orders), and a tilted phase
-  // grating whose sampling converges slowly (RAYLEIGH_SOMMERFELD 0.029 off,
-  // its ladder's check 1e-3). A ratchet: lower it as they are mended; the
-  // goal is 0.
-  EXPECT_LE(t.silent, 4);
+  // None of 300 (2026-12-24; the goal). Seed 1 alone had had 3 before the
+  // line ladder; 7 of 300 were left after it, 4 after spot checks where the
+  // pixels are coarser than the fringes. The last four went with FRESNEL's
+  // result measured against an exact sum on every pixel where that is
+  // cheap (a point source at N = 2.4 had been 0.058 off under 0.0098;
+  // amplitude gratings at N = 2.1 and 0.044, 0.011 and 0.027 under 0.0066
+  // and 0.0053) and the line ladder's check on an offset grid (a tilted
+  // phase grating 0.029 off under the nominal 1e-3): estimate_checks_test.cc.
+  EXPECT_EQ(t.silent, 0);
   // The dry run's budget (plan.h) bounds the true error of every render
-  // but the same four (measured 2026-12-24; 14 of 300 taken by another
-  // method than planned: FRESNEL's landing check at render). A ratchet too.
-  EXPECT_LE(t.beyond_budget, 4);
+  // that does not warn (10 of 300 taken by another method than planned:
+  // FRESNEL's checks at render).
+  EXPECT_EQ(t.beyond_budget, 0);
 }
 
 TEST(Battery, TwoDimensionalScenesRarelyMissTheirToleranceSilently) {
@@ -238,13 +236,15 @@ TEST(Battery, TwoDimensionalScenesRarelyMissTheirToleranceSilently) {
   }
   Print("battery 2D", t, refused);
   // Measured 2026-12-24: 28 renders (2 references planned over 1 s left
-  // out), 7 over the tolerance, 2 silent: a crossed grating under a point
-  // source by FRESNEL at N = 0.042 (0.012 off, estimated 0.0034) and one at
-  // N = 12.9 by ANGULAR_SPECTRUM on the ladder (0.013, its check 0.0057;
-  // against a reference at the rule's sampling). A ratchet.
+  // out), 5 over the tolerance, none silent. The last two had been a
+  // crossed grating under a point source by FRESNEL at N = 0.042 (0.012
+  // off, its lines' checks 0.0034: now the product is measured against the
+  // exact 2D sum) and one at N = 12.9 by ANGULAR_SPECTRUM on the ladder on
+  // 11 x 11 aliasing pixels (0.013 under a third of its check's change,
+  // 0.0057: now aliasing sensors are checked on an offset grid too).
   EXPECT_GE(t.renders, 25);
-  EXPECT_LE(t.silent, 2);
-  EXPECT_LE(t.beyond_budget, 2);
+  EXPECT_EQ(t.silent, 0);
+  EXPECT_EQ(t.beyond_budget, 0);
 }
 
 }  // namespace

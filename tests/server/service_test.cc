@@ -299,17 +299,19 @@ TEST(Service, ProgressIsOneBarOverTheLaddersPasses) {
     "sensor": {"width": 3e-3, "height": 3e-3, "pixelsX": 192, "pixelsY": 192}})");
   const Rendered r = Render(*stub, scene);
   ASSERT_TRUE(r.status.ok()) << r.status.error_message();
-  ASSERT_EQ(r.result.metadata().plan().passes_size(), 2);
-  ASSERT_GE(r.progress.size(), 2u);
-  bool second = false;
+  // The render, its check at half the sampling, and (the sensor's point
+  // samples alias) its check at 3/4.
+  ASSERT_EQ(r.result.metadata().plan().passes_size(), 3);
+  ASSERT_GE(r.progress.size(), 3u);
+  bool last = false;
   for (std::size_t i = 0; i < r.progress.size(); ++i) {
     if (i > 0) {
       EXPECT_GE(r.progress[i].fraction(), r.progress[i - 1].fraction()) << i;
     }
-    EXPECT_NE(r.progress[i].stage().find(" of 2)"), std::string::npos) << r.progress[i].stage();
-    second = second || r.progress[i].stage().find("(pass 2 of 2)") != std::string::npos;
+    EXPECT_NE(r.progress[i].stage().find(" of 3)"), std::string::npos) << r.progress[i].stage();
+    last = last || r.progress[i].stage().find("(pass 3 of 3)") != std::string::npos;
   }
-  EXPECT_TRUE(second);
+  EXPECT_TRUE(last);
 }
 
 TEST(Service, LargeImagesComeInChunksOfAtMostOneMebibyte) {

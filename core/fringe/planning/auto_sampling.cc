@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "fringe/base/format.h"
+#include "fringe/base/relative_l2.h"
 
 namespace fringe {
 namespace {
@@ -33,6 +34,17 @@ Estimate FromThree(double change, double previous_change) {
               FormatNumber(std::log2(r)) + ")"};
 }
 
+// A grid 3/4 as fine, commensurate with neither of the others: its change
+// itself. (Where the convergence is regular, the change from half the
+// sampling says as much, and the larger is kept; where a grating's edges
+// fall alike on the grids of samplingFactor 1 and 1/2, this change is what
+// shows it: 0.043 for a true 0.031. Over (4/3)^2 - 1, or with Roache's 3,
+// it had made a Talbot line 3x and an aliasing one 7x of their errors;
+// Roache's 3 on the change from half had made aliasing ones 2.4-5.6x.)
+Estimate FromOffset(double change) {
+  return {change, "sampling: the change from 3/4 of the sampling"};
+}
+
 void Take(const Estimate& e, RenderedImage* img) {
   img->diagnostics.estimated_error = std::max(img->diagnostics.estimated_error, e.error);
   img->diagnostics.error_basis += (img->diagnostics.error_basis.empty() ? "" : "; ") + e.basis;
@@ -41,17 +53,42 @@ void Take(const Estimate& e, RenderedImage* img) {
 }  // namespace
 
 StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, int refinements,
-                                         const std::string& why, const RenderAt& render) {
+                                         const std::string& why, const RenderAt& render,
+                                         LadderChecks checks) {
   const std::string reason = img.diagnostics.reason;
+  // (Where the sensor's point samples alias, convergence is irregular
+  // too: a crossed grating at N = 12.9 on 11 x 11 pixels had been 0.013 off
+  // under a third of its check's change, 0.0057.)
+  const bool offset = checks.offset || img.diagnostics.sensor_aliases;
   double change = HUGE_VAL;
   SceneDesc coarse = s;
   coarse.sampling_factor = s.sampling_factor / 2;
+  // With checks.offset, whether `at`'s result `r` also holds against 3/4
+  // of its sampling (the estimate e and the account `how` take it in).
+  auto offset_holds = [&](const SceneDesc& at, const RenderedImage& r, Estimate* e,
+                          std::string* how) -> StatusOr<bool> {
+    SceneDesc off = at;
+    off.sampling_factor = at.sampling_factor * 0.75;
+    if (!offset || off.sampling_factor < kMinSamplingFactor) return true;
+    StatusOr<RenderedImage> c = render(off);
+    if (!c.ok() && c.status().code() == StatusCode::kCancelled) return c.status();
+    if (!c.ok() || c->pixels.empty()) return true;
+    const double offset_change = RelativeL2(c->pixels, r.pixels);
+    *how += " and against 3/4 of it (" + FormatNumber(offset_change) + ")";
+    const Estimate o = FromOffset(offset_change);
+    e->error = std::max(e->error, o.error);
+    e->basis += ", the larger of it and " + o.basis;
+    return e->error <= s.tolerance;
+  };
   // A dry run (no pixels): the check it would render, and what may follow.
   if (img.pixels.empty() && img.width * img.height > 0) {
     if (coarse.sampling_factor >= kMinSamplingFactor) {
       StatusOr<RenderedImage> check = render(coarse);
       if (!check.ok() && check.status().code() == StatusCode::kCancelled) return check.status();
     }
+    Estimate none{0, ""};
+    std::string ignored;
+    FRINGE_RETURN_IF_ERROR(offset_holds(s, img, &none, &ignored).status());
     img.diagnostics.reason = reason + "; " + why + ": samplingFactor " +
                              FormatNumber(s.sampling_factor) +
                              ", to be checked against half that (refined by doubling, up to " +
@@ -83,7 +120,11 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
           how += " and half that against a quarter (" + FormatNumber(previous) + ")";
         }
       }
-      if (e.error <= s.tolerance) {
+      bool holds = e.error <= s.tolerance;
+      if (holds) {
+        FRINGE_ASSIGN_OR_RETURN(holds, offset_holds(s, img, &e, &how));
+      }
+      if (holds) {
         img.diagnostics.reason = reason + "; " + why + ": samplingFactor " +
                                  FormatNumber(s.sampling_factor) + ", " + how;
         Take(e, &img);
@@ -106,8 +147,14 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
     img.diagnostics.reason = reason + "; " + why + ": refined to samplingFactor " +
                              FormatNumber(finer.sampling_factor) + " (the last doubling changed " +
                              "the result by " + FormatNumber(change) + ")";
-    const Estimate e = std::isfinite(previous) ? FromThree(change, previous) : FromTwo(change);
-    if (e.error <= s.tolerance) {
+    Estimate e = std::isfinite(previous) ? FromThree(change, previous) : FromTwo(change);
+    bool holds = e.error <= s.tolerance;
+    std::string how;
+    if (holds) {
+      FRINGE_ASSIGN_OR_RETURN(holds, offset_holds(finer, img, &e, &how));
+    }
+    if (holds) {
+      img.diagnostics.reason += how;
       Take(e, &img);
       return img;
     }

@@ -33,7 +33,18 @@ using RenderAt = std::function<StatusOr<RenderedImage>(const SceneDesc&)>;
 // up to `refinements` doublings; `why` (why the ladder runs) goes into the
 // diagnostics' reason. Errors: only CANCELLED from `render`; any other
 // failed render keeps the result so far and warns.
+// How the ladder checks. `offset`: each accepted sampling is also checked
+// against 3/4 of it, a grid commensurate with neither (line renders, where
+// a render costs milliseconds; and any render whose sensor's point samples
+// alias, RenderDiagnostics::sensor_aliases): a tilted binary phase
+// grating's edges had fallen alike on the grids of samplingFactor 1 and
+// 1/2, which agreed to 8e-4 while both were 0.03 off.
+struct LadderChecks {
+  bool offset = false;
+};
+
 StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, int refinements,
-                                         const std::string& why, const RenderAt& render);
+                                         const std::string& why, const RenderAt& render,
+                                         LadderChecks checks = {});
 
 }  // namespace fringe

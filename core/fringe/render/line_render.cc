@@ -1272,9 +1272,11 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         one = std::move(p->intensity);
       } else {
         const Field1D f = FieldAfterGrating(t_sampled(), part.source, lambda);
-        FRINGE_ASSIGN_OR_RETURN(
-            Propagated1D r, Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
-                                      {.threads = options.threads, .tolerance = scene.tolerance}));
+        FRINGE_ASSIGN_OR_RETURN(Propagated1D r,
+                                Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
+                                          {.threads = options.threads,
+                                           .tolerance = scene.tolerance,
+                                           .paraxial_estimate = choice.estimated_error}));
         own_check = std::max(own_check, r.sampling.paraxial_error_estimate);
         MergeWarnings(std::move(r.warnings), &out.warnings);
         for (const Complex& v : r.field.values) one.push_back(std::norm(v));

@@ -5,6 +5,7 @@
 #include <numbers>
 
 #include "fringe/base/format.h"
+#include "fringe/base/relative_l2.h"
 #include "fringe/base/scratch_pool.h"
 #include "fringe/planning/auto_sampling.h"
 #include "fringe/planning/regime.h"
@@ -56,6 +57,8 @@ constexpr double kExactNominalError = 1e-3;
 // a direct sum's term, a flop of the low-rank WDF's sums and making.
 constexpr double kChirpWork = 8e-9, kFft2DWork = 4e-9, kPixelWork = 5e-9, kDirectTerm2D = 2.5e-8,
                  kFlop = 3e-10;
+constexpr long long kConvergenceCheckPixels = 64;  // the whole image checked at or below
+constexpr int kMaxRefinements = 3;
 
 Status CheckAxis(int pixels, double extent, const char* pixels_name, const char* extent_name,
                  bool need_extent) {
@@ -258,18 +261,143 @@ StatusOr<Planes> RenderOneDimensional(const SceneDesc& s, const GratingDesc& g, 
   return planes;
 }
 
+// A product of paraxial line renders is the 2D paraxial result; the 2D
+// kernel's cross term, k (x - xi)^2 (y - eta)^2 / (4 z^3), is in no line's
+// own check. Where the exact 2D sum over every pixel is cheap it is
+// compared with the product, at the line renders' own grids, for each
+// wavelength while the terms last: a crossed grating under a point source
+// at N = 0.042 had been 0.012 off, its lines' checks 0.0034 (a seeded
+// battery). Free space only (the sources a product takes are coherent).
+constexpr double kProductCheckTerms = 1e6;
+
+double ProductCheckTerms(const Grid1D& gx, const Grid1D& gy, const Planes& planes) {
+  return static_cast<double>(gx.n) * gy.n * planes.x.n * planes.y.n;
+}
+
+bool ProductCheckApplies(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
+                         const Planes& planes) {
+  return s.elements.empty() && ProductCheckTerms(gx, gy, planes) <= kProductCheckTerms;
+}
+
+Status CheckProductIn2D(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
+                        const Spectrum& spectrum, const Planes& planes, const RenderOptions& o,
+                        RenderDiagnostics* d) {
+  if (!ProductCheckApplies(s, gx, gy, planes)) return OkStatus();
+  FRINGE_ASSIGN_OR_RETURN(const auto t, MakeTransmittance(s.grating));
+  const Grid2D grid{gx, gy}, sensor{planes.x, planes.y};
+  const double terms = ProductCheckTerms(gx, gy, planes);
+  double worst = 0;
+  for (int i = 0; i < spectrum.size() && (i + 1) * terms <= kProductCheckTerms; ++i) {
+    FRINGE_RETURN_IF_ERROR(CheckCancelled(o));
+    const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
+    Field2D u = IncidentField(s.source, lambda, grid);
+    const Field2D tt = t->Sample(grid, lambda);
+    for (std::size_t k = 0; k < u.values.size(); ++k) u.values[k] *= tt.values[k];
+    StatusOr<Propagated2D> exact =
+        PropagateRayleighSommerfeld(u, s.distance, lambda, sensor, {.threads = o.threads});
+    if (!exact.ok()) return OkStatus();  // (the check is not the render's to fail)
+    std::vector<double> truth(exact->field.values.size());
+    for (std::size_t k = 0; k < truth.size(); ++k) truth[k] = std::norm(exact->field.values[k]);
+    worst = std::max(worst, RelativeL2(planes.spectral[static_cast<std::size_t>(i)], truth));
+  }
+  if (!(worst > d->estimated_error)) return OkStatus();
+  d->estimated_error = worst;
+  d->error_basis += "; the product of line renders against an exact 2D sum on every pixel";
+  if (worst > s.tolerance && !HasWarning(d->warnings, WarningCode::kNonParaxial)) {
+    d->warnings.push_back(
+        {WarningCode::kNonParaxial,
+         "the product of line renders is " + FormatNumber(worst, 2) +
+             " off an exact 2D sum on every pixel (the 2D kernel's cross term, which no product "
+             "holds), over the tolerance " +
+             FormatNumber(s.tolerance) + ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
+  }
+  return OkStatus();
+}
+
+// Whether a product's lines go by the line ladder (ProductLine): wave
+// solvers' lines, where the scene does not give its sampling, and not on a
+// few pixels, where the whole image is checked (RenderSceneSampled).
+bool ProductLadderApplies(const SceneDesc& s, Method line_method) {
+  const bool given =
+      s.method != Method::kAuto && (s.sampling_factor_given || s.sampling_factor != 1.0);
+  return !given && line_method != Method::kWdf && line_method != Method::kFraunhofer &&
+         static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y > kConvergenceCheckPixels;
+}
+
+// A product's line, by the line ladder (ConvergeSampling with its offset
+// check) as a 1D scene's line is: two line renders take milliseconds, and
+// without it a FRESNEL product had had no check of its sampling at all (a
+// 1 mm square at 10 cm asked for 1e-4 had come back 1.43e-4 off its closed
+// form, unwarned). Not the WDF (a doubled sampling quadruples its phase
+// space) nor FRAUNHOFER.
+StatusOr<LineRender> ProductLine(const SceneDesc& s, const LineScene& line,
+                                 const RenderOptions& o) {
+  const LineRenderOptions lo = LineOptions(o);
+  FRINGE_ASSIGN_OR_RETURN(LineRender first, RenderLine(line, lo));
+  const Method method = first.choice.method;
+  if (o.plan != nullptr || !ProductLadderApplies(s, method) || first.intensity.empty()) {
+    return first;
+  }
+  // The line as an image of its spectral planes, for the ladder to compare.
+  auto image_of = [](const LineRender& r) {
+    RenderedImage img;
+    img.width = static_cast<int>(r.intensity.size());
+    img.height = static_cast<int>(std::max<std::size_t>(1, r.spectral.size()));
+    for (const std::vector<double>& plane : r.spectral)
+      img.pixels.insert(img.pixels.end(), plane.begin(), plane.end());
+    if (r.spectral.empty()) img.pixels.assign(r.intensity.begin(), r.intensity.end());
+    img.diagnostics.method = r.choice.method;
+    img.diagnostics.reason = r.choice.reason;
+    img.diagnostics.estimated_error = r.choice.estimated_error;
+    img.diagnostics.error_basis = r.choice.error_basis;
+    img.diagnostics.grating_samples_x = r.grating_grid.n;
+    img.diagnostics.grating_pitch_x = r.grating_grid.pitch;
+    return img;
+  };
+  std::vector<LineRender> made;
+  made.push_back(first);
+  SceneDesc at_line = s;
+  at_line.sampling_factor = line.sampling_factor;
+  const RenderAt render = [&](const SceneDesc& at) -> StatusOr<RenderedImage> {
+    LineScene l = line;
+    l.method = method;
+    l.sampling_factor = at.sampling_factor;
+    FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(l, lo));
+    made.push_back(std::move(r));
+    return image_of(made.back());
+  };
+  FRINGE_ASSIGN_OR_RETURN(
+      const RenderedImage checked,
+      ConvergeSampling(at_line, image_of(first), kMaxRefinements,
+                       "a product's line, so its sampling is checked against half of it", render,
+                       {.offset = true}));
+  // The line the ladder kept: the first, or its last doubling.
+  std::size_t k = 0;
+  for (std::size_t i = 0; i < made.size(); ++i) {
+    if (made[i].grating_grid.pitch == checked.diagnostics.grating_pitch_x &&
+        made[i].grating_grid.n == checked.diagnostics.grating_samples_x) {
+      k = i;
+    }
+  }
+  LineRender kept = std::move(made[k]);
+  kept.choice.reason = checked.diagnostics.reason;
+  kept.choice.estimated_error = checked.diagnostics.estimated_error;
+  kept.choice.error_basis = checked.diagnostics.error_basis;
+  MergeWarnings(std::vector<Warning>(checked.diagnostics.warnings), &kept.warnings);
+  return kept;
+}
+
 // A separable t under a separable source, paraxially: I = Ix(x) Iy(y).
 StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const Spectrum& spectrum,
                                Method method, Planes planes, const RenderOptions& o,
                                RenderDiagnostics* d) {
-  const LineRenderOptions lo = LineOptions(o);
   FRINGE_ASSIGN_OR_RETURN(
-      LineRender rx, RenderLine(LineOf(s, s.grating, s.source, spectrum, planes.x, method), lo));
+      LineRender rx, ProductLine(s, LineOf(s, s.grating, s.source, spectrum, planes.x, method), o));
   Progress(o, "render", 0.5);
   FRINGE_RETURN_IF_ERROR(CheckCancelled(o));
   FRINGE_ASSIGN_OR_RETURN(
       LineRender ry,
-      RenderLine(LineOf(s, gy, Transposed(s.source), spectrum, planes.y, method), lo));
+      ProductLine(s, LineOf(s, gy, Transposed(s.source), spectrum, planes.y, method), o));
   TakeLine(rx, d, false);
   TakeLine(ry, d, true);
   // The lines were asked for `method`, so they say "as requested"; AUTO's
@@ -285,6 +413,15 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
     p.samples_y = py.samples_y;
     p.components = std::max(p.components, py.components);
     p.seconds += py.seconds;
+    // (The line ladder's checks at half and 3/4 of the sampling, where it runs.)
+    if (ProductLadderApplies(s, rx.choice.method)) p.seconds *= 1 + 0.5 + 0.75;
+    if (ProductCheckApplies(s, rx.grating_grid, ry.grating_grid, planes)) {
+      p.seconds +=
+          kDirectTerm2D * ProductCheckTerms(rx.grating_grid, ry.grating_grid, planes) *
+          std::min<double>(spectrum.size(),
+                           std::floor(kProductCheckTerms /
+                                      ProductCheckTerms(rx.grating_grid, ry.grating_grid, planes)));
+    }
     p.bytes = std::max(p.bytes, py.bytes);
     Plan(o, p);
     return planes;
@@ -300,6 +437,8 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
             fx[static_cast<std::size_t>(ix)] * fy[static_cast<std::size_t>(iy)];
     planes.spectral.push_back(std::move(plane));
   }
+  FRINGE_RETURN_IF_ERROR(
+      CheckProductIn2D(s, rx.grating_grid, ry.grating_grid, spectrum, planes, o, d));
   return planes;
 }
 
@@ -712,7 +851,8 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
     const Field2D field = t.Sample(grid, lambda);
     const PropagationOptions options{.threads = o.threads,
                                      .max_window_samples = o.limits.max_window_samples,
-                                     .tolerance = s.tolerance};
+                                     .tolerance = s.tolerance,
+                                     .paraxial_estimate = d->estimated_error};
     const double max_lag = 2 * std::hypot(hx, hy);
     FRINGE_ASSIGN_OR_RETURN(
         Intensity2D r, system ? PropagateIntensity(
@@ -777,6 +917,7 @@ void WarnIfSensorAliases(const SceneDesc& s, const Transmittance& t, const Spect
     const double width = 2 * half, pitch = extent / pixels;
     const double finest = lambda * std::sqrt(z * z + width * width / 4) / width;
     if (pitch > 0.5 * finest) {
+      d->sensor_aliases = true;
       d->warnings.push_back(
           {WarningCode::kUndersampled,
            std::string("the sensor's pitch along ") + axis + " (" + FormatNumber(pitch) +
@@ -1541,8 +1682,6 @@ namespace {
 // a few pixels is not what converges slowest: on the axis of a disk the whole
 // rim adds coherently, and at N = 4 the rule's sampling was 2.5 % off the
 // closed form. Such renders are cheap.
-constexpr long long kConvergenceCheckPixels = 64;
-constexpr int kMaxRefinements = 3;
 
 StatusOr<RenderedImage> RenderSceneOnce(const SceneDesc& s, const RenderOptions& o);
 
@@ -1701,7 +1840,7 @@ StatusOr<RenderedImage> RenderLargeSensor(const SceneDesc& s, const RenderOption
     FRINGE_ASSIGN_OR_RETURN(
         img, ConvergeSampling(s, *std::move(img), kMaxRefinements,
                               "a line render, so its sampling is checked against half of it",
-                              PinnedTo(method, o)));
+                              PinnedTo(method, o), {.offset = true}));
   }
   return ExactWhereFresnelFlagged(s, *std::move(img), o);
 }
@@ -1746,10 +1885,12 @@ StatusOr<RenderedImage> RenderSceneSampled(const SceneDesc& s, const RenderOptio
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(s, o));
   const Method method = img.diagnostics.method;
   FRINGE_ASSIGN_OR_RETURN(
-      img, ConvergeSampling(s, std::move(img), kMaxRefinements,
-                            "a sensor of " + std::to_string(pixels) +
-                                " pixels, so the sampling is checked for convergence",
-                            PinnedTo(method, o)));
+      img, ConvergeSampling(
+               s, std::move(img), kMaxRefinements,
+               "a sensor of " + std::to_string(pixels) +
+                   " pixels, so the sampling is checked for convergence",
+               PinnedTo(method, o),
+               {.offset = img.diagnostics.dimension == Dimension::k1D && method != Method::kWdf}));
   // (A few pixels are where FRESNEL's spot checks see most: 8 x 8 pixels of
   // a 0.3 mm disk at 5 mm on a 3 mm sensor had come back 0.125 off.)
   return ExactWhereFresnelFlagged(s, std::move(img), o);

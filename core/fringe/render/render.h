@@ -128,6 +128,9 @@ struct RenderDiagnostics {
   // A dry run (RenderOptions::plan): the doublings the convergence ladder
   // may add where its check fails (0: no ladder).
   int ladder_refinements = 0;
+  // The sensor's point samples cannot resolve the finest fringes (its
+  // UNDERSAMPLED warning): the ladder checks on an offset grid too.
+  bool sensor_aliases = false;
 };
 
 struct RenderedImage {

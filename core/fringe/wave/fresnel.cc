@@ -3,9 +3,11 @@
 #include <algorithm>
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
+#include "fringe/base/relative_l2.h"
 #include "fringe/planning/paraxial_error.h"
 #include "fringe/wave/fft.h"
 #include "fringe/wave/propagation_internal.h"
@@ -36,6 +38,30 @@ constexpr double kSpotCheckTerms = 3e7;
 // had been estimated 0.018 by the slopes alone, 0.125 off.)
 constexpr int kSlopePixels = 17;
 constexpr int kSpotCheckPoints = 8;
+// Where the exact sum over every sensor pixel costs at most this many terms
+// (milliseconds), FRESNEL's result is compared with it whole: the measured
+// paraxial error at this sampling, not an estimate of it. Strided spot
+// checks had seen 0.0053 of a grating's far-field orders 0.027 off on an
+// aliasing sensor, and a phase grating's overlapping orders under a point
+// source had been 0.063 off under an a-priori 0.0098 (a seeded battery).
+constexpr double kFullCheckTerms = 4e6;
+// The caller's a-priori estimate (PropagationOptions::paraxial_estimate)
+// asks for that check from this share of the tolerance on.
+constexpr double kFullCheckShare = 0.1;
+
+bool FullCheckFits(double input_samples, double sensor_samples) {
+  return input_samples * sensor_samples <= kFullCheckTerms;
+}
+
+// Whether FRESNEL's result is checked: past kParaxialLimit of the phase
+// bound, or where the caller's estimate reaches kFullCheckShare of the
+// tolerance and the whole exact check is cheap.
+bool ChecksParaxial(double phase_error, double input_samples, double sensor_samples,
+                    const PropagationOptions& options) {
+  return phase_error > kParaxialLimit ||
+         (options.paraxial_estimate > kFullCheckShare * options.tolerance &&
+          FullCheckFits(input_samples, sensor_samples));
+}
 // Up to `points` sensor samples at a whole-pixel stride from the first
 // pixel: the sensor's edge is where paraxial rays land farthest off (a
 // centred subset had left both edges out; the 1D check adds the last pixel).
@@ -73,6 +99,17 @@ std::vector<double> IntensityOf(const AlignedVector<Complex>& field) {
   return out;
 }
 
+// The relative L2 distance of FRESNEL's intensity `all` from the exact
+// (RAYLEIGH_SOMMERFELD) one of the same input on every sensor pixel, or
+// nullopt where that cannot be summed.
+template <typename Field, typename Grid>
+std::optional<double> FullCheckError(const Field& input, const std::vector<double>& all, double z,
+                                     double lambda, const Grid& sensor, int threads) {
+  const auto exact = PropagateRayleighSommerfeld(input, z, lambda, sensor, {.threads = threads});
+  if (!exact.ok()) return std::nullopt;
+  return RelativeL2(all, IntensityOf(exact->field.values));
+}
+
 // The relative L2 intensity error of a paraxial result: the landing error
 // of paraxial_error.h (a pattern displaced by z (tan - sin)), and where an
 // axis has too few pixels for slopes, the larger of that and exact
@@ -91,6 +128,9 @@ bool SlopesHold(const Grid1D& sensor, double half, double z, double lambda) {
 double ParaxialErrorEstimate(const Field1D& input, const Field1D& result, double z, double lambda,
                              const Grid1D& sensor, double half, int threads) {
   const std::vector<double> all = IntensityOf(result.values);
+  if (FullCheckFits(input.grid.n, sensor.n)) {
+    if (const auto e = FullCheckError(input, all, z, lambda, sensor, threads)) return *e;
+  }
   double error = ParaxialLandingError(all, sensor, half, z);
   if (SlopesHold(sensor, half, z, lambda)) return error;
   const int points = static_cast<int>(
@@ -144,6 +184,9 @@ double ParaxialErrorEstimate(const Field1D& input, const Field1D& result, double
 double ParaxialErrorEstimate(const Field2D& input, const Field2D& result, double z, double lambda,
                              const Grid2D& sensor, double half_x, double half_y, int threads) {
   const std::vector<double> all = IntensityOf(result.values);
+  if (FullCheckFits(static_cast<double>(input.grid.size()), static_cast<double>(sensor.size()))) {
+    if (const auto e = FullCheckError(input, all, z, lambda, sensor, threads)) return *e;
+  }
   double error = ParaxialLandingError(all, sensor.x, sensor.y, half_x, half_y, z);
   if (SlopesHold(sensor.x, half_x, z, lambda) && SlopesHold(sensor.y, half_y, z, lambda)) {
     return error;
@@ -176,9 +219,9 @@ void WarnParaxial(double estimate, double tolerance, SolverSampling* s,
     warnings->push_back({WarningCode::kNonParaxial,
                          "the Fresnel approximation's phase error reaches about " +
                              FormatNumber(s->paraxial_phase_error) +
-                             " rad (pi a^4 / (4 lambda z^3)), and its intensity error (rays "
-                             "landing z (tan - sin) off; exact spot checks on a small sensor) "
-                             "is about " +
+                             " rad (pi a^4 / (4 lambda z^3)), and its intensity error (against "
+                             "exact sums on every pixel where cheap, else rays landing "
+                             "z (tan - sin) off and exact spot checks) is about " +
                              FormatNumber(estimate) + " > tolerance " + FormatNumber(tolerance) +
                              "; use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
   }
@@ -245,7 +288,7 @@ StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double l
     out.field = internal::DirectSumToSensor(g, sensor, lambda * z);
     internal::ApplyFresnelOutputPhase(z, lambda, &out.field);
   }
-  if (out.sampling.paraxial_phase_error > kParaxialLimit) {
+  if (ChecksParaxial(out.sampling.paraxial_phase_error, input.grid.n, sensor.n, options)) {
     WarnParaxial(ParaxialErrorEstimate(input, out.field, z, lambda, sensor, HalfWidth(support),
                                        options.threads),
                  options.tolerance, &out.sampling, &out.warnings);
@@ -344,7 +387,8 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double z, double l
     out.field = internal::DirectSumToSensor(g, sensor, lambda * z, options.threads);
     internal::ApplyFresnelOutputPhase(z, lambda, &out.field);
   }
-  if (out.sampling.paraxial_phase_error > kParaxialLimit) {
+  if (ChecksParaxial(out.sampling.paraxial_phase_error, static_cast<double>(input.grid.size()),
+                     static_cast<double>(sensor.size()), options)) {
     WarnParaxial(ParaxialErrorEstimate(input, out.field, z, lambda, sensor, HalfWidth(sx),
                                        HalfWidth(sy), options.threads),
                  options.tolerance, &out.sampling, &out.warnings);

@@ -99,6 +99,11 @@ struct PropagationOptions {
   // FRESNEL: the relative L2 intensity error above which NON_PARAXIAL is
   // raised (the scene's tolerance).
   double tolerance = 0.01;
+  // FRESNEL: the caller's a-priori estimate of its paraxial error (the
+  // regime's phase and direction bounds). From a tenth of the tolerance on,
+  // where the exact sum over every pixel is cheap (fresnel.cc), the result
+  // is compared with it, even under the phase bound's own limit.
+  double paraxial_estimate = 0;
 };
 
 // Dispatches to the solver for `method`.
