@@ -312,6 +312,23 @@ void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out) {
   WarningsToProto(d.warnings, out);
 }
 
+namespace {
+
+void ErrorBudgetToProto(const std::vector<ErrorPart>& parts, v1::RenderPlan* out) {
+  double total = 0;
+  for (const ErrorPart& e : parts) {
+    v1::ErrorPart* q = out->add_error_budget();
+    q->set_part(e.part);
+    q->set_estimate(e.estimate);
+    q->set_basis(e.basis);
+    q->set_measured(e.measured);
+    total += e.estimate;
+  }
+  out->set_error_budget_total(total);
+}
+
+}  // namespace
+
 void PlanToProto(const RenderPlan& plan, v1::RenderPlan* out) {
   DiagnosticsToProto(plan.diagnostics, out->mutable_choice());
   out->mutable_choice()->clear_cache();
@@ -330,13 +347,7 @@ void PlanToProto(const RenderPlan& plan, v1::RenderPlan* out) {
     q->set_predicted_seconds(p.seconds);
     q->set_memory_bytes(p.bytes);
   }
-  for (const ErrorPart& e : plan.error_budget) {
-    v1::ErrorPart* q = out->add_error_budget();
-    q->set_part(e.part);
-    q->set_estimate(e.estimate);
-    q->set_basis(e.basis);
-    q->set_measured(e.measured);
-  }
+  ErrorBudgetToProto(plan.error_budget, out);
   out->set_error_budget_total(plan.error_budget_total);
   out->set_predicted_error(plan.predicted_error);
   out->set_threads(plan.threads);
@@ -355,6 +366,10 @@ void RayPlanToProto(const RayPlan& plan, v1::RenderMetadata* out) {
   out->set_binned_error(plan.binned_error);
   out->set_estimated_error(plan.binned_error >= 0 ? plan.binned_error + plan.render_error : 0);
   out->set_error_basis(plan.error_basis);
+  // The budget by part: the render's estimate, and the rays' binning
+  // against it (measured).
+  ErrorBudgetToProto(RayErrorBudget(plan), out->mutable_plan());
+  out->mutable_plan()->set_predicted_error(plan.render_error);
   WarningsToProto(plan.warnings, out);
 }
 

@@ -1047,7 +1047,9 @@ TEST(Service, RaysWdfAndCacheStatsRpcs) {
   int batches = 0;
   long long n = 0;
   double power = 0;
+  v1::RenderMetadata head;
   while (reader->Read(&r)) {
+    if (r.has_metadata()) head = r.metadata();
     if (r.has_batch()) {
       ++batches;
       n += r.batch().x_size();
@@ -1057,6 +1059,17 @@ TEST(Service, RaysWdfAndCacheStatsRpcs) {
   }
   ASSERT_TRUE(reader->Finish().ok());
   EXPECT_GE(batches, 5);
+  // The budget by part (issue 18): the render the rays are checked
+  // against, and the rays' binning against it, measured; their sum is the
+  // estimate.
+  ASSERT_EQ(head.plan().error_budget_size(), 2) << head.DebugString();
+  EXPECT_EQ(head.plan().error_budget(0).part(), "method and sampling");
+  EXPECT_FALSE(head.plan().error_budget(0).measured());
+  EXPECT_EQ(head.plan().error_budget(1).part(), "rays");
+  EXPECT_TRUE(head.plan().error_budget(1).measured());
+  EXPECT_DOUBLE_EQ(head.plan().error_budget(1).estimate(), head.binned_error());
+  EXPECT_GT(head.binned_error(), 0);
+  EXPECT_DOUBLE_EQ(head.plan().error_budget_total(), head.estimated_error());
   EXPECT_NEAR(static_cast<double>(n), 5000, 10);
   // Ray power per metre of y = the open area of the grating: half of 0.2 mm.
   EXPECT_NEAR(power, 0.1e-3, 0.02e-3);

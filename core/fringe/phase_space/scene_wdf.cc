@@ -740,6 +740,8 @@ StatusOr<RayPlan> PlanSceneRays(const SceneDesc& s, const RaySamplingOptions& op
       }
     }
     plan.render_error = render->diagnostics.estimated_error;
+    plan.render_basis = std::string(MethodName(render->diagnostics.method)) + ": " +
+                        render->diagnostics.error_basis;
   }
   // The rays a plan emits: its counts, less a 2D stream's evanescent pairs.
   std::int64_t emitted = 0;

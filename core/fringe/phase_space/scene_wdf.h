@@ -128,6 +128,7 @@ struct RayPlan {
   std::int64_t rays = 0;
   double binned_error = -1;  // relative L2 against the render; < 0: not measured
   double render_error = 0;   // the render's own estimatedError
+  std::string render_basis;  // and what it rests on
   std::string error_basis;
   std::vector<Warning> warnings;
 };

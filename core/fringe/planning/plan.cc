@@ -7,6 +7,7 @@
 
 #include "fringe/base/format.h"
 #include "fringe/base/parallel.h"
+#include "fringe/phase_space/scene_wdf.h"
 
 namespace fringe {
 namespace {
@@ -208,6 +209,18 @@ void PassProgress::operator()(const std::string& stage, double fraction) {
                : stage,
          s.last);
   }
+}
+
+std::vector<ErrorPart> RayErrorBudget(const RayPlan& rays) {
+  std::vector<ErrorPart> parts;
+  if (rays.binned_error < 0) return parts;  // (not measured: the plan's warning says so)
+  parts.push_back({"method and sampling", rays.render_error,
+                   "the render the rays are checked against (" + rays.render_basis + ")", false});
+  parts.push_back({"rays", rays.binned_error,
+                   std::to_string(rays.rays) +
+                       " rays binned on the sensor's pixels against that render (pixel averages)",
+                   true});
+  return parts;
 }
 
 }  // namespace fringe

@@ -80,6 +80,12 @@ class PassProgress {
   Sink out_;
 };
 
+// The error budget of a ray request (PlanSceneRays): the render the rays
+// are checked against, its own estimate ("method and sampling"), and the
+// rays binned on the sensor against it ("rays", measured), where measured.
+struct RayPlan;
+std::vector<ErrorPart> RayErrorBudget(const RayPlan& rays);
+
 // Errors: those the render would return before any work (INVALID_ARGUMENT
 // naming the field, RESOURCE_EXHAUSTED naming the limit, UNIMPLEMENTED).
 StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& options = {});

@@ -21,6 +21,7 @@
 #include "fringe/scene/illumination.h"
 #include "fringe/scene/transmittance.h"
 #include "fringe/wave/angular_spectrum.h"
+#include "fringe/wave/fresnel.h"
 #include "fringe/wave/periodic.h"
 #include "fringe/wave/propagation_internal.h"
 #include "fringe/wave/ray_matrix.h"
@@ -536,8 +537,11 @@ namespace {
 
 // A dry run's cost of the line render of `scene` by its chosen method on
 // `grid` over `points` coherent parts of the source (PredictCosts' rates;
-// the direct sum kDirectTerm a term), and its working memory.
-constexpr double kDirectTerm = 4e-9;
+// the direct sum kDirectTerm a term), and its working memory. (A line's
+// exact term is a Hankel function: 70 ns, measured single-threaded over
+// 500-2000 samples onto 1000 pixels; 4 ns had been assumed.)
+constexpr double kDirectTerm = 7e-8;
+constexpr double kOrderTerm = 1.6e-8;  // an order onto a pixel (RenderPeriodic)
 
 void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& grid, double points,
                   const PreparedWdfStore* store, double estimate, LineRender* out) {
@@ -570,6 +574,14 @@ void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& 
       out->predicted_seconds = std::isfinite(cost.fresnel_s) && cost.fresnel_s > 0
                                    ? cost.fresnel_s
                                    : wavelengths * points * 8e-9 * fft * std::log2(fft);
+      // FRESNEL's own check on every pixel, where it runs (fresnel.h).
+      if (scene.method == Method::kFresnel && scene.elements.empty()) {
+        const double phase = FresnelPhaseBound(t.HalfWidthX(), scene.sensor, scene.distance,
+                                               scene.spectrum.wavelengths.front());
+        out->predicted_seconds +=
+            kDirectTerm * wavelengths * points *
+            FresnelCheckTerms(phase, estimate, scene.tolerance, grid.n, scene.sensor.n, false);
+      }
   }
   out->predicted_bytes = 3 * 16 * fft;
 }
@@ -1390,7 +1402,7 @@ StatusOr<LineRender> RenderPeriodic(const LineScene& scene, const Transmittance&
     // (measured against the exact sum).
     const double orders = 2 * std::floor(t.PeriodX() / scene.spectrum.wavelengths.front()) + 1;
     out.predicted_seconds =
-        (exact ? 1 : 2) * scene.spectrum.size() * orders * scene.sensor.n * kDirectTerm * 4;
+        (exact ? 1 : 2) * scene.spectrum.size() * orders * scene.sensor.n * kOrderTerm;
     out.predicted_bytes = 16.0 * scene.sensor.n;
     out.choice.error_basis =
         "measured at render: the orders' coefficients' aliasing (a period's cell averages at n "

@@ -17,6 +17,7 @@
 #include "fringe/scene/spectrum.h"
 #include "fringe/scene/transmittance.h"
 #include "fringe/wave/angular_spectrum.h"
+#include "fringe/wave/fresnel.h"
 #include "fringe/wave/periodic.h"
 #include "fringe/wave/propagation_internal.h"
 #include "fringe/wave/ray_matrix.h"
@@ -787,6 +788,14 @@ StatusOr<PlannedPass> Wave2DPass(const SceneDesc& s, const Transmittance& t,
     window = static_cast<double>(NextFftSize(grid.x.n + sensor.x.n)) *
              NextFftSize(grid.y.n + sensor.y.n);
     per_point = kFft2DWork * window * std::log2(window);
+    // FRESNEL's own check on every pixel, where it runs (fresnel.h).
+    if (method == Method::kFresnel && !system) {
+      const double phase = std::max(FresnelPhaseBound(hx, sensor.x, s.distance, lambda_min),
+                                    FresnelPhaseBound(hy, sensor.y, s.distance, lambda_min));
+      per_point += kDirectTerm2D * FresnelCheckTerms(phase, d->estimated_error, s.tolerance,
+                                                     static_cast<double>(grid.size()),
+                                                     static_cast<double>(sensor.size()), true);
+    }
   }
   PlannedPass p;
   p.what = system ? "the 2D Collins integral (rows, then columns)" : "the 2D field";

@@ -247,6 +247,22 @@ void CheckForm(bool tf, double pitch, double critical, double support, double la
 
 }  // namespace
 
+double FresnelCheckTerms(double phase_error, double paraxial_estimate, double tolerance,
+                         double input_samples, double sensor_samples, bool two_dimensional) {
+  const PropagationOptions asked{.tolerance = tolerance, .paraxial_estimate = paraxial_estimate};
+  if (!ChecksParaxial(phase_error, input_samples, sensor_samples, asked)) return 0;
+  if (FullCheckFits(input_samples, sensor_samples)) return input_samples * sensor_samples;
+  // The strided spots (and in 1D the brightest and the last pixel).
+  const double points =
+      two_dimensional ? kSpotCheckPoints * kSpotCheckPoints : kSpotCheckPoints * 1.5 + 1;
+  return std::min(points * input_samples, kSpotCheckTerms);
+}
+
+double FresnelPhaseBound(double half, const Grid1D& sensor, double distance, double wavelength) {
+  const double a = internal::MaxLateralOffset({-half, half}, internal::SpanOf(sensor));
+  return kPi * std::pow(a, 4) / (4 * wavelength * std::pow(distance, 3));
+}
+
 StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double lambda,
                                         const Grid1D& sensor, const PropagationOptions& options) {
   FRINGE_RETURN_IF_ERROR(internal::ValidateRequest(input.grid, z, lambda, sensor));

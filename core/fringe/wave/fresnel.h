@@ -18,4 +18,16 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double distance, d
                                         const Grid2D& sensor,
                                         const PropagationOptions& options = {});
 
+// The exact terms FRESNEL's own check of a result sums (PropagateFresnel),
+// a dry run's price of it: where the phase bound pi a^4 / (4 lambda z^3)
+// passes its limit or the caller's estimate reaches a tenth of the
+// tolerance, every pixel (input samples x pixels) where that costs at most
+// 4e6 terms; else, past the phase bound's limit, its spot checks; else 0.
+double FresnelCheckTerms(double phase_error, double paraxial_estimate, double tolerance,
+                         double input_samples, double sensor_samples, bool two_dimensional);
+
+// The phase bound over one axis: a the farthest a sensor edge lies from
+// the light's far edge (half-width `half`).
+double FresnelPhaseBound(double half, const Grid1D& sensor, double distance, double wavelength);
+
 }  // namespace fringe
