@@ -368,8 +368,11 @@ void RayPlanToProto(const RayPlan& plan, v1::RenderMetadata* out) {
   out->set_error_basis(plan.error_basis);
   // The budget by part: the render's estimate, and the rays' binning
   // against it (measured).
-  ErrorBudgetToProto(RayErrorBudget(plan), out->mutable_plan());
-  out->mutable_plan()->set_predicted_error(plan.render_error);
+  const std::vector<ErrorPart> budget = RayErrorBudget(plan);
+  if (!budget.empty()) {
+    ErrorBudgetToProto(budget, out->mutable_plan());
+    out->mutable_plan()->set_predicted_error(plan.render_error);
+  }
   WarningsToProto(plan.warnings, out);
 }
 

@@ -61,6 +61,7 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
   // under a third of its check's change, 0.0057.)
   const bool offset = checks.offset || img.diagnostics.sensor_aliases;
   double change = HUGE_VAL;
+  double offset_change = 0;  // the last check against 3/4 of a sampling
   SceneDesc coarse = s;
   coarse.sampling_factor = s.sampling_factor / 2;
   // With checks.offset, whether `at`'s result `r` also holds against 3/4
@@ -73,7 +74,7 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
     StatusOr<RenderedImage> c = render(off);
     if (!c.ok() && c.status().code() == StatusCode::kCancelled) return c.status();
     if (!c.ok() || c->pixels.empty()) return true;
-    const double offset_change = RelativeL2(c->pixels, r.pixels);
+    offset_change = RelativeL2(c->pixels, r.pixels);
     *how += " and against 3/4 of it (" + FormatNumber(offset_change) + ")";
     const Estimate o = FromOffset(offset_change);
     e->error = std::max(e->error, o.error);
@@ -164,7 +165,10 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
   // ladder ran.
   // (The change itself, not a third: a third assumes the convergence that
   // failed; a tilted grating had been 0.017 off under 0.0057.)
-  if (std::isfinite(change)) Take({change, "sampling: the last change, not converged"}, &img);
+  if (std::isfinite(change)) {
+    // (With the last check against 3/4 of the sampling where that is larger.)
+    Take({std::max(change, offset_change), "sampling: the last change, not converged"}, &img);
+  }
   if (img.diagnostics.reason.find(why) == std::string::npos) {
     img.diagnostics.reason +=
         "; " + why + ": stopped at samplingFactor " + FormatNumber(finer.sampling_factor);
@@ -172,9 +176,10 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
   img.diagnostics.warnings.push_back(
       {WarningCode::kUndersampled,
        "the result had not converged: at samplingFactor " + FormatNumber(finer.sampling_factor) +
-           (std::isfinite(change) ? " the last check changed it by " + FormatNumber(change) +
-                                        ", over the tolerance by its convergence estimate"
-                                  : std::string(" no check could be rendered")) +
+           (std::isfinite(change)
+                ? " the last check changed it by " + FormatNumber(std::max(change, offset_change)) +
+                      ", over the tolerance by its convergence estimate"
+                : std::string(" no check could be rendered")) +
            "; raise samplingFactor, tolerance or the server's --max-window-samples and "
            "--max-grating-samples"});
   return img;

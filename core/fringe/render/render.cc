@@ -275,9 +275,13 @@ double ProductCheckTerms(const Grid1D& gx, const Grid1D& gy, const Planes& plane
   return static_cast<double>(gx.n) * gy.n * planes.x.n * planes.y.n;
 }
 
+// (Not a grating unbounded along an axis: its line is one period's orders,
+// which no finite exact sum stands for.)
 bool ProductCheckApplies(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
                          const Planes& planes) {
-  return s.elements.empty() && ProductCheckTerms(gx, gy, planes) <= kProductCheckTerms;
+  if (!s.elements.empty() || ProductCheckTerms(gx, gy, planes) > kProductCheckTerms) return false;
+  const StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(s.grating);
+  return t.ok() && std::isfinite((*t)->HalfWidthX()) && std::isfinite((*t)->HalfWidthY());
 }
 
 Status CheckProductIn2D(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
@@ -318,15 +322,22 @@ Status CheckProductIn2D(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
 // Whether a product's lines go by the line ladder (ProductLine): wave
 // solvers' lines, where the scene does not give its sampling, and not on a
 // few pixels, where the whole image is checked (RenderSceneSampled).
-bool ProductLadderApplies(const SceneDesc& s, Method line_method) {
+// (Nor a line of an unbounded periodic factor: its orders, exactly, take
+// no sampling factor.)
+bool ProductLadderApplies(const SceneDesc& s, const LineScene& line, Method line_method) {
   const bool given =
       s.method != Method::kAuto && (s.sampling_factor_given || s.sampling_factor != 1.0);
-  return !given && line_method != Method::kWdf && line_method != Method::kFraunhofer &&
-         static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y > kConvergenceCheckPixels;
+  if (given || line_method == Method::kWdf || line_method == Method::kFraunhofer ||
+      static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y <= kConvergenceCheckPixels) {
+    return false;
+  }
+  const StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(line.grating);
+  return t.ok() && !IsUnboundedPeriodic(**t);
 }
 
 // A product's line, by the line ladder (ConvergeSampling with its offset
-// check) as a 1D scene's line is: two line renders take milliseconds, and
+// check) as a 1D scene's line is: line renders are cheap (a FRESNEL line of
+// 2048 pixels: under a millisecond, unless its own check sums), and
 // without it a FRESNEL product had had no check of its sampling at all (a
 // 1 mm square at 10 cm asked for 1e-4 had come back 1.43e-4 off its closed
 // form, unwarned). Not the WDF (a doubled sampling quadruples its phase
@@ -336,7 +347,7 @@ StatusOr<LineRender> ProductLine(const SceneDesc& s, const LineScene& line,
   const LineRenderOptions lo = LineOptions(o);
   FRINGE_ASSIGN_OR_RETURN(LineRender first, RenderLine(line, lo));
   const Method method = first.choice.method;
-  if (o.plan != nullptr || !ProductLadderApplies(s, method) || first.intensity.empty()) {
+  if (o.plan != nullptr || !ProductLadderApplies(s, line, method) || first.intensity.empty()) {
     return first;
   }
   // The line as an image of its spectral planes, for the ladder to compare.
@@ -392,13 +403,12 @@ StatusOr<LineRender> ProductLine(const SceneDesc& s, const LineScene& line,
 StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const Spectrum& spectrum,
                                Method method, Planes planes, const RenderOptions& o,
                                RenderDiagnostics* d) {
-  FRINGE_ASSIGN_OR_RETURN(
-      LineRender rx, ProductLine(s, LineOf(s, s.grating, s.source, spectrum, planes.x, method), o));
+  const LineScene lx = LineOf(s, s.grating, s.source, spectrum, planes.x, method),
+                  ly = LineOf(s, gy, Transposed(s.source), spectrum, planes.y, method);
+  FRINGE_ASSIGN_OR_RETURN(LineRender rx, ProductLine(s, lx, o));
   Progress(o, "render", 0.5);
   FRINGE_RETURN_IF_ERROR(CheckCancelled(o));
-  FRINGE_ASSIGN_OR_RETURN(
-      LineRender ry,
-      ProductLine(s, LineOf(s, gy, Transposed(s.source), spectrum, planes.y, method), o));
+  FRINGE_ASSIGN_OR_RETURN(LineRender ry, ProductLine(s, ly, o));
   TakeLine(rx, d, false);
   TakeLine(ry, d, true);
   // The lines were asked for `method`, so they say "as requested"; AUTO's
@@ -413,9 +423,11 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
     p.what = "two line renders (x and y) multiplied";
     p.samples_y = py.samples_y;
     p.components = std::max(p.components, py.components);
-    p.seconds += py.seconds;
     // (The line ladder's checks at half and 3/4 of the sampling, where it runs.)
-    if (ProductLadderApplies(s, rx.choice.method)) p.seconds *= 1 + 0.5 + 0.75;
+    auto laddered = [&](const LineScene& line, const LineRender& r, double seconds) {
+      return ProductLadderApplies(s, line, r.choice.method) ? seconds * (1 + 0.5 + 0.75) : seconds;
+    };
+    p.seconds = laddered(lx, rx, p.seconds) + laddered(ly, ry, py.seconds);
     if (ProductCheckApplies(s, rx.grating_grid, ry.grating_grid, planes)) {
       p.seconds +=
           kDirectTerm2D * ProductCheckTerms(rx.grating_grid, ry.grating_grid, planes) *
@@ -1893,13 +1905,13 @@ StatusOr<RenderedImage> RenderSceneSampled(const SceneDesc& s, const RenderOptio
   }
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderSceneOnce(s, o));
   const Method method = img.diagnostics.method;
-  FRINGE_ASSIGN_OR_RETURN(
-      img, ConvergeSampling(
-               s, std::move(img), kMaxRefinements,
-               "a sensor of " + std::to_string(pixels) +
-                   " pixels, so the sampling is checked for convergence",
-               PinnedTo(method, o),
-               {.offset = img.diagnostics.dimension == Dimension::k1D && method != Method::kWdf}));
+  const LadderChecks checks{.offset = img.diagnostics.dimension == Dimension::k1D &&
+                                      method != Method::kWdf};
+  FRINGE_ASSIGN_OR_RETURN(img, ConvergeSampling(s, std::move(img), kMaxRefinements,
+                                                "a sensor of " + std::to_string(pixels) +
+                                                    " pixels, so the sampling is checked for "
+                                                    "convergence",
+                                                PinnedTo(method, o), checks));
   // (A few pixels are where FRESNEL's spot checks see most: 8 x 8 pixels of
   // a 0.3 mm disk at 5 mm on a 3 mm sensor had come back 0.125 off.)
   return ExactWhereFresnelFlagged(s, std::move(img), o);

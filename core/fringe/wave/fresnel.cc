@@ -39,12 +39,13 @@ constexpr double kSpotCheckTerms = 3e7;
 constexpr int kSlopePixels = 17;
 constexpr int kSpotCheckPoints = 8;
 // Where the exact sum over every sensor pixel costs at most this many terms
-// (milliseconds), FRESNEL's result is compared with it whole: the measured
+// (a line's term is 70 ns, a 2D one 25 ns: at most 0.07 s, paid again by
+// each of the ladder's renders), FRESNEL's result is compared with it whole: the measured
 // paraxial error at this sampling, not an estimate of it. Strided spot
 // checks had seen 0.0053 of a grating's far-field orders 0.027 off on an
 // aliasing sensor, and a phase grating's overlapping orders under a point
 // source had been 0.063 off under an a-priori 0.0098 (a seeded battery).
-constexpr double kFullCheckTerms = 4e6;
+constexpr double kFullCheckTerms = 1e6;
 // The caller's a-priori estimate (PropagationOptions::paraxial_estimate)
 // asks for that check from this share of the tolerance on.
 constexpr double kFullCheckShare = 0.1;

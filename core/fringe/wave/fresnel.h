@@ -22,7 +22,7 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double distance, d
 // a dry run's price of it: where the phase bound pi a^4 / (4 lambda z^3)
 // passes its limit or the caller's estimate reaches a tenth of the
 // tolerance, every pixel (input samples x pixels) where that costs at most
-// 4e6 terms; else, past the phase bound's limit, its spot checks; else 0.
+// 1e6 terms; else, past the phase bound's limit, its spot checks; else 0.
 double FresnelCheckTerms(double phase_error, double paraxial_estimate, double tolerance,
                          double input_samples, double sensor_samples, bool two_dimensional);
 

@@ -101,8 +101,9 @@ struct PropagationOptions {
   double tolerance = 0.01;
   // FRESNEL: the caller's a-priori estimate of its paraxial error (the
   // regime's phase and direction bounds). From a tenth of the tolerance on,
-  // where the exact sum over every pixel is cheap (fresnel.cc), the result
-  // is compared with it, even under the phase bound's own limit.
+  // where the exact sum over every pixel costs at most 1e6 terms
+  // (fresnel.cc), the result is compared with it, even under the phase
+  // bound's own limit.
   double paraxial_estimate = 0;
 };
 
