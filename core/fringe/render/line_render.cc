@@ -1038,8 +1038,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
     double a = t->HalfWidthX();
     for (const CoherentSource& c : sources)
       a = std::max(a, t->HalfWidthX() + std::abs(std::get<PointSource>(c.source).x));
-    const double curvature =
-        std::numbers::pi * std::pow(a, 4) / (4 * lambda_min * std::pow(point_d, 3));
+    const double curvature = internal::ParaxialPhaseBound(a, lambda_min, point_d);
     const double sine = std::min(0.9, a / point_d + lambda_max / (4 * grid.pitch));
     const double landing = scene.distance * (sine / std::sqrt(1 - sine * sine) - sine);
     point_shear = curvature <= scene.tolerance &&

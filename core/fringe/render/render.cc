@@ -165,6 +165,13 @@ void Progress(const RenderOptions& o, const std::string& stage, double fraction)
   if (o.progress) o.progress(stage, fraction);
 }
 
+// Whether the scene gives its own sampling: a method asked for by name with
+// samplingFactor given (or other than 1), taken as given (convergence
+// studies) rather than sampled by the ladder.
+bool SamplingGiven(const SceneDesc& s) {
+  return s.method != Method::kAuto && (s.sampling_factor_given || s.sampling_factor != 1.0);
+}
+
 // A dry run's record of one pass (RenderOptions::plan).
 void Plan(const RenderOptions& o, PlannedPass pass) {
   if (o.plan != nullptr) o.plan->push_back(std::move(pass));
@@ -275,35 +282,41 @@ double ProductCheckTerms(const Grid1D& gx, const Grid1D& gy, const Planes& plane
   return static_cast<double>(gx.n) * gy.n * planes.x.n * planes.y.n;
 }
 
-// (Not a grating unbounded along an axis: its line is one period's orders,
-// which no finite exact sum stands for.)
-bool ProductCheckApplies(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
-                         const Planes& planes) {
-  if (!s.elements.empty() || ProductCheckTerms(gx, gy, planes) > kProductCheckTerms) return false;
-  const StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(s.grating);
-  return t.ok() && std::isfinite((*t)->HalfWidthX()) && std::isfinite((*t)->HalfWidthY());
+// The grating the product's 2D check sums, or null where the check does
+// not apply: scenes with elements, more than kProductCheckTerms terms, or a
+// grating unbounded along an axis (its line is one period's orders, which
+// no finite exact sum stands for).
+std::unique_ptr<Transmittance> ProductCheckGrating(const SceneDesc& s, const Grid1D& gx,
+                                                   const Grid1D& gy, const Planes& planes) {
+  if (!s.elements.empty() || ProductCheckTerms(gx, gy, planes) > kProductCheckTerms) return {};
+  StatusOr<std::unique_ptr<Transmittance>> t = MakeTransmittance(s.grating);
+  if (!t.ok() || !std::isfinite((*t)->HalfWidthX()) || !std::isfinite((*t)->HalfWidthY())) return {};
+  return std::move(*t);
+}
+
+// The wavelengths the 2D check sums while its terms last.
+int ProductCheckWavelengths(const Grid1D& gx, const Grid1D& gy, const Spectrum& spectrum,
+                            const Planes& planes) {
+  return static_cast<int>(std::min<double>(
+      spectrum.size(), std::floor(kProductCheckTerms / ProductCheckTerms(gx, gy, planes))));
 }
 
 Status CheckProductIn2D(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
                         const Spectrum& spectrum, const Planes& planes, const RenderOptions& o,
                         RenderDiagnostics* d) {
-  if (!ProductCheckApplies(s, gx, gy, planes)) return OkStatus();
-  FRINGE_ASSIGN_OR_RETURN(const auto t, MakeTransmittance(s.grating));
+  const std::unique_ptr<Transmittance> t = ProductCheckGrating(s, gx, gy, planes);
+  if (t == nullptr) return OkStatus();
   const Grid2D grid{gx, gy}, sensor{planes.x, planes.y};
-  const double terms = ProductCheckTerms(gx, gy, planes);
+  const double max_lag = std::hypot(gx.extent(), gy.extent());
   double worst = 0;
-  for (int i = 0; i < spectrum.size() && (i + 1) * terms <= kProductCheckTerms; ++i) {
+  for (int i = 0; i < ProductCheckWavelengths(gx, gy, spectrum, planes); ++i) {
     FRINGE_RETURN_IF_ERROR(CheckCancelled(o));
     const double lambda = spectrum.wavelengths[static_cast<std::size_t>(i)];
-    Field2D u = IncidentField(s.source, lambda, grid);
-    const Field2D tt = t->Sample(grid, lambda);
-    for (std::size_t k = 0; k < u.values.size(); ++k) u.values[k] *= tt.values[k];
-    StatusOr<Propagated2D> exact =
-        PropagateRayleighSommerfeld(u, s.distance, lambda, sensor, {.threads = o.threads});
+    StatusOr<Intensity2D> exact = PropagateIntensity(
+        Method::kRayleighSommerfeld, t->Sample(grid, lambda), s.source, s.distance, lambda,
+        sensor, max_lag, {.threads = o.threads, .tolerance = s.tolerance});
     if (!exact.ok()) return OkStatus();  // (the check is not the render's to fail)
-    std::vector<double> truth(exact->field.values.size());
-    for (std::size_t k = 0; k < truth.size(); ++k) truth[k] = std::norm(exact->field.values[k]);
-    worst = std::max(worst, RelativeL2(planes.spectral[static_cast<std::size_t>(i)], truth));
+    worst = std::max(worst, RelativeL2(planes.spectral[static_cast<std::size_t>(i)], exact->values));
   }
   if (!(worst > d->estimated_error)) return OkStatus();
   d->estimated_error = worst;
@@ -325,9 +338,7 @@ Status CheckProductIn2D(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
 // (Nor a line of an unbounded periodic factor: its orders, exactly, take
 // no sampling factor.)
 bool ProductLadderApplies(const SceneDesc& s, const LineScene& line, Method line_method) {
-  const bool given =
-      s.method != Method::kAuto && (s.sampling_factor_given || s.sampling_factor != 1.0);
-  if (given || line_method == Method::kWdf || line_method == Method::kFraunhofer ||
+  if (SamplingGiven(s) || line_method == Method::kWdf || line_method == Method::kFraunhofer ||
       static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y <= kConvergenceCheckPixels) {
     return false;
   }
@@ -354,10 +365,9 @@ StatusOr<LineRender> ProductLine(const SceneDesc& s, const LineScene& line,
   auto image_of = [](const LineRender& r) {
     RenderedImage img;
     img.width = static_cast<int>(r.intensity.size());
-    img.height = static_cast<int>(std::max<std::size_t>(1, r.spectral.size()));
+    img.height = static_cast<int>(r.spectral.size());  // (a rendered line has its planes)
     for (const std::vector<double>& plane : r.spectral)
       img.pixels.insert(img.pixels.end(), plane.begin(), plane.end());
-    if (r.spectral.empty()) img.pixels.assign(r.intensity.begin(), r.intensity.end());
     img.diagnostics.method = r.choice.method;
     img.diagnostics.reason = r.choice.reason;
     img.diagnostics.estimated_error = r.choice.estimated_error;
@@ -428,12 +438,10 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
       return ProductLadderApplies(s, line, r.choice.method) ? seconds * (1 + 0.5 + 0.75) : seconds;
     };
     p.seconds = laddered(lx, rx, p.seconds) + laddered(ly, ry, py.seconds);
-    if (ProductCheckApplies(s, rx.grating_grid, ry.grating_grid, planes)) {
-      p.seconds +=
-          kDirectTerm2D * ProductCheckTerms(rx.grating_grid, ry.grating_grid, planes) *
-          std::min<double>(spectrum.size(),
-                           std::floor(kProductCheckTerms /
-                                      ProductCheckTerms(rx.grating_grid, ry.grating_grid, planes)));
+    const Grid1D &rgx = rx.grating_grid, &rgy = ry.grating_grid;
+    if (ProductCheckGrating(s, rgx, rgy, planes) != nullptr) {
+      p.seconds += kDirectTerm2D * ProductCheckTerms(rgx, rgy, planes) *
+                   ProductCheckWavelengths(rgx, rgy, spectrum, planes);
     }
     p.bytes = std::max(p.bytes, py.bytes);
     Plan(o, p);
@@ -1892,13 +1900,10 @@ void WarnIfOverTolerance(const SceneDesc& s, RenderDiagnostics* d) {
 }
 
 // A method asked for by name is sampled as AUTO's choice is (issue 18),
-// unless the scene gives its own samplingFactor (sampling_factor_given, or
-// other than 1), which is then taken as given (convergence studies).
+// unless the scene gives its own sampling (SamplingGiven).
 StatusOr<RenderedImage> RenderSceneSampled(const SceneDesc& s, const RenderOptions& o) {
   const long long pixels = static_cast<long long>(s.sensor.pixels_x) * s.sensor.pixels_y;
-  if (s.method != Method::kAuto && (s.sampling_factor_given || s.sampling_factor != 1.0)) {
-    return RenderSceneOnce(s, o);
-  }
+  if (SamplingGiven(s)) return RenderSceneOnce(s, o);
   if (pixels > kConvergenceCheckPixels) {
     FRINGE_RETURN_IF_ERROR(ValidateScene(s, o.limits));
     return RenderLargeSensor(s, o);

@@ -260,8 +260,8 @@ double FresnelCheckTerms(double phase_error, double paraxial_estimate, double to
 }
 
 double FresnelPhaseBound(double half, const Grid1D& sensor, double distance, double wavelength) {
-  const double a = internal::MaxLateralOffset({-half, half}, internal::SpanOf(sensor));
-  return kPi * std::pow(a, 4) / (4 * wavelength * std::pow(distance, 3));
+  return internal::ParaxialPhaseBound(
+      internal::MaxLateralOffset({-half, half}, internal::SpanOf(sensor)), wavelength, distance);
 }
 
 StatusOr<Propagated1D> PropagateFresnel(const Field1D& input, double z, double lambda,

@@ -289,8 +289,8 @@ void Diagnose(const Span& input, double pitch, const Span& sensor, double distan
   const double a = MaxLateralOffset(input, sensor);
   const double sine = a / std::hypot(a, distance);
   s->max_direction_sine = std::max(s->max_direction_sine, sine);
-  s->paraxial_phase_error = std::max(
-      s->paraxial_phase_error, kPi * std::pow(a, 4) / (4 * wavelength * std::pow(distance, 3)));
+  s->paraxial_phase_error =
+      std::max(s->paraxial_phase_error, ParaxialPhaseBound(a, wavelength, distance));
   const double carried = std::min(1.0, wavelength / (2 * pitch));  // sin(theta) the pitch resolves
   if (sine > carried * (1 + 1e-9)) {
     warnings->push_back({WarningCode::kUndersampled,
@@ -303,6 +303,10 @@ void Diagnose(const Span& input, double pitch, const Span& sensor, double distan
 
 double MaxLateralOffset(const Span& input, const Span& sensor) {
   return std::max(std::abs(sensor.hi - input.lo), std::abs(input.hi - sensor.lo));
+}
+
+double ParaxialPhaseBound(double a, double wavelength, double distance) {
+  return kPi * std::pow(a, 4) / (4 * wavelength * std::pow(distance, 3));
 }
 
 // A passband cut at the rays' own directions had dropped most of a far

@@ -49,6 +49,10 @@ Window ChooseWindow(const Grid1D& input, const Grid1D& sensor, int min_factor,
 // The largest lateral offset |x - xi| between the input's support and the sensor.
 double MaxLateralOffset(const Span& input, const Span& sensor);
 
+// The paraxial phase bound pi a^4 / (4 lambda z^3) (rad) of a lateral
+// offset a: the largest term the Fresnel kernel drops at distance z.
+double ParaxialPhaseBound(double a, double wavelength, double distance);
+
 // How far off a sensor point the light that reaches it leaves the input:
 // the largest lateral offset plus two Fresnel zones sqrt(lambda z) (a
 // point gathers directions within about 1 / sqrt(lambda z) of its ray's).
