@@ -6,7 +6,9 @@
 // seconds and their ratio, the planned and rendered method, and the
 // render's estimate against the plan's error budget; then the spread:
 // how many predictions are within 3x of the measured time.
-// Usage: fringe-bench-plan [--examples DIR] [--quick] [--only NAME-PART]
+// Usage: fringe-bench-plan [--examples DIR] [--quick] [--only NAME-PART] [--passes]
+// (--passes: each plan's passes and the render's reason and basis too, to
+// see where a prediction goes wrong.)
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -60,7 +62,7 @@ double Seconds(const std::chrono::steady_clock::time_point& since) {
 int main(int argc, char** argv) {
   fringe::ConfigureRenderMemory();  // the server's (bench_util.h: UseServerMemory)
   std::string examples, only;
-  bool quick = false;
+  bool quick = false, passes = false;
   for (int i = 1; i < argc; ++i) {
     if (!std::strcmp(argv[i], "--examples") && i + 1 < argc) {
       examples = argv[++i];
@@ -68,9 +70,12 @@ int main(int argc, char** argv) {
       quick = true;
     } else if (!std::strcmp(argv[i], "--only") && i + 1 < argc) {
       only = argv[++i];
+    } else if (!std::strcmp(argv[i], "--passes")) {
+      passes = true;
     } else {
       std::fprintf(stderr,
-                   "usage: fringe-bench-plan [--examples DIR] [--quick] [--only NAME-PART]\n");
+                   "usage: fringe-bench-plan [--examples DIR] [--quick] [--only NAME-PART] "
+                   "[--passes]\n");
       return 2;
     }
   }
@@ -91,7 +96,13 @@ int main(int argc, char** argv) {
               "predicted", "measured", "ratio", "plan_ms", "budget", "estimate");
   for (const Row& r : rows) {
     if (!only.empty() && r.name.find(only) == std::string::npos) continue;
-    const StatusOr<RenderPlan> plan = PlanScene(r.scene);
+    // (The plan made twice, its time the second's: FFT plans warm, as in a
+    // running server, like the render's below.)
+    StatusOr<RenderPlan> plan = PlanScene(r.scene);
+    if (plan.ok()) {
+      StatusOr<RenderPlan> again = PlanScene(r.scene);
+      if (again.ok()) plan = std::move(again);
+    }
     if (!plan.ok()) {
       std::printf("%-44s refused: %s\n", r.name.c_str(), plan.status().ToString().c_str());
       continue;
@@ -128,6 +139,16 @@ int main(int argc, char** argv) {
                 MethodName(plan->diagnostics.method), MethodName(d.method), plan->predicted_seconds,
                 measured, ratio, 1e3 * plan->planning_seconds, plan->error_budget_total,
                 d.estimated_error);
+    if (passes) {
+      for (const PlannedPass& p : plan->passes) {
+        std::printf("    pass: %s, %s, samplingFactor %g, %d x %d samples, %d wavelengths, %d "
+                    "components: %.4f s\n",
+                    p.what.c_str(), MethodName(p.method), p.sampling_factor, p.samples_x,
+                    p.samples_y, p.wavelengths, p.components, p.seconds);
+      }
+      std::printf("    plan's reason: %s\n    render's reason: %s\n    render's basis: %s\n",
+                  plan->diagnostics.reason.c_str(), d.reason.c_str(), d.error_basis.c_str());
+    }
   }
   std::sort(ratios.begin(), ratios.end());
   const double median = ratios.empty() ? 0 : ratios[ratios.size() / 2];

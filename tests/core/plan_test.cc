@@ -19,6 +19,15 @@ struct Named {
   SceneDesc scene;
 };
 
+// A grating in white light whose orders land far off the axis: AUTO's
+// achromatic WDF (FRESNEL's landing check is predicted to flag it) is over
+// its memory limit.
+SceneDesc WhiteLightGratingWide() {
+  SceneDesc s = Scene(AmplitudeGrating{.period = 10e-6, .width = 0.5e-3}, 0.02, {8e-3, 0, 1040, 1});
+  s.spectrum = Illuminant{IlluminantName::kD65, 400e-9, 700e-9, 4};
+  return s;
+}
+
 // One scene per path of RenderPlanes, and the ladder's.
 std::vector<Named> Paths() {
   std::vector<Named> out;
@@ -69,6 +78,8 @@ std::vector<Named> Paths() {
     s.method = Method::kWdf;
     out.push_back({"a rectangle under an extended source by the WDF: rank 1", s});
   }
+  out.push_back({"white light grating, its WDF over the limit and FRESNEL flagged",
+                 WhiteLightGratingWide()});
   {
     SceneDesc s = Scene(Slit{200e-6}, 0.1, {2e-3, 0, 256, 1});
     s.elements = {LensElement{0.05}};
@@ -104,14 +115,16 @@ TEST(Plan, ChoosesWhatTheRenderChoosesOnEveryPath) {
       EXPECT_TRUE(held_out);
     } else {
       EXPECT_EQ(p.wavelengths_rendered, r.wavelengths_rendered) << r.wavelength_reason;
-      // An unbounded grating's samples per period are found at render
-      // (its coefficients' convergence): 0 in the plan.
-      if (n.name != "unbounded grating") {
-        EXPECT_EQ(p.grating_samples_x, r.grating_samples_x);
-        EXPECT_EQ(p.grating_samples_y, r.grating_samples_y);
-      } else {
-        EXPECT_EQ(p.grating_samples_x, 0);
-      }
+    }
+    // An unbounded grating's samples per period are found at render (its
+    // coefficients' convergence): 0 in the plan. Elsewhere the grid is the
+    // plan's, where the held-out check failed too (the first subset's: it
+    // holds the spectrum's ends).
+    if (n.name != "unbounded grating") {
+      EXPECT_EQ(p.grating_samples_x, r.grating_samples_x);
+      EXPECT_EQ(p.grating_samples_y, r.grating_samples_y);
+    } else {
+      EXPECT_EQ(p.grating_samples_x, 0);
     }
     EXPECT_EQ(plan->width, img->width);
     EXPECT_EQ(plan->height, img->height);
@@ -134,6 +147,27 @@ TEST(Plan, ChoosesWhatTheRenderChoosesOnEveryPath) {
       EXPECT_LE(r.estimated_error, plan->error_budget_total * (1 + 1e-9));
     }
   }
+}
+
+// Where AUTO's WDF is over its limit and FRESNEL's own check is predicted
+// to flag the scene, the exact solver is taken at once: the white light
+// grating example had been planned and rendered by FRESNEL, flagged, and
+// rendered again by ANGULAR_SPECTRUM (its plan 6x over the time).
+TEST(Plan, TakesTheExactSolverWhereFresnelWouldBeFlagged) {
+  const SceneDesc s = WhiteLightGratingWide();
+  RenderOptions o;
+  o.threads = 1;
+  StatusOr<RenderPlan> plan = PlanScene(s, o);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  EXPECT_EQ(plan->diagnostics.method, Method::kAngularSpectrum) << plan->diagnostics.reason;
+  EXPECT_NE(plan->diagnostics.reason.find("FRESNEL's own check would flag it"), std::string::npos)
+      << plan->diagnostics.reason;
+  StatusOr<RenderedImage> img = RenderScene(s, o);
+  ASSERT_TRUE(img.ok()) << img.status();
+  EXPECT_EQ(img->diagnostics.method, Method::kAngularSpectrum);
+  EXPECT_EQ(img->diagnostics.reason.find("re-rendered"), std::string::npos)
+      << img->diagnostics.reason;
+  EXPECT_LE(img->diagnostics.estimated_error, s.tolerance);
 }
 
 TEST(Plan, ListsTheLaddersCheckAsAPassAndItsBound) {

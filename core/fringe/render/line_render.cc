@@ -715,6 +715,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
     const double wdf_s = cost.wdf_cached ? cost.wdf_warm_s : cost.wdf_cold_s;
     const std::string held = cost.wdf_cached ? ", cached" : "";
     const bool fresnel_fits = !flagged && !predicted_flag;
+    c.fresnel_flagged = !fresnel_fits;
     const bool wdf = weigh && cost.wdf_cold_s > 0 && (!fresnel_fits || wdf_s < cost.fresnel_s);
     c.method = wdf ? Method::kWdf : Method::kFresnel;
     c.estimated_error = paraxial;
@@ -929,16 +930,22 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         scene_in.method == Method::kAuto && scene.method == Method::kWdf) {
       LineScene fresnel = scene;
       fresnel.method = Method::kFresnel;
+      // (Nor FRESNEL where its own check is predicted to flag it: the white
+      // light grating example had been rendered by FRESNEL, flagged and
+      // rendered again by ANGULAR_SPECTRUM, its plan 6x over.)
       const MethodChoice f = RequestedChoice(fresnel, *t);
-      const bool fits = f.estimated_error <= scene.tolerance;
+      const bool fits = f.estimated_error <= scene.tolerance && !choice.fresnel_flagged;
       scene.method = fits ? Method::kFresnel : Method::kAngularSpectrum;
       choice.method = scene.method;
       choice.estimated_error = fits ? f.estimated_error : 1e-3;
       choice.error_basis = fits ? f.error_basis : kExactBasis;
-      choice.reason += "; but that WDF is over its limits (" + g.status().message() + "), so " +
-                       (fits ? "FRESNEL, one transform per wavelength"
-                             : "the exact ANGULAR_SPECTRUM (FRESNEL's estimate " +
-                                   FormatNumber(f.estimated_error) + " is over the tolerance)");
+      choice.reason +=
+          "; but that WDF is over its limits (" + g.status().message() + "), so " +
+          (fits ? "FRESNEL, one transform per wavelength"
+           : choice.fresnel_flagged
+               ? std::string("the exact ANGULAR_SPECTRUM (FRESNEL's own check would flag it)")
+               : "the exact ANGULAR_SPECTRUM (FRESNEL's estimate " +
+                     FormatNumber(f.estimated_error) + " is over the tolerance)");
       g = choose();
     }
     if (!g.ok()) return g.status();

@@ -67,6 +67,9 @@ struct MethodChoice {
   std::string error_basis;        // what the estimate rests on
   double fresnel_number = 0;      // D^2 / (4 lambda z), D the grating's width
   double max_direction_sine = 0;  // the steepest ray from the grating to the sensor
+  // AUTO: FRESNEL's own check (past 45 degrees, or a grating's orders
+  // landing off) is predicted to flag this scene, so no fallback takes it.
+  bool fresnel_flagged = false;
 };
 
 // Predicted single-threaded seconds of a line render of `scene` (every

@@ -1613,8 +1613,18 @@ StatusOr<Planes> RenderFewerWavelengths(const SceneDesc& s, const Transmittance&
     d->wavelength_reason = "every wavelength rendered: interpolating from every " +
                            std::to_string(kThinStep) + "th missed by " + FormatNumber(error) +
                            " > tolerance / 2";
+    // The choice and grid reported stay the first subset's: it holds the
+    // spectrum's ends, which set the grid and the Fresnel number, as the
+    // plan has them (the rest, chosen again, had reported a coarser grid
+    // and a smaller Fresnel number in its reason than the plan's).
+    const RenderDiagnostics chosen = *d;
     FRINGE_ASSIGN_OR_RETURN(Planes more, RenderPlanes(s, t, Subset(spectrum, rest), planes,
                                                       Share(o, share, 1 - share), d));
+    d->reason = chosen.reason;
+    d->grating_samples_x = chosen.grating_samples_x;
+    d->grating_samples_y = chosen.grating_samples_y;
+    d->grating_pitch_x = chosen.grating_pitch_x;
+    d->grating_pitch_y = chosen.grating_pitch_y;
     for (std::size_t k = 0; k < rest.size(); ++k)
       all[static_cast<std::size_t>(rest[k])] = std::move(more.spectral[k]);
   }
