@@ -107,9 +107,14 @@ TEST(EstimateChecks, AProductOfLinesIsMeasuredAgainstTheExact2DSum) {
   const double error = RelativeL2(fresnel.pixels, exact.pixels);
   EXPECT_GE(fresnel.diagnostics.estimated_error, 0.8 * error) << fresnel.diagnostics.error_basis;
   EXPECT_NE(fresnel.diagnostics.error_basis.find("exact 2D sum"), std::string::npos)
-      << fresnel.diagnostics.error_basis;
+      << fresnel.diagnostics.error_basis << "\nestimate " << fresnel.diagnostics.estimated_error
+      << ", error " << error;
   ExpectHonest(fresnel, exact, s.tolerance, "FRESNEL by name");
-  ExpectHonest(Rendered(s, Method::kAuto), exact, s.tolerance, "AUTO");
+  // AUTO goes exact: the 2D check warns NON_PARAXIAL where its figure is
+  // over the tolerance, whether or not the lines' summed estimate is larger.
+  const RenderedImage automatic = Rendered(s, Method::kAuto);
+  EXPECT_NE(automatic.diagnostics.method, Method::kFresnel) << automatic.diagnostics.reason;
+  ExpectHonest(automatic, exact, s.tolerance, "AUTO");
 }
 
 // A binary phase grating (11 periods of 7.84 um, 2.55 rad) under a plane
@@ -140,7 +145,7 @@ TEST(EstimateChecks, ALineRendersLadderIsCheckedOnAnOffsetGrid) {
 // A 1 mm square 10 cm away (N = 4.5) by FRESNEL under a tolerance of 1e-4:
 // two line renders multiplied, each now checked by the line ladder; the
 // rule's sampling alone had been 1.43e-4 off the Fresnel integrals on a
-// 2048^2 sensor, with nothing said.
+// 2048^2 sensor, with nothing said. Its estimate bounds the error.
 TEST(EstimateChecks, AProductsLinesAreSampledByTheLadder) {
   SceneDesc s;
   s.grating = RectAperture{1e-3, 1e-3};
@@ -159,7 +164,13 @@ TEST(EstimateChecks, AProductsLinesAreSampledByTheLadder) {
   }
   const double error = RelativeL2(fresnel.pixels, closed);
   EXPECT_LE(error, s.tolerance) << fresnel.diagnostics.reason;
-  EXPECT_GE(fresnel.diagnostics.estimated_error, 0.5 * error) << fresnel.diagnostics.error_basis;
+  // Each line held to half the tolerance, their errors summed (the larger
+  // of the two had been kept).
+  EXPECT_GE(fresnel.diagnostics.estimated_error, error)
+      << fresnel.diagnostics.error_basis << "\nestimate " << fresnel.diagnostics.estimated_error
+      << ", error " << error;
+  EXPECT_NE(fresnel.diagnostics.error_basis.find("the sum of its lines'"), std::string::npos)
+      << fresnel.diagnostics.error_basis;
   EXPECT_NE(fresnel.diagnostics.reason.find("a product's line"), std::string::npos)
       << fresnel.diagnostics.reason;
 }

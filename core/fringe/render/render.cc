@@ -186,6 +186,29 @@ void TakeChoice(const MethodChoice& c, RenderDiagnostics* d) {
   if (!c.error_basis.empty()) d->error_basis = c.error_basis;
 }
 
+// A product's two lines' choices, taken as TakeChoice takes one, their
+// errors summed: for I = Ix Iy with each factor off by a relative L2 e,
+// ||Ix' Iy' - Ix Iy|| / ||Ix Iy|| <= ex + ey + ex ey (the factors' norms
+// multiply), where the larger of the two had been kept. The estimate
+// already taken (AUTO's 2D paraxial estimate) stays where it is larger.
+void TakeProductChoice(const MethodChoice& x, const MethodChoice& y, RenderDiagnostics* d) {
+  const double before = d->estimated_error;
+  const std::string before_basis = d->error_basis;
+  TakeChoice(x, d);
+  TakeChoice(y, d);
+  const double ex = x.estimated_error, ey = y.estimated_error, sum = ex + ey + ex * ey;
+  if (before >= sum && !before_basis.empty()) {
+    d->estimated_error = before;
+    d->error_basis = before_basis;
+    return;
+  }
+  d->estimated_error = sum;
+  d->error_basis =
+      (x.error_basis == y.error_basis ? "each line: " + x.error_basis
+                                      : "x: " + x.error_basis + "; y: " + y.error_basis) +
+      "; the product's the sum of its lines' (ex + ey + ex ey)";
+}
+
 void TakeLine(const LineRender& r, RenderDiagnostics* d, bool along_y) {
   (along_y ? d->grating_samples_y : d->grating_samples_x) = r.grating_grid.n;
   (along_y ? d->grating_pitch_y : d->grating_pitch_x) = r.grating_grid.pitch;
@@ -318,9 +341,10 @@ Status CheckProductIn2D(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
     if (!exact.ok()) return OkStatus();  // (the check is not the render's to fail)
     worst = std::max(worst, RelativeL2(planes.spectral[static_cast<std::size_t>(i)], exact->values));
   }
-  if (!(worst > d->estimated_error)) return OkStatus();
-  d->estimated_error = worst;
-  d->error_basis += "; the product of line renders against an exact 2D sum on every pixel";
+  // (Said where it is within the estimate too: what was measured.)
+  d->error_basis += "; the product of line renders against an exact 2D sum on every pixel (" +
+                    FormatNumber(worst, 2) + (worst > d->estimated_error ? ")" : ", within it)");
+  d->estimated_error = std::max(d->estimated_error, worst);
   if (worst > s.tolerance && !HasWarning(d->warnings, WarningCode::kNonParaxial)) {
     d->warnings.push_back(
         {WarningCode::kNonParaxial,
@@ -380,6 +404,9 @@ StatusOr<LineRender> ProductLine(const SceneDesc& s, const LineScene& line,
   made.push_back(first);
   SceneDesc at_line = s;
   at_line.sampling_factor = line.sampling_factor;
+  // Each line is held to half the tolerance: the product's error is the
+  // sum of its lines' (TakeProductChoice).
+  at_line.tolerance = s.tolerance / 2;
   const RenderAt render = [&](const SceneDesc& at) -> StatusOr<RenderedImage> {
     LineScene l = line;
     l.method = method;
@@ -424,8 +451,7 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
   // The lines were asked for `method`, so they say "as requested"; AUTO's
   // reason for choosing it (already in d) is the one to keep.
   const std::string reason = d->reason;
-  TakeChoice(rx.choice, d);
-  TakeChoice(ry.choice, d);
+  TakeProductChoice(rx.choice, ry.choice, d);
   if (s.method == Method::kAuto && !reason.empty()) d->reason = reason;
   if (o.plan != nullptr) {
     PlannedPass p = LinePass(s, rx, spectrum.size(), false);
@@ -1366,9 +1392,12 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
           "t = a(x) b(y) under a separable source, paraxially: two line renders multiplied";
       StatusOr<Planes> p = RenderProduct(s, *Transposed(s.grating), spectrum, method, planes, o, d);
       const bool flagged = HasWarning(d->warnings, WarningCode::kNonParaxial);
-      // AUTO never returns a paraxial result its own solver flags: the exact
-      // 2D solver instead, when it fits.
-      if (p.ok() && flagged && s.method == Method::kAuto && method == Method::kFresnel &&
+      // AUTO never returns a paraxial result its own solver flags, or its
+      // lines' summed estimate puts over the tolerance: the exact 2D solver
+      // instead, when it fits.
+      const double product_error = d->estimated_error;
+      const bool over = p.ok() && product_error > s.tolerance;
+      if (p.ok() && (flagged || over) && s.method == Method::kAuto && method == Method::kFresnel &&
           s.elements.empty()) {
         RenderDiagnostics exact = *d;
         exact.warnings.clear();
@@ -1376,10 +1405,13 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
             RenderWave2D(s, t, spectrum, Method::kAngularSpectrum, planes, o, &exact);
         if (e.ok()) {
           exact.method = Method::kAngularSpectrum;
-          exact.reason =
-              choice.reason +
-              "; but FRESNEL's own landing-error estimate over the sensor flagged it, so "
-              "re-rendered by ANGULAR_SPECTRUM";
+          exact.reason = choice.reason +
+                         (flagged ? std::string("; but FRESNEL's own landing-error estimate over "
+                                                "the sensor flagged it")
+                                  : "; but the product's estimate (" +
+                                        FormatNumber(product_error, 2) +
+                                        ", its lines' summed) is over the tolerance") +
+                         ", so re-rendered by ANGULAR_SPECTRUM";
           exact.estimated_error = 1e-3;
           exact.error_basis = "sampling only: the angular spectrum is exact scalar theory";
           exact.dimension = Dimension::k2D;
@@ -1388,7 +1420,7 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
           return e;
         }
         d->warnings.push_back({WarningCode::kNonParaxial,
-                               "AUTO tried the exact 2D solver for this flagged paraxial result, "
+                               "AUTO tried the exact 2D solver for this paraxial result, "
                                "but " +
                                    e.status().message() +
                                    ": shrink the sensor or raise the limit for an exact render"});
