@@ -10,7 +10,9 @@
 //   (auto_sampling.h, LadderChecks::offset): a tilted binary phase grating
 //   whose edges fall alike on the grids of samplingFactor 1 and 1/2;
 // - a product's lines on that ladder too (render.cc, ProductLine): a
-//   square by FRESNEL asked for 1e-4, 1.43e-4 off its closed form.
+//   square by FRESNEL asked for 1e-4, 1.43e-4 off its closed form;
+// - a 2D FRESNEL render's sampling against half of it (render.cc,
+//   RenderLargeSensor): Young's pinholes, 0.0032 off under 4.1e-4.
 #include <gtest/gtest.h>
 
 #include <string>
@@ -173,6 +175,30 @@ TEST(EstimateChecks, AProductsLinesAreSampledByTheLadder) {
       << fresnel.diagnostics.error_basis;
   EXPECT_NE(fresnel.diagnostics.reason.find("a product's line"), std::string::npos)
       << fresnel.diagnostics.reason;
+}
+
+// Young's pinholes (20 um, 60 um apart) 5 mm away on 96 x 96 pixels, by
+// FRESNEL in 2D (t not separable, so no line ladder): the rule's sampling
+// is 0.0032 off a render at four times it, where the a-priori estimate had
+// said 4.1e-4. The check against half the sampling now says 0.0036.
+TEST(EstimateChecks, A2DFresnelRendersSamplingIsChecked) {
+  SceneDesc s;
+  s.grating = Pinholes{20e-6, {{-30e-6, 0}, {30e-6, 0}}};
+  s.spectrum = WavelengthList{{550e-9}, {}};
+  s.distance = 5e-3;
+  s.sensor = {400e-6, 400e-6, 96, 96, false};
+  const RenderedImage fine = Rendered(s, Method::kFresnel, 4, true);
+  for (const Method m : {Method::kFresnel, Method::kAuto}) {
+    const RenderedImage img = Rendered(s, m);
+    ASSERT_EQ(img.diagnostics.method, Method::kFresnel) << img.diagnostics.reason;
+    ASSERT_EQ(img.diagnostics.dimension, Dimension::k2D);
+    const double error = RelativeL2(img.pixels, fine.pixels);
+    EXPECT_GT(error, 1e-3);  // (the sampling's own error is there to be seen)
+    EXPECT_GE(img.diagnostics.estimated_error, error) << img.diagnostics.error_basis;
+    EXPECT_NE(img.diagnostics.reason.find("a 2D FRESNEL render, so its sampling is checked"),
+              std::string::npos)
+        << img.diagnostics.reason;
+  }
 }
 
 }  // namespace

@@ -175,6 +175,9 @@ TEST(RenderScene, ReportsProgressAndStopsWhenCancelled) {
                       {.width = 0.4e-3, .height = 0.4e-3, .pixels_x = 16, .pixels_y = 16});
   s.spectrum = Band{500e-9, 600e-9, 4};
   s.method = Method::kFresnel;
+  // One pass, its sampling given: a render's progress runs 0..1 per pass
+  // (the ladder's passes are made one bar by PassProgress, plan_test).
+  s.sampling_factor_given = true;
   std::vector<double> fractions;
   RenderOptions o;
   o.progress = [&](const std::string&, double f) { fractions.push_back(f); };

@@ -1913,7 +1913,19 @@ StatusOr<RenderedImage> RenderLargeSensor(const SceneDesc& s, const RenderOption
                               "a line render, so its sampling is checked against half of it",
                               PinnedTo(method, o), {.offset = true}));
   }
-  return ExactWhereFresnelFlagged(s, *std::move(img), o);
+  FRINGE_ASSIGN_OR_RETURN(img, ExactWhereFresnelFlagged(s, *std::move(img), o));
+  // A 2D FRESNEL render (t not separable, which no line ladder checks) is
+  // checked against half its sampling, a quarter of its cost: it had had
+  // no check of its sampling at all. One doubling (4x) at most where it
+  // fails; past it UNDERSAMPLED gives the last change.
+  if (!OneDimensional(s, *t) && img->diagnostics.method == Method::kFresnel &&
+      img->diagnostics.dimension == Dimension::k2D && s.elements.empty()) {
+    FRINGE_ASSIGN_OR_RETURN(
+        img, ConvergeSampling(s, *std::move(img), 1,
+                              "a 2D FRESNEL render, so its sampling is checked against half of it",
+                              PinnedTo(Method::kFresnel, o)));
+  }
+  return img;
 }
 
 // A result whose own estimate is over the tolerance says so, naming what
