@@ -6,6 +6,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <utility>
+#include <vector>
 
 #include "fringe/render/render.h"
 
@@ -89,8 +91,10 @@ TEST(AutoSampling, TheLadderWarnsWhereItCannotConverge) {
   RenderedImage a;
   a.pixels = {0, 1};
   int calls = 0;
-  const RenderAt render = [&](const SceneDesc& at) -> StatusOr<RenderedImage> {
+  std::vector<std::pair<double, RenderRole>> asked;
+  const RenderAt render = [&](const SceneDesc& at, RenderRole role) -> StatusOr<RenderedImage> {
     ++calls;
+    asked.emplace_back(at.sampling_factor, role);
     RenderedImage img;
     img.pixels = {static_cast<float>(calls), 1};
     img.diagnostics.grating_samples_x = static_cast<int>(at.sampling_factor * 100);
@@ -103,12 +107,18 @@ TEST(AutoSampling, TheLadderWarnsWhereItCannotConverge) {
   EXPECT_EQ(calls, 3);
   EXPECT_EQ(r->diagnostics.grating_samples_x, 400);
   EXPECT_TRUE(WarnedUndersampled(*r));
+  // The check is a comparison (its pixels alone are read, so the solver's
+  // own checks may be skipped); each doubling a candidate it may return.
+  ASSERT_EQ(asked.size(), 3u);
+  EXPECT_EQ(asked[0], std::make_pair(0.5, RenderRole::kComparison));
+  EXPECT_EQ(asked[1], std::make_pair(2.0, RenderRole::kCandidate));
+  EXPECT_EQ(asked[2], std::make_pair(4.0, RenderRole::kCandidate));
 }
 
 // Renders converging geometrically to 1 on one pixel, by `ratio` per
 // doubling: at samplingFactor f the value is 1 + e (f / s0)^-log2(ratio).
 RenderAt Geometric(double ratio, double e, int* calls) {
-  return [=](const SceneDesc& at) -> StatusOr<RenderedImage> {
+  return [=](const SceneDesc& at, RenderRole) -> StatusOr<RenderedImage> {
     ++*calls;
     RenderedImage img;
     img.pixels = {static_cast<float>(1 + e * std::pow(ratio, -std::log2(at.sampling_factor)))};
@@ -122,7 +132,7 @@ RenderAt Geometric(double ratio, double e, int* calls) {
 StatusOr<RenderedImage> LadderOverGeometric(double ratio, double e, int* calls) {
   const SceneDesc s = RectangleAtFresnelNumber10(6e-3);
   const RenderAt render = Geometric(ratio, e, calls);
-  StatusOr<RenderedImage> a = render(s);
+  StatusOr<RenderedImage> a = render(s, RenderRole::kCandidate);
   if (!a.ok()) return a.status();
   return ConvergeSampling(s, *a, 2, "a test", render);
 }
@@ -159,7 +169,7 @@ TEST(AutoSampling, AFailedRefinementKeepsTheCoarserResult) {
   RenderedImage a;
   a.pixels = {1, 0};
   int calls = 0;
-  const RenderAt render = [&](const SceneDesc& at) -> StatusOr<RenderedImage> {
+  const RenderAt render = [&](const SceneDesc& at, RenderRole) -> StatusOr<RenderedImage> {
     ++calls;
     if (at.sampling_factor > s.sampling_factor) {
       return ResourceExhaustedError("grating grid over max-grating-samples");

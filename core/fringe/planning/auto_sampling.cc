@@ -71,7 +71,7 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
     SceneDesc off = at;
     off.sampling_factor = at.sampling_factor * 0.75;
     if (!offset || off.sampling_factor < kMinSamplingFactor) return true;
-    StatusOr<RenderedImage> c = render(off);
+    StatusOr<RenderedImage> c = render(off, RenderRole::kComparison);
     if (!c.ok() && c.status().code() == StatusCode::kCancelled) return c.status();
     if (!c.ok() || c->pixels.empty()) return true;
     offset_change = RelativeL2(c->pixels, r.pixels);
@@ -84,7 +84,7 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
   // A dry run (no pixels): the check it would render, and what may follow.
   if (img.pixels.empty() && img.width * img.height > 0) {
     if (coarse.sampling_factor >= kMinSamplingFactor) {
-      StatusOr<RenderedImage> check = render(coarse);
+      StatusOr<RenderedImage> check = render(coarse, RenderRole::kComparison);
       if (!check.ok() && check.status().code() == StatusCode::kCancelled) return check.status();
     }
     Estimate none{0, ""};
@@ -98,7 +98,7 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
     return img;
   }
   if (coarse.sampling_factor >= kMinSamplingFactor) {
-    StatusOr<RenderedImage> check = render(coarse);
+    StatusOr<RenderedImage> check = render(coarse, RenderRole::kComparison);
     if (!check.ok() && check.status().code() == StatusCode::kCancelled) return check.status();
     if (check.ok()) {
       change = RelativeL2(check->pixels, img.pixels);
@@ -113,7 +113,7 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
       quarter.sampling_factor = s.sampling_factor / 4;
       if (e.error > s.tolerance && FromThree(change, HUGE_VAL).error <= s.tolerance &&
           quarter.sampling_factor >= kMinSamplingFactor) {
-        StatusOr<RenderedImage> q = render(quarter);
+        StatusOr<RenderedImage> q = render(quarter, RenderRole::kComparison);
         if (!q.ok() && q.status().code() == StatusCode::kCancelled) return q.status();
         if (q.ok()) {
           const double previous = RelativeL2(q->pixels, check->pixels);
@@ -136,7 +136,7 @@ StatusOr<RenderedImage> ConvergeSampling(const SceneDesc& s, RenderedImage img, 
   SceneDesc finer = s;
   for (int k = 0; k < refinements && finer.sampling_factor * 2 <= kMaxSamplingFactor; ++k) {
     finer.sampling_factor *= 2;
-    StatusOr<RenderedImage> next = render(finer);
+    StatusOr<RenderedImage> next = render(finer, RenderRole::kCandidate);
     if (!next.ok() && next.status().code() == StatusCode::kCancelled) return next.status();
     if (!next.ok()) {  // keep the coarser result; the warning below says so
       finer.sampling_factor /= 2;

@@ -26,8 +26,15 @@
 
 namespace fringe {
 
+// What a ladder's render is for: a candidate the ladder may return, or a
+// comparison whose pixels alone it reads (against half, a quarter or 3/4
+// of a candidate's sampling), which may skip the solver's own checks of
+// its result (FRESNEL's exact sums: up to 0.07 s a render, where a line
+// renders in a millisecond).
+enum class RenderRole { kCandidate, kComparison };
+
 // One render of the scene as given (its sampling_factor), without the ladder.
-using RenderAt = std::function<StatusOr<RenderedImage>(const SceneDesc&)>;
+using RenderAt = std::function<StatusOr<RenderedImage>(const SceneDesc&, RenderRole)>;
 
 // `img` is render(s). Checks it against s at half the sampling, then refines
 // up to `refinements` doublings; `why` (why the ladder runs) goes into the

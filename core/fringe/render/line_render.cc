@@ -544,7 +544,8 @@ constexpr double kDirectTerm = 7e-8;
 constexpr double kOrderTerm = 1.6e-8;  // an order onto a pixel (RenderPeriodic)
 
 void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& grid, double points,
-                  const PreparedWdfStore* store, double estimate, LineRender* out) {
+                  const PreparedWdfStore* store, double estimate, bool comparison,
+                  LineRender* out) {
   const PredictedCosts cost = PredictCosts(scene, t, store, estimate);
   const double wavelengths = scene.spectrum.size();
   const double fft = NextFftSize(grid.n + scene.sensor.n);
@@ -574,8 +575,9 @@ void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& 
       out->predicted_seconds = std::isfinite(cost.fresnel_s) && cost.fresnel_s > 0
                                    ? cost.fresnel_s
                                    : wavelengths * points * 8e-9 * fft * std::log2(fft);
-      // FRESNEL's own check on every pixel, where it runs (fresnel.h).
-      if (scene.method == Method::kFresnel && scene.elements.empty()) {
+      // FRESNEL's own check on every pixel, where it runs (fresnel.h; not
+      // in a ladder's comparison render).
+      if (scene.method == Method::kFresnel && scene.elements.empty() && !comparison) {
         const double phase = FresnelPhaseBound(t.HalfWidthX(), scene.sensor, scene.distance,
                                                scene.spectrum.wavelengths.front());
         out->predicted_seconds +=
@@ -1024,7 +1026,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   out.coherent_components = static_cast<int>(sources.size());
   if (options.plan_only) {
     PlanLineCost(scene, *t, grid, static_cast<double>(sources.size()), options.store,
-                 choice.estimated_error, &out);
+                 choice.estimated_error, options.comparison, &out);
     return out;
   }
   // An achromatic WDF: the grating's own, when t does not depend on the
@@ -1294,7 +1296,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                                 Propagate(scene.method, f, scene.distance, lambda, scene.sensor,
                                           {.threads = options.threads,
                                            .tolerance = scene.tolerance,
-                                           .paraxial_estimate = choice.estimated_error}));
+                                           .paraxial_estimate = choice.estimated_error,
+                                           .check_paraxial = !options.comparison}));
         own_check = std::max(own_check, r.sampling.paraxial_error_estimate);
         MergeWarnings(std::move(r.warnings), &out.warnings);
         for (const Complex& v : r.field.values) one.push_back(std::norm(v));

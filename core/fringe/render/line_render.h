@@ -52,6 +52,9 @@ struct LineRenderOptions {
   // A dry run: the method, grid and source are chosen as for the render,
   // which then stops (no spectral planes) and says what it would cost.
   bool plan_only = false;
+  // A ladder's comparison render (RenderOptions::comparison): FRESNEL's own
+  // exact checks are skipped.
+  bool comparison = false;
 };
 
 // Bytes a square WDF of `samples` grating samples (a phase-space picture,

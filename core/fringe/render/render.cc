@@ -227,6 +227,7 @@ LineRenderOptions LineOptions(const RenderOptions& o) {
   LineRenderOptions lo{o.threads, o.limits.max_grating_samples, o.limits.max_wdf_bytes, o.store,
                        o.cancel};
   lo.plan_only = o.plan != nullptr;
+  lo.comparison = o.comparison;
   return lo;
 }
 
@@ -407,11 +408,13 @@ StatusOr<LineRender> ProductLine(const SceneDesc& s, const LineScene& line,
   // Each line is held to half the tolerance: the product's error is the
   // sum of its lines' (TakeProductChoice).
   at_line.tolerance = s.tolerance / 2;
-  const RenderAt render = [&](const SceneDesc& at) -> StatusOr<RenderedImage> {
+  const RenderAt render = [&](const SceneDesc& at, RenderRole role) -> StatusOr<RenderedImage> {
     LineScene l = line;
     l.method = method;
     l.sampling_factor = at.sampling_factor;
-    FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(l, lo));
+    LineRenderOptions as = lo;
+    as.comparison = role == RenderRole::kComparison;
+    FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(l, as));
     made.push_back(std::move(r));
     return image_of(made.back());
   };
@@ -834,8 +837,9 @@ StatusOr<PlannedPass> Wave2DPass(const SceneDesc& s, const Transmittance& t,
     window = static_cast<double>(NextFftSize(grid.x.n + sensor.x.n)) *
              NextFftSize(grid.y.n + sensor.y.n);
     per_point = kFft2DWork * window * std::log2(window);
-    // FRESNEL's own check on every pixel, where it runs (fresnel.h).
-    if (method == Method::kFresnel && !system) {
+    // FRESNEL's own check on every pixel, where it runs (fresnel.h; not
+    // in a ladder's comparison render).
+    if (method == Method::kFresnel && !system && !o.comparison) {
       const double phase = std::max(FresnelPhaseBound(hx, sensor.x, s.distance, lambda_min),
                                     FresnelPhaseBound(hy, sensor.y, s.distance, lambda_min));
       per_point += kDirectTerm2D * FresnelCheckTerms(phase, d->estimated_error, s.tolerance,
@@ -907,7 +911,8 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
     const PropagationOptions options{.threads = o.threads,
                                      .max_window_samples = o.limits.max_window_samples,
                                      .tolerance = s.tolerance,
-                                     .paraxial_estimate = d->estimated_error};
+                                     .paraxial_estimate = d->estimated_error,
+                                     .check_paraxial = !o.comparison};
     const double max_lag = 2 * std::hypot(hx, hy);
     FRINGE_ASSIGN_OR_RETURN(
         Intensity2D r, system ? PropagateIntensity(
@@ -1790,10 +1795,12 @@ bool OneDimensional(const SceneDesc& s, const Transmittance& t) {
 // example) had measured two methods' difference, not the sampling's, at 9x
 // the cost.
 RenderAt PinnedTo(Method method, const RenderOptions& o) {
-  return [method, &o](const SceneDesc& at) {
+  return [method, &o](const SceneDesc& at, RenderRole role) {
     SceneDesc pinned = at;
     pinned.method = method;
-    return RenderSceneOnce(pinned, o);
+    RenderOptions as = o;
+    as.comparison = role == RenderRole::kComparison;
+    return RenderSceneOnce(pinned, as);
   };
 }
 

@@ -94,6 +94,10 @@ struct RenderOptions {
   // Set: a dry run. Nothing is rendered or stored; each solver pass the
   // render would make is appended here, and the image has no pixels.
   std::vector<PlannedPass>* plan = nullptr;
+  // Set: a convergence ladder's comparison render, whose pixels alone are
+  // read; FRESNEL's own exact checks of its paraxial error are skipped
+  // (and not priced by a dry run).
+  bool comparison = false;
 };
 
 enum class Dimension { k1D, kSeparable, kLowRank, k2D };

@@ -39,8 +39,9 @@ constexpr double kSpotCheckTerms = 3e7;
 constexpr int kSlopePixels = 17;
 constexpr int kSpotCheckPoints = 8;
 // Where the exact sum over every sensor pixel costs at most this many terms
-// (a line's term is 70 ns, a 2D one 25 ns: at most 0.07 s, paid again by
-// each of the ladder's renders), FRESNEL's result is compared with it whole: the measured
+// (a line's term is 70 ns, a 2D one 25 ns: at most 0.07 s, paid by each
+// of the ladder's candidates, not its comparison renders: RenderRole),
+// FRESNEL's result is compared with it whole: the measured
 // paraxial error at this sampling, not an estimate of it. Strided spot
 // checks had seen 0.0053 of a grating's far-field orders 0.027 off on an
 // aliasing sensor, and a phase grating's overlapping orders under a point
@@ -59,6 +60,7 @@ bool FullCheckFits(double input_samples, double sensor_samples) {
 // tolerance and the whole exact check is cheap.
 bool ChecksParaxial(double phase_error, double input_samples, double sensor_samples,
                     const PropagationOptions& options) {
+  if (!options.check_paraxial) return false;
   return phase_error > kParaxialLimit ||
          (options.paraxial_estimate > kFullCheckShare * options.tolerance &&
           FullCheckFits(input_samples, sensor_samples));

@@ -105,6 +105,10 @@ struct PropagationOptions {
   // (fresnel.cc), the result is compared with it, even under the phase
   // bound's own limit.
   double paraxial_estimate = 0;
+  // FRESNEL: false skips its exact checks (every pixel, or the spot
+  // checks), as for a ladder's comparison render, whose pixels alone are
+  // read.
+  bool check_paraxial = true;
 };
 
 // Dispatches to the solver for `method`.
