@@ -210,6 +210,18 @@ TEST(Fresnel, WarnsOutsideTheParaxialRegion) {
   ASSERT_TRUE(r.ok());
   EXPECT_TRUE(HasWarning(r->warnings, WarningCode::kNonParaxial));
   EXPECT_GT(r->sampling.paraxial_phase_error, 0.5);
+  EXPECT_GT(r->sampling.paraxial_error_estimate, 0.01);
+  // A ladder's comparison render (check_paraxial false) skips the check and
+  // its warning: the same field, the phase bound still said.
+  auto quiet = PropagateFresnel(input, 4 * kLambda, kLambda, Grid1D::Symmetric(64, kLambda / 4),
+                                {.check_paraxial = false});
+  ASSERT_TRUE(quiet.ok());
+  EXPECT_FALSE(HasWarning(quiet->warnings, WarningCode::kNonParaxial));
+  EXPECT_EQ(quiet->sampling.paraxial_error_estimate, 0);
+  EXPECT_EQ(quiet->sampling.paraxial_phase_error, r->sampling.paraxial_phase_error);
+  ASSERT_EQ(quiet->field.values.size(), r->field.values.size());
+  for (std::size_t i = 0; i < r->field.values.size(); ++i)
+    EXPECT_EQ(quiet->field.values[i], r->field.values[i]) << i;
 }
 
 TEST(Fresnel, RejectsBadRequests) {

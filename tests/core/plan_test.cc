@@ -170,6 +170,23 @@ TEST(Plan, TakesTheExactSolverWhereFresnelWouldBeFlagged) {
   EXPECT_LE(img->diagnostics.estimated_error, s.tolerance);
 }
 
+// The ladder's comparison renders skip FRESNEL's own check (their pixels
+// alone are read), and the plan prices them so: a slit at N = 50 by
+// FRESNEL, whose check sums every pixel (0.034 s), its comparisons 1e-4 s.
+TEST(Plan, PricesTheLaddersComparisonsWithoutFresnelsCheck) {
+  const double w = 100e-6, lambda = 550e-9, z = w * w / (4 * lambda * 50);
+  SceneDesc s = Scene(Slit{w}, z, {1.5 * w + 6 * lambda * z / w, 0, 512, 1});
+  s.spectrum = WavelengthList{{lambda}, {}};
+  s.method = Method::kFresnel;
+  StatusOr<RenderPlan> plan = PlanScene(s);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->passes.size(), 3u);  // the render, its comparisons at 1/2 and 3/4
+  for (std::size_t i = 1; i < plan->passes.size(); ++i) {
+    EXPECT_LT(plan->passes[i].sampling_factor, 1.0);
+    EXPECT_LT(plan->passes[i].seconds, 0.1 * plan->passes[0].seconds) << i;
+  }
+}
+
 TEST(Plan, ListsTheLaddersCheckAsAPassAndItsBound) {
   SceneDesc s = Scene(CircularAperture{50e-6}, 2e-3, {240e-6, 240e-6, 96, 96});
   s.method = Method::kAngularSpectrum;

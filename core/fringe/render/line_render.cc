@@ -580,9 +580,10 @@ void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& 
       if (scene.method == Method::kFresnel && scene.elements.empty() && !comparison) {
         const double phase = FresnelPhaseBound(t.HalfWidthX(), scene.sensor, scene.distance,
                                                scene.spectrum.wavelengths.front());
-        out->predicted_seconds +=
+        out->predicted_check_seconds =
             kDirectTerm * wavelengths * points *
             FresnelCheckTerms(phase, estimate, scene.tolerance, grid.n, scene.sensor.n, false);
+        out->predicted_seconds += out->predicted_check_seconds;
       }
   }
   out->predicted_bytes = 3 * 16 * fft;

@@ -71,7 +71,8 @@ struct MethodChoice {
   double fresnel_number = 0;      // D^2 / (4 lambda z), D the grating's width
   double max_direction_sine = 0;  // the steepest ray from the grating to the sensor
   // AUTO: FRESNEL's own check (past 45 degrees, or a grating's orders
-  // landing off) is predicted to flag this scene, so no fallback takes it.
+  // landing off) is predicted to flag this scene, so the fallback from a
+  // WDF over its memory limit does not take it.
   bool fresnel_flagged = false;
 };
 
@@ -154,6 +155,7 @@ struct LineRender {
   std::vector<Warning> warnings;      // each code once
   MethodChoice choice;                // the method used (AUTO's pick, or the one asked for)
   double predicted_seconds = 0;       // plan_only: single-threaded, every wavelength
+  double predicted_check_seconds = 0;  // of which FRESNEL's own check (not in a comparison)
   double predicted_bytes = 0;         // plan_only: the solver's working memory
   std::vector<StoreTier> store_uses;  // where each prepared WDF came from
 };

@@ -197,12 +197,14 @@ void TakeProductChoice(const MethodChoice& x, const MethodChoice& y, RenderDiagn
   TakeChoice(x, d);
   TakeChoice(y, d);
   const double ex = x.estimated_error, ey = y.estimated_error, sum = ex + ey + ex * ey;
-  if (before >= sum && !before_basis.empty()) {
+  if (before >= sum) {
     d->estimated_error = before;
-    d->error_basis = before_basis;
-    return;
+    if (!before_basis.empty()) {
+      d->error_basis = before_basis;
+      return;
+    }
   }
-  d->estimated_error = sum;
+  d->estimated_error = std::max(before, sum);
   d->error_basis =
       (x.error_basis == y.error_basis ? "each line: " + x.error_basis
                                       : "x: " + x.error_basis + "; y: " + y.error_basis) +
@@ -405,15 +407,15 @@ StatusOr<LineRender> ProductLine(const SceneDesc& s, const LineScene& line,
   made.push_back(first);
   SceneDesc at_line = s;
   at_line.sampling_factor = line.sampling_factor;
-  // Each line is held to half the tolerance: the product's error is the
-  // sum of its lines' (TakeProductChoice).
-  at_line.tolerance = s.tolerance / 2;
+  // Each line is held to e with 2e + e^2 = the tolerance (about half of
+  // it): the product's error is the sum of its lines' (TakeProductChoice).
+  at_line.tolerance = std::sqrt(1 + s.tolerance) - 1;
   const RenderAt render = [&](const SceneDesc& at, RenderRole role) -> StatusOr<RenderedImage> {
     LineScene l = line;
     l.method = method;
     l.sampling_factor = at.sampling_factor;
     LineRenderOptions as = lo;
-    as.comparison = role == RenderRole::kComparison;
+    as.comparison = lo.comparison || role == RenderRole::kComparison;
     FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(l, as));
     made.push_back(std::move(r));
     return image_of(made.back());
@@ -462,9 +464,12 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
     p.what = "two line renders (x and y) multiplied";
     p.samples_y = py.samples_y;
     p.components = std::max(p.components, py.components);
-    // (The line ladder's checks at half and 3/4 of the sampling, where it runs.)
+    // (The line ladder's comparisons at half and 3/4 of the sampling, where
+    // it runs: without FRESNEL's own check.)
     auto laddered = [&](const LineScene& line, const LineRender& r, double seconds) {
-      return ProductLadderApplies(s, line, r.choice.method) ? seconds * (1 + 0.5 + 0.75) : seconds;
+      return ProductLadderApplies(s, line, r.choice.method)
+                 ? seconds + (seconds - r.predicted_check_seconds) * (0.5 + 0.75)
+                 : seconds;
     };
     p.seconds = laddered(lx, rx, p.seconds) + laddered(ly, ry, py.seconds);
     const Grid1D &rgx = rx.grating_grid, &rgy = ry.grating_grid;
@@ -1657,11 +1662,14 @@ StatusOr<Planes> RenderFewerWavelengths(const SceneDesc& s, const Transmittance&
     const RenderDiagnostics chosen = *d;
     FRINGE_ASSIGN_OR_RETURN(Planes more, RenderPlanes(s, t, Subset(spectrum, rest), planes,
                                                       Share(o, share, 1 - share), d));
-    d->reason = chosen.reason;
-    d->grating_samples_x = chosen.grating_samples_x;
-    d->grating_samples_y = chosen.grating_samples_y;
-    d->grating_pitch_x = chosen.grating_pitch_x;
-    d->grating_pitch_y = chosen.grating_pitch_y;
+    // (Where the rest took another method or dimension, it says so itself.)
+    if (d->method == chosen.method && d->dimension == chosen.dimension) {
+      d->reason = chosen.reason;
+      d->grating_samples_x = chosen.grating_samples_x;
+      d->grating_samples_y = chosen.grating_samples_y;
+      d->grating_pitch_x = chosen.grating_pitch_x;
+      d->grating_pitch_y = chosen.grating_pitch_y;
+    }
     for (std::size_t k = 0; k < rest.size(); ++k)
       all[static_cast<std::size_t>(rest[k])] = std::move(more.spectral[k]);
   }
@@ -1799,7 +1807,7 @@ RenderAt PinnedTo(Method method, const RenderOptions& o) {
     SceneDesc pinned = at;
     pinned.method = method;
     RenderOptions as = o;
-    as.comparison = role == RenderRole::kComparison;
+    as.comparison = o.comparison || role == RenderRole::kComparison;
     return RenderSceneOnce(pinned, as);
   };
 }
@@ -1920,19 +1928,21 @@ StatusOr<RenderedImage> RenderLargeSensor(const SceneDesc& s, const RenderOption
                               "a line render, so its sampling is checked against half of it",
                               PinnedTo(method, o), {.offset = true}));
   }
-  FRINGE_ASSIGN_OR_RETURN(img, ExactWhereFresnelFlagged(s, *std::move(img), o));
   // A 2D FRESNEL render (t not separable, which no line ladder checks) is
   // checked against half its sampling, a quarter of its cost: it had had
   // no check of its sampling at all. One doubling (4x) at most where it
-  // fails; past it UNDERSAMPLED gives the last change.
+  // fails; past it UNDERSAMPLED gives the last change. (Not one FRESNEL's
+  // own check flagged: AUTO renders that exactly, below; and before that,
+  // so that a doubling it flags goes exact too.)
   if (!OneDimensional(s, *t) && img->diagnostics.method == Method::kFresnel &&
-      img->diagnostics.dimension == Dimension::k2D && s.elements.empty()) {
+      img->diagnostics.dimension == Dimension::k2D && s.elements.empty() &&
+      !HasWarning(img->diagnostics.warnings, WarningCode::kNonParaxial)) {
     FRINGE_ASSIGN_OR_RETURN(
         img, ConvergeSampling(s, *std::move(img), 1,
                               "a 2D FRESNEL render, so its sampling is checked against half of it",
                               PinnedTo(Method::kFresnel, o)));
   }
-  return img;
+  return ExactWhereFresnelFlagged(s, *std::move(img), o);
 }
 
 // A result whose own estimate is over the tolerance says so, naming what

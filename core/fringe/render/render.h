@@ -95,8 +95,8 @@ struct RenderOptions {
   // render would make is appended here, and the image has no pixels.
   std::vector<PlannedPass>* plan = nullptr;
   // Set: a convergence ladder's comparison render, whose pixels alone are
-  // read; FRESNEL's own exact checks of its paraxial error are skipped
-  // (and not priced by a dry run).
+  // read; FRESNEL's own check of its paraxial error (and its NON_PARAXIAL
+  // warning) is skipped, and not priced by a dry run.
   bool comparison = false;
 };
 

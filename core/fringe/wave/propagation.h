@@ -105,9 +105,10 @@ struct PropagationOptions {
   // (fresnel.cc), the result is compared with it, even under the phase
   // bound's own limit.
   double paraxial_estimate = 0;
-  // FRESNEL: false skips its exact checks (every pixel, or the spot
-  // checks), as for a ladder's comparison render, whose pixels alone are
-  // read.
+  // FRESNEL: false skips its own check of its paraxial error (the landing
+  // estimate, the exact sums on every pixel or at spots) and so its
+  // NON_PARAXIAL warning, as for a ladder's comparison render, whose pixels
+  // alone are read; the phase bound is still reported.
   bool check_paraxial = true;
 };
 
