@@ -187,6 +187,32 @@ TEST(Plan, PricesTheLaddersComparisonsWithoutFresnelsCheck) {
   }
 }
 
+// A 0.2 mm square 3 mm away: FRESNEL's estimate is 0.0053 along each
+// axis, within the tolerance, but a product's error is the sum of its
+// lines' (0.011): AUTO takes the exact solver at once (it had rendered
+// the product, found the sum over, and rendered again exactly).
+TEST(Plan, TakesTheExactSolverWhereAProductsLinesSumOverTheTolerance) {
+  SceneDesc s = Scene(RectAperture{200e-6, 200e-6}, 3e-3, {1e-3, 1e-3, 100, 100});
+  StatusOr<RenderPlan> fresnel = PlanScene([&] {
+    SceneDesc f = s;
+    f.method = Method::kFresnel;
+    return f;
+  }());
+  ASSERT_TRUE(fresnel.ok()) << fresnel.status();
+  EXPECT_EQ(fresnel->diagnostics.dimension, Dimension::kSeparable);
+  EXPECT_GT(fresnel->diagnostics.estimated_error, s.tolerance);
+  EXPECT_NE(fresnel->diagnostics.error_basis.find("the sum of its lines'"), std::string::npos)
+      << fresnel->diagnostics.error_basis;
+  StatusOr<RenderPlan> automatic = PlanScene(s);
+  ASSERT_TRUE(automatic.ok()) << automatic.status();
+  EXPECT_EQ(automatic->diagnostics.method, Method::kAngularSpectrum)
+      << automatic->diagnostics.reason;
+  EXPECT_NE(automatic->diagnostics.reason.find("a product's error is their sum"),
+            std::string::npos)
+      << automatic->diagnostics.reason;
+  EXPECT_LE(automatic->error_budget_total, s.tolerance * (1 + 1e-9));
+}
+
 TEST(Plan, ListsTheLaddersCheckAsAPassAndItsBound) {
   SceneDesc s = Scene(CircularAperture{50e-6}, 2e-3, {240e-6, 240e-6, 96, 96});
   s.method = Method::kAngularSpectrum;

@@ -1100,6 +1100,25 @@ StatusOr<MethodChoice> ChooseAutoMethod(const SceneDesc& s, const Transmittance&
   if (auto gy = Transposed(s.grating)) {
     LineScene probe = LineOf(s, *gy, Transposed(s.source), spectrum, planes.y, Method::kAuto);
     FRINGE_ASSIGN_OR_RETURN(const MethodChoice cy, ChooseLineMethod(probe));
+    // A product's error is the sum of its lines' (TakeProductChoice): where
+    // two FRESNEL lines each meet the tolerance but their sum does not, the
+    // exact solver at once, rather than the product rendered and then
+    // rendered again exactly.
+    const double ex = choice.estimated_error, ey = cy.estimated_error, sum = ex + ey + ex * ey;
+    if (separable && IsSeparableSource(s.source) && choice.method == Method::kFresnel &&
+        cy.method == Method::kFresnel && sum > s.tolerance) {
+      MethodChoice exact = choice;
+      exact.method = Method::kAngularSpectrum;
+      exact.fresnel_number = std::max(choice.fresnel_number, cy.fresnel_number);
+      exact.max_direction_sine = std::max(choice.max_direction_sine, cy.max_direction_sine);
+      exact.estimated_error = 1e-3;
+      exact.error_basis = "sampling only: the angular spectrum is exact scalar theory";
+      exact.reason = "paraxial along each axis (FRESNEL's estimates " + FormatNumber(ex, 2) +
+                     " and " + FormatNumber(ey, 2) + "), but a product's error is their sum, " +
+                     FormatNumber(sum, 2) + " > tolerance " + FormatNumber(s.tolerance) +
+                     ": exact ANGULAR_SPECTRUM";
+      return exact;
+    }
     if (Rank(cy.method) > Rank(choice.method)) choice = cy;
   }
   return choice;
