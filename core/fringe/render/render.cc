@@ -330,6 +330,8 @@ int ProductCheckWavelengths(const Grid1D& gx, const Grid1D& gy, const Spectrum& 
 Status CheckProductIn2D(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
                         const Spectrum& spectrum, const Planes& planes, const RenderOptions& o,
                         RenderDiagnostics* d) {
+  // (Not in a ladder's comparison render, whose pixels alone are read.)
+  if (o.comparison) return OkStatus();
   const std::unique_ptr<Transmittance> t = ProductCheckGrating(s, gx, gy, planes);
   if (t == nullptr) return OkStatus();
   const Grid2D grid{gx, gy}, sensor{planes.x, planes.y};
@@ -473,7 +475,7 @@ StatusOr<Planes> RenderProduct(const SceneDesc& s, const GratingDesc& gy, const 
     };
     p.seconds = laddered(lx, rx, p.seconds) + laddered(ly, ry, py.seconds);
     const Grid1D &rgx = rx.grating_grid, &rgy = ry.grating_grid;
-    if (ProductCheckGrating(s, rgx, rgy, planes) != nullptr) {
+    if (!o.comparison && ProductCheckGrating(s, rgx, rgy, planes) != nullptr) {
       p.seconds += kDirectTerm2D * ProductCheckTerms(rgx, rgy, planes) *
                    ProductCheckWavelengths(rgx, rgy, spectrum, planes);
     }
