@@ -346,9 +346,13 @@ Status CheckProductIn2D(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
     if (!exact.ok()) return OkStatus();  // (the check is not the render's to fail)
     worst = std::max(worst, RelativeL2(planes.spectral[static_cast<std::size_t>(i)], exact->values));
   }
-  // (Said where it is within the estimate too: what was measured.)
-  d->error_basis += "; the product of line renders against an exact 2D sum on every pixel (" +
-                    FormatNumber(worst, 2) + (worst > d->estimated_error ? ")" : ", within it)");
+  // (Said where it is within the estimate too: what was measured. Once: a
+  // held-out render's second subset keeps the first's words.)
+  const std::string said = "; the product of line renders against an exact 2D sum on every pixel";
+  if (d->error_basis.find(said) == std::string::npos) {
+    d->error_basis +=
+        said + " (" + FormatNumber(worst, 2) + (worst > d->estimated_error ? ")" : ", within it)");
+  }
   d->estimated_error = std::max(d->estimated_error, worst);
   if (worst > s.tolerance && !HasWarning(d->warnings, WarningCode::kNonParaxial)) {
     d->warnings.push_back(
