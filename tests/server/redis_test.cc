@@ -184,7 +184,8 @@ TEST(Redis, ConcurrentReplicasComputeAWdfOnce) {
   std::thread tb([&] { rb = testing::Render(*b.Stub(), Scene(kWdfScene)); });
   ta.join();
   tb.join();
-  ASSERT_TRUE(ra.status.ok() && rb.status.ok());
+  ASSERT_TRUE(ra.status.ok()) << ra.status.error_code() << " " << ra.status.error_message();
+  ASSERT_TRUE(rb.status.ok()) << rb.status.error_code() << " " << rb.status.error_message();
   EXPECT_EQ(ra.pixels, rb.pixels);
   // Each prepared WDF (one per key) computed by one replica only.
   const auto ca = a.service().cache().Stats().computations;

@@ -81,6 +81,10 @@ inline Rendered Render(v1::Renderer::Stub& stub, const v1::Scene& scene, double 
   grpc::ClientContext ctx;
   ctx.set_deadline(std::chrono::system_clock::now() +
                    std::chrono::milliseconds(static_cast<long long>(timeout_s * 1000)));
+  // The server has just started: a channel that meets a transient connect
+  // failure on a loaded machine waits for it (up to the deadline) instead
+  // of failing the call UNAVAILABLE before it reaches the server.
+  ctx.set_wait_for_ready(true);
   v1::RenderRequest request;
   *request.mutable_scene() = scene;
   auto reader = stub.Render(&ctx, request);
