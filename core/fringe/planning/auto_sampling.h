@@ -33,6 +33,12 @@ namespace fringe {
 // renders in a millisecond).
 enum class RenderRole { kCandidate, kComparison };
 
+// Whether a render in `role` is a comparison, inside a render that is one
+// already (`outer`): a candidate nested in a comparison stays one.
+inline bool IsComparison(bool outer, RenderRole role) {
+  return outer || role == RenderRole::kComparison;
+}
+
 // One render of the scene as given (its sampling_factor), without the ladder.
 using RenderAt = std::function<StatusOr<RenderedImage>(const SceneDesc&, RenderRole)>;
 

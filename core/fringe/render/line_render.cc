@@ -577,12 +577,13 @@ void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& 
                                    : wavelengths * points * 8e-9 * fft * std::log2(fft);
       // FRESNEL's own check on every pixel, where it runs (fresnel.h; not
       // in a ladder's comparison render).
-      if (scene.method == Method::kFresnel && scene.elements.empty() && !comparison) {
+      if (scene.method == Method::kFresnel && scene.elements.empty()) {
         const double phase = FresnelPhaseBound(t.HalfWidthX(), scene.sensor, scene.distance,
                                                scene.spectrum.wavelengths.front());
         out->predicted_check_seconds =
             kDirectTerm * wavelengths * points *
-            FresnelCheckTerms(phase, estimate, scene.tolerance, grid.n, scene.sensor.n, false);
+            FresnelCheckTerms(phase, estimate, scene.tolerance, grid.n, scene.sensor.n, false,
+                              /*check_paraxial=*/!comparison);
         out->predicted_seconds += out->predicted_check_seconds;
       }
   }
@@ -615,6 +616,13 @@ StatusOr<MethodChoice> RequestedLineChoice(const LineScene& scene) {
         "> 0 and a wavelength");
   }
   return RequestedChoice(scene, *t);
+}
+
+MethodChoice AngularSpectrumChoice(MethodChoice c) {
+  c.method = Method::kAngularSpectrum;
+  c.estimated_error = 1e-3;
+  c.error_basis = kAngularSpectrumBasis;
+  return c;
 }
 
 double WdfRenderBytes(int samples) {
@@ -780,9 +788,7 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
         "the Fresnel phase error pi a^4 / (4 lambda z^3) the WDF's exact rays leave, and "
         "sampling";
   } else {
-    c.method = Method::kAngularSpectrum;
-    c.estimated_error = 1e-3;
-    c.error_basis = "sampling only: the angular spectrum is exact scalar theory";
+    c = AngularSpectrumChoice(std::move(c));
     if (sub_wavelength) {
       c.reason = "period below the wavelength: evanescent orders need exact propagation";
     } else if (paraxial > scene.tolerance) {

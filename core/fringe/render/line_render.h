@@ -52,8 +52,9 @@ struct LineRenderOptions {
   // A dry run: the method, grid and source are chosen as for the render,
   // which then stops (no spectral planes) and says what it would cost.
   bool plan_only = false;
-  // A ladder's comparison render (RenderOptions::comparison): FRESNEL's own
-  // exact checks are skipped.
+  // A ladder's comparison render (RenderOptions::comparison): FRESNEL's
+  // whole self-check and its NON_PARAXIAL warning are skipped
+  // (PropagationOptions::check_paraxial).
   bool comparison = false;
 };
 
@@ -75,6 +76,14 @@ struct MethodChoice {
   // WDF over its memory limit does not take it.
   bool fresnel_flagged = false;
 };
+
+// What an exact ANGULAR_SPECTRUM choice's estimate rests on.
+inline constexpr const char* kAngularSpectrumBasis =
+    "sampling only: the angular spectrum is exact scalar theory";
+
+// `c` turned to the exact ANGULAR_SPECTRUM: its estimate is the sampling's
+// (1e-3), its reason and regime kept for the caller to add to.
+MethodChoice AngularSpectrumChoice(MethodChoice c);
 
 // Predicted single-threaded seconds of a line render of `scene` (every
 // wavelength) by FRESNEL and by the WDF, cold (computed and prepared) and

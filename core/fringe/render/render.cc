@@ -186,17 +186,21 @@ void TakeChoice(const MethodChoice& c, RenderDiagnostics* d) {
   if (!c.error_basis.empty()) d->error_basis = c.error_basis;
 }
 
+// A product's error from its lines': for I = Ix Iy with each factor off by
+// a relative L2 e, ||Ix' Iy' - Ix Iy|| / ||Ix Iy|| <= ex + ey + ex ey (the
+// factors' norms multiply).
+double ProductOfLinesError(double ex, double ey) { return ex + ey + ex * ey; }
+
 // A product's two lines' choices, taken as TakeChoice takes one, their
-// errors summed: for I = Ix Iy with each factor off by a relative L2 e,
-// ||Ix' Iy' - Ix Iy|| / ||Ix Iy|| <= ex + ey + ex ey (the factors' norms
-// multiply), where the larger of the two had been kept. The estimate
-// already taken (AUTO's 2D paraxial estimate) stays where it is larger.
+// errors summed (ProductOfLinesError), where the larger of the two had been
+// kept. The estimate already taken (AUTO's 2D paraxial estimate) stays
+// where it is larger.
 void TakeProductChoice(const MethodChoice& x, const MethodChoice& y, RenderDiagnostics* d) {
   const double before = d->estimated_error;
   const std::string before_basis = d->error_basis;
   TakeChoice(x, d);
   TakeChoice(y, d);
-  const double ex = x.estimated_error, ey = y.estimated_error, sum = ex + ey + ex * ey;
+  const double sum = ProductOfLinesError(x.estimated_error, y.estimated_error);
   if (before >= sum) {
     d->estimated_error = before;
     if (!before_basis.empty()) {
@@ -421,7 +425,7 @@ StatusOr<LineRender> ProductLine(const SceneDesc& s, const LineScene& line,
     l.method = method;
     l.sampling_factor = at.sampling_factor;
     LineRenderOptions as = lo;
-    as.comparison = lo.comparison || role == RenderRole::kComparison;
+    as.comparison = IsComparison(lo.comparison, role);
     FRINGE_ASSIGN_OR_RETURN(LineRender r, RenderLine(l, as));
     made.push_back(std::move(r));
     return image_of(made.back());
@@ -850,12 +854,13 @@ StatusOr<PlannedPass> Wave2DPass(const SceneDesc& s, const Transmittance& t,
     per_point = kFft2DWork * window * std::log2(window);
     // FRESNEL's own check on every pixel, where it runs (fresnel.h; not
     // in a ladder's comparison render).
-    if (method == Method::kFresnel && !system && !o.comparison) {
+    if (method == Method::kFresnel && !system) {
       const double phase = std::max(FresnelPhaseBound(hx, sensor.x, s.distance, lambda_min),
                                     FresnelPhaseBound(hy, sensor.y, s.distance, lambda_min));
       per_point += kDirectTerm2D * FresnelCheckTerms(phase, d->estimated_error, s.tolerance,
                                                      static_cast<double>(grid.size()),
-                                                     static_cast<double>(sensor.size()), true);
+                                                     static_cast<double>(sensor.size()), true,
+                                                     /*check_paraxial=*/!o.comparison);
     }
   }
   PlannedPass p;
@@ -1110,15 +1115,13 @@ StatusOr<MethodChoice> ChooseAutoMethod(const SceneDesc& s, const Transmittance&
     // two FRESNEL lines each meet the tolerance but their sum does not, the
     // exact solver at once, rather than the product rendered and then
     // rendered again exactly.
-    const double ex = choice.estimated_error, ey = cy.estimated_error, sum = ex + ey + ex * ey;
+    const double ex = choice.estimated_error, ey = cy.estimated_error;
+    const double sum = ProductOfLinesError(ex, ey);
     if (separable && IsSeparableSource(s.source) && choice.method == Method::kFresnel &&
         cy.method == Method::kFresnel && sum > s.tolerance) {
-      MethodChoice exact = choice;
-      exact.method = Method::kAngularSpectrum;
+      MethodChoice exact = AngularSpectrumChoice(choice);
       exact.fresnel_number = std::max(choice.fresnel_number, cy.fresnel_number);
       exact.max_direction_sine = std::max(choice.max_direction_sine, cy.max_direction_sine);
-      exact.estimated_error = 1e-3;
-      exact.error_basis = "sampling only: the angular spectrum is exact scalar theory";
       exact.reason = "paraxial along each axis (FRESNEL's estimates " + FormatNumber(ex, 2) +
                      " and " + FormatNumber(ey, 2) + "), but a product's error is their sum, " +
                      FormatNumber(sum, 2) + " > tolerance " + FormatNumber(s.tolerance) +
@@ -1267,6 +1270,31 @@ StatusOr<bool> RankAwareChoice(const SceneDesc& s, const Transmittance& t, const
   return low_rank;
 }
 
+// AUTO going back on a paraxial render it will not return: `render` runs
+// the exact solver `method` on d's diagnostics less what the paraxial
+// render alone had (its warnings, estimate, WDF memory and store uses),
+// with `reason` and `dimension_reason`; the solver adds its own (its
+// method where it sums directly, its source rule's error). d takes them
+// where it succeeds and keeps its own where it fails.
+StatusOr<Planes> RenderExactInstead(
+    Method method, std::string reason, std::string dimension_reason, Dimension dimension,
+    const std::function<StatusOr<Planes>(RenderDiagnostics*)>& render, RenderDiagnostics* d) {
+  RenderDiagnostics exact = *d;
+  exact.method = method;
+  exact.reason = std::move(reason);
+  exact.dimension = dimension;
+  exact.dimension_reason = std::move(dimension_reason);
+  exact.warnings.clear();
+  exact.estimated_error = 1e-3;
+  exact.error_basis = kAngularSpectrumBasis;
+  exact.wdf_bytes = 0;
+  exact.wdf_rows_per_block = 0;
+  exact.store_uses.clear();
+  StatusOr<Planes> e = render(&exact);
+  if (e.ok()) *d = std::move(exact);
+  return e;
+}
+
 StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const Spectrum& spectrum,
                               const Planes& planes, const RenderOptions& o, RenderDiagnostics* d) {
   const bool separable = t.IsSeparable();
@@ -1340,25 +1368,20 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       // the exact order-by-order render instead.
       if (p.ok() && s.method == Method::kAuto && d->estimated_error > s.tolerance &&
           std::holds_alternative<PlaneWave>(s.source)) {
-        RenderDiagnostics exact = *d;
-        exact.warnings.clear();
-        exact.estimated_error = 0;
-        exact.wdf_bytes = 0;
-        exact.wdf_rows_per_block = 0;
-        exact.store_uses.clear();
-        exact.reason = choice.reason + "; but the product's estimate (" +
-                       FormatNumber(d->estimated_error, 2) +
-                       ") is over the tolerance, so ANGULAR_SPECTRUM order by order: each order "
-                       "carries the other axis's factor as a line at its effective wavelength";
-        StatusOr<Planes> e = RenderStrip(s, !IsUnboundedPeriodic(t), spectrum,
-                                         Method::kAngularSpectrum, planes, o, &exact);
-        if (e.ok()) {
-          exact.dimension_reason =
-              "t = a(x) b(y) under a plane wave, one factor unbounded and periodic: its orders, "
-              "each with an exact line render of the other factor";
-          *d = std::move(exact);
-          return e;
-        }
+        StatusOr<Planes> e = RenderExactInstead(
+            Method::kAngularSpectrum,
+            choice.reason + "; but the product's estimate (" + FormatNumber(d->estimated_error, 2) +
+                ") is over the tolerance, so ANGULAR_SPECTRUM order by order: each order "
+                "carries the other axis's factor as a line at its effective wavelength",
+            "t = a(x) b(y) under a plane wave, one factor unbounded and periodic: its orders, "
+            "each with an exact line render of the other factor",
+            d->dimension,
+            [&](RenderDiagnostics* exact) {
+              return RenderStrip(s, !IsUnboundedPeriodic(t), spectrum, Method::kAngularSpectrum,
+                                 planes, o, exact);
+            },
+            d);
+        if (e.ok()) return e;
       }
       return p;
     }
@@ -1400,10 +1423,8 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
                          ") is over the tolerance and no exact solver goes through elements, so "
                          "FRESNEL, which warns";
       } else if (paraxial.estimated_error > s.tolerance) {
-        method = Method::kAngularSpectrum;
-        choice.method = method;
-        choice.estimated_error = 1e-3;
-        choice.error_basis = "sampling only: the angular spectrum is exact scalar theory";
+        choice = AngularSpectrumChoice(std::move(choice));
+        method = choice.method;
         choice.reason += "; but t is not separable and the paraxial estimate (" +
                          FormatNumber(paraxial.estimated_error, 2) +
                          ") is over the tolerance, so ANGULAR_SPECTRUM";
@@ -1434,26 +1455,20 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       const bool over = p.ok() && product_error > s.tolerance;
       if (p.ok() && (flagged || over) && s.method == Method::kAuto && method == Method::kFresnel &&
           s.elements.empty()) {
-        RenderDiagnostics exact = *d;
-        exact.warnings.clear();
-        StatusOr<Planes> e =
-            RenderWave2D(s, t, spectrum, Method::kAngularSpectrum, planes, o, &exact);
-        if (e.ok()) {
-          exact.method = Method::kAngularSpectrum;
-          exact.reason = choice.reason +
-                         (flagged ? std::string("; but FRESNEL's own landing-error estimate over "
-                                                "the sensor flagged it")
-                                  : "; but the product's estimate (" +
-                                        FormatNumber(product_error, 2) +
-                                        ", its lines' summed) is over the tolerance") +
-                         ", so re-rendered by ANGULAR_SPECTRUM";
-          exact.estimated_error = 1e-3;
-          exact.error_basis = "sampling only: the angular spectrum is exact scalar theory";
-          exact.dimension = Dimension::k2D;
-          exact.dimension_reason = "an exact 2D solver (the paraxial product was flagged)";
-          *d = std::move(exact);
-          return e;
-        }
+        StatusOr<Planes> e = RenderExactInstead(
+            Method::kAngularSpectrum,
+            choice.reason +
+                (flagged ? std::string("; but FRESNEL's own landing-error estimate over the "
+                                       "sensor flagged it")
+                         : "; but the product's estimate (" + FormatNumber(product_error, 2) +
+                               ", its lines' summed) is over the tolerance") +
+                ", so re-rendered by ANGULAR_SPECTRUM",
+            "an exact 2D solver (the paraxial product was flagged)", Dimension::k2D,
+            [&](RenderDiagnostics* exact) {
+              return RenderWave2D(s, t, spectrum, Method::kAngularSpectrum, planes, o, exact);
+            },
+            d);
+        if (e.ok()) return e;
         d->warnings.push_back({WarningCode::kNonParaxial,
                                "AUTO tried the exact 2D solver for this paraxial result, "
                                "but " +
@@ -1832,7 +1847,7 @@ RenderAt PinnedTo(Method method, const RenderOptions& o) {
     SceneDesc pinned = at;
     pinned.method = method;
     RenderOptions as = o;
-    as.comparison = o.comparison || role == RenderRole::kComparison;
+    as.comparison = IsComparison(o.comparison, role);
     return RenderSceneOnce(pinned, as);
   };
 }

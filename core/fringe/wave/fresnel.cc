@@ -251,8 +251,11 @@ void CheckForm(bool tf, double pitch, double critical, double support, double la
 }  // namespace
 
 double FresnelCheckTerms(double phase_error, double paraxial_estimate, double tolerance,
-                         double input_samples, double sensor_samples, bool two_dimensional) {
-  const PropagationOptions asked{.tolerance = tolerance, .paraxial_estimate = paraxial_estimate};
+                         double input_samples, double sensor_samples, bool two_dimensional,
+                         bool check_paraxial) {
+  const PropagationOptions asked{.tolerance = tolerance,
+                                 .paraxial_estimate = paraxial_estimate,
+                                 .check_paraxial = check_paraxial};
   if (!ChecksParaxial(phase_error, input_samples, sensor_samples, asked)) return 0;
   if (FullCheckFits(input_samples, sensor_samples)) return input_samples * sensor_samples;
   // The strided spots (and in 1D the brightest and the last pixel).

@@ -23,8 +23,11 @@ StatusOr<Propagated2D> PropagateFresnel(const Field2D& input, double distance, d
 // passes its limit or the caller's estimate reaches a tenth of the
 // tolerance, every pixel (input samples x pixels) where that costs at most
 // 1e6 terms; else, past the phase bound's limit, its spot checks; else 0.
+// 0 too where the check is not asked for (PropagationOptions::check_paraxial,
+// as in a ladder's comparison render).
 double FresnelCheckTerms(double phase_error, double paraxial_estimate, double tolerance,
-                         double input_samples, double sensor_samples, bool two_dimensional);
+                         double input_samples, double sensor_samples, bool two_dimensional,
+                         bool check_paraxial);
 
 // The phase bound over one axis: a the farthest a sensor edge lies from
 // the light's far edge (half-width `half`).
