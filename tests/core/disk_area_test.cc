@@ -55,5 +55,27 @@ TEST(DiskRectOverlap, IsAdditiveOverSplitCells) {
   EXPECT_NEAR(whole, left + right, 1e-15);
 }
 
+// Cells wholly inside or outside the disk skip the chord integrals: split
+// an edge cell so that one part takes that shortcut and the other does not,
+// and the parts still sum to the whole.
+TEST(DiskRectOverlap, WholeCellsAgreeWithTheIntegralBesideThem) {
+  const double r = 1.0;
+  // [0.5, 0.55] x [0.5, 0.8] lies inside (farthest corner 0.9425 < 1).
+  EXPECT_NEAR(DiskRectOverlap(0, 0, r, 0.5, 0.55, 0.5, 0.8), 0.05 * 0.3, 1e-16);
+  EXPECT_NEAR(DiskRectOverlap(0, 0, r, 0.5, 0.75, 0.5, 0.8),
+              DiskRectOverlap(0, 0, r, 0.5, 0.55, 0.5, 0.8) +
+                  DiskRectOverlap(0, 0, r, 0.55, 0.75, 0.5, 0.8),
+              1e-15);
+  // [0.85, 0.9] x [0.6, 0.9] lies outside (nearest corner 1.0825 > 1).
+  EXPECT_EQ(DiskRectOverlap(0, 0, r, 0.85, 0.9, 0.6, 0.9), 0.0);
+  EXPECT_NEAR(DiskRectOverlap(0, 0, r, 0.6, 0.9, 0.6, 0.9),
+              DiskRectOverlap(0, 0, r, 0.6, 0.85, 0.6, 0.9), 1e-15);
+  EXPECT_NEAR(DiskRectOverlap(0, 0, r, 0.6, 0.9, 0.6, 0.9), Reference(0, 0, r, 0.6, 0.9, 0.6, 0.9),
+              2e-5);
+  // Off centre, and a cell whose nearest point is an edge, not a corner.
+  EXPECT_EQ(DiskRectOverlap(0.2, -0.1, 0.5, 0.1, 0.3, 0.41, 0.5), 0.0);
+  EXPECT_NEAR(DiskRectOverlap(0.2, -0.1, 0.5, 0.1, 0.3, 0.1, 0.3), 0.04, 1e-16);
+}
+
 }  // namespace
 }  // namespace fringe

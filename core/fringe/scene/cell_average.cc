@@ -13,35 +13,57 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-// n coarse samples from q * n fine cell averages `data` (stride apart), in
-// place into out (stride apart): the fine window's spectrum, divided by the
-// fine cells' sinc, cut at the coarse Nyquist and shifted by the offset of
-// a coarse cell's centre from its first fine cell's, transformed back on the
-// coarse window. Both windows span the same length L = m p, so their bins
-// are the same frequencies k / L.
-void Decimate(const Complex* data, std::ptrdiff_t stride, int n, int q, Complex* out,
-              std::ptrdiff_t out_stride, AlignedVector<Complex>* fine_buf,
-              AlignedVector<Complex>* coarse_buf) {
-  const int m = NextFftSize(2 * n), mf = m * q, offset = (m - n) / 2;
-  AlignedVector<Complex>& a = *fine_buf;
-  AlignedVector<Complex>& b = *coarse_buf;
-  a.assign(static_cast<std::size_t>(mf), Complex(0));
-  b.assign(static_cast<std::size_t>(m), Complex(0));
-  for (int j = 0; j < q * n; ++j) a[static_cast<std::size_t>(offset * q + j)] = data[j * stride];
-  FftPlan::Get1D(mf, FftDirection::kForward).Execute(a.data());
-  // In units of the fine pitch h = p / q: a coarse centre sits (q - 1) / 2
-  // fine pitches after its first fine cell's centre.
-  const double shift = 0.5 * (q - 1);
-  for (int k = -(m - 1) / 2; k <= (m - 1) / 2; ++k) {  // |u| < Nyquist; the Nyquist bin dropped
-    const double x = kPi * k / mf;                     // pi u h
-    const double gain = (k == 0 ? 1.0 : x / std::sin(x)) / mf;
-    const Complex phase = std::polar(gain, 2 * kPi * k * shift / mf);
-    b[static_cast<std::size_t>(k < 0 ? k + m : k)] =
-        a[static_cast<std::size_t>(k < 0 ? k + mf : k)] * phase;
+// What turns q * n fine cell averages into n coarse samples: the fine
+// window's spectrum, divided by the fine cells' sinc, cut at the coarse
+// Nyquist and shifted by the offset of a coarse cell's centre from its first
+// fine cell's, transformed back on the coarse window. Both windows span the
+// same length L = m p, so their bins are the same frequencies k / L. Made
+// once for every row or column of a size: a sine and a phase per bin, and
+// the plans' lookups, had been most of sampling a 315^2 disk (25 ms).
+class Decimation {
+ public:
+  Decimation(int n, int q)
+      : n_(n),
+        q_(q),
+        m_(NextFftSize(2 * n)),
+        offset_((m_ - n) / 2),
+        forward_(FftPlan::Get1D(m_ * q, FftDirection::kForward)),
+        backward_(FftPlan::Get1D(m_, FftDirection::kBackward)) {
+    const int mf = m_ * q;
+    // In units of the fine pitch h = p / q: a coarse centre sits (q - 1) / 2
+    // fine pitches after its first fine cell's centre.
+    const double shift = 0.5 * (q - 1);
+    factor_.assign(static_cast<std::size_t>(m_), Complex(0));
+    for (int k = -(m_ - 1) / 2; k <= (m_ - 1) / 2; ++k) {  // |u| < Nyquist; the Nyquist bin dropped
+      const double x = kPi * k / mf;                       // pi u h
+      const double gain = (k == 0 ? 1.0 : x / std::sin(x)) / mf;
+      factor_[static_cast<std::size_t>(k < 0 ? k + m_ : k)] =
+          std::polar(gain, 2 * kPi * k * shift / mf);
+    }
   }
-  FftPlan::Get1D(m, FftDirection::kBackward).Execute(b.data());
-  for (int i = 0; i < n; ++i) out[i * out_stride] = b[static_cast<std::size_t>(offset + i)];
-}
+
+  // From `data` (q * n values, stride apart) into out (n, out_stride apart;
+  // it may be data).
+  void Apply(const Complex* data, std::ptrdiff_t stride, Complex* out, std::ptrdiff_t out_stride) {
+    const int mf = m_ * q_;
+    a_.assign(static_cast<std::size_t>(mf), Complex(0));
+    for (int j = 0; j < q_ * n_; ++j) a_[static_cast<std::size_t>(offset_ * q_ + j)] = data[j * stride];
+    forward_.Execute(a_.data());
+    b_.assign(static_cast<std::size_t>(m_), Complex(0));
+    for (int k = -(m_ - 1) / 2; k <= (m_ - 1) / 2; ++k) {
+      const auto bin = static_cast<std::size_t>(k < 0 ? k + m_ : k);
+      b_[bin] = a_[static_cast<std::size_t>(k < 0 ? k + mf : k)] * factor_[bin];
+    }
+    backward_.Execute(b_.data());
+    for (int i = 0; i < n_; ++i) out[i * out_stride] = b_[static_cast<std::size_t>(offset_ + i)];
+  }
+
+ private:
+  int n_, q_, m_, offset_;
+  const FftPlan& forward_;
+  const FftPlan& backward_;
+  AlignedVector<Complex> factor_, a_, b_;
+};
 
 }  // namespace
 
@@ -51,25 +73,27 @@ Field1D BandLimitedFromCellAverages(const Field1D& fine, int q, const Grid1D& co
     for (int j = 0; j < fine.grid.n; ++j) out[0] += fine[j] / static_cast<double>(q);
     return out;
   }
-  AlignedVector<Complex> a, b;
-  Decimate(fine.values.data(), 1, coarse.n, q, out.values.data(), 1, &a, &b);
+  Decimation(coarse.n, q).Apply(fine.values.data(), 1, out.values.data(), 1);
   return out;
 }
 
 void UndoCellAverage(Field2D* f) {
   const int nx = f->grid.x.n, ny = f->grid.y.n;
-  AlignedVector<Complex> a, b;
   if (nx >= 2) {
+    Decimation along_x(nx, 1);
     for (int iy = 0; iy < ny; ++iy) {
       Complex* row = f->values.data() + static_cast<std::ptrdiff_t>(iy) * nx;
       if (std::all_of(row, row + nx, [](const Complex& v) { return v == Complex(0); })) continue;
-      Decimate(row, 1, nx, 1, row, 1, &a, &b);
+      along_x.Apply(row, 1, row, 1);
     }
   }
   if (ny >= 2) {
+    Decimation along_y(ny, 1);
     for (int ix = 0; ix < nx; ++ix) {
       Complex* column = f->values.data() + ix;
-      Decimate(column, nx, ny, 1, column, nx, &a, &b);
+      bool any = false;
+      for (int iy = 0; iy < ny && !any; ++iy) any = column[static_cast<std::ptrdiff_t>(iy) * nx] != Complex(0);
+      if (any) along_y.Apply(column, nx, column, nx);
     }
   }
 }
@@ -77,7 +101,8 @@ void UndoCellAverage(Field2D* f) {
 void UndoCellAverageAlongX(PhaseSpace2D* w) {
   const int nx = w->x.n, nu = w->u.n;
   if (nx < 2) return;
-  AlignedVector<Complex> a, b, column(static_cast<std::size_t>(nx));
+  Decimation along_x(nx, 1);
+  AlignedVector<Complex> column(static_cast<std::size_t>(nx));
   for (int ku = 0; ku < nu; ++ku) {
     bool any = false;
     for (int ix = 0; ix < nx; ++ix) {
@@ -86,7 +111,7 @@ void UndoCellAverageAlongX(PhaseSpace2D* w) {
       any = any || v != 0;
     }
     if (!any) continue;
-    Decimate(column.data(), 1, nx, 1, column.data(), 1, &a, &b);
+    along_x.Apply(column.data(), 1, column.data(), 1);
     for (int ix = 0; ix < nx; ++ix) w->at(ix, ku) = column[static_cast<std::size_t>(ix)].real();
   }
 }

@@ -1,8 +1,8 @@
 #include "fringe/scene/disk_area.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
-#include <vector>
 
 namespace fringe {
 namespace {
@@ -17,9 +17,11 @@ double ChordPrimitive(double x, double r) {
 // disk and 0 outside; exact, piece by piece between the points where s crosses
 // a, b or the disk's edge.
 double ClampedChordIntegral(double r, double x0, double x1, double a, double b) {
-  std::vector<double> pts = {x0, x1};
+  // (On the stack: a 2D disk's edge cells call this twice each.)
+  std::array<double, 8> pts{x0, x1};
+  std::size_t count = 2;
   auto add = [&](double x) {
-    if (x > x0 && x < x1) pts.push_back(x);
+    if (x > x0 && x < x1) pts[count++] = x;
   };
   add(-r);
   add(r);
@@ -30,9 +32,11 @@ double ClampedChordIntegral(double r, double x0, double x1, double a, double b) 
       add(xc);
     }
   }
-  std::sort(pts.begin(), pts.end());
+  for (std::size_t i = 1; i < count; ++i) {  // (insertion: at most 8; GCC 12 misreads std::sort's bounds here)
+    for (std::size_t j = i; j > 0 && pts[j - 1] > pts[j]; --j) std::swap(pts[j - 1], pts[j]);
+  }
   double total = 0;
-  for (std::size_t i = 0; i + 1 < pts.size(); ++i) {
+  for (std::size_t i = 0; i + 1 < count; ++i) {
     const double p = pts[i], q = pts[i + 1];
     if (q <= p) continue;
     const double mid = 0.5 * (p + q);
@@ -52,6 +56,14 @@ double ClampedChordIntegral(double r, double x0, double x1, double a, double b) 
 
 double DiskRectOverlap(double cx, double cy, double r, double x0, double x1, double y0, double y1) {
   if (r <= 0) return 0.0;
+  // A cell wholly inside the disk (its farthest corner within r: the disk
+  // is convex) or wholly outside it (its nearest point beyond r), as most of
+  // a sampled disk's cells are.
+  const double fx = std::max(std::abs(x0 - cx), std::abs(x1 - cx));
+  const double fy = std::max(std::abs(y0 - cy), std::abs(y1 - cy));
+  if (fx * fx + fy * fy <= r * r) return (x1 - x0) * (y1 - y0);
+  const double nx = std::max({0.0, x0 - cx, cx - x1}), ny = std::max({0.0, y0 - cy, cy - y1});
+  if (nx * nx + ny * ny >= r * r) return 0.0;
   x0 = std::max(x0 - cx, -r);
   x1 = std::min(x1 - cx, r);
   y0 -= cy;
