@@ -132,6 +132,20 @@ bool Warned(const RenderDiagnostics& d) {
   return false;
 }
 
+// Whether a warning's advice (what follows its last ": " or "; ") names
+// what the user can change: a scene field (SCENE.md) or a server flag.
+bool AdviceNamesAField(const std::string& message) {
+  const std::size_t colon = message.rfind(": "), semicolon = message.rfind("; ");
+  const std::size_t at = std::max(colon == std::string::npos ? 0 : colon,
+                                  semicolon == std::string::npos ? 0 : semicolon);
+  const std::string advice = message.substr(at);
+  for (const char* field : {"sensor.", "samplingFactor", "method", "raise tolerance", "distance",
+                            "grating", "spectrum.", "source", "elements", "--max-"}) {
+    if (advice.find(field) != std::string::npos) return true;
+  }
+  return false;
+}
+
 // The counts a battery keeps.
 struct Tally {
   int renders = 0, over = 0, silent = 0, beyond_budget = 0, replanned = 0;
@@ -149,6 +163,10 @@ void Score(const Drawn& d, const RenderedImage& exact, const RenderOptions& o,
   ASSERT_TRUE(automatic.ok()) << where << ", " << d.what << ": " << automatic.status();
   ++t->renders;
   const RenderDiagnostics& diag = automatic->diagnostics;
+  for (const Warning& w : diag.warnings) {
+    EXPECT_TRUE(AdviceNamesAField(w.message))
+        << where << ", " << d.what << ": " << WarningCodeName(w.code) << ": " << w.message;
+  }
   const double error = RelativeL2(automatic->pixels, exact.pixels);
   t->replanned += plan->diagnostics.method != diag.method;
   if (error > plan->error_budget_total && !Warned(diag)) {

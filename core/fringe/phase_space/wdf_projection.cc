@@ -173,7 +173,7 @@ void WarnIfShearTooCoarse(double z, double wavelength, double du, double dx,
                                          " m over this distance, more than 1.5 pitches (" +
                                          FormatNumber(1.5 * dx) + " m): use at least " +
                                          std::to_string(WdfSamplesForShear(dx, wavelength, z)) +
-                                         " lag samples"});
+                                         " lag samples (a scene's: raise samplingFactor)"});
   }
 }
 
@@ -185,7 +185,7 @@ void TakeIntensity(const Field1D& values, Projection* out) {
   out->most_negative = MostNegative(out->intensity);
   WarnIfNegative(out->most_negative,
                  "the WDF is truncated or undersampled (a paraxial projection of a complete WDF is "
-                 "never negative; the exact ray map can dip far off axis); refine the sampling",
+                 "never negative; the exact ray map can dip far off axis); raise samplingFactor",
                  &out->warnings);
 }
 
@@ -598,7 +598,7 @@ StatusOr<std::vector<Projection>> ShearableWdf::ProjectThrough(
     p.most_negative = MostNegative(p.intensity);
     WarnIfNegative(p.most_negative,
                    "the WDF is truncated or undersampled (a first-order system's projection of a "
-                   "complete WDF is never negative); refine the sampling",
+                   "complete WDF is never negative); raise samplingFactor",
                    &p.warnings);
     out.push_back(std::move(p));
   }

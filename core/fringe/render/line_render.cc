@@ -1380,8 +1380,9 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
                                 " (" + choice.error_basis + ") is over the tolerance " +
                                 FormatNumber(scene.tolerance) +
                                 (scene.mapping == RayMapping::kParaxial
-                                     ? ": use the exact ray map, or ANGULAR_SPECTRUM"
-                                     : ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD")});
+                                     ? ": use the exact ray map, or set method to "
+                                       "ANGULAR_SPECTRUM"
+                                     : ": set method to ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD")});
   }
   AddColour(scene.spectrum, &out);
   return out;

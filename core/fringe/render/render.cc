@@ -364,7 +364,8 @@ Status CheckProductIn2D(const SceneDesc& s, const Grid1D& gx, const Grid1D& gy,
          "the product of line renders is " + FormatNumber(worst, 2) +
              " off an exact 2D sum on every pixel (the 2D kernel's cross term, which no product "
              "holds), over the tolerance " +
-             FormatNumber(s.tolerance) + ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
+             FormatNumber(s.tolerance) +
+             ": set method to ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD (exact), or AUTO"});
   }
   return OkStatus();
 }
@@ -1472,8 +1473,7 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
         d->warnings.push_back({WarningCode::kNonParaxial,
                                "AUTO tried the exact 2D solver for this paraxial result, "
                                "but " +
-                                   e.status().message() +
-                                   ": shrink the sensor or raise the limit for an exact render"});
+                                   e.status().message()});
       }
       return p;
     } else if (!s.elements.empty() && method != Method::kWdf) {
@@ -1569,8 +1569,8 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
                  d->error_basis + ") is over the tolerance " + FormatNumber(s.tolerance) +
                  (d->estimated_error > 2 * model_error
                       ? ": most of it the low-rank field's own (rank " + std::to_string(d->rank) +
-                            "), which FRESNEL does not have: use FRESNEL"
-                  : s.elements.empty() ? ": use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"
+                            "), which FRESNEL does not have: set method to FRESNEL"
+                  : s.elements.empty() ? ": set method to ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"
                                        : ": no exact solver goes through elements; use a longer "
                                          "focal length or a smaller grating, or raise "
                                          "tolerance")});
@@ -1589,10 +1589,9 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
             RenderProduct(s, *Transposed(s.grating), spectrum, Method::kFresnel, planes, o, d);
         d->warnings.push_back(
             {WarningCode::kNonParaxial,
-             "the exact solver AUTO needs is over its window limit (" + why +
-                 "); rendered by FRESNEL instead, whose paraxial error estimate is over the "
-                 "tolerance " +
-                 FormatNumber(s.tolerance) + ": shrink the sensor, or raise max-window-samples"});
+             "rendered by FRESNEL, whose paraxial error estimate is over the tolerance " +
+                 FormatNumber(s.tolerance) +
+                 ", because the exact solver AUTO needs is over its window limit (" + why + ")"});
         d->method = Method::kFresnel;
         d->reason = choice.reason + "; but its window is over the limit, so FRESNEL (paraxial)";
         d->dimension = Dimension::kSeparable;

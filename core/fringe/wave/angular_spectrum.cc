@@ -39,8 +39,9 @@ void Report(double total, double evanescent, double limited, double band_sine, d
     warnings->push_back(
         {WarningCode::kEvanescentDropped,
          "dropped " + FormatNumber(s->evanescent_fraction) +
-             " of the power as evanescent (|u| > 1/lambda): sub-wavelength structure "
-             "does not propagate"});
+             " of the power as evanescent (|u| > 1/lambda): the grating's sub-wavelength "
+             "structure does not propagate, in exact theory too (a longer spectrum.wavelengths "
+             "or a coarser grating carries it)"});
   }
   if (s->band_limited_fraction > kReportedLoss && band_sine < s->max_direction_sine * (1 - 1e-9)) {
     warnings->push_back(

@@ -226,7 +226,7 @@ void WarnParaxial(double estimate, double tolerance, SolverSampling* s,
                              "exact sums on every pixel where cheap, else rays landing "
                              "z (tan - sin) off and exact spot checks) is about " +
                              FormatNumber(estimate) + " > tolerance " + FormatNumber(tolerance) +
-                             "; use ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD"});
+                             "; set method to ANGULAR_SPECTRUM or RAYLEIGH_SOMMERFELD (exact), or AUTO"});
   }
 }
 
@@ -237,14 +237,14 @@ void CheckForm(bool tf, double pitch, double critical, double support, double la
     warnings->push_back({WarningCode::kUndersampled,
                          std::string("transfer function undersampled along ") + axis + ": pitch " +
                              FormatNumber(pitch) + " m < lambda z / L = " + FormatNumber(critical) +
-                             " m; use the impulse-response form"});
+                             " m; use the impulse-response form (a scene's: change samplingFactor)"});
   }
   if (!tf && support > 0 && pitch > lambda * z / support * (1 + 1e-9)) {
     warnings->push_back({WarningCode::kUndersampled,
                          std::string("impulse response undersampled along ") + axis + ": pitch " +
                              FormatNumber(pitch) +
                              " m > lambda z / D = " + FormatNumber(lambda * z / support) +
-                             " m; use the transfer-function form"});
+                             " m; use the transfer-function form (a scene's: raise samplingFactor)"});
   }
 }
 

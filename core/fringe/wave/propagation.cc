@@ -297,7 +297,8 @@ void Diagnose(const Span& input, double pitch, const Span& sensor, double distan
                          std::string("input pitch ") + FormatNumber(pitch) + " m along " + axis +
                              " carries directions up to sin(theta) = " + FormatNumber(carried) +
                              "; the sensor's edge needs " + FormatNumber(sine) +
-                             ": sample at <= " + FormatNumber(wavelength / (2 * sine)) + " m"});
+                             ": sample at <= " + FormatNumber(wavelength / (2 * sine)) +
+                             " m (a scene's: raise samplingFactor)"});
   }
 }
 

@@ -134,7 +134,7 @@ StatusOr<Propagated1D> PropagateCollins(const Field1D& input, const RayMatrix& m
                             "the system's input chirp reaches " + FormatNumber(chirp) +
                                 " 1/m, beyond the pitch's " + FormatNumber(0.5 / pitch) +
                                 " 1/m: the sensor is too close to an image plane "
-                                "for this sampling; refine the grating grid or move the sensor"});
+                                "for this sampling; raise samplingFactor or change distance"});
   }
   Field1D g = input;
   for (int k = 0; k < g.grid.n; ++k) {
