@@ -11,6 +11,7 @@
 #include <numbers>
 
 #include "fringe/scene/illumination.h"
+#include "fringe/scene/transmittance.h"
 #include "fringe/wave/closed_forms.h"
 #include "solver_test_util.h"
 
@@ -733,6 +734,37 @@ TEST(LineRenderCache, TheSameGratingAtANewDistanceIsACacheHit) {
   auto far = RenderLine(scene, {.store = &shared});
   ASSERT_TRUE(far.ok());
   EXPECT_EQ(far->store_uses[0], StoreTier::kComputed);
+}
+
+}  // namespace
+}  // namespace fringe
+
+namespace fringe {
+namespace {
+
+// White light (30 wavelengths of D65) on a 10 um grating at 20 mm, its sum
+// the output: FRESNEL's transforms cost a millisecond, but its own check of
+// the result (exact sums on every pixel, since its estimate reaches a tenth
+// of the tolerance) costs 40 times that. AUTO weighs the check, and takes
+// the achromatic WDF (0.005 s; the render had taken FRESNEL, 0.2 s).
+TEST(LineRender, AutoWeighsFresnelsOwnCheckAgainstTheWdf) {
+  LineScene s;
+  s.grating = AmplitudeGrating{.period = 10e-6, .width = 100e-6};
+  s.distance = 20e-3;
+  s.sensor = Grid1D::Symmetric(800, 3.2e-3 / 800);
+  s.spectrum = *MakeSpectrum(Illuminant{IlluminantName::kD65, 400e-9, 700e-9, 30});
+  s.sum_is_output = true;
+  const StatusOr<MethodChoice> choice = ChooseLineMethod(s);
+  ASSERT_TRUE(choice.ok()) << choice.status();
+  const auto t = MakeTransmittance(s.grating);
+  ASSERT_TRUE(t.ok());
+  const PredictedCosts cost = PredictCosts(s, **t, nullptr, choice->estimated_error);
+  const double transforms = cost.fresnel_s - cost.fresnel_check_s;
+  EXPECT_GT(cost.fresnel_check_s, 10 * transforms);
+  // The WDF is dearer than FRESNEL's transforms, cheaper than them with the check.
+  EXPECT_GT(cost.wdf_cold_s, transforms);
+  EXPECT_LT(cost.wdf_cold_s, cost.fresnel_s);
+  EXPECT_EQ(choice->method, Method::kWdf) << choice->reason;
 }
 
 }  // namespace

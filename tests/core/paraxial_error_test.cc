@@ -105,16 +105,19 @@ SceneDesc WhiteLightGrating(OutputKind output) {
 
 TEST(ParaxialErrorEstimate, AutoJudgesTheSpectralSumWhereOnlyTheSumIsOutput) {
   // White light on a 10 um grating at 20 mm: each wavelength's FRESNEL plane
-  // is 0.8-2.4 % off exact theory, but their sum only 0.2 %. AUTO keeps
-  // FRESNEL for INTENSITY (within the 1 % tolerance of the exact render) and
-  // renders the planes of SPECTRAL exactly.
+  // is 0.8-2.4 % off exact theory, but their sum only 0.2 %. AUTO keeps a
+  // paraxial method for INTENSITY (the achromatic WDF, cheaper than
+  // FRESNEL with its own check; within the 1 % tolerance of the exact
+  // render); the planes of SPECTRAL, each judged alone, not by FRESNEL.
   SceneDesc s = WhiteLightGrating(OutputKind::kIntensity);
   s.method = Method::kRayleighSommerfeld;
   auto exact = RenderScene(s);
   s.method = Method::kAuto;
   auto auto_sum = RenderScene(s);
   ASSERT_TRUE(exact.ok() && auto_sum.ok()) << auto_sum.status();
-  EXPECT_EQ(auto_sum->diagnostics.method, Method::kFresnel) << auto_sum->diagnostics.reason;
+  EXPECT_TRUE(auto_sum->diagnostics.method == Method::kFresnel ||
+              auto_sum->diagnostics.method == Method::kWdf)
+      << auto_sum->diagnostics.reason;
   EXPECT_FALSE(HasWarning(auto_sum->diagnostics.warnings, WarningCode::kNonParaxial));
   EXPECT_LT(RelativeL2(auto_sum->pixels, exact->pixels), s.tolerance);
 

@@ -448,6 +448,27 @@ bool SlicesServe(const LineScene& scene, const Transmittance& t, const Grid1D& g
 
 }  // namespace
 
+namespace {
+
+// A line's exact term is a Hankel function: 70 ns, measured single-threaded
+// over 500-2000 samples onto 1000 pixels (4 ns had been assumed).
+constexpr double kDirectTerm = 7e-8;
+
+// FRESNEL's own check of a line render of `samples` over `points` coherent
+// parts of the source, in seconds (FresnelCheckTerms' exact terms, each
+// kDirectTerm); none behind elements, where FRESNEL is the Collins integral.
+double FresnelCheckSeconds(const LineScene& scene, const Transmittance& t, int samples,
+                           double points, double estimate, bool check_paraxial) {
+  if (!scene.elements.empty() || !std::isfinite(points)) return 0;
+  const double phase = FresnelPhaseBound(t.HalfWidthX(), scene.sensor, scene.distance,
+                                         scene.spectrum.wavelengths.front());
+  return kDirectTerm * scene.spectrum.size() * points *
+         FresnelCheckTerms(phase, estimate, scene.tolerance, samples, scene.sensor.n, false,
+                           check_paraxial);
+}
+
+}  // namespace
+
 PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
                             const PreparedWdfStore* store, double wdf_estimate) {
   // Seconds per unit, measured single-threaded on the development machine
@@ -497,7 +518,9 @@ PredictedCosts PredictCosts(const LineScene& scene, const Transmittance& t,
   // A point's incident wave and its sum onto the sensor: 30 ns a sample
   // (the 20 points of a 1 mm disk behind a double slit: 0.065 ms a point).
   const double per_point = points > 1 ? kIncident * (wave_grid->n + scene.sensor.n) : 0;
-  out.fresnel_s = wavelengths * points * (kFresnel * fft * std::log2(fft) + per_point);
+  out.fresnel_check_s = FresnelCheckSeconds(scene, t, wave_grid->n, points, wdf_estimate, true);
+  out.fresnel_s =
+      wavelengths * points * (kFresnel * fft * std::log2(fft) + per_point) + out.fresnel_check_s;
   const double as_window = AngularSpectrumWindowSize(*wave_grid, -t.HalfWidthX(), t.HalfWidthX(),
                                                      scene.sensor, scene.distance, lambda_min);
   out.angular_spectrum_s =
@@ -537,10 +560,7 @@ namespace {
 
 // A dry run's cost of the line render of `scene` by its chosen method on
 // `grid` over `points` coherent parts of the source (PredictCosts' rates;
-// the direct sum kDirectTerm a term), and its working memory. (A line's
-// exact term is a Hankel function: 70 ns, measured single-threaded over
-// 500-2000 samples onto 1000 pixels; 4 ns had been assumed.)
-constexpr double kDirectTerm = 7e-8;
+// the direct sum kDirectTerm a term), and its working memory.
 constexpr double kOrderTerm = 1.6e-8;  // an order onto a pixel (RenderPeriodic)
 
 void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& grid, double points,
@@ -573,17 +593,13 @@ void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& 
       break;
     default:  // FRESNEL, FRAUNHOFER, a system's Collins integral: a chirp-z of grid + pixels
       out->predicted_seconds = std::isfinite(cost.fresnel_s) && cost.fresnel_s > 0
-                                   ? cost.fresnel_s
+                                   ? cost.fresnel_s - cost.fresnel_check_s
                                    : wavelengths * points * 8e-9 * fft * std::log2(fft);
       // FRESNEL's own check on every pixel, where it runs (fresnel.h; not
-      // in a ladder's comparison render).
-      if (scene.method == Method::kFresnel && scene.elements.empty()) {
-        const double phase = FresnelPhaseBound(t.HalfWidthX(), scene.sensor, scene.distance,
-                                               scene.spectrum.wavelengths.front());
+      // in a ladder's comparison render), on this render's grid.
+      if (scene.method == Method::kFresnel) {
         out->predicted_check_seconds =
-            kDirectTerm * wavelengths * points *
-            FresnelCheckTerms(phase, estimate, scene.tolerance, grid.n, scene.sensor.n, false,
-                              /*check_paraxial=*/!comparison);
+            FresnelCheckSeconds(scene, t, grid.n, points, estimate, /*check_paraxial=*/!comparison);
         out->predicted_seconds += out->predicted_check_seconds;
       }
   }

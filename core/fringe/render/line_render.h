@@ -94,6 +94,11 @@ MethodChoice AngularSpectrumChoice(MethodChoice c);
 // what the tolerance leaves beside `wdf_estimate` (the WDF's own error).
 struct PredictedCosts {
   double fresnel_s = 0;  // +inf: an extended source past FRESNEL's limit of points
+  // Of which FRESNEL's own check of its result (FresnelCheckTerms, with
+  // `wdf_estimate` as its paraxial estimate): exact sums on every pixel cost
+  // a white-light grating's 30 wavelengths 0.09 s where its transforms cost
+  // 0.001 s, and AUTO had weighed the WDF (0.005 s) against the transforms.
+  double fresnel_check_s = 0;
   // ANGULAR_SPECTRUM over the same points, each a transform of its window
   // (three times the light's reach on the sensor, angular_spectrum.cc).
   double angular_spectrum_s = 0;

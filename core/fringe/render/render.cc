@@ -1699,7 +1699,14 @@ StatusOr<Planes> RenderFewerWavelengths(const SceneDesc& s, const Transmittance&
     // plan has them (the rest, chosen again, had reported a coarser grid
     // and a smaller Fresnel number in its reason than the plan's).
     const RenderDiagnostics chosen = *d;
-    FRINGE_ASSIGN_OR_RETURN(Planes more, RenderPlanes(s, t, Subset(spectrum, rest), planes,
+    // The rest by the first subset's method, as the ladder pins its further
+    // renders (PinnedTo): one method per render, the plan's. (Chosen again,
+    // the white-light grating's rest had taken FRESNEL, 0.023 s against
+    // the WDF's 0.037 s made again, where the first subset and the plan had
+    // the WDF.)
+    SceneDesc pinned = s;
+    if (s.method == Method::kAuto && chosen.method != Method::kAuto) pinned.method = chosen.method;
+    FRINGE_ASSIGN_OR_RETURN(Planes more, RenderPlanes(pinned, t, Subset(spectrum, rest), planes,
                                                       Share(o, share, 1 - share), d));
     // (Where the rest took another method or dimension, it says so itself.)
     if (d->method == chosen.method && d->dimension == chosen.dimension) {
