@@ -817,6 +817,9 @@ StatusOr<PlannedPass> Wave2DPass(const SceneDesc& s, const Transmittance& t,
   const StatusOr<SampledSource> rule =
       IncoherentRule(s.source, true, lambda_min, max_lag, s.tolerance);
   const double points = rule.ok() ? static_cast<double>(rule->parts.size()) : 1.0;
+  // FRESNEL's check is given the estimate before the source rule's error,
+  // as the render gives it (RenderWave2D adds that error after its solves).
+  const double paraxial_estimate = d->estimated_error;
   if (rule.ok()) {
     d->coherent_components = static_cast<int>(rule->parts.size());
     AddSourceRuleError(rule->error, d);
@@ -858,7 +861,7 @@ StatusOr<PlannedPass> Wave2DPass(const SceneDesc& s, const Transmittance& t,
     if (method == Method::kFresnel && !system) {
       const double phase = std::max(FresnelPhaseBound(hx, sensor.x, s.distance, lambda_min),
                                     FresnelPhaseBound(hy, sensor.y, s.distance, lambda_min));
-      per_point += kDirectTerm2D * FresnelCheckTerms(phase, d->estimated_error, s.tolerance,
+      per_point += kDirectTerm2D * FresnelCheckTerms(phase, paraxial_estimate, s.tolerance,
                                                      static_cast<double>(grid.size()),
                                                      static_cast<double>(sensor.size()), true,
                                                      /*check_paraxial=*/!o.comparison);
