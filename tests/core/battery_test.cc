@@ -139,8 +139,9 @@ bool AdviceNamesAField(const std::string& message) {
   const std::size_t at = std::max(colon == std::string::npos ? 0 : colon,
                                   semicolon == std::string::npos ? 0 : semicolon);
   const std::string advice = message.substr(at);
-  for (const char* field : {"sensor.", "samplingFactor", "method", "raise tolerance", "distance",
-                            "grating", "spectrum.", "source", "elements", "--max-"}) {
+  for (const char* field : {"sensor.", "samplingFactor", "method to", "raise tolerance",
+                            "change distance", "grating.", "spectrum.", "source.", "elements",
+                            "--max-"}) {
     if (advice.find(field) != std::string::npos) return true;
   }
   return false;

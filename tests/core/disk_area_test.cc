@@ -60,13 +60,13 @@ TEST(DiskRectOverlap, IsAdditiveOverSplitCells) {
 // and the parts still sum to the whole.
 TEST(DiskRectOverlap, WholeCellsAgreeWithTheIntegralBesideThem) {
   const double r = 1.0;
-  // [0.5, 0.55] x [0.5, 0.8] lies inside (farthest corner 0.9425 < 1).
+  // [0.5, 0.55] x [0.5, 0.8] lies inside (farthest corner at r^2 0.9425 < 1).
   EXPECT_NEAR(DiskRectOverlap(0, 0, r, 0.5, 0.55, 0.5, 0.8), 0.05 * 0.3, 1e-16);
   EXPECT_NEAR(DiskRectOverlap(0, 0, r, 0.5, 0.75, 0.5, 0.8),
               DiskRectOverlap(0, 0, r, 0.5, 0.55, 0.5, 0.8) +
                   DiskRectOverlap(0, 0, r, 0.55, 0.75, 0.5, 0.8),
               1e-15);
-  // [0.85, 0.9] x [0.6, 0.9] lies outside (nearest corner 1.0825 > 1).
+  // [0.85, 0.9] x [0.6, 0.9] lies outside (nearest corner at r^2 1.0825 > 1).
   EXPECT_EQ(DiskRectOverlap(0, 0, r, 0.85, 0.9, 0.6, 0.9), 0.0);
   EXPECT_NEAR(DiskRectOverlap(0, 0, r, 0.6, 0.9, 0.6, 0.9),
               DiskRectOverlap(0, 0, r, 0.6, 0.85, 0.6, 0.9), 1e-15);

@@ -120,6 +120,12 @@ TEST(ParaxialErrorEstimate, AutoJudgesTheSpectralSumWhereOnlyTheSumIsOutput) {
       << auto_sum->diagnostics.reason;
   EXPECT_FALSE(HasWarning(auto_sum->diagnostics.warnings, WarningCode::kNonParaxial));
   EXPECT_LT(RelativeL2(auto_sum->pixels, exact->pixels), s.tolerance);
+  // FRESNEL by name judges the sum too: no NON_PARAXIAL, within the tolerance.
+  s.method = Method::kFresnel;
+  auto fresnel_sum = RenderScene(s);
+  ASSERT_TRUE(fresnel_sum.ok()) << fresnel_sum.status();
+  EXPECT_FALSE(HasWarning(fresnel_sum->diagnostics.warnings, WarningCode::kNonParaxial));
+  EXPECT_LT(RelativeL2(fresnel_sum->pixels, exact->pixels), s.tolerance);
 
   SceneDesc spectral = WhiteLightGrating(OutputKind::kSpectral);
   auto planes = RenderScene(spectral);

@@ -743,7 +743,9 @@ StatusOr<MethodChoice> ChooseLineMethod(const LineScene& scene, const PreparedWd
     const std::string held = cost.wdf_cached ? ", cached" : "";
     const bool fresnel_fits = !flagged && !predicted_flag;
     c.fresnel_flagged = !fresnel_fits;
-    const bool wdf = weigh && cost.wdf_cold_s > 0 && (!fresnel_fits || wdf_s < cost.fresnel_s);
+    const bool wdf = weigh && cost.wdf_cold_s > 0 &&
+                     (!fresnel_fits || scene.paraxial_preference == Method::kWdf ||
+                      (scene.paraxial_preference != Method::kFresnel && wdf_s < cost.fresnel_s));
     c.method = wdf ? Method::kWdf : Method::kFresnel;
     c.estimated_error = paraxial;
     c.error_basis = kParaxialBasis;

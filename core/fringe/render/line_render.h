@@ -40,6 +40,9 @@ struct LineScene {
   // NON_PARAXIAL warning, and so AUTO's exact re-render, judge that sum, not
   // each wavelength.
   bool sum_is_output = false;
+  // AUTO's choice between FRESNEL and the WDF, where both meet the
+  // tolerance, taken as given (SceneDesc::paraxial_preference).
+  Method paraxial_preference = Method::kAuto;
 };
 
 struct LineRenderOptions {

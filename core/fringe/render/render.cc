@@ -261,7 +261,8 @@ LineScene LineOf(const SceneDesc& s, const GratingDesc& g, const SourceDesc& src
                    .method = method,
                    .tolerance = s.tolerance,
                    .sampling_factor = s.sampling_factor,
-                   .sum_is_output = s.output == OutputKind::kIntensity};
+                   .sum_is_output = s.output == OutputKind::kIntensity,
+                   .paraxial_preference = s.paraxial_preference};
 }
 
 // 1D along x (or, transposed, along y): one line render times the free axis.
@@ -797,7 +798,9 @@ StatusOr<Grid2D> WaveGrid2D(const SceneDesc& s, const Transmittance& t, double l
   if (grid.size() > limits.max_window_samples) {
     return ResourceExhaustedError("the 2D grating grid needs " + std::to_string(grid.size()) +
                                   " samples, over the limit of " +
-                                  std::to_string(limits.max_window_samples));
+                                  std::to_string(limits.max_window_samples) +
+                                  " (the server's --max-window-samples): shrink sensor.width and "
+                                  "sensor.height, lower samplingFactor, or raise the limit");
   }
   return grid;
 }
@@ -915,6 +918,8 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
     d->method = method;
     d->reason += "; by direct summation (RAYLEIGH_SOMMERFELD, " + FormatNumber(terms) +
                  " terms), exact and cheaper than a transform of the padded window";
+    if (d->error_basis == kAngularSpectrumBasis)
+      d->error_basis = "sampling only: the direct sum is exact scalar theory";
   }
   if (o.plan != nullptr) {
     FRINGE_ASSIGN_OR_RETURN(
@@ -1121,12 +1126,15 @@ StatusOr<MethodChoice> ChooseAutoMethod(const SceneDesc& s, const Transmittance&
     // rendered again exactly.
     const double ex = choice.estimated_error, ey = cy.estimated_error;
     const double sum = ProductOfLinesError(ex, ey);
-    if (separable && IsSeparableSource(s.source) && choice.method == Method::kFresnel &&
-        cy.method == Method::kFresnel && sum > s.tolerance) {
+    // (FRESNEL's or the WDF's lines: both paraxial, priced against each
+    // other with FRESNEL's own check, so either may serve a product.)
+    if (separable && IsSeparableSource(s.source) && IsParaxialSeparable(choice.method) &&
+        IsParaxialSeparable(cy.method) && choice.method != Method::kFraunhofer &&
+        cy.method != Method::kFraunhofer && sum > s.tolerance) {
       MethodChoice exact = AngularSpectrumChoice(choice);
       exact.fresnel_number = std::max(choice.fresnel_number, cy.fresnel_number);
       exact.max_direction_sine = std::max(choice.max_direction_sine, cy.max_direction_sine);
-      exact.reason = "paraxial along each axis (FRESNEL's estimates " + FormatNumber(ex, 2) +
+      exact.reason = "paraxial along each axis (estimates " + FormatNumber(ex, 2) +
                      " and " + FormatNumber(ey, 2) + "), but a product's error is their sum, " +
                      FormatNumber(sum, 2) + " > tolerance " + FormatNumber(s.tolerance) +
                      ": exact ANGULAR_SPECTRUM";
@@ -1440,6 +1448,8 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
             const bool low_rank,
             RankAwareChoice(s, t, spectrum, planes, with_store, &choice.reason, &forecast_uses));
         method = low_rank ? Method::kWdf : Method::kFresnel;
+        if (s.paraxial_preference == Method::kWdf || s.paraxial_preference == Method::kFresnel)
+          method = s.paraxial_preference;
         choice.method = method;
       }
     }
@@ -1457,13 +1467,16 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       // instead, when it fits.
       const double product_error = d->estimated_error;
       const bool over = p.ok() && product_error > s.tolerance;
-      if (p.ok() && (flagged || over) && s.method == Method::kAuto && method == Method::kFresnel &&
-          s.elements.empty()) {
+      if (p.ok() && (flagged || over) && s.method == Method::kAuto &&
+          (method == Method::kFresnel || method == Method::kWdf) && s.elements.empty()) {
         StatusOr<Planes> e = RenderExactInstead(
             Method::kAngularSpectrum,
             choice.reason +
-                (flagged ? std::string("; but FRESNEL's own landing-error estimate over the "
-                                       "sensor flagged it")
+                (flagged ? std::string("; but ") +
+                               (method == Method::kFresnel
+                                    ? "FRESNEL's own landing-error estimate over the sensor"
+                                    : "the WDF's own estimate") +
+                               " flagged it"
                          : "; but the product's estimate (" + FormatNumber(product_error, 2) +
                                ", its lines' summed) is over the tolerance") +
                 ", so re-rendered by ANGULAR_SPECTRUM",
@@ -1702,14 +1715,15 @@ StatusOr<Planes> RenderFewerWavelengths(const SceneDesc& s, const Transmittance&
     // plan has them (the rest, chosen again, had reported a coarser grid
     // and a smaller Fresnel number in its reason than the plan's).
     const RenderDiagnostics chosen = *d;
-    // The rest by the first subset's method, as the ladder pins its further
-    // renders (PinnedTo): one method per render, the plan's. (Chosen again,
-    // the white-light grating's rest had taken FRESNEL, 0.023 s against
-    // the WDF's 0.037 s made again, where the first subset and the plan had
-    // the WDF.)
-    SceneDesc pinned = s;
-    if (s.method == Method::kAuto && chosen.method != Method::kAuto) pinned.method = chosen.method;
-    FRINGE_ASSIGN_OR_RETURN(Planes more, RenderPlanes(pinned, t, Subset(spectrum, rest), planes,
+    // The rest by the first subset's paraxial method where AUTO weighs
+    // FRESNEL against the WDF by time: one method per render, the plan's,
+    // with AUTO's checks kept. (Chosen again, the white-light grating's
+    // rest had taken FRESNEL, 0.023 s against the WDF's 0.037 s made
+    // again, where the first subset and the plan had the WDF.)
+    SceneDesc rest_scene = s;
+    if (chosen.method == Method::kFresnel || chosen.method == Method::kWdf)
+      rest_scene.paraxial_preference = chosen.method;
+    FRINGE_ASSIGN_OR_RETURN(Planes more, RenderPlanes(rest_scene, t, Subset(spectrum, rest), planes,
                                                       Share(o, share, 1 - share), d));
     // (Where the rest took another method or dimension, it says so itself.)
     if (d->method == chosen.method && d->dimension == chosen.dimension) {

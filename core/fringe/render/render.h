@@ -57,6 +57,11 @@ struct SceneDesc {
   // Whether the scene gave samplingFactor (even 1): a method asked for by
   // name then renders at it as given, without the convergence ladder.
   bool sampling_factor_given = false;
+  // AUTO, where it weighs the paraxial methods (FRESNEL or the WDF) by
+  // predicted time, takes this one instead (AUTO otherwise): a render's
+  // held-out wavelengths keep its first wavelengths' method, with all of
+  // AUTO's checks. Not a scene field.
+  Method paraxial_preference = Method::kAuto;
 };
 
 // Limits a server sets from its flags (RESOURCE_EXHAUSTED names the limit).

@@ -40,7 +40,7 @@ void Report(double total, double evanescent, double limited, double band_sine, d
         {WarningCode::kEvanescentDropped,
          "dropped " + FormatNumber(s->evanescent_fraction) +
              " of the power as evanescent (|u| > 1/lambda): the grating's sub-wavelength "
-             "structure does not propagate, in exact theory too (a longer spectrum.wavelengths "
+             "structure does not propagate, in exact theory too (a shorter spectrum.wavelengths "
              "or a coarser grating carries it)"});
   }
   if (s->band_limited_fraction > kReportedLoss && band_sine < s->max_direction_sine * (1 - 1e-9)) {
