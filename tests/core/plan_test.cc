@@ -7,6 +7,8 @@
 #include <vector>
 
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/render/line_render.h"
+#include "fringe/scene/spectrum.h"
 #include "scene_test_util.h"
 
 namespace fringe {
@@ -211,6 +213,33 @@ TEST(Plan, TakesTheExactSolverWhereAProductsLinesSumOverTheTolerance) {
             std::string::npos)
       << automatic->diagnostics.reason;
   EXPECT_LE(automatic->error_budget_total, s.tolerance * (1 + 1e-9));
+}
+
+// The same square in white light (30 D65 wavelengths): each
+// line takes the achromatic WDF (FRESNEL priced with its own check), 0.0072
+// off by its estimate, so the product's 0.014. Such a product had skipped
+// the sum (FRESNEL's only) and come back over the tolerance, warned that no
+// method AUTO has meets it.
+TEST(Plan, TakesTheExactSolverWhereAProductOfWdfLinesSumsOverTheTolerance) {
+  SceneDesc s = Scene(RectAperture{200e-6, 200e-6}, 3e-3, {1e-3, 1e-3, 100, 100});
+  s.spectrum = Illuminant{IlluminantName::kD65, 400e-9, 700e-9, 30};
+  LineScene line;
+  line.grating = Slit{200e-6};
+  line.distance = s.distance;
+  line.sensor = Grid1D::Symmetric(100, 1e-3 / 100);
+  line.spectrum = *MakeSpectrum(Illuminant{IlluminantName::kD65, 400e-9, 700e-9, 30});
+  line.sum_is_output = true;
+  const StatusOr<MethodChoice> each = ChooseLineMethod(line);
+  ASSERT_TRUE(each.ok()) << each.status();
+  ASSERT_EQ(each->method, Method::kWdf) << each->reason;
+  ASSERT_LE(each->estimated_error, s.tolerance);
+  StatusOr<RenderPlan> automatic = PlanScene(s);
+  ASSERT_TRUE(automatic.ok()) << automatic.status();
+  EXPECT_EQ(automatic->diagnostics.method, Method::kAngularSpectrum)
+      << automatic->diagnostics.reason;
+  EXPECT_NE(automatic->diagnostics.reason.find("a product's error is their sum"),
+            std::string::npos)
+      << automatic->diagnostics.reason;
 }
 
 TEST(Plan, ListsTheLaddersCheckAsAPassAndItsBound) {
