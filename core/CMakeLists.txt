@@ -19,6 +19,7 @@ add_library(fringe_core STATIC
   fringe/wave/field.cc
   fringe/wave/fraunhofer.cc
   fringe/planning/auto_sampling.cc
+  fringe/planning/decision_tape.cc
   fringe/scene/cell_average.cc
   fringe/wave/fresnel.cc
   fringe/planning/paraxial_error.cc

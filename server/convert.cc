@@ -300,6 +300,10 @@ void DiagnosticsToProto(const RenderDiagnostics& d, v1::RenderMetadata* out) {
   out->set_estimated_error(d.estimated_error);
   out->set_error_basis(d.error_basis);
   out->set_most_negative(d.most_negative);
+  if (d.plan_decisions_taken >= 0) {  // rendered from a plan
+    out->set_plan_decisions_taken(d.plan_decisions_taken);
+    out->set_decisions_made_at_render(d.decisions_made_at_render);
+  }
   v1::CacheUse* cache = out->mutable_cache();
   for (StoreTier t : d.store_uses) {
     if (t == StoreTier::kComputed) {
@@ -356,6 +360,7 @@ void PlanToProto(const RenderPlan& plan, v1::RenderPlan* out) {
   out->set_memory_bytes(plan.memory_bytes);
   for (const std::string& c : plan.checks) out->add_checks(c);
   out->set_planning_seconds(plan.planning_seconds);
+  out->set_decisions(static_cast<int>(plan.decisions.size()));
 }
 
 void RayPlanToProto(const RayPlan& plan, v1::RenderMetadata* out) {

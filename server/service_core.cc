@@ -276,7 +276,9 @@ Status ServiceCore::Render(const v1::RenderRequest& request, Call& call,
   options.progress =
       PassProgress(plan.ok() ? &*plan : nullptr, ProgressWriter(&out, &watch.flag()));
   const auto compute_start = Clock::now();
-  StatusOr<RenderedImage> image = RenderScene(*scene, options);
+  // The render takes the plan's choices rather than making them again.
+  StatusOr<RenderedImage> image =
+      plan.ok() ? RenderPlanned(*scene, *plan, options) : RenderScene(*scene, options);
   const double compute = Seconds(compute_start);
   if (!image.ok()) return Finish("Render", call, Seconds(start), image.status());
   metrics_.ObserveRender(image->diagnostics.method, compute);

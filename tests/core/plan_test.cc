@@ -98,9 +98,20 @@ TEST(Plan, ChoosesWhatTheRenderChoosesOnEveryPath) {
     o.threads = 1;
     StatusOr<RenderPlan> plan = PlanScene(n.scene, o);
     ASSERT_TRUE(plan.ok()) << plan.status();
-    StatusOr<RenderedImage> img = RenderScene(n.scene, o);
+    StatusOr<RenderedImage> img = RenderPlanned(n.scene, *plan, o);
     ASSERT_TRUE(img.ok()) << img.status();
     const RenderDiagnostics &p = plan->diagnostics, &r = img->diagnostics;
+    // The render took every choice the plan made, made none of its own
+    // where no check could send it elsewhere, and drew what a render
+    // deciding for itself draws.
+    EXPECT_EQ(r.plan_decisions_taken, static_cast<int>(plan->decisions.size()));
+    if (plan->checks.empty()) {
+      EXPECT_EQ(r.decisions_made_at_render, 0);
+    }
+    StatusOr<RenderedImage> own = RenderScene(n.scene, o);
+    ASSERT_TRUE(own.ok()) << own.status();
+    EXPECT_EQ(own->pixels, img->pixels);
+    EXPECT_EQ(own->diagnostics.reason, r.reason);
     EXPECT_EQ(p.method, r.method) << p.reason << "\nrendered: " << r.reason;
     EXPECT_EQ(p.dimension, r.dimension);
     // One regime for the scene (regime.h), planned or rendered.
@@ -149,6 +160,65 @@ TEST(Plan, ChoosesWhatTheRenderChoosesOnEveryPath) {
       EXPECT_LE(r.estimated_error, plan->error_budget_total * (1 + 1e-9));
     }
   }
+}
+
+// The render takes the plan's choices rather than making them again: a
+// plan whose choice is changed is rendered by the changed one.
+TEST(Plan, TheRenderTakesThePlansChoices) {
+  const SceneDesc s = Scene(Slit{100e-6}, 0.05, {4e-3, 0, 256, 1});
+  StatusOr<RenderPlan> plan = PlanScene(s);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_FALSE(plan->decisions.empty());
+  ASSERT_NE(plan->diagnostics.method, Method::kAngularSpectrum);
+  for (TapedDecision& d : plan->decisions) {
+    d.choice.method = Method::kAngularSpectrum;
+    d.choice.reason = "changed in the plan";
+  }
+  StatusOr<RenderedImage> img = RenderPlanned(s, *plan);
+  ASSERT_TRUE(img.ok()) << img.status();
+  EXPECT_EQ(img->diagnostics.method, Method::kAngularSpectrum) << img->diagnostics.reason;
+  EXPECT_NE(img->diagnostics.reason.find("changed in the plan"), std::string::npos)
+      << img->diagnostics.reason;
+  EXPECT_EQ(img->diagnostics.plan_decisions_taken, static_cast<int>(plan->decisions.size()));
+  EXPECT_EQ(img->diagnostics.decisions_made_at_render, 0);
+  // Rendered without a plan: its own choice, none counted.
+  StatusOr<RenderedImage> own = RenderScene(s);
+  ASSERT_TRUE(own.ok()) << own.status();
+  EXPECT_EQ(own->diagnostics.method, plan->diagnostics.method);
+  EXPECT_EQ(own->diagnostics.plan_decisions_taken, -1);
+}
+
+// A choice's key holds what the choice reads: a line that differs in any
+// of it is decided again, not given another line's choice.
+TEST(Plan, AChoiceIsTakenOnlyForTheLineItWasMadeFor) {
+  LineScene line;
+  line.grating = Slit{100e-6};
+  line.distance = 0.05;
+  line.sensor = Grid1D::Symmetric(256, 4e-3 / 256);
+  const std::string key = LineDecisionKey(line);
+  std::vector<LineScene> others(8, line);
+  others[0].grating = Slit{101e-6};
+  others[1].distance = 0.051;
+  others[2].sensor = Grid1D::Symmetric(257, 4e-3 / 256);
+  others[3].spectrum = Spectrum{{551e-9}, {1}};
+  others[4].tolerance = 0.02;
+  others[5].sampling_factor = 0.5;
+  others[6].sum_is_output = true;
+  others[7].source = PointSource{0, 0, 0.1};
+  for (std::size_t i = 0; i < others.size(); ++i)
+    EXPECT_NE(LineDecisionKey(others[i]), key) << i;
+  int decided = 0;
+  auto decide = [&] {
+    ++decided;
+    return StatusOr<MethodChoice>(MethodChoice{});
+  };
+  DecisionTape tape({{key, MethodChoice{}}});
+  ASSERT_TRUE(tape.Decide(LineDecisionKey(others[1]), decide).ok());
+  ASSERT_TRUE(tape.Decide(key, decide).ok());
+  ASSERT_TRUE(tape.Decide(key, decide).ok());  // each recorded choice once
+  EXPECT_EQ(decided, 2);
+  EXPECT_EQ(tape.taken(), 1);
+  EXPECT_EQ(tape.made(), 2);
 }
 
 // Where AUTO's WDF is over its limit and FRESNEL's own check is predicted

@@ -279,6 +279,17 @@ TEST(Service, PlanReturnsTheRendersPlanWithoutRenderingIt) {
   EXPECT_EQ(m.plan().choice().method(), m.method());
   EXPECT_EQ(m.plan().passes(0).grating_samples_x(), m.sampling().grating_samples_x());
   EXPECT_EQ(m.plan().choice().fresnel_number(), m.fresnel_number());
+  // WDF as requested: no choice of AUTO's to take.
+  EXPECT_EQ(m.plan().decisions(), 0);
+  // AUTO's: the render took the plan's choices, and made none of its own.
+  v1::Scene automatic = request.scene();
+  automatic.clear_method();
+  const Rendered a = Render(*stub, automatic);
+  ASSERT_TRUE(a.status.ok()) << a.status.error_message();
+  const v1::RenderMetadata& am = a.result.metadata();
+  EXPECT_GT(am.plan().decisions(), 0);
+  EXPECT_EQ(am.plan_decisions_taken(), am.plan().decisions());
+  EXPECT_EQ(am.decisions_made_at_render(), 0);
   // A bad scene is refused as Render refuses it, naming the field.
   v1::PlanRequest bad = request;
   bad.mutable_scene()->mutable_sensor()->set_pixels_x(0);

@@ -115,8 +115,11 @@ StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& opti
   std::vector<PlannedPass> passes;
   dry.plan = &passes;
   dry.progress = nullptr;
+  DecisionTape tape;  // recording
+  dry.decisions = &tape;
   FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderScene(scene, dry));
   RenderPlan plan;
+  plan.decisions = tape.decisions();
   plan.diagnostics = std::move(img.diagnostics);
   plan.width = img.width;
   plan.height = img.height;
@@ -164,6 +167,17 @@ StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& opti
   plan.planning_seconds =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   return plan;
+}
+
+StatusOr<RenderedImage> RenderPlanned(const SceneDesc& scene, const RenderPlan& plan,
+                                      const RenderOptions& options) {
+  DecisionTape tape(plan.decisions);
+  RenderOptions o = options;
+  o.decisions = &tape;
+  FRINGE_ASSIGN_OR_RETURN(RenderedImage img, RenderScene(scene, o));
+  img.diagnostics.plan_decisions_taken = tape.taken();
+  img.diagnostics.decisions_made_at_render = tape.made();
+  return img;
 }
 
 PassProgress::PassProgress(const RenderPlan* plan, Sink out)

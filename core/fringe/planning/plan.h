@@ -17,6 +17,7 @@
 #include <vector>
 
 #include "fringe/base/status.h"
+#include "fringe/planning/decision_tape.h"
 #include "fringe/render/render.h"
 
 namespace fringe {
@@ -51,6 +52,8 @@ struct RenderPlan {
   double memory_bytes = 0;          // the largest pass's working memory and the output's planes
   std::vector<std::string> checks;  // what the render measures that may change the plan
   double planning_seconds = 0;      // what making this plan took
+  // AUTO's method choices the dry run made, for RenderPlanned to take.
+  std::vector<TapedDecision> decisions;
 };
 
 // One overall progress over a render's passes: each pass (the ladder's
@@ -89,5 +92,12 @@ std::vector<ErrorPart> RayErrorBudget(const RayPlan& rays);
 // Errors: those the render would return before any work (INVALID_ARGUMENT
 // naming the field, RESOURCE_EXHAUSTED naming the limit, UNIMPLEMENTED).
 StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& options = {});
+
+// Renders `scene` by `plan` (PlanScene's for it): AUTO's method choices are
+// taken from the plan's decisions, not made again, and the diagnostics
+// count those taken and any made at render (plan_decisions_taken,
+// decisions_made_at_render). `options.decisions` is its own.
+StatusOr<RenderedImage> RenderPlanned(const SceneDesc& scene, const RenderPlan& plan,
+                                      const RenderOptions& options = {});
 
 }  // namespace fringe

@@ -15,6 +15,7 @@
 #include "fringe/phase_space/wdf.h"
 #include "fringe/phase_space/wdf_slice.h"
 #include "fringe/phase_space/wdf_store.h"
+#include "fringe/planning/decision_tape.h"
 #include "fringe/planning/light_band.h"
 #include "fringe/planning/paraxial_error.h"
 #include "fringe/planning/sampling.h"
@@ -836,7 +837,8 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
   LineScene scene = scene_in;
   MethodChoice choice;
   if (scene.method == Method::kAuto) {
-    FRINGE_ASSIGN_OR_RETURN(choice, ChooseLineMethod(scene, options.store));
+    FRINGE_ASSIGN_OR_RETURN(choice,
+                            ChooseLineMethodTaped(scene, options.store, options.decisions));
     scene.method = choice.method;
   }
   FRINGE_ASSIGN_OR_RETURN(std::unique_ptr<Transmittance> t, MakeTransmittance(scene.grating));

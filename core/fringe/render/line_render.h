@@ -23,8 +23,11 @@
 
 namespace fringe {
 
+class DecisionTape;
 class Transmittance;
 
+// (A field added here joins LineDecisionKey, decision_tape.h: a plan's
+// choice is taken only for the line it was made for.)
 struct LineScene {
   GratingDesc grating;                // rendered along x; must be separable
   SourceDesc source = PlaneWave{};    // coherent: plane wave, point or Gaussian beam
@@ -59,6 +62,9 @@ struct LineRenderOptions {
   // whole self-check and its NON_PARAXIAL warning are skipped
   // (PropagationOptions::check_paraxial).
   bool comparison = false;
+  // Set: AUTO's choice is taken from (or, in a dry run, recorded on) this
+  // tape (decision_tape.h) rather than made again.
+  DecisionTape* decisions = nullptr;
 };
 
 // Bytes a square WDF of `samples` grating samples (a phase-space picture,

@@ -8,6 +8,7 @@
 #include "fringe/base/relative_l2.h"
 #include "fringe/base/scratch_pool.h"
 #include "fringe/planning/auto_sampling.h"
+#include "fringe/planning/decision_tape.h"
 #include "fringe/planning/regime.h"
 #include "fringe/planning/sampling.h"
 #include "fringe/render/separable_render.h"
@@ -234,6 +235,7 @@ LineRenderOptions LineOptions(const RenderOptions& o) {
                        o.cancel};
   lo.plan_only = o.plan != nullptr;
   lo.comparison = o.comparison;
+  lo.decisions = o.decisions;
   return lo;
 }
 
@@ -1105,21 +1107,25 @@ StatusOr<RenderedImage> Compose(const SceneDesc& s, const Spectrum& spectrum,
 // two axes' choices. (FRESNEL's own check may still send a flagged result to
 // the exact solver afterwards.)
 StatusOr<MethodChoice> ChooseAutoMethod(const SceneDesc& s, const Transmittance& t,
-                                        const Spectrum& spectrum, const Planes& planes) {
+                                        const Spectrum& spectrum, const Planes& planes,
+                                        DecisionTape* tape) {
   const bool separable = t.IsSeparable();
   const bool along_x = separable && t.YProfile().IsOpen();
   const bool along_y = separable && !along_x && t.XProfile().IsOpen();
   if (along_y) {
-    return ChooseLineMethod(
-        LineOf(s, *Transposed(s.grating), Transposed(s.source), spectrum, planes.y, Method::kAuto));
+    return ChooseLineMethodTaped(
+        LineOf(s, *Transposed(s.grating), Transposed(s.source), spectrum, planes.y, Method::kAuto),
+        nullptr, tape);
   }
   FRINGE_ASSIGN_OR_RETURN(
       MethodChoice choice,
-      ChooseLineMethod(LineOf(s, s.grating, s.source, spectrum, planes.x, Method::kAuto)));
+      ChooseLineMethodTaped(LineOf(s, s.grating, s.source, spectrum, planes.x, Method::kAuto),
+                            nullptr, tape));
   if (along_x) return choice;
   if (auto gy = Transposed(s.grating)) {
     LineScene probe = LineOf(s, *gy, Transposed(s.source), spectrum, planes.y, Method::kAuto);
-    FRINGE_ASSIGN_OR_RETURN(const MethodChoice cy, ChooseLineMethod(probe));
+    FRINGE_ASSIGN_OR_RETURN(const MethodChoice cy,
+                            ChooseLineMethodTaped(probe, nullptr, tape));
     // A product's error is the sum of its lines' (TakeProductChoice): where
     // two FRESNEL lines each meet the tolerance but their sum does not, the
     // exact solver at once, rather than the product rendered and then
@@ -1398,7 +1404,7 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       return p;
     }
     if (method == Method::kAuto) {
-      FRINGE_ASSIGN_OR_RETURN(choice, ChooseAutoMethod(s, t, spectrum, planes));
+      FRINGE_ASSIGN_OR_RETURN(choice, ChooseAutoMethod(s, t, spectrum, planes, o.decisions));
       method = choice.method;
     } else {
       choice = RequestedPlaneChoice(s, spectrum, planes, method);
@@ -1957,7 +1963,8 @@ StatusOr<RenderedImage> RenderLargeSensor(const SceneDesc& s, const RenderOption
   half.sampling_factor = s.sampling_factor / 2;
   bool exact = IsExactSolver(s.method);
   if (s.method == Method::kAuto) {
-    StatusOr<MethodChoice> plan = ChooseAutoMethod(s, *t, spectrum, SensorPlanes(s));
+    StatusOr<MethodChoice> plan =
+        ChooseAutoMethod(s, *t, spectrum, SensorPlanes(s), o.decisions);
     exact = plan.ok() && IsExactSolver(plan->method);
   }
   if (!OneDimensional(s, *t) && half.sampling_factor / 2 >= kMinSamplingFactor) {

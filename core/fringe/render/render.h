@@ -103,6 +103,9 @@ struct RenderOptions {
   // read; FRESNEL's own check of its paraxial error (and its NON_PARAXIAL
   // warning) is skipped, and not priced by a dry run.
   bool comparison = false;
+  // Set: AUTO's method choices are taken from this tape, a plan's
+  // (RenderPlanned), rather than made again; a dry run records its own.
+  DecisionTape* decisions = nullptr;
 };
 
 enum class Dimension { k1D, kSeparable, kLowRank, k2D };
@@ -140,6 +143,10 @@ struct RenderDiagnostics {
   // The sensor's point samples cannot resolve the finest fringes (its
   // UNDERSAMPLED warning): the ladder checks on an offset grid too.
   bool sensor_aliases = false;
+  // Rendered from a plan (RenderPlanned): AUTO's method choices taken from
+  // the plan, and those made at render, where the render went where only
+  // its data could send it (-1: not rendered from a plan).
+  int plan_decisions_taken = -1, decisions_made_at_render = -1;
 };
 
 struct RenderedImage {
