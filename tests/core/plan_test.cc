@@ -259,6 +259,20 @@ TEST(Plan, PricesTheLaddersComparisonsWithoutFresnelsCheck) {
   }
 }
 
+// AUTO's plan for a product whose lines' summed estimate is over the
+// tolerance: the exact solver at once, its reason naming the sum, within
+// the tolerance.
+void ExpectPlannedExactForTheSum(const SceneDesc& s) {
+  StatusOr<RenderPlan> automatic = PlanScene(s);
+  ASSERT_TRUE(automatic.ok()) << automatic.status();
+  EXPECT_EQ(automatic->diagnostics.method, Method::kAngularSpectrum)
+      << automatic->diagnostics.reason;
+  EXPECT_NE(automatic->diagnostics.reason.find("a product's error is their sum"),
+            std::string::npos)
+      << automatic->diagnostics.reason;
+  EXPECT_LE(automatic->error_budget_total, s.tolerance * (1 + 1e-9));
+}
+
 // A 0.2 mm square 3 mm away: FRESNEL's estimate is 0.0053 along each
 // axis, within the tolerance, but a product's error is the sum of its
 // lines' (0.011): AUTO takes the exact solver at once (it had rendered
@@ -275,14 +289,7 @@ TEST(Plan, TakesTheExactSolverWhereAProductsLinesSumOverTheTolerance) {
   EXPECT_GT(fresnel->diagnostics.estimated_error, s.tolerance);
   EXPECT_NE(fresnel->diagnostics.error_basis.find("the sum of its lines'"), std::string::npos)
       << fresnel->diagnostics.error_basis;
-  StatusOr<RenderPlan> automatic = PlanScene(s);
-  ASSERT_TRUE(automatic.ok()) << automatic.status();
-  EXPECT_EQ(automatic->diagnostics.method, Method::kAngularSpectrum)
-      << automatic->diagnostics.reason;
-  EXPECT_NE(automatic->diagnostics.reason.find("a product's error is their sum"),
-            std::string::npos)
-      << automatic->diagnostics.reason;
-  EXPECT_LE(automatic->error_budget_total, s.tolerance * (1 + 1e-9));
+  ExpectPlannedExactForTheSum(s);
 }
 
 // The same square in white light (30 D65 wavelengths): each
@@ -303,13 +310,7 @@ TEST(Plan, TakesTheExactSolverWhereAProductOfWdfLinesSumsOverTheTolerance) {
   ASSERT_TRUE(each.ok()) << each.status();
   ASSERT_EQ(each->method, Method::kWdf) << each->reason;
   ASSERT_LE(each->estimated_error, s.tolerance);
-  StatusOr<RenderPlan> automatic = PlanScene(s);
-  ASSERT_TRUE(automatic.ok()) << automatic.status();
-  EXPECT_EQ(automatic->diagnostics.method, Method::kAngularSpectrum)
-      << automatic->diagnostics.reason;
-  EXPECT_NE(automatic->diagnostics.reason.find("a product's error is their sum"),
-            std::string::npos)
-      << automatic->diagnostics.reason;
+  ExpectPlannedExactForTheSum(s);
 }
 
 TEST(Plan, ListsTheLaddersCheckAsAPassAndItsBound) {

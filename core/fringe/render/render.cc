@@ -1449,13 +1449,18 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
       } else {
         choice.estimated_error = paraxial.estimated_error;
         choice.error_basis = paraxial.error_basis;
-        if (with_store.store == nullptr) with_store.store = &scratch;
-        FRINGE_ASSIGN_OR_RETURN(
-            const bool low_rank,
-            RankAwareChoice(s, t, spectrum, planes, with_store, &choice.reason, &forecast_uses));
-        method = low_rank ? Method::kWdf : Method::kFresnel;
-        if (s.paraxial_preference == Method::kWdf || s.paraxial_preference == Method::kFresnel)
+        if (s.paraxial_preference == Method::kWdf || s.paraxial_preference == Method::kFresnel) {
+          // (The held-out wavelengths: the first ones' method, unforecast.)
           method = s.paraxial_preference;
+          choice.reason += std::string("; t is not separable: ") + MethodName(method) +
+                           ", as the first wavelengths were rendered";
+        } else {
+          if (with_store.store == nullptr) with_store.store = &scratch;
+          FRINGE_ASSIGN_OR_RETURN(
+              const bool low_rank,
+              RankAwareChoice(s, t, spectrum, planes, with_store, &choice.reason, &forecast_uses));
+          method = low_rank ? Method::kWdf : Method::kFresnel;
+        }
         choice.method = method;
       }
     }
