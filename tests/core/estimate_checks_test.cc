@@ -55,6 +55,25 @@ void ExpectHonest(const RenderedImage& img, const RenderedImage& exact, double t
       << d.estimated_error << " (" << d.error_basis << "), unwarned";
 }
 
+// AUTO's 2D direct sum on a one-pixel sensor 0.5 mm behind a 50 um disk
+// (its choice FRESNEL, the sum cheaper than its transform) is exact scalar
+// theory: its estimate and basis say so, not FRESNEL's paraxial 0.0045,
+// and still bound its error against a finer sum.
+TEST(EstimateChecks, AutosDirectSumReportsNoParaxialError) {
+  SceneDesc s;
+  s.grating = CircularAperture{50e-6};
+  s.distance = 0.5e-3;
+  s.sensor = {100e-6, 100e-6, 1, 1, false};
+  const RenderedImage img = Rendered(s, Method::kAuto);
+  const RenderDiagnostics& d = img.diagnostics;
+  ASSERT_EQ(d.method, Method::kRayleighSommerfeld) << d.reason;
+  EXPECT_EQ(d.error_basis.find("Fresnel phase error"), std::string::npos) << d.error_basis;
+  EXPECT_NE(d.error_basis.find("the direct sum is exact scalar theory"), std::string::npos)
+      << d.error_basis;
+  EXPECT_LT(d.estimated_error, 0.0045);
+  ExpectHonest(img, Rendered(s, Method::kRayleighSommerfeld, 4, true), 0, "the direct sum");
+}
+
 // A binary phase grating of 13 periods, 0.87 mm behind it, under a point
 // source 10.8 mm before it (N = 2.4): its orders overlap, and their Fresnel
 // phase errors, k z s^4 / 8 for an order's sine s, are in no bound of the

@@ -188,6 +188,37 @@ TEST(Plan, TheRenderTakesThePlansChoices) {
   EXPECT_EQ(own->diagnostics.plan_decisions_taken, -1);
 }
 
+// A product of WDF lines whose rendered lines sum over the tolerance is
+// rendered again exactly, as FRESNEL's is. (The up-front sum sends such a
+// scene to the exact solver at once; a plan whose lines' estimates are
+// changed to small ones reaches the product, and the check after it.)
+TEST(Plan, AProductOfWdfLinesRenderedOverTheToleranceIsRenderedAgainExactly) {
+  const SceneDesc s = Scene(RectAperture{200e-6, 200e-6}, 3e-3, {1e-3, 1e-3, 100, 100});
+  StatusOr<RenderPlan> plan = PlanScene(s);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  ASSERT_EQ(plan->diagnostics.method, Method::kAngularSpectrum) << plan->diagnostics.reason;
+  ASSERT_FALSE(plan->decisions.empty());
+  // Each line's choice WDF, its estimate 1e-3: the product. (The changed
+  // choice sends the render to the product at samplingFactor 1, where the
+  // plan had gone to the ladder's 0.5: the square's two lines share one
+  // key, taken there twice, after the first look's two.)
+  TapedDecision changed = plan->decisions.front();
+  changed.choice.method = Method::kWdf;
+  changed.choice.estimated_error = 1e-3;
+  changed.choice.reason = "changed in the plan";
+  plan->decisions.assign(4, changed);
+  StatusOr<RenderedImage> img = RenderPlanned(s, *plan);
+  ASSERT_TRUE(img.ok()) << img.status();
+  const RenderDiagnostics& d = img->diagnostics;
+  EXPECT_EQ(d.method, Method::kAngularSpectrum) << d.reason;
+  EXPECT_EQ(d.dimension, Dimension::k2D);
+  EXPECT_NE(d.reason.find("its lines' summed) is over the tolerance"), std::string::npos)
+      << d.reason;
+  EXPECT_LE(d.estimated_error, s.tolerance);
+  EXPECT_EQ(d.plan_decisions_taken, 4);
+  EXPECT_EQ(d.decisions_made_at_render, 0);
+}
+
 // A choice's key holds what the choice reads: a line that differs in any
 // of it is decided again, not given another line's choice.
 TEST(Plan, AChoiceIsTakenOnlyForTheLineItWasMadeFor) {

@@ -916,12 +916,17 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
       (method == Method::kAngularSpectrum || method == Method::kFresnel) &&
       terms <= kDirectTerms2DForAuto && 20 * terms < window * std::log2(window) &&
       s.distance >= 4 * std::max(gx.pitch, gy.pitch)) {
+    // Exact whichever solver led here: a FRESNEL choice's paraxial error
+    // is not carried (AngularSpectrumChoice's figure, the ladder's to
+    // measure).
+    if (method == Method::kFresnel || d->error_basis == kAngularSpectrumBasis) {
+      d->estimated_error = AngularSpectrumChoice(MethodChoice{}).estimated_error;
+      d->error_basis = "sampling only: the direct sum is exact scalar theory";
+    }
     method = Method::kRayleighSommerfeld;
     d->method = method;
     d->reason += "; by direct summation (RAYLEIGH_SOMMERFELD, " + FormatNumber(terms) +
                  " terms), exact and cheaper than a transform of the padded window";
-    if (d->error_basis == kAngularSpectrumBasis)
-      d->error_basis = "sampling only: the direct sum is exact scalar theory";
   }
   if (o.plan != nullptr) {
     FRINGE_ASSIGN_OR_RETURN(
