@@ -219,6 +219,31 @@ TEST(Plan, AProductOfWdfLinesRenderedOverTheToleranceIsRenderedAgainExactly) {
   EXPECT_EQ(d.decisions_made_at_render, 0);
 }
 
+// An explicit WDF in white light projected by its slices: the plan takes
+// the slices' paraxial estimate and lists their landing check, which the
+// render measures (0.0028 here); the plan had budgeted the exact-ray
+// estimate alone (0.001) under the render's 0.0028, unwarned.
+TEST(Plan, BudgetsTheWdfSlicesLandingCheck) {
+  SceneDesc s =
+      Scene(AmplitudeGrating{.period = 10e-6, .width = 100e-6}, 20e-3, {3.2e-3, 0, 800, 1});
+  s.spectrum = Illuminant{IlluminantName::kD65, 400e-9, 700e-9, 30};
+  s.method = Method::kWdf;
+  StatusOr<RenderPlan> plan = PlanScene(s);
+  ASSERT_TRUE(plan.ok()) << plan.status();
+  bool listed = false;
+  for (const std::string& c : plan->checks)
+    listed = listed || c.find("paraxial rays' landing") != std::string::npos;
+  EXPECT_TRUE(listed);
+  StatusOr<RenderedImage> img = RenderPlanned(s, *plan);
+  ASSERT_TRUE(img.ok()) << img.status();
+  const RenderDiagnostics& d = img->diagnostics;
+  ASSERT_NE(d.reason.find("projection-slice"), std::string::npos) << d.reason;
+  EXPECT_EQ(plan->diagnostics.error_basis.substr(0, 40), d.error_basis.substr(0, 40));
+  EXPECT_GT(d.estimated_error, plan->predicted_error);  // the landing, measured
+  EXPECT_TRUE(d.warnings.empty());
+  EXPECT_LE(d.estimated_error, plan->error_budget_total);
+}
+
 // A choice's key holds what the choice reads: a line that differs in any
 // of it is decided again, not given another line's choice.
 TEST(Plan, AChoiceIsTakenOnlyForTheLineItWasMadeFor) {

@@ -66,6 +66,9 @@ void Budget(RenderPlan* plan, const SceneDesc& s) {
                           ? "FRESNEL's landing error over the sensor (over it: an exact re-render)"
                           : "FRESNEL's landing error over the sensor (over it: a warning)");
   }
+  if (d.method == Method::kWdf && d.landing_checked) {
+    checked.push_back("the WDF's paraxial rays' landing error over the sensor");
+  }
   if (!checked.empty() && others < s.tolerance) {
     std::string basis = "what the tolerance leaves beside the parts above, measured at render by ";
     for (std::size_t i = 0; i < checked.size(); ++i) basis += (i ? " and " : "") + checked[i];
@@ -91,6 +94,12 @@ void Checks(RenderPlan* plan, const SceneDesc& s) {
         "FRESNEL's landing-error check over the sensor, on the result: where it is over the "
         "tolerance AUTO renders again by an exact solver (ANGULAR_SPECTRUM, or the direct sum "
         "on few pixels)");
+  }
+  if (d.method == Method::kWdf && d.landing_checked) {
+    plan->checks.push_back(
+        "the WDF's paraxial rays' landing error over the sensor, on the result: it joins the "
+        "estimate, and where its slices land over the tolerance the exact shear renders it "
+        "instead");
   }
   if (d.wavelengths_rendered < d.wavelengths) {
     plan->checks.push_back(

@@ -564,6 +564,26 @@ namespace {
 // the direct sum kDirectTerm a term), and its working memory.
 constexpr double kOrderTerm = 1.6e-8;  // an order onto a pixel (RenderPeriodic)
 
+// The slices are the paraxial map: the method's part of `choice`'s
+// estimate becomes its (FRESNEL's phase and direction); an explicit WDF's
+// exact-ray phase gives way (AUTO's and a paraxial map's already are the
+// paraxial one). The light band's and the source's parts stay, and so does
+// their basis. Returns the estimate's part beyond the paraxial map's.
+double TakeSlicedEstimate(const LineScene& scene, Method asked, const Transmittance& t,
+                          MethodChoice* choice) {
+  const LineRegime regime = RegimeOf(scene, t);
+  const double paraxial = regime.phase_error + regime.direction_error;
+  const double method_part = asked == Method::kWdf && scene.mapping == RayMapping::kExact
+                                 ? std::max(regime.own_phase_error, 1e-3)
+                                 : paraxial;
+  choice->estimated_error += std::max(0.0, paraxial - method_part);
+  const std::size_t rest = choice->error_basis.find("; ");
+  choice->error_basis =
+      std::string(kParaxialBasis) + " (the WDF projected paraxially by its slices)" +
+      (rest == std::string::npos ? std::string() : choice->error_basis.substr(rest));
+  return std::max(0.0, choice->estimated_error - paraxial);
+}
+
 void PlanLineCost(const LineScene& scene, const Transmittance& t, const Grid1D& grid, double points,
                   const PreparedWdfStore* store, double estimate, bool comparison,
                   LineRender* out) {
@@ -1051,7 +1071,16 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
              " m): every order but the zeroth is evanescent and carries no power to the sensor"});
   }
   out.coherent_components = static_cast<int>(sources.size());
+  // A paraxial WDF's rays' landing is checked on the result (below).
+  out.landing_checked = scene.method == Method::kWdf &&
+                        (scene.mapping == RayMapping::kParaxial || sliced) && !system &&
+                        scene.sensor.n >= kMinPredictedPixels;
   if (options.plan_only) {
+    // (The slices' estimate, as the render takes it once their table is made.)
+    if (sliced) {
+      TakeSlicedEstimate(scene, scene_in.method, *t, &choice);
+      out.choice = choice;
+    }
     PlanLineCost(scene, *t, grid, static_cast<double>(sources.size()), options.store,
                  choice.estimated_error, options.comparison, &out);
     return out;
@@ -1181,22 +1210,7 @@ StatusOr<LineRender> RenderLineOnce(const LineScene& scene_in, const LineRenderO
         slices = std::move(*table);
         // (Made per render: no store is asked, so none is counted.)
         out.wdf_bytes = std::max(out.wdf_bytes, slices->bytes());
-        // The method's part of the estimate becomes the paraxial map's: an
-        // explicit WDF's exact-ray phase gives way to FRESNEL's phase and
-        // direction (AUTO's and a paraxial map's already are); the light
-        // band's and the source's parts stay, and so does their basis.
-        const LineRegime regime = RegimeOf(scene, *t);
-        const double paraxial = regime.phase_error + regime.direction_error;
-        const double method_part =
-            scene_in.method == Method::kWdf && scene.mapping == RayMapping::kExact
-                ? std::max(regime.own_phase_error, 1e-3)
-                : paraxial;
-        choice.estimated_error += std::max(0.0, paraxial - method_part);
-        slice_others = std::max(0.0, choice.estimated_error - paraxial);
-        const std::size_t rest = choice.error_basis.find("; ");
-        choice.error_basis =
-            std::string(kParaxialBasis) + " (the WDF projected paraxially by its slices)" +
-            (rest == std::string::npos ? std::string() : choice.error_basis.substr(rest));
+        slice_others = TakeSlicedEstimate(scene, scene_in.method, *t, &choice);
         choice.reason += "; one achromatic WDF for all " + std::to_string(scene.spectrum.size()) +
                          " wavelengths, projected paraxially by the projection-slice theorem "
                          "(its ambiguity function's " +

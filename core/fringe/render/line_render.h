@@ -175,6 +175,9 @@ struct LineRender {
   // made and projected a block at a time (ProjectInRowBlocks; 0: held whole).
   int wdf_rows_per_block = 0;
   double wdf_band_bytes = 0;          // WDF: what holding its whole band needs (WdfBandBytes)
+  // WDF: its paraxial rays' landing (the slices', or a paraxial mapping's)
+  // is checked on the result; the slices over the tolerance are sheared.
+  bool landing_checked = false;
   std::vector<Warning> warnings;      // each code once
   MethodChoice choice;                // the method used (AUTO's pick, or the one asked for)
   double predicted_seconds = 0;       // plan_only: single-threaded, every wavelength

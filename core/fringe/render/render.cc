@@ -220,6 +220,7 @@ void TakeLine(const LineRender& r, RenderDiagnostics* d, bool along_y) {
   (along_y ? d->grating_samples_y : d->grating_samples_x) = r.grating_grid.n;
   (along_y ? d->grating_pitch_y : d->grating_pitch_x) = r.grating_grid.pitch;
   d->achromatic_wdf = r.achromatic_wdf;
+  d->landing_checked = d->landing_checked || r.landing_checked;
   d->wdf_bytes = std::max(d->wdf_bytes, r.wdf_bytes);
   d->wdf_rows_per_block = std::max(d->wdf_rows_per_block, r.wdf_rows_per_block);
   d->coherent_components = std::max(d->coherent_components, r.coherent_components);

@@ -143,6 +143,9 @@ struct RenderDiagnostics {
   // The sensor's point samples cannot resolve the finest fringes (its
   // UNDERSAMPLED warning): the ladder checks on an offset grid too.
   bool sensor_aliases = false;
+  // A WDF's paraxial rays' landing is checked on the result (its slices, or
+  // a paraxial mapping): measured at render, as FRESNEL's.
+  bool landing_checked = false;
   // Rendered from a plan (RenderPlanned): AUTO's method choices taken from
   // the plan, and those made at render, where the render went where only
   // its data could send it (-1: not rendered from a plan).
