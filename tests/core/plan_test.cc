@@ -3,9 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <set>
 #include <string>
 #include <vector>
 
+#include "fringe/phase_space/wdf_projection.h"
 #include "fringe/phase_space/wdf_store.h"
 #include "fringe/render/line_render.h"
 #include "fringe/scene/spectrum.h"
@@ -252,7 +254,7 @@ TEST(Plan, AChoiceIsTakenOnlyForTheLineItWasMadeFor) {
   line.distance = 0.05;
   line.sensor = Grid1D::Symmetric(256, 4e-3 / 256);
   const std::string key = LineDecisionKey(line);
-  std::vector<LineScene> others(8, line);
+  std::vector<LineScene> others(12, line);
   others[0].grating = Slit{101e-6};
   others[1].distance = 0.051;
   others[2].sensor = Grid1D::Symmetric(257, 4e-3 / 256);
@@ -261,20 +263,89 @@ TEST(Plan, AChoiceIsTakenOnlyForTheLineItWasMadeFor) {
   others[5].sampling_factor = 0.5;
   others[6].sum_is_output = true;
   others[7].source = PointSource{0, 0, 0.1};
+  others[8].elements = {LensElement{0.05}};
+  others[9].mapping = RayMapping::kParaxial;
+  others[10].paraxial_preference = Method::kWdf;
+  others[11].method = Method::kFresnel;
   for (std::size_t i = 0; i < others.size(); ++i)
     EXPECT_NE(LineDecisionKey(others[i]), key) << i;
   int decided = 0;
-  auto decide = [&] {
+  auto decide = [&](const PreparedWdfStore*) {
     ++decided;
     return StatusOr<MethodChoice>(MethodChoice{});
   };
-  DecisionTape tape({{key, MethodChoice{}}});
-  ASSERT_TRUE(tape.Decide(LineDecisionKey(others[1]), decide).ok());
-  ASSERT_TRUE(tape.Decide(key, decide).ok());
-  ASSERT_TRUE(tape.Decide(key, decide).ok());  // each recorded choice once
+  DecisionTape tape({{key, MethodChoice{}, {}}});
+  ASSERT_TRUE(tape.Decide(LineDecisionKey(others[1]), nullptr, decide).ok());
+  ASSERT_TRUE(tape.Decide(key, nullptr, decide).ok());
+  ASSERT_TRUE(tape.Decide(key, nullptr, decide).ok());  // each recorded choice once
   EXPECT_EQ(decided, 2);
   EXPECT_EQ(tape.taken(), 1);
   EXPECT_EQ(tape.made(), 2);
+}
+
+// A store that holds what it is told to.
+class HoldingStore final : public PreparedWdfStore {
+ public:
+  Found GetOrCompute(const std::string&, const std::function<ShearableWdf()>&) override {
+    return {};
+  }
+  bool Holds(const std::string& key) const override { return keys.contains(key); }
+  std::set<std::string> keys;
+};
+
+// A choice rests on what the cache held when it was made (a WDF it holds
+// is weighed warm): where the cache's answer has changed by the render
+// (another render filled it), the choice is made again, not taken.
+TEST(Plan, AChoiceIsMadeAgainWhereTheCacheItWeighedHasChanged) {
+  HoldingStore store;
+  auto decide = [](const PreparedWdfStore* asked) {
+    MethodChoice c;
+    c.method = asked->Holds("the WDF") ? Method::kWdf : Method::kFresnel;
+    return StatusOr<MethodChoice>(c);
+  };
+  DecisionTape recording;
+  ASSERT_EQ(recording.Decide("line", &store, decide)->method, Method::kFresnel);
+  const std::vector<TapedDecision> plan = recording.decisions();
+  ASSERT_EQ(plan.size(), 1u);
+  ASSERT_EQ(plan[0].held.size(), 1u);  // what it asked, and was told
+  {
+    DecisionTape unchanged(plan);
+    EXPECT_EQ(unchanged.Decide("line", &store, decide)->method, Method::kFresnel);
+    EXPECT_EQ(unchanged.taken(), 1);
+  }
+  store.keys.insert("the WDF");
+  DecisionTape changed(plan);
+  EXPECT_EQ(changed.Decide("line", &store, decide)->method, Method::kWdf);
+  EXPECT_EQ(changed.taken(), 0);
+  EXPECT_EQ(changed.made(), 1);
+}
+
+// The same through a render: a plan made with the cache cold (FRESNEL over
+// the extended source's points), rendered after a WDF render filled it,
+// takes the WDF it finds warm, as a render deciding for itself does, and
+// counts that choice as made at render.
+TEST(Plan, ARenderFromAColdPlanWeighsTheCacheItFinds) {
+  SceneDesc s = Scene(AmplitudeGrating{.period = 50e-6, .width = 2e-3}, 0.5, {5e-3, 0, 1024, 1});
+  s.source = ExtendedSource{4e-3, 1.0};
+  s.spectrum = WavelengthList{{500e-9}, {}};
+  MemoryWdfStore store;
+  RenderOptions o;
+  o.threads = 1;
+  o.store = &store;
+  StatusOr<RenderPlan> cold = PlanScene(s, o);
+  ASSERT_TRUE(cold.ok()) << cold.status();
+  ASSERT_EQ(cold->diagnostics.method, Method::kFresnel) << cold->diagnostics.reason;
+  SceneDesc by_wdf = s;
+  by_wdf.method = Method::kWdf;
+  ASSERT_TRUE(RenderScene(by_wdf, o).ok());
+  StatusOr<RenderedImage> img = RenderPlanned(s, *cold, o);
+  ASSERT_TRUE(img.ok()) << img.status();
+  EXPECT_EQ(img->diagnostics.method, Method::kWdf) << img->diagnostics.reason;
+  EXPECT_GE(img->diagnostics.decisions_made_at_render, 1);
+  EXPECT_LT(img->diagnostics.plan_decisions_taken, static_cast<int>(cold->decisions.size()));
+  StatusOr<RenderedImage> own = RenderScene(s, o);
+  ASSERT_TRUE(own.ok()) << own.status();
+  EXPECT_EQ(own->pixels, img->pixels);
 }
 
 // Where AUTO's WDF is over its limit and FRESNEL's own check is predicted

@@ -93,8 +93,9 @@ std::vector<ErrorPart> RayErrorBudget(const RayPlan& rays);
 // naming the field, RESOURCE_EXHAUSTED naming the limit, UNIMPLEMENTED).
 StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& options = {});
 
-// Renders `scene` by `plan` (PlanScene's for it): AUTO's method choices are
-// taken from the plan's decisions, not made again, and the diagnostics
+// Renders `scene` by `plan` (PlanScene's for it): AUTO's line choices are
+// taken from the plan's decisions where they still hold (decision_tape.h),
+// not made again, and the diagnostics
 // count those taken and any made at render (plan_decisions_taken,
 // decisions_made_at_render). `options.decisions` is its own.
 StatusOr<RenderedImage> RenderPlanned(const SceneDesc& scene, const RenderPlan& plan,

@@ -919,9 +919,10 @@ StatusOr<Planes> RenderWave2D(const SceneDesc& s, const Transmittance& t, const 
       s.distance >= 4 * std::max(gx.pitch, gy.pitch)) {
     // Exact whichever solver led here: a FRESNEL choice's paraxial error
     // is not carried (AngularSpectrumChoice's figure, the ladder's to
-    // measure).
+    // measure). The held-out wavelengths' render comes here with the first
+    // ones' estimate, its source rule's error included: kept.
     if (method == Method::kFresnel || d->error_basis == kAngularSpectrumBasis) {
-      d->estimated_error = AngularSpectrumChoice(MethodChoice{}).estimated_error;
+      d->estimated_error = AngularSpectrumChoice(MethodChoice{}).estimated_error + d->source_error;
       d->error_basis = "sampling only: the direct sum is exact scalar theory";
     }
     method = Method::kRayleighSommerfeld;
@@ -1466,6 +1467,8 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
               const bool low_rank,
               RankAwareChoice(s, t, spectrum, planes, with_store, &choice.reason, &forecast_uses));
           method = low_rank ? Method::kWdf : Method::kFresnel;
+          // (Priced at render on what the factoring finds: no plan holds it.)
+          if (o.decisions != nullptr && o.plan == nullptr) o.decisions->CountMade();
         }
         choice.method = method;
       }

@@ -103,7 +103,7 @@ struct RenderOptions {
   // read; FRESNEL's own check of its paraxial error (and its NON_PARAXIAL
   // warning) is skipped, and not priced by a dry run.
   bool comparison = false;
-  // Set: AUTO's method choices are taken from this tape, a plan's
+  // Set: AUTO's line choices are taken from this tape, a plan's
   // (RenderPlanned), rather than made again; a dry run records its own.
   DecisionTape* decisions = nullptr;
 };
@@ -146,9 +146,9 @@ struct RenderDiagnostics {
   // A WDF's paraxial rays' landing is checked on the result (its slices, or
   // a paraxial mapping): measured at render, as FRESNEL's.
   bool landing_checked = false;
-  // Rendered from a plan (RenderPlanned): AUTO's method choices taken from
-  // the plan, and those made at render, where the render went where only
-  // its data could send it (-1: not rendered from a plan).
+  // Rendered from a plan (RenderPlanned): AUTO's line choices taken from
+  // the plan, and those made at render (decision_tape.h says which; -1:
+  // not rendered from a plan).
   int plan_decisions_taken = -1, decisions_made_at_render = -1;
 };
 
