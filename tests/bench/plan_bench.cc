@@ -1,11 +1,13 @@
 // The plan against the render (issue 18): for every example scene and every
 // accuracy-bench scene (by AUTO, and by FRESNEL, ANGULAR_SPECTRUM and WDF
 // asked for by name at the default sampling), the dry run's plan
-// (PlanScene), then the render timed (the faster of two, FFT plans warm as
-// in a running server). Prints per scene the predicted and measured
+// (PlanScene), then the render from it timed (RenderPlanned, as the
+// server's Render: the faster of two, FFT plans warm as in a running
+// server). Prints per scene the predicted and measured
 // seconds and their ratio, the planned and rendered method, and the
 // render's estimate against the plan's error budget; then the spread:
-// how many predictions are within 3x of the measured time.
+// how many predictions are within 3x of the measured time, and how many
+// renders took every choice their plan made and made none of their own.
 // Usage: fringe-bench-plan [--examples DIR] [--quick] [--only NAME-PART] [--passes]
 // (--passes: each plan's passes and the render's reason and basis too, to
 // see where a prediction goes wrong.)
@@ -89,7 +91,7 @@ int main(int argc, char** argv) {
     }
   }
   int planned = 0, within = 0, bracketed = 0, same_method = 0, in_budget = 0, predicted_ok = 0,
-      refused_after_plan = 0;
+      refused_after_plan = 0, replayed = 0;
   double lo = HUGE_VAL, hi = 0;
   std::vector<double> ratios;
   std::printf("%-44s %-17s %-17s %9s %9s %6s %8s %8s %8s\n", "scene", "planned", "rendered",
@@ -111,7 +113,7 @@ int main(int argc, char** argv) {
     StatusOr<RenderedImage> img = InternalError("not rendered");
     for (int k = 0; k < 2; ++k) {
       const auto start = std::chrono::steady_clock::now();
-      img = RenderScene(r.scene);
+      img = RenderPlanned(r.scene, *plan);
       measured = std::min(measured, Seconds(start));
     }
     if (!img.ok()) {
@@ -132,6 +134,8 @@ int main(int argc, char** argv) {
         measured >= plan->predicted_seconds / 3 && measured <= 3 * plan->predicted_max_seconds;
     const RenderDiagnostics& d = img->diagnostics;
     same_method += d.method == plan->diagnostics.method;
+    replayed += d.plan_decisions_taken == static_cast<int>(plan->decisions.size()) &&
+                d.decisions_made_at_render == 0;
     in_budget += d.estimated_error <= plan->error_budget_total * (1 + 1e-9) || !d.warnings.empty();
     // The predicted parts alone (no bound the checks fill up to the tolerance).
     predicted_ok += d.estimated_error <= 2 * plan->predicted_error || !d.warnings.empty();
@@ -146,6 +150,9 @@ int main(int argc, char** argv) {
                     p.what.c_str(), MethodName(p.method), p.sampling_factor, p.samples_x,
                     p.samples_y, p.wavelengths, p.components, p.seconds);
       }
+      std::printf("    at most %.4f s; %zu choice(s) planned, %d taken, %d made at render\n",
+                  plan->predicted_max_seconds, plan->decisions.size(), d.plan_decisions_taken,
+                  d.decisions_made_at_render);
       std::printf("    plan's reason: %s\n    render's reason: %s\n    render's basis: %s\n",
                   plan->diagnostics.reason.c_str(), d.reason.c_str(), d.error_basis.c_str());
     }
@@ -156,8 +163,9 @@ int main(int argc, char** argv) {
       "plan: %d scenes; predicted time within 3x of measured: %d of %d (ratio %.2f..%.2f, median "
       "%.2f); within [predicted / 3, 3 x the most predicted]: %d of %d; rendered by the planned "
       "method: %d of %d; planned but refused at render: %d; estimate within the plan's budget or "
-      "warned: %d of %d, within twice its predicted parts or warned: %d of %d\n",
+      "warned: %d of %d, within twice its predicted parts or warned: %d of %d; every choice "
+      "taken from the plan, none made at render: %d of %d\n",
       planned, within, planned, lo, hi, median, bracketed, planned, same_method, planned,
-      refused_after_plan, in_budget, planned, predicted_ok, planned);
+      refused_after_plan, in_budget, planned, predicted_ok, planned, replayed, planned);
   return planned > 0 ? 0 : 1;
 }

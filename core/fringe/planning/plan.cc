@@ -157,7 +157,11 @@ StatusOr<RenderPlan> PlanScene(const SceneDesc& scene, const RenderOptions& opti
   double more = 0;
   if (LadderPlanned(d) && !plan.passes.empty()) {
     const double step = d.dimension == Dimension::k2D || d.dimension == Dimension::kLowRank ? 4 : 2;
-    const double at_plan = step * plan.passes.back().seconds;
+    // (Each doubling's render pays what the plan's render does, FRESNEL's
+    // own check included, which its comparison pass skips: a one-pixel
+    // FRESNEL ladder refined 3 times had taken 0.032 s where 0.022 s was
+    // the most predicted.)
+    const double at_plan = std::max(step * plan.passes.back().seconds, first);
     for (int doubling = 1; doubling <= d.ladder_refinements; ++doubling)
       more += at_plan * std::pow(step, doubling);
   }
