@@ -107,7 +107,15 @@ TEST(Plan, ChoosesWhatTheRenderChoosesOnEveryPath) {
     // where no check could send it elsewhere, and drew what a render
     // deciding for itself draws.
     EXPECT_EQ(r.plan_decisions_taken, static_cast<int>(plan->decisions.size()));
-    if (plan->checks.empty()) {
+    // (Made at render only where the plan said a check decides: the
+    // held-out wavelengths rendered after all, the low-rank forecast.)
+    bool may_decide = false;
+    for (const std::string& c : plan->checks) {
+      may_decide = may_decide || c.find("held-out") != std::string::npos ||
+                   c.find("low-rank WDF after factoring") != std::string::npos ||
+                   c.find("weighing of the low-rank WDF") != std::string::npos;
+    }
+    if (!may_decide) {
       EXPECT_EQ(r.decisions_made_at_render, 0);
     }
     StatusOr<RenderedImage> own = RenderScene(n.scene, o);

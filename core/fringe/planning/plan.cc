@@ -106,6 +106,11 @@ void Checks(RenderPlan* plan, const SceneDesc& s) {
         "the held-out wavelengths: interpolated planes are kept where they are within "
         "tolerance / 2 of rendered ones, else the other wavelengths are rendered too");
   }
+  if (d.rank_forecast && d.method != Method::kWdf) {
+    plan->checks.push_back(
+        "AUTO's weighing of the low-rank WDF against FRESNEL: made again at render on what the "
+        "factoring finds and the cache holds, where it may take the WDF instead");
+  }
   if (s.method == Method::kAuto && d.method == Method::kWdf &&
       (d.dimension == Dimension::kLowRank || d.dimension == Dimension::kSeparable) &&
       !(s.sensor.pixels_y == 1)) {

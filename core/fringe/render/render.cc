@@ -1469,6 +1469,7 @@ StatusOr<Planes> RenderPlanes(const SceneDesc& s, const Transmittance& t, const 
           method = low_rank ? Method::kWdf : Method::kFresnel;
           // (Priced at render on what the factoring finds: no plan holds it.)
           if (o.decisions != nullptr && o.plan == nullptr) o.decisions->CountMade();
+          d->rank_forecast = true;
         }
         choice.method = method;
       }
