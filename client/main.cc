@@ -696,7 +696,11 @@ int Plan(const Common& c, const std::string& scene_path) {
     std::printf("    %-24s %s%.3g  %s\n", e.part().c_str(), e.measured() ? "<= " : "", e.estimate(),
                 e.basis().c_str());
   }
-  std::printf("  %d method choice(s) made, which the render takes\n", plan.decisions());
+  if (plan.decisions() == 0 && request.scene().method() != v1::AUTO) {
+    std::printf("  no method choice to make (method as requested)\n");
+  } else {
+    std::printf("  %d method choice(s) made, which the render takes\n", plan.decisions());
+  }
   for (const std::string& check : plan.checks()) std::printf("  check: %s\n", check.c_str());
   PrintWarnings(m);
   std::fprintf(stderr, "fringe: planned in %.1f ms\n", plan.planning_seconds() * 1e3);
