@@ -82,6 +82,11 @@ std::vector<Named> Paths() {
     s.method = Method::kWdf;
     out.push_back({"a rectangle under an extended source by the WDF: rank 1", s});
   }
+  {
+    SceneDesc s = Scene(CircularAperture{0.3e-3}, 0.02, {2e-3, 0, 256, 1});
+    s.source = ExtendedSource{2e-3, 0.5};
+    out.push_back({"a disk under an extended source on a line sensor, the forecast at render", s});
+  }
   out.push_back({"white light grating, its WDF over the limit and FRESNEL flagged",
                  WhiteLightGratingWide()});
   {

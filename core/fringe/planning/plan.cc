@@ -106,14 +106,16 @@ void Checks(RenderPlan* plan, const SceneDesc& s) {
         "the held-out wavelengths: interpolated planes are kept where they are within "
         "tolerance / 2 of rendered ones, else the other wavelengths are rendered too");
   }
-  if (d.rank_forecast && d.method != Method::kWdf) {
+  const bool low_rank_checked =
+      s.method == Method::kAuto && d.method == Method::kWdf &&
+      (d.dimension == Dimension::kLowRank || d.dimension == Dimension::kSeparable) &&
+      !(s.sensor.pixels_y == 1);
+  if (d.rank_forecast && !low_rank_checked) {
     plan->checks.push_back(
         "AUTO's weighing of the low-rank WDF against FRESNEL: made again at render on what the "
-        "factoring finds and the cache holds, where it may take the WDF instead");
+        "factoring finds and the cache holds, where it may take the other");
   }
-  if (s.method == Method::kAuto && d.method == Method::kWdf &&
-      (d.dimension == Dimension::kLowRank || d.dimension == Dimension::kSeparable) &&
-      !(s.sensor.pixels_y == 1)) {
+  if (low_rank_checked) {
     plan->checks.push_back(
         "the low-rank WDF after factoring: its rank prices its sums against FRESNEL's "
         "transforms, and its truncation joins the estimate; over the tolerance, AUTO renders by "

@@ -146,8 +146,9 @@ struct RenderDiagnostics {
   // A WDF's paraxial rays' landing is checked on the result (its slices, or
   // a paraxial mapping): measured at render, as FRESNEL's.
   bool landing_checked = false;
-  // AUTO weighed the low-rank WDF against FRESNEL by forecast
-  // (RankAwareChoice): priced again at render, on what the factoring finds.
+  // A dry run: AUTO weighed the low-rank WDF against FRESNEL by forecast
+  // (RankAwareChoice), which the render prices again on what the factoring
+  // finds (the plan lists it as a check).
   bool rank_forecast = false;
   // Rendered from a plan (RenderPlanned): AUTO's line choices taken from
   // the plan, and those made at render (decision_tape.h says which; -1:
